@@ -1,0 +1,180 @@
+//! Exact two-body propagation: eccentric-anomaly difference for ellipses and universal
+//! variables for hyperbolic and near-parabolic orbits, forward or backward in time.
+
+use super::elements::State;
+use super::{AstroError, Vec3};
+use std::f64::consts::TAU;
+
+/// Above this value of `alpha * r0` (= 2 - r0 v0^2 / mu) the orbit is treated with the
+/// eccentric-anomaly form; below it (e close to 1 or open orbits) with universal variables.
+const ELLIPTIC_ALPHA_R0: f64 = 1e-4;
+const MAX_ITERATIONS: u32 = 60;
+
+/// Propagates `state` by `dt_s` seconds (negative goes backward) along its Kepler orbit.
+///
+/// Elliptic motion is reduced modulo the period first, so many revolutions cost no
+/// precision beyond that of the period itself.
+pub fn propagate(state: &State, dt_s: f64, mu_km3_s2: f64) -> Result<State, AstroError> {
+    if !dt_s.is_finite() {
+        return Err(AstroError::InvalidInput("propagation time must be finite"));
+    }
+    if dt_s == 0.0 {
+        return Ok(*state);
+    }
+    let r0v = &state.r_km;
+    let v0v = &state.v_km_s;
+    let r0 = r0v.norm();
+    if !(r0 > 0.0) || !r0.is_finite() || !v0v.norm().is_finite() {
+        return Err(AstroError::InvalidInput("state with zero or non-finite radius"));
+    }
+    let sqrt_mu = mu_km3_s2.sqrt();
+    let alpha = 2.0 / r0 - v0v.norm_squared() / mu_km3_s2;
+    let sigma0 = r0v.dot(v0v) / sqrt_mu;
+    let (f, g, fdot, gdot) = if alpha * r0 > ELLIPTIC_ALPHA_R0 {
+        elliptic_fg(r0, sigma0, alpha, dt_s, mu_km3_s2)?
+    } else {
+        universal_fg(r0, sigma0, alpha, dt_s, sqrt_mu)?
+    };
+    Ok(State { r_km: r0v * f + v0v * g, v_km_s: r0v * fdot + v0v * gdot })
+}
+
+/// Lagrange coefficients from the eccentric-anomaly change `x` solving
+/// `n dt = x - (e cos E0) sin x + (e sin E0)(1 - cos x)`.
+fn elliptic_fg(
+    r0: f64,
+    sigma0: f64,
+    alpha: f64,
+    dt_s: f64,
+    mu: f64,
+) -> Result<(f64, f64, f64, f64), AstroError> {
+    let a = 1.0 / alpha;
+    let sqrt_a = a.sqrt();
+    let n = (mu * alpha * alpha * alpha).sqrt();
+    let ec = 1.0 - r0 * alpha;
+    let es = sigma0 / sqrt_a;
+    let m_full = n * dt_s;
+    let m = m_full - TAU * (m_full / TAU).round();
+    // Start from the classical Kepler equation: E0 at epoch, M1 = M0 + m, Danby's starter.
+    let e0 = es.atan2(ec);
+    let mean1 = e0 - es + m;
+    let mean1_w = mean1 - TAU * (mean1 / TAU).round();
+    let e = ec.hypot(es);
+    let ecc1_guess = mean1_w + 0.85 * e * mean1_w.sin().signum();
+    let mut x = ecc1_guess - e0;
+    x -= TAU * ((x - m) / TAU).round();
+    let mut converged = false;
+    for _ in 0..MAX_ITERATIONS {
+        let (s, c) = x.sin_cos();
+        let omc = 1.0 - c;
+        let fx = x - ec * s + es * omc - m;
+        let d1 = 1.0 - ec * c + es * s;
+        let d2 = ec * s + es * c;
+        // Halley's step.
+        let dx = -fx / (d1 - 0.5 * fx * d2 / d1);
+        x += dx;
+        // Halley converges cubically: a step of 1e-9 leaves an error far below 1 ulp.
+        if dx.abs() <= 1e-9 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(AstroError::NoConvergence { what: "Kepler's equation", iterations: MAX_ITERATIONS });
+    }
+    let (s, c) = x.sin_cos();
+    let half = (0.5 * x).sin();
+    let omc = 2.0 * half * half;
+    let r = a * (1.0 - ec * c + es * s);
+    let f = 1.0 - a / r0 * omc;
+    let g = a * sigma0 / mu.sqrt() * omc + r0 * (a / mu).sqrt() * s;
+    let fdot = -(mu * a).sqrt() / (r * r0) * s;
+    let gdot = 1.0 - a / r * omc;
+    Ok((f, g, fdot, gdot))
+}
+
+/// Stumpff functions c2(psi), c3(psi), by series near zero and closed forms elsewhere.
+pub(crate) fn stumpff(psi: f64) -> (f64, f64) {
+    if psi.abs() < 0.1 {
+        let (mut c2, mut c3) = (0.0, 0.0);
+        let mut t2 = 0.5; // (-psi)^k / (2k+2)!
+        let mut t3 = 1.0 / 6.0; // (-psi)^k / (2k+3)!
+        for k in 0..12 {
+            c2 += t2;
+            c3 += t3;
+            let kf = k as f64;
+            t2 *= -psi / ((2.0 * kf + 3.0) * (2.0 * kf + 4.0));
+            t3 *= -psi / ((2.0 * kf + 4.0) * (2.0 * kf + 5.0));
+        }
+        (c2, c3)
+    } else if psi > 0.0 {
+        let s = psi.sqrt();
+        let h = (0.5 * s).sin();
+        (2.0 * h * h / psi, (s - s.sin()) / (s * psi))
+    } else {
+        let s = (-psi).sqrt();
+        let h = (0.5 * s).sinh();
+        (2.0 * h * h / -psi, (s.sinh() - s) / (s * -psi))
+    }
+}
+
+/// Lagrange coefficients by the universal variable chi, Laguerre-Conway iteration.
+fn universal_fg(
+    r0: f64,
+    sigma0: f64,
+    alpha: f64,
+    dt_s: f64,
+    sqrt_mu: f64,
+) -> Result<(f64, f64, f64, f64), AstroError> {
+    let target = sqrt_mu * dt_s;
+    let mut chi = if alpha < 0.0 {
+        let a = 1.0 / alpha;
+        let sign = dt_s.signum();
+        let num = -2.0 * sqrt_mu * sqrt_mu * alpha * dt_s;
+        let den = sigma0 * sqrt_mu + sign * (-sqrt_mu * sqrt_mu * a).sqrt() * (1.0 - r0 * alpha);
+        let guess = sign * (-a).sqrt() * (num / den).ln();
+        if guess.is_finite() { guess } else { target / r0 }
+    } else {
+        target / r0
+    };
+    let lag_n: f64 = 5.0;
+    let mut converged = false;
+    for _ in 0..MAX_ITERATIONS {
+        let chi2 = chi * chi;
+        let psi = alpha * chi2;
+        let (c2, c3) = stumpff(psi);
+        let t = sigma0 * chi2 * c2 + (1.0 - alpha * r0) * chi2 * chi * c3 + r0 * chi;
+        let r = chi2 * c2 + sigma0 * chi * (1.0 - psi * c3) + r0 * (1.0 - psi * c2);
+        let dr = sigma0 * (1.0 - psi * c2) + (1.0 - alpha * r0) * chi * (1.0 - psi * c3);
+        let fx = t - target;
+        let disc = ((lag_n - 1.0).powi(2) * r * r - lag_n * (lag_n - 1.0) * fx * dr).abs().sqrt();
+        let dx = -lag_n * fx / (r + r.signum() * disc);
+        chi += dx;
+        // Laguerre-Conway converges cubically: a relative step of 1e-9 leaves < 1 ulp.
+        if dx.abs() <= 1e-9 * chi.abs().max(1.0) {
+            converged = true;
+            break;
+        }
+    }
+    if !converged || !chi.is_finite() {
+        return Err(AstroError::NoConvergence { what: "universal Kepler equation", iterations: MAX_ITERATIONS });
+    }
+    let chi2 = chi * chi;
+    let psi = alpha * chi2;
+    let (c2, c3) = stumpff(psi);
+    let r = chi2 * c2 + sigma0 * chi * (1.0 - psi * c3) + r0 * (1.0 - psi * c2);
+    let f = 1.0 - chi2 * c2 / r0;
+    let g = dt_s - chi2 * chi * c3 / sqrt_mu;
+    let fdot = sqrt_mu / (r * r0) * chi * (psi * c3 - 1.0);
+    let gdot = 1.0 - chi2 * c2 / r;
+    Ok((f, g, fdot, gdot))
+}
+
+/// Specific energy v^2/2 - mu/r of a state, km^2/s^2.
+pub fn specific_energy_km2_s2(state: &State, mu_km3_s2: f64) -> f64 {
+    0.5 * state.v_km_s.norm_squared() - mu_km3_s2 / state.r_km.norm()
+}
+
+/// Specific angular momentum r x v of a state, km^2/s.
+pub fn angular_momentum_km2_s(state: &State) -> Vec3 {
+    state.r_km.cross(&state.v_km_s)
+}

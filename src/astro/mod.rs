@@ -1,0 +1,62 @@
+//! Pure two-body physics: elements, Kepler propagation, Lambert's problem and design tools.
+
+pub mod design;
+pub mod elements;
+pub mod kepler;
+pub mod lambert;
+
+pub use design::{
+    SpacingStrategy, hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s, hohmann_tof_s,
+    mean_motion_rad_s, phasing_wait_s, space_stations, synodic_period_s,
+};
+pub use elements::{Elements, OrbitShape, State, elements_to_state, state_to_elements};
+pub use kepler::propagate;
+pub use lambert::{ArcDirection, Branch, LambertProblem, LambertSolution, solve_lambert};
+
+/// A 3-vector of `f64` (positions in km, velocities in km/s).
+pub type Vec3 = nalgebra::Vector3<f64>;
+
+/// The thesis's gravitational parameter of the Earth, km^3/s^2.
+pub const MU_EARTH_THESIS_KM3_S2: f64 = 3.986e5;
+/// The WGS-84 gravitational parameter of the Earth, km^3/s^2.
+pub const MU_EARTH_WGS84_KM3_S2: f64 = 398_600.4418;
+/// Mean equatorial radius of the Earth (WGS-84), km.
+pub const EARTH_RADIUS_KM: f64 = 6378.137;
+
+/// Everything that can go wrong in the two-body layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AstroError {
+    /// A time of flight that is zero, negative or not finite.
+    #[error("time of flight must be positive and finite, got {tof_s} s")]
+    NonPositiveTof {
+        /// The offending time of flight, s.
+        tof_s: f64,
+    },
+    /// The two Lambert points coincide or are parallel (zero transfer angle).
+    #[error("the two points are coincident or in the same direction: the transfer plane is undefined")]
+    CoincidentPoints,
+    /// The two points are antiparallel and no orbit plane was given.
+    #[error("the two points are opposite (180 deg) and no orbit plane was given")]
+    AntiparallelWithoutPlane,
+    /// No Lambert solution exists with the requested number of revolutions.
+    #[error("no transfer with {revs} full revolutions fits in {tof_s} s (minimum {min_tof_s:.3} s)")]
+    NoSolutionForRevolutions {
+        /// Requested full revolutions.
+        revs: u32,
+        /// Requested time of flight, s.
+        tof_s: f64,
+        /// Shortest time of flight that allows `revs` revolutions, s.
+        min_tof_s: f64,
+    },
+    /// An iteration did not reach machine precision.
+    #[error("{what} did not converge after {iterations} iterations")]
+    NoConvergence {
+        /// Which solver.
+        what: &'static str,
+        /// Iterations done.
+        iterations: u32,
+    },
+    /// Input that is not physical (NaN, zero radius, negative mu, ...).
+    #[error("invalid input: {0}")]
+    InvalidInput(&'static str),
+}

@@ -1,0 +1,5 @@
+//! The `relay` command-line tool.
+
+fn main() {
+    println!("relay");
+}
