@@ -178,3 +178,22 @@ pub fn specific_energy_km2_s2(state: &State, mu_km3_s2: f64) -> f64 {
 pub fn angular_momentum_km2_s(state: &State) -> Vec3 {
     state.r_km.cross(&state.v_km_s)
 }
+
+/// The smallest distance from the centre reached on the arc that starts at `state` and
+/// lasts `tof_s` seconds (the periapsis if the arc passes it), km.
+pub fn min_radius_on_arc_km(state: &State, tof_s: f64, mu_km3_s2: f64) -> Result<f64, AstroError> {
+    let end = propagate(state, tof_s, mu_km3_s2)?;
+    let ends = state.r_km.norm().min(end.r_km.norm());
+    let el = super::elements::state_to_elements(state, mu_km3_s2)?;
+    let passes_periapsis = if el.e < 1.0 {
+        let (s, c) = el.nu_rad.sin_cos();
+        let ecc_anom = ((1.0 - el.e * el.e).sqrt() * s).atan2(el.e + c);
+        let m0 = (ecc_anom - el.e * ecc_anom.sin()).rem_euclid(TAU);
+        m0 + tof_s * (mu_km3_s2 / el.a_km.powi(3)).sqrt() >= TAU
+    } else {
+        // Before periapsis the radial velocity is negative; the arc passes it if the
+        // radial velocity at the end is positive.
+        state.r_km.dot(&state.v_km_s) < 0.0 && end.r_km.dot(&end.v_km_s) > 0.0
+    };
+    Ok(if passes_periapsis { ends.min(el.rp_km()) } else { ends })
+}

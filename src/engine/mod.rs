@@ -1,0 +1,16 @@
+//! The coupled-mission engine: scenario, estimator and traffic generators, the event
+//! graph, and the solver that turns a plan into a [`Solution`].
+
+pub mod error;
+pub mod estimate;
+pub mod plan;
+pub mod scenario;
+pub mod solution;
+pub mod solve;
+
+pub use error::EngineError;
+pub use estimate::{TrafficMode, TrafficSpec, estimate, generate_traffic};
+pub use plan::{Event, EventGraph, EventKind, build_graph};
+pub use scenario::{ArcRule, Operation, PayloadSpec, Scenario, Settings, StationSpec, Timing};
+pub use solution::{Convergence, Costs, EventRecord, OrbitSummary, Solution, StationReport};
+pub use solve::{simulate, solve};

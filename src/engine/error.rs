@@ -1,0 +1,101 @@
+//! Typed errors of the engine, naming the payloads, stations and events involved.
+
+use crate::astro::AstroError;
+
+/// Everything that can make a mission fail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// Solver settings that cannot work.
+    #[error("invalid setting: {0}")]
+    Settings(String),
+    /// A station whose orbit cannot be built.
+    #[error("station {station}: {source}")]
+    Station {
+        /// Station name.
+        station: String,
+        /// Why.
+        source: AstroError,
+    },
+    /// A payload, station or operation refers to an index that does not exist.
+    #[error("{0}")]
+    BadReference(String),
+    /// A plan that ejects a payload from a station it is not on.
+    #[error("payload {payload}, operation {op}: ejected from {stated} but it is on {actual}")]
+    NotOnStation {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// The station the plan names.
+        stated: String,
+        /// The station the payload is on at that point.
+        actual: String,
+    },
+    /// A transfer whose target is the station it leaves.
+    #[error("payload {payload}, operation {op}: target {station} is the station it leaves")]
+    TargetIsOrigin {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// The station.
+        station: String,
+    },
+    /// A time of flight that is not positive.
+    #[error("payload {payload}, operation {op}: time of flight must be positive, got {tof_s} s")]
+    NonPositiveTof {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// The value, s.
+        tof_s: f64,
+    },
+    /// A wait that is negative.
+    #[error("payload {payload}, operation {op}: wait must not be negative, got {wait_s} s")]
+    NegativeWait {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// The value, s.
+        wait_s: f64,
+    },
+    /// The Hohmann estimator could not produce a wait or tof.
+    #[error("payload {payload}, operation {op}: cannot estimate: {source}")]
+    Estimate {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// Why.
+        source: AstroError,
+    },
+    /// A Lambert solve or propagation failed during the mission.
+    #[error("payload {payload}, operation {op} at t = {time_s} s: {source}")]
+    Transfer {
+        /// Payload name.
+        payload: String,
+        /// Operation number, from 1.
+        op: usize,
+        /// Time of the event, s.
+        time_s: f64,
+        /// Why.
+        source: AstroError,
+    },
+    /// A cyclic component did not converge within the iteration limit.
+    #[error(
+        "coupled events did not converge in {iterations} iterations (residual {residual_km:.3e} km > tolerance {tolerance_km:.3e} km): {}",
+        events.join(", ")
+    )]
+    NoConvergence {
+        /// Descriptions of the events in the component.
+        events: Vec<String>,
+        /// Passes made.
+        iterations: u32,
+        /// Largest change of a target position in the last pass, km.
+        residual_km: f64,
+        /// The tolerance, km.
+        tolerance_km: f64,
+    },
+}

@@ -1,0 +1,217 @@
+//! The Hohmann estimator of thesis 4.2 and the traffic generators of thesis chapter 6.
+//!
+//! Estimates use the stations' initial (unperturbed) orbits, as the thesis did for its
+//! optimization bounds: the phase of a station at time t is the true longitude of its
+//! initial orbit propagated to t.
+
+use super::error::EngineError;
+use super::scenario::{Operation, PayloadSpec, Scenario, Timing};
+use crate::astro::{
+    self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s, phasing_wait_s,
+    state_to_elements,
+};
+use serde::{Deserialize, Serialize};
+
+/// The phase (true longitude) of station `s` on its initial orbit at time `t_s`.
+pub fn station_phase_rad(scn: &Scenario, s: usize, t_s: f64) -> Result<f64, AstroError> {
+    let mu = scn.settings.mu_km3_s2;
+    let el = &scn.stations[s].elements;
+    if el.e == 0.0 {
+        return Ok(el.true_longitude_rad() + mean_motion_rad_s(el.a_km, mu) * t_s);
+    }
+    let state = astro::propagate(&elements_to_state(el, mu)?, t_s, mu)?;
+    Ok(state_to_elements(&state, mu)?.true_longitude_rad())
+}
+
+/// What the estimator knows of a station at a time: its phase (true longitude, rad) and
+/// the semi-major axis (km) that sets its mean motion.
+pub trait NetworkView {
+    /// Phase and semi-major axis of `station` at `t_s`.
+    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64), AstroError>;
+}
+
+/// The stations' initial orbits, unperturbed by any event.
+pub struct InitialNetwork<'a>(pub &'a Scenario);
+
+impl NetworkView for InitialNetwork<'_> {
+    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64), AstroError> {
+        Ok((station_phase_rad(self.0, station, t_s)?, self.0.stations[station].elements.a_km))
+    }
+}
+
+/// Estimates one hop from `from` to `to` starting at `t_now_s`: the tof of the Hohmann
+/// half-ellipse and the smallest phasing wait, for whichever of the two is not given.
+pub fn estimate_hop(
+    scn: &Scenario,
+    from: usize,
+    to: usize,
+    t_now_s: f64,
+    wait: Timing,
+    tof: Timing,
+) -> Result<(f64, f64), AstroError> {
+    estimate_hop_in(&InitialNetwork(scn), scn.settings.mu_km3_s2, from, to, t_now_s, wait, tof)
+}
+
+/// [`estimate_hop`] against any view of the network.
+pub fn estimate_hop_in(
+    view: &dyn NetworkView,
+    mu: f64,
+    from: usize,
+    to: usize,
+    t_now_s: f64,
+    wait: Timing,
+    tof: Timing,
+) -> Result<(f64, f64), AstroError> {
+    let (th_from, a_from) = view.phase_and_a(from, t_now_s)?;
+    let (th_to, a_to) = view.phase_and_a(to, t_now_s)?;
+    let tof_s = match tof {
+        Timing::Seconds(s) => s,
+        Timing::Hohmann => hohmann_tof_s(a_from, a_to, mu),
+    };
+    let wait_s = match wait {
+        Timing::Seconds(s) => s,
+        Timing::Hohmann => phasing_wait_s(
+            th_from,
+            mean_motion_rad_s(a_from, mu),
+            th_to,
+            mean_motion_rad_s(a_to, mu),
+            tof_s,
+        )?,
+    };
+    Ok((wait_s, tof_s))
+}
+
+fn check_refs(scn: &Scenario) -> Result<(), EngineError> {
+    let n = scn.stations.len();
+    for p in &scn.payloads {
+        if p.at >= n || p.ops.iter().any(|o| o.target >= n || o.from.is_some_and(|f| f >= n)) {
+            return Err(EngineError::BadReference(format!(
+                "payload {} refers to a station that does not exist",
+                p.name
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A copy of `scn` in which every estimated wait and tof is replaced by its value,
+/// applied per payload in sequence from the stations' phases at the payload's current time.
+pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
+    check_refs(scn)?;
+    let mut out = scn.clone();
+    for p in &mut out.payloads {
+        let mut at = p.at;
+        let mut t_s = 0.0;
+        for (k, op) in p.ops.iter_mut().enumerate() {
+            let (wait_s, tof_s) = estimate_hop(scn, at, op.target, t_s, op.wait, op.tof)
+                .map_err(|source| EngineError::Estimate { payload: p.name.clone(), op: k + 1, source })?;
+            op.wait = Timing::Seconds(wait_s);
+            op.tof = Timing::Seconds(tof_s);
+            t_s += wait_s + tof_s;
+            at = op.target;
+        }
+    }
+    Ok(out)
+}
+
+/// How payloads in the same direction share the network (thesis 6.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrafficMode {
+    /// The next payload leaves once the previous one reached the far end.
+    Staggered,
+    /// The next payload leaves once the previous one reached the second station.
+    Simultaneous,
+}
+
+/// A two-way traffic of payloads through the chain of stations between two ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrafficSpec {
+    /// Staggered or simultaneous.
+    pub mode: TrafficMode,
+    /// Payloads raised from `from` to `to`.
+    pub raise: usize,
+    /// Payloads lowered from `to` back to `from`.
+    pub descend: usize,
+    /// Mass of each payload, kg.
+    pub mass_kg: f64,
+    /// One end of the chain (where raised payloads start).
+    pub from: usize,
+    /// The other end (where lowered payloads start).
+    pub to: usize,
+    /// Name prefix of raised payloads (numbered from 1).
+    pub raise_prefix: String,
+    /// Name prefix of lowered payloads.
+    pub descend_prefix: String,
+}
+
+/// The chain of stations from `from` to `to`: every station whose initial semi-major
+/// axis lies between the two ends, ordered from `from` toward `to`.
+pub fn chain(scn: &Scenario, from: usize, to: usize) -> Vec<usize> {
+    let a = |s: usize| scn.stations[s].elements.a_km;
+    let (lo, hi) = (a(from).min(a(to)), a(from).max(a(to)));
+    let mut ids: Vec<usize> =
+        (0..scn.stations.len()).filter(|&s| a(s) >= lo && a(s) <= hi).collect();
+    ids.sort_by(|&x, &y| a(x).total_cmp(&a(y)));
+    if a(from) > a(to) {
+        ids.reverse();
+    }
+    ids
+}
+
+/// Payloads for `spec`, every hop Hohmann-estimated with all waits and tofs resolved:
+/// raised payloads first, then lowered ones, each queue starting at t = 0.
+pub fn generate_traffic(scn: &Scenario, spec: &TrafficSpec) -> Result<Vec<PayloadSpec>, EngineError> {
+    generate_traffic_in(scn, &InitialNetwork(scn), spec)
+}
+
+/// [`generate_traffic`] against any view of the network.
+pub fn generate_traffic_in(
+    scn: &Scenario,
+    view: &dyn NetworkView,
+    spec: &TrafficSpec,
+) -> Result<Vec<PayloadSpec>, EngineError> {
+    let n = scn.stations.len();
+    if spec.from >= n || spec.to >= n {
+        return Err(EngineError::BadReference("traffic end station does not exist".into()));
+    }
+    if spec.from == spec.to {
+        return Err(EngineError::BadReference("traffic needs two different end stations".into()));
+    }
+    let up = chain(scn, spec.from, spec.to);
+    let down: Vec<usize> = up.iter().rev().copied().collect();
+    let mut out = Vec::new();
+    for (route, count, prefix) in
+        [(&up, spec.raise, &spec.raise_prefix), (&down, spec.descend, &spec.descend_prefix)]
+    {
+        let mut release_s = 0.0;
+        for k in 0..count {
+            let name = format!("{prefix}{}", k + 1);
+            let mut ops = Vec::new();
+            let mut t_s = release_s;
+            let mut since_attach_s = release_s;
+            let mut second_arrival_s = release_s;
+            for (hop, pair) in route.windows(2).enumerate() {
+                let (wait_s, tof_s) =
+                    estimate_hop_in(view, scn.settings.mu_km3_s2, pair[0], pair[1], t_s, Timing::Hohmann, Timing::Hohmann)
+                        .map_err(|source| EngineError::Estimate { payload: name.clone(), op: hop + 1, source })?;
+                ops.push(Operation::new(
+                    pair[1],
+                    Timing::Seconds(since_attach_s + wait_s),
+                    Timing::Seconds(tof_s),
+                ));
+                t_s += wait_s + tof_s;
+                since_attach_s = 0.0;
+                if hop == 0 {
+                    second_arrival_s = t_s;
+                }
+            }
+            release_s = match spec.mode {
+                TrafficMode::Staggered => t_s,
+                TrafficMode::Simultaneous => second_arrival_s,
+            };
+            out.push(PayloadSpec { name, mass_kg: spec.mass_kg, at: route[0], ops });
+        }
+    }
+    Ok(out)
+}

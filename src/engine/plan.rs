@@ -1,0 +1,224 @@
+//! The event graph: events of a resolved scenario in time order, what each depends on,
+//! and its strongly connected components in topological order.
+
+use super::error::EngineError;
+use super::scenario::{Scenario, Timing};
+use petgraph::graph::DiGraph;
+use serde::{Deserialize, Serialize};
+
+/// Ejection or attachment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EventKind {
+    /// A payload leaves a station.
+    Ejection,
+    /// A payload is caught by a station.
+    Attachment,
+}
+
+/// One event of the mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Ejection or attachment.
+    pub kind: EventKind,
+    /// Time, s.
+    pub time_s: f64,
+    /// Payload index.
+    pub payload: usize,
+    /// Operation index within the payload, from 0.
+    pub op: usize,
+    /// Station where the event happens.
+    pub station: usize,
+    /// The other end: target of an ejection, origin of an attachment.
+    pub other: usize,
+    /// Time of flight of the operation, s.
+    pub tof_s: f64,
+    /// The matching attachment (of an ejection) or ejection (of an attachment).
+    pub partner: usize,
+    /// Previous event at the same station, if any.
+    pub prev_at_station: Option<usize>,
+    /// Station mass (with attached payloads) just before the event, kg.
+    pub station_mass_before_kg: f64,
+    /// Station mass just after the event, kg.
+    pub station_mass_after_kg: f64,
+}
+
+/// A strongly connected component of the event graph.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Component {
+    /// Event indices, in time order.
+    pub events: Vec<usize>,
+    /// Whether the events depend on each other in a cycle.
+    pub cyclic: bool,
+}
+
+/// Events in time order plus their components in an order that respects dependencies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EventGraph {
+    /// All events, in time order (ties: payload declaration order, then operation order).
+    pub events: Vec<Event>,
+    /// Components in topological order.
+    pub components: Vec<Component>,
+    /// For each event, the last event before it at each station is found through
+    /// `prev_at_station`; for each station, its last event overall.
+    pub last_at_station: Vec<Option<usize>>,
+}
+
+impl EventGraph {
+    /// The event that the target position of ejection `e` depends on: the last event at
+    /// the target station before the arrival.
+    pub fn target_dependency(&self, e: usize) -> Option<usize> {
+        self.events[self.events[e].partner].prev_at_station
+    }
+
+    /// Number of components that needed iteration.
+    pub fn cyclic_components(&self) -> usize {
+        self.components.iter().filter(|c| c.cyclic).count()
+    }
+}
+
+/// Checks a resolved scenario and builds its event graph.
+pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
+    let n_st = scn.stations.len();
+    let st_name = |s: usize| scn.stations[s].name.clone();
+    // (time, payload, sequence) for each raw event, plus its fields.
+    struct Raw {
+        time_s: f64,
+        payload: usize,
+        seq: usize,
+        kind: EventKind,
+        op: usize,
+        station: usize,
+        other: usize,
+        tof_s: f64,
+        mass_kg: f64,
+    }
+    let mut raw = Vec::new();
+    for (pi, p) in scn.payloads.iter().enumerate() {
+        if p.at >= n_st {
+            return Err(EngineError::BadReference(format!("payload {} starts on a station that does not exist", p.name)));
+        }
+        if !(p.mass_kg > 0.0) || !p.mass_kg.is_finite() {
+            return Err(EngineError::BadReference(format!("payload {} must have a positive mass", p.name)));
+        }
+        let mut at = p.at;
+        let mut t_s = 0.0;
+        for (k, op) in p.ops.iter().enumerate() {
+            if op.target >= n_st {
+                return Err(EngineError::BadReference(format!(
+                    "payload {} operation {} targets a station that does not exist",
+                    p.name,
+                    k + 1
+                )));
+            }
+            if let Some(from) = op.from
+                && from != at
+            {
+                return Err(EngineError::NotOnStation {
+                    payload: p.name.clone(),
+                    op: k + 1,
+                    stated: if from < n_st { st_name(from) } else { format!("#{from}") },
+                    actual: st_name(at),
+                });
+            }
+            if op.target == at {
+                return Err(EngineError::TargetIsOrigin { payload: p.name.clone(), op: k + 1, station: st_name(at) });
+            }
+            let (Timing::Seconds(wait_s), Timing::Seconds(tof_s)) = (op.wait, op.tof) else {
+                return Err(EngineError::BadReference(format!(
+                    "payload {} operation {} still has an estimated time: run the estimator first",
+                    p.name,
+                    k + 1
+                )));
+            };
+            if !(wait_s >= 0.0) || !wait_s.is_finite() {
+                return Err(EngineError::NegativeWait { payload: p.name.clone(), op: k + 1, wait_s });
+            }
+            if !(tof_s > 0.0) || !tof_s.is_finite() {
+                return Err(EngineError::NonPositiveTof { payload: p.name.clone(), op: k + 1, tof_s });
+            }
+            t_s += wait_s;
+            raw.push(Raw { time_s: t_s, payload: pi, seq: 2 * k, kind: EventKind::Ejection, op: k, station: at, other: op.target, tof_s, mass_kg: p.mass_kg });
+            t_s += tof_s;
+            raw.push(Raw { time_s: t_s, payload: pi, seq: 2 * k + 1, kind: EventKind::Attachment, op: k, station: op.target, other: at, tof_s, mass_kg: p.mass_kg });
+            at = op.target;
+        }
+    }
+    raw.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.payload.cmp(&b.payload)).then(a.seq.cmp(&b.seq)));
+
+    // Station masses: own mass plus the payloads that start on it, updated event by event.
+    let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
+    for p in &scn.payloads {
+        mass_kg[p.at] += p.mass_kg;
+    }
+    let mut last_at_station: Vec<Option<usize>> = vec![None; n_st];
+    let mut events = Vec::with_capacity(raw.len());
+    let mut open_ejection: Vec<Option<usize>> = vec![None; scn.payloads.len()];
+    for (idx, r) in raw.iter().enumerate() {
+        let before = mass_kg[r.station];
+        let after = match r.kind {
+            EventKind::Ejection => before - r.mass_kg,
+            EventKind::Attachment => before + r.mass_kg,
+        };
+        mass_kg[r.station] = after;
+        let partner = match r.kind {
+            EventKind::Ejection => {
+                open_ejection[r.payload] = Some(idx);
+                usize::MAX
+            }
+            EventKind::Attachment => open_ejection[r.payload].take().expect("attachment follows its ejection"),
+        };
+        events.push(Event {
+            kind: r.kind,
+            time_s: r.time_s,
+            payload: r.payload,
+            op: r.op,
+            station: r.station,
+            other: r.other,
+            tof_s: r.tof_s,
+            partner,
+            prev_at_station: last_at_station[r.station],
+            station_mass_before_kg: before,
+            station_mass_after_kg: after,
+        });
+        if r.kind == EventKind::Attachment {
+            events[partner].partner = idx;
+        }
+        last_at_station[r.station] = Some(idx);
+    }
+    for (s, m) in mass_kg.iter().enumerate() {
+        if !(scn.stations[s].mass_kg > 0.0) || !m.is_finite() {
+            return Err(EngineError::BadReference(format!("station {} must have a positive mass", st_name(s))));
+        }
+    }
+
+    // Dependencies: u -> v when v needs u.
+    let mut g = DiGraph::<(), ()>::with_capacity(events.len(), 3 * events.len());
+    let nodes: Vec<_> = (0..events.len()).map(|_| g.add_node(())).collect();
+    for (v, ev) in events.iter().enumerate() {
+        if let Some(u) = ev.prev_at_station {
+            g.add_edge(nodes[u], nodes[v], ());
+        }
+        match ev.kind {
+            EventKind::Attachment => {
+                g.add_edge(nodes[ev.partner], nodes[v], ());
+            }
+            EventKind::Ejection => {
+                if let Some(u) = events[ev.partner].prev_at_station {
+                    g.add_edge(nodes[u], nodes[v], ());
+                }
+            }
+        }
+    }
+    let mut sccs = petgraph::algo::tarjan_scc(&g);
+    sccs.reverse(); // tarjan_scc yields reverse topological order
+    let components = sccs
+        .into_iter()
+        .map(|scc| {
+            let mut ev: Vec<usize> = scc.into_iter().map(|n| n.index()).collect();
+            ev.sort_unstable();
+            Component { cyclic: ev.len() > 1, events: ev }
+        })
+        .collect();
+    Ok(EventGraph { events, components, last_at_station })
+}

@@ -1,0 +1,137 @@
+//! The plain-data description of a mission: network, payloads, operations, settings.
+
+use crate::astro::{Branch, Elements, MU_EARTH_THESIS_KM3_S2};
+use serde::{Deserialize, Serialize};
+
+/// How the Lambert arc of each ejection is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ArcRule {
+    /// Same sense of motion as the payload (the station it leaves).
+    #[default]
+    Prograde,
+    /// Transfer angle <= 180 deg, retrograde if need be.
+    Short,
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Gravitational parameter, km^3/s^2.
+    pub mu_km3_s2: f64,
+    /// Default Lambert arc rule.
+    pub arc: ArcRule,
+    /// Coupling tolerance on target positions, km.
+    pub tolerance_km: f64,
+    /// Largest number of passes over a cyclic component.
+    pub max_iterations: u32,
+    /// Largest acceptable relative speed of a throw or catch, km/s.
+    pub vrel_limit_km_s: Option<f64>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            mu_km3_s2: MU_EARTH_THESIS_KM3_S2,
+            arc: ArcRule::Prograde,
+            tolerance_km: 1e-6,
+            max_iterations: 50,
+            vrel_limit_km_s: None,
+        }
+    }
+}
+
+/// A relay station: its own mass (without payloads) and its initial orbit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StationSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Mass without any payload, kg.
+    pub mass_kg: f64,
+    /// Orbit at t = 0.
+    pub elements: Elements,
+}
+
+/// A wait or a time of flight: given, or left to the Hohmann estimator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Timing {
+    /// A given duration, s.
+    Seconds(f64),
+    /// Estimated (thesis 4.2).
+    Hohmann,
+}
+
+impl Timing {
+    /// The duration if given.
+    pub fn seconds(self) -> Option<f64> {
+        match self {
+            Timing::Seconds(s) => Some(s),
+            Timing::Hohmann => None,
+        }
+    }
+}
+
+/// One operation of a payload: wait, be ejected toward `target`, arrive `tof` later.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Operation {
+    /// Station the plan says the payload leaves from (checked), if stated.
+    pub from: Option<usize>,
+    /// Index of the target station.
+    pub target: usize,
+    /// Wait counted from the previous attachment (or t = 0).
+    pub wait: Timing,
+    /// Time of flight.
+    pub tof: Timing,
+    /// Arc rule for this operation, overriding the settings.
+    pub arc: Option<ArcRule>,
+    /// Full revolutions of the transfer arc.
+    pub revs: u32,
+    /// Branch of a multi-revolution arc.
+    pub branch: Branch,
+}
+
+impl Operation {
+    /// A zero-revolution operation with the default arc rule.
+    pub fn new(target: usize, wait: Timing, tof: Timing) -> Self {
+        Self { from: None, target, wait, tof, arc: None, revs: 0, branch: Branch::Left }
+    }
+}
+
+/// A payload: mass, the station it starts on, and its operations in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PayloadSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Index of the station it is attached to at t = 0.
+    pub at: usize,
+    /// Operations in order.
+    pub ops: Vec<Operation>,
+}
+
+/// A whole mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Scenario {
+    /// Solver settings.
+    pub settings: Settings,
+    /// Stations; payloads and operations refer to them by index.
+    pub stations: Vec<StationSpec>,
+    /// Payloads, in declaration order (which breaks ties between simultaneous events).
+    pub payloads: Vec<PayloadSpec>,
+}
+
+impl Scenario {
+    /// Index of the station named `name`.
+    pub fn station_index(&self, name: &str) -> Option<usize> {
+        self.stations.iter().position(|s| s.name == name)
+    }
+
+    /// Whether every wait and tof is given.
+    pub fn is_resolved(&self) -> bool {
+        self.payloads.iter().flat_map(|p| &p.ops).all(|o| {
+            matches!(o.wait, Timing::Seconds(_)) && matches!(o.tof, Timing::Seconds(_))
+        })
+    }
+}

@@ -1,0 +1,158 @@
+//! What a solved mission holds: every event, every station's start and end, the costs
+//! of thesis 6.4 and the convergence record.
+
+use super::plan::EventKind;
+use crate::astro::{Elements, State, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Shape and energy of an orbit, as the station reports list them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OrbitSummary {
+    /// Semi-major axis, km.
+    pub a_km: f64,
+    /// Eccentricity.
+    pub e: f64,
+    /// Specific energy -mu / (2 a), km^2/s^2.
+    pub xi_km2_s2: f64,
+    /// Periapsis radius, km.
+    pub rp_km: f64,
+    /// Apoapsis radius, km.
+    pub ra_km: f64,
+}
+
+impl OrbitSummary {
+    /// The summary of classical elements.
+    pub fn of(el: &Elements, mu_km3_s2: f64) -> Self {
+        Self { a_km: el.a_km, e: el.e, xi_km2_s2: el.xi_km2_s2(mu_km3_s2), rp_km: el.rp_km(), ra_km: el.ra_km() }
+    }
+}
+
+/// One solved event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EventRecord {
+    /// Ejection or attachment.
+    pub kind: EventKind,
+    /// Time, s.
+    pub time_s: f64,
+    /// Payload index.
+    pub payload: usize,
+    /// Operation index within the payload, from 0.
+    pub op: usize,
+    /// Station where it happens.
+    pub station: usize,
+    /// Target of an ejection, origin of an attachment.
+    pub other: usize,
+    /// Station state just before.
+    pub station_before: State,
+    /// Station state just after.
+    pub station_after: State,
+    /// Payload velocity just before, km/s.
+    pub payload_v_before_km_s: Vec3,
+    /// Payload velocity just after, km/s.
+    pub payload_v_after_km_s: Vec3,
+    /// Station mass (with attached payloads) before, kg.
+    pub station_mass_before_kg: f64,
+    /// Station mass after, kg.
+    pub station_mass_after_kg: f64,
+    /// Payload mass, kg.
+    pub payload_mass_kg: f64,
+    /// Station osculating elements before.
+    pub before: OrbitSummary,
+    /// Station osculating elements after.
+    pub after: OrbitSummary,
+    /// Relative speed of the throw or catch, km/s.
+    pub v_rel_km_s: f64,
+    /// Velocity change of the payload (ejections), km/s.
+    pub delta_v_km_s: Option<f64>,
+    /// Distance between the payload's propagated arc and the station (attachments), km.
+    pub miss_km: Option<f64>,
+    /// Closest approach to the centre on the arc that starts here (ejections), km.
+    pub arc_min_radius_km: Option<f64>,
+    /// Transfer angle of the arc that starts here (ejections), rad.
+    pub transfer_angle_rad: Option<f64>,
+}
+
+/// A station's start and end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StationReport {
+    /// Elements at t = 0.
+    pub initial: OrbitSummary,
+    /// Elements just after its last event.
+    pub final_: OrbitSummary,
+    /// State at the mission time.
+    pub final_state: State,
+}
+
+/// The three network degradation costs of thesis 6.4.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Costs {
+    /// sqrt(sum (xi_f - xi_0)^2), km^2/s^2.
+    pub energy_km2_s2: f64,
+    /// sqrt(sum (e_f - e_0)^2).
+    pub eccentricity: f64,
+    /// sqrt(sum (rp_f - rp_0)^2 + (ra_f - ra_0)^2), km.
+    pub apsis_km: f64,
+}
+
+/// How the coupled solve went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Convergence {
+    /// Largest number of passes over any component (1 if acyclic).
+    pub iterations: u32,
+    /// Largest target-position change in each pass, km (empty if acyclic).
+    pub residual_history_km: Vec<f64>,
+    /// Final largest residual, km.
+    pub max_residual_km: f64,
+    /// Largest distance between a payload's propagated arc and its station at arrival, km.
+    pub max_miss_km: f64,
+    /// Number of components that needed iteration.
+    pub cyclic_components: usize,
+    /// Events in each cyclic component (indices into `Solution::events`).
+    pub cycles: Vec<Vec<usize>>,
+}
+
+/// One Kepler segment of a body's trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// Start time, s.
+    pub t0_s: f64,
+    /// End time, s.
+    pub t1_s: f64,
+    /// State at `t0_s`.
+    pub start: State,
+}
+
+/// A solved mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// Events in time order.
+    pub events: Vec<EventRecord>,
+    /// One report per station, in scenario order.
+    pub stations: Vec<StationReport>,
+    /// Network costs.
+    pub costs: Costs,
+    /// Time of the last event, s.
+    pub mission_time_s: f64,
+    /// Convergence record.
+    pub convergence: Convergence,
+    /// Each station's trajectory as Kepler segments up to the mission time.
+    pub station_segments: Vec<Vec<Segment>>,
+    /// Each payload's free flights, one segment per operation.
+    pub payload_arcs: Vec<Vec<Segment>>,
+    /// Gravitational parameter used, km^3/s^2.
+    pub mu_km3_s2: f64,
+}
+
+impl Solution {
+    /// Largest relative speed over all events, km/s.
+    pub fn max_v_rel_km_s(&self) -> f64 {
+        self.events.iter().map(|e| e.v_rel_km_s).fold(0.0, f64::max)
+    }
+
+    /// State of station `s` at time `t_s` (0 <= t_s <= mission time).
+    pub fn station_state_at(&self, s: usize, t_s: f64) -> Result<State, crate::astro::AstroError> {
+        let segs = &self.station_segments[s];
+        let seg = segs.iter().rev().find(|g| g.t0_s <= t_s).unwrap_or(&segs[0]);
+        crate::astro::propagate(&seg.start, t_s - seg.t0_s, self.mu_km3_s2)
+    }
+}

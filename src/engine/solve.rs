@@ -1,0 +1,323 @@
+//! The coupled solver: components of the event graph in topological order, acyclic ones
+//! in one exact pass, cyclic ones iterated to the tolerance within themselves.
+
+use super::error::EngineError;
+use super::estimate::estimate;
+use super::plan::{EventGraph, EventKind, build_graph};
+use super::scenario::{ArcRule, Scenario};
+use super::solution::{Convergence, Costs, EventRecord, OrbitSummary, Segment, Solution, StationReport};
+use crate::astro::{
+    self, ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state,
+    kepler::min_radius_on_arc_km, solve_lambert, state_to_elements,
+};
+
+/// Estimates whatever the scenario leaves to the estimator, then solves it.
+pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
+    solve(&estimate(scn)?)
+}
+
+/// Solves a scenario whose waits and tofs are all given.
+pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
+    let s = &scn.settings;
+    if !(s.mu_km3_s2 > 0.0) || !s.mu_km3_s2.is_finite() {
+        return Err(EngineError::Settings(format!("mu must be positive, got {}", s.mu_km3_s2)));
+    }
+    if !(s.tolerance_km > 0.0) || !s.tolerance_km.is_finite() {
+        return Err(EngineError::Settings(format!("tolerance must be positive, got {} km", s.tolerance_km)));
+    }
+    if s.max_iterations == 0 {
+        return Err(EngineError::Settings("max_iterations must be at least 1".into()));
+    }
+    let graph = build_graph(scn)?;
+    Solver::new(scn, &graph)?.run()
+}
+
+/// Working state of one solve.
+struct Solver<'a> {
+    scn: &'a Scenario,
+    g: &'a EventGraph,
+    mu: f64,
+    initial: Vec<State>,
+    before: Vec<State>,
+    after: Vec<Option<State>>,
+    /// Payload state just after an ejection (indexed by the ejection).
+    departure: Vec<State>,
+    /// Payload state at arrival (indexed by the attachment).
+    arrival: Vec<State>,
+    /// Target position an ejection aimed at (indexed by the ejection).
+    aimed: Vec<Vec3>,
+    transfer_angle: Vec<f64>,
+}
+
+impl<'a> Solver<'a> {
+    fn new(scn: &'a Scenario, g: &'a EventGraph) -> Result<Self, EngineError> {
+        let mu = scn.settings.mu_km3_s2;
+        let initial = scn
+            .stations
+            .iter()
+            .map(|s| {
+                elements_to_state(&s.elements, mu)
+                    .map_err(|source| EngineError::Station { station: s.name.clone(), source })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = g.events.len();
+        let zero = State { r_km: Vec3::zeros(), v_km_s: Vec3::zeros() };
+        Ok(Self {
+            scn,
+            g,
+            mu,
+            initial,
+            before: vec![zero; n],
+            after: vec![None; n],
+            departure: vec![zero; n],
+            arrival: vec![zero; n],
+            aimed: vec![Vec3::zeros(); n],
+            transfer_angle: vec![0.0; n],
+        })
+    }
+
+    fn transfer_error(&self, e: usize, source: AstroError) -> EngineError {
+        let ev = &self.g.events[e];
+        EngineError::Transfer {
+            payload: self.scn.payloads[ev.payload].name.clone(),
+            op: ev.op + 1,
+            time_s: ev.time_s,
+            source,
+        }
+    }
+
+    /// State of `station` at `t_s` given that `prev` is its last event before then. If
+    /// `prev` is not solved yet (first pass of a cycle), the nearest solved earlier event
+    /// is used: the guess the iteration starts from.
+    fn station_at(&self, station: usize, mut prev: Option<usize>, t_s: f64) -> Result<State, AstroError> {
+        loop {
+            match prev {
+                None => return astro::propagate(&self.initial[station], t_s, self.mu),
+                Some(p) => match &self.after[p] {
+                    Some(st) => return astro::propagate(st, t_s - self.g.events[p].time_s, self.mu),
+                    None => prev = self.g.events[p].prev_at_station,
+                },
+            }
+        }
+    }
+
+    fn target_position(&self, e: usize) -> Result<Vec3, AstroError> {
+        let ev = &self.g.events[e];
+        let arrival = &self.g.events[ev.partner];
+        Ok(self.station_at(ev.other, arrival.prev_at_station, arrival.time_s)?.r_km)
+    }
+
+    fn eval(&mut self, e: usize) -> Result<(), AstroError> {
+        let ev = &self.g.events[e];
+        let before = self.station_at(ev.station, ev.prev_at_station, ev.time_s)?;
+        let m_p = self.scn.payloads[ev.payload].mass_kg;
+        match ev.kind {
+            EventKind::Ejection => {
+                let target = self.target_position(e)?;
+                let op = &self.scn.payloads[ev.payload].ops[ev.op];
+                let h = before.r_km.cross(&before.v_km_s);
+                let direction = match op.arc.unwrap_or(self.scn.settings.arc) {
+                    ArcRule::Prograde => ArcDirection::Prograde(h),
+                    ArcRule::Short => ArcDirection::Short { plane: Some(h) },
+                };
+                let sol = solve_lambert(&LambertProblem {
+                    r1_km: before.r_km,
+                    r2_km: target,
+                    tof_s: ev.tof_s,
+                    mu_km3_s2: self.mu,
+                    direction,
+                    revs: op.revs,
+                    branch: op.branch,
+                })?;
+                let m_s = ev.station_mass_after_kg;
+                let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
+                self.after[e] = Some(State { r_km: before.r_km, v_km_s: v_s });
+                self.departure[e] = State { r_km: before.r_km, v_km_s: sol.v1_km_s };
+                self.aimed[e] = target;
+                self.transfer_angle[e] = sol.transfer_angle_rad;
+            }
+            EventKind::Attachment => {
+                let arr = astro::propagate(&self.departure[ev.partner], ev.tof_s, self.mu)?;
+                let m_s = ev.station_mass_before_kg;
+                let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
+                self.after[e] = Some(State { r_km: before.r_km, v_km_s: v });
+                self.arrival[e] = arr;
+            }
+        }
+        self.before[e] = before;
+        Ok(())
+    }
+
+    fn run(mut self) -> Result<Solution, EngineError> {
+        let tol = self.scn.settings.tolerance_km;
+        let max_it = self.scn.settings.max_iterations;
+        let mut iterations = 1u32;
+        let mut history: Vec<f64> = Vec::new();
+        let mut max_residual: f64 = 0.0;
+        let mut cycles = Vec::new();
+        for comp in &self.g.components {
+            if !comp.cyclic {
+                let e = comp.events[0];
+                self.eval(e).map_err(|err| self.transfer_error(e, err))?;
+                continue;
+            }
+            cycles.push(comp.events.clone());
+            let mut converged = false;
+            let mut residual = f64::INFINITY;
+            let mut pass = 0u32;
+            while pass < max_it {
+                pass += 1;
+                for &e in &comp.events {
+                    self.eval(e).map_err(|err| self.transfer_error(e, err))?;
+                }
+                residual = 0.0;
+                for &e in &comp.events {
+                    if self.g.events[e].kind == EventKind::Ejection {
+                        let now = self.target_position(e).map_err(|err| self.transfer_error(e, err))?;
+                        residual = residual.max((now - self.aimed[e]).norm());
+                    }
+                }
+                let k = pass as usize - 1;
+                if history.len() <= k {
+                    history.push(residual);
+                } else {
+                    history[k] = history[k].max(residual);
+                }
+                if residual <= tol {
+                    converged = true;
+                    break;
+                }
+            }
+            if !converged {
+                return Err(EngineError::NoConvergence {
+                    events: comp.events.iter().map(|&e| self.describe(e)).collect(),
+                    iterations: pass,
+                    residual_km: residual,
+                    tolerance_km: tol,
+                });
+            }
+            iterations = iterations.max(pass);
+            max_residual = max_residual.max(residual);
+        }
+        self.finish(iterations, history, max_residual, cycles)
+    }
+
+    fn describe(&self, e: usize) -> String {
+        let ev = &self.g.events[e];
+        let p = &self.scn.payloads[ev.payload].name;
+        let st = &self.scn.stations;
+        match ev.kind {
+            EventKind::Ejection => format!("{p} leaves {} at t = {} s", st[ev.station].name, ev.time_s),
+            EventKind::Attachment => format!("{p} reaches {} at t = {} s", st[ev.station].name, ev.time_s),
+        }
+    }
+
+    fn finish(
+        self,
+        iterations: u32,
+        residual_history_km: Vec<f64>,
+        max_residual_km: f64,
+        cycles: Vec<Vec<usize>>,
+    ) -> Result<Solution, EngineError> {
+        let mu = self.mu;
+        let g = self.g;
+        let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
+            let el = state_to_elements(s, mu).map_err(|err| self.transfer_error(e, err))?;
+            Ok(OrbitSummary::of(&el, mu))
+        };
+        let mut events = Vec::with_capacity(g.events.len());
+        let mut max_miss: f64 = 0.0;
+        let mut payload_arcs = vec![Vec::new(); self.scn.payloads.len()];
+        for (e, ev) in g.events.iter().enumerate() {
+            let before = self.before[e];
+            let after = self.after[e].expect("every event is solved");
+            let (pv_before, pv_after, v_rel, delta_v, miss, min_r, angle) = match ev.kind {
+                EventKind::Ejection => {
+                    let v1 = self.departure[e].v_km_s;
+                    let dv = (v1 - before.v_km_s).norm();
+                    let min_r = min_radius_on_arc_km(&self.departure[e], ev.tof_s, mu)
+                        .map_err(|err| self.transfer_error(e, err))?;
+                    payload_arcs[ev.payload].push(Segment {
+                        t0_s: ev.time_s,
+                        t1_s: ev.time_s + ev.tof_s,
+                        start: self.departure[e],
+                    });
+                    (before.v_km_s, v1, dv, Some(dv), None, Some(min_r), Some(self.transfer_angle[e]))
+                }
+                EventKind::Attachment => {
+                    let arr = self.arrival[e];
+                    let miss = (arr.r_km - before.r_km).norm();
+                    max_miss = max_miss.max(miss);
+                    (arr.v_km_s, after.v_km_s, (after.v_km_s - arr.v_km_s).norm(), None, Some(miss), None, None)
+                }
+            };
+            events.push(EventRecord {
+                kind: ev.kind,
+                time_s: ev.time_s,
+                payload: ev.payload,
+                op: ev.op,
+                station: ev.station,
+                other: ev.other,
+                station_before: before,
+                station_after: after,
+                payload_v_before_km_s: pv_before,
+                payload_v_after_km_s: pv_after,
+                station_mass_before_kg: ev.station_mass_before_kg,
+                station_mass_after_kg: ev.station_mass_after_kg,
+                payload_mass_kg: self.scn.payloads[ev.payload].mass_kg,
+                before: summary(&before, e)?,
+                after: summary(&after, e)?,
+                v_rel_km_s: v_rel,
+                delta_v_km_s: delta_v,
+                miss_km: miss,
+                arc_min_radius_km: min_r,
+                transfer_angle_rad: angle,
+            });
+        }
+        let mission_time_s = g.events.last().map_or(0.0, |e| e.time_s);
+        let mut stations = Vec::with_capacity(self.scn.stations.len());
+        let mut station_segments = vec![Vec::new(); self.scn.stations.len()];
+        let mut costs_sq = [0.0f64; 3];
+        for (s, spec) in self.scn.stations.iter().enumerate() {
+            let initial = OrbitSummary::of(&spec.elements, mu);
+            let segs = &mut station_segments[s];
+            segs.push(Segment { t0_s: 0.0, t1_s: mission_time_s, start: self.initial[s] });
+            for (e, ev) in g.events.iter().enumerate().filter(|(_, ev)| ev.station == s) {
+                segs.last_mut().expect("starts non-empty").t1_s = ev.time_s;
+                segs.push(Segment { t0_s: ev.time_s, t1_s: mission_time_s, start: events[e].station_after });
+            }
+            let last = *segs.last().expect("starts non-empty");
+            let final_ = match g.last_at_station[s] {
+                Some(e) => events[e].after,
+                None => initial,
+            };
+            let final_state = astro::propagate(&last.start, mission_time_s - last.t0_s, mu)
+                .map_err(|source| EngineError::Station { station: spec.name.clone(), source })?;
+            costs_sq[0] += (final_.xi_km2_s2 - initial.xi_km2_s2).powi(2);
+            costs_sq[1] += (final_.e - initial.e).powi(2);
+            costs_sq[2] += (final_.rp_km - initial.rp_km).powi(2) + (final_.ra_km - initial.ra_km).powi(2);
+            stations.push(StationReport { initial, final_, final_state });
+        }
+        Ok(Solution {
+            events,
+            stations,
+            costs: Costs {
+                energy_km2_s2: costs_sq[0].sqrt(),
+                eccentricity: costs_sq[1].sqrt(),
+                apsis_km: costs_sq[2].sqrt(),
+            },
+            mission_time_s,
+            convergence: Convergence {
+                iterations,
+                residual_history_km,
+                max_residual_km,
+                max_miss_km: max_miss,
+                cyclic_components: cycles.len(),
+                cycles,
+            },
+            station_segments,
+            payload_arcs,
+            mu_km3_s2: mu,
+        })
+    }
+}
