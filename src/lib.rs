@@ -3,5 +3,8 @@
 //! The crate follows a staged pipeline: `astro` (two-body physics), `engine` (scenario,
 //! estimator, event graph and coupled solver), then the language and the front ends.
 
+// `!(x > 0.0)` is written on purpose throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod astro;
 pub mod engine;

@@ -34,8 +34,14 @@ fn val_kepler_full_period_returns_to_start() {
         let period = el.period_s(MU);
         for k in [1.0, 7.0, -3.0] {
             let s1 = propagate(&s0, k * period, MU).unwrap();
-            assert!((s1.r_km - s0.r_km).norm() < 1e-9 * s0.r_km.norm(), "{el:?} k={k}");
-            assert!((s1.v_km_s - s0.v_km_s).norm() < 1e-9 * s0.v_km_s.norm(), "{el:?}");
+            assert!(
+                (s1.r_km - s0.r_km).norm() < 1e-9 * s0.r_km.norm(),
+                "{el:?} k={k}"
+            );
+            assert!(
+                (s1.v_km_s - s0.v_km_s).norm() < 1e-9 * s0.v_km_s.norm(),
+                "{el:?}"
+            );
         }
     }
 }
@@ -45,12 +51,19 @@ fn val_kepler_circular_motion_is_analytic() {
     // A circular orbit moves at constant angular rate n = sqrt(mu/a^3).
     for &a in &[7000.0, 26869.5, 44782.5] {
         let n = (MU / (a * a * a)).sqrt();
-        let s0 = State { r_km: Vec3::new(a, 0.0, 0.0), v_km_s: Vec3::new(0.0, (MU / a).sqrt(), 0.0) };
+        let s0 = State {
+            r_km: Vec3::new(a, 0.0, 0.0),
+            v_km_s: Vec3::new(0.0, (MU / a).sqrt(), 0.0),
+        };
         for &t in &[1.0, 1000.0, 12345.6, 1.0e6, -5000.0] {
             let s = propagate(&s0, t, MU).unwrap();
             let th = n * t;
             let expect = Vec3::new(a * th.cos(), a * th.sin(), 0.0);
-            assert!((s.r_km - expect).norm() < 1e-9 * a, "a={a} t={t}: {}", (s.r_km - expect).norm());
+            assert!(
+                (s.r_km - expect).norm() < 1e-9 * a,
+                "a={a} t={t}: {}",
+                (s.r_km - expect).norm()
+            );
         }
     }
 }
@@ -83,7 +96,11 @@ fn val_kepler_conserves_energy_and_angular_momentum() {
         let h0 = kepler::angular_momentum_km2_s(&state);
         let h1 = kepler::angular_momentum_km2_s(&s1);
         assert!(rel(e1, e0) < 1e-12, "energy {e0} -> {e1} (dt {dt})");
-        assert!((h1 - h0).norm() < 1e-12 * h0.norm(), "k={k} dt={dt} {state:?} h err {}", (h1 - h0).norm() / h0.norm());
+        assert!(
+            (h1 - h0).norm() < 1e-12 * h0.norm(),
+            "k={k} dt={dt} {state:?} h err {}",
+            (h1 - h0).norm() / h0.norm()
+        );
         // Going back recovers the start.
         let back = propagate(&s1, -dt, MU).unwrap();
         assert!((back.r_km - state.r_km).norm() < 1e-8 * state.r_km.norm());
@@ -95,7 +112,14 @@ fn val_hyperbolic_kepler_matches_hyperbolic_anomaly() {
     // Independent closed form: for a hyperbola, mean anomaly M = e sinh H - H, and
     // r = a (1 - e cosh H) with a < 0 (Vallado sec. 2.2).
     let (a, e) = (-20000.0_f64, 1.8_f64);
-    let el = Elements { a_km: a, e, i_rad: 0.0, raan_rad: 0.0, argp_rad: 0.0, nu_rad: 0.0 };
+    let el = Elements {
+        a_km: a,
+        e,
+        i_rad: 0.0,
+        raan_rad: 0.0,
+        argp_rad: 0.0,
+        nu_rad: 0.0,
+    };
     let s0 = elements_to_state(&el, MU).unwrap();
     let n = (MU / (-a).powi(3)).sqrt();
     for &h in &[0.3_f64, 1.0, 2.5, -1.5] {
@@ -123,7 +147,10 @@ fn val_elements_round_trip_all_shapes() {
         let s = elements_to_state(&el, MU).unwrap();
         let back = state_to_elements(&s, MU).unwrap();
         let s2 = elements_to_state(&back, MU).unwrap();
-        assert!((s2.r_km - s.r_km).norm() < 1e-8 * s.r_km.norm(), "{el:?} -> {back:?}");
+        assert!(
+            (s2.r_km - s.r_km).norm() < 1e-8 * s.r_km.norm(),
+            "{el:?} -> {back:?}"
+        );
         assert!((s2.v_km_s - s.v_km_s).norm() < 1e-8 * s.v_km_s.norm());
         assert!(rel(back.a_km, el.a_km) < 1e-11);
         assert!((back.e - el.e).abs() < 1e-11);
@@ -139,7 +166,10 @@ fn val_elements_round_trip_all_shapes() {
     let el = Elements::circular(8946.5, 45f64.to_radians(), 0.0, 0.0);
     let s = elements_to_state(&el, MU).unwrap();
     assert!((s.r_km.x - s.r_km.y).abs() < 1e-9 && s.r_km.z == 0.0);
-    assert_eq!(state_to_elements(&s, MU).unwrap().shape(), OrbitShape::CircularEquatorial);
+    assert_eq!(
+        state_to_elements(&s, MU).unwrap().shape(),
+        OrbitShape::CircularEquatorial
+    );
 }
 
 fn ang(a: f64, b: f64) -> f64 {
@@ -153,7 +183,11 @@ fn izzo(r1: Vec3, r2: Vec3, tof: f64, long: bool, revs: u32) -> lambert_izzo::La
         r2: r2.into(),
         tof,
         mu: MU,
-        way: if long { lambert_izzo::TransferWay::Long } else { lambert_izzo::TransferWay::Short },
+        way: if long {
+            lambert_izzo::TransferWay::Long
+        } else {
+            lambert_izzo::TransferWay::Short
+        },
         revolutions: if revs == 0 {
             lambert_izzo::RevolutionBudget::SingleOnly
         } else {
@@ -181,7 +215,11 @@ fn val_lambert_matches_lambert_izzo_crate() {
         let r2 = random_point(&mut rng);
         let h = Vec3::z();
         let long = r1.cross(&r2).z < 0.0;
-        let revs = if k % 5 == 0 { rng.random_range(1..4u32) } else { 0 };
+        let revs = if k % 5 == 0 {
+            rng.random_range(1..4u32)
+        } else {
+            0
+        };
         let a_scale = 0.5 * (r1.norm() + r2.norm());
         let period = TAU * (a_scale.powi(3) / MU).sqrt();
         let tof = rng.random_range(0.05..1.5) * period * (1.0 + revs as f64);
@@ -190,22 +228,38 @@ fn val_lambert_matches_lambert_izzo_crate() {
             vec![(Branch::Left, theirs.single.v1)]
         } else {
             match theirs.multi.iter().find(|p| p.n_revs.get() == revs) {
-                Some(p) => vec![(Branch::Left, p.long_period.v1), (Branch::Right, p.short_period.v1)],
+                Some(p) => vec![
+                    (Branch::Left, p.long_period.v1),
+                    (Branch::Right, p.short_period.v1),
+                ],
                 None => {
                     // Izzo says no such solution: so must we.
                     let ours = solve_lambert(&LambertProblem {
-                        r1_km: r1, r2_km: r2, tof_s: tof, mu_km3_s2: MU,
-                        direction: ArcDirection::Prograde(h), revs, branch: Branch::Left,
+                        r1_km: r1,
+                        r2_km: r2,
+                        tof_s: tof,
+                        mu_km3_s2: MU,
+                        direction: ArcDirection::Prograde(h),
+                        revs,
+                        branch: Branch::Left,
                     });
-                    assert!(matches!(ours, Err(AstroError::NoSolutionForRevolutions { .. })), "{ours:?}");
+                    assert!(
+                        matches!(ours, Err(AstroError::NoSolutionForRevolutions { .. })),
+                        "{ours:?}"
+                    );
                     continue;
                 }
             }
         };
         for (branch, v_theirs) in candidates {
             let ours = solve_lambert(&LambertProblem {
-                r1_km: r1, r2_km: r2, tof_s: tof, mu_km3_s2: MU,
-                direction: ArcDirection::Prograde(h), revs, branch,
+                r1_km: r1,
+                r2_km: r2,
+                tof_s: tof,
+                mu_km3_s2: MU,
+                direction: ArcDirection::Prograde(h),
+                revs,
+                branch,
             })
             .unwrap();
             let vt = Vec3::from(v_theirs);
@@ -226,7 +280,11 @@ fn val_lambert_arc_reaches_r2_by_propagation() {
     let mut worst: f64 = 0.0;
     for k in 0..12_000 {
         let r1 = random_point(&mut rng);
-        let h = if k % 3 == 0 { Vec3::z() } else { random_point(&mut rng).normalize() };
+        let h = if k % 3 == 0 {
+            Vec3::z()
+        } else {
+            random_point(&mut rng).normalize()
+        };
         let r2 = match k % 4 {
             // Within 1e-6 rad of 180 deg, or exactly 180 deg (plane from h).
             0 => {
@@ -240,19 +298,38 @@ fn val_lambert_arc_reaches_r2_by_propagation() {
             1 => -r1 * rng.random_range(0.3..3.0),
             _ => random_point(&mut rng),
         };
-        let revs = if k % 7 == 0 { rng.random_range(1..3u32) } else { 0 };
+        let revs = if k % 7 == 0 {
+            rng.random_range(1..3u32)
+        } else {
+            0
+        };
         let a_scale = 0.5 * (r1.norm() + r2.norm());
         let period = TAU * (a_scale.powi(3) / MU).sqrt();
         let tof = rng.random_range(0.1..1.5) * period * (1.0 + revs as f64);
         for branch in [Branch::Left, Branch::Right] {
-            let direction = if k % 2 == 0 { ArcDirection::Prograde(h) } else { ArcDirection::Retrograde(h) };
-            let p = LambertProblem { r1_km: r1, r2_km: r2, tof_s: tof, mu_km3_s2: MU, direction, revs, branch };
+            let direction = if k % 2 == 0 {
+                ArcDirection::Prograde(h)
+            } else {
+                ArcDirection::Retrograde(h)
+            };
+            let p = LambertProblem {
+                r1_km: r1,
+                r2_km: r2,
+                tof_s: tof,
+                mu_km3_s2: MU,
+                direction,
+                revs,
+                branch,
+            };
             let sol = match solve_lambert(&p) {
                 Ok(s) => s,
                 Err(AstroError::NoSolutionForRevolutions { .. }) if revs > 0 => continue,
                 Err(e) => panic!("k={k}: {e} for {p:?}"),
             };
-            let s1 = State { r_km: r1, v_km_s: sol.v1_km_s };
+            let s1 = State {
+                r_km: r1,
+                v_km_s: sol.v1_km_s,
+            };
             let end = propagate(&s1, tof, MU).unwrap();
             let miss = (end.r_km - r2).norm() / r2.norm();
             worst = worst.max(miss);
@@ -289,7 +366,11 @@ fn val_lambert_hohmann_is_exact_half_ellipse() {
     })
     .unwrap();
     let expect = (MU / r1).sqrt() + hohmann_departure_dv_km_s(r1, r2, MU);
-    assert!(rel(sol.v1_km_s.y, expect) < 1e-12, "{} vs {expect}", sol.v1_km_s.y);
+    assert!(
+        rel(sol.v1_km_s.y, expect) < 1e-12,
+        "{} vs {expect}",
+        sol.v1_km_s.y
+    );
     assert!(sol.v1_km_s.x.abs() < 1e-12);
 }
 
@@ -308,13 +389,25 @@ fn val_lambert_impossible_inputs_are_typed_errors() {
         let e = solve_lambert(&LambertProblem { tof_s: tof, ..base });
         assert!(matches!(e, Err(AstroError::NonPositiveTof { .. })), "{e:?}");
     }
-    let e = solve_lambert(&LambertProblem { r2_km: base.r1_km * 1.5, ..base });
+    let e = solve_lambert(&LambertProblem {
+        r2_km: base.r1_km * 1.5,
+        ..base
+    });
     assert_eq!(e, Err(AstroError::CoincidentPoints));
-    let e = solve_lambert(&LambertProblem { r2_km: -base.r1_km, ..base });
+    let e = solve_lambert(&LambertProblem {
+        r2_km: -base.r1_km,
+        ..base
+    });
     assert_eq!(e, Err(AstroError::AntiparallelWithoutPlane));
     let e = solve_lambert(&LambertProblem { revs: 3, ..base });
-    assert!(matches!(e, Err(AstroError::NoSolutionForRevolutions { revs: 3, .. })), "{e:?}");
-    let e = solve_lambert(&LambertProblem { r1_km: Vec3::zeros(), ..base });
+    assert!(
+        matches!(e, Err(AstroError::NoSolutionForRevolutions { revs: 3, .. })),
+        "{e:?}"
+    );
+    let e = solve_lambert(&LambertProblem {
+        r1_km: Vec3::zeros(),
+        ..base
+    });
     assert!(matches!(e, Err(AstroError::InvalidInput(_))));
 }
 
@@ -328,25 +421,59 @@ fn val_hohmann_tofs_thesis_table_2() {
 #[test]
 fn val_spacing_thesis_tables_4_and_6() {
     // Table 4: energy-equispaced 8946.5 .. 44782.5 km (thesis rounds to whole km).
-    let r = space_stations(SpacingStrategy::EqualEnergy { first_km: 8946.5, last_km: 44782.5 }, 5, MU).unwrap();
+    let r = space_stations(
+        SpacingStrategy::EqualEnergy {
+            first_km: 8946.5,
+            last_km: 44782.5,
+        },
+        5,
+        MU,
+    )
+    .unwrap();
     for (got, want) in r.iter().zip([8946.5, 11184.0, 14914.0, 22376.0, 44783.0]) {
         assert!((got - want).abs() < 1.0, "{got} vs {want}");
     }
     // Table 6: equal departure delta-v 0.5 km/s from 8946.5 km.
-    let r = space_stations(SpacingStrategy::EqualDepartureDv { first_km: 8946.5, dv_km_s: 0.5 }, 5, MU).unwrap();
+    let r = space_stations(
+        SpacingStrategy::EqualDepartureDv {
+            first_km: 8946.5,
+            dv_km_s: 0.5,
+        },
+        5,
+        MU,
+    )
+    .unwrap();
     for (got, want) in r.iter().zip([8946.5, 12239.0, 17719.0, 27828.0, 49653.0]) {
         assert!((got - want).abs() < 1.0, "{got} vs {want}");
     }
     for w in r.windows(2) {
         assert!(rel(hohmann_departure_dv_km_s(w[0], w[1], MU), 0.5) < 1e-12);
     }
-    let r = space_stations(SpacingStrategy::EqualRadius { first_km: 8946.5, last_km: 44782.5 }, 5, MU).unwrap();
+    let r = space_stations(
+        SpacingStrategy::EqualRadius {
+            first_km: 8946.5,
+            last_km: 44782.5,
+        },
+        5,
+        MU,
+    )
+    .unwrap();
     // Equal steps of (44782.5 - 8946.5) / 4 = 8959 km. (The thesis's own "equispaced"
     // network, 8946.5, 17913, 26869.5, ..., is k * 8956.5 km but for its first station.)
     for (got, want) in r.iter().zip([8946.5, 17905.5, 26864.5, 35823.5, 44782.5]) {
         assert!((got - want).abs() < 1e-9, "{got} vs {want}");
     }
-    assert!(space_stations(SpacingStrategy::EqualDepartureDv { first_km: 8946.5, dv_km_s: 4.0 }, 5, MU).is_err());
+    assert!(
+        space_stations(
+            SpacingStrategy::EqualDepartureDv {
+                first_km: 8946.5,
+                dv_km_s: 4.0
+            },
+            5,
+            MU
+        )
+        .is_err()
+    );
 }
 
 #[test]

@@ -7,7 +7,10 @@ use relay::astro::{self, MU_EARTH_THESIS_KM3_S2 as MU};
 use relay::engine::*;
 
 fn within(got: f64, want: f64, tol: f64, what: &str) {
-    assert!((got - want).abs() <= tol, "{what}: got {got}, thesis {want}, tolerance {tol}");
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got}, thesis {want}, tolerance {tol}"
+    );
 }
 
 #[test]
@@ -19,12 +22,26 @@ fn val_appendix_mission_matches_thesis_figure_3() {
     let v_rel = [3.1120, 2.4825, 1.8909, 2.0509];
     let e = [0.009462, 0.009547, 0.011407, 0.006841];
     for (k, ev) in sol.events.iter().enumerate() {
-        within(ev.after.a_km, a[k], 0.3, &format!("a after event {}", k + 1));
-        within(ev.v_rel_km_s, v_rel[k], 3e-3, &format!("v_rel of event {}", k + 1));
+        within(
+            ev.after.a_km,
+            a[k],
+            0.3,
+            &format!("a after event {}", k + 1),
+        );
+        within(
+            ev.v_rel_km_s,
+            v_rel[k],
+            3e-3,
+            &format!("v_rel of event {}", k + 1),
+        );
         within(ev.after.e, e[k], 3e-4, &format!("e after event {}", k + 1));
     }
     assert_eq!(sol.convergence.iterations, 1);
-    assert!(sol.convergence.max_miss_km < 1e-6, "miss {}", sol.convergence.max_miss_km);
+    assert!(
+        sol.convergence.max_miss_km < 1e-6,
+        "miss {}",
+        sol.convergence.max_miss_km
+    );
     within(sol.mission_time_s, 11000.0, 0.0, "mission time");
 }
 
@@ -37,7 +54,10 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
     let sol = solve(&section_5_3()).unwrap();
     assert_eq!(sol.events.len(), 10);
     let ev1 = &sol.events[0];
-    assert_eq!((ev1.kind, ev1.payload, ev1.station, ev1.time_s), (EventKind::Ejection, 1, 1, 1800.0));
+    assert_eq!(
+        (ev1.kind, ev1.payload, ev1.station, ev1.time_s),
+        (EventKind::Ejection, 1, 1, 1800.0)
+    );
     let (a2, u2) = (17913.0_f64, 45f64.to_radians());
     let th = u2 + (MU / a2.powi(3)).sqrt() * 1800.0;
     let exact = relay::astro::Vec3::new(a2 * th.cos(), a2 * th.sin(), 0.0);
@@ -45,7 +65,10 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
     within(ev1.after.a_km, 17883.58, 0.3, "a after event 1");
     within(ev1.after.e, 0.003174, 3e-4, "e after event 1");
     let ev4 = &sol.events[3];
-    assert_eq!((ev4.kind, ev4.payload, ev4.station, ev4.time_s), (EventKind::Attachment, 1, 2, 23800.0));
+    assert_eq!(
+        (ev4.kind, ev4.payload, ev4.station, ev4.time_s),
+        (EventKind::Attachment, 1, 2, 23800.0)
+    );
     within(ev4.after.a_km, 26807.73, 0.3, "a after event 4");
     within(ev4.after.e, 0.003499, 3e-4, "e after event 4");
     let log = [
@@ -56,12 +79,22 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
         (76300.0, 2, [20677.264946, -16298.473762]),
     ];
     for (t, s, r) in log {
-        let ev = sol.events.iter().find(|e| e.time_s == t && e.kind == EventKind::Attachment).unwrap();
+        let ev = sol
+            .events
+            .iter()
+            .find(|e| e.time_s == t && e.kind == EventKind::Attachment)
+            .unwrap();
         assert_eq!(ev.station, s);
-        let d = ((ev.station_before.r_km.x - r[0]).powi(2) + (ev.station_before.r_km.y - r[1]).powi(2)).sqrt();
+        let d = ((ev.station_before.r_km.x - r[0]).powi(2)
+            + (ev.station_before.r_km.y - r[1]).powi(2))
+        .sqrt();
         assert!(d < 50.0, "attachment at t={t}: {d} km from the thesis log");
     }
-    assert!(sol.convergence.max_miss_km < 1e-6, "miss {}", sol.convergence.max_miss_km);
+    assert!(
+        sol.convergence.max_miss_km < 1e-6,
+        "miss {}",
+        sol.convergence.max_miss_km
+    );
 }
 
 #[test]
@@ -70,11 +103,20 @@ fn val_section_6_4_base_case() {
     let sol = simulate(&base_case()).unwrap();
     assert_eq!(sol.events.len(), 16);
     for ev in &sol.events {
-        assert!(ev.v_rel_km_s > 0.42 && ev.v_rel_km_s < 0.55, "v_rel {}", ev.v_rel_km_s);
+        assert!(
+            ev.v_rel_km_s > 0.42 && ev.v_rel_km_s < 0.55,
+            "v_rel {}",
+            ev.v_rel_km_s
+        );
     }
     let final_a = [8946.37, 12238.94, 17718.43, 27829.61, 49657.04];
     for (s, want) in final_a.iter().enumerate() {
-        within(sol.stations[s].final_.a_km, *want, 0.3, &format!("final a of S{}", s + 1));
+        within(
+            sol.stations[s].final_.a_km,
+            *want,
+            0.3,
+            &format!("final a of S{}", s + 1),
+        );
     }
     let c = sol.costs;
     within(c.energy_km2_s2, 7.2202e-4, 0.05 * 7.2202e-4, "energy cost");
@@ -91,18 +133,52 @@ fn val_four_payload_missions_thesis_table_17() {
     // (0.05 %) shorter than the thesis prints, with the same schedule otherwise (its
     // costs agree to 4 digits), hence the wider bound there.
     let cases = [
-        (TrafficMode::Staggered, 339204.0, 200.0, [0.00406, 0.01413, 443.48]),
-        (TrafficMode::Simultaneous, 249206.0, 10.0, [0.00438, 0.02178, 874.20]),
+        (
+            TrafficMode::Staggered,
+            339204.0,
+            200.0,
+            [0.00406, 0.01413, 443.48],
+        ),
+        (
+            TrafficMode::Simultaneous,
+            249206.0,
+            10.0,
+            [0.00438, 0.02178, 874.20],
+        ),
     ];
     for (mode, time_s, time_tol, costs) in cases {
         let sol = simulate(&base_network(2, mode, 10.0)).unwrap();
-        within(sol.mission_time_s, time_s, time_tol, &format!("{mode:?} mission time"));
+        within(
+            sol.mission_time_s,
+            time_s,
+            time_tol,
+            &format!("{mode:?} mission time"),
+        );
         let c = sol.costs;
-        within(c.energy_km2_s2, costs[0], 0.05 * costs[0], &format!("{mode:?} energy cost"));
-        within(c.eccentricity, costs[1], 0.05 * costs[1], &format!("{mode:?} eccentricity cost"));
-        within(c.apsis_km, costs[2], 0.05 * costs[2], &format!("{mode:?} apsis cost"));
+        within(
+            c.energy_km2_s2,
+            costs[0],
+            0.05 * costs[0],
+            &format!("{mode:?} energy cost"),
+        );
+        within(
+            c.eccentricity,
+            costs[1],
+            0.05 * costs[1],
+            &format!("{mode:?} eccentricity cost"),
+        );
+        within(
+            c.apsis_km,
+            costs[2],
+            0.05 * costs[2],
+            &format!("{mode:?} apsis cost"),
+        );
         assert_eq!(sol.events.len(), 32);
-        assert!(sol.convergence.max_miss_km < 1e-6, "{mode:?} miss {}", sol.convergence.max_miss_km);
+        assert!(
+            sol.convergence.max_miss_km < 1e-6,
+            "{mode:?} miss {}",
+            sol.convergence.max_miss_km
+        );
     }
 }
 
@@ -118,8 +194,18 @@ fn val_estimator_mission_3_to_5() {
     ];
     let est = estimate(&scn).unwrap();
     let ops = &est.payloads[0].ops;
-    within(ops[0].tof.seconds().unwrap(), 27618.0, 1.0, "first tof (Table 2)");
-    within(ops[1].tof.seconds().unwrap(), 40263.0, 1.0, "second tof (Table 2)");
+    within(
+        ops[0].tof.seconds().unwrap(),
+        27618.0,
+        1.0,
+        "first tof (Table 2)",
+    );
+    within(
+        ops[1].tof.seconds().unwrap(),
+        40263.0,
+        1.0,
+        "second tof (Table 2)",
+    );
     let synodic = |a1: f64, a2: f64| {
         let n = |a: f64| (MU / (a * a * a)).sqrt();
         std::f64::consts::TAU / (n(a1) - n(a2)).abs()
@@ -128,22 +214,45 @@ fn val_estimator_mission_3_to_5() {
     assert!(ops[1].wait.seconds().unwrap() < synodic(35826.0, 44782.5));
     let sol = solve(&est).unwrap();
     let pi = std::f64::consts::PI;
-    let angles: Vec<f64> = sol.events.iter().filter_map(|e| e.transfer_angle_rad).collect();
+    let angles: Vec<f64> = sol
+        .events
+        .iter()
+        .filter_map(|e| e.transfer_angle_rad)
+        .collect();
     assert!((angles[0] - pi).abs() < 1e-9, "first arc {}", angles[0]);
     assert!((angles[1] - pi).abs() < 3e-2, "second arc {}", angles[1]);
     // A Hohmann departure costs what thesis eq. 16 says (10 kg barely moves the station).
     let dv = sol.events[0].delta_v_km_s.unwrap();
-    within(dv, relay::astro::hohmann_departure_dv_km_s(26869.5, 35826.0, MU), 2e-3, "departure dv");
+    within(
+        dv,
+        relay::astro::hohmann_departure_dv_km_s(26869.5, 35826.0, MU),
+        2e-3,
+        "departure dv",
+    );
 }
 
 /// Two payloads crossing between S1 and S2 at overlapping times: each ejection's target
 /// depends on the other's recoil.
 fn crossing() -> Scenario {
     let mut scn = appendix();
-    scn.stations = network(&EQUISPACED_KM, &U_DEG, &[990.0, 900.0, 1000.0, 1000.0, 1000.0]);
+    scn.stations = network(
+        &EQUISPACED_KM,
+        &U_DEG,
+        &[990.0, 900.0, 1000.0, 1000.0, 1000.0],
+    );
     scn.payloads = vec![
-        PayloadSpec { name: "A".into(), mass_kg: 10.0, at: 0, ops: vec![op(1, 100.0, 20000.0)] },
-        PayloadSpec { name: "B".into(), mass_kg: 100.0, at: 1, ops: vec![op(0, 1000.0, 20000.0), op(2, 500.0, 15000.0)] },
+        PayloadSpec {
+            name: "A".into(),
+            mass_kg: 10.0,
+            at: 0,
+            ops: vec![op(1, 100.0, 20000.0)],
+        },
+        PayloadSpec {
+            name: "B".into(),
+            mass_kg: 100.0,
+            at: 1,
+            ops: vec![op(0, 1000.0, 20000.0), op(2, 500.0, 15000.0)],
+        },
     ];
     scn
 }
@@ -160,11 +269,22 @@ fn val_cyclic_mission_converges_and_meets_its_stations() {
     // Kepler propagator and compare with where the station is.
     let mut checked = 0;
     for ev in sol.events.iter().filter(|e| e.kind == EventKind::Ejection) {
-        let arr = sol.events.iter().find(|a| a.kind == EventKind::Attachment && a.payload == ev.payload && a.op == ev.op).unwrap();
-        let dep = relay::astro::State { r_km: ev.station_before.r_km, v_km_s: ev.payload_v_after_km_s };
+        let arr = sol
+            .events
+            .iter()
+            .find(|a| a.kind == EventKind::Attachment && a.payload == ev.payload && a.op == ev.op)
+            .unwrap();
+        let dep = relay::astro::State {
+            r_km: ev.station_before.r_km,
+            v_km_s: ev.payload_v_after_km_s,
+        };
         let end = astro::propagate(&dep, arr.time_s - ev.time_s, MU).unwrap();
         let miss = (end.r_km - arr.station_before.r_km).norm();
-        assert!(miss < 1e-6, "payload {} misses its station by {miss} km", ev.payload);
+        assert!(
+            miss < 1e-6,
+            "payload {} misses its station by {miss} km",
+            ev.payload
+        );
         checked += 1;
     }
     assert_eq!(checked, 3);
@@ -203,17 +323,33 @@ fn val_linear_momentum_conserved_through_every_event() {
             let (before, after) = match ev.kind {
                 EventKind::Ejection => (
                     ev.station_before.v_km_s * ev.station_mass_before_kg,
-                    ev.station_after.v_km_s * ev.station_mass_after_kg + ev.payload_v_after_km_s * mp,
+                    ev.station_after.v_km_s * ev.station_mass_after_kg
+                        + ev.payload_v_after_km_s * mp,
                 ),
                 EventKind::Attachment => (
-                    ev.station_before.v_km_s * ev.station_mass_before_kg + ev.payload_v_before_km_s * mp,
+                    ev.station_before.v_km_s * ev.station_mass_before_kg
+                        + ev.payload_v_before_km_s * mp,
                     ev.station_after.v_km_s * ev.station_mass_after_kg,
                 ),
             };
-            assert!((after - before).norm() <= 1e-12 * before.norm(), "{:e}", (after - before).norm() / before.norm());
+            assert!(
+                (after - before).norm() <= 1e-12 * before.norm(),
+                "{:e}",
+                (after - before).norm() / before.norm()
+            );
             // Mass is conserved too.
-            let m_in = ev.station_mass_before_kg + if ev.kind == EventKind::Attachment { mp } else { 0.0 };
-            let m_out = ev.station_mass_after_kg + if ev.kind == EventKind::Ejection { mp } else { 0.0 };
+            let m_in = ev.station_mass_before_kg
+                + if ev.kind == EventKind::Attachment {
+                    mp
+                } else {
+                    0.0
+                };
+            let m_out = ev.station_mass_after_kg
+                + if ev.kind == EventKind::Ejection {
+                    mp
+                } else {
+                    0.0
+                };
             assert_eq!(m_in, m_out);
         }
     }
@@ -242,27 +378,59 @@ fn val_stations_keep_energy_and_angular_momentum_between_events() {
 fn regress_engine_errors_are_typed() {
     let mut scn = appendix();
     scn.payloads[0].ops[1].from = Some(0);
-    assert!(matches!(solve(&scn), Err(EngineError::NotOnStation { op: 2, .. })));
+    assert!(matches!(
+        solve(&scn),
+        Err(EngineError::NotOnStation { op: 2, .. })
+    ));
     let mut scn = appendix();
     scn.payloads[0].ops[1].target = 3;
-    assert!(matches!(solve(&scn), Err(EngineError::TargetIsOrigin { op: 2, .. })));
+    assert!(matches!(
+        solve(&scn),
+        Err(EngineError::TargetIsOrigin { op: 2, .. })
+    ));
     let mut scn = appendix();
     scn.payloads[0].ops[0].tof = Timing::Seconds(0.0);
-    assert!(matches!(solve(&scn), Err(EngineError::NonPositiveTof { op: 1, .. })));
+    assert!(matches!(
+        solve(&scn),
+        Err(EngineError::NonPositiveTof { op: 1, .. })
+    ));
     let mut scn = appendix();
     scn.payloads[0].ops[0].wait = Timing::Seconds(-1.0);
-    assert!(matches!(solve(&scn), Err(EngineError::NegativeWait { op: 1, .. })));
+    assert!(matches!(
+        solve(&scn),
+        Err(EngineError::NegativeWait { op: 1, .. })
+    ));
     let mut scn = appendix();
     scn.payloads[0].ops[0].revs = 4;
     let err = solve(&scn).unwrap_err();
-    assert!(matches!(err, EngineError::Transfer { op: 1, source: relay::astro::AstroError::NoSolutionForRevolutions { .. }, .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            EngineError::Transfer {
+                op: 1,
+                source: relay::astro::AstroError::NoSolutionForRevolutions { .. },
+                ..
+            }
+        ),
+        "{err}"
+    );
     let mut scn = crossing();
     scn.settings.max_iterations = 2;
     scn.settings.tolerance_km = 1e-12;
     match solve(&scn) {
-        Err(EngineError::NoConvergence { events, iterations: 2, .. }) => {
-            assert!(events.iter().any(|e| e.contains("A leaves S1")), "{events:?}");
-            assert!(events.iter().any(|e| e.contains("B leaves S2")), "{events:?}");
+        Err(EngineError::NoConvergence {
+            events,
+            iterations: 2,
+            ..
+        }) => {
+            assert!(
+                events.iter().any(|e| e.contains("A leaves S1")),
+                "{events:?}"
+            );
+            assert!(
+                events.iter().any(|e| e.contains("B leaves S2")),
+                "{events:?}"
+            );
         }
         other => panic!("{other:?}"),
     }

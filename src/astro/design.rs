@@ -44,8 +44,9 @@ pub fn phasing_wait_s(
     n_b_rad_s: f64,
     tof_s: f64,
 ) -> Result<f64, AstroError> {
-    let synodic = synodic_period_s(n_a_rad_s, n_b_rad_s)
-        .ok_or(AstroError::InvalidInput("stations with equal periods have no phasing wait"))?;
+    let synodic = synodic_period_s(n_a_rad_s, n_b_rad_s).ok_or(AstroError::InvalidInput(
+        "stations with equal periods have no phasing wait",
+    ))?;
     let tw = (PI - theta_b_rad + theta_a_rad - n_b_rad_s * tof_s) / (n_b_rad_s - n_a_rad_s);
     let w = tw.rem_euclid(synodic);
     Ok(if w >= synodic { 0.0 } else { w })
@@ -84,13 +85,17 @@ pub fn space_stations(
     mu_km3_s2: f64,
 ) -> Result<Vec<f64>, AstroError> {
     if count < 2 {
-        return Err(AstroError::InvalidInput("a network needs at least two stations"));
+        return Err(AstroError::InvalidInput(
+            "a network needs at least two stations",
+        ));
     }
     let steps = (count - 1) as f64;
     let radii = match strategy {
         SpacingStrategy::EqualRadius { first_km, last_km } => {
             check_pair(first_km, last_km)?;
-            (0..count).map(|k| first_km + (last_km - first_km) * k as f64 / steps).collect()
+            (0..count)
+                .map(|k| first_km + (last_km - first_km) * k as f64 / steps)
+                .collect()
         }
         SpacingStrategy::EqualEnergy { first_km, last_km } => {
             check_pair(first_km, last_km)?;
@@ -108,7 +113,9 @@ pub fn space_stations(
         }
         SpacingStrategy::EqualDepartureDv { first_km, dv_km_s } => {
             if !(first_km > 0.0) || !(dv_km_s > 0.0) {
-                return Err(AstroError::InvalidInput("first radius and delta-v must be positive"));
+                return Err(AstroError::InvalidInput(
+                    "first radius and delta-v must be positive",
+                ));
             }
             let mut radii = vec![first_km];
             for _ in 1..count {
@@ -132,6 +139,8 @@ fn check_pair(first_km: f64, last_km: f64) -> Result<(), AstroError> {
     if first_km > 0.0 && last_km > first_km && last_km.is_finite() {
         Ok(())
     } else {
-        Err(AstroError::InvalidInput("radii must be positive and increasing"))
+        Err(AstroError::InvalidInput(
+            "radii must be positive and increasing",
+        ))
     }
 }

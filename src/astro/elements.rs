@@ -53,7 +53,14 @@ pub struct Elements {
 impl Elements {
     /// A circular orbit of radius `a_km` at argument of latitude `u_rad`.
     pub fn circular(a_km: f64, u_rad: f64, i_rad: f64, raan_rad: f64) -> Self {
-        Self { a_km, e: 0.0, i_rad, raan_rad, argp_rad: 0.0, nu_rad: u_rad }
+        Self {
+            a_km,
+            e: 0.0,
+            i_rad,
+            raan_rad,
+            argp_rad: 0.0,
+            nu_rad: u_rad,
+        }
     }
 
     /// Argument of latitude `argp + nu`, in [0, 2 pi).
@@ -78,7 +85,11 @@ impl Elements {
 
     /// Apoapsis radius, km (infinite for open orbits).
     pub fn ra_km(&self) -> f64 {
-        if self.e < 1.0 { self.a_km * (1.0 + self.e) } else { f64::INFINITY }
+        if self.e < 1.0 {
+            self.a_km * (1.0 + self.e)
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// Orbital period, s (infinite for open orbits).
@@ -117,16 +128,22 @@ pub fn elements_to_state(el: &Elements, mu_km3_s2: f64) -> Result<State, AstroEr
         return Err(AstroError::InvalidInput("mu must be positive"));
     }
     if !(el.e >= 0.0) || (el.e - 1.0).abs() < 1e-12 {
-        return Err(AstroError::InvalidInput("eccentricity must be >= 0 and not 1"));
+        return Err(AstroError::InvalidInput(
+            "eccentricity must be >= 0 and not 1",
+        ));
     }
     if el.e < 1.0 && !(el.a_km > 0.0) || el.e > 1.0 && !(el.a_km < 0.0) {
-        return Err(AstroError::InvalidInput("a must be > 0 for ellipses and < 0 for hyperbolas"));
+        return Err(AstroError::InvalidInput(
+            "a must be > 0 for ellipses and < 0 for hyperbolas",
+        ));
     }
     let p_km = el.a_km * (1.0 - el.e * el.e);
     let (s_nu, c_nu) = el.nu_rad.sin_cos();
     let denom = 1.0 + el.e * c_nu;
     if !(denom > 0.0) {
-        return Err(AstroError::InvalidInput("true anomaly beyond the hyperbola's asymptote"));
+        return Err(AstroError::InvalidInput(
+            "true anomaly beyond the hyperbola's asymptote",
+        ));
     }
     let r = p_km / denom;
     let vp = (mu_km3_s2 / p_km).sqrt();
@@ -158,7 +175,9 @@ pub fn state_to_elements(state: &State, mu_km3_s2: f64) -> Result<Elements, Astr
     let h = r.cross(v);
     let h_norm = h.norm();
     if !(r_km > 0.0) || !(h_norm > 0.0) || !r_km.is_finite() || !h_norm.is_finite() {
-        return Err(AstroError::InvalidInput("state with zero radius or rectilinear motion"));
+        return Err(AstroError::InvalidInput(
+            "state with zero radius or rectilinear motion",
+        ));
     }
     let h_hat = h / h_norm;
     let energy = 0.5 * v.norm_squared() - mu_km3_s2 / r_km;
@@ -179,7 +198,17 @@ pub fn state_to_elements(state: &State, mu_km3_s2: f64) -> Result<Elements, Astr
     let (argp_rad, nu_rad) = if circular {
         (0.0, angle_about(&node_hat, r, &h_hat))
     } else {
-        (angle_about(&node_hat, &e_vec, &h_hat), angle_about(&e_vec, r, &h_hat))
+        (
+            angle_about(&node_hat, &e_vec, &h_hat),
+            angle_about(&e_vec, r, &h_hat),
+        )
     };
-    Ok(Elements { a_km, e, i_rad, raan_rad, argp_rad, nu_rad })
+    Ok(Elements {
+        a_km,
+        e,
+        i_rad,
+        raan_rad,
+        argp_rad,
+        nu_rad,
+    })
 }

@@ -89,8 +89,10 @@ pub fn solve_lambert(p: &LambertProblem) -> Result<LambertSolution, AstroError> 
     }
     let r1n = p.r1_km.norm();
     let r2n = p.r2_km.norm();
-    if !(r1n > 0.0 && r2n > 0.0) || !r1n.is_finite() || !r2n.is_finite() {
-        return Err(AstroError::InvalidInput("positions must be finite and non-zero"));
+    if !(r1n > 0.0 && r2n > 0.0 && r1n.is_finite() && r2n.is_finite()) {
+        return Err(AstroError::InvalidInput(
+            "positions must be finite and non-zero",
+        ));
     }
     let ir1 = p.r1_km / r1n;
     let ir2 = p.r2_km / r2n;
@@ -119,11 +121,19 @@ pub fn solve_lambert(p: &LambertProblem) -> Result<LambertSolution, AstroError> 
     let v1 = ir1 * vr1 + it1 * (vt / r1n);
     let v2 = ir2 * vr2 + it2 * (vt / r2n);
     if !v1.iter().chain(v2.iter()).all(|c| c.is_finite()) {
-        return Err(AstroError::NoConvergence { what: "Lambert solver", iterations });
+        return Err(AstroError::NoConvergence {
+            what: "Lambert solver",
+            iterations,
+        });
     }
     let short = theta_short(&ir1, &ir2);
     let theta = if going_long { 2.0 * PI - short } else { short };
-    Ok(LambertSolution { v1_km_s: v1, v2_km_s: v2, transfer_angle_rad: theta, iterations })
+    Ok(LambertSolution {
+        v1_km_s: v1,
+        v2_km_s: v2,
+        transfer_angle_rad: theta,
+        iterations,
+    })
 }
 
 /// The unsigned angle between two unit vectors, robust at 0 and 180 deg.
@@ -188,7 +198,11 @@ fn solve_x(red: &Reduced, revs: u32, branch: Branch, tof_s: f64) -> Result<(f64,
     let t_min = min_tof(lambda, revs)?;
     if t < t_min {
         let scale = tof_s / t;
-        return Err(AstroError::NoSolutionForRevolutions { revs, tof_s, min_tof_s: t_min * scale });
+        return Err(AstroError::NoSolutionForRevolutions {
+            revs,
+            tof_s,
+            min_tof_s: t_min * scale,
+        });
     }
     let x0 = match branch {
         Branch::Left => {
@@ -220,7 +234,10 @@ fn min_tof(lambda: f64, revs: u32) -> Result<f64, AstroError> {
             return Ok(t_min);
         }
     }
-    Err(AstroError::NoConvergence { what: "Lambert minimum-time search", iterations: MAX_ITERATIONS })
+    Err(AstroError::NoConvergence {
+        what: "Lambert minimum-time search",
+        iterations: MAX_ITERATIONS,
+    })
 }
 
 /// Householder's fourth-order iteration on T(x) = t.
@@ -242,7 +259,10 @@ fn householder(lambda: f64, t: f64, mut x: f64, revs: u32) -> Result<(f64, u32),
             return Ok((x, it));
         }
     }
-    Err(AstroError::NoConvergence { what: "Lambert solver", iterations: MAX_ITERATIONS })
+    Err(AstroError::NoConvergence {
+        what: "Lambert solver",
+        iterations: MAX_ITERATIONS,
+    })
 }
 
 /// First three derivatives of T with respect to x (Izzo eq. 22).

@@ -19,7 +19,7 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 /// The thesis's gravitational parameter of the Earth, km^3/s^2.
 pub const MU_EARTH_THESIS_KM3_S2: f64 = 3.986e5;
 /// The WGS-84 gravitational parameter of the Earth, km^3/s^2.
-pub const MU_EARTH_WGS84_KM3_S2: f64 = 398_600.4418;
+pub const MU_EARTH_WGS84_KM3_S2: f64 = 398_600.441_8;
 /// Mean equatorial radius of the Earth (WGS-84), km.
 pub const EARTH_RADIUS_KM: f64 = 6378.137;
 
@@ -33,13 +33,17 @@ pub enum AstroError {
         tof_s: f64,
     },
     /// The two Lambert points coincide or are parallel (zero transfer angle).
-    #[error("the two points are coincident or in the same direction: the transfer plane is undefined")]
+    #[error(
+        "the two points are coincident or in the same direction: the transfer plane is undefined"
+    )]
     CoincidentPoints,
     /// The two points are antiparallel and no orbit plane was given.
     #[error("the two points are opposite (180 deg) and no orbit plane was given")]
     AntiparallelWithoutPlane,
     /// No Lambert solution exists with the requested number of revolutions.
-    #[error("no transfer with {revs} full revolutions fits in {tof_s} s (minimum {min_tof_s:.3} s)")]
+    #[error(
+        "no transfer with {revs} full revolutions fits in {tof_s} s (minimum {min_tof_s:.3} s)"
+    )]
     NoSolutionForRevolutions {
         /// Requested full revolutions.
         revs: u32,

@@ -35,7 +35,10 @@ pub struct InitialNetwork<'a>(pub &'a Scenario);
 
 impl NetworkView for InitialNetwork<'_> {
     fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64), AstroError> {
-        Ok((station_phase_rad(self.0, station, t_s)?, self.0.stations[station].elements.a_km))
+        Ok((
+            station_phase_rad(self.0, station, t_s)?,
+            self.0.stations[station].elements.a_km,
+        ))
     }
 }
 
@@ -49,7 +52,15 @@ pub fn estimate_hop(
     wait: Timing,
     tof: Timing,
 ) -> Result<(f64, f64), AstroError> {
-    estimate_hop_in(&InitialNetwork(scn), scn.settings.mu_km3_s2, from, to, t_now_s, wait, tof)
+    estimate_hop_in(
+        &InitialNetwork(scn),
+        scn.settings.mu_km3_s2,
+        from,
+        to,
+        t_now_s,
+        wait,
+        tof,
+    )
 }
 
 /// [`estimate_hop`] against any view of the network.
@@ -84,7 +95,11 @@ pub fn estimate_hop_in(
 fn check_refs(scn: &Scenario) -> Result<(), EngineError> {
     let n = scn.stations.len();
     for p in &scn.payloads {
-        if p.at >= n || p.ops.iter().any(|o| o.target >= n || o.from.is_some_and(|f| f >= n)) {
+        if p.at >= n
+            || p.ops
+                .iter()
+                .any(|o| o.target >= n || o.from.is_some_and(|f| f >= n))
+        {
             return Err(EngineError::BadReference(format!(
                 "payload {} refers to a station that does not exist",
                 p.name
@@ -103,8 +118,14 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
         let mut at = p.at;
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter_mut().enumerate() {
-            let (wait_s, tof_s) = estimate_hop(scn, at, op.target, t_s, op.wait, op.tof)
-                .map_err(|source| EngineError::Estimate { payload: p.name.clone(), op: k + 1, source })?;
+            let (wait_s, tof_s) =
+                estimate_hop(scn, at, op.target, t_s, op.wait, op.tof).map_err(|source| {
+                    EngineError::Estimate {
+                        payload: p.name.clone(),
+                        op: k + 1,
+                        source,
+                    }
+                })?;
             op.wait = Timing::Seconds(wait_s);
             op.tof = Timing::Seconds(tof_s);
             t_s += wait_s + tof_s;
@@ -150,8 +171,9 @@ pub struct TrafficSpec {
 pub fn chain(scn: &Scenario, from: usize, to: usize) -> Vec<usize> {
     let a = |s: usize| scn.stations[s].elements.a_km;
     let (lo, hi) = (a(from).min(a(to)), a(from).max(a(to)));
-    let mut ids: Vec<usize> =
-        (0..scn.stations.len()).filter(|&s| a(s) >= lo && a(s) <= hi).collect();
+    let mut ids: Vec<usize> = (0..scn.stations.len())
+        .filter(|&s| a(s) >= lo && a(s) <= hi)
+        .collect();
     ids.sort_by(|&x, &y| a(x).total_cmp(&a(y)));
     if a(from) > a(to) {
         ids.reverse();
@@ -161,7 +183,10 @@ pub fn chain(scn: &Scenario, from: usize, to: usize) -> Vec<usize> {
 
 /// Payloads for `spec`, every hop Hohmann-estimated with all waits and tofs resolved:
 /// raised payloads first, then lowered ones, each queue starting at t = 0.
-pub fn generate_traffic(scn: &Scenario, spec: &TrafficSpec) -> Result<Vec<PayloadSpec>, EngineError> {
+pub fn generate_traffic(
+    scn: &Scenario,
+    spec: &TrafficSpec,
+) -> Result<Vec<PayloadSpec>, EngineError> {
     generate_traffic_in(scn, &InitialNetwork(scn), spec)
 }
 
@@ -173,17 +198,22 @@ pub fn generate_traffic_in(
 ) -> Result<Vec<PayloadSpec>, EngineError> {
     let n = scn.stations.len();
     if spec.from >= n || spec.to >= n {
-        return Err(EngineError::BadReference("traffic end station does not exist".into()));
+        return Err(EngineError::BadReference(
+            "traffic end station does not exist".into(),
+        ));
     }
     if spec.from == spec.to {
-        return Err(EngineError::BadReference("traffic needs two different end stations".into()));
+        return Err(EngineError::BadReference(
+            "traffic needs two different end stations".into(),
+        ));
     }
     let up = chain(scn, spec.from, spec.to);
     let down: Vec<usize> = up.iter().rev().copied().collect();
     let mut out = Vec::new();
-    for (route, count, prefix) in
-        [(&up, spec.raise, &spec.raise_prefix), (&down, spec.descend, &spec.descend_prefix)]
-    {
+    for (route, count, prefix) in [
+        (&up, spec.raise, &spec.raise_prefix),
+        (&down, spec.descend, &spec.descend_prefix),
+    ] {
         let mut release_s = 0.0;
         for k in 0..count {
             let name = format!("{prefix}{}", k + 1);
@@ -192,9 +222,20 @@ pub fn generate_traffic_in(
             let mut since_attach_s = release_s;
             let mut second_arrival_s = release_s;
             for (hop, pair) in route.windows(2).enumerate() {
-                let (wait_s, tof_s) =
-                    estimate_hop_in(view, scn.settings.mu_km3_s2, pair[0], pair[1], t_s, Timing::Hohmann, Timing::Hohmann)
-                        .map_err(|source| EngineError::Estimate { payload: name.clone(), op: hop + 1, source })?;
+                let (wait_s, tof_s) = estimate_hop_in(
+                    view,
+                    scn.settings.mu_km3_s2,
+                    pair[0],
+                    pair[1],
+                    t_s,
+                    Timing::Hohmann,
+                    Timing::Hohmann,
+                )
+                .map_err(|source| EngineError::Estimate {
+                    payload: name.clone(),
+                    op: hop + 1,
+                    source,
+                })?;
                 ops.push(Operation::new(
                     pair[1],
                     Timing::Seconds(since_attach_s + wait_s),
@@ -210,7 +251,12 @@ pub fn generate_traffic_in(
                 TrafficMode::Staggered => t_s,
                 TrafficMode::Simultaneous => second_arrival_s,
             };
-            out.push(PayloadSpec { name, mass_kg: spec.mass_kg, at: route[0], ops });
+            out.push(PayloadSpec {
+                name,
+                mass_kg: spec.mass_kg,
+                at: route[0],
+                ops,
+            });
         }
     }
     Ok(out)

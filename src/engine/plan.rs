@@ -96,10 +96,16 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
     let mut raw = Vec::new();
     for (pi, p) in scn.payloads.iter().enumerate() {
         if p.at >= n_st {
-            return Err(EngineError::BadReference(format!("payload {} starts on a station that does not exist", p.name)));
+            return Err(EngineError::BadReference(format!(
+                "payload {} starts on a station that does not exist",
+                p.name
+            )));
         }
         if !(p.mass_kg > 0.0) || !p.mass_kg.is_finite() {
-            return Err(EngineError::BadReference(format!("payload {} must have a positive mass", p.name)));
+            return Err(EngineError::BadReference(format!(
+                "payload {} must have a positive mass",
+                p.name
+            )));
         }
         let mut at = p.at;
         let mut t_s = 0.0;
@@ -117,12 +123,20 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 return Err(EngineError::NotOnStation {
                     payload: p.name.clone(),
                     op: k + 1,
-                    stated: if from < n_st { st_name(from) } else { format!("#{from}") },
+                    stated: if from < n_st {
+                        st_name(from)
+                    } else {
+                        format!("#{from}")
+                    },
                     actual: st_name(at),
                 });
             }
             if op.target == at {
-                return Err(EngineError::TargetIsOrigin { payload: p.name.clone(), op: k + 1, station: st_name(at) });
+                return Err(EngineError::TargetIsOrigin {
+                    payload: p.name.clone(),
+                    op: k + 1,
+                    station: st_name(at),
+                });
             }
             let (Timing::Seconds(wait_s), Timing::Seconds(tof_s)) = (op.wait, op.tof) else {
                 return Err(EngineError::BadReference(format!(
@@ -132,19 +146,52 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 )));
             };
             if !(wait_s >= 0.0) || !wait_s.is_finite() {
-                return Err(EngineError::NegativeWait { payload: p.name.clone(), op: k + 1, wait_s });
+                return Err(EngineError::NegativeWait {
+                    payload: p.name.clone(),
+                    op: k + 1,
+                    wait_s,
+                });
             }
             if !(tof_s > 0.0) || !tof_s.is_finite() {
-                return Err(EngineError::NonPositiveTof { payload: p.name.clone(), op: k + 1, tof_s });
+                return Err(EngineError::NonPositiveTof {
+                    payload: p.name.clone(),
+                    op: k + 1,
+                    tof_s,
+                });
             }
             t_s += wait_s;
-            raw.push(Raw { time_s: t_s, payload: pi, seq: 2 * k, kind: EventKind::Ejection, op: k, station: at, other: op.target, tof_s, mass_kg: p.mass_kg });
+            raw.push(Raw {
+                time_s: t_s,
+                payload: pi,
+                seq: 2 * k,
+                kind: EventKind::Ejection,
+                op: k,
+                station: at,
+                other: op.target,
+                tof_s,
+                mass_kg: p.mass_kg,
+            });
             t_s += tof_s;
-            raw.push(Raw { time_s: t_s, payload: pi, seq: 2 * k + 1, kind: EventKind::Attachment, op: k, station: op.target, other: at, tof_s, mass_kg: p.mass_kg });
+            raw.push(Raw {
+                time_s: t_s,
+                payload: pi,
+                seq: 2 * k + 1,
+                kind: EventKind::Attachment,
+                op: k,
+                station: op.target,
+                other: at,
+                tof_s,
+                mass_kg: p.mass_kg,
+            });
             at = op.target;
         }
     }
-    raw.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.payload.cmp(&b.payload)).then(a.seq.cmp(&b.seq)));
+    raw.sort_by(|a, b| {
+        a.time_s
+            .total_cmp(&b.time_s)
+            .then(a.payload.cmp(&b.payload))
+            .then(a.seq.cmp(&b.seq))
+    });
 
     // Station masses: own mass plus the payloads that start on it, updated event by event.
     let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
@@ -166,7 +213,9 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 open_ejection[r.payload] = Some(idx);
                 usize::MAX
             }
-            EventKind::Attachment => open_ejection[r.payload].take().expect("attachment follows its ejection"),
+            EventKind::Attachment => open_ejection[r.payload]
+                .take()
+                .expect("attachment follows its ejection"),
         };
         events.push(Event {
             kind: r.kind,
@@ -188,7 +237,10 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
     }
     for (s, m) in mass_kg.iter().enumerate() {
         if !(scn.stations[s].mass_kg > 0.0) || !m.is_finite() {
-            return Err(EngineError::BadReference(format!("station {} must have a positive mass", st_name(s))));
+            return Err(EngineError::BadReference(format!(
+                "station {} must have a positive mass",
+                st_name(s)
+            )));
         }
     }
 
@@ -217,8 +269,15 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
         .map(|scc| {
             let mut ev: Vec<usize> = scc.into_iter().map(|n| n.index()).collect();
             ev.sort_unstable();
-            Component { cyclic: ev.len() > 1, events: ev }
+            Component {
+                cyclic: ev.len() > 1,
+                events: ev,
+            }
         })
         .collect();
-    Ok(EventGraph { events, components, last_at_station })
+    Ok(EventGraph {
+        events,
+        components,
+        last_at_station,
+    })
 }

@@ -94,7 +94,15 @@ pub struct Operation {
 impl Operation {
     /// A zero-revolution operation with the default arc rule.
     pub fn new(target: usize, wait: Timing, tof: Timing) -> Self {
-        Self { from: None, target, wait, tof, arc: None, revs: 0, branch: Branch::Left }
+        Self {
+            from: None,
+            target,
+            wait,
+            tof,
+            arc: None,
+            revs: 0,
+            branch: Branch::Left,
+        }
     }
 }
 
@@ -130,8 +138,9 @@ impl Scenario {
 
     /// Whether every wait and tof is given.
     pub fn is_resolved(&self) -> bool {
-        self.payloads.iter().flat_map(|p| &p.ops).all(|o| {
-            matches!(o.wait, Timing::Seconds(_)) && matches!(o.tof, Timing::Seconds(_))
-        })
+        self.payloads
+            .iter()
+            .flat_map(|p| &p.ops)
+            .all(|o| matches!(o.wait, Timing::Seconds(_)) && matches!(o.tof, Timing::Seconds(_)))
     }
 }

@@ -23,7 +23,13 @@ pub struct OrbitSummary {
 impl OrbitSummary {
     /// The summary of classical elements.
     pub fn of(el: &Elements, mu_km3_s2: f64) -> Self {
-        Self { a_km: el.a_km, e: el.e, xi_km2_s2: el.xi_km2_s2(mu_km3_s2), rp_km: el.rp_km(), ra_km: el.ra_km() }
+        Self {
+            a_km: el.a_km,
+            e: el.e,
+            xi_km2_s2: el.xi_km2_s2(mu_km3_s2),
+            rp_km: el.rp_km(),
+            ra_km: el.ra_km(),
+        }
     }
 }
 
@@ -152,7 +158,11 @@ impl Solution {
     /// State of station `s` at time `t_s` (0 <= t_s <= mission time).
     pub fn station_state_at(&self, s: usize, t_s: f64) -> Result<State, crate::astro::AstroError> {
         let segs = &self.station_segments[s];
-        let seg = segs.iter().rev().find(|g| g.t0_s <= t_s).unwrap_or(&segs[0]);
+        let seg = segs
+            .iter()
+            .rev()
+            .find(|g| g.t0_s <= t_s)
+            .unwrap_or(&segs[0]);
         crate::astro::propagate(&seg.start, t_s - seg.t0_s, self.mu_km3_s2)
     }
 }

@@ -5,7 +5,9 @@ use super::error::EngineError;
 use super::estimate::estimate;
 use super::plan::{EventGraph, EventKind, build_graph};
 use super::scenario::{ArcRule, Scenario};
-use super::solution::{Convergence, Costs, EventRecord, OrbitSummary, Segment, Solution, StationReport};
+use super::solution::{
+    Convergence, Costs, EventRecord, OrbitSummary, Segment, Solution, StationReport,
+};
 use crate::astro::{
     self, ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state,
     kepler::min_radius_on_arc_km, solve_lambert, state_to_elements,
@@ -20,13 +22,21 @@ pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
 pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
     let s = &scn.settings;
     if !(s.mu_km3_s2 > 0.0) || !s.mu_km3_s2.is_finite() {
-        return Err(EngineError::Settings(format!("mu must be positive, got {}", s.mu_km3_s2)));
+        return Err(EngineError::Settings(format!(
+            "mu must be positive, got {}",
+            s.mu_km3_s2
+        )));
     }
     if !(s.tolerance_km > 0.0) || !s.tolerance_km.is_finite() {
-        return Err(EngineError::Settings(format!("tolerance must be positive, got {} km", s.tolerance_km)));
+        return Err(EngineError::Settings(format!(
+            "tolerance must be positive, got {} km",
+            s.tolerance_km
+        )));
     }
     if s.max_iterations == 0 {
-        return Err(EngineError::Settings("max_iterations must be at least 1".into()));
+        return Err(EngineError::Settings(
+            "max_iterations must be at least 1".into(),
+        ));
     }
     let graph = build_graph(scn)?;
     Solver::new(scn, &graph)?.run()
@@ -56,12 +66,17 @@ impl<'a> Solver<'a> {
             .stations
             .iter()
             .map(|s| {
-                elements_to_state(&s.elements, mu)
-                    .map_err(|source| EngineError::Station { station: s.name.clone(), source })
+                elements_to_state(&s.elements, mu).map_err(|source| EngineError::Station {
+                    station: s.name.clone(),
+                    source,
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let n = g.events.len();
-        let zero = State { r_km: Vec3::zeros(), v_km_s: Vec3::zeros() };
+        let zero = State {
+            r_km: Vec3::zeros(),
+            v_km_s: Vec3::zeros(),
+        };
         Ok(Self {
             scn,
             g,
@@ -89,12 +104,19 @@ impl<'a> Solver<'a> {
     /// State of `station` at `t_s` given that `prev` is its last event before then. If
     /// `prev` is not solved yet (first pass of a cycle), the nearest solved earlier event
     /// is used: the guess the iteration starts from.
-    fn station_at(&self, station: usize, mut prev: Option<usize>, t_s: f64) -> Result<State, AstroError> {
+    fn station_at(
+        &self,
+        station: usize,
+        mut prev: Option<usize>,
+        t_s: f64,
+    ) -> Result<State, AstroError> {
         loop {
             match prev {
                 None => return astro::propagate(&self.initial[station], t_s, self.mu),
                 Some(p) => match &self.after[p] {
-                    Some(st) => return astro::propagate(st, t_s - self.g.events[p].time_s, self.mu),
+                    Some(st) => {
+                        return astro::propagate(st, t_s - self.g.events[p].time_s, self.mu);
+                    }
                     None => prev = self.g.events[p].prev_at_station,
                 },
             }
@@ -104,7 +126,9 @@ impl<'a> Solver<'a> {
     fn target_position(&self, e: usize) -> Result<Vec3, AstroError> {
         let ev = &self.g.events[e];
         let arrival = &self.g.events[ev.partner];
-        Ok(self.station_at(ev.other, arrival.prev_at_station, arrival.time_s)?.r_km)
+        Ok(self
+            .station_at(ev.other, arrival.prev_at_station, arrival.time_s)?
+            .r_km)
     }
 
     fn eval(&mut self, e: usize) -> Result<(), AstroError> {
@@ -131,8 +155,14 @@ impl<'a> Solver<'a> {
                 })?;
                 let m_s = ev.station_mass_after_kg;
                 let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
-                self.after[e] = Some(State { r_km: before.r_km, v_km_s: v_s });
-                self.departure[e] = State { r_km: before.r_km, v_km_s: sol.v1_km_s };
+                self.after[e] = Some(State {
+                    r_km: before.r_km,
+                    v_km_s: v_s,
+                });
+                self.departure[e] = State {
+                    r_km: before.r_km,
+                    v_km_s: sol.v1_km_s,
+                };
                 self.aimed[e] = target;
                 self.transfer_angle[e] = sol.transfer_angle_rad;
             }
@@ -140,7 +170,10 @@ impl<'a> Solver<'a> {
                 let arr = astro::propagate(&self.departure[ev.partner], ev.tof_s, self.mu)?;
                 let m_s = ev.station_mass_before_kg;
                 let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
-                self.after[e] = Some(State { r_km: before.r_km, v_km_s: v });
+                self.after[e] = Some(State {
+                    r_km: before.r_km,
+                    v_km_s: v,
+                });
                 self.arrival[e] = arr;
             }
         }
@@ -173,7 +206,9 @@ impl<'a> Solver<'a> {
                 residual = 0.0;
                 for &e in &comp.events {
                     if self.g.events[e].kind == EventKind::Ejection {
-                        let now = self.target_position(e).map_err(|err| self.transfer_error(e, err))?;
+                        let now = self
+                            .target_position(e)
+                            .map_err(|err| self.transfer_error(e, err))?;
                         residual = residual.max((now - self.aimed[e]).norm());
                     }
                 }
@@ -207,8 +242,12 @@ impl<'a> Solver<'a> {
         let p = &self.scn.payloads[ev.payload].name;
         let st = &self.scn.stations;
         match ev.kind {
-            EventKind::Ejection => format!("{p} leaves {} at t = {} s", st[ev.station].name, ev.time_s),
-            EventKind::Attachment => format!("{p} reaches {} at t = {} s", st[ev.station].name, ev.time_s),
+            EventKind::Ejection => {
+                format!("{p} leaves {} at t = {} s", st[ev.station].name, ev.time_s)
+            }
+            EventKind::Attachment => {
+                format!("{p} reaches {} at t = {} s", st[ev.station].name, ev.time_s)
+            }
         }
     }
 
@@ -242,13 +281,29 @@ impl<'a> Solver<'a> {
                         t1_s: ev.time_s + ev.tof_s,
                         start: self.departure[e],
                     });
-                    (before.v_km_s, v1, dv, Some(dv), None, Some(min_r), Some(self.transfer_angle[e]))
+                    (
+                        before.v_km_s,
+                        v1,
+                        dv,
+                        Some(dv),
+                        None,
+                        Some(min_r),
+                        Some(self.transfer_angle[e]),
+                    )
                 }
                 EventKind::Attachment => {
                     let arr = self.arrival[e];
                     let miss = (arr.r_km - before.r_km).norm();
                     max_miss = max_miss.max(miss);
-                    (arr.v_km_s, after.v_km_s, (after.v_km_s - arr.v_km_s).norm(), None, Some(miss), None, None)
+                    (
+                        arr.v_km_s,
+                        after.v_km_s,
+                        (after.v_km_s - arr.v_km_s).norm(),
+                        None,
+                        Some(miss),
+                        None,
+                        None,
+                    )
                 }
             };
             events.push(EventRecord {
@@ -281,10 +336,23 @@ impl<'a> Solver<'a> {
         for (s, spec) in self.scn.stations.iter().enumerate() {
             let initial = OrbitSummary::of(&spec.elements, mu);
             let segs = &mut station_segments[s];
-            segs.push(Segment { t0_s: 0.0, t1_s: mission_time_s, start: self.initial[s] });
-            for (e, ev) in g.events.iter().enumerate().filter(|(_, ev)| ev.station == s) {
+            segs.push(Segment {
+                t0_s: 0.0,
+                t1_s: mission_time_s,
+                start: self.initial[s],
+            });
+            for (e, ev) in g
+                .events
+                .iter()
+                .enumerate()
+                .filter(|(_, ev)| ev.station == s)
+            {
                 segs.last_mut().expect("starts non-empty").t1_s = ev.time_s;
-                segs.push(Segment { t0_s: ev.time_s, t1_s: mission_time_s, start: events[e].station_after });
+                segs.push(Segment {
+                    t0_s: ev.time_s,
+                    t1_s: mission_time_s,
+                    start: events[e].station_after,
+                });
             }
             let last = *segs.last().expect("starts non-empty");
             let final_ = match g.last_at_station[s] {
@@ -292,11 +360,19 @@ impl<'a> Solver<'a> {
                 None => initial,
             };
             let final_state = astro::propagate(&last.start, mission_time_s - last.t0_s, mu)
-                .map_err(|source| EngineError::Station { station: spec.name.clone(), source })?;
+                .map_err(|source| EngineError::Station {
+                    station: spec.name.clone(),
+                    source,
+                })?;
             costs_sq[0] += (final_.xi_km2_s2 - initial.xi_km2_s2).powi(2);
             costs_sq[1] += (final_.e - initial.e).powi(2);
-            costs_sq[2] += (final_.rp_km - initial.rp_km).powi(2) + (final_.ra_km - initial.ra_km).powi(2);
-            stations.push(StationReport { initial, final_, final_state });
+            costs_sq[2] +=
+                (final_.rp_km - initial.rp_km).powi(2) + (final_.ra_km - initial.ra_km).powi(2);
+            stations.push(StationReport {
+                initial,
+                final_,
+                final_state,
+            });
         }
         Ok(Solution {
             events,

@@ -28,7 +28,11 @@ pub fn op(target: usize, wait_s: f64, tof_s: f64) -> Operation {
 pub fn appendix() -> Scenario {
     Scenario {
         settings: Settings::default(),
-        stations: network(&EQUISPACED_KM, &U_DEG, &[1000.0, 1000.0, 990.0, 1000.0, 1000.0]),
+        stations: network(
+            &EQUISPACED_KM,
+            &U_DEG,
+            &[1000.0, 1000.0, 990.0, 1000.0, 1000.0],
+        ),
         payloads: vec![PayloadSpec {
             name: "P".into(),
             mass_kg: 10.0,
@@ -41,15 +45,31 @@ pub fn appendix() -> Scenario {
 /// Thesis section 5.3: two payloads, arbitrary times, short arcs.
 pub fn section_5_3() -> Scenario {
     Scenario {
-        settings: Settings { arc: ArcRule::Short, ..Settings::default() },
-        stations: network(&EQUISPACED_KM, &U_DEG, &[990.0, 990.0, 1000.0, 1000.0, 1000.0]),
+        settings: Settings {
+            arc: ArcRule::Short,
+            ..Settings::default()
+        },
+        stations: network(
+            &EQUISPACED_KM,
+            &U_DEG,
+            &[990.0, 990.0, 1000.0, 1000.0, 1000.0],
+        ),
         payloads: vec![
-            PayloadSpec { name: "A".into(), mass_kg: 10.0, at: 0, ops: vec![op(1, 2500.0, 20000.0), op(2, 3500.0, 17000.0)] },
+            PayloadSpec {
+                name: "A".into(),
+                mass_kg: 10.0,
+                at: 0,
+                ops: vec![op(1, 2500.0, 20000.0), op(2, 3500.0, 17000.0)],
+            },
             PayloadSpec {
                 name: "B".into(),
                 mass_kg: 10.0,
                 at: 1,
-                ops: vec![op(2, 1800.0, 22000.0), op(3, 2700.0, 21000.0), op(2, 3800.0, 25000.0)],
+                ops: vec![
+                    op(2, 1800.0, 22000.0),
+                    op(3, 2700.0, 21000.0),
+                    op(2, 3800.0, 25000.0),
+                ],
             },
         ],
     }

@@ -1,0 +1,109 @@
+//! Benchmarks of the two-body core and the mission solver.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relay::astro::*;
+use relay::engine::{estimate, solve};
+use std::f64::consts::TAU;
+use std::hint::black_box;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+const MU: f64 = MU_EARTH_THESIS_KM3_S2;
+
+fn lambert_set() -> Vec<(Vec3, Vec3, f64)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    (0..1000)
+        .map(|_| {
+            let mut p = || {
+                let r: f64 = rng.random_range(7000.0..50000.0);
+                let th: f64 = rng.random_range(0.0..TAU);
+                let z: f64 = rng.random_range(-0.3..0.3);
+                Vec3::new(r * th.cos(), r * th.sin(), r * z)
+            };
+            let (r1, r2) = (p(), p());
+            let a = 0.5 * (r1.norm() + r2.norm());
+            let tof = rng.random_range(0.1..0.9) * TAU * (a.powi(3) / MU).sqrt();
+            (r1, r2, tof)
+        })
+        .collect()
+}
+
+fn bench_lambert(c: &mut Criterion) {
+    let set = lambert_set();
+    let mut g = c.benchmark_group("lambert_1000_random");
+    g.bench_function("relay", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (r1, r2, tof) in &set {
+                let s = solve_lambert(&LambertProblem {
+                    r1_km: *r1,
+                    r2_km: *r2,
+                    tof_s: *tof,
+                    mu_km3_s2: MU,
+                    direction: ArcDirection::Prograde(Vec3::z()),
+                    revs: 0,
+                    branch: Branch::Left,
+                })
+                .unwrap();
+                acc += s.v1_km_s.x;
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("lambert_izzo", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (r1, r2, tof) in &set {
+                let long = r1.cross(r2).z < 0.0;
+                let s = lambert_izzo::lambert(&lambert_izzo::LambertInput {
+                    r1: (*r1).into(),
+                    r2: (*r2).into(),
+                    tof: *tof,
+                    mu: MU,
+                    way: if long {
+                        lambert_izzo::TransferWay::Long
+                    } else {
+                        lambert_izzo::TransferWay::Short
+                    },
+                    revolutions: lambert_izzo::RevolutionBudget::SingleOnly,
+                })
+                .unwrap();
+                acc += s.single.v1[0];
+            }
+            black_box(acc)
+        })
+    });
+    g.finish();
+}
+
+fn bench_kepler(c: &mut Criterion) {
+    let el = Elements {
+        a_km: 26869.5,
+        e: 0.05,
+        i_rad: 0.3,
+        raan_rad: 1.0,
+        argp_rad: 0.5,
+        nu_rad: 0.2,
+    };
+    let s0 = elements_to_state(&el, MU).unwrap();
+    c.bench_function("kepler_propagate", |b| {
+        b.iter(|| propagate(black_box(&s0), black_box(12345.6), MU).unwrap())
+    });
+}
+
+fn bench_solve(c: &mut Criterion) {
+    let base = estimate(&common::base_case()).unwrap();
+    c.bench_function("solve_base_case_6_4", |b| {
+        b.iter(|| solve(black_box(&base)).unwrap())
+    });
+    let s53 = common::section_5_3();
+    c.bench_function("solve_mission_5_3", |b| {
+        b.iter(|| solve(black_box(&s53)).unwrap())
+    });
+}
+
+criterion_group!(benches, bench_lambert, bench_kepler, bench_solve);
+criterion_main!(benches);
