@@ -7,4 +7,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod astro;
+pub mod cli;
 pub mod engine;
+pub mod lang;
+pub mod legacy;
+pub mod report;

@@ -1,5 +1,8 @@
 //! The `relay` command-line tool.
 
+use clap::Parser;
+
 fn main() {
-    println!("relay");
+    let cli = relay::cli::Cli::parse();
+    std::process::exit(relay::cli::main_with(cli));
 }

@@ -1,0 +1,304 @@
+//! The `relay` command: run, check and import scripts.
+
+use crate::astro::EARTH_RADIUS_KM;
+use crate::engine::{EngineError, EventKind, Solution, estimate, solve};
+use crate::lang::check::{Origin, Program, ReportKind, check_text};
+use crate::lang::diag::{Problem, render, source_file};
+use crate::lang::syntax::Span;
+use crate::report;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Design networks of orbital relay stations.
+#[derive(Parser, Debug)]
+#[command(name = "relay", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Check and run a script: simulate it and print the reports it asks for.
+    Run {
+        /// The .relay script.
+        file: PathBuf,
+        /// Print the solution as one JSON object instead of the reports.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check a script without running it.
+    Check {
+        /// The .relay script.
+        file: PathBuf,
+    },
+    /// Convert the thesis tool's input files into a .relay script (printed on stdout).
+    Import {
+        /// The stations file (RelayStationsInput.txt format).
+        stations: PathBuf,
+        /// A mission file (MissionInputFile.txt, Mission00 or Mission01 format).
+        mission: Option<PathBuf>,
+    },
+}
+
+/// What a run printed and how it ended.
+pub struct Outcome {
+    /// Text for stdout.
+    pub stdout: String,
+    /// Text for stderr.
+    pub stderr: String,
+    /// Exit code: 0 success, 1 diagnostics or a failed mission.
+    pub code: i32,
+}
+
+fn stderr_style() -> (bool, usize) {
+    let tty = std::io::stderr().is_terminal();
+    let no_color = std::env::var_os("NO_COLOR").is_some();
+    (tty && !no_color, 100)
+}
+
+fn read(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| format!("error: cannot read `{}`: {e}\n", path.display()))
+}
+
+/// Where the engine error points in the script.
+fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
+    let scn = &prog.scenario;
+    let origin = |payload: &str, op: usize| -> Option<Origin> {
+        let p = scn.payloads.iter().position(|x| x.name == payload)?;
+        prog.op_origins.get(p)?.get(op.checked_sub(1)?).cloned()
+    };
+    let found = match e {
+        EngineError::NotOnStation { payload, op, .. }
+        | EngineError::TargetIsOrigin { payload, op, .. }
+        | EngineError::NonPositiveTof { payload, op, .. }
+        | EngineError::NegativeWait { payload, op, .. }
+        | EngineError::Estimate { payload, op, .. }
+        | EngineError::Transfer { payload, op, .. } => origin(payload, *op),
+        _ => prog.op_origins.iter().flatten().next().cloned(),
+    };
+    let (src, span) = match found {
+        Some(o) => (o.src, o.span),
+        None => (source_file("mission", ""), Span::default()),
+    };
+    let help = match e {
+        EngineError::NoConvergence { .. } => {
+            "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
+        }
+        EngineError::Transfer { .. } => {
+            "change this transfer's wait or time of flight (or its revs)"
+        }
+        _ => "change the plan so that every transfer is possible",
+    };
+    Problem::error(
+        "relay::mission",
+        &src,
+        span,
+        format!("the mission failed: {e}"),
+        "this transfer",
+    )
+    .with_help(help)
+}
+
+/// Warnings after a solve: v_rel over the limit, arcs through the Earth.
+fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let scn = &prog.scenario;
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let name = &scn.payloads[ev.payload].name;
+        if let Some(limit) = scn.settings.vrel_limit_km_s
+            && ev.v_rel_km_s > limit
+        {
+            let what = if ev.kind == EventKind::Ejection {
+                "throw"
+            } else {
+                "catch"
+            };
+            out.push(
+                Problem::warning("relay::vrel_limit", &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
+                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit"),
+            );
+        }
+        if let Some(r) = ev.arc_min_radius_km
+            && r < EARTH_RADIUS_KM
+        {
+            out.push(
+                Problem::warning(
+                    "relay::below_surface",
+                    &o.src,
+                    o.span,
+                    format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
+                    "through the Earth",
+                )
+                .with_help("lengthen the time of flight or change the departure time"),
+            );
+        }
+    }
+    out
+}
+
+fn render_reports(prog: &Program, sol: &Solution) -> String {
+    let scn = &prog.scenario;
+    let mut out = String::new();
+    for r in &prog.reports {
+        let (title, body) = match r {
+            ReportKind::Impact => ("impact", report::impact(scn, sol)),
+            ReportKind::Stations => ("stations", report::stations(scn, sol)),
+            ReportKind::Costs => ("costs", report::costs(sol)),
+            ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
+            ReportKind::Events => ("events", report::events(scn, sol)),
+        };
+        if !out.is_empty() {
+            out.push('\n');
+        }
+        out.push_str(&format!("== {title}\n{body}"));
+    }
+    out
+}
+
+/// Checks (and with `run`, solves) a script; pure, for tests and the binary alike.
+pub fn run_script(
+    name: &str,
+    text: &str,
+    path: Option<&Path>,
+    execute: bool,
+    json: bool,
+    color: bool,
+    width: usize,
+) -> Outcome {
+    let (mut prog, mut notes) = match check_text(name, text, path) {
+        Ok(v) => v,
+        Err(problems) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: render(&problems, color, width),
+                code: 1,
+            };
+        }
+    };
+    if !execute {
+        let scn = &prog.scenario;
+        let ops: usize = scn.payloads.iter().map(|p| p.ops.len()).sum();
+        let msg = format!(
+            "ok: {} stations, {} payloads, {} operations\n",
+            scn.stations.len(),
+            scn.payloads.len(),
+            ops
+        );
+        return Outcome {
+            stdout: msg,
+            stderr: render(&notes, color, width),
+            code: 0,
+        };
+    }
+    if !prog.simulate && !json && prog.reports.is_empty() {
+        let msg = "nothing to do: the script has no `simulate` (checked only)\n".to_string();
+        return Outcome {
+            stdout: msg,
+            stderr: render(&notes, color, width),
+            code: 0,
+        };
+    }
+    let solved = estimate(&prog.scenario).and_then(|resolved| {
+        prog.scenario = resolved;
+        solve(&prog.scenario)
+    });
+    match solved {
+        Ok(sol) => {
+            notes.extend(warnings(&prog, &sol));
+            let stdout = if json {
+                let mut s = serde_json::to_string_pretty(&report::json(&prog.scenario, &sol))
+                    .unwrap_or_default();
+                s.push('\n');
+                s
+            } else if prog.reports.is_empty() {
+                report::costs(&sol)
+            } else {
+                render_reports(&prog, &sol)
+            };
+            Outcome {
+                stdout,
+                stderr: render(&notes, color, width),
+                code: 0,
+            }
+        }
+        Err(e) => {
+            notes.push(engine_problem(&prog, &e));
+            Outcome {
+                stdout: String::new(),
+                stderr: render(&notes, color, width),
+                code: 1,
+            }
+        }
+    }
+}
+
+/// Runs the command line; returns the exit code.
+pub fn main_with(cli: Cli) -> i32 {
+    let (color, width) = stderr_style();
+    let outcome = match cli.command {
+        Command::Run { file, json } => match read(&file) {
+            Ok(text) => run_script(
+                &file.display().to_string(),
+                &text,
+                Some(&file),
+                true,
+                json,
+                color,
+                width,
+            ),
+            Err(e) => Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            },
+        },
+        Command::Check { file } => match read(&file) {
+            Ok(text) => run_script(
+                &file.display().to_string(),
+                &text,
+                Some(&file),
+                false,
+                false,
+                color,
+                width,
+            ),
+            Err(e) => Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            },
+        },
+        Command::Import { stations, mission } => {
+            let st = read(&stations);
+            let mi = mission.as_deref().map(read).transpose();
+            match (st, mi) {
+                (Ok(st), Ok(mi)) => match crate::legacy::import(&st, mi.as_deref()) {
+                    Ok(script) => Outcome {
+                        stdout: script,
+                        stderr: String::new(),
+                        code: 0,
+                    },
+                    Err(e) => Outcome {
+                        stdout: String::new(),
+                        stderr: format!("error: {e}\n"),
+                        code: 1,
+                    },
+                },
+                (Err(e), _) | (_, Err(e)) => Outcome {
+                    stdout: String::new(),
+                    stderr: e,
+                    code: 1,
+                },
+            }
+        }
+    };
+    print!("{}", outcome.stdout);
+    eprint!("{}", outcome.stderr);
+    outcome.code
+}

@@ -1,0 +1,1450 @@
+//! Checking: resolves names, units and ranges, validates the plan, and builds the
+//! `Scenario`. Every problem of every file becomes a diagnostic; one run reports them all.
+
+use super::diag::{Problem, SourceFile, did_you_mean, source_file};
+use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
+use super::units::{Dim, parse_unit, unit_names};
+use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
+use crate::engine::{
+    ArcRule, Operation, PayloadSpec, Scenario, StationSpec, Timing, TrafficMode, TrafficSpec,
+    generate_traffic,
+};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// A value with its dimension, in km, s, kg, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantity {
+    /// Value in base units.
+    pub value: f64,
+    /// Dimension.
+    pub dim: Dim,
+}
+
+/// The reports a script asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReportKind {
+    /// Per event impact table.
+    Impact,
+    /// Per station initial and final elements.
+    Stations,
+    /// The three costs.
+    Costs,
+    /// Iterations and residuals.
+    Convergence,
+    /// The timeline.
+    Events,
+}
+
+/// Report names as written.
+pub const REPORTS: &[(&str, ReportKind)] = &[
+    ("impact", ReportKind::Impact),
+    ("stations", ReportKind::Stations),
+    ("costs", ReportKind::Costs),
+    ("convergence", ReportKind::Convergence),
+    ("events", ReportKind::Events),
+];
+
+/// Where an operation was written, for warnings after the solve.
+#[derive(Debug, Clone)]
+pub struct Origin {
+    /// File.
+    pub src: SourceFile,
+    /// Span.
+    pub span: Span,
+}
+
+/// A checked program: the scenario and what to do with it.
+#[derive(Debug, Clone, Default)]
+pub struct Program {
+    /// The mission.
+    pub scenario: Scenario,
+    /// Whether `simulate` was written.
+    pub simulate: bool,
+    /// Reports asked for, in order.
+    pub reports: Vec<ReportKind>,
+    /// Where each payload's operations were written (or the traffic statement).
+    pub op_origins: Vec<Vec<Origin>>,
+    /// `let` bindings.
+    pub lets: HashMap<String, Quantity>,
+}
+
+/// Reads the text of imported files.
+pub trait Loader {
+    /// Text of `use std/NAME`.
+    fn std(&self, name: &str) -> Option<String>;
+    /// Text of a file on disk.
+    fn file(&self, path: &Path) -> std::io::Result<String>;
+}
+
+/// The standard library shipped inside the binary (overridable by `RELAY_STDLIB`).
+pub struct FsLoader;
+
+const STDLIB: &[(&str, &str)] = &[
+    ("earth", include_str!("../../stdlib/earth.relay")),
+    ("thesis", include_str!("../../stdlib/thesis.relay")),
+];
+
+/// Names of the standard library modules.
+pub fn std_names() -> Vec<&'static str> {
+    STDLIB.iter().map(|(n, _)| *n).collect()
+}
+
+impl Loader for FsLoader {
+    fn std(&self, name: &str) -> Option<String> {
+        if let Ok(dir) = std::env::var("RELAY_STDLIB")
+            && let Ok(text) = std::fs::read_to_string(Path::new(&dir).join(format!("{name}.relay")))
+        {
+            return Some(text);
+        }
+        STDLIB
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, t)| t.to_string())
+    }
+
+    fn file(&self, path: &Path) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+}
+
+struct PendingTraffic {
+    index: usize,
+    spec: TrafficSpec,
+    origin: Origin,
+}
+
+/// The checker's state; statements can be fed one by one (the REPL does).
+pub struct Checker<'l> {
+    loader: &'l dyn Loader,
+    /// The program so far.
+    pub program: Program,
+    station_spans: HashMap<String, Origin>,
+    payload_spans: HashMap<String, Origin>,
+    payload_at: Vec<usize>,
+    traffic: Vec<PendingTraffic>,
+    import_stack: Vec<PathBuf>,
+    /// Problems found so far.
+    pub problems: Vec<Problem>,
+}
+
+fn err(
+    src: &SourceFile,
+    code: &'static str,
+    span: Span,
+    msg: impl Into<String>,
+    label: impl Into<String>,
+) -> Problem {
+    Problem::error(code, src, span, msg, label)
+}
+
+impl<'l> Checker<'l> {
+    /// A checker with an empty program.
+    pub fn new(loader: &'l dyn Loader) -> Self {
+        Self {
+            loader,
+            program: Program::default(),
+            station_spans: HashMap::new(),
+            payload_spans: HashMap::new(),
+            payload_at: Vec::new(),
+            traffic: Vec::new(),
+            import_stack: Vec::new(),
+            problems: Vec::new(),
+        }
+    }
+
+    /// Parses and checks a whole file (imports included).
+    pub fn check_file(&mut self, name: &str, text: &str, path: Option<&Path>) {
+        let src = source_file(name, text);
+        let (stmts, syntax_errors) = syntax::parse(text);
+        for e in syntax_errors {
+            self.problems.push(
+                err(&src, "relay::syntax", e.span, format!("syntax error: {}", e.message), e.message.clone())
+                    .with_help("statements start with use, let, set, station, network, payload, eject, traffic, limit, simulate or report"),
+            );
+        }
+        let dir = path.and_then(|p| p.parent()).map(Path::to_path_buf);
+        if let Some(p) = path {
+            self.import_stack
+                .push(p.canonicalize().unwrap_or_else(|_| p.to_path_buf()));
+        }
+        for st in &stmts {
+            self.statement(&src, &st.stmt, st.span, dir.as_deref());
+        }
+        if path.is_some() {
+            self.import_stack.pop();
+        }
+    }
+
+    /// Finishes the program: generates traffic and returns it, or all problems found.
+    pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+        self.generate_traffic();
+        if self.problems.iter().any(Problem::is_error) {
+            Err(self.problems)
+        } else {
+            Ok((self.program, self.problems))
+        }
+    }
+
+    fn generate_traffic(&mut self) {
+        for t in std::mem::take(&mut self.traffic).into_iter().rev() {
+            match generate_traffic(&self.program.scenario, &t.spec) {
+                Ok(payloads) => {
+                    for (k, p) in payloads.into_iter().enumerate() {
+                        let origins = vec![t.origin.clone(); p.ops.len()];
+                        self.program.op_origins.insert(t.index + k, origins);
+                        self.program.scenario.payloads.insert(t.index + k, p);
+                    }
+                }
+                Err(e) => self.problems.push(
+                    err(
+                        &t.origin.src,
+                        "relay::traffic",
+                        t.origin.span,
+                        format!("cannot generate this traffic: {e}"),
+                        "this traffic",
+                    )
+                    .with_help("the two end stations must differ and have different periods"),
+                ),
+            }
+        }
+    }
+
+    /// Evaluates an expression.
+    pub fn eval(&self, src: &SourceFile, e: &Expr) -> Result<Quantity, Problem> {
+        match e {
+            Expr::Quantity { value, unit, span } => {
+                if !value.is_finite() {
+                    return Err(err(
+                        src,
+                        "relay::number",
+                        *span,
+                        "number out of range",
+                        "too large",
+                    ));
+                }
+                match unit {
+                    None => Ok(Quantity {
+                        value: *value,
+                        dim: Dim::NONE,
+                    }),
+                    Some((u, us)) => match parse_unit(u) {
+                        Ok((f, dim)) => Ok(Quantity {
+                            value: value * f,
+                            dim,
+                        }),
+                        Err(msg) => {
+                            let names = unit_names();
+                            let help = match did_you_mean(u, names.iter().copied()) {
+                                Some(s) => {
+                                    format!("did you mean `{s}`? known units: {}", names.join(", "))
+                                }
+                                None => format!("known units: {}", names.join(", ")),
+                            };
+                            Err(err(src, "relay::unit", *us, msg, "not a unit").with_help(help))
+                        }
+                    },
+                }
+            }
+            Expr::Name(id) => match self.program.lets.get(&id.name) {
+                Some(q) => Ok(*q),
+                None => Err(self.unknown(
+                    src,
+                    id,
+                    "quantity",
+                    self.program.lets.keys().map(String::as_str),
+                )),
+            },
+            Expr::Str(_, span) => Err(err(
+                src,
+                "relay::type",
+                *span,
+                "a string is not a quantity",
+                "string",
+            )
+            .with_help("write a number with a unit, such as `10 kg`")),
+            Expr::Neg(inner, _) => {
+                let q = self.eval(src, inner)?;
+                Ok(Quantity {
+                    value: -q.value,
+                    ..q
+                })
+            }
+            Expr::Bin { op, lhs, rhs, span } => {
+                let a = self.eval(src, lhs)?;
+                let b = self.eval(src, rhs)?;
+                match op {
+                    BinOp::Add | BinOp::Sub => {
+                        if a.dim != b.dim {
+                            return Err(err(
+                                src,
+                                "relay::dimension",
+                                *span,
+                                format!("cannot add {} and {}", a.dim, b.dim),
+                                "mismatched dimensions",
+                            )
+                            .with_help("both sides of + and - need the same kind of unit"));
+                        }
+                        let v = if *op == BinOp::Add {
+                            a.value + b.value
+                        } else {
+                            a.value - b.value
+                        };
+                        Ok(Quantity {
+                            value: v,
+                            dim: a.dim,
+                        })
+                    }
+                    BinOp::Mul => Ok(Quantity {
+                        value: a.value * b.value,
+                        dim: a.dim.times(b.dim),
+                    }),
+                    BinOp::Div => {
+                        if b.value == 0.0 {
+                            return Err(err(
+                                src,
+                                "relay::number",
+                                rhs.span(),
+                                "division by zero",
+                                "zero",
+                            ));
+                        }
+                        Ok(Quantity {
+                            value: a.value / b.value,
+                            dim: a.dim.per(b.dim),
+                        })
+                    }
+                }
+            }
+        }
+    }
+
+    fn unknown<'a>(
+        &self,
+        src: &SourceFile,
+        id: &Ident,
+        what: &str,
+        candidates: impl IntoIterator<Item = &'a str>,
+    ) -> Problem {
+        let c: Vec<&str> = candidates.into_iter().collect();
+        let help = match did_you_mean(&id.name, c.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`?"),
+            None if c.is_empty() => {
+                format!("no {what} is defined yet: declare it before this line")
+            }
+            None => format!("defined: {}", c.join(", ")),
+        };
+        err(
+            src,
+            "relay::unknown_name",
+            id.span,
+            format!("unknown {what} `{}`", id.name),
+            format!("not a defined {what}"),
+        )
+        .with_help(help)
+    }
+
+    /// Evaluates `e` and checks its dimension.
+    fn quantity(&self, src: &SourceFile, e: &Expr, dim: Dim, what: &str) -> Result<f64, Problem> {
+        let q = self.eval(src, e)?;
+        if q.dim != dim {
+            let (name, example) = dim.describe();
+            let found = if q.dim == Dim::NONE {
+                "a number without a unit".to_string()
+            } else {
+                q.dim.to_string()
+            };
+            return Err(err(
+                src,
+                "relay::dimension",
+                e.span(),
+                format!("{what} needs {name}, found {found}"),
+                format!("expected {name}"),
+            )
+            .with_help(format!("write it with a unit such as {example}")));
+        }
+        Ok(q.value)
+    }
+
+    fn count(&self, src: &SourceFile, e: &Expr, what: &str) -> Result<usize, Problem> {
+        let v = self.quantity(src, e, Dim::NONE, what)?;
+        if v < 0.0 || v.fract() != 0.0 || v > 1e6 {
+            return Err(err(
+                src,
+                "relay::range",
+                e.span(),
+                format!("{what} must be a whole number >= 0"),
+                "not a count",
+            )
+            .with_help("write a whole number such as 2"));
+        }
+        Ok(v as usize)
+    }
+
+    fn word<'a>(
+        &self,
+        src: &SourceFile,
+        v: &'a Value,
+        what: &str,
+        choices: &[&str],
+    ) -> Result<&'a str, Problem> {
+        match v {
+            Value::Expr(Expr::Name(id)) if choices.contains(&id.name.as_str()) => Ok(&id.name),
+            Value::Expr(Expr::Name(id)) => Err(err(
+                src,
+                "relay::value",
+                id.span,
+                format!("`{}` is not a valid {what}", id.name),
+                "unknown choice",
+            )
+            .with_help(match did_you_mean(&id.name, choices.iter().copied()) {
+                Some(s) => format!("did you mean `{s}`? choose one of: {}", choices.join(", ")),
+                None => format!("choose one of: {}", choices.join(", ")),
+            })),
+            other => Err(err(
+                src,
+                "relay::value",
+                other.span(),
+                format!("{what} must be one of: {}", choices.join(", ")),
+                "expected a word",
+            )
+            .with_help(format!("write one of: {}", choices.join(", ")))),
+        }
+    }
+
+    fn station_ref(&self, src: &SourceFile, v: &Value) -> Result<usize, Problem> {
+        match v {
+            Value::Expr(Expr::Name(id)) => self.station_id(src, id),
+            other => Err(err(
+                src,
+                "relay::value",
+                other.span(),
+                "expected a station name",
+                "not a station",
+            )
+            .with_help("write the name of a declared station, such as S1")),
+        }
+    }
+
+    fn station_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
+        self.program
+            .scenario
+            .station_index(&id.name)
+            .ok_or_else(|| {
+                self.unknown(
+                    src,
+                    id,
+                    "station",
+                    self.program
+                        .scenario
+                        .stations
+                        .iter()
+                        .map(|s| s.name.as_str()),
+                )
+            })
+    }
+
+    fn expr_of<'a>(&self, src: &SourceFile, v: &'a Value) -> Result<&'a Expr, Problem> {
+        match v {
+            Value::Expr(e) => Ok(e),
+            Value::List(_, s) => Err(err(
+                src,
+                "relay::value",
+                *s,
+                "a list is not allowed here",
+                "list",
+            )
+            .with_help("lists are for per-station fields of `network`")),
+        }
+    }
+
+    /// Checks field names against the accepted ones and duplicates.
+    fn fields<'a>(
+        &mut self,
+        src: &SourceFile,
+        kind: &str,
+        fields: &'a [Field],
+        accepted: &[&str],
+    ) -> HashMap<&'a str, &'a Field> {
+        let mut map = HashMap::new();
+        for f in fields {
+            let n = f.name.name.as_str();
+            if !accepted.contains(&n) {
+                let help = match did_you_mean(n, accepted.iter().copied()) {
+                    Some(s) => {
+                        format!("did you mean `{s}`? {kind} fields: {}", accepted.join(", "))
+                    }
+                    None => format!("{kind} fields: {}", accepted.join(", ")),
+                };
+                self.problems.push(
+                    err(
+                        src,
+                        "relay::field",
+                        f.name.span,
+                        format!("unknown {kind} field `{n}`"),
+                        "unknown field",
+                    )
+                    .with_help(help),
+                );
+            } else if map.insert(n, f).is_some() {
+                self.problems.push(
+                    err(
+                        src,
+                        "relay::duplicate",
+                        f.name.span,
+                        format!("field `{n}` given twice"),
+                        "second time",
+                    )
+                    .with_help("keep one of them"),
+                );
+            }
+        }
+        map
+    }
+
+    fn required<'a>(
+        &mut self,
+        src: &SourceFile,
+        map: &HashMap<&str, &'a Field>,
+        name: &str,
+        kind: &str,
+        at: Span,
+        example: &str,
+    ) -> Option<&'a Field> {
+        let f = map.get(name).copied();
+        if f.is_none() {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::missing",
+                    at,
+                    format!("{kind} needs a `{name}`"),
+                    format!("no `{name}` here"),
+                )
+                .with_help(format!("add `{name}: {example}`")),
+            );
+        }
+        f
+    }
+
+    fn push<T>(&mut self, r: Result<T, Problem>) -> Option<T> {
+        match r {
+            Ok(v) => Some(v),
+            Err(p) => {
+                self.problems.push(p);
+                None
+            }
+        }
+    }
+
+    fn check_new_name(&mut self, src: &SourceFile, id: &Ident) -> bool {
+        let prior = self
+            .station_spans
+            .get(&id.name)
+            .or_else(|| self.payload_spans.get(&id.name));
+        if prior.is_some() {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::duplicate",
+                    id.span,
+                    format!("`{}` is already defined", id.name),
+                    "defined again here",
+                )
+                .with_help("stations and payloads need distinct names"),
+            );
+            return false;
+        }
+        true
+    }
+
+    /// Checks one statement and adds it to the program.
+    pub fn statement(&mut self, src: &SourceFile, stmt: &Stmt, span: Span, dir: Option<&Path>) {
+        match stmt {
+            Stmt::Use(target) => self.use_stmt(src, target, span, dir),
+            Stmt::Let(id, e) => {
+                if let Some(q) = self.push(self.eval(src, e)) {
+                    if self.program.lets.contains_key(&id.name) {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::duplicate",
+                                id.span,
+                                format!("`{}` is already bound", id.name),
+                                "bound again",
+                            )
+                            .with_help("choose another name"),
+                        );
+                    } else {
+                        self.program.lets.insert(id.name.clone(), q);
+                    }
+                }
+            }
+            Stmt::Set(id, v) => self.set_stmt(src, id, v),
+            Stmt::Station(id, fields) => self.station_stmt(src, id, fields, span),
+            Stmt::Network(id, fields) => self.network_stmt(src, id, fields, span),
+            Stmt::Payload(id, fields) => self.payload_stmt(src, id, fields, span),
+            Stmt::Eject {
+                payload,
+                from,
+                to,
+                after,
+                tof,
+                options,
+            } => self.eject_stmt(
+                src,
+                span,
+                payload,
+                from.as_ref(),
+                to,
+                after.as_ref(),
+                tof.as_ref(),
+                options,
+            ),
+            Stmt::Traffic(mode, fields) => self.traffic_stmt(src, mode, fields, span),
+            Stmt::Limit(id, e) => {
+                if id.name != "vrel" {
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::value",
+                            id.span,
+                            format!("cannot limit `{}`", id.name),
+                            "unknown limit",
+                        )
+                        .with_help("write `limit vrel 0.7 km/s`"),
+                    );
+                } else if let Some(v) = self.push(self.quantity(src, e, Dim::SPEED, "limit vrel")) {
+                    if v > 0.0 {
+                        self.program.scenario.settings.vrel_limit_km_s = Some(v);
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                e.span(),
+                                "the v_rel limit must be positive",
+                                "not positive",
+                            )
+                            .with_help("write e.g. `limit vrel 0.7 km/s`"),
+                        );
+                    }
+                }
+            }
+            Stmt::Simulate => self.program.simulate = true,
+            Stmt::Report(items) => {
+                for id in items {
+                    match REPORTS.iter().find(|(n, _)| *n == id.name) {
+                        Some((_, k)) => self.program.reports.push(*k),
+                        None => self.problems.push(self.unknown(
+                            src,
+                            id,
+                            "report",
+                            REPORTS.iter().map(|r| r.0),
+                        )),
+                    }
+                }
+            }
+        }
+    }
+
+    fn use_stmt(&mut self, src: &SourceFile, target: &UseTarget, span: Span, dir: Option<&Path>) {
+        match target {
+            UseTarget::Std(name) => match self.loader.std(name) {
+                Some(text) => self.check_file(&format!("std/{name}"), &text, None),
+                None => {
+                    let names = std_names();
+                    let help = match did_you_mean(name, names.iter().copied()) {
+                        Some(s) => format!("did you mean `std/{s}`?"),
+                        None => format!(
+                            "the standard library has: {}",
+                            names
+                                .iter()
+                                .map(|n| format!("std/{n}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    };
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::import",
+                            span,
+                            format!("no standard module `std/{name}`"),
+                            "not in the standard library",
+                        )
+                        .with_help(help),
+                    );
+                }
+            },
+            UseTarget::Path(p) => {
+                let path = dir.map_or_else(|| PathBuf::from(p), |d| d.join(p));
+                let canon = path.canonicalize().unwrap_or_else(|_| path.clone());
+                if self.import_stack.contains(&canon) {
+                    let chain: Vec<String> = self
+                        .import_stack
+                        .iter()
+                        .chain(std::iter::once(&canon))
+                        .map(|p| {
+                            p.file_name().map_or_else(
+                                || p.display().to_string(),
+                                |n| n.to_string_lossy().into_owned(),
+                            )
+                        })
+                        .collect();
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::import",
+                            span,
+                            "import cycle",
+                            "imports a file that imports this one",
+                        )
+                        .with_help(format!("the chain is {}", chain.join(" -> "))),
+                    );
+                    return;
+                }
+                match self.loader.file(&path) {
+                    Ok(text) => self.check_file(&path.display().to_string(), &text, Some(&path)),
+                    Err(e) => self.problems.push(
+                        err(
+                            src,
+                            "relay::import",
+                            span,
+                            format!("cannot read `{}`: {e}", path.display()),
+                            "here",
+                        )
+                        .with_help("paths are relative to the importing file"),
+                    ),
+                }
+            }
+        }
+    }
+
+    fn set_stmt(&mut self, src: &SourceFile, id: &Ident, v: &Value) {
+        const SETTINGS: &[&str] = &["arc", "tolerance", "mu", "max_iterations"];
+        match id.name.as_str() {
+            "arc" => {
+                if let Some(w) = self.push(self.word(src, v, "arc rule", &["prograde", "short"])) {
+                    self.program.scenario.settings.arc = if w == "short" {
+                        ArcRule::Short
+                    } else {
+                        ArcRule::Prograde
+                    };
+                }
+            }
+            "tolerance" | "mu" => {
+                let (dim, what) = if id.name == "mu" {
+                    (Dim::MU, "mu")
+                } else {
+                    (Dim::LENGTH, "tolerance")
+                };
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, dim, what));
+                if let Some(x) = self.push(r) {
+                    if x > 0.0 {
+                        if id.name == "mu" {
+                            self.program.scenario.settings.mu_km3_s2 = x;
+                        } else {
+                            self.program.scenario.settings.tolerance_km = x;
+                        }
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                v.span(),
+                                format!("{what} must be positive"),
+                                "not positive",
+                            )
+                            .with_help("use a value greater than zero"),
+                        );
+                    }
+                }
+            }
+            "max_iterations" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.count(src, e, "max_iterations"));
+                if let Some(n) = self.push(r) {
+                    if n >= 1 {
+                        self.program.scenario.settings.max_iterations = n as u32;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                v.span(),
+                                "max_iterations must be at least 1",
+                                "zero",
+                            )
+                            .with_help("write e.g. `set max_iterations 50`"),
+                        );
+                    }
+                }
+            }
+            _ => self
+                .problems
+                .push(self.unknown(src, id, "setting", SETTINGS.iter().copied())),
+        }
+    }
+
+    fn angle(&mut self, src: &SourceFile, map: &HashMap<&str, &Field>, name: &str) -> Option<f64> {
+        let f = map.get(name)?;
+        let r = self
+            .expr_of(src, &f.value)
+            .and_then(|e| self.quantity(src, e, Dim::ANGLE, name));
+        self.push(r)
+    }
+
+    fn positive(&mut self, src: &SourceFile, e: &Expr, dim: Dim, what: &str) -> Option<f64> {
+        let v = self.push(self.quantity(src, e, dim, what))?;
+        if v > 0.0 {
+            Some(v)
+        } else {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    e.span(),
+                    format!("{what} must be positive"),
+                    "not positive",
+                )
+                .with_help("use a value greater than zero"),
+            );
+            None
+        }
+    }
+
+    fn station_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], span: Span) {
+        let map = self.fields(
+            src,
+            "station",
+            fields,
+            &["a", "e", "i", "raan", "argp", "nu", "u", "mass"],
+        );
+        let a = self
+            .required(src, &map, "a", "a station", id.span, "8946.5 km")
+            .and_then(|f| {
+                let r = self
+                    .expr_of(src, &f.value)
+                    .and_then(|e| self.quantity(src, e, Dim::LENGTH, "a"));
+                self.push(r).map(|v| (v, f.value.span()))
+            });
+        let mass = self
+            .required(src, &map, "mass", "a station", id.span, "1000 kg")
+            .and_then(|f| {
+                let e = self.push(self.expr_of(src, &f.value))?;
+                self.positive(src, e, Dim::MASS, "mass")
+            });
+        let e = match map.get("e") {
+            Some(f) => {
+                let r = self
+                    .expr_of(src, &f.value)
+                    .and_then(|x| self.quantity(src, x, Dim::NONE, "e"));
+                match self.push(r) {
+                    Some(e) if (0.0..1.0).contains(&e) => Some(e),
+                    Some(_) => {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                f.value.span(),
+                                "a station's eccentricity must be in [0, 1)",
+                                "not a closed orbit",
+                            )
+                            .with_help("stations are on elliptic or circular orbits: 0 <= e < 1"),
+                        );
+                        None
+                    }
+                    None => None,
+                }
+            }
+            None => Some(0.0),
+        };
+        let i = self.angle(src, &map, "i").unwrap_or(0.0);
+        let raan = self.angle(src, &map, "raan").unwrap_or(0.0);
+        let argp = self.angle(src, &map, "argp");
+        let nu = self.angle(src, &map, "nu");
+        let u = self.angle(src, &map, "u");
+        if let (Some(uf), Some(e)) = (map.get("u"), e)
+            && e > 0.0
+        {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::field",
+                    uf.name.span,
+                    "`u` is for circular orbits",
+                    "argument of latitude",
+                )
+                .with_help("for e > 0 give `argp` and `nu`"),
+            );
+        }
+        if let (Some(uf), true) = (map.get("u"), argp.is_some() || nu.is_some()) {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::field",
+                    uf.name.span,
+                    "give either `u` or `argp` and `nu`, not both",
+                    "u with argp/nu",
+                )
+                .with_help("u = argp + nu: keep one form"),
+            );
+        }
+        let Some((a, a_span)) = a else { return };
+        if a < EARTH_RADIUS_KM {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    a_span,
+                    format!("a = {a} km is below the Earth's radius ({EARTH_RADIUS_KM} km)"),
+                    "inside the Earth",
+                )
+                .with_help("a station orbits above 6378.137 km"),
+            );
+            return;
+        }
+        let (Some(mass), Some(e)) = (mass, e) else {
+            return;
+        };
+        if e > 0.0 && a * (1.0 - e) < EARTH_RADIUS_KM {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    span,
+                    "this orbit's periapsis is inside the Earth",
+                    "periapsis too low",
+                )
+                .with_help("raise a or lower e so that a (1 - e) > 6378.137 km"),
+            );
+            return;
+        }
+        let elements = Elements {
+            a_km: a,
+            e,
+            i_rad: i,
+            raan_rad: raan,
+            argp_rad: argp.unwrap_or(0.0),
+            nu_rad: u.or(nu).unwrap_or(0.0),
+        };
+        self.add_station(src, id, mass, elements);
+    }
+
+    fn add_station(&mut self, src: &SourceFile, id: &Ident, mass_kg: f64, elements: Elements) {
+        if !self.check_new_name(src, id) {
+            return;
+        }
+        self.station_spans.insert(
+            id.name.clone(),
+            Origin {
+                src: src.clone(),
+                span: id.span,
+            },
+        );
+        self.program.scenario.stations.push(StationSpec {
+            name: id.name.clone(),
+            mass_kg,
+            elements,
+        });
+    }
+
+    /// A per-station field of `network`: one value for all, or a list of `count`.
+    fn per_station(
+        &mut self,
+        src: &SourceFile,
+        f: &Field,
+        count: usize,
+        dim: Dim,
+    ) -> Option<Vec<f64>> {
+        match &f.value {
+            Value::Expr(e) => self
+                .push(self.quantity(src, e, dim, &f.name.name))
+                .map(|v| vec![v; count]),
+            Value::List(items, span) => {
+                if items.len() != count {
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::value",
+                            *span,
+                            format!("{} values for {count} stations", items.len()),
+                            "wrong length",
+                        )
+                        .with_help(format!("give one value, or a list of {count}")),
+                    );
+                    return None;
+                }
+                let vals: Vec<Option<f64>> = items
+                    .iter()
+                    .map(|e| self.push(self.quantity(src, e, dim, &f.name.name)))
+                    .collect();
+                vals.into_iter().collect()
+            }
+        }
+    }
+
+    fn network_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], span: Span) {
+        let map = self.fields(
+            src,
+            "network",
+            fields,
+            &[
+                "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan",
+            ],
+        );
+        let Some(sf) = self.required(src, &map, "spacing", "a network", id.span, "dv") else {
+            return;
+        };
+        let Some(kind) =
+            self.push(self.word(src, &sf.value, "spacing", &["radius", "energy", "dv"]))
+        else {
+            return;
+        };
+        let count = self
+            .required(src, &map, "count", "a network", id.span, "5")
+            .and_then(|f| {
+                let r = self
+                    .expr_of(src, &f.value)
+                    .and_then(|e| self.count(src, e, "count"));
+                self.push(r)
+            });
+        let length = |this: &mut Self, name: &str, example: &str| {
+            this.required(src, &map, name, "this network", id.span, example)
+                .and_then(|f| {
+                    let e = this.push(this.expr_of(src, &f.value))?;
+                    this.positive(src, e, Dim::LENGTH, name)
+                })
+        };
+        let first = length(self, "first", "8946.5 km");
+        let strategy = match kind {
+            "dv" => {
+                let dv = self
+                    .required(src, &map, "dv", "a dv network", id.span, "0.5 km/s")
+                    .and_then(|f| {
+                        let e = self.push(self.expr_of(src, &f.value))?;
+                        self.positive(src, e, Dim::SPEED, "dv")
+                    });
+                match (first, dv) {
+                    (Some(first_km), Some(dv_km_s)) => {
+                        Some(SpacingStrategy::EqualDepartureDv { first_km, dv_km_s })
+                    }
+                    _ => None,
+                }
+            }
+            _ => {
+                let last = length(self, "last", "44782.5 km");
+                match (first, last) {
+                    (Some(first_km), Some(last_km)) if kind == "radius" => {
+                        Some(SpacingStrategy::EqualRadius { first_km, last_km })
+                    }
+                    (Some(first_km), Some(last_km)) => {
+                        Some(SpacingStrategy::EqualEnergy { first_km, last_km })
+                    }
+                    _ => None,
+                }
+            }
+        };
+        let Some(count) = count else { return };
+        let mass_f = self.required(src, &map, "mass", "a network", id.span, "1000 kg");
+        let masses = mass_f.and_then(|f| self.per_station(src, f, count, Dim::MASS));
+        let us = match map.get("u") {
+            Some(f) => self.per_station(src, f, count, Dim::ANGLE),
+            None => Some(vec![0.0; count]),
+        };
+        let i = self.angle(src, &map, "i").unwrap_or(0.0);
+        let raan = self.angle(src, &map, "raan").unwrap_or(0.0);
+        let (Some(strategy), Some(masses), Some(us)) = (strategy, masses, us) else {
+            return;
+        };
+        if let Some(m) = masses.iter().find(|m| **m <= 0.0) {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    mass_f.map_or(span, |f| f.value.span()),
+                    format!("station mass must be positive, got {m} kg"),
+                    "not positive",
+                )
+                .with_help("use masses above zero"),
+            );
+            return;
+        }
+        match astro::space_stations(strategy, count, self.program.scenario.settings.mu_km3_s2) {
+            Ok(radii) => {
+                if radii[0] < EARTH_RADIUS_KM {
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::range",
+                            span,
+                            "the first station is inside the Earth",
+                            "too low",
+                        )
+                        .with_help("start above 6378.137 km"),
+                    );
+                    return;
+                }
+                for (k, a) in radii.iter().enumerate() {
+                    let name = Ident {
+                        name: format!("{}{}", id.name, k + 1),
+                        span: id.span,
+                    };
+                    self.add_station(
+                        src,
+                        &name,
+                        masses[k],
+                        Elements::circular(*a, us[k], i, raan),
+                    );
+                }
+            }
+            Err(e) => self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    span,
+                    format!("cannot space this network: {e}"),
+                    "this network",
+                )
+                .with_help("check the radii (increasing) and the design delta-v"),
+            ),
+        }
+    }
+
+    fn payload_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], _span: Span) {
+        let map = self.fields(src, "payload", fields, &["mass", "at"]);
+        let mass = self
+            .required(src, &map, "mass", "a payload", id.span, "10 kg")
+            .and_then(|f| {
+                let e = self.push(self.expr_of(src, &f.value))?;
+                self.positive(src, e, Dim::MASS, "mass")
+            });
+        let at = self
+            .required(src, &map, "at", "a payload", id.span, "S1")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let (Some(mass_kg), Some(at)) = (mass, at) else {
+            return;
+        };
+        if !self.check_new_name(src, id) {
+            return;
+        }
+        self.payload_spans.insert(
+            id.name.clone(),
+            Origin {
+                src: src.clone(),
+                span: id.span,
+            },
+        );
+        self.program.scenario.payloads.push(PayloadSpec {
+            name: id.name.clone(),
+            mass_kg,
+            at,
+            ops: vec![],
+        });
+        self.program.op_origins.push(vec![]);
+        self.payload_at.push(at);
+    }
+
+    fn timing(
+        &mut self,
+        src: &SourceFile,
+        t: &TimingAst,
+        what: &str,
+        strictly_positive: bool,
+    ) -> Option<Timing> {
+        match t {
+            TimingAst::Hohmann(_) => Some(Timing::Hohmann),
+            TimingAst::Expr(e) => {
+                let v = self.push(self.quantity(src, e, Dim::TIME, what))?;
+                if v < 0.0 || (strictly_positive && v == 0.0) {
+                    let bound = if strictly_positive {
+                        "positive"
+                    } else {
+                        "zero or more"
+                    };
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::range",
+                            e.span(),
+                            format!("{what} must be {bound}, got {v} s"),
+                            "out of range",
+                        )
+                        .with_help(format!("write a {what} that is {bound}, or `hohmann`")),
+                    );
+                    return None;
+                }
+                Some(Timing::Seconds(v))
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn eject_stmt(
+        &mut self,
+        src: &SourceFile,
+        span: Span,
+        payload: &Ident,
+        from: Option<&Ident>,
+        to: &Ident,
+        after: Option<&TimingAst>,
+        tof: Option<&TimingAst>,
+        options: &[Field],
+    ) {
+        let p = self
+            .program
+            .scenario
+            .payloads
+            .iter()
+            .position(|p| p.name == payload.name);
+        let p = match p {
+            Some(p) => Some(p),
+            None => {
+                let names: Vec<&str> = self
+                    .program
+                    .scenario
+                    .payloads
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect();
+                self.problems
+                    .push(self.unknown(src, payload, "payload", names));
+                None
+            }
+        };
+        let target = self.push(self.station_id(src, to));
+        let from_id = from.and_then(|f| self.push(self.station_id(src, f)).map(|s| (s, f)));
+        let wait = match after {
+            Some(t) => self.timing(src, t, "wait", false),
+            None => {
+                self.problems.push(err(src, "relay::missing", span, "this ejection does not say when", "no `after`").with_help("add `after 1000 s` (or `after hohmann`), or write `hohmann` for both wait and tof"));
+                None
+            }
+        };
+        let tof_t = match tof {
+            Some(t) => self.timing(src, t, "time of flight", true),
+            None if after.is_some() => {
+                self.problems.push(
+                    err(
+                        src,
+                        "relay::missing",
+                        span,
+                        "this ejection has no time of flight",
+                        "no `tof`",
+                    )
+                    .with_help("add `tof 3500 s` or `tof hohmann`"),
+                );
+                None
+            }
+            None => None,
+        };
+        let mut op_fields = (0u32, Branch::Left, None);
+        let map = self.fields(src, "ejection option", options, &["revs", "branch", "arc"]);
+        if let Some(f) = map.get("revs") {
+            let r = self
+                .expr_of(src, &f.value)
+                .and_then(|e| self.count(src, e, "revs"));
+            op_fields.0 = self.push(r).unwrap_or(0) as u32;
+        }
+        if let Some(f) = map.get("branch")
+            && let Some(w) = self.push(self.word(src, &f.value, "branch", &["left", "right"]))
+        {
+            op_fields.1 = if w == "right" {
+                Branch::Right
+            } else {
+                Branch::Left
+            };
+        }
+        if let Some(f) = map.get("arc")
+            && let Some(w) = self.push(self.word(src, &f.value, "arc rule", &["prograde", "short"]))
+        {
+            op_fields.2 = Some(if w == "short" {
+                ArcRule::Short
+            } else {
+                ArcRule::Prograde
+            });
+        }
+        let (Some(p), Some(target)) = (p, target) else {
+            return;
+        };
+        let at = self.payload_at[p];
+        let st = |s: usize| self.program.scenario.stations[s].name.clone();
+        if let Some((f, fid)) = from_id
+            && f != at
+        {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::plan",
+                    fid.span,
+                    format!("{} is on {} here, not on {}", payload.name, st(at), st(f)),
+                    "not where the payload is",
+                )
+                .with_help(format!("write `from {}` or drop `from`", st(at))),
+            );
+            return;
+        }
+        if target == at {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::plan",
+                    to.span,
+                    format!("{} is already on {}", payload.name, st(at)),
+                    "target is the origin",
+                )
+                .with_help("eject it to another station"),
+            );
+            return;
+        }
+        let (Some(wait), Some(tof)) = (wait, tof_t) else {
+            return;
+        };
+        let (revs, branch, arc) = op_fields;
+        self.program.scenario.payloads[p].ops.push(Operation {
+            from: from_id.map(|(f, _)| f),
+            target,
+            wait,
+            tof,
+            arc,
+            revs,
+            branch,
+        });
+        self.program.op_origins[p].push(Origin {
+            src: src.clone(),
+            span,
+        });
+        self.payload_at[p] = target;
+    }
+
+    fn traffic_stmt(&mut self, src: &SourceFile, mode: &Ident, fields: &[Field], span: Span) {
+        let mode_v = match mode.name.as_str() {
+            "staggered" => Some(TrafficMode::Staggered),
+            "simultaneous" => Some(TrafficMode::Simultaneous),
+            _ => {
+                self.problems.push(self.unknown(
+                    src,
+                    mode,
+                    "traffic mode",
+                    ["staggered", "simultaneous"],
+                ));
+                None
+            }
+        };
+        let map = self.fields(
+            src,
+            "traffic",
+            fields,
+            &["raise", "descend", "mass", "from", "to", "up", "down"],
+        );
+        let count = |this: &mut Self, name: &str| {
+            this.required(src, &map, name, "traffic", mode.span, "1")
+                .and_then(|f| {
+                    let r = this
+                        .expr_of(src, &f.value)
+                        .and_then(|e| this.count(src, e, name));
+                    this.push(r)
+                })
+        };
+        let raise = count(self, "raise");
+        let descend = count(self, "descend");
+        let mass = self
+            .required(src, &map, "mass", "traffic", mode.span, "10 kg")
+            .and_then(|f| {
+                let e = self.push(self.expr_of(src, &f.value))?;
+                self.positive(src, e, Dim::MASS, "mass")
+            });
+        let from = self
+            .required(src, &map, "from", "traffic", mode.span, "S1")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let to = self
+            .required(src, &map, "to", "traffic", mode.span, "S5")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let prefix = |name: &str, default: &str| match map.get(name).map(|f| &f.value) {
+            Some(Value::Expr(Expr::Str(s, _))) => s.clone(),
+            Some(Value::Expr(Expr::Name(i))) => i.name.clone(),
+            _ => default.to_string(),
+        };
+        let (up, down) = (prefix("up", "U"), prefix("down", "D"));
+        let (Some(mode_v), Some(raise), Some(descend), Some(mass_kg), Some(from), Some(to)) =
+            (mode_v, raise, descend, mass, from, to)
+        else {
+            return;
+        };
+        if from == to {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::plan",
+                    span,
+                    "traffic needs two different end stations",
+                    "from = to",
+                )
+                .with_help("set `from` to the lowest and `to` to the highest station"),
+            );
+            return;
+        }
+        for k in 0..raise.max(descend) {
+            for (n, pre) in [(raise, &up), (descend, &down)] {
+                let name = format!("{pre}{}", k + 1);
+                if k < n
+                    && (self.station_spans.contains_key(&name)
+                        || self.payload_spans.contains_key(&name))
+                {
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::duplicate",
+                            span,
+                            format!("traffic would define `{name}`, which exists"),
+                            "name clash",
+                        )
+                        .with_help("set `up:` and `down:` to other name prefixes"),
+                    );
+                    return;
+                }
+            }
+        }
+        let origin = Origin {
+            src: src.clone(),
+            span,
+        };
+        for (n, pre) in [(raise, &up), (descend, &down)] {
+            for k in 0..n {
+                self.payload_spans
+                    .insert(format!("{pre}{}", k + 1), origin.clone());
+            }
+        }
+        let spec = TrafficSpec {
+            mode: mode_v,
+            raise,
+            descend,
+            mass_kg,
+            from,
+            to,
+            raise_prefix: up,
+            descend_prefix: down,
+        };
+        self.traffic.push(PendingTraffic {
+            index: self.program.scenario.payloads.len(),
+            spec,
+            origin,
+        });
+    }
+}
+
+/// Parses and checks a script file with the file-system loader.
+pub fn check_text(
+    name: &str,
+    text: &str,
+    path: Option<&Path>,
+) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+    let loader = FsLoader;
+    let mut c = Checker::new(&loader);
+    c.check_file(name, text, path);
+    c.finish()
+}

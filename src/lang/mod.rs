@@ -1,0 +1,6 @@
+//! The .relay language: syntax, units, checking into a `Scenario`, and diagnostics.
+
+pub mod check;
+pub mod diag;
+pub mod syntax;
+pub mod units;

@@ -1,0 +1,521 @@
+//! Parsing: pest pairs become a typed AST with byte spans; pest types stay in here.
+//!
+//! The text is cut into statements at lines that start with a statement keyword and each
+//! piece is parsed on its own, so one run reports every syntax error, not only the first.
+
+use pest::Parser;
+use pest::iterators::Pair;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/relay.pest"]
+struct RelayParser;
+
+/// A byte range in the source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Span {
+    /// First byte.
+    pub start: usize,
+    /// One past the last byte.
+    pub end: usize,
+}
+
+impl Span {
+    fn of(p: &Pair<'_, Rule>, offset: usize) -> Self {
+        let s = p.as_span();
+        Span {
+            start: s.start() + offset,
+            end: s.end() + offset,
+        }
+    }
+
+    /// Length in bytes.
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// Whether the span is empty.
+    pub fn is_empty(&self) -> bool {
+        self.end == self.start
+    }
+}
+
+/// A name and where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ident {
+    /// The name.
+    pub name: String,
+    /// Where.
+    pub span: Span,
+}
+
+/// Binary operators of quantity expressions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+}
+
+/// A quantity expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expr {
+    /// A number with an optional unit.
+    Quantity {
+        /// The number as written.
+        value: f64,
+        /// The unit text and its span.
+        unit: Option<(String, Span)>,
+        /// Whole quantity.
+        span: Span,
+    },
+    /// A reference to a `let` binding, a station, a keyword value...
+    Name(Ident),
+    /// A string literal.
+    Str(String, Span),
+    /// Negation.
+    Neg(Box<Expr>, Span),
+    /// A binary operation.
+    Bin {
+        /// Operator.
+        op: BinOp,
+        /// Left operand.
+        lhs: Box<Expr>,
+        /// Right operand.
+        rhs: Box<Expr>,
+        /// Whole expression.
+        span: Span,
+    },
+}
+
+impl Expr {
+    /// Where the expression was written.
+    pub fn span(&self) -> Span {
+        match self {
+            Expr::Quantity { span, .. }
+            | Expr::Str(_, span)
+            | Expr::Neg(_, span)
+            | Expr::Bin { span, .. } => *span,
+            Expr::Name(i) => i.span,
+        }
+    }
+}
+
+/// A field or setting value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A single expression.
+    Expr(Expr),
+    /// `[a, b, c]`.
+    List(Vec<Expr>, Span),
+}
+
+impl Value {
+    /// Where the value was written.
+    pub fn span(&self) -> Span {
+        match self {
+            Value::Expr(e) => e.span(),
+            Value::List(_, s) => *s,
+        }
+    }
+}
+
+/// `name: value` in a block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Field {
+    /// Field name.
+    pub name: Ident,
+    /// Its value.
+    pub value: Value,
+}
+
+/// A wait or a tof in an `eject` statement.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TimingAst {
+    /// `hohmann`.
+    Hohmann(Span),
+    /// A given time.
+    Expr(Expr),
+}
+
+/// What a `use` names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UseTarget {
+    /// `use std/NAME`.
+    Std(String),
+    /// `use "path.relay"`.
+    Path(String),
+}
+
+/// One statement.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stmt {
+    /// `use ...`
+    Use(UseTarget),
+    /// `let NAME = EXPR`
+    Let(Ident, Expr),
+    /// `set NAME VALUE`
+    Set(Ident, Value),
+    /// `station NAME { ... }`
+    Station(Ident, Vec<Field>),
+    /// `network PREFIX { ... }`
+    Network(Ident, Vec<Field>),
+    /// `payload NAME { ... }`
+    Payload(Ident, Vec<Field>),
+    /// `eject ...`
+    Eject {
+        /// The payload.
+        payload: Ident,
+        /// `from STATION`, if written.
+        from: Option<Ident>,
+        /// The target station.
+        to: Ident,
+        /// The wait (None: not written).
+        after: Option<TimingAst>,
+        /// The time of flight (None: not written).
+        tof: Option<TimingAst>,
+        /// `revs`, `branch`, `arc` options.
+        options: Vec<Field>,
+    },
+    /// `traffic MODE { ... }`
+    Traffic(Ident, Vec<Field>),
+    /// `limit WHAT EXPR`
+    Limit(Ident, Expr),
+    /// `simulate`
+    Simulate,
+    /// `report A, B`
+    Report(Vec<Ident>),
+}
+
+/// A statement and where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Statement {
+    /// The statement.
+    pub stmt: Stmt,
+    /// Where.
+    pub span: Span,
+}
+
+/// A syntax error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntaxError {
+    /// Where.
+    pub span: Span,
+    /// What was expected.
+    pub message: String,
+}
+
+/// Words that start a statement.
+pub const STATEMENT_KEYWORDS: &[&str] = &[
+    "use", "let", "set", "station", "network", "payload", "eject", "traffic", "limit", "simulate",
+    "report",
+];
+
+/// Byte offsets where statements start: lines whose first word is a statement keyword.
+fn chunk_starts(src: &str) -> Vec<usize> {
+    let mut starts = vec![0];
+    let mut offset = 0;
+    for line in src.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        let word: String = trimmed
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect();
+        let follows = trimmed[word.len()..].chars().next();
+        let is_field =
+            matches!(follows, Some(':')) || trimmed[word.len()..].trim_start().starts_with(':');
+        if offset > 0 && STATEMENT_KEYWORDS.contains(&word.as_str()) && !is_field {
+            starts.push(offset + (line.len() - trimmed.len()));
+        }
+        offset += line.len();
+    }
+    starts
+}
+
+fn friendly(rule: &Rule) -> String {
+    match rule {
+        Rule::EOI => "end of input".into(),
+        Rule::ident => "a name".into(),
+        Rule::expr | Rule::term | Rule::factor | Rule::quantity | Rule::number => "a value".into(),
+        Rule::value => "a value".into(),
+        Rule::block => "`{`".into(),
+        Rule::field => "a field `name: value`".into(),
+        Rule::unit => "a unit".into(),
+        Rule::hohmann => "`hohmann`".into(),
+        Rule::after_clause => "`after`".into(),
+        Rule::tof_clause => "`tof`".into(),
+        Rule::from_clause => "`from`".into(),
+        Rule::eject_option => "`revs`, `branch` or `arc`".into(),
+        Rule::std_path => "`std/NAME`".into(),
+        Rule::string => "a \"string\"".into(),
+        Rule::add_op | Rule::mul_op => "an operator".into(),
+        Rule::use_stmt
+        | Rule::let_stmt
+        | Rule::set_stmt
+        | Rule::station_stmt
+        | Rule::network_stmt
+        | Rule::payload_stmt
+        | Rule::eject_stmt
+        | Rule::traffic_stmt
+        | Rule::limit_stmt
+        | Rule::simulate_stmt
+        | Rule::report_stmt => "a statement".into(),
+        other => format!("{other:?}"),
+    }
+}
+
+fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk_len: usize) -> SyntaxError {
+    let (start, end) = match e.location {
+        pest::error::InputLocation::Pos(p) => (p, (p + 1).min(chunk_len.max(p))),
+        pest::error::InputLocation::Span((s, t)) => (s, t),
+    };
+    let message = match &e.variant {
+        pest::error::ErrorVariant::ParsingError { positives, .. } => {
+            let mut names: Vec<String> = positives.iter().map(friendly).collect();
+            names.sort();
+            names.dedup();
+            if names.is_empty() {
+                "unexpected text".into()
+            } else if names == ["an operator"] {
+                "expected `,`, `}` or an operator: fields are separated by commas".into()
+            } else {
+                format!("expected {}", names.join(" or "))
+            }
+        }
+        pest::error::ErrorVariant::CustomError { message } => message.clone(),
+    };
+    SyntaxError {
+        span: Span {
+            start: start + offset,
+            end: end.max(start) + offset,
+        },
+        message,
+    }
+}
+
+/// Parses a whole script into statements, collecting every syntax error.
+pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
+    let starts = chunk_starts(src);
+    let mut stmts = Vec::new();
+    let mut errors = Vec::new();
+    for (k, &start) in starts.iter().enumerate() {
+        let end = starts.get(k + 1).copied().unwrap_or(src.len());
+        let chunk = &src[start..end];
+        match RelayParser::parse(Rule::program, chunk) {
+            Ok(mut pairs) => {
+                let program = pairs.next().expect("program rule");
+                for p in program.into_inner() {
+                    if p.as_rule() != Rule::EOI {
+                        stmts.push(statement(p, start));
+                    }
+                }
+            }
+            Err(e) => errors.push(to_syntax_error(e, start, chunk.len())),
+        }
+    }
+    (stmts, errors)
+}
+
+fn ident(p: Pair<'_, Rule>, off: usize) -> Ident {
+    Ident {
+        name: p.as_str().to_string(),
+        span: Span::of(&p, off),
+    }
+}
+
+fn is_keyword(r: Rule) -> bool {
+    matches!(
+        r,
+        Rule::kw_use
+            | Rule::kw_let
+            | Rule::kw_set
+            | Rule::kw_station
+            | Rule::kw_network
+            | Rule::kw_payload
+            | Rule::kw_eject
+            | Rule::kw_from
+            | Rule::kw_to
+            | Rule::kw_after
+            | Rule::kw_tof
+            | Rule::kw_traffic
+            | Rule::kw_limit
+            | Rule::kw_simulate
+            | Rule::kw_report
+    )
+}
+
+/// The inner pairs of `p` without keyword tokens.
+fn inner(p: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    p.into_inner().filter(|q| !is_keyword(q.as_rule()))
+}
+
+fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
+    let span = Span::of(&p, off);
+    let rule = p.as_rule();
+    let mut inner = inner(p);
+    let stmt = match rule {
+        Rule::use_stmt => {
+            let t = inner.next().expect("use target");
+            match t.as_rule() {
+                Rule::std_path => Stmt::Use(UseTarget::Std(t.as_str()[4..].to_string())),
+                _ => Stmt::Use(UseTarget::Path(string_text(t))),
+            }
+        }
+        Rule::let_stmt => {
+            let name = ident(inner.next().expect("name"), off);
+            Stmt::Let(name, expr(inner.next().expect("expr"), off))
+        }
+        Rule::set_stmt => {
+            let name = ident(inner.next().expect("name"), off);
+            Stmt::Set(name, value(inner.next().expect("value"), off))
+        }
+        Rule::station_stmt | Rule::network_stmt | Rule::payload_stmt | Rule::traffic_stmt => {
+            let name = ident(inner.next().expect("name"), off);
+            let fields = block(inner.next().expect("block"), off);
+            match rule {
+                Rule::station_stmt => Stmt::Station(name, fields),
+                Rule::network_stmt => Stmt::Network(name, fields),
+                Rule::payload_stmt => Stmt::Payload(name, fields),
+                _ => Stmt::Traffic(name, fields),
+            }
+        }
+        Rule::eject_stmt => {
+            let payload = ident(inner.next().expect("payload"), off);
+            let (mut from, mut to, mut after, mut tof, mut options) =
+                (None, None, None, None, Vec::new());
+            for q in inner {
+                match q.as_rule() {
+                    Rule::from_clause => {
+                        from = Some(ident(self::inner(q).next().expect("station"), off))
+                    }
+                    Rule::ident => to = Some(ident(q, off)),
+                    Rule::hohmann => {
+                        let s = Span::of(&q, off);
+                        after = Some(TimingAst::Hohmann(s));
+                        tof = Some(TimingAst::Hohmann(s));
+                    }
+                    Rule::after_clause => after = Some(timing(q, off)),
+                    Rule::tof_clause => tof = Some(timing(q, off)),
+                    Rule::eject_option => {
+                        let mut it = q.into_inner();
+                        let name = ident(it.next().expect("option name"), off);
+                        let v = value(it.next().expect("option value"), off);
+                        options.push(Field { name, value: v });
+                    }
+                    _ => {}
+                }
+            }
+            Stmt::Eject {
+                payload,
+                from,
+                to: to.expect("target"),
+                after,
+                tof,
+                options,
+            }
+        }
+        Rule::limit_stmt => {
+            let name = ident(inner.next().expect("name"), off);
+            Stmt::Limit(name, expr(inner.next().expect("expr"), off))
+        }
+        Rule::simulate_stmt => Stmt::Simulate,
+        Rule::report_stmt => Stmt::Report(inner.map(|q| ident(q, off)).collect()),
+        other => unreachable!("not a statement rule: {other:?}"),
+    };
+    Statement { stmt, span }
+}
+
+fn timing(p: Pair<'_, Rule>, off: usize) -> TimingAst {
+    let q = inner(p).next().expect("timing");
+    match q.as_rule() {
+        Rule::hohmann => TimingAst::Hohmann(Span::of(&q, off)),
+        _ => TimingAst::Expr(expr(q, off)),
+    }
+}
+
+fn block(p: Pair<'_, Rule>, off: usize) -> Vec<Field> {
+    p.into_inner()
+        .map(|f| {
+            let mut it = f.into_inner();
+            let name = ident(it.next().expect("field name"), off);
+            Field {
+                name,
+                value: value(it.next().expect("field value"), off),
+            }
+        })
+        .collect()
+}
+
+fn value(p: Pair<'_, Rule>, off: usize) -> Value {
+    let q = p.into_inner().next().expect("value");
+    match q.as_rule() {
+        Rule::list => {
+            let span = Span::of(&q, off);
+            Value::List(q.into_inner().map(|e| expr(e, off)).collect(), span)
+        }
+        _ => Value::Expr(expr(q, off)),
+    }
+}
+
+fn string_text(p: Pair<'_, Rule>) -> String {
+    p.into_inner()
+        .next()
+        .map(|i| i.as_str().to_string())
+        .unwrap_or_default()
+}
+
+fn expr(p: Pair<'_, Rule>, off: usize) -> Expr {
+    let span = Span::of(&p, off);
+    match p.as_rule() {
+        Rule::expr | Rule::term => {
+            let mut it = p.into_inner();
+            let mut lhs = expr(it.next().expect("operand"), off);
+            while let Some(op) = it.next() {
+                let op = match op.as_str() {
+                    "+" => BinOp::Add,
+                    "-" => BinOp::Sub,
+                    "*" => BinOp::Mul,
+                    _ => BinOp::Div,
+                };
+                let rhs = expr(it.next().expect("operand"), off);
+                let s = Span {
+                    start: lhs.span().start,
+                    end: rhs.span().end,
+                };
+                lhs = Expr::Bin {
+                    op,
+                    lhs: Box::new(lhs),
+                    rhs: Box::new(rhs),
+                    span: s,
+                };
+            }
+            lhs
+        }
+        Rule::factor => {
+            let mut it = p.into_inner();
+            let first = it.next().expect("factor");
+            if first.as_rule() == Rule::neg {
+                Expr::Neg(Box::new(expr(it.next().expect("operand"), off)), span)
+            } else {
+                expr(first, off)
+            }
+        }
+        Rule::paren => expr(p.into_inner().next().expect("inner"), off),
+        Rule::quantity => {
+            let mut it = p.into_inner();
+            let num = it.next().expect("number");
+            let value = num.as_str().parse::<f64>().unwrap_or(f64::NAN);
+            let unit = it
+                .next()
+                .map(|u| (u.as_str().to_string(), Span::of(&u, off)));
+            Expr::Quantity { value, unit, span }
+        }
+        Rule::ident => Expr::Name(ident(p, off)),
+        Rule::string => Expr::Str(string_text(p), span),
+        other => unreachable!("not an expression rule: {other:?}"),
+    }
+}

@@ -1,0 +1,170 @@
+//! Physical dimensions and units: parsing unit text, converting to km, s, kg, rad.
+
+use std::fmt;
+
+/// Exponents of length, time, mass and angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Dim {
+    /// Length exponent.
+    pub l: i8,
+    /// Time exponent.
+    pub t: i8,
+    /// Mass exponent.
+    pub m: i8,
+    /// Angle exponent.
+    pub a: i8,
+}
+
+impl Dim {
+    /// No dimension (plain numbers, ratios).
+    pub const NONE: Dim = Dim {
+        l: 0,
+        t: 0,
+        m: 0,
+        a: 0,
+    };
+    /// Length.
+    pub const LENGTH: Dim = Dim {
+        l: 1,
+        t: 0,
+        m: 0,
+        a: 0,
+    };
+    /// Time.
+    pub const TIME: Dim = Dim {
+        l: 0,
+        t: 1,
+        m: 0,
+        a: 0,
+    };
+    /// Mass.
+    pub const MASS: Dim = Dim {
+        l: 0,
+        t: 0,
+        m: 1,
+        a: 0,
+    };
+    /// Angle.
+    pub const ANGLE: Dim = Dim {
+        l: 0,
+        t: 0,
+        m: 0,
+        a: 1,
+    };
+    /// Speed.
+    pub const SPEED: Dim = Dim {
+        l: 1,
+        t: -1,
+        m: 0,
+        a: 0,
+    };
+    /// Gravitational parameter.
+    pub const MU: Dim = Dim {
+        l: 3,
+        t: -2,
+        m: 0,
+        a: 0,
+    };
+
+    /// Product of dimensions.
+    pub fn times(self, o: Dim) -> Dim {
+        Dim {
+            l: self.l + o.l,
+            t: self.t + o.t,
+            m: self.m + o.m,
+            a: self.a + o.a,
+        }
+    }
+
+    /// Quotient of dimensions.
+    pub fn per(self, o: Dim) -> Dim {
+        Dim {
+            l: self.l - o.l,
+            t: self.t - o.t,
+            m: self.m - o.m,
+            a: self.a - o.a,
+        }
+    }
+
+    fn pow(self, p: i8) -> Dim {
+        Dim {
+            l: self.l * p,
+            t: self.t * p,
+            m: self.m * p,
+            a: self.a * p,
+        }
+    }
+
+    /// A human name and an example of an accepted unit.
+    pub fn describe(self) -> (&'static str, &'static str) {
+        match self {
+            Dim::NONE => ("a plain number", "12"),
+            Dim::LENGTH => ("a length", "km, m or mm"),
+            Dim::TIME => ("a time", "s, min, h or day"),
+            Dim::MASS => ("a mass", "kg or t"),
+            Dim::ANGLE => ("an angle", "deg or rad"),
+            Dim::SPEED => ("a speed", "km/s or m/s"),
+            Dim::MU => ("a gravitational parameter", "km^3/s^2"),
+            _ => ("a quantity", "km, s, kg, deg"),
+        }
+    }
+}
+
+impl fmt::Display for Dim {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.describe().0)
+    }
+}
+
+/// The unit words relay knows, with their factor to km, s, kg or rad.
+pub const UNITS: &[(&str, f64, Dim)] = &[
+    ("mm", 1e-6, Dim::LENGTH),
+    ("m", 1e-3, Dim::LENGTH),
+    ("km", 1.0, Dim::LENGTH),
+    ("s", 1.0, Dim::TIME),
+    ("min", 60.0, Dim::TIME),
+    ("h", 3600.0, Dim::TIME),
+    ("day", 86400.0, Dim::TIME),
+    ("deg", std::f64::consts::PI / 180.0, Dim::ANGLE),
+    ("rad", 1.0, Dim::ANGLE),
+    ("kg", 1.0, Dim::MASS),
+    ("t", 1000.0, Dim::MASS),
+];
+
+fn atom(text: &str) -> Result<(f64, Dim), String> {
+    let (name, power) = match text.split_once('^') {
+        Some((n, p)) => (
+            n,
+            p.parse::<i8>()
+                .map_err(|_| format!("bad exponent in `{text}`"))?,
+        ),
+        None => (text, 1),
+    };
+    let (_, f, d) = UNITS
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .ok_or_else(|| format!("unknown unit `{name}`"))?;
+    Ok((f.powi(power as i32), d.pow(power)))
+}
+
+/// Parses a unit such as `km`, `km/s`, `km^3/s^2` or `%` into (factor, dimension).
+pub fn parse_unit(text: &str) -> Result<(f64, Dim), String> {
+    if text == "%" {
+        return Ok((0.01, Dim::NONE));
+    }
+    match text.split_once('/') {
+        Some((num, den)) => {
+            let (fa, da) = atom(num)?;
+            let (fb, db) = atom(den)?;
+            Ok((fa / fb, da.per(db)))
+        }
+        None => atom(text),
+    }
+}
+
+/// All unit spellings, for completion and help.
+pub fn unit_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
+    v.extend(["m/s", "km/s", "km^3/s^2", "%"]);
+    v
+}

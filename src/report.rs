@@ -1,0 +1,304 @@
+//! Reports of a solved mission: aligned text tables and the JSON object of DESIGN.md.
+
+use crate::engine::{EventKind, Scenario, Solution};
+use serde_json::{Value, json};
+use std::fmt::Write;
+
+fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut widths: Vec<usize> = header.iter().map(|h| h.len()).collect();
+    for r in rows {
+        for (k, c) in r.iter().enumerate() {
+            widths[k] = widths[k].max(c.len());
+        }
+    }
+    let mut out = String::new();
+    let line = |out: &mut String, cells: &[String]| {
+        let s: Vec<String> = cells
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                if k == 0 {
+                    format!("{c:<w$}", w = widths[k])
+                } else {
+                    format!("{c:>w$}", w = widths[k])
+                }
+            })
+            .collect();
+        let _ = writeln!(out, "{}", s.join("  ").trim_end());
+    };
+    line(
+        &mut out,
+        &header.iter().map(|h| h.to_string()).collect::<Vec<_>>(),
+    );
+    line(
+        &mut out,
+        &widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>(),
+    );
+    for r in rows {
+        line(&mut out, r);
+    }
+    out
+}
+
+fn v3(v: &crate::astro::Vec3, prec: usize) -> String {
+    format!("[{:.p$}, {:.p$}, {:.p$}]", v.x, v.y, v.z, p = prec)
+}
+
+fn kind(k: EventKind) -> &'static str {
+    match k {
+        EventKind::Ejection => "ejection",
+        EventKind::Attachment => "attachment",
+    }
+}
+
+/// Per-event station impact (thesis figure 5.11, as one table).
+pub fn impact(scn: &Scenario, sol: &Solution) -> String {
+    let rows: Vec<Vec<String>> = sol
+        .events
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            vec![
+                (k + 1).to_string(),
+                format!("{:.2}", e.time_s),
+                kind(e.kind).into(),
+                scn.payloads[e.payload].name.clone(),
+                scn.stations[e.station].name.clone(),
+                v3(&e.station_before.r_km, 2),
+                v3(&e.station_before.v_km_s, 4),
+                v3(&e.station_after.v_km_s, 4),
+                format!("{:.2}", e.before.a_km),
+                format!("{:.2}", e.after.a_km),
+                format!("{:.6}", e.before.e),
+                format!("{:.6}", e.after.e),
+                format!("{:.4}", e.v_rel_km_s),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "#",
+            "t [s]",
+            "kind",
+            "payload",
+            "station",
+            "r [km]",
+            "v- [km/s]",
+            "v+ [km/s]",
+            "a- [km]",
+            "a+ [km]",
+            "e-",
+            "e+",
+            "v_rel [km/s]",
+        ],
+        &rows,
+    )
+}
+
+/// Initial and final elements per station (thesis section 6.4 tables).
+pub fn stations(scn: &Scenario, sol: &Solution) -> String {
+    let mut rows = Vec::new();
+    for (s, r) in sol.stations.iter().enumerate() {
+        rows.push(vec![
+            scn.stations[s].name.clone(),
+            format!("{:.2}", r.initial.a_km),
+            format!("{:.2}", r.final_.a_km),
+            format!("{:.6}", r.initial.e),
+            format!("{:.6}", r.final_.e),
+            format!("{:.5}", r.initial.xi_km2_s2),
+            format!("{:.5}", r.final_.xi_km2_s2),
+            format!("{:.2}", r.initial.rp_km),
+            format!("{:.2}", r.final_.rp_km),
+            format!("{:.2}", r.initial.ra_km),
+            format!("{:.2}", r.final_.ra_km),
+        ]);
+    }
+    table(
+        &[
+            "station",
+            "a0 [km]",
+            "a [km]",
+            "e0",
+            "e",
+            "xi0 [km2/s2]",
+            "xi [km2/s2]",
+            "rp0 [km]",
+            "rp [km]",
+            "ra0 [km]",
+            "ra [km]",
+        ],
+        &rows,
+    )
+}
+
+/// The three costs of thesis 6.4.
+pub fn costs(sol: &Solution) -> String {
+    let c = &sol.costs;
+    table(
+        &["cost", "value"],
+        &[
+            vec!["energy [km2/s2]".into(), format!("{:.5e}", c.energy_km2_s2)],
+            vec!["eccentricity".into(), format!("{:.5e}", c.eccentricity)],
+            vec!["apsis [km]".into(), format!("{:.3}", c.apsis_km)],
+            vec![
+                "max v_rel [km/s]".into(),
+                format!("{:.4}", sol.max_v_rel_km_s()),
+            ],
+            vec![
+                "mission time [s]".into(),
+                format!("{:.2}", sol.mission_time_s),
+            ],
+        ],
+    )
+}
+
+/// Iterations, residual per iteration, and the miss of every arrival.
+pub fn convergence(scn: &Scenario, sol: &Solution) -> String {
+    let c = &sol.convergence;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "iterations: {}  cyclic components: {}  max residual: {:.3e} km  max miss: {:.3e} km",
+        c.iterations, c.cyclic_components, c.max_residual_km, c.max_miss_km
+    );
+    if !c.residual_history_km.is_empty() {
+        let rows: Vec<Vec<String>> = c
+            .residual_history_km
+            .iter()
+            .enumerate()
+            .map(|(k, r)| vec![(k + 1).to_string(), format!("{r:.3e}")])
+            .collect();
+        out.push_str(&table(&["iteration", "residual [km]"], &rows));
+    }
+    let rows: Vec<Vec<String>> = sol
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Attachment)
+        .map(|e| {
+            vec![
+                scn.payloads[e.payload].name.clone(),
+                format!(
+                    "{} -> {}",
+                    scn.stations[e.other].name, scn.stations[e.station].name
+                ),
+                format!("{:.2}", e.time_s),
+                format!("{:.3e}", e.miss_km.unwrap_or(0.0)),
+            ]
+        })
+        .collect();
+    out.push_str(&table(
+        &["payload", "transfer", "arrival [s]", "miss [km]"],
+        &rows,
+    ));
+    out
+}
+
+/// The timeline: when each payload waits, flies and arrives.
+pub fn events(scn: &Scenario, sol: &Solution) -> String {
+    let mut rows = Vec::new();
+    for (p, spec) in scn.payloads.iter().enumerate() {
+        let mut t = 0.0;
+        for ev in sol
+            .events
+            .iter()
+            .filter(|e| e.payload == p && e.kind == EventKind::Ejection)
+        {
+            let arr = ev.time_s + spec.ops[ev.op].tof.seconds().unwrap_or(0.0);
+            rows.push(vec![
+                spec.name.clone(),
+                format!(
+                    "{} -> {}",
+                    scn.stations[ev.station].name, scn.stations[ev.other].name
+                ),
+                format!("{:.2}", t),
+                format!("{:.2}", ev.time_s),
+                format!("{:.2}", arr),
+                format!("{:.2}", ev.time_s - t),
+                format!("{:.2}", arr - ev.time_s),
+                format!("{:.2}", ev.transfer_angle_rad.unwrap_or(0.0).to_degrees()),
+            ]);
+            t = arr;
+        }
+    }
+    table(
+        &[
+            "payload",
+            "hop",
+            "attached [s]",
+            "leaves [s]",
+            "arrives [s]",
+            "wait [s]",
+            "tof [s]",
+            "arc [deg]",
+        ],
+        &rows,
+    )
+}
+
+fn arr(v: &crate::astro::Vec3) -> Value {
+    json!([v.x, v.y, v.z])
+}
+
+fn summary(s: &crate::engine::OrbitSummary) -> Value {
+    json!({ "a_km": s.a_km, "e": s.e, "xi_km2_s2": s.xi_km2_s2, "rp_km": s.rp_km, "ra_km": s.ra_km })
+}
+
+/// The JSON object of DESIGN.md.
+pub fn json(scn: &Scenario, sol: &Solution) -> Value {
+    let events: Vec<Value> = sol
+        .events
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let mut o = json!({
+                "index": k + 1,
+                "kind": kind(e.kind),
+                "time_s": e.time_s,
+                "payload": scn.payloads[e.payload].name,
+                "station": scn.stations[e.station].name,
+                "target": scn.stations[if e.kind == EventKind::Ejection { e.other } else { e.station }].name,
+                "r_km": arr(&e.station_before.r_km),
+                "v_minus_km_s": arr(&e.station_before.v_km_s),
+                "v_plus_km_s": arr(&e.station_after.v_km_s),
+                "a_minus_km": e.before.a_km,
+                "a_plus_km": e.after.a_km,
+                "e_minus": e.before.e,
+                "e_plus": e.after.e,
+                "v_rel_km_s": e.v_rel_km_s,
+            });
+            if let Some(dv) = e.delta_v_km_s {
+                o["delta_v_km_s"] = json!(dv);
+            }
+            if let Some(m) = e.miss_km {
+                o["miss_km"] = json!(m);
+            }
+            o
+        })
+        .collect();
+    let stations: Vec<Value> = sol
+        .stations
+        .iter()
+        .enumerate()
+        .map(|(s, r)| {
+            json!({
+                "name": scn.stations[s].name,
+                "initial": summary(&r.initial),
+                "final": summary(&r.final_),
+                "final_state": { "r_km": arr(&r.final_state.r_km), "v_km_s": arr(&r.final_state.v_km_s) },
+            })
+        })
+        .collect();
+    let c = &sol.convergence;
+    json!({
+        "events": events,
+        "stations": stations,
+        "costs": { "energy_km2_s2": sol.costs.energy_km2_s2, "eccentricity": sol.costs.eccentricity, "apsis_km": sol.costs.apsis_km },
+        "convergence": {
+            "iterations": c.iterations,
+            "max_residual_km": c.max_residual_km,
+            "max_miss_km": c.max_miss_km,
+            "residual_history_km": c.residual_history_km,
+        },
+        "mission_time_s": sol.mission_time_s,
+    })
+}

@@ -1,0 +1,146 @@
+//! Golden tests: every `tests/missions/NAME.relay` is run with the real binary and its
+//! stdout, stderr and exit code compared with `NAME.expected`. `RELAY_BLESS=1 cargo test`
+//! rewrites the expected files. Also runs every example and stdlib file.
+
+use std::path::Path;
+use std::process::Command;
+
+fn run(dir: &Path, args: &[&str]) -> (String, String, i32) {
+    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args(args)
+        .current_dir(dir)
+        .env("NO_COLOR", "1")
+        .env_remove("RELAY_STDLIB")
+        .output()
+        .expect("run relay");
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code().unwrap_or(-1),
+    )
+}
+
+#[test]
+fn regress_golden_missions() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions");
+    let bless = std::env::var_os("RELAY_BLESS").is_some();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".relay"))
+        .collect();
+    names.sort();
+    let mut mismatches = Vec::new();
+    let mut failing = 0;
+    for name in &names {
+        let (stdout, stderr, code) = run(&dir, &["run", name]);
+        assert!(!stderr.contains("panicked"), "{name} panicked:\n{stderr}");
+        if code != 0 {
+            failing += 1;
+        }
+        let got = format!("{stdout}--- stderr\n{stderr}--- exit {code}\n");
+        let expected_path = dir.join(name.replace(".relay", ".expected"));
+        if bless {
+            std::fs::write(&expected_path, &got).unwrap();
+            continue;
+        }
+        match std::fs::read_to_string(&expected_path) {
+            Ok(want) if want == got => {}
+            Ok(want) => mismatches.push(format!("{name}:\n--- expected\n{want}--- got\n{got}")),
+            Err(_) => mismatches.push(format!(
+                "{name}: no {} (run with RELAY_BLESS=1)",
+                expected_path.display()
+            )),
+        }
+    }
+    assert!(names.len() >= 30, "only {} golden missions", names.len());
+    assert!(failing >= 25, "only {failing} failing scripts");
+    assert!(
+        mismatches.is_empty(),
+        "{} mismatches:\n{}",
+        mismatches.len(),
+        mismatches.join("\n")
+    );
+}
+
+#[test]
+fn regress_every_example_and_stdlib_file_runs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for folder in ["examples", "stdlib"] {
+        for entry in std::fs::read_dir(root.join(folder)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "relay") {
+                let (_, stderr, code) = run(root, &["run", path.to_str().unwrap()]);
+                assert_eq!(code, 0, "{}: {stderr}", path.display());
+                assert!(!stderr.contains("Error"), "{}: {stderr}", path.display());
+            }
+        }
+    }
+}
+
+fn json_of(example: &str) -> serde_json::Value {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (stdout, stderr, code) = run(root, &["run", example, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+#[test]
+fn val_examples_reproduce_the_thesis() {
+    // Thesis section 6.4 (DESIGN.md tolerances: a 0.3 km, costs 5 %).
+    let j = json_of("examples/base_case.relay");
+    let final_a = [8946.37, 12238.94, 17718.43, 27829.61, 49657.04];
+    for (s, want) in final_a.iter().enumerate() {
+        let got = j["stations"][s]["final"]["a_km"].as_f64().unwrap();
+        assert!((got - want).abs() < 0.3, "S{}: {got} vs {want}", s + 1);
+    }
+    let e = j["costs"]["energy_km2_s2"].as_f64().unwrap();
+    assert!((e - 7.2202e-4).abs() < 0.05 * 7.2202e-4, "{e}");
+    assert_eq!(j["events"].as_array().unwrap().len(), 16);
+    // Appendix, figure .3.
+    let j = json_of("examples/appendix.relay");
+    for (k, want) in [27011.75, 35576.56, 35460.77, 44818.40].iter().enumerate() {
+        let got = j["events"][k]["a_plus_km"].as_f64().unwrap();
+        assert!((got - want).abs() < 0.3, "event {}: {got} vs {want}", k + 1);
+    }
+    // Section 5.3, figure 5.11.
+    let j = json_of("examples/coupled.relay");
+    assert!((j["events"][0]["a_plus_km"].as_f64().unwrap() - 17883.58).abs() < 0.3);
+    // Four payloads: mission times 94.2 h and 69.2 h.
+    for (ex, hours) in [
+        ("examples/four_payload_staggered.relay", 94.2),
+        ("examples/four_payload_simultaneous.relay", 69.2),
+    ] {
+        let t = json_of(ex)["mission_time_s"].as_f64().unwrap() / 3600.0;
+        assert!((t - hours).abs() < 0.1, "{ex}: {t} h");
+    }
+}
+
+#[test]
+fn regress_import_legacy_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let legacy = root.join("../shared/legacy");
+    if !legacy.exists() {
+        return;
+    }
+    let (script, stderr, code) = run(
+        &legacy,
+        &[
+            "import",
+            "TestStationsMission00.txt",
+            "TestInputMission00.txt",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        script.contains("station S3 { a: 26869.5 km, u: 45 deg, mass: 990 kg }"),
+        "{script}"
+    );
+    let tmp = std::env::temp_dir().join("relay_import_test.relay");
+    std::fs::write(&tmp, &script).unwrap();
+    let (stdout, stderr, code) = run(root, &["run", tmp.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let j: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    // The imported file is the appendix mission: figure .3 again.
+    assert!((j["events"][0]["a_plus_km"].as_f64().unwrap() - 27011.75).abs() < 0.3);
+}
