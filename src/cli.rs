@@ -238,42 +238,31 @@ pub fn run_script(
     }
 }
 
+fn run_file(file: &Path, execute: bool, json: bool, color: bool, width: usize) -> Outcome {
+    match read(file) {
+        Ok(text) => run_script(
+            &file.display().to_string(),
+            &text,
+            Some(file),
+            execute,
+            json,
+            color,
+            width,
+        ),
+        Err(e) => Outcome {
+            stdout: String::new(),
+            stderr: e,
+            code: 1,
+        },
+    }
+}
+
 /// Runs the command line; returns the exit code.
 pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
     let outcome = match cli.command {
-        Command::Run { file, json } => match read(&file) {
-            Ok(text) => run_script(
-                &file.display().to_string(),
-                &text,
-                Some(&file),
-                true,
-                json,
-                color,
-                width,
-            ),
-            Err(e) => Outcome {
-                stdout: String::new(),
-                stderr: e,
-                code: 1,
-            },
-        },
-        Command::Check { file } => match read(&file) {
-            Ok(text) => run_script(
-                &file.display().to_string(),
-                &text,
-                Some(&file),
-                false,
-                false,
-                color,
-                width,
-            ),
-            Err(e) => Outcome {
-                stdout: String::new(),
-                stderr: e,
-                code: 1,
-            },
-        },
+        Command::Run { file, json } => run_file(&file, true, json, color, width),
+        Command::Check { file } => run_file(&file, false, false, color, width),
         Command::Import { stations, mission } => {
             let st = read(&stations);
             let mi = mission.as_deref().map(read).transpose();

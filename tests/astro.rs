@@ -498,3 +498,38 @@ fn val_phasing_wait_gives_180_deg_at_arrival() {
     }
     assert!(phasing_wait_s(0.0, 1e-3, 0.0, 1e-3, 100.0).is_err());
 }
+
+#[test]
+fn val_hohmann_burns_match_vis_viva() {
+    // Vis-viva on the transfer ellipse a_t = (r1 + r2) / 2: v = sqrt(mu (2/r - 1/a_t)).
+    for (r1, r2) in [(8946.5, 12239.0), (26869.5, 35826.0), (49653.0, 27828.0)] {
+        let a_t = 0.5 * (r1 + r2);
+        let v_t = |r: f64| (MU * (2.0 / r - 1.0 / a_t)).sqrt();
+        let dep = v_t(r1) - (MU / r1).sqrt();
+        let arr = (MU / r2).sqrt() - v_t(r2);
+        assert!(rel(hohmann_departure_dv_km_s(r1, r2, MU), dep) < 1e-12);
+        assert!(rel(hohmann_arrival_dv_km_s(r1, r2, MU), arr) < 1e-12);
+    }
+}
+
+#[test]
+fn val_min_radius_on_arc() {
+    // An ellipse with rp = 7000 km, ra = 21000 km, starting at apoapsis: half a period
+    // later it is at periapsis, a quarter period in it has not reached it.
+    let (rp, ra) = (7000.0, 21000.0);
+    let el = Elements {
+        a_km: 0.5 * (rp + ra),
+        e: (ra - rp) / (ra + rp),
+        i_rad: 0.2,
+        raan_rad: 0.0,
+        argp_rad: 0.0,
+        nu_rad: PI,
+    };
+    let s0 = elements_to_state(&el, MU).unwrap();
+    let period = el.period_s(MU);
+    let full = kepler::min_radius_on_arc_km(&s0, 0.6 * period, MU).unwrap();
+    assert!(rel(full, rp) < 1e-12, "{full}");
+    let part = kepler::min_radius_on_arc_km(&s0, 0.25 * period, MU).unwrap();
+    let end = propagate(&s0, 0.25 * period, MU).unwrap().r_km.norm();
+    assert!(rel(part, end) < 1e-12 && part > rp);
+}

@@ -288,6 +288,16 @@ fn val_cyclic_mission_converges_and_meets_its_stations() {
         checked += 1;
     }
     assert_eq!(checked, 3);
+    // The trajectory record agrees with every event's state.
+    for ev in &sol.events {
+        let st = sol.station_state_at(ev.station, ev.time_s - 1.0).unwrap();
+        let st = astro::propagate(&st, 1.0, MU).unwrap();
+        assert!(
+            (st.r_km - ev.station_before.r_km).norm() < 1e-8,
+            "t={}",
+            ev.time_s
+        );
+    }
     // The residuals fall pass after pass.
     let h = &sol.convergence.residual_history_km;
     assert!(h.windows(2).all(|w| w[1] < w[0]), "{h:?}");

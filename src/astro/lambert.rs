@@ -33,7 +33,7 @@ pub enum ArcDirection {
 /// Which of the two multi-revolution solutions to take (ignored for zero revolutions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Branch {
-    /// Izzo's left branch: the longer-period (higher-energy-semi-axis) solution.
+    /// Izzo's left branch: the longer-period solution.
     #[default]
     Left,
     /// Izzo's right branch: the shorter-period solution.

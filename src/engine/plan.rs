@@ -59,8 +59,7 @@ pub struct EventGraph {
     pub events: Vec<Event>,
     /// Components in topological order.
     pub components: Vec<Component>,
-    /// For each event, the last event before it at each station is found through
-    /// `prev_at_station`; for each station, its last event overall.
+    /// For each station, its last event (None if it has none).
     pub last_at_station: Vec<Option<usize>>,
 }
 

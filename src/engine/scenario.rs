@@ -135,12 +135,4 @@ impl Scenario {
     pub fn station_index(&self, name: &str) -> Option<usize> {
         self.stations.iter().position(|s| s.name == name)
     }
-
-    /// Whether every wait and tof is given.
-    pub fn is_resolved(&self) -> bool {
-        self.payloads
-            .iter()
-            .flat_map(|p| &p.ops)
-            .all(|o| matches!(o.wait, Timing::Seconds(_)) && matches!(o.tof, Timing::Seconds(_)))
-    }
 }

@@ -518,13 +518,30 @@ impl<'l> Checker<'l> {
                     src,
                     "relay::missing",
                     at,
-                    format!("{kind} needs a `{name}`"),
+                    format!("{kind} needs `{name}`"),
                     format!("no `{name}` here"),
                 )
                 .with_help(format!("add `{name}: {example}`")),
             );
         }
         f
+    }
+
+    /// A required field holding a positive quantity of dimension `dim`.
+    #[allow(clippy::too_many_arguments)]
+    fn required_positive(
+        &mut self,
+        src: &SourceFile,
+        map: &HashMap<&str, &Field>,
+        name: &str,
+        kind: &str,
+        at: Span,
+        example: &str,
+        dim: Dim,
+    ) -> Option<f64> {
+        let f = self.required(src, map, name, kind, at, example)?;
+        let e = self.push(self.expr_of(src, &f.value))?;
+        self.positive(src, e, dim, name)
     }
 
     fn push<T>(&mut self, r: Result<T, Problem>) -> Option<T> {
@@ -537,12 +554,11 @@ impl<'l> Checker<'l> {
         }
     }
 
-    fn check_new_name(&mut self, src: &SourceFile, id: &Ident) -> bool {
-        let prior = self
-            .station_spans
-            .get(&id.name)
-            .or_else(|| self.payload_spans.get(&id.name));
-        if prior.is_some() {
+    /// Records a new station (or payload) name; reports it if the name is taken.
+    fn register_name(&mut self, src: &SourceFile, id: &Ident, station: bool) -> bool {
+        let taken =
+            self.station_spans.contains_key(&id.name) || self.payload_spans.contains_key(&id.name);
+        if taken {
             self.problems.push(
                 err(
                     src,
@@ -555,6 +571,18 @@ impl<'l> Checker<'l> {
             );
             return false;
         }
+        let spans = if station {
+            &mut self.station_spans
+        } else {
+            &mut self.payload_spans
+        };
+        spans.insert(
+            id.name.clone(),
+            Origin {
+                src: src.clone(),
+                span: id.span,
+            },
+        );
         true
     }
 
@@ -832,12 +860,15 @@ impl<'l> Checker<'l> {
                     .and_then(|e| self.quantity(src, e, Dim::LENGTH, "a"));
                 self.push(r).map(|v| (v, f.value.span()))
             });
-        let mass = self
-            .required(src, &map, "mass", "a station", id.span, "1000 kg")
-            .and_then(|f| {
-                let e = self.push(self.expr_of(src, &f.value))?;
-                self.positive(src, e, Dim::MASS, "mass")
-            });
+        let mass = self.required_positive(
+            src,
+            &map,
+            "mass",
+            "a station",
+            id.span,
+            "1000 kg",
+            Dim::MASS,
+        );
         let e = match map.get("e") {
             Some(f) => {
                 let r = self
@@ -936,16 +967,9 @@ impl<'l> Checker<'l> {
     }
 
     fn add_station(&mut self, src: &SourceFile, id: &Ident, mass_kg: f64, elements: Elements) {
-        if !self.check_new_name(src, id) {
+        if !self.register_name(src, id, true) {
             return;
         }
-        self.station_spans.insert(
-            id.name.clone(),
-            Origin {
-                src: src.clone(),
-                span: id.span,
-            },
-        );
         self.program.scenario.stations.push(StationSpec {
             name: id.name.clone(),
             mass_kg,
@@ -1014,21 +1038,28 @@ impl<'l> Checker<'l> {
                 self.push(r)
             });
         let length = |this: &mut Self, name: &str, example: &str| {
-            this.required(src, &map, name, "this network", id.span, example)
-                .and_then(|f| {
-                    let e = this.push(this.expr_of(src, &f.value))?;
-                    this.positive(src, e, Dim::LENGTH, name)
-                })
+            this.required_positive(
+                src,
+                &map,
+                name,
+                "this network",
+                id.span,
+                example,
+                Dim::LENGTH,
+            )
         };
         let first = length(self, "first", "8946.5 km");
         let strategy = match kind {
             "dv" => {
-                let dv = self
-                    .required(src, &map, "dv", "a dv network", id.span, "0.5 km/s")
-                    .and_then(|f| {
-                        let e = self.push(self.expr_of(src, &f.value))?;
-                        self.positive(src, e, Dim::SPEED, "dv")
-                    });
+                let dv = self.required_positive(
+                    src,
+                    &map,
+                    "dv",
+                    "a dv network",
+                    id.span,
+                    "0.5 km/s",
+                    Dim::SPEED,
+                );
                 match (first, dv) {
                     (Some(first_km), Some(dv_km_s)) => {
                         Some(SpacingStrategy::EqualDepartureDv { first_km, dv_km_s })
@@ -1117,28 +1148,17 @@ impl<'l> Checker<'l> {
 
     fn payload_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], _span: Span) {
         let map = self.fields(src, "payload", fields, &["mass", "at"]);
-        let mass = self
-            .required(src, &map, "mass", "a payload", id.span, "10 kg")
-            .and_then(|f| {
-                let e = self.push(self.expr_of(src, &f.value))?;
-                self.positive(src, e, Dim::MASS, "mass")
-            });
+        let mass =
+            self.required_positive(src, &map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
         let at = self
             .required(src, &map, "at", "a payload", id.span, "S1")
             .and_then(|f| self.push(self.station_ref(src, &f.value)));
         let (Some(mass_kg), Some(at)) = (mass, at) else {
             return;
         };
-        if !self.check_new_name(src, id) {
+        if !self.register_name(src, id, false) {
             return;
         }
-        self.payload_spans.insert(
-            id.name.clone(),
-            Origin {
-                src: src.clone(),
-                span: id.span,
-            },
-        );
         self.program.scenario.payloads.push(PayloadSpec {
             name: id.name.clone(),
             mass_kg,
@@ -1352,12 +1372,8 @@ impl<'l> Checker<'l> {
         };
         let raise = count(self, "raise");
         let descend = count(self, "descend");
-        let mass = self
-            .required(src, &map, "mass", "traffic", mode.span, "10 kg")
-            .and_then(|f| {
-                let e = self.push(self.expr_of(src, &f.value))?;
-                self.positive(src, e, Dim::MASS, "mass")
-            });
+        let mass =
+            self.required_positive(src, &map, "mass", "traffic", mode.span, "10 kg", Dim::MASS);
         let from = self
             .required(src, &map, "from", "traffic", mode.span, "S1")
             .and_then(|f| self.push(self.station_ref(src, &f.value)));

@@ -225,9 +225,7 @@ fn chunk_starts(src: &str) -> Vec<usize> {
             .chars()
             .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
             .collect();
-        let follows = trimmed[word.len()..].chars().next();
-        let is_field =
-            matches!(follows, Some(':')) || trimmed[word.len()..].trim_start().starts_with(':');
+        let is_field = trimmed[word.len()..].trim_start().starts_with(':');
         if offset > 0 && STATEMENT_KEYWORDS.contains(&word.as_str()) && !is_field {
             starts.push(offset + (line.len() - trimmed.len()));
         }
