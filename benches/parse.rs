@@ -8,7 +8,11 @@ fn big_script() -> String {
     let mut s = String::from("use std/earth\n");
     let n = 2000;
     for k in 0..n {
-        let _ = writeln!(s, "station S{k} {{ a: {} km, u: 45 deg, mass: 1000 kg }}", 8000 + k);
+        let _ = writeln!(
+            s,
+            "station S{k} {{ a: {} km, u: 45 deg, mass: 1000 kg }}",
+            8000 + k
+        );
     }
     for k in 0..n {
         let _ = writeln!(s, "payload P{k} {{ mass: 10 kg, at: S{k} }}");

@@ -164,6 +164,9 @@ pub struct TrafficSpec {
     pub raise_prefix: String,
     /// Name prefix of lowered payloads.
     pub descend_prefix: String,
+    /// Stations between the ends, in order from `from`; None: [`chain`] decides.
+    #[serde(default)]
+    pub via: Option<Vec<usize>>,
 }
 
 /// The chain of stations from `from` to `to`: every station whose initial semi-major
@@ -207,7 +210,23 @@ pub fn generate_traffic_in(
             "traffic needs two different end stations".into(),
         ));
     }
-    let up = chain(scn, spec.from, spec.to);
+    let up = match &spec.via {
+        Some(via) => {
+            if via
+                .iter()
+                .any(|&s| s >= n || s == spec.from || s == spec.to)
+            {
+                return Err(EngineError::BadReference(
+                    "traffic `via` must name existing stations other than the two ends".into(),
+                ));
+            }
+            std::iter::once(spec.from)
+                .chain(via.iter().copied())
+                .chain(std::iter::once(spec.to))
+                .collect()
+        }
+        None => chain(scn, spec.from, spec.to),
+    };
     let down: Vec<usize> = up.iter().rev().copied().collect();
     let mut out = Vec::new();
     for (route, count, prefix) in [

@@ -1359,7 +1359,9 @@ impl<'l> Checker<'l> {
             src,
             "traffic",
             fields,
-            &["raise", "descend", "mass", "from", "to", "up", "down"],
+            &[
+                "raise", "descend", "mass", "from", "to", "via", "up", "down",
+            ],
         );
         let count = |this: &mut Self, name: &str| {
             this.required(src, &map, name, "traffic", mode.span, "1")
@@ -1386,11 +1388,54 @@ impl<'l> Checker<'l> {
             _ => default.to_string(),
         };
         let (up, down) = (prefix("up", "U"), prefix("down", "D"));
+        let via = match map.get("via").map(|f| &f.value) {
+            None => Some(None),
+            Some(Value::List(items, _)) => {
+                let ids: Vec<Option<usize>> = items
+                    .iter()
+                    .map(|e| match e {
+                        Expr::Name(id) => self.push(self.station_id(src, id)),
+                        other => {
+                            self.problems.push(
+                                err(
+                                    src,
+                                    "relay::value",
+                                    other.span(),
+                                    "expected a station name",
+                                    "not a station",
+                                )
+                                .with_help("write `via: [S2, S3, S4]`"),
+                            );
+                            None
+                        }
+                    })
+                    .collect();
+                ids.into_iter().collect::<Option<Vec<usize>>>().map(Some)
+            }
+            Some(v) => self.push(self.station_ref(src, v)).map(|s| Some(vec![s])),
+        };
         let (Some(mode_v), Some(raise), Some(descend), Some(mass_kg), Some(from), Some(to)) =
             (mode_v, raise, descend, mass, from, to)
         else {
             return;
         };
+        let Some(via) = via else { return };
+        if let Some(v) = &via
+            && v.iter().any(|&s| s == from || s == to)
+        {
+            let f = map["via"];
+            self.problems.push(
+                err(
+                    src,
+                    "relay::plan",
+                    f.value.span(),
+                    "`via` lists an end station",
+                    "end station in via",
+                )
+                .with_help("`via` names only the stations between `from` and `to`"),
+            );
+            return;
+        }
         if from == to {
             self.problems.push(
                 err(
@@ -1444,6 +1489,7 @@ impl<'l> Checker<'l> {
             to,
             raise_prefix: up,
             descend_prefix: down,
+            via,
         };
         self.traffic.push(PendingTraffic {
             index: self.program.scenario.payloads.len(),

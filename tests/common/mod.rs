@@ -92,6 +92,7 @@ pub fn base_network(per_end: usize, mode: TrafficMode, payload_kg: f64) -> Scena
         to: 4,
         raise_prefix: "U".into(),
         descend_prefix: "D".into(),
+        via: None,
     };
     scn.payloads = generate_traffic(&scn, &spec).unwrap();
     scn
