@@ -38,6 +38,10 @@ fn regress_golden_missions() {
         if code != 0 {
             failing += 1;
         }
+        // Every diagnostic carries a help line.
+        let heads = stderr.lines().filter(|l| l.starts_with("  \u{d7}") || l.starts_with("  \u{26a0}")).count();
+        let helps = stderr.lines().filter(|l| l.starts_with("  help:")).count();
+        assert_eq!(heads, helps, "{name}: a diagnostic without help:\n{stderr}");
         let got = format!("{stdout}--- stderr\n{stderr}--- exit {code}\n");
         let expected_path = dir.join(name.replace(".relay", ".expected"));
         if bless {
@@ -106,6 +110,35 @@ fn val_examples_reproduce_the_thesis() {
     // Section 5.3, figure 5.11.
     let j = json_of("examples/coupled.relay");
     assert!((j["events"][0]["a_plus_km"].as_f64().unwrap() - 17883.58).abs() < 0.3);
+    // Spacing: Tables 4 and 6 (the thesis rounds to whole km).
+    for (ex, radii) in [
+        (
+            "examples/spacing_energy.relay",
+            [8946.5, 11184.0, 14914.0, 22376.0, 44783.0],
+        ),
+        (
+            "examples/spacing_dv.relay",
+            [8946.5, 12239.0, 17719.0, 27828.0, 49653.0],
+        ),
+    ] {
+        let j = json_of(ex);
+        for (s, want) in radii.iter().enumerate() {
+            let got = j["stations"][s]["initial"]["a_km"].as_f64().unwrap();
+            assert!((got - want).abs() < 1.0, "{ex} S{}: {got} vs {want}", s + 1);
+        }
+    }
+    // Estimator 3 -> 5: Hohmann tofs of Table 2 (27618 s, 40263 s).
+    let j = json_of("examples/estimator.relay");
+    let t: Vec<f64> = j["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["time_s"].as_f64().unwrap())
+        .collect();
+    assert!(
+        (t[1] - t[0] - 27618.0).abs() < 1.0 && (t[3] - t[2] - 40263.0).abs() < 1.0,
+        "{t:?}"
+    );
     // Four payloads: mission times 94.2 h and 69.2 h.
     for (ex, hours) in [
         ("examples/four_payload_staggered.relay", 94.2),
@@ -114,6 +147,28 @@ fn val_examples_reproduce_the_thesis() {
         let t = json_of(ex)["mission_time_s"].as_f64().unwrap() / 3600.0;
         assert!((t - hours).abs() < 0.1, "{ex}: {t} h");
     }
+}
+
+#[test]
+fn regress_command_line_usage() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (stdout, _, code) = run(root, &["--version"]);
+    assert_eq!(code, 0);
+    assert!(stdout.starts_with("relay "), "{stdout}");
+    let (stdout, _, code) = run(root, &["--help"]);
+    assert_eq!(code, 0);
+    for cmd in ["run", "check", "import"] {
+        assert!(stdout.contains(cmd), "{stdout}");
+    }
+    // Usage errors exit with 2, diagnostics and unreadable files with 1.
+    assert_eq!(run(root, &["frobnicate"]).2, 2);
+    assert_eq!(run(root, &["run"]).2, 2);
+    let (_, stderr, code) = run(root, &["run", "no/such/file.relay"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("cannot read"), "{stderr}");
+    let (stdout, _, code) = run(root, &["check", "examples/coupled.relay"]);
+    assert_eq!(code, 0);
+    assert_eq!(stdout, "ok: 5 stations, 2 payloads, 5 operations\n");
 }
 
 #[test]

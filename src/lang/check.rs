@@ -221,7 +221,8 @@ impl<'l> Checker<'l> {
                         *span,
                         "number out of range",
                         "too large",
-                    ));
+                    )
+                    .with_help("write a finite number, such as 3.986e5"));
                 }
                 match unit {
                     None => Ok(Quantity {
@@ -307,7 +308,8 @@ impl<'l> Checker<'l> {
                                 rhs.span(),
                                 "division by zero",
                                 "zero",
-                            ));
+                            )
+                            .with_help("divide by a non-zero quantity"));
                         }
                         Ok(Quantity {
                             value: a.value / b.value,

@@ -112,7 +112,39 @@ impl Dim {
 
 impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.describe().0)
+        let (name, _) = self.describe();
+        if name != "a quantity" {
+            return f.write_str(name);
+        }
+        // Any other combination is shown in base units, such as `km^3/s`.
+        let part = |sym: &str, p: i8| match p.abs() {
+            1 => sym.to_string(),
+            n => format!("{sym}^{n}"),
+        };
+        let mut num = Vec::new();
+        let mut den = Vec::new();
+        for (sym, p) in [
+            ("km", self.l),
+            ("kg", self.m),
+            ("rad", self.a),
+            ("s", self.t),
+        ] {
+            if p > 0 {
+                num.push(part(sym, p));
+            } else if p < 0 {
+                den.push(part(sym, p));
+            }
+        }
+        let num = if num.is_empty() {
+            "1".to_string()
+        } else {
+            num.join(" ")
+        };
+        if den.is_empty() {
+            write!(f, "{num}")
+        } else {
+            write!(f, "{num}/{}", den.join(" "))
+        }
     }
 }
 
