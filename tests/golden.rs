@@ -32,6 +32,7 @@ fn regress_golden_missions() {
     names.sort();
     let mut mismatches = Vec::new();
     let mut failing = 0;
+    let mut diagnostics = 0;
     for name in &names {
         let (stdout, stderr, code) = run(&dir, &["run", name]);
         assert!(!stderr.contains("panicked"), "{name} panicked:\n{stderr}");
@@ -42,6 +43,7 @@ fn regress_golden_missions() {
         let heads = stderr.lines().filter(|l| l.starts_with("  \u{d7}") || l.starts_with("  \u{26a0}")).count();
         let helps = stderr.lines().filter(|l| l.starts_with("  help:")).count();
         assert_eq!(heads, helps, "{name}: a diagnostic without help:\n{stderr}");
+        diagnostics += heads;
         let got = format!("{stdout}--- stderr\n{stderr}--- exit {code}\n");
         let expected_path = dir.join(name.replace(".relay", ".expected"));
         if bless {
@@ -59,6 +61,7 @@ fn regress_golden_missions() {
     }
     assert!(names.len() >= 30, "only {} golden missions", names.len());
     assert!(failing >= 25, "only {failing} failing scripts");
+    assert!(diagnostics >= failing, "only {diagnostics} diagnostics seen");
     assert!(
         mismatches.is_empty(),
         "{} mismatches:\n{}",
