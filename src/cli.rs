@@ -15,11 +15,13 @@ use std::path::{Path, PathBuf};
 #[command(name = "relay", version, about, long_about = None)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Explore a network interactively (also what `relay` alone does).
+    Repl,
     /// Check and run a script: simulate it and print the reports it asks for.
     Run {
         /// The .relay script.
@@ -142,23 +144,41 @@ fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     out
 }
 
-fn render_reports(prog: &Program, sol: &Solution) -> String {
+/// One report of a solved program, with its `== title` line.
+pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution) -> String {
     let scn = &prog.scenario;
-    let mut out = String::new();
-    for r in &prog.reports {
-        let (title, body) = match r {
-            ReportKind::Impact => ("impact", report::impact(scn, sol)),
-            ReportKind::Stations => ("stations", report::stations(scn, sol)),
-            ReportKind::Costs => ("costs", report::costs(sol)),
-            ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
-            ReportKind::Events => ("events", report::events(scn, sol)),
-        };
-        if !out.is_empty() {
-            out.push('\n');
+    let (title, body) = match kind {
+        ReportKind::Impact => ("impact", report::impact(scn, sol)),
+        ReportKind::Stations => ("stations", report::stations(scn, sol)),
+        ReportKind::Costs => ("costs", report::costs(sol)),
+        ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
+        ReportKind::Events => ("events", report::events(scn, sol)),
+    };
+    format!("== {title}\n{body}")
+}
+
+fn render_reports(prog: &Program, sol: &Solution) -> String {
+    prog.reports
+        .iter()
+        .map(|r| render_report(*r, prog, sol))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Estimates and solves a checked program (its scenario becomes the resolved one);
+/// returns the solution with its warnings, or the failure as a diagnostic.
+pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Problem> {
+    let solved = estimate(&prog.scenario).and_then(|resolved| {
+        prog.scenario = resolved;
+        solve(&prog.scenario)
+    });
+    match solved {
+        Ok(sol) => {
+            let w = warnings(prog, &sol);
+            Ok((sol, w))
         }
-        out.push_str(&format!("== {title}\n{body}"));
+        Err(e) => Err(engine_problem(prog, &e)),
     }
-    out
 }
 
 /// Checks (and with `run`, solves) a script; pure, for tests and the binary alike.
@@ -204,13 +224,9 @@ pub fn run_script(
             code: 0,
         };
     }
-    let solved = estimate(&prog.scenario).and_then(|resolved| {
-        prog.scenario = resolved;
-        solve(&prog.scenario)
-    });
-    match solved {
-        Ok(sol) => {
-            notes.extend(warnings(&prog, &sol));
+    match solve_program(&mut prog) {
+        Ok((sol, w)) => {
+            notes.extend(w);
             let stdout = if json {
                 let mut s = serde_json::to_string_pretty(&report::json(&prog.scenario, &sol))
                     .unwrap_or_default();
@@ -227,8 +243,8 @@ pub fn run_script(
                 code: 0,
             }
         }
-        Err(e) => {
-            notes.push(engine_problem(&prog, &e));
+        Err(p) => {
+            notes.push(p);
             Outcome {
                 stdout: String::new(),
                 stderr: render(&notes, color, width),
@@ -260,7 +276,8 @@ fn run_file(file: &Path, execute: bool, json: bool, color: bool, width: usize) -
 /// Runs the command line; returns the exit code.
 pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
-    let outcome = match cli.command {
+    let outcome = match cli.command.unwrap_or(Command::Repl) {
+        Command::Repl => return crate::repl::line::run(),
         Command::Run { file, json } => run_file(&file, true, json, color, width),
         Command::Check { file } => run_file(&file, false, false, color, width),
         Command::Import { stations, mission } => {

@@ -11,4 +11,5 @@ pub mod cli;
 pub mod engine;
 pub mod lang;
 pub mod legacy;
+pub mod repl;
 pub mod report;

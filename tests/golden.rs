@@ -40,7 +40,10 @@ fn regress_golden_missions() {
             failing += 1;
         }
         // Every diagnostic carries a help line.
-        let heads = stderr.lines().filter(|l| l.starts_with("  \u{d7}") || l.starts_with("  \u{26a0}")).count();
+        let heads = stderr
+            .lines()
+            .filter(|l| l.starts_with("  \u{d7}") || l.starts_with("  \u{26a0}"))
+            .count();
         let helps = stderr.lines().filter(|l| l.starts_with("  help:")).count();
         assert_eq!(heads, helps, "{name}: a diagnostic without help:\n{stderr}");
         diagnostics += heads;
@@ -61,7 +64,10 @@ fn regress_golden_missions() {
     }
     assert!(names.len() >= 30, "only {} golden missions", names.len());
     assert!(failing >= 25, "only {failing} failing scripts");
-    assert!(diagnostics >= failing, "only {diagnostics} diagnostics seen");
+    assert!(
+        diagnostics >= failing,
+        "only {diagnostics} diagnostics seen"
+    );
     assert!(
         mismatches.is_empty(),
         "{} mismatches:\n{}",

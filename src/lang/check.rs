@@ -108,6 +108,7 @@ impl Loader for FsLoader {
     }
 }
 
+#[derive(Clone)]
 struct PendingTraffic {
     index: usize,
     spec: TrafficSpec,
@@ -115,6 +116,7 @@ struct PendingTraffic {
 }
 
 /// The checker's state; statements can be fed one by one (the REPL does).
+#[derive(Clone)]
 pub struct Checker<'l> {
     loader: &'l dyn Loader,
     /// The program so far.

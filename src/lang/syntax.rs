@@ -318,6 +318,18 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
     (stmts, errors)
 }
 
+/// Parses a lone quantity expression (the REPL's `=> value` input).
+pub fn parse_expr(src: &str) -> Result<Expr, SyntaxError> {
+    match RelayParser::parse(Rule::repl_expr, src) {
+        Ok(mut pairs) => {
+            let top = pairs.next().expect("repl_expr rule");
+            let e = top.into_inner().next().expect("expression");
+            Ok(expr(e, 0))
+        }
+        Err(e) => Err(to_syntax_error(e, 0, src.len())),
+    }
+}
+
 fn ident(p: Pair<'_, Rule>, off: usize) -> Ident {
     Ident {
         name: p.as_str().to_string(),

@@ -1,0 +1,225 @@
+//! The terminal front end of the REPL: rustyline with history, completion, hints and
+//! multi-line input; plain line reading when stdin is not a terminal.
+
+use super::{COMMANDS, HELPERS, Session};
+use crate::lang::check::REPORTS;
+use crate::lang::syntax::STATEMENT_KEYWORDS;
+use crate::lang::units::unit_names;
+use rustyline::completion::{Completer, Pair};
+use rustyline::error::ReadlineError;
+use rustyline::highlight::Highlighter;
+use rustyline::hint::{Hinter, HistoryHinter};
+use rustyline::history::DefaultHistory;
+use rustyline::validate::{ValidationContext, ValidationResult, Validator};
+use rustyline::{Context, Editor, Helper};
+use std::cell::RefCell;
+use std::io::{BufRead, IsTerminal, Write};
+use std::path::PathBuf;
+use std::rc::Rc;
+
+/// How many `{` are still open in `text` (comments and strings skipped).
+pub fn open_braces(text: &str) -> i64 {
+    let mut depth = 0i64;
+    for line in text.lines() {
+        let mut in_str = false;
+        for c in line.chars() {
+            match c {
+                '"' => in_str = !in_str,
+                '#' if !in_str => break,
+                '{' if !in_str => depth += 1,
+                '}' if !in_str => depth -= 1,
+                _ => {}
+            }
+        }
+    }
+    depth
+}
+
+/// Completion, hints and the open-brace validator.
+pub struct RelayHelper {
+    names: Rc<RefCell<Vec<String>>>,
+    hinter: HistoryHinter,
+}
+
+impl RelayHelper {
+    fn words(&self) -> Vec<String> {
+        let mut w: Vec<String> = STATEMENT_KEYWORDS.iter().map(|s| s.to_string()).collect();
+        w.extend(
+            [
+                "to", "from", "after", "tof", "hohmann", "revs", "branch", "arc", "prograde",
+                "short",
+            ]
+            .map(String::from),
+        );
+        w.extend(
+            [
+                "staggered",
+                "simultaneous",
+                "vrel",
+                "tolerance",
+                "mu",
+                "max_iterations",
+            ]
+            .map(String::from),
+        );
+        w.extend(HELPERS.iter().map(|s| s.to_string()));
+        w.extend(REPORTS.iter().map(|r| r.0.to_string()));
+        w.extend(unit_names().iter().map(|s| s.to_string()));
+        w.extend(COMMANDS.iter().map(|s| s.to_string()));
+        w.extend(self.names.borrow().iter().cloned());
+        w
+    }
+}
+
+impl Completer for RelayHelper {
+    type Candidate = Pair;
+
+    fn complete(
+        &self,
+        line: &str,
+        pos: usize,
+        _ctx: &Context<'_>,
+    ) -> rustyline::Result<(usize, Vec<Pair>)> {
+        let start = line[..pos]
+            .rfind(|c: char| {
+                !(c.is_ascii_alphanumeric() || c == '_' || c == ':' || c == '/' || c == '^')
+            })
+            .map_or(0, |i| i + 1);
+        let word = &line[start..pos];
+        if word.is_empty() {
+            return Ok((pos, vec![]));
+        }
+        let mut hits: Vec<Pair> = self
+            .words()
+            .into_iter()
+            .filter(|w| w.starts_with(word) && w != word)
+            .map(|w| Pair {
+                display: w.clone(),
+                replacement: w,
+            })
+            .collect();
+        hits.sort_by(|a, b| a.display.cmp(&b.display));
+        hits.dedup_by(|a, b| a.display == b.display);
+        Ok((start, hits))
+    }
+}
+
+impl Hinter for RelayHelper {
+    type Hint = String;
+
+    fn hint(&self, line: &str, pos: usize, ctx: &Context<'_>) -> Option<String> {
+        self.hinter.hint(line, pos, ctx)
+    }
+}
+
+impl Highlighter for RelayHelper {}
+
+impl Validator for RelayHelper {
+    fn validate(&self, ctx: &mut ValidationContext) -> rustyline::Result<ValidationResult> {
+        Ok(if open_braces(ctx.input()) > 0 {
+            ValidationResult::Incomplete
+        } else {
+            ValidationResult::Valid(None)
+        })
+    }
+}
+
+impl Helper for RelayHelper {}
+
+/// The history file: `$XDG_STATE_HOME/relay/history`, else `~/.local/state/relay/history`.
+pub fn history_path() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_STATE_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))?;
+    Some(base.join("relay").join("history"))
+}
+
+/// Runs the REPL on the terminal (or on piped stdin); returns the exit code.
+pub fn run() -> i32 {
+    if !std::io::stdin().is_terminal() {
+        return run_piped();
+    }
+    let color = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    let mut session = Session::new(color, 100);
+    let names = Rc::new(RefCell::new(Vec::new()));
+    let mut rl: Editor<RelayHelper, DefaultHistory> = match Editor::new() {
+        Ok(rl) => rl,
+        Err(e) => {
+            eprintln!("error: cannot start the line editor: {e}");
+            return 1;
+        }
+    };
+    rl.set_helper(Some(RelayHelper {
+        names: names.clone(),
+        hinter: HistoryHinter::new(),
+    }));
+    let history = history_path();
+    if let Some(h) = &history {
+        let _ = rl.load_history(h);
+    }
+    println!(
+        "relay {} — :help for help, Ctrl-D to leave",
+        env!("CARGO_PKG_VERSION")
+    );
+    loop {
+        match rl.readline("relay> ") {
+            Ok(line) => {
+                if !line.trim().is_empty() {
+                    let _ = rl.add_history_entry(line.as_str());
+                }
+                let reply = session.handle(&line);
+                print!("{}", reply.out);
+                eprint!("{}", reply.err);
+                let _ = std::io::stdout().flush();
+                *names.borrow_mut() = session.names();
+                if reply.quit {
+                    break;
+                }
+            }
+            Err(ReadlineError::Interrupted) => continue,
+            Err(ReadlineError::Eof) => break,
+            Err(e) => {
+                eprintln!("error: {e}");
+                break;
+            }
+        }
+        if let Some(h) = &history {
+            if let Some(dir) = h.parent() {
+                let _ = std::fs::create_dir_all(dir);
+            }
+            let _ = rl.save_history(h);
+        }
+    }
+    0
+}
+
+/// Reads statements from stdin without prompts or colour; exits 1 if any input failed.
+fn run_piped() -> i32 {
+    let mut session = Session::new(false, 100);
+    let mut pending = String::new();
+    let mut failed = false;
+    for line in std::io::stdin().lock().lines() {
+        let Ok(line) = line else { break };
+        pending.push_str(&line);
+        pending.push('\n');
+        if open_braces(&pending) > 0 {
+            continue;
+        }
+        let reply = session.handle(&pending);
+        pending.clear();
+        print!("{}", reply.out);
+        eprint!("{}", reply.err);
+        failed |= reply.failed;
+        if reply.quit {
+            break;
+        }
+    }
+    if !pending.trim().is_empty() {
+        let reply = session.handle(&pending);
+        print!("{}", reply.out);
+        eprint!("{}", reply.err);
+        failed |= reply.failed;
+    }
+    i32::from(failed)
+}

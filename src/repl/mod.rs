@@ -1,0 +1,584 @@
+//! The REPL's session: statements accumulate into a program, each checked at once; the
+//! terminal front end (`line`) is separate so the session can be tested without one.
+
+pub mod line;
+
+use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
+use crate::cli::{render_report, solve_program};
+use crate::engine::{EventKind, build_graph, estimate, estimate::estimate_hop};
+use crate::lang::check::{Checker, FsLoader, Program, Quantity, REPORTS, std_names};
+use crate::lang::diag::{Problem, render, source_file};
+use crate::lang::syntax::{self, Expr, STATEMENT_KEYWORDS, Stmt};
+use crate::lang::units::{Dim, unit_names};
+use crate::report;
+use std::path::{Path, PathBuf};
+
+static LOADER: FsLoader = FsLoader;
+
+/// What one input produced.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Reply {
+    /// Normal output.
+    pub out: String,
+    /// Diagnostics.
+    pub err: String,
+    /// The user asked to leave.
+    pub quit: bool,
+    /// The input was rejected or failed.
+    pub failed: bool,
+}
+
+impl Reply {
+    fn out(s: impl Into<String>) -> Self {
+        Self {
+            out: s.into(),
+            ..Self::default()
+        }
+    }
+
+    fn err(s: impl Into<String>) -> Self {
+        Self {
+            err: s.into(),
+            failed: true,
+            ..Self::default()
+        }
+    }
+}
+
+/// One accepted input of the session.
+#[derive(Debug, Clone)]
+struct Entry {
+    text: String,
+    path: Option<PathBuf>,
+}
+
+/// The `:`-commands.
+pub const COMMANDS: &[&str] = &[
+    ":help", ":load", ":list", ":save", ":undo", ":reset", ":show", ":graph", ":json", ":quit",
+];
+
+/// Words the REPL understands besides statements.
+pub const HELPERS: &[&str] = &["hohmann", "period"];
+
+/// An interactive session.
+pub struct Session {
+    entries: Vec<Entry>,
+    checker: Checker<'static>,
+    color: bool,
+    width: usize,
+}
+
+fn fmt_number(v: f64) -> String {
+    let mag = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e9).contains(&mag) {
+        let digits = mag.log10().floor() as i32 + 1;
+        let decimals = (6 - digits).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{v:.6e}")
+    }
+}
+
+/// A quantity as the REPL echoes it, in km, s, kg, deg, km/s or base units.
+pub fn format_quantity(q: Quantity) -> String {
+    let (v, unit) = match q.dim {
+        Dim::NONE => (q.value, String::new()),
+        Dim::LENGTH => (q.value, " km".into()),
+        Dim::TIME => (q.value, " s".into()),
+        Dim::MASS => (q.value, " kg".into()),
+        Dim::ANGLE => (q.value.to_degrees(), " deg".into()),
+        Dim::SPEED => (q.value, " km/s".into()),
+        Dim::MU => (q.value, " km^3/s^2".into()),
+        other => (q.value, format!(" {other}")),
+    };
+    format!("{}{unit}", fmt_number(v))
+}
+
+impl Session {
+    /// An empty session; `color` and `width` style the diagnostics.
+    pub fn new(color: bool, width: usize) -> Self {
+        Self {
+            entries: Vec::new(),
+            checker: Checker::new(&LOADER),
+            color,
+            width,
+        }
+    }
+
+    /// The program as `.relay` text.
+    pub fn program_text(&self) -> String {
+        let mut s = String::new();
+        for e in &self.entries {
+            s.push_str(e.text.trim_end());
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Names defined so far (stations, payloads, lets), for completion.
+    pub fn names(&self) -> Vec<String> {
+        let p = &self.checker.program;
+        let mut v: Vec<String> = p.scenario.stations.iter().map(|s| s.name.clone()).collect();
+        v.extend(p.scenario.payloads.iter().map(|s| s.name.clone()));
+        v.extend(p.lets.keys().cloned());
+        v.sort();
+        v
+    }
+
+    fn render(&self, problems: &[Problem]) -> String {
+        render(problems, self.color, self.width)
+    }
+
+    /// Handles one input (a statement, an expression, a name or a `:`-command).
+    pub fn handle(&mut self, input: &str) -> Reply {
+        let text = input.trim();
+        if text.is_empty() || text.starts_with('#') {
+            return Reply::default();
+        }
+        if let Some(cmd) = text.strip_prefix(':') {
+            return self.command(cmd.trim());
+        }
+        let first: String = text
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect();
+        if HELPERS.contains(&first.as_str()) {
+            return self.helper(text);
+        }
+        if STATEMENT_KEYWORDS.contains(&first.as_str()) {
+            return self.statements(input);
+        }
+        self.expression(text)
+    }
+
+    fn statements(&mut self, input: &str) -> Reply {
+        let (stmts, syntax_errors) = syntax::parse(input);
+        let runs: Vec<&Stmt> = stmts
+            .iter()
+            .map(|s| &s.stmt)
+            .filter(|s| matches!(s, Stmt::Simulate | Stmt::Report(_)))
+            .collect();
+        if syntax_errors.is_empty() && !runs.is_empty() && runs.len() == stmts.len() {
+            return self.run(&runs);
+        }
+        self.add(input.to_string(), None, "<repl>")
+    }
+
+    /// Checks `text` against the session; keeps it only if it has no errors.
+    fn add(&mut self, text: String, path: Option<PathBuf>, name: &str) -> Reply {
+        let mut c = self.checker.clone();
+        c.problems.clear();
+        c.check_file(name, &text, path.as_deref());
+        let problems = std::mem::take(&mut c.problems);
+        if problems.iter().any(Problem::is_error) {
+            return Reply::err(self.render(&problems));
+        }
+        self.checker = c;
+        self.entries.push(Entry { text, path });
+        Reply {
+            err: self.render(&problems),
+            ..Reply::default()
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let mut c = Checker::new(&LOADER);
+        for e in &self.entries {
+            let name = e
+                .path
+                .as_ref()
+                .map_or("<repl>".to_string(), |p| p.display().to_string());
+            c.check_file(&name, &e.text, e.path.as_deref());
+        }
+        c.problems.clear();
+        self.checker = c;
+    }
+
+    /// The current program, finished (traffic generated) and solved.
+    fn solved(&self) -> Result<(Program, crate::engine::Solution, Vec<Problem>), String> {
+        let (mut prog, mut notes) = self.checker.clone().finish().map_err(|p| self.render(&p))?;
+        match solve_program(&mut prog) {
+            Ok((sol, w)) => {
+                notes.extend(w);
+                Ok((prog, sol, notes))
+            }
+            Err(p) => Err(self.render(&[p])),
+        }
+    }
+
+    fn run(&mut self, runs: &[&Stmt]) -> Reply {
+        let mut kinds = Vec::new();
+        for r in runs {
+            if let Stmt::Report(items) = r {
+                for id in items {
+                    match REPORTS.iter().find(|(n, _)| *n == id.name) {
+                        Some((_, k)) => kinds.push(*k),
+                        None => {
+                            let names: Vec<&str> = REPORTS.iter().map(|r| r.0).collect();
+                            return Reply::err(format!(
+                                "unknown report `{}`: choose one of {}\n",
+                                id.name,
+                                names.join(", ")
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        match self.solved() {
+            Ok((prog, sol, notes)) => {
+                let out = if kinds.is_empty() {
+                    format!(
+                        "solved: {} events, mission time {:.2} s\n{}",
+                        sol.events.len(),
+                        sol.mission_time_s,
+                        report::costs(&sol)
+                    )
+                } else {
+                    kinds
+                        .iter()
+                        .map(|k| render_report(*k, &prog, &sol))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                };
+                Reply {
+                    out,
+                    err: self.render(&notes),
+                    ..Reply::default()
+                }
+            }
+            Err(e) => Reply::err(e),
+        }
+    }
+
+    fn expression(&mut self, text: &str) -> Reply {
+        let expr = match syntax::parse_expr(text) {
+            Ok(e) => e,
+            Err(e) => {
+                let src = source_file("<repl>", text);
+                let p = Problem::error(
+                    "relay::syntax",
+                    &src,
+                    e.span,
+                    format!("syntax error: {}", e.message),
+                    e.message,
+                )
+                .with_help("type a statement, a quantity such as `5 km / 2 s`, a name, or :help");
+                return Reply::err(self.render(&[p]));
+            }
+        };
+        if let Expr::Name(id) = &expr
+            && let Some(shown) = self.show(&id.name)
+        {
+            return Reply::out(shown);
+        }
+        let src = source_file("<repl>", text);
+        match self.checker.eval(&src, &expr) {
+            Ok(q) => Reply::out(format!("=> {}\n", format_quantity(q))),
+            Err(p) => Reply::err(self.render(&[p])),
+        }
+    }
+
+    /// A description of a station, payload or binding, if `name` is one.
+    pub fn show(&self, name: &str) -> Option<String> {
+        let p = &self.checker.program;
+        let scn = &p.scenario;
+        let mu = scn.settings.mu_km3_s2;
+        if let Some(s) = scn.station_index(name) {
+            let st = &scn.stations[s];
+            let el = &st.elements;
+            let on: Vec<&str> = scn
+                .payloads
+                .iter()
+                .filter(|x| x.at == s)
+                .map(|x| x.name.as_str())
+                .collect();
+            let mass_with: f64 = st.mass_kg
+                + scn
+                    .payloads
+                    .iter()
+                    .filter(|x| x.at == s)
+                    .map(|x| x.mass_kg)
+                    .sum::<f64>();
+            return Some(format!(
+                "station {name}\n  a = {} km, e = {}, i = {} deg, raan = {} deg, argp = {} deg, nu = {} deg (u = {} deg)\n  period = {} s ({} h)\n  mass = {} kg own, {} kg with payloads\n  payloads at t = 0: {}\n",
+                fmt_number(el.a_km),
+                fmt_number(el.e),
+                fmt_number(el.i_rad.to_degrees()),
+                fmt_number(el.raan_rad.to_degrees()),
+                fmt_number(el.argp_rad.to_degrees()),
+                fmt_number(el.nu_rad.to_degrees()),
+                fmt_number(el.u_rad().to_degrees()),
+                fmt_number(el.period_s(mu)),
+                fmt_number(el.period_s(mu) / 3600.0),
+                fmt_number(st.mass_kg),
+                fmt_number(mass_with),
+                if on.is_empty() {
+                    "none".to_string()
+                } else {
+                    on.join(", ")
+                },
+            ));
+        }
+        if let Some(k) = scn.payloads.iter().position(|x| x.name == name) {
+            let pl = &scn.payloads[k];
+            let mut s = format!(
+                "payload {name}\n  mass = {} kg, starts on {}\n",
+                fmt_number(pl.mass_kg),
+                scn.stations[pl.at].name
+            );
+            let t = |x: crate::engine::Timing| match x.seconds() {
+                Some(v) => format!("{} s", fmt_number(v)),
+                None => "hohmann".into(),
+            };
+            let mut at = pl.at;
+            for (n, op) in pl.ops.iter().enumerate() {
+                s.push_str(&format!(
+                    "  {}. {} -> {} after {} tof {}\n",
+                    n + 1,
+                    scn.stations[at].name,
+                    scn.stations[op.target].name,
+                    t(op.wait),
+                    t(op.tof)
+                ));
+                at = op.target;
+            }
+            if pl.ops.is_empty() {
+                s.push_str("  no operations yet\n");
+            }
+            return Some(s);
+        }
+        p.lets
+            .get(name)
+            .map(|q| format!("{name} = {}\n", format_quantity(*q)))
+    }
+
+    fn helper(&self, text: &str) -> Reply {
+        let words: Vec<&str> = text.split_whitespace().collect();
+        let scn = &self.checker.program.scenario;
+        let mu = scn.settings.mu_km3_s2;
+        let station = |w: &str| {
+            scn.station_index(w)
+                .ok_or_else(|| format!("unknown station `{w}`\n"))
+        };
+        let result = match words.as_slice() {
+            ["period", s] => station(s).map(|s| {
+                let el = &scn.stations[s].elements;
+                format!("=> {} s\n", fmt_number(el.period_s(mu)))
+            }),
+            ["hohmann", a, b] => station(a).and_then(|a| station(b).map(|b| (a, b))).and_then(|(a, b)| {
+                if a == b {
+                    return Err("the two stations must differ\n".to_string());
+                }
+                let (ra, rb) = (scn.stations[a].elements.a_km, scn.stations[b].elements.a_km);
+                let (wait, tof) = estimate_hop(scn, a, b, 0.0, crate::engine::Timing::Hohmann, crate::engine::Timing::Hohmann)
+                    .map_err(|e| format!("{e}\n"))?;
+                Ok(format!(
+                    "=> tof {} s, wait from t = 0 {} s, departure dv {} km/s, arrival dv {} km/s\n",
+                    fmt_number(tof),
+                    fmt_number(wait),
+                    fmt_number(hohmann_departure_dv_km_s(ra, rb, mu)),
+                    fmt_number(hohmann_arrival_dv_km_s(ra, rb, mu))
+                ))
+            }),
+            _ => Err("helpers: `hohmann S1 S2` (tof, phasing wait, burns), `period S1`\n".to_string()),
+        };
+        match result {
+            Ok(s) => Reply::out(s),
+            Err(e) => Reply::err(e),
+        }
+    }
+
+    fn command(&mut self, cmd: &str) -> Reply {
+        let (name, arg) = match cmd.split_once(char::is_whitespace) {
+            Some((n, a)) => (n, a.trim()),
+            None => (cmd, ""),
+        };
+        match name {
+            "help" => Reply::out(help(arg)),
+            "quit" | "q" | "exit" => Reply {
+                quit: true,
+                ..Reply::default()
+            },
+            "list" => Reply::out(self.program_text()),
+            "undo" => {
+                if self.entries.pop().is_some() {
+                    self.rebuild();
+                    Reply::out("undone\n")
+                } else {
+                    Reply::err("nothing to undo\n")
+                }
+            }
+            "reset" => {
+                self.entries.clear();
+                self.rebuild();
+                Reply::out("session cleared\n")
+            }
+            "load" if !arg.is_empty() => {
+                let path = PathBuf::from(arg);
+                match std::fs::read_to_string(&path) {
+                    Ok(text) => {
+                        let before = self.entries.len();
+                        let r = self.add(text, Some(path), arg);
+                        if self.entries.len() > before {
+                            Reply {
+                                out: format!("loaded {arg}\n"),
+                                ..r
+                            }
+                        } else {
+                            r
+                        }
+                    }
+                    Err(e) => Reply::err(format!("cannot read `{arg}`: {e}\n")),
+                }
+            }
+            "save" if !arg.is_empty() => match write_whole(Path::new(arg), &self.program_text()) {
+                Ok(()) => Reply::out(format!(
+                    "saved {} lines to {arg}\n",
+                    self.program_text().lines().count()
+                )),
+                Err(e) => Reply::err(format!("cannot write `{arg}`: {e}\n")),
+            },
+            "show" if !arg.is_empty() => match self.show(arg) {
+                Some(s) => Reply::out(s),
+                None => Reply::err(format!("`{arg}` is not a station, payload or binding\n")),
+            },
+            "graph" => self.graph(),
+            "json" => match self.solved() {
+                Ok((prog, sol, notes)) => Reply {
+                    out: format!(
+                        "{}\n",
+                        serde_json::to_string_pretty(&report::json(&prog.scenario, &sol))
+                            .unwrap_or_default()
+                    ),
+                    err: self.render(&notes),
+                    ..Reply::default()
+                },
+                Err(e) => Reply::err(e),
+            },
+            "load" | "save" | "show" => {
+                Reply::err(format!(":{name} needs an argument (see :help commands)\n"))
+            }
+            _ => {
+                let help = match crate::lang::diag::did_you_mean(
+                    &format!(":{name}"),
+                    COMMANDS.iter().copied(),
+                ) {
+                    Some(s) => format!(" did you mean `{s}`?"),
+                    None => String::new(),
+                };
+                Reply::err(format!(
+                    "unknown command `:{name}`.{help} Type :help for the list.\n"
+                ))
+            }
+        }
+    }
+
+    fn graph(&self) -> Reply {
+        let (prog, _) = match self.checker.clone().finish() {
+            Ok(v) => v,
+            Err(p) => return Reply::err(self.render(&p)),
+        };
+        let g = match estimate(&prog.scenario).and_then(|s| build_graph(&s).map(|g| (s, g))) {
+            Ok(v) => v,
+            Err(e) => return Reply::err(format!("{e}\n")),
+        };
+        let (scn, g) = g;
+        let mut out = format!(
+            "{} events, {} components, {} cyclic\n",
+            g.events.len(),
+            g.components.len(),
+            g.cyclic_components()
+        );
+        for (k, ev) in g.events.iter().enumerate() {
+            let what = match ev.kind {
+                EventKind::Ejection => format!(
+                    "{} leaves {} for {}",
+                    scn.payloads[ev.payload].name,
+                    scn.stations[ev.station].name,
+                    scn.stations[ev.other].name
+                ),
+                EventKind::Attachment => format!(
+                    "{} reaches {}",
+                    scn.payloads[ev.payload].name, scn.stations[ev.station].name
+                ),
+            };
+            let mut deps = Vec::new();
+            if let Some(p) = ev.prev_at_station {
+                deps.push(p + 1);
+            }
+            match ev.kind {
+                EventKind::Attachment => deps.push(ev.partner + 1),
+                EventKind::Ejection => {
+                    if let Some(p) = g.target_dependency(k) {
+                        deps.push(p + 1);
+                    }
+                }
+            }
+            deps.sort_unstable();
+            deps.dedup();
+            let deps: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
+            out.push_str(&format!(
+                "  {:>3}  t = {:>12} s  {what}  (needs {})\n",
+                k + 1,
+                fmt_number(ev.time_s),
+                if deps.is_empty() {
+                    "nothing".into()
+                } else {
+                    deps.join(", ")
+                }
+            ));
+        }
+        for c in g.components.iter().filter(|c| c.cyclic) {
+            let ids: Vec<String> = c.events.iter().map(|e| (e + 1).to_string()).collect();
+            out.push_str(&format!(
+                "  cycle: events {} (iterated to the tolerance)\n",
+                ids.join(", ")
+            ));
+        }
+        Reply::out(out)
+    }
+}
+
+/// Writes `text` to `path` whole: a temporary file beside it, then a rename.
+pub fn write_whole(path: &Path, text: &str) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::other("not a file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+fn help(topic: &str) -> String {
+    match topic {
+        "commands" => ":help [topic]   this help (topics: statements, commands, units, reports, helpers)\n\
+:load FILE      add a script's statements\n:list           the program as .relay text\n:save FILE      write the program (whole: temp file, then rename)\n\
+:undo           drop the last accepted input\n:reset          start over\n:show NAME      a station, payload or binding\n\
+:graph          the event graph: events, dependencies, cycles\n:json           solve and print the JSON result\n:quit           leave (or Ctrl-D)\n".into(),
+        "units" => format!("units: {}\nEvery physical number needs one, e.g. `8946.5 km`, `45 deg`, `0.5 km/s`.\n", unit_names().join(", ")),
+        "reports" => format!("report {}\n`simulate` solves the program; `report NAME` solves it and prints the table.\n", REPORTS.iter().map(|r| r.0).collect::<Vec<_>>().join(" | ")),
+        "helpers" => "hohmann S1 S2   Hohmann tof, phasing wait from t = 0, departure and arrival burns\nperiod S1       a station's period\n5 km / 2 s      any quantity expression is evaluated: => 2.5 km/s\nS1              typing a name shows it\n".into(),
+        "statements" => format!("statements: {}\nstandard modules: {}\nExample: station S1 {{ a: 8946.5 km, u: 45 deg, mass: 990 kg }}\n", STATEMENT_KEYWORDS.join(", "), std_names().iter().map(|n| format!("std/{n}")).collect::<Vec<_>>().join(", ")),
+        _ => "Type statements one at a time; each is checked at once and kept only if it is correct.\n\
+A `{` left open continues on the next line. Names show what they are; quantities are evaluated.\n\
+Topics: :help statements | commands | units | reports | helpers\n".into(),
+    }
+}
