@@ -9,6 +9,7 @@ use crate::report;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Design networks of orbital relay stations.
 #[derive(Parser, Debug)]
@@ -29,6 +30,9 @@ enum Command {
         /// Print the solution as one JSON object instead of the reports.
         #[arg(long)]
         json: bool,
+        /// Write the solved plan (the optimized one, with `optimize`) as a script.
+        #[arg(long, value_name = "OPT.relay")]
+        out: Option<PathBuf>,
     },
     /// Check a script without running it.
     Check {
@@ -181,27 +185,102 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
     }
 }
 
-/// Checks (and with `run`, solves) a script; pure, for tests and the binary alike.
-pub fn run_script(
-    name: &str,
-    text: &str,
-    path: Option<&Path>,
-    execute: bool,
-    json: bool,
-    color: bool,
-    width: usize,
-) -> Outcome {
+/// How `run_script` runs.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Solve (false: check only).
+    pub execute: bool,
+    /// Print JSON instead of the reports.
+    pub json: bool,
+    /// Colour in diagnostics.
+    pub color: bool,
+    /// Width of diagnostics.
+    pub width: usize,
+    /// Write the solved (optimized) plan as a script here.
+    pub out: Option<PathBuf>,
+    /// Show a progress bar for long optimizations.
+    pub progress: bool,
+}
+
+fn fail(notes: &[Problem], o: &RunOptions) -> Outcome {
+    Outcome {
+        stdout: String::new(),
+        stderr: render(notes, o.color, o.width),
+        code: 1,
+    }
+}
+
+/// A progress bar on stderr that appears once a search has run for a second.
+fn progress_bar(budget: usize) -> Box<dyn FnMut(usize, f64) + Send> {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(budget as u64),
+        indicatif::ProgressDrawTarget::hidden(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} evaluations, best {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let mut shown = false;
+    Box::new(move |done, best| {
+        if !shown && start.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
+        }
+        bar.set_position(done as u64);
+        bar.set_message(format!("{best:.5e}"));
+        if done >= budget {
+            bar.finish_and_clear();
+        }
+    })
+}
+
+/// What an optimization did, for the reports and the JSON.
+struct Optimized {
+    outcome: crate::optimize::Outcome,
+    objective: crate::optimize::Objective,
+    elapsed_s: f64,
+}
+
+fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String {
+    let r = &o.outcome;
+    let change = 100.0 * (r.cost_after / r.cost_before - 1.0);
+    let limit = prog
+        .scenario
+        .settings
+        .vrel_limit_km_s
+        .map_or(String::new(), |l| format!(" (limit {l} km/s)"));
+    format!(
+        "== optimization\nobjective    {}\nmethod       {}\nseed         {}\nevaluations  {}\nbefore       {:.5e}\nafter        {:.5e} ({change:+.1} %)\nmax v_rel    {:.4} km/s{limit}\nelapsed      {:.3} s\n\n== optimized plan\n{}\n{}",
+        o.objective.name(),
+        r.method.name(),
+        r.seed,
+        r.evaluations,
+        r.cost_before,
+        r.cost_after,
+        sol.max_v_rel_km_s(),
+        o.elapsed_s,
+        plan_lines(&prog.scenario),
+        render_report(ReportKind::Stations, prog, sol),
+    )
+}
+
+/// The `eject` lines of a resolved scenario.
+fn plan_lines(scn: &crate::engine::Scenario) -> String {
+    crate::lang::write::to_relay(scn)
+        .lines()
+        .filter(|l| l.starts_with("eject"))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+/// Checks (and with `execute`, optimizes and solves) a script; for tests and the binary.
+pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -> Outcome {
     let (mut prog, mut notes) = match check_text(name, text, path) {
         Ok(v) => v,
-        Err(problems) => {
-            return Outcome {
-                stdout: String::new(),
-                stderr: render(&problems, color, width),
-                code: 1,
-            };
-        }
+        Err(problems) => return fail(&problems, o),
     };
-    if !execute {
+    if !o.execute {
         let scn = &prog.scenario;
         let ops: usize = scn.payloads.iter().map(|p| p.ops.len()).sum();
         let msg = format!(
@@ -212,59 +291,132 @@ pub fn run_script(
         );
         return Outcome {
             stdout: msg,
-            stderr: render(&notes, color, width),
+            stderr: render(&notes, o.color, o.width),
             code: 0,
         };
     }
-    if !prog.simulate && !json && prog.reports.is_empty() {
+    if !prog.simulate
+        && !o.json
+        && prog.reports.is_empty()
+        && prog.optimize.is_none()
+        && o.out.is_none()
+    {
         let msg = "nothing to do: the script has no `simulate` (checked only)\n".to_string();
         return Outcome {
             stdout: msg,
-            stderr: render(&notes, color, width),
+            stderr: render(&notes, o.color, o.width),
             code: 0,
         };
     }
-    match solve_program(&mut prog) {
-        Ok((sol, w)) => {
-            notes.extend(w);
-            let stdout = if json {
-                let mut s = serde_json::to_string_pretty(&report::json(&prog.scenario, &sol))
-                    .unwrap_or_default();
-                s.push('\n');
-                s
-            } else if prog.reports.is_empty() {
-                report::costs(&sol)
+    let mut optimized = None;
+    if let Some((spec, origin)) = prog.optimize.clone() {
+        let estimated = match estimate(&prog.scenario) {
+            Ok(s) => s,
+            Err(e) => return fail(&[engine_problem(&prog, &e)], o),
+        };
+        let budget = spec
+            .evaluations
+            .unwrap_or(if spec.method == crate::optimize::Method::Ga {
+                625
             } else {
-                render_reports(&prog, &sol)
-            };
-            Outcome {
-                stdout,
-                stderr: render(&notes, color, width),
-                code: 0,
+                3000
+            });
+        let progress = o.progress.then(|| progress_bar(budget));
+        let start = Instant::now();
+        match crate::optimize::optimize(&estimated, &spec, progress) {
+            Ok((outcome, best)) => {
+                prog.scenario = best;
+                optimized = Some(Optimized {
+                    outcome,
+                    objective: spec.objective,
+                    elapsed_s: start.elapsed().as_secs_f64(),
+                });
             }
-        }
-        Err(p) => {
-            notes.push(p);
-            Outcome {
-                stdout: String::new(),
-                stderr: render(&notes, color, width),
-                code: 1,
+            Err(e) => {
+                let p = Problem::error(
+                    "relay::optimize",
+                    &origin.src,
+                    origin.span,
+                    format!("cannot optimize: {e}"),
+                    "this optimization",
+                )
+                .with_help(
+                    "widen `margin` or `tof_range`, raise `limit vrel`, or free other payloads",
+                );
+                return fail(&[p], o);
             }
         }
     }
+    let (sol, w) = match solve_program(&mut prog) {
+        Ok(v) => v,
+        Err(p) => {
+            notes.push(p);
+            return fail(&notes, o);
+        }
+    };
+    notes.extend(w);
+    if let Some(out) = &o.out {
+        let mut script = String::from("# The plan relay solved");
+        if let Some(opt) = &optimized {
+            script.push_str(&format!(
+                ", optimized for {} ({} seed {}, {} evaluations): {:.6e} -> {:.6e}",
+                opt.objective.name(),
+                opt.outcome.method.name(),
+                opt.outcome.seed,
+                opt.outcome.evaluations,
+                opt.outcome.cost_before,
+                opt.outcome.cost_after
+            ));
+        }
+        script.push_str(".\n");
+        script.push_str(&crate::lang::write::to_relay(&prog.scenario));
+        script.push_str("\nsimulate\nreport costs, stations\n");
+        if let Err(e) = crate::files::write_whole(out, &script) {
+            return Outcome {
+                stdout: String::new(),
+                stderr: format!("error: cannot write `{}`: {e}\n", out.display()),
+                code: 1,
+            };
+        }
+    }
+    let stdout = if o.json {
+        let mut j = report::json(&prog.scenario, &sol);
+        if let Some(opt) = &optimized {
+            j["optimization"] = serde_json::json!({
+                "objective": opt.objective.name(),
+                "method": opt.outcome.method.name(),
+                "seed": opt.outcome.seed,
+                "evaluations": opt.outcome.evaluations,
+                "cost_before": opt.outcome.cost_before,
+                "cost_after": opt.outcome.cost_after,
+                "elapsed_s": opt.elapsed_s,
+            });
+        }
+        let mut s = serde_json::to_string_pretty(&j).unwrap_or_default();
+        s.push('\n');
+        s
+    } else {
+        let mut parts = Vec::new();
+        if let Some(opt) = &optimized {
+            parts.push(optimization_report(opt, &prog, &sol));
+        }
+        if prog.reports.is_empty() && optimized.is_none() {
+            parts.push(report::costs(&sol));
+        } else if !prog.reports.is_empty() {
+            parts.push(render_reports(&prog, &sol));
+        }
+        parts.join("\n")
+    };
+    Outcome {
+        stdout,
+        stderr: render(&notes, o.color, o.width),
+        code: 0,
+    }
 }
 
-fn run_file(file: &Path, execute: bool, json: bool, color: bool, width: usize) -> Outcome {
+fn run_file(file: &Path, o: &RunOptions) -> Outcome {
     match read(file) {
-        Ok(text) => run_script(
-            &file.display().to_string(),
-            &text,
-            Some(file),
-            execute,
-            json,
-            color,
-            width,
-        ),
+        Ok(text) => run_script(&file.display().to_string(), &text, Some(file), o),
         Err(e) => Outcome {
             stdout: String::new(),
             stderr: e,
@@ -278,8 +430,28 @@ pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
     let outcome = match cli.command.unwrap_or(Command::Repl) {
         Command::Repl => return crate::repl::line::run(),
-        Command::Run { file, json } => run_file(&file, true, json, color, width),
-        Command::Check { file } => run_file(&file, false, false, color, width),
+        Command::Run { file, json, out } => {
+            let progress = std::io::stderr().is_terminal();
+            run_file(
+                &file,
+                &RunOptions {
+                    execute: true,
+                    json,
+                    color,
+                    width,
+                    out,
+                    progress,
+                },
+            )
+        }
+        Command::Check { file } => run_file(
+            &file,
+            &RunOptions {
+                color,
+                width,
+                ..RunOptions::default()
+            },
+        ),
         Command::Import { stations, mission } => {
             let st = read(&stations);
             let mi = mission.as_deref().map(read).transpose();

@@ -9,7 +9,9 @@
 pub mod astro;
 pub mod cli;
 pub mod engine;
+pub mod files;
 pub mod lang;
 pub mod legacy;
+pub mod optimize;
 pub mod repl;
 pub mod report;

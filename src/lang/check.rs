@@ -9,6 +9,7 @@ use crate::engine::{
     ArcRule, Operation, PayloadSpec, Scenario, StationSpec, Timing, TrafficMode, TrafficSpec,
     generate_traffic,
 };
+use crate::optimize::{Method, Objective, OptimizeSpec};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -67,6 +68,8 @@ pub struct Program {
     pub op_origins: Vec<Vec<Origin>>,
     /// `let` bindings.
     pub lets: HashMap<String, Quantity>,
+    /// The `optimize` statement, if any, and where it was written.
+    pub optimize: Option<(OptimizeSpec, Origin)>,
 }
 
 /// Reads the text of imported files.
@@ -126,6 +129,8 @@ pub struct Checker<'l> {
     payload_at: Vec<usize>,
     traffic: Vec<PendingTraffic>,
     import_stack: Vec<PathBuf>,
+    /// Payload names an `optimize` frees, resolved once traffic is generated.
+    free_names: Vec<(Ident, SourceFile)>,
     /// Problems found so far.
     pub problems: Vec<Problem>,
 }
@@ -151,6 +156,7 @@ impl<'l> Checker<'l> {
             payload_at: Vec::new(),
             traffic: Vec::new(),
             import_stack: Vec::new(),
+            free_names: Vec::new(),
             problems: Vec::new(),
         }
     }
@@ -181,10 +187,44 @@ impl<'l> Checker<'l> {
     /// Finishes the program: generates traffic and returns it, or all problems found.
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.generate_traffic();
+        self.resolve_free();
         if self.problems.iter().any(Problem::is_error) {
             Err(self.problems)
         } else {
             Ok((self.program, self.problems))
+        }
+    }
+
+    fn resolve_free(&mut self) {
+        if self.free_names.is_empty() {
+            return;
+        }
+        let names = std::mem::take(&mut self.free_names);
+        let mut ids = Vec::new();
+        for (id, src) in &names {
+            match self
+                .program
+                .scenario
+                .payloads
+                .iter()
+                .position(|p| p.name == id.name)
+            {
+                Some(k) => ids.push(k),
+                None => {
+                    let all: Vec<&str> = self
+                        .program
+                        .scenario
+                        .payloads
+                        .iter()
+                        .map(|p| p.name.as_str())
+                        .collect();
+                    let p = self.unknown(src, id, "payload", all);
+                    self.problems.push(p);
+                }
+            }
+        }
+        if let Some((spec, _)) = self.program.optimize.as_mut() {
+            spec.free = Some(ids);
         }
     }
 
@@ -664,6 +704,7 @@ impl<'l> Checker<'l> {
                 }
             }
             Stmt::Simulate => self.program.simulate = true,
+            Stmt::Optimize(objective, fields) => self.optimize_stmt(src, objective, fields, span),
             Stmt::Report(items) => {
                 for id in items {
                     match REPORTS.iter().find(|(n, _)| *n == id.name) {
@@ -1343,6 +1384,156 @@ impl<'l> Checker<'l> {
             span,
         });
         self.payload_at[p] = target;
+    }
+
+    fn optimize_stmt(&mut self, src: &SourceFile, objective: &Ident, fields: &[Field], span: Span) {
+        if self.program.optimize.is_some() {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::duplicate",
+                    span,
+                    "a second `optimize`",
+                    "only one optimize per program",
+                )
+                .with_help("keep one optimize statement"),
+            );
+            return;
+        }
+        let obj = match objective.name.as_str() {
+            "energy" => Some(Objective::Energy),
+            "eccentricity" => Some(Objective::Eccentricity),
+            "apsis" => Some(Objective::Apsis),
+            _ => {
+                self.problems.push(self.unknown(
+                    src,
+                    objective,
+                    "objective",
+                    ["energy", "eccentricity", "apsis"],
+                ));
+                None
+            }
+        };
+        let accepted = [
+            "method",
+            "population",
+            "generations",
+            "stall",
+            "margin",
+            "tof_range",
+            "seed",
+            "evaluations",
+            "free",
+        ];
+        let map = self.fields(src, "optimize", fields, &accepted);
+        let mut spec = OptimizeSpec::default();
+        if let Some(f) = map.get("method")
+            && let Some(w) = self.push(self.word(src, &f.value, "method", &["ga", "cmaes", "de"]))
+        {
+            spec.method = match w {
+                "ga" => Method::Ga,
+                "de" => Method::De,
+                _ => Method::Cmaes,
+            };
+        }
+        let count = |this: &mut Self, name: &str, min: usize| -> Option<usize> {
+            let f = map.get(name)?;
+            let r = this
+                .expr_of(src, &f.value)
+                .and_then(|e| this.count(src, e, name));
+            let n = this.push(r)?;
+            if n < min {
+                this.problems.push(
+                    err(
+                        src,
+                        "relay::range",
+                        f.value.span(),
+                        format!("{name} must be at least {min}"),
+                        "too small",
+                    )
+                    .with_help(format!("write {name}: {min} or more")),
+                );
+                return None;
+            }
+            Some(n)
+        };
+        spec.population = count(self, "population", 4);
+        spec.generations = count(self, "generations", 1);
+        spec.evaluations = count(self, "evaluations", 1);
+        if let Some(n) = count(self, "stall", 1) {
+            spec.stall = n;
+        }
+        if let Some(n) = count(self, "seed", 0) {
+            spec.seed = n as u64;
+        }
+        for (name, slot, max) in [
+            ("margin", &mut spec.margin, 0.5),
+            ("tof_range", &mut spec.tof_range, 0.9),
+        ] {
+            if let Some(f) = map.get(name) {
+                let r = self
+                    .expr_of(src, &f.value)
+                    .and_then(|e| self.quantity(src, e, Dim::NONE, name));
+                if let Some(v) = self.push(r) {
+                    if (0.0..=max).contains(&v) {
+                        *slot = v;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                f.value.span(),
+                                format!("{name} must be between 0 and {} %", max * 100.0),
+                                "out of range",
+                            )
+                            .with_help(format!("write it as a percentage, e.g. `{name}: 2 %`")),
+                        );
+                    }
+                }
+            }
+        }
+        if let Some(f) = map.get("free") {
+            match &f.value {
+                Value::List(items, _) => {
+                    for e in items {
+                        match e {
+                            Expr::Name(id) => self.free_names.push((id.clone(), src.clone())),
+                            other => self.problems.push(
+                                err(
+                                    src,
+                                    "relay::value",
+                                    other.span(),
+                                    "expected a payload name",
+                                    "not a payload",
+                                )
+                                .with_help("write `free: [A, B]`"),
+                            ),
+                        }
+                    }
+                }
+                Value::Expr(Expr::Name(id)) => self.free_names.push((id.clone(), src.clone())),
+                other => self.problems.push(
+                    err(
+                        src,
+                        "relay::value",
+                        other.span(),
+                        "expected payload names",
+                        "not a list of payloads",
+                    )
+                    .with_help("write `free: [A, B]`"),
+                ),
+            }
+        }
+        if let Some(objective) = obj {
+            spec.objective = objective;
+            self.program.optimize = Some((
+                spec,
+                Origin {
+                    src: src.clone(),
+                    span,
+                },
+            ));
+        }
     }
 
     fn traffic_stmt(&mut self, src: &SourceFile, mode: &Ident, fields: &[Field], span: Span) {

@@ -4,3 +4,4 @@ pub mod check;
 pub mod diag;
 pub mod syntax;
 pub mod units;
+pub mod write;

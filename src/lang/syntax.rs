@@ -189,6 +189,8 @@ pub enum Stmt {
     Simulate,
     /// `report A, B`
     Report(Vec<Ident>),
+    /// `optimize OBJECTIVE { ... }`
+    Optimize(Ident, Vec<Field>),
 }
 
 /// A statement and where it was written.
@@ -212,7 +214,7 @@ pub struct SyntaxError {
 /// Words that start a statement.
 pub const STATEMENT_KEYWORDS: &[&str] = &[
     "use", "let", "set", "station", "network", "payload", "eject", "traffic", "limit", "simulate",
-    "report",
+    "report", "optimize",
 ];
 
 /// Byte offsets where statements start: lines whose first word is a statement keyword.
@@ -261,7 +263,8 @@ fn friendly(rule: &Rule) -> String {
         | Rule::traffic_stmt
         | Rule::limit_stmt
         | Rule::simulate_stmt
-        | Rule::report_stmt => "a statement".into(),
+        | Rule::report_stmt
+        | Rule::optimize_stmt => "a statement".into(),
         other => format!("{other:?}"),
     }
 }
@@ -355,6 +358,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_limit
             | Rule::kw_simulate
             | Rule::kw_report
+            | Rule::kw_optimize
     )
 }
 
@@ -434,6 +438,11 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         }
         Rule::simulate_stmt => Stmt::Simulate,
         Rule::report_stmt => Stmt::Report(inner.map(|q| ident(q, off)).collect()),
+        Rule::optimize_stmt => {
+            let name = ident(inner.next().expect("objective"), off);
+            let fields = inner.next().map(|b| block(b, off)).unwrap_or_default();
+            Stmt::Optimize(name, fields)
+        }
         other => unreachable!("not a statement rule: {other:?}"),
     };
     Statement { stmt, span }

@@ -6,6 +6,7 @@ pub mod line;
 use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
 use crate::cli::{render_report, solve_program};
 use crate::engine::{EventKind, build_graph, estimate, estimate::estimate_hop};
+use crate::files::write_whole;
 use crate::lang::check::{Checker, FsLoader, Program, Quantity, REPORTS, std_names};
 use crate::lang::diag::{Problem, render, source_file};
 use crate::lang::syntax::{self, Expr, STATEMENT_KEYWORDS, Stmt};
@@ -545,26 +546,6 @@ impl Session {
         }
         Reply::out(out)
     }
-}
-
-/// Writes `text` to `path` whole: a temporary file beside it, then a rename.
-pub fn write_whole(path: &Path, text: &str) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::other("not a file name"))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
 }
 
 fn help(topic: &str) -> String {

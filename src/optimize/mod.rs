@@ -1,0 +1,461 @@
+//! Mission design by search (thesis chapter 6): the waits and tofs of a mission as a point
+//! of the unit cube, decoded so that every point respects the bounds and constraints of
+//! thesis 6.3, and the three methods that search it.
+
+pub mod cmaes;
+pub mod de;
+pub mod ga;
+pub mod sweep;
+
+use crate::engine::{EngineError, Scenario, Solution, Timing, solve};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Smallest wait or tof of any evaluated plan, s (thesis 6.3).
+pub const MIN_TIME_S: f64 = 5.0;
+/// Cost of a plan that breaks a constraint (before its violation is added).
+const PENALTY: f64 = 1e6;
+
+/// What to minimize.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// sqrt(sum dxi^2).
+    Energy,
+    /// sqrt(sum de^2).
+    Eccentricity,
+    /// sqrt(sum drp^2 + dra^2).
+    Apsis,
+}
+
+impl Objective {
+    /// The objective's value for a solution.
+    pub fn of(self, sol: &Solution) -> f64 {
+        match self {
+            Objective::Energy => sol.costs.energy_km2_s2,
+            Objective::Eccentricity => sol.costs.eccentricity,
+            Objective::Apsis => sol.costs.apsis_km,
+        }
+    }
+
+    /// The name as written in scripts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Energy => "energy",
+            Objective::Eccentricity => "eccentricity",
+            Objective::Apsis => "apsis",
+        }
+    }
+}
+
+/// The search method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The thesis's genetic algorithm.
+    Ga,
+    /// CMA-ES with restarts of growing population (IPOP).
+    Cmaes,
+    /// Differential evolution (current-to-pbest/1 with adaptive F and CR).
+    De,
+}
+
+impl Method {
+    /// The name as written in scripts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Ga => "ga",
+            Method::Cmaes => "cmaes",
+            Method::De => "de",
+        }
+    }
+}
+
+/// What an `optimize` statement asks for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeSpec {
+    /// What to minimize.
+    pub objective: Objective,
+    /// How.
+    pub method: Method,
+    /// Population size (method default if None).
+    pub population: Option<usize>,
+    /// Generation limit (GA), None for the method's default.
+    pub generations: Option<usize>,
+    /// Stall generations before the GA stops.
+    pub stall: usize,
+    /// Event-time margin as a fraction of the target station's period.
+    pub margin: f64,
+    /// Tof range as a fraction of the estimate.
+    pub tof_range: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Evaluation budget (None: the method's default).
+    pub evaluations: Option<usize>,
+    /// Payloads whose operations are free (None: all).
+    pub free: Option<Vec<usize>>,
+}
+
+impl Default for OptimizeSpec {
+    fn default() -> Self {
+        Self {
+            objective: Objective::Energy,
+            method: Method::Cmaes,
+            population: None,
+            generations: None,
+            stall: 4,
+            margin: 0.02,
+            tof_range: 0.2,
+            seed: 1,
+            evaluations: None,
+            free: None,
+        }
+    }
+}
+
+/// One free operation: its estimated event times and the half-widths of their windows.
+#[derive(Debug, Clone, Copy)]
+struct FreeOp {
+    payload: usize,
+    op: usize,
+    te0_s: f64,
+    ta0_s: f64,
+    tof0_s: f64,
+    margin_s: f64,
+}
+
+/// The value of one evaluated point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// The objective, or a penalty above 1e6 for a plan that breaks a constraint.
+    pub cost: f64,
+    /// Whether the plan met every constraint (v_rel limit included) and solved.
+    pub feasible: bool,
+    /// Largest v_rel of the plan, km/s (NaN if it did not solve).
+    pub max_v_rel_km_s: f64,
+    /// The objective itself, constraints aside (NaN if it did not solve).
+    pub objective: f64,
+}
+
+/// Anything the methods can search: points of [0, 1]^dim with a cost.
+pub trait Landscape: Sync {
+    /// Number of variables.
+    fn dim(&self) -> usize;
+    /// Evaluates one point.
+    fn evaluate(&self, u: &[f64]) -> Evaluation;
+    /// Evaluates points in parallel; the result does not depend on the thread count.
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Evaluation> {
+        points.par_iter().map(|u| self.evaluate(u)).collect()
+    }
+}
+
+/// The search problem over a resolved mission.
+pub struct Problem {
+    base: Scenario,
+    free: Vec<FreeOp>,
+    tof_range: f64,
+    objective: Objective,
+}
+
+impl Problem {
+    /// Builds the problem around `estimated` (every wait and tof given): its plan is the
+    /// centre of the windows.
+    pub fn new(estimated: &Scenario, spec: &OptimizeSpec) -> Result<Self, EngineError> {
+        if !(0.0..1.0).contains(&spec.tof_range) || !(spec.margin >= 0.0) {
+            return Err(EngineError::Settings(
+                "tof_range must be in [0, 1) and margin >= 0".into(),
+            ));
+        }
+        let mu = estimated.settings.mu_km3_s2;
+        let mut free = Vec::new();
+        for (p, pl) in estimated.payloads.iter().enumerate() {
+            let mut t = 0.0;
+            for (k, op) in pl.ops.iter().enumerate() {
+                let (Timing::Seconds(w), Timing::Seconds(tof)) = (op.wait, op.tof) else {
+                    return Err(EngineError::Settings(
+                        "optimize needs an estimated plan".into(),
+                    ));
+                };
+                let te = t + w;
+                let ta = te + tof;
+                if spec.free.as_ref().is_none_or(|f| f.contains(&p)) {
+                    let period = estimated.stations[op.target].elements.period_s(mu);
+                    free.push(FreeOp {
+                        payload: p,
+                        op: k,
+                        te0_s: te,
+                        ta0_s: ta,
+                        tof0_s: tof,
+                        margin_s: spec.margin * period,
+                    });
+                }
+                t = ta;
+            }
+        }
+        if free.is_empty() {
+            return Err(EngineError::Settings(
+                "optimize: no operation is free".into(),
+            ));
+        }
+        Ok(Self {
+            base: estimated.clone(),
+            free,
+            tof_range: spec.tof_range,
+            objective: spec.objective,
+        })
+    }
+
+    /// The objective.
+    pub fn objective(&self) -> Objective {
+        self.objective
+    }
+
+    /// Decodes a point of [0, 1]^dim (components outside are clamped) into a scenario and
+    /// the total constraint violation, s (0 when every window could be met).
+    ///
+    /// Operations are decoded in order along each payload: the ejection time within its
+    /// window and at least 5 s after the previous arrival, then the arrival time within its
+    /// window and within the tof range. Every decoded plan with zero violation respects all
+    /// the constraints of thesis 6.3.
+    pub fn decode(&self, u: &[f64]) -> (Scenario, f64) {
+        let mut scn = self.base.clone();
+        let mut violation = 0.0;
+        let mut k = 0;
+        for (p, pl) in scn.payloads.iter_mut().enumerate() {
+            let mut t = 0.0;
+            for (j, op) in pl.ops.iter_mut().enumerate() {
+                let f = self.free.get(k).filter(|f| f.payload == p && f.op == j);
+                let (Timing::Seconds(w0), Timing::Seconds(tof0)) = (op.wait, op.tof) else {
+                    continue;
+                };
+                let (te, ta) = match f {
+                    Some(f) => {
+                        let ue = u[2 * k].clamp(0.0, 1.0);
+                        let ua = u[2 * k + 1].clamp(0.0, 1.0);
+                        k += 1;
+                        let (lo, hi) = (
+                            (f.te0_s - f.margin_s).max(t + MIN_TIME_S),
+                            f.te0_s + f.margin_s,
+                        );
+                        let te = pick(lo, hi, ue, &mut violation);
+                        let tof_lo = ((1.0 - self.tof_range) * f.tof0_s).max(MIN_TIME_S);
+                        let tof_hi = ((1.0 + self.tof_range) * f.tof0_s).max(MIN_TIME_S);
+                        let lo = (f.ta0_s - f.margin_s).max(te + tof_lo);
+                        let hi = (f.ta0_s + f.margin_s).min(te + tof_hi);
+                        (te, pick(lo, hi, ua, &mut violation))
+                    }
+                    None => (t + w0, t + w0 + tof0),
+                };
+                op.wait = Timing::Seconds(te - t);
+                op.tof = Timing::Seconds(ta - te);
+                t = ta;
+            }
+        }
+        (scn, violation)
+    }
+
+    /// The point that decodes to the estimated plan.
+    pub fn estimate_point(&self) -> Vec<f64> {
+        let mut u = Vec::with_capacity(self.dim());
+        let mut prev_arrival: Vec<f64> = vec![0.0; self.base.payloads.len()];
+        let mut last_op: Vec<Option<usize>> = vec![None; self.base.payloads.len()];
+        for f in &self.free {
+            // Arrival time of the previous operation of this payload, free or not.
+            let pl = &self.base.payloads[f.payload];
+            let from = last_op[f.payload].map_or(0, |o| o + 1);
+            let mut t = prev_arrival[f.payload];
+            for op in &pl.ops[from..f.op] {
+                t += op.wait.seconds().unwrap_or(0.0) + op.tof.seconds().unwrap_or(0.0);
+            }
+            let (lo, hi) = (
+                (f.te0_s - f.margin_s).max(t + MIN_TIME_S),
+                f.te0_s + f.margin_s,
+            );
+            u.push(unpick(lo, hi, f.te0_s));
+            let tof_lo = ((1.0 - self.tof_range) * f.tof0_s).max(MIN_TIME_S);
+            let tof_hi = ((1.0 + self.tof_range) * f.tof0_s).max(MIN_TIME_S);
+            let lo = (f.ta0_s - f.margin_s).max(f.te0_s + tof_lo);
+            let hi = (f.ta0_s + f.margin_s).min(f.te0_s + tof_hi);
+            u.push(unpick(lo, hi, f.ta0_s));
+            prev_arrival[f.payload] = f.ta0_s;
+            last_op[f.payload] = Some(f.op);
+        }
+        u
+    }
+}
+
+impl Landscape for Problem {
+    /// Two variables per free operation: its ejection and arrival times.
+    fn dim(&self) -> usize {
+        2 * self.free.len()
+    }
+
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        let (scn, violation) = self.decode(u);
+        // Points outside the cube cost their distance to it, so searches stay inside.
+        let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
+        match solve(&scn) {
+            Ok(sol) => {
+                let v = sol.max_v_rel_km_s();
+                let over = scn
+                    .settings
+                    .vrel_limit_km_s
+                    .map_or(0.0, |l| (v - l).max(0.0));
+                let objective = self.objective.of(&sol);
+                if violation > 0.0 || over > 0.0 {
+                    Evaluation {
+                        cost: PENALTY * (1.0 + over) + violation,
+                        feasible: false,
+                        max_v_rel_km_s: v,
+                        objective,
+                    }
+                } else {
+                    Evaluation {
+                        cost: objective * (1.0 + outside),
+                        feasible: outside == 0.0,
+                        max_v_rel_km_s: v,
+                        objective,
+                    }
+                }
+            }
+            Err(_) => Evaluation {
+                cost: 10.0 * PENALTY + violation,
+                feasible: false,
+                max_v_rel_km_s: f64::NAN,
+                objective: f64::NAN,
+            },
+        }
+    }
+}
+
+fn pick(lo: f64, hi: f64, u: f64, violation: &mut f64) -> f64 {
+    if hi >= lo {
+        lo + u * (hi - lo)
+    } else {
+        *violation += lo - hi;
+        lo
+    }
+}
+
+fn unpick(lo: f64, hi: f64, x: f64) -> f64 {
+    if hi > lo {
+        ((x - lo) / (hi - lo)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    }
+}
+
+/// The result of a search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// Method used.
+    pub method: Method,
+    /// Seed used.
+    pub seed: u64,
+    /// Points evaluated.
+    pub evaluations: usize,
+    /// Objective of the estimated plan (whether or not it met the constraints).
+    pub cost_before: f64,
+    /// Objective of the best feasible plan found.
+    pub cost_after: f64,
+    /// The best point.
+    pub best: Vec<f64>,
+    /// Best cost after each generation or iteration.
+    pub history: Vec<f64>,
+}
+
+/// Keeps the best point seen and counts evaluations.
+pub(crate) struct Tracker {
+    pub best: Vec<f64>,
+    pub best_cost: f64,
+    pub evaluations: usize,
+    pub budget: usize,
+    pub history: Vec<f64>,
+    pub progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
+}
+
+impl Tracker {
+    fn new(start: Vec<f64>, start_cost: f64, budget: usize) -> Self {
+        Self {
+            best: start,
+            best_cost: start_cost,
+            evaluations: 1,
+            budget,
+            history: vec![],
+            progress: None,
+        }
+    }
+
+    /// Evaluates a batch (cut to the remaining budget) and records the best.
+    pub fn eval(&mut self, problem: &dyn Landscape, points: &[Vec<f64>]) -> Vec<Evaluation> {
+        let n = points
+            .len()
+            .min(self.budget.saturating_sub(self.evaluations));
+        let evals = problem.evaluate_batch(&points[..n]);
+        self.evaluations += n;
+        for (u, e) in points.iter().zip(&evals) {
+            if e.feasible && e.cost < self.best_cost {
+                self.best_cost = e.cost;
+                self.best = u.clone();
+            }
+        }
+        if let Some(p) = self.progress.as_mut() {
+            p(self.evaluations, self.best_cost);
+        }
+        evals
+    }
+
+    pub fn exhausted(&self) -> bool {
+        self.evaluations >= self.budget
+    }
+}
+
+/// Runs the method of `spec` on any landscape from `start`, within the budget.
+pub fn run_method(
+    landscape: &dyn Landscape,
+    spec: &OptimizeSpec,
+    start: &[f64],
+    progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
+) -> Outcome {
+    let e0 = landscape.evaluate(start);
+    let budget = spec.evaluations.unwrap_or(match spec.method {
+        Method::Ga => 25 * 25,
+        _ => 3000,
+    });
+    let start_cost = if e0.feasible { e0.cost } else { f64::INFINITY };
+    let mut tracker = Tracker::new(start.to_vec(), start_cost, budget.max(1));
+    tracker.progress = progress;
+    match spec.method {
+        Method::Ga => ga::run(landscape, spec, start, e0, &mut tracker),
+        Method::Cmaes => cmaes::run(landscape, spec, start, &mut tracker),
+        Method::De => de::run(landscape, spec, start, e0, &mut tracker),
+    }
+    Outcome {
+        method: spec.method,
+        seed: spec.seed,
+        evaluations: tracker.evaluations,
+        cost_before: e0.objective,
+        cost_after: tracker.best_cost,
+        best: tracker.best,
+        history: tracker.history,
+    }
+}
+
+/// Runs the search `spec` asks for on `estimated` (every wait and tof given) and returns
+/// the outcome with the best plan found.
+pub fn optimize(
+    estimated: &Scenario,
+    spec: &OptimizeSpec,
+    progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
+) -> Result<(Outcome, Scenario), EngineError> {
+    let problem = Problem::new(estimated, spec)?;
+    let start = problem.estimate_point();
+    let outcome = run_method(&problem, spec, &start, progress);
+    if !outcome.cost_after.is_finite() {
+        return Err(EngineError::Settings(
+            "no plan within the bounds meets the constraints (the estimate breaks them too)".into(),
+        ));
+    }
+    let (scn, _) = problem.decode(&outcome.best);
+    Ok((outcome, scn))
+}

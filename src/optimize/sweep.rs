@@ -1,0 +1,1 @@
+//! Sensitivity sweeps of thesis 4.1.5.

@@ -1,0 +1,270 @@
+//! The optimizer: constraints on every plan the search can visit, the thesis's targets,
+//! determinism whatever the thread count, a written plan that reproduces its cost, and
+//! known optima found by every method.
+
+mod common;
+use common::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relay::engine::*;
+use relay::optimize::*;
+
+fn base() -> Scenario {
+    let mut s = estimate(&base_case()).unwrap();
+    s.settings.vrel_limit_km_s = Some(0.7);
+    s
+}
+
+/// Event times (ejection, arrival) of each operation, in order.
+fn event_times(scn: &Scenario) -> Vec<Vec<(f64, f64, f64, f64)>> {
+    scn.payloads
+        .iter()
+        .map(|p| {
+            let mut t = 0.0;
+            p.ops
+                .iter()
+                .map(|o| {
+                    let (w, f) = (o.wait.seconds().unwrap(), o.tof.seconds().unwrap());
+                    let te = t + w;
+                    t = te + f;
+                    (te, t, w, f)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn regress_every_point_decodes_to_a_plan_within_the_thesis_bounds() {
+    // Thesis 6.3: tof within +-20 % of its estimate, every event time within +-2 % of the
+    // target station's period of its estimate, every wait and tof >= 5 s.
+    let scn = base();
+    let spec = OptimizeSpec::default();
+    let problem = Problem::new(&scn, &spec).unwrap();
+    let est = event_times(&scn);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for k in 0..20_000 {
+        let u: Vec<f64> = (0..problem.dim())
+            .map(|_| rng.random_range(-0.5..1.5))
+            .collect();
+        let (plan, violation) = problem.decode(&u);
+        assert_eq!(violation, 0.0);
+        for (p, ops) in event_times(&plan).iter().enumerate() {
+            for (j, &(te, ta, w, f)) in ops.iter().enumerate() {
+                let (te0, ta0, _, f0) = est[p][j];
+                let target = scn.payloads[p].ops[j].target;
+                let m = 0.02
+                    * scn.stations[target]
+                        .elements
+                        .period_s(scn.settings.mu_km3_s2);
+                assert!(w >= 5.0 && f >= 5.0, "point {k}: wait {w}, tof {f}");
+                assert!(
+                    (f - f0).abs() <= 0.2 * f0 * (1.0 + 1e-12),
+                    "point {k}: tof {f} vs {f0}"
+                );
+                assert!(
+                    (te - te0).abs() <= m * (1.0 + 1e-12) && (ta - ta0).abs() <= m * (1.0 + 1e-12),
+                    "point {k}"
+                );
+            }
+        }
+    }
+    // The estimate is the point the search starts from.
+    let (plan, _) = problem.decode(&problem.estimate_point());
+    for (a, b) in event_times(&plan)
+        .iter()
+        .flatten()
+        .zip(est.iter().flatten())
+    {
+        assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn val_thesis_budget_ga_and_stronger_methods_beat_the_thesis() {
+    // Thesis 6.4: its GA cut the energy cost by 42 % (7.2202e-4 -> 4.1635e-4). Targets:
+    // the thesis-budget GA (<= 625 evaluations) does at least as well; the best method cuts
+    // it by >= 51 % within 3000 evaluations. Every accepted plan respects the v_rel limit.
+    let scn = base();
+    let before = solve(&scn).unwrap().costs.energy_km2_s2;
+    for (method, target) in [
+        (Method::Ga, 0.42),
+        (Method::Cmaes, 0.51),
+        (Method::De, 0.51),
+    ] {
+        let spec = OptimizeSpec {
+            method,
+            seed: 1,
+            ..OptimizeSpec::default()
+        };
+        let (out, plan) = optimize(&scn, &spec, None).unwrap();
+        assert!(out.evaluations <= if method == Method::Ga { 625 } else { 3000 });
+        // The start decodes to the estimate up to rounding of the window arithmetic.
+        assert!(
+            (out.cost_before - before).abs() < 1e-9 * before,
+            "{} vs {before}",
+            out.cost_before
+        );
+        let sol = solve(&plan).unwrap();
+        assert_eq!(
+            sol.costs.energy_km2_s2, out.cost_after,
+            "{method:?}: reported cost is the plan's"
+        );
+        assert!(
+            sol.max_v_rel_km_s() <= 0.7,
+            "{method:?}: v_rel {}",
+            sol.max_v_rel_km_s()
+        );
+        let cut = 1.0 - out.cost_after / before;
+        assert!(
+            cut >= target,
+            "{method:?}: cut {:.1} % < {:.0} %",
+            100.0 * cut,
+            100.0 * target
+        );
+        // The history never gets worse.
+        assert!(out.history.windows(2).all(|w| w[1] <= w[0]));
+    }
+}
+
+#[test]
+fn regress_same_seed_same_result_whatever_the_thread_count() {
+    let scn = base();
+    for method in [Method::Ga, Method::Cmaes, Method::De] {
+        let spec = OptimizeSpec {
+            method,
+            seed: 7,
+            evaluations: Some(400),
+            ..OptimizeSpec::default()
+        };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| optimize(&scn, &spec, None).unwrap().0)
+        };
+        let one = run(1);
+        assert_eq!(one, run(2), "{method:?}");
+        assert_eq!(one, run(3), "{method:?}");
+        // Another seed goes elsewhere.
+        let other = optimize(
+            &scn,
+            &OptimizeSpec {
+                seed: 8,
+                ..spec.clone()
+            },
+            None,
+        )
+        .unwrap()
+        .0;
+        assert_ne!(one.best, other.best, "{method:?}");
+    }
+}
+
+/// A landscape with a known minimum: a shifted, scaled sphere plus a Rosenbrock valley,
+/// minimum 0 at `c`.
+struct Known {
+    c: Vec<f64>,
+}
+
+impl Landscape for Known {
+    fn dim(&self) -> usize {
+        self.c.len()
+    }
+
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        let x: Vec<f64> = u.iter().zip(&self.c).map(|(u, c)| 4.0 * (u - c)).collect();
+        let mut f: f64 = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (1.0 + i as f64) * v * v)
+            .sum();
+        for w in x.windows(2) {
+            f += 0.5 * ((w[1] + 1.0) - (w[0] + 1.0).powi(2)).powi(2);
+        }
+        let inside = u.iter().all(|v| (0.0..=1.0).contains(v));
+        Evaluation {
+            cost: if inside { f } else { f + 1e3 },
+            feasible: inside,
+            max_v_rel_km_s: 0.0,
+            objective: f,
+        }
+    }
+}
+
+#[test]
+fn val_every_method_finds_a_known_optimum() {
+    let known = Known {
+        c: vec![0.3, 0.7, 0.55, 0.2],
+    };
+    let start = vec![0.9, 0.1, 0.9, 0.9];
+    for (method, evals) in [
+        (Method::Ga, 2000),
+        (Method::Cmaes, 2000),
+        (Method::De, 2000),
+    ] {
+        let spec = OptimizeSpec {
+            method,
+            seed: 3,
+            evaluations: Some(evals),
+            generations: Some(80),
+            stall: 20,
+            ..OptimizeSpec::default()
+        };
+        let out = run_method(&known, &spec, &start, None);
+        let dist: f64 = out
+            .best
+            .iter()
+            .zip(&known.c)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            out.cost_after < 1e-3 && dist < 0.02,
+            "{method:?}: cost {} at distance {dist}",
+            out.cost_after
+        );
+    }
+}
+
+#[test]
+fn regress_optimized_script_reproduces_the_reported_cost() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("relay_opt_{}.relay", std::process::id()));
+    let bin = env!("CARGO_BIN_EXE_relay");
+    let r = std::process::Command::new(bin)
+        .args([
+            "run",
+            "examples/optimize_base_case.relay",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let opt = &j["optimization"];
+    assert_eq!(opt["method"], "cmaes");
+    assert_eq!(opt["seed"], 1);
+    let after = opt["cost_after"].as_f64().unwrap();
+    assert_eq!(after, j["costs"]["energy_km2_s2"].as_f64().unwrap());
+    assert!(after < 0.49 * opt["cost_before"].as_f64().unwrap());
+    let r2 = std::process::Command::new(bin)
+        .args(["run", out.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        r2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&r2.stderr)
+    );
+    let j2: serde_json::Value = serde_json::from_slice(&r2.stdout).unwrap();
+    assert_eq!(
+        j2["costs"]["energy_km2_s2"].as_f64().unwrap(),
+        after,
+        "the written plan gives the reported cost"
+    );
+}
