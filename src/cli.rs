@@ -5,6 +5,7 @@ use crate::engine::{EngineError, EventKind, Solution, estimate, solve};
 use crate::lang::check::{Origin, Program, ReportKind, check_text};
 use crate::lang::diag::{Problem, render, source_file};
 use crate::lang::syntax::Span;
+use crate::optimize::sweep::{self, Vary};
 use crate::report;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -39,6 +40,41 @@ enum Command {
         /// The .relay script.
         file: PathBuf,
     },
+    /// Sensitivity sweep of one operation (thesis 4.1.5): arc angle, tof, or both.
+    Sweep {
+        /// The .relay script (its plan, estimated, is the baseline).
+        file: PathBuf,
+        /// The operation: PAYLOAD or PAYLOAD:N (N from 1).
+        #[arg(long)]
+        op: String,
+        /// What to vary, as a fraction of its planned value.
+        #[arg(long, value_enum)]
+        vary: VaryArg,
+        /// First fraction.
+        #[arg(long, default_value_t = 0.5)]
+        from: f64,
+        /// Last fraction.
+        #[arg(long, default_value_t = 1.5)]
+        to: f64,
+        /// Step between fractions.
+        #[arg(long, default_value_t = 0.05)]
+        step: f64,
+        /// Also write the rows as CSV.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Run only slice K of N (K from 1), e.g. from a Slurm array or an indexed job.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+    },
+    /// Join the CSV files of sweep shards into one (on stdout, or --out).
+    Merge {
+        /// The shards' CSV files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Write here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Convert the thesis tool's input files into a .relay script (printed on stdout).
     Import {
         /// The stations file (RelayStationsInput.txt format).
@@ -46,6 +82,17 @@ enum Command {
         /// A mission file (MissionInputFile.txt, Mission00 or Mission01 format).
         mission: Option<PathBuf>,
     },
+}
+
+/// What a sweep varies.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum VaryArg {
+    /// Transfer arc angle (by shifting the departure).
+    Arc,
+    /// Time of flight.
+    Tof,
+    /// Both matched.
+    Both,
 }
 
 /// What a run printed and how it ended.
@@ -425,6 +472,94 @@ fn run_file(file: &Path, o: &RunOptions) -> Outcome {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
+fn run_sweep(
+    file: &Path,
+    op: &str,
+    vary: Vary,
+    (from, to, step): (f64, f64, f64),
+    csv: Option<&Path>,
+    shard: Option<&str>,
+    color: bool,
+    width: usize,
+) -> Outcome {
+    let err = |m: String| Outcome {
+        stdout: String::new(),
+        stderr: format!("error: {m}\n"),
+        code: 1,
+    };
+    let text = match read(file) {
+        Ok(t) => t,
+        Err(e) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            };
+        }
+    };
+    let (prog, _) = match check_text(&file.display().to_string(), &text, Some(file)) {
+        Ok(v) => v,
+        Err(p) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: render(&p, color, width),
+                code: 1,
+            };
+        }
+    };
+    let shard = match shard {
+        None => (1, 1),
+        Some(s) => match s
+            .split_once('/')
+            .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)))
+        {
+            Some(v) => v,
+            None => return err(format!("--shard takes K/N such as 2/8, not `{s}`")),
+        },
+    };
+    let (name, n) = match op.split_once(':') {
+        Some((p, n)) => match n.parse::<usize>() {
+            Ok(n) if n >= 1 => (p, n),
+            _ => return err(format!("--op {op}: the operation number counts from 1")),
+        },
+        None => (op, 1),
+    };
+    let scn = &prog.scenario;
+    let Some(p) = scn.payloads.iter().position(|x| x.name == name) else {
+        let names: Vec<&str> = scn.payloads.iter().map(|x| x.name.as_str()).collect();
+        return err(format!(
+            "no payload `{name}` in {} (payloads: {})",
+            file.display(),
+            names.join(", ")
+        ));
+    };
+    let values = match sweep::values(from, to, step, shard) {
+        Ok(v) => v,
+        Err(e) => return err(e),
+    };
+    let rows = match estimate(scn).and_then(|s| sweep::sweep(&s, p, n - 1, vary, &values)) {
+        Ok(r) => r,
+        Err(e) => return err(e.to_string()),
+    };
+    if let Some(path) = csv {
+        let mut text = String::from(sweep::CSV_HEADER);
+        text.push('\n');
+        for r in &rows {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        if let Err(e) = crate::files::write_whole(path, &text) {
+            return err(format!("cannot write `{}`: {e}", path.display()));
+        }
+    }
+    Outcome {
+        stdout: report::sweep_table(&rows),
+        stderr: String::new(),
+        code: 0,
+    }
+}
+
 /// Runs the command line; returns the exit code.
 pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
@@ -452,6 +587,64 @@ pub fn main_with(cli: Cli) -> i32 {
                 ..RunOptions::default()
             },
         ),
+        Command::Sweep {
+            file,
+            op,
+            vary,
+            from,
+            to,
+            step,
+            csv,
+            shard,
+        } => {
+            let vary = match vary {
+                VaryArg::Arc => Vary::Arc,
+                VaryArg::Tof => Vary::Tof,
+                VaryArg::Both => Vary::Both,
+            };
+            run_sweep(
+                &file,
+                &op,
+                vary,
+                (from, to, step),
+                csv.as_deref(),
+                shard.as_deref(),
+                color,
+                width,
+            )
+        }
+        Command::Merge { files, out } => {
+            let texts: Result<Vec<(String, String)>, String> = files
+                .iter()
+                .map(|f| read(f).map(|t| (f.display().to_string(), t)))
+                .collect();
+            match texts.and_then(|t| sweep::merge(&t).map_err(|e| format!("error: {e}\n"))) {
+                Ok(csv) => match out {
+                    Some(o) => match crate::files::write_whole(&o, &csv) {
+                        Ok(()) => Outcome {
+                            stdout: String::new(),
+                            stderr: String::new(),
+                            code: 0,
+                        },
+                        Err(e) => Outcome {
+                            stdout: String::new(),
+                            stderr: format!("error: cannot write `{}`: {e}\n", o.display()),
+                            code: 1,
+                        },
+                    },
+                    None => Outcome {
+                        stdout: csv,
+                        stderr: String::new(),
+                        code: 0,
+                    },
+                },
+                Err(e) => Outcome {
+                    stdout: String::new(),
+                    stderr: e,
+                    code: 1,
+                },
+            }
+        }
         Command::Import { stations, mission } => {
             let st = read(&stations);
             let mi = mission.as_deref().map(read).transpose();

@@ -302,3 +302,52 @@ pub fn json(scn: &Scenario, sol: &Solution) -> Value {
         "mission_time_s": sol.mission_time_s,
     })
 }
+
+/// A sensitivity sweep as a table.
+pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
+    let f = |v: f64, p: usize| {
+        if v.is_finite() {
+            format!("{v:.p$}")
+        } else {
+            "-".into()
+        }
+    };
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                f(r.value, 3),
+                f(r.wait_s, 1),
+                f(r.tof_s, 1),
+                f(r.arc_deg, 2),
+                f(r.origin_da_km, 3),
+                f(100.0 * r.origin_da_rel, 4),
+                f(r.origin_de, 6),
+                f(r.target_da_km, 3),
+                f(100.0 * r.target_da_rel, 4),
+                f(r.target_de, 6),
+                f(r.ejection_dv_km_s, 4),
+                f(r.attachment_v_rel_km_s, 4),
+                r.status.clone(),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "fraction",
+            "wait [s]",
+            "tof [s]",
+            "arc [deg]",
+            "origin da [km]",
+            "da/a [%]",
+            "de",
+            "target da [km]",
+            "da/a [%]",
+            "de",
+            "eject dv [km/s]",
+            "catch v_rel [km/s]",
+            "status",
+        ],
+        &body,
+    )
+}

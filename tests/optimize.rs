@@ -247,7 +247,7 @@ fn regress_optimized_script_reproduces_the_reported_cost() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     let opt = &j["optimization"];
-    assert_eq!(opt["method"], "cmaes");
+    assert_eq!(opt["method"], "de");
     assert_eq!(opt["seed"], 1);
     let after = opt["cost_after"].as_f64().unwrap();
     assert_eq!(after, j["costs"]["energy_km2_s2"].as_f64().unwrap());
@@ -267,4 +267,25 @@ fn regress_optimized_script_reproduces_the_reported_cost() {
         after,
         "the written plan gives the reported cost"
     );
+}
+
+#[test]
+fn val_four_payload_missions_beat_the_thesis_table_18() {
+    // Thesis Table 18, best energy cost found by its GA: staggered 0.00358, simultaneous
+    // 0.00335 km^2/s^2 (from 0.00406 and 0.00438). Same bounds, no v_rel limit (the
+    // estimated plans already exceed 0.7 km/s).
+    for (mode, thesis) in [
+        (TrafficMode::Staggered, 0.00358),
+        (TrafficMode::Simultaneous, 0.00335),
+    ] {
+        let scn = estimate(&base_network(2, mode, 10.0)).unwrap();
+        let (out, plan) = optimize(&scn, &OptimizeSpec::default(), None).unwrap();
+        assert_eq!(out.method, Method::De);
+        assert!(
+            out.cost_after < thesis,
+            "{mode:?}: {} vs thesis {thesis}",
+            out.cost_after
+        );
+        assert_eq!(solve(&plan).unwrap().costs.energy_km2_s2, out.cost_after);
+    }
 }

@@ -7,7 +7,7 @@
 
 use super::{Landscape, OptimizeSpec, Tracker};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -25,7 +25,8 @@ pub(crate) fn run(problem: &dyn Landscape, spec: &OptimizeSpec, start: &[f64], t
     let mut mean0 = DVector::from_column_slice(start);
     while !t.exhausted() {
         one_run(problem, &mut rng, lambda, &mean0, t);
-        mean0 = DVector::from_column_slice(&t.best);
+        // IPOP: restart from a random point with a doubled population.
+        mean0 = DVector::from_fn(n, |_, _| rng.random_range(0.0..1.0));
         lambda *= 2;
     }
 }
@@ -59,8 +60,9 @@ fn one_run(
     let mut d = DVector::<f64>::from_element(n, 1.0);
     let mut pc = DVector::<f64>::zeros(n);
     let mut ps = DVector::<f64>::zeros(n);
-    let mut best_run = f64::INFINITY;
-    let mut since_improved = 0usize;
+    // Stop when the best of each generation has stayed flat (relative range <= 1e-6) over
+    // the last `patience` generations, Hansen's TolFun with the usual window.
+    let mut recent: Vec<f64> = Vec::new();
     let patience = 10 + (30.0 * nf / lambda as f64).ceil() as usize;
     for generation in 0i32.. {
         if t.exhausted() {
@@ -80,13 +82,16 @@ fn one_run(
         }
         let mut order: Vec<usize> = (0..lambda).collect();
         order.sort_by(|&i, &j| evals[i].cost.total_cmp(&evals[j].cost));
-        let gen_best = evals[order[0]].cost;
-        if gen_best < best_run * (1.0 - 1e-9) {
-            best_run = gen_best;
-            since_improved = 0;
-        } else {
-            since_improved += 1;
-        }
+        recent.push(evals[order[0]].cost);
+        let flat = recent.len() > patience && {
+            let window = &recent[recent.len() - patience..];
+            let (lo, hi) = window
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            hi - lo <= 1e-6 * lo.abs()
+        };
         t.history.push(t.best_cost);
         let old = mean.clone();
         let mut y_w = DVector::<f64>::zeros(n);
@@ -116,7 +121,7 @@ fn one_run(
         b = eig.eigenvectors;
         d = eig.eigenvalues.map(|v| v.max(1e-20).sqrt());
         let spread = sigma * d.max();
-        if spread < 1e-7 || since_improved > patience || !spread.is_finite() {
+        if spread < 1e-7 || flat || !spread.is_finite() {
             return;
         }
     }

@@ -100,7 +100,7 @@ impl Default for OptimizeSpec {
     fn default() -> Self {
         Self {
             objective: Objective::Energy,
-            method: Method::Cmaes,
+            method: Method::De,
             population: None,
             generations: None,
             stall: 4,
@@ -120,8 +120,31 @@ struct FreeOp {
     op: usize,
     te0_s: f64,
     ta0_s: f64,
-    tof0_s: f64,
+    tof_lo_s: f64,
+    tof_hi_s: f64,
     margin_s: f64,
+    /// Latest ejection that still leaves room for this arrival and the next operations.
+    hi_e_s: f64,
+    /// Latest arrival that still leaves room for the next operations.
+    hi_a_s: f64,
+}
+
+impl FreeOp {
+    /// The ejection window given the previous arrival.
+    fn ejection_window(&self, t_prev: f64) -> (f64, f64) {
+        let lo = (self.te0_s - self.margin_s)
+            .max(t_prev + MIN_TIME_S)
+            .max(self.ta0_s - self.margin_s - self.tof_hi_s);
+        (lo, self.hi_e_s)
+    }
+
+    /// The arrival window given the ejection time.
+    fn arrival_window(&self, te: f64) -> (f64, f64) {
+        (
+            (self.ta0_s - self.margin_s).max(te + self.tof_lo_s),
+            self.hi_a_s.min(te + self.tof_hi_s),
+        )
+    }
 }
 
 /// The value of one evaluated point.
@@ -153,7 +176,6 @@ pub trait Landscape: Sync {
 pub struct Problem {
     base: Scenario,
     free: Vec<FreeOp>,
-    tof_range: f64,
     objective: Objective,
 }
 
@@ -185,8 +207,11 @@ impl Problem {
                         op: k,
                         te0_s: te,
                         ta0_s: ta,
-                        tof0_s: tof,
+                        tof_lo_s: ((1.0 - spec.tof_range) * tof).max(MIN_TIME_S),
+                        tof_hi_s: ((1.0 + spec.tof_range) * tof).max(MIN_TIME_S),
                         margin_s: spec.margin * period,
+                        hi_e_s: f64::INFINITY,
+                        hi_a_s: f64::INFINITY,
                     });
                 }
                 t = ta;
@@ -197,10 +222,20 @@ impl Problem {
                 "optimize: no operation is free".into(),
             ));
         }
+        // Latest times, from the last operation of each payload back: an arrival leaves 5 s
+        // before the next ejection's latest time, an ejection leaves its shortest tof.
+        for k in (0..free.len()).rev() {
+            let next = free
+                .get(k + 1)
+                .filter(|n| n.payload == free[k].payload && n.op == free[k].op + 1)
+                .map(|n| n.hi_e_s);
+            let f = &mut free[k];
+            f.hi_a_s = (f.ta0_s + f.margin_s).min(next.map_or(f64::INFINITY, |h| h - MIN_TIME_S));
+            f.hi_e_s = (f.te0_s + f.margin_s).min(f.hi_a_s - f.tof_lo_s);
+        }
         Ok(Self {
             base: estimated.clone(),
             free,
-            tof_range: spec.tof_range,
             objective: spec.objective,
         })
     }
@@ -233,15 +268,9 @@ impl Problem {
                         let ue = u[2 * k].clamp(0.0, 1.0);
                         let ua = u[2 * k + 1].clamp(0.0, 1.0);
                         k += 1;
-                        let (lo, hi) = (
-                            (f.te0_s - f.margin_s).max(t + MIN_TIME_S),
-                            f.te0_s + f.margin_s,
-                        );
+                        let (lo, hi) = f.ejection_window(t);
                         let te = pick(lo, hi, ue, &mut violation);
-                        let tof_lo = ((1.0 - self.tof_range) * f.tof0_s).max(MIN_TIME_S);
-                        let tof_hi = ((1.0 + self.tof_range) * f.tof0_s).max(MIN_TIME_S);
-                        let lo = (f.ta0_s - f.margin_s).max(te + tof_lo);
-                        let hi = (f.ta0_s + f.margin_s).min(te + tof_hi);
+                        let (lo, hi) = f.arrival_window(te);
                         (te, pick(lo, hi, ua, &mut violation))
                     }
                     None => (t + w0, t + w0 + tof0),
@@ -257,28 +286,20 @@ impl Problem {
     /// The point that decodes to the estimated plan.
     pub fn estimate_point(&self) -> Vec<f64> {
         let mut u = Vec::with_capacity(self.dim());
-        let mut prev_arrival: Vec<f64> = vec![0.0; self.base.payloads.len()];
-        let mut last_op: Vec<Option<usize>> = vec![None; self.base.payloads.len()];
+        let mut t = vec![0.0; self.base.payloads.len()];
+        let mut next_op = vec![0usize; self.base.payloads.len()];
         for f in &self.free {
             // Arrival time of the previous operation of this payload, free or not.
             let pl = &self.base.payloads[f.payload];
-            let from = last_op[f.payload].map_or(0, |o| o + 1);
-            let mut t = prev_arrival[f.payload];
-            for op in &pl.ops[from..f.op] {
-                t += op.wait.seconds().unwrap_or(0.0) + op.tof.seconds().unwrap_or(0.0);
+            for op in &pl.ops[next_op[f.payload]..f.op] {
+                t[f.payload] += op.wait.seconds().unwrap_or(0.0) + op.tof.seconds().unwrap_or(0.0);
             }
-            let (lo, hi) = (
-                (f.te0_s - f.margin_s).max(t + MIN_TIME_S),
-                f.te0_s + f.margin_s,
-            );
+            let (lo, hi) = f.ejection_window(t[f.payload]);
             u.push(unpick(lo, hi, f.te0_s));
-            let tof_lo = ((1.0 - self.tof_range) * f.tof0_s).max(MIN_TIME_S);
-            let tof_hi = ((1.0 + self.tof_range) * f.tof0_s).max(MIN_TIME_S);
-            let lo = (f.ta0_s - f.margin_s).max(f.te0_s + tof_lo);
-            let hi = (f.ta0_s + f.margin_s).min(f.te0_s + tof_hi);
+            let (lo, hi) = f.arrival_window(f.te0_s);
             u.push(unpick(lo, hi, f.ta0_s));
-            prev_arrival[f.payload] = f.ta0_s;
-            last_op[f.payload] = Some(f.op);
+            t[f.payload] = f.ta0_s;
+            next_op[f.payload] = f.op + 1;
         }
         u
     }

@@ -1,0 +1,75 @@
+//! The optimizer on the thesis's section 6.4 missions (margin 2 %, tof range 20 %,
+//! limit vrel 0.7 km/s): the thesis-budget GA and the stronger methods.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use relay::engine::{Scenario, TrafficMode, estimate};
+use relay::optimize::{Method, OptimizeSpec, optimize};
+use std::hint::black_box;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+fn limited(scn: Scenario) -> Scenario {
+    let mut s = estimate(&scn).unwrap();
+    s.settings.vrel_limit_km_s = Some(0.7);
+    s
+}
+
+fn bench_optimize(c: &mut Criterion) {
+    let base = limited(common::base_case());
+    let mut g = c.benchmark_group("optimize_base_case");
+    g.sample_size(10);
+    for (name, method) in [
+        ("ga_625", Method::Ga),
+        ("cmaes_3000", Method::Cmaes),
+        ("de_3000", Method::De),
+    ] {
+        let spec = OptimizeSpec {
+            method,
+            seed: 1,
+            ..OptimizeSpec::default()
+        };
+        let (o, _) = optimize(&base, &spec, None).unwrap();
+        eprintln!(
+            "{name}: {} evaluations, energy {:.4e} -> {:.4e} ({:.1} %)",
+            o.evaluations,
+            o.cost_before,
+            o.cost_after,
+            100.0 * (1.0 - o.cost_after / o.cost_before)
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| optimize(black_box(&base), &spec, None).unwrap())
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("optimize_four_payload");
+    g.sample_size(10);
+    for (name, mode) in [
+        ("staggered_de", TrafficMode::Staggered),
+        ("simultaneous_de", TrafficMode::Simultaneous),
+    ] {
+        // Two payloads each way, 10 kg each, hosts 980 kg; the estimate breaks the v_rel
+        // limit (0.72 km/s), so no limit is set here, as in the thesis's Table 18.
+        let scn = estimate(&common::base_network(2, mode, 10.0)).unwrap();
+        let spec = OptimizeSpec {
+            method: Method::De,
+            seed: 1,
+            ..OptimizeSpec::default()
+        };
+        let (o, _) = optimize(&scn, &spec, None).unwrap();
+        eprintln!(
+            "{name}: {} evaluations, energy {:.4e} -> {:.4e} ({:.1} %)",
+            o.evaluations,
+            o.cost_before,
+            o.cost_after,
+            100.0 * (1.0 - o.cost_after / o.cost_before)
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| optimize(black_box(&scn), &spec, None).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_optimize);
+criterion_main!(benches);
