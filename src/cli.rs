@@ -34,6 +34,23 @@ enum Command {
         /// Write the solved plan (the optimized one, with `optimize`) as a script.
         #[arg(long, value_name = "OPT.relay")]
         out: Option<PathBuf>,
+        /// Write a Rerun recording of the solution.
+        #[arg(long, value_name = "PATH")]
+        rrd: Option<PathBuf>,
+        /// Start a Rerun viewer (the `rerun` executable on PATH) and stream to it.
+        #[arg(long)]
+        spawn: bool,
+        /// Stream to a running Rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+        #[arg(long, value_name = "URL")]
+        connect: Option<String>,
+    },
+    /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
+    Plot {
+        /// The .relay script.
+        file: PathBuf,
+        /// Folder for the SVG files.
+        #[arg(long, default_value = "plots")]
+        out: PathBuf,
     },
     /// Check a script without running it.
     Check {
@@ -65,6 +82,9 @@ enum Command {
         /// Run only slice K of N (K from 1), e.g. from a Slurm array or an indexed job.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
+        /// Also plot the sweep as SVG.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
     /// Join the CSV files of sweep shards into one (on stdout, or --out).
     Merge {
@@ -247,6 +267,53 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Show a progress bar for long optimizations.
     pub progress: bool,
+    /// Rerun recordings to make of the solution.
+    pub rerun: Vec<RerunSink>,
+    /// Write SVG figures of the solution into this folder.
+    pub plot_dir: Option<PathBuf>,
+}
+
+/// Where a Rerun recording goes (also without the `rerun` feature, to report it).
+#[derive(Debug, Clone)]
+pub enum RerunSink {
+    /// An .rrd file.
+    File(PathBuf),
+    /// A viewer started now.
+    Spawn,
+    /// A running viewer.
+    Connect(String),
+}
+
+/// Sends the solution to the Rerun sinks.
+pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(), String> {
+    #[cfg(feature = "rerun")]
+    {
+        use crate::viz::recording::{Sink, log, open};
+        for s in sinks {
+            let sink = match s {
+                RerunSink::File(p) => Sink::File(p.clone()),
+                RerunSink::Spawn => Sink::Spawn,
+                RerunSink::Connect(u) => Sink::Connect(u.clone()),
+            };
+            let rec = open(&prog.scenario, &sink)?;
+            log(
+                &rec,
+                &prog.scenario,
+                sol,
+                &report::convergence(&prog.scenario, sol),
+            )?;
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (prog, sol);
+        if sinks.is_empty() {
+            Ok(())
+        } else {
+            Err("this relay was built without the `rerun` feature".into())
+        }
+    }
 }
 
 fn fail(notes: &[Problem], o: &RunOptions) -> Outcome {
@@ -342,12 +409,8 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             code: 0,
         };
     }
-    if !prog.simulate
-        && !o.json
-        && prog.reports.is_empty()
-        && prog.optimize.is_none()
-        && o.out.is_none()
-    {
+    let wants_solution = o.json || o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
+    if !prog.simulate && !wants_solution && prog.reports.is_empty() && prog.optimize.is_none() {
         let msg = "nothing to do: the script has no `simulate` (checked only)\n".to_string();
         return Outcome {
             stdout: msg,
@@ -402,6 +465,32 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         }
     };
     notes.extend(w);
+    if let Err(e) = record(&o.rerun, &prog, &sol) {
+        return Outcome {
+            stdout: String::new(),
+            stderr: format!("error: rerun: {e}\n"),
+            code: 1,
+        };
+    }
+    if let Some(dir) = &o.plot_dir {
+        match crate::viz::plot::write_all(&prog.scenario, &sol, dir) {
+            Ok(files) => {
+                let list: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+                return Outcome {
+                    stdout: format!("wrote {}\n", list.join(", ")),
+                    stderr: render(&notes, o.color, o.width),
+                    code: 0,
+                };
+            }
+            Err(e) => {
+                return Outcome {
+                    stdout: String::new(),
+                    stderr: format!("error: plot: {e}\n"),
+                    code: 1,
+                };
+            }
+        }
+    }
     if let Some(out) = &o.out {
         let mut script = String::from("# The plan relay solved");
         if let Some(opt) = &optimized {
@@ -478,7 +567,7 @@ fn run_sweep(
     op: &str,
     vary: Vary,
     (from, to, step): (f64, f64, f64),
-    csv: Option<&Path>,
+    (csv, svg): (Option<&Path>, Option<&Path>),
     shard: Option<&str>,
     color: bool,
     width: usize,
@@ -553,6 +642,19 @@ fn run_sweep(
             return err(format!("cannot write `{}`: {e}", path.display()));
         }
     }
+    if let Some(path) = svg {
+        let what = match vary {
+            Vary::Arc => "Transfer arc",
+            Vary::Tof => "Time of flight",
+            Vary::Both => "Arc and time of flight",
+        };
+        let title = format!("{what} of {op} as a fraction of its planned value");
+        let written = crate::viz::plot::sweep_svg(&rows, &title)
+            .and_then(|svg| crate::files::write_whole(path, &svg).map_err(|e| e.to_string()));
+        if let Err(e) = written {
+            return err(format!("cannot write `{}`: {e}", path.display()));
+        }
+    }
     Outcome {
         stdout: report::sweep_table(&rows),
         stderr: String::new(),
@@ -565,8 +667,20 @@ pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
     let outcome = match cli.command.unwrap_or(Command::Repl) {
         Command::Repl => return crate::repl::line::run(),
-        Command::Run { file, json, out } => {
+        Command::Run {
+            file,
+            json,
+            out,
+            rrd,
+            spawn,
+            connect,
+        } => {
             let progress = std::io::stderr().is_terminal();
+            let mut rerun: Vec<RerunSink> = rrd.into_iter().map(RerunSink::File).collect();
+            if spawn {
+                rerun.push(RerunSink::Spawn);
+            }
+            rerun.extend(connect.map(RerunSink::Connect));
             run_file(
                 &file,
                 &RunOptions {
@@ -576,9 +690,21 @@ pub fn main_with(cli: Cli) -> i32 {
                     width,
                     out,
                     progress,
+                    rerun,
+                    plot_dir: None,
                 },
             )
         }
+        Command::Plot { file, out } => run_file(
+            &file,
+            &RunOptions {
+                execute: true,
+                color,
+                width,
+                plot_dir: Some(out),
+                ..RunOptions::default()
+            },
+        ),
         Command::Check { file } => run_file(
             &file,
             &RunOptions {
@@ -596,6 +722,7 @@ pub fn main_with(cli: Cli) -> i32 {
             step,
             csv,
             shard,
+            svg,
         } => {
             let vary = match vary {
                 VaryArg::Arc => Vary::Arc,
@@ -607,7 +734,7 @@ pub fn main_with(cli: Cli) -> i32 {
                 &op,
                 vary,
                 (from, to, step),
-                csv.as_deref(),
+                (csv.as_deref(), svg.as_deref()),
                 shard.as_deref(),
                 color,
                 width,

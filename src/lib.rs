@@ -15,3 +15,4 @@ pub mod legacy;
 pub mod optimize;
 pub mod repl;
 pub mod report;
+pub mod viz;

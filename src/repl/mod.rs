@@ -55,7 +55,8 @@ struct Entry {
 
 /// The `:`-commands.
 pub const COMMANDS: &[&str] = &[
-    ":help", ":load", ":list", ":save", ":undo", ":reset", ":show", ":graph", ":json", ":quit",
+    ":help", ":load", ":list", ":save", ":undo", ":reset", ":show", ":graph", ":json", ":rerun",
+    ":plot", ":quit",
 ];
 
 /// Words the REPL understands besides statements.
@@ -452,6 +453,30 @@ impl Session {
                 None => Reply::err(format!("`{arg}` is not a station, payload or binding\n")),
             },
             "graph" => self.graph(),
+            "rerun" | "plot" if !arg.is_empty() => match self.solved() {
+                Ok((prog, sol, notes)) => {
+                    let r = if name == "rerun" {
+                        crate::cli::record(
+                            &[crate::cli::RerunSink::File(PathBuf::from(arg))],
+                            &prog,
+                            &sol,
+                        )
+                        .map(|()| format!("recorded to {arg}\n"))
+                    } else {
+                        crate::viz::plot::write_all(&prog.scenario, &sol, Path::new(arg))
+                            .map(|f| format!("wrote {} figures to {arg}\n", f.len()))
+                    };
+                    match r {
+                        Ok(out) => Reply {
+                            out,
+                            err: self.render(&notes),
+                            ..Reply::default()
+                        },
+                        Err(e) => Reply::err(format!("{e}\n")),
+                    }
+                }
+                Err(e) => Reply::err(e),
+            },
             "json" => match self.solved() {
                 Ok((prog, sol, notes)) => Reply {
                     out: format!(
@@ -464,7 +489,7 @@ impl Session {
                 },
                 Err(e) => Reply::err(e),
             },
-            "load" | "save" | "show" => {
+            "load" | "save" | "show" | "rerun" | "plot" => {
                 Reply::err(format!(":{name} needs an argument (see :help commands)\n"))
             }
             _ => {
@@ -553,7 +578,8 @@ fn help(topic: &str) -> String {
         "commands" => ":help [topic]   this help (topics: statements, commands, units, reports, helpers)\n\
 :load FILE      add a script's statements\n:list           the program as .relay text\n:save FILE      write the program (whole: temp file, then rename)\n\
 :undo           drop the last accepted input\n:reset          start over\n:show NAME      a station, payload or binding\n\
-:graph          the event graph: events, dependencies, cycles\n:json           solve and print the JSON result\n:quit           leave (or Ctrl-D)\n".into(),
+:graph          the event graph: events, dependencies, cycles\n:json           solve and print the JSON result\n\
+:rerun PATH     solve and write a Rerun recording (.rrd)\n:plot DIR       solve and write the SVG figures\n:quit           leave (or Ctrl-D)\n".into(),
         "units" => format!("units: {}\nEvery physical number needs one, e.g. `8946.5 km`, `45 deg`, `0.5 km/s`.\n", unit_names().join(", ")),
         "reports" => format!("report {}\n`simulate` solves the program; `report NAME` solves it and prints the table.\n", REPORTS.iter().map(|r| r.0).collect::<Vec<_>>().join(" | ")),
         "helpers" => "hohmann S1 S2   Hohmann tof, phasing wait from t = 0, departure and arrival burns\nperiod S1       a station's period\n5 km / 2 s      any quantity expression is evaluated: => 2.5 km/s\nS1              typing a name shows it\n".into(),

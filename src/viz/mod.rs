@@ -1,0 +1,7 @@
+//! Results to look at: trajectories sampled along their Kepler segments, SVG plots of
+//! the thesis's figures, and (with the `rerun` feature) Rerun recordings.
+
+pub mod plot;
+#[cfg(feature = "rerun")]
+pub mod recording;
+pub mod sample;

@@ -1,0 +1,172 @@
+//! Figures and recordings: the SVG plots hold the expected series, and the .rrd file,
+//! decoded with Rerun's own reader, holds the documented entities on `mission_time`.
+
+use std::path::Path;
+use std::process::Command;
+
+fn relay(args: &[&str]) -> std::process::Output {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args(args)
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("relay_viz_{}_{name}", std::process::id()))
+}
+
+/// The texts of an SVG file, trimmed.
+fn texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            Some(
+                t.split_once('>')?
+                    .1
+                    .split_once("</text>")?
+                    .0
+                    .trim()
+                    .to_string(),
+            )
+        })
+        .collect()
+}
+
+fn has(svg: &str, label: &str) -> bool {
+    texts(svg).iter().any(|x| x == label)
+}
+
+#[test]
+fn regress_svg_figures_hold_the_expected_series() {
+    let dir = tmp("plots");
+    relay(&[
+        "plot",
+        "examples/base_case.relay",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let t = read("trajectory.svg");
+    assert!(has(&t, "x ECI [10^4 km]") && has(&t, "y ECI [10^4 km]"));
+    assert!(has(&t, "U1") && has(&t, "D1"), "legend of both payloads");
+    // 5 initial orbits (dashed), 5 + 16 station segments, 8 payload arcs.
+    let lines = t.matches("<polyline").count();
+    assert!(lines >= 5 + 21 + 8, "{lines} polylines");
+    // Dashes: plotters draws each dashed initial orbit as many short pieces.
+    assert!(lines > 200, "dashed initial orbits: {lines} polylines");
+    for s in 1..=5 {
+        let st = read(&format!("station_S{s}.svg"));
+        assert!(has(&st, "(a - a0) / a0") && has(&st, "e") && has(&st, "event number"));
+    }
+    let v = read("vrel.svg");
+    assert!(has(&v, "limit 0.7 km/s") && has(&v, "v_rel [km/s]"));
+    assert_eq!(v.matches("<circle").count(), 16, "one marker per event");
+    // A sweep plot, three panels of two series each.
+    let svg = tmp("sweep.svg");
+    relay(&[
+        "sweep",
+        "examples/estimator.relay",
+        "--op",
+        "P",
+        "--vary",
+        "tof",
+        "--step",
+        "0.25",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "da / a [%]",
+        "de [-]",
+        "delta-v [km/s]",
+        ">origin<",
+        ">target<",
+        ">ejection dv<",
+        ">catch v_rel<",
+    ] {
+        assert!(
+            has(&s, label.trim_matches(|c| c == '>' || c == '<')),
+            "{label}"
+        );
+    }
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_rrd_holds_the_documented_entities() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("mission.rrd");
+    relay(&[
+        "run",
+        "examples/base_case.relay",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let (recordings, blueprints): (Vec<_>, Vec<_>) = stores
+        .values()
+        .partition(|s| s.id().kind() == StoreKind::Recording);
+    assert_eq!(recordings.len(), 1);
+    assert_eq!(blueprints.len(), 1, "a blueprint comes with the recording");
+    let rec = recordings[0];
+    let entities: Vec<String> = rec
+        .all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    let mut want = vec![
+        "/earth".to_string(),
+        "/events".into(),
+        "/convergence".into(),
+        "/series/vrel".into(),
+        "/series/vrel_limit".into(),
+    ];
+    for s in 1..=5 {
+        for part in ["initial_orbit", "trajectory", "position"] {
+            want.push(format!("/stations/S{s}/{part}"));
+        }
+        for k in ["a", "e", "xi", "rp", "ra"] {
+            want.push(format!("/series/S{s}/{k}"));
+        }
+    }
+    for p in ["U1", "D1"] {
+        want.push(format!("/payloads/{p}/arcs"));
+        want.push(format!("/payloads/{p}/position"));
+    }
+    for w in &want {
+        assert!(entities.contains(w), "{w} missing from {entities:?}");
+    }
+    // Every temporal chunk is on mission_time, and only on it.
+    let mut timelines = std::collections::BTreeSet::new();
+    for c in rec.iter_physical_chunks() {
+        timelines.extend(c.timelines().keys().map(|t| t.as_str().to_string()));
+    }
+    assert_eq!(
+        timelines.into_iter().collect::<Vec<_>>(),
+        vec!["mission_time".to_string()]
+    );
+    let rows = |entity: &str| -> usize {
+        rec.iter_physical_chunks()
+            .filter(|c| c.entity_path().to_string() == entity)
+            .map(|c| c.num_rows())
+            .sum()
+    };
+    assert_eq!(rows("/events"), 16, "one labelled point per event");
+    assert_eq!(rows("/series/vrel"), 16);
+    // Elements at t = 0 plus after each of the station's events: S1 sees two (U1 leaves,
+    // D1 arrives), S3 four (each payload arrives and leaves).
+    assert_eq!(rows("/series/S1/a"), 1 + 2);
+    assert_eq!(rows("/series/S3/a"), 1 + 4);
+    // Positions on a timeline of 601 frames plus the event times.
+    assert!(rows("/stations/S3/position") >= 601);
+}
