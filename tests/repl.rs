@@ -255,3 +255,33 @@ fn regress_terminal_session_end_to_end() {
     let hist = std::fs::read_to_string(dir.join("relay/history")).unwrap();
     assert!(hist.contains("report costs"), "{hist}");
 }
+
+#[test]
+fn regress_rerun_and_plot_from_the_session() {
+    let dir = std::env::temp_dir().join(format!("relay_repl_viz_{}", std::process::id()));
+    let mut s = session();
+    feed(&mut s, NET);
+    feed(&mut s, &["eject A to S2 hohmann"]);
+    let plots = dir.join("plots");
+    let r = s.handle(&format!(":plot {}", plots.display()));
+    assert!(r.out.contains("wrote 4 figures"), "{} {}", r.out, r.err);
+    assert!(plots.join("trajectory.svg").exists());
+    let rrd = dir.join("session.rrd");
+    let r = s.handle(&format!(":rerun {}", rrd.display()));
+    if cfg!(feature = "rerun") {
+        assert!(
+            r.out.contains("recorded") && rrd.exists(),
+            "{} {}",
+            r.out,
+            r.err
+        );
+        assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+    } else {
+        assert!(
+            r.failed && r.err.contains("without the `rerun` feature"),
+            "{}",
+            r.err
+        );
+    }
+    assert!(s.handle(":rerun").failed);
+}

@@ -170,3 +170,28 @@ fn regress_rrd_holds_the_documented_entities() {
     // Positions on a timeline of 601 frames plus the event times.
     assert!(rows("/stations/S3/position") >= 601);
 }
+
+#[test]
+fn regress_readme_pictures_are_current() {
+    // The README shows examples/plots/, which `relay plot` writes; RELAY_BLESS=1 refreshes.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = if std::env::var_os("RELAY_BLESS").is_some() {
+        root.join("examples/plots")
+    } else {
+        tmp("readme")
+    };
+    relay(&[
+        "plot",
+        "examples/base_case.relay",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    for f in ["trajectory.svg", "vrel.svg", "station_S3.svg"] {
+        let want = std::fs::read_to_string(root.join("examples/plots").join(f)).unwrap();
+        let got = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            want == got,
+            "examples/plots/{f} is stale: run RELAY_BLESS=1 cargo test --release --test viz"
+        );
+    }
+}
