@@ -18,22 +18,20 @@ pub(crate) fn run(
     let n = problem.dim();
     let size = spec.population.unwrap_or((2 * n).clamp(10, 40));
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let mut pop: Vec<Vec<f64>> = vec![start.to_vec()];
     // The rest of the first population scatters around the estimate and across the cube.
-    while pop.len() < size {
-        let x: Vec<f64> = if pop.len().is_multiple_of(2) {
-            (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
-        } else {
-            start
-                .iter()
-                .map(|s| (s + rng.random_range(-0.25..0.25)).clamp(0.0, 1.0))
-                .collect()
-        };
-        pop.push(x);
-    }
-    let mut cost: Vec<f64> = vec![e0.cost];
-    cost.extend(t.eval(problem, &pop[1..]).iter().map(|e| e.cost));
-    pop.truncate(cost.len());
+    let others: Vec<Vec<f64>> = (1..size)
+        .map(|k| {
+            if k % 2 == 0 {
+                (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
+            } else {
+                start
+                    .iter()
+                    .map(|s| (s + rng.random_range(-0.25..0.25)).clamp(0.0, 1.0))
+                    .collect()
+            }
+        })
+        .collect();
+    let (mut pop, mut cost) = t.first_population(problem, start, e0, others);
     let (mut mu_cr, mut mu_f) = (0.5f64, 0.5f64);
     let c = 0.1;
     let p_best = ((0.1 * pop.len() as f64).ceil() as usize)

@@ -49,13 +49,10 @@ pub(crate) fn run(
     let generations = spec.generations.unwrap_or(25).max(1);
     let elite = ((0.05 * size as f64).ceil() as usize).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let mut pop: Vec<Vec<f64>> = vec![start.to_vec()];
-    while pop.len() < size {
-        pop.push((0..n).map(|_| rng.random_range(0.0..1.0)).collect());
-    }
-    let mut cost: Vec<f64> = vec![e0.cost];
-    cost.extend(t.eval(problem, &pop[1..]).iter().map(|e| e.cost));
-    pop.truncate(cost.len());
+    let others: Vec<Vec<f64>> = (1..size)
+        .map(|_| (0..n).map(|_| rng.random_range(0.0..1.0)).collect())
+        .collect();
+    let (mut pop, mut cost) = t.first_population(problem, start, e0, others);
     let mut best_history = Vec::new();
     for g in 0..generations {
         let mut order: Vec<usize> = (0..pop.len()).collect();

@@ -426,6 +426,23 @@ impl Tracker {
         evals
     }
 
+    /// The first population of a population method: the start (already evaluated as
+    /// `e0`) and `others`, evaluated now; cut to what the budget allowed.
+    pub fn first_population(
+        &mut self,
+        problem: &dyn Landscape,
+        start: &[f64],
+        e0: Evaluation,
+        others: Vec<Vec<f64>>,
+    ) -> (Vec<Vec<f64>>, Vec<f64>) {
+        let mut cost = vec![e0.cost];
+        cost.extend(self.eval(problem, &others).iter().map(|e| e.cost));
+        let mut pop = vec![start.to_vec()];
+        pop.extend(others);
+        pop.truncate(cost.len());
+        (pop, cost)
+    }
+
     pub fn exhausted(&self) -> bool {
         self.evaluations >= self.budget
     }

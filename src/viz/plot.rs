@@ -34,6 +34,23 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
+/// The legend mark of a series of colour `c`.
+fn swatch(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+}
+
+/// Draws the legend of a chart, framed, on a light background.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> PlotResult<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
+}
+
 /// The trajectory plot in the orbit plane's x-y projection.
 pub fn trajectory_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
     let initial: Vec<Vec<[f64; 3]>> = (0..scn.stations.len())
@@ -116,19 +133,11 @@ pub fn trajectory_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
                     .draw_series(LineSeries::new(xy(polyline), c.stroke_width(2)))
                     .map_err(err)?;
                 if k == 0 {
-                    s.label(scn.payloads[p].name.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                    s.label(scn.payloads[p].name.clone()).legend(swatch(c));
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -194,16 +203,9 @@ pub fn station_stairs_svg(scn: &Scenario, sol: &Solution, s: usize) -> PlotResul
                 .draw_series(LineSeries::new(steps(values), c.stroke_width(2)))
                 .map_err(err)?
                 .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(swatch(c));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -245,7 +247,7 @@ pub fn vrel_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
             .draw_series(LineSeries::new(v.clone(), c.stroke_width(1)))
             .map_err(err)?
             .label("v_rel")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .legend(swatch(c));
         chart
             .draw_series(v.iter().map(|p| Circle::new(*p, 4, c.filled())))
             .map_err(err)?;
@@ -260,16 +262,9 @@ pub fn vrel_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
                 ))
                 .map_err(err)?
                 .label(format!("limit {l} km/s"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], r.stroke_width(2))
-                });
+                .legend(swatch(r));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -354,16 +349,9 @@ pub fn sweep_svg(rows: &[crate::optimize::sweep::SweepRow], title: &str) -> Plot
                     ))
                     .map_err(err)?
                     .label(*name)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                    .legend(swatch(c));
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(err)?;
+            draw_legend(&mut chart)?;
         }
         root.present().map_err(err)?;
     }
