@@ -202,25 +202,8 @@ impl<'l> Checker<'l> {
         let names = std::mem::take(&mut self.free_names);
         let mut ids = Vec::new();
         for (id, src) in &names {
-            match self
-                .program
-                .scenario
-                .payloads
-                .iter()
-                .position(|p| p.name == id.name)
-            {
-                Some(k) => ids.push(k),
-                None => {
-                    let all: Vec<&str> = self
-                        .program
-                        .scenario
-                        .payloads
-                        .iter()
-                        .map(|p| p.name.as_str())
-                        .collect();
-                    let p = self.unknown(src, id, "payload", all);
-                    self.problems.push(p);
-                }
+            if let Some(k) = self.push(self.payload_id(src, id)) {
+                ids.push(k);
             }
         }
         if let Some((spec, _)) = self.program.optimize.as_mut() {
@@ -468,6 +451,16 @@ impl<'l> Checker<'l> {
             )
             .with_help("write the name of a declared station, such as S1")),
         }
+    }
+
+    fn payload_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
+        let payloads = &self.program.scenario.payloads;
+        payloads
+            .iter()
+            .position(|p| p.name == id.name)
+            .ok_or_else(|| {
+                self.unknown(src, id, "payload", payloads.iter().map(|p| p.name.as_str()))
+            })
     }
 
     fn station_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
@@ -1260,27 +1253,7 @@ impl<'l> Checker<'l> {
         tof: Option<&TimingAst>,
         options: &[Field],
     ) {
-        let p = self
-            .program
-            .scenario
-            .payloads
-            .iter()
-            .position(|p| p.name == payload.name);
-        let p = match p {
-            Some(p) => Some(p),
-            None => {
-                let names: Vec<&str> = self
-                    .program
-                    .scenario
-                    .payloads
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect();
-                self.problems
-                    .push(self.unknown(src, payload, "payload", names));
-                None
-            }
-        };
+        let p = self.push(self.payload_id(src, payload));
         let target = self.push(self.station_id(src, to));
         let from_id = from.and_then(|f| self.push(self.station_id(src, f)).map(|s| (s, f)));
         let wait = match after {
