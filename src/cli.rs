@@ -8,7 +8,7 @@ use crate::lang::syntax::Span;
 use crate::optimize::sweep::{self, Vary};
 use crate::report;
 use clap::{Parser, Subcommand};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -73,15 +73,15 @@ enum Command {
         /// Last fraction.
         #[arg(long, default_value_t = 1.5)]
         to: f64,
-        /// Step between fractions.
-        #[arg(long, default_value_t = 0.05)]
+        /// Step between fractions (positive).
+        #[arg(long, default_value_t = 0.05, value_parser = positive_step)]
         step: f64,
         /// Also write the rows as CSV.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Run only slice K of N (K from 1), e.g. from a Slurm array or an indexed job.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
+        #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+        shard: Option<(usize, usize)>,
         /// Also plot the sweep as SVG.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
@@ -102,6 +102,32 @@ enum Command {
         /// A mission file (MissionInputFile.txt, Mission00 or Mission01 format).
         mission: Option<PathBuf>,
     },
+}
+
+/// `--step`: a positive, finite number.
+fn positive_step(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Ok(_) => Err("the step must be a positive number such as 0.05".into()),
+        Err(_) => Err(format!("`{s}` is not a number")),
+    }
+}
+
+/// `--shard K/N`: 1 <= K <= N.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("--shard takes K/N such as 2/8, not `{s}`"))?;
+    let num = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("--shard takes K/N with whole numbers, such as 2/8, not `{s}`"))
+    };
+    let (k, n) = (num(k)?, num(n)?);
+    if k == 0 || k > n {
+        return Err(format!("--shard {k}/{n}: K counts from 1 and is at most N"));
+    }
+    Ok((k, n))
 }
 
 /// What a sweep varies.
@@ -132,8 +158,7 @@ fn stderr_style() -> (bool, usize) {
 }
 
 fn read(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| format!("error: cannot read `{}`: {e}\n", path.display()))
+    crate::files::read_source(path).map_err(|e| format!("error: {e}\n"))
 }
 
 /// Where the engine error points in the script.
@@ -290,18 +315,33 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
     {
         use crate::viz::recording::{Sink, log, open};
         for s in sinks {
-            let sink = match s {
-                RerunSink::File(p) => Sink::File(p.clone()),
-                RerunSink::Spawn => Sink::Spawn,
-                RerunSink::Connect(u) => Sink::Connect(u.clone()),
+            // Rerun writes its own file: into a scratch file, then placed by our rules.
+            let (sink, place) = match s {
+                RerunSink::File(p) => {
+                    let scratch = crate::files::scratch_for(p);
+                    (Sink::File(scratch.clone()), Some((scratch, p)))
+                }
+                RerunSink::Spawn => (Sink::Spawn, None),
+                RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
             };
-            let rec = open(&prog.scenario, &sink)?;
-            log(
-                &rec,
-                &prog.scenario,
-                sol,
-                &report::convergence(&prog.scenario, sol),
-            )?;
+            let logged = open(&prog.scenario, &sink).and_then(|rec| {
+                log(
+                    &rec,
+                    &prog.scenario,
+                    sol,
+                    &report::convergence(&prog.scenario, sol),
+                )
+            });
+            if let Some((scratch, target)) = place {
+                if let Err(e) = logged {
+                    let _ = std::fs::remove_file(&scratch);
+                    return Err(e);
+                }
+                crate::files::place(&scratch, target)
+                    .map_err(|e| format!("cannot write `{}`: {e}", target.display()))?;
+            } else {
+                logged?;
+            }
         }
         Ok(())
     }
@@ -318,10 +358,66 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
 
 fn fail(notes: &[Problem], o: &RunOptions) -> Outcome {
     Outcome {
-        stdout: String::new(),
+        stdout: if o.json {
+            json_text(&serde_json::json!({
+                "status": "error",
+                "diagnostics": crate::lang::diag::to_json(notes),
+            }))
+        } else {
+            String::new()
+        },
         stderr: render(notes, o.color, o.width),
         code: 1,
     }
+}
+
+/// A failure that is not about a place in the script (an output path, a viewer).
+fn fail_plain(message: String, o: &RunOptions) -> Outcome {
+    Outcome {
+        stdout: if o.json {
+            json_text(&serde_json::json!({
+                "status": "error",
+                "diagnostics": [{ "severity": "error", "code": "relay::output", "message": message }],
+            }))
+        } else {
+            String::new()
+        },
+        stderr: format!("error: {message}\n"),
+        code: 1,
+    }
+}
+
+fn json_text(v: &serde_json::Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// Checks every output path of a run before any work: writable, not a folder, not an input.
+fn check_outputs(o: &RunOptions, inputs: &[PathBuf]) -> Result<(), String> {
+    if let Some(out) = &o.out {
+        crate::files::check_output(out, inputs)?;
+    }
+    for sink in &o.rerun {
+        if let RerunSink::File(p) = sink {
+            crate::files::check_output(p, inputs)?;
+        }
+    }
+    if let Some(dir) = &o.plot_dir {
+        crate::files::check_output_dir(dir, &["trajectory.svg", "vrel.svg"], inputs)?;
+        for i in inputs {
+            if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
+                && i.extension().is_some_and(|e| e == "svg")
+            {
+                return Err(format!(
+                    "refusing to write figures into `{}`: it holds `{}`, an input of this run",
+                    dir.display(),
+                    i.display()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A progress bar on stderr that appears once a search has run for a second.
@@ -409,11 +505,24 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             code: 0,
         };
     }
-    let wants_solution = o.json || o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
+    let mut inputs = prog.inputs.clone();
+    inputs.extend(path.map(Path::to_path_buf));
+    if let Err(e) = check_outputs(o, &inputs) {
+        return fail_plain(e, o);
+    }
+    let wants_solution = o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
     if !prog.simulate && !wants_solution && prog.reports.is_empty() && prog.optimize.is_none() {
-        let msg = "nothing to do: the script has no `simulate` (checked only)\n".to_string();
+        let msg = "nothing to do: the script has no `simulate` (checked only)";
         return Outcome {
-            stdout: msg,
+            stdout: if o.json {
+                json_text(&serde_json::json!({
+                    "status": "checked",
+                    "message": msg,
+                    "diagnostics": crate::lang::diag::to_json(&notes),
+                }))
+            } else {
+                format!("{msg}\n")
+            },
             stderr: render(&notes, o.color, o.width),
             code: 0,
         };
@@ -466,11 +575,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     };
     notes.extend(w);
     if let Err(e) = record(&o.rerun, &prog, &sol) {
-        return Outcome {
-            stdout: String::new(),
-            stderr: format!("error: rerun: {e}\n"),
-            code: 1,
-        };
+        return fail_plain(format!("rerun: {e}"), o);
     }
     if let Some(dir) = &o.plot_dir {
         match crate::viz::plot::write_all(&prog.scenario, &sol, dir) {
@@ -482,13 +587,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
                     code: 0,
                 };
             }
-            Err(e) => {
-                return Outcome {
-                    stdout: String::new(),
-                    stderr: format!("error: plot: {e}\n"),
-                    code: 1,
-                };
-            }
+            Err(e) => return fail_plain(format!("plot: {e}"), o),
         }
     }
     if let Some(out) = &o.out {
@@ -508,15 +607,13 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         script.push_str(&crate::lang::write::to_relay(&prog.scenario));
         script.push_str("\nsimulate\nreport costs, stations\n");
         if let Err(e) = crate::files::write_whole(out, &script) {
-            return Outcome {
-                stdout: String::new(),
-                stderr: format!("error: cannot write `{}`: {e}\n", out.display()),
-                code: 1,
-            };
+            return fail_plain(format!("cannot write `{}`: {e}", out.display()), o);
         }
     }
     let stdout = if o.json {
         let mut j = report::json(&prog.scenario, &sol);
+        j["status"] = "ok".into();
+        j["diagnostics"] = crate::lang::diag::to_json(&notes);
         if let Some(opt) = &optimized {
             j["optimization"] = serde_json::json!({
                 "objective": opt.objective.name(),
@@ -528,9 +625,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
                 "elapsed_s": opt.elapsed_s,
             });
         }
-        let mut s = serde_json::to_string_pretty(&j).unwrap_or_default();
-        s.push('\n');
-        s
+        json_text(&j)
     } else {
         let mut parts = Vec::new();
         if let Some(opt) = &optimized {
@@ -561,22 +656,31 @@ fn run_file(file: &Path, o: &RunOptions) -> Outcome {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_sweep(
-    file: &Path,
-    op: &str,
+/// A sweep as the command line gives it.
+struct SweepArgs<'a> {
+    file: &'a Path,
+    op: &'a str,
     vary: Vary,
-    (from, to, step): (f64, f64, f64),
-    (csv, svg): (Option<&Path>, Option<&Path>),
-    shard: Option<&str>,
-    color: bool,
-    width: usize,
-) -> Outcome {
+    range: (f64, f64, f64),
+    csv: Option<&'a Path>,
+    svg: Option<&'a Path>,
+    shard: Option<(usize, usize)>,
+}
+
+/// Values solved at a time: enough to keep both cores busy, few enough to stay small.
+const SWEEP_CHUNK: usize = 4096;
+
+/// Most rows an SVG plot of a sweep draws (it holds them in memory).
+const SWEEP_SVG_MAX_ROWS: usize = 100_000;
+
+/// Runs a sweep, streaming its rows to `stdout` (or to `--csv`, then only a summary).
+fn run_sweep(a: &SweepArgs<'_>, stdout: &mut dyn std::io::Write, color: bool, width: usize) -> Outcome {
     let err = |m: String| Outcome {
         stdout: String::new(),
         stderr: format!("error: {m}\n"),
         code: 1,
     };
+    let file = a.file;
     let text = match read(file) {
         Ok(t) => t,
         Err(e) => {
@@ -597,24 +701,28 @@ fn run_sweep(
             };
         }
     };
-    let shard = match shard {
-        None => (1, 1),
-        Some(s) => match s
-            .split_once('/')
-            .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)))
-        {
-            Some(v) => v,
-            None => return err(format!("--shard takes K/N such as 2/8, not `{s}`")),
-        },
-    };
+    let mut inputs = prog.inputs.clone();
+    inputs.push(file.to_path_buf());
+    for out in [a.csv, a.svg].into_iter().flatten() {
+        if let Err(e) = crate::files::check_output(out, &inputs) {
+            return err(e);
+        }
+    }
+    let (from, to, step) = a.range;
+    let op = a.op;
+    let scn = &prog.scenario;
     let (name, n) = match op.split_once(':') {
         Some((p, n)) => match n.parse::<usize>() {
             Ok(n) if n >= 1 => (p, n),
-            _ => return err(format!("--op {op}: the operation number counts from 1")),
+            Ok(_) => return err(format!("--op {op}: the operation number counts from 1")),
+            Err(_) => {
+                return err(format!(
+                    "--op {op}: `{n}` is not an operation number (1, 2, ... up to the payload's count)"
+                ));
+            }
         },
         None => (op, 1),
     };
-    let scn = &prog.scenario;
     let Some(p) = scn.payloads.iter().position(|x| x.name == name) else {
         let names: Vec<&str> = scn.payloads.iter().map(|x| x.name.as_str()).collect();
         return err(format!(
@@ -623,42 +731,142 @@ fn run_sweep(
             names.join(", ")
         ));
     };
-    let values = match sweep::values(from, to, step, shard) {
+    let count = scn.payloads[p].ops.len();
+    if n > count {
+        return err(format!(
+            "--op {op}: payload {name} has {count} operation{}, so N is at most {count}",
+            if count == 1 { "" } else { "s" }
+        ));
+    }
+    let range = match sweep::value_range(from, to, step, a.shard.unwrap_or((1, 1))) {
         Ok(v) => v,
         Err(e) => return err(e),
     };
-    let rows = match estimate(scn).and_then(|s| sweep::sweep(&s, p, n - 1, vary, &values)) {
-        Ok(r) => r,
+    let estimated = match estimate(scn) {
+        Ok(s) => s,
         Err(e) => return err(e.to_string()),
     };
-    if let Some(path) = csv {
-        let mut text = String::from(sweep::CSV_HEADER);
-        text.push('\n');
-        for r in &rows {
-            text.push_str(&r.csv());
-            text.push('\n');
+    let sweeper = match sweep::Sweeper::new(&estimated, p, n - 1, a.vary) {
+        Ok(s) => s,
+        Err(e) => return err(e.to_string()),
+    };
+    let mut csv = match a.csv {
+        Some(path) => match crate::files::OutputFile::create(path) {
+            Ok(mut f) => {
+                let id = sweep::identity(&file.display().to_string(), &text, op, a.vary, &range);
+                let head = format!(
+                    "{}\n{}\n",
+                    sweep::identity_line(&id, range.shard),
+                    sweep::CSV_HEADER
+                );
+                if let Err(e) = f.write_all(head.as_bytes()) {
+                    return err(format!("cannot write `{}`: {e}", path.display()));
+                }
+                Some((f, path))
+            }
+            Err(e) => return err(format!("cannot write `{}`: {e}", path.display())),
+        },
+        None => None,
+    };
+    let mut printer = report::SweepPrinter::default();
+    let mut kept = Vec::new();
+    let mut rows_done = 0usize;
+    let mut values = range.iter().peekable();
+    while values.peek().is_some() {
+        let chunk: Vec<(usize, f64)> = values.by_ref().take(SWEEP_CHUNK).collect();
+        let rows = match sweeper.rows(&chunk) {
+            Ok(r) => r,
+            Err(e) => return err(e.to_string()),
+        };
+        rows_done += rows.len();
+        match &mut csv {
+            Some((f, path)) => {
+                let mut text = String::new();
+                for r in &rows {
+                    text.push_str(&r.csv());
+                    text.push('\n');
+                }
+                if let Err(e) = f.write_all(text.as_bytes()) {
+                    return err(format!("cannot write `{}`: {e}", path.display()));
+                }
+            }
+            None => {
+                if let Err(e) = stdout.write_all(printer.chunk(&rows).as_bytes()) {
+                    return closed_or(e);
+                }
+            }
         }
-        if let Err(e) = crate::files::write_whole(path, &text) {
-            return err(format!("cannot write `{}`: {e}", path.display()));
+        if a.svg.is_some() && kept.len() < SWEEP_SVG_MAX_ROWS {
+            kept.extend(rows);
         }
     }
-    if let Some(path) = svg {
-        let what = match vary {
+    if let Some((f, path)) = csv {
+        if let Err(e) = f.commit() {
+            return err(format!("cannot write `{}`: {e}", path.display()));
+        }
+        let line = format!("wrote {rows_done} rows to {}\n", path.display());
+        if let Err(e) = stdout.write_all(line.as_bytes()) {
+            return closed_or(e);
+        }
+    }
+    if let Some(path) = a.svg {
+        let what = match a.vary {
             Vary::Arc => "Transfer arc",
             Vary::Tof => "Time of flight",
             Vary::Both => "Arc and time of flight",
         };
         let title = format!("{what} of {op} as a fraction of its planned value");
-        let written = crate::viz::plot::sweep_svg(&rows, &title)
+        let written = crate::viz::plot::sweep_svg(&kept, &title)
             .and_then(|svg| crate::files::write_whole(path, &svg).map_err(|e| e.to_string()));
         if let Err(e) = written {
             return err(format!("cannot write `{}`: {e}", path.display()));
         }
+        if rows_done > kept.len() {
+            return Outcome {
+                stdout: String::new(),
+                stderr: format!(
+                    "note: the plot shows the first {} of {rows_done} rows\n",
+                    kept.len()
+                ),
+                code: 0,
+            };
+        }
     }
     Outcome {
-        stdout: report::sweep_table(&rows),
+        stdout: String::new(),
         stderr: String::new(),
         code: 0,
+    }
+}
+
+/// A write to stdout that failed: a closed pipe ends quietly, anything else is an error.
+fn closed_or(e: std::io::Error) -> Outcome {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Outcome {
+            stdout: String::new(),
+            stderr: String::new(),
+            code: 0,
+        }
+    } else {
+        Outcome {
+            stdout: String::new(),
+            stderr: format!("error: cannot write to standard output: {e}\n"),
+            code: 1,
+        }
+    }
+}
+
+/// Prints an outcome; a closed stdout or stderr is a quiet end, never a panic.
+pub fn emit(o: &Outcome) -> i32 {
+    use std::io::Write;
+    let out = std::io::stdout().lock().write_all(o.stdout.as_bytes());
+    let out = out.and_then(|()| std::io::stdout().lock().flush());
+    // A closed stderr cannot be reported anywhere: ignore it.
+    let _ = std::io::stderr().lock().write_all(o.stderr.as_bytes());
+    match out {
+        Ok(()) => o.code,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => o.code,
+        Err(_) => 1.max(o.code),
     }
 }
 
@@ -729,21 +937,34 @@ pub fn main_with(cli: Cli) -> i32 {
                 VaryArg::Tof => Vary::Tof,
                 VaryArg::Both => Vary::Both,
             };
-            run_sweep(
-                &file,
-                &op,
+            let args = SweepArgs {
+                file: &file,
+                op: &op,
                 vary,
-                (from, to, step),
-                (csv.as_deref(), svg.as_deref()),
-                shard.as_deref(),
-                color,
-                width,
-            )
+                range: (from, to, step),
+                csv: csv.as_deref(),
+                svg: svg.as_deref(),
+                shard,
+            };
+            run_sweep(&args, &mut std::io::stdout().lock(), color, width)
         }
         Command::Merge { files, out } => {
+            if let Some(o) = &out
+                && let Err(e) = crate::files::check_output(o, &files)
+            {
+                return emit(&Outcome {
+                    stdout: String::new(),
+                    stderr: format!("error: {e}\n"),
+                    code: 1,
+                });
+            }
             let texts: Result<Vec<(String, String)>, String> = files
                 .iter()
-                .map(|f| read(f).map(|t| (f.display().to_string(), t)))
+                .map(|f| {
+                    crate::files::read_text(f, crate::files::MAX_CSV_BYTES)
+                        .map(|t| (f.display().to_string(), t))
+                        .map_err(|e| format!("error: {e}\n"))
+                })
                 .collect();
             match texts.and_then(|t| sweep::merge(&t).map_err(|e| format!("error: {e}\n"))) {
                 Ok(csv) => match out {
@@ -796,7 +1017,5 @@ pub fn main_with(cli: Cli) -> i32 {
             }
         }
     };
-    print!("{}", outcome.stdout);
-    eprint!("{}", outcome.stderr);
-    outcome.code
+    emit(&outcome)
 }

@@ -1,23 +1,308 @@
-//! Files written whole: a temporary file beside the target, then a rename.
+//! Files read bounded and written whole, never over an input, a symlink or a device.
+//!
+//! Reading: a script or an imported file must be a regular file (or stdin, bounded) of
+//! at most [`MAX_SOURCE_BYTES`]. Writing: a regular file (or a new one) is written to a
+//! temporary file beside its real target and renamed over it, so a reader never sees half
+//! of it; a symlink is written through to its target and stays a symlink; a device or a
+//! FIFO (`/dev/null`, `/dev/stdout`, a named pipe) is written directly, never replaced;
+//! a directory is refused. [`check_output`] runs those checks, and the check against the
+//! run's inputs, before any work is done.
 
-use std::path::Path;
+use std::fs::{File, OpenOptions};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
 
-/// Writes `text` to `path` whole: a temporary file beside it, then a rename.
-pub fn write_whole(path: &Path, text: &str) -> std::io::Result<()> {
-    let dir = path
+/// The largest script or imported file relay reads: 64 MiB.
+pub const MAX_SOURCE_BYTES: u64 = 64 * 1024 * 1024;
+
+/// How many symlinks are followed before a path is called a loop.
+const MAX_LINKS: usize = 40;
+
+/// Whether `path` names standard input (`-` or `/dev/stdin`).
+pub fn is_stdin(path: &Path) -> bool {
+    path == Path::new("-") || path == Path::new("/dev/stdin")
+}
+
+/// The largest sweep CSV file `merge` reads: 1 GiB.
+pub const MAX_CSV_BYTES: u64 = 1024 * 1024 * 1024;
+
+/// Reads a UTF-8 source file: a regular file (or stdin) of at most [`MAX_SOURCE_BYTES`].
+pub fn read_source(path: &Path) -> Result<String, String> {
+    read_text(path, MAX_SOURCE_BYTES)
+}
+
+/// Reads a UTF-8 text file: a regular file (or stdin) of at most `cap` bytes.
+pub fn read_text(path: &Path, cap: u64) -> Result<String, String> {
+    let shown = path.display();
+    let bytes = if is_stdin(path) {
+        read_bounded(io::stdin().lock(), cap)
+            .map_err(|e| format!("cannot read standard input: {e}"))?
+    } else {
+        let meta = std::fs::metadata(path).map_err(|e| format!("cannot read `{shown}`: {e}"))?;
+        if meta.is_dir() {
+            return Err(format!("cannot read `{shown}`: it is a directory"));
+        }
+        if !meta.is_file() {
+            return Err(format!(
+                "cannot read `{shown}`: not a regular file (a device, FIFO or socket); \
+                 pipe it through `-` instead"
+            ));
+        }
+        if meta.len() > cap {
+            return Err(too_big(&shown.to_string(), cap));
+        }
+        let f = File::open(path).map_err(|e| format!("cannot read `{shown}`: {e}"))?;
+        read_bounded(f, cap).map_err(|e| format!("cannot read `{shown}`: {e}"))?
+    };
+    let bytes = bytes.ok_or_else(|| too_big(&shown.to_string(), cap))?;
+    decode(&bytes).map_err(|(line, col)| {
+        format!("cannot read `{shown}`: it is not UTF-8 text (invalid byte at line {line}, column {col})")
+    })
+}
+
+fn too_big(name: &str, cap: u64) -> String {
+    format!(
+        "cannot read `{name}`: it is larger than relay's limit of {} MiB for such a file",
+        cap / (1024 * 1024)
+    )
+}
+
+/// Reads at most `cap` bytes; `None` if there was more.
+fn read_bounded(r: impl Read, cap: u64) -> io::Result<Option<Vec<u8>>> {
+    let mut buf = Vec::new();
+    r.take(cap + 1).read_to_end(&mut buf)?;
+    Ok((buf.len() as u64 <= cap).then_some(buf))
+}
+
+/// Decodes UTF-8, dropping a leading byte-order mark; on failure the 1-based line and
+/// column (in bytes) of the first invalid byte.
+pub fn decode(bytes: &[u8]) -> Result<String, (usize, usize)> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    match std::str::from_utf8(bytes) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => {
+            let good = &bytes[..e.valid_up_to()];
+            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+            let col = good.len() - good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1) + 1;
+            Err((line, col))
+        }
+    }
+}
+
+/// The file a write to `path` really lands on: symlinks followed (also dangling ones).
+fn real_target(path: &Path) -> io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
+}
+
+/// `path` made absolute and free of symlinks where it exists, for comparing paths.
+pub fn identity(path: &Path) -> PathBuf {
+    let target = real_target(path).unwrap_or_else(|_| path.to_path_buf());
+    if let Ok(c) = target.canonicalize() {
+        return c;
+    }
+    // A file that does not exist yet: its folder canonical, its name as given.
+    let dir = target
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let name = path
+    match (dir.canonicalize(), target.file_name()) {
+        (Ok(d), Some(n)) => d.join(n),
+        _ => target,
+    }
+}
+
+/// What a write to a path will do.
+enum Kind {
+    /// A regular file, or none yet: temporary file and rename.
+    Regular(PathBuf),
+    /// A device, FIFO or socket: written directly.
+    Special(PathBuf),
+}
+
+fn kind_of(path: &Path) -> io::Result<Kind> {
+    let target = real_target(path)?;
+    match std::fs::metadata(&target) {
+        Ok(m) if m.is_dir() => Err(io::Error::other("it is a directory")),
+        Ok(m) if !m.is_file() => Ok(Kind::Special(target)),
+        _ => Ok(Kind::Regular(target)),
+    }
+}
+
+fn folder_of(target: &Path) -> &Path {
+    target
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// Checks, before any work, that `path` can be written and is none of `inputs`.
+pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<(), String> {
+    let shown = path.display();
+    let id = identity(path);
+    if inputs.iter().any(|i| identity(i) == id) {
+        return Err(format!(
+            "refusing to write `{shown}`: it is an input of this run; choose another output path"
+        ));
+    }
+    match kind_of(path).map_err(|e| format!("cannot write `{shown}`: {e}"))? {
+        Kind::Special(_) => Ok(()),
+        Kind::Regular(target) => {
+            let dir = folder_of(&target);
+            if !dir.is_dir() {
+                return Err(format!(
+                    "cannot write `{shown}`: the folder `{}` does not exist",
+                    dir.display()
+                ));
+            }
+            // Probe the folder with the same kind of temporary file the write will use.
+            let probe = temp_path(&target);
+            match OpenOptions::new().write(true).create_new(true).open(&probe) {
+                Ok(_) => {
+                    let _ = std::fs::remove_file(&probe);
+                    Ok(())
+                }
+                Err(e) => Err(format!("cannot write `{shown}`: {e}")),
+            }
+        }
+    }
+}
+
+/// Checks an output folder (`plot --out DIR`): not a file, creatable, none of `inputs` inside
+/// under the names `files`.
+pub fn check_output_dir(dir: &Path, files: &[&str], inputs: &[PathBuf]) -> Result<(), String> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!(
+            "cannot write into `{}`: it is not a folder",
+            dir.display()
+        ));
+    }
+    for f in files {
+        let p = dir.join(f);
+        if p.exists() {
+            check_output(&p, inputs)?;
+        }
+    }
+    Ok(())
+}
+
+fn temp_path(target: &Path) -> PathBuf {
+    let name = target
         .file_name()
-        .ok_or_else(|| std::io::Error::other("not a file name"))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    folder_of(target).join(format!(".{name}.relay-tmp{}", std::process::id()))
+}
+
+/// An output being written: to a temporary file (renamed into place by [`OutputFile::commit`])
+/// or straight to a device. Dropped without commit, the temporary file is removed.
+pub struct OutputFile {
+    file: io::BufWriter<File>,
+    /// The temporary file and the real target, for a regular file.
+    rename: Option<(PathBuf, PathBuf)>,
+}
+
+impl OutputFile {
+    /// Opens an output for `path` (see the module's rules).
+    pub fn create(path: &Path) -> io::Result<Self> {
+        match kind_of(path)? {
+            Kind::Special(target) => {
+                let f = OpenOptions::new().write(true).open(&target)?;
+                Ok(Self {
+                    file: io::BufWriter::new(f),
+                    rename: None,
+                })
+            }
+            Kind::Regular(target) => {
+                let tmp = temp_path(&target);
+                let _ = std::fs::remove_file(&tmp);
+                let f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+                // Keep the permissions of a file being replaced.
+                if let Ok(m) = std::fs::metadata(&target) {
+                    let _ = f.set_permissions(m.permissions());
+                }
+                Ok(Self {
+                    file: io::BufWriter::new(f),
+                    rename: Some((tmp, target)),
+                })
+            }
+        }
+    }
+
+    /// Finishes the write: flushes, syncs and renames the temporary file into place.
+    pub fn commit(mut self) -> io::Result<()> {
+        self.file.flush()?;
+        if let Some((tmp, target)) = self.rename.take() {
+            let done = self
+                .file
+                .get_ref()
+                .sync_all()
+                .and_then(|()| std::fs::rename(&tmp, &target));
+            if done.is_err() {
+                let _ = std::fs::remove_file(&tmp);
+            }
+            done?;
+        }
+        Ok(())
+    }
+}
+
+impl Write for OutputFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.file.write(buf)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl Drop for OutputFile {
+    fn drop(&mut self) {
+        if let Some((tmp, _)) = self.rename.take() {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// Writes `text` to `path` whole (see the module's rules).
+pub fn write_whole(path: &Path, text: &str) -> io::Result<()> {
+    let mut out = OutputFile::create(path)?;
+    out.write_all(text.as_bytes())?;
+    out.commit()
+}
+
+/// Copies a finished file (made by a library that writes its own files) to `path` by the
+/// same rules, then removes it.
+pub fn place(made: &Path, path: &Path) -> io::Result<()> {
+    let mut out = OutputFile::create(path)?;
+    let copied = File::open(made).and_then(|mut f| io::copy(&mut f, &mut out));
+    let _ = std::fs::remove_file(made);
+    copied?;
+    out.commit()
+}
+
+/// A path for a library to write a file into before [`place`] moves it to `path`.
+pub fn scratch_for(path: &Path) -> PathBuf {
+    match kind_of(path) {
+        Ok(Kind::Regular(target)) => {
+            let t = temp_path(&target);
+            t.with_file_name(format!(
+                "{}-made",
+                t.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+            ))
+        }
+        _ => std::env::temp_dir().join(format!("relay-{}-made", std::process::id())),
+    }
 }

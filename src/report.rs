@@ -5,37 +5,51 @@ use serde_json::{Value, json};
 use std::fmt::Write;
 
 fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let widths = column_widths(header, rows);
+    let mut out = table_head(header, &widths);
+    out.push_str(&table_rows(rows, &widths));
+    out
+}
+
+fn column_widths(header: &[&str], rows: &[Vec<String>]) -> Vec<usize> {
     let mut widths: Vec<usize> = header.iter().map(|h| h.len()).collect();
     for r in rows {
         for (k, c) in r.iter().enumerate() {
             widths[k] = widths[k].max(c.len());
         }
     }
+    widths
+}
+
+fn table_line(out: &mut String, cells: &[String], widths: &[usize]) {
+    let s: Vec<String> = cells
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let w = widths.get(k).copied().unwrap_or(0);
+            if k == 0 {
+                format!("{c:<w$}")
+            } else {
+                format!("{c:>w$}")
+            }
+        })
+        .collect();
+    let _ = writeln!(out, "{}", s.join("  ").trim_end());
+}
+
+fn table_head(header: &[&str], widths: &[usize]) -> String {
     let mut out = String::new();
-    let line = |out: &mut String, cells: &[String]| {
-        let s: Vec<String> = cells
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                if k == 0 {
-                    format!("{c:<w$}", w = widths[k])
-                } else {
-                    format!("{c:>w$}", w = widths[k])
-                }
-            })
-            .collect();
-        let _ = writeln!(out, "{}", s.join("  ").trim_end());
-    };
-    line(
-        &mut out,
-        &header.iter().map(|h| h.to_string()).collect::<Vec<_>>(),
-    );
-    line(
-        &mut out,
-        &widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>(),
-    );
+    let h: Vec<String> = header.iter().map(|h| h.to_string()).collect();
+    table_line(&mut out, &h, widths);
+    let rule: Vec<String> = widths.iter().map(|w| "-".repeat(*w)).collect();
+    table_line(&mut out, &rule, widths);
+    out
+}
+
+fn table_rows(rows: &[Vec<String>], widths: &[usize]) -> String {
+    let mut out = String::new();
     for r in rows {
-        line(&mut out, r);
+        table_line(&mut out, r, widths);
     }
     out
 }
@@ -305,6 +319,50 @@ pub fn json(scn: &Scenario, sol: &Solution) -> Value {
 
 /// A sensitivity sweep as a table.
 pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
+    let mut printer = SweepPrinter::default();
+    printer.chunk(rows)
+}
+
+const SWEEP_HEADER: &[&str] = &[
+            "fraction",
+            "wait [s]",
+            "tof [s]",
+            "arc [deg]",
+            "origin da [km]",
+            "da/a [%]",
+            "de",
+            "target da [km]",
+            "da/a [%]",
+            "de",
+            "eject dv [km/s]",
+            "catch v_rel [km/s]",
+            "status",
+        ];
+
+/// Prints a sweep chunk by chunk: the first chunk sets the column widths and the header.
+#[derive(Debug, Default)]
+pub struct SweepPrinter {
+    widths: Option<Vec<usize>>,
+}
+
+impl SweepPrinter {
+    /// The text of the next rows (with the header before the first ones).
+    pub fn chunk(&mut self, rows: &[crate::optimize::sweep::SweepRow]) -> String {
+        let body = sweep_cells(rows);
+        match &self.widths {
+            Some(w) => table_rows(&body, w),
+            None => {
+                let w = column_widths(SWEEP_HEADER, &body);
+                let mut out = table_head(SWEEP_HEADER, &w);
+                out.push_str(&table_rows(&body, &w));
+                self.widths = Some(w);
+                out
+            }
+        }
+    }
+}
+
+fn sweep_cells(rows: &[crate::optimize::sweep::SweepRow]) -> Vec<Vec<String>> {
     let f = |v: f64, p: usize| {
         if v.is_finite() {
             format!("{v:.p$}")
@@ -312,7 +370,7 @@ pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
             "-".into()
         }
     };
-    let body: Vec<Vec<String>> = rows
+    rows
         .iter()
         .map(|r| {
             vec![
@@ -331,23 +389,5 @@ pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
                 r.status.clone(),
             ]
         })
-        .collect();
-    table(
-        &[
-            "fraction",
-            "wait [s]",
-            "tof [s]",
-            "arc [deg]",
-            "origin da [km]",
-            "da/a [%]",
-            "de",
-            "target da [km]",
-            "da/a [%]",
-            "de",
-            "eject dv [km/s]",
-            "catch v_rel [km/s]",
-            "status",
-        ],
-        &body,
-    )
+        .collect()
 }

@@ -1,7 +1,7 @@
 //! Checking: resolves names, units and ranges, validates the plan, and builds the
 //! `Scenario`. Every problem of every file becomes a diagnostic; one run reports them all.
 
-use super::diag::{Problem, SourceFile, did_you_mean, source_file};
+use super::diag::{Problem, SourceFile, did_you_mean, line_col, source_file};
 use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
 use super::units::{Dim, parse_unit, unit_names};
 use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
@@ -70,14 +70,20 @@ pub struct Program {
     pub lets: HashMap<String, Quantity>,
     /// The `optimize` statement, if any, and where it was written.
     pub optimize: Option<(OptimizeSpec, Origin)>,
+    /// Every file on disk the program was read from (`use`d files and stdlib overrides).
+    pub inputs: Vec<PathBuf>,
 }
+
+/// A standard module's text, and the file it came from when `RELAY_STDLIB` supplied it.
+pub type StdModule = (String, Option<PathBuf>);
 
 /// Reads the text of imported files.
 pub trait Loader {
-    /// Text of `use std/NAME`.
-    fn std(&self, name: &str) -> Option<String>;
+    /// Text of `use std/NAME`: `Ok(None)` if there is no such module, `Err` if the
+    /// standard library itself cannot be read.
+    fn std(&self, name: &str) -> Result<Option<StdModule>, String>;
     /// Text of a file on disk.
-    fn file(&self, path: &Path) -> std::io::Result<String>;
+    fn file(&self, path: &Path) -> Result<String, String>;
 }
 
 /// The standard library shipped inside the binary (overridable by `RELAY_STDLIB`).
@@ -94,21 +100,37 @@ pub fn std_names() -> Vec<&'static str> {
 }
 
 impl Loader for FsLoader {
-    fn std(&self, name: &str) -> Option<String> {
-        if let Ok(dir) = std::env::var("RELAY_STDLIB")
-            && let Ok(text) = std::fs::read_to_string(Path::new(&dir).join(format!("{name}.relay")))
-        {
-            return Some(text);
+    fn std(&self, name: &str) -> Result<Option<StdModule>, String> {
+        if let Some(dir) = std::env::var_os("RELAY_STDLIB").filter(|d| !d.is_empty()) {
+            let dir = PathBuf::from(dir);
+            if !dir.is_dir() {
+                return Err(format!(
+                    "RELAY_STDLIB is `{}`, which is not a folder",
+                    dir.display()
+                ));
+            }
+            let path = dir.join(format!("{name}.relay"));
+            if path.exists() {
+                let text = crate::files::read_source(&path)?;
+                return Ok(Some((text, Some(path))));
+            }
         }
-        STDLIB
+        Ok(STDLIB
             .iter()
             .find(|(n, _)| *n == name)
-            .map(|(_, t)| t.to_string())
+            .map(|(_, t)| (t.to_string(), None)))
     }
 
-    fn file(&self, path: &Path) -> std::io::Result<String> {
-        std::fs::read_to_string(path)
+    fn file(&self, path: &Path) -> Result<String, String> {
+        crate::files::read_source(path)
     }
+}
+
+/// Where a name was defined, and through which top-level `use` it came in.
+#[derive(Debug, Clone)]
+struct DefSite {
+    at: Origin,
+    via: Option<Origin>,
 }
 
 #[derive(Clone)]
@@ -126,6 +148,12 @@ pub struct Checker<'l> {
     pub program: Program,
     station_spans: HashMap<String, Origin>,
     payload_spans: HashMap<String, Origin>,
+    /// Where every station, payload and `let` name was defined.
+    defs: HashMap<String, DefSite>,
+    /// The `use` statements being followed, outermost first.
+    use_stack: Vec<Origin>,
+    /// Modules already loaded (`std/NAME` or a canonical path): each is loaded once.
+    loaded: std::collections::HashSet<String>,
     payload_at: Vec<usize>,
     traffic: Vec<PendingTraffic>,
     import_stack: Vec<PathBuf>,
@@ -153,6 +181,9 @@ impl<'l> Checker<'l> {
             program: Program::default(),
             station_spans: HashMap::new(),
             payload_spans: HashMap::new(),
+            defs: HashMap::new(),
+            use_stack: Vec::new(),
+            loaded: std::collections::HashSet::new(),
             payload_at: Vec::new(),
             traffic: Vec::new(),
             import_stack: Vec::new(),
@@ -173,8 +204,12 @@ impl<'l> Checker<'l> {
         }
         let dir = path.and_then(|p| p.parent()).map(Path::to_path_buf);
         if let Some(p) = path {
-            self.import_stack
-                .push(p.canonicalize().unwrap_or_else(|_| p.to_path_buf()));
+            let canon = p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+            self.loaded.insert(canon.display().to_string());
+            if !self.program.inputs.contains(&canon) {
+                self.program.inputs.push(canon.clone());
+            }
+            self.import_stack.push(canon);
         }
         for st in &stmts {
             self.statement(&src, &st.stmt, st.span, dir.as_deref());
@@ -596,18 +631,17 @@ impl<'l> Checker<'l> {
         let taken =
             self.station_spans.contains_key(&id.name) || self.payload_spans.contains_key(&id.name);
         if taken {
-            self.problems.push(
-                err(
-                    src,
-                    "relay::duplicate",
-                    id.span,
-                    format!("`{}` is already defined", id.name),
-                    "defined again here",
-                )
-                .with_help("stations and payloads need distinct names"),
+            let p = self.duplicate(
+                src,
+                id,
+                format!("`{}` is already defined", id.name),
+                "defined again here",
+                "stations and payloads need distinct names",
             );
+            self.problems.push(p);
             return false;
         }
+        self.define(src, id);
         let spans = if station {
             &mut self.station_spans
         } else {
@@ -623,6 +657,61 @@ impl<'l> Checker<'l> {
         true
     }
 
+    /// Records where a name is defined.
+    fn define(&mut self, src: &SourceFile, id: &Ident) {
+        let site = DefSite {
+            at: Origin {
+                src: src.clone(),
+                span: id.span,
+            },
+            via: self.use_stack.first().cloned(),
+        };
+        self.defs.insert(id.name.clone(), site);
+    }
+
+    /// The diagnostic for a name defined twice. When the definitions came in through two
+    /// `use` statements of one file, it points at both of them.
+    fn duplicate(
+        &self,
+        src: &SourceFile,
+        id: &Ident,
+        message: String,
+        label: &str,
+        help: &str,
+    ) -> Problem {
+        let first = self.defs.get(&id.name);
+        let now_via = self.use_stack.first();
+        let where_first = first.map(|d| {
+            let (line, _) = line_col(&d.at.src, d.at.span.start);
+            format!("{}:{line}", d.at.src.name())
+        });
+        if let (Some(f), Some(now)) = (first, now_via)
+            && let Some(fv) = &f.via
+            && fv.src.name() == now.src.name()
+            && fv.span != now.span
+        {
+            let (line, _) = line_col(src, id.span.start);
+            return err(
+                &now.src,
+                "relay::duplicate",
+                now.span,
+                format!(
+                    "{message}: two imports define it ({} and {}:{line})",
+                    where_first.unwrap_or_default(),
+                    src.name()
+                ),
+                "imports it again",
+            )
+            .with_label(fv.span, "imports the first definition")
+            .with_help(format!("{help}, or import only one of these files"));
+        }
+        let mut help = help.to_string();
+        if let Some(w) = where_first {
+            help = format!("the first definition is at {w}; {help}");
+        }
+        err(src, "relay::duplicate", id.span, message, label).with_help(help)
+    }
+
     /// Checks one statement and adds it to the program.
     pub fn statement(&mut self, src: &SourceFile, stmt: &Stmt, span: Span, dir: Option<&Path>) {
         match stmt {
@@ -630,17 +719,16 @@ impl<'l> Checker<'l> {
             Stmt::Let(id, e) => {
                 if let Some(q) = self.push(self.eval(src, e)) {
                     if self.program.lets.contains_key(&id.name) {
-                        self.problems.push(
-                            err(
-                                src,
-                                "relay::duplicate",
-                                id.span,
-                                format!("`{}` is already bound", id.name),
-                                "bound again",
-                            )
-                            .with_help("choose another name"),
+                        let p = self.duplicate(
+                            src,
+                            id,
+                            format!("`{}` is already bound", id.name),
+                            "bound again",
+                            "choose another name",
                         );
+                        self.problems.push(p);
                     } else {
+                        self.define(src, id);
                         self.program.lets.insert(id.name.clone(), q);
                     }
                 }
@@ -717,8 +805,20 @@ impl<'l> Checker<'l> {
     fn use_stmt(&mut self, src: &SourceFile, target: &UseTarget, span: Span, dir: Option<&Path>) {
         match target {
             UseTarget::Std(name) => match self.loader.std(name) {
-                Some(text) => self.check_file(&format!("std/{name}"), &text, None),
-                None => {
+                Ok(Some((text, file))) => {
+                    if !self.loaded.insert(format!("std/{name}")) {
+                        return;
+                    }
+                    if let Some(f) = file {
+                        self.program.inputs.push(f);
+                    }
+                    self.follow_use(src, span, |c| c.check_file(&format!("std/{name}"), &text, None));
+                }
+                Err(e) => self.problems.push(
+                    err(src, "relay::import", span, format!("cannot load `std/{name}`: {e}"), "here")
+                        .with_help("set RELAY_STDLIB to a folder of .relay modules, or unset it to use the built-in library"),
+                ),
+                Ok(None) => {
                     let names = std_names();
                     let help = match did_you_mean(name, names.iter().copied()) {
                         Some(s) => format!("did you mean `std/{s}`?"),
@@ -770,21 +870,30 @@ impl<'l> Checker<'l> {
                     );
                     return;
                 }
+                if self.loaded.contains(&canon.display().to_string()) {
+                    return;
+                }
                 match self.loader.file(&path) {
-                    Ok(text) => self.check_file(&path.display().to_string(), &text, Some(&path)),
+                    Ok(text) => self.follow_use(src, span, |c| {
+                        c.check_file(&path.display().to_string(), &text, Some(&path));
+                    }),
                     Err(e) => self.problems.push(
-                        err(
-                            src,
-                            "relay::import",
-                            span,
-                            format!("cannot read `{}`: {e}", path.display()),
-                            "here",
-                        )
-                        .with_help("paths are relative to the importing file"),
+                        err(src, "relay::import", span, e, "here")
+                            .with_help("paths are relative to the importing file"),
                     ),
                 }
             }
         }
+    }
+
+    /// Checks an imported file with its `use` statement on the stack.
+    fn follow_use(&mut self, src: &SourceFile, span: Span, f: impl FnOnce(&mut Self)) {
+        self.use_stack.push(Origin {
+            src: src.clone(),
+            span,
+        });
+        f(self);
+        self.use_stack.pop();
     }
 
     fn set_stmt(&mut self, src: &SourceFile, id: &Ident, v: &Value) {

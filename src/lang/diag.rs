@@ -30,6 +30,8 @@ pub struct Problem {
     pub span: Span,
     /// In which file.
     pub src: SourceFile,
+    /// More labelled places in the same file.
+    pub extra: Vec<(Span, String)>,
 }
 
 impl Problem {
@@ -49,6 +51,7 @@ impl Problem {
             help: None,
             span,
             src: src.clone(),
+            extra: Vec::new(),
         }
     }
 
@@ -64,6 +67,12 @@ impl Problem {
             severity: Severity::Warning,
             ..Self::error(code, src, span, message, label)
         }
+    }
+
+    /// Adds a second labelled place in the same file.
+    pub fn with_label(mut self, span: Span, label: impl Into<String>) -> Self {
+        self.extra.push((span, label.into()));
+        self
     }
 
     /// Adds a help line.
@@ -106,11 +115,13 @@ impl miette::Diagnostic for Problem {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        let span = miette::SourceSpan::new(self.span.start.into(), self.span.len());
-        Some(Box::new(std::iter::once(LabeledSpan::new_with_span(
-            Some(self.label.clone()),
-            span,
-        ))))
+        let all = std::iter::once((self.span, &self.label)).chain(self.extra.iter().map(|(s, l)| (*s, l)));
+        Some(Box::new(all.map(|(span, label)| {
+            LabeledSpan::new_with_span(
+                Some(label.clone()),
+                miette::SourceSpan::new(span.start.into(), span.len()),
+            )
+        })))
     }
 }
 
@@ -127,7 +138,160 @@ pub fn did_you_mean<'a>(
         .map(|(_, c)| c)
 }
 
-/// Renders problems as text: with colour and unicode on a terminal, plain otherwise.
+/// The most diagnostics one run prints; the rest are counted.
+pub const MAX_SHOWN: usize = 50;
+
+/// The longest stretch of a source line a diagnostic quotes; longer lines are clipped
+/// around the span.
+const MAX_QUOTED_CHARS: usize = 160;
+
+/// The 1-based line and column (in characters) of a byte offset.
+pub fn line_col(src: &SourceFile, offset: usize) -> (usize, usize) {
+    let text = src.inner().as_str();
+    let offset = floor_char(text, offset.min(text.len()));
+    let before = &text[..offset];
+    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
+fn floor_char(text: &str, mut i: usize) -> usize {
+    while i > 0 && !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// Problems as JSON objects: severity, code, message, label, help, file, line, column,
+/// and the byte span.
+pub fn to_json(problems: &[Problem]) -> serde_json::Value {
+    // Line starts per source, so that many problems in one big file stay linear.
+    let mut tables: Vec<(SourceFile, Vec<usize>)> = Vec::new();
+    problems
+        .iter()
+        .map(|p| {
+            let k = match tables.iter().position(|(s, _)| Arc::ptr_eq(s, &p.src)) {
+                Some(k) => k,
+                None => {
+                    let text = p.src.inner().as_str();
+                    let starts = std::iter::once(0)
+                        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+                        .collect();
+                    tables.push((p.src.clone(), starts));
+                    tables.len() - 1
+                }
+            };
+            let text = p.src.inner().as_str();
+            let at = floor_char(text, p.span.start.min(text.len()));
+            let starts = &tables[k].1;
+            let line = starts.partition_point(|&s| s <= at);
+            let column = text[starts[line - 1]..at].chars().count() + 1;
+            serde_json::json!({
+                "severity": if p.is_error() { "error" } else { "warning" },
+                "code": p.code,
+                "message": p.message,
+                "label": p.label,
+                "help": p.help,
+                "file": p.src.name(),
+                "line": line,
+                "column": column,
+                "span": { "start": p.span.start, "end": p.span.end },
+            })
+        })
+        .collect()
+}
+
+/// The problem with its source cut down to the lines it quotes, each clipped to a window
+/// around the span, so a huge file or a very long line is never printed whole (and
+/// rendering stays fast). Line numbers stay those of the file.
+fn clipped(p: &Problem) -> Problem {
+    let text = p.src.inner().as_str();
+    let lo = floor_char(text, p.span.start.min(text.len()));
+    let hi = floor_char(text, p.span.end.min(text.len()).max(lo));
+    let mut places: Vec<(usize, usize)> = vec![(lo, hi)];
+    places.extend(p.extra.iter().map(|(s, _)| {
+        let a = floor_char(text, s.start.min(text.len()));
+        (a, floor_char(text, s.end.min(text.len()).max(a)))
+    }));
+    let window_lo = places.iter().map(|x| x.0).min().unwrap_or(0);
+    let window_hi = places.iter().map(|x| x.1).max().unwrap_or(0);
+    // Whole lines from one before the first place to one after the last.
+    let line_start = |i: usize| text[..i].rfind('\n').map_or(0, |k| k + 1);
+    let line_end = |i: usize| text[i..].find('\n').map_or(text.len(), |k| i + k);
+    let mut from = line_start(window_lo);
+    if from > 0 {
+        from = line_start(from - 1);
+    }
+    let mut to = line_end(window_hi);
+    if to < text.len() {
+        to = line_end(to + 1);
+    }
+    let long_line = text[from..to]
+        .lines()
+        .any(|l| l.chars().count() > MAX_QUOTED_CHARS);
+    if text.len() <= 64 * 1024 && !long_line {
+        return p.clone();
+    }
+    let first_line = text[..from].bytes().filter(|&b| b == b'\n').count();
+    // Rebuild the quoted lines, clipping long ones around the span, and map the spans.
+    let mut out = String::new();
+    let mut shifts: Vec<(usize, usize, isize)> = Vec::new(); // (orig_lo, orig_hi, delta)
+    let mut pos = from;
+    for line in text[from..to].split_inclusive('\n') {
+        let l_end = pos + line.len();
+        let body = line.trim_end_matches('\n');
+        let (keep_lo, keep_hi) = if body.chars().count() > MAX_QUOTED_CHARS {
+            let centre = places
+                .iter()
+                .find(|(a, _)| *a >= pos && *a <= l_end)
+                .map_or(pos, |x| x.0);
+            let a = floor_char(text, centre.saturating_sub(MAX_QUOTED_CHARS / 2).max(pos));
+            let b = floor_char(text, (a + MAX_QUOTED_CHARS).min(pos + body.len()));
+            (a, b)
+        } else {
+            (pos, pos + body.len())
+        };
+        if keep_lo > pos {
+            out.push_str("… ");
+        }
+        shifts.push((keep_lo, keep_hi, out.len() as isize - keep_lo as isize));
+        out.push_str(&text[keep_lo..keep_hi]);
+        if keep_hi < pos + body.len() {
+            out.push_str(" …");
+        }
+        if line.ends_with('\n') {
+            out.push('\n');
+        }
+        pos = l_end;
+    }
+    let remap = |i: usize| -> usize {
+        for &(a, b, d) in &shifts {
+            if i >= a && i <= b {
+                return (i as isize + d) as usize;
+            }
+        }
+        shifts
+            .iter()
+            .rev()
+            .find(|x| x.1 < i)
+            .map_or(0, |x| (x.1 as isize + x.2) as usize)
+    };
+    let padded = format!("{}{out}", "\n".repeat(first_line));
+    let pad = first_line;
+    let span = |s: Span| {
+        let a = remap(s.start.max(from)) + pad;
+        let b = remap(s.end.min(to).max(s.start.max(from))) + pad;
+        Span { start: a, end: b.max(a) }
+    };
+    let mut q = p.clone();
+    q.span = span(p.span);
+    q.extra = p.extra.iter().map(|(s, l)| (span(*s), l.clone())).collect();
+    q.src = source_file(p.src.name(), &padded);
+    q
+}
+
+/// Renders problems as text: with colour and unicode on a terminal, plain otherwise. At
+/// most [`MAX_SHOWN`] are shown, then a count of the rest.
 pub fn render(problems: &[Problem], color: bool, width: usize) -> String {
     let theme = if color {
         miette::GraphicalTheme::unicode()
@@ -136,8 +300,24 @@ pub fn render(problems: &[Problem], color: bool, width: usize) -> String {
     };
     let handler = miette::GraphicalReportHandler::new_themed(theme).with_width(width);
     let mut out = String::new();
-    for p in problems {
-        let _ = handler.render_report(&mut out, p);
+    for p in problems.iter().take(MAX_SHOWN) {
+        let _ = handler.render_report(&mut out, &clipped(p));
+    }
+    if problems.len() > MAX_SHOWN {
+        let rest = &problems[MAX_SHOWN..];
+        let errors = rest.iter().filter(|p| p.is_error()).count();
+        let warnings = rest.len() - errors;
+        let mut parts = Vec::new();
+        if errors > 0 {
+            parts.push(format!("{errors} more error{}", if errors == 1 { "" } else { "s" }));
+        }
+        if warnings > 0 {
+            parts.push(format!("{warnings} more warning{}", if warnings == 1 { "" } else { "s" }));
+        }
+        out.push_str(&format!(
+            "... and {} not shown (relay shows the first {MAX_SHOWN}; `--json` lists them all)\n",
+            parts.join(" and ")
+        ));
     }
     out
 }
