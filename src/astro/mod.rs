@@ -27,7 +27,7 @@ pub const EARTH_RADIUS_KM: f64 = 6378.137;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AstroError {
     /// A time of flight that is zero, negative or not finite.
-    #[error("time of flight must be positive and finite, got {tof_s} s")]
+    #[error("time of flight must be positive and finite, got {tof_s:.3} s")]
     NonPositiveTof {
         /// The offending time of flight, s.
         tof_s: f64,
@@ -42,7 +42,7 @@ pub enum AstroError {
     AntiparallelWithoutPlane,
     /// No Lambert solution exists with the requested number of revolutions.
     #[error(
-        "no transfer with {revs} full revolutions fits in {tof_s} s (minimum {min_tof_s:.3} s)"
+        "no transfer with {revs} full revolutions fits in {tof_s:.3} s (minimum {min_tof_s:.3} s)"
     )]
     NoSolutionForRevolutions {
         /// Requested full revolutions.

@@ -261,8 +261,10 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             }
         }
     }
-    let mut sccs = petgraph::algo::tarjan_scc(&g);
-    sccs.reverse(); // tarjan_scc yields reverse topological order
+    // Kosaraju's algorithm is iterative (petgraph's Tarjan recurses once per event, which
+    // overflows the stack on missions of 10^5 events).
+    let mut sccs = petgraph::algo::kosaraju_scc(&g);
+    sccs.reverse(); // kosaraju_scc yields reverse topological order
     let components = sccs
         .into_iter()
         .map(|scc| {

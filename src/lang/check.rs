@@ -199,7 +199,7 @@ impl<'l> Checker<'l> {
         for e in syntax_errors {
             self.problems.push(
                 err(&src, "relay::syntax", e.span, format!("syntax error: {}", e.message), e.message.clone())
-                    .with_help("statements start with use, let, set, station, network, payload, eject, traffic, limit, simulate or report"),
+                    .with_help(e.help.clone().unwrap_or_else(syntax::statement_help)),
             );
         }
         let dir = path.and_then(|p| p.parent()).map(Path::to_path_buf);
@@ -290,6 +290,14 @@ impl<'l> Checker<'l> {
                         dim: Dim::NONE,
                     }),
                     Some((u, us)) => match parse_unit(u) {
+                        Ok((f, _)) if !(value * f).is_finite() => Err(err(
+                            src,
+                            "relay::overflow",
+                            *span,
+                            format!("{value:e} {u} overflows in base units"),
+                            "too large",
+                        )
+                        .with_help("the largest number relay holds is about 1.8e308 in base units (km, s, kg, rad)")),
                         Ok((f, dim)) => Ok(Quantity {
                             value: value * f,
                             dim,
@@ -331,54 +339,82 @@ impl<'l> Checker<'l> {
                     ..q
                 })
             }
-            Expr::Bin { op, lhs, rhs, span } => {
-                let a = self.eval(src, lhs)?;
-                let b = self.eval(src, rhs)?;
-                match op {
-                    BinOp::Add | BinOp::Sub => {
-                        if a.dim != b.dim {
-                            return Err(err(
-                                src,
-                                "relay::dimension",
-                                *span,
-                                format!("cannot add {} and {}", a.dim, b.dim),
-                                "mismatched dimensions",
-                            )
-                            .with_help("both sides of + and - need the same kind of unit"));
-                        }
-                        let v = if *op == BinOp::Add {
-                            a.value + b.value
-                        } else {
-                            a.value - b.value
-                        };
-                        Ok(Quantity {
-                            value: v,
-                            dim: a.dim,
-                        })
-                    }
-                    BinOp::Mul => Ok(Quantity {
-                        value: a.value * b.value,
-                        dim: a.dim.times(b.dim),
-                    }),
-                    BinOp::Div => {
-                        if b.value == 0.0 {
-                            return Err(err(
-                                src,
-                                "relay::number",
-                                rhs.span(),
-                                "division by zero",
-                                "zero",
-                            )
-                            .with_help("divide by a non-zero quantity"));
-                        }
-                        Ok(Quantity {
-                            value: a.value / b.value,
-                            dim: a.dim.per(b.dim),
-                        })
-                    }
+            Expr::Bin { .. } => {
+                // A chain `a + b + c ...` is a left spine: walk it in a loop, not by recursion.
+                let mut spine = Vec::new();
+                let mut left = e;
+                while let Expr::Bin { op, lhs, rhs, span } = left {
+                    spine.push((*op, &**rhs, *span));
+                    left = lhs;
                 }
+                let mut acc = self.eval(src, left)?;
+                for (op, rhs, span) in spine.into_iter().rev() {
+                    let b = self.eval(src, rhs)?;
+                    acc = self.binary(src, op, acc, b, span, rhs.span())?;
+                }
+                Ok(acc)
             }
         }
+    }
+
+    /// One arithmetic step, with units checked and overflow named.
+    fn binary(
+        &self,
+        src: &SourceFile,
+        op: BinOp,
+        a: Quantity,
+        b: Quantity,
+        span: Span,
+        rhs_span: Span,
+    ) -> Result<Quantity, Problem> {
+        let q = match op {
+            BinOp::Add | BinOp::Sub => {
+                if a.dim != b.dim {
+                    return Err(err(
+                        src,
+                        "relay::dimension",
+                        span,
+                        format!("cannot add {} and {}", a.dim, b.dim),
+                        "mismatched dimensions",
+                    )
+                    .with_help("both sides of + and - need the same kind of unit"));
+                }
+                let v = if op == BinOp::Add {
+                    a.value + b.value
+                } else {
+                    a.value - b.value
+                };
+                Quantity {
+                    value: v,
+                    dim: a.dim,
+                }
+            }
+            BinOp::Mul => Quantity {
+                value: a.value * b.value,
+                dim: a.dim.times(b.dim),
+            },
+            BinOp::Div => {
+                if b.value == 0.0 {
+                    return Err(err(src, "relay::number", rhs_span, "division by zero", "zero")
+                        .with_help("divide by a non-zero quantity"));
+                }
+                Quantity {
+                    value: a.value / b.value,
+                    dim: a.dim.per(b.dim),
+                }
+            }
+        };
+        if !q.value.is_finite() {
+            return Err(err(
+                src,
+                "relay::overflow",
+                span,
+                "this arithmetic overflows: the result is too large for a number",
+                "overflows",
+            )
+            .with_help("the largest number relay holds is about 1.8e308 in base units (km, s, kg, rad)"));
+        }
+        Ok(q)
     }
 
     fn unknown<'a>(

@@ -209,6 +209,14 @@ pub struct SyntaxError {
     pub span: Span,
     /// What was expected.
     pub message: String,
+    /// How to fix it, where the parser knows better than the general hint.
+    pub help: Option<String>,
+}
+
+/// The general hint for a syntax error: what a statement starts with.
+pub fn statement_help() -> String {
+    let (last, rest) = STATEMENT_KEYWORDS.split_last().unwrap_or((&"", &[]));
+    format!("statements start with {} or {last}", rest.join(", "))
 }
 
 /// Words that start a statement.
@@ -295,7 +303,71 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk_len: usize)
             end: end.max(start) + offset,
         },
         message,
+        help: None,
     }
+}
+
+/// The deepest nesting of `(`, `[` and `{` a statement may have. The parser descends
+/// recursively, so this bound (checked before parsing) keeps its stack small.
+pub const MAX_NESTING: usize = 32;
+
+/// The most operands one sum or product may chain (`1 km + 1 km + ...`).
+pub const MAX_OPERANDS: usize = 128;
+
+/// The first bracket deeper than [`MAX_NESTING`] (comments and strings skipped).
+fn nesting_error(chunk: &str, offset: usize) -> Option<SyntaxError> {
+    let mut depth = 0usize;
+    let mut in_str = false;
+    let mut in_comment = false;
+    for (i, c) in chunk.char_indices() {
+        match c {
+            '\n' => {
+                in_str = false;
+                in_comment = false;
+            }
+            _ if in_comment => {}
+            '"' => in_str = !in_str,
+            _ if in_str => {}
+            '#' => in_comment = true,
+            '(' | '[' | '{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(SyntaxError {
+                        span: Span {
+                            start: offset + i,
+                            end: offset + i + 1,
+                        },
+                        message: format!(
+                            "brackets nested more than {MAX_NESTING} deep (relay's limit)"
+                        ),
+                        help: Some(
+                            "name the inner parts with `let` and use the names".into(),
+                        ),
+                    });
+                }
+            }
+            ')' | ']' | '}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The first sum or product of a parsed statement with more than [`MAX_OPERANDS`] operands.
+fn operand_error(pairs: &pest::iterators::Pairs<'_, Rule>, offset: usize) -> Option<SyntaxError> {
+    pairs.clone().flatten().find_map(|p| {
+        if !matches!(p.as_rule(), Rule::expr | Rule::term) {
+            return None;
+        }
+        let operands = p.clone().into_inner().count().div_ceil(2);
+        (operands > MAX_OPERANDS).then(|| SyntaxError {
+            span: Span::of(&p, offset),
+            message: format!(
+                "an expression of {operands} terms: relay's limit is {MAX_OPERANDS} per sum or product"
+            ),
+            help: Some("split it into parts with `let` and add the parts".into()),
+        })
+    })
 }
 
 /// Parses a whole script into statements, collecting every syntax error.
@@ -306,9 +378,19 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
     for (k, &start) in starts.iter().enumerate() {
         let end = starts.get(k + 1).copied().unwrap_or(src.len());
         let chunk = &src[start..end];
+        if let Some(e) = nesting_error(chunk, start) {
+            errors.push(e);
+            continue;
+        }
         match RelayParser::parse(Rule::program, chunk) {
-            Ok(mut pairs) => {
-                let program = pairs.next().expect("program rule");
+            Ok(pairs) => {
+                if let Some(e) = operand_error(&pairs, start) {
+                    errors.push(e);
+                    continue;
+                }
+                let Some(program) = pairs.into_iter().next() else {
+                    continue;
+                };
                 for p in program.into_inner() {
                     if p.as_rule() != Rule::EOI {
                         stmts.push(statement(p, start));
@@ -323,10 +405,23 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
 
 /// Parses a lone quantity expression (the REPL's `=> value` input).
 pub fn parse_expr(src: &str) -> Result<Expr, SyntaxError> {
+    if let Some(e) = nesting_error(src, 0) {
+        return Err(e);
+    }
     match RelayParser::parse(Rule::repl_expr, src) {
-        Ok(mut pairs) => {
-            let top = pairs.next().expect("repl_expr rule");
-            let e = top.into_inner().next().expect("expression");
+        Ok(pairs) => {
+            if let Some(e) = operand_error(&pairs, 0) {
+                return Err(e);
+            }
+            let e = pairs
+                .into_iter()
+                .next()
+                .and_then(|top| top.into_inner().next())
+                .ok_or_else(|| SyntaxError {
+                    span: Span::default(),
+                    message: "expected a value".into(),
+                    help: None,
+                })?;
             Ok(expr(e, 0))
         }
         Err(e) => Err(to_syntax_error(e, 0, src.len())),

@@ -272,7 +272,9 @@ impl Session {
                     format!("syntax error: {}", e.message),
                     e.message,
                 )
-                .with_help("type a statement, a quantity such as `5 km / 2 s`, a name, or :help");
+                .with_help(e.help.unwrap_or_else(|| {
+                    "type a statement, a quantity such as `5 km / 2 s`, a name, or :help".into()
+                }));
                 return Reply::err(self.render(&[p]));
             }
         };
