@@ -200,10 +200,52 @@ fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
     .with_help(help)
 }
 
-/// Warnings after a solve: v_rel over the limit, arcs through the Earth.
+/// Warnings after a solve: v_rel over the limit, arcs through the Earth, and stations
+/// driven into the Earth or onto an escape orbit (each station once, at the first event
+/// that did it).
 fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut out = Vec::new();
     let scn = &prog.scenario;
+    let mut station_warned = vec![false; scn.stations.len()];
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let (st, after) = (&scn.stations[ev.station].name, &ev.after);
+        if station_warned[ev.station] {
+            continue;
+        }
+        let what = if ev.kind == EventKind::Ejection { "throw" } else { "catch" };
+        let p = if !(after.e < 1.0) {
+            Problem::warning(
+                "relay::station_escape",
+                &o.src,
+                o.span,
+                format!(
+                    "the {what} of {} drives station {st} onto an escape orbit (e = {:.4}): it leaves the Earth, so its ra is infinite",
+                    scn.payloads[ev.payload].name, after.e
+                ),
+                "station escapes",
+            )
+            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
+        } else if after.rp_km < EARTH_RADIUS_KM {
+            Problem::warning(
+                "relay::station_below_surface",
+                &o.src,
+                o.span,
+                format!(
+                    "after the {what} of {}, station {st}'s orbit dips to rp = {:.1} km, below the Earth's surface",
+                    scn.payloads[ev.payload].name, after.rp_km
+                ),
+                "station through the Earth",
+            )
+            .with_help("lighten the payload, raise the station, or change this transfer")
+        } else {
+            continue;
+        };
+        station_warned[ev.station] = true;
+        out.push(p);
+    }
     for ev in &sol.events {
         let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
             continue;

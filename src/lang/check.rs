@@ -46,6 +46,25 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
     ("events", ReportKind::Events),
 ];
 
+/// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
+pub const MAX_A_KM: f64 = 1e7;
+
+/// The largest gravitational parameter, km^3/s^2 (the Sun's is 1.327e11).
+pub const MAX_MU_KM3_S2: f64 = 1e12;
+
+/// The largest coupling tolerance, km.
+pub const MAX_TOLERANCE_KM: f64 = 1000.0;
+
+/// The largest count a script may write (`count`, `raise`, `revs`, `evaluations`, ...).
+pub const MAX_COUNT: u64 = 1_000_000;
+
+/// The largest seed: every whole number up to 2^53 is exact in a script's arithmetic.
+pub const MAX_SEED: u64 = 1 << 53;
+
+/// The most operations (throws) one mission may have, traffic included: about 600 bytes
+/// each while solving, so the limit keeps a run well under a gigabyte.
+pub const MAX_OPERATIONS: usize = 1_000_000;
+
 /// Where an operation was written, for warnings after the solve.
 #[derive(Debug, Clone)]
 pub struct Origin {
@@ -161,6 +180,8 @@ pub struct Checker<'l> {
     free_names: Vec<(Ident, SourceFile)>,
     /// Problems found so far.
     pub problems: Vec<Problem>,
+    /// Warnings found while evaluating (which borrows the checker immutably).
+    lints: std::cell::RefCell<Vec<Problem>>,
 }
 
 fn err(
@@ -189,6 +210,7 @@ impl<'l> Checker<'l> {
             import_stack: Vec::new(),
             free_names: Vec::new(),
             problems: Vec::new(),
+            lints: std::cell::RefCell::new(Vec::new()),
         }
     }
 
@@ -213,6 +235,8 @@ impl<'l> Checker<'l> {
         }
         for st in &stmts {
             self.statement(&src, &st.stmt, st.span, dir.as_deref());
+            let lints = std::mem::take(&mut *self.lints.borrow_mut());
+            self.problems.extend(lints);
         }
         if path.is_some() {
             self.import_stack.pop();
@@ -223,6 +247,20 @@ impl<'l> Checker<'l> {
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.generate_traffic();
         self.resolve_free();
+        let ops: usize = self.program.scenario.payloads.iter().map(|p| p.ops.len()).sum();
+        if ops > MAX_OPERATIONS
+            && let Some(o) = self.program.op_origins.iter().flatten().nth(MAX_OPERATIONS)
+        {
+            let p = err(
+                &o.src,
+                "relay::limit",
+                o.span,
+                format!("the mission has {ops} operations, over relay's limit of {MAX_OPERATIONS}"),
+                "over the limit from here",
+            )
+            .with_help("split the plan into several missions");
+            self.problems.push(p);
+        }
         if self.problems.iter().any(Problem::is_error) {
             Err(self.problems)
         } else {
@@ -317,6 +355,17 @@ impl<'l> Checker<'l> {
             }
             Expr::Name(id) => match self.program.lets.get(&id.name) {
                 Some(q) => Ok(*q),
+                None if is_unit_word(&id.name) => Err(err(
+                    src,
+                    "relay::unknown_name",
+                    id.span,
+                    format!("`{}` here is a name, not a unit", id.name),
+                    "a name, not a unit",
+                )
+                .with_help(format!(
+                    "a unit follows its number without spaces around `/`: write e.g. `0.7 km/{}`",
+                    id.name
+                ))),
                 None => Err(self.unknown(
                     src,
                     id,
@@ -350,6 +399,26 @@ impl<'l> Checker<'l> {
                 let mut acc = self.eval(src, left)?;
                 for (op, rhs, span) in spine.into_iter().rev() {
                     let b = self.eval(src, rhs)?;
+                    if let (BinOp::Div | BinOp::Mul, Expr::Name(id)) = (op, rhs)
+                        && is_unit_word(&id.name)
+                    {
+                        self.lints.borrow_mut().push(
+                            Problem::warning(
+                                "relay::spaced_unit",
+                                src,
+                                id.span,
+                                format!(
+                                    "this uses the quantity `{}`, not the unit `{}`",
+                                    id.name, id.name
+                                ),
+                                "the `let` binding, not a unit",
+                            )
+                            .with_help(format!(
+                                "for the unit write it without spaces, such as `km/{}`; to keep the binding, rename it",
+                                id.name
+                            )),
+                        );
+                    }
                     acc = self.binary(src, op, acc, b, span, rhs.span())?;
                 }
                 Ok(acc)
@@ -444,7 +513,7 @@ impl<'l> Checker<'l> {
 
     /// Evaluates `e` and checks its dimension.
     fn quantity(&self, src: &SourceFile, e: &Expr, dim: Dim, what: &str) -> Result<f64, Problem> {
-        let q = self.eval(src, e)?;
+        let q = self.eval(src, e).map_err(|p| unit_help_for(p, dim, what))?;
         if q.dim != dim {
             let (name, example) = dim.describe();
             let found = if q.dim == Dim::NONE {
@@ -465,16 +534,37 @@ impl<'l> Checker<'l> {
     }
 
     fn count(&self, src: &SourceFile, e: &Expr, what: &str) -> Result<usize, Problem> {
+        self.count_up_to(src, e, what, MAX_COUNT)
+    }
+
+    /// A whole number in `0..=max`; the message names the limit.
+    fn count_up_to(
+        &self,
+        src: &SourceFile,
+        e: &Expr,
+        what: &str,
+        max: u64,
+    ) -> Result<usize, Problem> {
         let v = self.quantity(src, e, Dim::NONE, what)?;
-        if v < 0.0 || v.fract() != 0.0 || v > 1e6 {
+        if v < 0.0 || v.fract() != 0.0 {
             return Err(err(
                 src,
                 "relay::range",
                 e.span(),
-                format!("{what} must be a whole number >= 0"),
+                format!("{what} must be a whole number >= 0, got {v}"),
                 "not a count",
             )
             .with_help("write a whole number such as 2"));
+        }
+        if v > max as f64 {
+            return Err(err(
+                src,
+                "relay::limit",
+                e.span(),
+                format!("{what} is {v:e}, over relay's limit of {max}"),
+                "too large",
+            )
+            .with_help(format!("write a whole number up to {max}")));
         }
         Ok(v as usize)
     }
@@ -953,8 +1043,29 @@ impl<'l> Checker<'l> {
                 let r = self
                     .expr_of(src, v)
                     .and_then(|e| self.quantity(src, e, dim, what));
+                let max = if id.name == "mu" {
+                    MAX_MU_KM3_S2
+                } else {
+                    MAX_TOLERANCE_KM
+                };
                 if let Some(x) = self.push(r) {
-                    if x > 0.0 {
+                    if x > max {
+                        let unit = if id.name == "mu" { "km^3/s^2" } else { "km" };
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                v.span(),
+                                format!("{what} = {x:e} {unit} is over relay's limit of {max:e} {unit}"),
+                                "too large",
+                            )
+                            .with_help(if id.name == "mu" {
+                                "the Earth's mu is 398600.4418 km^3/s^2 (`use std/earth`)"
+                            } else {
+                                "the coupling tolerance is a miss distance, such as `1 mm`"
+                            }),
+                        );
+                    } else if x > 0.0 {
                         if id.name == "mu" {
                             self.program.scenario.settings.mu_km3_s2 = x;
                         } else {
@@ -1150,6 +1261,22 @@ impl<'l> Checker<'l> {
     }
 
     fn add_station(&mut self, src: &SourceFile, id: &Ident, mass_kg: f64, elements: Elements) {
+        if !(elements.a_km <= MAX_A_KM) {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::range",
+                    id.span,
+                    format!(
+                        "station {} would have a = {:e} km, beyond relay's limit of {MAX_A_KM:e} km",
+                        id.name, elements.a_km
+                    ),
+                    "orbit too large",
+                )
+                .with_help("the Earth's sphere of influence ends near 0.93 million km: give a smaller a"),
+            );
+            return;
+        }
         if !self.register_name(src, id, true) {
             return;
         }
@@ -1339,6 +1466,22 @@ impl<'l> Checker<'l> {
         let (Some(mass_kg), Some(at)) = (mass, at) else {
             return;
         };
+        let station = &self.program.scenario.stations[at];
+        if station.mass_kg <= mass_kg {
+            let p = err(
+                src,
+                "relay::plan",
+                map["mass"].value.span(),
+                format!(
+                    "payload {} ({mass_kg} kg) is not lighter than its station {} ({} kg)",
+                    id.name, station.name, station.mass_kg
+                ),
+                "too heavy",
+            )
+            .with_help("a station throws and catches payloads much lighter than itself: lower `mass`");
+            self.problems.push(p);
+            return;
+        }
         if !self.register_name(src, id, false) {
             return;
         }
@@ -1556,9 +1699,10 @@ impl<'l> Checker<'l> {
         }
         let count = |this: &mut Self, name: &str, min: usize| -> Option<usize> {
             let f = map.get(name)?;
+            let max = if name == "seed" { MAX_SEED } else { MAX_COUNT };
             let r = this
                 .expr_of(src, &f.value)
-                .and_then(|e| this.count(src, e, name));
+                .and_then(|e| this.count_up_to(src, e, name, max));
             let n = this.push(r)?;
             if n < min {
                 this.problems.push(
@@ -1733,6 +1877,24 @@ impl<'l> Checker<'l> {
             return;
         };
         let Some(via) = via else { return };
+        if let (Some(v), Some(Value::List(items, _))) = (&via, map.get("via").map(|f| &f.value)) {
+            for (k, &s) in v.iter().enumerate() {
+                if v[..k].contains(&s) {
+                    let name = &self.program.scenario.stations[s].name;
+                    self.problems.push(
+                        err(
+                            src,
+                            "relay::plan",
+                            items[k].span(),
+                            format!("`via` lists {name} twice"),
+                            "again",
+                        )
+                        .with_help("name each station between the ends once, in route order"),
+                    );
+                    return;
+                }
+            }
+        }
         if let Some(v) = &via
             && v.iter().any(|&s| s == from || s == to)
         {
@@ -1761,6 +1923,61 @@ impl<'l> Checker<'l> {
                 .with_help("set `from` to the lowest and `to` to the highest station"),
             );
             return;
+        }
+        let stations = &self.program.scenario.stations;
+        let hops = via.as_ref().map_or(stations.len().saturating_sub(1), |v| v.len() + 1);
+        let ops = (raise + descend).saturating_mul(hops.max(1));
+        if ops > MAX_OPERATIONS {
+            self.problems.push(
+                err(
+                    src,
+                    "relay::limit",
+                    span,
+                    format!(
+                        "this traffic makes up to {ops} operations, over relay's limit of {MAX_OPERATIONS} per mission"
+                    ),
+                    "too much traffic",
+                )
+                .with_help("send fewer payloads (`raise`, `descend`), or split the traffic into several missions"),
+            );
+            return;
+        }
+        let route: Vec<usize> = std::iter::once(from)
+            .chain(via.iter().flatten().copied())
+            .chain(std::iter::once(to))
+            .collect();
+        if let Some(&s) = route.iter().find(|&&s| stations[s].mass_kg <= mass_kg) {
+            let st = &stations[s];
+            let f = map["mass"];
+            self.problems.push(
+                err(
+                    src,
+                    "relay::plan",
+                    f.value.span(),
+                    format!(
+                        "the payloads ({mass_kg} kg) are not lighter than station {} ({} kg)",
+                        st.name, st.mass_kg
+                    ),
+                    "too heavy",
+                )
+                .with_help("a station throws and catches payloads much lighter than itself: lower `mass`"),
+            );
+            return;
+        }
+        if stations[from].elements.a_km > stations[to].elements.a_km {
+            self.problems.push(
+                Problem::warning(
+                    "relay::plan",
+                    src,
+                    span,
+                    format!(
+                        "`from` ({}) is above `to` ({}): the `raise` payloads descend and the `descend` payloads rise",
+                        stations[from].name, stations[to].name
+                    ),
+                    "reversed ends",
+                )
+                .with_help("set `from` to the lower station and `to` to the higher one"),
+            );
         }
         for k in 0..raise.max(descend) {
             for (n, pre) in [(raise, &up), (descend, &down)] {
@@ -1810,6 +2027,32 @@ impl<'l> Checker<'l> {
             origin,
         });
     }
+}
+
+/// A failed unit, re-helped with only the units of the dimension the field needs.
+fn unit_help_for(mut p: Problem, dim: Dim, what: &str) -> Problem {
+    if p.code != "relay::unit" {
+        return p;
+    }
+    let text = p.src.inner().get(p.span.start..p.span.end).unwrap_or("").to_string();
+    let fitting: Vec<&str> = unit_names()
+        .into_iter()
+        .filter(|u| parse_unit(u).is_ok_and(|(_, d)| d == dim))
+        .collect();
+    if fitting.is_empty() {
+        return p;
+    }
+    let (name, _) = dim.describe();
+    p.help = Some(match did_you_mean(&text, fitting.iter().copied()) {
+        Some(s) => format!("did you mean `{s}`? {what} needs {name}: {}", fitting.join(", ")),
+        None => format!("{what} needs {name}: {}", fitting.join(", ")),
+    });
+    p
+}
+
+/// Whether `name` is spelled like a unit (`s`, `km`, `kg`, ...).
+fn is_unit_word(name: &str) -> bool {
+    unit_names().contains(&name)
 }
 
 /// Parses and checks a script file with the file-system loader.

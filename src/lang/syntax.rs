@@ -244,20 +244,29 @@ fn chunk_starts(src: &str) -> Vec<usize> {
     starts
 }
 
+/// What a rule is, in the words of the language. Statement keywords all become
+/// "a new statement", so a list of expectations stays short.
 fn friendly(rule: &Rule) -> String {
     match rule {
-        Rule::EOI => "end of input".into(),
+        Rule::EOI => "the end of the file".into(),
         Rule::ident => "a name".into(),
-        Rule::expr | Rule::term | Rule::factor | Rule::quantity | Rule::number => "a value".into(),
-        Rule::value => "a value".into(),
+        Rule::expr | Rule::term | Rule::factor | Rule::quantity | Rule::number | Rule::value => {
+            "a value".into()
+        }
+        Rule::list => "a list `[...]`".into(),
+        Rule::paren => "`(`".into(),
+        Rule::neg => "`-`".into(),
         Rule::block => "`{`".into(),
         Rule::field => "a field `name: value`".into(),
+        Rule::eq => "`=`".into(),
+        Rule::colon => "`:`".into(),
         Rule::unit => "a unit".into(),
         Rule::hohmann => "`hohmann`".into(),
-        Rule::after_clause => "`after`".into(),
-        Rule::tof_clause => "`tof`".into(),
-        Rule::from_clause => "`from`".into(),
-        Rule::eject_option => "`revs`, `branch` or `arc`".into(),
+        Rule::after_clause | Rule::kw_after => "`after`".into(),
+        Rule::tof_clause | Rule::kw_tof => "`tof`".into(),
+        Rule::from_clause | Rule::kw_from => "`from`".into(),
+        Rule::kw_to => "`to`".into(),
+        Rule::eject_option | Rule::option_name => "`revs`, `branch` or `arc`".into(),
         Rule::std_path => "`std/NAME`".into(),
         Rule::string => "a \"string\"".into(),
         Rule::add_op | Rule::mul_op => "an operator".into(),
@@ -272,38 +281,119 @@ fn friendly(rule: &Rule) -> String {
         | Rule::limit_stmt
         | Rule::simulate_stmt
         | Rule::report_stmt
-        | Rule::optimize_stmt => "a statement".into(),
+        | Rule::optimize_stmt
+        | Rule::kw_use
+        | Rule::kw_let
+        | Rule::kw_set
+        | Rule::kw_station
+        | Rule::kw_network
+        | Rule::kw_payload
+        | Rule::kw_eject
+        | Rule::kw_traffic
+        | Rule::kw_limit
+        | Rule::kw_simulate
+        | Rule::kw_report
+        | Rule::kw_optimize
+        | Rule::program
+        | Rule::statement => "a new statement".into(),
         other => format!("{other:?}"),
     }
 }
 
-fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk_len: usize) -> SyntaxError {
-    let (start, end) = match e.location {
+/// What stands at byte `at` of `text`: a word, a character, or the end.
+fn found_at(text: &str, at: usize) -> String {
+    let rest = text.get(at..).unwrap_or("");
+    let rest = rest.trim_start_matches([' ', '\t', '\r']);
+    match rest.chars().next() {
+        None => "the end of the file".into(),
+        Some('\n') => "the end of the line".into(),
+        Some(c) if c.is_ascii_alphanumeric() || c == '_' => {
+            let w: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == '.')
+                .collect();
+            format!("`{w}`")
+        }
+        Some(c) => format!("`{c}`"),
+    }
+}
+
+/// "a, b or c".
+fn one_of(names: &[String]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} or {last}", rest.join(", ")),
+    }
+}
+
+/// Words that may follow a value in an `eject`, for a did-you-mean.
+const EJECT_WORDS: &[&str] = &["tof", "after", "revs", "branch", "arc", "hohmann"];
+
+fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> SyntaxError {
+    let chunk_len = chunk.len();
+    let (mut start, end) = match e.location {
         pest::error::InputLocation::Pos(p) => (p, (p + 1).min(chunk_len.max(p))),
         pest::error::InputLocation::Span((s, t)) => (s, t),
     };
+    let mut help = None;
     let message = match &e.variant {
         pest::error::ErrorVariant::ParsingError { positives, .. } => {
             let mut names: Vec<String> = positives.iter().map(friendly).collect();
             names.sort();
             names.dedup();
+            // The new statement and the end of the file go last: they are the fallbacks.
+            for tail in ["a new statement", "the end of the file"] {
+                if let Some(k) = names.iter().position(|n| n == tail) {
+                    let t = names.remove(k);
+                    names.push(t);
+                }
+            }
+            // Point at the unexpected text itself, past any blank space.
+            let skipped = chunk
+                .get(start..)
+                .map_or(0, |r| r.len() - r.trim_start_matches([' ', '\t', '\r']).len());
+            start += skipped;
+            let found = found_at(chunk, start);
+            let non_ascii = chunk.get(start..).and_then(|r| r.chars().next()).filter(|c| !c.is_ascii());
+            if let Some(c) = non_ascii {
+                help = Some(format!(
+                    "names and units use ASCII letters, digits and `_`; `{c}` is not one of them"
+                ));
+            } else if let Some(word) = found.strip_prefix('`').and_then(|w| w.strip_suffix('`'))
+                && names.iter().any(|n| n.contains("`tof`") || n.contains("`revs`"))
+                && let Some(s) = super::diag::did_you_mean(word, EJECT_WORDS.iter().copied())
+            {
+                help = Some(format!("did you mean `{s}`?"));
+            }
             if names.is_empty() {
-                "unexpected text".into()
+                format!("unexpected {found}")
             } else if names == ["an operator"] {
-                "expected `,`, `}` or an operator: fields are separated by commas".into()
+                help = Some("fields are separated by commas".into());
+                format!("unexpected {found}: expected `,`, `}}` or an operator")
             } else {
-                format!("expected {}", names.join(" or "))
+                format!("unexpected {found}: expected {}", one_of(&names))
             }
         }
         pest::error::ErrorVariant::CustomError { message } => message.clone(),
     };
+    let width = chunk.get(start..).map_or(1, |r| {
+        let word = r
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(r.len());
+        if word > 0 {
+            word
+        } else {
+            r.chars().next().map_or(1, char::len_utf8)
+        }
+    });
     SyntaxError {
         span: Span {
             start: start + offset,
-            end: end.max(start) + offset,
+            end: (start + width).max(end.max(start)).min(chunk_len.max(start)) + offset,
         },
         message,
-        help: None,
+        help,
     }
 }
 
@@ -397,7 +487,7 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
                     }
                 }
             }
-            Err(e) => errors.push(to_syntax_error(e, start, chunk.len())),
+            Err(e) => errors.push(to_syntax_error(e, start, chunk)),
         }
     }
     (stmts, errors)
@@ -424,7 +514,7 @@ pub fn parse_expr(src: &str) -> Result<Expr, SyntaxError> {
                 })?;
             Ok(expr(e, 0))
         }
-        Err(e) => Err(to_syntax_error(e, 0, src.len())),
+        Err(e) => Err(to_syntax_error(e, 0, src)),
     }
 }
 
@@ -454,6 +544,8 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_simulate
             | Rule::kw_report
             | Rule::kw_optimize
+            | Rule::eq
+            | Rule::colon
     )
 }
 
@@ -554,7 +646,7 @@ fn timing(p: Pair<'_, Rule>, off: usize) -> TimingAst {
 fn block(p: Pair<'_, Rule>, off: usize) -> Vec<Field> {
     p.into_inner()
         .map(|f| {
-            let mut it = f.into_inner();
+            let mut it = inner(f);
             let name = ident(it.next().expect("field name"), off);
             Field {
                 name,

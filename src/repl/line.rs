@@ -13,7 +13,7 @@ use rustyline::history::DefaultHistory;
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
 use rustyline::{Context, Editor, Helper};
 use std::cell::RefCell;
-use std::io::{BufRead, IsTerminal, Write};
+use std::io::{BufRead, IsTerminal, Read, Write};
 use std::path::PathBuf;
 use std::rc::Rc;
 
@@ -169,9 +169,16 @@ pub fn run() -> i32 {
                     let _ = rl.add_history_entry(line.as_str());
                 }
                 let reply = session.handle(&line);
-                print!("{}", reply.out);
-                eprint!("{}", reply.err);
-                let _ = std::io::stdout().flush();
+                let mut out = std::io::stdout().lock();
+                if out
+                    .write_all(reply.out.as_bytes())
+                    .and_then(|()| out.flush())
+                    .is_err()
+                {
+                    break;
+                }
+                drop(out);
+                let _ = std::io::stderr().lock().write_all(reply.err.as_bytes());
                 *names.borrow_mut() = session.names();
                 if reply.quit {
                     break;
@@ -195,31 +202,84 @@ pub fn run() -> i32 {
 }
 
 /// Reads statements from stdin without prompts or colour; exits 1 if any input failed.
+/// Input that is not UTF-8 is reported with its line and ends the session; an input of
+/// more than [`crate::files::MAX_SOURCE_BYTES`] is refused.
 fn run_piped() -> i32 {
     let mut session = Session::new(false, 100);
     let mut pending = String::new();
+    let mut depth = 0i64;
     let mut failed = false;
-    for line in std::io::stdin().lock().lines() {
-        let Ok(line) = line else { break };
-        pending.push_str(&line);
-        pending.push('\n');
-        if open_braces(&pending) > 0 {
+    let mut stdin = std::io::stdin().lock();
+    let mut buf = Vec::new();
+    let mut line_no = 0usize;
+    let cap = crate::files::MAX_SOURCE_BYTES;
+    let say = |reply: &super::Reply| -> bool {
+        let mut out = std::io::stdout().lock();
+        let ok = out
+            .write_all(reply.out.as_bytes())
+            .and_then(|()| out.flush())
+            .is_ok();
+        let _ = std::io::stderr().lock().write_all(reply.err.as_bytes());
+        ok
+    };
+    loop {
+        buf.clear();
+        let read = (&mut stdin).take(cap + 1).read_until(b'\n', &mut buf);
+        match read {
+            Ok(0) => break,
+            Ok(_) => {}
+            Err(e) => {
+                eprintln!("error: cannot read standard input: {e}");
+                return 1;
+            }
+        }
+        line_no += 1;
+        if buf.len() as u64 > cap || (pending.len() + buf.len()) as u64 > cap {
+            eprintln!(
+                "error: line {line_no}: the input is larger than relay's limit of {} MiB",
+                cap / (1024 * 1024)
+            );
+            return 1;
+        }
+        let line = match std::str::from_utf8(&buf) {
+            Ok(l) => l,
+            Err(e) => {
+                let col = buf[..e.valid_up_to()].len() + 1;
+                eprintln!(
+                    "error: line {line_no}, column {col}: the input is not UTF-8 text; nothing after it was read"
+                );
+                return 1;
+            }
+        };
+        let line = if line_no == 1 {
+            line.strip_prefix('\u{feff}').unwrap_or(line)
+        } else {
+            line
+        };
+        pending.push_str(line);
+        if !line.ends_with('\n') {
+            pending.push('\n');
+        }
+        // Counted line by line: a `{` open for many lines stays linear.
+        depth += open_braces(line);
+        if depth > 0 {
             continue;
         }
+        depth = 0;
         let reply = session.handle(&pending);
         pending.clear();
-        print!("{}", reply.out);
-        eprint!("{}", reply.err);
         failed |= reply.failed;
+        if !say(&reply) {
+            return i32::from(failed);
+        }
         if reply.quit {
-            break;
+            return i32::from(failed);
         }
     }
     if !pending.trim().is_empty() {
         let reply = session.handle(&pending);
-        print!("{}", reply.out);
-        eprint!("{}", reply.err);
         failed |= reply.failed;
+        say(&reply);
     }
     i32::from(failed)
 }

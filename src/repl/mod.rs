@@ -406,6 +406,14 @@ impl Session {
             None => (cmd, ""),
         };
         match name {
+            "help" if !arg.is_empty() && !HELP_TOPICS.contains(&arg) => {
+                let hint = crate::lang::diag::did_you_mean(arg, HELP_TOPICS.iter().copied())
+                    .map_or(String::new(), |s| format!(" Did you mean `{s}`?"));
+                Reply::err(format!(
+                    "no help topic `{arg}`.{hint} Topics: {}\n",
+                    HELP_TOPICS.join(", ")
+                ))
+            }
             "help" => Reply::out(help(arg)),
             "quit" | "q" | "exit" => Reply {
                 quit: true,
@@ -427,7 +435,7 @@ impl Session {
             }
             "load" if !arg.is_empty() => {
                 let path = PathBuf::from(arg);
-                match std::fs::read_to_string(&path) {
+                match crate::files::read_source(&path) {
                     Ok(text) => {
                         let before = self.entries.len();
                         let r = self.add(text, Some(path), arg);
@@ -440,7 +448,7 @@ impl Session {
                             r
                         }
                     }
-                    Err(e) => Reply::err(format!("cannot read `{arg}`: {e}\n")),
+                    Err(e) => Reply::err(format!("{e}\n")),
                 }
             }
             "save" if !arg.is_empty() => match write_whole(Path::new(arg), &self.program_text()) {
@@ -574,6 +582,9 @@ impl Session {
         Reply::out(out)
     }
 }
+
+/// The topics of `:help`.
+const HELP_TOPICS: &[&str] = &["statements", "commands", "units", "reports", "helpers"];
 
 fn help(topic: &str) -> String {
     match topic {
