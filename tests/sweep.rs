@@ -98,8 +98,9 @@ fn regress_shards_merge_into_the_whole_sweep() {
         );
         String::from_utf8(out.stdout).unwrap()
     };
-    let table = run(&[], "all.csv");
-    assert_eq!(table.lines().count(), 2 + 13, "{table}");
+    // With --csv the rows go to the file only; stdout says where.
+    let said = run(&[], "all.csv");
+    assert_eq!(said.trim(), format!("wrote 13 rows to {}", dir.join("all.csv").display()));
     for k in 1..=3 {
         run(&["--shard", &format!("{k}/3")], &format!("s{k}.csv"));
     }
@@ -117,11 +118,15 @@ fn regress_shards_merge_into_the_whole_sweep() {
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(1));
-    for args in [
-        &["--shard", "4/3"][..],
-        &["--op", "Q"][..],
-        &["--op", "P:9"][..],
-        &["--step", "0"][..],
+    for (args, code) in [
+        (&["--shard", "4/3"][..], 2),
+        (&["--shard", "0/3"][..], 2),
+        (&["--shard", "x"][..], 2),
+        (&["--op", "Q"][..], 1),
+        (&["--op", "P:9"][..], 1),
+        (&["--op", "P:99999999999999999999"][..], 1),
+        (&["--step", "0"][..], 2),
+        (&["--step", "-1"][..], 2),
     ] {
         let out = Command::new(bin)
             .args(["sweep", "examples/estimator.relay", "--vary", "arc"])
@@ -134,7 +139,7 @@ fn regress_shards_merge_into_the_whole_sweep() {
             .current_dir(root)
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
         assert!(
             String::from_utf8_lossy(&out.stderr).starts_with("error: "),
             "{args:?}"

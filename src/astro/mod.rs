@@ -16,6 +16,15 @@ pub use lambert::{ArcDirection, Branch, LambertProblem, LambertSolution, solve_l
 /// A 3-vector of `f64` (positions in km, velocities in km/s).
 pub type Vec3 = nalgebra::Vector3<f64>;
 
+/// A time in seconds rounded to the millisecond, for messages (`57338.478`, `10`).
+pub fn ms(t_s: f64) -> f64 {
+    if t_s.abs() < 1e12 {
+        (t_s * 1e3).round() / 1e3
+    } else {
+        t_s
+    }
+}
+
 /// The thesis's gravitational parameter of the Earth, km^3/s^2.
 pub const MU_EARTH_THESIS_KM3_S2: f64 = 3.986e5;
 /// The WGS-84 gravitational parameter of the Earth, km^3/s^2.
@@ -27,7 +36,7 @@ pub const EARTH_RADIUS_KM: f64 = 6378.137;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AstroError {
     /// A time of flight that is zero, negative or not finite.
-    #[error("time of flight must be positive and finite, got {tof_s:.3} s")]
+    #[error("time of flight must be positive and finite, got {} s", ms(*.tof_s))]
     NonPositiveTof {
         /// The offending time of flight, s.
         tof_s: f64,
@@ -42,7 +51,7 @@ pub enum AstroError {
     AntiparallelWithoutPlane,
     /// No Lambert solution exists with the requested number of revolutions.
     #[error(
-        "no transfer with {revs} full revolutions fits in {tof_s:.3} s (minimum {min_tof_s:.3} s)"
+        "no transfer with {revs} full revolutions fits in {} s (minimum {} s)", ms(*.tof_s), ms(*.min_tof_s)
     )]
     NoSolutionForRevolutions {
         /// Requested full revolutions.

@@ -42,7 +42,7 @@ pub enum EngineError {
         station: String,
     },
     /// A time of flight that is not positive.
-    #[error("payload {payload}, operation {op}: time of flight must be positive, got {tof_s:.3} s")]
+    #[error("payload {payload}, operation {op}: time of flight must be positive, got {} s", crate::astro::ms(*.tof_s))]
     NonPositiveTof {
         /// Payload name.
         payload: String,
@@ -52,7 +52,7 @@ pub enum EngineError {
         tof_s: f64,
     },
     /// A wait that is negative.
-    #[error("payload {payload}, operation {op}: wait must not be negative, got {wait_s:.3} s")]
+    #[error("payload {payload}, operation {op}: wait must not be negative, got {} s", crate::astro::ms(*.wait_s))]
     NegativeWait {
         /// Payload name.
         payload: String,
@@ -72,7 +72,7 @@ pub enum EngineError {
         source: AstroError,
     },
     /// A Lambert solve or propagation failed during the mission.
-    #[error("payload {payload}, operation {op} at t = {time_s:.3} s: {source}")]
+    #[error("payload {payload}, operation {op} at t = {} s: {source}", crate::astro::ms(*.time_s))]
     Transfer {
         /// Payload name.
         payload: String,

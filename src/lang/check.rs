@@ -831,11 +831,14 @@ impl<'l> Checker<'l> {
             .with_label(fv.span, "imports the first definition")
             .with_help(format!("{help}, or import only one of these files"));
         }
-        let mut help = help.to_string();
-        if let Some(w) = where_first {
-            help = format!("the first definition is at {w}; {help}");
+        let p = err(src, "relay::duplicate", id.span, message, label);
+        match (first, where_first) {
+            (Some(f), _) if f.at.src.name() == src.name() => {
+                p.with_label(f.at.span, "first defined here").with_help(help)
+            }
+            (_, Some(w)) => p.with_help(format!("the first definition is at {w}; {help}")),
+            _ => p.with_help(help),
         }
-        err(src, "relay::duplicate", id.span, message, label).with_help(help)
     }
 
     /// Checks one statement and adds it to the program.

@@ -115,13 +115,13 @@ impl miette::Diagnostic for Problem {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        let all = std::iter::once((self.span, &self.label)).chain(self.extra.iter().map(|(s, l)| (*s, l)));
-        Some(Box::new(all.map(|(span, label)| {
-            LabeledSpan::new_with_span(
-                Some(label.clone()),
-                miette::SourceSpan::new(span.start.into(), span.len()),
-            )
-        })))
+        let at = |s: Span| miette::SourceSpan::new(s.start.into(), s.len());
+        let primary = LabeledSpan::new_primary_with_span(Some(self.label.clone()), at(self.span));
+        let extra = self
+            .extra
+            .iter()
+            .map(move |(s, l)| LabeledSpan::new_with_span(Some(l.clone()), at(*s)));
+        Some(Box::new(std::iter::once(primary).chain(extra)))
     }
 }
 
