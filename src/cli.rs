@@ -624,7 +624,19 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             Ok(files) => {
                 let list: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
                 return Outcome {
-                    stdout: format!("wrote {}\n", list.join(", ")),
+                    stdout: format!(
+                        "wrote {}\n{}",
+                        list.join(", "),
+                        if prog.scenario.stations.len() > crate::viz::plot::MAX_STATION_FIGURES {
+                            format!(
+                                "note: per-station figures for the first {} of {} stations; the trajectory and v_rel figures show them all\n",
+                                crate::viz::plot::MAX_STATION_FIGURES,
+                                prog.scenario.stations.len()
+                            )
+                        } else {
+                            String::new()
+                        }
+                    ),
                     stderr: render(&notes, o.color, o.width),
                     code: 0,
                 };
@@ -1038,19 +1050,26 @@ pub fn main_with(cli: Cli) -> i32 {
         Command::Import { stations, mission } => {
             let st = read(&stations);
             let mi = mission.as_deref().map(read).transpose();
+            let (sn, mn) = (
+                stations.display().to_string(),
+                mission.as_ref().map(|m| m.display().to_string()),
+            );
             match (st, mi) {
-                (Ok(st), Ok(mi)) => match crate::legacy::import(&st, mi.as_deref()) {
-                    Ok(script) => Outcome {
-                        stdout: script,
-                        stderr: String::new(),
-                        code: 0,
-                    },
-                    Err(e) => Outcome {
-                        stdout: String::new(),
-                        stderr: format!("error: {e}\n"),
-                        code: 1,
-                    },
-                },
+                (Ok(st), Ok(mi)) => {
+                    let mission_file = mn.as_deref().zip(mi.as_deref());
+                    match crate::legacy::import((&sn, &st), mission_file) {
+                        Ok(script) => Outcome {
+                            stdout: script,
+                            stderr: String::new(),
+                            code: 0,
+                        },
+                        Err(problems) => Outcome {
+                            stdout: String::new(),
+                            stderr: problems.iter().map(|p| format!("error: {p}\n")).collect(),
+                            code: 1,
+                        },
+                    }
+                }
                 (Err(e), _) | (_, Err(e)) => Outcome {
                     stdout: String::new(),
                     stderr: e,

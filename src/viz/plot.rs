@@ -358,6 +358,10 @@ pub fn sweep_svg(rows: &[crate::optimize::sweep::SweepRow], title: &str) -> Plot
     Ok(svg)
 }
 
+/// The most per-station figures `write_all` writes; a larger network gets those of its
+/// first stations (the trajectory and v_rel figures still show every station).
+pub const MAX_STATION_FIGURES: usize = 64;
+
 /// Writes every figure of a solved mission into `dir`; returns the files written.
 pub fn write_all(scn: &Scenario, sol: &Solution, dir: &Path) -> PlotResult<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
@@ -365,7 +369,7 @@ pub fn write_all(scn: &Scenario, sol: &Solution, dir: &Path) -> PlotResult<Vec<P
         ("trajectory.svg".to_string(), trajectory_svg(scn, sol)?),
         ("vrel.svg".to_string(), vrel_svg(scn, sol)?),
     ];
-    for s in 0..scn.stations.len() {
+    for s in 0..scn.stations.len().min(MAX_STATION_FIGURES) {
         files.push((
             format!("station_{}.svg", scn.stations[s].name),
             station_stairs_svg(scn, sol, s)?,
