@@ -169,6 +169,9 @@ pub struct Checker<'l> {
     payload_spans: HashMap<String, Origin>,
     /// Where every station, payload and `let` name was defined.
     defs: HashMap<String, DefSite>,
+    /// Station and payload indices by name (for payloads, before traffic is inserted).
+    station_ids: HashMap<String, usize>,
+    payload_ids: HashMap<String, usize>,
     /// The `use` statements being followed, outermost first.
     use_stack: Vec<Origin>,
     /// Modules already loaded (`std/NAME` or a canonical path): each is loaded once.
@@ -203,6 +206,8 @@ impl<'l> Checker<'l> {
             station_spans: HashMap::new(),
             payload_spans: HashMap::new(),
             defs: HashMap::new(),
+            station_ids: HashMap::new(),
+            payload_ids: HashMap::new(),
             use_stack: Vec::new(),
             loaded: std::collections::HashSet::new(),
             payload_at: Vec::new(),
@@ -493,12 +498,16 @@ impl<'l> Checker<'l> {
         what: &str,
         candidates: impl IntoIterator<Item = &'a str>,
     ) -> Problem {
-        let c: Vec<&str> = candidates.into_iter().collect();
-        let help = match did_you_mean(&id.name, c.iter().copied()) {
+        // A suggestion looks at most this many names, and a list shows at most 20: a
+        // huge script with many errors stays fast and its messages short.
+        const LOOK: usize = 5000;
+        let c: Vec<&str> = candidates.into_iter().take(LOOK + 1).collect();
+        let help = match did_you_mean(&id.name, c.iter().take(LOOK).copied()) {
             Some(s) => format!("did you mean `{s}`?"),
             None if c.is_empty() => {
                 format!("no {what} is defined yet: declare it before this line")
             }
+            None if c.len() > 20 => format!("defined: {}, ...", c[..20].join(", ")),
             None => format!("defined: {}", c.join(", ")),
         };
         err(
@@ -616,18 +625,20 @@ impl<'l> Checker<'l> {
 
     fn payload_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
         let payloads = &self.program.scenario.payloads;
-        payloads
-            .iter()
-            .position(|p| p.name == id.name)
-            .ok_or_else(|| {
+        let found = match self.payload_ids.get(&id.name) {
+            Some(&k) if payloads.get(k).is_some_and(|p| p.name == id.name) => Some(k),
+            // Traffic inserts payloads, so the index may be stale: search.
+            _ => payloads.iter().position(|p| p.name == id.name),
+        };
+        found.ok_or_else(|| {
                 self.unknown(src, id, "payload", payloads.iter().map(|p| p.name.as_str()))
             })
     }
 
     fn station_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
-        self.program
-            .scenario
-            .station_index(&id.name)
+        self.station_ids
+            .get(&id.name)
+            .copied()
             .ok_or_else(|| {
                 self.unknown(
                     src,
@@ -1283,6 +1294,8 @@ impl<'l> Checker<'l> {
         if !self.register_name(src, id, true) {
             return;
         }
+        self.station_ids
+            .insert(id.name.clone(), self.program.scenario.stations.len());
         self.program.scenario.stations.push(StationSpec {
             name: id.name.clone(),
             mass_kg,
@@ -1488,6 +1501,8 @@ impl<'l> Checker<'l> {
         if !self.register_name(src, id, false) {
             return;
         }
+        self.payload_ids
+            .insert(id.name.clone(), self.program.scenario.payloads.len());
         self.program.scenario.payloads.push(PayloadSpec {
             name: id.name.clone(),
             mass_kg,
