@@ -20,11 +20,13 @@ pub struct Span {
 }
 
 impl Span {
+    /// The span of a pair, without the blank space and comments that pest's implicit
+    /// whitespace leaves at the end of a rule that ends in a repetition.
     fn of(p: &Pair<'_, Rule>, offset: usize) -> Self {
         let s = p.as_span();
         Span {
             start: s.start() + offset,
-            end: s.end() + offset,
+            end: s.start() + trimmed_len(p.as_str()) + offset,
         }
     }
 
@@ -200,6 +202,27 @@ pub struct Statement {
     pub stmt: Stmt,
     /// Where.
     pub span: Span,
+}
+
+/// The length of `text` without trailing blank space and trailing `#` comments.
+fn trimmed_len(text: &str) -> usize {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        let mut in_str = false;
+        let hash = t[line_start..].char_indices().find_map(|(i, c)| match c {
+            '"' => {
+                in_str = !in_str;
+                None
+            }
+            '#' if !in_str => Some(i),
+            _ => None,
+        });
+        match hash {
+            Some(i) if line_start + i > 0 => t = t[..line_start + i].trim_end(),
+            _ => return t.len(),
+        }
+    }
 }
 
 /// A syntax error.
