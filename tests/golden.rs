@@ -183,10 +183,7 @@ fn regress_command_line_usage() {
 #[test]
 fn regress_import_legacy_files() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let legacy = root.join("../shared/legacy");
-    if !legacy.exists() {
-        return;
-    }
+    let legacy = root.join("tests/legacy");
     let (script, stderr, code) = run(
         &legacy,
         &[
