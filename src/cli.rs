@@ -215,7 +215,11 @@ fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         if station_warned[ev.station] {
             continue;
         }
-        let what = if ev.kind == EventKind::Ejection { "throw" } else { "catch" };
+        let what = if ev.kind == EventKind::Ejection {
+            "throw"
+        } else {
+            "catch"
+        };
         let p = if !(after.e < 1.0) {
             Problem::warning(
                 "relay::station_escape",
@@ -728,7 +732,12 @@ const SWEEP_CHUNK: usize = 4096;
 const SWEEP_SVG_MAX_ROWS: usize = 100_000;
 
 /// Runs a sweep, streaming its rows to `stdout` (or to `--csv`, then only a summary).
-fn run_sweep(a: &SweepArgs<'_>, stdout: &mut dyn std::io::Write, color: bool, width: usize) -> Outcome {
+fn run_sweep(
+    a: &SweepArgs<'_>,
+    stdout: &mut dyn std::io::Write,
+    color: bool,
+    width: usize,
+) -> Outcome {
     let err = |m: String| Outcome {
         stdout: String::new(),
         stderr: format!("error: {m}\n"),

@@ -300,7 +300,8 @@ pub fn scratch_for(path: &Path) -> PathBuf {
             let t = temp_path(&target);
             t.with_file_name(format!(
                 "{}-made",
-                t.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+                t.file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
             ))
         }
         _ => std::env::temp_dir().join(format!("relay-{}-made", std::process::id())),

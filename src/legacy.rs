@@ -87,7 +87,11 @@ impl<'a> Reader<'a> {
     fn num(&mut self, k: usize, what: &str, range: &str, ok: impl Fn(f64) -> bool) -> Option<f64> {
         let (v, line) = self.raw(k, what)?;
         if !ok(v) {
-            let shown = if v.is_nan() { "NaN".to_string() } else { v.to_string() };
+            let shown = if v.is_nan() {
+                "NaN".to_string()
+            } else {
+                v.to_string()
+            };
             self.problem(line, format!("`{what}` is {shown}: it must be {range}"));
             return None;
         }
@@ -97,7 +101,9 @@ impl<'a> Reader<'a> {
     /// An angle in degrees: finite, or NaN where `optional`.
     fn angle(&mut self, k: usize, what: &str, optional: bool) -> Option<f64> {
         if optional {
-            self.num(k, what, "an angle in degrees or NaN", |v| v.is_nan() || v.is_finite())
+            self.num(k, what, "an angle in degrees or NaN", |v| {
+                v.is_nan() || v.is_finite()
+            })
         } else {
             self.num(k, what, "an angle in degrees", f64::is_finite)
         }
@@ -106,8 +112,10 @@ impl<'a> Reader<'a> {
     /// A whole number in `lo..=hi`.
     fn count(&mut self, k: usize, what: &str, lo: usize, hi: usize) -> Option<usize> {
         let range = format!("a whole number from {lo} to {hi}");
-        self.num(k, what, &range, |v| v.fract() == 0.0 && v >= lo as f64 && v <= hi as f64)
-            .map(|v| v as usize)
+        self.num(k, what, &range, |v| {
+            v.fract() == 0.0 && v >= lo as f64 && v <= hi as f64
+        })
+        .map(|v| v as usize)
     }
 }
 
@@ -137,12 +145,19 @@ fn read_stations(r: &mut Reader<'_>) -> Vec<LegacyStation> {
         let b = 1 + 9 * s;
         if b >= r.pairs.len() {
             let line = r.end_line;
-            r.problem(line, format!("the file declares {n} stations but describes {s}"));
+            r.problem(
+                line,
+                format!("the file declares {n} stations but describes {s}"),
+            );
             break;
         }
         let line = r.pairs[b].line;
-        let mass = r.num(b, "mass of the station", "a positive mass in kg", |v| v > 0.0);
-        let kind = r.num(b + 1, "orbit type", "0 (elliptic) or 1 (circular)", |v| v == 0.0 || v == 1.0);
+        let mass = r.num(b, "mass of the station", "a positive mass in kg", |v| {
+            v > 0.0
+        });
+        let kind = r.num(b + 1, "orbit type", "0 (elliptic) or 1 (circular)", |v| {
+            v == 0.0 || v == 1.0
+        });
         let circular = kind == Some(1.0);
         let u = r.angle(b + 2, "argument of latitude", !circular);
         let argp = r.angle(b + 3, "argument of periapsis", circular);
@@ -153,15 +168,33 @@ fn read_stations(r: &mut Reader<'_>) -> Vec<LegacyStation> {
         let a = r.num(b + 7, "semi-major axis", &range, |v| {
             (EARTH_RADIUS_KM..=MAX_A_KM).contains(&v)
         });
-        let e = r.num(b + 8, "eccentricity", "in [0, 1) for a station", |v| (0.0..1.0).contains(&v));
+        let e = r.num(b + 8, "eccentricity", "in [0, 1) for a station", |v| {
+            (0.0..1.0).contains(&v)
+        });
         if let (Some(a), Some(e)) = (a, e)
             && a * (1.0 - e) < EARTH_RADIUS_KM
         {
             let l = r.pairs[b + 8].line;
-            r.problem(l, format!("station {}: its periapsis a (1 - e) = {:.1} km is inside the Earth", s + 1, a * (1.0 - e)));
+            r.problem(
+                l,
+                format!(
+                    "station {}: its periapsis a (1 - e) = {:.1} km is inside the Earth",
+                    s + 1,
+                    a * (1.0 - e)
+                ),
+            );
         }
-        if let (Some(mass_kg), Some(_), Some(u_deg), Some(argp_deg), Some(nu_deg), Some(i_deg), Some(raan_deg), Some(a_km), Some(e)) =
-            (mass, kind, u, argp, nu, i, raan, a, e)
+        if let (
+            Some(mass_kg),
+            Some(_),
+            Some(u_deg),
+            Some(argp_deg),
+            Some(nu_deg),
+            Some(i_deg),
+            Some(raan_deg),
+            Some(a_km),
+            Some(e),
+        ) = (mass, kind, u, argp, nu, i, raan, a, e)
         {
             out.push(LegacyStation {
                 mass_kg,
@@ -190,9 +223,15 @@ struct LegacyPayload {
 fn read_mission(r: &mut Reader<'_>, n_stations: usize) -> Vec<LegacyPayload> {
     let first = r.pairs.first().map(|x| x.label.clone()).unwrap_or_default();
     let station = |r: &mut Reader<'_>, k: usize, what: &str| r.count(k, what, 1, n_stations.max(1));
-    let wait = |r: &mut Reader<'_>, k: usize| r.num(k, "waiting time", "a time in s, 0 or more", |v| v >= 0.0);
-    let tof = |r: &mut Reader<'_>, k: usize| r.num(k, "time of flight", "a positive time in s", |v| v > 0.0);
-    let mass = |r: &mut Reader<'_>, k: usize, what: &str| r.num(k, what, "a positive mass in kg", |v| v > 0.0);
+    let wait = |r: &mut Reader<'_>, k: usize| {
+        r.num(k, "waiting time", "a time in s, 0 or more", |v| v >= 0.0)
+    };
+    let tof = |r: &mut Reader<'_>, k: usize| {
+        r.num(k, "time of flight", "a positive time in s", |v| v > 0.0)
+    };
+    let mass = |r: &mut Reader<'_>, k: usize, what: &str| {
+        r.num(k, what, "a positive mass in kg", |v| v > 0.0)
+    };
     if first.contains("number of payloads") {
         let Some(n) = r.count(0, "number of payloads", 0, MAX_IMPORTED) else {
             return vec![];
@@ -202,7 +241,10 @@ fn read_mission(r: &mut Reader<'_>, n_stations: usize) -> Vec<LegacyPayload> {
         for _ in 0..n {
             if k >= r.pairs.len() {
                 let line = r.end_line;
-                r.problem(line, format!("the file declares {n} payloads but describes {}", out.len()));
+                r.problem(
+                    line,
+                    format!("the file declares {n} payloads but describes {}", out.len()),
+                );
                 break;
             }
             let mass_kg = mass(r, k, "mass of the payload");

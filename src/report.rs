@@ -324,20 +324,20 @@ pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
 }
 
 const SWEEP_HEADER: &[&str] = &[
-            "fraction",
-            "wait [s]",
-            "tof [s]",
-            "arc [deg]",
-            "origin da [km]",
-            "da/a [%]",
-            "de",
-            "target da [km]",
-            "da/a [%]",
-            "de",
-            "eject dv [km/s]",
-            "catch v_rel [km/s]",
-            "status",
-        ];
+    "fraction",
+    "wait [s]",
+    "tof [s]",
+    "arc [deg]",
+    "origin da [km]",
+    "da/a [%]",
+    "de",
+    "target da [km]",
+    "da/a [%]",
+    "de",
+    "eject dv [km/s]",
+    "catch v_rel [km/s]",
+    "status",
+];
 
 /// Prints a sweep chunk by chunk: the first chunk sets the column widths and the header.
 #[derive(Debug, Default)]
@@ -370,8 +370,7 @@ fn sweep_cells(rows: &[crate::optimize::sweep::SweepRow]) -> Vec<Vec<String>> {
             "-".into()
         }
     };
-    rows
-        .iter()
+    rows.iter()
         .map(|r| {
             vec![
                 f(r.value, 3),

@@ -124,7 +124,10 @@ fn hostile_outputs_write_through_symlinks_and_into_devices() {
         let fifo = fifo.clone();
         std::thread::spawn(move || {
             let mut s = String::new();
-            std::fs::File::open(fifo).unwrap().read_to_string(&mut s).unwrap();
+            std::fs::File::open(fifo)
+                .unwrap()
+                .read_to_string(&mut s)
+                .unwrap();
             s
         })
     };
@@ -141,8 +144,12 @@ fn hostile_outputs_write_through_symlinks_and_into_devices() {
     for args in [
         vec!["run", "x.relay", "--out", "folder"],
         vec!["run", "x.relay", "--rrd", "folder"],
-        vec!["sweep", "x.relay", "--op", "A", "--vary", "tof", "--csv", "folder"],
-        vec!["sweep", "x.relay", "--op", "A", "--vary", "tof", "--svg", "folder"],
+        vec![
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--csv", "folder",
+        ],
+        vec![
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--svg", "folder",
+        ],
     ] {
         let r = relay_in(&d, &args, None);
         assert_eq!(r.code, 1, "{args:?}");
@@ -152,7 +159,7 @@ fn hostile_outputs_write_through_symlinks_and_into_devices() {
     let r = relay_in(&d, &["plot", "x.relay", "--out", "target.txt"], None);
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("not a folder"), "{}", r.stderr);
-    assert_eq!(std::fs::read_to_string(d.join("target.txt")).unwrap().len() > 10, true);
+    assert!(std::fs::read_to_string(d.join("target.txt")).unwrap().len() > 10);
 }
 
 #[test]
@@ -163,25 +170,54 @@ fn hostile_sweep_merge_and_save_write_through_symlinks() {
     std::os::unix::fs::symlink("real.csv", d.join("out.csv")).unwrap();
     let r = relay_in(
         &d,
-        &["sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.25", "--csv", "out.csv"],
+        &[
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.25", "--csv", "out.csv",
+        ],
         None,
     );
     assert!(r.ok(), "{}", r.stderr);
-    assert!(std::fs::symlink_metadata(d.join("out.csv")).unwrap().file_type().is_symlink());
-    assert!(std::fs::read_to_string(d.join("real.csv")).unwrap().contains("index,value"));
+    assert!(
+        std::fs::symlink_metadata(d.join("out.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(d.join("real.csv"))
+            .unwrap()
+            .contains("index,value")
+    );
     write(&d, "merged_real.csv", "");
     std::os::unix::fs::symlink("merged_real.csv", d.join("merged.csv")).unwrap();
     let r = relay_in(&d, &["merge", "out.csv", "--out", "merged.csv"], None);
     assert!(r.ok(), "{}", r.stderr);
-    assert!(std::fs::symlink_metadata(d.join("merged.csv")).unwrap().file_type().is_symlink());
-    assert!(std::fs::read_to_string(d.join("merged_real.csv")).unwrap().contains("index,value"));
+    assert!(
+        std::fs::symlink_metadata(d.join("merged.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(d.join("merged_real.csv"))
+            .unwrap()
+            .contains("index,value")
+    );
     // The REPL's :save.
     write(&d, "saved_real.relay", "");
     std::os::unix::fs::symlink("saved_real.relay", d.join("saved.relay")).unwrap();
     let r = relay_in(&d, &[], Some(b"let r = 8946.5 km\n:save saved.relay\n"));
     assert!(r.ok(), "{}", r.stderr);
-    assert!(std::fs::symlink_metadata(d.join("saved.relay")).unwrap().file_type().is_symlink());
-    assert!(std::fs::read_to_string(d.join("saved_real.relay")).unwrap().contains("let r"));
+    assert!(
+        std::fs::symlink_metadata(d.join("saved.relay"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(d.join("saved_real.relay"))
+            .unwrap()
+            .contains("let r")
+    );
 }
 
 // 2. An output path that is an input of the run is refused before any work.
@@ -189,7 +225,11 @@ fn hostile_sweep_merge_and_save_write_through_symlinks() {
 #[test]
 fn hostile_an_input_is_never_an_output() {
     let d = scratch("inputs");
-    write(&d, "net.relay", "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\n");
+    write(
+        &d,
+        "net.relay",
+        "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\n",
+    );
     let script = "# my comments\nuse \"net.relay\"\nstation S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\neject A to S2 hohmann\nsimulate\n";
     write(&d, "x.relay", script);
     std::os::unix::fs::symlink("x.relay", d.join("alias.relay")).unwrap();
@@ -200,18 +240,35 @@ fn hostile_an_input_is_never_an_output() {
         vec!["run", "x.relay", "--out", "net.relay"],
         vec!["run", "x.relay", "--rrd", "x.relay"],
         vec!["run", "x.relay", "--rrd", "net.relay"],
-        vec!["sweep", "x.relay", "--op", "A", "--vary", "tof", "--csv", "x.relay"],
-        vec!["sweep", "x.relay", "--op", "A", "--vary", "tof", "--svg", "net.relay"],
+        vec![
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--csv", "x.relay",
+        ],
+        vec![
+            "sweep",
+            "x.relay",
+            "--op",
+            "A",
+            "--vary",
+            "tof",
+            "--svg",
+            "net.relay",
+        ],
     ] {
         let r = relay_in(&d, &args, None);
         assert_eq!(r.code, 1, "{args:?}");
-        assert!(r.stderr.contains("input of this run"), "{args:?}: {}", r.stderr);
+        assert!(
+            r.stderr.contains("input of this run"),
+            "{args:?}: {}",
+            r.stderr
+        );
     }
     assert_eq!(std::fs::read_to_string(d.join("x.relay")).unwrap(), script);
     // merge refuses to write over a shard.
     relay_in(
         &d,
-        &["sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.5", "--csv", "a.csv"],
+        &[
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.5", "--csv", "a.csv",
+        ],
         None,
     );
     let shard = std::fs::read_to_string(d.join("a.csv")).unwrap();
@@ -221,7 +278,11 @@ fn hostile_an_input_is_never_an_output() {
     // An unwritable output is found before a long optimization, not after.
     let opt = format!("{script}optimize energy {{ evaluations: 100000 }}\n");
     write(&d, "opt.relay", &opt);
-    let r = relay_in(&d, &["run", "opt.relay", "--out", "no/such/folder/o.relay"], None);
+    let r = relay_in(
+        &d,
+        &["run", "opt.relay", "--out", "no/such/folder/o.relay"],
+        None,
+    );
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("does not exist"), "{}", r.stderr);
 }
@@ -241,16 +302,24 @@ fn closed_pipe(dir: &Path, args: &[&str]) {
     let _ = out.read(&mut first);
     drop(out);
     let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
     let status = child.wait().unwrap();
     assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert!(matches!(status.code(), Some(0 | 1)), "{args:?}: {status:?} {err}");
+    assert!(
+        matches!(status.code(), Some(0 | 1)),
+        "{args:?}: {status:?} {err}"
+    );
 }
 
 #[test]
 fn hostile_closed_pipes_end_quietly() {
     let d = scratch("pipes");
-    let mut big = String::from(BASE.replace("simulate\nreport costs\n", ""));
+    let mut big = BASE.replace("simulate\nreport costs\n", "");
     for k in 0..2000 {
         let to = if k % 2 == 0 { "S1" } else { "S2" };
         big.push_str(&format!("eject A to {to} hohmann\n"));
@@ -260,7 +329,12 @@ fn hostile_closed_pipes_end_quietly() {
     write(&d, "x.relay", BASE);
     closed_pipe(&d, &["run", "big.relay"]);
     closed_pipe(&d, &["run", "big.relay", "--json"]);
-    closed_pipe(&d, &["sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.0005"]);
+    closed_pipe(
+        &d,
+        &[
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.0005",
+        ],
+    );
 }
 
 // 4. No stack overflow anywhere.
@@ -272,7 +346,11 @@ fn hostile_deep_and_long_inputs_are_bounded() {
     write(&d, "deep.relay", &deep);
     let r = relay_in(&d, &["check", "deep.relay"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("nested more than 32 deep"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("nested more than 32 deep"),
+        "{}",
+        r.stderr
+    );
     let flat = format!("let x = {}\n", vec!["1 km"; 20_000].join(" + "));
     write(&d, "flat.relay", &flat);
     let r = relay_in(&d, &["check", "flat.relay"], None);
@@ -339,7 +417,11 @@ fn hostile_reading_is_bounded() {
     write(&d, "bom.relay", &bom);
     assert!(relay_in(&d, &["check", "bom.relay"], None).ok());
     // Invalid UTF-8 names its line.
-    std::fs::write(d.join("latin1.relay"), b"let a = 1 km\nlet b = 2 km\nlet c\xe9 = 3 km\n").unwrap();
+    std::fs::write(
+        d.join("latin1.relay"),
+        b"let a = 1 km\nlet b = 2 km\nlet c\xe9 = 3 km\n",
+    )
+    .unwrap();
     let r = relay_in(&d, &["check", "latin1.relay"], None);
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("line 3"), "{}", r.stderr);
@@ -356,7 +438,11 @@ fn hostile_output_stays_small_at_scale() {
     let r = relay_in(&d, &["check", "errs.relay"], None);
     assert_eq!(r.code, 1);
     assert!(r.stderr.len() < 100_000, "{} bytes", r.stderr.len());
-    assert!(r.stderr.contains("39950 more errors not shown"), "{}", &r.stderr[r.stderr.len() - 300..]);
+    assert!(
+        r.stderr.contains("39950 more errors not shown"),
+        "{}",
+        &r.stderr[r.stderr.len() - 300..]
+    );
     // --json lists them all.
     let r = relay_in(&d, &["run", "errs.relay", "--json"], None);
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
@@ -379,7 +465,9 @@ fn hostile_output_stays_small_at_scale() {
     write(&d, "x.relay", BASE);
     let r = relay_in(
         &d,
-        &["sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.01", "--csv", "s.csv"],
+        &[
+            "sweep", "x.relay", "--op", "A", "--vary", "tof", "--step", "0.01", "--csv", "s.csv",
+        ],
         None,
     );
     assert!(r.ok(), "{}", r.stderr);
@@ -390,7 +478,11 @@ fn hostile_output_stays_small_at_scale() {
     let r = relay_in(&d, &["plot", "net.relay", "--out", "figs"], None);
     assert!(r.ok(), "{}", r.stderr);
     assert_eq!(std::fs::read_dir(d.join("figs")).unwrap().count(), 64 + 2);
-    assert!(r.stdout.contains("first 64 of 100 stations"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("first 64 of 100 stations"),
+        "{}",
+        r.stdout
+    );
 }
 
 // 7. Piped REPL and invalid UTF-8.
@@ -398,7 +490,11 @@ fn hostile_output_stays_small_at_scale() {
 #[test]
 fn hostile_piped_repl_reports_invalid_utf8() {
     let d = scratch("repl_utf8");
-    let r = relay_in(&d, &[], Some(b"let a = 1 km\nlet b = 2 km\nlet c\xe9 = 3 km\nlet d = 4 km\n"));
+    let r = relay_in(
+        &d,
+        &[],
+        Some(b"let a = 1 km\nlet b = 2 km\nlet c\xe9 = 3 km\nlet d = 4 km\n"),
+    );
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("line 3"), "{}", r.stderr);
     // A `{` open for 100,000 lines is read in one pass.
@@ -412,7 +508,11 @@ fn hostile_piped_repl_reports_invalid_utf8() {
     assert!(r.stdout.contains("station S1"), "{}", r.stdout);
     let r = relay_in(&d, &[], Some(b":help nonsense\n"));
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("no help topic `nonsense`"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("no help topic `nonsense`"),
+        "{}",
+        r.stderr
+    );
 }
 
 // 8. A module used twice is loaded once.
@@ -421,8 +521,16 @@ fn hostile_piped_repl_reports_invalid_utf8() {
 fn hostile_diamond_imports_load_once() {
     let d = scratch("diamond");
     write(&d, "a.relay", "use std/earth\nlet ra = 8946.5 km\n");
-    write(&d, "b.relay", "use std/earth\nuse \"a.relay\"\nlet rb = 12239 km\n");
-    write(&d, "main.relay", "use \"a.relay\"\nuse \"b.relay\"\nstation S1 { a: ra, mass: 1 t }\nstation S2 { a: rb, mass: 1 t }\n");
+    write(
+        &d,
+        "b.relay",
+        "use std/earth\nuse \"a.relay\"\nlet rb = 12239 km\n",
+    );
+    write(
+        &d,
+        "main.relay",
+        "use \"a.relay\"\nuse \"b.relay\"\nstation S1 { a: ra, mass: 1 t }\nstation S2 { a: rb, mass: 1 t }\n",
+    );
     let r = relay_in(&d, &["check", "main.relay"], None);
     assert!(r.ok(), "{}", r.stderr);
     // A real redefinition through two imports points at both `use` lines.
@@ -433,7 +541,11 @@ fn hostile_diamond_imports_load_once() {
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("two imports define it"), "{}", r.stderr);
     assert!(r.stderr.contains("two.relay:2:1"), "{}", r.stderr);
-    assert!(r.stderr.contains("imports the first definition"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("imports the first definition"),
+        "{}",
+        r.stderr
+    );
 }
 
 // 9. merge validates what it joins.
@@ -443,7 +555,9 @@ fn hostile_merge_checks_headers_identity_and_completeness() {
     let d = scratch("merge");
     write(&d, "x.relay", BASE);
     let sweep = |extra: &[&str], csv: &str| {
-        let mut a = vec!["sweep", "x.relay", "--op", "A", "--step", "0.1", "--csv", csv];
+        let mut a = vec![
+            "sweep", "x.relay", "--op", "A", "--step", "0.1", "--csv", csv,
+        ];
         a.extend_from_slice(extra);
         let r = relay_in(&d, &a, None);
         assert!(r.ok(), "{}", r.stderr);
@@ -459,11 +573,22 @@ fn hostile_merge_checks_headers_identity_and_completeness() {
     // A missing shard.
     let r = relay_in(&d, &["merge", "t1.csv"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("incomplete") && r.stderr.contains("2/2"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("incomplete") && r.stderr.contains("2/2"),
+        "{}",
+        r.stderr
+    );
     // A truncated row.
     let text = std::fs::read_to_string(d.join("t2.csv")).unwrap();
     let cut = text.lines().take(3).collect::<Vec<_>>().join("\n");
-    let cut = format!("{}\n", &cut[..cut.len() - 40].split(',').take(3).collect::<Vec<_>>().join(","));
+    let cut = format!(
+        "{}\n",
+        &cut[..cut.len() - 40]
+            .split(',')
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(",")
+    );
     let lines: Vec<&str> = text.lines().collect();
     write(&d, "cut.csv", &format!("{}\n{}\n{cut}", lines[0], lines[1]));
     let r = relay_in(&d, &["merge", "t1.csv", "cut.csv"], None);
@@ -502,20 +627,40 @@ fn hostile_import_validates_with_lines() {
     let bad = replace_nth(&replace_nth(&stations, "8946.5", "NaN", 0), "1000", "-5", 1);
     write(&d, "st.txt", &bad);
     write(&d, "good_st.txt", &stations);
-    write(&d, "mi.txt", &replace_nth(&replace_nth(&mission, "1", "-3", 0), "2", "1.5", 0));
+    write(
+        &d,
+        "mi.txt",
+        &replace_nth(&replace_nth(&mission, "1", "-3", 0), "2", "1.5", 0),
+    );
     write(&d, "mi2.txt", &replace_nth(&mission, "2", "1.5", 0));
     let r = relay_in(&d, &["import", "st.txt"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("st.txt:") && r.stderr.contains("NaN"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("st.txt:") && r.stderr.contains("NaN"),
+        "{}",
+        r.stderr
+    );
     assert!(r.stderr.contains("is -5"), "{}", r.stderr);
     assert!(r.stdout.is_empty());
     let r = relay_in(&d, &["import", "good_st.txt", "mi.txt"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("mi.txt:3") && r.stderr.contains("is -3"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("mi.txt:3") && r.stderr.contains("is -3"),
+        "{}",
+        r.stderr
+    );
     let r = relay_in(&d, &["import", "good_st.txt", "mi2.txt"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("mi2.txt:") && r.stderr.contains("1.5"), "{}", r.stderr);
-    assert!(!r.stderr.contains("good_st.txt"), "blames the wrong file: {}", r.stderr);
+    assert!(
+        r.stderr.contains("mi2.txt:") && r.stderr.contains("1.5"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        !r.stderr.contains("good_st.txt"),
+        "blames the wrong file: {}",
+        r.stderr
+    );
 }
 
 // 11. Physically invalid results are never silent.
@@ -532,7 +677,11 @@ fn hostile_invalid_physics_is_reported() {
         "low.relay",
         "station S1 { a: 6700 km, u: 0 deg, mass: 100 kg }\nstation S2 { a: 40000 km, u: 180 deg, mass: 1000 kg }\npayload A { mass: 20 kg, at: S1 }\neject A to S2 after 0 s tof 30000 s\nsimulate\n",
     );
-    assert!(r.stderr.contains("relay::station_below_surface"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("relay::station_below_surface"),
+        "{}",
+        r.stderr
+    );
     let r = check(
         "escape.relay",
         "station S1 { a: 7000 km, u: 0 deg, mass: 100 kg }\nstation S2 { a: 7100 km, u: 90 deg, mass: 1000 kg }\npayload A { mass: 99 kg, at: S1 }\neject A to S2 after 0 s tof 600 s\nsimulate\n",
@@ -560,23 +709,59 @@ fn hostile_limits_are_named() {
     let d = scratch("limits");
     write(&d, "x.relay", BASE);
     for (text, what) in [
-        ("network V { spacing: dv, first: 7000 km, dv: 0.1 km/s, count: 2000000, u: 0 deg, mass: 1 t }\n", "count"),
+        (
+            "network V { spacing: dv, first: 7000 km, dv: 0.1 km/s, count: 2000000, u: 0 deg, mass: 1 t }\n",
+            "count",
+        ),
         ("set max_iterations 1e7\n", "max_iterations"),
-        (&format!("{BASE}optimize energy {{ evaluations: 1e9 }}\n"), "evaluations"),
+        (
+            &format!("{BASE}optimize energy {{ evaluations: 1e9 }}\n"),
+            "evaluations",
+        ),
     ] {
         write(&d, "l.relay", text);
         let r = relay_in(&d, &["check", "l.relay"], None);
         assert_eq!(r.code, 1, "{text}");
-        assert!(r.stderr.contains(&format!("{what} is")) && r.stderr.contains("limit of 1000000"), "{}", r.stderr);
+        assert!(
+            r.stderr.contains(&format!("{what} is")) && r.stderr.contains("limit of 1000000"),
+            "{}",
+            r.stderr
+        );
     }
     // A seed may be large.
-    write(&d, "seed.relay", &format!("{BASE}optimize energy {{ seed: 123456789012, evaluations: 10 }}\n"));
+    write(
+        &d,
+        "seed.relay",
+        &format!("{BASE}optimize energy {{ seed: 123456789012, evaluations: 10 }}\n"),
+    );
     assert!(relay_in(&d, &["check", "seed.relay"], None).ok());
-    let r = relay_in(&d, &["sweep", "x.relay", "--vary", "tof", "--op", "A:99999999999999999999"], None);
+    let r = relay_in(
+        &d,
+        &[
+            "sweep",
+            "x.relay",
+            "--vary",
+            "tof",
+            "--op",
+            "A:99999999999999999999",
+        ],
+        None,
+    );
     assert_eq!(r.code, 1);
     assert!(!r.stderr.contains("counts from 1"), "{}", r.stderr);
-    for bad in [["--step", "0"], ["--step", "nan"], ["--shard", "3/2"], ["--shard", "a/b"]] {
-        let r = relay_in(&d, &["sweep", "x.relay", "--vary", "tof", "--op", "A", bad[0], bad[1]], None);
+    for bad in [
+        ["--step", "0"],
+        ["--step", "nan"],
+        ["--shard", "3/2"],
+        ["--shard", "a/b"],
+    ] {
+        let r = relay_in(
+            &d,
+            &[
+                "sweep", "x.relay", "--vary", "tof", "--op", "A", bad[0], bad[1],
+            ],
+            None,
+        );
         assert_eq!(r.code, 2, "{bad:?}: usage errors exit 2");
     }
 }
@@ -591,9 +776,17 @@ fn hostile_syntax_errors_point_at_the_fault() {
         relay_in(&d, &["check", "s.relay"], None)
     };
     let r = check("let x 1 km\n");
-    assert!(r.stderr.contains("s.relay:1:7") && r.stderr.contains("expected `=`"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("s.relay:1:7") && r.stderr.contains("expected `=`"),
+        "{}",
+        r.stderr
+    );
     let r = check("let café = 1 km\n");
-    assert!(r.stderr.contains("s.relay:1:8") && r.stderr.contains("ASCII"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("s.relay:1:8") && r.stderr.contains("ASCII"),
+        "{}",
+        r.stderr
+    );
     let r = check("limit vrel 0.7 km / s\n");
     assert!(r.stderr.contains("`0.7 km/s`"), "{}", r.stderr);
     let r = check("let s = 2 s\nlimit vrel 0.7 km / s\n");
@@ -602,8 +795,15 @@ fn hostile_syntax_errors_point_at_the_fault() {
     let r = check("station S1 { a: 8946.5 kms, mass: 1 t }\n");
     assert!(r.stderr.contains("did you mean `km`?"), "{}", r.stderr);
     assert!(!r.stderr.contains("km/s"), "{}", r.stderr);
-    let r = check(&format!("{}eject A to S2 after 20268 s vrel 0.52 km/s\n", BASE.replace("eject A to S2 hohmann\n", "")));
-    assert!(r.stderr.contains("unexpected `vrel`") && !r.stderr.contains("kw_"), "{}", r.stderr);
+    let r = check(&format!(
+        "{}eject A to S2 after 20268 s vrel 0.52 km/s\n",
+        BASE.replace("eject A to S2 hohmann\n", "")
+    ));
+    assert!(
+        r.stderr.contains("unexpected `vrel`") && !r.stderr.contains("kw_"),
+        "{}",
+        r.stderr
+    );
 }
 
 // 14. Traffic plans that make no sense are reported.
@@ -616,18 +816,36 @@ fn hostile_traffic_mistakes_are_reported() {
         write(&d, "t.relay", &format!("{net}{line}\n"));
         relay_in(&d, &["check", "t.relay"], None)
     };
-    let r = check("traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: V1, to: V4, via: [V2, V2] }");
+    let r = check(
+        "traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: V1, to: V4, via: [V2, V2] }",
+    );
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("lists V2 twice"), "{}", r.stderr);
     let r = check("traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: V4, to: V1 }");
-    assert!(r.stderr.contains("the `raise` payloads descend"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("the `raise` payloads descend"),
+        "{}",
+        r.stderr
+    );
     let r = check("traffic staggered { raise: 1, descend: 1, mass: 2000 kg, from: V1, to: V4 }");
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("not lighter than station"), "{}", r.stderr);
-    write(&d, "p.relay", "station S1 { a: 8946.5 km, mass: 10 kg }\npayload A { mass: 20 kg, at: S1 }\n");
+    assert!(
+        r.stderr.contains("not lighter than station"),
+        "{}",
+        r.stderr
+    );
+    write(
+        &d,
+        "p.relay",
+        "station S1 { a: 8946.5 km, mass: 10 kg }\npayload A { mass: 20 kg, at: S1 }\n",
+    );
     let r = relay_in(&d, &["check", "p.relay"], None);
     assert_eq!(r.code, 1);
-    assert!(r.stderr.contains("not lighter than its station"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("not lighter than its station"),
+        "{}",
+        r.stderr
+    );
 }
 
 // 15. Smaller things.
@@ -643,13 +861,21 @@ fn hostile_json_and_environment() {
     assert_eq!(j["diagnostics"][0]["code"], "relay::range");
     assert_eq!(j["diagnostics"][0]["line"], 1);
     // Warnings are in the JSON of a solved mission.
-    write(&d, "warn.relay", &BASE.replace("simulate", "limit vrel 0.1 km/s\nsimulate"));
+    write(
+        &d,
+        "warn.relay",
+        &BASE.replace("simulate", "limit vrel 0.1 km/s\nsimulate"),
+    );
     let r = relay_in(&d, &["run", "warn.relay", "--json"], None);
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(j["status"], "ok");
     assert_eq!(j["diagnostics"][0]["code"], "relay::vrel_limit");
     // Without `simulate`, --json says so like the text output does.
-    write(&d, "nosim.relay", "station S1 { a: 8946.5 km, mass: 1 t }\n");
+    write(
+        &d,
+        "nosim.relay",
+        "station S1 { a: 8946.5 km, mass: 1 t }\n",
+    );
     let r = relay_in(&d, &["run", "nosim.relay", "--json"], None);
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(j["status"], "checked");
@@ -666,7 +892,39 @@ fn hostile_json_and_environment() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("RELAY_STDLIB"));
     // Times in messages are rounded.
-    write(&d, "revs.relay", &BASE.replace("eject A to S2 hohmann", "eject A to S2 after 10.123456789 s tof 100 s revs 4"));
+    write(
+        &d,
+        "revs.relay",
+        &BASE.replace(
+            "eject A to S2 hohmann",
+            "eject A to S2 after 10.123456789 s tof 100 s revs 4",
+        ),
+    );
     let r = relay_in(&d, &["run", "revs.relay"], None);
     assert!(r.stderr.contains("t = 10.123 s"), "{}", r.stderr);
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn hostile_recordings_write_through_symlinks() {
+    let d = scratch("rrd");
+    write(&d, "x.relay", BASE);
+    write(&d, "real.rrd", "");
+    std::os::unix::fs::symlink("real.rrd", d.join("rec.rrd")).unwrap();
+    let r = relay_in(&d, &["run", "x.relay", "--rrd", "rec.rrd"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    assert!(
+        std::fs::symlink_metadata(d.join("rec.rrd"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(std::fs::metadata(d.join("real.rrd")).unwrap().len() > 1000);
+    // No scratch file is left behind.
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }

@@ -100,7 +100,10 @@ fn regress_shards_merge_into_the_whole_sweep() {
     };
     // With --csv the rows go to the file only; stdout says where.
     let said = run(&[], "all.csv");
-    assert_eq!(said.trim(), format!("wrote 13 rows to {}", dir.join("all.csv").display()));
+    assert_eq!(
+        said.trim(),
+        format!("wrote 13 rows to {}", dir.join("all.csv").display())
+    );
     for k in 1..=3 {
         run(&["--shard", &format!("{k}/3")], &format!("s{k}.csv"));
     }

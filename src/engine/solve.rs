@@ -243,10 +243,18 @@ impl<'a> Solver<'a> {
         let st = &self.scn.stations;
         match ev.kind {
             EventKind::Ejection => {
-                format!("{p} leaves {} at t = {} s", st[ev.station].name, crate::astro::ms(ev.time_s))
+                format!(
+                    "{p} leaves {} at t = {} s",
+                    st[ev.station].name,
+                    crate::astro::ms(ev.time_s)
+                )
             }
             EventKind::Attachment => {
-                format!("{p} reaches {} at t = {} s", st[ev.station].name, crate::astro::ms(ev.time_s))
+                format!(
+                    "{p} reaches {} at t = {} s",
+                    st[ev.station].name,
+                    crate::astro::ms(ev.time_s)
+                )
             }
         }
     }

@@ -225,8 +225,14 @@ impl<'l> Checker<'l> {
         let (stmts, syntax_errors) = syntax::parse(text);
         for e in syntax_errors {
             self.problems.push(
-                err(&src, "relay::syntax", e.span, format!("syntax error: {}", e.message), e.message.clone())
-                    .with_help(e.help.clone().unwrap_or_else(syntax::statement_help)),
+                err(
+                    &src,
+                    "relay::syntax",
+                    e.span,
+                    format!("syntax error: {}", e.message),
+                    e.message.clone(),
+                )
+                .with_help(e.help.clone().unwrap_or_else(syntax::statement_help)),
             );
         }
         let dir = path.and_then(|p| p.parent()).map(Path::to_path_buf);
@@ -252,7 +258,13 @@ impl<'l> Checker<'l> {
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.generate_traffic();
         self.resolve_free();
-        let ops: usize = self.program.scenario.payloads.iter().map(|p| p.ops.len()).sum();
+        let ops: usize = self
+            .program
+            .scenario
+            .payloads
+            .iter()
+            .map(|p| p.ops.len())
+            .sum();
         if ops > MAX_OPERATIONS
             && let Some(o) = self.program.op_origins.iter().flatten().nth(MAX_OPERATIONS)
         {
@@ -469,8 +481,10 @@ impl<'l> Checker<'l> {
             },
             BinOp::Div => {
                 if b.value == 0.0 {
-                    return Err(err(src, "relay::number", rhs_span, "division by zero", "zero")
-                        .with_help("divide by a non-zero quantity"));
+                    return Err(
+                        err(src, "relay::number", rhs_span, "division by zero", "zero")
+                            .with_help("divide by a non-zero quantity"),
+                    );
                 }
                 Quantity {
                     value: a.value / b.value,
@@ -486,7 +500,9 @@ impl<'l> Checker<'l> {
                 "this arithmetic overflows: the result is too large for a number",
                 "overflows",
             )
-            .with_help("the largest number relay holds is about 1.8e308 in base units (km, s, kg, rad)"));
+            .with_help(
+                "the largest number relay holds is about 1.8e308 in base units (km, s, kg, rad)",
+            ));
         }
         Ok(q)
     }
@@ -631,26 +647,23 @@ impl<'l> Checker<'l> {
             _ => payloads.iter().position(|p| p.name == id.name),
         };
         found.ok_or_else(|| {
-                self.unknown(src, id, "payload", payloads.iter().map(|p| p.name.as_str()))
-            })
+            self.unknown(src, id, "payload", payloads.iter().map(|p| p.name.as_str()))
+        })
     }
 
     fn station_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
-        self.station_ids
-            .get(&id.name)
-            .copied()
-            .ok_or_else(|| {
-                self.unknown(
-                    src,
-                    id,
-                    "station",
-                    self.program
-                        .scenario
-                        .stations
-                        .iter()
-                        .map(|s| s.name.as_str()),
-                )
-            })
+        self.station_ids.get(&id.name).copied().ok_or_else(|| {
+            self.unknown(
+                src,
+                id,
+                "station",
+                self.program
+                    .scenario
+                    .stations
+                    .iter()
+                    .map(|s| s.name.as_str()),
+            )
+        })
     }
 
     fn expr_of<'a>(&self, src: &SourceFile, v: &'a Value) -> Result<&'a Expr, Problem> {
@@ -844,9 +857,9 @@ impl<'l> Checker<'l> {
         }
         let p = err(src, "relay::duplicate", id.span, message, label);
         match (first, where_first) {
-            (Some(f), _) if f.at.src.name() == src.name() => {
-                p.with_label(f.at.span, "first defined here").with_help(help)
-            }
+            (Some(f), _) if f.at.src.name() == src.name() => p
+                .with_label(f.at.span, "first defined here")
+                .with_help(help),
             (_, Some(w)) => p.with_help(format!("the first definition is at {w}; {help}")),
             _ => p.with_help(help),
         }
@@ -1070,7 +1083,9 @@ impl<'l> Checker<'l> {
                                 src,
                                 "relay::range",
                                 v.span(),
-                                format!("{what} = {x:e} {unit} is over relay's limit of {max:e} {unit}"),
+                                format!(
+                                    "{what} = {x:e} {unit} is over relay's limit of {max:e} {unit}"
+                                ),
                                 "too large",
                             )
                             .with_help(if id.name == "mu" {
@@ -1494,7 +1509,9 @@ impl<'l> Checker<'l> {
                 ),
                 "too heavy",
             )
-            .with_help("a station throws and catches payloads much lighter than itself: lower `mass`");
+            .with_help(
+                "a station throws and catches payloads much lighter than itself: lower `mass`",
+            );
             self.problems.push(p);
             return;
         }
@@ -1943,7 +1960,9 @@ impl<'l> Checker<'l> {
             return;
         }
         let stations = &self.program.scenario.stations;
-        let hops = via.as_ref().map_or(stations.len().saturating_sub(1), |v| v.len() + 1);
+        let hops = via
+            .as_ref()
+            .map_or(stations.len().saturating_sub(1), |v| v.len() + 1);
         let ops = (raise + descend).saturating_mul(hops.max(1));
         if ops > MAX_OPERATIONS {
             self.problems.push(
@@ -1978,7 +1997,9 @@ impl<'l> Checker<'l> {
                     ),
                     "too heavy",
                 )
-                .with_help("a station throws and catches payloads much lighter than itself: lower `mass`"),
+                .with_help(
+                    "a station throws and catches payloads much lighter than itself: lower `mass`",
+                ),
             );
             return;
         }
@@ -2052,7 +2073,12 @@ fn unit_help_for(mut p: Problem, dim: Dim, what: &str) -> Problem {
     if p.code != "relay::unit" {
         return p;
     }
-    let text = p.src.inner().get(p.span.start..p.span.end).unwrap_or("").to_string();
+    let text = p
+        .src
+        .inner()
+        .get(p.span.start..p.span.end)
+        .unwrap_or("")
+        .to_string();
     let fitting: Vec<&str> = unit_names()
         .into_iter()
         .filter(|u| parse_unit(u).is_ok_and(|(_, d)| d == dim))
@@ -2062,7 +2088,10 @@ fn unit_help_for(mut p: Problem, dim: Dim, what: &str) -> Problem {
     }
     let (name, _) = dim.describe();
     p.help = Some(match did_you_mean(&text, fitting.iter().copied()) {
-        Some(s) => format!("did you mean `{s}`? {what} needs {name}: {}", fitting.join(", ")),
+        Some(s) => format!(
+            "did you mean `{s}`? {what} needs {name}: {}",
+            fitting.join(", ")
+        ),
         None => format!("{what} needs {name}: {}", fitting.join(", ")),
     });
     p

@@ -31,7 +31,7 @@ pub struct Problem {
     /// In which file.
     pub src: SourceFile,
     /// More labelled places in the same file.
-    pub extra: Vec<(Span, String)>,
+    extra: Vec<(Span, String)>,
 }
 
 impl Problem {
@@ -73,6 +73,11 @@ impl Problem {
     pub fn with_label(mut self, span: Span, label: impl Into<String>) -> Self {
         self.extra.push((span, label.into()));
         self
+    }
+
+    /// The labelled places besides the main one.
+    pub fn extra(&self) -> &[(Span, String)] {
+        &self.extra
     }
 
     /// Adds a help line.
@@ -118,7 +123,7 @@ impl miette::Diagnostic for Problem {
         let at = |s: Span| miette::SourceSpan::new(s.start.into(), s.len());
         let primary = LabeledSpan::new_primary_with_span(Some(self.label.clone()), at(self.span));
         let extra = self
-            .extra
+            .extra()
             .iter()
             .map(move |(s, l)| LabeledSpan::new_with_span(Some(l.clone()), at(*s)));
         Some(Box::new(std::iter::once(primary).chain(extra)))
@@ -209,7 +214,7 @@ fn clipped(p: &Problem) -> Problem {
     let lo = floor_char(text, p.span.start.min(text.len()));
     let hi = floor_char(text, p.span.end.min(text.len()).max(lo));
     let mut places: Vec<(usize, usize)> = vec![(lo, hi)];
-    places.extend(p.extra.iter().map(|(s, _)| {
+    places.extend(p.extra().iter().map(|(s, _)| {
         let a = floor_char(text, s.start.min(text.len()));
         (a, floor_char(text, s.end.min(text.len()).max(a)))
     }));
@@ -281,11 +286,19 @@ fn clipped(p: &Problem) -> Problem {
     let span = |s: Span| {
         let a = remap(s.start.max(from)) + pad;
         let b = remap(s.end.min(to).max(s.start.max(from))) + pad;
-        Span { start: a, end: b.max(a) }
+        Span {
+            start: a,
+            end: b.max(a),
+        }
     };
     let mut q = p.clone();
     q.span = span(p.span);
-    q.extra = p.extra.iter().map(|(s, l)| (span(*s), l.clone())).collect();
+    let moved: Vec<(Span, String)> = p
+        .extra()
+        .iter()
+        .map(|(s, l)| (span(*s), l.clone()))
+        .collect();
+    q.extra = moved;
     q.src = source_file(p.src.name(), &padded);
     q
 }
@@ -309,10 +322,16 @@ pub fn render(problems: &[Problem], color: bool, width: usize) -> String {
         let warnings = rest.len() - errors;
         let mut parts = Vec::new();
         if errors > 0 {
-            parts.push(format!("{errors} more error{}", if errors == 1 { "" } else { "s" }));
+            parts.push(format!(
+                "{errors} more error{}",
+                if errors == 1 { "" } else { "s" }
+            ));
         }
         if warnings > 0 {
-            parts.push(format!("{warnings} more warning{}", if warnings == 1 { "" } else { "s" }));
+            parts.push(format!(
+                "{warnings} more warning{}",
+                if warnings == 1 { "" } else { "s" }
+            ));
         }
         out.push_str(&format!(
             "... and {} not shown (relay shows the first {MAX_SHOWN}; `--json` lists them all)\n",

@@ -373,18 +373,23 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> S
                 }
             }
             // Point at the unexpected text itself, past any blank space.
-            let skipped = chunk
-                .get(start..)
-                .map_or(0, |r| r.len() - r.trim_start_matches([' ', '\t', '\r']).len());
+            let skipped = chunk.get(start..).map_or(0, |r| {
+                r.len() - r.trim_start_matches([' ', '\t', '\r']).len()
+            });
             start += skipped;
             let found = found_at(chunk, start);
-            let non_ascii = chunk.get(start..).and_then(|r| r.chars().next()).filter(|c| !c.is_ascii());
+            let non_ascii = chunk
+                .get(start..)
+                .and_then(|r| r.chars().next())
+                .filter(|c| !c.is_ascii());
             if let Some(c) = non_ascii {
                 help = Some(format!(
                     "names and units use ASCII letters, digits and `_`; `{c}` is not one of them"
                 ));
             } else if let Some(word) = found.strip_prefix('`').and_then(|w| w.strip_suffix('`'))
-                && names.iter().any(|n| n.contains("`tof`") || n.contains("`revs`"))
+                && names
+                    .iter()
+                    .any(|n| n.contains("`tof`") || n.contains("`revs`"))
                 && let Some(s) = super::diag::did_you_mean(word, EJECT_WORDS.iter().copied())
             {
                 help = Some(format!("did you mean `{s}`?"));
@@ -413,7 +418,10 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> S
     SyntaxError {
         span: Span {
             start: start + offset,
-            end: (start + width).max(end.max(start)).min(chunk_len.max(start)) + offset,
+            end: (start + width)
+                .max(end.max(start))
+                .min(chunk_len.max(start))
+                + offset,
         },
         message,
         help,
@@ -453,9 +461,7 @@ fn nesting_error(chunk: &str, offset: usize) -> Option<SyntaxError> {
                         message: format!(
                             "brackets nested more than {MAX_NESTING} deep (relay's limit)"
                         ),
-                        help: Some(
-                            "name the inner parts with `let` and use the names".into(),
-                        ),
+                        help: Some("name the inner parts with `let` and use the names".into()),
                     });
                 }
             }

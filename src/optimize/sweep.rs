@@ -162,7 +162,12 @@ pub struct Sweeper<'a> {
 
 impl<'a> Sweeper<'a> {
     /// Prepares the sweep on operation `op` of payload `payload` of a resolved scenario.
-    pub fn new(scn: &'a Scenario, payload: usize, op: usize, vary: Vary) -> Result<Self, EngineError> {
+    pub fn new(
+        scn: &'a Scenario,
+        payload: usize,
+        op: usize,
+        vary: Vary,
+    ) -> Result<Self, EngineError> {
         let pl = scn
             .payloads
             .get(payload)
@@ -320,9 +325,9 @@ fn row(
 /// (`# relay sweep: ...; shard=K/N`), so that `merge` joins only shards of one sweep.
 pub fn identity(script: &str, text: &str, op: &str, vary: Vary, range: &ValueRange) -> String {
     // FNV-1a: a stable fingerprint of the script, not a security measure.
-    let hash = text
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
     let vary = match vary {
         Vary::Arc => "arc",
         Vary::Tof => "tof",
@@ -408,7 +413,11 @@ pub fn merge(files: &[(String, String)]) -> Result<String, String> {
         }
         match lines.next() {
             Some((_, h)) if h == CSV_HEADER => {}
-            _ => return Err(format!("{name}:2: the second line is not the sweep's CSV header")),
+            _ => {
+                return Err(format!(
+                    "{name}:2: the second line is not the sweep's CSV header"
+                ));
+            }
         }
         for (k0, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
             let at = format!("{name}:{}", k0 + 1);
@@ -424,10 +433,14 @@ pub fn merge(files: &[(String, String)]) -> Result<String, String> {
                 .and_then(|i| i.parse::<usize>().ok())
                 .ok_or_else(|| format!("{at}: the row does not start with an index"))?;
             if index >= count {
-                return Err(format!("{at}: index {index} is outside the sweep's {count} values"));
+                return Err(format!(
+                    "{at}: index {index} is outside the sweep's {count} values"
+                ));
             }
             if index % n != k - 1 {
-                return Err(format!("{at}: index {index} does not belong to shard {k}/{n}"));
+                return Err(format!(
+                    "{at}: index {index} does not belong to shard {k}/{n}"
+                ));
             }
             rows.push((index, line));
         }
@@ -463,7 +476,11 @@ pub fn merge(files: &[(String, String)]) -> Result<String, String> {
         let mut shards: Vec<usize> = missing.iter().map(|i| i % f.n + 1).collect();
         shards.sort_unstable();
         shards.dedup();
-        let list: Vec<String> = shards.iter().take(10).map(|k| format!("{k}/{}", f.n)).collect();
+        let list: Vec<String> = shards
+            .iter()
+            .take(10)
+            .map(|k| format!("{k}/{}", f.n))
+            .collect();
         return Err(format!(
             "the sweep is incomplete: {} of its {} values are missing (first: index {}); \
              missing shards: {}{}",

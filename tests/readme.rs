@@ -1,0 +1,256 @@
+//! The README is true: its language tour runs, its REPL transcript prints what it shows,
+//! and every command it shows runs as it says (a viewer-less machine gives the documented
+//! clear error for the two commands that need a Rerun viewer).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_relay");
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn readme() -> String {
+    std::fs::read_to_string(root().join("README.md")).unwrap()
+}
+
+/// The indented block that starts with the line `first` (without its indent).
+fn block(text: &str, first: &str) -> Vec<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.strip_prefix("    ") == Some(first))
+        .unwrap_or_else(|| panic!("README has no block starting `{first}`"));
+    lines[start..]
+        .iter()
+        .take_while(|l| l.starts_with("    ") || l.is_empty())
+        .map(|l| l.strip_prefix("    ").unwrap_or("").to_string())
+        .collect()
+}
+
+/// A copy of the examples in a fresh folder, where commands may write.
+fn workdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("relay_readme_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.join("examples")).unwrap();
+    for e in std::fs::read_dir(root().join("examples")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "relay") {
+            std::fs::copy(&p, d.join("examples").join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    d
+}
+
+fn relay(dir: &Path, args: &[&str], stdin: Option<&str>) -> (String, String, i32) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .env("NO_COLOR", "1")
+        .env("PATH", "/nonexistent")
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    if let Some(text) = stdin {
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code().unwrap_or(-1),
+    )
+}
+
+#[test]
+fn regress_readme_tour_checks_and_runs() {
+    let text = readme();
+    let tour = block(
+        &text,
+        "# every form of the language (relay check accepts this file as it stands)",
+    );
+    let d = workdir("tour");
+    std::fs::write(d.join("tour.relay"), tour.join("\n")).unwrap();
+    let (out, err, code) = relay(&d, &["check", "tour.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("ok:"), "{out}");
+    let (out, err, code) = relay(&d, &["run", "tour.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    for title in [
+        "== impact",
+        "== stations",
+        "== costs",
+        "== convergence",
+        "== events",
+    ] {
+        assert!(out.contains(title), "{title} missing:\n{out}");
+    }
+}
+
+#[test]
+fn regress_readme_repl_transcript_prints_what_it_shows() {
+    let text = readme();
+    let lines = block(
+        &text,
+        "relay> station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }",
+    );
+    let mut input = String::new();
+    let mut shown = Vec::new();
+    for l in &lines {
+        if let Some(cmd) = l.strip_prefix("relay> ") {
+            // The transcript's `# ...` notes are comments for the reader.
+            let cmd = match cmd.find("  #") {
+                Some(k) => cmd[..k].trim_end(),
+                None => cmd,
+            };
+            input.push_str(cmd);
+            input.push('\n');
+        } else if l.starts_with("=> ") {
+            shown.push(l.clone());
+        }
+    }
+    assert!(shown.len() >= 2, "{lines:?}");
+    let d = workdir("repl");
+    let (out, err, code) = relay(&d, &[], Some(&input));
+    assert_eq!(code, 0, "{err}");
+    for s in &shown {
+        assert!(
+            out.lines().any(|l| l == s),
+            "the README shows `{s}`, the REPL printed:\n{out}"
+        );
+    }
+    assert!(
+        out.contains("station S1") && out.contains("== costs"),
+        "{out}"
+    );
+    assert!(d.join("mission.relay").exists());
+}
+
+#[test]
+fn regress_readme_commands_run_as_documented() {
+    let text = readme();
+    // The concrete commands, as written (`cargo run --release --` is the binary).
+    let two = block(
+        &text,
+        "cargo run --release -- run examples/coupled.relay     # run an example (thesis section 5.3)",
+    );
+    assert!(two[0].starts_with("cargo run --release -- run examples/coupled.relay"));
+    let d = workdir("commands");
+    let ok = |args: &[&str]| {
+        let (out, err, code) = relay(&d, args, None);
+        assert_eq!(code, 0, "relay {args:?}: {err}");
+        out
+    };
+    assert!(ok(&["run", "examples/coupled.relay"]).contains("== convergence"));
+    assert!(text.contains("    relay plot examples/base_case.relay --out plots\n"));
+    assert!(ok(&["plot", "examples/base_case.relay", "--out", "plots"]).contains("trajectory.svg"));
+    for f in ["trajectory.svg", "vrel.svg", "station_S1.svg"] {
+        assert!(d.join("plots").join(f).exists(), "{f}");
+    }
+    if cfg!(feature = "rerun") {
+        assert!(text.contains("relay run examples/coupled.relay --rrd coupled.rrd"));
+        ok(&["run", "examples/coupled.relay", "--rrd", "coupled.rrd"]);
+        assert!(std::fs::metadata(d.join("coupled.rrd")).unwrap().len() > 1000);
+        // Without a viewer (none on PATH here, none listening), both live sinks fail
+        // clearly with exit 1 rather than hang.
+        let (_, err, code) = relay(&d, &["run", "examples/coupled.relay", "--spawn"], None);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("rerun"), "{err}");
+    }
+    // The sweep line with each `--vary`, then sharded and merged.
+    assert!(text.contains("relay sweep examples/estimator.relay --op P:1 --vary arc|tof|both --from 0.5 --to 1.5 --step 0.05 [--csv F.csv] [--shard K/N]"));
+    for vary in ["arc", "tof", "both"] {
+        let out = ok(&[
+            "sweep",
+            "examples/estimator.relay",
+            "--op",
+            "P:1",
+            "--vary",
+            vary,
+            "--from",
+            "0.5",
+            "--to",
+            "1.5",
+            "--step",
+            "0.05",
+        ]);
+        assert_eq!(out.lines().count(), 2 + 21, "{out}");
+    }
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let csv = format!("shard{k}.csv");
+        ok(&[
+            "sweep",
+            "examples/estimator.relay",
+            "--op",
+            "P:1",
+            "--vary",
+            "arc",
+            "--csv",
+            &csv,
+            "--shard",
+            &shard,
+        ]);
+    }
+    ok(&[
+        "sweep",
+        "examples/estimator.relay",
+        "--op",
+        "P:1",
+        "--vary",
+        "arc",
+        "--csv",
+        "whole.csv",
+    ]);
+    ok(&["merge", "shard1.csv", "shard2.csv", "--out", "all.csv"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("all.csv")).unwrap(),
+        std::fs::read_to_string(d.join("whole.csv")).unwrap()
+    );
+    // The synopsis, one instance of each line.
+    let synopsis = block(
+        &text,
+        "relay [repl]                     the interactive session (below)",
+    );
+    assert!(
+        synopsis
+            .iter()
+            .any(|l| l.starts_with("relay import STATIONS.txt"))
+    );
+    std::fs::copy(
+        root().join("examples/base_case.relay"),
+        d.join("base.relay"),
+    )
+    .unwrap();
+    ok(&["run", "base.relay", "--json"]);
+    assert!(ok(&["check", "base.relay"]).starts_with("ok:"));
+    ok(&["run", "base.relay", "--out", "opt.relay"]);
+    assert!(ok(&["check", "opt.relay"]).starts_with("ok:"));
+    let legacy = root().join("tests/legacy");
+    let script = ok(&[
+        "import",
+        legacy.join("RelayStationsInput.txt").to_str().unwrap(),
+        legacy.join("MissionInputFile.txt").to_str().unwrap(),
+    ]);
+    std::fs::write(d.join("imported.relay"), script).unwrap();
+    ok(&["run", "imported.relay"]);
+    assert!(ok(&["--version"]).starts_with("relay "));
+    assert!(ok(&["--help"]).contains("Usage"));
+    let (_, _, code) = relay(&d, &["run"], None);
+    assert_eq!(code, 2, "usage errors exit 2");
+    let (_, _, code) = relay(&d, &["check", "no_such.relay"], None);
+    assert_eq!(code, 1, "a failed run exits 1");
+}
