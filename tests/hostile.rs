@@ -262,6 +262,19 @@ fn hostile_an_input_is_never_an_output() {
             r.stderr
         );
     }
+    // The REPL's recordings and figures do not overwrite what it loaded.
+    let r = relay_in(
+        &d,
+        &[],
+        Some(b":load x.relay\n:rerun x.relay\n:rerun net.relay\n"),
+    );
+    assert_eq!(r.code, 1);
+    assert_eq!(
+        r.stderr.matches("input of this run").count(),
+        2,
+        "{}",
+        r.stderr
+    );
     assert_eq!(std::fs::read_to_string(d.join("x.relay")).unwrap(), script);
     // merge refuses to write over a shard.
     relay_in(

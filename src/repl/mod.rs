@@ -465,6 +465,14 @@ impl Session {
             "graph" => self.graph(),
             "rerun" | "plot" if !arg.is_empty() => match self.solved() {
                 Ok((prog, sol, notes)) => {
+                    let checked = if name == "rerun" {
+                        crate::files::check_output(Path::new(arg), &prog.inputs)
+                    } else {
+                        crate::files::check_output_dir(Path::new(arg), &[], &prog.inputs)
+                    };
+                    if let Err(e) = checked {
+                        return Reply::err(format!("{e}\n"));
+                    }
                     let r = if name == "rerun" {
                         crate::cli::record(
                             &[crate::cli::RerunSink::File(PathBuf::from(arg))],
