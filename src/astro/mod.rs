@@ -1,6 +1,9 @@
 //! Pure two-body physics: elements, Kepler propagation, Lambert's problem and design tools.
 
 pub mod design;
+pub mod dop853;
+pub mod gravity;
+pub mod j2;
 pub mod elements;
 pub mod kepler;
 pub mod lambert;
@@ -72,4 +75,17 @@ pub enum AstroError {
     /// Input that is not physical (NaN, zero radius, negative mu, ...).
     #[error("invalid input: {0}")]
     InvalidInput(&'static str),
+    /// The numerical integration under J2 failed.
+    #[error("J2 propagation failed: {0}")]
+    Integration(String),
+    /// Shooting for the J2 departure velocity did not reach the tolerance.
+    #[error(
+        "the throw under J2 gravity did not converge: the payload still misses its target by {miss_km:.6} km after {iterations} Newton iterations"
+    )]
+    ShootingFailed {
+        /// The miss left, km.
+        miss_km: f64,
+        /// Iterations done.
+        iterations: usize,
+    },
 }

@@ -10,34 +10,54 @@ use crate::astro::{
     self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s, phasing_wait_s,
     state_to_elements,
 };
+use crate::astro::gravity::Gravity;
+use crate::astro::j2::secular_rates_rad_s;
 use serde::{Deserialize, Serialize};
 
-/// The phase (true longitude) of station `s` on its initial orbit at time `t_s`.
+/// The mean rate of the true longitude of an orbit, rad/s: the mean motion, plus under J2
+/// the first-order secular drift of the node, the periapsis and the mean anomaly.
+pub fn longitude_rate_rad_s(scn: &Scenario, a_km: f64, e: f64, i_rad: f64) -> f64 {
+    let mu = scn.settings.mu_km3_s2;
+    match scn.settings.dynamics() {
+        Gravity::TwoBody { .. } => mean_motion_rad_s(a_km, mu),
+        Gravity::J2(f) => {
+            let (raan, argp, mean) = secular_rates_rad_s(&f, a_km, e, i_rad);
+            raan + argp + mean
+        }
+    }
+}
+
+/// The phase (true longitude) of station `s` on its initial orbit at time `t_s` (under
+/// J2, with the secular drift of its longitude added).
 pub fn station_phase_rad(scn: &Scenario, s: usize, t_s: f64) -> Result<f64, AstroError> {
     let mu = scn.settings.mu_km3_s2;
     let el = &scn.stations[s].elements;
+    let n = mean_motion_rad_s(el.a_km, mu);
+    let drift = (longitude_rate_rad_s(scn, el.a_km, el.e, el.i_rad) - n) * t_s;
     if el.e == 0.0 {
-        return Ok(el.true_longitude_rad() + mean_motion_rad_s(el.a_km, mu) * t_s);
+        return Ok(el.true_longitude_rad() + n * t_s + drift);
     }
     let state = astro::propagate(&elements_to_state(el, mu)?, t_s, mu)?;
-    Ok(state_to_elements(&state, mu)?.true_longitude_rad())
+    Ok(state_to_elements(&state, mu)?.true_longitude_rad() + drift)
 }
 
-/// What the estimator knows of a station at a time: its phase (true longitude, rad) and
-/// the semi-major axis (km) that sets its mean motion.
+/// What the estimator knows of a station at a time: its phase (true longitude, rad), the
+/// semi-major axis (km) that sets its transfer time, and the rate of its phase (rad/s).
 pub trait NetworkView {
-    /// Phase and semi-major axis of `station` at `t_s`.
-    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64), AstroError>;
+    /// Phase, semi-major axis and phase rate of `station` at `t_s`.
+    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64, f64), AstroError>;
 }
 
 /// The stations' initial orbits, unperturbed by any event.
 pub struct InitialNetwork<'a>(pub &'a Scenario);
 
 impl NetworkView for InitialNetwork<'_> {
-    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64), AstroError> {
+    fn phase_and_a(&self, station: usize, t_s: f64) -> Result<(f64, f64, f64), AstroError> {
+        let el = &self.0.stations[station].elements;
         Ok((
             station_phase_rad(self.0, station, t_s)?,
-            self.0.stations[station].elements.a_km,
+            el.a_km,
+            longitude_rate_rad_s(self.0, el.a_km, el.e, el.i_rad),
         ))
     }
 }
@@ -73,21 +93,15 @@ pub fn estimate_hop_in(
     wait: Timing,
     tof: Timing,
 ) -> Result<(f64, f64), AstroError> {
-    let (th_from, a_from) = view.phase_and_a(from, t_now_s)?;
-    let (th_to, a_to) = view.phase_and_a(to, t_now_s)?;
+    let (th_from, a_from, n_from) = view.phase_and_a(from, t_now_s)?;
+    let (th_to, a_to, n_to) = view.phase_and_a(to, t_now_s)?;
     let tof_s = match tof {
         Timing::Seconds(s) => s,
         Timing::Hohmann => hohmann_tof_s(a_from, a_to, mu),
     };
     let wait_s = match wait {
         Timing::Seconds(s) => s,
-        Timing::Hohmann => phasing_wait_s(
-            th_from,
-            mean_motion_rad_s(a_from, mu),
-            th_to,
-            mean_motion_rad_s(a_to, mu),
-            tof_s,
-        )?,
+        Timing::Hohmann => phasing_wait_s(th_from, n_from, th_to, n_to, tof_s)?,
     };
     Ok((wait_s, tof_s))
 }

@@ -1,6 +1,8 @@
 //! The plain-data description of a mission: network, payloads, operations, settings.
 
-use crate::astro::{Branch, Elements, MU_EARTH_THESIS_KM3_S2};
+use crate::astro::gravity::Gravity;
+use crate::astro::j2::{DEFAULT_RTOL, J2Field};
+use crate::astro::{Branch, EARTH_RADIUS_KM, Elements, MU_EARTH_THESIS_KM3_S2};
 use serde::{Deserialize, Serialize};
 
 /// How the Lambert arc of each ejection is chosen.
@@ -14,11 +16,34 @@ pub enum ArcRule {
     Short,
 }
 
+/// Which gravity the mission is solved under.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GravityModel {
+    /// A point mass: exact Kepler motion (the default).
+    #[default]
+    TwoBody,
+    /// A point mass plus the J2 zonal term, integrated numerically.
+    J2,
+}
+
+/// The Earth's J2 (EGM-96/WGS-84 value).
+pub const J2_EARTH: f64 = 1.082_626_68e-3;
+
 /// Solver settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// Gravitational parameter, km^3/s^2.
     pub mu_km3_s2: f64,
+    /// Gravity model.
+    #[serde(default)]
+    pub gravity: GravityModel,
+    /// The J2 coefficient used under J2 gravity.
+    #[serde(default = "default_j2")]
+    pub j2: f64,
+    /// The body's equatorial radius used under J2 gravity, km.
+    #[serde(default = "default_body_radius")]
+    pub body_radius_km: f64,
     /// Default Lambert arc rule.
     pub arc: ArcRule,
     /// Coupling tolerance on target positions, km.
@@ -29,10 +54,38 @@ pub struct Settings {
     pub vrel_limit_km_s: Option<f64>,
 }
 
+fn default_j2() -> f64 {
+    J2_EARTH
+}
+
+fn default_body_radius() -> f64 {
+    EARTH_RADIUS_KM
+}
+
+impl Settings {
+    /// The dynamics these settings describe.
+    pub fn dynamics(&self) -> Gravity {
+        match self.gravity {
+            GravityModel::TwoBody => Gravity::TwoBody {
+                mu_km3_s2: self.mu_km3_s2,
+            },
+            GravityModel::J2 => Gravity::J2(J2Field {
+                mu_km3_s2: self.mu_km3_s2,
+                j2: self.j2,
+                radius_km: self.body_radius_km,
+                rtol: DEFAULT_RTOL,
+            }),
+        }
+    }
+}
+
 impl Default for Settings {
     fn default() -> Self {
         Self {
             mu_km3_s2: MU_EARTH_THESIS_KM3_S2,
+            gravity: GravityModel::TwoBody,
+            j2: J2_EARTH,
+            body_radius_km: EARTH_RADIUS_KM,
             arc: ArcRule::Prograde,
             tolerance_km: 1e-6,
             max_iterations: 50,

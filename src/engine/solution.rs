@@ -87,6 +87,9 @@ pub struct StationReport {
     pub final_: OrbitSummary,
     /// State at the mission time.
     pub final_state: State,
+    /// The event-free trajectory's elements at the mission time, which the eccentricity
+    /// and apsis costs compare with (two-body: the initial elements).
+    pub reference: OrbitSummary,
 }
 
 /// The three network degradation costs of thesis 6.4.
@@ -147,6 +150,8 @@ pub struct Solution {
     pub payload_arcs: Vec<Vec<Segment>>,
     /// Gravitational parameter used, km^3/s^2.
     pub mu_km3_s2: f64,
+    /// The dynamics the mission was solved with (segments follow it).
+    pub gravity: crate::astro::gravity::Gravity,
 }
 
 impl Solution {
@@ -163,6 +168,6 @@ impl Solution {
             .rev()
             .find(|g| g.t0_s <= t_s)
             .unwrap_or(&segs[0]);
-        crate::astro::propagate(&seg.start, t_s - seg.t0_s, self.mu_km3_s2)
+        self.gravity.propagate(&seg.start, t_s - seg.t0_s)
     }
 }

@@ -8,9 +8,9 @@ use super::scenario::{ArcRule, Scenario};
 use super::solution::{
     Convergence, Costs, EventRecord, OrbitSummary, Segment, Solution, StationReport,
 };
+use crate::astro::gravity::Gravity;
 use crate::astro::{
-    self, ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state,
-    kepler::min_radius_on_arc_km, solve_lambert, state_to_elements,
+    ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state, state_to_elements,
 };
 
 /// Estimates whatever the scenario leaves to the estimator, then solves it.
@@ -47,6 +47,7 @@ struct Solver<'a> {
     scn: &'a Scenario,
     g: &'a EventGraph,
     mu: f64,
+    grav: Gravity,
     initial: Vec<State>,
     before: Vec<State>,
     after: Vec<Option<State>>,
@@ -81,6 +82,7 @@ impl<'a> Solver<'a> {
             scn,
             g,
             mu,
+            grav: scn.settings.dynamics(),
             initial,
             before: vec![zero; n],
             after: vec![None; n],
@@ -112,10 +114,10 @@ impl<'a> Solver<'a> {
     ) -> Result<State, AstroError> {
         loop {
             match prev {
-                None => return astro::propagate(&self.initial[station], t_s, self.mu),
+                None => return self.grav.propagate(&self.initial[station], t_s),
                 Some(p) => match &self.after[p] {
                     Some(st) => {
-                        return astro::propagate(st, t_s - self.g.events[p].time_s, self.mu);
+                        return self.grav.propagate(st, t_s - self.g.events[p].time_s);
                     }
                     None => prev = self.g.events[p].prev_at_station,
                 },
@@ -144,7 +146,7 @@ impl<'a> Solver<'a> {
                     ArcRule::Prograde => ArcDirection::Prograde(h),
                     ArcRule::Short => ArcDirection::Short { plane: Some(h) },
                 };
-                let sol = solve_lambert(&LambertProblem {
+                let problem = LambertProblem {
                     r1_km: before.r_km,
                     r2_km: target,
                     tof_s: ev.tof_s,
@@ -152,7 +154,12 @@ impl<'a> Solver<'a> {
                     direction,
                     revs: op.revs,
                     branch: op.branch,
-                })?;
+                };
+                // Under J2 the shot is closed well inside the coupling tolerance, so the
+                // coupling residual measures the coupling alone.
+                let sol = self
+                    .grav
+                    .throw(&problem, 0.1 * self.scn.settings.tolerance_km)?;
                 let m_s = ev.station_mass_after_kg;
                 let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
                 self.after[e] = Some(State {
@@ -167,7 +174,7 @@ impl<'a> Solver<'a> {
                 self.transfer_angle[e] = sol.transfer_angle_rad;
             }
             EventKind::Attachment => {
-                let arr = astro::propagate(&self.departure[ev.partner], ev.tof_s, self.mu)?;
+                let arr = self.grav.propagate(&self.departure[ev.partner], ev.tof_s)?;
                 let m_s = ev.station_mass_before_kg;
                 let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
                 self.after[e] = Some(State {
@@ -268,9 +275,16 @@ impl<'a> Solver<'a> {
     ) -> Result<Solution, EngineError> {
         let mu = self.mu;
         let g = self.g;
+        let grav = self.grav;
+        // Osculating elements; the energy is the model's conserved one.
+        let osculating = |s: &State| -> Result<OrbitSummary, AstroError> {
+            let el = state_to_elements(s, mu)?;
+            let mut o = OrbitSummary::of(&el, mu);
+            o.xi_km2_s2 = grav.energy_km2_s2(s);
+            Ok(o)
+        };
         let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
-            let el = state_to_elements(s, mu).map_err(|err| self.transfer_error(e, err))?;
-            Ok(OrbitSummary::of(&el, mu))
+            osculating(s).map_err(|err| self.transfer_error(e, err))
         };
         let mut events = Vec::with_capacity(g.events.len());
         let mut max_miss: f64 = 0.0;
@@ -282,7 +296,9 @@ impl<'a> Solver<'a> {
                 EventKind::Ejection => {
                     let v1 = self.departure[e].v_km_s;
                     let dv = (v1 - before.v_km_s).norm();
-                    let min_r = min_radius_on_arc_km(&self.departure[e], ev.tof_s, mu)
+                    let min_r = self
+                        .grav
+                        .min_radius_km(&self.departure[e], ev.tof_s)
                         .map_err(|err| self.transfer_error(e, err))?;
                     payload_arcs[ev.payload].push(Segment {
                         t0_s: ev.time_s,
@@ -342,7 +358,14 @@ impl<'a> Solver<'a> {
         let mut station_segments = vec![Vec::new(); self.scn.stations.len()];
         let mut costs_sq = [0.0f64; 3];
         for (s, spec) in self.scn.stations.iter().enumerate() {
-            let initial = OrbitSummary::of(&spec.elements, mu);
+            let station_error = |source| EngineError::Station {
+                station: spec.name.clone(),
+                source,
+            };
+            let initial = match grav {
+                Gravity::TwoBody { .. } => OrbitSummary::of(&spec.elements, mu),
+                Gravity::J2(_) => osculating(&self.initial[s]).map_err(station_error)?,
+            };
             let segs = &mut station_segments[s];
             segs.push(Segment {
                 t0_s: 0.0,
@@ -363,23 +386,40 @@ impl<'a> Solver<'a> {
                 });
             }
             let last = *segs.last().expect("starts non-empty");
-            let final_ = match g.last_at_station[s] {
-                Some(e) => events[e].after,
-                None => initial,
+            let final_state = grav
+                .propagate(&last.start, mission_time_s - last.t0_s)
+                .map_err(station_error)?;
+            // Two-body: elements are constant between events, and the reference orbit is
+            // the initial one. J2: the final osculating elements at the mission time,
+            // against those of the event-free J2 trajectory at that time (the short-period
+            // terms cancel).
+            let (final_, reference) = match grav {
+                Gravity::TwoBody { .. } => (
+                    match g.last_at_station[s] {
+                        Some(e) => events[e].after,
+                        None => initial,
+                    },
+                    initial,
+                ),
+                Gravity::J2(_) => {
+                    let free = grav
+                        .propagate(&self.initial[s], mission_time_s)
+                        .map_err(station_error)?;
+                    (
+                        osculating(&final_state).map_err(station_error)?,
+                        osculating(&free).map_err(station_error)?,
+                    )
+                }
             };
-            let final_state = astro::propagate(&last.start, mission_time_s - last.t0_s, mu)
-                .map_err(|source| EngineError::Station {
-                    station: spec.name.clone(),
-                    source,
-                })?;
             costs_sq[0] += (final_.xi_km2_s2 - initial.xi_km2_s2).powi(2);
-            costs_sq[1] += (final_.e - initial.e).powi(2);
-            costs_sq[2] +=
-                (final_.rp_km - initial.rp_km).powi(2) + (final_.ra_km - initial.ra_km).powi(2);
+            costs_sq[1] += (final_.e - reference.e).powi(2);
+            costs_sq[2] += (final_.rp_km - reference.rp_km).powi(2)
+                + (final_.ra_km - reference.ra_km).powi(2);
             stations.push(StationReport {
                 initial,
                 final_,
                 final_state,
+                reference,
             });
         }
         Ok(Solution {
@@ -402,6 +442,7 @@ impl<'a> Solver<'a> {
             station_segments,
             payload_arcs,
             mu_km3_s2: mu,
+            gravity: grav,
         })
     }
 }

@@ -5,6 +5,7 @@ use super::diag::{Problem, SourceFile, did_you_mean, line_col, source_file};
 use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
 use super::units::{Dim, parse_unit, unit_names};
 use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
+use crate::engine::scenario::GravityModel;
 use crate::engine::{
     ArcRule, Operation, PayloadSpec, Scenario, StationSpec, Timing, TrafficMode, TrafficSpec,
     generate_traffic,
@@ -48,6 +49,9 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
 
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
 pub const MAX_A_KM: f64 = 1e7;
+
+/// The largest J2 a script may set (the Earth's is 1.08e-3; Jupiter's 1.47e-2).
+pub const MAX_J2: f64 = 0.1;
 
 /// The largest gravitational parameter, km^3/s^2 (the Sun's is 1.327e11).
 pub const MAX_MU_KM3_S2: f64 = 1e12;
@@ -1050,8 +1054,67 @@ impl<'l> Checker<'l> {
     }
 
     fn set_stmt(&mut self, src: &SourceFile, id: &Ident, v: &Value) {
-        const SETTINGS: &[&str] = &["arc", "tolerance", "mu", "max_iterations"];
+        const SETTINGS: &[&str] = &[
+            "arc",
+            "tolerance",
+            "mu",
+            "max_iterations",
+            "gravity",
+            "j2",
+            "body_radius",
+        ];
         match id.name.as_str() {
+            "gravity" => {
+                if let Some(w) = self.push(self.word(src, v, "gravity model", &["two_body", "j2"])) {
+                    self.program.scenario.settings.gravity = if w == "j2" {
+                        GravityModel::J2
+                    } else {
+                        GravityModel::TwoBody
+                    };
+                }
+            }
+            "j2" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, Dim::NONE, "j2"));
+                if let Some(x) = self.push(r) {
+                    if (0.0..=MAX_J2).contains(&x) {
+                        self.program.scenario.settings.j2 = x;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                v.span(),
+                                format!("j2 must be in [0, {MAX_J2}], got {x:e}"),
+                                "out of range",
+                            )
+                            .with_help("the Earth's J2 is 1.08262668e-3 (`j2_earth` in std/earth); 0 turns the J2 term off"),
+                        );
+                    }
+                }
+            }
+            "body_radius" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, Dim::LENGTH, "body_radius"));
+                if let Some(x) = self.push(r) {
+                    if x > 0.0 && x <= MAX_A_KM {
+                        self.program.scenario.settings.body_radius_km = x;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                "relay::range",
+                                v.span(),
+                                format!("body_radius must be positive and at most {MAX_A_KM:e} km, got {x} km"),
+                                "out of range",
+                            )
+                            .with_help("the Earth's equatorial radius is 6378.137 km (`earth_radius` in std/earth)"),
+                        );
+                    }
+                }
+            }
             "arc" => {
                 if let Some(w) = self.push(self.word(src, v, "arc rule", &["prograde", "short"])) {
                     self.program.scenario.settings.arc = if w == "short" {

@@ -1,6 +1,7 @@
 //! Writing a `Scenario` back as a `.relay` script that reproduces it exactly (numbers in
 //! Rust's shortest round-trip form, angles in rad, so no digit is lost).
 
+use crate::engine::scenario::GravityModel;
 use crate::astro::Branch;
 use crate::engine::{ArcRule, Scenario, Timing};
 use std::fmt::Write;
@@ -27,6 +28,11 @@ pub fn to_relay(scn: &Scenario) -> String {
     let _ = writeln!(s, "set arc {}", arc(st.arc));
     let _ = writeln!(s, "set tolerance {} km", st.tolerance_km);
     let _ = writeln!(s, "set max_iterations {}", st.max_iterations);
+    if st.gravity == GravityModel::J2 {
+        let _ = writeln!(s, "set gravity j2");
+        let _ = writeln!(s, "set j2 {}", st.j2);
+        let _ = writeln!(s, "set body_radius {} km", st.body_radius_km);
+    }
     if let Some(v) = st.vrel_limit_km_s {
         let _ = writeln!(s, "limit vrel {v} km/s");
     }

@@ -1,0 +1,109 @@
+//! One interface over the dynamics: exact two-body motion or J2 motion, each able to
+//! propagate a state, target a point (Lambert, then shooting under J2), give the energy,
+//! and sample an arc.
+
+use super::j2::{DenseArc, J2Field};
+use super::kepler::{min_radius_on_arc_km, propagate};
+use super::{AstroError, LambertProblem, State, Vec3, solve_lambert};
+use serde::{Deserialize, Serialize};
+
+/// The dynamics a mission is solved with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum Gravity {
+    /// A point mass: exact Kepler motion.
+    TwoBody {
+        /// Gravitational parameter, km^3/s^2.
+        mu_km3_s2: f64,
+    },
+    /// A point mass plus J2, integrated numerically.
+    J2(J2Field),
+}
+
+/// A throw's departure velocity and how it was found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Throw {
+    /// Departure velocity, km/s.
+    pub v1_km_s: Vec3,
+    /// Transfer angle of the two-body Lambert arc it started from, rad.
+    pub transfer_angle_rad: f64,
+    /// Newton iterations of the J2 shooting (0 under two-body gravity).
+    pub iterations: usize,
+}
+
+impl Gravity {
+    /// The gravitational parameter, km^3/s^2.
+    pub fn mu_km3_s2(&self) -> f64 {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => *mu_km3_s2,
+            Gravity::J2(f) => f.mu_km3_s2,
+        }
+    }
+
+    /// The J2 field, if this is J2 gravity.
+    pub fn j2(&self) -> Option<&J2Field> {
+        match self {
+            Gravity::TwoBody { .. } => None,
+            Gravity::J2(f) => Some(f),
+        }
+    }
+
+    /// The state after `dt_s` (either sign).
+    pub fn propagate(&self, s: &State, dt_s: f64) -> Result<State, AstroError> {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => propagate(s, dt_s, *mu_km3_s2),
+            Gravity::J2(f) => f.propagate(s, dt_s),
+        }
+    }
+
+    /// The conserved specific energy of a state, km^2/s^2.
+    pub fn energy_km2_s2(&self, s: &State) -> f64 {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => s.v_km_s.norm_squared() / 2.0 - mu_km3_s2 / s.r_km.norm(),
+            Gravity::J2(f) => f.energy_km2_s2(s),
+        }
+    }
+
+    /// The departure velocity that reaches `p.r2_km` after `p.tof_s`: the two-body Lambert
+    /// solution, and under J2 the shot continued from it to a miss of at most `tol_km`.
+    pub fn throw(&self, p: &LambertProblem, tol_km: f64) -> Result<Throw, AstroError> {
+        let lambert = solve_lambert(p)?;
+        match self {
+            Gravity::TwoBody { .. } => Ok(Throw {
+                v1_km_s: lambert.v1_km_s,
+                transfer_angle_rad: lambert.transfer_angle_rad,
+                iterations: 0,
+            }),
+            Gravity::J2(f) => {
+                let shot = f.shoot(&p.r1_km, &lambert.v1_km_s, &p.r2_km, p.tof_s, tol_km)?;
+                Ok(Throw {
+                    v1_km_s: shot.v1_km_s,
+                    transfer_angle_rad: lambert.transfer_angle_rad,
+                    iterations: shot.iterations,
+                })
+            }
+        }
+    }
+
+    /// The smallest radius along the arc from `s` over `dt_s`, km.
+    pub fn min_radius_km(&self, s: &State, dt_s: f64) -> Result<f64, AstroError> {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => min_radius_on_arc_km(s, dt_s, *mu_km3_s2),
+            Gravity::J2(f) => Ok(f.arc(s, dt_s)?.min_radius_km()),
+        }
+    }
+
+    /// States along the arc from `s` at the times `dt_s` after it (each within the arc's
+    /// span `0..=span_s`): one integration with dense output under J2.
+    pub fn sample(&self, s: &State, span_s: f64, dt_s: &[f64]) -> Result<Vec<State>, AstroError> {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => {
+                dt_s.iter().map(|&t| propagate(s, t, *mu_km3_s2)).collect()
+            }
+            Gravity::J2(f) => {
+                let arc: DenseArc = f.arc(s, span_s)?;
+                Ok(dt_s.iter().map(|&t| arc.at(t)).collect())
+            }
+        }
+    }
+}
