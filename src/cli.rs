@@ -185,6 +185,12 @@ fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         EngineError::NoConvergence { .. } => {
             "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
         }
+        EngineError::Transfer {
+            source: crate::astro::AstroError::ShootingFailed { .. },
+            ..
+        } => {
+            "under J2 the target may lie out of the payload's plane, which a 180 deg arc cannot reach: change the wait or shorten the tof so the arc is not a half revolution"
+        }
         EngineError::Transfer { .. } => {
             "change this transfer's wait or time of flight (or its revs)"
         }
@@ -295,6 +301,13 @@ pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution) -> String
         ReportKind::Costs => ("costs", report::costs(sol)),
         ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
         ReportKind::Events => ("events", report::events(scn, sol)),
+        ReportKind::Drift => (
+            "drift",
+            match crate::engine::drift::drift(scn) {
+                Ok(rows) => report::drift(scn, &rows),
+                Err(e) => format!("cannot compute the drift: {e}\n"),
+            },
+        ),
     };
     format!("== {title}\n{body}")
 }
@@ -671,6 +684,11 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     let stdout = if o.json {
         let mut j = report::json(&prog.scenario, &sol);
         j["status"] = "ok".into();
+        let wants_drift = prog.reports.contains(&ReportKind::Drift)
+            || prog.scenario.settings.gravity == crate::engine::scenario::GravityModel::J2;
+        if wants_drift && let Ok(rows) = crate::engine::drift::drift(&prog.scenario) {
+            j["drift"] = report::drift_json(&prog.scenario, &rows);
+        }
         j["diagnostics"] = crate::lang::diag::to_json(&notes);
         if let Some(opt) = &optimized {
             j["optimization"] = serde_json::json!({

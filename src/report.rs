@@ -317,6 +317,51 @@ pub fn json(scn: &Scenario, sol: &Solution) -> Value {
     })
 }
 
+/// The drift of every throw of the two-body plan under J2.
+pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String {
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                scn.payloads[r.payload].name.clone(),
+                format!("{}", r.op + 1),
+                format!("{} -> {}", scn.stations[r.from].name, scn.stations[r.to].name),
+                format!("{:.2}", r.time_s),
+                format!("{:.2}", r.tof_s),
+                format!("{:.3}", r.drift_km),
+            ]
+        })
+        .collect();
+    let worst = rows.iter().map(|r| r.drift_km).fold(0.0, f64::max);
+    let mut out = table(
+        &["payload", "op", "transfer", "departure [s]", "tof [s]", "drift [km]"],
+        &body,
+    );
+    let _ = writeln!(
+        out,
+        "largest: {worst:.3} km (J2 = {:e}, R = {} km): what the two-body plan misses in orbit",
+        scn.settings.j2, scn.settings.body_radius_km
+    );
+    out
+}
+
+/// The drift as JSON rows, units in the keys.
+pub fn drift_json(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> Value {
+    rows.iter()
+        .map(|r| {
+            serde_json::json!({
+                "payload": scn.payloads[r.payload].name,
+                "op": r.op + 1,
+                "from": scn.stations[r.from].name,
+                "to": scn.stations[r.to].name,
+                "time_s": r.time_s,
+                "tof_s": r.tof_s,
+                "drift_km": r.drift_km,
+            })
+        })
+        .collect()
+}
+
 /// A sensitivity sweep as a table.
 pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
     let mut printer = SweepPrinter::default();

@@ -21,7 +21,7 @@ pub struct J2Field {
 }
 
 /// The integrator tolerance that keeps a LEO orbit within 1 m after 10 days.
-pub const DEFAULT_RTOL: f64 = 3e-12;
+pub const DEFAULT_RTOL: f64 = 1e-12;
 
 impl J2Field {
     /// 1.5 J2 mu R^2.

@@ -1,6 +1,7 @@
 //! The coupled-mission engine: scenario, estimator and traffic generators, the event
 //! graph, and the solver that turns a plan into a [`Solution`].
 
+pub mod drift;
 pub mod error;
 pub mod estimate;
 pub mod plan;

@@ -36,6 +36,8 @@ pub enum ReportKind {
     Convergence,
     /// The timeline.
     Events,
+    /// What each throw of the two-body plan would miss under J2.
+    Drift,
 }
 
 /// Report names as written.
@@ -45,6 +47,7 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
     ("costs", ReportKind::Costs),
     ("convergence", ReportKind::Convergence),
     ("events", ReportKind::Events),
+    ("drift", ReportKind::Drift),
 ];
 
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
