@@ -293,10 +293,15 @@ fn solve_file(path: &str, j2: bool) -> (relay::engine::Scenario, relay::engine::
 #[test]
 fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
     let (scn, j2) = solve_file("examples/base_case_j2.relay", true);
-    let (_, two_body) = solve_file("examples/base_case_j2.relay", false);
+    let (_, two_body) = solve_file("examples/base_case.relay", false);
     assert_eq!(j2.events.len(), two_body.events.len());
     // The estimator's J2 phasing keeps every hop a near-Hohmann transfer.
-    for (a, b) in j2.events.iter().zip(&two_body.events) {
+    for a in &j2.events {
+        let b = two_body
+            .events
+            .iter()
+            .find(|b| (b.payload, b.op, b.kind) == (a.payload, a.op, a.kind))
+            .unwrap();
         let rel = (a.v_rel_km_s / b.v_rel_km_s - 1.0).abs();
         assert!(rel < 0.02, "v_rel {} vs {}", a.v_rel_km_s, b.v_rel_km_s);
         if let (Some(x), Some(y)) = (a.transfer_angle_rad, b.transfer_angle_rad) {
