@@ -325,7 +325,10 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
             vec![
                 scn.payloads[r.payload].name.clone(),
                 format!("{}", r.op + 1),
-                format!("{} -> {}", scn.stations[r.from].name, scn.stations[r.to].name),
+                format!(
+                    "{} -> {}",
+                    scn.stations[r.from].name, scn.stations[r.to].name
+                ),
                 format!("{:.2}", r.time_s),
                 format!("{:.2}", r.tof_s),
                 format!("{:.3}", r.drift_km),
@@ -334,7 +337,14 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
         .collect();
     let worst = rows.iter().map(|r| r.drift_km).fold(0.0, f64::max);
     let mut out = table(
-        &["payload", "op", "transfer", "departure [s]", "tof [s]", "drift [km]"],
+        &[
+            "payload",
+            "op",
+            "transfer",
+            "departure [s]",
+            "tof [s]",
+            "drift [km]",
+        ],
         &body,
     );
     let _ = writeln!(

@@ -39,7 +39,9 @@ fn rk4(s: &State, t_s: f64, h_s: f64) -> State {
         let a = accel([y[0], y[1], y[2]]);
         [y[3], y[4], y[5], a[0], a[1], a[2]]
     };
-    let mut y = [s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z];
+    let mut y = [
+        s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
+    ];
     let mut comp = [0.0; 6];
     let n = (t_s / h_s).round() as usize;
     let h = t_s / n as f64;
@@ -92,15 +94,19 @@ const TEN_DAYS_S: f64 = 10.0 * 86400.0;
 
 #[test]
 fn val_j2_propagation_within_a_metre_after_ten_days() {
-    for (name, s) in [("circular equatorial", circular_equatorial()), ("51.6 deg, e = 0.1", inclined_eccentric())] {
-        let got = field(relay::astro::j2::DEFAULT_RTOL).propagate(&s, TEN_DAYS_S).unwrap();
+    for (name, s) in [
+        ("circular equatorial", circular_equatorial()),
+        ("51.6 deg, e = 0.1", inclined_eccentric()),
+    ] {
+        let got = field(relay::astro::j2::DEFAULT_RTOL)
+            .propagate(&s, TEN_DAYS_S)
+            .unwrap();
         let truth = rk4(&s, TEN_DAYS_S, 0.5);
         let miss_m = (got.r_km - truth.r_km).norm() * 1e3;
         eprintln!("{name}: DOP853 vs RK4 after 10 days: {miss_m:.4} m");
         assert!(miss_m < 1.0, "{name}: {miss_m} m");
     }
 }
-
 
 /// The node and periapsis drifts, from osculating elements sampled over 10 days: their
 /// least-squares slopes against first-order secular theory.
@@ -145,8 +151,14 @@ fn val_j2_secular_rates_of_node_and_periapsis() {
         deg_day(argp_rate)
     );
     // First order in J2: the osculating-to-mean difference of a is O(J2), so 1 %.
-    assert!((got_raan / raan_rate - 1.0).abs() < 0.01, "{got_raan} vs {raan_rate}");
-    assert!((got_argp / argp_rate - 1.0).abs() < 0.01, "{got_argp} vs {argp_rate}");
+    assert!(
+        (got_raan / raan_rate - 1.0).abs() < 0.01,
+        "{got_raan} vs {raan_rate}"
+    );
+    assert!(
+        (got_argp / argp_rate - 1.0).abs() < 0.01,
+        "{got_argp} vs {argp_rate}"
+    );
 }
 
 #[test]
@@ -196,13 +208,19 @@ fn val_j2_state_transition_matrix_matches_finite_differences() {
                 x.v_km_s[c - 3] += d;
             }
             let y = f.propagate(&x, 5000.0).unwrap();
-            [y.r_km.x, y.r_km.y, y.r_km.z, y.v_km_s.x, y.v_km_s.y, y.v_km_s.z]
+            [
+                y.r_km.x, y.r_km.y, y.r_km.z, y.v_km_s.x, y.v_km_s.y, y.v_km_s.z,
+            ]
         };
         let (p, m) = (bump(h), bump(-h));
         for r in 0..6 {
             let fd = (p[r] - m[r]) / (2.0 * h);
             let scale = phi.column(c).abs().max().max(1.0);
-            assert!((phi[(r, c)] - fd).abs() < 1e-5 * scale, "({r}, {c}): {} vs {fd}", phi[(r, c)]);
+            assert!(
+                (phi[(r, c)] - fd).abs() < 1e-5 * scale,
+                "({r}, {c}): {} vs {fd}",
+                phi[(r, c)]
+            );
         }
     }
 }
@@ -248,11 +266,25 @@ fn val_j2_shooting_converges_at_and_near_180_degrees() {
             revs: 0,
             branch: Branch::Left,
         };
-        let throw = grav.throw(&p, 1e-7).unwrap();
-        let end = rk4(&State { r_km: s1.r_km, v_km_s: throw.v1_km_s }, tof, 0.25);
+        let throw = grav.throw(&p, 1e-7, None).unwrap();
+        let end = rk4(
+            &State {
+                r_km: s1.r_km,
+                v_km_s: throw.v1_km_s,
+            },
+            tof,
+            0.25,
+        );
         let miss_m = (end.r_km - r2).norm() * 1e3;
-        assert!(miss_m < 1.0, "offset {offset_deg} deg: RK4 says the shot misses by {miss_m} m");
-        assert!(throw.v1_km_s.z.abs() < 1e-9, "the shot left the plane: {}", throw.v1_km_s);
+        assert!(
+            miss_m < 1.0,
+            "offset {offset_deg} deg: RK4 says the shot misses by {miss_m} m"
+        );
+        assert!(
+            throw.v1_km_s.z.abs() < 1e-9,
+            "the shot left the plane: {}",
+            throw.v1_km_s
+        );
     }
 }
 
@@ -305,9 +337,18 @@ fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
         let rel = (a.v_rel_km_s / b.v_rel_km_s - 1.0).abs();
         assert!(rel < 0.02, "v_rel {} vs {}", a.v_rel_km_s, b.v_rel_km_s);
         if let (Some(x), Some(y)) = (a.transfer_angle_rad, b.transfer_angle_rad) {
-            eprintln!("transfer angle: J2 {:.3} deg, two-body {:.3} deg", x.to_degrees(), y.to_degrees());
+            eprintln!(
+                "transfer angle: J2 {:.3} deg, two-body {:.3} deg",
+                x.to_degrees(),
+                y.to_degrees()
+            );
             // Events perturb the network, so neither plan is exactly 180 deg; J2 adds little.
-            assert!((x - y).to_degrees().abs() < 1.0, "{} vs {}", x.to_degrees(), y.to_degrees());
+            assert!(
+                (x - y).to_degrees().abs() < 1.0,
+                "{} vs {}",
+                x.to_degrees(),
+                y.to_degrees()
+            );
         }
     }
     assert!(j2.convergence.max_miss_km <= scn.settings.tolerance_km);
@@ -320,7 +361,9 @@ fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
         let catch = j2
             .events
             .iter()
-            .find(|e| e.kind == relay::engine::EventKind::Attachment && (e.time_s - arc.t1_s).abs() < 1e-9)
+            .find(|e| {
+                e.kind == relay::engine::EventKind::Attachment && (e.time_s - arc.t1_s).abs() < 1e-9
+            })
             .unwrap();
         let seg = j2.station_segments[catch.station]
             .iter()
@@ -328,7 +371,11 @@ fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
             .unwrap();
         let station = rk4(&seg.start, arc.t1_s - seg.t0_s, 0.5);
         let miss_mm = (payload.r_km - station.r_km).norm() * 1e6;
-        assert!(miss_mm < 1.0, "RK4 puts the catch at t = {} {miss_mm} mm apart", arc.t1_s);
+        assert!(
+            miss_mm < 1.0,
+            "RK4 puts the catch at t = {} {miss_mm} mm apart",
+            arc.t1_s
+        );
     }
 }
 
@@ -346,10 +393,29 @@ fn val_drift_vanishes_without_j2_and_matches_a_direct_propagation() {
     // The first throw: nothing happens at its target during the flight, so the drift is
     // the distance of two plain J2 propagations, done here with RK4.
     let first = &rows[0];
-    let ev = sol.events.iter().find(|e| e.time_s == first.time_s).unwrap();
-    let p = rk4(&State { r_km: ev.station_before.r_km, v_km_s: ev.payload_v_after_km_s }, first.tof_s, 0.5);
-    let s = rk4(&sol.station_state_at(first.to, first.time_s).unwrap(), first.tof_s, 0.5);
+    let ev = sol
+        .events
+        .iter()
+        .find(|e| e.time_s == first.time_s)
+        .unwrap();
+    let p = rk4(
+        &State {
+            r_km: ev.station_before.r_km,
+            v_km_s: ev.payload_v_after_km_s,
+        },
+        first.tof_s,
+        0.5,
+    );
+    let s = rk4(
+        &sol.station_state_at(first.to, first.time_s).unwrap(),
+        first.tof_s,
+        0.5,
+    );
     let direct = (p.r_km - s.r_km).norm();
-    assert!((first.drift_km - direct).abs() < 1e-5, "{} vs {direct}", first.drift_km);
+    assert!(
+        (first.drift_km - direct).abs() < 1e-5,
+        "{} vs {direct}",
+        first.drift_km
+    );
     assert!(rows.iter().all(|r| r.drift_km > 1.0), "{rows:?}");
 }

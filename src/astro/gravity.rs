@@ -59,14 +59,22 @@ impl Gravity {
     /// The conserved specific energy of a state, km^2/s^2.
     pub fn energy_km2_s2(&self, s: &State) -> f64 {
         match self {
-            Gravity::TwoBody { mu_km3_s2 } => s.v_km_s.norm_squared() / 2.0 - mu_km3_s2 / s.r_km.norm(),
+            Gravity::TwoBody { mu_km3_s2 } => {
+                s.v_km_s.norm_squared() / 2.0 - mu_km3_s2 / s.r_km.norm()
+            }
             Gravity::J2(f) => f.energy_km2_s2(s),
         }
     }
 
     /// The departure velocity that reaches `p.r2_km` after `p.tof_s`: the two-body Lambert
-    /// solution, and under J2 the shot continued from it to a miss of at most `tol_km`.
-    pub fn throw(&self, p: &LambertProblem, tol_km: f64) -> Result<Throw, AstroError> {
+    /// solution, and under J2 the shot continued from it (or from `warm`, an earlier shot
+    /// of the same throw at a nearby target) to a miss of at most `tol_km`.
+    pub fn throw(
+        &self,
+        p: &LambertProblem,
+        tol_km: f64,
+        warm: Option<Vec3>,
+    ) -> Result<Throw, AstroError> {
         let lambert = solve_lambert(p)?;
         match self {
             Gravity::TwoBody { .. } => Ok(Throw {
@@ -75,7 +83,15 @@ impl Gravity {
                 iterations: 0,
             }),
             Gravity::J2(f) => {
-                let shot = f.shoot(&p.r1_km, &lambert.v1_km_s, &p.r2_km, p.tof_s, tol_km)?;
+                let guess = warm.unwrap_or(lambert.v1_km_s);
+                let shot = match f.shoot(&p.r1_km, &guess, &p.r2_km, p.tof_s, tol_km) {
+                    Ok(s) => s,
+                    // A warm start that went astray: start again from Lambert.
+                    Err(_) if warm.is_some() => {
+                        f.shoot(&p.r1_km, &lambert.v1_km_s, &p.r2_km, p.tof_s, tol_km)?
+                    }
+                    Err(e) => return Err(e),
+                };
                 Ok(Throw {
                     v1_km_s: shot.v1_km_s,
                     transfer_angle_rad: lambert.transfer_angle_rad,

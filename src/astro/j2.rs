@@ -30,6 +30,7 @@ impl J2Field {
     }
 
     /// The acceleration at `r`, km/s^2.
+    #[inline]
     pub fn acceleration(&self, r: &Vec3) -> Vec3 {
         let inv_r2 = 1.0 / r.norm_squared();
         let inv_r3 = inv_r2 * inv_r2.sqrt();
@@ -104,12 +105,15 @@ impl J2Field {
     /// be sampled without integrating again.
     pub fn arc(&self, s: &State, dt_s: f64) -> Result<DenseArc, AstroError> {
         let mut steps = Vec::new();
-        dop853::integrate(&Motion(self), &pack(s), dt_s, self.tolerance(), Some(&mut steps))
-            .map_err(integration)?;
-        Ok(DenseArc {
-            start: *s,
-            steps,
-        })
+        dop853::integrate(
+            &Motion(self),
+            &pack(s),
+            dt_s,
+            self.tolerance(),
+            Some(&mut steps),
+        )
+        .map_err(integration)?;
+        Ok(DenseArc { start: *s, steps })
     }
 
     /// The state after `dt_s` and the 6 x 6 state transition matrix d(final)/d(initial).
@@ -141,11 +145,34 @@ impl J2Field {
         tol_km: f64,
     ) -> Result<Shot, AstroError> {
         let mut v = *v_guess;
-        let miss_of = |v: &Vec3| -> Result<(Vec3, Matrix6<f64>), AstroError> {
-            let (end, phi) = self.propagate_with_stm(&State { r_km: *r1, v_km_s: *v }, tof_s)?;
-            Ok((end.r_km - r2, phi))
+        let miss_of = |v: &Vec3| -> Result<Vec3, AstroError> {
+            Ok(self
+                .propagate(
+                    &State {
+                        r_km: *r1,
+                        v_km_s: *v,
+                    },
+                    tof_s,
+                )?
+                .r_km
+                - r2)
         };
-        let (mut miss, mut phi) = miss_of(&v)?;
+        // The Jacobian d(r2)/d(v1) from the state transition matrix once, then kept
+        // current by Broyden's rank-one updates (a quasi-Newton method that converges as
+        // fast here, since the guess is close, at a sixth of the cost per iteration).
+        let (end, phi) = self.propagate_with_stm(
+            &State {
+                r_km: *r1,
+                v_km_s: v,
+            },
+            tof_s,
+        )?;
+        let mut miss = end.r_km - r2;
+        let mut j = phi.fixed_view::<3, 3>(0, 3).into_owned();
+        let failed = |miss: &Vec3, it| AstroError::ShootingFailed {
+            miss_km: miss.norm(),
+            iterations: it,
+        };
         for it in 0..MAX_SHOOTING_ITERATIONS {
             if miss.norm() <= tol_km {
                 return Ok(Shot {
@@ -154,24 +181,36 @@ impl J2Field {
                     iterations: it,
                 });
             }
-            let j = phi.fixed_view::<3, 3>(0, 3).into_owned();
-            let step = solve_step(&j, &miss).ok_or(AstroError::ShootingFailed {
-                miss_km: miss.norm(),
-                iterations: it,
-            })?;
-            // Backtrack if a full Newton step does not reduce the miss (far from the answer).
+            let step = solve_step(&j, &miss).ok_or_else(|| failed(&miss, it))?;
+            // Backtrack if a full step does not reduce the miss (far from the answer).
             let mut lambda = 1.0;
-            loop {
+            let (trial, m) = loop {
                 let trial = v - step * lambda;
-                let (m, p) = miss_of(&trial)?;
+                let m = miss_of(&trial)?;
                 if m.norm() < miss.norm() || lambda < 1e-3 {
-                    v = trial;
-                    miss = m;
-                    phi = p;
-                    break;
+                    break (trial, m);
                 }
                 lambda *= 0.5;
+            };
+            let dv = trial - v;
+            let dm = m - miss;
+            let dv2 = dv.norm_squared();
+            if dv2 > 0.0 {
+                j += (dm - j * dv) * dv.transpose() / dv2;
             }
+            if m.norm() >= miss.norm() {
+                // No progress even along a short step: refresh the Jacobian.
+                let (_, phi) = self.propagate_with_stm(
+                    &State {
+                        r_km: *r1,
+                        v_km_s: trial,
+                    },
+                    tof_s,
+                )?;
+                j = phi.fixed_view::<3, 3>(0, 3).into_owned();
+            }
+            v = trial;
+            miss = m;
         }
         if miss.norm() <= tol_km {
             return Ok(Shot {
@@ -180,10 +219,7 @@ impl J2Field {
                 iterations: MAX_SHOOTING_ITERATIONS,
             });
         }
-        Err(AstroError::ShootingFailed {
-            miss_km: miss.norm(),
-            iterations: MAX_SHOOTING_ITERATIONS,
-        })
+        Err(failed(&miss, MAX_SHOOTING_ITERATIONS))
     }
 }
 
@@ -252,7 +288,9 @@ fn integration(e: IntegrationError) -> AstroError {
 }
 
 fn pack(s: &State) -> [f64; 6] {
-    [s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z]
+    [
+        s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
+    ]
 }
 
 fn unpack(y: &[f64; 6]) -> State {
@@ -291,6 +329,10 @@ impl System<42> for Variational<'_> {
                 dy[6 + (i + 3) * 6 + c] = acc;
             }
         }
+    }
+
+    fn controlled(&self) -> usize {
+        6
     }
 }
 

@@ -2,9 +2,9 @@
 
 pub mod design;
 pub mod dop853;
+pub mod elements;
 pub mod gravity;
 pub mod j2;
-pub mod elements;
 pub mod kepler;
 pub mod lambert;
 

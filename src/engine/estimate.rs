@@ -6,12 +6,12 @@
 
 use super::error::EngineError;
 use super::scenario::{Operation, PayloadSpec, Scenario, Timing};
+use crate::astro::gravity::Gravity;
+use crate::astro::j2::secular_rates_rad_s;
 use crate::astro::{
     self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s, phasing_wait_s,
     state_to_elements,
 };
-use crate::astro::gravity::Gravity;
-use crate::astro::j2::secular_rates_rad_s;
 use serde::{Deserialize, Serialize};
 
 /// The mean rate of the true longitude of an orbit, rad/s: the mean motion, plus under J2

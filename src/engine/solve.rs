@@ -157,9 +157,10 @@ impl<'a> Solver<'a> {
                 };
                 // Under J2 the shot is closed well inside the coupling tolerance, so the
                 // coupling residual measures the coupling alone.
+                let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);
                 let sol = self
                     .grav
-                    .throw(&problem, 0.1 * self.scn.settings.tolerance_km)?;
+                    .throw(&problem, 0.1 * self.scn.settings.tolerance_km, warm)?;
                 let m_s = ev.station_mass_after_kg;
                 let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
                 self.after[e] = Some(State {
@@ -413,8 +414,8 @@ impl<'a> Solver<'a> {
             };
             costs_sq[0] += (final_.xi_km2_s2 - initial.xi_km2_s2).powi(2);
             costs_sq[1] += (final_.e - reference.e).powi(2);
-            costs_sq[2] += (final_.rp_km - reference.rp_km).powi(2)
-                + (final_.ra_km - reference.ra_km).powi(2);
+            costs_sq[2] +=
+                (final_.rp_km - reference.rp_km).powi(2) + (final_.ra_km - reference.ra_km).powi(2);
             stations.push(StationReport {
                 initial,
                 final_,

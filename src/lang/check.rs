@@ -1068,7 +1068,8 @@ impl<'l> Checker<'l> {
         ];
         match id.name.as_str() {
             "gravity" => {
-                if let Some(w) = self.push(self.word(src, v, "gravity model", &["two_body", "j2"])) {
+                if let Some(w) = self.push(self.word(src, v, "gravity model", &["two_body", "j2"]))
+                {
                     self.program.scenario.settings.gravity = if w == "j2" {
                         GravityModel::J2
                     } else {

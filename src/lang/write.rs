@@ -1,8 +1,8 @@
 //! Writing a `Scenario` back as a `.relay` script that reproduces it exactly (numbers in
 //! Rust's shortest round-trip form, angles in rad, so no digit is lost).
 
-use crate::engine::scenario::GravityModel;
 use crate::astro::Branch;
+use crate::engine::scenario::GravityModel;
 use crate::engine::{ArcRule, Scenario, Timing};
 use std::fmt::Write;
 

@@ -10,9 +10,9 @@
 
 mod coefficients;
 
-use coefficients::{A, B, BHH, D4, D5, D6, D7, ER};
 #[cfg(test)]
 use coefficients::C;
+use coefficients::{A, B, BHH, D4, D5, D6, D7, ER};
 
 /// Relative and absolute tolerances of the local error, per component.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,7 +35,9 @@ pub enum IntegrationError {
         t_s: f64,
     },
     /// The step size fell below what the time's precision resolves.
-    #[error("the integrator's step became too small at t = {t_s:.3} s (a collision with the body?)")]
+    #[error(
+        "the integrator's step became too small at t = {t_s:.3} s (a collision with the body?)"
+    )]
     StepTooSmall {
         /// Time reached, s.
         t_s: f64,
@@ -52,6 +54,13 @@ pub enum IntegrationError {
 pub trait System<const N: usize> {
     /// Writes f(y) into `dy`.
     fn rhs(&self, y: &[f64; N], dy: &mut [f64; N]);
+
+    /// How many leading components the step control watches (all by default; the state
+    /// alone when the rest are variational equations, which need no more accuracy than
+    /// the state's steps give them).
+    fn controlled(&self) -> usize {
+        N
+    }
 }
 
 /// One accepted step with its dense-output polynomial (7th order in the step).
@@ -77,8 +86,7 @@ impl<const N: usize> DenseStep<N> {
                         * (c[2][i]
                             + th * (c[3][i]
                                 + th1
-                                    * (c[4][i]
-                                        + th * (c[5][i] + th1 * (c[6][i] + th * c[7][i]))))))
+                                    * (c[4][i] + th * (c[5][i] + th1 * (c[6][i] + th * c[7][i]))))))
         })
     }
 
@@ -225,9 +233,10 @@ fn stages<const N: usize, S: System<N>>(
             b[i] += w * k[j][i];
         }
     }
+    let m = sys.controlled().min(N);
     let mut e5 = [0.0; N];
     for &(j, w) in ER {
-        for i in 0..N {
+        for i in 0..m {
             e5[i] += w * k[j][i];
         }
     }
@@ -235,6 +244,8 @@ fn stages<const N: usize, S: System<N>>(
     let mut err2 = 0.0;
     for i in 0..N {
         ynew[i] = y[i] + h * b[i];
+    }
+    for i in 0..m {
         let sk = tol.atol + tol.rtol * y[i].abs().max(ynew[i].abs());
         let e3 = b[i] - BHH[0] * k[0][i] - BHH[1] * k[8][i] - BHH[2] * k[11][i];
         err2 += (e3 / sk) * (e3 / sk);
@@ -244,7 +255,7 @@ fn stages<const N: usize, S: System<N>>(
     if deno <= 0.0 {
         deno = 1.0;
     }
-    h.abs() * err * (1.0 / (N as f64 * deno)).sqrt()
+    h.abs() * err * (1.0 / (m as f64 * deno)).sqrt()
 }
 
 /// The dense-output polynomial of an accepted step (k[12] = f(y_new) given).
@@ -282,11 +293,7 @@ fn dense_step<const N: usize, S: System<N>>(
             cont[4 + r][i] = h * acc;
         }
     }
-    DenseStep {
-        t0_s,
-        h_s: h,
-        cont,
-    }
+    DenseStep { t0_s, h_s: h, cont }
 }
 
 /// Hairer's starting step: from the sizes of y, f(y) and an estimate of y''.
@@ -300,7 +307,8 @@ fn initial_step<const N: usize, S: System<N>>(
 ) -> f64 {
     let dir = duration_s.signum();
     let (mut dnf, mut dny) = (0.0, 0.0);
-    for i in 0..N {
+    let m = sys.controlled().min(N);
+    for i in 0..m {
         let sk = tol.atol + tol.rtol * y[i].abs();
         dnf += (f0[i] / sk).powi(2);
         dny += (y[i] / sk).powi(2);
@@ -316,7 +324,7 @@ fn initial_step<const N: usize, S: System<N>>(
     sys.rhs(&y1, &mut f1);
     *evaluations += 1;
     let mut der2 = 0.0;
-    for i in 0..N {
+    for i in 0..m {
         let sk = tol.atol + tol.rtol * y[i].abs();
         der2 += ((f1[i] - f0[i]) / sk).powi(2);
     }
@@ -383,7 +391,10 @@ mod tests {
         };
         let (e1, e2) = (err(4), err(8));
         let order = (e1 / e2).log2();
-        assert!((7.5..9.0).contains(&order), "observed order {order}: {e1} {e2}");
+        assert!(
+            (7.5..9.0).contains(&order),
+            "observed order {order}: {e1} {e2}"
+        );
     }
 
     #[test]
@@ -396,7 +407,8 @@ mod tests {
                 rtol: tol,
                 atol: tol,
             };
-            let out = integrate(&Oscillator, &[1.0, 0.0], t_end, tolerance, Some(&mut dense)).unwrap();
+            let out =
+                integrate(&Oscillator, &[1.0, 0.0], t_end, tolerance, Some(&mut dense)).unwrap();
             let e = exact(t_end);
             let err = (out.y[0] - e[0]).abs().max((out.y[1] - e[1]).abs());
             assert!(err < 100.0 * tol, "tol {tol}: error {err}");
