@@ -254,3 +254,29 @@ fn regress_readme_commands_run_as_documented() {
     let (_, _, code) = relay(&d, &["check", "no_such.relay"], None);
     assert_eq!(code, 1, "a failed run exits 1");
 }
+
+#[test]
+fn regress_readme_drift_table_is_what_relay_prints() {
+    let text = readme();
+    let shown = block(
+        &text,
+        "payload  op  transfer  departure [s]   tof [s]  drift [km]",
+    );
+    let shown: Vec<&str> = shown
+        .iter()
+        .map(String::as_str)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let d = workdir("drift");
+    let base = std::fs::read_to_string(d.join("examples/base_case.relay")).unwrap();
+    let script = base.replace("report impact, stations, costs", "report drift");
+    std::fs::write(d.join("examples/drift.relay"), script).unwrap();
+    let (out, err, code) = relay(&d, &["run", "examples/drift.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    let printed: Vec<&str> = out.lines().skip(1).filter(|l| !l.is_empty()).collect();
+    assert_eq!(printed, shown);
+    let (out, err, code) = relay(&d, &["run", "examples/base_case_j2.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("max miss: 6.457e-8 km"), "{out}");
+    assert!(out.contains("energy [km2/s2]   7.09066e-4"), "{out}");
+}

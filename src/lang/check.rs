@@ -560,7 +560,11 @@ impl<'l> Checker<'l> {
                 format!("{what} needs {name}, found {found}"),
                 format!("expected {name}"),
             )
-            .with_help(format!("write it with a unit such as {example}")));
+            .with_help(if dim == Dim::NONE {
+                format!("write a plain number without a unit, such as {example}")
+            } else {
+                format!("write it with a unit such as {example}")
+            }));
         }
         Ok(q.value)
     }
