@@ -1,4 +1,4 @@
-//! Reports of a solved mission: aligned text tables and the JSON object of DESIGN.md.
+//! Reports of a solved mission: aligned text tables and the JSON object (README, "JSON").
 
 use crate::engine::{EventKind, Scenario, Solution};
 use serde_json::{Value, json};
@@ -257,7 +257,7 @@ fn summary(s: &crate::engine::OrbitSummary) -> Value {
     json!({ "a_km": s.a_km, "e": s.e, "xi_km2_s2": s.xi_km2_s2, "rp_km": s.rp_km, "ra_km": s.ra_km })
 }
 
-/// The JSON object of DESIGN.md.
+/// The JSON object of a solved mission (its keys are listed in the README, "JSON").
 pub fn json(scn: &Scenario, sol: &Solution) -> Value {
     let events: Vec<Value> = sol
         .events

@@ -1,5 +1,5 @@
-//! The coupled-mission engine against the thesis's reference values (DESIGN.md
-//! tolerances: a 0.3 km, e 3e-4, v_rel 3e-3 km/s, costs 5 %) and conservation laws.
+//! The coupled-mission engine against the thesis's reference values (within the rounding
+//! of its tables: a 0.3 km, e 3e-4, v_rel 3e-3 km/s, costs 5 %) and conservation laws.
 
 mod common;
 use common::*;

@@ -100,7 +100,7 @@ fn json_of(example: &str) -> serde_json::Value {
 
 #[test]
 fn val_examples_reproduce_the_thesis() {
-    // Thesis section 6.4 (DESIGN.md tolerances: a 0.3 km, costs 5 %).
+    // Thesis section 6.4 (within the rounding of its tables: a 0.3 km, costs 5 %).
     let j = json_of("examples/base_case.relay");
     let final_a = [8946.37, 12238.94, 17718.43, 27829.61, 49657.04];
     for (s, want) in final_a.iter().enumerate() {
