@@ -189,6 +189,9 @@ pub fn check_output_dir(dir: &Path, files: &[&str], inputs: &[PathBuf]) -> Resul
             dir.display()
         ));
     }
+    // The folder is made now, so that a path that cannot be one fails before any work.
+    std::fs::create_dir_all(dir)
+        .map_err(|e| format!("cannot create the folder `{}`: {e}", dir.display()))?;
     for f in files {
         let p = dir.join(f);
         if p.exists() {

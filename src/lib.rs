@@ -8,8 +8,10 @@
 
 pub mod astro;
 pub mod cli;
+pub mod driver;
 pub mod engine;
 pub mod files;
+pub mod json;
 pub mod lang;
 pub mod legacy;
 pub mod optimize;

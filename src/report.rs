@@ -1,7 +1,6 @@
 //! Reports of a solved mission: aligned text tables and the JSON object (README, "JSON").
 
 use crate::engine::{EventKind, Scenario, Solution};
-use serde_json::{Value, json};
 use std::fmt::Write;
 
 fn table(header: &[&str], rows: &[Vec<String>]) -> String {
@@ -249,74 +248,6 @@ pub fn events(scn: &Scenario, sol: &Solution) -> String {
     )
 }
 
-fn arr(v: &crate::astro::Vec3) -> Value {
-    json!([v.x, v.y, v.z])
-}
-
-fn summary(s: &crate::engine::OrbitSummary) -> Value {
-    json!({ "a_km": s.a_km, "e": s.e, "xi_km2_s2": s.xi_km2_s2, "rp_km": s.rp_km, "ra_km": s.ra_km })
-}
-
-/// The JSON object of a solved mission (its keys are listed in the README, "JSON").
-pub fn json(scn: &Scenario, sol: &Solution) -> Value {
-    let events: Vec<Value> = sol
-        .events
-        .iter()
-        .enumerate()
-        .map(|(k, e)| {
-            let mut o = json!({
-                "index": k + 1,
-                "kind": kind(e.kind),
-                "time_s": e.time_s,
-                "payload": scn.payloads[e.payload].name,
-                "station": scn.stations[e.station].name,
-                "target": scn.stations[if e.kind == EventKind::Ejection { e.other } else { e.station }].name,
-                "r_km": arr(&e.station_before.r_km),
-                "v_minus_km_s": arr(&e.station_before.v_km_s),
-                "v_plus_km_s": arr(&e.station_after.v_km_s),
-                "a_minus_km": e.before.a_km,
-                "a_plus_km": e.after.a_km,
-                "e_minus": e.before.e,
-                "e_plus": e.after.e,
-                "v_rel_km_s": e.v_rel_km_s,
-            });
-            if let Some(dv) = e.delta_v_km_s {
-                o["delta_v_km_s"] = json!(dv);
-            }
-            if let Some(m) = e.miss_km {
-                o["miss_km"] = json!(m);
-            }
-            o
-        })
-        .collect();
-    let stations: Vec<Value> = sol
-        .stations
-        .iter()
-        .enumerate()
-        .map(|(s, r)| {
-            json!({
-                "name": scn.stations[s].name,
-                "initial": summary(&r.initial),
-                "final": summary(&r.final_),
-                "final_state": { "r_km": arr(&r.final_state.r_km), "v_km_s": arr(&r.final_state.v_km_s) },
-            })
-        })
-        .collect();
-    let c = &sol.convergence;
-    json!({
-        "events": events,
-        "stations": stations,
-        "costs": { "energy_km2_s2": sol.costs.energy_km2_s2, "eccentricity": sol.costs.eccentricity, "apsis_km": sol.costs.apsis_km },
-        "convergence": {
-            "iterations": c.iterations,
-            "max_residual_km": c.max_residual_km,
-            "max_miss_km": c.max_miss_km,
-            "residual_history_km": c.residual_history_km,
-        },
-        "mission_time_s": sol.mission_time_s,
-    })
-}
-
 /// The drift of every throw of the two-body plan under J2.
 pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String {
     let body: Vec<Vec<String>> = rows
@@ -353,23 +284,6 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
         scn.settings.j2, scn.settings.body_radius_km
     );
     out
-}
-
-/// The drift as JSON rows, units in the keys.
-pub fn drift_json(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> Value {
-    rows.iter()
-        .map(|r| {
-            serde_json::json!({
-                "payload": scn.payloads[r.payload].name,
-                "op": r.op + 1,
-                "from": scn.stations[r.from].name,
-                "to": scn.stations[r.to].name,
-                "time_s": r.time_s,
-                "tof_s": r.tof_s,
-                "drift_km": r.drift_km,
-            })
-        })
-        .collect()
 }
 
 /// A sensitivity sweep as a table.

@@ -24,6 +24,8 @@ pub enum EngineError {
     NotOnStation {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// The station the plan names.
@@ -36,6 +38,8 @@ pub enum EngineError {
     TargetIsOrigin {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// The station.
@@ -46,6 +50,8 @@ pub enum EngineError {
     NonPositiveTof {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// The value, s.
@@ -56,6 +62,8 @@ pub enum EngineError {
     NegativeWait {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// The value, s.
@@ -66,6 +74,8 @@ pub enum EngineError {
     Estimate {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// Why.
@@ -76,6 +86,8 @@ pub enum EngineError {
     Transfer {
         /// Payload name.
         payload: String,
+        /// Payload index in the scenario (None for a payload traffic is generating).
+        index: Option<usize>,
         /// Operation number, from 1.
         op: usize,
         /// Time of the event, s.

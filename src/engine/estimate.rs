@@ -128,7 +128,7 @@ fn check_refs(scn: &Scenario) -> Result<(), EngineError> {
 pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
     check_refs(scn)?;
     let mut out = scn.clone();
-    for p in &mut out.payloads {
+    for (pi, p) in out.payloads.iter_mut().enumerate() {
         let mut at = p.at;
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter_mut().enumerate() {
@@ -136,6 +136,7 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
                 estimate_hop(scn, at, op.target, t_s, op.wait, op.tof).map_err(|source| {
                     EngineError::Estimate {
                         payload: p.name.clone(),
+                        index: Some(pi),
                         op: k + 1,
                         source,
                     }
@@ -266,6 +267,7 @@ pub fn generate_traffic_in(
                 )
                 .map_err(|source| EngineError::Estimate {
                     payload: name.clone(),
+                    index: None,
                     op: hop + 1,
                     source,
                 })?;

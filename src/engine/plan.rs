@@ -121,6 +121,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             {
                 return Err(EngineError::NotOnStation {
                     payload: p.name.clone(),
+                    index: Some(pi),
                     op: k + 1,
                     stated: if from < n_st {
                         st_name(from)
@@ -133,6 +134,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             if op.target == at {
                 return Err(EngineError::TargetIsOrigin {
                     payload: p.name.clone(),
+                    index: Some(pi),
                     op: k + 1,
                     station: st_name(at),
                 });
@@ -147,6 +149,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             if !(wait_s >= 0.0) || !wait_s.is_finite() {
                 return Err(EngineError::NegativeWait {
                     payload: p.name.clone(),
+                    index: Some(pi),
                     op: k + 1,
                     wait_s,
                 });
@@ -154,6 +157,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             if !(tof_s > 0.0) || !tof_s.is_finite() {
                 return Err(EngineError::NonPositiveTof {
                     payload: p.name.clone(),
+                    index: Some(pi),
                     op: k + 1,
                     tof_s,
                 });

@@ -97,6 +97,7 @@ impl<'a> Solver<'a> {
         let ev = &self.g.events[e];
         EngineError::Transfer {
             payload: self.scn.payloads[ev.payload].name.clone(),
+            index: Some(ev.payload),
             op: ev.op + 1,
             time_s: ev.time_s,
             source,

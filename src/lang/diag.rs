@@ -167,45 +167,6 @@ fn floor_char(text: &str, mut i: usize) -> usize {
     i
 }
 
-/// Problems as JSON objects: severity, code, message, label, help, file, line, column,
-/// and the byte span.
-pub fn to_json(problems: &[Problem]) -> serde_json::Value {
-    // Line starts per source, so that many problems in one big file stay linear.
-    let mut tables: Vec<(SourceFile, Vec<usize>)> = Vec::new();
-    problems
-        .iter()
-        .map(|p| {
-            let k = match tables.iter().position(|(s, _)| Arc::ptr_eq(s, &p.src)) {
-                Some(k) => k,
-                None => {
-                    let text = p.src.inner().as_str();
-                    let starts = std::iter::once(0)
-                        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
-                        .collect();
-                    tables.push((p.src.clone(), starts));
-                    tables.len() - 1
-                }
-            };
-            let text = p.src.inner().as_str();
-            let at = floor_char(text, p.span.start.min(text.len()));
-            let starts = &tables[k].1;
-            let line = starts.partition_point(|&s| s <= at);
-            let column = text[starts[line - 1]..at].chars().count() + 1;
-            serde_json::json!({
-                "severity": if p.is_error() { "error" } else { "warning" },
-                "code": p.code,
-                "message": p.message,
-                "label": p.label,
-                "help": p.help,
-                "file": p.src.name(),
-                "line": line,
-                "column": column,
-                "span": { "start": p.span.start, "end": p.span.end },
-            })
-        })
-        .collect()
-}
-
 /// The problem with its source cut down to the lines it quotes, each clipped to a window
 /// around the span, so a huge file or a very long line is never printed whole (and
 /// rendering stays fast). Line numbers stay those of the file.

@@ -4,7 +4,7 @@
 pub mod line;
 
 use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
-use crate::cli::{render_report, solve_program};
+use crate::driver::{render_report, solve_program};
 use crate::engine::{EventKind, build_graph, estimate, estimate::estimate_hop};
 use crate::files::write_whole;
 use crate::lang::check::{Checker, FsLoader, Program, Quantity, REPORTS, std_names};
@@ -474,8 +474,8 @@ impl Session {
                         return Reply::err(format!("{e}\n"));
                     }
                     let r = if name == "rerun" {
-                        crate::cli::record(
-                            &[crate::cli::RerunSink::File(PathBuf::from(arg))],
+                        crate::driver::record(
+                            &[crate::driver::RerunSink::File(PathBuf::from(arg))],
                             &prog,
                             &sol,
                         )
@@ -499,7 +499,7 @@ impl Session {
                 Ok((prog, sol, notes)) => Reply {
                     out: format!(
                         "{}\n",
-                        serde_json::to_string_pretty(&report::json(&prog.scenario, &sol))
+                        serde_json::to_string_pretty(&crate::json::solution(&prog.scenario, &sol))
                             .unwrap_or_default()
                     ),
                     err: self.render(&notes),

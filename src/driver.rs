@@ -1,0 +1,596 @@
+//! The driver: one path from text to a checked program, to a solved or optimized result,
+//! to its outputs (reports, JSON, scripts, figures, recordings). The command line and the
+//! REPL are front ends over it; neither knows the other.
+
+use crate::astro::EARTH_RADIUS_KM;
+use crate::engine::{EngineError, EventKind, Solution, estimate, solve};
+use crate::json::{self, RunJson};
+use crate::lang::check::{Origin, Program, ReportKind, check_text};
+use crate::lang::diag::{Problem, render, source_file};
+use crate::lang::syntax::Span;
+use crate::report;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What a run printed and how it ended.
+pub struct Outcome {
+    /// Text for stdout.
+    pub stdout: String,
+    /// Text for stderr.
+    pub stderr: String,
+    /// Exit code: 0 success, 1 diagnostics or a failed mission.
+    pub code: i32,
+}
+
+/// Where the engine error points in the script.
+pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
+    // The engine names the payload by its index; the program knows where each of its
+    // operations was written.
+    let origin = |index: &Option<usize>, op: usize| -> Option<Origin> {
+        prog.op_origins
+            .get((*index)?)?
+            .get(op.checked_sub(1)?)
+            .cloned()
+    };
+    let found = match e {
+        EngineError::NotOnStation { index, op, .. }
+        | EngineError::TargetIsOrigin { index, op, .. }
+        | EngineError::NonPositiveTof { index, op, .. }
+        | EngineError::NegativeWait { index, op, .. }
+        | EngineError::Estimate { index, op, .. }
+        | EngineError::Transfer { index, op, .. } => origin(index, *op),
+        _ => prog.op_origins.iter().flatten().next().cloned(),
+    };
+    let (src, span) = match found {
+        Some(o) => (o.src, o.span),
+        None => (source_file("mission", ""), Span::default()),
+    };
+    let help = match e {
+        EngineError::NoConvergence { .. } => {
+            "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
+        }
+        EngineError::Transfer {
+            source: crate::astro::AstroError::ShootingFailed { .. },
+            ..
+        } => {
+            "under J2 the target may lie out of the payload's plane, which a 180 deg arc cannot reach: change the wait or shorten the tof so the arc is not a half revolution"
+        }
+        EngineError::Transfer { .. } => {
+            "change this transfer's wait or time of flight (or its revs)"
+        }
+        _ => "change the plan so that every transfer is possible",
+    };
+    Problem::error(
+        "relay::mission",
+        &src,
+        span,
+        format!("the mission failed: {e}"),
+        "this transfer",
+    )
+    .with_help(help)
+}
+
+/// Warnings after a solve: v_rel over the limit, arcs through the Earth, and stations
+/// driven into the Earth or onto an escape orbit (each station once, at the first event
+/// that did it).
+pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let scn = &prog.scenario;
+    let mut station_warned = vec![false; scn.stations.len()];
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let (st, after) = (&scn.stations[ev.station].name, &ev.after);
+        if station_warned[ev.station] {
+            continue;
+        }
+        let what = if ev.kind == EventKind::Ejection {
+            "throw"
+        } else {
+            "catch"
+        };
+        let p = if !(after.e < 1.0) {
+            Problem::warning(
+                "relay::station_escape",
+                &o.src,
+                o.span,
+                format!(
+                    "the {what} of {} drives station {st} onto an escape orbit (e = {:.4}): it leaves the Earth, so its ra is infinite",
+                    scn.payloads[ev.payload].name, after.e
+                ),
+                "station escapes",
+            )
+            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
+        } else if after.rp_km < EARTH_RADIUS_KM {
+            Problem::warning(
+                "relay::station_below_surface",
+                &o.src,
+                o.span,
+                format!(
+                    "after the {what} of {}, station {st}'s orbit dips to rp = {:.1} km, below the Earth's surface",
+                    scn.payloads[ev.payload].name, after.rp_km
+                ),
+                "station through the Earth",
+            )
+            .with_help("lighten the payload, raise the station, or change this transfer")
+        } else {
+            continue;
+        };
+        station_warned[ev.station] = true;
+        out.push(p);
+    }
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let name = &scn.payloads[ev.payload].name;
+        if let Some(limit) = scn.settings.vrel_limit_km_s
+            && ev.v_rel_km_s > limit
+        {
+            let what = if ev.kind == EventKind::Ejection {
+                "throw"
+            } else {
+                "catch"
+            };
+            out.push(
+                Problem::warning("relay::vrel_limit", &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
+                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit"),
+            );
+        }
+        if let Some(r) = ev.arc_min_radius_km
+            && r < EARTH_RADIUS_KM
+        {
+            out.push(
+                Problem::warning(
+                    "relay::below_surface",
+                    &o.src,
+                    o.span,
+                    format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
+                    "through the Earth",
+                )
+                .with_help("lengthen the time of flight or change the departure time"),
+            );
+        }
+    }
+    out
+}
+
+/// One report of a solved program, with its `== title` line.
+pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution) -> String {
+    let scn = &prog.scenario;
+    let (title, body) = match kind {
+        ReportKind::Impact => ("impact", report::impact(scn, sol)),
+        ReportKind::Stations => ("stations", report::stations(scn, sol)),
+        ReportKind::Costs => ("costs", report::costs(sol)),
+        ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
+        ReportKind::Events => ("events", report::events(scn, sol)),
+        ReportKind::Drift => (
+            "drift",
+            match crate::engine::drift::drift(scn) {
+                Ok(rows) => report::drift(scn, &rows),
+                Err(e) => format!("cannot compute the drift: {e}\n"),
+            },
+        ),
+    };
+    format!("== {title}\n{body}")
+}
+
+pub(crate) fn render_reports(prog: &Program, sol: &Solution) -> String {
+    prog.reports
+        .iter()
+        .map(|r| render_report(*r, prog, sol))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Estimates and solves a checked program (its scenario becomes the resolved one);
+/// returns the solution with its warnings, or the failure as a diagnostic.
+pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Problem> {
+    let solved = estimate(&prog.scenario).and_then(|resolved| {
+        prog.scenario = resolved;
+        solve(&prog.scenario)
+    });
+    match solved {
+        Ok(sol) => {
+            let w = warnings(prog, &sol);
+            Ok((sol, w))
+        }
+        Err(e) => Err(engine_problem(prog, &e)),
+    }
+}
+
+/// How `run_script` runs.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Solve (false: check only).
+    pub execute: bool,
+    /// Print JSON instead of the reports.
+    pub json: bool,
+    /// Colour in diagnostics.
+    pub color: bool,
+    /// Width of diagnostics.
+    pub width: usize,
+    /// Write the solved (optimized) plan as a script here.
+    pub out: Option<PathBuf>,
+    /// Show a progress bar for long optimizations.
+    pub progress: bool,
+    /// Rerun recordings to make of the solution.
+    pub rerun: Vec<RerunSink>,
+    /// Write SVG figures of the solution into this folder.
+    pub plot_dir: Option<PathBuf>,
+}
+
+/// Where a Rerun recording goes (also without the `rerun` feature, to report it).
+#[derive(Debug, Clone)]
+pub enum RerunSink {
+    /// An .rrd file.
+    File(PathBuf),
+    /// A viewer started now.
+    Spawn,
+    /// A running viewer.
+    Connect(String),
+}
+
+/// Sends the solution to the Rerun sinks.
+pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(), String> {
+    #[cfg(feature = "rerun")]
+    {
+        use crate::viz::recording::{Sink, log, open};
+        for s in sinks {
+            // Rerun writes its own file: into a scratch file, then placed by our rules.
+            let (sink, place) = match s {
+                RerunSink::File(p) => {
+                    let scratch = crate::files::scratch_for(p);
+                    (Sink::File(scratch.clone()), Some((scratch, p)))
+                }
+                RerunSink::Spawn => (Sink::Spawn, None),
+                RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
+            };
+            let logged = open(&prog.scenario, &sink).and_then(|rec| {
+                log(
+                    &rec,
+                    &prog.scenario,
+                    sol,
+                    &report::convergence(&prog.scenario, sol),
+                )
+            });
+            if let Some((scratch, target)) = place {
+                if let Err(e) = logged {
+                    let _ = std::fs::remove_file(&scratch);
+                    return Err(e);
+                }
+                crate::files::place(&scratch, target)
+                    .map_err(|e| format!("cannot write `{}`: {e}", target.display()))?;
+            } else {
+                logged?;
+            }
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (prog, sol);
+        if sinks.is_empty() {
+            Ok(())
+        } else {
+            Err("this relay was built without the `rerun` feature".into())
+        }
+    }
+}
+
+/// A run's JSON without a solution.
+fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> RunJson {
+    RunJson {
+        status,
+        diagnostics: json::diagnostics(notes),
+        message,
+        solution: None,
+        drift: None,
+        optimization: None,
+    }
+}
+
+pub(crate) fn fail(notes: &[Problem], o: &RunOptions) -> Outcome {
+    Outcome {
+        stdout: if o.json {
+            bare("error", notes, None).text()
+        } else {
+            String::new()
+        },
+        stderr: render(notes, o.color, o.width),
+        code: 1,
+    }
+}
+
+/// A failure that is not about a place in the script (an output path, a viewer).
+pub(crate) fn fail_plain(message: String, o: &RunOptions) -> Outcome {
+    Outcome {
+        stdout: if o.json {
+            RunJson {
+                diagnostics: vec![json::plain_error("relay::output", &message)],
+                ..bare("error", &[], None)
+            }
+            .text()
+        } else {
+            String::new()
+        },
+        stderr: format!("error: {message}\n"),
+        code: 1,
+    }
+}
+
+/// Checks every output path of a run before any work: writable, not a folder, not an input.
+fn check_outputs(o: &RunOptions, inputs: &[PathBuf]) -> Result<(), String> {
+    if let Some(out) = &o.out {
+        crate::files::check_output(out, inputs)?;
+    }
+    for sink in &o.rerun {
+        if let RerunSink::File(p) = sink {
+            crate::files::check_output(p, inputs)?;
+        }
+    }
+    if let Some(dir) = &o.plot_dir {
+        crate::files::check_output_dir(dir, &["trajectory.svg", "vrel.svg"], inputs)?;
+        for i in inputs {
+            if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
+                && i.extension().is_some_and(|e| e == "svg")
+            {
+                return Err(format!(
+                    "refusing to write figures into `{}`: it holds `{}`, an input of this run",
+                    dir.display(),
+                    i.display()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr that appears once a search has run for a second.
+fn progress_bar(budget: usize) -> Box<dyn FnMut(usize, f64) + Send> {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(budget as u64),
+        indicatif::ProgressDrawTarget::hidden(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} evaluations, best {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let mut shown = false;
+    Box::new(move |done, best| {
+        if !shown && start.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
+        }
+        bar.set_position(done as u64);
+        bar.set_message(format!("{best:.5e}"));
+        if done >= budget {
+            bar.finish_and_clear();
+        }
+    })
+}
+
+/// What an optimization did, for the reports and the JSON.
+struct Optimized {
+    outcome: crate::optimize::Outcome,
+    objective: crate::optimize::Objective,
+    elapsed_s: f64,
+}
+
+impl Optimized {
+    /// The one serializable summary of an optimization.
+    fn summary(&self) -> json::OptimizationJson {
+        json::OptimizationJson {
+            objective: self.objective.name(),
+            method: self.outcome.method.name(),
+            seed: self.outcome.seed,
+            evaluations: self.outcome.evaluations,
+            cost_before: self.outcome.cost_before,
+            cost_after: self.outcome.cost_after,
+            elapsed_s: self.elapsed_s,
+        }
+    }
+}
+
+fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String {
+    let r = &o.outcome;
+    let change = 100.0 * (r.cost_after / r.cost_before - 1.0);
+    let limit = prog
+        .scenario
+        .settings
+        .vrel_limit_km_s
+        .map_or(String::new(), |l| format!(" (limit {l} km/s)"));
+    format!(
+        "== optimization\nobjective    {}\nmethod       {}\nseed         {}\nevaluations  {}\nbefore       {:.5e}\nafter        {:.5e} ({change:+.1} %)\nmax v_rel    {:.4} km/s{limit}\nelapsed      {:.3} s\n\n== optimized plan\n{}\n{}",
+        o.objective.name(),
+        r.method.name(),
+        r.seed,
+        r.evaluations,
+        r.cost_before,
+        r.cost_after,
+        sol.max_v_rel_km_s(),
+        o.elapsed_s,
+        plan_lines(&prog.scenario),
+        render_report(ReportKind::Stations, prog, sol),
+    )
+}
+
+/// The `eject` lines of a resolved scenario.
+fn plan_lines(scn: &crate::engine::Scenario) -> String {
+    crate::lang::write::to_relay(scn)
+        .lines()
+        .filter(|l| l.starts_with("eject"))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+/// Checks (and with `execute`, optimizes and solves) a script; for tests and the binary.
+pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -> Outcome {
+    let (mut prog, mut notes) = match check_text(name, text, path) {
+        Ok(v) => v,
+        Err(problems) => return fail(&problems, o),
+    };
+    if !o.execute {
+        let scn = &prog.scenario;
+        let ops: usize = scn.payloads.iter().map(|p| p.ops.len()).sum();
+        let msg = format!(
+            "ok: {} stations, {} payloads, {} operations\n",
+            scn.stations.len(),
+            scn.payloads.len(),
+            ops
+        );
+        return Outcome {
+            stdout: msg,
+            stderr: render(&notes, o.color, o.width),
+            code: 0,
+        };
+    }
+    let mut inputs = prog.inputs.clone();
+    inputs.extend(path.map(Path::to_path_buf));
+    if let Err(e) = check_outputs(o, &inputs) {
+        return fail_plain(e, o);
+    }
+    let wants_solution = o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
+    if !prog.simulate && !wants_solution && prog.reports.is_empty() && prog.optimize.is_none() {
+        let msg = "nothing to do: the script has no `simulate` (checked only)";
+        return Outcome {
+            stdout: if o.json {
+                bare("checked", &notes, Some(msg.into())).text()
+            } else {
+                format!("{msg}\n")
+            },
+            stderr: render(&notes, o.color, o.width),
+            code: 0,
+        };
+    }
+    let mut optimized = None;
+    if let Some((spec, origin)) = prog.optimize.clone() {
+        let estimated = match estimate(&prog.scenario) {
+            Ok(s) => s,
+            Err(e) => return fail(&[engine_problem(&prog, &e)], o),
+        };
+        let budget = spec
+            .evaluations
+            .unwrap_or(if spec.method == crate::optimize::Method::Ga {
+                625
+            } else {
+                3000
+            });
+        let progress = o.progress.then(|| progress_bar(budget));
+        let start = Instant::now();
+        match crate::optimize::optimize(&estimated, &spec, progress) {
+            Ok((outcome, best)) => {
+                prog.scenario = best;
+                optimized = Some(Optimized {
+                    outcome,
+                    objective: spec.objective,
+                    elapsed_s: start.elapsed().as_secs_f64(),
+                });
+            }
+            Err(e) => {
+                let p = Problem::error(
+                    "relay::optimize",
+                    &origin.src,
+                    origin.span,
+                    format!("cannot optimize: {e}"),
+                    "this optimization",
+                )
+                .with_help(
+                    "widen `margin` or `tof_range`, raise `limit vrel`, or free other payloads",
+                );
+                return fail(&[p], o);
+            }
+        }
+    }
+    let (sol, w) = match solve_program(&mut prog) {
+        Ok(v) => v,
+        Err(p) => {
+            notes.push(p);
+            return fail(&notes, o);
+        }
+    };
+    notes.extend(w);
+    if let Err(e) = record(&o.rerun, &prog, &sol) {
+        return fail_plain(format!("rerun: {e}"), o);
+    }
+    if let Some(dir) = &o.plot_dir {
+        match crate::viz::plot::write_all(&prog.scenario, &sol, dir) {
+            Ok(files) => {
+                let list: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+                return Outcome {
+                    stdout: format!(
+                        "wrote {}\n{}",
+                        list.join(", "),
+                        if prog.scenario.stations.len() > crate::viz::plot::MAX_STATION_FIGURES {
+                            format!(
+                                "note: per-station figures for the first {} of {} stations; the trajectory and v_rel figures show them all\n",
+                                crate::viz::plot::MAX_STATION_FIGURES,
+                                prog.scenario.stations.len()
+                            )
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    stderr: render(&notes, o.color, o.width),
+                    code: 0,
+                };
+            }
+            Err(e) => return fail_plain(format!("plot: {e}"), o),
+        }
+    }
+    if let Some(out) = &o.out {
+        let mut script = String::from("# The plan relay solved");
+        if let Some(opt) = &optimized {
+            script.push_str(&format!(
+                ", optimized for {} ({} seed {}, {} evaluations): {:.6e} -> {:.6e}",
+                opt.objective.name(),
+                opt.outcome.method.name(),
+                opt.outcome.seed,
+                opt.outcome.evaluations,
+                opt.outcome.cost_before,
+                opt.outcome.cost_after
+            ));
+        }
+        script.push_str(".\n");
+        script.push_str(&crate::lang::write::to_relay(&prog.scenario));
+        script.push_str("\nsimulate\nreport costs, stations\n");
+        if let Err(e) = crate::files::write_whole(out, &script) {
+            return fail_plain(format!("cannot write `{}`: {e}", out.display()), o);
+        }
+    }
+    let stdout = if o.json {
+        let wants_drift = prog.reports.contains(&ReportKind::Drift)
+            || prog.scenario.settings.gravity == crate::engine::scenario::GravityModel::J2;
+        let drift = wants_drift
+            .then(|| crate::engine::drift::drift(&prog.scenario).ok())
+            .flatten()
+            .map(|rows| json::drift(&prog.scenario, &rows));
+        RunJson {
+            status: "ok",
+            diagnostics: json::diagnostics(&notes),
+            message: None,
+            solution: Some(json::solution(&prog.scenario, &sol)),
+            drift,
+            optimization: optimized.as_ref().map(Optimized::summary),
+        }
+        .text()
+    } else {
+        let mut parts = Vec::new();
+        if let Some(opt) = &optimized {
+            parts.push(optimization_report(opt, &prog, &sol));
+        }
+        if prog.reports.is_empty() && optimized.is_none() {
+            parts.push(report::costs(&sol));
+        } else if !prog.reports.is_empty() {
+            parts.push(render_reports(&prog, &sol));
+        }
+        parts.join("\n")
+    };
+    Outcome {
+        stdout,
+        stderr: render(&notes, o.color, o.width),
+        code: 0,
+    }
+}

@@ -1,0 +1,383 @@
+//! The JSON object of a run, as typed serde structs: units in the key names, optional
+//! parts left out when absent. `relay run --json`, the REPL's `:json` and the library all
+//! produce it from these types.
+
+use crate::engine::drift::DriftRow;
+use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
+use crate::lang::diag::Problem;
+use serde::Serialize;
+
+/// One event.
+#[derive(Debug, Clone, Serialize)]
+pub struct EventJson {
+    /// Position in time order, from 1.
+    pub index: usize,
+    /// `ejection` or `attachment`.
+    pub kind: &'static str,
+    /// Time, s.
+    pub time_s: f64,
+    /// Payload name.
+    pub payload: String,
+    /// Station where the event happens.
+    pub station: String,
+    /// Station the payload is thrown to (ejections), or this station (attachments).
+    pub target: String,
+    /// The station's position, km.
+    pub r_km: [f64; 3],
+    /// The station's velocity before the event, km/s.
+    pub v_minus_km_s: [f64; 3],
+    /// The station's velocity after the event, km/s.
+    pub v_plus_km_s: [f64; 3],
+    /// The station's a before, km.
+    pub a_minus_km: f64,
+    /// The station's a after, km.
+    pub a_plus_km: f64,
+    /// The station's e before.
+    pub e_minus: f64,
+    /// The station's e after.
+    pub e_plus: f64,
+    /// Relative speed of throw or catch, km/s.
+    pub v_rel_km_s: f64,
+    /// The payload's delta-v (ejections), km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_v_km_s: Option<f64>,
+    /// The arrival miss (attachments), km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub miss_km: Option<f64>,
+}
+
+/// Orbit elements of a station at one time.
+#[derive(Debug, Clone, Serialize)]
+pub struct ElementsJson {
+    /// Semi-major axis, km.
+    pub a_km: f64,
+    /// Eccentricity.
+    pub e: f64,
+    /// Specific energy, km^2/s^2.
+    pub xi_km2_s2: f64,
+    /// Periapsis radius, km.
+    pub rp_km: f64,
+    /// Apoapsis radius, km.
+    pub ra_km: f64,
+}
+
+impl From<&OrbitSummary> for ElementsJson {
+    fn from(s: &OrbitSummary) -> Self {
+        Self {
+            a_km: s.a_km,
+            e: s.e,
+            xi_km2_s2: s.xi_km2_s2,
+            rp_km: s.rp_km,
+            ra_km: s.ra_km,
+        }
+    }
+}
+
+/// A state vector.
+#[derive(Debug, Clone, Serialize)]
+pub struct StateJson {
+    /// Position, km.
+    pub r_km: [f64; 3],
+    /// Velocity, km/s.
+    pub v_km_s: [f64; 3],
+}
+
+/// One station's start and end.
+#[derive(Debug, Clone, Serialize)]
+pub struct StationJson {
+    /// Station name.
+    pub name: String,
+    /// Elements at t = 0.
+    pub initial: ElementsJson,
+    /// Elements after its last event.
+    #[serde(rename = "final")]
+    pub final_: ElementsJson,
+    /// State at the mission time.
+    pub final_state: StateJson,
+}
+
+/// The network costs.
+#[derive(Debug, Clone, Serialize)]
+pub struct CostsJson {
+    /// Energy cost, km^2/s^2.
+    pub energy_km2_s2: f64,
+    /// Eccentricity cost.
+    pub eccentricity: f64,
+    /// Apsis cost, km.
+    pub apsis_km: f64,
+}
+
+/// How the coupled solve went.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConvergenceJson {
+    /// Passes of the largest cyclic component.
+    pub iterations: u32,
+    /// Final largest residual, km.
+    pub max_residual_km: f64,
+    /// Largest arrival miss, km.
+    pub max_miss_km: f64,
+    /// Largest residual of each pass, km.
+    pub residual_history_km: Vec<f64>,
+}
+
+/// One throw's drift under J2.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriftJson {
+    /// Payload name.
+    pub payload: String,
+    /// Operation number, from 1.
+    pub op: usize,
+    /// Station thrown from.
+    pub from: String,
+    /// Station aimed at.
+    pub to: String,
+    /// Departure, s.
+    pub time_s: f64,
+    /// Time of flight, s.
+    pub tof_s: f64,
+    /// Miss at the planned arrival, km.
+    pub drift_km: f64,
+}
+
+/// What an optimization did.
+#[derive(Debug, Clone, Serialize)]
+pub struct OptimizationJson {
+    /// The objective's name.
+    pub objective: &'static str,
+    /// The method's name.
+    pub method: &'static str,
+    /// The seed.
+    pub seed: u64,
+    /// Evaluations spent.
+    pub evaluations: usize,
+    /// Cost of the estimated plan.
+    pub cost_before: f64,
+    /// Cost of the optimized plan.
+    pub cost_after: f64,
+    /// Wall time, s.
+    pub elapsed_s: f64,
+}
+
+/// A diagnostic.
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnosticJson {
+    /// `error` or `warning`.
+    pub severity: &'static str,
+    /// Its code, such as `relay::unknown_name`.
+    pub code: &'static str,
+    /// The headline.
+    pub message: String,
+    /// What the span is.
+    pub label: String,
+    /// How to fix it.
+    pub help: Option<String>,
+    /// The file.
+    pub file: String,
+    /// Line, from 1.
+    pub line: usize,
+    /// Column in characters, from 1.
+    pub column: usize,
+    /// Byte span in the file.
+    pub span: SpanJson,
+}
+
+/// A byte span.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpanJson {
+    /// First byte.
+    pub start: usize,
+    /// One past the last.
+    pub end: usize,
+}
+
+/// A solved mission.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolutionJson {
+    /// Every event in time order.
+    pub events: Vec<EventJson>,
+    /// Every station.
+    pub stations: Vec<StationJson>,
+    /// The costs.
+    pub costs: CostsJson,
+    /// The convergence record.
+    pub convergence: ConvergenceJson,
+    /// Time of the last event, s.
+    pub mission_time_s: f64,
+}
+
+/// The whole object `relay run --json` prints.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunJson {
+    /// `ok`, `checked` (no `simulate`) or `error`.
+    pub status: &'static str,
+    /// Warnings (and errors, when the status is `error`).
+    pub diagnostics: Vec<DiagnosticJson>,
+    /// Why nothing was solved (status `checked`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// The solution.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub solution: Option<SolutionJson>,
+    /// Every throw's drift under J2, when asked for or under J2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drift: Option<Vec<DriftJson>>,
+    /// The optimization, with `optimize`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimization: Option<OptimizationJson>,
+}
+
+impl RunJson {
+    /// Pretty JSON text with a final newline.
+    pub fn text(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
+        s.push('\n');
+        s
+    }
+}
+
+fn arr(v: &crate::astro::Vec3) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// The solution part of the JSON.
+pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
+    let events = sol
+        .events
+        .iter()
+        .enumerate()
+        .map(|(k, e)| EventJson {
+            index: k + 1,
+            kind: match e.kind {
+                EventKind::Ejection => "ejection",
+                EventKind::Attachment => "attachment",
+            },
+            time_s: e.time_s,
+            payload: scn.payloads[e.payload].name.clone(),
+            station: scn.stations[e.station].name.clone(),
+            target: scn.stations[if e.kind == EventKind::Ejection {
+                e.other
+            } else {
+                e.station
+            }]
+            .name
+            .clone(),
+            r_km: arr(&e.station_before.r_km),
+            v_minus_km_s: arr(&e.station_before.v_km_s),
+            v_plus_km_s: arr(&e.station_after.v_km_s),
+            a_minus_km: e.before.a_km,
+            a_plus_km: e.after.a_km,
+            e_minus: e.before.e,
+            e_plus: e.after.e,
+            v_rel_km_s: e.v_rel_km_s,
+            delta_v_km_s: e.delta_v_km_s,
+            miss_km: e.miss_km,
+        })
+        .collect();
+    let stations = sol
+        .stations
+        .iter()
+        .enumerate()
+        .map(|(s, r)| StationJson {
+            name: scn.stations[s].name.clone(),
+            initial: (&r.initial).into(),
+            final_: (&r.final_).into(),
+            final_state: StateJson {
+                r_km: arr(&r.final_state.r_km),
+                v_km_s: arr(&r.final_state.v_km_s),
+            },
+        })
+        .collect();
+    let c = &sol.convergence;
+    SolutionJson {
+        events,
+        stations,
+        costs: CostsJson {
+            energy_km2_s2: sol.costs.energy_km2_s2,
+            eccentricity: sol.costs.eccentricity,
+            apsis_km: sol.costs.apsis_km,
+        },
+        convergence: ConvergenceJson {
+            iterations: c.iterations,
+            max_residual_km: c.max_residual_km,
+            max_miss_km: c.max_miss_km,
+            residual_history_km: c.residual_history_km.clone(),
+        },
+        mission_time_s: sol.mission_time_s,
+    }
+}
+
+/// The drift rows.
+pub fn drift(scn: &Scenario, rows: &[DriftRow]) -> Vec<DriftJson> {
+    rows.iter()
+        .map(|r| DriftJson {
+            payload: scn.payloads[r.payload].name.clone(),
+            op: r.op + 1,
+            from: scn.stations[r.from].name.clone(),
+            to: scn.stations[r.to].name.clone(),
+            time_s: r.time_s,
+            tof_s: r.tof_s,
+            drift_km: r.drift_km,
+        })
+        .collect()
+}
+
+/// Diagnostics, with lines and columns (computed once per file, so many stay linear).
+pub fn diagnostics(problems: &[Problem]) -> Vec<DiagnosticJson> {
+    let mut tables: Vec<(crate::lang::diag::SourceFile, Vec<usize>)> = Vec::new();
+    problems
+        .iter()
+        .map(|p| {
+            let k = match tables
+                .iter()
+                .position(|(s, _)| std::sync::Arc::ptr_eq(s, &p.src))
+            {
+                Some(k) => k,
+                None => {
+                    let text = p.src.inner().as_str();
+                    let starts = std::iter::once(0)
+                        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+                        .collect();
+                    tables.push((p.src.clone(), starts));
+                    tables.len() - 1
+                }
+            };
+            let text = p.src.inner().as_str();
+            let mut at = p.span.start.min(text.len());
+            while at > 0 && !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            let starts = &tables[k].1;
+            let line = starts.partition_point(|&s| s <= at);
+            let column = text[starts[line - 1]..at].chars().count() + 1;
+            DiagnosticJson {
+                severity: if p.is_error() { "error" } else { "warning" },
+                code: p.code,
+                message: p.message.clone(),
+                label: p.label.clone(),
+                help: p.help.clone(),
+                file: p.src.name().to_string(),
+                line,
+                column,
+                span: SpanJson {
+                    start: p.span.start,
+                    end: p.span.end,
+                },
+            }
+        })
+        .collect()
+}
+
+/// A diagnostic that is not about a place in a script (an output path, a viewer).
+pub fn plain_error(code: &'static str, message: &str) -> DiagnosticJson {
+    DiagnosticJson {
+        severity: "error",
+        code,
+        message: message.to_string(),
+        label: String::new(),
+        help: None,
+        file: String::new(),
+        line: 0,
+        column: 0,
+        span: SpanJson { start: 0, end: 0 },
+    }
+}
