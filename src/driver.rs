@@ -6,6 +6,7 @@ use crate::astro::EARTH_RADIUS_KM;
 use crate::engine::{EngineError, EventKind, Solution, estimate, solve};
 use crate::json::{self, RunJson};
 use crate::lang::check::{Origin, Program, ReportKind, check_text};
+use crate::lang::code::Code;
 use crate::lang::diag::{Problem, render, source_file};
 use crate::lang::syntax::Span;
 use crate::report;
@@ -61,7 +62,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         _ => "change the plan so that every transfer is possible",
     };
     Problem::error(
-        "relay::mission",
+        Code::Mission,
         &src,
         span,
         format!("the mission failed: {e}"),
@@ -92,7 +93,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         };
         let p = if !(after.e < 1.0) {
             Problem::warning(
-                "relay::station_escape",
+                Code::StationEscape,
                 &o.src,
                 o.span,
                 format!(
@@ -104,7 +105,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
         } else if after.rp_km < EARTH_RADIUS_KM {
             Problem::warning(
-                "relay::station_below_surface",
+                Code::StationBelowSurface,
                 &o.src,
                 o.span,
                 format!(
@@ -134,7 +135,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                 "catch"
             };
             out.push(
-                Problem::warning("relay::vrel_limit", &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
+                Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
                     .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit"),
             );
         }
@@ -143,7 +144,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         {
             out.push(
                 Problem::warning(
-                    "relay::below_surface",
+                    Code::BelowSurface,
                     &o.src,
                     o.span,
                     format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
@@ -308,7 +309,7 @@ pub(crate) fn fail_plain(message: String, o: &RunOptions) -> Outcome {
     Outcome {
         stdout: if o.json {
             RunJson {
-                diagnostics: vec![json::plain_error("relay::output", &message)],
+                diagnostics: vec![json::plain_error(Code::Output, &message)],
                 ..bare("error", &[], None)
             }
             .text()
@@ -491,7 +492,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             }
             Err(e) => {
                 let p = Problem::error(
-                    "relay::optimize",
+                    Code::Optimize,
                     &origin.src,
                     origin.span,
                     format!("cannot optimize: {e}"),

@@ -351,7 +351,7 @@ pub fn diagnostics(problems: &[Problem]) -> Vec<DiagnosticJson> {
             let column = text[starts[line - 1]..at].chars().count() + 1;
             DiagnosticJson {
                 severity: if p.is_error() { "error" } else { "warning" },
-                code: p.code,
+                code: p.code.as_str(),
                 message: p.message.clone(),
                 label: p.label.clone(),
                 help: p.help.clone(),
@@ -368,10 +368,10 @@ pub fn diagnostics(problems: &[Problem]) -> Vec<DiagnosticJson> {
 }
 
 /// A diagnostic that is not about a place in a script (an output path, a viewer).
-pub fn plain_error(code: &'static str, message: &str) -> DiagnosticJson {
+pub fn plain_error(code: crate::lang::code::Code, message: &str) -> DiagnosticJson {
     DiagnosticJson {
         severity: "error",
-        code,
+        code: code.as_str(),
         message: message.to_string(),
         label: String::new(),
         help: None,

@@ -10,6 +10,7 @@ use crate::engine::{
     ArcRule, Operation, PayloadSpec, Scenario, StationSpec, Timing, TrafficMode, TrafficSpec,
     generate_traffic,
 };
+use crate::lang::code::Code;
 use crate::optimize::{Method, Objective, OptimizeSpec};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -196,7 +197,7 @@ pub struct Checker<'l> {
 
 fn err(
     src: &SourceFile,
-    code: &'static str,
+    code: Code,
     span: Span,
     msg: impl Into<String>,
     label: impl Into<String>,
@@ -234,7 +235,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     &src,
-                    "relay::syntax",
+                    Code::Syntax,
                     e.span,
                     format!("syntax error: {}", e.message),
                     e.message.clone(),
@@ -277,7 +278,7 @@ impl<'l> Checker<'l> {
         {
             let p = err(
                 &o.src,
-                "relay::limit",
+                Code::Limit,
                 o.span,
                 format!("the mission has {ops} operations, over relay's limit of {MAX_OPERATIONS}"),
                 "over the limit from here",
@@ -321,7 +322,7 @@ impl<'l> Checker<'l> {
                 Err(e) => self.problems.push(
                     err(
                         &t.origin.src,
-                        "relay::traffic",
+                        Code::Traffic,
                         t.origin.span,
                         format!("cannot generate this traffic: {e}"),
                         "this traffic",
@@ -337,14 +338,10 @@ impl<'l> Checker<'l> {
         match e {
             Expr::Quantity { value, unit, span } => {
                 if !value.is_finite() {
-                    return Err(err(
-                        src,
-                        "relay::number",
-                        *span,
-                        "number out of range",
-                        "too large",
-                    )
-                    .with_help("write a finite number, such as 3.986e5"));
+                    return Err(
+                        err(src, Code::Number, *span, "number out of range", "too large")
+                            .with_help("write a finite number, such as 3.986e5"),
+                    );
                 }
                 match unit {
                     None => Ok(Quantity {
@@ -354,7 +351,7 @@ impl<'l> Checker<'l> {
                     Some((u, us)) => match parse_unit(u) {
                         Ok((f, _)) if !(value * f).is_finite() => Err(err(
                             src,
-                            "relay::overflow",
+                            Code::Overflow,
                             *span,
                             format!("{value:e} {u} overflows in base units"),
                             "too large",
@@ -372,7 +369,7 @@ impl<'l> Checker<'l> {
                                 }
                                 None => format!("known units: {}", names.join(", ")),
                             };
-                            Err(err(src, "relay::unit", *us, msg, "not a unit").with_help(help))
+                            Err(err(src, Code::Unit, *us, msg, "not a unit").with_help(help))
                         }
                     },
                 }
@@ -381,7 +378,7 @@ impl<'l> Checker<'l> {
                 Some(q) => Ok(*q),
                 None if is_unit_word(&id.name) => Err(err(
                     src,
-                    "relay::unknown_name",
+                    Code::UnknownName,
                     id.span,
                     format!("`{}` here is a name, not a unit", id.name),
                     "a name, not a unit",
@@ -399,7 +396,7 @@ impl<'l> Checker<'l> {
             },
             Expr::Str(_, span) => Err(err(
                 src,
-                "relay::type",
+                Code::Type,
                 *span,
                 "a string is not a quantity",
                 "string",
@@ -428,7 +425,7 @@ impl<'l> Checker<'l> {
                     {
                         self.lints.borrow_mut().push(
                             Problem::warning(
-                                "relay::spaced_unit",
+                                Code::SpacedUnit,
                                 src,
                                 id.span,
                                 format!(
@@ -465,7 +462,7 @@ impl<'l> Checker<'l> {
                 if a.dim != b.dim {
                     return Err(err(
                         src,
-                        "relay::dimension",
+                        Code::Dimension,
                         span,
                         format!("cannot add {} and {}", a.dim, b.dim),
                         "mismatched dimensions",
@@ -488,10 +485,8 @@ impl<'l> Checker<'l> {
             },
             BinOp::Div => {
                 if b.value == 0.0 {
-                    return Err(
-                        err(src, "relay::number", rhs_span, "division by zero", "zero")
-                            .with_help("divide by a non-zero quantity"),
-                    );
+                    return Err(err(src, Code::Number, rhs_span, "division by zero", "zero")
+                        .with_help("divide by a non-zero quantity"));
                 }
                 Quantity {
                     value: a.value / b.value,
@@ -502,7 +497,7 @@ impl<'l> Checker<'l> {
         if !q.value.is_finite() {
             return Err(err(
                 src,
-                "relay::overflow",
+                Code::Overflow,
                 span,
                 "this arithmetic overflows: the result is too large for a number",
                 "overflows",
@@ -535,7 +530,7 @@ impl<'l> Checker<'l> {
         };
         err(
             src,
-            "relay::unknown_name",
+            Code::UnknownName,
             id.span,
             format!("unknown {what} `{}`", id.name),
             format!("not a defined {what}"),
@@ -555,7 +550,7 @@ impl<'l> Checker<'l> {
             };
             return Err(err(
                 src,
-                "relay::dimension",
+                Code::Dimension,
                 e.span(),
                 format!("{what} needs {name}, found {found}"),
                 format!("expected {name}"),
@@ -585,7 +580,7 @@ impl<'l> Checker<'l> {
         if v < 0.0 || v.fract() != 0.0 {
             return Err(err(
                 src,
-                "relay::range",
+                Code::Range,
                 e.span(),
                 format!("{what} must be a whole number >= 0, got {v}"),
                 "not a count",
@@ -595,7 +590,7 @@ impl<'l> Checker<'l> {
         if v > max as f64 {
             return Err(err(
                 src,
-                "relay::limit",
+                Code::Limit,
                 e.span(),
                 format!("{what} is {v:e}, over relay's limit of {max}"),
                 "too large",
@@ -616,7 +611,7 @@ impl<'l> Checker<'l> {
             Value::Expr(Expr::Name(id)) if choices.contains(&id.name.as_str()) => Ok(&id.name),
             Value::Expr(Expr::Name(id)) => Err(err(
                 src,
-                "relay::value",
+                Code::Value,
                 id.span,
                 format!("`{}` is not a valid {what}", id.name),
                 "unknown choice",
@@ -627,7 +622,7 @@ impl<'l> Checker<'l> {
             })),
             other => Err(err(
                 src,
-                "relay::value",
+                Code::Value,
                 other.span(),
                 format!("{what} must be one of: {}", choices.join(", ")),
                 "expected a word",
@@ -641,7 +636,7 @@ impl<'l> Checker<'l> {
             Value::Expr(Expr::Name(id)) => self.station_id(src, id),
             other => Err(err(
                 src,
-                "relay::value",
+                Code::Value,
                 other.span(),
                 "expected a station name",
                 "not a station",
@@ -680,14 +675,12 @@ impl<'l> Checker<'l> {
     fn expr_of<'a>(&self, src: &SourceFile, v: &'a Value) -> Result<&'a Expr, Problem> {
         match v {
             Value::Expr(e) => Ok(e),
-            Value::List(_, s) => Err(err(
-                src,
-                "relay::value",
-                *s,
-                "a list is not allowed here",
-                "list",
-            )
-            .with_help("lists are for per-station fields of `network`")),
+            Value::List(_, s) => {
+                Err(
+                    err(src, Code::Value, *s, "a list is not allowed here", "list")
+                        .with_help("lists are for per-station fields of `network`"),
+                )
+            }
         }
     }
 
@@ -712,7 +705,7 @@ impl<'l> Checker<'l> {
                 self.problems.push(
                     err(
                         src,
-                        "relay::field",
+                        Code::Field,
                         f.name.span,
                         format!("unknown {kind} field `{n}`"),
                         "unknown field",
@@ -723,7 +716,7 @@ impl<'l> Checker<'l> {
                 self.problems.push(
                     err(
                         src,
-                        "relay::duplicate",
+                        Code::Duplicate,
                         f.name.span,
                         format!("field `{n}` given twice"),
                         "second time",
@@ -749,7 +742,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::missing",
+                    Code::Missing,
                     at,
                     format!("{kind} needs `{name}`"),
                     format!("no `{name}` here"),
@@ -854,7 +847,7 @@ impl<'l> Checker<'l> {
             let (line, _) = line_col(src, id.span.start);
             return err(
                 &now.src,
-                "relay::duplicate",
+                Code::Duplicate,
                 now.span,
                 format!(
                     "{message}: two imports define it ({} and {}:{line})",
@@ -866,7 +859,7 @@ impl<'l> Checker<'l> {
             .with_label(fv.span, "imports the first definition")
             .with_help(format!("{help}, or import only one of these files"));
         }
-        let p = err(src, "relay::duplicate", id.span, message, label);
+        let p = err(src, Code::Duplicate, id.span, message, label);
         match (first, where_first) {
             (Some(f), _) if f.at.src.name() == src.name() => p
                 .with_label(f.at.span, "first defined here")
@@ -924,7 +917,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::value",
+                            Code::Value,
                             id.span,
                             format!("cannot limit `{}`", id.name),
                             "unknown limit",
@@ -938,7 +931,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 e.span(),
                                 "the v_rel limit must be positive",
                                 "not positive",
@@ -979,7 +972,7 @@ impl<'l> Checker<'l> {
                     self.follow_use(src, span, |c| c.check_file(&format!("std/{name}"), &text, None));
                 }
                 Err(e) => self.problems.push(
-                    err(src, "relay::import", span, format!("cannot load `std/{name}`: {e}"), "here")
+                    err(src, Code::Import, span, format!("cannot load `std/{name}`: {e}"), "here")
                         .with_help("set RELAY_STDLIB to a folder of .relay modules, or unset it to use the built-in library"),
                 ),
                 Ok(None) => {
@@ -998,7 +991,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::import",
+                            Code::Import,
                             span,
                             format!("no standard module `std/{name}`"),
                             "not in the standard library",
@@ -1025,7 +1018,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::import",
+                            Code::Import,
                             span,
                             "import cycle",
                             "imports a file that imports this one",
@@ -1042,7 +1035,7 @@ impl<'l> Checker<'l> {
                         c.check_file(&path.display().to_string(), &text, Some(&path));
                     }),
                     Err(e) => self.problems.push(
-                        err(src, "relay::import", span, e, "here")
+                        err(src, Code::Import, span, e, "here")
                             .with_help("paths are relative to the importing file"),
                     ),
                 }
@@ -1092,7 +1085,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 v.span(),
                                 format!("j2 must be in [0, {MAX_J2}], got {x:e}"),
                                 "out of range",
@@ -1113,7 +1106,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 v.span(),
                                 format!("body_radius must be positive and at most {MAX_A_KM:e} km, got {x} km"),
                                 "out of range",
@@ -1152,7 +1145,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 v.span(),
                                 format!(
                                     "{what} = {x:e} {unit} is over relay's limit of {max:e} {unit}"
@@ -1175,7 +1168,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 v.span(),
                                 format!("{what} must be positive"),
                                 "not positive",
@@ -1196,7 +1189,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 v.span(),
                                 "max_iterations must be at least 1",
                                 "zero",
@@ -1228,7 +1221,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     e.span(),
                     format!("{what} must be positive"),
                     "not positive",
@@ -1274,7 +1267,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 f.value.span(),
                                 "a station's eccentricity must be in [0, 1)",
                                 "not a closed orbit",
@@ -1299,7 +1292,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::field",
+                    Code::Field,
                     uf.name.span,
                     "`u` is for circular orbits",
                     "argument of latitude",
@@ -1311,7 +1304,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::field",
+                    Code::Field,
                     uf.name.span,
                     "give either `u` or `argp` and `nu`, not both",
                     "u with argp/nu",
@@ -1324,7 +1317,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     a_span,
                     format!("a = {a} km is below the Earth's radius ({EARTH_RADIUS_KM} km)"),
                     "inside the Earth",
@@ -1340,7 +1333,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     span,
                     "this orbit's periapsis is inside the Earth",
                     "periapsis too low",
@@ -1365,7 +1358,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     id.span,
                     format!(
                         "station {} would have a = {:e} km, beyond relay's limit of {MAX_A_KM:e} km",
@@ -1406,7 +1399,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::value",
+                            Code::Value,
                             *span,
                             format!("{} values for {count} stations", items.len()),
                             "wrong length",
@@ -1508,7 +1501,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     mass_f.map_or(span, |f| f.value.span()),
                     format!("station mass must be positive, got {m} kg"),
                     "not positive",
@@ -1523,7 +1516,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::range",
+                            Code::Range,
                             span,
                             "the first station is inside the Earth",
                             "too low",
@@ -1548,7 +1541,7 @@ impl<'l> Checker<'l> {
             Err(e) => self.problems.push(
                 err(
                     src,
-                    "relay::range",
+                    Code::Range,
                     span,
                     format!("cannot space this network: {e}"),
                     "this network",
@@ -1572,7 +1565,7 @@ impl<'l> Checker<'l> {
         if station.mass_kg <= mass_kg {
             let p = err(
                 src,
-                "relay::plan",
+                Code::Plan,
                 map["mass"].value.span(),
                 format!(
                     "payload {} ({mass_kg} kg) is not lighter than its station {} ({} kg)",
@@ -1621,7 +1614,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::range",
+                            Code::Range,
                             e.span(),
                             format!("{what} must be {bound}, got {v} s"),
                             "out of range",
@@ -1653,7 +1646,7 @@ impl<'l> Checker<'l> {
         let wait = match after {
             Some(t) => self.timing(src, t, "wait", false),
             None => {
-                self.problems.push(err(src, "relay::missing", span, "this ejection does not say when", "no `after`").with_help("add `after 1000 s` (or `after hohmann`), or write `hohmann` for both wait and tof"));
+                self.problems.push(err(src, Code::Missing, span, "this ejection does not say when", "no `after`").with_help("add `after 1000 s` (or `after hohmann`), or write `hohmann` for both wait and tof"));
                 None
             }
         };
@@ -1663,7 +1656,7 @@ impl<'l> Checker<'l> {
                 self.problems.push(
                     err(
                         src,
-                        "relay::missing",
+                        Code::Missing,
                         span,
                         "this ejection has no time of flight",
                         "no `tof`",
@@ -1711,7 +1704,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::plan",
+                    Code::Plan,
                     fid.span,
                     format!("{} is on {} here, not on {}", payload.name, st(at), st(f)),
                     "not where the payload is",
@@ -1724,7 +1717,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::plan",
+                    Code::Plan,
                     to.span,
                     format!("{} is already on {}", payload.name, st(at)),
                     "target is the origin",
@@ -1758,7 +1751,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::duplicate",
+                    Code::Duplicate,
                     span,
                     "a second `optimize`",
                     "only one optimize per program",
@@ -1814,7 +1807,7 @@ impl<'l> Checker<'l> {
                 this.problems.push(
                     err(
                         src,
-                        "relay::range",
+                        Code::Range,
                         f.value.span(),
                         format!("{name} must be at least {min}"),
                         "too small",
@@ -1849,7 +1842,7 @@ impl<'l> Checker<'l> {
                         self.problems.push(
                             err(
                                 src,
-                                "relay::range",
+                                Code::Range,
                                 f.value.span(),
                                 format!("{name} must be between 0 and {} %", max * 100.0),
                                 "out of range",
@@ -1869,7 +1862,7 @@ impl<'l> Checker<'l> {
                             other => self.problems.push(
                                 err(
                                     src,
-                                    "relay::value",
+                                    Code::Value,
                                     other.span(),
                                     "expected a payload name",
                                     "not a payload",
@@ -1883,7 +1876,7 @@ impl<'l> Checker<'l> {
                 other => self.problems.push(
                     err(
                         src,
-                        "relay::value",
+                        Code::Value,
                         other.span(),
                         "expected payload names",
                         "not a list of payloads",
@@ -1962,7 +1955,7 @@ impl<'l> Checker<'l> {
                             self.problems.push(
                                 err(
                                     src,
-                                    "relay::value",
+                                    Code::Value,
                                     other.span(),
                                     "expected a station name",
                                     "not a station",
@@ -1990,7 +1983,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::plan",
+                            Code::Plan,
                             items[k].span(),
                             format!("`via` lists {name} twice"),
                             "again",
@@ -2008,7 +2001,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::plan",
+                    Code::Plan,
                     f.value.span(),
                     "`via` lists an end station",
                     "end station in via",
@@ -2021,7 +2014,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::plan",
+                    Code::Plan,
                     span,
                     "traffic needs two different end stations",
                     "from = to",
@@ -2039,7 +2032,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::limit",
+                    Code::Limit,
                     span,
                     format!(
                         "this traffic makes up to {ops} operations, over relay's limit of {MAX_OPERATIONS} per mission"
@@ -2060,7 +2053,7 @@ impl<'l> Checker<'l> {
             self.problems.push(
                 err(
                     src,
-                    "relay::plan",
+                    Code::Plan,
                     f.value.span(),
                     format!(
                         "the payloads ({mass_kg} kg) are not lighter than station {} ({} kg)",
@@ -2077,7 +2070,7 @@ impl<'l> Checker<'l> {
         if stations[from].elements.a_km > stations[to].elements.a_km {
             self.problems.push(
                 Problem::warning(
-                    "relay::plan",
+                    Code::Plan,
                     src,
                     span,
                     format!(
@@ -2099,7 +2092,7 @@ impl<'l> Checker<'l> {
                     self.problems.push(
                         err(
                             src,
-                            "relay::duplicate",
+                            Code::Duplicate,
                             span,
                             format!("traffic would define `{name}`, which exists"),
                             "name clash",
@@ -2141,7 +2134,7 @@ impl<'l> Checker<'l> {
 
 /// A failed unit, re-helped with only the units of the dimension the field needs.
 fn unit_help_for(mut p: Problem, dim: Dim, what: &str) -> Problem {
-    if p.code != "relay::unit" {
+    if p.code != Code::Unit {
         return p;
     }
     let text = p

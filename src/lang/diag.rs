@@ -1,5 +1,6 @@
 //! Diagnostics: every problem in a script as a miette report with span, label and help.
 
+use super::code::Code;
 use super::syntax::Span;
 use miette::{LabeledSpan, NamedSource, Severity, SourceCode};
 use std::fmt;
@@ -19,7 +20,7 @@ pub struct Problem {
     /// Error or warning.
     pub severity: Severity,
     /// A stable code such as `relay::unknown_name`.
-    pub code: &'static str,
+    pub code: Code,
     /// The headline.
     pub message: String,
     /// What the span is.
@@ -37,7 +38,7 @@ pub struct Problem {
 impl Problem {
     /// An error.
     pub fn error(
-        code: &'static str,
+        code: Code,
         src: &SourceFile,
         span: Span,
         message: impl Into<String>,
@@ -57,7 +58,7 @@ impl Problem {
 
     /// A warning.
     pub fn warning(
-        code: &'static str,
+        code: Code,
         src: &SourceFile,
         span: Span,
         message: impl Into<String>,
@@ -102,7 +103,7 @@ impl std::error::Error for Problem {}
 
 impl miette::Diagnostic for Problem {
     fn code<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        Some(Box::new(self.code))
+        Some(Box::new(self.code.as_str()))
     }
 
     fn severity(&self) -> Option<Severity> {

@@ -1,6 +1,7 @@
 //! The .relay language: syntax, units, checking into a `Scenario`, and diagnostics.
 
 pub mod check;
+pub mod code;
 pub mod diag;
 pub mod syntax;
 pub mod units;

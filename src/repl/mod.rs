@@ -1,6 +1,7 @@
 //! The REPL's session: statements accumulate into a program, each checked at once; the
 //! terminal front end (`line`) is separate so the session can be tested without one.
 
+use crate::lang::code::Code;
 pub mod line;
 
 use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
@@ -266,7 +267,7 @@ impl Session {
             Err(e) => {
                 let src = source_file("<repl>", text);
                 let p = Problem::error(
-                    "relay::syntax",
+                    Code::Syntax,
                     &src,
                     e.span,
                     format!("syntax error: {}", e.message),
