@@ -93,6 +93,15 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Format .relay files in place in the canonical layout (`-` formats stdin to stdout).
+    Fmt {
+        /// The files (or `-`).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Change nothing: print a diff and exit 1 if any file would change.
+        #[arg(long)]
+        check: bool,
+    },
     /// Convert the thesis tool's input files into a .relay script (printed on stdout).
     Import {
         /// The stations file (RelayStationsInput.txt format).
@@ -348,6 +357,50 @@ fn run_sweep(
     }
 }
 
+/// `relay fmt`: formats each file (in place, whole), or checks that it is formatted.
+fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
+    let mut stdout = String::new();
+    let mut stderr = String::new();
+    let mut code = 0;
+    for f in files {
+        let text = match read(f) {
+            Ok(t) => t,
+            Err(e) => {
+                stderr.push_str(&e);
+                code = 1;
+                continue;
+            }
+        };
+        let formatted = crate::lang::format::format(&text);
+        if crate::files::is_stdin(f) && !check {
+            stdout.push_str(&formatted);
+            continue;
+        }
+        if formatted == text {
+            continue;
+        }
+        if check {
+            let name = f.display().to_string();
+            let diff = similar::TextDiff::from_lines(&text, &formatted);
+            stdout.push_str(
+                &diff
+                    .unified_diff()
+                    .header(&name, &format!("{name} (formatted)"))
+                    .to_string(),
+            );
+            code = 1;
+        } else if let Err(e) = crate::files::write_whole(f, &formatted) {
+            stderr.push_str(&format!("error: cannot write `{}`: {e}\n", f.display()));
+            code = 1;
+        }
+    }
+    Outcome {
+        stdout,
+        stderr,
+        code,
+    }
+}
+
 /// A write to stdout that failed: a closed pipe ends quietly, anything else is an error.
 fn closed_or(e: std::io::Error) -> Outcome {
     if e.kind() == std::io::ErrorKind::BrokenPipe {
@@ -502,6 +555,7 @@ pub fn main_with(cli: Cli) -> i32 {
                 },
             }
         }
+        Command::Fmt { files, check } => run_fmt(&files, check),
         Command::Import { stations, mission } => {
             let st = read(&stations);
             let mi = mission.as_deref().map(read).transpose();

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod code;
 pub mod diag;
+pub mod format;
 pub mod syntax;
 pub mod units;
 pub mod write;
