@@ -93,6 +93,8 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// A language server on stdio (diagnostics, hover, completion, definition, formatting).
+    Lsp,
     /// Format .relay files in place in the canonical layout (`-` formats stdin to stdout).
     Fmt {
         /// The files (or `-`).
@@ -437,6 +439,7 @@ pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
     let outcome = match cli.command.unwrap_or(Command::Repl) {
         Command::Repl => return crate::repl::line::run(),
+        Command::Lsp => return crate::lsp::run(),
         Command::Run {
             file,
             json,

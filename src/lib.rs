@@ -14,6 +14,7 @@ pub mod files;
 pub mod json;
 pub mod lang;
 pub mod legacy;
+pub mod lsp;
 pub mod optimize;
 pub mod repl;
 pub mod report;

@@ -51,6 +51,39 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
     ("drift", ReportKind::Drift),
 ];
 
+/// The fields of a `station` block.
+pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass"];
+/// The fields of a `network` block.
+pub const NETWORK_FIELDS: &[&str] = &[
+    "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan",
+];
+/// The fields of a `payload` block.
+pub const PAYLOAD_FIELDS: &[&str] = &["mass", "at"];
+/// The fields of a `traffic` block.
+pub const TRAFFIC_FIELDS: &[&str] = &[
+    "raise", "descend", "mass", "from", "to", "via", "up", "down",
+];
+/// The fields of an `optimize` block.
+pub const OPTIMIZE_FIELDS: &[&str] = &[
+    "method",
+    "population",
+    "generations",
+    "stall",
+    "margin",
+    "tof_range",
+    "seed",
+    "evaluations",
+    "free",
+];
+/// The statements with a block, and their fields.
+pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
+    ("station", STATION_FIELDS),
+    ("network", NETWORK_FIELDS),
+    ("payload", PAYLOAD_FIELDS),
+    ("traffic", TRAFFIC_FIELDS),
+    ("optimize", OPTIMIZE_FIELDS),
+];
+
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
 pub const MAX_A_KM: f64 = 1e7;
 
@@ -811,6 +844,20 @@ impl<'l> Checker<'l> {
         true
     }
 
+    /// Where `name` (a station, payload or `let`) is defined: the file's name and the span.
+    pub fn definition(&self, name: &str) -> Option<(String, Span)> {
+        self.defs
+            .get(name)
+            .map(|d| (d.at.src.name().to_string(), d.at.span))
+    }
+
+    /// Every defined name (stations, payloads, `let`s).
+    pub fn defined_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.defs.keys().cloned().collect();
+        v.sort();
+        v
+    }
+
     /// Records where a name is defined.
     fn define(&mut self, src: &SourceFile, id: &Ident) {
         let site = DefSite {
@@ -1233,12 +1280,7 @@ impl<'l> Checker<'l> {
     }
 
     fn station_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], span: Span) {
-        let map = self.fields(
-            src,
-            "station",
-            fields,
-            &["a", "e", "i", "raan", "argp", "nu", "u", "mass"],
-        );
+        let map = self.fields(src, "station", fields, STATION_FIELDS);
         let a = self
             .required(src, &map, "a", "a station", id.span, "8946.5 km")
             .and_then(|f| {
@@ -1418,14 +1460,7 @@ impl<'l> Checker<'l> {
     }
 
     fn network_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], span: Span) {
-        let map = self.fields(
-            src,
-            "network",
-            fields,
-            &[
-                "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan",
-            ],
-        );
+        let map = self.fields(src, "network", fields, NETWORK_FIELDS);
         let Some(sf) = self.required(src, &map, "spacing", "a network", id.span, "dv") else {
             return;
         };
@@ -1552,7 +1587,7 @@ impl<'l> Checker<'l> {
     }
 
     fn payload_stmt(&mut self, src: &SourceFile, id: &Ident, fields: &[Field], _span: Span) {
-        let map = self.fields(src, "payload", fields, &["mass", "at"]);
+        let map = self.fields(src, "payload", fields, PAYLOAD_FIELDS);
         let mass =
             self.required_positive(src, &map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
         let at = self
@@ -1774,18 +1809,7 @@ impl<'l> Checker<'l> {
                 None
             }
         };
-        let accepted = [
-            "method",
-            "population",
-            "generations",
-            "stall",
-            "margin",
-            "tof_range",
-            "seed",
-            "evaluations",
-            "free",
-        ];
-        let map = self.fields(src, "optimize", fields, &accepted);
+        let map = self.fields(src, "optimize", fields, OPTIMIZE_FIELDS);
         let mut spec = OptimizeSpec::default();
         if let Some(f) = map.get("method")
             && let Some(w) = self.push(self.word(src, &f.value, "method", &["ga", "cmaes", "de"]))
@@ -1911,14 +1935,7 @@ impl<'l> Checker<'l> {
                 None
             }
         };
-        let map = self.fields(
-            src,
-            "traffic",
-            fields,
-            &[
-                "raise", "descend", "mass", "from", "to", "via", "up", "down",
-            ],
-        );
+        let map = self.fields(src, "traffic", fields, TRAFFIC_FIELDS);
         let count = |this: &mut Self, name: &str| {
             this.required(src, &map, name, "traffic", mode.span, "1")
                 .and_then(|f| {

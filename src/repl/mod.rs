@@ -293,7 +293,14 @@ impl Session {
 
     /// A description of a station, payload or binding, if `name` is one.
     pub fn show(&self, name: &str) -> Option<String> {
-        let p = &self.checker.program;
+        describe(&self.checker.program, name)
+    }
+}
+
+/// A description of a station, payload or binding of `p`, if `name` is one: elements,
+/// period and mass; mass and where it starts; value with its unit.
+pub fn describe(p: &Program, name: &str) -> Option<String> {
+    {
         let scn = &p.scenario;
         let mu = scn.settings.mu_km3_s2;
         if let Some(s) = scn.station_index(name) {
@@ -364,7 +371,9 @@ impl Session {
             .get(name)
             .map(|q| format!("{name} = {}\n", format_quantity(*q)))
     }
+}
 
+impl Session {
     fn helper(&self, text: &str) -> Reply {
         let words: Vec<&str> = text.split_whitespace().collect();
         let scn = &self.checker.program.scenario;

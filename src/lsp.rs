@@ -1,0 +1,604 @@
+//! `relay lsp`: a language server on stdio. Diagnostics on open and change (those of
+//! `relay check`, with their related places), hover over names, completion, go to
+//! definition, references, document symbols and formatting. A half-typed file is the
+//! normal case: every request is answered, and a handler that fails answers an error.
+
+use crate::lang::check::{BLOCK_FIELDS, Checker, FsLoader, REPORTS};
+use crate::lang::diag::Problem;
+use crate::lang::syntax::{STATEMENT_KEYWORDS, Span, Stmt};
+use crate::lang::units::unit_names;
+use lsp_server::{Connection, Message, Notification, Request, Response};
+use lsp_types::notification::{
+    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
+    PublishDiagnostics,
+};
+use lsp_types::request::{
+    Completion, DocumentSymbolRequest, Formatting, GotoDefinition, HoverRequest, References,
+    Request as _,
+};
+use lsp_types::{
+    CompletionItem, CompletionItemKind, CompletionOptions, Diagnostic,
+    DiagnosticRelatedInformation, DiagnosticSeverity, DocumentSymbol, DocumentSymbolResponse,
+    Hover, HoverContents, HoverProviderCapability, Location, MarkupContent, MarkupKind,
+    NumberOrString, OneOf, Position, PublishDiagnosticsParams, Range, ServerCapabilities,
+    SymbolKind, TextDocumentSyncCapability, TextDocumentSyncKind, TextEdit, Uri,
+};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::str::FromStr;
+
+/// Runs the server on stdin and stdout until the client shuts it down.
+pub fn run() -> i32 {
+    let (connection, io) = Connection::stdio();
+    let caps = ServerCapabilities {
+        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
+        completion_provider: Some(CompletionOptions::default()),
+        hover_provider: Some(HoverProviderCapability::Simple(true)),
+        definition_provider: Some(OneOf::Left(true)),
+        references_provider: Some(OneOf::Left(true)),
+        document_symbol_provider: Some(OneOf::Left(true)),
+        document_formatting_provider: Some(OneOf::Left(true)),
+        ..Default::default()
+    };
+    let caps = match serde_json::to_value(caps) {
+        Ok(c) => c,
+        Err(_) => return 1,
+    };
+    if connection.initialize(caps).is_err() {
+        return 1;
+    }
+    let mut server = Server {
+        conn: connection,
+        docs: HashMap::new(),
+    };
+    let code = server.main_loop();
+    drop(server);
+    let _ = io.join();
+    code
+}
+
+struct Server {
+    conn: Connection,
+    /// Open documents by URI.
+    docs: HashMap<String, String>,
+}
+
+impl Server {
+    fn main_loop(&mut self) -> i32 {
+        while let Ok(msg) = self.conn.receiver.recv() {
+            match msg {
+                Message::Request(req) => {
+                    if self.conn.handle_shutdown(&req).unwrap_or(true) {
+                        return 0;
+                    }
+                    let id = req.id.clone();
+                    let method = req.method.clone();
+                    // Never crash on any input: a panicking handler answers an error.
+                    let reply = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        self.request(&req)
+                    }));
+                    let resp = match reply {
+                        Ok(Ok(v)) => Response::new_ok(id, v),
+                        Ok(Err(e)) => {
+                            Response::new_err(id, lsp_server::ErrorCode::InvalidParams as i32, e)
+                        }
+                        Err(_) => Response::new_err(
+                            id,
+                            lsp_server::ErrorCode::InternalError as i32,
+                            format!("relay could not answer `{method}`"),
+                        ),
+                    };
+                    let _ = self.conn.sender.send(Message::Response(resp));
+                }
+                Message::Notification(n) => {
+                    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        self.notification(&n)
+                    }));
+                }
+                Message::Response(_) => {}
+            }
+        }
+        0
+    }
+
+    fn notification(&mut self, n: &Notification) {
+        match n.method.as_str() {
+            DidOpenTextDocument::METHOD => {
+                if let Ok(p) =
+                    serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params.clone())
+                {
+                    let uri = p.text_document.uri.as_str().to_string();
+                    self.docs.insert(uri.clone(), p.text_document.text);
+                    self.publish(&uri);
+                }
+            }
+            DidChangeTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp_types::DidChangeTextDocumentParams>(
+                    n.params.clone(),
+                ) && let Some(change) = p.content_changes.into_iter().last()
+                {
+                    let uri = p.text_document.uri.as_str().to_string();
+                    self.docs.insert(uri.clone(), change.text);
+                    self.publish(&uri);
+                }
+            }
+            DidCloseTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(
+                    n.params.clone(),
+                ) {
+                    self.docs.remove(p.text_document.uri.as_str());
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn request(&self, req: &Request) -> Result<serde_json::Value, String> {
+        let v = |x: serde_json::Result<serde_json::Value>| x.map_err(|e| e.to_string());
+        match req.method.as_str() {
+            HoverRequest::METHOD => {
+                let p: lsp_types::HoverParams = parse(req)?;
+                let pos = p.text_document_position_params;
+                v(serde_json::to_value(
+                    self.hover(pos.text_document.uri.as_str(), pos.position),
+                ))
+            }
+            Completion::METHOD => {
+                let p: lsp_types::CompletionParams = parse(req)?;
+                let pos = p.text_document_position;
+                v(serde_json::to_value(
+                    self.complete(pos.text_document.uri.as_str(), pos.position),
+                ))
+            }
+            GotoDefinition::METHOD => {
+                let p: lsp_types::GotoDefinitionParams = parse(req)?;
+                let pos = p.text_document_position_params;
+                v(serde_json::to_value(
+                    self.definition(pos.text_document.uri.as_str(), pos.position),
+                ))
+            }
+            References::METHOD => {
+                let p: lsp_types::ReferenceParams = parse(req)?;
+                let pos = p.text_document_position;
+                v(serde_json::to_value(
+                    self.references(pos.text_document.uri.as_str(), pos.position),
+                ))
+            }
+            DocumentSymbolRequest::METHOD => {
+                let p: lsp_types::DocumentSymbolParams = parse(req)?;
+                v(serde_json::to_value(
+                    self.symbols(p.text_document.uri.as_str()),
+                ))
+            }
+            Formatting::METHOD => {
+                let p: lsp_types::DocumentFormattingParams = parse(req)?;
+                v(serde_json::to_value(
+                    self.format(p.text_document.uri.as_str()),
+                ))
+            }
+            other => Err(format!("relay does not handle `{other}`")),
+        }
+    }
+
+    fn text(&self, uri: &str) -> &str {
+        self.docs.get(uri).map_or("", String::as_str)
+    }
+
+    /// The document checked, with the file system's loader (so `use` finds its files).
+    fn checked(&self, uri: &str) -> (String, Checker<'static>) {
+        static LOADER: FsLoader = FsLoader;
+        let name = display_name(uri);
+        let mut c = Checker::new(&LOADER);
+        let path = file_path(uri);
+        c.check_file(&name, self.text(uri), path.as_deref());
+        (name, c)
+    }
+
+    fn publish(&self, uri: &str) {
+        let (name, c) = self.checked(uri);
+        let text = self.text(uri);
+        let diagnostics: Vec<Diagnostic> = c
+            .clone()
+            .finish()
+            .map_or_else(|p| p, |(_, w)| w)
+            .iter()
+            .filter(|p| p.src.name() == name)
+            .map(|p| diagnostic(uri, text, p))
+            .collect();
+        let Ok(uri_t) = Uri::from_str(uri) else {
+            return;
+        };
+        let params = PublishDiagnosticsParams {
+            uri: uri_t,
+            diagnostics,
+            version: None,
+        };
+        if let Ok(p) = serde_json::to_value(params) {
+            let _ = self
+                .conn
+                .sender
+                .send(Message::Notification(Notification::new(
+                    PublishDiagnostics::METHOD.to_string(),
+                    p,
+                )));
+        }
+    }
+
+    fn hover(&self, uri: &str, pos: Position) -> Option<Hover> {
+        let text = self.text(uri);
+        let at = offset_of(text, pos);
+        let (word, span) = word_at(text, at)?;
+        let (_, c) = self.checked(uri);
+        let shown = crate::repl::describe(&c.program, &word).or_else(|| keyword_help(&word))?;
+        Some(Hover {
+            contents: HoverContents::Markup(MarkupContent {
+                kind: MarkupKind::Markdown,
+                value: format!("```\n{}```", shown),
+            }),
+            range: Some(range_of(text, span)),
+        })
+    }
+
+    fn complete(&self, uri: &str, pos: Position) -> Vec<CompletionItem> {
+        let text = self.text(uri);
+        let at = offset_of(text, pos);
+        let (_, c) = self.checked(uri);
+        let item = |label: &str, kind| CompletionItem {
+            label: label.to_string(),
+            kind: Some(kind),
+            ..Default::default()
+        };
+        let mut out = Vec::new();
+        // Fields of the enclosing block first.
+        if let Some(kw) = enclosing_block(text, at)
+            && let Some((_, fields)) = BLOCK_FIELDS.iter().find(|(k, _)| *k == kw)
+        {
+            out.extend(fields.iter().map(|f| item(f, CompletionItemKind::FIELD)));
+        }
+        out.extend(
+            STATEMENT_KEYWORDS
+                .iter()
+                .map(|k| item(k, CompletionItemKind::KEYWORD)),
+        );
+        for w in [
+            "to",
+            "from",
+            "after",
+            "tof",
+            "hohmann",
+            "revs",
+            "branch",
+            "arc",
+            "prograde",
+            "short",
+            "staggered",
+            "simultaneous",
+            "energy",
+            "eccentricity",
+            "apsis",
+            "ga",
+            "de",
+            "cmaes",
+            "two_body",
+            "j2",
+            "gravity",
+            "tolerance",
+            "max_iterations",
+            "vrel",
+        ] {
+            out.push(item(w, CompletionItemKind::KEYWORD));
+        }
+        out.extend(
+            REPORTS
+                .iter()
+                .map(|r| item(r.0, CompletionItemKind::ENUM_MEMBER)),
+        );
+        out.extend(
+            unit_names()
+                .into_iter()
+                .map(|u| item(u, CompletionItemKind::UNIT)),
+        );
+        out.extend(
+            c.defined_names()
+                .iter()
+                .map(|n| item(n, CompletionItemKind::VARIABLE)),
+        );
+        out
+    }
+
+    fn definition(&self, uri: &str, pos: Position) -> Option<Location> {
+        let text = self.text(uri);
+        let (word, _) = word_at(text, offset_of(text, pos))?;
+        let (name, c) = self.checked(uri);
+        let (file, span) = c.definition(&word)?;
+        if file == name {
+            return Some(Location {
+                uri: Uri::from_str(uri).ok()?,
+                range: range_of(text, span),
+            });
+        }
+        // Defined in a `use`d file: its path is the diagnostic name the checker gave it.
+        let path = std::path::Path::new(&file).canonicalize().ok()?;
+        let other = std::fs::read_to_string(&path).ok()?;
+        Some(Location {
+            uri: Uri::from_str(&format!("file://{}", path.display())).ok()?,
+            range: range_of(&other, span),
+        })
+    }
+
+    fn references(&self, uri: &str, pos: Position) -> Vec<Location> {
+        let text = self.text(uri);
+        let Some((word, _)) = word_at(text, offset_of(text, pos)) else {
+            return vec![];
+        };
+        let Ok(u) = Uri::from_str(uri) else {
+            return vec![];
+        };
+        occurrences(text, &word)
+            .into_iter()
+            .map(|span| Location {
+                uri: u.clone(),
+                range: range_of(text, span),
+            })
+            .collect()
+    }
+
+    #[allow(deprecated)] // DocumentSymbol::deprecated is a required field
+    fn symbols(&self, uri: &str) -> DocumentSymbolResponse {
+        let text = self.text(uri);
+        let (stmts, _) = crate::lang::syntax::parse(text);
+        let mut out = Vec::new();
+        for st in &stmts {
+            let (id, kind, what) = match &st.stmt {
+                Stmt::Station(id, _) => (id, SymbolKind::OBJECT, "station"),
+                Stmt::Network(id, _) => (id, SymbolKind::NAMESPACE, "network"),
+                Stmt::Payload(id, _) => (id, SymbolKind::VARIABLE, "payload"),
+                Stmt::Let(id, _) => (id, SymbolKind::CONSTANT, "let"),
+                _ => continue,
+            };
+            out.push(DocumentSymbol {
+                name: id.name.clone(),
+                detail: Some(what.to_string()),
+                kind,
+                tags: None,
+                deprecated: None,
+                range: range_of(text, st.span),
+                selection_range: range_of(text, id.span),
+                children: None,
+            });
+        }
+        DocumentSymbolResponse::Nested(out)
+    }
+
+    fn format(&self, uri: &str) -> Vec<TextEdit> {
+        let text = self.text(uri);
+        let formatted = crate::lang::format::format(text);
+        if formatted == text {
+            return vec![];
+        }
+        vec![TextEdit {
+            range: range_of(
+                text,
+                Span {
+                    start: 0,
+                    end: text.len(),
+                },
+            ),
+            new_text: formatted,
+        }]
+    }
+}
+
+fn parse<T: serde::de::DeserializeOwned>(req: &Request) -> Result<T, String> {
+    serde_json::from_value(req.params.clone()).map_err(|e| e.to_string())
+}
+
+/// The file a `file://` URI names.
+fn file_path(uri: &str) -> Option<PathBuf> {
+    let rest = uri.strip_prefix("file://")?;
+    Some(PathBuf::from(percent_decode(rest)))
+}
+
+/// `%XX` escapes of a URI path decoded (written here: three lines do not need a crate).
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let Ok(v) =
+                u8::from_str_radix(std::str::from_utf8(&b[i + 1..i + 3]).unwrap_or(""), 16)
+        {
+            out.push(v);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn display_name(uri: &str) -> String {
+    file_path(uri).map_or_else(|| uri.to_string(), |p| p.display().to_string())
+}
+
+/// The byte offset of an LSP position (UTF-16 columns).
+fn offset_of(text: &str, pos: Position) -> usize {
+    let mut line_start = 0;
+    for _ in 0..pos.line {
+        match text[line_start..].find('\n') {
+            Some(k) => line_start += k + 1,
+            None => return text.len(),
+        }
+    }
+    let line_end = text[line_start..]
+        .find('\n')
+        .map_or(text.len(), |k| line_start + k);
+    let mut units = 0u32;
+    for (i, c) in text[line_start..line_end].char_indices() {
+        if units >= pos.character {
+            return line_start + i;
+        }
+        units += c.len_utf16() as u32;
+    }
+    line_end
+}
+
+/// The LSP position of a byte offset.
+fn position_of(text: &str, offset: usize) -> Position {
+    let mut offset = offset.min(text.len());
+    while offset > 0 && !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() as u32;
+    let start = before.rfind('\n').map_or(0, |k| k + 1);
+    let character = before[start..].chars().map(|c| c.len_utf16() as u32).sum();
+    Position { line, character }
+}
+
+fn range_of(text: &str, span: Span) -> Range {
+    Range {
+        start: position_of(text, span.start),
+        end: position_of(text, span.end),
+    }
+}
+
+fn diagnostic(uri: &str, text: &str, p: &Problem) -> Diagnostic {
+    let related = Uri::from_str(uri).ok().map(|u| {
+        p.extra()
+            .iter()
+            .map(|(span, label)| DiagnosticRelatedInformation {
+                location: Location {
+                    uri: u.clone(),
+                    range: range_of(text, *span),
+                },
+                message: label.clone(),
+            })
+            .collect::<Vec<_>>()
+    });
+    let mut message = p.message.clone();
+    if let Some(h) = &p.help {
+        message.push_str("\nhelp: ");
+        message.push_str(h);
+    }
+    Diagnostic {
+        range: range_of(text, p.span),
+        severity: Some(if p.is_error() {
+            DiagnosticSeverity::ERROR
+        } else {
+            DiagnosticSeverity::WARNING
+        }),
+        code: Some(NumberOrString::String(p.code.as_str().to_string())),
+        source: Some("relay".into()),
+        message,
+        related_information: related.filter(|r| !r.is_empty()),
+        ..Default::default()
+    }
+}
+
+fn is_word(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+/// The identifier at a byte offset, and its span.
+fn word_at(text: &str, at: usize) -> Option<(String, Span)> {
+    let at = at.min(text.len());
+    let start = text[..at]
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| is_word(*c))
+        .last()
+        .map_or(at, |(i, _)| i);
+    let end = text[at..]
+        .char_indices()
+        .find(|(_, c)| !is_word(*c))
+        .map_or(text.len(), |(i, _)| at + i);
+    let w = &text[start..end];
+    (!w.is_empty() && !w.starts_with(|c: char| c.is_ascii_digit()))
+        .then(|| (w.to_string(), Span { start, end }))
+}
+
+/// Every occurrence of the identifier `name` outside comments and strings.
+fn occurrences(text: &str, name: &str) -> Vec<Span> {
+    let mut out = Vec::new();
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let mut in_str = false;
+        let mut word_start: Option<usize> = None;
+        for (i, c) in line.char_indices() {
+            if c == '"' {
+                in_str = !in_str;
+            }
+            if c == '#' && !in_str {
+                break;
+            }
+            if is_word(c) && !in_str {
+                word_start.get_or_insert(i);
+            } else if let Some(s) = word_start.take()
+                && &line[s..i] == name
+            {
+                out.push(Span {
+                    start: offset + s,
+                    end: offset + i,
+                });
+            }
+        }
+        if let Some(s) = word_start
+            && line[s..].trim_end() == name
+        {
+            out.push(Span {
+                start: offset + s,
+                end: offset + s + name.len(),
+            });
+        }
+        offset += line.len();
+    }
+    out
+}
+
+/// The statement keyword of the `{` block the offset is in, if any.
+fn enclosing_block(text: &str, at: usize) -> Option<&str> {
+    let before = &text[..at.min(text.len())];
+    let mut depth = 0i32;
+    for (i, c) in before.char_indices().rev() {
+        match c {
+            '}' => depth += 1,
+            '{' if depth == 0 => {
+                let line_start = before[..i].rfind('\n').map_or(0, |k| k + 1);
+                return before[line_start..i].split_whitespace().next();
+            }
+            '{' => depth -= 1,
+            _ => {}
+        }
+    }
+    None
+}
+
+fn keyword_help(word: &str) -> Option<String> {
+    let text = match word {
+        "station" => "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station",
+        "network" => "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn",
+        "payload" => "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0",
+        "eject" => {
+            "eject P to S2 after WAIT tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof"
+        }
+        "traffic" => {
+            "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 }"
+        }
+        "hohmann" => {
+            "the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target"
+        }
+        "simulate" => "solve the mission",
+        "report" => "report impact | stations | costs | convergence | events | drift",
+        "optimize" => "optimize energy | eccentricity | apsis { method: de | ga | cmaes, ... }",
+        "limit" => "limit vrel 0.7 km/s: warn about faster throws and catches",
+        "set" => "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius VALUE",
+        "use" => "use std/NAME or use \"file.relay\"",
+        "let" => "let NAME = VALUE: a named quantity",
+        _ => return None,
+    };
+    Some(format!("{text}\n"))
+}

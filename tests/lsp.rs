@@ -1,0 +1,241 @@
+//! `relay lsp` driven as a real client would: JSON-RPC over stdio with Content-Length
+//! frames, initialize, didOpen and didChange of a broken then repaired file, hover,
+//! completion, definition, references, symbols, formatting and shutdown. And random edit
+//! sequences, each request answered, the server never gone.
+
+use proptest::prelude::*;
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Duration;
+
+struct Client {
+    child: Child,
+    stdin: ChildStdin,
+    rx: Receiver<Value>,
+}
+
+impl Client {
+    fn start() -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_relay"))
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take().unwrap();
+        let mut out = BufReader::new(child.stdout.take().unwrap());
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            loop {
+                let mut len = 0usize;
+                loop {
+                    let mut line = String::new();
+                    if out.read_line(&mut line).unwrap_or(0) == 0 {
+                        return;
+                    }
+                    let line = line.trim_end();
+                    if line.is_empty() {
+                        break;
+                    }
+                    if let Some(v) = line.strip_prefix("Content-Length: ") {
+                        len = v.parse().unwrap();
+                    }
+                }
+                let mut body = vec![0; len];
+                if out.read_exact(&mut body).is_err() {
+                    return;
+                }
+                if tx.send(serde_json::from_slice(&body).unwrap()).is_err() {
+                    return;
+                }
+            }
+        });
+        let mut c = Client { child, stdin, rx };
+        let r = c.request(1, "initialize", json!({ "capabilities": {} }));
+        assert!(
+            r["result"]["capabilities"]["hoverProvider"]
+                .as_bool()
+                .unwrap()
+        );
+        c.notify("initialized", json!({}));
+        c
+    }
+
+    fn send(&mut self, v: Value) {
+        let body = v.to_string();
+        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    fn notify(&mut self, method: &str, params: Value) {
+        self.send(json!({ "jsonrpc": "2.0", "method": method, "params": params }));
+    }
+
+    /// Sends a request and waits for its response (skipping notifications).
+    fn request(&mut self, id: i64, method: &str, params: Value) -> Value {
+        self.send(json!({ "jsonrpc": "2.0", "id": id, "method": method, "params": params }));
+        loop {
+            let m = self
+                .rx
+                .recv_timeout(Duration::from_secs(30))
+                .expect("a response");
+            if m["id"] == json!(id) {
+                return m;
+            }
+        }
+    }
+
+    /// The next diagnostics published.
+    fn diagnostics(&mut self) -> Vec<Value> {
+        loop {
+            let m = self
+                .rx
+                .recv_timeout(Duration::from_secs(30))
+                .expect("diagnostics");
+            if m["method"] == "textDocument/publishDiagnostics" {
+                return m["params"]["diagnostics"].as_array().unwrap().clone();
+            }
+        }
+    }
+
+    fn open(&mut self, uri: &str, text: &str) {
+        self.notify(
+            "textDocument/didOpen",
+            json!({ "textDocument": { "uri": uri, "languageId": "relay", "version": 1, "text": text } }),
+        );
+    }
+
+    fn change(&mut self, uri: &str, version: i64, text: &str) {
+        self.notify(
+            "textDocument/didChange",
+            json!({ "textDocument": { "uri": uri, "version": version }, "contentChanges": [{ "text": text }] }),
+        );
+    }
+
+    fn shutdown(mut self) {
+        let r = self.request(999, "shutdown", Value::Null);
+        assert!(r.get("error").is_none(), "{r}");
+        self.notify("exit", Value::Null);
+        let status = self.child.wait().unwrap();
+        assert!(status.success(), "{status:?}");
+    }
+}
+
+fn at(line: u32, character: u32, uri: &str) -> Value {
+    json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": character } })
+}
+
+const URI: &str = "file:///tmp/relay_lsp_test/mission.relay";
+
+#[test]
+fn regress_lsp_session_as_an_editor_drives_it() {
+    let mut c = Client::start();
+    let broken = "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\nstation S2 { a: 12239 kms, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\neject A to S3 hohmann\n";
+    c.open(URI, broken);
+    let d = c.diagnostics();
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!(
+        d.iter()
+            .any(|x| x["code"] == "relay::unit" && x["range"]["start"]["line"] == 1)
+    );
+    assert!(
+        d.iter()
+            .any(|x| x["code"] == "relay::unknown_name" && x["range"]["start"]["line"] == 3)
+    );
+    assert!(
+        d.iter()
+            .all(|x| x["message"].as_str().unwrap().contains("help:"))
+    );
+    let fixed = "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\nstation S2 {a:12239 km,mass: 1000 kg}\npayload A { mass: 10 kg, at: S1 }\neject A to S2 hohmann\n";
+    c.change(URI, 2, fixed);
+    assert!(c.diagnostics().is_empty());
+    // Hover over a station's name: its elements, period and mass.
+    let h = c.request(2, "textDocument/hover", at(2, 29, URI));
+    let shown = h["result"]["contents"]["value"].as_str().unwrap();
+    assert!(
+        shown.contains("station S1") && shown.contains("period") && shown.contains("990 kg"),
+        "{shown}"
+    );
+    // Completion inside a station block offers its fields, keywords, units and names.
+    let r = c.request(3, "textDocument/completion", at(1, 13, URI));
+    let labels: Vec<&str> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    for want in ["mass", "raan", "station", "km/s", "S1", "A"] {
+        assert!(labels.contains(&want), "{want} missing from {labels:?}");
+    }
+    assert_eq!(labels[0], "a", "the block's fields come first");
+    // Go to definition of S1 from its use in the payload line.
+    let r = c.request(4, "textDocument/definition", at(2, 29, URI));
+    assert_eq!(
+        r["result"]["range"]["start"],
+        json!({ "line": 0, "character": 8 }),
+        "{r}"
+    );
+    let r = c.request(5, "textDocument/references", json!({
+        "textDocument": { "uri": URI }, "position": { "line": 0, "character": 9 }, "context": { "includeDeclaration": true }
+    }));
+    assert_eq!(r["result"].as_array().unwrap().len(), 2, "{r}");
+    let r = c.request(
+        6,
+        "textDocument/documentSymbol",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    let names: Vec<&str> = r["result"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["S1", "S2", "A"]);
+    // Formatting, through relay fmt.
+    let r = c.request(
+        7,
+        "textDocument/formatting",
+        json!({
+            "textDocument": { "uri": URI }, "options": { "tabSize": 4, "insertSpaces": true }
+        }),
+    );
+    let edit = &r["result"][0];
+    assert_eq!(
+        edit["newText"].as_str().unwrap(),
+        relay::lang::format::format(fixed)
+    );
+    // An unknown request is an error response, not silence.
+    let r = c.request(8, "textDocument/rename", json!({}));
+    assert!(r.get("error").is_some());
+    c.shutdown();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    #[test]
+    fn regress_lsp_answers_every_request_of_random_edits(
+        edits in prop::collection::vec(("[a-zA-Z0-9 {}:,\\[\\]()+*/\\-.#\"%\n]{0,80}", 0u32..6, 0u32..40), 1..8)
+    ) {
+        let mut c = Client::start();
+        let mut text = String::from(include_str!("../examples/coupled.relay"));
+        c.open(URI, &text);
+        let mut id = 10;
+        for (k, (insert, line, col)) in edits.iter().enumerate() {
+            let at_byte = (line * 97 + col) as usize % (text.len() + 1);
+            if text.is_char_boundary(at_byte) {
+                text.insert_str(at_byte, insert);
+            }
+            c.change(URI, k as i64 + 2, &text);
+            for method in ["textDocument/hover", "textDocument/completion", "textDocument/definition"] {
+                id += 1;
+                let r = c.request(id, method, at(*line, *col, URI));
+                prop_assert!(r.get("result").is_some() || r.get("error").is_some());
+            }
+        }
+        c.shutdown();
+    }
+}
