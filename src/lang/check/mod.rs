@@ -1,0 +1,424 @@
+//! Checking: resolves names, units and ranges, validates the plan, and builds the
+//! `Scenario`. Every problem of every file becomes a diagnostic; one run reports them all.
+
+use super::diag::{Problem, SourceFile, did_you_mean, line_col, source_file};
+use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
+use super::units::{Dim, parse_unit, unit_names};
+use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
+use crate::engine::scenario::GravityModel;
+use crate::engine::{
+    ArcRule, Operation, PayloadSpec, Scenario, StationSpec, Timing, TrafficMode, TrafficSpec,
+    generate_traffic,
+};
+use crate::lang::code::Code;
+use crate::optimize::{Method, Objective, OptimizeSpec};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+mod eval;
+mod imports;
+mod loader;
+mod names;
+mod network;
+mod optimize;
+mod plan;
+mod settings;
+mod traffic;
+
+pub use loader::{FsLoader, Loader, StdModule, std_names};
+
+/// A value with its dimension, in km, s, kg, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantity {
+    /// Value in base units.
+    pub value: f64,
+    /// Dimension.
+    pub dim: Dim,
+}
+
+/// The reports a script asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReportKind {
+    /// Per event impact table.
+    Impact,
+    /// Per station initial and final elements.
+    Stations,
+    /// The three costs.
+    Costs,
+    /// Iterations and residuals.
+    Convergence,
+    /// The timeline.
+    Events,
+    /// What each throw of the two-body plan would miss under J2.
+    Drift,
+}
+
+/// Report names as written.
+pub const REPORTS: &[(&str, ReportKind)] = &[
+    ("impact", ReportKind::Impact),
+    ("stations", ReportKind::Stations),
+    ("costs", ReportKind::Costs),
+    ("convergence", ReportKind::Convergence),
+    ("events", ReportKind::Events),
+    ("drift", ReportKind::Drift),
+];
+
+/// The fields of a `station` block.
+pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass"];
+/// The fields of a `network` block.
+pub const NETWORK_FIELDS: &[&str] = &[
+    "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan",
+];
+/// The fields of a `payload` block.
+pub const PAYLOAD_FIELDS: &[&str] = &["mass", "at"];
+/// The fields of a `traffic` block.
+pub const TRAFFIC_FIELDS: &[&str] = &[
+    "raise", "descend", "mass", "from", "to", "via", "up", "down",
+];
+/// The fields of an `optimize` block.
+pub const OPTIMIZE_FIELDS: &[&str] = &[
+    "method",
+    "population",
+    "generations",
+    "stall",
+    "margin",
+    "tof_range",
+    "seed",
+    "evaluations",
+    "free",
+];
+/// The statements with a block, and their fields.
+pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
+    ("station", STATION_FIELDS),
+    ("network", NETWORK_FIELDS),
+    ("payload", PAYLOAD_FIELDS),
+    ("traffic", TRAFFIC_FIELDS),
+    ("optimize", OPTIMIZE_FIELDS),
+];
+
+/// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
+pub const MAX_A_KM: f64 = 1e7;
+
+/// The largest J2 a script may set (the Earth's is 1.08e-3; Jupiter's 1.47e-2).
+pub const MAX_J2: f64 = 0.1;
+
+/// The largest gravitational parameter, km^3/s^2 (the Sun's is 1.327e11).
+pub const MAX_MU_KM3_S2: f64 = 1e12;
+
+/// The largest coupling tolerance, km.
+pub const MAX_TOLERANCE_KM: f64 = 1000.0;
+
+/// The largest count a script may write (`count`, `raise`, `revs`, `evaluations`, ...).
+pub const MAX_COUNT: u64 = 1_000_000;
+
+/// The largest seed: every whole number up to 2^53 is exact in a script's arithmetic.
+pub const MAX_SEED: u64 = 1 << 53;
+
+/// The most operations (throws) one mission may have, traffic included: about 600 bytes
+/// each while solving, so the limit keeps a run well under a gigabyte.
+pub const MAX_OPERATIONS: usize = 1_000_000;
+
+/// Where an operation was written, for warnings after the solve.
+#[derive(Debug, Clone)]
+pub struct Origin {
+    /// File.
+    pub src: SourceFile,
+    /// Span.
+    pub span: Span,
+}
+
+/// A checked program: the scenario and what to do with it.
+#[derive(Debug, Clone, Default)]
+pub struct Program {
+    /// The mission.
+    pub scenario: Scenario,
+    /// Whether `simulate` was written.
+    pub simulate: bool,
+    /// Reports asked for, in order.
+    pub reports: Vec<ReportKind>,
+    /// Where each payload's operations were written (or the traffic statement).
+    pub op_origins: Vec<Vec<Origin>>,
+    /// `let` bindings.
+    pub lets: HashMap<String, Quantity>,
+    /// The `optimize` statement, if any, and where it was written.
+    pub optimize: Option<(OptimizeSpec, Origin)>,
+    /// Every file on disk the program was read from (`use`d files and stdlib overrides).
+    pub inputs: Vec<PathBuf>,
+}
+
+/// Where a name was defined, and through which top-level `use` it came in.
+#[derive(Debug, Clone)]
+struct DefSite {
+    at: Origin,
+    via: Option<Origin>,
+}
+
+#[derive(Clone)]
+struct PendingTraffic {
+    index: usize,
+    spec: TrafficSpec,
+    origin: Origin,
+}
+
+/// The checker's state; statements can be fed one by one (the REPL does).
+#[derive(Clone)]
+pub struct Checker<'l> {
+    loader: &'l dyn Loader,
+    /// The program so far.
+    pub program: Program,
+    station_spans: HashMap<String, Origin>,
+    payload_spans: HashMap<String, Origin>,
+    /// Where every station, payload and `let` name was defined.
+    defs: HashMap<String, DefSite>,
+    /// Station and payload indices by name (for payloads, before traffic is inserted).
+    station_ids: HashMap<String, usize>,
+    payload_ids: HashMap<String, usize>,
+    /// The `use` statements being followed, outermost first.
+    use_stack: Vec<Origin>,
+    /// Modules already loaded (`std/NAME` or a canonical path): each is loaded once.
+    loaded: std::collections::HashSet<String>,
+    payload_at: Vec<usize>,
+    traffic: Vec<PendingTraffic>,
+    import_stack: Vec<PathBuf>,
+    /// Payload names an `optimize` frees, resolved once traffic is generated.
+    free_names: Vec<(Ident, SourceFile)>,
+    /// Problems found so far.
+    pub problems: Vec<Problem>,
+    /// Warnings found while evaluating (which borrows the checker immutably).
+    lints: std::cell::RefCell<Vec<Problem>>,
+}
+
+fn err(
+    src: &SourceFile,
+    code: Code,
+    span: Span,
+    msg: impl Into<String>,
+    label: impl Into<String>,
+) -> Problem {
+    Problem::error(code, src, span, msg, label)
+}
+
+impl<'l> Checker<'l> {
+    /// A checker with an empty program.
+    pub fn new(loader: &'l dyn Loader) -> Self {
+        Self {
+            loader,
+            program: Program::default(),
+            station_spans: HashMap::new(),
+            payload_spans: HashMap::new(),
+            defs: HashMap::new(),
+            station_ids: HashMap::new(),
+            payload_ids: HashMap::new(),
+            use_stack: Vec::new(),
+            loaded: std::collections::HashSet::new(),
+            payload_at: Vec::new(),
+            traffic: Vec::new(),
+            import_stack: Vec::new(),
+            free_names: Vec::new(),
+            problems: Vec::new(),
+            lints: std::cell::RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Parses and checks a whole file (imports included).
+    pub fn check_file(&mut self, name: &str, text: &str, path: Option<&Path>) {
+        let src = source_file(name, text);
+        let (stmts, syntax_errors) = syntax::parse(text);
+        for e in syntax_errors {
+            self.problems.push(
+                err(
+                    &src,
+                    Code::Syntax,
+                    e.span,
+                    format!("syntax error: {}", e.message),
+                    e.message.clone(),
+                )
+                .with_help(e.help.clone().unwrap_or_else(syntax::statement_help)),
+            );
+        }
+        let dir = path.and_then(|p| p.parent()).map(Path::to_path_buf);
+        if let Some(p) = path {
+            let canon = p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+            self.loaded.insert(canon.display().to_string());
+            if !self.program.inputs.contains(&canon) {
+                self.program.inputs.push(canon.clone());
+            }
+            self.import_stack.push(canon);
+        }
+        for st in &stmts {
+            self.statement(&src, &st.stmt, st.span, dir.as_deref());
+            let lints = std::mem::take(&mut *self.lints.borrow_mut());
+            self.problems.extend(lints);
+        }
+        if path.is_some() {
+            self.import_stack.pop();
+        }
+    }
+
+    /// Finishes the program: generates traffic and returns it, or all problems found.
+    pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+        self.generate_traffic();
+        self.resolve_free();
+        let ops: usize = self
+            .program
+            .scenario
+            .payloads
+            .iter()
+            .map(|p| p.ops.len())
+            .sum();
+        if ops > MAX_OPERATIONS
+            && let Some(o) = self.program.op_origins.iter().flatten().nth(MAX_OPERATIONS)
+        {
+            let p = err(
+                &o.src,
+                Code::Limit,
+                o.span,
+                format!("the mission has {ops} operations, over relay's limit of {MAX_OPERATIONS}"),
+                "over the limit from here",
+            )
+            .with_help("split the plan into several missions");
+            self.problems.push(p);
+        }
+        if self.problems.iter().any(Problem::is_error) {
+            Err(self.problems)
+        } else {
+            Ok((self.program, self.problems))
+        }
+    }
+
+    /// Checks one statement and adds it to the program.
+    pub fn statement(&mut self, src: &SourceFile, stmt: &Stmt, span: Span, dir: Option<&Path>) {
+        match stmt {
+            Stmt::Use(target) => self.use_stmt(src, target, span, dir),
+            Stmt::Let(id, e) => {
+                if let Some(q) = self.push(self.eval(src, e)) {
+                    if self.program.lets.contains_key(&id.name) {
+                        let p = self.duplicate(
+                            src,
+                            id,
+                            format!("`{}` is already bound", id.name),
+                            "bound again",
+                            "choose another name",
+                        );
+                        self.problems.push(p);
+                    } else {
+                        self.define(src, id);
+                        self.program.lets.insert(id.name.clone(), q);
+                    }
+                }
+            }
+            Stmt::Set(id, v) => self.set_stmt(src, id, v),
+            Stmt::Station(id, fields) => self.station_stmt(src, id, fields, span),
+            Stmt::Network(id, fields) => self.network_stmt(src, id, fields, span),
+            Stmt::Payload(id, fields) => self.payload_stmt(src, id, fields, span),
+            Stmt::Eject {
+                payload,
+                from,
+                to,
+                after,
+                tof,
+                options,
+            } => self.eject_stmt(
+                src,
+                span,
+                payload,
+                from.as_ref(),
+                to,
+                after.as_ref(),
+                tof.as_ref(),
+                options,
+            ),
+            Stmt::Traffic(mode, fields) => self.traffic_stmt(src, mode, fields, span),
+            Stmt::Limit(id, e) => {
+                if id.name != "vrel" {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Value,
+                            id.span,
+                            format!("cannot limit `{}`", id.name),
+                            "unknown limit",
+                        )
+                        .with_help("write `limit vrel 0.7 km/s`"),
+                    );
+                } else if let Some(v) = self.push(self.quantity(src, e, Dim::SPEED, "limit vrel")) {
+                    if v > 0.0 {
+                        self.program.scenario.settings.vrel_limit_km_s = Some(v);
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                e.span(),
+                                "the v_rel limit must be positive",
+                                "not positive",
+                            )
+                            .with_help("write e.g. `limit vrel 0.7 km/s`"),
+                        );
+                    }
+                }
+            }
+            Stmt::Simulate => self.program.simulate = true,
+            Stmt::Optimize(objective, fields) => self.optimize_stmt(src, objective, fields, span),
+            Stmt::Report(items) => {
+                for id in items {
+                    match REPORTS.iter().find(|(n, _)| *n == id.name) {
+                        Some((_, k)) => self.program.reports.push(*k),
+                        None => self.problems.push(self.unknown(
+                            src,
+                            id,
+                            "report",
+                            REPORTS.iter().map(|r| r.0),
+                        )),
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A failed unit, re-helped with only the units of the dimension the field needs.
+fn unit_help_for(mut p: Problem, dim: Dim, what: &str) -> Problem {
+    if p.code != Code::Unit {
+        return p;
+    }
+    let text = p
+        .src
+        .inner()
+        .get(p.span.start..p.span.end)
+        .unwrap_or("")
+        .to_string();
+    let fitting: Vec<&str> = unit_names()
+        .into_iter()
+        .filter(|u| parse_unit(u).is_ok_and(|(_, d)| d == dim))
+        .collect();
+    if fitting.is_empty() {
+        return p;
+    }
+    let (name, _) = dim.describe();
+    p.help = Some(match did_you_mean(&text, fitting.iter().copied()) {
+        Some(s) => format!(
+            "did you mean `{s}`? {what} needs {name}: {}",
+            fitting.join(", ")
+        ),
+        None => format!("{what} needs {name}: {}", fitting.join(", ")),
+    });
+    p
+}
+
+/// Whether `name` is spelled like a unit (`s`, `km`, `kg`, ...).
+fn is_unit_word(name: &str) -> bool {
+    unit_names().contains(&name)
+}
+
+/// Parses and checks a script file with the file-system loader.
+pub fn check_text(
+    name: &str,
+    text: &str,
+    path: Option<&Path>,
+) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+    let loader = FsLoader;
+    let mut c = Checker::new(&loader);
+    c.check_file(name, text, path);
+    c.finish()
+}

@@ -1,0 +1,151 @@
+//! `optimize`: the objective, the method and its fields.
+
+use super::*;
+
+impl Checker<'_> {
+    pub(super) fn optimize_stmt(
+        &mut self,
+        src: &SourceFile,
+        objective: &Ident,
+        fields: &[Field],
+        span: Span,
+    ) {
+        if self.program.optimize.is_some() {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Duplicate,
+                    span,
+                    "a second `optimize`",
+                    "only one optimize per program",
+                )
+                .with_help("keep one optimize statement"),
+            );
+            return;
+        }
+        let obj = match objective.name.as_str() {
+            "energy" => Some(Objective::Energy),
+            "eccentricity" => Some(Objective::Eccentricity),
+            "apsis" => Some(Objective::Apsis),
+            _ => {
+                self.problems.push(self.unknown(
+                    src,
+                    objective,
+                    "objective",
+                    ["energy", "eccentricity", "apsis"],
+                ));
+                None
+            }
+        };
+        let map = self.fields(src, "optimize", fields, OPTIMIZE_FIELDS);
+        let mut spec = OptimizeSpec::default();
+        if let Some(f) = map.get("method")
+            && let Some(w) = self.push(self.word(src, &f.value, "method", &["ga", "cmaes", "de"]))
+        {
+            spec.method = match w {
+                "ga" => Method::Ga,
+                "de" => Method::De,
+                _ => Method::Cmaes,
+            };
+        }
+        let count = |this: &mut Self, name: &str, min: usize| -> Option<usize> {
+            let f = map.get(name)?;
+            let max = if name == "seed" { MAX_SEED } else { MAX_COUNT };
+            let r = this
+                .expr_of(src, &f.value)
+                .and_then(|e| this.count_up_to(src, e, name, max));
+            let n = this.push(r)?;
+            if n < min {
+                this.problems.push(
+                    err(
+                        src,
+                        Code::Range,
+                        f.value.span(),
+                        format!("{name} must be at least {min}"),
+                        "too small",
+                    )
+                    .with_help(format!("write {name}: {min} or more")),
+                );
+                return None;
+            }
+            Some(n)
+        };
+        spec.population = count(self, "population", 4);
+        spec.generations = count(self, "generations", 1);
+        spec.evaluations = count(self, "evaluations", 1);
+        if let Some(n) = count(self, "stall", 1) {
+            spec.stall = n;
+        }
+        if let Some(n) = count(self, "seed", 0) {
+            spec.seed = n as u64;
+        }
+        for (name, slot, max) in [
+            ("margin", &mut spec.margin, 0.5),
+            ("tof_range", &mut spec.tof_range, 0.9),
+        ] {
+            if let Some(f) = map.get(name) {
+                let r = self
+                    .expr_of(src, &f.value)
+                    .and_then(|e| self.quantity(src, e, Dim::NONE, name));
+                if let Some(v) = self.push(r) {
+                    if (0.0..=max).contains(&v) {
+                        *slot = v;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                f.value.span(),
+                                format!("{name} must be between 0 and {} %", max * 100.0),
+                                "out of range",
+                            )
+                            .with_help(format!("write it as a percentage, e.g. `{name}: 2 %`")),
+                        );
+                    }
+                }
+            }
+        }
+        if let Some(f) = map.get("free") {
+            match &f.value {
+                Value::List(items, _) => {
+                    for e in items {
+                        match e {
+                            Expr::Name(id) => self.free_names.push((id.clone(), src.clone())),
+                            other => self.problems.push(
+                                err(
+                                    src,
+                                    Code::Value,
+                                    other.span(),
+                                    "expected a payload name",
+                                    "not a payload",
+                                )
+                                .with_help("write `free: [A, B]`"),
+                            ),
+                        }
+                    }
+                }
+                Value::Expr(Expr::Name(id)) => self.free_names.push((id.clone(), src.clone())),
+                other => self.problems.push(
+                    err(
+                        src,
+                        Code::Value,
+                        other.span(),
+                        "expected payload names",
+                        "not a list of payloads",
+                    )
+                    .with_help("write `free: [A, B]`"),
+                ),
+            }
+        }
+        if let Some(objective) = obj {
+            spec.objective = objective;
+            self.program.optimize = Some((
+                spec,
+                Origin {
+                    src: src.clone(),
+                    span,
+                },
+            ));
+        }
+    }
+}

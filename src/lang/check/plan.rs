@@ -1,0 +1,206 @@
+//! Payloads and their ejections: timing, options, the station each leaves from.
+
+use super::*;
+
+impl Checker<'_> {
+    pub(super) fn payload_stmt(
+        &mut self,
+        src: &SourceFile,
+        id: &Ident,
+        fields: &[Field],
+        _span: Span,
+    ) {
+        let map = self.fields(src, "payload", fields, PAYLOAD_FIELDS);
+        let mass =
+            self.required_positive(src, &map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
+        let at = self
+            .required(src, &map, "at", "a payload", id.span, "S1")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let (Some(mass_kg), Some(at)) = (mass, at) else {
+            return;
+        };
+        let station = &self.program.scenario.stations[at];
+        if station.mass_kg <= mass_kg {
+            let p = err(
+                src,
+                Code::Plan,
+                map["mass"].value.span(),
+                format!(
+                    "payload {} ({mass_kg} kg) is not lighter than its station {} ({} kg)",
+                    id.name, station.name, station.mass_kg
+                ),
+                "too heavy",
+            )
+            .with_help(
+                "a station throws and catches payloads much lighter than itself: lower `mass`",
+            );
+            self.problems.push(p);
+            return;
+        }
+        if !self.register_name(src, id, false) {
+            return;
+        }
+        self.payload_ids
+            .insert(id.name.clone(), self.program.scenario.payloads.len());
+        self.program.scenario.payloads.push(PayloadSpec {
+            name: id.name.clone(),
+            mass_kg,
+            at,
+            ops: vec![],
+        });
+        self.program.op_origins.push(vec![]);
+        self.payload_at.push(at);
+    }
+
+    pub(super) fn timing(
+        &mut self,
+        src: &SourceFile,
+        t: &TimingAst,
+        what: &str,
+        strictly_positive: bool,
+    ) -> Option<Timing> {
+        match t {
+            TimingAst::Hohmann(_) => Some(Timing::Hohmann),
+            TimingAst::Expr(e) => {
+                let v = self.push(self.quantity(src, e, Dim::TIME, what))?;
+                if v < 0.0 || (strictly_positive && v == 0.0) {
+                    let bound = if strictly_positive {
+                        "positive"
+                    } else {
+                        "zero or more"
+                    };
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            e.span(),
+                            format!("{what} must be {bound}, got {v} s"),
+                            "out of range",
+                        )
+                        .with_help(format!("write a {what} that is {bound}, or `hohmann`")),
+                    );
+                    return None;
+                }
+                Some(Timing::Seconds(v))
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn eject_stmt(
+        &mut self,
+        src: &SourceFile,
+        span: Span,
+        payload: &Ident,
+        from: Option<&Ident>,
+        to: &Ident,
+        after: Option<&TimingAst>,
+        tof: Option<&TimingAst>,
+        options: &[Field],
+    ) {
+        let p = self.push(self.payload_id(src, payload));
+        let target = self.push(self.station_id(src, to));
+        let from_id = from.and_then(|f| self.push(self.station_id(src, f)).map(|s| (s, f)));
+        let wait = match after {
+            Some(t) => self.timing(src, t, "wait", false),
+            None => {
+                self.problems.push(err(src, Code::Missing, span, "this ejection does not say when", "no `after`").with_help("add `after 1000 s` (or `after hohmann`), or write `hohmann` for both wait and tof"));
+                None
+            }
+        };
+        let tof_t = match tof {
+            Some(t) => self.timing(src, t, "time of flight", true),
+            None if after.is_some() => {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Missing,
+                        span,
+                        "this ejection has no time of flight",
+                        "no `tof`",
+                    )
+                    .with_help("add `tof 3500 s` or `tof hohmann`"),
+                );
+                None
+            }
+            None => None,
+        };
+        let mut op_fields = (0u32, Branch::Left, None);
+        let map = self.fields(src, "ejection option", options, &["revs", "branch", "arc"]);
+        if let Some(f) = map.get("revs") {
+            let r = self
+                .expr_of(src, &f.value)
+                .and_then(|e| self.count(src, e, "revs"));
+            op_fields.0 = self.push(r).unwrap_or(0) as u32;
+        }
+        if let Some(f) = map.get("branch")
+            && let Some(w) = self.push(self.word(src, &f.value, "branch", &["left", "right"]))
+        {
+            op_fields.1 = if w == "right" {
+                Branch::Right
+            } else {
+                Branch::Left
+            };
+        }
+        if let Some(f) = map.get("arc")
+            && let Some(w) = self.push(self.word(src, &f.value, "arc rule", &["prograde", "short"]))
+        {
+            op_fields.2 = Some(if w == "short" {
+                ArcRule::Short
+            } else {
+                ArcRule::Prograde
+            });
+        }
+        let (Some(p), Some(target)) = (p, target) else {
+            return;
+        };
+        let at = self.payload_at[p];
+        let st = |s: usize| self.program.scenario.stations[s].name.clone();
+        if let Some((f, fid)) = from_id
+            && f != at
+        {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Plan,
+                    fid.span,
+                    format!("{} is on {} here, not on {}", payload.name, st(at), st(f)),
+                    "not where the payload is",
+                )
+                .with_help(format!("write `from {}` or drop `from`", st(at))),
+            );
+            return;
+        }
+        if target == at {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Plan,
+                    to.span,
+                    format!("{} is already on {}", payload.name, st(at)),
+                    "target is the origin",
+                )
+                .with_help("eject it to another station"),
+            );
+            return;
+        }
+        let (Some(wait), Some(tof)) = (wait, tof_t) else {
+            return;
+        };
+        let (revs, branch, arc) = op_fields;
+        self.program.scenario.payloads[p].ops.push(Operation {
+            from: from_id.map(|(f, _)| f),
+            target,
+            wait,
+            tof,
+            arc,
+            revs,
+            branch,
+        });
+        self.program.op_origins[p].push(Origin {
+            src: src.clone(),
+            span,
+        });
+        self.payload_at[p] = target;
+    }
+}

@@ -1,0 +1,157 @@
+//! `set` and `limit`: the solver settings, each range-checked.
+
+use super::*;
+
+impl Checker<'_> {
+    pub(super) fn set_stmt(&mut self, src: &SourceFile, id: &Ident, v: &Value) {
+        const SETTINGS: &[&str] = &[
+            "arc",
+            "tolerance",
+            "mu",
+            "max_iterations",
+            "gravity",
+            "j2",
+            "body_radius",
+        ];
+        match id.name.as_str() {
+            "gravity" => {
+                if let Some(w) = self.push(self.word(src, v, "gravity model", &["two_body", "j2"]))
+                {
+                    self.program.scenario.settings.gravity = if w == "j2" {
+                        GravityModel::J2
+                    } else {
+                        GravityModel::TwoBody
+                    };
+                }
+            }
+            "j2" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, Dim::NONE, "j2"));
+                if let Some(x) = self.push(r) {
+                    if (0.0..=MAX_J2).contains(&x) {
+                        self.program.scenario.settings.j2 = x;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                v.span(),
+                                format!("j2 must be in [0, {MAX_J2}], got {x:e}"),
+                                "out of range",
+                            )
+                            .with_help("the Earth's J2 is 1.08262668e-3 (`j2_earth` in std/earth); 0 turns the J2 term off"),
+                        );
+                    }
+                }
+            }
+            "body_radius" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, Dim::LENGTH, "body_radius"));
+                if let Some(x) = self.push(r) {
+                    if x > 0.0 && x <= MAX_A_KM {
+                        self.program.scenario.settings.body_radius_km = x;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                v.span(),
+                                format!("body_radius must be positive and at most {MAX_A_KM:e} km, got {x} km"),
+                                "out of range",
+                            )
+                            .with_help("the Earth's equatorial radius is 6378.137 km (`earth_radius` in std/earth)"),
+                        );
+                    }
+                }
+            }
+            "arc" => {
+                if let Some(w) = self.push(self.word(src, v, "arc rule", &["prograde", "short"])) {
+                    self.program.scenario.settings.arc = if w == "short" {
+                        ArcRule::Short
+                    } else {
+                        ArcRule::Prograde
+                    };
+                }
+            }
+            "tolerance" | "mu" => {
+                let (dim, what) = if id.name == "mu" {
+                    (Dim::MU, "mu")
+                } else {
+                    (Dim::LENGTH, "tolerance")
+                };
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.quantity(src, e, dim, what));
+                let max = if id.name == "mu" {
+                    MAX_MU_KM3_S2
+                } else {
+                    MAX_TOLERANCE_KM
+                };
+                if let Some(x) = self.push(r) {
+                    if x > max {
+                        let unit = if id.name == "mu" { "km^3/s^2" } else { "km" };
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                v.span(),
+                                format!(
+                                    "{what} = {x:e} {unit} is over relay's limit of {max:e} {unit}"
+                                ),
+                                "too large",
+                            )
+                            .with_help(if id.name == "mu" {
+                                "the Earth's mu is 398600.4418 km^3/s^2 (`use std/earth`)"
+                            } else {
+                                "the coupling tolerance is a miss distance, such as `1 mm`"
+                            }),
+                        );
+                    } else if x > 0.0 {
+                        if id.name == "mu" {
+                            self.program.scenario.settings.mu_km3_s2 = x;
+                        } else {
+                            self.program.scenario.settings.tolerance_km = x;
+                        }
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                v.span(),
+                                format!("{what} must be positive"),
+                                "not positive",
+                            )
+                            .with_help("use a value greater than zero"),
+                        );
+                    }
+                }
+            }
+            "max_iterations" => {
+                let r = self
+                    .expr_of(src, v)
+                    .and_then(|e| self.count(src, e, "max_iterations"));
+                if let Some(n) = self.push(r) {
+                    if n >= 1 {
+                        self.program.scenario.settings.max_iterations = n as u32;
+                    } else {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                v.span(),
+                                "max_iterations must be at least 1",
+                                "zero",
+                            )
+                            .with_help("write e.g. `set max_iterations 50`"),
+                        );
+                    }
+                }
+            }
+            _ => self
+                .problems
+                .push(self.unknown(src, id, "setting", SETTINGS.iter().copied())),
+        }
+    }
+}

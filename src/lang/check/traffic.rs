@@ -1,0 +1,278 @@
+//! `traffic`: two-way traffic between the ends of a route.
+
+use super::*;
+
+impl Checker<'_> {
+    pub(super) fn traffic_stmt(
+        &mut self,
+        src: &SourceFile,
+        mode: &Ident,
+        fields: &[Field],
+        span: Span,
+    ) {
+        let mode_v = match mode.name.as_str() {
+            "staggered" => Some(TrafficMode::Staggered),
+            "simultaneous" => Some(TrafficMode::Simultaneous),
+            _ => {
+                self.problems.push(self.unknown(
+                    src,
+                    mode,
+                    "traffic mode",
+                    ["staggered", "simultaneous"],
+                ));
+                None
+            }
+        };
+        let map = self.fields(src, "traffic", fields, TRAFFIC_FIELDS);
+        let count = |this: &mut Self, name: &str| {
+            this.required(src, &map, name, "traffic", mode.span, "1")
+                .and_then(|f| {
+                    let r = this
+                        .expr_of(src, &f.value)
+                        .and_then(|e| this.count(src, e, name));
+                    this.push(r)
+                })
+        };
+        let raise = count(self, "raise");
+        let descend = count(self, "descend");
+        let mass =
+            self.required_positive(src, &map, "mass", "traffic", mode.span, "10 kg", Dim::MASS);
+        let from = self
+            .required(src, &map, "from", "traffic", mode.span, "S1")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let to = self
+            .required(src, &map, "to", "traffic", mode.span, "S5")
+            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+        let prefix = |name: &str, default: &str| match map.get(name).map(|f| &f.value) {
+            Some(Value::Expr(Expr::Str(s, _))) => s.clone(),
+            Some(Value::Expr(Expr::Name(i))) => i.name.clone(),
+            _ => default.to_string(),
+        };
+        let (up, down) = (prefix("up", "U"), prefix("down", "D"));
+        let via = match map.get("via").map(|f| &f.value) {
+            None => Some(None),
+            Some(Value::List(items, _)) => {
+                let ids: Vec<Option<usize>> = items
+                    .iter()
+                    .map(|e| match e {
+                        Expr::Name(id) => self.push(self.station_id(src, id)),
+                        other => {
+                            self.problems.push(
+                                err(
+                                    src,
+                                    Code::Value,
+                                    other.span(),
+                                    "expected a station name",
+                                    "not a station",
+                                )
+                                .with_help("write `via: [S2, S3, S4]`"),
+                            );
+                            None
+                        }
+                    })
+                    .collect();
+                ids.into_iter().collect::<Option<Vec<usize>>>().map(Some)
+            }
+            Some(v) => self.push(self.station_ref(src, v)).map(|s| Some(vec![s])),
+        };
+        let (Some(mode_v), Some(raise), Some(descend), Some(mass_kg), Some(from), Some(to)) =
+            (mode_v, raise, descend, mass, from, to)
+        else {
+            return;
+        };
+        let Some(via) = via else { return };
+        if let (Some(v), Some(Value::List(items, _))) = (&via, map.get("via").map(|f| &f.value)) {
+            for (k, &s) in v.iter().enumerate() {
+                if v[..k].contains(&s) {
+                    let name = &self.program.scenario.stations[s].name;
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Plan,
+                            items[k].span(),
+                            format!("`via` lists {name} twice"),
+                            "again",
+                        )
+                        .with_help("name each station between the ends once, in route order"),
+                    );
+                    return;
+                }
+            }
+        }
+        if let Some(v) = &via
+            && v.iter().any(|&s| s == from || s == to)
+        {
+            let f = map["via"];
+            self.problems.push(
+                err(
+                    src,
+                    Code::Plan,
+                    f.value.span(),
+                    "`via` lists an end station",
+                    "end station in via",
+                )
+                .with_help("`via` names only the stations between `from` and `to`"),
+            );
+            return;
+        }
+        if from == to {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Plan,
+                    span,
+                    "traffic needs two different end stations",
+                    "from = to",
+                )
+                .with_help("set `from` to the lowest and `to` to the highest station"),
+            );
+            return;
+        }
+        let stations = &self.program.scenario.stations;
+        let hops = via
+            .as_ref()
+            .map_or(stations.len().saturating_sub(1), |v| v.len() + 1);
+        let ops = (raise + descend).saturating_mul(hops.max(1));
+        if ops > MAX_OPERATIONS {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Limit,
+                    span,
+                    format!(
+                        "this traffic makes up to {ops} operations, over relay's limit of {MAX_OPERATIONS} per mission"
+                    ),
+                    "too much traffic",
+                )
+                .with_help("send fewer payloads (`raise`, `descend`), or split the traffic into several missions"),
+            );
+            return;
+        }
+        let route: Vec<usize> = std::iter::once(from)
+            .chain(via.iter().flatten().copied())
+            .chain(std::iter::once(to))
+            .collect();
+        if let Some(&s) = route.iter().find(|&&s| stations[s].mass_kg <= mass_kg) {
+            let st = &stations[s];
+            let f = map["mass"];
+            self.problems.push(
+                err(
+                    src,
+                    Code::Plan,
+                    f.value.span(),
+                    format!(
+                        "the payloads ({mass_kg} kg) are not lighter than station {} ({} kg)",
+                        st.name, st.mass_kg
+                    ),
+                    "too heavy",
+                )
+                .with_help(
+                    "a station throws and catches payloads much lighter than itself: lower `mass`",
+                ),
+            );
+            return;
+        }
+        if stations[from].elements.a_km > stations[to].elements.a_km {
+            self.problems.push(
+                Problem::warning(
+                    Code::Plan,
+                    src,
+                    span,
+                    format!(
+                        "`from` ({}) is above `to` ({}): the `raise` payloads descend and the `descend` payloads rise",
+                        stations[from].name, stations[to].name
+                    ),
+                    "reversed ends",
+                )
+                .with_help("set `from` to the lower station and `to` to the higher one"),
+            );
+        }
+        for k in 0..raise.max(descend) {
+            for (n, pre) in [(raise, &up), (descend, &down)] {
+                let name = format!("{pre}{}", k + 1);
+                if k < n
+                    && (self.station_spans.contains_key(&name)
+                        || self.payload_spans.contains_key(&name))
+                {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Duplicate,
+                            span,
+                            format!("traffic would define `{name}`, which exists"),
+                            "name clash",
+                        )
+                        .with_help("set `up:` and `down:` to other name prefixes"),
+                    );
+                    return;
+                }
+            }
+        }
+        let origin = Origin {
+            src: src.clone(),
+            span,
+        };
+        for (n, pre) in [(raise, &up), (descend, &down)] {
+            for k in 0..n {
+                self.payload_spans
+                    .insert(format!("{pre}{}", k + 1), origin.clone());
+            }
+        }
+        let spec = TrafficSpec {
+            mode: mode_v,
+            raise,
+            descend,
+            mass_kg,
+            from,
+            to,
+            raise_prefix: up,
+            descend_prefix: down,
+            via,
+        };
+        self.traffic.push(PendingTraffic {
+            index: self.program.scenario.payloads.len(),
+            spec,
+            origin,
+        });
+    }
+
+    pub(super) fn resolve_free(&mut self) {
+        if self.free_names.is_empty() {
+            return;
+        }
+        let names = std::mem::take(&mut self.free_names);
+        let mut ids = Vec::new();
+        for (id, src) in &names {
+            if let Some(k) = self.push(self.payload_id(src, id)) {
+                ids.push(k);
+            }
+        }
+        if let Some((spec, _)) = self.program.optimize.as_mut() {
+            spec.free = Some(ids);
+        }
+    }
+
+    pub(super) fn generate_traffic(&mut self) {
+        for t in std::mem::take(&mut self.traffic).into_iter().rev() {
+            match generate_traffic(&self.program.scenario, &t.spec) {
+                Ok(payloads) => {
+                    for (k, p) in payloads.into_iter().enumerate() {
+                        let origins = vec![t.origin.clone(); p.ops.len()];
+                        self.program.op_origins.insert(t.index + k, origins);
+                        self.program.scenario.payloads.insert(t.index + k, p);
+                    }
+                }
+                Err(e) => self.problems.push(
+                    err(
+                        &t.origin.src,
+                        Code::Traffic,
+                        t.origin.span,
+                        format!("cannot generate this traffic: {e}"),
+                        "this traffic",
+                    )
+                    .with_help("the two end stations must differ and have different periods"),
+                ),
+            }
+        }
+    }
+}
