@@ -5,7 +5,7 @@
 
 use crate::lang::check::{BLOCK_FIELDS, Checker, FsLoader, REPORTS};
 use crate::lang::diag::Problem;
-use crate::lang::syntax::{STATEMENT_KEYWORDS, Span, Stmt};
+use crate::lang::syntax::{Span, Stmt};
 use crate::lang::units::unit_names;
 use lsp_server::{Connection, Message, Notification, Request, Response};
 use lsp_types::notification::{
@@ -256,38 +256,10 @@ impl Server {
             out.extend(fields.iter().map(|f| item(f, CompletionItemKind::FIELD)));
         }
         out.extend(
-            STATEMENT_KEYWORDS
-                .iter()
+            crate::lang::keyword::completion_words()
+                .into_iter()
                 .map(|k| item(k, CompletionItemKind::KEYWORD)),
         );
-        for w in [
-            "to",
-            "from",
-            "after",
-            "tof",
-            "hohmann",
-            "revs",
-            "branch",
-            "arc",
-            "prograde",
-            "short",
-            "staggered",
-            "simultaneous",
-            "energy",
-            "eccentricity",
-            "apsis",
-            "ga",
-            "de",
-            "cmaes",
-            "two_body",
-            "j2",
-            "gravity",
-            "tolerance",
-            "max_iterations",
-            "vrel",
-        ] {
-            out.push(item(w, CompletionItemKind::KEYWORD));
-        }
         out.extend(
             REPORTS
                 .iter()
@@ -578,27 +550,12 @@ fn enclosing_block(text: &str, at: usize) -> Option<&str> {
 }
 
 fn keyword_help(word: &str) -> Option<String> {
-    let text = match word {
-        "station" => "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station",
-        "network" => "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn",
-        "payload" => "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0",
-        "eject" => {
-            "eject P to S2 after WAIT tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof"
-        }
-        "traffic" => {
-            "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 }"
-        }
-        "hohmann" => {
-            "the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target"
-        }
-        "simulate" => "solve the mission",
-        "report" => "report impact | stations | costs | convergence | events | drift",
-        "optimize" => "optimize energy | eccentricity | apsis { method: de | ga | cmaes, ... }",
-        "limit" => "limit vrel 0.7 km/s: warn about faster throws and catches",
-        "set" => "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius VALUE",
-        "use" => "use std/NAME or use \"file.relay\"",
-        "let" => "let NAME = VALUE: a named quantity",
-        _ => return None,
-    };
-    Some(format!("{text}\n"))
+    use crate::lang::keyword::{Keyword, Statement};
+    if let Some(k) = Statement::parse(word) {
+        return Some(format!("{}\n", k.help()));
+    }
+    match word {
+        "hohmann" => Some("the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target\n".into()),
+        _ => None,
+    }
 }

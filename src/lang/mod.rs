@@ -4,6 +4,7 @@ pub mod check;
 pub mod code;
 pub mod diag;
 pub mod format;
+pub mod keyword;
 pub mod syntax;
 pub mod units;
 pub mod write;

@@ -14,10 +14,7 @@ fn timing(t: Timing) -> String {
 }
 
 fn arc(a: ArcRule) -> &'static str {
-    match a {
-        ArcRule::Prograde => "prograde",
-        ArcRule::Short => "short",
-    }
+    crate::lang::keyword::Keyword::word(a)
 }
 
 /// The statements of `scn` (settings, stations, payloads, ejections), without `simulate`.

@@ -3,7 +3,6 @@
 
 use super::{COMMANDS, HELPERS, Session};
 use crate::lang::check::REPORTS;
-use crate::lang::syntax::STATEMENT_KEYWORDS;
 use crate::lang::units::unit_names;
 use rustyline::completion::{Completer, Pair};
 use rustyline::error::ReadlineError;
@@ -43,25 +42,10 @@ pub struct RelayHelper {
 
 impl RelayHelper {
     fn words(&self) -> Vec<String> {
-        let mut w: Vec<String> = STATEMENT_KEYWORDS.iter().map(|s| s.to_string()).collect();
-        w.extend(
-            [
-                "to", "from", "after", "tof", "hohmann", "revs", "branch", "arc", "prograde",
-                "short",
-            ]
-            .map(String::from),
-        );
-        w.extend(
-            [
-                "staggered",
-                "simultaneous",
-                "vrel",
-                "tolerance",
-                "mu",
-                "max_iterations",
-            ]
-            .map(String::from),
-        );
+        let mut w: Vec<String> = crate::lang::keyword::completion_words()
+            .into_iter()
+            .map(String::from)
+            .collect();
         w.extend(HELPERS.iter().map(|s| s.to_string()));
         w.extend(REPORTS.iter().map(|r| r.0.to_string()));
         w.extend(unit_names().iter().map(|s| s.to_string()));

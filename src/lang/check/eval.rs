@@ -276,6 +276,31 @@ impl Checker<'_> {
         Ok(v as usize)
     }
 
+    /// One word of a keyword set, by its spelling.
+    pub(super) fn keyword<K: Keyword>(&self, src: &SourceFile, v: &Value) -> Result<K, Problem> {
+        let words = K::words();
+        let w = self.word(src, v, K::WHAT, &words)?;
+        K::parse(w).ok_or_else(|| {
+            err(
+                src,
+                Code::Value,
+                v.span(),
+                format!("not a {}", K::WHAT),
+                "unknown choice",
+            )
+            .with_help(format!("choose one of: {}", words.join(", ")))
+        })
+    }
+
+    /// A keyword written as a name (`optimize energy`, `traffic staggered`).
+    pub(super) fn keyword_name<K: Keyword>(
+        &self,
+        src: &SourceFile,
+        id: &Ident,
+    ) -> Result<K, Problem> {
+        K::parse(&id.name).ok_or_else(|| self.unknown(src, id, K::WHAT, K::words()))
+    }
+
     pub(super) fn word<'a>(
         &self,
         src: &SourceFile,

@@ -15,6 +15,8 @@ use crate::optimize::{Method, Objective, OptimizeSpec};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use super::keyword::{Keyword, Spacing};
+
 mod eval;
 mod imports;
 mod loader;

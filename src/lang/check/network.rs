@@ -206,9 +206,7 @@ impl Checker<'_> {
         let Some(sf) = self.required(src, &map, "spacing", "a network", id.span, "dv") else {
             return;
         };
-        let Some(kind) =
-            self.push(self.word(src, &sf.value, "spacing", &["radius", "energy", "dv"]))
-        else {
+        let Some(kind) = self.push(self.keyword::<Spacing>(src, &sf.value)) else {
             return;
         };
         let count = self
@@ -232,7 +230,7 @@ impl Checker<'_> {
         };
         let first = length(self, "first", "8946.5 km");
         let strategy = match kind {
-            "dv" => {
+            Spacing::Dv => {
                 let dv = self.required_positive(
                     src,
                     &map,
@@ -252,7 +250,7 @@ impl Checker<'_> {
             _ => {
                 let last = length(self, "last", "44782.5 km");
                 match (first, last) {
-                    (Some(first_km), Some(last_km)) if kind == "radius" => {
+                    (Some(first_km), Some(last_km)) if kind == Spacing::Radius => {
                         Some(SpacingStrategy::EqualRadius { first_km, last_km })
                     }
                     (Some(first_km), Some(last_km)) => {

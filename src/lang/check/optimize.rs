@@ -23,30 +23,13 @@ impl Checker<'_> {
             );
             return;
         }
-        let obj = match objective.name.as_str() {
-            "energy" => Some(Objective::Energy),
-            "eccentricity" => Some(Objective::Eccentricity),
-            "apsis" => Some(Objective::Apsis),
-            _ => {
-                self.problems.push(self.unknown(
-                    src,
-                    objective,
-                    "objective",
-                    ["energy", "eccentricity", "apsis"],
-                ));
-                None
-            }
-        };
+        let obj = self.push(self.keyword_name::<Objective>(src, objective));
         let map = self.fields(src, "optimize", fields, OPTIMIZE_FIELDS);
         let mut spec = OptimizeSpec::default();
         if let Some(f) = map.get("method")
-            && let Some(w) = self.push(self.word(src, &f.value, "method", &["ga", "cmaes", "de"]))
+            && let Some(m) = self.push(self.keyword::<Method>(src, &f.value))
         {
-            spec.method = match w {
-                "ga" => Method::Ga,
-                "de" => Method::De,
-                _ => Method::Cmaes,
-            };
+            spec.method = m;
         }
         let count = |this: &mut Self, name: &str, min: usize| -> Option<usize> {
             let f = map.get(name)?;

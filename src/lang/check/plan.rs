@@ -134,22 +134,14 @@ impl Checker<'_> {
             op_fields.0 = self.push(r).unwrap_or(0) as u32;
         }
         if let Some(f) = map.get("branch")
-            && let Some(w) = self.push(self.word(src, &f.value, "branch", &["left", "right"]))
+            && let Some(b) = self.push(self.keyword::<Branch>(src, &f.value))
         {
-            op_fields.1 = if w == "right" {
-                Branch::Right
-            } else {
-                Branch::Left
-            };
+            op_fields.1 = b;
         }
         if let Some(f) = map.get("arc")
-            && let Some(w) = self.push(self.word(src, &f.value, "arc rule", &["prograde", "short"]))
+            && let Some(a) = self.push(self.keyword::<ArcRule>(src, &f.value))
         {
-            op_fields.2 = Some(if w == "short" {
-                ArcRule::Short
-            } else {
-                ArcRule::Prograde
-            });
+            op_fields.2 = Some(a);
         }
         let (Some(p), Some(target)) = (p, target) else {
             return;

@@ -67,12 +67,8 @@ impl Checker<'_> {
                 }
             }
             "arc" => {
-                if let Some(w) = self.push(self.word(src, v, "arc rule", &["prograde", "short"])) {
-                    self.program.scenario.settings.arc = if w == "short" {
-                        ArcRule::Short
-                    } else {
-                        ArcRule::Prograde
-                    };
+                if let Some(a) = self.push(self.keyword::<ArcRule>(src, v)) {
+                    self.program.scenario.settings.arc = a;
                 }
             }
             "tolerance" | "mu" => {

@@ -10,19 +10,7 @@ impl Checker<'_> {
         fields: &[Field],
         span: Span,
     ) {
-        let mode_v = match mode.name.as_str() {
-            "staggered" => Some(TrafficMode::Staggered),
-            "simultaneous" => Some(TrafficMode::Simultaneous),
-            _ => {
-                self.problems.push(self.unknown(
-                    src,
-                    mode,
-                    "traffic mode",
-                    ["staggered", "simultaneous"],
-                ));
-                None
-            }
-        };
+        let mode_v = self.push(self.keyword_name::<TrafficMode>(src, mode));
         let map = self.fields(src, "traffic", fields, TRAFFIC_FIELDS);
         let count = |this: &mut Self, name: &str| {
             this.required(src, &map, name, "traffic", mode.span, "1")
