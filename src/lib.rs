@@ -1,7 +1,11 @@
 //! relay: design networks of orbital relay stations that pass payloads by momentum exchange.
 //!
-//! The crate follows a staged pipeline: `astro` (two-body physics), `engine` (scenario,
-//! estimator, event graph and coupled solver), then the language and the front ends.
+//! The crate follows a staged pipeline (ARCHITECTURE.md): `astro` (two-body and J2
+//! physics), `engine` (scenario, estimator, event graph and coupled solver), `lang` (the
+//! language: syntax, checking, diagnostics, formatting), `optimize` (searches and sweeps),
+//! `json` (the typed results), and `driver`, the one path from text to outputs that the
+//! front ends (`cli`, `repl`) call. Files, reports, pictures, the importer and the language
+//! server are internal to the binary.
 
 // `!(x > 0.0)` is written on purpose throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -10,12 +14,12 @@ pub mod astro;
 pub mod cli;
 pub mod driver;
 pub mod engine;
-pub mod files;
+pub(crate) mod files;
 pub mod json;
 pub mod lang;
-pub mod legacy;
-pub mod lsp;
+pub(crate) mod legacy;
+pub(crate) mod lsp;
 pub mod optimize;
 pub mod repl;
-pub mod report;
-pub mod viz;
+pub(crate) mod report;
+pub(crate) mod viz;

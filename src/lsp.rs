@@ -228,8 +228,13 @@ impl Server {
         let text = self.text(uri);
         let at = offset_of(text, pos);
         let (word, span) = word_at(text, at)?;
-        let (_, c) = self.checked(uri);
-        let shown = crate::repl::describe(&c.program, &word).or_else(|| keyword_help(&word))?;
+        let (name, c) = self.checked(uri);
+        let estimated = (word == "hohmann")
+            .then(|| hohmann_estimate(&name, c.clone(), at))
+            .flatten();
+        let shown = estimated
+            .or_else(|| crate::repl::describe(&c.program, &word))
+            .or_else(|| keyword_help(&word))?;
         Some(Hover {
             contents: HoverContents::Markup(MarkupContent {
                 kind: MarkupKind::Markdown,
@@ -544,6 +549,29 @@ fn enclosing_block(text: &str, at: usize) -> Option<&str> {
             }
             '{' => depth -= 1,
             _ => {}
+        }
+    }
+    None
+}
+
+/// The estimated wait and tof of the `eject` (in file `name`) at byte `at`.
+fn hohmann_estimate(name: &str, c: Checker<'static>, at: usize) -> Option<String> {
+    let (prog, _) = c.finish().ok()?;
+    let resolved = crate::engine::estimate(&prog.scenario).ok()?;
+    for (p, origins) in prog.op_origins.iter().enumerate() {
+        for (k, o) in origins.iter().enumerate() {
+            if o.src.name() == name && o.span.start <= at && at <= o.span.end {
+                let pl = &resolved.payloads[p];
+                let op = pl.ops.get(k)?;
+                let (w, t) = (op.wait.seconds()?, op.tof.seconds()?);
+                return Some(format!(
+                    "{}, operation {}: Hohmann estimate\n  wait {:.2} s (from its attachment), tof {:.2} s\n",
+                    pl.name,
+                    k + 1,
+                    w,
+                    t
+                ));
+            }
         }
     }
     None

@@ -286,12 +286,6 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
     out
 }
 
-/// A sensitivity sweep as a table.
-pub fn sweep_table(rows: &[crate::optimize::sweep::SweepRow]) -> String {
-    let mut printer = SweepPrinter::default();
-    printer.chunk(rows)
-}
-
 const SWEEP_HEADER: &[&str] = &[
     "fraction",
     "wait [s]",

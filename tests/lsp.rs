@@ -159,6 +159,13 @@ fn regress_lsp_session_as_an_editor_drives_it() {
         shown.contains("station S1") && shown.contains("period") && shown.contains("990 kg"),
         "{shown}"
     );
+    // Hover over `hohmann`: the estimated wait and tof of that throw.
+    let h = c.request(20, "textDocument/hover", at(3, 17, URI));
+    let shown = h["result"]["contents"]["value"].as_str().unwrap();
+    assert!(
+        shown.contains("A, operation 1") && shown.contains("tof 5424.93 s"),
+        "{shown}"
+    );
     // Completion inside a station block offers its fields, keywords, units and names.
     let r = c.request(3, "textDocument/completion", at(1, 13, URI));
     let labels: Vec<&str> = r["result"]

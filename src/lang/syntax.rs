@@ -394,6 +394,18 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> S
             {
                 help = Some(format!("did you mean `{s}`?"));
             }
+            if help.is_none() && names.iter().any(|n| n == "`=`") {
+                help = Some(
+                    "a binding is written `let NAME = VALUE`, such as `let r1 = 8946.5 km`".into(),
+                );
+            } else if help.is_none() && names.iter().any(|n| n == "`:`") {
+                help = Some("a field is written `name: value`, such as `a: 8946.5 km`".into());
+            } else if help.is_none() && names.iter().any(|n| n == "`to`") {
+                help = Some(
+                    "an ejection is written `eject P to S2 ...` (or `eject P from S1 to S2 ...`)"
+                        .into(),
+                );
+            }
             if names.is_empty() {
                 format!("unexpected {found}")
             } else if names == ["an operator"] {
