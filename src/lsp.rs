@@ -311,13 +311,32 @@ impl Server {
         let Ok(u) = Uri::from_str(uri) else {
             return vec![];
         };
-        occurrences(text, &word)
+        let mut out: Vec<Location> = occurrences(text, &word)
             .into_iter()
             .map(|span| Location {
                 uri: u.clone(),
                 range: range_of(text, span),
             })
-            .collect()
+            .collect();
+        // And in every file the document `use`s (directly or not), as read from disk.
+        let (_, c) = self.checked(uri);
+        let me = file_path(uri).and_then(|p| p.canonicalize().ok());
+        for path in &c.program.inputs {
+            if Some(path) == me.as_ref() {
+                continue;
+            }
+            let (Ok(other), Ok(ou)) = (
+                crate::files::read_source(path),
+                Uri::from_str(&format!("file://{}", path.display())),
+            ) else {
+                continue;
+            };
+            out.extend(occurrences(&other, &word).into_iter().map(|span| Location {
+                uri: ou.clone(),
+                range: range_of(&other, span),
+            }));
+        }
+        out
     }
 
     #[allow(deprecated)] // DocumentSymbol::deprecated is a required field

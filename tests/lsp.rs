@@ -220,6 +220,45 @@ fn regress_lsp_session_as_an_editor_drives_it() {
     c.shutdown();
 }
 
+#[test]
+fn regress_lsp_definition_and_references_across_used_files() {
+    let d = std::env::temp_dir().join(format!("relay_lsp_use_{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let d = d.canonicalize().unwrap();
+    std::fs::write(
+        d.join("net.relay"),
+        "let r1 = 8946.5 km\nstation S1 { a: r1, mass: 990 kg }\n",
+    )
+    .unwrap();
+    let main = "use \"net.relay\"\nstation S2 { a: 2 * r1, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\n";
+    std::fs::write(d.join("main.relay"), main).unwrap();
+    let uri = format!("file://{}", d.join("main.relay").display());
+    let mut c = Client::start();
+    c.open(&uri, main);
+    assert!(c.diagnostics().is_empty());
+    let r = c.request(2, "textDocument/definition", at(1, 22, &uri));
+    assert!(
+        r["result"]["uri"].as_str().unwrap().ends_with("/net.relay"),
+        "{r}"
+    );
+    assert_eq!(
+        r["result"]["range"]["start"],
+        json!({ "line": 0, "character": 4 })
+    );
+    let r = c.request(3, "textDocument/references", json!({
+        "textDocument": { "uri": uri }, "position": { "line": 1, "character": 22 }, "context": { "includeDeclaration": true }
+    }));
+    let locs = r["result"].as_array().unwrap();
+    assert_eq!(locs.len(), 3, "{r}");
+    assert_eq!(
+        locs.iter()
+            .filter(|l| l["uri"].as_str().unwrap().ends_with("/net.relay"))
+            .count(),
+        2
+    );
+    c.shutdown();
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
