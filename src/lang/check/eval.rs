@@ -57,12 +57,9 @@ impl Checker<'_> {
                     "a unit follows its number without spaces around `/`: write e.g. `0.7 km/{}`",
                     id.name
                 ))),
-                None => Err(self.unknown(
-                    src,
-                    id,
-                    "quantity",
-                    self.program.lets.keys().map(String::as_str),
-                )),
+                None => {
+                    Err(self.unknown(id, "quantity", self.program.lets.keys().map(String::as_str)))
+                }
             },
             Expr::Str(_, span) => Err(err(
                 src,
@@ -110,7 +107,7 @@ impl Checker<'_> {
                             )),
                         );
                     }
-                    acc = self.binary(src, op, acc, b, span, rhs.span())?;
+                    acc = self.binary(op, acc, b, span, rhs.span())?;
                 }
                 Ok(acc)
             }
@@ -120,13 +117,13 @@ impl Checker<'_> {
     /// One arithmetic step, with units checked and overflow named.
     pub(super) fn binary(
         &self,
-        src: &SourceFile,
         op: BinOp,
         a: Quantity,
         b: Quantity,
         span: Span,
         rhs_span: Span,
     ) -> Result<Quantity, Problem> {
+        let src = &self.src.clone();
         let q = match op {
             BinOp::Add | BinOp::Sub => {
                 if a.dim != b.dim {
@@ -181,11 +178,11 @@ impl Checker<'_> {
 
     pub(super) fn unknown<'a>(
         &self,
-        src: &SourceFile,
         id: &Ident,
         what: &str,
         candidates: impl IntoIterator<Item = &'a str>,
     ) -> Problem {
+        let src = &self.src.clone();
         // A suggestion looks at most this many names, and a list shows at most 20: a
         // huge script with many errors stays fast and its messages short.
         const LOOK: usize = 5000;
@@ -209,13 +206,8 @@ impl Checker<'_> {
     }
 
     /// Evaluates `e` and checks its dimension.
-    pub(super) fn quantity(
-        &self,
-        src: &SourceFile,
-        e: &Expr,
-        dim: Dim,
-        what: &str,
-    ) -> Result<f64, Problem> {
+    pub(super) fn quantity(&self, e: &Expr, dim: Dim, what: &str) -> Result<f64, Problem> {
+        let src = &self.src.clone();
         let q = self.eval(src, e).map_err(|p| unit_help_for(p, dim, what))?;
         if q.dim != dim {
             let (name, example) = dim.describe();
@@ -240,19 +232,14 @@ impl Checker<'_> {
         Ok(q.value)
     }
 
-    pub(super) fn count(&self, src: &SourceFile, e: &Expr, what: &str) -> Result<usize, Problem> {
-        self.count_up_to(src, e, what, MAX_COUNT)
+    pub(super) fn count(&self, e: &Expr, what: &str) -> Result<usize, Problem> {
+        self.count_up_to(e, what, MAX_COUNT)
     }
 
     /// A whole number in `0..=max`; the message names the limit.
-    pub(super) fn count_up_to(
-        &self,
-        src: &SourceFile,
-        e: &Expr,
-        what: &str,
-        max: u64,
-    ) -> Result<usize, Problem> {
-        let v = self.quantity(src, e, Dim::NONE, what)?;
+    pub(super) fn count_up_to(&self, e: &Expr, what: &str, max: u64) -> Result<usize, Problem> {
+        let src = &self.src.clone();
+        let v = self.quantity(e, Dim::NONE, what)?;
         if v < 0.0 || v.fract() != 0.0 {
             return Err(err(
                 src,
@@ -277,9 +264,10 @@ impl Checker<'_> {
     }
 
     /// One word of a keyword set, by its spelling.
-    pub(super) fn keyword<K: Keyword>(&self, src: &SourceFile, v: &Value) -> Result<K, Problem> {
+    pub(super) fn keyword<K: Keyword>(&self, v: &Value) -> Result<K, Problem> {
+        let src = &self.src.clone();
         let words = K::words();
-        let w = self.word(src, v, K::WHAT, &words)?;
+        let w = self.word(v, K::WHAT, &words)?;
         K::parse(w).ok_or_else(|| {
             err(
                 src,
@@ -293,21 +281,17 @@ impl Checker<'_> {
     }
 
     /// A keyword written as a name (`optimize energy`, `traffic staggered`).
-    pub(super) fn keyword_name<K: Keyword>(
-        &self,
-        src: &SourceFile,
-        id: &Ident,
-    ) -> Result<K, Problem> {
-        K::parse(&id.name).ok_or_else(|| self.unknown(src, id, K::WHAT, K::words()))
+    pub(super) fn keyword_name<K: Keyword>(&self, id: &Ident) -> Result<K, Problem> {
+        K::parse(&id.name).ok_or_else(|| self.unknown(id, K::WHAT, K::words()))
     }
 
     pub(super) fn word<'a>(
         &self,
-        src: &SourceFile,
         v: &'a Value,
         what: &str,
         choices: &[&str],
     ) -> Result<&'a str, Problem> {
+        let src = &self.src.clone();
         match v {
             Value::Expr(Expr::Name(id)) if choices.contains(&id.name.as_str()) => Ok(&id.name),
             Value::Expr(Expr::Name(id)) => Err(err(
@@ -332,7 +316,8 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn expr_of<'a>(&self, src: &SourceFile, v: &'a Value) -> Result<&'a Expr, Problem> {
+    pub(super) fn expr_of<'a>(&self, v: &'a Value) -> Result<&'a Expr, Problem> {
+        let src = &self.src.clone();
         match v {
             Value::Expr(e) => Ok(e),
             Value::List(_, s) => {
@@ -344,14 +329,9 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn positive(
-        &mut self,
-        src: &SourceFile,
-        e: &Expr,
-        dim: Dim,
-        what: &str,
-    ) -> Option<f64> {
-        let v = self.push(self.quantity(src, e, dim, what))?;
+    pub(super) fn positive(&mut self, e: &Expr, dim: Dim, what: &str) -> Option<f64> {
+        let src = &self.src.clone();
+        let v = self.push(self.quantity(e, dim, what))?;
         if v > 0.0 {
             Some(v)
         } else {
@@ -369,16 +349,11 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn angle(
-        &mut self,
-        src: &SourceFile,
-        map: &HashMap<&str, &Field>,
-        name: &str,
-    ) -> Option<f64> {
+    pub(super) fn angle(&mut self, map: &HashMap<&str, &Field>, name: &str) -> Option<f64> {
         let f = map.get(name)?;
         let r = self
-            .expr_of(src, &f.value)
-            .and_then(|e| self.quantity(src, e, Dim::ANGLE, name));
+            .expr_of(&f.value)
+            .and_then(|e| self.quantity(e, Dim::ANGLE, name));
         self.push(r)
     }
 }

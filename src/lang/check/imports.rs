@@ -3,13 +3,8 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn use_stmt(
-        &mut self,
-        src: &SourceFile,
-        target: &UseTarget,
-        span: Span,
-        dir: Option<&Path>,
-    ) {
+    pub(super) fn use_stmt(&mut self, target: &UseTarget, span: Span, dir: Option<&Path>) {
+        let src = &self.src.clone();
         match target {
             UseTarget::Std(name) => match self.loader.std(name) {
                 Ok(Some((text, file))) => {
@@ -19,7 +14,7 @@ impl Checker<'_> {
                     if let Some(f) = file {
                         self.program.inputs.push(f);
                     }
-                    self.follow_use(src, span, |c| c.check_file(&format!("std/{name}"), &text, None));
+                    self.follow_use(span, |c| c.check_file(&format!("std/{name}"), &text, None));
                 }
                 Err(e) => self.problems.push(
                     err(src, Code::Import, span, format!("cannot load `std/{name}`: {e}"), "here")
@@ -81,7 +76,7 @@ impl Checker<'_> {
                     return;
                 }
                 match self.loader.file(&path) {
-                    Ok(text) => self.follow_use(src, span, |c| {
+                    Ok(text) => self.follow_use(span, |c| {
                         c.check_file(&path.display().to_string(), &text, Some(&path));
                     }),
                     Err(e) => self.problems.push(
@@ -94,7 +89,8 @@ impl Checker<'_> {
     }
 
     /// Checks an imported file with its `use` statement on the stack.
-    pub(super) fn follow_use(&mut self, src: &SourceFile, span: Span, f: impl FnOnce(&mut Self)) {
+    pub(super) fn follow_use(&mut self, span: Span, f: impl FnOnce(&mut Self)) {
+        let src = &self.src.clone();
         self.use_stack.push(Origin {
             src: src.clone(),
             span,

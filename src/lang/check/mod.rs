@@ -186,6 +186,8 @@ pub struct Checker<'l> {
     free_names: Vec<(Ident, SourceFile)>,
     /// Problems found so far.
     pub problems: Vec<Problem>,
+    /// The file whose statements are being checked.
+    src: SourceFile,
     /// Warnings found while evaluating (which borrows the checker immutably).
     lints: std::cell::RefCell<Vec<Problem>>,
 }
@@ -219,6 +221,7 @@ impl<'l> Checker<'l> {
             free_names: Vec::new(),
             problems: Vec::new(),
             lints: std::cell::RefCell::new(Vec::new()),
+            src: source_file("<none>", ""),
         }
     }
 
@@ -247,11 +250,15 @@ impl<'l> Checker<'l> {
             }
             self.import_stack.push(canon);
         }
+        // The file being checked is the context of every statement in it (a `use`
+        // checks its file in its own context, then this one is restored).
+        let outer = std::mem::replace(&mut self.src, src);
         for st in &stmts {
-            self.statement(&src, &st.stmt, st.span, dir.as_deref());
+            self.statement(&st.stmt, st.span, dir.as_deref());
             let lints = std::mem::take(&mut *self.lints.borrow_mut());
             self.problems.extend(lints);
         }
+        self.src = outer;
         if path.is_some() {
             self.import_stack.pop();
         }
@@ -289,14 +296,14 @@ impl<'l> Checker<'l> {
     }
 
     /// Checks one statement and adds it to the program.
-    pub fn statement(&mut self, src: &SourceFile, stmt: &Stmt, span: Span, dir: Option<&Path>) {
+    pub fn statement(&mut self, stmt: &Stmt, span: Span, dir: Option<&Path>) {
+        let src = &self.src.clone();
         match stmt {
-            Stmt::Use(target) => self.use_stmt(src, target, span, dir),
+            Stmt::Use(target) => self.use_stmt(target, span, dir),
             Stmt::Let(id, e) => {
                 if let Some(q) = self.push(self.eval(src, e)) {
                     if self.program.lets.contains_key(&id.name) {
                         let p = self.duplicate(
-                            src,
                             id,
                             format!("`{}` is already bound", id.name),
                             "bound again",
@@ -304,15 +311,15 @@ impl<'l> Checker<'l> {
                         );
                         self.problems.push(p);
                     } else {
-                        self.define(src, id);
+                        self.define(id);
                         self.program.lets.insert(id.name.clone(), q);
                     }
                 }
             }
-            Stmt::Set(id, v) => self.set_stmt(src, id, v),
-            Stmt::Station(id, fields) => self.station_stmt(src, id, fields, span),
-            Stmt::Network(id, fields) => self.network_stmt(src, id, fields, span),
-            Stmt::Payload(id, fields) => self.payload_stmt(src, id, fields, span),
+            Stmt::Set(id, v) => self.set_stmt(id, v),
+            Stmt::Station(id, fields) => self.station_stmt(id, fields, span),
+            Stmt::Network(id, fields) => self.network_stmt(id, fields, span),
+            Stmt::Payload(id, fields) => self.payload_stmt(id, fields, span),
             Stmt::Eject {
                 payload,
                 from,
@@ -321,16 +328,14 @@ impl<'l> Checker<'l> {
                 tof,
                 options,
             } => self.eject_stmt(
-                src,
                 span,
                 payload,
                 from.as_ref(),
                 to,
-                after.as_ref(),
-                tof.as_ref(),
+                (after.as_ref(), tof.as_ref()),
                 options,
             ),
-            Stmt::Traffic(mode, fields) => self.traffic_stmt(src, mode, fields, span),
+            Stmt::Traffic(mode, fields) => self.traffic_stmt(mode, fields, span),
             Stmt::Limit(id, e) => {
                 if id.name != "vrel" {
                     self.problems.push(
@@ -343,7 +348,7 @@ impl<'l> Checker<'l> {
                         )
                         .with_help("write `limit vrel 0.7 km/s`"),
                     );
-                } else if let Some(v) = self.push(self.quantity(src, e, Dim::SPEED, "limit vrel")) {
+                } else if let Some(v) = self.push(self.quantity(e, Dim::SPEED, "limit vrel")) {
                     if v > 0.0 {
                         self.program.scenario.settings.vrel_limit_km_s = Some(v);
                     } else {
@@ -361,13 +366,12 @@ impl<'l> Checker<'l> {
                 }
             }
             Stmt::Simulate => self.program.simulate = true,
-            Stmt::Optimize(objective, fields) => self.optimize_stmt(src, objective, fields, span),
+            Stmt::Optimize(objective, fields) => self.optimize_stmt(objective, fields, span),
             Stmt::Report(items) => {
                 for id in items {
                     match REPORTS.iter().find(|(n, _)| *n == id.name) {
                         Some((_, k)) => self.program.reports.push(*k),
                         None => self.problems.push(self.unknown(
-                            src,
                             id,
                             "report",
                             REPORTS.iter().map(|r| r.0),

@@ -3,9 +3,10 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn station_ref(&self, src: &SourceFile, v: &Value) -> Result<usize, Problem> {
+    pub(super) fn station_ref(&self, v: &Value) -> Result<usize, Problem> {
+        let src = &self.src.clone();
         match v {
-            Value::Expr(Expr::Name(id)) => self.station_id(src, id),
+            Value::Expr(Expr::Name(id)) => self.station_id(id),
             other => Err(err(
                 src,
                 Code::Value,
@@ -17,22 +18,19 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn payload_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
+    pub(super) fn payload_id(&self, id: &Ident) -> Result<usize, Problem> {
         let payloads = &self.program.scenario.payloads;
         let found = match self.payload_ids.get(&id.name) {
             Some(&k) if payloads.get(k).is_some_and(|p| p.name == id.name) => Some(k),
             // Traffic inserts payloads, so the index may be stale: search.
             _ => payloads.iter().position(|p| p.name == id.name),
         };
-        found.ok_or_else(|| {
-            self.unknown(src, id, "payload", payloads.iter().map(|p| p.name.as_str()))
-        })
+        found.ok_or_else(|| self.unknown(id, "payload", payloads.iter().map(|p| p.name.as_str())))
     }
 
-    pub(super) fn station_id(&self, src: &SourceFile, id: &Ident) -> Result<usize, Problem> {
+    pub(super) fn station_id(&self, id: &Ident) -> Result<usize, Problem> {
         self.station_ids.get(&id.name).copied().ok_or_else(|| {
             self.unknown(
-                src,
                 id,
                 "station",
                 self.program
@@ -47,11 +45,11 @@ impl Checker<'_> {
     /// Checks field names against the accepted ones and duplicates.
     pub(super) fn fields<'a>(
         &mut self,
-        src: &SourceFile,
         kind: &str,
         fields: &'a [Field],
         accepted: &[&str],
     ) -> HashMap<&'a str, &'a Field> {
+        let src = &self.src.clone();
         let mut map = HashMap::new();
         for f in fields {
             let n = f.name.name.as_str();
@@ -90,13 +88,13 @@ impl Checker<'_> {
 
     pub(super) fn required<'a>(
         &mut self,
-        src: &SourceFile,
         map: &HashMap<&str, &'a Field>,
         name: &str,
         kind: &str,
         at: Span,
         example: &str,
     ) -> Option<&'a Field> {
+        let src = &self.src.clone();
         let f = map.get(name).copied();
         if f.is_none() {
             self.problems.push(
@@ -114,10 +112,8 @@ impl Checker<'_> {
     }
 
     /// A required field holding a positive quantity of dimension `dim`.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn required_positive(
         &mut self,
-        src: &SourceFile,
         map: &HashMap<&str, &Field>,
         name: &str,
         kind: &str,
@@ -125,9 +121,9 @@ impl Checker<'_> {
         example: &str,
         dim: Dim,
     ) -> Option<f64> {
-        let f = self.required(src, map, name, kind, at, example)?;
-        let e = self.push(self.expr_of(src, &f.value))?;
-        self.positive(src, e, dim, name)
+        let f = self.required(map, name, kind, at, example)?;
+        let e = self.push(self.expr_of(&f.value))?;
+        self.positive(e, dim, name)
     }
 
     pub(super) fn push<T>(&mut self, r: Result<T, Problem>) -> Option<T> {
@@ -141,12 +137,12 @@ impl Checker<'_> {
     }
 
     /// Records a new station (or payload) name; reports it if the name is taken.
-    pub(super) fn register_name(&mut self, src: &SourceFile, id: &Ident, station: bool) -> bool {
+    pub(super) fn register_name(&mut self, id: &Ident, station: bool) -> bool {
+        let src = &self.src.clone();
         let taken =
             self.station_spans.contains_key(&id.name) || self.payload_spans.contains_key(&id.name);
         if taken {
             let p = self.duplicate(
-                src,
                 id,
                 format!("`{}` is already defined", id.name),
                 "defined again here",
@@ -155,7 +151,7 @@ impl Checker<'_> {
             self.problems.push(p);
             return false;
         }
-        self.define(src, id);
+        self.define(id);
         let spans = if station {
             &mut self.station_spans
         } else {
@@ -186,7 +182,8 @@ impl Checker<'_> {
     }
 
     /// Records where a name is defined.
-    pub(super) fn define(&mut self, src: &SourceFile, id: &Ident) {
+    pub(super) fn define(&mut self, id: &Ident) {
+        let src = &self.src.clone();
         let site = DefSite {
             at: Origin {
                 src: src.clone(),
@@ -201,12 +198,12 @@ impl Checker<'_> {
     /// `use` statements of one file, it points at both of them.
     pub(super) fn duplicate(
         &self,
-        src: &SourceFile,
         id: &Ident,
         message: String,
         label: &str,
         help: &str,
     ) -> Problem {
+        let src = &self.src.clone();
         let first = self.defs.get(&id.name);
         let now_via = self.use_stack.first();
         let where_first = first.map(|d| {

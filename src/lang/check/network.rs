@@ -3,36 +3,23 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn station_stmt(
-        &mut self,
-        src: &SourceFile,
-        id: &Ident,
-        fields: &[Field],
-        span: Span,
-    ) {
-        let map = self.fields(src, "station", fields, STATION_FIELDS);
+    pub(super) fn station_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
+        let src = &self.src.clone();
+        let map = self.fields("station", fields, STATION_FIELDS);
         let a = self
-            .required(src, &map, "a", "a station", id.span, "8946.5 km")
+            .required(&map, "a", "a station", id.span, "8946.5 km")
             .and_then(|f| {
                 let r = self
-                    .expr_of(src, &f.value)
-                    .and_then(|e| self.quantity(src, e, Dim::LENGTH, "a"));
+                    .expr_of(&f.value)
+                    .and_then(|e| self.quantity(e, Dim::LENGTH, "a"));
                 self.push(r).map(|v| (v, f.value.span()))
             });
-        let mass = self.required_positive(
-            src,
-            &map,
-            "mass",
-            "a station",
-            id.span,
-            "1000 kg",
-            Dim::MASS,
-        );
+        let mass = self.required_positive(&map, "mass", "a station", id.span, "1000 kg", Dim::MASS);
         let e = match map.get("e") {
             Some(f) => {
                 let r = self
-                    .expr_of(src, &f.value)
-                    .and_then(|x| self.quantity(src, x, Dim::NONE, "e"));
+                    .expr_of(&f.value)
+                    .and_then(|x| self.quantity(x, Dim::NONE, "e"));
                 match self.push(r) {
                     Some(e) if (0.0..1.0).contains(&e) => Some(e),
                     Some(_) => {
@@ -53,11 +40,11 @@ impl Checker<'_> {
             }
             None => Some(0.0),
         };
-        let i = self.angle(src, &map, "i").unwrap_or(0.0);
-        let raan = self.angle(src, &map, "raan").unwrap_or(0.0);
-        let argp = self.angle(src, &map, "argp");
-        let nu = self.angle(src, &map, "nu");
-        let u = self.angle(src, &map, "u");
+        let i = self.angle(&map, "i").unwrap_or(0.0);
+        let raan = self.angle(&map, "raan").unwrap_or(0.0);
+        let argp = self.angle(&map, "argp");
+        let nu = self.angle(&map, "nu");
+        let u = self.angle(&map, "u");
         if let (Some(uf), Some(e)) = (map.get("u"), e)
             && e > 0.0
         {
@@ -122,16 +109,11 @@ impl Checker<'_> {
             argp_rad: argp.unwrap_or(0.0),
             nu_rad: u.or(nu).unwrap_or(0.0),
         };
-        self.add_station(src, id, mass, elements);
+        self.add_station(id, mass, elements);
     }
 
-    pub(super) fn add_station(
-        &mut self,
-        src: &SourceFile,
-        id: &Ident,
-        mass_kg: f64,
-        elements: Elements,
-    ) {
+    pub(super) fn add_station(&mut self, id: &Ident, mass_kg: f64, elements: Elements) {
+        let src = &self.src.clone();
         if !(elements.a_km <= MAX_A_KM) {
             self.problems.push(
                 err(
@@ -148,7 +130,7 @@ impl Checker<'_> {
             );
             return;
         }
-        if !self.register_name(src, id, true) {
+        if !self.register_name(id, true) {
             return;
         }
         self.station_ids
@@ -161,16 +143,11 @@ impl Checker<'_> {
     }
 
     /// A per-station field of `network`: one value for all, or a list of `count`.
-    pub(super) fn per_station(
-        &mut self,
-        src: &SourceFile,
-        f: &Field,
-        count: usize,
-        dim: Dim,
-    ) -> Option<Vec<f64>> {
+    pub(super) fn per_station(&mut self, f: &Field, count: usize, dim: Dim) -> Option<Vec<f64>> {
+        let src = &self.src.clone();
         match &f.value {
             Value::Expr(e) => self
-                .push(self.quantity(src, e, dim, &f.name.name))
+                .push(self.quantity(e, dim, &f.name.name))
                 .map(|v| vec![v; count]),
             Value::List(items, span) => {
                 if items.len() != count {
@@ -188,51 +165,35 @@ impl Checker<'_> {
                 }
                 let vals: Vec<Option<f64>> = items
                     .iter()
-                    .map(|e| self.push(self.quantity(src, e, dim, &f.name.name)))
+                    .map(|e| self.push(self.quantity(e, dim, &f.name.name)))
                     .collect();
                 vals.into_iter().collect()
             }
         }
     }
 
-    pub(super) fn network_stmt(
-        &mut self,
-        src: &SourceFile,
-        id: &Ident,
-        fields: &[Field],
-        span: Span,
-    ) {
-        let map = self.fields(src, "network", fields, NETWORK_FIELDS);
-        let Some(sf) = self.required(src, &map, "spacing", "a network", id.span, "dv") else {
+    pub(super) fn network_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
+        let src = &self.src.clone();
+        let map = self.fields("network", fields, NETWORK_FIELDS);
+        let Some(sf) = self.required(&map, "spacing", "a network", id.span, "dv") else {
             return;
         };
-        let Some(kind) = self.push(self.keyword::<Spacing>(src, &sf.value)) else {
+        let Some(kind) = self.push(self.keyword::<Spacing>(&sf.value)) else {
             return;
         };
         let count = self
-            .required(src, &map, "count", "a network", id.span, "5")
+            .required(&map, "count", "a network", id.span, "5")
             .and_then(|f| {
-                let r = self
-                    .expr_of(src, &f.value)
-                    .and_then(|e| self.count(src, e, "count"));
+                let r = self.expr_of(&f.value).and_then(|e| self.count(e, "count"));
                 self.push(r)
             });
         let length = |this: &mut Self, name: &str, example: &str| {
-            this.required_positive(
-                src,
-                &map,
-                name,
-                "this network",
-                id.span,
-                example,
-                Dim::LENGTH,
-            )
+            this.required_positive(&map, name, "this network", id.span, example, Dim::LENGTH)
         };
         let first = length(self, "first", "8946.5 km");
         let strategy = match kind {
             Spacing::Dv => {
                 let dv = self.required_positive(
-                    src,
                     &map,
                     "dv",
                     "a dv network",
@@ -261,14 +222,14 @@ impl Checker<'_> {
             }
         };
         let Some(count) = count else { return };
-        let mass_f = self.required(src, &map, "mass", "a network", id.span, "1000 kg");
-        let masses = mass_f.and_then(|f| self.per_station(src, f, count, Dim::MASS));
+        let mass_f = self.required(&map, "mass", "a network", id.span, "1000 kg");
+        let masses = mass_f.and_then(|f| self.per_station(f, count, Dim::MASS));
         let us = match map.get("u") {
-            Some(f) => self.per_station(src, f, count, Dim::ANGLE),
+            Some(f) => self.per_station(f, count, Dim::ANGLE),
             None => Some(vec![0.0; count]),
         };
-        let i = self.angle(src, &map, "i").unwrap_or(0.0);
-        let raan = self.angle(src, &map, "raan").unwrap_or(0.0);
+        let i = self.angle(&map, "i").unwrap_or(0.0);
+        let raan = self.angle(&map, "raan").unwrap_or(0.0);
         let (Some(strategy), Some(masses), Some(us)) = (strategy, masses, us) else {
             return;
         };
@@ -305,12 +266,7 @@ impl Checker<'_> {
                         name: format!("{}{}", id.name, k + 1),
                         span: id.span,
                     };
-                    self.add_station(
-                        src,
-                        &name,
-                        masses[k],
-                        Elements::circular(*a, us[k], i, raan),
-                    );
+                    self.add_station(&name, masses[k], Elements::circular(*a, us[k], i, raan));
                 }
             }
             Err(e) => self.problems.push(

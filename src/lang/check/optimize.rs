@@ -3,13 +3,8 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn optimize_stmt(
-        &mut self,
-        src: &SourceFile,
-        objective: &Ident,
-        fields: &[Field],
-        span: Span,
-    ) {
+    pub(super) fn optimize_stmt(&mut self, objective: &Ident, fields: &[Field], span: Span) {
+        let src = &self.src.clone();
         if self.program.optimize.is_some() {
             self.problems.push(
                 err(
@@ -23,11 +18,11 @@ impl Checker<'_> {
             );
             return;
         }
-        let obj = self.push(self.keyword_name::<Objective>(src, objective));
-        let map = self.fields(src, "optimize", fields, OPTIMIZE_FIELDS);
+        let obj = self.push(self.keyword_name::<Objective>(objective));
+        let map = self.fields("optimize", fields, OPTIMIZE_FIELDS);
         let mut spec = OptimizeSpec::default();
         if let Some(f) = map.get("method")
-            && let Some(m) = self.push(self.keyword::<Method>(src, &f.value))
+            && let Some(m) = self.push(self.keyword::<Method>(&f.value))
         {
             spec.method = m;
         }
@@ -35,8 +30,8 @@ impl Checker<'_> {
             let f = map.get(name)?;
             let max = if name == "seed" { MAX_SEED } else { MAX_COUNT };
             let r = this
-                .expr_of(src, &f.value)
-                .and_then(|e| this.count_up_to(src, e, name, max));
+                .expr_of(&f.value)
+                .and_then(|e| this.count_up_to(e, name, max));
             let n = this.push(r)?;
             if n < min {
                 this.problems.push(
@@ -68,8 +63,8 @@ impl Checker<'_> {
         ] {
             if let Some(f) = map.get(name) {
                 let r = self
-                    .expr_of(src, &f.value)
-                    .and_then(|e| self.quantity(src, e, Dim::NONE, name));
+                    .expr_of(&f.value)
+                    .and_then(|e| self.quantity(e, Dim::NONE, name));
                 if let Some(v) = self.push(r) {
                     if (0.0..=max).contains(&v) {
                         *slot = v;

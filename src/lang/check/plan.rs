@@ -3,19 +3,13 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn payload_stmt(
-        &mut self,
-        src: &SourceFile,
-        id: &Ident,
-        fields: &[Field],
-        _span: Span,
-    ) {
-        let map = self.fields(src, "payload", fields, PAYLOAD_FIELDS);
-        let mass =
-            self.required_positive(src, &map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
+    pub(super) fn payload_stmt(&mut self, id: &Ident, fields: &[Field], _span: Span) {
+        let src = &self.src.clone();
+        let map = self.fields("payload", fields, PAYLOAD_FIELDS);
+        let mass = self.required_positive(&map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
         let at = self
-            .required(src, &map, "at", "a payload", id.span, "S1")
-            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+            .required(&map, "at", "a payload", id.span, "S1")
+            .and_then(|f| self.push(self.station_ref(&f.value)));
         let (Some(mass_kg), Some(at)) = (mass, at) else {
             return;
         };
@@ -37,7 +31,7 @@ impl Checker<'_> {
             self.problems.push(p);
             return;
         }
-        if !self.register_name(src, id, false) {
+        if !self.register_name(id, false) {
             return;
         }
         self.payload_ids
@@ -54,15 +48,15 @@ impl Checker<'_> {
 
     pub(super) fn timing(
         &mut self,
-        src: &SourceFile,
         t: &TimingAst,
         what: &str,
         strictly_positive: bool,
     ) -> Option<Timing> {
+        let src = &self.src.clone();
         match t {
             TimingAst::Hohmann(_) => Some(Timing::Hohmann),
             TimingAst::Expr(e) => {
-                let v = self.push(self.quantity(src, e, Dim::TIME, what))?;
+                let v = self.push(self.quantity(e, Dim::TIME, what))?;
                 if v < 0.0 || (strictly_positive && v == 0.0) {
                     let bound = if strictly_positive {
                         "positive"
@@ -86,30 +80,28 @@ impl Checker<'_> {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn eject_stmt(
         &mut self,
-        src: &SourceFile,
         span: Span,
         payload: &Ident,
         from: Option<&Ident>,
         to: &Ident,
-        after: Option<&TimingAst>,
-        tof: Option<&TimingAst>,
+        (after, tof): (Option<&TimingAst>, Option<&TimingAst>),
         options: &[Field],
     ) {
-        let p = self.push(self.payload_id(src, payload));
-        let target = self.push(self.station_id(src, to));
-        let from_id = from.and_then(|f| self.push(self.station_id(src, f)).map(|s| (s, f)));
+        let src = &self.src.clone();
+        let p = self.push(self.payload_id(payload));
+        let target = self.push(self.station_id(to));
+        let from_id = from.and_then(|f| self.push(self.station_id(f)).map(|s| (s, f)));
         let wait = match after {
-            Some(t) => self.timing(src, t, "wait", false),
+            Some(t) => self.timing(t, "wait", false),
             None => {
                 self.problems.push(err(src, Code::Missing, span, "this ejection does not say when", "no `after`").with_help("add `after 1000 s` (or `after hohmann`), or write `hohmann` for both wait and tof"));
                 None
             }
         };
         let tof_t = match tof {
-            Some(t) => self.timing(src, t, "time of flight", true),
+            Some(t) => self.timing(t, "time of flight", true),
             None if after.is_some() => {
                 self.problems.push(
                     err(
@@ -126,20 +118,18 @@ impl Checker<'_> {
             None => None,
         };
         let mut op_fields = (0u32, Branch::Left, None);
-        let map = self.fields(src, "ejection option", options, &["revs", "branch", "arc"]);
+        let map = self.fields("ejection option", options, &["revs", "branch", "arc"]);
         if let Some(f) = map.get("revs") {
-            let r = self
-                .expr_of(src, &f.value)
-                .and_then(|e| self.count(src, e, "revs"));
+            let r = self.expr_of(&f.value).and_then(|e| self.count(e, "revs"));
             op_fields.0 = self.push(r).unwrap_or(0) as u32;
         }
         if let Some(f) = map.get("branch")
-            && let Some(b) = self.push(self.keyword::<Branch>(src, &f.value))
+            && let Some(b) = self.push(self.keyword::<Branch>(&f.value))
         {
             op_fields.1 = b;
         }
         if let Some(f) = map.get("arc")
-            && let Some(a) = self.push(self.keyword::<ArcRule>(src, &f.value))
+            && let Some(a) = self.push(self.keyword::<ArcRule>(&f.value))
         {
             op_fields.2 = Some(a);
         }

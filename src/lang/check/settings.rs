@@ -3,7 +3,8 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn set_stmt(&mut self, src: &SourceFile, id: &Ident, v: &Value) {
+    pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value) {
+        let src = &self.src.clone();
         const SETTINGS: &[&str] = &[
             "arc",
             "tolerance",
@@ -15,8 +16,7 @@ impl Checker<'_> {
         ];
         match id.name.as_str() {
             "gravity" => {
-                if let Some(w) = self.push(self.word(src, v, "gravity model", &["two_body", "j2"]))
-                {
+                if let Some(w) = self.push(self.word(v, "gravity model", &["two_body", "j2"])) {
                     self.program.scenario.settings.gravity = if w == "j2" {
                         GravityModel::J2
                     } else {
@@ -26,8 +26,8 @@ impl Checker<'_> {
             }
             "j2" => {
                 let r = self
-                    .expr_of(src, v)
-                    .and_then(|e| self.quantity(src, e, Dim::NONE, "j2"));
+                    .expr_of(v)
+                    .and_then(|e| self.quantity(e, Dim::NONE, "j2"));
                 if let Some(x) = self.push(r) {
                     if (0.0..=MAX_J2).contains(&x) {
                         self.program.scenario.settings.j2 = x;
@@ -47,8 +47,8 @@ impl Checker<'_> {
             }
             "body_radius" => {
                 let r = self
-                    .expr_of(src, v)
-                    .and_then(|e| self.quantity(src, e, Dim::LENGTH, "body_radius"));
+                    .expr_of(v)
+                    .and_then(|e| self.quantity(e, Dim::LENGTH, "body_radius"));
                 if let Some(x) = self.push(r) {
                     if x > 0.0 && x <= MAX_A_KM {
                         self.program.scenario.settings.body_radius_km = x;
@@ -67,7 +67,7 @@ impl Checker<'_> {
                 }
             }
             "arc" => {
-                if let Some(a) = self.push(self.keyword::<ArcRule>(src, v)) {
+                if let Some(a) = self.push(self.keyword::<ArcRule>(v)) {
                     self.program.scenario.settings.arc = a;
                 }
             }
@@ -77,9 +77,7 @@ impl Checker<'_> {
                 } else {
                     (Dim::LENGTH, "tolerance")
                 };
-                let r = self
-                    .expr_of(src, v)
-                    .and_then(|e| self.quantity(src, e, dim, what));
+                let r = self.expr_of(v).and_then(|e| self.quantity(e, dim, what));
                 let max = if id.name == "mu" {
                     MAX_MU_KM3_S2
                 } else {
@@ -126,8 +124,8 @@ impl Checker<'_> {
             }
             "max_iterations" => {
                 let r = self
-                    .expr_of(src, v)
-                    .and_then(|e| self.count(src, e, "max_iterations"));
+                    .expr_of(v)
+                    .and_then(|e| self.count(e, "max_iterations"));
                 if let Some(n) = self.push(r) {
                     if n >= 1 {
                         self.program.scenario.settings.max_iterations = n as u32;
@@ -147,7 +145,7 @@ impl Checker<'_> {
             }
             _ => self
                 .problems
-                .push(self.unknown(src, id, "setting", SETTINGS.iter().copied())),
+                .push(self.unknown(id, "setting", SETTINGS.iter().copied())),
         }
     }
 }

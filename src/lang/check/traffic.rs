@@ -3,34 +3,26 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn traffic_stmt(
-        &mut self,
-        src: &SourceFile,
-        mode: &Ident,
-        fields: &[Field],
-        span: Span,
-    ) {
-        let mode_v = self.push(self.keyword_name::<TrafficMode>(src, mode));
-        let map = self.fields(src, "traffic", fields, TRAFFIC_FIELDS);
+    pub(super) fn traffic_stmt(&mut self, mode: &Ident, fields: &[Field], span: Span) {
+        let src = &self.src.clone();
+        let mode_v = self.push(self.keyword_name::<TrafficMode>(mode));
+        let map = self.fields("traffic", fields, TRAFFIC_FIELDS);
         let count = |this: &mut Self, name: &str| {
-            this.required(src, &map, name, "traffic", mode.span, "1")
+            this.required(&map, name, "traffic", mode.span, "1")
                 .and_then(|f| {
-                    let r = this
-                        .expr_of(src, &f.value)
-                        .and_then(|e| this.count(src, e, name));
+                    let r = this.expr_of(&f.value).and_then(|e| this.count(e, name));
                     this.push(r)
                 })
         };
         let raise = count(self, "raise");
         let descend = count(self, "descend");
-        let mass =
-            self.required_positive(src, &map, "mass", "traffic", mode.span, "10 kg", Dim::MASS);
+        let mass = self.required_positive(&map, "mass", "traffic", mode.span, "10 kg", Dim::MASS);
         let from = self
-            .required(src, &map, "from", "traffic", mode.span, "S1")
-            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+            .required(&map, "from", "traffic", mode.span, "S1")
+            .and_then(|f| self.push(self.station_ref(&f.value)));
         let to = self
-            .required(src, &map, "to", "traffic", mode.span, "S5")
-            .and_then(|f| self.push(self.station_ref(src, &f.value)));
+            .required(&map, "to", "traffic", mode.span, "S5")
+            .and_then(|f| self.push(self.station_ref(&f.value)));
         let prefix = |name: &str, default: &str| match map.get(name).map(|f| &f.value) {
             Some(Value::Expr(Expr::Str(s, _))) => s.clone(),
             Some(Value::Expr(Expr::Name(i))) => i.name.clone(),
@@ -43,7 +35,7 @@ impl Checker<'_> {
                 let ids: Vec<Option<usize>> = items
                     .iter()
                     .map(|e| match e {
-                        Expr::Name(id) => self.push(self.station_id(src, id)),
+                        Expr::Name(id) => self.push(self.station_id(id)),
                         other => {
                             self.problems.push(
                                 err(
@@ -61,7 +53,7 @@ impl Checker<'_> {
                     .collect();
                 ids.into_iter().collect::<Option<Vec<usize>>>().map(Some)
             }
-            Some(v) => self.push(self.station_ref(src, v)).map(|s| Some(vec![s])),
+            Some(v) => self.push(self.station_ref(v)).map(|s| Some(vec![s])),
         };
         let (Some(mode_v), Some(raise), Some(descend), Some(mass_kg), Some(from), Some(to)) =
             (mode_v, raise, descend, mass, from, to)
@@ -231,9 +223,12 @@ impl Checker<'_> {
         let names = std::mem::take(&mut self.free_names);
         let mut ids = Vec::new();
         for (id, src) in &names {
-            if let Some(k) = self.push(self.payload_id(src, id)) {
+            // Each name is checked in the context of the file it was written in.
+            let outer = std::mem::replace(&mut self.src, src.clone());
+            if let Some(k) = self.push(self.payload_id(id)) {
                 ids.push(k);
             }
+            self.src = outer;
         }
         if let Some((spec, _)) = self.program.optimize.as_mut() {
             spec.free = Some(ids);
