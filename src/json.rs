@@ -342,10 +342,7 @@ pub fn diagnostics(problems: &[Problem]) -> Vec<DiagnosticJson> {
                 }
             };
             let text = p.src.inner().as_str();
-            let mut at = p.span.start.min(text.len());
-            while at > 0 && !text.is_char_boundary(at) {
-                at -= 1;
-            }
+            let at = crate::lang::diag::floor_char(text, p.span.start.min(text.len()));
             let starts = &tables[k].1;
             let line = starts.partition_point(|&s| s <= at);
             let column = text[starts[line - 1]..at].chars().count() + 1;

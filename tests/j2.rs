@@ -419,3 +419,55 @@ fn val_drift_vanishes_without_j2_and_matches_a_direct_propagation() {
     );
     assert!(rows.iter().all(|r| r.drift_km > 1.0), "{rows:?}");
 }
+
+/// `--json` carries the drift under J2, and `--out` writes a script that keeps the J2
+/// settings: run again, it gives the same costs.
+#[test]
+fn regress_j2_json_drift_and_out_script() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bin = env!("CARGO_BIN_EXE_relay");
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(bin)
+            .args(args)
+            .current_dir(root)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let j: serde_json::Value =
+        serde_json::from_str(&run(&["run", "examples/base_case_j2.relay", "--json"])).unwrap();
+    let drift = j["drift"].as_array().unwrap();
+    assert_eq!(drift.len(), 8);
+    // The same numbers as the drift function, which the RK4 test above checks.
+    let (scn, _) = solve_file("examples/base_case_j2.relay", true);
+    let rows = relay::engine::drift::drift(&scn).unwrap();
+    for (a, b) in drift.iter().zip(&rows) {
+        assert_eq!(a["drift_km"].as_f64().unwrap(), b.drift_km);
+    }
+    let out = std::env::temp_dir().join(format!("relay_j2_out_{}.relay", std::process::id()));
+    run(&[
+        "run",
+        "examples/base_case_j2.relay",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let script = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        script.contains("set gravity j2") && script.contains("set j2 0.00108262668"),
+        "{script}"
+    );
+    let again: serde_json::Value =
+        serde_json::from_str(&run(&["run", out.to_str().unwrap(), "--json"])).unwrap();
+    let e = |v: &serde_json::Value| v["costs"]["energy_km2_s2"].as_f64().unwrap();
+    assert!(
+        (e(&again) / e(&j) - 1.0).abs() < 1e-9,
+        "{} vs {}",
+        e(&again),
+        e(&j)
+    );
+}

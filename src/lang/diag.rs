@@ -161,7 +161,8 @@ pub fn line_col(src: &SourceFile, offset: usize) -> (usize, usize) {
     (line, before[start..].chars().count() + 1)
 }
 
-fn floor_char(text: &str, mut i: usize) -> usize {
+/// `i` moved back to the nearest character boundary of `text`.
+pub(crate) fn floor_char(text: &str, mut i: usize) -> usize {
     while i > 0 && !text.is_char_boundary(i) {
         i -= 1;
     }

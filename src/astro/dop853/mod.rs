@@ -206,6 +206,25 @@ pub fn integrate<const N: usize, S: System<N>>(
     }
 }
 
+/// Stage `s`: k[s] = f(y + h sum_j a_sj k[j]), components innermost so they vectorize.
+#[inline(always)]
+fn stage<const N: usize, S: System<N>>(
+    sys: &S,
+    y: &[f64; N],
+    h: f64,
+    k: &mut [[f64; N]; 16],
+    s: usize,
+) {
+    let mut tmp = *y;
+    for &(j, a) in A[s] {
+        let c = h * a;
+        for i in 0..N {
+            tmp[i] += c * k[j][i];
+        }
+    }
+    sys.rhs(&tmp, &mut k[s]);
+}
+
 /// The twelve stages of one step from `y` (k[0] = f(y) given); writes the 8th-order
 /// solution and returns Hairer's scaled error norm.
 fn stages<const N: usize, S: System<N>>(
@@ -216,16 +235,8 @@ fn stages<const N: usize, S: System<N>>(
     ynew: &mut [f64; N],
     tol: Tolerance,
 ) -> f64 {
-    // Loops over the components innermost, so they vectorize.
     for s in 1..12 {
-        let mut tmp = *y;
-        for &(j, a) in A[s] {
-            let c = h * a;
-            for i in 0..N {
-                tmp[i] += c * k[j][i];
-            }
-        }
-        sys.rhs(&tmp, &mut k[s]);
+        stage(sys, y, h, k, s);
     }
     let mut b = [0.0; N];
     for &(j, w) in B {
@@ -268,14 +279,7 @@ fn dense_step<const N: usize, S: System<N>>(
     k: &mut [[f64; N]; 16],
 ) -> DenseStep<N> {
     for s in 13..16 {
-        let mut tmp = *y;
-        for &(j, a) in A[s] {
-            let c = h * a;
-            for i in 0..N {
-                tmp[i] += c * k[j][i];
-            }
-        }
-        sys.rhs(&tmp, &mut k[s]);
+        stage(sys, y, h, k, s);
     }
     let mut cont = [[0.0; N]; 8];
     for i in 0..N {

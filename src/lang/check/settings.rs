@@ -25,45 +25,25 @@ impl Checker<'_> {
                 }
             }
             "j2" => {
-                let r = self
-                    .expr_of(v)
-                    .and_then(|e| self.quantity(e, Dim::NONE, "j2"));
-                if let Some(x) = self.push(r) {
-                    if (0.0..=MAX_J2).contains(&x) {
-                        self.program.scenario.settings.j2 = x;
-                    } else {
-                        self.problems.push(
-                            err(
-                                src,
-                                Code::Range,
-                                v.span(),
-                                format!("j2 must be in [0, {MAX_J2}], got {x:e}"),
-                                "out of range",
-                            )
-                            .with_help("the Earth's J2 is 1.08262668e-3 (`j2_earth` in std/earth); 0 turns the J2 term off"),
-                        );
-                    }
+                if let Some(x) = self.setting(
+                    v,
+                    (Dim::NONE, "j2"),
+                    |x| (0.0..=MAX_J2).contains(&x),
+                    |x| format!("j2 must be in [0, {MAX_J2}], got {x:e}"),
+                    "the Earth's J2 is 1.08262668e-3 (`j2_earth` in std/earth); 0 turns the J2 term off",
+                ) {
+                    self.program.scenario.settings.j2 = x;
                 }
             }
             "body_radius" => {
-                let r = self
-                    .expr_of(v)
-                    .and_then(|e| self.quantity(e, Dim::LENGTH, "body_radius"));
-                if let Some(x) = self.push(r) {
-                    if x > 0.0 && x <= MAX_A_KM {
-                        self.program.scenario.settings.body_radius_km = x;
-                    } else {
-                        self.problems.push(
-                            err(
-                                src,
-                                Code::Range,
-                                v.span(),
-                                format!("body_radius must be positive and at most {MAX_A_KM:e} km, got {x} km"),
-                                "out of range",
-                            )
-                            .with_help("the Earth's equatorial radius is 6378.137 km (`earth_radius` in std/earth)"),
-                        );
-                    }
+                if let Some(x) = self.setting(
+                    v,
+                    (Dim::LENGTH, "body_radius"),
+                    |x| x > 0.0 && x <= MAX_A_KM,
+                    |x| format!("body_radius must be positive and at most {MAX_A_KM:e} km, got {x} km"),
+                    "the Earth's equatorial radius is 6378.137 km (`earth_radius` in std/earth)",
+                ) {
+                    self.program.scenario.settings.body_radius_km = x;
                 }
             }
             "arc" => {
@@ -147,5 +127,25 @@ impl Checker<'_> {
                 .problems
                 .push(self.unknown(id, "setting", SETTINGS.iter().copied())),
         }
+    }
+
+    /// A setting's value of the given dimension, if `ok` accepts it; otherwise a range
+    /// error with `message(value)` and `help`.
+    fn setting(
+        &mut self,
+        v: &Value,
+        (dim, what): (Dim, &str),
+        ok: impl Fn(f64) -> bool,
+        message: impl Fn(f64) -> String,
+        help: &str,
+    ) -> Option<f64> {
+        let r = self.expr_of(v).and_then(|e| self.quantity(e, dim, what));
+        let x = self.push(r)?;
+        if ok(x) {
+            return Some(x);
+        }
+        let p = err(&self.src, Code::Range, v.span(), message(x), "out of range").with_help(help);
+        self.problems.push(p);
+        None
     }
 }
