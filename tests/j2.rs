@@ -98,13 +98,16 @@ fn val_j2_propagation_within_a_metre_after_ten_days() {
         ("circular equatorial", circular_equatorial()),
         ("51.6 deg, e = 0.1", inclined_eccentric()),
     ] {
-        let got = field(relay::astro::j2::DEFAULT_RTOL)
-            .propagate(&s, TEN_DAYS_S)
-            .unwrap();
+        let f = field(relay::astro::j2::DEFAULT_RTOL);
         let truth = rk4(&s, TEN_DAYS_S, 0.5);
-        let miss_m = (got.r_km - truth.r_km).norm() * 1e3;
-        eprintln!("{name}: DOP853 vs RK4 after 10 days: {miss_m:.4} m");
-        assert!(miss_m < 1.0, "{name}: {miss_m} m");
+        // Propagation takes the Taylor series; dense arcs and transition matrices DOP853.
+        let taylor = f.propagate(&s, TEN_DAYS_S).unwrap();
+        let dop853 = f.arc(&s, TEN_DAYS_S).unwrap().at(TEN_DAYS_S);
+        for (method, got) in [("Taylor", taylor), ("DOP853", dop853)] {
+            let miss_m = (got.r_km - truth.r_km).norm() * 1e3;
+            eprintln!("{name}: {method} vs RK4 after 10 days: {miss_m:.4} m");
+            assert!(miss_m < 1.0, "{name}: {method}: {miss_m} m");
+        }
     }
 }
 
@@ -447,7 +450,9 @@ fn regress_j2_json_drift_and_out_script() {
     let (scn, _) = solve_file("examples/base_case_j2.relay", true);
     let rows = relay::engine::drift::drift(&scn).unwrap();
     for (a, b) in drift.iter().zip(&rows) {
-        assert_eq!(a["drift_km"].as_f64().unwrap(), b.drift_km);
+        // To the last bit but one: serde_json's default float parsing may round once.
+        let got = a["drift_km"].as_f64().unwrap();
+        assert!((got - b.drift_km).abs() <= 4.0 * f64::EPSILON * b.drift_km.abs());
     }
     let out = std::env::temp_dir().join(format!("relay_j2_out_{}.relay", std::process::id()));
     run(&[

@@ -3,6 +3,7 @@
 //! the departure velocity that meets a target.
 
 use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
+use super::taylor;
 use super::{AstroError, State, Vec3};
 use nalgebra::{Matrix3, Matrix6};
 use serde::{Deserialize, Serialize};
@@ -95,9 +96,15 @@ impl J2Field {
     }
 
     /// The state after `dt_s` (either sign).
+    ///
+    /// By the Taylor series (`taylor`): where no dense output or transition matrix is
+    /// wanted, it takes a few steps per orbit where DOP853 takes fifty.
     pub fn propagate(&self, s: &State, dt_s: f64) -> Result<State, AstroError> {
-        let out = dop853::integrate(&Motion(self), &pack(s), dt_s, self.tolerance(), None)
-            .map_err(integration)?;
+        let field = taylor::Field {
+            mu_km3_s2: self.mu_km3_s2,
+            k_km5_s2: self.k(),
+        };
+        let out = taylor::integrate(&field, &pack(s), dt_s, self.rtol).map_err(integration)?;
         Ok(unpack(&out.y))
     }
 

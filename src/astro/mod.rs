@@ -7,6 +7,7 @@ pub mod gravity;
 pub mod j2;
 pub mod kepler;
 pub mod lambert;
+pub mod taylor;
 
 pub use design::{
     SpacingStrategy, hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s, hohmann_tof_s,
