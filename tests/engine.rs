@@ -246,12 +246,16 @@ fn crossing() -> Scenario {
             mass_kg: 10.0,
             at: 0,
             ops: vec![op(1, 100.0, 20000.0)],
+            board_s: 0.0,
+            leave_s: None,
         },
         PayloadSpec {
             name: "B".into(),
             mass_kg: 100.0,
             at: 1,
             ops: vec![op(0, 1000.0, 20000.0), op(2, 500.0, 15000.0)],
+            board_s: 0.0,
+            leave_s: None,
         },
     ];
     scn

@@ -7,6 +7,7 @@ pub mod gravity;
 pub mod j2;
 pub mod kepler;
 pub mod lambert;
+pub mod manoeuvre;
 pub mod taylor;
 
 pub use design::{

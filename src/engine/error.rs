@@ -110,4 +110,27 @@ pub enum EngineError {
         /// The tolerance, km.
         tolerance_km: f64,
     },
+    /// A cycle of a campaign failed.
+    #[error("campaign cycle {cycle} (from t = {} s): {source}", crate::astro::ms(*.start_s))]
+    Cycle {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// When it starts, s.
+        start_s: f64,
+        /// Why.
+        source: Box<EngineError>,
+    },
+    /// A cycle's traffic lasts longer than the period of the cycles.
+    #[error(
+        "campaign cycle {cycle}: its traffic takes {} s, longer than the period of {} s, so the next cycle would start before it ends",
+        crate::astro::ms(*.traffic_s), crate::astro::ms(*.every_s)
+    )]
+    CycleOverlap {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// How long its traffic takes, s.
+        traffic_s: f64,
+        /// The period, s.
+        every_s: f64,
+    },
 }

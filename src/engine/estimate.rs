@@ -291,6 +291,8 @@ pub fn generate_traffic_in(
                 mass_kg: spec.mass_kg,
                 at: route[0],
                 ops,
+                board_s: 0.0,
+                leave_s: None,
             });
         }
     }

@@ -1,10 +1,12 @@
 //! The coupled-mission engine: scenario, estimator and traffic generators, the event
 //! graph, and the solver that turns a plan into a [`Solution`].
 
+pub mod campaign;
 pub mod drift;
 pub mod error;
 pub mod estimate;
 pub mod plan;
+pub mod restore;
 pub mod scenario;
 pub mod solution;
 pub mod solve;

@@ -196,15 +196,52 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             .then(a.seq.cmp(&b.seq))
     });
 
-    // Station masses: own mass plus the payloads that start on it, updated event by event.
+    // Station masses: own mass plus the payloads that start on it, updated event by event
+    // and by payloads that board or leave later (at the station's velocity).
     let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
-    for p in &scn.payloads {
-        mass_kg[p.at] += p.mass_kg;
+    let mut changes: Vec<(f64, usize, f64)> = Vec::new();
+    // Each payload's first event and last one (the raw events are in time order).
+    let mut first_s = vec![f64::INFINITY; scn.payloads.len()];
+    let mut last: Vec<Option<(usize, f64)>> = vec![None; scn.payloads.len()];
+    for r in &raw {
+        first_s[r.payload] = first_s[r.payload].min(r.time_s);
+        last[r.payload] = Some((r.station, r.time_s));
     }
+    for (pi, p) in scn.payloads.iter().enumerate() {
+        let first = first_s[pi];
+        let (last_at, last) = last[pi].unwrap_or((p.at, p.board_s));
+        if !(p.board_s >= 0.0) || !p.board_s.is_finite() || p.board_s > first {
+            return Err(EngineError::BadReference(format!(
+                "payload {} must board before its first throw",
+                p.name
+            )));
+        }
+        if p.board_s > 0.0 {
+            changes.push((p.board_s, p.at, p.mass_kg));
+        } else {
+            mass_kg[p.at] += p.mass_kg;
+        }
+        if let Some(t) = p.leave_s {
+            if !(t >= last) || !t.is_finite() {
+                return Err(EngineError::BadReference(format!(
+                    "payload {} must leave after its last arrival",
+                    p.name
+                )));
+            }
+            changes.push((t, last_at, -p.mass_kg));
+        }
+    }
+    changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut next_change = 0;
     let mut last_at_station: Vec<Option<usize>> = vec![None; n_st];
     let mut events = Vec::with_capacity(raw.len());
     let mut open_ejection: Vec<Option<usize>> = vec![None; scn.payloads.len()];
     for (idx, r) in raw.iter().enumerate() {
+        while next_change < changes.len() && changes[next_change].0 <= r.time_s {
+            let (_, s, dm) = changes[next_change];
+            mass_kg[s] += dm;
+            next_change += 1;
+        }
         let before = mass_kg[r.station];
         let after = match r.kind {
             EventKind::Ejection => before - r.mass_kg,

@@ -52,6 +52,38 @@ pub struct Settings {
     pub max_iterations: u32,
     /// Largest acceptable relative speed of a throw or catch, km/s.
     pub vrel_limit_km_s: Option<f64>,
+    /// The thruster of every station that does not declare its own.
+    #[serde(default)]
+    pub thruster: Thruster,
+    /// Specific impulse of the payloads' own engines, for the propellant ledger, s.
+    #[serde(default = "default_payload_isp")]
+    pub payload_isp_s: f64,
+}
+
+/// A station's thruster for restoring its orbit: electric propulsion, efficient and slow.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Thruster {
+    /// Specific impulse, s.
+    pub isp_s: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+}
+
+impl Default for Thruster {
+    /// A gridded-ion cluster: 3000 s and 0.5 N.
+    fn default() -> Self {
+        Self {
+            isp_s: 3000.0,
+            thrust_n: 0.5,
+        }
+    }
+}
+
+/// The payloads' engine in the ledger: a storable bipropellant, 300 s.
+pub const DEFAULT_PAYLOAD_ISP_S: f64 = 300.0;
+
+fn default_payload_isp() -> f64 {
+    DEFAULT_PAYLOAD_ISP_S
 }
 
 fn default_j2() -> f64 {
@@ -90,6 +122,8 @@ impl Default for Settings {
             tolerance_km: 1e-6,
             max_iterations: 50,
             vrel_limit_km_s: None,
+            thruster: Thruster::default(),
+            payload_isp_s: DEFAULT_PAYLOAD_ISP_S,
         }
     }
 }
@@ -103,6 +137,9 @@ pub struct StationSpec {
     pub mass_kg: f64,
     /// Orbit at t = 0.
     pub elements: Elements,
+    /// Its own thruster (None: the network's, `Settings::thruster`).
+    #[serde(default)]
+    pub thruster: Option<Thruster>,
 }
 
 /// A wait or a time of flight: given, or left to the Hohmann estimator.
@@ -170,6 +207,13 @@ pub struct PayloadSpec {
     pub at: usize,
     /// Operations in order.
     pub ops: Vec<Operation>,
+    /// When it boards its first station, s (0: there from the start). Its mass joins the
+    /// station then, at the station's velocity (no momentum is exchanged).
+    #[serde(default)]
+    pub board_s: f64,
+    /// When it leaves its last station, s (None: it stays), again at the station's velocity.
+    #[serde(default)]
+    pub leave_s: Option<f64>,
 }
 
 /// A whole mission.

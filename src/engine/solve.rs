@@ -358,16 +358,7 @@ impl<'a> Solver<'a> {
         let mission_time_s = g.events.last().map_or(0.0, |e| e.time_s);
         let mut stations = Vec::with_capacity(self.scn.stations.len());
         let mut station_segments = vec![Vec::new(); self.scn.stations.len()];
-        let mut costs_sq = [0.0f64; 3];
         for (s, spec) in self.scn.stations.iter().enumerate() {
-            let station_error = |source| EngineError::Station {
-                station: spec.name.clone(),
-                source,
-            };
-            let initial = match grav {
-                Gravity::TwoBody { .. } => OrbitSummary::of(&spec.elements, mu),
-                Gravity::J2(_) => osculating(&self.initial[s]).map_err(station_error)?,
-            };
             let segs = &mut station_segments[s];
             segs.push(Segment {
                 t0_s: 0.0,
@@ -387,51 +378,21 @@ impl<'a> Solver<'a> {
                     start: events[e].station_after,
                 });
             }
-            let last = *segs.last().expect("starts non-empty");
-            let final_state = grav
-                .propagate(&last.start, mission_time_s - last.t0_s)
-                .map_err(station_error)?;
-            // Two-body: elements are constant between events, and the reference orbit is
-            // the initial one. J2: the final osculating elements at the mission time,
-            // against those of the event-free J2 trajectory at that time (the short-period
-            // terms cancel).
-            let (final_, reference) = match grav {
-                Gravity::TwoBody { .. } => (
-                    match g.last_at_station[s] {
-                        Some(e) => events[e].after,
-                        None => initial,
-                    },
-                    initial,
-                ),
-                Gravity::J2(_) => {
-                    let free = grav
-                        .propagate(&self.initial[s], mission_time_s)
-                        .map_err(station_error)?;
-                    (
-                        osculating(&final_state).map_err(station_error)?,
-                        osculating(&free).map_err(station_error)?,
-                    )
-                }
-            };
-            costs_sq[0] += (final_.xi_km2_s2 - initial.xi_km2_s2).powi(2);
-            costs_sq[1] += (final_.e - reference.e).powi(2);
-            costs_sq[2] +=
-                (final_.rp_km - reference.rp_km).powi(2) + (final_.ra_km - reference.ra_km).powi(2);
-            stations.push(StationReport {
-                initial,
-                final_,
-                final_state,
-                reference,
-            });
+            let last_after = g.last_at_station[s].map(|e| events[e].after);
+            stations.push(station_report(
+                &grav,
+                spec,
+                &self.initial[s],
+                segs.last().expect("starts non-empty"),
+                mission_time_s,
+                last_after,
+            )?);
         }
+        let costs = costs_of(&stations);
         Ok(Solution {
             events,
             stations,
-            costs: Costs {
-                energy_km2_s2: costs_sq[0].sqrt(),
-                eccentricity: costs_sq[1].sqrt(),
-                apsis_km: costs_sq[2].sqrt(),
-            },
+            costs,
             mission_time_s,
             convergence: Convergence {
                 iterations,
@@ -446,5 +407,70 @@ impl<'a> Solver<'a> {
             mu_km3_s2: mu,
             gravity: grav,
         })
+    }
+}
+
+/// The report of a station that started at `initial` (its design orbit `spec`) and whose
+/// last segment is `last`, at `mission_time_s`. `last_after` is the summary just after its
+/// last event, if it had one (two-body: its final elements).
+pub(crate) fn station_report(
+    grav: &Gravity,
+    spec: &super::scenario::StationSpec,
+    initial: &State,
+    last: &Segment,
+    mission_time_s: f64,
+    last_after: Option<OrbitSummary>,
+) -> Result<StationReport, EngineError> {
+    let mu = grav.mu_km3_s2();
+    let station_error = |source| EngineError::Station {
+        station: spec.name.clone(),
+        source,
+    };
+    let osculating = |s: &State| -> Result<OrbitSummary, EngineError> {
+        let el = state_to_elements(s, mu).map_err(station_error)?;
+        let mut o = OrbitSummary::of(&el, mu);
+        o.xi_km2_s2 = grav.energy_km2_s2(s);
+        Ok(o)
+    };
+    let initial_summary = match grav {
+        Gravity::TwoBody { .. } => OrbitSummary::of(&spec.elements, mu),
+        Gravity::J2(_) => osculating(initial)?,
+    };
+    let final_state = grav
+        .propagate(&last.start, mission_time_s - last.t0_s)
+        .map_err(station_error)?;
+    // Two-body: elements are constant between events, and the reference orbit is the
+    // initial one. J2: the final osculating elements at the mission time, against those
+    // of the event-free J2 trajectory at that time (the short-period terms cancel).
+    let (final_, reference) = match grav {
+        Gravity::TwoBody { .. } => (last_after.unwrap_or(initial_summary), initial_summary),
+        Gravity::J2(_) => {
+            let free = grav
+                .propagate(initial, mission_time_s)
+                .map_err(station_error)?;
+            (osculating(&final_state)?, osculating(&free)?)
+        }
+    };
+    Ok(StationReport {
+        initial: initial_summary,
+        final_,
+        final_state,
+        reference,
+    })
+}
+
+/// The three costs of thesis 6.4 over the stations' reports.
+pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
+    let mut sq = [0.0f64; 3];
+    for r in stations {
+        sq[0] += (r.final_.xi_km2_s2 - r.initial.xi_km2_s2).powi(2);
+        sq[1] += (r.final_.e - r.reference.e).powi(2);
+        sq[2] += (r.final_.rp_km - r.reference.rp_km).powi(2)
+            + (r.final_.ra_km - r.reference.ra_km).powi(2);
+    }
+    Costs {
+        energy_km2_s2: sq[0].sqrt(),
+        eccentricity: sq[1].sqrt(),
+        apsis_km: sq[2].sqrt(),
     }
 }

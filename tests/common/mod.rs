@@ -12,6 +12,7 @@ pub fn network(radii_km: &[f64], u_deg: &[f64], masses_kg: &[f64]) -> Vec<Statio
             name: format!("S{}", k + 1),
             mass_kg: masses_kg[k],
             elements: Elements::circular(a, u_deg[k].to_radians(), 0.0, 0.0),
+            thruster: None,
         })
         .collect()
 }
@@ -38,6 +39,8 @@ pub fn appendix() -> Scenario {
             mass_kg: 10.0,
             at: 2,
             ops: vec![op(3, 1000.0, 3500.0), op(4, 2000.0, 4500.0)],
+            board_s: 0.0,
+            leave_s: None,
         }],
     }
 }
@@ -60,6 +63,8 @@ pub fn section_5_3() -> Scenario {
                 mass_kg: 10.0,
                 at: 0,
                 ops: vec![op(1, 2500.0, 20000.0), op(2, 3500.0, 17000.0)],
+                board_s: 0.0,
+                leave_s: None,
             },
             PayloadSpec {
                 name: "B".into(),
@@ -70,6 +75,8 @@ pub fn section_5_3() -> Scenario {
                     op(3, 2700.0, 21000.0),
                     op(2, 3800.0, 25000.0),
                 ],
+                board_s: 0.0,
+                leave_s: None,
             },
         ],
     }

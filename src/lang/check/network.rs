@@ -139,6 +139,7 @@ impl Checker<'_> {
             name: id.name.clone(),
             mass_kg,
             elements,
+            thruster: None,
         });
     }
 

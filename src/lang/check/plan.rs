@@ -41,6 +41,8 @@ impl Checker<'_> {
             mass_kg,
             at,
             ops: vec![],
+            board_s: 0.0,
+            leave_s: None,
         });
         self.program.op_origins.push(vec![]);
         self.payload_at.push(at);

@@ -1,0 +1,513 @@
+//! Campaigns: one traffic repeated every period, each cycle estimated and solved from the
+//! stations' solved states when it starts, with maintenance burns in each station's quiet
+//! window (after its last event of the cycle, before the next cycle starts).
+//!
+//! A cycle's payloads board their first station when the cycle starts and leave their
+//! last station when it ends, both at the station's velocity, so cycles exchange no
+//! momentum except through the stations' orbits. Cycles must not overlap: a cycle's
+//! traffic ends before the next begins, which is what makes the quiet windows exist.
+
+use super::error::EngineError;
+use super::estimate::{TrafficSpec, generate_traffic};
+use super::restore::{Deviation, burn_cost, deviation_of, restore_station, thruster_of};
+use super::scenario::Scenario;
+use super::solution::{Convergence, OrbitSummary, Segment, Solution};
+use super::solve::{costs_of, solve, station_report};
+use crate::astro::manoeuvre::Apse;
+use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
+use serde::{Deserialize, Serialize};
+
+/// When a station is restored.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Trigger {
+    /// Never (the campaign shows the drift).
+    Never,
+    /// In every cycle's quiet window.
+    EveryCycle,
+    /// When its deviation in a, rp or ra exceeds the threshold, km.
+    Deviation {
+        /// The threshold, km.
+        threshold_km: f64,
+    },
+}
+
+/// Which stations are maintained, and when.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MaintainSpec {
+    /// The stations (None: all).
+    pub stations: Option<Vec<usize>>,
+    /// When.
+    pub trigger: Trigger,
+}
+
+/// A repeated traffic.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignSpec {
+    /// The traffic of one cycle.
+    pub traffic: TrafficSpec,
+    /// The period of the cycles, s.
+    pub every_s: f64,
+    /// How many cycles.
+    pub cycles: usize,
+    /// Maintenance (None: never).
+    pub maintain: Option<MaintainSpec>,
+}
+
+/// One impulsive maintenance burn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Burn {
+    /// Time, s.
+    pub time_s: f64,
+    /// Station index.
+    pub station: usize,
+    /// Cycle, from 0.
+    pub cycle: usize,
+    /// First or second burn of its transfer.
+    pub second: bool,
+    /// Which apse of the orbit before it the first burn is at.
+    pub apse: Apse,
+    /// Station state before.
+    pub before: State,
+    /// Station state after.
+    pub after: State,
+    /// Orbit before.
+    pub orbit_before: OrbitSummary,
+    /// Orbit after.
+    pub orbit_after: OrbitSummary,
+    /// Delta-v, km/s.
+    pub dv_km_s: f64,
+    /// Station mass, kg.
+    pub mass_kg: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// Thrusting time, s.
+    pub burn_time_s: f64,
+}
+
+/// One cycle at a glance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleSummary {
+    /// Cycle, from 0.
+    pub cycle: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// When its last payload arrived, s.
+    pub traffic_end_s: f64,
+    /// The network energy cost at the end of the cycle, km^2/s^2.
+    pub energy_cost_km2_s2: f64,
+    /// The largest station deviation before maintenance, km.
+    pub max_deviation_km: f64,
+    /// The largest deviation at the end of the cycle (after maintenance), km.
+    pub end_deviation_km: f64,
+    /// Delta-v of this cycle's maintenance burns, km/s.
+    pub restore_dv_km_s: f64,
+    /// Their propellant, kg.
+    pub propellant_kg: f64,
+    /// Payloads delivered in this cycle.
+    pub delivered: usize,
+    /// Stations whose restore was triggered but did not fit their quiet window.
+    pub deferred: Vec<usize>,
+}
+
+/// A solved campaign: all cycles as one mission, plus the burns and the summaries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Campaign {
+    /// The whole campaign as one scenario: every cycle's payloads with absolute times.
+    pub scenario: Scenario,
+    /// Its solution, merged from the cycles (mission time: the end of the last cycle).
+    pub solution: Solution,
+    /// Maintenance burns, in time order.
+    pub burns: Vec<Burn>,
+    /// One summary per cycle.
+    pub cycles: Vec<CycleSummary>,
+}
+
+impl Campaign {
+    /// Delta-v (km/s) and propellant (kg) of all maintenance burns.
+    pub fn maintenance_totals(&self) -> (f64, f64) {
+        (
+            self.burns.iter().map(|b| b.dv_km_s).sum(),
+            self.burns.iter().map(|b| b.propellant_kg).sum(),
+        )
+    }
+}
+
+/// A burn of less than this does nothing worth recording, km/s.
+const NEGLIGIBLE_DV_KM_S: f64 = 1e-12;
+
+/// Solves `spec` on the network of `base` (whose own payloads are ignored).
+pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, EngineError> {
+    if spec.cycles == 0 || !(spec.every_s > 0.0) || !spec.every_s.is_finite() {
+        return Err(EngineError::Settings(
+            "a campaign needs at least one cycle and a positive period".into(),
+        ));
+    }
+    let mu = base.settings.mu_km3_s2;
+    let grav = base.settings.dynamics();
+    let n_st = base.stations.len();
+    let station_err = |s: usize| {
+        let name = base.stations[s].name.clone();
+        move |source: AstroError| EngineError::Station {
+            station: name.clone(),
+            source,
+        }
+    };
+    let design: Vec<State> = (0..n_st)
+        .map(|s| elements_to_state(&base.stations[s].elements, mu).map_err(station_err(s)))
+        .collect::<Result<_, _>>()?;
+    let maintained = |s: usize| {
+        spec.maintain.as_ref().is_some_and(|m| {
+            m.trigger != Trigger::Never && m.stations.as_ref().is_none_or(|v| v.contains(&s))
+        })
+    };
+    let mut states = design.clone();
+    let mut references = design.clone();
+    let mut whole = base.clone();
+    whole.payloads.clear();
+    let mut events = Vec::new();
+    let mut segments: Vec<Vec<Segment>> = vec![Vec::new(); n_st];
+    let mut payload_arcs = Vec::new();
+    let mut burns = Vec::new();
+    let mut cycles = Vec::with_capacity(spec.cycles);
+    let mut conv = Convergence {
+        iterations: 1,
+        residual_history_km: Vec::new(),
+        max_residual_km: 0.0,
+        max_miss_km: 0.0,
+        cyclic_components: 0,
+        cycles: Vec::new(),
+    };
+    for k in 0..spec.cycles {
+        let t0 = k as f64 * spec.every_s;
+        let t1 = t0 + spec.every_s;
+        // The cycle on its own: the network as it is at t0, time counted from t0.
+        let mut sub = base.clone();
+        for (s, st) in sub.stations.iter_mut().enumerate() {
+            st.elements = state_to_elements(&states[s], mu).map_err(station_err(s))?;
+        }
+        sub.payloads = generate_traffic(&sub, &spec.traffic)?;
+        for p in &mut sub.payloads {
+            p.name = format!("{}_c{}", p.name, k + 1);
+        }
+        let sol = solve(&sub).map_err(|e| EngineError::Cycle {
+            cycle: k + 1,
+            start_s: t0,
+            source: Box::new(e),
+        })?;
+        if sol.mission_time_s > spec.every_s {
+            return Err(EngineError::CycleOverlap {
+                cycle: k + 1,
+                traffic_s: sol.mission_time_s,
+                every_s: spec.every_s,
+            });
+        }
+        // Merge: events and arcs at absolute times, payload indices after the earlier ones.
+        let offset = whole.payloads.len();
+        let first_event = events.len();
+        for mut p in sub.payloads.clone() {
+            if let Some(op) = p.ops.first_mut()
+                && let Some(w) = op.wait.seconds()
+            {
+                op.wait = super::scenario::Timing::Seconds(w + t0);
+            }
+            p.board_s = t0;
+            p.leave_s = Some(t1);
+            whole.payloads.push(p);
+        }
+        for mut e in sol.events.iter().cloned() {
+            e.time_s += t0;
+            e.payload += offset;
+            events.push(e);
+        }
+        for arcs in &sol.payload_arcs {
+            payload_arcs.push(
+                arcs.iter()
+                    .map(|g| Segment {
+                        t0_s: g.t0_s + t0,
+                        t1_s: g.t1_s + t0,
+                        start: g.start,
+                    })
+                    .collect::<Vec<_>>(),
+            );
+        }
+        conv.iterations = conv.iterations.max(sol.convergence.iterations);
+        conv.max_residual_km = conv.max_residual_km.max(sol.convergence.max_residual_km);
+        conv.max_miss_km = conv.max_miss_km.max(sol.convergence.max_miss_km);
+        conv.cyclic_components += sol.convergence.cyclic_components;
+        for (i, r) in sol.convergence.residual_history_km.iter().enumerate() {
+            match conv.residual_history_km.get_mut(i) {
+                Some(h) => *h = h.max(*r),
+                None => conv.residual_history_km.push(*r),
+            }
+        }
+        conv.cycles.extend(
+            sol.convergence
+                .cycles
+                .iter()
+                .map(|c| c.iter().map(|e| e + first_event).collect::<Vec<_>>()),
+        );
+        // Each station from its last event of the cycle to the cycle's end.
+        let mut summary = CycleSummary {
+            cycle: k,
+            start_s: t0,
+            traffic_end_s: t0 + sol.mission_time_s,
+            energy_cost_km2_s2: 0.0,
+            max_deviation_km: 0.0,
+            end_deviation_km: 0.0,
+            restore_dv_km_s: 0.0,
+            propellant_kg: 0.0,
+            delivered: sub.payloads.len(),
+            deferred: Vec::new(),
+        };
+        for s in 0..n_st {
+            let segs = &sol.station_segments[s];
+            for g in &segs[..segs.len() - 1] {
+                segments[s].push(Segment {
+                    t0_s: g.t0_s + t0,
+                    t1_s: g.t1_s + t0,
+                    start: g.start,
+                });
+            }
+            let last = segs.last().expect("a station has a segment");
+            let mut at_s = last.t0_s + t0;
+            let mut state = last.start;
+            let mass_kg = super::restore::final_mass_kg(&sub, &sol, s);
+            // The event-free trajectory, from where it is at the cycle's start.
+            let ref0 = references[s];
+            let reference_at =
+                |t: f64| grav.propagate(&ref0, t - t0).map_err(station_err(s));
+            let (dev, plane) =
+                deviation_of(&state, &reference_at(at_s)?, mu).map_err(station_err(s))?;
+            summary.max_deviation_km = summary.max_deviation_km.max(dev.max_km());
+            let triggered = maintained(s)
+                && match spec.maintain.as_ref().map(|m| m.trigger) {
+                    Some(Trigger::EveryCycle) => true,
+                    Some(Trigger::Deviation { threshold_km }) => dev.max_km() > threshold_km,
+                    _ => false,
+                };
+            if triggered {
+                match maintain(base, s, &grav, &state, at_s, t1, mass_kg, dev, plane, &reference_at)? {
+                    Some(pair) => {
+                        for mut b in pair {
+                            b.cycle = k;
+                            segments[s].push(Segment {
+                                t0_s: at_s,
+                                t1_s: b.time_s,
+                                start: state,
+                            });
+                            summary.restore_dv_km_s += b.dv_km_s;
+                            summary.propellant_kg += b.propellant_kg;
+                            at_s = b.time_s;
+                            state = b.after;
+                            burns.push(b);
+                        }
+                    }
+                    None => summary.deferred.push(s),
+                }
+            }
+            segments[s].push(Segment {
+                t0_s: at_s,
+                t1_s: t1,
+                start: state,
+            });
+            states[s] = grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
+            let ref1 = reference_at(t1)?;
+            let (end_dev, _) = deviation_of(&states[s], &ref1, mu).map_err(station_err(s))?;
+            references[s] = ref1;
+            summary.end_deviation_km = summary.end_deviation_km.max(end_dev.max_km());
+        }
+        summary.energy_cost_km2_s2 = energy_cost(&grav, &design, &states);
+        cycles.push(summary);
+    }
+    let mission_time_s = spec.cycles as f64 * spec.every_s;
+    let mut stations = Vec::with_capacity(n_st);
+    for s in 0..n_st {
+        let last = *segments[s].last().expect("every cycle adds a segment");
+        let last_after = state_to_elements(&last.start, mu)
+            .ok()
+            .map(|el| OrbitSummary::of(&el, mu));
+        stations.push(station_report(
+            &grav,
+            &base.stations[s],
+            &design[s],
+            &last,
+            mission_time_s,
+            last_after,
+        )?);
+    }
+    burns.sort_by(|a: &Burn, b: &Burn| a.time_s.total_cmp(&b.time_s));
+    let costs = costs_of(&stations);
+    Ok(Campaign {
+        scenario: whole,
+        solution: Solution {
+            events,
+            stations,
+            costs,
+            mission_time_s,
+            convergence: conv,
+            station_segments: segments,
+            payload_arcs,
+            mu_km3_s2: mu,
+            gravity: grav,
+        },
+        burns,
+        cycles,
+    })
+}
+
+/// The network energy cost of `states` against the design orbits, km^2/s^2.
+fn energy_cost(grav: &crate::astro::gravity::Gravity, design: &[State], states: &[State]) -> f64 {
+    design
+        .iter()
+        .zip(states)
+        .map(|(d, s)| (grav.energy_km2_s2(s) - grav.energy_km2_s2(d)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The two burns that restore station `s` from `state` at `t_s`, within its window that
+/// ends at `end_s` (none when it is already on its orbit); None when they do not fit.
+#[allow(clippy::too_many_arguments)]
+fn maintain(
+    scn: &Scenario,
+    s: usize,
+    grav: &crate::astro::gravity::Gravity,
+    state: &State,
+    t_s: f64,
+    end_s: f64,
+    mass_kg: f64,
+    dev: Deviation,
+    plane_rad: f64,
+    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
+) -> Result<Option<Vec<Burn>>, EngineError> {
+    let mu = scn.settings.mu_km3_s2;
+    let err = |source| EngineError::Station {
+        station: scn.stations[s].name.clone(),
+        source,
+    };
+    let plan = restore_station(scn, s, mass_kg, dev, plane_rad)?.transfer;
+    if plan.dv_km_s() < NEGLIGIBLE_DV_KM_S {
+        return Ok(Some(Vec::new()));
+    }
+    // The first burn at the next passage of the chosen apse; the second half the transfer
+    // orbit's period later.
+    let el = state_to_elements(state, mu).map_err(err)?;
+    let to_apse_s = time_to_apse_s(&el, plan.first, mu);
+    let t1 = t_s + to_apse_s;
+    let t2 = t1 + plan.coast_s(mu);
+    if t2 > end_s {
+        return Ok(None);
+    }
+    let thruster = thruster_of(scn, s);
+    let reference_plane = |t: f64| -> Result<crate::astro::Vec3, EngineError> {
+        let r = reference_at(t)?;
+        Ok(r.r_km.cross(&r.v_km_s))
+    };
+    let design_state = elements_to_state(&scn.stations[s].elements, mu).map_err(err)?;
+    let design_energy = grav.energy_km2_s2(&design_state);
+    let j2_offset = design_energy + mu / (2.0 * scn.stations[s].elements.a_km);
+    let mut burns = Vec::with_capacity(2);
+    let mut now = *state;
+    let mut now_s = t_s;
+    for (second, t, r_opp, at_larger) in [
+        (false, t1, plan.r2_km, plan.r1_km >= plan.r2_km),
+        (true, t2, plan.r_other_km, plan.r2_km > plan.r1_km),
+    ] {
+        let before = grav.propagate(&now, t - now_s).map_err(err)?;
+        let plane = (at_larger && plane_rad > 0.0)
+            .then(|| reference_plane(t))
+            .transpose()?;
+        // The speed from the energy the new orbit must have: the transfer orbit's (apses
+        // r1 and r2), then the design orbit's. Under J2 both are shifted by the J2 part of
+        // the design state's energy, and the second burn restores that energy exactly.
+        let energy_km2_s2 = if second {
+            design_energy
+        } else {
+            let r2 = r_opp + reference_offset(&reference_at(t)?, scn, s, r_opp, mu);
+            -mu / (before.r_km.norm() + r2) + j2_offset
+        };
+        let after = energy_burn(grav, &before, energy_km2_s2, plane).map_err(err)?;
+        let dv = (after.v_km_s - before.v_km_s).norm();
+        let (propellant_kg, burn_time_s) = burn_cost(&thruster, mass_kg, dv);
+        let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
+            let el = state_to_elements(x, mu).map_err(err)?;
+            let mut o = OrbitSummary::of(&el, mu);
+            o.xi_km2_s2 = grav.energy_km2_s2(x);
+            Ok(o)
+        };
+        burns.push(Burn {
+            time_s: t,
+            station: s,
+            cycle: 0,
+            second,
+            apse: plan.first,
+            before,
+            after,
+            orbit_before: summary(&before)?,
+            orbit_after: summary(&after)?,
+            dv_km_s: dv,
+            mass_kg,
+            propellant_kg,
+            burn_time_s,
+        });
+        now = after;
+        now_s = t;
+    }
+    Ok(Some(burns))
+}
+
+/// How far the reference trajectory's apse nearest `r_km` is from the design's, km
+/// (zero under two-body gravity, where the reference is the design orbit).
+fn reference_offset(reference: &State, scn: &Scenario, s: usize, r_km: f64, mu: f64) -> f64 {
+    let el = &scn.stations[s].elements;
+    let Ok(now) = state_to_elements(reference, mu) else {
+        return 0.0;
+    };
+    if (r_km - el.rp_km()).abs() <= (r_km - el.ra_km()).abs() {
+        now.rp_km() - el.rp_km()
+    } else {
+        now.ra_km() - el.ra_km()
+    }
+}
+
+/// Time from the state with elements `el` to its next passage of `apse`, s.
+fn time_to_apse_s(el: &crate::astro::Elements, apse: Apse, mu: f64) -> f64 {
+    let n = (mu / el.a_km.powi(3)).sqrt();
+    let e = el.e;
+    // Mean anomaly from the true anomaly.
+    let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (el.nu_rad / 2.0).tan()).atan();
+    let m = ecc - e * ecc.sin();
+    let target = match apse {
+        Apse::Periapsis => 0.0,
+        Apse::Apoapsis => std::f64::consts::PI,
+    };
+    (target - m).rem_euclid(std::f64::consts::TAU) / n
+}
+
+/// The state after a burn at `s` that leaves the velocity horizontal (so that the present
+/// radius is an apse), in the plane normal to `plane` (the present one when None), with
+/// the speed that gives the orbit the specific energy `energy_km2_s2` under `grav`.
+fn energy_burn(
+    grav: &crate::astro::gravity::Gravity,
+    s: &State,
+    energy_km2_s2: f64,
+    plane: Option<crate::astro::Vec3>,
+) -> Result<State, AstroError> {
+    let at_rest = State {
+        r_km: s.r_km,
+        v_km_s: crate::astro::Vec3::zeros(),
+    };
+    let v2 = 2.0 * (energy_km2_s2 - grav.energy_km2_s2(&at_rest));
+    if !(v2 > 0.0) {
+        return Err(AstroError::InvalidInput(
+            "a restore burn would need an orbit that does not reach this radius",
+        ));
+    }
+    let h = plane.unwrap_or_else(|| s.r_km.cross(&s.v_km_s));
+    let dir = h.cross(&s.r_km).normalize();
+    Ok(State {
+        r_km: s.r_km,
+        v_km_s: dir * v2.sqrt(),
+    })
+}

@@ -1,0 +1,251 @@
+//! What it costs to put the network back: per station, the apse-to-apse transfer from its
+//! final orbit to its design orbit, its propellant and thrusting time; and the ledger of
+//! that propellant against what the payloads would have burnt with their own engines.
+
+use super::error::EngineError;
+use super::scenario::{Scenario, Thruster};
+use super::solution::Solution;
+use crate::astro::manoeuvre::{
+    ApseTransfer, G0_M_S2, cheapest_apse_transfer, plane_angle_rad, propellant_carried_kg,
+    propellant_spent_kg,
+};
+use crate::astro::{State, elements_to_state};
+use serde::{Deserialize, Serialize};
+
+/// How far a station's orbit is from where it should be, km: the differences of a, rp and
+/// ra from the reference orbit (two-body: the design orbit; J2: the event-free trajectory
+/// at the same time).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Deviation {
+    /// a - a_ref, km.
+    pub da_km: f64,
+    /// rp - rp_ref, km.
+    pub drp_km: f64,
+    /// ra - ra_ref, km.
+    pub dra_km: f64,
+}
+
+impl Deviation {
+    /// The largest of |da|, |drp|, |dra|, km.
+    pub fn max_km(&self) -> f64 {
+        self.da_km.abs().max(self.drp_km.abs()).max(self.dra_km.abs())
+    }
+}
+
+/// The restore of one station.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RestoreRow {
+    /// Station index.
+    pub station: usize,
+    /// Its mass when the restore starts (with the payloads it holds), kg.
+    pub mass_kg: f64,
+    /// How far it is from its design orbit.
+    pub deviation: Deviation,
+    /// The two burns.
+    pub transfer: ApseTransfer,
+    /// Propellant by the rocket equation, kg.
+    pub propellant_kg: f64,
+    /// Thrusting time at the thruster's thrust, s.
+    pub burn_time_s: f64,
+    /// The thruster used.
+    pub thruster: Thruster,
+}
+
+/// Every station's restore and the network's totals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Restore {
+    /// One row per station, in scenario order.
+    pub rows: Vec<RestoreRow>,
+    /// Sum of the stations' delta-v, km/s.
+    pub dv_km_s: f64,
+    /// Sum of the propellant, kg.
+    pub propellant_kg: f64,
+    /// Sum of the thrusting times, s.
+    pub burn_time_s: f64,
+}
+
+/// The thruster of station `s`.
+pub fn thruster_of(scn: &Scenario, s: usize) -> Thruster {
+    scn.stations[s].thruster.unwrap_or(scn.settings.thruster)
+}
+
+/// Propellant for `dv_km_s` at `mass_kg` on `thruster`, kg, and its thrusting time, s.
+pub fn burn_cost(thruster: &Thruster, mass_kg: f64, dv_km_s: f64) -> (f64, f64) {
+    let m = propellant_spent_kg(mass_kg, dv_km_s, thruster.isp_s);
+    // Mass flow F / (g0 Isp).
+    (m, m * G0_M_S2 * thruster.isp_s / thruster.thrust_n)
+}
+
+/// The mass of station `s` at the end of a solved mission, kg.
+pub fn final_mass_kg(scn: &Scenario, sol: &Solution, s: usize) -> f64 {
+    match sol.events.iter().rev().find(|e| e.station == s) {
+        Some(e) => e.station_mass_after_kg,
+        None => {
+            scn.stations[s].mass_kg
+                + scn
+                    .payloads
+                    .iter()
+                    .filter(|p| p.at == s && p.board_s <= 0.0)
+                    .map(|p| p.mass_kg)
+                    .sum::<f64>()
+        }
+    }
+}
+
+/// The deviation of `now` from `reference` (both osculating, about `mu`), and the plane
+/// angle between them.
+pub fn deviation_of(
+    now: &State,
+    reference: &State,
+    mu_km3_s2: f64,
+) -> Result<(Deviation, f64), crate::astro::AstroError> {
+    let (a, b) = (
+        crate::astro::state_to_elements(now, mu_km3_s2)?,
+        crate::astro::state_to_elements(reference, mu_km3_s2)?,
+    );
+    Ok((
+        Deviation {
+            da_km: a.a_km - b.a_km,
+            drp_km: a.rp_km() - b.rp_km(),
+            dra_km: a.ra_km() - b.ra_km(),
+        },
+        plane_angle_rad(now, reference),
+    ))
+}
+
+/// The restore of one station of `mass_kg` whose orbit deviates by `dev` (and
+/// `plane_rad`) from its design orbit with apses `design` (km).
+pub fn restore_station(
+    scn: &Scenario,
+    s: usize,
+    mass_kg: f64,
+    dev: Deviation,
+    plane_rad: f64,
+) -> Result<RestoreRow, EngineError> {
+    let el = &scn.stations[s].elements;
+    let (rp0, ra0) = (el.rp_km(), el.ra_km());
+    let (p, q) = (rp0 + dev.drp_km, ra0 + dev.dra_km);
+    let transfer = cheapest_apse_transfer(
+        (p.min(q), p.max(q)),
+        (rp0, ra0),
+        plane_rad,
+        scn.settings.mu_km3_s2,
+    )
+    .map_err(|source| EngineError::Station {
+        station: scn.stations[s].name.clone(),
+        source,
+    })?;
+    let thruster = thruster_of(scn, s);
+    let (propellant_kg, burn_time_s) = burn_cost(&thruster, mass_kg, transfer.dv_km_s());
+    Ok(RestoreRow {
+        station: s,
+        mass_kg,
+        deviation: dev,
+        transfer,
+        propellant_kg,
+        burn_time_s,
+        thruster,
+    })
+}
+
+/// Every station's restore from its state at the end of `sol`.
+pub fn restore(scn: &Scenario, sol: &Solution) -> Result<Restore, EngineError> {
+    let mu = scn.settings.mu_km3_s2;
+    let mut rows = Vec::with_capacity(scn.stations.len());
+    for (s, spec) in scn.stations.iter().enumerate() {
+        let err = |source| EngineError::Station {
+            station: spec.name.clone(),
+            source,
+        };
+        let start = elements_to_state(&spec.elements, mu).map_err(err)?;
+        let reference = sol
+            .gravity
+            .propagate(&start, sol.mission_time_s)
+            .map_err(err)?;
+        let (dev, plane) = deviation_of(&sol.stations[s].final_state, &reference, mu).map_err(err)?;
+        rows.push(restore_station(scn, s, final_mass_kg(scn, sol, s), dev, plane)?);
+    }
+    Ok(Restore {
+        dv_km_s: rows.iter().map(|r| r.transfer.dv_km_s()).sum(),
+        propellant_kg: rows.iter().map(|r| r.propellant_kg).sum(),
+        burn_time_s: rows.iter().map(|r| r.burn_time_s).sum(),
+        rows,
+    })
+}
+
+/// One payload's side of the ledger.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LedgerRow {
+    /// Payload index.
+    pub payload: usize,
+    /// Its mass, kg.
+    pub mass_kg: f64,
+    /// The sum of its velocity changes at every throw and catch, km/s.
+    pub dv_km_s: f64,
+    /// What it would burn to make them itself, kg.
+    pub propellant_kg: f64,
+}
+
+/// The network's propellant against the payloads' own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ledger {
+    /// The payloads, in scenario order.
+    pub payloads: Vec<LedgerRow>,
+    /// Specific impulse assumed for the payloads' engines, s.
+    pub payload_isp_s: f64,
+    /// Sum of the payloads' velocity changes, km/s.
+    pub payload_dv_km_s: f64,
+    /// Sum of the payloads' propellant, kg.
+    pub payload_propellant_kg: f64,
+    /// The stations' delta-v: maintenance burns plus the final restore, km/s.
+    pub network_dv_km_s: f64,
+    /// The stations' propellant, kg.
+    pub network_propellant_kg: f64,
+    /// Of that, spent in maintenance burns, kg.
+    pub maintenance_propellant_kg: f64,
+    /// Payload propellant over network propellant (infinite when the network spends none).
+    pub ratio: f64,
+}
+
+/// The ledger of `sol`, with the final restore `rest` and `maintenance` burns already
+/// spent (delta-v km/s, propellant kg).
+pub fn ledger(
+    scn: &Scenario,
+    sol: &Solution,
+    rest: &Restore,
+    maintenance: (f64, f64),
+) -> Ledger {
+    let isp = scn.settings.payload_isp_s;
+    let mut dv = vec![0.0; scn.payloads.len()];
+    for e in &sol.events {
+        // Ejection: |v1 - v_station|; catch: |v_station - v_arrival|. Both are v_rel.
+        dv[e.payload] += e.v_rel_km_s;
+    }
+    let payloads: Vec<LedgerRow> = scn
+        .payloads
+        .iter()
+        .enumerate()
+        .map(|(k, p)| LedgerRow {
+            payload: k,
+            mass_kg: p.mass_kg,
+            dv_km_s: dv[k],
+            propellant_kg: propellant_carried_kg(p.mass_kg, dv[k], isp),
+        })
+        .collect();
+    let payload_propellant_kg: f64 = payloads.iter().map(|r| r.propellant_kg).sum();
+    let network_propellant_kg = rest.propellant_kg + maintenance.1;
+    Ledger {
+        payload_dv_km_s: payloads.iter().map(|r| r.dv_km_s).sum(),
+        payload_propellant_kg,
+        payloads,
+        payload_isp_s: isp,
+        network_dv_km_s: rest.dv_km_s + maintenance.0,
+        network_propellant_kg,
+        maintenance_propellant_kg: maintenance.1,
+        ratio: if network_propellant_kg > 0.0 {
+            payload_propellant_kg / network_propellant_kg
+        } else {
+            f64::INFINITY
+        },
+    }
+}
