@@ -29,6 +29,9 @@ enum Command {
         /// Print the solution as one JSON object instead of the reports.
         #[arg(long)]
         json: bool,
+        /// Print every row of long tables (they are clipped to the first and last rows).
+        #[arg(long)]
+        full: bool,
         /// Write the solved plan (the optimized one, with `optimize`) as a script.
         #[arg(long, value_name = "OPT.relay")]
         out: Option<PathBuf>,
@@ -443,6 +446,7 @@ pub fn main_with(cli: Cli) -> i32 {
         Command::Run {
             file,
             json,
+            full,
             out,
             rrd,
             spawn,
@@ -465,6 +469,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     progress,
                     rerun,
                     plot_dir: None,
+                    full,
                 },
             )
         }

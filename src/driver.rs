@@ -157,30 +157,54 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     out
 }
 
-/// One report of a solved program, with its `== title` line.
-pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution) -> String {
+/// One report of a solved program, with its `== title` line; long tables are clipped
+/// unless `full`.
+pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution, full: bool) -> String {
     let scn = &prog.scenario;
     let (title, body) = match kind {
-        ReportKind::Impact => ("impact", report::impact(scn, sol)),
+        ReportKind::Impact => ("impact", report::impact(scn, sol, full)),
         ReportKind::Stations => ("stations", report::stations(scn, sol)),
         ReportKind::Costs => ("costs", report::costs(sol)),
-        ReportKind::Convergence => ("convergence", report::convergence(scn, sol)),
-        ReportKind::Events => ("events", report::events(scn, sol)),
+        ReportKind::Convergence => ("convergence", report::convergence(scn, sol, full)),
+        ReportKind::Events => ("events", report::events(scn, sol, full)),
         ReportKind::Drift => (
             "drift",
-            match crate::engine::drift::drift(scn) {
-                Ok(rows) => report::drift(scn, &rows),
-                Err(e) => format!("cannot compute the drift: {e}\n"),
+            if prog.campaign.is_some() {
+                "the drift is computed for single missions, not for campaigns\n".into()
+            } else {
+                match crate::engine::drift::drift(scn) {
+                    Ok(rows) => report::drift(scn, &rows, full),
+                    Err(e) => format!("cannot compute the drift: {e}\n"),
+                }
             },
         ),
+        ReportKind::Restore => (
+            "restore",
+            match crate::engine::restore::restore(scn, sol) {
+                Ok(r) => report::operations::restore(scn, &r),
+                Err(e) => format!("cannot compute the restore: {e}\n"),
+            },
+        ),
+        ReportKind::Ledger => (
+            "ledger",
+            match crate::engine::restore::restore(scn, sol) {
+                Ok(r) => {
+                    let maintenance = crate::engine::campaign::maintenance_totals(sol);
+                    let l = crate::engine::restore::ledger(scn, sol, &r, maintenance);
+                    report::operations::ledger(scn, &l, full)
+                }
+                Err(e) => format!("cannot compute the ledger: {e}\n"),
+            },
+        ),
+        ReportKind::Campaign => ("campaign", report::operations::campaign(scn, sol, full)),
     };
     format!("== {title}\n{body}")
 }
 
-pub(crate) fn render_reports(prog: &Program, sol: &Solution) -> String {
+pub(crate) fn render_reports(prog: &Program, sol: &Solution, full: bool) -> String {
     prog.reports
         .iter()
-        .map(|r| render_report(*r, prog, sol))
+        .map(|r| render_report(*r, prog, sol, full))
         .collect::<Vec<_>>()
         .join("\n")
 }
@@ -188,6 +212,34 @@ pub(crate) fn render_reports(prog: &Program, sol: &Solution) -> String {
 /// Estimates and solves a checked program (its scenario becomes the resolved one);
 /// returns the solution with its warnings, or the failure as a diagnostic.
 pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Problem> {
+    if let Some((spec, origin)) = prog.campaign.clone() {
+        return match crate::engine::campaign::run_campaign(&prog.scenario, &spec) {
+            Ok(c) => {
+                prog.scenario = c.scenario;
+                prog.op_origins = prog
+                    .scenario
+                    .payloads
+                    .iter()
+                    .map(|p| vec![origin.clone(); p.ops.len()])
+                    .collect();
+                let w = warnings(prog, &c.solution);
+                Ok((c.solution, w))
+            }
+            Err(e) => Err(Problem::error(
+                Code::Mission,
+                &origin.src,
+                origin.span,
+                format!("the campaign failed: {e}"),
+                "this campaign",
+            )
+            .with_help(match e {
+                EngineError::CycleOverlap { .. } => {
+                    "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
+                }
+                _ => "change the traffic, the period or the network so that every cycle solves",
+            })),
+        };
+    }
     let solved = estimate(&prog.scenario).and_then(|resolved| {
         prog.scenario = resolved;
         solve(&prog.scenario)
@@ -220,6 +272,8 @@ pub struct RunOptions {
     pub rerun: Vec<RerunSink>,
     /// Write SVG figures of the solution into this folder.
     pub plot_dir: Option<PathBuf>,
+    /// Print every row of long tables.
+    pub full: bool,
 }
 
 /// Where a Rerun recording goes (also without the `rerun` feature, to report it).
@@ -253,7 +307,7 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
                     &rec,
                     &prog.scenario,
                     sol,
-                    &report::convergence(&prog.scenario, sol),
+                    &report::convergence(&prog.scenario, sol, false),
                 )
             });
             if let Some((scratch, target)) = place {
@@ -414,7 +468,7 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
         sol.max_v_rel_km_s(),
         o.elapsed_s,
         plan_lines(&prog.scenario),
-        render_report(ReportKind::Stations, prog, sol),
+        render_report(ReportKind::Stations, prog, sol, false),
     )
 }
 
@@ -585,7 +639,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         if prog.reports.is_empty() && optimized.is_none() {
             parts.push(report::costs(&sol));
         } else if !prog.reports.is_empty() {
-            parts.push(render_reports(&prog, &sol));
+            parts.push(render_reports(&prog, &sol, o.full));
         }
         parts.join("\n")
     };

@@ -44,8 +44,8 @@ fn scratch_campaign() {
     for trig in [Trigger::Never, Trigger::EveryCycle, Trigger::Deviation { threshold_km: 5.0 }] {
         let t = std::time::Instant::now();
         let c = run_campaign(&base, &campaign(50, trig)).unwrap();
-        eprintln!("{trig:?}: {:?} burns {} events {}", t.elapsed(), c.burns.len(), c.solution.events.len());
-        for cy in c.cycles.iter().step_by(10) {
+        eprintln!("{trig:?}: {:?} burns {} events {}", t.elapsed(), c.solution.burns.len(), c.solution.events.len());
+        for cy in c.solution.cycles.iter().step_by(10) {
             eprintln!("  {} E {:.3e} dev {:.3} end {:.3} dv {:.3e} prop {:.3e} deferred {:?}", cy.cycle, cy.energy_cost_km2_s2, cy.max_deviation_km, cy.end_deviation_km, cy.restore_dv_km_s, cy.propellant_kg, cy.deferred);
         }
         let min_r = c.solution.events.iter().filter_map(|e| e.arc_min_radius_km).fold(f64::INFINITY, f64::min);

@@ -110,27 +110,22 @@ pub struct CycleSummary {
     pub deferred: Vec<usize>,
 }
 
-/// A solved campaign: all cycles as one mission, plus the burns and the summaries.
+/// A solved campaign: all cycles as one mission (its solution holds the maintenance
+/// burns and the cycles' summaries).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Campaign {
     /// The whole campaign as one scenario: every cycle's payloads with absolute times.
     pub scenario: Scenario,
     /// Its solution, merged from the cycles (mission time: the end of the last cycle).
     pub solution: Solution,
-    /// Maintenance burns, in time order.
-    pub burns: Vec<Burn>,
-    /// One summary per cycle.
-    pub cycles: Vec<CycleSummary>,
 }
 
-impl Campaign {
-    /// Delta-v (km/s) and propellant (kg) of all maintenance burns.
-    pub fn maintenance_totals(&self) -> (f64, f64) {
-        (
-            self.burns.iter().map(|b| b.dv_km_s).sum(),
-            self.burns.iter().map(|b| b.propellant_kg).sum(),
-        )
-    }
+/// Delta-v (km/s) and propellant (kg) of all maintenance burns of a solution.
+pub fn maintenance_totals(sol: &Solution) -> (f64, f64) {
+    (
+        sol.burns.iter().map(|b| b.dv_km_s).sum(),
+        sol.burns.iter().map(|b| b.propellant_kg).sum(),
+    )
 }
 
 /// A burn of less than this does nothing worth recording, km/s.
@@ -350,9 +345,9 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             payload_arcs,
             mu_km3_s2: mu,
             gravity: grav,
+            burns,
+            cycles,
         },
-        burns,
-        cycles,
     })
 }
 

@@ -152,6 +152,12 @@ pub struct Solution {
     pub mu_km3_s2: f64,
     /// The dynamics the mission was solved with (segments follow it).
     pub gravity: crate::astro::gravity::Gravity,
+    /// Maintenance burns of a campaign, in time order.
+    #[serde(default)]
+    pub burns: Vec<super::campaign::Burn>,
+    /// A campaign's cycles (empty for a single mission).
+    #[serde(default)]
+    pub cycles: Vec<super::campaign::CycleSummary>,
 }
 
 impl Solution {

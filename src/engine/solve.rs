@@ -406,6 +406,8 @@ impl<'a> Solver<'a> {
             payload_arcs,
             mu_km3_s2: mu,
             gravity: grav,
+            burns: Vec::new(),
+            cycles: Vec::new(),
         })
     }
 }

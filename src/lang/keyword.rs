@@ -65,6 +65,8 @@ pub enum Statement {
     Eject,
     /// `traffic`
     Traffic,
+    /// `maintain`
+    Maintain,
     /// `limit`
     Limit,
     /// `simulate`
@@ -78,15 +80,16 @@ pub enum Statement {
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
     Statement::Eject => "eject", "eject P to S2 after WAIT tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
-    Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 }";
+    Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, every: 4 day, cycles: 50] }";
+    Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2] }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
-    Statement::Report => "report", "report impact | stations | costs | convergence | events | drift";
+    Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign";
     Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis { method: de | ga | cmaes, ... }";
 );
 
@@ -117,6 +120,23 @@ keyword!(TrafficMode, "traffic mode",
     TrafficMode::Simultaneous => "simultaneous", "the next payload leaves once the previous one reached the second station";
 );
 
+/// When `maintain` restores a station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MaintainWhen {
+    /// Never.
+    Never,
+    /// Every cycle.
+    EveryCycle,
+    /// When its deviation exceeds `threshold`.
+    Deviation,
+}
+
+keyword!(MaintainWhen, "maintenance trigger",
+    MaintainWhen::Never => "never", "no restores: the campaign shows the drift";
+    MaintainWhen::EveryCycle => "every_cycle", "restore in every cycle's quiet window";
+    MaintainWhen::Deviation => "deviation", "restore when a, rp or ra is off by more than `threshold`";
+);
+
 keyword!(GravityModel, "gravity model",
     GravityModel::TwoBody => "two_body", "a point mass: exact Kepler motion";
     GravityModel::J2 => "j2", "a point mass plus J2, integrated";
@@ -139,6 +159,8 @@ pub const CLAUSE_WORDS: &[&str] = &[
     "gravity",
     "j2",
     "body_radius",
+    "thruster",
+    "payload_isp",
 ];
 
 /// Every word a completion offers besides names and units: statements, clauses and the
@@ -152,6 +174,7 @@ pub fn completion_words() -> Vec<&'static str> {
     w.extend(Objective::words());
     w.extend(TrafficMode::words());
     w.extend(GravityModel::words());
+    w.extend(MaintainWhen::words());
     w.extend(Spacing::words());
     w.sort_unstable();
     w.dedup();
@@ -197,6 +220,7 @@ mod tests {
         round_trip::<Objective>();
         round_trip::<TrafficMode>();
         round_trip::<GravityModel>();
+        round_trip::<MaintainWhen>();
         round_trip::<Spacing>();
         // The engine's own names of methods and objectives are these words.
         for m in Method::ALL {

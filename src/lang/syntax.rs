@@ -114,6 +114,8 @@ pub enum Value {
     Expr(Expr),
     /// `[a, b, c]`.
     List(Vec<Expr>, Span),
+    /// `{ name: value, ... }`.
+    Block(Vec<Field>, Span),
 }
 
 impl Value {
@@ -121,7 +123,7 @@ impl Value {
     pub fn span(&self) -> Span {
         match self {
             Value::Expr(e) => e.span(),
-            Value::List(_, s) => *s,
+            Value::List(_, s) | Value::Block(_, s) => *s,
         }
     }
 }
@@ -185,6 +187,8 @@ pub enum Stmt {
     },
     /// `traffic MODE { ... }`
     Traffic(Ident, Vec<Field>),
+    /// `maintain { ... }`
+    Maintain(Vec<Field>, Span),
     /// `limit WHAT EXPR`
     Limit(Ident, Expr),
     /// `simulate`
@@ -244,8 +248,8 @@ pub fn statement_help() -> String {
 
 /// Words that start a statement.
 pub const STATEMENT_KEYWORDS: &[&str] = &[
-    "use", "let", "set", "station", "network", "payload", "eject", "traffic", "limit", "simulate",
-    "report", "optimize",
+    "use", "let", "set", "station", "network", "payload", "eject", "traffic", "maintain", "limit",
+    "simulate", "report", "optimize",
 ];
 
 /// Byte offsets where statements start: lines whose first word is a statement keyword.
@@ -301,6 +305,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::payload_stmt
         | Rule::eject_stmt
         | Rule::traffic_stmt
+        | Rule::maintain_stmt
         | Rule::limit_stmt
         | Rule::simulate_stmt
         | Rule::report_stmt
@@ -313,6 +318,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::kw_payload
         | Rule::kw_eject
         | Rule::kw_traffic
+        | Rule::kw_maintain
         | Rule::kw_limit
         | Rule::kw_simulate
         | Rule::kw_report
@@ -581,6 +587,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_after
             | Rule::kw_tof
             | Rule::kw_traffic
+            | Rule::kw_maintain
             | Rule::kw_limit
             | Rule::kw_simulate
             | Rule::kw_report
@@ -660,6 +667,7 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                 options,
             }
         }
+        Rule::maintain_stmt => Stmt::Maintain(block(inner.next().expect("block"), off), span),
         Rule::limit_stmt => {
             let name = ident(inner.next().expect("name"), off);
             Stmt::Limit(name, expr(inner.next().expect("expr"), off))
@@ -703,6 +711,10 @@ fn value(p: Pair<'_, Rule>, off: usize) -> Value {
         Rule::list => {
             let span = Span::of(&q, off);
             Value::List(q.into_inner().map(|e| expr(e, off)).collect(), span)
+        }
+        Rule::block => {
+            let span = Span::of(&q, off);
+            Value::Block(block(q, off), span)
         }
         _ => Value::Expr(expr(q, off)),
     }

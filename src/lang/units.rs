@@ -58,6 +58,13 @@ impl Dim {
         m: 0,
         a: 0,
     };
+    /// Force.
+    pub const FORCE: Dim = Dim {
+        l: 1,
+        t: -2,
+        m: 1,
+        a: 0,
+    };
     /// Gravitational parameter.
     pub const MU: Dim = Dim {
         l: 3,
@@ -105,6 +112,7 @@ impl Dim {
             Dim::ANGLE => ("an angle", "deg or rad"),
             Dim::SPEED => ("a speed", "km/s or m/s"),
             Dim::MU => ("a gravitational parameter", "km^3/s^2"),
+            Dim::FORCE => ("a force", "N or mN"),
             _ => ("a quantity", "km, s, kg, deg"),
         }
     }
@@ -161,6 +169,9 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     ("rad", 1.0, Dim::ANGLE),
     ("kg", 1.0, Dim::MASS),
     ("t", 1000.0, Dim::MASS),
+    // 1 N = 1 kg m/s^2 = 1e-3 kg km/s^2.
+    ("N", 1e-3, Dim::FORCE),
+    ("mN", 1e-6, Dim::FORCE),
 ];
 
 fn atom(text: &str) -> Result<(f64, Dim), String> {

@@ -247,7 +247,7 @@ impl Session {
                 } else {
                     kinds
                         .iter()
-                        .map(|k| render_report(*k, &prog, &sol))
+                        .map(|k| render_report(*k, &prog, &sol, true))
                         .collect::<Vec<_>>()
                         .join("\n")
                 };

@@ -326,6 +326,14 @@ impl Checker<'_> {
                         .with_help("lists are for per-station fields of `network`"),
                 )
             }
+            Value::Block(_, s) => Err(err(
+                src,
+                Code::Value,
+                *s,
+                "a block `{ ... }` is not allowed here",
+                "block",
+            )
+            .with_help("blocks are for `thruster: { isp: 3000 s, thrust: 0.5 N }`")),
         }
     }
 

@@ -22,6 +22,7 @@ mod imports;
 mod loader;
 mod names;
 mod network;
+mod operations;
 mod optimize;
 mod plan;
 mod settings;
@@ -53,6 +54,12 @@ pub enum ReportKind {
     Events,
     /// What each throw of the two-body plan would miss under J2.
     Drift,
+    /// What it costs to put every station back on its design orbit.
+    Restore,
+    /// The network's propellant against the payloads' own.
+    Ledger,
+    /// A campaign, cycle by cycle.
+    Campaign,
 }
 
 /// Report names as written.
@@ -63,19 +70,24 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
     ("convergence", ReportKind::Convergence),
     ("events", ReportKind::Events),
     ("drift", ReportKind::Drift),
+    ("restore", ReportKind::Restore),
+    ("ledger", ReportKind::Ledger),
+    ("campaign", ReportKind::Campaign),
 ];
 
 /// The fields of a `station` block.
-pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass"];
+pub const STATION_FIELDS: &[&str] = &[
+    "a", "e", "i", "raan", "argp", "nu", "u", "mass", "thruster",
+];
 /// The fields of a `network` block.
 pub const NETWORK_FIELDS: &[&str] = &[
-    "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan",
+    "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan", "thruster",
 ];
 /// The fields of a `payload` block.
 pub const PAYLOAD_FIELDS: &[&str] = &["mass", "at"];
 /// The fields of a `traffic` block.
 pub const TRAFFIC_FIELDS: &[&str] = &[
-    "raise", "descend", "mass", "from", "to", "via", "up", "down",
+    "raise", "descend", "mass", "from", "to", "via", "up", "down", "every", "cycles",
 ];
 /// The fields of an `optimize` block.
 pub const OPTIMIZE_FIELDS: &[&str] = &[
@@ -96,6 +108,8 @@ pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
     ("payload", PAYLOAD_FIELDS),
     ("traffic", TRAFFIC_FIELDS),
     ("optimize", OPTIMIZE_FIELDS),
+    ("maintain", operations::MAINTAIN_FIELDS),
+    ("thruster", operations::THRUSTER_FIELDS),
 ];
 
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
@@ -146,6 +160,8 @@ pub struct Program {
     pub optimize: Option<(OptimizeSpec, Origin)>,
     /// Every file on disk the program was read from (`use`d files and stdlib overrides).
     pub inputs: Vec<PathBuf>,
+    /// A repeated traffic (with its maintenance), and where it was written.
+    pub campaign: Option<(crate::engine::campaign::CampaignSpec, Origin)>,
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.
@@ -190,6 +206,10 @@ pub struct Checker<'l> {
     src: SourceFile,
     /// Warnings found while evaluating (which borrows the checker immutably).
     lints: std::cell::RefCell<Vec<Problem>>,
+    /// A repeated traffic, until `finish`.
+    campaign: Option<operations::PendingCampaign>,
+    /// The `maintain` statement, until `finish`.
+    maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
 }
 
 fn err(
@@ -222,6 +242,8 @@ impl<'l> Checker<'l> {
             problems: Vec::new(),
             lints: std::cell::RefCell::new(Vec::new()),
             src: source_file("<none>", ""),
+            campaign: None,
+            maintain: None,
         }
     }
 
@@ -267,6 +289,7 @@ impl<'l> Checker<'l> {
     /// Finishes the program: generates traffic and returns it, or all problems found.
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.generate_traffic();
+        self.finish_campaign();
         self.resolve_free();
         let ops: usize = self
             .program
@@ -336,6 +359,7 @@ impl<'l> Checker<'l> {
                 options,
             ),
             Stmt::Traffic(mode, fields) => self.traffic_stmt(mode, fields, span),
+            Stmt::Maintain(fields, at) => self.maintain_stmt(fields, *at),
             Stmt::Limit(id, e) => {
                 if id.name != "vrel" {
                     self.problems.push(

@@ -109,10 +109,23 @@ impl Checker<'_> {
             argp_rad: argp.unwrap_or(0.0),
             nu_rad: u.or(nu).unwrap_or(0.0),
         };
-        self.add_station(id, mass, elements);
+        let thruster = match map.get("thruster") {
+            Some(f) => match self.thruster(&f.value) {
+                Some(t) => Some(t),
+                None => return,
+            },
+            None => None,
+        };
+        self.add_station(id, mass, elements, thruster);
     }
 
-    pub(super) fn add_station(&mut self, id: &Ident, mass_kg: f64, elements: Elements) {
+    pub(super) fn add_station(
+        &mut self,
+        id: &Ident,
+        mass_kg: f64,
+        elements: Elements,
+        thruster: Option<crate::engine::scenario::Thruster>,
+    ) {
         let src = &self.src.clone();
         if !(elements.a_km <= MAX_A_KM) {
             self.problems.push(
@@ -139,7 +152,7 @@ impl Checker<'_> {
             name: id.name.clone(),
             mass_kg,
             elements,
-            thruster: None,
+            thruster,
         });
     }
 
@@ -169,6 +182,10 @@ impl Checker<'_> {
                     .map(|e| self.push(self.quantity(e, dim, &f.name.name)))
                     .collect();
                 vals.into_iter().collect()
+            }
+            Value::Block(..) => {
+                let r = self.expr_of(&f.value).map(|_| Vec::new());
+                self.push(r)
             }
         }
     }
@@ -231,6 +248,13 @@ impl Checker<'_> {
         };
         let i = self.angle(&map, "i").unwrap_or(0.0);
         let raan = self.angle(&map, "raan").unwrap_or(0.0);
+        let thruster = match map.get("thruster") {
+            Some(f) => match self.thruster(&f.value) {
+                Some(t) => Some(t),
+                None => return,
+            },
+            None => None,
+        };
         let (Some(strategy), Some(masses), Some(us)) = (strategy, masses, us) else {
             return;
         };
@@ -267,7 +291,8 @@ impl Checker<'_> {
                         name: format!("{}{}", id.name, k + 1),
                         span: id.span,
                     };
-                    self.add_station(&name, masses[k], Elements::circular(*a, us[k], i, raan));
+                    let el = Elements::circular(*a, us[k], i, raan);
+                    self.add_station(&name, masses[k], el, thruster);
                 }
             }
             Err(e) => self.problems.push(

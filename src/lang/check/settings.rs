@@ -13,8 +13,16 @@ impl Checker<'_> {
             "gravity",
             "j2",
             "body_radius",
+            "thruster",
+            "payload_isp",
         ];
         match id.name.as_str() {
+            "thruster" => {
+                if let Some(t) = self.thruster(v) {
+                    self.program.scenario.settings.thruster = t;
+                }
+            }
+            "payload_isp" => self.payload_isp(v),
             "gravity" => {
                 if let Some(w) = self.push(self.word(v, "gravity model", &["two_body", "j2"])) {
                     self.program.scenario.settings.gravity = if w == "j2" {

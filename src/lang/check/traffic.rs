@@ -55,11 +55,13 @@ impl Checker<'_> {
             }
             Some(v) => self.push(self.station_ref(v)).map(|s| Some(vec![s])),
         };
+        let campaign = self.campaign_fields(&map, span);
         let (Some(mode_v), Some(raise), Some(descend), Some(mass_kg), Some(from), Some(to)) =
             (mode_v, raise, descend, mass, from, to)
         else {
             return;
         };
+        let Some(campaign) = campaign else { return };
         let Some(via) = via else { return };
         if let (Some(v), Some(Value::List(items, _))) = (&via, map.get("via").map(|f| &f.value)) {
             for (k, &s) in v.iter().enumerate() {
@@ -192,12 +194,6 @@ impl Checker<'_> {
             src: src.clone(),
             span,
         };
-        for (n, pre) in [(raise, &up), (descend, &down)] {
-            for k in 0..n {
-                self.payload_spans
-                    .insert(format!("{pre}{}", k + 1), origin.clone());
-            }
-        }
         let spec = TrafficSpec {
             mode: mode_v,
             raise,
@@ -205,10 +201,25 @@ impl Checker<'_> {
             mass_kg,
             from,
             to,
-            raise_prefix: up,
-            descend_prefix: down,
-            via,
+            raise_prefix: up.clone(),
+            descend_prefix: down.clone(),
+            via: via.clone(),
         };
+        if let Some((every_s, cycles)) = campaign {
+            self.campaign = Some(super::operations::PendingCampaign {
+                traffic: spec,
+                every_s,
+                cycles,
+                origin,
+            });
+            return;
+        }
+        for (n, pre) in [(raise, &up), (descend, &down)] {
+            for k in 0..n {
+                self.payload_spans
+                    .insert(format!("{pre}{}", k + 1), origin.clone());
+            }
+        }
         self.traffic.push(PendingTraffic {
             index: self.program.scenario.payloads.len(),
             spec,

@@ -3,7 +3,32 @@
 use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;
 
-fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+pub mod operations;
+
+/// The rows a table shows unless the full table is asked for: the first ones and the last
+/// few, with a note of what was left out.
+pub const SHOWN_ROWS: usize = 40;
+const SHOWN_TAIL: usize = 10;
+
+/// `rows` as they are, or clipped to [`SHOWN_ROWS`] with a note (unless `full`).
+pub(crate) fn clipped(header: &[&str], rows: Vec<Vec<String>>, full: bool) -> String {
+    if full || rows.len() <= SHOWN_ROWS {
+        return table(header, &rows);
+    }
+    let left = rows.len() - SHOWN_ROWS;
+    let widths = column_widths(header, &rows);
+    let mut out = table_head(header, &widths);
+    out.push_str(&table_rows(&rows[..SHOWN_ROWS - SHOWN_TAIL], &widths));
+    let _ = writeln!(
+        out,
+        "... {left} of {} rows left out (`relay run --full` shows them all; `--json` has them all)",
+        rows.len()
+    );
+    out.push_str(&table_rows(&rows[rows.len() - SHOWN_TAIL..], &widths));
+    out
+}
+
+pub(crate) fn table(header: &[&str], rows: &[Vec<String>]) -> String {
     let widths = column_widths(header, rows);
     let mut out = table_head(header, &widths);
     out.push_str(&table_rows(rows, &widths));
@@ -65,7 +90,7 @@ fn kind(k: EventKind) -> &'static str {
 }
 
 /// Per-event station impact (thesis figure 5.11, as one table).
-pub fn impact(scn: &Scenario, sol: &Solution) -> String {
+pub fn impact(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let rows: Vec<Vec<String>> = sol
         .events
         .iter()
@@ -88,7 +113,7 @@ pub fn impact(scn: &Scenario, sol: &Solution) -> String {
             ]
         })
         .collect();
-    table(
+    clipped(
         &[
             "#",
             "t [s]",
@@ -104,7 +129,8 @@ pub fn impact(scn: &Scenario, sol: &Solution) -> String {
             "e+",
             "v_rel [km/s]",
         ],
-        &rows,
+        rows,
+        full,
     )
 }
 
@@ -166,7 +192,7 @@ pub fn costs(sol: &Solution) -> String {
 }
 
 /// Iterations, residual per iteration, and the miss of every arrival.
-pub fn convergence(scn: &Scenario, sol: &Solution) -> String {
+pub fn convergence(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let c = &sol.convergence;
     let mut out = String::new();
     let _ = writeln!(
@@ -199,15 +225,16 @@ pub fn convergence(scn: &Scenario, sol: &Solution) -> String {
             ]
         })
         .collect();
-    out.push_str(&table(
+    out.push_str(&clipped(
         &["payload", "transfer", "arrival [s]", "miss [km]"],
-        &rows,
+        rows,
+        full,
     ));
     out
 }
 
 /// The timeline: when each payload waits, flies and arrives.
-pub fn events(scn: &Scenario, sol: &Solution) -> String {
+pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let mut rows = Vec::new();
     for (p, spec) in scn.payloads.iter().enumerate() {
         let mut t = 0.0;
@@ -233,7 +260,7 @@ pub fn events(scn: &Scenario, sol: &Solution) -> String {
             t = arr;
         }
     }
-    table(
+    let mut out = clipped(
         &[
             "payload",
             "hop",
@@ -244,12 +271,18 @@ pub fn events(scn: &Scenario, sol: &Solution) -> String {
             "tof [s]",
             "arc [deg]",
         ],
-        &rows,
-    )
+        rows,
+        full,
+    );
+    if !sol.burns.is_empty() {
+        out.push_str("maintenance burns:\n");
+        out.push_str(&operations::burns(scn, sol, full));
+    }
+    out
 }
 
 /// The drift of every throw of the two-body plan under J2.
-pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String {
+pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow], full: bool) -> String {
     let body: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -267,7 +300,7 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
         })
         .collect();
     let worst = rows.iter().map(|r| r.drift_km).fold(0.0, f64::max);
-    let mut out = table(
+    let mut out = clipped(
         &[
             "payload",
             "op",
@@ -276,7 +309,8 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow]) -> String 
             "tof [s]",
             "drift [km]",
         ],
-        &body,
+        body,
+        full,
     );
     let _ = writeln!(
         out,

@@ -1,0 +1,259 @@
+//! Operations: station thrusters, the payloads' specific impulse, campaigns (`every`,
+//! `cycles` in a traffic) and `maintain`.
+
+use super::*;
+use crate::engine::campaign::{CampaignSpec, MaintainSpec, Trigger};
+use crate::engine::scenario::Thruster;
+use crate::lang::keyword::MaintainWhen;
+
+/// The fields of a thruster block.
+pub const THRUSTER_FIELDS: &[&str] = &["isp", "thrust"];
+/// The fields of a `maintain` block.
+pub const MAINTAIN_FIELDS: &[&str] = &["when", "threshold", "stations"];
+
+/// The largest specific impulse, s (gridded ion thrusters reach about 10,000 s).
+pub const MAX_ISP_S: f64 = 1e5;
+/// The largest thrust, N.
+pub const MAX_THRUST_N: f64 = 1e7;
+/// The most cycles of a campaign.
+pub const MAX_CYCLES: u64 = 100_000;
+
+/// A campaign as written, until `finish` pairs it with `maintain`.
+#[derive(Debug, Clone)]
+pub(super) struct PendingCampaign {
+    pub(super) traffic: TrafficSpec,
+    pub(super) every_s: f64,
+    pub(super) cycles: usize,
+    pub(super) origin: Origin,
+}
+
+impl Checker<'_> {
+    /// A `{ isp: ..., thrust: ... }` block.
+    pub(super) fn thruster(&mut self, v: &Value) -> Option<Thruster> {
+        let src = &self.src.clone();
+        let Value::Block(fields, span) = v else {
+            self.problems.push(
+                err(src, Code::Value, v.span(), "a thruster is a block", "expected `{ ... }`")
+                    .with_help("write `thruster: { isp: 3000 s, thrust: 0.5 N }`"),
+            );
+            return None;
+        };
+        let map = self.fields("thruster", fields, THRUSTER_FIELDS);
+        let isp = self.required_positive(&map, "isp", "a thruster", *span, "3000 s", Dim::TIME);
+        let thrust =
+            self.required_positive(&map, "thrust", "a thruster", *span, "0.5 N", Dim::FORCE);
+        let (isp_s, thrust_n) = (isp?, thrust? * 1e3);
+        for (name, x, max, unit) in [("isp", isp_s, MAX_ISP_S, "s"), ("thrust", thrust_n, MAX_THRUST_N, "N")] {
+            if x > max {
+                let f = map[name];
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Range,
+                        f.value.span(),
+                        format!("{name} = {x:e} {unit} is over relay's limit of {max:e} {unit}"),
+                        "too large",
+                    )
+                    .with_help("electric thrusters have an isp of 1000 to 10000 s and a thrust under 1 N"),
+                );
+                return None;
+            }
+        }
+        Some(Thruster { isp_s, thrust_n })
+    }
+
+    /// `set payload_isp 300 s`.
+    pub(super) fn payload_isp(&mut self, v: &Value) {
+        let src = &self.src.clone();
+        let r = self
+            .expr_of(v)
+            .and_then(|e| self.quantity(e, Dim::TIME, "payload_isp"));
+        if let Some(x) = self.push(r) {
+            if x > 0.0 && x <= MAX_ISP_S {
+                self.program.scenario.settings.payload_isp_s = x;
+            } else {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Range,
+                        v.span(),
+                        format!("payload_isp must be positive and at most {MAX_ISP_S:e} s, got {x} s"),
+                        "out of range",
+                    )
+                    .with_help("a storable bipropellant engine has about 300 s"),
+                );
+            }
+        }
+    }
+
+    /// The `every` and `cycles` fields of a traffic: a campaign, or None for one traffic.
+    pub(super) fn campaign_fields(
+        &mut self,
+        map: &HashMap<&str, &Field>,
+        span: Span,
+    ) -> Option<Option<(f64, usize)>> {
+        let src = &self.src.clone();
+        let (every, cycles) = (map.get("every"), map.get("cycles"));
+        match (every, cycles) {
+            (None, None) => Some(None),
+            (Some(f), None) | (None, Some(f)) => {
+                let missing = if every.is_none() { "every" } else { "cycles" };
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Field,
+                        f.name.span,
+                        format!("a repeated traffic needs both `every` and `cycles`; `{missing}` is missing"),
+                        "half a campaign",
+                    )
+                    .with_help("write e.g. `every: 4 day, cycles: 50`"),
+                );
+                None
+            }
+            (Some(e), Some(c)) => {
+                let every_s = self
+                    .push(self.expr_of(&e.value))
+                    .and_then(|x| self.positive(x, Dim::TIME, "every"));
+                let n = self.push(
+                    self.expr_of(&c.value)
+                        .and_then(|x| self.count_up_to(x, "cycles", MAX_CYCLES)),
+                );
+                let (every_s, n) = (every_s?, n?);
+                if n == 0 {
+                    self.problems.push(
+                        err(src, Code::Range, c.value.span(), "a campaign needs at least one cycle", "zero")
+                            .with_help("write e.g. `cycles: 50`"),
+                    );
+                    return None;
+                }
+                if self.campaign.is_some() {
+                    self.problems.push(
+                        err(src, Code::Plan, span, "a mission has one repeated traffic", "second campaign")
+                            .with_help("merge the campaigns into one traffic, or run them as separate missions"),
+                    );
+                    return None;
+                }
+                Some(Some((every_s, n)))
+            }
+        }
+    }
+
+    /// `maintain { when: ..., threshold: ..., stations: [...] }`.
+    pub(super) fn maintain_stmt(&mut self, fields: &[Field], span: Span) {
+        let src = &self.src.clone();
+        let map = self.fields("maintain", fields, MAINTAIN_FIELDS);
+        let Some(when) = self
+            .required(&map, "when", "maintain", span, "deviation")
+            .and_then(|f| self.push(self.keyword::<MaintainWhen>(&f.value)))
+        else {
+            return;
+        };
+        let threshold = match (when, map.get("threshold")) {
+            (MaintainWhen::Deviation, Some(f)) => {
+                let Some(x) = self
+                    .push(self.expr_of(&f.value))
+                    .and_then(|e| self.positive(e, Dim::LENGTH, "threshold"))
+                else {
+                    return;
+                };
+                Some(x)
+            }
+            (MaintainWhen::Deviation, None) => {
+                self.problems.push(
+                    err(src, Code::Field, span, "`when: deviation` needs a `threshold`", "no threshold")
+                        .with_help("write e.g. `threshold: 5 km` (the largest change of a, rp or ra)"),
+                );
+                return;
+            }
+            (_, Some(f)) => {
+                self.problems.push(
+                    err(src, Code::Field, f.name.span, "`threshold` is only for `when: deviation`", "unused")
+                        .with_help("remove it, or write `when: deviation`"),
+                );
+                return;
+            }
+            (_, None) => None,
+        };
+        let stations = match map.get("stations").map(|f| &f.value) {
+            None => None,
+            Some(Value::List(items, _)) => {
+                let ids: Vec<Option<usize>> = items
+                    .iter()
+                    .map(|e| match e {
+                        Expr::Name(id) => self.push(self.station_id(id)),
+                        other => {
+                            self.problems.push(
+                                err(src, Code::Value, other.span(), "expected a station name", "not a station")
+                                    .with_help("write `stations: [S2, S3, S4]`"),
+                            );
+                            None
+                        }
+                    })
+                    .collect();
+                let Some(ids) = ids.into_iter().collect::<Option<Vec<usize>>>() else {
+                    return;
+                };
+                Some(ids)
+            }
+            Some(v) => {
+                let Some(s) = self.push(self.station_ref(v)) else {
+                    return;
+                };
+                Some(vec![s])
+            }
+        };
+        if self.maintain.is_some() {
+            self.problems.push(
+                err(src, Code::Duplicate, span, "a mission has one `maintain`", "second maintain")
+                    .with_help("put every station in one `maintain`"),
+            );
+            return;
+        }
+        let trigger = match when {
+            MaintainWhen::Never => Trigger::Never,
+            MaintainWhen::EveryCycle => Trigger::EveryCycle,
+            MaintainWhen::Deviation => Trigger::Deviation {
+                threshold_km: threshold.unwrap_or(0.0),
+            },
+        };
+        self.maintain = Some((MaintainSpec { stations, trigger }, Origin { src: src.clone(), span }));
+    }
+
+    /// Pairs the campaign with `maintain` and checks what a campaign excludes.
+    pub(super) fn finish_campaign(&mut self) {
+        let maintain = self.maintain.take();
+        let Some(c) = self.campaign.take() else {
+            if let Some((_, o)) = maintain {
+                self.problems.push(
+                    err(&o.src, Code::Plan, o.span, "`maintain` needs a repeated traffic", "nothing to maintain")
+                        .with_help("add `every:` and `cycles:` to a `traffic`, such as `every: 4 day, cycles: 50`"),
+                );
+            }
+            return;
+        };
+        let o = &c.origin;
+        if !self.program.scenario.payloads.is_empty() {
+            self.problems.push(
+                err(&o.src, Code::Plan, o.span, "a repeated traffic is the whole mission: it cannot be mixed with other payloads", "campaign")
+                    .with_help("remove the other `payload`s and `traffic`s, or drop `every` and `cycles`"),
+            );
+            return;
+        }
+        if let Some((_, opt)) = &self.program.optimize {
+            self.problems.push(
+                err(&opt.src, Code::Plan, opt.span, "a repeated traffic cannot be optimized", "campaign")
+                    .with_help("optimize one cycle's traffic (without `every` and `cycles`) first"),
+            );
+            return;
+        }
+        self.program.campaign = Some((
+            CampaignSpec {
+                traffic: c.traffic,
+                every_s: c.every_s,
+                cycles: c.cycles,
+                maintain: maintain.map(|m| m.0),
+            },
+            c.origin,
+        ));
+    }
+}

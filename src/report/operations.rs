@@ -1,0 +1,227 @@
+//! Reports of operations: restore costs, the propellant ledger, campaign cycles and
+//! maintenance burns.
+
+use super::{clipped, table};
+use crate::engine::restore::{Ledger, Restore};
+use crate::engine::{Scenario, Solution};
+use std::fmt::Write;
+
+/// Per station: how far it is from its design orbit and what the restore costs.
+pub fn restore(scn: &Scenario, r: &Restore) -> String {
+    let mut rows: Vec<Vec<String>> = r
+        .rows
+        .iter()
+        .map(|x| {
+            let t = &x.transfer;
+            vec![
+                scn.stations[x.station].name.clone(),
+                format!("{:.1}", x.mass_kg),
+                format!("{:.3}", x.deviation.da_km),
+                format!("{:.3}", x.deviation.drp_km),
+                format!("{:.3}", x.deviation.dra_km),
+                format!("{:.4}", t.plane_change_rad.to_degrees()),
+                match t.first {
+                    crate::astro::manoeuvre::Apse::Periapsis => "periapsis".into(),
+                    crate::astro::manoeuvre::Apse::Apoapsis => "apoapsis".into(),
+                },
+                format!("{:.3}", t.dv1_km_s * 1e3),
+                format!("{:.3}", t.dv2_km_s * 1e3),
+                format!("{:.3}", t.dv_km_s() * 1e3),
+                format!("{:.0}", x.thruster.isp_s),
+                format!("{:.4}", x.propellant_kg),
+                format!("{:.2}", x.burn_time_s / 3600.0),
+            ]
+        })
+        .collect();
+    let blank = String::new;
+    rows.push(vec![
+        "total".into(),
+        blank(),
+        blank(),
+        blank(),
+        blank(),
+        blank(),
+        blank(),
+        blank(),
+        blank(),
+        format!("{:.3}", r.dv_km_s * 1e3),
+        blank(),
+        format!("{:.4}", r.propellant_kg),
+        format!("{:.2}", r.burn_time_s / 3600.0),
+    ]);
+    let mut out = table(
+        &[
+            "station",
+            "mass [kg]",
+            "da [km]",
+            "drp [km]",
+            "dra [km]",
+            "di [deg]",
+            "first burn",
+            "dv1 [m/s]",
+            "dv2 [m/s]",
+            "dv [m/s]",
+            "isp [s]",
+            "propellant [kg]",
+            "thrusting [h]",
+        ],
+        &rows,
+    );
+    out.push_str(
+        "apse-to-apse, the cheaper first burn; phase left free, any plane change at the larger radius\n",
+    );
+    out
+}
+
+/// The network's propellant against the payloads' own engines.
+pub fn ledger(scn: &Scenario, l: &Ledger, full: bool) -> String {
+    let rows = vec![
+        vec![
+            "payloads, own engines".into(),
+            format!("{:.4}", l.payload_dv_km_s),
+            format!("{:.0}", l.payload_isp_s),
+            format!("{:.3}", l.payload_propellant_kg),
+        ],
+        vec![
+            "network, restores".into(),
+            format!("{:.4}", l.network_dv_km_s),
+            "station".into(),
+            format!("{:.3}", l.network_propellant_kg),
+        ],
+    ];
+    let mut out = table(&["side", "dv [km/s]", "isp [s]", "propellant [kg]"], &rows);
+    if l.maintenance_propellant_kg > 0.0 {
+        let _ = writeln!(
+            out,
+            "of the network's: {:.3} kg in maintenance burns, {:.3} kg to restore the final orbits",
+            l.maintenance_propellant_kg,
+            l.network_propellant_kg - l.maintenance_propellant_kg
+        );
+    }
+    if l.ratio.is_finite() {
+        let _ = writeln!(
+            out,
+            "ratio: the payloads would burn {:.1} times the network's propellant",
+            l.ratio
+        );
+    } else {
+        let _ = writeln!(out, "ratio: the network spends no propellant");
+    }
+    let per: Vec<Vec<String>> = l
+        .payloads
+        .iter()
+        .map(|r| {
+            vec![
+                scn.payloads[r.payload].name.clone(),
+                format!("{:.1}", r.mass_kg),
+                format!("{:.4}", r.dv_km_s),
+                format!("{:.3}", r.propellant_kg),
+            ]
+        })
+        .collect();
+    out.push_str(&clipped(
+        &["payload", "mass [kg]", "dv [km/s]", "propellant [kg]"],
+        per,
+        full,
+    ));
+    out
+}
+
+/// A campaign cycle by cycle.
+pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
+    if sol.cycles.is_empty() {
+        return "not a campaign: give a traffic `every:` and `cycles:` to repeat it\n".into();
+    }
+    let day = 86400.0;
+    let mut delivered = 0;
+    let rows: Vec<Vec<String>> = sol
+        .cycles
+        .iter()
+        .map(|c| {
+            delivered += c.delivered;
+            vec![
+                (c.cycle + 1).to_string(),
+                format!("{:.2}", c.start_s / day),
+                format!("{:.2}", c.traffic_end_s / day),
+                delivered.to_string(),
+                format!("{:.4e}", c.energy_cost_km2_s2),
+                format!("{:.3}", c.max_deviation_km),
+                format!("{:.3}", c.end_deviation_km),
+                format!("{:.3}", c.restore_dv_km_s * 1e3),
+                format!("{:.4}", c.propellant_kg),
+                c.deferred
+                    .iter()
+                    .map(|&s| scn.stations[s].name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            ]
+        })
+        .collect();
+    let mut out = clipped(
+        &[
+            "cycle",
+            "start [day]",
+            "traffic end [day]",
+            "delivered",
+            "energy cost [km2/s2]",
+            "max dev [km]",
+            "end dev [km]",
+            "restore dv [m/s]",
+            "propellant [kg]",
+            "deferred",
+        ],
+        rows,
+        full,
+    );
+    let (dv, prop) = crate::engine::campaign::maintenance_totals(sol);
+    let _ = writeln!(
+        out,
+        "{} cycles, {delivered} payloads delivered, {} maintenance burns: {:.3} m/s, {:.4} kg of propellant",
+        sol.cycles.len(),
+        sol.burns.len(),
+        dv * 1e3,
+        prop
+    );
+    out.push_str("max dev: the largest deviation of a, rp or ra before maintenance; end dev: at the cycle's end\n");
+    out
+}
+
+/// Every maintenance burn.
+pub fn burns(scn: &Scenario, sol: &Solution, full: bool) -> String {
+    let rows: Vec<Vec<String>> = sol
+        .burns
+        .iter()
+        .map(|b| {
+            vec![
+                format!("{:.2}", b.time_s),
+                (b.cycle + 1).to_string(),
+                scn.stations[b.station].name.clone(),
+                if b.second { "2" } else { "1" }.into(),
+                format!("{:.3}", b.orbit_before.rp_km),
+                format!("{:.3}", b.orbit_before.ra_km),
+                format!("{:.3}", b.orbit_after.rp_km),
+                format!("{:.3}", b.orbit_after.ra_km),
+                format!("{:.4}", b.dv_km_s * 1e3),
+                format!("{:.5}", b.propellant_kg),
+                format!("{:.2}", b.burn_time_s / 3600.0),
+            ]
+        })
+        .collect();
+    clipped(
+        &[
+            "t [s]",
+            "cycle",
+            "station",
+            "burn",
+            "rp- [km]",
+            "ra- [km]",
+            "rp+ [km]",
+            "ra+ [km]",
+            "dv [m/s]",
+            "propellant [kg]",
+            "thrusting [h]",
+        ],
+        rows,
+        full,
+    )
+}
