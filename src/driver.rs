@@ -126,6 +126,11 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             continue;
         };
         let name = &scn.payloads[ev.payload].name;
+        let transfer = if ev.kind == EventKind::Ejection {
+            format!("{} -> {}", scn.stations[ev.station].name, scn.stations[ev.other].name)
+        } else {
+            format!("{} -> {}", scn.stations[ev.other].name, scn.stations[ev.station].name)
+        };
         if let Some(limit) = scn.settings.vrel_limit_km_s
             && ev.v_rel_km_s > limit
         {
@@ -136,7 +141,8 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             };
             out.push(
                 Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
-                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit"),
+                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit")
+                    .with_topic(transfer.clone()),
             );
         }
         if let Some(r) = ev.arc_min_radius_km
@@ -150,9 +156,91 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                     format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
                     "through the Earth",
                 )
-                .with_help("lengthen the time of flight or change the departure time"),
+                .with_help("lengthen the time of flight or change the departure time")
+                .with_topic(transfer.clone()),
             );
         }
+    }
+    if let Some((_, o)) = &prog.campaign {
+        out.extend(campaign_warnings(scn, sol, o));
+    }
+    out
+}
+
+/// Warnings of a campaign's maintenance: restores deferred, burns far from impulsive, and
+/// transfer orbits below the surface (each station once per kind).
+fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let mut long: Vec<(&str, f64, f64)> = Vec::new();
+    for (s, st) in scn.stations.iter().enumerate() {
+        let deferred: Vec<String> = sol
+            .cycles
+            .iter()
+            .filter(|c| c.deferred.contains(&s))
+            .map(|c| (c.cycle + 1).to_string())
+            .collect();
+        if !deferred.is_empty() {
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "station {}'s restore did not fit its quiet window in {} cycle{} ({}): it waited for a later cycle",
+                        st.name,
+                        deferred.len(),
+                        if deferred.len() == 1 { "" } else { "s" },
+                        deferred.join(", ")
+                    ),
+                    "window too short",
+                )
+                .with_help("lengthen `every`, so that the window after each cycle's traffic holds both burns"),
+            );
+        }
+        let burns: Vec<&crate::engine::campaign::Burn> =
+            sol.burns.iter().filter(|b| b.station == s).collect();
+        let longest = burns.iter().map(|b| b.burn_time_s).fold(0.0, f64::max);
+        let coast = burns
+            .windows(2)
+            .filter(|w| !w[0].second && w[1].second)
+            .map(|w| w[1].time_s - w[0].time_s)
+            .fold(f64::INFINITY, f64::min);
+        if longest > 0.5 * coast {
+            long.push((st.name.as_str(), longest, coast));
+        }
+        if let Some(b) = burns.iter().find(|b| b.orbit_after.rp_km < EARTH_RADIUS_KM) {
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "a restore of station {} passes through the Earth (rp = {:.1} km at t = {:.0} s)",
+                        st.name, b.orbit_after.rp_km, b.time_s
+                    ),
+                    "restore through the Earth",
+                )
+                .with_help("restore the station before it drifts this far (`when: deviation` with a smaller threshold)"),
+            );
+        }
+    }
+    if let Some(&(name, longest, coast)) = long.iter().max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2))) {
+        let names: Vec<&str> = long.iter().map(|l| l.0).collect();
+        out.push(
+            Problem::warning(
+                Code::Maintenance,
+                &o.src,
+                o.span,
+                format!(
+                    "the restore burns of {} are long against the coast between them (at worst {name}: {:.1} h of thrusting, {:.1} h apart): impulsive burns idealise them",
+                    names.join(", "),
+                    longest / 3600.0,
+                    coast / 3600.0
+                ),
+                "long burns",
+            )
+            .with_help("give the stations more thrust (`thruster: { thrust: ... }`); a real thruster spreads each burn over several orbits at a similar delta-v"),
+        );
     }
     out
 }
@@ -343,6 +431,9 @@ fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> Run
         solution: None,
         drift: None,
         optimization: None,
+        restore: None,
+        ledger: None,
+        campaign: None,
     }
 }
 
@@ -609,19 +700,28 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             ));
         }
         script.push_str(".\n");
-        script.push_str(&crate::lang::write::to_relay(&prog.scenario));
+        match &prog.campaign {
+            Some((spec, _)) => {
+                script.push_str(&crate::lang::write::campaign_to_relay(&prog.scenario, spec))
+            }
+            None => script.push_str(&crate::lang::write::to_relay(&prog.scenario)),
+        }
         script.push_str("\nsimulate\nreport costs, stations\n");
         if let Err(e) = crate::files::write_whole(out, &script) {
             return fail_plain(format!("cannot write `{}`: {e}", out.display()), o);
         }
     }
     let stdout = if o.json {
-        let wants_drift = prog.reports.contains(&ReportKind::Drift)
-            || prog.scenario.settings.gravity == crate::engine::scenario::GravityModel::J2;
+        let wants_drift = prog.campaign.is_none()
+            && (prog.reports.contains(&ReportKind::Drift)
+                || prog.scenario.settings.gravity == crate::engine::scenario::GravityModel::J2);
         let drift = wants_drift
             .then(|| crate::engine::drift::drift(&prog.scenario).ok())
             .flatten()
             .map(|rows| json::drift(&prog.scenario, &rows));
+        // Absent only when a station cannot be restored (an escape orbit), which the
+        // warnings already say.
+        let rest = crate::engine::restore::restore(&prog.scenario, &sol).ok();
         RunJson {
             status: "ok",
             diagnostics: json::diagnostics(&notes),
@@ -629,6 +729,15 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             solution: Some(json::solution(&prog.scenario, &sol)),
             drift,
             optimization: optimized.as_ref().map(Optimized::summary),
+            restore: rest.as_ref().map(|r| json::operations::restore(&prog.scenario, r)),
+            ledger: rest.as_ref().map(|r| {
+                let m = crate::engine::campaign::maintenance_totals(&sol);
+                json::operations::ledger(
+                    &prog.scenario,
+                    &crate::engine::restore::ledger(&prog.scenario, &sol, r, m),
+                )
+            }),
+            campaign: json::operations::campaign(&prog.scenario, &sol),
         }
         .text()
     } else {

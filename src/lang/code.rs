@@ -49,6 +49,8 @@ pub enum Code {
     StationBelowSurface,
     /// A station driven onto an escape orbit.
     StationEscape,
+    /// A maintenance restore that did not fit its window, or whose burns are long.
+    Maintenance,
     /// A quantity divided by a name spelled like a unit.
     SpacedUnit,
     /// An output that cannot be written.
@@ -80,6 +82,7 @@ impl Code {
         Code::BelowSurface,
         Code::StationBelowSurface,
         Code::StationEscape,
+        Code::Maintenance,
         Code::SpacedUnit,
         Code::Output,
     ];
@@ -109,6 +112,7 @@ impl Code {
             Code::BelowSurface => "relay::below_surface",
             Code::StationBelowSurface => "relay::station_below_surface",
             Code::StationEscape => "relay::station_escape",
+            Code::Maintenance => "relay::maintenance",
             Code::SpacedUnit => "relay::spaced_unit",
             Code::Output => "relay::output",
         }
@@ -141,6 +145,9 @@ impl Code {
             Code::BelowSurface => "a payload arc below the Earth's surface (warning)",
             Code::StationBelowSurface => "a station driven below the Earth's surface (warning)",
             Code::StationEscape => "a station driven onto an escape orbit (warning)",
+            Code::Maintenance => {
+                "a restore that did not fit its quiet window, or burns far longer than impulsive (warning)"
+            }
             Code::SpacedUnit => "a quantity divided by a name spelled like a unit (warning)",
             Code::Output => "an output that cannot be written",
         }

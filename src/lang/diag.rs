@@ -33,6 +33,8 @@ pub struct Problem {
     pub src: SourceFile,
     /// More labelled places in the same file.
     extra: Vec<(Span, String)>,
+    /// What a warning is about (a transfer such as `S4 -> S5`), for grouping many alike.
+    pub topic: Option<String>,
 }
 
 impl Problem {
@@ -52,6 +54,7 @@ impl Problem {
             help: None,
             span,
             src: src.clone(),
+            topic: None,
             extra: Vec::new(),
         }
     }
@@ -68,6 +71,12 @@ impl Problem {
             severity: Severity::Warning,
             ..Self::error(code, src, span, message, label)
         }
+    }
+
+    /// Sets what the warning is about, so that many alike are grouped in the text.
+    pub fn with_topic(mut self, topic: impl Into<String>) -> Self {
+        self.topic = Some(topic.into());
+        self
     }
 
     /// Adds a second labelled place in the same file.
@@ -266,9 +275,83 @@ fn clipped(p: &Problem) -> Problem {
     q
 }
 
-/// Renders problems as text: with colour and unicode on a terminal, plain otherwise. At
-/// most [`MAX_SHOWN`] are shown, then a count of the rest.
+/// How many warnings of one kind with a topic are shown in full before the rest are
+/// summarized.
+pub const GROUP_SHOWN: usize = 3;
+
+/// `problems` with the warnings of each kind that have a topic cut to the first
+/// [`GROUP_SHOWN`], followed by one warning that counts the rest by topic.
+pub fn grouped(problems: &[Problem]) -> Vec<Problem> {
+    let mut seen: Vec<(Code, usize)> = Vec::new();
+    let mut out = Vec::new();
+    let mut rest: Vec<(Code, Vec<&Problem>)> = Vec::new();
+    for p in problems {
+        if p.is_error() || p.topic.is_none() {
+            out.push(p.clone());
+            continue;
+        }
+        let k = match seen.iter().position(|(c, _)| *c == p.code) {
+            Some(k) => k,
+            None => {
+                seen.push((p.code, 0));
+                seen.len() - 1
+            }
+        };
+        seen[k].1 += 1;
+        if seen[k].1 <= GROUP_SHOWN {
+            out.push(p.clone());
+        } else {
+            match rest.iter_mut().find(|(c, _)| *c == p.code) {
+                Some((_, v)) => v.push(p),
+                None => rest.push((p.code, vec![p])),
+            }
+        }
+    }
+    for (_, left) in rest {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for p in &left {
+            let t = p.topic.clone().unwrap_or_default();
+            match counts.iter_mut().find(|(x, _)| *x == t) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((t, 1)),
+            }
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1));
+        let shown: Vec<String> = counts
+            .iter()
+            .take(8)
+            .map(|(t, n)| format!("{t}: {n}"))
+            .collect();
+        let more = if counts.len() > 8 {
+            format!(", and {} more", counts.len() - 8)
+        } else {
+            String::new()
+        };
+        let first = left[0];
+        let mut p = Problem::warning(
+            first.code,
+            &first.src,
+            first.span,
+            format!(
+                "{} more warnings like the ones above, by transfer: {}{more}",
+                left.len(),
+                shown.join(", ")
+            ),
+            format!("and {} more", left.len()),
+        );
+        p.help = Some(format!(
+            "{} (`--json` lists every warning)",
+            first.help.clone().unwrap_or_default()
+        ));
+        out.push(p);
+    }
+    out
+}
+
+/// Renders problems as text: with colour and unicode on a terminal, plain otherwise. Many
+/// warnings alike are [`grouped`]; at most [`MAX_SHOWN`] are shown, then a count of the rest.
 pub fn render(problems: &[Problem], color: bool, width: usize) -> String {
+    let problems = &grouped(problems);
     let theme = if color {
         miette::GraphicalTheme::unicode()
     } else {

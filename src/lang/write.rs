@@ -19,6 +19,54 @@ fn arc(a: ArcRule) -> &'static str {
 
 /// The statements of `scn` (settings, stations, payloads, ejections), without `simulate`.
 pub fn to_relay(scn: &Scenario) -> String {
+    let mut s = network(scn);
+    payloads(scn, &mut s);
+    s
+}
+
+/// The statements of a campaign on the network of `scn`: its settings, stations, the
+/// repeated traffic and `maintain`.
+pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSpec) -> String {
+    use crate::engine::campaign::Trigger;
+    use crate::lang::keyword::Keyword;
+    let mut s = network(scn);
+    let t = &c.traffic;
+    let name = |k: usize| scn.stations[k].name.as_str();
+    let _ = write!(
+        s,
+        "traffic {} {{ raise: {}, descend: {}, mass: {} kg, from: {}, to: {}, up: \"{}\", down: \"{}\"",
+        t.mode.word(),
+        t.raise,
+        t.descend,
+        t.mass_kg,
+        name(t.from),
+        name(t.to),
+        t.raise_prefix,
+        t.descend_prefix
+    );
+    if let Some(via) = &t.via {
+        let v: Vec<&str> = via.iter().map(|&k| name(k)).collect();
+        let _ = write!(s, ", via: [{}]", v.join(", "));
+    }
+    let _ = writeln!(s, ", every: {} s, cycles: {} }}", c.every_s, c.cycles);
+    if let Some(m) = &c.maintain {
+        let when = match m.trigger {
+            Trigger::Never => "never".to_string(),
+            Trigger::EveryCycle => "every_cycle".to_string(),
+            Trigger::Deviation { threshold_km } => format!("deviation, threshold: {threshold_km} km"),
+        };
+        let _ = write!(s, "maintain {{ when: {when}");
+        if let Some(st) = &m.stations {
+            let v: Vec<&str> = st.iter().map(|&k| name(k)).collect();
+            let _ = write!(s, ", stations: [{}]", v.join(", "));
+        }
+        s.push_str(" }\n");
+    }
+    s
+}
+
+/// Settings and stations.
+fn network(scn: &Scenario) -> String {
     let st = &scn.settings;
     let mut s = String::new();
     let _ = writeln!(s, "set mu {} km^3/s^2", st.mu_km3_s2);
@@ -33,16 +81,30 @@ pub fn to_relay(scn: &Scenario) -> String {
     if let Some(v) = st.vrel_limit_km_s {
         let _ = writeln!(s, "limit vrel {v} km/s");
     }
+    let thruster = |t: &crate::engine::scenario::Thruster| {
+        format!("{{ isp: {} s, thrust: {} N }}", t.isp_s, t.thrust_n)
+    };
+    let _ = writeln!(s, "set thruster {}", thruster(&st.thruster));
+    let _ = writeln!(s, "set payload_isp {} s", st.payload_isp_s);
     s.push('\n');
     for x in &scn.stations {
         let e = &x.elements;
-        let _ = writeln!(
+        let _ = write!(
             s,
-            "station {} {{ a: {} km, e: {}, i: {} rad, raan: {} rad, argp: {} rad, nu: {} rad, mass: {} kg }}",
+            "station {} {{ a: {} km, e: {}, i: {} rad, raan: {} rad, argp: {} rad, nu: {} rad, mass: {} kg",
             x.name, e.a_km, e.e, e.i_rad, e.raan_rad, e.argp_rad, e.nu_rad, x.mass_kg
         );
+        if let Some(t) = &x.thruster {
+            let _ = write!(s, ", thruster: {}", thruster(t));
+        }
+        s.push_str(" }\n");
     }
     s.push('\n');
+    s
+}
+
+/// Payloads and their ejections.
+fn payloads(scn: &Scenario, s: &mut String) {
     for p in &scn.payloads {
         let _ = writeln!(
             s,
@@ -71,5 +133,4 @@ pub fn to_relay(scn: &Scenario) -> String {
             s.push('\n');
         }
     }
-    s
 }

@@ -7,17 +7,20 @@ use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
 use crate::lang::diag::Problem;
 use serde::Serialize;
 
+pub mod operations;
+
 /// One event.
 #[derive(Debug, Clone, Serialize)]
 pub struct EventJson {
     /// Position in time order, from 1.
     pub index: usize,
-    /// `ejection` or `attachment`.
+    /// `ejection`, `attachment` or `restore` (a station's maintenance burn).
     pub kind: &'static str,
     /// Time, s.
     pub time_s: f64,
-    /// Payload name.
-    pub payload: String,
+    /// Payload name (not for `restore`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub payload: Option<String>,
     /// Station where the event happens.
     pub station: String,
     /// Station the payload is thrown to (ejections), or this station (attachments).
@@ -36,8 +39,12 @@ pub struct EventJson {
     pub e_minus: f64,
     /// The station's e after.
     pub e_plus: f64,
-    /// Relative speed of throw or catch, km/s.
-    pub v_rel_km_s: f64,
+    /// Relative speed of throw or catch, km/s (not for `restore`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub v_rel_km_s: Option<f64>,
+    /// A restore burn: its delta-v, propellant and cycle.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub burn: Option<operations::BurnJson>,
     /// The payload's delta-v (ejections), km/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_km_s: Option<f64>,
@@ -224,6 +231,15 @@ pub struct RunJson {
     /// The optimization, with `optimize`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimization: Option<OptimizationJson>,
+    /// What restoring every station would cost.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restore: Option<operations::RestoreJson>,
+    /// The network's propellant against the payloads' own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ledger: Option<operations::LedgerJson>,
+    /// A campaign's cycles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub campaign: Option<operations::CampaignJson>,
 }
 
 impl RunJson {
@@ -241,18 +257,17 @@ fn arr(v: &crate::astro::Vec3) -> [f64; 3] {
 
 /// The solution part of the JSON.
 pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
-    let events = sol
+    let mut events: Vec<EventJson> = sol
         .events
         .iter()
-        .enumerate()
-        .map(|(k, e)| EventJson {
-            index: k + 1,
+        .map(|e| EventJson {
+            index: 0,
             kind: match e.kind {
                 EventKind::Ejection => "ejection",
                 EventKind::Attachment => "attachment",
             },
             time_s: e.time_s,
-            payload: scn.payloads[e.payload].name.clone(),
+            payload: Some(scn.payloads[e.payload].name.clone()),
             station: scn.stations[e.station].name.clone(),
             target: scn.stations[if e.kind == EventKind::Ejection {
                 e.other
@@ -268,11 +283,19 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
             a_plus_km: e.after.a_km,
             e_minus: e.before.e,
             e_plus: e.after.e,
-            v_rel_km_s: e.v_rel_km_s,
+            v_rel_km_s: Some(e.v_rel_km_s),
+            burn: None,
             delta_v_km_s: e.delta_v_km_s,
             miss_km: e.miss_km,
         })
         .collect();
+    events.extend(sol.burns.iter().map(|b| operations::burn_event(scn, b)));
+    if !sol.burns.is_empty() {
+        events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    }
+    for (k, e) in events.iter_mut().enumerate() {
+        e.index = k + 1;
+    }
     let stations = sol
         .stations
         .iter()

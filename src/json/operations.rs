@@ -1,0 +1,276 @@
+//! The JSON of operations: restore costs, the ledger, campaign cycles and restore burns.
+
+use super::{EventJson, arr};
+use crate::engine::campaign::Burn;
+use crate::engine::restore::{Ledger, Restore};
+use crate::engine::{Scenario, Solution};
+use serde::Serialize;
+
+/// The burn fields of a `restore` event.
+#[derive(Debug, Clone, Serialize)]
+pub struct BurnJson {
+    /// Campaign cycle, from 1.
+    pub cycle: usize,
+    /// 1 or 2: the burn's place in its apse-to-apse transfer.
+    pub burn: usize,
+    /// Delta-v, km/s.
+    pub dv_km_s: f64,
+    /// Station mass, kg.
+    pub mass_kg: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// Thrusting time, s.
+    pub burn_time_s: f64,
+    /// rp before, km.
+    pub rp_minus_km: f64,
+    /// ra before, km.
+    pub ra_minus_km: f64,
+    /// rp after, km.
+    pub rp_plus_km: f64,
+    /// ra after, km.
+    pub ra_plus_km: f64,
+}
+
+/// A maintenance burn as an event.
+pub(super) fn burn_event(scn: &Scenario, b: &Burn) -> EventJson {
+    let name = scn.stations[b.station].name.clone();
+    EventJson {
+        index: 0,
+        kind: "restore",
+        time_s: b.time_s,
+        payload: None,
+        station: name.clone(),
+        target: name,
+        r_km: arr(&b.before.r_km),
+        v_minus_km_s: arr(&b.before.v_km_s),
+        v_plus_km_s: arr(&b.after.v_km_s),
+        a_minus_km: b.orbit_before.a_km,
+        a_plus_km: b.orbit_after.a_km,
+        e_minus: b.orbit_before.e,
+        e_plus: b.orbit_after.e,
+        v_rel_km_s: None,
+        burn: Some(BurnJson {
+            cycle: b.cycle + 1,
+            burn: if b.second { 2 } else { 1 },
+            dv_km_s: b.dv_km_s,
+            mass_kg: b.mass_kg,
+            propellant_kg: b.propellant_kg,
+            burn_time_s: b.burn_time_s,
+            rp_minus_km: b.orbit_before.rp_km,
+            ra_minus_km: b.orbit_before.ra_km,
+            rp_plus_km: b.orbit_after.rp_km,
+            ra_plus_km: b.orbit_after.ra_km,
+        }),
+        delta_v_km_s: None,
+        miss_km: None,
+    }
+}
+
+/// One station's restore.
+#[derive(Debug, Clone, Serialize)]
+pub struct RestoreStationJson {
+    /// Station name.
+    pub station: String,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// a - a_ref, km.
+    pub da_km: f64,
+    /// rp - rp_ref, km.
+    pub drp_km: f64,
+    /// ra - ra_ref, km.
+    pub dra_km: f64,
+    /// Plane change, deg.
+    pub plane_change_deg: f64,
+    /// `periapsis` or `apoapsis`: where the first burn is.
+    pub first_burn: &'static str,
+    /// First burn, km/s.
+    pub dv1_km_s: f64,
+    /// Second burn, km/s.
+    pub dv2_km_s: f64,
+    /// Both, km/s.
+    pub dv_km_s: f64,
+    /// The thruster's specific impulse, s.
+    pub isp_s: f64,
+    /// The thruster's thrust, N.
+    pub thrust_n: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// Thrusting time, s.
+    pub burn_time_s: f64,
+}
+
+/// Every station's restore and the totals.
+#[derive(Debug, Clone, Serialize)]
+pub struct RestoreJson {
+    /// Per station.
+    pub stations: Vec<RestoreStationJson>,
+    /// Total delta-v, km/s.
+    pub dv_km_s: f64,
+    /// Total propellant, kg.
+    pub propellant_kg: f64,
+    /// Total thrusting time, s.
+    pub burn_time_s: f64,
+}
+
+/// The restore part.
+pub fn restore(scn: &Scenario, r: &Restore) -> RestoreJson {
+    RestoreJson {
+        stations: r
+            .rows
+            .iter()
+            .map(|x| RestoreStationJson {
+                station: scn.stations[x.station].name.clone(),
+                mass_kg: x.mass_kg,
+                da_km: x.deviation.da_km,
+                drp_km: x.deviation.drp_km,
+                dra_km: x.deviation.dra_km,
+                plane_change_deg: x.transfer.plane_change_rad.to_degrees(),
+                first_burn: match x.transfer.first {
+                    crate::astro::manoeuvre::Apse::Periapsis => "periapsis",
+                    crate::astro::manoeuvre::Apse::Apoapsis => "apoapsis",
+                },
+                dv1_km_s: x.transfer.dv1_km_s,
+                dv2_km_s: x.transfer.dv2_km_s,
+                dv_km_s: x.transfer.dv_km_s(),
+                isp_s: x.thruster.isp_s,
+                thrust_n: x.thruster.thrust_n,
+                propellant_kg: x.propellant_kg,
+                burn_time_s: x.burn_time_s,
+            })
+            .collect(),
+        dv_km_s: r.dv_km_s,
+        propellant_kg: r.propellant_kg,
+        burn_time_s: r.burn_time_s,
+    }
+}
+
+/// One payload in the ledger.
+#[derive(Debug, Clone, Serialize)]
+pub struct LedgerPayloadJson {
+    /// Payload name.
+    pub payload: String,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Its velocity changes at every throw and catch, km/s.
+    pub dv_km_s: f64,
+    /// Propellant with its own engine, kg.
+    pub propellant_kg: f64,
+}
+
+/// The ledger.
+#[derive(Debug, Clone, Serialize)]
+pub struct LedgerJson {
+    /// The payloads' engine, s.
+    pub payload_isp_s: f64,
+    /// The payloads' delta-v, km/s.
+    pub payload_dv_km_s: f64,
+    /// The payloads' propellant, kg.
+    pub payload_propellant_kg: f64,
+    /// The network's delta-v (maintenance and final restore), km/s.
+    pub network_dv_km_s: f64,
+    /// The network's propellant, kg.
+    pub network_propellant_kg: f64,
+    /// Of that, in maintenance burns, kg.
+    pub maintenance_propellant_kg: f64,
+    /// Payload propellant over network propellant (null when the network spends none).
+    pub ratio: Option<f64>,
+    /// Per payload.
+    pub payloads: Vec<LedgerPayloadJson>,
+}
+
+/// The ledger part.
+pub fn ledger(scn: &Scenario, l: &Ledger) -> LedgerJson {
+    LedgerJson {
+        payload_isp_s: l.payload_isp_s,
+        payload_dv_km_s: l.payload_dv_km_s,
+        payload_propellant_kg: l.payload_propellant_kg,
+        network_dv_km_s: l.network_dv_km_s,
+        network_propellant_kg: l.network_propellant_kg,
+        maintenance_propellant_kg: l.maintenance_propellant_kg,
+        ratio: l.ratio.is_finite().then_some(l.ratio),
+        payloads: l
+            .payloads
+            .iter()
+            .map(|r| LedgerPayloadJson {
+                payload: scn.payloads[r.payload].name.clone(),
+                mass_kg: r.mass_kg,
+                dv_km_s: r.dv_km_s,
+                propellant_kg: r.propellant_kg,
+            })
+            .collect(),
+    }
+}
+
+/// One cycle.
+#[derive(Debug, Clone, Serialize)]
+pub struct CycleJson {
+    /// Cycle, from 1.
+    pub cycle: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// Last arrival, s.
+    pub traffic_end_s: f64,
+    /// Energy cost at the cycle's end, km^2/s^2.
+    pub energy_cost_km2_s2: f64,
+    /// Largest deviation before maintenance, km.
+    pub max_deviation_km: f64,
+    /// Largest deviation at the cycle's end, km.
+    pub end_deviation_km: f64,
+    /// Maintenance delta-v, km/s.
+    pub restore_dv_km_s: f64,
+    /// Maintenance propellant, kg.
+    pub propellant_kg: f64,
+    /// Payloads delivered in the cycle.
+    pub delivered: usize,
+    /// Stations whose restore did not fit its quiet window.
+    pub deferred: Vec<String>,
+}
+
+/// A campaign.
+#[derive(Debug, Clone, Serialize)]
+pub struct CampaignJson {
+    /// Per cycle.
+    pub cycles: Vec<CycleJson>,
+    /// Payloads delivered.
+    pub delivered: usize,
+    /// Maintenance burns.
+    pub burns: usize,
+    /// Their delta-v, km/s.
+    pub maintenance_dv_km_s: f64,
+    /// Their propellant, kg.
+    pub maintenance_propellant_kg: f64,
+}
+
+/// The campaign part (None for a single mission).
+pub fn campaign(scn: &Scenario, sol: &Solution) -> Option<CampaignJson> {
+    if sol.cycles.is_empty() {
+        return None;
+    }
+    let (dv, prop) = crate::engine::campaign::maintenance_totals(sol);
+    Some(CampaignJson {
+        cycles: sol
+            .cycles
+            .iter()
+            .map(|c| CycleJson {
+                cycle: c.cycle + 1,
+                start_s: c.start_s,
+                traffic_end_s: c.traffic_end_s,
+                energy_cost_km2_s2: c.energy_cost_km2_s2,
+                max_deviation_km: c.max_deviation_km,
+                end_deviation_km: c.end_deviation_km,
+                restore_dv_km_s: c.restore_dv_km_s,
+                propellant_kg: c.propellant_kg,
+                delivered: c.delivered,
+                deferred: c
+                    .deferred
+                    .iter()
+                    .map(|&s| scn.stations[s].name.clone())
+                    .collect(),
+            })
+            .collect(),
+        delivered: sol.cycles.iter().map(|c| c.delivered).sum(),
+        burns: sol.burns.len(),
+        maintenance_dv_km_s: dv,
+        maintenance_propellant_kg: prop,
+    })
+}
