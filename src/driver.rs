@@ -390,7 +390,7 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
                 RerunSink::Spawn => (Sink::Spawn, None),
                 RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
             };
-            let logged = open(&prog.scenario, &sink).and_then(|rec| {
+            let logged = open(&prog.scenario, sol, &sink).and_then(|rec| {
                 log(
                     &rec,
                     &prog.scenario,
@@ -477,7 +477,7 @@ fn check_outputs(o: &RunOptions, inputs: &[PathBuf]) -> Result<(), String> {
         }
     }
     if let Some(dir) = &o.plot_dir {
-        crate::files::check_output_dir(dir, &["trajectory.svg", "vrel.svg"], inputs)?;
+        crate::files::check_output_dir(dir, &["trajectory.svg", "vrel.svg", "campaign.svg"], inputs)?;
         for i in inputs {
             if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
                 && i.extension().is_some_and(|e| e == "svg")
@@ -662,7 +662,24 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         return fail_plain(format!("rerun: {e}"), o);
     }
     if let Some(dir) = &o.plot_dir {
-        match crate::viz::plot::write_all(&prog.scenario, &sol, dir) {
+        // A maintained campaign is drawn beside the same campaign left alone.
+        let unmaintained = match &prog.campaign {
+            Some((spec, _))
+                if spec.maintain.as_ref().is_some_and(|m| {
+                    m.trigger != crate::engine::campaign::Trigger::Never
+                }) =>
+            {
+                let bare = crate::engine::campaign::CampaignSpec {
+                    maintain: None,
+                    ..spec.clone()
+                };
+                crate::engine::campaign::run_campaign(&prog.scenario, &bare)
+                    .ok()
+                    .map(|c| c.solution)
+            }
+            _ => None,
+        };
+        match crate::viz::plot::write_all(&prog.scenario, &sol, unmaintained.as_ref(), dir) {
             Ok(files) => {
                 let list: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
                 return Outcome {

@@ -118,6 +118,18 @@ fn regress_rrd_holds_the_documented_entities() {
         .partition(|s| s.id().kind() == StoreKind::Recording);
     assert_eq!(recordings.len(), 1);
     assert_eq!(blueprints.len(), 1, "a blueprint comes with the recording");
+    // The layout: three time series views, each over the whole timeline and the whole
+    // mission on its x axis (the viewer's default is a minute around the cursor).
+    let bp: Vec<String> = blueprints[0]
+        .all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    let ends = |suffix: &str| bp.iter().filter(|e| e.ends_with(suffix)).count();
+    assert_eq!(ends("/VisibleTimeRanges"), 3, "{bp:?}");
+    assert_eq!(ends("/TimeAxis"), 3, "{bp:?}");
+    assert_eq!(ends("/ViewContents"), 5, "3D, three series and the text: {bp:?}");
+    assert!(bp.contains(&"/viewport".to_string()), "{bp:?}");
     let rec = recordings[0];
     let entities: Vec<String> = rec
         .all_entities_sorted()
@@ -194,4 +206,44 @@ fn regress_readme_pictures_are_current() {
             "examples/plots/{f} is stale: run RELAY_BLESS=1 cargo test --release --test viz"
         );
     }
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_campaign_rrd_holds_restores_and_network_series() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("campaign.rrd");
+    relay(&[
+        "run",
+        "tests/operations/campaign_short.relay",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let bp = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Blueprint)
+        .unwrap();
+    let views = bp
+        .all_entities_sorted()
+        .iter()
+        .filter(|e| e.to_string().ends_with("/VisibleTimeRanges"))
+        .count();
+    assert_eq!(views, 5, "the campaign adds two time series views");
+    let rows = |entity: &str| -> usize {
+        rec.iter_physical_chunks()
+            .filter(|c| c.entity_path().to_string() == entity)
+            .map(|c| c.num_rows())
+            .sum()
+    };
+    // 3 cycles of 16 events; every station restored in every cycle, two burns each.
+    assert_eq!(rows("/series/network/energy_cost"), 3);
+    assert_eq!(rows("/series/network/max_deviation"), 3);
+    assert_eq!(rows("/series/network/restore_dv"), 3 * 5 * 2);
+    assert_eq!(rows("/events"), 3 * 16 + 3 * 5 * 2);
 }

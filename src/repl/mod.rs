@@ -491,7 +491,7 @@ impl Session {
                         )
                         .map(|()| format!("recorded to {arg}\n"))
                     } else {
-                        crate::viz::plot::write_all(&prog.scenario, &sol, Path::new(arg))
+                        crate::viz::plot::write_all(&prog.scenario, &sol, None, Path::new(arg))
                             .map(|f| format!("wrote {} figures to {arg}\n", f.len()))
                     };
                     match r {

@@ -148,16 +148,26 @@ pub fn station_stairs_svg(scn: &Scenario, sol: &Solution, s: usize) -> PlotResul
     let a0 = sol.stations[s].initial.a_km;
     let e0 = sol.stations[s].initial.e;
     let (mut rel_a, mut ecc) = (vec![0.0], vec![e0]);
-    for ev in &sol.events {
-        let (a, e) = if ev.station == s {
-            ((ev.after.a_km - a0) / a0, ev.after.e)
+    // Payload events and maintenance burns, in time order.
+    let mut timeline: Vec<(f64, usize, &crate::engine::OrbitSummary)> = sol
+        .events
+        .iter()
+        .map(|e| (e.time_s, e.station, &e.after))
+        .chain(sol.burns.iter().map(|b| (b.time_s, b.station, &b.orbit_after)))
+        .collect();
+    if !sol.burns.is_empty() {
+        timeline.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    for (_, station, after) in &timeline {
+        let (a, e) = if *station == s {
+            ((after.a_km - a0) / a0, after.e)
         } else {
             (*rel_a.last().unwrap_or(&0.0), *ecc.last().unwrap_or(&e0))
         };
         rel_a.push(a);
         ecc.push(e);
     }
-    let n = sol.events.len() as f64;
+    let n = timeline.len() as f64;
     let lim = rel_a
         .iter()
         .chain(&ecc)
@@ -362,13 +372,26 @@ pub fn sweep_svg(rows: &[crate::optimize::sweep::SweepRow], title: &str) -> Plot
 /// first stations (the trajectory and v_rel figures still show every station).
 pub const MAX_STATION_FIGURES: usize = 64;
 
-/// Writes every figure of a solved mission into `dir`; returns the files written.
-pub fn write_all(scn: &Scenario, sol: &Solution, dir: &Path) -> PlotResult<Vec<PathBuf>> {
+/// Writes every figure of a solved mission into `dir`; returns the files written. A
+/// campaign adds `campaign.svg`, with `unmaintained` (the same campaign without
+/// maintenance) beside it when given.
+pub fn write_all(
+    scn: &Scenario,
+    sol: &Solution,
+    unmaintained: Option<&Solution>,
+    dir: &Path,
+) -> PlotResult<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let mut files = vec![
         ("trajectory.svg".to_string(), trajectory_svg(scn, sol)?),
         ("vrel.svg".to_string(), vrel_svg(scn, sol)?),
     ];
+    if !sol.cycles.is_empty() {
+        files.push((
+            "campaign.svg".to_string(),
+            super::campaign_plot::campaign_svg(sol, unmaintained)?,
+        ));
+    }
     for s in 0..scn.stations.len().min(MAX_STATION_FIGURES) {
         files.push((
             format!("station_{}.svg", scn.stations[s].name),

@@ -9,15 +9,16 @@
 //! - `events`: a labelled point at each event (kind, payload, stations, v_rel)
 //! - `series/NAME/a`, `/e`, `/xi`, `/rp`, `/ra`: station elements after each event
 //! - `series/vrel` (and `series/vrel_limit`): v_rel per event
+//! - campaigns: `series/network/energy_cost` (each cycle's end), `max_deviation` (each
+//!   cycle's last arrival, before maintenance) and `restore_dv` (each burn, m/s); restore
+//!   burns are also labelled points of `events`, and the elements series include them
 //! - `convergence`: the convergence log as text
 
 use super::plot::color;
 use super::sample;
 use crate::astro::EARTH_RADIUS_KM;
 use crate::engine::{EventKind, Scenario, Solution};
-use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical,
-};
+use super::blueprint::ViewSpec;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 /// The timeline every logged value is on.
@@ -36,40 +37,65 @@ pub enum Sink {
     Connect(String),
 }
 
-fn blueprint(scn: &Scenario) -> Blueprint {
-    let series = |name: &str, suffix: &str| {
-        TimeSeriesView::new(name)
-            .with_origin("/series")
-            .with_contents(
-                scn.stations
-                    .iter()
-                    .map(|s| format!("/series/{}/{suffix}", s.name))
-                    .collect::<Vec<_>>(),
-            )
+/// The views of this mission: orbits, elements, v_rel, a campaign's network series, and
+/// the convergence log.
+fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
+    let series = |name: &str, contents: Vec<String>| ViewSpec {
+        name: name.into(),
+        class: "TimeSeries",
+        origin: "/series".into(),
+        contents,
     };
-    Blueprint::new(Horizontal::new([
-        Spatial3DView::new("Orbits")
-            .with_origin("/")
-            .with_contents(["/earth", "/stations/**", "/payloads/**", "/events"])
-            .into(),
-        Vertical::new([
-            series("Semi-major axis [km]", "a").into(),
-            series("Eccentricity", "e").into(),
-            TimeSeriesView::new("v_rel [km/s]")
-                .with_origin("/series")
-                .with_contents(["/series/vrel", "/series/vrel_limit"])
-                .into(),
-            TextDocumentView::new("Convergence")
-                .with_origin("/convergence")
-                .into(),
-        ])
-        .into(),
-    ]))
+    let per_station = |suffix: &str| {
+        scn.stations
+            .iter()
+            .map(|s| format!("/series/{}/{suffix}", s.name))
+            .collect::<Vec<_>>()
+    };
+    let mut right = vec![
+        series("Semi-major axis [km]", per_station("a")),
+        series("Eccentricity", per_station("e")),
+        series(
+            "v_rel [km/s]",
+            vec!["/series/vrel".into(), "/series/vrel_limit".into()],
+        ),
+    ];
+    if !sol.cycles.is_empty() {
+        right.push(series(
+            "Network energy cost [km2/s2]",
+            vec!["/series/network/energy_cost".into()],
+        ));
+        right.push(series(
+            "Largest deviation [km] and restore dv [m/s]",
+            vec![
+                "/series/network/max_deviation".into(),
+                "/series/network/restore_dv".into(),
+            ],
+        ));
+    }
+    right.push(ViewSpec {
+        name: "Convergence".into(),
+        class: "TextDocument",
+        origin: "/convergence".into(),
+        contents: vec!["$origin/**".into()],
+    });
+    let orbits = ViewSpec {
+        name: "Orbits".into(),
+        class: "3D",
+        origin: "/".into(),
+        contents: vec![
+            "/earth".into(),
+            "/stations/**".into(),
+            "/payloads/**".into(),
+            "/events".into(),
+        ],
+    };
+    (orbits, right)
 }
 
-/// Opens a recording stream to `sink`, with the blueprint of this mission.
-pub fn open(scn: &Scenario, sink: &Sink) -> Result<RecordingStream, String> {
-    let b = RecordingStreamBuilder::new("relay").with_blueprint(blueprint(scn));
+/// Opens a recording stream to `sink`, with the layout of this mission.
+pub fn open(scn: &Scenario, sol: &Solution, sink: &Sink) -> Result<RecordingStream, String> {
+    let b = RecordingStreamBuilder::new("relay");
     let r = match sink {
         Sink::File(p) => b.save(p),
         Sink::Spawn => b.spawn(),
@@ -78,6 +104,8 @@ pub fn open(scn: &Scenario, sink: &Sink) -> Result<RecordingStream, String> {
     let rec = r.map_err(|e| e.to_string())?;
     // Only mission time: a wall-clock timeline would make every recording different.
     rec.set_log_time_enabled(false);
+    let (left, right) = views(scn, sol);
+    super::blueprint::send(&rec, "relay", left, right, TIMELINE, sol.mission_time_s)?;
     Ok(rec)
 }
 
@@ -185,6 +213,45 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
                     [40, 170, 60]
                 }])
                 .with_radii([rerun::Radius::new_ui_points(6.0)]),
+        )
+        .map_err(e)?;
+    }
+    // A campaign: restore burns as events, and the network's series cycle by cycle.
+    for b in &sol.burns {
+        rec.set_duration_secs(TIMELINE, b.time_s);
+        let st = &scn.stations[b.station];
+        elements(rec, &st.name, &b.orbit_after)?;
+        rec.log("series/network/restore_dv", &rerun::Scalars::single(b.dv_km_s * 1e3))
+            .map_err(e)?;
+        let r = b.before.r_km;
+        rec.log(
+            "events",
+            &rerun::Points3D::new([[r.x as f32, r.y as f32, r.z as f32]])
+                .with_labels([format!(
+                    "restore: {} burn {} of cycle {}, dv {:.4} m/s, {:.4} kg",
+                    st.name,
+                    if b.second { 2 } else { 1 },
+                    b.cycle + 1,
+                    b.dv_km_s * 1e3,
+                    b.propellant_kg
+                )])
+                .with_colors([[200u8, 40, 160]])
+                .with_radii([rerun::Radius::new_ui_points(6.0)]),
+        )
+        .map_err(e)?;
+    }
+    for (k, c) in sol.cycles.iter().enumerate() {
+        let end = sol.cycles.get(k + 1).map_or(sol.mission_time_s, |n| n.start_s);
+        rec.set_duration_secs(TIMELINE, c.traffic_end_s);
+        rec.log(
+            "series/network/max_deviation",
+            &rerun::Scalars::single(c.max_deviation_km),
+        )
+        .map_err(e)?;
+        rec.set_duration_secs(TIMELINE, end);
+        rec.log(
+            "series/network/energy_cost",
+            &rerun::Scalars::single(c.energy_cost_km2_s2),
         )
         .map_err(e)?;
     }

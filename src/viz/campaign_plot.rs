@@ -1,0 +1,124 @@
+//! The campaign figure: the network's energy cost and its largest station deviation
+//! against time, cycle by cycle, with maintenance and without it on the same axes.
+
+use super::plot::color;
+use crate::engine::Solution;
+use plotters::prelude::*;
+
+const SIZE: (u32, u32) = (900, 800);
+
+/// Values below this are drawn at it (the log axis has no zero).
+const FLOOR: f64 = 1e-16;
+
+/// One campaign's series: (day, energy cost), (day, deviation before maintenance).
+fn series(sol: &Solution) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let day = 86400.0;
+    let energy = std::iter::once((0.0, FLOOR))
+        .chain(sol.cycles.iter().map(|c| {
+            (
+                (c.start_s + cycle_length(sol)) / day,
+                c.energy_cost_km2_s2.max(FLOOR),
+            )
+        }))
+        .collect();
+    let deviation = sol
+        .cycles
+        .iter()
+        .map(|c| (c.traffic_end_s / day, c.max_deviation_km.max(FLOOR)))
+        .collect();
+    (energy, deviation)
+}
+
+fn cycle_length(sol: &Solution) -> f64 {
+    match sol.cycles.as_slice() {
+        [] => 0.0,
+        [only] => sol.mission_time_s - only.start_s,
+        [a, b, ..] => b.start_s - a.start_s,
+    }
+}
+
+/// The figure of `maintained` (and of `unmaintained`, the same campaign without
+/// maintenance, when given), as SVG text.
+pub fn campaign_svg(maintained: &Solution, unmaintained: Option<&Solution>) -> Result<String, String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let mut runs = vec![("with maintenance", maintained, color(0))];
+    if let Some(u) = unmaintained {
+        runs.push(("without maintenance", u, color(1)));
+    }
+    if unmaintained.is_none() {
+        runs[0].0 = "campaign";
+    }
+    let all: Vec<_> = runs.iter().map(|r| (r.0, series(r.1), r.2)).collect();
+    let days = maintained.mission_time_s / 86400.0;
+    let top = |pick: &dyn Fn(&(Vec<(f64, f64)>, Vec<(f64, f64)>)) -> f64| {
+        all.iter().map(|r| pick(&r.1)).fold(FLOOR * 10.0, f64::max) * 3.0
+    };
+    let e_top = top(&|s| s.0.iter().map(|p| p.1).fold(0.0, f64::max));
+    let d_top = top(&|s| s.1.iter().map(|p| p.1).fold(0.0, f64::max));
+    let bottom = |pick: &dyn Fn(&(Vec<(f64, f64)>, Vec<(f64, f64)>)) -> f64, top: f64| {
+        all.iter()
+            .map(|r| pick(&r.1))
+            .fold(top / 10.0, f64::min)
+            .max(FLOOR)
+            / 3.0
+    };
+    let e_bottom = bottom(&|s| s.0.iter().skip(1).map(|p| p.1).fold(f64::INFINITY, f64::min), e_top);
+    let d_bottom = bottom(&|s| s.1.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), d_top);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let panels = root.split_evenly((2, 1));
+        for (k, panel) in panels.iter().enumerate() {
+            let (caption, ylabel, lo, hi) = if k == 0 {
+                (
+                    "Network energy cost at the end of each cycle",
+                    "energy cost [km^2/s^2]",
+                    e_bottom,
+                    e_top,
+                )
+            } else {
+                (
+                    "Largest station deviation (a, rp or ra) before maintenance",
+                    "deviation [km]",
+                    d_bottom,
+                    d_top,
+                )
+            };
+            let mut chart = ChartBuilder::on(panel)
+                .caption(caption, ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..days.max(1e-9), (lo..hi).log_scale())
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("mission time [day]")
+                .y_desc(ylabel)
+                .y_label_formatter(&|y| format!("{y:.0e}"))
+                .label_style(("sans-serif", 14))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (label, (energy, deviation), c) in &all {
+                let pts = if k == 0 { energy } else { deviation };
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                    .map_err(|e| err(&e))?
+                    .label(*label)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}
