@@ -237,7 +237,7 @@ pub fn convergence(scn: &Scenario, sol: &Solution, full: bool) -> String {
 pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let mut rows = Vec::new();
     for (p, spec) in scn.payloads.iter().enumerate() {
-        let mut t = 0.0;
+        let mut t = spec.board_s;
         for ev in sol
             .events
             .iter()
