@@ -280,3 +280,39 @@ fn regress_readme_drift_table_is_what_relay_prints() {
     assert!(out.contains("max miss: 6.826e-8 km"), "{out}");
     assert!(out.contains("energy [km2/s2]   7.09066e-4"), "{out}");
 }
+
+#[test]
+fn regress_readme_campaign_numbers_are_what_relay_prints() {
+    let text = readme();
+    let d = workdir("campaign");
+    let (out, err, code) = relay(&d, &["run", "examples/campaign.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("904 maintenance burns: 3546.371 m/s, 120.8866 kg of propellant"),
+        "{out}"
+    );
+    assert!(out.contains("payloads, own engines   701.8703      300         4932.681"));
+    assert!(out.contains("40.8 times the network's propellant"), "{out}");
+    let energy: f64 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("energy [km2/s2]"))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap();
+    assert!(energy < 1e-13, "restored to rounding: {energy}");
+    for shown in ["904, 3.546 km/s in total", "120.9 kg", "4932.7 kg", "1/40.8"] {
+        assert!(text.contains(shown), "README: {shown}");
+    }
+    let never = std::fs::read_to_string(d.join("examples/campaign.relay"))
+        .unwrap()
+        .replace("maintain { when: deviation, threshold: 5 km }", "maintain { when: never }");
+    std::fs::write(d.join("never.relay"), never).unwrap();
+    let (out, _, code) = relay(&d, &["run", "never.relay"], None);
+    assert_eq!(code, 0);
+    assert!(out.contains("energy [km2/s2]    7.71923e-2"), "{out}");
+    assert!(text.contains("7.72e-2 km^2/s^2"));
+    // The long per-payload ledger is clipped, and whole with --full.
+    assert!(out.contains("rows left out (`relay run --full` shows them all"));
+    let (full, _, _) = relay(&d, &["run", "never.relay", "--full"], None);
+    assert!(!full.contains("rows left out"));
+    assert!(full.contains("D1_c50"));
+}

@@ -79,15 +79,26 @@ fn burn_km_s(v1: f64, v2: f64, di_rad: f64) -> f64 {
 
 /// The cheapest apse-to-apse transfer from the orbit with apses (`rp_km`, `ra_km`) to the
 /// one with apses (`target_rp_km`, `target_ra_km`), with `plane_change_rad` folded into
-/// the burn at the larger radius. Of the transfers that burn first at either apse of the
-/// present orbit and second at either apse of the target, the one of least total delta-v
-/// (for a circular target the two differ only in where the first burn is).
+/// the burn at the larger radius (the first of [`apse_transfers`]).
 pub fn cheapest_apse_transfer(
+    current: (f64, f64),
+    target: (f64, f64),
+    plane_change_rad: f64,
+    mu_km3_s2: f64,
+) -> Result<ApseTransfer, AstroError> {
+    Ok(apse_transfers(current, target, plane_change_rad, mu_km3_s2)?[0])
+}
+
+/// Every apse-to-apse transfer from the orbit with apses (`rp_km`, `ra_km`) to the one
+/// with apses (`target_rp_km`, `target_ra_km`), cheapest first: the first burn at either
+/// apse of the present orbit, the second at either apse of the target (for a circular
+/// target the pairs differ only in where the first burn is).
+pub fn apse_transfers(
     (rp_km, ra_km): (f64, f64),
     (target_rp_km, target_ra_km): (f64, f64),
     plane_change_rad: f64,
     mu_km3_s2: f64,
-) -> Result<ApseTransfer, AstroError> {
+) -> Result<Vec<ApseTransfer>, AstroError> {
     let ok = |r: f64| r.is_finite() && r > 0.0;
     if !(ok(rp_km) && ok(ra_km) && ok(target_rp_km) && ok(target_ra_km)) {
         return Err(AstroError::InvalidInput(
@@ -97,7 +108,7 @@ pub fn cheapest_apse_transfer(
     if !plane_change_rad.is_finite() {
         return Err(AstroError::InvalidInput("the plane change is not finite"));
     }
-    let mut best: Option<ApseTransfer> = None;
+    let mut all = Vec::with_capacity(4);
     for (first, r1, r1_opp) in [
         (Apse::Periapsis, rp_km, ra_km),
         (Apse::Apoapsis, ra_km, rp_km),
@@ -117,7 +128,7 @@ pub fn cheapest_apse_transfer(
                 apse_speed_km_s(r2, r_other, mu_km3_s2),
                 di2,
             );
-            let t = ApseTransfer {
+            all.push(ApseTransfer {
                 first,
                 r1_km: r1,
                 r2_km: r2,
@@ -125,13 +136,12 @@ pub fn cheapest_apse_transfer(
                 dv1_km_s: dv1,
                 dv2_km_s: dv2,
                 plane_change_rad,
-            };
-            if best.is_none_or(|b| t.dv_km_s() < b.dv_km_s()) {
-                best = Some(t);
-            }
+            });
         }
     }
-    best.ok_or(AstroError::InvalidInput("no transfer"))
+    // Stable: on a tie (a circular target) the burn at the periapsis comes first.
+    all.sort_by(|a, b| a.dv_km_s().total_cmp(&b.dv_km_s()));
+    Ok(all)
 }
 
 /// The state after a tangential burn at `s` that makes the present radius an apse of an

@@ -13,7 +13,7 @@ use super::restore::{Deviation, burn_cost, deviation_of, restore_station, thrust
 use super::scenario::Scenario;
 use super::solution::{Convergence, OrbitSummary, Segment, Solution};
 use super::solve::{costs_of, solve, station_report};
-use crate::astro::manoeuvre::Apse;
+use crate::astro::manoeuvre::{Apse, apse_transfers};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
 use serde::{Deserialize, Serialize};
 
@@ -123,8 +123,8 @@ pub struct Campaign {
 /// Delta-v (km/s) and propellant (kg) of all maintenance burns of a solution.
 pub fn maintenance_totals(sol: &Solution) -> (f64, f64) {
     (
-        sol.burns.iter().map(|b| b.dv_km_s).sum(),
-        sol.burns.iter().map(|b| b.propellant_kg).sum(),
+        sol.burns.iter().map(|b| b.dv_km_s).fold(0.0, |a, b| a + b),
+        sol.burns.iter().map(|b| b.propellant_kg).fold(0.0, |a, b| a + b),
     )
 }
 
@@ -381,19 +381,24 @@ fn maintain(
         station: scn.stations[s].name.clone(),
         source,
     };
-    let plan = restore_station(scn, s, mass_kg, dev, plane_rad)?.transfer;
-    if plan.dv_km_s() < NEGLIGIBLE_DV_KM_S {
+    let cheapest = restore_station(scn, s, mass_kg, dev, plane_rad)?.transfer;
+    if cheapest.dv_km_s() < NEGLIGIBLE_DV_KM_S {
         return Ok(Some(Vec::new()));
     }
-    // The first burn at the next passage of the chosen apse; the second half the transfer
-    // orbit's period later.
+    // The first burn at the next passage of the chosen apse, the second half the transfer
+    // orbit's period later: the cheapest transfer whose two burns fit the window.
     let el = state_to_elements(state, mu).map_err(err)?;
-    let to_apse_s = time_to_apse_s(&el, plan.first, mu);
-    let t1 = t_s + to_apse_s;
-    let t2 = t1 + plan.coast_s(mu);
-    if t2 > end_s {
+    let el0 = &scn.stations[s].elements;
+    let (p, q) = (el0.rp_km() + dev.drp_km, el0.ra_km() + dev.dra_km);
+    let plans = apse_transfers((p.min(q), p.max(q)), (el0.rp_km(), el0.ra_km()), plane_rad, mu)
+        .map_err(err)?;
+    let Some((plan, t1, t2)) = plans.into_iter().find_map(|plan| {
+        let t1 = t_s + time_to_apse_s(&el, plan.first, mu);
+        let t2 = t1 + plan.coast_s(mu);
+        (t2 <= end_s).then_some((plan, t1, t2))
+    }) else {
         return Ok(None);
-    }
+    };
     let thruster = thruster_of(scn, s);
     let reference_plane = |t: f64| -> Result<crate::astro::Vec3, EngineError> {
         let r = reference_at(t)?;

@@ -166,9 +166,9 @@ pub fn restore(scn: &Scenario, sol: &Solution) -> Result<Restore, EngineError> {
         rows.push(restore_station(scn, s, final_mass_kg(scn, sol, s), dev, plane)?);
     }
     Ok(Restore {
-        dv_km_s: rows.iter().map(|r| r.transfer.dv_km_s()).sum(),
-        propellant_kg: rows.iter().map(|r| r.propellant_kg).sum(),
-        burn_time_s: rows.iter().map(|r| r.burn_time_s).sum(),
+        dv_km_s: rows.iter().map(|r| r.transfer.dv_km_s()).fold(0.0, |a, b| a + b),
+        propellant_kg: rows.iter().map(|r| r.propellant_kg).fold(0.0, |a, b| a + b),
+        burn_time_s: rows.iter().map(|r| r.burn_time_s).fold(0.0, |a, b| a + b),
         rows,
     })
 }
@@ -232,10 +232,10 @@ pub fn ledger(
             propellant_kg: propellant_carried_kg(p.mass_kg, dv[k], isp),
         })
         .collect();
-    let payload_propellant_kg: f64 = payloads.iter().map(|r| r.propellant_kg).sum();
+    let payload_propellant_kg: f64 = payloads.iter().map(|r| r.propellant_kg).fold(0.0, |a, b| a + b);
     let network_propellant_kg = rest.propellant_kg + maintenance.1;
     Ledger {
-        payload_dv_km_s: payloads.iter().map(|r| r.dv_km_s).sum(),
+        payload_dv_km_s: payloads.iter().map(|r| r.dv_km_s).fold(0.0, |a, b| a + b),
         payload_propellant_kg,
         payloads,
         payload_isp_s: isp,
