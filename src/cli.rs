@@ -231,6 +231,12 @@ fn run_sweep(
             return err(e);
         }
     }
+    if prog.campaign.is_some() {
+        return err(format!(
+            "{} repeats its traffic as a campaign; a sweep varies one operation of one mission (drop `every` and `cycles` to sweep one cycle)",
+            file.display()
+        ));
+    }
     let (from, to, step) = a.range;
     let op = a.op;
     let scn = &prog.scenario;

@@ -581,12 +581,29 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     if !o.execute {
         let scn = &prog.scenario;
         let ops: usize = scn.payloads.iter().map(|p| p.ops.len()).sum();
-        let msg = format!(
-            "ok: {} stations, {} payloads, {} operations\n",
-            scn.stations.len(),
-            scn.payloads.len(),
-            ops
-        );
+        let msg = match &prog.campaign {
+            Some((c, _)) => {
+                let hops = match &c.traffic.via {
+                    Some(v) => v.len() + 1,
+                    None => crate::engine::estimate::chain(scn, c.traffic.from, c.traffic.to)
+                        .len()
+                        .saturating_sub(1),
+                };
+                let per_cycle = c.traffic.raise + c.traffic.descend;
+                format!(
+                    "ok: {} stations, a campaign of {} cycles of {per_cycle} payloads ({} operations)\n",
+                    scn.stations.len(),
+                    c.cycles,
+                    c.cycles * per_cycle * hops
+                )
+            }
+            None => format!(
+                "ok: {} stations, {} payloads, {} operations\n",
+                scn.stations.len(),
+                scn.payloads.len(),
+                ops
+            ),
+        };
         return Outcome {
             stdout: msg,
             stderr: render(&notes, o.color, o.width),
