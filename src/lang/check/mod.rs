@@ -210,6 +210,8 @@ pub struct Checker<'l> {
     campaign: Option<operations::PendingCampaign>,
     /// The `maintain` statement, until `finish`.
     maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
+    /// Whether a traffic was given `every` or `cycles` (even if it was refused).
+    campaign_written: bool,
 }
 
 fn err(
@@ -244,6 +246,7 @@ impl<'l> Checker<'l> {
             src: source_file("<none>", ""),
             campaign: None,
             maintain: None,
+            campaign_written: false,
         }
     }
 

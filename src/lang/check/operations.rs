@@ -94,6 +94,8 @@ impl Checker<'_> {
     ) -> Option<Option<(f64, usize)>> {
         let src = &self.src.clone();
         let (every, cycles) = (map.get("every"), map.get("cycles"));
+        // A campaign written but refused: `maintain` then has nothing more to say.
+        self.campaign_written |= every.is_some() || cycles.is_some();
         match (every, cycles) {
             (None, None) => Some(None),
             (Some(f), None) | (None, Some(f)) => {
@@ -223,7 +225,7 @@ impl Checker<'_> {
     pub(super) fn finish_campaign(&mut self) {
         let maintain = self.maintain.take();
         let Some(c) = self.campaign.take() else {
-            if let Some((_, o)) = maintain {
+            if let Some((_, o)) = maintain.filter(|_| !self.campaign_written) {
                 self.problems.push(
                     err(&o.src, Code::Plan, o.span, "`maintain` needs a repeated traffic", "nothing to maintain")
                         .with_help("add `every:` and `cycles:` to a `traffic`, such as `every: 4 day, cycles: 50`"),
