@@ -31,8 +31,9 @@ fn bench_optimize(c: &mut Criterion) {
         };
         let (o, _) = optimize(&base, &spec, None).unwrap();
         eprintln!(
-            "{name}: {} evaluations, energy {:.4e} -> {:.4e} ({:.1} %)",
+            "{name}: {} evaluations ({} refining), energy {:.4e} -> {:.4e} ({:.2} %)",
             o.evaluations,
+            o.refine_evaluations,
             o.cost_before,
             o.cost_after,
             100.0 * (1.0 - o.cost_after / o.cost_before)

@@ -127,9 +127,15 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         };
         let name = &scn.payloads[ev.payload].name;
         let transfer = if ev.kind == EventKind::Ejection {
-            format!("{} -> {}", scn.stations[ev.station].name, scn.stations[ev.other].name)
+            format!(
+                "{} -> {}",
+                scn.stations[ev.station].name, scn.stations[ev.other].name
+            )
         } else {
-            format!("{} -> {}", scn.stations[ev.other].name, scn.stations[ev.station].name)
+            format!(
+                "{} -> {}",
+                scn.stations[ev.other].name, scn.stations[ev.station].name
+            )
         };
         if let Some(limit) = scn.settings.vrel_limit_km_s
             && ev.v_rel_km_s > limit
@@ -224,7 +230,10 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
             );
         }
     }
-    if let Some(&(name, longest, coast)) = long.iter().max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2))) {
+    if let Some(&(name, longest, coast)) = long
+        .iter()
+        .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
+    {
         let names: Vec<&str> = long.iter().map(|l| l.0).collect();
         out.push(
             Problem::warning(
@@ -477,7 +486,11 @@ fn check_outputs(o: &RunOptions, inputs: &[PathBuf]) -> Result<(), String> {
         }
     }
     if let Some(dir) = &o.plot_dir {
-        crate::files::check_output_dir(dir, &["trajectory.svg", "vrel.svg", "campaign.svg"], inputs)?;
+        crate::files::check_output_dir(
+            dir,
+            &["trajectory.svg", "vrel.svg", "campaign.svg"],
+            inputs,
+        )?;
         for i in inputs {
             if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
                 && i.extension().is_some_and(|e| e == "svg")
@@ -533,6 +546,8 @@ impl Optimized {
             method: self.outcome.method.name(),
             seed: self.outcome.seed,
             evaluations: self.outcome.evaluations,
+            refine_evaluations: self.outcome.refine_evaluations,
+            cost_global: self.outcome.cost_global,
             cost_before: self.outcome.cost_before,
             cost_after: self.outcome.cost_after,
             elapsed_s: self.elapsed_s,
@@ -548,8 +563,16 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
         .settings
         .vrel_limit_km_s
         .map_or(String::new(), |l| format!(" (limit {l} km/s)"));
+    let refined = if r.refine_evaluations > 0 {
+        format!(
+            " ({} in the Nelder-Mead refinement, from {:.5e})",
+            r.refine_evaluations, r.cost_global
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "== optimization\nobjective    {}\nmethod       {}\nseed         {}\nevaluations  {}\nbefore       {:.5e}\nafter        {:.5e} ({change:+.1} %)\nmax v_rel    {:.4} km/s{limit}\nelapsed      {:.3} s\n\n== optimized plan\n{}\n{}",
+        "== optimization\nobjective    {}\nmethod       {}\nseed         {}\nevaluations  {}{refined}\nbefore       {:.5e}\nafter        {:.5e} ({change:+.1} %)\nmax v_rel    {:.4} km/s{limit}\nelapsed      {:.3} s\n\n== optimized plan\n{}\n{}",
         o.objective.name(),
         r.method.name(),
         r.seed,
@@ -682,9 +705,10 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         // A maintained campaign is drawn beside the same campaign left alone.
         let unmaintained = match &prog.campaign {
             Some((spec, _))
-                if spec.maintain.as_ref().is_some_and(|m| {
-                    m.trigger != crate::engine::campaign::Trigger::Never
-                }) =>
+                if spec
+                    .maintain
+                    .as_ref()
+                    .is_some_and(|m| m.trigger != crate::engine::campaign::Trigger::Never) =>
             {
                 let bare = crate::engine::campaign::CampaignSpec {
                     maintain: None,
@@ -763,7 +787,9 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             solution: Some(json::solution(&prog.scenario, &sol)),
             drift,
             optimization: optimized.as_ref().map(Optimized::summary),
-            restore: rest.as_ref().map(|r| json::operations::restore(&prog.scenario, r)),
+            restore: rest
+                .as_ref()
+                .map(|r| json::operations::restore(&prog.scenario, r)),
             ledger: rest.as_ref().map(|r| {
                 let m = crate::engine::campaign::maintenance_totals(&sol);
                 json::operations::ledger(

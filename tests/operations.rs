@@ -100,7 +100,11 @@ fn val_propellant_and_thrusting_time_follow_the_rocket_equation() {
     let sol = solve(&scn).unwrap();
     let r = restore(&scn, &sol).unwrap();
     for row in &r.rows {
-        let (isp, f) = if row.station == 4 { (1600.0, 0.08) } else { (3000.0, 0.5) };
+        let (isp, f) = if row.station == 4 {
+            (1600.0, 0.08)
+        } else {
+            (3000.0, 0.5)
+        };
         let dv_m_s = row.transfer.dv_km_s() * 1e3;
         let m = row.mass_kg * (1.0 - (-dv_m_s / (G0_M_S2 * isp)).exp());
         assert!((row.propellant_kg - m).abs() < 1e-12, "{row:?}");
@@ -171,7 +175,11 @@ fn val_cycle_by_cycle_agrees_with_one_solve_of_the_same_plan() {
 fn val_fifty_maintained_cycles_stay_within_the_threshold_and_above_the_surface() {
     let base = common::base_case();
     let threshold_km = 5.0;
-    let c = run_campaign(&base, &campaign(50, Some(Trigger::Deviation { threshold_km }))).unwrap();
+    let c = run_campaign(
+        &base,
+        &campaign(50, Some(Trigger::Deviation { threshold_km })),
+    )
+    .unwrap();
     let sol = &c.solution;
     assert_eq!(sol.cycles.len(), 50);
     assert_eq!(sol.events.len(), 50 * 16);
@@ -188,7 +196,12 @@ fn val_fifty_maintained_cycles_stay_within_the_threshold_and_above_the_surface()
                 .abs()
                 .max((el.rp_km() - d.rp_km()).abs())
                 .max((el.ra_km() - d.ra_km()).abs());
-            assert!(dev <= threshold_km, "cycle {}, S{}: {dev} km", cy.cycle + 1, s + 1);
+            assert!(
+                dev <= threshold_km,
+                "cycle {}, S{}: {dev} km",
+                cy.cycle + 1,
+                s + 1
+            );
         }
     }
     for e in &sol.events {

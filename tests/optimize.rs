@@ -229,6 +229,70 @@ fn val_every_method_finds_a_known_optimum() {
 }
 
 #[test]
+fn val_nelder_mead_refinement_alone_finds_the_known_optimum() {
+    // The global method gets one evaluation (the start); the refinement does the rest.
+    let known = Known {
+        c: vec![0.3, 0.7, 0.55, 0.2],
+    };
+    let start = vec![0.5, 0.5, 0.5, 0.5];
+    let spec = OptimizeSpec {
+        method: Method::De,
+        evaluations: Some(1500),
+        population: Some(4),
+        refine: Some(0.9),
+        ..OptimizeSpec::default()
+    };
+    let out = run_method(&known, &spec, &start, None);
+    assert_eq!(out.evaluations, 1500);
+    assert!(out.refine_evaluations >= 1350, "{}", out.refine_evaluations);
+    let dist: f64 = out
+        .best
+        .iter()
+        .zip(&known.c)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(
+        out.cost_after < 1e-8 && dist < 1e-3,
+        "cost {} at {dist}",
+        out.cost_after
+    );
+}
+
+#[test]
+fn val_refinement_improves_the_base_case_within_the_same_budget() {
+    let scn = base();
+    let run = |refine| {
+        let spec = OptimizeSpec {
+            method: Method::De,
+            seed: 1,
+            refine: Some(refine),
+            ..OptimizeSpec::default()
+        };
+        optimize(&scn, &spec, None).unwrap()
+    };
+    let (plain, _) = run(0.0);
+    let (refined, plan) = run(0.3);
+    assert_eq!(plain.evaluations, 3000);
+    assert_eq!(refined.evaluations, 3000);
+    assert_eq!(refined.refine_evaluations, 900);
+    assert!(refined.cost_after <= refined.cost_global);
+    assert!(
+        refined.cost_after < plain.cost_after,
+        "{} vs {}",
+        refined.cost_after,
+        plain.cost_after
+    );
+    // The refined plan, solved again, has the reported cost and meets the limit.
+    let sol = relay::engine::solve(&plan).unwrap();
+    assert!((sol.costs.energy_km2_s2 - refined.cost_after).abs() < 1e-15);
+    assert!(sol.max_v_rel_km_s() <= 0.7);
+    let change = 100.0 * (refined.cost_after / refined.cost_before - 1.0);
+    eprintln!("DE 2100 + Nelder-Mead 900: {change:.2} %");
+    assert!(change < -52.1, "{change}");
+}
+
+#[test]
 fn regress_optimized_script_reproduces_the_reported_cost() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("relay_opt_{}.relay", std::process::id()));

@@ -299,12 +299,20 @@ fn regress_readme_campaign_numbers_are_what_relay_prints() {
         .and_then(|v| v.trim().parse().ok())
         .unwrap();
     assert!(energy < 1e-13, "restored to rounding: {energy}");
-    for shown in ["904, 3.546 km/s in total", "120.9 kg", "4932.7 kg", "1/40.8"] {
+    for shown in [
+        "904, 3.546 km/s in total",
+        "120.9 kg",
+        "4932.7 kg",
+        "1/40.8",
+    ] {
         assert!(text.contains(shown), "README: {shown}");
     }
     let never = std::fs::read_to_string(d.join("examples/campaign.relay"))
         .unwrap()
-        .replace("maintain { when: deviation, threshold: 5 km }", "maintain { when: never }");
+        .replace(
+            "maintain { when: deviation, threshold: 5 km }",
+            "maintain { when: never }",
+        );
     std::fs::write(d.join("never.relay"), never).unwrap();
     let (out, _, code) = relay(&d, &["run", "never.relay"], None);
     assert_eq!(code, 0);

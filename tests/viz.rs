@@ -128,7 +128,11 @@ fn regress_rrd_holds_the_documented_entities() {
     let ends = |suffix: &str| bp.iter().filter(|e| e.ends_with(suffix)).count();
     assert_eq!(ends("/VisibleTimeRanges"), 3, "{bp:?}");
     assert_eq!(ends("/TimeAxis"), 3, "{bp:?}");
-    assert_eq!(ends("/ViewContents"), 5, "3D, three series and the text: {bp:?}");
+    assert_eq!(
+        ends("/ViewContents"),
+        5,
+        "3D, three series and the text: {bp:?}"
+    );
     assert!(bp.contains(&"/viewport".to_string()), "{bp:?}");
     let rec = recordings[0];
     let entities: Vec<String> = rec

@@ -73,7 +73,9 @@ fn burn_km_s(v1: f64, v2: f64, di_rad: f64) -> f64 {
     if di_rad == 0.0 {
         (v2 - v1).abs()
     } else {
-        (v1 * v1 + v2 * v2 - 2.0 * v1 * v2 * di_rad.cos()).max(0.0).sqrt()
+        (v1 * v1 + v2 * v2 - 2.0 * v1 * v2 * di_rad.cos())
+            .max(0.0)
+            .sqrt()
     }
 }
 
@@ -200,7 +202,9 @@ mod tests {
 
     #[test]
     fn bad_orbits_are_errors() {
-        assert!(cheapest_apse_transfer((7000.0, f64::INFINITY), (7000.0, 7000.0), 0.0, MU).is_err());
+        assert!(
+            cheapest_apse_transfer((7000.0, f64::INFINITY), (7000.0, 7000.0), 0.0, MU).is_err()
+        );
         assert!(cheapest_apse_transfer((-1.0, 7000.0), (7000.0, 7000.0), 0.0, MU).is_err());
     }
 }

@@ -124,7 +124,10 @@ pub struct Campaign {
 pub fn maintenance_totals(sol: &Solution) -> (f64, f64) {
     (
         sol.burns.iter().map(|b| b.dv_km_s).fold(0.0, |a, b| a + b),
-        sol.burns.iter().map(|b| b.propellant_kg).fold(0.0, |a, b| a + b),
+        sol.burns
+            .iter()
+            .map(|b| b.propellant_kg)
+            .fold(0.0, |a, b| a + b),
     )
 }
 
@@ -270,8 +273,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             let mass_kg = super::restore::final_mass_kg(&sub, &sol, s);
             // The event-free trajectory, from where it is at the cycle's start.
             let ref0 = references[s];
-            let reference_at =
-                |t: f64| grav.propagate(&ref0, t - t0).map_err(station_err(s));
+            let reference_at = |t: f64| grav.propagate(&ref0, t - t0).map_err(station_err(s));
             let (dev, plane) =
                 deviation_of(&state, &reference_at(at_s)?, mu).map_err(station_err(s))?;
             summary.max_deviation_km = summary.max_deviation_km.max(dev.max_km());
@@ -282,7 +284,18 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     _ => false,
                 };
             if triggered {
-                match maintain(base, s, &grav, &state, at_s, t1, mass_kg, dev, plane, &reference_at)? {
+                match maintain(
+                    base,
+                    s,
+                    &grav,
+                    &state,
+                    at_s,
+                    t1,
+                    mass_kg,
+                    dev,
+                    plane,
+                    &reference_at,
+                )? {
                     Some(pair) => {
                         for mut b in pair {
                             b.cycle = k;
@@ -390,8 +403,13 @@ fn maintain(
     let el = state_to_elements(state, mu).map_err(err)?;
     let el0 = &scn.stations[s].elements;
     let (p, q) = (el0.rp_km() + dev.drp_km, el0.ra_km() + dev.dra_km);
-    let plans = apse_transfers((p.min(q), p.max(q)), (el0.rp_km(), el0.ra_km()), plane_rad, mu)
-        .map_err(err)?;
+    let plans = apse_transfers(
+        (p.min(q), p.max(q)),
+        (el0.rp_km(), el0.ra_km()),
+        plane_rad,
+        mu,
+    )
+    .map_err(err)?;
     let Some((plan, t1, t2)) = plans.into_iter().find_map(|plan| {
         let t1 = t_s + time_to_apse_s(&el, plan.first, mu);
         let t2 = t1 + plan.coast_s(mu);

@@ -28,7 +28,10 @@ pub struct Deviation {
 impl Deviation {
     /// The largest of |da|, |drp|, |dra|, km.
     pub fn max_km(&self) -> f64 {
-        self.da_km.abs().max(self.drp_km.abs()).max(self.dra_km.abs())
+        self.da_km
+            .abs()
+            .max(self.drp_km.abs())
+            .max(self.dra_km.abs())
     }
 }
 
@@ -162,11 +165,21 @@ pub fn restore(scn: &Scenario, sol: &Solution) -> Result<Restore, EngineError> {
             .gravity
             .propagate(&start, sol.mission_time_s)
             .map_err(err)?;
-        let (dev, plane) = deviation_of(&sol.stations[s].final_state, &reference, mu).map_err(err)?;
-        rows.push(restore_station(scn, s, final_mass_kg(scn, sol, s), dev, plane)?);
+        let (dev, plane) =
+            deviation_of(&sol.stations[s].final_state, &reference, mu).map_err(err)?;
+        rows.push(restore_station(
+            scn,
+            s,
+            final_mass_kg(scn, sol, s),
+            dev,
+            plane,
+        )?);
     }
     Ok(Restore {
-        dv_km_s: rows.iter().map(|r| r.transfer.dv_km_s()).fold(0.0, |a, b| a + b),
+        dv_km_s: rows
+            .iter()
+            .map(|r| r.transfer.dv_km_s())
+            .fold(0.0, |a, b| a + b),
         propellant_kg: rows.iter().map(|r| r.propellant_kg).fold(0.0, |a, b| a + b),
         burn_time_s: rows.iter().map(|r| r.burn_time_s).fold(0.0, |a, b| a + b),
         rows,
@@ -209,12 +222,7 @@ pub struct Ledger {
 
 /// The ledger of `sol`, with the final restore `rest` and `maintenance` burns already
 /// spent (delta-v km/s, propellant kg).
-pub fn ledger(
-    scn: &Scenario,
-    sol: &Solution,
-    rest: &Restore,
-    maintenance: (f64, f64),
-) -> Ledger {
+pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64, f64)) -> Ledger {
     let isp = scn.settings.payload_isp_s;
     let mut dv = vec![0.0; scn.payloads.len()];
     for e in &sol.events {
@@ -232,7 +240,10 @@ pub fn ledger(
             propellant_kg: propellant_carried_kg(p.mass_kg, dv[k], isp),
         })
         .collect();
-    let payload_propellant_kg: f64 = payloads.iter().map(|r| r.propellant_kg).fold(0.0, |a, b| a + b);
+    let payload_propellant_kg: f64 = payloads
+        .iter()
+        .map(|r| r.propellant_kg)
+        .fold(0.0, |a, b| a + b);
     let network_propellant_kg = rest.propellant_kg + maintenance.1;
     Ledger {
         payload_dv_km_s: payloads.iter().map(|r| r.dv_km_s).fold(0.0, |a, b| a + b),

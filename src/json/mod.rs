@@ -157,6 +157,10 @@ pub struct OptimizationJson {
     pub seed: u64,
     /// Evaluations spent.
     pub evaluations: usize,
+    /// Of those, spent by the local refinement.
+    pub refine_evaluations: usize,
+    /// The best cost the global method reached, before the refinement.
+    pub cost_global: f64,
     /// Cost of the estimated plan.
     pub cost_before: f64,
     /// Cost of the optimized plan.

@@ -316,7 +316,7 @@ pub fn grouped(problems: &[Problem]) -> Vec<Problem> {
                 None => counts.push((t, 1)),
             }
         }
-        counts.sort_by(|a, b| b.1.cmp(&a.1));
+        counts.sort_by_key(|c| std::cmp::Reverse(c.1));
         let shown: Vec<String> = counts
             .iter()
             .take(8)

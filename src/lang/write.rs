@@ -53,7 +53,9 @@ pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSp
         let when = match m.trigger {
             Trigger::Never => "never".to_string(),
             Trigger::EveryCycle => "every_cycle".to_string(),
-            Trigger::Deviation { threshold_km } => format!("deviation, threshold: {threshold_km} km"),
+            Trigger::Deviation { threshold_km } => {
+                format!("deviation, threshold: {threshold_km} km")
+            }
         };
         let _ = write!(s, "maintain {{ when: {when}");
         if let Some(st) = &m.stations {

@@ -5,6 +5,7 @@
 pub mod cmaes;
 pub mod de;
 pub mod ga;
+pub mod refine;
 pub mod sweep;
 
 use crate::engine::{EngineError, Scenario, Solution, Timing, solve};
@@ -94,6 +95,10 @@ pub struct OptimizeSpec {
     pub evaluations: Option<usize>,
     /// Payloads whose operations are free (None: all).
     pub free: Option<Vec<usize>>,
+    /// Share of the budget for the local refinement after the global method (None: the
+    /// method's default, 30 % for DE and CMA-ES, none for the thesis's GA).
+    #[serde(default)]
+    pub refine: Option<f64>,
 }
 
 impl Default for OptimizeSpec {
@@ -109,9 +114,23 @@ impl Default for OptimizeSpec {
             seed: 1,
             evaluations: None,
             free: None,
+            refine: None,
         }
     }
 }
+
+impl OptimizeSpec {
+    /// The share of the budget the refinement gets.
+    pub fn refine_share(&self) -> f64 {
+        self.refine.unwrap_or(match self.method {
+            Method::Ga => 0.0,
+            Method::De | Method::Cmaes => DEFAULT_REFINE,
+        })
+    }
+}
+
+/// The default share of the budget for local refinement.
+pub const DEFAULT_REFINE: f64 = 0.3;
 
 /// One free operation: its estimated event times and the half-widths of their windows.
 #[derive(Debug, Clone, Copy)]
@@ -383,6 +402,10 @@ pub struct Outcome {
     pub best: Vec<f64>,
     /// Best cost after each generation or iteration.
     pub history: Vec<f64>,
+    /// Evaluations the local refinement spent (of `evaluations`).
+    pub refine_evaluations: usize,
+    /// The best cost when the global method handed over to the refinement.
+    pub cost_global: f64,
 }
 
 /// Keeps the best point seen and counts evaluations.
@@ -461,14 +484,25 @@ pub fn run_method(
         _ => 3000,
     });
     let start_cost = if e0.feasible { e0.cost } else { f64::INFINITY };
-    let mut tracker = Tracker::new(start.to_vec(), start_cost, budget.max(1));
+    let budget = budget.max(1);
+    let share = spec.refine_share().clamp(0.0, 0.9);
+    let global = budget - ((budget as f64 * share) as usize).min(budget - 1);
+    let mut tracker = Tracker::new(start.to_vec(), start_cost, global);
     tracker.progress = progress;
     match spec.method {
         Method::Ga => ga::run(landscape, spec, start, e0, &mut tracker),
         Method::Cmaes => cmaes::run(landscape, spec, start, &mut tracker),
         Method::De => de::run(landscape, spec, start, e0, &mut tracker),
     }
+    let cost_global = tracker.best_cost;
+    let mut refine_evaluations = 0;
+    if share > 0.0 && tracker.best_cost.is_finite() {
+        tracker.budget = budget;
+        refine_evaluations = refine::run(landscape, &mut tracker);
+    }
     Outcome {
+        refine_evaluations,
+        cost_global,
         method: spec.method,
         seed: spec.seed,
         evaluations: tracker.evaluations,

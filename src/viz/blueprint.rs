@@ -8,14 +8,13 @@
 //! timeline and its x axis spans the whole mission. View and container ids are derived
 //! from their names, so the same mission gives the same blueprint.
 
-use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, TimeAxis, ViewBlueprint, ViewContents, ViewportBlueprint,
-    VisibleTimeRanges,
-};
 use rerun::blueprint::components::{
     ContainerKind, IncludedContent, QueryExpression, RootContainer, RowShare, ViewClass,
 };
 use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, TimeAxis, ViewBlueprint, ViewContents, ViewportBlueprint, VisibleTimeRanges,
+};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 /// One view of the layout.
@@ -33,7 +32,10 @@ pub struct ViewSpec {
 /// An id from a name: FNV-1a of the name in both halves, formatted as a UUID.
 fn id(kind: &str, name: &str) -> ([u8; 16], String) {
     let mut bytes = [0u8; 16];
-    for (half, seed) in [(0usize, 0xcbf2_9ce4_8422_2325u64), (8, 0x8422_2325_cbf2_9ce4)] {
+    for (half, seed) in [
+        (0usize, 0xcbf2_9ce4_8422_2325u64),
+        (8, 0x8422_2325_cbf2_9ce4),
+    ] {
         let mut h = seed;
         for b in kind.bytes().chain([0]).chain(name.bytes()) {
             h ^= u64::from(b);

@@ -10,8 +10,11 @@ const SIZE: (u32, u32) = (900, 800);
 /// Values below this are drawn at it (the log axis has no zero).
 const FLOOR: f64 = 1e-16;
 
+/// Points of a line: (day, value).
+type Line = Vec<(f64, f64)>;
+
 /// One campaign's series: (day, energy cost), (day, deviation before maintenance).
-fn series(sol: &Solution) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn series(sol: &Solution) -> (Line, Line) {
     let day = 86400.0;
     let energy = std::iter::once((0.0, FLOOR))
         .chain(sol.cycles.iter().map(|c| {
@@ -39,7 +42,10 @@ fn cycle_length(sol: &Solution) -> f64 {
 
 /// The figure of `maintained` (and of `unmaintained`, the same campaign without
 /// maintenance, when given), as SVG text.
-pub fn campaign_svg(maintained: &Solution, unmaintained: Option<&Solution>) -> Result<String, String> {
+pub fn campaign_svg(
+    maintained: &Solution,
+    unmaintained: Option<&Solution>,
+) -> Result<String, String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let mut runs = vec![("with maintenance", maintained, color(0))];
     if let Some(u) = unmaintained {
@@ -50,20 +56,18 @@ pub fn campaign_svg(maintained: &Solution, unmaintained: Option<&Solution>) -> R
     }
     let all: Vec<_> = runs.iter().map(|r| (r.0, series(r.1), r.2)).collect();
     let days = maintained.mission_time_s / 86400.0;
-    let top = |pick: &dyn Fn(&(Vec<(f64, f64)>, Vec<(f64, f64)>)) -> f64| {
-        all.iter().map(|r| pick(&r.1)).fold(FLOOR * 10.0, f64::max) * 3.0
+    let energies = || all.iter().flat_map(|r| (r.1).0.iter().skip(1).map(|p| p.1));
+    let deviations = || all.iter().flat_map(|r| (r.1).1.iter().map(|p| p.1));
+    // Log axes from a third of the smallest value to three times the largest.
+    let span = |values: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = values.fold((f64::INFINITY, FLOOR * 10.0), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        let hi = hi * 3.0;
+        ((lo.min(hi / 10.0)).max(FLOOR) / 3.0, hi)
     };
-    let e_top = top(&|s| s.0.iter().map(|p| p.1).fold(0.0, f64::max));
-    let d_top = top(&|s| s.1.iter().map(|p| p.1).fold(0.0, f64::max));
-    let bottom = |pick: &dyn Fn(&(Vec<(f64, f64)>, Vec<(f64, f64)>)) -> f64, top: f64| {
-        all.iter()
-            .map(|r| pick(&r.1))
-            .fold(top / 10.0, f64::min)
-            .max(FLOOR)
-            / 3.0
-    };
-    let e_bottom = bottom(&|s| s.0.iter().skip(1).map(|p| p.1).fold(f64::INFINITY, f64::min), e_top);
-    let d_bottom = bottom(&|s| s.1.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), d_top);
+    let (e_bottom, e_top) = span(&mut energies());
+    let (d_bottom, d_top) = span(&mut deviations());
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();

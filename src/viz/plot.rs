@@ -153,7 +153,11 @@ pub fn station_stairs_svg(scn: &Scenario, sol: &Solution, s: usize) -> PlotResul
         .events
         .iter()
         .map(|e| (e.time_s, e.station, &e.after))
-        .chain(sol.burns.iter().map(|b| (b.time_s, b.station, &b.orbit_after)))
+        .chain(
+            sol.burns
+                .iter()
+                .map(|b| (b.time_s, b.station, &b.orbit_after)),
+        )
         .collect();
     if !sol.burns.is_empty() {
         timeline.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -14,11 +14,11 @@
 //!   burns are also labelled points of `events`, and the elements series include them
 //! - `convergence`: the convergence log as text
 
+use super::blueprint::ViewSpec;
 use super::plot::color;
 use super::sample;
 use crate::astro::EARTH_RADIUS_KM;
 use crate::engine::{EventKind, Scenario, Solution};
-use super::blueprint::ViewSpec;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 /// The timeline every logged value is on.
@@ -221,8 +221,11 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
         rec.set_duration_secs(TIMELINE, b.time_s);
         let st = &scn.stations[b.station];
         elements(rec, &st.name, &b.orbit_after)?;
-        rec.log("series/network/restore_dv", &rerun::Scalars::single(b.dv_km_s * 1e3))
-            .map_err(e)?;
+        rec.log(
+            "series/network/restore_dv",
+            &rerun::Scalars::single(b.dv_km_s * 1e3),
+        )
+        .map_err(e)?;
         let r = b.before.r_km;
         rec.log(
             "events",
@@ -241,7 +244,10 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
         .map_err(e)?;
     }
     for (k, c) in sol.cycles.iter().enumerate() {
-        let end = sol.cycles.get(k + 1).map_or(sol.mission_time_s, |n| n.start_s);
+        let end = sol
+            .cycles
+            .get(k + 1)
+            .map_or(sol.mission_time_s, |n| n.start_s);
         rec.set_duration_secs(TIMELINE, c.traffic_end_s);
         rec.log(
             "series/network/max_deviation",

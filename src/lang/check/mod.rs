@@ -76,9 +76,7 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
 ];
 
 /// The fields of a `station` block.
-pub const STATION_FIELDS: &[&str] = &[
-    "a", "e", "i", "raan", "argp", "nu", "u", "mass", "thruster",
-];
+pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass", "thruster"];
 /// The fields of a `network` block.
 pub const NETWORK_FIELDS: &[&str] = &[
     "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan", "thruster",
@@ -100,6 +98,7 @@ pub const OPTIMIZE_FIELDS: &[&str] = &[
     "seed",
     "evaluations",
     "free",
+    "refine",
 ];
 /// The statements with a block, and their fields.
 pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[

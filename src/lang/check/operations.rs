@@ -33,8 +33,14 @@ impl Checker<'_> {
         let src = &self.src.clone();
         let Value::Block(fields, span) = v else {
             self.problems.push(
-                err(src, Code::Value, v.span(), "a thruster is a block", "expected `{ ... }`")
-                    .with_help("write `thruster: { isp: 3000 s, thrust: 0.5 N }`"),
+                err(
+                    src,
+                    Code::Value,
+                    v.span(),
+                    "a thruster is a block",
+                    "expected `{ ... }`",
+                )
+                .with_help("write `thruster: { isp: 3000 s, thrust: 0.5 N }`"),
             );
             return None;
         };
@@ -43,7 +49,10 @@ impl Checker<'_> {
         let thrust =
             self.required_positive(&map, "thrust", "a thruster", *span, "0.5 N", Dim::FORCE);
         let (isp_s, thrust_n) = (isp?, thrust? * 1e3);
-        for (name, x, max, unit) in [("isp", isp_s, MAX_ISP_S, "s"), ("thrust", thrust_n, MAX_THRUST_N, "N")] {
+        for (name, x, max, unit) in [
+            ("isp", isp_s, MAX_ISP_S, "s"),
+            ("thrust", thrust_n, MAX_THRUST_N, "N"),
+        ] {
             if x > max {
                 let f = map[name];
                 self.problems.push(
@@ -54,7 +63,9 @@ impl Checker<'_> {
                         format!("{name} = {x:e} {unit} is over relay's limit of {max:e} {unit}"),
                         "too large",
                     )
-                    .with_help("electric thrusters have an isp of 1000 to 10000 s and a thrust under 1 N"),
+                    .with_help(
+                        "electric thrusters have an isp of 1000 to 10000 s and a thrust under 1 N",
+                    ),
                 );
                 return None;
             }
@@ -77,7 +88,9 @@ impl Checker<'_> {
                         src,
                         Code::Range,
                         v.span(),
-                        format!("payload_isp must be positive and at most {MAX_ISP_S:e} s, got {x} s"),
+                        format!(
+                            "payload_isp must be positive and at most {MAX_ISP_S:e} s, got {x} s"
+                        ),
                         "out of range",
                     )
                     .with_help("a storable bipropellant engine has about 300 s"),
@@ -123,8 +136,14 @@ impl Checker<'_> {
                 let (every_s, n) = (every_s?, n?);
                 if n == 0 {
                     self.problems.push(
-                        err(src, Code::Range, c.value.span(), "a campaign needs at least one cycle", "zero")
-                            .with_help("write e.g. `cycles: 50`"),
+                        err(
+                            src,
+                            Code::Range,
+                            c.value.span(),
+                            "a campaign needs at least one cycle",
+                            "zero",
+                        )
+                        .with_help("write e.g. `cycles: 50`"),
                     );
                     return None;
                 }
@@ -162,15 +181,27 @@ impl Checker<'_> {
             }
             (MaintainWhen::Deviation, None) => {
                 self.problems.push(
-                    err(src, Code::Field, span, "`when: deviation` needs a `threshold`", "no threshold")
-                        .with_help("write e.g. `threshold: 5 km` (the largest change of a, rp or ra)"),
+                    err(
+                        src,
+                        Code::Field,
+                        span,
+                        "`when: deviation` needs a `threshold`",
+                        "no threshold",
+                    )
+                    .with_help("write e.g. `threshold: 5 km` (the largest change of a, rp or ra)"),
                 );
                 return;
             }
             (_, Some(f)) => {
                 self.problems.push(
-                    err(src, Code::Field, f.name.span, "`threshold` is only for `when: deviation`", "unused")
-                        .with_help("remove it, or write `when: deviation`"),
+                    err(
+                        src,
+                        Code::Field,
+                        f.name.span,
+                        "`threshold` is only for `when: deviation`",
+                        "unused",
+                    )
+                    .with_help("remove it, or write `when: deviation`"),
                 );
                 return;
             }
@@ -185,8 +216,14 @@ impl Checker<'_> {
                         Expr::Name(id) => self.push(self.station_id(id)),
                         other => {
                             self.problems.push(
-                                err(src, Code::Value, other.span(), "expected a station name", "not a station")
-                                    .with_help("write `stations: [S2, S3, S4]`"),
+                                err(
+                                    src,
+                                    Code::Value,
+                                    other.span(),
+                                    "expected a station name",
+                                    "not a station",
+                                )
+                                .with_help("write `stations: [S2, S3, S4]`"),
                             );
                             None
                         }
@@ -206,8 +243,14 @@ impl Checker<'_> {
         };
         if self.maintain.is_some() {
             self.problems.push(
-                err(src, Code::Duplicate, span, "a mission has one `maintain`", "second maintain")
-                    .with_help("put every station in one `maintain`"),
+                err(
+                    src,
+                    Code::Duplicate,
+                    span,
+                    "a mission has one `maintain`",
+                    "second maintain",
+                )
+                .with_help("put every station in one `maintain`"),
             );
             return;
         }
@@ -218,7 +261,13 @@ impl Checker<'_> {
                 threshold_km: threshold.unwrap_or(0.0),
             },
         };
-        self.maintain = Some((MaintainSpec { stations, trigger }, Origin { src: src.clone(), span }));
+        self.maintain = Some((
+            MaintainSpec { stations, trigger },
+            Origin {
+                src: src.clone(),
+                span,
+            },
+        ));
     }
 
     /// Pairs the campaign with `maintain` and checks what a campaign excludes.
@@ -243,8 +292,14 @@ impl Checker<'_> {
         }
         if let Some((_, opt)) = &self.program.optimize {
             self.problems.push(
-                err(&opt.src, Code::Plan, opt.span, "a repeated traffic cannot be optimized", "campaign")
-                    .with_help("optimize one cycle's traffic (without `every` and `cycles`) first"),
+                err(
+                    &opt.src,
+                    Code::Plan,
+                    opt.span,
+                    "a repeated traffic cannot be optimized",
+                    "campaign",
+                )
+                .with_help("optimize one cycle's traffic (without `every` and `cycles`) first"),
             );
             return;
         }

@@ -57,9 +57,12 @@ impl Checker<'_> {
         if let Some(n) = count(self, "seed", 0) {
             spec.seed = n as u64;
         }
+        let mut refine = crate::optimize::DEFAULT_REFINE;
+        let has_refine = map.contains_key("refine");
         for (name, slot, max) in [
             ("margin", &mut spec.margin, 0.5),
             ("tof_range", &mut spec.tof_range, 0.9),
+            ("refine", &mut refine, 0.9),
         ] {
             if let Some(f) = map.get(name) {
                 let r = self
@@ -82,6 +85,9 @@ impl Checker<'_> {
                     }
                 }
             }
+        }
+        if has_refine {
+            spec.refine = Some(refine);
         }
         if let Some(f) = map.get("free") {
             match &f.value {
