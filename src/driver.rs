@@ -294,6 +294,14 @@ pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution, full: boo
             },
         ),
         ReportKind::Campaign => ("campaign", report::operations::campaign(scn, sol, full)),
+        ReportKind::Pareto => (
+            "pareto",
+            report::pareto::pareto(
+                &prog.front,
+                prog.optimize.as_ref().map_or("energy", |o| o.0.objective.name()),
+                full,
+            ),
+        ),
     };
     format!("== {title}\n{body}")
 }
@@ -443,6 +451,7 @@ fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> Run
         restore: None,
         ledger: None,
         campaign: None,
+        pareto: None,
     }
 }
 
@@ -476,9 +485,13 @@ pub(crate) fn fail_plain(message: String, o: &RunOptions) -> Outcome {
 }
 
 /// Checks every output path of a run before any work: writable, not a folder, not an input.
-fn check_outputs(o: &RunOptions, inputs: &[PathBuf]) -> Result<(), String> {
+fn check_outputs(o: &RunOptions, inputs: &[PathBuf], front: bool) -> Result<(), String> {
     if let Some(out) = &o.out {
-        crate::files::check_output(out, inputs)?;
+        if front {
+            crate::files::check_output_dir(out, &["point_01.relay"], inputs)?;
+        } else {
+            crate::files::check_output(out, inputs)?;
+        }
     }
     for sink in &o.rerun {
         if let RerunSink::File(p) = sink {
@@ -635,7 +648,8 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     }
     let mut inputs = prog.inputs.clone();
     inputs.extend(path.map(Path::to_path_buf));
-    if let Err(e) = check_outputs(o, &inputs) {
+    let front = prog.optimize.as_ref().is_some_and(|x| x.0.pareto_time);
+    if let Err(e) = check_outputs(o, &inputs, front) {
         return fail_plain(e, o);
     }
     let wants_solution = o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
@@ -652,6 +666,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         };
     }
     let mut optimized = None;
+    let mut front_plans: Vec<crate::engine::Scenario> = Vec::new();
     if let Some((spec, origin)) = prog.optimize.clone() {
         let estimated = match estimate(&prog.scenario) {
             Ok(s) => s,
@@ -669,6 +684,13 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         match crate::optimize::optimize(&estimated, &spec, progress) {
             Ok((outcome, best)) => {
                 prog.scenario = best;
+                if spec.pareto_time {
+                    prog.front = outcome.front.clone();
+                    match crate::optimize::decode_front(&estimated, &spec, &prog.front) {
+                        Ok(plans) => front_plans = plans,
+                        Err(e) => return fail_plain(format!("cannot decode the front: {e}"), o),
+                    }
+                }
                 optimized = Some(Optimized {
                     outcome,
                     objective: spec.objective,
@@ -720,7 +742,18 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             }
             _ => None,
         };
-        match crate::viz::plot::write_all(&prog.scenario, &sol, unmaintained.as_ref(), dir) {
+        match crate::viz::plot::write_all(&prog.scenario, &sol, unmaintained.as_ref(), dir)
+            .and_then(|mut files| {
+                if !prog.front.is_empty() {
+                    let what = prog.optimize.as_ref().map_or("energy", |x| x.0.objective.name());
+                    let svg = crate::viz::pareto_plot::pareto_svg(&prog.front, what)?;
+                    let path = dir.join("pareto.svg");
+                    crate::files::write_whole(&path, &svg)
+                        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+                    files.push(path);
+                }
+                Ok(files)
+            }) {
             Ok(files) => {
                 let list: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
                 return Outcome {
@@ -744,7 +777,11 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             Err(e) => return fail_plain(format!("plot: {e}"), o),
         }
     }
-    if let Some(out) = &o.out {
+    if let Some(dir) = o.out.as_ref().filter(|_| !front_plans.is_empty()) {
+        if let Err(e) = write_front(dir, &prog, &front_plans) {
+            return fail_plain(e, o);
+        }
+    } else if let Some(out) = &o.out {
         let mut script = String::from("# The plan relay solved");
         if let Some(opt) = &optimized {
             script.push_str(&format!(
@@ -798,12 +835,16 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
                 )
             }),
             campaign: json::operations::campaign(&prog.scenario, &sol),
+            pareto: json::pareto(&prog.front),
         }
         .text()
     } else {
         let mut parts = Vec::new();
         if let Some(opt) = &optimized {
             parts.push(optimization_report(opt, &prog, &sol));
+            if !prog.front.is_empty() && !prog.reports.contains(&ReportKind::Pareto) {
+                parts.push(render_report(ReportKind::Pareto, &prog, &sol, o.full));
+            }
         }
         if prog.reports.is_empty() && optimized.is_none() {
             parts.push(report::costs(&sol));
@@ -817,4 +858,24 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         stderr: render(&notes, o.color, o.width),
         code: 0,
     }
+}
+
+/// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...).
+fn write_front(dir: &Path, prog: &Program, plans: &[crate::engine::Scenario]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let width = plans.len().to_string().len().max(2);
+    for (k, (plan, p)) in plans.iter().zip(&prog.front).enumerate() {
+        let path = dir.join(format!("point_{:0width$}.relay", k + 1));
+        let script = format!(
+            "# Point {} of {} of the Pareto front: mission time {:.2} s, cost {:.6e}.\n{}\nsimulate\nreport costs, stations\n",
+            k + 1,
+            plans.len(),
+            p.mission_time_s,
+            p.cost,
+            crate::lang::write::to_relay(plan)
+        );
+        crate::files::write_whole(&path, &script)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    }
+    Ok(())
 }

@@ -47,6 +47,17 @@ fn regress_golden_missions() {
         let helps = stderr.lines().filter(|l| l.starts_with("  help:")).count();
         assert_eq!(heads, helps, "{name}: a diagnostic without help:\n{stderr}");
         diagnostics += heads;
+        // Wall time is the one thing that differs from run to run.
+        let stdout: String = stdout
+            .lines()
+            .map(|l| {
+                if l.starts_with("elapsed ") {
+                    "elapsed      [wall time]\n".to_string()
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
         let got = format!("{stdout}--- stderr\n{stderr}--- exit {code}\n");
         let expected_path = dir.join(name.replace(".relay", ".expected"));
         if bless {

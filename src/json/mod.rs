@@ -244,6 +244,38 @@ pub struct RunJson {
     /// A campaign's cycles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub campaign: Option<operations::CampaignJson>,
+    /// The Pareto front of an `optimize OBJECTIVE, time`, by mission time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<ParetoJson>>,
+}
+
+/// One plan of a Pareto front.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParetoJson {
+    /// Its number, from 1, in order of mission time.
+    pub point: usize,
+    /// Mission time, s.
+    pub mission_time_s: f64,
+    /// The objective's cost (the `optimization` object names the objective).
+    pub cost: f64,
+    /// Largest v_rel, km/s.
+    pub max_v_rel_km_s: f64,
+}
+
+/// The front part.
+pub fn pareto(front: &[crate::optimize::nsga2::FrontPoint]) -> Option<Vec<ParetoJson>> {
+    (!front.is_empty()).then(|| {
+        front
+            .iter()
+            .enumerate()
+            .map(|(k, p)| ParetoJson {
+                point: k + 1,
+                mission_time_s: p.mission_time_s,
+                cost: p.cost,
+                max_v_rel_km_s: p.max_v_rel_km_s,
+            })
+            .collect()
+    })
 }
 
 impl RunJson {

@@ -89,8 +89,8 @@ keyword!(Statement, "statement",
     Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2] }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
-    Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign";
-    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis { method: de | ga | cmaes, ... }";
+    Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
+    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis [, time] { method: de | ga | cmaes, max_time: 80 h, ... }";
 );
 
 keyword!(ArcRule, "arc rule",
@@ -161,6 +161,7 @@ pub const CLAUSE_WORDS: &[&str] = &[
     "body_radius",
     "thruster",
     "payload_isp",
+    "time",
 ];
 
 /// Every word a completion offers besides names and units: statements, clauses and the

@@ -195,8 +195,8 @@ pub enum Stmt {
     Simulate,
     /// `report A, B`
     Report(Vec<Ident>),
-    /// `optimize OBJECTIVE { ... }`
-    Optimize(Ident, Vec<Field>),
+    /// `optimize OBJECTIVE[, time] { ... }`: the objectives and the fields.
+    Optimize(Vec<Ident>, Vec<Field>),
 }
 
 /// A statement and where it was written.
@@ -675,9 +675,14 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         Rule::simulate_stmt => Stmt::Simulate,
         Rule::report_stmt => Stmt::Report(inner.map(|q| ident(q, off)).collect()),
         Rule::optimize_stmt => {
-            let name = ident(inner.next().expect("objective"), off);
-            let fields = inner.next().map(|b| block(b, off)).unwrap_or_default();
-            Stmt::Optimize(name, fields)
+            let (mut names, mut fields) = (Vec::new(), Vec::new());
+            for q in inner {
+                match q.as_rule() {
+                    Rule::ident => names.push(ident(q, off)),
+                    _ => fields = block(q, off),
+                }
+            }
+            Stmt::Optimize(names, fields)
         }
         other => unreachable!("not a statement rule: {other:?}"),
     };

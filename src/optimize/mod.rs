@@ -5,6 +5,7 @@
 pub mod cmaes;
 pub mod de;
 pub mod ga;
+pub mod nsga2;
 pub mod refine;
 pub mod sweep;
 
@@ -99,6 +100,12 @@ pub struct OptimizeSpec {
     /// method's default, 30 % for DE and CMA-ES, none for the thesis's GA).
     #[serde(default)]
     pub refine: Option<f64>,
+    /// Search the front of the objective against the mission time (NSGA-II).
+    #[serde(default)]
+    pub pareto_time: bool,
+    /// Longest acceptable mission time, s.
+    #[serde(default)]
+    pub max_time_s: Option<f64>,
 }
 
 impl Default for OptimizeSpec {
@@ -115,6 +122,8 @@ impl Default for OptimizeSpec {
             evaluations: None,
             free: None,
             refine: None,
+            pareto_time: false,
+            max_time_s: None,
         }
     }
 }
@@ -122,6 +131,9 @@ impl Default for OptimizeSpec {
 impl OptimizeSpec {
     /// The share of the budget the refinement gets.
     pub fn refine_share(&self) -> f64 {
+        if self.pareto_time {
+            return 0.0;
+        }
         self.refine.unwrap_or(match self.method {
             Method::Ga => 0.0,
             Method::De | Method::Cmaes => DEFAULT_REFINE,
@@ -177,6 +189,8 @@ pub struct Evaluation {
     pub max_v_rel_km_s: f64,
     /// The objective itself, constraints aside (NaN if it did not solve).
     pub objective: f64,
+    /// The plan's mission time, s (NaN if it did not solve).
+    pub mission_time_s: f64,
 }
 
 /// Anything the methods can search: points of [0, 1]^dim with a cost.
@@ -196,6 +210,7 @@ pub struct Problem {
     base: Scenario,
     free: Vec<FreeOp>,
     objective: Objective,
+    max_time_s: Option<f64>,
 }
 
 impl Problem {
@@ -256,6 +271,7 @@ impl Problem {
             base: estimated.clone(),
             free,
             objective: spec.objective,
+            max_time_s: spec.max_time_s,
         })
     }
 
@@ -342,12 +358,18 @@ impl Landscape for Problem {
                     .vrel_limit_km_s
                     .map_or(0.0, |l| (v - l).max(0.0));
                 let objective = self.objective.of(&sol);
-                if violation > 0.0 || over > 0.0 {
+                let mission_time_s = sol.mission_time_s;
+                // A plan over `max_time` is infeasible by its excess, in hours.
+                let late = self
+                    .max_time_s
+                    .map_or(0.0, |m| (mission_time_s - m).max(0.0) / 3600.0);
+                if violation > 0.0 || over > 0.0 || late > 0.0 {
                     Evaluation {
-                        cost: PENALTY * (1.0 + over) + violation,
+                        cost: PENALTY * (1.0 + over + late) + violation,
                         feasible: false,
                         max_v_rel_km_s: v,
                         objective,
+                        mission_time_s,
                     }
                 } else {
                     Evaluation {
@@ -355,6 +377,7 @@ impl Landscape for Problem {
                         feasible: outside == 0.0,
                         max_v_rel_km_s: v,
                         objective,
+                        mission_time_s,
                     }
                 }
             }
@@ -363,6 +386,7 @@ impl Landscape for Problem {
                 feasible: false,
                 max_v_rel_km_s: f64::NAN,
                 objective: f64::NAN,
+                mission_time_s: f64::NAN,
             },
         }
     }
@@ -406,6 +430,8 @@ pub struct Outcome {
     pub refine_evaluations: usize,
     /// The best cost when the global method handed over to the refinement.
     pub cost_global: f64,
+    /// With `pareto_time`: the non-dominated plans of cost against mission time, by time.
+    pub front: Vec<nsga2::FrontPoint>,
 }
 
 /// Keeps the best point seen and counts evaluations.
@@ -489,10 +515,21 @@ pub fn run_method(
     let global = budget - ((budget as f64 * share) as usize).min(budget - 1);
     let mut tracker = Tracker::new(start.to_vec(), start_cost, global);
     tracker.progress = progress;
-    match spec.method {
-        Method::Ga => ga::run(landscape, spec, start, e0, &mut tracker),
-        Method::Cmaes => cmaes::run(landscape, spec, start, &mut tracker),
-        Method::De => de::run(landscape, spec, start, e0, &mut tracker),
+    let mut front = Vec::new();
+    if spec.pareto_time {
+        let size = spec.population.unwrap_or(40);
+        front = nsga2::run(landscape, size, spec.seed, start, e0, &mut tracker);
+        // The cheapest plan of the front stands for the search in the single-cost fields.
+        if let Some(p) = front.iter().min_by(|a, b| a.cost.total_cmp(&b.cost)) {
+            tracker.best = p.u.clone();
+            tracker.best_cost = p.cost;
+        }
+    } else {
+        match spec.method {
+            Method::Ga => ga::run(landscape, spec, start, e0, &mut tracker),
+            Method::Cmaes => cmaes::run(landscape, spec, start, &mut tracker),
+            Method::De => de::run(landscape, spec, start, e0, &mut tracker),
+        }
     }
     let cost_global = tracker.best_cost;
     let mut refine_evaluations = 0;
@@ -501,6 +538,7 @@ pub fn run_method(
         refine_evaluations = refine::run(landscape, &mut tracker);
     }
     Outcome {
+        front,
         refine_evaluations,
         cost_global,
         method: spec.method,
@@ -530,4 +568,14 @@ pub fn optimize(
     }
     let (scn, _) = problem.decode(&outcome.best);
     Ok((outcome, scn))
+}
+
+/// The plans of a front found by `optimize` on `estimated` with `spec`, in its order.
+pub fn decode_front(
+    estimated: &Scenario,
+    spec: &OptimizeSpec,
+    front: &[nsga2::FrontPoint],
+) -> Result<Vec<Scenario>, EngineError> {
+    let problem = Problem::new(estimated, spec)?;
+    Ok(front.iter().map(|p| problem.decode(&p.u).0).collect())
 }

@@ -4,6 +4,7 @@ use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;
 
 pub mod operations;
+pub mod pareto;
 
 /// The rows a table shows unless the full table is asked for: the first ones and the last
 /// few, with a note of what was left out.

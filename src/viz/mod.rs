@@ -4,6 +4,7 @@
 #[cfg(feature = "rerun")]
 pub mod blueprint;
 pub mod campaign_plot;
+pub mod pareto_plot;
 pub mod plot;
 #[cfg(feature = "rerun")]
 pub mod recording;

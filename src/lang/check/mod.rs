@@ -60,6 +60,8 @@ pub enum ReportKind {
     Ledger,
     /// A campaign, cycle by cycle.
     Campaign,
+    /// The Pareto front of an `optimize OBJECTIVE, time`.
+    Pareto,
 }
 
 /// Report names as written.
@@ -73,6 +75,7 @@ pub const REPORTS: &[(&str, ReportKind)] = &[
     ("restore", ReportKind::Restore),
     ("ledger", ReportKind::Ledger),
     ("campaign", ReportKind::Campaign),
+    ("pareto", ReportKind::Pareto),
 ];
 
 /// The fields of a `station` block.
@@ -99,6 +102,7 @@ pub const OPTIMIZE_FIELDS: &[&str] = &[
     "evaluations",
     "free",
     "refine",
+    "max_time",
 ];
 /// The statements with a block, and their fields.
 pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
@@ -161,6 +165,8 @@ pub struct Program {
     pub inputs: Vec<PathBuf>,
     /// A repeated traffic (with its maintenance), and where it was written.
     pub campaign: Option<(crate::engine::campaign::CampaignSpec, Origin)>,
+    /// After an `optimize OBJECTIVE, time`: the front found, by mission time.
+    pub front: Vec<crate::optimize::nsga2::FrontPoint>,
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.
@@ -392,7 +398,7 @@ impl<'l> Checker<'l> {
                 }
             }
             Stmt::Simulate => self.program.simulate = true,
-            Stmt::Optimize(objective, fields) => self.optimize_stmt(objective, fields, span),
+            Stmt::Optimize(objectives, fields) => self.optimize_stmt(objectives, fields, span),
             Stmt::Report(items) => {
                 for id in items {
                     match REPORTS.iter().find(|(n, _)| *n == id.name) {

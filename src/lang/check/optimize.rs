@@ -3,8 +3,28 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn optimize_stmt(&mut self, objective: &Ident, fields: &[Field], span: Span) {
+    pub(super) fn optimize_stmt(&mut self, objectives: &[Ident], fields: &[Field], span: Span) {
         let src = &self.src.clone();
+        let objective = &objectives[0];
+        // A second objective may only be the mission time.
+        let mut pareto_time = false;
+        for extra in &objectives[1..] {
+            if extra.name == "time" && !pareto_time && objective.name != "time" {
+                pareto_time = true;
+            } else {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Value,
+                        extra.span,
+                        format!("`{}` cannot be a second objective", extra.name),
+                        "not a second objective",
+                    )
+                    .with_help("the second objective is the mission time: `optimize energy, time { ... }`"),
+                );
+                return;
+            }
+        }
         if self.program.optimize.is_some() {
             self.problems.push(
                 err(
@@ -88,6 +108,13 @@ impl Checker<'_> {
         }
         if has_refine {
             spec.refine = Some(refine);
+        }
+        spec.pareto_time = pareto_time;
+        if let Some(f) = map.get("max_time") {
+            let r = self.expr_of(&f.value);
+            if let Some(e) = self.push(r) {
+                spec.max_time_s = self.positive(e, Dim::TIME, "max_time");
+            }
         }
         if let Some(f) = map.get("free") {
             match &f.value {
