@@ -556,7 +556,7 @@ impl Optimized {
     fn summary(&self) -> json::OptimizationJson {
         json::OptimizationJson {
             objective: self.objective.name(),
-            method: self.outcome.method.name(),
+            method: self.outcome.method_name(),
             seed: self.outcome.seed,
             evaluations: self.outcome.evaluations,
             refine_evaluations: self.outcome.refine_evaluations,
@@ -587,7 +587,7 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
     format!(
         "== optimization\nobjective    {}\nmethod       {}\nseed         {}\nevaluations  {}{refined}\nbefore       {:.5e}\nafter        {:.5e} ({change:+.1} %)\nmax v_rel    {:.4} km/s{limit}\nelapsed      {:.3} s\n\n== optimized plan\n{}\n{}",
         o.objective.name(),
-        r.method.name(),
+        r.method_name(),
         r.seed,
         r.evaluations,
         r.cost_before,
@@ -787,7 +787,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             script.push_str(&format!(
                 ", optimized for {} ({} seed {}, {} evaluations): {:.6e} -> {:.6e}",
                 opt.objective.name(),
-                opt.outcome.method.name(),
+                opt.outcome.method_name(),
                 opt.outcome.seed,
                 opt.outcome.evaluations,
                 opt.outcome.cost_before,

@@ -434,6 +434,17 @@ pub struct Outcome {
     pub front: Vec<nsga2::FrontPoint>,
 }
 
+impl Outcome {
+    /// The name of the method that ran: `nsga2` for a front, else the spec's method.
+    pub fn method_name(&self) -> &'static str {
+        if self.front.is_empty() {
+            self.method.name()
+        } else {
+            "nsga2"
+        }
+    }
+}
+
 /// Keeps the best point seen and counts evaluations.
 pub(crate) struct Tracker {
     pub best: Vec<f64>,
