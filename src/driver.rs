@@ -298,7 +298,9 @@ pub fn render_report(kind: ReportKind, prog: &Program, sol: &Solution, full: boo
             "pareto",
             report::pareto::pareto(
                 &prog.front,
-                prog.optimize.as_ref().map_or("energy", |o| o.0.objective.name()),
+                prog.optimize
+                    .as_ref()
+                    .map_or("energy", |o| o.0.objective.name()),
                 full,
             ),
         ),
@@ -745,7 +747,10 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         match crate::viz::plot::write_all(&prog.scenario, &sol, unmaintained.as_ref(), dir)
             .and_then(|mut files| {
                 if !prog.front.is_empty() {
-                    let what = prog.optimize.as_ref().map_or("energy", |x| x.0.objective.name());
+                    let what = prog
+                        .optimize
+                        .as_ref()
+                        .map_or("energy", |x| x.0.objective.name());
                     let svg = crate::viz::pareto_plot::pareto_svg(&prog.front, what)?;
                     let path = dir.join("pareto.svg");
                     crate::files::write_whole(&path, &svg)
@@ -861,7 +866,11 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
 }
 
 /// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...).
-fn write_front(dir: &Path, prog: &Program, plans: &[crate::engine::Scenario]) -> Result<(), String> {
+fn write_front(
+    dir: &Path,
+    prog: &Program,
+    plans: &[crate::engine::Scenario],
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let width = plans.len().to_string().len().max(2);
     for (k, (plan, p)) in plans.iter().zip(&prog.front).enumerate() {

@@ -423,12 +423,20 @@ fn val_pareto_front_reaches_the_single_objective_optimum_at_its_mission_time() {
         .filter(|p| p.mission_time_s <= t_single + 1.0)
         .map(|p| p.cost)
         .fold(f64::INFINITY, f64::min);
-    let cheapest = out.front.iter().map(|p| p.cost).fold(f64::INFINITY, f64::min);
+    let cheapest = out
+        .front
+        .iter()
+        .map(|p| p.cost)
+        .fold(f64::INFINITY, f64::min);
     eprintln!(
         "single {:.5e} at {t_single:.1} s; front: {best_in_time:.5e} by then, cheapest {cheapest:.5e}",
         single.cost_after
     );
-    assert!(cheapest <= single.cost_after * 1.02, "{cheapest} vs {}", single.cost_after);
+    assert!(
+        cheapest <= single.cost_after * 1.02,
+        "{cheapest} vs {}",
+        single.cost_after
+    );
     assert!(best_in_time <= single.cost_after * 1.02, "{best_in_time}");
 }
 
@@ -445,6 +453,11 @@ fn val_max_time_constraint_holds_for_the_plan_found() {
     };
     let (out, plan) = optimize(&scn, &spec, None).unwrap();
     let sol = relay::engine::solve(&plan).unwrap();
-    assert!(sol.mission_time_s <= t0 - 60.0, "{} vs {}", sol.mission_time_s, t0 - 60.0);
+    assert!(
+        sol.mission_time_s <= t0 - 60.0,
+        "{} vs {}",
+        sol.mission_time_s,
+        t0 - 60.0
+    );
     assert!(out.cost_after < out.cost_before);
 }

@@ -92,8 +92,8 @@ fn crowding(front: &[usize], e: &[Evaluation]) -> Vec<f64> {
         d[order[m - 1]] = f64::INFINITY;
         if hi > lo {
             for w in 1..m.saturating_sub(1) {
-                d[order[w]] += (key(&e[front[order[w + 1]]]) - key(&e[front[order[w - 1]]]))
-                    / (hi - lo);
+                d[order[w]] +=
+                    (key(&e[front[order[w + 1]]]) - key(&e[front[order[w - 1]]])) / (hi - lo);
             }
         }
     }
@@ -148,7 +148,8 @@ pub(crate) fn run(
     t: &mut Tracker,
 ) -> Vec<FrontPoint> {
     let n = problem.dim();
-    let size = population.max(8) & !1;
+    // Never more individuals than the budget can evaluate.
+    let size = population.clamp(8, t.budget.max(8)) & !1;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let others: Vec<Vec<f64>> = (1..size)
         .map(|k| {
@@ -177,11 +178,13 @@ pub(crate) fn run(
     let pm = 1.0 / n.max(1) as f64;
     while !t.exhausted() && !pop.is_empty() {
         let (rank, crowd) = rank_and_crowd(&evals);
-        let better = |a: usize, b: usize| {
-            rank[a] < rank[b] || (rank[a] == rank[b] && crowd[a] > crowd[b])
-        };
+        let better =
+            |a: usize, b: usize| rank[a] < rank[b] || (rank[a] == rank[b] && crowd[a] > crowd[b]);
         let tournament = |rng: &mut ChaCha8Rng| {
-            let (a, b) = (rng.random_range(0..pop.len()), rng.random_range(0..pop.len()));
+            let (a, b) = (
+                rng.random_range(0..pop.len()),
+                rng.random_range(0..pop.len()),
+            );
             if better(a, b) { a } else { b }
         };
         let mut kids = Vec::with_capacity(size);
@@ -222,7 +225,13 @@ pub(crate) fn run(
         order.truncate(size);
         pop = order.iter().map(|&i| pop[i].clone()).collect();
         evals = order.iter().map(|&i| evals[i]).collect();
-        t.history.push(evals.iter().filter(|e| e.feasible).map(|e| e.cost).fold(f64::INFINITY, f64::min));
+        t.history.push(
+            evals
+                .iter()
+                .filter(|e| e.feasible)
+                .map(|e| e.cost)
+                .fold(f64::INFINITY, f64::min),
+        );
     }
     front_of(archive)
 }

@@ -23,7 +23,13 @@ pub fn pareto(front: &[FrontPoint], objective: &str, full: bool) -> String {
         .collect();
     let head = format!("{objective} cost");
     let mut out = clipped(
-        &["point", "mission time [s]", "[h]", &head, "max v_rel [km/s]"],
+        &[
+            "point",
+            "mission time [s]",
+            "[h]",
+            &head,
+            "max v_rel [km/s]",
+        ],
         rows,
         full,
     );

@@ -15,6 +15,12 @@ pub const MAINTAIN_FIELDS: &[&str] = &["when", "threshold", "stations"];
 pub const MAX_ISP_S: f64 = 1e5;
 /// The largest thrust, N.
 pub const MAX_THRUST_N: f64 = 1e7;
+/// The smallest thrust, N (1 uN, a cold-gas micro-thruster).
+pub const MIN_THRUST_N: f64 = 1e-6;
+/// The smallest specific impulse, s.
+pub const MIN_ISP_S: f64 = 1.0;
+/// The longest period of a campaign's cycles, s (about 32 years).
+pub const MAX_EVERY_S: f64 = 1e9;
 /// The most cycles of a campaign.
 pub const MAX_CYCLES: u64 = 100_000;
 
@@ -49,19 +55,19 @@ impl Checker<'_> {
         let thrust =
             self.required_positive(&map, "thrust", "a thruster", *span, "0.5 N", Dim::FORCE);
         let (isp_s, thrust_n) = (isp?, thrust? * 1e3);
-        for (name, x, max, unit) in [
-            ("isp", isp_s, MAX_ISP_S, "s"),
-            ("thrust", thrust_n, MAX_THRUST_N, "N"),
+        for (name, x, min, max, unit) in [
+            ("isp", isp_s, MIN_ISP_S, MAX_ISP_S, "s"),
+            ("thrust", thrust_n, MIN_THRUST_N, MAX_THRUST_N, "N"),
         ] {
-            if x > max {
+            if !(min..=max).contains(&x) {
                 let f = map[name];
                 self.problems.push(
                     err(
                         src,
                         Code::Range,
                         f.value.span(),
-                        format!("{name} = {x:e} {unit} is over relay's limit of {max:e} {unit}"),
-                        "too large",
+                        format!("{name} = {x:e} {unit} is outside relay's range of {min:e} to {max:e} {unit}"),
+                        "out of range",
                     )
                     .with_help(
                         "electric thrusters have an isp of 1000 to 10000 s and a thrust under 1 N",
@@ -134,6 +140,19 @@ impl Checker<'_> {
                         .and_then(|x| self.count_up_to(x, "cycles", MAX_CYCLES)),
                 );
                 let (every_s, n) = (every_s?, n?);
+                if every_s > MAX_EVERY_S {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Limit,
+                            e.value.span(),
+                            format!("every = {every_s:e} s is over relay's limit of {MAX_EVERY_S:e} s (about 32 years)"),
+                            "too long",
+                        )
+                        .with_help("cycles repeat traffic within a mission: give a period of days or weeks"),
+                    );
+                    return None;
+                }
                 if n == 0 {
                     self.problems.push(
                         err(

@@ -20,7 +20,9 @@ impl Checker<'_> {
                         format!("`{}` cannot be a second objective", extra.name),
                         "not a second objective",
                     )
-                    .with_help("the second objective is the mission time: `optimize energy, time { ... }`"),
+                    .with_help(
+                        "the second objective is the mission time: `optimize energy, time { ... }`",
+                    ),
                 );
                 return;
             }
