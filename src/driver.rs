@@ -39,6 +39,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         | EngineError::NonPositiveTof { index, op, .. }
         | EngineError::NegativeWait { index, op, .. }
         | EngineError::Estimate { index, op, .. }
+        | EngineError::VrelUnreachable { index, op, .. }
         | EngineError::Transfer { index, op, .. } => origin(index, *op),
         _ => prog.op_origins.iter().flatten().next().cloned(),
     };
@@ -58,6 +59,9 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         }
         EngineError::Transfer { .. } => {
             "change this transfer's wait or time of flight (or its revs)"
+        }
+        EngineError::VrelUnreachable { .. } => {
+            "ask for a v_rel within the range given, or change the wait so the target is elsewhere"
         }
         _ => "change the plan so that every transfer is possible",
     };
@@ -347,10 +351,12 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
             })),
         };
     }
-    let solved = estimate(&prog.scenario).and_then(|resolved| {
-        prog.scenario = resolved;
-        solve(&prog.scenario)
-    });
+    let solved = estimate(&prog.scenario)
+        .and_then(|estimated| crate::engine::vrel::resolve_vrel(&estimated))
+        .and_then(|resolved| {
+            prog.scenario = resolved;
+            solve(&prog.scenario)
+        });
     match solved {
         Ok(sol) => {
             let w = warnings(prog, &sol);

@@ -809,14 +809,20 @@ fn hostile_syntax_errors_point_at_the_fault() {
     assert!(r.stderr.contains("did you mean `km`?"), "{}", r.stderr);
     assert!(!r.stderr.contains("km/s"), "{}", r.stderr);
     let r = check(&format!(
-        "{}eject A to S2 after 20268 s vrel 0.52 km/s\n",
+        "{}eject A to S2 after 20268 s speed 0.52 km/s\n",
         BASE.replace("eject A to S2 hohmann\n", "")
     ));
     assert!(
-        r.stderr.contains("unexpected `vrel`") && !r.stderr.contains("kw_"),
+        r.stderr.contains("unexpected `speed`") && !r.stderr.contains("kw_"),
         "{}",
         r.stderr
     );
+    // `vrel` is a clause of its own (a prescribed v_rel), not a unit.
+    let r = check(&format!(
+        "{}eject A to S2 after 20268 s vrel 0.52 km/s\n",
+        BASE.replace("eject A to S2 hohmann\n", "")
+    ));
+    assert!(r.ok(), "{}", r.stderr);
 }
 
 // 14. Traffic plans that make no sense are reported.

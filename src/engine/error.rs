@@ -133,4 +133,27 @@ pub enum EngineError {
         /// The period, s.
         every_s: f64,
     },
+    /// A prescribed v_rel that no tof of the range gives.
+    #[error(
+        "payload {payload}, operation {op}: no transfer gives v_rel = {vrel_km_s} km/s; over tofs of {} to {} s its v_rel ranges from {min_km_s:.4} to {max_km_s:.4} km/s",
+        crate::astro::ms(*.tof_lo_s), crate::astro::ms(*.tof_hi_s)
+    )]
+    VrelUnreachable {
+        /// Payload name.
+        payload: String,
+        /// Payload index.
+        index: Option<usize>,
+        /// Operation, from 1.
+        op: usize,
+        /// The v_rel asked for, km/s.
+        vrel_km_s: f64,
+        /// The smallest v_rel reachable, km/s.
+        min_km_s: f64,
+        /// The largest, km/s.
+        max_km_s: f64,
+        /// The tofs searched, s.
+        tof_lo_s: f64,
+        /// The tofs searched, s.
+        tof_hi_s: f64,
+    },
 }

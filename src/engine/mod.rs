@@ -10,6 +10,7 @@ pub mod restore;
 pub mod scenario;
 pub mod solution;
 pub mod solve;
+pub mod vrel;
 
 pub use error::EngineError;
 pub use estimate::{TrafficMode, TrafficSpec, estimate, generate_traffic};

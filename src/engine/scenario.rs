@@ -179,6 +179,13 @@ pub struct Operation {
     pub revs: u32,
     /// Branch of a multi-revolution arc.
     pub branch: Branch,
+    /// A prescribed v_rel at ejection, km/s: the tof is solved for it (`tof` is then the
+    /// first guess), the shortest such tof unless `vrel_longest`.
+    #[serde(default)]
+    pub vrel_km_s: Option<f64>,
+    /// Take the longest tof that gives `vrel_km_s` (within three Hohmann times).
+    #[serde(default)]
+    pub vrel_longest: bool,
 }
 
 impl Operation {
@@ -192,6 +199,8 @@ impl Operation {
             arc: None,
             revs: 0,
             branch: Branch::Left,
+            vrel_km_s: None,
+            vrel_longest: false,
         }
     }
 }

@@ -293,7 +293,7 @@ fn friendly(rule: &Rule) -> String {
         Rule::tof_clause | Rule::kw_tof => "`tof`".into(),
         Rule::from_clause | Rule::kw_from => "`from`".into(),
         Rule::kw_to => "`to`".into(),
-        Rule::eject_option | Rule::option_name => "`revs`, `branch` or `arc`".into(),
+        Rule::eject_option | Rule::option_name => "`revs`, `branch`, `arc` or `vrel`".into(),
         Rule::std_path => "`std/NAME`".into(),
         Rule::string => "a \"string\"".into(),
         Rule::add_op | Rule::mul_op => "an operator".into(),

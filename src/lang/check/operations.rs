@@ -289,8 +289,28 @@ impl Checker<'_> {
         ));
     }
 
-    /// Pairs the campaign with `maintain` and checks what a campaign excludes.
+    /// Pairs the campaign with `maintain` and checks what a campaign excludes; refuses
+    /// to optimize prescribed-v_rel throws (their tofs are not free variables yet).
     pub(super) fn finish_campaign(&mut self) {
+        let vrel = self
+            .program
+            .scenario
+            .payloads
+            .iter()
+            .any(|p| p.ops.iter().any(|o| o.vrel_km_s.is_some()));
+        if let (true, Some((_, o))) = (vrel, &self.program.optimize) {
+            let p = err(
+                &o.src,
+                Code::Plan,
+                o.span,
+                "`optimize` cannot search a plan with prescribed-v_rel throws",
+                "optimize with vrel",
+            )
+            .with_help(
+                "optimize the plan with `tof hohmann` (or given tofs) first, or drop `optimize`",
+            );
+            self.problems.push(p);
+        }
         let maintain = self.maintain.take();
         let Some(c) = self.campaign.take() else {
             if let Some((_, o)) = maintain.filter(|_| !self.campaign_written) {

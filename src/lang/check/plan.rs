@@ -102,8 +102,25 @@ impl Checker<'_> {
                 None
             }
         };
+        let vrel_f = options.iter().find(|f| f.name.name == "vrel");
         let tof_t = match tof {
+            Some(t) if vrel_f.is_some() => {
+                let _ = t;
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Field,
+                        vrel_f.map_or(span, |f| f.name.span),
+                        "give either `tof` or `vrel`, not both",
+                        "tof and vrel",
+                    )
+                    .with_help("`vrel` solves for the tof that gives that v_rel: drop `tof`"),
+                );
+                None
+            }
             Some(t) => self.timing(t, "time of flight", true),
+            // With a prescribed v_rel the tof is solved for; the Hohmann tof is its guess.
+            None if vrel_f.is_some() => Some(Timing::Hohmann),
             None if after.is_some() => {
                 self.problems.push(
                     err(
@@ -120,7 +137,25 @@ impl Checker<'_> {
             None => None,
         };
         let mut op_fields = (0u32, Branch::Left, None);
-        let map = self.fields("ejection option", options, &["revs", "branch", "arc"]);
+        let map = self.fields(
+            "ejection option",
+            options,
+            &["revs", "branch", "arc", "vrel", "vrel_tof"],
+        );
+        let vrel_km_s = map.get("vrel").and_then(|f| {
+            let e = self.push(self.expr_of(&f.value))?;
+            self.positive(e, Dim::SPEED, "vrel")
+        });
+        let vrel_longest = match map.get("vrel_tof") {
+            Some(f) => match self.push(self.word(&f.value, "vrel_tof", &["shortest", "longest"])) {
+                Some(w) => w == "longest",
+                None => return,
+            },
+            None => false,
+        };
+        if map.contains_key("vrel") && vrel_km_s.is_none() {
+            return;
+        }
         if let Some(f) = map.get("revs") {
             let r = self.expr_of(&f.value).and_then(|e| self.count(e, "revs"));
             op_fields.0 = self.push(r).unwrap_or(0) as u32;
@@ -180,6 +215,8 @@ impl Checker<'_> {
             arc,
             revs,
             branch,
+            vrel_km_s,
+            vrel_longest,
         });
         self.program.op_origins[p].push(Origin {
             src: src.clone(),

@@ -1,0 +1,113 @@
+//! Throws by a prescribed v_rel: the v_rel asked for is reproduced at ejection to 1e-9
+//! km/s under both gravity models, the shortest tof is the first one that gives it, and
+//! an unreachable v_rel is a diagnostic with the reachable range.
+
+use std::path::Path;
+use std::process::Command;
+
+fn run(script: &str, args: &[&str]) -> (serde_json::Value, String, i32) {
+    let dir = std::env::temp_dir().join(format!("relay_vrel_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{}.relay", script.len()));
+    std::fs::write(&file, script).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
+        .arg("run")
+        .arg(&file)
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (
+        json,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.code().unwrap_or(-1),
+    )
+}
+
+const NETWORK: &str = "use std/earth\nuse std/thesis\n\
+    station S1 { a: dv1, u: u_inner, mass: 990 kg }\n\
+    station S2 { a: dv2, u: u_inner, mass: 1000 kg }\n\
+    station S3 { a: dv3, u: u_inner, mass: 1000 kg }\n\
+    payload P { mass: 10 kg, at: S1 }\npayload Q { mass: 10 kg, at: S3 }\n";
+
+const PLAN: &str = "eject P to S2 after 20268 s vrel 0.52 km/s\n\
+    eject P to S3 after 3000 s vrel 0.6 km/s vrel_tof longest\n\
+    eject Q to S2 after hohmann vrel 0.55 km/s\nsimulate\n";
+
+fn ejection_vrels(j: &serde_json::Value) -> Vec<(String, f64, f64)> {
+    j["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "ejection")
+        .map(|e| {
+            (
+                e["payload"].as_str().unwrap().to_string(),
+                e["time_s"].as_f64().unwrap(),
+                e["v_rel_km_s"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn val_prescribed_vrel_is_reproduced_to_1e9_under_both_models() {
+    for gravity in ["", "set gravity j2\n"] {
+        let script = format!("{NETWORK}{gravity}{PLAN}");
+        let (j, err, code) = run(&script, &["--json"]);
+        assert_eq!(code, 0, "{err}");
+        let got = ejection_vrels(&j);
+        let want = [("P", 0.52), ("Q", 0.55), ("P", 0.6)];
+        assert_eq!(got.len(), 3);
+        for ((p, _, v), (wp, wv)) in got.iter().zip(want) {
+            assert_eq!(p, wp);
+            assert!((v - wv).abs() < 1e-9, "{gravity}{p}: {v} vs {wv}");
+        }
+        // Every catch still meets its station.
+        let max_miss = j["convergence"]["max_miss_km"].as_f64().unwrap();
+        assert!(max_miss <= 1e-6, "{max_miss}");
+    }
+}
+
+#[test]
+fn val_shortest_tof_is_the_first_that_gives_the_vrel() {
+    // The same throw with the tof the solver found, and with given tofs just shorter:
+    // every shorter tof throws faster (the v_rel falls as the tof grows up to the root).
+    let script = format!("{NETWORK}eject P to S2 after 20268 s vrel 0.52 km/s\nsimulate\n");
+    let (j, err, code) = run(&script, &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    let ev = &j["events"][1];
+    let tof = ev["time_s"].as_f64().unwrap() - 20268.0;
+    for k in 1..=20 {
+        let shorter = tof * (1.0 - 0.04 * k as f64);
+        let s = format!("{NETWORK}eject P to S2 after 20268 s tof {shorter} s\nsimulate\n");
+        let (j, err, code) = run(&s, &["--json"]);
+        assert_eq!(code, 0, "{err}");
+        let v = ejection_vrels(&j)[0].2;
+        assert!(v > 0.52, "tof {shorter}: v_rel {v} is not above 0.52");
+    }
+    // The longest branch lies further out.
+    let s =
+        format!("{NETWORK}eject P to S2 after 20268 s vrel 0.52 km/s vrel_tof longest\nsimulate\n");
+    let (j2, _, code) = run(&s, &["--json"]);
+    assert_eq!(code, 0);
+    let tof_long = j2["events"][1]["time_s"].as_f64().unwrap() - 20268.0;
+    assert!(tof_long > tof, "{tof_long} vs {tof}");
+    assert!((ejection_vrels(&j2)[0].2 - 0.52).abs() < 1e-9);
+}
+
+#[test]
+fn regress_unreachable_vrel_is_a_diagnostic_with_the_range() {
+    let script = format!("{NETWORK}eject Q to S2 after 1000 s vrel 0.3 km/s\nsimulate\n");
+    let (_, err, code) = run(&script, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("no transfer gives v_rel = 0.3 km/s"), "{err}");
+    assert!(err.contains("its v_rel ranges from"), "{err}");
+    assert!(err.contains("help:"), "{err}");
+    let both = format!("{NETWORK}eject P to S2 after 100 s tof 5000 s vrel 0.5 km/s\nsimulate\n");
+    let (_, err, code) = run(&both, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("give either `tof` or `vrel`"), "{err}");
+}
