@@ -42,6 +42,26 @@ fn bench_optimize(c: &mut Criterion) {
             b.iter(|| optimize(black_box(&base), &spec, None).unwrap())
         });
     }
+    // The Pareto front of energy and mission time: NSGA-II, population 40, 3000
+    // evaluations; and DE without its refinement, to set beside the default de_3000.
+    let pareto = OptimizeSpec {
+        seed: 1,
+        pareto_time: true,
+        ..OptimizeSpec::default()
+    };
+    let (o, _) = optimize(&base, &pareto, None).unwrap();
+    eprintln!("pareto_nsga2_3000: {} points on the front", o.front.len());
+    g.bench_function("pareto_nsga2_3000", |b| {
+        b.iter(|| optimize(black_box(&base), &pareto, None).unwrap())
+    });
+    let plain = OptimizeSpec {
+        seed: 1,
+        refine: Some(0.0),
+        ..OptimizeSpec::default()
+    };
+    g.bench_function("de_3000_unrefined", |b| {
+        b.iter(|| optimize(black_box(&base), &plain, None).unwrap())
+    });
     g.finish();
     let mut g = c.benchmark_group("optimize_four_payload");
     g.sample_size(10);
