@@ -63,6 +63,22 @@ fn bench_optimize(c: &mut Criterion) {
         b.iter(|| optimize(black_box(&base), &plain, None).unwrap())
     });
     g.finish();
+    // Network design of examples/network_design.relay: S2-S4 within 30 %, DE, 3000
+    // evaluations, every candidate's traffic generated and estimated again.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("examples/network_design.relay")).unwrap();
+    let (prog, _) = relay::lang::check::check_text("network_design.relay", &text, None).unwrap();
+    let (spec, _) = prog.optimize.clone().unwrap();
+    let net = spec.network.clone().unwrap();
+    let mut g = c.benchmark_group("network_design");
+    g.sample_size(10);
+    g.bench_function("base_case_de_3000", |b| {
+        b.iter(|| {
+            relay::optimize::network::design(black_box(&prog.scenario), &prog.traffic, &net, &spec)
+                .unwrap()
+        })
+    });
+    g.finish();
     let mut g = c.benchmark_group("optimize_four_payload");
     g.sample_size(10);
     for (name, mode) in [

@@ -557,6 +557,8 @@ struct Optimized {
     outcome: crate::optimize::Outcome,
     objective: crate::optimize::Objective,
     elapsed_s: f64,
+    /// Network design: each station's scripted a, km.
+    scripted_a_km: Option<Vec<f64>>,
 }
 
 impl Optimized {
@@ -604,7 +606,21 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
         o.elapsed_s,
         plan_lines(&prog.scenario),
         render_report(ReportKind::Stations, prog, sol, false),
-    )
+    ) + &o.scripted_a_km.as_ref().map_or(String::new(), |a0| {
+        let mut t = String::from(
+            "\n== designed network\nstation  scripted a [km]  designed a [km]  change\n",
+        );
+        for (s, st) in prog.scenario.stations.iter().enumerate() {
+            t.push_str(&format!(
+                "{:<7}  {:>15.3}  {:>15.3}  {:>+6.2} %\n",
+                st.name,
+                a0[s],
+                st.elements.a_km,
+                100.0 * (st.elements.a_km / a0[s] - 1.0)
+            ));
+        }
+        t
+    })
 }
 
 /// The `eject` lines of a resolved scenario.
@@ -689,8 +705,20 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
             });
         let progress = o.progress.then(|| progress_bar(budget));
         let start = Instant::now();
-        match crate::optimize::optimize(&estimated, &spec, progress) {
+        let searched = match &spec.network {
+            Some(net) => {
+                crate::optimize::network::design(&prog.scenario, &prog.traffic, net, &spec)
+            }
+            None => crate::optimize::optimize(&estimated, &spec, progress),
+        };
+        match searched {
             Ok((outcome, best)) => {
+                let scripted_a: Vec<f64> = prog
+                    .scenario
+                    .stations
+                    .iter()
+                    .map(|s| s.elements.a_km)
+                    .collect();
                 prog.scenario = best;
                 if spec.pareto_time {
                     prog.front = outcome.front.clone();
@@ -703,6 +731,7 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
                     outcome,
                     objective: spec.objective,
                     elapsed_s: start.elapsed().as_secs_f64(),
+                    scripted_a_km: spec.network.as_ref().map(|_| scripted_a.clone()),
                 });
             }
             Err(e) => {

@@ -5,6 +5,7 @@
 pub mod cmaes;
 pub mod de;
 pub mod ga;
+pub mod network;
 pub mod nsga2;
 pub mod refine;
 pub mod sweep;
@@ -106,6 +107,9 @@ pub struct OptimizeSpec {
     /// Longest acceptable mission time, s.
     #[serde(default)]
     pub max_time_s: Option<f64>,
+    /// Network design: the station radii to search instead of the waits and tofs.
+    #[serde(default)]
+    pub network: Option<network::NetworkSpec>,
 }
 
 impl Default for OptimizeSpec {
@@ -124,6 +128,7 @@ impl Default for OptimizeSpec {
             refine: None,
             pareto_time: false,
             max_time_s: None,
+            network: None,
         }
     }
 }

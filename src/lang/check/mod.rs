@@ -103,6 +103,9 @@ pub const OPTIMIZE_FIELDS: &[&str] = &[
     "free",
     "refine",
     "max_time",
+    "vary",
+    "range",
+    "objective",
 ];
 /// The statements with a block, and their fields.
 pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
@@ -167,6 +170,8 @@ pub struct Program {
     pub campaign: Option<(crate::engine::campaign::CampaignSpec, Origin)>,
     /// After an `optimize OBJECTIVE, time`: the front found, by mission time.
     pub front: Vec<crate::optimize::nsga2::FrontPoint>,
+    /// Every traffic and the payloads it made (indices into the scenario's payloads).
+    pub traffic: Vec<(TrafficSpec, std::ops::Range<usize>)>,
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.

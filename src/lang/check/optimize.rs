@@ -40,8 +40,41 @@ impl Checker<'_> {
             );
             return;
         }
-        let obj = self.push(self.keyword_name::<Objective>(objective));
+        let designing = objective.name == "network";
         let map = self.fields("optimize", fields, OPTIMIZE_FIELDS);
+        let obj = if designing {
+            match map.get("objective") {
+                Some(f) => self.push(self.keyword::<Objective>(&f.value)),
+                None => Some(Objective::Energy),
+            }
+        } else {
+            self.push(self.keyword_name::<Objective>(objective))
+        };
+        let network = if designing {
+            match self.network_fields(&map, objective.span) {
+                Some(n) => Some(n),
+                None => return,
+            }
+        } else {
+            for name in ["vary", "range", "objective"] {
+                if let Some(f) = map.get(name) {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Field,
+                            f.name.span,
+                            format!("`{name}` is for `optimize network`"),
+                            "not for this optimize",
+                        )
+                        .with_help(
+                            "remove it, or write `optimize network { vary: [S2, S3], ... }`",
+                        ),
+                    );
+                    return;
+                }
+            }
+            None
+        };
         let mut spec = OptimizeSpec::default();
         if let Some(f) = map.get("method")
             && let Some(m) = self.push(self.keyword::<Method>(&f.value))
@@ -150,6 +183,7 @@ impl Checker<'_> {
                 ),
             }
         }
+        spec.network = network;
         if let Some(objective) = obj {
             spec.objective = objective;
             self.program.optimize = Some((
@@ -160,5 +194,78 @@ impl Checker<'_> {
                 },
             ));
         }
+    }
+}
+
+impl Checker<'_> {
+    /// `vary: [S2, S3]` and `range: 30 %` of `optimize network`.
+    fn network_fields(
+        &mut self,
+        map: &HashMap<&str, &Field>,
+        at: Span,
+    ) -> Option<crate::optimize::network::NetworkSpec> {
+        let src = &self.src.clone();
+        let vary = match map.get("vary").map(|f| &f.value) {
+            Some(Value::List(items, _)) if !items.is_empty() => {
+                let ids: Vec<Option<usize>> = items
+                    .iter()
+                    .map(|e| match e {
+                        Expr::Name(id) => self.push(self.station_id(id)),
+                        other => {
+                            self.problems.push(
+                                err(
+                                    src,
+                                    Code::Value,
+                                    other.span(),
+                                    "expected a station name",
+                                    "not a station",
+                                )
+                                .with_help("write `vary: [S2, S3, S4]`"),
+                            );
+                            None
+                        }
+                    })
+                    .collect();
+                ids.into_iter().collect::<Option<Vec<usize>>>()?
+            }
+            Some(v) => vec![self.push(self.station_ref(v))?],
+            None => {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Missing,
+                        at,
+                        "`optimize network` needs the stations to vary",
+                        "no `vary`",
+                    )
+                    .with_help("add `vary: [S2, S3, S4]` (their semi-major axes are searched)"),
+                );
+                return None;
+            }
+        };
+        let range = match map.get("range") {
+            Some(f) => {
+                let r = self
+                    .expr_of(&f.value)
+                    .and_then(|e| self.quantity(e, Dim::NONE, "range"));
+                let x = self.push(r)?;
+                if !(x > 0.0 && x <= 0.9) {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            f.value.span(),
+                            "range must be above 0 and at most 90 %",
+                            "out of range",
+                        )
+                        .with_help("write it as a percentage of each a, e.g. `range: 30 %`"),
+                    );
+                    return None;
+                }
+                x
+            }
+            None => 0.3,
+        };
+        Some(crate::optimize::network::NetworkSpec { vary, range })
     }
 }

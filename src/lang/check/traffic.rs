@@ -267,7 +267,19 @@ impl Checker<'_> {
     }
 
     pub(super) fn generate_traffic(&mut self) {
-        for t in std::mem::take(&mut self.traffic).into_iter().rev() {
+        // Where each traffic's payloads end up once all are inserted (in declaration
+        // order: each after the explicit payloads declared before it and earlier traffic).
+        let pending = std::mem::take(&mut self.traffic);
+        let mut before = 0;
+        for t in &pending {
+            let count = t.spec.raise + t.spec.descend;
+            let start = t.index + before;
+            self.program
+                .traffic
+                .push((t.spec.clone(), start..start + count));
+            before += count;
+        }
+        for t in pending.into_iter().rev() {
             match generate_traffic(&self.program.scenario, &t.spec) {
                 Ok(payloads) => {
                     for (k, p) in payloads.into_iter().enumerate() {

@@ -1,0 +1,116 @@
+//! Network design: the semi-major axes of chosen stations searched for the least cost of
+//! a given traffic, each candidate network with its traffic generated and every hop
+//! re-estimated for it.
+
+use super::{Evaluation, Landscape, OptimizeSpec, Outcome, run_method};
+use crate::engine::{EngineError, Scenario, TrafficSpec, estimate, generate_traffic, solve};
+use std::ops::Range;
+
+/// The stations varied and how far.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NetworkSpec {
+    /// Station indices whose a is searched.
+    pub vary: Vec<usize>,
+    /// Each a within this fraction of its scripted value.
+    pub range: f64,
+}
+
+/// The search over station radii.
+pub struct NetworkProblem<'a> {
+    base: &'a Scenario,
+    traffic: &'a [(TrafficSpec, Range<usize>)],
+    spec: &'a NetworkSpec,
+    objective: super::Objective,
+}
+
+impl NetworkProblem<'_> {
+    /// The network and mission of point `u`: each varied a at a0 (1 + range (2 u - 1)),
+    /// the traffic generated for it, every remaining Hohmann timing estimated.
+    pub fn decode(&self, u: &[f64]) -> Result<Scenario, EngineError> {
+        let mut scn = self.base.clone();
+        for (k, &s) in self.spec.vary.iter().enumerate() {
+            let a0 = self.base.stations[s].elements.a_km;
+            scn.stations[s].elements.a_km =
+                a0 * (1.0 + self.spec.range * (2.0 * u[k].clamp(0.0, 1.0) - 1.0));
+        }
+        for (t, range) in self.traffic {
+            let payloads = generate_traffic(&scn, t)?;
+            for (slot, p) in scn.payloads[range.clone()].iter_mut().zip(payloads) {
+                *slot = p;
+            }
+        }
+        estimate(&scn)
+    }
+}
+
+impl Landscape for NetworkProblem<'_> {
+    fn dim(&self) -> usize {
+        self.spec.vary.len()
+    }
+
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        let failed = Evaluation {
+            cost: 1e7,
+            feasible: false,
+            max_v_rel_km_s: f64::NAN,
+            objective: f64::NAN,
+            mission_time_s: f64::NAN,
+        };
+        let Ok(scn) = self.decode(u) else {
+            return failed;
+        };
+        match solve(&scn) {
+            Ok(sol) => {
+                let v = sol.max_v_rel_km_s();
+                let over = scn
+                    .settings
+                    .vrel_limit_km_s
+                    .map_or(0.0, |l| (v - l).max(0.0));
+                let objective = self.objective.of(&sol);
+                Evaluation {
+                    cost: if over > 0.0 {
+                        1e6 * (1.0 + over)
+                    } else {
+                        objective
+                    },
+                    feasible: over == 0.0,
+                    max_v_rel_km_s: v,
+                    objective,
+                    mission_time_s: sol.mission_time_s,
+                }
+            }
+            Err(_) => failed,
+        }
+    }
+}
+
+/// Searches the radii of `net.vary` for the least cost of the mission `scn`, whose
+/// payloads in `traffic` are regenerated for every candidate; returns the outcome and
+/// the designed mission (estimated).
+pub fn design(
+    scn: &Scenario,
+    traffic: &[(TrafficSpec, Range<usize>)],
+    net: &NetworkSpec,
+    spec: &OptimizeSpec,
+) -> Result<(Outcome, Scenario), EngineError> {
+    if net.vary.is_empty() || !(net.range > 0.0 && net.range < 1.0) {
+        return Err(EngineError::Settings(
+            "network design needs stations to vary and a range in (0, 100 %)".into(),
+        ));
+    }
+    let problem = NetworkProblem {
+        base: scn,
+        traffic,
+        spec: net,
+        objective: spec.objective,
+    };
+    let start = vec![0.5; net.vary.len()];
+    let outcome = run_method(&problem, spec, &start, None);
+    if !outcome.cost_after.is_finite() {
+        return Err(EngineError::Settings(
+            "no network within the range solves the traffic within the constraints".into(),
+        ));
+    }
+    let designed = problem.decode(&outcome.best)?;
+    Ok((outcome, designed))
+}
