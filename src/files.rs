@@ -288,6 +288,7 @@ pub fn write_whole(path: &Path, text: &str) -> io::Result<()> {
 
 /// Copies a finished file (made by a library that writes its own files) to `path` by the
 /// same rules, then removes it.
+#[cfg_attr(not(feature = "rerun"), allow(dead_code))]
 pub fn place(made: &Path, path: &Path) -> io::Result<()> {
     let mut out = OutputFile::create(path)?;
     let copied = File::open(made).and_then(|mut f| io::copy(&mut f, &mut out));
@@ -297,6 +298,7 @@ pub fn place(made: &Path, path: &Path) -> io::Result<()> {
 }
 
 /// A path for a library to write a file into before [`place`] moves it to `path`.
+#[cfg_attr(not(feature = "rerun"), allow(dead_code))]
 pub fn scratch_for(path: &Path) -> PathBuf {
     match kind_of(path) {
         Ok(Kind::Regular(target)) => {

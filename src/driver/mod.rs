@@ -2,16 +2,21 @@
 //! to its outputs (reports, JSON, scripts, figures, recordings). The command line and the
 //! REPL are front ends over it; neither knows the other.
 
-use crate::astro::EARTH_RADIUS_KM;
-use crate::engine::{EngineError, EventKind, Solution, estimate, solve};
+use crate::engine::{EngineError, Solution, estimate, solve};
 use crate::json::{self, RunJson};
-use crate::lang::check::{Origin, Program, ReportKind, check_text};
+use crate::lang::check::{Program, ReportKind, check_text};
 use crate::lang::code::Code;
-use crate::lang::diag::{Problem, render, source_file};
-use crate::lang::syntax::Span;
+use crate::lang::diag::{Problem, render};
 use crate::report;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+mod outputs;
+mod warnings;
+
+pub use outputs::record;
+use outputs::{check_outputs, write_front};
+pub(crate) use warnings::{engine_problem, warnings};
 
 /// What a run printed and how it ended.
 pub struct Outcome {
@@ -21,241 +26,6 @@ pub struct Outcome {
     pub stderr: String,
     /// Exit code: 0 success, 1 diagnostics or a failed mission.
     pub code: i32,
-}
-
-/// Where the engine error points in the script.
-pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
-    // The engine names the payload by its index; the program knows where each of its
-    // operations was written.
-    let origin = |index: &Option<usize>, op: usize| -> Option<Origin> {
-        prog.op_origins
-            .get((*index)?)?
-            .get(op.checked_sub(1)?)
-            .cloned()
-    };
-    let found = match e {
-        EngineError::NotOnStation { index, op, .. }
-        | EngineError::TargetIsOrigin { index, op, .. }
-        | EngineError::NonPositiveTof { index, op, .. }
-        | EngineError::NegativeWait { index, op, .. }
-        | EngineError::Estimate { index, op, .. }
-        | EngineError::VrelUnreachable { index, op, .. }
-        | EngineError::Transfer { index, op, .. } => origin(index, *op),
-        _ => prog.op_origins.iter().flatten().next().cloned(),
-    };
-    let (src, span) = match found {
-        Some(o) => (o.src, o.span),
-        None => (source_file("mission", ""), Span::default()),
-    };
-    let help = match e {
-        EngineError::NoConvergence { .. } => {
-            "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
-        }
-        EngineError::Transfer {
-            source: crate::astro::AstroError::ShootingFailed { .. },
-            ..
-        } => {
-            "under J2 the target may lie out of the payload's plane, which a 180 deg arc cannot reach: change the wait or shorten the tof so the arc is not a half revolution"
-        }
-        EngineError::Transfer { .. } => {
-            "change this transfer's wait or time of flight (or its revs)"
-        }
-        EngineError::VrelUnreachable { .. } => {
-            "ask for a v_rel within the range given, or change the wait so the target is elsewhere"
-        }
-        _ => "change the plan so that every transfer is possible",
-    };
-    Problem::error(
-        Code::Mission,
-        &src,
-        span,
-        format!("the mission failed: {e}"),
-        "this transfer",
-    )
-    .with_help(help)
-}
-
-/// Warnings after a solve: v_rel over the limit, arcs through the Earth, and stations
-/// driven into the Earth or onto an escape orbit (each station once, at the first event
-/// that did it).
-pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
-    let mut out = Vec::new();
-    let scn = &prog.scenario;
-    let mut station_warned = vec![false; scn.stations.len()];
-    for ev in &sol.events {
-        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
-            continue;
-        };
-        let (st, after) = (&scn.stations[ev.station].name, &ev.after);
-        if station_warned[ev.station] {
-            continue;
-        }
-        let what = if ev.kind == EventKind::Ejection {
-            "throw"
-        } else {
-            "catch"
-        };
-        let p = if !(after.e < 1.0) {
-            Problem::warning(
-                Code::StationEscape,
-                &o.src,
-                o.span,
-                format!(
-                    "the {what} of {} drives station {st} onto an escape orbit (e = {:.4}): it leaves the Earth, so its ra is infinite",
-                    scn.payloads[ev.payload].name, after.e
-                ),
-                "station escapes",
-            )
-            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
-        } else if after.rp_km < EARTH_RADIUS_KM {
-            Problem::warning(
-                Code::StationBelowSurface,
-                &o.src,
-                o.span,
-                format!(
-                    "after the {what} of {}, station {st}'s orbit dips to rp = {:.1} km, below the Earth's surface",
-                    scn.payloads[ev.payload].name, after.rp_km
-                ),
-                "station through the Earth",
-            )
-            .with_help("lighten the payload, raise the station, or change this transfer")
-        } else {
-            continue;
-        };
-        station_warned[ev.station] = true;
-        out.push(p);
-    }
-    for ev in &sol.events {
-        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
-            continue;
-        };
-        let name = &scn.payloads[ev.payload].name;
-        let transfer = if ev.kind == EventKind::Ejection {
-            format!(
-                "{} -> {}",
-                scn.stations[ev.station].name, scn.stations[ev.other].name
-            )
-        } else {
-            format!(
-                "{} -> {}",
-                scn.stations[ev.other].name, scn.stations[ev.station].name
-            )
-        };
-        if let Some(limit) = scn.settings.vrel_limit_km_s
-            && ev.v_rel_km_s > limit
-        {
-            let what = if ev.kind == EventKind::Ejection {
-                "throw"
-            } else {
-                "catch"
-            };
-            out.push(
-                Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
-                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit")
-                    .with_topic(transfer.clone()),
-            );
-        }
-        if let Some(r) = ev.arc_min_radius_km
-            && r < EARTH_RADIUS_KM
-        {
-            out.push(
-                Problem::warning(
-                    Code::BelowSurface,
-                    &o.src,
-                    o.span,
-                    format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
-                    "through the Earth",
-                )
-                .with_help("lengthen the time of flight or change the departure time")
-                .with_topic(transfer.clone()),
-            );
-        }
-    }
-    if let Some((_, o)) = &prog.campaign {
-        out.extend(campaign_warnings(scn, sol, o));
-    }
-    out
-}
-
-/// Warnings of a campaign's maintenance: restores deferred, burns far from impulsive, and
-/// transfer orbits below the surface (each station once per kind).
-fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) -> Vec<Problem> {
-    let mut out = Vec::new();
-    let mut long: Vec<(&str, f64, f64)> = Vec::new();
-    for (s, st) in scn.stations.iter().enumerate() {
-        let deferred: Vec<String> = sol
-            .cycles
-            .iter()
-            .filter(|c| c.deferred.contains(&s))
-            .map(|c| (c.cycle + 1).to_string())
-            .collect();
-        if !deferred.is_empty() {
-            out.push(
-                Problem::warning(
-                    Code::Maintenance,
-                    &o.src,
-                    o.span,
-                    format!(
-                        "station {}'s restore did not fit its quiet window in {} cycle{} ({}): it waited for a later cycle",
-                        st.name,
-                        deferred.len(),
-                        if deferred.len() == 1 { "" } else { "s" },
-                        deferred.join(", ")
-                    ),
-                    "window too short",
-                )
-                .with_help("lengthen `every`, so that the window after each cycle's traffic holds both burns"),
-            );
-        }
-        let burns: Vec<&crate::engine::campaign::Burn> =
-            sol.burns.iter().filter(|b| b.station == s).collect();
-        let longest = burns.iter().map(|b| b.burn_time_s).fold(0.0, f64::max);
-        let coast = burns
-            .windows(2)
-            .filter(|w| !w[0].second && w[1].second)
-            .map(|w| w[1].time_s - w[0].time_s)
-            .fold(f64::INFINITY, f64::min);
-        if longest > 0.5 * coast {
-            long.push((st.name.as_str(), longest, coast));
-        }
-        if let Some(b) = burns.iter().find(|b| b.orbit_after.rp_km < EARTH_RADIUS_KM) {
-            out.push(
-                Problem::warning(
-                    Code::Maintenance,
-                    &o.src,
-                    o.span,
-                    format!(
-                        "a restore of station {} passes through the Earth (rp = {:.1} km at t = {:.0} s)",
-                        st.name, b.orbit_after.rp_km, b.time_s
-                    ),
-                    "restore through the Earth",
-                )
-                .with_help("restore the station before it drifts this far (`when: deviation` with a smaller threshold)"),
-            );
-        }
-    }
-    if let Some(&(name, longest, coast)) = long
-        .iter()
-        .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
-    {
-        let names: Vec<&str> = long.iter().map(|l| l.0).collect();
-        out.push(
-            Problem::warning(
-                Code::Maintenance,
-                &o.src,
-                o.span,
-                format!(
-                    "the restore burns of {} are long against the coast between them (at worst {name}: {:.1} h of thrusting, {:.1} h apart): impulsive burns idealise them",
-                    names.join(", "),
-                    longest / 3600.0,
-                    coast / 3600.0
-                ),
-                "long burns",
-            )
-            .with_help("give the stations more thrust (`thruster: { thrust: ... }`); a real thruster spreads each burn over several orbits at a similar delta-v"),
-        );
-    }
-    out
 }
 
 /// One report of a solved program, with its `== title` line; long tables are clipped
@@ -400,53 +170,6 @@ pub enum RerunSink {
     Connect(String),
 }
 
-/// Sends the solution to the Rerun sinks.
-pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(), String> {
-    #[cfg(feature = "rerun")]
-    {
-        use crate::viz::recording::{Sink, log, open};
-        for s in sinks {
-            // Rerun writes its own file: into a scratch file, then placed by our rules.
-            let (sink, place) = match s {
-                RerunSink::File(p) => {
-                    let scratch = crate::files::scratch_for(p);
-                    (Sink::File(scratch.clone()), Some((scratch, p)))
-                }
-                RerunSink::Spawn => (Sink::Spawn, None),
-                RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
-            };
-            let logged = open(&prog.scenario, sol, &sink).and_then(|rec| {
-                log(
-                    &rec,
-                    &prog.scenario,
-                    sol,
-                    &report::convergence(&prog.scenario, sol, false),
-                )
-            });
-            if let Some((scratch, target)) = place {
-                if let Err(e) = logged {
-                    let _ = std::fs::remove_file(&scratch);
-                    return Err(e);
-                }
-                crate::files::place(&scratch, target)
-                    .map_err(|e| format!("cannot write `{}`: {e}", target.display()))?;
-            } else {
-                logged?;
-            }
-        }
-        Ok(())
-    }
-    #[cfg(not(feature = "rerun"))]
-    {
-        let _ = (prog, sol);
-        if sinks.is_empty() {
-            Ok(())
-        } else {
-            Err("this relay was built without the `rerun` feature".into())
-        }
-    }
-}
-
 /// A run's JSON without a solution.
 fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> RunJson {
     RunJson {
@@ -490,41 +213,6 @@ pub(crate) fn fail_plain(message: String, o: &RunOptions) -> Outcome {
         stderr: format!("error: {message}\n"),
         code: 1,
     }
-}
-
-/// Checks every output path of a run before any work: writable, not a folder, not an input.
-fn check_outputs(o: &RunOptions, inputs: &[PathBuf], front: bool) -> Result<(), String> {
-    if let Some(out) = &o.out {
-        if front {
-            crate::files::check_output_dir(out, &["point_01.relay"], inputs)?;
-        } else {
-            crate::files::check_output(out, inputs)?;
-        }
-    }
-    for sink in &o.rerun {
-        if let RerunSink::File(p) = sink {
-            crate::files::check_output(p, inputs)?;
-        }
-    }
-    if let Some(dir) = &o.plot_dir {
-        crate::files::check_output_dir(
-            dir,
-            &["trajectory.svg", "vrel.svg", "campaign.svg"],
-            inputs,
-        )?;
-        for i in inputs {
-            if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
-                && i.extension().is_some_and(|e| e == "svg")
-            {
-                return Err(format!(
-                    "refusing to write figures into `{}`: it holds `{}`, an input of this run",
-                    dir.display(),
-                    i.display()
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// A progress bar on stderr that appears once a search has run for a second.
@@ -898,28 +586,4 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         stderr: render(&notes, o.color, o.width),
         code: 0,
     }
-}
-
-/// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...).
-fn write_front(
-    dir: &Path,
-    prog: &Program,
-    plans: &[crate::engine::Scenario],
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
-    let width = plans.len().to_string().len().max(2);
-    for (k, (plan, p)) in plans.iter().zip(&prog.front).enumerate() {
-        let path = dir.join(format!("point_{:0width$}.relay", k + 1));
-        let script = format!(
-            "# Point {} of {} of the Pareto front: mission time {:.2} s, cost {:.6e}.\n{}\nsimulate\nreport costs, stations\n",
-            k + 1,
-            plans.len(),
-            p.mission_time_s,
-            p.cost,
-            crate::lang::write::to_relay(plan)
-        );
-        crate::files::write_whole(&path, &script)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-    }
-    Ok(())
 }

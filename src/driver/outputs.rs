@@ -1,0 +1,113 @@
+//! The files and streams a run writes: Rerun recordings, the scripts of a Pareto front,
+//! and the check of every output path before any work.
+
+use super::{RerunSink, RunOptions};
+use crate::engine::Solution;
+use crate::lang::check::Program;
+use std::path::{Path, PathBuf};
+
+/// Sends the solution to the Rerun sinks.
+pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(), String> {
+    #[cfg(feature = "rerun")]
+    {
+        use crate::viz::recording::{Sink, log, open};
+        for s in sinks {
+            // Rerun writes its own file: into a scratch file, then placed by our rules.
+            let (sink, place) = match s {
+                RerunSink::File(p) => {
+                    let scratch = crate::files::scratch_for(p);
+                    (Sink::File(scratch.clone()), Some((scratch, p)))
+                }
+                RerunSink::Spawn => (Sink::Spawn, None),
+                RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
+            };
+            let logged = open(&prog.scenario, sol, &sink).and_then(|rec| {
+                log(
+                    &rec,
+                    &prog.scenario,
+                    sol,
+                    &crate::report::convergence(&prog.scenario, sol, false),
+                )
+            });
+            if let Some((scratch, target)) = place {
+                if let Err(e) = logged {
+                    let _ = std::fs::remove_file(&scratch);
+                    return Err(e);
+                }
+                crate::files::place(&scratch, target)
+                    .map_err(|e| format!("cannot write `{}`: {e}", target.display()))?;
+            } else {
+                logged?;
+            }
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (prog, sol);
+        if sinks.is_empty() {
+            Ok(())
+        } else {
+            Err("this relay was built without the `rerun` feature".into())
+        }
+    }
+}
+
+/// Checks every output path of a run before any work: writable, not a folder, not an input.
+pub(super) fn check_outputs(o: &RunOptions, inputs: &[PathBuf], front: bool) -> Result<(), String> {
+    if let Some(out) = &o.out {
+        if front {
+            crate::files::check_output_dir(out, &["point_01.relay"], inputs)?;
+        } else {
+            crate::files::check_output(out, inputs)?;
+        }
+    }
+    for sink in &o.rerun {
+        if let RerunSink::File(p) = sink {
+            crate::files::check_output(p, inputs)?;
+        }
+    }
+    if let Some(dir) = &o.plot_dir {
+        crate::files::check_output_dir(
+            dir,
+            &["trajectory.svg", "vrel.svg", "campaign.svg"],
+            inputs,
+        )?;
+        for i in inputs {
+            if crate::files::identity(i).parent() == Some(crate::files::identity(dir).as_path())
+                && i.extension().is_some_and(|e| e == "svg")
+            {
+                return Err(format!(
+                    "refusing to write figures into `{}`: it holds `{}`, an input of this run",
+                    dir.display(),
+                    i.display()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...).
+pub(super) fn write_front(
+    dir: &Path,
+    prog: &Program,
+    plans: &[crate::engine::Scenario],
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let width = plans.len().to_string().len().max(2);
+    for (k, (plan, p)) in plans.iter().zip(&prog.front).enumerate() {
+        let path = dir.join(format!("point_{:0width$}.relay", k + 1));
+        let script = format!(
+            "# Point {} of {} of the Pareto front: mission time {:.2} s, cost {:.6e}.\n{}\nsimulate\nreport costs, stations\n",
+            k + 1,
+            plans.len(),
+            p.mission_time_s,
+            p.cost,
+            crate::lang::write::to_relay(plan)
+        );
+        crate::files::write_whole(&path, &script)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,244 @@
+//! Diagnostics after a solve: where an engine error points in the script, and the
+//! warnings of a solved mission (v_rel, arcs and stations through the Earth, campaigns).
+
+use crate::astro::EARTH_RADIUS_KM;
+use crate::engine::{EngineError, EventKind, Solution};
+use crate::lang::check::{Origin, Program};
+use crate::lang::code::Code;
+use crate::lang::diag::{Problem, source_file};
+use crate::lang::syntax::Span;
+
+/// Where the engine error points in the script.
+pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
+    // The engine names the payload by its index; the program knows where each of its
+    // operations was written.
+    let origin = |index: &Option<usize>, op: usize| -> Option<Origin> {
+        prog.op_origins
+            .get((*index)?)?
+            .get(op.checked_sub(1)?)
+            .cloned()
+    };
+    let found = match e {
+        EngineError::NotOnStation { index, op, .. }
+        | EngineError::TargetIsOrigin { index, op, .. }
+        | EngineError::NonPositiveTof { index, op, .. }
+        | EngineError::NegativeWait { index, op, .. }
+        | EngineError::Estimate { index, op, .. }
+        | EngineError::VrelUnreachable { index, op, .. }
+        | EngineError::Transfer { index, op, .. } => origin(index, *op),
+        _ => prog.op_origins.iter().flatten().next().cloned(),
+    };
+    let (src, span) = match found {
+        Some(o) => (o.src, o.span),
+        None => (source_file("mission", ""), Span::default()),
+    };
+    let help = match e {
+        EngineError::NoConvergence { .. } => {
+            "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
+        }
+        EngineError::Transfer {
+            source: crate::astro::AstroError::ShootingFailed { .. },
+            ..
+        } => {
+            "under J2 the target may lie out of the payload's plane, which a 180 deg arc cannot reach: change the wait or shorten the tof so the arc is not a half revolution"
+        }
+        EngineError::Transfer { .. } => {
+            "change this transfer's wait or time of flight (or its revs)"
+        }
+        EngineError::VrelUnreachable { .. } => {
+            "ask for a v_rel within the range given, or change the wait so the target is elsewhere"
+        }
+        _ => "change the plan so that every transfer is possible",
+    };
+    Problem::error(
+        Code::Mission,
+        &src,
+        span,
+        format!("the mission failed: {e}"),
+        "this transfer",
+    )
+    .with_help(help)
+}
+
+/// Warnings after a solve: v_rel over the limit, arcs through the Earth, and stations
+/// driven into the Earth or onto an escape orbit (each station once, at the first event
+/// that did it).
+pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let scn = &prog.scenario;
+    let mut station_warned = vec![false; scn.stations.len()];
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let (st, after) = (&scn.stations[ev.station].name, &ev.after);
+        if station_warned[ev.station] {
+            continue;
+        }
+        let what = if ev.kind == EventKind::Ejection {
+            "throw"
+        } else {
+            "catch"
+        };
+        let p = if !(after.e < 1.0) {
+            Problem::warning(
+                Code::StationEscape,
+                &o.src,
+                o.span,
+                format!(
+                    "the {what} of {} drives station {st} onto an escape orbit (e = {:.4}): it leaves the Earth, so its ra is infinite",
+                    scn.payloads[ev.payload].name, after.e
+                ),
+                "station escapes",
+            )
+            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
+        } else if after.rp_km < EARTH_RADIUS_KM {
+            Problem::warning(
+                Code::StationBelowSurface,
+                &o.src,
+                o.span,
+                format!(
+                    "after the {what} of {}, station {st}'s orbit dips to rp = {:.1} km, below the Earth's surface",
+                    scn.payloads[ev.payload].name, after.rp_km
+                ),
+                "station through the Earth",
+            )
+            .with_help("lighten the payload, raise the station, or change this transfer")
+        } else {
+            continue;
+        };
+        station_warned[ev.station] = true;
+        out.push(p);
+    }
+    for ev in &sol.events {
+        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+            continue;
+        };
+        let name = &scn.payloads[ev.payload].name;
+        let transfer = if ev.kind == EventKind::Ejection {
+            format!(
+                "{} -> {}",
+                scn.stations[ev.station].name, scn.stations[ev.other].name
+            )
+        } else {
+            format!(
+                "{} -> {}",
+                scn.stations[ev.other].name, scn.stations[ev.station].name
+            )
+        };
+        if let Some(limit) = scn.settings.vrel_limit_km_s
+            && ev.v_rel_km_s > limit
+        {
+            let what = if ev.kind == EventKind::Ejection {
+                "throw"
+            } else {
+                "catch"
+            };
+            out.push(
+                Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
+                    .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit")
+                    .with_topic(transfer.clone()),
+            );
+        }
+        if let Some(r) = ev.arc_min_radius_km
+            && r < EARTH_RADIUS_KM
+        {
+            out.push(
+                Problem::warning(
+                    Code::BelowSurface,
+                    &o.src,
+                    o.span,
+                    format!("the arc of {name} dips to r = {r:.1} km, below the Earth's surface"),
+                    "through the Earth",
+                )
+                .with_help("lengthen the time of flight or change the departure time")
+                .with_topic(transfer.clone()),
+            );
+        }
+    }
+    if let Some((_, o)) = &prog.campaign {
+        out.extend(campaign_warnings(scn, sol, o));
+    }
+    out
+}
+
+/// Warnings of a campaign's maintenance: restores deferred, burns far from impulsive, and
+/// transfer orbits below the surface (each station once per kind).
+fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let mut long: Vec<(&str, f64, f64)> = Vec::new();
+    for (s, st) in scn.stations.iter().enumerate() {
+        let deferred: Vec<String> = sol
+            .cycles
+            .iter()
+            .filter(|c| c.deferred.contains(&s))
+            .map(|c| (c.cycle + 1).to_string())
+            .collect();
+        if !deferred.is_empty() {
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "station {}'s restore did not fit its quiet window in {} cycle{} ({}): it waited for a later cycle",
+                        st.name,
+                        deferred.len(),
+                        if deferred.len() == 1 { "" } else { "s" },
+                        deferred.join(", ")
+                    ),
+                    "window too short",
+                )
+                .with_help("lengthen `every`, so that the window after each cycle's traffic holds both burns"),
+            );
+        }
+        let burns: Vec<&crate::engine::campaign::Burn> =
+            sol.burns.iter().filter(|b| b.station == s).collect();
+        let longest = burns.iter().map(|b| b.burn_time_s).fold(0.0, f64::max);
+        let coast = burns
+            .windows(2)
+            .filter(|w| !w[0].second && w[1].second)
+            .map(|w| w[1].time_s - w[0].time_s)
+            .fold(f64::INFINITY, f64::min);
+        if longest > 0.5 * coast {
+            long.push((st.name.as_str(), longest, coast));
+        }
+        if let Some(b) = burns.iter().find(|b| b.orbit_after.rp_km < EARTH_RADIUS_KM) {
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "a restore of station {} passes through the Earth (rp = {:.1} km at t = {:.0} s)",
+                        st.name, b.orbit_after.rp_km, b.time_s
+                    ),
+                    "restore through the Earth",
+                )
+                .with_help("restore the station before it drifts this far (`when: deviation` with a smaller threshold)"),
+            );
+        }
+    }
+    if let Some(&(name, longest, coast)) = long
+        .iter()
+        .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
+    {
+        let names: Vec<&str> = long.iter().map(|l| l.0).collect();
+        out.push(
+            Problem::warning(
+                Code::Maintenance,
+                &o.src,
+                o.span,
+                format!(
+                    "the restore burns of {} are long against the coast between them (at worst {name}: {:.1} h of thrusting, {:.1} h apart): impulsive burns idealise them",
+                    names.join(", "),
+                    longest / 3600.0,
+                    coast / 3600.0
+                ),
+                "long burns",
+            )
+            .with_help("give the stations more thrust (`thruster: { thrust: ... }`); a real thruster spreads each burn over several orbits at a similar delta-v"),
+        );
+    }
+    out
+}
