@@ -65,6 +65,7 @@ pub fn payload_arcs(sol: &Solution) -> Vec<Vec<Vec<[f64; 3]>>> {
 }
 
 /// Where payload `p` is at `t_s`: on its arc if in flight, else with its station.
+#[cfg_attr(not(feature = "rerun"), allow(dead_code))]
 pub fn payload_state_at(scn: &Scenario, sol: &Solution, p: usize, t_s: f64) -> Option<State> {
     if let Some(arc) = sol.payload_arcs[p]
         .iter()
