@@ -9,7 +9,7 @@
 
 use super::error::EngineError;
 use super::estimate::{TrafficSpec, generate_traffic};
-use super::restore::{Deviation, burn_cost, deviation_of, restore_station, thruster_of};
+use super::restore::{Deviation, burn_cost, deviation_of, thruster_of};
 use super::scenario::Scenario;
 use super::solution::{Convergence, OrbitSummary, Segment, Solution};
 use super::solve::{costs_of, solve, station_report};
@@ -394,13 +394,7 @@ fn maintain(
         station: scn.stations[s].name.clone(),
         source,
     };
-    let cheapest = restore_station(scn, s, mass_kg, dev, plane_rad)?.transfer;
-    if cheapest.dv_km_s() < NEGLIGIBLE_DV_KM_S {
-        return Ok(Some(Vec::new()));
-    }
-    // The first burn at the next passage of the chosen apse, the second half the transfer
-    // orbit's period later: the cheapest transfer whose two burns fit the window.
-    let el = state_to_elements(state, mu).map_err(err)?;
+    // The transfers that restore it, cheapest first (as `report restore` has them).
     let el0 = &scn.stations[s].elements;
     let (p, q) = (el0.rp_km() + dev.drp_km, el0.ra_km() + dev.dra_km);
     let plans = apse_transfers(
@@ -410,6 +404,12 @@ fn maintain(
         mu,
     )
     .map_err(err)?;
+    if plans[0].dv_km_s() < NEGLIGIBLE_DV_KM_S {
+        return Ok(Some(Vec::new()));
+    }
+    // The first burn at the next passage of the chosen apse, the second half the transfer
+    // orbit's period later: the cheapest transfer whose two burns fit the window.
+    let el = state_to_elements(state, mu).map_err(err)?;
     let Some((plan, t1, t2)) = plans.into_iter().find_map(|plan| {
         let t1 = t_s + time_to_apse_s(&el, plan.first, mu);
         let t2 = t1 + plan.coast_s(mu);

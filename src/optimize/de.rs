@@ -7,6 +7,25 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Cauchy, Distribution, Normal};
 
+/// The rest of a first population of `size` beside `start`: every other point near it,
+/// the others anywhere in the cube.
+pub(crate) fn scattered(start: &[f64], size: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+    (1..size)
+        .map(|k| {
+            if k % 2 == 0 {
+                (0..start.len())
+                    .map(|_| rng.random_range(0.0..1.0))
+                    .collect()
+            } else {
+                start
+                    .iter()
+                    .map(|s| (s + rng.random_range(-0.25..0.25)).clamp(0.0, 1.0))
+                    .collect()
+            }
+        })
+        .collect()
+}
+
 /// Runs DE from a population seeded with the estimate `start`.
 pub(crate) fn run(
     problem: &dyn Landscape,
@@ -18,19 +37,7 @@ pub(crate) fn run(
     let n = problem.dim();
     let size = spec.population.unwrap_or((2 * n).clamp(10, 40));
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    // The rest of the first population scatters around the estimate and across the cube.
-    let others: Vec<Vec<f64>> = (1..size)
-        .map(|k| {
-            if k % 2 == 0 {
-                (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
-            } else {
-                start
-                    .iter()
-                    .map(|s| (s + rng.random_range(-0.25..0.25)).clamp(0.0, 1.0))
-                    .collect()
-            }
-        })
-        .collect();
+    let others = scattered(start, size, &mut rng);
     let (mut pop, mut cost) = t.first_population(problem, start, e0, others);
     let (mut mu_cr, mut mu_f) = (0.5f64, 0.5f64);
     let c = 0.1;

@@ -151,18 +151,7 @@ pub(crate) fn run(
     // Never more individuals than the budget can evaluate.
     let size = population.clamp(8, t.budget.max(8)) & !1;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let others: Vec<Vec<f64>> = (1..size)
-        .map(|k| {
-            if k % 2 == 0 {
-                (0..n).map(|_| rng.random_range(0.0..1.0)).collect()
-            } else {
-                start
-                    .iter()
-                    .map(|s| (s + rng.random_range(-0.25..0.25)).clamp(0.0, 1.0))
-                    .collect()
-            }
-        })
-        .collect();
+    let others = super::de::scattered(start, size, &mut rng);
     let mut pop: Vec<Vec<f64>> = vec![start.to_vec()];
     let mut evals = vec![e0];
     evals.extend(t.eval(problem, &others));

@@ -28,6 +28,32 @@ impl Checker<'_> {
         found.ok_or_else(|| self.unknown(id, "payload", payloads.iter().map(|p| p.name.as_str())))
     }
 
+    /// The stations of a list such as `field: [S2, S3]`: every name resolved, each
+    /// problem reported (the help shows `field`); None if any entry failed.
+    pub(super) fn station_list(&mut self, items: &[Expr], field: &str) -> Option<Vec<usize>> {
+        let src = &self.src.clone();
+        let ids: Vec<Option<usize>> = items
+            .iter()
+            .map(|e| match e {
+                Expr::Name(id) => self.push(self.station_id(id)),
+                other => {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Value,
+                            other.span(),
+                            "expected a station name",
+                            "not a station",
+                        )
+                        .with_help(format!("write `{field}: [S2, S3, S4]`")),
+                    );
+                    None
+                }
+            })
+            .collect();
+        ids.into_iter().collect()
+    }
+
     pub(super) fn station_id(&self, id: &Ident) -> Result<usize, Problem> {
         self.station_ids.get(&id.name).copied().ok_or_else(|| {
             self.unknown(

@@ -81,27 +81,14 @@ impl Checker<'_> {
 
     /// `set payload_isp 300 s`.
     pub(super) fn payload_isp(&mut self, v: &Value) {
-        let src = &self.src.clone();
-        let r = self
-            .expr_of(v)
-            .and_then(|e| self.quantity(e, Dim::TIME, "payload_isp"));
-        if let Some(x) = self.push(r) {
-            if x > 0.0 && x <= MAX_ISP_S {
-                self.program.scenario.settings.payload_isp_s = x;
-            } else {
-                self.problems.push(
-                    err(
-                        src,
-                        Code::Range,
-                        v.span(),
-                        format!(
-                            "payload_isp must be positive and at most {MAX_ISP_S:e} s, got {x} s"
-                        ),
-                        "out of range",
-                    )
-                    .with_help("a storable bipropellant engine has about 300 s"),
-                );
-            }
+        if let Some(x) = self.setting(
+            v,
+            (Dim::TIME, "payload_isp"),
+            |x| x > 0.0 && x <= MAX_ISP_S,
+            |x| format!("payload_isp must be positive and at most {MAX_ISP_S:e} s, got {x} s"),
+            "a storable bipropellant engine has about 300 s",
+        ) {
+            self.program.scenario.settings.payload_isp_s = x;
         }
     }
 
@@ -229,26 +216,7 @@ impl Checker<'_> {
         let stations = match map.get("stations").map(|f| &f.value) {
             None => None,
             Some(Value::List(items, _)) => {
-                let ids: Vec<Option<usize>> = items
-                    .iter()
-                    .map(|e| match e {
-                        Expr::Name(id) => self.push(self.station_id(id)),
-                        other => {
-                            self.problems.push(
-                                err(
-                                    src,
-                                    Code::Value,
-                                    other.span(),
-                                    "expected a station name",
-                                    "not a station",
-                                )
-                                .with_help("write `stations: [S2, S3, S4]`"),
-                            );
-                            None
-                        }
-                    })
-                    .collect();
-                let Some(ids) = ids.into_iter().collect::<Option<Vec<usize>>>() else {
+                let Some(ids) = self.station_list(items, "stations") else {
                     return;
                 };
                 Some(ids)

@@ -206,28 +206,7 @@ impl Checker<'_> {
     ) -> Option<crate::optimize::network::NetworkSpec> {
         let src = &self.src.clone();
         let vary = match map.get("vary").map(|f| &f.value) {
-            Some(Value::List(items, _)) if !items.is_empty() => {
-                let ids: Vec<Option<usize>> = items
-                    .iter()
-                    .map(|e| match e {
-                        Expr::Name(id) => self.push(self.station_id(id)),
-                        other => {
-                            self.problems.push(
-                                err(
-                                    src,
-                                    Code::Value,
-                                    other.span(),
-                                    "expected a station name",
-                                    "not a station",
-                                )
-                                .with_help("write `vary: [S2, S3, S4]`"),
-                            );
-                            None
-                        }
-                    })
-                    .collect();
-                ids.into_iter().collect::<Option<Vec<usize>>>()?
-            }
+            Some(Value::List(items, _)) if !items.is_empty() => self.station_list(items, "vary")?,
             Some(v) => vec![self.push(self.station_ref(v))?],
             None => {
                 self.problems.push(

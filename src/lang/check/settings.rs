@@ -139,7 +139,7 @@ impl Checker<'_> {
 
     /// A setting's value of the given dimension, if `ok` accepts it; otherwise a range
     /// error with `message(value)` and `help`.
-    fn setting(
+    pub(super) fn setting(
         &mut self,
         v: &Value,
         (dim, what): (Dim, &str),

@@ -31,28 +31,7 @@ impl Checker<'_> {
         let (up, down) = (prefix("up", "U"), prefix("down", "D"));
         let via = match map.get("via").map(|f| &f.value) {
             None => Some(None),
-            Some(Value::List(items, _)) => {
-                let ids: Vec<Option<usize>> = items
-                    .iter()
-                    .map(|e| match e {
-                        Expr::Name(id) => self.push(self.station_id(id)),
-                        other => {
-                            self.problems.push(
-                                err(
-                                    src,
-                                    Code::Value,
-                                    other.span(),
-                                    "expected a station name",
-                                    "not a station",
-                                )
-                                .with_help("write `via: [S2, S3, S4]`"),
-                            );
-                            None
-                        }
-                    })
-                    .collect();
-                ids.into_iter().collect::<Option<Vec<usize>>>().map(Some)
-            }
+            Some(Value::List(items, _)) => self.station_list(items, "via").map(Some),
             Some(v) => self.push(self.station_ref(v)).map(|s| Some(vec![s])),
         };
         let campaign = self.campaign_fields(&map, span);
