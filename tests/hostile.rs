@@ -947,3 +947,31 @@ fn hostile_recordings_write_through_symlinks() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+#[test]
+fn hostile_thousands_of_alike_warnings_are_grouped_in_the_text_and_whole_in_json() {
+    // The delta-v network with 1024 payloads each way wrecks its stations: thousands of
+    // v_rel and below-surface warnings.
+    let d = scratch("grouped");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("examples/spacing_dv.relay"))
+        .unwrap()
+        .replace("raise: 1, descend: 1", "raise: 1024, descend: 1024");
+    write(&d, "big.relay", &text);
+    let r = relay_in(&d, &["run", "big.relay"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    let shown = r
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("  \u{26a0}"))
+        .count();
+    assert!(shown <= 10, "{shown} warnings shown");
+    assert!(
+        r.stderr
+            .contains("more warnings like the ones above, by transfer")
+    );
+    let j = relay_in(&d, &["run", "big.relay", "--json"], None);
+    let v: serde_json::Value = serde_json::from_str(&j.stdout).unwrap();
+    let all = v["diagnostics"].as_array().unwrap().len();
+    assert!(all > 1000, "--json lists every warning: {all}");
+}
