@@ -24,6 +24,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         | EngineError::NonPositiveTof { index, op, .. }
         | EngineError::NegativeWait { index, op, .. }
         | EngineError::Estimate { index, op, .. }
+        | EngineError::AtPassed { index, op, .. }
         | EngineError::VrelUnreachable { index, op, .. }
         | EngineError::Transfer { index, op, .. } => origin(index, *op),
         _ => prog.op_origins.iter().flatten().next().cloned(),
@@ -44,6 +45,9 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         }
         EngineError::Transfer { .. } => {
             "change this transfer's wait or time of flight (or its revs)"
+        }
+        EngineError::AtPassed { .. } => {
+            "eject it at a later epoch, or shorten the waits and times of flight before it"
         }
         EngineError::VrelUnreachable { .. } => {
             "ask for a v_rel within the range given, or change the wait so the target is elsewhere"

@@ -81,6 +81,20 @@ pub enum EngineError {
         /// Why.
         source: AstroError,
     },
+    /// An ejection `at` an absolute time that comes before the payload arrives.
+    #[error("payload {payload}, operation {op}: the ejection time t = {} s comes before the payload arrives at its station (t = {} s)", crate::astro::ms(*.at_s), crate::astro::ms(*.arrival_s))]
+    AtPassed {
+        /// Payload name.
+        payload: String,
+        /// Payload index in the scenario.
+        index: Option<usize>,
+        /// Operation number, from 1.
+        op: usize,
+        /// The ejection time, s.
+        at_s: f64,
+        /// When the payload arrives, s.
+        arrival_s: f64,
+    },
     /// A Lambert solve or propagation failed during the mission.
     #[error("payload {payload}, operation {op} at t = {} s: {source}", crate::astro::ms(*.time_s))]
     Transfer {

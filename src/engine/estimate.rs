@@ -96,11 +96,13 @@ pub fn estimate_hop_in(
     let (th_from, a_from, n_from) = view.phase_and_a(from, t_now_s)?;
     let (th_to, a_to, n_to) = view.phase_and_a(to, t_now_s)?;
     let tof_s = match tof {
-        Timing::Seconds(s) => s,
+        Timing::Seconds(s) | Timing::At(s) => s,
         Timing::Hohmann => hohmann_tof_s(a_from, a_to, mu),
     };
     let wait_s = match wait {
         Timing::Seconds(s) => s,
+        // An absolute time: the wait ends then (`estimate` refuses one already past).
+        Timing::At(s) => s - t_now_s,
         Timing::Hohmann => phasing_wait_s(th_from, n_from, th_to, n_to, tof_s)?,
     };
     Ok((wait_s, tof_s))
@@ -132,6 +134,17 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
         let mut at = p.at;
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter_mut().enumerate() {
+            if let Timing::At(at_s) = op.wait
+                && at_s < t_s
+            {
+                return Err(EngineError::AtPassed {
+                    payload: p.name.clone(),
+                    index: Some(pi),
+                    op: k + 1,
+                    at_s,
+                    arrival_s: t_s,
+                });
+            }
             let (wait_s, tof_s) =
                 estimate_hop(scn, at, op.target, t_s, op.wait, op.tof).map_err(|source| {
                     EngineError::Estimate {

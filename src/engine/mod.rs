@@ -3,6 +3,7 @@
 
 pub mod campaign;
 pub mod drift;
+pub mod epoch;
 pub mod error;
 pub mod estimate;
 pub mod plan;

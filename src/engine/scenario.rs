@@ -58,6 +58,9 @@ pub struct Settings {
     /// Specific impulse of the payloads' own engines, for the propellant ledger, s.
     #[serde(default = "default_payload_isp")]
     pub payload_isp_s: f64,
+    /// The calendar epoch of t = 0 (None: none set; outputs that need one take J2000).
+    #[serde(default)]
+    pub epoch: Option<hifitime::Epoch>,
 }
 
 /// A station's thruster for restoring its orbit: electric propulsion, efficient and slow.
@@ -124,6 +127,7 @@ impl Default for Settings {
             vrel_limit_km_s: None,
             thruster: Thruster::default(),
             payload_isp_s: DEFAULT_PAYLOAD_ISP_S,
+            epoch: None,
         }
     }
 }
@@ -150,6 +154,8 @@ pub enum Timing {
     Seconds(f64),
     /// Estimated (thesis 4.2).
     Hohmann,
+    /// A wait that ends at this time, s after the mission epoch (`at EPOCH`).
+    At(f64),
 }
 
 impl Timing {
@@ -157,7 +163,7 @@ impl Timing {
     pub fn seconds(self) -> Option<f64> {
         match self {
             Timing::Seconds(s) => Some(s),
-            Timing::Hohmann => None,
+            Timing::Hohmann | Timing::At(_) => None,
         }
     }
 }

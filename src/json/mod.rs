@@ -18,6 +18,9 @@ pub struct EventJson {
     pub kind: &'static str,
     /// Time, s.
     pub time_s: f64,
+    /// The calendar epoch of `time_s`, in the script's time scale (with `set epoch`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
     /// Payload name (not for `restore`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub payload: Option<String>,
@@ -214,6 +217,12 @@ pub struct SolutionJson {
     pub convergence: ConvergenceJson,
     /// Time of the last event, s.
     pub mission_time_s: f64,
+    /// The epoch of t = 0 (with `set epoch`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
+    /// The epoch of the last event (with `set epoch`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_epoch: Option<String>,
 }
 
 /// The whole object `relay run --json` prints.
@@ -303,6 +312,7 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
                 EventKind::Attachment => "attachment",
             },
             time_s: e.time_s,
+            epoch: None,
             payload: Some(scn.payloads[e.payload].name.clone()),
             station: scn.stations[e.station].name.clone(),
             target: scn.stations[if e.kind == EventKind::Ejection {
@@ -331,6 +341,7 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
     }
     for (k, e) in events.iter_mut().enumerate() {
         e.index = k + 1;
+        e.epoch = crate::engine::epoch::label(scn.settings.epoch, e.time_s, 9);
     }
     let stations = sol
         .stations
@@ -362,6 +373,8 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
             residual_history_km: c.residual_history_km.clone(),
         },
         mission_time_s: sol.mission_time_s,
+        epoch: crate::engine::epoch::label(scn.settings.epoch, 0.0, 9),
+        end_epoch: crate::engine::epoch::label(scn.settings.epoch, sol.mission_time_s, 9),
     }
 }
 

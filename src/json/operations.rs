@@ -38,6 +38,7 @@ pub(super) fn burn_event(scn: &Scenario, b: &Burn) -> EventJson {
         index: 0,
         kind: "restore",
         time_s: b.time_s,
+        epoch: crate::engine::epoch::label(scn.settings.epoch, b.time_s, 9),
         payload: None,
         station: name.clone(),
         target: name,

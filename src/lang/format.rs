@@ -66,6 +66,10 @@ fn cut(line: &str) -> Line {
                 flush(&mut run, &mut pieces, &mut blank_before);
                 blank_before = true;
             }
+            // The colons of an epoch's clock (`2031-03-20T12:00:00`) are part of its run.
+            ':' if in_clock(&run) && chars.peek().is_some_and(|(_, d)| d.is_ascii_digit()) => {
+                run.push(c)
+            }
             c if MARKS.contains(&c) => {
                 flush(&mut run, &mut pieces, &mut blank_before);
                 pieces.push((Piece::Mark(c), blank_before));
@@ -81,6 +85,20 @@ fn cut(line: &str) -> Line {
         comment,
         comment_col,
     }
+}
+
+/// Whether `run` is an epoch up to its clock's hours or minutes (`2031-03-20T12`).
+fn in_clock(run: &str) -> bool {
+    let b = run.as_bytes();
+    b.len() >= 13
+        && b[4] == b'-'
+        && b[7] == b'-'
+        && b[10] == b'T'
+        && b[..10]
+            .iter()
+            .enumerate()
+            .all(|(k, c)| k == 4 || k == 7 || c.is_ascii_digit())
+        && b[11..].iter().all(|c| c.is_ascii_digit() || *c == b':')
 }
 
 /// The pieces joined with canonical spacing.
@@ -319,5 +337,12 @@ mod tests {
         let want = "use std/earth\n\nstation S1  { a: 8946.5 km, u: 45 deg, mass: 990 kg }  # one\nstation S22 { a: 17913 km,  u: 45 deg, mass: 990 kg }  # two\nlet x = 2 * (r1+ 1 km)\nlimit vrel 0.7 km / s\n";
         assert_eq!(got, want);
         assert_eq!(format(&got), got, "idempotent");
+    }
+
+    #[test]
+    fn epochs_keep_their_clock() {
+        let text = "set epoch   2031-03-20T12:00:00.5   UTC\neject A to S2 at 2031-03-20T13:00 TDB tof 5 h\npayload A {mass:1 kg,at:S1}\n";
+        let want = "set epoch 2031-03-20T12:00:00.5 UTC\neject A to S2 at 2031-03-20T13:00 TDB tof 5 h\npayload A { mass: 1 kg, at: S1 }\n";
+        assert_eq!(format(text), want);
     }
 }

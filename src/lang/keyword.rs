@@ -80,11 +80,11 @@ pub enum Statement {
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp | epoch VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
-    Statement::Eject => "eject", "eject P to S2 after WAIT tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
+    Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
     Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, every: 4 day, cycles: 50] }";
     Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2] }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
@@ -147,6 +147,7 @@ pub const CLAUSE_WORDS: &[&str] = &[
     "to",
     "from",
     "after",
+    "at",
     "tof",
     "hohmann",
     "revs",
@@ -161,6 +162,7 @@ pub const CLAUSE_WORDS: &[&str] = &[
     "body_radius",
     "thruster",
     "payload_isp",
+    "epoch",
     "time",
 ];
 

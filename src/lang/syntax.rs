@@ -116,6 +116,22 @@ pub enum Value {
     List(Vec<Expr>, Span),
     /// `{ name: value, ... }`.
     Block(Vec<Field>, Span),
+    /// An epoch, `2031-03-20T12:00:00 UTC`.
+    Epoch(EpochAst),
+}
+
+/// An epoch as written: its calendar fields, checked (and given a time scale) by the
+/// checker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpochAst {
+    /// `YYYY-MM-DD`.
+    pub date: String,
+    /// `hh:mm[:ss[.fff]]`, if written.
+    pub clock: Option<String>,
+    /// The time scale's word and where it stands, if written.
+    pub scale: Option<Ident>,
+    /// The whole epoch.
+    pub span: Span,
 }
 
 impl Value {
@@ -124,6 +140,7 @@ impl Value {
         match self {
             Value::Expr(e) => e.span(),
             Value::List(_, s) | Value::Block(_, s) => *s,
+            Value::Epoch(e) => e.span,
         }
     }
 }
@@ -144,6 +161,8 @@ pub enum TimingAst {
     Hohmann(Span),
     /// A given time.
     Expr(Expr),
+    /// `at EPOCH`: an absolute time (a wait only).
+    At(EpochAst),
 }
 
 /// What a `use` names.
@@ -290,6 +309,9 @@ fn friendly(rule: &Rule) -> String {
         Rule::unit => "a unit".into(),
         Rule::hohmann => "`hohmann`".into(),
         Rule::after_clause | Rule::kw_after => "`after`".into(),
+        Rule::at_clause | Rule::kw_at => "`at`".into(),
+        Rule::epoch | Rule::date | Rule::clock => "an epoch such as 2031-03-20T12:00:00 UTC".into(),
+        Rule::time_scale => "a time scale".into(),
         Rule::tof_clause | Rule::kw_tof => "`tof`".into(),
         Rule::from_clause | Rule::kw_from => "`from`".into(),
         Rule::kw_to => "`to`".into(),
@@ -585,6 +607,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_from
             | Rule::kw_to
             | Rule::kw_after
+            | Rule::kw_at
             | Rule::kw_tof
             | Rule::kw_traffic
             | Rule::kw_maintain
@@ -648,6 +671,12 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                         tof = Some(TimingAst::Hohmann(s));
                     }
                     Rule::after_clause => after = Some(timing(q, off)),
+                    Rule::at_clause => {
+                        after = Some(TimingAst::At(epoch(
+                            self::inner(q).next().expect("epoch"),
+                            off,
+                        )))
+                    }
                     Rule::tof_clause => tof = Some(timing(q, off)),
                     Rule::eject_option => {
                         let mut it = q.into_inner();
@@ -721,8 +750,28 @@ fn value(p: Pair<'_, Rule>, off: usize) -> Value {
             let span = Span::of(&q, off);
             Value::Block(block(q, off), span)
         }
+        Rule::epoch => Value::Epoch(epoch(q, off)),
         _ => Value::Expr(expr(q, off)),
     }
+}
+
+fn epoch(p: Pair<'_, Rule>, off: usize) -> EpochAst {
+    let span = Span::of(&p, off);
+    let mut e = EpochAst {
+        date: String::new(),
+        clock: None,
+        scale: None,
+        span,
+    };
+    for q in p.into_inner() {
+        match q.as_rule() {
+            Rule::date => e.date = q.as_str().to_string(),
+            Rule::clock => e.clock = Some(q.as_str().to_string()),
+            Rule::time_scale => e.scale = Some(ident(q, off)),
+            _ => {}
+        }
+    }
+    e
 }
 
 fn string_text(p: Pair<'_, Rule>) -> String {

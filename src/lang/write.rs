@@ -10,7 +10,15 @@ fn timing(t: Timing) -> String {
     match t {
         Timing::Seconds(s) => format!("{s} s"),
         Timing::Hohmann => "hohmann".into(),
+        // Only waits are absolute; `payloads` writes them with `at`.
+        Timing::At(s) => format!("{s} s"),
     }
+}
+
+/// An epoch as a script writes it, to the nanosecond hifitime keeps.
+fn epoch_text(e: hifitime::Epoch) -> String {
+    use crate::engine::epoch::{iso, scale_name};
+    format!("{} {}", iso(e, e.time_scale, 9), scale_name(e.time_scale))
 }
 
 fn arc(a: ArcRule) -> &'static str {
@@ -75,6 +83,9 @@ fn network(scn: &Scenario) -> String {
     let _ = writeln!(s, "set arc {}", arc(st.arc));
     let _ = writeln!(s, "set tolerance {} km", st.tolerance_km);
     let _ = writeln!(s, "set max_iterations {}", st.max_iterations);
+    if let Some(e) = st.epoch {
+        let _ = writeln!(s, "set epoch {}", epoch_text(e));
+    }
     if st.gravity == GravityModel::J2 {
         let _ = writeln!(s, "set gravity j2");
         let _ = writeln!(s, "set j2 {}", st.j2);
@@ -119,6 +130,14 @@ fn payloads(scn: &Scenario, s: &mut String) {
             let _ = write!(s, "eject {} to {} ", p.name, scn.stations[op.target].name);
             match (op.wait, op.tof) {
                 (Timing::Hohmann, Timing::Hohmann) => s.push_str("hohmann"),
+                (Timing::At(at_s), t) => {
+                    let e0 = scn
+                        .settings
+                        .epoch
+                        .unwrap_or_else(crate::engine::epoch::default_epoch);
+                    let e = crate::engine::epoch::epoch_at(e0, at_s);
+                    let _ = write!(s, "at {} tof {}", epoch_text(e), timing(t));
+                }
                 (w, t) => {
                     let _ = write!(s, "after {} tof {}", timing(w), timing(t));
                 }

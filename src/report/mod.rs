@@ -245,7 +245,7 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
             .filter(|e| e.payload == p && e.kind == EventKind::Ejection)
         {
             let arr = ev.time_s + spec.ops[ev.op].tof.seconds().unwrap_or(0.0);
-            rows.push(vec![
+            let mut row = vec![
                 spec.name.clone(),
                 format!(
                     "{} -> {}",
@@ -257,24 +257,40 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
                 format!("{:.2}", ev.time_s - t),
                 format!("{:.2}", arr - ev.time_s),
                 format!("{:.2}", ev.transfer_angle_rad.unwrap_or(0.0).to_degrees()),
-            ]);
+            ];
+            if let Some(e0) = scn.settings.epoch {
+                for at_s in [ev.time_s, arr] {
+                    let e = crate::engine::epoch::epoch_at(e0, at_s);
+                    row.push(crate::engine::epoch::iso(e, e0.time_scale, 3));
+                }
+            }
+            rows.push(row);
             t = arr;
         }
     }
-    let mut out = clipped(
-        &[
-            "payload",
-            "hop",
-            "attached [s]",
-            "leaves [s]",
-            "arrives [s]",
-            "wait [s]",
-            "tof [s]",
-            "arc [deg]",
-        ],
-        rows,
-        full,
-    );
+    let mut head = vec![
+        "payload".to_string(),
+        "hop".into(),
+        "attached [s]".into(),
+        "leaves [s]".into(),
+        "arrives [s]".into(),
+        "wait [s]".into(),
+        "tof [s]".into(),
+        "arc [deg]".into(),
+    ];
+    if let Some(e0) = scn.settings.epoch {
+        let scale = crate::engine::epoch::scale_name(e0.time_scale);
+        head.push(format!("leaves [{scale}]"));
+        head.push(format!("arrives [{scale}]"));
+    }
+    let head: Vec<&str> = head.iter().map(String::as_str).collect();
+    let mut out = clipped(&head, rows, full);
+    if let Some(e0) = scn.settings.epoch {
+        out.push_str(&format!(
+            "t = 0 s is {}\n",
+            crate::engine::epoch::display(e0)
+        ));
+    }
     if !sol.burns.is_empty() {
         out.push_str("maintenance burns:\n");
         out.push_str(&operations::burns(scn, sol, full));

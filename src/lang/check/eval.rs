@@ -326,6 +326,16 @@ impl Checker<'_> {
                         .with_help("lists are for per-station fields of `network`"),
                 )
             }
+            Value::Epoch(e) => Err(err(
+                src,
+                Code::Value,
+                e.span,
+                "an epoch is not allowed here",
+                "epoch",
+            )
+            .with_help(
+                "epochs are for `set epoch` and `eject ... at EPOCH`; durations are written `5 h`",
+            )),
             Value::Block(_, s) => Err(err(
                 src,
                 Code::Value,

@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 
 use super::keyword::{Keyword, Spacing};
 
+mod epoch;
 mod eval;
 mod imports;
 mod loader;
@@ -222,6 +223,12 @@ pub struct Checker<'l> {
     maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
     /// Whether a traffic was given `every` or `cycles` (even if it was refused).
     campaign_written: bool,
+    /// Ejections `at` an epoch, resolved once the mission epoch is known.
+    pending_at: Vec<epoch::PendingAt>,
+    /// The epoch of the `at` being checked, between `timing` and `eject_stmt`.
+    at_epoch: Option<hifitime::Epoch>,
+    /// Whether a `set epoch` was written (even if it was refused).
+    epoch_written: bool,
 }
 
 fn err(
@@ -257,6 +264,9 @@ impl<'l> Checker<'l> {
             campaign: None,
             maintain: None,
             campaign_written: false,
+            pending_at: Vec::new(),
+            at_epoch: None,
+            epoch_written: false,
         }
     }
 
@@ -301,6 +311,7 @@ impl<'l> Checker<'l> {
 
     /// Finishes the program: generates traffic and returns it, or all problems found.
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+        self.resolve_at();
         self.generate_traffic();
         self.finish_campaign();
         self.resolve_free();

@@ -183,7 +183,7 @@ impl Checker<'_> {
                     .collect();
                 vals.into_iter().collect()
             }
-            Value::Block(..) => {
+            Value::Block(..) | Value::Epoch(_) => {
                 let r = self.expr_of(&f.value).map(|_| Vec::new());
                 self.push(r)
             }

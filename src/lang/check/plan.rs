@@ -57,6 +57,11 @@ impl Checker<'_> {
         let src = &self.src.clone();
         match t {
             TimingAst::Hohmann(_) => Some(Timing::Hohmann),
+            // Resolved against the mission epoch in `finish`.
+            TimingAst::At(e) => {
+                self.at_epoch = Some(self.push(self.epoch(e))?);
+                Some(Timing::At(f64::NAN))
+            }
             TimingAst::Expr(e) => {
                 let v = self.push(self.quantity(e, Dim::TIME, what))?;
                 if v < 0.0 || (strictly_positive && v == 0.0) {
@@ -222,6 +227,10 @@ impl Checker<'_> {
             src: src.clone(),
             span,
         });
+        if let (Some(TimingAst::At(e)), Some(epoch)) = (after, self.at_epoch.take()) {
+            let op = self.program.scenario.payloads[p].ops.len() - 1;
+            self.defer_at(p, op, epoch, e.span);
+        }
         self.payload_at[p] = target;
     }
 }

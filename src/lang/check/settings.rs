@@ -15,6 +15,7 @@ impl Checker<'_> {
             "body_radius",
             "thruster",
             "payload_isp",
+            "epoch",
         ];
         match id.name.as_str() {
             "thruster" => {
@@ -23,6 +24,7 @@ impl Checker<'_> {
                 }
             }
             "payload_isp" => self.payload_isp(v),
+            "epoch" => self.set_epoch(v),
             "gravity" => {
                 if let Some(w) = self.push(self.word(v, "gravity model", &["two_body", "j2"])) {
                     self.program.scenario.settings.gravity = if w == "j2" {
