@@ -44,6 +44,15 @@ enum Command {
         /// Stream to a running Rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
         #[arg(long, value_name = "URL")]
         connect: Option<String>,
+        /// Write CCSDS OEM 2.0 ephemerides into this folder, one file per station and payload.
+        #[arg(long, value_name = "DIR")]
+        oem: Option<PathBuf>,
+        /// Write a CZML document for CesiumJS.
+        #[arg(long, value_name = "PATH")]
+        czml: Option<PathBuf>,
+        /// The step between samples of the OEM and CZML, s.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0, value_parser = sample_step)]
+        sample_step: f64,
     },
     /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
     Plot {
@@ -122,6 +131,18 @@ fn positive_step(s: &str) -> Result<f64, String> {
         Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
         Ok(_) => Err("the step must be a positive number such as 0.05".into()),
         Err(_) => Err(format!("`{s}` is not a number")),
+    }
+}
+
+/// `--sample-step`: a finite number of seconds, at least a millisecond.
+fn sample_step(s: &str) -> Result<f64, String> {
+    let min = crate::export::oem::MIN_STEP_S;
+    match s.parse::<f64>() {
+        Ok(v) if v >= min && v.is_finite() => Ok(v),
+        Ok(_) => Err(format!(
+            "the sample step is in seconds, at least {min}, such as 60"
+        )),
+        Err(_) => Err(format!("`{s}` is not a number of seconds")),
     }
 }
 
@@ -457,6 +478,9 @@ pub fn main_with(cli: Cli) -> i32 {
             rrd,
             spawn,
             connect,
+            oem,
+            czml,
+            sample_step,
         } => {
             let progress = std::io::stderr().is_terminal();
             let mut rerun: Vec<RerunSink> = rrd.into_iter().map(RerunSink::File).collect();
@@ -476,6 +500,9 @@ pub fn main_with(cli: Cli) -> i32 {
                     rerun,
                     plot_dir: None,
                     full,
+                    oem_dir: oem,
+                    czml,
+                    sample_step_s: sample_step,
                 },
             )
         }

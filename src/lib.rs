@@ -14,6 +14,7 @@ pub mod astro;
 pub mod cli;
 pub mod driver;
 pub mod engine;
+pub mod export;
 pub(crate) mod files;
 pub mod json;
 pub mod lang;

@@ -157,6 +157,12 @@ pub struct RunOptions {
     pub plot_dir: Option<PathBuf>,
     /// Print every row of long tables.
     pub full: bool,
+    /// Write CCSDS OEM ephemerides into this folder.
+    pub oem_dir: Option<PathBuf>,
+    /// Write a CZML document here.
+    pub czml: Option<PathBuf>,
+    /// The sample step of the OEM and CZML, s (0: the default, 60 s).
+    pub sample_step_s: f64,
 }
 
 /// Where a Rerun recording goes (also without the `rerun` feature, to report it).
@@ -361,10 +367,14 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     let mut inputs = prog.inputs.clone();
     inputs.extend(path.map(Path::to_path_buf));
     let front = prog.optimize.as_ref().is_some_and(|x| x.0.pareto_time);
-    if let Err(e) = check_outputs(o, &inputs, front) {
+    if let Err(e) = check_outputs(o, &inputs, front, &prog.scenario) {
         return fail_plain(e, o);
     }
-    let wants_solution = o.out.is_some() || !o.rerun.is_empty() || o.plot_dir.is_some();
+    let wants_solution = o.out.is_some()
+        || !o.rerun.is_empty()
+        || o.plot_dir.is_some()
+        || o.oem_dir.is_some()
+        || o.czml.is_some();
     if !prog.simulate && !wants_solution && prog.reports.is_empty() && prog.optimize.is_none() {
         let msg = "nothing to do: the script has no `simulate` (checked only)";
         return Outcome {
@@ -448,6 +458,10 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     if let Err(e) = record(&o.rerun, &prog, &sol) {
         return fail_plain(format!("rerun: {e}"), o);
     }
+    let wrote = match export(o, &prog, &sol) {
+        Ok(w) => w,
+        Err(e) => return fail_plain(e, o),
+    };
     if let Some(dir) = &o.plot_dir {
         // A maintained campaign is drawn beside the same campaign left alone.
         let unmaintained = match &prog.campaign {
@@ -583,7 +597,32 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
     };
     Outcome {
         stdout,
-        stderr: render(&notes, o.color, o.width),
+        stderr: render(&notes, o.color, o.width) + &wrote,
         code: 0,
     }
+}
+
+/// Writes the OEM and CZML a run asks for; returns what it wrote, for stderr.
+fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<String, String> {
+    let step_s = if o.sample_step_s > 0.0 {
+        o.sample_step_s
+    } else {
+        crate::export::oem::DEFAULT_STEP_S
+    };
+    let mut wrote = String::new();
+    if let Some(dir) = &o.oem_dir {
+        let files = crate::export::oem::write_oem(&prog.scenario, sol, dir, step_s)
+            .map_err(|e| format!("oem: {e}"))?;
+        wrote.push_str(&format!(
+            "wrote {} CCSDS OEM files into {}\n",
+            files.len(),
+            dir.display()
+        ));
+    }
+    if let Some(path) = &o.czml {
+        crate::export::czml::write_czml(&prog.scenario, sol, path, step_s)
+            .map_err(|e| format!("czml: {e}"))?;
+        wrote.push_str(&format!("wrote {}\n", path.display()));
+    }
+    Ok(wrote)
 }

@@ -54,13 +54,26 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
 }
 
 /// Checks every output path of a run before any work: writable, not a folder, not an input.
-pub(super) fn check_outputs(o: &RunOptions, inputs: &[PathBuf], front: bool) -> Result<(), String> {
+pub(super) fn check_outputs(
+    o: &RunOptions,
+    inputs: &[PathBuf],
+    front: bool,
+    scn: &crate::engine::Scenario,
+) -> Result<(), String> {
     if let Some(out) = &o.out {
         if front {
             crate::files::check_output_dir(out, &["point_01.relay"], inputs)?;
         } else {
             crate::files::check_output(out, inputs)?;
         }
+    }
+    if let Some(dir) = &o.oem_dir {
+        let names = crate::export::oem::file_names(scn);
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        crate::files::check_output_dir(dir, &names, inputs)?;
+    }
+    if let Some(p) = &o.czml {
+        crate::files::check_output(p, inputs)?;
     }
     for sink in &o.rerun {
         if let RerunSink::File(p) = sink {

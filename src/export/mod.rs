@@ -1,0 +1,158 @@
+//! Exchange formats for other tools: the solved trajectories cut into pieces at every
+//! event (velocities jump there), sampled on a fixed step, as CCSDS OEM and CZML.
+
+use crate::astro::State;
+use crate::engine::{Scenario, Solution};
+
+pub mod czml;
+pub mod oem;
+
+/// The most states one export may hold (over all files): a whole-year campaign at a
+/// one-minute step is about half a million per body.
+pub const MAX_SAMPLES: usize = 5_000_000;
+
+/// A body whose trajectory is exported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyKind {
+    /// A relay station.
+    Station,
+    /// A payload.
+    Payload,
+}
+
+/// One piece of a trajectory between two events, on one smooth arc.
+#[derive(Debug, Clone)]
+pub struct Piece {
+    /// Start of the piece, s.
+    pub t0_s: f64,
+    /// End of the piece, s.
+    pub t1_s: f64,
+    /// When the arc it lies on starts, s (at or before `t0_s`).
+    pub arc_t0_s: f64,
+    /// The state at `arc_t0_s`.
+    pub arc_start: State,
+    /// What the piece is: `free flight S1 -> S2`, `on S2`.
+    pub what: String,
+}
+
+/// One body's trajectory over the mission.
+#[derive(Debug, Clone)]
+pub struct Track {
+    /// The body's name.
+    pub name: String,
+    /// Station or payload.
+    pub kind: BodyKind,
+    /// Its pieces in time order, each longer than zero.
+    pub pieces: Vec<Piece>,
+}
+
+/// The pieces of station `s`'s segments that lie within `[t0_s, t1_s]`.
+fn station_pieces(sol: &Solution, s: usize, t0_s: f64, t1_s: f64, what: &str) -> Vec<Piece> {
+    sol.station_segments[s]
+        .iter()
+        .filter_map(|g| {
+            let (a, b) = (g.t0_s.max(t0_s), g.t1_s.min(t1_s));
+            (b > a).then(|| Piece {
+                t0_s: a,
+                t1_s: b,
+                arc_t0_s: g.t0_s,
+                arc_start: g.start,
+                what: what.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// Every station's and payload's trajectory, stations first.
+pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
+    let end_s = sol.mission_time_s;
+    let mut out: Vec<Track> = scn
+        .stations
+        .iter()
+        .enumerate()
+        .map(|(s, st)| Track {
+            name: st.name.clone(),
+            kind: BodyKind::Station,
+            pieces: station_pieces(sol, s, 0.0, end_s, "station orbit"),
+        })
+        .collect();
+    for (p, spec) in scn.payloads.iter().enumerate() {
+        let mut pieces = Vec::new();
+        let (mut t_s, mut on) = (spec.board_s, spec.at);
+        for (arc, op) in sol.payload_arcs[p].iter().zip(&spec.ops) {
+            let name = &scn.stations[on].name;
+            pieces.extend(station_pieces(
+                sol,
+                on,
+                t_s,
+                arc.t0_s,
+                &format!("on {name}"),
+            ));
+            if arc.t1_s > arc.t0_s {
+                pieces.push(Piece {
+                    t0_s: arc.t0_s,
+                    t1_s: arc.t1_s,
+                    arc_t0_s: arc.t0_s,
+                    arc_start: arc.start,
+                    what: format!("free flight {name} -> {}", scn.stations[op.target].name),
+                });
+            }
+            t_s = arc.t1_s;
+            on = op.target;
+        }
+        let last = spec.leave_s.unwrap_or(end_s).min(end_s);
+        let name = &scn.stations[on].name;
+        pieces.extend(station_pieces(sol, on, t_s, last, &format!("on {name}")));
+        out.push(Track {
+            name: spec.name.clone(),
+            kind: BodyKind::Payload,
+            pieces,
+        });
+    }
+    out
+}
+
+/// The sample times of a piece: its start, every `step_s` after, and its end.
+pub fn sample_times(piece: &Piece, step_s: f64) -> Vec<f64> {
+    let n = ((piece.t1_s - piece.t0_s) / step_s).ceil().max(1.0) as usize;
+    let mut ts: Vec<f64> = (0..n)
+        .map(|k| piece.t0_s + k as f64 * step_s)
+        .filter(|&t| t < piece.t1_s)
+        .collect();
+    ts.push(piece.t1_s);
+    ts
+}
+
+/// How many states sampling every track at `step_s` gives; refused over [`MAX_SAMPLES`].
+pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
+    let mut n = 0.0;
+    for p in tracks.iter().flat_map(|t| &t.pieces) {
+        n += ((p.t1_s - p.t0_s) / step_s).ceil().max(1.0) + 1.0;
+    }
+    if n > MAX_SAMPLES as f64 {
+        return Err(format!(
+            "sampling every {step_s} s gives {n:.0} states, over relay's limit of {MAX_SAMPLES}: choose a longer step"
+        ));
+    }
+    Ok(n as usize)
+}
+
+/// The states of a piece at `times_s` (absolute, within the piece), under the mission's
+/// gravity (under J2 one integration of the arc, sampled by its dense output).
+pub fn sample_piece(sol: &Solution, piece: &Piece, times_s: &[f64]) -> Result<Vec<State>, String> {
+    let rel: Vec<f64> = times_s.iter().map(|t| t - piece.arc_t0_s).collect();
+    sol.gravity
+        .sample(&piece.arc_start, piece.t1_s - piece.arc_t0_s, &rel)
+        .map_err(|e| format!("cannot sample the trajectory: {e}"))
+}
+
+/// Where body `track` is at `t_s` (within the mission), or None outside its pieces.
+pub fn state_at(sol: &Solution, track: &Track, t_s: f64) -> Option<State> {
+    let piece = track
+        .pieces
+        .iter()
+        .find(|p| p.t0_s <= t_s && t_s <= p.t1_s)?;
+    sol.gravity
+        .propagate(&piece.arc_start, t_s - piece.arc_t0_s)
+        .ok()
+}
