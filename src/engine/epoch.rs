@@ -116,7 +116,7 @@ mod tests {
     #[test]
     fn seconds_after_inverts_epoch_at() {
         let e0 = Epoch::from_gregorian(2031, 3, 20, 12, 0, 0, 0, TimeScale::UTC);
-        for t in [0.0, 1.5, 2500.123_456_789, 3.1e7] {
+        for t in [0.0, 1.5, 2_500.123_456_789, 3.1e7] {
             assert!((seconds_after(e0, epoch_at(e0, t)) - t).abs() < 2e-9, "{t}");
         }
         // J2000 is 2000-01-01T11:58:55.816 UTC.

@@ -23,7 +23,7 @@ fn utc(e0: Epoch, t_s: f64) -> String {
 
 fn rgba(kind: BodyKind, k: usize) -> [u8; 4] {
     // Stations in blues, payloads in warm colours, alternating in lightness.
-    let light = k % 2 == 0;
+    let light = k.is_multiple_of(2);
     match (kind, light) {
         (BodyKind::Station, true) => [90, 170, 255, 255],
         (BodyKind::Station, false) => [60, 120, 220, 255],

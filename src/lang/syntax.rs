@@ -117,7 +117,7 @@ pub enum Value {
     /// `{ name: value, ... }`.
     Block(Vec<Field>, Span),
     /// An epoch, `2031-03-20T12:00:00 UTC`.
-    Epoch(EpochAst),
+    Epoch(Box<EpochAst>),
 }
 
 /// An epoch as written: its calendar fields, checked (and given a time scale) by the
@@ -162,7 +162,7 @@ pub enum TimingAst {
     /// A given time.
     Expr(Expr),
     /// `at EPOCH`: an absolute time (a wait only).
-    At(EpochAst),
+    At(Box<EpochAst>),
 }
 
 /// What a `use` names.
@@ -672,10 +672,10 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                     }
                     Rule::after_clause => after = Some(timing(q, off)),
                     Rule::at_clause => {
-                        after = Some(TimingAst::At(epoch(
+                        after = Some(TimingAst::At(Box::new(epoch(
                             self::inner(q).next().expect("epoch"),
                             off,
-                        )))
+                        ))))
                     }
                     Rule::tof_clause => tof = Some(timing(q, off)),
                     Rule::eject_option => {
@@ -750,7 +750,7 @@ fn value(p: Pair<'_, Rule>, off: usize) -> Value {
             let span = Span::of(&q, off);
             Value::Block(block(q, off), span)
         }
-        Rule::epoch => Value::Epoch(epoch(q, off)),
+        Rule::epoch => Value::Epoch(Box::new(epoch(q, off))),
         _ => Value::Expr(expr(q, off)),
     }
 }
