@@ -503,6 +503,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     oem_dir: oem,
                     czml,
                     sample_step_s: sample_step,
+                    overrides: Vec::new(),
                 },
             )
         }

@@ -4,7 +4,7 @@
 
 use crate::engine::{EngineError, Solution, estimate, solve};
 use crate::json::{self, RunJson};
-use crate::lang::check::{Program, ReportKind, check_text};
+use crate::lang::check::{Program, ReportKind};
 use crate::lang::code::Code;
 use crate::lang::diag::{Problem, render};
 use crate::report;
@@ -136,6 +136,11 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
     }
 }
 
+/// Reads a script file with the limits every front end applies (size, text, no device).
+pub fn read_script(path: &Path) -> Result<String, String> {
+    crate::files::read_source(path).map_err(|e| e.to_string())
+}
+
 /// How `run_script` runs.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -163,6 +168,16 @@ pub struct RunOptions {
     pub czml: Option<PathBuf>,
     /// The sample step of the OEM and CZML, s (0: the default, 60 s).
     pub sample_step_s: f64,
+    /// `let` constants given other values: name and expression (`0.6 km/s`).
+    pub overrides: Vec<(String, String)>,
+}
+
+/// A solved run's program and solution, for front ends that keep them (Python).
+pub struct Solved {
+    /// The checked program, its scenario the resolved (optimized) one.
+    pub program: Program,
+    /// The solution.
+    pub solution: Solution,
 }
 
 /// Where a Rerun recording goes (also without the `rerun` feature, to report it).
@@ -328,7 +343,19 @@ fn plan_lines(scn: &crate::engine::Scenario) -> String {
 
 /// Checks (and with `execute`, optimizes and solves) a script; for tests and the binary.
 pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -> Outcome {
-    let (mut prog, mut notes) = match check_text(name, text, path) {
+    run_script_keeping(name, text, path, o, &mut None)
+}
+
+/// [`run_script`], also handing back the program and solution of a successful solve.
+pub fn run_script_keeping(
+    name: &str,
+    text: &str,
+    path: Option<&Path>,
+    o: &RunOptions,
+    keep: &mut Option<Solved>,
+) -> Outcome {
+    let checked = crate::lang::check::check_text_with(name, text, path, &o.overrides);
+    let (mut prog, mut notes) = match checked {
         Ok(v) => v,
         Err(problems) => return fail(&problems, o),
     };
@@ -595,9 +622,14 @@ pub fn run_script(name: &str, text: &str, path: Option<&Path>, o: &RunOptions) -
         }
         parts.join("\n")
     };
+    let stderr = render(&notes, o.color, o.width) + &wrote;
+    *keep = Some(Solved {
+        program: prog,
+        solution: sol,
+    });
     Outcome {
         stdout,
-        stderr: render(&notes, o.color, o.width) + &wrote,
+        stderr,
         code: 0,
     }
 }

@@ -25,6 +25,7 @@ mod names;
 mod network;
 mod operations;
 mod optimize;
+mod overrides;
 mod plan;
 mod settings;
 mod traffic;
@@ -229,6 +230,8 @@ pub struct Checker<'l> {
     at_epoch: Option<hifitime::Epoch>,
     /// Whether a `set epoch` was written (even if it was refused).
     epoch_written: bool,
+    /// `let` constants given other values by the caller, and whether each was used.
+    overrides: Vec<overrides::Override>,
 }
 
 fn err(
@@ -267,6 +270,7 @@ impl<'l> Checker<'l> {
             pending_at: Vec::new(),
             at_epoch: None,
             epoch_written: false,
+            overrides: Vec::new(),
         }
     }
 
@@ -348,7 +352,8 @@ impl<'l> Checker<'l> {
         match stmt {
             Stmt::Use(target) => self.use_stmt(target, span, dir),
             Stmt::Let(id, e) => {
-                if let Some(q) = self.push(self.eval(src, e)) {
+                let q = self.push(self.eval(src, e));
+                if let Some(q) = q.and_then(|q| self.overridden(id, q)) {
                     if self.program.lets.contains_key(&id.name) {
                         let p = self.duplicate(
                             id,
@@ -471,8 +476,21 @@ pub fn check_text(
     text: &str,
     path: Option<&Path>,
 ) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
+    check_text_with(name, text, path, &[])
+}
+
+/// [`check_text`] with some `let` constants given other values: each override is a name
+/// and an expression (`("spacing", "0.6 km/s")`), which must keep the constant's unit.
+pub fn check_text_with(
+    name: &str,
+    text: &str,
+    path: Option<&Path>,
+    overrides: &[(String, String)],
+) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
     let loader = FsLoader;
     let mut c = Checker::new(&loader);
+    c.set_overrides(overrides)?;
     c.check_file(name, text, path);
+    c.unused_overrides();
     c.finish()
 }
