@@ -146,12 +146,15 @@ pub fn sample_piece(sol: &Solution, piece: &Piece, times_s: &[f64]) -> Result<Ve
         .map_err(|e| format!("cannot sample the trajectory: {e}"))
 }
 
-/// Where body `track` is at `t_s` (within the mission), or None outside its pieces.
+/// Where body `track` is at `t_s` (within the mission), or None outside its pieces. At
+/// an event, the state after it (but at the very end, the last state).
 pub fn state_at(sol: &Solution, track: &Track, t_s: f64) -> Option<State> {
+    let last = track.pieces.last()?;
     let piece = track
         .pieces
         .iter()
-        .find(|p| p.t0_s <= t_s && t_s <= p.t1_s)?;
+        .find(|p| p.t0_s <= t_s && t_s < p.t1_s)
+        .or((t_s == last.t1_s).then_some(last))?;
     sol.gravity
         .propagate(&piece.arc_start, t_s - piece.arc_t0_s)
         .ok()

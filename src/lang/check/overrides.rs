@@ -83,7 +83,8 @@ impl Checker<'_> {
 
     /// An override that names no `let` of the script is an error.
     pub(super) fn unused_overrides(&mut self) {
-        let names: Vec<String> = self.program.lets.keys().cloned().collect();
+        let mut names: Vec<String> = self.program.lets.keys().cloned().collect();
+        names.sort();
         for o in self.overrides.iter().filter(|o| !o.used) {
             let p = err(
                 &o.src,
@@ -98,7 +99,17 @@ impl Checker<'_> {
             .with_help(
                 match did_you_mean(&o.name, names.iter().map(String::as_str)) {
                     Some(s) => format!("did you mean `{s}`?"),
-                    None => "overrides replace the values of the script's `let` constants".into(),
+                    None if names.is_empty() => {
+                        "the script has no `let` constants to override".into()
+                    }
+                    None => {
+                        let shown: Vec<String> =
+                            names.iter().take(20).map(|n| format!("`{n}`")).collect();
+                        format!(
+                            "overrides replace `let` constants; the script's are: {}",
+                            shown.join(", ")
+                        )
+                    }
                 },
             );
             self.problems.push(p);

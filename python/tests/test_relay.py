@@ -1,0 +1,234 @@
+"""The Python package against independent truth: circular orbits, Kepler periods, the
+CLI's own JSON, and CCSDS OEM files read back by the independent `oem` parser."""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+import threading
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+import relay
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = sorted((ROOT / "examples").glob("*.relay"))
+MU = 398600.4418
+
+TWO = """
+set mu 398600.4418 km^3/s^2
+let r1 = 8000 km
+let m = 10 kg
+station S1 { a: r1, mass: 1000 kg }
+station S2 { a: 9000 km, u: 90 deg, mass: 1000 kg }
+payload A { mass: m, at: S1 }
+eject A to S2 after 3600 s tof 5000 s
+eject A to S1 after 2200.5 s tof 4000 s
+simulate
+report events, costs
+"""
+
+EPOCH = TWO.replace("let r1", "set epoch 2031-03-20T12:00:00 UTC\nlet r1")
+
+
+def test_every_example_runs_and_returns_python_data():
+    assert EXAMPLES, "examples/ is empty"
+    for path in EXAMPLES:
+        r = relay.run(path)
+        assert r.events and isinstance(r.events[0], dict), path
+        assert r.costs[0]["energy_km2_s2"] >= 0.0, path
+        assert len(r.stations) >= 2, path
+
+
+def test_run_matches_the_command_line_json():
+    path = ROOT / "examples" / "base_case.relay"
+    binary = ROOT / "target" / "release" / "relay"
+    if not binary.exists():
+        pytest.skip("the relay binary is not built")
+    cli = json.loads(subprocess.run([str(binary), "run", str(path), "--json"],
+                                    capture_output=True, text=True, check=True).stdout)
+    r = relay.run(path)
+    assert r.costs[0] == cli["costs"]
+    assert [e["time_s"] for e in r.events] == [e["time_s"] for e in cli["events"]]
+
+
+def test_a_station_on_a_circular_orbit_keeps_its_radius_and_speed_until_its_first_event():
+    r = relay.run(TWO)
+    first = r.events[0]["time_s"]
+    ts = np.linspace(0.0, first, 51)[:-1]  # at the event itself, the state after it
+    s = r.sample("S1", ts)
+    assert s.shape == (50, 6)
+    radius = np.linalg.norm(s[:, :3], axis=1)
+    speed = np.linalg.norm(s[:, 3:], axis=1)
+    assert np.max(np.abs(radius - 8000.0)) < 1e-6
+    assert np.max(np.abs(speed - math.sqrt(MU / 8000.0))) < 1e-9
+
+
+def test_sampling_a_whole_kepler_period_returns_to_the_start():
+    text = TWO.replace("after 3600 s", "after 50000 s")
+    r = relay.run(text)
+    period = 2 * math.pi * math.sqrt(9000.0**3 / MU)
+    s = r.sample("S2", [0.0, period])
+    assert np.linalg.norm(s[0, :3] - s[1, :3]) < 1e-6
+    assert np.linalg.norm(s[0, 3:] - s[1, 3:]) < 1e-9
+
+
+def test_overrides_replace_let_constants_and_keep_their_units():
+    light = relay.run(TWO, m="5 kg")
+    heavy = relay.run(TWO, m="20 kg")
+    assert heavy.costs[0]["energy_km2_s2"] > light.costs[0]["energy_km2_s2"]
+    with pytest.raises(relay.RelayError) as e:
+        relay.run(TWO, m="5 km")
+    assert e.value.diagnostics[0].code == "relay::dimension"
+    with pytest.raises(relay.RelayError) as e:
+        relay.run(TWO, mass="5 kg")
+    assert "no `let mass`" in str(e.value)
+    assert "`m`" in e.value.diagnostics[0].help
+
+
+def test_errors_are_exceptions_with_the_rendered_diagnostic_and_objects():
+    bad = "station S1 { a: 8000 km, mass: 1 kg }\nstation S1 { a: 9000 km, mass: 1 kg }\neject X to S9 after 1 s tof 2 s\n"
+    with pytest.raises(relay.RelayError) as e:
+        relay.check(bad)
+    d = e.value.diagnostics
+    assert len(d) >= 2, "all problems in one run"
+    assert all(x.severity == "error" and x.span and x.line for x in d)
+    assert "help:" in str(e.value) and "×" in str(e.value)
+    assert relay.check(TWO) == []
+    with pytest.raises(OSError):
+        relay.run(ROOT / "no" / "such.relay")
+
+
+def test_sample_refuses_unknown_bodies_and_times_outside_the_mission():
+    r = relay.run(TWO)
+    with pytest.raises(ValueError, match="no station or payload"):
+        r.sample("S7", [0.0])
+    with pytest.raises(ValueError, match="outside"):
+        r.sample("S1", [r.mission_time_s + 1e6])
+
+
+def test_to_pandas_gives_every_table():
+    pd = pytest.importorskip("pandas")
+    frames = relay.run(TWO).to_pandas()
+    assert set(frames) == {"events", "stations", "costs", "convergence", "drift"}
+    assert isinstance(frames["events"], pd.DataFrame) and len(frames["events"]) == 4
+    assert "initial_a_km" in frames["stations"].columns
+
+
+def test_sweep_mirrors_the_command_line():
+    rows = relay.sweep(TWO, op="A:1", vary="tof", start=0.9, stop=1.1, step=0.1)
+    assert [round(r["value"], 6) for r in rows] == [0.9, 1.0, 1.1]
+    assert rows[1]["tof_s"] == pytest.approx(5000.0)
+    with pytest.raises(relay.RelayError, match="no payload"):
+        relay.sweep(TWO, op="Z:1")
+
+
+def test_optimize_is_seeded_and_lowers_the_cost():
+    path = ROOT / "examples" / "base_case.relay"
+    a = relay.optimize(path, "energy", method="de", seed=3, evaluations=400)
+    b = relay.optimize(path, "energy", method="de", seed=3, evaluations=400)
+    assert a.optimization["cost_after"] < a.optimization["cost_before"]
+    assert a.optimization["cost_after"] == b.optimization["cost_after"]
+    assert "eject" in a.script
+
+
+def test_the_gil_is_released_during_solves():
+    path = ROOT / "examples" / "optimize_base_case.relay"
+    t0 = time.perf_counter()
+    relay.run(path)
+    one = time.perf_counter() - t0
+    threads = [threading.Thread(target=relay.run, args=(path,)) for _ in range(2)]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    two = time.perf_counter() - t0
+    # Two solves on two threads; serialized by a held GIL they would take 2x. The bound
+    # is loose: the optimizer itself uses both cores.
+    assert two < 1.9 * one + 0.05, (one, two)
+
+
+def _oem_states(path):
+    from oem import OrbitEphemerisMessage
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # astropy on UTC years past its leap-second table
+        msg = OrbitEphemerisMessage.open(str(path))
+        segs = [(seg, list(seg.states)) for seg in msg.segments]
+    return msg, segs
+
+
+REQUIRED_HEADER = ["CCSDS_OEM_VERS", "CREATION_DATE", "ORIGINATOR"]
+REQUIRED_META = ["OBJECT_NAME", "OBJECT_ID", "CENTER_NAME", "REF_FRAME", "TIME_SYSTEM",
+                 "START_TIME", "STOP_TIME"]
+
+
+@pytest.mark.parametrize("gravity", ["two_body", "j2"])
+def test_oem_read_back_by_an_independent_parser_matches_relay_to_a_millimetre(tmp_path, gravity):
+    pytest.importorskip("oem")
+    from astropy.time import Time
+
+    text = EPOCH.replace("simulate", f"set gravity {gravity}\nsimulate")
+    r = relay.run(text)
+    files = r.write_oem(tmp_path, step_s=300.0)
+    assert sorted(os.path.basename(f) for f in files) == ["A.oem", "S1.oem", "S2.oem"]
+    epoch0 = Time("2031-03-20T12:00:00", scale="utc")
+    events = sorted({e["time_s"] for e in r.events})
+    for f in files:
+        raw = pathlib.Path(f).read_text()
+        for k in REQUIRED_HEADER:
+            assert f"\n{k} = " in "\n" + raw, (f, k)
+        msg, segs = _oem_states(f)
+        states = [(seg, st) for seg, sts in segs for st in sts]
+        body = pathlib.Path(f).stem
+        for seg in msg.segments:
+            for k in REQUIRED_META:
+                assert k in seg.metadata, (f, k)
+            assert seg.metadata["CENTER_NAME"] == "EARTH"
+            assert seg.metadata["REF_FRAME"] == "EME2000"
+            assert seg.metadata["TIME_SYSTEM"] == "UTC"
+        # One segment per arc: split at every event the body takes part in.
+        assert len(msg.segments) >= 2, f
+        times = np.array([(st.epoch - epoch0).sec for _, st in states])
+        truth = r.sample(body, times)
+        pos = np.array([st.position for _, st in states])
+        vel = np.array([st.velocity for _, st in states])
+        # A segment's last state is the one just before its event: relay's state a
+        # microsecond earlier has the same velocity to 1e-8 km/s.
+        ends = {(sts[-1].epoch - epoch0).sec for _, sts in segs[:-1]}
+        starts = {(sts[0].epoch - epoch0).sec for _, sts in segs[1:]}
+        # (The reader's times differ from the written ones by ~1e-12 s, so at an event
+        # the side is given by the segment, not by the time.)
+        before = r.sample(body, np.maximum(times - 1e-6, 0.0))
+        after = r.sample(body, np.minimum(times + 1e-6, r.mission_time_s))
+        near = lambda t, ts: any(abs(t - e) < 1e-7 for e in ts)
+        pos_in_seg = [(k == 0, k == len(sts) - 1) for _, sts in segs for k in range(len(sts))]
+        want_v = truth[:, 3:].copy()
+        for i, (first, last) in enumerate(pos_in_seg):
+            if last and near(times[i], ends):
+                want_v[i] = before[i, 3:]
+            elif first and near(times[i], starts):
+                want_v[i] = after[i, 3:]
+        assert np.max(np.linalg.norm(pos - truth[:, :3], axis=1)) < 1e-6, f  # 1 mm
+        assert np.max(np.linalg.norm(vel - want_v, axis=1)) < 1e-6, f  # 1 mm/s
+        # Segment boundaries fall on events.
+        for seg in msg.segments[1:]:
+            t = (seg.useable_start_time - epoch0).sec
+            assert min(abs(t - e) for e in events) < 1e-5, (f, t)
+
+
+def test_czml_has_the_packets_cesium_needs(tmp_path):
+    r = relay.run(EPOCH)
+    out = tmp_path / "m.czml"
+    r.write_czml(out, step_s=120.0)
+    doc = json.loads(out.read_text())
+    assert doc[0]["id"] == "document" and doc[0]["version"] == "1.0"
+    assert doc[0]["clock"]["interval"].startswith("2031-03-20T12:00:00")
+    ids = {p["id"] for p in doc}
+    assert {"S1", "S2", "A"} <= ids
+    assert sum(1 for p in doc if p["id"].startswith("event/")) == len(r.events)
