@@ -232,3 +232,25 @@ def test_czml_has_the_packets_cesium_needs(tmp_path):
     ids = {p["id"] for p in doc}
     assert {"S1", "S2", "A"} <= ids
     assert sum(1 for p in doc if p["id"].startswith("event/")) == len(r.events)
+
+
+def test_the_dask_example_runs_on_a_local_cluster(tmp_path):
+    pytest.importorskip("dask.distributed")
+    pytest.importorskip("matplotlib")
+    import csv
+    import sys
+
+    script = ROOT / "examples" / "python" / "sweep_dask.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--spacings", "3", "--masses", "2", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    rows = list(csv.DictReader(open(tmp_path / "costs.csv")))
+    assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
+    # Against a direct run of the same design.
+    direct = relay.run(ROOT / "examples" / "spacing_grid.relay", spacing_dv="0.5 km/s",
+                       payload_mass="5.0 kg")
+    mid = [r for r in rows if float(r["spacing_km_s"]) == 0.5 and float(r["payload_mass_kg"]) == 5.0]
+    assert float(mid[0]["energy_km2_s2"]) == direct.costs[0]["energy_km2_s2"]
+    assert (tmp_path / "energy_cost.png").stat().st_size > 1000
