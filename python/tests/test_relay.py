@@ -254,3 +254,37 @@ def test_the_dask_example_runs_on_a_local_cluster(tmp_path):
     mid = [r for r in rows if float(r["spacing_km_s"]) == 0.5 and float(r["payload_mass_kg"]) == 5.0]
     assert float(mid[0]["energy_km2_s2"]) == direct.costs[0]["energy_km2_s2"]
     assert (tmp_path / "energy_cost.png").stat().st_size > 1000
+
+
+CESIUM = ROOT / "python" / "tests" / "cesium"
+
+
+def test_cesiumjs_loads_the_czml_and_plays_relay_positions(tmp_path):
+    """CesiumJS's own CZML loader (@cesium/engine, under Node) reads the document, keeps
+    its clock and entities, and its interpolated positions are relay's."""
+    import shutil
+
+    if not (CESIUM / "node_modules").exists() or shutil.which("node") is None:
+        if os.environ.get("RELAY_REQUIRE_CESIUM"):
+            pytest.fail("CesiumJS is not installed: npm ci --prefix python/tests/cesium")
+        pytest.skip("CesiumJS is not installed (npm ci --prefix python/tests/cesium)")
+    r = relay.run(EPOCH)
+    path = tmp_path / "m.czml"
+    r.write_czml(path, step_s=60.0)
+    # On samples (exact) and between them (Cesium's Lagrange interpolation).
+    offsets = [0.0, 600.0, 1234.5, 3599.0, 5000.0, 9000.0, 12000.25]
+    ran = subprocess.run(
+        ["node", str(CESIUM / "check.mjs"), str(path), json.dumps({"S1": offsets, "A": offsets})],
+        capture_output=True, text=True, timeout=120, cwd=CESIUM,
+    )
+    assert ran.returncode == 0, ran.stderr
+    got = json.loads(ran.stdout)
+    assert got["entities"][:3] == ["S1", "S2", "A"]
+    assert sum(1 for e in got["entities"] if e.startswith("event/")) == len(r.events)
+    assert got["start"] == "2031-03-20T12:00:00.000000Z"
+    assert got["stop"] == "2031-03-20T16:06:40.500000Z"
+    for body in ("S1", "A"):
+        want = r.sample(body, offsets)[:, :3] * 1e3
+        for t, g, w in zip(offsets, got["positions"][body], want):
+            tol = 1e-3 if t % 60.0 == 0.0 else 1.0  # 1 mm on samples, 1 m between
+            assert np.linalg.norm(np.array(g) - w) < tol, (body, t, g, w)
