@@ -380,3 +380,29 @@ mod tests {
         assert!(integrate(&f, &[7000.0, 0.0, 0.0, 0.0, 7.0, 0.0], f64::INFINITY, 1e-12).is_err());
     }
 }
+
+#[cfg(test)]
+mod cost {
+    use super::*;
+
+    /// The benchmark's propagation, for instruction counts under callgrind:
+    /// `valgrind --tool=callgrind <lib test binary> --ignored --exact astro::taylor::cost::propagations`.
+    #[test]
+    #[ignore]
+    fn propagations() {
+        let f = Field {
+            mu_km3_s2: 398600.4418,
+            k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
+        };
+        let a: f64 = 8946.5;
+        let y0 = [a, 0.0, 0.0, 0.0, (f.mu_km3_s2 / a).sqrt(), 0.0];
+        let mut steps = 0;
+        for _ in 0..1000 {
+            steps = std::hint::black_box(
+                integrate(&f, std::hint::black_box(&y0), 20000.0, 1e-12).unwrap(),
+            )
+            .steps;
+        }
+        println!("steps {steps}");
+    }
+}

@@ -143,6 +143,9 @@ pub struct DriftJson {
     pub to: String,
     /// Departure, s.
     pub time_s: f64,
+    /// The departure's calendar epoch (with `set epoch`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
     /// Time of flight, s.
     pub tof_s: f64,
     /// Miss at the planned arrival, km.
@@ -387,6 +390,7 @@ pub fn drift(scn: &Scenario, rows: &[DriftRow]) -> Vec<DriftJson> {
             from: scn.stations[r.from].name.clone(),
             to: scn.stations[r.to].name.clone(),
             time_s: r.time_s,
+            epoch: crate::engine::epoch::label(scn.settings.epoch, r.time_s, 9),
             tof_s: r.tof_s,
             drift_km: r.drift_km,
         })
