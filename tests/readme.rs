@@ -277,7 +277,7 @@ fn regress_readme_drift_table_is_what_relay_prints() {
     assert_eq!(printed, shown);
     let (out, err, code) = relay(&d, &["run", "examples/base_case_j2.relay"], None);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("max miss: 6.826e-8 km"), "{out}");
+    assert!(out.contains("max miss: 6.457e-8 km"), "{out}");
     assert!(out.contains("energy [km2/s2]   7.09066e-4"), "{out}");
 }
 

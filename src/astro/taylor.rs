@@ -14,13 +14,16 @@
 use super::dop853::IntegrationError;
 
 /// The highest order used (at tolerances down to about 1e-16).
-pub const MAX_ORDER: usize = 20;
-const LEN: usize = MAX_ORDER + 1;
+pub const MAX_ORDER: usize = 23;
 
-/// The order for a relative tolerance `tol`: ceil(-ln(tol) / 2) + 1 (Jorba and Zou), so that
-/// the step stays near the series' radius of convergence.
+/// The order for a relative tolerance `tol`: ceil(-ln(tol) / 2) + 5. Jorba and Zou's rule
+/// (+ 1) keeps the step near the series' radius of convergence; relay's orbits are nearly
+/// circular, their series converge far beyond it, and four more orders lengthen the steps
+/// more than they cost. Measured in instructions at 1e-12 over 20,000 s: order 19 takes
+/// 15 % fewer than order 15 on a circular orbit at 8946.5 km, and 7 % fewer on an orbit of
+/// e = 0.2 at 51.6 deg (orders 17 and 21 are in between).
 pub fn order_for(tol: f64) -> usize {
-    let p = (-tol.ln() / 2.0).ceil() as isize + 1;
+    let p = (-tol.ln() / 2.0).ceil() as isize + 5;
     p.clamp(8, MAX_ORDER as isize) as usize
 }
 
@@ -35,12 +38,12 @@ pub struct Field {
 
 /// The Taylor series of the state over one step: `c[i][n]` is the n-th coefficient of
 /// component i (x, y, z, vx, vy, vz) in powers of the time since the step's start.
-struct Series {
-    c: [[f64; LEN]; 6],
+struct Series<const L: usize> {
+    c: [[f64; L]; 6],
     order: usize,
 }
 
-impl Series {
+impl<const L: usize> Series<L> {
     /// The state `h_s` after the series' origin (Horner).
     fn eval(&self, h_s: f64) -> [f64; 6] {
         std::array::from_fn(|i| {
@@ -54,88 +57,158 @@ impl Series {
     }
 }
 
-/// One Taylor series, kept both forwards and reversed, so that every Cauchy product
-/// sum_j a_j b_{n-j} is a dot product of two contiguous slices (which vectorizes).
+/// One Taylor series of at most `L` coefficients, kept forwards and, zero-padded, in
+/// reverse (`Z` = 2 L), so that every Cauchy product sum_j a_j b_{n-j} is one dot product
+/// over whole groups of four: the reversed side is zero for j > n, whatever the forward
+/// side holds there. That is also why the buffers can be reused from step to step
+/// without clearing them (every stale entry meets a zero).
 #[derive(Clone, Copy)]
-struct Coefs {
-    fwd: [f64; LEN],
-    rev: [f64; LEN],
+struct Coefs<const L: usize, const Z: usize> {
+    fwd: [f64; L],
+    rev: [f64; Z],
 }
 
-impl Coefs {
-    const ZERO: Coefs = Coefs {
-        fwd: [0.0; LEN],
-        rev: [0.0; LEN],
+impl<const L: usize, const Z: usize> Coefs<L, Z> {
+    /// Where b_0 sits in `rev`.
+    const C: usize = L - 1;
+    const ZERO: Self = Coefs {
+        fwd: [0.0; L],
+        rev: [0.0; Z],
     };
 
     fn set(&mut self, n: usize, v: f64) {
         self.fwd[n] = v;
-        self.rev[MAX_ORDER - n] = v;
+        self.rev[Self::C - n] = v;
     }
 
-    /// b_{n-j} for j in `from..=n`, as a slice in the order of j.
-    fn reversed(&self, from: usize, n: usize) -> &[f64] {
-        &self.rev[MAX_ORDER - n + from..]
+    /// [b_n, b_{n-1}, ..., b_0, 0, ...]: entry j is b_{n-j}.
+    #[inline(always)]
+    fn window(&self, n: usize) -> &[f64; L] {
+        self.rev[Self::C - n..Self::C - n + L]
+            .try_into()
+            .expect("Z is 2 L")
     }
 }
 
-/// sum_j a_j b_j, four lanes at a time.
+/// sum_j a_j b_j over the first `chunks` groups of four terms, four accumulators.
 #[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (ca, ra) = a.as_chunks::<4>();
-    let (cb, rb) = b[..a.len()].as_chunks::<4>();
+fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
     let mut acc = [0.0; 4];
-    for (x, y) in ca.iter().zip(cb) {
+    for (x, y) in a.as_chunks::<4>().0[..chunks]
+        .iter()
+        .zip(&b.as_chunks::<4>().0[..chunks])
+    {
         for l in 0..4 {
             acc[l] += x[l] * y[l];
         }
     }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
-/// The series of order `order` of the motion from `y0`.
-///
-fn series(f: &Field, y0: &[f64; 6], order: usize) -> Series {
-    let mut x = [Coefs::ZERO; 6];
+/// Two dot products against one `b`, in one pass over it.
+#[inline(always)]
+fn dot2<const L: usize>(a1: &[f64; L], a2: &[f64; L], b: &[f64; L], chunks: usize) -> (f64, f64) {
+    let (mut s1, mut s2) = ([0.0; 4], [0.0; 4]);
+    let (c1, c2, cb) = (
+        a1.as_chunks::<4>().0,
+        a2.as_chunks::<4>().0,
+        b.as_chunks::<4>().0,
+    );
+    for k in 0..chunks {
+        for l in 0..4 {
+            s1[l] += c1[k][l] * cb[k][l];
+            s2[l] += c2[k][l] * cb[k][l];
+        }
+    }
+    (
+        (s1[0] + s1[1]) + (s1[2] + s1[3]),
+        (s2[0] + s2[1]) + (s2[2] + s2[3]),
+    )
+}
+
+/// The series of every intermediate, reused from step to step.
+struct Work<const L: usize, const Z: usize> {
+    x: [Coefs<L, Z>; 6],
+    /// r2 = x^2 + y^2 + z^2 without its constant term, j r2_j (for the power
+    /// recurrences), and z^2.
+    r2_tail: [f64; L],
+    jr2: [f64; L],
+    z2: [f64; L],
+    /// r^-3, r^-5 and r^-7 as powers of r2, so that all three follow from r2 at once.
+    w: [Coefs<L, Z>; 3],
+    g: Coefs<L, Z>,
+    gz: Coefs<L, Z>,
+}
+
+impl<const L: usize, const Z: usize> Work<L, Z> {
+    fn new() -> Box<Self> {
+        const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
+        Box::new(Work {
+            x: [Coefs::ZERO; 6],
+            r2_tail: [0.0; L],
+            jr2: [0.0; L],
+            z2: [0.0; L],
+            w: [Coefs::ZERO; 3],
+            g: Coefs::ZERO,
+            gz: Coefs::ZERO,
+        })
+    }
+}
+
+/// The series of order `order` (< L) of the motion from `y0`.
+fn series<const L: usize, const Z: usize>(
+    work: &mut Work<L, Z>,
+    f: &Field,
+    y0: &[f64; 6],
+    order: usize,
+) -> Series<L> {
+    let Work {
+        x,
+        r2_tail,
+        jr2,
+        z2,
+        w,
+        g,
+        gz,
+    } = work;
     for (i, xi) in x.iter_mut().enumerate() {
         xi.set(0, y0[i]);
     }
-    let mut r2 = [0.0; LEN];
-    // j r2_j, for the power recurrences.
-    let mut jr2 = [0.0; LEN];
-    let mut z2 = [0.0; LEN];
-    // r^-3, r^-5 and r^-7 as powers of r2, so that all three follow from r2 at once.
-    let mut w = [Coefs::ZERO; 3];
-    let mut g = Coefs::ZERO;
-    let mut gz = Coefs::ZERO;
+    let mut r2_0 = 0.0;
     for n in 0..order {
-        let (xx, yy, zz) = squares(&x, n);
-        r2[n] = xx + yy + zz;
+        // Terms j > n are zero on one side or the other: sum the groups of four up to n.
+        let m = n / 4 + 1;
+        let sq = |i: usize| dot(&x[i].fwd, x[i].window(n), m);
+        let (xx, yy, zz) = (sq(0), sq(1), sq(2));
+        let r2n = xx + yy + zz;
         z2[n] = zz;
-        jr2[n] = n as f64 * r2[n];
         if n == 0 {
-            let inv_r2 = 1.0 / r2[0];
+            r2_0 = r2n;
+            let inv_r2 = 1.0 / r2n;
             let w3 = inv_r2 * inv_r2.sqrt();
             w[0].set(0, w3);
             w[1].set(0, w3 * inv_r2);
             w[2].set(0, w3 * inv_r2 * inv_r2);
         } else {
-            let p = powers(&r2, &jr2, &w, n);
-            for (wk, pk) in w.iter_mut().zip(p) {
-                wk.set(n, pk);
+            r2_tail[n] = r2n;
+            jr2[n] = n as f64 * r2n;
+            // n r2_0 w_n = sum_{j=1..=n} ((alpha + 1) j - n) r2_j w_{n-j}, alpha = -3/2, -5/2, -7/2.
+            let nf = n as f64;
+            let scale = 1.0 / (nf * r2_0);
+            for (k, wk) in w.iter_mut().enumerate() {
+                let alpha1 = -0.5 - k as f64;
+                let (sj, s0) = dot2(jr2, r2_tail, wk.window(n), m);
+                wk.set(n, (alpha1 * sj - nf * s0) * scale);
             }
         }
         // g = mu r^-3 + k (r^-5 - 5 z^2 r^-7), g_z = g + 2 k r^-5.
-        let s = dot(&z2[..=n], w[2].reversed(0, n));
+        let s = dot(z2, w[2].window(n), m);
         let w5 = w[1].fwd[n];
         let gn = f.mu_km3_s2 * w[0].fwd[n] + f.k_km5_s2 * (w5 - 5.0 * s);
         g.set(n, gn);
         gz.set(n, gn + 2.0 * f.k_km5_s2 * w5);
-        let a = accelerations(&x, &g, &gz, n);
+        let (ax, ay) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m);
+        let a = [ax, ay, dot(&x[2].fwd, gz.window(n), m)];
         let inv = 1.0 / (n + 1) as f64;
         for i in 0..3 {
             let v = x[i + 3].fwd[n] * inv;
@@ -149,44 +222,9 @@ fn series(f: &Field, y0: &[f64; 6], order: usize) -> Series {
     }
 }
 
-/// The n-th coefficients of x^2, y^2 and z^2.
-#[inline(always)]
-fn squares(x: &[Coefs; 6], n: usize) -> (f64, f64, f64) {
-    let m = n + 1;
-    (
-        dot(&x[0].fwd[..m], x[0].reversed(0, n)),
-        dot(&x[1].fwd[..m], x[1].reversed(0, n)),
-        dot(&x[2].fwd[..m], x[2].reversed(0, n)),
-    )
-}
-
-/// The n-th coefficients (n >= 1) of r2^alpha for alpha = -3/2, -5/2, -7/2, from
-/// n r2_0 w_n = sum_{j=1..=n} ((alpha + 1) j - n) r2_j w_{n-j}.
-#[inline(always)]
-fn powers(r2: &[f64; LEN], jr2: &[f64; LEN], w: &[Coefs; 3], n: usize) -> [f64; 3] {
-    let nf = n as f64;
-    let scale = 1.0 / (nf * r2[0]);
-    std::array::from_fn(|k| {
-        let alpha1 = -0.5 - k as f64;
-        let tail = w[k].reversed(1, n);
-        (alpha1 * dot(&jr2[1..=n], tail) - nf * dot(&r2[1..=n], tail)) * scale
-    })
-}
-
-/// The n-th coefficients of x g, y g and z g_z.
-#[inline(always)]
-fn accelerations(x: &[Coefs; 6], g: &Coefs, gz: &Coefs, n: usize) -> [f64; 3] {
-    let m = n + 1;
-    [
-        dot(&x[0].fwd[..m], g.reversed(0, n)),
-        dot(&x[1].fwd[..m], g.reversed(0, n)),
-        dot(&x[2].fwd[..m], gz.reversed(0, n)),
-    ]
-}
-
 /// The largest step for which the last two terms of the series stay below the tolerance
 /// (Jorba and Zou's first step control), relative to the size of position and velocity.
-fn step_size(sr: &Series, tol: f64) -> f64 {
+fn step_size<const L: usize>(sr: &Series<L>, tol: f64) -> f64 {
     let p = sr.order;
     let size = |range: std::ops::Range<usize>, n: usize| {
         range.map(|i| sr.c[i][n].abs()).fold(0.0_f64, f64::max)
@@ -222,11 +260,27 @@ pub fn integrate(
     duration_s: f64,
     tol: f64,
 ) -> Result<Outcome, IntegrationError> {
-    let mut out = Outcome { y: *y0, steps: 0 };
     if !duration_s.is_finite() || y0.iter().any(|v| !v.is_finite()) {
         return Err(IntegrationError::NotFinite { t_s: 0.0 });
     }
     let order = order_for(tol);
+    match order {
+        0..=15 => run::<16, 32>(f, y0, duration_s, tol, order),
+        16..=19 => run::<20, 40>(f, y0, duration_s, tol, order),
+        _ => run::<24, 48>(f, y0, duration_s, tol, order),
+    }
+}
+
+/// [`integrate`] with series of at most `L` coefficients.
+fn run<const L: usize, const Z: usize>(
+    f: &Field,
+    y0: &[f64; 6],
+    duration_s: f64,
+    tol: f64,
+    order: usize,
+) -> Result<Outcome, IntegrationError> {
+    let mut out = Outcome { y: *y0, steps: 0 };
+    let mut work = Work::<L, Z>::new();
     let dir = duration_s.signum();
     let mut t = 0.0;
     while (duration_s - t) * dir > 0.0 {
@@ -236,7 +290,7 @@ pub fn integrate(
                 t_s: t,
             });
         }
-        let sr = series(f, &out.y, order);
+        let sr = series(&mut work, f, &out.y, order);
         let h = step_size(&sr, tol);
         if h.is_nan() {
             return Err(IntegrationError::NotFinite { t_s: t });
@@ -282,7 +336,7 @@ mod tests {
         assert!((out.y[0] - a).abs() < 1e-6, "{:?}", out.y);
         assert!(out.y[1].abs() < 1e-6, "{:?}", out.y);
         assert!((out.y[4] - v).abs() < 1e-9, "{:?}", out.y);
-        // About a radian per step at order 16.
+        // More than a radian per step at order 19 or so.
         assert!(out.steps < 12, "{} steps", out.steps);
     }
 
@@ -306,7 +360,12 @@ mod tests {
         let f = kepler();
         let a: f64 = 7000.0;
         let nm = (f.mu_km3_s2 / a.powi(3)).sqrt();
-        let sr = series(&f, &[a, 0.0, 0.0, 0.0, a * nm, 0.0], 18);
+        let sr = series(
+            &mut Work::<20, 40>::new(),
+            &f,
+            &[a, 0.0, 0.0, 0.0, a * nm, 0.0],
+            18,
+        );
         let mut fact = 1.0;
         for k in 0..=18 {
             if k > 0 {
@@ -350,7 +409,12 @@ mod tests {
         };
         let r = super::super::Vec3::new(5000.0, -3000.0, 4000.0);
         let v = super::super::Vec3::new(1.5, 5.0, -4.0);
-        let sr = series(&f, &[r.x, r.y, r.z, v.x, v.y, v.z], 10);
+        let sr = series(
+            &mut Work::<16, 32>::new(),
+            &f,
+            &[r.x, r.y, r.z, v.x, v.y, v.z],
+            10,
+        );
         let acc = field.acceleration(&r);
         let jerk = field.gradient(&r) * v;
         for i in 0..3 {
@@ -367,9 +431,9 @@ mod tests {
 
     #[test]
     fn the_order_grows_as_the_tolerance_tightens() {
-        assert_eq!(order_for(1e-12), 15);
-        assert_eq!(order_for(1e-16), 20);
-        assert_eq!(order_for(1e-3), 8);
+        assert_eq!(order_for(1e-12), 19);
+        assert_eq!(order_for(1e-16), 23);
+        assert_eq!(order_for(1e-3), 9);
     }
 
     #[test]
