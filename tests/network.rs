@@ -125,3 +125,52 @@ fn regress_network_design_diagnostics() {
     assert_eq!(code, 1);
     assert!(err.contains("`vary` is for `optimize network`"), "{err}");
 }
+
+/// `optimize propellant` (and network design for it) minimizes what `report restore`
+/// totals: the reported optimum is the restore propellant of the plan it returns.
+#[test]
+fn val_propellant_objective_is_the_restore_total_and_goes_down() {
+    let dir = std::env::temp_dir().join(format!("relay_prop_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, from, to) in [
+        (
+            "plan",
+            "optimize_base_case.relay",
+            (
+                "optimize energy { method: de",
+                "optimize propellant { method: de",
+            ),
+        ),
+        (
+            "network",
+            "network_design.relay",
+            (
+                "optimize network {",
+                "optimize network { objective: propellant,",
+            ),
+        ),
+    ] {
+        let text = std::fs::read_to_string(root.join("examples").join(from)).unwrap();
+        assert!(text.contains(to.0), "{from}");
+        // The examples `use` only the standard library, so they run from anywhere.
+        let path = dir.join(format!("{name}.relay"));
+        std::fs::write(&path, text.replace(to.0, to.1)).unwrap();
+        let (out, err, code) = relay(&["run", path.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let o = &j["optimization"];
+        assert_eq!(o["objective"], "propellant");
+        let (before, after) = (
+            o["cost_before"].as_f64().unwrap(),
+            o["cost_after"].as_f64().unwrap(),
+        );
+        assert!(after < before, "{name}: {before} -> {after}");
+        let restored = j["restore"]["propellant_kg"].as_f64().unwrap();
+        assert!(
+            (restored - after).abs() <= 1e-12 * after,
+            "{name}: {restored} vs {after}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

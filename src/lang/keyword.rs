@@ -90,7 +90,7 @@ keyword!(Statement, "statement",
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
-    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis [, time] { method: de | ga | cmaes, max_time: 80 h, ... }";
+    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }";
 );
 
 keyword!(ArcRule, "arc rule",
@@ -113,6 +113,7 @@ keyword!(Objective, "objective",
     Objective::Energy => "energy", "sqrt(sum dxi^2), the network's energy change";
     Objective::Eccentricity => "eccentricity", "sqrt(sum de^2)";
     Objective::Apsis => "apsis", "sqrt(sum drp^2 + dra^2)";
+    Objective::Propellant => "propellant", "the stations' restore propellant after the mission, kg (report restore)";
 );
 
 keyword!(TrafficMode, "traffic mode",

@@ -29,15 +29,22 @@ pub enum Objective {
     Eccentricity,
     /// sqrt(sum drp^2 + dra^2).
     Apsis,
+    /// The stations' propellant to restore their design orbits after the mission, kg
+    /// (`report restore`'s total).
+    Propellant,
 }
 
 impl Objective {
-    /// The objective's value for a solution.
-    pub fn of(self, sol: &Solution) -> f64 {
+    /// The objective's value for a solution of `scn` (infinite for a station that
+    /// cannot be restored, such as one on an escape orbit).
+    pub fn of(self, scn: &Scenario, sol: &Solution) -> f64 {
         match self {
             Objective::Energy => sol.costs.energy_km2_s2,
             Objective::Eccentricity => sol.costs.eccentricity,
             Objective::Apsis => sol.costs.apsis_km,
+            Objective::Propellant => {
+                crate::engine::restore::restore(scn, sol).map_or(f64::INFINITY, |r| r.propellant_kg)
+            }
         }
     }
 
@@ -47,6 +54,7 @@ impl Objective {
             Objective::Energy => "energy",
             Objective::Eccentricity => "eccentricity",
             Objective::Apsis => "apsis",
+            Objective::Propellant => "propellant",
         }
     }
 }
@@ -362,13 +370,14 @@ impl Landscape for Problem {
                     .settings
                     .vrel_limit_km_s
                     .map_or(0.0, |l| (v - l).max(0.0));
-                let objective = self.objective.of(&sol);
+                let objective = self.objective.of(&scn, &sol);
                 let mission_time_s = sol.mission_time_s;
                 // A plan over `max_time` is infeasible by its excess, in hours.
                 let late = self
                     .max_time_s
                     .map_or(0.0, |m| (mission_time_s - m).max(0.0) / 3600.0);
-                if violation > 0.0 || over > 0.0 || late > 0.0 {
+                // A station that cannot be restored makes the plan infeasible.
+                if violation > 0.0 || over > 0.0 || late > 0.0 || !objective.is_finite() {
                     Evaluation {
                         cost: PENALTY * (1.0 + over + late) + violation,
                         feasible: false,

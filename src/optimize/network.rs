@@ -66,14 +66,15 @@ impl Landscape for NetworkProblem<'_> {
                     .settings
                     .vrel_limit_km_s
                     .map_or(0.0, |l| (v - l).max(0.0));
-                let objective = self.objective.of(&sol);
+                let objective = self.objective.of(&scn, &sol);
+                let feasible = over == 0.0 && objective.is_finite();
                 Evaluation {
-                    cost: if over > 0.0 {
-                        1e6 * (1.0 + over)
-                    } else {
+                    cost: if feasible {
                         objective
+                    } else {
+                        1e6 * (1.0 + over)
                     },
-                    feasible: over == 0.0,
+                    feasible,
                     max_v_rel_km_s: v,
                     objective,
                     mission_time_s: sol.mission_time_s,
