@@ -111,3 +111,41 @@ fn regress_unreachable_vrel_is_a_diagnostic_with_the_range() {
     assert_eq!(code, 1);
     assert!(err.contains("give either `tof` or `vrel`"), "{err}");
 }
+
+/// `optimize` with prescribed-v_rel throws searches only their ejection times: the
+/// optimized plan still throws at the v_rel asked for, costs no more than the plan it
+/// started from, and is the same for the same seed.
+#[test]
+fn val_optimize_keeps_prescribed_vrels_and_lowers_the_cost() {
+    let plan = "eject P to S2 after 20268 s vrel 0.52 km/s\n\
+        eject P to S3 after 3000 s tof hohmann\n\
+        eject Q to S2 after hohmann vrel 0.55 km/s\n\
+        optimize energy { method: de, seed: 4, evaluations: 300, margin: 5 % }\nsimulate\n";
+    let script = format!("{NETWORK}{plan}");
+    let (j, err, code) = run(&script, &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    let o = &j["optimization"];
+    let (before, after) = (
+        o["cost_before"].as_f64().unwrap(),
+        o["cost_after"].as_f64().unwrap(),
+    );
+    assert!(after <= before, "{before} -> {after}");
+    assert!((j["costs"]["energy_km2_s2"].as_f64().unwrap() - after).abs() <= 1e-12 * after);
+    let got = ejection_vrels(&j);
+    for (p, v) in [("P", 0.52), ("Q", 0.55)] {
+        let e = got.iter().find(|(q, _, _)| q == p).unwrap();
+        assert!((e.2 - v).abs() < 1e-9, "{p}: {} vs {v}", e.2);
+    }
+    let (again, _, _) = run(&script, &["--json"]);
+    assert_eq!(again["costs"], j["costs"]);
+    // Designing a network around such throws is refused, at the statement.
+    let design = format!(
+        "{NETWORK}eject P to S2 after 20268 s vrel 0.52 km/s\noptimize network {{ vary: [S2] }}\nsimulate\n"
+    );
+    let (_, err, code) = run(&design, &[]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("cannot design around prescribed-v_rel throws"),
+        "{err}"
+    );
+}

@@ -417,10 +417,12 @@ pub fn run_script_keeping(
     let mut optimized = None;
     let mut front_plans: Vec<crate::engine::Scenario> = Vec::new();
     if let Some((spec, origin)) = prog.optimize.clone() {
-        let estimated = match estimate(&prog.scenario) {
-            Ok(s) => s,
-            Err(e) => return fail(&[engine_problem(&prog, &e)], o),
-        };
+        // Prescribed-v_rel throws start from their solved tofs.
+        let estimated =
+            match estimate(&prog.scenario).and_then(|e| crate::engine::vrel::resolve_vrel(&e)) {
+                Ok(s) => s,
+                Err(e) => return fail(&[engine_problem(&prog, &e)], o),
+            };
         let budget = spec
             .evaluations
             .unwrap_or(if spec.method == crate::optimize::Method::Ga {

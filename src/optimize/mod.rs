@@ -171,6 +171,8 @@ struct FreeOp {
     hi_e_s: f64,
     /// Latest arrival that still leaves room for the next operations.
     hi_a_s: f64,
+    /// A prescribed-v_rel throw: only its ejection time is free (its tof is solved).
+    vrel: bool,
 }
 
 impl FreeOp {
@@ -259,6 +261,7 @@ impl Problem {
                         margin_s: spec.margin * period,
                         hi_e_s: f64::INFINITY,
                         hi_a_s: f64::INFINITY,
+                        vrel: op.vrel_km_s.is_some(),
                     });
                 }
                 t = ta;
@@ -303,7 +306,7 @@ impl Problem {
     pub fn decode(&self, u: &[f64]) -> (Scenario, f64) {
         let mut scn = self.base.clone();
         let mut violation = 0.0;
-        let mut k = 0;
+        let (mut k, mut var) = (0, 0);
         for (p, pl) in scn.payloads.iter_mut().enumerate() {
             let mut t = 0.0;
             for (j, op) in pl.ops.iter_mut().enumerate() {
@@ -313,13 +316,21 @@ impl Problem {
                 };
                 let (te, ta) = match f {
                     Some(f) => {
-                        let ue = u[2 * k].clamp(0.0, 1.0);
-                        let ua = u[2 * k + 1].clamp(0.0, 1.0);
                         k += 1;
+                        let ue = u[var].clamp(0.0, 1.0);
+                        var += 1;
                         let (lo, hi) = f.ejection_window(t);
                         let te = pick(lo, hi, ue, &mut violation);
-                        let (lo, hi) = f.arrival_window(te);
-                        (te, pick(lo, hi, ua, &mut violation))
+                        if f.vrel {
+                            // The tof is solved when the plan is evaluated; this one is
+                            // its first guess.
+                            (te, te + tof0)
+                        } else {
+                            let ua = u[var].clamp(0.0, 1.0);
+                            var += 1;
+                            let (lo, hi) = f.arrival_window(te);
+                            (te, pick(lo, hi, ua, &mut violation))
+                        }
                     }
                     None => (t + w0, t + w0 + tof0),
                 };
@@ -329,6 +340,20 @@ impl Problem {
             }
         }
         (scn, violation)
+    }
+
+    /// `scn` with the tofs of its prescribed-v_rel throws solved.
+    fn resolve(&self, scn: Scenario) -> Result<Scenario, EngineError> {
+        if self.free.iter().any(|f| f.vrel) {
+            crate::engine::vrel::resolve_vrel(&scn)
+        } else {
+            Ok(scn)
+        }
+    }
+
+    /// The plan of point `u`, ready to solve (prescribed-v_rel tofs solved).
+    pub fn plan(&self, u: &[f64]) -> Result<Scenario, EngineError> {
+        self.resolve(self.decode(u).0)
     }
 
     /// The point that decodes to the estimated plan.
@@ -344,8 +369,10 @@ impl Problem {
             }
             let (lo, hi) = f.ejection_window(t[f.payload]);
             u.push(unpick(lo, hi, f.te0_s));
-            let (lo, hi) = f.arrival_window(f.te0_s);
-            u.push(unpick(lo, hi, f.ta0_s));
+            if !f.vrel {
+                let (lo, hi) = f.arrival_window(f.te0_s);
+                u.push(unpick(lo, hi, f.ta0_s));
+            }
             t[f.payload] = f.ta0_s;
             next_op[f.payload] = f.op + 1;
         }
@@ -354,13 +381,24 @@ impl Problem {
 }
 
 impl Landscape for Problem {
-    /// Two variables per free operation: its ejection and arrival times.
+    /// Two variables per free operation, its ejection and arrival times; one for a
+    /// prescribed-v_rel throw, its ejection time.
     fn dim(&self) -> usize {
-        2 * self.free.len()
+        self.free.iter().map(|f| if f.vrel { 1 } else { 2 }).sum()
     }
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
         let (scn, violation) = self.decode(u);
+        let failed = Evaluation {
+            cost: 10.0 * PENALTY + violation,
+            feasible: false,
+            max_v_rel_km_s: f64::NAN,
+            objective: f64::NAN,
+            mission_time_s: f64::NAN,
+        };
+        let Ok(scn) = self.resolve(scn) else {
+            return failed;
+        };
         // Points outside the cube cost their distance to it, so searches stay inside.
         let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
         match solve(&scn) {
@@ -395,13 +433,7 @@ impl Landscape for Problem {
                     }
                 }
             }
-            Err(_) => Evaluation {
-                cost: 10.0 * PENALTY + violation,
-                feasible: false,
-                max_v_rel_km_s: f64::NAN,
-                objective: f64::NAN,
-                mission_time_s: f64::NAN,
-            },
+            Err(_) => failed,
         }
     }
 }
@@ -591,7 +623,7 @@ pub fn optimize(
             "no plan within the bounds meets the constraints (the estimate breaks them too)".into(),
         ));
     }
-    let (scn, _) = problem.decode(&outcome.best);
+    let scn = problem.plan(&outcome.best)?;
     Ok((outcome, scn))
 }
 
@@ -602,5 +634,5 @@ pub fn decode_front(
     front: &[nsga2::FrontPoint],
 ) -> Result<Vec<Scenario>, EngineError> {
     let problem = Problem::new(estimated, spec)?;
-    Ok(front.iter().map(|p| problem.decode(&p.u).0).collect())
+    front.iter().map(|p| problem.plan(&p.u)).collect()
 }

@@ -258,7 +258,8 @@ impl Checker<'_> {
     }
 
     /// Pairs the campaign with `maintain` and checks what a campaign excludes; refuses
-    /// to optimize prescribed-v_rel throws (their tofs are not free variables yet).
+    /// to design a network around prescribed-v_rel throws (the traffic is regenerated for
+    /// every candidate, and their tofs with it).
     pub(super) fn finish_campaign(&mut self) {
         let vrel = self
             .program
@@ -266,16 +267,18 @@ impl Checker<'_> {
             .payloads
             .iter()
             .any(|p| p.ops.iter().any(|o| o.vrel_km_s.is_some()));
-        if let (true, Some((_, o))) = (vrel, &self.program.optimize) {
+        if let (true, Some((spec, o))) = (vrel, &self.program.optimize)
+            && spec.network.is_some()
+        {
             let p = err(
                 &o.src,
                 Code::Plan,
                 o.span,
-                "`optimize` cannot search a plan with prescribed-v_rel throws",
-                "optimize with vrel",
+                "`optimize network` cannot design around prescribed-v_rel throws",
+                "network design with vrel",
             )
             .with_help(
-                "optimize the plan with `tof hohmann` (or given tofs) first, or drop `optimize`",
+                "design the network with `tof hohmann` throws, then prescribe v_rel on the designed script",
             );
             self.problems.push(p);
         }
