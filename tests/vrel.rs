@@ -149,3 +149,40 @@ fn val_optimize_keeps_prescribed_vrels_and_lowers_the_cost() {
         "{err}"
     );
 }
+
+const TRAFFIC: &str = "use std/earth\nuse std/thesis\n\
+    station S1 { a: dv1, u: u_inner, mass: 990 kg }\n\
+    station S2 { a: dv2, u: u_inner, mass: 1000 kg }\n\
+    station S3 { a: dv3, u: u_inner, mass: 1000 kg }\n\
+    station S4 { a: dv4, u: u_inner, mass: 1000 kg }\n\
+    station S5 { a: dv5, u: u_outer, mass: 990 kg }\n";
+
+/// `traffic ... { vrel: ... }`: every throw of the generated plan leaves at that v_rel,
+/// under both models, in a single mission and cycle by cycle in a campaign; a v_rel below
+/// the Hohmann delta-v is a diagnostic naming the least that reaches.
+#[test]
+fn val_traffic_at_a_fixed_launcher_vrel() {
+    for gravity in ["", "set gravity j2\n"] {
+        for repeat in ["", ", every: 3 day, cycles: 3"] {
+            let script = format!(
+                "{TRAFFIC}{gravity}traffic staggered {{ raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, vrel: 0.6 km/s{repeat} }}\nsimulate\n"
+            );
+            let (j, err, code) = run(&script, &["--json"]);
+            assert_eq!(code, 0, "{gravity}{repeat}: {err}");
+            let got = ejection_vrels(&j);
+            assert_eq!(got.len(), if repeat.is_empty() { 8 } else { 24 });
+            for (p, t, v) in &got {
+                assert!((v - 0.6).abs() < 1e-9, "{gravity}{repeat}{p} at {t}: {v}");
+            }
+            let miss = j["convergence"]["max_miss_km"].as_f64().unwrap();
+            assert!(miss <= 1e-6, "{gravity}{repeat}: {miss}");
+        }
+    }
+    let script = format!(
+        "{TRAFFIC}traffic staggered {{ raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, vrel: 0.3 km/s }}\nsimulate\n"
+    );
+    let (_, err, code) = run(&script, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("needs at least 0.5000 km/s"), "{err}");
+    assert!(err.contains("give `vrel` at least 0.5000 km/s"), "{err}");
+}

@@ -44,12 +44,83 @@ pub fn phasing_wait_s(
     n_b_rad_s: f64,
     tof_s: f64,
 ) -> Result<f64, AstroError> {
+    phasing_wait_for_angle_s(theta_a_rad, n_a_rad_s, theta_b_rad, n_b_rad_s, tof_s, PI)
+}
+
+/// [`phasing_wait_s`] for an arc that arrives `angle_rad` ahead of its departure point.
+pub fn phasing_wait_for_angle_s(
+    theta_a_rad: f64,
+    n_a_rad_s: f64,
+    theta_b_rad: f64,
+    n_b_rad_s: f64,
+    tof_s: f64,
+    angle_rad: f64,
+) -> Result<f64, AstroError> {
     let synodic = synodic_period_s(n_a_rad_s, n_b_rad_s).ok_or(AstroError::InvalidInput(
         "stations with equal periods have no phasing wait",
     ))?;
-    let tw = (PI - theta_b_rad + theta_a_rad - n_b_rad_s * tof_s) / (n_b_rad_s - n_a_rad_s);
+    let tw = (angle_rad - theta_b_rad + theta_a_rad - n_b_rad_s * tof_s) / (n_b_rad_s - n_a_rad_s);
     let w = tw.rem_euclid(synodic);
     Ok(if w >= synodic { 0.0 } else { w })
+}
+
+/// A throw at relative speed `dv_km_s` along (raising) or against (lowering) the motion
+/// of a circular orbit of radius `r1_km`: its time of flight to radius `r2_km` (the first
+/// crossing) and the angle it turns, rad. None when the throw cannot reach `r2_km` (its
+/// apoapsis or periapsis falls short: `dv_km_s` is below the Hohmann delta-v) or, when
+/// lowering, is faster than the orbit itself.
+pub fn tangential_transfer(
+    r1_km: f64,
+    r2_km: f64,
+    dv_km_s: f64,
+    mu_km3_s2: f64,
+) -> Option<(f64, f64)> {
+    if !(dv_km_s > 0.0) || !(r1_km > 0.0) || !(r2_km > 0.0) || r1_km == r2_km {
+        return None;
+    }
+    let v1 = (mu_km3_s2 / r1_km).sqrt();
+    let raising = r2_km > r1_km;
+    let v = if raising { v1 + dv_km_s } else { v1 - dv_km_s };
+    if !(v > 0.0) {
+        return None;
+    }
+    let h = r1_km * v;
+    let p = h * h / mu_km3_s2;
+    // The throw leaves at periapsis (raising) or apoapsis (lowering).
+    let e = (r1_km * v * v / mu_km3_s2 - 1.0).abs();
+    let cos_nu = if e > 0.0 {
+        (p / r2_km - 1.0) / e
+    } else {
+        return None;
+    };
+    if !(-1.0..=1.0).contains(&cos_nu) {
+        return None;
+    }
+    let nu = cos_nu.acos();
+    // Time from periapsis to true anomaly `nu` (0 <= nu <= pi).
+    let from_periapsis = |nu: f64| -> f64 {
+        let half = (nu / 2.0).tan();
+        if (e - 1.0).abs() < 1e-12 {
+            // Barker's equation.
+            0.5 * (p * p * p / mu_km3_s2).sqrt() * (half + half * half * half / 3.0)
+        } else if e < 1.0 {
+            let a = p / (1.0 - e * e);
+            let ea = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * half).atan();
+            (ea - e * ea.sin()) / (mu_km3_s2 / (a * a * a)).sqrt()
+        } else {
+            let a = p / (e * e - 1.0);
+            let ha = 2.0 * (((e - 1.0) / (e + 1.0)).sqrt() * half).atanh();
+            (e * ha.sinh() - ha) / (mu_km3_s2 / (a * a * a)).sqrt()
+        }
+    };
+    if raising {
+        Some((from_periapsis(nu), nu))
+    } else {
+        // From apoapsis down to the crossing before periapsis.
+        let a = p / (1.0 - e * e);
+        let half_period = PI * (a * a * a / mu_km3_s2).sqrt();
+        Some((half_period - from_periapsis(nu), PI - nu))
+    }
 }
 
 /// How a network's radii are chosen (thesis 4.2.4).
@@ -142,5 +213,69 @@ fn check_pair(first_km: f64, last_km: f64) -> Result<(), AstroError> {
         Err(AstroError::InvalidInput(
             "radii must be positive and increasing",
         ))
+    }
+}
+
+#[cfg(test)]
+mod tangential {
+    use super::*;
+
+    const MU: f64 = 398_600.441_8;
+
+    #[test]
+    fn at_the_hohmann_delta_v_it_is_the_hohmann_transfer() {
+        for (r1, r2) in [(8946.5, 12239.0), (49653.0, 27828.0)] {
+            let dv = hohmann_departure_dv_km_s(r1, r2, MU).abs() * (1.0 + 1e-12);
+            let (tof, angle) = tangential_transfer(r1, r2, dv, MU).unwrap();
+            assert!(
+                (tof / hohmann_tof_s(r1, r2, MU) - 1.0).abs() < 1e-4,
+                "{r1} -> {r2}: {tof}"
+            );
+            assert!((angle - PI).abs() < 1e-4, "{angle}");
+            // Below it, the throw falls short.
+            assert!(tangential_transfer(r1, r2, dv * 0.99, MU).is_none());
+        }
+    }
+
+    #[test]
+    fn a_faster_throw_arrives_sooner_and_the_arc_ends_on_the_target_radius() {
+        let (r1, r2) = (8946.5, 12239.0);
+        let dv = hohmann_departure_dv_km_s(r1, r2, MU) + 0.2;
+        let (tof, angle) = tangential_transfer(r1, r2, dv, MU).unwrap();
+        assert!(tof < hohmann_tof_s(r1, r2, MU) && angle < PI);
+        // Propagated by Kepler from the throw, the payload is at r2 after tof, `angle` on.
+        let s0 = crate::astro::State {
+            r_km: crate::astro::Vec3::new(r1, 0.0, 0.0),
+            v_km_s: crate::astro::Vec3::new(0.0, (MU / r1).sqrt() + dv, 0.0),
+        };
+        let s = crate::astro::propagate(&s0, tof, MU).unwrap();
+        assert!((s.r_km.norm() - r2).abs() < 1e-6, "{}", s.r_km.norm());
+        assert!((s.r_km.y.atan2(s.r_km.x) - angle).abs() < 1e-9);
+        // A hyperbolic throw too.
+        let (tof, _) = tangential_transfer(r1, 40_000.0, 3.5, MU).unwrap();
+        let s0 = crate::astro::State {
+            v_km_s: crate::astro::Vec3::new(0.0, (MU / r1).sqrt() + 3.5, 0.0),
+            ..s0
+        };
+        let s = crate::astro::propagate(&s0, tof, MU).unwrap();
+        assert!((s.r_km.norm() - 40_000.0).abs() < 1e-5, "{}", s.r_km.norm());
+    }
+
+    #[test]
+    fn lowering_turns_the_other_half() {
+        let (r1, r2) = (27828.0, 17719.0);
+        let dv = hohmann_departure_dv_km_s(r1, r2, MU).abs() + 0.1;
+        let (tof, angle) = tangential_transfer(r1, r2, dv, MU).unwrap();
+        let s0 = crate::astro::State {
+            r_km: crate::astro::Vec3::new(r1, 0.0, 0.0),
+            v_km_s: crate::astro::Vec3::new(0.0, (MU / r1).sqrt() - dv, 0.0),
+        };
+        let s = crate::astro::propagate(&s0, tof, MU).unwrap();
+        assert!((s.r_km.norm() - r2).abs() < 1e-6, "{}", s.r_km.norm());
+        assert!((s.r_km.y.atan2(s.r_km.x) - angle).abs() < 1e-9, "{angle}");
+        assert!(
+            tangential_transfer(r1, r2, 10.0, MU).is_none(),
+            "faster than the orbit"
+        );
     }
 }

@@ -188,11 +188,16 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
         for p in &mut sub.payloads {
             p.name = format!("{}_c{}", p.name, k + 1);
         }
-        let sol = solve(&sub).map_err(|e| EngineError::Cycle {
+        // A traffic at a prescribed v_rel has its tofs solved cycle by cycle.
+        let cycle_err = |e| EngineError::Cycle {
             cycle: k + 1,
             start_s: t0,
             source: Box::new(e),
-        })?;
+        };
+        if spec.traffic.vrel_km_s.is_some() {
+            sub = super::vrel::resolve_vrel(&sub).map_err(cycle_err)?;
+        }
+        let sol = solve(&sub).map_err(cycle_err)?;
         if sol.mission_time_s > spec.every_s {
             return Err(EngineError::CycleOverlap {
                 cycle: k + 1,

@@ -147,6 +147,27 @@ pub enum EngineError {
         /// The period, s.
         every_s: f64,
     },
+    /// A traffic's v_rel with which a tangential throw cannot reach the next station.
+    #[error(
+        "payload {payload}, hop {op} ({from} -> {to}): a throw at v_rel = {vrel_km_s} km/s cannot reach {to}; it needs at least {min_km_s:.4} km/s (the Hohmann delta-v){}",
+        if max_km_s.is_finite() { format!(" and less than {max_km_s:.4} km/s (the orbital speed)") } else { String::new() }
+    )]
+    TrafficVrel {
+        /// Payload name.
+        payload: String,
+        /// Hop, from 1.
+        op: usize,
+        /// Station thrown from.
+        from: String,
+        /// Station aimed at.
+        to: String,
+        /// The v_rel asked for, km/s.
+        vrel_km_s: f64,
+        /// The least v_rel that reaches, km/s.
+        min_km_s: f64,
+        /// The v_rel a lowering throw must stay under, km/s (infinite when raising).
+        max_km_s: f64,
+    },
     /// A prescribed v_rel that no tof of the range gives.
     #[error(
         "payload {payload}, operation {op}: no transfer gives v_rel = {vrel_km_s} km/s; over tofs of {} to {} s its v_rel ranges from {min_km_s:.4} to {max_km_s:.4} km/s",

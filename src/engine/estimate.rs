@@ -163,6 +163,49 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
     Ok(out)
 }
 
+/// The wait and first-guess tof of a hop thrown at `vrel_km_s`: the tangential throw
+/// between the two stations' radii, phased so that the target is where it arrives.
+#[allow(clippy::too_many_arguments)]
+fn vrel_hop(
+    scn: &Scenario,
+    view: &dyn NetworkView,
+    from: usize,
+    to: usize,
+    t_now_s: f64,
+    vrel_km_s: f64,
+    payload: &str,
+    op: usize,
+) -> Result<Result<(f64, f64), AstroError>, EngineError> {
+    let mu = scn.settings.mu_km3_s2;
+    let phases = view
+        .phase_and_a(from, t_now_s)
+        .and_then(|f| view.phase_and_a(to, t_now_s).map(|t| (f, t)));
+    let ((th_from, a_from, n_from), (th_to, a_to, n_to)) = match phases {
+        Ok(v) => v,
+        Err(e) => return Ok(Err(e)),
+    };
+    let Some((tof_s, angle_rad)) = crate::astro::tangential_transfer(a_from, a_to, vrel_km_s, mu)
+    else {
+        return Err(EngineError::TrafficVrel {
+            payload: payload.to_string(),
+            op,
+            from: scn.stations[from].name.clone(),
+            to: scn.stations[to].name.clone(),
+            vrel_km_s,
+            min_km_s: crate::astro::hohmann_departure_dv_km_s(a_from, a_to, mu).abs(),
+            max_km_s: if a_to < a_from {
+                (mu / a_from).sqrt()
+            } else {
+                f64::INFINITY
+            },
+        });
+    };
+    Ok(
+        crate::astro::phasing_wait_for_angle_s(th_from, n_from, th_to, n_to, tof_s, angle_rad)
+            .map(|w| (w, tof_s)),
+    )
+}
+
 /// How payloads in the same direction share the network (thesis 6.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -195,6 +238,10 @@ pub struct TrafficSpec {
     /// Stations between the ends, in order from `from`; None: [`chain`] decides.
     #[serde(default)]
     pub via: Option<Vec<usize>>,
+    /// Every throw at this v_rel, km/s (a launcher's capability): each hop's tof is the
+    /// tangential throw's, phased for it, then solved exactly (None: Hohmann hops).
+    #[serde(default)]
+    pub vrel_km_s: Option<f64>,
 }
 
 /// The chain of stations from `from` to `to`: every station whose initial semi-major
@@ -269,26 +316,31 @@ pub fn generate_traffic_in(
             let mut since_attach_s = release_s;
             let mut second_arrival_s = release_s;
             for (hop, pair) in route.windows(2).enumerate() {
-                let (wait_s, tof_s) = estimate_hop_in(
-                    view,
-                    scn.settings.mu_km3_s2,
-                    pair[0],
-                    pair[1],
-                    t_s,
-                    Timing::Hohmann,
-                    Timing::Hohmann,
-                )
-                .map_err(|source| EngineError::Estimate {
+                let estimated = match spec.vrel_km_s {
+                    None => estimate_hop_in(
+                        view,
+                        scn.settings.mu_km3_s2,
+                        pair[0],
+                        pair[1],
+                        t_s,
+                        Timing::Hohmann,
+                        Timing::Hohmann,
+                    ),
+                    Some(v) => vrel_hop(scn, view, pair[0], pair[1], t_s, v, &name, hop + 1)?,
+                };
+                let (wait_s, tof_s) = estimated.map_err(|source| EngineError::Estimate {
                     payload: name.clone(),
                     index: None,
                     op: hop + 1,
                     source,
                 })?;
-                ops.push(Operation::new(
+                let mut op = Operation::new(
                     pair[1],
                     Timing::Seconds(since_attach_s + wait_s),
                     Timing::Seconds(tof_s),
-                ));
+                );
+                op.vrel_km_s = spec.vrel_km_s;
+                ops.push(op);
                 t_s += wait_s + tof_s;
                 since_attach_s = 0.0;
                 if hop == 0 {

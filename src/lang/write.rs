@@ -52,6 +52,9 @@ pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSp
         t.raise_prefix,
         t.descend_prefix
     );
+    if let Some(v) = t.vrel_km_s {
+        let _ = write!(s, ", vrel: {v} km/s");
+    }
     if let Some(via) = &t.via {
         let v: Vec<&str> = via.iter().map(|&k| name(k)).collect();
         let _ = write!(s, ", via: [{}]", v.join(", "));

@@ -90,7 +90,7 @@ pub const NETWORK_FIELDS: &[&str] = &[
 pub const PAYLOAD_FIELDS: &[&str] = &["mass", "at"];
 /// The fields of a `traffic` block.
 pub const TRAFFIC_FIELDS: &[&str] = &[
-    "raise", "descend", "mass", "from", "to", "via", "up", "down", "every", "cycles",
+    "raise", "descend", "mass", "from", "to", "via", "up", "down", "every", "cycles", "vrel",
 ];
 /// The fields of an `optimize` block.
 pub const OPTIMIZE_FIELDS: &[&str] = &[

@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// The fastest throw a traffic may prescribe, km/s (faster than any orbital speed).
+pub const MAX_TRAFFIC_VREL_KM_S: f64 = 30.0;
+
 impl Checker<'_> {
     pub(super) fn traffic_stmt(&mut self, mode: &Ident, fields: &[Field], span: Span) {
         let src = &self.src.clone();
@@ -189,11 +192,37 @@ impl Checker<'_> {
                 }
             }
         }
+        let vrel_km_s = match map.get("vrel") {
+            None => None,
+            Some(f) => {
+                let r = self
+                    .expr_of(&f.value)
+                    .and_then(|e| self.quantity(e, Dim::SPEED, "vrel"));
+                match self.push(r) {
+                    Some(v) if v > 0.0 && v <= MAX_TRAFFIC_VREL_KM_S => Some(v),
+                    Some(v) => {
+                        self.problems.push(
+                            err(
+                                src,
+                                Code::Range,
+                                f.value.span(),
+                                format!("a traffic's vrel must be positive and at most {MAX_TRAFFIC_VREL_KM_S} km/s, got {v} km/s"),
+                                "out of range",
+                            )
+                            .with_help("a launcher's v_rel is a fraction of the orbital speed, such as `vrel: 0.6 km/s`"),
+                        );
+                        return;
+                    }
+                    None => return,
+                }
+            }
+        };
         let origin = Origin {
             src: src.clone(),
             span,
         };
         let spec = TrafficSpec {
+            vrel_km_s,
             mode: mode_v,
             raise,
             descend,
@@ -275,7 +304,12 @@ impl Checker<'_> {
                         format!("cannot generate this traffic: {e}"),
                         "this traffic",
                     )
-                    .with_help("the two end stations must differ and have different periods"),
+                    .with_help(match &e {
+                        crate::engine::EngineError::TrafficVrel { min_km_s, .. } => format!(
+                            "give `vrel` at least {min_km_s:.4} km/s, or drop it for Hohmann hops"
+                        ),
+                        _ => "the two end stations must differ and have different periods".into(),
+                    }),
                 ),
             }
         }
