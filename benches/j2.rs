@@ -52,6 +52,7 @@ fn bench_solve(c: &mut Criterion) {
         raise_prefix: "U".into(),
         descend_prefix: "D".into(),
         via: None,
+        vrel_km_s: None,
     };
     base.payloads = relay::engine::generate_traffic(&base, &spec).unwrap();
     let base = estimate(&base).unwrap();

@@ -21,6 +21,7 @@ fn traffic(per_end: usize) -> TrafficSpec {
         raise_prefix: "U".into(),
         descend_prefix: "D".into(),
         via: None,
+        vrel_km_s: None,
     }
 }
 

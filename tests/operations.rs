@@ -24,6 +24,7 @@ fn traffic() -> TrafficSpec {
         raise_prefix: "U".into(),
         descend_prefix: "D".into(),
         via: None,
+        vrel_km_s: None,
     }
 }
 

@@ -100,6 +100,7 @@ pub fn base_network(per_end: usize, mode: TrafficMode, payload_kg: f64) -> Scena
         raise_prefix: "U".into(),
         descend_prefix: "D".into(),
         via: None,
+        vrel_km_s: None,
     };
     scn.payloads = generate_traffic(&scn, &spec).unwrap();
     scn
