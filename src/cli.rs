@@ -51,7 +51,7 @@ enum Command {
         #[arg(long, value_name = "PATH")]
         czml: Option<PathBuf>,
         /// The step between samples of the OEM and CZML, s.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0, value_parser = sample_step)]
+        #[arg(long, value_name = "SECONDS", default_value_t = crate::export::DEFAULT_STEP_S, value_parser = sample_step)]
         sample_step: f64,
     },
     /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
@@ -136,7 +136,7 @@ fn positive_step(s: &str) -> Result<f64, String> {
 
 /// `--sample-step`: a finite number of seconds, at least a millisecond.
 fn sample_step(s: &str) -> Result<f64, String> {
-    let min = crate::export::oem::MIN_STEP_S;
+    let min = crate::export::MIN_STEP_S;
     match s.parse::<f64>() {
         Ok(v) if v >= min && v.is_finite() => Ok(v),
         Ok(_) => Err(format!(

@@ -248,3 +248,40 @@ fn bad_export_requests_are_refused_before_any_work() {
     assert!(std::fs::read_dir(d.join("o2")).map_or(true, |mut e| e.next().is_none()));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn json_gives_every_event_and_drift_row_its_epoch() {
+    let d = tmp("json");
+    std::fs::write(
+        d.join("m.relay"),
+        SCRIPT.replace("simulate\n", "simulate\nreport drift\n"),
+    )
+    .unwrap();
+    let (out, err, code) = relay(&d, &["run", "m.relay", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The script throws at 13:00:00 UTC; t = 0 is 12:00:00 UTC and the last catch comes
+    // 14800.5 s after it.
+    assert_eq!(j["epoch"], "2031-03-20T12:00:00.000000000 UTC");
+    assert_eq!(j["end_epoch"], "2031-03-20T16:06:40.500000000 UTC");
+    let events = j["events"].as_array().unwrap();
+    assert_eq!(events[0]["time_s"], 3600.0);
+    assert_eq!(events[0]["epoch"], "2031-03-20T13:00:00.000000000 UTC");
+    for e in events {
+        let t = e["time_s"].as_f64().unwrap();
+        let ep = e["epoch"].as_str().unwrap();
+        assert!((secs(&ep[..29]) - t).abs() < 1e-6, "{ep} vs {t}");
+    }
+    let drift = j["drift"].as_array().unwrap();
+    assert_eq!(drift[0]["epoch"], "2031-03-20T13:00:00.000000000 UTC");
+    // Without an epoch, there are no epoch fields.
+    let plain = SCRIPT
+        .replace("set epoch 2031-03-20T12:00:00 UTC\n", "")
+        .replace("at 2031-03-20T13:00:00 UTC", "after 3600 s");
+    std::fs::write(d.join("p.relay"), plain).unwrap();
+    let (out, _, code) = relay(&d, &["run", "p.relay", "--json"]);
+    assert_eq!(code, 0);
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(j.get("epoch").is_none() && j["events"][0].get("epoch").is_none());
+    let _ = std::fs::remove_dir_all(&d);
+}

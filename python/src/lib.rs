@@ -32,6 +32,18 @@ fn source(
     }
 }
 
+/// A sample step of the exports: finite, at least a millisecond.
+fn check_step(step_s: f64) -> PyResult<()> {
+    let min = relay::export::MIN_STEP_S;
+    if step_s.is_finite() && step_s >= min {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "the sample step is in seconds, at least {min}, not {step_s}"
+        )))
+    }
+}
+
 /// A solved mission: the resolved scenario and its solution.
 #[pyclass(frozen, module = "relay._relay")]
 struct Mission {
@@ -88,12 +100,7 @@ impl Mission {
 
     /// Writes CCSDS OEM files into `dir`; returns their paths.
     fn write_oem(&self, py: Python<'_>, dir: String, step_s: f64) -> PyResult<Vec<String>> {
-        let step_ok = step_s.is_finite() && step_s >= relay::export::oem::MIN_STEP_S;
-        if !step_ok {
-            return Err(PyValueError::new_err(
-                "the step is in seconds, at least 0.001",
-            ));
-        }
+        check_step(step_s)?;
         py.detach(|| {
             relay::export::oem::write_oem(&self.scenario, &self.solution, Path::new(&dir), step_s)
         })
@@ -103,12 +110,7 @@ impl Mission {
 
     /// Writes a CZML document to `path`.
     fn write_czml(&self, py: Python<'_>, path: String, step_s: f64) -> PyResult<()> {
-        let step_ok = step_s.is_finite() && step_s >= relay::export::oem::MIN_STEP_S;
-        if !step_ok {
-            return Err(PyValueError::new_err(
-                "the step is in seconds, at least 0.001",
-            ));
-        }
+        check_step(step_s)?;
         py.detach(|| {
             relay::export::czml::write_czml(
                 &self.scenario,

@@ -641,7 +641,7 @@ fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<String, Stri
     let step_s = if o.sample_step_s > 0.0 {
         o.sample_step_s
     } else {
-        crate::export::oem::DEFAULT_STEP_S
+        crate::export::DEFAULT_STEP_S
     };
     let mut wrote = String::new();
     if let Some(dir) = &o.oem_dir {

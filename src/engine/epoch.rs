@@ -24,24 +24,14 @@ pub fn seconds_after(epoch0: Epoch, e: Epoch) -> f64 {
     (e.to_time_scale(TimeScale::TT) - epoch0.to_time_scale(TimeScale::TT)).to_seconds()
 }
 
-/// The short name of a time scale, as scripts write it.
+/// The name of a time scale as scripts write it (the first word [`SCALES`] gives it).
+/// Every epoch relay holds comes from a script or is [`default_epoch`], so every scale
+/// it meets is listed.
 pub fn scale_name(ts: TimeScale) -> &'static str {
-    match ts {
-        TimeScale::TAI => "TAI",
-        TimeScale::TT => "TT",
-        TimeScale::ET => "ET",
-        TimeScale::TDB => "TDB",
-        TimeScale::UTC => "UTC",
-        TimeScale::GPST => "GPST",
-        TimeScale::GST => "GST",
-        TimeScale::BDT => "BDT",
-        TimeScale::QZSST => "QZSST",
-        TimeScale::TCG => "TCG",
-        TimeScale::TCB => "TCB",
-        TimeScale::TL => "TL",
-        TimeScale::TCL => "TCL",
-        _ => "UTC",
-    }
+    SCALES
+        .iter()
+        .find(|(_, t)| *t == ts)
+        .map_or("TT", |(name, _)| name)
 }
 
 /// `e` as `YYYY-MM-DDThh:mm:ss.fff` in time scale `ts`, rounded to `decimals` (0 to 9)
@@ -61,22 +51,24 @@ pub fn iso(e: Epoch, ts: TimeScale, decimals: u32) -> String {
     out
 }
 
-/// `e` in its own time scale with the scale's name: `2031-03-20T12:00:00.000 UTC`.
-pub fn display(e: Epoch) -> String {
-    format!("{} {}", iso(e, e.time_scale, 3), scale_name(e.time_scale))
+/// `e` in its own time scale to `decimals` digits, with the scale's name:
+/// `2031-03-20T12:00:00.000 UTC`.
+pub fn text(e: Epoch, decimals: u32) -> String {
+    format!(
+        "{} {}",
+        iso(e, e.time_scale, decimals),
+        scale_name(e.time_scale)
+    )
 }
 
-/// The calendar epoch of mission time `t_s` as `2031-03-20T12:00:00.000 UTC` (to
-/// `decimals` digits), when the mission has an epoch.
+/// [`text`] to the millisecond.
+pub fn display(e: Epoch) -> String {
+    text(e, 3)
+}
+
+/// The calendar epoch of mission time `t_s` as [`text`], when the mission has an epoch.
 pub fn label(epoch0: Option<Epoch>, t_s: f64, decimals: u32) -> Option<String> {
-    epoch0.map(|e0| {
-        let e = epoch_at(e0, t_s);
-        format!(
-            "{} {}",
-            iso(e, e.time_scale, decimals),
-            scale_name(e.time_scale)
-        )
-    })
+    epoch0.map(|e0| text(epoch_at(e0, t_s), decimals))
 }
 
 /// The time scales a script may name, with their words (the first is the canonical one).

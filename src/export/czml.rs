@@ -13,9 +13,6 @@ use crate::engine::{EventKind, Scenario, Solution};
 use hifitime::{Epoch, TimeScale};
 use serde_json::{Value, json};
 
-/// The sample step when none is asked for, s.
-pub const DEFAULT_STEP_S: f64 = 60.0;
-
 /// A UTC time as CZML writes it, `2031-03-20T12:00:00.000000Z`.
 fn utc(e0: Epoch, t_s: f64) -> String {
     format!("{}Z", iso(epoch_at(e0, t_s), TimeScale::UTC, 6))

@@ -7,6 +7,12 @@ use crate::engine::{Scenario, Solution};
 pub mod czml;
 pub mod oem;
 
+/// The sample step of the OEM and CZML when none is asked for, s.
+pub const DEFAULT_STEP_S: f64 = 60.0;
+
+/// The shortest sample step, s (the OEM writes its epochs to the microsecond).
+pub const MIN_STEP_S: f64 = 1e-3;
+
 /// The most states one export may hold (over all files): a whole-year campaign at a
 /// one-minute step is about half a million per body.
 pub const MAX_SAMPLES: usize = 5_000_000;

@@ -18,12 +18,6 @@ use hifitime::{Duration, Epoch, TimeScale};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// The sample step when none is asked for, s.
-pub const DEFAULT_STEP_S: f64 = 60.0;
-
-/// The shortest sample step, s (epochs are written to the microsecond).
-pub const MIN_STEP_S: f64 = 1e-3;
-
 /// The interpolation a reader should use between samples, and its degree (lowered for a
 /// piece with fewer samples).
 const INTERPOLATION: &str = "LAGRANGE";

@@ -17,8 +17,7 @@ fn timing(t: Timing) -> String {
 
 /// An epoch as a script writes it, to the nanosecond hifitime keeps.
 fn epoch_text(e: hifitime::Epoch) -> String {
-    use crate::engine::epoch::{iso, scale_name};
-    format!("{} {}", iso(e, e.time_scale, 9), scale_name(e.time_scale))
+    crate::engine::epoch::text(e, 9)
 }
 
 fn arc(a: ArcRule) -> &'static str {

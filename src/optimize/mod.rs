@@ -208,6 +208,28 @@ pub struct Evaluation {
     pub mission_time_s: f64,
 }
 
+impl Evaluation {
+    /// A point whose plan did not solve, at `cost`.
+    pub fn unsolved(cost: f64) -> Self {
+        Evaluation {
+            cost,
+            feasible: false,
+            max_v_rel_km_s: f64::NAN,
+            objective: f64::NAN,
+            mission_time_s: f64::NAN,
+        }
+    }
+}
+
+/// How far the fastest throw or catch of `sol` goes over the scenario's `limit vrel`,
+/// km/s (0 within it, or without one).
+pub fn vrel_excess_km_s(scn: &Scenario, sol: &Solution) -> f64 {
+    let v = sol.max_v_rel_km_s();
+    scn.settings
+        .vrel_limit_km_s
+        .map_or(0.0, |l| (v - l).max(0.0))
+}
+
 /// Anything the methods can search: points of [0, 1]^dim with a cost.
 pub trait Landscape: Sync {
     /// Number of variables.
@@ -389,13 +411,7 @@ impl Landscape for Problem {
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
         let (scn, violation) = self.decode(u);
-        let failed = Evaluation {
-            cost: 10.0 * PENALTY + violation,
-            feasible: false,
-            max_v_rel_km_s: f64::NAN,
-            objective: f64::NAN,
-            mission_time_s: f64::NAN,
-        };
+        let failed = Evaluation::unsolved(10.0 * PENALTY + violation);
         let Ok(scn) = self.resolve(scn) else {
             return failed;
         };
@@ -404,10 +420,7 @@ impl Landscape for Problem {
         match solve(&scn) {
             Ok(sol) => {
                 let v = sol.max_v_rel_km_s();
-                let over = scn
-                    .settings
-                    .vrel_limit_km_s
-                    .map_or(0.0, |l| (v - l).max(0.0));
+                let over = vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let mission_time_s = sol.mission_time_s;
                 // A plan over `max_time` is infeasible by its excess, in hours.

@@ -49,23 +49,14 @@ impl Landscape for NetworkProblem<'_> {
     }
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
-        let failed = Evaluation {
-            cost: 1e7,
-            feasible: false,
-            max_v_rel_km_s: f64::NAN,
-            objective: f64::NAN,
-            mission_time_s: f64::NAN,
-        };
+        let failed = Evaluation::unsolved(1e7);
         let Ok(scn) = self.decode(u) else {
             return failed;
         };
         match solve(&scn) {
             Ok(sol) => {
                 let v = sol.max_v_rel_km_s();
-                let over = scn
-                    .settings
-                    .vrel_limit_km_s
-                    .map_or(0.0, |l| (v - l).max(0.0));
+                let over = super::vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let feasible = over == 0.0 && objective.is_finite();
                 Evaluation {
