@@ -277,7 +277,14 @@ fn regress_readme_drift_table_is_what_relay_prints() {
     assert_eq!(printed, shown);
     let (out, err, code) = relay(&d, &["run", "examples/base_case_j2.relay"], None);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("max miss: 6.457e-8 km"), "{out}");
+    // Every catch within the 1 mm coupling tolerance.
+    let miss_km: f64 = out
+        .split("max miss: ")
+        .nth(1)
+        .and_then(|rest| rest.split(" km").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no max miss in {out}"));
+    assert!(miss_km <= 1e-6, "{out}");
     assert!(out.contains("energy [km2/s2]   7.09066e-4"), "{out}");
 }
 

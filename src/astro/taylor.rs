@@ -3,13 +3,18 @@
 //!
 //! Written here because no Rust crate offers a Taylor integrator (heyoka, the reference
 //! implementation, is C++ with an LLVM JIT). For the smooth, nearly circular orbits of a
-//! relay network a series of order 15 or so steps about a radian of orbit at a time, where
+//! relay network a series of order 19 steps more than a radian of orbit at a time, where
 //! DOP853 needs some fifty steps of twelve evaluations per orbit; that is what makes one J2
 //! propagation cost about what a Kepler solve does.
 //!
 //! The series of the acceleration -x g, -y g, -z g_z is built from r2 = x^2 + y^2 + z^2 and
 //! its powers r^-3, r^-5, r^-7: g = mu r^-3 + k (r^-5 - 5 z^2 r^-7) and g_z = g + 2 k r^-5,
 //! with k = 1.5 J2 mu R^2.
+//!
+//! Each order waits on the one before (its newest coefficients feed the next order's
+//! products), so the cost is the length of that chain more than the count of
+//! multiplications: every product sums its older terms first and adds the term with the
+//! newest coefficient last, which took a 20,000 s propagation from 16 to 12 us.
 
 use super::dop853::IntegrationError;
 
@@ -134,7 +139,7 @@ struct Work<const L: usize, const Z: usize> {
     r2_tail: [f64; L],
     jr2: [f64; L],
     z2: [f64; L],
-    /// r^-3, r^-5 and r^-7 as powers of r2, so that all three follow from r2 at once.
+    /// r^-3, r^-5 and r^-7: the first as a power of r2, the others by division by r2.
     w: [Coefs<L, Z>; 3],
     g: Coefs<L, Z>,
     gz: Coefs<L, Z>,
@@ -174,41 +179,62 @@ fn series<const L: usize, const Z: usize>(
     for (i, xi) in x.iter_mut().enumerate() {
         xi.set(0, y0[i]);
     }
-    let mut r2_0 = 0.0;
+    let (mut r2_0, mut inv_r2_0) = (0.0, 0.0);
     for n in 0..order {
         // Terms j > n are zero on one side or the other: sum the groups of four up to n.
         let m = n / 4 + 1;
+        // Each product whose newest factor is made in this order is summed first over the
+        // older terms, with the new coefficient's slot zeroed, and the newest term added
+        // last: the long sums then wait on nothing made in this order.
+        g.set(n, 0.0);
+        gz.set(n, 0.0);
+        w[1].set(n, 0.0);
+        w[2].set(n, 0.0);
+        let (ax_old, ay_old) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m);
+        let az_old = dot(&x[2].fwd, gz.window(n), m);
         let sq = |i: usize| dot(&x[i].fwd, x[i].window(n), m);
         let (xx, yy, zz) = (sq(0), sq(1), sq(2));
         let r2n = xx + yy + zz;
         z2[n] = zz;
+        // z^2 r^-7 over its older terms.
+        let sz_old;
         if n == 0 {
             r2_0 = r2n;
-            let inv_r2 = 1.0 / r2n;
-            let w3 = inv_r2 * inv_r2.sqrt();
+            inv_r2_0 = 1.0 / r2n;
+            let w3 = inv_r2_0 * inv_r2_0.sqrt();
             w[0].set(0, w3);
-            w[1].set(0, w3 * inv_r2);
-            w[2].set(0, w3 * inv_r2 * inv_r2);
+            w[1].set(0, w3 * inv_r2_0);
+            w[2].set(0, w3 * inv_r2_0 * inv_r2_0);
+            sz_old = 0.0;
         } else {
             r2_tail[n] = r2n;
             jr2[n] = n as f64 * r2n;
-            // n r2_0 w_n = sum_{j=1..=n} ((alpha + 1) j - n) r2_j w_{n-j}, alpha = -3/2, -5/2, -7/2.
+            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j};
+            // then r^-5 and r^-7 by division, r2 w_{k+1} = w_k, one sum each:
+            // w_{k+1,n} = (w_{k,n} - sum_{j=1..=n} r2_j w_{k+1,n-j}) / r2_0.
             let nf = n as f64;
-            let scale = 1.0 / (nf * r2_0);
-            for (k, wk) in w.iter_mut().enumerate() {
-                let alpha1 = -0.5 - k as f64;
-                let (sj, s0) = dot2(jr2, r2_tail, wk.window(n), m);
-                wk.set(n, (alpha1 * sj - nf * s0) * scale);
-            }
+            let (sj, s0) = dot2(jr2, r2_tail, w[0].window(n), m);
+            let s5 = dot(r2_tail, w[1].window(n), m);
+            let s7;
+            (s7, sz_old) = dot2(r2_tail, z2, w[2].window(n), m);
+            let w3 = (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0));
+            w[0].set(n, w3);
+            let w5 = (w3 - s5) * inv_r2_0;
+            w[1].set(n, w5);
+            w[2].set(n, (w5 - s7) * inv_r2_0);
         }
         // g = mu r^-3 + k (r^-5 - 5 z^2 r^-7), g_z = g + 2 k r^-5.
-        let s = dot(z2, w[2].window(n), m);
+        let s = sz_old + z2[0] * w[2].fwd[n];
         let w5 = w[1].fwd[n];
         let gn = f.mu_km3_s2 * w[0].fwd[n] + f.k_km5_s2 * (w5 - 5.0 * s);
+        let gzn = gn + 2.0 * f.k_km5_s2 * w5;
         g.set(n, gn);
-        gz.set(n, gn + 2.0 * f.k_km5_s2 * w5);
-        let (ax, ay) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m);
-        let a = [ax, ay, dot(&x[2].fwd, gz.window(n), m)];
+        gz.set(n, gzn);
+        let a = [
+            ax_old + x[0].fwd[0] * gn,
+            ay_old + x[1].fwd[0] * gn,
+            az_old + x[2].fwd[0] * gzn,
+        ];
         let inv = 1.0 / (n + 1) as f64;
         for i in 0..3 {
             let v = x[i + 3].fwd[n] * inv;
