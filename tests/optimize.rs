@@ -289,8 +289,117 @@ fn val_refinement_improves_the_base_case_within_the_same_budget() {
     assert!((sol.costs.energy_km2_s2 - refined.cost_after).abs() < 1e-15);
     assert!(sol.max_v_rel_km_s() <= 0.7);
     let change = 100.0 * (refined.cost_after / refined.cost_before - 1.0);
-    eprintln!("DE 2100 + Nelder-Mead 900: {change:.2} %");
+    eprintln!("DE 2100 + refinement 900: {change:.2} %");
     assert!(change < -52.1, "{change}");
+}
+
+#[test]
+fn val_base_case_reaches_minus_52_5_percent_in_3000_evaluations() {
+    // The best plan known from searches of over 100,000 evaluations is about -52.5 %.
+    // The defaults (30 % global, 70 % Gauss-Newton and basin hopping) reach it with
+    // either global method, whatever the seed.
+    let scn = base();
+    for method in [Method::De, Method::Cmaes] {
+        for seed in 1..=4 {
+            let spec = OptimizeSpec {
+                method,
+                seed,
+                ..OptimizeSpec::default()
+            };
+            let (out, plan) = optimize(&scn, &spec, None).unwrap();
+            assert_eq!(out.evaluations, 3000);
+            assert_eq!(out.refine_evaluations, 2100);
+            assert_eq!(out.refinement, Some(relay::optimize::refine::GAUSS_NEWTON));
+            let change = 100.0 * (out.cost_after / out.cost_before - 1.0);
+            eprintln!("{method:?} seed {seed}: {change:.3} %");
+            assert!(change <= -52.5, "{method:?} seed {seed}: {change} %");
+            // Solved again, the plan has the reported cost and meets every bound.
+            let sol = relay::engine::solve(&plan).unwrap();
+            assert!((sol.costs.energy_km2_s2 - out.cost_after).abs() < 1e-15);
+            assert!(sol.max_v_rel_km_s() <= 0.7);
+        }
+    }
+}
+
+/// Each coordinate's residuals (u - 0.2)(u - 0.8) and 0.1 (1 - u): two basins per
+/// coordinate, the deeper near 0.8 (about 0.81), the other near 0.2; and a residual
+/// that pushes the last coordinate out through the face u = 1.
+struct TwoBasins {
+    n: usize,
+}
+
+impl TwoBasins {
+    fn residuals(&self, u: &[f64]) -> Vec<f64> {
+        let u: Vec<f64> = u.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+        let mut r: Vec<f64> = u[..self.n - 1]
+            .iter()
+            .flat_map(|&x| [(x - 0.2) * (x - 0.8), 0.1 * (1.0 - x)])
+            .collect();
+        r.push(2.0 - u[self.n - 1]);
+        r
+    }
+}
+
+impl Landscape for TwoBasins {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        self.evaluate_residuals(u).0
+    }
+    fn has_residuals(&self) -> bool {
+        true
+    }
+    fn evaluate_residuals(&self, u: &[f64]) -> (Evaluation, Vec<f64>) {
+        let r = self.residuals(u);
+        let f = r.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let e = Evaluation {
+            cost: f,
+            feasible: true,
+            max_v_rel_km_s: 0.0,
+            objective: f,
+            mission_time_s: 0.0,
+        };
+        (e, r)
+    }
+}
+
+#[test]
+fn val_basin_hopping_leaves_the_shallow_basins_and_lands_on_the_face() {
+    // Started in the shallow basin of every coordinate, with one evaluation for the
+    // global method: Gauss-Newton alone would stay there.
+    let problem = TwoBasins { n: 4 };
+    let start = vec![0.2, 0.2, 0.2, 0.5];
+    // The deep minimum of one coordinate: d/du [((u-0.2)(u-0.8))^2 + 0.01 (1-u)^2] = 0.
+    let deep = {
+        let g = |u: f64| 2.0 * (u - 0.2) * (u - 0.8) * (2.0 * u - 1.0) - 0.02 * (1.0 - u);
+        let (mut lo, mut hi) = (0.6_f64, 1.0_f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) > 0.0 { hi = mid } else { lo = mid }
+        }
+        0.5 * (lo + hi)
+    };
+    for seed in 1..=3 {
+        let spec = OptimizeSpec {
+            method: Method::De,
+            seed,
+            evaluations: Some(1500),
+            population: Some(4),
+            refine: Some(0.9),
+            ..OptimizeSpec::default()
+        };
+        let out = run_method(&problem, &spec, &start, None);
+        assert_eq!(out.refinement, Some(relay::optimize::refine::GAUSS_NEWTON));
+        for (i, x) in out.best.iter().enumerate() {
+            let want = if i == 3 { 1.0 } else { deep };
+            assert!(
+                (x - want).abs() < 1e-6,
+                "seed {seed}: {:?} (deep {deep})",
+                out.best
+            );
+        }
+    }
 }
 
 #[test]

@@ -279,6 +279,7 @@ impl Optimized {
             seed: self.outcome.seed,
             evaluations: self.outcome.evaluations,
             refine_evaluations: self.outcome.refine_evaluations,
+            refinement: self.outcome.refinement,
             cost_global: self.outcome.cost_global,
             cost_before: self.outcome.cost_before,
             cost_after: self.outcome.cost_after,
@@ -297,8 +298,10 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
         .map_or(String::new(), |l| format!(" (limit {l} km/s)"));
     let refined = if r.refine_evaluations > 0 {
         format!(
-            " ({} in the Nelder-Mead refinement, from {:.5e})",
-            r.refine_evaluations, r.cost_global
+            " ({} refining, {}, from {:.5e})",
+            r.refine_evaluations,
+            r.refinement.unwrap_or("local"),
+            r.cost_global
         )
     } else {
         String::new()

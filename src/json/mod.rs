@@ -165,6 +165,8 @@ pub struct OptimizationJson {
     pub evaluations: usize,
     /// Of those, spent by the local refinement.
     pub refine_evaluations: usize,
+    /// The refinement's method ("gauss-newton hopping" or "nelder-mead"), null without one.
+    pub refinement: Option<&'static str>,
     /// The best cost the global method reached, before the refinement.
     pub cost_global: f64,
     /// Cost of the estimated plan.

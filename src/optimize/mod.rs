@@ -5,6 +5,7 @@
 pub mod cmaes;
 pub mod de;
 pub mod ga;
+mod hopping;
 pub mod network;
 pub mod nsga2;
 pub mod refine;
@@ -45,6 +46,38 @@ impl Objective {
             Objective::Propellant => {
                 crate::engine::restore::restore(scn, sol).map_or(f64::INFINITY, |r| r.propellant_kg)
             }
+        }
+    }
+
+    /// Whether the objective is a root sum of squares ([`Objective::residuals`] is Some).
+    pub fn residuals_exist(self) -> bool {
+        self != Objective::Propellant
+    }
+
+    /// The residuals whose root sum of squares the objective is (one per station, two
+    /// for apsis), in its units; None for propellant, which is not such a sum.
+    pub fn residuals(self, sol: &Solution) -> Option<Vec<f64>> {
+        let st = &sol.stations;
+        match self {
+            Objective::Energy => Some(
+                st.iter()
+                    .map(|r| r.final_.xi_km2_s2 - r.initial.xi_km2_s2)
+                    .collect(),
+            ),
+            Objective::Eccentricity => {
+                Some(st.iter().map(|r| r.final_.e - r.reference.e).collect())
+            }
+            Objective::Apsis => Some(
+                st.iter()
+                    .flat_map(|r| {
+                        [
+                            r.final_.rp_km - r.reference.rp_km,
+                            r.final_.ra_km - r.reference.ra_km,
+                        ]
+                    })
+                    .collect(),
+            ),
+            Objective::Propellant => None,
         }
     }
 
@@ -149,13 +182,18 @@ impl OptimizeSpec {
         }
         self.refine.unwrap_or(match self.method {
             Method::Ga => 0.0,
-            Method::De | Method::Cmaes => DEFAULT_REFINE,
+            Method::De | Method::Cmaes if self.objective.residuals_exist() => DEFAULT_REFINE,
+            Method::De | Method::Cmaes => DEFAULT_REFINE_SIMPLEX,
         })
     }
 }
 
-/// The default share of the budget for local refinement.
-pub const DEFAULT_REFINE: f64 = 0.3;
+/// The default share of the budget for local refinement of a root-sum-of-squares cost
+/// (Gauss-Newton and basin hopping, which find the faces the optimum sits on better than
+/// the global methods do).
+pub const DEFAULT_REFINE: f64 = 0.7;
+/// The default share for Nelder-Mead, for the propellant objective.
+pub const DEFAULT_REFINE_SIMPLEX: f64 = 0.3;
 
 /// One free operation: its estimated event times and the half-widths of their windows.
 #[derive(Debug, Clone, Copy)]
@@ -198,7 +236,9 @@ impl FreeOp {
 pub struct Evaluation {
     /// The objective, or a penalty above 1e6 for a plan that breaks a constraint.
     pub cost: f64,
-    /// Whether the plan met every constraint (v_rel limit included) and solved.
+    /// Whether the plan met every constraint (v_rel limit included) and solved. A point
+    /// outside the unit cube decodes to the plan of the nearest point inside, and that
+    /// plan, whose cost is `objective`, is what this judges.
     pub feasible: bool,
     /// Largest v_rel of the plan, km/s (NaN if it did not solve).
     pub max_v_rel_km_s: f64,
@@ -239,6 +279,16 @@ pub trait Landscape: Sync {
     /// Evaluates points in parallel; the result does not depend on the thread count.
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Evaluation> {
         points.par_iter().map(|u| self.evaluate(u)).collect()
+    }
+    /// Whether the cost is the root sum of squares of residuals that
+    /// [`Landscape::evaluate_residuals`] returns.
+    fn has_residuals(&self) -> bool {
+        false
+    }
+    /// Evaluates one point with the residuals its cost is the root sum of squares of, when
+    /// the cost is such a sum (an empty vector otherwise, or where the plan did not solve).
+    fn evaluate_residuals(&self, u: &[f64]) -> (Evaluation, Vec<f64>) {
+        (self.evaluate(u), Vec::new())
     }
 }
 
@@ -410,8 +460,24 @@ impl Landscape for Problem {
     }
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
+        self.assess(u, false).0
+    }
+
+    fn has_residuals(&self) -> bool {
+        self.objective.residuals_exist()
+    }
+
+    fn evaluate_residuals(&self, u: &[f64]) -> (Evaluation, Vec<f64>) {
+        self.assess(u, true)
+    }
+}
+
+impl Problem {
+    /// The evaluation of `u`, with the objective's residuals when `residuals` is set and
+    /// the objective has them.
+    fn assess(&self, u: &[f64], residuals: bool) -> (Evaluation, Vec<f64>) {
         let (scn, violation) = self.decode(u);
-        let failed = Evaluation::unsolved(10.0 * PENALTY + violation);
+        let failed = (Evaluation::unsolved(10.0 * PENALTY + violation), Vec::new());
         let Ok(scn) = self.resolve(scn) else {
             return failed;
         };
@@ -422,13 +488,18 @@ impl Landscape for Problem {
                 let v = sol.max_v_rel_km_s();
                 let over = vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
+                let res = if residuals {
+                    self.objective.residuals(&sol).unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
                 let mission_time_s = sol.mission_time_s;
                 // A plan over `max_time` is infeasible by its excess, in hours.
                 let late = self
                     .max_time_s
                     .map_or(0.0, |m| (mission_time_s - m).max(0.0) / 3600.0);
                 // A station that cannot be restored makes the plan infeasible.
-                if violation > 0.0 || over > 0.0 || late > 0.0 || !objective.is_finite() {
+                let e = if violation > 0.0 || over > 0.0 || late > 0.0 || !objective.is_finite() {
                     Evaluation {
                         cost: PENALTY * (1.0 + over + late) + violation,
                         feasible: false,
@@ -439,12 +510,13 @@ impl Landscape for Problem {
                 } else {
                     Evaluation {
                         cost: objective * (1.0 + outside),
-                        feasible: outside == 0.0,
+                        feasible: true,
                         max_v_rel_km_s: v,
                         objective,
                         mission_time_s,
                     }
-                }
+                };
+                (e, res)
             }
             Err(_) => failed,
         }
@@ -487,6 +559,9 @@ pub struct Outcome {
     pub history: Vec<f64>,
     /// Evaluations the local refinement spent (of `evaluations`).
     pub refine_evaluations: usize,
+    /// The refinement's method, [`refine::GAUSS_NEWTON`] or [`refine::NELDER_MEAD`] (None
+    /// without one).
+    pub refinement: Option<&'static str>,
     /// The best cost when the global method handed over to the refinement.
     pub cost_global: f64,
     /// With `pareto_time`: the non-dominated plans of cost against mission time, by time.
@@ -534,15 +609,45 @@ impl Tracker {
         let evals = problem.evaluate_batch(&points[..n]);
         self.evaluations += n;
         for (u, e) in points.iter().zip(&evals) {
-            if e.feasible && e.cost < self.best_cost {
-                self.best_cost = e.cost;
-                self.best = u.clone();
-            }
+            self.record(u, e);
         }
         if let Some(p) = self.progress.as_mut() {
             p(self.evaluations, self.best_cost);
         }
         evals
+    }
+
+    /// [`Tracker::eval`] with each point's residuals.
+    pub fn eval_residuals(
+        &mut self,
+        problem: &dyn Landscape,
+        points: &[Vec<f64>],
+    ) -> Vec<(Evaluation, Vec<f64>)> {
+        let n = points
+            .len()
+            .min(self.budget.saturating_sub(self.evaluations));
+        let out: Vec<(Evaluation, Vec<f64>)> = points[..n]
+            .par_iter()
+            .map(|u| problem.evaluate_residuals(u))
+            .collect();
+        self.evaluations += n;
+        for (u, (e, _)) in points.iter().zip(&out) {
+            self.record(u, e);
+        }
+        if let Some(p) = self.progress.as_mut() {
+            p(self.evaluations, self.best_cost);
+        }
+        out
+    }
+
+    /// Keeps `u` if it is the best feasible point so far.
+    fn record(&mut self, u: &[f64], e: &Evaluation) {
+        // A point outside the cube stands for its clamped plan, whose cost is the
+        // objective: so the bounds themselves, where optima often lie, can be best.
+        if e.feasible && e.objective < self.best_cost {
+            self.best_cost = e.objective;
+            self.best = u.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+        }
     }
 
     /// The first population of a population method: the start (already evaluated as
@@ -579,7 +684,11 @@ pub fn run_method(
         Method::Ga => 25 * 25,
         _ => 3000,
     });
-    let start_cost = if e0.feasible { e0.cost } else { f64::INFINITY };
+    let start_cost = if e0.feasible {
+        e0.objective
+    } else {
+        f64::INFINITY
+    };
     let budget = budget.max(1);
     let share = spec.refine_share().clamp(0.0, 0.9);
     let global = budget - ((budget as f64 * share) as usize).min(budget - 1);
@@ -603,13 +712,16 @@ pub fn run_method(
     }
     let cost_global = tracker.best_cost;
     let mut refine_evaluations = 0;
+    let mut refinement = None;
     if share > 0.0 && tracker.best_cost.is_finite() {
         tracker.budget = budget;
-        refine_evaluations = refine::run(landscape, &mut tracker);
+        refine_evaluations = refine::run(landscape, spec.seed, &mut tracker);
+        refinement = Some(refine::name(landscape));
     }
     Outcome {
         front,
         refine_evaluations,
+        refinement,
         cost_global,
         method: spec.method,
         seed: spec.seed,

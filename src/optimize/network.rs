@@ -49,7 +49,22 @@ impl Landscape for NetworkProblem<'_> {
     }
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
-        let failed = Evaluation::unsolved(1e7);
+        self.assess(u, false).0
+    }
+
+    fn has_residuals(&self) -> bool {
+        self.objective.residuals_exist()
+    }
+
+    fn evaluate_residuals(&self, u: &[f64]) -> (Evaluation, Vec<f64>) {
+        self.assess(u, true)
+    }
+}
+
+impl NetworkProblem<'_> {
+    /// The evaluation of `u`, with the objective's residuals when `residuals` is set.
+    fn assess(&self, u: &[f64], residuals: bool) -> (Evaluation, Vec<f64>) {
+        let failed = (Evaluation::unsolved(1e7), Vec::new());
         let Ok(scn) = self.decode(u) else {
             return failed;
         };
@@ -59,7 +74,12 @@ impl Landscape for NetworkProblem<'_> {
                 let over = super::vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let feasible = over == 0.0 && objective.is_finite();
-                Evaluation {
+                let res = if residuals {
+                    self.objective.residuals(&sol).unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                let e = Evaluation {
                     cost: if feasible {
                         objective
                     } else {
@@ -69,7 +89,8 @@ impl Landscape for NetworkProblem<'_> {
                     max_v_rel_km_s: v,
                     objective,
                     mission_time_s: sol.mission_time_s,
-                }
+                };
+                (e, res)
             }
             Err(_) => failed,
         }

@@ -1,13 +1,28 @@
-//! Local refinement after a global search: Nelder-Mead in the unit cube with the
-//! dimension-adaptive coefficients of Gao and Han (2012), restarted on a fresh simplex
-//! around the best point whenever the simplex collapses, until the budget is spent.
+//! Local refinement after a global search. A cost that is a root sum of squares goes to
+//! [`hopping`] (Gauss-Newton and basin hopping); any other to Nelder-Mead in the unit cube
+//! with the dimension-adaptive coefficients of Gao and Han (2012), restarted on a fresh
+//! simplex around the best point whenever the simplex collapses, until the budget is spent.
 //!
 //! Written here because it is forty lines over relay's `Landscape` and budget tracker;
 //! the crates that offer Nelder-Mead (argmin among them) own the loop, the stopping rule
 //! and the evaluation, where relay needs batches evaluated in parallel under one shared
 //! budget and the best feasible point kept across restarts.
 
-use super::{Landscape, Tracker};
+use super::{Landscape, Tracker, hopping};
+
+/// The name of the refinement of a root-sum-of-squares cost.
+pub const GAUSS_NEWTON: &str = "gauss-newton hopping";
+/// The name of the simplex refinement.
+pub const NELDER_MEAD: &str = "nelder-mead";
+
+/// The refinement `problem` gets.
+pub fn name(problem: &dyn Landscape) -> &'static str {
+    if problem.has_residuals() {
+        GAUSS_NEWTON
+    } else {
+        NELDER_MEAD
+    }
+}
 
 /// Edge of the first simplex, in the unit cube.
 const FIRST_STEP: f64 = 0.05;
@@ -34,12 +49,16 @@ fn simplex_around(x: &[f64], step: f64) -> Vec<Vec<f64>> {
 }
 
 /// Spends what is left of the tracker's budget refining its best point; returns the
-/// evaluations spent.
-pub(crate) fn run(problem: &dyn Landscape, t: &mut Tracker) -> usize {
+/// evaluations spent. `seed` drives the basin hopping.
+pub(crate) fn run(problem: &dyn Landscape, seed: u64, t: &mut Tracker) -> usize {
     let start = t.evaluations;
     let n = problem.dim();
     if n == 0 {
         return 0;
+    }
+    if problem.has_residuals() {
+        hopping::run(problem, seed, t);
+        return t.evaluations - start;
     }
     let nf = n as f64;
     let (alpha, gamma, rho, sigma) = (1.0, 1.0 + 2.0 / nf, 0.75 - 1.0 / (2.0 * nf), 1.0 - 1.0 / nf);
