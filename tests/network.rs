@@ -99,6 +99,106 @@ fn val_designed_network_beats_both_thesis_spacings_and_reproduces() {
     );
 }
 
+/// The `== designed network` rows: scripted and designed a, then (with masses) the
+/// scripted and designed mass.
+fn designed_rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip_while(|l| !l.starts_with("== designed network"))
+        .skip(2)
+        .take_while(|l| !l.is_empty())
+        .map(|l| {
+            l.split_whitespace()
+                .skip(1)
+                .filter(|x| *x != "%")
+                .filter_map(|x| x.parse().ok())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn val_network_design_of_masses_stays_in_range_beats_the_heaviest_corner_and_reproduces() {
+    let dir = std::env::temp_dir().join(format!("relay_net_m_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/network_design.relay"),
+    )
+    .unwrap();
+    let with = |optimize: &str, masses: Option<(&str, &str)>| {
+        let mut text = base.replace(
+            "optimize network { vary: [S2, S3, S4], range: 30 %, seed: 1 }",
+            optimize,
+        );
+        if let Some((m990, m1000)) = masses {
+            text = text
+                .replace("mass: 990 kg", &format!("mass: {m990}"))
+                .replace("mass: 1000 kg", &format!("mass: {m1000}"));
+        }
+        text
+    };
+    // Masses alone, every station within 30 %.
+    let f = dir.join("masses.relay");
+    std::fs::write(
+        &f,
+        with(
+            "optimize network { masses: [S1, S2, S3, S4, S5], mass_range: 30 %, seed: 1 }",
+            None,
+        ),
+    )
+    .unwrap();
+    let out_path = dir.join("designed.relay");
+    let (out, err, code) = relay(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let designed = energy_of(&out, "after");
+    let rows = designed_rows(&out);
+    assert_eq!(rows.len(), 5, "{out}");
+    for (k, r) in rows.iter().enumerate() {
+        // a unchanged; mass within 30 % of the script's.
+        assert_eq!(r[0], r[1], "S{}: {r:?}", k + 1);
+        assert!(
+            (r[4] / r[3] - 1.0).abs() <= 0.3 + 1e-12,
+            "S{}: {r:?}",
+            k + 1
+        );
+    }
+    // The corner where every station is 30 % heavier, solved on its own: the search,
+    // which can reach it, must do at least as well.
+    let heavy = dir.join("heavy.relay");
+    std::fs::write(&heavy, with("report costs", Some(("1287 kg", "1300 kg")))).unwrap();
+    let (out_heavy, err, code) = relay(&["run", heavy.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let corner = energy_of(&out_heavy, "energy [km2/s2]");
+    eprintln!("masses designed {designed:.5e}, heaviest corner {corner:.5e}");
+    assert!(designed <= corner, "{designed} vs {corner}");
+    // The written script has the designed masses and solves to the reported cost.
+    let written = std::fs::read_to_string(&out_path).unwrap();
+    for (k, r) in rows.iter().enumerate() {
+        let line = written
+            .lines()
+            .find(|l| l.starts_with(&format!("station S{} ", k + 1)))
+            .unwrap();
+        let m: f64 = line
+            .split("mass: ")
+            .nth(1)
+            .and_then(|v| v.split(" kg").next())
+            .and_then(|v| v.parse().ok())
+            .unwrap();
+        assert!((m - r[4]).abs() < 1e-3, "S{}: {m} vs {}", k + 1, r[4]);
+    }
+    let (again, err, code) = relay(&["run", out_path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let reproduced = energy_of(&again, "energy [km2/s2]");
+    assert!(
+        (reproduced / designed - 1.0).abs() < 1e-5,
+        "{reproduced} vs {designed}"
+    );
+}
+
 #[test]
 fn regress_network_design_diagnostics() {
     let dir = std::env::temp_dir().join(format!("relay_net_err_{}", std::process::id()));

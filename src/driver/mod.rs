@@ -266,8 +266,8 @@ struct Optimized {
     outcome: crate::optimize::Outcome,
     objective: crate::optimize::Objective,
     elapsed_s: f64,
-    /// Network design: each station's scripted a, km.
-    scripted_a_km: Option<Vec<f64>>,
+    /// Network design: each station's scripted a, km, and mass, kg.
+    scripted: Option<Vec<(f64, f64)>>,
 }
 
 impl Optimized {
@@ -318,21 +318,45 @@ fn optimization_report(o: &Optimized, prog: &Program, sol: &Solution) -> String 
         o.elapsed_s,
         plan_lines(&prog.scenario),
         render_report(ReportKind::Stations, prog, sol, false),
-    ) + &o.scripted_a_km.as_ref().map_or(String::new(), |a0| {
-        let mut t = String::from(
-            "\n== designed network\nstation  scripted a [km]  designed a [km]  change\n",
-        );
-        for (s, st) in prog.scenario.stations.iter().enumerate() {
+    ) + &o
+        .scripted
+        .as_ref()
+        .map_or(String::new(), |scripted| designed_network(prog, scripted))
+}
+
+/// The `== designed network` table: each station's scripted and designed a, and its masses
+/// when any changed.
+fn designed_network(prog: &Program, scripted: &[(f64, f64)]) -> String {
+    let stations = &prog.scenario.stations;
+    let masses = stations
+        .iter()
+        .zip(scripted)
+        .any(|(st, &(_, m0))| st.mass_kg != m0);
+    let mut t =
+        String::from("\n== designed network\nstation  scripted a [km]  designed a [km]  change");
+    if masses {
+        t.push_str("  scripted m [kg]  designed m [kg]  change");
+    }
+    t.push('\n');
+    for (st, &(a0, m0)) in stations.iter().zip(scripted) {
+        t.push_str(&format!(
+            "{:<7}  {:>15.3}  {:>15.3}  {:>+6.2} %",
+            st.name,
+            a0,
+            st.elements.a_km,
+            100.0 * (st.elements.a_km / a0 - 1.0)
+        ));
+        if masses {
             t.push_str(&format!(
-                "{:<7}  {:>15.3}  {:>15.3}  {:>+6.2} %\n",
-                st.name,
-                a0[s],
-                st.elements.a_km,
-                100.0 * (st.elements.a_km / a0[s] - 1.0)
+                "  {:>15.3}  {:>15.3}  {:>+6.2} %",
+                m0,
+                st.mass_kg,
+                100.0 * (st.mass_kg / m0 - 1.0)
             ));
         }
-        t
-    })
+        t.push('\n');
+    }
+    t
 }
 
 /// The `eject` lines of a resolved scenario.
@@ -443,11 +467,11 @@ pub fn run_script_keeping(
         };
         match searched {
             Ok((outcome, best)) => {
-                let scripted_a: Vec<f64> = prog
+                let scripted: Vec<(f64, f64)> = prog
                     .scenario
                     .stations
                     .iter()
-                    .map(|s| s.elements.a_km)
+                    .map(|s| (s.elements.a_km, s.mass_kg))
                     .collect();
                 prog.scenario = best;
                 if spec.pareto_time {
@@ -461,7 +485,7 @@ pub fn run_script_keeping(
                     outcome,
                     objective: spec.objective,
                     elapsed_s: start.elapsed().as_secs_f64(),
-                    scripted_a_km: spec.network.as_ref().map(|_| scripted_a.clone()),
+                    scripted: spec.network.as_ref().map(|_| scripted.clone()),
                 });
             }
             Err(e) => {

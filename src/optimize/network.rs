@@ -1,6 +1,6 @@
-//! Network design: the semi-major axes of chosen stations searched for the least cost of
-//! a given traffic, each candidate network with its traffic generated and every hop
-//! re-estimated for it.
+//! Network design: the semi-major axes (and, optionally, the masses) of chosen stations
+//! searched for the least cost of a given traffic, each candidate network with its
+//! traffic generated and every hop re-estimated for it.
 
 use super::{Evaluation, Landscape, OptimizeSpec, Outcome, run_method};
 use crate::engine::{EngineError, Scenario, TrafficSpec, estimate, generate_traffic, solve};
@@ -13,7 +13,14 @@ pub struct NetworkSpec {
     pub vary: Vec<usize>,
     /// Each a within this fraction of its scripted value.
     pub range: f64,
+    /// Station indices whose mass is searched.
+    pub masses: Vec<usize>,
+    /// Each mass within this fraction of its scripted value.
+    pub mass_range: f64,
 }
+
+/// The default `range` and `mass_range`.
+pub const DEFAULT_RANGE: f64 = 0.3;
 
 /// The search over station radii.
 pub struct NetworkProblem<'a> {
@@ -25,13 +32,19 @@ pub struct NetworkProblem<'a> {
 
 impl NetworkProblem<'_> {
     /// The network and mission of point `u`: each varied a at a0 (1 + range (2 u - 1)),
-    /// the traffic generated for it, every remaining Hohmann timing estimated.
+    /// then each varied mass at m0 (1 + mass_range (2 u - 1)), the traffic generated for
+    /// it, every remaining Hohmann timing estimated.
     pub fn decode(&self, u: &[f64]) -> Result<Scenario, EngineError> {
         let mut scn = self.base.clone();
+        let scale = |u: f64, range: f64| 1.0 + range * (2.0 * u.clamp(0.0, 1.0) - 1.0);
         for (k, &s) in self.spec.vary.iter().enumerate() {
-            let a0 = self.base.stations[s].elements.a_km;
             scn.stations[s].elements.a_km =
-                a0 * (1.0 + self.spec.range * (2.0 * u[k].clamp(0.0, 1.0) - 1.0));
+                self.base.stations[s].elements.a_km * scale(u[k], self.spec.range);
+        }
+        let n_a = self.spec.vary.len();
+        for (k, &s) in self.spec.masses.iter().enumerate() {
+            scn.stations[s].mass_kg =
+                self.base.stations[s].mass_kg * scale(u[n_a + k], self.spec.mass_range);
         }
         for (t, range) in self.traffic {
             let payloads = generate_traffic(&scn, t)?;
@@ -45,7 +58,7 @@ impl NetworkProblem<'_> {
 
 impl Landscape for NetworkProblem<'_> {
     fn dim(&self) -> usize {
-        self.spec.vary.len()
+        self.spec.vary.len() + self.spec.masses.len()
     }
 
     fn evaluate(&self, u: &[f64]) -> Evaluation {
@@ -106,9 +119,12 @@ pub fn design(
     net: &NetworkSpec,
     spec: &OptimizeSpec,
 ) -> Result<(Outcome, Scenario), EngineError> {
-    if net.vary.is_empty() || !(net.range > 0.0 && net.range < 1.0) {
+    if (net.vary.is_empty() && net.masses.is_empty())
+        || !(net.range > 0.0 && net.range < 1.0)
+        || !(net.mass_range > 0.0 && net.mass_range < 1.0)
+    {
         return Err(EngineError::Settings(
-            "network design needs stations to vary and a range in (0, 100 %)".into(),
+            "network design needs stations to vary and ranges in (0, 100 %)".into(),
         ));
     }
     let problem = NetworkProblem {
@@ -117,7 +133,7 @@ pub fn design(
         spec: net,
         objective: spec.objective,
     };
-    let start = vec![0.5; net.vary.len()];
+    let start = vec![0.5; net.vary.len() + net.masses.len()];
     let outcome = run_method(&problem, spec, &start, None);
     if !outcome.cost_after.is_finite() {
         return Err(EngineError::Settings(

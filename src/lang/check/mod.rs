@@ -107,6 +107,8 @@ pub const OPTIMIZE_FIELDS: &[&str] = &[
     "max_time",
     "vary",
     "range",
+    "masses",
+    "mass_range",
     "objective",
 ];
 /// The statements with a block, and their fields.

@@ -56,7 +56,7 @@ impl Checker<'_> {
                 None => return,
             }
         } else {
-            for name in ["vary", "range", "objective"] {
+            for name in ["vary", "range", "masses", "mass_range", "objective"] {
                 if let Some(f) = map.get(name) {
                     self.problems.push(
                         err(
@@ -198,53 +198,74 @@ impl Checker<'_> {
 }
 
 impl Checker<'_> {
-    /// `vary: [S2, S3]` and `range: 30 %` of `optimize network`.
+    /// `vary: [S2, S3]`, `range: 30 %`, `masses: [S2]` and `mass_range: 30 %` of
+    /// `optimize network`.
     fn network_fields(
         &mut self,
         map: &HashMap<&str, &Field>,
         at: Span,
     ) -> Option<crate::optimize::network::NetworkSpec> {
         let src = &self.src.clone();
-        let vary = match map.get("vary").map(|f| &f.value) {
-            Some(Value::List(items, _)) if !items.is_empty() => self.station_list(items, "vary")?,
-            Some(v) => vec![self.push(self.station_ref(v))?],
-            None => {
-                self.problems.push(
+        let list = |this: &mut Self, name: &str| -> Option<Option<Vec<usize>>> {
+            match map.get(name).map(|f| &f.value) {
+                Some(Value::List(items, _)) if !items.is_empty() => {
+                    Some(Some(this.station_list(items, name)?))
+                }
+                Some(v) => Some(Some(vec![this.push(this.station_ref(v))?])),
+                None => Some(None),
+            }
+        };
+        // Every field checked before any error returns, so all are reported at once.
+        let vary = list(self, "vary");
+        let masses = list(self, "masses");
+        if vary == Some(None) && masses == Some(None) {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Missing,
+                    at,
+                    "`optimize network` needs the stations to vary",
+                    "no `vary`",
+                )
+                .with_help(
+                    "add `vary: [S2, S3, S4]` (their semi-major axes are searched), \
+                     or `masses: [S2, S3]` (their masses)",
+                ),
+            );
+            return None;
+        }
+        let fraction = |this: &mut Self, name: &str, what: &str| -> Option<f64> {
+            let Some(f) = map.get(name) else {
+                return Some(crate::optimize::network::DEFAULT_RANGE);
+            };
+            let r = this
+                .expr_of(&f.value)
+                .and_then(|e| this.quantity(e, Dim::NONE, name));
+            let x = this.push(r)?;
+            if !(x > 0.0 && x <= 0.9) {
+                this.problems.push(
                     err(
                         src,
-                        Code::Missing,
-                        at,
-                        "`optimize network` needs the stations to vary",
-                        "no `vary`",
+                        Code::Range,
+                        f.value.span(),
+                        format!("{name} must be above 0 and at most 90 %"),
+                        "out of range",
                     )
-                    .with_help("add `vary: [S2, S3, S4]` (their semi-major axes are searched)"),
+                    .with_help(format!(
+                        "write it as a percentage of each {what}, e.g. `{name}: 30 %`"
+                    )),
                 );
                 return None;
             }
+            Some(x)
         };
-        let range = match map.get("range") {
-            Some(f) => {
-                let r = self
-                    .expr_of(&f.value)
-                    .and_then(|e| self.quantity(e, Dim::NONE, "range"));
-                let x = self.push(r)?;
-                if !(x > 0.0 && x <= 0.9) {
-                    self.problems.push(
-                        err(
-                            src,
-                            Code::Range,
-                            f.value.span(),
-                            "range must be above 0 and at most 90 %",
-                            "out of range",
-                        )
-                        .with_help("write it as a percentage of each a, e.g. `range: 30 %`"),
-                    );
-                    return None;
-                }
-                x
-            }
-            None => 0.3,
-        };
-        Some(crate::optimize::network::NetworkSpec { vary, range })
+        let range = fraction(self, "range", "a");
+        let mass_range = fraction(self, "mass_range", "mass");
+        Some(crate::optimize::network::NetworkSpec {
+            vary: vary?.unwrap_or_default(),
+            range: range?,
+            masses: masses?.unwrap_or_default(),
+            mass_range: mass_range?,
+        })
     }
 }
