@@ -209,7 +209,24 @@ impl Checker<'_> {
         let list = |this: &mut Self, name: &str| -> Option<Option<Vec<usize>>> {
             match map.get(name).map(|f| &f.value) {
                 Some(Value::List(items, _)) if !items.is_empty() => {
-                    Some(Some(this.station_list(items, name)?))
+                    let ids = this.station_list(items, name)?;
+                    // A station listed twice would be two variables for one value.
+                    for (k, id) in ids.iter().enumerate() {
+                        if ids[..k].contains(id) {
+                            this.problems.push(
+                                err(
+                                    src,
+                                    Code::Value,
+                                    items[k].span(),
+                                    format!("`{name}` lists a station twice"),
+                                    "already listed",
+                                )
+                                .with_help("list each station once"),
+                            );
+                            return None;
+                        }
+                    }
+                    Some(Some(ids))
                 }
                 Some(v) => Some(Some(vec![this.push(this.station_ref(v))?])),
                 None => Some(None),
