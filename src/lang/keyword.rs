@@ -90,7 +90,7 @@ keyword!(Statement, "statement",
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
-    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }";
+    Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }; optimize network { vary: [S2, S3], masses: [S2], ... } designs the stations";
 );
 
 keyword!(ArcRule, "arc rule",
