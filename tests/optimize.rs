@@ -294,6 +294,26 @@ fn val_refinement_improves_the_base_case_within_the_same_budget() {
 }
 
 #[test]
+fn regress_windows_of_zero_width_search_the_estimate_alone() {
+    // margin 0 and tof_range 0: every window is the estimate's own time (up to rounding),
+    // so the search returns the estimated plan and its cost, not "no plan meets the bounds".
+    let scn = base();
+    let spec = OptimizeSpec {
+        margin: 0.0,
+        tof_range: 0.0,
+        evaluations: Some(200),
+        ..OptimizeSpec::default()
+    };
+    let (out, _) = optimize(&scn, &spec, None).unwrap();
+    assert!(
+        (out.cost_after / out.cost_before - 1.0).abs() < 1e-9,
+        "{} vs {}",
+        out.cost_after,
+        out.cost_before
+    );
+}
+
+#[test]
 fn val_base_case_reaches_minus_52_5_percent_in_3000_evaluations() {
     // The best plan known from searches of over 100,000 evaluations is about -52.5 %.
     // The defaults (30 % global, 70 % Gauss-Newton and basin hopping) reach it with

@@ -523,9 +523,14 @@ impl Problem {
     }
 }
 
+/// The point `u` of the window [lo, hi]. A window narrower than nothing by rounding only
+/// (a nanosecond in a mission's seconds, as when margin and tof_range are both 0) is the
+/// point lo; a truly empty one adds its overlap to `violation`.
 fn pick(lo: f64, hi: f64, u: f64, violation: &mut f64) -> f64 {
     if hi >= lo {
         lo + u * (hi - lo)
+    } else if lo - hi <= 1e-9 * lo.abs().max(1.0) {
+        lo
     } else {
         *violation += lo - hi;
         lo
