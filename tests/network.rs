@@ -27,6 +27,17 @@ fn energy_of(stdout: &str, label: &str) -> f64 {
         .unwrap_or_else(|| panic!("no `{label}` in {stdout}"))
 }
 
+/// The script `--out` wrote solves to the energy cost the design reported.
+fn assert_reproduces(script: &Path, designed: f64) {
+    let (again, err, code) = relay(&["run", script.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let reproduced = energy_of(&again, "energy [km2/s2]");
+    assert!(
+        (reproduced / designed - 1.0).abs() < 1e-5,
+        "{reproduced} vs {designed}"
+    );
+}
+
 #[test]
 fn val_designed_network_beats_both_thesis_spacings_and_reproduces() {
     let (out, err, code) = relay(&["run", "examples/network_design.relay", "--json"]);
@@ -90,13 +101,7 @@ fn val_designed_network_beats_both_thesis_spacings_and_reproduces() {
         script.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    let (again, err, code) = relay(&["run", script.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
-    let reproduced = energy_of(&again, "energy [km2/s2]");
-    assert!(
-        (reproduced / designed - 1.0).abs() < 1e-5,
-        "{reproduced} vs {designed}"
-    );
+    assert_reproduces(&script, designed);
 }
 
 /// The `== designed network` rows: scripted and designed a, then (with masses) the
@@ -190,13 +195,7 @@ fn val_network_design_of_masses_stays_in_range_beats_the_heaviest_corner_and_rep
             .unwrap();
         assert!((m - r[4]).abs() < 1e-3, "S{}: {m} vs {}", k + 1, r[4]);
     }
-    let (again, err, code) = relay(&["run", out_path.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
-    let reproduced = energy_of(&again, "energy [km2/s2]");
-    assert!(
-        (reproduced / designed - 1.0).abs() < 1e-5,
-        "{reproduced} vs {designed}"
-    );
+    assert_reproduces(&out_path, designed);
 }
 
 #[test]

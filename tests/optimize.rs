@@ -294,6 +294,30 @@ fn val_refinement_improves_the_base_case_within_the_same_budget() {
 }
 
 #[test]
+fn regress_residuals_are_the_terms_of_their_costs() {
+    // The refinement models each cost by its residuals: their root sum of squares is the
+    // cost the solution reports (one per station, two per station for apsis).
+    let sol = relay::engine::solve(&base()).unwrap();
+    let rss = |o: Objective| {
+        let r = o.residuals(&sol).unwrap();
+        (r.len(), r.iter().map(|x| x * x).sum::<f64>().sqrt())
+    };
+    let n = sol.stations.len();
+    for (o, cost, len) in [
+        (Objective::Energy, sol.costs.energy_km2_s2, n),
+        (Objective::Eccentricity, sol.costs.eccentricity, n),
+        (Objective::Apsis, sol.costs.apsis_km, 2 * n),
+    ] {
+        let (k, v) = rss(o);
+        assert_eq!(k, len, "{o:?}");
+        assert!((v / cost - 1.0).abs() < 1e-14, "{o:?}: {v} vs {cost}");
+        assert!(o.residuals_exist());
+    }
+    assert!(Objective::Propellant.residuals(&sol).is_none());
+    assert!(!Objective::Propellant.residuals_exist());
+}
+
+#[test]
 fn regress_windows_of_zero_width_search_the_estimate_alone() {
     // margin 0 and tof_range 0: every window is the estimate's own time (up to rounding),
     // so the search returns the estimated plan and its cost, not "no plan meets the bounds".

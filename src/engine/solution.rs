@@ -92,6 +92,28 @@ pub struct StationReport {
     pub reference: OrbitSummary,
 }
 
+impl StationReport {
+    /// The change of specific orbital energy, km^2/s^2: this station's term of the energy
+    /// cost.
+    pub fn energy_change_km2_s2(&self) -> f64 {
+        self.final_.xi_km2_s2 - self.initial.xi_km2_s2
+    }
+
+    /// The change of eccentricity against the reference: its term of the eccentricity cost.
+    pub fn eccentricity_change(&self) -> f64 {
+        self.final_.e - self.reference.e
+    }
+
+    /// The changes of periapsis and apoapsis radius against the reference, km: its terms
+    /// of the apsis cost.
+    pub fn apsis_changes_km(&self) -> [f64; 2] {
+        [
+            self.final_.rp_km - self.reference.rp_km,
+            self.final_.ra_km - self.reference.ra_km,
+        ]
+    }
+}
+
 /// The three network degradation costs of thesis 6.4.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Costs {

@@ -465,10 +465,10 @@ pub(crate) fn station_report(
 pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
     let mut sq = [0.0f64; 3];
     for r in stations {
-        sq[0] += (r.final_.xi_km2_s2 - r.initial.xi_km2_s2).powi(2);
-        sq[1] += (r.final_.e - r.reference.e).powi(2);
-        sq[2] += (r.final_.rp_km - r.reference.rp_km).powi(2)
-            + (r.final_.ra_km - r.reference.ra_km).powi(2);
+        let [drp, dra] = r.apsis_changes_km();
+        sq[0] += r.energy_change_km2_s2().powi(2);
+        sq[1] += r.eccentricity_change().powi(2);
+        sq[2] += drp.powi(2) + dra.powi(2);
     }
     Costs {
         energy_km2_s2: sq[0].sqrt(),

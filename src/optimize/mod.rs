@@ -57,26 +57,11 @@ impl Objective {
     /// The residuals whose root sum of squares the objective is (one per station, two
     /// for apsis), in its units; None for propellant, which is not such a sum.
     pub fn residuals(self, sol: &Solution) -> Option<Vec<f64>> {
-        let st = &sol.stations;
+        let st = sol.stations.iter();
         match self {
-            Objective::Energy => Some(
-                st.iter()
-                    .map(|r| r.final_.xi_km2_s2 - r.initial.xi_km2_s2)
-                    .collect(),
-            ),
-            Objective::Eccentricity => {
-                Some(st.iter().map(|r| r.final_.e - r.reference.e).collect())
-            }
-            Objective::Apsis => Some(
-                st.iter()
-                    .flat_map(|r| {
-                        [
-                            r.final_.rp_km - r.reference.rp_km,
-                            r.final_.ra_km - r.reference.ra_km,
-                        ]
-                    })
-                    .collect(),
-            ),
+            Objective::Energy => Some(st.map(|r| r.energy_change_km2_s2()).collect()),
+            Objective::Eccentricity => Some(st.map(|r| r.eccentricity_change()).collect()),
+            Objective::Apsis => Some(st.flat_map(|r| r.apsis_changes_km()).collect()),
             Objective::Propellant => None,
         }
     }
@@ -488,11 +473,10 @@ impl Problem {
                 let v = sol.max_v_rel_km_s();
                 let over = vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
-                let res = if residuals {
-                    self.objective.residuals(&sol).unwrap_or_default()
-                } else {
-                    Vec::new()
-                };
+                let res = residuals
+                    .then(|| self.objective.residuals(&sol))
+                    .flatten()
+                    .unwrap_or_default();
                 let mission_time_s = sol.mission_time_s;
                 // A plan over `max_time` is infeasible by its excess, in hours.
                 let late = self
@@ -612,13 +596,7 @@ impl Tracker {
             .len()
             .min(self.budget.saturating_sub(self.evaluations));
         let evals = problem.evaluate_batch(&points[..n]);
-        self.evaluations += n;
-        for (u, e) in points.iter().zip(&evals) {
-            self.record(u, e);
-        }
-        if let Some(p) = self.progress.as_mut() {
-            p(self.evaluations, self.best_cost);
-        }
+        self.note(points, evals.iter());
         evals
     }
 
@@ -635,23 +613,24 @@ impl Tracker {
             .par_iter()
             .map(|u| problem.evaluate_residuals(u))
             .collect();
-        self.evaluations += n;
-        for (u, (e, _)) in points.iter().zip(&out) {
-            self.record(u, e);
-        }
-        if let Some(p) = self.progress.as_mut() {
-            p(self.evaluations, self.best_cost);
-        }
+        self.note(points, out.iter().map(|(e, _)| e));
         out
     }
 
-    /// Keeps `u` if it is the best feasible point so far.
-    fn record(&mut self, u: &[f64], e: &Evaluation) {
-        // A point outside the cube stands for its clamped plan, whose cost is the
-        // objective: so the bounds themselves, where optima often lie, can be best.
-        if e.feasible && e.objective < self.best_cost {
-            self.best_cost = e.objective;
-            self.best = u.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+    /// Counts the evaluations of `points` (as many as `evals` holds), keeps the best
+    /// feasible one, and reports progress.
+    fn note<'a>(&mut self, points: &[Vec<f64>], evals: impl Iterator<Item = &'a Evaluation>) {
+        for (u, e) in points.iter().zip(evals) {
+            self.evaluations += 1;
+            // A point outside the cube stands for its clamped plan, whose cost is the
+            // objective: so the bounds themselves, where optima often lie, can be best.
+            if e.feasible && e.objective < self.best_cost {
+                self.best_cost = e.objective;
+                self.best = u.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+            }
+        }
+        if let Some(p) = self.progress.as_mut() {
+            p(self.evaluations, self.best_cost);
         }
     }
 

@@ -87,11 +87,10 @@ impl NetworkProblem<'_> {
                 let over = super::vrel_excess_km_s(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let feasible = over == 0.0 && objective.is_finite();
-                let res = if residuals {
-                    self.objective.residuals(&sol).unwrap_or_default()
-                } else {
-                    Vec::new()
-                };
+                let res = residuals
+                    .then(|| self.objective.residuals(&sol))
+                    .flatten()
+                    .unwrap_or_default();
                 let e = Evaluation {
                     cost: if feasible {
                         objective
