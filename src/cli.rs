@@ -45,14 +45,14 @@ enum Command {
         #[arg(long, value_name = "URL")]
         connect: Option<String>,
         /// Write CCSDS OEM 2.0 ephemerides into this folder, one file per station and payload.
-        #[arg(long, value_name = "DIR")]
+        #[arg(long, value_name = "DIR", group = "export")]
         oem: Option<PathBuf>,
         /// Write a CZML document for CesiumJS.
-        #[arg(long, value_name = "PATH")]
+        #[arg(long, value_name = "PATH", group = "export")]
         czml: Option<PathBuf>,
-        /// The step between samples of the OEM and CZML, s.
-        #[arg(long, value_name = "SECONDS", default_value_t = crate::export::DEFAULT_STEP_S, value_parser = sample_step)]
-        sample_step: f64,
+        /// The step between samples of the OEM and CZML, s (default 60; needs --oem or --czml).
+        #[arg(long, value_name = "SECONDS", value_parser = sample_step, requires = "export")]
+        sample_step: Option<f64>,
     },
     /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
     Plot {
@@ -292,7 +292,8 @@ fn run_sweep(
         Ok(v) => v,
         Err(e) => return err(e),
     };
-    let estimated = match estimate(scn) {
+    // The plan as it is flown: prescribed-v_rel tofs solved, so a sweep centres on them.
+    let estimated = match estimate(scn).and_then(|e| crate::engine::vrel::resolve_vrel(&e)) {
         Ok(s) => s,
         Err(e) => return err(e.to_string()),
     };
@@ -398,8 +399,9 @@ fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
         let text = match read(f) {
             Ok(t) => t,
             Err(e) => {
+                // A file that cannot be read is not one that would change: exit 2.
                 stderr.push_str(&e);
-                code = 1;
+                code = 2;
                 continue;
             }
         };
@@ -420,10 +422,10 @@ fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
                     .header(&name, &format!("{name} (formatted)"))
                     .to_string(),
             );
-            code = 1;
+            code = code.max(1);
         } else if let Err(e) = crate::files::write_whole(f, &formatted) {
             stderr.push_str(&format!("error: cannot write `{}`: {e}\n", f.display()));
-            code = 1;
+            code = code.max(1);
         }
     }
     Outcome {
@@ -502,7 +504,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     full,
                     oem_dir: oem,
                     czml,
-                    sample_step_s: sample_step,
+                    sample_step_s: sample_step.unwrap_or(crate::export::DEFAULT_STEP_S),
                     overrides: Vec::new(),
                 },
             )

@@ -23,6 +23,24 @@ pub fn is_stdin(path: &Path) -> bool {
     path == Path::new("-") || path == Path::new("/dev/stdin")
 }
 
+/// Whether `path` reads this process's standard input in any spelling (`-`,
+/// `/dev/stdin`, `/proc/self/fd/0`, `/dev/fd/0`).
+pub fn names_stdin(path: &Path) -> bool {
+    is_stdin(path) || own_descriptor(path) == Some(0)
+}
+
+/// Reads a file that a script or a session names (`use`, `:load`): as [`read_source`], but
+/// standard input is refused, since inside a session it is the session's own input.
+pub fn read_named_source(path: &Path) -> Result<String, String> {
+    if names_stdin(path) {
+        return Err(format!(
+            "cannot read `{}`: standard input cannot be a file inside a script or a session",
+            path.display()
+        ));
+    }
+    read_source(path)
+}
+
 /// The largest sweep CSV file `merge` reads: 1 GiB.
 pub const MAX_CSV_BYTES: u64 = 1024 * 1024 * 1024;
 
@@ -93,6 +111,9 @@ pub fn decode(bytes: &[u8]) -> Result<String, (usize, usize)> {
 fn real_target(path: &Path) -> io::Result<PathBuf> {
     let mut p = path.to_path_buf();
     for _ in 0..MAX_LINKS {
+        if own_descriptor(&p).is_some() {
+            return Ok(p);
+        }
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
                 let link = std::fs::read_link(&p)?;
@@ -130,10 +151,78 @@ enum Kind {
     Regular(PathBuf),
     /// A device, FIFO or socket: written directly.
     Special(PathBuf),
+    /// One of relay's own open descriptors (`/dev/stdout`, `/dev/stderr`,
+    /// `/proc/self/fd/N`, `/dev/fd/N`): written through it, whatever it is open on.
+    Descriptor(i32),
+}
+
+/// The descriptor a path names when it is one of this process's own open files.
+fn own_descriptor(path: &Path) -> Option<i32> {
+    let s = path.to_str()?;
+    match s {
+        "/dev/stdout" => return Some(1),
+        "/dev/stderr" => return Some(2),
+        "/dev/stdin" => return Some(0),
+        _ => {}
+    }
+    let own = format!("/proc/{}/fd/", std::process::id());
+    [
+        "/proc/self/fd/",
+        "/proc/thread-self/fd/",
+        "/dev/fd/",
+        own.as_str(),
+    ]
+    .iter()
+    .find_map(|prefix| s.strip_prefix(prefix))
+    .and_then(|n| n.parse::<i32>().ok())
+    .filter(|&fd| fd >= 0)
+}
+
+/// A new handle on this process's descriptor `fd` (an error if it is not open).
+fn duplicate(fd: i32) -> io::Result<File> {
+    // SAFETY: the descriptor is only borrowed for `try_clone_to_owned`, which duplicates it
+    // (fcntl F_DUPFD_CLOEXEC) and fails with EBADF if it is not open.
+    let borrowed = unsafe { std::os::fd::BorrowedFd::borrow_raw(fd) };
+    Ok(File::from(borrowed.try_clone_to_owned()?))
+}
+
+/// Opens a device, FIFO or socket for writing. A FIFO that nothing reads is an error, not
+/// a wait without end.
+fn open_special(target: &Path) -> io::Result<File> {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    let fifo = std::fs::metadata(target).is_ok_and(|m| m.file_type().is_fifo());
+    if !fifo {
+        return OpenOptions::new().write(true).open(target);
+    }
+    let f = OpenOptions::new()
+        .write(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(target)
+        .map_err(|e| {
+            if e.raw_os_error() == Some(libc::ENXIO) {
+                io::Error::other("it is a named pipe that no process is reading")
+            } else {
+                e
+            }
+        })?;
+    // Writes block again once a reader is there.
+    // SAFETY: fcntl on a descriptor this function owns, with integer arguments only.
+    let fd = std::os::fd::AsRawFd::as_raw_fd(&f);
+    let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
+    if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) } < 0 {
+        return Err(io::Error::last_os_error());
+    }
+    Ok(f)
 }
 
 fn kind_of(path: &Path) -> io::Result<Kind> {
+    if let Some(fd) = own_descriptor(path) {
+        return Ok(Kind::Descriptor(fd));
+    }
     let target = real_target(path)?;
+    if let Some(fd) = own_descriptor(&target) {
+        return Ok(Kind::Descriptor(fd));
+    }
     match std::fs::metadata(&target) {
         Ok(m) if m.is_dir() => Err(io::Error::other("it is a directory")),
         Ok(m) if !m.is_file() => Ok(Kind::Special(target)),
@@ -158,6 +247,9 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<(), String> {
         ));
     }
     match kind_of(path).map_err(|e| format!("cannot write `{shown}`: {e}"))? {
+        Kind::Descriptor(fd) => duplicate(fd)
+            .map(drop)
+            .map_err(|e| format!("cannot write `{shown}`: {e}")),
         Kind::Special(_) => Ok(()),
         Kind::Regular(target) => {
             let dir = folder_of(&target);
@@ -180,18 +272,33 @@ pub fn check_output(path: &Path, inputs: &[PathBuf]) -> Result<(), String> {
     }
 }
 
-/// Checks an output folder (`plot --out DIR`): not a file, creatable, none of `inputs` inside
-/// under the names `files`.
+/// Checks an output folder (`plot --out DIR`): not a file, and either there or creatable
+/// in a folder that exists (its parents are not made up: a mistyped path is an error, not
+/// a new tree of folders); none of `inputs` inside under the names `files`. Nothing is
+/// created: [`make_output_dir`] does that once there is something to write.
 pub fn check_output_dir(dir: &Path, files: &[&str], inputs: &[PathBuf]) -> Result<(), String> {
+    let shown = dir.display();
     if dir.exists() && !dir.is_dir() {
-        return Err(format!(
-            "cannot write into `{}`: it is not a folder",
-            dir.display()
-        ));
+        return Err(format!("cannot write into `{shown}`: it is not a folder"));
     }
-    // The folder is made now, so that a path that cannot be one fails before any work.
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create the folder `{}`: {e}", dir.display()))?;
+    if !dir.exists() {
+        let parent = folder_of(dir);
+        if !parent.is_dir() {
+            return Err(format!(
+                "cannot create the folder `{shown}`: the folder `{}` does not exist",
+                parent.display()
+            ));
+        }
+        // Probe the parent with the kind of temporary file a write uses.
+        let probe = temp_path(dir);
+        return match OpenOptions::new().write(true).create_new(true).open(&probe) {
+            Ok(_) => {
+                let _ = std::fs::remove_file(&probe);
+                Ok(())
+            }
+            Err(e) => Err(format!("cannot create the folder `{shown}`: {e}")),
+        };
+    }
     for f in files {
         let p = dir.join(f);
         if p.exists() {
@@ -199,6 +306,15 @@ pub fn check_output_dir(dir: &Path, files: &[&str], inputs: &[PathBuf]) -> Resul
         }
     }
     Ok(())
+}
+
+/// Makes the output folder `dir` (one level: its parent must exist), if it is not there.
+pub fn make_output_dir(dir: &Path) -> Result<(), String> {
+    match std::fs::create_dir(dir) {
+        Ok(()) => Ok(()),
+        Err(_) if dir.is_dir() => Ok(()),
+        Err(e) => Err(format!("cannot create the folder `{}`: {e}", dir.display())),
+    }
 }
 
 fn temp_path(target: &Path) -> PathBuf {
@@ -220,19 +336,24 @@ impl OutputFile {
     /// Opens an output for `path` (see the module's rules).
     pub fn create(path: &Path) -> io::Result<Self> {
         match kind_of(path)? {
-            Kind::Special(target) => {
-                let f = OpenOptions::new().write(true).open(&target)?;
-                Ok(Self {
-                    file: io::BufWriter::new(f),
-                    rename: None,
-                })
-            }
+            Kind::Descriptor(fd) => Ok(Self {
+                file: io::BufWriter::new(duplicate(fd)?),
+                rename: None,
+            }),
+            Kind::Special(target) => Ok(Self {
+                file: io::BufWriter::new(open_special(&target)?),
+                rename: None,
+            }),
             Kind::Regular(target) => {
                 let tmp = temp_path(&target);
                 let _ = std::fs::remove_file(&tmp);
                 let f = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
-                // Keep the permissions of a file being replaced.
+                // Keep the owner, group and permissions of a file being replaced (the
+                // owner only where this process may give it).
                 if let Ok(m) = std::fs::metadata(&target) {
+                    use std::os::unix::fs::MetadataExt;
+                    let _ = std::os::unix::fs::fchown(&f, Some(m.uid()), Some(m.gid()))
+                        .or_else(|_| std::os::unix::fs::fchown(&f, None, Some(m.gid())));
                     let _ = f.set_permissions(m.permissions());
                 }
                 Ok(Self {

@@ -975,3 +975,7 @@ fn hostile_thousands_of_alike_warnings_are_grouped_in_the_text_and_whole_in_json
     let all = v["diagnostics"].as_array().unwrap().len();
     assert!(all > 1000, "--json lists every warning: {all}");
 }
+
+/// The hardening of the features added with J2, epochs, campaigns, Pareto and exports.
+#[path = "hostile/hardening.rs"]
+mod hardening;

@@ -285,3 +285,158 @@ proptest! {
         c.shutdown();
     }
 }
+
+impl Client {
+    /// Writes raw bytes to the server.
+    fn raw(&mut self, bytes: &[u8]) {
+        self.stdin.write_all(bytes).unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    /// The next message that is not a notification.
+    fn next_reply(&mut self) -> Value {
+        loop {
+            let m = self
+                .rx
+                .recv_timeout(Duration::from_secs(30))
+                .expect("a reply");
+            if m.get("method").is_none() {
+                return m;
+            }
+        }
+    }
+}
+
+#[test]
+fn hostile_lsp_survives_any_frame_and_answers_malformed_ones() {
+    let mut c = Client::start();
+    // A length over the bound: answered with an error, no allocation, and the server goes on.
+    c.raw(b"Content-Length: 1000000000000\r\n\r\n");
+    let r = c.next_reply();
+    assert_eq!(r["error"]["code"], json!(-32600), "{r}");
+    assert!(r["id"].is_null(), "{r}");
+    // Not JSON: a parse error.
+    c.raw(b"Content-Length: 5\r\n\r\n{oops");
+    let r = c.next_reply();
+    assert_eq!(r["error"]["code"], json!(-32700), "{r}");
+    // No Content-Length at all.
+    c.raw(b"Content-Type: text/plain\r\n\r\n");
+    let r = c.next_reply();
+    assert_eq!(r["error"]["code"], json!(-32600), "{r}");
+    // JSON that is no JSON-RPC message keeps its id in the error.
+    c.send(json!({ "jsonrpc": "2.0", "id": 77 }));
+    let r = c.next_reply();
+    assert_eq!(
+        (r["id"].clone(), r["error"]["code"].clone()),
+        (json!(77), json!(-32600)),
+        "{r}"
+    );
+    // A method the server does not offer.
+    let r = c.request(
+        5,
+        "textDocument/codeLens",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    assert_eq!(r["error"]["code"], json!(-32601), "{r}");
+    // Still serving.
+    c.open(
+        URI,
+        "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\n",
+    );
+    let r = c.request(6, "textDocument/hover", at(0, 9, URI));
+    assert!(
+        r["result"]["contents"]["value"]
+            .as_str()
+            .unwrap()
+            .contains("S1"),
+        "{r}"
+    );
+    c.shutdown();
+}
+
+#[test]
+fn hostile_lsp_exit_codes_follow_the_protocol() {
+    // `exit` without `shutdown`: 1.
+    let mut c = Client::start();
+    c.notify("exit", Value::Null);
+    assert_eq!(c.child.wait().unwrap().code(), Some(1));
+    // A closed stream: 1, not a silent 0.
+    let mut c = Client::start();
+    let Client {
+        mut child, stdin, ..
+    } = c;
+    drop(stdin);
+    assert_eq!(child.wait().unwrap().code(), Some(1));
+    // Requests after `shutdown` are refused, `exit` then ends with 0.
+    c = Client::start();
+    let r = c.request(2, "shutdown", Value::Null);
+    assert!(r["error"].is_null(), "{r}");
+    let r = c.request(
+        3,
+        "textDocument/documentSymbol",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    assert_eq!(r["error"]["code"], json!(-32600), "{r}");
+    c.notify("exit", Value::Null);
+    assert_eq!(c.child.wait().unwrap().code(), Some(0));
+}
+
+#[test]
+fn hostile_lsp_stays_responsive_on_a_large_file_and_a_burst_of_edits() {
+    let mut c = Client::start();
+    let mut text = String::from("use std/earth\n");
+    for k in 0..50_000 {
+        text.push_str(&format!("let x{k} = {k} km\n"));
+    }
+    c.open(URI, &text);
+    let t = std::time::Instant::now();
+    let r = c.request(
+        2,
+        "textDocument/documentSymbol",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    assert_eq!(r["result"].as_array().unwrap().len(), 50_000);
+    let last = &r["result"][49_999]["selectionRange"]["start"];
+    assert_eq!(last["line"], json!(50_000), "{last}");
+    // Generous, against a hang: the scan from the start of the file for each position
+    // took minutes here.
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // Later requests are answered from the analysis already made.
+    let t = std::time::Instant::now();
+    for k in 0..20 {
+        let r = c.request(10 + k, "textDocument/hover", at(1 + k as u32, 5, URI));
+        assert!(r["result"].is_object(), "{r}");
+    }
+    assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+    // A burst of edits: only the latest text is checked and published.
+    let small = "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\n";
+    let mut burst = Vec::new();
+    for v in 2..=31 {
+        let body = json!({ "jsonrpc": "2.0", "method": "textDocument/didChange", "params": {
+            "textDocument": { "uri": URI, "version": v },
+            "contentChanges": [{ "text": format!("{small}# edit {v}\n") }] } })
+        .to_string();
+        burst.extend_from_slice(format!("Content-Length: {}\r\n\r\n{body}", body.len()).as_bytes());
+    }
+    c.raw(&burst);
+    c.send(
+        json!({ "jsonrpc": "2.0", "id": 100, "method": "textDocument/documentSymbol",
+        "params": { "textDocument": { "uri": URI } } }),
+    );
+    let mut versions = Vec::new();
+    let mut answered = false;
+    while let Ok(m) =
+        c.rx.recv_timeout(Duration::from_millis(if answered { 500 } else { 30_000 }))
+    {
+        if m["method"] == "textDocument/publishDiagnostics" {
+            versions.push(m["params"]["version"].as_i64().unwrap_or(-1));
+        } else if m["id"] == json!(100) {
+            assert_eq!(m["result"].as_array().unwrap().len(), 1, "{m}");
+            answered = true;
+        }
+    }
+    assert!(answered);
+    assert_eq!(versions.last(), Some(&31), "{versions:?}");
+    assert!(versions.len() < 30, "every edit was checked: {versions:?}");
+    c.shutdown();
+}

@@ -97,6 +97,7 @@ fn val_propellant_and_thrusting_time_follow_the_rocket_equation() {
     scn.stations[4].thruster = Some(relay::engine::scenario::Thruster {
         isp_s: 1600.0,
         thrust_n: 0.08,
+        propellant_kg: None,
     });
     let sol = solve(&scn).unwrap();
     let r = restore(&scn, &sol).unwrap();

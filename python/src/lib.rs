@@ -229,7 +229,9 @@ fn sweep(
             ));
         }
         let range = value_range(start, stop, step, (1, 1))?;
-        let estimated = relay::engine::estimate(scn).map_err(|e| e.to_string())?;
+        let estimated = relay::engine::estimate(scn)
+            .and_then(|e| relay::engine::vrel::resolve_vrel(&e))
+            .map_err(|e| e.to_string())?;
         let sweeper = Sweeper::new(&estimated, p, n - 1, vary).map_err(|e| e.to_string())?;
         let values: Vec<(usize, f64)> = range.iter().collect();
         let rows = sweeper.rows(&values).map_err(|e| e.to_string())?;

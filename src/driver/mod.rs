@@ -117,6 +117,12 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
                 EngineError::CycleOverlap { .. } => {
                     "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
                 }
+                EngineError::RunsDry { .. } => {
+                    "give the station more `propellant`, a thruster of higher isp, or restore it less often (a larger `threshold`)"
+                }
+                EngineError::BurnTooLong { .. } => {
+                    "give the station a stronger thruster, or make `every` longer"
+                }
                 _ => "change the traffic, the period or the network so that every cycle solves",
             })),
         };
@@ -234,6 +240,23 @@ pub(crate) fn fail_plain(message: String, o: &RunOptions) -> Outcome {
         stderr: format!("error: {message}\n"),
         code: 1,
     }
+}
+
+/// A spinner on stderr while a mission is solved under J2 (long arcs of many revolutions
+/// are integrated for minutes), with the time it has taken.
+fn solving_spinner(prog: &Program) -> indicatif::ProgressBar {
+    let ops: usize = prog.scenario.payloads.iter().map(|p| p.ops.len()).sum();
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} solving {msg} under J2 ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar.set_message(match &prog.campaign {
+        Some((spec, _)) => format!("{} cycles", spec.cycles),
+        None => format!("{ops} throws"),
+    });
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
 }
 
 /// A progress bar on stderr that appears once a search has run for a second.
@@ -503,7 +526,14 @@ pub fn run_script_keeping(
             }
         }
     }
-    let (sol, w) = match solve_program(&mut prog) {
+    let spinner = (o.progress
+        && prog.scenario.settings.gravity == crate::engine::scenario::GravityModel::J2)
+        .then(|| solving_spinner(&prog));
+    let solved = solve_program(&mut prog);
+    if let Some(s) = spinner {
+        s.finish_and_clear();
+    }
+    let (sol, w) = match solved {
         Ok(v) => v,
         Err(p) => {
             notes.push(p);

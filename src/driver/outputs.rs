@@ -62,7 +62,7 @@ pub(super) fn check_outputs(
 ) -> Result<(), String> {
     if let Some(out) = &o.out {
         if front {
-            crate::files::check_output_dir(out, &["point_01.relay"], inputs)?;
+            check_front_dir(out, inputs)?;
         } else {
             crate::files::check_output(out, inputs)?;
         }
@@ -101,16 +101,58 @@ pub(super) fn check_outputs(
     Ok(())
 }
 
-/// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...).
+/// Whether `name` is one of the files a Pareto front's `--out DIR` holds.
+fn is_front_file(name: &str) -> bool {
+    name.strip_prefix("point_")
+        .and_then(|r| r.strip_suffix(".relay"))
+        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The files of an earlier front in `dir`; an error if it holds anything else.
+fn front_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(out);
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !is_front_file(&name) {
+            return Err(format!(
+                "refusing to write a Pareto front into `{}`: it holds `{name}`, which is not a point of a front; choose an empty folder or one an earlier front was written to",
+                dir.display()
+            ));
+        }
+        out.push(e.path());
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Checks a Pareto front's folder: creatable, holding nothing but an earlier front's
+/// points, none of them an input of this run.
+fn check_front_dir(dir: &Path, inputs: &[PathBuf]) -> Result<(), String> {
+    crate::files::check_output_dir(dir, &[], inputs)?;
+    for p in front_files(dir)? {
+        crate::files::check_output(&p, inputs)?;
+    }
+    Ok(())
+}
+
+/// Writes one script per plan of a Pareto front into `dir` (`point_01.relay`, ...); the
+/// points of an earlier front that this one does not have are removed, so the folder
+/// holds this front only.
 pub(super) fn write_front(
     dir: &Path,
     prog: &Program,
     plans: &[crate::engine::Scenario],
 ) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    crate::files::make_output_dir(dir)?;
+    let stale = front_files(dir)?;
     let width = plans.len().to_string().len().max(2);
+    let mut written = Vec::with_capacity(plans.len());
     for (k, (plan, p)) in plans.iter().zip(&prog.front).enumerate() {
         let path = dir.join(format!("point_{:0width$}.relay", k + 1));
+        written.push(path.clone());
         let script = format!(
             "# Point {} of {} of the Pareto front: mission time {:.2} s, cost {:.6e}.\n{}\nsimulate\nreport costs, stations\n",
             k + 1,
@@ -121,6 +163,10 @@ pub(super) fn write_front(
         );
         crate::files::write_whole(&path, &script)
             .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    }
+    for old in stale.iter().filter(|p| !written.contains(p)) {
+        std::fs::remove_file(old)
+            .map_err(|e| format!("cannot remove the earlier point `{}`: {e}", old.display()))?;
     }
     Ok(())
 }

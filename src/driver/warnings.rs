@@ -65,27 +65,28 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
 }
 
 /// Warnings after a solve: v_rel over the limit, arcs through the Earth, and stations
-/// driven into the Earth or onto an escape orbit (each station once, at the first event
-/// that did it).
+/// driven into the Earth or onto an escape orbit (each station once of each, at the first
+/// event that did it).
 pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut out = Vec::new();
     let scn = &prog.scenario;
-    let mut station_warned = vec![false; scn.stations.len()];
+    // Each station is warned once of each: an escape, and an orbit through the Earth (a
+    // hyperbola whose periapsis is below the surface gets both).
+    let mut escape_warned = vec![false; scn.stations.len()];
+    let mut below_warned = vec![false; scn.stations.len()];
     for ev in &sol.events {
         let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
             continue;
         };
         let (st, after) = (&scn.stations[ev.station].name, &ev.after);
-        if station_warned[ev.station] {
-            continue;
-        }
         let what = if ev.kind == EventKind::Ejection {
             "throw"
         } else {
             "catch"
         };
-        let p = if !(after.e < 1.0) {
-            Problem::warning(
+        if !(after.e < 1.0) && !escape_warned[ev.station] {
+            escape_warned[ev.station] = true;
+            out.push(Problem::warning(
                 Code::StationEscape,
                 &o.src,
                 o.span,
@@ -95,9 +96,11 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                 ),
                 "station escapes",
             )
-            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann")
-        } else if after.rp_km < EARTH_RADIUS_KM {
-            Problem::warning(
+            .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann"));
+        }
+        if after.rp_km < EARTH_RADIUS_KM && !below_warned[ev.station] {
+            below_warned[ev.station] = true;
+            out.push(Problem::warning(
                 Code::StationBelowSurface,
                 &o.src,
                 o.span,
@@ -107,12 +110,8 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                 ),
                 "station through the Earth",
             )
-            .with_help("lighten the payload, raise the station, or change this transfer")
-        } else {
-            continue;
-        };
-        station_warned[ev.station] = true;
-        out.push(p);
+            .with_help("lighten the payload, raise the station, or change this transfer"));
+        }
     }
     for ev in &sol.events {
         let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
@@ -206,6 +205,35 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
             .fold(f64::INFINITY, f64::min);
         if longest > 0.5 * coast {
             long.push((st.name.as_str(), longest, coast));
+        }
+        let off: Vec<(usize, f64)> = sol
+            .cycles
+            .iter()
+            .filter_map(|c| {
+                c.off_threshold
+                    .iter()
+                    .find(|x| x.0 == s)
+                    .map(|x| (c.cycle + 1, x.1))
+            })
+            .collect();
+        if let Some(worst) = off.iter().map(|x| x.1).reduce(f64::max) {
+            let cycles: Vec<String> = off.iter().map(|x| x.0.to_string()).collect();
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "station {}'s restores end farther from its reference orbit than the threshold in {} cycle{} ({}; at worst {worst:.3} km): under J2 two apse burns, aimed and corrected on the orbit's osculating apses, could not bring both back",
+                        st.name,
+                        off.len(),
+                        if off.len() == 1 { "" } else { "s" },
+                        cycles.join(", ")
+                    ),
+                    "restore off its threshold",
+                )
+                .with_help("raise the maintenance `threshold` above the deviation given, or restore `every_cycle`"),
+            );
         }
         if let Some(b) = burns.iter().find(|b| b.orbit_after.rp_km < EARTH_RADIUS_KM) {
             out.push(

@@ -108,6 +108,10 @@ pub struct CycleSummary {
     pub delivered: usize,
     /// Stations whose restore was triggered but did not fit their quiet window.
     pub deferred: Vec<usize>,
+    /// Stations restored in this cycle that still end it farther from their reference than
+    /// the maintenance threshold (under J2), with that deviation, km.
+    #[serde(default)]
+    pub off_threshold: Vec<(usize, f64)>,
 }
 
 /// A solved campaign: all cycles as one mission (its solution holds the maintenance
@@ -143,6 +147,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
     }
     let mu = base.settings.mu_km3_s2;
     let grav = base.settings.dynamics();
+    let j2 = grav.j2().is_some();
     let n_st = base.stations.len();
     let station_err = |s: usize| {
         let name = base.stations[s].name.clone();
@@ -168,6 +173,8 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
     let mut payload_arcs = Vec::new();
     let mut burns = Vec::new();
     let mut cycles = Vec::with_capacity(spec.cycles);
+    // Propellant each station has burnt so far: its mass goes down by it, cycle by cycle.
+    let mut spent_kg = vec![0.0_f64; n_st];
     let mut conv = Convergence {
         iterations: 1,
         residual_history_km: Vec::new(),
@@ -183,6 +190,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
         let mut sub = base.clone();
         for (s, st) in sub.stations.iter_mut().enumerate() {
             st.elements = state_to_elements(&states[s], mu).map_err(station_err(s))?;
+            st.mass_kg = base.stations[s].mass_kg - spent_kg[s];
         }
         sub.payloads = generate_traffic(&sub, &spec.traffic)?;
         for p in &mut sub.payloads {
@@ -262,6 +270,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             propellant_kg: 0.0,
             delivered: sub.payloads.len(),
             deferred: Vec::new(),
+            off_threshold: Vec::new(),
         };
         for s in 0..n_st {
             let segs = &sol.station_segments[s];
@@ -280,15 +289,34 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             let ref0 = references[s];
             let reference_at = |t: f64| grav.propagate(&ref0, t - t0).map_err(station_err(s));
             let (dev, plane) =
-                deviation_of(&state, &reference_at(at_s)?, mu).map_err(station_err(s))?;
+                deviation_in_phase(&state, at_s, &reference_at, mu, j2, &station_err(s))?;
             summary.max_deviation_km = summary.max_deviation_km.max(dev.max_km());
             let triggered = maintained(s)
                 && match spec.maintain.as_ref().map(|m| m.trigger) {
                     Some(Trigger::EveryCycle) => true,
-                    Some(Trigger::Deviation { threshold_km }) => dev.max_km() > threshold_km,
+                    // Off at the traffic's end, or (under J2, where the osculating apses move
+                    // along the orbit) at the cycle's end, as the campaign reports it.
+                    Some(Trigger::Deviation { threshold_km }) => {
+                        dev.max_km() > threshold_km
+                            || (j2 && {
+                                let at_end =
+                                    grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
+                                let (d, _) = deviation_in_phase(
+                                    &at_end,
+                                    t1,
+                                    &reference_at,
+                                    mu,
+                                    j2,
+                                    &station_err(s),
+                                )?;
+                                d.max_km() > threshold_km
+                            })
+                    }
                     _ => false,
                 };
+            let mut restored = false;
             if triggered {
+                restored = true;
                 match maintain(
                     base,
                     s,
@@ -302,6 +330,28 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     &reference_at,
                 )? {
                     Some(pair) => {
+                        let needed_kg: f64 = pair.iter().map(|b| b.propellant_kg).sum();
+                        let tank = super::restore::thruster_of(base, s).propellant_kg;
+                        if let Some(tank_kg) = tank
+                            && spent_kg[s] + needed_kg > tank_kg
+                        {
+                            return Err(EngineError::RunsDry {
+                                cycle: k + 1,
+                                station: base.stations[s].name.clone(),
+                                needed_kg,
+                                left_kg: tank_kg - spent_kg[s],
+                                tank_kg,
+                            });
+                        }
+                        if let Some(b) = pair.iter().find(|b| b.burn_time_s > spec.every_s) {
+                            return Err(EngineError::BurnTooLong {
+                                cycle: k + 1,
+                                station: base.stations[s].name.clone(),
+                                burn_s: b.burn_time_s,
+                                every_s: spec.every_s,
+                            });
+                        }
+                        spent_kg[s] += needed_kg;
                         for mut b in pair {
                             b.cycle = k;
                             segments[s].push(Segment {
@@ -316,7 +366,10 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                             burns.push(b);
                         }
                     }
-                    None => summary.deferred.push(s),
+                    None => {
+                        restored = false;
+                        summary.deferred.push(s);
+                    }
                 }
             }
             segments[s].push(Segment {
@@ -326,9 +379,17 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             });
             states[s] = grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
             let ref1 = reference_at(t1)?;
-            let (end_dev, _) = deviation_of(&states[s], &ref1, mu).map_err(station_err(s))?;
+            let (end_dev, _) =
+                deviation_in_phase(&states[s], t1, &reference_at, mu, j2, &station_err(s))?;
             references[s] = ref1;
             summary.end_deviation_km = summary.end_deviation_km.max(end_dev.max_km());
+            if let Some(Trigger::Deviation { threshold_km }) =
+                spec.maintain.as_ref().map(|m| m.trigger)
+                && restored
+                && end_dev.max_km() > threshold_km
+            {
+                summary.off_threshold.push((s, end_dev.max_km()));
+            }
         }
         summary.energy_cost_km2_s2 = energy_cost(&grav, &design, &states);
         cycles.push(summary);
@@ -430,54 +491,197 @@ fn maintain(
     let design_state = elements_to_state(&scn.stations[s].elements, mu).map_err(err)?;
     let design_energy = grav.energy_km2_s2(&design_state);
     let j2_offset = design_energy + mu / (2.0 * scn.stations[s].elements.a_km);
-    let mut burns = Vec::with_capacity(2);
-    let mut now = *state;
-    let mut now_s = t_s;
-    for (second, t, r_opp, at_larger) in [
-        (false, t1, plan.r2_km, plan.r1_km >= plan.r2_km),
-        (true, t2, plan.r_other_km, plan.r2_km > plan.r1_km),
-    ] {
-        let before = grav.propagate(&now, t - now_s).map_err(err)?;
-        let plane = (at_larger && plane_rad > 0.0)
-            .then(|| reference_plane(t))
-            .transpose()?;
-        // The speed from the energy the new orbit must have: the transfer orbit's (apses
-        // r1 and r2), then the design orbit's. Under J2 both are shifted by the J2 part of
-        // the design state's energy, and the second burn restores that energy exactly.
-        let energy_km2_s2 = if second {
-            design_energy
-        } else {
-            let r2 = r_opp + reference_offset(&reference_at(t)?, scn, s, r_opp, mu);
-            -mu / (before.r_km.norm() + r2) + j2_offset
-        };
-        let after = energy_burn(grav, &before, energy_km2_s2, plane).map_err(err)?;
-        let dv = (after.v_km_s - before.v_km_s).norm();
-        let (propellant_kg, burn_time_s) = burn_cost(&thruster, mass_kg, dv);
-        let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
-            let el = state_to_elements(x, mu).map_err(err)?;
-            let mut o = OrbitSummary::of(&el, mu);
-            o.xi_km2_s2 = grav.energy_km2_s2(x);
-            Ok(o)
-        };
-        burns.push(Burn {
-            time_s: t,
-            station: s,
-            cycle: 0,
-            second,
-            apse: plan.first,
-            before,
-            after,
-            orbit_before: summary(&before)?,
-            orbit_after: summary(&after)?,
-            dv_km_s: dv,
-            mass_kg,
-            propellant_kg,
-            burn_time_s,
-        });
-        now = after;
-        now_s = t;
+    // The pair with its targets moved by `adj`: the transfer's far apse by adj.0 km, the
+    // final energy by adj.1 km^2/s^2 (both zero under two-body gravity, where the pair is
+    // exact).
+    let pair = |adj: (f64, f64)| -> Result<Vec<Burn>, EngineError> {
+        let mut burns = Vec::with_capacity(2);
+        let mut now = *state;
+        let mut now_s = t_s;
+        // The second burn starts lighter by the first one's propellant.
+        let mut mass_kg = mass_kg;
+        for (second, t, r_opp, at_larger) in [
+            (false, t1, plan.r2_km, plan.r1_km >= plan.r2_km),
+            (true, t2, plan.r_other_km, plan.r2_km > plan.r1_km),
+        ] {
+            let before = grav.propagate(&now, t - now_s).map_err(err)?;
+            let plane = (at_larger && plane_rad > 0.0)
+                .then(|| reference_plane(t))
+                .transpose()?;
+            // The speed from the energy the new orbit must have: the transfer orbit's
+            // (apses r1 and r2), then the design orbit's. Under J2 both are shifted by the
+            // J2 part of the design state's energy.
+            let energy_km2_s2 = if second {
+                design_energy + adj.1
+            } else {
+                let r2 = r_opp + reference_offset(&reference_at(t)?, scn, s, r_opp, mu) + adj.0;
+                -mu / (before.r_km.norm() + r2) + j2_offset
+            };
+            let after = energy_burn(grav, &before, energy_km2_s2, plane).map_err(err)?;
+            let dv = (after.v_km_s - before.v_km_s).norm();
+            let (propellant_kg, burn_time_s) = burn_cost(&thruster, mass_kg, dv);
+            let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
+                let el = state_to_elements(x, mu).map_err(err)?;
+                let mut o = OrbitSummary::of(&el, mu);
+                o.xi_km2_s2 = grav.energy_km2_s2(x);
+                Ok(o)
+            };
+            burns.push(Burn {
+                time_s: t,
+                station: s,
+                cycle: 0,
+                second,
+                apse: plan.first,
+                before,
+                after,
+                orbit_before: summary(&before)?,
+                orbit_after: summary(&after)?,
+                dv_km_s: dv,
+                mass_kg,
+                propellant_kg,
+                burn_time_s,
+            });
+            mass_kg -= propellant_kg;
+            now = after;
+            now_s = t;
+        }
+        Ok(burns)
+    };
+    let mut burns = pair((0.0, 0.0))?;
+    if grav.j2().is_some() {
+        let name = &scn.stations[s].name;
+        burns = corrected(&pair, &burns, grav, (end_s, mu), reference_at, name)?;
     }
     Ok(Some(burns))
+}
+
+/// The deviation of `now` (at `t_s`) from the reference trajectory, and the angle between
+/// their planes. Under J2 the osculating apses of one orbit vary along it, so the station
+/// is compared with the reference where the reference is at the station's place in its
+/// orbit (three Newton steps on the time), not where it is at the same time.
+fn deviation_in_phase(
+    now: &State,
+    t_s: f64,
+    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
+    mu: f64,
+    j2: bool,
+    err: &dyn Fn(AstroError) -> EngineError,
+) -> Result<(Deviation, f64), EngineError> {
+    let mut t = t_s;
+    let mut reference = reference_at(t)?;
+    if j2 {
+        for _ in 0..3 {
+            let h = reference.r_km.cross(&reference.v_km_s);
+            let ahead = reference.r_km.cross(&now.r_km).dot(&h.normalize());
+            let angle = ahead.atan2(reference.r_km.dot(&now.r_km));
+            let rate = h.norm() / reference.r_km.norm_squared();
+            t += angle / rate;
+            reference = reference_at(t)?;
+        }
+    }
+    deviation_of(now, &reference, mu).map_err(err)
+}
+
+/// The deviation of a station restored by `burns` at `end_s`, as `rp - ra` of its
+/// deviation (zero when both apses are where the reference's are, the energy being
+/// exact), km.
+fn restore_miss(
+    burns: &[Burn],
+    grav: &crate::astro::gravity::Gravity,
+    (end_s, mu): (f64, f64),
+    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
+    name: &str,
+) -> Result<f64, EngineError> {
+    let Some(last) = burns.last() else {
+        return Ok(0.0);
+    };
+    let station = |source| EngineError::Station {
+        station: name.to_string(),
+        source,
+    };
+    let at_end = grav
+        .propagate(&last.after, end_s - last.time_s)
+        .map_err(station)?;
+    let (dev, _) = deviation_in_phase(&at_end, end_s, reference_at, mu, true, &station)?;
+    Ok(dev.drp_km - dev.dra_km)
+}
+
+/// Under J2 an apse-to-apse pair aimed by two-body geometry leaves the orbit's shape a few
+/// kilometres off the reference's: the transfer's far apse is corrected by secant steps
+/// (the final energy stays exact) until the apses are within a metre of the reference's
+/// or no step helps.
+fn corrected(
+    pair: &dyn Fn((f64, f64)) -> Result<Vec<Burn>, EngineError>,
+    first: &[Burn],
+    grav: &crate::astro::gravity::Gravity,
+    window: (f64, f64),
+    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
+    name: &str,
+) -> Result<Vec<Burn>, EngineError> {
+    let miss = |b: &[Burn]| restore_miss(b, grav, window, reference_at, name);
+    let f0 = miss(first)?;
+    let mut best = (first.to_vec(), f0);
+    let try_at = |x: f64, best: &mut (Vec<Burn>, f64)| -> Result<Option<f64>, EngineError> {
+        let Ok(cand) = pair((x, 0.0)) else {
+            return Ok(None);
+        };
+        let f = miss(&cand)?;
+        if f.abs() < best.1.abs() {
+            *best = (cand, f);
+        }
+        Ok(Some(f))
+    };
+    // Secant steps from the two-body aim, then, if they stall, a bracket of growing width
+    // closed by regula falsi.
+    let (mut x0, mut g0, mut x1) = (0.0, f0, 0.05);
+    for _ in 0..12 {
+        if best.1.abs() < 1e-3 {
+            return Ok(best.0);
+        }
+        let Some(g1) = try_at(x1, &mut best)? else {
+            break;
+        };
+        if g1 == g0 {
+            break;
+        }
+        (x0, g0, x1) = (x1, g1, x1 - g1 * (x1 - x0) / (g1 - g0));
+    }
+    let mut bracket = None;
+    for w in [0.5, 2.0, 8.0, 32.0] {
+        for x in [-w, w] {
+            if let Some(g) = try_at(x, &mut best)?
+                && g.signum() != f0.signum()
+            {
+                bracket = Some(if x < 0.0 {
+                    ((x, g), (0.0, f0))
+                } else {
+                    ((0.0, f0), (x, g))
+                });
+                break;
+            }
+        }
+        if bracket.is_some() {
+            break;
+        }
+    }
+    if let Some(((mut a, mut fa), (mut b, mut fb))) = bracket {
+        for _ in 0..40 {
+            if best.1.abs() < 1e-3 {
+                break;
+            }
+            let m = (a * fb - b * fa) / (fb - fa);
+            let m = if m > a && m < b { m } else { 0.5 * (a + b) };
+            let Some(fm) = try_at(m, &mut best)? else {
+                break;
+            };
+            if fm.signum() == fa.signum() {
+                (a, fa, fb) = (m, fm, 0.5 * fb);
+            } else {
+                (b, fb, fa) = (m, fm, 0.5 * fa);
+            }
+        }
+    }
+    Ok(best.0)
 }
 
 /// How far the reference trajectory's apse nearest `r_km` is from the design's, km

@@ -134,6 +134,37 @@ pub enum EngineError {
         /// Why.
         source: Box<EngineError>,
     },
+    /// A station's restore needs more propellant than its tank has left.
+    #[error(
+        "campaign cycle {cycle}: station {station} runs dry: its restore needs {needed_kg:.3} kg of propellant and {left_kg:.3} kg of its {tank_kg} kg are left"
+    )]
+    RunsDry {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// Station name.
+        station: String,
+        /// Propellant the restore needs, kg.
+        needed_kg: f64,
+        /// Propellant left, kg.
+        left_kg: f64,
+        /// The tank, kg.
+        tank_kg: f64,
+    },
+    /// A restore burn that takes longer to thrust than the cycle lasts.
+    #[error(
+        "campaign cycle {cycle}: a restore burn of station {station} needs {} s of thrusting, longer than the whole cycle of {} s: its thruster cannot make it",
+        crate::astro::ms(*.burn_s), crate::astro::ms(*.every_s)
+    )]
+    BurnTooLong {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// Station name.
+        station: String,
+        /// Thrusting time, s.
+        burn_s: f64,
+        /// The period of the cycles, s.
+        every_s: f64,
+    },
     /// A cycle's traffic lasts longer than the period of the cycles.
     #[error(
         "campaign cycle {cycle}: its traffic takes {} s, longer than the period of {} s, so the next cycle would start before it ends",

@@ -133,7 +133,17 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
     for (pi, p) in out.payloads.iter_mut().enumerate() {
         let mut at = p.at;
         let mut t_s = 0.0;
+        // After a prescribed-v_rel throw the arrival is only a first guess: an absolute time
+        // is checked against it once its tof is solved (`vrel::resolve_vrel`).
+        let mut guessed = false;
         for (k, op) in p.ops.iter_mut().enumerate() {
+            if let Timing::At(at_s) = op.wait
+                && at_s < t_s
+                && guessed
+            {
+                op.at_s = Some(at_s);
+                op.wait = Timing::Seconds(0.0);
+            }
             if let Timing::At(at_s) = op.wait
                 && at_s < t_s
             {
@@ -154,8 +164,12 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
                         source,
                     }
                 })?;
+            if let Timing::At(at_s) = op.wait {
+                op.at_s = Some(at_s);
+            }
             op.wait = Timing::Seconds(wait_s);
             op.tof = Timing::Seconds(tof_s);
+            guessed |= op.vrel_km_s.is_some();
             t_s += wait_s + tof_s;
             at = op.target;
         }

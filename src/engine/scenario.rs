@@ -60,7 +60,7 @@ pub struct Settings {
     pub payload_isp_s: f64,
     /// The calendar epoch of t = 0 (None: none set; outputs that need one take J2000).
     #[serde(default)]
-    pub epoch: Option<hifitime::Epoch>,
+    pub epoch: Option<super::epoch::MissionEpoch>,
 }
 
 /// A station's thruster for restoring its orbit: electric propulsion, efficient and slow.
@@ -70,6 +70,10 @@ pub struct Thruster {
     pub isp_s: f64,
     /// Thrust, N.
     pub thrust_n: f64,
+    /// The propellant the station carries for its restores, kg (None: no tank is given,
+    /// and only the rocket equation bounds what it can burn).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propellant_kg: Option<f64>,
 }
 
 impl Default for Thruster {
@@ -78,6 +82,7 @@ impl Default for Thruster {
         Self {
             isp_s: 3000.0,
             thrust_n: 0.5,
+            propellant_kg: None,
         }
     }
 }
@@ -192,6 +197,10 @@ pub struct Operation {
     /// Take the longest tof that gives `vrel_km_s` (within three Hohmann times).
     #[serde(default)]
     pub vrel_longest: bool,
+    /// The absolute ejection time this operation was planned at (`at EPOCH`), s after the
+    /// epoch; kept by the estimator, so that tofs solved later before it do not move it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_s: Option<f64>,
 }
 
 impl Operation {
@@ -207,6 +216,7 @@ impl Operation {
             branch: Branch::Left,
             vrel_km_s: None,
             vrel_longest: false,
+            at_s: None,
         }
     }
 }

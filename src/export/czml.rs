@@ -8,13 +8,14 @@
 //! interpolation runs across a velocity jump.
 
 use super::{BodyKind, Track, count_samples, sample_piece, sample_times, tracks};
+use crate::engine::epoch::MissionEpoch;
 use crate::engine::epoch::{default_epoch, epoch_at, iso};
 use crate::engine::{EventKind, Scenario, Solution};
-use hifitime::{Epoch, TimeScale};
+use hifitime::TimeScale;
 use serde_json::{Value, json};
 
 /// A UTC time as CZML writes it, `2031-03-20T12:00:00.000000Z`.
-fn utc(e0: Epoch, t_s: f64) -> String {
+fn utc(e0: MissionEpoch, t_s: f64) -> String {
     format!("{}Z", iso(epoch_at(e0, t_s), TimeScale::UTC, 6))
 }
 
@@ -34,7 +35,7 @@ fn body_packet(
     sol: &Solution,
     track: &Track,
     k: usize,
-    e0: Epoch,
+    e0: MissionEpoch,
     step_s: f64,
 ) -> Result<Value, String> {
     let mut intervals = Vec::new();

@@ -12,7 +12,7 @@
 //! label. Positions are in km and velocities in km/s, as the standard wants.
 
 use super::{BodyKind, Piece, Track, count_samples, sample_piece, sample_times, tracks};
-use crate::engine::epoch::{default_epoch, epoch_at, iso, seconds_after};
+use crate::engine::epoch::{MissionEpoch, default_epoch, epoch_at, iso, round_in, seconds_after};
 use crate::engine::{Scenario, Solution};
 use hifitime::{Duration, Epoch, TimeScale};
 use std::fmt::Write;
@@ -29,8 +29,8 @@ const DECIMALS: u32 = 6;
 
 /// The time scale the messages are written in, and its CCSDS name: the script's own
 /// scale when CCSDS names it, otherwise UTC.
-pub fn time_system(e0: Epoch) -> (TimeScale, &'static str) {
-    match e0.time_scale {
+pub fn time_system(e0: MissionEpoch) -> (TimeScale, &'static str) {
+    match e0.scale {
         TimeScale::UTC => (TimeScale::UTC, "UTC"),
         TimeScale::TAI => (TimeScale::TAI, "TAI"),
         TimeScale::TT => (TimeScale::TT, "TT"),
@@ -44,10 +44,13 @@ pub fn time_system(e0: Epoch) -> (TimeScale, &'static str) {
 
 /// A sample time on the microsecond grid of the written epochs: its mission seconds and
 /// its epoch text.
-fn grid_time(e0: Epoch, ts: TimeScale, t_s: f64) -> (f64, String) {
-    let e = epoch_at(e0, t_s)
-        .to_time_scale(ts)
-        .round(Duration::from_total_nanoseconds(1000));
+fn grid_time(e0: MissionEpoch, ts: TimeScale, t_s: f64) -> (f64, String) {
+    let step = Duration::from_total_nanoseconds(1000);
+    let mut e = round_in(epoch_at(e0, t_s), ts, step);
+    // No sample before the mission starts: an epoch off the grid rounds up at t = 0.
+    if seconds_after(e0, e) < 0.0 {
+        e = round_in(epoch_at(e0, t_s + 1e-6), ts, step);
+    }
     (seconds_after(e0, e), iso(e, ts, DECIMALS))
 }
 
@@ -62,7 +65,7 @@ fn creation_date() -> String {
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs() as i64)
         });
-    let e = Epoch::from_unix_seconds(unix_s as f64);
+    let e = MissionEpoch::from_epoch(Epoch::from_unix_seconds(unix_s as f64));
     iso(e, TimeScale::UTC, 0)
 }
 
@@ -70,7 +73,7 @@ fn creation_date() -> String {
 fn piece_samples(
     sol: &Solution,
     piece: &Piece,
-    e0: Epoch,
+    e0: MissionEpoch,
     ts: TimeScale,
     step_s: f64,
 ) -> Result<Vec<(String, crate::astro::State)>, String> {
@@ -87,7 +90,12 @@ fn piece_samples(
 }
 
 /// The OEM of one body.
-pub fn oem_text(sol: &Solution, track: &Track, e0: Epoch, step_s: f64) -> Result<String, String> {
+pub fn oem_text(
+    sol: &Solution,
+    track: &Track,
+    e0: MissionEpoch,
+    step_s: f64,
+) -> Result<String, String> {
     let (ts, ts_name) = time_system(e0);
     let mut s = String::new();
     let _ = writeln!(s, "CCSDS_OEM_VERS = 2.0");
@@ -165,7 +173,7 @@ pub fn write_oem(
     let tracks = tracks(scn, sol);
     count_samples(&tracks, step_s)?;
     let e0 = scn.settings.epoch.unwrap_or_else(default_epoch);
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    crate::files::make_output_dir(dir)?;
     let mut written = Vec::new();
     for t in &tracks {
         let text = oem_text(sol, t, e0, step_s)?;

@@ -55,6 +55,8 @@ pub enum Code {
     SpacedUnit,
     /// An output that cannot be written.
     Output,
+    /// A setting or field that has no effect in this run.
+    Ignored,
 }
 
 impl Code {
@@ -85,6 +87,7 @@ impl Code {
         Code::Maintenance,
         Code::SpacedUnit,
         Code::Output,
+        Code::Ignored,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -115,6 +118,7 @@ impl Code {
             Code::Maintenance => "relay::maintenance",
             Code::SpacedUnit => "relay::spaced_unit",
             Code::Output => "relay::output",
+            Code::Ignored => "relay::ignored",
         }
     }
 
@@ -150,6 +154,7 @@ impl Code {
             }
             Code::SpacedUnit => "a quantity divided by a name spelled like a unit (warning)",
             Code::Output => "an output that cannot be written",
+            Code::Ignored => "a setting or field that has no effect in this run (warning)",
         }
     }
 }

@@ -35,6 +35,10 @@ pub struct Problem {
     extra: Vec<(Span, String)>,
     /// What a warning is about (a transfer such as `S4 -> S5`), for grouping many alike.
     pub topic: Option<String>,
+    /// A consequence of another problem (a reference to a name whose declaration had an
+    /// error): it keeps the check failing but is never shown, so one mistake gives one
+    /// diagnostic.
+    pub quiet: bool,
 }
 
 impl Problem {
@@ -49,13 +53,14 @@ impl Problem {
         Self {
             severity: Severity::Error,
             code,
-            message: message.into(),
-            label: label.into(),
+            message: clip_words(message.into()),
+            label: clip_words(label.into()),
             help: None,
             span,
             src: src.clone(),
             topic: None,
             extra: Vec::new(),
+            quiet: false,
         }
     }
 
@@ -81,7 +86,7 @@ impl Problem {
 
     /// Adds a second labelled place in the same file.
     pub fn with_label(mut self, span: Span, label: impl Into<String>) -> Self {
-        self.extra.push((span, label.into()));
+        self.extra.push((span, clip_words(label.into())));
         self
     }
 
@@ -92,7 +97,13 @@ impl Problem {
 
     /// Adds a help line.
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
-        self.help = Some(help.into());
+        self.help = Some(clip_words(help.into()));
+        self
+    }
+
+    /// Marks the problem as a consequence of another one, not shown.
+    pub fn quieted(mut self) -> Self {
+        self.quiet = true;
         self
     }
 
@@ -100,6 +111,64 @@ impl Problem {
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
+}
+
+/// The longest word (a name, a number) a diagnostic's text shows whole, in characters.
+const MAX_WORD_CHARS: usize = 64;
+
+/// `name` as a message shows it: a very long one cut to its start, with its length.
+pub fn clip_name(name: &str) -> String {
+    let n = name.chars().count();
+    if n <= MAX_WORD_CHARS {
+        return name.to_string();
+    }
+    let head: String = name.chars().take(MAX_WORD_CHARS - 16).collect();
+    format!("{head}… ({n} characters)")
+}
+
+/// Numbers of more characters than this are shown in exponent form (`1e300`).
+const MAX_NUMBER_CHARS: usize = 24;
+
+/// A word shown otherwise: a long number in exponent form, a long name clipped.
+fn reshape(w: &str) -> Option<String> {
+    if w.len() > MAX_NUMBER_CHARS
+        && let Ok(v) = w.parse::<f64>()
+    {
+        return Some(format!("{v:e}"));
+    }
+    (w.len() > MAX_WORD_CHARS && w.chars().count() > MAX_WORD_CHARS).then(|| clip_name(w))
+}
+
+/// `text` with every word longer than [`MAX_WORD_CHARS`] clipped by [`clip_name`] and
+/// every long number in exponent form, so that a huge name or number written in a script
+/// is never echoed whole.
+fn clip_words(text: String) -> String {
+    let long = |w: &str| reshape(w).is_some();
+    if !text
+        .split(|c: char| c.is_whitespace() || c == '`')
+        .any(long)
+    {
+        return text;
+    }
+    let mut out = String::with_capacity(MAX_WORD_CHARS * 4);
+    let mut word = String::new();
+    let flush = |word: &mut String, out: &mut String| {
+        match reshape(word) {
+            Some(r) => out.push_str(&r),
+            None => out.push_str(word),
+        }
+        word.clear();
+    };
+    for c in text.chars() {
+        if c.is_whitespace() || c == '`' {
+            flush(&mut word, &mut out);
+            out.push(c);
+        } else {
+            word.push(c);
+        }
+    }
+    flush(&mut word, &mut out);
+    out
 }
 
 impl fmt::Display for Problem {

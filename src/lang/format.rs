@@ -182,12 +182,49 @@ fn keyword(pieces: &[(Piece, bool)]) -> Option<&str> {
 /// Formats a whole file.
 pub fn format(text: &str) -> String {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if text.len() <= GROUP_BYTES {
+        return format_group(text);
+    }
+    // A long text is formatted a group at a time, split at blank lines outside every
+    // block: tables and comment columns never cross a blank line, so the result is the
+    // same, and the memory stays near the text's own size.
+    let mut out = String::with_capacity(text.len() + text.len() / 8);
+    let mut push = |group: &str| {
+        let f = format_group(group);
+        if !f.is_empty() {
+            if !out.is_empty() {
+                out.push('\n');
+            }
+            out.push_str(&f);
+        }
+    };
+    let (mut start, mut offset, mut depth) = (0, 0, 0i64);
+    for line in text.split_inclusive('\n') {
+        let body = line.trim_end_matches(['\n', '\r']);
+        if body.trim().is_empty() && depth == 0 && offset - start >= GROUP_BYTES {
+            push(&text[start..offset]);
+            start = offset;
+        }
+        depth = (depth + depth_change(&cut(body).pieces)).max(0);
+        offset += line.len();
+    }
+    push(&text[start..]);
+    out
+}
+
+/// Texts longer than this are formatted in groups, bytes.
+const GROUP_BYTES: usize = 256 * 1024;
+
+/// [`format`] of a text in one piece.
+fn format_group(text: &str) -> String {
     let lines: Vec<Line> = text.lines().map(cut).collect();
     // Code of each line, with indentation: top-level lines start at column 0, lines
     // inside brackets keep the user's indentation (at least 4 spaces).
     let mut code: Vec<String> = Vec::with_capacity(lines.len());
+    let mut depth_before: Vec<i64> = Vec::with_capacity(lines.len());
     let mut depth = 0i64;
     for l in &lines {
+        depth_before.push(depth);
         let starts_closed = matches!(l.pieces.first(), Some((Piece::Mark('}' | ']'), _)));
         let body = join(&l.pieces);
         let indent = if depth > 0 && !body.is_empty() {
@@ -265,7 +302,7 @@ pub fn format(text: &str) -> String {
         if !trailing(k) {
             let line = match &lines[k].comment {
                 Some(c) => {
-                    let indent = if code[k].is_empty() && depth_at(&lines, k) > 0 {
+                    let indent = if code[k].is_empty() && depth_before[k] > 0 {
                         " ".repeat(lines[k].indent.max(4))
                     } else {
                         String::new()
@@ -319,13 +356,6 @@ pub fn format(text: &str) -> String {
     out
 }
 
-fn depth_at(lines: &[Line], k: usize) -> i64 {
-    lines[..k]
-        .iter()
-        .map(|l| depth_change(&l.pieces))
-        .fold(0, |d, x| (d + x).max(0))
-}
-
 #[cfg(test)]
 mod tests {
     use super::format;
@@ -344,5 +374,13 @@ mod tests {
         let text = "set epoch   2031-03-20T12:00:00.5   UTC\neject A to S2 at 2031-03-20T13:00 TDB tof 5 h\npayload A {mass:1 kg,at:S1}\n";
         let want = "set epoch 2031-03-20T12:00:00.5 UTC\neject A to S2 at 2031-03-20T13:00 TDB tof 5 h\npayload A { mass: 1 kg, at: S1 }\n";
         assert_eq!(format(text), want);
+    }
+
+    #[test]
+    fn a_long_text_formats_as_one_piece_would() {
+        let block = "station S1 {a:8946.5 km,u: 45 deg , mass :990 kg}   # one\nstation S22 { a: 17913 km, u: 45 deg, mass: 990 kg }  # two\n\n\nnetwork V {\n  spacing: dv,   # inside\n\n  first: 7000 km }\n# a note\n\n";
+        let text = block.repeat(super::GROUP_BYTES / block.len() * 3);
+        assert!(text.len() > 2 * super::GROUP_BYTES);
+        assert_eq!(format(&text), super::format_group(&text));
     }
 }

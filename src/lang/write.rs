@@ -16,7 +16,7 @@ fn timing(t: Timing) -> String {
 }
 
 /// An epoch as a script writes it, to the nanosecond hifitime keeps.
-fn epoch_text(e: hifitime::Epoch) -> String {
+fn epoch_text(e: crate::engine::epoch::MissionEpoch) -> String {
     crate::engine::epoch::text(e, 9)
 }
 
@@ -96,8 +96,12 @@ fn network(scn: &Scenario) -> String {
     if let Some(v) = st.vrel_limit_km_s {
         let _ = writeln!(s, "limit vrel {v} km/s");
     }
-    let thruster = |t: &crate::engine::scenario::Thruster| {
-        format!("{{ isp: {} s, thrust: {} N }}", t.isp_s, t.thrust_n)
+    let thruster = |t: &crate::engine::scenario::Thruster| match t.propellant_kg {
+        Some(kg) => format!(
+            "{{ isp: {} s, thrust: {} N, propellant: {kg} kg }}",
+            t.isp_s, t.thrust_n
+        ),
+        None => format!("{{ isp: {} s, thrust: {} N }}", t.isp_s, t.thrust_n),
     };
     let _ = writeln!(s, "set thruster {}", thruster(&st.thruster));
     let _ = writeln!(s, "set payload_isp {} s", st.payload_isp_s);

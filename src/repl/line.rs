@@ -8,7 +8,7 @@ use rustyline::completion::{Completer, Pair};
 use rustyline::error::ReadlineError;
 use rustyline::highlight::Highlighter;
 use rustyline::hint::{Hinter, HistoryHinter};
-use rustyline::history::DefaultHistory;
+use rustyline::history::{DefaultHistory, History};
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
 use rustyline::{Context, Editor, Helper};
 use std::cell::RefCell;
@@ -92,7 +92,11 @@ impl Hinter for RelayHelper {
     type Hint = String;
 
     fn hint(&self, line: &str, pos: usize, ctx: &Context<'_>) -> Option<String> {
-        self.hinter.hint(line, pos, ctx)
+        // A hint longer than a line of the terminal is no hint: it would be redrawn on
+        // every keystroke.
+        self.hinter
+            .hint(line, pos, ctx)
+            .filter(|h| h.len() <= MAX_HINT_BYTES && !h.contains('\n'))
     }
 }
 
@@ -109,6 +113,12 @@ impl Validator for RelayHelper {
 }
 
 impl Helper for RelayHelper {}
+
+/// The longest line kept in the history, bytes: a pasted script belongs in a file.
+pub const MAX_HISTORY_LINE_BYTES: usize = 4096;
+
+/// The longest hint shown, bytes.
+const MAX_HINT_BYTES: usize = 200;
 
 /// The history file: `$XDG_STATE_HOME/relay/history`, else `~/.local/state/relay/history`.
 pub fn history_path() -> Option<PathBuf> {
@@ -141,6 +151,19 @@ pub fn run() -> i32 {
     let history = history_path();
     if let Some(h) = &history {
         let _ = rl.load_history(h);
+        // Lines over the cap from an older history are dropped too.
+        let kept: Vec<String> = rl
+            .history()
+            .iter()
+            .filter(|l| l.len() <= MAX_HISTORY_LINE_BYTES)
+            .cloned()
+            .collect();
+        if kept.len() != rl.history().len() {
+            let _ = rl.clear_history();
+            for l in kept {
+                let _ = rl.add_history_entry(l);
+            }
+        }
     }
     println!(
         "relay {} — :help for help, Ctrl-D to leave",
@@ -149,7 +172,7 @@ pub fn run() -> i32 {
     loop {
         match rl.readline("relay> ") {
             Ok(line) => {
-                if !line.trim().is_empty() {
+                if !line.trim().is_empty() && line.len() <= MAX_HISTORY_LINE_BYTES {
                     let _ = rl.add_history_entry(line.as_str());
                 }
                 let reply = session.handle(&line);

@@ -179,8 +179,10 @@ impl Session {
         let mut c = self.checker.clone();
         c.problems.clear();
         c.check_file(name, &text, path.as_deref());
-        let problems = std::mem::take(&mut c.problems);
-        if problems.iter().any(Problem::is_error) {
+        let mut problems = std::mem::take(&mut c.problems);
+        let failed = problems.iter().any(Problem::is_error);
+        problems.retain(|p| !p.quiet);
+        if failed {
             return Reply::err(self.render(&problems));
         }
         self.checker = c;
@@ -415,6 +417,17 @@ impl Session {
             Some((n, a)) => (n, a.trim()),
             None => (cmd, ""),
         };
+        // A path is one word, or quoted: `:save "my mission.relay"`.
+        let takes_path = matches!(name, "save" | "load" | "rerun" | "plot");
+        let arg = match arg.strip_prefix('"').and_then(|a| a.strip_suffix('"')) {
+            Some(quoted) if takes_path && !quoted.contains('"') => quoted,
+            _ if takes_path && arg.split_whitespace().nth(1).is_some() => {
+                return Reply::err(format!(
+                    ":{name} takes one path; quote a path with spaces: :{name} \"my mission.relay\"\n"
+                ));
+            }
+            _ => arg,
+        };
         match name {
             "help" if !arg.is_empty() && !HELP_TOPICS.contains(&arg) => {
                 let hint = crate::lang::diag::did_you_mean(arg, HELP_TOPICS.iter().copied())
@@ -445,7 +458,7 @@ impl Session {
             }
             "load" if !arg.is_empty() => {
                 let path = PathBuf::from(arg);
-                match crate::files::read_source(&path) {
+                match crate::files::read_named_source(&path) {
                     Ok(text) => {
                         let before = self.entries.len();
                         let r = self.add(text, Some(path), arg);

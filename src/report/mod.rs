@@ -261,7 +261,7 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
             if let Some(e0) = scn.settings.epoch {
                 for at_s in [ev.time_s, arr] {
                     let e = crate::engine::epoch::epoch_at(e0, at_s);
-                    row.push(crate::engine::epoch::iso(e, e0.time_scale, 3));
+                    row.push(crate::engine::epoch::iso(e, e0.scale, 3));
                 }
             }
             rows.push(row);
@@ -279,7 +279,7 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
         "arc [deg]".into(),
     ];
     if let Some(e0) = scn.settings.epoch {
-        let scale = crate::engine::epoch::scale_name(e0.time_scale);
+        let scale = crate::engine::epoch::scale_name(e0.scale);
         head.push(format!("leaves [{scale}]"));
         head.push(format!("arrives [{scale}]"));
     }

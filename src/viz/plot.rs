@@ -385,7 +385,7 @@ pub fn write_all(
     unmaintained: Option<&Solution>,
     dir: &Path,
 ) -> PlotResult<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    crate::files::make_output_dir(dir)?;
     let mut files = vec![
         ("trajectory.svg".to_string(), trajectory_svg(scn, sol)?),
         ("vrel.svg".to_string(), vrel_svg(scn, sol)?),

@@ -2,7 +2,7 @@
 //! once the whole script is read.
 
 use super::*;
-use crate::engine::epoch::{SCALES, display, epoch_at, seconds_after};
+use crate::engine::epoch::{MissionEpoch, SCALES, display, epoch_at, seconds_after};
 use crate::lang::syntax::EpochAst;
 use hifitime::{Epoch, TimeScale};
 
@@ -18,13 +18,13 @@ pub const MAX_AT_S: f64 = 1e10;
 pub(super) struct PendingAt {
     payload: usize,
     op: usize,
-    epoch: Epoch,
+    epoch: MissionEpoch,
     origin: Origin,
 }
 
 impl Checker<'_> {
     /// The epoch written as `e`, in its time scale (UTC when none is written).
-    pub(super) fn epoch(&self, e: &EpochAst) -> Result<Epoch, Problem> {
+    pub(super) fn epoch(&self, e: &EpochAst) -> Result<MissionEpoch, Problem> {
         let src = &self.src;
         let scale = match &e.scale {
             None => TimeScale::UTC,
@@ -94,8 +94,16 @@ impl Checker<'_> {
             .with_help("write an epoch between the years 1900 and 2500"));
         }
         let fit = |x: u32| u8::try_from(x).unwrap_or(u8::MAX);
-        Epoch::maybe_from_gregorian(y, fit(mo), fit(day), fit(h), fit(mi), fit(s), ns, scale)
-            .map_err(|_| {
+        let (mo, day, h, mi, s) = (fit(mo), fit(day), fit(h), fit(mi), fit(s));
+        let instant = if scale == TimeScale::UTC {
+            // relay's own UTC: leap seconds where they are, `23:59:60` included.
+            crate::engine::epoch::utc_instant((y, mo, day), (h, mi, s, ns))
+        } else {
+            Epoch::maybe_from_gregorian(y, mo, day, h, mi, s, ns, scale).ok()
+        };
+        instant
+            .map(|tai| MissionEpoch::from_epoch(tai).in_scale(scale))
+            .ok_or_else(|| {
                 bad(format!(
                     "{} {} is not a date and time of the {} scale",
                     e.date,
@@ -131,7 +139,7 @@ impl Checker<'_> {
     }
 
     /// Remembers that operation `op` of payload `payload` is ejected at `epoch`.
-    pub(super) fn defer_at(&mut self, payload: usize, op: usize, epoch: Epoch, span: Span) {
+    pub(super) fn defer_at(&mut self, payload: usize, op: usize, epoch: MissionEpoch, span: Span) {
         self.pending_at.push(PendingAt {
             payload,
             op,
@@ -200,7 +208,7 @@ impl Checker<'_> {
     /// `at_s`.
     fn arrival_check(
         &self,
-        epoch0: Epoch,
+        epoch0: MissionEpoch,
         p: &PendingAt,
         at_s: f64,
     ) -> Option<(Code, String, String, String)> {

@@ -183,10 +183,22 @@ impl Checker<'_> {
         candidates: impl IntoIterator<Item = &'a str>,
     ) -> Problem {
         let src = &self.src.clone();
+        if self.refused.contains(&id.name) {
+            return err(
+                src,
+                Code::UnknownName,
+                id.span,
+                format!("{} was declared with an error", id.name),
+                "declared with an error",
+            )
+            .quieted();
+        }
         // A suggestion looks at most this many names, and a list shows at most 20: a
         // huge script with many errors stays fast and its messages short.
         const LOOK: usize = 5000;
-        let c: Vec<&str> = candidates.into_iter().take(LOOK + 1).collect();
+        // In name order, so that the same script gives the same message on every run.
+        let mut c: Vec<&str> = candidates.into_iter().take(LOOK + 1).collect();
+        c.sort_unstable();
         let help = match did_you_mean(&id.name, c.iter().take(LOOK).copied()) {
             Some(s) => format!("did you mean `{s}`?"),
             None if c.is_empty() => {
@@ -238,14 +250,25 @@ impl Checker<'_> {
 
     /// A whole number in `0..=max`; the message names the limit.
     pub(super) fn count_up_to(&self, e: &Expr, what: &str, max: u64) -> Result<usize, Problem> {
+        self.count_between(e, what, 0, max)
+    }
+
+    /// A whole number in `min..=max`; the messages name the bounds.
+    pub(super) fn count_between(
+        &self,
+        e: &Expr,
+        what: &str,
+        min: u64,
+        max: u64,
+    ) -> Result<usize, Problem> {
         let src = &self.src.clone();
         let v = self.quantity(e, Dim::NONE, what)?;
-        if v < 0.0 || v.fract() != 0.0 {
+        if v < min as f64 || v.fract() != 0.0 {
             return Err(err(
                 src,
                 Code::Range,
                 e.span(),
-                format!("{what} must be a whole number >= 0, got {v}"),
+                format!("{what} must be a whole number >= {min}, got {v}"),
                 "not a count",
             )
             .with_help("write a whole number such as 2"));

@@ -47,6 +47,21 @@ impl Checker<'_> {
             },
             UseTarget::Path(p) => {
                 let path = dir.map_or_else(|| PathBuf::from(p), |d| d.join(p));
+                if crate::files::names_stdin(Path::new(p)) {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Import,
+                            span,
+                            "standard input cannot be imported",
+                            "standard input",
+                        )
+                        .with_help(
+                            "`use` a file by its path; to run a script from a pipe, give the whole script as `relay run -`",
+                        ),
+                    );
+                    return;
+                }
                 let canon = path.canonicalize().unwrap_or_else(|_| path.clone());
                 if self.import_stack.contains(&canon) {
                     let chain: Vec<String> = self

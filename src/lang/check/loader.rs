@@ -51,6 +51,6 @@ impl Loader for FsLoader {
     }
 
     fn file(&self, path: &Path) -> Result<String, String> {
-        crate::files::read_source(path)
+        crate::files::read_named_source(path)
     }
 }

@@ -137,8 +137,9 @@ pub const MAX_TOLERANCE_KM: f64 = 1000.0;
 /// The largest count a script may write (`count`, `raise`, `revs`, `evaluations`, ...).
 pub const MAX_COUNT: u64 = 1_000_000;
 
-/// The largest seed: every whole number up to 2^53 is exact in a script's arithmetic.
-pub const MAX_SEED: u64 = 1 << 53;
+/// The largest seed: 2^53 - 1, since a larger number written in a script may be rounded
+/// (2^53 + 1 reads as 2^53), and a seed must be the one written.
+pub const MAX_SEED: u64 = (1 << 53) - 1;
 
 /// The most operations (throws) one mission may have, traffic included: about 600 bytes
 /// each while solving, so the limit keeps a run well under a gigabyte.
@@ -229,9 +230,14 @@ pub struct Checker<'l> {
     /// Ejections `at` an epoch, resolved once the mission epoch is known.
     pending_at: Vec<epoch::PendingAt>,
     /// The epoch of the `at` being checked, between `timing` and `eject_stmt`.
-    at_epoch: Option<hifitime::Epoch>,
+    at_epoch: Option<crate::engine::epoch::MissionEpoch>,
     /// Whether a `set epoch` was written (even if it was refused).
     epoch_written: bool,
+    /// Stations, payloads and `let`s whose declaration had an error: a reference to one is
+    /// not a second diagnostic.
+    refused: std::collections::HashSet<String>,
+    /// `set j2` and `set body_radius` in this file, warned about if gravity is not J2.
+    j2_only: Vec<(SourceFile, Span, &'static str)>,
     /// `let` constants given other values by the caller, and whether each was used.
     overrides: Vec<overrides::Override>,
 }
@@ -272,6 +278,8 @@ impl<'l> Checker<'l> {
             pending_at: Vec::new(),
             at_epoch: None,
             epoch_written: false,
+            j2_only: Vec::new(),
+            refused: std::collections::HashSet::new(),
             overrides: Vec::new(),
         }
     }
@@ -318,6 +326,7 @@ impl<'l> Checker<'l> {
     /// Finishes the program: generates traffic and returns it, or all problems found.
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.resolve_at();
+        self.warn_j2_only();
         self.generate_traffic();
         self.finish_campaign();
         self.resolve_free();
@@ -341,7 +350,9 @@ impl<'l> Checker<'l> {
             .with_help("split the plan into several missions");
             self.problems.push(p);
         }
-        if self.problems.iter().any(Problem::is_error) {
+        let failed = self.problems.iter().any(Problem::is_error);
+        self.problems.retain(|p| !p.quiet);
+        if failed {
             Err(self.problems)
         } else {
             Ok((self.program, self.problems))
@@ -350,6 +361,24 @@ impl<'l> Checker<'l> {
 
     /// Checks one statement and adds it to the program.
     pub fn statement(&mut self, stmt: &Stmt, span: Span, dir: Option<&Path>) {
+        let errors_before = self.problems.iter().filter(|p| p.is_error()).count();
+        self.statement_inner(stmt, span, dir);
+        // A declaration refused for an error still names something: references to it are
+        // not diagnostics of their own.
+        let declared = match stmt {
+            Stmt::Station(id, _) => Some((id, self.station_ids.contains_key(&id.name))),
+            Stmt::Payload(id, _) => Some((id, self.payload_ids.contains_key(&id.name))),
+            Stmt::Let(id, _) => Some((id, self.program.lets.contains_key(&id.name))),
+            _ => None,
+        };
+        if let Some((id, false)) = declared
+            && self.problems.iter().filter(|p| p.is_error()).count() > errors_before
+        {
+            self.refused.insert(id.name.clone());
+        }
+    }
+
+    fn statement_inner(&mut self, stmt: &Stmt, span: Span, dir: Option<&Path>) {
         let src = &self.src.clone();
         match stmt {
             Stmt::Use(target) => self.use_stmt(target, span, dir),

@@ -6,8 +6,11 @@ use crate::engine::campaign::{CampaignSpec, MaintainSpec, Trigger};
 use crate::engine::scenario::Thruster;
 use crate::lang::keyword::MaintainWhen;
 
+/// The most propellant a station's tank may hold, kg.
+pub const MAX_PROPELLANT_KG: f64 = 1e9;
+
 /// The fields of a thruster block.
-pub const THRUSTER_FIELDS: &[&str] = &["isp", "thrust"];
+pub const THRUSTER_FIELDS: &[&str] = &["isp", "thrust", "propellant"];
 /// The fields of a `maintain` block.
 pub const MAINTAIN_FIELDS: &[&str] = &["when", "threshold", "stations"];
 
@@ -76,7 +79,34 @@ impl Checker<'_> {
                 return None;
             }
         }
-        Some(Thruster { isp_s, thrust_n })
+        let propellant_kg = match map.get("propellant") {
+            None => None,
+            Some(f) => {
+                let r = self
+                    .expr_of(&f.value)
+                    .and_then(|e| self.quantity(e, Dim::MASS, "propellant"));
+                let kg = self.push(r)?;
+                if !(kg > 0.0 && kg <= MAX_PROPELLANT_KG) {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            f.value.span(),
+                            format!("propellant = {kg:e} kg is outside relay's range of more than 0 and at most {MAX_PROPELLANT_KG:e} kg"),
+                            "out of range",
+                        )
+                        .with_help("give the propellant the station carries for its restores, e.g. `propellant: 200 kg`"),
+                    );
+                    return None;
+                }
+                Some(kg)
+            }
+        };
+        Some(Thruster {
+            isp_s,
+            thrust_n,
+            propellant_kg,
+        })
     }
 
     /// `set payload_isp 300 s`.
@@ -124,7 +154,7 @@ impl Checker<'_> {
                     .and_then(|x| self.positive(x, Dim::TIME, "every"));
                 let n = self.push(
                     self.expr_of(&c.value)
-                        .and_then(|x| self.count_up_to(x, "cycles", MAX_CYCLES)),
+                        .and_then(|x| self.count_between(x, "cycles", 1, MAX_CYCLES)),
                 );
                 let (every_s, n) = (every_s?, n?);
                 if every_s > MAX_EVERY_S {
@@ -219,6 +249,21 @@ impl Checker<'_> {
                 let Some(ids) = self.station_list(items, "stations") else {
                     return;
                 };
+                // A station listed twice would be restored twice in one cycle.
+                if let Some(k) = (1..ids.len()).find(|&k| ids[..k].contains(&ids[k])) {
+                    let name = self.program.scenario.stations[ids[k]].name.clone();
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Duplicate,
+                            items[k].span(),
+                            format!("`stations` lists {name} twice"),
+                            "listed again",
+                        )
+                        .with_help(format!("list {name} once")),
+                    );
+                    return;
+                }
                 Some(ids)
             }
             Some(v) => {

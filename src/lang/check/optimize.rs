@@ -11,6 +11,21 @@ impl Checker<'_> {
         for extra in &objectives[1..] {
             if extra.name == "time" && !pareto_time && objective.name != "time" {
                 pareto_time = true;
+            } else if objective.name == "time" && objectives.len() == 2 {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Value,
+                        objective.span,
+                        "the mission time is the second objective of a Pareto run, not the first",
+                        "written first",
+                    )
+                    .with_help(format!(
+                        "write it second: `optimize {}, time {{ ... }}`",
+                        crate::lang::diag::clip_name(&extra.name)
+                    )),
+                );
+                return;
             } else {
                 self.problems.push(
                     err(
@@ -181,6 +196,40 @@ impl Checker<'_> {
                     )
                     .with_help("write `free: [A, B]`"),
                 ),
+            }
+        }
+        // Fields that a network design or a Pareto run does not read.
+        let ignored: &[(&str, &str)] = if spec.network.is_some() || network.is_some() {
+            &[(
+                "max_time",
+                "a network design has no time bound: remove `max_time`, or bound the plan with an `optimize energy { max_time: ... }` of its own",
+            )]
+        } else if pareto_time {
+            &[
+                (
+                    "method",
+                    "a Pareto run always uses NSGA-II: remove `method`",
+                ),
+                (
+                    "refine",
+                    "a Pareto run does not refine its front: remove `refine`",
+                ),
+            ]
+        } else {
+            &[]
+        };
+        for (name, help) in ignored {
+            if let Some(f) = map.get(name) {
+                self.problems.push(
+                    Problem::warning(
+                        Code::Ignored,
+                        src,
+                        f.name.span,
+                        format!("`{name}` has no effect here"),
+                        "ignored",
+                    )
+                    .with_help(*help),
+                );
             }
         }
         spec.network = network;

@@ -82,6 +82,22 @@ impl Checker<'_> {
                     );
                     return None;
                 }
+                if v > super::epoch::MAX_AT_S {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            e.span(),
+                            format!(
+                                "a {what} of {v:.3e} s is over relay's limit of {:e} s (317 years)",
+                                super::epoch::MAX_AT_S
+                            ),
+                            "too long",
+                        )
+                        .with_help(format!("write a {what} of at most 1e10 s")),
+                    );
+                    return None;
+                }
                 Some(Timing::Seconds(v))
             }
         }
@@ -222,6 +238,7 @@ impl Checker<'_> {
             branch,
             vrel_km_s,
             vrel_longest,
+            at_s: None,
         });
         self.program.op_origins[p].push(Origin {
             src: src.clone(),

@@ -3,6 +3,28 @@
 use super::*;
 
 impl Checker<'_> {
+    /// Warns about `set j2` and `set body_radius` in a mission solved without J2, where
+    /// nothing reads them.
+    pub(super) fn warn_j2_only(&mut self) {
+        if self.program.scenario.settings.gravity == GravityModel::J2 {
+            return;
+        }
+        for (src, span, name) in std::mem::take(&mut self.j2_only) {
+            self.problems.push(
+                Problem::warning(
+                    Code::Ignored,
+                    &src,
+                    span,
+                    format!(
+                        "`set {name}` has no effect: the mission is solved under two-body gravity"
+                    ),
+                    "ignored",
+                )
+                .with_help("add `set gravity j2` to solve under J2, or remove this line"),
+            );
+        }
+    }
+
     pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value) {
         let src = &self.src.clone();
         const SETTINGS: &[&str] = &[
@@ -43,6 +65,7 @@ impl Checker<'_> {
                     "the Earth's J2 is 1.08262668e-3 (`j2_earth` in std/earth); 0 turns the J2 term off",
                 ) {
                     self.program.scenario.settings.j2 = x;
+                    self.j2_only.push((src.clone(), id.span, "j2"));
                 }
             }
             "body_radius" => {
@@ -54,6 +77,7 @@ impl Checker<'_> {
                     "the Earth's equatorial radius is 6378.137 km (`earth_radius` in std/earth)",
                 ) {
                     self.program.scenario.settings.body_radius_km = x;
+                    self.j2_only.push((src.clone(), id.span, "body_radius"));
                 }
             }
             "arc" => {

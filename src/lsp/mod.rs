@@ -27,9 +27,15 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::str::FromStr;
 
-/// Runs the server on stdin and stdout until the client shuts it down.
+mod lines;
+pub mod transport;
+
+use lines::LineIndex;
+
+/// Runs the server on stdin and stdout until the client shuts it down. Exits 0 after
+/// `shutdown` and `exit`, 1 on `exit` without `shutdown` or when the stream closes.
 pub fn run() -> i32 {
-    let (connection, io) = Connection::stdio();
+    let (connection, writer) = transport::stdio();
     let caps = ServerCapabilities {
         text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
         completion_provider: Some(CompletionOptions::default()),
@@ -50,55 +56,144 @@ pub fn run() -> i32 {
     let mut server = Server {
         conn: connection,
         docs: HashMap::new(),
+        shutdown: false,
     };
     let code = server.main_loop();
     drop(server);
-    let _ = io.join();
+    let _ = writer.join();
     code
+}
+
+/// The most messages taken from the queue before the pending diagnostics are published.
+const BATCH: usize = 4096;
+
+/// An open document, and its analysis once it has been checked.
+struct Doc {
+    text: String,
+    version: Option<i32>,
+    lines: LineIndex,
+    analysis: Option<Analysis>,
+    /// Its outline, once asked for.
+    symbols: Option<Vec<DocumentSymbol>>,
+    /// Whether the diagnostics of this text are still to be published.
+    dirty: bool,
+}
+
+/// A document checked once per version: the checker (for names and definitions) and the
+/// diagnostics of the file itself.
+struct Analysis {
+    name: String,
+    checker: Checker<'static>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Doc {
+    fn new(text: String, version: Option<i32>) -> Self {
+        Self {
+            lines: LineIndex::new(&text),
+            text,
+            version,
+            analysis: None,
+            symbols: None,
+            dirty: true,
+        }
+    }
+
+    fn range(&self, span: Span) -> Range {
+        self.lines.range(&self.text, span)
+    }
+
+    fn offset(&self, pos: Position) -> usize {
+        self.lines.offset(&self.text, pos)
+    }
 }
 
 struct Server {
     conn: Connection,
     /// Open documents by URI.
-    docs: HashMap<String, String>,
+    docs: HashMap<String, Doc>,
+    /// Whether `shutdown` was asked.
+    shutdown: bool,
+}
+
+/// The document a request's parameters name.
+fn request_uri(params: &serde_json::Value) -> Option<&str> {
+    params.get("textDocument")?.get("uri")?.as_str()
 }
 
 impl Server {
     fn main_loop(&mut self) -> i32 {
-        while let Ok(msg) = self.conn.receiver.recv() {
-            match msg {
-                Message::Request(req) => {
-                    if self.conn.handle_shutdown(&req).unwrap_or(true) {
-                        return 0;
-                    }
-                    let id = req.id.clone();
-                    let method = req.method.clone();
-                    // Never crash on any input: a panicking handler answers an error.
-                    let reply = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        self.request(&req)
-                    }));
-                    let resp = match reply {
-                        Ok(Ok(v)) => Response::new_ok(id, v),
-                        Ok(Err(e)) => {
-                            Response::new_err(id, lsp_server::ErrorCode::InvalidParams as i32, e)
-                        }
-                        Err(_) => Response::new_err(
-                            id,
-                            lsp_server::ErrorCode::InternalError as i32,
-                            format!("relay could not answer `{method}`"),
-                        ),
-                    };
-                    let _ = self.conn.sender.send(Message::Response(resp));
-                }
-                Message::Notification(n) => {
-                    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        self.notification(&n)
-                    }));
-                }
-                Message::Response(_) => {}
+        loop {
+            // Everything already queued is taken at once: edits replace each other, and the
+            // diagnostics of the latest text only are published after the batch.
+            let Ok(first) = self.conn.receiver.recv() else {
+                return 1;
+            };
+            let mut batch = vec![first];
+            while batch.len() < BATCH
+                && let Ok(m) = self.conn.receiver.try_recv()
+            {
+                batch.push(m);
             }
+            for msg in batch {
+                match msg {
+                    Message::Request(req) => self.on_request(req),
+                    Message::Notification(n) if n.method == "exit" => {
+                        return if self.shutdown { 0 } else { 1 };
+                    }
+                    Message::Notification(n) => {
+                        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                            self.notification(&n)
+                        }));
+                    }
+                    Message::Response(_) => {}
+                }
+            }
+            self.publish_pending();
         }
-        0
+    }
+
+    fn on_request(&mut self, req: Request) {
+        let id = req.id.clone();
+        let resp = if self.shutdown {
+            Response::new_err(
+                id,
+                lsp_server::ErrorCode::InvalidRequest as i32,
+                "the server is shutting down".into(),
+            )
+        } else if req.method == "shutdown" {
+            self.shutdown = true;
+            Response::new_ok(id, serde_json::Value::Null)
+        } else {
+            if let Some(uri) = request_uri(&req.params).map(str::to_string) {
+                self.analyse(&uri);
+                if req.method == DocumentSymbolRequest::METHOD
+                    && let Some(doc) = self.docs.get_mut(&uri)
+                    && doc.symbols.is_none()
+                {
+                    doc.symbols = Some(outline(doc));
+                }
+            }
+            let method = req.method.clone();
+            // Never crash on any input: a panicking handler answers an error.
+            let reply =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.request(&req)));
+            match reply {
+                Ok(Ok(v)) => Response::new_ok(id, v),
+                Ok(Err(Failure::Params(e))) => {
+                    Response::new_err(id, lsp_server::ErrorCode::InvalidParams as i32, e)
+                }
+                Ok(Err(Failure::Unknown(e))) => {
+                    Response::new_err(id, lsp_server::ErrorCode::MethodNotFound as i32, e)
+                }
+                Err(_) => Response::new_err(
+                    id,
+                    lsp_server::ErrorCode::InternalError as i32,
+                    format!("relay could not answer `{method}`"),
+                ),
+            }
+        };
+        let _ = self.conn.sender.send(Message::Response(resp));
     }
 
     fn notification(&mut self, n: &Notification) {
@@ -108,8 +203,8 @@ impl Server {
                     serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params.clone())
                 {
                     let uri = p.text_document.uri.as_str().to_string();
-                    self.docs.insert(uri.clone(), p.text_document.text);
-                    self.publish(&uri);
+                    let doc = Doc::new(p.text_document.text, Some(p.text_document.version));
+                    self.docs.insert(uri, doc);
                 }
             }
             DidChangeTextDocument::METHOD => {
@@ -118,8 +213,8 @@ impl Server {
                 ) && let Some(change) = p.content_changes.into_iter().last()
                 {
                     let uri = p.text_document.uri.as_str().to_string();
-                    self.docs.insert(uri.clone(), change.text);
-                    self.publish(&uri);
+                    let doc = Doc::new(change.text, Some(p.text_document.version));
+                    self.docs.insert(uri, doc);
                 }
             }
             DidCloseTextDocument::METHOD => {
@@ -133,8 +228,10 @@ impl Server {
         }
     }
 
-    fn request(&self, req: &Request) -> Result<serde_json::Value, String> {
-        let v = |x: serde_json::Result<serde_json::Value>| x.map_err(|e| e.to_string());
+    fn request(&self, req: &Request) -> Result<serde_json::Value, Failure> {
+        let v = |x: serde_json::Result<serde_json::Value>| {
+            x.map_err(|e| Failure::Params(e.to_string()))
+        };
         match req.method.as_str() {
             HoverRequest::METHOD => {
                 let p: lsp_types::HoverParams = parse(req)?;
@@ -160,9 +257,11 @@ impl Server {
             References::METHOD => {
                 let p: lsp_types::ReferenceParams = parse(req)?;
                 let pos = p.text_document_position;
-                v(serde_json::to_value(
-                    self.references(pos.text_document.uri.as_str(), pos.position),
-                ))
+                v(serde_json::to_value(self.references(
+                    pos.text_document.uri.as_str(),
+                    pos.position,
+                    p.context.include_declaration,
+                )))
             }
             DocumentSymbolRequest::METHOD => {
                 let p: lsp_types::DocumentSymbolParams = parse(req)?;
@@ -176,61 +275,96 @@ impl Server {
                     self.format(p.text_document.uri.as_str()),
                 ))
             }
-            other => Err(format!("relay does not handle `{other}`")),
+            other => Err(Failure::Unknown(format!("relay does not handle `{other}`"))),
         }
     }
 
-    fn text(&self, uri: &str) -> &str {
-        self.docs.get(uri).map_or("", String::as_str)
+    /// The document at `uri`, if it is open.
+    fn doc(&self, uri: &str) -> Option<&Doc> {
+        self.docs.get(uri)
     }
 
-    /// The document checked, with the file system's loader (so `use` finds its files).
-    fn checked(&self, uri: &str) -> (String, Checker<'static>) {
+    /// Checks the document at `uri` if its text has not been checked yet.
+    fn analyse(&mut self, uri: &str) {
+        let Some(doc) = self.docs.get_mut(uri) else {
+            return;
+        };
+        if doc.analysis.is_some() {
+            return;
+        }
         static LOADER: FsLoader = FsLoader;
         let name = display_name(uri);
         let mut c = Checker::new(&LOADER);
         let path = file_path(uri);
-        c.check_file(&name, self.text(uri), path.as_deref());
-        (name, c)
-    }
-
-    fn publish(&self, uri: &str) {
-        let (name, c) = self.checked(uri);
-        let text = self.text(uri);
-        let diagnostics: Vec<Diagnostic> = c
+        c.check_file(&name, &doc.text, path.as_deref());
+        let diagnostics = c
             .clone()
             .finish()
             .map_or_else(|p| p, |(_, w)| w)
             .iter()
             .filter(|p| p.src.name() == name)
-            .map(|p| diagnostic(uri, text, p))
+            .map(|p| diagnostic(uri, doc, p))
             .collect();
-        let Ok(uri_t) = Uri::from_str(uri) else {
-            return;
-        };
-        let params = PublishDiagnosticsParams {
-            uri: uri_t,
+        doc.analysis = Some(Analysis {
+            name,
+            checker: c,
             diagnostics,
-            version: None,
-        };
-        if let Ok(p) = serde_json::to_value(params) {
-            let _ = self
-                .conn
-                .sender
-                .send(Message::Notification(Notification::new(
-                    PublishDiagnostics::METHOD.to_string(),
-                    p,
-                )));
+        });
+    }
+
+    /// The document's analysis (checked now if it was not).
+    /// Every request on an open document is preceded by [`Server::analyse`], so an open
+    /// document has its analysis here.
+    fn checked(&self, uri: &str) -> Option<(&str, &Checker<'static>)> {
+        let a = self.docs.get(uri)?.analysis.as_ref()?;
+        Some((a.name.as_str(), &a.checker))
+    }
+
+    /// Publishes the diagnostics of every document whose text changed since it last did.
+    fn publish_pending(&mut self) {
+        let pending: Vec<String> = self
+            .docs
+            .iter()
+            .filter(|(_, d)| d.dirty)
+            .map(|(u, _)| u.clone())
+            .collect();
+        for uri in pending {
+            self.analyse(&uri);
+            let Some(doc) = self.docs.get_mut(&uri) else {
+                continue;
+            };
+            doc.dirty = false;
+            let Ok(uri_t) = Uri::from_str(&uri) else {
+                continue;
+            };
+            let params = PublishDiagnosticsParams {
+                uri: uri_t,
+                diagnostics: doc
+                    .analysis
+                    .as_ref()
+                    .map_or_else(Vec::new, |a| a.diagnostics.clone()),
+                version: doc.version,
+            };
+            if let Ok(p) = serde_json::to_value(params) {
+                let _ = self
+                    .conn
+                    .sender
+                    .send(Message::Notification(Notification::new(
+                        PublishDiagnostics::METHOD.to_string(),
+                        p,
+                    )));
+            }
         }
     }
 
     fn hover(&self, uri: &str, pos: Position) -> Option<Hover> {
-        let text = self.text(uri);
-        let at = offset_of(text, pos);
+        let doc = self.doc(uri)?;
+        let text = &doc.text;
+        let at = doc.offset(pos);
         let (word, span) = word_at(text, at)?;
-        let (name, c) = self.checked(uri);
+        let (name, c) = self.checked(uri)?;
         let estimated = (word == "hohmann")
-            .then(|| hohmann_estimate(&name, c.clone(), at))
+            .then(|| hohmann_estimate(name, c.clone(), at))
             .flatten();
         let shown = estimated
             .or_else(|| crate::repl::describe(&c.program, &word))
@@ -240,14 +374,19 @@ impl Server {
                 kind: MarkupKind::Markdown,
                 value: format!("```\n{}```", shown),
             }),
-            range: Some(range_of(text, span)),
+            range: Some(doc.range(span)),
         })
     }
 
     fn complete(&self, uri: &str, pos: Position) -> Vec<CompletionItem> {
-        let text = self.text(uri);
-        let at = offset_of(text, pos);
-        let (_, c) = self.checked(uri);
+        let Some(doc) = self.doc(uri) else {
+            return vec![];
+        };
+        let text = &doc.text;
+        let at = doc.offset(pos);
+        let Some((_, c)) = self.checked(uri) else {
+            return vec![];
+        };
         let item = |label: &str, kind| CompletionItem {
             label: label.to_string(),
             kind: Some(kind),
@@ -284,42 +423,52 @@ impl Server {
     }
 
     fn definition(&self, uri: &str, pos: Position) -> Option<Location> {
-        let text = self.text(uri);
-        let (word, _) = word_at(text, offset_of(text, pos))?;
-        let (name, c) = self.checked(uri);
+        let doc = self.doc(uri)?;
+        let text = &doc.text;
+        let (word, _) = word_at(text, doc.offset(pos))?;
+        let (name, c) = self.checked(uri)?;
         let (file, span) = c.definition(&word)?;
         if file == name {
             return Some(Location {
                 uri: Uri::from_str(uri).ok()?,
-                range: range_of(text, span),
+                range: doc.range(span),
             });
         }
         // Defined in a `use`d file: its path is the diagnostic name the checker gave it.
         let path = std::path::Path::new(&file).canonicalize().ok()?;
-        let other = std::fs::read_to_string(&path).ok()?;
+        let other = crate::files::read_source(&path).ok()?;
         Some(Location {
             uri: Uri::from_str(&format!("file://{}", path.display())).ok()?,
-            range: range_of(&other, span),
+            range: LineIndex::new(&other).range(&other, span),
         })
     }
 
-    fn references(&self, uri: &str, pos: Position) -> Vec<Location> {
-        let text = self.text(uri);
-        let Some((word, _)) = word_at(text, offset_of(text, pos)) else {
+    fn references(&self, uri: &str, pos: Position, declaration: bool) -> Vec<Location> {
+        let Some(doc) = self.doc(uri) else {
+            return vec![];
+        };
+        let text = &doc.text;
+        let Some((word, _)) = word_at(text, doc.offset(pos)) else {
             return vec![];
         };
         let Ok(u) = Uri::from_str(uri) else {
             return vec![];
         };
+        let Some((name, c)) = self.checked(uri) else {
+            return vec![];
+        };
+        // Without the declaration: every occurrence but the one that defines the name.
+        let skip = (!declaration).then(|| c.definition(&word)).flatten();
+        let keep = |file: &str, span: &Span| skip.as_ref() != Some(&(file.to_string(), *span));
         let mut out: Vec<Location> = occurrences(text, &word)
             .into_iter()
+            .filter(|span| keep(name, span))
             .map(|span| Location {
                 uri: u.clone(),
-                range: range_of(text, span),
+                range: doc.range(span),
             })
             .collect();
         // And in every file the document `use`s (directly or not), as read from disk.
-        let (_, c) = self.checked(uri);
         let me = file_path(uri).and_then(|p| p.canonicalize().ok());
         for path in &c.program.inputs {
             if Some(path) == me.as_ref() {
@@ -331,62 +480,85 @@ impl Server {
             ) else {
                 continue;
             };
-            out.extend(occurrences(&other, &word).into_iter().map(|span| Location {
-                uri: ou.clone(),
-                range: range_of(&other, span),
-            }));
+            let ix = LineIndex::new(&other);
+            let file = path.display().to_string();
+            out.extend(
+                occurrences(&other, &word)
+                    .into_iter()
+                    .filter(|span| keep(&file, span))
+                    .map(|span| Location {
+                        uri: ou.clone(),
+                        range: ix.range(&other, span),
+                    }),
+            );
         }
         out
     }
 
-    #[allow(deprecated)] // DocumentSymbol::deprecated is a required field
     fn symbols(&self, uri: &str) -> DocumentSymbolResponse {
-        let text = self.text(uri);
-        let (stmts, _) = crate::lang::syntax::parse(text);
-        let mut out = Vec::new();
-        for st in &stmts {
-            let (id, kind, what) = match &st.stmt {
-                Stmt::Station(id, _) => (id, SymbolKind::OBJECT, "station"),
-                Stmt::Network(id, _) => (id, SymbolKind::NAMESPACE, "network"),
-                Stmt::Payload(id, _) => (id, SymbolKind::VARIABLE, "payload"),
-                Stmt::Let(id, _) => (id, SymbolKind::CONSTANT, "let"),
-                _ => continue,
-            };
-            out.push(DocumentSymbol {
-                name: id.name.clone(),
-                detail: Some(what.to_string()),
-                kind,
-                tags: None,
-                deprecated: None,
-                range: range_of(text, st.span),
-                selection_range: range_of(text, id.span),
-                children: None,
-            });
-        }
-        DocumentSymbolResponse::Nested(out)
+        DocumentSymbolResponse::Nested(
+            self.doc(uri)
+                .and_then(|d| d.symbols.clone())
+                .unwrap_or_default(),
+        )
     }
 
     fn format(&self, uri: &str) -> Vec<TextEdit> {
-        let text = self.text(uri);
+        let Some(doc) = self.doc(uri) else {
+            return vec![];
+        };
+        let text = &doc.text;
         let formatted = crate::lang::format::format(text);
-        if formatted == text {
+        if formatted == *text {
             return vec![];
         }
         vec![TextEdit {
-            range: range_of(
-                text,
-                Span {
-                    start: 0,
-                    end: text.len(),
-                },
-            ),
+            range: doc.range(Span {
+                start: 0,
+                end: text.len(),
+            }),
             new_text: formatted,
         }]
     }
 }
 
-fn parse<T: serde::de::DeserializeOwned>(req: &Request) -> Result<T, String> {
-    serde_json::from_value(req.params.clone()).map_err(|e| e.to_string())
+/// The stations, networks, payloads and `let`s of a document, as its outline.
+#[allow(deprecated)] // DocumentSymbol::deprecated is a required field
+fn outline(doc: &Doc) -> Vec<DocumentSymbol> {
+    let (stmts, _) = crate::lang::syntax::parse(&doc.text);
+    let mut out = Vec::new();
+    for st in &stmts {
+        let (id, kind, what) = match &st.stmt {
+            Stmt::Station(id, _) => (id, SymbolKind::OBJECT, "station"),
+            Stmt::Network(id, _) => (id, SymbolKind::NAMESPACE, "network"),
+            Stmt::Payload(id, _) => (id, SymbolKind::VARIABLE, "payload"),
+            Stmt::Let(id, _) => (id, SymbolKind::CONSTANT, "let"),
+            _ => continue,
+        };
+        out.push(DocumentSymbol {
+            name: id.name.clone(),
+            detail: Some(what.to_string()),
+            kind,
+            tags: None,
+            deprecated: None,
+            range: doc.range(st.span),
+            selection_range: doc.range(id.span),
+            children: None,
+        });
+    }
+    out
+}
+
+/// Why a request got no answer.
+enum Failure {
+    /// Its parameters do not fit its method.
+    Params(String),
+    /// A method the server does not offer.
+    Unknown(String),
+}
+
+fn parse<T: serde::de::DeserializeOwned>(req: &Request) -> Result<T, Failure> {
+    serde_json::from_value(req.params.clone()).map_err(|e| Failure::Params(e.to_string()))
 }
 
 /// The file a `file://` URI names.
@@ -420,56 +592,14 @@ fn display_name(uri: &str) -> String {
     file_path(uri).map_or_else(|| uri.to_string(), |p| p.display().to_string())
 }
 
-/// The byte offset of an LSP position (UTF-16 columns).
-fn offset_of(text: &str, pos: Position) -> usize {
-    let mut line_start = 0;
-    for _ in 0..pos.line {
-        match text[line_start..].find('\n') {
-            Some(k) => line_start += k + 1,
-            None => return text.len(),
-        }
-    }
-    let line_end = text[line_start..]
-        .find('\n')
-        .map_or(text.len(), |k| line_start + k);
-    let mut units = 0u32;
-    for (i, c) in text[line_start..line_end].char_indices() {
-        if units >= pos.character {
-            return line_start + i;
-        }
-        units += c.len_utf16() as u32;
-    }
-    line_end
-}
-
-/// The LSP position of a byte offset.
-fn position_of(text: &str, offset: usize) -> Position {
-    let mut offset = offset.min(text.len());
-    while offset > 0 && !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() as u32;
-    let start = before.rfind('\n').map_or(0, |k| k + 1);
-    let character = before[start..].chars().map(|c| c.len_utf16() as u32).sum();
-    Position { line, character }
-}
-
-fn range_of(text: &str, span: Span) -> Range {
-    Range {
-        start: position_of(text, span.start),
-        end: position_of(text, span.end),
-    }
-}
-
-fn diagnostic(uri: &str, text: &str, p: &Problem) -> Diagnostic {
+fn diagnostic(uri: &str, doc: &Doc, p: &Problem) -> Diagnostic {
     let related = Uri::from_str(uri).ok().map(|u| {
         p.extra()
             .iter()
             .map(|(span, label)| DiagnosticRelatedInformation {
                 location: Location {
                     uri: u.clone(),
-                    range: range_of(text, *span),
+                    range: doc.range(*span),
                 },
                 message: label.clone(),
             })
@@ -481,7 +611,7 @@ fn diagnostic(uri: &str, text: &str, p: &Problem) -> Diagnostic {
         message.push_str(h);
     }
     Diagnostic {
-        range: range_of(text, p.span),
+        range: doc.range(p.span),
         severity: Some(if p.is_error() {
             DiagnosticSeverity::ERROR
         } else {
