@@ -229,11 +229,12 @@ fn val_maintenance_under_j2_restores_the_energy() {
     let c = run_campaign(&base, &campaign(3, Some(Trigger::EveryCycle))).unwrap();
     let free = run_campaign(&base, &campaign(3, None)).unwrap();
     for (m, f) in c.solution.cycles.iter().zip(&free.solution.cycles) {
-        // The second burn restores the J2 energy of the design orbit exactly; the apses
-        // come back to within the J2 short-period terms of the reference.
+        // The second burn restores the J2 energy of the design orbit exactly; the apses,
+        // compared with the reference where it is at the station's place in its orbit,
+        // come back to within a few kilometres (they were 2 to 25 km off).
         assert!(m.energy_cost_km2_s2 < 1e-9, "{m:?}");
         assert!(f.energy_cost_km2_s2 > 1e-4, "{f:?}");
-        assert!(m.end_deviation_km < 40.0, "{m:?}");
+        assert!(m.end_deviation_km < 5.0, "{m:?}");
     }
     for e in &c.solution.events {
         if let Some(miss) = e.miss_km {
@@ -251,4 +252,53 @@ fn regress_overlapping_cycles_are_an_error() {
         Err(EngineError::CycleOverlap { cycle: 1, .. }) => {}
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn hostile_under_j2_a_deviation_trigger_ends_every_cycle_within_its_threshold() {
+    let mut base = common::base_case();
+    base.settings.gravity = GravityModel::J2;
+    let spec = campaign(6, Some(Trigger::Deviation { threshold_km: 5.0 }));
+    let c = run_campaign(&base, &spec).unwrap();
+    for m in &c.solution.cycles {
+        assert!(
+            m.end_deviation_km <= 5.0 || !m.off_threshold.is_empty(),
+            "{m:?}"
+        );
+        assert!(m.end_deviation_km <= 5.0, "{m:?}");
+    }
+}
+
+#[test]
+fn hostile_campaign_masses_follow_the_propellant_and_a_tank_runs_dry() {
+    let base = common::base_case();
+    let spec = campaign(4, Some(Trigger::EveryCycle));
+    let c = run_campaign(&base, &spec).unwrap();
+    // Each burn's station mass is the one before less the propellant burnt since.
+    for s in 0..base.stations.len() {
+        let burns: Vec<_> = c.solution.burns.iter().filter(|b| b.station == s).collect();
+        for w in burns.windows(2) {
+            if w[0].cycle == w[1].cycle {
+                let want = w[0].mass_kg - w[0].propellant_kg;
+                assert!(
+                    (w[1].mass_kg - want).abs() < 1e-9,
+                    "{:?} then {:?}",
+                    w[0],
+                    w[1]
+                );
+            } else {
+                assert!(w[1].mass_kg < w[0].mass_kg, "{:?} then {:?}", w[0], w[1]);
+            }
+        }
+    }
+    // A tank smaller than the restores need: an error naming the station, not a warning.
+    let mut small = base.clone();
+    small.settings.thruster.propellant_kg = Some(1.0);
+    let e = run_campaign(&small, &spec).unwrap_err().to_string();
+    assert!(e.contains("runs dry"), "{e}");
+    // A thruster too weak for a cycle: an error.
+    let mut weak = base.clone();
+    weak.settings.thruster.thrust_n = 1e-6;
+    let e = run_campaign(&weak, &spec).unwrap_err().to_string();
+    assert!(e.contains("longer than the whole cycle"), "{e}");
 }

@@ -295,10 +295,10 @@ fn regress_readme_campaign_numbers_are_what_relay_prints() {
     let (out, err, code) = relay(&d, &["run", "examples/campaign.relay"], None);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("904 maintenance burns: 3546.371 m/s, 120.8866 kg of propellant"),
+        out.contains("908 maintenance burns: 3596.647 m/s, 121.0296 kg of propellant"),
         "{out}"
     );
-    assert!(out.contains("payloads, own engines   701.8703      300         4932.681"));
+    assert!(out.contains("payloads, own engines   702.2452      300         4937.465"));
     assert!(out.contains("40.8 times the network's propellant"), "{out}");
     let energy: f64 = out
         .lines()
@@ -307,9 +307,9 @@ fn regress_readme_campaign_numbers_are_what_relay_prints() {
         .unwrap();
     assert!(energy < 1e-13, "restored to rounding: {energy}");
     for shown in [
-        "904, 3.546 km/s in total",
-        "120.9 kg",
-        "4932.7 kg",
+        "908, 3.597 km/s in total",
+        "121.0 kg",
+        "4937.5 kg",
         "1/40.8",
     ] {
         assert!(text.contains(shown), "README: {shown}");

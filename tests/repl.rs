@@ -259,6 +259,8 @@ fn regress_terminal_session_end_to_end() {
 #[test]
 fn regress_rerun_and_plot_from_the_session() {
     let dir = std::env::temp_dir().join(format!("relay_repl_viz_{}", std::process::id()));
+    // An output folder is made, but in a folder that exists.
+    std::fs::create_dir_all(&dir).unwrap();
     let mut s = session();
     feed(&mut s, NET);
     feed(&mut s, &["eject A to S2 hohmann"]);

@@ -186,3 +186,80 @@ fn val_traffic_at_a_fixed_launcher_vrel() {
     assert!(err.contains("needs at least 0.5000 km/s"), "{err}");
     assert!(err.contains("give `vrel` at least 0.5000 km/s"), "{err}");
 }
+
+/// A hop whose v_rel has its minimum near 0.512 km/s (two-body) and 0.518 km/s (J2).
+const NEAR_MINIMUM: &str = "use std/earth\n\
+    station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\n\
+    station S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }\n\
+    payload A { mass: 10 kg, at: S1 }\n";
+
+#[test]
+fn hostile_vrel_near_the_minimum_is_hit_or_refused_never_replaced() {
+    for (gravity, reachable, unreachable) in [
+        ("", [0.5124, 0.513, 0.52], 0.5122),
+        ("set gravity j2\n", [0.5184, 0.519, 0.52], 0.518),
+    ] {
+        for v in reachable {
+            let s = format!(
+                "{gravity}{NEAR_MINIMUM}eject A to S2 after 20500 s vrel {v} km/s\nsimulate\n"
+            );
+            let (j, err, code) = run(&s, &["--json"]);
+            assert_eq!(code, 0, "{gravity}{v}: {err}");
+            let got = ejection_vrels(&j);
+            assert!(
+                (got[0].2 - v).abs() < 1e-9,
+                "{gravity}{v}: thrown at {}",
+                got[0].2
+            );
+        }
+        let s = format!(
+            "{gravity}{NEAR_MINIMUM}eject A to S2 after 20500 s vrel {unreachable} km/s\nsimulate\n"
+        );
+        let (_, err, code) = run(&s, &[]);
+        assert_eq!(code, 1, "{gravity}{unreachable} was accepted");
+        assert!(err.contains("its v_rel ranges from 0.51"), "{err}");
+        assert!(
+            !err.contains("shooting") && !err.contains("Lambert"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn hostile_an_absolute_throw_after_a_vrel_throw_stays_at_its_epoch() {
+    let plan = "set epoch 2031-03-20T10:00:00 UTC\n".to_string()
+        + NEAR_MINIMUM
+        + "eject A to S2 after 20500 s vrel 0.6 km/s\n\
+           eject A to S1 at 2031-03-21T12:00:00 UTC tof 4 h\nsimulate\n";
+    let (j, err, code) = run(&plan, &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    let second = j["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "ejection")
+        .nth(1)
+        .unwrap()
+        .clone();
+    // 2031-03-21T12:00:00 UTC is 93600 s after the epoch.
+    assert!(
+        (second["time_s"].as_f64().unwrap() - 93_600.0).abs() < 1e-6,
+        "{second}"
+    );
+    assert!(
+        second["epoch"]
+            .as_str()
+            .unwrap()
+            .starts_with("2031-03-21T12:00:00.000"),
+        "{second}"
+    );
+    // The solved throw arrives at t = 24206 s, before the Hohmann guess (25925 s): an `at`
+    // between the two is flown; one before the solved arrival is refused.
+    let between = plan.replace("2031-03-21T12:00:00", "2031-03-20T16:55:00");
+    let (_, err, code) = run(&between, &[]);
+    assert_eq!(code, 0, "{err}");
+    let before = plan.replace("2031-03-21T12:00:00", "2031-03-20T16:00:00");
+    let (_, err, code) = run(&before, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("comes before the"), "{err}");
+}

@@ -131,6 +131,11 @@ pub fn sample_times(piece: &Piece, step_s: f64) -> Vec<f64> {
 
 /// How many states sampling every track at `step_s` gives; refused over [`MAX_SAMPLES`].
 pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
+    if tracks.iter().all(|t| t.pieces.is_empty()) {
+        return Err(
+            "the mission has no events, so it spans no time to write: add a throw (`eject ...`) or a traffic".into(),
+        );
+    }
     let mut n = 0.0;
     for p in tracks.iter().flat_map(|t| &t.pieces) {
         n += ((p.t1_s - p.t0_s) / step_s).ceil().max(1.0) + 1.0;

@@ -33,8 +33,9 @@ fn relay_timed(dir: &Path, args: &[&str], stdin: &[u8], limit: Duration) -> (Str
         use std::io::Write;
         let mut pipe = child.stdin.take().unwrap();
         let _ = pipe.write_all(stdin);
-        // Standard input stays open: a read of it would wait for ever.
-        std::mem::forget(pipe);
+        // Closed: a session that reads its own input as a file deadlocks on the lock it
+        // holds, not on the end of the stream.
+        drop(pipe);
     }
     let t = Instant::now();
     loop {
@@ -251,7 +252,10 @@ fn hostile_usage_mistakes_and_exit_codes() {
 fn hostile_checker_refuses_what_it_used_to_accept() {
     let d = scratch("refusals");
     let cases = [
-        ("maintain { stations: [S1, S1] }", "lists S1 twice"),
+        (
+            "maintain { when: every_cycle, stations: [S1, S1] }",
+            "lists S1 twice",
+        ),
         (
             "traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S2, every: 4 day, cycles: 2.5 }",
             ">= 1",
@@ -342,5 +346,67 @@ fn hostile_settings_that_do_nothing_are_warned_about() {
         2,
         "{}",
         r.stderr
+    );
+}
+
+#[test]
+fn hostile_a_sweep_of_a_vrel_throw_centres_on_the_throw_as_planned() {
+    let d = scratch("sweep_vrel");
+    write(
+        &d,
+        "s.relay",
+        "use std/earth\nstation S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\nstation S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\neject A to S2 after 20500 s vrel 0.6 km/s\nsimulate\n",
+    );
+    let r = relay_in(
+        &d,
+        &[
+            "sweep", "s.relay", "--op", "A", "--vary", "tof", "--from", "1", "--to", "1", "--step",
+            "0.1",
+        ],
+        None,
+    );
+    assert!(r.ok(), "{}", r.stderr);
+    let row = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("1.000"))
+        .unwrap_or_else(|| panic!("{}", r.stdout));
+    let cols: Vec<&str> = row.split_whitespace().collect();
+    // The solved tof of the 0.6 km/s throw (3706.2 s), not the Hohmann tof (5425 s).
+    assert_eq!(cols[2], "3706.2", "{row}");
+    assert_eq!(cols[10], "0.6000", "{row}");
+}
+
+#[test]
+fn hostile_a_mission_without_events_writes_no_empty_ephemeris() {
+    let d = scratch("no_events");
+    write(
+        &d,
+        "n.relay",
+        "use std/earth\nstation S1 { a: 8946.5 km, mass: 990 kg }\nsimulate\n",
+    );
+    let r = relay_in(&d, &["run", "n.relay", "--oem", "oem"], None);
+    assert_eq!(r.code, 1);
+    assert!(r.stderr.contains("no events"), "{}", r.stderr);
+    assert!(!d.join("oem").exists());
+}
+
+#[test]
+fn hostile_no_ephemeris_sample_before_the_mission_starts() {
+    let d = scratch("oem_start");
+    write(
+        &d,
+        "l.relay",
+        &BASE.replace(
+            "use std/earth\n",
+            "use std/earth\nset epoch 2016-12-31T23:59:59.9999995 UTC\n",
+        ),
+    );
+    let r = relay_in(&d, &["run", "l.relay", "--oem", "oem"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    let text = std::fs::read_to_string(d.join("oem/S1.oem")).unwrap();
+    assert!(
+        text.contains("START_TIME = 2016-12-31T23:59:60.000000"),
+        "{text}"
     );
 }

@@ -104,12 +104,17 @@ impl Checker<'_> {
         instant
             .map(|tai| MissionEpoch::from_epoch(tai).in_scale(scale))
             .ok_or_else(|| {
-                bad(format!(
+                let p = bad(format!(
                     "{} {} is not a date and time of the {} scale",
                     e.date,
                     e.clock.as_deref().unwrap_or(""),
                     crate::engine::epoch::scale_name(scale)
-                ))
+                ));
+                if s == 60 {
+                    p.with_help("second 60 exists only in UTC, as the last second of a day that ends with a leap second (such as 2016-12-31T23:59:60 UTC)")
+                } else {
+                    p
+                }
             })
     }
 

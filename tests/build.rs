@@ -1,0 +1,66 @@
+//! The test build reuses what the run build built: every crate the two share has the same
+//! features in both, so `cargo test --release` after `cargo run --release` compiles only
+//! relay's tests and their own dependencies, not the Rerun stack again. A dev-dependency
+//! that turns on a feature of a shared crate must have that feature named in
+//! `[dependencies]` (Cargo.toml says which and why).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::process::Command;
+
+/// Every package of the tree with the given edge kinds, and its features.
+fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args([
+            "tree",
+            "--offline",
+            "--locked",
+            "-p",
+            "relay",
+            "--prefix",
+            "none",
+        ])
+        .args(["-e", edges, "-f", "{p}|{f}"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run cargo tree");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut map: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let Some((pkg, feats)) = line.split_once('|') else {
+            continue;
+        };
+        let pkg = pkg.trim_end_matches(" (*)").trim().to_string();
+        let set = map.entry(pkg).or_default();
+        set.extend(
+            feats
+                .trim_end_matches(" (*)")
+                .split(',')
+                .filter(|f| !f.trim().is_empty())
+                .map(|f| f.trim().to_string()),
+        );
+    }
+    map
+}
+
+#[test]
+fn regress_dev_dependencies_change_no_feature_of_a_shared_crate() {
+    let run = features("normal,build");
+    let test = features("normal,build,dev");
+    let changed: Vec<String> = run
+        .iter()
+        .filter_map(|(pkg, f)| {
+            let t = test.get(pkg)?;
+            (t != f).then(|| format!("{pkg}: {:?}", t.difference(f).collect::<Vec<_>>()))
+        })
+        .collect();
+    assert!(
+        changed.is_empty(),
+        "the test build would rebuild these crates (and all that depend on them) with more features; name them in [dependencies]:\n{}",
+        changed.join("\n")
+    );
+}
