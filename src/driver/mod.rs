@@ -4,7 +4,7 @@
 
 use crate::engine::{EngineError, Solution, estimate, solve};
 use crate::json::{self, RunJson};
-use crate::lang::check::{Program, ReportKind};
+use crate::lang::check::{Origin, Program, ReportKind};
 use crate::lang::code::Code;
 use crate::lang::diag::{Problem, render};
 use crate::report;
@@ -106,25 +106,19 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
                 let w = warnings(prog, &c.solution);
                 Ok((c.solution, w))
             }
-            Err(e) => Err(Problem::error(
-                Code::Mission,
-                &origin.src,
-                origin.span,
-                format!("the campaign failed: {e}"),
-                "this campaign",
-            )
-            .with_help(match e {
-                EngineError::CycleOverlap { .. } => {
-                    "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
-                }
-                EngineError::RunsDry { .. } => {
-                    "give the station more `propellant`, a thruster of higher isp, or restore it less often (a larger `threshold`)"
-                }
-                EngineError::BurnTooLong { .. } => {
-                    "give the station a stronger thruster, or make `every` longer"
-                }
-                _ => "change the traffic, the period or the network so that every cycle solves",
-            })),
+            Err(e) => {
+                // A failure of the maintenance points at the `maintain` statement, with the
+                // traffic it maintains as a second place.
+                let of_maintenance = matches!(
+                    &e,
+                    EngineError::RunsDry { .. } | EngineError::BurnTooLong { .. }
+                );
+                let at = prog
+                    .maintain_origin
+                    .clone()
+                    .filter(|m| of_maintenance && m.src.name() == origin.src.name());
+                Err(campaign_problem(&e, &origin, at.as_ref()))
+            }
         };
     }
     let solved = estimate(&prog.scenario)
@@ -140,6 +134,40 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
         }
         Err(e) => Err(engine_problem(prog, &e)),
     }
+}
+
+/// The diagnostic of a campaign that failed: at the traffic, or at `maintain` (with the
+/// traffic as a second label) when the maintenance failed.
+fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>) -> Problem {
+    let p = match maintain {
+        Some(m) => Problem::error(
+            Code::Mission,
+            &m.src,
+            m.span,
+            format!("the campaign failed: {e}"),
+            "this maintenance",
+        )
+        .with_label(traffic.span, "of this campaign"),
+        None => Problem::error(
+            Code::Mission,
+            &traffic.src,
+            traffic.span,
+            format!("the campaign failed: {e}"),
+            "this campaign",
+        ),
+    };
+    p    .with_help(match e {
+                EngineError::CycleOverlap { .. } => {
+                    "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
+                }
+                EngineError::RunsDry { .. } => {
+                    "give the station more `propellant`, a thruster of higher isp, or restore it less often (a larger `threshold`)"
+                }
+                EngineError::BurnTooLong { .. } => {
+                    "give the station a stronger thruster, or make `every` longer"
+                }
+                _ => "change the traffic, the period or the network so that every cycle solves",
+    })
 }
 
 /// Reads a script file with the limits every front end applies (size, text, no device).

@@ -173,6 +173,8 @@ pub struct Program {
     pub inputs: Vec<PathBuf>,
     /// A repeated traffic (with its maintenance), and where it was written.
     pub campaign: Option<(crate::engine::campaign::CampaignSpec, Origin)>,
+    /// Where the campaign's `maintain` was written, if it has one.
+    pub maintain_origin: Option<Origin>,
     /// After an `optimize OBJECTIVE, time`: the front found, by mission time.
     pub front: Vec<crate::optimize::nsga2::FrontPoint>,
     /// Every traffic and the payloads it made (indices into the scenario's payloads).

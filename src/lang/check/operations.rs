@@ -358,6 +358,7 @@ impl Checker<'_> {
             );
             return;
         }
+        self.program.maintain_origin = maintain.as_ref().map(|m| m.1.clone());
         self.program.campaign = Some((
             CampaignSpec {
                 traffic: c.traffic,

@@ -7,6 +7,31 @@ impl Checker<'_> {
     /// nothing reads them.
     pub(super) fn warn_j2_only(&mut self) {
         if self.program.scenario.settings.gravity == GravityModel::J2 {
+            // Under J2 the body is `body_radius` large: a station must orbit above it.
+            let radius_km = self.program.scenario.settings.body_radius_km;
+            let inside: Vec<(String, f64)> = self
+                .program
+                .scenario
+                .stations
+                .iter()
+                .filter(|st| st.elements.rp_km() < radius_km)
+                .map(|st| (st.name.clone(), st.elements.rp_km()))
+                .collect();
+            for (name, rp_km) in inside {
+                if let Some(o) = self.station_spans.get(&name) {
+                    let p = err(
+                        &o.src,
+                        Code::Range,
+                        o.span,
+                        format!(
+                            "station {name} has rp = {rp_km} km, inside the body_radius of {radius_km} km that J2 is computed with"
+                        ),
+                        "inside the body",
+                    )
+                    .with_help("raise the station's orbit, or give the body's own radius with `set body_radius`");
+                    self.problems.push(p);
+                }
+            }
             return;
         }
         for (src, span, name) in std::mem::take(&mut self.j2_only) {
