@@ -287,3 +287,23 @@ fn regress_rerun_and_plot_from_the_session() {
     }
     assert!(s.handle(":rerun").failed);
 }
+
+#[test]
+fn hostile_a_long_j2_solve_shows_that_it_is_working() {
+    // 150 revolutions under J2 take seconds: on a terminal a spinner says what is solved.
+    let dir = std::env::temp_dir().join(format!("relay_pty_j2_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("long.relay"),
+        "use std/earth\nset gravity j2\nstation S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\nstation S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\neject A to S2 after 2500 s tof 2000000 s revs 150\nsimulate\nreport costs\n",
+    )
+    .unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_relay"));
+    cmd.args(["run", "long.relay"])
+        .env("NO_COLOR", "1")
+        .env("TERM", "xterm")
+        .current_dir(&dir);
+    let mut p = rexpect::session::spawn_command(cmd, Some(60_000)).unwrap();
+    p.exp_string("solving 1 throw under J2").unwrap();
+    p.exp_eof().unwrap();
+}

@@ -281,6 +281,7 @@ fn solving_spinner(prog: &Program) -> indicatif::ProgressBar {
     );
     bar.set_message(match &prog.campaign {
         Some((spec, _)) => format!("{} cycles", spec.cycles),
+        None if ops == 1 => "1 throw".to_string(),
         None => format!("{ops} throws"),
     });
     bar.enable_steady_tick(std::time::Duration::from_millis(120));

@@ -41,7 +41,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
             source: crate::astro::AstroError::ShootingFailed { .. },
             ..
         } => {
-            "the J2 shooting did not converge: if the arc is close to a half revolution (180 deg), the target may lie out of the payload's plane, which such an arc cannot reach (change the wait or the tof); otherwise loosen `set tolerance` or give the transfer `revs`"
+            "the J2 shooting did not converge: if the arc is close to a half revolution (180 deg), the target may lie out of the payload's plane, which such an arc cannot reach (change the wait or the tof); otherwise loosen `set tolerance`, or shorten the time of flight"
         }
         EngineError::Transfer { .. } => {
             "change this transfer's wait or time of flight (or its revs)"

@@ -96,7 +96,7 @@ impl Hinter for RelayHelper {
         // every keystroke.
         self.hinter
             .hint(line, pos, ctx)
-            .filter(|h| h.len() <= MAX_HINT_BYTES && !h.contains('\n'))
+            .filter(|h| shown_as_hint(h))
     }
 }
 
@@ -119,6 +119,16 @@ pub const MAX_HISTORY_LINE_BYTES: usize = 4096;
 
 /// The longest hint shown, bytes.
 const MAX_HINT_BYTES: usize = 200;
+
+/// Whether a line is kept in the history.
+fn kept_in_history(line: &str) -> bool {
+    !line.trim().is_empty() && line.len() <= MAX_HISTORY_LINE_BYTES
+}
+
+/// Whether a hint from the history is shown.
+fn shown_as_hint(hint: &str) -> bool {
+    hint.len() <= MAX_HINT_BYTES && !hint.contains('\n')
+}
 
 /// The history file: `$XDG_STATE_HOME/relay/history`, else `~/.local/state/relay/history`.
 pub fn history_path() -> Option<PathBuf> {
@@ -155,7 +165,7 @@ pub fn run() -> i32 {
         let kept: Vec<String> = rl
             .history()
             .iter()
-            .filter(|l| l.len() <= MAX_HISTORY_LINE_BYTES)
+            .filter(|l| kept_in_history(l))
             .cloned()
             .collect();
         if kept.len() != rl.history().len() {
@@ -172,7 +182,7 @@ pub fn run() -> i32 {
     loop {
         match rl.readline("relay> ") {
             Ok(line) => {
-                if !line.trim().is_empty() && line.len() <= MAX_HISTORY_LINE_BYTES {
+                if kept_in_history(&line) {
                     let _ = rl.add_history_entry(line.as_str());
                 }
                 let reply = session.handle(&line);
@@ -289,4 +299,19 @@ fn run_piped() -> i32 {
         say(&reply);
     }
     i32::from(failed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hostile_huge_lines_are_neither_kept_nor_hinted() {
+        let huge = "station S1 { a: 8946.5 km } ".repeat(10_000);
+        assert!(!kept_in_history(&huge));
+        assert!(!shown_as_hint(&huge));
+        assert!(kept_in_history("simulate"));
+        assert!(shown_as_hint(" costs"));
+        assert!(!kept_in_history("   "));
+    }
 }
