@@ -330,6 +330,9 @@ pub struct OutputFile {
     file: io::BufWriter<File>,
     /// The temporary file and the real target, for a regular file.
     rename: Option<(PathBuf, PathBuf)>,
+    /// A pipe written directly whose reader has gone: the rest is dropped quietly, as a
+    /// closed standard output is.
+    closed: bool,
 }
 
 impl OutputFile {
@@ -339,10 +342,12 @@ impl OutputFile {
             Kind::Descriptor(fd) => Ok(Self {
                 file: io::BufWriter::new(duplicate(fd)?),
                 rename: None,
+                closed: false,
             }),
             Kind::Special(target) => Ok(Self {
                 file: io::BufWriter::new(open_special(&target)?),
                 rename: None,
+                closed: false,
             }),
             Kind::Regular(target) => {
                 let tmp = temp_path(&target);
@@ -359,6 +364,7 @@ impl OutputFile {
                 Ok(Self {
                     file: io::BufWriter::new(f),
                     rename: Some((tmp, target)),
+                    closed: false,
                 })
             }
         }
@@ -366,7 +372,7 @@ impl OutputFile {
 
     /// Finishes the write: flushes, syncs and renames the temporary file into place.
     pub fn commit(mut self) -> io::Result<()> {
-        self.file.flush()?;
+        self.flush()?;
         if let Some((tmp, target)) = self.rename.take() {
             let done = self
                 .file
@@ -382,13 +388,34 @@ impl OutputFile {
     }
 }
 
+impl OutputFile {
+    /// `r`, or success once a directly written pipe has lost its reader.
+    fn quiet_if_closed<T>(&mut self, r: io::Result<T>, done: T) -> io::Result<T> {
+        match r {
+            Err(e) if self.rename.is_none() && e.kind() == io::ErrorKind::BrokenPipe => {
+                self.closed = true;
+                Ok(done)
+            }
+            other => other,
+        }
+    }
+}
+
 impl Write for OutputFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.file.write(buf)
+        if self.closed {
+            return Ok(buf.len());
+        }
+        let r = self.file.write(buf);
+        self.quiet_if_closed(r, buf.len())
     }
 
     fn flush(&mut self) -> io::Result<()> {
-        self.file.flush()
+        if self.closed {
+            return Ok(());
+        }
+        let r = self.file.flush();
+        self.quiet_if_closed(r, ())
     }
 }
 

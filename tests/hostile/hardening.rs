@@ -410,3 +410,31 @@ fn hostile_no_ephemeris_sample_before_the_mission_starts() {
         "{text}"
     );
 }
+
+#[test]
+fn hostile_a_closed_pipe_behind_dev_stdout_ends_quietly() {
+    use std::io::Read;
+    let d = scratch("closed_stdout");
+    write(&d, "x.relay", BASE);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args([
+            "run",
+            "x.relay",
+            "--czml",
+            "/dev/stdout",
+            "--sample-step",
+            "1",
+        ])
+        .current_dir(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The reader is gone: the rest of the document goes nowhere, quietly.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("Broken pipe"), "{err}");
+}
