@@ -73,6 +73,9 @@ struct Doc {
     version: Option<i32>,
     lines: LineIndex,
     analysis: Option<Analysis>,
+    /// The analysis of an earlier version, which requests are answered from until this
+    /// text's own is made (after the messages queued now are handled).
+    stale: Option<Analysis>,
     /// Its outline, once asked for.
     symbols: Option<Vec<DocumentSymbol>>,
     /// Whether the diagnostics of this text are still to be published.
@@ -94,6 +97,7 @@ impl Doc {
             text,
             version,
             analysis: None,
+            stale: None,
             symbols: None,
             dirty: true,
         }
@@ -166,7 +170,11 @@ impl Server {
             Response::new_ok(id, serde_json::Value::Null)
         } else {
             if let Some(uri) = request_uri(&req.params).map(str::to_string) {
-                self.analyse(&uri);
+                // An edited document is answered from its last analysis: the new text is
+                // checked once the queue is empty, not before every request.
+                if self.docs.get(&uri).is_some_and(|d| d.stale.is_none()) {
+                    self.analyse(&uri);
+                }
                 if req.method == DocumentSymbolRequest::METHOD
                     && let Some(doc) = self.docs.get_mut(&uri)
                     && doc.symbols.is_none()
@@ -213,7 +221,11 @@ impl Server {
                 ) && let Some(change) = p.content_changes.into_iter().last()
                 {
                     let uri = p.text_document.uri.as_str().to_string();
-                    let doc = Doc::new(change.text, Some(p.text_document.version));
+                    let mut doc = Doc::new(change.text, Some(p.text_document.version));
+                    doc.stale = self
+                        .docs
+                        .remove(&uri)
+                        .and_then(|old| old.analysis.or(old.stale));
                     self.docs.insert(uri, doc);
                 }
             }
@@ -310,13 +322,15 @@ impl Server {
             checker: c,
             diagnostics,
         });
+        doc.stale = None;
     }
 
-    /// The document's analysis (checked now if it was not).
-    /// Every request on an open document is preceded by [`Server::analyse`], so an open
-    /// document has its analysis here.
+    /// The document's analysis, or the last one of an earlier version. Every request on an
+    /// open document is preceded by [`Server::analyse`] when it has neither, so an open
+    /// document has one here.
     fn checked(&self, uri: &str) -> Option<(&str, &Checker<'static>)> {
-        let a = self.docs.get(uri)?.analysis.as_ref()?;
+        let d = self.docs.get(uri)?;
+        let a = d.analysis.as_ref().or(d.stale.as_ref())?;
         Some((a.name.as_str(), &a.checker))
     }
 

@@ -438,3 +438,26 @@ fn hostile_a_closed_pipe_behind_dev_stdout_ends_quietly() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("Broken pipe"), "{err}");
 }
+
+#[test]
+fn hostile_a_replaced_file_keeps_its_owner_and_mode() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let d = scratch("owner");
+    write(&d, "x.relay", BASE);
+    let out = write(&d, "out.relay", "old\n");
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o640)).unwrap();
+    // Another owner, where this process may give one (as root).
+    let other = std::os::unix::fs::chown(&out, Some(4242), Some(4242)).is_ok();
+    let r = relay_in(&d, &["run", "x.relay", "--out", "out.relay"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    let m = std::fs::metadata(&out).unwrap();
+    assert_eq!(m.permissions().mode() & 0o777, 0o640);
+    if other {
+        assert_eq!((m.uid(), m.gid()), (4242, 4242));
+    }
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("eject A to S2")
+    );
+}
