@@ -440,3 +440,47 @@ fn hostile_lsp_stays_responsive_on_a_large_file_and_a_burst_of_edits() {
     assert!(versions.len() < 30, "every edit was checked: {versions:?}");
     c.shutdown();
 }
+
+#[test]
+fn hostile_lsp_answers_a_request_after_an_edit_without_waiting_for_the_check() {
+    let mut c = Client::start();
+    let mut text = String::from("use std/earth\n");
+    for k in 0..50_000 {
+        text.push_str(&format!("let x{k} = {k} km\n"));
+    }
+    c.open(URI, &text);
+    let _ = c.diagnostics();
+    // An edit and a hover sent together: the hover is answered from the last analysis,
+    // before the edited text (a check of about a second) is published.
+    let edit = json!({ "jsonrpc": "2.0", "method": "textDocument/didChange", "params": {
+        "textDocument": { "uri": URI, "version": 2 },
+        "contentChanges": [{ "text": format!("{text}let y = 1 km\n") }] } })
+    .to_string();
+    let hover = json!({ "jsonrpc": "2.0", "id": 7, "method": "textDocument/hover",
+        "params": at(30_000, 5, URI) })
+    .to_string();
+    let mut bytes = format!("Content-Length: {}\r\n\r\n{edit}", edit.len()).into_bytes();
+    bytes.extend_from_slice(format!("Content-Length: {}\r\n\r\n{hover}", hover.len()).as_bytes());
+    c.raw(&bytes);
+    let mut order = Vec::new();
+    while order.len() < 2 {
+        let m =
+            c.rx.recv_timeout(Duration::from_secs(30))
+                .expect("a message");
+        if m["id"] == json!(7) {
+            assert!(
+                m["result"]["contents"]["value"]
+                    .as_str()
+                    .unwrap()
+                    .contains("x29999"),
+                "{m}"
+            );
+            order.push("hover");
+        } else if m["method"] == "textDocument/publishDiagnostics" {
+            assert_eq!(m["params"]["version"], json!(2));
+            order.push("published");
+        }
+    }
+    assert_eq!(order, ["hover", "published"]);
+    c.shutdown();
+}

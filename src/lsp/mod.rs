@@ -67,6 +67,12 @@ pub fn run() -> i32 {
 /// The most messages taken from the queue before the pending diagnostics are published.
 const BATCH: usize = 4096;
 
+/// How long the server waits after an edit for more messages to join its batch.
+const DEBOUNCE: std::time::Duration = std::time::Duration::from_millis(25);
+
+/// The longest the messages after an edit are gathered before it is checked.
+const DEBOUNCE_MAX: std::time::Duration = std::time::Duration::from_millis(200);
+
 /// An open document, and its analysis once it has been checked.
 struct Doc {
     text: String,
@@ -138,6 +144,25 @@ impl Server {
                 && let Ok(m) = self.conn.receiver.try_recv()
             {
                 batch.push(m);
+            }
+            // After an edit, what follows within a few milliseconds (the next keystroke, a
+            // request the editor sends with it) joins the batch, up to a bound, so that the
+            // edit is checked once and the request answered without waiting for the check.
+            let edits = |b: &[Message]| {
+                b.iter().any(|m| {
+                    matches!(m, Message::Notification(n)
+                        if n.method == DidChangeTextDocument::METHOD
+                            || n.method == DidOpenTextDocument::METHOD)
+                })
+            };
+            if edits(&batch) {
+                let until = std::time::Instant::now() + DEBOUNCE_MAX;
+                while batch.len() < BATCH && std::time::Instant::now() < until {
+                    match self.conn.receiver.recv_timeout(DEBOUNCE) {
+                        Ok(m) => batch.push(m),
+                        Err(_) => break,
+                    }
+                }
             }
             for msg in batch {
                 match msg {
