@@ -171,11 +171,11 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
     let mut out = Vec::new();
     let mut long: Vec<(&str, f64, f64)> = Vec::new();
     for (s, st) in scn.stations.iter().enumerate() {
-        let deferred: Vec<String> = sol
+        let deferred: Vec<usize> = sol
             .cycles
             .iter()
             .filter(|c| c.deferred.contains(&s))
-            .map(|c| (c.cycle + 1).to_string())
+            .map(|c| c.cycle + 1)
             .collect();
         if !deferred.is_empty() {
             out.push(
@@ -184,11 +184,9 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
                     &o.src,
                     o.span,
                     format!(
-                        "station {}'s restore did not fit its quiet window in {} cycle{} ({}): it waited for a later cycle",
+                        "station {}'s restore did not fit its quiet window in {}: it waited for a later cycle",
                         st.name,
-                        deferred.len(),
-                        if deferred.len() == 1 { "" } else { "s" },
-                        deferred.join(", ")
+                        in_cycles(&deferred)
                     ),
                     "window too short",
                 )
@@ -217,18 +215,16 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
             })
             .collect();
         if let Some(worst) = off.iter().map(|x| x.1).reduce(f64::max) {
-            let cycles: Vec<String> = off.iter().map(|x| x.0.to_string()).collect();
+            let cycles: Vec<usize> = off.iter().map(|x| x.0).collect();
             out.push(
                 Problem::warning(
                     Code::Maintenance,
                     &o.src,
                     o.span,
                     format!(
-                        "station {}'s restores end farther from its reference orbit than the threshold in {} cycle{} ({}; at worst {worst:.3} km): under J2 two apse burns, aimed and corrected on the orbit's osculating apses, could not bring both back",
+                        "station {}'s restores end farther from its reference orbit than the threshold in {} (at worst {worst:.3} km): under J2 two apse burns, aimed and corrected on the orbit's osculating apses, could not bring both back",
                         st.name,
-                        off.len(),
-                        if off.len() == 1 { "" } else { "s" },
-                        cycles.join(", ")
+                        in_cycles(&cycles)
                     ),
                     "restore off its threshold",
                 )
@@ -273,4 +269,15 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
         );
     }
     out
+}
+
+/// `3 cycles (1, 2, 5)`, or `1 cycle (4)`.
+fn in_cycles(cycles: &[usize]) -> String {
+    let list: Vec<String> = cycles.iter().map(usize::to_string).collect();
+    format!(
+        "{} cycle{} ({})",
+        cycles.len(),
+        if cycles.len() == 1 { "" } else { "s" },
+        list.join(", ")
+    )
 }
