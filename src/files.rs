@@ -3,9 +3,11 @@
 //! Reading: a script or an imported file must be a regular file (or stdin, bounded) of
 //! at most [`MAX_SOURCE_BYTES`]. Writing: a regular file (or a new one) is written to a
 //! temporary file beside its real target and renamed over it, so a reader never sees half
-//! of it; a symlink is written through to its target and stays a symlink; a device or a
-//! FIFO (`/dev/null`, `/dev/stdout`, a named pipe) is written directly, never replaced;
-//! a directory is refused. [`check_output`] runs those checks, and the check against the
+//! of it; a symlink is written through to its target and stays a symlink; relay's own
+//! open descriptors (`/dev/stdout`, `/dev/stderr`, `/dev/fd/N`, `/proc/self/fd/N`) are
+//! written through a duplicate of the descriptor, whatever it is open on; a device or a
+//! FIFO (`/dev/null`, a named pipe) is written directly, never replaced, and a FIFO that
+//! nothing reads is an error; a directory is refused. [`check_output`] runs those checks, and the check against the
 //! run's inputs, before any work is done.
 
 use std::fs::{File, OpenOptions};
