@@ -6,6 +6,7 @@ pub mod drift;
 pub mod epoch;
 pub mod error;
 pub mod estimate;
+pub mod maintain;
 pub mod plan;
 pub mod restore;
 pub mod scenario;
