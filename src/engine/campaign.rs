@@ -9,7 +9,7 @@
 
 use super::error::EngineError;
 use super::estimate::{TrafficSpec, generate_traffic};
-use super::maintain::{deviation_in_phase, maintain};
+use super::maintain::{check_supply, deviation_in_phase, maintain};
 use super::scenario::Scenario;
 use super::solution::{Convergence, OrbitSummary, Segment, Solution};
 use super::solve::{costs_of, solve, station_report};
@@ -288,32 +288,24 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             let (dev, plane) =
                 deviation_in_phase(&state, at_s, &reference_at, mu, j2, &station_err(s))?;
             summary.max_deviation_km = summary.max_deviation_km.max(dev.max_km());
+            // Under J2, where the osculating apses move along the orbit, a station is also
+            // restored when it would end the cycle off, as the campaign reports it.
+            let off_at_end = |threshold_km: f64| -> Result<bool, EngineError> {
+                let at_end = grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
+                let (d, _) =
+                    deviation_in_phase(&at_end, t1, &reference_at, mu, j2, &station_err(s))?;
+                Ok(d.max_km() > threshold_km)
+            };
+            let trigger = spec.maintain.as_ref().map(|m| m.trigger);
             let triggered = maintained(s)
-                && match spec.maintain.as_ref().map(|m| m.trigger) {
+                && match trigger {
                     Some(Trigger::EveryCycle) => true,
-                    // Off at the traffic's end, or (under J2, where the osculating apses move
-                    // along the orbit) at the cycle's end, as the campaign reports it.
                     Some(Trigger::Deviation { threshold_km }) => {
-                        dev.max_km() > threshold_km
-                            || (j2 && {
-                                let at_end =
-                                    grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
-                                let (d, _) = deviation_in_phase(
-                                    &at_end,
-                                    t1,
-                                    &reference_at,
-                                    mu,
-                                    j2,
-                                    &station_err(s),
-                                )?;
-                                d.max_km() > threshold_km
-                            })
+                        dev.max_km() > threshold_km || (j2 && off_at_end(threshold_km)?)
                     }
                     _ => false,
                 };
-            let mut restored = false;
             if triggered {
-                restored = true;
                 match maintain(
                     base,
                     s,
@@ -327,27 +319,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     &reference_at,
                 )? {
                     Some(pair) => {
-                        let needed_kg: f64 = pair.iter().map(|b| b.propellant_kg).sum();
-                        let tank = super::restore::thruster_of(base, s).propellant_kg;
-                        if let Some(tank_kg) = tank
-                            && spent_kg[s] + needed_kg > tank_kg
-                        {
-                            return Err(EngineError::RunsDry {
-                                cycle: k + 1,
-                                station: base.stations[s].name.clone(),
-                                needed_kg,
-                                left_kg: tank_kg - spent_kg[s],
-                                tank_kg,
-                            });
-                        }
-                        if let Some(b) = pair.iter().find(|b| b.burn_time_s > spec.every_s) {
-                            return Err(EngineError::BurnTooLong {
-                                cycle: k + 1,
-                                station: base.stations[s].name.clone(),
-                                burn_s: b.burn_time_s,
-                                every_s: spec.every_s,
-                            });
-                        }
+                        let needed_kg = check_supply(base, s, k, spent_kg[s], &pair, spec.every_s)?;
                         spent_kg[s] += needed_kg;
                         for mut b in pair {
                             b.cycle = k;
@@ -363,10 +335,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                             burns.push(b);
                         }
                     }
-                    None => {
-                        restored = false;
-                        summary.deferred.push(s);
-                    }
+                    None => summary.deferred.push(s),
                 }
             }
             segments[s].push(Segment {
@@ -380,8 +349,8 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 deviation_in_phase(&states[s], t1, &reference_at, mu, j2, &station_err(s))?;
             references[s] = ref1;
             summary.end_deviation_km = summary.end_deviation_km.max(end_dev.max_km());
-            if let Some(Trigger::Deviation { threshold_km }) =
-                spec.maintain.as_ref().map(|m| m.trigger)
+            let restored = triggered && !summary.deferred.contains(&s);
+            if let Some(Trigger::Deviation { threshold_km }) = trigger
                 && restored
                 && end_dev.max_km() > threshold_km
             {

@@ -139,21 +139,17 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
         for (k, op) in p.ops.iter_mut().enumerate() {
             if let Timing::At(at_s) = op.wait
                 && at_s < t_s
-                && guessed
             {
-                op.at_s = Some(at_s);
+                if !guessed {
+                    return Err(EngineError::AtPassed {
+                        payload: p.name.clone(),
+                        index: Some(pi),
+                        op: k + 1,
+                        at_s,
+                        arrival_s: t_s,
+                    });
+                }
                 op.wait = Timing::Seconds(0.0);
-            }
-            if let Timing::At(at_s) = op.wait
-                && at_s < t_s
-            {
-                return Err(EngineError::AtPassed {
-                    payload: p.name.clone(),
-                    index: Some(pi),
-                    op: k + 1,
-                    at_s,
-                    arrival_s: t_s,
-                });
             }
             let (wait_s, tof_s) =
                 estimate_hop(scn, at, op.target, t_s, op.wait, op.tof).map_err(|source| {
@@ -164,7 +160,7 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
                         source,
                     }
                 })?;
-            if let Timing::At(at_s) = op.wait {
+            if let Timing::At(at_s) = scn.payloads[pi].ops[k].wait {
                 op.at_s = Some(at_s);
             }
             op.wait = Timing::Seconds(wait_s);

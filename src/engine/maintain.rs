@@ -128,6 +128,41 @@ pub(super) fn maintain(
     Ok(Some(burns))
 }
 
+/// The propellant the restore `pair` of station `s` needs in cycle `cycle` (from 0), after
+/// `spent_kg` burnt before: an error if its tank cannot give it, or if a burn would thrust
+/// for longer than a whole cycle of `every_s`.
+pub(super) fn check_supply(
+    scn: &Scenario,
+    s: usize,
+    cycle: usize,
+    spent_kg: f64,
+    pair: &[Burn],
+    every_s: f64,
+) -> Result<f64, EngineError> {
+    let needed_kg: f64 = pair.iter().map(|b| b.propellant_kg).sum();
+    let station = scn.stations[s].name.clone();
+    if let Some(tank_kg) = thruster_of(scn, s).propellant_kg
+        && spent_kg + needed_kg > tank_kg
+    {
+        return Err(EngineError::RunsDry {
+            cycle: cycle + 1,
+            station,
+            needed_kg,
+            left_kg: tank_kg - spent_kg,
+            tank_kg,
+        });
+    }
+    if let Some(b) = pair.iter().find(|b| b.burn_time_s > every_s) {
+        return Err(EngineError::BurnTooLong {
+            cycle: cycle + 1,
+            station,
+            burn_s: b.burn_time_s,
+            every_s,
+        });
+    }
+    Ok(needed_kg)
+}
+
 /// The deviation of `now` (at `t_s`) from the reference trajectory, and the angle between
 /// their planes. Under J2 the osculating apses of one orbit vary along it, so the station
 /// is compared with the reference where the reference is at the station's place in its
