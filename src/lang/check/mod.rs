@@ -328,7 +328,7 @@ impl<'l> Checker<'l> {
     /// Finishes the program: generates traffic and returns it, or all problems found.
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.resolve_at();
-        self.warn_j2_only();
+        self.check_j2_settings();
         self.generate_traffic();
         self.finish_campaign();
         self.resolve_free();
@@ -363,7 +363,7 @@ impl<'l> Checker<'l> {
 
     /// Checks one statement and adds it to the program.
     pub fn statement(&mut self, stmt: &Stmt, span: Span, dir: Option<&Path>) {
-        let errors_before = self.problems.iter().filter(|p| p.is_error()).count();
+        let before = self.problems.len();
         self.statement_inner(stmt, span, dir);
         // A declaration refused for an error still names something: references to it are
         // not diagnostics of their own.
@@ -374,7 +374,7 @@ impl<'l> Checker<'l> {
             _ => None,
         };
         if let Some((id, false)) = declared
-            && self.problems.iter().filter(|p| p.is_error()).count() > errors_before
+            && self.problems[before..].iter().any(Problem::is_error)
         {
             self.refused.insert(id.name.clone());
         }

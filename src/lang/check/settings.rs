@@ -3,9 +3,9 @@
 use super::*;
 
 impl Checker<'_> {
-    /// Warns about `set j2` and `set body_radius` in a mission solved without J2, where
-    /// nothing reads them.
-    pub(super) fn warn_j2_only(&mut self) {
+    /// Under J2, refuses stations inside `body_radius`; without it, warns about `set j2` and
+    /// `set body_radius`, which nothing reads then.
+    pub(super) fn check_j2_settings(&mut self) {
         if self.program.scenario.settings.gravity == GravityModel::J2 {
             // Under J2 the body is `body_radius` large: a station must orbit above it.
             let radius_km = self.program.scenario.settings.body_radius_km;
