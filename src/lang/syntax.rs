@@ -405,6 +405,9 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> S
                 r.len() - r.trim_start_matches([' ', '\t', '\r']).len()
             });
             start += skipped;
+            if let Some(unfinished) = unfinished(chunk, start, offset, &names) {
+                return unfinished;
+            }
             let found = found_at(chunk, start);
             let non_ascii = chunk
                 .get(start..)
@@ -465,6 +468,108 @@ fn to_syntax_error(e: pest::error::Error<Rule>, offset: usize, chunk: &str) -> S
         },
         message,
         help,
+    }
+}
+
+/// A statement that stops short: the error is at the end of its text (only blank space
+/// and comments follow). It is reported at the statement's last word, on its line,
+/// naming what is missing, rather than at the next statement as "the end of the file".
+fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option<SyntaxError> {
+    let end = trimmed_len(chunk);
+    if at < end {
+        return None;
+    }
+    let keyword = chunk.split(|c: char| !is_word_char(c)).find(|w| !w.is_empty())?;
+    let statement = <super::keyword::Statement as super::keyword::Keyword>::parse(keyword)?;
+    let word_start = chunk[..end]
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| is_word_char(*c))
+        .last()
+        .map(|(i, _)| i);
+    let last_start = word_start.unwrap_or_else(|| {
+        chunk[..end]
+            .char_indices()
+            .next_back()
+            .map_or(0, |(i, _)| i)
+    });
+    let last = &chunk[last_start..end];
+    let what = missing_after(keyword, last, &chunk[..end])
+        .unwrap_or_else(|| one_of(names));
+    Some(SyntaxError {
+        span: Span {
+            start: offset + last_start,
+            end: offset + end,
+        },
+        message: format!("unfinished `{keyword}`: expected {what}"),
+        help: Some(format!(
+            "{}",
+            <super::keyword::Statement as super::keyword::Keyword>::help(statement)
+        )),
+    })
+}
+
+fn is_word_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+/// What must follow `last`, the final word of an unfinished statement `keyword`.
+fn missing_after(keyword: &str, last: &str, text: &str) -> Option<String> {
+    let after = |what: &str| Some(format!("{what} after `{last}`"));
+    match last {
+        "to" | "from" => after("a station name"),
+        "eject" => after("a payload name"),
+        "station" | "network" | "payload" => Some(format!("the {last}'s name")),
+        "let" => after("a name"),
+        "=" | ":" => after("a value"),
+        "set" => after("a setting name"),
+        "report" => after("a report name"),
+        "optimize" => after("an objective"),
+        "," if keyword == "report" => after("a report name"),
+        "," if keyword == "optimize" => after("an objective"),
+        "traffic" => after("`staggered` or `simultaneous`"),
+        "maintain" => after("`{`"),
+        "limit" => after("`vrel`"),
+        "after" | "tof" => after("a time (such as 2500 s) or `hohmann`"),
+        "at" => after("an epoch (such as 2031-03-20T12:00:00 UTC)"),
+        "revs" | "branch" | "arc" | "vrel" | "vrel_tof" => after("a value"),
+        "use" => after("`std/NAME` or a \"file.relay\""),
+        _ => unclosed(text).map(|c| format!("`{c}` to close the `{}`", opening(c))),
+    }
+}
+
+/// The closing bracket the text still owes, if any (strings and comments skipped).
+fn unclosed(text: &str) -> Option<char> {
+    let mut open = Vec::new();
+    let mut in_str = false;
+    let mut in_comment = false;
+    for c in text.chars() {
+        match c {
+            '\n' => {
+                in_str = false;
+                in_comment = false;
+            }
+            _ if in_comment => {}
+            '"' => in_str = !in_str,
+            _ if in_str => {}
+            '#' => in_comment = true,
+            '(' => open.push(')'),
+            '[' => open.push(']'),
+            '{' => open.push('}'),
+            ')' | ']' | '}' => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    open.pop()
+}
+
+fn opening(close: char) -> char {
+    match close {
+        ')' => '(',
+        ']' => '[',
+        _ => '{',
     }
 }
 
@@ -556,10 +661,47 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
                     }
                 }
             }
-            Err(e) => errors.push(to_syntax_error(e, start, chunk)),
+            Err(e) => {
+                // Where the parser would have taken a new statement, the one before ended.
+                let ended = matches!(&e.variant, pest::error::ErrorVariant::ParsingError { positives, .. }
+                    if positives.contains(&Rule::EOI));
+                let error = to_syntax_error(e, start, chunk);
+                stmts.extend(standing_before(chunk, start, &error, ended));
+                errors.push(error);
+            }
         }
     }
     (stmts, errors)
+}
+
+/// The whole statements of a chunk before its syntax error: they stand, so that only
+/// the stray or unfinished text is an error. A statement on the error's own line is kept
+/// only when it closed its block and the parser expected a new statement there (`ended`):
+/// otherwise the error may be a misspelled or unfinished clause of it (`tfo`, `revs`
+/// without its value), and keeping the statement would add errors about the clause.
+fn standing_before(
+    chunk: &str,
+    offset: usize,
+    error: &SyntaxError,
+    ended: bool,
+) -> Vec<Statement> {
+    let Ok(pairs) = RelayParser::parse(Rule::program_head, chunk) else {
+        return vec![];
+    };
+    if operand_error(&pairs, offset).is_some() {
+        return vec![];
+    }
+    let error_at = error.span.start.saturating_sub(offset).min(chunk.len());
+    let error_line = chunk[..error_at].rfind('\n').map_or(0, |i| i + 1);
+    pairs
+        .flat_map(|p| p.into_inner())
+        .filter(|p| p.as_rule() != Rule::EOI)
+        .filter(|p| {
+            let end = Span::of(p, 0).end;
+            end <= error_line || (ended && end <= error_at && chunk[..end].ends_with('}'))
+        })
+        .map(|p| statement(p, offset))
+        .collect()
 }
 
 /// Parses a lone quantity expression (the REPL's `=> value` input).
