@@ -203,3 +203,39 @@ fn regress_fmt_golden_files() {
         bad.join("\n")
     );
 }
+
+/// A CRLF file stays CRLF: formatting a formatted CRLF file changes nothing, and
+/// `--check` passes on it, rather than showing every line as changed.
+#[test]
+fn regress_fmt_keeps_crlf() {
+    let bin = env!("CARGO_BIN_EXE_relay");
+    let d = std::env::temp_dir().join(format!("relay_fmt_crlf_{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let lf = format(include_str!("../examples/coupled.relay"));
+    let crlf = lf.replace('\n', "\r\n");
+    assert_eq!(format(&crlf), crlf, "a formatted CRLF file is unchanged");
+    let messy = "station S1 {a:8946.5 km,mass:1 t}   # c\r\n\r\n\r\nstation S2 { a: 9000 km }\r\n";
+    let done = format(messy);
+    assert_eq!(done.matches('\n').count(), done.matches("\r\n").count());
+    assert_eq!(done.replace("\r\n", "\n"), format(&messy.replace("\r\n", "\n")));
+    std::fs::write(d.join("w.relay"), &crlf).unwrap();
+    let out = Command::new(bin)
+        .args(["fmt", "--check", "w.relay"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    std::fs::write(d.join("m.relay"), messy).unwrap();
+    let out = Command::new(bin)
+        .args(["fmt", "m.relay"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(std::fs::read_to_string(d.join("m.relay")).unwrap(), done);
+}

@@ -979,3 +979,7 @@ fn hostile_thousands_of_alike_warnings_are_grouped_in_the_text_and_whole_in_json
 /// The hardening of the features added with J2, epochs, campaigns, Pareto and exports.
 #[path = "hostile/hardening.rs"]
 mod hardening;
+
+/// What users meet first: cascades, columns, counts.
+#[path = "hostile/polish.rs"]
+mod polish;

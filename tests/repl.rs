@@ -120,16 +120,30 @@ fn regress_simulate_report_graph_json_save_load() {
     assert!(g.contains("1 cyclic") && g.contains("cycle: events"), "{g}");
     let j: serde_json::Value = serde_json::from_str(&s.handle(":json").out).unwrap();
     assert_eq!(j["events"].as_array().unwrap().len(), 4);
-    // simulate and report are not part of the program.
+    // simulate and report are not part of the program, but `:save` writes them after it,
+    // so the file reproduces the session.
     assert_eq!(s.program_text().lines().count(), 6);
     let file = dir.join("saved.relay");
     assert!(
         s.handle(&format!(":save {}", file.display()))
             .out
-            .contains("saved 6 lines")
+            .contains("saved 9 lines")
     );
     let saved = std::fs::read_to_string(&file).unwrap();
-    assert_eq!(saved, s.program_text());
+    assert_eq!(
+        saved,
+        format!("{}\nsimulate\nreport costs\n", s.program_text())
+    );
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args(["run", &file.display().to_string()])
+        .output()
+        .unwrap();
+    let shown = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success() && shown.contains("== costs"),
+        "{shown}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let mut t = session();
     assert!(
         t.handle(&format!(":load {}", file.display()))
@@ -137,6 +151,9 @@ fn regress_simulate_report_graph_json_save_load() {
             .contains("loaded")
     );
     assert_eq!(t.program_text(), saved);
+    // A session that loaded a file running its own reports adds none of them again.
+    assert!(!t.handle("report costs").failed);
+    assert_eq!(t.saved_text(), saved);
     // Loading it twice clashes with itself: rejected, session unchanged.
     assert!(
         t.handle(&format!(":load {}", file.display()))
@@ -230,11 +247,12 @@ fn regress_terminal_session_end_to_end() {
     p.send("station S9 { a: 1").unwrap();
     p.send_control('c').unwrap();
     p.exp_string("\u{1b}[?2004h").unwrap();
-    step(&mut p, ":save mission.relay", Some("saved 5 lines"));
+    step(&mut p, ":save mission.relay", Some("saved 8 lines"));
     p.send_line(":quit").unwrap();
     p.exp_eof().unwrap();
     let saved = std::fs::read_to_string(dir.join("mission.relay")).unwrap();
-    assert_eq!(saved.lines().count(), 5, "{saved}");
+    assert_eq!(saved.lines().count(), 8, "{saved}");
+    assert!(saved.ends_with("\nsimulate\nreport costs\n"), "{saved}");
     assert!(
         saved.contains("eject A to S2 after 1000 s tof 20000 s") && !saved.contains("tof 9000 s"),
         "{saved}"

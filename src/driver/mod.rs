@@ -451,17 +451,18 @@ pub fn run_script_keeping(
                 };
                 let per_cycle = c.traffic.raise + c.traffic.descend;
                 format!(
-                    "ok: {} stations, a campaign of {} cycles of {per_cycle} payloads ({} operations)\n",
-                    scn.stations.len(),
-                    c.cycles,
-                    c.cycles * per_cycle * hops
+                    "ok: {}, a campaign of {} of {} ({})\n",
+                    counted(scn.stations.len(), "station"),
+                    counted(c.cycles, "cycle"),
+                    counted(per_cycle, "payload"),
+                    counted(c.cycles * per_cycle * hops, "operation")
                 )
             }
             None => format!(
-                "ok: {} stations, {} payloads, {} operations\n",
-                scn.stations.len(),
-                scn.payloads.len(),
-                ops
+                "ok: {}, {}, {}\n",
+                counted(scn.stations.len(), "station"),
+                counted(scn.payloads.len(), "payload"),
+                counted(ops, "operation")
             ),
         };
         return Outcome {
@@ -745,4 +746,13 @@ fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<String, Stri
         wrote.push_str(&format!("wrote {}\n", path.display()));
     }
     Ok(wrote)
+}
+
+/// `1 payload`, `2 payloads`.
+fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
 }

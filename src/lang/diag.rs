@@ -7,11 +7,55 @@ use std::fmt;
 use std::sync::Arc;
 
 /// A source file as diagnostics show it.
-pub type SourceFile = Arc<NamedSource<Arc<String>>>;
+pub type SourceFile = Arc<SourceText>;
 
 /// Makes a [`SourceFile`] from a name and its text.
 pub fn source_file(name: &str, text: &str) -> SourceFile {
-    Arc::new(NamedSource::new(name, Arc::new(text.to_string())))
+    Arc::new(SourceText(NamedSource::new(name, Arc::new(text.to_string()))))
+}
+
+/// A named source whose diagnostics give columns in characters, as editors and the LSP
+/// count them (miette's own count is in bytes: `é😀` would add 4 to every column after).
+#[derive(Debug)]
+pub struct SourceText(NamedSource<Arc<String>>);
+
+impl SourceText {
+    /// The file's name as diagnostics show it.
+    pub fn name(&self) -> &str {
+        self.0.name()
+    }
+
+    /// The file's text.
+    pub fn inner(&self) -> &Arc<String> {
+        self.0.inner()
+    }
+}
+
+impl SourceCode for SourceText {
+    fn read_span<'a>(
+        &'a self,
+        span: &miette::SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
+        let contents = self
+            .0
+            .read_span(span, context_lines_before, context_lines_after)?;
+        let start = contents.span().offset();
+        let text = self.inner().as_str();
+        let column = text.get(..start).map_or(contents.column(), |before| {
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            before[line_start..].chars().count()
+        });
+        Ok(Box::new(miette::MietteSpanContents::new_named(
+            self.name().to_string(),
+            contents.data(),
+            *contents.span(),
+            contents.line(),
+            column,
+            contents.line_count(),
+        )))
+    }
 }
 
 /// One problem found in a script (an error, or a warning after `simulate`).

@@ -179,9 +179,20 @@ fn keyword(pieces: &[(Piece, bool)]) -> Option<&str> {
     }
 }
 
-/// Formats a whole file.
+/// Formats a whole file. A file whose first line ends in CRLF keeps CRLF line endings.
 pub fn format(text: &str) -> String {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let formatted = format_lf(text);
+    let crlf = text.find('\n').is_some_and(|i| text[..i].ends_with('\r'));
+    if crlf {
+        formatted.replace('\n', "\r\n")
+    } else {
+        formatted
+    }
+}
+
+/// [`format`] with LF line endings.
+fn format_lf(text: &str) -> String {
     if text.len() <= GROUP_BYTES {
         return format_group(text);
     }

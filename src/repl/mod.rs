@@ -66,6 +66,9 @@ pub const HELPERS: &[&str] = &["hohmann", "period"];
 /// An interactive session.
 pub struct Session {
     entries: Vec<Entry>,
+    /// The `simulate` and the reports the session ran (report names in the order first
+    /// asked), which `:save` writes after the statements so the file reproduces them.
+    ran: Option<Vec<&'static str>>,
     checker: Checker<'static>,
     color: bool,
     width: usize,
@@ -109,6 +112,7 @@ impl Session {
     pub fn new(color: bool, width: usize) -> Self {
         Self {
             entries: Vec::new(),
+            ran: None,
             checker: Checker::new(&LOADER),
             color,
             width,
@@ -121,6 +125,43 @@ impl Session {
         for e in &self.entries {
             s.push_str(e.text.trim_end());
             s.push('\n');
+        }
+        s
+    }
+
+    /// What `:save` writes: the program, then the session's last `simulate` and the
+    /// reports it asked for (those the program's own text does not already run), so the
+    /// file reproduces the session.
+    pub fn saved_text(&self) -> String {
+        let mut s = self.program_text();
+        let Some(reports) = &self.ran else {
+            return s;
+        };
+        let (stmts, _) = syntax::parse(&s);
+        let mut simulated = false;
+        let mut reported: Vec<&str> = Vec::new();
+        for st in &stmts {
+            match &st.stmt {
+                Stmt::Simulate => simulated = true,
+                Stmt::Report(ids) => reported.extend(ids.iter().map(|i| i.name.as_str())),
+                _ => {}
+            }
+        }
+        let new: Vec<&str> = reports
+            .iter()
+            .copied()
+            .filter(|r| !reported.contains(r))
+            .collect();
+        let mut tail = String::new();
+        if !simulated {
+            tail.push_str("simulate\n");
+        }
+        if !new.is_empty() {
+            tail.push_str(&format!("report {}\n", new.join(", ")));
+        }
+        if !tail.is_empty() {
+            s.push('\n');
+            s.push_str(&tail);
         }
         s
     }
@@ -239,6 +280,14 @@ impl Session {
         }
         match self.solved() {
             Ok((prog, sol, notes)) => {
+                let ran = self.ran.get_or_insert_with(Vec::new);
+                for k in &kinds {
+                    if let Some((name, _)) = REPORTS.iter().find(|(_, r)| r == k)
+                        && !ran.contains(name)
+                    {
+                        ran.push(name);
+                    }
+                }
                 let out = if kinds.is_empty() {
                     format!(
                         "solved: {} events, mission time {:.2} s\n{}",
@@ -453,6 +502,7 @@ impl Session {
             }
             "reset" => {
                 self.entries.clear();
+                self.ran = None;
                 self.rebuild();
                 Reply::out("session cleared\n")
             }
@@ -474,10 +524,10 @@ impl Session {
                     Err(e) => Reply::err(format!("{e}\n")),
                 }
             }
-            "save" if !arg.is_empty() => match write_whole(Path::new(arg), &self.program_text()) {
+            "save" if !arg.is_empty() => match write_whole(Path::new(arg), &self.saved_text()) {
                 Ok(()) => Reply::out(format!(
                     "saved {} lines to {arg}\n",
-                    self.program_text().lines().count()
+                    self.saved_text().lines().count()
                 )),
                 Err(e) => Reply::err(format!("cannot write `{arg}`: {e}\n")),
             },
@@ -620,7 +670,7 @@ const HELP_TOPICS: &[&str] = &["statements", "commands", "units", "reports", "he
 fn help(topic: &str) -> String {
     match topic {
         "commands" => ":help [topic]   this help (topics: statements, commands, units, reports, helpers)\n\
-:load FILE      add a script's statements\n:list           the program as .relay text\n:save FILE      write the program (whole: temp file, then rename)\n\
+:load FILE      add a script's statements\n:list           the program as .relay text\n:save FILE      write the program, then the last `simulate` and the reports asked for,\n                so the file reproduces the session (whole: temp file, then rename)\n\
 :undo           drop the last accepted input\n:reset          start over\n:show NAME      a station, payload or binding\n\
 :graph          the event graph: events, dependencies, cycles\n:json           solve and print the JSON result\n\
 :rerun PATH     solve and write a Rerun recording (.rrd)\n:plot DIR       solve and write the SVG figures\n:quit           leave (or Ctrl-D)\n".into(),
