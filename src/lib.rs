@@ -16,6 +16,7 @@ pub mod driver;
 pub mod engine;
 pub mod export;
 pub(crate) mod files;
+pub mod ide;
 pub mod json;
 pub mod lang;
 pub(crate) mod legacy;

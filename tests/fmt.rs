@@ -217,7 +217,10 @@ fn regress_fmt_keeps_crlf() {
     let messy = "station S1 {a:8946.5 km,mass:1 t}   # c\r\n\r\n\r\nstation S2 { a: 9000 km }\r\n";
     let done = format(messy);
     assert_eq!(done.matches('\n').count(), done.matches("\r\n").count());
-    assert_eq!(done.replace("\r\n", "\n"), format(&messy.replace("\r\n", "\n")));
+    assert_eq!(
+        done.replace("\r\n", "\n"),
+        format(&messy.replace("\r\n", "\n"))
+    );
     std::fs::write(d.join("w.relay"), &crlf).unwrap();
     let out = Command::new(bin)
         .args(["fmt", "--check", "w.relay"])

@@ -20,6 +20,7 @@ impl Client {
     fn start() -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_relay"))
             .arg("lsp")
+            .env("XDG_CACHE_HOME", cache_dir())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -124,6 +125,11 @@ impl Client {
     }
 }
 
+/// The cache folder of the servers these tests start (built-in modules are shown there).
+fn cache_dir() -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("relay_lsp_cache_{}", std::process::id()))
+}
+
 fn at(line: u32, character: u32, uri: &str) -> Value {
     json!({ "textDocument": { "uri": uri }, "position": { "line": line, "character": character } })
 }
@@ -166,7 +172,8 @@ fn regress_lsp_session_as_an_editor_drives_it() {
         shown.contains("A, operation 1") && shown.contains("tof 5424.93 s"),
         "{shown}"
     );
-    // Completion inside a station block offers its fields, keywords, units and names.
+    // Completion where a station block's field goes offers the fields: those that start
+    // with the word typed (`a`) first, each group in the block's order.
     let r = c.request(3, "textDocument/completion", at(1, 13, URI));
     let labels: Vec<&str> = r["result"]
         .as_array()
@@ -174,10 +181,10 @@ fn regress_lsp_session_as_an_editor_drives_it() {
         .iter()
         .map(|i| i["label"].as_str().unwrap())
         .collect();
-    for want in ["mass", "raan", "station", "km/s", "S1", "A"] {
-        assert!(labels.contains(&want), "{want} missing from {labels:?}");
-    }
-    assert_eq!(labels[0], "a", "the block's fields come first");
+    assert_eq!(
+        labels,
+        ["a", "argp", "e", "i", "raan", "nu", "u", "mass", "thruster"]
+    );
     // Go to definition of S1 from its use in the payload line.
     let r = c.request(4, "textDocument/definition", at(2, 29, URI));
     assert_eq!(
@@ -482,5 +489,109 @@ fn hostile_lsp_answers_a_request_after_an_edit_without_waiting_for_the_check() {
         }
     }
     assert_eq!(order, ["hover", "published"]);
+    c.shutdown();
+}
+
+/// The editor knows where the cursor is: completions that fit the place come first (by
+/// `sortText`), hovers answer for fields, settings, reports, units and clauses, names from
+/// `use std/...` open the built-in module, `references` honours `includeDeclaration`,
+/// diagnostics carry the document's version and sit on the unfinished statement's line,
+/// and formatting keeps CRLF.
+#[test]
+fn regress_lsp_knows_where_you_are() {
+    let mut c = Client::start();
+    let uri = "file:///tmp/relay_lsp_where/m.relay";
+    let text = "use std/earth\nset arc short\nstation S1 { a: 8946.5 km, mass: 990 kg }\n\
+station S2 { a: 17913 km, mass: 990 kg }\npayload A { mass: 10 kg, at: S1 }\n\
+eject A to S2 after 100 s tof 2 h vrel_tof longest\nreport drift\n";
+    c.open(uri, text);
+    c.diagnostics();
+    let sorted = |r: &Value| {
+        let mut items = r["result"].as_array().unwrap().clone();
+        assert!(items.iter().all(|i| i["sortText"].is_string()), "{r}");
+        items.sort_by_key(|i| i["sortText"].as_str().unwrap().to_string());
+        items
+            .iter()
+            .map(|i| i["label"].as_str().unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    // Line 5 is the eject: after `to ` come the stations.
+    let r = c.request(2, "textDocument/completion", at(5, 11, uri));
+    assert_eq!(sorted(&r)[..2], ["S1", "S2"]);
+    // After `report `: the reports.
+    let r = c.request(3, "textDocument/completion", at(6, 7, uri));
+    assert_eq!(sorted(&r)[0], "impact");
+    let hover = |c: &mut Client, id, line, ch| {
+        let r = c.request(id, "textDocument/hover", at(line, ch, uri));
+        r["result"]["contents"]["value"]
+            .as_str()
+            .unwrap_or("")
+            .to_string()
+    };
+    assert!(hover(&mut c, 4, 1, 5).contains("arc rule"), "a setting");
+    assert!(hover(&mut c, 5, 2, 23).contains("kilometre"), "a unit");
+    assert!(hover(&mut c, 6, 2, 28).contains("own mass"), "a field");
+    assert!(hover(&mut c, 7, 5, 35).contains("vrel_tof"), "a clause");
+    assert!(
+        hover(&mut c, 8, 5, 45).contains("the longer"),
+        "a clause value"
+    );
+    assert!(hover(&mut c, 9, 6, 8).contains("under J2"), "a report");
+    // `mu_earth`, say, comes from std/earth: definition opens the module's text.
+    let earth = include_str!("../stdlib/earth.relay");
+    let name = earth
+        .lines()
+        .find_map(|l| l.strip_prefix("let "))
+        .and_then(|l| l.split_whitespace().next())
+        .unwrap()
+        .to_string();
+    let with_use = format!("{text}let z = {name}\n");
+    c.change(uri, 2, &with_use);
+    let ds = c.diagnostics();
+    assert!(ds.is_empty(), "{ds:?}");
+    let r = c.request(10, "textDocument/definition", at(7, 9, uri));
+    let target = r["result"]["uri"].as_str().unwrap_or_else(|| panic!("{r}"));
+    let path = target.strip_prefix("file://").unwrap();
+    assert_eq!(std::fs::read_to_string(path).unwrap(), earth);
+    assert!(path.starts_with(cache_dir().canonicalize().unwrap().to_str().unwrap()));
+    // references: with and without the declaration.
+    let refs = |c: &mut Client, id, decl: bool| {
+        let mut p = at(3, 9, uri);
+        p["context"] = json!({ "includeDeclaration": decl });
+        c.request(id, "textDocument/references", p)["result"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
+    assert_eq!(refs(&mut c, 11, true), refs(&mut c, 12, false) + 1);
+    // An unfinished statement at the very end: its diagnostic is on its own line (the
+    // last), with the version it was published for.
+    c.change(uri, 3, &format!("{text}eject A to\n"));
+    let m = loop {
+        let m = c.rx.recv_timeout(Duration::from_secs(30)).unwrap();
+        if m["method"] == "textDocument/publishDiagnostics" {
+            break m;
+        }
+    };
+    assert_eq!(m["params"]["version"], 3);
+    let d = &m["params"]["diagnostics"][0];
+    assert_eq!(d["range"]["start"]["line"], 7, "{d}");
+    assert!(
+        d["message"]
+            .as_str()
+            .unwrap()
+            .contains("a station name after `to`")
+    );
+    // Formatting keeps CRLF.
+    let crlf =
+        "station S1 {a: 8946.5 km, mass: 990 kg}\r\nstation S2 { a: 17913 km, mass: 990 kg }\r\n";
+    c.change(uri, 4, crlf);
+    let r = c.request(13, "textDocument/formatting", json!({ "textDocument": { "uri": uri }, "options": { "tabSize": 4, "insertSpaces": true } }));
+    let edit = r["result"][0]["newText"].as_str().unwrap();
+    assert_eq!(
+        edit.matches('\n').count(),
+        edit.matches("\r\n").count(),
+        "{edit:?}"
+    );
     c.shutdown();
 }

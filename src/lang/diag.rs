@@ -11,7 +11,10 @@ pub type SourceFile = Arc<SourceText>;
 
 /// Makes a [`SourceFile`] from a name and its text.
 pub fn source_file(name: &str, text: &str) -> SourceFile {
-    Arc::new(SourceText(NamedSource::new(name, Arc::new(text.to_string()))))
+    Arc::new(SourceText(NamedSource::new(
+        name,
+        Arc::new(text.to_string()),
+    )))
 }
 
 /// A named source whose diagnostics give columns in characters, as editors and the LSP

@@ -143,35 +143,318 @@ keyword!(GravityModel, "gravity model",
     GravityModel::J2 => "j2", "a point mass plus J2, integrated";
 );
 
-/// The words of a statement after its keyword: clauses of `eject`, setting names.
-pub const CLAUSE_WORDS: &[&str] = &[
-    "to",
-    "from",
-    "after",
-    "at",
-    "tof",
-    "hohmann",
-    "revs",
-    "branch",
-    "arc",
-    "vrel",
-    "tolerance",
-    "mu",
-    "max_iterations",
-    "gravity",
-    "j2",
-    "body_radius",
-    "thruster",
-    "payload_isp",
-    "epoch",
-    "time",
+/// The words of an `eject` after its keyword.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clause {
+    /// `from STATION`
+    From,
+    /// `to STATION`
+    To,
+    /// `after WAIT`
+    After,
+    /// `at EPOCH`
+    At,
+    /// `tof TOF`
+    Tof,
+    /// `hohmann`
+    Hohmann,
+    /// `revs N`
+    Revs,
+    /// `branch left|right`
+    Branch,
+    /// `arc prograde|short`
+    Arc,
+    /// `vrel SPEED`
+    Vrel,
+    /// `vrel_tof shortest|longest`
+    VrelTof,
+}
+
+keyword!(Clause, "eject clause",
+    Clause::From => "from", "from STATION: the station the payload leaves (by default, the one it is on)";
+    Clause::To => "to", "to STATION: the station that catches the payload";
+    Clause::After => "after", "after WAIT: the wait from the payload's attachment (or `hohmann`: the phasing wait)";
+    Clause::At => "at", "at EPOCH: an absolute departure time, with `set epoch`";
+    Clause::Tof => "tof", "tof TOF: the time of flight (or `hohmann`: the half ellipse)";
+    Clause::Hohmann => "hohmann", "the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target";
+    Clause::Revs => "revs", "revs N: whole revolutions of a multi-revolution transfer";
+    Clause::Branch => "branch", "branch left | right: which multi-revolution solution";
+    Clause::Arc => "arc", "arc prograde | short: the transfer's sense of motion, for this ejection";
+    Clause::Vrel => "vrel", "vrel SPEED: solve the tof for this throw speed relative to the station";
+    Clause::VrelTof => "vrel_tof", "vrel_tof shortest | longest: which tof hits the `vrel` (default shortest)";
+);
+
+/// The options an `eject` takes after its timing: each `NAME VALUE`.
+pub const EJECT_OPTIONS: &[Clause] = &[
+    Clause::Revs,
+    Clause::Branch,
+    Clause::Arc,
+    Clause::Vrel,
+    Clause::VrelTof,
+];
+
+/// Which tof hits a prescribed v_rel when two do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VrelTof {
+    /// The shorter.
+    Shortest,
+    /// The longer.
+    Longest,
+}
+
+keyword!(VrelTof, "vrel_tof",
+    VrelTof::Shortest => "shortest", "of the tofs that hit the `vrel`, the shorter (the default)";
+    VrelTof::Longest => "longest", "of the tofs that hit the `vrel`, the longer";
+);
+
+/// What `set` sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// `set arc`
+    Arc,
+    /// `set tolerance`
+    Tolerance,
+    /// `set mu`
+    Mu,
+    /// `set max_iterations`
+    MaxIterations,
+    /// `set gravity`
+    Gravity,
+    /// `set j2`
+    J2,
+    /// `set body_radius`
+    BodyRadius,
+    /// `set thruster`
+    Thruster,
+    /// `set payload_isp`
+    PayloadIsp,
+    /// `set epoch`
+    Epoch,
+}
+
+keyword!(Setting, "setting",
+    Setting::Arc => "arc", "set arc prograde | short: the arc rule of every transfer (default prograde)";
+    Setting::Tolerance => "tolerance", "set tolerance LENGTH: how close the event graph's positions must agree (default 1 mm)";
+    Setting::Mu => "mu", "set mu 3.986e5 km^3/s^2: the central body's gravitational parameter";
+    Setting::MaxIterations => "max_iterations", "set max_iterations N: the event graph's iteration budget (default 50)";
+    Setting::Gravity => "gravity", "set gravity two_body | j2: the force model";
+    Setting::J2 => "j2", "set j2 1.08263e-3: the J2 coefficient, with `set gravity j2`";
+    Setting::BodyRadius => "body_radius", "set body_radius 6378.137 km: the reference radius of J2";
+    Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg }: the stations' restore thruster";
+    Setting::PayloadIsp => "payload_isp", "set payload_isp 300 s: what a payload's own engine would need, for the ledger";
+    Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
+);
+
+/// The report names `report` takes.
+impl Keyword for crate::lang::check::ReportKind {
+    const WHAT: &'static str = "report";
+    const ALL: &'static [Self] = &[
+        Self::Impact,
+        Self::Stations,
+        Self::Costs,
+        Self::Convergence,
+        Self::Events,
+        Self::Drift,
+        Self::Restore,
+        Self::Ledger,
+        Self::Campaign,
+        Self::Pareto,
+    ];
+    fn word(self) -> &'static str {
+        crate::lang::check::REPORTS
+            .iter()
+            .find(|(_, k)| *k == self)
+            .map_or("", |(w, _)| w)
+    }
+    fn help(self) -> &'static str {
+        use crate::lang::check::ReportKind as R;
+        match self {
+            R::Impact => "each event's change of the station's orbit: a, e, rp, ra, energy",
+            R::Stations => "each station's elements at t = 0 and after the mission",
+            R::Costs => "the three costs: energy, eccentricity and apsis",
+            R::Convergence => "the event graph's iterations and residuals",
+            R::Events => "the timeline: every throw and catch with its time and v_rel",
+            R::Drift => "what each throw of the two-body plan would miss under J2",
+            R::Restore => {
+                "the delta-v and propellant that put every station back on its design orbit"
+            }
+            R::Ledger => "the network's restore propellant against the payloads' own",
+            R::Campaign => "a campaign, cycle by cycle: deviations, restores, propellant",
+            R::Pareto => "the Pareto front of an `optimize OBJECTIVE, time`",
+        }
+    }
+}
+
+/// The words of a statement after its keyword that are not values: eject clauses,
+/// setting names and `optimize`'s `time` and `network`.
+pub fn clause_words() -> Vec<&'static str> {
+    let mut w = Clause::words();
+    w.extend(Setting::words());
+    w.extend(["time", "network"]);
+    w
+}
+
+/// What a field of a block means, by the block's keyword (`thruster` for the thruster
+/// block inside `set thruster` or a station's `thruster:`).
+pub fn field_help(block: &str, field: &str) -> Option<&'static str> {
+    FIELD_HELP
+        .iter()
+        .find(|(b, f, _)| *b == block && *f == field)
+        .map(|(_, _, h)| *h)
+}
+
+/// Every block field with its meaning.
+pub const FIELD_HELP: &[(&str, &str, &str)] = &[
+    ("station", "a", "semi-major axis (a length)"),
+    ("station", "e", "eccentricity (default 0)"),
+    ("station", "i", "inclination (an angle, default 0)"),
+    (
+        "station",
+        "raan",
+        "right ascension of the ascending node (an angle)",
+    ),
+    ("station", "argp", "argument of periapsis (an angle)"),
+    ("station", "nu", "true anomaly at t = 0 (an angle)"),
+    (
+        "station",
+        "u",
+        "argument of latitude at t = 0 (an angle): argp + nu",
+    ),
+    (
+        "station",
+        "mass",
+        "the station's own mass, without payloads",
+    ),
+    (
+        "station",
+        "thruster",
+        "this station's restore thruster { isp, thrust, propellant }",
+    ),
+    (
+        "network",
+        "spacing",
+        "how the stations are spaced: radius | energy | dv",
+    ),
+    ("network", "first", "the first station's semi-major axis"),
+    (
+        "network",
+        "last",
+        "the last station's semi-major axis (radius and energy spacing)",
+    ),
+    ("network", "count", "how many stations: NAME1 .. NAMEcount"),
+    (
+        "network",
+        "dv",
+        "the departure delta-v between neighbours (dv spacing)",
+    ),
+    ("network", "mass", "each station's mass"),
+    (
+        "network",
+        "u",
+        "each station's argument of latitude at t = 0",
+    ),
+    ("network", "i", "each station's inclination"),
+    (
+        "network",
+        "raan",
+        "each station's right ascension of the ascending node",
+    ),
+    (
+        "network",
+        "thruster",
+        "the stations' restore thruster { isp, thrust, propellant }",
+    ),
+    ("payload", "mass", "the payload's mass"),
+    ("payload", "at", "the station the payload is on at t = 0"),
+    ("traffic", "raise", "payloads raised per cycle"),
+    ("traffic", "descend", "payloads lowered per cycle"),
+    ("traffic", "mass", "each payload's mass"),
+    ("traffic", "from", "the lowest station of the route"),
+    ("traffic", "to", "the highest station of the route"),
+    (
+        "traffic",
+        "via",
+        "the stations between, when not every one is a hop",
+    ),
+    ("traffic", "up", "the stations a raised payload visits"),
+    ("traffic", "down", "the stations a lowered payload visits"),
+    ("traffic", "every", "the time between cycles: a campaign"),
+    ("traffic", "cycles", "how many cycles the campaign runs"),
+    (
+        "traffic",
+        "vrel",
+        "each throw's speed relative to its station (its tof is solved)",
+    ),
+    ("optimize", "method", "the global search: de | ga | cmaes"),
+    (
+        "optimize",
+        "population",
+        "the population of each generation",
+    ),
+    ("optimize", "generations", "the generation budget"),
+    (
+        "optimize",
+        "stall",
+        "generations without improvement before stopping",
+    ),
+    (
+        "optimize",
+        "margin",
+        "how far each free time may move, as a share of it",
+    ),
+    ("optimize", "tof_range", "the range a free tof may take"),
+    (
+        "optimize",
+        "seed",
+        "the random seed: the same seed, the same result",
+    ),
+    ("optimize", "evaluations", "the evaluation budget"),
+    ("optimize", "free", "which times the search may move"),
+    (
+        "optimize",
+        "refine",
+        "a local Gauss-Newton refinement after the search (true | false)",
+    ),
+    ("optimize", "max_time", "the longest mission time allowed"),
+    (
+        "optimize",
+        "vary",
+        "the stations whose orbits a network design may move",
+    ),
+    ("optimize", "range", "how far a varied station's a may move"),
+    (
+        "optimize",
+        "masses",
+        "the stations whose masses a network design may change",
+    ),
+    ("optimize", "mass_range", "how far a varied mass may move"),
+    ("optimize", "objective", "what a network design minimizes"),
+    (
+        "maintain",
+        "when",
+        "when to restore: never | every_cycle | deviation",
+    ),
+    (
+        "maintain",
+        "threshold",
+        "the deviation of a, rp or ra that triggers a restore",
+    ),
+    ("maintain", "stations", "the stations maintained"),
+    ("thruster", "isp", "specific impulse (a time)"),
+    ("thruster", "thrust", "thrust (a force: N or mN)"),
+    (
+        "thruster",
+        "propellant",
+        "the tank: restores past it are refused",
+    ),
 ];
 
 /// Every word a completion offers besides names and units: statements, clauses and the
 /// values of every keyword set.
 pub fn completion_words() -> Vec<&'static str> {
     let mut w = Statement::words();
-    w.extend_from_slice(CLAUSE_WORDS);
+    w.extend(clause_words());
+    w.extend(VrelTof::words());
     w.extend(ArcRule::words());
     w.extend(Branch::words());
     w.extend(Method::words());
@@ -226,6 +509,25 @@ mod tests {
         round_trip::<GravityModel>();
         round_trip::<MaintainWhen>();
         round_trip::<Spacing>();
+        round_trip::<Clause>();
+        round_trip::<VrelTof>();
+        round_trip::<Setting>();
+        round_trip::<crate::lang::check::ReportKind>();
+        // Every field of every block has its meaning, and no meaning is of a field that
+        // does not exist.
+        for (block, fields) in crate::lang::check::BLOCK_FIELDS {
+            for f in *fields {
+                assert!(field_help(block, f).is_some(), "{block}.{f} has no help");
+            }
+        }
+        for (block, field, _) in FIELD_HELP {
+            assert!(
+                crate::lang::check::BLOCK_FIELDS
+                    .iter()
+                    .any(|(b, fs)| b == block && fs.contains(field)),
+                "{block}.{field} is not a field"
+            );
+        }
         // The engine's own names of methods and objectives are these words.
         for m in Method::ALL {
             assert_eq!(m.word(), m.name());

@@ -479,7 +479,9 @@ fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option
     if at < end {
         return None;
     }
-    let keyword = chunk.split(|c: char| !is_word_char(c)).find(|w| !w.is_empty())?;
+    let keyword = chunk
+        .split(|c: char| !is_word_char(c))
+        .find(|w| !w.is_empty())?;
     let statement = <super::keyword::Statement as super::keyword::Keyword>::parse(keyword)?;
     let word_start = chunk[..end]
         .char_indices()
@@ -494,8 +496,7 @@ fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option
             .map_or(0, |(i, _)| i)
     });
     let last = &chunk[last_start..end];
-    let what = missing_after(keyword, last, &chunk[..end])
-        .unwrap_or_else(|| one_of(names));
+    let what = missing_after(keyword, last, &chunk[..end]).unwrap_or_else(|| one_of(names));
     Some(SyntaxError {
         span: Span {
             start: offset + last_start,
@@ -679,12 +680,7 @@ pub fn parse(src: &str) -> (Vec<Statement>, Vec<SyntaxError>) {
 /// only when it closed its block and the parser expected a new statement there (`ended`):
 /// otherwise the error may be a misspelled or unfinished clause of it (`tfo`, `revs`
 /// without its value), and keeping the statement would add errors about the clause.
-fn standing_before(
-    chunk: &str,
-    offset: usize,
-    error: &SyntaxError,
-    ended: bool,
-) -> Vec<Statement> {
+fn standing_before(chunk: &str, offset: usize, error: &SyntaxError, ended: bool) -> Vec<Statement> {
     let Ok(pairs) = RelayParser::parse(Rule::program_head, chunk) else {
         return vec![];
     };

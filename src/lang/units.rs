@@ -205,9 +205,47 @@ pub fn parse_unit(text: &str) -> Result<(f64, Dim), String> {
     }
 }
 
+/// What a unit is, for hovers and completion: `km: kilometre, a length (1000 m)`.
+pub fn unit_help(unit: &str) -> Option<String> {
+    let (name, what) = match unit {
+        "mm" => ("millimetre", "a length, 1e-3 m"),
+        "m" => ("metre", "a length"),
+        "km" => ("kilometre", "a length, 1000 m"),
+        "s" => ("second", "a time"),
+        "min" => ("minute", "a time, 60 s"),
+        "h" => ("hour", "a time, 3600 s"),
+        "day" => ("day", "a time, 86400 s"),
+        "deg" => ("degree", "an angle, pi/180 rad"),
+        "rad" => ("radian", "an angle"),
+        "kg" => ("kilogram", "a mass"),
+        "t" => ("tonne", "a mass, 1000 kg"),
+        "N" => ("newton", "a force, 1 kg m/s^2"),
+        "mN" => ("millinewton", "a force, 1e-3 N"),
+        "m/s" => ("metre per second", "a speed"),
+        "km/s" => ("kilometre per second", "a speed, 1000 m/s"),
+        "km^3/s^2" => (
+            "cubic kilometre per second squared",
+            "a gravitational parameter",
+        ),
+        "%" => ("percent", "a share, 0.01"),
+        _ => return None,
+    };
+    Some(format!("{unit}: {name}, {what}"))
+}
+
 /// All unit spellings, for completion and help.
 pub fn unit_names() -> Vec<&'static str> {
     let mut v: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
     v.extend(["m/s", "km/s", "km^3/s^2", "%"]);
     v
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_unit_has_its_help() {
+        for u in super::unit_names() {
+            assert!(super::unit_help(u).is_some(), "{u}");
+        }
+    }
 }

@@ -3,10 +3,9 @@
 //! definition, references, document symbols and formatting. A half-typed file is the
 //! normal case: every request is answered, and a handler that fails answers an error.
 
-use crate::lang::check::{BLOCK_FIELDS, Checker, FsLoader, REPORTS};
+use crate::lang::check::{Checker, FsLoader};
 use crate::lang::diag::Problem;
 use crate::lang::syntax::{Span, Stmt};
-use crate::lang::units::unit_names;
 use lsp_server::{Connection, Message, Notification, Request, Response};
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
@@ -398,67 +397,39 @@ impl Server {
 
     fn hover(&self, uri: &str, pos: Position) -> Option<Hover> {
         let doc = self.doc(uri)?;
-        let text = &doc.text;
-        let at = doc.offset(pos);
-        let (word, span) = word_at(text, at)?;
         let (name, c) = self.checked(uri)?;
-        let estimated = (word == "hohmann")
-            .then(|| hohmann_estimate(name, c.clone(), at))
-            .flatten();
-        let shown = estimated
-            .or_else(|| crate::repl::describe(&c.program, &word))
-            .or_else(|| keyword_help(&word))?;
+        let (shown, span) = crate::ide::hover(&doc.text, doc.offset(pos), name, c)?;
         Some(Hover {
             contents: HoverContents::Markup(MarkupContent {
                 kind: MarkupKind::Markdown,
-                value: format!("```\n{}```", shown),
+                value: format!("```\n{shown}```"),
             }),
             range: Some(doc.range(span)),
         })
     }
 
     fn complete(&self, uri: &str, pos: Position) -> Vec<CompletionItem> {
-        let Some(doc) = self.doc(uri) else {
+        let (Some(doc), Some((_, c))) = (self.doc(uri), self.checked(uri)) else {
             return vec![];
         };
-        let text = &doc.text;
-        let at = doc.offset(pos);
-        let Some((_, c)) = self.checked(uri) else {
-            return vec![];
-        };
-        let item = |label: &str, kind| CompletionItem {
-            label: label.to_string(),
-            kind: Some(kind),
-            ..Default::default()
-        };
-        let mut out = Vec::new();
-        // Fields of the enclosing block first.
-        if let Some(kw) = enclosing_block(text, at)
-            && let Some((_, fields)) = BLOCK_FIELDS.iter().find(|(k, _)| *k == kw)
-        {
-            out.extend(fields.iter().map(|f| item(f, CompletionItemKind::FIELD)));
-        }
-        out.extend(
-            crate::lang::keyword::completion_words()
-                .into_iter()
-                .map(|k| item(k, CompletionItemKind::KEYWORD)),
-        );
-        out.extend(
-            REPORTS
-                .iter()
-                .map(|r| item(r.0, CompletionItemKind::ENUM_MEMBER)),
-        );
-        out.extend(
-            unit_names()
-                .into_iter()
-                .map(|u| item(u, CompletionItemKind::UNIT)),
-        );
-        out.extend(
-            c.defined_names()
-                .iter()
-                .map(|n| item(n, CompletionItemKind::VARIABLE)),
-        );
-        out
+        use crate::ide::CompletionKind as K;
+        crate::ide::complete(&doc.text, doc.offset(pos), c)
+            .into_iter()
+            .map(|x| CompletionItem {
+                kind: Some(match x.kind {
+                    K::Keyword => CompletionItemKind::KEYWORD,
+                    K::Field => CompletionItemKind::FIELD,
+                    K::Value => CompletionItemKind::ENUM_MEMBER,
+                    K::Unit => CompletionItemKind::UNIT,
+                    K::Name => CompletionItemKind::VARIABLE,
+                }),
+                // Clients sort by this, not by the label: the words that fit come first.
+                sort_text: Some(format!("{:05}", x.rank)),
+                detail: x.detail,
+                label: x.label,
+                ..Default::default()
+            })
+            .collect()
     }
 
     fn definition(&self, uri: &str, pos: Position) -> Option<Location> {
@@ -471,6 +442,18 @@ impl Server {
             return Some(Location {
                 uri: Uri::from_str(uri).ok()?,
                 range: doc.range(span),
+            });
+        }
+        // A built-in module (`use std/earth`) has no file of its own: its text, as the
+        // checker read it, is written to the cache folder and opened from there.
+        if let Some(module) = file.strip_prefix("std/")
+            && !std::path::Path::new(&file).exists()
+        {
+            let text = c.source_of(&word)?;
+            let path = std_module_file(module, &text)?;
+            return Some(Location {
+                uri: Uri::from_str(&format!("file://{}", path.display())).ok()?,
+                range: LineIndex::new(&text).range(&text, span),
             });
         }
         // Defined in a `use`d file: its path is the diagnostic name the checker gave it.
@@ -664,6 +647,22 @@ fn diagnostic(uri: &str, doc: &Doc, p: &Problem) -> Diagnostic {
     }
 }
 
+/// The file that shows the built-in module `std/NAME`: `relay/std/NAME.relay` in the
+/// user's cache folder (`$XDG_CACHE_HOME`, else `~/.cache`), written when it differs.
+fn std_module_file(module: &str, text: &str) -> Option<PathBuf> {
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .filter(|d| !d.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
+    let dir = cache.join("relay").join("std");
+    std::fs::create_dir_all(&dir).ok()?;
+    let path = dir.join(format!("{module}.relay"));
+    if std::fs::read_to_string(&path).ok().as_deref() != Some(text) {
+        crate::files::write_whole(&path, text).ok()?;
+    }
+    path.canonicalize().ok()
+}
+
 fn is_word(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
@@ -722,56 +721,4 @@ fn occurrences(text: &str, name: &str) -> Vec<Span> {
         offset += line.len();
     }
     out
-}
-
-/// The statement keyword of the `{` block the offset is in, if any.
-fn enclosing_block(text: &str, at: usize) -> Option<&str> {
-    let before = &text[..at.min(text.len())];
-    let mut depth = 0i32;
-    for (i, c) in before.char_indices().rev() {
-        match c {
-            '}' => depth += 1,
-            '{' if depth == 0 => {
-                let line_start = before[..i].rfind('\n').map_or(0, |k| k + 1);
-                return before[line_start..i].split_whitespace().next();
-            }
-            '{' => depth -= 1,
-            _ => {}
-        }
-    }
-    None
-}
-
-/// The estimated wait and tof of the `eject` (in file `name`) at byte `at`.
-fn hohmann_estimate(name: &str, c: Checker<'static>, at: usize) -> Option<String> {
-    let (prog, _) = c.finish().ok()?;
-    let resolved = crate::engine::estimate(&prog.scenario).ok()?;
-    for (p, origins) in prog.op_origins.iter().enumerate() {
-        for (k, o) in origins.iter().enumerate() {
-            if o.src.name() == name && o.span.start <= at && at <= o.span.end {
-                let pl = &resolved.payloads[p];
-                let op = pl.ops.get(k)?;
-                let (w, t) = (op.wait.seconds()?, op.tof.seconds()?);
-                return Some(format!(
-                    "{}, operation {}: Hohmann estimate\n  wait {:.2} s (from its attachment), tof {:.2} s\n",
-                    pl.name,
-                    k + 1,
-                    w,
-                    t
-                ));
-            }
-        }
-    }
-    None
-}
-
-fn keyword_help(word: &str) -> Option<String> {
-    use crate::lang::keyword::{Keyword, Statement};
-    if let Some(k) = Statement::parse(word) {
-        return Some(format!("{}\n", k.help()));
-    }
-    match word {
-        "hohmann" => Some("the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target\n".into()),
-        _ => None,
-    }
 }

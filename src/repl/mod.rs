@@ -8,10 +8,11 @@ use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
 use crate::driver::{render_report, solve_program};
 use crate::engine::{EventKind, build_graph, estimate, estimate::estimate_hop};
 use crate::files::write_whole;
-use crate::lang::check::{Checker, FsLoader, Program, Quantity, REPORTS, std_names};
+use crate::ide::{describe, fmt_number, format_quantity};
+use crate::lang::check::{Checker, FsLoader, Program, REPORTS, std_names};
 use crate::lang::diag::{Problem, render, source_file};
 use crate::lang::syntax::{self, Expr, STATEMENT_KEYWORDS, Stmt};
-use crate::lang::units::{Dim, unit_names};
+use crate::lang::units::unit_names;
 use crate::report;
 use std::path::{Path, PathBuf};
 
@@ -72,39 +73,6 @@ pub struct Session {
     checker: Checker<'static>,
     color: bool,
     width: usize,
-}
-
-fn fmt_number(v: f64) -> String {
-    let mag = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e9).contains(&mag) {
-        let digits = mag.log10().floor() as i32 + 1;
-        let decimals = (6 - digits).max(0) as usize;
-        let s = format!("{v:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{v:.6e}")
-    }
-}
-
-/// A quantity as the REPL echoes it, in km, s, kg, deg, km/s or base units.
-pub fn format_quantity(q: Quantity) -> String {
-    let (v, unit) = match q.dim {
-        Dim::NONE => (q.value, String::new()),
-        Dim::LENGTH => (q.value, " km".into()),
-        Dim::TIME => (q.value, " s".into()),
-        Dim::MASS => (q.value, " kg".into()),
-        Dim::ANGLE => (q.value.to_degrees(), " deg".into()),
-        Dim::SPEED => (q.value, " km/s".into()),
-        Dim::MU => (q.value, " km^3/s^2".into()),
-        other => (q.value, format!(" {other}")),
-    };
-    format!("{}{unit}", fmt_number(v))
 }
 
 impl Session {
@@ -345,82 +313,6 @@ impl Session {
     /// A description of a station, payload or binding, if `name` is one.
     pub fn show(&self, name: &str) -> Option<String> {
         describe(&self.checker.program, name)
-    }
-}
-
-/// A description of a station, payload or binding of `p`, if `name` is one: elements,
-/// period and mass; mass and where it starts; value with its unit.
-pub fn describe(p: &Program, name: &str) -> Option<String> {
-    {
-        let scn = &p.scenario;
-        let mu = scn.settings.mu_km3_s2;
-        if let Some(s) = scn.station_index(name) {
-            let st = &scn.stations[s];
-            let el = &st.elements;
-            let on: Vec<&str> = scn
-                .payloads
-                .iter()
-                .filter(|x| x.at == s)
-                .map(|x| x.name.as_str())
-                .collect();
-            let mass_with: f64 = st.mass_kg
-                + scn
-                    .payloads
-                    .iter()
-                    .filter(|x| x.at == s)
-                    .map(|x| x.mass_kg)
-                    .sum::<f64>();
-            return Some(format!(
-                "station {name}\n  a = {} km, e = {}, i = {} deg, raan = {} deg, argp = {} deg, nu = {} deg (u = {} deg)\n  period = {} s ({} h)\n  mass = {} kg own, {} kg with payloads\n  payloads at t = 0: {}\n",
-                fmt_number(el.a_km),
-                fmt_number(el.e),
-                fmt_number(el.i_rad.to_degrees()),
-                fmt_number(el.raan_rad.to_degrees()),
-                fmt_number(el.argp_rad.to_degrees()),
-                fmt_number(el.nu_rad.to_degrees()),
-                fmt_number(el.u_rad().to_degrees()),
-                fmt_number(el.period_s(mu)),
-                fmt_number(el.period_s(mu) / 3600.0),
-                fmt_number(st.mass_kg),
-                fmt_number(mass_with),
-                if on.is_empty() {
-                    "none".to_string()
-                } else {
-                    on.join(", ")
-                },
-            ));
-        }
-        if let Some(k) = scn.payloads.iter().position(|x| x.name == name) {
-            let pl = &scn.payloads[k];
-            let mut s = format!(
-                "payload {name}\n  mass = {} kg, starts on {}\n",
-                fmt_number(pl.mass_kg),
-                scn.stations[pl.at].name
-            );
-            let t = |x: crate::engine::Timing| match x.seconds() {
-                Some(v) => format!("{} s", fmt_number(v)),
-                None => "hohmann".into(),
-            };
-            let mut at = pl.at;
-            for (n, op) in pl.ops.iter().enumerate() {
-                s.push_str(&format!(
-                    "  {}. {} -> {} after {} tof {}\n",
-                    n + 1,
-                    scn.stations[at].name,
-                    scn.stations[op.target].name,
-                    t(op.wait),
-                    t(op.tof)
-                ));
-                at = op.target;
-            }
-            if pl.ops.is_empty() {
-                s.push_str("  no operations yet\n");
-            }
-            return Some(s);
-        }
-        p.lets
-            .get(name)
-            .map(|q| format!("{name} = {}\n", format_quantity(*q)))
     }
 }
 

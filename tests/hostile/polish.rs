@@ -8,7 +8,11 @@ use super::{relay_in, scratch, write};
 #[test]
 fn hostile_diagnostic_columns_count_characters() {
     let d = scratch("columns");
-    write(&d, "u.relay", "let x = 1 km\nlet s = \"é😀\" let y = 1 qq\n");
+    write(
+        &d,
+        "u.relay",
+        "let x = 1 km\nlet s = \"é😀\" let y = 1 qq\n",
+    );
     let r = relay_in(&d, &["check", "u.relay"], None);
     assert!(!r.ok());
     // `qq` is the 24th character of line 2 (its 28th byte).
@@ -42,11 +46,23 @@ fn hostile_half_typed_words_do_not_unmake_the_statement_before() {
     let head = "station S1 { a: 8946.5 km, mass: 990 kg }\nstation S2 { a: 17913 km, mass: 990 kg }\n\
                 payload B { mass: 10 kg, at: S2 }\n";
     let tail = "eject B to S1 after 100 s tof 20000 s\n";
-    for typed in ["s", "st", "sta", "stat", "foo", "station S3 { a: 30000 km, mass: 990 kg } x"] {
+    for typed in [
+        "s",
+        "st",
+        "sta",
+        "stat",
+        "foo",
+        "station S3 { a: 30000 km, mass: 990 kg } x",
+    ] {
         write(&d, "t.relay", &format!("{head}{typed}\n{tail}"));
         let r = relay_in(&d, &["check", "t.relay"], None);
         assert!(!r.ok());
-        assert_eq!(r.stderr.matches("relay::").count(), 1, "{typed}: {}", r.stderr);
+        assert_eq!(
+            r.stderr.matches("relay::").count(),
+            1,
+            "{typed}: {}",
+            r.stderr
+        );
         assert!(!r.stderr.contains("unknown"), "{typed}: {}", r.stderr);
     }
 }

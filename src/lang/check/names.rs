@@ -200,6 +200,11 @@ impl Checker<'_> {
             .map(|d| (d.at.src.name().to_string(), d.at.span))
     }
 
+    /// The text of the file that defines `name`.
+    pub fn source_of(&self, name: &str) -> Option<String> {
+        self.defs.get(name).map(|d| d.at.src.inner().to_string())
+    }
+
     /// Every defined name (stations, payloads, `let`s).
     pub fn defined_names(&self) -> Vec<String> {
         let mut v: Vec<String> = self.defs.keys().cloned().collect();

@@ -1,6 +1,7 @@
 //! Payloads and their ejections: timing, options, the station each leaves from.
 
 use super::*;
+use crate::lang::keyword::{EJECT_OPTIONS, Keyword, VrelTof};
 
 impl Checker<'_> {
     pub(super) fn payload_stmt(&mut self, id: &Ident, fields: &[Field], _span: Span) {
@@ -161,15 +162,15 @@ impl Checker<'_> {
         let map = self.fields(
             "ejection option",
             options,
-            &["revs", "branch", "arc", "vrel", "vrel_tof"],
+            &EJECT_OPTIONS.iter().map(|o| o.word()).collect::<Vec<_>>(),
         );
         let vrel_km_s = map.get("vrel").and_then(|f| {
             let e = self.push(self.expr_of(&f.value))?;
             self.positive(e, Dim::SPEED, "vrel")
         });
         let vrel_longest = match map.get("vrel_tof") {
-            Some(f) => match self.push(self.word(&f.value, "vrel_tof", &["shortest", "longest"])) {
-                Some(w) => w == "longest",
+            Some(f) => match self.push(self.word(&f.value, "vrel_tof", &VrelTof::words())) {
+                Some(w) => VrelTof::parse(w) == Some(VrelTof::Longest),
                 None => return,
             },
             None => false,

@@ -1,6 +1,7 @@
 //! `set` and `limit`: the solver settings, each range-checked.
 
 use super::*;
+use crate::lang::keyword::{Keyword, Setting};
 
 impl Checker<'_> {
     /// Under J2, refuses stations inside `body_radius`; without it, warns about `set j2` and
@@ -52,18 +53,6 @@ impl Checker<'_> {
 
     pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value) {
         let src = &self.src.clone();
-        const SETTINGS: &[&str] = &[
-            "arc",
-            "tolerance",
-            "mu",
-            "max_iterations",
-            "gravity",
-            "j2",
-            "body_radius",
-            "thruster",
-            "payload_isp",
-            "epoch",
-        ];
         match id.name.as_str() {
             "thruster" => {
                 if let Some(t) = self.thruster(v) {
@@ -184,7 +173,7 @@ impl Checker<'_> {
             }
             _ => self
                 .problems
-                .push(self.unknown(id, "setting", SETTINGS.iter().copied())),
+                .push(self.unknown(id, "setting", Setting::words().into_iter())),
         }
     }
 

@@ -1,0 +1,313 @@
+//! What may be typed at a place: the words that fit there first, in the order given.
+
+use super::context::{Place, Token};
+use crate::astro::Branch;
+use crate::engine::scenario::GravityModel;
+use crate::engine::{ArcRule, TrafficMode};
+use crate::lang::check::{BLOCK_FIELDS, Checker, ReportKind, std_names};
+use crate::lang::keyword::{
+    self, Clause, EJECT_OPTIONS, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
+};
+use crate::lang::units::unit_names;
+use crate::optimize::{Method, Objective};
+
+/// What a completion is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CompletionKind {
+    /// A statement keyword or a clause word.
+    Keyword,
+    /// A field of the enclosing block.
+    Field,
+    /// A word of a keyword set (`short`, `de`, a report name).
+    Value,
+    /// A unit.
+    Unit,
+    /// A station, payload or binding of the script.
+    Name,
+}
+
+/// One word that may be typed, with what it means.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Completion {
+    /// The word.
+    pub label: String,
+    /// What it is.
+    pub kind: CompletionKind,
+    /// What it means, where known.
+    pub detail: Option<String>,
+    /// Its rank: the list is in the order a user wants (the words that fit the place
+    /// first); editors sort by this.
+    pub rank: usize,
+}
+
+/// The completions at byte `at` of `text`, checked by `c` (for its names), best first.
+pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
+    let place = Place::at(text, at);
+    let mut out = Vec::new();
+    let fitting = fitting(&place, c);
+    let specific = !fitting.is_empty();
+    out.extend(fitting);
+    if !specific {
+        // Nothing in particular fits: the block's fields, then every word.
+        if let Some((block, false)) = place.block()
+            && let Some((_, fields)) = BLOCK_FIELDS.iter().find(|(k, _)| *k == block)
+        {
+            out.extend(fields.iter().map(|f| {
+                item(
+                    f,
+                    CompletionKind::Field,
+                    keyword::field_help(block, f).map(String::from),
+                )
+            }));
+        } else if place.before.is_empty() {
+            out.extend(keywords::<Statement>(CompletionKind::Keyword));
+        }
+        out.extend(
+            keyword::completion_words()
+                .into_iter()
+                .map(|w| item(w, CompletionKind::Keyword, None)),
+        );
+        out.extend(keywords::<ReportKind>(CompletionKind::Value));
+        out.extend(names(c, Names::All));
+        out.extend(units());
+    }
+    let mut seen = std::collections::HashSet::new();
+    out.retain(|x| seen.insert(x.label.clone()));
+    // What starts with the word being typed goes first (editors filter on it too).
+    out.sort_by_key(|x| !x.label.starts_with(place.partial));
+    for (rank, x) in out.iter_mut().enumerate() {
+        x.rank = rank;
+    }
+    out
+}
+
+/// The words that fit the place in particular, or none.
+fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
+    let v = CompletionKind::Value;
+    if matches!(place.last(), Some(Token::Number)) {
+        return units();
+    }
+    if let Some((block, in_list)) = place.block() {
+        return match place.field() {
+            Some("at" | "from" | "to") => names(c, Names::Stations),
+            Some("via" | "up" | "down" | "stations" | "vary" | "masses") if in_list => {
+                names(c, Names::Stations)
+            }
+            Some("method") => keywords::<Method>(v),
+            Some("when") => keywords::<MaintainWhen>(v),
+            Some("spacing") => keywords::<Spacing>(v),
+            Some("objective") => keywords::<Objective>(v),
+            Some("refine") => ["true", "false"].iter().map(|w| item(w, v, None)).collect(),
+            Some(_) => vec![],
+            None if matches!(place.last(), Some(Token::Mark('{' | ','))) => BLOCK_FIELDS
+                .iter()
+                .find(|(k, _)| *k == block)
+                .map(|(_, fields)| {
+                    fields
+                        .iter()
+                        .map(|f| {
+                            item(
+                                f,
+                                CompletionKind::Field,
+                                keyword::field_help(block, f).map(String::from),
+                            )
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+            None => vec![],
+        };
+    }
+    let Some(statement) = place.statement() else {
+        return if place.before.is_empty() {
+            keywords::<Statement>(CompletionKind::Keyword)
+        } else {
+            vec![]
+        };
+    };
+    let n = place.before.len();
+    let last = place.last_word();
+    let after_comma = matches!(place.last(), Some(Token::Mark(',')));
+    match statement {
+        Statement::Report if n == 1 || after_comma => keywords::<ReportKind>(v),
+        Statement::Set if n == 1 => keywords::<Setting>(CompletionKind::Keyword),
+        Statement::Set if n == 2 => match last.and_then(Setting::parse) {
+            Some(Setting::Arc) => keywords::<ArcRule>(v),
+            Some(Setting::Gravity) => keywords::<GravityModel>(v),
+            _ => vec![],
+        },
+        Statement::Optimize if n == 1 || after_comma => {
+            let mut o = keywords::<Objective>(v);
+            o.push(item(
+                "time",
+                v,
+                Some("with an objective: the Pareto front of cost and mission time".into()),
+            ));
+            o.push(item(
+                "network",
+                v,
+                Some("design the stations: vary their orbits and masses".into()),
+            ));
+            o
+        }
+        Statement::Traffic if n == 1 => keywords::<TrafficMode>(v),
+        Statement::Limit if n == 1 => vec![item(
+            "vrel",
+            CompletionKind::Keyword,
+            Some("limit vrel SPEED: warn about faster throws and catches".into()),
+        )],
+        Statement::Use if n == 1 => std_names()
+            .into_iter()
+            .map(|m| item(&format!("std/{m}"), v, None))
+            .collect(),
+        Statement::Eject => eject(place, c),
+        _ => vec![],
+    }
+}
+
+/// What fits in an `eject`, by the word before the place.
+fn eject(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
+    let v = CompletionKind::Value;
+    let n = place.before.len();
+    match place.last_word().and_then(Clause::parse) {
+        _ if n == 1 => names(c, Names::Payloads),
+        Some(Clause::To | Clause::From) if matches!(place.last(), Some(Token::Word(_))) => {
+            names(c, Names::Stations)
+        }
+        Some(Clause::After | Clause::Tof) if matches!(place.last(), Some(Token::Word(_))) => {
+            vec![item(
+                "hohmann",
+                CompletionKind::Keyword,
+                Some(Clause::Hohmann.help().into()),
+            )]
+        }
+        Some(Clause::Branch) => keywords::<Branch>(v),
+        Some(Clause::Arc) => keywords::<ArcRule>(v),
+        Some(Clause::VrelTof) => keywords::<VrelTof>(v),
+        _ => {
+            // The clauses not written yet, in the order they are written.
+            let written: Vec<&str> = place
+                .before
+                .iter()
+                .filter_map(|t| match t {
+                    Token::Word(w) => Some(*w),
+                    _ => None,
+                })
+                .collect();
+            let has = |c: Clause| written.contains(&c.word());
+            let mut next: Vec<Clause> = Vec::new();
+            if !has(Clause::To) {
+                if !has(Clause::From) {
+                    next.push(Clause::From);
+                }
+                next.push(Clause::To);
+            } else {
+                for c in [Clause::After, Clause::At, Clause::Tof, Clause::Hohmann] {
+                    if !has(c) {
+                        next.push(c);
+                    }
+                }
+                next.extend(EJECT_OPTIONS.iter().copied().filter(|c| !has(*c)));
+            }
+            next.into_iter()
+                .map(|k| item(k.word(), CompletionKind::Keyword, Some(k.help().into())))
+                .collect()
+        }
+    }
+}
+
+/// Which of the script's names.
+#[derive(Clone, Copy)]
+enum Names {
+    Stations,
+    Payloads,
+    All,
+}
+
+fn names(c: &Checker<'_>, which: Names) -> Vec<Completion> {
+    let scn = &c.program.scenario;
+    let station = |n: &str| item(n, CompletionKind::Name, Some("station".into()));
+    match which {
+        Names::Stations => scn.stations.iter().map(|s| station(&s.name)).collect(),
+        Names::Payloads => scn
+            .payloads
+            .iter()
+            .map(|p| item(&p.name, CompletionKind::Name, Some("payload".into())))
+            .collect(),
+        Names::All => c
+            .defined_names()
+            .iter()
+            .map(|n| item(n, CompletionKind::Name, None))
+            .collect(),
+    }
+}
+
+fn keywords<K: Keyword>(kind: CompletionKind) -> Vec<Completion> {
+    K::ALL
+        .iter()
+        .map(|k| item(k.word(), kind, Some(k.help().into())))
+        .collect()
+}
+
+fn units() -> Vec<Completion> {
+    unit_names()
+        .into_iter()
+        .map(|u| item(u, CompletionKind::Unit, crate::lang::units::unit_help(u)))
+        .collect()
+}
+
+fn item(label: &str, kind: CompletionKind, detail: Option<String>) -> Completion {
+    Completion {
+        label: label.to_string(),
+        kind,
+        detail,
+        rank: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lang::check::FsLoader;
+
+    fn labels(text: &str) -> Vec<String> {
+        let mut c = Checker::new(&FsLoader);
+        c.check_file("t.relay", text, None);
+        complete(text, text.len(), &c)
+            .into_iter()
+            .map(|x| x.label)
+            .collect()
+    }
+
+    const NET: &str = "station S1 { a: 8946.5 km, mass: 990 kg }\nstation S2 { a: 17913 km, mass: 990 kg }\npayload A { mass: 10 kg, at: S1 }\n";
+
+    #[test]
+    fn completions_fit_the_place() {
+        assert_eq!(labels(&format!("{NET}eject A to "))[..2], ["S1", "S2"]);
+        assert_eq!(labels(&format!("{NET}eject "))[0], "A");
+        let after_to = labels(&format!("{NET}eject A to S2 after 1 s tof 2 s "));
+        assert!(after_to.contains(&"vrel_tof".to_string()), "{after_to:?}");
+        assert!(!after_to.contains(&"to".to_string()));
+        assert_eq!(
+            labels(&format!(
+                "{NET}eject A to S2 after 1 s vrel 0.5 km/s vrel_tof "
+            )),
+            ["shortest", "longest"]
+        );
+        assert_eq!(labels("report ")[0], "impact");
+        assert_eq!(labels("report impact, ").len(), 10);
+        assert_eq!(labels("set ")[0], "arc");
+        assert_eq!(labels("set arc "), ["prograde", "short"]);
+        assert_eq!(labels("station S1 { a: 8946.5 ")[0], "mm");
+        assert_eq!(labels("station S1 { a: 8946.5 km, ")[0], "a");
+        assert_eq!(
+            labels(&format!("{NET}payload B {{ at: "))[..2],
+            ["S1", "S2"]
+        );
+        assert_eq!(labels("set thruster { ")[0], "isp");
+        // Anywhere else: the block's fields first, then every word.
+        let other = labels("station S1 { a: 8946.5 km, mass: 990 kg }\n");
+        assert!(other.len() > 50, "{other:?}");
+        assert!(other.contains(&"S1".to_string()), "{other:?}");
+    }
+}

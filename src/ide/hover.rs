@@ -1,0 +1,192 @@
+//! What a word of a script means where it stands: a name's object, a field, a setting, a
+//! report, a unit, a keyword or a clause, or an ejection's Hohmann estimate.
+
+use super::context::{Place, Token, is_word};
+use crate::astro::Branch;
+use crate::engine::scenario::GravityModel;
+use crate::engine::{ArcRule, TrafficMode};
+use crate::lang::check::{Checker, ReportKind};
+use crate::lang::keyword::{
+    self, Clause, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
+};
+use crate::lang::syntax::Span;
+use crate::optimize::{Method, Objective};
+
+/// What the word at byte `at` of `text` (the file `name`, checked by `c`) means, and the
+/// word's span.
+pub fn hover(text: &str, at: usize, name: &str, c: &Checker<'static>) -> Option<(String, Span)> {
+    let span = word_span(text, at)?;
+    let word = &text[span.start..span.end];
+    let place = Place::at(text, span.start);
+    let rest = text[span.end..].trim_start_matches([' ', '\t']);
+    let shown = if word == "hohmann" {
+        hohmann_estimate(name, c.clone(), at).or_else(|| help_of::<Clause>(word))
+    } else if rest.starts_with(':') {
+        // A field name.
+        place
+            .block()
+            .and_then(|(block, _)| keyword::field_help(block, word))
+            .map(|h| format!("{word}: {h}\n"))
+    } else if matches!(place.last(), Some(Token::Number)) && !is_clause(word) {
+        crate::lang::units::unit_help(word).map(|h| format!("{h}\n"))
+    } else {
+        in_context(&place, word)
+            .or_else(|| super::describe(&c.program, word))
+            .or_else(|| anywhere(word))
+    }?;
+    Some((shown, span))
+}
+
+/// The span of the name at `at` (not a number).
+fn word_span(text: &str, at: usize) -> Option<Span> {
+    let mut at = at.min(text.len());
+    while at > 0 && !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let start = text[..at]
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| is_word(*c))
+        .last()
+        .map_or(at, |(i, _)| i);
+    let end = text[at..]
+        .char_indices()
+        .find(|(_, c)| !is_word(*c))
+        .map_or(text.len(), |(i, _)| at + i);
+    let w = &text[start..end];
+    (!w.is_empty() && !w.starts_with(|c: char| c.is_ascii_digit())).then_some(Span { start, end })
+}
+
+fn is_clause(word: &str) -> bool {
+    Clause::parse(word).is_some()
+}
+
+fn help_of<K: Keyword>(word: &str) -> Option<String> {
+    K::parse(word).map(|k| format!("{word} ({}): {}\n", K::WHAT, k.help()))
+}
+
+/// The meaning the statement around the word gives it.
+fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
+    if let Some(k) = Statement::parse(word)
+        && place.before.is_empty()
+    {
+        return Some(format!("{}\n", k.help()));
+    }
+    if let Some(field) = place.field() {
+        return match field {
+            "method" => help_of::<Method>(word),
+            "when" => help_of::<MaintainWhen>(word),
+            "spacing" => help_of::<Spacing>(word),
+            "objective" => help_of::<Objective>(word),
+            _ => None,
+        };
+    }
+    let n = place.before.len();
+    match place.statement()? {
+        Statement::Report => help_of::<ReportKind>(word),
+        Statement::Set if n == 1 => help_of::<Setting>(word),
+        Statement::Set => match place.last_word().and_then(Setting::parse) {
+            Some(Setting::Arc) => help_of::<ArcRule>(word),
+            Some(Setting::Gravity) => help_of::<GravityModel>(word),
+            _ => None,
+        },
+        Statement::Optimize => help_of::<Objective>(word),
+        Statement::Traffic if n == 1 => help_of::<TrafficMode>(word),
+        Statement::Eject => match place.last_word().and_then(Clause::parse) {
+            Some(Clause::Branch) => help_of::<Branch>(word),
+            Some(Clause::Arc) => help_of::<ArcRule>(word),
+            Some(Clause::VrelTof) => help_of::<VrelTof>(word),
+            _ => help_of::<Clause>(word),
+        },
+        Statement::Limit if word == "vrel" => Some(
+            "vrel: the fastest throw or catch relative to its station that is not warned about\n"
+                .into(),
+        ),
+        _ => None,
+    }
+}
+
+/// Every meaning the word has in any keyword set.
+fn anywhere(word: &str) -> Option<String> {
+    let all = [
+        help_of::<Statement>(word),
+        help_of::<Clause>(word),
+        help_of::<Setting>(word),
+        help_of::<ReportKind>(word),
+        help_of::<ArcRule>(word),
+        help_of::<Branch>(word),
+        help_of::<VrelTof>(word),
+        help_of::<Method>(word),
+        help_of::<Objective>(word),
+        help_of::<TrafficMode>(word),
+        help_of::<GravityModel>(word),
+        help_of::<MaintainWhen>(word),
+        help_of::<Spacing>(word),
+    ];
+    let found: String = all.into_iter().flatten().collect();
+    (!found.is_empty()).then_some(found)
+}
+
+/// The estimated wait and tof of the `eject` (in file `name`) at byte `at`.
+fn hohmann_estimate(name: &str, c: Checker<'static>, at: usize) -> Option<String> {
+    let (prog, _) = c.finish().ok()?;
+    let resolved = crate::engine::estimate(&prog.scenario).ok()?;
+    for (p, origins) in prog.op_origins.iter().enumerate() {
+        for (k, o) in origins.iter().enumerate() {
+            if o.src.name() == name && o.span.start <= at && at <= o.span.end {
+                let pl = &resolved.payloads[p];
+                let op = pl.ops.get(k)?;
+                let (w, t) = (op.wait.seconds()?, op.tof.seconds()?);
+                return Some(format!(
+                    "{}, operation {}: Hohmann estimate\n  wait {:.2} s (from its attachment), tof {:.2} s\n",
+                    pl.name,
+                    k + 1,
+                    w,
+                    t
+                ));
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lang::check::FsLoader;
+
+    const TEXT: &str = "set arc short\nset gravity j2\nstation S1 { a: 8946.5 km, mass: 990 kg, thruster: { isp: 3000 s } }\n\
+station S2 { a: 17913 km, mass: 990 kg }\npayload A { mass: 10 kg, at: S1 }\n\
+eject A to S2 after 100 s tof 2 h branch left vrel_tof longest\nreport impact, drift\n\
+optimize energy { method: de }\nmaintain { when: deviation }\nlimit vrel 0.7 km/s\n";
+
+    fn shown(word: &str, nth: usize) -> String {
+        let at = TEXT.match_indices(word).nth(nth).expect(word).0;
+        let mut c = Checker::new(&FsLoader);
+        c.check_file("t.relay", TEXT, None);
+        hover(TEXT, at, "t.relay", &c).map_or(String::new(), |h| h.0)
+    }
+
+    #[test]
+    fn every_word_has_its_meaning() {
+        assert!(shown("arc", 0).contains("arc rule of every transfer"));
+        assert!(shown("short", 0).contains("at most 180 deg"));
+        assert!(shown("j2", 0).contains("J2, integrated"));
+        assert!(shown("mass", 0).contains("own mass"));
+        assert!(shown("isp", 0).contains("specific impulse"));
+        assert!(shown("km", 0).contains("kilometre"));
+        assert!(shown(" s ", 0).is_empty(), "a blank is nothing");
+        assert!(shown("to", 0).contains("catches"));
+        assert!(shown("tof", 0).contains("time of flight"));
+        assert!(shown("h ", 0).contains("hour"));
+        assert!(shown("left", 0).contains("longer-period"));
+        assert!(shown("longest", 0).contains("the longer"));
+        assert!(shown("drift", 0).contains("under J2"));
+        assert!(shown("energy", 0).contains("energy change"));
+        assert!(shown("de ", 0).contains("JADE"));
+        assert!(shown("deviation", 0).contains("threshold"));
+        assert!(shown("vrel", 1).contains("not warned"));
+        assert!(shown("S2", 1).starts_with("station S2"));
+        assert!(shown("station", 0).contains("a relay station"));
+    }
+}
