@@ -542,3 +542,61 @@ mod tests {
         );
     }
 }
+
+/// The VS Code grammar highlights every word of every keyword set.
+#[cfg(test)]
+mod editor_grammar {
+    use super::*;
+
+    fn pattern(name: &str) -> regex::Regex {
+        let grammar: serde_json::Value = serde_json::from_str(include_str!(
+            "../../editors/vscode/syntaxes/relay.tmLanguage.json"
+        ))
+        .unwrap();
+        let m = grammar["repository"][name]["match"].as_str().unwrap();
+        regex::Regex::new(m).unwrap()
+    }
+
+    /// Whether `re` takes the whole of `word` as one token.
+    fn whole(re: &regex::Regex, word: &str) -> bool {
+        re.find(word).is_some_and(|m| m.as_str() == word)
+    }
+
+    #[test]
+    fn regress_the_editor_grammar_knows_every_word() {
+        let statement = pattern("statement");
+        for w in Statement::words() {
+            assert!(whole(&statement, w), "statement `{w}`");
+        }
+        let clause = pattern("clause");
+        for w in Clause::words() {
+            assert!(whole(&clause, w), "clause `{w}`");
+        }
+        let word = pattern("word");
+        let mut values = Vec::new();
+        values.extend(ArcRule::words());
+        values.extend(Branch::words());
+        values.extend(VrelTof::words());
+        values.extend(Method::words());
+        values.extend(Objective::words());
+        values.extend(TrafficMode::words());
+        values.extend(GravityModel::words());
+        values.extend(MaintainWhen::words());
+        values.extend(Spacing::words());
+        values.extend(crate::lang::check::ReportKind::words());
+        values.extend(Setting::words().into_iter().filter(|w| Clause::parse(w).is_none()));
+        values.extend(["time", "network"]);
+        for w in values {
+            assert!(whole(&word, w), "word `{w}`");
+        }
+        let quantity = pattern("quantity");
+        for u in crate::lang::units::unit_names() {
+            let text = format!("12.5 {u}");
+            let unit = quantity
+                .captures(&text)
+                .and_then(|c| c.get(2))
+                .map(|m| m.as_str());
+            assert_eq!(unit, Some(u), "unit `{u}`");
+        }
+    }
+}
