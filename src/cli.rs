@@ -504,7 +504,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     full,
                     oem_dir: oem,
                     czml,
-                    sample_step_s: sample_step.unwrap_or(crate::export::DEFAULT_STEP_S),
+                    sample_step_s: sample_step.unwrap_or(0.0),
                     overrides: Vec::new(),
                 },
             )

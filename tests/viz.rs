@@ -151,7 +151,7 @@ fn regress_rrd_holds_the_documented_entities() {
         for part in ["initial_orbit", "trajectory", "position"] {
             want.push(format!("/stations/S{s}/{part}"));
         }
-        for k in ["a", "e", "xi", "rp", "ra"] {
+        for k in ["a", "e", "xi", "rp", "ra", "da"] {
             want.push(format!("/series/S{s}/{k}"));
         }
     }
@@ -173,16 +173,19 @@ fn regress_rrd_holds_the_documented_entities() {
     );
     let rows = |entity: &str| -> usize {
         rec.iter_physical_chunks()
-            .filter(|c| c.entity_path().to_string() == entity)
+            .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
             .map(|c| c.num_rows())
             .sum()
     };
     assert_eq!(rows("/events"), 16, "one labelled point per event");
     assert_eq!(rows("/series/vrel"), 16);
-    // Elements at t = 0 plus after each of the station's events: S1 sees two (U1 leaves,
-    // D1 arrives), S3 four (each payload arrives and leaves).
-    assert_eq!(rows("/series/S1/a"), 1 + 2);
-    assert_eq!(rows("/series/S3/a"), 1 + 4);
+    // Elements as steps: at t = 0, two samples at each of the station's events (before
+    // and after), and the last value again at the mission's end. S1 sees two events (U1
+    // leaves, D1 arrives: the mission's last event), S3 four (each payload arrives and
+    // leaves).
+    assert_eq!(rows("/series/S1/a"), 1 + 2 * 2);
+    assert_eq!(rows("/series/S3/a"), 1 + 2 * 4 + 1);
+    assert_eq!(rows("/series/S3/da"), rows("/series/S3/a"));
     // Positions on a timeline of 601 frames plus the event times.
     assert!(rows("/stations/S3/position") >= 601);
 }
@@ -238,16 +241,59 @@ fn regress_campaign_rrd_holds_restores_and_network_series() {
         .iter()
         .filter(|e| e.to_string().ends_with("/VisibleTimeRanges"))
         .count();
-    assert_eq!(views, 5, "the campaign adds two time series views");
+    assert_eq!(
+        views, 6,
+        "the campaign adds three time series views: energy cost, deviation, restore dv"
+    );
     let rows = |entity: &str| -> usize {
         rec.iter_physical_chunks()
-            .filter(|c| c.entity_path().to_string() == entity)
+            .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
             .map(|c| c.num_rows())
             .sum()
     };
-    // 3 cycles of 16 events; every station restored in every cycle, two burns each.
-    assert_eq!(rows("/series/network/energy_cost"), 3);
-    assert_eq!(rows("/series/network/max_deviation"), 3);
+    // 3 cycles of 16 events; every station restored in every cycle, two burns each. The
+    // network's series start at t = 0 like the stations'.
+    assert_eq!(rows("/series/network/energy_cost"), 1 + 3);
+    assert_eq!(rows("/series/network/energy_cost_log10"), 3);
+    assert_eq!(rows("/series/network/max_deviation"), 1 + 3);
     assert_eq!(rows("/series/network/restore_dv"), 3 * 5 * 2);
     assert_eq!(rows("/events"), 3 * 16 + 3 * 5 * 2);
+}
+
+/// A year-long campaign (91 cycles, 182 payloads) exports files its viewers open: the
+/// recording under 10 MB, the CZML under 25 MB, the trajectory figure under 3 MB with a
+/// legend of routes rather than of 182 payloads.
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_a_year_long_campaign_exports_within_viewer_budgets() {
+    let dir = tmp("budgets");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (rrd, czml, plots) = (dir.join("c.rrd"), dir.join("c.czml"), dir.join("plots"));
+    relay(&[
+        "run",
+        "examples/campaign.relay",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--czml",
+        czml.to_str().unwrap(),
+    ]);
+    relay(&[
+        "plot",
+        "examples/campaign.relay",
+        "--out",
+        plots.to_str().unwrap(),
+    ]);
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
+    assert!(size(&rrd) < 10_000_000, "rrd: {} bytes", size(&rrd));
+    assert!(size(&czml) < 25_000_000, "czml: {} bytes", size(&czml));
+    let traj = plots.join("trajectory.svg");
+    assert!(size(&traj) < 3_000_000, "trajectory.svg: {} bytes", size(&traj));
+    let svg = std::fs::read_to_string(&traj).unwrap();
+    assert!(has(&svg, "S1 to S5 (91 payloads)"), "{:?}", texts(&svg));
+    assert!(has(&svg, "S5 to S1 (91 payloads)"));
+    assert!(!has(&svg, "U1") && !has(&svg, "D1"), "no legend entry per payload");
+    // The CZML still opens: it is JSON, its bodies' samples are in time order.
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&czml).unwrap()).unwrap();
+    assert!(doc.as_array().unwrap().len() > 182);
 }

@@ -200,7 +200,8 @@ pub struct RunOptions {
     pub oem_dir: Option<PathBuf>,
     /// Write a CZML document here.
     pub czml: Option<PathBuf>,
-    /// The sample step of the OEM and CZML, s (0: the default, 60 s).
+    /// The sample step of the OEM and CZML, s (0: the default: 60 s, and for the CZML
+    /// longer when the mission is long, see `export::czml::CZML_SAMPLES`).
     pub sample_step_s: f64,
     /// `let` constants given other values: name and expression (`0.6 km/s`).
     pub overrides: Vec<(String, String)>,
@@ -725,14 +726,14 @@ pub fn run_script_keeping(
 
 /// Writes the OEM and CZML a run asks for; returns what it wrote, for stderr.
 fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<String, String> {
-    let step_s = if o.sample_step_s > 0.0 {
+    let oem_step_s = if o.sample_step_s > 0.0 {
         o.sample_step_s
     } else {
         crate::export::DEFAULT_STEP_S
     };
     let mut wrote = String::new();
     if let Some(dir) = &o.oem_dir {
-        let files = crate::export::oem::write_oem(&prog.scenario, sol, dir, step_s)
+        let files = crate::export::oem::write_oem(&prog.scenario, sol, dir, oem_step_s)
             .map_err(|e| format!("oem: {e}"))?;
         wrote.push_str(&format!(
             "wrote {} CCSDS OEM files into {}\n",
@@ -741,7 +742,7 @@ fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<String, Stri
         ));
     }
     if let Some(path) = &o.czml {
-        crate::export::czml::write_czml(&prog.scenario, sol, path, step_s)
+        crate::export::czml::write_czml(&prog.scenario, sol, path, o.sample_step_s)
             .map_err(|e| format!("czml: {e}"))?;
         wrote.push_str(&format!("wrote {}\n", path.display()));
     }

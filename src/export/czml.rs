@@ -7,7 +7,9 @@
 //! see the OEM notes), in metres, one interval per piece between events so that no
 //! interpolation runs across a velocity jump.
 
-use super::{BodyKind, Track, count_samples, sample_piece, sample_times, tracks};
+use super::{
+    BodyKind, DEFAULT_STEP_S, Track, count_samples, sample_piece, sample_times, tracks,
+};
 use crate::engine::epoch::MissionEpoch;
 use crate::engine::epoch::{default_epoch, epoch_at, iso};
 use crate::engine::{EventKind, Scenario, Solution};
@@ -103,9 +105,14 @@ fn body_packet(
     }))
 }
 
-/// The CZML document of a solved mission, sampled every `step_s`.
+/// The CZML document of a solved mission, sampled every `step_s` (0: the default step).
 pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String> {
     let tracks = tracks(scn, sol);
+    let step_s = if step_s > 0.0 {
+        step_s
+    } else {
+        budget_step_s(&tracks)
+    };
     count_samples(&tracks, step_s)?;
     let e0 = scn.settings.epoch.unwrap_or_else(default_epoch);
     let end_s = sol.mission_time_s.max(1.0);
@@ -175,6 +182,27 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
 }
 
 /// Writes the CZML document of a solved mission to `path`.
+/// The most samples a CZML of the default step holds, over all bodies: about 16 MB of
+/// JSON, which CesiumJS loads in seconds (a year-long campaign at one minute would be
+/// ten times that, and take a minute and a gigabyte to load).
+pub const CZML_SAMPLES: usize = 200_000;
+
+/// The default sample step: [`DEFAULT_STEP_S`], or longer so that the whole document
+/// stays within [`CZML_SAMPLES`]. Cesium interpolates between samples (Lagrange, degree
+/// 5), so a step of a few degrees of orbit still draws it smoothly.
+fn budget_step_s(tracks: &[Track]) -> f64 {
+    let pieces = tracks.iter().map(|t| t.pieces.len()).sum::<usize>();
+    let span_s: f64 = tracks
+        .iter()
+        .flat_map(|t| &t.pieces)
+        .map(|p| p.t1_s - p.t0_s)
+        .sum();
+    let room = CZML_SAMPLES.saturating_sub(2 * pieces).max(CZML_SAMPLES / 4) as f64;
+    (span_s / room).max(DEFAULT_STEP_S)
+}
+
+/// Writes the CZML document of a solved mission; a `step_s` of 0 is the default step
+/// (see [`CZML_SAMPLES`]).
 pub fn write_czml(
     scn: &Scenario,
     sol: &Solution,

@@ -100,11 +100,26 @@ pub fn campaign_svg(
                 .configure_mesh()
                 .x_desc("mission time [day]")
                 .y_desc(ylabel)
-                .y_label_formatter(&|y| format!("{y:.0e}"))
+                // Only the decades are labelled: plotters ticks 2..9 of each decade too,
+                // and their labels (9e2, 8e2, ...) print over one another.
+                .y_label_formatter(&decade_label)
+                .max_light_lines(0)
+                .disable_y_mesh()
                 .label_style(("sans-serif", 14))
                 .axis_desc_style(("sans-serif", 16))
                 .draw()
                 .map_err(|e| err(&e))?;
+            // One grid line a decade (the mesh would draw one at every tick).
+            let mut decade = 10f64.powf(lo.log10().ceil());
+            while decade <= hi {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(0.0, decade), (days.max(1e-9), decade)],
+                        RGBColor(220, 220, 220).stroke_width(1),
+                    ))
+                    .map_err(|e| err(&e))?;
+                decade *= 10.0;
+            }
             for (label, (energy, deviation), c) in &all {
                 let pts = if k == 0 { energy } else { deviation };
                 chart
@@ -115,8 +130,11 @@ pub fn campaign_svg(
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                     });
             }
+            // Top left: early in a campaign the values are smallest, so the legend
+            // covers no data there.
             chart
                 .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -125,4 +143,25 @@ pub fn campaign_svg(
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
+}
+
+/// `1e3` at a power of ten, nothing between.
+fn decade_label(y: &f64) -> String {
+    let l = y.log10();
+    if y.is_finite() && *y > 0.0 && (l - l.round()).abs() < 1e-9 {
+        format!("1e{}", l.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn only_decades_are_labelled() {
+        assert_eq!(super::decade_label(&1000.0), "1e3");
+        assert_eq!(super::decade_label(&1e-7), "1e-7");
+        assert_eq!(super::decade_label(&900.0), "");
+        assert_eq!(super::decade_label(&0.0), "");
+    }
 }

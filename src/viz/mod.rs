@@ -9,3 +9,5 @@ pub mod plot;
 #[cfg(feature = "rerun")]
 pub mod recording;
 pub mod sample;
+#[cfg(feature = "rerun")]
+pub mod series;

@@ -56,8 +56,8 @@ pub fn trajectory_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
     let initial: Vec<Vec<[f64; 3]>> = (0..scn.stations.len())
         .map(|s| sample::initial_orbit(scn, s))
         .collect();
-    let tracks = sample::station_tracks(sol);
-    let arcs = sample::payload_arcs(sol);
+    let tracks = sample::station_tracks(sol, SVG_TRACK_POINTS);
+    let arcs = sample::payload_arcs(sol, SVG_TRACK_POINTS);
     let extent = initial
         .iter()
         .chain(tracks.iter().flatten())
@@ -91,11 +91,9 @@ pub fn trajectory_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
             .axis_desc_style(("sans-serif", 18))
             .draw()
             .map_err(err)?;
-        let xy = |pts: &[[f64; 3]]| {
-            pts.iter()
-                .map(|p| (p[0] / 1e4, p[1] / 1e4))
-                .collect::<Vec<_>>()
-        };
+        // Points closer than a pixel to the last one drawn add bytes, not detail.
+        let pixel = 2.0 * extent / f64::from(SIZE.0.min(SIZE.1));
+        let xy = |pts: &[[f64; 3]]| thin(pts.iter().map(|p| (p[0] / 1e4, p[1] / 1e4)), pixel);
         let earth: Vec<(f64, f64)> = (0..=72)
             .map(|k| {
                 let th = k as f64 / 72.0 * std::f64::consts::TAU;
@@ -126,21 +124,94 @@ pub fn trajectory_svg(scn: &Scenario, sol: &Solution) -> PlotResult<String> {
                 .draw_series(LineSeries::new(xy(polyline), BLACK.stroke_width(1)))
                 .map_err(err)?;
         }
-        for (p, payload_arcs) in arcs.iter().enumerate() {
-            let c = color(p);
-            for (k, polyline) in payload_arcs.iter().enumerate() {
-                let s = chart
-                    .draw_series(LineSeries::new(xy(polyline), c.stroke_width(2)))
-                    .map_err(err)?;
-                if k == 0 {
-                    s.label(scn.payloads[p].name.clone()).legend(swatch(c));
+        // A few payloads are named one by one; many are grouped by route (first station
+        // to last), one colour and one legend entry a group.
+        let groups = payload_groups(scn);
+        for (g, (label, members)) in groups.iter().enumerate() {
+            let c = color(g);
+            let mut labelled = false;
+            for &p in members {
+                for polyline in &arcs[p] {
+                    let s = chart
+                        .draw_series(LineSeries::new(xy(polyline), c.stroke_width(2)))
+                        .map_err(err)?;
+                    if !labelled {
+                        s.label(label.clone()).legend(swatch(c));
+                        labelled = true;
+                    }
                 }
             }
         }
-        draw_legend(&mut chart)?;
+        // In the top left corner: outside the outermost orbit, so it covers no track.
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// The points of every station track, and of every payload arc, of the trajectory SVG.
+const SVG_TRACK_POINTS: usize = 60_000;
+
+/// The most payloads the trajectory legend names one by one.
+const LEGEND_PAYLOADS: usize = 10;
+
+/// The payloads as the legend shows them: each by name when they are few, else grouped
+/// by route (`S1 to S5 (91 payloads)`), in order of first appearance.
+fn payload_groups(scn: &Scenario) -> Vec<(String, Vec<usize>)> {
+    if scn.payloads.len() <= LEGEND_PAYLOADS {
+        return scn
+            .payloads
+            .iter()
+            .enumerate()
+            .map(|(p, pl)| (pl.name.clone(), vec![p]))
+            .collect();
+    }
+    let mut groups: Vec<((usize, usize), Vec<usize>)> = Vec::new();
+    for (p, pl) in scn.payloads.iter().enumerate() {
+        let route = (pl.at, pl.ops.last().map_or(pl.at, |o| o.target));
+        match groups.iter_mut().find(|(r, _)| *r == route) {
+            Some((_, members)) => members.push(p),
+            None => groups.push((route, vec![p])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|((from, to), members)| {
+            let n = members.len();
+            let what = if n == 1 { "payload" } else { "payloads" };
+            (
+                format!(
+                    "{} to {} ({n} {what})",
+                    scn.stations[from].name, scn.stations[to].name
+                ),
+                members,
+            )
+        })
+        .collect()
+}
+
+/// `points` without those closer than `tol` to the last one kept (the last point is
+/// always kept, so a polyline still ends where it ends).
+fn thin(points: impl Iterator<Item = (f64, f64)>, tol: f64) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut skipped = None;
+    for p in points {
+        match out.last() {
+            Some(q) if (p.0 - q.0).hypot(p.1 - q.1) < tol => skipped = Some(p),
+            _ => {
+                out.push(p);
+                skipped = None;
+            }
+        }
+    }
+    out.extend(skipped);
+    out
 }
 
 /// The stair plot of one station: (a - a0) / a0 and e after each event (event 0: start).

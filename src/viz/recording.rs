@@ -3,28 +3,30 @@
 //! Entity paths (stable; documented in the README):
 //! - `earth`: the Earth, an ellipsoid of its radius at the origin (static)
 //! - `stations/NAME/initial_orbit`: the initial orbit, dashed-grey in spirit (static)
-//! - `stations/NAME/trajectory`: the orbit flown, one strip per Kepler segment (static)
+//! - `stations/NAME/trajectory`: the orbit flown, one strip per segment between events;
+//!   a long history as its last revolutions and the orbit at evenly spread times (static)
 //! - `stations/NAME/position`, `payloads/NAME/position`: where each body is, over time
+//!   (a payload from its first throw to its last catch)
 //! - `payloads/NAME/arcs`: each free flight (static)
 //! - `events`: a labelled point at each event (kind, payload, stations, v_rel)
-//! - `series/NAME/a`, `/e`, `/xi`, `/rp`, `/ra`: station elements after each event
+//! - `series/NAME/a`, `/e`, `/xi`, `/rp`, `/ra`, `/da` (a - a0, km): station elements as
+//!   steps at each event
 //! - `series/vrel` (and `series/vrel_limit`): v_rel per event
-//! - campaigns: `series/network/energy_cost` (each cycle's end), `max_deviation` (each
-//!   cycle's last arrival, before maintenance) and `restore_dv` (each burn, m/s); restore
-//!   burns are also labelled points of `events`, and the elements series include them
+//! - campaigns: `series/network/energy_cost` (from t = 0, then each cycle's end; also as
+//!   `energy_cost_log10`), `max_deviation` (from t = 0, then each cycle's last arrival,
+//!   before maintenance) and `restore_dv` (each burn, m/s); restore burns are also
+//!   labelled points of `events`, and the elements series include them
 //! - `convergence`: the convergence log as text
 
 use super::blueprint::ViewSpec;
 use super::plot::color;
 use super::sample;
 use crate::astro::EARTH_RADIUS_KM;
-use crate::engine::{EventKind, Scenario, Solution};
+use crate::engine::{Scenario, Solution};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 /// The timeline every logged value is on.
 pub const TIMELINE: &str = "mission_time";
-/// Frames of body positions logged over the mission (plus every event time).
-const FRAMES: usize = 600;
 
 /// Where a recording goes.
 #[derive(Debug, Clone)]
@@ -53,7 +55,7 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
             .collect::<Vec<_>>()
     };
     let mut right = vec![
-        series("Semi-major axis [km]", per_station("a")),
+        series("Deviation from design a [km]", per_station("da")),
         series("Eccentricity", per_station("e")),
         series(
             "v_rel [km/s]",
@@ -62,15 +64,16 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
     ];
     if !sol.cycles.is_empty() {
         right.push(series(
-            "Network energy cost [km2/s2]",
-            vec!["/series/network/energy_cost".into()],
+            "Network energy cost, log10 [km2/s2]",
+            vec!["/series/network/energy_cost_log10".into()],
         ));
         right.push(series(
-            "Largest deviation [km] and restore dv [m/s]",
-            vec![
-                "/series/network/max_deviation".into(),
-                "/series/network/restore_dv".into(),
-            ],
+            "Largest deviation [km]",
+            vec!["/series/network/max_deviation".into()],
+        ));
+        right.push(series(
+            "Restore delta-v [m/s]",
+            vec!["/series/network/restore_dv".into()],
         ));
     }
     right.push(ViewSpec {
@@ -127,7 +130,7 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
             .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
             .collect::<Vec<_>>()
     };
-    let tracks = sample::station_tracks(sol);
+    let tracks = sample::station_tracks(sol, sample::TRACK_POINTS);
     for (s, st) in scn.stations.iter().enumerate() {
         let base = format!("stations/{}", st.name);
         let c = rgb(s + 2);
@@ -146,7 +149,10 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
         )
         .map_err(e)?;
     }
-    for (p, arcs) in sample::payload_arcs(sol).iter().enumerate() {
+    for (p, arcs) in sample::payload_arcs(sol, sample::TRACK_POINTS / 2)
+        .iter()
+        .enumerate()
+    {
         rec.log_static(
             format!("payloads/{}/arcs", scn.payloads[p].name),
             &rerun::LineStrips3D::new(arcs.iter().map(|a| f32s(a)))
@@ -157,144 +163,11 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
     }
     rec.log_static("convergence", &rerun::TextDocument::new(log))
         .map_err(e)?;
-    if let Some(l) = scn.settings.vrel_limit_km_s {
-        rec.set_duration_secs(TIMELINE, 0.0);
-        rec.log("series/vrel_limit", &rerun::Scalars::single(l))
-            .map_err(e)?;
-        rec.set_duration_secs(TIMELINE, sol.mission_time_s);
-        rec.log("series/vrel_limit", &rerun::Scalars::single(l))
-            .map_err(e)?;
-    }
-    // Elements at t = 0, then after each event at the station concerned.
-    let elements = |rec: &RecordingStream,
-                    name: &str,
-                    o: &crate::engine::OrbitSummary|
-     -> Result<(), String> {
-        for (k, v) in [
-            ("a", o.a_km),
-            ("e", o.e),
-            ("xi", o.xi_km2_s2),
-            ("rp", o.rp_km),
-            ("ra", o.ra_km),
-        ] {
-            rec.log(format!("series/{name}/{k}"), &rerun::Scalars::single(v))
-                .map_err(e)?;
-        }
-        Ok(())
-    };
-    rec.set_duration_secs(TIMELINE, 0.0);
-    for (s, st) in scn.stations.iter().enumerate() {
-        elements(rec, &st.name, &sol.stations[s].initial)?;
-    }
-    for ev in &sol.events {
-        rec.set_duration_secs(TIMELINE, ev.time_s);
-        let st = &scn.stations[ev.station];
-        elements(rec, &st.name, &ev.after)?;
-        rec.log("series/vrel", &rerun::Scalars::single(ev.v_rel_km_s))
-            .map_err(e)?;
-        let label = match ev.kind {
-            EventKind::Ejection => format!(
-                "ejection: {} {} -> {}, v_rel {:.4} km/s",
-                scn.payloads[ev.payload].name, st.name, scn.stations[ev.other].name, ev.v_rel_km_s
-            ),
-            EventKind::Attachment => format!(
-                "attachment: {} {} -> {}, v_rel {:.4} km/s",
-                scn.payloads[ev.payload].name, scn.stations[ev.other].name, st.name, ev.v_rel_km_s
-            ),
-        };
-        let r = ev.station_before.r_km;
-        rec.log(
-            "events",
-            &rerun::Points3D::new([[r.x as f32, r.y as f32, r.z as f32]])
-                .with_labels([label])
-                .with_colors([if ev.kind == EventKind::Ejection {
-                    [230u8, 120, 20]
-                } else {
-                    [40, 170, 60]
-                }])
-                .with_radii([rerun::Radius::new_ui_points(6.0)]),
-        )
-        .map_err(e)?;
-    }
-    // A campaign: restore burns as events, and the network's series cycle by cycle.
-    for b in &sol.burns {
-        rec.set_duration_secs(TIMELINE, b.time_s);
-        let st = &scn.stations[b.station];
-        elements(rec, &st.name, &b.orbit_after)?;
-        rec.log(
-            "series/network/restore_dv",
-            &rerun::Scalars::single(b.dv_km_s * 1e3),
-        )
-        .map_err(e)?;
-        let r = b.before.r_km;
-        rec.log(
-            "events",
-            &rerun::Points3D::new([[r.x as f32, r.y as f32, r.z as f32]])
-                .with_labels([format!(
-                    "restore: {} burn {} of cycle {}, dv {:.4} m/s, {:.4} kg",
-                    st.name,
-                    if b.second { 2 } else { 1 },
-                    b.cycle + 1,
-                    b.dv_km_s * 1e3,
-                    b.propellant_kg
-                )])
-                .with_colors([[200u8, 40, 160]])
-                .with_radii([rerun::Radius::new_ui_points(6.0)]),
-        )
-        .map_err(e)?;
-    }
-    for (k, c) in sol.cycles.iter().enumerate() {
-        let end = sol
-            .cycles
-            .get(k + 1)
-            .map_or(sol.mission_time_s, |n| n.start_s);
-        rec.set_duration_secs(TIMELINE, c.traffic_end_s);
-        rec.log(
-            "series/network/max_deviation",
-            &rerun::Scalars::single(c.max_deviation_km),
-        )
-        .map_err(e)?;
-        rec.set_duration_secs(TIMELINE, end);
-        rec.log(
-            "series/network/energy_cost",
-            &rerun::Scalars::single(c.energy_cost_km2_s2),
-        )
-        .map_err(e)?;
-    }
-    // Bodies' positions over time, so scrubbing the timeline animates the mission.
-    let end = sol.mission_time_s.max(1.0);
-    let mut times: Vec<f64> = (0..=FRAMES)
-        .map(|k| end * k as f64 / FRAMES as f64)
-        .collect();
-    times.extend(sol.events.iter().map(|e| e.time_s));
-    times.sort_by(f64::total_cmp);
-    times.dedup();
-    for t in times {
-        rec.set_duration_secs(TIMELINE, t);
-        for (s, st) in scn.stations.iter().enumerate() {
-            if let Ok(x) = sol.station_state_at(s, t) {
-                rec.log(
-                    format!("stations/{}/position", st.name),
-                    &rerun::Points3D::new([[x.r_km.x as f32, x.r_km.y as f32, x.r_km.z as f32]])
-                        .with_colors([rgb(s + 2)])
-                        .with_labels([st.name.clone()])
-                        .with_radii([rerun::Radius::new_ui_points(5.0)]),
-                )
-                .map_err(e)?;
-            }
-        }
-        for (p, pl) in scn.payloads.iter().enumerate() {
-            if let Some(x) = sample::payload_state_at(scn, sol, p, t) {
-                rec.log(
-                    format!("payloads/{}/position", pl.name),
-                    &rerun::Points3D::new([[x.r_km.x as f32, x.r_km.y as f32, x.r_km.z as f32]])
-                        .with_colors([rgb(p)])
-                        .with_radii([rerun::Radius::new_ui_points(3.0)]),
-                )
-                .map_err(e)?;
-            }
-        }
-    }
+    super::series::elements(rec, scn, sol)?;
+    super::series::vrel(rec, scn, sol)?;
+    super::series::campaign(rec, sol)?;
+    super::series::events(rec, scn, sol)?;
+    super::series::bodies(rec, scn, sol)?;
     rec.flush_blocking().map_err(|e| e.to_string())?;
     Ok(())
 }

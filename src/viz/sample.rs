@@ -8,18 +8,35 @@ use crate::engine::{Scenario, Solution};
 /// Points per revolution: a corner of at most 1 deg between samples.
 const PER_REV: f64 = 360.0;
 
+/// The points of every station track and payload arc of one figure or recording, over
+/// all bodies: a year-long campaign sampled every degree would be tens of millions of
+/// bytes that viewers cannot open. Within it the most recent revolutions are drawn in
+/// full, and the history before them as the orbit flown at evenly spread times.
+pub const TRACK_POINTS: usize = 300_000;
+
 /// Positions along `seg`, from its start to its end, km, under the mission's gravity
 /// (under J2 one integration, sampled by its dense output).
 pub fn segment(seg: &Segment, grav: &Gravity) -> Vec<[f64; 3]> {
+    segment_at(seg, grav, PER_REV)
+}
+
+/// How many intervals [`segment_at`] cuts `seg` into at `per_rev` points a revolution.
+fn intervals(seg: &Segment, grav: &Gravity, per_rev: f64) -> usize {
     let mu = grav.mu_km3_s2();
     let dt = seg.t1_s - seg.t0_s;
     let period = state_to_elements(&seg.start, mu).map_or(f64::INFINITY, |e| e.period_s(mu));
-    let n = if period.is_finite() {
-        (dt / period * PER_REV).ceil() as usize
+    if period.is_finite() {
+        (dt / period * per_rev).ceil() as usize
     } else {
         64
     }
-    .clamp(8, 20_000);
+    .clamp(8, 20_000)
+}
+
+/// [`segment`] at `per_rev` points a revolution.
+fn segment_at(seg: &Segment, grav: &Gravity, per_rev: f64) -> Vec<[f64; 3]> {
+    let dt = seg.t1_s - seg.t0_s;
+    let n = intervals(seg, grav, per_rev);
     let times: Vec<f64> = (0..=n).map(|k| dt * k as f64 / n as f64).collect();
     grav.sample(&seg.start, dt, &times)
         .unwrap_or_default()
@@ -43,24 +60,115 @@ pub fn initial_orbit(scn: &Scenario, s: usize) -> Vec<[f64; 3]> {
     segment(&seg, &scn.settings.dynamics())
 }
 
-/// Each station's trajectory over the mission, one polyline per Kepler segment.
-pub fn station_tracks(sol: &Solution) -> Vec<Vec<Vec<[f64; 3]>>> {
+/// Each station's trajectory over the mission, one polyline per segment between events,
+/// within `points` in all. A track over its share is drawn as its most recent
+/// revolutions in full (half its share) and, before them, as one revolution of the orbit
+/// flown at evenly spread segment starts (the other half): how the orbit evolved, without
+/// drawing every one of thousands of revolutions.
+pub fn station_tracks(sol: &Solution, points: usize) -> Vec<Vec<Vec<[f64; 3]>>> {
+    let share = points / sol.station_segments.len().max(1);
     sol.station_segments
         .iter()
         .map(|segs| {
-            segs.iter()
-                .filter(|g| g.t1_s > g.t0_s)
-                .map(|g| segment(g, &sol.gravity))
-                .collect()
+            let segs: Vec<&Segment> = segs.iter().filter(|g| g.t1_s > g.t0_s).collect();
+            let full: usize = segs
+                .iter()
+                .map(|g| intervals(g, &sol.gravity, PER_REV) + 1)
+                .sum();
+            if full <= share {
+                segs.iter().map(|g| segment(g, &sol.gravity)).collect()
+            } else {
+                decimated(&segs, &sol.gravity, share)
+            }
         })
         .collect()
 }
 
-/// Each payload's free flights, one polyline per arc.
-pub fn payload_arcs(sol: &Solution) -> Vec<Vec<Vec<[f64; 3]>>> {
+/// A track of `segs` in about `share` points: see [`station_tracks`].
+fn decimated(segs: &[&Segment], grav: &Gravity, share: usize) -> Vec<Vec<[f64; 3]>> {
+    let mu = grav.mu_km3_s2();
+    let period = |g: &Segment| {
+        state_to_elements(&g.start, mu)
+            .map(|e| e.period_s(mu))
+            .ok()
+            .filter(|p| p.is_finite())
+    };
+    // The recent part: whole segments from the end while they fit, then the tail of the
+    // one that does not.
+    let mut recent: Vec<Vec<[f64; 3]>> = Vec::new();
+    let mut left = share / 2;
+    let mut cut = segs.len();
+    while cut > 0 {
+        let g = segs[cut - 1];
+        let n = intervals(g, grav, PER_REV) + 1;
+        if n <= left {
+            recent.push(segment(g, grav));
+            left -= n;
+            cut -= 1;
+            continue;
+        }
+        if let Some(p) = period(g) {
+            let keep_s = (left as f64 / PER_REV * p).min(g.t1_s - g.t0_s);
+            if keep_s > 0.0
+                && let Ok(start) = grav.propagate(&g.start, g.t1_s - keep_s - g.t0_s)
+            {
+                let tail = Segment {
+                    t0_s: g.t1_s - keep_s,
+                    t1_s: g.t1_s,
+                    start,
+                };
+                recent.push(segment(&tail, grav));
+            }
+        }
+        break;
+    }
+    recent.reverse();
+    // The history: one revolution of the orbit at evenly spread segment starts.
+    let orbits = (share / 2) / (PER_REV as usize + 1);
+    let mut history = Vec::new();
+    if cut > 0 && orbits > 0 {
+        let mut last = None;
+        for k in 0..orbits {
+            let i = k * cut / orbits;
+            if last == Some(i) {
+                continue;
+            }
+            last = Some(i);
+            let g = segs[i];
+            let Some(p) = period(g) else { continue };
+            let rev = Segment {
+                t0_s: g.t0_s,
+                t1_s: g.t0_s + p,
+                start: g.start,
+            };
+            history.push(segment(&rev, grav));
+        }
+    }
+    history.extend(recent);
+    history
+}
+
+/// Each payload's free flights, one polyline per arc, within `points` in all (fewer
+/// points a revolution when the arcs are many).
+pub fn payload_arcs(sol: &Solution, points: usize) -> Vec<Vec<Vec<[f64; 3]>>> {
+    let full: usize = sol
+        .payload_arcs
+        .iter()
+        .flatten()
+        .map(|g| intervals(g, &sol.gravity, PER_REV) + 1)
+        .sum();
+    let per_rev = if full <= points {
+        PER_REV
+    } else {
+        (PER_REV * points as f64 / full as f64).max(24.0)
+    };
     sol.payload_arcs
         .iter()
-        .map(|arcs| arcs.iter().map(|g| segment(g, &sol.gravity)).collect())
+        .map(|arcs| {
+            arcs.iter()
+                .map(|g| segment_at(g, &sol.gravity, per_rev))
+                .collect()
+        })
         .collect()
 }
 

@@ -1,0 +1,361 @@
+//! The time-indexed parts of a recording, sent a column at a time: the stations' elements
+//! as steps at their events, v_rel, a campaign's network series, the events, and the
+//! bodies' positions. One chunk an entity, not one message a value, keeps a year-long
+//! campaign's recording small enough for a viewer to open.
+
+use super::plot::color;
+use super::recording::TIMELINE;
+use super::sample;
+use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
+use rerun::{RecordingStream, TimeColumn};
+
+/// Frames of station positions logged over the mission (plus every event time).
+const FRAMES: usize = 600;
+
+/// Frames of a payload's position along each of its free flights.
+const ARC_FRAMES: usize = 32;
+
+type Res = Result<(), String>;
+
+fn err(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
+fn rgb(k: usize) -> [u8; 3] {
+    let c = color(k);
+    [c.0, c.1, c.2]
+}
+
+/// `values` at `times_s`, as one column of `path`.
+fn scalars(rec: &RecordingStream, path: &str, times_s: &[f64], values: &[f64]) -> Res {
+    if times_s.is_empty() {
+        return Ok(());
+    }
+    rec.send_columns(
+        path,
+        [TimeColumn::new_duration_secs(
+            TIMELINE,
+            times_s.iter().copied(),
+        )],
+        rerun::Scalars::update_fields()
+            .with_scalars(values.iter().copied())
+            .columns_of_unit_batches()
+            .map_err(err)?,
+    )
+    .map_err(err)
+}
+
+/// How a series is drawn: its legend name and colour, as lines or as points.
+fn style(rec: &RecordingStream, path: &str, name: &str, rgb: [u8; 3], points: bool) -> Res {
+    if points {
+        rec.log_static(
+            path,
+            &rerun::SeriesPoints::new()
+                .with_names([name])
+                .with_colors([rgb])
+                .with_marker_sizes([3.0]),
+        )
+    } else {
+        rec.log_static(
+            path,
+            &rerun::SeriesLines::new()
+                .with_names([name])
+                .with_colors([rgb])
+                .with_widths([2.0]),
+        )
+    }
+    .map_err(err)
+}
+
+/// Each station's orbit over time: at t = 0, then after each event or burn at it.
+fn orbit_history<'a>(scn: &Scenario, sol: &'a Solution) -> Vec<Vec<(f64, &'a OrbitSummary)>> {
+    let mut out: Vec<Vec<(f64, &OrbitSummary)>> = sol
+        .stations
+        .iter()
+        .map(|s| vec![(0.0, &s.initial)])
+        .collect();
+    let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
+        .events
+        .iter()
+        .map(|e| (e.time_s, e.station, &e.after))
+        .chain(sol.burns.iter().map(|b| (b.time_s, b.station, &b.orbit_after)))
+        .collect();
+    changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (t, s, o) in changes {
+        if s < scn.stations.len() {
+            out[s].push((t, o));
+        }
+    }
+    out
+}
+
+/// The stations' elements as steps: each value holds until the event that changes it,
+/// where the series jumps (two samples at the event's time), and on to the mission's end.
+/// `series/NAME/da` is the deviation from the design semi-major axis, km.
+pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let end_s = sol.mission_time_s;
+    for (s, history) in orbit_history(scn, sol).iter().enumerate() {
+        let name = &scn.stations[s].name;
+        let a0 = history[0].1.a_km;
+        let fields: [(&str, fn(&OrbitSummary) -> f64); 5] = [
+            ("a", |o| o.a_km),
+            ("e", |o| o.e),
+            ("xi", |o| o.xi_km2_s2),
+            ("rp", |o| o.rp_km),
+            ("ra", |o| o.ra_km),
+        ];
+        let mut times = Vec::with_capacity(2 * history.len() + 1);
+        let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(times.capacity()); 6];
+        for (k, (t, o)) in history.iter().enumerate() {
+            let here: Vec<f64> = fields
+                .iter()
+                .map(|(_, f)| f(o))
+                .chain([o.a_km - a0])
+                .collect();
+            if k > 0 {
+                // The value before the event, at the event's time: a vertical step.
+                times.push(*t);
+                for v in values.iter_mut() {
+                    let last = *v.last().unwrap_or(&0.0);
+                    v.push(last);
+                }
+            }
+            times.push(*t);
+            for (v, x) in values.iter_mut().zip(&here) {
+                v.push(*x);
+            }
+        }
+        if times.last().is_some_and(|&t| t < end_s) {
+            times.push(end_s);
+            for v in values.iter_mut() {
+                let last = *v.last().unwrap_or(&0.0);
+                v.push(last);
+            }
+        }
+        for ((field, _), v) in fields.iter().zip(&values) {
+            let path = format!("series/{name}/{field}");
+            style(rec, &path, name, rgb(s + 2), false)?;
+            scalars(rec, &path, &times, v)?;
+        }
+        let path = format!("series/{name}/da");
+        style(rec, &path, name, rgb(s + 2), false)?;
+        scalars(rec, &path, &times, &values[5])?;
+    }
+    Ok(())
+}
+
+/// v_rel of every event (points: the events are not a continuous quantity) and the limit
+/// (a red line over the whole mission) when the script sets one.
+pub fn vrel(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    style(rec, "series/vrel", "v_rel", [40, 110, 200], true)?;
+    let times: Vec<f64> = sol.events.iter().map(|e| e.time_s).collect();
+    let values: Vec<f64> = sol.events.iter().map(|e| e.v_rel_km_s).collect();
+    scalars(rec, "series/vrel", &times, &values)?;
+    if let Some(l) = scn.settings.vrel_limit_km_s {
+        style(rec, "series/vrel_limit", "limit", [220, 40, 40], false)?;
+        scalars(
+            rec,
+            "series/vrel_limit",
+            &[0.0, sol.mission_time_s],
+            &[l, l],
+        )?;
+    }
+    Ok(())
+}
+
+/// A campaign's network series, from t = 0: the energy cost at each cycle's end (also as
+/// log10, for its view: it spans decades; 0 at t = 0 has no logarithm), the largest
+/// deviation at each cycle's last arrival, and each restore burn's delta-v, m/s.
+pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
+    if sol.cycles.is_empty() {
+        return Ok(());
+    }
+    let ends: Vec<f64> = (0..sol.cycles.len())
+        .map(|k| {
+            sol.cycles
+                .get(k + 1)
+                .map_or(sol.mission_time_s, |n| n.start_s)
+        })
+        .collect();
+    let cost: Vec<f64> = sol.cycles.iter().map(|c| c.energy_cost_km2_s2).collect();
+    let with_start = |v: Vec<f64>| [0.0].into_iter().chain(v).collect::<Vec<_>>();
+    let cost_path = "series/network/energy_cost";
+    style(rec, cost_path, "energy cost", [120, 60, 180], false)?;
+    scalars(rec, cost_path, &with_start(ends.clone()), &with_start(cost.clone()))?;
+    let (log_t, log_v): (Vec<f64>, Vec<f64>) = ends
+        .iter()
+        .zip(&cost)
+        .filter(|(_, c)| **c > 0.0)
+        .map(|(t, c)| (*t, c.log10()))
+        .unzip();
+    let log_path = "series/network/energy_cost_log10";
+    style(rec, log_path, "log10 energy cost", [120, 60, 180], false)?;
+    scalars(rec, log_path, &log_t, &log_v)?;
+    let dev_path = "series/network/max_deviation";
+    style(rec, dev_path, "largest deviation", [200, 90, 30], false)?;
+    scalars(
+        rec,
+        dev_path,
+        &with_start(sol.cycles.iter().map(|c| c.traffic_end_s).collect()),
+        &with_start(sol.cycles.iter().map(|c| c.max_deviation_km).collect()),
+    )?;
+    let dv_path = "series/network/restore_dv";
+    style(rec, dv_path, "restore dv", [200, 40, 160], true)?;
+    scalars(
+        rec,
+        dv_path,
+        &sol.burns.iter().map(|b| b.time_s).collect::<Vec<_>>(),
+        &sol.burns.iter().map(|b| b.dv_km_s * 1e3).collect::<Vec<_>>(),
+    )
+}
+
+/// Every event and restore burn as a labelled point at its time, in one column.
+pub fn events(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let mut rows: Vec<(f64, [f32; 3], String, [u8; 3])> = Vec::new();
+    for ev in &sol.events {
+        let st = &scn.stations[ev.station];
+        let (label, c) = match ev.kind {
+            EventKind::Ejection => (
+                format!(
+                    "ejection: {} {} -> {}, v_rel {:.4} km/s",
+                    scn.payloads[ev.payload].name,
+                    st.name,
+                    scn.stations[ev.other].name,
+                    ev.v_rel_km_s
+                ),
+                [230u8, 120, 20],
+            ),
+            EventKind::Attachment => (
+                format!(
+                    "attachment: {} {} -> {}, v_rel {:.4} km/s",
+                    scn.payloads[ev.payload].name,
+                    scn.stations[ev.other].name,
+                    st.name,
+                    ev.v_rel_km_s
+                ),
+                [40, 170, 60],
+            ),
+        };
+        rows.push((ev.time_s, f32s(&ev.station_before.r_km), label, c));
+    }
+    for b in &sol.burns {
+        rows.push((
+            b.time_s,
+            f32s(&b.before.r_km),
+            format!(
+                "restore: {} burn {} of cycle {}, dv {:.4} m/s, {:.4} kg",
+                scn.stations[b.station].name,
+                if b.second { 2 } else { 1 },
+                b.cycle + 1,
+                b.dv_km_s * 1e3,
+                b.propellant_kg
+            ),
+            [200, 40, 160],
+        ));
+    }
+    if rows.is_empty() {
+        return Ok(());
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    rec.log_static(
+        "events",
+        &rerun::Points3D::update_fields().with_radii([rerun::Radius::new_ui_points(6.0)]),
+    )
+    .map_err(err)?;
+    rec.send_columns(
+        "events",
+        [TimeColumn::new_duration_secs(
+            TIMELINE,
+            rows.iter().map(|r| r.0),
+        )],
+        rerun::Points3D::update_fields()
+            .with_positions(rows.iter().map(|r| r.1))
+            .with_labels(rows.iter().map(|r| r.2.clone()))
+            .with_colors(rows.iter().map(|r| r.3))
+            .columns_of_unit_batches()
+            .map_err(err)?,
+    )
+    .map_err(err)
+}
+
+fn f32s(r: &nalgebra::Vector3<f64>) -> [f32; 3] {
+    [r.x as f32, r.y as f32, r.z as f32]
+}
+
+/// One body's positions at `times_s`, as one column, drawn as `style`.
+fn positions(
+    rec: &RecordingStream,
+    path: &str,
+    times_s: &[f64],
+    points: &[[f32; 3]],
+    style: &rerun::Points3D,
+) -> Res {
+    if times_s.is_empty() {
+        return Ok(());
+    }
+    rec.log_static(path, style).map_err(err)?;
+    rec.send_columns(
+        path,
+        [TimeColumn::new_duration_secs(
+            TIMELINE,
+            times_s.iter().copied(),
+        )],
+        rerun::Points3D::update_fields()
+            .with_positions(points.iter().copied())
+            .columns_of_unit_batches()
+            .map_err(err)?,
+    )
+    .map_err(err)
+}
+
+/// Where each body is over time, so scrubbing the timeline animates the mission: the
+/// stations at [`FRAMES`] times and every event; each payload from its first throw to its
+/// last catch (then it is cleared: it rides its station), along each free flight at
+/// [`ARC_FRAMES`] times and between them at the stations' frames.
+pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let end = sol.mission_time_s.max(1.0);
+    let mut grid: Vec<f64> = (0..=FRAMES)
+        .map(|k| end * k as f64 / FRAMES as f64)
+        .collect();
+    grid.extend(sol.events.iter().map(|e| e.time_s));
+    grid.sort_by(f64::total_cmp);
+    grid.dedup();
+    for (s, st) in scn.stations.iter().enumerate() {
+        let (times, points): (Vec<f64>, Vec<[f32; 3]>) = grid
+            .iter()
+            .filter_map(|&t| Some((t, f32s(&sol.station_state_at(s, t).ok()?.r_km))))
+            .unzip();
+        let look = rerun::Points3D::update_fields()
+            .with_colors([rgb(s + 2)])
+            .with_labels([st.name.clone()])
+            .with_radii([rerun::Radius::new_ui_points(5.0)]);
+        positions(rec, &format!("stations/{}/position", st.name), &times, &points, &look)?;
+    }
+    for (p, pl) in scn.payloads.iter().enumerate() {
+        let arcs = &sol.payload_arcs[p];
+        let (Some(first), Some(last)) = (arcs.first(), arcs.last()) else {
+            continue;
+        };
+        let (t0, t1) = (first.t0_s, last.t1_s);
+        let mut times: Vec<f64> = grid.iter().copied().filter(|t| (t0..=t1).contains(t)).collect();
+        for a in arcs {
+            times.extend((0..=ARC_FRAMES).map(|k| a.t0_s + (a.t1_s - a.t0_s) * k as f64 / ARC_FRAMES as f64));
+        }
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let (times, points): (Vec<f64>, Vec<[f32; 3]>) = times
+            .iter()
+            .filter_map(|&t| Some((t, f32s(&sample::payload_state_at(scn, sol, p, t)?.r_km))))
+            .unzip();
+        let path = format!("payloads/{}/position", pl.name);
+        let look = rerun::Points3D::update_fields()
+            .with_colors([rgb(p)])
+            .with_radii([rerun::Radius::new_ui_points(3.0)]);
+        positions(rec, &path, &times, &points, &look)?;
+        if t1 < sol.mission_time_s {
+            rec.set_duration_secs(TIMELINE, t1 + 1e-3);
+            rec.log(path, &rerun::Clear::flat()).map_err(err)?;
+        }
+    }
+    Ok(())
+}
