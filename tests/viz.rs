@@ -128,6 +128,7 @@ fn regress_rrd_holds_the_documented_entities() {
     let ends = |suffix: &str| bp.iter().filter(|e| e.ends_with(suffix)).count();
     assert_eq!(ends("/VisibleTimeRanges"), 3, "{bp:?}");
     assert_eq!(ends("/TimeAxis"), 3, "{bp:?}");
+    assert_eq!(ends("/PlotLegend"), 3, "a legend placed for each: {bp:?}");
     assert_eq!(
         ends("/ViewContents"),
         5,

@@ -9,13 +9,17 @@
 //! from their names, so the same mission gives the same blueprint.
 
 use rerun::blueprint::components::{
-    ContainerKind, IncludedContent, QueryExpression, RootContainer, RowShare, ViewClass,
+    ContainerKind, Corner2D, IncludedContent, QueryExpression, RootContainer, RowShare, ViewClass,
 };
 use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, TimeAxis, ViewBlueprint, ViewContents, ViewportBlueprint, VisibleTimeRanges,
+    ContainerBlueprint, PlotLegend, TimeAxis, ViewBlueprint, ViewContents, ViewportBlueprint,
+    VisibleTimeRanges,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
+
+/// The most series a time series view shows a legend for.
+const MAX_LEGEND: usize = 8;
 
 /// One view of the layout.
 pub struct ViewSpec {
@@ -109,6 +113,16 @@ pub fn send(
                         end_ns,
                     )),
                 }),
+            )
+            .map_err(e)?;
+            // The legend in a top corner, with the short names the series carry; over
+            // eight series (a large network) it would cover the plot, so it is hidden
+            // and hovering a line names it.
+            bp.log(
+                format!("{path}/PlotLegend"),
+                &PlotLegend::new()
+                    .with_corner(Corner2D::LeftTop)
+                    .with_visible(v.contents.len() <= MAX_LEGEND),
             )
             .map_err(e)?;
         }
