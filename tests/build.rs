@@ -7,8 +7,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 
-/// Every package of the tree with the given edge kinds, and its features.
-fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
+/// Every package of `package`'s tree with the given edge kinds, and its features.
+fn features_of(package: &str, edges: &str) -> BTreeMap<String, BTreeSet<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args([
@@ -16,7 +16,7 @@ fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
             "--offline",
             "--locked",
             "-p",
-            "relay",
+            package,
             "--prefix",
             "none",
         ])
@@ -45,6 +45,39 @@ fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
         );
     }
     map
+}
+
+/// [`features_of`] relay.
+fn features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
+    features_of("relay", edges)
+}
+
+/// The crates of `other` that `run` also has, with features other than in `run`.
+fn changed(
+    run: &BTreeMap<String, BTreeSet<String>>,
+    other: &BTreeMap<String, BTreeSet<String>>,
+) -> Vec<String> {
+    run.iter()
+        .filter_map(|(pkg, f)| {
+            let t = other.get(pkg)?;
+            (t != f).then(|| format!("{pkg}: {:?}", t.symmetric_difference(f).collect::<Vec<_>>()))
+        })
+        .collect()
+}
+
+/// The Python package (built by maturin after `cargo test --release`, README "Python")
+/// reuses the run build too: it depends on relay with its default features, and pyo3's
+/// and numpy's features of shared crates are named in `[dependencies]`.
+#[test]
+fn regress_the_python_build_changes_no_feature_of_a_shared_crate() {
+    let run = features("normal,build");
+    let python = features_of("relay-python", "normal,build");
+    let changed = changed(&run, &python);
+    assert!(
+        changed.is_empty(),
+        "the Python build would rebuild these crates (and all that depend on them); name their features in [dependencies]:\n{}",
+        changed.join("\n")
+    );
 }
 
 #[test]

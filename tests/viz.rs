@@ -289,12 +289,20 @@ fn regress_a_year_long_campaign_exports_within_viewer_budgets() {
     assert!(size(&rrd) < 10_000_000, "rrd: {} bytes", size(&rrd));
     assert!(size(&czml) < 25_000_000, "czml: {} bytes", size(&czml));
     let traj = plots.join("trajectory.svg");
-    assert!(size(&traj) < 3_000_000, "trajectory.svg: {} bytes", size(&traj));
+    assert!(
+        size(&traj) < 3_000_000,
+        "trajectory.svg: {} bytes",
+        size(&traj)
+    );
     let svg = std::fs::read_to_string(&traj).unwrap();
     assert!(has(&svg, "S1 to S5 (91 payloads)"), "{:?}", texts(&svg));
     assert!(has(&svg, "S5 to S1 (91 payloads)"));
-    assert!(!has(&svg, "U1") && !has(&svg, "D1"), "no legend entry per payload");
+    assert!(
+        !has(&svg, "U1") && !has(&svg, "D1"),
+        "no legend entry per payload"
+    );
     // The CZML still opens: it is JSON, its bodies' samples are in time order.
-    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&czml).unwrap()).unwrap();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&czml).unwrap()).unwrap();
     assert!(doc.as_array().unwrap().len() > 182);
 }

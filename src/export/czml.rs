@@ -7,9 +7,7 @@
 //! see the OEM notes), in metres, one interval per piece between events so that no
 //! interpolation runs across a velocity jump.
 
-use super::{
-    BodyKind, DEFAULT_STEP_S, Track, count_samples, sample_piece, sample_times, tracks,
-};
+use super::{BodyKind, DEFAULT_STEP_S, Track, count_samples, sample_piece, sample_times, tracks};
 use crate::engine::epoch::MissionEpoch;
 use crate::engine::epoch::{default_epoch, epoch_at, iso};
 use crate::engine::{EventKind, Scenario, Solution};
@@ -197,7 +195,9 @@ fn budget_step_s(tracks: &[Track]) -> f64 {
         .flat_map(|t| &t.pieces)
         .map(|p| p.t1_s - p.t0_s)
         .sum();
-    let room = CZML_SAMPLES.saturating_sub(2 * pieces).max(CZML_SAMPLES / 4) as f64;
+    let room = CZML_SAMPLES
+        .saturating_sub(2 * pieces)
+        .max(CZML_SAMPLES / 4) as f64;
     (span_s / room).max(DEFAULT_STEP_S)
 }
 

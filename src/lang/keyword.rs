@@ -584,7 +584,11 @@ mod editor_grammar {
         values.extend(MaintainWhen::words());
         values.extend(Spacing::words());
         values.extend(crate::lang::check::ReportKind::words());
-        values.extend(Setting::words().into_iter().filter(|w| Clause::parse(w).is_none()));
+        values.extend(
+            Setting::words()
+                .into_iter()
+                .filter(|w| Clause::parse(w).is_none()),
+        );
         values.extend(["time", "network"]);
         for w in values {
             assert!(whole(&word, w), "word `{w}`");

@@ -78,7 +78,11 @@ fn orbit_history<'a>(scn: &Scenario, sol: &'a Solution) -> Vec<Vec<(f64, &'a Orb
         .events
         .iter()
         .map(|e| (e.time_s, e.station, &e.after))
-        .chain(sol.burns.iter().map(|b| (b.time_s, b.station, &b.orbit_after)))
+        .chain(
+            sol.burns
+                .iter()
+                .map(|b| (b.time_s, b.station, &b.orbit_after)),
+        )
         .collect();
     changes.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (t, s, o) in changes {
@@ -181,7 +185,12 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
     let with_start = |v: Vec<f64>| [0.0].into_iter().chain(v).collect::<Vec<_>>();
     let cost_path = "series/network/energy_cost";
     style(rec, cost_path, "energy cost", [120, 60, 180], false)?;
-    scalars(rec, cost_path, &with_start(ends.clone()), &with_start(cost.clone()))?;
+    scalars(
+        rec,
+        cost_path,
+        &with_start(ends.clone()),
+        &with_start(cost.clone()),
+    )?;
     let (log_t, log_v): (Vec<f64>, Vec<f64>) = ends
         .iter()
         .zip(&cost)
@@ -205,7 +214,10 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
         rec,
         dv_path,
         &sol.burns.iter().map(|b| b.time_s).collect::<Vec<_>>(),
-        &sol.burns.iter().map(|b| b.dv_km_s * 1e3).collect::<Vec<_>>(),
+        &sol.burns
+            .iter()
+            .map(|b| b.dv_km_s * 1e3)
+            .collect::<Vec<_>>(),
     )
 }
 
@@ -329,7 +341,13 @@ pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             .with_colors([rgb(s + 2)])
             .with_labels([st.name.clone()])
             .with_radii([rerun::Radius::new_ui_points(5.0)]);
-        positions(rec, &format!("stations/{}/position", st.name), &times, &points, &look)?;
+        positions(
+            rec,
+            &format!("stations/{}/position", st.name),
+            &times,
+            &points,
+            &look,
+        )?;
     }
     for (p, pl) in scn.payloads.iter().enumerate() {
         let arcs = &sol.payload_arcs[p];
@@ -337,9 +355,15 @@ pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             continue;
         };
         let (t0, t1) = (first.t0_s, last.t1_s);
-        let mut times: Vec<f64> = grid.iter().copied().filter(|t| (t0..=t1).contains(t)).collect();
+        let mut times: Vec<f64> = grid
+            .iter()
+            .copied()
+            .filter(|t| (t0..=t1).contains(t))
+            .collect();
         for a in arcs {
-            times.extend((0..=ARC_FRAMES).map(|k| a.t0_s + (a.t1_s - a.t0_s) * k as f64 / ARC_FRAMES as f64));
+            times.extend(
+                (0..=ARC_FRAMES).map(|k| a.t0_s + (a.t1_s - a.t0_s) * k as f64 / ARC_FRAMES as f64),
+            );
         }
         times.sort_by(f64::total_cmp);
         times.dedup();

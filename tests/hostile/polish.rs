@@ -66,3 +66,44 @@ fn hostile_half_typed_words_do_not_unmake_the_statement_before() {
         assert!(!r.stderr.contains("unknown"), "{typed}: {}", r.stderr);
     }
 }
+
+/// One mistake, one diagnostic: a statement with a bad field still defines its name, so
+/// its uses are silent; the did-you-mean never points elsewhere when the exact name was
+/// declared with an error; a payload refused as too heavy is not then "unknown".
+#[test]
+fn hostile_one_mistake_gives_one_diagnostic() {
+    let d = scratch("one_mistake");
+    let coupled = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled.relay"),
+    )
+    .unwrap();
+    let broken = coupled.replace("a: 17913 km", "a: 17913");
+    assert_ne!(broken, coupled);
+    write(&d, "coupled.relay", &broken);
+    let r = relay_in(&d, &["check", "coupled.relay"], None);
+    assert_eq!(r.stderr.matches("relay::").count(), 1, "{}", r.stderr);
+    assert!(r.stderr.contains("needs a length"), "{}", r.stderr);
+    // 1000 stations, S5 broken: its uses say nothing, and nothing suggests S59.
+    let mut text = String::new();
+    for k in 1..=1000 {
+        let unit = if k == 5 { "" } else { " km" };
+        text.push_str(&format!(
+            "station S{k} {{ a: {}{unit}, mass: 990 kg }}\n",
+            8000 + 10 * k
+        ));
+    }
+    text.push_str("payload A { mass: 10 kg, at: S5 }\neject A to S6 after 1 s tof 2000 s\n");
+    write(&d, "many.relay", &text);
+    let r = relay_in(&d, &["check", "many.relay"], None);
+    assert_eq!(r.stderr.matches("relay::").count(), 1, "{}", r.stderr);
+    assert!(!r.stderr.contains("S59"), "{}", r.stderr);
+    write(
+        &d,
+        "heavy.relay",
+        "station S1 { a: 8946.5 km, mass: 990 kg }\nstation S2 { a: 17913 km, mass: 990 kg }\n\
+         payload A { mass: 1000 kg, at: S1 }\neject A to S2 after 1 s tof 2000 s\n",
+    );
+    let r = relay_in(&d, &["check", "heavy.relay"], None);
+    assert_eq!(r.stderr.matches("relay::").count(), 1, "{}", r.stderr);
+    assert!(!r.stderr.contains("unknown payload"), "{}", r.stderr);
+}
