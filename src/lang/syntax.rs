@@ -503,10 +503,7 @@ fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option
             end: offset + end,
         },
         message: format!("unfinished `{keyword}`: expected {what}"),
-        help: Some(format!(
-            "{}",
-            <super::keyword::Statement as super::keyword::Keyword>::help(statement)
-        )),
+        help: Some(<super::keyword::Statement as super::keyword::Keyword>::help(statement).into()),
     })
 }
 

@@ -17,6 +17,9 @@ const ARC_FRAMES: usize = 32;
 
 type Res = Result<(), String>;
 
+/// An element of an orbit summary, by name.
+type Field = (&'static str, fn(&OrbitSummary) -> f64);
+
 fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
@@ -101,7 +104,7 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     for (s, history) in orbit_history(scn, sol).iter().enumerate() {
         let name = &scn.stations[s].name;
         let a0 = history[0].1.a_km;
-        let fields: [(&str, fn(&OrbitSummary) -> f64); 5] = [
+        let fields: [Field; 5] = [
             ("a", |o| o.a_km),
             ("e", |o| o.e),
             ("xi", |o| o.xi_km2_s2),
@@ -109,7 +112,9 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             ("ra", |o| o.ra_km),
         ];
         let mut times = Vec::with_capacity(2 * history.len() + 1);
-        let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(times.capacity()); 6];
+        let mut values: Vec<Vec<f64>> = (0..6)
+            .map(|_| Vec::with_capacity(times.capacity()))
+            .collect();
         for (k, (t, o)) in history.iter().enumerate() {
             let here: Vec<f64> = fields
                 .iter()

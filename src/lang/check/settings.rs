@@ -173,7 +173,7 @@ impl Checker<'_> {
             }
             _ => self
                 .problems
-                .push(self.unknown(id, "setting", Setting::words().into_iter())),
+                .push(self.unknown(id, "setting", Setting::words())),
         }
     }
 
