@@ -1,7 +1,7 @@
 //! The coupled-mission engine against the thesis's reference values (within the rounding
 //! of its tables: a 0.3 km, e 3e-4, v_rel 3e-3 km/s, costs 5 %) and conservation laws.
 
-mod common;
+use super::common;
 use common::*;
 use relay::astro::{self, MU_EARTH_THESIS_KM3_S2 as MU};
 use relay::engine::*;

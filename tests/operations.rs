@@ -2,7 +2,7 @@
 //! propellant ledger from the recorded velocities, and campaigns solved cycle by cycle
 //! (against one solve of the same plan, and with maintenance over 50 cycles).
 
-mod common;
+use super::common;
 
 use relay::astro::manoeuvre::G0_M_S2;
 use relay::astro::{EARTH_RADIUS_KM, MU_EARTH_THESIS_KM3_S2 as MU, state_to_elements};

@@ -2,7 +2,7 @@
 //! determinism whatever the thread count, a written plan that reproduces its cost, and
 //! known optima found by every method.
 
-mod common;
+use super::common;
 use common::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,7 @@
 //! Sensitivity sweeps: the Hohmann point against thesis Table 3, the arc and tof each
 //! set as asked, and shards that merge back into the whole sweep.
 
-mod common;
+use super::common;
 use common::*;
 use relay::engine::*;
 use relay::optimize::sweep::{self, Vary};

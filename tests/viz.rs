@@ -211,7 +211,7 @@ fn regress_readme_pictures_are_current() {
         let got = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(
             want == got,
-            "examples/plots/{f} is stale: run RELAY_BLESS=1 cargo test --release --test viz"
+            "examples/plots/{f} is stale: run RELAY_BLESS=1 cargo test --release --test suite viz::"
         );
     }
 }

@@ -1,0 +1,43 @@
+//! relay's integration tests as one binary (one link, not eighteen): each module is a
+//! file of this folder, run with `cargo test --release`; one module alone with
+//! `cargo test --release --test suite MODULE::` (`golden::`, `viz::`, ...).
+
+#[path = "common/mod.rs"]
+mod common;
+
+#[path = "astro.rs"]
+mod astro;
+#[path = "build.rs"]
+mod build;
+#[path = "engine.rs"]
+mod engine;
+#[path = "export.rs"]
+mod export;
+#[path = "fmt.rs"]
+mod fmt;
+#[path = "fuzz.rs"]
+mod fuzz;
+#[path = "golden.rs"]
+mod golden;
+#[path = "hostile.rs"]
+mod hostile;
+#[path = "j2.rs"]
+mod j2;
+#[path = "lsp.rs"]
+mod lsp;
+#[path = "network.rs"]
+mod network;
+#[path = "operations.rs"]
+mod operations;
+#[path = "optimize.rs"]
+mod optimize;
+#[path = "readme.rs"]
+mod readme;
+#[path = "repl.rs"]
+mod repl;
+#[path = "sweep.rs"]
+mod sweep;
+#[path = "viz.rs"]
+mod viz;
+#[path = "vrel.rs"]
+mod vrel;
