@@ -242,7 +242,10 @@ fn regress_terminal_session_end_to_end() {
     step(&mut p, ":show A", Some("2. S2 -> S1"));
     step(&mut p, ":undo", Some("undone"));
     step(&mut p, "simulate", Some("solved: 2 events"));
-    step(&mut p, "report costs", Some("energy [km2/s2]"));
+    // Tab completes in context, as the editor does: after `report `, the report names in
+    // their order, so `co` becomes `costs` (not `convergence`, first alphabetically).
+    p.send("report co\t").unwrap();
+    step(&mut p, "", Some("energy [km2/s2]"));
     // Ctrl-C clears a half-typed line; nothing of it reaches the program.
     p.send("station S9 { a: 1").unwrap();
     p.send_control('c').unwrap();

@@ -37,8 +37,8 @@ pub fn hover(text: &str, at: usize, name: &str, c: &Checker<'static>) -> Option<
     Some((shown, span))
 }
 
-/// The span of the name at `at` (not a number).
-fn word_span(text: &str, at: usize) -> Option<Span> {
+/// The span of the name at byte `at` (a word that is not a number), if any.
+pub fn word_span(text: &str, at: usize) -> Option<Span> {
     let mut at = at.min(text.len());
     while at > 0 && !text.is_char_boundary(at) {
         at -= 1;

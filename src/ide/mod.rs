@@ -8,4 +8,4 @@ mod hover;
 
 pub use complete::{Completion, CompletionKind, complete};
 pub use describe::{describe, fmt_number, format_quantity};
-pub use hover::hover;
+pub use hover::{hover, word_span};

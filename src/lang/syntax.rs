@@ -539,9 +539,23 @@ fn missing_after(keyword: &str, last: &str, text: &str) -> Option<String> {
 /// The closing bracket the text still owes, if any (strings and comments skipped).
 fn unclosed(text: &str) -> Option<char> {
     let mut open = Vec::new();
-    let mut in_str = false;
-    let mut in_comment = false;
-    for c in text.chars() {
+    for (_, c) in brackets(text) {
+        match c {
+            '(' => open.push(')'),
+            '[' => open.push(']'),
+            '{' => open.push('}'),
+            _ => {
+                open.pop();
+            }
+        }
+    }
+    open.pop()
+}
+
+/// The brackets of `text` and their offsets, outside strings and `#` comments.
+fn brackets(text: &str) -> impl Iterator<Item = (usize, char)> + '_ {
+    let (mut in_str, mut in_comment) = (false, false);
+    text.char_indices().filter(move |&(_, c)| {
         match c {
             '\n' => {
                 in_str = false;
@@ -551,16 +565,11 @@ fn unclosed(text: &str) -> Option<char> {
             '"' => in_str = !in_str,
             _ if in_str => {}
             '#' => in_comment = true,
-            '(' => open.push(')'),
-            '[' => open.push(']'),
-            '{' => open.push('}'),
-            ')' | ']' | '}' => {
-                open.pop();
-            }
+            '(' | '[' | '{' | ')' | ']' | '}' => return true,
             _ => {}
         }
-    }
-    open.pop()
+        false
+    })
 }
 
 fn opening(close: char) -> char {
@@ -581,35 +590,21 @@ pub const MAX_OPERANDS: usize = 128;
 /// The first bracket deeper than [`MAX_NESTING`] (comments and strings skipped).
 fn nesting_error(chunk: &str, offset: usize) -> Option<SyntaxError> {
     let mut depth = 0usize;
-    let mut in_str = false;
-    let mut in_comment = false;
-    for (i, c) in chunk.char_indices() {
-        match c {
-            '\n' => {
-                in_str = false;
-                in_comment = false;
-            }
-            _ if in_comment => {}
-            '"' => in_str = !in_str,
-            _ if in_str => {}
-            '#' => in_comment = true,
-            '(' | '[' | '{' => {
-                depth += 1;
-                if depth > MAX_NESTING {
-                    return Some(SyntaxError {
-                        span: Span {
-                            start: offset + i,
-                            end: offset + i + 1,
-                        },
-                        message: format!(
-                            "brackets nested more than {MAX_NESTING} deep (relay's limit)"
-                        ),
-                        help: Some("name the inner parts with `let` and use the names".into()),
-                    });
-                }
-            }
-            ')' | ']' | '}' => depth = depth.saturating_sub(1),
-            _ => {}
+    for (i, c) in brackets(chunk) {
+        if matches!(c, ')' | ']' | '}') {
+            depth = depth.saturating_sub(1);
+            continue;
+        }
+        depth += 1;
+        if depth > MAX_NESTING {
+            return Some(SyntaxError {
+                span: Span {
+                    start: offset + i,
+                    end: offset + i + 1,
+                },
+                message: format!("brackets nested more than {MAX_NESTING} deep (relay's limit)"),
+                help: Some("name the inner parts with `let` and use the names".into()),
+            });
         }
     }
     None

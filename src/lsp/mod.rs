@@ -669,20 +669,7 @@ fn is_word(c: char) -> bool {
 
 /// The identifier at a byte offset, and its span.
 fn word_at(text: &str, at: usize) -> Option<(String, Span)> {
-    let at = at.min(text.len());
-    let start = text[..at]
-        .char_indices()
-        .rev()
-        .take_while(|(_, c)| is_word(*c))
-        .last()
-        .map_or(at, |(i, _)| i);
-    let end = text[at..]
-        .char_indices()
-        .find(|(_, c)| !is_word(*c))
-        .map_or(text.len(), |(i, _)| at + i);
-    let w = &text[start..end];
-    (!w.is_empty() && !w.starts_with(|c: char| c.is_ascii_digit()))
-        .then(|| (w.to_string(), Span { start, end }))
+    crate::ide::word_span(text, at).map(|s| (text[s.start..s.end].to_string(), s))
 }
 
 /// Every occurrence of the identifier `name` outside comments and strings.

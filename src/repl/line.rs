@@ -2,8 +2,7 @@
 //! multi-line input; plain line reading when stdin is not a terminal.
 
 use super::{COMMANDS, HELPERS, Session};
-use crate::lang::check::REPORTS;
-use crate::lang::units::unit_names;
+use crate::lang::check::Checker;
 use rustyline::completion::{Completer, Pair};
 use rustyline::error::ReadlineError;
 use rustyline::highlight::Highlighter;
@@ -36,21 +35,26 @@ pub fn open_braces(text: &str) -> i64 {
 
 /// Completion, hints and the open-brace validator.
 pub struct RelayHelper {
-    names: Rc<RefCell<Vec<String>>>,
+    /// The session's checker as of its last input: the names completion offers.
+    checker: Rc<RefCell<Checker<'static>>>,
     hinter: HistoryHinter,
 }
 
 impl RelayHelper {
-    fn words(&self) -> Vec<String> {
-        let mut w: Vec<String> = crate::lang::keyword::completion_words()
+    /// The words that may follow the line up to `pos`, best first: `:`-commands, or the
+    /// editor's completions for the place (the same as the language server's), with the
+    /// REPL's helpers at the start of a line.
+    fn words(&self, line: &str, pos: usize, word: &str) -> Vec<String> {
+        if word.starts_with(':') {
+            return COMMANDS.iter().map(|s| s.to_string()).collect();
+        }
+        let mut w: Vec<String> = crate::ide::complete(line, pos, &self.checker.borrow())
             .into_iter()
-            .map(String::from)
+            .map(|c| c.label)
             .collect();
-        w.extend(HELPERS.iter().map(|s| s.to_string()));
-        w.extend(REPORTS.iter().map(|r| r.0.to_string()));
-        w.extend(unit_names().iter().map(|s| s.to_string()));
-        w.extend(COMMANDS.iter().map(|s| s.to_string()));
-        w.extend(self.names.borrow().iter().cloned());
+        if line[..pos].trim_start() == word {
+            w.extend(HELPERS.iter().map(|s| s.to_string()));
+        }
         w
     }
 }
@@ -73,17 +77,16 @@ impl Completer for RelayHelper {
         if word.is_empty() {
             return Ok((pos, vec![]));
         }
-        let mut hits: Vec<Pair> = self
-            .words()
+        let mut seen = std::collections::HashSet::new();
+        let hits: Vec<Pair> = self
+            .words(line, pos, word)
             .into_iter()
-            .filter(|w| w.starts_with(word) && w != word)
+            .filter(|w| w.starts_with(word) && w != word && seen.insert(w.clone()))
             .map(|w| Pair {
                 display: w.clone(),
                 replacement: w,
             })
             .collect();
-        hits.sort_by(|a, b| a.display.cmp(&b.display));
-        hits.dedup_by(|a, b| a.display == b.display);
         Ok((start, hits))
     }
 }
@@ -146,7 +149,7 @@ pub fn run() -> i32 {
     }
     let color = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     let mut session = Session::new(color, 100);
-    let names = Rc::new(RefCell::new(Vec::new()));
+    let checker = Rc::new(RefCell::new(session.checker().clone()));
     let mut rl: Editor<RelayHelper, DefaultHistory> = match Editor::new() {
         Ok(rl) => rl,
         Err(e) => {
@@ -155,7 +158,7 @@ pub fn run() -> i32 {
         }
     };
     rl.set_helper(Some(RelayHelper {
-        names: names.clone(),
+        checker: checker.clone(),
         hinter: HistoryHinter::new(),
     }));
     let history = history_path();
@@ -196,7 +199,7 @@ pub fn run() -> i32 {
                 }
                 drop(out);
                 let _ = std::io::stderr().lock().write_all(reply.err.as_bytes());
-                *names.borrow_mut() = session.names();
+                *checker.borrow_mut() = session.checker().clone();
                 if reply.quit {
                     break;
                 }

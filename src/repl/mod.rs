@@ -134,6 +134,11 @@ impl Session {
         s
     }
 
+    /// The checker of the session's statements so far.
+    pub fn checker(&self) -> &Checker<'static> {
+        &self.checker
+    }
+
     /// Names defined so far (stations, payloads, lets), for completion.
     pub fn names(&self) -> Vec<String> {
         let p = &self.checker.program;

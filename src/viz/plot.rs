@@ -220,19 +220,7 @@ pub fn station_stairs_svg(scn: &Scenario, sol: &Solution, s: usize) -> PlotResul
     let e0 = sol.stations[s].initial.e;
     let (mut rel_a, mut ecc) = (vec![0.0], vec![e0]);
     // Payload events and maintenance burns, in time order.
-    let mut timeline: Vec<(f64, usize, &crate::engine::OrbitSummary)> = sol
-        .events
-        .iter()
-        .map(|e| (e.time_s, e.station, &e.after))
-        .chain(
-            sol.burns
-                .iter()
-                .map(|b| (b.time_s, b.station, &b.orbit_after)),
-        )
-        .collect();
-    if !sol.burns.is_empty() {
-        timeline.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
+    let timeline = sample::orbit_changes(sol);
     for (_, station, after) in &timeline {
         let (a, e) = if *station == s {
             ((after.a_km - a0) / a0, after.e)

@@ -3,7 +3,7 @@
 use crate::astro::gravity::Gravity;
 use crate::astro::{State, elements_to_state, state_to_elements};
 use crate::engine::solution::Segment;
-use crate::engine::{Scenario, Solution};
+use crate::engine::{OrbitSummary, Scenario, Solution};
 
 /// Points per revolution: a corner of at most 1 deg between samples.
 const PER_REV: f64 = 360.0;
@@ -188,4 +188,23 @@ pub fn payload_state_at(scn: &Scenario, sol: &Solution, p: usize, t_s: f64) -> O
         .rfind(|(a, _)| a.t1_s <= t_s)
         .map_or(scn.payloads[p].at, |(_, op)| op.target);
     sol.station_state_at(station, t_s).ok()
+}
+
+/// Every change of a station's orbit, as (time, station, orbit after): the payload
+/// events in their order, and with maintenance burns, everything in time order.
+pub fn orbit_changes(sol: &Solution) -> Vec<(f64, usize, &OrbitSummary)> {
+    let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
+        .events
+        .iter()
+        .map(|e| (e.time_s, e.station, &e.after))
+        .chain(
+            sol.burns
+                .iter()
+                .map(|b| (b.time_s, b.station, &b.orbit_after)),
+        )
+        .collect();
+    if !sol.burns.is_empty() {
+        changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    changes
 }

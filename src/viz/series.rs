@@ -77,16 +77,7 @@ fn orbit_history<'a>(scn: &Scenario, sol: &'a Solution) -> Vec<Vec<(f64, &'a Orb
         .iter()
         .map(|s| vec![(0.0, &s.initial)])
         .collect();
-    let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
-        .events
-        .iter()
-        .map(|e| (e.time_s, e.station, &e.after))
-        .chain(
-            sol.burns
-                .iter()
-                .map(|b| (b.time_s, b.station, &b.orbit_after)),
-        )
-        .collect();
+    let mut changes = sample::orbit_changes(sol);
     changes.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (t, s, o) in changes {
         if s < scn.stations.len() {
