@@ -1,4 +1,4 @@
-//! relay's integration tests as one binary (one link, not eighteen): each module is a
+//! relay's integration tests as one binary (linked once, not eighteen times): each module is a
 //! file of this folder, run with `cargo test --release`; one module alone with
 //! `cargo test --release --test suite MODULE::` (`golden::`, `viz::`, ...).
 
