@@ -53,24 +53,20 @@ impl Checker<'_> {
 
     pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value) {
         let src = &self.src.clone();
-        match id.name.as_str() {
-            "thruster" => {
+        match Setting::parse(&id.name) {
+            Some(Setting::Thruster) => {
                 if let Some(t) = self.thruster(v) {
                     self.program.scenario.settings.thruster = t;
                 }
             }
-            "payload_isp" => self.payload_isp(v),
-            "epoch" => self.set_epoch(v),
-            "gravity" => {
-                if let Some(w) = self.push(self.word(v, "gravity model", &["two_body", "j2"])) {
-                    self.program.scenario.settings.gravity = if w == "j2" {
-                        GravityModel::J2
-                    } else {
-                        GravityModel::TwoBody
-                    };
+            Some(Setting::PayloadIsp) => self.payload_isp(v),
+            Some(Setting::Epoch) => self.set_epoch(v),
+            Some(Setting::Gravity) => {
+                if let Some(g) = self.push(self.keyword::<GravityModel>(v)) {
+                    self.program.scenario.settings.gravity = g;
                 }
             }
-            "j2" => {
+            Some(Setting::J2) => {
                 if let Some(x) = self.setting(
                     v,
                     (Dim::NONE, "j2"),
@@ -82,7 +78,7 @@ impl Checker<'_> {
                     self.j2_only.push((src.clone(), id.span, "j2"));
                 }
             }
-            "body_radius" => {
+            Some(Setting::BodyRadius) => {
                 if let Some(x) = self.setting(
                     v,
                     (Dim::LENGTH, "body_radius"),
@@ -94,12 +90,12 @@ impl Checker<'_> {
                     self.j2_only.push((src.clone(), id.span, "body_radius"));
                 }
             }
-            "arc" => {
+            Some(Setting::Arc) => {
                 if let Some(a) = self.push(self.keyword::<ArcRule>(v)) {
                     self.program.scenario.settings.arc = a;
                 }
             }
-            "tolerance" | "mu" => {
+            Some(Setting::Tolerance | Setting::Mu) => {
                 let (dim, what) = if id.name == "mu" {
                     (Dim::MU, "mu")
                 } else {
@@ -150,7 +146,7 @@ impl Checker<'_> {
                     }
                 }
             }
-            "max_iterations" => {
+            Some(Setting::MaxIterations) => {
                 let r = self
                     .expr_of(v)
                     .and_then(|e| self.count(e, "max_iterations"));
@@ -171,7 +167,7 @@ impl Checker<'_> {
                     }
                 }
             }
-            _ => self
+            None => self
                 .problems
                 .push(self.unknown(id, "setting", Setting::words())),
         }

@@ -2,6 +2,7 @@
 //! statement stops and what it misses, and the nesting bound checked before parsing.
 
 use super::{MAX_NESTING, Rule, Span, SyntaxError, trimmed_len};
+use crate::lang::keyword::{Clause, EJECT_OPTIONS, Keyword};
 
 /// What a rule is, in the words of the language. Statement keywords all become
 /// "a new statement", so a list of expectations stays short.
@@ -28,7 +29,12 @@ fn friendly(rule: &Rule) -> String {
         Rule::tof_clause | Rule::kw_tof => "`tof`".into(),
         Rule::from_clause | Rule::kw_from => "`from`".into(),
         Rule::kw_to => "`to`".into(),
-        Rule::eject_option | Rule::option_name => "`revs`, `branch`, `arc` or `vrel`".into(),
+        Rule::eject_option | Rule::option_name => one_of(
+            &EJECT_OPTIONS
+                .iter()
+                .map(|o| format!("`{}`", o.word()))
+                .collect::<Vec<_>>(),
+        ),
         Rule::std_path => "`std/NAME`".into(),
         Rule::string => "a \"string\"".into(),
         Rule::add_op | Rule::mul_op => "an operator".into(),
@@ -91,9 +97,6 @@ fn one_of(names: &[String]) -> String {
     }
 }
 
-/// Words that may follow a value in an `eject`, for a did-you-mean.
-const EJECT_WORDS: &[&str] = &["tof", "after", "revs", "branch", "arc", "hohmann"];
-
 pub(super) fn to_syntax_error(
     e: pest::error::Error<Rule>,
     offset: usize,
@@ -138,7 +141,7 @@ pub(super) fn to_syntax_error(
                 && names
                     .iter()
                     .any(|n| n.contains("`tof`") || n.contains("`revs`"))
-                && let Some(s) = crate::lang::diag::did_you_mean(word, EJECT_WORDS.iter().copied())
+                && let Some(s) = crate::lang::diag::did_you_mean(word, Clause::words())
             {
                 help = Some(format!("did you mean `{s}`?"));
             }
@@ -251,7 +254,7 @@ fn missing_after(keyword: &str, last: &str, text: &str) -> Option<String> {
         "limit" => after("`vrel`"),
         "after" | "tof" => after("a time (such as 2500 s) or `hohmann`"),
         "at" => after("an epoch (such as 2031-03-20T12:00:00 UTC)"),
-        "revs" | "branch" | "arc" | "vrel" | "vrel_tof" => after("a value"),
+        _ if EJECT_OPTIONS.iter().any(|o| o.word() == last) => after("a value"),
         "use" => after("`std/NAME` or a \"file.relay\""),
         _ => unclosed(text).map(|c| format!("`{c}` to close the `{}`", opening(c))),
     }
