@@ -1,9 +1,10 @@
-//! The `relay` command: run, check and import scripts.
+//! The `relay` command: clap's arguments turned into driver calls (run, plot, check,
+//! sweep), and the commands of their own (merge, fmt, import, lsp, repl); prints through
+//! `emit`, where a closed pipe is a quiet end.
 
-use crate::driver::{Outcome, RerunSink, RunOptions, run_script};
-use crate::engine::estimate;
-use crate::lang::check::check_text;
-use crate::lang::diag::render;
+use crate::driver::present::{self, Outcome, Style};
+use crate::driver::{self, RerunSink, RunOptions, Source, SweepSpec};
+use crate::lang::keyword::Keyword;
 use crate::optimize::sweep::{self, Vary};
 use crate::report;
 use clap::{Parser, Subcommand};
@@ -75,8 +76,8 @@ enum Command {
         #[arg(long)]
         op: String,
         /// What to vary, as a fraction of its planned value.
-        #[arg(long, value_enum)]
-        vary: VaryArg,
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Vary::words()))]
+        vary: String,
         /// First fraction.
         #[arg(long, default_value_t = 0.5)]
         from: f64,
@@ -163,17 +164,6 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-/// What a sweep varies.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-enum VaryArg {
-    /// Transfer arc angle (by shifting the departure).
-    Arc,
-    /// Time of flight.
-    Tof,
-    /// Both matched.
-    Both,
-}
-
 fn stderr_style() -> (bool, usize) {
     let tty = std::io::stderr().is_terminal();
     let no_color = std::env::var_os("NO_COLOR").is_some();
@@ -184,26 +174,40 @@ fn read(path: &Path) -> Result<String, String> {
     crate::files::read_source(path).map_err(|e| format!("error: {e}\n"))
 }
 
-fn run_file(file: &Path, o: &RunOptions) -> Outcome {
-    match read(file) {
-        Ok(text) => run_script(&file.display().to_string(), &text, Some(file), o),
-        Err(e) => Outcome {
-            stdout: String::new(),
-            stderr: e,
-            code: 1,
-        },
+/// What `relay run`, `plot` and `check` do with a script: check it, or run it with `o`.
+enum Action<'a> {
+    Check,
+    Run(&'a RunOptions),
+}
+
+fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome {
+    let text = match read(file) {
+        Ok(text) => text,
+        Err(e) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            };
+        }
+    };
+    let name = file.display().to_string();
+    let src = Source {
+        path: Some(file),
+        ..Source::text(&name, &text)
+    };
+    match action {
+        Action::Check => present::checked(&driver::check(&src), style),
+        Action::Run(o) => present::outcome(&driver::run(&src, o), style),
     }
 }
 
 /// A sweep as the command line gives it.
 struct SweepArgs<'a> {
     file: &'a Path,
-    op: &'a str,
-    vary: Vary,
-    range: (f64, f64, f64),
+    spec: SweepSpec,
     csv: Option<&'a Path>,
     svg: Option<&'a Path>,
-    shard: Option<(usize, usize)>,
 }
 
 /// Values solved at a time: enough to keep both cores busy, few enough to stay small.
@@ -213,17 +217,8 @@ const SWEEP_CHUNK: usize = 4096;
 const SWEEP_SVG_MAX_ROWS: usize = 100_000;
 
 /// Runs a sweep, streaming its rows to `stdout` (or to `--csv`, then only a summary).
-fn run_sweep(
-    a: &SweepArgs<'_>,
-    stdout: &mut dyn std::io::Write,
-    color: bool,
-    width: usize,
-) -> Outcome {
-    let err = |m: String| Outcome {
-        stdout: String::new(),
-        stderr: format!("error: {m}\n"),
-        code: 1,
-    };
+fn run_sweep(a: &SweepArgs<'_>, stdout: &mut dyn std::io::Write, style: Style) -> Outcome {
+    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
     let file = a.file;
     let text = match read(file) {
         Ok(t) => t,
@@ -235,79 +230,26 @@ fn run_sweep(
             };
         }
     };
-    let (prog, _) = match check_text(&file.display().to_string(), &text, Some(file)) {
-        Ok(v) => v,
-        Err(p) => {
-            return Outcome {
-                stdout: String::new(),
-                stderr: render(&p, color, width),
-                code: 1,
-            };
-        }
+    let name = file.display().to_string();
+    let src = Source {
+        path: Some(file),
+        ..Source::text(&name, &text)
     };
-    let mut inputs = prog.inputs.clone();
-    inputs.push(file.to_path_buf());
+    let sw = match driver::sweep(&src, &a.spec) {
+        Ok(s) => s,
+        Err(f) => return present::failed(&f, style),
+    };
     for out in [a.csv, a.svg].into_iter().flatten() {
-        if let Err(e) = crate::files::check_output(out, &inputs) {
+        if let Err(e) = crate::files::check_output(out, &sw.inputs) {
             return err(e);
         }
     }
-    if prog.campaign.is_some() {
-        return err(format!(
-            "{} repeats its traffic as a campaign; a sweep varies one operation of one mission (drop `every` and `cycles` to sweep one cycle)",
-            file.display()
-        ));
-    }
-    let (from, to, step) = a.range;
-    let op = a.op;
-    let scn = &prog.scenario;
-    let (name, n) = match op.split_once(':') {
-        Some((p, n)) => match n.parse::<usize>() {
-            Ok(n) if n >= 1 => (p, n),
-            Ok(_) => return err(format!("--op {op}: the operation number counts from 1")),
-            Err(_) => {
-                return err(format!(
-                    "--op {op}: `{n}` is not an operation number (1, 2, ... up to the payload's count)"
-                ));
-            }
-        },
-        None => (op, 1),
-    };
-    let Some(p) = scn.payloads.iter().position(|x| x.name == name) else {
-        let names: Vec<&str> = scn.payloads.iter().map(|x| x.name.as_str()).collect();
-        return err(format!(
-            "no payload `{name}` in {} (payloads: {})",
-            file.display(),
-            names.join(", ")
-        ));
-    };
-    let count = scn.payloads[p].ops.len();
-    if n > count {
-        return err(format!(
-            "--op {op}: payload {name} has {count} operation{}, so N is at most {count}",
-            if count == 1 { "" } else { "s" }
-        ));
-    }
-    let range = match sweep::value_range(from, to, step, a.shard.unwrap_or((1, 1))) {
-        Ok(v) => v,
-        Err(e) => return err(e),
-    };
-    // The plan as it is flown: prescribed-v_rel tofs solved, so a sweep centres on them.
-    let estimated = match estimate(scn).and_then(|e| crate::engine::vrel::resolve_vrel(&e)) {
-        Ok(s) => s,
-        Err(e) => return err(e.to_string()),
-    };
-    let sweeper = match sweep::Sweeper::new(&estimated, p, n - 1, a.vary) {
-        Ok(s) => s,
-        Err(e) => return err(e.to_string()),
-    };
     let mut csv = match a.csv {
         Some(path) => match crate::files::OutputFile::create(path) {
             Ok(mut f) => {
-                let id = sweep::identity(&file.display().to_string(), &text, op, a.vary, &range);
                 let head = format!(
                     "{}\n{}\n",
-                    sweep::identity_line(&id, range.shard),
+                    sweep::identity_line(&sw.identity, sw.range.shard),
                     sweep::CSV_HEADER
                 );
                 if let Err(e) = f.write_all(head.as_bytes()) {
@@ -322,12 +264,12 @@ fn run_sweep(
     let mut printer = report::SweepPrinter::default();
     let mut kept = Vec::new();
     let mut rows_done = 0usize;
-    let mut values = range.iter().peekable();
+    let mut values = sw.range.iter().peekable();
     while values.peek().is_some() {
         let chunk: Vec<(usize, f64)> = values.by_ref().take(SWEEP_CHUNK).collect();
-        let rows = match sweeper.rows(&chunk) {
+        let rows = match sw.rows(&chunk) {
             Ok(r) => r,
-            Err(e) => return err(e.to_string()),
+            Err(e) => return err(e),
         };
         rows_done += rows.len();
         match &mut csv {
@@ -361,12 +303,12 @@ fn run_sweep(
         }
     }
     if let Some(path) = a.svg {
-        let what = match a.vary {
+        let what = match sw.vary {
             Vary::Arc => "Transfer arc",
             Vary::Tof => "Time of flight",
             Vary::Both => "Arc and time of flight",
         };
-        let title = format!("{what} of {op} as a fraction of its planned value");
+        let title = format!("{what} of {} as a fraction of its planned value", a.spec.op);
         let written = crate::viz::plot::sweep_svg(&kept, &title)
             .and_then(|svg| crate::files::write_whole(path, &svg).map_err(|e| e.to_string()));
         if let Err(e) = written {
@@ -383,11 +325,7 @@ fn run_sweep(
             };
         }
     }
-    Outcome {
-        stdout: String::new(),
-        stderr: String::new(),
-        code: 0,
-    }
+    Outcome::default()
 }
 
 /// `relay fmt`: formats each file (in place, whole), or checks that it is formatted.
@@ -469,6 +407,11 @@ pub fn emit(o: &Outcome) -> i32 {
 /// Runs the command line; returns the exit code.
 pub fn main_with(cli: Cli) -> i32 {
     let (color, width) = stderr_style();
+    let style = Style {
+        color,
+        width,
+        ..Style::default()
+    };
     let outcome = match cli.command.unwrap_or(Command::Repl) {
         Command::Repl => return crate::repl::line::run(),
         Command::Lsp => return crate::lsp::run(),
@@ -490,43 +433,33 @@ pub fn main_with(cli: Cli) -> i32 {
                 rerun.push(RerunSink::Spawn);
             }
             rerun.extend(connect.map(RerunSink::Connect));
+            let o = RunOptions {
+                out,
+                progress,
+                rerun,
+                plot_dir: None,
+                oem_dir: oem,
+                czml,
+                sample_step_s: sample_step.unwrap_or(0.0),
+            };
             run_file(
                 &file,
-                &RunOptions {
-                    execute: true,
+                Action::Run(&o),
+                Style {
                     json,
-                    color,
-                    width,
-                    out,
-                    progress,
-                    rerun,
-                    plot_dir: None,
                     full,
-                    oem_dir: oem,
-                    czml,
-                    sample_step_s: sample_step.unwrap_or(0.0),
-                    overrides: Vec::new(),
+                    ..style
                 },
             )
         }
-        Command::Plot { file, out } => run_file(
-            &file,
-            &RunOptions {
-                execute: true,
-                color,
-                width,
+        Command::Plot { file, out } => {
+            let o = RunOptions {
                 plot_dir: Some(out),
                 ..RunOptions::default()
-            },
-        ),
-        Command::Check { file } => run_file(
-            &file,
-            &RunOptions {
-                color,
-                width,
-                ..RunOptions::default()
-            },
-        ),
+            };
+            run_file(&file, Action::Run(&o), style)
+        }
+        Command::Check { file } => run_file(&file, Action::Check, style),
         Command::Sweep {
             file,
             op,
@@ -538,21 +471,29 @@ pub fn main_with(cli: Cli) -> i32 {
             shard,
             svg,
         } => {
-            let vary = match vary {
-                VaryArg::Arc => Vary::Arc,
-                VaryArg::Tof => Vary::Tof,
-                VaryArg::Both => Vary::Both,
+            let Some(vary) = Vary::parse(&vary) else {
+                return emit(&present::failed(
+                    &driver::Failure::Plain(format!(
+                        "--vary is one of {}",
+                        Vary::words().join(", ")
+                    )),
+                    style,
+                ));
             };
             let args = SweepArgs {
                 file: &file,
-                op: &op,
-                vary,
-                range: (from, to, step),
+                spec: SweepSpec {
+                    op,
+                    vary,
+                    from,
+                    to,
+                    step,
+                    shard: shard.unwrap_or((1, 1)),
+                },
                 csv: csv.as_deref(),
                 svg: svg.as_deref(),
-                shard,
             };
-            run_sweep(&args, &mut std::io::stdout().lock(), color, width)
+            run_sweep(&args, &mut std::io::stdout().lock(), style)
         }
         Command::Merge { files, out } => {
             if let Some(o) = &out

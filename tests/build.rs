@@ -12,13 +12,9 @@ fn features_of(package: &str, edges: &str) -> BTreeMap<String, BTreeSet<String>>
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args([
-            "tree",
-            "--offline",
-            "--locked",
-            "-p",
-            package,
-            "--prefix",
-            "none",
+            // Not offline: on a fresh clone the Python package's crates (a workspace
+            // member the run build does not fetch) are fetched here.
+            "tree", "--locked", "-p", package, "--prefix", "none",
         ])
         .args(["-e", edges, "-f", "{p}|{f}"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))

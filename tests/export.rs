@@ -2,10 +2,9 @@
 //! orbit before its station's first event), and the refusals of bad export requests.
 //! The Python suite also reads the OEM back with an independent parser.
 
+use crate::builder::Relay;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_relay");
 const MU: f64 = 398_600.441_8;
 
 const SCRIPT: &str = "set mu 398600.4418 km^3/s^2
@@ -26,18 +25,12 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn relay(dir: &Path, args: &[&str]) -> (String, String, i32) {
-    let o = Command::new(BIN)
-        .args(args)
+    let r = Relay::new()
         .current_dir(dir)
-        .env("NO_COLOR", "1")
         .env("SOURCE_DATE_EPOCH", "1900000000")
-        .output()
-        .unwrap();
-    (
-        String::from_utf8_lossy(&o.stdout).into(),
-        String::from_utf8_lossy(&o.stderr).into(),
-        o.status.code().unwrap_or(-1),
-    )
+        .args(args)
+        .run();
+    (r.stdout, r.stderr, r.code)
 }
 
 /// Seconds after 2031-03-20T12:00:00 of an epoch on that day or the next.

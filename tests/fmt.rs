@@ -182,6 +182,10 @@ fn regress_fmt_golden_files() {
     let mut n = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
+        // An expected file whose input is gone is an error, not a test silently skipped.
+        if p.extension().is_some_and(|x| x == "formatted") && !p.with_extension("relay").exists() {
+            bad.push(format!("{}: an orphan, no .relay beside it", p.display()));
+        }
         if p.extension().is_none_or(|x| x != "relay") {
             continue;
         }

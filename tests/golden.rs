@@ -2,22 +2,12 @@
 //! stdout, stderr and exit code compared with `NAME.expected`. `RELAY_BLESS=1 cargo test`
 //! rewrites the expected files. Also runs every example and stdlib file.
 
+use crate::builder::Relay;
 use std::path::Path;
-use std::process::Command;
 
 fn run(dir: &Path, args: &[&str]) -> (String, String, i32) {
-    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .env_remove("RELAY_STDLIB")
-        .output()
-        .expect("run relay");
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code().unwrap_or(-1),
-    )
+    let r = Relay::new().current_dir(dir).args(args).run();
+    (r.stdout, r.stderr, r.code)
 }
 
 #[test]
@@ -30,7 +20,14 @@ fn regress_golden_missions() {
         .filter(|n| n.ends_with(".relay"))
         .collect();
     names.sort();
-    let mut mismatches = Vec::new();
+    // An expected file whose mission is gone is an error, not a test silently skipped.
+    let mut mismatches: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter_map(|n| Some(n.strip_suffix(".expected")?.to_string()))
+        .filter(|stem| !names.contains(&format!("{stem}.relay")))
+        .map(|stem| format!("{stem}.expected: an orphan, no {stem}.relay beside it (delete it or restore the mission)"))
+        .collect();
     let mut failing = 0;
     let mut diagnostics = 0;
     for name in &names {
@@ -171,24 +168,40 @@ fn val_examples_reproduce_the_thesis() {
 
 #[test]
 fn regress_command_line_usage() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let (stdout, _, code) = run(root, &["--version"]);
-    assert_eq!(code, 0);
-    assert!(stdout.starts_with("relay "), "{stdout}");
-    let (stdout, _, code) = run(root, &["--help"]);
-    assert_eq!(code, 0);
-    for cmd in ["run", "check", "import"] {
-        assert!(stdout.contains(cmd), "{stdout}");
+    Relay::new()
+        .args(&["--version"])
+        .code(0)
+        .stdout_has("relay ")
+        .run();
+    let help = Relay::new().args(&["--help"]).code(0).run();
+    for cmd in ["run", "check", "import", "sweep", "fmt", "lsp"] {
+        assert!(help.stdout.contains(cmd), "{}", help.stdout);
     }
     // Usage errors exit with 2, diagnostics and unreadable files with 1.
-    assert_eq!(run(root, &["frobnicate"]).2, 2);
-    assert_eq!(run(root, &["run"]).2, 2);
-    let (_, stderr, code) = run(root, &["run", "no/such/file.relay"]);
-    assert_eq!(code, 1);
-    assert!(stderr.contains("cannot read"), "{stderr}");
-    let (stdout, _, code) = run(root, &["check", "examples/coupled.relay"]);
-    assert_eq!(code, 0);
-    assert_eq!(stdout, "ok: 5 stations, 2 payloads, 5 operations\n");
+    Relay::new().args(&["frobnicate"]).code(2).run();
+    Relay::new().args(&["run"]).code(2).run();
+    Relay::new()
+        .args(&["run", "no/such/file.relay"])
+        .code(1)
+        .stderr_has("cannot read")
+        .run();
+    Relay::new()
+        .args(&["check", "examples/coupled.relay"])
+        .code(0)
+        .stdout("ok: 5 stations, 2 payloads, 5 operations\n")
+        .run();
+    // A script and the file it uses, in a folder of their own.
+    let r = Relay::new()
+        .script("use \"net.relay\"\npayload P { mass: 10 kg, at: S1 }\neject P to S2 hohmann\n")
+        .file(
+            "net.relay",
+            "station S1 { a: 8000 km, mass: 1000 kg }\nstation S2 { a: 9000 km, mass: 1000 kg }\n",
+        )
+        .args(&["check", "mission.relay"])
+        .code(0)
+        .stdout("ok: 2 stations, 1 payload, 1 operation\n")
+        .run();
+    assert!(r.dir.join("net.relay").exists());
 }
 
 #[test]

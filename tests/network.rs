@@ -1,21 +1,12 @@
 //! Network design: the designed network beats the thesis's spacings on the base case's
 //! traffic, stays within its range, and the script written for it reproduces its cost.
 
+use crate::builder::Relay;
 use std::path::Path;
-use std::process::Command;
 
 fn relay(args: &[&str]) -> (String, String, i32) {
-    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap();
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code().unwrap_or(-1),
-    )
+    let r = Relay::new().args(args).run();
+    (r.stdout, r.stderr, r.code)
 }
 
 fn energy_of(stdout: &str, label: &str) -> f64 {

@@ -2,10 +2,8 @@
 //! and every command it shows runs as it says (a viewer-less machine gives the documented
 //! clear error for the two commands that need a Rerun viewer).
 
+use crate::builder::Relay;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-
-const BIN: &str = env!("CARGO_BIN_EXE_relay");
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -44,35 +42,16 @@ fn workdir(name: &str) -> PathBuf {
 }
 
 fn relay(dir: &Path, args: &[&str], stdin: Option<&str>) -> (String, String, i32) {
-    let mut child = Command::new(BIN)
-        .args(args)
+    // No Rerun viewer on PATH: the commands that need one give their documented error.
+    let mut r = Relay::new()
         .current_dir(dir)
-        .env("NO_COLOR", "1")
         .env("PATH", "/nonexistent")
-        .stdin(if stdin.is_some() {
-            Stdio::piped()
-        } else {
-            Stdio::null()
-        })
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+        .args(args);
     if let Some(text) = stdin {
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(text.as_bytes())
-            .unwrap();
+        r = r.stdin(text.as_bytes());
     }
-    let out = child.wait_with_output().unwrap();
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code().unwrap_or(-1),
-    )
+    let r = r.run();
+    (r.stdout, r.stderr, r.code)
 }
 
 #[test]

@@ -1,7 +1,10 @@
-//! relay's integration tests as one binary (linked once, not eighteen times): each module is a
-//! file of this folder, run with `cargo test --release`; one module alone with
-//! `cargo test --release --test suite MODULE::` (`golden::`, `viz::`, ...).
+//! relay's integration tests as one binary (linked once, not once per file): each module
+//! is a file of this folder, run with `cargo test --release`; one module alone with
+//! `cargo test --release --test suite MODULE::` (`golden::`, `viz::`, ...). The real
+//! binary is run through one builder, `builder::Relay`; tests/README.md says how.
 
+#[path = "common/builder.rs"]
+mod builder;
 #[path = "common/mod.rs"]
 mod common;
 
@@ -23,12 +26,14 @@ mod golden;
 mod hostile;
 #[path = "j2.rs"]
 mod j2;
+#[path = "layout.rs"]
+mod layout;
 #[path = "lsp.rs"]
 mod lsp;
+#[path = "maintenance.rs"]
+mod maintenance;
 #[path = "network.rs"]
 mod network;
-#[path = "operations.rs"]
-mod operations;
 #[path = "optimize.rs"]
 mod optimize;
 #[path = "readme.rs"]

@@ -1,22 +1,11 @@
 //! Figures and recordings: the SVG plots hold the expected series, and the .rrd file,
 //! decoded with Rerun's own reader, holds the documented entities on `mission_time`.
 
+use crate::builder::{Ran, Relay};
 use std::path::Path;
-use std::process::Command;
 
-fn relay(args: &[&str]) -> std::process::Output {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
-        .args(args)
-        .current_dir(root)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+fn relay(args: &[&str]) -> Ran {
+    Relay::new().args(args).code(0).run()
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
@@ -223,7 +212,7 @@ fn regress_campaign_rrd_holds_restores_and_network_series() {
     let path = tmp("campaign.rrd");
     relay(&[
         "run",
-        "tests/operations/campaign_short.relay",
+        "tests/campaigns/campaign_short.relay",
         "--rrd",
         path.to_str().unwrap(),
     ]);

@@ -2,28 +2,16 @@
 //! km/s under both gravity models, the shortest tof is the first one that gives it, and
 //! an unreachable v_rel is a diagnostic with the reachable range.
 
-use std::path::Path;
-use std::process::Command;
+use crate::builder::Relay;
 
 fn run(script: &str, args: &[&str]) -> (serde_json::Value, String, i32) {
-    let dir = std::env::temp_dir().join(format!("relay_vrel_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("{}.relay", script.len()));
-    std::fs::write(&file, script).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_relay"))
-        .arg("run")
-        .arg(&file)
+    let r = Relay::new()
+        .script(script)
+        .args(&["run", "mission.relay"])
         .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap();
-    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
-    (
-        json,
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.code().unwrap_or(-1),
-    )
+        .run();
+    let json = serde_json::from_str(&r.stdout).unwrap_or(serde_json::Value::Null);
+    (json, r.stderr, r.code)
 }
 
 const NETWORK: &str = "use std/earth\nuse std/thesis\n\

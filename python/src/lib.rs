@@ -5,7 +5,8 @@
 
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use relay::driver::{RunOptions, Solved, read_script, run_script_keeping};
+use relay::driver::present::{self, Style};
+use relay::driver::{self, Failure, RunOptions, Source, SweepSpec, read_script};
 use relay::engine::{Scenario, Solution};
 use relay::lang::diag::render;
 use std::path::{Path, PathBuf};
@@ -123,6 +124,21 @@ impl Mission {
     }
 }
 
+/// The driver's view of a script given to Python.
+fn as_source<'a>(
+    name: &'a str,
+    text: &'a str,
+    path: Option<&'a Path>,
+    overrides: &'a [(String, String)],
+) -> Source<'a> {
+    Source {
+        name,
+        text,
+        path,
+        overrides,
+    }
+}
+
 /// Checks a script: (diagnostics as JSON, rendered diagnostics, ok).
 #[pyfunction]
 #[pyo3(signature = (text=None, path=None, overrides=Vec::new()))]
@@ -134,11 +150,12 @@ fn check(
 ) -> PyResult<(String, String, bool)> {
     let (text, name, pb) = source(text, path)?;
     Ok(py.detach(|| {
-        let (problems, ok) =
-            match relay::lang::check::check_text_with(&name, &text, pb.as_deref(), &overrides) {
-                Ok((_, warnings)) => (warnings, true),
-                Err(problems) => (problems, false),
-            };
+        let src = as_source(&name, &text, pb.as_deref(), &overrides);
+        let (problems, ok) = match driver::check(&src) {
+            Ok(c) => (c.notes, true),
+            Err(Failure::Problems(p)) => (p, false),
+            Err(Failure::Plain(m)) => return ("[]".into(), format!("error: {m}\n"), false),
+        };
         let json = serde_json::to_string(&relay::json::diagnostics(&problems))
             .unwrap_or_else(|_| "[]".into());
         (json, render(&problems, false, WIDTH), ok)
@@ -155,21 +172,22 @@ fn run(
     overrides: Vec<(String, String)>,
 ) -> PyResult<(String, String, i32, Option<Mission>)> {
     let (text, name, pb) = source(text, path)?;
-    let o = RunOptions {
-        execute: true,
+    let style = Style {
         json: true,
         width: WIDTH,
-        overrides,
-        ..RunOptions::default()
+        ..Style::default()
     };
-    let (out, kept) = py.detach(|| {
-        let mut keep: Option<Solved> = None;
-        let out = run_script_keeping(&name, &text, pb.as_deref(), &o, &mut keep);
-        (out, keep)
-    });
-    let mission = kept.map(|s| Mission {
-        scenario: s.program.scenario,
-        solution: s.solution,
+    let (out, mission) = py.detach(|| {
+        let src = as_source(&name, &text, pb.as_deref(), &overrides);
+        let result = driver::run(&src, &RunOptions::default());
+        let out = present::outcome(&result, style);
+        let mission = result.ok().and_then(|r| {
+            r.solution.map(|solution| Mission {
+                scenario: r.program.scenario,
+                solution,
+            })
+        });
+        (out, mission)
     });
     Ok((out.stdout, out.stderr, out.code, mission))
 }
@@ -189,52 +207,28 @@ fn sweep(
     path: Option<String>,
     overrides: Vec<(String, String)>,
 ) -> PyResult<String> {
-    use relay::optimize::sweep::{Sweeper, Vary, value_range};
+    use relay::lang::keyword::Keyword;
+    use relay::optimize::sweep::Vary;
     let (text, name, pb) = source(text, path)?;
-    let vary = match vary.as_str() {
-        "arc" => Vary::Arc,
-        "tof" => Vary::Tof,
-        "both" => Vary::Both,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "vary is `arc`, `tof` or `both`, not `{other}`"
-            )));
-        }
+    let vary = Vary::parse(&vary).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "vary is one of {}, not `{vary}`",
+            Vary::words().join(", ")
+        ))
+    })?;
+    let spec = SweepSpec {
+        op,
+        vary,
+        from: start,
+        to: stop,
+        step,
+        shard: (1, 1),
     };
     let result: Result<String, String> = py.detach(|| {
-        let (prog, _) =
-            relay::lang::check::check_text_with(&name, &text, pb.as_deref(), &overrides)
-                .map_err(|p| render(&p, false, WIDTH))?;
-        if prog.campaign.is_some() {
-            return Err("a sweep varies one operation of one mission, not a campaign".into());
-        }
-        let scn = &prog.scenario;
-        let (pname, n) = match op.split_once(':') {
-            Some((p, n)) => (
-                p,
-                n.parse::<usize>()
-                    .map_err(|_| format!("op `{op}`: `{n}` is not an operation number"))?,
-            ),
-            None => (op.as_str(), 1),
-        };
-        let p = scn
-            .payloads
-            .iter()
-            .position(|x| x.name == pname)
-            .ok_or_else(|| format!("no payload `{pname}` in the script"))?;
-        let count = scn.payloads[p].ops.len();
-        if n == 0 || n > count {
-            return Err(format!(
-                "op `{op}`: payload {pname} has operations 1 to {count}"
-            ));
-        }
-        let range = value_range(start, stop, step, (1, 1))?;
-        let estimated = relay::engine::estimate(scn)
-            .and_then(|e| relay::engine::vrel::resolve_vrel(&e))
-            .map_err(|e| e.to_string())?;
-        let sweeper = Sweeper::new(&estimated, p, n - 1, vary).map_err(|e| e.to_string())?;
-        let values: Vec<(usize, f64)> = range.iter().collect();
-        let rows = sweeper.rows(&values).map_err(|e| e.to_string())?;
+        let src = as_source(&name, &text, pb.as_deref(), &overrides);
+        let sw = driver::sweep(&src, &spec).map_err(|f| f.render(false, WIDTH))?;
+        let values: Vec<(usize, f64)> = sw.range.iter().collect();
+        let rows = sw.rows(&values)?;
         serde_json::to_string(&rows).map_err(|e| e.to_string())
     });
     result.map_err(PyValueError::new_err)

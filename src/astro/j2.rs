@@ -1,6 +1,6 @@
-//! Motion under a point mass plus the J2 zonal term (the body's spin axis is z), integrated
-//! with DOP853: propagation, dense sampling, the state transition matrix, and shooting for
-//! the departure velocity that meets a target.
+//! Motion under a point mass plus the J2 zonal term (the body's spin axis is z):
+//! propagation by Taylor series (`taylor`), dense sampling and the state transition matrix
+//! by DOP853 (`dop853`), and shooting for the departure velocity that meets a target.
 
 use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
 use super::taylor;

@@ -1,4 +1,7 @@
-//! Pure two-body physics: elements, Kepler propagation, Lambert's problem and design tools.
+//! The physics, knowing nothing of the language: elements, exact two-body (Kepler)
+//! propagation, Lambert's problem, the design tools and manoeuvres; and the J2 model
+//! (`j2`), integrated by Taylor series (`taylor`) or DOP853 (`dop853`), behind the one
+//! `Gravity` interface.
 
 pub mod design;
 pub mod dop853;

@@ -170,3 +170,37 @@ pub(super) fn write_front(
     }
     Ok(())
 }
+
+/// Writes the SVG figures of a solution into `dir`: a maintained campaign is drawn beside
+/// the same campaign left alone, and a Pareto front as `pareto.svg`.
+pub(super) fn figures(prog: &Program, sol: &Solution, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    use crate::engine::campaign::{CampaignSpec, Trigger, run_campaign};
+    let unmaintained = match &prog.campaign {
+        Some((spec, _))
+            if spec
+                .maintain
+                .as_ref()
+                .is_some_and(|m| m.trigger != Trigger::Never) =>
+        {
+            let bare = CampaignSpec {
+                maintain: None,
+                ..spec.clone()
+            };
+            run_campaign(&prog.scenario, &bare).ok().map(|c| c.solution)
+        }
+        _ => None,
+    };
+    let mut files = crate::viz::plot::write_all(&prog.scenario, sol, unmaintained.as_ref(), dir)?;
+    if !prog.front.is_empty() {
+        let what = prog
+            .optimize
+            .as_ref()
+            .map_or("energy", |x| x.0.objective.name());
+        let svg = crate::viz::pareto_plot::pareto_svg(&prog.front, what)?;
+        let path = dir.join("pareto.svg");
+        crate::files::write_whole(&path, &svg)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        files.push(path);
+    }
+    Ok(files)
+}

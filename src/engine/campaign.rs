@@ -8,12 +8,12 @@
 //! traffic ends before the next begins, which is what makes the quiet windows exist.
 
 use super::error::EngineError;
-use super::estimate::{TrafficSpec, generate_traffic};
 use super::maintain::{check_supply, deviation_in_phase, maintain};
 use super::scenario::Scenario;
+pub use super::solution::{Burn, CycleSummary};
 use super::solution::{Convergence, OrbitSummary, Segment, Solution};
 use super::solve::{costs_of, solve, station_report};
-use crate::astro::manoeuvre::Apse;
+use super::traffic::{TrafficSpec, generate_traffic};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
 use serde::{Deserialize, Serialize};
 
@@ -52,66 +52,6 @@ pub struct CampaignSpec {
     pub cycles: usize,
     /// Maintenance (None: never).
     pub maintain: Option<MaintainSpec>,
-}
-
-/// One impulsive maintenance burn.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Burn {
-    /// Time, s.
-    pub time_s: f64,
-    /// Station index.
-    pub station: usize,
-    /// Cycle, from 0.
-    pub cycle: usize,
-    /// First or second burn of its transfer.
-    pub second: bool,
-    /// Which apse of the orbit before it the first burn is at.
-    pub apse: Apse,
-    /// Station state before.
-    pub before: State,
-    /// Station state after.
-    pub after: State,
-    /// Orbit before.
-    pub orbit_before: OrbitSummary,
-    /// Orbit after.
-    pub orbit_after: OrbitSummary,
-    /// Delta-v, km/s.
-    pub dv_km_s: f64,
-    /// Station mass, kg.
-    pub mass_kg: f64,
-    /// Propellant, kg.
-    pub propellant_kg: f64,
-    /// Thrusting time, s.
-    pub burn_time_s: f64,
-}
-
-/// One cycle at a glance.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CycleSummary {
-    /// Cycle, from 0.
-    pub cycle: usize,
-    /// Start, s.
-    pub start_s: f64,
-    /// When its last payload arrived, s.
-    pub traffic_end_s: f64,
-    /// The network energy cost at the end of the cycle, km^2/s^2.
-    pub energy_cost_km2_s2: f64,
-    /// The largest station deviation before maintenance, km.
-    pub max_deviation_km: f64,
-    /// The largest deviation at the end of the cycle (after maintenance), km.
-    pub end_deviation_km: f64,
-    /// Delta-v of this cycle's maintenance burns, km/s.
-    pub restore_dv_km_s: f64,
-    /// Their propellant, kg.
-    pub propellant_kg: f64,
-    /// Payloads delivered in this cycle.
-    pub delivered: usize,
-    /// Stations whose restore was triggered but did not fit their quiet window.
-    pub deferred: Vec<usize>,
-    /// Stations restored in this cycle that still end it farther from their reference than
-    /// the maintenance threshold (under J2), with that deviation, km.
-    #[serde(default)]
-    pub off_threshold: Vec<(usize, f64)>,
 }
 
 /// A solved campaign: all cycles as one mission (its solution holds the maintenance

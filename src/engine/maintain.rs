@@ -2,10 +2,10 @@
 //! quiet window, aimed by two-body geometry and, under J2, corrected on its deviation from
 //! the reference trajectory (compared where the reference is at the station's place).
 
-use super::campaign::Burn;
 use super::error::EngineError;
 use super::restore::{Deviation, burn_cost, deviation_of, thruster_of};
 use super::scenario::Scenario;
+use super::solution::Burn;
 use super::solution::OrbitSummary;
 use crate::astro::manoeuvre::{Apse, apse_transfers};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};

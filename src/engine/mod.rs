@@ -12,11 +12,13 @@ pub mod restore;
 pub mod scenario;
 pub mod solution;
 pub mod solve;
+pub mod traffic;
 pub mod vrel;
 
 pub use error::EngineError;
-pub use estimate::{TrafficMode, TrafficSpec, estimate, generate_traffic};
+pub use estimate::estimate;
 pub use plan::{Event, EventGraph, EventKind, build_graph};
 pub use scenario::{ArcRule, Operation, PayloadSpec, Scenario, Settings, StationSpec, Timing};
 pub use solution::{Convergence, Costs, EventRecord, OrbitSummary, Solution, StationReport};
 pub use solve::{simulate, solve};
+pub use traffic::{TrafficMode, TrafficSpec, generate_traffic};

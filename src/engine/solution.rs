@@ -2,6 +2,7 @@
 //! of thesis 6.4 and the convergence record.
 
 use super::plan::EventKind;
+use crate::astro::manoeuvre::Apse;
 use crate::astro::{Elements, State, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -142,7 +143,7 @@ pub struct Convergence {
     pub cycles: Vec<Vec<usize>>,
 }
 
-/// One Kepler segment of a body's trajectory.
+/// One segment of a body's trajectory between events, flown under the solution's gravity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
     /// Start time, s.
@@ -166,7 +167,7 @@ pub struct Solution {
     pub mission_time_s: f64,
     /// Convergence record.
     pub convergence: Convergence,
-    /// Each station's trajectory as Kepler segments up to the mission time.
+    /// Each station's trajectory as segments between events, up to the mission time.
     pub station_segments: Vec<Vec<Segment>>,
     /// Each payload's free flights, one segment per operation.
     pub payload_arcs: Vec<Vec<Segment>>,
@@ -176,10 +177,10 @@ pub struct Solution {
     pub gravity: crate::astro::gravity::Gravity,
     /// Maintenance burns of a campaign, in time order.
     #[serde(default)]
-    pub burns: Vec<super::campaign::Burn>,
+    pub burns: Vec<Burn>,
     /// A campaign's cycles (empty for a single mission).
     #[serde(default)]
-    pub cycles: Vec<super::campaign::CycleSummary>,
+    pub cycles: Vec<CycleSummary>,
 }
 
 impl Solution {
@@ -198,4 +199,64 @@ impl Solution {
             .unwrap_or(&segs[0]);
         self.gravity.propagate(&seg.start, t_s - seg.t0_s)
     }
+}
+
+/// One impulsive maintenance burn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Burn {
+    /// Time, s.
+    pub time_s: f64,
+    /// Station index.
+    pub station: usize,
+    /// Cycle, from 0.
+    pub cycle: usize,
+    /// First or second burn of its transfer.
+    pub second: bool,
+    /// Which apse of the orbit before it the first burn is at.
+    pub apse: Apse,
+    /// Station state before.
+    pub before: State,
+    /// Station state after.
+    pub after: State,
+    /// Orbit before.
+    pub orbit_before: OrbitSummary,
+    /// Orbit after.
+    pub orbit_after: OrbitSummary,
+    /// Delta-v, km/s.
+    pub dv_km_s: f64,
+    /// Station mass, kg.
+    pub mass_kg: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// Thrusting time, s.
+    pub burn_time_s: f64,
+}
+
+/// One cycle at a glance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleSummary {
+    /// Cycle, from 0.
+    pub cycle: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// When its last payload arrived, s.
+    pub traffic_end_s: f64,
+    /// The network energy cost at the end of the cycle, km^2/s^2.
+    pub energy_cost_km2_s2: f64,
+    /// The largest station deviation before maintenance, km.
+    pub max_deviation_km: f64,
+    /// The largest deviation at the end of the cycle (after maintenance), km.
+    pub end_deviation_km: f64,
+    /// Delta-v of this cycle's maintenance burns, km/s.
+    pub restore_dv_km_s: f64,
+    /// Their propellant, kg.
+    pub propellant_kg: f64,
+    /// Payloads delivered in this cycle.
+    pub delivered: usize,
+    /// Stations whose restore was triggered but did not fit their quiet window.
+    pub deferred: Vec<usize>,
+    /// Stations restored in this cycle that still end it farther from their reference than
+    /// the maintenance threshold (under J2), with that deviation, km.
+    #[serde(default)]
+    pub off_threshold: Vec<(usize, f64)>,
 }

@@ -128,10 +128,7 @@ fn floor(text: &str, mut i: usize) -> usize {
     i
 }
 
-/// Whether `c` is part of a name.
-pub fn is_word(c: char) -> bool {
-    c.is_ascii_alphanumeric() || c == '_'
-}
+pub use crate::lang::scan::is_word;
 
 /// The start of the line whose first word is the statement keyword before `at` (the
 /// parser's own rule for where statements start), or 0.
@@ -151,34 +148,15 @@ fn statement_start(text: &str, at: usize) -> usize {
 
 /// The tokens of `text`, strings and comments skipped.
 fn tokens(text: &str) -> Vec<Token<'_>> {
-    let mut out = Vec::new();
-    let mut chars = text.char_indices().peekable();
-    while let Some((i, c)) = chars.next() {
-        match c {
-            '#' => while chars.next_if(|(_, c)| *c != '\n').is_some() {},
-            '"' => {
-                while chars.next_if(|(_, c)| *c != '"' && *c != '\n').is_some() {}
-                chars.next_if(|(_, c)| *c == '"');
-            }
-            c if c.is_ascii_digit() => {
-                while chars
-                    .next_if(|(_, c)| c.is_ascii_alphanumeric() || *c == '.')
-                    .is_some()
-                {}
-                out.push(Token::Number);
-            }
-            c if is_word(c) => {
-                let mut end = i + c.len_utf8();
-                while let Some((j, d)) = chars.next_if(|(_, c)| is_word(*c)) {
-                    end = j + d.len_utf8();
-                }
-                out.push(Token::Word(&text[i..end]));
-            }
-            c if c.is_whitespace() => {}
-            c => out.push(Token::Mark(c)),
-        }
-    }
-    out
+    use crate::lang::scan::{Kind, scan};
+    scan(text)
+        .filter_map(|l| match l.kind {
+            Kind::Word => Some(Token::Word(&text[l.start..l.end])),
+            Kind::Number => Some(Token::Number),
+            Kind::Mark(c) => Some(Token::Mark(c)),
+            Kind::Str | Kind::Comment => None,
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
 use crate::lang::diag::Problem;
 use serde::Serialize;
 
-pub mod operations;
+pub mod maintenance;
 
 /// One event.
 #[derive(Debug, Clone, Serialize)]
@@ -47,7 +47,7 @@ pub struct EventJson {
     pub v_rel_km_s: Option<f64>,
     /// A restore burn: its delta-v, propellant and cycle.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub burn: Option<operations::BurnJson>,
+    pub burn: Option<maintenance::BurnJson>,
     /// The payload's delta-v (ejections), km/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_km_s: Option<f64>,
@@ -251,13 +251,13 @@ pub struct RunJson {
     pub optimization: Option<OptimizationJson>,
     /// What restoring every station would cost.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub restore: Option<operations::RestoreJson>,
+    pub restore: Option<maintenance::RestoreJson>,
     /// The network's propellant against the payloads' own.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub ledger: Option<operations::LedgerJson>,
+    pub ledger: Option<maintenance::LedgerJson>,
     /// A campaign's cycles.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub campaign: Option<operations::CampaignJson>,
+    pub campaign: Option<maintenance::CampaignJson>,
     /// The Pareto front of an `optimize OBJECTIVE, time`, by mission time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pareto: Option<Vec<ParetoJson>>,
@@ -340,7 +340,7 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
             miss_km: e.miss_km,
         })
         .collect();
-    events.extend(sol.burns.iter().map(|b| operations::burn_event(scn, b)));
+    events.extend(sol.burns.iter().map(|b| maintenance::burn_event(scn, b)));
     if !sol.burns.is_empty() {
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     }

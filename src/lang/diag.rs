@@ -256,19 +256,6 @@ impl miette::Diagnostic for Problem {
     }
 }
 
-/// The closest of `candidates` to `name`, if it is close enough to suggest.
-pub fn did_you_mean<'a>(
-    name: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
-    candidates
-        .into_iter()
-        .map(|c| (strsim::jaro_winkler(name, c), c))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c)
-}
-
 /// The most diagnostics one run prints; the rest are counted.
 pub const MAX_SHOWN: usize = 50;
 

@@ -31,51 +31,47 @@ struct Line {
 const MARKS: &[char] = &['{', '}', '[', ']', ',', ':', '='];
 
 fn cut(line: &str) -> Line {
+    use crate::lang::scan::{Kind, scan};
     let indent = line.len() - line.trim_start().len();
     let mut pieces = Vec::new();
     let mut comment = None;
     let mut comment_col = 0;
     let mut run = String::new();
     let mut blank_before = false;
-    let mut chars = line.char_indices().peekable();
+    let mut prev_end = 0;
     let flush = |run: &mut String, pieces: &mut Vec<(Piece, bool)>, blank: &mut bool| {
         if !run.is_empty() {
             pieces.push((Piece::Run(std::mem::take(run)), *blank));
             *blank = false;
         }
     };
-    while let Some((i, c)) = chars.next() {
-        match c {
-            '"' => {
-                // A string runs to its closing quote (or the end of the line).
-                run.push(c);
-                for (_, d) in chars.by_ref() {
-                    run.push(d);
-                    if d == '"' {
-                        break;
-                    }
-                }
-            }
-            '#' => {
+    for lx in scan(line) {
+        if lx.start > prev_end {
+            flush(&mut run, &mut pieces, &mut blank_before);
+            blank_before = true;
+        }
+        prev_end = lx.end;
+        let text = &line[lx.start..lx.end];
+        match lx.kind {
+            Kind::Comment => {
                 flush(&mut run, &mut pieces, &mut blank_before);
-                comment = Some(line[i..].trim_end().to_string());
-                comment_col = line[..i].chars().count();
+                comment = Some(text.trim_end().to_string());
+                comment_col = line[..lx.start].chars().count();
                 break;
             }
-            c if c.is_whitespace() => {
-                flush(&mut run, &mut pieces, &mut blank_before);
-                blank_before = true;
-            }
             // The colons of an epoch's clock (`2031-03-20T12:00:00`) are part of its run.
-            ':' if in_clock(&run) && chars.peek().is_some_and(|(_, d)| d.is_ascii_digit()) => {
-                run.push(c)
+            Kind::Mark(':')
+                if in_clock(&run) && line[lx.end..].starts_with(|d: char| d.is_ascii_digit()) =>
+            {
+                run.push(':')
             }
-            c if MARKS.contains(&c) => {
+            Kind::Mark(c) if MARKS.contains(&c) => {
                 flush(&mut run, &mut pieces, &mut blank_before);
                 pieces.push((Piece::Mark(c), blank_before));
                 blank_before = false;
             }
-            c => run.push(c),
+            // Words, numbers, strings (whole) and other marks join the run.
+            _ => run.push_str(text),
         }
     }
     flush(&mut run, &mut pieces, &mut blank_before);

@@ -29,6 +29,19 @@ pub trait Keyword: Copy + PartialEq + 'static {
     }
 }
 
+/// The closest of `candidates` to `name`, if it is close enough to suggest.
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::jaro_winkler(name, c), c))
+        .filter(|(score, _)| *score > 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
+}
+
 macro_rules! keyword {
     ($ty:ty, $what:literal, $($v:expr => $w:literal, $h:literal;)*) => {
         impl Keyword for $ty {
@@ -45,6 +58,7 @@ macro_rules! keyword {
         }
     };
 }
+pub(crate) use keyword;
 
 /// The words that start a statement.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,6 +155,12 @@ keyword!(MaintainWhen, "maintenance trigger",
 keyword!(GravityModel, "gravity model",
     GravityModel::TwoBody => "two_body", "a point mass: exact Kepler motion";
     GravityModel::J2 => "j2", "a point mass plus J2, integrated";
+);
+
+keyword!(crate::optimize::sweep::Vary, "sweep variable",
+    crate::optimize::sweep::Vary::Arc => "arc", "the transfer arc angle, as a fraction of 180 deg, by shifting the departure";
+    crate::optimize::sweep::Vary::Tof => "tof", "the time of flight, as a fraction of the planned one";
+    crate::optimize::sweep::Vary::Both => "both", "arc and time of flight by the same fraction";
 );
 
 /// The words of an `eject` after its keyword.
@@ -245,45 +265,43 @@ keyword!(Setting, "setting",
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
 );
 
-/// The report names `report` takes.
-impl Keyword for crate::lang::check::ReportKind {
-    const WHAT: &'static str = "report";
-    const ALL: &'static [Self] = &[
-        Self::Impact,
-        Self::Stations,
-        Self::Costs,
-        Self::Convergence,
-        Self::Events,
-        Self::Drift,
-        Self::Restore,
-        Self::Ledger,
-        Self::Campaign,
-        Self::Pareto,
-    ];
-    fn word(self) -> &'static str {
-        crate::lang::check::REPORTS
-            .iter()
-            .find(|(_, k)| *k == self)
-            .map_or("", |(w, _)| w)
-    }
-    fn help(self) -> &'static str {
-        use crate::lang::check::ReportKind as R;
-        match self {
-            R::Impact => "each event's change of the station's orbit: a, e, rp, ra, energy",
-            R::Stations => "each station's elements at t = 0 and after the mission",
-            R::Costs => "the three costs: energy, eccentricity and apsis",
-            R::Convergence => "the event graph's iterations and residuals",
-            R::Events => "the timeline: every throw and catch with its time and v_rel",
-            R::Drift => "what each throw of the two-body plan would miss under J2",
-            R::Restore => {
-                "the delta-v and propellant that put every station back on its design orbit"
-            }
-            R::Ledger => "the network's restore propellant against the payloads' own",
-            R::Campaign => "a campaign, cycle by cycle: deviations, restores, propellant",
-            R::Pareto => "the Pareto front of an `optimize OBJECTIVE, time`",
-        }
-    }
+/// The reports a script asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReportKind {
+    /// Per event impact table.
+    Impact,
+    /// Per station initial and final elements.
+    Stations,
+    /// The three costs.
+    Costs,
+    /// Iterations and residuals.
+    Convergence,
+    /// The timeline.
+    Events,
+    /// What each throw of the two-body plan would miss under J2.
+    Drift,
+    /// What it costs to put every station back on its design orbit.
+    Restore,
+    /// The network's propellant against the payloads' own.
+    Ledger,
+    /// A campaign, cycle by cycle.
+    Campaign,
+    /// The Pareto front of an `optimize OBJECTIVE, time`.
+    Pareto,
 }
+
+keyword!(ReportKind, "report",
+    ReportKind::Impact => "impact", "each event's change of the station's orbit: a, e, rp, ra, energy";
+    ReportKind::Stations => "stations", "each station's elements at t = 0 and after the mission";
+    ReportKind::Costs => "costs", "the three costs: energy, eccentricity and apsis";
+    ReportKind::Convergence => "convergence", "the event graph's iterations and residuals";
+    ReportKind::Events => "events", "the timeline: every throw and catch with its time and v_rel";
+    ReportKind::Drift => "drift", "what each throw of the two-body plan would miss under J2";
+    ReportKind::Restore => "restore", "the delta-v and propellant that put every station back on its design orbit";
+    ReportKind::Ledger => "ledger", "the network's restore propellant against the payloads' own";
+    ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
+    ReportKind::Pareto => "pareto", "the Pareto front of an `optimize OBJECTIVE, time`";
+);
 
 /// The words of a statement after its keyword that are not values: eject clauses,
 /// setting names and `optimize`'s `time` and `network`.
@@ -294,160 +312,8 @@ pub fn clause_words() -> Vec<&'static str> {
     w
 }
 
-/// What a field of a block means, by the block's keyword (`thruster` for the thruster
-/// block inside `set thruster` or a station's `thruster:`).
-pub fn field_help(block: &str, field: &str) -> Option<&'static str> {
-    FIELD_HELP
-        .iter()
-        .find(|(b, f, _)| *b == block && *f == field)
-        .map(|(_, _, h)| *h)
-}
-
-/// Every block field with its meaning.
-pub const FIELD_HELP: &[(&str, &str, &str)] = &[
-    ("station", "a", "semi-major axis (a length)"),
-    ("station", "e", "eccentricity (default 0)"),
-    ("station", "i", "inclination (an angle, default 0)"),
-    (
-        "station",
-        "raan",
-        "right ascension of the ascending node (an angle)",
-    ),
-    ("station", "argp", "argument of periapsis (an angle)"),
-    ("station", "nu", "true anomaly at t = 0 (an angle)"),
-    (
-        "station",
-        "u",
-        "argument of latitude at t = 0 (an angle): argp + nu",
-    ),
-    (
-        "station",
-        "mass",
-        "the station's own mass, without payloads",
-    ),
-    (
-        "station",
-        "thruster",
-        "this station's restore thruster { isp, thrust, propellant }",
-    ),
-    (
-        "network",
-        "spacing",
-        "how the stations are spaced: radius | energy | dv",
-    ),
-    ("network", "first", "the first station's semi-major axis"),
-    (
-        "network",
-        "last",
-        "the last station's semi-major axis (radius and energy spacing)",
-    ),
-    ("network", "count", "how many stations: NAME1 .. NAMEcount"),
-    (
-        "network",
-        "dv",
-        "the departure delta-v between neighbours (dv spacing)",
-    ),
-    ("network", "mass", "each station's mass"),
-    (
-        "network",
-        "u",
-        "each station's argument of latitude at t = 0",
-    ),
-    ("network", "i", "each station's inclination"),
-    (
-        "network",
-        "raan",
-        "each station's right ascension of the ascending node",
-    ),
-    (
-        "network",
-        "thruster",
-        "the stations' restore thruster { isp, thrust, propellant }",
-    ),
-    ("payload", "mass", "the payload's mass"),
-    ("payload", "at", "the station the payload is on at t = 0"),
-    ("traffic", "raise", "payloads raised per cycle"),
-    ("traffic", "descend", "payloads lowered per cycle"),
-    ("traffic", "mass", "each payload's mass"),
-    ("traffic", "from", "the lowest station of the route"),
-    ("traffic", "to", "the highest station of the route"),
-    (
-        "traffic",
-        "via",
-        "the stations between, when not every one is a hop",
-    ),
-    ("traffic", "up", "the stations a raised payload visits"),
-    ("traffic", "down", "the stations a lowered payload visits"),
-    ("traffic", "every", "the time between cycles: a campaign"),
-    ("traffic", "cycles", "how many cycles the campaign runs"),
-    (
-        "traffic",
-        "vrel",
-        "each throw's speed relative to its station (its tof is solved)",
-    ),
-    ("optimize", "method", "the global search: de | ga | cmaes"),
-    (
-        "optimize",
-        "population",
-        "the population of each generation",
-    ),
-    ("optimize", "generations", "the generation budget"),
-    (
-        "optimize",
-        "stall",
-        "generations without improvement before stopping",
-    ),
-    (
-        "optimize",
-        "margin",
-        "how far each free time may move, as a share of it",
-    ),
-    ("optimize", "tof_range", "the range a free tof may take"),
-    (
-        "optimize",
-        "seed",
-        "the random seed: the same seed, the same result",
-    ),
-    ("optimize", "evaluations", "the evaluation budget"),
-    ("optimize", "free", "which times the search may move"),
-    (
-        "optimize",
-        "refine",
-        "a local Gauss-Newton refinement after the search (true | false)",
-    ),
-    ("optimize", "max_time", "the longest mission time allowed"),
-    (
-        "optimize",
-        "vary",
-        "the stations whose orbits a network design may move",
-    ),
-    ("optimize", "range", "how far a varied station's a may move"),
-    (
-        "optimize",
-        "masses",
-        "the stations whose masses a network design may change",
-    ),
-    ("optimize", "mass_range", "how far a varied mass may move"),
-    ("optimize", "objective", "what a network design minimizes"),
-    (
-        "maintain",
-        "when",
-        "when to restore: never | every_cycle | deviation",
-    ),
-    (
-        "maintain",
-        "threshold",
-        "the deviation of a, rp or ra that triggers a restore",
-    ),
-    ("maintain", "stations", "the stations maintained"),
-    ("thruster", "isp", "specific impulse (a time)"),
-    ("thruster", "thrust", "thrust (a force: N or mN)"),
-    (
-        "thruster",
-        "propellant",
-        "the tank: restores past it are refused",
-    ),
-];
+mod fields;
+pub use fields::{FIELD_HELP, field_help};
 
 /// Every word a completion offers besides names and units: statements, clauses and the
 /// values of every keyword set.
@@ -512,7 +378,7 @@ mod tests {
         round_trip::<Clause>();
         round_trip::<VrelTof>();
         round_trip::<Setting>();
-        round_trip::<crate::lang::check::ReportKind>();
+        round_trip::<ReportKind>();
         // Every field of every block has its meaning, and no meaning is of a field that
         // does not exist.
         for (block, fields) in crate::lang::check::BLOCK_FIELDS {
@@ -535,11 +401,6 @@ mod tests {
         for o in Objective::ALL {
             assert_eq!(o.word(), o.name());
         }
-        assert_eq!(
-            Statement::words(),
-            crate::lang::syntax::STATEMENT_KEYWORDS,
-            "the grammar's statement words"
-        );
     }
 }
 
@@ -583,7 +444,7 @@ mod editor_grammar {
         values.extend(GravityModel::words());
         values.extend(MaintainWhen::words());
         values.extend(Spacing::words());
-        values.extend(crate::lang::check::ReportKind::words());
+        values.extend(ReportKind::words());
         values.extend(
             Setting::words()
                 .into_iter()

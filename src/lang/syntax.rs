@@ -3,6 +3,7 @@
 //! The text is cut into statements at lines that start with a statement keyword and each
 //! piece is parsed on its own, so one run reports every syntax error, not only the first.
 
+use crate::lang::keyword::{self, Keyword};
 use pest::Parser;
 use pest::iterators::Pair;
 
@@ -13,14 +14,8 @@ struct RelayParser;
 mod errors;
 use errors::{nesting_error, to_syntax_error};
 
-/// A byte range in the source.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Span {
-    /// First byte.
-    pub start: usize,
-    /// One past the last byte.
-    pub end: usize,
-}
+mod ast;
+pub use ast::*;
 
 impl Span {
     /// The span of a pair, without the blank space and comments that pest's implicit
@@ -32,223 +27,13 @@ impl Span {
             end: s.start() + trimmed_len(p.as_str()) + offset,
         }
     }
-
-    /// Length in bytes.
-    pub fn len(&self) -> usize {
-        self.end - self.start
-    }
-
-    /// Whether the span is empty.
-    pub fn is_empty(&self) -> bool {
-        self.end == self.start
-    }
-}
-
-/// A name and where it was written.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ident {
-    /// The name.
-    pub name: String,
-    /// Where.
-    pub span: Span,
-}
-
-/// Binary operators of quantity expressions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BinOp {
-    /// `+`
-    Add,
-    /// `-`
-    Sub,
-    /// `*`
-    Mul,
-    /// `/`
-    Div,
-}
-
-/// A quantity expression.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Expr {
-    /// A number with an optional unit.
-    Quantity {
-        /// The number as written.
-        value: f64,
-        /// The unit text and its span.
-        unit: Option<(String, Span)>,
-        /// Whole quantity.
-        span: Span,
-    },
-    /// A reference to a `let` binding, a station, a keyword value...
-    Name(Ident),
-    /// A string literal.
-    Str(String, Span),
-    /// Negation.
-    Neg(Box<Expr>, Span),
-    /// A binary operation.
-    Bin {
-        /// Operator.
-        op: BinOp,
-        /// Left operand.
-        lhs: Box<Expr>,
-        /// Right operand.
-        rhs: Box<Expr>,
-        /// Whole expression.
-        span: Span,
-    },
-}
-
-impl Expr {
-    /// Where the expression was written.
-    pub fn span(&self) -> Span {
-        match self {
-            Expr::Quantity { span, .. }
-            | Expr::Str(_, span)
-            | Expr::Neg(_, span)
-            | Expr::Bin { span, .. } => *span,
-            Expr::Name(i) => i.span,
-        }
-    }
-}
-
-/// A field or setting value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    /// A single expression.
-    Expr(Expr),
-    /// `[a, b, c]`.
-    List(Vec<Expr>, Span),
-    /// `{ name: value, ... }`.
-    Block(Vec<Field>, Span),
-    /// An epoch, `2031-03-20T12:00:00 UTC`.
-    Epoch(Box<EpochAst>),
-}
-
-/// An epoch as written: its calendar fields, checked (and given a time scale) by the
-/// checker.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EpochAst {
-    /// `YYYY-MM-DD`.
-    pub date: String,
-    /// `hh:mm[:ss[.fff]]`, if written.
-    pub clock: Option<String>,
-    /// The time scale's word and where it stands, if written.
-    pub scale: Option<Ident>,
-    /// The whole epoch.
-    pub span: Span,
-}
-
-impl Value {
-    /// Where the value was written.
-    pub fn span(&self) -> Span {
-        match self {
-            Value::Expr(e) => e.span(),
-            Value::List(_, s) | Value::Block(_, s) => *s,
-            Value::Epoch(e) => e.span,
-        }
-    }
-}
-
-/// `name: value` in a block.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Field {
-    /// Field name.
-    pub name: Ident,
-    /// Its value.
-    pub value: Value,
-}
-
-/// A wait or a tof in an `eject` statement.
-#[derive(Debug, Clone, PartialEq)]
-pub enum TimingAst {
-    /// `hohmann`.
-    Hohmann(Span),
-    /// A given time.
-    Expr(Expr),
-    /// `at EPOCH`: an absolute time (a wait only).
-    At(Box<EpochAst>),
-}
-
-/// What a `use` names.
-#[derive(Debug, Clone, PartialEq)]
-pub enum UseTarget {
-    /// `use std/NAME`.
-    Std(String),
-    /// `use "path.relay"`.
-    Path(String),
-}
-
-/// One statement.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Stmt {
-    /// `use ...`
-    Use(UseTarget),
-    /// `let NAME = EXPR`
-    Let(Ident, Expr),
-    /// `set NAME VALUE`
-    Set(Ident, Value),
-    /// `station NAME { ... }`
-    Station(Ident, Vec<Field>),
-    /// `network PREFIX { ... }`
-    Network(Ident, Vec<Field>),
-    /// `payload NAME { ... }`
-    Payload(Ident, Vec<Field>),
-    /// `eject ...`
-    Eject {
-        /// The payload.
-        payload: Ident,
-        /// `from STATION`, if written.
-        from: Option<Ident>,
-        /// The target station.
-        to: Ident,
-        /// The wait (None: not written).
-        after: Option<TimingAst>,
-        /// The time of flight (None: not written).
-        tof: Option<TimingAst>,
-        /// `revs`, `branch`, `arc` options.
-        options: Vec<Field>,
-    },
-    /// `traffic MODE { ... }`
-    Traffic(Ident, Vec<Field>),
-    /// `maintain { ... }`
-    Maintain(Vec<Field>, Span),
-    /// `limit WHAT EXPR`
-    Limit(Ident, Expr),
-    /// `simulate`
-    Simulate,
-    /// `report A, B`
-    Report(Vec<Ident>),
-    /// `optimize OBJECTIVE[, time] { ... }`: the objectives and the fields.
-    Optimize(Vec<Ident>, Vec<Field>),
-}
-
-/// A statement and where it was written.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Statement {
-    /// The statement.
-    pub stmt: Stmt,
-    /// Where.
-    pub span: Span,
 }
 
 /// The length of `text` without trailing blank space and trailing `#` comments.
 fn trimmed_len(text: &str) -> usize {
-    let mut t = text.trim_end();
-    loop {
-        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
-        let mut in_str = false;
-        let hash = t[line_start..].char_indices().find_map(|(i, c)| match c {
-            '"' => {
-                in_str = !in_str;
-                None
-            }
-            '#' if !in_str => Some(i),
-            _ => None,
-        });
-        match hash {
-            Some(i) if line_start + i > 0 => t = t[..line_start + i].trim_end(),
-            _ => return t.len(),
-        }
-    }
+    crate::lang::scan::code(text)
+        .last()
+        .map_or(text.trim_end().len(), |l| l.end)
 }
 
 /// A syntax error.
@@ -264,15 +49,10 @@ pub struct SyntaxError {
 
 /// The general hint for a syntax error: what a statement starts with.
 pub fn statement_help() -> String {
-    let (last, rest) = STATEMENT_KEYWORDS.split_last().unwrap_or((&"", &[]));
+    let words = keyword::Statement::words();
+    let (last, rest) = words.split_last().unwrap_or((&"", &[]));
     format!("statements start with {} or {last}", rest.join(", "))
 }
-
-/// Words that start a statement.
-pub const STATEMENT_KEYWORDS: &[&str] = &[
-    "use", "let", "set", "station", "network", "payload", "eject", "traffic", "maintain", "limit",
-    "simulate", "report", "optimize",
-];
 
 /// Byte offsets where statements start: lines whose first word is a statement keyword.
 fn chunk_starts(src: &str) -> Vec<usize> {
@@ -285,7 +65,7 @@ fn chunk_starts(src: &str) -> Vec<usize> {
             .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
             .collect();
         let is_field = trimmed[word.len()..].trim_start().starts_with(':');
-        if offset > 0 && STATEMENT_KEYWORDS.contains(&word.as_str()) && !is_field {
+        if offset > 0 && keyword::Statement::parse(&word).is_some() && !is_field {
             starts.push(offset + (line.len() - trimmed.len()));
         }
         offset += line.len();

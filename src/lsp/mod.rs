@@ -2,10 +2,13 @@
 //! `relay check`, with their related places), hover over names, completion, go to
 //! definition, references, document symbols and formatting. A half-typed file is the
 //! normal case: every request is answered, and a handler that fails answers an error.
+//!
+//! This file is the server loop (batches, debounced checks, one analysis per version);
+//! `handlers` answers each request from `ide`, `from_proto` and `to_proto` convert
+//! between the protocol and relay's own types.
 
-use crate::lang::check::{Checker, FsLoader};
-use crate::lang::diag::Problem;
-use crate::lang::syntax::{Span, Stmt};
+use crate::ide::Analysis;
+use crate::lang::syntax::Span;
 use lsp_server::{Connection, Message, Notification, Request, Response};
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
@@ -16,18 +19,20 @@ use lsp_types::request::{
     Request as _,
 };
 use lsp_types::{
-    CompletionItem, CompletionItemKind, CompletionOptions, Diagnostic,
-    DiagnosticRelatedInformation, DiagnosticSeverity, DocumentSymbol, DocumentSymbolResponse,
-    Hover, HoverContents, HoverProviderCapability, Location, MarkupContent, MarkupKind,
-    NumberOrString, OneOf, Position, PublishDiagnosticsParams, Range, ServerCapabilities,
-    SymbolKind, TextDocumentSyncCapability, TextDocumentSyncKind, TextEdit, Uri,
+    CompletionOptions, Diagnostic, HoverProviderCapability, OneOf, Position,
+    PublishDiagnosticsParams, Range, ServerCapabilities, TextDocumentSyncCapability,
+    TextDocumentSyncKind, Uri,
 };
 use std::collections::HashMap;
-use std::path::PathBuf;
 use std::str::FromStr;
 
+mod from_proto;
+mod handlers;
 mod lines;
+mod to_proto;
 pub mod transport;
+
+use from_proto::Failure;
 
 use lines::LineIndex;
 
@@ -77,21 +82,20 @@ struct Doc {
     text: String,
     version: Option<i32>,
     lines: LineIndex,
-    analysis: Option<Analysis>,
+    analysis: Option<Checked>,
     /// The analysis of an earlier version, which requests are answered from until this
     /// text's own is made (after the messages queued now are handled).
-    stale: Option<Analysis>,
+    stale: Option<Checked>,
     /// Its outline, once asked for.
-    symbols: Option<Vec<DocumentSymbol>>,
+    symbols: Option<Vec<lsp_types::DocumentSymbol>>,
     /// Whether the diagnostics of this text are still to be published.
     dirty: bool,
 }
 
-/// A document checked once per version: the checker (for names and definitions) and the
-/// diagnostics of the file itself.
-struct Analysis {
-    name: String,
-    checker: Checker<'static>,
+/// A document checked once per version (`ide::Analysis`), with its diagnostics in the
+/// protocol's terms.
+struct Checked {
+    analysis: Analysis,
     diagnostics: Vec<Diagnostic>,
 }
 
@@ -123,11 +127,6 @@ struct Server {
     docs: HashMap<String, Doc>,
     /// Whether `shutdown` was asked.
     shutdown: bool,
-}
-
-/// The document a request's parameters name.
-fn request_uri(params: &serde_json::Value) -> Option<&str> {
-    params.get("textDocument")?.get("uri")?.as_str()
 }
 
 impl Server {
@@ -193,7 +192,7 @@ impl Server {
             self.shutdown = true;
             Response::new_ok(id, serde_json::Value::Null)
         } else {
-            if let Some(uri) = request_uri(&req.params).map(str::to_string) {
+            if let Some(uri) = from_proto::request_uri(&req.params).map(str::to_string) {
                 // An edited document is answered from its last analysis: the new text is
                 // checked once the queue is empty, not before every request.
                 if self.docs.get(&uri).is_some_and(|d| d.stale.is_none()) {
@@ -203,7 +202,7 @@ impl Server {
                     && let Some(doc) = self.docs.get_mut(&uri)
                     && doc.symbols.is_none()
                 {
-                    doc.symbols = Some(outline(doc));
+                    doc.symbols = Some(to_proto::outline(doc));
                 }
             }
             let method = req.method.clone();
@@ -270,28 +269,28 @@ impl Server {
         };
         match req.method.as_str() {
             HoverRequest::METHOD => {
-                let p: lsp_types::HoverParams = parse(req)?;
+                let p: lsp_types::HoverParams = from_proto::params(req)?;
                 let pos = p.text_document_position_params;
                 v(serde_json::to_value(
                     self.hover(pos.text_document.uri.as_str(), pos.position),
                 ))
             }
             Completion::METHOD => {
-                let p: lsp_types::CompletionParams = parse(req)?;
+                let p: lsp_types::CompletionParams = from_proto::params(req)?;
                 let pos = p.text_document_position;
                 v(serde_json::to_value(
                     self.complete(pos.text_document.uri.as_str(), pos.position),
                 ))
             }
             GotoDefinition::METHOD => {
-                let p: lsp_types::GotoDefinitionParams = parse(req)?;
+                let p: lsp_types::GotoDefinitionParams = from_proto::params(req)?;
                 let pos = p.text_document_position_params;
                 v(serde_json::to_value(
                     self.definition(pos.text_document.uri.as_str(), pos.position),
                 ))
             }
             References::METHOD => {
-                let p: lsp_types::ReferenceParams = parse(req)?;
+                let p: lsp_types::ReferenceParams = from_proto::params(req)?;
                 let pos = p.text_document_position;
                 v(serde_json::to_value(self.references(
                     pos.text_document.uri.as_str(),
@@ -300,13 +299,13 @@ impl Server {
                 )))
             }
             DocumentSymbolRequest::METHOD => {
-                let p: lsp_types::DocumentSymbolParams = parse(req)?;
+                let p: lsp_types::DocumentSymbolParams = from_proto::params(req)?;
                 v(serde_json::to_value(
                     self.symbols(p.text_document.uri.as_str()),
                 ))
             }
             Formatting::METHOD => {
-                let p: lsp_types::DocumentFormattingParams = parse(req)?;
+                let p: lsp_types::DocumentFormattingParams = from_proto::params(req)?;
                 v(serde_json::to_value(
                     self.format(p.text_document.uri.as_str()),
                 ))
@@ -328,22 +327,16 @@ impl Server {
         if doc.analysis.is_some() {
             return;
         }
-        static LOADER: FsLoader = FsLoader;
-        let name = display_name(uri);
-        let mut c = Checker::new(&LOADER);
-        let path = file_path(uri);
-        c.check_file(&name, &doc.text, path.as_deref());
-        let diagnostics = c
-            .clone()
-            .finish()
-            .map_or_else(|p| p, |(_, w)| w)
+        let name = from_proto::display_name(uri);
+        let path = from_proto::file_path(uri);
+        let analysis = Analysis::new(&name, &doc.text, path.as_deref());
+        let diagnostics = analysis
+            .problems
             .iter()
-            .filter(|p| p.src.name() == name)
-            .map(|p| diagnostic(uri, doc, p))
+            .map(|p| to_proto::diagnostic(uri, doc, p))
             .collect();
-        doc.analysis = Some(Analysis {
-            name,
-            checker: c,
+        doc.analysis = Some(Checked {
+            analysis,
             diagnostics,
         });
         doc.stale = None;
@@ -352,10 +345,9 @@ impl Server {
     /// The document's analysis, or the last one of an earlier version. Every request on an
     /// open document is preceded by [`Server::analyse`] when it has neither, so an open
     /// document has one here.
-    fn checked(&self, uri: &str) -> Option<(&str, &Checker<'static>)> {
+    fn checked(&self, uri: &str) -> Option<&Analysis> {
         let d = self.docs.get(uri)?;
-        let a = d.analysis.as_ref().or(d.stale.as_ref())?;
-        Some((a.name.as_str(), &a.checker))
+        Some(&d.analysis.as_ref().or(d.stale.as_ref())?.analysis)
     }
 
     /// Publishes the diagnostics of every document whose text changed since it last did.
@@ -394,318 +386,4 @@ impl Server {
             }
         }
     }
-
-    fn hover(&self, uri: &str, pos: Position) -> Option<Hover> {
-        let doc = self.doc(uri)?;
-        let (name, c) = self.checked(uri)?;
-        let (shown, span) = crate::ide::hover(&doc.text, doc.offset(pos), name, c)?;
-        Some(Hover {
-            contents: HoverContents::Markup(MarkupContent {
-                kind: MarkupKind::Markdown,
-                value: format!("```\n{shown}```"),
-            }),
-            range: Some(doc.range(span)),
-        })
-    }
-
-    fn complete(&self, uri: &str, pos: Position) -> Vec<CompletionItem> {
-        let (Some(doc), Some((_, c))) = (self.doc(uri), self.checked(uri)) else {
-            return vec![];
-        };
-        use crate::ide::CompletionKind as K;
-        crate::ide::complete(&doc.text, doc.offset(pos), c)
-            .into_iter()
-            .map(|x| CompletionItem {
-                kind: Some(match x.kind {
-                    K::Keyword => CompletionItemKind::KEYWORD,
-                    K::Field => CompletionItemKind::FIELD,
-                    K::Value => CompletionItemKind::ENUM_MEMBER,
-                    K::Unit => CompletionItemKind::UNIT,
-                    K::Name => CompletionItemKind::VARIABLE,
-                }),
-                // Clients sort by this, not by the label: the words that fit come first.
-                sort_text: Some(format!("{:05}", x.rank)),
-                detail: x.detail,
-                label: x.label,
-                ..Default::default()
-            })
-            .collect()
-    }
-
-    fn definition(&self, uri: &str, pos: Position) -> Option<Location> {
-        let doc = self.doc(uri)?;
-        let text = &doc.text;
-        let (word, _) = word_at(text, doc.offset(pos))?;
-        let (name, c) = self.checked(uri)?;
-        let (file, span) = c.definition(&word)?;
-        if file == name {
-            return Some(Location {
-                uri: Uri::from_str(uri).ok()?,
-                range: doc.range(span),
-            });
-        }
-        // A built-in module (`use std/earth`) has no file of its own: its text, as the
-        // checker read it, is written to the cache folder and opened from there.
-        if let Some(module) = file.strip_prefix("std/")
-            && !std::path::Path::new(&file).exists()
-        {
-            let text = c.source_of(&word)?;
-            let path = std_module_file(module, &text)?;
-            return Some(Location {
-                uri: Uri::from_str(&format!("file://{}", path.display())).ok()?,
-                range: LineIndex::new(&text).range(&text, span),
-            });
-        }
-        // Defined in a `use`d file: its path is the diagnostic name the checker gave it.
-        let path = std::path::Path::new(&file).canonicalize().ok()?;
-        let other = crate::files::read_source(&path).ok()?;
-        Some(Location {
-            uri: Uri::from_str(&format!("file://{}", path.display())).ok()?,
-            range: LineIndex::new(&other).range(&other, span),
-        })
-    }
-
-    fn references(&self, uri: &str, pos: Position, declaration: bool) -> Vec<Location> {
-        let Some(doc) = self.doc(uri) else {
-            return vec![];
-        };
-        let text = &doc.text;
-        let Some((word, _)) = word_at(text, doc.offset(pos)) else {
-            return vec![];
-        };
-        let Ok(u) = Uri::from_str(uri) else {
-            return vec![];
-        };
-        let Some((name, c)) = self.checked(uri) else {
-            return vec![];
-        };
-        // Without the declaration: every occurrence but the one that defines the name.
-        let skip = (!declaration).then(|| c.definition(&word)).flatten();
-        let keep = |file: &str, span: &Span| skip.as_ref() != Some(&(file.to_string(), *span));
-        let mut out: Vec<Location> = occurrences(text, &word)
-            .into_iter()
-            .filter(|span| keep(name, span))
-            .map(|span| Location {
-                uri: u.clone(),
-                range: doc.range(span),
-            })
-            .collect();
-        // And in every file the document `use`s (directly or not), as read from disk.
-        let me = file_path(uri).and_then(|p| p.canonicalize().ok());
-        for path in &c.program.inputs {
-            if Some(path) == me.as_ref() {
-                continue;
-            }
-            let (Ok(other), Ok(ou)) = (
-                crate::files::read_source(path),
-                Uri::from_str(&format!("file://{}", path.display())),
-            ) else {
-                continue;
-            };
-            let ix = LineIndex::new(&other);
-            let file = path.display().to_string();
-            out.extend(
-                occurrences(&other, &word)
-                    .into_iter()
-                    .filter(|span| keep(&file, span))
-                    .map(|span| Location {
-                        uri: ou.clone(),
-                        range: ix.range(&other, span),
-                    }),
-            );
-        }
-        out
-    }
-
-    fn symbols(&self, uri: &str) -> DocumentSymbolResponse {
-        DocumentSymbolResponse::Nested(
-            self.doc(uri)
-                .and_then(|d| d.symbols.clone())
-                .unwrap_or_default(),
-        )
-    }
-
-    fn format(&self, uri: &str) -> Vec<TextEdit> {
-        let Some(doc) = self.doc(uri) else {
-            return vec![];
-        };
-        let text = &doc.text;
-        let formatted = crate::lang::format::format(text);
-        if formatted == *text {
-            return vec![];
-        }
-        vec![TextEdit {
-            range: doc.range(Span {
-                start: 0,
-                end: text.len(),
-            }),
-            new_text: formatted,
-        }]
-    }
-}
-
-/// The stations, networks, payloads and `let`s of a document, as its outline.
-#[allow(deprecated)] // DocumentSymbol::deprecated is a required field
-fn outline(doc: &Doc) -> Vec<DocumentSymbol> {
-    let (stmts, _) = crate::lang::syntax::parse(&doc.text);
-    let mut out = Vec::new();
-    for st in &stmts {
-        let (id, kind, what) = match &st.stmt {
-            Stmt::Station(id, _) => (id, SymbolKind::OBJECT, "station"),
-            Stmt::Network(id, _) => (id, SymbolKind::NAMESPACE, "network"),
-            Stmt::Payload(id, _) => (id, SymbolKind::VARIABLE, "payload"),
-            Stmt::Let(id, _) => (id, SymbolKind::CONSTANT, "let"),
-            _ => continue,
-        };
-        out.push(DocumentSymbol {
-            name: id.name.clone(),
-            detail: Some(what.to_string()),
-            kind,
-            tags: None,
-            deprecated: None,
-            range: doc.range(st.span),
-            selection_range: doc.range(id.span),
-            children: None,
-        });
-    }
-    out
-}
-
-/// Why a request got no answer.
-enum Failure {
-    /// Its parameters do not fit its method.
-    Params(String),
-    /// A method the server does not offer.
-    Unknown(String),
-}
-
-fn parse<T: serde::de::DeserializeOwned>(req: &Request) -> Result<T, Failure> {
-    serde_json::from_value(req.params.clone()).map_err(|e| Failure::Params(e.to_string()))
-}
-
-/// The file a `file://` URI names.
-fn file_path(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file://")?;
-    Some(PathBuf::from(percent_decode(rest)))
-}
-
-/// `%XX` escapes of a URI path decoded (written here: three lines do not need a crate).
-fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let Ok(v) =
-                u8::from_str_radix(std::str::from_utf8(&b[i + 1..i + 3]).unwrap_or(""), 16)
-        {
-            out.push(v);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
-fn display_name(uri: &str) -> String {
-    file_path(uri).map_or_else(|| uri.to_string(), |p| p.display().to_string())
-}
-
-fn diagnostic(uri: &str, doc: &Doc, p: &Problem) -> Diagnostic {
-    let related = Uri::from_str(uri).ok().map(|u| {
-        p.extra()
-            .iter()
-            .map(|(span, label)| DiagnosticRelatedInformation {
-                location: Location {
-                    uri: u.clone(),
-                    range: doc.range(*span),
-                },
-                message: label.clone(),
-            })
-            .collect::<Vec<_>>()
-    });
-    let mut message = p.message.clone();
-    if let Some(h) = &p.help {
-        message.push_str("\nhelp: ");
-        message.push_str(h);
-    }
-    Diagnostic {
-        range: doc.range(p.span),
-        severity: Some(if p.is_error() {
-            DiagnosticSeverity::ERROR
-        } else {
-            DiagnosticSeverity::WARNING
-        }),
-        code: Some(NumberOrString::String(p.code.as_str().to_string())),
-        source: Some("relay".into()),
-        message,
-        related_information: related.filter(|r| !r.is_empty()),
-        ..Default::default()
-    }
-}
-
-/// The file that shows the built-in module `std/NAME`: `relay/std/NAME.relay` in the
-/// user's cache folder (`$XDG_CACHE_HOME`, else `~/.cache`), written when it differs.
-fn std_module_file(module: &str, text: &str) -> Option<PathBuf> {
-    let cache = std::env::var_os("XDG_CACHE_HOME")
-        .filter(|d| !d.is_empty())
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
-    let dir = cache.join("relay").join("std");
-    std::fs::create_dir_all(&dir).ok()?;
-    let path = dir.join(format!("{module}.relay"));
-    if std::fs::read_to_string(&path).ok().as_deref() != Some(text) {
-        crate::files::write_whole(&path, text).ok()?;
-    }
-    path.canonicalize().ok()
-}
-
-fn is_word(c: char) -> bool {
-    c.is_ascii_alphanumeric() || c == '_'
-}
-
-/// The identifier at a byte offset, and its span.
-fn word_at(text: &str, at: usize) -> Option<(String, Span)> {
-    crate::ide::word_span(text, at).map(|s| (text[s.start..s.end].to_string(), s))
-}
-
-/// Every occurrence of the identifier `name` outside comments and strings.
-fn occurrences(text: &str, name: &str) -> Vec<Span> {
-    let mut out = Vec::new();
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let mut in_str = false;
-        let mut word_start: Option<usize> = None;
-        for (i, c) in line.char_indices() {
-            if c == '"' {
-                in_str = !in_str;
-            }
-            if c == '#' && !in_str {
-                break;
-            }
-            if is_word(c) && !in_str {
-                word_start.get_or_insert(i);
-            } else if let Some(s) = word_start.take()
-                && &line[s..i] == name
-            {
-                out.push(Span {
-                    start: offset + s,
-                    end: offset + i,
-                });
-            }
-        }
-        if let Some(s) = word_start
-            && line[s..].trim_end() == name
-        {
-            out.push(Span {
-                start: offset + s,
-                end: offset + s + name.len(),
-            });
-        }
-        offset += line.len();
-    }
-    out
 }

@@ -1,8 +1,9 @@
 //! The terminal front end of the REPL: rustyline with history, completion, hints and
 //! multi-line input; plain line reading when stdin is not a terminal.
 
-use super::{COMMANDS, HELPERS, Session};
+use super::{Command, Helper as ReplWord, Session};
 use crate::lang::check::Checker;
+use crate::lang::keyword::Keyword;
 use rustyline::completion::{Completer, Pair};
 use rustyline::error::ReadlineError;
 use rustyline::highlight::Highlighter;
@@ -17,20 +18,13 @@ use std::rc::Rc;
 
 /// How many `{` are still open in `text` (comments and strings skipped).
 pub fn open_braces(text: &str) -> i64 {
-    let mut depth = 0i64;
-    for line in text.lines() {
-        let mut in_str = false;
-        for c in line.chars() {
-            match c {
-                '"' => in_str = !in_str,
-                '#' if !in_str => break,
-                '{' if !in_str => depth += 1,
-                '}' if !in_str => depth -= 1,
-                _ => {}
-            }
-        }
-    }
-    depth
+    crate::lang::scan::brackets(text)
+        .map(|(_, c)| match c {
+            '{' => 1,
+            '}' => -1,
+            _ => 0,
+        })
+        .sum()
 }
 
 /// Completion, hints and the open-brace validator.
@@ -46,14 +40,14 @@ impl RelayHelper {
     /// REPL's helpers at the start of a line.
     fn words(&self, line: &str, pos: usize, word: &str) -> Vec<String> {
         if word.starts_with(':') {
-            return COMMANDS.iter().map(|s| s.to_string()).collect();
+            return Command::typed();
         }
         let mut w: Vec<String> = crate::ide::complete(line, pos, &self.checker.borrow())
             .into_iter()
             .map(|c| c.label)
             .collect();
         if line[..pos].trim_start() == word {
-            w.extend(HELPERS.iter().map(|s| s.to_string()));
+            w.extend(ReplWord::words().into_iter().map(String::from));
         }
         w
     }

@@ -3,7 +3,7 @@
 use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;
 
-pub mod operations;
+pub mod maintenance;
 pub mod pareto;
 
 /// The rows a table shows unless the full table is asked for: the first ones and the last
@@ -293,7 +293,7 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
     }
     if !sol.burns.is_empty() {
         out.push_str("maintenance burns:\n");
-        out.push_str(&operations::burns(scn, sol, full));
+        out.push_str(&maintenance::burns(scn, sol, full));
     }
     out
 }

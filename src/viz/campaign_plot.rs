@@ -1,7 +1,7 @@
 //! The campaign figure: the network's energy cost and its largest station deviation
 //! against time, cycle by cycle, with maintenance and without it on the same axes.
 
-use super::plot::color;
+use super::color;
 use crate::engine::Solution;
 use plotters::prelude::*;
 

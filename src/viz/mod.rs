@@ -1,5 +1,6 @@
-//! Results to look at: trajectories sampled along their Kepler segments, SVG plots of
-//! the thesis's figures, and (with the `rerun` feature) Rerun recordings.
+//! Results to look at: trajectories sampled along their segments (by the solution's
+//! gravity), SVG plots of the thesis's figures, and (with the `rerun` feature) Rerun
+//! recordings; one palette for all of them.
 
 #[cfg(feature = "rerun")]
 pub mod blueprint;
@@ -11,3 +12,22 @@ pub mod recording;
 pub mod sample;
 #[cfg(feature = "rerun")]
 pub mod series;
+
+use plotters::style::RGBColor;
+
+/// Colours of successive payloads (Tableau 10).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The colour of series `k`.
+pub fn color(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
+}

@@ -1,6 +1,6 @@
 //! The Pareto front of cost against mission time, as SVG.
 
-use super::plot::color;
+use super::color;
 use crate::optimize::nsga2::FrontPoint;
 use plotters::prelude::*;
 

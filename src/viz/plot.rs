@@ -11,22 +11,7 @@ use std::path::{Path, PathBuf};
 const SIZE: (u32, u32) = (900, 900);
 const WIDE: (u32, u32) = (900, 500);
 
-/// Colours of successive payloads (Tableau 10).
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(23, 190, 207),
-];
-
-/// The colour of series `k`.
-pub fn color(k: usize) -> RGBColor {
-    PALETTE[k % PALETTE.len()]
-}
+use super::color;
 
 type PlotResult<T> = Result<T, String>;
 

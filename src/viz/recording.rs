@@ -19,14 +19,13 @@
 //! - `convergence`: the convergence log as text
 
 use super::blueprint::ViewSpec;
-use super::plot::color;
+use super::color;
 use super::sample;
 use crate::astro::EARTH_RADIUS_KM;
 use crate::engine::{Scenario, Solution};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
-/// The timeline every logged value is on.
-pub const TIMELINE: &str = "mission_time";
+use super::series::TIMELINE;
 
 /// Where a recording goes.
 #[derive(Debug, Clone)]

@@ -1,4 +1,5 @@
-//! Trajectories sampled finely along every Kepler segment (no visible corners).
+//! Trajectories sampled finely along every segment, by the solution's gravity (no visible
+//! corners).
 
 use crate::astro::gravity::Gravity;
 use crate::astro::{State, elements_to_state, state_to_elements};

@@ -3,11 +3,13 @@
 //! bodies' positions. One chunk an entity, not one message a value, keeps a year-long
 //! campaign's recording small enough for a viewer to open.
 
-use super::plot::color;
-use super::recording::TIMELINE;
+use super::color;
 use super::sample;
 use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
 use rerun::{RecordingStream, TimeColumn};
+
+/// The timeline every logged value is on.
+pub const TIMELINE: &str = "mission_time";
 
 /// Frames of station positions logged over the mission (plus every event time).
 const FRAMES: usize = 600;

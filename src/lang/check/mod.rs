@@ -1,7 +1,8 @@
 //! Checking: resolves names, units and ranges, validates the plan, and builds the
 //! `Scenario`. Every problem of every file becomes a diagnostic; one run reports them all.
 
-use super::diag::{Problem, SourceFile, did_you_mean, line_col, source_file};
+use super::diag::{Problem, SourceFile, line_col, source_file};
+use super::keyword::did_you_mean;
 use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
 use super::units::{Dim, parse_unit, unit_names};
 use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
@@ -21,9 +22,9 @@ mod epoch;
 mod eval;
 mod imports;
 mod loader;
+mod maintenance;
 mod names;
 mod network;
-mod operations;
 mod optimize;
 mod overrides;
 mod plan;
@@ -41,44 +42,7 @@ pub struct Quantity {
     pub dim: Dim,
 }
 
-/// The reports a script asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReportKind {
-    /// Per event impact table.
-    Impact,
-    /// Per station initial and final elements.
-    Stations,
-    /// The three costs.
-    Costs,
-    /// Iterations and residuals.
-    Convergence,
-    /// The timeline.
-    Events,
-    /// What each throw of the two-body plan would miss under J2.
-    Drift,
-    /// What it costs to put every station back on its design orbit.
-    Restore,
-    /// The network's propellant against the payloads' own.
-    Ledger,
-    /// A campaign, cycle by cycle.
-    Campaign,
-    /// The Pareto front of an `optimize OBJECTIVE, time`.
-    Pareto,
-}
-
-/// Report names as written.
-pub const REPORTS: &[(&str, ReportKind)] = &[
-    ("impact", ReportKind::Impact),
-    ("stations", ReportKind::Stations),
-    ("costs", ReportKind::Costs),
-    ("convergence", ReportKind::Convergence),
-    ("events", ReportKind::Events),
-    ("drift", ReportKind::Drift),
-    ("restore", ReportKind::Restore),
-    ("ledger", ReportKind::Ledger),
-    ("campaign", ReportKind::Campaign),
-    ("pareto", ReportKind::Pareto),
-];
+pub use crate::lang::keyword::ReportKind;
 
 /// The fields of a `station` block.
 pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass", "thruster"];
@@ -118,8 +82,8 @@ pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
     ("payload", PAYLOAD_FIELDS),
     ("traffic", TRAFFIC_FIELDS),
     ("optimize", OPTIMIZE_FIELDS),
-    ("maintain", operations::MAINTAIN_FIELDS),
-    ("thruster", operations::THRUSTER_FIELDS),
+    ("maintain", maintenance::MAINTAIN_FIELDS),
+    ("thruster", maintenance::THRUSTER_FIELDS),
 ];
 
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
@@ -224,7 +188,7 @@ pub struct Checker<'l> {
     /// Warnings found while evaluating (which borrows the checker immutably).
     lints: std::cell::RefCell<Vec<Problem>>,
     /// A repeated traffic, until `finish`.
-    campaign: Option<operations::PendingCampaign>,
+    campaign: Option<maintenance::PendingCampaign>,
     /// The `maintain` statement, until `finish`.
     maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
     /// Whether a traffic was given `every` or `cycles` (even if it was refused).
@@ -455,13 +419,11 @@ impl<'l> Checker<'l> {
             Stmt::Optimize(objectives, fields) => self.optimize_stmt(objectives, fields, span),
             Stmt::Report(items) => {
                 for id in items {
-                    match REPORTS.iter().find(|(n, _)| *n == id.name) {
-                        Some((_, k)) => self.program.reports.push(*k),
-                        None => self.problems.push(self.unknown(
-                            id,
-                            "report",
-                            REPORTS.iter().map(|r| r.0),
-                        )),
+                    match ReportKind::parse(&id.name) {
+                        Some(k) => self.program.reports.push(k),
+                        None => self
+                            .problems
+                            .push(self.unknown(id, "report", ReportKind::words())),
                     }
                 }
             }
@@ -527,3 +489,6 @@ pub fn check_text_with(
     c.unused_overrides();
     c.finish()
 }
+
+#[cfg(test)]
+mod tests;

@@ -234,7 +234,7 @@ impl Checker<'_> {
             via: via.clone(),
         };
         if let Some((every_s, cycles)) = campaign {
-            self.campaign = Some(super::operations::PendingCampaign {
+            self.campaign = Some(super::maintenance::PendingCampaign {
                 traffic: spec,
                 every_s,
                 cycles,

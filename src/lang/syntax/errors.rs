@@ -3,6 +3,7 @@
 
 use super::{MAX_NESTING, Rule, Span, SyntaxError, trimmed_len};
 use crate::lang::keyword::{Clause, EJECT_OPTIONS, Keyword};
+use crate::lang::scan::brackets;
 
 /// What a rule is, in the words of the language. Statement keywords all become
 /// "a new statement", so a list of expectations stays short.
@@ -141,7 +142,7 @@ pub(super) fn to_syntax_error(
                 && names
                     .iter()
                     .any(|n| n.contains("`tof`") || n.contains("`revs`"))
-                && let Some(s) = crate::lang::diag::did_you_mean(word, Clause::words())
+                && let Some(s) = crate::lang::keyword::did_you_mean(word, Clause::words())
             {
                 help = Some(format!("did you mean `{s}`?"));
             }
@@ -200,14 +201,14 @@ fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option
         return None;
     }
     let keyword = chunk
-        .split(|c: char| !is_word_char(c))
+        .split(|c: char| !crate::lang::scan::is_word(c))
         .find(|w| !w.is_empty())?;
     let statement =
         <crate::lang::keyword::Statement as crate::lang::keyword::Keyword>::parse(keyword)?;
     let word_start = chunk[..end]
         .char_indices()
         .rev()
-        .take_while(|(_, c)| is_word_char(*c))
+        .take_while(|(_, c)| crate::lang::scan::is_word(*c))
         .last()
         .map(|(i, _)| i);
     let last_start = word_start.unwrap_or_else(|| {
@@ -229,10 +230,6 @@ fn unfinished(chunk: &str, at: usize, offset: usize, names: &[String]) -> Option
                 .into(),
         ),
     })
-}
-
-fn is_word_char(c: char) -> bool {
-    c.is_ascii_alphanumeric() || c == '_'
 }
 
 /// What must follow `last`, the final word of an unfinished statement `keyword`.
@@ -274,26 +271,6 @@ fn unclosed(text: &str) -> Option<char> {
         }
     }
     open.pop()
-}
-
-/// The brackets of `text` and their offsets, outside strings and `#` comments.
-fn brackets(text: &str) -> impl Iterator<Item = (usize, char)> + '_ {
-    let (mut in_str, mut in_comment) = (false, false);
-    text.char_indices().filter(move |&(_, c)| {
-        match c {
-            '\n' => {
-                in_str = false;
-                in_comment = false;
-            }
-            _ if in_comment => {}
-            '"' => in_str = !in_str,
-            _ if in_str => {}
-            '#' => in_comment = true,
-            '(' | '[' | '{' | ')' | ']' | '}' => return true,
-            _ => {}
-        }
-        false
-    })
 }
 
 fn opening(close: char) -> char {

@@ -1,4 +1,4 @@
-//! The JSON of operations: restore costs, the ledger, campaign cycles and restore burns.
+//! The JSON of maintenance: restore costs, the ledger, campaign cycles and restore burns.
 
 use super::{EventJson, arr};
 use crate::engine::campaign::Burn;

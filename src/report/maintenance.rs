@@ -1,4 +1,4 @@
-//! Reports of operations: restore costs, the propellant ledger, campaign cycles and
+//! Reports of maintenance: restore costs, the propellant ledger, campaign cycles and
 //! maintenance burns.
 
 use super::{clipped, table};

@@ -1,4 +1,4 @@
-//! Operations: 50 cycles of the base case's traffic with maintenance (two-body and J2),
+//! Maintenance: 50 cycles of the base case's traffic with maintenance (two-body and J2),
 //! and the 2048-payload staggered mission on the delta-v network (estimate and solve).
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -1,5 +1,5 @@
-//! Operations: station thrusters, the payloads' specific impulse, campaigns (`every`,
-//! `cycles` in a traffic) and `maintain`.
+//! Maintenance and its means: station thrusters, the payloads' specific impulse,
+//! campaigns (`every`, `cycles` in a traffic) and `maintain`.
 
 use super::*;
 use crate::engine::campaign::{CampaignSpec, MaintainSpec, Trigger};

@@ -1,0 +1,52 @@
+//! The analyses of a solved run (drift, restore, ledger): each computed once, when a
+//! report or the JSON first asks for it, and kept in the `Run`.
+
+use super::Run;
+use crate::engine::drift::{DriftRow, drift};
+use crate::engine::restore::{Ledger, Restore, ledger, restore};
+use std::sync::OnceLock;
+
+/// The analyses of a run's solution, computed at most once each.
+#[derive(Debug, Default)]
+pub struct Analyses {
+    drift: OnceLock<Result<Vec<DriftRow>, String>>,
+    restore: OnceLock<Result<Restore, String>>,
+    ledger: OnceLock<Result<Ledger, String>>,
+}
+
+impl Run {
+    /// The drift of the plan's throws under J2 (the plan solved two-body, then flown
+    /// under J2); `None` for a campaign, whose drift is what its cycles show.
+    pub fn drift(&self) -> Option<&Result<Vec<DriftRow>, String>> {
+        if self.program.campaign.is_some() {
+            return None;
+        }
+        Some(
+            self.analyses
+                .drift
+                .get_or_init(|| drift(&self.program.scenario).map_err(|e| e.to_string())),
+        )
+    }
+
+    /// What restoring every station after the mission costs; `None` without a solution.
+    pub fn restore(&self) -> Option<&Result<Restore, String>> {
+        let sol = self.solution.as_ref()?;
+        Some(
+            self.analyses
+                .restore
+                .get_or_init(|| restore(&self.program.scenario, sol).map_err(|e| e.to_string())),
+        )
+    }
+
+    /// The network's propellant against the payloads' own; `None` without a solution.
+    pub fn ledger(&self) -> Option<&Result<Ledger, String>> {
+        let sol = self.solution.as_ref()?;
+        let rest = self.restore()?;
+        Some(self.analyses.ledger.get_or_init(|| {
+            rest.as_ref().map_err(Clone::clone).map(|r| {
+                let maintenance = crate::engine::campaign::maintenance_totals(sol);
+                ledger(&self.program.scenario, sol, r, maintenance)
+            })
+        }))
+    }
+}

@@ -1,0 +1,156 @@
+//! The meaning of every field of every block, for hover, completion and help.
+
+/// What a field of a block means, by the block's keyword (`thruster` for the thruster
+/// block inside `set thruster` or a station's `thruster:`).
+pub fn field_help(block: &str, field: &str) -> Option<&'static str> {
+    FIELD_HELP
+        .iter()
+        .find(|(b, f, _)| *b == block && *f == field)
+        .map(|(_, _, h)| *h)
+}
+
+/// Every block field with its meaning.
+pub const FIELD_HELP: &[(&str, &str, &str)] = &[
+    ("station", "a", "semi-major axis (a length)"),
+    ("station", "e", "eccentricity (default 0)"),
+    ("station", "i", "inclination (an angle, default 0)"),
+    (
+        "station",
+        "raan",
+        "right ascension of the ascending node (an angle)",
+    ),
+    ("station", "argp", "argument of periapsis (an angle)"),
+    ("station", "nu", "true anomaly at t = 0 (an angle)"),
+    (
+        "station",
+        "u",
+        "argument of latitude at t = 0 (an angle): argp + nu",
+    ),
+    (
+        "station",
+        "mass",
+        "the station's own mass, without payloads",
+    ),
+    (
+        "station",
+        "thruster",
+        "this station's restore thruster { isp, thrust, propellant }",
+    ),
+    (
+        "network",
+        "spacing",
+        "how the stations are spaced: radius | energy | dv",
+    ),
+    ("network", "first", "the first station's semi-major axis"),
+    (
+        "network",
+        "last",
+        "the last station's semi-major axis (radius and energy spacing)",
+    ),
+    ("network", "count", "how many stations: NAME1 .. NAMEcount"),
+    (
+        "network",
+        "dv",
+        "the departure delta-v between neighbours (dv spacing)",
+    ),
+    ("network", "mass", "each station's mass"),
+    (
+        "network",
+        "u",
+        "each station's argument of latitude at t = 0",
+    ),
+    ("network", "i", "each station's inclination"),
+    (
+        "network",
+        "raan",
+        "each station's right ascension of the ascending node",
+    ),
+    (
+        "network",
+        "thruster",
+        "the stations' restore thruster { isp, thrust, propellant }",
+    ),
+    ("payload", "mass", "the payload's mass"),
+    ("payload", "at", "the station the payload is on at t = 0"),
+    ("traffic", "raise", "payloads raised per cycle"),
+    ("traffic", "descend", "payloads lowered per cycle"),
+    ("traffic", "mass", "each payload's mass"),
+    ("traffic", "from", "the lowest station of the route"),
+    ("traffic", "to", "the highest station of the route"),
+    (
+        "traffic",
+        "via",
+        "the stations between, when not every one is a hop",
+    ),
+    ("traffic", "up", "the stations a raised payload visits"),
+    ("traffic", "down", "the stations a lowered payload visits"),
+    ("traffic", "every", "the time between cycles: a campaign"),
+    ("traffic", "cycles", "how many cycles the campaign runs"),
+    (
+        "traffic",
+        "vrel",
+        "each throw's speed relative to its station (its tof is solved)",
+    ),
+    ("optimize", "method", "the global search: de | ga | cmaes"),
+    (
+        "optimize",
+        "population",
+        "the population of each generation",
+    ),
+    ("optimize", "generations", "the generation budget"),
+    (
+        "optimize",
+        "stall",
+        "generations without improvement before stopping",
+    ),
+    (
+        "optimize",
+        "margin",
+        "how far each free time may move, as a share of it",
+    ),
+    ("optimize", "tof_range", "the range a free tof may take"),
+    (
+        "optimize",
+        "seed",
+        "the random seed: the same seed, the same result",
+    ),
+    ("optimize", "evaluations", "the evaluation budget"),
+    ("optimize", "free", "which times the search may move"),
+    (
+        "optimize",
+        "refine",
+        "a local Gauss-Newton refinement after the search (true | false)",
+    ),
+    ("optimize", "max_time", "the longest mission time allowed"),
+    (
+        "optimize",
+        "vary",
+        "the stations whose orbits a network design may move",
+    ),
+    ("optimize", "range", "how far a varied station's a may move"),
+    (
+        "optimize",
+        "masses",
+        "the stations whose masses a network design may change",
+    ),
+    ("optimize", "mass_range", "how far a varied mass may move"),
+    ("optimize", "objective", "what a network design minimizes"),
+    (
+        "maintain",
+        "when",
+        "when to restore: never | every_cycle | deviation",
+    ),
+    (
+        "maintain",
+        "threshold",
+        "the deviation of a, rp or ra that triggers a restore",
+    ),
+    ("maintain", "stations", "the stations maintained"),
+    ("thruster", "isp", "specific impulse (a time)"),
+    ("thruster", "thrust", "thrust (a force: N or mN)"),
+    (
+        "thruster",
+        "propellant",
+        "the tank: restores past it are refused",
+    ),
+];
