@@ -4,7 +4,7 @@ use super::context::{Place, Token};
 use crate::astro::Branch;
 use crate::engine::scenario::GravityModel;
 use crate::engine::{ArcRule, TrafficMode};
-use crate::lang::check::{BLOCK_FIELDS, Checker, ReportKind, std_names};
+use crate::lang::check::{Checker, ReportKind, block_fields, std_names};
 use crate::lang::keyword::{
     self, Clause, EJECT_OPTIONS, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
 };
@@ -50,7 +50,8 @@ pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
     if !specific {
         // Nothing in particular fits: the block's fields, then every word.
         if let Some((block, false)) = place.block()
-            && let Some((_, fields)) = BLOCK_FIELDS.iter().find(|(k, _)| *k == block)
+            && let fields = block_fields(block)
+            && !fields.is_empty()
         {
             out.extend(fields.iter().map(|f| {
                 item(
@@ -99,22 +100,22 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             Some("objective") => keywords::<Objective>(v),
             Some("refine") => ["true", "false"].iter().map(|w| item(w, v, None)).collect(),
             Some(_) => vec![],
-            None if matches!(place.last(), Some(Token::Mark('{' | ','))) => BLOCK_FIELDS
-                .iter()
-                .find(|(k, _)| *k == block)
-                .map(|(_, fields)| {
-                    fields
-                        .iter()
-                        .map(|f| {
-                            item(
-                                f,
-                                CompletionKind::Field,
-                                keyword::field_help(block, f).map(String::from),
-                            )
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
+            None if matches!(place.last(), Some(Token::Mark('{' | ','))) => {
+                Some(block_fields(block))
+                    .map(|fields| {
+                        fields
+                            .iter()
+                            .map(|f| {
+                                item(
+                                    f,
+                                    CompletionKind::Field,
+                                    keyword::field_help(block, f).map(String::from),
+                                )
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default()
+            }
             None => vec![],
         };
     }

@@ -313,7 +313,7 @@ pub fn clause_words() -> Vec<&'static str> {
 }
 
 mod fields;
-pub use fields::{FIELD_HELP, field_help};
+pub use fields::{BLOCKS, FIELD_HELP, block_fields, field_help};
 
 /// Every word a completion offers besides names and units: statements, clauses and the
 /// values of every keyword set.
@@ -379,19 +379,18 @@ mod tests {
         round_trip::<VrelTof>();
         round_trip::<Setting>();
         round_trip::<ReportKind>();
-        // Every field of every block has its meaning, and no meaning is of a field that
-        // does not exist.
-        for (block, fields) in crate::lang::check::BLOCK_FIELDS {
-            for f in *fields {
-                assert!(field_help(block, f).is_some(), "{block}.{f} has no help");
-            }
+        // The fields are declared once, with their meanings: every block has some, and
+        // every field is of a block, once.
+        for block in BLOCKS {
+            assert!(!block_fields(block).is_empty(), "{block} has no fields");
         }
-        for (block, field, _) in FIELD_HELP {
+        for (k, (block, field, _)) in FIELD_HELP.iter().enumerate() {
+            assert!(BLOCKS.contains(block), "{block}.{field}: no such block");
             assert!(
-                crate::lang::check::BLOCK_FIELDS
+                !FIELD_HELP[..k]
                     .iter()
-                    .any(|(b, fs)| b == block && fs.contains(field)),
-                "{block}.{field} is not a field"
+                    .any(|(b, f, _)| b == block && f == field),
+                "{block}.{field} declared twice"
             );
         }
         // The engine's own names of methods and objectives are these words.

@@ -9,11 +9,6 @@ use crate::lang::keyword::MaintainWhen;
 /// The most propellant a station's tank may hold, kg.
 pub const MAX_PROPELLANT_KG: f64 = 1e9;
 
-/// The fields of a thruster block.
-pub const THRUSTER_FIELDS: &[&str] = &["isp", "thrust", "propellant"];
-/// The fields of a `maintain` block.
-pub const MAINTAIN_FIELDS: &[&str] = &["when", "threshold", "stations"];
-
 /// The largest specific impulse, s (gridded ion thrusters reach about 10,000 s).
 pub const MAX_ISP_S: f64 = 1e5;
 /// The largest thrust, N.
@@ -53,7 +48,7 @@ impl Checker<'_> {
             );
             return None;
         };
-        let map = self.fields("thruster", fields, THRUSTER_FIELDS);
+        let map = self.fields("thruster", fields, &block_fields("thruster"));
         let isp = self.required_positive(&map, "isp", "a thruster", *span, "3000 s", Dim::TIME);
         let thrust =
             self.required_positive(&map, "thrust", "a thruster", *span, "0.5 N", Dim::FORCE);
@@ -198,7 +193,7 @@ impl Checker<'_> {
     /// `maintain { when: ..., threshold: ..., stations: [...] }`.
     pub(super) fn maintain_stmt(&mut self, fields: &[Field], span: Span) {
         let src = &self.src.clone();
-        let map = self.fields("maintain", fields, MAINTAIN_FIELDS);
+        let map = self.fields("maintain", fields, &block_fields("maintain"));
         let Some(when) = self
             .required(&map, "when", "maintain", span, "deviation")
             .and_then(|f| self.push(self.keyword::<MaintainWhen>(&f.value)))

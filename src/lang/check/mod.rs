@@ -44,47 +44,7 @@ pub struct Quantity {
 
 pub use crate::lang::keyword::ReportKind;
 
-/// The fields of a `station` block.
-pub const STATION_FIELDS: &[&str] = &["a", "e", "i", "raan", "argp", "nu", "u", "mass", "thruster"];
-/// The fields of a `network` block.
-pub const NETWORK_FIELDS: &[&str] = &[
-    "spacing", "first", "last", "count", "dv", "mass", "u", "i", "raan", "thruster",
-];
-/// The fields of a `payload` block.
-pub const PAYLOAD_FIELDS: &[&str] = &["mass", "at"];
-/// The fields of a `traffic` block.
-pub const TRAFFIC_FIELDS: &[&str] = &[
-    "raise", "descend", "mass", "from", "to", "via", "up", "down", "every", "cycles", "vrel",
-];
-/// The fields of an `optimize` block.
-pub const OPTIMIZE_FIELDS: &[&str] = &[
-    "method",
-    "population",
-    "generations",
-    "stall",
-    "margin",
-    "tof_range",
-    "seed",
-    "evaluations",
-    "free",
-    "refine",
-    "max_time",
-    "vary",
-    "range",
-    "masses",
-    "mass_range",
-    "objective",
-];
-/// The statements with a block, and their fields.
-pub const BLOCK_FIELDS: &[(&str, &[&str])] = &[
-    ("station", STATION_FIELDS),
-    ("network", NETWORK_FIELDS),
-    ("payload", PAYLOAD_FIELDS),
-    ("traffic", TRAFFIC_FIELDS),
-    ("optimize", OPTIMIZE_FIELDS),
-    ("maintain", maintenance::MAINTAIN_FIELDS),
-    ("thruster", maintenance::THRUSTER_FIELDS),
-];
+pub use crate::lang::keyword::{BLOCKS, block_fields};
 
 /// The largest semi-major axis of a station, km (ten times the Moon's distance and more).
 pub const MAX_A_KM: f64 = 1e7;

@@ -5,7 +5,7 @@ use super::*;
 impl Checker<'_> {
     pub(super) fn station_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
         let src = &self.src.clone();
-        let map = self.fields("station", fields, STATION_FIELDS);
+        let map = self.fields("station", fields, &block_fields("station"));
         let a = self
             .required(&map, "a", "a station", id.span, "8946.5 km")
             .and_then(|f| {
@@ -192,7 +192,7 @@ impl Checker<'_> {
 
     pub(super) fn network_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
         let src = &self.src.clone();
-        let map = self.fields("network", fields, NETWORK_FIELDS);
+        let map = self.fields("network", fields, &block_fields("network"));
         let Some(sf) = self.required(&map, "spacing", "a network", id.span, "dv") else {
             return;
         };

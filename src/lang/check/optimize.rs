@@ -56,7 +56,7 @@ impl Checker<'_> {
             return;
         }
         let designing = objective.name == "network";
-        let map = self.fields("optimize", fields, OPTIMIZE_FIELDS);
+        let map = self.fields("optimize", fields, &block_fields("optimize"));
         let obj = if designing {
             match map.get("objective") {
                 Some(f) => self.push(self.keyword::<Objective>(&f.value)),

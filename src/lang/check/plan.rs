@@ -6,7 +6,7 @@ use crate::lang::keyword::{EJECT_OPTIONS, Keyword, VrelTof};
 impl Checker<'_> {
     pub(super) fn payload_stmt(&mut self, id: &Ident, fields: &[Field], _span: Span) {
         let src = &self.src.clone();
-        let map = self.fields("payload", fields, PAYLOAD_FIELDS);
+        let map = self.fields("payload", fields, &block_fields("payload"));
         let mass = self.required_positive(&map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
         let at = self
             .required(&map, "at", "a payload", id.span, "S1")

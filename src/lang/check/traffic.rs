@@ -9,7 +9,7 @@ impl Checker<'_> {
     pub(super) fn traffic_stmt(&mut self, mode: &Ident, fields: &[Field], span: Span) {
         let src = &self.src.clone();
         let mode_v = self.push(self.keyword_name::<TrafficMode>(mode));
-        let map = self.fields("traffic", fields, TRAFFIC_FIELDS);
+        let map = self.fields("traffic", fields, &block_fields("traffic"));
         let count = |this: &mut Self, name: &str| {
             this.required(&map, name, "traffic", mode.span, "1")
                 .and_then(|f| {

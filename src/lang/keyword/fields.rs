@@ -154,3 +154,17 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "the tank: restores past it are refused",
     ),
 ];
+
+/// The blocks with fields, in order.
+pub const BLOCKS: &[&str] = &[
+    "station", "network", "payload", "traffic", "optimize", "maintain", "thruster",
+];
+
+/// The fields of block `block`, in order.
+pub fn block_fields(block: &str) -> Vec<&'static str> {
+    FIELD_HELP
+        .iter()
+        .filter(|(b, _, _)| *b == block)
+        .map(|(_, f, _)| *f)
+        .collect()
+}
