@@ -97,6 +97,31 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
+    /// Run the mission tests under the paths: every `expect`, and each script's result
+    /// against its snapshot (NAME.golden.json beside it).
+    Test {
+        /// Files or folders (default: the current folder).
+        paths: Vec<PathBuf>,
+        /// Write the snapshots from this run (whole; prints which changed).
+        #[arg(long)]
+        bless: bool,
+        /// Relative tolerance of the snapshots' numbers (default 1e-9; a script's own
+        /// `set golden` wins).
+        #[arg(long, value_parser = tolerance)]
+        rtol: Option<f64>,
+        /// Absolute tolerance, in each quantity's own units (default 0).
+        #[arg(long, value_parser = tolerance)]
+        atol: Option<f64>,
+        /// Only the scripts whose path contains TEXT.
+        #[arg(long, value_name = "TEXT")]
+        filter: Option<String>,
+        /// Also write the results as JUnit XML, for CI.
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Scripts run at once (default: one per core).
+        #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+        jobs: Option<u16>,
+    },
     /// Join the CSV files of sweep shards into one (on stdout, or --out).
     Merge {
         /// The shards' CSV files.
@@ -124,6 +149,16 @@ enum Command {
         /// A mission file (MissionInputFile.txt, Mission00 or Mission01 format).
         mission: Option<PathBuf>,
     },
+}
+
+/// `--rtol`, `--atol`: a finite number, zero or more.
+fn tolerance(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v >= 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a tolerance: write a number of zero or more, such as 1e-9"
+        )),
+    }
 }
 
 /// `--step`: a positive, finite number.
@@ -328,6 +363,44 @@ fn run_sweep(a: &SweepArgs<'_>, stdout: &mut dyn std::io::Write, style: Style) -
     Outcome::default()
 }
 
+/// `relay test`: the report on stdout, JUnit XML on request; exit 1 if any script failed
+/// or there was nothing to test.
+fn run_tests(paths: &[PathBuf], o: &driver::TestOptions, junit: Option<&Path>) -> Outcome {
+    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
+    let paths = if paths.is_empty() {
+        vec![PathBuf::from(".")]
+    } else {
+        paths.to_vec()
+    };
+    let results = match driver::test(&paths, o) {
+        Ok(r) => r,
+        Err(e) => return err(e),
+    };
+    if results.is_empty() {
+        let shown: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        return err(format!(
+            "nothing to test under {}: no script has an `expect` or a snapshot (write `expect` lines, or make snapshots with `relay test --bless FILE`)",
+            shown.join(", ")
+        ));
+    }
+    if let Some(path) = junit {
+        let scripts: Vec<PathBuf> = results.iter().map(|r| r.path.clone()).collect();
+        let written = crate::files::check_output(path, &scripts).and_then(|()| {
+            crate::files::write_whole(path, &driver::test_report::junit(&results))
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+        });
+        if let Err(e) = written {
+            return err(e);
+        }
+    }
+    let failed = results.iter().any(|r| r.verdict == driver::Verdict::Failed);
+    Outcome {
+        stdout: driver::test_report::text(&results),
+        stderr: String::new(),
+        code: i32::from(failed),
+    }
+}
+
 /// `relay fmt`: formats each file (in place, whole), or checks that it is formatted.
 fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
     let mut stdout = String::new();
@@ -495,6 +568,25 @@ pub fn main_with(cli: Cli) -> i32 {
             };
             run_sweep(&args, &mut std::io::stdout().lock(), style)
         }
+        Command::Test {
+            paths,
+            bless,
+            rtol,
+            atol,
+            filter,
+            junit,
+            jobs,
+        } => run_tests(
+            &paths,
+            &driver::TestOptions {
+                rtol,
+                atol,
+                bless,
+                filter,
+                jobs: jobs.map_or(0, usize::from),
+            },
+            junit.as_deref(),
+        ),
         Command::Merge { files, out } => {
             if let Some(o) = &out
                 && let Err(e) = crate::files::check_output(o, &files)

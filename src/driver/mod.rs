@@ -25,17 +25,23 @@ use crate::lang::diag::{Problem, render};
 use std::path::{Path, PathBuf};
 
 mod analyses;
+mod expect;
 mod outputs;
 mod phases;
 pub mod present;
+pub mod snapshot;
 pub mod sweep;
+pub mod test;
+pub mod test_report;
 mod warnings;
 
 pub use analyses::Analyses;
+pub use expect::Measured;
 pub use outputs::record;
 pub use phases::{Optimization, solve_program};
 pub use present::{Outcome, render_report};
 pub use sweep::{Sweep, SweepSpec, sweep};
+pub use test::{ScriptResult, TestOptions, Verdict, test};
 pub(crate) use warnings::{engine_problem, warnings};
 
 /// A script to check or run: its name in diagnostics, its text, the file it came from
@@ -215,5 +221,7 @@ pub fn run_checked(
     run.notes = notes;
     run.solution = Some(solution);
     phases::write(&mut run, o)?;
+    let failed = expect::failures(&run);
+    run.notes.extend(failed);
     Ok(run)
 }

@@ -104,10 +104,12 @@ pub fn outcome(result: &Result<Run, Failure>, s: Style) -> Outcome {
     } else {
         text(run, s.full)
     };
+    // A run is a failure when an expectation does not hold (its error is among the notes).
+    let code = i32::from(run.notes.iter().any(Problem::is_error));
     Outcome {
         stdout,
         stderr,
-        code: 0,
+        code,
     }
 }
 
@@ -143,6 +145,7 @@ fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> Run
         ledger: None,
         campaign: None,
         pareto: None,
+        expectations: None,
     }
 }
 
@@ -157,8 +160,13 @@ pub fn json(run: &Run) -> RunJson {
         || scn.settings.gravity == crate::engine::scenario::GravityModel::J2;
     // Restore and ledger are absent only when a station cannot be restored (an escape
     // orbit), which the warnings already say.
+    let expectations = run.expectations();
     RunJson {
-        status: "ok",
+        status: if expectations.iter().all(|m| m.passed) {
+            "ok"
+        } else {
+            "failed"
+        },
         diagnostics: json::diagnostics(&run.notes),
         message: None,
         solution: Some(json::solution(scn, sol)),
@@ -178,6 +186,7 @@ pub fn json(run: &Run) -> RunJson {
             .map(|l| json::maintenance::ledger(scn, l)),
         campaign: json::maintenance::campaign(scn, sol),
         pareto: json::pareto(&prog.front),
+        expectations: (!expectations.is_empty()).then_some(expectations),
     }
 }
 

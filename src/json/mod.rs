@@ -233,7 +233,7 @@ pub struct SolutionJson {
 /// The whole object `relay run --json` prints.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunJson {
-    /// `ok`, `checked` (no `simulate`) or `error`.
+    /// `ok`, `failed` (an `expect` does not hold), `checked` (no `simulate`) or `error`.
     pub status: &'static str,
     /// Warnings (and errors, when the status is `error`).
     pub diagnostics: Vec<DiagnosticJson>,
@@ -261,6 +261,33 @@ pub struct RunJson {
     /// The Pareto front of an `optimize OBJECTIVE, time`, by mission time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pareto: Option<Vec<ParetoJson>>,
+    /// Every `expect` of the script, measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub expectations: Option<Vec<ExpectationJson>>,
+}
+
+/// One expectation and what the run showed.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExpectationJson {
+    /// The quantity's words (`station S1 a`).
+    pub quantity: String,
+    /// The comparison (`<`, `<=`, `>`, `>=`, `=`).
+    pub compare: &'static str,
+    /// The value compared with, in `unit`.
+    pub expected: f64,
+    /// The tolerance of `=`, in `unit`.
+    pub within: Option<f64>,
+    /// What the run gave, in `unit` (absent when it could not be measured).
+    pub got: Option<f64>,
+    /// The unit of the three numbers (km, s, kg, km/s, km^2/s^2, or none).
+    pub unit: &'static str,
+    /// Whether it holds.
+    pub passed: bool,
+    /// Why it could not be measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The line it was written on (1-based).
+    pub line: usize,
 }
 
 /// One plan of a Pareto front.

@@ -57,6 +57,8 @@ pub enum Code {
     Output,
     /// A setting or field that has no effect in this run.
     Ignored,
+    /// An `expect` that the solved mission does not meet.
+    Expect,
 }
 
 impl Code {
@@ -88,6 +90,7 @@ impl Code {
         Code::SpacedUnit,
         Code::Output,
         Code::Ignored,
+        Code::Expect,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -119,6 +122,7 @@ impl Code {
             Code::SpacedUnit => "relay::spaced_unit",
             Code::Output => "relay::output",
             Code::Ignored => "relay::ignored",
+            Code::Expect => "relay::expect",
         }
     }
 
@@ -155,6 +159,7 @@ impl Code {
             Code::SpacedUnit => "a quantity divided by a name spelled like a unit (warning)",
             Code::Output => "an output that cannot be written",
             Code::Ignored => "a setting or field that has no effect in this run (warning)",
+            Code::Expect => "an `expect` the solved mission does not meet, with the value it got",
         }
     }
 }

@@ -89,6 +89,8 @@ pub enum Statement {
     Report,
     /// `optimize`
     Optimize,
+    /// `expect`
+    Expect,
 }
 
 keyword!(Statement, "statement",
@@ -104,6 +106,7 @@ keyword!(Statement, "statement",
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
+    Statement::Expect => "expect", "expect cost energy < 1e-3 km^2/s^2 | expect station S1 a = 8946.37 km within 0.01 km | expect vrel <= 0.7 km/s | expect event P 2 time = 5000 s within 1 s: what the solved mission must show (`relay test`)";
     Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }; optimize network { vary: [S2, S3], masses: [S2], ... } designs the stations";
 );
 
@@ -250,6 +253,8 @@ pub enum Setting {
     PayloadIsp,
     /// `set epoch`
     Epoch,
+    /// `set golden`
+    Golden,
 }
 
 keyword!(Setting, "setting",
@@ -263,6 +268,7 @@ keyword!(Setting, "setting",
     Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg }: the stations' restore thruster";
     Setting::PayloadIsp => "payload_isp", "set payload_isp 300 s: what a payload's own engine would need, for the ledger";
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
+    Setting::Golden => "golden", "set golden { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
 );
 
 /// The reports a script asks for.
@@ -301,6 +307,95 @@ keyword!(ReportKind, "report",
     ReportKind::Ledger => "ledger", "the network's restore propellant against the payloads' own";
     ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
     ReportKind::Pareto => "pareto", "the Pareto front of an `optimize OBJECTIVE, time`";
+);
+
+/// What an `expect` measures: its first word.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// `cost energy | eccentricity | apsis`
+    Cost,
+    /// `miss`
+    Miss,
+    /// `vrel`
+    Vrel,
+    /// `mission_time`
+    MissionTime,
+    /// `delivered`
+    Delivered,
+    /// `propellant`
+    Propellant,
+    /// `drift`
+    Drift,
+    /// `station NAME ELEMENT`
+    Station,
+    /// `event PAYLOAD N WHAT`
+    Event,
+}
+
+keyword!(Measure, "quantity",
+    Measure::Cost => "cost", "cost energy | eccentricity | apsis: a cost of the mission (thesis 6.4)";
+    Measure::Miss => "miss", "the largest distance between a payload and its catcher at arrival (a length)";
+    Measure::Vrel => "vrel", "the fastest throw or catch relative to its station (a speed)";
+    Measure::MissionTime => "mission_time", "the time of the mission's last event (a time)";
+    Measure::Delivered => "delivered", "the payloads that reached their last station (a count)";
+    Measure::Propellant => "propellant", "the network's propellant: maintenance burns and the final restore (a mass)";
+    Measure::Drift => "drift", "the largest miss of the two-body plan flown under J2 (a length)";
+    Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
+    Measure::Event => "event", "event PAYLOAD N time | vrel: the payload's N-th throw or catch (from 1)";
+);
+
+/// A cost an `expect` can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CostKind {
+    /// The energy cost, km^2/s^2.
+    Energy,
+    /// The eccentricity cost.
+    Eccentricity,
+    /// The apsis cost, km.
+    Apsis,
+}
+
+keyword!(CostKind, "cost",
+    CostKind::Energy => "energy", "sqrt(sum dxi^2), the network's energy change (km^2/s^2)";
+    CostKind::Eccentricity => "eccentricity", "sqrt(sum de^2) (a plain number)";
+    CostKind::Apsis => "apsis", "sqrt(sum drp^2 + dra^2) (a length)";
+);
+
+/// An element of a station's orbit an `expect` can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OrbitValue {
+    /// Semi-major axis.
+    A,
+    /// Eccentricity.
+    E,
+    /// Periapsis radius.
+    Rp,
+    /// Apoapsis radius.
+    Ra,
+    /// Specific energy.
+    Xi,
+}
+
+keyword!(OrbitValue, "orbit element",
+    OrbitValue::A => "a", "the semi-major axis (a length)";
+    OrbitValue::E => "e", "the eccentricity (a plain number)";
+    OrbitValue::Rp => "rp", "the periapsis radius (a length)";
+    OrbitValue::Ra => "ra", "the apoapsis radius (a length)";
+    OrbitValue::Xi => "xi", "the specific energy -mu / (2 a) (km^2/s^2)";
+);
+
+/// What of an event an `expect` can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventValue {
+    /// Its time.
+    Time,
+    /// Its v_rel.
+    Vrel,
+}
+
+keyword!(EventValue, "event value",
+    EventValue::Time => "time", "when it happens (a time)";
+    EventValue::Vrel => "vrel", "the payload's speed relative to the station (a speed)";
 );
 
 /// The words of a statement after its keyword that are not values: eject clauses,

@@ -215,6 +215,8 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_simulate
             | Rule::kw_report
             | Rule::kw_optimize
+            | Rule::kw_expect
+            | Rule::kw_within
             | Rule::eq
             | Rule::colon
     )
@@ -300,6 +302,32 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         Rule::limit_stmt => {
             let name = ident(inner.next().expect("name"), off);
             Stmt::Limit(name, expr(inner.next().expect("expr"), off))
+        }
+        Rule::expect_stmt => {
+            let (mut subject, mut compare, mut value, mut within) = (Vec::new(), None, None, None);
+            for q in inner {
+                match q.as_rule() {
+                    Rule::subject_word => subject.push(ident(q, off)),
+                    Rule::compare => {
+                        let c = match q.as_str() {
+                            "<" => Compare::Less,
+                            "<=" => Compare::AtMost,
+                            ">" => Compare::Greater,
+                            ">=" => Compare::AtLeast,
+                            _ => Compare::Equal,
+                        };
+                        compare = Some((c, Span::of(&q, off)));
+                    }
+                    _ if value.is_none() => value = Some(expr(q, off)),
+                    _ => within = Some(expr(q, off)),
+                }
+            }
+            Stmt::Expect(ExpectAst {
+                subject,
+                compare: compare.expect("comparison"),
+                value: value.expect("value"),
+                within,
+            })
         }
         Rule::simulate_stmt => Stmt::Simulate,
         Rule::report_stmt => Stmt::Report(inner.map(|q| ident(q, off)).collect()),

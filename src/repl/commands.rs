@@ -37,6 +37,8 @@ pub enum Command {
     Rerun,
     /// `:plot DIR`
     Plot,
+    /// `:test`
+    Test,
     /// `:quit` (also `:q`, `:exit`)
     Quit,
 }
@@ -53,6 +55,7 @@ crate::lang::keyword::keyword!(Command, "command",
     Command::Json => "json", ":json           solve and print the JSON result";
     Command::Rerun => "rerun", ":rerun PATH     solve and write a Rerun recording (.rrd)";
     Command::Plot => "plot", ":plot DIR       solve and write the SVG figures";
+    Command::Test => "test", ":test           solve and check the session's `expect` statements";
     Command::Quit => "quit", ":quit           leave (or Ctrl-D)";
 );
 
@@ -233,6 +236,7 @@ impl Session {
                 None => Reply::err(format!("`{arg}` is not a station, payload or binding\n")),
             },
             Command::Graph => self.graph(),
+            Command::Test => self.test(),
             Command::Rerun | Command::Plot | Command::Json => self.solve_to(command, arg),
         }
     }
@@ -254,6 +258,35 @@ impl Session {
                 }
             }
             Err(e) => Reply::err(format!("{e}\n")),
+        }
+    }
+
+    /// `:test`: solves the session and shows each expectation, held or not.
+    fn test(&mut self) -> Reply {
+        let run = match self.solved(&RunOptions::default()) {
+            Ok(run) => run,
+            Err(e) => return Reply::err(e),
+        };
+        let measured = run.expectations();
+        if measured.is_empty() {
+            return Reply::err(
+                "no `expect` in the session: write one, such as `expect vrel <= 0.7 km/s`\n",
+            );
+        }
+        let mut out = String::new();
+        for m in &measured {
+            let verdict = if m.passed { "ok    " } else { "FAILED" };
+            out.push_str(&format!("{verdict}  {}\n", m.line()));
+        }
+        let failed = measured.iter().filter(|m| !m.passed).count();
+        out.push_str(&format!(
+            "{} held, {failed} failed\n",
+            measured.len() - failed
+        ));
+        Reply {
+            out,
+            failed: failed > 0,
+            ..Reply::default()
         }
     }
 

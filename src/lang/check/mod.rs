@@ -20,6 +20,7 @@ use super::keyword::{Keyword, Spacing};
 
 mod epoch;
 mod eval;
+mod expect;
 mod imports;
 mod loader;
 mod maintenance;
@@ -43,6 +44,7 @@ pub struct Quantity {
 }
 
 pub use crate::lang::keyword::ReportKind;
+pub use expect::{DEFAULT_RTOL, Expectation, Golden, Subject};
 
 pub use crate::lang::keyword::{BLOCKS, block_fields};
 
@@ -103,6 +105,10 @@ pub struct Program {
     pub front: Vec<crate::optimize::nsga2::FrontPoint>,
     /// Every traffic and the payloads it made (indices into the scenario's payloads).
     pub traffic: Vec<(TrafficSpec, std::ops::Range<usize>)>,
+    /// What the solved mission must show.
+    pub expectations: Vec<Expectation>,
+    /// `set golden`: the tolerances of `relay test`'s snapshot.
+    pub golden: Option<Golden>,
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.
@@ -149,6 +155,8 @@ pub struct Checker<'l> {
     lints: std::cell::RefCell<Vec<Problem>>,
     /// A repeated traffic, until `finish`.
     campaign: Option<maintenance::PendingCampaign>,
+    /// The `expect`s, resolved once every payload exists.
+    expects: Vec<expect::PendingExpect>,
     /// The `maintain` statement, until `finish`.
     maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
     /// Whether a traffic was given `every` or `cycles` (even if it was refused).
@@ -199,6 +207,7 @@ impl<'l> Checker<'l> {
             lints: std::cell::RefCell::new(Vec::new()),
             src: source_file("<none>", ""),
             campaign: None,
+            expects: Vec::new(),
             maintain: None,
             campaign_written: false,
             pending_at: Vec::new(),
@@ -255,6 +264,7 @@ impl<'l> Checker<'l> {
         self.check_j2_settings();
         self.generate_traffic();
         self.finish_campaign();
+        self.resolve_expectations();
         self.resolve_free();
         let ops: usize = self
             .program
@@ -376,6 +386,7 @@ impl<'l> Checker<'l> {
                 }
             }
             Stmt::Simulate => self.program.simulate = true,
+            Stmt::Expect(e) => self.expect_stmt(e, span),
             Stmt::Optimize(objectives, fields) => self.optimize_stmt(objectives, fields, span),
             Stmt::Report(items) => {
                 for id in items {

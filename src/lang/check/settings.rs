@@ -61,6 +61,7 @@ impl Checker<'_> {
             }
             Some(Setting::PayloadIsp) => self.payload_isp(v),
             Some(Setting::Epoch) => self.set_epoch(v),
+            Some(Setting::Golden) => self.set_golden(v),
             Some(Setting::Gravity) => {
                 if let Some(g) = self.push(self.keyword::<GravityModel>(v)) {
                     self.program.scenario.settings.gravity = g;

@@ -153,11 +153,21 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "propellant",
         "the tank: restores past it are refused",
     ),
+    (
+        "golden",
+        "rtol",
+        "the relative tolerance of the snapshot's numbers (default 1e-9)",
+    ),
+    (
+        "golden",
+        "atol",
+        "the absolute tolerance, in each quantity's own units (default 0)",
+    ),
 ];
 
 /// The blocks with fields, in order.
 pub const BLOCKS: &[&str] = &[
-    "station", "network", "payload", "traffic", "optimize", "maintain", "thruster",
+    "station", "network", "payload", "traffic", "optimize", "maintain", "thruster", "golden",
 ];
 
 /// The fields of block `block`, in order.

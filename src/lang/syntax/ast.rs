@@ -191,6 +191,8 @@ pub enum Stmt {
     Maintain(Vec<Field>, Span),
     /// `limit WHAT EXPR`
     Limit(Ident, Expr),
+    /// `expect WORDS OP VALUE [within TOLERANCE]`.
+    Expect(ExpectAst),
     /// `simulate`
     Simulate,
     /// `report A, B`
@@ -206,4 +208,46 @@ pub struct Statement {
     pub stmt: Stmt,
     /// Where.
     pub span: Span,
+}
+
+/// A comparison of an `expect`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compare {
+    /// `<`
+    Less,
+    /// `<=`
+    AtMost,
+    /// `>`
+    Greater,
+    /// `>=`
+    AtLeast,
+    /// `=` (with `within`)
+    Equal,
+}
+
+impl Compare {
+    /// As written.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Compare::Less => "<",
+            Compare::AtMost => "<=",
+            Compare::Greater => ">",
+            Compare::AtLeast => ">=",
+            Compare::Equal => "=",
+        }
+    }
+}
+
+/// `expect WORDS OP VALUE [within TOLERANCE]`: the words that name the quantity (names,
+/// keywords and whole numbers, as written), the comparison, the value and its tolerance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExpectAst {
+    /// The words naming the quantity (`station`, `S1`, `a`).
+    pub subject: Vec<Ident>,
+    /// The comparison and where it was written.
+    pub compare: (Compare, Span),
+    /// The value compared with.
+    pub value: Expr,
+    /// `within TOLERANCE`.
+    pub within: Option<Expr>,
 }

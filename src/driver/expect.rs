@@ -1,0 +1,234 @@
+//! The expectations of a solved run, measured: each `expect`'s quantity taken from the
+//! solution and its analyses, compared, and a failure turned into an error at its line.
+
+use super::Run;
+use crate::engine::EventKind;
+use crate::lang::check::{Expectation, Subject};
+use crate::lang::code::Code;
+use crate::lang::diag::Problem;
+use crate::lang::keyword::{CostKind, EventValue, OrbitValue};
+use crate::lang::units::Dim;
+
+pub use crate::json::ExpectationJson as Measured;
+
+/// The unit a quantity of `dim` is shown in.
+fn unit_of(dim: Dim) -> &'static str {
+    match dim {
+        Dim::LENGTH => "km",
+        Dim::TIME => "s",
+        Dim::MASS => "kg",
+        Dim::SPEED => "km/s",
+        Dim::NONE => "",
+        _ => "km^2/s^2",
+    }
+}
+
+impl Run {
+    /// The value of a subject in this run, or why there is none.
+    pub fn measure(&self, s: Subject) -> Result<f64, String> {
+        let sol = self.solution.as_ref().ok_or("the mission was not solved")?;
+        let scn = &self.program.scenario;
+        Ok(match s {
+            Subject::Cost(CostKind::Energy) => sol.costs.energy_km2_s2,
+            Subject::Cost(CostKind::Eccentricity) => sol.costs.eccentricity,
+            Subject::Cost(CostKind::Apsis) => sol.costs.apsis_km,
+            Subject::Miss => sol.convergence.max_miss_km,
+            Subject::Vrel => sol.max_v_rel_km_s(),
+            Subject::MissionTime => sol.mission_time_s,
+            Subject::Delivered => {
+                if sol.cycles.is_empty() {
+                    // Every payload whose last operation ended in a catch.
+                    scn.payloads
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, p)| {
+                            !p.ops.is_empty()
+                                && sol.events.iter().any(|e| {
+                                    e.kind == EventKind::Attachment
+                                        && e.payload == *k
+                                        && e.op + 1 == p.ops.len()
+                                })
+                        })
+                        .count() as f64
+                } else {
+                    sol.cycles.iter().map(|c| c.delivered).sum::<usize>() as f64
+                }
+            }
+            Subject::Propellant => {
+                let l = self.ledger().ok_or("the mission was not solved")?;
+                l.as_ref()
+                    .map_err(|e| format!("cannot compute the propellant: {e}"))?
+                    .network_propellant_kg
+            }
+            Subject::Drift => {
+                let d = self
+                    .drift()
+                    .ok_or("the drift is computed for single missions, not for campaigns")?;
+                let rows = d
+                    .as_ref()
+                    .map_err(|e| format!("cannot compute the drift: {e}"))?;
+                rows.iter().map(|r| r.drift_km).fold(0.0, f64::max)
+            }
+            Subject::Station {
+                station,
+                value,
+                initial,
+            } => {
+                let r = sol.stations.get(station).ok_or("no such station")?;
+                let o = if initial { &r.initial } else { &r.final_ };
+                match value {
+                    OrbitValue::A => o.a_km,
+                    OrbitValue::E => o.e,
+                    OrbitValue::Rp => o.rp_km,
+                    OrbitValue::Ra => o.ra_km,
+                    OrbitValue::Xi => o.xi_km2_s2,
+                }
+            }
+            Subject::Event { payload, n, value } => {
+                let mut events: Vec<_> =
+                    sol.events.iter().filter(|e| e.payload == payload).collect();
+                events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+                let e = events.get(n - 1).ok_or_else(|| {
+                    format!(
+                        "payload {} has {} events, not {n}",
+                        scn.payloads[payload].name,
+                        events.len()
+                    )
+                })?;
+                match value {
+                    EventValue::Time => e.time_s,
+                    EventValue::Vrel => e.v_rel_km_s,
+                }
+            }
+        })
+    }
+
+    /// Every expectation of the program, measured.
+    pub fn expectations(&self) -> Vec<Measured> {
+        self.program
+            .expectations
+            .iter()
+            .map(|x| {
+                let got = self.measure(x.subject);
+                let (line, _) = crate::lang::diag::line_col(&x.origin.src, x.origin.span.start);
+                Measured {
+                    quantity: x.words.clone(),
+                    compare: x.compare.symbol(),
+                    expected: x.value,
+                    within: x.within,
+                    got: got.as_ref().ok().copied(),
+                    unit: unit_of(x.subject.dim()),
+                    passed: got.as_ref().is_ok_and(|g| x.holds(*g)),
+                    reason: got.err(),
+                    line,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The errors of the expectations that do not hold, at their lines.
+pub(super) fn failures(run: &Run) -> Vec<Problem> {
+    run.program
+        .expectations
+        .iter()
+        .zip(run.expectations())
+        .filter(|(_, m)| !m.passed)
+        .map(|(x, m)| failure(x, &m))
+        .collect()
+}
+
+/// A number with its unit, to ten significant digits (trailing zeros dropped), or to a
+/// tenth of `within` when that is finer.
+fn shown_to(v: f64, unit: &str, within: Option<f64>) -> String {
+    let digits = |v: f64| {
+        if v == 0.0 {
+            1
+        } else {
+            v.abs().log10().floor() as i32 + 1
+        }
+    };
+    let decimals = match within {
+        Some(w) if w > 0.0 => (1 - w.log10().floor() as i32).max(10 - digits(v)),
+        _ => 10 - digits(v),
+    };
+    let n = if !v.is_finite() {
+        format!("{v}")
+    } else if v != 0.0 && !(1e-4..1e12).contains(&v.abs()) {
+        format!("{v:.9e}")
+    } else {
+        let s = format!("{v:.prec$}", prec = decimals.clamp(0, 17) as usize);
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if unit.is_empty() {
+        n
+    } else {
+        format!("{n} {unit}")
+    }
+}
+
+fn shown(v: f64, unit: &str) -> String {
+    shown_to(v, unit, None)
+}
+
+impl Measured {
+    /// `expect station S1 a = 8946.37 km within 0.01 km: got 8932.988 km`.
+    pub fn line(&self) -> String {
+        let within = self.within.map_or(String::new(), |w| {
+            format!(" within {}", shown(w, self.unit))
+        });
+        let got = match (self.got, &self.reason) {
+            (Some(g), _) => format!("got {}", shown_to(g, self.unit, self.within)),
+            (None, r) => r.clone().unwrap_or_else(|| "no value".into()),
+        };
+        format!(
+            "expect {} {} {}{within}: {got}",
+            self.quantity,
+            self.compare,
+            shown(self.expected, self.unit)
+        )
+    }
+}
+
+fn failure(x: &Expectation, m: &Measured) -> Problem {
+    let wanted = match m.within {
+        Some(w) => format!(
+            "{} {} within {}",
+            m.compare,
+            shown(m.expected, m.unit),
+            shown(w, m.unit)
+        ),
+        None => format!("{} {}", m.compare, shown(m.expected, m.unit)),
+    };
+    let (message, label) = match (&m.got, &m.reason) {
+        (Some(g), _) => (
+            format!(
+                "expectation failed: {} is {}, not {wanted}",
+                m.quantity,
+                shown_to(*g, m.unit, m.within)
+            ),
+            format!("got {}", shown_to(*g, m.unit, m.within)),
+        ),
+        (None, r) => (
+            format!(
+                "expectation failed: {} cannot be measured: {}",
+                m.quantity,
+                r.as_deref().unwrap_or("no value")
+            ),
+            "not measured".to_string(),
+        ),
+    };
+    let help = match m.got {
+        Some(g) if m.compare == "=" => format!(
+            "it is off by {}; if the new value is right, write it here (or widen `within`)",
+            shown((g - m.expected).abs(), m.unit)
+        ),
+        Some(_) => "if the mission changed on purpose, change the expectation; otherwise find what changed the result".to_string(),
+        None => format!("`expect {}` needs a mission that has it", m.quantity),
+    };
+    Problem::error(Code::Expect, &x.origin.src, x.origin.span, message, label).with_help(help)
+}

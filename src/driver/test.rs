@@ -1,0 +1,259 @@
+//! `relay test`: every script under the paths that states an `expect` or has a snapshot
+//! (`NAME.golden.json` beside it) is run, in parallel and each on its own; its
+//! expectations are checked and its result compared with the snapshot, quantity by
+//! quantity; `bless` writes the snapshots. The results are data: the command line, the
+//! REPL and Python each show them their way.
+
+use super::snapshot::{self, Difference, Tolerance};
+use super::{Failure, Measured, RunOptions, Source};
+use crate::lang::check::DEFAULT_RTOL;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// How a test run runs.
+#[derive(Debug, Clone, Default)]
+pub struct TestOptions {
+    /// Relative tolerance of the snapshots' numbers (a script's `set golden` wins).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance.
+    pub atol: Option<f64>,
+    /// Write the snapshots instead of failing on a difference.
+    pub bless: bool,
+    /// Only scripts whose path contains this.
+    pub filter: Option<String>,
+    /// Scripts run at once (0: one per core).
+    pub jobs: usize,
+}
+
+/// How one script did.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Every expectation holds and the run matches its snapshot.
+    Passed,
+    /// Something differs, or the script no longer checks or solves.
+    Failed,
+    /// Named but with nothing to test (no `expect`, no snapshot).
+    Skipped,
+}
+
+/// One script's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScriptResult {
+    /// The script.
+    pub path: PathBuf,
+    /// How it did.
+    pub verdict: Verdict,
+    /// Why it failed (or was skipped), first reason first.
+    pub reasons: Vec<String>,
+    /// Its expectations, measured.
+    pub expectations: Vec<Measured>,
+    /// With `bless`: `new` or `changed` when its snapshot was written.
+    pub blessed: Option<&'static str>,
+}
+
+/// The snapshot beside a script: `NAME.golden.json`.
+pub fn snapshot_path(script: &Path) -> PathBuf {
+    script.with_extension("golden.json")
+}
+
+/// Whether a script states an `expect` (by its syntax, without checking it).
+fn has_expect(text: &str) -> bool {
+    let (stmts, _) = crate::lang::syntax::parse(text);
+    stmts
+        .iter()
+        .any(|s| matches!(s.stmt, crate::lang::syntax::Stmt::Expect(_)))
+}
+
+/// The scripts under `paths`, sorted: a file named is taken as it is; a folder gives every
+/// `.relay` file in it (hidden folders, `target` and `node_modules` left out) that states
+/// an `expect` or has a snapshot.
+pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::new();
+    for p in paths {
+        let meta =
+            std::fs::metadata(p).map_err(|e| format!("cannot read `{}`: {e}", p.display()))?;
+        if !meta.is_dir() {
+            out.push(p.clone());
+            continue;
+        }
+        let mut todo = vec![p.clone()];
+        while let Some(dir) = todo.pop() {
+            let entries = std::fs::read_dir(&dir)
+                .map_err(|e| format!("cannot read `{}`: {e}", dir.display()))?;
+            for e in entries.flatten() {
+                let path = e.path();
+                let name = e.file_name().to_string_lossy().into_owned();
+                let Ok(kind) = e.file_type() else { continue };
+                if kind.is_dir() {
+                    if !name.starts_with('.') && name != "target" && name != "node_modules" {
+                        todo.push(path);
+                    }
+                } else if name.ends_with(".relay")
+                    && (snapshot_path(&path).exists()
+                        || crate::files::read_source(&path).is_ok_and(|t| has_expect(&t)))
+                {
+                    // `./a.relay` is shown as `a.relay`.
+                    out.push(
+                        path.strip_prefix(".")
+                            .map_or(path.clone(), Path::to_path_buf),
+                    );
+                }
+            }
+        }
+    }
+    out.sort();
+    out.dedup();
+    Ok(out)
+}
+
+/// Runs the scripts under `paths`.
+pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, String> {
+    let mut scripts = discover(paths)?;
+    if let Some(f) = &o.filter {
+        scripts.retain(|p| p.to_string_lossy().contains(f.as_str()));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs)
+        .build()
+        .map_err(|e| format!("cannot start {} workers: {e}", o.jobs))?;
+    use rayon::prelude::*;
+    Ok(pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect()))
+}
+
+/// A script's result, never a crash of the runner: a panic in a run is a failure too.
+fn test_one(path: &Path, o: &TestOptions) -> ScriptResult {
+    let mut r = ScriptResult {
+        path: path.to_path_buf(),
+        verdict: Verdict::Failed,
+        reasons: Vec::new(),
+        expectations: Vec::new(),
+        blessed: None,
+    };
+    let caught =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(path, o, &mut r)));
+    if caught.is_err() {
+        r.verdict = Verdict::Failed;
+        r.reasons.insert(
+            0,
+            "relay stopped on this script (a defect: please report it)".into(),
+        );
+    }
+    r
+}
+
+fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
+    let text = match crate::files::read_source(path) {
+        Ok(t) => t,
+        Err(e) => return r.reasons.push(e.to_string()),
+    };
+    let snap = snapshot_path(path);
+    if !has_expect(&text) && !snap.exists() && !o.bless {
+        r.verdict = Verdict::Skipped;
+        r.reasons
+            .push("nothing to test: no `expect` and no snapshot".into());
+        return;
+    }
+    let name = path.display().to_string();
+    let src = Source {
+        path: Some(path),
+        ..Source::text(&name, &text)
+    };
+    let run = match super::run(&src, &RunOptions::default()) {
+        Ok(run) => run,
+        Err(f) => {
+            let shown = match &f {
+                Failure::Problems(p) => p
+                    .iter()
+                    .filter(|p| p.is_error())
+                    .map(|p| format!("{}: {}", position(p), p.message))
+                    .collect(),
+                Failure::Plain(m) => vec![m.clone()],
+            };
+            r.reasons.extend(shown);
+            return;
+        }
+    };
+    r.expectations = run.expectations();
+    for m in r.expectations.iter().filter(|m| !m.passed) {
+        r.reasons.push(expectation_reason(m));
+    }
+    let golden = run.program.golden;
+    let tol = Tolerance {
+        rtol: golden.map_or(o.rtol.unwrap_or(DEFAULT_RTOL), |g| g.rtol),
+        atol: golden.map_or(o.atol.unwrap_or(0.0), |g| g.atol),
+    };
+    let got = snapshot::of(serde_json::to_value(super::present::json(&run)).unwrap_or_default());
+    let expected = match std::fs::read_to_string(&snap) {
+        Ok(t) => match serde_json::from_str::<serde_json::Value>(&t) {
+            Ok(v) => Some(v),
+            Err(_) if o.bless => None,
+            Err(e) => {
+                r.reasons.push(format!(
+                    "the snapshot {} is not JSON ({e}): bless it again with `relay test --bless`",
+                    snap.display()
+                ));
+                None
+            }
+        },
+        Err(_) => None,
+    };
+    if o.bless {
+        if expected.as_ref() != Some(&got) {
+            match bless(&snap, &got, &run, path) {
+                Ok(()) => r.blessed = Some(if expected.is_some() { "changed" } else { "new" }),
+                Err(e) => r.reasons.push(e),
+            }
+        }
+    } else if let Some(e) = &expected {
+        let d = snapshot::compare(e, &got, tol);
+        if !d.is_empty() {
+            r.reasons.push(format!(
+                "{} of the snapshot {} differ{}",
+                counted(d.len(), "quantity", "quantities"),
+                snap.file_name()
+                    .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
+                if d.len() == 1 { "s" } else { "" }
+            ));
+            r.reasons.extend(d.iter().map(Difference::to_string));
+        }
+    }
+    if r.reasons.is_empty() {
+        r.verdict = Verdict::Passed;
+    }
+}
+
+/// Writes a snapshot whole, never over an input of the run.
+fn bless(
+    snap: &Path,
+    got: &serde_json::Value,
+    run: &super::Run,
+    script: &Path,
+) -> Result<(), String> {
+    let mut inputs = run.program.inputs.clone();
+    inputs.push(script.to_path_buf());
+    crate::files::check_output(snap, &inputs)?;
+    let mut text = serde_json::to_string_pretty(got).map_err(|e| e.to_string())?;
+    text.push('\n');
+    crate::files::write_whole(snap, &text)
+        .map_err(|e| format!("cannot write `{}`: {e}", snap.display()))
+}
+
+/// `line 9: expect station S1 a = 8946.37 km within 0.01 km: got 8932.99 km`.
+fn expectation_reason(m: &Measured) -> String {
+    format!("line {}: {}", m.line, m.line())
+}
+
+/// `file:line:column` of a problem.
+fn position(p: &crate::lang::diag::Problem) -> String {
+    let (line, col) = crate::lang::diag::line_col(&p.src, p.span.start);
+    format!("{}:{line}:{col}", p.src.name())
+}
+
+fn counted(n: usize, one: &str, many: &str) -> String {
+    if n == 1 {
+        format!("1 {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}

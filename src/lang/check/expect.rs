@@ -1,0 +1,381 @@
+//! `expect`: what a solved mission must show, each quantity named by its words, its value
+//! in the quantity's dimension; and `set golden`, the tolerances of `relay test`'s
+//! snapshot. Names are resolved once the whole script is read (traffic makes payloads).
+
+use super::*;
+use crate::lang::keyword::{CostKind, EventValue, Keyword, Measure, OrbitValue};
+use crate::lang::syntax::{Compare, ExpectAst};
+
+/// The quantity an expectation measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Subject {
+    /// A cost of thesis 6.4.
+    Cost(CostKind),
+    /// The largest miss at arrival, km.
+    Miss,
+    /// The fastest throw or catch, km/s.
+    Vrel,
+    /// The time of the last event, s.
+    MissionTime,
+    /// The payloads delivered.
+    Delivered,
+    /// The network's propellant (maintenance and final restore), kg.
+    Propellant,
+    /// The largest drift of the two-body plan under J2, km.
+    Drift,
+    /// An element of a station's orbit, after the mission or at t = 0.
+    Station {
+        /// Its index.
+        station: usize,
+        /// Which element.
+        value: OrbitValue,
+        /// At t = 0 rather than after the mission.
+        initial: bool,
+    },
+    /// A value of a payload's N-th event.
+    Event {
+        /// The payload's index.
+        payload: usize,
+        /// Which event of the payload, from 1.
+        n: usize,
+        /// Which value.
+        value: EventValue,
+    },
+}
+
+impl Subject {
+    /// The dimension of the quantity.
+    pub fn dim(self) -> Dim {
+        let energy = Dim::SPEED.times(Dim::SPEED);
+        match self {
+            Subject::Cost(CostKind::Energy) => energy,
+            Subject::Cost(CostKind::Eccentricity) | Subject::Delivered => Dim::NONE,
+            Subject::Cost(CostKind::Apsis) | Subject::Miss | Subject::Drift => Dim::LENGTH,
+            Subject::Vrel => Dim::SPEED,
+            Subject::MissionTime => Dim::TIME,
+            Subject::Propellant => Dim::MASS,
+            Subject::Station { value, .. } => match value {
+                OrbitValue::A | OrbitValue::Rp | OrbitValue::Ra => Dim::LENGTH,
+                OrbitValue::E => Dim::NONE,
+                OrbitValue::Xi => energy,
+            },
+            Subject::Event { value, .. } => match value {
+                EventValue::Time => Dim::TIME,
+                EventValue::Vrel => Dim::SPEED,
+            },
+        }
+    }
+}
+
+/// One `expect`, checked.
+#[derive(Debug, Clone)]
+pub struct Expectation {
+    /// What it measures.
+    pub subject: Subject,
+    /// Its words as written (`station S1 a`).
+    pub words: String,
+    /// The comparison.
+    pub compare: Compare,
+    /// The value, in km, s, kg (and their products).
+    pub value: f64,
+    /// The tolerance of `=`, in the same units.
+    pub within: Option<f64>,
+    /// Where it was written.
+    pub origin: Origin,
+}
+
+impl Expectation {
+    /// Whether `got` meets it.
+    pub fn holds(&self, got: f64) -> bool {
+        let v = self.value;
+        match self.compare {
+            Compare::Less => got < v,
+            Compare::AtMost => got <= v,
+            Compare::Greater => got > v,
+            Compare::AtLeast => got >= v,
+            Compare::Equal => (got - v).abs() <= self.within.unwrap_or(0.0),
+        }
+    }
+}
+
+/// The relative tolerance of a snapshot's numbers unless the script or the command says.
+pub const DEFAULT_RTOL: f64 = 1e-9;
+
+/// The tolerances `relay test` compares a script's snapshot with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Golden {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance, in the quantity's own units.
+    pub atol: f64,
+}
+
+/// An `expect` waiting for the whole script (its names may be made by a traffic).
+#[derive(Clone)]
+pub(super) struct PendingExpect {
+    ast: ExpectAst,
+    origin: Origin,
+    value: f64,
+    within: Option<f64>,
+}
+
+impl Checker<'_> {
+    /// Checks the comparison and the value's and tolerance's numbers now; the quantity's
+    /// names wait for [`Checker::resolve_expectations`].
+    pub(super) fn expect_stmt(&mut self, e: &ExpectAst, span: Span) {
+        let src = &self.src.clone();
+        // The quantity's dimension is known from its words alone, except for names.
+        let Some(dim) = self.push(self.subject_dim(e)) else {
+            return;
+        };
+        let value = self.push(self.quantity(&e.value, dim, "this expectation"));
+        let within = match (&e.within, e.compare.0) {
+            (None, Compare::Equal) => {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Value,
+                        e.compare.1,
+                        "`=` needs a tolerance",
+                        "equal within what?",
+                    )
+                    .with_help("write `= 8946.37 km within 0.01 km`, or compare with <, <=, >, >="),
+                );
+                return;
+            }
+            (Some(w), Compare::Equal) => match self.push(self.quantity(w, dim, "the tolerance")) {
+                Some(t) if t >= 0.0 => Some(t),
+                Some(_) => {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            w.span(),
+                            "the tolerance is negative",
+                            "negative",
+                        )
+                        .with_help("write a tolerance of zero or more, such as `within 0.01 km`"),
+                    );
+                    return;
+                }
+                None => return,
+            },
+            (Some(w), _) => {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Value,
+                        w.span(),
+                        "`within` belongs to `=`",
+                        "a tolerance of an inequality",
+                    )
+                    .with_help("write `within` after `=` only; `<`, `<=`, `>`, `>=` need none"),
+                );
+                return;
+            }
+            (None, _) => None,
+        };
+        let Some(value) = value else { return };
+        self.program.simulate = true;
+        self.expects.push(PendingExpect {
+            ast: e.clone(),
+            origin: Origin {
+                src: src.clone(),
+                span,
+            },
+            value,
+            within,
+        });
+    }
+
+    /// The dimension the words of an expectation name (names not yet resolved).
+    fn subject_dim(&self, e: &ExpectAst) -> Result<Dim, Problem> {
+        let probe = |c: &Self| c.subject(e, &mut |_| Ok(0), &mut |_| Ok(0));
+        probe(self).map(Subject::dim)
+    }
+
+    /// Resolves every expectation's names, now that every payload exists.
+    pub(super) fn resolve_expectations(&mut self) {
+        for p in std::mem::take(&mut self.expects) {
+            self.src = p.origin.src.clone();
+            let resolved = {
+                let stations = |id: &Ident| self.station_id(id);
+                let payloads = |id: &Ident| self.payload_id(id);
+                self.subject(&p.ast, &mut { stations }, &mut { payloads })
+            };
+            if let Some(subject) = self.push(resolved) {
+                let words: Vec<&str> = p.ast.subject.iter().map(|w| w.name.as_str()).collect();
+                self.program.expectations.push(Expectation {
+                    subject,
+                    words: words.join(" "),
+                    compare: p.ast.compare.0,
+                    value: p.value,
+                    within: p.within,
+                    origin: p.origin,
+                });
+            }
+        }
+    }
+
+    /// The subject the words name, with stations and payloads looked up by the two
+    /// functions given.
+    fn subject(
+        &self,
+        e: &ExpectAst,
+        station: &mut dyn FnMut(&Ident) -> Result<usize, Problem>,
+        payload: &mut dyn FnMut(&Ident) -> Result<usize, Problem>,
+    ) -> Result<Subject, Problem> {
+        let src = &self.src.clone();
+        let words = &e.subject;
+        let first = &words[0];
+        let measure = Measure::parse(&first.name)
+            .ok_or_else(|| self.unknown(first, "quantity", Measure::words()))?;
+        // The word after `k`, or the diagnostic that names what must follow.
+        let need = |k: usize, what: &str, example: &str| -> Result<&Ident, Problem> {
+            words.get(k).ok_or_else(|| {
+                let last = &words[k - 1];
+                err(
+                    src,
+                    Code::Value,
+                    last.span,
+                    format!(
+                        "`{}` needs {what}",
+                        words[..k]
+                            .iter()
+                            .map(|w| w.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    ),
+                    format!("{what} after this"),
+                )
+                .with_help(format!("write `expect {example}`"))
+            })
+        };
+        fn word<K: Keyword>(c: &Checker<'_>, id: &Ident) -> Result<K, Problem> {
+            K::parse(&id.name).ok_or_else(|| c.unknown(id, K::WHAT, K::words()))
+        }
+        let (subject, used) = match measure {
+            Measure::Cost => {
+                let k =
+                    word::<CostKind>(self, need(1, "which cost", "cost energy < 1e-3 km^2/s^2")?)?;
+                (Subject::Cost(k), 2)
+            }
+            Measure::Miss => (Subject::Miss, 1),
+            Measure::Vrel => (Subject::Vrel, 1),
+            Measure::MissionTime => (Subject::MissionTime, 1),
+            Measure::Delivered => (Subject::Delivered, 1),
+            Measure::Propellant => (Subject::Propellant, 1),
+            Measure::Drift => (Subject::Drift, 1),
+            Measure::Station => {
+                let s = station(need(
+                    1,
+                    "a station",
+                    "station S1 a = 8946.37 km within 0.01 km",
+                )?)?;
+                let v = word::<OrbitValue>(
+                    self,
+                    need(2, "an element", "station S1 a = 8946.37 km within 0.01 km")?,
+                )?;
+                let initial = words.get(3).is_some_and(|w| w.name == "initial");
+                let fin = words.get(3).is_some_and(|w| w.name == "final");
+                (
+                    Subject::Station {
+                        station: s,
+                        value: v,
+                        initial,
+                    },
+                    if initial || fin { 4 } else { 3 },
+                )
+            }
+            Measure::Event => {
+                let example = "event P 2 time = 5000 s within 1 s";
+                let p = payload(need(1, "a payload", example)?)?;
+                let nw = need(2, "the event's number", example)?;
+                let n = nw
+                    .name
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| {
+                        err(
+                            src,
+                            Code::Value,
+                            nw.span,
+                            format!("`{}` is not an event number", nw.name),
+                            "expected 1, 2, ...",
+                        )
+                        .with_help(format!(
+                            "write `expect {example}`: the payload's events count from 1"
+                        ))
+                    })?;
+                let v = word::<EventValue>(self, need(3, "what of the event", example)?)?;
+                (
+                    Subject::Event {
+                        payload: p,
+                        n,
+                        value: v,
+                    },
+                    4,
+                )
+            }
+        };
+        if let Some(extra) = words.get(used) {
+            return Err(err(
+                src,
+                Code::Value,
+                extra.span,
+                format!("unexpected `{}` in the quantity", extra.name),
+                "not part of it",
+            )
+            .with_help(format!("{}", measure.help())));
+        }
+        Ok(subject)
+    }
+
+    /// `set golden { rtol: 1e-6, atol: 1e-12 }`.
+    pub(super) fn set_golden(&mut self, v: &Value) {
+        let src = &self.src.clone();
+        let Value::Block(fields, _) = v else {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Value,
+                    v.span(),
+                    "the golden tolerances are a block",
+                    "expected `{ ... }`",
+                )
+                .with_help(
+                    "write `set golden { rtol: 1e-6 }` (and `atol:`, in the quantities' own units)",
+                ),
+            );
+            return;
+        };
+        let map = self.fields("golden", fields, &block_fields("golden"));
+        let mut g = Golden {
+            rtol: DEFAULT_RTOL,
+            atol: 0.0,
+        };
+        for (name, slot) in [("rtol", &mut g.rtol), ("atol", &mut g.atol)] {
+            if let Some(f) = map.get(name)
+                && let Value::Expr(e) = &f.value
+                && let Some(x) = self.push(self.quantity(e, Dim::NONE, name))
+            {
+                if x >= 0.0 && x.is_finite() {
+                    *slot = x;
+                } else {
+                    self.problems.push(
+                        err(
+                            src,
+                            Code::Range,
+                            e.span(),
+                            format!("{name} must be zero or more"),
+                            "out of range",
+                        )
+                        .with_help("write e.g. `rtol: 1e-6`"),
+                    );
+                }
+            }
+        }
+        self.program.golden = Some(g);
+    }
+}
