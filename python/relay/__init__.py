@@ -32,6 +32,7 @@ __all__ = [
     "run",
     "sweep",
     "optimize",
+    "test",
     "__version__",
 ]
 
@@ -288,3 +289,23 @@ def optimize(
     stmt = f"\noptimize {objective}" + (f" {{ {fields} }}" if fields else "") + "\n"
     # The text with its statement, standing where the file stands (for its `use` paths).
     return _run(dict(src, text=text + stmt), {})
+
+
+def test(
+    *paths: Union[str, "os.PathLike[str]"],
+    bless: bool = False,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    filter: Optional[str] = None,
+    jobs: int = 0,
+) -> List[Dict[str, Any]]:
+    """Runs the mission tests under ``paths`` (default: the current folder) as ``relay
+    test`` does: every ``expect``, and each script against its snapshot. One dict per
+    script: ``path``, ``verdict`` (``passed``, ``failed``, ``skipped``), ``reasons``,
+    ``expectations`` (each with ``quantity``, ``compare``, ``expected``, ``got``, ``unit``,
+    ``passed``, ``line``) and ``blessed``."""
+    names = [os.fspath(p) for p in paths] or ["."]
+    try:
+        return json.loads(_relay.test(names, bless, rtol, atol, filter, int(jobs)))
+    except OSError as e:
+        raise RelayError(str(e)) from None

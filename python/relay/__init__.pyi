@@ -66,3 +66,11 @@ def sweep(
     **overrides: Any,
 ) -> List[Dict[str, Any]]: ...
 def optimize(text_or_path: Source, objective: str = ..., **settings: Any) -> Result: ...
+def test(
+    *paths: Source,
+    bless: bool = ...,
+    rtol: Optional[float] = ...,
+    atol: Optional[float] = ...,
+    filter: Optional[str] = ...,
+    jobs: int = ...,
+) -> List[Dict[str, Any]]: ...

@@ -35,3 +35,11 @@ def sweep(
     path: Optional[str] = None,
     overrides: List[Tuple[str, str]] = ...,
 ) -> str: ...
+def test(
+    paths: List[str],
+    bless: bool = ...,
+    rtol: Optional[float] = ...,
+    atol: Optional[float] = ...,
+    filter: Optional[str] = ...,
+    jobs: int = ...,
+) -> str: ...

@@ -234,6 +234,41 @@ fn sweep(
     result.map_err(PyValueError::new_err)
 }
 
+/// Runs the mission tests under `paths` as `relay test` does: the results as JSON.
+#[pyfunction]
+#[pyo3(signature = (paths, bless=false, rtol=None, atol=None, filter=None, jobs=0))]
+fn test(
+    py: Python<'_>,
+    paths: Vec<String>,
+    bless: bool,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    filter: Option<String>,
+    jobs: usize,
+) -> PyResult<String> {
+    for (name, t) in [("rtol", rtol), ("atol", atol)] {
+        if let Some(v) = t
+            && !(v >= 0.0 && v.is_finite())
+        {
+            return Err(PyValueError::new_err(format!(
+                "{name} is a number of zero or more, not {v}"
+            )));
+        }
+    }
+    let o = driver::TestOptions {
+        rtol,
+        atol,
+        bless,
+        filter,
+        jobs,
+    };
+    let paths: Vec<PathBuf> = paths.into_iter().map(PathBuf::from).collect();
+    let results = py
+        .detach(|| driver::test(&paths, &o))
+        .map_err(PyOSError::new_err)?;
+    serde_json::to_string(&results).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// The native module.
 #[pymodule]
 fn _relay(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -241,6 +276,7 @@ fn _relay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(test, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -58,7 +58,7 @@ fn strip_volatile(v: &mut Value) {
     }
 }
 
-/// Every difference of `got` from `expected`, in document order.
+/// Every difference of `got` from `expected`, keys in sorted order.
 pub fn compare(expected: &Value, got: &Value, tol: Tolerance) -> Vec<Difference> {
     let mut out = Vec::new();
     walk(expected, got, tol, &mut String::new(), &mut out);
@@ -185,12 +185,13 @@ mod tests {
         assert!(compare(&e, &same, TOL).is_empty());
         let moved = json!({"stations": [{"name": "S1", "final": {"a_km": 8946.5}}], "events": [{"time_s": 11.0}]});
         let d = compare(&e, &moved, TOL);
+        // Keys in their sorted order (the order of a snapshot's file).
         let paths: Vec<&str> = d.iter().map(|x| x.path.as_str()).collect();
-        assert_eq!(paths, vec!["stations.S1.final.a_km", "events[0].time_s"]);
+        assert_eq!(paths, vec!["events[0].time_s", "stations.S1.final.a_km"]);
         assert!(
-            d[0].to_string().contains("expected 8946.37, got 8946.5"),
+            d[1].to_string().contains("expected 8946.37, got 8946.5"),
             "{}",
-            d[0]
+            d[1]
         );
     }
 
@@ -201,7 +202,11 @@ mod tests {
         let d = compare(&e, &g, TOL);
         let text: Vec<String> = d.iter().map(|x| x.to_string()).collect();
         assert_eq!(d.len(), 4, "{text:#?}");
-        assert!(text[0].starts_with("status: expected \"ok\", got \"failed\""));
+        assert!(
+            text.iter()
+                .any(|t| t.starts_with("status: expected \"ok\", got \"failed\"")),
+            "{text:#?}"
+        );
         assert!(text.iter().any(|t| t.contains("2 items, now 1")));
         assert!(text.iter().any(|t| t.starts_with("gone:")));
         assert!(text.iter().any(|t| t.starts_with("new:")));

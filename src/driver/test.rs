@@ -58,7 +58,7 @@ pub fn snapshot_path(script: &Path) -> PathBuf {
 }
 
 /// Whether a script states an `expect` (by its syntax, without checking it).
-fn has_expect(text: &str) -> bool {
+pub fn states_expect(text: &str) -> bool {
     let (stmts, _) = crate::lang::syntax::parse(text);
     stmts
         .iter()
@@ -91,7 +91,7 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
                     }
                 } else if name.ends_with(".relay")
                     && (snapshot_path(&path).exists()
-                        || crate::files::read_source(&path).is_ok_and(|t| has_expect(&t)))
+                        || crate::files::read_source(&path).is_ok_and(|t| states_expect(&t)))
                 {
                     // `./a.relay` is shown as `a.relay`.
                     out.push(
@@ -148,7 +148,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         Err(e) => return r.reasons.push(e.to_string()),
     };
     let snap = snapshot_path(path);
-    if !has_expect(&text) && !snap.exists() && !o.bless {
+    if !states_expect(&text) && !snap.exists() && !o.bless {
         r.verdict = Verdict::Skipped;
         r.reasons
             .push("nothing to test: no `expect` and no snapshot".into());

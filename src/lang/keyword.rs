@@ -106,8 +106,8 @@ keyword!(Statement, "statement",
     Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
-    Statement::Expect => "expect", "expect cost energy < 1e-3 km^2/s^2 | expect station S1 a = 8946.37 km within 0.01 km | expect vrel <= 0.7 km/s | expect event P 2 time = 5000 s within 1 s: what the solved mission must show (`relay test`)";
     Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }; optimize network { vary: [S2, S3], masses: [S2], ... } designs the stations";
+    Statement::Expect => "expect", "expect cost energy < 1e-3 km^2/s^2 | expect station S1 a = 8946.37 km within 0.01 km | expect vrel <= 0.7 km/s | expect event P 2 time = 5000 s within 1 s: what the solved mission must show (`relay test`)";
 );
 
 keyword!(ArcRule, "arc rule",
@@ -524,7 +524,7 @@ mod editor_grammar {
             assert!(whole(&statement, w), "statement `{w}`");
         }
         let clause = pattern("clause");
-        for w in Clause::words() {
+        for w in Clause::words().into_iter().chain(["within"]) {
             assert!(whole(&clause, w), "clause `{w}`");
         }
         let word = pattern("word");
@@ -545,6 +545,20 @@ mod editor_grammar {
                 .filter(|w| Clause::parse(w).is_none()),
         );
         values.extend(["time", "network"]);
+        // The words of an `expect`'s quantity (`vrel` and `time` are clauses or words too).
+        values.extend(
+            Measure::words()
+                .into_iter()
+                .filter(|w| Clause::parse(w).is_none()),
+        );
+        values.extend(CostKind::words());
+        values.extend(OrbitValue::words());
+        values.extend(
+            EventValue::words()
+                .into_iter()
+                .filter(|w| Clause::parse(w).is_none()),
+        );
+        values.extend(["initial", "final"]);
         for w in values {
             assert!(whole(&word, w), "word `{w}`");
         }

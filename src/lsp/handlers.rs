@@ -5,8 +5,8 @@ use super::{Server, from_proto, to_proto};
 use crate::ide::Defined;
 use crate::lang::syntax::Span;
 use lsp_types::{
-    CompletionItem, DocumentSymbolResponse, Hover, HoverContents, Location, MarkupContent,
-    MarkupKind, Position, TextEdit, Uri,
+    CompletionItem, Diagnostic, DiagnosticSeverity, DocumentSymbolResponse, Hover, HoverContents,
+    Location, MarkupContent, MarkupKind, NumberOrString, Position, Range, TextEdit, Uri,
 };
 use std::str::FromStr;
 
@@ -103,4 +103,54 @@ impl Server {
 /// The identifier at a byte offset.
 fn word_at(text: &str, at: usize) -> Option<String> {
     crate::ide::word_span(text, at).map(|s| text[s.start..s.end].to_string())
+}
+
+/// The document's `expect`s, solved and measured: a hint where one holds, an error where
+/// it does not (with the value got); nothing when it has none or does not check.
+pub(super) fn expect_hints(uri: &str, doc: &super::Doc) -> Vec<Diagnostic> {
+    if !crate::driver::test::states_expect(&doc.text) {
+        return Vec::new();
+    }
+    let name = from_proto::display_name(uri);
+    let path = from_proto::file_path(uri);
+    let src = crate::driver::Source {
+        path: path.as_deref(),
+        ..crate::driver::Source::text(&name, &doc.text)
+    };
+    let Ok(run) = crate::driver::run(&src, &crate::driver::RunOptions::default()) else {
+        return Vec::new();
+    };
+    run.expectations()
+        .into_iter()
+        .map(|m| {
+            let line = m.line.saturating_sub(1) as u32;
+            let end = doc
+                .text
+                .lines()
+                .nth(line as usize)
+                .map_or(0, |l| l.encode_utf16().count());
+            Diagnostic {
+                range: Range {
+                    start: Position { line, character: 0 },
+                    end: Position {
+                        line,
+                        character: end as u32,
+                    },
+                },
+                severity: Some(if m.passed {
+                    DiagnosticSeverity::HINT
+                } else {
+                    DiagnosticSeverity::ERROR
+                }),
+                code: Some(NumberOrString::String("relay::expect".into())),
+                source: Some("relay".into()),
+                message: format!(
+                    "{}{}",
+                    if m.passed { "holds: " } else { "fails: " },
+                    m.line()
+                ),
+                ..Default::default()
+            }
+        })
+        .collect()
 }

@@ -11,8 +11,8 @@ use crate::ide::Analysis;
 use crate::lang::syntax::Span;
 use lsp_server::{Connection, Message, Notification, Request, Response};
 use lsp_types::notification::{
-    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
-    PublishDiagnostics,
+    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, DidSaveTextDocument,
+    Notification as _, PublishDiagnostics,
 };
 use lsp_types::request::{
     Completion, DocumentSymbolRequest, Formatting, GotoDefinition, HoverRequest, References,
@@ -41,7 +41,15 @@ use lines::LineIndex;
 pub fn run() -> i32 {
     let (connection, writer) = transport::stdio();
     let caps = ServerCapabilities {
-        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
+        text_document_sync: Some(TextDocumentSyncCapability::Options(
+            lsp_types::TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(TextDocumentSyncKind::FULL),
+                // A save runs the document's `expect`s, shown as hints.
+                save: Some(lsp_types::TextDocumentSyncSaveOptions::Supported(true)),
+                ..Default::default()
+            },
+        )),
         completion_provider: Some(CompletionOptions::default()),
         hover_provider: Some(HoverProviderCapability::Simple(true)),
         definition_provider: Some(OneOf::Left(true)),
@@ -90,6 +98,8 @@ struct Doc {
     symbols: Option<Vec<lsp_types::DocumentSymbol>>,
     /// Whether the diagnostics of this text are still to be published.
     dirty: bool,
+    /// The results of the document's `expect`s at its last save, as diagnostics.
+    expect_hints: Vec<Diagnostic>,
 }
 
 /// A document checked once per version (`ide::Analysis`), with its diagnostics in the
@@ -108,6 +118,7 @@ impl Doc {
             analysis: None,
             stale: None,
             symbols: None,
+            expect_hints: Vec::new(),
             dirty: true,
         }
     }
@@ -252,6 +263,17 @@ impl Server {
                     self.docs.insert(uri, doc);
                 }
             }
+            DidSaveTextDocument::METHOD => {
+                if let Ok(p) =
+                    serde_json::from_value::<lsp_types::DidSaveTextDocumentParams>(n.params.clone())
+                {
+                    let uri = p.text_document.uri.as_str().to_string();
+                    if let Some(doc) = self.docs.get_mut(&uri) {
+                        doc.expect_hints = handlers::expect_hints(&uri, doc);
+                        doc.dirty = true;
+                    }
+                }
+            }
             DidCloseTextDocument::METHOD => {
                 if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(
                     n.params.clone(),
@@ -372,7 +394,10 @@ impl Server {
                 diagnostics: doc
                     .analysis
                     .as_ref()
-                    .map_or_else(Vec::new, |a| a.diagnostics.clone()),
+                    .map_or_else(Vec::new, |a| a.diagnostics.clone())
+                    .into_iter()
+                    .chain(doc.expect_hints.iter().cloned())
+                    .collect(),
                 version: doc.version,
             };
             if let Ok(p) = serde_json::to_value(params) {

@@ -39,6 +39,9 @@ fn friendly(rule: &Rule) -> String {
         Rule::std_path => "`std/NAME`".into(),
         Rule::string => "a \"string\"".into(),
         Rule::add_op | Rule::mul_op => "an operator".into(),
+        Rule::compare => "a comparison `<`, `<=`, `>`, `>=` or `=`".into(),
+        Rule::subject_word => "the quantity's words".into(),
+        Rule::kw_within => "`within`".into(),
         Rule::use_stmt
         | Rule::let_stmt
         | Rule::set_stmt
@@ -52,6 +55,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::simulate_stmt
         | Rule::report_stmt
         | Rule::optimize_stmt
+        | Rule::expect_stmt
         | Rule::kw_use
         | Rule::kw_let
         | Rule::kw_set
@@ -65,6 +69,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::kw_simulate
         | Rule::kw_report
         | Rule::kw_optimize
+        | Rule::kw_expect
         | Rule::program
         | Rule::statement => "a new statement".into(),
         other => format!("{other:?}"),

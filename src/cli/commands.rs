@@ -1,0 +1,275 @@
+//! What `relay run`, `plot`, `check`, `sweep`, `test` and `fmt` do with their arguments:
+//! each a call into the driver (or the formatter), turned into an `Outcome`.
+
+use crate::driver::present::{self, Outcome, Style};
+use crate::driver::{self, Source, SweepSpec};
+use crate::optimize::sweep::{self, Vary};
+use crate::report;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub(super) fn read(path: &Path) -> Result<String, String> {
+    crate::files::read_source(path).map_err(|e| format!("error: {e}\n"))
+}
+
+/// What `relay run`, `plot` and `check` do with a script: check it, or run it with `o`.
+pub(super) enum Action<'a> {
+    Check,
+    Run(&'a driver::RunOptions),
+}
+
+pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome {
+    let text = match read(file) {
+        Ok(text) => text,
+        Err(e) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            };
+        }
+    };
+    let name = file.display().to_string();
+    let src = Source {
+        path: Some(file),
+        ..Source::text(&name, &text)
+    };
+    match action {
+        Action::Check => present::checked(&driver::check(&src), style),
+        Action::Run(o) => present::outcome(&driver::run(&src, o), style),
+    }
+}
+
+/// A sweep as the command line gives it.
+pub(super) struct SweepArgs<'a> {
+    pub(super) file: &'a Path,
+    pub(super) spec: SweepSpec,
+    pub(super) csv: Option<&'a Path>,
+    pub(super) svg: Option<&'a Path>,
+}
+
+/// Values solved at a time: enough to keep both cores busy, few enough to stay small.
+const SWEEP_CHUNK: usize = 4096;
+
+/// Most rows an SVG plot of a sweep draws (it holds them in memory).
+const SWEEP_SVG_MAX_ROWS: usize = 100_000;
+
+/// Runs a sweep, streaming its rows to `stdout` (or to `--csv`, then only a summary).
+pub(super) fn run_sweep(
+    a: &SweepArgs<'_>,
+    stdout: &mut dyn std::io::Write,
+    style: Style,
+) -> Outcome {
+    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
+    let file = a.file;
+    let text = match read(file) {
+        Ok(t) => t,
+        Err(e) => {
+            return Outcome {
+                stdout: String::new(),
+                stderr: e,
+                code: 1,
+            };
+        }
+    };
+    let name = file.display().to_string();
+    let src = Source {
+        path: Some(file),
+        ..Source::text(&name, &text)
+    };
+    let sw = match driver::sweep(&src, &a.spec) {
+        Ok(s) => s,
+        Err(f) => return present::failed(&f, style),
+    };
+    for out in [a.csv, a.svg].into_iter().flatten() {
+        if let Err(e) = crate::files::check_output(out, &sw.inputs) {
+            return err(e);
+        }
+    }
+    let mut csv = match a.csv {
+        Some(path) => match crate::files::OutputFile::create(path) {
+            Ok(mut f) => {
+                let head = format!(
+                    "{}\n{}\n",
+                    sweep::identity_line(&sw.identity, sw.range.shard),
+                    sweep::CSV_HEADER
+                );
+                if let Err(e) = f.write_all(head.as_bytes()) {
+                    return err(format!("cannot write `{}`: {e}", path.display()));
+                }
+                Some((f, path))
+            }
+            Err(e) => return err(format!("cannot write `{}`: {e}", path.display())),
+        },
+        None => None,
+    };
+    let mut printer = report::SweepPrinter::default();
+    let mut kept = Vec::new();
+    let mut rows_done = 0usize;
+    let mut values = sw.range.iter().peekable();
+    while values.peek().is_some() {
+        let chunk: Vec<(usize, f64)> = values.by_ref().take(SWEEP_CHUNK).collect();
+        let rows = match sw.rows(&chunk) {
+            Ok(r) => r,
+            Err(e) => return err(e),
+        };
+        rows_done += rows.len();
+        match &mut csv {
+            Some((f, path)) => {
+                let mut text = String::new();
+                for r in &rows {
+                    text.push_str(&r.csv());
+                    text.push('\n');
+                }
+                if let Err(e) = f.write_all(text.as_bytes()) {
+                    return err(format!("cannot write `{}`: {e}", path.display()));
+                }
+            }
+            None => {
+                if let Err(e) = stdout.write_all(printer.chunk(&rows).as_bytes()) {
+                    return closed_or(e);
+                }
+            }
+        }
+        if a.svg.is_some() && kept.len() < SWEEP_SVG_MAX_ROWS {
+            kept.extend(rows);
+        }
+    }
+    if let Some((f, path)) = csv {
+        if let Err(e) = f.commit() {
+            return err(format!("cannot write `{}`: {e}", path.display()));
+        }
+        let line = format!("wrote {rows_done} rows to {}\n", path.display());
+        if let Err(e) = stdout.write_all(line.as_bytes()) {
+            return closed_or(e);
+        }
+    }
+    if let Some(path) = a.svg {
+        let what = match sw.vary {
+            Vary::Arc => "Transfer arc",
+            Vary::Tof => "Time of flight",
+            Vary::Both => "Arc and time of flight",
+        };
+        let title = format!("{what} of {} as a fraction of its planned value", a.spec.op);
+        let written = crate::viz::plot::sweep_svg(&kept, &title)
+            .and_then(|svg| crate::files::write_whole(path, &svg).map_err(|e| e.to_string()));
+        if let Err(e) = written {
+            return err(format!("cannot write `{}`: {e}", path.display()));
+        }
+        if rows_done > kept.len() {
+            return Outcome {
+                stdout: String::new(),
+                stderr: format!(
+                    "note: the plot shows the first {} of {rows_done} rows\n",
+                    kept.len()
+                ),
+                code: 0,
+            };
+        }
+    }
+    Outcome::default()
+}
+
+/// `relay test`: the report on stdout, JUnit XML on request; exit 1 if any script failed
+/// or there was nothing to test.
+pub(super) fn run_tests(
+    paths: &[PathBuf],
+    o: &driver::TestOptions,
+    junit: Option<&Path>,
+) -> Outcome {
+    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
+    let paths = if paths.is_empty() {
+        vec![PathBuf::from(".")]
+    } else {
+        paths.to_vec()
+    };
+    let results = match driver::test(&paths, o) {
+        Ok(r) => r,
+        Err(e) => return err(e),
+    };
+    if results.is_empty() {
+        let shown: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        return err(format!(
+            "nothing to test under {}: no script has an `expect` or a snapshot (write `expect` lines, or make snapshots with `relay test --bless FILE`)",
+            shown.join(", ")
+        ));
+    }
+    if let Some(path) = junit {
+        let scripts: Vec<PathBuf> = results.iter().map(|r| r.path.clone()).collect();
+        let written = crate::files::check_output(path, &scripts).and_then(|()| {
+            crate::files::write_whole(path, &driver::test_report::junit(&results))
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+        });
+        if let Err(e) = written {
+            return err(e);
+        }
+    }
+    let failed = results.iter().any(|r| r.verdict == driver::Verdict::Failed);
+    Outcome {
+        stdout: driver::test_report::text(&results),
+        stderr: String::new(),
+        code: i32::from(failed),
+    }
+}
+
+/// `relay fmt`: formats each file (in place, whole), or checks that it is formatted.
+pub(super) fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
+    let mut stdout = String::new();
+    let mut stderr = String::new();
+    let mut code = 0;
+    for f in files {
+        let text = match read(f) {
+            Ok(t) => t,
+            Err(e) => {
+                // A file that cannot be read is not one that would change: exit 2.
+                stderr.push_str(&e);
+                code = 2;
+                continue;
+            }
+        };
+        let formatted = crate::lang::format::format(&text);
+        if crate::files::is_stdin(f) && !check {
+            stdout.push_str(&formatted);
+            continue;
+        }
+        if formatted == text {
+            continue;
+        }
+        if check {
+            let name = f.display().to_string();
+            let diff = similar::TextDiff::from_lines(&text, &formatted);
+            stdout.push_str(
+                &diff
+                    .unified_diff()
+                    .header(&name, &format!("{name} (formatted)"))
+                    .to_string(),
+            );
+            code = code.max(1);
+        } else if let Err(e) = crate::files::write_whole(f, &formatted) {
+            stderr.push_str(&format!("error: cannot write `{}`: {e}\n", f.display()));
+            code = code.max(1);
+        }
+    }
+    Outcome {
+        stdout,
+        stderr,
+        code,
+    }
+}
+
+/// A write to stdout that failed: a closed pipe ends quietly, anything else is an error.
+fn closed_or(e: std::io::Error) -> Outcome {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Outcome {
+            stdout: String::new(),
+            stderr: String::new(),
+            code: 0,
+        }
+    } else {
+        Outcome {
+            stdout: String::new(),
+            stderr: format!("error: cannot write to standard output: {e}\n"),
+            code: 1,
+        }
+    }
+}
