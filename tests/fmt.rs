@@ -246,3 +246,12 @@ fn regress_fmt_keeps_crlf() {
     assert!(out.status.success());
     assert_eq!(std::fs::read_to_string(d.join("m.relay")).unwrap(), done);
 }
+
+#[test]
+fn regress_fmt_keeps_the_comparisons_of_expect_whole() {
+    let text = "station S1 { a: 8000 km, mass: 1 kg }\nexpect vrel <= 0.7 km/s\nexpect cost energy>=1e-3 km^2/s^2\nexpect station S1 a = 8000 km within 1 m\n";
+    same_meaning(text);
+    let f = format(text);
+    assert!(f.contains("expect vrel <= 0.7 km/s"), "{f}");
+    assert!(!f.contains("< =") && !f.contains("> ="), "{f}");
+}

@@ -116,10 +116,12 @@ fn designed_rows(text: &str) -> Vec<Vec<f64>> {
 fn val_network_design_of_masses_stays_in_range_beats_the_heaviest_corner_and_reproduces() {
     let dir = std::env::temp_dir().join(format!("relay_net_m_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/network_design.relay"),
-    )
-    .unwrap();
+    let base = crate::builder::without_expectations(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/network_design.relay"),
+        )
+        .unwrap(),
+    );
     let with = |optimize: &str, masses: Option<(&str, &str)>| {
         let mut text = base.replace(
             "optimize network { vary: [S2, S3, S4], range: 30 %, seed: 1 }",
@@ -241,7 +243,9 @@ fn val_propellant_objective_is_the_restore_total_and_goes_down() {
             ),
         ),
     ] {
-        let text = std::fs::read_to_string(root.join("examples").join(from)).unwrap();
+        let text = crate::builder::without_expectations(
+            &std::fs::read_to_string(root.join("examples").join(from)).unwrap(),
+        );
         assert!(text.contains(to.0), "{from}");
         // The examples `use` only the standard library, so they run from anywhere.
         let path = dir.join(format!("{name}.relay"));

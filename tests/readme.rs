@@ -293,12 +293,13 @@ fn regress_readme_campaign_numbers_are_what_relay_prints() {
     ] {
         assert!(text.contains(shown), "README: {shown}");
     }
-    let never = std::fs::read_to_string(d.join("examples/campaign.relay"))
-        .unwrap()
-        .replace(
-            "maintain { when: deviation, threshold: 5 km }",
-            "maintain { when: never }",
-        );
+    let never = crate::builder::without_expectations(
+        &std::fs::read_to_string(d.join("examples/campaign.relay")).unwrap(),
+    )
+    .replace(
+        "maintain { when: deviation, threshold: 5 km }",
+        "maintain { when: never }",
+    );
     std::fs::write(d.join("never.relay"), never).unwrap();
     let (out, _, code) = relay(&d, &["run", "never.relay"], None);
     assert_eq!(code, 0);

@@ -32,6 +32,8 @@ mod layout;
 mod lsp;
 #[path = "maintenance.rs"]
 mod maintenance;
+#[path = "mission_tests.rs"]
+mod mission_tests;
 #[path = "network.rs"]
 mod network;
 #[path = "optimize.rs"]

@@ -98,6 +98,15 @@ impl Run {
                 match value {
                     EventValue::Time => e.time_s,
                     EventValue::Vrel => e.v_rel_km_s,
+                    EventValue::A => e.after.a_km,
+                    EventValue::Tof => {
+                        // The other end of the same operation's transfer.
+                        let other = events
+                            .iter()
+                            .find(|o| o.op == e.op && o.kind != e.kind)
+                            .ok_or("the transfer has no other end")?;
+                        (other.time_s - e.time_s).abs()
+                    }
                 }
             }
         })

@@ -81,11 +81,27 @@ fn short(v: &Value) -> String {
     }
 }
 
-/// The name an item of a list goes by in a path: its `name`, else its index.
-fn item_key(item: &Value, k: usize) -> String {
-    match item.get("name").and_then(Value::as_str) {
-        Some(n) if !n.is_empty() && !n.contains(['.', '[']) => format!(".{n}"),
-        _ => format!("[{k}]"),
+/// The field the items of a list are named by in a path: `name`, `station` or `payload`,
+/// the first that every item has, different in each; none when no field does.
+fn naming_field(items: &[Value]) -> Option<&'static str> {
+    ["name", "station", "payload"].into_iter().find(|f| {
+        let names: Vec<&str> = items
+            .iter()
+            .filter_map(|i| i.get(*f).and_then(Value::as_str))
+            .filter(|n| !n.is_empty() && !n.contains(['.', '[']))
+            .collect();
+        let mut unique = names.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        names.len() == items.len() && unique.len() == names.len()
+    })
+}
+
+/// The name an item of a list goes by in a path: its naming field's value, else its index.
+fn item_key(item: &Value, k: usize, field: Option<&str>) -> String {
+    match field.and_then(|f| item.get(f)).and_then(Value::as_str) {
+        Some(n) => format!(".{n}"),
+        None => format!("[{k}]"),
     }
 }
 
@@ -156,9 +172,10 @@ fn walk(e: &Value, g: &Value, tol: Tolerance, path: &mut String, out: &mut Vec<D
                     Some(format!("{} items, now {}", a.len(), b.len())),
                 );
             }
+            let field = naming_field(a);
             for (k, (va, vb)) in a.iter().zip(b).enumerate() {
                 let len = path.len();
-                path.push_str(&item_key(va, k));
+                path.push_str(&item_key(va, k, field));
                 walk(va, vb, tol, path, out);
                 path.truncate(len);
             }

@@ -159,7 +159,13 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         path: Some(path),
         ..Source::text(&name, &text)
     };
-    let run = match super::run(&src, &RunOptions::default()) {
+    // A script under test is solved whether or not it says `simulate`.
+    let run = super::check(&src).and_then(|c| {
+        let mut program = c.program;
+        program.simulate = true;
+        super::run_checked(program, c.notes, Some(path), &RunOptions::default())
+    });
+    let run = match run {
         Ok(run) => run,
         Err(f) => {
             let shown = match &f {
@@ -184,6 +190,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         atol: golden.map_or(o.atol.unwrap_or(0.0), |g| g.atol),
     };
     let got = snapshot::of(serde_json::to_value(super::present::json(&run)).unwrap_or_default());
+    let existed = snap.exists();
     let expected = match std::fs::read_to_string(&snap) {
         Ok(t) => match serde_json::from_str::<serde_json::Value>(&t) {
             Ok(v) => Some(v),
@@ -201,7 +208,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
     if o.bless {
         if expected.as_ref() != Some(&got) {
             match bless(&snap, &got, &run, path) {
-                Ok(()) => r.blessed = Some(if expected.is_some() { "changed" } else { "new" }),
+                Ok(()) => r.blessed = Some(if existed { "changed" } else { "new" }),
                 Err(e) => r.reasons.push(e),
             }
         }

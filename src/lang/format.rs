@@ -46,7 +46,8 @@ fn cut(line: &str) -> Line {
         }
     };
     for lx in scan(line) {
-        if lx.start > prev_end {
+        let gap = lx.start > prev_end;
+        if gap {
             flush(&mut run, &mut pieces, &mut blank_before);
             blank_before = true;
         }
@@ -65,6 +66,8 @@ fn cut(line: &str) -> Line {
             {
                 run.push(':')
             }
+            // `<=` and `>=` of an `expect` are one comparison, not a run and an `=`.
+            Kind::Mark('=') if !gap && (run.ends_with('<') || run.ends_with('>')) => run.push('='),
             Kind::Mark(c) if MARKS.contains(&c) => {
                 flush(&mut run, &mut pieces, &mut blank_before);
                 pieces.push((Piece::Mark(c), blank_before));

@@ -341,7 +341,7 @@ keyword!(Measure, "quantity",
     Measure::Propellant => "propellant", "the network's propellant: maintenance burns and the final restore (a mass)";
     Measure::Drift => "drift", "the largest miss of the two-body plan flown under J2 (a length)";
     Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
-    Measure::Event => "event", "event PAYLOAD N time | vrel: the payload's N-th throw or catch (from 1)";
+    Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a: the payload's N-th throw or catch (from 1)";
 );
 
 /// A cost an `expect` can name.
@@ -391,11 +391,17 @@ pub enum EventValue {
     Time,
     /// Its v_rel.
     Vrel,
+    /// The time of flight of its transfer.
+    Tof,
+    /// The station's semi-major axis after it.
+    A,
 }
 
 keyword!(EventValue, "event value",
     EventValue::Time => "time", "when it happens (a time)";
     EventValue::Vrel => "vrel", "the payload's speed relative to the station (a speed)";
+    EventValue::Tof => "tof", "the time of flight of the transfer it starts or ends (a time)";
+    EventValue::A => "a", "the station's semi-major axis after it (a length)";
 );
 
 /// The words of a statement after its keyword that are not values: eject clauses,

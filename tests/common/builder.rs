@@ -209,3 +209,12 @@ impl Relay {
         ran
     }
 }
+
+/// A script without its `expect` lines: for tests that change an example, whose
+/// expectations are of the example as it is.
+pub fn without_expectations(text: &str) -> String {
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with("expect "))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}

@@ -60,8 +60,9 @@ impl Subject {
                 OrbitValue::Xi => energy,
             },
             Subject::Event { value, .. } => match value {
-                EventValue::Time => Dim::TIME,
+                EventValue::Time | EventValue::Tof => Dim::TIME,
                 EventValue::Vrel => Dim::SPEED,
+                EventValue::A => Dim::LENGTH,
             },
         }
     }
