@@ -595,3 +595,5 @@ eject A to S2 after 100 s tof 2 h vrel_tof longest\nreport drift\n";
     );
     c.shutdown();
 }
+#[path = "lsp/saved.rs"]
+mod saved;

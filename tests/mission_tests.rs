@@ -5,7 +5,7 @@
 use crate::builder::{Relay, scratch};
 use std::path::Path;
 
-const MU: f64 = 398_600.4418;
+const MU: f64 = 398_600.441_8;
 
 /// The Hohmann time of flight from 8000 to 9000 km, s.
 fn hohmann_tof_s() -> f64 {

@@ -328,3 +328,39 @@ fn hostile_a_long_j2_solve_shows_that_it_is_working() {
     p.exp_string("solving 1 throw under J2").unwrap();
     p.exp_eof().unwrap();
 }
+
+#[test]
+fn regress_repl_test_checks_the_sessions_expectations() {
+    let mut s = relay::repl::Session::new(false, 100);
+    for line in [
+        "use std/earth",
+        "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }",
+        "station S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }",
+        "payload A { mass: 10 kg, at: S1 }",
+        "eject A to S2 hohmann",
+    ] {
+        assert!(!s.handle(line).failed, "{line}");
+    }
+    let none = s.handle(":test");
+    assert!(none.failed && none.err.contains("no `expect`"), "{none:?}");
+    assert!(!s.handle("expect vrel <= 0.7 km/s").failed);
+    assert!(!s.handle("expect mission_time < 1 h").failed);
+    let r = s.handle(":test");
+    assert!(r.failed, "one does not hold: {r:?}");
+    assert!(
+        r.out
+            .contains("ok      expect vrel <= 0.7 km/s: got 0.4999"),
+        "{}",
+        r.out
+    );
+    assert!(
+        r.out
+            .contains("FAILED  expect mission_time < 3600 s: got 25693.3"),
+        "{}",
+        r.out
+    );
+    assert!(r.out.ends_with("1 held, 1 failed\n"), "{}", r.out);
+    // A bad expectation is refused like any statement, and the session keeps its own.
+    assert!(s.handle("expect vrel <= 0.7 km").failed);
+    assert!(s.handle(":test").out.contains("1 held, 1 failed"));
+}

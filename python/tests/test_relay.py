@@ -288,3 +288,40 @@ def test_cesiumjs_loads_the_czml_and_plays_relay_positions(tmp_path):
         for t, g, w in zip(offsets, got["positions"][body], want):
             tol = 1e-3 if t % 60.0 == 0.0 else 1.0  # 1 mm on samples, 1 m between
             assert np.linalg.norm(np.array(g) - w) < tol, (body, t, g, w)
+
+
+def test_mission_tests_as_data_and_junit_read_by_an_xml_parser(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    (tmp_path / "pass.relay").write_text(TWO + "expect vrel < 1 km/s\n")
+    (tmp_path / "fail.relay").write_text(TWO + "expect cost energy < 1e-9 km^2/s^2\n")
+    results = relay.test(tmp_path)
+    by_name = {pathlib.Path(r["path"]).name: r for r in results}
+    assert by_name["pass.relay"]["verdict"] == "passed"
+    failed = by_name["fail.relay"]
+    assert failed["verdict"] == "failed"
+    [e] = failed["expectations"]
+    assert e["quantity"] == "cost energy" and e["passed"] is False
+    assert e["got"] == pytest.approx(relay.run(TWO).costs[0]["energy_km2_s2"], rel=1e-12)
+    assert "line 12" in failed["reasons"][0]
+    # Blessing writes a snapshot, which then holds.
+    [blessed] = relay.test(tmp_path / "pass.relay", bless=True)
+    assert blessed["blessed"] == "new" and (tmp_path / "pass.golden.json").exists()
+    assert relay.test(tmp_path / "pass.relay")[0]["verdict"] == "passed"
+    with pytest.raises(ValueError):
+        relay.test(tmp_path, rtol=-1.0)
+    # The command line's JUnit XML, read by the standard library's parser.
+    binary = ROOT / "target" / "release" / "relay"
+    if not binary.exists():
+        pytest.skip("the relay binary is not built")
+    junit = tmp_path / "out" / "junit.xml"
+    junit.parent.mkdir()
+    done = subprocess.run([str(binary), "test", str(tmp_path), "--junit", str(junit)],
+                          capture_output=True, text=True)
+    assert done.returncode == 1, done.stdout + done.stderr
+    suite = ET.parse(junit).getroot().find("testsuite")
+    assert suite.get("tests") == "2" and suite.get("failures") == "1"
+    cases = {pathlib.Path(c.get("name")).name: c for c in suite.findall("testcase")}
+    assert cases["pass.relay"].find("failure") is None
+    failure = cases["fail.relay"].find("failure")
+    assert "expect cost energy < 1e-9 km^2/s^2" in failure.get("message")

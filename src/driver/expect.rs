@@ -164,7 +164,13 @@ fn shown_to(v: f64, unit: &str, within: Option<f64>) -> String {
     let n = if !v.is_finite() {
         format!("{v}")
     } else if v != 0.0 && !(1e-4..1e12).contains(&v.abs()) {
-        format!("{v:.9e}")
+        let s = format!("{v:.9e}");
+        match s.split_once('e') {
+            Some((m, x)) if m.contains('.') => {
+                format!("{}e{x}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
     } else {
         let s = format!("{v:.prec$}", prec = decimals.clamp(0, 17) as usize);
         if s.contains('.') {
@@ -180,8 +186,18 @@ fn shown_to(v: f64, unit: &str, within: Option<f64>) -> String {
     }
 }
 
+/// A number as the script can write it: its shortest exact form.
 fn shown(v: f64, unit: &str) -> String {
-    shown_to(v, unit, None)
+    let n = if v == 0.0 || (1e-4..1e12).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    };
+    if unit.is_empty() {
+        n
+    } else {
+        format!("{n} {unit}")
+    }
 }
 
 impl Measured {
@@ -234,7 +250,7 @@ fn failure(x: &Expectation, m: &Measured) -> Problem {
     let help = match m.got {
         Some(g) if m.compare == "=" => format!(
             "it is off by {}; if the new value is right, write it here (or widen `within`)",
-            shown((g - m.expected).abs(), m.unit)
+            shown_to((g - m.expected).abs(), m.unit, m.within)
         ),
         Some(_) => "if the mission changed on purpose, change the expectation; otherwise find what changed the result".to_string(),
         None => format!("`expect {}` needs a mission that has it", m.quantity),

@@ -328,7 +328,7 @@ impl Checker<'_> {
                 format!("unexpected `{}` in the quantity", extra.name),
                 "not part of it",
             )
-            .with_help(format!("{}", measure.help())));
+            .with_help(measure.help()));
         }
         Ok(subject)
     }
