@@ -99,72 +99,9 @@ fn regress_every_example_and_stdlib_file_runs() {
     }
 }
 
-fn json_of(example: &str) -> serde_json::Value {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let (stdout, stderr, code) = run(root, &["run", example, "--json"]);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout).unwrap()
-}
-
-#[test]
-fn val_examples_reproduce_the_thesis() {
-    // Thesis section 6.4 (within the rounding of its tables: a 0.3 km, costs 5 %).
-    let j = json_of("examples/base_case.relay");
-    let final_a = [8946.37, 12238.94, 17718.43, 27829.61, 49657.04];
-    for (s, want) in final_a.iter().enumerate() {
-        let got = j["stations"][s]["final"]["a_km"].as_f64().unwrap();
-        assert!((got - want).abs() < 0.3, "S{}: {got} vs {want}", s + 1);
-    }
-    let e = j["costs"]["energy_km2_s2"].as_f64().unwrap();
-    assert!((e - 7.2202e-4).abs() < 0.05 * 7.2202e-4, "{e}");
-    assert_eq!(j["events"].as_array().unwrap().len(), 16);
-    // Appendix, figure .3.
-    let j = json_of("examples/appendix.relay");
-    for (k, want) in [27011.75, 35576.56, 35460.77, 44818.40].iter().enumerate() {
-        let got = j["events"][k]["a_plus_km"].as_f64().unwrap();
-        assert!((got - want).abs() < 0.3, "event {}: {got} vs {want}", k + 1);
-    }
-    // Section 5.3, figure 5.11.
-    let j = json_of("examples/coupled.relay");
-    assert!((j["events"][0]["a_plus_km"].as_f64().unwrap() - 17883.58).abs() < 0.3);
-    // Spacing: Tables 4 and 6 (the thesis rounds to whole km).
-    for (ex, radii) in [
-        (
-            "examples/spacing_energy.relay",
-            [8946.5, 11184.0, 14914.0, 22376.0, 44783.0],
-        ),
-        (
-            "examples/spacing_dv.relay",
-            [8946.5, 12239.0, 17719.0, 27828.0, 49653.0],
-        ),
-    ] {
-        let j = json_of(ex);
-        for (s, want) in radii.iter().enumerate() {
-            let got = j["stations"][s]["initial"]["a_km"].as_f64().unwrap();
-            assert!((got - want).abs() < 1.0, "{ex} S{}: {got} vs {want}", s + 1);
-        }
-    }
-    // Estimator 3 -> 5: Hohmann tofs of Table 2 (27618 s, 40263 s).
-    let j = json_of("examples/estimator.relay");
-    let t: Vec<f64> = j["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["time_s"].as_f64().unwrap())
-        .collect();
-    assert!(
-        (t[1] - t[0] - 27618.0).abs() < 1.0 && (t[3] - t[2] - 40263.0).abs() < 1.0,
-        "{t:?}"
-    );
-    // Four payloads: mission times 94.2 h and 69.2 h.
-    for (ex, hours) in [
-        ("examples/four_payload_staggered.relay", 94.2),
-        ("examples/four_payload_simultaneous.relay", 69.2),
-    ] {
-        let t = json_of(ex)["mission_time_s"].as_f64().unwrap() / 3600.0;
-        assert!((t - hours).abs() < 0.1, "{ex}: {t} h");
-    }
-}
+// The thesis's values for the examples (its tables and figures, within the tolerances of
+// its rounding) are the examples' own `expect` lines, which
+// `mission_tests::val_every_example_meets_the_thesis_and_the_readme` checks.
 
 #[test]
 fn regress_command_line_usage() {

@@ -246,6 +246,19 @@ fn regress_a_corrupt_or_missing_snapshot_is_a_failure_with_its_cause() {
         .code(0)
         .stdout_has("blessed m.golden.json (changed)")
         .run();
+    // A snapshot that is a FIFO is refused, never waited on.
+    std::fs::remove_file(d.join("m.golden.json")).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(d.join("m.golden.json"))
+        .status()
+        .unwrap();
+    assert!(made.success());
+    Relay::new()
+        .current_dir(&d)
+        .args(&["test"])
+        .code(1)
+        .stdout_has("the snapshot cannot be read")
+        .run();
     // A snapshot that is a folder cannot be read or written over.
     std::fs::remove_file(d.join("m.golden.json")).unwrap();
     std::fs::create_dir(d.join("m.golden.json")).unwrap();
@@ -298,7 +311,7 @@ fn regress_parallel_runs_print_what_one_worker_prints_and_junit_lists_every_scri
 }
 
 #[test]
-fn regress_every_example_passes_its_expectations() {
+fn val_every_example_meets_the_thesis_and_the_readme() {
     let r = Relay::new().args(&["test", "examples"]).run();
     assert_eq!(r.code, 0, "{}", r.stdout);
     let examples = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))

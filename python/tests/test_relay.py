@@ -128,9 +128,11 @@ def test_sweep_mirrors_the_command_line():
 
 
 def test_optimize_is_seeded_and_lowers_the_cost():
-    path = ROOT / "examples" / "base_case.relay"
-    a = relay.optimize(path, "energy", method="de", seed=3, evaluations=400)
-    b = relay.optimize(path, "energy", method="de", seed=3, evaluations=400)
+    # The example's expectations are of its estimated plan, which the optimizer changes.
+    text = "\n".join(line for line in (ROOT / "examples" / "base_case.relay").read_text().splitlines()
+                     if not line.startswith("expect "))
+    a = relay.optimize(text, "energy", method="de", seed=3, evaluations=400)
+    b = relay.optimize(text, "energy", method="de", seed=3, evaluations=400)
     assert a.optimization["cost_after"] < a.optimization["cost_before"]
     assert a.optimization["cost_after"] == b.optimization["cost_after"]
     assert "eject" in a.script

@@ -52,6 +52,9 @@ pub struct ScriptResult {
     pub blessed: Option<&'static str>,
 }
 
+/// The largest snapshot read: 256 MiB (a year-long campaign's is a few MB).
+pub const MAX_SNAPSHOT_BYTES: u64 = 256 * 1024 * 1024;
+
 /// The snapshot beside a script: `NAME.golden.json`.
 pub fn snapshot_path(script: &Path) -> PathBuf {
     script.with_extension("golden.json")
@@ -190,8 +193,10 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         atol: golden.map_or(o.atol.unwrap_or(0.0), |g| g.atol),
     };
     let got = snapshot::of(serde_json::to_value(super::present::json(&run)).unwrap_or_default());
-    let existed = snap.exists();
-    let expected = match std::fs::read_to_string(&snap) {
+    let existed = std::fs::symlink_metadata(&snap).is_ok();
+    // Read with the bounds of every input: a FIFO or a device is refused, not waited on.
+    let read = existed.then(|| crate::files::read_text(&snap, MAX_SNAPSHOT_BYTES));
+    let expected = match read.unwrap_or_else(|| Err(String::new())) {
         Ok(t) => match serde_json::from_str::<serde_json::Value>(&t) {
             Ok(v) => Some(v),
             Err(_) if o.bless => None,
@@ -203,6 +208,10 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
                 None
             }
         },
+        Err(e) if existed && !o.bless => {
+            r.reasons.push(format!("the snapshot cannot be read: {e}"));
+            None
+        }
         Err(_) => None,
     };
     if o.bless {
