@@ -18,7 +18,9 @@ pub(super) enum Action<'a> {
     Run(&'a driver::RunOptions),
 }
 
-pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome {
+/// Reads the script `file` and hands it to `then` as a driver `Source`; a file that cannot
+/// be read is the outcome.
+fn with_script(file: &Path, then: impl FnOnce(&Source<'_>) -> Outcome) -> Outcome {
     let text = match read(file) {
         Ok(text) => text,
         Err(e) => {
@@ -30,14 +32,17 @@ pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome
         }
     };
     let name = file.display().to_string();
-    let src = Source {
+    then(&Source {
         path: Some(file),
         ..Source::text(&name, &text)
-    };
-    match action {
-        Action::Check => present::checked(&driver::check(&src), style),
-        Action::Run(o) => present::outcome(&driver::run(&src, o), style),
-    }
+    })
+}
+
+pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome {
+    with_script(file, |src| match action {
+        Action::Check => present::checked(&driver::check(src), style),
+        Action::Run(o) => present::outcome(&driver::run(src, o), style),
+    })
 }
 
 /// A sweep as the command line gives it.
@@ -60,24 +65,18 @@ pub(super) fn run_sweep(
     stdout: &mut dyn std::io::Write,
     style: Style,
 ) -> Outcome {
+    with_script(a.file, |src| stream_sweep(a, src, stdout, style))
+}
+
+/// [`run_sweep`] of a script read.
+fn stream_sweep(
+    a: &SweepArgs<'_>,
+    src: &Source<'_>,
+    stdout: &mut dyn std::io::Write,
+    style: Style,
+) -> Outcome {
     let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
-    let file = a.file;
-    let text = match read(file) {
-        Ok(t) => t,
-        Err(e) => {
-            return Outcome {
-                stdout: String::new(),
-                stderr: e,
-                code: 1,
-            };
-        }
-    };
-    let name = file.display().to_string();
-    let src = Source {
-        path: Some(file),
-        ..Source::text(&name, &text)
-    };
-    let sw = match driver::sweep(&src, &a.spec) {
+    let sw = match driver::sweep(src, &a.spec) {
         Ok(s) => s,
         Err(f) => return present::failed(&f, style),
     };

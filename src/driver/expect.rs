@@ -27,7 +27,6 @@ impl Run {
     /// The value of a subject in this run, or why there is none.
     pub fn measure(&self, s: Subject) -> Result<f64, String> {
         let sol = self.solution.as_ref().ok_or("the mission was not solved")?;
-        let scn = &self.program.scenario;
         Ok(match s {
             Subject::Cost(CostKind::Energy) => sol.costs.energy_km2_s2,
             Subject::Cost(CostKind::Eccentricity) => sol.costs.eccentricity,
@@ -35,25 +34,7 @@ impl Run {
             Subject::Miss => sol.convergence.max_miss_km,
             Subject::Vrel => sol.max_v_rel_km_s(),
             Subject::MissionTime => sol.mission_time_s,
-            Subject::Delivered => {
-                if sol.cycles.is_empty() {
-                    // Every payload whose last operation ended in a catch.
-                    scn.payloads
-                        .iter()
-                        .enumerate()
-                        .filter(|(k, p)| {
-                            !p.ops.is_empty()
-                                && sol.events.iter().any(|e| {
-                                    e.kind == EventKind::Attachment
-                                        && e.payload == *k
-                                        && e.op + 1 == p.ops.len()
-                                })
-                        })
-                        .count() as f64
-                } else {
-                    sol.cycles.iter().map(|c| c.delivered).sum::<usize>() as f64
-                }
-            }
+            Subject::Delivered => self.delivered() as f64,
             Subject::Propellant => {
                 let l = self.ledger().ok_or("the mission was not solved")?;
                 l.as_ref()
@@ -84,30 +65,56 @@ impl Run {
                     OrbitValue::Xi => o.xi_km2_s2,
                 }
             }
-            Subject::Event { payload, n, value } => {
-                let mut events: Vec<_> =
-                    sol.events.iter().filter(|e| e.payload == payload).collect();
-                events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-                let e = events.get(n - 1).ok_or_else(|| {
-                    format!(
-                        "payload {} has {} events, not {n}",
-                        scn.payloads[payload].name,
-                        events.len()
-                    )
-                })?;
-                match value {
-                    EventValue::Time => e.time_s,
-                    EventValue::Vrel => e.v_rel_km_s,
-                    EventValue::A => e.after.a_km,
-                    EventValue::Tof => {
-                        // The other end of the same operation's transfer.
-                        let other = events
-                            .iter()
-                            .find(|o| o.op == e.op && o.kind != e.kind)
-                            .ok_or("the transfer has no other end")?;
-                        (other.time_s - e.time_s).abs()
-                    }
-                }
+            Subject::Event { payload, n, value } => self.event_value(payload, n, value)?,
+        })
+    }
+
+    /// The payloads that reached their last station: in a campaign, the cycles' count;
+    /// otherwise every payload whose last operation ended in a catch.
+    fn delivered(&self) -> usize {
+        let Some(sol) = &self.solution else { return 0 };
+        if !sol.cycles.is_empty() {
+            return sol.cycles.iter().map(|c| c.delivered).sum();
+        }
+        let scn = &self.program.scenario;
+        scn.payloads
+            .iter()
+            .enumerate()
+            .filter(|(k, p)| {
+                !p.ops.is_empty()
+                    && sol.events.iter().any(|e| {
+                        e.kind == EventKind::Attachment
+                            && e.payload == *k
+                            && e.op + 1 == p.ops.len()
+                    })
+            })
+            .count()
+    }
+
+    /// A value of payload `payload`'s `n`-th event (from 1), in time order.
+    fn event_value(&self, payload: usize, n: usize, value: EventValue) -> Result<f64, String> {
+        let sol = self.solution.as_ref().ok_or("the mission was not solved")?;
+        let scn = &self.program.scenario;
+        let mut events: Vec<_> = sol.events.iter().filter(|e| e.payload == payload).collect();
+        events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let e = events.get(n - 1).ok_or_else(|| {
+            format!(
+                "payload {} has {} events, not {n}",
+                scn.payloads[payload].name,
+                events.len()
+            )
+        })?;
+        Ok(match value {
+            EventValue::Time => e.time_s,
+            EventValue::Vrel => e.v_rel_km_s,
+            EventValue::A => e.after.a_km,
+            EventValue::Tof => {
+                // The other end of the same operation's transfer.
+                let other = events
+                    .iter()
+                    .find(|o| o.op == e.op && o.kind != e.kind)
+                    .ok_or("the transfer has no other end")?;
+                (other.time_s - e.time_s).abs()
             }
         })
     }

@@ -137,33 +137,7 @@ fn walk(e: &Value, g: &Value, tol: Tolerance, path: &mut String, out: &mut Vec<D
                 );
             }
         }
-        (Value::Object(a), Value::Object(b)) => {
-            for (k, va) in a {
-                let len = path.len();
-                path.push('.');
-                path.push_str(k);
-                match b.get(k) {
-                    Some(vb) => walk(va, vb, tol, path, out),
-                    None => out.push(Difference {
-                        path: here(path),
-                        expected: short(va),
-                        got: "nothing (the key is gone)".into(),
-                        detail: None,
-                    }),
-                }
-                path.truncate(len);
-            }
-            for (k, vb) in b {
-                if !a.contains_key(k) {
-                    out.push(Difference {
-                        path: here(&format!("{path}.{k}")),
-                        expected: "nothing (a new key)".into(),
-                        got: short(vb),
-                        detail: None,
-                    });
-                }
-            }
-        }
+        (Value::Object(a), Value::Object(b)) => walk_object(a, b, tol, path, out),
         (Value::Array(a), Value::Array(b)) => {
             if a.len() != b.len() {
                 differ(
@@ -182,6 +156,40 @@ fn walk(e: &Value, g: &Value, tol: Tolerance, path: &mut String, out: &mut Vec<D
         }
         (a, b) if a == b => {}
         _ => differ(out, path, None),
+    }
+}
+
+/// The keys of two objects: each in both compared, each in one only a difference.
+fn walk_object(
+    a: &serde_json::Map<String, Value>,
+    b: &serde_json::Map<String, Value>,
+    tol: Tolerance,
+    path: &mut String,
+    out: &mut Vec<Difference>,
+) {
+    let named = |p: &str| p.trim_start_matches('.').to_string();
+    for (k, va) in a {
+        let len = path.len();
+        path.push('.');
+        path.push_str(k);
+        match b.get(k) {
+            Some(vb) => walk(va, vb, tol, path, out),
+            None => out.push(Difference {
+                path: named(path),
+                expected: short(va),
+                got: "nothing (the key is gone)".into(),
+                detail: None,
+            }),
+        }
+        path.truncate(len);
+    }
+    for (k, vb) in b.iter().filter(|(k, _)| !a.contains_key(*k)) {
+        out.push(Difference {
+            path: named(&format!("{path}.{k}")),
+            expected: "nothing (a new key)".into(),
+            got: short(vb),
+            detail: None,
+        });
     }
 }
 

@@ -85,7 +85,11 @@ pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
 /// The words that fit the place in particular, or none.
 fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
     let v = CompletionKind::Value;
-    if matches!(place.last(), Some(Token::Number)) {
+    // After a number a unit, except after the event number of `expect event P N`.
+    let event_number = place.statement() == Some(Statement::Expect)
+        && matches!(place.before.get(1), Some(Token::Word("event")))
+        && place.before.len() == 4;
+    if matches!(place.last(), Some(Token::Number)) && !event_number {
         return units();
     }
     if let Some((block, in_list)) = place.block() {
@@ -162,6 +166,26 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             .map(|m| item(&format!("std/{m}"), v, None))
             .collect(),
         Statement::Eject => eject(place, c),
+        Statement::Expect => expect(place, c),
+        _ => vec![],
+    }
+}
+
+/// What fits in an `expect`'s quantity, by its first word and the place.
+fn expect(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
+    use crate::lang::keyword::{CostKind, EventValue, Measure, OrbitValue};
+    let v = CompletionKind::Value;
+    let first = match place.before.get(1) {
+        Some(Token::Word(w)) => Measure::parse(w),
+        _ => None,
+    };
+    match (place.before.len(), first) {
+        (1, _) => keywords::<Measure>(v),
+        (2, Some(Measure::Cost)) => keywords::<CostKind>(v),
+        (2, Some(Measure::Station)) => names(c, Names::Stations),
+        (3, Some(Measure::Station)) => keywords::<OrbitValue>(v),
+        (2, Some(Measure::Event)) => names(c, Names::Payloads),
+        (4, Some(Measure::Event)) => keywords::<EventValue>(v),
         _ => vec![],
     }
 }
@@ -306,6 +330,12 @@ mod tests {
             ["S1", "S2"]
         );
         assert_eq!(labels("set thruster { ")[0], "isp");
+        assert_eq!(labels("expect ")[0], "cost");
+        assert_eq!(labels("expect cost "), ["energy", "eccentricity", "apsis"]);
+        assert_eq!(labels(&format!("{NET}expect station "))[..2], ["S1", "S2"]);
+        assert_eq!(labels(&format!("{NET}expect station S1 "))[0], "a");
+        assert_eq!(labels(&format!("{NET}expect event "))[0], "A");
+        assert_eq!(labels(&format!("{NET}expect event A 2 "))[0], "time");
         // Anywhere else: the block's fields first, then every word.
         let other = labels("station S1 { a: 8946.5 km, mass: 990 kg }\n");
         assert!(other.len() > 50, "{other:?}");

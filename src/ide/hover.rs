@@ -98,6 +98,15 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
             Some(Clause::VrelTof) => help_of::<VrelTof>(word),
             _ => help_of::<Clause>(word),
         },
+        Statement::Expect => {
+            use crate::lang::keyword::{CostKind, EventValue, Measure, OrbitValue};
+            match n {
+                1 => help_of::<Measure>(word),
+                _ => help_of::<CostKind>(word)
+                    .or_else(|| help_of::<OrbitValue>(word))
+                    .or_else(|| help_of::<EventValue>(word)),
+            }
+        }
         Statement::Limit if word == "vrel" => Some(
             "vrel: the fastest throw or catch relative to its station that is not warned about\n"
                 .into(),
