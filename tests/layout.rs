@@ -187,6 +187,20 @@ fn regress_no_front_end_imports_another() {
             }
         }
     }
+    // The REPL and the server reach the engine only through the driver and `ide`.
+    for front in ["repl", "lsp"] {
+        let m = vec![front.to_string()];
+        for inner in [
+            "engine", "astro", "export", "optimize", "json", "report", "viz",
+        ] {
+            assert!(
+                !edges
+                    .get(&m)
+                    .is_some_and(|t| t.contains(&vec![inner.to_string()])),
+                "{front} reaches around the driver into {inner}"
+            );
+        }
+    }
     // The command line starts the REPL and the server; neither knows the command line.
     for f in ["repl", "lsp", "ide", "driver"] {
         let m = vec![f.to_string()];
@@ -198,11 +212,16 @@ fn regress_no_front_end_imports_another() {
         );
     }
     let python = std::fs::read_to_string(root().join("python/src/lib.rs")).unwrap();
+    // The Python package reaches the house through the driver and the language's
+    // diagnostics and words only.
     for other in [
         "relay::cli",
         "relay::repl",
         "relay::lang::check",
-        "relay::optimize::sweep::Sweeper",
+        "relay::engine",
+        "relay::export",
+        "relay::optimize",
+        "relay::json",
     ] {
         assert!(
             !python.contains(other),

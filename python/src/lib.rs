@@ -7,7 +7,6 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use relay::driver::present::{self, Style};
 use relay::driver::{self, Failure, RunOptions, Source, SweepSpec, read_script};
-use relay::engine::{Scenario, Solution};
 use relay::lang::diag::render;
 use std::path::{Path, PathBuf};
 
@@ -35,92 +34,51 @@ fn source(
 
 /// A sample step of the exports: finite, at least a millisecond.
 fn check_step(step_s: f64) -> PyResult<()> {
-    let min = relay::export::MIN_STEP_S;
-    if step_s.is_finite() && step_s >= min {
-        Ok(())
-    } else {
-        Err(PyValueError::new_err(format!(
-            "the sample step is in seconds, at least {min}, not {step_s}"
-        )))
-    }
+    driver::mission::check_step(step_s).map_err(PyValueError::new_err)
 }
 
 /// A solved mission: the resolved scenario and its solution.
 #[pyclass(frozen, module = "relay._relay")]
-struct Mission {
-    scenario: Scenario,
-    solution: Solution,
-}
+struct Mission(driver::Mission);
 
 #[pymethods]
 impl Mission {
     /// The names of the stations and payloads, stations first.
     fn bodies(&self) -> Vec<String> {
-        relay::export::tracks(&self.scenario, &self.solution)
-            .into_iter()
-            .map(|t| t.name)
-            .collect()
+        self.0.bodies()
     }
 
     /// States of `body` at `times_s` (s from t = 0, within the mission), flattened
     /// [x, y, z, vx, vy, vz] per time, km and km/s.
     fn sample(&self, py: Python<'_>, body: &str, times_s: Vec<f64>) -> PyResult<Vec<f64>> {
-        let tracks = relay::export::tracks(&self.scenario, &self.solution);
-        let Some(track) = tracks.iter().find(|t| t.name == body) else {
-            let names: Vec<&str> = tracks.iter().map(|t| t.name.as_str()).collect();
-            return Err(PyValueError::new_err(format!(
-                "no station or payload `{body}` (the bodies are: {})",
-                names.join(", ")
-            )));
-        };
-        let sol = &self.solution;
-        let end = sol.mission_time_s;
-        py.detach(|| {
-            let mut out = Vec::with_capacity(6 * times_s.len());
-            for &t in &times_s {
-                let s = relay::export::state_at(sol, track, t).ok_or_else(|| {
-                    format!("t = {t} s is outside {body}'s trajectory (the mission runs from 0 to {end} s)")
-                })?;
-                out.extend([s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z]);
-            }
-            Ok(out)
-        })
-        .map_err(|e: String| PyValueError::new_err(e))
+        py.detach(|| self.0.sample(body, &times_s))
+            .map_err(PyValueError::new_err)
     }
 
     /// The solved plan as a `.relay` script.
     fn script(&self) -> String {
-        relay::lang::write::to_relay(&self.scenario)
+        self.0.script()
     }
 
     /// The mission's duration, s.
     #[getter]
     fn mission_time_s(&self) -> f64 {
-        self.solution.mission_time_s
+        self.0.solution.mission_time_s
     }
 
     /// Writes CCSDS OEM files into `dir`; returns their paths.
     fn write_oem(&self, py: Python<'_>, dir: String, step_s: f64) -> PyResult<Vec<String>> {
         check_step(step_s)?;
-        py.detach(|| {
-            relay::export::oem::write_oem(&self.scenario, &self.solution, Path::new(&dir), step_s)
-        })
-        .map(|v| v.into_iter().map(|p| p.display().to_string()).collect())
-        .map_err(PyOSError::new_err)
+        py.detach(|| self.0.write_oem(Path::new(&dir), step_s))
+            .map(|v| v.into_iter().map(|p| p.display().to_string()).collect())
+            .map_err(PyOSError::new_err)
     }
 
     /// Writes a CZML document to `path`.
     fn write_czml(&self, py: Python<'_>, path: String, step_s: f64) -> PyResult<()> {
         check_step(step_s)?;
-        py.detach(|| {
-            relay::export::czml::write_czml(
-                &self.scenario,
-                &self.solution,
-                Path::new(&path),
-                step_s,
-            )
-        })
-        .map_err(PyOSError::new_err)
+        py.detach(|| self.0.write_czml(Path::new(&path), step_s))
+            .map_err(PyOSError::new_err)
     }
 }
 
@@ -156,8 +114,7 @@ fn check(
             Err(Failure::Problems(p)) => (p, false),
             Err(Failure::Plain(m)) => return ("[]".into(), format!("error: {m}\n"), false),
         };
-        let json = serde_json::to_string(&relay::json::diagnostics(&problems))
-            .unwrap_or_else(|_| "[]".into());
+        let json = present::diagnostics_json(&problems);
         (json, render(&problems, false, WIDTH), ok)
     }))
 }
@@ -181,12 +138,7 @@ fn run(
         let src = as_source(&name, &text, pb.as_deref(), &overrides);
         let result = driver::run(&src, &RunOptions::default());
         let out = present::outcome(&result, style);
-        let mission = result.ok().and_then(|r| {
-            r.solution.map(|solution| Mission {
-                scenario: r.program.scenario,
-                solution,
-            })
-        });
+        let mission = result.ok().and_then(driver::Mission::of).map(Mission);
         (out, mission)
     });
     Ok((out.stdout, out.stderr, out.code, mission))
@@ -207,8 +159,8 @@ fn sweep(
     path: Option<String>,
     overrides: Vec<(String, String)>,
 ) -> PyResult<String> {
+    use relay::driver::sweep::Vary;
     use relay::lang::keyword::Keyword;
-    use relay::optimize::sweep::Vary;
     let (text, name, pb) = source(text, path)?;
     let vary = Vary::parse(&vary).ok_or_else(|| {
         PyValueError::new_err(format!(

@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 
 mod analyses;
 mod expect;
+pub mod mission;
 mod outputs;
 mod phases;
 pub mod present;
@@ -37,6 +38,7 @@ mod warnings;
 
 pub use analyses::Analyses;
 pub use expect::Measured;
+pub use mission::Mission;
 pub use outputs::record;
 pub use phases::{Optimization, solve_program};
 pub use present::{Outcome, render_report};

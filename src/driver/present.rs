@@ -132,6 +132,22 @@ pub fn failed(f: &Failure, s: Style) -> Outcome {
     }
 }
 
+/// Diagnostics as the JSON list `--json` carries (`[]` when none).
+pub fn diagnostics_json(problems: &[Problem]) -> String {
+    serde_json::to_string(&json::diagnostics(problems)).unwrap_or_else(|_| "[]".into())
+}
+
+/// The pretty JSON of a run's solution alone (the REPL's `:json`).
+pub fn solution_json(run: &Run) -> Option<String> {
+    let sol = run.solution.as_ref()?;
+    serde_json::to_string_pretty(&json::solution(&run.program.scenario, sol)).ok()
+}
+
+/// The costs table of a run's solution (what a run without reports prints).
+pub fn costs(run: &Run) -> String {
+    run.solution.as_ref().map(report::costs).unwrap_or_default()
+}
+
 /// A run's JSON without a solution.
 fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> RunJson {
     RunJson {

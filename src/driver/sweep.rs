@@ -3,7 +3,8 @@
 //! then solved chunk by chunk by whoever streams them.
 
 use super::{Failure, Source};
-use crate::optimize::sweep::{SweepRow, Sweeper, ValueRange, Vary, value_range};
+pub use crate::optimize::sweep::Vary;
+use crate::optimize::sweep::{SweepRow, Sweeper, ValueRange, value_range};
 
 /// What to sweep.
 #[derive(Debug, Clone)]

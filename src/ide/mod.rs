@@ -7,8 +7,10 @@ mod complete;
 mod context;
 mod describe;
 mod hover;
+mod plan;
 
 pub use analysis::{Analysis, Defined, Occurrence, Symbol, SymbolKind, outline};
 pub use complete::{Completion, CompletionKind, complete};
 pub use describe::{describe, fmt_number, format_quantity};
 pub use hover::{hover, word_span};
+pub use plan::{event_graph, hohmann, period};

@@ -2,11 +2,8 @@
 //! completion, did-you-mean and help come from it), and what each does to the session.
 
 use super::{Reply, Session};
-use crate::astro::{hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s};
 use crate::driver::{RerunSink, RunOptions};
-use crate::engine::{EventKind, Timing, build_graph, estimate, estimate::estimate_hop};
 use crate::files::write_whole;
-use crate::ide::fmt_number;
 use crate::lang::check::{ReportKind, std_names};
 use crate::lang::keyword::{Keyword, Statement};
 use crate::lang::units::unit_names;
@@ -128,36 +125,21 @@ impl Session {
     pub(super) fn helper(&self, _h: Helper, text: &str) -> Reply {
         let words: Vec<&str> = text.split_whitespace().collect();
         let scn = &self.checker.program.scenario;
-        let mu = scn.settings.mu_km3_s2;
-        let station = |w: &str| {
-            scn.station_index(w)
-                .ok_or_else(|| format!("unknown station `{w}`\n"))
-        };
         let result = match words.as_slice() {
-            ["period", s] => station(s).map(|s| {
-                let el = &scn.stations[s].elements;
-                format!("=> {} s\n", fmt_number(el.period_s(mu)))
-            }),
-            ["hohmann", a, b] => station(a).and_then(|a| station(b).map(|b| (a, b))).and_then(|(a, b)| {
-                if a == b {
-                    return Err("the two stations must differ\n".to_string());
-                }
-                let (ra, rb) = (scn.stations[a].elements.a_km, scn.stations[b].elements.a_km);
-                let (wait, tof) = estimate_hop(scn, a, b, 0.0, Timing::Hohmann, Timing::Hohmann)
-                    .map_err(|e| format!("{e}\n"))?;
-                Ok(format!(
-                    "=> tof {} s, wait from t = 0 {} s, departure dv {} km/s, arrival dv {} km/s\n",
-                    fmt_number(tof),
-                    fmt_number(wait),
-                    fmt_number(hohmann_departure_dv_km_s(ra, rb, mu)),
-                    fmt_number(hohmann_arrival_dv_km_s(ra, rb, mu))
-                ))
-            }),
-            _ => Err(format!("helpers: {}\n", Helper::ALL.iter().map(|h| h.help()).collect::<Vec<_>>().join(", "))),
+            ["period", s] => crate::ide::period(scn, s),
+            ["hohmann", a, b] => crate::ide::hohmann(scn, a, b),
+            _ => Err(format!(
+                "helpers: {}",
+                Helper::ALL
+                    .iter()
+                    .map(|h| h.help())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
         };
         match result {
-            Ok(s) => Reply::out(s),
-            Err(e) => Reply::err(e),
+            Ok(s) => Reply::out(format!("=> {s}\n")),
+            Err(e) => Reply::err(format!("{e}\n")),
         }
     }
 
@@ -312,10 +294,9 @@ impl Session {
             (Command::Plot, _, Some((files, _))) => {
                 format!("wrote {} figures to {arg}\n", files.len())
             }
-            (_, Some(sol), _) => format!(
+            (_, Some(_), _) => format!(
                 "{}\n",
-                serde_json::to_string_pretty(&crate::json::solution(&run.program.scenario, sol))
-                    .unwrap_or_default()
+                crate::driver::present::solution_json(&run).unwrap_or_default()
             ),
             _ => return Reply::err("nothing was solved\n"),
         };
@@ -331,64 +312,10 @@ impl Session {
             Ok(v) => v,
             Err(p) => return Reply::err(self.render(&p)),
         };
-        let g = match estimate(&prog.scenario).and_then(|s| build_graph(&s).map(|g| (s, g))) {
-            Ok(v) => v,
-            Err(e) => return Reply::err(format!("{e}\n")),
-        };
-        let (scn, g) = g;
-        let mut out = format!(
-            "{} events, {} components, {} cyclic\n",
-            g.events.len(),
-            g.components.len(),
-            g.cyclic_components()
-        );
-        for (k, ev) in g.events.iter().enumerate() {
-            let what = match ev.kind {
-                EventKind::Ejection => format!(
-                    "{} leaves {} for {}",
-                    scn.payloads[ev.payload].name,
-                    scn.stations[ev.station].name,
-                    scn.stations[ev.other].name
-                ),
-                EventKind::Attachment => format!(
-                    "{} reaches {}",
-                    scn.payloads[ev.payload].name, scn.stations[ev.station].name
-                ),
-            };
-            let mut deps = Vec::new();
-            if let Some(p) = ev.prev_at_station {
-                deps.push(p + 1);
-            }
-            match ev.kind {
-                EventKind::Attachment => deps.push(ev.partner + 1),
-                EventKind::Ejection => {
-                    if let Some(p) = g.target_dependency(k) {
-                        deps.push(p + 1);
-                    }
-                }
-            }
-            deps.sort_unstable();
-            deps.dedup();
-            let deps: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
-            out.push_str(&format!(
-                "  {:>3}  t = {:>12} s  {what}  (needs {})\n",
-                k + 1,
-                fmt_number(ev.time_s),
-                if deps.is_empty() {
-                    "nothing".into()
-                } else {
-                    deps.join(", ")
-                }
-            ));
+        match crate::ide::event_graph(&prog.scenario) {
+            Ok(text) => Reply::out(text),
+            Err(e) => Reply::err(format!("{e}\n")),
         }
-        for c in g.components.iter().filter(|c| c.cyclic) {
-            let ids: Vec<String> = c.events.iter().map(|e| (e + 1).to_string()).collect();
-            out.push_str(&format!(
-                "  cycle: events {} (iterated to the tolerance)\n",
-                ids.join(", ")
-            ));
-        }
-        Reply::out(out)
     }
 }
 

@@ -13,7 +13,6 @@ use crate::lang::code::Code;
 use crate::lang::diag::{Problem, render, source_file};
 use crate::lang::keyword::{Keyword, Statement};
 use crate::lang::syntax::{self, Expr, Stmt};
-use crate::report;
 use std::path::PathBuf;
 
 static LOADER: FsLoader = FsLoader;
@@ -257,7 +256,7 @@ impl Session {
                 "solved: {} events, mission time {:.2} s\n{}",
                 sol.events.len(),
                 sol.mission_time_s,
-                report::costs(sol)
+                driver::present::costs(&run)
             )
         } else {
             kinds
