@@ -38,7 +38,8 @@ fn val_expectations_measure_the_hohmann_transfer() {
     // The departure burn of the Hohmann transfer is the throw's v_rel.
     let v1 = (MU / 8000.0).sqrt() * ((2.0 * 9000.0 / (8000.0 + 9000.0_f64)).sqrt() - 1.0);
     let text = hop(&format!(
-        "expect event A 2 time = {tof} s within 1e-6 s\n\
+        "expect event A 1 arrival = {tof} s within 1e-6 s\n\
+         expect event A 1 tof = {tof} s within 1e-6 s\n\
          expect mission_time = {tof} s within 1e-6 s\n\
          expect event A 1 vrel = {v1} km/s within 1e-9 km/s\n\
          expect station S2 a initial = 9000 km within 0 km\n\
@@ -53,7 +54,7 @@ fn val_expectations_measure_the_hohmann_transfer() {
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(j["status"], "ok");
     let ex = j["expectations"].as_array().unwrap();
-    assert_eq!(ex.len(), 6);
+    assert_eq!(ex.len(), 7);
     assert!(ex.iter().all(|e| e["passed"] == true), "{ex:#?}");
     assert_eq!(ex[0]["unit"], "s");
     assert!((ex[0]["got"].as_f64().unwrap() - tof).abs() < 1e-6);

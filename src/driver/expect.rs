@@ -91,31 +91,34 @@ impl Run {
             .count()
     }
 
-    /// A value of payload `payload`'s `n`-th event (from 1), in time order.
+    /// A value of payload `payload`'s `n`-th operation (from 1): its throw and catch.
     fn event_value(&self, payload: usize, n: usize, value: EventValue) -> Result<f64, String> {
         let sol = self.solution.as_ref().ok_or("the mission was not solved")?;
-        let scn = &self.program.scenario;
-        let mut events: Vec<_> = sol.events.iter().filter(|e| e.payload == payload).collect();
-        events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-        let e = events.get(n - 1).ok_or_else(|| {
-            format!(
-                "payload {} has {} events, not {n}",
-                scn.payloads[payload].name,
-                events.len()
-            )
-        })?;
+        let pl = &self.program.scenario.payloads[payload];
+        let of = |kind: EventKind| {
+            sol.events
+                .iter()
+                .find(|e| e.payload == payload && e.op + 1 == n && e.kind == kind)
+                .ok_or_else(|| {
+                    if n > pl.ops.len() {
+                        let ops = pl.ops.len();
+                        let noun = if ops == 1 { "operation" } else { "operations" };
+                        format!("payload {} has {ops} {noun}, not {n}", pl.name)
+                    } else {
+                        format!("operation {n} of payload {} was not flown", pl.name)
+                    }
+                })
+        };
+        let throw = of(EventKind::Ejection)?;
+        let catch = || of(EventKind::Attachment);
         Ok(match value {
-            EventValue::Time => e.time_s,
-            EventValue::Vrel => e.v_rel_km_s,
-            EventValue::A => e.after.a_km,
-            EventValue::Tof => {
-                // The other end of the same operation's transfer.
-                let other = events
-                    .iter()
-                    .find(|o| o.op == e.op && o.kind != e.kind)
-                    .ok_or("the transfer has no other end")?;
-                (other.time_s - e.time_s).abs()
-            }
+            EventValue::Time => throw.time_s,
+            EventValue::Vrel => throw.v_rel_km_s,
+            EventValue::A => throw.after.a_km,
+            EventValue::Tof => catch()?.time_s - throw.time_s,
+            EventValue::Arrival => catch()?.time_s,
+            EventValue::CatchVrel => catch()?.v_rel_km_s,
+            EventValue::CatchA => catch()?.after.a_km,
         })
     }
 

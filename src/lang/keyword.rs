@@ -341,7 +341,7 @@ keyword!(Measure, "quantity",
     Measure::Propellant => "propellant", "the network's propellant: maintenance burns and the final restore (a mass)";
     Measure::Drift => "drift", "the largest miss of the two-body plan flown under J2 (a length)";
     Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
-    Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a: the payload's N-th throw or catch (from 1)";
+    Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a | arrival | catch_vrel | catch_a: the payload's N-th operation (its N-th `eject`, from 1)";
 );
 
 /// A cost an `expect` can name.
@@ -384,24 +384,33 @@ keyword!(OrbitValue, "orbit element",
     OrbitValue::Xi => "xi", "the specific energy -mu / (2 a) (km^2/s^2)";
 );
 
-/// What of an event an `expect` can name.
+/// What of an operation (a throw and its catch) an `expect` can name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventValue {
-    /// Its time.
+    /// When it is thrown.
     Time,
-    /// Its v_rel.
+    /// The throw's v_rel.
     Vrel,
-    /// The time of flight of its transfer.
+    /// Its time of flight.
     Tof,
-    /// The station's semi-major axis after it.
+    /// The throwing station's semi-major axis after the throw.
     A,
+    /// When it is caught.
+    Arrival,
+    /// The catch's v_rel.
+    CatchVrel,
+    /// The catching station's semi-major axis after the catch.
+    CatchA,
 }
 
 keyword!(EventValue, "event value",
-    EventValue::Time => "time", "when it happens (a time)";
-    EventValue::Vrel => "vrel", "the payload's speed relative to the station (a speed)";
-    EventValue::Tof => "tof", "the time of flight of the transfer it starts or ends (a time)";
-    EventValue::A => "a", "the station's semi-major axis after it (a length)";
+    EventValue::Time => "time", "when the payload is thrown (a time)";
+    EventValue::Vrel => "vrel", "the throw's speed relative to the throwing station (a speed)";
+    EventValue::Tof => "tof", "the time of flight from the throw to the catch (a time)";
+    EventValue::A => "a", "the throwing station's semi-major axis after the throw (a length)";
+    EventValue::Arrival => "arrival", "when the payload is caught (a time)";
+    EventValue::CatchVrel => "catch_vrel", "the catch's speed relative to the catching station (a speed)";
+    EventValue::CatchA => "catch_a", "the catching station's semi-major axis after the catch (a length)";
 );
 
 /// The words of a statement after its keyword that are not values: eject clauses,

@@ -32,11 +32,11 @@ pub enum Subject {
         /// At t = 0 rather than after the mission.
         initial: bool,
     },
-    /// A value of a payload's N-th event.
+    /// A value of a payload's N-th operation (its throw and its catch).
     Event {
         /// The payload's index.
         payload: usize,
-        /// Which event of the payload, from 1.
+        /// Which operation of the payload, from 1.
         n: usize,
         /// Which value.
         value: EventValue,
@@ -60,9 +60,9 @@ impl Subject {
                 OrbitValue::Xi => energy,
             },
             Subject::Event { value, .. } => match value {
-                EventValue::Time | EventValue::Tof => Dim::TIME,
-                EventValue::Vrel => Dim::SPEED,
-                EventValue::A => Dim::LENGTH,
+                EventValue::Time | EventValue::Tof | EventValue::Arrival => Dim::TIME,
+                EventValue::Vrel | EventValue::CatchVrel => Dim::SPEED,
+                EventValue::A | EventValue::CatchA => Dim::LENGTH,
             },
         }
     }
@@ -291,7 +291,7 @@ impl Checker<'_> {
             Measure::Event => {
                 let example = "event P 2 time = 5000 s within 1 s";
                 let p = payload(need(1, "a payload", example)?)?;
-                let nw = need(2, "the event's number", example)?;
+                let nw = need(2, "the operation's number", example)?;
                 let n = nw
                     .name
                     .parse::<usize>()
@@ -302,14 +302,14 @@ impl Checker<'_> {
                             src,
                             Code::Value,
                             nw.span,
-                            format!("`{}` is not an event number", nw.name),
+                            format!("`{}` is not an operation number", nw.name),
                             "expected 1, 2, ...",
                         )
                         .with_help(format!(
-                            "write `expect {example}`: the payload's events count from 1"
+                            "write `expect {example}`: the payload's operations (its `eject`s) count from 1"
                         ))
                     })?;
-                let v = word::<EventValue>(self, need(3, "what of the event", example)?)?;
+                let v = word::<EventValue>(self, need(3, "what of the operation", example)?)?;
                 (
                     Subject::Event {
                         payload: p,
