@@ -45,6 +45,11 @@ pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome
     })
 }
 
+/// A failure that is not about a place in a script, as its outcome.
+fn plain_error(message: String) -> Outcome {
+    present::failed(&driver::Failure::Plain(message), Style::default())
+}
+
 /// A sweep as the command line gives it.
 pub(super) struct SweepArgs<'a> {
     pub(super) file: &'a Path,
@@ -75,7 +80,7 @@ fn stream_sweep(
     stdout: &mut dyn std::io::Write,
     style: Style,
 ) -> Outcome {
-    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
+    let err = plain_error;
     let sw = match driver::sweep(src, &a.spec) {
         Ok(s) => s,
         Err(f) => return present::failed(&f, style),
@@ -176,7 +181,7 @@ pub(super) fn run_tests(
     o: &driver::TestOptions,
     junit: Option<&Path>,
 ) -> Outcome {
-    let err = |m: String| present::failed(&driver::Failure::Plain(m), Style::default());
+    let err = plain_error;
     let paths = if paths.is_empty() {
         vec![PathBuf::from(".")]
     } else {

@@ -101,9 +101,9 @@ impl Run {
                 .find(|e| e.payload == payload && e.op + 1 == n && e.kind == kind)
                 .ok_or_else(|| {
                     if n > pl.ops.len() {
-                        let ops = pl.ops.len();
-                        let noun = if ops == 1 { "operation" } else { "operations" };
-                        format!("payload {} has {ops} {noun}, not {n}", pl.name)
+                        let ops =
+                            super::present::counted_as(pl.ops.len(), "operation", "operations");
+                        format!("payload {} has {ops}, not {n}", pl.name)
                     } else {
                         format!("operation {n} of payload {} was not flown", pl.name)
                     }

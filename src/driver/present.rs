@@ -392,9 +392,14 @@ pub(super) fn solved_script(run: &Run) -> String {
 
 /// `1 payload`, `2 payloads`.
 fn counted(n: usize, noun: &str) -> String {
+    counted_as(n, noun, &format!("{noun}s"))
+}
+
+/// `1 quantity`, `2 quantities`: a count with its noun's singular or plural.
+pub(super) fn counted_as(n: usize, one: &str, many: &str) -> String {
     if n == 1 {
-        format!("1 {noun}")
+        format!("1 {one}")
     } else {
-        format!("{n} {noun}s")
+        format!("{n} {many}")
     }
 }

@@ -226,7 +226,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         if !d.is_empty() {
             r.reasons.push(format!(
                 "{} of the snapshot {} differ{}",
-                counted(d.len(), "quantity", "quantities"),
+                super::present::counted_as(d.len(), "quantity", "quantities"),
                 snap.file_name()
                     .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
                 if d.len() == 1 { "s" } else { "" }
@@ -264,12 +264,4 @@ fn expectation_reason(m: &Measured) -> String {
 fn position(p: &crate::lang::diag::Problem) -> String {
     let (line, col) = crate::lang::diag::line_col(&p.src, p.span.start);
     format!("{}:{line}:{col}", p.src.name())
-}
-
-fn counted(n: usize, one: &str, many: &str) -> String {
-    if n == 1 {
-        format!("1 {one}")
-    } else {
-        format!("{n} {many}")
-    }
 }

@@ -177,6 +177,29 @@ optimize energy { method: de }\nmaintain { when: deviation }\nlimit vrel 0.7 km/
     }
 
     #[test]
+    fn the_words_of_an_expectation_have_their_meaning() {
+        let text = "station S1 { a: 8000 km, mass: 1 kg }\nexpect cost apsis < 1 km\nexpect station S1 rp > 1 km\nexpect mission_time < 1 h\n";
+        let mut c = Checker::new(&FsLoader);
+        c.check_file("t.relay", text, None);
+        let at = |w: &str| {
+            let i = text.find(w).expect(w);
+            hover(text, i, "t.relay", &c).map_or(String::new(), |h| h.0)
+        };
+        assert!(
+            at("cost").contains("a cost of the mission"),
+            "{}",
+            at("cost")
+        );
+        assert!(at("apsis").contains("sqrt(sum drp^2"), "{}", at("apsis"));
+        assert!(at("rp ").contains("periapsis radius"), "{}", at("rp "));
+        assert!(
+            at("mission_time").contains("last event"),
+            "{}",
+            at("mission_time")
+        );
+    }
+
+    #[test]
     fn every_word_has_its_meaning() {
         assert!(shown("arc", 0).contains("arc rule of every transfer"));
         assert!(shown("short", 0).contains("at most 180 deg"));
