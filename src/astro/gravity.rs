@@ -4,6 +4,7 @@
 
 use super::j2::{DenseArc, J2Field};
 use super::kepler::{min_radius_on_arc_km, propagate};
+use super::stm::kepler_stm;
 use super::{AstroError, LambertProblem, State, Vec3, solve_lambert};
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +57,22 @@ impl Gravity {
         }
     }
 
+    /// The state after `dt_s` and the 6 x 6 state transition matrix d(final)/d(initial):
+    /// in closed form under two-body gravity, by the variational equations under J2.
+    pub fn propagate_with_stm(
+        &self,
+        s: &State,
+        dt_s: f64,
+    ) -> Result<(State, nalgebra::Matrix6<f64>), AstroError> {
+        match self {
+            Gravity::TwoBody { mu_km3_s2 } => Ok((
+                propagate(s, dt_s, *mu_km3_s2)?,
+                kepler_stm(s, dt_s, *mu_km3_s2)?,
+            )),
+            Gravity::J2(f) => f.propagate_with_stm(s, dt_s),
+        }
+    }
+
     /// The conserved specific energy of a state, km^2/s^2.
     pub fn energy_km2_s2(&self, s: &State) -> f64 {
         match self {
@@ -101,6 +118,44 @@ impl Gravity {
         }
     }
 
+    /// The velocity that takes a body from `s` to `r2_km` in `tof_s`, by Newton's method
+    /// from its own velocity: a re-aim (of a throw from a state off the plan, or of a
+    /// correction burn), which finds the nearest transfer, so a multi-revolution arc keeps
+    /// its revolutions.
+    ///
+    /// The Jacobian d(r2)/d(v) is the transition matrix's, computed once (closed form under
+    /// two-body gravity, variational under J2) and inverted with its singular directions
+    /// cut off: near a transfer of 180 deg the arrival hardly depends on the out-of-plane
+    /// velocity, and a re-aim would otherwise spend metres per second on millimetres of
+    /// miss; it leaves that miss instead, as an operator would.
+    pub fn reaim(&self, s: &State, r2_km: &Vec3, tof_s: f64) -> Result<Vec3, AstroError> {
+        let (mut end, phi) = self.propagate_with_stm(s, tof_s)?;
+        let pinv = reaim_inverse(&phi);
+        let mut v = s.v_km_s;
+        for _ in 0..super::j2::MAX_SHOOTING_ITERATIONS {
+            let step = pinv * (end.r_km - r2_km);
+            if !step.iter().all(|x| x.is_finite()) {
+                break;
+            }
+            v -= step;
+            // 1e-13 km/s: a micrometre per second over a day's flight is 0.01 mm.
+            if step.norm() <= 1e-13 {
+                return Ok(v);
+            }
+            end = self.propagate(
+                &State {
+                    r_km: s.r_km,
+                    v_km_s: v,
+                },
+                tof_s,
+            )?;
+        }
+        Err(AstroError::NoConvergence {
+            what: "the re-aim at the planned catch point",
+            iterations: super::j2::MAX_SHOOTING_ITERATIONS as u32,
+        })
+    }
+
     /// The smallest radius along the arc from `s` over `dt_s`, km.
     pub fn min_radius_km(&self, s: &State, dt_s: f64) -> Result<f64, AstroError> {
         match self {
@@ -122,4 +177,17 @@ impl Gravity {
             }
         }
     }
+}
+
+/// The smallest singular value of d(r2)/d(v), relative to the largest, that a re-aim uses.
+pub const REAIM_CUTOFF: f64 = 1e-3;
+
+/// The pseudo-inverse of the block d(r2)/d(v) of a transition matrix, without its
+/// directions below [`REAIM_CUTOFF`]: dv = -this * miss cancels a miss where it can.
+pub fn reaim_inverse(phi: &nalgebra::Matrix6<f64>) -> nalgebra::Matrix3<f64> {
+    let rv = phi.fixed_view::<3, 3>(0, 3).into_owned();
+    let svd = rv.svd(true, true);
+    let s_max = svd.singular_values.max();
+    svd.pseudo_inverse(s_max * REAIM_CUTOFF)
+        .unwrap_or_else(|_| nalgebra::Matrix3::zeros())
 }

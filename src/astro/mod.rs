@@ -11,6 +11,7 @@ pub mod j2;
 pub mod kepler;
 pub mod lambert;
 pub mod manoeuvre;
+pub mod stm;
 pub mod taylor;
 
 pub use design::{

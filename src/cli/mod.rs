@@ -3,7 +3,7 @@
 //! `emit`, where a closed pipe is a quiet end.
 
 use crate::driver::present::{self, Outcome, Style};
-use crate::driver::{self, RerunSink, RunOptions, SweepSpec};
+use crate::driver::{self, RerunSink, RunOptions, SampleOptions, SweepSpec};
 use crate::lang::keyword::Keyword;
 use crate::optimize::sweep::{self, Vary};
 use clap::{Parser, Subcommand};
@@ -56,6 +56,16 @@ enum Command {
         /// The step between samples of the OEM and CZML, s (default 60; needs --oem or --czml).
         #[arg(long, value_name = "SECONDS", value_parser = sample_step, requires = "export")]
         sample_step: Option<f64>,
+        /// Fly the mission this many times with sampled throw errors (a Monte Carlo of the
+        /// script's `dispersion`).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+        samples: Option<u64>,
+        /// The Monte Carlo's seed: the same seed, the same samples, on any number of threads.
+        #[arg(long, value_name = "S", default_value_t = 1, requires = "samples")]
+        seed: u64,
+        /// Fly only samples K, K+N, K+2N, ... of the Monte Carlo (K from 1).
+        #[arg(long, value_name = "K/N", value_parser = parse_shard, requires = "samples")]
+        shard: Option<(usize, usize)>,
     },
     /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
     Plot {
@@ -243,6 +253,9 @@ pub fn main_with(cli: Cli) -> i32 {
             oem,
             czml,
             sample_step,
+            samples,
+            seed,
+            shard,
         } => {
             let progress = std::io::stderr().is_terminal();
             let mut rerun: Vec<RerunSink> = rrd.into_iter().map(RerunSink::File).collect();
@@ -258,6 +271,11 @@ pub fn main_with(cli: Cli) -> i32 {
                 oem_dir: oem,
                 czml,
                 sample_step_s: sample_step.unwrap_or(0.0),
+                samples: samples.map(|n| SampleOptions {
+                    samples: n as usize,
+                    seed,
+                    shard,
+                }),
             };
             run_file(
                 &file,

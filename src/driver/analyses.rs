@@ -2,6 +2,7 @@
 //! report or the JSON first asks for it, and kept in the `Run`.
 
 use super::Run;
+use crate::engine::dispersion::{DispersionReport, analyse};
 use crate::engine::drift::{DriftRow, drift};
 use crate::engine::restore::{Ledger, Restore, ledger, restore};
 use std::sync::OnceLock;
@@ -12,6 +13,7 @@ pub struct Analyses {
     drift: OnceLock<Result<Vec<DriftRow>, String>>,
     restore: OnceLock<Result<Restore, String>>,
     ledger: OnceLock<Result<Ledger, String>>,
+    dispersion: OnceLock<Result<DispersionReport, String>>,
 }
 
 impl Run {
@@ -38,6 +40,18 @@ impl Run {
         )
     }
 
+    /// The linear analysis of the throws' errors; `None` without a solution or without a
+    /// `dispersion` in the script.
+    pub fn dispersion(&self) -> Option<&Result<DispersionReport, String>> {
+        let sol = self.solution.as_ref()?;
+        let spec = self.program.scenario.dispersion.as_ref()?;
+        Some(
+            self.analyses.dispersion.get_or_init(|| {
+                analyse(&self.program.scenario, sol, spec).map_err(|e| e.to_string())
+            }),
+        )
+    }
+
     /// The network's propellant against the payloads' own; `None` without a solution.
     pub fn ledger(&self) -> Option<&Result<Ledger, String>> {
         let sol = self.solution.as_ref()?;
@@ -45,7 +59,11 @@ impl Run {
         Some(self.analyses.ledger.get_or_init(|| {
             rest.as_ref().map_err(Clone::clone).map(|r| {
                 let maintenance = crate::engine::campaign::maintenance_totals(sol);
-                ledger(&self.program.scenario, sol, r, maintenance)
+                let mut l = ledger(&self.program.scenario, sol, r, maintenance);
+                if let Some(Ok(d)) = self.dispersion() {
+                    crate::engine::restore::add_corrections(&mut l, &self.program.scenario, d);
+                }
+                l
             })
         }))
     }

@@ -36,6 +36,7 @@ pub mod test;
 pub mod test_report;
 mod warnings;
 
+pub use crate::engine::dispersion::{MonteCarlo, SampleOptions};
 pub use analyses::Analyses;
 pub use expect::Measured;
 pub use mission::Mission;
@@ -96,6 +97,8 @@ pub struct RunOptions {
     /// The sample step of the OEM and CZML, s (0: the default: 60 s, and for the CZML
     /// longer when the mission is long, see `export::czml::CZML_SAMPLES`).
     pub sample_step_s: f64,
+    /// Fly a Monte Carlo of the script's `dispersion` with these samples.
+    pub samples: Option<SampleOptions>,
 }
 
 impl RunOptions {
@@ -168,6 +171,8 @@ pub struct Run {
     pub wrote: Vec<String>,
     /// The figures `plot_dir` received (with a note when not every station has one).
     pub figures: Option<(Vec<PathBuf>, Option<String>)>,
+    /// The Monte Carlo of the `dispersion`, when `RunOptions::samples` asked for one.
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 /// Checks a script.
@@ -205,6 +210,7 @@ pub fn run_checked(
         analyses: Analyses::default(),
         wrote: Vec::new(),
         figures: None,
+        monte_carlo: None,
     };
     let p = &run.program;
     if !p.simulate && !o.writes() && p.reports.is_empty() && p.optimize.is_none() {
@@ -222,6 +228,10 @@ pub fn run_checked(
     notes.extend(found);
     run.notes = notes;
     run.solution = Some(solution);
+    if let Some(samples) = &o.samples {
+        run.monte_carlo = Some(phases::monte_carlo(&run, samples, o.progress)?);
+    }
+    run.notes.extend(warnings::pickup(&run));
     phases::write(&mut run, o)?;
     let failed = expect::failures(&run);
     run.notes.extend(failed);

@@ -278,3 +278,49 @@ fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<Vec<String>,
     }
     Ok(wrote)
 }
+
+/// The Monte Carlo of the run's `dispersion` (a progress bar on a terminal).
+pub(super) fn monte_carlo(
+    run: &Run,
+    samples: &crate::engine::dispersion::SampleOptions,
+    progress: bool,
+) -> Result<crate::engine::dispersion::MonteCarlo, Failure> {
+    let prog = &run.program;
+    let Some(spec) = &prog.scenario.dispersion else {
+        return Err(Failure::Plain(
+            "--samples flies a Monte Carlo of the throws' errors, and this script has none: add `dispersion { throw: 1 mm/s, release: 1 ms }`".into(),
+        ));
+    };
+    if let Some((k, n)) = samples.shard
+        && n > samples.samples
+    {
+        return Err(Failure::Plain(format!(
+            "--shard {k}/{n} splits {} samples into more shards than samples",
+            samples.samples
+        )));
+    }
+    let Some(sol) = &run.solution else {
+        return Err(Failure::Plain(
+            "the Monte Carlo needs a solved mission".into(),
+        ));
+    };
+    let bar = progress.then(|| {
+        let bar = indicatif::ProgressBar::new(samples.indices().len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} samples ({eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let mc = crate::engine::dispersion::monte_carlo(&prog.scenario, sol, spec, samples, &tick)
+        .map_err(|e| Failure::Problems(vec![super::engine_problem(prog, &e)]));
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    mc
+}

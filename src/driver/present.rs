@@ -162,6 +162,7 @@ fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> Run
         campaign: None,
         pareto: None,
         expectations: None,
+        dispersion: None,
     }
 }
 
@@ -203,6 +204,10 @@ pub fn json(run: &Run) -> RunJson {
         campaign: json::maintenance::campaign(scn, sol),
         pareto: json::pareto(&prog.front),
         expectations: (!expectations.is_empty()).then_some(expectations),
+        dispersion: run
+            .dispersion()
+            .and_then(|d| d.as_ref().ok())
+            .map(|d| json::dispersion::dispersion(scn, d, run.monte_carlo.as_ref())),
     }
 }
 
@@ -272,6 +277,14 @@ pub fn render_report(kind: ReportKind, run: &Run, full: bool) -> String {
             None => String::new(),
         },
         ReportKind::Campaign => report::maintenance::campaign(scn, sol, full),
+        ReportKind::Dispersion => match run.dispersion() {
+            None => {
+                "no `dispersion` in the script: add `dispersion { throw: 1 mm/s, release: 1 ms }`\n"
+                    .into()
+            }
+            Some(Ok(d)) => report::dispersion::dispersion(scn, d, run.monte_carlo.as_ref(), full),
+            Some(Err(e)) => failed("dispersion", e),
+        },
         ReportKind::Pareto => report::pareto::pareto(
             &prog.front,
             prog.optimize

@@ -281,3 +281,67 @@ fn in_cycles(cycles: &[usize]) -> String {
         list.join(", ")
     )
 }
+
+/// The warnings of the dispersion analysis: a mission less likely to be caught than its
+/// `limit pickup`, or an analysis that could not be made.
+pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
+    let prog = &run.program;
+    let Some(d) = run.dispersion() else {
+        return Vec::new();
+    };
+    let (at, limit_at) = &prog.dispersion_origins;
+    match d {
+        Err(e) => at
+            .iter()
+            .map(|o| {
+                Problem::warning(
+                    Code::Pickup,
+                    &o.src,
+                    o.span,
+                    format!("the dispersion analysis failed: {e}"),
+                    "not analysed",
+                )
+                .with_help("change the corrections' `at`, or the plan's transfers")
+            })
+            .collect(),
+        Ok(d) => {
+            let (Some(limit), Some(o)) = (
+                prog.scenario
+                    .dispersion
+                    .as_ref()
+                    .and_then(|s| s.pickup_limit),
+                limit_at,
+            ) else {
+                return Vec::new();
+            };
+            let (p, which) = match d.pickup_corrected {
+                Some(p) => (p, "with its corrections"),
+                None => (d.pickup, "open loop"),
+            };
+            if p >= limit {
+                return Vec::new();
+            }
+            let worst = d
+                .throws
+                .iter()
+                .map(|t| (t, t.correction.as_ref().map_or(t.pickup, |c| c.pickup)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let detail = worst.map_or(String::new(), |(t, q)| {
+                format!(
+                    "; the least likely catch is {} at {} ({:.2} %)",
+                    prog.scenario.payloads[t.payload].name,
+                    prog.scenario.stations[t.to].name,
+                    100.0 * q
+                )
+            });
+            vec![Problem::warning(
+                Code::Pickup,
+                &o.src,
+                o.span,
+                format!("the mission is caught with a probability of {:.2} % ({which}), under the limit of {:.2} %{detail}", 100.0 * p, 100.0 * limit),
+                "under the limit",
+            )
+            .with_help("add or move `correct` burns, tighten the throws' errors, or widen the catch envelope (`set catch`)")]
+        }
+    }
+}

@@ -2,6 +2,7 @@
 //! graph, and the solver that turns a plan into a [`Solution`].
 
 pub mod campaign;
+pub mod dispersion;
 pub mod drift;
 pub mod epoch;
 pub mod error;

@@ -197,6 +197,12 @@ pub struct LedgerRow {
     pub dv_km_s: f64,
     /// What it would burn to make them itself, kg.
     pub propellant_kg: f64,
+    /// The mean delta-v of its correction burns (`correct`), km/s.
+    #[serde(default)]
+    pub correction_dv_km_s: f64,
+    /// The propellant those burns take at the payload Isp, kg.
+    #[serde(default)]
+    pub correction_propellant_kg: f64,
 }
 
 /// The network's propellant against the payloads' own.
@@ -238,6 +244,8 @@ pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64,
             mass_kg: p.mass_kg,
             dv_km_s: dv[k],
             propellant_kg: propellant_carried_kg(p.mass_kg, dv[k], isp),
+            correction_dv_km_s: 0.0,
+            correction_propellant_kg: 0.0,
         })
         .collect();
     let payload_propellant_kg: f64 = payloads
@@ -258,5 +266,28 @@ pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64,
         } else {
             f64::INFINITY
         },
+    }
+}
+
+/// Adds the payloads' correction burns of a linear dispersion analysis to the ledger: each
+/// payload's mean correction delta-v over its flights and its propellant at the payload
+/// Isp (the payloads burn them; the network's side does not change).
+pub fn add_corrections(
+    l: &mut Ledger,
+    scn: &Scenario,
+    d: &crate::engine::dispersion::DispersionReport,
+) {
+    for t in &d.throws {
+        if let (Some(c), Some(row)) = (&t.correction, l.payloads.get_mut(t.payload)) {
+            row.correction_dv_km_s += c.dv_mean_km_s;
+        }
+    }
+    for row in &mut l.payloads {
+        let mass_kg = scn
+            .payloads
+            .get(row.payload)
+            .map_or(row.mass_kg, |p| p.mass_kg);
+        row.correction_propellant_kg =
+            propellant_carried_kg(mass_kg, row.correction_dv_km_s, l.payload_isp_s);
     }
 }

@@ -250,6 +250,9 @@ pub struct Scenario {
     pub stations: Vec<StationSpec>,
     /// Payloads, in declaration order (which breaks ties between simultaneous events).
     pub payloads: Vec<PayloadSpec>,
+    /// The throws' errors, catch envelopes and corrections (`dispersion`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<super::dispersion::DispersionSpec>,
 }
 
 impl Scenario {

@@ -42,6 +42,33 @@ pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
     Solver::new(scn, &graph)?.run()
 }
 
+/// The Lambert problem of operation `op` = (payload, index) thrown from a station in
+/// state `before` at the point `target`, `tof_s` later: the operation's arc rule (or the
+/// mission's), revolutions and branch.
+pub fn throw_problem(
+    scn: &Scenario,
+    (payload, op): (usize, usize),
+    before: &State,
+    target: Vec3,
+    tof_s: f64,
+) -> LambertProblem {
+    let op = &scn.payloads[payload].ops[op];
+    let h = before.r_km.cross(&before.v_km_s);
+    let direction = match op.arc.unwrap_or(scn.settings.arc) {
+        ArcRule::Prograde => ArcDirection::Prograde(h),
+        ArcRule::Short => ArcDirection::Short { plane: Some(h) },
+    };
+    LambertProblem {
+        r1_km: before.r_km,
+        r2_km: target,
+        tof_s,
+        mu_km3_s2: scn.settings.mu_km3_s2,
+        direction,
+        revs: op.revs,
+        branch: op.branch,
+    }
+}
+
 /// Working state of one solve.
 struct Solver<'a> {
     scn: &'a Scenario,
@@ -141,21 +168,8 @@ impl<'a> Solver<'a> {
         match ev.kind {
             EventKind::Ejection => {
                 let target = self.target_position(e)?;
-                let op = &self.scn.payloads[ev.payload].ops[ev.op];
-                let h = before.r_km.cross(&before.v_km_s);
-                let direction = match op.arc.unwrap_or(self.scn.settings.arc) {
-                    ArcRule::Prograde => ArcDirection::Prograde(h),
-                    ArcRule::Short => ArcDirection::Short { plane: Some(h) },
-                };
-                let problem = LambertProblem {
-                    r1_km: before.r_km,
-                    r2_km: target,
-                    tof_s: ev.tof_s,
-                    mu_km3_s2: self.mu,
-                    direction,
-                    revs: op.revs,
-                    branch: op.branch,
-                };
+                let problem =
+                    throw_problem(self.scn, (ev.payload, ev.op), &before, target, ev.tof_s);
                 // Under J2 the shot is closed well inside the coupling tolerance, so the
                 // coupling residual measures the coupling alone.
                 let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);

@@ -7,6 +7,7 @@ use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
 use crate::lang::diag::Problem;
 use serde::Serialize;
 
+pub mod dispersion;
 pub mod maintenance;
 
 /// One event.
@@ -264,6 +265,9 @@ pub struct RunJson {
     /// Every `expect` of the script, measured.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub expectations: Option<Vec<ExpectationJson>>,
+    /// The throws' dispersion, with `dispersion`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<dispersion::DispersionJson>,
 }
 
 /// One expectation and what the run showed.

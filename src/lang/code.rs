@@ -59,6 +59,8 @@ pub enum Code {
     Ignored,
     /// An `expect` that the solved mission does not meet.
     Expect,
+    /// A mission less likely to be caught than its `limit pickup`.
+    Pickup,
 }
 
 impl Code {
@@ -91,6 +93,7 @@ impl Code {
         Code::Output,
         Code::Ignored,
         Code::Expect,
+        Code::Pickup,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -123,6 +126,7 @@ impl Code {
             Code::Output => "relay::output",
             Code::Ignored => "relay::ignored",
             Code::Expect => "relay::expect",
+            Code::Pickup => "relay::pickup",
         }
     }
 
@@ -160,6 +164,7 @@ impl Code {
             Code::Output => "an output that cannot be written",
             Code::Ignored => "a setting or field that has no effect in this run (warning)",
             Code::Expect => "an `expect` the solved mission does not meet, with the value it got",
+            Code::Pickup => "a mission less likely to be caught than its `limit pickup` (warning)",
         }
     }
 }

@@ -91,23 +91,29 @@ pub enum Statement {
     Optimize,
     /// `expect`
     Expect,
+    /// `dispersion`
+    Dispersion,
+    /// `correct`
+    Correct,
 }
 
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp | epoch VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp | epoch | golden | catch VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
     Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
     Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, vrel: 0.6 km/s] [, every: 4 day, cycles: 50] }";
     Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2] }: restore a campaign's stations";
-    Statement::Limit => "limit", "limit vrel 0.7 km/s: warn about faster throws and catches";
+    Statement::Limit => "limit", "limit vrel 0.7 km/s | limit pickup 99 %: warn about faster throws and catches, or a mission less likely to be caught";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
     Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }; optimize network { vary: [S2, S3], masses: [S2], ... } designs the stations";
     Statement::Expect => "expect", "expect cost energy < 1e-3 km^2/s^2 | expect station S1 a = 8946.37 km within 0.01 km | expect vrel <= 0.7 km/s | expect event P 2 time = 5000 s within 1 s: what the solved mission must show (`relay test`)";
+    Statement::Dispersion => "dispersion", "dispersion { throw: 1 mm/s, release: 1 ms }: the 1-sigma errors of every throw; each catch's miss and pickup probability (`report dispersion`)";
+    Statement::Correct => "correct", "correct { at: 50 %, error: 0.1 mm/s }: a correction burn by each payload at that share of each flight, re-aimed at its catch";
 );
 
 keyword!(ArcRule, "arc rule",
@@ -255,6 +261,8 @@ pub enum Setting {
     Epoch,
     /// `set golden`
     Golden,
+    /// `set catch`
+    Catch,
 }
 
 keyword!(Setting, "setting",
@@ -269,6 +277,7 @@ keyword!(Setting, "setting",
     Setting::PayloadIsp => "payload_isp", "set payload_isp 300 s: what a payload's own engine would need, for the ledger";
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
     Setting::Golden => "golden", "set golden { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
+    Setting::Catch => "catch", "set catch { radius: 10 m, speed: 0.5 m/s }: the stations' catch envelope, for `dispersion`";
 );
 
 /// The reports a script asks for.
@@ -294,6 +303,8 @@ pub enum ReportKind {
     Campaign,
     /// The Pareto front of an `optimize OBJECTIVE, time`.
     Pareto,
+    /// Each throw's miss, pickup probability and correction.
+    Dispersion,
 }
 
 keyword!(ReportKind, "report",
@@ -307,6 +318,7 @@ keyword!(ReportKind, "report",
     ReportKind::Ledger => "ledger", "the network's restore propellant against the payloads' own";
     ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
     ReportKind::Pareto => "pareto", "the Pareto front of an `optimize OBJECTIVE, time`";
+    ReportKind::Dispersion => "dispersion", "each catch's 1-sigma miss, pickup probability and correction cost (with `dispersion`)";
 );
 
 /// What an `expect` measures: its first word.

@@ -161,6 +161,7 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     ("mm", 1e-6, Dim::LENGTH),
     ("m", 1e-3, Dim::LENGTH),
     ("km", 1.0, Dim::LENGTH),
+    ("ms", 1e-3, Dim::TIME),
     ("s", 1.0, Dim::TIME),
     ("min", 60.0, Dim::TIME),
     ("h", 3600.0, Dim::TIME),
@@ -211,6 +212,7 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "mm" => ("millimetre", "a length, 1e-3 m"),
         "m" => ("metre", "a length"),
         "km" => ("kilometre", "a length, 1000 m"),
+        "ms" => ("millisecond", "a time, 1e-3 s"),
         "s" => ("second", "a time"),
         "min" => ("minute", "a time, 60 s"),
         "h" => ("hour", "a time, 3600 s"),
@@ -221,6 +223,7 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "t" => ("tonne", "a mass, 1000 kg"),
         "N" => ("newton", "a force, 1 kg m/s^2"),
         "mN" => ("millinewton", "a force, 1e-3 N"),
+        "mm/s" => ("millimetre per second", "a speed, 1e-3 m/s"),
         "m/s" => ("metre per second", "a speed"),
         "km/s" => ("kilometre per second", "a speed, 1000 m/s"),
         "km^3/s^2" => (
@@ -236,7 +239,7 @@ pub fn unit_help(unit: &str) -> Option<String> {
 /// All unit spellings, for completion and help.
 pub fn unit_names() -> Vec<&'static str> {
     let mut v: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
-    v.extend(["m/s", "km/s", "km^3/s^2", "%"]);
+    v.extend(["mm/s", "m/s", "km/s", "km^3/s^2", "%"]);
     v
 }
 

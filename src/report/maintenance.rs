@@ -89,7 +89,27 @@ pub fn ledger(scn: &Scenario, l: &Ledger, full: bool) -> String {
             format!("{:.3}", l.network_propellant_kg),
         ],
     ];
+    let mut rows = rows;
+    let corrections: (f64, f64) = l.payloads.iter().fold((0.0, 0.0), |a, r| {
+        (a.0 + r.correction_dv_km_s, a.1 + r.correction_propellant_kg)
+    });
+    if corrections.0 > 0.0 {
+        rows.push(vec![
+            "payloads, corrections".into(),
+            format!("{:.4}", corrections.0),
+            format!("{:.0}", l.payload_isp_s),
+            format!("{:.3}", corrections.1),
+        ]);
+    }
     let mut out = table(&["side", "dv [km/s]", "isp [s]", "propellant [kg]"], &rows);
+    if corrections.0 > 0.0 {
+        let _ = writeln!(
+            out,
+            "corrections: the payloads' mean correction delta-v ({:.3} m/s), at their own Isp: {:.1} % of the network's propellant",
+            corrections.0 * 1e3,
+            100.0 * corrections.1 / l.network_propellant_kg.max(f64::MIN_POSITIVE)
+        );
+    }
     if l.maintenance_propellant_kg > 0.0 {
         let _ = writeln!(
             out,

@@ -3,6 +3,7 @@
 use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;
 
+pub mod dispersion;
 pub mod maintenance;
 pub mod pareto;
 

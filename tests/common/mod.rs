@@ -42,6 +42,7 @@ pub fn appendix() -> Scenario {
             board_s: 0.0,
             leave_s: None,
         }],
+        dispersion: None,
     }
 }
 
@@ -79,6 +80,7 @@ pub fn section_5_3() -> Scenario {
                 leave_s: None,
             },
         ],
+        dispersion: None,
     }
 }
 
@@ -89,6 +91,7 @@ pub fn base_network(per_end: usize, mode: TrafficMode, payload_kg: f64) -> Scena
         settings: Settings::default(),
         stations: network(&EQUAL_DV_KM, &U_DEG, &[host, 1000.0, 1000.0, 1000.0, host]),
         payloads: vec![],
+        dispersion: None,
     };
     let spec = TrafficSpec {
         mode,

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 use super::keyword::{Keyword, Spacing};
 
+mod dispersion;
 mod epoch;
 mod eval;
 mod expect;
@@ -109,6 +110,8 @@ pub struct Program {
     pub expectations: Vec<Expectation>,
     /// `set golden`: the tolerances of `relay test`'s snapshot.
     pub golden: Option<Golden>,
+    /// Where the `dispersion` and the `limit pickup` were written.
+    pub dispersion_origins: (Option<Origin>, Option<Origin>),
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.
@@ -174,6 +177,8 @@ pub struct Checker<'l> {
     j2_only: Vec<(SourceFile, Span, &'static str)>,
     /// `let` constants given other values by the caller, and whether each was used.
     overrides: Vec<overrides::Override>,
+    /// The dispersion statements, until `finish`.
+    dispersion: dispersion::PendingDispersion,
 }
 
 fn err(
@@ -216,6 +221,7 @@ impl<'l> Checker<'l> {
             j2_only: Vec::new(),
             refused: std::collections::HashSet::new(),
             overrides: Vec::new(),
+            dispersion: Default::default(),
         }
     }
 
@@ -264,6 +270,7 @@ impl<'l> Checker<'l> {
         self.check_j2_settings();
         self.generate_traffic();
         self.finish_campaign();
+        self.finish_dispersion();
         self.resolve_expectations();
         self.resolve_free();
         let ops: usize = self
@@ -356,6 +363,9 @@ impl<'l> Checker<'l> {
             ),
             Stmt::Traffic(mode, fields) => self.traffic_stmt(mode, fields, span),
             Stmt::Maintain(fields, at) => self.maintain_stmt(fields, *at),
+            Stmt::Dispersion(fields, at) => self.dispersion_stmt(fields, *at),
+            Stmt::Correct(fields, at) => self.correct_stmt(fields, *at),
+            Stmt::Limit(id, e) if id.name == "pickup" => self.limit_pickup(e),
             Stmt::Limit(id, e) => {
                 if id.name != "vrel" {
                     self.problems.push(
@@ -366,7 +376,7 @@ impl<'l> Checker<'l> {
                             format!("cannot limit `{}`", id.name),
                             "unknown limit",
                         )
-                        .with_help("write `limit vrel 0.7 km/s`"),
+                        .with_help("write `limit vrel 0.7 km/s` or `limit pickup 99 %`"),
                     );
                 } else if let Some(v) = self.push(self.quantity(e, Dim::SPEED, "limit vrel")) {
                     if v > 0.0 {

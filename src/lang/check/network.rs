@@ -116,6 +116,7 @@ impl Checker<'_> {
             },
             None => None,
         };
+        self.station_dispersion(id, &map);
         self.add_station(id, mass, elements, thruster);
     }
 

@@ -62,6 +62,7 @@ impl Checker<'_> {
             Some(Setting::PayloadIsp) => self.payload_isp(v),
             Some(Setting::Epoch) => self.set_epoch(v),
             Some(Setting::Golden) => self.set_golden(v),
+            Some(Setting::Catch) => self.set_catch(v),
             Some(Setting::Gravity) => {
                 if let Some(g) = self.push(self.keyword::<GravityModel>(v)) {
                     self.program.scenario.settings.gravity = g;

@@ -37,6 +37,16 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "this station's restore thruster { isp, thrust, propellant }",
     ),
     (
+        "station",
+        "catch",
+        "this station's catch envelope { radius, speed }",
+    ),
+    (
+        "station",
+        "dispersion",
+        "the errors of this station's throws { throw, release }",
+    ),
+    (
         "network",
         "spacing",
         "how the stations are spaced: radius | energy | dv",
@@ -163,11 +173,51 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "atol",
         "the absolute tolerance, in each quantity's own units (default 0)",
     ),
+    (
+        "dispersion",
+        "throw",
+        "1-sigma velocity error of a throw per R, S, W axis (a speed, or a list of three)",
+    ),
+    (
+        "dispersion",
+        "release",
+        "1-sigma release-timing error of a throw (a time)",
+    ),
+    (
+        "catch",
+        "radius",
+        "how far from the station a payload may be caught (a length)",
+    ),
+    (
+        "catch",
+        "speed",
+        "how far from the planned relative velocity it may be (a speed)",
+    ),
+    (
+        "correct",
+        "at",
+        "when each payload burns, as shares of its flight (50 %, or a list)",
+    ),
+    (
+        "correct",
+        "error",
+        "1-sigma execution error of each burn per axis (a speed)",
+    ),
 ];
 
 /// The blocks with fields, in order.
 pub const BLOCKS: &[&str] = &[
-    "station", "network", "payload", "traffic", "optimize", "maintain", "thruster", "golden",
+    "station",
+    "network",
+    "payload",
+    "traffic",
+    "optimize",
+    "maintain",
+    "thruster",
+    "golden",
+    "dispersion",
+    "catch",
+    "correct",
 ];
 
 /// The fields of block `block`, in order.

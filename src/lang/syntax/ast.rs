@@ -189,6 +189,10 @@ pub enum Stmt {
     Traffic(Ident, Vec<Field>),
     /// `maintain { ... }`
     Maintain(Vec<Field>, Span),
+    /// `dispersion { ... }`
+    Dispersion(Vec<Field>, Span),
+    /// `correct { ... }`
+    Correct(Vec<Field>, Span),
     /// `limit WHAT EXPR`
     Limit(Ident, Expr),
     /// `expect WORDS OP VALUE [within TOLERANCE]`.

@@ -56,6 +56,8 @@ fn friendly(rule: &Rule) -> String {
         | Rule::report_stmt
         | Rule::optimize_stmt
         | Rule::expect_stmt
+        | Rule::dispersion_stmt
+        | Rule::correct_stmt
         | Rule::kw_use
         | Rule::kw_let
         | Rule::kw_set
@@ -70,6 +72,8 @@ fn friendly(rule: &Rule) -> String {
         | Rule::kw_report
         | Rule::kw_optimize
         | Rule::kw_expect
+        | Rule::kw_dispersion
+        | Rule::kw_correct
         | Rule::program
         | Rule::statement => "a new statement".into(),
         other => format!("{other:?}"),

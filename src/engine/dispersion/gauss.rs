@@ -1,0 +1,437 @@
+//! Probabilities of Gaussian vectors, computed by quadrature (never by sampling): the
+//! chance that a 3-vector falls in a ball, that a 6-vector's two halves both do (a catch),
+//! and the mean and quantiles of a 3-vector's length (a correction burn).
+
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
+use std::sync::OnceLock;
+
+/// Half-width of the window, in standard deviations, outside which a Gaussian's mass
+/// (2.6e-12) is left out of the quadrature.
+const WINDOW_SIGMA: f64 = 7.0;
+
+/// Gauss-Legendre nodes per panel; a panel spans at most `PANEL_SIGMA` deviations, where
+/// 10 nodes integrate a Gaussian to about 1e-12.
+const NODES: usize = 10;
+const PANEL_SIGMA: f64 = 2.0;
+const MAX_PANELS: usize = 8;
+
+/// Below this probability of leaving a ball (a chi-square tail bound), the ball is certain.
+const CERTAIN: f64 = 1e-12;
+
+/// The standard normal CDF.
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / SQRT_2)
+}
+
+/// The CDF of the chi distribution with 3 degrees of freedom (the length of a standard
+/// normal 3-vector).
+pub fn chi3_cdf(t: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    libm::erf(t / SQRT_2) - (2.0 / PI).sqrt() * t * (-0.5 * t * t).exp()
+}
+
+/// The Gauss-Legendre nodes and weights on [-1, 1], computed once by Newton's method on
+/// the Legendre recurrence (a few lines; no quadrature crate is in this project's tree).
+fn legendre() -> &'static [(f64, f64)] {
+    static NODES_WEIGHTS: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    NODES_WEIGHTS.get_or_init(|| {
+        let n = NODES;
+        (0..n)
+            .map(|i| {
+                let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                let mut dp = 1.0;
+                for _ in 0..100 {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let kf = k as f64;
+                        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let step = p1 / dp;
+                    x -= step;
+                    if step.abs() < 1e-16 {
+                        break;
+                    }
+                }
+                (x, 2.0 / ((1.0 - x * x) * dp * dp))
+            })
+            .collect()
+    })
+}
+
+/// The integral of `f` over [a, b] by the Gauss-Legendre rule on `panels` equal panels.
+fn integrate(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
+    if b <= a {
+        return 0.0;
+    }
+    let width = (b - a) / panels as f64;
+    let mut total = 0.0;
+    for k in 0..panels {
+        let (mid, half) = (a + width * (k as f64 + 0.5), 0.5 * width);
+        total += legendre()
+            .iter()
+            .map(|&(x, w)| w * f(mid + half * x))
+            .sum::<f64>()
+            * half;
+    }
+    total
+}
+
+/// A covariance in its eigenbasis: standard deviations (largest last) and the rotation
+/// whose columns are the axes.
+struct Axes {
+    sd: [f64; 3],
+    basis: Matrix3<f64>,
+}
+
+fn axes(cov: &Matrix3<f64>) -> Axes {
+    let sym = (cov + cov.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(sym);
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let sd = order.map(|k| eig.eigenvalues[k].max(0.0).sqrt());
+    let basis = Matrix3::from_columns(&order.map(|k| eig.eigenvectors.column(k).into_owned()));
+    Axes { sd, basis }
+}
+
+/// Density of N(m, sd^2) at x.
+fn density(x: f64, m: f64, sd: f64) -> f64 {
+    let z = (x - m) / sd;
+    (-0.5 * z * z).exp() / (sd * (2.0 * PI).sqrt())
+}
+
+/// The integral over a chord |x| <= half_chord of N(m, sd^2) times `inner(x, rest)`,
+/// where rest = sqrt(half_chord^2 - x^2) is the chord left for the next axis. A zero
+/// deviation is a point mass at `m`. With `even` (m = 0 and an even `inner`) only the
+/// half x >= 0 is integrated.
+///
+/// Only the window m +- 7 sd is integrated, in angles x = half_chord sin t (which removes
+/// the square-root behaviour of the next chord at the ends), on two or more panels of at most 2 sd.
+fn chord(
+    m: f64,
+    sd: f64,
+    half_chord: f64,
+    even: bool,
+    mut inner: impl FnMut(f64, f64) -> f64,
+) -> f64 {
+    if half_chord <= 0.0 {
+        return 0.0;
+    }
+    if sd <= 1e-300 || sd < 1e-14 * half_chord {
+        return if m.abs() <= half_chord {
+            inner(m, (half_chord * half_chord - m * m).sqrt())
+        } else {
+            0.0
+        };
+    }
+    let lo = if even {
+        0.0
+    } else {
+        (m - WINDOW_SIGMA * sd).max(-half_chord)
+    };
+    let hi = (m + WINDOW_SIGMA * sd).min(half_chord);
+    if hi <= lo {
+        return 0.0;
+    }
+    let panels = (((hi - lo) / (PANEL_SIGMA * sd)).ceil() as usize).clamp(2, MAX_PANELS);
+    let asin = |x: f64| (x / half_chord).clamp(-1.0, 1.0).asin();
+    let total = integrate(asin(lo), asin(hi), panels, |t| {
+        let (s, c) = t.sin_cos();
+        let x = half_chord * s;
+        density(x, m, sd) * half_chord * c * inner(x, half_chord * c)
+    });
+    if even { 2.0 * total } else { total }
+}
+
+/// P(|x| <= radius) for x ~ N(mean, cov) in three dimensions.
+///
+/// In the covariance's eigenbasis the ball stays a ball; its two narrower axes are
+/// integrated by Gauss-Legendre quadrature (in angles, x = rho sin t, which removes the
+/// square-root ends of each chord, and only where the Gaussian has mass), and the widest
+/// one exactly, by the normal CDF.
+pub fn ball_probability(mean: &Vector3<f64>, cov: &Matrix3<f64>, radius: f64) -> f64 {
+    if !(radius > 0.0) {
+        return 0.0;
+    }
+    let ax = axes(cov);
+    let m = ax.basis.transpose() * mean;
+    if m.norm() == 0.0 && tail_bound(ax.sd[2], radius) < CERTAIN {
+        return 1.0;
+    }
+    let [sd1, sd2, sd3] = ax.sd;
+    let even = m.norm() == 0.0;
+    let p = chord(m[0], sd1, radius, even, |_, rho1| {
+        chord(m[1], sd2, rho1, even, |_, rho2| {
+            if sd3 <= 1e-300 {
+                f64::from(m[2].abs() <= rho2)
+            } else {
+                normal_cdf((rho2 - m[2]) / sd3) - normal_cdf((-rho2 - m[2]) / sd3)
+            }
+        })
+    });
+    p.clamp(0.0, 1.0)
+}
+
+/// P(|x| > radius) at most, for a zero-mean x whose largest deviation is `sd_max`.
+fn tail_bound(sd_max: f64, radius: f64) -> f64 {
+    if sd_max <= 0.0 {
+        0.0
+    } else {
+        1.0 - chi3_cdf(radius / sd_max)
+    }
+}
+
+/// P(|r| <= radius and |v| <= speed) for (r, v) ~ N(0, cov): a catch's chance of pickup.
+///
+/// Where either event is certain to within 1e-9 (the common case: a catch mechanism's
+/// speed envelope dwarfs the velocity errors), the other's probability is the answer.
+/// Otherwise the velocity's probability conditioned on the position (a Gaussian of mean
+/// K r) is integrated over the position ball.
+pub fn pickup_probability(cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
+    let crr = cov.fixed_view::<3, 3>(0, 0).into_owned();
+    let cvv = cov.fixed_view::<3, 3>(3, 3).into_owned();
+    let zero = Vector3::zeros();
+    let pa = ball_probability(&zero, &crr, radius);
+    let pb = ball_probability(&zero, &cvv, speed);
+    // Frechet's bounds on P(A and B).
+    let (lo, hi) = ((pa + pb - 1.0).max(0.0), pa.min(pb));
+    if hi - lo < 1e-9 {
+        return 0.5 * (lo + hi);
+    }
+    let cvr = cov.fixed_view::<3, 3>(3, 0).into_owned();
+    let ax = axes(&crr);
+    // The conditional mean K r and covariance of v given r, through the pseudo-inverse
+    // of C_rr (a throw's position errors may span fewer than three axes).
+    let scale = ax.sd[2].max(1e-300);
+    let inv_sd2 = ax
+        .sd
+        .map(|s| if s > 1e-9 * scale { 1.0 / (s * s) } else { 0.0 });
+    let crr_pinv =
+        ax.basis * Matrix3::from_diagonal(&Vector3::from(inv_sd2)) * ax.basis.transpose();
+    let k = cvr * crr_pinv;
+    let cond = cvv - k * cvr.transpose();
+    let [sd1, sd2, sd3] = ax.sd;
+    let p = chord(0.0, sd1, radius, false, |x1, rho1| {
+        chord(0.0, sd2, rho1, false, |x2, rho2| {
+            chord(0.0, sd3, rho2, false, |x3, _| {
+                let r = ax.basis * Vector3::new(x1, x2, x3);
+                ball_probability(&(k * r), &cond, speed)
+            })
+        })
+    });
+    p.clamp(lo, hi)
+}
+
+/// The mean length of x ~ N(0, cov): E|x| = E[chi_3] times the average over directions u
+/// of sqrt(u' C u), since x = |z| C^(1/2) u with |z| and u independent.
+pub fn norm_mean(cov: &Matrix3<f64>) -> f64 {
+    let ax = axes(cov);
+    let mean_chi3 = 2.0 * (2.0 / PI).sqrt();
+    mean_chi3 * direction_average(&ax, |width| width)
+}
+
+/// P(|x| <= d) for x ~ N(0, cov), as the average over directions u of the chi_3 CDF at
+/// d / sqrt(u' C u).
+pub fn norm_cdf(cov: &Matrix3<f64>, d: f64) -> f64 {
+    let ax = axes(cov);
+    norm_cdf_on(&ax, d)
+}
+
+fn norm_cdf_on(ax: &Axes, d: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    direction_average(ax, |width| {
+        if width <= 0.0 {
+            1.0
+        } else {
+            chi3_cdf(d / width)
+        }
+    })
+}
+
+/// The `p` quantile of |x| for x ~ N(0, cov), by bisection on its CDF to 1e-6 relative.
+pub fn norm_quantile(cov: &Matrix3<f64>, p: f64) -> f64 {
+    let ax = axes(cov);
+    let sd_max = ax.sd[2];
+    if sd_max <= 0.0 {
+        return 0.0;
+    }
+    // |x| lies between sd_min |z| and sd_max |z|: bracket with the chi_3 quantiles.
+    let (mut lo, mut hi) = (0.0, sd_max * 10.0);
+    while norm_cdf_on(&ax, hi) < p && hi < sd_max * 1e3 {
+        hi *= 2.0;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if norm_cdf_on(&ax, mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-6 * hi {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The average over the unit sphere of `f(sqrt(u' C u))`, by symmetry over one octant, in
+/// angles from the narrowest axis (where sqrt(u' C u) is smooth even for a degenerate C).
+fn direction_average(ax: &Axes, mut f: impl FnMut(f64) -> f64) -> f64 {
+    let [l0, l1, l2] = ax.sd.map(|s| s * s);
+    let total = integrate(0.0, FRAC_PI_2, 3, |theta| {
+        let (st, ct) = theta.sin_cos();
+        st * integrate(0.0, FRAC_PI_2, 3, |phi| {
+            let (sp, cp) = phi.sin_cos();
+            let w2 = l0 * ct * ct + (l1 * cp * cp + l2 * sp * sp) * st * st;
+            f(w2.max(0.0).sqrt())
+        })
+    });
+    total / FRAC_PI_2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    fn sample_cov(
+        l: &Matrix3<f64>,
+        n: usize,
+        seed: u64,
+        mut hit: impl FnMut(Vector3<f64>) -> bool,
+    ) -> f64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut k = 0usize;
+        for _ in 0..n {
+            let z = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng));
+            if hit(l * z) {
+                k += 1;
+            }
+        }
+        k as f64 / n as f64
+    }
+
+    #[test]
+    fn legendre_integrates_polynomials_exactly() {
+        let p = integrate(-1.0, 2.0, 1, |x| x.powi(7) - 3.0 * x * x + 1.0);
+        let exact = (2f64.powi(8) - 1.0) / 8.0 - (8.0 + 1.0) + 3.0;
+        assert!((p - exact).abs() < 1e-12, "{p} vs {exact}");
+    }
+
+    #[test]
+    fn an_isotropic_ball_is_the_chi_square_cdf() {
+        let cov = Matrix3::identity() * 4.0;
+        for r in [0.5, 2.0, 5.0, 12.0] {
+            let p = ball_probability(&Vector3::zeros(), &cov, r);
+            let exact = chi3_cdf(r / 2.0);
+            assert!((p - exact).abs() < 1e-9, "{r}: {p} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn a_flat_ball_is_the_one_dimensional_interval() {
+        // A rank-one covariance along x: P(|x| <= r) = 2 Phi(r / sd) - 1.
+        let cov = Matrix3::from_diagonal(&Vector3::new(9.0, 0.0, 0.0));
+        let p = ball_probability(&Vector3::zeros(), &cov, 2.0);
+        assert!(
+            (p - (2.0 * normal_cdf(2.0 / 3.0) - 1.0)).abs() < 1e-9,
+            "{p}"
+        );
+        // Shifted off the centre by 1.5 along y: the chord is sqrt(4 - 2.25).
+        let p = ball_probability(&Vector3::new(0.0, 1.5, 0.0), &cov, 2.0);
+        let half = (4.0f64 - 2.25).sqrt();
+        assert!(
+            (p - (2.0 * normal_cdf(half / 3.0) - 1.0)).abs() < 1e-9,
+            "{p}"
+        );
+    }
+
+    #[test]
+    fn anisotropic_balls_agree_with_sampling() {
+        // A throw's miss: long along-track, narrow radially, tilted; with and without a mean.
+        let l = Matrix3::new(60.0, 0.0, 0.0, 25.0, 4.0, 0.0, -3.0, 1.0, 0.7);
+        let cov = l * l.transpose();
+        for (mean, radius) in [
+            (Vector3::zeros(), 10.0),
+            (Vector3::zeros(), 60.0),
+            (Vector3::new(5.0, -3.0, 1.0), 10.0),
+        ] {
+            let p = ball_probability(&mean, &cov, radius);
+            let n = 400_000;
+            let s = sample_cov(&l, n, 7, |x| (x + mean).norm() <= radius);
+            let sigma = (s * (1.0 - s) / n as f64).sqrt();
+            assert!(
+                (p - s).abs() < 4.0 * sigma + 1e-4,
+                "{p} vs {s} (+- {sigma})"
+            );
+        }
+    }
+
+    #[test]
+    fn a_correlated_catch_agrees_with_sampling() {
+        // Position and velocity errors correlated (as after a long flight), both balls
+        // uncertain, so the full conditional integral is used.
+        #[rustfmt::skip]
+        let l = Matrix6::from_row_slice(&[
+            8.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            3.0, 12.0, 0.0, 0.0, 0.0, 0.0,
+            0.5, 0.2, 2.0, 0.0, 0.0, 0.0,
+            0.6, -0.4, 0.0, 0.5, 0.0, 0.0,
+            -0.2, 0.9, 0.1, 0.1, 0.4, 0.0,
+            0.0, 0.1, 0.3, 0.0, 0.1, 0.3,
+        ]);
+        let cov = l * l.transpose();
+        let p = pickup_probability(&cov, 10.0, 1.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let n = 400_000;
+        let mut k = 0usize;
+        for _ in 0..n {
+            let z = nalgebra::Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng));
+            let x = l * z;
+            if x.fixed_rows::<3>(0).norm() <= 10.0 && x.fixed_rows::<3>(3).norm() <= 1.0 {
+                k += 1;
+            }
+        }
+        let s = k as f64 / n as f64;
+        let sigma = (s * (1.0 - s) / n as f64).sqrt();
+        assert!(
+            (p - s).abs() < 4.0 * sigma + 1e-4,
+            "{p} vs {s} (+- {sigma})"
+        );
+    }
+
+    #[test]
+    fn norm_mean_and_quantile_agree_with_sampling() {
+        let l = Matrix3::new(3.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.2, 0.1, 0.05);
+        let cov = l * l.transpose();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut lengths: Vec<f64> = (0..400_000)
+            .map(|_| {
+                let z = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng));
+                (l * z).norm()
+            })
+            .collect();
+        let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
+        lengths.sort_by(f64::total_cmp);
+        let p99 = lengths[(0.99 * lengths.len() as f64) as usize];
+        assert!(
+            (norm_mean(&cov) - mean).abs() < 3e-3 * mean,
+            "{} vs {mean}",
+            norm_mean(&cov)
+        );
+        let q = norm_quantile(&cov, 0.99);
+        assert!((q - p99).abs() < 5e-3 * p99, "{q} vs {p99}");
+        // The isotropic case is the chi_3 distribution exactly.
+        let iso = Matrix3::identity() * 0.25;
+        assert!((norm_mean(&iso) - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
+        assert!((norm_cdf(&iso, 1.0) - chi3_cdf(2.0)).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,363 @@
+//! The linear analysis: each catch's 6 x 6 covariance, from every error of the mission
+//! carried by the state transition matrices of its gravity, before and after the
+//! correction burns.
+
+use super::DispersionSpec;
+use super::gauss::{norm_mean, norm_quantile, pickup_probability};
+use crate::astro::gravity::Gravity;
+use crate::astro::gravity::reaim_inverse;
+use crate::astro::stm::rsw_rotation;
+use crate::astro::{AstroError, State};
+use crate::engine::error::EngineError;
+use crate::engine::plan::EventKind;
+use crate::engine::scenario::Scenario;
+use crate::engine::solution::{EventRecord, Solution};
+use nalgebra::{Matrix3, Matrix6, Matrix6xX};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// One correction burn of a throw, as the linear analysis sees it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CorrectionBurn {
+    /// When, s.
+    pub time_s: f64,
+    /// Mean delta-v, km/s.
+    pub dv_mean_km_s: f64,
+    /// 99th percentile of the delta-v, km/s.
+    pub dv_p99_km_s: f64,
+}
+
+/// A throw's corrections and what they leave.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CorrectionResult {
+    /// The burns, in time order.
+    pub burns: Vec<CorrectionBurn>,
+    /// The burns' mean delta-v together, km/s.
+    pub dv_mean_km_s: f64,
+    /// The sum of the burns' 99th percentiles, km/s.
+    pub dv_p99_km_s: f64,
+    /// 1-sigma miss at the catch after them, along the catcher's R, S, W, km.
+    pub miss_sigma_km: [f64; 3],
+    /// 1-sigma relative-velocity error after them, km/s.
+    pub speed_sigma_km_s: [f64; 3],
+    /// The pickup probability after them.
+    pub pickup: f64,
+    /// The covariance at the catch after them, in the catcher's RSW frame.
+    pub covariance_rsw: Matrix6<f64>,
+}
+
+/// One throw and its catch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ThrowDispersion {
+    /// Payload index.
+    pub payload: usize,
+    /// Operation index, from 0.
+    pub op: usize,
+    /// The throwing station.
+    pub from: usize,
+    /// The catching station.
+    pub to: usize,
+    /// Throw time, s.
+    pub time_s: f64,
+    /// Time of flight, s.
+    pub tof_s: f64,
+    /// 1-sigma miss at the catch, along the catcher's R, S, W, km.
+    pub miss_sigma_km: [f64; 3],
+    /// 1-sigma relative-velocity error at the catch, km/s.
+    pub speed_sigma_km_s: [f64; 3],
+    /// The probability the catch succeeds (open loop).
+    pub pickup: f64,
+    /// The covariance at the catch (position km, velocity km/s) in the catcher's RSW frame.
+    pub covariance_rsw: Matrix6<f64>,
+    /// The corrections, if the mission has them.
+    pub correction: Option<CorrectionResult>,
+}
+
+/// The linear analysis of a mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DispersionReport {
+    /// Every throw, in plan (time) order.
+    pub throws: Vec<ThrowDispersion>,
+    /// The mission's pickup probability: the product over its catches, open loop.
+    pub pickup: f64,
+    /// The same with the corrections (None without them).
+    pub pickup_corrected: Option<f64>,
+    /// What was assumed.
+    pub spec: DispersionSpec,
+}
+
+/// The covariance `p` (inertial) in the RSW frame of `station`.
+pub fn to_rsw(p: &Matrix6<f64>, station: &State) -> Matrix6<f64> {
+    let rot = rsw_rotation(station);
+    let mut t = Matrix6::zeros();
+    t.fixed_view_mut::<3, 3>(0, 0).copy_from(&rot);
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
+    t * p * t.transpose()
+}
+
+fn sigmas(p: &Matrix6<f64>, first: usize) -> [f64; 3] {
+    std::array::from_fn(|k| p[(first + k, first + k)].max(0.0).sqrt())
+}
+
+/// The ejection and catch records of every throw, in time order of the throws.
+pub fn throws(sol: &Solution) -> Vec<(&EventRecord, &EventRecord)> {
+    let mut catches = std::collections::HashMap::new();
+    for e in &sol.events {
+        if e.kind == EventKind::Attachment {
+            catches.insert((e.payload, e.op), e);
+        }
+    }
+    sol.events
+        .iter()
+        .filter(|e| e.kind == EventKind::Ejection)
+        .filter_map(|e| catches.get(&(e.payload, e.op)).map(|c| (e, *c)))
+        .collect()
+}
+
+/// The deviation of a body from the plan as a linear function of every error source
+/// (one column each: unit Gaussians), at the epoch of its nominal `state`.
+#[derive(Clone)]
+struct Tangent {
+    t_s: f64,
+    state: State,
+    d: Matrix6xX<f64>,
+}
+
+impl Tangent {
+    /// Carries the body to `t_s` along its nominal arc.
+    fn advance(&mut self, grav: &Gravity, t_s: f64) -> Result<(), AstroError> {
+        if t_s != self.t_s {
+            let (state, phi) = grav.propagate_with_stm(&self.state, t_s - self.t_s)?;
+            self.d = phi * &self.d;
+            self.state = state;
+            self.t_s = t_s;
+        }
+        Ok(())
+    }
+}
+
+/// The error sources: four per throw (three velocity axes, the release), then three per
+/// correction burn.
+struct Sources {
+    throws: usize,
+    burns_per_throw: usize,
+}
+
+impl Sources {
+    fn total(&self) -> usize {
+        4 * self.throws + 3 * self.throws * self.burns_per_throw
+    }
+    fn throw(&self, j: usize) -> usize {
+        4 * j
+    }
+    fn burn(&self, j: usize, b: usize) -> usize {
+        4 * self.throws + 3 * (j * self.burns_per_throw + b)
+    }
+}
+
+/// The linear analysis of every throw of `sol` under the errors of `spec`.
+///
+/// It is the Monte Carlo linearised: every body's deviation from the plan is carried as a
+/// linear function of all the error sources, through the transition matrices of the
+/// mission's gravity between events, and through each event as the Monte Carlo flies it
+/// (a throw re-aimed from the station's state, its errors and the station's recoil; a
+/// catch that takes the payload's momentum; corrections re-aimed at the catch point). So
+/// a catch's miss includes what earlier errors did to its catcher.
+pub fn analyse(
+    scn: &Scenario,
+    sol: &Solution,
+    spec: &DispersionSpec,
+) -> Result<DispersionReport, EngineError> {
+    let grav = sol.gravity;
+    let pairs = throws(sol);
+    let index: HashMap<(usize, usize), usize> = pairs
+        .iter()
+        .enumerate()
+        .map(|(j, (t, _))| ((t.payload, t.op), j))
+        .collect();
+    let at = spec.correction.as_ref().map_or(&[][..], |c| &c.at[..]);
+    let src = Sources {
+        throws: pairs.len(),
+        burns_per_throw: at.len(),
+    };
+    let k = src.total();
+    let fail = |ev: &EventRecord, source: AstroError| EngineError::Transfer {
+        payload: scn.payloads[ev.payload].name.clone(),
+        index: Some(ev.payload),
+        op: ev.op + 1,
+        time_s: ev.time_s,
+        source,
+    };
+    let mut stations: Vec<Tangent> = sol
+        .station_segments
+        .iter()
+        .map(|s| Tangent {
+            t_s: s[0].t0_s,
+            state: s[0].start,
+            d: Matrix6xX::zeros(k),
+        })
+        .collect();
+    // Payloads in flight: as flown (with corrections) and open loop.
+    let mut flights: HashMap<usize, (Tangent, Tangent)> = HashMap::new();
+    let mut rows: Vec<Option<ThrowDispersion>> = vec![None; pairs.len()];
+    for ev in &sol.events {
+        let Some(&j) = index.get(&(ev.payload, ev.op)) else {
+            continue;
+        };
+        let st = &mut stations[ev.station];
+        st.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+        match ev.kind {
+            EventKind::Ejection => {
+                let catch = pairs[j].1;
+                let tof_s = catch.time_s - ev.time_s;
+                let start = State {
+                    r_km: ev.station_before.r_km,
+                    v_km_s: ev.payload_v_after_km_s,
+                };
+                // The re-aim from the station's state: dv = G dr + (I - P) dv, P the
+                // pseudo-inverse's projector.
+                let (_, phi) = grav
+                    .propagate_with_stm(&start, tof_s)
+                    .map_err(|e| fail(ev, e))?;
+                let (g, keep) = reaim_maps(&phi);
+                let mut d = Matrix6xX::zeros(k);
+                let (dr, dv) = (
+                    st.d.fixed_rows::<3>(0).into_owned(),
+                    st.d.fixed_rows::<3>(3).into_owned(),
+                );
+                d.fixed_rows_mut::<3>(0).copy_from(&dr);
+                d.fixed_rows_mut::<3>(3).copy_from(&(g * &dr + keep * &dv));
+                let errors = spec.errors_of(ev.station);
+                let rot_t = rsw_rotation(&ev.station_before).transpose();
+                let c = src.throw(j);
+                for axis in 0..3 {
+                    let col = rot_t.column(axis) * errors.velocity_km_s[axis];
+                    for i in 0..3 {
+                        d[(3 + i, c + axis)] += col[i];
+                    }
+                }
+                let v_before = ev.station_before.v_km_s;
+                let v_after = ev.station_after.v_km_s;
+                let payload_shift = -(start.v_km_s - v_before) * errors.release_s;
+                let station_shift = (v_before - v_after) * errors.release_s;
+                // The station's recoil: (M_before v - m v_payload) / M_after.
+                let (mb, ma, m) = (
+                    ev.station_mass_before_kg,
+                    ev.station_mass_after_kg,
+                    ev.payload_mass_kg,
+                );
+                let recoil = (st.d.fixed_rows::<3>(3) * mb - d.fixed_rows::<3>(3) * m) / ma;
+                st.d.fixed_rows_mut::<3>(3).copy_from(&recoil);
+                for i in 0..3 {
+                    d[(i, c + 3)] += payload_shift[i];
+                    st.d[(i, c + 3)] += station_shift[i];
+                }
+                st.state = ev.station_after;
+                let flight = Tangent {
+                    t_s: ev.time_s,
+                    state: start,
+                    d,
+                };
+                flights.insert(j, (flight.clone(), flight));
+            }
+            EventKind::Attachment => {
+                let Some((mut flown, mut open)) = flights.remove(&j) else {
+                    continue;
+                };
+                let throw = pairs[j].0;
+                let mut burns = Vec::new();
+                for (b, f) in at.iter().enumerate() {
+                    let tk = throw.time_s + f * (ev.time_s - throw.time_s);
+                    flown.advance(&grav, tk).map_err(|e| fail(ev, e))?;
+                    let (_, phi) = grav
+                        .propagate_with_stm(&flown.state, ev.time_s - tk)
+                        .map_err(|e| fail(ev, e))?;
+                    let (g, keep) = reaim_maps(&phi);
+                    let dr = flown.d.fixed_rows::<3>(0).into_owned();
+                    let dv = flown.d.fixed_rows::<3>(3).into_owned();
+                    let error_km_s = spec.correction.as_ref().map_or(0.0, |c| c.error_km_s);
+                    let mut burn = g * &dr + (keep - Matrix3::identity()) * &dv;
+                    let c = src.burn(j, b);
+                    for axis in 0..3 {
+                        burn[(axis, c + axis)] += error_km_s;
+                    }
+                    let cov = &burn * burn.transpose();
+                    burns.push(CorrectionBurn {
+                        time_s: tk,
+                        dv_mean_km_s: norm_mean(&cov),
+                        dv_p99_km_s: norm_quantile(&cov, 0.99),
+                    });
+                    flown.d.fixed_rows_mut::<3>(3).copy_from(&(dv + burn));
+                }
+                flown.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+                open.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+                let st = &mut stations[ev.station];
+                let catcher = ev.station_before;
+                let envelope = spec.envelope_of(ev.station);
+                let miss = |p: &Tangent| -> Matrix6<f64> {
+                    let rel = &p.d - &st.d;
+                    to_rsw(&(&rel * rel.transpose()), &catcher)
+                };
+                let pf = miss(&open);
+                let correction = (!at.is_empty()).then(|| {
+                    let pc = miss(&flown);
+                    CorrectionResult {
+                        dv_mean_km_s: burns.iter().map(|b| b.dv_mean_km_s).sum(),
+                        dv_p99_km_s: burns.iter().map(|b| b.dv_p99_km_s).sum(),
+                        burns,
+                        miss_sigma_km: sigmas(&pc, 0),
+                        speed_sigma_km_s: sigmas(&pc, 3),
+                        pickup: pickup_probability(&pc, envelope.radius_km, envelope.speed_km_s),
+                        covariance_rsw: pc,
+                    }
+                });
+                // The catch takes the momentum the payload brings (as flown).
+                let (mb, ma, m) = (
+                    ev.station_mass_before_kg,
+                    ev.station_mass_after_kg,
+                    ev.payload_mass_kg,
+                );
+                let v = (st.d.fixed_rows::<3>(3) * mb + flown.d.fixed_rows::<3>(3) * m) / ma;
+                st.d.fixed_rows_mut::<3>(3).copy_from(&v);
+                st.state = ev.station_after;
+                rows[j] = Some(ThrowDispersion {
+                    payload: throw.payload,
+                    op: throw.op,
+                    from: throw.station,
+                    to: ev.station,
+                    time_s: throw.time_s,
+                    tof_s: ev.time_s - throw.time_s,
+                    miss_sigma_km: sigmas(&pf, 0),
+                    speed_sigma_km_s: sigmas(&pf, 3),
+                    pickup: pickup_probability(&pf, envelope.radius_km, envelope.speed_km_s),
+                    covariance_rsw: pf,
+                    correction,
+                });
+            }
+        }
+    }
+    let throws: Vec<ThrowDispersion> = rows.into_iter().flatten().collect();
+    let pickup = throws.iter().map(|r| r.pickup).product();
+    let pickup_corrected = spec.correction.as_ref().map(|_| {
+        throws
+            .iter()
+            .filter_map(|r| r.correction.as_ref().map(|c| c.pickup))
+            .product()
+    });
+    Ok(DispersionReport {
+        throws,
+        pickup,
+        pickup_corrected,
+        spec: spec.clone(),
+    })
+}
+
+/// The linear re-aim of a flight with transition matrix `phi` to its end: the gain G on
+/// the position deviation and the projector kept of the velocity deviation (the directions
+/// the pseudo-inverse cuts off), dv' = G dr + keep dv.
+fn reaim_maps(phi: &Matrix6<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+    let pinv = reaim_inverse(phi);
+    let rr = phi.fixed_view::<3, 3>(0, 0).into_owned();
+    let rv = phi.fixed_view::<3, 3>(0, 3).into_owned();
+    (-pinv * rr, Matrix3::identity() - pinv * rv)
+}

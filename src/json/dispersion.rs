@@ -1,0 +1,182 @@
+//! The `dispersion` object of `relay run --json`: each throw's miss, pickup probability and
+//! correction, the mission's, and the Monte Carlo's, in metres and metres per second.
+
+use crate::engine::Scenario;
+use crate::engine::dispersion::{DispersionReport, MonteCarlo};
+use serde::Serialize;
+
+/// A correction of one throw.
+#[derive(Debug, Clone, Serialize)]
+pub struct CorrectionJson {
+    /// The first burn's time, s.
+    pub time_s: f64,
+    /// Every burn's time, s.
+    pub times_s: Vec<f64>,
+    /// Mean delta-v of the burns together, m/s.
+    pub dv_mean_m_s: f64,
+    /// The sum of the burns' 99th percentiles, m/s.
+    pub dv_p99_m_s: f64,
+    /// 1-sigma miss after them along the catcher's R, S, W, m.
+    pub miss_sigma_m: [f64; 3],
+    /// 1-sigma relative-velocity error after them, m/s.
+    pub speed_sigma_m_s: [f64; 3],
+    /// The pickup probability after them.
+    pub pickup: f64,
+}
+
+/// One throw and its catch.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThrowJson {
+    /// Payload name.
+    pub payload: String,
+    /// Operation, from 1.
+    pub op: usize,
+    /// The throwing station.
+    pub from: String,
+    /// The catching station.
+    pub to: String,
+    /// Throw time, s.
+    pub time_s: f64,
+    /// Time of flight, s.
+    pub tof_s: f64,
+    /// 1-sigma miss along the catcher's R, S, W, m.
+    pub miss_sigma_m: [f64; 3],
+    /// 1-sigma relative-velocity error, m/s.
+    pub speed_sigma_m_s: [f64; 3],
+    /// The pickup probability, open loop.
+    pub pickup: f64,
+    /// The corrections, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correction: Option<CorrectionJson>,
+}
+
+/// One catch in the Monte Carlo.
+#[derive(Debug, Clone, Serialize)]
+pub struct SampledThrowJson {
+    /// Payload name.
+    pub payload: String,
+    /// Operation, from 1.
+    pub op: usize,
+    /// Sample standard deviation of the miss (as flown), m.
+    pub miss_sigma_m: [f64; 3],
+    /// Sample mean of the miss, m.
+    pub miss_mean_m: [f64; 3],
+    /// The fraction caught.
+    pub pickup: f64,
+    /// Its binomial 95 % interval.
+    pub pickup_interval: [f64; 2],
+    /// The open loop's fraction caught (with corrections only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_loop_pickup: Option<f64>,
+    /// Mean and 99th percentile of the corrections' delta-v, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correction_dv_m_s: Option<[f64; 2]>,
+}
+
+/// The energy cost over the samples, km^2/s^2.
+#[derive(Debug, Clone, Serialize)]
+pub struct EnergyJson {
+    /// The plan's.
+    pub nominal: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub std: f64,
+    /// 5th, 50th, 95th percentiles.
+    pub percentiles: [f64; 3],
+}
+
+/// The Monte Carlo.
+#[derive(Debug, Clone, Serialize)]
+pub struct MonteCarloJson {
+    /// Samples flown.
+    pub samples: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The fraction of samples with every catch made.
+    pub pickup: f64,
+    /// Its binomial 95 % interval.
+    pub pickup_interval: [f64; 2],
+    /// Every catch, in plan order.
+    pub throws: Vec<SampledThrowJson>,
+    /// The energy cost, km^2/s^2.
+    pub energy_cost_km2_s2: EnergyJson,
+}
+
+/// The whole `dispersion` object.
+#[derive(Debug, Clone, Serialize)]
+pub struct DispersionJson {
+    /// Every throw, in plan order.
+    pub throws: Vec<ThrowJson>,
+    /// The mission's pickup probability (the product over its catches), open loop.
+    pub pickup: f64,
+    /// The same with the corrections.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pickup_corrected: Option<f64>,
+    /// The Monte Carlo, with `--samples`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<MonteCarloJson>,
+}
+
+fn m(v: [f64; 3]) -> [f64; 3] {
+    v.map(|x| x * 1e3)
+}
+
+/// The `dispersion` object of a run.
+pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>) -> DispersionJson {
+    let name = |s: usize| scn.stations[s].name.clone();
+    DispersionJson {
+        throws: d
+            .throws
+            .iter()
+            .map(|t| ThrowJson {
+                payload: scn.payloads[t.payload].name.clone(),
+                op: t.op + 1,
+                from: name(t.from),
+                to: name(t.to),
+                time_s: t.time_s,
+                tof_s: t.tof_s,
+                miss_sigma_m: m(t.miss_sigma_km),
+                speed_sigma_m_s: m(t.speed_sigma_km_s),
+                pickup: t.pickup,
+                correction: t.correction.as_ref().map(|c| CorrectionJson {
+                    time_s: c.burns.first().map_or(t.time_s, |b| b.time_s),
+                    times_s: c.burns.iter().map(|b| b.time_s).collect(),
+                    dv_mean_m_s: c.dv_mean_km_s * 1e3,
+                    dv_p99_m_s: c.dv_p99_km_s * 1e3,
+                    miss_sigma_m: m(c.miss_sigma_km),
+                    speed_sigma_m_s: m(c.speed_sigma_km_s),
+                    pickup: c.pickup,
+                }),
+            })
+            .collect(),
+        pickup: d.pickup,
+        pickup_corrected: d.pickup_corrected,
+        monte_carlo: mc.map(|mc| MonteCarloJson {
+            samples: mc.samples,
+            seed: mc.seed,
+            pickup: mc.pickup,
+            pickup_interval: mc.pickup_interval,
+            throws: mc
+                .throws
+                .iter()
+                .map(|s| SampledThrowJson {
+                    payload: scn.payloads[s.payload].name.clone(),
+                    op: s.op + 1,
+                    miss_sigma_m: m(s.miss_sigma_km),
+                    miss_mean_m: m(s.miss_mean_km),
+                    pickup: s.pickup,
+                    pickup_interval: s.pickup_interval,
+                    open_loop_pickup: s.open_loop.as_ref().map(|o| o.pickup),
+                    correction_dv_m_s: s.correction_dv_km_s.map(|v| v.map(|x| x * 1e3)),
+                })
+                .collect(),
+            energy_cost_km2_s2: EnergyJson {
+                nominal: mc.energy.nominal,
+                mean: mc.energy.mean,
+                std: mc.energy.std,
+                percentiles: mc.energy.percentiles,
+            },
+        }),
+    }
+}

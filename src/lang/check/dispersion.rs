@@ -1,0 +1,369 @@
+//! `dispersion`, `set catch`, `correct`, `limit pickup` and a station's `catch:` and
+//! `dispersion:`: the throws' errors, the catch envelopes and the correction burns.
+
+use super::*;
+use crate::engine::dispersion::{Correction, DispersionSpec, Envelope, ThrowErrors};
+
+/// The most correction burns one flight may have.
+pub const MAX_CORRECTIONS: usize = 10;
+/// The largest 1-sigma velocity error of a throw or a burn, km/s (100 m/s).
+const MAX_SPEED_SIGMA_KM_S: f64 = 0.1;
+/// The largest 1-sigma release error, s.
+const MAX_RELEASE_S: f64 = 3600.0;
+/// The largest catch radius, km.
+const MAX_RADIUS_KM: f64 = 1000.0;
+/// The largest catch speed, km/s.
+const MAX_CATCH_SPEED_KM_S: f64 = 10.0;
+
+/// What the dispersion statements said, until `finish` puts it together.
+#[derive(Clone, Default)]
+pub(super) struct PendingDispersion {
+    errors: Option<(ThrowErrors, Origin)>,
+    envelope: Option<(Envelope, Origin)>,
+    correction: Option<(Correction, Origin)>,
+    pickup_limit: Option<(f64, Origin)>,
+    station_errors: Vec<(String, ThrowErrors, Origin)>,
+    station_envelopes: Vec<(String, Envelope, Origin)>,
+}
+
+impl Checker<'_> {
+    fn origin(&self, span: Span) -> Origin {
+        Origin {
+            src: self.src.clone(),
+            span,
+        }
+    }
+
+    /// A non-negative quantity of `dim` at most `max` (in base units), or a diagnostic.
+    fn sigma(&mut self, e: &Expr, dim: Dim, what: &str, max: (f64, &str)) -> Option<f64> {
+        let x = self.push(self.quantity(e, dim, what))?;
+        if !(0.0..=max.0).contains(&x) {
+            let p = err(
+                &self.src,
+                Code::Range,
+                e.span(),
+                if x < 0.0 {
+                    format!("{what} is a standard deviation: it cannot be negative")
+                } else {
+                    format!("{what} is over relay's limit of {}", max.1)
+                },
+                "out of range",
+            )
+            .with_help(format!("a 1-sigma error between 0 and {}", max.1));
+            self.problems.push(p);
+            return None;
+        }
+        Some(x)
+    }
+
+    /// A positive quantity of `dim` at most `max`, or a diagnostic.
+    fn bounded_positive(
+        &mut self,
+        e: &Expr,
+        dim: Dim,
+        what: &str,
+        max: (f64, &str),
+        help: &str,
+    ) -> Option<f64> {
+        let x = self.push(self.quantity(e, dim, what))?;
+        if !(x > 0.0 && x <= max.0) {
+            let p = err(
+                &self.src,
+                Code::Range,
+                e.span(),
+                format!("{what} must be positive and at most {}", max.1),
+                if x > 0.0 { "too large" } else { "not positive" },
+            )
+            .with_help(help.to_string());
+            self.problems.push(p);
+            return None;
+        }
+        Some(x)
+    }
+
+    /// A block value, or a diagnostic naming what it should look like.
+    fn block_of<'a>(&mut self, v: &'a Value, what: &str, example: &str) -> Option<&'a [Field]> {
+        match v {
+            Value::Block(fields, _) => Some(fields),
+            _ => {
+                let p = err(
+                    &self.src,
+                    Code::Value,
+                    v.span(),
+                    format!("{what} is a block"),
+                    "expected `{ ... }`",
+                )
+                .with_help(format!("write `{example}`"));
+                self.problems.push(p);
+                None
+            }
+        }
+    }
+
+    /// The fields of a throw's errors (`dispersion { ... }` or a station's `dispersion:`).
+    fn throw_errors(&mut self, fields: &[Field], at: Span) -> Option<ThrowErrors> {
+        let map = self.fields("dispersion", fields, &block_fields("dispersion"));
+        if map.is_empty() {
+            let p = err(
+                &self.src,
+                Code::Missing,
+                at,
+                "a dispersion needs `throw` or `release`",
+                "no errors given",
+            )
+            .with_help("write `dispersion { throw: 1 mm/s, release: 1 ms }`");
+            self.problems.push(p);
+            return None;
+        }
+        let mut ok = true;
+        let max_speed = (MAX_SPEED_SIGMA_KM_S, "100 m/s");
+        let velocity_km_s = match map.get("throw").map(|f| &f.value) {
+            None => [0.0; 3],
+            Some(Value::List(items, span)) => {
+                if items.len() != 3 {
+                    let p = err(
+                        &self.src,
+                        Code::Value,
+                        *span,
+                        format!(
+                            "a throw's errors are one speed or three (R, S, W), not {}",
+                            items.len()
+                        ),
+                        "not three",
+                    )
+                    .with_help("write `throw: 1 mm/s` or `throw: [0.5 mm/s, 1 mm/s, 0.5 mm/s]`");
+                    self.problems.push(p);
+                    ok = false;
+                    [0.0; 3]
+                } else {
+                    let v: Vec<Option<f64>> = items
+                        .iter()
+                        .map(|e| self.sigma(e, Dim::SPEED, "throw", max_speed))
+                        .collect();
+                    ok &= v.iter().all(Option::is_some);
+                    [0, 1, 2].map(|k| v[k].unwrap_or(0.0))
+                }
+            }
+            Some(v) => match self.expr_of(v) {
+                Ok(e) => match self.sigma(e, Dim::SPEED, "throw", max_speed) {
+                    Some(x) => [x; 3],
+                    None => {
+                        ok = false;
+                        [0.0; 3]
+                    }
+                },
+                Err(p) => {
+                    self.problems.push(p);
+                    ok = false;
+                    [0.0; 3]
+                }
+            },
+        };
+        let release_s = match map.get("release") {
+            None => 0.0,
+            Some(f) => {
+                let r = self.expr_of(&f.value);
+                match self
+                    .push(r)
+                    .and_then(|e| self.sigma(e, Dim::TIME, "release", (MAX_RELEASE_S, "1 h")))
+                {
+                    Some(x) => x,
+                    None => {
+                        ok = false;
+                        0.0
+                    }
+                }
+            }
+        };
+        ok.then_some(ThrowErrors {
+            velocity_km_s,
+            release_s,
+        })
+    }
+
+    /// The fields of a catch envelope (`set catch` or a station's `catch:`).
+    fn envelope(&mut self, v: &Value) -> Option<Envelope> {
+        let fields = self.block_of(
+            v,
+            "a catch envelope",
+            "catch: { radius: 10 m, speed: 0.5 m/s }",
+        )?;
+        let map = self.fields("catch", fields, &block_fields("catch"));
+        let radius = self
+            .required(&map, "radius", "a catch envelope", v.span(), "10 m")
+            .and_then(|f| {
+                let e = self.push(self.expr_of(&f.value))?;
+                self.bounded_positive(
+                    e,
+                    Dim::LENGTH,
+                    "a catch radius",
+                    (MAX_RADIUS_KM, "1000 km"),
+                    "a grapple or net catches within metres: write e.g. `radius: 10 m`",
+                )
+            });
+        let speed = self.required(&map, "speed", "a catch envelope", v.span(), "0.5 m/s").and_then(|f| {
+            let e = self.push(self.expr_of(&f.value))?;
+            self.bounded_positive(e, Dim::SPEED, "a catch speed", (MAX_CATCH_SPEED_KM_S, "10 km/s"), "how far the relative velocity may be from the plan: write e.g. `speed: 0.5 m/s`")
+        });
+        Some(Envelope {
+            radius_km: radius?,
+            speed_km_s: speed?,
+        })
+    }
+
+    pub(super) fn dispersion_stmt(&mut self, fields: &[Field], span: Span) {
+        if let Some((_, o)) = &self.dispersion.errors {
+            let p = err(&self.src, Code::Duplicate, span, "a second `dispersion`", "written again")
+                .with_help(format!("the mission has one `dispersion` (the first is in {}); give a station its own with `dispersion: {{ ... }}` in its block", o.src.name()));
+            self.problems.push(p);
+            return;
+        }
+        if let Some(e) = self.throw_errors(fields, span) {
+            self.dispersion.errors = Some((e, self.origin(span)));
+        }
+    }
+
+    pub(super) fn set_catch(&mut self, v: &Value) {
+        if let Some(e) = self.envelope(v) {
+            self.dispersion.envelope = Some((e, self.origin(v.span())));
+        }
+    }
+
+    pub(super) fn correct_stmt(&mut self, fields: &[Field], span: Span) {
+        let map = self.fields("correct", fields, &block_fields("correct"));
+        let at: Option<Vec<f64>> = self.required(&map, "at", "a correction", span, "50 %").and_then(|f| {
+            let items: Vec<&Expr> = match &f.value {
+                Value::List(items, _) => items.iter().collect(),
+                v => vec![self.push(self.expr_of(v))?],
+            };
+            if items.is_empty() || items.len() > MAX_CORRECTIONS {
+                let p = err(&self.src, Code::Range, f.value.span(), format!("a flight has 1 to {MAX_CORRECTIONS} corrections, not {}", items.len()), "out of range")
+                    .with_help("write `at: 50 %` or `at: [30 %, 80 %]`");
+                self.problems.push(p);
+                return None;
+            }
+            let mut out = Vec::new();
+            for e in items {
+                let x = self.push(self.quantity(e, Dim::NONE, "at"))?;
+                if !(x > 0.0 && x < 1.0) {
+                    let p = err(&self.src, Code::Range, e.span(), format!("a correction is made during the flight: {} % is not", x * 100.0), "not within the flight")
+                        .with_help("a share of the flight strictly between 0 % and 100 %, such as `at: 50 %`");
+                    self.problems.push(p);
+                    return None;
+                }
+                if out.last().is_some_and(|&prev| x <= prev) {
+                    let p = err(&self.src, Code::Range, e.span(), "the corrections must be in order, each later than the one before", "not after the previous")
+                        .with_help("list the shares in increasing order: `at: [30 %, 80 %]`");
+                    self.problems.push(p);
+                    return None;
+                }
+                out.push(x);
+            }
+            Some(out)
+        });
+        let error = match map.get("error") {
+            None => Some(0.0),
+            Some(f) => {
+                let r = self.expr_of(&f.value);
+                self.push(r).and_then(|e| {
+                    self.sigma(e, Dim::SPEED, "error", (MAX_SPEED_SIGMA_KM_S, "100 m/s"))
+                })
+            }
+        };
+        if let (Some(at), Some(error_km_s)) = (at, error) {
+            self.dispersion.correction = Some((Correction { at, error_km_s }, self.origin(span)));
+        }
+    }
+
+    pub(super) fn limit_pickup(&mut self, e: &Expr) {
+        let Some(x) = self.push(self.quantity(e, Dim::NONE, "limit pickup")) else {
+            return;
+        };
+        if !(x > 0.0 && x <= 1.0) {
+            let p = err(
+                &self.src,
+                Code::Range,
+                e.span(),
+                "a pickup probability is a share between 0 % and 100 %",
+                "out of range",
+            )
+            .with_help("write e.g. `limit pickup 99 %`");
+            self.problems.push(p);
+            return;
+        }
+        self.dispersion.pickup_limit = Some((x, self.origin(e.span())));
+    }
+
+    /// A station's own `catch:` and `dispersion:`.
+    pub(super) fn station_dispersion(&mut self, id: &Ident, map: &HashMap<&str, &Field>) {
+        if let Some(f) = map.get("catch")
+            && let Some(e) = self.envelope(&f.value)
+        {
+            let o = self.origin(f.name.span);
+            self.dispersion
+                .station_envelopes
+                .push((id.name.clone(), e, o));
+        }
+        if let Some(f) = map.get("dispersion")
+            && let Some(fields) = self.block_of(
+                &f.value,
+                "a station's dispersion",
+                "dispersion: { throw: 1 mm/s, release: 1 ms }",
+            )
+            && let Some(e) = self.throw_errors(fields, f.value.span())
+        {
+            let o = self.origin(f.name.span);
+            self.dispersion.station_errors.push((id.name.clone(), e, o));
+        }
+    }
+
+    /// Puts the dispersion together, or warns about the pieces that have no effect
+    /// without a `dispersion`.
+    pub(super) fn finish_dispersion(&mut self) {
+        let pending = std::mem::take(&mut self.dispersion);
+        let index = |name: &str| self.program.scenario.station_index(name);
+        let Some((errors, at)) = pending.errors else {
+            let mut unused: Vec<(&Origin, &str)> = Vec::new();
+            if let Some((_, o)) = &pending.envelope {
+                unused.push((o, "`set catch`"));
+            }
+            if let Some((_, o)) = &pending.correction {
+                unused.push((o, "`correct`"));
+            }
+            if let Some((_, o)) = &pending.pickup_limit {
+                unused.push((o, "`limit pickup`"));
+            }
+            for (_, _, o) in &pending.station_envelopes {
+                unused.push((o, "a station's `catch`"));
+            }
+            for (_, _, o) in &pending.station_errors {
+                unused.push((o, "a station's `dispersion`"));
+            }
+            for (o, what) in unused {
+                self.problems.push(
+                    Problem::warning(Code::Ignored, &o.src, o.span, format!("{what} has no effect: the mission has no `dispersion`"), "ignored")
+                        .with_help("add `dispersion { throw: 1 mm/s, release: 1 ms }` to analyse the throws' errors"),
+                );
+            }
+            return;
+        };
+        let spec = DispersionSpec {
+            errors,
+            station_errors: pending
+                .station_errors
+                .iter()
+                .filter_map(|(n, e, _)| Some((index(n)?, *e)))
+                .collect(),
+            envelope: pending.envelope.map(|(e, _)| e).unwrap_or_default(),
+            station_envelopes: pending
+                .station_envelopes
+                .iter()
+                .filter_map(|(n, e, _)| Some((index(n)?, *e)))
+                .collect(),
+            correction: pending.correction.map(|(c, _)| c),
+            pickup_limit: pending.pickup_limit.as_ref().map(|(x, _)| *x),
+        };
+        self.program.scenario.dispersion = Some(spec);
+        self.program.dispersion_origins = (Some(at), pending.pickup_limit.map(|(_, o)| o));
+    }
+}

@@ -1,0 +1,190 @@
+//! `report dispersion`: each catch's 1-sigma miss, pickup probability and correction, and
+//! what the Monte Carlo saw.
+
+use super::{clipped, table};
+use crate::engine::Scenario;
+use crate::engine::dispersion::{DispersionReport, MonteCarlo};
+use std::fmt::Write;
+
+fn percent(p: f64) -> String {
+    if p >= 0.99995 && p < 1.0 {
+        ">99.99 %".into()
+    } else {
+        format!("{:.2} %", 100.0 * p)
+    }
+}
+
+fn rsw_m(v: &[f64; 3]) -> String {
+    format!("{:.2} {:.2} {:.2}", v[0] * 1e3, v[1] * 1e3, v[2] * 1e3)
+}
+
+fn rsw_mm_s(v: &[f64; 3]) -> String {
+    format!("{:.3} {:.3} {:.3}", v[0] * 1e6, v[1] * 1e6, v[2] * 1e6)
+}
+
+/// The text of `report dispersion`.
+pub fn dispersion(
+    scn: &Scenario,
+    d: &DispersionReport,
+    mc: Option<&MonteCarlo>,
+    full: bool,
+) -> String {
+    let e = &d.spec.errors;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "errors (1 sigma): throw {} mm/s (R S W), release {} ms; catch within {} m and {} m/s{}",
+        e.velocity_km_s.map(|x| format!("{:.3}", x * 1e6)).join(" "),
+        e.release_s * 1e3,
+        d.spec.envelope.radius_km * 1e3,
+        d.spec.envelope.speed_km_s * 1e3,
+        if d.spec.station_errors.is_empty() && d.spec.station_envelopes.is_empty() {
+            ""
+        } else {
+            " (some stations have their own)"
+        }
+    );
+    let name = |s: usize| scn.stations[s].name.as_str();
+    let rows: Vec<Vec<String>> = d
+        .throws
+        .iter()
+        .map(|t| {
+            vec![
+                scn.payloads[t.payload].name.clone(),
+                (t.op + 1).to_string(),
+                format!("{} -> {}", name(t.from), name(t.to)),
+                format!("{:.1}", t.time_s),
+                format!("{:.1}", t.tof_s),
+                rsw_m(&t.miss_sigma_km),
+                rsw_mm_s(&t.speed_sigma_km_s),
+                percent(t.pickup),
+            ]
+        })
+        .collect();
+    out.push_str(&clipped(
+        &[
+            "payload",
+            "op",
+            "throw",
+            "time [s]",
+            "tof [s]",
+            "miss 1-sigma R S W [m]",
+            "speed 1-sigma R S W [mm/s]",
+            "pickup",
+        ],
+        rows,
+        full,
+    ));
+    let _ = writeln!(out, "mission pickup (open loop): {}", percent(d.pickup));
+    if let Some(c) = &d.spec.correction {
+        let at: Vec<String> = c.at.iter().map(|f| format!("{:.0} %", f * 100.0)).collect();
+        let _ = writeln!(
+            out,
+            "\ncorrections at {} of each flight, execution error {} mm/s per axis:",
+            at.join(", "),
+            c.error_km_s * 1e6
+        );
+        let rows: Vec<Vec<String>> = d
+            .throws
+            .iter()
+            .filter_map(|t| {
+                let c = t.correction.as_ref()?;
+                Some(vec![
+                    scn.payloads[t.payload].name.clone(),
+                    (t.op + 1).to_string(),
+                    format!("{:.4}", c.dv_mean_km_s * 1e3),
+                    format!("{:.4}", c.dv_p99_km_s * 1e3),
+                    rsw_m(&c.miss_sigma_km),
+                    percent(c.pickup),
+                ])
+            })
+            .collect();
+        out.push_str(&clipped(
+            &[
+                "payload",
+                "op",
+                "dv mean [m/s]",
+                "dv p99 [m/s]",
+                "miss 1-sigma R S W [m]",
+                "pickup",
+            ],
+            rows,
+            full,
+        ));
+        let total: f64 = d
+            .throws
+            .iter()
+            .filter_map(|t| t.correction.as_ref())
+            .map(|c| c.dv_mean_km_s)
+            .sum();
+        let _ = writeln!(
+            out,
+            "mission pickup (corrected): {}; the corrections' mean delta-v together: {:.4} m/s (`report ledger` has their propellant)",
+            percent(d.pickup_corrected.unwrap_or(0.0)),
+            total * 1e3
+        );
+    }
+    if let Some(mc) = mc {
+        out.push_str(&monte_carlo(scn, d, mc));
+    }
+    out
+}
+
+fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\nMonte Carlo: {} samples, seed {}: every throw{} perturbed, later throws re-aimed from the states reached",
+        mc.samples,
+        mc.seed,
+        if d.spec.correction.is_some() {
+            " and correction"
+        } else {
+            ""
+        }
+    );
+    let rows: Vec<Vec<String>> = mc
+        .throws
+        .iter()
+        .zip(&d.throws)
+        .map(|(s, lin)| {
+            let linear = lin.correction.as_ref().map_or(lin.pickup, |c| c.pickup);
+            vec![
+                scn.payloads[s.payload].name.clone(),
+                (s.op + 1).to_string(),
+                rsw_m(&s.miss_sigma_km),
+                format!(
+                    "{} [{:.2}, {:.2}]",
+                    percent(s.pickup),
+                    100.0 * s.pickup_interval[0],
+                    100.0 * s.pickup_interval[1]
+                ),
+                percent(linear),
+            ]
+        })
+        .collect();
+    out.push_str(&table(
+        &[
+            "payload",
+            "op",
+            "miss 1-sigma R S W [m]",
+            "pickup [95 % interval]",
+            "linear",
+        ],
+        &rows,
+    ));
+    let _ = writeln!(
+        out,
+        "mission success: {} [{:.2}, {:.2}] %",
+        percent(mc.pickup),
+        100.0 * mc.pickup_interval[0],
+        100.0 * mc.pickup_interval[1]
+    );
+    let e = &mc.energy;
+    let _ = writeln!(
+        out,
+        "energy cost: plan {:.5e}, samples mean {:.5e} +- {:.2e}, 5/50/95 % {:.5e} {:.5e} {:.5e} km^2/s^2",
+        e.nominal, e.mean, e.std, e.percentiles[0], e.percentiles[1], e.percentiles[2]
+    );
+    out
+}
