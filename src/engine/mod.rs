@@ -14,6 +14,7 @@ pub mod scenario;
 pub mod solution;
 pub mod solve;
 pub mod traffic;
+pub mod uncertainty;
 pub mod vrel;
 
 pub use error::EngineError;

@@ -252,7 +252,7 @@ pub struct Scenario {
     pub payloads: Vec<PayloadSpec>,
     /// The throws' errors, catch envelopes and corrections (`dispersion`), if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dispersion: Option<super::dispersion::DispersionSpec>,
+    pub dispersion: Option<super::uncertainty::DispersionSpec>,
 }
 
 impl Scenario {

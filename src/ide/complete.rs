@@ -320,7 +320,7 @@ mod tests {
             ["shortest", "longest"]
         );
         assert_eq!(labels("report ")[0], "impact");
-        assert_eq!(labels("report impact, ").len(), 10);
+        assert_eq!(labels("report impact, ").len(), 11);
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("set arc "), ["prograde", "short"]);
         assert_eq!(labels("station S1 { a: 8946.5 ")[0], "mm");
