@@ -66,6 +66,18 @@ impl Run {
                 }
             }
             Subject::Event { payload, n, value } => self.event_value(payload, n, value)?,
+            Subject::Pickup { open_loop } => {
+                let d = self
+                    .dispersion()
+                    .ok_or("the pickup probability needs a `dispersion` in the script")?;
+                let d = d
+                    .as_ref()
+                    .map_err(|e| format!("cannot compute the dispersion: {e}"))?;
+                match d.pickup_corrected {
+                    Some(p) if !open_loop => p,
+                    _ => d.pickup,
+                }
+            }
         })
     }
 

@@ -342,6 +342,8 @@ pub enum Measure {
     Station,
     /// `event PAYLOAD N WHAT`
     Event,
+    /// `pickup [open_loop]`
+    Pickup,
 }
 
 keyword!(Measure, "quantity",
@@ -354,6 +356,7 @@ keyword!(Measure, "quantity",
     Measure::Drift => "drift", "the largest miss of the two-body plan flown under J2 (a length)";
     Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
     Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a | arrival | catch_vrel | catch_a: the payload's N-th operation (its N-th `eject`, from 1)";
+    Measure::Pickup => "pickup", "pickup [open_loop]: the mission's probability of every catch, with its corrections (a share, with `dispersion`)";
 );
 
 /// A cost an `expect` can name.

@@ -6,6 +6,12 @@ use crate::engine::Scenario;
 use crate::engine::dispersion::{DispersionReport, MonteCarlo};
 use std::fmt::Write;
 
+/// A number with at most six decimals, without trailing zeros (0.1, not 0.09999999999999999).
+fn num(x: f64) -> String {
+    let s = format!("{x:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 fn percent(p: f64) -> String {
     if p >= 0.99995 && p < 1.0 {
         ">99.99 %".into()
@@ -34,10 +40,10 @@ pub fn dispersion(
     let _ = writeln!(
         out,
         "errors (1 sigma): throw {} mm/s (R S W), release {} ms; catch within {} m and {} m/s{}",
-        e.velocity_km_s.map(|x| format!("{:.3}", x * 1e6)).join(" "),
-        e.release_s * 1e3,
-        d.spec.envelope.radius_km * 1e3,
-        d.spec.envelope.speed_km_s * 1e3,
+        e.velocity_km_s.map(|x| num(x * 1e6)).join(" "),
+        num(e.release_s * 1e3),
+        num(d.spec.envelope.radius_km * 1e3),
+        num(d.spec.envelope.speed_km_s * 1e3),
         if d.spec.station_errors.is_empty() && d.spec.station_envelopes.is_empty() {
             ""
         } else {
@@ -82,7 +88,7 @@ pub fn dispersion(
             out,
             "\ncorrections at {} of each flight, execution error {} mm/s per axis:",
             at.join(", "),
-            c.error_km_s * 1e6
+            num(c.error_km_s * 1e6)
         );
         let rows: Vec<Vec<String>> = d
             .throws

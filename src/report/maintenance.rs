@@ -96,16 +96,16 @@ pub fn ledger(scn: &Scenario, l: &Ledger, full: bool) -> String {
     if corrections.0 > 0.0 {
         rows.push(vec![
             "payloads, corrections".into(),
-            format!("{:.4}", corrections.0),
+            format!("{:.3e}", corrections.0),
             format!("{:.0}", l.payload_isp_s),
-            format!("{:.3}", corrections.1),
+            format!("{:.3e}", corrections.1),
         ]);
     }
     let mut out = table(&["side", "dv [km/s]", "isp [s]", "propellant [kg]"], &rows);
     if corrections.0 > 0.0 {
         let _ = writeln!(
             out,
-            "corrections: the payloads' mean correction delta-v ({:.3} m/s), at their own Isp: {:.1} % of the network's propellant",
+            "corrections: the payloads' mean correction delta-v ({:.4} m/s) at their own Isp: {:.3} % of the network's propellant",
             corrections.0 * 1e3,
             100.0 * corrections.1 / l.network_propellant_kg.max(f64::MIN_POSITIVE)
         );

@@ -19,6 +19,7 @@ const MAX_CATCH_SPEED_KM_S: f64 = 10.0;
 #[derive(Clone, Default)]
 pub(super) struct PendingDispersion {
     errors: Option<(ThrowErrors, Origin)>,
+    written: Option<Origin>,
     envelope: Option<(Envelope, Origin)>,
     correction: Option<(Correction, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
@@ -182,12 +183,8 @@ impl Checker<'_> {
     }
 
     /// The fields of a catch envelope (`set catch` or a station's `catch:`).
-    fn envelope(&mut self, v: &Value) -> Option<Envelope> {
-        let fields = self.block_of(
-            v,
-            "a catch envelope",
-            "catch: { radius: 10 m, speed: 0.5 m/s }",
-        )?;
+    fn envelope(&mut self, v: &Value, example: &str) -> Option<Envelope> {
+        let fields = self.block_of(v, "a catch envelope", example)?;
         let map = self.fields("catch", fields, &block_fields("catch"));
         let radius = self
             .required(&map, "radius", "a catch envelope", v.span(), "10 m")
@@ -212,19 +209,21 @@ impl Checker<'_> {
     }
 
     pub(super) fn dispersion_stmt(&mut self, fields: &[Field], span: Span) {
-        if let Some((_, o)) = &self.dispersion.errors {
+        let errors = self.throw_errors(fields, span);
+        if let Some(first) = &self.dispersion.written {
             let p = err(&self.src, Code::Duplicate, span, "a second `dispersion`", "written again")
-                .with_help(format!("the mission has one `dispersion` (the first is in {}); give a station its own with `dispersion: {{ ... }}` in its block", o.src.name()));
+                .with_help(format!("a mission has one `dispersion` (the first is in {}); give a station its own with `dispersion: {{ ... }}` in its block", first.src.name()));
             self.problems.push(p);
             return;
         }
-        if let Some(e) = self.throw_errors(fields, span) {
+        self.dispersion.written = Some(self.origin(span));
+        if let Some(e) = errors {
             self.dispersion.errors = Some((e, self.origin(span)));
         }
     }
 
     pub(super) fn set_catch(&mut self, v: &Value) {
-        if let Some(e) = self.envelope(v) {
+        if let Some(e) = self.envelope(v, "set catch { radius: 10 m, speed: 0.5 m/s }") {
             self.dispersion.envelope = Some((e, self.origin(v.span())));
         }
     }
@@ -297,7 +296,7 @@ impl Checker<'_> {
     /// A station's own `catch:` and `dispersion:`.
     pub(super) fn station_dispersion(&mut self, id: &Ident, map: &HashMap<&str, &Field>) {
         if let Some(f) = map.get("catch")
-            && let Some(e) = self.envelope(&f.value)
+            && let Some(e) = self.envelope(&f.value, "catch: { radius: 10 m, speed: 0.5 m/s }")
         {
             let o = self.origin(f.name.span);
             self.dispersion
@@ -323,6 +322,10 @@ impl Checker<'_> {
         let pending = std::mem::take(&mut self.dispersion);
         let index = |name: &str| self.program.scenario.station_index(name);
         let Some((errors, at)) = pending.errors else {
+            if pending.written.is_some() {
+                // A `dispersion` was written but refused: its error is the diagnostic.
+                return;
+            }
             let mut unused: Vec<(&Origin, &str)> = Vec::new();
             if let Some((_, o)) = &pending.envelope {
                 unused.push((o, "`set catch`"));

@@ -41,6 +41,12 @@ pub enum Subject {
         /// Which value.
         value: EventValue,
     },
+    /// The mission's pickup probability (with `dispersion`): with its corrections, or
+    /// open loop.
+    Pickup {
+        /// Without the corrections.
+        open_loop: bool,
+    },
 }
 
 impl Subject {
@@ -49,7 +55,9 @@ impl Subject {
         let energy = Dim::SPEED.times(Dim::SPEED);
         match self {
             Subject::Cost(CostKind::Energy) => energy,
-            Subject::Cost(CostKind::Eccentricity) | Subject::Delivered => Dim::NONE,
+            Subject::Cost(CostKind::Eccentricity) | Subject::Delivered | Subject::Pickup { .. } => {
+                Dim::NONE
+            }
             Subject::Cost(CostKind::Apsis) | Subject::Miss | Subject::Drift => Dim::LENGTH,
             Subject::Vrel => Dim::SPEED,
             Subject::MissionTime => Dim::TIME,
@@ -267,6 +275,10 @@ impl Checker<'_> {
             Measure::Delivered => (Subject::Delivered, 1),
             Measure::Propellant => (Subject::Propellant, 1),
             Measure::Drift => (Subject::Drift, 1),
+            Measure::Pickup => {
+                let open_loop = words.get(1).is_some_and(|w| w.name == "open_loop");
+                (Subject::Pickup { open_loop }, 1 + usize::from(open_loop))
+            }
             Measure::Station => {
                 let s = station(need(
                     1,
