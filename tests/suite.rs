@@ -12,6 +12,8 @@ mod common;
 mod astro;
 #[path = "build.rs"]
 mod build;
+#[path = "dispersion.rs"]
+mod dispersion;
 #[path = "engine.rs"]
 mod engine;
 #[path = "export.rs"]

@@ -1,0 +1,301 @@
+//! Throw dispersion against independent truth: the linear miss against sampled exact
+//! propagation, the corrections against exact Lambert re-solves, the linear analysis of a
+//! whole mission against its Monte Carlo, and the Monte Carlo's reproducibility.
+
+use crate::builder::Relay;
+use crate::common::{appendix, base_network};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use relay::astro::gravity::Gravity;
+use relay::astro::stm::rsw_rotation;
+use relay::astro::{ArcDirection, Branch, LambertProblem, State, propagate, solve_lambert};
+use relay::engine::dispersion::{
+    Correction, DispersionSpec, Envelope, SampleOptions, ThrowErrors, analyse, monte_carlo,
+};
+use relay::engine::{EventKind, Solution, TrafficMode, simulate};
+
+fn spec(throw_mm_s: f64, release_ms: f64, correction: Option<Correction>) -> DispersionSpec {
+    DispersionSpec {
+        errors: ThrowErrors {
+            velocity_km_s: [throw_mm_s * 1e-6; 3],
+            release_s: release_ms * 1e-3,
+        },
+        station_errors: vec![],
+        envelope: Envelope::default(),
+        station_envelopes: vec![],
+        correction,
+        pickup_limit: None,
+    }
+}
+
+fn normal3(rng: &mut rand_chacha::ChaCha8Rng) -> Vector3<f64> {
+    Vector3::from_fn(|_, _| StandardNormal.sample(rng))
+}
+
+/// The first throw of a solution and its catch.
+fn first_throw(sol: &Solution) -> (&relay::engine::EventRecord, &relay::engine::EventRecord) {
+    let t = sol
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Ejection)
+        .unwrap();
+    let c = sol
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Attachment && e.payload == t.payload && e.op == t.op)
+        .unwrap();
+    (t, c)
+}
+
+/// Sample standard deviations per axis.
+fn sigmas(xs: &[Vector3<f64>]) -> [f64; 3] {
+    let n = xs.len() as f64;
+    let mean = xs.iter().fold(Vector3::zeros(), |a, x| a + x) / n;
+    let var = xs.iter().fold(Vector3::zeros(), |a, x| {
+        a + (x - mean).component_mul(&(x - mean))
+    }) / (n - 1.0);
+    [var.x.sqrt(), var.y.sqrt(), var.z.sqrt()]
+}
+
+#[test]
+fn val_linear_miss_matches_exact_propagation_of_sampled_throws() {
+    // The definitions flown directly: velocity errors on the thrower's RSW axes, the release
+    // dt later from the station's state then with the same relative velocity, the arrival
+    // time as planned; the miss against the catcher's planned state, in its RSW axes.
+    let scn = appendix();
+    let sol = simulate(&scn).unwrap();
+    let mu = sol.mu_km3_s2;
+    let (t, c) = first_throw(&sol);
+    let rel = t.payload_v_after_km_s - t.station_before.v_km_s;
+    let rot_c = rsw_rotation(&c.station_before);
+    // Each error alone, then both.
+    for (throw_mm_s, release_ms) in [(1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+        let report = analyse(&scn, &sol, &spec(throw_mm_s, release_ms, None)).unwrap();
+        let row = &report.throws[0];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2024);
+        let misses: Vec<Vector3<f64>> = (0..100_000)
+            .map(|_| {
+                let g: f64 = StandardNormal.sample(&mut rng);
+                let dt = release_ms * 1e-3 * g;
+                let z = normal3(&mut rng) * (throw_mm_s * 1e-6);
+                let station = propagate(&t.station_before, dt, mu).unwrap();
+                let err = rsw_rotation(&station).transpose() * z;
+                let start = State {
+                    r_km: station.r_km,
+                    v_km_s: station.v_km_s + rel + err,
+                };
+                let end = propagate(&start, c.time_s - t.time_s - dt, mu).unwrap();
+                rot_c * (end.r_km - c.station_before.r_km)
+            })
+            .collect();
+        let sampled = sigmas(&misses);
+        for k in 0..3 {
+            let (lin, mc) = (row.miss_sigma_km[k], sampled[k]);
+            // 1e5 samples: a sigma's relative noise is 0.22 %.
+            assert!(
+                (lin - mc).abs() <= 0.012 * mc + 1e-9,
+                "{throw_mm_s} mm/s, {release_ms} ms, axis {k}: linear {lin} km, sampled {mc} km"
+            );
+        }
+        // Along track: 1 mm/s over this flight is metres to tens of metres, 1 ms about
+        // a metre (the throw's relative speed times the delay).
+        let s_m = row.miss_sigma_km[1] * 1e3;
+        if throw_mm_s == 0.0 {
+            assert!((0.2..5.0).contains(&s_m), "{s_m} m");
+        } else {
+            assert!((1.0..200.0).contains(&s_m), "{s_m} m");
+        }
+    }
+}
+
+#[test]
+fn val_correction_matches_exact_lambert_re_solves() {
+    // At half the flight the payload, off its plan by the throw's errors, re-solves
+    // Lambert exactly to its planned catch point: the burn's mean and 99th percentile
+    // against the linear analysis'.
+    let scn = appendix();
+    let sol = simulate(&scn).unwrap();
+    let mu = sol.mu_km3_s2;
+    let correction = Correction {
+        at: vec![0.5],
+        error_km_s: 0.0,
+    };
+    let report = analyse(&scn, &sol, &spec(1.0, 0.0, Some(correction))).unwrap();
+    let (t, c) = first_throw(&sol);
+    let burn = &report.throws[0].correction.as_ref().unwrap().burns[0];
+    let half = 0.5 * (c.time_s - t.time_s);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut dv: Vec<f64> = (0..20_000)
+        .map(|_| {
+            let err = rsw_rotation(&t.station_before).transpose() * (normal3(&mut rng) * 1e-6);
+            let start = State {
+                r_km: t.station_before.r_km,
+                v_km_s: t.payload_v_after_km_s + err,
+            };
+            let mid = propagate(&start, half, mu).unwrap();
+            let h = mid.r_km.cross(&mid.v_km_s);
+            let l = solve_lambert(&LambertProblem {
+                r1_km: mid.r_km,
+                r2_km: c.station_before.r_km,
+                tof_s: half,
+                mu_km3_s2: mu,
+                direction: ArcDirection::Prograde(h),
+                revs: 0,
+                branch: Branch::Left,
+            })
+            .unwrap();
+            (l.v1_km_s - mid.v_km_s).norm()
+        })
+        .collect();
+    let mean = dv.iter().sum::<f64>() / dv.len() as f64;
+    dv.sort_by(f64::total_cmp);
+    let p99 = dv[(0.99 * dv.len() as f64) as usize];
+    assert!(
+        (burn.dv_mean_km_s - mean).abs() < 0.02 * mean,
+        "mean {} vs {mean}",
+        burn.dv_mean_km_s
+    );
+    assert!(
+        (burn.dv_p99_km_s - p99).abs() < 0.04 * p99,
+        "p99 {} vs {p99}",
+        burn.dv_p99_km_s
+    );
+}
+
+#[test]
+fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
+    let scn = appendix();
+    let sol = simulate(&scn).unwrap();
+    let (t, c) = first_throw(&sol);
+    let grav = sol.gravity;
+    let tof = c.time_s - t.time_s;
+    let start = State {
+        r_km: t.station_before.r_km + Vector3::new(0.02, -0.01, 0.005),
+        v_km_s: t.payload_v_after_km_s + Vector3::new(1e-5, 2e-5, -1e-5),
+    };
+    let v = grav.reaim(&start, &c.station_before.r_km, tof).unwrap();
+    let l = solve_lambert(&LambertProblem {
+        r1_km: start.r_km,
+        r2_km: c.station_before.r_km,
+        tof_s: tof,
+        mu_km3_s2: sol.mu_km3_s2,
+        direction: ArcDirection::Prograde(start.r_km.cross(&start.v_km_s)),
+        revs: 0,
+        branch: Branch::Left,
+    })
+    .unwrap();
+    assert!(
+        (v - l.v1_km_s).norm() < 1e-11,
+        "{:e}",
+        (v - l.v1_km_s).norm()
+    );
+    // Under J2 the re-aim hits the point under J2.
+    let j2 = relay::engine::Settings {
+        gravity: relay::engine::scenario::GravityModel::J2,
+        ..Default::default()
+    }
+    .dynamics();
+    let v = j2.reaim(&start, &c.station_before.r_km, tof).unwrap();
+    let end = j2
+        .propagate(
+            &State {
+                r_km: start.r_km,
+                v_km_s: v,
+            },
+            tof,
+        )
+        .unwrap();
+    assert!((end.r_km - c.station_before.r_km).norm() < 1e-7);
+    assert!(matches!(j2, Gravity::J2(_)));
+}
+
+#[test]
+fn val_the_monte_carlo_of_a_whole_mission_agrees_with_its_linear_analysis() {
+    // The base case, corrected: every catch's miss sigma and pickup, sampled with the
+    // coupled physics (momentum exchanged, later throws re-aimed), against the linear
+    // analysis of the same mission.
+    let scn = base_network(1, TrafficMode::Staggered, 10.0);
+    let sol = simulate(&scn).unwrap();
+    let correction = Correction {
+        at: vec![0.5],
+        error_km_s: 0.1e-6,
+    };
+    let d = spec(1.0, 1.0, Some(correction));
+    let lin = analyse(&scn, &sol, &d).unwrap();
+    let n = 20_000;
+    let opts = SampleOptions {
+        samples: n,
+        seed: 11,
+        shard: None,
+    };
+    let mc = monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap();
+    assert_eq!(mc.throws.len(), lin.throws.len());
+    for (s, l) in mc.throws.iter().zip(&lin.throws) {
+        let c = l.correction.as_ref().unwrap();
+        let p = c.pickup;
+        let noise = (p * (1.0 - p) / n as f64).sqrt();
+        assert!(
+            (s.pickup - p).abs() <= 4.5 * noise + 2e-3,
+            "{} {}: sampled {} vs linear {p}",
+            s.payload,
+            s.op,
+            s.pickup
+        );
+        for k in 0..3 {
+            let (a, b) = (s.miss_sigma_km[k], c.miss_sigma_km[k]);
+            assert!((a - b).abs() <= 0.04 * b + 1e-6, "axis {k}: {a} vs {b}");
+        }
+        let open = s.open_loop.as_ref().unwrap();
+        for k in 0..2 {
+            let (a, b) = (open.miss_sigma_km[k], l.miss_sigma_km[k]);
+            assert!((a - b).abs() <= 0.04 * b, "open loop axis {k}: {a} vs {b}");
+        }
+    }
+    // The mission's energy cost barely moves: the momentum is conserved at every event.
+    assert!((mc.energy.mean - sol.costs.energy_km2_s2).abs() < 1e-3 * sol.costs.energy_km2_s2);
+}
+
+#[test]
+fn regress_the_monte_carlo_is_the_same_on_one_and_two_threads_and_in_shards() {
+    let script = "examples/base_case_dispersion.relay";
+    let json = |threads: &str, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["run", script, "--json", "--samples", "600", "--seed", "9"];
+        args.extend_from_slice(extra);
+        let out = Relay::new()
+            .args(&args)
+            .env("RAYON_NUM_THREADS", threads)
+            .run();
+        let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+        v["dispersion"]["monte_carlo"].clone()
+    };
+    let one = json("1", &[]);
+    let two = json("2", &[]);
+    assert_eq!(one, two);
+    assert_eq!(one["samples"], 600);
+    // A shard flies its share of the same samples.
+    let shard = json("2", &["--shard", "2/3"]);
+    assert_eq!(shard["samples"], 200);
+    let other_seed = {
+        let out = Relay::new()
+            .args(&["run", script, "--json", "--samples", "600", "--seed", "10"])
+            .run();
+        let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+        v["dispersion"]["monte_carlo"].clone()
+    };
+    assert_ne!(one["throws"], other_seed["throws"]);
+}
+
+#[test]
+fn regress_samples_without_a_dispersion_is_an_error() {
+    Relay::new()
+        .args(&["run", "examples/base_case.relay", "--samples", "10"])
+        .code(1)
+        .stderr_has("--samples")
+        .stderr_has("dispersion {")
+        .run();
+    Relay::new()
+        .args(&["run", "examples/base_case.relay", "--seed", "3"])
+        .code(2)
+        .run();
+}
