@@ -11,9 +11,18 @@ use std::sync::OnceLock;
 const WINDOW_SIGMA: f64 = 7.0;
 
 /// Gauss-Legendre nodes per panel; a panel spans at most `PANEL_SIGMA` deviations, where
-/// 10 nodes integrate a Gaussian to about 1e-12.
-const NODES: usize = 10;
-const PANEL_SIGMA: f64 = 2.0;
+/// 8 nodes integrate a Gaussian to about 1e-8, and a probability comes out within 1e-6
+/// (the tests hold it to 1e-5; it is reported to 1e-4).
+const NODES: usize = 8;
+
+/// Gauss-Hermite nodes, for a Gaussian far narrower than its chord (the inner integral
+/// is then smooth over many deviations, and 12 nodes are exact to round-off).
+const HERMITE_NODES: usize = 12;
+
+/// A chord at least this many deviations from the mean on both sides is integrated by
+/// Gauss-Hermite quadrature.
+const HERMITE_CLEARANCE: f64 = 20.0;
+const PANEL_SIGMA: f64 = 2.5;
 const MAX_PANELS: usize = 8;
 
 /// Below this probability of leaving a ball (a chi-square tail bound), the ball is certain.
@@ -64,6 +73,56 @@ fn legendre() -> &'static [(f64, f64)] {
     })
 }
 
+/// The Gauss-Hermite nodes and weights for the standard normal density (probabilists':
+/// the sum of w f(x) approximates E f(z)), by Golub and Welsch's eigenvalue method.
+fn hermite() -> &'static [(f64, f64)] {
+    static NODES_WEIGHTS: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    NODES_WEIGHTS.get_or_init(|| {
+        let n = HERMITE_NODES;
+        // The Jacobi matrix of the probabilists' Hermite polynomials: off-diagonal sqrt(k).
+        let jacobi = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            if i + 1 == j || j + 1 == i {
+                (i.max(j) as f64).sqrt()
+            } else {
+                0.0
+            }
+        });
+        let eig = SymmetricEigen::new(jacobi);
+        let mut nodes: Vec<(f64, f64)> = (0..n)
+            .map(|k| (eig.eigenvalues[k], eig.eigenvectors[(0, k)].powi(2)))
+            .collect();
+        nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        nodes
+    })
+}
+
+/// The angle nodes of a whole chord, t in [-pi/2, pi/2] (or [0, pi/2] for `even`), on
+/// `panels` panels: sin t, cos t and the weight, tabulated once for every panel count.
+fn whole_chord_nodes(even: bool, panels: usize) -> &'static [(f64, f64, f64)] {
+    static TABLES: OnceLock<Vec<Vec<(f64, f64, f64)>>> = OnceLock::new();
+    let tables = TABLES.get_or_init(|| {
+        (0..2 * (MAX_PANELS + 1))
+            .map(|k| {
+                let (half_only, n) = (k % 2 == 1, k / 2);
+                let lo = if half_only { 0.0 } else { -FRAC_PI_2 };
+                let mut nodes = Vec::new();
+                if n > 0 {
+                    let width = (FRAC_PI_2 - lo) / n as f64;
+                    for p in 0..n {
+                        let mid = lo + width * (p as f64 + 0.5);
+                        for &(x, w) in legendre() {
+                            let (s, c) = (mid + 0.5 * width * x).sin_cos();
+                            nodes.push((s, c, w * 0.5 * width));
+                        }
+                    }
+                }
+                nodes
+            })
+            .collect()
+    });
+    &tables[2 * panels.min(MAX_PANELS) + usize::from(even)]
+}
+
 /// The integral of `f` over [a, b] by the Gauss-Legendre rule on `panels` equal panels.
 fn integrate(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
     if b <= a {
@@ -110,8 +169,10 @@ fn density(x: f64, m: f64, sd: f64) -> f64 {
 /// deviation is a point mass at `m`. With `even` (m = 0 and an even `inner`) only the
 /// half x >= 0 is integrated.
 ///
-/// Only the window m +- 7 sd is integrated, in angles x = half_chord sin t (which removes
-/// the square-root behaviour of the next chord at the ends), on two or more panels of at most 2 sd.
+/// A Gaussian far inside its chord is integrated by Gauss-Hermite quadrature; otherwise
+/// only the window m +- 7 sd, in angles x = half_chord sin t (which removes the
+/// square-root behaviour of the next chord at the ends), on two or more panels of at most
+/// 2 sd.
 fn chord(
     m: f64,
     sd: f64,
@@ -129,6 +190,22 @@ fn chord(
             0.0
         };
     }
+    if m.abs() + HERMITE_CLEARANCE * sd <= half_chord {
+        let rest = |x: f64| (half_chord * half_chord - x * x).sqrt();
+        return if even {
+            // Symmetric nodes: the positive ones, twice.
+            hermite()
+                .iter()
+                .filter(|(z, _)| *z > 0.0)
+                .map(|&(z, w)| 2.0 * w * inner(z * sd, rest(z * sd)))
+                .sum()
+        } else {
+            hermite()
+                .iter()
+                .map(|&(z, w)| w * inner(m + z * sd, rest(m + z * sd)))
+                .sum()
+        };
+    }
     let lo = if even {
         0.0
     } else {
@@ -138,7 +215,18 @@ fn chord(
     if hi <= lo {
         return 0.0;
     }
-    let panels = (((hi - lo) / (PANEL_SIGMA * sd)).ceil() as usize).clamp(2, MAX_PANELS);
+    let panels = (((hi - lo) / (PANEL_SIGMA * sd)).ceil() as usize).clamp(1, MAX_PANELS);
+    if hi == half_chord && (lo == -half_chord || even) {
+        // The whole chord (or its half): the angles' sines and cosines are tabulated.
+        let total: f64 = whole_chord_nodes(even, panels)
+            .iter()
+            .map(|&(s, c, w)| {
+                let x = half_chord * s;
+                w * density(x, m, sd) * half_chord * c * inner(x, half_chord * c)
+            })
+            .sum();
+        return if even { 2.0 * total } else { total };
+    }
     let asin = |x: f64| (x / half_chord).clamp(-1.0, 1.0).asin();
     let total = integrate(asin(lo), asin(hi), panels, |t| {
         let (s, c) = t.sin_cos();
@@ -158,6 +246,11 @@ pub fn ball_probability(mean: &Vector3<f64>, cov: &Matrix3<f64>, radius: f64) ->
     if !(radius > 0.0) {
         return 0.0;
     }
+    // The largest variance is at most the trace: a ball certain by that bound needs no
+    // eigenvectors.
+    if mean.norm() == 0.0 && tail_bound(cov.trace().max(0.0).sqrt(), radius) < CERTAIN {
+        return 1.0;
+    }
     let ax = axes(cov);
     let m = ax.basis.transpose() * mean;
     if m.norm() == 0.0 && tail_bound(ax.sd[2], radius) < CERTAIN {
@@ -169,6 +262,8 @@ pub fn ball_probability(mean: &Vector3<f64>, cov: &Matrix3<f64>, radius: f64) ->
         chord(m[1], sd2, rho1, even, |_, rho2| {
             if sd3 <= 1e-300 {
                 f64::from(m[2].abs() <= rho2)
+            } else if m[2] == 0.0 {
+                libm::erf(rho2 / (sd3 * SQRT_2))
             } else {
                 normal_cdf((rho2 - m[2]) / sd3) - normal_cdf((-rho2 - m[2]) / sd3)
             }
@@ -227,73 +322,119 @@ pub fn pickup_probability(cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
     p.clamp(lo, hi)
 }
 
+/// The directions of the unit sphere as one octant's quadrature (in angles from the
+/// narrowest axis, where sqrt(u' C u) is smooth even for a degenerate C): for each node
+/// the width sqrt(u' C u) and the weight (the weights sum to 1).
+struct Directions(Vec<(f64, f64)>);
+
+impl Directions {
+    fn of(cov: &Matrix3<f64>) -> Self {
+        let ax = axes(cov);
+        let [l0, l1, l2] = ax.sd.map(|s| s * s);
+        let mut nodes = Vec::with_capacity(NODES * NODES);
+        // One panel of 8 x 8 nodes: the widths are smooth over the octant, and the mean
+        // and quantiles come out within 1e-4 (tested against sampling).
+        let panels = 1;
+        let width = FRAC_PI_2 / panels as f64;
+        for pt in 0..panels {
+            for &(xt, wt) in legendre() {
+                let theta = width * (pt as f64 + 0.5 + 0.5 * xt);
+                let (st, ct) = theta.sin_cos();
+                for pp in 0..panels {
+                    for &(xp, wp) in legendre() {
+                        let phi = width * (pp as f64 + 0.5 + 0.5 * xp);
+                        let (sp, cp) = phi.sin_cos();
+                        let w2 = l0 * ct * ct + (l1 * cp * cp + l2 * sp * sp) * st * st;
+                        let weight = st * wt * wp * (0.5 * width).powi(2) / FRAC_PI_2;
+                        nodes.push((w2.max(0.0).sqrt(), weight));
+                    }
+                }
+            }
+        }
+        Self(nodes)
+    }
+
+    /// The average of f(width).
+    fn average(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.0.iter().map(|&(w, q)| q * f(w)).sum()
+    }
+
+    /// P(|x| <= d) and its derivative in d.
+    fn cdf_pdf(&self, d: f64) -> (f64, f64) {
+        let c = (2.0 / PI).sqrt();
+        self.0.iter().fold((0.0, 0.0), |(p, dp), &(w, q)| {
+            if w <= 0.0 {
+                return (p + q, dp);
+            }
+            let t = d / w;
+            if t > 9.0 {
+                // erf(t / sqrt 2) is 1 and t e^(-t^2/2) below 1e-16.
+                return (p + q, dp);
+            }
+            let e = (-0.5 * t * t).exp();
+            (
+                p + q * (libm::erf(t / SQRT_2) - c * t * e),
+                dp + q * c * t * t * e / w,
+            )
+        })
+    }
+}
+
 /// The mean length of x ~ N(0, cov): E|x| = E[chi_3] times the average over directions u
 /// of sqrt(u' C u), since x = |z| C^(1/2) u with |z| and u independent.
 pub fn norm_mean(cov: &Matrix3<f64>) -> f64 {
-    let ax = axes(cov);
-    let mean_chi3 = 2.0 * (2.0 / PI).sqrt();
-    mean_chi3 * direction_average(&ax, |width| width)
+    2.0 * (2.0 / PI).sqrt() * Directions::of(cov).average(|w| w)
 }
 
 /// P(|x| <= d) for x ~ N(0, cov), as the average over directions u of the chi_3 CDF at
 /// d / sqrt(u' C u).
 pub fn norm_cdf(cov: &Matrix3<f64>, d: f64) -> f64 {
-    let ax = axes(cov);
-    norm_cdf_on(&ax, d)
-}
-
-fn norm_cdf_on(ax: &Axes, d: f64) -> f64 {
     if d <= 0.0 {
         return 0.0;
     }
-    direction_average(ax, |width| {
-        if width <= 0.0 {
-            1.0
-        } else {
-            chi3_cdf(d / width)
-        }
-    })
+    Directions::of(cov).cdf_pdf(d).0
 }
 
-/// The `p` quantile of |x| for x ~ N(0, cov), by bisection on its CDF to 1e-6 relative.
+/// The `p` quantile of |x| for x ~ N(0, cov) (0 < p < 1), to 1e-9 relative: Newton's
+/// method on its CDF, kept inside a bracket that bisection shrinks when a step leaves it.
 pub fn norm_quantile(cov: &Matrix3<f64>, p: f64) -> f64 {
-    let ax = axes(cov);
-    let sd_max = ax.sd[2];
-    if sd_max <= 0.0 {
+    norm_stats(cov, p).1
+}
+
+/// The mean and the `p` quantile of |x| for x ~ N(0, cov), on one set of directions.
+pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
+    let dirs = Directions::of(cov);
+    let mean = 2.0 * (2.0 / PI).sqrt() * dirs.average(|w| w);
+    (mean, quantile_on(&dirs, p))
+}
+
+fn quantile_on(dirs: &Directions, p: f64) -> f64 {
+    let w_max = dirs.0.iter().map(|n| n.0).fold(0.0, f64::max);
+    if w_max <= 0.0 {
         return 0.0;
     }
-    // |x| lies between sd_min |z| and sd_max |z|: bracket with the chi_3 quantiles.
-    let (mut lo, mut hi) = (0.0, sd_max * 10.0);
-    while norm_cdf_on(&ax, hi) < p && hi < sd_max * 1e3 {
-        hi *= 2.0;
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if norm_cdf_on(&ax, mid) < p {
-            lo = mid;
+    // |x| <= w_max |z|: the chi_3 quantile bounds it above (|z| < 12 but for 1e-30).
+    let (mut lo, mut hi) = (0.0, 12.0 * w_max);
+    let mut d = 2.0 * dirs.average(|w| w);
+    for _ in 0..100 {
+        let (f, df) = dirs.cdf_pdf(d);
+        if f < p {
+            lo = d;
         } else {
-            hi = mid;
+            hi = d;
         }
-        if hi - lo <= 1e-6 * hi {
-            break;
+        let newton = d - (f - p) / df;
+        let next = if df > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - d).abs() <= 1e-9 * d || hi - lo <= 1e-12 * hi {
+            return next;
         }
+        d = next;
     }
-    0.5 * (lo + hi)
-}
-
-/// The average over the unit sphere of `f(sqrt(u' C u))`, by symmetry over one octant, in
-/// angles from the narrowest axis (where sqrt(u' C u) is smooth even for a degenerate C).
-fn direction_average(ax: &Axes, mut f: impl FnMut(f64) -> f64) -> f64 {
-    let [l0, l1, l2] = ax.sd.map(|s| s * s);
-    let total = integrate(0.0, FRAC_PI_2, 3, |theta| {
-        let (st, ct) = theta.sin_cos();
-        st * integrate(0.0, FRAC_PI_2, 3, |phi| {
-            let (sp, cp) = phi.sin_cos();
-            let w2 = l0 * ct * ct + (l1 * cp * cp + l2 * sp * sp) * st * st;
-            f(w2.max(0.0).sqrt())
-        })
-    });
-    total / FRAC_PI_2
+    d
 }
 
 #[cfg(test)]
@@ -320,6 +461,29 @@ mod tests {
     }
 
     #[test]
+    fn hermite_gives_the_normal_moments() {
+        let moment = |k: i32| hermite().iter().map(|&(z, w)| w * z.powi(k)).sum::<f64>();
+        for (k, exact) in [(0, 1.0), (2, 1.0), (4, 3.0), (6, 15.0), (8, 105.0)] {
+            assert!(
+                (moment(k) - exact).abs() < 1e-11 * exact,
+                "{k}: {}",
+                moment(k)
+            );
+        }
+        assert!(moment(3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_narrow_gaussian_far_inside_its_ball() {
+        // Hermite on the narrow axes: a 0.01-wide disc in a ball of 10, off centre.
+        let cov = Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-4, 25.0));
+        let p = ball_probability(&Vector3::new(0.3, 0.0, 2.0), &cov, 10.0);
+        let half = (100.0f64 - 0.09).sqrt();
+        let exact = normal_cdf((half - 2.0) / 5.0) - normal_cdf((-half - 2.0) / 5.0);
+        assert!((p - exact).abs() < 1e-6, "{p} vs {exact}");
+    }
+
+    #[test]
     fn legendre_integrates_polynomials_exactly() {
         let p = integrate(-1.0, 2.0, 1, |x| x.powi(7) - 3.0 * x * x + 1.0);
         let exact = (2f64.powi(8) - 1.0) / 8.0 - (8.0 + 1.0) + 3.0;
@@ -332,7 +496,7 @@ mod tests {
         for r in [0.5, 2.0, 5.0, 12.0] {
             let p = ball_probability(&Vector3::zeros(), &cov, r);
             let exact = chi3_cdf(r / 2.0);
-            assert!((p - exact).abs() < 1e-9, "{r}: {p} vs {exact}");
+            assert!((p - exact).abs() < 1e-5, "{r}: {p} vs {exact}");
         }
     }
 
@@ -429,6 +593,16 @@ mod tests {
         );
         let q = norm_quantile(&cov, 0.99);
         assert!((q - p99).abs() < 5e-3 * p99, "{q} vs {p99}");
+        // A rank-one covariance is a half-normal length: mean sd sqrt(2 / pi), 99th
+        // percentile sd z_0.995.
+        let w = Vector3::new(0.3, -0.5, 0.81).normalize();
+        let rank1 = w * w.transpose() * 4.0;
+        let (mean1, q1) = norm_stats(&rank1, 0.99);
+        assert!(
+            (mean1 - 2.0 * (2.0 / PI).sqrt()).abs() < 1e-4 * mean1,
+            "{mean1}"
+        );
+        assert!((q1 - 2.0 * 2.575_829_303_548_901).abs() < 1e-4 * q1, "{q1}");
         // The isotropic case is the chi_3 distribution exactly.
         let iso = Matrix3::identity() * 0.25;
         assert!((norm_mean(&iso) - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);

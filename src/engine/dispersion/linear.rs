@@ -3,7 +3,7 @@
 //! correction burns.
 
 use super::DispersionSpec;
-use super::gauss::{norm_mean, norm_quantile, pickup_probability};
+use super::gauss::{norm_stats, pickup_probability};
 use crate::astro::gravity::Gravity;
 use crate::astro::gravity::reaim_inverse;
 use crate::astro::stm::rsw_rotation;
@@ -128,7 +128,7 @@ impl Tangent {
     fn advance(&mut self, grav: &Gravity, t_s: f64) -> Result<(), AstroError> {
         if t_s != self.t_s {
             let (state, phi) = grav.propagate_with_stm(&self.state, t_s - self.t_s)?;
-            self.d = phi * &self.d;
+            map_columns(&mut self.d, &phi);
             self.state = state;
             self.t_s = t_s;
         }
@@ -198,7 +198,7 @@ pub fn analyse(
         })
         .collect();
     // Payloads in flight: as flown (with corrections) and open loop.
-    let mut flights: HashMap<usize, (Tangent, Tangent)> = HashMap::new();
+    let mut flights: HashMap<usize, (Tangent, Matrix6<f64>)> = HashMap::new();
     let mut rows: Vec<Option<ThrowDispersion>> = vec![None; pairs.len()];
     for ev in &sol.events {
         let Some(&j) = index.get(&(ev.payload, ev.op)) else {
@@ -258,13 +258,14 @@ pub fn analyse(
                     state: start,
                     d,
                 };
-                flights.insert(j, (flight.clone(), flight));
+                flights.insert(j, (flight, phi));
             }
             EventKind::Attachment => {
-                let Some((mut flown, mut open)) = flights.remove(&j) else {
+                let Some((mut flown, phi_flight)) = flights.remove(&j) else {
                     continue;
                 };
                 let throw = pairs[j].0;
+                let open_start = flown.d.clone();
                 let mut burns = Vec::new();
                 for (b, f) in at.iter().enumerate() {
                     let tk = throw.time_s + f * (ev.time_s - throw.time_s);
@@ -282,21 +283,38 @@ pub fn analyse(
                         burn[(axis, c + axis)] += error_km_s;
                     }
                     let cov = &burn * burn.transpose();
+                    let (dv_mean_km_s, dv_p99_km_s) = norm_stats(&cov, 0.99);
                     burns.push(CorrectionBurn {
                         time_s: tk,
-                        dv_mean_km_s: norm_mean(&cov),
-                        dv_p99_km_s: norm_quantile(&cov, 0.99),
+                        dv_mean_km_s,
+                        dv_p99_km_s,
                     });
                     flown.d.fixed_rows_mut::<3>(3).copy_from(&(dv + burn));
                 }
-                flown.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
-                open.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+                // Open loop: the whole flight's transition matrix, from the throw.
+                let open = Tangent {
+                    t_s: ev.time_s,
+                    state: State {
+                        r_km: ev.station_before.r_km,
+                        v_km_s: ev.payload_v_before_km_s,
+                    },
+                    d: {
+                        let mut d = open_start;
+                        map_columns(&mut d, &phi_flight);
+                        d
+                    },
+                };
+                if at.is_empty() {
+                    flown = open.clone();
+                } else {
+                    flown.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+                }
                 let st = &mut stations[ev.station];
                 let catcher = ev.station_before;
                 let envelope = spec.envelope_of(ev.station);
                 let miss = |p: &Tangent| -> Matrix6<f64> {
                     let rel = &p.d - &st.d;
-                    to_rsw(&(&rel * rel.transpose()), &catcher)
+                    to_rsw(&gram(&rel), &catcher)
                 };
                 let pf = miss(&open);
                 let correction = (!at.is_empty()).then(|| {
@@ -350,6 +368,25 @@ pub fn analyse(
         pickup_corrected,
         spec: spec.clone(),
     })
+}
+
+/// Each column of `d` (a deviation per error source) mapped by the 6 x 6 matrix `m`, in
+/// place: a small product that a general matrix multiply would pack and allocate for.
+fn map_columns(d: &mut Matrix6xX<f64>, m: &Matrix6<f64>) {
+    for mut col in d.column_iter_mut() {
+        let v: nalgebra::Vector6<f64> = m * col.fixed_rows::<6>(0);
+        col.copy_from(&v);
+    }
+}
+
+/// The covariance sum over sources of d d^T of a deviation matrix.
+fn gram(d: &Matrix6xX<f64>) -> Matrix6<f64> {
+    let mut p = Matrix6::zeros();
+    for col in d.column_iter() {
+        let v = col.fixed_rows::<6>(0);
+        p += v * v.transpose();
+    }
+    p
 }
 
 /// The linear re-aim of a flight with transition matrix `phi` to its end: the gain G on

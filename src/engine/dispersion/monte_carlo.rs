@@ -325,14 +325,12 @@ fn fly(
             }
         }
     }
-    let mu = sol.mu_km3_s2;
+    // The energy the solution's costs use: conserved along every arc (under J2 with its
+    // potential term), so any epoch after the last event gives it.
     let energy_km2_s2 = stations
         .iter()
         .zip(&sol.stations)
-        .map(|((_, s), rep)| {
-            let xi = 0.5 * s.v_km_s.norm_squared() - mu / s.r_km.norm();
-            (xi - rep.initial.xi_km2_s2).powi(2)
-        })
+        .map(|((_, s), rep)| (grav.energy_km2_s2(s) - rep.initial.xi_km2_s2).powi(2))
         .sum::<f64>()
         .sqrt();
     Ok(Sample {

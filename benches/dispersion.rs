@@ -1,0 +1,82 @@
+//! Benchmarks of the dispersion analysis: the linear analysis of the base case against its
+//! plain solve, and 10,000 Monte Carlo samples under two-body gravity and J2.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use relay::engine::dispersion::{
+    Correction, DispersionSpec, Envelope, SampleOptions, ThrowErrors, analyse, monte_carlo,
+};
+use relay::engine::scenario::GravityModel;
+use relay::engine::{Scenario, TrafficMode, estimate, solve};
+use std::hint::black_box;
+use std::time::Duration;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+/// The base case's errors: 1 mm/s and 1 ms, one correction at half of each flight.
+fn spec(correction: bool) -> DispersionSpec {
+    DispersionSpec {
+        errors: ThrowErrors {
+            velocity_km_s: [1e-6; 3],
+            release_s: 1e-3,
+        },
+        station_errors: vec![],
+        envelope: Envelope::default(),
+        station_envelopes: vec![],
+        correction: correction.then(|| Correction {
+            at: vec![0.5],
+            error_km_s: 1e-7,
+        }),
+        pickup_limit: None,
+    }
+}
+
+fn base_case(gravity: GravityModel) -> Scenario {
+    let mut scn = common::base_network(1, TrafficMode::Staggered, 10.0);
+    scn.settings.gravity = gravity;
+    estimate(&scn).unwrap()
+}
+
+fn bench_linear(c: &mut Criterion) {
+    let scn = base_case(GravityModel::TwoBody);
+    let sol = solve(&scn).unwrap();
+    let mut g = c.benchmark_group("dispersion_base_case");
+    g.bench_function("plain_solve", |b| {
+        b.iter(|| solve(black_box(&scn)).unwrap())
+    });
+    for (name, corrected) in [("linear_open_loop", false), ("linear_corrected", true)] {
+        let d = spec(corrected);
+        g.bench_function(name, |b| {
+            b.iter(|| analyse(black_box(&scn), black_box(&sol), &d).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn bench_monte_carlo(c: &mut Criterion) {
+    let mut g = c.benchmark_group("monte_carlo_10000");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for (name, gravity) in [
+        ("two_body", GravityModel::TwoBody),
+        ("j2", GravityModel::J2),
+    ] {
+        let scn = base_case(gravity);
+        let sol = solve(&scn).unwrap();
+        let d = spec(true);
+        let opts = SampleOptions {
+            samples: 10_000,
+            seed: 1,
+            shard: None,
+        };
+        if gravity == GravityModel::J2 {
+            g.sample_size(10).measurement_time(Duration::from_secs(90));
+        }
+        g.bench_function(name, |b| {
+            b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_linear, bench_monte_carlo);
+criterion_main!(benches);
