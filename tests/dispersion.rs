@@ -90,8 +90,7 @@ fn val_linear_miss_matches_exact_propagation_of_sampled_throws() {
             })
             .collect();
         let sampled = sigmas(&misses);
-        for k in 0..3 {
-            let (lin, mc) = (row.miss_sigma_km[k], sampled[k]);
+        for (k, (&lin, &mc)) in row.miss_sigma_km.iter().zip(&sampled).enumerate() {
             // 1e5 samples: a sigma's relative noise is 0.22 %.
             assert!(
                 (lin - mc).abs() <= 0.012 * mc + 1e-9,

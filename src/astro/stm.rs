@@ -209,7 +209,7 @@ mod tests {
     use super::*;
     use crate::astro::kepler::propagate;
 
-    const MU: f64 = 398_600.4418;
+    const MU: f64 = 398_600.441_8;
 
     fn fd_stm(s: &State, dt: f64) -> Matrix6<f64> {
         let mut phi = Matrix6::zeros();

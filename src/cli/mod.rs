@@ -58,7 +58,7 @@ enum Command {
         sample_step: Option<f64>,
         /// Fly the mission this many times with sampled throw errors (a Monte Carlo of the
         /// script's `dispersion`).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
         samples: Option<u64>,
         /// The Monte Carlo's seed: the same seed, the same samples, on any number of threads.
         #[arg(long, value_name = "S", default_value_t = 1, requires = "samples")]
@@ -74,6 +74,13 @@ enum Command {
         /// Folder for the SVG files.
         #[arg(long, default_value = "plots")]
         out: PathBuf,
+        /// Also fly a Monte Carlo of the `dispersion` with this many samples, for the
+        /// histograms of the misses.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        samples: Option<u64>,
+        /// The Monte Carlo's seed.
+        #[arg(long, value_name = "S", default_value_t = 1, requires = "samples")]
+        seed: u64,
     },
     /// Check a script without running it.
     Check {
@@ -287,9 +294,20 @@ pub fn main_with(cli: Cli) -> i32 {
                 },
             )
         }
-        Command::Plot { file, out } => {
+        Command::Plot {
+            file,
+            out,
+            samples,
+            seed,
+        } => {
             let o = RunOptions {
                 plot_dir: Some(out),
+                progress: std::io::stderr().is_terminal(),
+                samples: samples.map(|n| SampleOptions {
+                    samples: n as usize,
+                    seed,
+                    shard: None,
+                }),
                 ..RunOptions::default()
             };
             run_file(&file, Action::Run(&o), style)

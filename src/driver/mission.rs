@@ -65,7 +65,7 @@ impl Mission {
     /// Writes CCSDS OEM files into `dir`, sampled every `step_s`; returns their paths.
     pub fn write_oem(&self, dir: &Path, step_s: f64) -> Result<Vec<PathBuf>, String> {
         check_step(step_s)?;
-        crate::export::oem::write_oem(&self.scenario, &self.solution, dir, step_s)
+        crate::export::oem::write_oem(&self.scenario, &self.solution, dir, step_s, &[])
     }
 
     /// Writes a CZML document to `path`, sampled every `step_s`.

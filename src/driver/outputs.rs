@@ -3,14 +3,24 @@
 
 use super::{RerunSink, RunOptions};
 use crate::engine::Solution;
+use crate::engine::dispersion::{DispersionReport, MonteCarlo};
 use crate::lang::check::Program;
 use std::path::{Path, PathBuf};
 
-/// Sends the solution to the Rerun sinks.
-pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(), String> {
+/// A run's dispersion analysis and its Monte Carlo, for the figures and recordings.
+pub type DispersionOf<'a> = Option<(&'a DispersionReport, Option<&'a MonteCarlo>)>;
+
+/// Sends the solution (with its Monte Carlo's cloud, if any) to the Rerun sinks.
+pub fn record(
+    sinks: &[RerunSink],
+    prog: &Program,
+    sol: &Solution,
+    dispersion: DispersionOf,
+) -> Result<(), String> {
     #[cfg(feature = "rerun")]
     {
-        use crate::viz::recording::{Sink, log, open};
+        use crate::viz::recording::{Sink, log, log_cloud, open};
+        let cloud = dispersion.and_then(|(d, mc)| Some((d, mc?)));
         for s in sinks {
             // Rerun writes its own file: into a scratch file, then placed by our rules.
             let (sink, place) = match s {
@@ -21,7 +31,10 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
                 RerunSink::Spawn => (Sink::Spawn, None),
                 RerunSink::Connect(u) => (Sink::Connect(u.clone()), None),
             };
-            let logged = open(&prog.scenario, sol, &sink).and_then(|rec| {
+            let logged = open(&prog.scenario, sol, &sink, cloud.is_some()).and_then(|rec| {
+                if let Some((d, mc)) = cloud {
+                    log_cloud(&rec, &prog.scenario, sol, d, mc)?;
+                }
                 log(
                     &rec,
                     &prog.scenario,
@@ -44,13 +57,20 @@ pub fn record(sinks: &[RerunSink], prog: &Program, sol: &Solution) -> Result<(),
     }
     #[cfg(not(feature = "rerun"))]
     {
-        let _ = (prog, sol);
+        let _ = (prog, sol, dispersion);
         if sinks.is_empty() {
             Ok(())
         } else {
             Err("this relay was built without the `rerun` feature".into())
         }
     }
+}
+
+fn write_figure(dir: &Path, name: &str, svg: &str) -> Result<PathBuf, String> {
+    let path = dir.join(name);
+    crate::files::write_whole(&path, svg)
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(path)
 }
 
 /// Checks every output path of a run before any work: writable, not a folder, not an input.
@@ -173,7 +193,12 @@ pub(super) fn write_front(
 
 /// Writes the SVG figures of a solution into `dir`: a maintained campaign is drawn beside
 /// the same campaign left alone, and a Pareto front as `pareto.svg`.
-pub(super) fn figures(prog: &Program, sol: &Solution, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub(super) fn figures(
+    prog: &Program,
+    sol: &Solution,
+    dispersion: DispersionOf,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     use crate::engine::campaign::{CampaignSpec, Trigger, run_campaign};
     let unmaintained = match &prog.campaign {
         Some((spec, _))
@@ -197,10 +222,15 @@ pub(super) fn figures(prog: &Program, sol: &Solution, dir: &Path) -> Result<Vec<
             .as_ref()
             .map_or("energy", |x| x.0.objective.name());
         let svg = crate::viz::pareto_plot::pareto_svg(&prog.front, what)?;
-        let path = dir.join("pareto.svg");
-        crate::files::write_whole(&path, &svg)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-        files.push(path);
+        files.push(write_figure(dir, "pareto.svg", &svg)?);
+    }
+    if let Some((d, mc)) = dispersion {
+        let svg = crate::viz::dispersion_plot::ellipses_svg(&prog.scenario, d)?;
+        files.push(write_figure(dir, "dispersion.svg", &svg)?);
+        if let Some(mc) = mc {
+            let svg = crate::viz::dispersion_plot::histograms_svg(&prog.scenario, d, mc)?;
+            files.push(write_figure(dir, "dispersion_samples.svg", &svg)?);
+        }
     }
     Ok(files)
 }

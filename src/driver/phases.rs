@@ -2,6 +2,7 @@
 //! failure), and write what the options ask for (recordings, exports, figures, scripts).
 
 use super::{Failure, Run, RunOptions};
+use crate::engine::dispersion::DispersionReport;
 use crate::engine::{EngineError, Scenario, Solution, estimate};
 use crate::lang::check::{Origin, Program};
 use crate::lang::code::Code;
@@ -223,13 +224,16 @@ fn progress_bar(budget: usize) -> Box<dyn FnMut(usize, f64) + Send> {
 /// Writes what the options ask for, in order: recordings, OEM and CZML, figures, and the
 /// solved plan as a script (or a front's plans as scripts).
 pub(super) fn write(run: &mut Run, o: &RunOptions) -> Result<(), Failure> {
+    let dispersion = run.dispersion().and_then(|d| d.as_ref().ok()).cloned();
     let (prog, Some(sol)) = (&run.program, &run.solution) else {
         return Ok(());
     };
-    super::record(&o.rerun, prog, sol).map_err(|e| Failure::Plain(format!("rerun: {e}")))?;
-    run.wrote = export(o, prog, sol).map_err(Failure::Plain)?;
+    let dispersion = dispersion.as_ref().map(|d| (d, run.monte_carlo.as_ref()));
+    super::record(&o.rerun, prog, sol, dispersion)
+        .map_err(|e| Failure::Plain(format!("rerun: {e}")))?;
+    run.wrote = export(o, prog, sol, dispersion.map(|d| d.0)).map_err(Failure::Plain)?;
     if let Some(dir) = &o.plot_dir {
-        let files = super::outputs::figures(prog, sol, dir)
+        let files = super::outputs::figures(prog, sol, dispersion, dir)
             .map_err(|e| Failure::Plain(format!("plot: {e}")))?;
         let stations = prog.scenario.stations.len();
         let note = (stations > crate::viz::plot::MAX_STATION_FIGURES).then(|| {
@@ -255,7 +259,12 @@ pub(super) fn write(run: &mut Run, o: &RunOptions) -> Result<(), Failure> {
 }
 
 /// Writes the OEM and CZML a run asks for; returns what it wrote, a line each.
-fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<Vec<String>, String> {
+fn export(
+    o: &RunOptions,
+    prog: &Program,
+    sol: &Solution,
+    dispersion: Option<&DispersionReport>,
+) -> Result<Vec<String>, String> {
     let oem_step_s = if o.sample_step_s > 0.0 {
         o.sample_step_s
     } else {
@@ -263,8 +272,12 @@ fn export(o: &RunOptions, prog: &Program, sol: &Solution) -> Result<Vec<String>,
     };
     let mut wrote = Vec::new();
     if let Some(dir) = &o.oem_dir {
-        let files = crate::export::oem::write_oem(&prog.scenario, sol, dir, oem_step_s)
-            .map_err(|e| format!("oem: {e}"))?;
+        let covariances = dispersion.map_or_else(Vec::new, |d| {
+            crate::export::oem::flight_covariances(&prog.scenario, d)
+        });
+        let files =
+            crate::export::oem::write_oem(&prog.scenario, sol, dir, oem_step_s, &covariances)
+                .map_err(|e| format!("oem: {e}"))?;
         wrote.push(format!(
             "wrote {} CCSDS OEM files into {}",
             files.len(),

@@ -15,6 +15,7 @@ use super::{BodyKind, Piece, Track, count_samples, sample_piece, sample_times, t
 use crate::engine::epoch::{MissionEpoch, default_epoch, epoch_at, iso, round_in, seconds_after};
 use crate::engine::{Scenario, Solution};
 use hifitime::{Duration, Epoch, TimeScale};
+use nalgebra::Matrix6;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -95,6 +96,7 @@ pub fn oem_text(
     track: &Track,
     e0: MissionEpoch,
     step_s: f64,
+    covariances: &[&FlightCovariance],
 ) -> Result<String, String> {
     let (ts, ts_name) = time_system(e0);
     let mut s = String::new();
@@ -149,6 +151,12 @@ pub fn oem_text(
                 r.x, r.y, r.z, v.x, v.y, v.z
             );
         }
+        if let Some(c) = covariances
+            .iter()
+            .find(|c| (c.t0_s - piece.t0_s).abs() < 1e-6 && (c.t1_s - piece.t1_s).abs() < 1e-6)
+        {
+            covariance_block(&mut s, (&first.0, &last.0), c);
+        }
     }
     Ok(s)
 }
@@ -163,12 +171,62 @@ pub fn file_names(scn: &Scenario) -> Vec<String> {
         .collect()
 }
 
-/// Writes one OEM per station and payload into `dir`; returns the files written.
+/// A payload's free flight with its covariances (inertial, km and km/s): just after the
+/// throw and at the catch, from a dispersion analysis.
+#[derive(Debug, Clone)]
+pub struct FlightCovariance {
+    /// The payload's name.
+    pub payload: String,
+    /// The throw's time, s.
+    pub t0_s: f64,
+    /// The catch's time, s.
+    pub t1_s: f64,
+    /// At the throw.
+    pub start: Matrix6<f64>,
+    /// At the catch.
+    pub end: Matrix6<f64>,
+}
+
+/// The payloads' flights of a dispersion analysis, for the OEM's COVARIANCE blocks.
+pub fn flight_covariances(
+    scn: &Scenario,
+    d: &crate::engine::dispersion::DispersionReport,
+) -> Vec<FlightCovariance> {
+    d.throws
+        .iter()
+        .map(|t| FlightCovariance {
+            payload: scn.payloads[t.payload].name.clone(),
+            t0_s: t.time_s,
+            t1_s: t.time_s + t.tof_s,
+            start: t.start_covariance,
+            end: t.arrival_covariance,
+        })
+        .collect()
+}
+
+/// The COVARIANCE block of a flight: the lower triangle of each 6 x 6 matrix, a row per
+/// line, at the flight's first and last epochs (CCSDS 502.0-B-2, section 5.2.5).
+fn covariance_block(s: &mut String, epochs: (&str, &str), c: &FlightCovariance) {
+    let _ = writeln!(s, "COVARIANCE_START");
+    for (epoch, m) in [(epochs.0, &c.start), (epochs.1, &c.end)] {
+        let _ = writeln!(s, "EPOCH = {epoch}");
+        let _ = writeln!(s, "COV_REF_FRAME = EME2000");
+        for i in 0..6 {
+            let row: Vec<String> = (0..=i).map(|j| format!("{:.7e}", m[(i, j)])).collect();
+            let _ = writeln!(s, "{}", row.join(" "));
+        }
+    }
+    let _ = writeln!(s, "COVARIANCE_STOP");
+}
+
+/// Writes one OEM per station and payload into `dir`, with the covariances of the
+/// payloads' flights given (from a `dispersion`); returns the files written.
 pub fn write_oem(
     scn: &Scenario,
     sol: &Solution,
     dir: &Path,
     step_s: f64,
+    covariances: &[FlightCovariance],
 ) -> Result<Vec<PathBuf>, String> {
     let tracks = tracks(scn, sol);
     count_samples(&tracks, step_s)?;
@@ -176,7 +234,11 @@ pub fn write_oem(
     crate::files::make_output_dir(dir)?;
     let mut written = Vec::new();
     for t in &tracks {
-        let text = oem_text(sol, t, e0, step_s)?;
+        let mine: Vec<&FlightCovariance> = covariances
+            .iter()
+            .filter(|c| c.payload == t.name && t.kind == BodyKind::Payload)
+            .collect();
+        let text = oem_text(sol, t, e0, step_s, &mine)?;
         let path = dir.join(format!("{}.oem", t.name));
         crate::files::write_whole(&path, &text)
             .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;

@@ -13,7 +13,7 @@ fn num(x: f64) -> String {
 }
 
 fn percent(p: f64) -> String {
-    if p >= 0.99995 && p < 1.0 {
+    if (0.99995..1.0).contains(&p) {
         ">99.99 %".into()
     } else {
         format!("{:.2} %", 100.0 * p)

@@ -5,6 +5,7 @@
 #[cfg(feature = "rerun")]
 pub mod blueprint;
 pub mod campaign_plot;
+pub mod dispersion_plot;
 pub mod pareto_plot;
 pub mod plot;
 #[cfg(feature = "rerun")]

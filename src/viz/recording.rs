@@ -95,8 +95,14 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
     (orbits, right)
 }
 
-/// Opens a recording stream to `sink`, with the layout of this mission.
-pub fn open(scn: &Scenario, sol: &Solution, sink: &Sink) -> Result<RecordingStream, String> {
+/// Opens a recording stream to `sink`, with the layout of this mission (and a view of
+/// the catches' sampled misses when `cloud`).
+pub fn open(
+    scn: &Scenario,
+    sol: &Solution,
+    sink: &Sink,
+    cloud: bool,
+) -> Result<RecordingStream, String> {
     let b = RecordingStreamBuilder::new("relay");
     let r = match sink {
         Sink::File(p) => b.save(p),
@@ -106,7 +112,18 @@ pub fn open(scn: &Scenario, sol: &Solution, sink: &Sink) -> Result<RecordingStre
     let rec = r.map_err(|e| e.to_string())?;
     // Only mission time: a wall-clock timeline would make every recording different.
     rec.set_log_time_enabled(false);
-    let (left, right) = views(scn, sol);
+    let (left, mut right) = views(scn, sol);
+    if cloud {
+        right.insert(
+            0,
+            ViewSpec {
+                name: "Sampled misses on the catcher's R, S, W [m]".into(),
+                class: "3D",
+                origin: "/dispersion".into(),
+                contents: vec!["$origin/**".into()],
+            },
+        );
+    }
     super::blueprint::send(&rec, "relay", left, right, TIMELINE, sol.mission_time_s)?;
     Ok(rec)
 }
@@ -168,5 +185,76 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
     super::series::events(rec, scn, sol)?;
     super::series::bodies(rec, scn, sol)?;
     rec.flush_blocking().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Logs a Monte Carlo: the sampled payload flights as a cloud of thin lines around each
+/// nominal arc (`payloads/NAME/samples`), and each catch's sampled misses in metres on
+/// its catcher's R, S, W axes with the envelope's sphere (`dispersion/NAME_N`).
+pub fn log_cloud(
+    rec: &RecordingStream,
+    scn: &Scenario,
+    sol: &Solution,
+    d: &crate::engine::dispersion::DispersionReport,
+    mc: &crate::engine::dispersion::MonteCarlo,
+) -> Result<(), String> {
+    let e = |e: rerun::RecordingStreamError| e.to_string();
+    let grav = sol.gravity;
+    let mut strips: Vec<Vec<Vec<[f32; 3]>>> = vec![Vec::new(); scn.payloads.len()];
+    // A sample's legs follow the plan's throws: corrections split a flight into several.
+    for legs in &mc.legs {
+        let mut k = 0;
+        for &(t0, t1, start) in legs {
+            let payload = d.throws.get(k).map_or(0, |t| t.payload);
+            let span = t1 - t0;
+            let times: Vec<f64> = (0..=24).map(|i| span * i as f64 / 24.0).collect();
+            let pts = grav
+                .sample(&start, span, &times)
+                .map_err(|e| e.to_string())?;
+            strips[payload].push(
+                pts.iter()
+                    .map(|s| [s.r_km.x as f32, s.r_km.y as f32, s.r_km.z as f32])
+                    .collect(),
+            );
+            let ends_flight = d
+                .throws
+                .get(k)
+                .is_some_and(|t| (t.time_s + t.tof_s - t1).abs() < 1e-6);
+            if ends_flight {
+                k += 1;
+            }
+        }
+    }
+    for (p, lines) in strips.into_iter().enumerate() {
+        if lines.is_empty() {
+            continue;
+        }
+        rec.log_static(
+            format!("payloads/{}/samples", scn.payloads[p].name),
+            &rerun::LineStrips3D::new(lines)
+                .with_colors([[170u8, 170, 170]])
+                .with_radii([rerun::Radius::new_ui_points(0.3)]),
+        )
+        .map_err(e)?;
+    }
+    for (k, (s, t)) in mc.throws.iter().zip(&d.throws).enumerate() {
+        let base = format!("dispersion/{}_{}", scn.payloads[s.payload].name, s.op + 1);
+        let pts: Vec<[f32; 3]> = s.cloud_km.iter().map(|p| p.map(|x| x * 1e3)).collect();
+        rec.log_static(
+            format!("{base}/misses"),
+            &rerun::Points3D::new(pts)
+                .with_colors([rgb(k)])
+                .with_radii([rerun::Radius::new_ui_points(1.5)]),
+        )
+        .map_err(e)?;
+        let radius_m = d.spec.envelope_of(t.to).radius_km * 1e3;
+        rec.log_static(
+            format!("{base}/envelope"),
+            &rerun::Ellipsoids3D::from_radii([radius_m as f32])
+                .with_colors([[0u8, 0, 0]])
+                .with_fill_mode(rerun::FillMode::MajorWireframe),
+        )
+        .map_err(e)?;
+    }
     Ok(())
 }

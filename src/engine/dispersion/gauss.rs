@@ -13,7 +13,7 @@ const WINDOW_SIGMA: f64 = 7.0;
 /// Gauss-Legendre nodes per panel; a panel spans at most `PANEL_SIGMA` deviations, where
 /// 8 nodes integrate a Gaussian to about 1e-8, and a probability comes out within 1e-6
 /// (the tests hold it to 1e-5; it is reported to 1e-4).
-const NODES: usize = 8;
+pub(super) const NODES: usize = 8;
 
 /// Gauss-Hermite nodes, for a Gaussian far narrower than its chord (the inner integral
 /// is then smooth over many deviations, and 12 nodes are exact to round-off).
@@ -44,7 +44,7 @@ pub fn chi3_cdf(t: f64) -> f64 {
 
 /// The Gauss-Legendre nodes and weights on [-1, 1], computed once by Newton's method on
 /// the Legendre recurrence (a few lines; no quadrature crate is in this project's tree).
-fn legendre() -> &'static [(f64, f64)] {
+pub(super) fn legendre() -> &'static [(f64, f64)] {
     static NODES_WEIGHTS: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
     NODES_WEIGHTS.get_or_init(|| {
         let n = NODES;
@@ -143,12 +143,12 @@ fn integrate(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f6
 
 /// A covariance in its eigenbasis: standard deviations (largest last) and the rotation
 /// whose columns are the axes.
-struct Axes {
-    sd: [f64; 3],
-    basis: Matrix3<f64>,
+pub(super) struct Axes {
+    pub(super) sd: [f64; 3],
+    pub(super) basis: Matrix3<f64>,
 }
 
-fn axes(cov: &Matrix3<f64>) -> Axes {
+pub(super) fn axes(cov: &Matrix3<f64>) -> Axes {
     let sym = (cov + cov.transpose()) * 0.5;
     let eig = SymmetricEigen::new(sym);
     let mut order = [0usize, 1, 2];
@@ -322,121 +322,6 @@ pub fn pickup_probability(cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
     p.clamp(lo, hi)
 }
 
-/// The directions of the unit sphere as one octant's quadrature (in angles from the
-/// narrowest axis, where sqrt(u' C u) is smooth even for a degenerate C): for each node
-/// the width sqrt(u' C u) and the weight (the weights sum to 1).
-struct Directions(Vec<(f64, f64)>);
-
-impl Directions {
-    fn of(cov: &Matrix3<f64>) -> Self {
-        let ax = axes(cov);
-        let [l0, l1, l2] = ax.sd.map(|s| s * s);
-        let mut nodes = Vec::with_capacity(NODES * NODES);
-        // One panel of 8 x 8 nodes: the widths are smooth over the octant, and the mean
-        // and quantiles come out within 1e-4 (tested against sampling).
-        let panels = 1;
-        let width = FRAC_PI_2 / panels as f64;
-        for pt in 0..panels {
-            for &(xt, wt) in legendre() {
-                let theta = width * (pt as f64 + 0.5 + 0.5 * xt);
-                let (st, ct) = theta.sin_cos();
-                for pp in 0..panels {
-                    for &(xp, wp) in legendre() {
-                        let phi = width * (pp as f64 + 0.5 + 0.5 * xp);
-                        let (sp, cp) = phi.sin_cos();
-                        let w2 = l0 * ct * ct + (l1 * cp * cp + l2 * sp * sp) * st * st;
-                        let weight = st * wt * wp * (0.5 * width).powi(2) / FRAC_PI_2;
-                        nodes.push((w2.max(0.0).sqrt(), weight));
-                    }
-                }
-            }
-        }
-        Self(nodes)
-    }
-
-    /// The average of f(width).
-    fn average(&self, f: impl Fn(f64) -> f64) -> f64 {
-        self.0.iter().map(|&(w, q)| q * f(w)).sum()
-    }
-
-    /// P(|x| <= d) and its derivative in d.
-    fn cdf_pdf(&self, d: f64) -> (f64, f64) {
-        let c = (2.0 / PI).sqrt();
-        self.0.iter().fold((0.0, 0.0), |(p, dp), &(w, q)| {
-            if w <= 0.0 {
-                return (p + q, dp);
-            }
-            let t = d / w;
-            if t > 9.0 {
-                // erf(t / sqrt 2) is 1 and t e^(-t^2/2) below 1e-16.
-                return (p + q, dp);
-            }
-            let e = (-0.5 * t * t).exp();
-            (
-                p + q * (libm::erf(t / SQRT_2) - c * t * e),
-                dp + q * c * t * t * e / w,
-            )
-        })
-    }
-}
-
-/// The mean length of x ~ N(0, cov): E|x| = E[chi_3] times the average over directions u
-/// of sqrt(u' C u), since x = |z| C^(1/2) u with |z| and u independent.
-pub fn norm_mean(cov: &Matrix3<f64>) -> f64 {
-    2.0 * (2.0 / PI).sqrt() * Directions::of(cov).average(|w| w)
-}
-
-/// P(|x| <= d) for x ~ N(0, cov), as the average over directions u of the chi_3 CDF at
-/// d / sqrt(u' C u).
-pub fn norm_cdf(cov: &Matrix3<f64>, d: f64) -> f64 {
-    if d <= 0.0 {
-        return 0.0;
-    }
-    Directions::of(cov).cdf_pdf(d).0
-}
-
-/// The `p` quantile of |x| for x ~ N(0, cov) (0 < p < 1), to 1e-9 relative: Newton's
-/// method on its CDF, kept inside a bracket that bisection shrinks when a step leaves it.
-pub fn norm_quantile(cov: &Matrix3<f64>, p: f64) -> f64 {
-    norm_stats(cov, p).1
-}
-
-/// The mean and the `p` quantile of |x| for x ~ N(0, cov), on one set of directions.
-pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
-    let dirs = Directions::of(cov);
-    let mean = 2.0 * (2.0 / PI).sqrt() * dirs.average(|w| w);
-    (mean, quantile_on(&dirs, p))
-}
-
-fn quantile_on(dirs: &Directions, p: f64) -> f64 {
-    let w_max = dirs.0.iter().map(|n| n.0).fold(0.0, f64::max);
-    if w_max <= 0.0 {
-        return 0.0;
-    }
-    // |x| <= w_max |z|: the chi_3 quantile bounds it above (|z| < 12 but for 1e-30).
-    let (mut lo, mut hi) = (0.0, 12.0 * w_max);
-    let mut d = 2.0 * dirs.average(|w| w);
-    for _ in 0..100 {
-        let (f, df) = dirs.cdf_pdf(d);
-        if f < p {
-            lo = d;
-        } else {
-            hi = d;
-        }
-        let newton = d - (f - p) / df;
-        let next = if df > 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - d).abs() <= 1e-9 * d || hi - lo <= 1e-12 * hi {
-            return next;
-        }
-        d = next;
-    }
-    d
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -570,42 +455,5 @@ mod tests {
             (p - s).abs() < 4.0 * sigma + 1e-4,
             "{p} vs {s} (+- {sigma})"
         );
-    }
-
-    #[test]
-    fn norm_mean_and_quantile_agree_with_sampling() {
-        let l = Matrix3::new(3.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.2, 0.1, 0.05);
-        let cov = l * l.transpose();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let mut lengths: Vec<f64> = (0..400_000)
-            .map(|_| {
-                let z = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng));
-                (l * z).norm()
-            })
-            .collect();
-        let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
-        lengths.sort_by(f64::total_cmp);
-        let p99 = lengths[(0.99 * lengths.len() as f64) as usize];
-        assert!(
-            (norm_mean(&cov) - mean).abs() < 3e-3 * mean,
-            "{} vs {mean}",
-            norm_mean(&cov)
-        );
-        let q = norm_quantile(&cov, 0.99);
-        assert!((q - p99).abs() < 5e-3 * p99, "{q} vs {p99}");
-        // A rank-one covariance is a half-normal length: mean sd sqrt(2 / pi), 99th
-        // percentile sd z_0.995.
-        let w = Vector3::new(0.3, -0.5, 0.81).normalize();
-        let rank1 = w * w.transpose() * 4.0;
-        let (mean1, q1) = norm_stats(&rank1, 0.99);
-        assert!(
-            (mean1 - 2.0 * (2.0 / PI).sqrt()).abs() < 1e-4 * mean1,
-            "{mean1}"
-        );
-        assert!((q1 - 2.0 * 2.575_829_303_548_901).abs() < 1e-4 * q1, "{q1}");
-        // The isotropic case is the chi_3 distribution exactly.
-        let iso = Matrix3::identity() * 0.25;
-        assert!((norm_mean(&iso) - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
-        assert!((norm_cdf(&iso, 1.0) - chi3_cdf(2.0)).abs() < 1e-9);
     }
 }

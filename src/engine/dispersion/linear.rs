@@ -3,7 +3,9 @@
 //! correction burns.
 
 use super::DispersionSpec;
-use super::gauss::{norm_stats, pickup_probability};
+use super::events::{throws, timeline};
+use super::gauss::pickup_probability;
+use super::norm::norm_stats;
 use crate::astro::gravity::Gravity;
 use crate::astro::gravity::reaim_inverse;
 use crate::astro::stm::rsw_rotation;
@@ -71,6 +73,10 @@ pub struct ThrowDispersion {
     pub covariance_rsw: Matrix6<f64>,
     /// The corrections, if the mission has them.
     pub correction: Option<CorrectionResult>,
+    /// The payload's own covariance just after the throw, inertial (km, km/s).
+    pub start_covariance: Matrix6<f64>,
+    /// Its own covariance at the catch as flown (with the corrections), inertial.
+    pub arrival_covariance: Matrix6<f64>,
 }
 
 /// The linear analysis of a mission.
@@ -97,21 +103,6 @@ pub fn to_rsw(p: &Matrix6<f64>, station: &State) -> Matrix6<f64> {
 
 fn sigmas(p: &Matrix6<f64>, first: usize) -> [f64; 3] {
     std::array::from_fn(|k| p[(first + k, first + k)].max(0.0).sqrt())
-}
-
-/// The ejection and catch records of every throw, in time order of the throws.
-pub fn throws(sol: &Solution) -> Vec<(&EventRecord, &EventRecord)> {
-    let mut catches = std::collections::HashMap::new();
-    for e in &sol.events {
-        if e.kind == EventKind::Attachment {
-            catches.insert((e.payload, e.op), e);
-        }
-    }
-    sol.events
-        .iter()
-        .filter(|e| e.kind == EventKind::Ejection)
-        .filter_map(|e| catches.get(&(e.payload, e.op)).map(|c| (e, *c)))
-        .collect()
 }
 
 /// The deviation of a body from the plan as a linear function of every error source
@@ -200,7 +191,22 @@ pub fn analyse(
     // Payloads in flight: as flown (with corrections) and open loop.
     let mut flights: HashMap<usize, (Tangent, Matrix6<f64>)> = HashMap::new();
     let mut rows: Vec<Option<ThrowDispersion>> = vec![None; pairs.len()];
-    for ev in &sol.events {
+    let mut starts: HashMap<usize, Matrix6<f64>> = HashMap::new();
+    for item in timeline(sol) {
+        let ev = match item {
+            Ok(ev) => ev,
+            Err(k) => {
+                // A campaign's maintenance burn: a planned impulse, which moves the plan
+                // and leaves the deviations as they are.
+                let b = &sol.burns[k];
+                let st = &mut stations[b.station];
+                st.advance(&grav, b.time_s).map_err(|e| {
+                    EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
+                })?;
+                st.state.v_km_s += b.after.v_km_s - b.before.v_km_s;
+                continue;
+            }
+        };
         let Some(&j) = index.get(&(ev.payload, ev.op)) else {
             continue;
         };
@@ -253,6 +259,7 @@ pub fn analyse(
                     st.d[(i, c + 3)] += station_shift[i];
                 }
                 st.state = ev.station_after;
+                starts.insert(j, gram(&d));
                 let flight = Tangent {
                     t_s: ev.time_s,
                     state: start,
@@ -350,6 +357,8 @@ pub fn analyse(
                     pickup: pickup_probability(&pf, envelope.radius_km, envelope.speed_km_s),
                     covariance_rsw: pf,
                     correction,
+                    start_covariance: starts.remove(&j).unwrap_or_else(Matrix6::zeros),
+                    arrival_covariance: gram(&flown.d),
                 });
             }
         }

@@ -2,9 +2,12 @@
 //! the linear analysis that carries each throw's covariance to its catch, and the Monte
 //! Carlo that flies the whole mission with sampled errors.
 
+pub mod events;
 pub mod gauss;
 pub mod linear;
 pub mod monte_carlo;
+pub mod norm;
+mod sampling;
 
 pub use linear::{CorrectionBurn, CorrectionResult, DispersionReport, ThrowDispersion, analyse};
 pub use monte_carlo::{CatchStats, EnergyStats, MonteCarlo, SampleOptions, monte_carlo};
