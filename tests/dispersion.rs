@@ -298,3 +298,65 @@ fn regress_samples_without_a_dispersion_is_an_error() {
         .code(2)
         .run();
 }
+
+#[test]
+fn regress_merged_shards_are_the_whole_monte_carlo() {
+    let script = "examples/base_case_dispersion.relay";
+    let dir = crate::builder::scratch("mc_shards");
+    let mut files = Vec::new();
+    for k in 1..=3 {
+        let out = Relay::new()
+            .args(&[
+                "run",
+                script,
+                "--json",
+                "--samples",
+                "300",
+                "--seed",
+                "4",
+                "--shard",
+                &format!("{k}/3"),
+            ])
+            .run();
+        let path = dir.join(format!("shard{k}.json"));
+        std::fs::write(&path, &out.stdout).unwrap();
+        files.push(path.display().to_string());
+    }
+    let mut args = vec!["merge"];
+    args.extend(files.iter().map(String::as_str));
+    let merged: serde_json::Value =
+        serde_json::from_str(&Relay::new().args(&args).run().stdout).unwrap();
+    let whole = Relay::new()
+        .args(&["run", script, "--json", "--samples", "300", "--seed", "4"])
+        .run();
+    let whole: serde_json::Value = serde_json::from_str(&whole.stdout).unwrap();
+    let whole = &whole["dispersion"]["monte_carlo"];
+    assert_eq!(merged["samples"], 300);
+    assert_eq!(merged["pickup"], whole["pickup"]);
+    for (m, w) in merged["throws"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(whole["throws"].as_array().unwrap())
+    {
+        assert_eq!(m["pickup"], w["pickup"]);
+        for k in 0..3 {
+            let (a, b) = (
+                m["miss_sigma_m"][k].as_f64().unwrap(),
+                w["miss_sigma_m"][k].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-9), "{a} vs {b}");
+        }
+    }
+    // A shard missing or given twice is an error, not a smaller Monte Carlo.
+    Relay::new()
+        .args(&["merge", &files[0], &files[1]])
+        .code(1)
+        .stderr_has("shard 3/3 is missing")
+        .run();
+    Relay::new()
+        .args(&["merge", &files[0], &files[0], &files[2]])
+        .code(1)
+        .stderr_has("given twice")
+        .run();
+}

@@ -33,6 +33,7 @@ __all__ = [
     "sweep",
     "optimize",
     "test",
+    "merge_monte_carlo",
     "__version__",
 ]
 
@@ -169,6 +170,12 @@ class Result:
         return self._data.get("optimization")
 
     @property
+    def dispersion(self) -> Optional[Dict[str, Any]]:
+        """The throws' misses, pickup probabilities and corrections (with ``dispersion`` in
+        the script), and the Monte Carlo's under ``monte_carlo`` (with ``samples``)."""
+        return self._data.get("dispersion")
+
+    @property
     def mission_time_s(self) -> float:
         """Time of the last event, s."""
         return self._data.get("mission_time_s", 0.0)
@@ -226,13 +233,37 @@ class Result:
         )
 
 
-def run(text_or_path: Union[str, "os.PathLike[str]"], **overrides: Any) -> Result:
-    """Checks, optimizes (if the script asks) and solves a script."""
-    return _run(_source(text_or_path), overrides)
+def run(
+    text_or_path: Union[str, "os.PathLike[str]"],
+    samples: Optional[int] = None,
+    seed: int = 1,
+    shard: Optional[Sequence[int]] = None,
+    **overrides: Any,
+) -> Result:
+    """Checks, optimizes (if the script asks) and solves a script.
+
+    ``samples`` flies a Monte Carlo of the script's ``dispersion`` as ``relay run FILE
+    --samples N --seed S`` does (``shard=(k, n)``: only samples k, k+n, ...; join shards
+    with :func:`merge_monte_carlo`). Other keywords give ``let`` constants other values.
+    """
+    mc = {"samples": samples, "seed": int(seed), "shard": tuple(shard) if shard else None}
+    return _run(_source(text_or_path), overrides, mc)
 
 
-def _run(src: Dict[str, str], overrides: Dict[str, Any]) -> Result:
-    out, rendered, code, mission = _relay.run(overrides=_overrides(overrides), **src)
+def merge_monte_carlo(shards: Sequence["Result"]) -> Dict[str, Any]:
+    """Joins the Monte Carlo shards of one script (each a :func:`run` with ``samples``,
+    ``seed`` and ``shard``) as ``relay merge`` joins their JSON files."""
+    try:
+        return json.loads(_relay.merge_monte_carlo([json.dumps(r.data) for r in shards]))
+    except ValueError as e:
+        raise RelayError(str(e)) from None
+
+
+def _run(src: Dict[str, str], overrides: Dict[str, Any], mc: Optional[Dict[str, Any]] = None) -> Result:
+    try:
+        out, rendered, code, mission = _relay.run(overrides=_overrides(overrides), **src, **(mc or {}))
+    except ValueError as e:
+        raise RelayError(str(e)) from None
     try:
         data = json.loads(out) if out else {}
     except ValueError:

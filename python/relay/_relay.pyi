@@ -24,7 +24,11 @@ def run(
     text: Optional[str] = None,
     path: Optional[str] = None,
     overrides: List[Tuple[str, str]] = ...,
+    samples: Optional[int] = ...,
+    seed: int = ...,
+    shard: Optional[Tuple[int, int]] = ...,
 ) -> Tuple[str, str, int, Optional[Mission]]: ...
+def merge_monte_carlo(shards: List[str]) -> str: ...
 def sweep(
     op: str,
     vary: str,

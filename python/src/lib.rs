@@ -119,16 +119,41 @@ fn check(
     }))
 }
 
-/// Runs a script: (the run's JSON, rendered diagnostics, exit code, the solved mission).
+/// Runs a script: (the run's JSON, rendered diagnostics, exit code, the solved mission);
+/// `samples` flies a Monte Carlo of its `dispersion` (from `seed`, only `shard` (k, n)).
 #[pyfunction]
-#[pyo3(signature = (text=None, path=None, overrides=Vec::new()))]
+#[pyo3(signature = (text=None, path=None, overrides=Vec::new(), samples=None, seed=1, shard=None))]
+#[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
     text: Option<String>,
     path: Option<String>,
     overrides: Vec<(String, String)>,
+    samples: Option<usize>,
+    seed: u64,
+    shard: Option<(usize, usize)>,
 ) -> PyResult<(String, String, i32, Option<Mission>)> {
     let (text, name, pb) = source(text, path)?;
+    if samples == Some(0) || samples.is_some_and(|n| n > MAX_SAMPLES) {
+        return Err(PyValueError::new_err(format!(
+            "samples must be from 1 to {MAX_SAMPLES}"
+        )));
+    }
+    if let Some((k, n)) = shard
+        && (k == 0 || k > n)
+    {
+        return Err(PyValueError::new_err(format!(
+            "shard ({k}, {n}) is not one of (1, n) .. (n, n)"
+        )));
+    }
+    let options = RunOptions {
+        samples: samples.map(|samples| driver::SampleOptions {
+            samples,
+            seed,
+            shard,
+        }),
+        ..RunOptions::default()
+    };
     let style = Style {
         json: true,
         width: WIDTH,
@@ -136,12 +161,28 @@ fn run(
     };
     let (out, mission) = py.detach(|| {
         let src = as_source(&name, &text, pb.as_deref(), &overrides);
-        let result = driver::run(&src, &RunOptions::default());
+        let result = driver::run(&src, &options);
         let out = present::outcome(&result, style);
         let mission = result.ok().and_then(driver::Mission::of).map(Mission);
         (out, mission)
     });
     Ok((out.stdout, out.stderr, out.code, mission))
+}
+
+/// The largest Monte Carlo one run may fly.
+const MAX_SAMPLES: usize = driver::MAX_SAMPLES;
+
+/// Joins Monte Carlo shards (each a run's JSON text) as `relay merge` does.
+#[pyfunction]
+fn merge_monte_carlo(shards: Vec<String>) -> PyResult<String> {
+    let named: Vec<(String, String)> = shards
+        .into_iter()
+        .enumerate()
+        .map(|(k, t)| (format!("shard {}", k + 1), t))
+        .collect();
+    driver::merge_monte_carlo(&named)
+        .map(|v| v.to_string())
+        .map_err(PyValueError::new_err)
 }
 
 /// Sweeps one operation as `relay sweep` does: the rows as JSON.
@@ -229,6 +270,7 @@ fn _relay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(test, m)?)?;
+    m.add_function(wrap_pyfunction!(merge_monte_carlo, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

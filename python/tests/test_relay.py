@@ -327,3 +327,54 @@ def test_mission_tests_as_data_and_junit_read_by_an_xml_parser(tmp_path):
     assert cases["pass.relay"].find("failure") is None
     failure = cases["fail.relay"].find("failure")
     assert "expect cost energy < 1e-9 km^2/s^2" in failure.get("message")
+
+
+DISPERSION = ROOT / "examples" / "base_case_dispersion.relay"
+
+
+def test_monte_carlo_from_python_is_the_cli_s_and_agrees_with_the_linear_analysis():
+    r = relay.run(DISPERSION, samples=4000, seed=3)
+    mc = r.dispersion["monte_carlo"]
+    assert mc["samples"] == 4000 and mc["seed"] == 3
+    cli = json.loads(subprocess.run(
+        [str(ROOT / "target" / "release" / "relay"), "run", str(DISPERSION), "--json",
+         "--samples", "4000", "--seed", "3"],
+        capture_output=True, text=True, check=True).stdout)
+    assert cli["dispersion"]["monte_carlo"] == mc
+    # Every catch within the binomial noise of the linear (corrected) probability.
+    for lin, s in zip(r.dispersion["throws"], mc["throws"]):
+        p = lin["correction"]["pickup"]
+        noise = math.sqrt(p * (1 - p) / mc["samples"])
+        assert abs(s["pickup"] - p) <= 4.5 * noise + 3e-3, (lin, s)
+    with pytest.raises(relay.RelayError):
+        relay.run(DISPERSION, samples=0)
+    with pytest.raises(relay.RelayError):
+        relay.run(ROOT / "examples" / "base_case.relay", samples=10)
+
+
+def test_monte_carlo_shards_merge_into_the_whole_run():
+    whole = relay.run(DISPERSION, samples=900, seed=5).dispersion["monte_carlo"]
+    parts = [relay.run(DISPERSION, samples=900, seed=5, shard=(k, 3)) for k in (1, 2, 3)]
+    merged = relay.merge_monte_carlo(parts)
+    assert merged["samples"] == 900 and merged["pickup"] == whole["pickup"]
+    for m, w in zip(merged["throws"], whole["throws"]):
+        assert m["pickup"] == w["pickup"]
+        assert np.allclose(m["miss_sigma_m"], w["miss_sigma_m"], rtol=1e-9)
+    with pytest.raises(relay.RelayError):
+        relay.merge_monte_carlo(parts[:2])
+
+
+def test_the_monte_carlo_dask_example_runs_on_a_local_cluster(tmp_path):
+    pytest.importorskip("dask.distributed")
+    import sys
+
+    script = ROOT / "examples" / "python" / "monte_carlo_dask.py"
+    out = tmp_path / "mc.json"
+    done = subprocess.run(
+        [sys.executable, str(script), "--samples", "1200", "--shards", "3", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    merged = json.loads(out.read_text())
+    whole = relay.run(DISPERSION, samples=1200, seed=1).dispersion["monte_carlo"]
+    assert merged["samples"] == 1200 and merged["pickup"] == whole["pickup"]

@@ -130,9 +130,19 @@ impl Gravity {
     /// miss; it leaves that miss instead, as an operator would.
     pub fn reaim(&self, s: &State, r2_km: &Vec3, tof_s: f64) -> Result<Vec3, AstroError> {
         let (mut end, phi) = self.propagate_with_stm(s, tof_s)?;
-        let pinv = reaim_inverse(&phi);
+        let mut pinv = reaim_inverse(&phi);
         let mut v = s.v_km_s;
-        for _ in 0..super::j2::MAX_SHOOTING_ITERATIONS {
+        for it in 0..super::j2::MAX_SHOOTING_ITERATIONS {
+            // Far from the plan the first Jacobian is not good enough: refresh it.
+            if it > 0 && it % 6 == 0 {
+                let from = State {
+                    r_km: s.r_km,
+                    v_km_s: v,
+                };
+                let (e, phi) = self.propagate_with_stm(&from, tof_s)?;
+                end = e;
+                pinv = reaim_inverse(&phi);
+            }
             let step = pinv * (end.r_km - r2_km);
             if !step.iter().all(|x| x.is_finite()) {
                 break;

@@ -141,9 +141,11 @@ enum Command {
         #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
         jobs: Option<u16>,
     },
-    /// Join the CSV files of sweep shards into one (on stdout, or --out).
+    /// Join the CSV files of sweep shards, or the JSON of Monte Carlo shards, into one
+    /// (on stdout, or --out).
     Merge {
-        /// The shards' CSV files.
+        /// The shards' CSV files (`relay sweep --shard --csv`) or JSON files (`relay run
+        /// --json --samples N --shard K/N`).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Write here instead of stdout.
@@ -385,7 +387,20 @@ pub fn main_with(cli: Cli) -> i32 {
                         .map_err(|e| format!("error: {e}\n"))
                 })
                 .collect();
-            match texts.and_then(|t| sweep::merge(&t).map_err(|e| format!("error: {e}\n"))) {
+            let joined = texts.and_then(|t| {
+                let json = files
+                    .iter()
+                    .all(|f| f.extension().is_some_and(|e| e == "json"));
+                if json {
+                    driver::merge_monte_carlo(&t).map(|v| {
+                        format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default())
+                    })
+                } else {
+                    sweep::merge(&t).map(|csv| csv.to_string())
+                }
+                .map_err(|e| format!("error: {e}\n"))
+            });
+            match joined {
                 Ok(csv) => match out {
                     Some(o) => match crate::files::write_whole(&o, &csv) {
                         Ok(()) => Outcome {

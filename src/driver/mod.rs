@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 
 mod analyses;
 mod expect;
+mod merge;
 pub mod mission;
 mod outputs;
 mod phases;
@@ -36,9 +37,11 @@ pub mod test;
 pub mod test_report;
 mod warnings;
 
+pub use crate::engine::dispersion::monte_carlo::MAX_SAMPLES;
 pub use crate::engine::dispersion::{MonteCarlo, SampleOptions};
 pub use analyses::Analyses;
 pub use expect::Measured;
+pub use merge::merge_monte_carlo;
 pub use mission::Mission;
 pub use outputs::record;
 pub use phases::{Optimization, solve_program};

@@ -91,6 +91,11 @@ pub struct EnergyJson {
 pub struct MonteCarloJson {
     /// Samples flown.
     pub samples: usize,
+    /// Samples in all, over every shard.
+    pub samples_total: usize,
+    /// This run's shard [K, N], if it flew one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[usize; 2]>,
     /// The seed.
     pub seed: u64,
     /// The fraction of samples with every catch made.
@@ -154,6 +159,8 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
         pickup_corrected: d.pickup_corrected,
         monte_carlo: mc.map(|mc| MonteCarloJson {
             samples: mc.samples,
+            samples_total: mc.samples_total,
+            shard: mc.shard.map(|(k, n)| [k, n]),
             seed: mc.seed,
             pickup: mc.pickup,
             pickup_interval: mc.pickup_interval,

@@ -107,6 +107,10 @@ pub struct EnergyStats {
 pub struct MonteCarlo {
     /// Samples flown by this run.
     pub samples: usize,
+    /// Samples in all, over every shard.
+    pub samples_total: usize,
+    /// This run's shard (k, n), if it flew one.
+    pub shard: Option<(usize, usize)>,
     /// The seed.
     pub seed: u64,
     /// Every catch, in the order of its throw.
@@ -160,7 +164,7 @@ pub fn monte_carlo(
             acc.add(s);
         }
     }
-    Ok(acc.finish(&plan, sol, opts.seed))
+    Ok(acc.finish(&plan, sol, opts))
 }
 
 /// Wilson's 95 % interval of a binomial fraction.
@@ -268,7 +272,7 @@ impl Accumulator {
         }
     }
 
-    fn finish(self, plan: &Plan, sol: &Solution, seed: u64) -> MonteCarlo {
+    fn finish(self, plan: &Plan, sol: &Solution, opts: &SampleOptions) -> MonteCarlo {
         let n = self.n;
         let corrected = plan.spec.correction.is_some();
         let throws = self
@@ -314,7 +318,9 @@ impl Accumulator {
         };
         MonteCarlo {
             samples: n,
-            seed,
+            samples_total: opts.samples,
+            shard: opts.shard,
+            seed: opts.seed,
             throws,
             pickup: self.all_caught as f64 / n.max(1) as f64,
             pickup_interval: wilson_interval(self.all_caught, n),

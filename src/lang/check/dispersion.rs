@@ -350,6 +350,24 @@ impl Checker<'_> {
             }
             return;
         };
+        if let Some((_, campaign)) = &self.program.campaign {
+            // A campaign's restores are planned from the plan's orbits; flown with errors
+            // they would have to be planned again from every sample's, which this analysis
+            // does not do, so the deviations of a year would grow without bound.
+            let p = err(
+                &at.src,
+                Code::Field,
+                at.span,
+                "a dispersion analyses a single mission, not a campaign",
+                "with a campaign",
+            )
+            .with_help(format!(
+                "analyse one cycle: remove `every` and `cycles` from the traffic (in {})",
+                campaign.src.name()
+            ));
+            self.problems.push(p);
+            return;
+        }
         let spec = DispersionSpec {
             errors,
             station_errors: pending
