@@ -360,3 +360,32 @@ fn regress_merged_shards_are_the_whole_monte_carlo() {
         .stderr_has("given twice")
         .run();
 }
+
+#[test]
+fn regress_limit_pickup_constrains_an_optimization() {
+    let base = std::fs::read_to_string("examples/optimize_base_case.relay").unwrap();
+    let script: String = base
+        .lines()
+        .filter(|l| !l.starts_with("expect") && !l.starts_with("optimize"))
+        .map(|l| format!("{l}\n"))
+        .collect::<String>()
+        + "dispersion { throw: 1 mm/s, release: 1 ms }\ncorrect { at: 50 %, error: 0.1 mm/s }\nlimit pickup 45 %\noptimize energy { method: de, seed: 1, margin: 2 %, tof_range: 20 %, evaluations: 600 }\n";
+    let out = Relay::new()
+        .script(&script)
+        .args(&["run", "mission.relay", "--json"])
+        .run();
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let p = v["dispersion"]["pickup_corrected"].as_f64().unwrap();
+    // The plan as estimated is caught 44.65 % of the time: the search keeps to plans at 45 %.
+    assert!(p >= 0.45, "{p}");
+    let o = &v["optimization"];
+    assert!(o["cost_after"].as_f64().unwrap() < 0.6 * o["cost_before"].as_f64().unwrap());
+    // Out of reach: a diagnostic, not a plan under its limit.
+    let strict = script.replace("limit pickup 45 %", "limit pickup 99 %");
+    Relay::new()
+        .script(&strict)
+        .args(&["run", "mission.relay"])
+        .code(1)
+        .stderr_has("no plan within the bounds meets the constraints")
+        .run();
+}

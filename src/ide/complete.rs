@@ -156,11 +156,18 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             o
         }
         Statement::Traffic if n == 1 => keywords::<TrafficMode>(v),
-        Statement::Limit if n == 1 => vec![item(
-            "vrel",
-            CompletionKind::Keyword,
-            Some("limit vrel SPEED: warn about faster throws and catches".into()),
-        )],
+        Statement::Limit if n == 1 => vec![
+            item(
+                "vrel",
+                CompletionKind::Keyword,
+                Some("limit vrel SPEED: warn about faster throws and catches".into()),
+            ),
+            item(
+                "pickup",
+                CompletionKind::Keyword,
+                Some("limit pickup SHARE: warn about (and optimize away from) a mission less likely to be caught, with `dispersion`".into()),
+            ),
+        ],
         Statement::Use if n == 1 => std_names()
             .into_iter()
             .map(|m| item(&format!("std/{m}"), v, None))
@@ -322,6 +329,10 @@ mod tests {
         assert_eq!(labels("report ")[0], "impact");
         assert_eq!(labels("report impact, ").len(), 11);
         assert_eq!(labels("set ")[0], "arc");
+        assert_eq!(labels("limit "), ["vrel", "pickup"]);
+        assert_eq!(labels("dispersion { "), ["throw", "release"]);
+        assert_eq!(labels("correct { at: 50 %, "), ["at", "error"]);
+        assert_eq!(labels("set catch { "), ["radius", "speed"]);
         assert_eq!(labels("set arc "), ["prograde", "short"]);
         assert_eq!(labels("station S1 { a: 8946.5 ")[0], "mm");
         assert_eq!(labels("station S1 { a: 8946.5 km, ")[0], "a");

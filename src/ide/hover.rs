@@ -111,6 +111,10 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
             "vrel: the fastest throw or catch relative to its station that is not warned about\n"
                 .into(),
         ),
+        Statement::Limit if word == "pickup" => Some(
+            "pickup: the least probability that every catch succeeds (with its corrections), from the `dispersion` analysis; an `optimize` keeps to it\n"
+                .into(),
+        ),
         _ => None,
     }
 }

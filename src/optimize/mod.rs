@@ -222,6 +222,23 @@ pub fn vrel_excess_km_s(scn: &Scenario, sol: &Solution) -> f64 {
         .map_or(0.0, |l| (v - l).max(0.0))
 }
 
+/// How far the mission's pickup probability (with its corrections) falls short of its
+/// `limit pickup` (0 when it meets it, or without one): the linear dispersion analysis
+/// of `sol`, so a search keeps to plans that will be caught. A plan whose analysis fails
+/// falls short by the whole limit.
+pub fn pickup_shortfall(scn: &Scenario, sol: &Solution) -> f64 {
+    let Some(spec) = &scn.dispersion else {
+        return 0.0;
+    };
+    let Some(limit) = spec.pickup_limit else {
+        return 0.0;
+    };
+    match crate::engine::dispersion::analyse(scn, sol, spec) {
+        Ok(d) => (limit - d.pickup_corrected.unwrap_or(d.pickup)).max(0.0),
+        Err(_) => limit,
+    }
+}
+
 /// Anything the methods can search: points of [0, 1]^dim with a cost.
 pub trait Landscape: Sync {
     /// Number of variables.

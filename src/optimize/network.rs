@@ -84,7 +84,8 @@ impl NetworkProblem<'_> {
         match solve(&scn) {
             Ok(sol) => {
                 let v = sol.max_v_rel_km_s();
-                let over = super::vrel_excess_km_s(&scn, &sol);
+                let over =
+                    super::vrel_excess_km_s(&scn, &sol) + super::pickup_shortfall(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let feasible = over == 0.0 && objective.is_finite();
                 let res = residuals

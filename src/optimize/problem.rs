@@ -234,7 +234,9 @@ impl Problem {
         match solve(&scn) {
             Ok(sol) => {
                 let v = sol.max_v_rel_km_s();
-                let over = vrel_excess_km_s(&scn, &sol);
+                // v_rel over its limit (km/s) and pickup under its limit (a share) make a
+                // plan infeasible by their excess.
+                let over = vrel_excess_km_s(&scn, &sol) + super::pickup_shortfall(&scn, &sol);
                 let objective = self.objective.of(&scn, &sol);
                 let res = residuals
                     .then(|| self.objective.residuals(&sol))
