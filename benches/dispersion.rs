@@ -2,6 +2,7 @@
 //! plain solve, and 10,000 Monte Carlo samples under two-body gravity and J2.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use relay::engine::dispersion::linear::mission_pickup;
 use relay::engine::dispersion::{
     Correction, DispersionSpec, Envelope, SampleOptions, ThrowErrors, analyse, monte_carlo,
 };
@@ -50,6 +51,11 @@ fn bench_linear(c: &mut Criterion) {
             b.iter(|| analyse(black_box(&scn), black_box(&sol), &d).unwrap())
         });
     }
+    // What `limit pickup` in an optimization computes per candidate.
+    let d = spec(true);
+    g.bench_function("pickup_corrected", |b| {
+        b.iter(|| mission_pickup(black_box(&scn), black_box(&sol), &d).unwrap())
+    });
     g.finish();
 }
 

@@ -233,8 +233,8 @@ pub fn pickup_shortfall(scn: &Scenario, sol: &Solution) -> f64 {
     let Some(limit) = spec.pickup_limit else {
         return 0.0;
     };
-    match crate::engine::dispersion::analyse(scn, sol, spec) {
-        Ok(d) => (limit - d.pickup_corrected.unwrap_or(d.pickup)).max(0.0),
+    match crate::engine::dispersion::linear::mission_pickup(scn, sol, spec) {
+        Ok(p) => (limit - p).max(0.0),
         Err(_) => limit,
     }
 }

@@ -1,8 +1,22 @@
 //! The plan's events as the dispersion analyses walk them: each throw with its catch, and
 //! the events and maintenance burns in time order.
 
+use crate::astro::AstroError;
+use crate::engine::error::EngineError;
 use crate::engine::plan::EventKind;
+use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution};
+
+/// The error of a throw (or its catch) that cannot be flown, at its operation.
+pub fn transfer_error(scn: &Scenario, ev: &EventRecord, source: AstroError) -> EngineError {
+    EngineError::Transfer {
+        payload: scn.payloads[ev.payload].name.clone(),
+        index: Some(ev.payload),
+        op: ev.op + 1,
+        time_s: ev.time_s,
+        source,
+    }
+}
 
 /// The ejection and catch records of every throw, in time order of the throws.
 pub fn throws(sol: &Solution) -> Vec<(&EventRecord, &EventRecord)> {

@@ -3,7 +3,7 @@
 //! correction burns.
 
 use super::DispersionSpec;
-use super::events::{throws, timeline};
+use super::events::{throws, timeline, transfer_error};
 use super::gauss::pickup_probability;
 use super::norm::norm_stats;
 use crate::astro::gravity::Gravity;
@@ -159,6 +159,27 @@ pub fn analyse(
     sol: &Solution,
     spec: &DispersionSpec,
 ) -> Result<DispersionReport, EngineError> {
+    analyse_with(scn, sol, spec, true)
+}
+
+/// The mission's pickup probability with its corrections (open loop without them), as
+/// [`analyse`] finds it but without the burns' delta-v statistics: what an optimizer's
+/// `limit pickup` needs of every candidate.
+pub fn mission_pickup(
+    scn: &Scenario,
+    sol: &Solution,
+    spec: &DispersionSpec,
+) -> Result<f64, EngineError> {
+    let d = analyse_with(scn, sol, spec, false)?;
+    Ok(d.pickup_corrected.unwrap_or(d.pickup))
+}
+
+fn analyse_with(
+    scn: &Scenario,
+    sol: &Solution,
+    spec: &DispersionSpec,
+    burn_stats: bool,
+) -> Result<DispersionReport, EngineError> {
     let grav = sol.gravity;
     let pairs = throws(sol);
     let index: HashMap<(usize, usize), usize> = pairs
@@ -172,13 +193,7 @@ pub fn analyse(
         burns_per_throw: at.len(),
     };
     let k = src.total();
-    let fail = |ev: &EventRecord, source: AstroError| EngineError::Transfer {
-        payload: scn.payloads[ev.payload].name.clone(),
-        index: Some(ev.payload),
-        op: ev.op + 1,
-        time_s: ev.time_s,
-        source,
-    };
+    let fail = |ev: &EventRecord, source: AstroError| transfer_error(scn, ev, source);
     let mut stations: Vec<Tangent> = sol
         .station_segments
         .iter()
@@ -290,7 +305,11 @@ pub fn analyse(
                         burn[(axis, c + axis)] += error_km_s;
                     }
                     let cov = &burn * burn.transpose();
-                    let (dv_mean_km_s, dv_p99_km_s) = norm_stats(&cov, 0.99);
+                    let (dv_mean_km_s, dv_p99_km_s) = if burn_stats {
+                        norm_stats(&cov, 0.99)
+                    } else {
+                        (f64::NAN, f64::NAN)
+                    };
                     burns.push(CorrectionBurn {
                         time_s: tk,
                         dv_mean_km_s,

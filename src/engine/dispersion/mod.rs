@@ -1,6 +1,6 @@
 //! Throw dispersion: the errors of every throw, the catch envelopes, the correction burns,
-//! the linear analysis that carries each throw's covariance to its catch, and the Monte
-//! Carlo that flies the whole mission with sampled errors.
+//! the linear analysis that carries every error of the mission to every catch, and the
+//! Monte Carlo that flies the whole mission with sampled errors.
 
 pub mod events;
 pub mod gauss;

@@ -50,8 +50,8 @@ impl Directions {
                 return (p + q, dp);
             }
             let t = d / w;
-            if t > 9.0 {
-                // erf(t / sqrt 2) is 1 and t e^(-t^2/2) below 1e-16.
+            if t > 7.0 {
+                // The chi_3 tail beyond 7 is 4e-11: the CDF is 1 and its slope 0.
                 return (p + q, dp);
             }
             let e = (-0.5 * t * t).exp();
@@ -78,7 +78,7 @@ pub fn norm_cdf(cov: &Matrix3<f64>, d: f64) -> f64 {
     Directions::of(cov).cdf_pdf(d).0
 }
 
-/// The `p` quantile of |x| for x ~ N(0, cov) (0 < p < 1), to 1e-9 relative: Newton's
+/// The `p` quantile of |x| for x ~ N(0, cov) (0 < p < 1), to 1e-8 relative: Newton's
 /// method on its CDF, kept inside a bracket that bisection shrinks when a step leaves it.
 pub fn norm_quantile(cov: &Matrix3<f64>, p: f64) -> f64 {
     norm_stats(cov, p).1
@@ -112,7 +112,7 @@ fn quantile_on(dirs: &Directions, p: f64) -> f64 {
         } else {
             0.5 * (lo + hi)
         };
-        if (next - d).abs() <= 1e-9 * d || hi - lo <= 1e-12 * hi {
+        if (next - d).abs() <= 1e-8 * d || hi - lo <= 1e-12 * hi {
             return next;
         }
         d = next;

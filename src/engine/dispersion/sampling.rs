@@ -2,7 +2,7 @@
 //! throw re-aimed from the states the sample reached.
 
 use super::DispersionSpec;
-use super::events::{throws, timeline};
+use super::events::{throws, timeline, transfer_error};
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
@@ -107,13 +107,7 @@ pub(super) fn fly(
     let mut flights: HashMap<usize, Flight> = HashMap::new();
     let mut catches: Vec<Option<CatchSample>> = (0..plan.throws.len()).map(|_| None).collect();
     let mut legs = Vec::new();
-    let fail = |ev: &EventRecord, source: AstroError| EngineError::Transfer {
-        payload: scn.payloads[ev.payload].name.clone(),
-        index: Some(ev.payload),
-        op: ev.op + 1,
-        time_s: ev.time_s,
-        source,
-    };
+    let fail = |ev: &EventRecord, source: AstroError| transfer_error(scn, ev, source);
     for item in &plan.timeline {
         let ev = match item {
             Ok(ev) => *ev,
