@@ -389,3 +389,93 @@ fn regress_limit_pickup_constrains_an_optimization() {
         .stderr_has("no plan within the bounds meets the constraints")
         .run();
 }
+
+#[test]
+fn val_outputs_of_a_dispersion_carry_its_numbers() {
+    let dir = crate::builder::scratch("dispersion_outputs");
+    let d = dir.display().to_string();
+    let script = "examples/base_case_dispersion.relay";
+    let out = Relay::new().args(&["run", script, "--json"]).run();
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    // The ledger's correction propellant is the rocket equation at the payload Isp on the
+    // burns' mean delta-v, carried on top of the payload's mass (as its own engine's is).
+    let l = &v["ledger"];
+    let isp = l["payload_isp_s"].as_f64().unwrap();
+    for p in l["payloads"].as_array().unwrap() {
+        let name = p["payload"].as_str().unwrap();
+        let dv_m_s: f64 = v["dispersion"]["throws"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["payload"] == name)
+            .map(|t| t["correction"]["dv_mean_m_s"].as_f64().unwrap())
+            .sum();
+        assert!((p["correction_dv_km_s"].as_f64().unwrap() * 1e3 - dv_m_s).abs() < 1e-12);
+        let m = p["mass_kg"].as_f64().unwrap();
+        let want = m * ((dv_m_s / (9.80665 * isp)).exp() - 1.0);
+        let got = p["correction_propellant_kg"].as_f64().unwrap();
+        assert!(
+            (got - want).abs() < 1e-12 * want.max(1e-9),
+            "{got} vs {want}"
+        );
+    }
+    // The OEM's covariance just after a throw: the throw's 1 mm/s on each axis is 1e-12
+    // km^2/s^2 on each velocity axis whatever the frame, and the 1 ms release moves the
+    // payload along its velocity relative to the station, v_rel 1 ms.
+    Relay::new()
+        .args(&["run", script, "--oem", &format!("{d}/oem")])
+        .run();
+    let text = std::fs::read_to_string(dir.join("oem/U1.oem")).unwrap();
+    assert_eq!(text.matches("COVARIANCE_START").count(), 4);
+    let block = &text[text.find("COVARIANCE_START").unwrap()..];
+    let rows: Vec<Vec<f64>> = block
+        .lines()
+        .skip(3)
+        .take(6)
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for (i, row) in rows.iter().enumerate().skip(3) {
+        assert!((row[i] - 1e-12).abs() < 1e-24, "{row:?}");
+    }
+    let vrel = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "ejection" && e["payload"] == "U1")
+        .unwrap()["v_rel_km_s"]
+        .as_f64()
+        .unwrap();
+    let trace = rows[0][0] + rows[1][1] + rows[2][2];
+    // (The OEM writes 8 significant digits.)
+    let want = (vrel * 1e-3).powi(2);
+    assert!((trace - want).abs() < 2e-7 * want, "{trace} vs {want}");
+    // The figures: one panel per catch, and with samples the histograms.
+    Relay::new()
+        .args(&[
+            "plot",
+            script,
+            "--out",
+            &format!("{d}/plots"),
+            "--samples",
+            "200",
+        ])
+        .run();
+    let ellipses = std::fs::read_to_string(dir.join("plots/dispersion.svg")).unwrap();
+    assert_eq!(ellipses.matches("-&gt;").count(), 8);
+    let hist = std::fs::read_to_string(dir.join("plots/dispersion_samples.svg")).unwrap();
+    assert_eq!(hist.matches("caught").count(), 8);
+}
+
+#[test]
+fn regress_limit_pickup_warns_with_the_least_likely_catch() {
+    let base = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    let script = base.replace("limit pickup 40 %", "limit pickup 99 %");
+    Relay::new()
+        .script(&script)
+        .args(&["run", "mission.relay"])
+        .stderr_has("relay::pickup")
+        .stderr_has("44.65 %")
+        .stderr_has("under the limit of")
+        .stderr_has("the least likely catch is D1 at S2")
+        .run();
+}

@@ -378,3 +378,20 @@ def test_the_monte_carlo_dask_example_runs_on_a_local_cluster(tmp_path):
     merged = json.loads(out.read_text())
     whole = relay.run(DISPERSION, samples=1200, seed=1).dispersion["monte_carlo"]
     assert merged["samples"] == 1200 and merged["pickup"] == whole["pickup"]
+
+
+def test_oem_covariance_blocks_read_back_by_an_independent_parser(tmp_path):
+    pytest.importorskip("oem")
+    from oem import OrbitEphemerisMessage
+
+    subprocess.run([str(ROOT / "target" / "release" / "relay"), "run", str(DISPERSION),
+                    "--oem", str(tmp_path)], capture_output=True, check=True)
+    segs = list(OrbitEphemerisMessage.open(str(tmp_path / "U1.oem")))
+    covs = [list(s.covariances) for s in segs]
+    # A throw and a catch for each of U1's four flights; none while it rides a station.
+    assert [len(c) for c in covs if c] == [2, 2, 2, 2]
+    first = [c for c in covs if c][0][0]
+    assert first.frame == "EME2000"
+    # 1 mm/s on each axis of the thrower's frame: 1e-12 km^2/s^2 on each inertial axis.
+    assert np.allclose(np.diag(first.matrix)[3:], 1e-12, rtol=1e-7)
+    assert np.allclose(first.matrix, first.matrix.T)

@@ -1,8 +1,8 @@
 //! The state transition matrix of exact two-body motion in closed form: Goodyear's
 //! universal functions and their derivatives, d(state at t0 + dt) / d(state at t0).
 
+use super::AstroError;
 use super::elements::State;
-use super::{AstroError, Vec3};
 use nalgebra::{Matrix3, Matrix6, SMatrix};
 
 const MAX_ITERATIONS: u32 = 60;
@@ -199,14 +199,10 @@ pub fn rsw_rotation(state: &State) -> Matrix3<f64> {
     Matrix3::from_rows(&[r_hat.transpose(), s_hat.transpose(), w_hat.transpose()])
 }
 
-/// Whether a vector is finite in every component.
-pub fn finite(v: &Vec3) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::astro::Vec3;
     use crate::astro::kepler::propagate;
 
     const MU: f64 = 398_600.441_8;

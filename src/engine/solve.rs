@@ -45,7 +45,7 @@ pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
 /// The Lambert problem of operation `op` = (payload, index) thrown from a station in
 /// state `before` at the point `target`, `tof_s` later: the operation's arc rule (or the
 /// mission's), revolutions and branch.
-pub fn throw_problem(
+fn throw_problem(
     scn: &Scenario,
     (payload, op): (usize, usize),
     before: &State,

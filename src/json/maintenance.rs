@@ -156,6 +156,12 @@ pub struct LedgerPayloadJson {
     pub dv_km_s: f64,
     /// Propellant with its own engine, kg.
     pub propellant_kg: f64,
+    /// The mean delta-v of its correction burns (with `correct`), km/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correction_dv_km_s: Option<f64>,
+    /// Their propellant at the payload Isp, kg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correction_propellant_kg: Option<f64>,
 }
 
 /// The ledger.
@@ -197,6 +203,9 @@ pub fn ledger(scn: &Scenario, l: &Ledger) -> LedgerJson {
                 mass_kg: r.mass_kg,
                 dv_km_s: r.dv_km_s,
                 propellant_kg: r.propellant_kg,
+                correction_dv_km_s: (r.correction_dv_km_s > 0.0).then_some(r.correction_dv_km_s),
+                correction_propellant_kg: (r.correction_dv_km_s > 0.0)
+                    .then_some(r.correction_propellant_kg),
             })
             .collect(),
     }

@@ -84,9 +84,6 @@ pub struct OpenLoop {
     pub miss_sigma_km: [f64; 3],
     /// The fraction of samples that would be caught.
     pub pickup: f64,
-    /// Every sample's open-loop miss distance, km (not written out).
-    #[serde(skip)]
-    pub misses_km: Vec<f32>,
 }
 
 /// The network's energy cost over the samples, km^2/s^2.
@@ -214,7 +211,6 @@ struct CatchAcc {
     hits: usize,
     open_hits: usize,
     misses_km: Vec<f32>,
-    open_misses_km: Vec<f32>,
     dv_km_s: Vec<f32>,
     dv_sum: f64,
     cloud_km: Vec<[f32; 3]>,
@@ -257,7 +253,6 @@ impl Accumulator {
             acc.open_hits += usize::from(c.open_caught);
             all &= c.caught;
             acc.misses_km.push(c.miss_km.norm() as f32);
-            acc.open_misses_km.push(c.open_miss_km.norm() as f32);
             acc.dv_km_s.push(c.correction_dv_km_s as f32);
             acc.dv_sum += c.correction_dv_km_s;
             if acc.cloud_km.len() < CLOUD_MISSES {
@@ -296,7 +291,6 @@ impl Accumulator {
                     open_loop: corrected.then(|| OpenLoop {
                         miss_sigma_km: a.open.sigma(),
                         pickup: a.open_hits as f64 / n.max(1) as f64,
-                        misses_km: std::mem::take(&mut a.open_misses_km),
                     }),
                     correction_dv_km_s,
                     misses_km: a.misses_km,

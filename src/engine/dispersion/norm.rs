@@ -63,28 +63,11 @@ impl Directions {
     }
 }
 
-/// The mean length of x ~ N(0, cov): E|x| = E[chi_3] times the average over directions u
-/// of sqrt(u' C u), since x = |z| C^(1/2) u with |z| and u independent.
-pub fn norm_mean(cov: &Matrix3<f64>) -> f64 {
-    2.0 * (2.0 / PI).sqrt() * Directions::of(cov).average(|w| w)
-}
-
-/// P(|x| <= d) for x ~ N(0, cov), as the average over directions u of the chi_3 CDF at
-/// d / sqrt(u' C u).
-pub fn norm_cdf(cov: &Matrix3<f64>, d: f64) -> f64 {
-    if d <= 0.0 {
-        return 0.0;
-    }
-    Directions::of(cov).cdf_pdf(d).0
-}
-
-/// The `p` quantile of |x| for x ~ N(0, cov) (0 < p < 1), to 1e-8 relative: Newton's
-/// method on its CDF, kept inside a bracket that bisection shrinks when a step leaves it.
-pub fn norm_quantile(cov: &Matrix3<f64>, p: f64) -> f64 {
-    norm_stats(cov, p).1
-}
-
-/// The mean and the `p` quantile of |x| for x ~ N(0, cov), on one set of directions.
+/// The mean and the `p` quantile (0 < p < 1) of |x| for x ~ N(0, cov), on one set of
+/// directions. The mean is E[chi_3] times the average over directions u of sqrt(u' C u),
+/// since x = |z| C^(1/2) u with |z| and u independent; the quantile solves the CDF, the
+/// average of the chi_3 CDF at d / sqrt(u' C u), by Newton's method kept inside a bracket
+/// that bisection shrinks when a step leaves it, to 1e-8 relative.
 pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
     let dirs = Directions::of(cov);
     let mean = 2.0 * (2.0 / PI).sqrt() * dirs.average(|w| w);
@@ -142,12 +125,12 @@ mod tests {
         let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
         lengths.sort_by(f64::total_cmp);
         let p99 = lengths[(0.99 * lengths.len() as f64) as usize];
+        let (got_mean, q) = norm_stats(&cov, 0.99);
         assert!(
-            (norm_mean(&cov) - mean).abs() < 3e-3 * mean,
+            (got_mean - mean).abs() < 3e-3 * mean,
             "{} vs {mean}",
-            norm_mean(&cov)
+            got_mean
         );
-        let q = norm_quantile(&cov, 0.99);
         assert!((q - p99).abs() < 5e-3 * p99, "{q} vs {p99}");
         // A rank-one covariance is a half-normal length: mean sd sqrt(2 / pi), 99th
         // percentile sd z_0.995.
@@ -161,7 +144,7 @@ mod tests {
         assert!((q1 - 2.0 * 2.575_829_303_548_901).abs() < 1e-4 * q1, "{q1}");
         // The isotropic case is the chi_3 distribution exactly.
         let iso = Matrix3::identity() * 0.25;
-        assert!((norm_mean(&iso) - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
-        assert!((norm_cdf(&iso, 1.0) - chi3_cdf(2.0)).abs() < 1e-9);
+        assert!((norm_stats(&iso, 0.5).0 - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
+        assert!((Directions::of(&iso).cdf_pdf(1.0).0 - chi3_cdf(2.0)).abs() < 1e-9);
     }
 }
