@@ -6,6 +6,7 @@
 pub mod design;
 pub mod dop853;
 pub mod elements;
+pub mod force;
 pub mod gravity;
 pub mod j2;
 pub mod kepler;

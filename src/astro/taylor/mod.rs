@@ -18,6 +18,9 @@
 
 use super::dop853::IntegrationError;
 
+mod zonal;
+pub use zonal::ZonalField;
+
 /// The highest order used (at tolerances down to about 1e-16).
 pub const MAX_ORDER: usize = 23;
 
@@ -48,6 +51,12 @@ struct Series<const L: usize> {
     order: usize,
 }
 
+/// What makes the series of a step: the J2 field's recurrences or the zonal ones.
+trait Maker<const L: usize> {
+    /// The series of order `order` (< L) of the motion from `y0`.
+    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L>;
+}
+
 impl<const L: usize> Series<L> {
     /// The state `h_s` after the series' origin (Horner).
     fn eval(&self, h_s: f64) -> [f64; 6] {
@@ -68,27 +77,27 @@ impl<const L: usize> Series<L> {
 /// side holds there. That is also why the buffers can be reused from step to step
 /// without clearing them (every stale entry meets a zero).
 #[derive(Clone, Copy)]
-struct Coefs<const L: usize, const Z: usize> {
-    fwd: [f64; L],
+pub(super) struct Coefs<const L: usize, const Z: usize> {
+    pub(super) fwd: [f64; L],
     rev: [f64; Z],
 }
 
 impl<const L: usize, const Z: usize> Coefs<L, Z> {
     /// Where b_0 sits in `rev`.
     const C: usize = L - 1;
-    const ZERO: Self = Coefs {
+    pub(super) const ZERO: Self = Coefs {
         fwd: [0.0; L],
         rev: [0.0; Z],
     };
 
-    fn set(&mut self, n: usize, v: f64) {
+    pub(super) fn set(&mut self, n: usize, v: f64) {
         self.fwd[n] = v;
         self.rev[Self::C - n] = v;
     }
 
     /// [b_n, b_{n-1}, ..., b_0, 0, ...]: entry j is b_{n-j}.
     #[inline(always)]
-    fn window(&self, n: usize) -> &[f64; L] {
+    pub(super) fn window(&self, n: usize) -> &[f64; L] {
         self.rev[Self::C - n..Self::C - n + L]
             .try_into()
             .expect("Z is 2 L")
@@ -97,7 +106,7 @@ impl<const L: usize, const Z: usize> Coefs<L, Z> {
 
 /// sum_j a_j b_j over the first `chunks` groups of four terms, four accumulators.
 #[inline(always)]
-fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
+pub(super) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
     let mut acc = [0.0; 4];
     for (x, y) in a.as_chunks::<4>().0[..chunks]
         .iter()
@@ -112,7 +121,12 @@ fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
 
 /// Two dot products against one `b`, in one pass over it.
 #[inline(always)]
-fn dot2<const L: usize>(a1: &[f64; L], a2: &[f64; L], b: &[f64; L], chunks: usize) -> (f64, f64) {
+pub(super) fn dot2<const L: usize>(
+    a1: &[f64; L],
+    a2: &[f64; L],
+    b: &[f64; L],
+    chunks: usize,
+) -> (f64, f64) {
     let (mut s1, mut s2) = ([0.0; 4], [0.0; 4]);
     let (c1, c2, cb) = (
         a1.as_chunks::<4>().0,
@@ -133,6 +147,7 @@ fn dot2<const L: usize>(a1: &[f64; L], a2: &[f64; L], b: &[f64; L], chunks: usiz
 
 /// The series of every intermediate, reused from step to step.
 struct Work<const L: usize, const Z: usize> {
+    f: Field,
     x: [Coefs<L, Z>; 6],
     /// r2 = x^2 + y^2 + z^2 without its constant term, j r2_j (for the power
     /// recurrences), and z^2.
@@ -146,9 +161,10 @@ struct Work<const L: usize, const Z: usize> {
 }
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
-    fn new() -> Box<Self> {
+    fn new(f: &Field) -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
+            f: *f,
             x: [Coefs::ZERO; 6],
             r2_tail: [0.0; L],
             jr2: [0.0; L],
@@ -160,14 +176,20 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
     }
 }
 
+impl<const L: usize, const Z: usize> Maker<L> for Box<Work<L, Z>> {
+    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L> {
+        series(self, y0, order)
+    }
+}
+
 /// The series of order `order` (< L) of the motion from `y0`.
 fn series<const L: usize, const Z: usize>(
     work: &mut Work<L, Z>,
-    f: &Field,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
     let Work {
+        f,
         x,
         r2_tail,
         jr2,
@@ -286,27 +308,65 @@ pub fn integrate(
     duration_s: f64,
     tol: f64,
 ) -> Result<Outcome, IntegrationError> {
-    if !duration_s.is_finite() || y0.iter().any(|v| !v.is_finite()) {
-        return Err(IntegrationError::NotFinite { t_s: 0.0 });
-    }
+    check_start(y0, duration_s)?;
     let order = order_for(tol);
     match order {
-        0..=15 => run::<16, 32>(f, y0, duration_s, tol, order),
-        16..=19 => run::<20, 40>(f, y0, duration_s, tol, order),
-        _ => run::<24, 48>(f, y0, duration_s, tol, order),
+        0..=15 => run(&mut Work::<16, 32>::new(f), y0, duration_s, tol, order),
+        16..=19 => run(&mut Work::<20, 40>::new(f), y0, duration_s, tol, order),
+        _ => run(&mut Work::<24, 48>::new(f), y0, duration_s, tol, order),
     }
 }
 
-/// [`integrate`] with series of at most `L` coefficients.
-fn run<const L: usize, const Z: usize>(
-    f: &Field,
+/// [`integrate`] under the zonal field of degree 3 to 8.
+pub fn integrate_zonal(
+    f: &ZonalField,
+    y0: &[f64; 6],
+    duration_s: f64,
+    tol: f64,
+) -> Result<Outcome, IntegrationError> {
+    check_start(y0, duration_s)?;
+    let order = order_for(tol);
+    match order {
+        0..=15 => run(
+            &mut zonal::Work::<16, 32>::new(f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
+        16..=19 => run(
+            &mut zonal::Work::<20, 40>::new(f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
+        _ => run(
+            &mut zonal::Work::<24, 48>::new(f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
+    }
+}
+
+fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {
+    if !duration_s.is_finite() || y0.iter().any(|v| !v.is_finite()) {
+        return Err(IntegrationError::NotFinite { t_s: 0.0 });
+    }
+    Ok(())
+}
+
+/// Integrates with the series of `maker`, at most `L` coefficients each.
+fn run<const L: usize>(
+    maker: &mut impl Maker<L>,
     y0: &[f64; 6],
     duration_s: f64,
     tol: f64,
     order: usize,
 ) -> Result<Outcome, IntegrationError> {
     let mut out = Outcome { y: *y0, steps: 0 };
-    let mut work = Work::<L, Z>::new();
     let dir = duration_s.signum();
     let mut t = 0.0;
     while (duration_s - t) * dir > 0.0 {
@@ -316,7 +376,7 @@ fn run<const L: usize, const Z: usize>(
                 t_s: t,
             });
         }
-        let sr = series(&mut work, f, &out.y, order);
+        let sr = maker.series(&out.y, order);
         let h = step_size(&sr, tol);
         if h.is_nan() {
             return Err(IntegrationError::NotFinite { t_s: t });
@@ -387,8 +447,7 @@ mod tests {
         let a: f64 = 7000.0;
         let nm = (f.mu_km3_s2 / a.powi(3)).sqrt();
         let sr = series(
-            &mut Work::<20, 40>::new(),
-            &f,
+            &mut Work::<20, 40>::new(&f),
             &[a, 0.0, 0.0, 0.0, a * nm, 0.0],
             18,
         );
@@ -436,8 +495,7 @@ mod tests {
         let r = super::super::Vec3::new(5000.0, -3000.0, 4000.0);
         let v = super::super::Vec3::new(1.5, 5.0, -4.0);
         let sr = series(
-            &mut Work::<16, 32>::new(),
-            &f,
+            &mut Work::<16, 32>::new(&f),
             &[r.x, r.y, r.z, v.x, v.y, v.z],
             10,
         );

@@ -1,0 +1,258 @@
+//! Where the Moon and the Sun are, in the mission frame (mean equator and equinox of
+//! J2000, EME2000), from analytic series, interpolated for the integrator.
+//!
+//! The Sun is the IAU SOFA `epv00` (a VSOP2000 solution, within 11.2 km of DE405 over
+//! 1900-2100), from the `sofars` crate. The Moon is ELP/MPP02 (Chapront and Francou,
+//! fitted to DE405) from the `stem-branch` crate, which gives it only as a place in the
+//! ecliptic of date: its precession in longitude (the crate's own series) and its nutation
+//! in longitude (IAU 2000B) are taken off again, and the J2000 ecliptic is turned to the
+//! equator by the obliquity of J2000. Measured against JPL's DE421 over 1950-2050: the
+//! Moon within 1.2 km, the Sun within 10.6 km.
+//!
+//! Each series costs tens of microseconds, so the integrator reads Chebyshev
+//! interpolants instead: each body's position over fixed windows of time (a day for the
+//! Moon, eight for the Sun), fitted at 14 nodes when first needed and kept per thread.
+//! The interpolation error is far below the series' own (micrometres).
+
+use super::super::Vec3;
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+/// Seconds in a day.
+const DAY_S: f64 = 86_400.0;
+/// The astronomical unit, km (IAU 2012).
+const AU_KM: f64 = 149_597_870.7;
+/// Julian date of J2000 (TT).
+const J2000_JD: f64 = 2_451_545.0;
+/// Arcseconds to radians.
+const ARCSEC: f64 = std::f64::consts::PI / 648_000.0;
+/// The mean obliquity of the ecliptic at J2000 (IAU 2006), arcsec.
+const OBLIQUITY_J2000_ARCSEC: f64 = 84_381.406;
+
+/// A body whose position the force model needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Body {
+    /// The Moon.
+    Moon,
+    /// The Sun.
+    Sun,
+}
+
+impl Body {
+    /// The width of one interpolation window, s.
+    fn window_s(self) -> f64 {
+        match self {
+            Body::Moon => DAY_S,
+            Body::Sun => 8.0 * DAY_S,
+        }
+    }
+}
+
+/// The span the series are used over: 1900-2100 (epv00's own), TT seconds after J2000.
+pub const SPAN_TT_S: (f64, f64) = (-36_524.5 * DAY_S, 36_525.5 * DAY_S);
+
+/// The body's geocentric position from its series at `tt_s` (TT seconds after J2000), km;
+/// None outside [`SPAN_TT_S`].
+pub fn series_position_km(body: Body, tt_s: f64) -> Option<Vec3> {
+    if !(SPAN_TT_S.0..=SPAN_TT_S.1).contains(&tt_s) {
+        return None;
+    }
+    let jd = J2000_JD + tt_s / DAY_S;
+    match body {
+        Body::Sun => {
+            let (helio, _) = sofars::eph::epv00(J2000_JD, tt_s / DAY_S)?;
+            Some(-Vec3::new(helio[0][0], helio[0][1], helio[0][2]) * AU_KM)
+        }
+        Body::Moon => {
+            let m = stem_branch::moon_position(jd);
+            let t = tt_s / (DAY_S * 36_525.0);
+            // The crate's precession in longitude and IAU 2000B's nutation, taken back.
+            let p_a = 5028.796195 * t + 1.1054348 * t * t - 0.00007964 * t * t * t;
+            let (dpsi, _) = sofars::pnp::nut00b(J2000_JD, tt_s / DAY_S);
+            let lon = m.longitude_degrees.to_radians() - p_a * ARCSEC - dpsi;
+            let lat = m.latitude_degrees.to_radians();
+            let (x, y, z) = (
+                m.distance_km * lat.cos() * lon.cos(),
+                m.distance_km * lat.cos() * lon.sin(),
+                m.distance_km * lat.sin(),
+            );
+            let (s, c) = (OBLIQUITY_J2000_ARCSEC * ARCSEC).sin_cos();
+            Some(Vec3::new(x, c * y - s * z, s * y + c * z))
+        }
+    }
+}
+
+/// Chebyshev nodes per window.
+const NODES: usize = 14;
+
+/// One window's interpolant: Chebyshev coefficients of x, y, z.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    c: [[f64; NODES]; 3],
+}
+
+impl Window {
+    fn fit(body: Body, start_s: f64) -> Window {
+        let w = body.window_s();
+        let n = NODES as f64;
+        let mut values = [[0.0; NODES]; 3];
+        let mut theta = [0.0; NODES];
+        for k in 0..NODES {
+            theta[k] = std::f64::consts::PI * (k as f64 + 0.5) / n;
+            let x = theta[k].cos();
+            // Windows reach a little past the span's ends: the nearest covered date there.
+            let t = (start_s + 0.5 * (x + 1.0) * w).clamp(SPAN_TT_S.0, SPAN_TT_S.1);
+            let p = series_position_km(body, t).unwrap_or_default();
+            for i in 0..3 {
+                values[i][k] = p[i];
+            }
+        }
+        let mut c = [[0.0; NODES]; 3];
+        for i in 0..3 {
+            for (j, cj) in c[i].iter_mut().enumerate() {
+                let s: f64 = (0..NODES)
+                    .map(|k| values[i][k] * (j as f64 * theta[k]).cos())
+                    .sum();
+                *cj = s * 2.0 / n;
+            }
+            c[i][0] *= 0.5;
+        }
+        Window { c }
+    }
+
+    /// Clenshaw's sum at x in [-1, 1].
+    fn eval(&self, x: f64) -> Vec3 {
+        let mut out = [0.0; 3];
+        for (i, o) in out.iter_mut().enumerate() {
+            let (mut b1, mut b2) = (0.0, 0.0);
+            for j in (1..NODES).rev() {
+                let b = 2.0 * x * b1 - b2 + self.c[i][j];
+                b2 = b1;
+                b1 = b;
+            }
+            *o = x * b1 - b2 + self.c[i][0];
+        }
+        Vec3::new(out[0], out[1], out[2])
+    }
+}
+
+/// The windows fitted so far on this thread (a bounded map: cleared when it grows past
+/// a few years of windows).
+#[derive(Default)]
+struct Cache {
+    windows: HashMap<(Body, i64), Window>,
+    last: [Option<(i64, Window)>; 2],
+}
+
+const CACHE_LIMIT: usize = 4096;
+
+thread_local! {
+    static CACHE: RefCell<Cache> = RefCell::new(Cache::default());
+}
+
+/// The body's geocentric position at `tt_s` (TT seconds after J2000), km, from the
+/// interpolants (callers keep `tt_s` within [`SPAN_TT_S`]).
+pub fn position_km(body: Body, tt_s: f64) -> Vec3 {
+    let w = body.window_s();
+    let k = (tt_s / w).floor();
+    let x = 2.0 * (tt_s / w - k) - 1.0;
+    let key = k as i64;
+    let slot = match body {
+        Body::Moon => 0,
+        Body::Sun => 1,
+    };
+    CACHE.with(|cell| {
+        let mut cache = cell.borrow_mut();
+        if let Some((kk, win)) = &cache.last[slot]
+            && *kk == key
+        {
+            return win.eval(x);
+        }
+        if cache.windows.len() >= CACHE_LIMIT {
+            cache.windows.clear();
+        }
+        let win = *cache
+            .windows
+            .entry((body, key))
+            .or_insert_with(|| Window::fit(body, k * w));
+        cache.last[slot] = Some((key, win));
+        win.eval(x)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_interpolants_follow_the_series() {
+        for body in [Body::Moon, Body::Sun] {
+            for i in 0..40 {
+                let t = -3.0e8 + i as f64 * 1.37e7 + 12_345.6;
+                let (a, b) = (position_km(body, t), series_position_km(body, t).unwrap());
+                assert!((a - b).norm() < 1e-3, "{body:?} at {t}: {}", (a - b).norm());
+            }
+        }
+    }
+
+    #[test]
+    fn the_bodies_are_where_de421_puts_them() {
+        // JPL DE421 (read with jplephem), geocentric ICRF, km, at TT days after J2000.
+        let cases: [(f64, [f64; 3], [f64; 3]); 8] = [
+            (
+                -18262.5,
+                [186511.675, 312836.789, 164402.439],
+                [27334093.6, -132596409.9, -57505195.1],
+            ),
+            (
+                -9000.25,
+                [177640.695, 315348.232, 135781.114],
+                [94586555.7, 108135033.0, 46889983.4],
+            ),
+            (
+                -1234.75,
+                [-339058.549, 211651.416, 65377.826],
+                [-119816589.6, 85096544.6, 36894114.3],
+            ),
+            (
+                0.0,
+                [-291608.385, -266716.833, -76102.487],
+                [26499033.6, -132757417.4, -57556718.4],
+            ),
+            (
+                3652.5,
+                [-81376.434, 319318.186, 143383.797],
+                [26331886.6, -132783019.5, -57564916.1],
+            ),
+            (
+                9131.125,
+                [121298.208, -319434.137, -173138.269],
+                [25764905.7, -132886132.6, -57604856.7],
+            ),
+            (
+                14610.0,
+                [-210912.455, 303895.930, 162151.997],
+                [25840032.6, -132868652.4, -57591248.9],
+            ),
+            (
+                18262.5,
+                [359580.599, 98050.668, 66910.924],
+                [25672815.0, -132903322.9, -57602711.9],
+            ),
+        ];
+        for (day, moon, sun) in cases {
+            let t = day * DAY_S;
+            let m = (position_km(Body::Moon, t) - Vec3::from(moon)).norm();
+            let s = (position_km(Body::Sun, t) - Vec3::from(sun)).norm();
+            // The bounds are 10 km and 1000 km; the series do better.
+            assert!(m < 2.0, "Moon at day {day}: {m} km");
+            assert!(s < 15.0, "Sun at day {day}: {s} km");
+        }
+    }
+
+    #[test]
+    fn outside_1900_to_2100_there_is_no_position() {
+        assert!(series_position_km(Body::Sun, -37_000.0 * DAY_S).is_none());
+        assert!(series_position_km(Body::Moon, 37_000.0 * DAY_S).is_none());
+    }
+}

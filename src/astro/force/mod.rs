@@ -1,0 +1,336 @@
+//! The Earth beyond J2: zonal harmonics to degree 8, drag in a co-rotating atmosphere, and
+//! the Moon's and Sun's pull, as one force model that propagates, gives the transition
+//! matrix and samples arcs.
+//!
+//! Zonal fields alone run through the Taylor integrator (`taylor::integrate_zonal`).
+//! With drag or third bodies the motion runs through DOP853: Vallado's atmosphere is
+//! piecewise (its bands' joins are kinks no series steps across), and the Moon and Sun
+//! come from interpolated series whose Taylor coefficients would cost more than the
+//! twelve stages of a Runge-Kutta step. Their time is carried as a seventh state
+//! component (its derivative is 1, which every stage integrates exactly).
+//!
+//! The acceleration is written once, generic over dual numbers (`num_dual`), so the
+//! variational equations take its Jacobian in position and velocity exactly.
+
+pub mod atmosphere;
+pub mod ephemeris;
+pub mod zonal;
+
+use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
+use super::{AstroError, State, Vec3, taylor};
+use atmosphere::Atmosphere;
+use ephemeris::Body;
+use nalgebra::Matrix6;
+use num_dual::{DualNum, DualSVec64};
+use serde::{Deserialize, Serialize};
+
+/// The Earth's rotation rate about z, rad/s (the atmosphere turns with it).
+pub const EARTH_ROTATION_RAD_S: f64 = 7.292_115e-5;
+/// The Moon's gravitational parameter, km^3/s^2.
+pub const MU_MOON_KM3_S2: f64 = 4902.800_066;
+/// The Sun's gravitational parameter, km^3/s^2.
+pub const MU_SUN_KM3_S2: f64 = 1.327_124_400_18e11;
+
+/// A force model beyond J2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ForceModel {
+    /// Gravitational parameter, km^3/s^2.
+    pub mu_km3_s2: f64,
+    /// The body's equatorial radius (also the sphere heights are measured from), km.
+    pub radius_km: f64,
+    /// J_n at index n; terms above `degree` are not used.
+    pub zonal: [f64; zonal::MAX_DEGREE + 1],
+    /// The highest zonal degree (2 ..= 8).
+    pub degree: usize,
+    /// The atmosphere, if drag acts.
+    pub drag: Option<Atmosphere>,
+    /// This body's ballistic coefficient Cd A / m, m^2/kg (0: no drag on it).
+    pub ballistic_m2_kg: f64,
+    /// Whether the Moon pulls.
+    pub moon: bool,
+    /// Whether the Sun pulls.
+    pub sun: bool,
+    /// The mission's t = 0 in TT seconds after J2000 (where the Moon and Sun are).
+    pub epoch_tt_s: f64,
+    /// Relative tolerance of the integrator (absolute: this times 1 km or 1 km/s).
+    pub rtol: f64,
+}
+
+impl ForceModel {
+    /// Whether the model is the zonal field alone (for this body).
+    fn conservative(&self) -> bool {
+        !self.moon && !self.sun && (self.drag.is_none() || self.ballistic_m2_kg == 0.0)
+    }
+
+    /// The acceleration at position `r` and velocity `v`, `t_s` after the mission's
+    /// t = 0, km/s^2, in any dual number (f64 for the motion, dual vectors for its
+    /// Jacobian).
+    pub fn acceleration<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        c: &[f64; zonal::MAX_DEGREE + 1],
+        r: &[D; 3],
+        v: &[D; 3],
+        t_s: f64,
+    ) -> [D; 3] {
+        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        let inv_r2 = r2.recip();
+        let rn = r2.sqrt();
+        let inv_r3 = inv_r2 / rn;
+        let z = zonal::acceleration(c, self.degree, r, inv_r2, inv_r3);
+        let mut a = [
+            z[0] - r[0] * inv_r3 * self.mu_km3_s2,
+            z[1] - r[1] * inv_r3 * self.mu_km3_s2,
+            z[2] - r[2] * inv_r3 * self.mu_km3_s2,
+        ];
+        if let Some(atm) = self.drag
+            && self.ballistic_m2_kg > 0.0
+        {
+            let h = rn - self.radius_km;
+            let (rho0, h0, scale) = atm.layer_at(h.re());
+            // rho B is per metre; per km it is a thousand times that.
+            let k = ((h - h0) * (-1.0 / scale)).exp() * (-0.5e3 * rho0 * self.ballistic_m2_kg);
+            let w = EARTH_ROTATION_RAD_S;
+            let vr = [v[0] + r[1] * w, v[1] - r[0] * w, v[2]];
+            let speed = (vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]).sqrt();
+            for i in 0..3 {
+                a[i] += k * speed * vr[i];
+            }
+        }
+        let tt = self.epoch_tt_s + t_s;
+        for (on, body, mu) in [
+            (self.moon, Body::Moon, MU_MOON_KM3_S2),
+            (self.sun, Body::Sun, MU_SUN_KM3_S2),
+        ] {
+            if !on {
+                continue;
+            }
+            let b = ephemeris::position_km(body, tt);
+            let d = [r[0] * -1.0 + b.x, r[1] * -1.0 + b.y, r[2] * -1.0 + b.z];
+            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let inv_d3 = (d2 * d2.sqrt()).recip();
+            let inv_b3 = 1.0 / b.norm().powi(3);
+            for i in 0..3 {
+                a[i] += (d[i] * inv_d3 - b[i] * inv_b3) * mu;
+            }
+        }
+        a
+    }
+
+    /// The zonal field's conserved energy v^2/2 - mu/r - the zonal potential, km^2/s^2
+    /// (conserved by the zonal field alone; drag and third bodies change it).
+    pub fn energy_km2_s2(&self, s: &State) -> f64 {
+        let r = [s.r_km.x, s.r_km.y, s.r_km.z];
+        s.v_km_s.norm_squared() / 2.0
+            - self.mu_km3_s2 / s.r_km.norm()
+            - zonal::potential_km2_s2(self.mu_km3_s2, self.radius_km, &self.zonal, self.degree, &r)
+    }
+
+    fn tolerance(&self) -> Tolerance {
+        Tolerance {
+            rtol: self.rtol,
+            atol: self.rtol,
+        }
+    }
+
+    /// Where the Moon and Sun are read from covers 1900-2100: an arc outside is an error.
+    fn check_span(&self, t0_s: f64, dt_s: f64) -> Result<(), AstroError> {
+        if !(self.moon || self.sun) {
+            return Ok(());
+        }
+        let (lo, hi) = ephemeris::SPAN_TT_S;
+        for t in [t0_s, t0_s + dt_s] {
+            let tt = self.epoch_tt_s + t;
+            if !(lo..=hi).contains(&tt) {
+                return Err(AstroError::Integration(format!(
+                    "the Moon's and Sun's series cover 1900 to 2100; this arc reaches {:.1} years from J2000",
+                    tt / (86_400.0 * 365.25)
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The state at `t0_s + dt_s` of a body in state `s` at `t0_s` (mission time, s).
+    pub fn propagate(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
+        if self.conservative() {
+            let field = taylor::ZonalField {
+                mu_km3_s2: self.mu_km3_s2,
+                c: zonal::scaled(self.mu_km3_s2, self.radius_km, &self.zonal),
+                degree: self.degree,
+            };
+            let out =
+                taylor::integrate_zonal(&field, &pack(s), dt_s, self.rtol).map_err(integration)?;
+            return Ok(unpack(&out.y));
+        }
+        self.check_span(t0_s, dt_s)?;
+        let mut y = [0.0; 7];
+        y[..6].copy_from_slice(&pack(s));
+        y[6] = t0_s;
+        let out = dop853::integrate(&Motion::new(self), &y, dt_s, self.tolerance(), None)
+            .map_err(integration)?;
+        Ok(unpack(out.y[..6].try_into().expect("six")))
+    }
+
+    /// The state after `dt_s` and the 6 x 6 state transition matrix d(final)/d(initial).
+    pub fn propagate_with_stm(
+        &self,
+        s: &State,
+        t0_s: f64,
+        dt_s: f64,
+    ) -> Result<(State, Matrix6<f64>), AstroError> {
+        self.check_span(t0_s, dt_s)?;
+        let mut y = [0.0; 43];
+        y[..6].copy_from_slice(&pack(s));
+        for i in 0..6 {
+            y[6 + 7 * i] = 1.0;
+        }
+        y[42] = t0_s;
+        let out = dop853::integrate(&Variational::new(self), &y, dt_s, self.tolerance(), None)
+            .map_err(integration)?;
+        let phi = Matrix6::from_row_slice(&out.y[6..42]);
+        Ok((unpack(out.y[..6].try_into().expect("six")), phi))
+    }
+
+    /// Integrates once over `dt_s` from `t0_s`, keeping the dense output.
+    pub fn arc(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<ModelArc, AstroError> {
+        self.check_span(t0_s, dt_s)?;
+        let mut y = [0.0; 7];
+        y[..6].copy_from_slice(&pack(s));
+        y[6] = t0_s;
+        let mut steps = Vec::new();
+        dop853::integrate(
+            &Motion::new(self),
+            &y,
+            dt_s,
+            self.tolerance(),
+            Some(&mut steps),
+        )
+        .map_err(integration)?;
+        Ok(ModelArc { start: *s, steps })
+    }
+}
+
+/// An integrated arc with its dense output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelArc {
+    start: State,
+    steps: Vec<DenseStep<7>>,
+}
+
+impl ModelArc {
+    /// The state `t_s` after the arc's start (clamped to the arc).
+    pub fn at(&self, t_s: f64) -> State {
+        if self.steps.is_empty() {
+            return self.start;
+        }
+        let forward = self.steps[0].h_s > 0.0;
+        let k = self.steps.partition_point(|s| {
+            if forward {
+                s.t1_s() < t_s
+            } else {
+                s.t1_s() > t_s
+            }
+        });
+        let step = &self.steps[k.min(self.steps.len() - 1)];
+        unpack(step.eval(t_s)[..6].try_into().expect("six"))
+    }
+
+    /// The smallest radius at the steps' quarters, km.
+    pub fn min_radius_km(&self) -> f64 {
+        let mut r = self.start.r_km.norm();
+        for s in &self.steps {
+            for th in [0.25, 0.5, 0.75, 1.0] {
+                let y = s.eval(s.t0_s + th * s.h_s);
+                r = r.min(Vec3::new(y[0], y[1], y[2]).norm());
+            }
+        }
+        r
+    }
+}
+
+fn integration(e: IntegrationError) -> AstroError {
+    AstroError::Integration(e.to_string())
+}
+
+fn pack(s: &State) -> [f64; 6] {
+    [
+        s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
+    ]
+}
+
+fn unpack(y: &[f64; 6]) -> State {
+    State {
+        r_km: Vec3::new(y[0], y[1], y[2]),
+        v_km_s: Vec3::new(y[3], y[4], y[5]),
+    }
+}
+
+/// The motion, with time as the seventh component.
+struct Motion<'a> {
+    model: &'a ForceModel,
+    c: [f64; zonal::MAX_DEGREE + 1],
+}
+
+impl<'a> Motion<'a> {
+    fn new(model: &'a ForceModel) -> Self {
+        Motion {
+            model,
+            c: zonal::scaled(model.mu_km3_s2, model.radius_km, &model.zonal),
+        }
+    }
+}
+
+impl System<7> for Motion<'_> {
+    fn rhs(&self, y: &[f64; 7], dy: &mut [f64; 7]) {
+        let a = self
+            .model
+            .acceleration(&self.c, &[y[0], y[1], y[2]], &[y[3], y[4], y[5]], y[6]);
+        *dy = [y[3], y[4], y[5], a[0], a[1], a[2], 1.0];
+    }
+
+    fn controlled(&self) -> usize {
+        6
+    }
+}
+
+/// The state, its 6 x 6 transition matrix (row-major after the state) and time.
+struct Variational<'a>(Motion<'a>);
+
+impl<'a> Variational<'a> {
+    fn new(model: &'a ForceModel) -> Self {
+        Variational(Motion::new(model))
+    }
+}
+
+impl System<43> for Variational<'_> {
+    fn rhs(&self, y: &[f64; 43], dy: &mut [f64; 43]) {
+        // The acceleration and its Jacobian d(a)/d(r, v) from one pass in dual numbers.
+        let seed = |i: usize| DualSVec64::<6>::from_re(y[i]).derivative(i);
+        let r = [seed(0), seed(1), seed(2)];
+        let v = [seed(3), seed(4), seed(5)];
+        let a = self.0.model.acceleration(&self.0.c, &r, &v, y[42]);
+        dy[..6].copy_from_slice(&[y[3], y[4], y[5], a[0].re, a[1].re, a[2].re]);
+        let jac: [[f64; 6]; 3] = std::array::from_fn(|i| {
+            let eps = a[i]
+                .eps
+                .unwrap_generic(nalgebra::Const::<6>, nalgebra::Const::<1>);
+            std::array::from_fn(|k| eps[k])
+        });
+        // Phi' = [[0, I], [A_r, A_v]] Phi.
+        for c in 0..6 {
+            for i in 0..3 {
+                dy[6 + i * 6 + c] = y[6 + (i + 3) * 6 + c];
+                let mut acc = 0.0;
+                for (k, jk) in jac[i].iter().enumerate() {
+                    acc += jk * y[6 + k * 6 + c];
+                }
+                dy[6 + (i + 3) * 6 + c] = acc;
+            }
+        }
+        dy[42] = 1.0;
+    }
+
+    fn controlled(&self) -> usize {
+        6
+    }
+}

@@ -1,0 +1,205 @@
+//! The Taylor series of motion under the zonal harmonics J2 to J8, by the recurrence of the
+//! derivatives of the Legendre polynomials.
+//!
+//! With u = z / r and W_m = P'_m(u) / r^(m+2), the field's acceleration is
+//! a = -mu r / r^3 + (x F, y F, z F + G) with F = mu sum_n J_n R^n W_{n+1} and
+//! G = -mu sum_n J_n R^n W_n, and (m - 1) P'_m = (2m - 1) u P'_{m-1} - m P'_{m-2} gives
+//! r^2 W_m = ((2m - 1) z W_{m-1} - m W_{m-2}) / (m - 1), from W_0 = 0 and W_1 = r^-3.
+//! Each W_m costs one division by r^2 and one product with z; both sums run over the
+//! older terms alone (one pass, `dot2`), so within an order only a short chain of scalars
+//! waits on the newest coefficients.
+
+use super::{Coefs, Maker, Series, dot, dot2};
+
+/// The highest degree of the zonal series.
+pub const MAX_DEGREE: usize = 8;
+
+/// A zonal field: mu, and mu J_n R^n for n = 2 ..= degree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZonalField {
+    /// Gravitational parameter, km^3/s^2.
+    pub mu_km3_s2: f64,
+    /// mu J_n R^n (km^(n+3)/s^2) at index n; 0 and 1 unused.
+    pub c: [f64; MAX_DEGREE + 1],
+    /// The highest degree present (2 ..= 8).
+    pub degree: usize,
+}
+
+/// The series of every intermediate, reused from step to step.
+pub(super) struct Work<const L: usize, const Z: usize> {
+    f: ZonalField,
+    x: [Coefs<L, Z>; 6],
+    /// r^2 without its constant term, and j r2_j (for the power recurrence).
+    r2_tail: [f64; L],
+    jr2: [f64; L],
+    /// W_0 ..= W_{degree + 1} (W_0 stays zero).
+    w: [Coefs<L, Z>; MAX_DEGREE + 2],
+    g: Coefs<L, Z>,
+}
+
+impl<const L: usize, const Z: usize> Work<L, Z> {
+    pub(super) fn new(f: &ZonalField) -> Box<Self> {
+        const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
+        Box::new(Work {
+            f: *f,
+            x: [Coefs::ZERO; 6],
+            r2_tail: [0.0; L],
+            jr2: [0.0; L],
+            w: [Coefs::ZERO; MAX_DEGREE + 2],
+            g: Coefs::ZERO,
+        })
+    }
+}
+
+impl<const L: usize, const Z: usize> Maker<L> for Box<Work<L, Z>> {
+    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L> {
+        series(self, y0, order)
+    }
+}
+
+fn series<const L: usize, const Z: usize>(
+    work: &mut Work<L, Z>,
+    y0: &[f64; 6],
+    order: usize,
+) -> Series<L> {
+    let Work {
+        f,
+        x,
+        r2_tail,
+        jr2,
+        w,
+        g,
+    } = work;
+    let top = f.degree + 1;
+    for (i, xi) in x.iter_mut().enumerate() {
+        xi.set(0, y0[i]);
+    }
+    let (mut r2_0, mut inv_r2_0) = (0.0, 0.0);
+    // Per W_m: the sum over older terms of r2 W_m, and of z W_m.
+    let mut old = [(0.0, 0.0); MAX_DEGREE + 2];
+    for n in 0..order {
+        let m4 = n / 4 + 1;
+        g.set(n, 0.0);
+        for wm in w[1..=top].iter_mut() {
+            wm.set(n, 0.0);
+        }
+        let (ax_old, ay_old) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m4);
+        let az_old = dot(&x[2].fwd, g.window(n), m4);
+        let sq = |i: usize| dot(&x[i].fwd, x[i].window(n), m4);
+        let r2n = sq(0) + sq(1) + sq(2);
+        if n == 0 {
+            r2_0 = r2n;
+            inv_r2_0 = 1.0 / r2n;
+            w[1].set(0, inv_r2_0 * inv_r2_0.sqrt());
+        } else {
+            r2_tail[n] = r2n;
+            jr2[n] = n as f64 * r2n;
+            for m in 1..=top {
+                old[m] = dot2(r2_tail, &x[2].fwd, w[m].window(n), m4);
+            }
+            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j}.
+            let (sj, s0) = dot2(jr2, r2_tail, w[1].window(n), m4);
+            let nf = n as f64;
+            w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
+        }
+        if n == 0 {
+            for m in 1..=top {
+                old[m] = (0.0, 0.0);
+            }
+        }
+        // (z W_{m-1})_n with its newest term, then W_m by division by r^2.
+        let z0 = x[2].fwd[0];
+        let mut zw_prev = old[1].1 + z0 * w[1].fwd[n];
+        let mut w_prev2 = 0.0;
+        let mut w_prev = w[1].fwd[n];
+        for m in 2..=top {
+            let mf = m as f64;
+            let p = ((2.0 * mf - 1.0) * zw_prev - mf * w_prev2) / (mf - 1.0);
+            let wm = (p - old[m].0) * inv_r2_0;
+            w[m].set(n, wm);
+            zw_prev = old[m].1 + z0 * wm;
+            w_prev2 = w_prev;
+            w_prev = wm;
+        }
+        // g = mu r^-3 - F (a = -r g + G z-hat), G = -sum c_n W_n.
+        let mut fz = 0.0;
+        let mut gz = 0.0;
+        for deg in 2..=f.degree {
+            fz += f.c[deg] * w[deg + 1].fwd[n];
+            gz -= f.c[deg] * w[deg].fwd[n];
+        }
+        let gn = f.mu_km3_s2 * w[1].fwd[n] - fz;
+        g.set(n, gn);
+        let a = [
+            -(ax_old + x[0].fwd[0] * gn),
+            -(ay_old + x[1].fwd[0] * gn),
+            -(az_old + x[2].fwd[0] * gn) + gz,
+        ];
+        let inv = 1.0 / (n + 1) as f64;
+        for i in 0..3 {
+            let v = x[i + 3].fwd[n] * inv;
+            x[i].set(n + 1, v);
+            x[i + 3].set(n + 1, a[i] * inv);
+        }
+    }
+    Series {
+        c: std::array::from_fn(|i| x[i].fwd),
+        order,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Field, integrate, integrate_zonal};
+    use super::*;
+
+    const MU: f64 = 398600.4418;
+    const R: f64 = 6378.137;
+    const J: [f64; 9] = [
+        0.0,
+        0.0,
+        1.08262668e-3,
+        -2.53241051856772e-6,
+        -1.61989759991697e-6,
+        -2.27753590730836e-7,
+        5.40666576283813e-7,
+        -3.52360905258917e-7,
+        -2.04798088590990e-7,
+    ];
+
+    fn field(degree: usize) -> ZonalField {
+        let mut c = [0.0; MAX_DEGREE + 1];
+        for n in 2..=degree {
+            c[n] = MU * J[n] * R.powi(n as i32);
+        }
+        ZonalField {
+            mu_km3_s2: MU,
+            c,
+            degree,
+        }
+    }
+
+    #[test]
+    fn degree_two_is_the_j2_integration() {
+        let j2 = Field {
+            mu_km3_s2: MU,
+            k_km5_s2: 1.5 * J[2] * MU * R * R,
+        };
+        let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
+        let a = integrate(&j2, &y0, 30000.0, 1e-13).unwrap();
+        let b = integrate_zonal(&field(2), &y0, 30000.0, 1e-13).unwrap();
+        for i in 0..6 {
+            assert!((a.y[i] - b.y[i]).abs() < 1e-8, "{:?} {:?}", a.y, b.y);
+        }
+    }
+
+    #[test]
+    fn forward_then_back_returns_to_the_start() {
+        let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
+        let there = integrate_zonal(&field(8), &y0, 30000.0, 1e-13).unwrap();
+        let back = integrate_zonal(&field(8), &there.y, -30000.0, 1e-13).unwrap();
+        for (got, want) in back.y.iter().zip(y0) {
+            assert!((got - want).abs() < 1e-7, "{:?}", back.y);
+        }
+    }
+}
