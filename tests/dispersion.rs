@@ -173,7 +173,9 @@ fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
         r_km: t.station_before.r_km + Vector3::new(0.02, -0.01, 0.005),
         v_km_s: t.payload_v_after_km_s + Vector3::new(1e-5, 2e-5, -1e-5),
     };
-    let v = grav.reaim(&start, &c.station_before.r_km, tof).unwrap();
+    let v = grav
+        .reaim(&start, t.time_s, &c.station_before.r_km, tof)
+        .unwrap();
     let l = solve_lambert(&LambertProblem {
         r1_km: start.r_km,
         r2_km: c.station_before.r_km,
@@ -195,13 +197,16 @@ fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
         ..Default::default()
     }
     .dynamics();
-    let v = j2.reaim(&start, &c.station_before.r_km, tof).unwrap();
+    let v = j2
+        .reaim(&start, t.time_s, &c.station_before.r_km, tof)
+        .unwrap();
     let end = j2
         .propagate(
             &State {
                 r_km: start.r_km,
                 v_km_s: v,
             },
+            t.time_s,
             tof,
         )
         .unwrap();

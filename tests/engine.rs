@@ -248,6 +248,7 @@ fn crossing() -> Scenario {
             ops: vec![op(1, 100.0, 20000.0)],
             board_s: 0.0,
             leave_s: None,
+            ballistic_m2_kg: None,
         },
         PayloadSpec {
             name: "B".into(),
@@ -256,6 +257,7 @@ fn crossing() -> Scenario {
             ops: vec![op(0, 1000.0, 20000.0), op(2, 500.0, 15000.0)],
             board_s: 0.0,
             leave_s: None,
+            ballistic_m2_kg: None,
         },
     ];
     scn

@@ -269,7 +269,7 @@ fn val_j2_shooting_converges_at_and_near_180_degrees() {
             revs: 0,
             branch: Branch::Left,
         };
-        let throw = grav.throw(&p, 1e-7, None).unwrap();
+        let throw = grav.throw(&p, 0.0, 1e-7, None).unwrap();
         let end = rk4(
             &State {
                 r_km: s1.r_km,
@@ -300,7 +300,8 @@ fn val_j2_shot_that_cannot_converge_is_a_typed_error() {
     let s1 = circular_equatorial();
     let r2 = Vec3::new(-12239.0, 0.0, 10.0);
     let tof = 7000.0;
-    let err = f.shoot(&s1.r_km, &s1.v_km_s, &r2, tof, 1e-6);
+    let err =
+        relay::astro::gravity::Gravity::J2(f).shoot(&s1.r_km, &s1.v_km_s, &r2, 0.0, tof, 1e-6);
     match err {
         Err(AstroError::ShootingFailed { miss_km, .. }) => assert!(miss_km.is_finite()),
         Ok(shot) => assert!(shot.miss_km <= 1e-6 && shot.v1_km_s.iter().all(|x| x.is_finite())),
@@ -388,10 +389,11 @@ fn val_drift_vanishes_without_j2_and_matches_a_direct_propagation() {
     let (scn, sol) = solve_file("examples/base_case.relay", false);
     let mut off = scn.clone();
     off.settings.j2 = 0.0;
-    for row in drift_of(&off, &sol).unwrap() {
+    let flown = relay::engine::drift::flown_model(&off);
+    for row in drift_of(&off, &sol, &flown).unwrap() {
         assert!(row.drift_km < 1e-5, "{row:?}");
     }
-    let rows = drift(&scn).unwrap();
+    let rows = drift(&scn, relay::engine::scenario::GravityModel::TwoBody).unwrap();
     assert_eq!(rows.len(), 8);
     // The first throw: nothing happens at its target during the flight, so the drift is
     // the distance of two plain J2 propagations, done here with RK4.
@@ -448,7 +450,8 @@ fn regress_j2_json_drift_and_out_script() {
     assert_eq!(drift.len(), 8);
     // The same numbers as the drift function, which the RK4 test above checks.
     let (scn, _) = solve_file("examples/base_case_j2.relay", true);
-    let rows = relay::engine::drift::drift(&scn).unwrap();
+    let rows =
+        relay::engine::drift::drift(&scn, relay::engine::scenario::GravityModel::TwoBody).unwrap();
     for (a, b) in drift.iter().zip(&rows) {
         // To the last bit but one: serde_json's default float parsing may round once.
         let got = a["drift_km"].as_f64().unwrap();

@@ -1,8 +1,9 @@
-//! One interface over the dynamics: exact two-body motion or J2 motion, each able to
-//! propagate a state, target a point (Lambert, then shooting under J2), give the energy,
-//! and sample an arc.
+//! One interface over the dynamics: exact two-body motion, J2 motion, or a force model
+//! beyond J2, each able to propagate a state from a given time, target a point (Lambert,
+//! then shooting), give the energy, and sample an arc.
 
-use super::j2::{DenseArc, J2Field};
+use super::force::ForceModel;
+use super::j2::{DenseArc, J2Field, MAX_SHOOTING_ITERATIONS, Shot};
 use super::kepler::{min_radius_on_arc_km, propagate};
 use super::stm::kepler_stm;
 use super::{AstroError, LambertProblem, State, Vec3, solve_lambert};
@@ -19,6 +20,9 @@ pub enum Gravity {
     },
     /// A point mass plus J2, integrated numerically.
     J2(J2Field),
+    /// Zonal harmonics beyond J2, drag, the Moon and Sun (`force`), integrated
+    /// numerically; the model of one body (its ballistic coefficient).
+    Model(ForceModel),
 }
 
 /// A throw's departure velocity and how it was found.
@@ -28,7 +32,7 @@ pub struct Throw {
     pub v1_km_s: Vec3,
     /// Transfer angle of the two-body Lambert arc it started from, rad.
     pub transfer_angle_rad: f64,
-    /// Newton iterations of the J2 shooting (0 under two-body gravity).
+    /// Newton iterations of the shooting (0 under two-body gravity).
     pub iterations: usize,
 }
 
@@ -38,30 +42,65 @@ impl Gravity {
         match self {
             Gravity::TwoBody { mu_km3_s2 } => *mu_km3_s2,
             Gravity::J2(f) => f.mu_km3_s2,
+            Gravity::Model(m) => m.mu_km3_s2,
         }
     }
 
-    /// The J2 field, if this is J2 gravity.
-    pub fn j2(&self) -> Option<&J2Field> {
+    /// Whether this is exact Kepler motion (elements constant between events).
+    pub fn is_kepler(&self) -> bool {
+        matches!(self, Gravity::TwoBody { .. })
+    }
+
+    /// The J2 part of the field, for first-order estimates (secular rates), if any.
+    pub fn j2_part(&self) -> Option<J2Field> {
         match self {
             Gravity::TwoBody { .. } => None,
-            Gravity::J2(f) => Some(f),
+            Gravity::J2(f) => Some(*f),
+            Gravity::Model(m) => Some(J2Field {
+                mu_km3_s2: m.mu_km3_s2,
+                j2: m.zonal[2],
+                radius_km: m.radius_km,
+                rtol: m.rtol,
+            }),
         }
     }
 
-    /// The state after `dt_s` (either sign).
-    pub fn propagate(&self, s: &State, dt_s: f64) -> Result<State, AstroError> {
+    /// The force model, if this is one beyond J2.
+    pub fn model(&self) -> Option<&ForceModel> {
+        match self {
+            Gravity::Model(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    /// The dynamics of a body of ballistic coefficient `b_m2_kg` (Cd A / m): the same
+    /// except where drag acts.
+    pub fn with_ballistic(&self, b_m2_kg: f64) -> Gravity {
+        match self {
+            Gravity::Model(m) if m.drag.is_some() => Gravity::Model(ForceModel {
+                ballistic_m2_kg: b_m2_kg,
+                ..*m
+            }),
+            g => *g,
+        }
+    }
+
+    /// The state at `t0_s + dt_s` (either sign) of a body in state `s` at mission time
+    /// `t0_s` (which only the Moon and Sun depend on).
+    pub fn propagate(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
         match self {
             Gravity::TwoBody { mu_km3_s2 } => propagate(s, dt_s, *mu_km3_s2),
             Gravity::J2(f) => f.propagate(s, dt_s),
+            Gravity::Model(m) => m.propagate(s, t0_s, dt_s),
         }
     }
 
     /// The state after `dt_s` and the 6 x 6 state transition matrix d(final)/d(initial):
-    /// in closed form under two-body gravity, by the variational equations under J2.
+    /// in closed form under two-body gravity, by the variational equations otherwise.
     pub fn propagate_with_stm(
         &self,
         s: &State,
+        t0_s: f64,
         dt_s: f64,
     ) -> Result<(State, nalgebra::Matrix6<f64>), AstroError> {
         match self {
@@ -70,6 +109,7 @@ impl Gravity {
                 kepler_stm(s, dt_s, *mu_km3_s2)?,
             )),
             Gravity::J2(f) => f.propagate_with_stm(s, dt_s),
+            Gravity::Model(m) => m.propagate_with_stm(s, t0_s, dt_s),
         }
     }
 
@@ -80,42 +120,42 @@ impl Gravity {
                 s.v_km_s.norm_squared() / 2.0 - mu_km3_s2 / s.r_km.norm()
             }
             Gravity::J2(f) => f.energy_km2_s2(s),
+            Gravity::Model(m) => m.energy_km2_s2(s),
         }
     }
 
-    /// The departure velocity that reaches `p.r2_km` after `p.tof_s`: the two-body Lambert
-    /// solution, and under J2 the shot continued from it (or from `warm`, an earlier shot
-    /// of the same throw at a nearby target) to a miss of at most `tol_km`.
+    /// The departure velocity that reaches `p.r2_km` after `p.tof_s` from mission time
+    /// `t0_s`: the two-body Lambert solution, and otherwise the shot continued from it (or
+    /// from `warm`, an earlier shot of the same throw at a nearby target) to a miss of at
+    /// most `tol_km`.
     pub fn throw(
         &self,
         p: &LambertProblem,
+        t0_s: f64,
         tol_km: f64,
         warm: Option<Vec3>,
     ) -> Result<Throw, AstroError> {
         let lambert = solve_lambert(p)?;
-        match self {
-            Gravity::TwoBody { .. } => Ok(Throw {
+        if self.is_kepler() {
+            return Ok(Throw {
                 v1_km_s: lambert.v1_km_s,
                 transfer_angle_rad: lambert.transfer_angle_rad,
                 iterations: 0,
-            }),
-            Gravity::J2(f) => {
-                let guess = warm.unwrap_or(lambert.v1_km_s);
-                let shot = match f.shoot(&p.r1_km, &guess, &p.r2_km, p.tof_s, tol_km) {
-                    Ok(s) => s,
-                    // A warm start that went astray: start again from Lambert.
-                    Err(_) if warm.is_some() => {
-                        f.shoot(&p.r1_km, &lambert.v1_km_s, &p.r2_km, p.tof_s, tol_km)?
-                    }
-                    Err(e) => return Err(e),
-                };
-                Ok(Throw {
-                    v1_km_s: shot.v1_km_s,
-                    transfer_angle_rad: lambert.transfer_angle_rad,
-                    iterations: shot.iterations,
-                })
-            }
+            });
         }
+        let guess = warm.unwrap_or(lambert.v1_km_s);
+        let shoot = |v: &Vec3| self.shoot(&p.r1_km, v, &p.r2_km, t0_s, p.tof_s, tol_km);
+        let shot = match shoot(&guess) {
+            Ok(s) => s,
+            // A warm start that went astray: start again from Lambert.
+            Err(_) if warm.is_some() => shoot(&lambert.v1_km_s)?,
+            Err(e) => return Err(e),
+        };
+        Ok(Throw {
+            v1_km_s: shot.v1_km_s,
+            transfer_angle_rad: lambert.transfer_angle_rad,
+            iterations: shot.iterations,
+        })
     }
 
     /// The velocity that takes a body from `s` to `r2_km` in `tof_s`, by Newton's method
@@ -128,18 +168,24 @@ impl Gravity {
     /// cut off: near a transfer of 180 deg the arrival hardly depends on the out-of-plane
     /// velocity, and a re-aim would otherwise spend metres per second on millimetres of
     /// miss; it leaves that miss instead, as an operator would.
-    pub fn reaim(&self, s: &State, r2_km: &Vec3, tof_s: f64) -> Result<Vec3, AstroError> {
-        let (mut end, phi) = self.propagate_with_stm(s, tof_s)?;
+    pub fn reaim(
+        &self,
+        s: &State,
+        t0_s: f64,
+        r2_km: &Vec3,
+        tof_s: f64,
+    ) -> Result<Vec3, AstroError> {
+        let (mut end, phi) = self.propagate_with_stm(s, t0_s, tof_s)?;
         let mut pinv = reaim_inverse(&phi);
         let mut v = s.v_km_s;
-        for it in 0..super::j2::MAX_SHOOTING_ITERATIONS {
+        for it in 0..MAX_SHOOTING_ITERATIONS {
             // Far from the plan the first Jacobian is not good enough: refresh it.
             if it > 0 && it % 6 == 0 {
                 let from = State {
                     r_km: s.r_km,
                     v_km_s: v,
                 };
-                let (e, phi) = self.propagate_with_stm(&from, tof_s)?;
+                let (e, phi) = self.propagate_with_stm(&from, t0_s, tof_s)?;
                 end = e;
                 pinv = reaim_inverse(&phi);
             }
@@ -157,26 +203,34 @@ impl Gravity {
                     r_km: s.r_km,
                     v_km_s: v,
                 },
+                t0_s,
                 tof_s,
             )?;
         }
         Err(AstroError::NoConvergence {
             what: "the re-aim at the planned catch point",
-            iterations: super::j2::MAX_SHOOTING_ITERATIONS as u32,
+            iterations: MAX_SHOOTING_ITERATIONS as u32,
         })
     }
 
-    /// The smallest radius along the arc from `s` over `dt_s`, km.
-    pub fn min_radius_km(&self, s: &State, dt_s: f64) -> Result<f64, AstroError> {
+    /// The smallest radius along the arc from `s` (at `t0_s`) over `dt_s`, km.
+    pub fn min_radius_km(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<f64, AstroError> {
         match self {
             Gravity::TwoBody { mu_km3_s2 } => min_radius_on_arc_km(s, dt_s, *mu_km3_s2),
             Gravity::J2(f) => Ok(f.arc(s, dt_s)?.min_radius_km()),
+            Gravity::Model(m) => Ok(m.arc(s, t0_s, dt_s)?.min_radius_km()),
         }
     }
 
-    /// States along the arc from `s` at the times `dt_s` after it (each within the arc's
-    /// span `0..=span_s`): one integration with dense output under J2.
-    pub fn sample(&self, s: &State, span_s: f64, dt_s: &[f64]) -> Result<Vec<State>, AstroError> {
+    /// States along the arc from `s` (at `t0_s`) at the times `dt_s` after it (each within
+    /// the arc's span `0..=span_s`): one integration with dense output where numerical.
+    pub fn sample(
+        &self,
+        s: &State,
+        t0_s: f64,
+        span_s: f64,
+        dt_s: &[f64],
+    ) -> Result<Vec<State>, AstroError> {
         match self {
             Gravity::TwoBody { mu_km3_s2 } => {
                 dt_s.iter().map(|&t| propagate(s, t, *mu_km3_s2)).collect()
@@ -185,7 +239,84 @@ impl Gravity {
                 let arc: DenseArc = f.arc(s, span_s)?;
                 Ok(dt_s.iter().map(|&t| arc.at(t)).collect())
             }
+            Gravity::Model(m) => {
+                let arc = m.arc(s, t0_s, span_s)?;
+                Ok(dt_s.iter().map(|&t| arc.at(t)).collect())
+            }
         }
+    }
+
+    /// The departure velocity from `r1` at `t0_s` that reaches `r2` after `tof_s`, by
+    /// Newton's method on the state transition matrix, started from `v_guess` (the
+    /// two-body Lambert solution). Stops at a miss of at most `tol_km`.
+    pub fn shoot(
+        &self,
+        r1: &Vec3,
+        v_guess: &Vec3,
+        r2: &Vec3,
+        t0_s: f64,
+        tof_s: f64,
+        tol_km: f64,
+    ) -> Result<Shot, AstroError> {
+        let from = |v: &Vec3| State {
+            r_km: *r1,
+            v_km_s: *v,
+        };
+        let miss_of = |v: &Vec3| -> Result<Vec3, AstroError> {
+            Ok(self.propagate(&from(v), t0_s, tof_s)?.r_km - r2)
+        };
+        let mut v = *v_guess;
+        // The Jacobian d(r2)/d(v1) from the state transition matrix once, then kept
+        // current by Broyden's rank-one updates (a quasi-Newton method that converges as
+        // fast here, since the guess is close, at a sixth of the cost per iteration).
+        let (end, phi) = self.propagate_with_stm(&from(&v), t0_s, tof_s)?;
+        let mut miss = end.r_km - r2;
+        let mut j = phi.fixed_view::<3, 3>(0, 3).into_owned();
+        let failed = |miss: &Vec3, it| AstroError::ShootingFailed {
+            miss_km: miss.norm(),
+            iterations: it,
+        };
+        for it in 0..MAX_SHOOTING_ITERATIONS {
+            if miss.norm() <= tol_km {
+                return Ok(Shot {
+                    v1_km_s: v,
+                    miss_km: miss.norm(),
+                    iterations: it,
+                });
+            }
+            let step = super::j2::solve_step(&j, &miss).ok_or_else(|| failed(&miss, it))?;
+            // Backtrack if a full step does not reduce the miss (far from the answer).
+            let mut lambda = 1.0;
+            let (trial, m) = loop {
+                let trial = v - step * lambda;
+                let m = miss_of(&trial)?;
+                if m.norm() < miss.norm() || lambda < 1e-3 {
+                    break (trial, m);
+                }
+                lambda *= 0.5;
+            };
+            let dv = trial - v;
+            let dm = m - miss;
+            let dv2 = dv.norm_squared();
+            if dv2 > 0.0 {
+                j += (dm - j * dv) * dv.transpose() / dv2;
+            }
+            if m.norm() >= miss.norm() {
+                // No progress even along a short step: refresh the Jacobian.
+                let (_, phi) = self.propagate_with_stm(&from(&trial), t0_s, tof_s)?;
+                j = phi.fixed_view::<3, 3>(0, 3).into_owned();
+            }
+            v = trial;
+            miss = m;
+        }
+        if miss.norm() <= tol_km {
+            return Ok(Shot {
+                v1_km_s: v,
+                miss_km: miss.norm(),
+                iterations: MAX_SHOOTING_ITERATIONS,
+            });
+        }
+        Err(failed(&miss, MAX_SHOOTING_ITERATIONS))
     }
 }
 

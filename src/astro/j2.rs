@@ -1,6 +1,6 @@
 //! Motion under a point mass plus the J2 zonal term (the body's spin axis is z):
 //! propagation by Taylor series (`taylor`), dense sampling and the state transition matrix
-//! by DOP853 (`dop853`), and shooting for the departure velocity that meets a target.
+//! by DOP853 (`dop853`); the shooting that meets a target is `Gravity::shoot`.
 
 use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
 use super::taylor;
@@ -139,95 +139,6 @@ impl J2Field {
         let phi = Matrix6::from_row_slice(&out.y[6..]);
         Ok((unpack(out.y[..6].try_into().expect("six")), phi))
     }
-
-    /// The departure velocity from `r1` that reaches `r2` after `tof_s`, by Newton's method
-    /// on the state transition matrix, started from `v_guess` (the two-body Lambert
-    /// solution). Stops at a miss of at most `tol_km`.
-    pub fn shoot(
-        &self,
-        r1: &Vec3,
-        v_guess: &Vec3,
-        r2: &Vec3,
-        tof_s: f64,
-        tol_km: f64,
-    ) -> Result<Shot, AstroError> {
-        let mut v = *v_guess;
-        let miss_of = |v: &Vec3| -> Result<Vec3, AstroError> {
-            Ok(self
-                .propagate(
-                    &State {
-                        r_km: *r1,
-                        v_km_s: *v,
-                    },
-                    tof_s,
-                )?
-                .r_km
-                - r2)
-        };
-        // The Jacobian d(r2)/d(v1) from the state transition matrix once, then kept
-        // current by Broyden's rank-one updates (a quasi-Newton method that converges as
-        // fast here, since the guess is close, at a sixth of the cost per iteration).
-        let (end, phi) = self.propagate_with_stm(
-            &State {
-                r_km: *r1,
-                v_km_s: v,
-            },
-            tof_s,
-        )?;
-        let mut miss = end.r_km - r2;
-        let mut j = phi.fixed_view::<3, 3>(0, 3).into_owned();
-        let failed = |miss: &Vec3, it| AstroError::ShootingFailed {
-            miss_km: miss.norm(),
-            iterations: it,
-        };
-        for it in 0..MAX_SHOOTING_ITERATIONS {
-            if miss.norm() <= tol_km {
-                return Ok(Shot {
-                    v1_km_s: v,
-                    miss_km: miss.norm(),
-                    iterations: it,
-                });
-            }
-            let step = solve_step(&j, &miss).ok_or_else(|| failed(&miss, it))?;
-            // Backtrack if a full step does not reduce the miss (far from the answer).
-            let mut lambda = 1.0;
-            let (trial, m) = loop {
-                let trial = v - step * lambda;
-                let m = miss_of(&trial)?;
-                if m.norm() < miss.norm() || lambda < 1e-3 {
-                    break (trial, m);
-                }
-                lambda *= 0.5;
-            };
-            let dv = trial - v;
-            let dm = m - miss;
-            let dv2 = dv.norm_squared();
-            if dv2 > 0.0 {
-                j += (dm - j * dv) * dv.transpose() / dv2;
-            }
-            if m.norm() >= miss.norm() {
-                // No progress even along a short step: refresh the Jacobian.
-                let (_, phi) = self.propagate_with_stm(
-                    &State {
-                        r_km: *r1,
-                        v_km_s: trial,
-                    },
-                    tof_s,
-                )?;
-                j = phi.fixed_view::<3, 3>(0, 3).into_owned();
-            }
-            v = trial;
-            miss = m;
-        }
-        if miss.norm() <= tol_km {
-            return Ok(Shot {
-                v1_km_s: v,
-                miss_km: miss.norm(),
-                iterations: MAX_SHOOTING_ITERATIONS,
-            });
-        }
-        Err(failed(&miss, MAX_SHOOTING_ITERATIONS))
-    }
 }
 
 /// The most Newton iterations a shot may take.
@@ -235,7 +146,7 @@ pub const MAX_SHOOTING_ITERATIONS: usize = 30;
 
 /// Newton's step J^-1 m; near a singular J (a 180 deg transfer, whose plane the two
 /// end points do not fix) the least-squares step of the pseudo-inverse.
-fn solve_step(j: &Matrix3<f64>, miss: &Vec3) -> Option<Vec3> {
+pub(super) fn solve_step(j: &Matrix3<f64>, miss: &Vec3) -> Option<Vec3> {
     let svd = j.svd(true, true);
     let s_max = svd.singular_values.max();
     let step = svd.solve(miss, s_max * 1e-12).ok()?;

@@ -17,17 +17,16 @@ pub struct Analyses {
 }
 
 impl Run {
-    /// The drift of the plan's throws under J2 (the plan solved two-body, then flown
-    /// under J2); `None` for a campaign, whose drift is what its cycles show.
+    /// The drift of the plan's throws (the plan solved under `set drift_plan`'s model,
+    /// two-body by default, then flown under the mission's, or J2 for a two-body mission);
+    /// `None` for a campaign, whose drift is what its cycles show.
     pub fn drift(&self) -> Option<&Result<Vec<DriftRow>, String>> {
         if self.program.campaign.is_some() {
             return None;
         }
-        Some(
-            self.analyses
-                .drift
-                .get_or_init(|| drift(&self.program.scenario).map_err(|e| e.to_string())),
-        )
+        Some(self.analyses.drift.get_or_init(|| {
+            drift(&self.program.scenario, self.program.drift_plan).map_err(|e| e.to_string())
+        }))
     }
 
     /// What restoring every station after the mission costs; `None` without a solution.

@@ -263,7 +263,7 @@ pub fn render_report(kind: ReportKind, run: &Run, full: bool) -> String {
         ReportKind::Events => report::events(scn, sol, full),
         ReportKind::Drift => match run.drift() {
             None => "the drift is computed for single missions, not for campaigns\n".into(),
-            Some(Ok(rows)) => report::drift(scn, rows, full),
+            Some(Ok(rows)) => report::drift(scn, rows, run.program.drift_plan, full),
             Some(Err(e)) => failed("drift", e),
         },
         ReportKind::Restore => match run.restore() {

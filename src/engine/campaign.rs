@@ -84,7 +84,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
     }
     let mu = base.settings.mu_km3_s2;
     let grav = base.settings.dynamics();
-    let j2 = grav.j2().is_some();
+    let j2 = !grav.is_kepler();
     let n_st = base.stations.len();
     let station_err = |s: usize| {
         let name = base.stations[s].name.clone();
@@ -125,6 +125,8 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
         let t1 = t0 + spec.every_s;
         // The cycle on its own: the network as it is at t0, time counted from t0.
         let mut sub = base.clone();
+        // The Moon and Sun where they are at the cycle's start.
+        sub.settings.epoch = base.settings.epoch.map(|e| super::epoch::epoch_at(e, t0));
         for (s, st) in sub.stations.iter_mut().enumerate() {
             st.elements = state_to_elements(&states[s], mu).map_err(station_err(s))?;
             st.mass_kg = base.stations[s].mass_kg - spent_kg[s];
@@ -174,7 +176,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     .map(|g| Segment {
                         t0_s: g.t0_s + t0,
                         t1_s: g.t1_s + t0,
-                        start: g.start,
+                        ..*g
                     })
                     .collect::<Vec<_>>(),
             );
@@ -215,7 +217,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 segments[s].push(Segment {
                     t0_s: g.t0_s + t0,
                     t1_s: g.t1_s + t0,
-                    start: g.start,
+                    ..*g
                 });
             }
             let last = segs.last().expect("a station has a segment");
@@ -224,14 +226,24 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             let mass_kg = super::restore::final_mass_kg(&sub, &sol, s);
             // The event-free trajectory, from where it is at the cycle's start.
             let ref0 = references[s];
-            let reference_at = |t: f64| grav.propagate(&ref0, t - t0).map_err(station_err(s));
+            let grav_ref = grav.with_ballistic(base.station_ballistic_m2_kg(s));
+            let reference_at = |t: f64| {
+                grav_ref
+                    .propagate(&ref0, t0, t - t0)
+                    .map_err(station_err(s))
+            };
+            // The station after its traffic, with what it still carries.
+            let b_last = last.ballistic_m2_kg;
+            let grav_st = grav.with_ballistic(b_last);
             let (dev, plane) =
                 deviation_in_phase(&state, at_s, &reference_at, mu, j2, &station_err(s))?;
             summary.max_deviation_km = summary.max_deviation_km.max(dev.max_km());
             // Under J2, where the osculating apses move along the orbit, a station is also
             // restored when it would end the cycle off, as the campaign reports it.
             let off_at_end = |threshold_km: f64| -> Result<bool, EngineError> {
-                let at_end = grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
+                let at_end = grav_st
+                    .propagate(&state, at_s, t1 - at_s)
+                    .map_err(station_err(s))?;
                 let (d, _) =
                     deviation_in_phase(&at_end, t1, &reference_at, mu, j2, &station_err(s))?;
                 Ok(d.max_km() > threshold_km)
@@ -249,7 +261,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 match maintain(
                     base,
                     s,
-                    &grav,
+                    &grav_st,
                     &state,
                     at_s,
                     t1,
@@ -267,6 +279,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                                 t0_s: at_s,
                                 t1_s: b.time_s,
                                 start: state,
+                                ballistic_m2_kg: b_last,
                             });
                             summary.restore_dv_km_s += b.dv_km_s;
                             summary.propellant_kg += b.propellant_kg;
@@ -282,8 +295,11 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 t0_s: at_s,
                 t1_s: t1,
                 start: state,
+                ballistic_m2_kg: b_last,
             });
-            states[s] = grav.propagate(&state, t1 - at_s).map_err(station_err(s))?;
+            states[s] = grav_st
+                .propagate(&state, at_s, t1 - at_s)
+                .map_err(station_err(s))?;
             let ref1 = reference_at(t1)?;
             let (end_dev, _) =
                 deviation_in_phase(&states[s], t1, &reference_at, mu, j2, &station_err(s))?;
@@ -310,7 +326,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
         stations.push(station_report(
             &grav,
             &base.stations[s],
-            &design[s],
+            (&design[s], base.station_ballistic_m2_kg(s)),
             &last,
             mission_time_s,
             last_after,

@@ -1,10 +1,13 @@
-//! Drift: what each throw of the two-body plan would miss in orbit, where J2 acts.
+//! Drift: what each throw of a lower-fidelity plan would miss in orbit, where the model set
+//! acts.
 //!
-//! For each throw of the two-body solution, the payload's departure state and the target
-//! station's state at that time are propagated under J2 to the planned arrival; the
-//! station gets, at each of its events during the flight, the same velocity change (same
-//! time, same vector) as in the two-body solution. The drift is their distance at arrival.
-//! With J2 = 0 it is zero, so it measures J2 alone.
+//! The plan is the mission solved under a simpler model (two-body unless the script names
+//! another with `set drift_plan`). For each of its throws, the payload's departure state
+//! and the target station's state at that time are propagated under the mission's model
+//! (under J2 when the mission itself is two-body) to the planned arrival; the station gets,
+//! at each of its events during the flight, the same velocity change (same time, same
+//! vector) as in the plan. The drift is their distance at arrival: zero when the plan's
+//! model is the flown one, so it measures what the plan leaves out.
 
 use super::error::EngineError;
 use super::plan::EventKind;
@@ -31,7 +34,7 @@ pub struct DriftRow {
     pub time_s: f64,
     /// Time of flight, s.
     pub tof_s: f64,
-    /// Distance between payload and station at the planned arrival under J2, km.
+    /// Distance between payload and station at the planned arrival, km.
     pub drift_km: f64,
 }
 
@@ -46,20 +49,32 @@ pub fn j2_field(scn: &Scenario) -> J2Field {
     }
 }
 
-/// Solves the scenario under two-body gravity and measures every throw's drift under J2.
-pub fn drift(scn: &Scenario) -> Result<Vec<DriftRow>, EngineError> {
-    let mut two_body = scn.clone();
-    two_body.settings.gravity = GravityModel::TwoBody;
-    let sol = solve(&two_body)?;
-    drift_of(&two_body, &sol).map_err(|source| EngineError::Station {
+/// The model a plan's drift is measured under: the mission's, or J2 when that is two-body.
+pub fn flown_model(scn: &Scenario) -> Gravity {
+    match scn.settings.dynamics() {
+        Gravity::TwoBody { .. } => Gravity::J2(j2_field(scn)),
+        g => g,
+    }
+}
+
+/// Solves the scenario under `plan` (gravity alone: no drag, Moon or Sun) and measures
+/// every throw's drift under the mission's model.
+pub fn drift(scn: &Scenario, plan: GravityModel) -> Result<Vec<DriftRow>, EngineError> {
+    let mut planned = scn.clone();
+    planned.settings = scn.settings.with_only_gravity(plan);
+    let sol = solve(&planned)?;
+    drift_of(&planned, &sol, &flown_model(scn)).map_err(|source| EngineError::Station {
         station: "(drift)".into(),
         source,
     })
 }
 
-/// The drift of every throw of a two-body solution.
-pub fn drift_of(scn: &Scenario, sol: &Solution) -> Result<Vec<DriftRow>, AstroError> {
-    let grav = Gravity::J2(j2_field(scn));
+/// The drift of every throw of a solution `sol` of `scn`, flown under `flown`.
+pub fn drift_of(
+    scn: &Scenario,
+    sol: &Solution,
+    flown: &Gravity,
+) -> Result<Vec<DriftRow>, AstroError> {
     let mut rows = Vec::new();
     for ev in sol.events.iter().filter(|e| e.kind == EventKind::Ejection) {
         let t0 = ev.time_s;
@@ -72,20 +87,28 @@ pub fn drift_of(scn: &Scenario, sol: &Solution) -> Result<Vec<DriftRow>, AstroEr
             r_km: ev.station_before.r_km,
             v_km_s: ev.payload_v_after_km_s,
         };
-        let arrived = grav.propagate(&payload, tof)?;
-        // The target station, with its two-body kicks during the flight.
+        let arrived = flown
+            .with_ballistic(scn.payload_ballistic_m2_kg(ev.payload))
+            .propagate(&payload, t0, tof)?;
+        // The target station, with the plan's kicks during the flight.
+        let segs = &sol.station_segments[ev.other];
+        let seg = segs.iter().rev().find(|g| g.t0_s <= t0).unwrap_or(&segs[0]);
         let mut station = sol.station_state_at(ev.other, t0)?;
+        let mut b = seg.ballistic_m2_kg;
         let mut t = t0;
         for k in sol
             .events
             .iter()
             .filter(|k| k.station == ev.other && k.time_s > t0 && k.time_s < t1)
         {
-            station = grav.propagate(&station, k.time_s - t)?;
+            station = flown
+                .with_ballistic(b)
+                .propagate(&station, t, k.time_s - t)?;
             station.v_km_s += k.station_after.v_km_s - k.station_before.v_km_s;
+            b = k.station_ballistic_after_m2_kg;
             t = k.time_s;
         }
-        station = grav.propagate(&station, t1 - t)?;
+        station = flown.with_ballistic(b).propagate(&station, t, t1 - t)?;
         rows.push(DriftRow {
             payload: ev.payload,
             op: ev.op,

@@ -59,6 +59,12 @@ pub fn epoch_at(epoch0: MissionEpoch, t_s: f64) -> MissionEpoch {
     }
 }
 
+/// The instant `e` as TT seconds after J2000.0 (2000-01-01T12:00:00 TT), the time the
+/// Moon's and Sun's series take.
+pub fn tt_seconds_after_j2000(e: MissionEpoch) -> f64 {
+    seconds_after(default_epoch(), e)
+}
+
 /// Mission seconds from `epoch0` to `e` (negative before it).
 pub fn seconds_after(epoch0: MissionEpoch, e: MissionEpoch) -> f64 {
     (e.tai - epoch0.tai).to_seconds()

@@ -6,7 +6,6 @@
 
 use super::error::EngineError;
 use super::scenario::{Scenario, Timing};
-use crate::astro::gravity::Gravity;
 use crate::astro::j2::secular_rates_rad_s;
 use crate::astro::{
     self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s, phasing_wait_s,
@@ -17,9 +16,9 @@ use crate::astro::{
 /// the first-order secular drift of the node, the periapsis and the mean anomaly.
 pub fn longitude_rate_rad_s(scn: &Scenario, a_km: f64, e: f64, i_rad: f64) -> f64 {
     let mu = scn.settings.mu_km3_s2;
-    match scn.settings.dynamics() {
-        Gravity::TwoBody { .. } => mean_motion_rad_s(a_km, mu),
-        Gravity::J2(f) => {
+    match scn.settings.dynamics().j2_part() {
+        None => mean_motion_rad_s(a_km, mu),
+        Some(f) => {
             let (raan, argp, mean) = secular_rates_rad_s(&f, a_km, e, i_rad);
             raan + argp + mean
         }

@@ -77,7 +77,7 @@ pub(super) fn maintain(
             (false, t1, plan.r2_km, plan.r1_km >= plan.r2_km),
             (true, t2, plan.r_other_km, plan.r2_km > plan.r1_km),
         ] {
-            let before = grav.propagate(&now, t - now_s).map_err(err)?;
+            let before = grav.propagate(&now, now_s, t - now_s).map_err(err)?;
             let plane = (at_larger && plane_rad > 0.0)
                 .then(|| reference_plane(t))
                 .transpose()?;
@@ -121,7 +121,7 @@ pub(super) fn maintain(
         Ok(burns)
     };
     let mut burns = pair((0.0, 0.0))?;
-    if grav.j2().is_some() {
+    if !grav.is_kepler() {
         let name = &scn.stations[s].name;
         burns = corrected(&pair, &burns, grav, (end_s, mu), reference_at, name)?;
     }
@@ -208,7 +208,7 @@ fn restore_miss(
         source,
     };
     let at_end = grav
-        .propagate(&last.after, end_s - last.time_s)
+        .propagate(&last.after, last.time_s, end_s - last.time_s)
         .map_err(station)?;
     let (dev, _) = deviation_in_phase(&at_end, end_s, reference_at, mu, true, &station)?;
     Ok(dev.drp_km - dev.dra_km)

@@ -41,6 +41,9 @@ pub struct Event {
     pub station_mass_before_kg: f64,
     /// Station mass just after the event, kg.
     pub station_mass_after_kg: f64,
+    /// The ballistic coefficient of the station with what it carries just after the
+    /// event, m^2/kg: its own Cd A and each carried payload's, over their total mass.
+    pub station_ballistic_after_m2_kg: f64,
 }
 
 /// A strongly connected component of the event graph.
@@ -61,6 +64,8 @@ pub struct EventGraph {
     pub components: Vec<Component>,
     /// For each station, its last event (None if it has none).
     pub last_at_station: Vec<Option<usize>>,
+    /// For each station, its ballistic coefficient with what it carries at t = 0, m^2/kg.
+    pub initial_ballistic_m2_kg: Vec<f64>,
 }
 
 impl EventGraph {
@@ -199,7 +204,11 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
     // Station masses: own mass plus the payloads that start on it, updated event by event
     // and by payloads that board or leave later (at the station's velocity).
     let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
-    let mut changes: Vec<(f64, usize, f64)> = Vec::new();
+    // Cd A (m^2) likewise: B m of the station and of each payload it carries.
+    let mut cda_m2: Vec<f64> = (0..n_st)
+        .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].mass_kg)
+        .collect();
+    let mut changes: Vec<(f64, usize, f64, f64)> = Vec::new();
     // Each payload's first event and last one (the raw events are in time order).
     let mut first_s = vec![f64::INFINITY; scn.payloads.len()];
     let mut last: Vec<Option<(usize, f64)>> = vec![None; scn.payloads.len()];
@@ -216,10 +225,12 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 p.name
             )));
         }
+        let cda = scn.payload_ballistic_m2_kg(pi) * p.mass_kg;
         if p.board_s > 0.0 {
-            changes.push((p.board_s, p.at, p.mass_kg));
+            changes.push((p.board_s, p.at, p.mass_kg, cda));
         } else {
             mass_kg[p.at] += p.mass_kg;
+            cda_m2[p.at] += cda;
         }
         if let Some(t) = p.leave_s {
             if !(t >= last) || !t.is_finite() {
@@ -228,18 +239,20 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                     p.name
                 )));
             }
-            changes.push((t, last_at, -p.mass_kg));
+            changes.push((t, last_at, -p.mass_kg, -cda));
         }
     }
     changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let initial_ballistic_m2_kg: Vec<f64> = (0..n_st).map(|s| cda_m2[s] / mass_kg[s]).collect();
     let mut next_change = 0;
     let mut last_at_station: Vec<Option<usize>> = vec![None; n_st];
     let mut events = Vec::with_capacity(raw.len());
     let mut open_ejection: Vec<Option<usize>> = vec![None; scn.payloads.len()];
     for (idx, r) in raw.iter().enumerate() {
         while next_change < changes.len() && changes[next_change].0 <= r.time_s {
-            let (_, s, dm) = changes[next_change];
+            let (_, s, dm, dcda) = changes[next_change];
             mass_kg[s] += dm;
+            cda_m2[s] += dcda;
             next_change += 1;
         }
         let before = mass_kg[r.station];
@@ -248,6 +261,11 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             EventKind::Attachment => before + r.mass_kg,
         };
         mass_kg[r.station] = after;
+        let payload_cda = scn.payload_ballistic_m2_kg(r.payload) * r.mass_kg;
+        cda_m2[r.station] += match r.kind {
+            EventKind::Ejection => -payload_cda,
+            EventKind::Attachment => payload_cda,
+        };
         let partner = match r.kind {
             EventKind::Ejection => {
                 open_ejection[r.payload] = Some(idx);
@@ -269,6 +287,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             prev_at_station: last_at_station[r.station],
             station_mass_before_kg: before,
             station_mass_after_kg: after,
+            station_ballistic_after_m2_kg: (cda_m2[r.station] / after).max(0.0),
         });
         if r.kind == EventKind::Attachment {
             events[partner].partner = idx;
@@ -321,5 +340,6 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
         events,
         components,
         last_at_station,
+        initial_ballistic_m2_kg,
     })
 }

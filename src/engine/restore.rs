@@ -161,9 +161,11 @@ pub fn restore(scn: &Scenario, sol: &Solution) -> Result<Restore, EngineError> {
             source,
         };
         let start = elements_to_state(&spec.elements, mu).map_err(err)?;
+        // The event-free trajectory: the station alone, under the same model.
         let reference = sol
             .gravity
-            .propagate(&start, sol.mission_time_s)
+            .with_ballistic(scn.station_ballistic_m2_kg(s))
+            .propagate(&start, 0.0, sol.mission_time_s)
             .map_err(err)?;
         let (dev, plane) =
             deviation_of(&sol.stations[s].final_state, &reference, mu).map_err(err)?;

@@ -1,5 +1,8 @@
 //! The plain-data description of a mission: network, payloads, operations, settings.
 
+use crate::astro::force::ForceModel;
+use crate::astro::force::atmosphere::Atmosphere;
+use crate::astro::force::zonal::{EARTH_ZONALS, MAX_DEGREE};
 use crate::astro::gravity::Gravity;
 use crate::astro::j2::{DEFAULT_RTOL, J2Field};
 use crate::astro::{Branch, EARTH_RADIUS_KM, Elements, MU_EARTH_THESIS_KM3_S2};
@@ -25,6 +28,35 @@ pub enum GravityModel {
     TwoBody,
     /// A point mass plus the J2 zonal term, integrated numerically.
     J2,
+    /// The zonal terms J2 to J_N (N = 3 ..= 8), integrated numerically.
+    Zonal(u8),
+}
+
+impl GravityModel {
+    /// The highest zonal degree: 0 for a point mass.
+    pub fn degree(self) -> usize {
+        match self {
+            GravityModel::TwoBody => 0,
+            GravityModel::J2 => 2,
+            GravityModel::Zonal(n) => n as usize,
+        }
+    }
+}
+
+/// The Moon and Sun, where they pull (`set third_body`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub struct ThirdBodies {
+    /// The Moon pulls.
+    pub moon: bool,
+    /// The Sun pulls.
+    pub sun: bool,
+}
+
+impl ThirdBodies {
+    /// Whether either pulls.
+    pub fn any(self) -> bool {
+        self.moon || self.sun
+    }
 }
 
 /// The Earth's J2 (EGM-96/WGS-84 value).
@@ -61,6 +93,22 @@ pub struct Settings {
     /// The calendar epoch of t = 0 (None: none set; outputs that need one take J2000).
     #[serde(default)]
     pub epoch: Option<super::epoch::MissionEpoch>,
+    /// The zonal coefficients J_n at index n (J2 is `j2`; J3 ..= J8 EGM2008's unless set).
+    #[serde(default = "default_zonals")]
+    pub zonals: [f64; MAX_DEGREE + 1],
+    /// The atmosphere drag acts in, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag: Option<Atmosphere>,
+    /// The ballistic coefficient (Cd A / m, m^2/kg) of every body that gives none.
+    #[serde(default)]
+    pub ballistic_m2_kg: f64,
+    /// The Moon and Sun.
+    #[serde(default)]
+    pub third_body: ThirdBodies,
+}
+
+fn default_zonals() -> [f64; MAX_DEGREE + 1] {
+    EARTH_ZONALS
 }
 
 /// A station's thruster for restoring its orbit: electric propulsion, efficient and slow.
@@ -103,18 +151,74 @@ fn default_body_radius() -> f64 {
 }
 
 impl Settings {
-    /// The dynamics these settings describe.
+    /// The dynamics these settings describe (for a body of the default ballistic
+    /// coefficient; `Gravity::with_ballistic` gives another body's).
     pub fn dynamics(&self) -> Gravity {
+        let beyond_j2 = matches!(self.gravity, GravityModel::Zonal(_))
+            || self.drag.is_some()
+            || self.third_body.any();
+        if beyond_j2 {
+            let mut zonal = self.zonals;
+            zonal[2] = self.j2;
+            return Gravity::Model(ForceModel {
+                mu_km3_s2: self.mu_km3_s2,
+                radius_km: self.body_radius_km,
+                zonal,
+                degree: self.gravity.degree(),
+                drag: self.drag,
+                ballistic_m2_kg: self.ballistic_m2_kg,
+                moon: self.third_body.moon,
+                sun: self.third_body.sun,
+                epoch_tt_s: self.epoch_tt_s(),
+                rtol: DEFAULT_RTOL,
+            });
+        }
         match self.gravity {
             GravityModel::TwoBody => Gravity::TwoBody {
                 mu_km3_s2: self.mu_km3_s2,
             },
-            GravityModel::J2 => Gravity::J2(J2Field {
+            _ => Gravity::J2(J2Field {
                 mu_km3_s2: self.mu_km3_s2,
                 j2: self.j2,
                 radius_km: self.body_radius_km,
                 rtol: DEFAULT_RTOL,
             }),
+        }
+    }
+
+    /// The model in words: `two-body`, `J2`, `zonal 6 + drag + Moon + Sun`.
+    pub fn model_name(&self) -> String {
+        let mut parts = vec![match self.gravity {
+            GravityModel::TwoBody => "two-body".to_string(),
+            GravityModel::J2 => "J2".to_string(),
+            GravityModel::Zonal(n) => format!("zonal {n}"),
+        }];
+        if self.drag.is_some() {
+            parts.push("drag".into());
+        }
+        if self.third_body.moon {
+            parts.push("Moon".into());
+        }
+        if self.third_body.sun {
+            parts.push("Sun".into());
+        }
+        parts.join(" + ")
+    }
+
+    /// The mission's t = 0 in TT seconds after J2000 (J2000 itself when no epoch is set).
+    pub fn epoch_tt_s(&self) -> f64 {
+        self.epoch.map_or(0.0, super::epoch::tt_seconds_after_j2000)
+    }
+
+    /// The same settings with another gravity model and none of the forces beyond it
+    /// (drag, the Moon and Sun): a lower-fidelity model, such as the plan `report drift`
+    /// measures.
+    pub fn with_only_gravity(&self, gravity: GravityModel) -> Settings {
+        Settings {
+            gravity,
+            drag: None,
+            third_body: ThirdBodies::default(),
+            ..self.clone()
         }
     }
 }
@@ -133,6 +237,10 @@ impl Default for Settings {
             thruster: Thruster::default(),
             payload_isp_s: DEFAULT_PAYLOAD_ISP_S,
             epoch: None,
+            zonals: EARTH_ZONALS,
+            drag: None,
+            ballistic_m2_kg: 0.0,
+            third_body: ThirdBodies::default(),
         }
     }
 }
@@ -149,6 +257,9 @@ pub struct StationSpec {
     /// Its own thruster (None: the network's, `Settings::thruster`).
     #[serde(default)]
     pub thruster: Option<Thruster>,
+    /// Its ballistic coefficient Cd A / m, m^2/kg (None: `Settings::ballistic_m2_kg`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ballistic_m2_kg: Option<f64>,
 }
 
 /// A wait or a time of flight: given, or left to the Hohmann estimator.
@@ -239,6 +350,9 @@ pub struct PayloadSpec {
     /// When it leaves its last station, s (None: it stays), again at the station's velocity.
     #[serde(default)]
     pub leave_s: Option<f64>,
+    /// Its ballistic coefficient Cd A / m, m^2/kg (None: `Settings::ballistic_m2_kg`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ballistic_m2_kg: Option<f64>,
 }
 
 /// A whole mission.
@@ -256,6 +370,20 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The ballistic coefficient of station `s` alone (without payloads), m^2/kg.
+    pub fn station_ballistic_m2_kg(&self, s: usize) -> f64 {
+        self.stations[s]
+            .ballistic_m2_kg
+            .unwrap_or(self.settings.ballistic_m2_kg)
+    }
+
+    /// The ballistic coefficient of payload `p`, m^2/kg.
+    pub fn payload_ballistic_m2_kg(&self, p: usize) -> f64 {
+        self.payloads[p]
+            .ballistic_m2_kg
+            .unwrap_or(self.settings.ballistic_m2_kg)
+    }
+
     /// Index of the station named `name`.
     pub fn station_index(&self, name: &str) -> Option<usize> {
         self.stations.iter().position(|s| s.name == name)

@@ -2,6 +2,7 @@
 //! of thesis 6.4 and the convergence record.
 
 use super::plan::EventKind;
+use crate::astro::gravity::Gravity;
 use crate::astro::manoeuvre::Apse;
 use crate::astro::{Elements, State, Vec3};
 use serde::{Deserialize, Serialize};
@@ -61,6 +62,9 @@ pub struct EventRecord {
     pub station_mass_before_kg: f64,
     /// Station mass after, kg.
     pub station_mass_after_kg: f64,
+    /// The station's ballistic coefficient after, with what it carries, m^2/kg.
+    #[serde(default)]
+    pub station_ballistic_after_m2_kg: f64,
     /// Payload mass, kg.
     pub payload_mass_kg: f64,
     /// Station osculating elements before.
@@ -152,6 +156,18 @@ pub struct Segment {
     pub t1_s: f64,
     /// State at `t0_s`.
     pub start: State,
+    /// The body's ballistic coefficient over the segment, m^2/kg (with what a station
+    /// carries).
+    #[serde(default)]
+    pub ballistic_m2_kg: f64,
+}
+
+impl Segment {
+    /// The body's state at `t_s` under `grav` (its own drag).
+    pub fn state_at(&self, grav: &Gravity, t_s: f64) -> Result<State, crate::astro::AstroError> {
+        grav.with_ballistic(self.ballistic_m2_kg)
+            .propagate(&self.start, self.t0_s, t_s - self.t0_s)
+    }
 }
 
 /// A solved mission.
@@ -174,7 +190,7 @@ pub struct Solution {
     /// Gravitational parameter used, km^3/s^2.
     pub mu_km3_s2: f64,
     /// The dynamics the mission was solved with (segments follow it).
-    pub gravity: crate::astro::gravity::Gravity,
+    pub gravity: Gravity,
     /// Maintenance burns of a campaign, in time order.
     #[serde(default)]
     pub burns: Vec<Burn>,
@@ -197,7 +213,7 @@ impl Solution {
             .rev()
             .find(|g| g.t0_s <= t_s)
             .unwrap_or(&segs[0]);
-        self.gravity.propagate(&seg.start, t_s - seg.t0_s)
+        seg.state_at(&self.gravity, t_s)
     }
 }
 

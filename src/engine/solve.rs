@@ -120,6 +120,12 @@ impl<'a> Solver<'a> {
         })
     }
 
+    /// The dynamics of payload `p` in flight (its own drag).
+    fn payload_gravity(&self, p: usize) -> Gravity {
+        self.grav
+            .with_ballistic(self.scn.payload_ballistic_m2_kg(p))
+    }
+
     fn transfer_error(&self, e: usize, source: AstroError) -> EngineError {
         let ev = &self.g.events[e];
         EngineError::Transfer {
@@ -142,10 +148,20 @@ impl<'a> Solver<'a> {
     ) -> Result<State, AstroError> {
         loop {
             match prev {
-                None => return self.grav.propagate(&self.initial[station], t_s),
+                None => {
+                    let b = self.g.initial_ballistic_m2_kg[station];
+                    return self
+                        .grav
+                        .with_ballistic(b)
+                        .propagate(&self.initial[station], 0.0, t_s);
+                }
                 Some(p) => match &self.after[p] {
                     Some(st) => {
-                        return self.grav.propagate(st, t_s - self.g.events[p].time_s);
+                        let ev = &self.g.events[p];
+                        return self
+                            .grav
+                            .with_ballistic(ev.station_ballistic_after_m2_kg)
+                            .propagate(st, ev.time_s, t_s - ev.time_s);
                     }
                     None => prev = self.g.events[p].prev_at_station,
                 },
@@ -173,9 +189,12 @@ impl<'a> Solver<'a> {
                 // Under J2 the shot is closed well inside the coupling tolerance, so the
                 // coupling residual measures the coupling alone.
                 let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);
-                let sol = self
-                    .grav
-                    .throw(&problem, 0.1 * self.scn.settings.tolerance_km, warm)?;
+                let sol = self.payload_gravity(ev.payload).throw(
+                    &problem,
+                    ev.time_s,
+                    0.1 * self.scn.settings.tolerance_km,
+                    warm,
+                )?;
                 let m_s = ev.station_mass_after_kg;
                 let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
                 self.after[e] = Some(State {
@@ -190,7 +209,11 @@ impl<'a> Solver<'a> {
                 self.transfer_angle[e] = sol.transfer_angle_rad;
             }
             EventKind::Attachment => {
-                let arr = self.grav.propagate(&self.departure[ev.partner], ev.tof_s)?;
+                let arr = self.payload_gravity(ev.payload).propagate(
+                    &self.departure[ev.partner],
+                    ev.time_s - ev.tof_s,
+                    ev.tof_s,
+                )?;
                 let m_s = ev.station_mass_before_kg;
                 let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
                 self.after[e] = Some(State {
@@ -313,13 +336,14 @@ impl<'a> Solver<'a> {
                     let v1 = self.departure[e].v_km_s;
                     let dv = (v1 - before.v_km_s).norm();
                     let min_r = self
-                        .grav
-                        .min_radius_km(&self.departure[e], ev.tof_s)
+                        .payload_gravity(ev.payload)
+                        .min_radius_km(&self.departure[e], ev.time_s, ev.tof_s)
                         .map_err(|err| self.transfer_error(e, err))?;
                     payload_arcs[ev.payload].push(Segment {
                         t0_s: ev.time_s,
                         t1_s: ev.time_s + ev.tof_s,
                         start: self.departure[e],
+                        ballistic_m2_kg: self.scn.payload_ballistic_m2_kg(ev.payload),
                     });
                     (
                         before.v_km_s,
@@ -359,6 +383,7 @@ impl<'a> Solver<'a> {
                 payload_v_after_km_s: pv_after,
                 station_mass_before_kg: ev.station_mass_before_kg,
                 station_mass_after_kg: ev.station_mass_after_kg,
+                station_ballistic_after_m2_kg: ev.station_ballistic_after_m2_kg,
                 payload_mass_kg: self.scn.payloads[ev.payload].mass_kg,
                 before: summary(&before, e)?,
                 after: summary(&after, e)?,
@@ -378,6 +403,7 @@ impl<'a> Solver<'a> {
                 t0_s: 0.0,
                 t1_s: mission_time_s,
                 start: self.initial[s],
+                ballistic_m2_kg: g.initial_ballistic_m2_kg[s],
             });
             for (e, ev) in g
                 .events
@@ -390,13 +416,14 @@ impl<'a> Solver<'a> {
                     t0_s: ev.time_s,
                     t1_s: mission_time_s,
                     start: events[e].station_after,
+                    ballistic_m2_kg: ev.station_ballistic_after_m2_kg,
                 });
             }
             let last_after = g.last_at_station[s].map(|e| events[e].after);
             stations.push(station_report(
                 &grav,
                 spec,
-                &self.initial[s],
+                (&self.initial[s], g.initial_ballistic_m2_kg[s]),
                 segs.last().expect("starts non-empty"),
                 mission_time_s,
                 last_after,
@@ -426,13 +453,14 @@ impl<'a> Solver<'a> {
     }
 }
 
-/// The report of a station that started at `initial` (its design orbit `spec`) and whose
-/// last segment is `last`, at `mission_time_s`. `last_after` is the summary just after its
-/// last event, if it had one (two-body: its final elements).
+/// The report of a station that started at `initial` (its design orbit `spec`, with its
+/// ballistic coefficient then) and whose last segment is `last`, at `mission_time_s`.
+/// `last_after` is the summary just after its last event, if it had one (two-body: its
+/// final elements).
 pub(crate) fn station_report(
     grav: &Gravity,
     spec: &super::scenario::StationSpec,
-    initial: &State,
+    (initial, initial_ballistic_m2_kg): (&State, f64),
     last: &Segment,
     mission_time_s: f64,
     last_after: Option<OrbitSummary>,
@@ -448,24 +476,24 @@ pub(crate) fn station_report(
         o.xi_km2_s2 = grav.energy_km2_s2(s);
         Ok(o)
     };
-    let initial_summary = match grav {
-        Gravity::TwoBody { .. } => OrbitSummary::of(&spec.elements, mu),
-        Gravity::J2(_) => osculating(initial)?,
+    let initial_summary = if grav.is_kepler() {
+        OrbitSummary::of(&spec.elements, mu)
+    } else {
+        osculating(initial)?
     };
-    let final_state = grav
-        .propagate(&last.start, mission_time_s - last.t0_s)
-        .map_err(station_error)?;
+    let final_state = last.state_at(grav, mission_time_s).map_err(station_error)?;
     // Two-body: elements are constant between events, and the reference orbit is the
-    // initial one. J2: the final osculating elements at the mission time, against those
-    // of the event-free J2 trajectory at that time (the short-period terms cancel).
-    let (final_, reference) = match grav {
-        Gravity::TwoBody { .. } => (last_after.unwrap_or(initial_summary), initial_summary),
-        Gravity::J2(_) => {
-            let free = grav
-                .propagate(initial, mission_time_s)
-                .map_err(station_error)?;
-            (osculating(&final_state)?, osculating(&free)?)
-        }
+    // initial one. Otherwise: the final osculating elements at the mission time, against
+    // those of the event-free trajectory under the same model at that time (the
+    // short-period terms cancel, and so do drag's decay and the Moon's and Sun's pull).
+    let (final_, reference) = if grav.is_kepler() {
+        (last_after.unwrap_or(initial_summary), initial_summary)
+    } else {
+        let free = grav
+            .with_ballistic(initial_ballistic_m2_kg)
+            .propagate(initial, 0.0, mission_time_s)
+            .map_err(station_error)?;
+        (osculating(&final_state)?, osculating(&free)?)
     };
     Ok(StationReport {
         initial: initial_summary,

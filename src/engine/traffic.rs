@@ -202,6 +202,7 @@ pub fn generate_traffic_in(
                 ops,
                 board_s: 0.0,
                 leave_s: None,
+                ballistic_m2_kg: None,
             });
         }
     }

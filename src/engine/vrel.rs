@@ -114,20 +114,25 @@ fn solve_tof(
     let target = op.target;
     // The target as the solver sees it at arrival: from its last event before then, this
     // payload's own catch aside.
-    let target_events: Vec<(f64, State)> = sol
+    let target_events: Vec<(f64, State, f64)> = sol
         .events
         .iter()
         .filter(|e| e.station == target && !(e.payload == p && e.op == j))
-        .map(|e| (e.time_s, e.station_after))
+        .map(|e| (e.time_s, e.station_after, e.station_ballistic_after_m2_kg))
         .collect();
+    let target_b0 = sol.station_segments[target][0].ballistic_m2_kg;
     let start = elements_to_state(&scn.stations[target].elements, mu).map_err(|e| err(e, te))?;
     let target_at = |t: f64| -> Result<State, AstroError> {
-        let k = target_events.partition_point(|(ts, _)| *ts < t);
+        let k = target_events.partition_point(|(ts, _, _)| *ts < t);
         match k.checked_sub(1) {
-            Some(i) => sol
+            Some(i) => {
+                let (ts, st, b) = target_events[i];
+                sol.gravity.with_ballistic(b).propagate(&st, ts, t - ts)
+            }
+            None => sol
                 .gravity
-                .propagate(&target_events[i].1, t - target_events[i].0),
-            None => sol.gravity.propagate(&start, t),
+                .with_ballistic(target_b0)
+                .propagate(&start, 0.0, t),
         }
     };
     let h = before.r_km.cross(&before.v_km_s);
@@ -169,15 +174,18 @@ fn solve_tof(
     };
     let two_body_f = |t: f64| two_body(t).map(|v| v - vrel);
     let tof_2b = root_on_grid(&two_body_f, &grid, op.vrel_longest);
-    if sol.gravity.j2().is_none() {
+    if sol.gravity.is_kepler() {
         return tof_2b.map_err(|range| unreachable(shift(range, vrel)));
     }
     // Under J2: the root of the J2 throw's v_rel, first bracketed next to the two-body
     // root (or the two-body minimum, when the v_rel is just below it), else looked for over
     // the whole grid; a v_rel the J2 throws cannot give is an error naming their range.
     let tol_km = 0.1 * scn.settings.tolerance_km;
+    let payload_grav = sol.gravity.with_ballistic(scn.payload_ballistic_m2_kg(p));
     let j2_vrel = |tof: f64| -> Option<f64> {
-        let t = sol.gravity.throw(&problem(tof).ok()?, tol_km, None).ok()?;
+        let t = payload_grav
+            .throw(&problem(tof).ok()?, te, tol_km, None)
+            .ok()?;
         Some((t.v1_km_s - before.v_km_s).norm() - vrel)
     };
     let start = match tof_2b {

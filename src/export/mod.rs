@@ -37,6 +37,8 @@ pub struct Piece {
     pub arc_t0_s: f64,
     /// The state at `arc_t0_s`.
     pub arc_start: State,
+    /// The body's ballistic coefficient on the arc, m^2/kg.
+    pub ballistic_m2_kg: f64,
     /// What the piece is: `free flight S1 -> S2`, `on S2`.
     pub what: String,
 }
@@ -63,6 +65,7 @@ fn station_pieces(sol: &Solution, s: usize, t0_s: f64, t1_s: f64, what: &str) ->
                 t1_s: b,
                 arc_t0_s: g.t0_s,
                 arc_start: g.start,
+                ballistic_m2_kg: g.ballistic_m2_kg,
                 what: what.to_string(),
             })
         })
@@ -100,6 +103,7 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
                     t1_s: arc.t1_s,
                     arc_t0_s: arc.t0_s,
                     arc_start: arc.start,
+                    ballistic_m2_kg: arc.ballistic_m2_kg,
                     what: format!("free flight {name} -> {}", scn.stations[op.target].name),
                 });
             }
@@ -153,7 +157,13 @@ pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
 pub fn sample_piece(sol: &Solution, piece: &Piece, times_s: &[f64]) -> Result<Vec<State>, String> {
     let rel: Vec<f64> = times_s.iter().map(|t| t - piece.arc_t0_s).collect();
     sol.gravity
-        .sample(&piece.arc_start, piece.t1_s - piece.arc_t0_s, &rel)
+        .with_ballistic(piece.ballistic_m2_kg)
+        .sample(
+            &piece.arc_start,
+            piece.arc_t0_s,
+            piece.t1_s - piece.arc_t0_s,
+            &rel,
+        )
         .map_err(|e| format!("cannot sample the trajectory: {e}"))
 }
 
@@ -167,6 +177,7 @@ pub fn state_at(sol: &Solution, track: &Track, t_s: f64) -> Option<State> {
         .find(|p| p.t0_s <= t_s && t_s < p.t1_s)
         .or((t_s == last.t1_s).then_some(last))?;
     sol.gravity
-        .propagate(&piece.arc_start, t_s - piece.arc_t0_s)
+        .with_ballistic(piece.ballistic_m2_kg)
+        .propagate(&piece.arc_start, piece.arc_t0_s, t_s - piece.arc_t0_s)
         .ok()
 }

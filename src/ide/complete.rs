@@ -2,12 +2,12 @@
 
 use super::context::{Place, Token};
 use crate::astro::Branch;
-use crate::engine::scenario::GravityModel;
 use crate::engine::{ArcRule, TrafficMode};
 use crate::lang::check::{Checker, ReportKind, block_fields, std_names};
 use crate::lang::keyword::{
     self, Clause, EJECT_OPTIONS, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
 };
+use crate::lang::keyword::{DragWord, GravityWord, ThirdBodyWord};
 use crate::lang::units::unit_names;
 use crate::optimize::{Method, Objective};
 
@@ -138,9 +138,16 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
         Statement::Set if n == 1 => keywords::<Setting>(CompletionKind::Keyword),
         Statement::Set if n == 2 => match last.and_then(Setting::parse) {
             Some(Setting::Arc) => keywords::<ArcRule>(v),
-            Some(Setting::Gravity) => keywords::<GravityModel>(v),
+            Some(Setting::Gravity | Setting::DriftPlan) => keywords::<GravityWord>(v),
+            Some(Setting::Drag) => keywords::<DragWord>(v),
+            Some(Setting::ThirdBody) => keywords::<ThirdBodyWord>(v),
             _ => vec![],
         },
+        Statement::Set
+            if after_comma && matches!(place.before.get(1), Some(Token::Word("third_body"))) =>
+        {
+            keywords::<ThirdBodyWord>(v)
+        }
         Statement::Optimize if n == 1 || after_comma => {
             let mut o = keywords::<Objective>(v);
             o.push(item(

@@ -3,12 +3,12 @@
 
 use super::context::{Place, Token, is_word};
 use crate::astro::Branch;
-use crate::engine::scenario::GravityModel;
 use crate::engine::{ArcRule, TrafficMode};
 use crate::lang::check::{Checker, ReportKind};
 use crate::lang::keyword::{
     self, Clause, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
 };
+use crate::lang::keyword::{DragWord, GravityWord, ThirdBodyWord};
 use crate::lang::syntax::Span;
 use crate::optimize::{Method, Objective};
 
@@ -87,8 +87,10 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
         Statement::Set if n == 1 => help_of::<Setting>(word),
         Statement::Set => match place.last_word().and_then(Setting::parse) {
             Some(Setting::Arc) => help_of::<ArcRule>(word),
-            Some(Setting::Gravity) => help_of::<GravityModel>(word),
-            _ => None,
+            Some(Setting::Gravity | Setting::DriftPlan) => help_of::<GravityWord>(word),
+            Some(Setting::Drag) => help_of::<DragWord>(word),
+            Some(Setting::ThirdBody) => help_of::<ThirdBodyWord>(word),
+            _ => help_of::<ThirdBodyWord>(word),
         },
         Statement::Optimize => help_of::<Objective>(word),
         Statement::Traffic if n == 1 => help_of::<TrafficMode>(word),
@@ -132,7 +134,9 @@ fn anywhere(word: &str) -> Option<String> {
         help_of::<Method>(word),
         help_of::<Objective>(word),
         help_of::<TrafficMode>(word),
-        help_of::<GravityModel>(word),
+        help_of::<GravityWord>(word),
+        help_of::<DragWord>(word),
+        help_of::<ThirdBodyWord>(word),
         help_of::<MaintainWhen>(word),
         help_of::<Spacing>(word),
     ];

@@ -3,7 +3,6 @@
 //! completion lists all come from here.
 
 use crate::astro::Branch;
-use crate::engine::scenario::GravityModel;
 use crate::engine::{ArcRule, TrafficMode};
 use crate::optimize::{Method, Objective};
 
@@ -100,7 +99,7 @@ pub enum Statement {
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | body_radius | thruster | payload_isp | epoch | golden | catch VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | zonal | body_radius | drag | ballistic | third_body | drift_plan | thruster | payload_isp | epoch | golden | catch VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
@@ -161,9 +160,52 @@ keyword!(MaintainWhen, "maintenance trigger",
     MaintainWhen::Deviation => "deviation", "restore when a, rp or ra is off by more than `threshold`";
 );
 
-keyword!(GravityModel, "gravity model",
-    GravityModel::TwoBody => "two_body", "a point mass: exact Kepler motion";
-    GravityModel::J2 => "j2", "a point mass plus J2, integrated";
+/// The words of `set gravity` (and `set drift_plan`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GravityWord {
+    /// `two_body`
+    TwoBody,
+    /// `j2`
+    J2,
+    /// `zonal N`
+    Zonal,
+}
+
+keyword!(GravityWord, "gravity model",
+    GravityWord::TwoBody => "two_body", "a point mass: exact Kepler motion";
+    GravityWord::J2 => "j2", "a point mass plus J2, integrated";
+    GravityWord::Zonal => "zonal", "zonal N: the zonal harmonics J2 to J_N (N from 2 to 8, EGM2008's J3 .. J8), integrated";
+);
+
+/// The words of `set drag`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DragWord {
+    /// `none`
+    None,
+    /// `exponential`
+    Exponential,
+}
+
+keyword!(DragWord, "atmosphere",
+    DragWord::None => "none", "no drag (the default)";
+    DragWord::Exponential => "exponential", "Vallado's 28 exponential bands (0 to 1000 km), or one layer: exponential { rho0: 3.725e-12 kg/m^3, h0: 400 km, scale: 58.515 km }";
+);
+
+/// The words of `set third_body`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThirdBodyWord {
+    /// `moon`
+    Moon,
+    /// `sun`
+    Sun,
+    /// `none`
+    None,
+}
+
+keyword!(ThirdBodyWord, "third body",
+    ThirdBodyWord::Moon => "moon", "the Moon's pull (ELP/MPP02), with `set epoch`";
+    ThirdBodyWord::Sun => "sun", "the Sun's pull (VSOP2000, SOFA's epv00), with `set epoch`";
+    ThirdBodyWord::None => "none", "neither (the default)";
 );
 
 keyword!(crate::optimize::sweep::Vary, "sweep variable",
@@ -263,6 +305,16 @@ pub enum Setting {
     Golden,
     /// `set catch`
     Catch,
+    /// `set zonal`
+    Zonal,
+    /// `set drag`
+    Drag,
+    /// `set ballistic`
+    Ballistic,
+    /// `set third_body`
+    ThirdBody,
+    /// `set drift_plan`
+    DriftPlan,
 }
 
 keyword!(Setting, "setting",
@@ -270,7 +322,7 @@ keyword!(Setting, "setting",
     Setting::Tolerance => "tolerance", "set tolerance LENGTH: how close the event graph's positions must agree (default 1 mm)";
     Setting::Mu => "mu", "set mu 3.986e5 km^3/s^2: the central body's gravitational parameter";
     Setting::MaxIterations => "max_iterations", "set max_iterations N: the event graph's iteration budget (default 50)";
-    Setting::Gravity => "gravity", "set gravity two_body | j2: the force model";
+    Setting::Gravity => "gravity", "set gravity two_body | j2 | zonal N: the Earth's gravity (zonal N: J2 to J_N, N <= 8)";
     Setting::J2 => "j2", "set j2 1.08263e-3: the J2 coefficient, with `set gravity j2`";
     Setting::BodyRadius => "body_radius", "set body_radius 6378.137 km: the reference radius of J2";
     Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg }: the stations' restore thruster";
@@ -278,6 +330,11 @@ keyword!(Setting, "setting",
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
     Setting::Golden => "golden", "set golden { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
     Setting::Catch => "catch", "set catch { radius: 10 m, speed: 0.5 m/s }: the stations' catch envelope, for `dispersion`";
+    Setting::Zonal => "zonal", "set zonal { j3: -2.532e-6, j4: ... }: J3 to J8 in place of EGM2008's (std/earth names them j3_earth .. j8_earth)";
+    Setting::Drag => "drag", "set drag none | exponential | exponential { rho0, h0, scale }: the atmosphere's drag on bodies with a `ballistic` coefficient";
+    Setting::Ballistic => "ballistic", "set ballistic 0.01 m^2/kg: Cd A / m of every station and payload that gives none (default 0: no drag)";
+    Setting::ThirdBody => "third_body", "set third_body moon, sun: the Moon's and Sun's pull (needs `set epoch`)";
+    Setting::DriftPlan => "drift_plan", "set drift_plan two_body | j2 | zonal N: the plan `report drift` flies under the mission's model (default two_body)";
 );
 
 /// The reports a script asks for.
@@ -451,7 +508,9 @@ pub fn completion_words() -> Vec<&'static str> {
     w.extend(Method::words());
     w.extend(Objective::words());
     w.extend(TrafficMode::words());
-    w.extend(GravityModel::words());
+    w.extend(GravityWord::words());
+    w.extend(DragWord::words());
+    w.extend(ThirdBodyWord::words());
     w.extend(MaintainWhen::words());
     w.extend(Spacing::words());
     w.sort_unstable();
@@ -497,7 +556,9 @@ mod tests {
         round_trip::<Method>();
         round_trip::<Objective>();
         round_trip::<TrafficMode>();
-        round_trip::<GravityModel>();
+        round_trip::<GravityWord>();
+        round_trip::<DragWord>();
+        round_trip::<ThirdBodyWord>();
         round_trip::<MaintainWhen>();
         round_trip::<Spacing>();
         round_trip::<Clause>();

@@ -247,7 +247,24 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         }
         Rule::set_stmt => {
             let name = ident(inner.next().expect("name"), off);
-            Stmt::Set(name, value(inner.next().expect("value"), off))
+            let first = value(inner.next().expect("value"), off);
+            // The tail: values after commas, or one argument (a block or a number).
+            let tail = inner
+                .next()
+                .map(|t| {
+                    t.into_inner()
+                        .map(|p| match p.as_rule() {
+                            Rule::value => value(p, off),
+                            Rule::block => {
+                                let span = Span::of(&p, off);
+                                Value::Block(block(p, off), span)
+                            }
+                            _ => Value::Expr(expr(p, off)),
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            Stmt::Set(name, first, tail)
         }
         Rule::station_stmt | Rule::network_stmt | Rule::payload_stmt | Rule::traffic_stmt => {
             let name = ident(inner.next().expect("name"), off);

@@ -72,6 +72,20 @@ impl Dim {
         m: 0,
         a: 0,
     };
+    /// Density (kg/m^3).
+    pub const DENSITY: Dim = Dim {
+        l: -3,
+        t: 0,
+        m: 1,
+        a: 0,
+    };
+    /// Ballistic coefficient, area per mass (m^2/kg).
+    pub const BALLISTIC: Dim = Dim {
+        l: 2,
+        t: 0,
+        m: -1,
+        a: 0,
+    };
 
     /// Product of dimensions.
     pub fn times(self, o: Dim) -> Dim {
@@ -113,6 +127,8 @@ impl Dim {
             Dim::SPEED => ("a speed", "km/s or m/s"),
             Dim::MU => ("a gravitational parameter", "km^3/s^2"),
             Dim::FORCE => ("a force", "N or mN"),
+            Dim::DENSITY => ("a density", "kg/m^3"),
+            Dim::BALLISTIC => ("a ballistic coefficient", "m^2/kg"),
             _ => ("a quantity", "km, s, kg, deg"),
         }
     }
@@ -231,6 +247,11 @@ pub fn unit_help(unit: &str) -> Option<String> {
             "a gravitational parameter",
         ),
         "%" => ("percent", "a share, 0.01"),
+        "kg/m^3" => ("kilogram per cubic metre", "a density"),
+        "m^2/kg" => (
+            "square metre per kilogram",
+            "a ballistic coefficient (Cd A / m)",
+        ),
         _ => return None,
     };
     Some(format!("{unit}: {name}, {what}"))
@@ -239,7 +260,7 @@ pub fn unit_help(unit: &str) -> Option<String> {
 /// All unit spellings, for completion and help.
 pub fn unit_names() -> Vec<&'static str> {
     let mut v: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
-    v.extend(["mm/s", "m/s", "km/s", "km^3/s^2", "%"]);
+    v.extend(["mm/s", "m/s", "km/s", "km^3/s^2", "kg/m^3", "m^2/kg", "%"]);
     v
 }
 

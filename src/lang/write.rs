@@ -88,10 +88,47 @@ fn network(scn: &Scenario) -> String {
     if let Some(e) = st.epoch {
         let _ = writeln!(s, "set epoch {}", epoch_text(e));
     }
-    if st.gravity == GravityModel::J2 {
-        let _ = writeln!(s, "set gravity j2");
+    if st.gravity != GravityModel::TwoBody || st.drag.is_some() || st.third_body.any() {
+        match st.gravity {
+            GravityModel::Zonal(n) => {
+                let _ = writeln!(s, "set gravity zonal {n}");
+            }
+            GravityModel::J2 => s.push_str("set gravity j2\n"),
+            GravityModel::TwoBody => {}
+        }
         let _ = writeln!(s, "set j2 {}", st.j2);
         let _ = writeln!(s, "set body_radius {} km", st.body_radius_km);
+        if let GravityModel::Zonal(_) = st.gravity {
+            let zonal: Vec<String> = (3..=8)
+                .map(|n| format!("j{n}: {:e}", st.zonals[n]))
+                .collect();
+            let _ = writeln!(s, "set zonal {{ {} }}", zonal.join(", "));
+        }
+    }
+    match st.drag {
+        Some(crate::astro::force::atmosphere::Atmosphere::Table) => {
+            s.push_str("set drag exponential\n");
+        }
+        Some(crate::astro::force::atmosphere::Atmosphere::Layer {
+            rho0_kg_m3,
+            h0_km,
+            scale_km,
+        }) => {
+            let _ = writeln!(
+                s,
+                "set drag exponential {{ rho0: {rho0_kg_m3:e} kg/m^3, h0: {h0_km} km, scale: {scale_km} km }}"
+            );
+        }
+        None => {}
+    }
+    if st.ballistic_m2_kg > 0.0 {
+        let _ = writeln!(s, "set ballistic {} m^2/kg", st.ballistic_m2_kg);
+    }
+    match (st.third_body.moon, st.third_body.sun) {
+        (true, true) => s.push_str("set third_body moon, sun\n"),
+        (true, false) => s.push_str("set third_body moon\n"),
+        (false, true) => s.push_str("set third_body sun\n"),
+        (false, false) => {}
     }
     if let Some(v) = st.vrel_limit_km_s {
         let _ = writeln!(s, "limit vrel {v} km/s");
@@ -116,6 +153,9 @@ fn network(scn: &Scenario) -> String {
         if let Some(t) = &x.thruster {
             let _ = write!(s, ", thruster: {}", thruster(t));
         }
+        if let Some(b) = x.ballistic_m2_kg {
+            let _ = write!(s, ", ballistic: {b} m^2/kg");
+        }
         s.push_str(" }\n");
     }
     s.push('\n');
@@ -125,9 +165,12 @@ fn network(scn: &Scenario) -> String {
 /// Payloads and their ejections.
 fn payloads(scn: &Scenario, s: &mut String) {
     for p in &scn.payloads {
+        let ballistic = p
+            .ballistic_m2_kg
+            .map_or(String::new(), |b| format!(", ballistic: {b} m^2/kg"));
         let _ = writeln!(
             s,
-            "payload {} {{ mass: {} kg, at: {} }}",
+            "payload {} {{ mass: {} kg, at: {}{ballistic} }}",
             p.name, p.mass_kg, scn.stations[p.at].name
         );
     }

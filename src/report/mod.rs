@@ -299,8 +299,14 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
     out
 }
 
-/// The drift of every throw of the two-body plan under J2.
-pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow], full: bool) -> String {
+/// The drift of every throw of the plan made under `plan`, flown under the mission's model
+/// (J2 for a two-body mission).
+pub fn drift(
+    scn: &Scenario,
+    rows: &[crate::engine::drift::DriftRow],
+    plan: crate::engine::scenario::GravityModel,
+    full: bool,
+) -> String {
     let body: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -330,11 +336,26 @@ pub fn drift(scn: &Scenario, rows: &[crate::engine::drift::DriftRow], full: bool
         body,
         full,
     );
-    let _ = writeln!(
-        out,
-        "largest: {worst:.3} km (J2 = {:e}, R = {} km): what the two-body plan misses in orbit",
-        scn.settings.j2, scn.settings.body_radius_km
-    );
+    let planned = scn.settings.with_only_gravity(plan).model_name();
+    let flown = if scn.settings.dynamics().is_kepler() {
+        scn.settings
+            .with_only_gravity(crate::engine::scenario::GravityModel::J2)
+            .model_name()
+    } else {
+        scn.settings.model_name()
+    };
+    if plan == crate::engine::scenario::GravityModel::TwoBody && flown == "J2" {
+        let _ = writeln!(
+            out,
+            "largest: {worst:.3} km (J2 = {:e}, R = {} km): what the two-body plan misses in orbit",
+            scn.settings.j2, scn.settings.body_radius_km
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "largest: {worst:.3} km: what the {planned} plan misses under {flown}"
+        );
+    }
     out
 }
 

@@ -208,8 +208,10 @@ pub fn log_cloud(
             let payload = d.throws.get(k).map_or(0, |t| t.payload);
             let span = t1 - t0;
             let times: Vec<f64> = (0..=24).map(|i| span * i as f64 / 24.0).collect();
+            let b = scn.payload_ballistic_m2_kg(payload);
             let pts = grav
-                .sample(&start, span, &times)
+                .with_ballistic(b)
+                .sample(&start, t0, span, &times)
                 .map_err(|e| e.to_string())?;
             strips[payload].push(
                 pts.iter()

@@ -39,7 +39,8 @@ fn segment_at(seg: &Segment, grav: &Gravity, per_rev: f64) -> Vec<[f64; 3]> {
     let dt = seg.t1_s - seg.t0_s;
     let n = intervals(seg, grav, per_rev);
     let times: Vec<f64> = (0..=n).map(|k| dt * k as f64 / n as f64).collect();
-    grav.sample(&seg.start, dt, &times)
+    grav.with_ballistic(seg.ballistic_m2_kg)
+        .sample(&seg.start, seg.t0_s, dt, &times)
         .unwrap_or_default()
         .iter()
         .map(|s| [s.r_km.x, s.r_km.y, s.r_km.z])
@@ -57,6 +58,7 @@ pub fn initial_orbit(scn: &Scenario, s: usize) -> Vec<[f64; 3]> {
         t0_s: 0.0,
         t1_s: el.period_s(mu),
         start,
+        ballistic_m2_kg: scn.station_ballistic_m2_kg(s),
     };
     segment(&seg, &scn.settings.dynamics())
 }
@@ -111,12 +113,13 @@ fn decimated(segs: &[&Segment], grav: &Gravity, share: usize) -> Vec<Vec<[f64; 3
         if let Some(p) = period(g) {
             let keep_s = (left as f64 / PER_REV * p).min(g.t1_s - g.t0_s);
             if keep_s > 0.0
-                && let Ok(start) = grav.propagate(&g.start, g.t1_s - keep_s - g.t0_s)
+                && let Ok(start) = g.state_at(grav, g.t1_s - keep_s)
             {
                 let tail = Segment {
                     t0_s: g.t1_s - keep_s,
                     t1_s: g.t1_s,
                     start,
+                    ..*g
                 };
                 recent.push(segment(&tail, grav));
             }
@@ -138,9 +141,8 @@ fn decimated(segs: &[&Segment], grav: &Gravity, share: usize) -> Vec<Vec<[f64; 3
             let g = segs[i];
             let Some(p) = period(g) else { continue };
             let rev = Segment {
-                t0_s: g.t0_s,
                 t1_s: g.t0_s + p,
-                start: g.start,
+                ..*g
             };
             history.push(segment(&rev, grav));
         }
@@ -180,7 +182,7 @@ pub fn payload_state_at(scn: &Scenario, sol: &Solution, p: usize, t_s: f64) -> O
         .iter()
         .find(|a| a.t0_s <= t_s && t_s <= a.t1_s)
     {
-        return sol.gravity.propagate(&arc.start, t_s - arc.t0_s).ok();
+        return arc.state_at(&sol.gravity, t_s).ok();
     }
     // Attached: to the target of the last arc that ended before t, or to its first station.
     let station = sol.payload_arcs[p]

@@ -13,6 +13,7 @@ pub fn network(radii_km: &[f64], u_deg: &[f64], masses_kg: &[f64]) -> Vec<Statio
             mass_kg: masses_kg[k],
             elements: Elements::circular(a, u_deg[k].to_radians(), 0.0, 0.0),
             thruster: None,
+            ballistic_m2_kg: None,
         })
         .collect()
 }
@@ -41,6 +42,7 @@ pub fn appendix() -> Scenario {
             ops: vec![op(3, 1000.0, 3500.0), op(4, 2000.0, 4500.0)],
             board_s: 0.0,
             leave_s: None,
+            ballistic_m2_kg: None,
         }],
         dispersion: None,
     }
@@ -66,6 +68,7 @@ pub fn section_5_3() -> Scenario {
                 ops: vec![op(1, 2500.0, 20000.0), op(2, 3500.0, 17000.0)],
                 board_s: 0.0,
                 leave_s: None,
+                ballistic_m2_kg: None,
             },
             PayloadSpec {
                 name: "B".into(),
@@ -78,6 +81,7 @@ pub fn section_5_3() -> Scenario {
                 ],
                 board_s: 0.0,
                 leave_s: None,
+                ballistic_m2_kg: None,
             },
         ],
         dispersion: None,

@@ -334,3 +334,83 @@ impl System<43> for Variational<'_> {
         6
     }
 }
+
+#[cfg(test)]
+mod tests_support {
+    use super::*;
+
+    pub fn leo() -> (ForceModel, State) {
+        let model = ForceModel {
+            mu_km3_s2: 398_600.441_8,
+            radius_km: 6378.137,
+            zonal: zonal::EARTH_ZONALS,
+            degree: 6,
+            drag: Some(Atmosphere::Table),
+            ballistic_m2_kg: 0.022,
+            moon: true,
+            sun: true,
+            epoch_tt_s: 9.5e8,
+            rtol: 1e-12,
+        };
+        let a: f64 = 6778.137;
+        let v = (model.mu_km3_s2 / a).sqrt();
+        let i = 51.6_f64.to_radians();
+        let s = State {
+            r_km: Vec3::new(a, 0.0, 0.0),
+            v_km_s: Vec3::new(0.0, v * i.cos(), v * i.sin()),
+        };
+        (model, s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tests_support::leo;
+
+    #[test]
+    fn a_leo_orbit_under_the_full_model_propagates_and_returns() {
+        let (m, s) = leo();
+        let there = m.propagate(&s, 100.0, 20_000.0).unwrap();
+        let back = m.propagate(&there, 20_100.0, -20_000.0).unwrap();
+        assert!(
+            (back.r_km - s.r_km).norm() < 1e-6,
+            "{}",
+            (back.r_km - s.r_km).norm()
+        );
+    }
+}
+
+#[cfg(test)]
+mod stm_tests {
+    use super::tests_support::leo;
+    use super::*;
+
+    #[test]
+    fn the_transition_matrix_is_the_derivative_of_the_flow() {
+        let (m, s) = leo();
+        let (end, phi) = m.propagate_with_stm(&s, 100.0, 3000.0).unwrap();
+        let plain = m.propagate(&s, 100.0, 3000.0).unwrap();
+        assert!((end.r_km - plain.r_km).norm() < 1e-6);
+        for j in 0..6 {
+            let h = if j < 3 { 1e-3 } else { 1e-6 };
+            let shifted = |d: f64| {
+                let mut x = s;
+                if j < 3 {
+                    x.r_km[j] += d;
+                } else {
+                    x.v_km_s[j - 3] += d;
+                }
+                m.propagate(&x, 100.0, 3000.0).unwrap()
+            };
+            let (p, q) = (shifted(h), shifted(-h));
+            for i in 0..3 {
+                let fd = (p.r_km[i] - q.r_km[i]) / (2.0 * h);
+                assert!(
+                    (phi[(i, j)] - fd).abs() < 1e-5 * phi.fixed_view::<3, 6>(0, 0).amax(),
+                    "{i} {j}: {} vs {fd}",
+                    phi[(i, j)]
+                );
+            }
+        }
+    }
+}

@@ -112,13 +112,17 @@ struct Tangent {
     t_s: f64,
     state: State,
     d: Matrix6xX<f64>,
+    /// The body's dynamics (its drag).
+    grav: Gravity,
 }
 
 impl Tangent {
     /// Carries the body to `t_s` along its nominal arc.
-    fn advance(&mut self, grav: &Gravity, t_s: f64) -> Result<(), AstroError> {
+    fn advance(&mut self, t_s: f64) -> Result<(), AstroError> {
         if t_s != self.t_s {
-            let (state, phi) = grav.propagate_with_stm(&self.state, t_s - self.t_s)?;
+            let (state, phi) =
+                self.grav
+                    .propagate_with_stm(&self.state, self.t_s, t_s - self.t_s)?;
             map_columns(&mut self.d, &phi);
             self.state = state;
             self.t_s = t_s;
@@ -201,6 +205,7 @@ fn analyse_with(
             t_s: s[0].t0_s,
             state: s[0].start,
             d: Matrix6xX::zeros(k),
+            grav: grav.with_ballistic(s[0].ballistic_m2_kg),
         })
         .collect();
     // Payloads in flight: as flown (with corrections) and open loop.
@@ -215,7 +220,7 @@ fn analyse_with(
                 // and leaves the deviations as they are.
                 let b = &sol.burns[k];
                 let st = &mut stations[b.station];
-                st.advance(&grav, b.time_s).map_err(|e| {
+                st.advance(b.time_s).map_err(|e| {
                     EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
                 })?;
                 st.state.v_km_s += b.after.v_km_s - b.before.v_km_s;
@@ -226,7 +231,8 @@ fn analyse_with(
             continue;
         };
         let st = &mut stations[ev.station];
-        st.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+        st.advance(ev.time_s).map_err(|e| fail(ev, e))?;
+        let payload_grav = grav.with_ballistic(scn.payload_ballistic_m2_kg(ev.payload));
         match ev.kind {
             EventKind::Ejection => {
                 let catch = pairs[j].1;
@@ -237,8 +243,8 @@ fn analyse_with(
                 };
                 // The re-aim from the station's state: dv = G dr + (I - P) dv, P the
                 // pseudo-inverse's projector.
-                let (_, phi) = grav
-                    .propagate_with_stm(&start, tof_s)
+                let (_, phi) = payload_grav
+                    .propagate_with_stm(&start, ev.time_s, tof_s)
                     .map_err(|e| fail(ev, e))?;
                 let (g, keep) = reaim_maps(&phi);
                 let mut d = Matrix6xX::zeros(k);
@@ -274,11 +280,13 @@ fn analyse_with(
                     st.d[(i, c + 3)] += station_shift[i];
                 }
                 st.state = ev.station_after;
+                st.grav = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
                 starts.insert(j, gram(&d));
                 let flight = Tangent {
                     t_s: ev.time_s,
                     state: start,
                     d,
+                    grav: payload_grav,
                 };
                 flights.insert(j, (flight, phi));
             }
@@ -291,9 +299,9 @@ fn analyse_with(
                 let mut burns = Vec::new();
                 for (b, f) in at.iter().enumerate() {
                     let tk = throw.time_s + f * (ev.time_s - throw.time_s);
-                    flown.advance(&grav, tk).map_err(|e| fail(ev, e))?;
-                    let (_, phi) = grav
-                        .propagate_with_stm(&flown.state, ev.time_s - tk)
+                    flown.advance(tk).map_err(|e| fail(ev, e))?;
+                    let (_, phi) = payload_grav
+                        .propagate_with_stm(&flown.state, tk, ev.time_s - tk)
                         .map_err(|e| fail(ev, e))?;
                     let (g, keep) = reaim_maps(&phi);
                     let dr = flown.d.fixed_rows::<3>(0).into_owned();
@@ -329,11 +337,12 @@ fn analyse_with(
                         map_columns(&mut d, &phi_flight);
                         d
                     },
+                    grav: payload_grav,
                 };
                 if at.is_empty() {
                     flown = open.clone();
                 } else {
-                    flown.advance(&grav, ev.time_s).map_err(|e| fail(ev, e))?;
+                    flown.advance(ev.time_s).map_err(|e| fail(ev, e))?;
                 }
                 let st = &mut stations[ev.station];
                 let catcher = ev.station_before;
@@ -364,6 +373,7 @@ fn analyse_with(
                 let v = (st.d.fixed_rows::<3>(3) * mb + flown.d.fixed_rows::<3>(3) * m) / ma;
                 st.d.fixed_rows_mut::<3>(3).copy_from(&v);
                 st.state = ev.station_after;
+                st.grav = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
                 rows[j] = Some(ThrowDispersion {
                     payload: throw.payload,
                     op: throw.op,

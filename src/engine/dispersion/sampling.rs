@@ -3,6 +3,7 @@
 
 use super::DispersionSpec;
 use super::events::{throws, timeline, transfer_error};
+use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
@@ -104,6 +105,12 @@ pub(super) fn fly(
         .iter()
         .map(|s| (s[0].t0_s, s[0].start))
         .collect();
+    // Each station's dynamics (its drag, with what it carries).
+    let mut st_grav: Vec<Gravity> = sol
+        .station_segments
+        .iter()
+        .map(|s| grav.with_ballistic(s[0].ballistic_m2_kg))
+        .collect();
     let mut flights: HashMap<usize, Flight> = HashMap::new();
     let mut catches: Vec<Option<CatchSample>> = (0..plan.throws.len()).map(|_| None).collect();
     let mut legs = Vec::new();
@@ -115,9 +122,11 @@ pub(super) fn fly(
                 // A maintenance burn of a campaign: its planned velocity change.
                 let b = &sol.burns[*k];
                 let (t, st) = stations[b.station];
-                let now = grav.propagate(&st, b.time_s - t).map_err(|e| {
-                    EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
-                })?;
+                let now = st_grav[b.station]
+                    .propagate(&st, t, b.time_s - t)
+                    .map_err(|e| {
+                        EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
+                    })?;
                 let burned = State {
                     r_km: now.r_km,
                     v_km_s: now.v_km_s + (b.after.v_km_s - b.before.v_km_s),
@@ -127,9 +136,12 @@ pub(super) fn fly(
             }
         };
         let (t_st, st) = stations[ev.station];
-        let before = grav
-            .propagate(&st, ev.time_s - t_st)
+        let station_grav = st_grav[ev.station];
+        let before = station_grav
+            .propagate(&st, t_st, ev.time_s - t_st)
             .map_err(|e| fail(ev, e))?;
+        st_grav[ev.station] = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
+        let payload_grav = grav.with_ballistic(scn.payload_ballistic_m2_kg(ev.payload));
         let Some(&j) = plan.catch_index.get(&(ev.payload, ev.op)) else {
             stations[ev.station] = (ev.time_s, before);
             continue;
@@ -145,14 +157,16 @@ pub(super) fn fly(
                     r_km: before.r_km,
                     v_km_s: before.v_km_s + planned_rel,
                 };
-                let aimed = grav
-                    .reaim(&guess, &catch.station_before.r_km, tof_s)
+                let aimed = payload_grav
+                    .reaim(&guess, ev.time_s, &catch.station_before.r_km, tof_s)
                     .map_err(|e| fail(ev, e))?;
                 let errors = spec.errors_of(ev.station);
                 let delay_s = errors.release_s * rng.sample::<f64, _>(StandardNormal);
                 let z = normal3(&mut rng);
                 let released = if delay_s != 0.0 {
-                    grav.propagate(&before, delay_s).map_err(|e| fail(ev, e))?
+                    station_grav
+                        .propagate(&before, ev.time_s, delay_s)
+                        .map_err(|e| fail(ev, e))?
                 } else {
                     before
                 };
@@ -193,8 +207,8 @@ pub(super) fn fly(
                     stations[ev.station] = (ev.time_s, before);
                     continue;
                 };
-                let open = grav
-                    .propagate(&f.state, ev.time_s - f.t_s)
+                let open = payload_grav
+                    .propagate(&f.state, f.t_s, ev.time_s - f.t_s)
                     .map_err(|e| fail(ev, e))?;
                 let mut state = f.state;
                 let mut t = f.t_s;
@@ -202,9 +216,11 @@ pub(super) fn fly(
                 if let Some(c) = &spec.correction {
                     for &frac in &c.at {
                         let tk = f.throw_time_s + frac * (ev.time_s - f.throw_time_s);
-                        let now = grav.propagate(&state, tk - t).map_err(|e| fail(ev, e))?;
-                        let v_new = grav
-                            .reaim(&now, &ev.station_before.r_km, ev.time_s - tk)
+                        let now = payload_grav
+                            .propagate(&state, t, tk - t)
+                            .map_err(|e| fail(ev, e))?;
+                        let v_new = payload_grav
+                            .reaim(&now, tk, &ev.station_before.r_km, ev.time_s - tk)
                             .map_err(|e| fail(ev, e))?;
                         let burn = v_new - now.v_km_s + normal3(&mut rng) * c.error_km_s;
                         dv_total += burn.norm();
@@ -221,8 +237,8 @@ pub(super) fn fly(
                 if keep_legs {
                     legs.push((t, ev.time_s, state));
                 }
-                let arrived = grav
-                    .propagate(&state, ev.time_s - t)
+                let arrived = payload_grav
+                    .propagate(&state, t, ev.time_s - t)
                     .map_err(|e| fail(ev, e))?;
                 let rot = rsw_rotation(&before);
                 let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;

@@ -28,7 +28,7 @@ pub(super) struct PendingDispersion {
 }
 
 impl Checker<'_> {
-    fn origin(&self, span: Span) -> Origin {
+    pub(super) fn origin(&self, span: Span) -> Origin {
         Origin {
             src: self.src.clone(),
             span,

@@ -22,6 +22,7 @@ mod dispersion;
 mod epoch;
 mod eval;
 mod expect;
+mod forces;
 mod imports;
 mod loader;
 mod maintenance;
@@ -112,6 +113,8 @@ pub struct Program {
     pub golden: Option<Golden>,
     /// Where the `dispersion` and the `limit pickup` were written.
     pub dispersion_origins: (Option<Origin>, Option<Origin>),
+    /// `set drift_plan`: the model of the plan `report drift` flies under the mission's.
+    pub drift_plan: GravityModel,
 }
 
 /// Where a name was defined, and through which top-level `use` it came in.
@@ -175,6 +178,10 @@ pub struct Checker<'l> {
     refused: std::collections::HashSet<String>,
     /// `set j2` and `set body_radius` in this file, warned about if gravity is not J2.
     j2_only: Vec<(SourceFile, Span, &'static str)>,
+    /// Where `set drag`, `set third_body` and the first ballistic coefficient were written.
+    drag_origin: Option<Origin>,
+    third_body_origin: Option<Origin>,
+    ballistic_origin: Option<Origin>,
     /// `let` constants given other values by the caller, and whether each was used.
     overrides: Vec<overrides::Override>,
     /// The dispersion statements, until `finish`.
@@ -219,6 +226,9 @@ impl<'l> Checker<'l> {
             at_epoch: None,
             epoch_written: false,
             j2_only: Vec::new(),
+            drag_origin: None,
+            third_body_origin: None,
+            ballistic_origin: None,
             refused: std::collections::HashSet::new(),
             overrides: Vec::new(),
             dispersion: Default::default(),
@@ -268,6 +278,7 @@ impl<'l> Checker<'l> {
     pub fn finish(mut self) -> Result<(Program, Vec<Problem>), Vec<Problem>> {
         self.resolve_at();
         self.check_j2_settings();
+        self.check_force_settings();
         self.generate_traffic();
         self.finish_campaign();
         self.finish_dispersion();
@@ -342,7 +353,7 @@ impl<'l> Checker<'l> {
                     }
                 }
             }
-            Stmt::Set(id, v) => self.set_stmt(id, v),
+            Stmt::Set(id, v, tail) => self.set_stmt(id, v, tail),
             Stmt::Station(id, fields) => self.station_stmt(id, fields, span),
             Stmt::Network(id, fields) => self.network_stmt(id, fields, span),
             Stmt::Payload(id, fields) => self.payload_stmt(id, fields, span),

@@ -117,7 +117,11 @@ impl Checker<'_> {
             None => None,
         };
         self.station_dispersion(id, &map);
-        self.add_station(id, mass, elements, thruster);
+        let ballistic = self.ballistic_field(&map);
+        if map.contains_key("ballistic") && ballistic.is_none() {
+            return;
+        }
+        self.add_station(id, mass, elements, thruster, ballistic);
     }
 
     pub(super) fn add_station(
@@ -126,6 +130,7 @@ impl Checker<'_> {
         mass_kg: f64,
         elements: Elements,
         thruster: Option<crate::engine::scenario::Thruster>,
+        ballistic_m2_kg: Option<f64>,
     ) {
         let src = &self.src.clone();
         if !(elements.a_km <= MAX_A_KM) {
@@ -154,6 +159,7 @@ impl Checker<'_> {
             mass_kg,
             elements,
             thruster,
+            ballistic_m2_kg,
         });
     }
 
@@ -256,7 +262,10 @@ impl Checker<'_> {
             },
             None => None,
         };
-        let (Some(strategy), Some(masses), Some(us)) = (strategy, masses, us) else {
+        let ballistic = self.network_ballistic(&map, count);
+        let (Some(strategy), Some(masses), Some(us), Some(ballistic)) =
+            (strategy, masses, us, ballistic)
+        else {
             return;
         };
         if let Some(m) = masses.iter().find(|m| **m <= 0.0) {
@@ -293,7 +302,7 @@ impl Checker<'_> {
                         span: id.span,
                     };
                     let el = Elements::circular(*a, us[k], i, raan);
-                    self.add_station(&name, masses[k], el, thruster);
+                    self.add_station(&name, masses[k], el, thruster, ballistic[k]);
                 }
             }
             Err(e) => self.problems.push(

@@ -11,6 +11,10 @@ impl Checker<'_> {
         let at = self
             .required(&map, "at", "a payload", id.span, "S1")
             .and_then(|f| self.push(self.station_ref(&f.value)));
+        let ballistic_m2_kg = self.ballistic_field(&map);
+        if map.contains_key("ballistic") && ballistic_m2_kg.is_none() {
+            return;
+        }
         let (Some(mass_kg), Some(at)) = (mass, at) else {
             return;
         };
@@ -44,6 +48,7 @@ impl Checker<'_> {
             ops: vec![],
             board_s: 0.0,
             leave_s: None,
+            ballistic_m2_kg,
         });
         self.program.op_origins.push(vec![]);
         self.payload_at.push(at);

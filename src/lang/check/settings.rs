@@ -7,7 +7,7 @@ impl Checker<'_> {
     /// Under J2, refuses stations inside `body_radius`; without it, warns about `set j2` and
     /// `set body_radius`, which nothing reads then.
     pub(super) fn check_j2_settings(&mut self) {
-        if self.program.scenario.settings.gravity == GravityModel::J2 {
+        if self.program.scenario.settings.gravity != GravityModel::TwoBody {
             // Under J2 the body is `body_radius` large: a station must orbit above it.
             let radius_km = self.program.scenario.settings.body_radius_km;
             let inside: Vec<(String, f64)> = self
@@ -18,6 +18,11 @@ impl Checker<'_> {
                 .filter(|st| st.elements.rp_km() < radius_km)
                 .map(|st| (st.name.clone(), st.elements.rp_km()))
                 .collect();
+            let what = if self.program.scenario.settings.gravity == GravityModel::J2 {
+                "J2 is"
+            } else {
+                "the zonal terms are"
+            };
             for (name, rp_km) in inside {
                 if let Some(o) = self.station_spans.get(&name) {
                     let p = err(
@@ -25,7 +30,7 @@ impl Checker<'_> {
                         Code::Range,
                         o.span,
                         format!(
-                            "station {name} has rp = {rp_km} km, inside the body_radius of {radius_km} km that J2 is computed with"
+                            "station {name} has rp = {rp_km} km, inside the body_radius of {radius_km} km that {what} computed with"
                         ),
                         "inside the body",
                     )
@@ -46,14 +51,35 @@ impl Checker<'_> {
                     ),
                     "ignored",
                 )
-                .with_help("add `set gravity j2` to solve under J2, or remove this line"),
+                .with_help("add `set gravity j2` (or `zonal N`) to solve under the zonal terms, or remove this line"),
             );
         }
     }
 
-    pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value) {
+    pub(super) fn set_stmt(&mut self, id: &Ident, v: &Value, tail: &[Value]) {
         let src = &self.src.clone();
-        match Setting::parse(&id.name) {
+        let setting = Setting::parse(&id.name);
+        let takes_more = matches!(
+            setting,
+            Some(Setting::Gravity | Setting::DriftPlan | Setting::Drag | Setting::ThirdBody)
+        );
+        if !takes_more && !self.no_tail(tail, "one value per `set`; a list is written in brackets")
+        {
+            return;
+        }
+        match setting {
+            Some(Setting::Zonal) => {
+                self.set_zonal(v);
+                self.j2_only.push((src.clone(), id.span, "zonal"));
+            }
+            Some(Setting::Drag) => self.set_drag(v, tail),
+            Some(Setting::Ballistic) => self.set_ballistic(v),
+            Some(Setting::ThirdBody) => self.set_third_body(v, tail),
+            Some(Setting::DriftPlan) => {
+                if let Some(g) = self.gravity_model(v, tail) {
+                    self.program.drift_plan = g;
+                }
+            }
             Some(Setting::Thruster) => {
                 if let Some(t) = self.thruster(v) {
                     self.program.scenario.settings.thruster = t;
@@ -64,7 +90,7 @@ impl Checker<'_> {
             Some(Setting::Golden) => self.set_golden(v),
             Some(Setting::Catch) => self.set_catch(v),
             Some(Setting::Gravity) => {
-                if let Some(g) = self.push(self.keyword::<GravityModel>(v)) {
+                if let Some(g) = self.gravity_model(v, tail) {
                     self.program.scenario.settings.gravity = g;
                 }
             }

@@ -34,7 +34,9 @@ fn regress_the_editor_grammar_knows_every_word() {
     values.extend(Method::words());
     values.extend(Objective::words());
     values.extend(TrafficMode::words());
-    values.extend(GravityModel::words());
+    values.extend(GravityWord::words());
+    values.extend(DragWord::words());
+    values.extend(ThirdBodyWord::words());
     values.extend(MaintainWhen::words());
     values.extend(Spacing::words());
     values.extend(ReportKind::words());

@@ -47,6 +47,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "the errors of this station's throws { throw, release }",
     ),
     (
+        "station",
+        "ballistic",
+        "Cd A / m of the station alone, for drag (m^2/kg)",
+    ),
+    (
         "network",
         "spacing",
         "how the stations are spaced: radius | energy | dv",
@@ -66,6 +71,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ("network", "mass", "each station's mass"),
     (
         "network",
+        "ballistic",
+        "each station's Cd A / m, for drag (m^2/kg; one, or a list)",
+    ),
+    (
+        "network",
         "u",
         "each station's argument of latitude at t = 0",
     ),
@@ -82,6 +92,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     ("payload", "mass", "the payload's mass"),
     ("payload", "at", "the station the payload is on at t = 0"),
+    (
+        "payload",
+        "ballistic",
+        "Cd A / m of the payload, for drag (m^2/kg)",
+    ),
     ("traffic", "raise", "payloads raised per cycle"),
     ("traffic", "descend", "payloads lowered per cycle"),
     ("traffic", "mass", "each payload's mass"),
@@ -203,6 +218,19 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "error",
         "1-sigma execution error of each burn per axis (a speed)",
     ),
+    ("zonal", "j3", "J3 (EGM2008: -2.53241051856772e-6)"),
+    ("zonal", "j4", "J4 (EGM2008: -1.61989759991697e-6)"),
+    ("zonal", "j5", "J5 (EGM2008: -2.27753590730836e-7)"),
+    ("zonal", "j6", "J6 (EGM2008: 5.40666576283813e-7)"),
+    ("zonal", "j7", "J7 (EGM2008: -3.52360905258917e-7)"),
+    ("zonal", "j8", "J8 (EGM2008: -2.04798088590990e-7)"),
+    ("drag", "rho0", "the density at h0 (kg/m^3)"),
+    ("drag", "h0", "the layer's reference height (a length)"),
+    (
+        "drag",
+        "scale",
+        "the scale height H: rho0 exp(-(h - h0) / H)",
+    ),
 ];
 
 /// The blocks with fields, in order.
@@ -218,6 +246,8 @@ pub const BLOCKS: &[&str] = &[
     "dispersion",
     "catch",
     "correct",
+    "zonal",
+    "drag",
 ];
 
 /// The fields of block `block`, in order.

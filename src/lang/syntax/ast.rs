@@ -163,7 +163,7 @@ pub enum Stmt {
     /// `let NAME = EXPR`
     Let(Ident, Expr),
     /// `set NAME VALUE`
-    Set(Ident, Value),
+    Set(Ident, Value, Vec<Value>),
     /// `station NAME { ... }`
     Station(Ident, Vec<Field>),
     /// `network PREFIX { ... }`
