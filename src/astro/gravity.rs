@@ -145,11 +145,18 @@ impl Gravity {
         }
         let guess = warm.unwrap_or(lambert.v1_km_s);
         let shoot = |v: &Vec3| self.shoot(&p.r1_km, v, &p.r2_km, t0_s, p.tof_s, tol_km);
+        let newton = |v: &Vec3| self.least_squares(&p.r1_km, v, &p.r2_km, t0_s, p.tof_s, tol_km);
         let shot = match shoot(&guess) {
             Ok(s) => s,
             // A warm start that went astray: start again from Lambert.
-            Err(_) if warm.is_some() => shoot(&lambert.v1_km_s)?,
-            Err(e) => return Err(e),
+            Err(_) if warm.is_some() => {
+                shoot(&lambert.v1_km_s).or_else(|_| newton(&lambert.v1_km_s))?
+            }
+            // Broyden's updates lose their way where the arrival hardly depends on one
+            // direction of the velocity (a transfer of nearly 180 deg to a target a little
+            // out of the plane): Newton's method with the transition matrix at every step,
+            // which leaves the miss it could close only at an absurd cost.
+            Err(_) => newton(&lambert.v1_km_s)?,
         };
         Ok(Throw {
             v1_km_s: shot.v1_km_s,
@@ -244,6 +251,84 @@ impl Gravity {
                 Ok(dt_s.iter().map(|&t| arc.at(t)).collect())
             }
         }
+    }
+
+    /// [`Gravity::shoot`] by Gauss-Newton steps within the plane of the guess (r1 and
+    /// `v_guess`), with the transition matrix computed afresh at every step and each step
+    /// shortened until the miss shrinks. Near a transfer of 180 deg the arrival hardly
+    /// depends on the out-of-plane velocity: a target metres out of the plane (where odd
+    /// zonal terms or the Moon lift a station from its plane) would take a throw of
+    /// metres per second across it, and this leaves that miss instead, as an operator
+    /// would; the solution reports it at the catch. The shot is refused
+    /// (`ShootingFailed`) unless what it leaves is what no velocity in the plane reaches.
+    pub fn least_squares(
+        &self,
+        r1: &Vec3,
+        v_guess: &Vec3,
+        r2: &Vec3,
+        t0_s: f64,
+        tof_s: f64,
+        tol_km: f64,
+    ) -> Result<Shot, AstroError> {
+        let from = |v: &Vec3| State {
+            r_km: *r1,
+            v_km_s: *v,
+        };
+        // The velocity moves in the plane of the guess only (r1 and v_guess).
+        let e1 = r1.normalize();
+        let n = r1.cross(v_guess);
+        let e2 = n.cross(r1).normalize();
+        let basis = nalgebra::Matrix3x2::from_columns(&[e1, e2]);
+        let mut v = *v_guess;
+        let mut miss = self.propagate(&from(&v), t0_s, tof_s)?.r_km - r2;
+        let failed = |miss: &Vec3, it| AstroError::ShootingFailed {
+            miss_km: miss.norm(),
+            iterations: it,
+        };
+        for it in 0..2 * MAX_SHOOTING_ITERATIONS {
+            if miss.norm() <= tol_km {
+                return Ok(Shot {
+                    v1_km_s: v,
+                    miss_km: miss.norm(),
+                    iterations: MAX_SHOOTING_ITERATIONS + it,
+                });
+            }
+            let (_, phi) = self.propagate_with_stm(&from(&v), t0_s, tof_s)?;
+            let j = phi.fixed_view::<3, 3>(0, 3).into_owned() * basis;
+            let Ok(x) = j.svd(true, true).solve(&miss, 1e-12) else {
+                return Err(failed(&miss, it));
+            };
+            let step = basis * x;
+            // What the plane's velocities cannot close.
+            let unreachable = (miss - j * x).norm();
+            if !step.iter().all(|c| c.is_finite()) {
+                return Err(failed(&miss, it));
+            }
+            let mut lambda = 1.0;
+            let mut moved = false;
+            while lambda >= 1e-6 {
+                let trial = v - step * lambda;
+                let m = self.propagate(&from(&trial), t0_s, tof_s)?.r_km - r2;
+                if m.norm() < miss.norm() {
+                    v = trial;
+                    miss = m;
+                    moved = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !moved || step.norm() * lambda <= 1e-13 {
+                if (miss.norm() - unreachable).abs() <= tol_km.max(1e-6 * miss.norm()) {
+                    return Ok(Shot {
+                        v1_km_s: v,
+                        miss_km: miss.norm(),
+                        iterations: MAX_SHOOTING_ITERATIONS + it,
+                    });
+                }
+                return Err(failed(&miss, it));
+            }
+        }
+        Err(failed(&miss, 2 * MAX_SHOOTING_ITERATIONS))
     }
 
     /// The departure velocity from `r1` at `t0_s` that reaches `r2` after `tof_s`, by

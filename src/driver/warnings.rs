@@ -143,6 +143,26 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                     .with_topic(transfer.clone()),
             );
         }
+        if let Some(miss) = ev.miss_km
+            && miss > scn.settings.tolerance_km
+        {
+            out.push(
+                Problem::warning(
+                    Code::CatchMiss,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "the catch of {name} at {} misses by {}, over the tolerance of {}",
+                        scn.stations[ev.station].name,
+                        length(miss),
+                        length(scn.settings.tolerance_km)
+                    ),
+                    "missed",
+                )
+                .with_help("the arc is within a hair of half a revolution and the station has left the throw's plane (odd zonal terms, the Moon or the Sun): no throw in the plane reaches it; shorten or lengthen the tof a little")
+                .with_topic(transfer.clone()),
+            );
+        }
         if let Some(r) = ev.arc_min_radius_km
             && r < EARTH_RADIUS_KM
         {
@@ -163,6 +183,17 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         out.extend(campaign_warnings(scn, sol, o));
     }
     out
+}
+
+/// A length in the unit that suits it: `3.2 km`, `62.7 m`, `1.0 mm`.
+fn length(km: f64) -> String {
+    if km >= 1.0 {
+        format!("{km:.3} km")
+    } else if km >= 1e-3 {
+        format!("{:.1} m", km * 1e3)
+    } else {
+        format!("{:.3} mm", km * 1e6)
+    }
 }
 
 /// Warnings of a campaign's maintenance: restores deferred, burns far from impulsive, and

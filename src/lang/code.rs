@@ -61,6 +61,8 @@ pub enum Code {
     Expect,
     /// A mission less likely to be caught than its `limit pickup`.
     Pickup,
+    /// A catch the throw could not bring within the tolerance (warning).
+    CatchMiss,
 }
 
 impl Code {
@@ -94,6 +96,7 @@ impl Code {
         Code::Ignored,
         Code::Expect,
         Code::Pickup,
+        Code::CatchMiss,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -127,6 +130,7 @@ impl Code {
             Code::Ignored => "relay::ignored",
             Code::Expect => "relay::expect",
             Code::Pickup => "relay::pickup",
+            Code::CatchMiss => "relay::catch_miss",
         }
     }
 
@@ -165,6 +169,9 @@ impl Code {
             Code::Ignored => "a setting or field that has no effect in this run (warning)",
             Code::Expect => "an `expect` the solved mission does not meet, with the value it got",
             Code::Pickup => "a mission less likely to be caught than its `limit pickup` (warning)",
+            Code::CatchMiss => {
+                "a catch further from its station than the tolerance: a near half-revolution arc to a station out of its plane (warning)"
+            }
         }
     }
 }
