@@ -152,11 +152,16 @@ impl Gravity {
             Err(_) if warm.is_some() => {
                 shoot(&lambert.v1_km_s).or_else(|_| newton(&lambert.v1_km_s))?
             }
-            // Broyden's updates lose their way where the arrival hardly depends on one
-            // direction of the velocity (a transfer of nearly 180 deg to a target a little
-            // out of the plane): Newton's method with the transition matrix at every step,
-            // which leaves the miss it could close only at an absurd cost.
-            Err(_) => newton(&lambert.v1_km_s)?,
+            // Beyond J2, where odd zonal terms and the Moon and Sun lift stations metres
+            // out of their planes, a transfer of nearly 180 deg reaches such a target only
+            // across the plane at an absurd cost: the least-squares shot in the plane
+            // leaves that miss (at most `MAX_PLANE_MISS_KM`). Under J2 a failed shot stays
+            // an error.
+            Err(e) if matches!(self, Gravity::Model(_)) => match newton(&lambert.v1_km_s) {
+                Ok(s) if s.miss_km <= MAX_PLANE_MISS_KM => s,
+                _ => return Err(e),
+            },
+            Err(e) => return Err(e),
         };
         Ok(Throw {
             v1_km_s: shot.v1_km_s,
@@ -404,6 +409,10 @@ impl Gravity {
         Err(failed(&miss, MAX_SHOOTING_ITERATIONS))
     }
 }
+
+/// The largest miss a least-squares shot may leave out of its plane, km: what odd zonal
+/// terms and the Moon and Sun lift a station by over a few revolutions, with room.
+pub const MAX_PLANE_MISS_KM: f64 = 1.0;
 
 /// The smallest singular value of d(r2)/d(v), relative to the largest, that a re-aim uses.
 pub const REAIM_CUTOFF: f64 = 1e-3;
