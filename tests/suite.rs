@@ -20,6 +20,8 @@ mod engine;
 mod export;
 #[path = "fmt.rs"]
 mod fmt;
+#[path = "forces.rs"]
+mod forces;
 #[path = "fuzz.rs"]
 mod fuzz;
 #[path = "golden.rs"]

@@ -313,7 +313,12 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 summary.off_threshold.push((s, end_dev.max_km()));
             }
         }
-        summary.energy_cost_km2_s2 = energy_cost(&grav, &design, &states);
+        // Against the design energy where it is conserved, else the event-free orbits'.
+        let conserved = grav
+            .model()
+            .is_none_or(|m| m.drag.is_none() && !m.moon && !m.sun);
+        let against = if conserved { &design } else { &references };
+        summary.energy_cost_km2_s2 = energy_cost(&grav, against, &states);
         cycles.push(summary);
     }
     let mission_time_s = spec.cycles as f64 * spec.every_s;

@@ -95,13 +95,25 @@ pub struct StationReport {
     /// The event-free trajectory's elements at the mission time, which the eccentricity
     /// and apsis costs compare with (two-body: the initial elements).
     pub reference: OrbitSummary,
+    /// Whether the model conserves the energy (no drag, Moon or Sun): the energy cost then
+    /// compares with the initial energy, otherwise with the reference's.
+    #[serde(default = "conserved_default")]
+    pub conserved: bool,
+}
+
+fn conserved_default() -> bool {
+    true
 }
 
 impl StationReport {
     /// The change of specific orbital energy, km^2/s^2: this station's term of the energy
     /// cost.
     pub fn energy_change_km2_s2(&self) -> f64 {
-        self.final_.xi_km2_s2 - self.initial.xi_km2_s2
+        if self.conserved {
+            self.final_.xi_km2_s2 - self.initial.xi_km2_s2
+        } else {
+            self.final_.xi_km2_s2 - self.reference.xi_km2_s2
+        }
     }
 
     /// The change of eccentricity against the reference: its term of the eccentricity cost.

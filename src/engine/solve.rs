@@ -495,7 +495,11 @@ pub(crate) fn station_report(
             .map_err(station_error)?;
         (osculating(&final_state)?, osculating(&free)?)
     };
+    let conserved = grav
+        .model()
+        .is_none_or(|m| m.drag.is_none() && !m.moon && !m.sun);
     Ok(StationReport {
+        conserved,
         initial: initial_summary,
         final_,
         final_state,

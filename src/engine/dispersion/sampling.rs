@@ -279,7 +279,14 @@ pub(super) fn fly(
     let energy_km2_s2 = stations
         .iter()
         .zip(&sol.stations)
-        .map(|((_, s), rep)| (grav.energy_km2_s2(s) - rep.initial.xi_km2_s2).powi(2))
+        .map(|((_, s), rep)| {
+            let base = if rep.conserved {
+                &rep.initial
+            } else {
+                &rep.reference
+            };
+            (grav.energy_km2_s2(s) - base.xi_km2_s2).powi(2)
+        })
         .sum::<f64>()
         .sqrt();
     Ok(Sample {
