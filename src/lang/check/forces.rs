@@ -13,6 +13,12 @@ use crate::lang::keyword::{DragWord, GravityWord, ThirdBodyWord};
 pub const MAX_BALLISTIC_M2_KG: f64 = 100.0;
 /// The largest |J_n| accepted (the Earth's J3 .. J8 are of order 1e-6).
 const MAX_ZONAL: f64 = 1e-2;
+/// `x` to twelve significant digits: what a unit's factor (1e-6 for m^2 in km^2, itself
+/// rounded) leaves of the value written, so `0.01 m^2/kg` is 0.01.
+fn tidy(x: f64) -> f64 {
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
 /// kg/km^3 (relay's base units) per kg/m^3.
 const KG_KM3_PER_KG_M3: f64 = 1e9;
 /// km^2/kg per m^2/kg.
@@ -163,8 +169,13 @@ impl Checker<'_> {
         let h0 = self.required(&map, "h0", "a layer", span, "400 km");
         let scale = self.required(&map, "scale", "a layer", span, "58.515 km");
         let (rho, h0, scale) = (rho?, h0?, scale?);
-        let rho_v = self.positive_field(rho, Dim::DENSITY, "rho0", example)? / KG_KM3_PER_KG_M3;
-        let scale_v = self.positive_field(scale, Dim::LENGTH, "scale", example)?;
+        let rho_v = self.positive_field(
+            rho,
+            (Dim::DENSITY, KG_KM3_PER_KG_M3, "kg/m^3"),
+            "rho0",
+            example,
+        )?;
+        let scale_v = self.positive_field(scale, (Dim::LENGTH, 1.0, "km"), "scale", example)?;
         let r = self
             .expr_of(&h0.value)
             .and_then(|e| self.quantity(e, Dim::LENGTH, "h0"));
@@ -188,12 +199,19 @@ impl Checker<'_> {
         })
     }
 
-    /// A field's value of `dim`, if positive and finite.
-    fn positive_field(&mut self, f: &Field, dim: Dim, what: &str, example: &str) -> Option<f64> {
+    /// A field's value of `dim` in `unit` (`per_unit` base units each), if positive and
+    /// finite.
+    fn positive_field(
+        &mut self,
+        f: &Field,
+        (dim, per_unit, unit): (Dim, f64, &str),
+        what: &str,
+        example: &str,
+    ) -> Option<f64> {
         let r = self
             .expr_of(&f.value)
             .and_then(|e| self.quantity(e, dim, what));
-        let x = self.push(r)?;
+        let x = tidy(self.push(r)? / per_unit);
         if x > 0.0 && x.is_finite() {
             return Some(x);
         }
@@ -201,7 +219,7 @@ impl Checker<'_> {
             &self.src,
             Code::Range,
             f.value.span(),
-            format!("{what} must be positive, got {x}"),
+            format!("{what} must be positive, got {x:e} {unit}"),
             "not positive",
         )
         .with_help(format!("for example `{example}`"));
@@ -214,7 +232,7 @@ impl Checker<'_> {
         let r = self
             .expr_of(v)
             .and_then(|e| self.quantity(e, Dim::BALLISTIC, "ballistic"));
-        let b = self.push(r)? / KM2_PER_M2;
+        let b = tidy(self.push(r)? / KM2_PER_M2);
         self.ballistic_in_range(b, v.span())
     }
 
@@ -249,7 +267,7 @@ impl Checker<'_> {
         values
             .into_iter()
             .map(|b| {
-                self.ballistic_in_range(b / KM2_PER_M2, f.value.span())
+                self.ballistic_in_range(tidy(b / KM2_PER_M2), f.value.span())
                     .map(Some)
             })
             .collect()
