@@ -252,3 +252,48 @@ fn regress_j2_and_zonal_2_are_the_same_model() {
         b.scenario.settings.dynamics()
     );
 }
+
+/// The README's table: how far each term moves a circular orbit over 20,000 s.
+/// `cargo test --release --test suite forces::terms_by_altitude -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn terms_by_altitude() {
+    let cases = [
+        ("400 km, 0 deg", R + 400.0, 0.0),
+        ("400 km, 51.6 deg", R + 400.0, 51.6),
+        ("800 km, 51.6 deg", R + 800.0, 51.6),
+        ("8946.5 km, 0 deg", 8946.5, 0.0),
+        ("8946.5 km, 51.6 deg", 8946.5, 51.6),
+        ("20000 km, 0 deg", 20_000.0, 0.0),
+        ("42164 km, 0 deg", 42_164.0, 0.0),
+    ];
+    for (name, a, i) in cases {
+        let s0 = state(a, 0.0, i, 0.0);
+        let end = |m: &ForceModel| {
+            Gravity::Model(*m)
+                .propagate(&s0, 0.0, 20_000.0)
+                .unwrap()
+                .r_km
+        };
+        let j2 = model(2, EARTH_ZONALS);
+        let base = end(&j2);
+        let mut dragged = j2;
+        dragged.drag = Some(Atmosphere::Table);
+        dragged.ballistic_m2_kg = 0.022;
+        let mut twice = dragged;
+        twice.ballistic_m2_kg = 0.044;
+        let mut moon = j2;
+        moon.moon = true;
+        let mut sun = j2;
+        sun.sun = true;
+        println!(
+            "{name}: J3-J6 {:.1} m, J7-J8 {:.2} m, drag(0.022) {:.1} m, drag 0.044 vs 0.022 {:.1} m, Moon {:.1} m, Sun {:.1} m",
+            (end(&model(6, EARTH_ZONALS)) - base).norm() * 1e3,
+            (end(&model(8, EARTH_ZONALS)) - end(&model(6, EARTH_ZONALS))).norm() * 1e3,
+            (end(&dragged) - base).norm() * 1e3,
+            (end(&twice) - end(&dragged)).norm() * 1e3,
+            (end(&moon) - base).norm() * 1e3,
+            (end(&sun) - base).norm() * 1e3,
+        );
+    }
+}
