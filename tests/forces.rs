@@ -31,7 +31,8 @@ fn model(degree: usize, zonal: [f64; MAX_DEGREE + 1]) -> ForceModel {
 
 fn accel(m: &ForceModel, r: Vec3, v: Vec3, t_s: f64) -> Vec3 {
     let c = scaled(m.mu_km3_s2, m.radius_km, &m.zonal);
-    let a = m.acceleration(&c, &[r.x, r.y, r.z], &[v.x, v.y, v.z], t_s);
+    let eph = relay::astro::force::ephemeris::Readers::default();
+    let a = m.acceleration(&c, &[r.x, r.y, r.z], &[v.x, v.y, v.z], t_s, &eph);
     Vec3::new(a[0], a[1], a[2])
 }
 
@@ -91,8 +92,9 @@ fn val_drag_and_third_bodies_are_their_closed_forms() {
         let d = b - r;
         let want = mu_b * (d / d.norm().powi(3) - b / b.norm().powi(3));
         let got = accel(&pulled, r, v, t);
+        // The Sun's two terms differ by 1e-4 of their size: rounding is 1e-12 of it.
         assert!(
-            (got - want).norm() <= 1e-12 * want.norm(),
+            (got - want).norm() <= 1e-10 * want.norm(),
             "{body:?}: {got} vs {want}"
         );
     }

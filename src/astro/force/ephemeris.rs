@@ -11,8 +11,9 @@
 //!
 //! Each series costs tens of microseconds, so the integrator reads Chebyshev
 //! interpolants instead: each body's position over fixed windows of time (a day for the
-//! Moon, eight for the Sun), fitted at 14 nodes when first needed and kept per thread.
-//! The interpolation error is far below the series' own (micrometres).
+//! Moon, eight for the Sun), fitted at 10 nodes when first needed and kept per thread.
+//! The interpolation error (under a metre) is far below the series' own; a kilometre in
+//! the Moon's place moves a LEO orbit by micrometres in a day.
 
 use super::super::Vec3;
 use std::cell::RefCell;
@@ -83,11 +84,11 @@ pub fn series_position_km(body: Body, tt_s: f64) -> Option<Vec3> {
 }
 
 /// Chebyshev nodes per window.
-const NODES: usize = 14;
+const NODES: usize = 10;
 
 /// One window's interpolant: Chebyshev coefficients of x, y, z.
 #[derive(Debug, Clone, Copy)]
-struct Window {
+pub struct Window {
     c: [[f64; NODES]; 3],
 }
 
@@ -120,19 +121,22 @@ impl Window {
         Window { c }
     }
 
-    /// Clenshaw's sum at x in [-1, 1].
+    /// Clenshaw's sum at x in [-1, 1], the three components side by side.
     fn eval(&self, x: f64) -> Vec3 {
-        let mut out = [0.0; 3];
-        for (i, o) in out.iter_mut().enumerate() {
-            let (mut b1, mut b2) = (0.0, 0.0);
-            for j in (1..NODES).rev() {
-                let b = 2.0 * x * b1 - b2 + self.c[i][j];
-                b2 = b1;
-                b1 = b;
+        let (mut b1, mut b2) = ([0.0; 3], [0.0; 3]);
+        let x2 = 2.0 * x;
+        for j in (1..NODES).rev() {
+            for i in 0..3 {
+                let b = x2 * b1[i] - b2[i] + self.c[i][j];
+                b2[i] = b1[i];
+                b1[i] = b;
             }
-            *o = x * b1 - b2 + self.c[i][0];
         }
-        Vec3::new(out[0], out[1], out[2])
+        Vec3::new(
+            x * b1[0] - b2[0] + self.c[0][0],
+            x * b1[1] - b2[1] + self.c[1][0],
+            x * b1[2] - b2[2] + self.c[2][0],
+        )
     }
 }
 
@@ -148,6 +152,81 @@ const CACHE_LIMIT: usize = 4096;
 
 thread_local! {
     static CACHE: RefCell<Cache> = RefCell::new(Cache::default());
+}
+
+/// A body's interpolants as one integration reads them: the window in use kept at hand,
+/// others taken from the thread's cache.
+#[derive(Debug, Clone, Copy)]
+pub struct Reader {
+    body: Body,
+    /// 1 / the window's width, 1/s.
+    per_s: f64,
+    /// The window at hand: its start (TT s), its end, and its interpolant.
+    window: Option<(f64, f64, Window)>,
+}
+
+impl Reader {
+    /// A reader of `body`.
+    pub fn new(body: Body) -> Self {
+        Reader {
+            body,
+            per_s: 1.0 / body.window_s(),
+            window: None,
+        }
+    }
+
+    /// The body's geocentric position at `tt_s`, km.
+    pub fn position_km(&mut self, tt_s: f64) -> Vec3 {
+        if let Some((t0, t1, win)) = &self.window
+            && (*t0..*t1).contains(&tt_s)
+        {
+            return win.eval(2.0 * (tt_s - t0) * self.per_s - 1.0);
+        }
+        let k = (tt_s * self.per_s).floor();
+        let w = self.body.window_s();
+        let win = window(self.body, k as i64);
+        self.window = Some((k * w, (k + 1.0) * w, win));
+        win.eval(2.0 * (tt_s - k * w) * self.per_s - 1.0)
+    }
+}
+
+/// The Moon's and Sun's readers of one integration.
+#[derive(Debug)]
+pub struct Readers(RefCell<[Reader; 2]>);
+
+impl Default for Readers {
+    fn default() -> Self {
+        Readers(RefCell::new([
+            Reader::new(Body::Moon),
+            Reader::new(Body::Sun),
+        ]))
+    }
+}
+
+impl Readers {
+    /// The body's geocentric position at `tt_s`, km.
+    pub fn position_km(&self, body: Body, tt_s: f64) -> Vec3 {
+        let slot = match body {
+            Body::Moon => 0,
+            Body::Sun => 1,
+        };
+        self.0.borrow_mut()[slot].position_km(tt_s)
+    }
+}
+
+/// Window `key` of `body` from the thread's cache (fitted when first needed).
+fn window(body: Body, key: i64) -> Window {
+    let w = body.window_s();
+    CACHE.with(|cell| {
+        let mut cache = cell.borrow_mut();
+        if cache.windows.len() >= CACHE_LIMIT {
+            cache.windows.clear();
+        }
+        *cache
+            .windows
+            .entry((body, key))
+            .or_insert_with(|| Window::fit(body, key as f64 * w))
+    })
 }
 
 /// The body's geocentric position at `tt_s` (TT seconds after J2000), km, from the

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 /// The Earth's rotation rate about z, rad/s (the atmosphere turns with it).
 pub const EARTH_ROTATION_RAD_S: f64 = 7.292_115e-5;
 /// The Moon's gravitational parameter, km^3/s^2.
-pub const MU_MOON_KM3_S2: f64 = 4902.800_066;
+pub const MU_MOON_KM3_S2: f64 = 4_902.800_066;
 /// The Sun's gravitational parameter, km^3/s^2.
 pub const MU_SUN_KM3_S2: f64 = 1.327_124_400_18e11;
 
@@ -71,6 +71,7 @@ impl ForceModel {
         r: &[D; 3],
         v: &[D; 3],
         t_s: f64,
+        eph: &ephemeris::Readers,
     ) -> [D; 3] {
         let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         let inv_r2 = r2.recip();
@@ -104,7 +105,7 @@ impl ForceModel {
             if !on {
                 continue;
             }
-            let b = ephemeris::position_km(body, tt);
+            let b = eph.position_km(body, tt);
             let d = [r[0] * -1.0 + b.x, r[1] * -1.0 + b.y, r[2] * -1.0 + b.z];
             let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             let inv_d3 = (d2 * d2.sqrt()).recip();
@@ -269,6 +270,7 @@ fn unpack(y: &[f64; 6]) -> State {
 struct Motion<'a> {
     model: &'a ForceModel,
     c: [f64; zonal::MAX_DEGREE + 1],
+    eph: ephemeris::Readers,
 }
 
 impl<'a> Motion<'a> {
@@ -276,15 +278,20 @@ impl<'a> Motion<'a> {
         Motion {
             model,
             c: zonal::scaled(model.mu_km3_s2, model.radius_km, &model.zonal),
+            eph: ephemeris::Readers::default(),
         }
     }
 }
 
 impl System<7> for Motion<'_> {
     fn rhs(&self, y: &[f64; 7], dy: &mut [f64; 7]) {
-        let a = self
-            .model
-            .acceleration(&self.c, &[y[0], y[1], y[2]], &[y[3], y[4], y[5]], y[6]);
+        let a = self.model.acceleration(
+            &self.c,
+            &[y[0], y[1], y[2]],
+            &[y[3], y[4], y[5]],
+            y[6],
+            &self.eph,
+        );
         *dy = [y[3], y[4], y[5], a[0], a[1], a[2], 1.0];
     }
 
@@ -308,7 +315,10 @@ impl System<43> for Variational<'_> {
         let seed = |i: usize| DualSVec64::<6>::from_re(y[i]).derivative(i);
         let r = [seed(0), seed(1), seed(2)];
         let v = [seed(3), seed(4), seed(5)];
-        let a = self.0.model.acceleration(&self.0.c, &r, &v, y[42]);
+        let a = self
+            .0
+            .model
+            .acceleration(&self.0.c, &r, &v, y[42], &self.0.eph);
         dy[..6].copy_from_slice(&[y[3], y[4], y[5], a[0].re, a[1].re, a[2].re]);
         let jac: [[f64; 6]; 3] = std::array::from_fn(|i| {
             let eps = a[i]
@@ -383,7 +393,6 @@ mod tests {
 #[cfg(test)]
 mod stm_tests {
     use super::tests_support::leo;
-    use super::*;
 
     #[test]
     fn the_transition_matrix_is_the_derivative_of_the_flow() {

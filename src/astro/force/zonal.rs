@@ -20,6 +20,19 @@ pub const EARTH_ZONALS: [f64; MAX_DEGREE + 1] = [
     -2.047_980_885_909_90e-7,
 ];
 
+/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused): the
+/// recurrence's constant factors.
+const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
+    let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
+    let mut m = 2;
+    while m < MAX_DEGREE + 2 {
+        let mf = m as f64;
+        t[m] = ((2.0 * mf - 1.0) / (mf - 1.0), mf / (mf - 1.0));
+        m += 1;
+    }
+    t
+};
+
 /// mu J_n R^n at index n, km^(n+3)/s^2: the coefficients [`acceleration`] takes.
 pub fn scaled(mu_km3_s2: f64, radius_km: f64, j: &[f64; MAX_DEGREE + 1]) -> [f64; MAX_DEGREE + 1] {
     std::array::from_fn(|n| mu_km3_s2 * j[n] * radius_km.powi(n as i32))
@@ -36,13 +49,15 @@ pub fn acceleration<D: DualNum<Primitive = f64> + Copy>(
     inv_r2: D,
     inv_r3: D,
 ) -> [D; 3] {
-    let z = r[2];
+    // With zq = z / r^2: W_m = a_m zq W_{m-1} - b_m W_{m-2} / r^2, a_m = (2m-1)/(m-1) and
+    // b_m = m/(m-1) constants, so each degree waits on two multiply-adds only.
+    let zq = r[2] * inv_r2;
     let mut w_prev2 = D::from(0.0);
     let mut w_prev = inv_r3;
     let (mut f, mut g) = (D::from(0.0), D::from(0.0));
     for m in 2..=degree + 1 {
-        let mf = m as f64;
-        let w = (z * w_prev * (2.0 * mf - 1.0) - w_prev2 * mf) * inv_r2 * (1.0 / (mf - 1.0));
+        let (am, bm) = RECURRENCE[m];
+        let w = zq * w_prev * am - w_prev2 * inv_r2 * bm;
         if m <= degree {
             g -= w * c[m];
         }
@@ -68,12 +83,12 @@ pub fn potential_km2_s2(
     let u = r[2] / rn;
     let (mut p_prev, mut p) = (1.0, u);
     let mut sum = 0.0;
-    for n in 2..=degree {
+    for (n, jn) in j.iter().enumerate().take(degree + 1).skip(2) {
         let nf = n as f64;
         let next = ((2.0 * nf - 1.0) * u * p - (nf - 1.0) * p_prev) / nf;
         p_prev = p;
         p = next;
-        sum += j[n] * (radius_km / rn).powi(n as i32) * p;
+        sum += jn * (radius_km / rn).powi(n as i32) * p;
     }
     mu_km3_s2 / rn * sum
 }

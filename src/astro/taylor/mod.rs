@@ -147,7 +147,6 @@ pub(super) fn dot2<const L: usize>(
 
 /// The series of every intermediate, reused from step to step.
 struct Work<const L: usize, const Z: usize> {
-    f: Field,
     x: [Coefs<L, Z>; 6],
     /// r2 = x^2 + y^2 + z^2 without its constant term, j r2_j (for the power
     /// recurrences), and z^2.
@@ -161,10 +160,9 @@ struct Work<const L: usize, const Z: usize> {
 }
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
-    fn new(f: &Field) -> Box<Self> {
+    fn new() -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
-            f: *f,
             x: [Coefs::ZERO; 6],
             r2_tail: [0.0; L],
             jr2: [0.0; L],
@@ -176,20 +174,23 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
     }
 }
 
-impl<const L: usize, const Z: usize> Maker<L> for Box<Work<L, Z>> {
+/// The J2 series' work space and field.
+struct J2Maker<'a, const L: usize, const Z: usize>(Box<Work<L, Z>>, &'a Field);
+
+impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
     fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L> {
-        series(self, y0, order)
+        series(&mut self.0, self.1, y0, order)
     }
 }
 
 /// The series of order `order` (< L) of the motion from `y0`.
 fn series<const L: usize, const Z: usize>(
     work: &mut Work<L, Z>,
+    f: &Field,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
     let Work {
-        f,
         x,
         r2_tail,
         jr2,
@@ -311,9 +312,27 @@ pub fn integrate(
     check_start(y0, duration_s)?;
     let order = order_for(tol);
     match order {
-        0..=15 => run(&mut Work::<16, 32>::new(f), y0, duration_s, tol, order),
-        16..=19 => run(&mut Work::<20, 40>::new(f), y0, duration_s, tol, order),
-        _ => run(&mut Work::<24, 48>::new(f), y0, duration_s, tol, order),
+        0..=15 => run(
+            &mut J2Maker(Work::<16, 32>::new(), f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
+        16..=19 => run(
+            &mut J2Maker(Work::<20, 40>::new(), f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
+        _ => run(
+            &mut J2Maker(Work::<24, 48>::new(), f),
+            y0,
+            duration_s,
+            tol,
+            order,
+        ),
     }
 }
 
@@ -447,7 +466,8 @@ mod tests {
         let a: f64 = 7000.0;
         let nm = (f.mu_km3_s2 / a.powi(3)).sqrt();
         let sr = series(
-            &mut Work::<20, 40>::new(&f),
+            &mut Work::<20, 40>::new(),
+            &f,
             &[a, 0.0, 0.0, 0.0, a * nm, 0.0],
             18,
         );
@@ -495,7 +515,8 @@ mod tests {
         let r = super::super::Vec3::new(5000.0, -3000.0, 4000.0);
         let v = super::super::Vec3::new(1.5, 5.0, -4.0);
         let sr = series(
-            &mut Work::<16, 32>::new(&f),
+            &mut Work::<16, 32>::new(),
+            &f,
             &[r.x, r.y, r.z, v.x, v.y, v.z],
             10,
         );

@@ -25,6 +25,18 @@ pub struct ZonalField {
     pub degree: usize,
 }
 
+/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused).
+const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
+    let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
+    let mut m = 2;
+    while m < MAX_DEGREE + 2 {
+        let mf = m as f64;
+        t[m] = ((2.0 * mf - 1.0) / (mf - 1.0), mf / (mf - 1.0));
+        m += 1;
+    }
+    t
+};
+
 /// The series of every intermediate, reused from step to step.
 pub(super) struct Work<const L: usize, const Z: usize> {
     f: ZonalField,
@@ -103,19 +115,18 @@ fn series<const L: usize, const Z: usize>(
             w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
         }
         if n == 0 {
-            for m in 1..=top {
-                old[m] = (0.0, 0.0);
-            }
+            old[1..=top].fill((0.0, 0.0));
         }
-        // (z W_{m-1})_n with its newest term, then W_m by division by r^2.
+        // (z W_{m-1})_n with its newest term, then W_m by division by r^2; the
+        // recurrence's factors (2m - 1)/(m - 1) and m/(m - 1) are constants, so the chain
+        // from one degree to the next is two multiply-adds.
         let z0 = x[2].fwd[0];
         let mut zw_prev = old[1].1 + z0 * w[1].fwd[n];
         let mut w_prev2 = 0.0;
         let mut w_prev = w[1].fwd[n];
         for m in 2..=top {
-            let mf = m as f64;
-            let p = ((2.0 * mf - 1.0) * zw_prev - mf * w_prev2) / (mf - 1.0);
-            let wm = (p - old[m].0) * inv_r2_0;
+            let wm =
+                (RECURRENCE[m].0 * zw_prev - (RECURRENCE[m].1 * w_prev2 + old[m].0)) * inv_r2_0;
             w[m].set(n, wm);
             zw_prev = old[m].1 + z0 * wm;
             w_prev2 = w_prev;
