@@ -120,7 +120,7 @@ impl J2Field {
             Some(&mut steps),
         )
         .map_err(integration)?;
-        Ok(DenseArc { start: *s, steps })
+        Ok(DenseArc::new(*s, steps))
     }
 
     /// The state after `dt_s` and the 6 x 6 state transition matrix d(final)/d(initial).
@@ -164,14 +164,27 @@ pub struct Shot {
     pub iterations: usize,
 }
 
-/// An integrated arc with its dense output.
+/// An integrated arc with its dense output: the state's six components first (`N` = 7
+/// where the force model carries time after them).
 #[derive(Debug, Clone, PartialEq)]
-pub struct DenseArc {
+pub struct DenseArc<const N: usize = 6> {
     start: State,
-    steps: Vec<DenseStep<6>>,
+    steps: Vec<DenseStep<N>>,
 }
 
-impl DenseArc {
+impl<const N: usize> DenseArc<N> {
+    /// The arc from `start` with the integrator's `steps`.
+    pub(super) fn new(start: State, steps: Vec<DenseStep<N>>) -> Self {
+        DenseArc { start, steps }
+    }
+
+    fn state(y: &[f64; N]) -> State {
+        State {
+            r_km: Vec3::new(y[0], y[1], y[2]),
+            v_km_s: Vec3::new(y[3], y[4], y[5]),
+        }
+    }
+
     /// The state `t_s` after the arc's start (clamped to the arc).
     pub fn at(&self, t_s: f64) -> State {
         if self.steps.is_empty() {
@@ -186,7 +199,7 @@ impl DenseArc {
             }
         });
         let step = &self.steps[k.min(self.steps.len() - 1)];
-        unpack(&step.eval(t_s))
+        Self::state(&step.eval(t_s))
     }
 
     /// The smallest radius at the steps' ends and midpoints, km.
@@ -194,7 +207,7 @@ impl DenseArc {
         let mut r = self.start.r_km.norm();
         for s in &self.steps {
             for th in [0.25, 0.5, 0.75, 1.0] {
-                r = r.min(unpack(&s.eval(s.t0_s + th * s.h_s)).r_km.norm());
+                r = r.min(Self::state(&s.eval(s.t0_s + th * s.h_s)).r_km.norm());
             }
         }
         r

@@ -16,7 +16,7 @@ pub mod atmosphere;
 pub mod ephemeris;
 pub mod zonal;
 
-use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
+use super::dop853::{self, IntegrationError, System, Tolerance};
 use super::{AstroError, State, Vec3, taylor};
 use atmosphere::Atmosphere;
 use ephemeris::Body;
@@ -207,47 +207,13 @@ impl ForceModel {
             Some(&mut steps),
         )
         .map_err(integration)?;
-        Ok(ModelArc { start: *s, steps })
+        Ok(ModelArc::new(*s, steps))
     }
 }
 
-/// An integrated arc with its dense output.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelArc {
-    start: State,
-    steps: Vec<DenseStep<7>>,
-}
-
-impl ModelArc {
-    /// The state `t_s` after the arc's start (clamped to the arc).
-    pub fn at(&self, t_s: f64) -> State {
-        if self.steps.is_empty() {
-            return self.start;
-        }
-        let forward = self.steps[0].h_s > 0.0;
-        let k = self.steps.partition_point(|s| {
-            if forward {
-                s.t1_s() < t_s
-            } else {
-                s.t1_s() > t_s
-            }
-        });
-        let step = &self.steps[k.min(self.steps.len() - 1)];
-        unpack(step.eval(t_s)[..6].try_into().expect("six"))
-    }
-
-    /// The smallest radius at the steps' quarters, km.
-    pub fn min_radius_km(&self) -> f64 {
-        let mut r = self.start.r_km.norm();
-        for s in &self.steps {
-            for th in [0.25, 0.5, 0.75, 1.0] {
-                let y = s.eval(s.t0_s + th * s.h_s);
-                r = r.min(Vec3::new(y[0], y[1], y[2]).norm());
-            }
-        }
-        r
-    }
-}
+/// An integrated arc of the force model with its dense output (time its seventh
+/// component).
+pub type ModelArc = super::j2::DenseArc<7>;
 
 fn integration(e: IntegrationError) -> AstroError {
     AstroError::Integration(e.to_string())

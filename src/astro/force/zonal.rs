@@ -1,10 +1,11 @@
 //! The zonal harmonics J2 to J8: EGM2008's coefficients and the field's acceleration and
 //! potential, by the recurrence of the Legendre polynomials' derivatives.
 
+use super::super::taylor::RECURRENCE;
 use num_dual::DualNum;
 
 /// The highest degree relay models.
-pub const MAX_DEGREE: usize = 8;
+pub use super::super::taylor::MAX_DEGREE;
 
 /// The Earth's unnormalised zonal coefficients J_n at index n (n = 2 ..= 8): J2 is relay's
 /// (EGM-96/WGS-84, as under `set gravity j2`), J3 to J8 EGM2008's.
@@ -19,19 +20,6 @@ pub const EARTH_ZONALS: [f64; MAX_DEGREE + 1] = [
     -3.523_609_052_589_17e-7,
     -2.047_980_885_909_90e-7,
 ];
-
-/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused): the
-/// recurrence's constant factors.
-const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
-    let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
-    let mut m = 2;
-    while m < MAX_DEGREE + 2 {
-        let mf = m as f64;
-        t[m] = ((2.0 * mf - 1.0) / (mf - 1.0), mf / (mf - 1.0));
-        m += 1;
-    }
-    t
-};
 
 /// mu J_n R^n at index n, km^(n+3)/s^2: the coefficients [`acceleration`] takes.
 pub fn scaled(mu_km3_s2: f64, radius_km: f64, j: &[f64; MAX_DEGREE + 1]) -> [f64; MAX_DEGREE + 1] {

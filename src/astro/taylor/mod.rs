@@ -19,7 +19,7 @@
 use super::dop853::IntegrationError;
 
 mod zonal;
-pub use zonal::ZonalField;
+pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
 
 /// The highest order used (at tolerances down to about 1e-16).
 pub const MAX_ORDER: usize = 23;

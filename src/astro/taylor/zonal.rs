@@ -25,8 +25,9 @@ pub struct ZonalField {
     pub degree: usize,
 }
 
-/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused).
-const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
+/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused): the constant
+/// factors of the Legendre derivatives' recurrence, here and in `force::zonal`.
+pub const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
     let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
     let mut m = 2;
     while m < MAX_DEGREE + 2 {
