@@ -359,4 +359,15 @@ mod tests {
         assert!(other.len() > 50, "{other:?}");
         assert!(other.contains(&"S1".to_string()), "{other:?}");
     }
+
+    #[test]
+    fn the_force_models_words_are_offered() {
+        assert_eq!(labels("set gravity "), ["two_body", "j2", "zonal"]);
+        assert_eq!(labels("set drag "), ["none", "exponential"]);
+        assert_eq!(labels("set third_body "), ["moon", "sun", "none"]);
+        assert_eq!(labels("set third_body moon, "), ["moon", "sun", "none"]);
+        assert!(labels("set ").contains(&"drift_plan".to_string()));
+        let station = labels("station S1 { a: 7000 km, ");
+        assert!(station.contains(&"ballistic".to_string()), "{station:?}");
+    }
 }
