@@ -83,8 +83,8 @@ pub enum AstroError {
     /// Input that is not physical (NaN, zero radius, negative mu, ...).
     #[error("invalid input: {0}")]
     InvalidInput(&'static str),
-    /// The numerical integration under J2 failed.
-    #[error("J2 propagation failed: {0}")]
+    /// A numerical integration (J2 or beyond) failed.
+    #[error("the numerical propagation failed: {0}")]
     Integration(String),
     /// Shooting for the J2 departure velocity did not reach the tolerance.
     #[error(
