@@ -359,6 +359,28 @@ mod tests {
 #[cfg(test)]
 mod stm_tests {
     use super::tests_support::leo;
+    use super::*;
+
+    #[test]
+    fn the_zonal_taylor_series_agrees_with_dop853_on_the_checked_acceleration() {
+        // Zonal 8 alone: the Taylor integrator's own recurrences against DOP853 on the
+        // acceleration that the closed forms check, over 20,000 s in LEO.
+        let (m, s) = leo();
+        let zonal = ForceModel {
+            degree: 8,
+            drag: None,
+            moon: false,
+            sun: false,
+            ..m
+        };
+        let taylor = zonal.propagate(&s, 0.0, 20_000.0).unwrap();
+        let dop = zonal.propagate_with_stm(&s, 0.0, 20_000.0).unwrap().0;
+        assert!(
+            (taylor.r_km - dop.r_km).norm() < 1e-6,
+            "{}",
+            (taylor.r_km - dop.r_km).norm()
+        );
+    }
 
     #[test]
     fn the_transition_matrix_is_the_derivative_of_the_flow() {

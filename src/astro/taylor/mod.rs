@@ -145,6 +145,27 @@ pub(super) fn dot2<const L: usize>(
     )
 }
 
+/// Three dot products against one `b`, in one pass over it.
+#[inline(always)]
+pub(super) fn dot3<const L: usize>(
+    a: [&[f64; L]; 3],
+    b: &[f64; L],
+    chunks: usize,
+) -> (f64, f64, f64) {
+    let mut s = [[0.0; 4]; 3];
+    let cb = b.as_chunks::<4>().0;
+    let ca = a.map(|x| x.as_chunks::<4>().0);
+    for k in 0..chunks {
+        for (si, ci) in s.iter_mut().zip(&ca) {
+            for l in 0..4 {
+                si[l] += ci[k][l] * cb[k][l];
+            }
+        }
+    }
+    let sum = |x: [f64; 4]| (x[0] + x[1]) + (x[2] + x[3]);
+    (sum(s[0]), sum(s[1]), sum(s[2]))
+}
+
 /// The series of every intermediate, reused from step to step.
 struct Work<const L: usize, const Z: usize> {
     x: [Coefs<L, Z>; 6],

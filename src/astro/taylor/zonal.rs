@@ -9,7 +9,7 @@
 //! older terms alone (one pass, `dot2`), so within an order only a short chain of scalars
 //! waits on the newest coefficients.
 
-use super::{Coefs, Maker, Series, dot, dot2};
+use super::{Coefs, Maker, Series, dot, dot2, dot3};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -90,6 +90,12 @@ fn series<const L: usize, const Z: usize>(
     let (mut r2_0, mut inv_r2_0) = (0.0, 0.0);
     // Per W_m: the sum over older terms of r2 W_m, and of z W_m.
     let mut old = [(0.0, 0.0); MAX_DEGREE + 2];
+    // The recurrence's factors over r2_0 (and times z_0), fixed for the step.
+    let (mut am, mut bm, mut za) = (
+        [0.0; MAX_DEGREE + 2],
+        [0.0; MAX_DEGREE + 2],
+        [0.0; MAX_DEGREE + 2],
+    );
     for n in 0..order {
         let m4 = n / 4 + 1;
         g.set(n, 0.0);
@@ -107,29 +113,42 @@ fn series<const L: usize, const Z: usize>(
         } else {
             r2_tail[n] = r2n;
             jr2[n] = n as f64 * r2n;
-            for m in 1..=top {
+            // The last W needs no product with z.
+            for m in 2..top {
                 old[m] = dot2(r2_tail, &x[2].fwd, w[m].window(n), m4);
             }
-            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j}.
-            let (sj, s0) = dot2(jr2, r2_tail, w[1].window(n), m4);
+            old[top] = (dot(r2_tail, w[top].window(n), m4), 0.0);
+            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j},
+            // in the same pass as (z r^-3)'s older terms.
+            let (sj, s0, zw1) = dot3([jr2, r2_tail, &x[2].fwd], w[1].window(n), m4);
+            old[1] = (s0, zw1);
             let nf = n as f64;
             w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
         }
         if n == 0 {
             old[1..=top].fill((0.0, 0.0));
         }
-        // (z W_{m-1})_n with its newest term, then W_m by division by r^2; the
-        // recurrence's factors (2m - 1)/(m - 1) and m/(m - 1) are constants, so the chain
-        // from one degree to the next is two multiply-adds.
+        // (z W_{m-1})_n with its newest term, then W_m by division by r^2:
+        // W_m = a_m (z W_{m-1}) - c_m with a_m = (2m-1)/(m-1) / r2_0 and
+        // c_m = (m/(m-1) W_{m-2} + the older terms of r^2 W_m) / r2_0, and
+        // (z W_m) = z_0 a_m (z W_{m-1}) + (the older terms of z W_m - z_0 c_m): one
+        // multiply-add from one degree to the next, W_m itself off that chain.
+        if n == 0 {
+            for m in 2..=top {
+                am[m] = RECURRENCE[m].0 * inv_r2_0;
+                bm[m] = RECURRENCE[m].1 * inv_r2_0;
+                za[m] = x[2].fwd[0] * am[m];
+            }
+        }
         let z0 = x[2].fwd[0];
         let mut zw_prev = old[1].1 + z0 * w[1].fwd[n];
         let mut w_prev2 = 0.0;
         let mut w_prev = w[1].fwd[n];
         for m in 2..=top {
-            let wm =
-                (RECURRENCE[m].0 * zw_prev - (RECURRENCE[m].1 * w_prev2 + old[m].0)) * inv_r2_0;
+            let c = bm[m] * w_prev2 + old[m].0 * inv_r2_0;
+            let wm = am[m] * zw_prev - c;
             w[m].set(n, wm);
-            zw_prev = old[m].1 + z0 * wm;
+            zw_prev = za[m] * zw_prev + (old[m].1 - z0 * c);
             w_prev2 = w_prev;
             w_prev = wm;
         }
