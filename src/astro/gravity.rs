@@ -65,6 +65,13 @@ impl Gravity {
         }
     }
 
+    /// Whether the model conserves the energy (no drag, Moon or Sun): costs then compare
+    /// with the initial energy, otherwise with the event-free trajectory's.
+    pub fn conserves_energy(&self) -> bool {
+        self.model()
+            .is_none_or(|m| m.drag.is_none() && !m.moon && !m.sun)
+    }
+
     /// The force model, if this is one beyond J2.
     pub fn model(&self) -> Option<&ForceModel> {
         match self {

@@ -214,17 +214,17 @@ impl<const N: usize> DenseArc<N> {
     }
 }
 
-fn integration(e: IntegrationError) -> AstroError {
+pub(super) fn integration(e: IntegrationError) -> AstroError {
     AstroError::Integration(e.to_string())
 }
 
-fn pack(s: &State) -> [f64; 6] {
+pub(super) fn pack(s: &State) -> [f64; 6] {
     [
         s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
     ]
 }
 
-fn unpack(y: &[f64; 6]) -> State {
+pub(super) fn unpack(y: &[f64; 6]) -> State {
     State {
         r_km: Vec3::new(y[0], y[1], y[2]),
         v_km_s: Vec3::new(y[3], y[4], y[5]),

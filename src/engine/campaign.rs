@@ -314,9 +314,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             }
         }
         // Against the design energy where it is conserved, else the event-free orbits'.
-        let conserved = grav
-            .model()
-            .is_none_or(|m| m.drag.is_none() && !m.moon && !m.sun);
+        let conserved = grav.conserves_energy();
         let against = if conserved { &design } else { &references };
         summary.energy_cost_km2_s2 = energy_cost(&grav, against, &states);
         cycles.push(summary);

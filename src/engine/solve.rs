@@ -495,9 +495,7 @@ pub(crate) fn station_report(
             .map_err(station_error)?;
         (osculating(&final_state)?, osculating(&free)?)
     };
-    let conserved = grav
-        .model()
-        .is_none_or(|m| m.drag.is_none() && !m.moon && !m.sun);
+    let conserved = grav.conserves_energy();
     Ok(StationReport {
         conserved,
         initial: initial_summary,

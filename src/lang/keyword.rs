@@ -370,7 +370,7 @@ keyword!(ReportKind, "report",
     ReportKind::Costs => "costs", "the three costs: energy, eccentricity and apsis";
     ReportKind::Convergence => "convergence", "the event graph's iterations and residuals";
     ReportKind::Events => "events", "the timeline: every throw and catch with its time and v_rel";
-    ReportKind::Drift => "drift", "what each throw of the two-body plan would miss under J2";
+    ReportKind::Drift => "drift", "what each throw of the two-body plan (or `set drift_plan`'s) would miss under the mission's model, or under J2 for a two-body mission";
     ReportKind::Restore => "restore", "the delta-v and propellant that put every station back on its design orbit";
     ReportKind::Ledger => "ledger", "the network's restore propellant against the payloads' own";
     ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
@@ -410,7 +410,7 @@ keyword!(Measure, "quantity",
     Measure::MissionTime => "mission_time", "the time of the mission's last event (a time)";
     Measure::Delivered => "delivered", "the payloads that reached their last station (a count)";
     Measure::Propellant => "propellant", "the network's propellant: maintenance burns and the final restore (a mass)";
-    Measure::Drift => "drift", "the largest miss of the two-body plan flown under J2 (a length)";
+    Measure::Drift => "drift", "the largest miss of the two-body plan (or `set drift_plan`'s) flown under the mission's model, or under J2 for a two-body one (a length)";
     Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
     Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a | arrival | catch_vrel | catch_a: the payload's N-th operation (its N-th `eject`, from 1)";
     Measure::Pickup => "pickup", "pickup [open_loop]: the mission's probability of every catch, with its corrections (a share, with `dispersion`)";

@@ -145,7 +145,6 @@ impl Window {
 #[derive(Default)]
 struct Cache {
     windows: HashMap<(Body, i64), Window>,
-    last: [Option<(i64, Window)>; 2],
 }
 
 const CACHE_LIMIT: usize = 4096;
@@ -232,31 +231,7 @@ fn window(body: Body, key: i64) -> Window {
 /// The body's geocentric position at `tt_s` (TT seconds after J2000), km, from the
 /// interpolants (callers keep `tt_s` within [`SPAN_TT_S`]).
 pub fn position_km(body: Body, tt_s: f64) -> Vec3 {
-    let w = body.window_s();
-    let k = (tt_s / w).floor();
-    let x = 2.0 * (tt_s / w - k) - 1.0;
-    let key = k as i64;
-    let slot = match body {
-        Body::Moon => 0,
-        Body::Sun => 1,
-    };
-    CACHE.with(|cell| {
-        let mut cache = cell.borrow_mut();
-        if let Some((kk, win)) = &cache.last[slot]
-            && *kk == key
-        {
-            return win.eval(x);
-        }
-        if cache.windows.len() >= CACHE_LIMIT {
-            cache.windows.clear();
-        }
-        let win = *cache
-            .windows
-            .entry((body, key))
-            .or_insert_with(|| Window::fit(body, k * w));
-        cache.last[slot] = Some((key, win));
-        win.eval(x)
-    })
+    Reader::new(body).position_km(tt_s)
 }
 
 #[cfg(test)]

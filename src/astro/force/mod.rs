@@ -16,8 +16,9 @@ pub mod atmosphere;
 pub mod ephemeris;
 pub mod zonal;
 
-use super::dop853::{self, IntegrationError, System, Tolerance};
-use super::{AstroError, State, Vec3, taylor};
+use super::dop853::{self, System, Tolerance};
+use super::j2::{integration, pack, unpack};
+use super::{AstroError, State, taylor};
 use atmosphere::Atmosphere;
 use ephemeris::Body;
 use nalgebra::Matrix6;
@@ -215,23 +216,6 @@ impl ForceModel {
 /// component).
 pub type ModelArc = super::j2::DenseArc<7>;
 
-fn integration(e: IntegrationError) -> AstroError {
-    AstroError::Integration(e.to_string())
-}
-
-fn pack(s: &State) -> [f64; 6] {
-    [
-        s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
-    ]
-}
-
-fn unpack(y: &[f64; 6]) -> State {
-    State {
-        r_km: Vec3::new(y[0], y[1], y[2]),
-        v_km_s: Vec3::new(y[3], y[4], y[5]),
-    }
-}
-
 /// The motion, with time as the seventh component.
 struct Motion<'a> {
     model: &'a ForceModel,
@@ -313,6 +297,7 @@ impl System<43> for Variational<'_> {
 
 #[cfg(test)]
 mod tests_support {
+    use super::super::Vec3;
     use super::*;
 
     pub fn leo() -> (ForceModel, State) {
