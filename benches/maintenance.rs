@@ -33,6 +33,8 @@ fn bench_campaign(c: &mut Criterion) {
         maintain: Some(MaintainSpec {
             stations: None,
             trigger: Trigger::Deviation { threshold_km: 5.0 },
+            burns: relay::engine::campaign::BurnModel::Impulsive,
+            threshold_km: None,
         }),
     };
     let base = common::base_case();

@@ -36,6 +36,8 @@ fn campaign(cycles: usize, trigger: Option<Trigger>) -> CampaignSpec {
         maintain: trigger.map(|trigger| MaintainSpec {
             stations: None,
             trigger,
+            burns: relay::engine::campaign::BurnModel::Impulsive,
+            threshold_km: None,
         }),
     }
 }

@@ -14,6 +14,7 @@ pub mod lambert;
 pub mod manoeuvre;
 pub mod stm;
 pub mod taylor;
+pub mod thrust;
 
 pub use design::{
     SpacingStrategy, hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s, hohmann_tof_s,

@@ -111,7 +111,9 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
             // traffic it maintains as a second place.
             let of_maintenance = matches!(
                 &e,
-                EngineError::RunsDry { .. } | EngineError::BurnTooLong { .. }
+                EngineError::RunsDry { .. }
+                    | EngineError::BurnTooLong { .. }
+                    | EngineError::RestoreMissed { .. }
             );
             let at = prog
                 .maintain_origin
@@ -173,6 +175,9 @@ fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>
         }
         EngineError::BurnTooLong { .. } => {
             "give the station a stronger thruster, or make `every` longer"
+        }
+        EngineError::RestoreMissed { .. } => {
+            "loosen the aim (`threshold`), or give the thruster a larger `duty` so that its arcs are nearer impulses"
         }
         _ => "change the traffic, the period or the network so that every cycle solves",
     })

@@ -8,10 +8,11 @@
 //! traffic ends before the next begins, which is what makes the quiet windows exist.
 
 use super::error::EngineError;
-use super::maintain::{check_supply, deviation_in_phase, maintain};
+use super::finite::{Start, finite_restore};
+use super::maintain::{check_supply, check_tank, deviation_in_phase, maintain};
 use super::scenario::Scenario;
 pub use super::solution::{Burn, CycleSummary};
-use super::solution::{Convergence, OrbitSummary, Segment, Solution};
+use super::solution::{Convergence, OrbitSummary, RestoreArc, Segment, SegmentThrust, Solution};
 use super::solve::{costs_of, solve, station_report};
 use super::traffic::{TrafficSpec, generate_traffic};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
@@ -32,6 +33,20 @@ pub enum Trigger {
     },
 }
 
+/// How a restore's burns are flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BurnModel {
+    /// Two impulses at the apses.
+    #[default]
+    Impulsive,
+    /// Thrust arcs at the thruster's thrust, shot onto the design orbit.
+    Finite,
+}
+
+/// The aim of a finite restore under `when: every_cycle` unless a threshold is given, km.
+pub const DEFAULT_FINITE_AIM_KM: f64 = 1.0;
+
 /// Which stations are maintained, and when.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MaintainSpec {
@@ -39,6 +54,23 @@ pub struct MaintainSpec {
     pub stations: Option<Vec<usize>>,
     /// When.
     pub trigger: Trigger,
+    /// How the burns are flown.
+    #[serde(default)]
+    pub burns: BurnModel,
+    /// The deviation a finite restore under `every_cycle` must end within, km (None:
+    /// [`DEFAULT_FINITE_AIM_KM`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold_km: Option<f64>,
+}
+
+impl MaintainSpec {
+    /// The deviation (a, rp or ra) a finite restore must end within, km.
+    pub fn aim_km(&self) -> f64 {
+        match self.trigger {
+            Trigger::Deviation { threshold_km } => threshold_km,
+            _ => self.threshold_km.unwrap_or(DEFAULT_FINITE_AIM_KM),
+        }
+    }
 }
 
 /// A repeated traffic.
@@ -67,11 +99,17 @@ pub struct Campaign {
 /// Delta-v (km/s) and propellant (kg) of all maintenance burns of a solution.
 pub fn maintenance_totals(sol: &Solution) -> (f64, f64) {
     (
-        sol.burns.iter().map(|b| b.dv_km_s).fold(0.0, |a, b| a + b),
+        sol.burns.iter().map(|b| b.dv_km_s).fold(0.0, |a, b| a + b)
+            + sol.restore_arcs.iter().map(|a| a.dv_km_s).sum::<f64>(),
         sol.burns
             .iter()
             .map(|b| b.propellant_kg)
-            .fold(0.0, |a, b| a + b),
+            .fold(0.0, |a, b| a + b)
+            + sol
+                .restore_arcs
+                .iter()
+                .map(RestoreArc::propellant_kg)
+                .sum::<f64>(),
     )
 }
 
@@ -109,6 +147,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
     let mut segments: Vec<Vec<Segment>> = vec![Vec::new(); n_st];
     let mut payload_arcs = Vec::new();
     let mut burns = Vec::new();
+    let mut restore_arcs: Vec<RestoreArc> = Vec::new();
     let mut cycles = Vec::with_capacity(spec.cycles);
     // Propellant each station has burnt so far: its mass goes down by it, cycle by cycle.
     let mut spent_kg = vec![0.0_f64; n_st];
@@ -210,6 +249,8 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             delivered: sub.payloads.len(),
             deferred: Vec::new(),
             off_threshold: Vec::new(),
+            paused: Vec::new(),
+            thrust_s: 0.0,
         };
         for s in 0..n_st {
             let segs = &sol.station_segments[s];
@@ -257,7 +298,51 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     }
                     _ => false,
                 };
-            if triggered {
+            let finite = spec
+                .maintain
+                .as_ref()
+                .filter(|m| m.burns == BurnModel::Finite);
+            if let (true, Some(m)) = (triggered, finite) {
+                let start = Start {
+                    station: s,
+                    cycle: k,
+                    grav: &grav_st,
+                    state,
+                    t_s: at_s,
+                    window_end_s: t1,
+                    mass_kg,
+                    deviation: dev,
+                    reference_at: &reference_at,
+                    aim_km: m.aim_km(),
+                };
+                if let Some(r) = finite_restore(base, &start)? {
+                    let needed_kg: f64 = r.arcs.iter().map(RestoreArc::propellant_kg).sum();
+                    check_tank(base, s, k, spent_kg[s], needed_kg)?;
+                    spent_kg[s] += needed_kg;
+                    for a in r.arcs {
+                        segments[s].push(Segment::coast(at_s, a.start_s, state, b_last));
+                        segments[s].push(Segment {
+                            t0_s: a.start_s,
+                            t1_s: a.end_s,
+                            start: a.start,
+                            ballistic_m2_kg: b_last,
+                            thrust: Some(SegmentThrust {
+                                law: a.law,
+                                mass_kg: a.mass_before_kg,
+                            }),
+                        });
+                        summary.restore_dv_km_s += a.dv_km_s;
+                        summary.propellant_kg += a.propellant_kg();
+                        summary.thrust_s += a.duration_s();
+                        at_s = a.end_s;
+                        state = a.end;
+                        restore_arcs.push(a);
+                    }
+                    if r.paused {
+                        summary.paused.push(s);
+                    }
+                }
+            } else if triggered {
                 match maintain(
                     base,
                     s,
@@ -280,6 +365,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                                 t1_s: b.time_s,
                                 start: state,
                                 ballistic_m2_kg: b_last,
+                                thrust: None,
                             });
                             summary.restore_dv_km_s += b.dv_km_s;
                             summary.propellant_kg += b.propellant_kg;
@@ -296,6 +382,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                 t1_s: t1,
                 start: state,
                 ballistic_m2_kg: b_last,
+                thrust: None,
             });
             states[s] = grav_st
                 .propagate(&state, at_s, t1 - at_s)
@@ -308,6 +395,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             let restored = triggered && !summary.deferred.contains(&s);
             if let Some(Trigger::Deviation { threshold_km }) = trigger
                 && restored
+                && !summary.paused.contains(&s)
                 && end_dev.max_km() > threshold_km
             {
                 summary.off_threshold.push((s, end_dev.max_km()));
@@ -336,6 +424,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
         )?);
     }
     burns.sort_by(|a: &Burn, b: &Burn| a.time_s.total_cmp(&b.time_s));
+    restore_arcs.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
     let costs = costs_of(&stations);
     Ok(Campaign {
         scenario: whole,
@@ -350,6 +439,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             mu_km3_s2: mu,
             gravity: grav,
             burns,
+            restore_arcs,
             cycles,
         },
     })

@@ -150,6 +150,20 @@ pub enum EngineError {
         /// The tank, kg.
         tank_kg: f64,
     },
+    /// A finite-burn restore whose shooting could not bring the station within its aim.
+    #[error(
+        "campaign cycle {cycle}: the finite restore of station {station} ends {deviation_km:.3} km from its reference orbit, more than the aim of {aim_km:.3} km: its thrust arcs could not be shot onto the design orbit"
+    )]
+    RestoreMissed {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// Station name.
+        station: String,
+        /// The best deviation reached (a, rp or ra), km.
+        deviation_km: f64,
+        /// The aim, km.
+        aim_km: f64,
+    },
     /// A restore burn that takes longer to thrust than the cycle lasts.
     #[error(
         "campaign cycle {cycle}: a restore burn of station {station} needs {} s of thrusting, longer than the whole cycle of {} s: its thruster cannot make it",

@@ -140,18 +140,8 @@ pub(super) fn check_supply(
     every_s: f64,
 ) -> Result<f64, EngineError> {
     let needed_kg: f64 = pair.iter().map(|b| b.propellant_kg).sum();
+    check_tank(scn, s, cycle, spent_kg, needed_kg)?;
     let station = scn.stations[s].name.clone();
-    if let Some(tank_kg) = thruster_of(scn, s).propellant_kg
-        && spent_kg + needed_kg > tank_kg
-    {
-        return Err(EngineError::RunsDry {
-            cycle: cycle + 1,
-            station,
-            needed_kg,
-            left_kg: tank_kg - spent_kg,
-            tank_kg,
-        });
-    }
     if let Some(b) = pair.iter().find(|b| b.burn_time_s > every_s) {
         return Err(EngineError::BurnTooLong {
             cycle: cycle + 1,
@@ -161,6 +151,29 @@ pub(super) fn check_supply(
         });
     }
     Ok(needed_kg)
+}
+
+/// An error if station `s`'s tank, `spent_kg` burnt before cycle `cycle` (from 0), cannot
+/// give `needed_kg` more.
+pub(super) fn check_tank(
+    scn: &Scenario,
+    s: usize,
+    cycle: usize,
+    spent_kg: f64,
+    needed_kg: f64,
+) -> Result<(), EngineError> {
+    if let Some(tank_kg) = thruster_of(scn, s).propellant_kg
+        && spent_kg + needed_kg > tank_kg
+    {
+        return Err(EngineError::RunsDry {
+            cycle: cycle + 1,
+            station: scn.stations[s].name.clone(),
+            needed_kg,
+            left_kg: tank_kg - spent_kg,
+            tank_kg,
+        });
+    }
+    Ok(())
 }
 
 /// The deviation of `now` (at `t_s`) from the reference trajectory, and the angle between
@@ -307,7 +320,7 @@ fn reference_offset(reference: &State, scn: &Scenario, s: usize, r_km: f64, mu: 
 }
 
 /// Time from the state with elements `el` to its next passage of `apse`, s.
-fn time_to_apse_s(el: &crate::astro::Elements, apse: Apse, mu: f64) -> f64 {
+pub(super) fn time_to_apse_s(el: &crate::astro::Elements, apse: Apse, mu: f64) -> f64 {
     let n = (mu / el.a_km.powi(3)).sqrt();
     let e = el.e;
     // Mean anomaly from the true anomaly.

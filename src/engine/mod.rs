@@ -7,6 +7,7 @@ pub mod drift;
 pub mod epoch;
 pub mod error;
 pub mod estimate;
+mod finite;
 pub mod maintain;
 pub mod plan;
 pub mod restore;

@@ -4,7 +4,7 @@
 
 use super::error::EngineError;
 use super::scenario::{Scenario, Thruster};
-use super::solution::Solution;
+use super::solution::{Burn, RestoreArc, Solution};
 use crate::astro::manoeuvre::{
     ApseTransfer, G0_M_S2, cheapest_apse_transfer, plane_angle_rad, propellant_carried_kg,
     propellant_spent_kg,
@@ -74,6 +74,10 @@ pub fn thruster_of(scn: &Scenario, s: usize) -> Thruster {
 
 /// Propellant for `dv_km_s` at `mass_kg` on `thruster`, kg, and its thrusting time, s.
 pub fn burn_cost(thruster: &Thruster, mass_kg: f64, dv_km_s: f64) -> (f64, f64) {
+    if thruster.is_tether() {
+        // No propellant: the mass stays, the time is m dv / F.
+        return (0.0, mass_kg * dv_km_s * 1e3 / thruster.thrust_n);
+    }
     let m = propellant_spent_kg(mass_kg, dv_km_s, thruster.isp_s);
     // Mass flow F / (g0 Isp).
     (m, m * G0_M_S2 * thruster.isp_s / thruster.thrust_n)
@@ -188,6 +192,61 @@ pub fn restore(scn: &Scenario, sol: &Solution) -> Result<Restore, EngineError> {
     })
 }
 
+/// One station's maintenance over a campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StationUpkeep {
+    /// Station index.
+    pub station: usize,
+    /// Thrusting time, s.
+    pub thrust_s: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// The electric energy of a tether, kWh.
+    pub energy_kwh: f64,
+    /// Restores it started (cycles with thrust or burns).
+    pub restores: usize,
+    /// Restores still thrusting when the next cycle began.
+    pub paused: usize,
+    /// The longest restore, from its first thrust to its last, s.
+    pub longest_s: f64,
+}
+
+/// Each station's maintenance: thrust, propellant, energy and restore times.
+pub fn upkeep(sol: &Solution) -> Vec<StationUpkeep> {
+    (0..sol.stations.len())
+        .map(|s| {
+            let arcs: Vec<&RestoreArc> = sol.restore_arcs.iter().filter(|a| a.station == s).collect();
+            let burns: Vec<&Burn> = sol.burns.iter().filter(|b| b.station == s).collect();
+            let mut cycles: Vec<usize> = arcs
+                .iter()
+                .map(|a| a.cycle)
+                .chain(burns.iter().map(|b| b.cycle))
+                .collect();
+            cycles.dedup();
+            let longest_s = cycles
+                .iter()
+                .map(|&c| {
+                    let of = arcs.iter().filter(|a| a.cycle == c);
+                    let t0 = of.clone().map(|a| a.start_s).fold(f64::INFINITY, f64::min);
+                    let t1 = of.map(|a| a.end_s).fold(f64::NEG_INFINITY, f64::max);
+                    (t1 - t0).max(0.0)
+                })
+                .fold(0.0, f64::max);
+            StationUpkeep {
+                station: s,
+                thrust_s: arcs.iter().map(|a| a.duration_s()).sum::<f64>()
+                    + burns.iter().map(|b| b.burn_time_s).sum::<f64>(),
+                propellant_kg: arcs.iter().map(|a| a.propellant_kg()).sum::<f64>()
+                    + burns.iter().map(|b| b.propellant_kg).sum::<f64>(),
+                energy_kwh: arcs.iter().map(|a| a.energy_kwh).sum(),
+                restores: cycles.len(),
+                paused: sol.cycles.iter().filter(|c| c.paused.contains(&s)).count(),
+                longest_s,
+            }
+        })
+        .collect()
+}
+
 /// One payload's side of the ledger.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LedgerRow {
@@ -226,6 +285,9 @@ pub struct Ledger {
     pub maintenance_propellant_kg: f64,
     /// Payload propellant over network propellant (infinite when the network spends none).
     pub ratio: f64,
+    /// Each station's maintenance over a campaign (empty for one mission).
+    #[serde(default)]
+    pub stations: Vec<StationUpkeep>,
 }
 
 /// The ledger of `sol`, with the final restore `rest` and `maintenance` burns already
@@ -263,6 +325,11 @@ pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64,
         network_dv_km_s: rest.dv_km_s + maintenance.0,
         network_propellant_kg,
         maintenance_propellant_kg: maintenance.1,
+        stations: if sol.cycles.is_empty() {
+            Vec::new()
+        } else {
+            upkeep(sol)
+        },
         ratio: if network_propellant_kg > 0.0 {
             payload_propellant_kg / network_propellant_kg
         } else {

@@ -122,6 +122,34 @@ pub struct Thruster {
     /// and only the rocket equation bounds what it can burn).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub propellant_kg: Option<f64>,
+    /// An electrodynamic tether: the electric power it draws, W (its thrust is its
+    /// efficiency times this, with no propellant; `isp_s` is then unused).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tether_power_w: Option<f64>,
+    /// The share of each orbit it may thrust, centred on the apse (None: a third).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duty: Option<f64>,
+}
+
+impl Thruster {
+    /// Whether this is a tether (no propellant).
+    pub fn is_tether(&self) -> bool {
+        self.tether_power_w.is_some()
+    }
+
+    /// The mass flow at full thrust, kg/s: F / (g0 Isp), none for a tether.
+    pub fn mdot_kg_s(&self) -> f64 {
+        if self.is_tether() {
+            0.0
+        } else {
+            self.thrust_n / (crate::astro::manoeuvre::G0_M_S2 * self.isp_s)
+        }
+    }
+
+    /// The share of an orbit one thrust arc may take.
+    pub fn arc_share(&self) -> f64 {
+        self.duty.unwrap_or(1.0 / 3.0)
+    }
 }
 
 impl Default for Thruster {
@@ -131,6 +159,8 @@ impl Default for Thruster {
             isp_s: 3000.0,
             thrust_n: 0.5,
             propellant_kg: None,
+            tether_power_w: None,
+            duty: None,
         }
     }
 }

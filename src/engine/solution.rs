@@ -4,6 +4,7 @@
 use super::plan::EventKind;
 use crate::astro::gravity::Gravity;
 use crate::astro::manoeuvre::Apse;
+use crate::astro::thrust::{ThrustLaw, fly};
 use crate::astro::{Elements, State, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -172,13 +173,62 @@ pub struct Segment {
     /// carries).
     #[serde(default)]
     pub ballistic_m2_kg: f64,
+    /// The thrust it flies under, if it is a restore's thrust arc.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<SegmentThrust>,
+}
+
+/// The thrust of a segment that is a thrust arc.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SegmentThrust {
+    /// The thrust law.
+    pub law: ThrustLaw,
+    /// The body's mass at the segment's start, kg.
+    pub mass_kg: f64,
 }
 
 impl Segment {
-    /// The body's state at `t_s` under `grav` (its own drag).
+    /// A coast from `start` at `t0_s` to `t1_s`.
+    pub fn coast(t0_s: f64, t1_s: f64, start: State, ballistic_m2_kg: f64) -> Segment {
+        Segment {
+            t0_s,
+            t1_s,
+            start,
+            ballistic_m2_kg,
+            thrust: None,
+        }
+    }
+
+    /// The body's state at `t_s` under `grav` (its own drag, and its thrust on a thrust
+    /// arc, where `t_s` must be within the arc).
     pub fn state_at(&self, grav: &Gravity, t_s: f64) -> Result<State, crate::astro::AstroError> {
-        grav.with_ballistic(self.ballistic_m2_kg)
-            .propagate(&self.start, self.t0_s, t_s - self.t0_s)
+        let g = grav.with_ballistic(self.ballistic_m2_kg);
+        match &self.thrust {
+            None => g.propagate(&self.start, self.t0_s, t_s - self.t0_s),
+            Some(th) => {
+                let dt = (t_s - self.t0_s).clamp(0.0, self.t1_s - self.t0_s);
+                Ok(fly(&g, &self.start, th.mass_kg, self.t0_s, dt, &th.law)?.state)
+            }
+        }
+    }
+
+    /// The states at the offsets `dts_s` from the segment's start, by one integration.
+    pub fn sample(
+        &self,
+        grav: &Gravity,
+        dts_s: &[f64],
+    ) -> Result<Vec<State>, crate::astro::AstroError> {
+        let g = grav.with_ballistic(self.ballistic_m2_kg);
+        let dt = self.t1_s - self.t0_s;
+        match &self.thrust {
+            None => g.sample(&self.start, self.t0_s, dt, dts_s),
+            Some(th) => Ok(
+                crate::astro::thrust::sample(&g, &self.start, th.mass_kg, self.t0_s, dt, &th.law, dts_s)?
+                    .into_iter()
+                    .map(|f| f.state)
+                    .collect(),
+            ),
+        }
     }
 }
 
@@ -206,6 +256,9 @@ pub struct Solution {
     /// Maintenance burns of a campaign, in time order.
     #[serde(default)]
     pub burns: Vec<Burn>,
+    /// The thrust arcs of finite-burn restores, in time order.
+    #[serde(default)]
+    pub restore_arcs: Vec<RestoreArc>,
     /// A campaign's cycles (empty for a single mission).
     #[serde(default)]
     pub cycles: Vec<CycleSummary>,
@@ -260,6 +313,55 @@ pub struct Burn {
     pub burn_time_s: f64,
 }
 
+/// One thrust arc of a finite-burn restore.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RestoreArc {
+    /// Station index.
+    pub station: usize,
+    /// Cycle, from 0.
+    pub cycle: usize,
+    /// 1 or 2: the burn of the apse-to-apse pair it is part of.
+    pub burn: usize,
+    /// Its passage of that burn's apse, from 1.
+    pub passage: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// The thrust law.
+    pub law: ThrustLaw,
+    /// The station's state at the start.
+    pub start: State,
+    /// Its state at the end.
+    pub end: State,
+    /// Its orbit at the start.
+    pub orbit_before: OrbitSummary,
+    /// Its orbit at the end.
+    pub orbit_after: OrbitSummary,
+    /// Its mass at the start, kg.
+    pub mass_before_kg: f64,
+    /// Its mass at the end, kg.
+    pub mass_after_kg: f64,
+    /// The velocity change the thrust gives, the integral of F / m, km/s.
+    pub dv_km_s: f64,
+    /// The electric energy a tether draws, kWh (zero for a propellant thruster).
+    pub energy_kwh: f64,
+    /// Whether it was cut where the next cycle's traffic began (the thrust pauses).
+    pub paused: bool,
+}
+
+impl RestoreArc {
+    /// Propellant, kg.
+    pub fn propellant_kg(&self) -> f64 {
+        self.mass_before_kg - self.mass_after_kg
+    }
+
+    /// Thrusting time, s.
+    pub fn duration_s(&self) -> f64 {
+        self.end_s - self.start_s
+    }
+}
+
 /// One cycle at a glance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleSummary {
@@ -287,4 +389,11 @@ pub struct CycleSummary {
     /// the maintenance threshold (under J2), with that deviation, km.
     #[serde(default)]
     pub off_threshold: Vec<(usize, f64)>,
+    /// Stations whose finite restore was still thrusting when the next cycle began (it
+    /// pauses for the traffic and is planned again after it).
+    #[serde(default)]
+    pub paused: Vec<usize>,
+    /// The thrusting time of this cycle's finite restores, s.
+    #[serde(default)]
+    pub thrust_s: f64,
 }

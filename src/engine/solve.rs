@@ -344,6 +344,7 @@ impl<'a> Solver<'a> {
                         t1_s: ev.time_s + ev.tof_s,
                         start: self.departure[e],
                         ballistic_m2_kg: self.scn.payload_ballistic_m2_kg(ev.payload),
+                        thrust: None,
                     });
                     (
                         before.v_km_s,
@@ -404,6 +405,7 @@ impl<'a> Solver<'a> {
                 t1_s: mission_time_s,
                 start: self.initial[s],
                 ballistic_m2_kg: g.initial_ballistic_m2_kg[s],
+                thrust: None,
             });
             for (e, ev) in g
                 .events
@@ -417,6 +419,7 @@ impl<'a> Solver<'a> {
                     t1_s: mission_time_s,
                     start: events[e].station_after,
                     ballistic_m2_kg: ev.station_ballistic_after_m2_kg,
+                    thrust: None,
                 });
             }
             let last_after = g.last_at_station[s].map(|e| events[e].after);
@@ -448,6 +451,7 @@ impl<'a> Solver<'a> {
             mu_km3_s2: mu,
             gravity: grav,
             burns: Vec::new(),
+            restore_arcs: Vec::new(),
             cycles: Vec::new(),
         })
     }

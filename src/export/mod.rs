@@ -39,6 +39,8 @@ pub struct Piece {
     pub arc_start: State,
     /// The body's ballistic coefficient on the arc, m^2/kg.
     pub ballistic_m2_kg: f64,
+    /// The arc's thrust, if it is a restore's thrust arc.
+    pub thrust: Option<crate::engine::solution::SegmentThrust>,
     /// What the piece is: `free flight S1 -> S2`, `on S2`.
     pub what: String,
 }
@@ -66,6 +68,7 @@ fn station_pieces(sol: &Solution, s: usize, t0_s: f64, t1_s: f64, what: &str) ->
                 arc_t0_s: g.t0_s,
                 arc_start: g.start,
                 ballistic_m2_kg: g.ballistic_m2_kg,
+                thrust: g.thrust,
                 what: what.to_string(),
             })
         })
@@ -104,6 +107,7 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
                     arc_t0_s: arc.t0_s,
                     arc_start: arc.start,
                     ballistic_m2_kg: arc.ballistic_m2_kg,
+                    thrust: None,
                     what: format!("free flight {name} -> {}", scn.stations[op.target].name),
                 });
             }
@@ -156,15 +160,23 @@ pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
 /// gravity (under J2 one integration of the arc, sampled by its dense output).
 pub fn sample_piece(sol: &Solution, piece: &Piece, times_s: &[f64]) -> Result<Vec<State>, String> {
     let rel: Vec<f64> = times_s.iter().map(|t| t - piece.arc_t0_s).collect();
-    sol.gravity
-        .with_ballistic(piece.ballistic_m2_kg)
-        .sample(
-            &piece.arc_start,
-            piece.arc_t0_s,
-            piece.t1_s - piece.arc_t0_s,
-            &rel,
-        )
+    piece
+        .arc(piece.t1_s)
+        .sample(&sol.gravity, &rel)
         .map_err(|e| format!("cannot sample the trajectory: {e}"))
+}
+
+impl Piece {
+    /// The arc it lies on, up to `t1_s`.
+    fn arc(&self, t1_s: f64) -> crate::engine::solution::Segment {
+        crate::engine::solution::Segment {
+            t0_s: self.arc_t0_s,
+            t1_s,
+            start: self.arc_start,
+            ballistic_m2_kg: self.ballistic_m2_kg,
+            thrust: self.thrust,
+        }
+    }
 }
 
 /// Where body `track` is at `t_s` (within the mission), or None outside its pieces. At
@@ -176,8 +188,5 @@ pub fn state_at(sol: &Solution, track: &Track, t_s: f64) -> Option<State> {
         .iter()
         .find(|p| p.t0_s <= t_s && t_s < p.t1_s)
         .or((t_s == last.t1_s).then_some(last))?;
-    sol.gravity
-        .with_ballistic(piece.ballistic_m2_kg)
-        .propagate(&piece.arc_start, piece.arc_t0_s, t_s - piece.arc_t0_s)
-        .ok()
+    piece.arc(piece.t1_s).state_at(&sol.gravity, t_s).ok()
 }

@@ -62,6 +62,85 @@ pub(super) fn burn_event(scn: &Scenario, b: &Burn) -> EventJson {
             rp_plus_km: b.orbit_after.rp_km,
             ra_plus_km: b.orbit_after.ra_km,
         }),
+        arc: None,
+        delta_v_km_s: None,
+        miss_km: None,
+    }
+}
+
+/// The fields of a finite restore's thrust arc (an event of kind `restore` at its end).
+#[derive(Debug, Clone, Serialize)]
+pub struct ArcJson {
+    /// Campaign cycle, from 1.
+    pub cycle: usize,
+    /// 1 or 2: the burn of the apse-to-apse pair it is part of.
+    pub burn: usize,
+    /// Its passage of that burn's apse, from 1.
+    pub passage: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// `prograde` or `retrograde`.
+    pub direction: &'static str,
+    /// Mass at the start, kg.
+    pub mass_before_kg: f64,
+    /// Mass at the end, kg.
+    pub mass_after_kg: f64,
+    /// Position at the start, km.
+    pub r_start_km: [f64; 3],
+    /// Velocity at the start, km/s.
+    pub v_start_km_s: [f64; 3],
+    /// The velocity change, the integral of F / m, km/s.
+    pub dv_km_s: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// A tether's electric energy, kWh.
+    pub energy_kwh: f64,
+    /// Whether the next cycle's start cut it (the thrust pauses for the traffic).
+    pub paused: bool,
+}
+
+/// A finite restore's thrust arc as an event at its end (`r_km`, `v_plus_km_s`; the
+/// orbit before is the one at its start).
+pub(super) fn arc_event(scn: &Scenario, a: &crate::engine::solution::RestoreArc) -> EventJson {
+    let name = scn.stations[a.station].name.clone();
+    EventJson {
+        index: 0,
+        kind: "restore",
+        time_s: a.end_s,
+        epoch: None,
+        payload: None,
+        station: name.clone(),
+        target: name,
+        r_km: arr(&a.end.r_km),
+        v_minus_km_s: arr(&a.end.v_km_s),
+        v_plus_km_s: arr(&a.end.v_km_s),
+        a_minus_km: a.orbit_before.a_km,
+        a_plus_km: a.orbit_after.a_km,
+        e_minus: a.orbit_before.e,
+        e_plus: a.orbit_after.e,
+        v_rel_km_s: None,
+        burn: None,
+        arc: Some(ArcJson {
+            cycle: a.cycle + 1,
+            burn: a.burn,
+            passage: a.passage,
+            start_s: a.start_s,
+            end_s: a.end_s,
+            thrust_n: a.law.thrust_n,
+            direction: a.law.direction.name(),
+            mass_before_kg: a.mass_before_kg,
+            mass_after_kg: a.mass_after_kg,
+            r_start_km: arr(&a.start.r_km),
+            v_start_km_s: arr(&a.start.v_km_s),
+            dv_km_s: a.dv_km_s,
+            propellant_kg: a.propellant_kg(),
+            energy_kwh: a.energy_kwh,
+            paused: a.paused,
+        }),
         delta_v_km_s: None,
         miss_km: None,
     }
@@ -90,8 +169,12 @@ pub struct RestoreStationJson {
     pub dv2_km_s: f64,
     /// Both, km/s.
     pub dv_km_s: f64,
-    /// The thruster's specific impulse, s.
-    pub isp_s: f64,
+    /// The thruster's specific impulse, s (not for a tether).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub isp_s: Option<f64>,
+    /// A tether's electric power, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub power_w: Option<f64>,
     /// The thruster's thrust, N.
     pub thrust_n: f64,
     /// Propellant, kg.
@@ -133,7 +216,8 @@ pub fn restore(scn: &Scenario, r: &Restore) -> RestoreJson {
                 dv1_km_s: x.transfer.dv1_km_s,
                 dv2_km_s: x.transfer.dv2_km_s,
                 dv_km_s: x.transfer.dv_km_s(),
-                isp_s: x.thruster.isp_s,
+                isp_s: (!x.thruster.is_tether()).then_some(x.thruster.isp_s),
+                power_w: x.thruster.tether_power_w,
                 thrust_n: x.thruster.thrust_n,
                 propellant_kg: x.propellant_kg,
                 burn_time_s: x.burn_time_s,
@@ -183,6 +267,9 @@ pub struct LedgerJson {
     pub ratio: Option<f64>,
     /// Per payload.
     pub payloads: Vec<LedgerPayloadJson>,
+    /// Per station, over a campaign: thrust time, propellant, a tether's energy.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub stations: Vec<UpkeepJson>,
 }
 
 /// The ledger part.
@@ -195,6 +282,7 @@ pub fn ledger(scn: &Scenario, l: &Ledger) -> LedgerJson {
         network_propellant_kg: l.network_propellant_kg,
         maintenance_propellant_kg: l.maintenance_propellant_kg,
         ratio: l.ratio.is_finite().then_some(l.ratio),
+        stations: l.stations.iter().map(|u| upkeep_json(scn, u)).collect(),
         payloads: l
             .payloads
             .iter()
@@ -234,6 +322,12 @@ pub struct CycleJson {
     pub delivered: usize,
     /// Stations whose restore did not fit its quiet window.
     pub deferred: Vec<String>,
+    /// Stations whose finite restore was still thrusting when the next cycle began.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub paused: Vec<String>,
+    /// Thrusting time of the cycle's finite restores, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust_s: Option<f64>,
 }
 
 /// A campaign.
@@ -249,6 +343,30 @@ pub struct CampaignJson {
     pub maintenance_dv_km_s: f64,
     /// Their propellant, kg.
     pub maintenance_propellant_kg: f64,
+    /// Thrust arcs of finite restores.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restore_arcs: Option<usize>,
+    /// Each station's maintenance.
+    pub stations: Vec<UpkeepJson>,
+}
+
+/// One station's maintenance over the campaign.
+#[derive(Debug, Clone, Serialize)]
+pub struct UpkeepJson {
+    /// Station name.
+    pub station: String,
+    /// Thrusting time, s.
+    pub thrust_s: f64,
+    /// Propellant, kg.
+    pub propellant_kg: f64,
+    /// A tether's electric energy, kWh.
+    pub energy_kwh: f64,
+    /// Restores started.
+    pub restores: usize,
+    /// Restores still thrusting when the next cycle began.
+    pub paused: usize,
+    /// The longest restore, first thrust to last, s.
+    pub longest_restore_s: f64,
 }
 
 /// The campaign part (None for a single mission).
@@ -276,11 +394,34 @@ pub fn campaign(scn: &Scenario, sol: &Solution) -> Option<CampaignJson> {
                     .iter()
                     .map(|&s| scn.stations[s].name.clone())
                     .collect(),
+                paused: c
+                    .paused
+                    .iter()
+                    .map(|&s| scn.stations[s].name.clone())
+                    .collect(),
+                thrust_s: (!sol.restore_arcs.is_empty()).then_some(c.thrust_s),
             })
             .collect(),
         delivered: sol.cycles.iter().map(|c| c.delivered).sum(),
         burns: sol.burns.len(),
         maintenance_dv_km_s: dv,
         maintenance_propellant_kg: prop,
+        restore_arcs: (!sol.restore_arcs.is_empty()).then_some(sol.restore_arcs.len()),
+        stations: crate::engine::restore::upkeep(sol)
+            .iter()
+            .map(|u| upkeep_json(scn, u))
+            .collect(),
     })
+}
+
+fn upkeep_json(scn: &Scenario, u: &crate::engine::restore::StationUpkeep) -> UpkeepJson {
+    UpkeepJson {
+        station: scn.stations[u.station].name.clone(),
+        thrust_s: u.thrust_s,
+        propellant_kg: u.propellant_kg,
+        energy_kwh: u.energy_kwh,
+        restores: u.restores,
+        paused: u.paused,
+        longest_restore_s: u.longest_s,
+    }
 }

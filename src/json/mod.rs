@@ -49,6 +49,9 @@ pub struct EventJson {
     /// A restore burn: its delta-v, propellant and cycle.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub burn: Option<maintenance::BurnJson>,
+    /// A finite restore's thrust arc: its start, end, thrust, direction and masses.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub arc: Option<maintenance::ArcJson>,
     /// The payload's delta-v (ejections), km/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delta_v_km_s: Option<f64>,
@@ -367,12 +370,18 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
             e_plus: e.after.e,
             v_rel_km_s: Some(e.v_rel_km_s),
             burn: None,
+            arc: None,
             delta_v_km_s: e.delta_v_km_s,
             miss_km: e.miss_km,
         })
         .collect();
     events.extend(sol.burns.iter().map(|b| maintenance::burn_event(scn, b)));
-    if !sol.burns.is_empty() {
+    events.extend(
+        sol.restore_arcs
+            .iter()
+            .map(|a| maintenance::arc_event(scn, a)),
+    );
+    if !sol.burns.is_empty() || !sol.restore_arcs.is_empty() {
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     }
     for (k, e) in events.iter_mut().enumerate() {

@@ -105,7 +105,7 @@ keyword!(Statement, "statement",
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
     Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
     Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, vrel: 0.6 km/s] [, every: 4 day, cycles: 50] }";
-    Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2] }: restore a campaign's stations";
+    Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2], burns: impulsive | finite }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s | limit pickup 99 %: warn about faster throws and catches, or a mission less likely to be caught";
     Statement::Simulate => "simulate", "solve the mission";
     Statement::Report => "report", "report impact | stations | costs | convergence | events | drift | restore | ledger | campaign | pareto";
@@ -158,6 +158,34 @@ keyword!(MaintainWhen, "maintenance trigger",
     MaintainWhen::Never => "never", "no restores: the campaign shows the drift";
     MaintainWhen::EveryCycle => "every_cycle", "restore in every cycle's quiet window";
     MaintainWhen::Deviation => "deviation", "restore when a, rp or ra is off by more than `threshold`";
+);
+
+/// How `maintain` flies a restore's burns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BurnsWord {
+    /// Two impulses.
+    Impulsive,
+    /// Thrust arcs.
+    Finite,
+}
+
+keyword!(BurnsWord, "burn model",
+    BurnsWord::Impulsive => "impulsive", "two impulses at the apses (the default)";
+    BurnsWord::Finite => "finite", "thrust arcs at the thruster's thrust, centred on the apses and shot onto the design orbit";
+);
+
+/// What kind of thruster restores a station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThrusterKind {
+    /// Electric propulsion: thrust and specific impulse.
+    Electric,
+    /// An electrodynamic tether: power and efficiency, no propellant.
+    Tether,
+}
+
+keyword!(ThrusterKind, "thruster kind",
+    ThrusterKind::Electric => "electric", "an electric thruster { isp, thrust }: propellant at F / (g0 isp)";
+    ThrusterKind::Tether => "tether", "an electrodynamic tether { power, efficiency }: thrust = efficiency x power, no propellant";
 );
 
 /// The words of `set gravity` (and `set drift_plan`).
@@ -325,7 +353,7 @@ keyword!(Setting, "setting",
     Setting::Gravity => "gravity", "set gravity two_body | j2 | zonal N: the Earth's gravity (zonal N: J2 to J_N, N <= 8)";
     Setting::J2 => "j2", "set j2 1.08263e-3: the J2 coefficient, with `set gravity j2`";
     Setting::BodyRadius => "body_radius", "set body_radius 6378.137 km: the reference radius of J2";
-    Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg }: the stations' restore thruster";
+    Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg } or { kind: tether, power: 10 kW, efficiency: 33.5 uN/W }: the stations' restore thruster";
     Setting::PayloadIsp => "payload_isp", "set payload_isp 300 s: what a payload's own engine would need, for the ledger";
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
     Setting::Golden => "golden", "set golden { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
@@ -512,6 +540,8 @@ pub fn completion_words() -> Vec<&'static str> {
     w.extend(DragWord::words());
     w.extend(ThirdBodyWord::words());
     w.extend(MaintainWhen::words());
+    w.extend(BurnsWord::words());
+    w.extend(ThrusterKind::words());
     w.extend(Spacing::words());
     w.sort_unstable();
     w.dedup();
@@ -560,6 +590,8 @@ mod tests {
         round_trip::<DragWord>();
         round_trip::<ThirdBodyWord>();
         round_trip::<MaintainWhen>();
+        round_trip::<BurnsWord>();
+        round_trip::<ThrusterKind>();
         round_trip::<Spacing>();
         round_trip::<Clause>();
         round_trip::<VrelTof>();

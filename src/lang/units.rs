@@ -79,6 +79,20 @@ impl Dim {
         m: 1,
         a: 0,
     };
+    /// Power (W).
+    pub const POWER: Dim = Dim {
+        l: 2,
+        t: -3,
+        m: 1,
+        a: 0,
+    };
+    /// Thrust per power (uN/W): a tether's efficiency.
+    pub const THRUST_PER_POWER: Dim = Dim {
+        l: -1,
+        t: 1,
+        m: 0,
+        a: 0,
+    };
     /// Ballistic coefficient, area per mass (m^2/kg).
     pub const BALLISTIC: Dim = Dim {
         l: 2,
@@ -129,6 +143,8 @@ impl Dim {
             Dim::FORCE => ("a force", "N or mN"),
             Dim::DENSITY => ("a density", "kg/m^3"),
             Dim::BALLISTIC => ("a ballistic coefficient", "m^2/kg"),
+            Dim::POWER => ("a power", "W or kW"),
+            Dim::THRUST_PER_POWER => ("a thrust per power", "uN/W"),
             _ => ("a quantity", "km, s, kg, deg"),
         }
     }
@@ -189,6 +205,10 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     // 1 N = 1 kg m/s^2 = 1e-3 kg km/s^2.
     ("N", 1e-3, Dim::FORCE),
     ("mN", 1e-6, Dim::FORCE),
+    ("uN", 1e-9, Dim::FORCE),
+    // 1 W = 1 kg m^2/s^3 = 1e-6 kg km^2/s^3.
+    ("W", 1e-6, Dim::POWER),
+    ("kW", 1e-3, Dim::POWER),
 ];
 
 fn atom(text: &str) -> Result<(f64, Dim), String> {

@@ -72,6 +72,12 @@ pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSp
             let v: Vec<&str> = st.iter().map(|&k| name(k)).collect();
             let _ = write!(s, ", stations: [{}]", v.join(", "));
         }
+        if m.burns == crate::engine::campaign::BurnModel::Finite {
+            s.push_str(", burns: finite");
+            if let Some(t) = m.threshold_km {
+                let _ = write!(s, ", threshold: {t} km");
+            }
+        }
         s.push_str(" }\n");
     }
     s
@@ -133,12 +139,23 @@ fn network(scn: &Scenario) -> String {
     if let Some(v) = st.vrel_limit_km_s {
         let _ = writeln!(s, "limit vrel {v} km/s");
     }
-    let thruster = |t: &crate::engine::scenario::Thruster| match t.propellant_kg {
-        Some(kg) => format!(
-            "{{ isp: {} s, thrust: {} N, propellant: {kg} kg }}",
-            t.isp_s, t.thrust_n
-        ),
-        None => format!("{{ isp: {} s, thrust: {} N }}", t.isp_s, t.thrust_n),
+    let thruster = |t: &crate::engine::scenario::Thruster| {
+        let mut out = match (t.tether_power_w, t.propellant_kg) {
+            (Some(w), _) => format!(
+                "{{ kind: tether, power: {w} W, efficiency: {} uN/W",
+                t.thrust_n / w * 1e6
+            ),
+            (None, Some(kg)) => format!(
+                "{{ isp: {} s, thrust: {} N, propellant: {kg} kg",
+                t.isp_s, t.thrust_n
+            ),
+            (None, None) => format!("{{ isp: {} s, thrust: {} N", t.isp_s, t.thrust_n),
+        };
+        if let Some(d) = t.duty {
+            let _ = write!(out, ", duty: {} %", d * 100.0);
+        }
+        out.push_str(" }");
+        out
     };
     let _ = writeln!(s, "set thruster {}", thruster(&st.thruster));
     let _ = writeln!(s, "set payload_isp {} s", st.payload_isp_s);

@@ -27,7 +27,11 @@ pub fn restore(scn: &Scenario, r: &Restore) -> String {
                 format!("{:.3}", t.dv1_km_s * 1e3),
                 format!("{:.3}", t.dv2_km_s * 1e3),
                 format!("{:.3}", t.dv_km_s() * 1e3),
-                format!("{:.0}", x.thruster.isp_s),
+                if x.thruster.is_tether() {
+                    "tether".to_string()
+                } else {
+                    format!("{:.0}", x.thruster.isp_s)
+                },
                 format!("{:.4}", x.propellant_kg),
                 format!("{:.2}", x.burn_time_s / 3600.0),
             ]
@@ -144,6 +148,10 @@ pub fn ledger(scn: &Scenario, l: &Ledger, full: bool) -> String {
         per,
         full,
     ));
+    if l.stations.iter().any(|u| u.thrust_s > 0.0) {
+        out.push_str("the network's side, station by station:\n");
+        out.push_str(&upkeep_table(scn, &l.stations));
+    }
     out
 }
 
@@ -154,12 +162,19 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
     }
     let day = 86400.0;
     let mut delivered = 0;
+    let finite = !sol.restore_arcs.is_empty();
+    let names = |v: &[usize]| {
+        v.iter()
+            .map(|&s| scn.stations[s].name.as_str())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     let rows: Vec<Vec<String>> = sol
         .cycles
         .iter()
         .map(|c| {
             delivered += c.delivered;
-            vec![
+            let mut row = vec![
                 (c.cycle + 1).to_string(),
                 format!("{:.2}", c.start_s / day),
                 format!("{:.2}", c.traffic_end_s / day),
@@ -169,39 +184,63 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
                 format!("{:.3}", c.end_deviation_km),
                 format!("{:.3}", c.restore_dv_km_s * 1e3),
                 format!("{:.4}", c.propellant_kg),
-                c.deferred
-                    .iter()
-                    .map(|&s| scn.stations[s].name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" "),
-            ]
+            ];
+            if finite {
+                row.push(format!("{:.2}", c.thrust_s / 3600.0));
+                row.push(names(&c.paused));
+            } else {
+                row.push(names(&c.deferred));
+            }
+            row
         })
         .collect();
-    let mut out = clipped(
-        &[
-            "cycle",
-            "start [day]",
-            "traffic end [day]",
-            "delivered",
-            "energy cost [km2/s2]",
-            "max dev [km]",
-            "end dev [km]",
-            "restore dv [m/s]",
-            "propellant [kg]",
-            "deferred",
-        ],
-        rows,
-        full,
-    );
+    let mut head = vec![
+        "cycle",
+        "start [day]",
+        "traffic end [day]",
+        "delivered",
+        "energy cost [km2/s2]",
+        "max dev [km]",
+        "end dev [km]",
+        "restore dv [m/s]",
+        "propellant [kg]",
+    ];
+    head.extend(if finite {
+        &["thrust [h]", "paused"][..]
+    } else {
+        &["deferred"][..]
+    });
+    let mut out = clipped(&head, rows, full);
     let (dv, prop) = crate::engine::campaign::maintenance_totals(sol);
-    let _ = writeln!(
-        out,
-        "{} cycles, {delivered} payloads delivered, {} maintenance burns: {:.3} m/s, {:.4} kg of propellant",
-        sol.cycles.len(),
-        sol.burns.len(),
-        dv * 1e3,
-        prop
-    );
+    if finite {
+        let up = crate::engine::restore::upkeep(sol);
+        let thrust_h: f64 = up.iter().map(|u| u.thrust_s).sum::<f64>() / 3600.0;
+        let kwh: f64 = up.iter().map(|u| u.energy_kwh).sum();
+        let paused: usize = up.iter().map(|u| u.paused).sum();
+        let _ = writeln!(
+            out,
+            "{} cycles, {delivered} payloads delivered, {} restore thrust arcs: {thrust_h:.2} h of thrust, {:.3} m/s, {:.4} kg of propellant{}",
+            sol.cycles.len(),
+            sol.restore_arcs.len(),
+            dv * 1e3,
+            prop,
+            if kwh > 0.0 { format!(", {kwh:.1} kWh") } else { String::new() }
+        );
+        let _ = writeln!(
+            out,
+            "restores still thrusting when the next cycle began: {paused} (their thrust pauses for the cycle's traffic, which is planned from the orbit as the thrust left it; they are planned again after it)"
+        );
+        out.push_str(&upkeep_table(scn, &up));
+    } else {
+        let _ = writeln!(
+            out,
+            "{} cycles, {delivered} payloads delivered, {} maintenance burns: {:.3} m/s, {:.4} kg of propellant",
+            sol.cycles.len(),
+            sol.burns.len(),
+            dv * 1e3,
+            prop
+        );
+    }
     out.push_str("max dev: the largest deviation of a, rp or ra before maintenance; end dev: at the cycle's end\n");
     out
 }
@@ -240,6 +279,80 @@ pub fn burns(scn: &Scenario, sol: &Solution, full: bool) -> String {
             "dv [m/s]",
             "propellant [kg]",
             "thrusting [h]",
+        ],
+        rows,
+        full,
+    )
+}
+
+/// Each station's maintenance over a campaign.
+fn upkeep_table(scn: &Scenario, up: &[crate::engine::restore::StationUpkeep]) -> String {
+    let rows: Vec<Vec<String>> = up
+        .iter()
+        .map(|u| {
+            vec![
+                scn.stations[u.station].name.clone(),
+                u.restores.to_string(),
+                format!("{:.2}", u.thrust_s / 3600.0),
+                format!("{:.2}", u.longest_s / 3600.0),
+                format!("{:.4}", u.propellant_kg),
+                format!("{:.2}", u.energy_kwh),
+                u.paused.to_string(),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "station",
+            "restores",
+            "thrust [h]",
+            "longest restore [h]",
+            "propellant [kg]",
+            "energy [kWh]",
+            "paused",
+        ],
+        &rows,
+    )
+}
+
+/// Every thrust arc of the finite restores.
+pub fn arcs(scn: &Scenario, sol: &Solution, full: bool) -> String {
+    let rows: Vec<Vec<String>> = sol
+        .restore_arcs
+        .iter()
+        .map(|a| {
+            vec![
+                format!("{:.2}", a.start_s),
+                format!("{:.2}", a.duration_s() / 3600.0),
+                (a.cycle + 1).to_string(),
+                scn.stations[a.station].name.clone(),
+                format!("{}.{}", a.burn, a.passage),
+                a.law.direction.name().to_string(),
+                format!("{:.4}", a.law.thrust_n),
+                format!("{:.3}", a.orbit_after.rp_km),
+                format!("{:.3}", a.orbit_after.ra_km),
+                format!("{:.4}", a.dv_km_s * 1e3),
+                format!("{:.3}", a.mass_before_kg),
+                format!("{:.3}", a.mass_after_kg),
+                if a.paused { "paused" } else { "" }.to_string(),
+            ]
+        })
+        .collect();
+    clipped(
+        &[
+            "start [s]",
+            "thrust [h]",
+            "cycle",
+            "station",
+            "burn.pass",
+            "direction",
+            "F [N]",
+            "rp+ [km]",
+            "ra+ [km]",
+            "dv [m/s]",
+            "mass- [kg]",
+            "mass+ [kg]",
+            "",
         ],
         rows,
         full,

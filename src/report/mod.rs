@@ -296,6 +296,10 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
         out.push_str("maintenance burns:\n");
         out.push_str(&maintenance::burns(scn, sol, full));
     }
+    if !sol.restore_arcs.is_empty() {
+        out.push_str("restore thrust arcs:\n");
+        out.push_str(&maintenance::arcs(scn, sol, full));
+    }
     out
 }
 

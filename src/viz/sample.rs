@@ -39,8 +39,7 @@ fn segment_at(seg: &Segment, grav: &Gravity, per_rev: f64) -> Vec<[f64; 3]> {
     let dt = seg.t1_s - seg.t0_s;
     let n = intervals(seg, grav, per_rev);
     let times: Vec<f64> = (0..=n).map(|k| dt * k as f64 / n as f64).collect();
-    grav.with_ballistic(seg.ballistic_m2_kg)
-        .sample(&seg.start, seg.t0_s, dt, &times)
+    seg.sample(grav, &times)
         .unwrap_or_default()
         .iter()
         .map(|s| [s.r_km.x, s.r_km.y, s.r_km.z])
@@ -59,6 +58,7 @@ pub fn initial_orbit(scn: &Scenario, s: usize) -> Vec<[f64; 3]> {
         t1_s: el.period_s(mu),
         start,
         ballistic_m2_kg: scn.station_ballistic_m2_kg(s),
+        thrust: None,
     };
     segment(&seg, &scn.settings.dynamics())
 }
@@ -112,7 +112,10 @@ fn decimated(segs: &[&Segment], grav: &Gravity, share: usize) -> Vec<Vec<[f64; 3
         }
         if let Some(p) = period(g) {
             let keep_s = (left as f64 / PER_REV * p).min(g.t1_s - g.t0_s);
-            if keep_s > 0.0
+            if g.thrust.is_some() {
+                // A thrust arc is short: drawn whole.
+                recent.push(segment(g, grav));
+            } else if keep_s > 0.0
                 && let Ok(start) = g.state_at(grav, g.t1_s - keep_s)
             {
                 let tail = Segment {
@@ -140,8 +143,10 @@ fn decimated(segs: &[&Segment], grav: &Gravity, share: usize) -> Vec<Vec<[f64; 3
             last = Some(i);
             let g = segs[i];
             let Some(p) = period(g) else { continue };
+            // The orbit it is on then (a thrust arc's osculating orbit, coasted).
             let rev = Segment {
                 t1_s: g.t0_s + p,
+                thrust: None,
                 ..*g
             };
             history.push(segment(&rev, grav));

@@ -135,7 +135,7 @@ impl ForceModel {
     }
 
     /// Where the Moon and Sun are read from covers 1900-2100: an arc outside is an error.
-    fn check_span(&self, t0_s: f64, dt_s: f64) -> Result<(), AstroError> {
+    pub(crate) fn check_span(&self, t0_s: f64, dt_s: f64) -> Result<(), AstroError> {
         if !(self.moon || self.sun) {
             return Ok(());
         }
@@ -209,6 +209,24 @@ impl ForceModel {
         )
         .map_err(integration)?;
         Ok(ModelArc::new(*s, steps))
+    }
+}
+
+/// The model's acceleration with its coefficients scaled and its ephemeris readers open,
+/// for integrations that add a force of their own (thrust arcs).
+pub struct Field<'a>(Motion<'a>);
+
+impl ForceModel {
+    /// The model as an acceleration field.
+    pub fn field(&self) -> Field<'_> {
+        Field(Motion::new(self))
+    }
+}
+
+impl Field<'_> {
+    /// The acceleration at `r` (km), `v` (km/s) and mission time `t_s`, km/s^2.
+    pub fn acceleration_km_s2(&self, r: &[f64; 3], v: &[f64; 3], t_s: f64) -> [f64; 3] {
+        self.0.model.acceleration(&self.0.c, r, v, t_s, &self.0.eph)
     }
 }
 

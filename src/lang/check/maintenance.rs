@@ -2,9 +2,17 @@
 //! campaigns (`every`, `cycles` in a traffic) and `maintain`.
 
 use super::*;
-use crate::engine::campaign::{CampaignSpec, MaintainSpec, Trigger};
+use crate::engine::campaign::{BurnModel, CampaignSpec, MaintainSpec, Trigger};
 use crate::engine::scenario::Thruster;
-use crate::lang::keyword::MaintainWhen;
+use crate::lang::keyword::{BurnsWord, MaintainWhen, ThrusterKind};
+
+/// `an electric` or `a tether`.
+fn kind_article(k: ThrusterKind) -> &'static str {
+    match k {
+        ThrusterKind::Electric => "an electric",
+        ThrusterKind::Tether => "a tether",
+    }
+}
 
 /// The most propellant a station's tank may hold, kg.
 pub const MAX_PROPELLANT_KG: f64 = 1e9;
@@ -15,6 +23,16 @@ pub const MAX_ISP_S: f64 = 1e5;
 pub const MAX_THRUST_N: f64 = 1e7;
 /// The smallest thrust, N (1 uN, a cold-gas micro-thruster).
 pub const MIN_THRUST_N: f64 = 1e-6;
+/// The smallest and largest power of a tether, W.
+pub const MIN_POWER_W: f64 = 1.0;
+/// The largest power of a tether, W (a gigawatt).
+pub const MAX_POWER_W: f64 = 1e9;
+/// The smallest efficiency of a tether, uN/W.
+pub const MIN_EFFICIENCY_UN_W: f64 = 0.1;
+/// The largest efficiency of a tether, uN/W.
+pub const MAX_EFFICIENCY_UN_W: f64 = 1000.0;
+/// The smallest duty: one percent of an orbit.
+pub const MIN_DUTY: f64 = 0.01;
 /// The smallest specific impulse, s.
 pub const MIN_ISP_S: f64 = 1.0;
 /// The longest period of a campaign's cycles, s (about 32 years).
@@ -32,7 +50,8 @@ pub(super) struct PendingCampaign {
 }
 
 impl Checker<'_> {
-    /// A `{ isp: ..., thrust: ... }` block.
+    /// A thruster block: `{ isp: .., thrust: .. }` (electric, the default kind) or
+    /// `{ kind: tether, power: .., efficiency: .. }`, with an optional `duty`.
     pub(super) fn thruster(&mut self, v: &Value) -> Option<Thruster> {
         let src = &self.src.clone();
         let Value::Block(fields, span) = v else {
@@ -49,9 +68,53 @@ impl Checker<'_> {
             return None;
         };
         let map = self.fields("thruster", fields, &block_fields("thruster"));
-        let isp = self.required_positive(&map, "isp", "a thruster", *span, "3000 s", Dim::TIME);
+        let kind = match map.get("kind") {
+            None => ThrusterKind::Electric,
+            Some(f) => self.push(self.keyword::<ThrusterKind>(&f.value))?,
+        };
+        let (foreign, help): (&[&str], &str) = match kind {
+            ThrusterKind::Electric => (
+                &["power", "efficiency"],
+                "an electric thruster has `isp` and `thrust`; for a tether write `kind: tether`",
+            ),
+            ThrusterKind::Tether => (
+                &["isp", "thrust", "propellant"],
+                "a tether has `power` and `efficiency` and burns no propellant",
+            ),
+        };
+        let mut ok = true;
+        for name in foreign {
+            if let Some(f) = map.get(name) {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Field,
+                        f.name.span,
+                        format!("`{name}` is not a field of {} thruster", kind_article(kind)),
+                        "not of this kind",
+                    )
+                    .with_help(help),
+                );
+                ok = false;
+            }
+        }
+        let duty = match map.get("duty") {
+            None => None,
+            Some(f) => Some(self.duty(f)?),
+        };
+        let thruster = match kind {
+            ThrusterKind::Electric => self.electric(&map, *span),
+            ThrusterKind::Tether => self.tether(&map, *span),
+        }?;
+        ok.then_some(Thruster { duty, ..thruster })
+    }
+
+    /// The `isp`, `thrust` and `propellant` of an electric thruster.
+    fn electric(&mut self, map: &HashMap<&str, &Field>, span: Span) -> Option<Thruster> {
+        let src = &self.src.clone();
+        let isp = self.required_positive(map, "isp", "a thruster", span, "3000 s", Dim::TIME);
         let thrust =
-            self.required_positive(&map, "thrust", "a thruster", *span, "0.5 N", Dim::FORCE);
+            self.required_positive(map, "thrust", "a thruster", span, "0.5 N", Dim::FORCE);
         let (isp_s, thrust_n) = (isp?, thrust? * 1e3);
         for (name, x, min, max, unit) in [
             ("isp", isp_s, MIN_ISP_S, MAX_ISP_S, "s"),
@@ -101,7 +164,86 @@ impl Checker<'_> {
             isp_s,
             thrust_n,
             propellant_kg,
+            tether_power_w: None,
+            duty: None,
         })
+    }
+
+    /// The `power` and `efficiency` of a tether: its thrust is their product.
+    fn tether(&mut self, map: &HashMap<&str, &Field>, span: Span) -> Option<Thruster> {
+        let src = &self.src.clone();
+        let power = self.required_positive(map, "power", "a tether", span, "10 kW", Dim::POWER);
+        let eff = self.required_positive(
+            map,
+            "efficiency",
+            "a tether",
+            span,
+            "33.5 uN/W",
+            Dim::THRUST_PER_POWER,
+        );
+        // Base units: kg km^2/s^3 (1e6 W) and s/km (1e3 N/W).
+        let (power_w, eff_n_w) = (power? * 1e6, eff? * 1e-3);
+        for (name, x, min, max, unit) in [
+            ("power", power_w, MIN_POWER_W, MAX_POWER_W, "W"),
+            ("efficiency", eff_n_w * 1e6, MIN_EFFICIENCY_UN_W, MAX_EFFICIENCY_UN_W, "uN/W"),
+        ] {
+            if !(min..=max).contains(&x) {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Range,
+                        map[name].value.span(),
+                        format!("{name} = {x:e} {unit} is outside relay's range of {min:e} to {max:e} {unit}"),
+                        "out of range",
+                    )
+                    .with_help("electrodynamic tethers draw 1 to 100 kW at about 10 to 50 uN/W"),
+                );
+                return None;
+            }
+        }
+        let thrust_n = power_w * eff_n_w;
+        if !(MIN_THRUST_N..=MAX_THRUST_N).contains(&thrust_n) {
+            self.problems.push(
+                err(
+                    src,
+                    Code::Range,
+                    span,
+                    format!("the tether's thrust, efficiency x power = {thrust_n:e} N, is outside relay's range of {MIN_THRUST_N:e} to {MAX_THRUST_N:e} N"),
+                    "out of range",
+                )
+                .with_help("give a power and an efficiency whose product is a thrust of micro- to kilonewtons"),
+            );
+            return None;
+        }
+        Some(Thruster {
+            isp_s: 0.0,
+            thrust_n,
+            propellant_kg: None,
+            tether_power_w: Some(power_w),
+            duty: None,
+        })
+    }
+
+    /// A thruster's `duty`: a share of the orbit above 0 and at most 100 %.
+    fn duty(&mut self, f: &Field) -> Option<f64> {
+        let r = self
+            .expr_of(&f.value)
+            .and_then(|e| self.quantity(e, Dim::NONE, "duty"));
+        let x = self.push(r)?;
+        if x >= MIN_DUTY && x <= 1.0 {
+            return Some(x);
+        }
+        self.problems.push(
+            err(
+                &self.src,
+                Code::Range,
+                f.value.span(),
+                format!("duty must be at least {} % and at most 100 %, got {} %", MIN_DUTY * 100.0, x * 100.0),
+                "out of range",
+            )
+            .with_help("the share of each orbit the thruster may thrust, centred on the apse, e.g. `duty: 60 %`"),
+        );
+        None
     }
 
     /// `set payload_isp 300 s`.
@@ -200,8 +342,19 @@ impl Checker<'_> {
         else {
             return;
         };
+        let burns = match map.get("burns") {
+            None => BurnModel::Impulsive,
+            Some(f) => match self.push(self.keyword::<BurnsWord>(&f.value)) {
+                Some(BurnsWord::Impulsive) => BurnModel::Impulsive,
+                Some(BurnsWord::Finite) => BurnModel::Finite,
+                None => return,
+            },
+        };
+        let finite_every = when == MaintainWhen::EveryCycle && burns == BurnModel::Finite;
         let threshold = match (when, map.get("threshold")) {
-            (MaintainWhen::Deviation, Some(f)) => {
+            (MaintainWhen::Deviation, Some(f)) | (MaintainWhen::EveryCycle, Some(f))
+                if when == MaintainWhen::Deviation || finite_every =>
+            {
                 let Some(x) = self
                     .push(self.expr_of(&f.value))
                     .and_then(|e| self.positive(e, Dim::LENGTH, "threshold"))
@@ -229,10 +382,10 @@ impl Checker<'_> {
                         src,
                         Code::Field,
                         f.name.span,
-                        "`threshold` is only for `when: deviation`",
+                        "`threshold` is only for `when: deviation`, or for finite burns",
                         "unused",
                     )
-                    .with_help("remove it, or write `when: deviation`"),
+                    .with_help("remove it, or write `when: deviation` (or `burns: finite`, where it is the restore's aim)"),
                 );
                 return;
             }
@@ -289,7 +442,12 @@ impl Checker<'_> {
             },
         };
         self.maintain = Some((
-            MaintainSpec { stations, trigger },
+            MaintainSpec {
+                stations,
+                trigger,
+                burns,
+                threshold_km: threshold.filter(|_| finite_every),
+            },
             Origin {
                 src: src.clone(),
                 span,

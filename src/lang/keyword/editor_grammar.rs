@@ -38,6 +38,8 @@ fn regress_the_editor_grammar_knows_every_word() {
     values.extend(DragWord::words());
     values.extend(ThirdBodyWord::words());
     values.extend(MaintainWhen::words());
+    values.extend(BurnsWord::words());
+    values.extend(ThrusterKind::words());
     values.extend(Spacing::words());
     values.extend(ReportKind::words());
     values.extend(

@@ -34,7 +34,7 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     (
         "station",
         "thruster",
-        "this station's restore thruster { isp, thrust, propellant }",
+        "this station's restore thruster { kind, isp, thrust, power, efficiency, propellant, duty }",
     ),
     (
         "station",
@@ -88,7 +88,7 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     (
         "network",
         "thruster",
-        "the stations' restore thruster { isp, thrust, propellant }",
+        "the stations' restore thruster { kind, isp, thrust, power, efficiency, propellant, duty }",
     ),
     ("payload", "mass", "the payload's mass"),
     ("payload", "at", "the station the payload is on at t = 0"),
@@ -171,12 +171,33 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "the deviation of a, rp or ra that triggers a restore",
     ),
     ("maintain", "stations", "the stations maintained"),
+    (
+        "maintain",
+        "burns",
+        "how restores are flown: impulsive | finite (thrust arcs)",
+    ),
+    (
+        "thruster",
+        "kind",
+        "electric (isp, thrust) | tether (power, efficiency)",
+    ),
     ("thruster", "isp", "specific impulse (a time)"),
     ("thruster", "thrust", "thrust (a force: N or mN)"),
     (
         "thruster",
         "propellant",
         "the tank: restores past it are refused",
+    ),
+    ("thruster", "power", "a tether's electric power (W or kW)"),
+    (
+        "thruster",
+        "efficiency",
+        "a tether's thrust per power (uN/W; 33.5 uN/W is typical)",
+    ),
+    (
+        "thruster",
+        "duty",
+        "the share of each orbit it thrusts, centred on the apse (default 33 %)",
     ),
     (
         "golden",
