@@ -18,6 +18,8 @@ mod dispersion;
 mod engine;
 #[path = "export.rs"]
 mod export;
+#[path = "finite.rs"]
+mod finite;
 #[path = "fmt.rs"]
 mod fmt;
 #[path = "forces.rs"]
