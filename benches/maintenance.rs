@@ -1,5 +1,6 @@
 //! Maintenance: 50 cycles of the base case's traffic with maintenance (two-body and J2),
-//! and the 2048-payload staggered mission on the delta-v network (estimate and solve).
+//! the year of 91 cycles with finite-burn restores (two-body and J2), and the
+//! 2048-payload staggered mission on the delta-v network (estimate and solve).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use relay::engine::campaign::{CampaignSpec, MaintainSpec, Trigger, run_campaign};
@@ -51,6 +52,33 @@ fn bench_campaign(c: &mut Criterion) {
     g.finish();
 }
 
+fn bench_finite(c: &mut Criterion) {
+    // examples/campaign.relay with its restores flown as thrust arcs.
+    let spec = CampaignSpec {
+        traffic: traffic(1),
+        every_s: 4.0 * 86400.0,
+        cycles: 91,
+        maintain: Some(MaintainSpec {
+            stations: None,
+            trigger: Trigger::Deviation { threshold_km: 5.0 },
+            burns: relay::engine::campaign::BurnModel::Finite,
+            threshold_km: None,
+        }),
+    };
+    let base = common::base_case();
+    let mut g = c.benchmark_group("campaign_finite_91_cycles");
+    g.sample_size(10);
+    g.bench_function("two_body", |b| {
+        b.iter(|| run_campaign(black_box(&base), &spec).unwrap())
+    });
+    let mut j2 = base.clone();
+    j2.settings.gravity = GravityModel::J2;
+    g.bench_function("j2", |b| {
+        b.iter(|| run_campaign(black_box(&j2), &spec).unwrap())
+    });
+    g.finish();
+}
+
 fn bench_large_traffic(c: &mut Criterion) {
     // examples/spacing_dv.relay with 1024 payloads each way: 16,384 events.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -68,5 +96,5 @@ fn bench_large_traffic(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_campaign, bench_large_traffic);
+criterion_group!(benches, bench_campaign, bench_finite, bench_large_traffic);
 criterion_main!(benches);

@@ -161,7 +161,10 @@ fn val_the_mass_and_speed_follow_the_rocket_equation() {
     let coast = grav.propagate(&s, 0.0, t_s).unwrap();
     let gained = (got.state.v_km_s - coast.v_km_s).norm() * 1e3;
     let rocket = G0_M_S2 * isp_s * (m0 / m1).ln();
-    assert!((gained / rocket - 1.0).abs() < 1e-4, "{gained} vs {rocket} m/s");
+    assert!(
+        (gained / rocket - 1.0).abs() < 1e-4,
+        "{gained} vs {rocket} m/s"
+    );
 }
 
 /// Every cycle's restores: finished (none paused) and within `aim_km` at the cycle's end.
@@ -169,14 +172,22 @@ fn assert_restored(c: &Campaign, aim_km: f64) {
     let sol = &c.solution;
     assert!(!sol.restore_arcs.is_empty());
     for cy in &sol.cycles {
-        assert!(cy.paused.is_empty(), "cycle {}: {:?}", cy.cycle + 1, cy.paused);
+        assert!(
+            cy.paused.is_empty(),
+            "cycle {}: {:?}",
+            cy.cycle + 1,
+            cy.paused
+        );
         assert!(
             cy.end_deviation_km < aim_km,
             "cycle {}: {} km",
             cy.cycle + 1,
             cy.end_deviation_km
         );
-        assert!(cy.max_deviation_km > 10.0 * aim_km, "there was a restore to make");
+        assert!(
+            cy.max_deviation_km > 10.0 * aim_km,
+            "there was a restore to make"
+        );
     }
 }
 
@@ -190,7 +201,13 @@ fn val_finite_restores_end_within_their_aim_under_two_body_and_j2() {
         // Each arc's end is its start flown by the independent integration.
         let j2 = base.settings.dynamics().j2_part();
         for a in c.solution.restore_arcs.iter().step_by(7) {
-            let (want, m) = rk4(&a.start, a.mass_before_kg, &a.law, a.duration_s(), j2.as_ref());
+            let (want, m) = rk4(
+                &a.start,
+                a.mass_before_kg,
+                &a.law,
+                a.duration_s(),
+                j2.as_ref(),
+            );
             assert!((a.end.r_km - want.r_km).norm() < 1e-4, "{gravity:?}");
             assert!((a.mass_after_kg - m).abs() < 1e-7);
         }
@@ -234,7 +251,10 @@ fn val_a_tether_burns_no_propellant_and_thrusts_for_m_dv_over_f() {
         .map(|b| b.mass_kg * b.dv_km_s * 1e3 / (33.5e-6 * power_w))
         .sum();
     assert!((impulsive_s / by_hand - 1.0).abs() < 1e-12);
-    assert!((1.0..1.3).contains(&(thrust_s / impulsive_s)), "{thrust_s} vs {impulsive_s}");
+    assert!(
+        (1.0..1.3).contains(&(thrust_s / impulsive_s)),
+        "{thrust_s} vs {impulsive_s}"
+    );
     assert_eq!(relay::engine::campaign::maintenance_totals(sol).1, 0.0);
 }
 
@@ -253,7 +273,10 @@ fn val_a_long_burn_is_split_over_successive_passages_of_its_apse() {
                 let el = state_to_elements(&a.end, MU).unwrap();
                 el.period_s(MU)
             };
-            assert!(a.duration_s() <= period / 3.0 * 1.0001, "a third of an orbit at most");
+            assert!(
+                a.duration_s() <= period / 3.0 * 1.0001,
+                "a third of an orbit at most"
+            );
             if a.burn == b.burn && !b.paused {
                 // The next passage of the same apse: one orbit later, centre to centre.
                 split += 1;
@@ -278,7 +301,11 @@ fn val_a_restore_that_outlasts_its_window_pauses_and_is_planned_again() {
     for a in &paused {
         // Cut where the next cycle begins, and the station's next restore after it.
         let next_start = (a.cycle + 1) as f64 * 4.0 * DAY_S;
-        assert!((a.end_s - next_start).abs() < 1e-6, "{} vs {next_start}", a.end_s);
+        assert!(
+            (a.end_s - next_start).abs() < 1e-6,
+            "{} vs {next_start}",
+            a.end_s
+        );
         assert!(sol.cycles[a.cycle].paused.contains(&a.station));
         if a.cycle + 1 < sol.cycles.len() {
             assert!(
@@ -303,4 +330,3 @@ fn val_a_restore_that_outlasts_its_window_pauses_and_is_planned_again() {
     assert_eq!(sol.cycles.iter().map(|c| c.delivered).sum::<usize>(), 6);
     assert!(sol.convergence.max_miss_km < 1e-3);
 }
-

@@ -208,10 +208,7 @@ pub fn sample(
             let k = steps.partition_point(|st| st.t0_s + st.h_s < t);
             match steps.get(k) {
                 Some(st) => flown(&st.eval(t)),
-                None if steps.is_empty() => Flown {
-                    state: *s,
-                    mass_kg,
-                },
+                None if steps.is_empty() => Flown { state: *s, mass_kg },
                 None => end,
             }
         })
@@ -223,7 +220,7 @@ mod tests {
     use super::*;
 
     fn circular() -> (Gravity, State) {
-        let mu = 398_600.4418;
+        let mu = 398_600.441_8;
         let r = 7000.0;
         (
             Gravity::TwoBody { mu_km3_s2: mu },

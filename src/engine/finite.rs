@@ -111,13 +111,8 @@ pub(super) fn finite_restore(
     let el0 = &scn.stations[st.station].elements;
     let dev = st.deviation;
     let (p, q) = (el0.rp_km() + dev.drp_km, el0.ra_km() + dev.dra_km);
-    let plans = apse_transfers(
-        (p.min(q), p.max(q)),
-        (el0.rp_km(), el0.ra_km()),
-        0.0,
-        mu,
-    )
-    .map_err(err)?;
+    let plans =
+        apse_transfers((p.min(q), p.max(q)), (el0.rp_km(), el0.ra_km()), 0.0, mu).map_err(err)?;
     let plan = plans[0];
     if plan.dv_km_s() < NEGLIGIBLE_DV_KM_S || dev.max_km() <= st.aim_km / 10.0 {
         return Ok(None);
@@ -231,7 +226,11 @@ fn line_of_change(st: &Start, first: Apse, mu: f64) -> Option<Vec3> {
 fn time_to_direction_s(x: &State, el: &crate::astro::Elements, u: &Vec3, mu: f64) -> f64 {
     let h = x.r_km.cross(&x.v_km_s).normalize();
     let r = x.r_km.normalize();
-    let ahead = r.cross(u).dot(&h).atan2(r.dot(u)).rem_euclid(std::f64::consts::TAU);
+    let ahead = r
+        .cross(u)
+        .dot(&h)
+        .atan2(r.dot(u))
+        .rem_euclid(std::f64::consts::TAU);
     let mean = |nu: f64| {
         let e = el.e;
         let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (nu / 2.0).tan()).atan();
@@ -259,7 +258,7 @@ fn shoot(
     pair: &Pair,
     x0: Params,
     n: [usize; 2],
-    miss: &dyn Fn(&Flight) -> Result<([f64; 3], Deviation), EngineError>,
+    miss: &Miss,
     err: &dyn Fn(AstroError) -> EngineError,
 ) -> Result<(Params, Flight, Deviation), EngineError> {
     // A burn without passages has no length or centre to vary; under an elliptic design
@@ -278,19 +277,24 @@ fn shoot(
     let goal_km = st.aim_km * GOAL_SHARE;
     let norm = |r: &[f64; 3]| r.iter().map(|v| v * v).sum::<f64>();
     // The Jacobian d(residual)/d(parameter) by forward differences at `x`.
-    let jacobian = |x: &Params, r: &[f64; 3]| -> Result<nalgebra::SMatrix<f64, 3, 4>, EngineError> {
-        let mut jac = nalgebra::SMatrix::<f64, 3, 4>::zeros();
-        for &k in &free {
-            let h = if k < 2 { (1e-3 * x[k].abs()).max(1.0) } else { 1.0 };
-            let mut xk = *x;
-            xk[k] += h;
-            let (_, rk, _) = eval(xk)?;
-            for i in 0..3 {
-                jac[(i, k)] = (rk[i] - r[i]) / h;
+    let jacobian =
+        |x: &Params, r: &[f64; 3]| -> Result<nalgebra::SMatrix<f64, 3, 4>, EngineError> {
+            let mut jac = nalgebra::SMatrix::<f64, 3, 4>::zeros();
+            for &k in &free {
+                let h = if k < 2 {
+                    (1e-3 * x[k].abs()).max(1.0)
+                } else {
+                    1.0
+                };
+                let mut xk = *x;
+                xk[k] += h;
+                let (_, rk, _) = eval(xk)?;
+                for i in 0..3 {
+                    jac[(i, k)] = (rk[i] - r[i]) / h;
+                }
             }
-        }
-        Ok(jac)
-    };
+            Ok(jac)
+        };
     let mut jac = jacobian(&x, &r)?;
     let mut fresh = true;
     for _ in 0..MAX_SHOTS {
@@ -350,6 +354,9 @@ fn shoot(
     }
     Ok(best)
 }
+
+/// A flight's residuals (km) and its deviation from the reference.
+type Miss<'a> = dyn Fn(&Flight) -> Result<([f64; 3], Deviation), EngineError> + 'a;
 
 /// The shooting's parameters: the two burns' lengths (signed: a negative length thrusts
 /// the other way), s, and the shifts of their arcs' centres from the apses, s.

@@ -215,7 +215,8 @@ pub struct StationUpkeep {
 pub fn upkeep(sol: &Solution) -> Vec<StationUpkeep> {
     (0..sol.stations.len())
         .map(|s| {
-            let arcs: Vec<&RestoreArc> = sol.restore_arcs.iter().filter(|a| a.station == s).collect();
+            let arcs: Vec<&RestoreArc> =
+                sol.restore_arcs.iter().filter(|a| a.station == s).collect();
             let burns: Vec<&Burn> = sol.burns.iter().filter(|b| b.station == s).collect();
             let mut cycles: Vec<usize> = arcs
                 .iter()
@@ -223,22 +224,34 @@ pub fn upkeep(sol: &Solution) -> Vec<StationUpkeep> {
                 .chain(burns.iter().map(|b| b.cycle))
                 .collect();
             cycles.dedup();
+            // From the first thrust of a cycle's restore to its last.
             let longest_s = cycles
                 .iter()
                 .map(|&c| {
-                    let of = arcs.iter().filter(|a| a.cycle == c);
-                    let t0 = of.clone().map(|a| a.start_s).fold(f64::INFINITY, f64::min);
-                    let t1 = of.map(|a| a.end_s).fold(f64::NEG_INFINITY, f64::max);
+                    let spans = arcs
+                        .iter()
+                        .filter(|a| a.cycle == c)
+                        .map(|a| (a.start_s, a.end_s))
+                        .chain(burns.iter().filter(|b| b.cycle == c).map(|b| {
+                            (
+                                b.time_s - b.burn_time_s / 2.0,
+                                b.time_s + b.burn_time_s / 2.0,
+                            )
+                        }));
+                    let (t0, t1) = spans.fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+                        (a.0.min(b.0), a.1.max(b.1))
+                    });
                     (t1 - t0).max(0.0)
                 })
                 .fold(0.0, f64::max);
+            let total = |x: &mut dyn Iterator<Item = f64>| x.fold(0.0, |a, b| a + b);
             StationUpkeep {
                 station: s,
-                thrust_s: arcs.iter().map(|a| a.duration_s()).sum::<f64>()
-                    + burns.iter().map(|b| b.burn_time_s).sum::<f64>(),
-                propellant_kg: arcs.iter().map(|a| a.propellant_kg()).sum::<f64>()
-                    + burns.iter().map(|b| b.propellant_kg).sum::<f64>(),
-                energy_kwh: arcs.iter().map(|a| a.energy_kwh).sum(),
+                thrust_s: total(&mut arcs.iter().map(|a| a.duration_s()))
+                    + total(&mut burns.iter().map(|b| b.burn_time_s)),
+                propellant_kg: total(&mut arcs.iter().map(|a| a.propellant_kg()))
+                    + total(&mut burns.iter().map(|b| b.propellant_kg)),
+                energy_kwh: total(&mut arcs.iter().map(|a| a.energy_kwh)),
                 restores: cycles.len(),
                 paused: sol.cycles.iter().filter(|c| c.paused.contains(&s)).count(),
                 longest_s,

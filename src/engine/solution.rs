@@ -222,12 +222,18 @@ impl Segment {
         let dt = self.t1_s - self.t0_s;
         match &self.thrust {
             None => g.sample(&self.start, self.t0_s, dt, dts_s),
-            Some(th) => Ok(
-                crate::astro::thrust::sample(&g, &self.start, th.mass_kg, self.t0_s, dt, &th.law, dts_s)?
-                    .into_iter()
-                    .map(|f| f.state)
-                    .collect(),
-            ),
+            Some(th) => Ok(crate::astro::thrust::sample(
+                &g,
+                &self.start,
+                th.mass_kg,
+                self.t0_s,
+                dt,
+                &th.law,
+                dts_s,
+            )?
+            .into_iter()
+            .map(|f| f.state)
+            .collect()),
         }
     }
 }

@@ -347,7 +347,7 @@ mod tests {
             labels(&format!("{NET}payload B {{ at: "))[..2],
             ["S1", "S2"]
         );
-        assert_eq!(labels("set thruster { ")[0], "isp");
+        assert_eq!(labels("set thruster { ")[..2], ["kind", "isp"]);
         assert_eq!(labels("expect ")[0], "cost");
         assert_eq!(labels("expect cost "), ["energy", "eccentricity", "apsis"]);
         assert_eq!(labels(&format!("{NET}expect station "))[..2], ["S1", "S2"]);

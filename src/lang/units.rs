@@ -259,6 +259,10 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "t" => ("tonne", "a mass, 1000 kg"),
         "N" => ("newton", "a force, 1 kg m/s^2"),
         "mN" => ("millinewton", "a force, 1e-3 N"),
+        "uN" => ("micronewton", "a force, 1e-6 N"),
+        "W" => ("watt", "a power, 1 kg m^2/s^3"),
+        "kW" => ("kilowatt", "a power, 1000 W"),
+        "uN/W" => ("micronewton per watt", "a tether's thrust per power"),
         "mm/s" => ("millimetre per second", "a speed, 1e-3 m/s"),
         "m/s" => ("metre per second", "a speed"),
         "km/s" => ("kilometre per second", "a speed, 1000 m/s"),
@@ -280,7 +284,9 @@ pub fn unit_help(unit: &str) -> Option<String> {
 /// All unit spellings, for completion and help.
 pub fn unit_names() -> Vec<&'static str> {
     let mut v: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
-    v.extend(["mm/s", "m/s", "km/s", "km^3/s^2", "kg/m^3", "m^2/kg", "%"]);
+    v.extend([
+        "mm/s", "m/s", "km/s", "km^3/s^2", "kg/m^3", "m^2/kg", "uN/W", "%",
+    ]);
     v
 }
 

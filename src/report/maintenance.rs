@@ -224,7 +224,11 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
             sol.restore_arcs.len(),
             dv * 1e3,
             prop,
-            if kwh > 0.0 { format!(", {kwh:.1} kWh") } else { String::new() }
+            if kwh > 0.0 {
+                format!(", {kwh:.1} kWh")
+            } else {
+                String::new()
+            }
         );
         let _ = writeln!(
             out,

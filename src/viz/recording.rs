@@ -16,6 +16,8 @@
 //!   `energy_cost_log10`), `max_deviation` (from t = 0, then each cycle's last arrival,
 //!   before maintenance) and `restore_dv` (each burn, m/s); restore burns are also
 //!   labelled points of `events`, and the elements series include them
+//! - finite restores: `stations/NAME/thrust_arcs`, each thrust arc along the orbit
+//!   (prograde orange, retrograde blue; static), and `series/NAME/mass` (kg)
 //! - `convergence`: the convergence log as text
 
 use super::blueprint::ViewSpec;
@@ -74,6 +76,9 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
             "Restore delta-v [m/s]",
             vec!["/series/network/restore_dv".into()],
         ));
+    }
+    if !sol.restore_arcs.is_empty() {
+        right.push(series("Station mass [kg]", per_station("mass")));
     }
     right.push(ViewSpec {
         name: "Convergence".into(),
@@ -165,6 +170,25 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
         )
         .map_err(e)?;
     }
+    for (s, arcs) in sample::thrust_arcs(sol).iter().enumerate() {
+        if arcs.is_empty() {
+            continue;
+        }
+        let colours: Vec<[u8; 3]> = arcs
+            .iter()
+            .map(|(_, d)| match d {
+                crate::astro::thrust::Direction::Prograde => [240u8, 130, 30],
+                crate::astro::thrust::Direction::Retrograde => [40, 140, 240],
+            })
+            .collect();
+        rec.log_static(
+            format!("stations/{}/thrust_arcs", scn.stations[s].name),
+            &rerun::LineStrips3D::new(arcs.iter().map(|(p, _)| f32s(p)))
+                .with_colors(colours)
+                .with_radii([rerun::Radius::new_ui_points(3.0)]),
+        )
+        .map_err(e)?;
+    }
     for (p, arcs) in sample::payload_arcs(sol, sample::TRACK_POINTS / 2)
         .iter()
         .enumerate()
@@ -182,6 +206,7 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
     super::series::elements(rec, scn, sol)?;
     super::series::vrel(rec, scn, sol)?;
     super::series::campaign(rec, sol)?;
+    super::series::masses(rec, scn, sol)?;
     super::series::events(rec, scn, sol)?;
     super::series::bodies(rec, scn, sol)?;
     rec.flush_blocking().map_err(|e| e.to_string())?;

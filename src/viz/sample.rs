@@ -199,7 +199,8 @@ pub fn payload_state_at(scn: &Scenario, sol: &Solution, p: usize, t_s: f64) -> O
 }
 
 /// Every change of a station's orbit, as (time, station, orbit after): the payload
-/// events in their order, and with maintenance burns, everything in time order.
+/// events in their order, and with maintenance burns or restore thrust arcs (at their
+/// ends), everything in time order.
 pub fn orbit_changes(sol: &Solution) -> Vec<(f64, usize, &OrbitSummary)> {
     let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
         .events
@@ -210,9 +211,40 @@ pub fn orbit_changes(sol: &Solution) -> Vec<(f64, usize, &OrbitSummary)> {
                 .iter()
                 .map(|b| (b.time_s, b.station, &b.orbit_after)),
         )
+        .chain(
+            sol.restore_arcs
+                .iter()
+                .map(|a| (a.end_s, a.station, &a.orbit_after)),
+        )
         .collect();
-    if !sol.burns.is_empty() {
+    if !sol.burns.is_empty() || !sol.restore_arcs.is_empty() {
         changes.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     changes
+}
+
+/// Points along each thrust arc of a thrust segment.
+const THRUST_ARC_POINTS: usize = 24;
+
+/// Each station's thrust arcs (finite restores) as polylines with their direction.
+pub fn thrust_arcs(sol: &Solution) -> Vec<Vec<(Vec<[f64; 3]>, crate::astro::thrust::Direction)>> {
+    sol.station_segments
+        .iter()
+        .map(|segs| {
+            segs.iter()
+                .filter_map(|g| {
+                    let th = g.thrust?;
+                    let dt = g.t1_s - g.t0_s;
+                    let times: Vec<f64> = (0..=THRUST_ARC_POINTS)
+                        .map(|k| dt * k as f64 / THRUST_ARC_POINTS as f64)
+                        .collect();
+                    let pts = g.sample(&sol.gravity, &times).ok()?;
+                    Some((
+                        pts.iter().map(|s| [s.r_km.x, s.r_km.y, s.r_km.z]).collect(),
+                        th.law.direction,
+                    ))
+                })
+                .collect()
+        })
+        .collect()
 }

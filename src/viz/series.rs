@@ -208,15 +208,53 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
     )?;
     let dv_path = "series/network/restore_dv";
     style(rec, dv_path, "restore dv", [200, 40, 160], true)?;
-    scalars(
-        rec,
-        dv_path,
-        &sol.burns.iter().map(|b| b.time_s).collect::<Vec<_>>(),
-        &sol.burns
+    // Each burn, or each thrust arc at its end.
+    let mut dv: Vec<(f64, f64)> = sol
+        .burns
+        .iter()
+        .map(|b| (b.time_s, b.dv_km_s * 1e3))
+        .chain(sol.restore_arcs.iter().map(|a| (a.end_s, a.dv_km_s * 1e3)))
+        .collect();
+    dv.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (t, v): (Vec<f64>, Vec<f64>) = dv.into_iter().unzip();
+    scalars(rec, dv_path, &t, &v)
+}
+
+/// Each station's mass (`series/NAME/mass`, kg) at each of its events and at the start
+/// and end of each thrust arc of its finite restores.
+pub fn masses(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    if sol.restore_arcs.is_empty() {
+        return Ok(());
+    }
+    for (s, st) in scn.stations.iter().enumerate() {
+        let mut pts: Vec<(f64, f64)> = sol
+            .events
             .iter()
-            .map(|b| b.dv_km_s * 1e3)
-            .collect::<Vec<_>>(),
-    )
+            .filter(|e| e.station == s)
+            .map(|e| (e.time_s, e.station_mass_after_kg))
+            .collect();
+        for a in sol.restore_arcs.iter().filter(|a| a.station == s) {
+            pts.push((a.start_s, a.mass_before_kg));
+            pts.push((a.end_s, a.mass_after_kg));
+        }
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let path = format!("series/{}/mass", st.name);
+        style(
+            rec,
+            &path,
+            &format!("{} mass", st.name),
+            color_of(s + 2),
+            false,
+        )?;
+        let (t, v): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+        scalars(rec, &path, &t, &v)?;
+    }
+    Ok(())
+}
+
+fn color_of(k: usize) -> [u8; 3] {
+    let c = super::color(k);
+    [c.0, c.1, c.2]
 }
 
 /// Every event and restore burn as a labelled point at its time, in one column.

@@ -113,8 +113,7 @@ impl Checker<'_> {
     fn electric(&mut self, map: &HashMap<&str, &Field>, span: Span) -> Option<Thruster> {
         let src = &self.src.clone();
         let isp = self.required_positive(map, "isp", "a thruster", span, "3000 s", Dim::TIME);
-        let thrust =
-            self.required_positive(map, "thrust", "a thruster", span, "0.5 N", Dim::FORCE);
+        let thrust = self.required_positive(map, "thrust", "a thruster", span, "0.5 N", Dim::FORCE);
         let (isp_s, thrust_n) = (isp?, thrust? * 1e3);
         for (name, x, min, max, unit) in [
             ("isp", isp_s, MIN_ISP_S, MAX_ISP_S, "s"),
@@ -185,7 +184,13 @@ impl Checker<'_> {
         let (power_w, eff_n_w) = (power? * 1e6, eff? * 1e-3);
         for (name, x, min, max, unit) in [
             ("power", power_w, MIN_POWER_W, MAX_POWER_W, "W"),
-            ("efficiency", eff_n_w * 1e6, MIN_EFFICIENCY_UN_W, MAX_EFFICIENCY_UN_W, "uN/W"),
+            (
+                "efficiency",
+                eff_n_w * 1e6,
+                MIN_EFFICIENCY_UN_W,
+                MAX_EFFICIENCY_UN_W,
+                "uN/W",
+            ),
         ] {
             if !(min..=max).contains(&x) {
                 self.problems.push(
@@ -230,7 +235,7 @@ impl Checker<'_> {
             .expr_of(&f.value)
             .and_then(|e| self.quantity(e, Dim::NONE, "duty"));
         let x = self.push(r)?;
-        if x >= MIN_DUTY && x <= 1.0 {
+        if (MIN_DUTY..=1.0).contains(&x) {
             return Some(x);
         }
         self.problems.push(
