@@ -265,6 +265,30 @@ impl Gravity {
         }
     }
 
+    /// The trajectory from `s` at `t0_s` over `span_s` (at least zero), integrated once so
+    /// that it can be read at any time within.
+    pub fn dense(&self, s: &State, t0_s: f64, span_s: f64) -> Result<Dense, AstroError> {
+        let span_s = span_s.max(0.0);
+        Ok(match self {
+            Gravity::TwoBody { mu_km3_s2 } => Dense::Kepler {
+                start: *s,
+                t0_s,
+                span_s,
+                mu_km3_s2: *mu_km3_s2,
+            },
+            Gravity::J2(f) => Dense::J2 {
+                t0_s,
+                span_s,
+                arc: f.arc(s, span_s)?,
+            },
+            Gravity::Model(m) => Dense::Model {
+                t0_s,
+                span_s,
+                arc: m.arc(s, t0_s, span_s)?,
+            },
+        })
+    }
+
     /// [`Gravity::shoot`] by Gauss-Newton steps within the plane of the guess (r1 and
     /// `v_guess`), with the transition matrix computed afresh at every step and each step
     /// shortened until the miss shrinks. Near a transfer of 180 deg the arrival hardly
@@ -432,4 +456,60 @@ pub fn reaim_inverse(phi: &nalgebra::Matrix6<f64>) -> nalgebra::Matrix3<f64> {
     let s_max = svd.singular_values.max();
     svd.pseudo_inverse(s_max * REAIM_CUTOFF)
         .unwrap_or_else(|_| nalgebra::Matrix3::zeros())
+}
+
+/// A trajectory integrated once ([`Gravity::dense`]), read at mission times within it.
+#[derive(Debug, Clone)]
+pub enum Dense {
+    /// Kepler motion, exact at any time.
+    Kepler {
+        /// The state at `t0_s`.
+        start: State,
+        /// Its time, s.
+        t0_s: f64,
+        /// How long the trajectory is, s.
+        span_s: f64,
+        /// Gravitational parameter, km^3/s^2.
+        mu_km3_s2: f64,
+    },
+    /// A J2 arc with its dense output.
+    J2 {
+        /// Its start, s.
+        t0_s: f64,
+        /// Its length, s.
+        span_s: f64,
+        /// The arc.
+        arc: DenseArc,
+    },
+    /// A force model's arc with its dense output.
+    Model {
+        /// Its start, s.
+        t0_s: f64,
+        /// Its length, s.
+        span_s: f64,
+        /// The arc.
+        arc: super::force::ModelArc,
+    },
+}
+
+impl Dense {
+    /// The state at mission time `t_s`, or None outside the trajectory.
+    pub fn at(&self, t_s: f64) -> Option<Result<State, AstroError>> {
+        let (t0, span) = match self {
+            Dense::Kepler { t0_s, span_s, .. }
+            | Dense::J2 { t0_s, span_s, .. }
+            | Dense::Model { t0_s, span_s, .. } => (*t0_s, *span_s),
+        };
+        let dt = t_s - t0;
+        if !(0.0..=span).contains(&dt) {
+            return None;
+        }
+        Some(match self {
+            Dense::Kepler {
+                start, mu_km3_s2, ..
+            } => propagate(start, dt, *mu_km3_s2),
+            Dense::J2 { arc, .. } => Ok(arc.at(dt)),
+            Dense::Model { arc, .. } => Ok(arc.at(dt)),
+        })
+    }
 }

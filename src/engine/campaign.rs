@@ -313,6 +313,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     mass_kg,
                     deviation: dev,
                     reference_at: &reference_at,
+                    reference_grav: &grav_ref,
                     aim_km: m.aim_km(),
                 };
                 if let Some(r) = finite_restore(base, &start)? {

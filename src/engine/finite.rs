@@ -52,6 +52,8 @@ pub(super) struct Start<'a> {
     pub deviation: Deviation,
     /// Where the event-free trajectory is at a time.
     pub reference_at: &'a dyn Fn(f64) -> Result<State, EngineError>,
+    /// The dynamics the event-free trajectory flies.
+    pub reference_grav: &'a Gravity,
     /// The deviation it must end within, km.
     pub aim_km: f64,
 }
@@ -102,11 +104,31 @@ pub(super) fn finite_restore(
     scn: &Scenario,
     st: &Start,
 ) -> Result<Option<FiniteRestore>, EngineError> {
-    let mu = scn.settings.mu_km3_s2;
     let name = &scn.stations[st.station].name;
     let err = |source| EngineError::Station {
         station: name.clone(),
         source,
+    };
+    // The shooting reads the reference many times over the restore: it is integrated once,
+    // from the restore's start over its window and three orbits more.
+    let mu = scn.settings.mu_km3_s2;
+    let period_s = state_to_elements(&st.state, mu).map_err(err)?.period_s(mu);
+    let dense = st
+        .reference_grav
+        .dense(
+            &(st.reference_at)(st.t_s)?,
+            st.t_s,
+            st.window_end_s - st.t_s + 3.0 * period_s,
+        )
+        .map_err(err)?;
+    let reference_at = |t: f64| match dense.at(t) {
+        Some(r) => r.map_err(err),
+        None => (st.reference_at)(t),
+    };
+    let st = &Start {
+        reference_at: &reference_at,
+        reference_grav: st.reference_grav,
+        ..*st
     };
     let el0 = &scn.stations[st.station].elements;
     let dev = st.deviation;
@@ -177,9 +199,15 @@ pub(super) fn finite_restore(
         residual(st, &pair, f, mu, &err)
     };
     let mut x: Params = [d[0], d[1], 0.0, 0.0];
-    for _round in 0..4 {
+    for round in 0..4 {
         for k in 0..2 {
-            n[k] = arcs_for(x[k], pair.max_arc_s[k]);
+            // First from the impulsive guess with a margin; then as many passages as the
+            // lengths the shooting found need.
+            n[k] = if round == 0 {
+                arcs_for(x[k], pair.max_arc_s[k], 1.1)
+            } else {
+                n[k].max(arcs_for(x[k], pair.max_arc_s[k], 1.02))
+            };
         }
         let (best, flight, dev_end) = shoot(st, &pair, x, n, &miss, &err)?;
         x = best;
@@ -188,7 +216,9 @@ pub(super) fn finite_restore(
         if !fits {
             continue;
         }
-        if dev_end.max_km() > st.aim_km {
+        // A restore that outlasts its window is flown only to the window's end and
+        // planned again after the next cycle: the best plan found serves until then.
+        if dev_end.max_km() > st.aim_km && flight.end_s <= st.window_end_s {
             return Err(EngineError::RestoreMissed {
                 cycle: st.cycle + 1,
                 station: name.clone(),
@@ -241,12 +271,12 @@ fn time_to_direction_s(x: &State, el: &crate::astro::Elements, u: &Vec3, mu: f64
 }
 
 /// How many passages a burn of `d_s` needs when one arc may last `max_s`.
-fn arcs_for(d_s: f64, max_s: f64) -> usize {
+/// (`margin` above 1, so that the shooting's lengthening seldom needs another passage).
+fn arcs_for(d_s: f64, max_s: f64, margin: f64) -> usize {
     if d_s.abs() < 1e-9 {
         0
     } else {
-        // A margin, so that the shooting's lengthening seldom needs another passage.
-        ((1.1 * d_s.abs() / max_s).ceil() as usize).max(1)
+        ((margin * d_s.abs() / max_s).ceil() as usize).max(1)
     }
 }
 

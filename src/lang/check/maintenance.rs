@@ -33,6 +33,8 @@ pub const MIN_EFFICIENCY_UN_W: f64 = 0.1;
 pub const MAX_EFFICIENCY_UN_W: f64 = 1000.0;
 /// The smallest duty: one percent of an orbit.
 pub const MIN_DUTY: f64 = 0.01;
+/// The largest duty: half an orbit (the arcs at the two apses would overlap past it).
+pub const MAX_DUTY: f64 = 0.5;
 /// The smallest specific impulse, s.
 pub const MIN_ISP_S: f64 = 1.0;
 /// The longest period of a campaign's cycles, s (about 32 years).
@@ -235,7 +237,7 @@ impl Checker<'_> {
             .expr_of(&f.value)
             .and_then(|e| self.quantity(e, Dim::NONE, "duty"));
         let x = self.push(r)?;
-        if (MIN_DUTY..=1.0).contains(&x) {
+        if (MIN_DUTY..=MAX_DUTY).contains(&x) {
             return Some(x);
         }
         self.problems.push(
@@ -243,10 +245,10 @@ impl Checker<'_> {
                 &self.src,
                 Code::Range,
                 f.value.span(),
-                format!("duty must be at least {} % and at most 100 %, got {} %", MIN_DUTY * 100.0, x * 100.0),
+                format!("duty must be at least {} % and at most {} %, got {} %", MIN_DUTY * 100.0, MAX_DUTY * 100.0, x * 100.0),
                 "out of range",
             )
-            .with_help("the share of each orbit the thruster may thrust, centred on the apse, e.g. `duty: 60 %`"),
+            .with_help("the share of each orbit the thruster may thrust, centred on the apse, e.g. `duty: 40 %` (past half an orbit the arcs of the two apses would overlap)"),
         );
         None
     }

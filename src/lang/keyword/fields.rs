@@ -197,7 +197,7 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     (
         "thruster",
         "duty",
-        "the share of each orbit it thrusts, centred on the apse (default 33 %)",
+        "the share of each orbit it thrusts, centred on the apse (default 33 %, at most 50 %)",
     ),
     (
         "golden",
