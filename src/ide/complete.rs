@@ -7,7 +7,7 @@ use crate::lang::check::{Checker, ReportKind, block_fields, std_names};
 use crate::lang::keyword::{
     self, Clause, EJECT_OPTIONS, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
 };
-use crate::lang::keyword::{DragWord, GravityWord, ThirdBodyWord};
+use crate::lang::keyword::{BurnsWord, DragWord, GravityWord, ThirdBodyWord, ThrusterKind};
 use crate::lang::units::unit_names;
 use crate::optimize::{Method, Objective};
 
@@ -100,6 +100,8 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             }
             Some("method") => keywords::<Method>(v),
             Some("when") => keywords::<MaintainWhen>(v),
+            Some("burns") => keywords::<BurnsWord>(v),
+            Some("kind") => keywords::<ThrusterKind>(v),
             Some("spacing") => keywords::<Spacing>(v),
             Some("objective") => keywords::<Objective>(v),
             Some("refine") => ["true", "false"].iter().map(|w| item(w, v, None)).collect(),
@@ -348,6 +350,11 @@ mod tests {
             ["S1", "S2"]
         );
         assert_eq!(labels("set thruster { ")[..2], ["kind", "isp"]);
+        assert_eq!(labels("set thruster { kind: "), ["electric", "tether"]);
+        assert_eq!(
+            labels("maintain { when: deviation, burns: "),
+            ["impulsive", "finite"]
+        );
         assert_eq!(labels("expect ")[0], "cost");
         assert_eq!(labels("expect cost "), ["energy", "eccentricity", "apsis"]);
         assert_eq!(labels(&format!("{NET}expect station "))[..2], ["S1", "S2"]);

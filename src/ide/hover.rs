@@ -8,7 +8,7 @@ use crate::lang::check::{Checker, ReportKind};
 use crate::lang::keyword::{
     self, Clause, Keyword, MaintainWhen, Setting, Spacing, Statement, VrelTof,
 };
-use crate::lang::keyword::{DragWord, GravityWord, ThirdBodyWord};
+use crate::lang::keyword::{BurnsWord, DragWord, GravityWord, ThirdBodyWord, ThrusterKind};
 use crate::lang::syntax::Span;
 use crate::optimize::{Method, Objective};
 
@@ -76,6 +76,8 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
         return match field {
             "method" => help_of::<Method>(word),
             "when" => help_of::<MaintainWhen>(word),
+            "burns" => help_of::<BurnsWord>(word),
+            "kind" => help_of::<ThrusterKind>(word),
             "spacing" => help_of::<Spacing>(word),
             "objective" => help_of::<Objective>(word),
             _ => None,
@@ -138,6 +140,8 @@ fn anywhere(word: &str) -> Option<String> {
         help_of::<DragWord>(word),
         help_of::<ThirdBodyWord>(word),
         help_of::<MaintainWhen>(word),
+        help_of::<BurnsWord>(word),
+        help_of::<ThrusterKind>(word),
         help_of::<Spacing>(word),
     ];
     let found: String = all.into_iter().flatten().collect();
