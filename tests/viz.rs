@@ -250,6 +250,61 @@ fn regress_campaign_rrd_holds_restores_and_network_series() {
     assert_eq!(rows("/events"), 3 * 16 + 3 * 5 * 2);
 }
 
+/// Finite restores in the pictures: each station's thrust arcs and mass in the recording,
+/// a panel of thrust arcs in the campaign figure.
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_finite_restores_are_drawn_as_thrust_arcs_and_masses() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let script = "tests/campaigns/campaign_finite_short.relay";
+    let path = tmp("finite.rrd");
+    relay(&["run", script, "--rrd", path.to_str().unwrap()]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let rows = |entity: &str, fixed: bool| -> usize {
+        rec.iter_physical_chunks()
+            .filter(|c| c.entity_path().to_string() == entity && c.is_static() == fixed)
+            .map(|c| c.num_rows())
+            .sum()
+    };
+    let json: serde_json::Value =
+        serde_json::from_str(&relay(&["run", script, "--json"]).stdout).unwrap();
+    let arcs: Vec<&serde_json::Value> = json["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "restore")
+        .collect();
+    assert!(arcs.len() > 20, "{}", arcs.len());
+    for st in ["S1", "S2", "S3", "S4", "S5"] {
+        assert!(
+            rows(&format!("/stations/{st}/thrust_arcs"), true) > 0,
+            "{st}"
+        );
+        let n = arcs.iter().filter(|e| e["station"] == st).count();
+        // Its mass at each event and at both ends of each arc.
+        assert!(rows(&format!("/series/{st}/mass"), false) >= 2 * n, "{st}");
+    }
+    // The tether burns nothing, the ion thrusters do.
+    let burnt = |st: &str| -> f64 {
+        arcs.iter()
+            .filter(|e| e["station"] == st)
+            .map(|e| e["propellant_kg"].as_f64().unwrap())
+            .sum()
+    };
+    assert_eq!(burnt("S1"), 0.0);
+    assert!(burnt("S2") > 0.1);
+    let dir = tmp("finite_plots");
+    relay(&["plot", script, "--out", dir.to_str().unwrap()]);
+    let svg = std::fs::read_to_string(dir.join("campaign.svg")).unwrap();
+    assert!(svg.contains("Restore thrust arcs, station by station"));
+    assert!(svg.matches("<rect").count() >= arcs.len());
+}
+
 /// A year-long campaign (91 cycles, 182 payloads) exports files its viewers open: the
 /// recording under 10 MB, the CZML under 25 MB, the trajectory figure under 3 MB with a
 /// legend of routes rather than of 182 payloads.

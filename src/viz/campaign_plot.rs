@@ -1,5 +1,6 @@
 //! The campaign figure: the network's energy cost and its largest station deviation
-//! against time, cycle by cycle, with maintenance and without it on the same axes.
+//! against time, cycle by cycle, with maintenance and without it on the same axes; with
+//! finite-burn restores a third panel of each station's thrust arcs over time.
 
 use super::color;
 use crate::engine::Solution;
@@ -69,11 +70,20 @@ pub fn campaign_svg(
     let (e_bottom, e_top) = span(&mut energies());
     let (d_bottom, d_top) = span(&mut deviations());
     let mut svg = String::new();
+    let finite = !maintained.restore_arcs.is_empty();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let size = if finite {
+            (SIZE.0, SIZE.1 * 3 / 2)
+        } else {
+            SIZE
+        };
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let panels = root.split_evenly((2, 1));
-        for (k, panel) in panels.iter().enumerate() {
+        let panels = root.split_evenly((if finite { 3 } else { 2 }, 1));
+        if finite {
+            thrust_panel(&panels[2], maintained, days).map_err(|e| err(&e))?;
+        }
+        for (k, panel) in panels.iter().take(2).enumerate() {
             let (caption, ylabel, lo, hi) = if k == 0 {
                 (
                     "Network energy cost at the end of each cycle",
@@ -143,6 +153,51 @@ pub fn campaign_svg(
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
+}
+
+/// Each station's thrust arcs as bars along mission time, one row a station (prograde
+/// orange, retrograde blue; a restore paused for the next cycle drawn in red).
+fn thrust_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, plotters::coord::Shift>,
+    sol: &Solution,
+    days: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let n = sol.stations.len().max(1);
+    let mut chart = ChartBuilder::on(panel)
+        .caption(
+            "Restore thrust arcs, station by station",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..days.max(1e-9), 0.0..n as f64)?;
+    chart
+        .configure_mesh()
+        .x_desc("mission time [day]")
+        .y_desc("station (from the first, at the bottom)")
+        .y_labels(n + 1)
+        .disable_y_mesh()
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    let day = 86400.0;
+    chart.draw_series(sol.restore_arcs.iter().map(|a| {
+        let c = if a.paused {
+            RGBColor(210, 30, 30)
+        } else {
+            match a.law.direction {
+                crate::astro::thrust::Direction::Prograde => RGBColor(240, 130, 30),
+                crate::astro::thrust::Direction::Retrograde => RGBColor(40, 140, 240),
+            }
+        };
+        let y = a.station as f64;
+        Rectangle::new(
+            [(a.start_s / day, y + 0.2), (a.end_s / day, y + 0.8)],
+            c.filled(),
+        )
+    }))?;
+    Ok(())
 }
 
 /// `1e3` at a power of ten, nothing between.
