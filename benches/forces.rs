@@ -78,18 +78,7 @@ fn bench_solve(c: &mut Criterion) {
         sun: true,
     };
     base.settings.epoch = Some(relay::engine::epoch::default_epoch());
-    let spec = relay::engine::TrafficSpec {
-        mode: relay::engine::TrafficMode::Staggered,
-        raise: 1,
-        descend: 1,
-        mass_kg: 10.0,
-        from: 0,
-        to: 4,
-        raise_prefix: "U".into(),
-        descend_prefix: "D".into(),
-        via: None,
-        vrel_km_s: None,
-    };
+    let spec = common::staggered(1);
     base.payloads = relay::engine::generate_traffic(&base, &spec).unwrap();
     let base = estimate(&base).unwrap();
     c.bench_function("zonal6_moon_sun_solve_base_case_6_4", |b| {

@@ -42,18 +42,7 @@ fn bench_solve(c: &mut Criterion) {
     // The base case's traffic estimated under J2 (the phasing waits use the J2 rates).
     let mut base = j2(common::base_case());
     base.payloads.clear();
-    let spec = relay::engine::TrafficSpec {
-        mode: relay::engine::TrafficMode::Staggered,
-        raise: 1,
-        descend: 1,
-        mass_kg: 10.0,
-        from: 0,
-        to: 4,
-        raise_prefix: "U".into(),
-        descend_prefix: "D".into(),
-        via: None,
-        vrel_km_s: None,
-    };
+    let spec = common::staggered(1);
     base.payloads = relay::engine::generate_traffic(&base, &spec).unwrap();
     let base = estimate(&base).unwrap();
     c.bench_function("j2_solve_base_case_6_4", |b| {

@@ -5,30 +5,15 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use relay::engine::campaign::{CampaignSpec, MaintainSpec, Trigger, run_campaign};
 use relay::engine::scenario::GravityModel;
-use relay::engine::{TrafficMode, TrafficSpec, estimate, solve};
+use relay::engine::{estimate, solve};
 use std::hint::black_box;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-fn traffic(per_end: usize) -> TrafficSpec {
-    TrafficSpec {
-        mode: TrafficMode::Staggered,
-        raise: per_end,
-        descend: per_end,
-        mass_kg: 10.0,
-        from: 0,
-        to: 4,
-        raise_prefix: "U".into(),
-        descend_prefix: "D".into(),
-        via: None,
-        vrel_km_s: None,
-    }
-}
-
 fn bench_campaign(c: &mut Criterion) {
     let spec = CampaignSpec {
-        traffic: traffic(1),
+        traffic: common::staggered(1),
         every_s: 4.0 * 86400.0,
         cycles: 50,
         maintain: Some(MaintainSpec {
@@ -55,7 +40,7 @@ fn bench_campaign(c: &mut Criterion) {
 fn bench_finite(c: &mut Criterion) {
     // examples/campaign.relay with its restores flown as thrust arcs.
     let spec = CampaignSpec {
-        traffic: traffic(1),
+        traffic: common::staggered(1),
         every_s: 4.0 * 86400.0,
         cycles: 91,
         maintain: Some(MaintainSpec {

@@ -14,24 +14,12 @@ use relay::engine::campaign::{
     BurnModel, Campaign, CampaignSpec, MaintainSpec, Trigger, run_campaign,
 };
 use relay::engine::scenario::{GravityModel, Thruster};
-use relay::engine::*;
 
 const DAY_S: f64 = 86400.0;
 
 fn campaign(cycles: usize, trigger: Trigger, threshold_km: Option<f64>) -> CampaignSpec {
     CampaignSpec {
-        traffic: TrafficSpec {
-            mode: TrafficMode::Staggered,
-            raise: 1,
-            descend: 1,
-            mass_kg: 10.0,
-            from: 0,
-            to: 4,
-            raise_prefix: "U".into(),
-            descend_prefix: "D".into(),
-            via: None,
-            vrel_km_s: None,
-        },
+        traffic: common::staggered(1),
         every_s: 4.0 * DAY_S,
         cycles,
         maintain: Some(MaintainSpec {

@@ -13,24 +13,9 @@ use relay::engine::*;
 
 const DAY_S: f64 = 86400.0;
 
-fn traffic() -> TrafficSpec {
-    TrafficSpec {
-        mode: TrafficMode::Staggered,
-        raise: 1,
-        descend: 1,
-        mass_kg: 10.0,
-        from: 0,
-        to: 4,
-        raise_prefix: "U".into(),
-        descend_prefix: "D".into(),
-        via: None,
-        vrel_km_s: None,
-    }
-}
-
 fn campaign(cycles: usize, trigger: Option<Trigger>) -> CampaignSpec {
     CampaignSpec {
-        traffic: traffic(),
+        traffic: common::staggered(1),
         every_s: 4.0 * DAY_S,
         cycles,
         maintain: trigger.map(|trigger| MaintainSpec {

@@ -22,6 +22,23 @@ pub const EQUISPACED_KM: [f64; 5] = [8946.5, 17913.0, 26869.5, 35826.0, 44782.5]
 pub const EQUAL_DV_KM: [f64; 5] = [8946.5, 12239.0, 17719.0, 27828.0, 49653.0];
 pub const U_DEG: [f64; 5] = [45.0, 45.0, 45.0, 45.0, 60.0];
 
+/// The base case's traffic: `per_end` payloads of 10 kg up S1 -> S5 and as many down,
+/// staggered.
+pub fn staggered(per_end: usize) -> TrafficSpec {
+    TrafficSpec {
+        mode: TrafficMode::Staggered,
+        raise: per_end,
+        descend: per_end,
+        mass_kg: 10.0,
+        from: 0,
+        to: 4,
+        raise_prefix: "U".into(),
+        descend_prefix: "D".into(),
+        via: None,
+        vrel_km_s: None,
+    }
+}
+
 pub fn op(target: usize, wait_s: f64, tof_s: f64) -> Operation {
     Operation::new(target, Timing::Seconds(wait_s), Timing::Seconds(tof_s))
 }
