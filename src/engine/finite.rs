@@ -4,8 +4,8 @@
 //! cycle's traffic begins (the thrust pauses for it).
 
 use super::error::EngineError;
-use super::maintain::{deviation_in_phase, time_to_apse_s};
-use super::restore::{Deviation, thruster_of};
+use super::maintain::{in_phase, mean_anomaly_rad, time_to_apse_s};
+use super::restore::{Deviation, deviation_of, thruster_of};
 use super::scenario::{Scenario, Thruster};
 use super::solution::{OrbitSummary, RestoreArc};
 use crate::astro::gravity::Gravity;
@@ -261,13 +261,10 @@ fn time_to_direction_s(x: &State, el: &crate::astro::Elements, u: &Vec3, mu: f64
         .dot(&h)
         .atan2(r.dot(u))
         .rem_euclid(std::f64::consts::TAU);
-    let mean = |nu: f64| {
-        let e = el.e;
-        let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (nu / 2.0).tan()).atan();
-        ecc - e * ecc.sin()
-    };
     let n = (mu / el.a_km.powi(3)).sqrt();
-    (mean(el.nu_rad + ahead) - mean(el.nu_rad)).rem_euclid(std::f64::consts::TAU) / n
+    (mean_anomaly_rad(el.e, el.nu_rad + ahead) - mean_anomaly_rad(el.e, el.nu_rad))
+        .rem_euclid(std::f64::consts::TAU)
+        / n
 }
 
 /// How many passages a burn of `d_s` needs when one arc may last `max_s`.
@@ -484,8 +481,14 @@ fn residual(
     mu: f64,
     err: &dyn Fn(AstroError) -> EngineError,
 ) -> Result<([f64; 3], Deviation), EngineError> {
-    let kepler = st.grav.is_kepler();
-    let (dev, _) = deviation_in_phase(&f.end, f.end_s, st.reference_at, mu, !kepler, err)?;
+    // The reference the deviation is measured against (where the station is in its orbit
+    // unless the orbits are Kepler's), read once for both.
+    let reference = if st.grav.is_kepler() {
+        (st.reference_at)(f.end_s)?
+    } else {
+        in_phase(&f.end, f.end_s, st.reference_at)?
+    };
+    let (dev, _) = deviation_of(&f.end, &reference, mu).map_err(err)?;
     if !pair.circular {
         let along = |u: &Vec3| radius_along_km(&f.end, u, mu);
         return Ok((
@@ -497,7 +500,6 @@ fn residual(
             dev,
         ));
     }
-    let reference = in_phase(&f.end, f.end_s, st.reference_at)?;
     let (a, a_ref) = (
         state_to_elements(&f.end, mu).map_err(err)?.a_km,
         state_to_elements(&reference, mu).map_err(err)?.a_km,
@@ -505,23 +507,6 @@ fn residual(
     let de = (eccentricity(&f.end, mu) - eccentricity(&reference, mu)) * a_ref;
     let across = f.end.r_km.cross(&f.end.v_km_s).normalize().cross(&pair.u1);
     Ok(([a - a_ref, de.dot(&pair.u1), de.dot(&across)], dev))
-}
-
-/// The reference where `now` (at `t_s`) is in its orbit: three Newton steps on the time.
-fn in_phase(
-    now: &State,
-    t_s: f64,
-    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
-) -> Result<State, EngineError> {
-    let mut t = t_s;
-    let mut reference = reference_at(t)?;
-    for _ in 0..3 {
-        let h = reference.r_km.cross(&reference.v_km_s);
-        let ahead = reference.r_km.cross(&now.r_km).dot(&h.normalize());
-        t += ahead.atan2(reference.r_km.dot(&now.r_km)) * reference.r_km.norm_squared() / h.norm();
-        reference = reference_at(t)?;
-    }
-    Ok(reference)
 }
 
 /// The arcs of `flight` that begin before the window closes, the last one cut there.

@@ -188,19 +188,31 @@ pub(super) fn deviation_in_phase(
     j2: bool,
     err: &dyn Fn(AstroError) -> EngineError,
 ) -> Result<(Deviation, f64), EngineError> {
+    let reference = if j2 {
+        in_phase(now, t_s, reference_at)?
+    } else {
+        reference_at(t_s)?
+    };
+    deviation_of(now, &reference, mu).map_err(err)
+}
+
+/// The reference where `now` (at `t_s`) is in its orbit: three Newton steps on the time.
+pub(super) fn in_phase(
+    now: &State,
+    t_s: f64,
+    reference_at: &dyn Fn(f64) -> Result<State, EngineError>,
+) -> Result<State, EngineError> {
     let mut t = t_s;
     let mut reference = reference_at(t)?;
-    if j2 {
-        for _ in 0..3 {
-            let h = reference.r_km.cross(&reference.v_km_s);
-            let ahead = reference.r_km.cross(&now.r_km).dot(&h.normalize());
-            let angle = ahead.atan2(reference.r_km.dot(&now.r_km));
-            let rate = h.norm() / reference.r_km.norm_squared();
-            t += angle / rate;
-            reference = reference_at(t)?;
-        }
+    for _ in 0..3 {
+        let h = reference.r_km.cross(&reference.v_km_s);
+        let ahead = reference.r_km.cross(&now.r_km).dot(&h.normalize());
+        let angle = ahead.atan2(reference.r_km.dot(&now.r_km));
+        let rate = h.norm() / reference.r_km.norm_squared();
+        t += angle / rate;
+        reference = reference_at(t)?;
     }
-    deviation_of(now, &reference, mu).map_err(err)
+    Ok(reference)
 }
 
 /// The deviation of a station restored by `burns` at `end_s`, as `rp - ra` of its
@@ -322,15 +334,17 @@ fn reference_offset(reference: &State, scn: &Scenario, s: usize, r_km: f64, mu: 
 /// Time from the state with elements `el` to its next passage of `apse`, s.
 pub(super) fn time_to_apse_s(el: &crate::astro::Elements, apse: Apse, mu: f64) -> f64 {
     let n = (mu / el.a_km.powi(3)).sqrt();
-    let e = el.e;
-    // Mean anomaly from the true anomaly.
-    let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (el.nu_rad / 2.0).tan()).atan();
-    let m = ecc - e * ecc.sin();
     let target = match apse {
         Apse::Periapsis => 0.0,
         Apse::Apoapsis => std::f64::consts::PI,
     };
-    (target - m).rem_euclid(std::f64::consts::TAU) / n
+    (target - mean_anomaly_rad(el.e, el.nu_rad)).rem_euclid(std::f64::consts::TAU) / n
+}
+
+/// The mean anomaly at the true anomaly `nu_rad` of an ellipse of eccentricity `e`.
+pub(super) fn mean_anomaly_rad(e: f64, nu_rad: f64) -> f64 {
+    let ecc = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (nu_rad / 2.0).tan()).atan();
+    ecc - e * ecc.sin()
 }
 
 /// The state after a burn at `s` that leaves the velocity horizontal (so that the present
