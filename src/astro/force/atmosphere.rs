@@ -69,6 +69,24 @@ impl Atmosphere {
         }
     }
 
+    /// The heights between which the layer of `h_km` holds, km: its band of the table
+    /// (below 0 km the first, above 1000 km the last), or every height for one layer.
+    pub fn band_at(&self, h_km: f64) -> (f64, f64) {
+        match self {
+            Atmosphere::Table => {
+                let k = VALLADO_BANDS.partition_point(|b| b.0 <= h_km);
+                let lo = if k <= 1 {
+                    f64::NEG_INFINITY
+                } else {
+                    VALLADO_BANDS[k - 1].0
+                };
+                let hi = VALLADO_BANDS.get(k).map_or(f64::INFINITY, |b| b.0);
+                (lo, hi)
+            }
+            Atmosphere::Layer { .. } => (f64::NEG_INFINITY, f64::INFINITY),
+        }
+    }
+
     /// The density at height `h_km`, kg/m^3.
     pub fn density_kg_m3(&self, h_km: f64) -> f64 {
         let (rho0, h0, scale) = self.layer_at(h_km);

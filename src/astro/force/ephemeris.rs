@@ -41,7 +41,7 @@ pub enum Body {
 
 impl Body {
     /// The width of one interpolation window, s.
-    fn window_s(self) -> f64 {
+    pub(crate) fn window_s(self) -> f64 {
         match self {
             Body::Moon => DAY_S,
             Body::Sun => 8.0 * DAY_S,
@@ -84,12 +84,16 @@ pub fn series_position_km(body: Body, tt_s: f64) -> Option<Vec3> {
 }
 
 /// Chebyshev nodes per window.
-const NODES: usize = 10;
+pub(crate) const NODES: usize = 10;
 
-/// One window's interpolant: Chebyshev coefficients of x, y, z.
+/// One window's interpolant: Chebyshev coefficients of x, y, z; and, for the Taylor
+/// integrator, the same polynomials in powers of the window's x in [-1, 1], with those
+/// of the body's pull on the Earth's centre per unit mu, b / |b|^3 (km^-2).
 #[derive(Debug, Clone, Copy)]
 pub struct Window {
     c: [[f64; NODES]; 3],
+    power: [[f64; NODES]; 3],
+    power_pull: [[f64; NODES]; 3],
 }
 
 impl Window {
@@ -97,6 +101,7 @@ impl Window {
         let w = body.window_s();
         let n = NODES as f64;
         let mut values = [[0.0; NODES]; 3];
+        let mut pulls = [[0.0; NODES]; 3];
         let mut theta = [0.0; NODES];
         for k in 0..NODES {
             theta[k] = std::f64::consts::PI * (k as f64 + 0.5) / n;
@@ -104,21 +109,39 @@ impl Window {
             // Windows reach a little past the span's ends: the nearest covered date there.
             let t = (start_s + 0.5 * (x + 1.0) * w).clamp(SPAN_TT_S.0, SPAN_TT_S.1);
             let p = series_position_km(body, t).unwrap_or_default();
+            let pull = p / p.norm().powi(3);
             for i in 0..3 {
                 values[i][k] = p[i];
+                pulls[i][k] = pull[i];
             }
         }
-        let mut c = [[0.0; NODES]; 3];
-        for i in 0..3 {
-            for (j, cj) in c[i].iter_mut().enumerate() {
-                let s: f64 = (0..NODES)
-                    .map(|k| values[i][k] * (j as f64 * theta[k]).cos())
-                    .sum();
-                *cj = s * 2.0 / n;
+        let chebyshev = |values: &[[f64; NODES]; 3]| {
+            let mut c = [[0.0; NODES]; 3];
+            for i in 0..3 {
+                for (j, cj) in c[i].iter_mut().enumerate() {
+                    let s: f64 = (0..NODES)
+                        .map(|k| values[i][k] * (j as f64 * theta[k]).cos())
+                        .sum();
+                    *cj = s * 2.0 / n;
+                }
+                c[i][0] *= 0.5;
             }
-            c[i][0] *= 0.5;
+            c
+        };
+        let c = chebyshev(&values);
+        Window {
+            c,
+            power: c.map(|ci| to_powers(&ci)),
+            power_pull: chebyshev(&pulls).map(|ci| to_powers(&ci)),
         }
-        Window { c }
+    }
+
+    /// The Taylor coefficients in seconds after `x0` (of the window's [-1, 1], whose
+    /// unit is `kappa` per second) of the position (km) and of the pull b / |b|^3
+    /// (km^-2): the window's polynomials shifted to `x0` and scaled.
+    pub(crate) fn taylor(&self, x0: f64, kappa: f64) -> ([[f64; NODES]; 3], [[f64; NODES]; 3]) {
+        let at = |p: &[[f64; NODES]; 3]| p.map(|ci| shifted(&ci, x0, kappa));
+        (at(&self.power), at(&self.power_pull))
     }
 
     /// Clenshaw's sum at x in [-1, 1], the three components side by side.
@@ -138,6 +161,49 @@ impl Window {
             x * b1[2] - b2[2] + self.c[2][0],
         )
     }
+}
+
+/// A Chebyshev series' coefficients in powers of x (T_{j+1} = 2 x T_j - T_{j-1}; at
+/// degree 9 on [-1, 1] this loses about three digits, far below the fit's own error).
+fn to_powers(c: &[f64; NODES]) -> [f64; NODES] {
+    let mut out = [0.0; NODES];
+    let (mut prev, mut cur) = ([0.0; NODES], [0.0; NODES]);
+    cur[0] = 1.0;
+    for (j, cj) in c.iter().enumerate() {
+        for k in 0..NODES {
+            out[k] += cj * cur[k];
+        }
+        // T_{j+1} = 2 x T_j - T_{j-1}, T_1 = x.
+        let mut next = [0.0; NODES];
+        for k in 0..NODES - 1 {
+            next[k + 1] = if j == 0 { cur[k] } else { 2.0 * cur[k] };
+        }
+        if j > 0 {
+            for k in 0..NODES {
+                next[k] -= prev[k];
+            }
+        }
+        prev = cur;
+        cur = next;
+    }
+    out
+}
+
+/// The coefficients of p(x0 + kappa t) in powers of t, for p in powers of x (repeated
+/// synthetic division by x - x0, then the powers of kappa).
+fn shifted(p: &[f64; NODES], x0: f64, kappa: f64) -> [f64; NODES] {
+    let mut q = *p;
+    for k in 0..NODES {
+        for j in (k..NODES - 1).rev() {
+            q[j] += x0 * q[j + 1];
+        }
+    }
+    let mut scale = 1.0;
+    for qk in q.iter_mut() {
+        *qk *= scale;
+        scale *= kappa;
+    }
+    q
 }
 
 /// The windows fitted so far on this thread (a bounded map: cleared when it grows past
@@ -213,8 +279,9 @@ impl Readers {
     }
 }
 
-/// Window `key` of `body` from the thread's cache (fitted when first needed).
-fn window(body: Body, key: i64) -> Window {
+/// Window `key` of `body` (it starts at `key` times the body's window width, TT s) from
+/// the thread's cache (fitted when first needed).
+pub(crate) fn window(body: Body, key: i64) -> Window {
     let w = body.window_s();
     CACHE.with(|cell| {
         let mut cache = cell.borrow_mut();
@@ -301,6 +368,32 @@ mod tests {
             // The bounds are 10 km and 1000 km; the series do better.
             assert!(m < 2.0, "Moon at day {day}: {m} km");
             assert!(s < 15.0, "Sun at day {day}: {s} km");
+        }
+    }
+
+    #[test]
+    fn the_taylor_coefficients_are_the_window_polynomials_around_a_time() {
+        for body in [Body::Moon, Body::Sun] {
+            let w = body.window_s();
+            let key = 2400;
+            let win = window(body, key);
+            let t0 = key as f64 * w + 0.3 * w;
+            let kappa = 2.0 / w;
+            let (pos, pull) = win.taylor(2.0 * (t0 - key as f64 * w) / w - 1.0, kappa);
+            for tau in [-3000.0, 0.0, 1200.0, 9000.0] {
+                let want = win.eval(2.0 * (t0 + tau - key as f64 * w) / w - 1.0);
+                let b = series_position_km(body, t0 + tau).unwrap();
+                for i in 0..3 {
+                    let got: f64 = pos[i].iter().rev().fold(0.0, |acc, c| acc * tau + c);
+                    assert!((got - want[i]).abs() < 1e-11 * want.norm(), "{body:?} {i}");
+                    let g: f64 = pull[i].iter().rev().fold(0.0, |acc, c| acc * tau + c);
+                    let gw = b[i] / b.norm().powi(3);
+                    assert!(
+                        (g - gw).abs() < 1e-7 * (1.0 / b.norm_squared()),
+                        "{body:?} pull {i}"
+                    );
+                }
+            }
         }
     }
 

@@ -2,18 +2,19 @@
 //! the Moon's and Sun's pull, as one force model that propagates, gives the transition
 //! matrix and samples arcs.
 //!
-//! Zonal fields alone run through the Taylor integrator (`taylor::integrate_zonal`).
-//! With drag or third bodies the motion runs through DOP853: Vallado's atmosphere is
-//! piecewise (its bands' joins are kinks no series steps across), and the Moon and Sun
-//! come from interpolated series whose Taylor coefficients would cost more than the
-//! twelve stages of a Runge-Kutta step. Their time is carried as a seventh state
-//! component (its derivative is 1, which every stage integrates exactly).
+//! A propagation runs through the Taylor integrator: the zonal field's recurrences
+//! (`taylor::integrate_zonal`), with drag's and the third bodies' series added order by
+//! order (`series`), each step cut at the atmosphere's band joins and the ephemeris
+//! windows' ends. The transition matrix, dense arcs and thrust arcs run through DOP853,
+//! with time as a seventh state component (its derivative is 1, which every stage
+//! integrates exactly).
 //!
 //! The acceleration is written once, generic over dual numbers (`num_dual`), so the
 //! variational equations take its Jacobian in position and velocity exactly.
 
 pub mod atmosphere;
 pub mod ephemeris;
+mod series;
 pub mod zonal;
 
 use super::dop853::{self, System, Tolerance};
@@ -154,16 +155,24 @@ impl ForceModel {
 
     /// The state at `t0_s + dt_s` of a body in state `s` at `t0_s` (mission time, s).
     pub fn propagate(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
-        if self.conservative() {
-            let field = taylor::ZonalField {
-                mu_km3_s2: self.mu_km3_s2,
-                c: zonal::scaled(self.mu_km3_s2, self.radius_km, &self.zonal),
-                degree: self.degree,
-            };
-            let out =
-                taylor::integrate_zonal(&field, &pack(s), dt_s, self.rtol).map_err(integration)?;
-            return Ok(unpack(&out.y));
-        }
+        let field = taylor::ZonalField {
+            mu_km3_s2: self.mu_km3_s2,
+            c: zonal::scaled(self.mu_km3_s2, self.radius_km, &self.zonal),
+            degree: self.degree,
+        };
+        let out = if self.conservative() {
+            taylor::integrate_zonal(&field, &pack(s), dt_s, self.rtol)
+        } else {
+            self.check_span(t0_s, dt_s)?;
+            let extra = series::Perturbations::new(self, dt_s.signum());
+            taylor::integrate_zonal_with(&field, extra, t0_s, &pack(s), dt_s, self.rtol)
+        };
+        Ok(unpack(&out.map_err(integration)?.y))
+    }
+
+    /// [`ForceModel::propagate`] by DOP853 on the acceleration (what the transition matrix
+    /// and the dense arcs integrate), for comparing the two integrators.
+    pub fn propagate_dop853(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
         self.check_span(t0_s, dt_s)?;
         let mut y = [0.0; 7];
         y[..6].copy_from_slice(&pack(s));
@@ -345,6 +354,49 @@ mod tests_support {
 #[cfg(test)]
 mod tests {
     use super::tests_support::leo;
+    use super::{Atmosphere, ForceModel};
+
+    #[test]
+    fn the_taylor_series_of_drag_and_third_bodies_agree_with_dop853() {
+        // Drag through several of the table's bands (an orbit of 300 x 560 km), and the
+        // Moon and Sun, forwards and backwards, across ephemeris windows, against DOP853
+        // at a thousandth of the tolerance. DOP853 steps across the bands' kinks (where
+        // the series stop), which costs it 3.6 cm here at 1e-12 and still a millimetre at
+        // 1e-15; through one smooth layer the two agree to a fraction of that.
+        let (m, s) = leo();
+        let mut el = crate::astro::state_to_elements(&s, m.mu_km3_s2).unwrap();
+        el.a_km = 6378.137 + 430.0;
+        el.e = 0.019;
+        let s = crate::astro::elements_to_state(&el, m.mu_km3_s2).unwrap();
+        let layer = Some(Atmosphere::Layer {
+            rho0_kg_m3: 3.725e-12,
+            h0_km: 400.0,
+            scale_km: 58.515,
+        });
+        for (m, t0, dt, within_km) in [
+            (m, 100.0, 86_400.0, 5e-6),
+            (m, 50_000.0, -86_400.0, 5e-6),
+            (
+                ForceModel {
+                    moon: false,
+                    sun: false,
+                    ..m
+                },
+                0.0,
+                86_400.0,
+                5e-6,
+            ),
+            (ForceModel { drag: layer, ..m }, 100.0, 86_400.0, 5e-7),
+            (ForceModel { drag: layer, ..m }, 50_000.0, -86_400.0, 5e-7),
+            (ForceModel { drag: None, ..m }, 0.0, 200_000.0, 1e-5),
+        ] {
+            let a = m.propagate(&s, t0, dt).unwrap();
+            let fine = ForceModel { rtol: 1e-15, ..m };
+            let b = fine.propagate_dop853(&s, t0, dt).unwrap();
+            let d = (a.r_km - b.r_km).norm();
+            assert!(d < within_km, "{t0} {dt}: {d} km");
+        }
+    }
 
     #[test]
     fn a_leo_orbit_under_the_full_model_propagates_and_returns() {

@@ -46,20 +46,51 @@ pub struct Field {
 
 /// The Taylor series of the state over one step: `c[i][n]` is the n-th coefficient of
 /// component i (x, y, z, vx, vy, vz) in powers of the time since the step's start.
-struct Series<const L: usize> {
+pub(crate) struct Series<const L: usize> {
     c: [[f64; L]; 6],
     order: usize,
 }
 
 /// What makes the series of a step: the J2 field's recurrences or the zonal ones.
 trait Maker<const L: usize> {
-    /// The series of order `order` (< L) of the motion from `y0`.
-    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L>;
+    /// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`.
+    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L>;
+
+    /// The step `h_s` (> 0, taken in the integration's direction) cut where the forces
+    /// change their formula within it (an atmosphere's band, an ephemeris window).
+    fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
+        h_s
+    }
+}
+
+/// Forces added to the zonal field's series, order by order.
+pub(crate) trait Extra<const L: usize, const Z: usize> {
+    /// Readies the step from `y0` at mission time `t_s`.
+    fn begin(&mut self, _y0: &[f64; 6], _t_s: f64) {}
+
+    /// The added acceleration's coefficient of order `n`, from the motion's series `x`
+    /// (set to order `n`) and r^2's coefficient of order `n`.
+    fn at(&mut self, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
+
+    /// The step `h_s` (> 0) cut where the added forces change their formula within it.
+    fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
+        h_s
+    }
+}
+
+/// No added force.
+pub(crate) struct NoExtra;
+
+impl<const L: usize, const Z: usize> Extra<L, Z> for NoExtra {
+    #[inline(always)]
+    fn at(&mut self, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
+        [0.0; 3]
+    }
 }
 
 impl<const L: usize> Series<L> {
     /// The state `h_s` after the series' origin (Horner).
-    fn eval(&self, h_s: f64) -> [f64; 6] {
+    pub(crate) fn eval(&self, h_s: f64) -> [f64; 6] {
         std::array::from_fn(|i| {
             let c = &self.c[i];
             let mut acc = c[self.order];
@@ -77,27 +108,27 @@ impl<const L: usize> Series<L> {
 /// side holds there. That is also why the buffers can be reused from step to step
 /// without clearing them (every stale entry meets a zero).
 #[derive(Clone, Copy)]
-pub(super) struct Coefs<const L: usize, const Z: usize> {
-    pub(super) fwd: [f64; L],
+pub(crate) struct Coefs<const L: usize, const Z: usize> {
+    pub(crate) fwd: [f64; L],
     rev: [f64; Z],
 }
 
 impl<const L: usize, const Z: usize> Coefs<L, Z> {
     /// Where b_0 sits in `rev`.
     const C: usize = L - 1;
-    pub(super) const ZERO: Self = Coefs {
+    pub(crate) const ZERO: Self = Coefs {
         fwd: [0.0; L],
         rev: [0.0; Z],
     };
 
-    pub(super) fn set(&mut self, n: usize, v: f64) {
+    pub(crate) fn set(&mut self, n: usize, v: f64) {
         self.fwd[n] = v;
         self.rev[Self::C - n] = v;
     }
 
     /// [b_n, b_{n-1}, ..., b_0, 0, ...]: entry j is b_{n-j}.
     #[inline(always)]
-    pub(super) fn window(&self, n: usize) -> &[f64; L] {
+    pub(crate) fn window(&self, n: usize) -> &[f64; L] {
         self.rev[Self::C - n..Self::C - n + L]
             .try_into()
             .expect("Z is 2 L")
@@ -106,7 +137,7 @@ impl<const L: usize, const Z: usize> Coefs<L, Z> {
 
 /// sum_j a_j b_j over the first `chunks` groups of four terms, four accumulators.
 #[inline(always)]
-pub(super) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
+pub(crate) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
     let mut acc = [0.0; 4];
     for (x, y) in a.as_chunks::<4>().0[..chunks]
         .iter()
@@ -119,9 +150,30 @@ pub(super) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> 
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
+/// The series of |a|^2 at order n, sum_i sum_j a_ij a_i(n-j), in one pass with one set of
+/// accumulators (`m4` groups of four).
+#[inline(always)]
+pub(crate) fn norm2<const L: usize, const Z: usize>(
+    a: [&Coefs<L, Z>; 3],
+    n: usize,
+    m4: usize,
+) -> f64 {
+    let mut acc = [0.0; 4];
+    let w = a.map(|c| c.window(n).as_chunks::<4>().0);
+    let f = a.map(|c| c.fwd.as_chunks::<4>().0);
+    for k in 0..m4 {
+        for i in 0..3 {
+            for l in 0..4 {
+                acc[l] += f[i][k][l] * w[i][k][l];
+            }
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
 /// Two dot products against one `b`, in one pass over it.
 #[inline(always)]
-pub(super) fn dot2<const L: usize>(
+pub(crate) fn dot2<const L: usize>(
     a1: &[f64; L],
     a2: &[f64; L],
     b: &[f64; L],
@@ -147,7 +199,7 @@ pub(super) fn dot2<const L: usize>(
 
 /// Three dot products against one `b`, in one pass over it.
 #[inline(always)]
-pub(super) fn dot3<const L: usize>(
+pub(crate) fn dot3<const L: usize>(
     a: [&[f64; L]; 3],
     b: &[f64; L],
     chunks: usize,
@@ -199,12 +251,14 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
 struct J2Maker<'a, const L: usize, const Z: usize>(Box<Work<L, Z>>, &'a Field);
 
 impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
-    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L> {
+    #[inline(always)]
+    fn series(&mut self, y0: &[f64; 6], _t_s: f64, order: usize) -> Series<L> {
         series(&mut self.0, self.1, y0, order)
     }
 }
 
 /// The series of order `order` (< L) of the motion from `y0`.
+#[inline(always)]
 fn series<const L: usize, const Z: usize>(
     work: &mut Work<L, Z>,
     f: &Field,
@@ -335,6 +389,7 @@ pub fn integrate(
     match order {
         0..=15 => run(
             &mut J2Maker(Work::<16, 32>::new(), f),
+            0.0,
             y0,
             duration_s,
             tol,
@@ -342,6 +397,7 @@ pub fn integrate(
         ),
         16..=19 => run(
             &mut J2Maker(Work::<20, 40>::new(), f),
+            0.0,
             y0,
             duration_s,
             tol,
@@ -349,12 +405,38 @@ pub fn integrate(
         ),
         _ => run(
             &mut J2Maker(Work::<24, 48>::new(), f),
+            0.0,
             y0,
             duration_s,
             tol,
             order,
         ),
     }
+}
+
+/// Coefficient slots of the integrations with added forces (every order to [`MAX_ORDER`]).
+pub(crate) const LX: usize = 24;
+/// Their reversed buffers' length.
+pub(crate) const ZX: usize = 2 * LX;
+
+/// [`integrate_zonal`] with the forces `extra` adds, from mission time `t0_s`.
+pub(crate) fn integrate_zonal_with<E: Extra<LX, ZX>>(
+    f: &ZonalField,
+    extra: E,
+    t0_s: f64,
+    y0: &[f64; 6],
+    duration_s: f64,
+    tol: f64,
+) -> Result<Outcome, IntegrationError> {
+    check_start(y0, duration_s)?;
+    run(
+        &mut zonal::Work::<LX, ZX, E>::with_extra(f, extra),
+        t0_s,
+        y0,
+        duration_s,
+        tol,
+        order_for(tol),
+    )
 }
 
 /// [`integrate`] under the zonal field of degree 3 to 8.
@@ -369,6 +451,7 @@ pub fn integrate_zonal(
     match order {
         0..=15 => run(
             &mut zonal::Work::<16, 32>::new(f),
+            0.0,
             y0,
             duration_s,
             tol,
@@ -376,6 +459,7 @@ pub fn integrate_zonal(
         ),
         16..=19 => run(
             &mut zonal::Work::<20, 40>::new(f),
+            0.0,
             y0,
             duration_s,
             tol,
@@ -383,6 +467,7 @@ pub fn integrate_zonal(
         ),
         _ => run(
             &mut zonal::Work::<24, 48>::new(f),
+            0.0,
             y0,
             duration_s,
             tol,
@@ -398,9 +483,11 @@ fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {
     Ok(())
 }
 
-/// Integrates with the series of `maker`, at most `L` coefficients each.
+/// Integrates with the series of `maker`, at most `L` coefficients each, from mission
+/// time `t0_s`.
 fn run<const L: usize>(
     maker: &mut impl Maker<L>,
+    t0_s: f64,
     y0: &[f64; 6],
     duration_s: f64,
     tol: f64,
@@ -416,13 +503,13 @@ fn run<const L: usize>(
                 t_s: t,
             });
         }
-        let sr = maker.series(&out.y, order);
+        let sr = maker.series(&out.y, t0_s + t, order);
         let h = step_size(&sr, tol);
         if h.is_nan() {
             return Err(IntegrationError::NotFinite { t_s: t });
         }
         let remaining = (duration_s - t).abs();
-        let h = h.min(remaining);
+        let h = maker.limit(&sr, h.min(remaining));
         if h <= 16.0 * f64::EPSILON * t.abs().max(duration_s.abs() * 1e-3) && h < remaining {
             return Err(IntegrationError::StepTooSmall { t_s: t });
         }
@@ -442,157 +529,4 @@ fn run<const L: usize>(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn kepler() -> Field {
-        Field {
-            mu_km3_s2: 398600.4418,
-            k_km5_s2: 0.0,
-        }
-    }
-
-    #[test]
-    fn a_circular_orbit_closes_after_one_period() {
-        let f = kepler();
-        let a: f64 = 8946.5;
-        let v = (f.mu_km3_s2 / a).sqrt();
-        let period = 2.0 * std::f64::consts::PI * (a.powi(3) / f.mu_km3_s2).sqrt();
-        let out = integrate(&f, &[a, 0.0, 0.0, 0.0, v, 0.0], period, 1e-13).unwrap();
-        assert!((out.y[0] - a).abs() < 1e-6, "{:?}", out.y);
-        assert!(out.y[1].abs() < 1e-6, "{:?}", out.y);
-        assert!((out.y[4] - v).abs() < 1e-9, "{:?}", out.y);
-        // More than a radian per step at order 19 or so.
-        assert!(out.steps < 12, "{} steps", out.steps);
-    }
-
-    #[test]
-    fn forward_then_back_returns_to_the_start() {
-        let f = Field {
-            mu_km3_s2: 398600.4418,
-            k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-        };
-        let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
-        let there = integrate(&f, &y0, 30000.0, 1e-13).unwrap();
-        let back = integrate(&f, &there.y, -30000.0, 1e-13).unwrap();
-        for (got, want) in back.y.iter().zip(y0) {
-            assert!((got - want).abs() < 1e-7, "{:?}", back.y);
-        }
-    }
-
-    #[test]
-    fn the_series_of_a_circular_orbit_is_the_cosine_and_sine_series() {
-        // x = a cos(n t), y = a sin(n t): x_k = a (-1)^(k/2) n^k / k! for even k, 0 odd.
-        let f = kepler();
-        let a: f64 = 7000.0;
-        let nm = (f.mu_km3_s2 / a.powi(3)).sqrt();
-        let sr = series(
-            &mut Work::<20, 40>::new(),
-            &f,
-            &[a, 0.0, 0.0, 0.0, a * nm, 0.0],
-            18,
-        );
-        let mut fact = 1.0;
-        for k in 0..=18 {
-            if k > 0 {
-                fact *= k as f64;
-            }
-            let mag = a * nm.powi(k as i32) / fact;
-            let (cx, sy) = match k % 4 {
-                0 => (mag, 0.0),
-                1 => (0.0, mag),
-                2 => (-mag, 0.0),
-                _ => (0.0, -mag),
-            };
-            // What each term adds over a radian of orbit (t = 1/n), against the radius.
-            let unit = a * nm.powi(k as i32);
-            assert!(
-                (sr.c[0][k] - cx).abs() <= 1e-15 * unit,
-                "x_{k}: {}",
-                sr.c[0][k]
-            );
-            assert!(
-                (sr.c[1][k] - sy).abs() <= 1e-15 * unit,
-                "y_{k}: {}",
-                sr.c[1][k]
-            );
-        }
-    }
-
-    #[test]
-    fn the_series_starts_with_the_j2_acceleration_and_its_rate() {
-        // Against the closed forms of the field: a(r) and its gradient G(r), so that the
-        // velocity's series is v + a t + (G v) t^2 / 2 + ...
-        let field = super::super::j2::J2Field {
-            mu_km3_s2: 398600.4418,
-            j2: 1.08262668e-3,
-            radius_km: 6378.137,
-            rtol: 1e-12,
-        };
-        let f = Field {
-            mu_km3_s2: field.mu_km3_s2,
-            k_km5_s2: 1.5 * field.j2 * field.mu_km3_s2 * field.radius_km.powi(2),
-        };
-        let r = super::super::Vec3::new(5000.0, -3000.0, 4000.0);
-        let v = super::super::Vec3::new(1.5, 5.0, -4.0);
-        let sr = series(
-            &mut Work::<16, 32>::new(),
-            &f,
-            &[r.x, r.y, r.z, v.x, v.y, v.z],
-            10,
-        );
-        let acc = field.acceleration(&r);
-        let jerk = field.gradient(&r) * v;
-        for i in 0..3 {
-            assert!(
-                (sr.c[3 + i][1] - acc[i]).abs() <= 1e-15 * acc.norm(),
-                "a_{i}"
-            );
-            assert!(
-                (sr.c[3 + i][2] - jerk[i] / 2.0).abs() <= 1e-13 * jerk.norm(),
-                "j_{i}"
-            );
-        }
-    }
-
-    #[test]
-    fn the_order_grows_as_the_tolerance_tightens() {
-        assert_eq!(order_for(1e-12), 19);
-        assert_eq!(order_for(1e-16), 23);
-        assert_eq!(order_for(1e-3), 9);
-    }
-
-    #[test]
-    fn bad_starts_are_errors_not_nan() {
-        let f = kepler();
-        assert!(integrate(&f, &[0.0; 6], 100.0, 1e-12).is_err());
-        assert!(integrate(&f, &[f64::NAN; 6], 100.0, 1e-12).is_err());
-        assert!(integrate(&f, &[7000.0, 0.0, 0.0, 0.0, 7.0, 0.0], f64::INFINITY, 1e-12).is_err());
-    }
-}
-
-#[cfg(test)]
-mod cost {
-    use super::*;
-
-    /// The benchmark's propagation, for instruction counts under callgrind:
-    /// `valgrind --tool=callgrind <lib test binary> --ignored --exact astro::taylor::cost::propagations`.
-    #[test]
-    #[ignore]
-    fn propagations() {
-        let f = Field {
-            mu_km3_s2: 398600.4418,
-            k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-        };
-        let a: f64 = 8946.5;
-        let y0 = [a, 0.0, 0.0, 0.0, (f.mu_km3_s2 / a).sqrt(), 0.0];
-        let mut steps = 0;
-        for _ in 0..1000 {
-            steps = std::hint::black_box(
-                integrate(&f, std::hint::black_box(&y0), 20000.0, 1e-12).unwrap(),
-            )
-            .steps;
-        }
-        println!("steps {steps}");
-    }
-}
+mod tests;

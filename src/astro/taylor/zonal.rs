@@ -9,7 +9,7 @@
 //! older terms alone (one pass, `dot2`), so within an order only a short chain of scalars
 //! waits on the newest coefficients.
 
-use super::{Coefs, Maker, Series, dot, dot2, dot3};
+use super::{Coefs, Extra, Maker, NoExtra, Series, dot, dot2, dot3, norm2};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -38,9 +38,10 @@ pub const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
     t
 };
 
-/// The series of every intermediate, reused from step to step.
-pub(super) struct Work<const L: usize, const Z: usize> {
+/// The series of every intermediate, reused from step to step, with the forces `E` adds.
+pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     f: ZonalField,
+    pub(super) extra: E,
     x: [Coefs<L, Z>; 6],
     /// r^2 without its constant term, and j r2_j (for the power recurrence).
     r2_tail: [f64; L],
@@ -52,9 +53,16 @@ pub(super) struct Work<const L: usize, const Z: usize> {
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
     pub(super) fn new(f: &ZonalField) -> Box<Self> {
+        Work::with_extra(f, NoExtra)
+    }
+}
+
+impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
+    pub(super) fn with_extra(f: &ZonalField, extra: E) -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
             f: *f,
+            extra,
             x: [Coefs::ZERO; 6],
             r2_tail: [0.0; L],
             jr2: [0.0; L],
@@ -64,19 +72,29 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
     }
 }
 
-impl<const L: usize, const Z: usize> Maker<L> for Box<Work<L, Z>> {
-    fn series(&mut self, y0: &[f64; 6], order: usize) -> Series<L> {
+impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z, E>> {
+    #[inline(always)]
+    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L> {
+        self.extra.begin(y0, t_s);
         series(self, y0, order)
+    }
+
+    fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
+        self.extra.limit(sr, h_s)
     }
 }
 
-fn series<const L: usize, const Z: usize>(
-    work: &mut Work<L, Z>,
+/// The series of order `order` (< L) of the motion from `y0`, the zonal field's
+/// acceleration and what `work.extra` adds, order by order.
+#[inline(always)]
+pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
+    work: &mut Work<L, Z, E>,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
     let Work {
         f,
+        extra,
         x,
         r2_tail,
         jr2,
@@ -104,8 +122,7 @@ fn series<const L: usize, const Z: usize>(
         }
         let (ax_old, ay_old) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m4);
         let az_old = dot(&x[2].fwd, g.window(n), m4);
-        let sq = |i: usize| dot(&x[i].fwd, x[i].window(n), m4);
-        let r2n = sq(0) + sq(1) + sq(2);
+        let r2n = norm2([&x[0], &x[1], &x[2]], n, m4);
         if n == 0 {
             r2_0 = r2n;
             inv_r2_0 = 1.0 / r2n;
@@ -161,10 +178,11 @@ fn series<const L: usize, const Z: usize>(
         }
         let gn = f.mu_km3_s2 * w[1].fwd[n] - fz;
         g.set(n, gn);
+        let p = extra.at(n, x, r2n);
         let a = [
-            -(ax_old + x[0].fwd[0] * gn),
-            -(ay_old + x[1].fwd[0] * gn),
-            -(az_old + x[2].fwd[0] * gn) + gz,
+            p[0] - (ax_old + x[0].fwd[0] * gn),
+            p[1] - (ay_old + x[1].fwd[0] * gn),
+            p[2] - (az_old + x[2].fwd[0] * gn) + gz,
         ];
         let inv = 1.0 / (n + 1) as f64;
         for i in 0..3 {

@@ -1,0 +1,404 @@
+//! The Taylor series of drag and of the Moon's and Sun's pull, added order by order to the
+//! zonal field's (`taylor::integrate_zonal_with`).
+//!
+//! A third body at b pulls with mu_b (d |d|^-3 - b |b|^-3), d = b - r. The series of b and
+//! of b |b|^-3 are the ephemeris window's polynomials shifted to the step's start; those
+//! of |d|^2 and of its power -3/2 follow by the same recurrences as the Earth's r^-3.
+//! Drag is k exp(-(|r| - R - h0) / H) |v_r| v_r, v_r = v - w x r: the series of |r| and
+//! |v_r| by the square root's recurrence, the exponential by n E_n = sum j q_j E_{n-j}.
+//!
+//! A step never crosses what would change a formula within it: the end of an ephemeris
+//! window (past it the polynomials are another fit), or a band of Vallado's atmosphere
+//! (whose joins are kinks): such a step is cut where the band changes, found by bisection
+//! on the step's own series.
+
+use super::atmosphere::Atmosphere;
+use super::ephemeris::{self, Body, NODES};
+use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
+use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
+
+type C = Coefs<LX, ZX>;
+
+/// A third body's series over one step.
+struct Third {
+    body: Body,
+    mu_km3_s2: f64,
+    /// The window in use: its key and where it ends in the integration's direction (TT s).
+    key: Option<i64>,
+    window: Option<ephemeris::Window>,
+    edge_tt_s: f64,
+    /// b's and b |b|^-3's coefficients (zero past the window polynomials' degree).
+    b: [[f64; LX]; 3],
+    pull: [[f64; LX]; 3],
+    d: [C; 3],
+    d2_tail: [f64; LX],
+    jd2: [f64; LX],
+    d2_0: f64,
+    w: C,
+}
+
+impl Third {
+    fn new(body: Body, mu_km3_s2: f64) -> Self {
+        Third {
+            body,
+            mu_km3_s2,
+            key: None,
+            window: None,
+            edge_tt_s: 0.0,
+            b: [[0.0; LX]; 3],
+            pull: [[0.0; LX]; 3],
+            d: [C::ZERO; 3],
+            d2_tail: [0.0; LX],
+            jd2: [0.0; LX],
+            d2_0: 0.0,
+            w: C::ZERO,
+        }
+    }
+
+    /// The body's series from `tt_s` on, integrating in direction `dir`.
+    fn begin(&mut self, tt_s: f64, dir: f64) {
+        let width = self.body.window_s();
+        // The window the step runs into: forwards the one holding tt, backwards the one
+        // ending there when tt sits on a join (within a microsecond: a step cut at a join
+        // arrives there up to rounding).
+        let key = if dir > 0.0 {
+            ((tt_s + 1e-6) / width).floor()
+        } else {
+            ((tt_s - 1e-6) / width).ceil() - 1.0
+        };
+        let win = match (self.key, self.window) {
+            (Some(k), Some(w)) if k == key as i64 => w,
+            _ => {
+                let w = ephemeris::window(self.body, key as i64);
+                self.key = Some(key as i64);
+                self.window = Some(w);
+                w
+            }
+        };
+        let start = key * width;
+        self.edge_tt_s = if dir > 0.0 { start + width } else { start };
+        let kappa = 2.0 / width;
+        let (b, pull) = win.taylor(2.0 * (tt_s - start) / width - 1.0, kappa);
+        for i in 0..3 {
+            self.b[i][..NODES].copy_from_slice(&b[i]);
+            self.pull[i][..NODES].copy_from_slice(&pull[i]);
+        }
+    }
+
+    /// The sums of order `n` over older terms only (every slot of order n zeroed), so
+    /// that they wait on nothing the order makes: |d|^2's, the power rule's two, and
+    /// d w's three.
+    #[inline(always)]
+    fn old(&mut self, n: usize, m4: usize) -> [f64; 6] {
+        for d in &mut self.d {
+            d.set(n, 0.0);
+        }
+        self.w.set(n, 0.0);
+        self.d2_tail[n] = 0.0;
+        self.jd2[n] = 0.0;
+        let d2 = norm2([&self.d[0], &self.d[1], &self.d[2]], n, m4);
+        let (sj, s0) = dot2(&self.jd2, &self.d2_tail, self.w.window(n), m4);
+        let (px, py, pz) = dot3(
+            [&self.d[0].fwd, &self.d[1].fwd, &self.d[2].fwd],
+            self.w.window(n),
+            m4,
+        );
+        [d2, sj, s0, px, py, pz]
+    }
+
+    /// The pull's coefficient of order `n`, from the older sums `old`.
+    #[inline(always)]
+    fn at(&mut self, n: usize, x: &[C; 6], old: [f64; 6]) -> [f64; 3] {
+        let dn: [f64; 3] = std::array::from_fn(|i| self.b[i][n] - x[i].fwd[n]);
+        for (c, v) in self.d.iter_mut().zip(dn) {
+            c.set(n, v);
+        }
+        let d0 = [self.d[0].fwd[0], self.d[1].fwd[0], self.d[2].fwd[0]];
+        let (wn, w0);
+        if n == 0 {
+            let d2 = dn[0] * dn[0] + dn[1] * dn[1] + dn[2] * dn[2];
+            self.d2_0 = d2;
+            w0 = 1.0 / (d2 * d2.sqrt());
+            wn = w0;
+        } else {
+            let d2 = old[0] + 2.0 * (d0[0] * dn[0] + d0[1] * dn[1] + d0[2] * dn[2]);
+            self.d2_tail[n] = d2;
+            self.jd2[n] = n as f64 * d2;
+            w0 = self.w.fwd[0];
+            // n D w_n = sum_{j=1..=n} (-j/2 - n) D_j w_{n-j}, its j = n term added here.
+            let nf = n as f64;
+            wn = (-0.5 * old[1] - nf * old[2] - 1.5 * nf * d2 * w0) / (nf * self.d2_0);
+        }
+        self.w.set(n, wn);
+        let mu = self.mu_km3_s2;
+        let p: [f64; 3] = if n == 0 {
+            std::array::from_fn(|i| dn[i] * w0)
+        } else {
+            std::array::from_fn(|i| old[3 + i] + dn[i] * w0 + d0[i] * wn)
+        };
+        std::array::from_fn(|i| mu * (p[i] - self.pull[i][n]))
+    }
+}
+
+/// Drag's series over one step.
+struct Drag {
+    atmosphere: Atmosphere,
+    /// -1/2 B per km (B in m^2/kg, rho in kg/m^3), km^-1 per kg/m^3.
+    k: f64,
+    radius_km: f64,
+    /// The band of the step: its lower and upper heights, km, and its layer.
+    band: (f64, f64),
+    layer: (f64, f64, f64),
+    s: C,
+    jq: [f64; LX],
+    e: C,
+    vr: [C; 3],
+    speed: C,
+    p: C,
+}
+
+impl Drag {
+    fn new(atmosphere: Atmosphere, ballistic_m2_kg: f64, radius_km: f64) -> Self {
+        Drag {
+            atmosphere,
+            k: -0.5e3 * ballistic_m2_kg,
+            radius_km,
+            band: (f64::NEG_INFINITY, f64::INFINITY),
+            layer: (0.0, 0.0, 1.0),
+            s: C::ZERO,
+            jq: [0.0; LX],
+            e: C::ZERO,
+            vr: [C::ZERO; 3],
+            speed: C::ZERO,
+            p: C::ZERO,
+        }
+    }
+
+    fn begin(&mut self, y0: &[f64; 6]) {
+        let h = (y0[0] * y0[0] + y0[1] * y0[1] + y0[2] * y0[2]).sqrt() - self.radius_km;
+        self.layer = self.atmosphere.layer_at(h);
+        self.band = self.atmosphere.band_at(h);
+    }
+
+    /// The sums of order `n` over older terms only (every slot of order n zeroed):
+    /// |r|'s and |v_r|'s square roots', |v_r|^2's, the exponential's, E |v_r|'s, and the
+    /// three of the acceleration.
+    #[inline(always)]
+    fn old(&mut self, n: usize, m4: usize) -> [f64; 8] {
+        for c in [&mut self.s, &mut self.e, &mut self.speed, &mut self.p] {
+            c.set(n, 0.0);
+        }
+        for c in &mut self.vr {
+            c.set(n, 0.0);
+        }
+        self.jq[n] = 0.0;
+        let (ax, ay, az) = dot3(
+            [&self.vr[0].fwd, &self.vr[1].fwd, &self.vr[2].fwd],
+            self.p.window(n),
+            m4,
+        );
+        [
+            dot(&self.s.fwd, self.s.window(n), m4),
+            dot(&self.speed.fwd, self.speed.window(n), m4),
+            norm2([&self.vr[0], &self.vr[1], &self.vr[2]], n, m4),
+            dot(&self.jq, self.e.window(n), m4),
+            dot(&self.e.fwd, self.speed.window(n), m4),
+            ax,
+            ay,
+            az,
+        ]
+    }
+
+    /// Drag's coefficient of order `n`, from r^2's and the older sums `old`.
+    #[inline(always)]
+    fn at(&mut self, n: usize, x: &[C; 6], r2n: f64, old: [f64; 8]) -> [f64; 3] {
+        let (rho0, h0, scale) = self.layer;
+        let w = EARTH_ROTATION_RAD_S;
+        let vr = [
+            x[3].fwd[n] + w * x[1].fwd[n],
+            x[4].fwd[n] - w * x[0].fwd[n],
+            x[5].fwd[n],
+        ];
+        for (c, v) in self.vr.iter_mut().zip(vr) {
+            c.set(n, v);
+        }
+        let vr0 = [self.vr[0].fwd[0], self.vr[1].fwd[0], self.vr[2].fwd[0]];
+        let (sn, en, vn);
+        if n == 0 {
+            sn = r2n.sqrt();
+            en = (-(sn - self.radius_km - h0) / scale).exp() * self.k * rho0;
+            vn = (vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]).sqrt();
+        } else {
+            // Square roots: 2 s_0 s_n = u_n - sum_{j=1..n-1} s_j s_{n-j}.
+            sn = (r2n - old[0]) / (2.0 * self.s.fwd[0]);
+            let v2 = old[2] + 2.0 * (vr0[0] * vr[0] + vr0[1] * vr[1] + vr0[2] * vr[2]);
+            vn = (v2 - old[1]) / (2.0 * self.speed.fwd[0]);
+            // n E_n = sum_{j=1..=n} j q_j E_{n-j}, q_n = -s_n / H: its j = n term here.
+            let jq = -(n as f64) * sn / scale;
+            self.jq[n] = jq;
+            en = (old[3] + jq * self.e.fwd[0]) / n as f64;
+        }
+        self.s.set(n, sn);
+        self.e.set(n, en);
+        self.speed.set(n, vn);
+        let (e0, v0) = (self.e.fwd[0], self.speed.fwd[0]);
+        let pn = if n == 0 {
+            en * vn
+        } else {
+            old[4] + en * v0 + e0 * vn
+        };
+        self.p.set(n, pn);
+        let p0 = self.p.fwd[0];
+        if n == 0 {
+            vr.map(|v| pn * v)
+        } else {
+            std::array::from_fn(|i| old[5 + i] + pn * vr0[i] + p0 * vr[i])
+        }
+    }
+
+    /// The step cut where the series leaves the band (found by bisection on |r|).
+    fn limit(&self, sr: &Series<LX>, dir: f64, h_s: f64) -> f64 {
+        let outside = |tau: f64| {
+            let y = sr.eval(dir * tau);
+            let h = (y[0] * y[0] + y[1] * y[1] + y[2] * y[2]).sqrt() - self.radius_km;
+            h < self.band.0 || h >= self.band.1
+        };
+        if !outside(h_s) {
+            return h_s;
+        }
+        let (mut lo, mut hi) = (0.0, h_s);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if outside(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        // Just past the join, so that the next step starts in the next band.
+        hi
+    }
+}
+
+/// Drag and the third bodies of a force model, as series.
+///
+/// Their pull is ten million times weaker than the Earth's, so their series need fewer
+/// orders than the motion's: once two orders in a row add less than a thousandth of the
+/// tolerance over the last step's length, the rest are left out (their sum is smaller
+/// still, the series falling by a factor of four or so from order to order).
+pub(crate) struct Perturbations {
+    /// Integration direction, +1 or -1.
+    dir: f64,
+    /// The integration's relative tolerance.
+    tol: f64,
+    /// The last step's length (0 before the first), s.
+    last_h_s: f64,
+    /// The size of the step's start velocity (1 + its largest component), km/s.
+    scale_v: f64,
+    /// Orders in a row found negligible, and the order from which terms are left out.
+    quiet: usize,
+    cut: usize,
+    epoch_tt_s: f64,
+    tt_s: f64,
+    thirds: Vec<Third>,
+    drag: Option<Drag>,
+}
+
+impl Perturbations {
+    /// The model's forces beyond the zonal field, integrating in direction `dir`.
+    pub(crate) fn new(model: &ForceModel, dir: f64) -> Self {
+        let tol = model.rtol;
+        let mut thirds = Vec::new();
+        if model.moon {
+            thirds.push(Third::new(Body::Moon, MU_MOON_KM3_S2));
+        }
+        if model.sun {
+            thirds.push(Third::new(Body::Sun, MU_SUN_KM3_S2));
+        }
+        let drag = match model.drag {
+            Some(atm) if model.ballistic_m2_kg > 0.0 => {
+                Some(Drag::new(atm, model.ballistic_m2_kg, model.radius_km))
+            }
+            _ => None,
+        };
+        Perturbations {
+            dir,
+            tol,
+            last_h_s: 0.0,
+            scale_v: 1.0,
+            quiet: 0,
+            cut: LX,
+            epoch_tt_s: model.epoch_tt_s,
+            tt_s: model.epoch_tt_s,
+            thirds,
+            drag,
+        }
+    }
+}
+
+impl Extra<LX, ZX> for Perturbations {
+    fn begin(&mut self, y0: &[f64; 6], t_s: f64) {
+        self.tt_s = self.epoch_tt_s + t_s;
+        self.quiet = 0;
+        self.cut = LX;
+        self.scale_v = 1.0 + y0[3].abs().max(y0[4].abs()).max(y0[5].abs());
+        for t in &mut self.thirds {
+            t.begin(self.tt_s, self.dir);
+        }
+        if let Some(d) = &mut self.drag {
+            d.begin(y0);
+        }
+    }
+
+    #[inline(always)]
+    fn at(&mut self, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
+        if n >= self.cut {
+            return [0.0; 3];
+        }
+        let m4 = n / 4 + 1;
+        let mut a = [0.0; 3];
+        for t in &mut self.thirds {
+            let old = t.old(n, m4);
+            let p = t.at(n, x, old);
+            for i in 0..3 {
+                a[i] += p[i];
+            }
+        }
+        if let Some(d) = &mut self.drag {
+            let old = d.old(n, m4);
+            let p = d.at(n, x, r2n, old);
+            for i in 0..3 {
+                a[i] += p[i];
+            }
+        }
+        if self.last_h_s > 0.0 {
+            // What this order adds to the velocity over a step as long as the last.
+            let size =
+                a[0].abs().max(a[1].abs()).max(a[2].abs()) * self.last_h_s.powi(n as i32 + 1);
+            if size <= 0.1 * self.tol * self.scale_v {
+                self.quiet += 1;
+                if self.quiet >= 2 {
+                    self.cut = n + 1;
+                }
+            } else {
+                self.quiet = 0;
+            }
+        }
+        a
+    }
+
+    fn limit(&mut self, sr: &Series<LX>, h_s: f64) -> f64 {
+        self.last_h_s = h_s;
+        let mut h = h_s;
+        for t in &self.thirds {
+            h = h.min((t.edge_tt_s - self.tt_s) * self.dir);
+        }
+        if let Some(d) = &self.drag {
+            h = d.limit(sr, self.dir, h);
+        }
+        h
+    }
+}
