@@ -64,6 +64,52 @@ pub fn phasing_wait_for_angle_s(
     Ok(if w >= synodic { 0.0 } else { w })
 }
 
+/// The time of flight of the throw along (raising) or against (lowering) the motion of a
+/// circular orbit of radius `r1_km` that reaches radius `r2_km` after turning `angle_rad`
+/// (< pi: a little faster than the Hohmann throw, which turns pi), s; None where no such
+/// throw exists. The throw's speed is found by bisection on [`tangential_transfer`]'s
+/// angle, which falls as the speed grows.
+pub fn tangential_tof_for_angle_s(
+    r1_km: f64,
+    r2_km: f64,
+    angle_rad: f64,
+    mu_km3_s2: f64,
+) -> Option<f64> {
+    if !(angle_rad > 0.0 && angle_rad < PI) {
+        return None;
+    }
+    let v1 = (mu_km3_s2 / r1_km).sqrt();
+    let hohmann = hohmann_departure_dv_km_s(r1_km, r2_km, mu_km3_s2).abs();
+    let mut lo = hohmann * (1.0 + 1e-12);
+    let mut hi = lo;
+    // Widen until the angle falls below the target (lowering: below the orbit's speed).
+    loop {
+        hi *= 2.0;
+        if r2_km < r1_km && hi >= v1 {
+            hi = v1 * (1.0 - 1e-12);
+            break;
+        }
+        match tangential_transfer(r1_km, r2_km, hi, mu_km3_s2) {
+            Some((_, a)) if a < angle_rad => break,
+            Some(_) if hi < 1e3 * v1 => lo = hi,
+            _ => return None,
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        match tangential_transfer(r1_km, r2_km, mid, mu_km3_s2) {
+            Some((_, a)) if a > angle_rad => lo = mid,
+            Some(_) => hi = mid,
+            None => lo = mid,
+        }
+    }
+    let (tof, angle) = tangential_transfer(r1_km, r2_km, hi, mu_km3_s2)?;
+    ((angle - angle_rad).abs() < 1e-9).then_some(tof)
+}
+
 /// A throw at relative speed `dv_km_s` along (raising) or against (lowering) the motion
 /// of a circular orbit of radius `r1_km`: its time of flight to radius `r2_km` (the first
 /// crossing) and the angle it turns, rad. None when the throw cannot reach `r2_km` (its
@@ -221,6 +267,49 @@ mod tangential {
     use super::*;
 
     const MU: f64 = 398_600.441_8;
+
+    #[test]
+    fn a_throw_short_of_half_a_revolution_turns_the_angle_asked() {
+        for (r1, r2) in [(8000.0, 8400.0), (9000.0, 8500.0), (6778.0, 6978.0)] {
+            for deg in [175.0_f64, 170.0, 150.0] {
+                let tof = tangential_tof_for_angle_s(r1, r2, deg.to_radians(), MU).unwrap();
+                // The same throw flown by Kepler's equation: tangential from r1 at the
+                // speed whose flight lasts tof reaches r2 at the angle.
+                let h = hohmann_tof_s(r1, r2, MU);
+                assert!(tof < h, "{r1} {r2} {deg}: {tof} >= {h}");
+                let v1 = (MU / r1).sqrt();
+                let mut found = None;
+                let (mut lo, mut hi) = (0.0, 0.5 * v1);
+                for _ in 0..200 {
+                    let dv = 0.5 * (lo + hi);
+                    match tangential_transfer(r1, r2, dv, MU) {
+                        Some((t, a)) => {
+                            found = Some(a);
+                            if t > tof { lo = dv } else { hi = dv }
+                        }
+                        None => lo = dv,
+                    }
+                }
+                let angle = found.unwrap();
+                let s = crate::astro::State {
+                    r_km: crate::astro::Vec3::new(r1, 0.0, 0.0),
+                    v_km_s: crate::astro::Vec3::new(0.0, v1 + if r2 > r1 { hi } else { -hi }, 0.0),
+                };
+                let end = crate::astro::propagate(&s, tof, MU).unwrap();
+                assert!((end.r_km.norm() - r2).abs() < 1e-6, "{r1} {r2} {deg}");
+                let turned = end
+                    .r_km
+                    .y
+                    .atan2(end.r_km.x)
+                    .rem_euclid(std::f64::consts::TAU);
+                assert!(
+                    (turned - deg.to_radians()).abs() < 1e-7,
+                    "{deg}: {turned} {angle}"
+                );
+            }
+        }
+        assert!(tangential_tof_for_angle_s(8000.0, 8400.0, PI, MU).is_none());
+    }
 
     #[test]
     fn at_the_hohmann_delta_v_it_is_the_hohmann_transfer() {

@@ -19,7 +19,7 @@ pub mod thrust;
 pub use design::{
     SpacingStrategy, hohmann_arrival_dv_km_s, hohmann_departure_dv_km_s, hohmann_tof_s,
     mean_motion_rad_s, phasing_wait_for_angle_s, phasing_wait_s, space_stations, synodic_period_s,
-    tangential_transfer,
+    tangential_tof_for_angle_s, tangential_transfer,
 };
 pub use elements::{Elements, OrbitShape, State, elements_to_state, state_to_elements};
 pub use kepler::propagate;

@@ -6,11 +6,35 @@
 
 use super::error::EngineError;
 use super::scenario::{Scenario, Timing};
+use crate::astro::gravity::Gravity;
 use crate::astro::j2::secular_rates_rad_s;
 use crate::astro::{
-    self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s, phasing_wait_s,
-    state_to_elements,
+    self, AstroError, elements_to_state, hohmann_tof_s, mean_motion_rad_s,
+    phasing_wait_for_angle_s, state_to_elements, tangential_tof_for_angle_s,
 };
+use std::f64::consts::PI;
+
+/// The angle an estimated hop turns where the forces lift stations out of their planes
+/// (odd zonal terms, the Moon, the Sun), deg: short of the Hohmann half revolution, whose
+/// plane the two end points do not fix (a target 27 m out of it took 11 m/s across it,
+/// and a shot in the plane missed by 27 m). The throw is still along the motion, a
+/// little faster than Hohmann's. On the section 6.4 base case under J2, Moon and Sun,
+/// and under zonal 3 to 8 with them, 179 deg catches every payload within the 1 mm
+/// tolerance (0.7 mm at most), with throws at most 1.5 m/s across their planes and an
+/// energy cost 0.7 % below the Hohmann estimate's; 178 deg costs 0.8 % more, 175 deg 25 % more, 170 deg twice as
+/// much.
+pub const OFF_PLANE_HOP_ANGLE_DEG: f64 = 179.0;
+
+/// The angle an estimated (Hohmann) hop turns under the scenario's forces, rad: pi, or
+/// [`OFF_PLANE_HOP_ANGLE_DEG`] where they lift stations out of their planes.
+pub fn hop_angle_rad(scn: &Scenario) -> f64 {
+    match scn.settings.dynamics() {
+        Gravity::Model(m) if m.degree >= 3 || m.moon || m.sun => {
+            OFF_PLANE_HOP_ANGLE_DEG.to_radians()
+        }
+        _ => PI,
+    }
+}
 
 /// The mean rate of the true longitude of an orbit, rad/s: the mean motion, plus under J2
 /// the first-order secular drift of the node, the periapsis and the mean anomaly.
@@ -73,6 +97,7 @@ pub fn estimate_hop(
     estimate_hop_in(
         &InitialNetwork(scn),
         scn.settings.mu_km3_s2,
+        hop_angle_rad(scn),
         from,
         to,
         t_now_s,
@@ -81,10 +106,14 @@ pub fn estimate_hop(
     )
 }
 
-/// [`estimate_hop`] against any view of the network.
+/// [`estimate_hop`] against any view of the network; an estimated tof turns `angle_rad`
+/// ([`hop_angle_rad`]: the Hohmann half revolution, or a throw along the motion that
+/// turns less).
+#[allow(clippy::too_many_arguments)]
 pub fn estimate_hop_in(
     view: &dyn NetworkView,
     mu: f64,
+    angle_rad: f64,
     from: usize,
     to: usize,
     t_now_s: f64,
@@ -93,15 +122,21 @@ pub fn estimate_hop_in(
 ) -> Result<(f64, f64), AstroError> {
     let (th_from, a_from, n_from) = view.phase_and_a(from, t_now_s)?;
     let (th_to, a_to, n_to) = view.phase_and_a(to, t_now_s)?;
-    let tof_s = match tof {
-        Timing::Seconds(s) | Timing::At(s) => s,
-        Timing::Hohmann => hohmann_tof_s(a_from, a_to, mu),
+    let (tof_s, angle) = match tof {
+        Timing::Seconds(s) | Timing::At(s) => (s, PI),
+        Timing::Hohmann if angle_rad < PI => (
+            tangential_tof_for_angle_s(a_from, a_to, angle_rad, mu).ok_or(
+                AstroError::InvalidInput("no throw along the motion turns the hop's angle"),
+            )?,
+            angle_rad,
+        ),
+        Timing::Hohmann => (hohmann_tof_s(a_from, a_to, mu), PI),
     };
     let wait_s = match wait {
         Timing::Seconds(s) => s,
         // An absolute time: the wait ends then (`estimate` refuses one already past).
         Timing::At(s) => s - t_now_s,
-        Timing::Hohmann => phasing_wait_s(th_from, n_from, th_to, n_to, tof_s)?,
+        Timing::Hohmann => phasing_wait_for_angle_s(th_from, n_from, th_to, n_to, tof_s, angle)?,
     };
     Ok((wait_s, tof_s))
 }

@@ -2,7 +2,7 @@
 //! chain of stations, every hop estimated (Hohmann, or thrown at a prescribed v_rel).
 
 use super::error::EngineError;
-use super::estimate::{InitialNetwork, NetworkView, estimate_hop_in};
+use super::estimate::{InitialNetwork, NetworkView, estimate_hop_in, hop_angle_rad};
 use super::scenario::{Operation, PayloadSpec, Scenario, Timing};
 use crate::astro::AstroError;
 use serde::{Deserialize, Serialize};
@@ -164,6 +164,7 @@ pub fn generate_traffic_in(
                     None => estimate_hop_in(
                         view,
                         scn.settings.mu_km3_s2,
+                        hop_angle_rad(scn),
                         pair[0],
                         pair[1],
                         t_s,
