@@ -256,39 +256,70 @@ impl Drag {
         }
     }
 
-    /// The step cut where the series leaves the band (found by bisection on |r|).
+    /// The step cut where the series leaves the band: the root of |r|^2 - (R + edge)^2
+    /// by the Illinois variant of regula falsi, ending on the far side of the join.
     fn limit(&self, sr: &Series<LX>, dir: f64, h_s: f64) -> f64 {
-        let outside = |tau: f64| {
-            let y = sr.eval(dir * tau);
-            let h = (y[0] * y[0] + y[1] * y[1] + y[2] * y[2]).sqrt() - self.radius_km;
-            h < self.band.0 || h >= self.band.1
-        };
-        if !outside(h_s) {
+        let height = |tau: f64| sr.radius_km(dir * tau) - self.radius_km;
+        let h_end = height(h_s);
+        let edge = if h_end >= self.band.1 {
+            self.band.1
+        } else if h_end < self.band.0 {
+            self.band.0
+        } else {
             return h_s;
-        }
+        };
+        let edge_r2 = (self.radius_km + edge).powi(2);
+        let f = |tau: f64| sr.radius2_km2(dir * tau) - edge_r2;
+        // f changes sign over [lo, hi]; hi is always past the join.
         let (mut lo, mut hi) = (0.0, h_s);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
+        let (mut f_lo, mut f_hi) = (f(lo), f(hi));
+        let mut side = 0;
+        for _ in 0..100 {
+            if hi - lo <= 1e-12 * h_s.max(1.0) {
                 break;
             }
-            if outside(mid) {
+            let mut mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+            if !(mid > lo && mid < hi) {
+                mid = 0.5 * (lo + hi);
+            }
+            let f_mid = f(mid);
+            if f_mid == 0.0 || (f_mid > 0.0) == (f_hi > 0.0) {
                 hi = mid;
+                f_hi = f_mid;
+                if side == 1 {
+                    f_lo *= 0.5;
+                }
+                side = 1;
             } else {
                 lo = mid;
+                f_lo = f_mid;
+                if side == -1 {
+                    f_hi *= 0.5;
+                }
+                side = -1;
             }
         }
-        // Just past the join, so that the next step starts in the next band.
-        hi
+        // The next step must start in the next band: past the join by rounding.
+        let past = |tau: f64| {
+            let h = height(tau);
+            h < self.band.0 || h >= self.band.1
+        };
+        let (mut tau, mut nudge) = (hi, 1e-12 * h_s.max(1.0));
+        while !past(tau) && tau < h_s {
+            tau = (tau + nudge).min(h_s);
+            nudge *= 2.0;
+        }
+        tau
     }
 }
 
 /// Drag and the third bodies of a force model, as series.
 ///
 /// Their pull is ten million times weaker than the Earth's, so their series need fewer
-/// orders than the motion's: once two orders in a row add less than a thousandth of the
+/// orders than the motion's: once two orders in a row add less than a tenth of the
 /// tolerance over the last step's length, the rest are left out (their sum is smaller
-/// still, the series falling by a factor of four or so from order to order).
+/// still, the series falling by a factor of four or so from order to order). In LEO
+/// that leaves out the last six of nineteen orders.
 pub(crate) struct Perturbations {
     /// Integration direction, +1 or -1.
     dir: f64,

@@ -100,6 +100,25 @@ impl<const L: usize> Series<L> {
             acc
         })
     }
+
+    /// |r|^2 at `h_s` after the series' origin, km^2.
+    pub(crate) fn radius2_km2(&self, h_s: f64) -> f64 {
+        (0..3)
+            .map(|i| {
+                let c = &self.c[i];
+                let mut acc = c[self.order];
+                for n in (0..self.order).rev() {
+                    acc = acc * h_s + c[n];
+                }
+                acc * acc
+            })
+            .fold(0.0, |a, b| a + b)
+    }
+
+    /// |r| at `h_s` after the series' origin, km.
+    pub(crate) fn radius_km(&self, h_s: f64) -> f64 {
+        self.radius2_km2(h_s).sqrt()
+    }
 }
 
 /// One Taylor series of at most `L` coefficients, kept forwards and, zero-padded, in
