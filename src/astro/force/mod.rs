@@ -399,6 +399,25 @@ mod tests {
     }
 
     #[test]
+    fn a_perigee_dipping_through_the_bands_within_a_step_is_cut_at_their_joins() {
+        // 120 x 2000 km: each perigee passes the 120 km join and the steps there straddle
+        // the apse, dipping below the join and back; drag is a thousandth of gravity.
+        // Flown with the band above the join all through such a step, the orbit ended
+        // 7 km off after a day; DOP853 at 1e-12 ends 16 m off.
+        let (m, s) = leo();
+        let mut el = crate::astro::state_to_elements(&s, m.mu_km3_s2).unwrap();
+        el.a_km = 6378.137 + 1060.0;
+        el.e = 1880.0 / (2.0 * 6378.137 + 2120.0);
+        let s = crate::astro::elements_to_state(&el, m.mu_km3_s2).unwrap();
+        let a = m.propagate(&s, 0.0, 86_400.0).unwrap();
+        let b = ForceModel { rtol: 1e-15, ..m }
+            .propagate_dop853(&s, 0.0, 86_400.0)
+            .unwrap();
+        let d = (a.r_km - b.r_km).norm();
+        assert!(d < 5e-4, "{d} km");
+    }
+
+    #[test]
     fn a_leo_orbit_under_the_full_model_propagates_and_returns() {
         let (m, s) = leo();
         let there = m.propagate(&s, 100.0, 20_000.0).unwrap();

@@ -15,7 +15,7 @@
 use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body, NODES};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
-use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
+use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot3, dots, norm2};
 
 type C = Coefs<LX, ZX>;
 
@@ -97,9 +97,14 @@ impl Third {
         self.d2_tail[n] = 0.0;
         self.jd2[n] = 0.0;
         let d2 = norm2([&self.d[0], &self.d[1], &self.d[2]], n, m4);
-        let (sj, s0) = dot2(&self.jd2, &self.d2_tail, self.w.window(n), m4);
-        let (px, py, pz) = dot3(
-            [&self.d[0].fwd, &self.d[1].fwd, &self.d[2].fwd],
+        let [sj, s0, px, py, pz] = dots(
+            [
+                &self.jd2,
+                &self.d2_tail,
+                &self.d[0].fwd,
+                &self.d[1].fwd,
+                &self.d[2].fwd,
+            ],
             self.w.window(n),
             m4,
         );
@@ -155,6 +160,8 @@ struct Drag {
     vr: [C; 3],
     speed: C,
     p: C,
+    /// |r|^2's series of the step.
+    r2: [f64; LX],
 }
 
 impl Drag {
@@ -171,6 +178,7 @@ impl Drag {
             vr: [C::ZERO; 3],
             speed: C::ZERO,
             p: C::ZERO,
+            r2: [0.0; LX],
         }
     }
 
@@ -197,12 +205,13 @@ impl Drag {
             self.p.window(n),
             m4,
         );
+        let [v, p] = dots([&self.speed.fwd, &self.e.fwd], self.speed.window(n), m4);
         [
             dot(&self.s.fwd, self.s.window(n), m4),
-            dot(&self.speed.fwd, self.speed.window(n), m4),
+            v,
             norm2([&self.vr[0], &self.vr[1], &self.vr[2]], n, m4),
             dot(&self.jq, self.e.window(n), m4),
-            dot(&self.e.fwd, self.speed.window(n), m4),
+            p,
             ax,
             ay,
             az,
@@ -256,52 +265,76 @@ impl Drag {
         }
     }
 
-    /// The step cut where the series leaves the band: the root of |r|^2 - (R + edge)^2
-    /// by the Illinois variant of regula falsi, ending on the far side of the join.
-    fn limit(&self, sr: &Series<LX>, dir: f64, h_s: f64) -> f64 {
-        let height = |tau: f64| sr.radius_km(dir * tau) - self.radius_km;
-        let h_end = height(h_s);
-        let edge = if h_end >= self.band.1 {
+    /// The step cut where the series leaves the band, on the step's series of |r|^2
+    /// (`r2`, of order `order`): sampled at its middle and end (a step, a fraction of an
+    /// orbit, holds one apse at most), each half split at an apse
+    /// (where d|r|^2/dt changes sign, by bisection) so that |r| is monotonic on each piece,
+    /// and the first piece that ends outside the band cut at the join, the root of
+    /// |r|^2 - (R + edge)^2, by the Illinois variant of regula falsi. The step ends on
+    /// the far side of the join, so that the next starts in the next band.
+    fn limit(&self, r2: &[f64; LX], order: usize, sr: &Series<LX>, dir: f64, h_s: f64) -> f64 {
+        // |r|^2 and its rate at tau (seconds along the integration's direction).
+        let at = |tau: f64| {
+            let t = dir * tau;
+            let (mut p, mut dp) = (r2[order - 1], 0.0);
+            for n in (0..order - 1).rev() {
+                dp = dp * t + p;
+                p = p * t + r2[n];
+            }
+            (p, dp * dir)
+        };
+        let outside = |r2: f64| {
+            let h = r2.sqrt() - self.radius_km;
+            h < self.band.0 || h >= self.band.1
+        };
+        const SAMPLES: usize = 2;
+        let (mut t_prev, mut d_prev) = (0.0, at(0.0).1);
+        for k in 1..=SAMPLES {
+            let t_k = h_s * k as f64 / SAMPLES as f64;
+            let (p_k, d_k) = at(t_k);
+            // An apse within: the pieces on either side of it.
+            let mut pieces = [(t_prev, t_k, p_k); 2];
+            let mut count = 1;
+            if d_prev != 0.0 && (d_prev > 0.0) != (d_k > 0.0) {
+                let (lo, _) = illinois(|t| at(t).1, t_prev, t_k, d_prev, d_k, h_s);
+                pieces = [(t_prev, lo, at(lo).0), (lo, t_k, p_k)];
+                count = 2;
+            }
+            for &(t0, t1, p1) in &pieces[..count] {
+                if outside(p1) {
+                    return self.join(&at, sr, dir, t0, t1, p1, h_s);
+                }
+            }
+            (t_prev, d_prev) = (t_k, d_k);
+        }
+        h_s
+    }
+
+    /// The join crossed between `t0` (inside the band) and `t1` (outside, |r|^2 = `p1`),
+    /// |r| monotonic between: found on the series, then stepped past by the state's own.
+    #[allow(clippy::too_many_arguments)]
+    fn join(
+        &self,
+        at: &impl Fn(f64) -> (f64, f64),
+        sr: &Series<LX>,
+        dir: f64,
+        t0: f64,
+        t1: f64,
+        p1: f64,
+        h_s: f64,
+    ) -> f64 {
+        let h1 = p1.sqrt() - self.radius_km;
+        let edge = if h1 >= self.band.1 {
             self.band.1
-        } else if h_end < self.band.0 {
-            self.band.0
         } else {
-            return h_s;
+            self.band.0
         };
         let edge_r2 = (self.radius_km + edge).powi(2);
-        let f = |tau: f64| sr.radius2_km2(dir * tau) - edge_r2;
-        // f changes sign over [lo, hi]; hi is always past the join.
-        let (mut lo, mut hi) = (0.0, h_s);
-        let (mut f_lo, mut f_hi) = (f(lo), f(hi));
-        let mut side = 0;
-        for _ in 0..100 {
-            if hi - lo <= 1e-12 * h_s.max(1.0) {
-                break;
-            }
-            let mut mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-            if !(mid > lo && mid < hi) {
-                mid = 0.5 * (lo + hi);
-            }
-            let f_mid = f(mid);
-            if f_mid == 0.0 || (f_mid > 0.0) == (f_hi > 0.0) {
-                hi = mid;
-                f_hi = f_mid;
-                if side == 1 {
-                    f_lo *= 0.5;
-                }
-                side = 1;
-            } else {
-                lo = mid;
-                f_lo = f_mid;
-                if side == -1 {
-                    f_hi *= 0.5;
-                }
-                side = -1;
-            }
-        }
-        // The next step must start in the next band: past the join by rounding.
+        let f = |tau: f64| at(tau).0 - edge_r2;
+        let (_, hi) = illinois(f, t0, t1, f(t0), f(t1), h_s);
+        // Past the join by the state's own series (which the next step starts from).
         let past = |tau: f64| {
-            let h = height(tau);
+            let h = sr.radius_km(dir * tau) - self.radius_km;
             h < self.band.0 || h >= self.band.1
         };
         let (mut tau, mut nudge) = (hi, 1e-12 * h_s.max(1.0));
@@ -311,6 +344,46 @@ impl Drag {
         }
         tau
     }
+}
+
+/// The bracket [lo, hi] of a root of `f` (whose values at the ends, `f_lo` and `f_hi`,
+/// differ in sign) shrunk to 1e-12 of `scale_s` by the Illinois variant of regula falsi
+/// (superlinear, a handful of evaluations); `hi` keeps the sign of `f_hi`.
+fn illinois(
+    f: impl Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+    mut f_lo: f64,
+    mut f_hi: f64,
+    scale_s: f64,
+) -> (f64, f64) {
+    let mut side = 0;
+    for _ in 0..100 {
+        if hi - lo <= 1e-12 * scale_s.max(1.0) {
+            break;
+        }
+        let mut mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        if !(mid > lo && mid < hi) {
+            mid = 0.5 * (lo + hi);
+        }
+        let f_mid = f(mid);
+        if f_mid == 0.0 || (f_mid > 0.0) == (f_hi > 0.0) {
+            hi = mid;
+            f_hi = f_mid;
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
+        } else {
+            lo = mid;
+            f_lo = f_mid;
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    (lo, hi)
 }
 
 /// Drag and the third bodies of a force model, as series.
@@ -336,6 +409,9 @@ pub(crate) struct Perturbations {
     tt_s: f64,
     thirds: Vec<Third>,
     drag: Option<Drag>,
+    /// The older terms' sums of the order being made ([`Extra::prepare`]).
+    old_thirds: [[f64; 6]; 2],
+    old_drag: [f64; 8],
 }
 
 impl Perturbations {
@@ -366,11 +442,27 @@ impl Perturbations {
             tt_s: model.epoch_tt_s,
             thirds,
             drag,
+            old_thirds: [[0.0; 6]; 2],
+            old_drag: [0.0; 8],
         }
     }
 }
 
 impl Extra<LX, ZX> for Perturbations {
+    #[inline(always)]
+    fn prepare(&mut self, n: usize) {
+        if n >= self.cut {
+            return;
+        }
+        let m4 = n / 4 + 1;
+        for (t, old) in self.thirds.iter_mut().zip(&mut self.old_thirds) {
+            *old = t.old(n, m4);
+        }
+        if let Some(d) = &mut self.drag {
+            self.old_drag = d.old(n, m4);
+        }
+    }
+
     fn begin(&mut self, y0: &[f64; 6], t_s: f64) {
         self.tt_s = self.epoch_tt_s + t_s;
         self.quiet = 0;
@@ -386,21 +478,21 @@ impl Extra<LX, ZX> for Perturbations {
 
     #[inline(always)]
     fn at(&mut self, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
+        if let Some(d) = &mut self.drag {
+            d.r2[n] = r2n;
+        }
         if n >= self.cut {
             return [0.0; 3];
         }
-        let m4 = n / 4 + 1;
         let mut a = [0.0; 3];
-        for t in &mut self.thirds {
-            let old = t.old(n, m4);
+        for (t, old) in self.thirds.iter_mut().zip(self.old_thirds) {
             let p = t.at(n, x, old);
             for i in 0..3 {
                 a[i] += p[i];
             }
         }
         if let Some(d) = &mut self.drag {
-            let old = d.old(n, m4);
-            let p = d.at(n, x, r2n, old);
+            let p = d.at(n, x, r2n, self.old_drag);
             for i in 0..3 {
                 a[i] += p[i];
             }
@@ -428,7 +520,7 @@ impl Extra<LX, ZX> for Perturbations {
             h = h.min((t.edge_tt_s - self.tt_s) * self.dir);
         }
         if let Some(d) = &self.drag {
-            h = d.limit(sr, self.dir, h);
+            h = d.limit(&d.r2, sr.order(), sr, self.dir, h);
         }
         h
     }

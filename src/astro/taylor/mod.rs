@@ -68,6 +68,10 @@ pub(crate) trait Extra<const L: usize, const Z: usize> {
     /// Readies the step from `y0` at mission time `t_s`.
     fn begin(&mut self, _y0: &[f64; 6], _t_s: f64) {}
 
+    /// Sums what order `n` needs of the older terms, before the order's newest
+    /// coefficients are made (so that the two overlap).
+    fn prepare(&mut self, _n: usize) {}
+
     /// The added acceleration's coefficient of order `n`, from the motion's series `x`
     /// (set to order `n`) and r^2's coefficient of order `n`.
     fn at(&mut self, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
@@ -99,6 +103,11 @@ impl<const L: usize> Series<L> {
             }
             acc
         })
+    }
+
+    /// The order of the series.
+    pub(crate) fn order(&self) -> usize {
+        self.order
     }
 
     /// |r|^2 at `h_s` after the series' origin, km^2.
@@ -235,6 +244,26 @@ pub(crate) fn dot3<const L: usize>(
     }
     let sum = |x: [f64; 4]| (x[0] + x[1]) + (x[2] + x[3]);
     (sum(s[0]), sum(s[1]), sum(s[2]))
+}
+
+/// `K` dot products against one `b`, in one pass over it.
+#[inline(always)]
+pub(crate) fn dots<const L: usize, const K: usize>(
+    a: [&[f64; L]; K],
+    b: &[f64; L],
+    chunks: usize,
+) -> [f64; K] {
+    let mut s = [[0.0; 4]; K];
+    let cb = b.as_chunks::<4>().0;
+    let ca = a.map(|x| x.as_chunks::<4>().0);
+    for k in 0..chunks {
+        for (si, ci) in s.iter_mut().zip(&ca) {
+            for l in 0..4 {
+                si[l] += ci[k][l] * cb[k][l];
+            }
+        }
+    }
+    s.map(|x| (x[0] + x[1]) + (x[2] + x[3]))
 }
 
 /// The series of every intermediate, reused from step to step.

@@ -115,6 +115,7 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
         [0.0; MAX_DEGREE + 2],
     );
     for n in 0..order {
+        extra.prepare(n);
         let m4 = n / 4 + 1;
         g.set(n, 0.0);
         for wm in w[1..=top].iter_mut() {
