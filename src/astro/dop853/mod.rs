@@ -48,6 +48,12 @@ pub enum IntegrationError {
         /// Time reached, s.
         t_s: f64,
     },
+    /// The body reached the surface (drag brought it down).
+    #[error("the body fell to the Earth's surface {t_s:.3} s into the arc (drag brought it down)")]
+    Fell {
+        /// Time reached, s.
+        t_s: f64,
+    },
 }
 
 /// A right-hand side y' = f(y) of N components.

@@ -354,7 +354,7 @@ mod tests_support {
 #[cfg(test)]
 mod tests {
     use super::tests_support::leo;
-    use super::{Atmosphere, ForceModel};
+    use super::{Atmosphere, ForceModel, State};
 
     #[test]
     fn the_taylor_series_of_drag_and_third_bodies_agree_with_dop853() {
@@ -415,6 +415,24 @@ mod tests {
             .unwrap();
         let d = (a.r_km - b.r_km).norm();
         assert!(d < 5e-4, "{d} km");
+    }
+
+    #[test]
+    fn a_body_that_drag_brings_down_is_an_error_where_it_lands() {
+        let (m, s) = leo();
+        let low = State {
+            r_km: s.r_km * (6478.137 / s.r_km.norm()),
+            v_km_s: s.v_km_s * (6778.137_f64 / 6478.137).sqrt(),
+        };
+        let heavy = ForceModel {
+            ballistic_m2_kg: 0.05,
+            ..m
+        };
+        let e = heavy
+            .propagate(&low, 0.0, 200_000.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fell to the Earth's surface"), "{e}");
     }
 
     #[test]

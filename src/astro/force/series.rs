@@ -513,6 +513,12 @@ impl Extra<LX, ZX> for Perturbations {
         a
     }
 
+    fn fallen(&self, y: &[f64; 6]) -> bool {
+        self.drag
+            .as_ref()
+            .is_some_and(|d| y[0] * y[0] + y[1] * y[1] + y[2] * y[2] < d.radius_km * d.radius_km)
+    }
+
     fn limit(&mut self, sr: &Series<LX>, h_s: f64) -> f64 {
         self.last_h_s = h_s;
         let mut h = h_s;

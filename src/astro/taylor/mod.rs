@@ -61,6 +61,11 @@ trait Maker<const L: usize> {
     fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
         h_s
     }
+
+    /// Whether a body at `y` has come down on the surface (where an atmosphere holds it).
+    fn fallen(&self, _y: &[f64; 6]) -> bool {
+        false
+    }
 }
 
 /// Forces added to the zonal field's series, order by order.
@@ -79,6 +84,11 @@ pub(crate) trait Extra<const L: usize, const Z: usize> {
     /// The step `h_s` (> 0) cut where the added forces change their formula within it.
     fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
         h_s
+    }
+
+    /// Whether a body at `y` has come down on the surface.
+    fn fallen(&self, _y: &[f64; 6]) -> bool {
+        false
     }
 }
 
@@ -564,6 +574,9 @@ fn run<const L: usize>(
         let y = sr.eval(dir * h);
         if y.iter().any(|v| !v.is_finite()) {
             return Err(IntegrationError::NotFinite { t_s: t });
+        }
+        if maker.fallen(&y) {
+            return Err(IntegrationError::Fell { t_s: t + dir * h });
         }
         out.y = y;
         out.steps += 1;

@@ -82,6 +82,10 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
     fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
         self.extra.limit(sr, h_s)
     }
+
+    fn fallen(&self, y: &[f64; 6]) -> bool {
+        self.extra.fallen(y)
+    }
 }
 
 /// The series of order `order` (< L) of the motion from `y0`, the zonal field's
