@@ -1,5 +1,7 @@
-//! Taylor-series integration of the J2 equations of motion: the series by automatic
-//! differentiation (recurrences on the series of each intermediate), Jorba and Zou's step.
+//! Taylor-series integration of the J2 equations of motion (and, in `zonal.rs`, of J2 to
+//! J8 with whatever forces an `Extra` adds: drag and the Moon and Sun): the series by
+//! automatic differentiation (recurrences on the series of each intermediate), Jorba and
+//! Zou's step.
 //!
 //! Written here because no Rust crate offers a Taylor integrator (heyoka, the reference
 //! implementation, is C++ with an LLVM JIT). For the smooth, nearly circular orbits of a
