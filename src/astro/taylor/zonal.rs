@@ -90,7 +90,6 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
 
 /// The series of order `order` (< L) of the motion from `y0`, the zonal field's
 /// acceleration and what `work.extra` adds, order by order.
-#[inline(always)]
 pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
     work: &mut Work<L, Z, E>,
     y0: &[f64; 6],
