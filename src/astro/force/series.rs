@@ -9,13 +9,15 @@
 //!
 //! A step never crosses what would change a formula within it: the end of an ephemeris
 //! window (past it the polynomials are another fit), or a band of Vallado's atmosphere
-//! (whose joins are kinks): such a step is cut where the band changes, found by bisection
-//! on the step's own series.
+//! (whose joins are kinks): such a step is cut where the band changes, found on the
+//! step's own series of |r|^2 (split at an apse, so that a perigee dipping through a join
+//! and back is seen) by regula falsi. A body that comes down to the surface ends the
+//! integration with an error.
 
 use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body, NODES};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
-use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot3, dots, norm2};
+use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
 
 type C = Coefs<LX, ZX>;
 
@@ -97,14 +99,9 @@ impl Third {
         self.d2_tail[n] = 0.0;
         self.jd2[n] = 0.0;
         let d2 = norm2([&self.d[0], &self.d[1], &self.d[2]], n, m4);
-        let [sj, s0, px, py, pz] = dots(
-            [
-                &self.jd2,
-                &self.d2_tail,
-                &self.d[0].fwd,
-                &self.d[1].fwd,
-                &self.d[2].fwd,
-            ],
+        let (sj, s0) = dot2(&self.jd2, &self.d2_tail, self.w.window(n), m4);
+        let (px, py, pz) = dot3(
+            [&self.d[0].fwd, &self.d[1].fwd, &self.d[2].fwd],
             self.w.window(n),
             m4,
         );
@@ -205,7 +202,7 @@ impl Drag {
             self.p.window(n),
             m4,
         );
-        let [v, p] = dots([&self.speed.fwd, &self.e.fwd], self.speed.window(n), m4);
+        let (v, p) = dot2(&self.speed.fwd, &self.e.fwd, self.speed.window(n), m4);
         [
             dot(&self.s.fwd, self.s.window(n), m4),
             v,

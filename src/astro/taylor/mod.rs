@@ -258,26 +258,6 @@ pub(crate) fn dot3<const L: usize>(
     (sum(s[0]), sum(s[1]), sum(s[2]))
 }
 
-/// `K` dot products against one `b`, in one pass over it.
-#[inline(always)]
-pub(crate) fn dots<const L: usize, const K: usize>(
-    a: [&[f64; L]; K],
-    b: &[f64; L],
-    chunks: usize,
-) -> [f64; K] {
-    let mut s = [[0.0; 4]; K];
-    let cb = b.as_chunks::<4>().0;
-    let ca = a.map(|x| x.as_chunks::<4>().0);
-    for k in 0..chunks {
-        for (si, ci) in s.iter_mut().zip(&ca) {
-            for l in 0..4 {
-                si[l] += ci[k][l] * cb[k][l];
-            }
-        }
-    }
-    s.map(|x| (x[0] + x[1]) + (x[2] + x[3]))
-}
-
 /// The series of every intermediate, reused from step to step.
 struct Work<const L: usize, const Z: usize> {
     x: [Coefs<L, Z>; 6],
