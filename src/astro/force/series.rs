@@ -21,6 +21,17 @@ use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot2, dot3, norm2}
 
 type C = Coefs<LX, ZX>;
 
+/// 1 / n for the orders (a product where the recurrences would divide).
+const INV: [f64; LX] = {
+    let mut t = [0.0; LX];
+    let mut n = 1;
+    while n < LX {
+        t[n] = 1.0 / n as f64;
+        n += 1;
+    }
+    t
+};
+
 /// A third body's series over one step.
 struct Third {
     body: Body,
@@ -35,7 +46,8 @@ struct Third {
     d: [C; 3],
     d2_tail: [f64; LX],
     jd2: [f64; LX],
-    d2_0: f64,
+    /// 1 / |d|^2 at the step's start.
+    inv_d2_0: f64,
     w: C,
 }
 
@@ -52,7 +64,7 @@ impl Third {
             d: [C::ZERO; 3],
             d2_tail: [0.0; LX],
             jd2: [0.0; LX],
-            d2_0: 0.0,
+            inv_d2_0: 0.0,
             w: C::ZERO,
         }
     }
@@ -119,7 +131,7 @@ impl Third {
         let (wn, w0);
         if n == 0 {
             let d2 = dn[0] * dn[0] + dn[1] * dn[1] + dn[2] * dn[2];
-            self.d2_0 = d2;
+            self.inv_d2_0 = 1.0 / d2;
             w0 = 1.0 / (d2 * d2.sqrt());
             wn = w0;
         } else {
@@ -129,7 +141,7 @@ impl Third {
             w0 = self.w.fwd[0];
             // n D w_n = sum_{j=1..=n} (-j/2 - n) D_j w_{n-j}, its j = n term added here.
             let nf = n as f64;
-            wn = (-0.5 * old[1] - nf * old[2] - 1.5 * nf * d2 * w0) / (nf * self.d2_0);
+            wn = (-0.5 * old[1] - nf * old[2] - 1.5 * nf * d2 * w0) * (INV[n] * self.inv_d2_0);
         }
         self.w.set(n, wn);
         let mu = self.mu_km3_s2;
@@ -159,6 +171,10 @@ struct Drag {
     p: C,
     /// |r|^2's series of the step.
     r2: [f64; LX],
+    /// 1 / (2 |r|), 1 / (2 |v_r|) at the step's start, and 1 / H.
+    half_inv_s0: f64,
+    half_inv_v0: f64,
+    inv_scale: f64,
 }
 
 impl Drag {
@@ -176,6 +192,9 @@ impl Drag {
             speed: C::ZERO,
             p: C::ZERO,
             r2: [0.0; LX],
+            half_inv_s0: 0.0,
+            half_inv_v0: 0.0,
+            inv_scale: 0.0,
         }
     }
 
@@ -234,15 +253,18 @@ impl Drag {
             sn = r2n.sqrt();
             en = (-(sn - self.radius_km - h0) / scale).exp() * self.k * rho0;
             vn = (vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]).sqrt();
+            self.half_inv_s0 = 0.5 / sn;
+            self.half_inv_v0 = 0.5 / vn;
+            self.inv_scale = 1.0 / scale;
         } else {
             // Square roots: 2 s_0 s_n = u_n - sum_{j=1..n-1} s_j s_{n-j}.
-            sn = (r2n - old[0]) / (2.0 * self.s.fwd[0]);
+            sn = (r2n - old[0]) * self.half_inv_s0;
             let v2 = old[2] + 2.0 * (vr0[0] * vr[0] + vr0[1] * vr[1] + vr0[2] * vr[2]);
-            vn = (v2 - old[1]) / (2.0 * self.speed.fwd[0]);
+            vn = (v2 - old[1]) * self.half_inv_v0;
             // n E_n = sum_{j=1..=n} j q_j E_{n-j}, q_n = -s_n / H: its j = n term here.
-            let jq = -(n as f64) * sn / scale;
+            let jq = -(n as f64) * sn * self.inv_scale;
             self.jq[n] = jq;
-            en = (old[3] + jq * self.e.fwd[0]) / n as f64;
+            en = (old[3] + jq * self.e.fwd[0]) * INV[n];
         }
         self.s.set(n, sn);
         self.e.set(n, en);
