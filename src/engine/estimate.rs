@@ -21,8 +21,8 @@ use std::f64::consts::PI;
 /// little faster than Hohmann's. On the section 6.4 base case under J2, Moon and Sun,
 /// and under zonal 3 to 8 with them, 179 deg catches every payload within the 1 mm
 /// tolerance (0.7 mm at most), with throws at most 1.5 m/s across their planes and an
-/// energy cost 0.7 % below the Hohmann estimate's; 178 deg costs 0.8 % more, 175 deg 25 % more, 170 deg twice as
-/// much.
+/// energy cost 0.7 % below the Hohmann estimate's; 178 deg costs 0.8 % more, 175 deg
+/// 25 % more, 170 deg twice as much.
 pub const OFF_PLANE_HOP_ANGLE_DEG: f64 = 179.0;
 
 /// The angle an estimated (Hohmann) hop turns under the scenario's forces, rad: pi, or

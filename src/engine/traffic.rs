@@ -147,6 +147,7 @@ pub fn generate_traffic_in(
         None => chain(scn, spec.from, spec.to),
     };
     let down: Vec<usize> = up.iter().rev().copied().collect();
+    let angle_rad = hop_angle_rad(scn);
     let mut out = Vec::new();
     for (route, count, prefix) in [
         (&up, spec.raise, &spec.raise_prefix),
@@ -164,7 +165,7 @@ pub fn generate_traffic_in(
                     None => estimate_hop_in(
                         view,
                         scn.settings.mu_km3_s2,
-                        hop_angle_rad(scn),
+                        angle_rad,
                         pair[0],
                         pair[1],
                         t_s,

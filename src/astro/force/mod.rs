@@ -171,8 +171,14 @@ impl ForceModel {
     }
 
     /// [`ForceModel::propagate`] by DOP853 on the acceleration (what the transition matrix
-    /// and the dense arcs integrate), for comparing the two integrators.
-    pub fn propagate_dop853(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
+    /// and the dense arcs integrate), for the tests that compare the two integrators.
+    #[cfg(test)]
+    pub(crate) fn propagate_dop853(
+        &self,
+        s: &State,
+        t0_s: f64,
+        dt_s: f64,
+    ) -> Result<State, AstroError> {
         self.check_span(t0_s, dt_s)?;
         let mut y = [0.0; 7];
         y[..6].copy_from_slice(&pack(s));

@@ -36,9 +36,9 @@ const INV: [f64; LX] = {
 struct Third {
     body: Body,
     mu_km3_s2: f64,
-    /// The window in use: its key and where it ends in the integration's direction (TT s).
-    key: Option<i64>,
-    window: Option<ephemeris::Window>,
+    /// The window in use with its key, and where it ends in the integration's direction
+    /// (TT s).
+    window: Option<(i64, ephemeris::Window)>,
     edge_tt_s: f64,
     /// b's and b |b|^-3's coefficients (zero past the window polynomials' degree).
     b: [[f64; LX]; 3],
@@ -56,7 +56,6 @@ impl Third {
         Third {
             body,
             mu_km3_s2,
-            key: None,
             window: None,
             edge_tt_s: 0.0,
             b: [[0.0; LX]; 3],
@@ -80,12 +79,11 @@ impl Third {
         } else {
             ((tt_s - 1e-6) / width).ceil() - 1.0
         };
-        let win = match (self.key, self.window) {
-            (Some(k), Some(w)) if k == key as i64 => w,
+        let win = match self.window {
+            Some((k, w)) if k == key as i64 => w,
             _ => {
                 let w = ephemeris::window(self.body, key as i64);
-                self.key = Some(key as i64);
-                self.window = Some(w);
+                self.window = Some((key as i64, w));
                 w
             }
         };

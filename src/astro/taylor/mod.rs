@@ -107,14 +107,17 @@ impl<const L: usize, const Z: usize> Extra<L, Z> for NoExtra {
 impl<const L: usize> Series<L> {
     /// The state `h_s` after the series' origin (Horner).
     pub(crate) fn eval(&self, h_s: f64) -> [f64; 6] {
-        std::array::from_fn(|i| {
-            let c = &self.c[i];
-            let mut acc = c[self.order];
-            for n in (0..self.order).rev() {
-                acc = acc * h_s + c[n];
-            }
-            acc
-        })
+        std::array::from_fn(|i| self.component(i, h_s))
+    }
+
+    /// Component `i` at `h_s` after the series' origin (Horner).
+    fn component(&self, i: usize, h_s: f64) -> f64 {
+        let c = &self.c[i];
+        let mut acc = c[self.order];
+        for n in (0..self.order).rev() {
+            acc = acc * h_s + c[n];
+        }
+        acc
     }
 
     /// The order of the series.
@@ -125,14 +128,7 @@ impl<const L: usize> Series<L> {
     /// |r|^2 at `h_s` after the series' origin, km^2.
     pub(crate) fn radius2_km2(&self, h_s: f64) -> f64 {
         (0..3)
-            .map(|i| {
-                let c = &self.c[i];
-                let mut acc = c[self.order];
-                for n in (0..self.order).rev() {
-                    acc = acc * h_s + c[n];
-                }
-                acc * acc
-            })
+            .map(|i| self.component(i, h_s).powi(2))
             .fold(0.0, |a, b| a + b)
     }
 
