@@ -481,6 +481,41 @@ mod stm_tests {
     }
 
     #[test]
+    fn the_degrees_above_two_left_out_where_they_stop_mattering_change_nothing() {
+        // At 8946.5 km on the equator the terms above J2 stop mattering after order 12 or
+        // so of 19, and the series leave them out from there; an inclined, eccentric orbit
+        // keeps them longer. Ten days against DOP853 at 1e-15: 2.0 and 5.3 cm off (the
+        // tolerance's own error: all orders kept, the same to 0.1 mm).
+        let (m, _) = leo();
+        let zonal = ForceModel {
+            degree: 6,
+            drag: None,
+            moon: false,
+            sun: false,
+            ..m
+        };
+        for (i_deg, e, within_km) in [(0.0, 0.0, 3e-5), (51.6, 0.1, 8e-5)] {
+            let el = crate::astro::Elements {
+                a_km: 8946.5,
+                e,
+                i_rad: f64::to_radians(i_deg),
+                raan_rad: 0.3,
+                argp_rad: 0.7,
+                nu_rad: 0.0,
+            };
+            let s = crate::astro::elements_to_state(&el, m.mu_km3_s2).unwrap();
+            let a = zonal.propagate(&s, 0.0, 864_000.0).unwrap();
+            let fine = ForceModel {
+                rtol: 1e-15,
+                ..zonal
+            };
+            let b = fine.propagate_dop853(&s, 0.0, 864_000.0).unwrap();
+            let d = (a.r_km - b.r_km).norm();
+            assert!(d < within_km, "{i_deg} deg, e = {e}: {d} km");
+        }
+    }
+
+    #[test]
     fn the_transition_matrix_is_the_derivative_of_the_flow() {
         let (m, s) = leo();
         let (end, phi) = m.propagate_with_stm(&s, 100.0, 3000.0).unwrap();

@@ -17,7 +17,7 @@
 use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body, NODES};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
-use crate::astro::taylor::{Coefs, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
+use crate::astro::taylor::{Coefs, Cut, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
 
 type C = Coefs<LX, ZX>;
 
@@ -406,10 +406,8 @@ fn illinois(
 /// Drag and the third bodies of a force model, as series.
 ///
 /// Their pull is ten million times weaker than the Earth's, so their series need fewer
-/// orders than the motion's: once two orders in a row add less than a tenth of the
-/// tolerance over the last step's length, the rest are left out (their sum is smaller
-/// still, the series falling by a factor of four or so from order to order). In LEO
-/// that leaves out the last six of nineteen orders.
+/// orders than the motion's: they are cut off where they stop mattering (`Cut`), in LEO
+/// after order 13 of 19.
 pub(crate) struct Perturbations {
     /// Integration direction, +1 or -1.
     dir: f64,
@@ -417,11 +415,7 @@ pub(crate) struct Perturbations {
     tol: f64,
     /// The last step's length (0 before the first), s.
     last_h_s: f64,
-    /// The size of the step's start velocity (1 + its largest component), km/s.
-    scale_v: f64,
-    /// Orders in a row found negligible, and the order from which terms are left out.
-    quiet: usize,
-    cut: usize,
+    cut: Cut,
     epoch_tt_s: f64,
     tt_s: f64,
     thirds: Vec<Third>,
@@ -452,9 +446,7 @@ impl Perturbations {
             dir,
             tol,
             last_h_s: 0.0,
-            scale_v: 1.0,
-            quiet: 0,
-            cut: LX,
+            cut: Cut::new(tol, 0.0, &[0.0; 6], false),
             epoch_tt_s: model.epoch_tt_s,
             tt_s: model.epoch_tt_s,
             thirds,
@@ -468,7 +460,7 @@ impl Perturbations {
 impl Extra<LX, ZX> for Perturbations {
     #[inline(always)]
     fn prepare(&mut self, n: usize) {
-        if n >= self.cut {
+        if self.cut.done() {
             return;
         }
         let m4 = n / 4 + 1;
@@ -482,9 +474,7 @@ impl Extra<LX, ZX> for Perturbations {
 
     fn begin(&mut self, y0: &[f64; 6], t_s: f64) {
         self.tt_s = self.epoch_tt_s + t_s;
-        self.quiet = 0;
-        self.cut = LX;
-        self.scale_v = 1.0 + y0[3].abs().max(y0[4].abs()).max(y0[5].abs());
+        self.cut = Cut::new(self.tol, self.last_h_s, y0, true);
         for t in &mut self.thirds {
             t.begin(self.tt_s, self.dir);
         }
@@ -498,7 +488,7 @@ impl Extra<LX, ZX> for Perturbations {
         if let Some(d) = &mut self.drag {
             d.r2[n] = r2n;
         }
-        if n >= self.cut {
+        if self.cut.done() {
             return [0.0; 3];
         }
         let mut a = [0.0; 3];
@@ -514,19 +504,8 @@ impl Extra<LX, ZX> for Perturbations {
                 a[i] += p[i];
             }
         }
-        if self.last_h_s > 0.0 {
-            // What this order adds to the velocity over a step as long as the last.
-            let size =
-                a[0].abs().max(a[1].abs()).max(a[2].abs()) * self.last_h_s.powi(n as i32 + 1);
-            if size <= 0.1 * self.tol * self.scale_v {
-                self.quiet += 1;
-                if self.quiet >= 2 {
-                    self.cut = n + 1;
-                }
-            } else {
-                self.quiet = 0;
-            }
-        }
+        self.cut
+            .negligible(a[0].abs().max(a[1].abs()).max(a[2].abs()));
         a
     }
 

@@ -21,6 +21,7 @@
 use super::dop853::IntegrationError;
 
 mod zonal;
+pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
 
 /// The highest order used (at tolerances down to about 1e-16).
@@ -466,7 +467,7 @@ pub(crate) fn integrate_zonal_with<E: Extra<LX, ZX>>(
 ) -> Result<Outcome, IntegrationError> {
     check_start(y0, duration_s)?;
     run(
-        &mut zonal::Work::<LX, ZX, E>::with_extra(f, extra),
+        &mut zonal::Work::<LX, ZX, E>::with_extra(f, extra, tol),
         t0_s,
         y0,
         duration_s,
@@ -486,7 +487,7 @@ pub fn integrate_zonal(
     let order = order_for(tol);
     match order {
         0..=15 => run(
-            &mut zonal::Work::<16, 32>::new(f),
+            &mut zonal::Work::<16, 32>::new(f, tol),
             0.0,
             y0,
             duration_s,
@@ -494,7 +495,7 @@ pub fn integrate_zonal(
             order,
         ),
         16..=19 => run(
-            &mut zonal::Work::<20, 40>::new(f),
+            &mut zonal::Work::<20, 40>::new(f, tol),
             0.0,
             y0,
             duration_s,
@@ -502,7 +503,7 @@ pub fn integrate_zonal(
             order,
         ),
         _ => run(
-            &mut zonal::Work::<24, 48>::new(f),
+            &mut zonal::Work::<24, 48>::new(f, tol),
             0.0,
             y0,
             duration_s,

@@ -7,7 +7,9 @@
 //! r^2 W_m = ((2m - 1) z W_{m-1} - m W_{m-2}) / (m - 1), from W_0 = 0 and W_1 = r^-3.
 //! Each W_m costs one division by r^2 and one product with z; both sums run over the
 //! older terms alone (one pass, `dot2`), so within an order only a short chain of scalars
-//! waits on the newest coefficients.
+//! waits on the newest coefficients. The degrees above 2, a thousandth of J2, are left
+//! out of a step's last orders once they stop mattering there (`Cut`): on the equator at
+//! 8946.5 km, after order 12 or so of 19.
 
 use super::{Coefs, Extra, Maker, NoExtra, Series, dot, dot2, dot3, norm2};
 
@@ -42,6 +44,10 @@ pub const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
 pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     f: ZonalField,
     pub(super) extra: E,
+    /// The integration's relative tolerance, and the last step's length (0 before the
+    /// first), s: what decides where the degrees above 2 are cut off.
+    tol: f64,
+    last_h_s: f64,
     x: [Coefs<L, Z>; 6],
     /// r^2 without its constant term, and j r2_j (for the power recurrence).
     r2_tail: [f64; L],
@@ -52,17 +58,19 @@ pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
 }
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
-    pub(super) fn new(f: &ZonalField) -> Box<Self> {
-        Work::with_extra(f, NoExtra)
+    pub(super) fn new(f: &ZonalField, tol: f64) -> Box<Self> {
+        Work::with_extra(f, NoExtra, tol)
     }
 }
 
 impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
-    pub(super) fn with_extra(f: &ZonalField, extra: E) -> Box<Self> {
+    pub(super) fn with_extra(f: &ZonalField, extra: E, tol: f64) -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
             f: *f,
             extra,
+            tol,
+            last_h_s: 0.0,
             x: [Coefs::ZERO; 6],
             r2_tail: [0.0; L],
             jr2: [0.0; L],
@@ -80,11 +88,65 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
     }
 
     fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
+        self.last_h_s = h_s;
         self.extra.limit(sr, h_s)
     }
 
     fn fallen(&self, y: &[f64; 6]) -> bool {
         self.extra.fallen(y)
+    }
+}
+
+/// Where a weak part of the acceleration stops mattering within a step: once two orders
+/// in a row add less than a tenth of the tolerance to the velocity over a step as long
+/// as the last, its remaining orders are left out (the series falls by a factor of four
+/// or so from order to order, so their sum is smaller still).
+pub(crate) struct Cut {
+    /// A tenth of the tolerance times the velocity's scale (1 + its largest component),
+    /// km/s, and the last step's length, s (0: no cut).
+    bound: f64,
+    h_s: f64,
+    /// h^(n+1) for the order n at hand.
+    h_pow: f64,
+    quiet: usize,
+    done: bool,
+}
+
+impl Cut {
+    /// A cut for the step from `y0` after one of `last_h_s` (none if `on` is false).
+    pub(crate) fn new(tol: f64, last_h_s: f64, y0: &[f64; 6], on: bool) -> Self {
+        let scale_v = 1.0 + y0[3].abs().max(y0[4].abs()).max(y0[5].abs());
+        Cut {
+            bound: 0.1 * tol * scale_v,
+            h_s: if on { last_h_s } else { 0.0 },
+            h_pow: last_h_s,
+            quiet: 0,
+            done: false,
+        }
+    }
+
+    /// Whether the part is left out from here on.
+    #[inline(always)]
+    pub(crate) fn done(&self) -> bool {
+        self.done
+    }
+
+    /// Whether the part is left out from the order after `n` on, given its acceleration's
+    /// coefficient of order `n` (largest component `size`, km/s^(n+2)); called for each
+    /// order in turn until it says so.
+    #[inline(always)]
+    pub(crate) fn negligible(&mut self, size: f64) -> bool {
+        if self.done || self.h_s <= 0.0 {
+            return self.done;
+        }
+        if size * self.h_pow <= self.bound {
+            self.quiet += 1;
+            self.done = self.quiet >= 2;
+        } else {
+            self.quiet = 0;
+        }
+        self.h_pow *= self.h_s;
+        self.done
     }
 }
 
@@ -98,13 +160,19 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
     let Work {
         f,
         extra,
+        tol,
+        last_h_s,
         x,
         r2_tail,
         jr2,
         w,
         g,
     } = work;
-    let top = f.degree + 1;
+    // The highest W of the order: W_3 alone (what J2 needs) once the degrees above 2
+    // are cut off.
+    let mut top = f.degree + 1;
+    let mut high = Cut::new(*tol, *last_h_s, y0, f.degree > 2);
+    let r_inf = y0[0].abs().max(y0[1].abs()).max(y0[2].abs());
     for (i, xi) in x.iter_mut().enumerate() {
         xi.set(0, y0[i]);
     }
@@ -173,13 +241,19 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
             w_prev2 = w_prev;
             w_prev = wm;
         }
-        // g = mu r^-3 - F (a = -r g + G z-hat), G = -sum c_n W_n.
-        let mut fz = 0.0;
-        let mut gz = 0.0;
-        for deg in 2..=f.degree {
+        // g = mu r^-3 - F (a = -r g + G z-hat), G = -sum c_n W_n: the degrees above 2
+        // first, to see whether they still matter.
+        let (mut fz, mut gz) = (0.0, 0.0);
+        for deg in 3..top {
             fz += f.c[deg] * w[deg + 1].fwd[n];
             gz -= f.c[deg] * w[deg].fwd[n];
         }
+        // Their acceleration is x F and z-hat G, at most |r|_inf |F| + |G|.
+        if top > 3 && high.negligible(r_inf * fz.abs() + gz.abs()) {
+            top = 3;
+        }
+        fz += f.c[2] * w[3].fwd[n];
+        gz -= f.c[2] * w[2].fwd[n];
         let gn = f.mu_km3_s2 * w[1].fwd[n] - fz;
         g.set(n, gn);
         let p = extra.at(n, x, r2n);
