@@ -459,18 +459,23 @@ mod stm_tests {
     use super::tests_support::leo;
     use super::*;
 
+    /// `m`'s zonal field alone, to `degree`.
+    fn zonal_only(m: &ForceModel, degree: usize) -> ForceModel {
+        ForceModel {
+            degree,
+            drag: None,
+            moon: false,
+            sun: false,
+            ..*m
+        }
+    }
+
     #[test]
     fn the_zonal_taylor_series_agrees_with_dop853_on_the_checked_acceleration() {
         // Zonal 8 alone: the Taylor integrator's own recurrences against DOP853 on the
         // acceleration that the closed forms check, over 20,000 s in LEO.
         let (m, s) = leo();
-        let zonal = ForceModel {
-            degree: 8,
-            drag: None,
-            moon: false,
-            sun: false,
-            ..m
-        };
+        let zonal = zonal_only(&m, 8);
         let taylor = zonal.propagate(&s, 0.0, 20_000.0).unwrap();
         let dop = zonal.propagate_with_stm(&s, 0.0, 20_000.0).unwrap().0;
         assert!(
@@ -487,13 +492,7 @@ mod stm_tests {
         // keeps them longer. Ten days against DOP853 at 1e-15: 2.0 and 5.3 cm off (the
         // tolerance's own error: all orders kept, the same to 0.1 mm).
         let (m, _) = leo();
-        let zonal = ForceModel {
-            degree: 6,
-            drag: None,
-            moon: false,
-            sun: false,
-            ..m
-        };
+        let zonal = zonal_only(&m, 6);
         for (i_deg, e, within_km) in [(0.0, 0.0, 3e-5), (51.6, 0.1, 8e-5)] {
             let el = crate::astro::Elements {
                 a_km: 8946.5,
