@@ -92,8 +92,8 @@ pub(crate) const NODES: usize = 10;
 #[derive(Debug, Clone, Copy)]
 pub struct Window {
     c: [[f64; NODES]; 3],
-    power: [[f64; NODES]; 3],
-    power_pull: [[f64; NODES]; 3],
+    /// The power coefficients by degree: x, y, z, then the pull's three.
+    powers: [[f64; 6]; NODES],
 }
 
 impl Window {
@@ -129,19 +129,46 @@ impl Window {
             c
         };
         let c = chebyshev(&values);
+        let position = c.map(|ci| to_powers(&ci));
+        let pull = chebyshev(&pulls).map(|ci| to_powers(&ci));
         Window {
             c,
-            power: c.map(|ci| to_powers(&ci)),
-            power_pull: chebyshev(&pulls).map(|ci| to_powers(&ci)),
+            powers: std::array::from_fn(|j| {
+                std::array::from_fn(|i| {
+                    if i < 3 {
+                        position[i][j]
+                    } else {
+                        pull[i - 3][j]
+                    }
+                })
+            }),
         }
     }
 
     /// The Taylor coefficients in seconds after `x0` (of the window's [-1, 1], whose
-    /// unit is `kappa` per second) of the position (km) and of the pull b / |b|^3
-    /// (km^-2): the window's polynomials shifted to `x0` and scaled.
-    pub(crate) fn taylor(&self, x0: f64, kappa: f64) -> ([[f64; NODES]; 3], [[f64; NODES]; 3]) {
-        let at = |p: &[[f64; NODES]; 3]| p.map(|ci| shifted(&ci, x0, kappa));
-        (at(&self.power), at(&self.power_pull))
+    /// unit is `kappa` per second), by degree, of the position (km, the first three)
+    /// and of the pull b / |b|^3 (km^-2, the last three): the window's polynomials
+    /// shifted to `x0` by repeated synthetic division, then scaled. The six run side by
+    /// side: six independent chains of products, where one after another each would
+    /// wait on its own.
+    pub(crate) fn taylor(&self, x0: f64, kappa: f64) -> [[f64; 6]; NODES] {
+        let mut q = self.powers;
+        for k in 0..NODES {
+            for j in (k..NODES - 1).rev() {
+                let next = q[j + 1];
+                for (qi, ni) in q[j].iter_mut().zip(next) {
+                    *qi += x0 * ni;
+                }
+            }
+        }
+        let mut scale = 1.0;
+        for qj in q.iter_mut() {
+            for qi in qj.iter_mut() {
+                *qi *= scale;
+            }
+            scale *= kappa;
+        }
+        q
     }
 
     /// Clenshaw's sum at x in [-1, 1], the three components side by side.
@@ -187,23 +214,6 @@ fn to_powers(c: &[f64; NODES]) -> [f64; NODES] {
         cur = next;
     }
     out
-}
-
-/// The coefficients of p(x0 + kappa t) in powers of t, for p in powers of x (repeated
-/// synthetic division by x - x0, then the powers of kappa).
-fn shifted(p: &[f64; NODES], x0: f64, kappa: f64) -> [f64; NODES] {
-    let mut q = *p;
-    for k in 0..NODES {
-        for j in (k..NODES - 1).rev() {
-            q[j] += x0 * q[j + 1];
-        }
-    }
-    let mut scale = 1.0;
-    for qk in q.iter_mut() {
-        *qk *= scale;
-        scale *= kappa;
-    }
-    q
 }
 
 /// The windows fitted so far on this thread (a bounded map: cleared when it grows past
@@ -379,14 +389,15 @@ mod tests {
             let win = window(body, key);
             let t0 = key as f64 * w + 0.3 * w;
             let kappa = 2.0 / w;
-            let (pos, pull) = win.taylor(2.0 * (t0 - key as f64 * w) / w - 1.0, kappa);
+            let coefs = win.taylor(2.0 * (t0 - key as f64 * w) / w - 1.0, kappa);
+            let sum = |i: usize, tau: f64| coefs.iter().rev().fold(0.0, |acc, c| acc * tau + c[i]);
             for tau in [-3000.0, 0.0, 1200.0, 9000.0] {
                 let want = win.eval(2.0 * (t0 + tau - key as f64 * w) / w - 1.0);
                 let b = series_position_km(body, t0 + tau).unwrap();
                 for i in 0..3 {
-                    let got: f64 = pos[i].iter().rev().fold(0.0, |acc, c| acc * tau + c);
+                    let got = sum(i, tau);
                     assert!((got - want[i]).abs() < 1e-11 * want.norm(), "{body:?} {i}");
-                    let g: f64 = pull[i].iter().rev().fold(0.0, |acc, c| acc * tau + c);
+                    let g = sum(i + 3, tau);
                     let gw = b[i] / b.norm().powi(3);
                     assert!(
                         (g - gw).abs() < 1e-7 * (1.0 / b.norm_squared()),

@@ -15,7 +15,7 @@
 //! integration with an error.
 
 use super::atmosphere::Atmosphere;
-use super::ephemeris::{self, Body, NODES};
+use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::{Coefs, Cut, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
 
@@ -79,21 +79,24 @@ impl Third {
         } else {
             ((tt_s - 1e-6) / width).ceil() - 1.0
         };
-        let win = match self.window {
-            Some((k, w)) if k == key as i64 => w,
+        let win = match &self.window {
+            Some((k, w)) if *k == key as i64 => w,
             _ => {
-                let w = ephemeris::window(self.body, key as i64);
-                self.window = Some((key as i64, w));
-                w
+                &self
+                    .window
+                    .insert((key as i64, ephemeris::window(self.body, key as i64)))
+                    .1
             }
         };
         let start = key * width;
         self.edge_tt_s = if dir > 0.0 { start + width } else { start };
         let kappa = 2.0 / width;
-        let (b, pull) = win.taylor(2.0 * (tt_s - start) / width - 1.0, kappa);
-        for i in 0..3 {
-            self.b[i][..NODES].copy_from_slice(&b[i]);
-            self.pull[i][..NODES].copy_from_slice(&pull[i]);
+        let coefs = win.taylor(2.0 * (tt_s - start) / width - 1.0, kappa);
+        for (j, c) in coefs.iter().enumerate() {
+            for i in 0..3 {
+                self.b[i][j] = c[i];
+                self.pull[i][j] = c[i + 3];
+            }
         }
     }
 
@@ -304,6 +307,16 @@ impl Drag {
             let h = r2.sqrt() - self.radius_km;
             h < self.band.0 || h >= self.band.1
         };
+        // Most steps stay well inside their band: |r|^2 moves by at most
+        // sum_k |r2_k| h^k over the step.
+        let (mut reach, mut hk) = (0.0, 1.0);
+        for c in &r2[1..order] {
+            hk *= h_s;
+            reach += c.abs() * hk;
+        }
+        if r2[0] > reach && !outside(r2[0] - reach) && !outside(r2[0] + reach) {
+            return h_s;
+        }
         const SAMPLES: usize = 2;
         let (mut t_prev, mut d_prev) = (0.0, at(0.0).1);
         for k in 1..=SAMPLES {
