@@ -489,8 +489,8 @@ mod stm_tests {
     fn the_degrees_above_two_left_out_where_they_stop_mattering_change_nothing() {
         // At 8946.5 km on the equator the terms above J2 stop mattering after order 12 or
         // so of 19, and the series leave them out from there; an inclined, eccentric orbit
-        // keeps them longer. Ten days against DOP853 at 1e-15: 2.0 and 5.3 cm off (the
-        // tolerance's own error: all orders kept, the same to 0.1 mm).
+        // keeps them longer. Ten days against DOP853 at 1e-15: 2.0 and 5.1 cm off, the
+        // tolerance's own error (with every order kept, 2.0 and 5.3 cm).
         let (m, _) = leo();
         let zonal = zonal_only(&m, 6);
         for (i_deg, e, within_km) in [(0.0, 0.0, 3e-5), (51.6, 0.1, 8e-5)] {

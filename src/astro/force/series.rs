@@ -419,8 +419,8 @@ fn illinois(
 /// Drag and the third bodies of a force model, as series.
 ///
 /// Their pull is ten million times weaker than the Earth's, so their series need fewer
-/// orders than the motion's: they are cut off where they stop mattering (`Cut`), in LEO
-/// after order 13 of 19.
+/// orders than the motion's: they are cut off where they stop mattering (`Cut`); in LEO
+/// the last seven of nineteen are left out.
 pub(crate) struct Perturbations {
     /// Integration direction, +1 or -1.
     dir: f64,

@@ -9,7 +9,7 @@
 //! older terms alone (one pass, `dot2`), so within an order only a short chain of scalars
 //! waits on the newest coefficients. The degrees above 2, a thousandth of J2, are left
 //! out of a step's last orders once they stop mattering there (`Cut`): on the equator at
-//! 8946.5 km, after order 12 or so of 19.
+//! 8946.5 km, the last eight of nineteen.
 
 use super::{Coefs, Extra, Maker, NoExtra, Series, dot, dot2, dot3, norm2};
 
@@ -98,11 +98,12 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
 }
 
 /// Where a weak part of the acceleration stops mattering within a step: once two orders
-/// in a row add less than a tenth of the tolerance to the velocity over a step as long
-/// as the last, its remaining orders are left out (the series falls by a factor of four
-/// or so from order to order, so their sum is smaller still).
+/// in a row add less than a third of the tolerance to the velocity over a step as long
+/// as the last, its remaining orders are left out. The series falls by a factor of four
+/// or so from order to order, so what is left out is about a tenth of the tolerance, a
+/// tenth of the error the step's own truncation is allowed.
 pub(crate) struct Cut {
-    /// A tenth of the tolerance times the velocity's scale (1 + its largest component),
+    /// A third of the tolerance times the velocity's scale (1 + its largest component),
     /// km/s, and the last step's length, s (0: no cut).
     bound: f64,
     h_s: f64,
@@ -117,7 +118,7 @@ impl Cut {
     pub(crate) fn new(tol: f64, last_h_s: f64, y0: &[f64; 6], on: bool) -> Self {
         let scale_v = 1.0 + y0[3].abs().max(y0[4].abs()).max(y0[5].abs());
         Cut {
-            bound: 0.1 * tol * scale_v,
+            bound: 0.3 * tol * scale_v,
             h_s: if on { last_h_s } else { 0.0 },
             h_pow: last_h_s,
             quiet: 0,
