@@ -459,7 +459,7 @@ impl Perturbations {
             dir,
             tol,
             last_h_s: 0.0,
-            cut: Cut::new(tol, 0.0, &[0.0; 6], false),
+            cut: Cut::default(),
             epoch_tt_s: model.epoch_tt_s,
             tt_s: model.epoch_tt_s,
             thirds,
@@ -487,7 +487,7 @@ impl Extra<LX, ZX> for Perturbations {
 
     fn begin(&mut self, y0: &[f64; 6], t_s: f64) {
         self.tt_s = self.epoch_tt_s + t_s;
-        self.cut = Cut::new(self.tol, self.last_h_s, y0, true);
+        self.cut = Cut::new(self.tol, self.last_h_s, y0);
         for t in &mut self.thirds {
             t.begin(self.tt_s, self.dir);
         }

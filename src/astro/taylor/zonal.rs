@@ -102,6 +102,7 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
 /// as the last, its remaining orders are left out. The series falls by a factor of four
 /// or so from order to order, so what is left out is about a tenth of the tolerance, a
 /// tenth of the error the step's own truncation is allowed.
+#[derive(Default)]
 pub(crate) struct Cut {
     /// A third of the tolerance times the velocity's scale (1 + its largest component),
     /// km/s, and the last step's length, s (0: no cut).
@@ -114,12 +115,13 @@ pub(crate) struct Cut {
 }
 
 impl Cut {
-    /// A cut for the step from `y0` after one of `last_h_s` (none if `on` is false).
-    pub(crate) fn new(tol: f64, last_h_s: f64, y0: &[f64; 6], on: bool) -> Self {
+    /// A cut for the step from `y0` after one of `last_h_s` (0, before the first: none;
+    /// so is [`Cut::default`]).
+    pub(crate) fn new(tol: f64, last_h_s: f64, y0: &[f64; 6]) -> Self {
         let scale_v = 1.0 + y0[3].abs().max(y0[4].abs()).max(y0[5].abs());
         Cut {
             bound: 0.3 * tol * scale_v,
-            h_s: if on { last_h_s } else { 0.0 },
+            h_s: last_h_s,
             h_pow: last_h_s,
             quiet: 0,
             done: false,
@@ -172,7 +174,7 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
     // The highest W of the order: W_3 alone (what J2 needs) once the degrees above 2
     // are cut off.
     let mut top = f.degree + 1;
-    let mut high = Cut::new(*tol, *last_h_s, y0, f.degree > 2);
+    let mut high = Cut::new(*tol, *last_h_s, y0);
     let r_inf = y0[0].abs().max(y0[1].abs()).max(y0[2].abs());
     for (i, xi) in x.iter_mut().enumerate() {
         xi.set(0, y0[i]);
@@ -318,6 +320,25 @@ mod tests {
         let b = integrate_zonal(&field(2), &y0, 30000.0, 1e-13).unwrap();
         for i in 0..6 {
             assert!((a.y[i] - b.y[i]).abs() < 1e-8, "{:?} {:?}", a.y, b.y);
+        }
+    }
+
+    #[test]
+    fn a_part_is_cut_after_two_negligible_orders_in_a_row() {
+        // tol 1e-12, |v| 7 km/s: the bound is 0.3e-12 * 8 km/s; steps of 10 s.
+        let y0 = [7000.0, 0.0, 0.0, 0.0, 7.0, 0.0];
+        let bound = 0.3e-12 * 8.0;
+        let mut cut = Cut::new(1e-12, 10.0, &y0);
+        // Order n's size times 10^(n+1): above, below, above (a reset), below, below.
+        let sizes = [10.0, 0.5, 5.0, 0.5, 0.5].map(|f| f * bound);
+        let said: Vec<bool> = (0..5)
+            .map(|n| cut.negligible(sizes[n] / 10f64.powi(n as i32 + 1)))
+            .collect();
+        assert_eq!(said, [false, false, false, false, true]);
+        assert!(cut.done() && cut.negligible(1e9));
+        // Before a first step, and by default, nothing is cut.
+        for mut off in [Cut::new(1e-12, 0.0, &y0), Cut::default()] {
+            assert!(!(0..10).any(|_| off.negligible(0.0)));
         }
     }
 
