@@ -442,6 +442,19 @@ mod tests {
     }
 
     #[test]
+    fn the_full_model_gives_the_same_bits_on_either_vector_width() {
+        let (m, s) = leo();
+        for (t0, dt) in [(100.0, 86_400.0), (50_000.0, -30_000.0)] {
+            let wide = m.propagate(&s, t0, dt).unwrap();
+            let narrow = crate::astro::taylor::portable(|| m.propagate(&s, t0, dt)).unwrap();
+            for i in 0..3 {
+                assert_eq!(wide.r_km[i].to_bits(), narrow.r_km[i].to_bits());
+                assert_eq!(wide.v_km_s[i].to_bits(), narrow.v_km_s[i].to_bits());
+            }
+        }
+    }
+
+    #[test]
     fn a_leo_orbit_under_the_full_model_propagates_and_returns() {
         let (m, s) = leo();
         let there = m.propagate(&s, 100.0, 20_000.0).unwrap();

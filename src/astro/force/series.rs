@@ -17,7 +17,7 @@
 use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
-use crate::astro::taylor::{Coefs, Cut, Extra, LX, Series, ZX, dot, dot2, dot3, norm2};
+use crate::astro::taylor::{Coefs, Cut, Extra, LX, Lanes, Series, ZX, dot, dot2, dot3, norm2};
 
 type C = Coefs<LX, ZX>;
 
@@ -104,16 +104,17 @@ impl Third {
     /// that they wait on nothing the order makes: |d|^2's, the power rule's two, and
     /// d w's three.
     #[inline(always)]
-    fn old(&mut self, n: usize, m4: usize) -> [f64; 6] {
+    fn old<I: Lanes>(&mut self, lanes: I, n: usize, m4: usize) -> [f64; 6] {
         for d in &mut self.d {
             d.set(n, 0.0);
         }
         self.w.set(n, 0.0);
         self.d2_tail[n] = 0.0;
         self.jd2[n] = 0.0;
-        let d2 = norm2([&self.d[0], &self.d[1], &self.d[2]], n, m4);
-        let (sj, s0) = dot2(&self.jd2, &self.d2_tail, self.w.window(n), m4);
+        let d2 = norm2(lanes, [&self.d[0], &self.d[1], &self.d[2]], n, m4);
+        let (sj, s0) = dot2(lanes, &self.jd2, &self.d2_tail, self.w.window(n), m4);
         let (px, py, pz) = dot3(
+            lanes,
             [&self.d[0].fwd, &self.d[1].fwd, &self.d[2].fwd],
             self.w.window(n),
             m4,
@@ -209,7 +210,7 @@ impl Drag {
     /// |r|'s and |v_r|'s square roots', |v_r|^2's, the exponential's, E |v_r|'s, and the
     /// three of the acceleration.
     #[inline(always)]
-    fn old(&mut self, n: usize, m4: usize) -> [f64; 8] {
+    fn old<I: Lanes>(&mut self, lanes: I, n: usize, m4: usize) -> [f64; 8] {
         for c in [&mut self.s, &mut self.e, &mut self.speed, &mut self.p] {
             c.set(n, 0.0);
         }
@@ -218,16 +219,23 @@ impl Drag {
         }
         self.jq[n] = 0.0;
         let (ax, ay, az) = dot3(
+            lanes,
             [&self.vr[0].fwd, &self.vr[1].fwd, &self.vr[2].fwd],
             self.p.window(n),
             m4,
         );
-        let (v, p) = dot2(&self.speed.fwd, &self.e.fwd, self.speed.window(n), m4);
+        let (v, p) = dot2(
+            lanes,
+            &self.speed.fwd,
+            &self.e.fwd,
+            self.speed.window(n),
+            m4,
+        );
         [
-            dot(&self.s.fwd, self.s.window(n), m4),
+            dot(lanes, &self.s.fwd, self.s.window(n), m4),
             v,
-            norm2([&self.vr[0], &self.vr[1], &self.vr[2]], n, m4),
-            dot(&self.jq, self.e.window(n), m4),
+            norm2(lanes, [&self.vr[0], &self.vr[1], &self.vr[2]], n, m4),
+            dot(lanes, &self.jq, self.e.window(n), m4),
             p,
             ax,
             ay,
@@ -472,16 +480,16 @@ impl Perturbations {
 
 impl Extra<LX, ZX> for Perturbations {
     #[inline(always)]
-    fn prepare(&mut self, n: usize) {
+    fn prepare<I: Lanes>(&mut self, lanes: I, n: usize) {
         if self.cut.done() {
             return;
         }
         let m4 = n / 4 + 1;
         for (t, old) in self.thirds.iter_mut().zip(&mut self.old_thirds) {
-            *old = t.old(n, m4);
+            *old = t.old(lanes, n, m4);
         }
         if let Some(d) = &mut self.drag {
-            self.old_drag = d.old(n, m4);
+            self.old_drag = d.old(lanes, n, m4);
         }
     }
 
@@ -497,7 +505,7 @@ impl Extra<LX, ZX> for Perturbations {
     }
 
     #[inline(always)]
-    fn at(&mut self, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
+    fn at<I: Lanes>(&mut self, _: I, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
         if let Some(d) = &mut self.drag {
             d.r2[n] = r2n;
         }

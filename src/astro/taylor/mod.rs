@@ -20,7 +20,14 @@
 
 use super::dop853::IntegrationError;
 
+mod lanes;
 mod zonal;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use lanes::Avx;
+use lanes::dot_rows3;
+#[cfg(test)]
+pub(crate) use lanes::portable;
+pub(crate) use lanes::{Lanes, Portable, dot, dot2, dot3};
 pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
 
@@ -78,11 +85,11 @@ pub(crate) trait Extra<const L: usize, const Z: usize> {
 
     /// Sums what order `n` needs of the older terms, before the order's newest
     /// coefficients are made (so that the two overlap).
-    fn prepare(&mut self, _n: usize) {}
+    fn prepare<I: Lanes>(&mut self, _lanes: I, _n: usize) {}
 
     /// The added acceleration's coefficient of order `n`, from the motion's series `x`
     /// (set to order `n`) and r^2's coefficient of order `n`.
-    fn at(&mut self, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
+    fn at<I: Lanes>(&mut self, lanes: I, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
 
     /// The step `h_s` (> 0) cut where the added forces change their formula within it.
     fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
@@ -100,7 +107,7 @@ pub(crate) struct NoExtra;
 
 impl<const L: usize, const Z: usize> Extra<L, Z> for NoExtra {
     #[inline(always)]
-    fn at(&mut self, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
+    fn at<I: Lanes>(&mut self, _: I, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
         [0.0; 3]
     }
 }
@@ -172,87 +179,16 @@ impl<const L: usize, const Z: usize> Coefs<L, Z> {
     }
 }
 
-/// sum_j a_j b_j over the first `chunks` groups of four terms, four accumulators.
-#[inline(always)]
-pub(crate) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L], chunks: usize) -> f64 {
-    let mut acc = [0.0; 4];
-    for (x, y) in a.as_chunks::<4>().0[..chunks]
-        .iter()
-        .zip(&b.as_chunks::<4>().0[..chunks])
-    {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
-}
-
 /// The series of |a|^2 at order n, sum_i sum_j a_ij a_i(n-j), in one pass with one set of
 /// accumulators (`m4` groups of four).
 #[inline(always)]
-pub(crate) fn norm2<const L: usize, const Z: usize>(
+pub(crate) fn norm2<I: Lanes, const L: usize, const Z: usize>(
+    lanes: I,
     a: [&Coefs<L, Z>; 3],
     n: usize,
     m4: usize,
 ) -> f64 {
-    let mut acc = [0.0; 4];
-    let w = a.map(|c| c.window(n).as_chunks::<4>().0);
-    let f = a.map(|c| c.fwd.as_chunks::<4>().0);
-    for k in 0..m4 {
-        for i in 0..3 {
-            for l in 0..4 {
-                acc[l] += f[i][k][l] * w[i][k][l];
-            }
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
-}
-
-/// Two dot products against one `b`, in one pass over it.
-#[inline(always)]
-pub(crate) fn dot2<const L: usize>(
-    a1: &[f64; L],
-    a2: &[f64; L],
-    b: &[f64; L],
-    chunks: usize,
-) -> (f64, f64) {
-    let (mut s1, mut s2) = ([0.0; 4], [0.0; 4]);
-    let (c1, c2, cb) = (
-        a1.as_chunks::<4>().0,
-        a2.as_chunks::<4>().0,
-        b.as_chunks::<4>().0,
-    );
-    for k in 0..chunks {
-        for l in 0..4 {
-            s1[l] += c1[k][l] * cb[k][l];
-            s2[l] += c2[k][l] * cb[k][l];
-        }
-    }
-    (
-        (s1[0] + s1[1]) + (s1[2] + s1[3]),
-        (s2[0] + s2[1]) + (s2[2] + s2[3]),
-    )
-}
-
-/// Three dot products against one `b`, in one pass over it.
-#[inline(always)]
-pub(crate) fn dot3<const L: usize>(
-    a: [&[f64; L]; 3],
-    b: &[f64; L],
-    chunks: usize,
-) -> (f64, f64, f64) {
-    let mut s = [[0.0; 4]; 3];
-    let cb = b.as_chunks::<4>().0;
-    let ca = a.map(|x| x.as_chunks::<4>().0);
-    for k in 0..chunks {
-        for (si, ci) in s.iter_mut().zip(&ca) {
-            for l in 0..4 {
-                si[l] += ci[k][l] * cb[k][l];
-            }
-        }
-    }
-    let sum = |x: [f64; 4]| (x[0] + x[1]) + (x[2] + x[3]);
-    (sum(s[0]), sum(s[1]), sum(s[2]))
+    dot_rows3(lanes, a.map(|c| &c.fwd), a.map(|c| c.window(n)), m4)
 }
 
 /// The series of every intermediate, reused from step to step.
@@ -284,20 +220,56 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
     }
 }
 
-/// The J2 series' work space and field.
-struct J2Maker<'a, const L: usize, const Z: usize>(Box<Work<L, Z>>, &'a Field);
+/// The J2 series' work space and field, and the AVX lanes where the processor has them.
+struct J2Maker<'a, const L: usize, const Z: usize> {
+    work: Box<Work<L, Z>>,
+    field: &'a Field,
+    #[cfg(target_arch = "x86_64")]
+    avx: Option<Avx>,
+}
+
+impl<'a, const L: usize, const Z: usize> J2Maker<'a, L, Z> {
+    fn new(field: &'a Field) -> Self {
+        J2Maker {
+            work: Work::new(),
+            field,
+            #[cfg(target_arch = "x86_64")]
+            avx: Avx::detect(),
+        }
+    }
+}
 
 impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
     #[inline(always)]
     fn series(&mut self, y0: &[f64; 6], _t_s: f64, order: usize) -> Series<L> {
-        series(&mut self.0, self.1, y0, order)
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx) = self.avx {
+            // SAFETY: `avx` proves that the processor has AVX.
+            return unsafe { series_avx(&mut self.work, avx, self.field, y0, order) };
+        }
+        series(&mut self.work, Portable, self.field, y0, order)
     }
 }
 
-/// The series of order `order` (< L) of the motion from `y0`.
-#[inline(always)]
-fn series<const L: usize, const Z: usize>(
+/// [`series`] on AVX lanes, compiled with AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+fn series_avx<const L: usize, const Z: usize>(
     work: &mut Work<L, Z>,
+    lanes: Avx,
+    f: &Field,
+    y0: &[f64; 6],
+    order: usize,
+) -> Series<L> {
+    series(work, lanes, f, y0, order)
+}
+
+/// The series of order `order` (< L) of the motion from `y0`, on the vector `lanes`.
+#[inline(always)]
+fn series<const L: usize, const Z: usize, I: Lanes>(
+    work: &mut Work<L, Z>,
+    lanes: I,
     f: &Field,
     y0: &[f64; 6],
     order: usize,
@@ -325,9 +297,9 @@ fn series<const L: usize, const Z: usize>(
         gz.set(n, 0.0);
         w[1].set(n, 0.0);
         w[2].set(n, 0.0);
-        let (ax_old, ay_old) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m);
-        let az_old = dot(&x[2].fwd, gz.window(n), m);
-        let sq = |i: usize| dot(&x[i].fwd, x[i].window(n), m);
+        let (ax_old, ay_old) = dot2(lanes, &x[0].fwd, &x[1].fwd, g.window(n), m);
+        let az_old = dot(lanes, &x[2].fwd, gz.window(n), m);
+        let sq = |i: usize| dot(lanes, &x[i].fwd, x[i].window(n), m);
         let (xx, yy, zz) = (sq(0), sq(1), sq(2));
         let r2n = xx + yy + zz;
         z2[n] = zz;
@@ -348,10 +320,10 @@ fn series<const L: usize, const Z: usize>(
             // then r^-5 and r^-7 by division, r2 w_{k+1} = w_k, one sum each:
             // w_{k+1,n} = (w_{k,n} - sum_{j=1..=n} r2_j w_{k+1,n-j}) / r2_0.
             let nf = n as f64;
-            let (sj, s0) = dot2(jr2, r2_tail, w[0].window(n), m);
-            let s5 = dot(r2_tail, w[1].window(n), m);
+            let (sj, s0) = dot2(lanes, jr2, r2_tail, w[0].window(n), m);
+            let s5 = dot(lanes, r2_tail, w[1].window(n), m);
             let s7;
-            (s7, sz_old) = dot2(r2_tail, z2, w[2].window(n), m);
+            (s7, sz_old) = dot2(lanes, r2_tail, z2, w[2].window(n), m);
             let w3 = (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0));
             w[0].set(n, w3);
             let w5 = (w3 - s5) * inv_r2_0;
@@ -425,7 +397,7 @@ pub fn integrate(
     let order = order_for(tol);
     match order {
         0..=15 => run(
-            &mut J2Maker(Work::<16, 32>::new(), f),
+            &mut J2Maker::<16, 32>::new(f),
             0.0,
             y0,
             duration_s,
@@ -433,7 +405,7 @@ pub fn integrate(
             order,
         ),
         16..=19 => run(
-            &mut J2Maker(Work::<20, 40>::new(), f),
+            &mut J2Maker::<20, 40>::new(f),
             0.0,
             y0,
             duration_s,
@@ -441,7 +413,7 @@ pub fn integrate(
             order,
         ),
         _ => run(
-            &mut J2Maker(Work::<24, 48>::new(), f),
+            &mut J2Maker::<24, 48>::new(f),
             0.0,
             y0,
             duration_s,

@@ -11,7 +11,7 @@
 //! out of a step's last orders once they stop mattering there (`Cut`): on the equator at
 //! 8946.5 km, the last eight of nineteen.
 
-use super::{Coefs, Extra, Maker, NoExtra, Series, dot, dot2, dot3, norm2};
+use super::{Coefs, Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, dot3, norm2};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -48,6 +48,9 @@ pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     /// first), s: what decides where the degrees above 2 are cut off.
     tol: f64,
     last_h_s: f64,
+    /// The AVX lanes, where the processor has them.
+    #[cfg(target_arch = "x86_64")]
+    avx: Option<super::Avx>,
     x: [Coefs<L, Z>; 6],
     /// r^2 without its constant term, and j r2_j (for the power recurrence).
     r2_tail: [f64; L],
@@ -71,6 +74,8 @@ impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
             extra,
             tol,
             last_h_s: 0.0,
+            #[cfg(target_arch = "x86_64")]
+            avx: super::Avx::detect(),
             x: [Coefs::ZERO; 6],
             r2_tail: [0.0; L],
             jr2: [0.0; L],
@@ -84,7 +89,12 @@ impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z,
     #[inline(always)]
     fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L> {
         self.extra.begin(y0, t_s);
-        series(self, y0, order)
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx) = self.avx {
+            // SAFETY: `avx` proves that the processor has AVX.
+            return unsafe { series_avx(self, avx, y0, order) };
+        }
+        series_portable(self, y0, order)
     }
 
     fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
@@ -153,10 +163,35 @@ impl Cut {
     }
 }
 
-/// The series of order `order` (< L) of the motion from `y0`, the zonal field's
-/// acceleration and what `work.extra` adds, order by order.
-pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
+/// [`series`] on the portable lanes.
+#[inline(never)]
+fn series_portable<const L: usize, const Z: usize, E: Extra<L, Z>>(
     work: &mut Work<L, Z, E>,
+    y0: &[f64; 6],
+    order: usize,
+) -> Series<L> {
+    series(work, Portable, y0, order)
+}
+
+/// [`series`] on AVX lanes, compiled with AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+fn series_avx<const L: usize, const Z: usize, E: Extra<L, Z>>(
+    work: &mut Work<L, Z, E>,
+    lanes: super::Avx,
+    y0: &[f64; 6],
+    order: usize,
+) -> Series<L> {
+    series(work, lanes, y0, order)
+}
+
+/// The series of order `order` (< L) of the motion from `y0`, the zonal field's
+/// acceleration and what `work.extra` adds, order by order, on the vector `lanes`.
+#[inline(always)]
+fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
+    work: &mut Work<L, Z, E>,
+    lanes: I,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
@@ -165,6 +200,8 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
         extra,
         tol,
         last_h_s,
+        #[cfg(target_arch = "x86_64")]
+            avx: _,
         x,
         r2_tail,
         jr2,
@@ -189,15 +226,15 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
         [0.0; MAX_DEGREE + 2],
     );
     for n in 0..order {
-        extra.prepare(n);
+        extra.prepare(lanes, n);
         let m4 = n / 4 + 1;
         g.set(n, 0.0);
         for wm in w[1..=top].iter_mut() {
             wm.set(n, 0.0);
         }
-        let (ax_old, ay_old) = dot2(&x[0].fwd, &x[1].fwd, g.window(n), m4);
-        let az_old = dot(&x[2].fwd, g.window(n), m4);
-        let r2n = norm2([&x[0], &x[1], &x[2]], n, m4);
+        let (ax_old, ay_old) = dot2(lanes, &x[0].fwd, &x[1].fwd, g.window(n), m4);
+        let az_old = dot(lanes, &x[2].fwd, g.window(n), m4);
+        let r2n = norm2(lanes, [&x[0], &x[1], &x[2]], n, m4);
         if n == 0 {
             r2_0 = r2n;
             inv_r2_0 = 1.0 / r2n;
@@ -207,12 +244,12 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
             jr2[n] = n as f64 * r2n;
             // The last W needs no product with z.
             for m in 2..top {
-                old[m] = dot2(r2_tail, &x[2].fwd, w[m].window(n), m4);
+                old[m] = dot2(lanes, r2_tail, &x[2].fwd, w[m].window(n), m4);
             }
-            old[top] = (dot(r2_tail, w[top].window(n), m4), 0.0);
+            old[top] = (dot(lanes, r2_tail, w[top].window(n), m4), 0.0);
             // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j},
             // in the same pass as (z r^-3)'s older terms.
-            let (sj, s0, zw1) = dot3([jr2, r2_tail, &x[2].fwd], w[1].window(n), m4);
+            let (sj, s0, zw1) = dot3(lanes, [jr2, r2_tail, &x[2].fwd], w[1].window(n), m4);
             old[1] = (s0, zw1);
             let nf = n as f64;
             w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
@@ -259,7 +296,7 @@ pub(super) fn series<const L: usize, const Z: usize, E: Extra<L, Z>>(
         gz -= f.c[2] * w[2].fwd[n];
         let gn = f.mu_km3_s2 * w[1].fwd[n] - fz;
         g.set(n, gn);
-        let p = extra.at(n, x, r2n);
+        let p = extra.at(lanes, n, x, r2n);
         let a = [
             p[0] - (ax_old + x[0].fwd[0] * gn),
             p[1] - (ay_old + x[1].fwd[0] * gn),
