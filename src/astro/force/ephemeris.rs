@@ -151,6 +151,7 @@ impl Window {
     /// shifted to `x0` by repeated synthetic division, then scaled. The six run side by
     /// side: six independent chains of products, where one after another each would
     /// wait on its own.
+    #[inline(always)]
     pub(crate) fn taylor(&self, x0: f64, kappa: f64) -> [[f64; 6]; NODES] {
         let mut q = self.powers;
         for k in 0..NODES {

@@ -69,6 +69,7 @@ impl Third {
     }
 
     /// The body's series from `tt_s` on, integrating in direction `dir`.
+    #[inline(always)]
     fn begin(&mut self, tt_s: f64, dir: f64) {
         let width = self.body.window_s();
         // The window the step runs into: forwards the one holding tt, backwards the one
@@ -493,6 +494,7 @@ impl Extra<LX, ZX> for Perturbations {
         }
     }
 
+    #[inline(always)]
     fn begin(&mut self, y0: &[f64; 6], t_s: f64) {
         self.tt_s = self.epoch_tt_s + t_s;
         self.cut = Cut::new(self.tol, self.last_h_s, y0);

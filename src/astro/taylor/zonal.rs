@@ -88,13 +88,12 @@ impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
 impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z, E>> {
     #[inline(always)]
     fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L> {
-        self.extra.begin(y0, t_s);
         #[cfg(target_arch = "x86_64")]
         if let Some(avx) = self.avx {
             // SAFETY: `avx` proves that the processor has AVX.
-            return unsafe { series_avx(self, avx, y0, order) };
+            return unsafe { series_avx(self, avx, y0, t_s, order) };
         }
-        series_portable(self, y0, order)
+        series_portable(self, y0, t_s, order)
     }
 
     fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
@@ -168,9 +167,10 @@ impl Cut {
 fn series_portable<const L: usize, const Z: usize, E: Extra<L, Z>>(
     work: &mut Work<L, Z, E>,
     y0: &[f64; 6],
+    t_s: f64,
     order: usize,
 ) -> Series<L> {
-    series(work, Portable, y0, order)
+    series(work, Portable, y0, t_s, order)
 }
 
 /// [`series`] on AVX lanes, compiled with AVX.
@@ -181,20 +181,24 @@ fn series_avx<const L: usize, const Z: usize, E: Extra<L, Z>>(
     work: &mut Work<L, Z, E>,
     lanes: super::Avx,
     y0: &[f64; 6],
+    t_s: f64,
     order: usize,
 ) -> Series<L> {
-    series(work, lanes, y0, order)
+    series(work, lanes, y0, t_s, order)
 }
 
-/// The series of order `order` (< L) of the motion from `y0`, the zonal field's
-/// acceleration and what `work.extra` adds, order by order, on the vector `lanes`.
+/// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`, the
+/// zonal field's acceleration and what `work.extra` adds, order by order, on the vector
+/// `lanes`.
 #[inline(always)]
 fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     work: &mut Work<L, Z, E>,
     lanes: I,
     y0: &[f64; 6],
+    t_s: f64,
     order: usize,
 ) -> Series<L> {
+    work.extra.begin(y0, t_s);
     let Work {
         f,
         extra,
