@@ -299,8 +299,12 @@ fn series<const L: usize, const Z: usize, I: Lanes>(
         w[2].set(n, 0.0);
         let (ax_old, ay_old) = dot2(lanes, &x[0].fwd, &x[1].fwd, g.window(n), m);
         let az_old = dot(lanes, &x[2].fwd, gz.window(n), m);
-        let sq = |i: usize| dot(lanes, &x[i].fwd, x[i].window(n), m);
-        let (xx, yy, zz) = (sq(0), sq(1), sq(2));
+        // (No closure here: one would be compiled apart, without the lanes' AVX.)
+        let (xx, yy, zz) = (
+            dot(lanes, &x[0].fwd, x[0].window(n), m),
+            dot(lanes, &x[1].fwd, x[1].window(n), m),
+            dot(lanes, &x[2].fwd, x[2].window(n), m),
+        );
         let r2n = xx + yy + zz;
         z2[n] = zz;
         // z^2 r^-7 over its older terms.
