@@ -507,7 +507,7 @@ impl Extra<LX, ZX> for Perturbations {
     }
 
     #[inline(always)]
-    fn at<I: Lanes>(&mut self, _: I, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
+    fn at(&mut self, n: usize, x: &[C; 6], r2n: f64) -> [f64; 3] {
         if let Some(d) = &mut self.drag {
             d.r2[n] = r2n;
         }

@@ -96,6 +96,8 @@ mod avx {
     // Each operation is a function with AVX enabled, which the compiler inlines only
     // into code compiled with AVX: the series' functions that take these lanes are
     // called through wrappers that enable it (`Avx` is their proof that they may).
+    // Nothing inside them may call the lanes from a closure: a closure is compiled
+    // apart, without AVX, and would call each operation out of line.
 
     #[target_feature(enable = "avx")]
     #[inline]

@@ -89,7 +89,7 @@ pub(crate) trait Extra<const L: usize, const Z: usize> {
 
     /// The added acceleration's coefficient of order `n`, from the motion's series `x`
     /// (set to order `n`) and r^2's coefficient of order `n`.
-    fn at<I: Lanes>(&mut self, lanes: I, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
+    fn at(&mut self, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
 
     /// The step `h_s` (> 0) cut where the added forces change their formula within it.
     fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
@@ -107,7 +107,7 @@ pub(crate) struct NoExtra;
 
 impl<const L: usize, const Z: usize> Extra<L, Z> for NoExtra {
     #[inline(always)]
-    fn at<I: Lanes>(&mut self, _: I, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
+    fn at(&mut self, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
         [0.0; 3]
     }
 }

@@ -300,7 +300,7 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
         gz -= f.c[2] * w[2].fwd[n];
         let gn = f.mu_km3_s2 * w[1].fwd[n] - fz;
         g.set(n, gn);
-        let p = extra.at(lanes, n, x, r2n);
+        let p = extra.at(n, x, r2n);
         let a = [
             p[0] - (ax_old + x[0].fwd[0] * gn),
             p[1] - (ay_old + x[1].fwd[0] * gn),
