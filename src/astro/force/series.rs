@@ -17,9 +17,10 @@
 use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
-use crate::astro::taylor::{Coefs, Cut, Extra, LX, Lanes, Series, ZX, dot, dot2, dot3, norm2};
+use crate::astro::taylor::mid::{self, Mid};
+use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX, dot, dot2, dot3};
 
-type C = Coefs<LX, ZX>;
+type C = Mid<LX, ZX>;
 
 /// 1 / n for the orders (a product where the recurrences would divide).
 const INV: [f64; LX] = {
@@ -44,8 +45,9 @@ struct Third {
     b: [[f64; LX]; 3],
     pull: [[f64; LX]; 3],
     d: [C; 3],
-    d2_tail: [f64; LX],
-    jd2: [f64; LX],
+    /// |d|^2 without its constant term, and j |d|^2_j (`ZX` slots: forward sides).
+    d2_tail: [f64; ZX],
+    jd2: [f64; ZX],
     /// 1 / |d|^2 at the step's start.
     inv_d2_0: f64,
     w: C,
@@ -61,8 +63,8 @@ impl Third {
             b: [[0.0; LX]; 3],
             pull: [[0.0; LX]; 3],
             d: [C::ZERO; 3],
-            d2_tail: [0.0; LX],
-            jd2: [0.0; LX],
+            d2_tail: [0.0; ZX],
+            jd2: [0.0; ZX],
             inv_d2_0: 0.0,
             w: C::ZERO,
         }
@@ -101,23 +103,23 @@ impl Third {
         }
     }
 
-    /// The sums of order `n` over older terms only (every slot of order n zeroed), so
-    /// that they wait on nothing the order makes: |d|^2's, the power rule's two, and
-    /// d w's three.
+    /// The middle terms of order `n` (every factor made in an earlier order), which wait
+    /// on nothing the order makes: |d|^2's, the power rule's two, and d w's three.
     #[inline(always)]
-    fn old<I: Lanes>(&mut self, lanes: I, n: usize, m4: usize) -> [f64; 6] {
-        for d in &mut self.d {
-            d.set(n, 0.0);
-        }
-        self.w.set(n, 0.0);
-        self.d2_tail[n] = 0.0;
-        self.jd2[n] = 0.0;
-        let d2 = norm2(lanes, [&self.d[0], &self.d[1], &self.d[2]], n, m4);
-        let (sj, s0) = dot2(lanes, &self.jd2, &self.d2_tail, self.w.window(n), m4);
+    fn old<I: Lanes>(&self, lanes: I, n: usize) -> [f64; 6] {
+        let m4 = mid::chunks(n);
+        let d2 = mid::norm2(lanes, [&self.d[0], &self.d[1], &self.d[2]], n);
+        let (sj, s0) = dot2(
+            lanes,
+            &self.jd2[1..],
+            &self.d2_tail[1..],
+            self.w.inner(n),
+            m4,
+        );
         let (px, py, pz) = dot3(
             lanes,
-            [&self.d[0].fwd, &self.d[1].fwd, &self.d[2].fwd],
-            self.w.window(n),
+            [self.d[0].tail(), self.d[1].tail(), self.d[2].tail()],
+            self.w.inner(n),
             m4,
         );
         [d2, sj, s0, px, py, pz]
@@ -167,7 +169,8 @@ struct Drag {
     band: (f64, f64),
     layer: (f64, f64, f64),
     s: C,
-    jq: [f64; LX],
+    /// j q_j, q = -(|r| - R - h0) / H (`ZX` slots: a forward side).
+    jq: [f64; ZX],
     e: C,
     vr: [C; 3],
     speed: C,
@@ -189,7 +192,7 @@ impl Drag {
             band: (f64::NEG_INFINITY, f64::INFINITY),
             layer: (0.0, 0.0, 1.0),
             s: C::ZERO,
-            jq: [0.0; LX],
+            jq: [0.0; ZX],
             e: C::ZERO,
             vr: [C::ZERO; 3],
             speed: C::ZERO,
@@ -207,36 +210,30 @@ impl Drag {
         self.band = self.atmosphere.band_at(h);
     }
 
-    /// The sums of order `n` over older terms only (every slot of order n zeroed):
-    /// |r|'s and |v_r|'s square roots', |v_r|^2's, the exponential's, E |v_r|'s, and the
-    /// three of the acceleration.
+    /// The middle terms of order `n` (every factor made in an earlier order): |r|'s and
+    /// |v_r|'s square roots', |v_r|^2's, the exponential's, E |v_r|'s, and the three of
+    /// the acceleration.
     #[inline(always)]
-    fn old<I: Lanes>(&mut self, lanes: I, n: usize, m4: usize) -> [f64; 8] {
-        for c in [&mut self.s, &mut self.e, &mut self.speed, &mut self.p] {
-            c.set(n, 0.0);
-        }
-        for c in &mut self.vr {
-            c.set(n, 0.0);
-        }
-        self.jq[n] = 0.0;
+    fn old<I: Lanes>(&self, lanes: I, n: usize) -> [f64; 8] {
+        let m4 = mid::chunks(n);
         let (ax, ay, az) = dot3(
             lanes,
-            [&self.vr[0].fwd, &self.vr[1].fwd, &self.vr[2].fwd],
-            self.p.window(n),
+            [self.vr[0].tail(), self.vr[1].tail(), self.vr[2].tail()],
+            self.p.inner(n),
             m4,
         );
         let (v, p) = dot2(
             lanes,
-            &self.speed.fwd,
-            &self.e.fwd,
-            self.speed.window(n),
+            self.speed.tail(),
+            self.e.tail(),
+            self.speed.inner(n),
             m4,
         );
         [
-            dot(lanes, &self.s.fwd, self.s.window(n), m4),
+            dot(lanes, self.s.tail(), self.s.inner(n), m4),
             v,
-            norm2(lanes, [&self.vr[0], &self.vr[1], &self.vr[2]], n, m4),
-            dot(lanes, &self.jq, self.e.window(n), m4),
+            mid::norm2(lanes, [&self.vr[0], &self.vr[1], &self.vr[2]], n),
+            dot(lanes, &self.jq[1..], self.e.inner(n), m4),
             p,
             ax,
             ay,
@@ -485,12 +482,11 @@ impl Extra<LX, ZX> for Perturbations {
         if self.cut.done() {
             return;
         }
-        let m4 = n / 4 + 1;
-        for (t, old) in self.thirds.iter_mut().zip(&mut self.old_thirds) {
-            *old = t.old(lanes, n, m4);
+        for (t, old) in self.thirds.iter().zip(&mut self.old_thirds) {
+            *old = t.old(lanes, n);
         }
-        if let Some(d) = &mut self.drag {
-            self.old_drag = d.old(lanes, n, m4);
+        if let Some(d) = &self.drag {
+            self.old_drag = d.old(lanes, n);
         }
     }
 

@@ -151,11 +151,12 @@ mod avx {
     }
 }
 
-/// sum_j a_j b_j over the first `chunks` groups of four terms.
+/// sum_j a_j b_j over the first `chunks` groups of four terms (`a` a series' forward
+/// coefficients, from its first or from its second on; `b` a reversed window).
 #[inline(always)]
 pub(crate) fn dot<I: Lanes, const L: usize>(
     lanes: I,
-    a: &[f64; L],
+    a: &[f64],
     b: &[f64; L],
     chunks: usize,
 ) -> f64 {
@@ -174,8 +175,8 @@ pub(crate) fn dot<I: Lanes, const L: usize>(
 #[inline(always)]
 pub(crate) fn dot2<I: Lanes, const L: usize>(
     lanes: I,
-    a1: &[f64; L],
-    a2: &[f64; L],
+    a1: &[f64],
+    a2: &[f64],
     b: &[f64; L],
     chunks: usize,
 ) -> (f64, f64) {
@@ -197,7 +198,7 @@ pub(crate) fn dot2<I: Lanes, const L: usize>(
 #[inline(always)]
 pub(crate) fn dot3<I: Lanes, const L: usize>(
     lanes: I,
-    a: [&[f64; L]; 3],
+    a: [&[f64]; 3],
     b: &[f64; L],
     chunks: usize,
 ) -> (f64, f64, f64) {
@@ -218,7 +219,7 @@ pub(crate) fn dot3<I: Lanes, const L: usize>(
 #[inline(always)]
 pub(crate) fn dot_rows3<I: Lanes, const L: usize>(
     lanes: I,
-    a: [&[f64; L]; 3],
+    a: [&[f64]; 3],
     b: [&[f64; L]; 3],
     chunks: usize,
 ) -> f64 {

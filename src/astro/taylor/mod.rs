@@ -21,6 +21,7 @@
 use super::dop853::IntegrationError;
 
 mod lanes;
+pub(crate) mod mid;
 mod zonal;
 #[cfg(target_arch = "x86_64")]
 pub(crate) use lanes::Avx;
@@ -28,6 +29,7 @@ use lanes::dot_rows3;
 #[cfg(test)]
 pub(crate) use lanes::portable;
 pub(crate) use lanes::{Lanes, Portable, dot, dot2, dot3};
+pub(crate) use mid::Mid;
 pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
 
@@ -89,7 +91,7 @@ pub(crate) trait Extra<const L: usize, const Z: usize> {
 
     /// The added acceleration's coefficient of order `n`, from the motion's series `x`
     /// (set to order `n`) and r^2's coefficient of order `n`.
-    fn at(&mut self, n: usize, x: &[Coefs<L, Z>; 6], r2n: f64) -> [f64; 3];
+    fn at(&mut self, n: usize, x: &[Mid<L, Z>; 6], r2n: f64) -> [f64; 3];
 
     /// The step `h_s` (> 0) cut where the added forces change their formula within it.
     fn limit(&mut self, _sr: &Series<L>, h_s: f64) -> f64 {
@@ -107,7 +109,7 @@ pub(crate) struct NoExtra;
 
 impl<const L: usize, const Z: usize> Extra<L, Z> for NoExtra {
     #[inline(always)]
-    fn at(&mut self, _n: usize, _x: &[Coefs<L, Z>; 6], _r2n: f64) -> [f64; 3] {
+    fn at(&mut self, _n: usize, _x: &[Mid<L, Z>; 6], _r2n: f64) -> [f64; 3] {
         [0.0; 3]
     }
 }
@@ -177,18 +179,6 @@ impl<const L: usize, const Z: usize> Coefs<L, Z> {
             .try_into()
             .expect("Z is 2 L")
     }
-}
-
-/// The series of |a|^2 at order n, sum_i sum_j a_ij a_i(n-j), in one pass with one set of
-/// accumulators (`m4` groups of four).
-#[inline(always)]
-pub(crate) fn norm2<I: Lanes, const L: usize, const Z: usize>(
-    lanes: I,
-    a: [&Coefs<L, Z>; 3],
-    n: usize,
-    m4: usize,
-) -> f64 {
-    dot_rows3(lanes, a.map(|c| &c.fwd), a.map(|c| c.window(n)), m4)
 }
 
 /// The series of every intermediate, reused from step to step.

@@ -11,7 +11,8 @@
 //! out of a step's last orders once they stop mattering there (`Cut`): on the equator at
 //! 8946.5 km, the last eight of nineteen.
 
-use super::{Coefs, Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, dot3, norm2};
+use super::mid::{self, Mid};
+use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, dot3};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -51,13 +52,14 @@ pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     /// The AVX lanes, where the processor has them.
     #[cfg(target_arch = "x86_64")]
     avx: Option<super::Avx>,
-    x: [Coefs<L, Z>; 6],
-    /// r^2 without its constant term, and j r2_j (for the power recurrence).
-    r2_tail: [f64; L],
-    jr2: [f64; L],
+    x: [Mid<L, Z>; 6],
+    /// r^2 without its constant term, and j r2_j (for the power recurrence), `Z` slots
+    /// (read as a forward side from the first on).
+    r2_tail: [f64; Z],
+    jr2: [f64; Z],
     /// W_0 ..= W_{degree + 1} (W_0 stays zero).
-    w: [Coefs<L, Z>; MAX_DEGREE + 2],
-    g: Coefs<L, Z>,
+    w: [Mid<L, Z>; MAX_DEGREE + 2],
+    g: Mid<L, Z>,
 }
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
@@ -76,11 +78,11 @@ impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
             last_h_s: 0.0,
             #[cfg(target_arch = "x86_64")]
             avx: super::Avx::detect(),
-            x: [Coefs::ZERO; 6],
-            r2_tail: [0.0; L],
-            jr2: [0.0; L],
-            w: [Coefs::ZERO; MAX_DEGREE + 2],
-            g: Coefs::ZERO,
+            x: [Mid::ZERO; 6],
+            r2_tail: [0.0; Z],
+            jr2: [0.0; Z],
+            w: [Mid::ZERO; MAX_DEGREE + 2],
+            g: Mid::ZERO,
         })
     }
 }
@@ -231,35 +233,57 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     );
     for n in 0..order {
         extra.prepare(lanes, n);
-        let m4 = n / 4 + 1;
-        g.set(n, 0.0);
-        for wm in w[1..=top].iter_mut() {
-            wm.set(n, 0.0);
-        }
-        let (ax_old, ay_old) = dot2(lanes, &x[0].fwd, &x[1].fwd, g.window(n), m4);
-        let az_old = dot(lanes, &x[2].fwd, g.window(n), m4);
-        let r2n = norm2(lanes, [&x[0], &x[1], &x[2]], n, m4);
+        let m4 = mid::chunks(n);
+        // Each product's middle terms first (`mid`), then its end terms: r's coefficient
+        // n, made from the velocity's of the order before, is at hand.
+        let xn = [x[0].fwd[n], x[1].fwd[n], x[2].fwd[n]];
+        let (ax_mid, ay_mid) = dot2(lanes, x[0].tail(), x[1].tail(), g.inner(n), m4);
+        let az_mid = dot(lanes, x[2].tail(), g.inner(n), m4);
+        let (mut ax_old, mut ay_old, mut az_old) = (0.0, 0.0, 0.0);
+        let r2n;
         if n == 0 {
+            r2n = xn[0] * xn[0] + xn[1] * xn[1] + xn[2] * xn[2];
             r2_0 = r2n;
             inv_r2_0 = 1.0 / r2n;
             w[1].set(0, inv_r2_0 * inv_r2_0.sqrt());
+            old[1..=top].fill((0.0, 0.0));
         } else {
+            let x0 = [x[0].fwd[0], x[1].fwd[0], x[2].fwd[0]];
+            let g0 = g.fwd[0];
+            (ax_old, ay_old, az_old) = (
+                ax_mid + xn[0] * g0,
+                ay_mid + xn[1] * g0,
+                az_mid + xn[2] * g0,
+            );
+            r2n = mid::norm2(lanes, [&x[0], &x[1], &x[2]], n)
+                + 2.0 * (x0[0] * xn[0] + x0[1] * xn[1] + x0[2] * xn[2]);
             r2_tail[n] = r2n;
-            jr2[n] = n as f64 * r2n;
+            let nf = n as f64;
+            jr2[n] = nf * r2n;
+            let zn = xn[2];
             // The last W needs no product with z.
             for m in 2..top {
-                old[m] = dot2(lanes, r2_tail, &x[2].fwd, w[m].window(n), m4);
+                let (r2w, zw) = dot2(lanes, &r2_tail[1..], x[2].tail(), w[m].inner(n), m4);
+                let wm0 = w[m].fwd[0];
+                old[m] = (r2w + r2n * wm0, zw + zn * wm0);
             }
-            old[top] = (dot(lanes, r2_tail, w[top].window(n), m4), 0.0);
+            let wt0 = w[top].fwd[0];
+            old[top] = (
+                dot(lanes, &r2_tail[1..], w[top].inner(n), m4) + r2n * wt0,
+                0.0,
+            );
             // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j},
             // in the same pass as (z r^-3)'s older terms.
-            let (sj, s0, zw1) = dot3(lanes, [jr2, r2_tail, &x[2].fwd], w[1].window(n), m4);
-            old[1] = (s0, zw1);
-            let nf = n as f64;
+            let (sj, s0, zw1) = dot3(
+                lanes,
+                [&jr2[1..], &r2_tail[1..], x[2].tail()],
+                w[1].inner(n),
+                m4,
+            );
+            let w10 = w[1].fwd[0];
+            let (sj, s0) = (sj + nf * r2n * w10, s0 + r2n * w10);
+            old[1] = (s0, zw1 + zn * w10);
             w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
-        }
-        if n == 0 {
-            old[1..=top].fill((0.0, 0.0));
         }
         // (z W_{m-1})_n with its newest term, then W_m by division by r^2:
         // W_m = a_m (z W_{m-1}) - c_m with a_m = (2m-1)/(m-1) / r2_0 and
@@ -314,7 +338,7 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
         }
     }
     Series {
-        c: std::array::from_fn(|i| x[i].fwd),
+        c: [0, 1, 2, 3, 4, 5].map(|i| x[i].head()),
         order,
     }
 }
