@@ -18,7 +18,7 @@ use super::atmosphere::Atmosphere;
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::mid::{self, Mid};
-use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX, dot, dot2, dot3};
+use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX};
 
 type C = Mid<LX, ZX>;
 
@@ -104,25 +104,45 @@ impl Third {
     }
 
     /// The middle terms of order `n` (every factor made in an earlier order), which wait
-    /// on nothing the order makes: |d|^2's, the power rule's two, and d w's three.
+    /// on nothing the order makes: |d|^2's, the power rule's two, and d w's three, in
+    /// one pass over the groups of four.
     #[inline(always)]
     fn old<I: Lanes>(&self, lanes: I, n: usize) -> [f64; 6] {
         let m4 = mid::chunks(n);
-        let d2 = mid::norm2(lanes, [&self.d[0], &self.d[1], &self.d[2]], n);
-        let (sj, s0) = dot2(
-            lanes,
-            &self.jd2[1..],
-            &self.d2_tail[1..],
-            self.w.inner(n),
-            m4,
+        let rows = |s| mid::groups(s, m4);
+        let (d0, d1, d2) = (
+            rows(self.d[0].tail()),
+            rows(self.d[1].tail()),
+            rows(self.d[2].tail()),
         );
-        let (px, py, pz) = dot3(
-            lanes,
-            [self.d[0].tail(), self.d[1].tail(), self.d[2].tail()],
-            self.w.inner(n),
-            m4,
+        let (j, t) = (rows(&self.jd2[1..]), rows(&self.d2_tail[1..]));
+        let (b0, b1, b2, bw) = (
+            rows(self.d[0].inner(n)),
+            rows(self.d[1].inner(n)),
+            rows(self.d[2].inner(n)),
+            rows(self.w.inner(n)),
         );
-        [d2, sj, s0, px, py, pz]
+        let mut s = [lanes.zero(); 6];
+        for k in 0..m4 {
+            let (a0, a1, a2) = (lanes.load(&d0[k]), lanes.load(&d1[k]), lanes.load(&d2[k]));
+            s[0] = lanes.madd(s[0], a0, lanes.load(&b0[k]));
+            s[0] = lanes.madd(s[0], a1, lanes.load(&b1[k]));
+            s[0] = lanes.madd(s[0], a2, lanes.load(&b2[k]));
+            let w = lanes.load(&bw[k]);
+            s[1] = lanes.madd(s[1], lanes.load(&j[k]), w);
+            s[2] = lanes.madd(s[2], lanes.load(&t[k]), w);
+            s[3] = lanes.madd(s[3], a0, w);
+            s[4] = lanes.madd(s[4], a1, w);
+            s[5] = lanes.madd(s[5], a2, w);
+        }
+        [
+            lanes.sum(s[0]),
+            lanes.sum(s[1]),
+            lanes.sum(s[2]),
+            lanes.sum(s[3]),
+            lanes.sum(s[4]),
+            lanes.sum(s[5]),
+        ]
     }
 
     /// The pull's coefficient of order `n`, from the older sums `old`.
@@ -212,32 +232,58 @@ impl Drag {
 
     /// The middle terms of order `n` (every factor made in an earlier order): |r|'s and
     /// |v_r|'s square roots', |v_r|^2's, the exponential's, E |v_r|'s, and the three of
-    /// the acceleration.
+    /// the acceleration, in one pass over the groups of four.
     #[inline(always)]
     fn old<I: Lanes>(&self, lanes: I, n: usize) -> [f64; 8] {
         let m4 = mid::chunks(n);
-        let (ax, ay, az) = dot3(
-            lanes,
-            [self.vr[0].tail(), self.vr[1].tail(), self.vr[2].tail()],
-            self.p.inner(n),
-            m4,
+        let rows = |s| mid::groups(s, m4);
+        let (v0, v1, v2) = (
+            rows(self.vr[0].tail()),
+            rows(self.vr[1].tail()),
+            rows(self.vr[2].tail()),
         );
-        let (v, p) = dot2(
-            lanes,
-            self.speed.tail(),
-            self.e.tail(),
-            self.speed.inner(n),
-            m4,
+        let (sp, e, r, j) = (
+            rows(self.speed.tail()),
+            rows(self.e.tail()),
+            rows(self.s.tail()),
+            rows(&self.jq[1..]),
         );
+        let (bv0, bv1, bv2) = (
+            rows(self.vr[0].inner(n)),
+            rows(self.vr[1].inner(n)),
+            rows(self.vr[2].inner(n)),
+        );
+        let (bp, bsp, br, be) = (
+            rows(self.p.inner(n)),
+            rows(self.speed.inner(n)),
+            rows(self.s.inner(n)),
+            rows(self.e.inner(n)),
+        );
+        let mut s = [lanes.zero(); 8];
+        for k in 0..m4 {
+            s[0] = lanes.madd(s[0], lanes.load(&r[k]), lanes.load(&br[k]));
+            let b = lanes.load(&bsp[k]);
+            s[1] = lanes.madd(s[1], lanes.load(&sp[k]), b);
+            s[4] = lanes.madd(s[4], lanes.load(&e[k]), b);
+            let (a0, a1, a2) = (lanes.load(&v0[k]), lanes.load(&v1[k]), lanes.load(&v2[k]));
+            s[2] = lanes.madd(s[2], a0, lanes.load(&bv0[k]));
+            s[2] = lanes.madd(s[2], a1, lanes.load(&bv1[k]));
+            s[2] = lanes.madd(s[2], a2, lanes.load(&bv2[k]));
+            s[3] = lanes.madd(s[3], lanes.load(&j[k]), lanes.load(&be[k]));
+            let p = lanes.load(&bp[k]);
+            s[5] = lanes.madd(s[5], a0, p);
+            s[6] = lanes.madd(s[6], a1, p);
+            s[7] = lanes.madd(s[7], a2, p);
+        }
         [
-            dot(lanes, self.s.tail(), self.s.inner(n), m4),
-            v,
-            mid::norm2(lanes, [&self.vr[0], &self.vr[1], &self.vr[2]], n),
-            dot(lanes, &self.jq[1..], self.e.inner(n), m4),
-            p,
-            ax,
-            ay,
-            az,
+            lanes.sum(s[0]),
+            lanes.sum(s[1]),
+            lanes.sum(s[2]),
+            lanes.sum(s[3]),
+            lanes.sum(s[4]),
+            lanes.sum(s[5]),
+            lanes.sum(s[6]),
+            lanes.sum(s[7]),
         ]
     }
 

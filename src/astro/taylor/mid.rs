@@ -10,8 +10,6 @@
 //! cannot forward to it), and the sums of order n take ceil((n - 1) / 4) groups of four
 //! instead of n / 4 + 1: 45 groups over the 19 orders of a step at 1e-12, not 55.
 
-use super::{Lanes, dot_rows3};
-
 /// One series, forwards and, zero-padded and without its constant term, in reverse
 /// (`Z` = 2 `L`): the middle terms of order n are then one dot product over whole groups
 /// of four, the forward side read from its coefficient 1 on (`tail`) and the reversed side
@@ -70,17 +68,8 @@ pub(crate) fn chunks(n: usize) -> usize {
     (n + 2) / 4
 }
 
-/// The middle terms of order `n` of |a|^2, sum_i sum_{j=1..=n-1} a_ij a_i(n-j).
+/// The first `m4` groups of four of `s`.
 #[inline(always)]
-pub(crate) fn norm2<I: Lanes, const L: usize, const Z: usize>(
-    lanes: I,
-    a: [&Mid<L, Z>; 3],
-    n: usize,
-) -> f64 {
-    dot_rows3(
-        lanes,
-        [a[0].tail(), a[1].tail(), a[2].tail()],
-        [a[0].inner(n), a[1].inner(n), a[2].inner(n)],
-        chunks(n),
-    )
+pub(crate) fn groups(s: &[f64], m4: usize) -> &[[f64; 4]] {
+    &s.as_chunks::<4>().0[..m4]
 }

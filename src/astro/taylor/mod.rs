@@ -25,10 +25,9 @@ pub(crate) mod mid;
 mod zonal;
 #[cfg(target_arch = "x86_64")]
 pub(crate) use lanes::Avx;
-use lanes::dot_rows3;
 #[cfg(test)]
 pub(crate) use lanes::portable;
-pub(crate) use lanes::{Lanes, Portable, dot, dot2, dot3};
+pub(crate) use lanes::{Lanes, Portable, dot, dot2};
 pub(crate) use mid::Mid;
 pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};

@@ -12,7 +12,7 @@
 //! 8946.5 km, the last eight of nineteen.
 
 use super::mid::{self, Mid};
-use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, dot3};
+use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -233,12 +233,9 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     );
     for n in 0..order {
         extra.prepare(lanes, n);
-        let m4 = mid::chunks(n);
         // Each product's middle terms first (`mid`), then its end terms: r's coefficient
         // n, made from the velocity's of the order before, is at hand.
         let xn = [x[0].fwd[n], x[1].fwd[n], x[2].fwd[n]];
-        let (ax_mid, ay_mid) = dot2(lanes, x[0].tail(), x[1].tail(), g.inner(n), m4);
-        let az_mid = dot(lanes, x[2].tail(), g.inner(n), m4);
         let (mut ax_old, mut ay_old, mut az_old) = (0.0, 0.0, 0.0);
         let r2n;
         if n == 0 {
@@ -248,38 +245,27 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
             w[1].set(0, inv_r2_0 * inv_r2_0.sqrt());
             old[1..=top].fill((0.0, 0.0));
         } else {
+            let [gx, gy, gz, rr, sj, s0, zw1] =
+                core_mids(lanes, x, g, &w[1], &r2_tail[1..], &jr2[1..], n);
+            let mut wm = [(0.0, 0.0); MAX_DEGREE + 2];
+            let m4 = mid::chunks(n);
+            for m in 2..top {
+                wm[m] = dot2(lanes, &r2_tail[1..], x[2].tail(), w[m].inner(n), m4);
+            }
+            wm[top].0 = dot(lanes, &r2_tail[1..], w[top].inner(n), m4);
             let x0 = [x[0].fwd[0], x[1].fwd[0], x[2].fwd[0]];
             let g0 = g.fwd[0];
-            (ax_old, ay_old, az_old) = (
-                ax_mid + xn[0] * g0,
-                ay_mid + xn[1] * g0,
-                az_mid + xn[2] * g0,
-            );
-            r2n = mid::norm2(lanes, [&x[0], &x[1], &x[2]], n)
-                + 2.0 * (x0[0] * xn[0] + x0[1] * xn[1] + x0[2] * xn[2]);
+            (ax_old, ay_old, az_old) = (gx + xn[0] * g0, gy + xn[1] * g0, gz + xn[2] * g0);
+            r2n = rr + 2.0 * (x0[0] * xn[0] + x0[1] * xn[1] + x0[2] * xn[2]);
             r2_tail[n] = r2n;
             let nf = n as f64;
             jr2[n] = nf * r2n;
             let zn = xn[2];
-            // The last W needs no product with z.
-            for m in 2..top {
-                let (r2w, zw) = dot2(lanes, &r2_tail[1..], x[2].tail(), w[m].inner(n), m4);
+            for m in 2..=top {
                 let wm0 = w[m].fwd[0];
-                old[m] = (r2w + r2n * wm0, zw + zn * wm0);
+                old[m] = (wm[m].0 + r2n * wm0, wm[m].1 + zn * wm0);
             }
-            let wt0 = w[top].fwd[0];
-            old[top] = (
-                dot(lanes, &r2_tail[1..], w[top].inner(n), m4) + r2n * wt0,
-                0.0,
-            );
-            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j},
-            // in the same pass as (z r^-3)'s older terms.
-            let (sj, s0, zw1) = dot3(
-                lanes,
-                [&jr2[1..], &r2_tail[1..], x[2].tail()],
-                w[1].inner(n),
-                m4,
-            );
+            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j}.
             let w10 = w[1].fwd[0];
             let (sj, s0) = (sj + nf * r2n * w10, s0 + r2n * w10);
             old[1] = (s0, zw1 + zn * w10);
@@ -341,6 +327,61 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
         c: [0, 1, 2, 3, 4, 5].map(|i| x[i].head()),
         order,
     }
+}
+
+/// The middle terms of order `n` (>= 1) of x g, y g, z g, |r|^2, and of j r2_j W_1,
+/// r2 W_1 and z W_1 (`r2` and `jr2` from their coefficient 1 on), in one pass over the
+/// groups of four: each a side loaded once for the products it takes part in.
+#[inline(always)]
+fn core_mids<I: Lanes, const L: usize, const Z: usize>(
+    lanes: I,
+    x: &[Mid<L, Z>; 6],
+    g: &Mid<L, Z>,
+    w1: &Mid<L, Z>,
+    r2: &[f64],
+    jr2: &[f64],
+    n: usize,
+) -> [f64; 7] {
+    let m4 = mid::chunks(n);
+    let rows = |s| mid::groups(s, m4);
+    let (x0, x1, x2, r, j) = (
+        rows(x[0].tail()),
+        rows(x[1].tail()),
+        rows(x[2].tail()),
+        rows(r2),
+        rows(jr2),
+    );
+    let (bg, b0, b1, b2, bw) = (
+        rows(g.inner(n)),
+        rows(x[0].inner(n)),
+        rows(x[1].inner(n)),
+        rows(x[2].inner(n)),
+        rows(w1.inner(n)),
+    );
+    let mut s = [lanes.zero(); 7];
+    for k in 0..m4 {
+        let (a0, a1, a2) = (lanes.load(&x0[k]), lanes.load(&x1[k]), lanes.load(&x2[k]));
+        let g = lanes.load(&bg[k]);
+        s[0] = lanes.madd(s[0], a0, g);
+        s[1] = lanes.madd(s[1], a1, g);
+        s[2] = lanes.madd(s[2], a2, g);
+        s[3] = lanes.madd(s[3], a0, lanes.load(&b0[k]));
+        s[3] = lanes.madd(s[3], a1, lanes.load(&b1[k]));
+        s[3] = lanes.madd(s[3], a2, lanes.load(&b2[k]));
+        let w = lanes.load(&bw[k]);
+        s[4] = lanes.madd(s[4], lanes.load(&j[k]), w);
+        s[5] = lanes.madd(s[5], lanes.load(&r[k]), w);
+        s[6] = lanes.madd(s[6], a2, w);
+    }
+    [
+        lanes.sum(s[0]),
+        lanes.sum(s[1]),
+        lanes.sum(s[2]),
+        lanes.sum(s[3]),
+        lanes.sum(s[4]),
+        lanes.sum(s[5]),
+        lanes.sum(s[6]),
+    ]
 }
 
 #[cfg(test)]
