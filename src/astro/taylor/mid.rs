@@ -41,6 +41,12 @@ impl<const L: usize, const Z: usize> Mid<L, Z> {
         }
     }
 
+    /// Sets coefficient `n` (>= 1) in reverse only (the forward side written apart).
+    #[inline(always)]
+    pub(crate) fn set_reversed(&mut self, n: usize, v: f64) {
+        self.rev[Self::C - n] = v;
+    }
+
     /// The coefficients from the first on: entry k is a_{k+1}.
     #[inline(always)]
     pub(crate) fn tail(&self) -> &[f64] {

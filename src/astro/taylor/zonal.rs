@@ -231,11 +231,15 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
         [0.0; MAX_DEGREE + 2],
         [0.0; MAX_DEGREE + 2],
     );
+    // The state's coefficients of the order at hand. Each is stored forwards only once
+    // the order's middle sums have read the forward sides (the chunk they load holds its
+    // slot): a vector load of a value just stored as a scalar would wait for the store
+    // to retire.
+    let mut next = *y0;
     for n in 0..order {
-        extra.prepare(lanes, n);
         // Each product's middle terms first (`mid`), then its end terms: r's coefficient
         // n, made from the velocity's of the order before, is at hand.
-        let xn = [x[0].fwd[n], x[1].fwd[n], x[2].fwd[n]];
+        let xn = [next[0], next[1], next[2]];
         let (mut ax_old, mut ay_old, mut az_old) = (0.0, 0.0, 0.0);
         let r2n;
         if n == 0 {
@@ -271,6 +275,11 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
             old[1] = (s0, zw1 + zn * w10);
             w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
         }
+        for (xi, c) in x.iter_mut().zip(next) {
+            xi.fwd[n] = c;
+        }
+        // The added forces' middle sums, well after their last stores of the order before.
+        extra.prepare(lanes, n);
         // (z W_{m-1})_n with its newest term, then W_m by division by r^2:
         // W_m = a_m (z W_{m-1}) - c_m with a_m = (2m-1)/(m-1) / r2_0 and
         // c_m = (m/(m-1) W_{m-2} + the older terms of r^2 W_m) / r2_0, and
@@ -317,11 +326,17 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
             p[2] - (az_old + x[2].fwd[0] * gn) + gz,
         ];
         let inv = 1.0 / (n + 1) as f64;
+        let v = [next[3], next[4], next[5]];
         for i in 0..3 {
-            let v = x[i + 3].fwd[n] * inv;
-            x[i].set(n + 1, v);
-            x[i + 3].set(n + 1, a[i] * inv);
+            next[i] = v[i] * inv;
+            next[i + 3] = a[i] * inv;
         }
+        for (xi, c) in x.iter_mut().zip(next) {
+            xi.set_reversed(n + 1, c);
+        }
+    }
+    for (xi, c) in x.iter_mut().zip(next) {
+        xi.fwd[order] = c;
     }
     Series {
         c: [0, 1, 2, 3, 4, 5].map(|i| x[i].head()),
