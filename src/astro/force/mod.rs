@@ -13,6 +13,7 @@
 //! variational equations take its Jacobian in position and velocity exactly.
 
 pub mod atmosphere;
+mod bracket;
 pub mod ephemeris;
 mod series;
 pub mod zonal;

@@ -15,6 +15,7 @@
 //! integration with an error.
 
 use super::atmosphere::Atmosphere;
+use super::bracket::{estrin, illinois};
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::mid::{self, Mid};
@@ -345,15 +346,16 @@ impl Drag {
     /// |r|^2 - (R + edge)^2, by the Illinois variant of regula falsi. The step ends on
     /// the far side of the join, so that the next starts in the next band.
     fn limit(&self, r2: &[f64; LX], order: usize, sr: &Series<LX>, dir: f64, h_s: f64) -> f64 {
-        // |r|^2 and its rate at tau (seconds along the integration's direction).
+        // |r|^2 and its rate at tau (seconds along the integration's direction), from the
+        // series and its derivative's, zero-padded to 32 terms.
+        let (mut c, mut dc) = ([0.0; 32], [0.0; 32]);
+        c[..order].copy_from_slice(&r2[..order]);
+        for j in 1..order {
+            dc[j - 1] = j as f64 * r2[j];
+        }
         let at = |tau: f64| {
             let t = dir * tau;
-            let (mut p, mut dp) = (r2[order - 1], 0.0);
-            for n in (0..order - 1).rev() {
-                dp = dp * t + p;
-                p = p * t + r2[n];
-            }
-            (p, dp * dir)
+            (estrin(&c, t), estrin(&dc, t) * dir)
         };
         let outside = |r2: f64| {
             let h = r2.sqrt() - self.radius_km;
@@ -426,46 +428,6 @@ impl Drag {
         }
         tau
     }
-}
-
-/// The bracket [lo, hi] of a root of `f` (whose values at the ends, `f_lo` and `f_hi`,
-/// differ in sign) shrunk to 1e-12 of `scale_s` by the Illinois variant of regula falsi
-/// (superlinear, a handful of evaluations); `hi` keeps the sign of `f_hi`.
-fn illinois(
-    f: impl Fn(f64) -> f64,
-    mut lo: f64,
-    mut hi: f64,
-    mut f_lo: f64,
-    mut f_hi: f64,
-    scale_s: f64,
-) -> (f64, f64) {
-    let mut side = 0;
-    for _ in 0..100 {
-        if hi - lo <= 1e-12 * scale_s.max(1.0) {
-            break;
-        }
-        let mut mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-        if !(mid > lo && mid < hi) {
-            mid = 0.5 * (lo + hi);
-        }
-        let f_mid = f(mid);
-        if f_mid == 0.0 || (f_mid > 0.0) == (f_hi > 0.0) {
-            hi = mid;
-            f_hi = f_mid;
-            if side == 1 {
-                f_lo *= 0.5;
-            }
-            side = 1;
-        } else {
-            lo = mid;
-            f_lo = f_mid;
-            if side == -1 {
-                f_hi *= 0.5;
-            }
-            side = -1;
-        }
-    }
-    (lo, hi)
 }
 
 /// Drag and the third bodies of a force model, as series.

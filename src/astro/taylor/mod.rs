@@ -64,8 +64,9 @@ pub(crate) struct Series<const L: usize> {
 
 /// What makes the series of a step: the J2 field's recurrences or the zonal ones.
 trait Maker<const L: usize> {
-    /// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`.
-    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L>;
+    /// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`,
+    /// written to `out` (whose order it sets).
+    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize, out: &mut Series<L>);
 
     /// The step `h_s` (> 0, taken in the integration's direction) cut where the forces
     /// change their formula within it (an atmosphere's band, an ephemeris window).
@@ -230,13 +231,14 @@ impl<'a, const L: usize, const Z: usize> J2Maker<'a, L, Z> {
 
 impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
     #[inline(always)]
-    fn series(&mut self, y0: &[f64; 6], _t_s: f64, order: usize) -> Series<L> {
+    fn series(&mut self, y0: &[f64; 6], _t_s: f64, order: usize, out: &mut Series<L>) {
         #[cfg(target_arch = "x86_64")]
         if let Some(avx) = self.avx {
             // SAFETY: `avx` proves that the processor has AVX.
-            return unsafe { series_avx(&mut self.work, avx, self.field, y0, order) };
+            *out = unsafe { series_avx(&mut self.work, avx, self.field, y0, order) };
+            return;
         }
-        series(&mut self.work, Portable, self.field, y0, order)
+        *out = series(&mut self.work, Portable, self.field, y0, order);
     }
 }
 
@@ -496,6 +498,10 @@ fn run<const L: usize>(
     order: usize,
 ) -> Result<Outcome, IntegrationError> {
     let mut out = Outcome { y: *y0, steps: 0 };
+    let mut sr = Series {
+        c: [[0.0; L]; 6],
+        order,
+    };
     let dir = duration_s.signum();
     let mut t = 0.0;
     while (duration_s - t) * dir > 0.0 {
@@ -505,7 +511,7 @@ fn run<const L: usize>(
                 t_s: t,
             });
         }
-        let sr = maker.series(&out.y, t0_s + t, order);
+        maker.series(&out.y, t0_s + t, order, &mut sr);
         let h = step_size(&sr, tol);
         if h.is_nan() {
             return Err(IntegrationError::NotFinite { t_s: t });

@@ -89,13 +89,13 @@ impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
 
 impl<const L: usize, const Z: usize, E: Extra<L, Z>> Maker<L> for Box<Work<L, Z, E>> {
     #[inline(always)]
-    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize) -> Series<L> {
+    fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize, out: &mut Series<L>) {
         #[cfg(target_arch = "x86_64")]
         if let Some(avx) = self.avx {
             // SAFETY: `avx` proves that the processor has AVX.
-            return unsafe { series_avx(self, avx, y0, t_s, order) };
+            return unsafe { series_avx(self, avx, y0, t_s, order, out) };
         }
-        series_portable(self, y0, t_s, order)
+        series_portable(self, y0, t_s, order, out)
     }
 
     fn limit(&mut self, sr: &Series<L>, h_s: f64) -> f64 {
@@ -171,8 +171,9 @@ fn series_portable<const L: usize, const Z: usize, E: Extra<L, Z>>(
     y0: &[f64; 6],
     t_s: f64,
     order: usize,
-) -> Series<L> {
-    series(work, Portable, y0, t_s, order)
+    out: &mut Series<L>,
+) {
+    series(work, Portable, y0, t_s, order, out)
 }
 
 /// [`series`] on AVX lanes, compiled with AVX.
@@ -185,13 +186,14 @@ fn series_avx<const L: usize, const Z: usize, E: Extra<L, Z>>(
     y0: &[f64; 6],
     t_s: f64,
     order: usize,
-) -> Series<L> {
-    series(work, lanes, y0, t_s, order)
+    out: &mut Series<L>,
+) {
+    series(work, lanes, y0, t_s, order, out)
 }
 
 /// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`, the
 /// zonal field's acceleration and what `work.extra` adds, order by order, on the vector
-/// `lanes`.
+/// `lanes`, written to `out`.
 #[inline(always)]
 fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     work: &mut Work<L, Z, E>,
@@ -199,7 +201,8 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     y0: &[f64; 6],
     t_s: f64,
     order: usize,
-) -> Series<L> {
+    out: &mut Series<L>,
+) {
     work.extra.begin(y0, t_s);
     let Work {
         f,
@@ -338,10 +341,10 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
     for (xi, c) in x.iter_mut().zip(next) {
         xi.fwd[order] = c;
     }
-    Series {
-        c: [0, 1, 2, 3, 4, 5].map(|i| x[i].head()),
-        order,
+    for (c, xi) in out.c.iter_mut().zip(x.iter()) {
+        *c = xi.head();
     }
+    out.order = order;
 }
 
 /// The middle terms of order `n` (>= 1) of x g, y g, z g, |r|^2, and of j r2_j W_1,
