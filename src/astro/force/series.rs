@@ -487,7 +487,8 @@ impl Perturbations {
 impl Extra<LX, ZX> for Perturbations {
     #[inline(always)]
     fn prepare<I: Lanes>(&mut self, lanes: I, n: usize) {
-        if self.cut.done() {
+        // Order 0 has no middle terms (its `at` takes none).
+        if n == 0 || self.cut.done() {
             return;
         }
         for (t, old) in self.thirds.iter().zip(&mut self.old_thirds) {

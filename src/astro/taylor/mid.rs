@@ -54,10 +54,11 @@ impl<const L: usize, const Z: usize> Mid<L, Z> {
     }
 
     /// [b_{n-1}, ..., b_1, 0, ...]: entry k is b_{n-1-k} for k < n - 1, and zero from
-    /// k = n - 1 on (n >= 1; n = 0 gives zeros).
+    /// k = n - 1 on (n >= 1: order 0 has no middle terms).
     #[inline(always)]
     pub(crate) fn inner(&self, n: usize) -> &[f64; L] {
-        self.rev[Self::C + 1 - n.max(1)..][..L]
+        debug_assert!(n >= 1);
+        self.rev[Self::C + 1 - n..][..L]
             .try_into()
             .expect("Z is 2 L")
     }
