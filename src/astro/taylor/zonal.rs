@@ -295,25 +295,24 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
                 za[m] = x[2].fwd[0] * am[m];
             }
         }
-        let z0 = x[2].fwd[0];
-        let mut zw_prev = old[1].1 + z0 * w[1].fwd[n];
-        let mut w_prev2 = 0.0;
-        let mut w_prev = w[1].fwd[n];
-        for m in 2..=top {
-            let c = bm[m] * w_prev2 + old[m].0 * inv_r2_0;
-            let wm = am[m] * zw_prev - c;
-            w[m].set(n, wm);
-            zw_prev = za[m] * zw_prev + (old[m].1 - z0 * c);
-            w_prev2 = w_prev;
-            w_prev = wm;
-        }
+        let k = Factors {
+            am: &am,
+            bm: &bm,
+            za: &za,
+            z0: x[2].fwd[0],
+            inv_r2_0,
+        };
         // g = mu r^-3 - F (a = -r g + G z-hat), G = -sum c_n W_n: the degrees above 2
         // first, to see whether they still matter.
-        let (mut fz, mut gz) = (0.0, 0.0);
-        for deg in 3..top {
-            fz += f.c[deg] * w[deg + 1].fwd[n];
-            gz -= f.c[deg] * w[deg].fwd[n];
-        }
+        let (mut fz, mut gz) = match top {
+            3 => degrees::<3, L, Z>(w, n, &old, &k, &f.c),
+            4 => degrees::<4, L, Z>(w, n, &old, &k, &f.c),
+            5 => degrees::<5, L, Z>(w, n, &old, &k, &f.c),
+            6 => degrees::<6, L, Z>(w, n, &old, &k, &f.c),
+            7 => degrees::<7, L, Z>(w, n, &old, &k, &f.c),
+            8 => degrees::<8, L, Z>(w, n, &old, &k, &f.c),
+            _ => degrees::<9, L, Z>(w, n, &old, &k, &f.c),
+        };
         // Their acceleration is x F and z-hat G, at most |r|_inf |F| + |G|.
         if top > 3 && high.negligible(r_inf * fz.abs() + gz.abs()) {
             top = 3;
@@ -345,6 +344,49 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
         *c = xi.head();
     }
     out.order = order;
+}
+
+/// The recurrence's factors of a step ([`degrees`]).
+struct Factors<'a> {
+    am: &'a [f64; MAX_DEGREE + 2],
+    bm: &'a [f64; MAX_DEGREE + 2],
+    za: &'a [f64; MAX_DEGREE + 2],
+    z0: f64,
+    inv_r2_0: f64,
+}
+
+/// W_2 ..= W_T's coefficients of order `n` from W_1's and the older sums `old` (one
+/// multiply-add from one degree to the next: see `series`), and the degrees 3 ..= T - 1's
+/// parts of F and G; `T`, the highest W in use, fixed so that the chain is unrolled.
+#[inline(always)]
+fn degrees<const T: usize, const L: usize, const Z: usize>(
+    w: &mut [Mid<L, Z>; MAX_DEGREE + 2],
+    n: usize,
+    old: &[(f64, f64); MAX_DEGREE + 2],
+    k: &Factors,
+    c: &[f64; MAX_DEGREE + 1],
+) -> (f64, f64) {
+    let mut zw_prev = old[1].1 + k.z0 * w[1].fwd[n];
+    let mut w_prev2 = 0.0;
+    let mut w_prev = w[1].fwd[n];
+    let mut wn = [0.0; MAX_DEGREE + 2];
+    for m in 2..=T {
+        let cm = k.bm[m] * w_prev2 + old[m].0 * k.inv_r2_0;
+        let wm = k.am[m] * zw_prev - cm;
+        wn[m] = wm;
+        zw_prev = k.za[m] * zw_prev + (old[m].1 - k.z0 * cm);
+        w_prev2 = w_prev;
+        w_prev = wm;
+    }
+    for m in 2..=T {
+        w[m].set(n, wn[m]);
+    }
+    let (mut fz, mut gz) = (0.0, 0.0);
+    for deg in 3..T {
+        fz += c[deg] * wn[deg + 1];
+        gz -= c[deg] * wn[deg];
+    }
+    (fz, gz)
 }
 
 /// The middle terms of order `n` (>= 1) of x g, y g, z g, |r|^2, and of j r2_j W_1,
