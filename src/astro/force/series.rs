@@ -210,7 +210,8 @@ impl Drag {
             atmosphere,
             k: -0.5e3 * ballistic_m2_kg,
             radius_km,
-            band: (f64::NEG_INFINITY, f64::INFINITY),
+            // None yet: the first step looks its band up.
+            band: (f64::INFINITY, f64::NEG_INFINITY),
             layer: (0.0, 0.0, 1.0),
             s: C::ZERO,
             jq: [0.0; ZX],
@@ -227,6 +228,10 @@ impl Drag {
 
     fn begin(&mut self, y0: &[f64; 6]) {
         let h = (y0[0] * y0[0] + y0[1] * y0[1] + y0[2] * y0[2]).sqrt() - self.radius_km;
+        // Most steps start in the band of the one before.
+        if h >= self.band.0 && h < self.band.1 {
+            return;
+        }
         self.layer = self.atmosphere.layer_at(h);
         self.band = self.atmosphere.band_at(h);
     }
