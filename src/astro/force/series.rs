@@ -19,7 +19,7 @@ use super::bracket::{estrin, illinois};
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::mid::{self, Mid};
-use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX};
+use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX, madd3, sums};
 
 type C = Mid<LX, ZX>;
 
@@ -126,9 +126,8 @@ impl Third {
         let mut s = [lanes.zero(); 6];
         for k in 0..m4 {
             let (a0, a1, a2) = (lanes.load(&d0[k]), lanes.load(&d1[k]), lanes.load(&d2[k]));
-            s[0] = lanes.madd(s[0], a0, lanes.load(&b0[k]));
-            s[0] = lanes.madd(s[0], a1, lanes.load(&b1[k]));
-            s[0] = lanes.madd(s[0], a2, lanes.load(&b2[k]));
+            let b = [lanes.load(&b0[k]), lanes.load(&b1[k]), lanes.load(&b2[k])];
+            s[0] = madd3(lanes, s[0], [a0, a1, a2], b);
             let w = lanes.load(&bw[k]);
             s[1] = lanes.madd(s[1], lanes.load(&j[k]), w);
             s[2] = lanes.madd(s[2], lanes.load(&t[k]), w);
@@ -136,14 +135,7 @@ impl Third {
             s[4] = lanes.madd(s[4], a1, w);
             s[5] = lanes.madd(s[5], a2, w);
         }
-        [
-            lanes.sum(s[0]),
-            lanes.sum(s[1]),
-            lanes.sum(s[2]),
-            lanes.sum(s[3]),
-            lanes.sum(s[4]),
-            lanes.sum(s[5]),
-        ]
+        sums(lanes, s)
     }
 
     /// The pull's coefficient of order `n`, from the older sums `old`.
@@ -272,25 +264,19 @@ impl Drag {
             s[1] = lanes.madd(s[1], lanes.load(&sp[k]), b);
             s[4] = lanes.madd(s[4], lanes.load(&e[k]), b);
             let (a0, a1, a2) = (lanes.load(&v0[k]), lanes.load(&v1[k]), lanes.load(&v2[k]));
-            s[2] = lanes.madd(s[2], a0, lanes.load(&bv0[k]));
-            s[2] = lanes.madd(s[2], a1, lanes.load(&bv1[k]));
-            s[2] = lanes.madd(s[2], a2, lanes.load(&bv2[k]));
+            let bv = [
+                lanes.load(&bv0[k]),
+                lanes.load(&bv1[k]),
+                lanes.load(&bv2[k]),
+            ];
+            s[2] = madd3(lanes, s[2], [a0, a1, a2], bv);
             s[3] = lanes.madd(s[3], lanes.load(&j[k]), lanes.load(&be[k]));
             let p = lanes.load(&bp[k]);
             s[5] = lanes.madd(s[5], a0, p);
             s[6] = lanes.madd(s[6], a1, p);
             s[7] = lanes.madd(s[7], a2, p);
         }
-        [
-            lanes.sum(s[0]),
-            lanes.sum(s[1]),
-            lanes.sum(s[2]),
-            lanes.sum(s[3]),
-            lanes.sum(s[4]),
-            lanes.sum(s[5]),
-            lanes.sum(s[6]),
-            lanes.sum(s[7]),
-        ]
+        sums(lanes, s)
     }
 
     /// Drag's coefficient of order `n`, from r^2's and the older sums `old`.

@@ -193,3 +193,21 @@ pub(crate) fn dot2<I: Lanes, const L: usize>(
     }
     (lanes.sum(s1), lanes.sum(s2))
 }
+
+/// Each of `N` lanes' sums ([`Lanes::sum`]).
+#[inline(always)]
+pub(crate) fn sums<I: Lanes, const N: usize>(lanes: I, v: [I::V; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = lanes.sum(v[i]);
+    }
+    out
+}
+
+/// `acc + a0 b0 + a1 b1 + a2 b2`, lane by lane, in that order (a group of |a|^2's terms).
+#[inline(always)]
+pub(crate) fn madd3<I: Lanes>(lanes: I, acc: I::V, a: [I::V; 3], b: [I::V; 3]) -> I::V {
+    let acc = lanes.madd(acc, a[0], b[0]);
+    let acc = lanes.madd(acc, a[1], b[1]);
+    lanes.madd(acc, a[2], b[2])
+}

@@ -27,7 +27,7 @@ mod zonal;
 pub(crate) use lanes::Avx;
 #[cfg(test)]
 pub(crate) use lanes::portable;
-pub(crate) use lanes::{Lanes, Portable, dot, dot2};
+pub(crate) use lanes::{Lanes, Portable, dot, dot2, madd3, sums};
 pub(crate) use mid::Mid;
 pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};

@@ -12,7 +12,7 @@
 //! 8946.5 km, the last eight of nineteen.
 
 use super::mid::{self, Mid};
-use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2};
+use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, madd3, sums};
 
 /// The highest degree of the zonal series.
 pub const MAX_DEGREE: usize = 8;
@@ -425,23 +425,14 @@ fn core_mids<I: Lanes, const L: usize, const Z: usize>(
         s[0] = lanes.madd(s[0], a0, g);
         s[1] = lanes.madd(s[1], a1, g);
         s[2] = lanes.madd(s[2], a2, g);
-        s[3] = lanes.madd(s[3], a0, lanes.load(&b0[k]));
-        s[3] = lanes.madd(s[3], a1, lanes.load(&b1[k]));
-        s[3] = lanes.madd(s[3], a2, lanes.load(&b2[k]));
+        let b = [lanes.load(&b0[k]), lanes.load(&b1[k]), lanes.load(&b2[k])];
+        s[3] = madd3(lanes, s[3], [a0, a1, a2], b);
         let w = lanes.load(&bw[k]);
         s[4] = lanes.madd(s[4], lanes.load(&j[k]), w);
         s[5] = lanes.madd(s[5], lanes.load(&r[k]), w);
         s[6] = lanes.madd(s[6], a2, w);
     }
-    [
-        lanes.sum(s[0]),
-        lanes.sum(s[1]),
-        lanes.sum(s[2]),
-        lanes.sum(s[3]),
-        lanes.sum(s[4]),
-        lanes.sum(s[5]),
-        lanes.sum(s[6]),
-    ]
+    sums(lanes, s)
 }
 
 #[cfg(test)]
