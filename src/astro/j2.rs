@@ -215,7 +215,10 @@ impl<const N: usize> DenseArc<N> {
 }
 
 pub(super) fn integration(e: IntegrationError) -> AstroError {
-    AstroError::Integration(e.to_string())
+    match e {
+        IntegrationError::Interrupted => AstroError::Interrupted,
+        e => AstroError::Integration(e.to_string()),
+    }
 }
 
 pub(super) fn pack(s: &State) -> [f64; 6] {

@@ -8,6 +8,7 @@ pub mod dop853;
 pub mod elements;
 pub mod force;
 pub mod gravity;
+pub mod interrupt;
 pub mod j2;
 pub mod kepler;
 pub mod lambert;
@@ -87,6 +88,9 @@ pub enum AstroError {
     /// A numerical integration (J2 or beyond) failed.
     #[error("the numerical propagation failed: {0}")]
     Integration(String),
+    /// The work was interrupted (Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
     /// Shooting for the J2 departure velocity did not reach the tolerance.
     #[error(
         "the throw under J2 gravity did not converge: the payload still misses its target by {miss_km:.6} km after {iterations} Newton iterations"

@@ -199,8 +199,9 @@ pub(super) fn run_tests(
         ));
     }
     if let Some(path) = junit {
-        let scripts: Vec<PathBuf> = results.iter().map(|r| r.path.clone()).collect();
-        let written = crate::files::check_output(path, &scripts).and_then(|()| {
+        // Never over a script, a file one `use`s, or a snapshot of the run.
+        let inputs = driver::test::all_inputs(&results);
+        let written = crate::files::check_output(path, &inputs).and_then(|()| {
             crate::files::write_whole(path, &driver::test_report::junit(&results))
                 .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
         });

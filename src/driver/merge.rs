@@ -69,8 +69,56 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
         .and_then(|s| s.get(1))
         .and_then(Value::as_u64)
         .ok_or_else(|| format!("{first_name}: not a shard (run it with --shard K/N)"))?;
+    let digest = |name: &str, p: &Value| -> Result<String, String> {
+        p.get("plan_digest")
+            .and_then(Value::as_str)
+            .map(str::to_owned)
+            .ok_or_else(|| {
+                format!("{name}: no plan digest (a shard of an older relay): fly it again")
+            })
+    };
+    let first_digest = digest(first_name, first)?;
+    let rows = |p: &Value| {
+        p.get("throws")
+            .and_then(Value::as_array)
+            .cloned()
+            .unwrap_or_default()
+    };
+    let ids = |p: &Value| -> Vec<(Value, Value)> {
+        rows(p)
+            .iter()
+            .map(|r| {
+                (
+                    r.get("payload").cloned().unwrap_or(Value::Null),
+                    r.get("op").cloned().unwrap_or(Value::Null),
+                )
+            })
+            .collect()
+    };
+    let fraction = |name: &str, what: &str, x: f64| -> Result<(), String> {
+        if (0.0..=1.0).contains(&x) {
+            Ok(())
+        } else {
+            Err(format!("{name}: {what} is {x}, not a fraction in [0, 1]"))
+        }
+    };
+    if of == 0 || of as f64 > total {
+        return Err(format!(
+            "{first_name}: a split into {of} shards of {total} samples"
+        ));
+    }
     let mut seen = vec![false; of as usize];
     for (name, p) in &parts {
+        if digest(name, p)? != first_digest {
+            return Err(format!(
+                "{name}: a shard of another mission or dispersion than {first_name} (their plan digests differ)"
+            ));
+        }
+        if ids(p) != ids(first) {
+            return Err(format!(
+                "{name}: its catches (payload, op) are not those of {first_name}"
+            ));
+        }
         if p.get("seed") != Some(&seed) || num(p, "samples_total", name)? != total {
             return Err(format!(
                 "{name}: another seed or sample count than {first_name}"
@@ -87,16 +135,25 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
         if std::mem::replace(&mut seen[k as usize - 1], true) {
             return Err(format!("{name}: shard {k}/{n} is given twice"));
         }
+        // Shard k of n flies samples k-1, k-1+n, ... below the total.
+        let expected = (total as u64 + n - k) / n;
+        let samples = num(p, "samples", name)?;
+        if samples != expected as f64 {
+            return Err(format!(
+                "{name}: {samples} samples, but shard {k}/{n} of {total} flies {expected}"
+            ));
+        }
+        fraction(name, "its pickup", num(p, "pickup", name)?)?;
+        for row in rows(p) {
+            fraction(name, "a catch's pickup", num(&row, "pickup", name)?)?;
+            if let Some(o) = row.get("open_loop_pickup").and_then(Value::as_f64) {
+                fraction(name, "a catch's open-loop pickup", o)?;
+            }
+        }
     }
     if let Some(k) = seen.iter().position(|s| !s) {
         return Err(format!("shard {}/{of} is missing", k + 1));
     }
-    let rows = |p: &Value| {
-        p.get("throws")
-            .and_then(Value::as_array)
-            .cloned()
-            .unwrap_or_default()
-    };
     let n_rows = rows(first).len();
     let mut throws = Vec::new();
     for r in 0..n_rows {
@@ -155,9 +212,18 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
             .get("energy_cost_km2_s2")
             .ok_or_else(|| format!("{name}: no energy cost"))?;
         let (m, s) = (num(e, "mean", name)?, num(e, "std", name)?);
-        energy.push((n, [m, 0.0, 0.0], [s, 0.0, 0.0]));
+        // The energy is over the samples flown to the end.
+        let failed = p
+            .get("failed_samples")
+            .and_then(Value::as_f64)
+            .unwrap_or(0.0);
+        energy.push((n - failed, [m, 0.0, 0.0], [s, 0.0, 0.0]));
     }
     let (em, es) = pooled(&energy);
+    let failed: u64 = parts
+        .iter()
+        .map(|(_, p)| p.get("failed_samples").and_then(Value::as_u64).unwrap_or(0))
+        .sum();
     let nominal = first
         .get("energy_cost_km2_s2")
         .and_then(|e| e.get("nominal"))
@@ -171,5 +237,7 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
         "pickup_interval": wilson_interval(all.round() as usize, n_all as usize),
         "throws": throws,
         "energy_cost_km2_s2": { "nominal": nominal, "mean": em[0], "std": es[0] },
+        "failed_samples": failed,
+        "plan_digest": first_digest,
     }))
 }

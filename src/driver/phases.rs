@@ -113,6 +113,7 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
                 &e,
                 EngineError::RunsDry { .. }
                     | EngineError::BurnTooLong { .. }
+                    | EngineError::TooManyArcs { .. }
                     | EngineError::RestoreMissed { .. }
             );
             let at = prog
@@ -175,6 +176,9 @@ fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>
         }
         EngineError::BurnTooLong { .. } => {
             "give the station a stronger thruster, or make `every` longer"
+        }
+        EngineError::TooManyArcs { .. } => {
+            "give the station a stronger thruster (or a larger `duty`), or restore it with impulsive burns (`burns: impulsive`)"
         }
         EngineError::RestoreMissed { .. } => {
             "loosen the aim (`threshold`), or give the thruster a larger `duty` so that its arcs are nearer impulses"

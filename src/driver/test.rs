@@ -50,6 +50,14 @@ pub struct ScriptResult {
     pub expectations: Vec<Measured>,
     /// With `bless`: `new` or `changed` when its snapshot was written.
     pub blessed: Option<&'static str>,
+    /// What the run read: the script and every file it `use`s, and its snapshot. No
+    /// output of the test run (a blessed snapshot, the JUnit file) may be one of them.
+    #[serde(skip)]
+    pub inputs: Vec<PathBuf>,
+    /// The snapshot to write with `bless` (its path and text), written once every script
+    /// has run and its path is checked against every input of the run.
+    #[serde(skip)]
+    pending: Option<(PathBuf, String, &'static str)>,
 }
 
 /// The largest snapshot read: 256 MiB (a year-long campaign's is a few MB).
@@ -121,7 +129,52 @@ pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, Str
         .build()
         .map_err(|e| format!("cannot start {} workers: {e}", o.jobs))?;
     use rayon::prelude::*;
-    Ok(pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect()))
+    let mut results: Vec<ScriptResult> =
+        pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect());
+    // Snapshots are written last, each checked against every input of every script
+    // (a symlinked snapshot may point at another script, or at a file another uses).
+    let inputs = all_inputs(&results);
+    let mut written: Vec<PathBuf> = Vec::new();
+    for r in &mut results {
+        let Some((snap, text, how)) = r.pending.take() else {
+            continue;
+        };
+        let id = crate::files::identity(&snap);
+        let checked = crate::files::check_output(&snap, &inputs).and_then(|()| {
+            if written.contains(&id) {
+                Err(format!(
+                    "refusing to write `{}`: another script's snapshot was just written there",
+                    snap.display()
+                ))
+            } else {
+                Ok(())
+            }
+        });
+        match checked.and_then(|()| {
+            crate::files::write_whole(&snap, &text)
+                .map_err(|e| format!("cannot write `{}`: {e}", snap.display()))
+        }) {
+            Ok(()) => {
+                r.blessed = Some(how);
+                written.push(id);
+            }
+            Err(e) => {
+                r.reasons.push(e);
+                r.verdict = Verdict::Failed;
+            }
+        }
+    }
+    Ok(results)
+}
+
+/// Every input of a test run: each script, the files it `use`s and its snapshot.
+pub fn all_inputs(results: &[ScriptResult]) -> Vec<PathBuf> {
+    let mut inputs: Vec<PathBuf> = results
+        .iter()
+        .flat_map(|r| r.inputs.iter().cloned())
+        .collect();
+    inputs.extend(results.iter().map(|r| snapshot_path(&r.path)));
+    inputs
 }
 
 /// A script's result, never a crash of the runner: a panic in a run is a failure too.
@@ -132,6 +185,8 @@ fn test_one(path: &Path, o: &TestOptions) -> ScriptResult {
         reasons: Vec::new(),
         expectations: Vec::new(),
         blessed: None,
+        inputs: vec![path.to_path_buf()],
+        pending: None,
     };
     let caught =
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(path, o, &mut r)));
@@ -183,6 +238,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
             return;
         }
     };
+    r.inputs.extend(run.program.inputs.iter().cloned());
     r.expectations = run.expectations();
     for m in r.expectations.iter().filter(|m| !m.passed) {
         r.reasons.push(expectation_reason(m));
@@ -216,9 +272,13 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
     };
     if o.bless {
         if expected.as_ref() != Some(&got) {
-            match bless(&snap, &got, &run, path) {
-                Ok(()) => r.blessed = Some(if existed { "changed" } else { "new" }),
-                Err(e) => r.reasons.push(e),
+            match serde_json::to_string_pretty(&got) {
+                Ok(mut text) => {
+                    text.push('\n');
+                    let how = if existed { "changed" } else { "new" };
+                    r.pending = Some((snap.clone(), text, how));
+                }
+                Err(e) => r.reasons.push(e.to_string()),
             }
         }
     } else if let Some(e) = &expected {
@@ -237,22 +297,6 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
     if r.reasons.is_empty() {
         r.verdict = Verdict::Passed;
     }
-}
-
-/// Writes a snapshot whole, never over an input of the run.
-fn bless(
-    snap: &Path,
-    got: &serde_json::Value,
-    run: &super::Run,
-    script: &Path,
-) -> Result<(), String> {
-    let mut inputs = run.program.inputs.clone();
-    inputs.push(script.to_path_buf());
-    crate::files::check_output(snap, &inputs)?;
-    let mut text = serde_json::to_string_pretty(got).map_err(|e| e.to_string())?;
-    text.push('\n');
-    crate::files::write_whole(snap, &text)
-        .map_err(|e| format!("cannot write `{}`: {e}", snap.display()))
 }
 
 /// `line 9: expect station S1 a = 8946.37 km within 0.01 km: got 8932.99 km`.

@@ -5,6 +5,9 @@ use crate::astro::AstroError;
 /// Everything that can make a mission fail.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EngineError {
+    /// The work was interrupted (Ctrl-C in the REPL).
+    #[error("interrupted")]
+    Interrupted,
     /// Solver settings that cannot work.
     #[error("invalid setting: {0}")]
     Settings(String),
@@ -178,6 +181,23 @@ pub enum EngineError {
         burn_s: f64,
         /// The period of the cycles, s.
         every_s: f64,
+    },
+    /// A finite restore burn that would be split over more passages than a restore may fly.
+    #[error(
+        "campaign cycle {cycle}: a finite restore burn of station {station} needs {} s of thrusting, over {passages} passages of its apse, more than relay's limit of {limit}: its thruster is too weak for a finite restore",
+        crate::astro::ms(*.burn_s)
+    )]
+    TooManyArcs {
+        /// The cycle, from 1.
+        cycle: usize,
+        /// Station name.
+        station: String,
+        /// The passages the burn needs.
+        passages: usize,
+        /// The limit.
+        limit: usize,
+        /// Thrusting time, s.
+        burn_s: f64,
     },
     /// A cycle's traffic lasts longer than the period of the cycles.
     #[error(

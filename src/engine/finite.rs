@@ -32,6 +32,9 @@ pub(super) struct FiniteRestore {
     pub paused: bool,
 }
 
+/// The most passages one burn of a restore may be split over.
+pub const MAX_PASSAGES: usize = 500;
+
 /// Where a station's restore starts and what bounds it.
 pub(super) struct Start<'a> {
     /// The station.
@@ -46,6 +49,8 @@ pub(super) struct Start<'a> {
     pub t_s: f64,
     /// When the next cycle's traffic begins (the thrust pauses there), s.
     pub window_end_s: f64,
+    /// The period of the cycles, s: no burn may thrust longer.
+    pub every_s: f64,
     /// Its mass, kg.
     pub mass_kg: f64,
     /// How far it is from its reference orbit.
@@ -192,6 +197,29 @@ pub(super) fn finite_restore(
         let (prop, time) = super::restore::burn_cost(&thruster, mass_kg, dv);
         d[k] = time;
         mass_kg -= prop;
+    }
+    // As the impulsive model: a burn that thrusts longer than a whole cycle is refused,
+    // and so is one of more passages than a restore may fly (a weak thruster's burn of
+    // millions of arcs, whose shooting would never end).
+    for (k, &burn_s) in d.iter().enumerate() {
+        if burn_s > st.every_s {
+            return Err(EngineError::BurnTooLong {
+                cycle: st.cycle + 1,
+                station: name.clone(),
+                burn_s,
+                every_s: st.every_s,
+            });
+        }
+        let passages = arcs_for(burn_s, pair.max_arc_s[k], 1.1);
+        if passages > MAX_PASSAGES {
+            return Err(EngineError::TooManyArcs {
+                cycle: st.cycle + 1,
+                station: name.clone(),
+                passages,
+                limit: MAX_PASSAGES,
+                burn_s,
+            });
+        }
     }
     let mut n = [0usize; 2];
     let mut worst_km = f64::INFINITY;

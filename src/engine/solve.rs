@@ -235,6 +235,9 @@ impl<'a> Solver<'a> {
         let mut max_residual: f64 = 0.0;
         let mut cycles = Vec::new();
         for comp in &self.g.components {
+            if crate::astro::interrupt::requested() {
+                return Err(EngineError::Interrupted);
+            }
             if !comp.cyclic {
                 let e = comp.events[0];
                 self.eval(e).map_err(|err| self.transfer_error(e, err))?;
@@ -245,6 +248,9 @@ impl<'a> Solver<'a> {
             let mut residual = f64::INFINITY;
             let mut pass = 0u32;
             while pass < max_it {
+                if crate::astro::interrupt::requested() {
+                    return Err(EngineError::Interrupted);
+                }
                 pass += 1;
                 for &e in &comp.events {
                     self.eval(e).map_err(|err| self.transfer_error(e, err))?;

@@ -16,6 +16,8 @@ pub struct CorrectionJson {
     pub dv_mean_m_s: f64,
     /// The sum of the burns' 99th percentiles, m/s.
     pub dv_p99_m_s: f64,
+    /// The mean miss after them along the catcher's R, S, W, m.
+    pub miss_mean_m: [f64; 3],
     /// 1-sigma miss after them along the catcher's R, S, W, m.
     pub miss_sigma_m: [f64; 3],
     /// 1-sigma relative-velocity error after them, m/s.
@@ -39,6 +41,9 @@ pub struct ThrowJson {
     pub time_s: f64,
     /// Time of flight, s.
     pub tof_s: f64,
+    /// The mean miss along the catcher's R, S, W, m (what the re-aimed throw leaves of
+    /// the plan's own miss).
+    pub miss_mean_m: [f64; 3],
     /// 1-sigma miss along the catcher's R, S, W, m.
     pub miss_sigma_m: [f64; 3],
     /// 1-sigma relative-velocity error, m/s.
@@ -61,6 +66,8 @@ pub struct SampledThrowJson {
     pub miss_sigma_m: [f64; 3],
     /// Sample mean of the miss, m.
     pub miss_mean_m: [f64; 3],
+    /// Sample standard deviation of the relative-velocity error (as flown), m/s.
+    pub speed_sigma_m_s: [f64; 3],
     /// The fraction caught.
     pub pickup: f64,
     /// Its binomial 95 % interval.
@@ -106,6 +113,14 @@ pub struct MonteCarloJson {
     pub throws: Vec<SampledThrowJson>,
     /// The energy cost, km^2/s^2.
     pub energy_cost_km2_s2: EnergyJson,
+    /// Samples that could not be flown to the end (their catches count as missed).
+    pub failed_samples: usize,
+    /// Why the first of them failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_failure: Option<String>,
+    /// A digest of the plan and the dispersion settings (SHA-256): `relay merge` joins
+    /// only shards of one.
+    pub plan_digest: String,
 }
 
 /// The whole `dispersion` object.
@@ -141,6 +156,7 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                 to: name(t.to),
                 time_s: t.time_s,
                 tof_s: t.tof_s,
+                miss_mean_m: m(t.miss_mean_km),
                 miss_sigma_m: m(t.miss_sigma_km),
                 speed_sigma_m_s: m(t.speed_sigma_km_s),
                 pickup: t.pickup,
@@ -149,6 +165,7 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                     times_s: c.burns.iter().map(|b| b.time_s).collect(),
                     dv_mean_m_s: c.dv_mean_km_s * 1e3,
                     dv_p99_m_s: c.dv_p99_km_s * 1e3,
+                    miss_mean_m: m(c.miss_mean_km),
                     miss_sigma_m: m(c.miss_sigma_km),
                     speed_sigma_m_s: m(c.speed_sigma_km_s),
                     pickup: c.pickup,
@@ -172,6 +189,7 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                     op: s.op + 1,
                     miss_sigma_m: m(s.miss_sigma_km),
                     miss_mean_m: m(s.miss_mean_km),
+                    speed_sigma_m_s: m(s.speed_sigma_km_s),
                     pickup: s.pickup,
                     pickup_interval: s.pickup_interval,
                     open_loop_pickup: s.open_loop.as_ref().map(|o| o.pickup),
@@ -184,6 +202,12 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                 std: mc.energy.std,
                 percentiles: mc.energy.percentiles,
             },
+            failed_samples: mc.failed,
+            first_failure: mc
+                .first_failure
+                .as_ref()
+                .map(|(i, why)| format!("sample {i}: {why}")),
+            plan_digest: mc.plan_digest.clone(),
         }),
     }
 }

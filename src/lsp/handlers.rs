@@ -107,15 +107,15 @@ fn word_at(text: &str, at: usize) -> Option<String> {
 
 /// The document's `expect`s, solved and measured: a hint where one holds, an error where
 /// it does not (with the value got); nothing when it has none or does not check.
-pub(super) fn expect_hints(uri: &str, doc: &super::Doc) -> Vec<Diagnostic> {
-    if !crate::driver::test::states_expect(&doc.text) {
+pub(super) fn expect_hints(uri: &str, text: &str) -> Vec<Diagnostic> {
+    if !crate::driver::test::states_expect(text) {
         return Vec::new();
     }
     let name = from_proto::display_name(uri);
     let path = from_proto::file_path(uri);
     let src = crate::driver::Source {
         path: path.as_deref(),
-        ..crate::driver::Source::text(&name, &doc.text)
+        ..crate::driver::Source::text(&name, text)
     };
     let Ok(run) = crate::driver::run(&src, &crate::driver::RunOptions::default()) else {
         return Vec::new();
@@ -124,8 +124,7 @@ pub(super) fn expect_hints(uri: &str, doc: &super::Doc) -> Vec<Diagnostic> {
         .into_iter()
         .map(|m| {
             let line = m.line.saturating_sub(1) as u32;
-            let end = doc
-                .text
+            let end = text
                 .lines()
                 .nth(line as usize)
                 .map_or(0, |l| l.encode_utf16().count());

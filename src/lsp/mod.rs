@@ -69,6 +69,7 @@ pub fn run() -> i32 {
         conn: connection,
         docs: HashMap::new(),
         shutdown: false,
+        job: None,
     };
     let code = server.main_loop();
     drop(server);
@@ -138,15 +139,74 @@ struct Server {
     docs: HashMap<String, Doc>,
     /// Whether `shutdown` was asked.
     shutdown: bool,
+    /// The saved document whose `expect`s run off the request thread, if one does.
+    job: Option<ExpectJob>,
 }
+
+/// A saved document's `expect`s, solved on a thread of their own (a slow mission takes
+/// minutes): the server answers every request meanwhile, and the next edit, save,
+/// `shutdown` or `exit` stops them through their token.
+struct ExpectJob {
+    uri: String,
+    /// The version saved, whose hints the result is.
+    version: Option<i32>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    done: std::sync::mpsc::Receiver<Vec<Diagnostic>>,
+}
+
+impl ExpectJob {
+    fn start(uri: String, version: Option<i32>, text: String) -> Self {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let (tx, done) = std::sync::mpsc::channel();
+        let token = stop.clone();
+        let at = uri.clone();
+        std::thread::spawn(move || {
+            let hints = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                crate::astro::interrupt::with_token(token, || handlers::expect_hints(&at, &text))
+            }))
+            .unwrap_or_default();
+            let _ = tx.send(hints);
+        });
+        Self {
+            uri,
+            version,
+            stop,
+            done,
+        }
+    }
+
+    /// Stops it: its thread ends at its next check, and its result is never read.
+    fn cancel(self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// How often the server looks for a finished `expect` run while one is under way.
+const JOB_POLL: std::time::Duration = std::time::Duration::from_millis(20);
 
 impl Server {
     fn main_loop(&mut self) -> i32 {
         loop {
             // Everything already queued is taken at once: edits replace each other, and the
             // diagnostics of the latest text only are published after the batch.
-            let Ok(first) = self.conn.receiver.recv() else {
-                return 1;
+            let first = if self.job.is_some() {
+                match self.conn.receiver.recv_timeout(JOB_POLL) {
+                    Ok(m) => m,
+                    Err(crossbeam_timeout) if crossbeam_timeout.is_timeout() => {
+                        self.collect_job();
+                        self.publish_pending();
+                        continue;
+                    }
+                    Err(_) => {
+                        self.cancel_job();
+                        return 1;
+                    }
+                }
+            } else {
+                let Ok(first) = self.conn.receiver.recv() else {
+                    return 1;
+                };
+                first
             };
             let mut batch = vec![first];
             while batch.len() < BATCH
@@ -177,6 +237,7 @@ impl Server {
                 match msg {
                     Message::Request(req) => self.on_request(req),
                     Message::Notification(n) if n.method == "exit" => {
+                        self.cancel_job();
                         return if self.shutdown { 0 } else { 1 };
                     }
                     Message::Notification(n) => {
@@ -187,7 +248,34 @@ impl Server {
                     Message::Response(_) => {}
                 }
             }
+            self.collect_job();
             self.publish_pending();
+        }
+    }
+
+    /// Takes the finished `expect` run's hints into its document (if the document is still
+    /// the version saved).
+    fn collect_job(&mut self) {
+        let Some(job) = &self.job else {
+            return;
+        };
+        let hints = match job.done.try_recv() {
+            Ok(h) => h,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => Vec::new(),
+        };
+        let job = self.job.take().expect("a job");
+        if let Some(doc) = self.docs.get_mut(&job.uri)
+            && doc.version == job.version
+        {
+            doc.expect_hints = hints;
+            doc.dirty = true;
+        }
+    }
+
+    fn cancel_job(&mut self) {
+        if let Some(job) = self.job.take() {
+            job.cancel();
         }
     }
 
@@ -200,6 +288,7 @@ impl Server {
                 "the server is shutting down".into(),
             )
         } else if req.method == "shutdown" {
+            self.cancel_job();
             self.shutdown = true;
             Response::new_ok(id, serde_json::Value::Null)
         } else {
@@ -255,6 +344,9 @@ impl Server {
                 ) && let Some(change) = p.content_changes.into_iter().last()
                 {
                     let uri = p.text_document.uri.as_str().to_string();
+                    if self.job.as_ref().is_some_and(|j| j.uri == uri) {
+                        self.cancel_job();
+                    }
                     let mut doc = Doc::new(change.text, Some(p.text_document.version));
                     doc.stale = self
                         .docs
@@ -268,9 +360,12 @@ impl Server {
                     serde_json::from_value::<lsp_types::DidSaveTextDocumentParams>(n.params.clone())
                 {
                     let uri = p.text_document.uri.as_str().to_string();
-                    if let Some(doc) = self.docs.get_mut(&uri) {
-                        doc.expect_hints = handlers::expect_hints(&uri, doc);
-                        doc.dirty = true;
+                    if let Some((version, text)) =
+                        self.docs.get(&uri).map(|d| (d.version, d.text.clone()))
+                    {
+                        // A save stops the run of an earlier save and starts its own.
+                        self.cancel_job();
+                        self.job = Some(ExpectJob::start(uri.clone(), version, text));
                     }
                 }
             }
@@ -278,7 +373,11 @@ impl Server {
                 if let Ok(p) = serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(
                     n.params.clone(),
                 ) {
-                    self.docs.remove(p.text_document.uri.as_str());
+                    let uri = p.text_document.uri.as_str();
+                    if self.job.as_ref().is_some_and(|j| j.uri == uri) {
+                        self.cancel_job();
+                    }
+                    self.docs.remove(uri);
                 }
             }
             _ => {}

@@ -324,6 +324,7 @@ impl Tracker {
 
     /// Evaluates a batch (cut to the remaining budget) and records the best.
     pub fn eval(&mut self, problem: &dyn Landscape, points: &[Vec<f64>]) -> Vec<Evaluation> {
+        self.stop_if_interrupted();
         let n = points
             .len()
             .min(self.budget.saturating_sub(self.evaluations));
@@ -338,6 +339,7 @@ impl Tracker {
         problem: &dyn Landscape,
         points: &[Vec<f64>],
     ) -> Vec<(Evaluation, Vec<f64>)> {
+        self.stop_if_interrupted();
         let n = points
             .len()
             .min(self.budget.saturating_sub(self.evaluations));
@@ -384,7 +386,14 @@ impl Tracker {
     }
 
     pub fn exhausted(&self) -> bool {
-        self.evaluations >= self.budget
+        self.evaluations >= self.budget || crate::astro::interrupt::requested()
+    }
+
+    /// An interrupted search spends no more of its budget.
+    fn stop_if_interrupted(&mut self) {
+        if crate::astro::interrupt::requested() {
+            self.budget = self.evaluations;
+        }
     }
 }
 

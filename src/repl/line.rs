@@ -176,13 +176,25 @@ pub fn run() -> i32 {
         "relay {} — :help for help, Ctrl-D to leave",
         env!("CARGO_PKG_VERSION")
     );
+    catch_ctrl_c();
     loop {
         match rl.readline("relay> ") {
             Ok(line) => {
                 if kept_in_history(&line) {
                     let _ = rl.add_history_entry(line.as_str());
                 }
-                let reply = session.handle(&line);
+                crate::astro::interrupt::clear();
+                let mut reply = session.handle(&line);
+                if crate::astro::interrupt::requested() {
+                    // Ctrl-C during a solve, a Monte Carlo or `:test`: the work stopped,
+                    // and what it would have printed is dropped; the session is as it was.
+                    crate::astro::interrupt::clear();
+                    reply = super::Reply {
+                        err: "interrupted: the session is as it was before this input\n".into(),
+                        failed: true,
+                        ..super::Reply::default()
+                    };
+                }
                 let mut out = std::io::stdout().lock();
                 if out
                     .write_all(reply.out.as_bytes())
@@ -213,6 +225,24 @@ pub fn run() -> i32 {
         }
     }
     0
+}
+
+/// Ctrl-C while the session works (the terminal is not in the line editor's raw mode
+/// then, so it is a SIGINT) asks the work to stop instead of ending the process; at the
+/// prompt the line editor reads it as a key.
+fn catch_ctrl_c() {
+    extern "C" fn on_sigint(_: libc::c_int) {
+        crate::astro::interrupt::request();
+    }
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the
+    // sigaction struct is zeroed and then filled as sigaction(2) documents.
+    unsafe {
+        let mut action: libc::sigaction = std::mem::zeroed();
+        action.sa_sigaction = on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        action.sa_flags = libc::SA_RESTART;
+        libc::sigemptyset(&mut action.sa_mask);
+        libc::sigaction(libc::SIGINT, &action, std::ptr::null_mut());
+    }
 }
 
 /// Reads statements from stdin without prompts or colour; exits 1 if any input failed.

@@ -186,6 +186,19 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
         100.0 * mc.pickup_interval[0],
         100.0 * mc.pickup_interval[1]
     );
+    if mc.failed > 0 {
+        let _ = writeln!(
+            out,
+            "{} of {} samples could not be flown to the end (their catches count as missed){}",
+            mc.failed,
+            mc.samples,
+            mc.first_failure
+                .as_ref()
+                .map_or(String::new(), |(i, why)| format!(
+                    "; the first, sample {i}: {why}"
+                ))
+        );
+    }
     let e = &mc.energy;
     let _ = writeln!(
         out,

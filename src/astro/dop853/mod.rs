@@ -26,6 +26,9 @@ pub struct Tolerance {
 /// Why an integration stopped.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
+    /// The work was interrupted (Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
     /// The step budget ran out.
     #[error("the integrator took more than {steps} steps (at t = {t_s:.3} s)")]
     TooManySteps {
@@ -154,6 +157,9 @@ pub fn integrate<const N: usize, S: System<N>>(
     let mut last_rejected = false;
     let mut ynew = [0.0; N];
     loop {
+        if crate::astro::interrupt::requested() {
+            return Err(IntegrationError::Interrupted);
+        }
         if out.steps + out.rejected >= MAX_STEPS {
             return Err(IntegrationError::TooManySteps {
                 steps: out.steps + out.rejected,

@@ -505,6 +505,9 @@ fn run<const L: usize>(
     let dir = duration_s.signum();
     let mut t = 0.0;
     while (duration_s - t) * dir > 0.0 {
+        if crate::astro::interrupt::requested() {
+            return Err(IntegrationError::Interrupted);
+        }
         if out.steps >= MAX_STEPS {
             return Err(IntegrationError::TooManySteps {
                 steps: out.steps,

@@ -2,7 +2,7 @@
 //! chance that a 3-vector falls in a ball, that a 6-vector's two halves both do (a catch),
 //! and the mean and quantiles of a 3-vector's length (a correction burn).
 
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
 use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 use std::sync::OnceLock;
 
@@ -281,18 +281,20 @@ fn tail_bound(sd_max: f64, radius: f64) -> f64 {
     }
 }
 
-/// P(|r| <= radius and |v| <= speed) for (r, v) ~ N(0, cov): a catch's chance of pickup.
+/// P(|r| <= radius and |v| <= speed) for (r, v) ~ N(mean, cov): a catch's chance of
+/// pickup, its miss centred on the plan's own (`mean`, position km then velocity km/s).
 ///
 /// Where either event is certain to within 1e-9 (the common case: a catch mechanism's
 /// speed envelope dwarfs the velocity errors), the other's probability is the answer.
 /// Otherwise the velocity's probability conditioned on the position (a Gaussian of mean
-/// K r) is integrated over the position ball.
-pub fn pickup_probability(cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
+/// m_v + K (r - m_r)) is integrated over the position ball.
+pub fn pickup_probability(mean: &Vector6<f64>, cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
     let crr = cov.fixed_view::<3, 3>(0, 0).into_owned();
     let cvv = cov.fixed_view::<3, 3>(3, 3).into_owned();
-    let zero = Vector3::zeros();
-    let pa = ball_probability(&zero, &crr, radius);
-    let pb = ball_probability(&zero, &cvv, speed);
+    let m_r: Vector3<f64> = mean.fixed_rows::<3>(0).into_owned();
+    let m_v: Vector3<f64> = mean.fixed_rows::<3>(3).into_owned();
+    let pa = ball_probability(&m_r, &crr, radius);
+    let pb = ball_probability(&m_v, &cvv, speed);
     // Frechet's bounds on P(A and B).
     let (lo, hi) = ((pa + pb - 1.0).max(0.0), pa.min(pb));
     if hi - lo < 1e-9 {
@@ -311,11 +313,12 @@ pub fn pickup_probability(cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
     let k = cvr * crr_pinv;
     let cond = cvv - k * cvr.transpose();
     let [sd1, sd2, sd3] = ax.sd;
-    let p = chord(0.0, sd1, radius, false, |x1, rho1| {
-        chord(0.0, sd2, rho1, false, |x2, rho2| {
-            chord(0.0, sd3, rho2, false, |x3, _| {
+    let c = ax.basis.transpose() * m_r;
+    let p = chord(c[0], sd1, radius, false, |x1, rho1| {
+        chord(c[1], sd2, rho1, false, |x2, rho2| {
+            chord(c[2], sd3, rho2, false, |x3, _| {
                 let r = ax.basis * Vector3::new(x1, x2, x3);
-                ball_probability(&(k * r), &cond, speed)
+                ball_probability(&(m_v + k * (r - m_r)), &cond, speed)
             })
         })
     });
@@ -438,22 +441,30 @@ mod tests {
             0.0, 0.1, 0.3, 0.0, 0.1, 0.3,
         ]);
         let cov = l * l.transpose();
-        let p = pickup_probability(&cov, 10.0, 1.0);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let n = 400_000;
-        let mut k = 0usize;
-        for _ in 0..n {
-            let z = nalgebra::Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng));
-            let x = l * z;
-            if x.fixed_rows::<3>(0).norm() <= 10.0 && x.fixed_rows::<3>(3).norm() <= 1.0 {
-                k += 1;
+        // Centred, and about a plan that itself misses (by 6 m and 0.3 m/s).
+        let off = Vector6::new(4.0, -3.0, 3.0, 0.2, 0.1, -0.2);
+        for (seed, mean) in [(3, Vector6::zeros()), (4, off)] {
+            let p = pickup_probability(&mean, &cov, 10.0, 1.0);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = 400_000;
+            let mut k = 0usize;
+            for _ in 0..n {
+                let z = Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng));
+                let x = mean + l * z;
+                if x.fixed_rows::<3>(0).norm() <= 10.0 && x.fixed_rows::<3>(3).norm() <= 1.0 {
+                    k += 1;
+                }
             }
+            let s = k as f64 / n as f64;
+            let sigma = (s * (1.0 - s) / n as f64).sqrt();
+            assert!(
+                (p - s).abs() < 4.0 * sigma + 1e-4,
+                "{mean:?}: {p} vs {s} (+- {sigma})"
+            );
         }
-        let s = k as f64 / n as f64;
-        let sigma = (s * (1.0 - s) / n as f64).sqrt();
-        assert!(
-            (p - s).abs() < 4.0 * sigma + 1e-4,
-            "{p} vs {s} (+- {sigma})"
-        );
+        // A narrow catch far off its plan's miss is never made.
+        let tight = Matrix6::identity() * 1e-6;
+        let far = Vector6::new(0.0, 26.8e-3, 0.0, 0.0, 0.0, 0.0);
+        assert!(pickup_probability(&far, &tight, 10e-3, 0.5e-3) < 1e-12);
     }
 }

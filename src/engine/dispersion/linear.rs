@@ -5,16 +5,16 @@
 use super::DispersionSpec;
 use super::events::{throws, timeline, transfer_error};
 use super::gauss::pickup_probability;
-use super::norm::norm_stats;
+use super::norm::norm_stats_about;
 use crate::astro::gravity::Gravity;
 use crate::astro::gravity::reaim_inverse;
 use crate::astro::stm::rsw_rotation;
-use crate::astro::{AstroError, State};
+use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
 use crate::engine::plan::EventKind;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution};
-use nalgebra::{Matrix3, Matrix6, Matrix6xX};
+use nalgebra::{Matrix3, Matrix6, Matrix6xX, Vector6};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -38,6 +38,10 @@ pub struct CorrectionResult {
     pub dv_mean_km_s: f64,
     /// The sum of the burns' 99th percentiles, km/s.
     pub dv_p99_km_s: f64,
+    /// The mean miss at the catch after them, along the catcher's R, S, W, km: what the
+    /// corrections leave of the plan's own miss.
+    #[serde(default)]
+    pub miss_mean_km: [f64; 3],
     /// 1-sigma miss at the catch after them, along the catcher's R, S, W, km.
     pub miss_sigma_km: [f64; 3],
     /// 1-sigma relative-velocity error after them, km/s.
@@ -63,6 +67,11 @@ pub struct ThrowDispersion {
     pub time_s: f64,
     /// Time of flight, s.
     pub tof_s: f64,
+    /// The mean miss at the catch, along the catcher's R, S, W, km: what the throw's
+    /// re-aim leaves of the plan's own miss (a plan that misses its catch is flown missing
+    /// it).
+    #[serde(default)]
+    pub miss_mean_km: [f64; 3],
     /// 1-sigma miss at the catch, along the catcher's R, S, W, km.
     pub miss_sigma_km: [f64; 3],
     /// 1-sigma relative-velocity error at the catch, km/s.
@@ -106,7 +115,8 @@ fn sigmas(p: &Matrix6<f64>, first: usize) -> [f64; 3] {
 }
 
 /// The deviation of a body from the plan as a linear function of every error source
-/// (one column each: unit Gaussians), at the epoch of its nominal `state`.
+/// (one column each: unit Gaussians; column 0 the deterministic mean the plan's own
+/// misses give), at the epoch of its nominal `state`.
 #[derive(Clone)]
 struct Tangent {
     t_s: f64,
@@ -131,22 +141,26 @@ impl Tangent {
     }
 }
 
-/// The error sources: four per throw (three velocity axes, the release), then three per
-/// correction burn.
+/// The columns of a deviation: the mean (column 0, not a source), then the error
+/// sources: four per throw (three velocity axes, the release), then three per correction
+/// burn.
 struct Sources {
     throws: usize,
     burns_per_throw: usize,
 }
 
+/// The column of the deterministic mean.
+const MEAN: usize = 0;
+
 impl Sources {
     fn total(&self) -> usize {
-        4 * self.throws + 3 * self.throws * self.burns_per_throw
+        1 + 4 * self.throws + 3 * self.throws * self.burns_per_throw
     }
     fn throw(&self, j: usize) -> usize {
-        4 * j
+        1 + 4 * j
     }
     fn burn(&self, j: usize, b: usize) -> usize {
-        4 * self.throws + 3 * (j * self.burns_per_throw + b)
+        1 + 4 * self.throws + 3 * (j * self.burns_per_throw + b)
     }
 }
 
@@ -209,7 +223,7 @@ fn analyse_with(
         })
         .collect();
     // Payloads in flight: as flown (with corrections) and open loop.
-    let mut flights: HashMap<usize, (Tangent, Matrix6<f64>)> = HashMap::new();
+    let mut flights: HashMap<usize, (Tangent, Matrix6<f64>, Vec3)> = HashMap::new();
     let mut rows: Vec<Option<ThrowDispersion>> = vec![None; pairs.len()];
     let mut starts: HashMap<usize, Matrix6<f64>> = HashMap::new();
     for item in timeline(sol) {
@@ -243,10 +257,12 @@ fn analyse_with(
                 };
                 // The re-aim from the station's state: dv = G dr + (I - P) dv, P the
                 // pseudo-inverse's projector.
-                let (_, phi) = payload_grav
+                let (end, phi) = payload_grav
                     .propagate_with_stm(&start, ev.time_s, tof_s)
                     .map_err(|e| fail(ev, e))?;
-                let (g, keep) = reaim_maps(&phi);
+                let (g, keep, pinv) = reaim_maps(&phi);
+                // The plan's own miss of this catch, which every re-aim sees.
+                let plan_miss_km = end.r_km - catch.station_before.r_km;
                 let mut d = Matrix6xX::zeros(k);
                 let (dr, dv) = (
                     st.d.fixed_rows::<3>(0).into_owned(),
@@ -254,6 +270,11 @@ fn analyse_with(
                 );
                 d.fixed_rows_mut::<3>(0).copy_from(&dr);
                 d.fixed_rows_mut::<3>(3).copy_from(&(g * &dr + keep * &dv));
+                // The re-aim from the plan's state takes out what it can of the plan's miss.
+                let aim = -pinv * plan_miss_km;
+                for i in 0..3 {
+                    d[(3 + i, MEAN)] += aim[i];
+                }
                 let errors = spec.errors_of(ev.station);
                 let rot_t = rsw_rotation(&ev.station_before).transpose();
                 let c = src.throw(j);
@@ -288,10 +309,10 @@ fn analyse_with(
                     d,
                     grav: payload_grav,
                 };
-                flights.insert(j, (flight, phi));
+                flights.insert(j, (flight, phi, plan_miss_km));
             }
             EventKind::Attachment => {
-                let Some((mut flown, phi_flight)) = flights.remove(&j) else {
+                let Some((mut flown, phi_flight, plan_miss_km)) = flights.remove(&j) else {
                     continue;
                 };
                 let throw = pairs[j].0;
@@ -303,18 +324,24 @@ fn analyse_with(
                     let (_, phi) = payload_grav
                         .propagate_with_stm(&flown.state, tk, ev.time_s - tk)
                         .map_err(|e| fail(ev, e))?;
-                    let (g, keep) = reaim_maps(&phi);
+                    let (g, keep, pinv) = reaim_maps(&phi);
                     let dr = flown.d.fixed_rows::<3>(0).into_owned();
                     let dv = flown.d.fixed_rows::<3>(3).into_owned();
                     let error_km_s = spec.correction.as_ref().map_or(0.0, |c| c.error_km_s);
                     let mut burn = g * &dr + (keep - Matrix3::identity()) * &dv;
+                    // The nominal flight still arrives at the plan's miss: the correction
+                    // aims that away too.
+                    let aim = -pinv * plan_miss_km;
                     let c = src.burn(j, b);
                     for axis in 0..3 {
                         burn[(axis, c + axis)] += error_km_s;
+                        burn[(axis, MEAN)] += aim[axis];
                     }
-                    let cov = &burn * burn.transpose();
                     let (dv_mean_km_s, dv_p99_km_s) = if burn_stats {
-                        norm_stats(&cov, 0.99)
+                        let mean = burn.column(MEAN).into_owned();
+                        let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
+                        let cov = sources * sources.transpose();
+                        norm_stats_about(&mean, &cov, 0.99)
                     } else {
                         (f64::NAN, f64::NAN)
                     };
@@ -347,20 +374,33 @@ fn analyse_with(
                 let st = &mut stations[ev.station];
                 let catcher = ev.station_before;
                 let envelope = spec.envelope_of(ev.station);
-                let miss = |p: &Tangent| -> Matrix6<f64> {
+                // The miss's mean (the plan's own, and what the events made of it) and
+                // covariance, on the catcher's axes.
+                let rot = rsw_rotation(&catcher);
+                let miss = |p: &Tangent| -> (Vector6<f64>, Matrix6<f64>) {
                     let rel = &p.d - &st.d;
-                    to_rsw(&gram(&rel), &catcher)
+                    let m = rel.column(MEAN);
+                    let r = rot * (plan_miss_km + m.fixed_rows::<3>(0));
+                    let v = rot * m.fixed_rows::<3>(3);
+                    let mean = Vector6::new(r[0], r[1], r[2], v[0], v[1], v[2]);
+                    (mean, to_rsw(&gram(&rel), &catcher))
                 };
-                let pf = miss(&open);
+                let (mf, pf) = miss(&open);
                 let correction = (!at.is_empty()).then(|| {
-                    let pc = miss(&flown);
+                    let (mc, pc) = miss(&flown);
                     CorrectionResult {
                         dv_mean_km_s: burns.iter().map(|b| b.dv_mean_km_s).sum(),
                         dv_p99_km_s: burns.iter().map(|b| b.dv_p99_km_s).sum(),
                         burns,
+                        miss_mean_km: [mc[0], mc[1], mc[2]],
                         miss_sigma_km: sigmas(&pc, 0),
                         speed_sigma_km_s: sigmas(&pc, 3),
-                        pickup: pickup_probability(&pc, envelope.radius_km, envelope.speed_km_s),
+                        pickup: pickup_probability(
+                            &mc,
+                            &pc,
+                            envelope.radius_km,
+                            envelope.speed_km_s,
+                        ),
                         covariance_rsw: pc,
                     }
                 });
@@ -381,9 +421,10 @@ fn analyse_with(
                     to: ev.station,
                     time_s: throw.time_s,
                     tof_s: ev.time_s - throw.time_s,
+                    miss_mean_km: [mf[0], mf[1], mf[2]],
                     miss_sigma_km: sigmas(&pf, 0),
                     speed_sigma_km_s: sigmas(&pf, 3),
-                    pickup: pickup_probability(&pf, envelope.radius_km, envelope.speed_km_s),
+                    pickup: pickup_probability(&mf, &pf, envelope.radius_km, envelope.speed_km_s),
                     covariance_rsw: pf,
                     correction,
                     start_covariance: starts.remove(&j).unwrap_or_else(Matrix6::zeros),
@@ -417,10 +458,11 @@ fn map_columns(d: &mut Matrix6xX<f64>, m: &Matrix6<f64>) {
     }
 }
 
-/// The covariance sum over sources of d d^T of a deviation matrix.
+/// The covariance sum over sources of d d^T of a deviation matrix (the mean's column left
+/// out).
 fn gram(d: &Matrix6xX<f64>) -> Matrix6<f64> {
     let mut p = Matrix6::zeros();
-    for col in d.column_iter() {
+    for col in d.column_iter().skip(MEAN + 1) {
         let v = col.fixed_rows::<6>(0);
         p += v * v.transpose();
     }
@@ -429,10 +471,11 @@ fn gram(d: &Matrix6xX<f64>) -> Matrix6<f64> {
 
 /// The linear re-aim of a flight with transition matrix `phi` to its end: the gain G on
 /// the position deviation and the projector kept of the velocity deviation (the directions
-/// the pseudo-inverse cuts off), dv' = G dr + keep dv.
-fn reaim_maps(phi: &Matrix6<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+/// the pseudo-inverse cuts off), dv' = G dr + keep dv, and the pseudo-inverse itself (a
+/// miss m at the end is aimed away by -pinv m).
+fn reaim_maps(phi: &Matrix6<f64>) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
     let pinv = reaim_inverse(phi);
     let rr = phi.fixed_view::<3, 3>(0, 0).into_owned();
     let rv = phi.fixed_view::<3, 3>(0, 3).into_owned();
-    (-pinv * rr, Matrix3::identity() - pinv * rv)
+    (-pinv * rr, Matrix3::identity() - pinv * rv, pinv)
 }

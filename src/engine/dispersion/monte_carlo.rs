@@ -116,8 +116,16 @@ pub struct MonteCarlo {
     pub pickup: f64,
     /// Its binomial 95 % interval.
     pub pickup_interval: [f64; 2],
-    /// The energy cost.
+    /// The energy cost (over the samples that were flown to the end).
     pub energy: EnergyStats,
+    /// Samples that could not be flown to the end (their catches after the failure count
+    /// as missed), and the first failure's reason.
+    pub failed: usize,
+    /// Why the first failed sample failed (its index and the error).
+    pub first_failure: Option<(usize, String)>,
+    /// A digest of the plan and of the dispersion settings the samples flew: shards of
+    /// other missions are never merged.
+    pub plan_digest: String,
     /// The first samples' legs of flight (start time, end time, state at the start), for
     /// the cloud of trajectories around the plan; not written out.
     #[serde(skip)]
@@ -149,19 +157,59 @@ pub fn monte_carlo(
     }
     let mut acc = Accumulator::new(plan.throws.len(), indices.len());
     for chunk in indices.chunks(CHUNK) {
-        let samples: Vec<Sample> = chunk
+        if crate::astro::interrupt::requested() {
+            return Err(EngineError::Interrupted);
+        }
+        let samples: Vec<Result<Sample, EngineError>> = chunk
             .par_iter()
             .map(|&i| {
                 let s = fly(&plan, opts.seed, i, i < CLOUD_SAMPLES);
                 tick();
                 s
             })
-            .collect::<Result<_, _>>()?;
-        for s in samples {
-            acc.add(s);
+            .collect();
+        // A sample that cannot be flown (a perturbed throw with no arc to its catch, a
+        // body brought down) is counted, its catches missed; the others stand.
+        if crate::astro::interrupt::requested() {
+            return Err(EngineError::Interrupted);
+        }
+        for (&i, s) in chunk.iter().zip(samples) {
+            match s {
+                Ok(s) => acc.add(s),
+                Err(e) => acc.add_failed(i, e.to_string()),
+            }
         }
     }
-    Ok(acc.finish(&plan, sol, opts))
+    Ok(acc.finish(&plan, sol, opts, plan_digest(scn, sol, spec)))
+}
+
+/// A digest (SHA-256, hex) of what a Monte Carlo flies: the network's names and masses,
+/// every event of the plan (kind, payload, operation, station, time to the microsecond)
+/// and the dispersion settings. Two shards with one digest sampled the same mission.
+pub fn plan_digest(scn: &Scenario, sol: &Solution, spec: &DispersionSpec) -> String {
+    use sha2::{Digest, Sha256};
+    use std::fmt::Write;
+    let mut text = String::new();
+    for st in &scn.stations {
+        let _ = writeln!(text, "station {} {:.6e}", st.name, st.mass_kg);
+    }
+    for p in &scn.payloads {
+        let _ = writeln!(text, "payload {} {:.6e}", p.name, p.mass_kg);
+    }
+    for e in &sol.events {
+        let _ = writeln!(
+            text,
+            "{:?} {} {} {} {:.6}",
+            e.kind, e.payload, e.op, e.station, e.time_s
+        );
+    }
+    let _ = write!(text, "{}", serde_json::to_string(spec).unwrap_or_default());
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .fold(String::new(), |mut hex, b| {
+            let _ = write!(hex, "{b:02x}");
+            hex
+        })
 }
 
 /// Wilson's 95 % interval of a binomial fraction.
@@ -219,6 +267,8 @@ struct CatchAcc {
 /// The samples' statistics, gathered one sample at a time in index order.
 struct Accumulator {
     n: usize,
+    failed: usize,
+    first_failure: Option<(usize, String)>,
     catches: Vec<CatchAcc>,
     all_caught: usize,
     energy: Vec<f64>,
@@ -231,11 +281,20 @@ impl Accumulator {
         c.misses_km.reserve(samples);
         Self {
             n: 0,
+            failed: 0,
+            first_failure: None,
             catches: vec![c; catches],
             all_caught: 0,
             energy: Vec::with_capacity(samples),
             legs: Vec::new(),
         }
+    }
+
+    /// A sample that could not be flown: every catch missed.
+    fn add_failed(&mut self, index: usize, why: String) {
+        self.n += 1;
+        self.failed += 1;
+        self.first_failure.get_or_insert((index, why));
     }
 
     fn add(&mut self, s: Sample) {
@@ -267,7 +326,13 @@ impl Accumulator {
         }
     }
 
-    fn finish(self, plan: &Plan, sol: &Solution, opts: &SampleOptions) -> MonteCarlo {
+    fn finish(
+        self,
+        plan: &Plan,
+        sol: &Solution,
+        opts: &SampleOptions,
+        plan_digest: String,
+    ) -> MonteCarlo {
         let n = self.n;
         let corrected = plan.spec.correction.is_some();
         let throws = self
@@ -299,9 +364,10 @@ impl Accumulator {
             })
             .collect();
         let mut energy = self.energy;
-        let mean = energy.iter().sum::<f64>() / n.max(1) as f64;
+        let flown = energy.len();
+        let mean = energy.iter().sum::<f64>() / flown.max(1) as f64;
         let std = (energy.iter().map(|e| (e - mean).powi(2)).sum::<f64>()
-            / (n as f64 - 1.0).max(1.0))
+            / (flown as f64 - 1.0).max(1.0))
         .sqrt();
         energy.sort_by(f64::total_cmp);
         let pct = |p: f64| {
@@ -324,6 +390,9 @@ impl Accumulator {
                 std,
                 percentiles: [pct(0.05), pct(0.5), pct(0.95)],
             },
+            failed: self.failed,
+            first_failure: self.first_failure,
+            plan_digest,
             legs: self.legs,
         }
     }

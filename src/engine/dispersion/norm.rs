@@ -1,8 +1,9 @@
-//! The length of a zero-mean Gaussian 3-vector (a correction burn's delta-v): its mean,
-//! CDF and quantiles, as averages over directions of the chi-3 distribution.
+//! The length of a Gaussian 3-vector (a correction burn's delta-v): its mean, CDF and
+//! quantiles, as averages over directions of the chi-3 distribution when its mean is
+//! zero, and by quadrature of the ball's probability when it is not.
 
-use super::gauss::{NODES, axes, legendre};
-use nalgebra::Matrix3;
+use super::gauss::{NODES, axes, ball_probability, legendre};
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 
 /// The directions of the unit sphere as one octant's quadrature (in angles from the
@@ -74,6 +75,46 @@ pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
     (mean, quantile_on(&dirs, p))
 }
 
+/// The mean and the `p` quantile (0 < p < 1) of |x| for x ~ N(mean, cov). With a zero
+/// mean, [`norm_stats`]; otherwise from the CDF P(|x| <= d), the ball's probability: the
+/// mean as the integral of 1 - CDF (Gauss-Legendre over the window where the CDF moves),
+/// the quantile by bisection to 1e-8 relative.
+pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
+    let m = mean.norm();
+    if m == 0.0 {
+        return norm_stats(cov, p);
+    }
+    let sd = cov.trace().max(0.0).sqrt();
+    if sd <= 1e-12 * m {
+        return (m, m);
+    }
+    // Below lo the CDF is 0 (the ball does not reach the Gaussian's window), above hi 1.
+    let (lo, hi) = ((m - 8.0 * sd).max(0.0), m + 8.0 * sd);
+    let cdf = |d: f64| ball_probability(mean, cov, d);
+    let panels = (((hi - lo) / (0.5 * sd)).ceil() as usize).clamp(4, 64);
+    let width = (hi - lo) / panels as f64;
+    let mut tail = 0.0;
+    for k in 0..panels {
+        let c = lo + width * (k as f64 + 0.5);
+        for &(x, w) in legendre() {
+            tail += 0.5 * width * w * (1.0 - cdf(c + 0.5 * width * x));
+        }
+    }
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..200 {
+        let mid = 0.5 * (a + b);
+        if cdf(mid) < p {
+            a = mid;
+        } else {
+            b = mid;
+        }
+        if b - a <= 1e-8 * b {
+            break;
+        }
+    }
+    (lo + tail, 0.5 * (a + b))
+}
+
 fn quantile_on(dirs: &Directions, p: f64) -> f64 {
     let w_max = dirs.0.iter().map(|n| n.0).fold(0.0, f64::max);
     if w_max <= 0.0 {
@@ -107,7 +148,6 @@ fn quantile_on(dirs: &Directions, p: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::engine::dispersion::gauss::chi3_cdf;
-    use nalgebra::Vector3;
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
 
@@ -146,5 +186,33 @@ mod tests {
         let iso = Matrix3::identity() * 0.25;
         assert!((norm_stats(&iso, 0.5).0 - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
         assert!((Directions::of(&iso).cdf_pdf(1.0).0 - chi3_cdf(2.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_length_of_a_shifted_gaussian_agrees_with_sampling() {
+        let l = Matrix3::new(3.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.2, 0.1, 0.05);
+        let cov = l * l.transpose();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for mean in [Vector3::new(2.0, -1.0, 0.5), Vector3::new(0.0, 0.0, 20.0)] {
+            let mut lengths: Vec<f64> = (0..400_000)
+                .map(|_| {
+                    let z = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng));
+                    (mean + l * z).norm()
+                })
+                .collect();
+            let m = lengths.iter().sum::<f64>() / lengths.len() as f64;
+            lengths.sort_by(f64::total_cmp);
+            let p99 = lengths[(0.99 * lengths.len() as f64) as usize];
+            let (got, q) = norm_stats_about(&mean, &cov, 0.99);
+            assert!((got - m).abs() < 3e-3 * m, "{mean:?}: {got} vs {m}");
+            assert!((q - p99).abs() < 5e-3 * p99, "{mean:?}: {q} vs {p99}");
+        }
+        // A zero mean is the chi-3 average exactly; no spread is the mean's length.
+        assert_eq!(
+            norm_stats_about(&Vector3::zeros(), &cov, 0.99),
+            norm_stats(&cov, 0.99)
+        );
+        let m = Vector3::new(3.0, 4.0, 0.0);
+        assert_eq!(norm_stats_about(&m, &Matrix3::zeros(), 0.5), (5.0, 5.0));
     }
 }

@@ -274,21 +274,26 @@ pub(super) fn fly(
             }
         }
     }
-    // The energy the solution's costs use: conserved along every arc (under J2 with its
-    // potential term), so any epoch after the last event gives it.
-    let energy_km2_s2 = stations
-        .iter()
-        .zip(&sol.stations)
-        .map(|((_, s), rep)| {
-            let base = if rep.conserved {
-                &rep.initial
-            } else {
-                &rep.reference
-            };
-            (grav.energy_km2_s2(s) - base.xi_km2_s2).powi(2)
-        })
-        .sum::<f64>()
-        .sqrt();
+    // The energy the solution's costs use. Conserved along every arc (two-body, J2, zonal
+    // N), any epoch after the last event gives it; under drag or the Moon and Sun it is
+    // taken at the mission time, against the event-free reference at that time, as the
+    // plan's cost is.
+    let mut energy_sq = 0.0;
+    for (i, ((t_s, s), rep)) in stations.iter().zip(&sol.stations).enumerate() {
+        let (now, base) = if rep.conserved {
+            (*s, &rep.initial)
+        } else {
+            let now = st_grav[i]
+                .propagate(s, *t_s, sol.mission_time_s - t_s)
+                .map_err(|source| EngineError::Station {
+                    station: scn.stations[i].name.clone(),
+                    source,
+                })?;
+            (now, &rep.reference)
+        };
+        energy_sq += (grav.energy_km2_s2(&now) - base.xi_km2_s2).powi(2);
+    }
+    let energy_km2_s2 = energy_sq.sqrt();
     Ok(Sample {
         catches,
         energy_km2_s2,
