@@ -460,3 +460,7 @@ mod hardening;
 /// What users meet first: cascades, columns, counts.
 #[path = "hostile/polish.rs"]
 mod polish;
+
+/// The force models, the dispersion analyses, merges, mission tests and the front ends.
+#[path = "hostile/models.rs"]
+mod models;

@@ -37,6 +37,8 @@ pub mod test;
 pub mod test_report;
 mod warnings;
 
+/// Stopping long work (Ctrl-C in the REPL, an edit in the language server).
+pub use crate::astro::interrupt;
 pub use crate::engine::dispersion::monte_carlo::MAX_SAMPLES;
 pub use crate::engine::dispersion::{MonteCarlo, SampleOptions};
 pub use analyses::Analyses;

@@ -133,12 +133,24 @@ pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, Str
         pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect());
     // Snapshots are written last, each checked against every input of every script
     // (a symlinked snapshot may point at another script, or at a file another uses).
-    let inputs = all_inputs(&results);
+    let scripts: Vec<PathBuf> = results.iter().map(|r| r.path.clone()).collect();
+    let used: Vec<PathBuf> = results
+        .iter()
+        .flat_map(|r| r.inputs.iter().cloned())
+        .collect();
     let mut written: Vec<PathBuf> = Vec::new();
     for r in &mut results {
         let Some((snap, text, how)) = r.pending.take() else {
             continue;
         };
+        // Every script and used file, and every other script's snapshot.
+        let mut inputs = used.clone();
+        inputs.extend(
+            scripts
+                .iter()
+                .filter(|s| **s != r.path)
+                .map(|s| snapshot_path(s)),
+        );
         let id = crate::files::identity(&snap);
         let checked = crate::files::check_output(&snap, &inputs).and_then(|()| {
             if written.contains(&id) {

@@ -310,7 +310,6 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
                     state,
                     t_s: at_s,
                     window_end_s: t1,
-                    every_s: spec.every_s,
                     mass_kg,
                     deviation: dev,
                     reference_at: &reference_at,

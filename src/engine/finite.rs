@@ -49,8 +49,6 @@ pub(super) struct Start<'a> {
     pub t_s: f64,
     /// When the next cycle's traffic begins (the thrust pauses there), s.
     pub window_end_s: f64,
-    /// The period of the cycles, s: no burn may thrust longer.
-    pub every_s: f64,
     /// Its mass, kg.
     pub mass_kg: f64,
     /// How far it is from its reference orbit.
@@ -198,18 +196,9 @@ pub(super) fn finite_restore(
         d[k] = time;
         mass_kg -= prop;
     }
-    // As the impulsive model: a burn that thrusts longer than a whole cycle is refused,
-    // and so is one of more passages than a restore may fly (a weak thruster's burn of
-    // millions of arcs, whose shooting would never end).
+    // A burn of more passages than a restore may fly (a weak thruster's burn of millions
+    // of arcs, whose shooting would never end) is refused before any is flown.
     for (k, &burn_s) in d.iter().enumerate() {
-        if burn_s > st.every_s {
-            return Err(EngineError::BurnTooLong {
-                cycle: st.cycle + 1,
-                station: name.clone(),
-                burn_s,
-                every_s: st.every_s,
-            });
-        }
         let passages = arcs_for(burn_s, pair.max_arc_s[k], 1.1);
         if passages > MAX_PASSAGES {
             return Err(EngineError::TooManyArcs {

@@ -162,7 +162,7 @@ impl ExpectJob {
         let at = uri.clone();
         std::thread::spawn(move || {
             let hints = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                crate::astro::interrupt::with_token(token, || handlers::expect_hints(&at, &text))
+                crate::driver::interrupt::with_token(token, || handlers::expect_hints(&at, &text))
             }))
             .unwrap_or_default();
             let _ = tx.send(hints);

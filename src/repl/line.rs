@@ -183,12 +183,12 @@ pub fn run() -> i32 {
                 if kept_in_history(&line) {
                     let _ = rl.add_history_entry(line.as_str());
                 }
-                crate::astro::interrupt::clear();
+                crate::driver::interrupt::clear();
                 let mut reply = session.handle(&line);
-                if crate::astro::interrupt::requested() {
+                if crate::driver::interrupt::requested() {
                     // Ctrl-C during a solve, a Monte Carlo or `:test`: the work stopped,
                     // and what it would have printed is dropped; the session is as it was.
-                    crate::astro::interrupt::clear();
+                    crate::driver::interrupt::clear();
                     reply = super::Reply {
                         err: "interrupted: the session is as it was before this input\n".into(),
                         failed: true,
@@ -232,7 +232,7 @@ pub fn run() -> i32 {
 /// prompt the line editor reads it as a key.
 fn catch_ctrl_c() {
     extern "C" fn on_sigint(_: libc::c_int) {
-        crate::astro::interrupt::request();
+        crate::driver::interrupt::request();
     }
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the
     // sigaction struct is zeroed and then filled as sigaction(2) documents.
