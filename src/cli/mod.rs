@@ -26,6 +26,8 @@ enum Command {
     /// Explore a network interactively (also what `relay` alone does).
     Repl,
     /// Check and run a script: simulate it and print the reports it asks for.
+    // `--oem` and `--czml` together share one `--sample-step`.
+    #[command(group = clap::ArgGroup::new("export").multiple(true))]
     Run {
         /// The .relay script.
         file: PathBuf,

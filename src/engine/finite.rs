@@ -325,8 +325,10 @@ fn shoot(
         |x: &Params, r: &[f64; 3]| -> Result<nalgebra::SMatrix<f64, 3, 4>, EngineError> {
             let mut jac = nalgebra::SMatrix::<f64, 3, 4>::zeros();
             for &k in &free {
+                // At least a second, or a hundredth of the first guess when that is
+                // shorter (a strong thruster's millisecond burn).
                 let h = if k < 2 {
-                    (1e-3 * x[k].abs()).max(1.0)
+                    (1e-3 * x[k].abs()).max((1e-2 * x0[k].abs()).clamp(1e-9, 1.0))
                 } else {
                     1.0
                 };
