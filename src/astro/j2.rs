@@ -217,6 +217,7 @@ impl<const N: usize> DenseArc<N> {
 pub(super) fn integration(e: IntegrationError) -> AstroError {
     match e {
         IntegrationError::Interrupted => AstroError::Interrupted,
+        IntegrationError::Fell { t_s } => AstroError::Fell { t_s },
         e => AstroError::Integration(e.to_string()),
     }
 }

@@ -91,6 +91,12 @@ pub enum AstroError {
     /// The work was interrupted (Ctrl-C).
     #[error("interrupted")]
     Interrupted,
+    /// Drag brought the body down to the surface.
+    #[error("the body fell to the Earth's surface {} s into the arc (drag brought it down)", ms(*.t_s))]
+    Fell {
+        /// Time into the arc, s.
+        t_s: f64,
+    },
     /// Shooting for the J2 departure velocity did not reach the tolerance.
     #[error(
         "the throw under J2 gravity did not converge: the payload still misses its target by {miss_km:.6} km after {iterations} Newton iterations"

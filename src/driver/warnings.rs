@@ -27,6 +27,14 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         | EngineError::AtPassed { index, op, .. }
         | EngineError::VrelUnreachable { index, op, .. }
         | EngineError::Transfer { index, op, .. } => origin(index, *op),
+        EngineError::Fell { kind, index, .. } => {
+            let declared = if *kind == "station" {
+                &prog.station_origins
+            } else {
+                &prog.payload_origins
+            };
+            declared.get(*index).cloned().flatten()
+        }
         _ => prog.op_origins.iter().flatten().next().cloned(),
     };
     let (src, span) = match found {
@@ -52,14 +60,21 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         EngineError::VrelUnreachable { .. } => {
             "ask for a v_rel within the range given, or change the wait so the target is elsewhere"
         }
+        EngineError::Fell { .. } => {
+            "raise its orbit, give it a smaller ballistic coefficient (`ballistic`), or end the mission sooner"
+        }
         _ => "change the plan so that every transfer is possible",
+    };
+    let label = match e {
+        EngineError::Fell { .. } => "declared here",
+        _ => "this transfer",
     };
     Problem::error(
         Code::Mission,
         &src,
         span,
         format!("the mission failed: {e}"),
-        "this transfer",
+        label,
     )
     .with_help(help)
 }

@@ -8,6 +8,20 @@ pub enum EngineError {
     /// The work was interrupted (Ctrl-C in the REPL).
     #[error("interrupted")]
     Interrupted,
+    /// A station or payload that drag brought down to the surface.
+    #[error("{kind} {name} fell to the Earth's surface at t = {} s (drag brought it down){}", crate::astro::ms(*.time_s), .epoch.as_ref().map_or(String::new(), |e| format!(", {e}")))]
+    Fell {
+        /// `station` or `payload`.
+        kind: &'static str,
+        /// Its name.
+        name: String,
+        /// Its index among the stations or the payloads.
+        index: usize,
+        /// When it reached the surface, s.
+        time_s: f64,
+        /// That time as an epoch, when the mission has one.
+        epoch: Option<String>,
+    },
     /// Solver settings that cannot work.
     #[error("invalid setting: {0}")]
     Settings(String),

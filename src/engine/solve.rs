@@ -87,6 +87,10 @@ struct Solver<'a> {
     transfer_angle: Vec<f64>,
 }
 
+/// Why an event could not be solved, with the station whose own arc failed and the event
+/// that arc began after (None: the payload's arc, or no arc).
+type ArcFailure = (AstroError, Option<(usize, Option<usize>)>);
+
 impl<'a> Solver<'a> {
     fn new(scn: &'a Scenario, g: &'a EventGraph) -> Result<Self, EngineError> {
         let mu = scn.settings.mu_km3_s2;
@@ -124,6 +128,24 @@ impl<'a> Solver<'a> {
     fn payload_gravity(&self, p: usize) -> Gravity {
         self.grav
             .with_ballistic(self.scn.payload_ballistic_m2_kg(p))
+    }
+
+    /// A body that drag brought down `t_s` into an arc that began at `t0_s`: the station or
+    /// payload, and when it fell.
+    fn fell(&self, station: Option<usize>, e: usize, t0_s: f64, t_s: f64) -> EngineError {
+        let ev = &self.g.events[e];
+        let (kind, index, name) = match station {
+            Some(s) => ("station", s, &self.scn.stations[s].name),
+            None => ("payload", ev.payload, &self.scn.payloads[ev.payload].name),
+        };
+        let time_s = t0_s + t_s;
+        EngineError::Fell {
+            kind,
+            name: name.clone(),
+            index,
+            time_s,
+            epoch: super::epoch::label(self.scn.settings.epoch, time_s, 3),
+        }
     }
 
     fn transfer_error(&self, e: usize, source: AstroError) -> EngineError {
@@ -177,24 +199,65 @@ impl<'a> Solver<'a> {
             .r_km)
     }
 
-    fn eval(&mut self, e: usize) -> Result<(), AstroError> {
+    /// The time the arc `station_at` flies to reach `t_s` begins: its last solved event
+    /// before, or 0.
+    fn arc_start_s(&self, mut prev: Option<usize>) -> f64 {
+        while let Some(p) = prev {
+            if self.after[p].is_some() {
+                return self.g.events[p].time_s;
+            }
+            prev = self.g.events[p].prev_at_station;
+        }
+        0.0
+    }
+
+    /// [`Self::eval_arcs`], with a body that drag brought down named as itself.
+    fn eval(&mut self, e: usize) -> Result<(), EngineError> {
+        match self.eval_arcs(e) {
+            Ok(()) => Ok(()),
+            Err((AstroError::Fell { t_s }, Some((station, prev)))) => {
+                let t0 = self.arc_start_s(prev);
+                Err(self.fell(Some(station), e, t0, t_s))
+            }
+            Err((AstroError::Fell { t_s }, None))
+                if self.g.events[e].kind == EventKind::Attachment =>
+            {
+                let ev = &self.g.events[e];
+                Err(self.fell(None, e, ev.time_s - ev.tof_s, t_s))
+            }
+            Err((err, _)) => Err(self.transfer_error(e, err)),
+        }
+    }
+
+    /// Solves event `e`; an error with the station whose own arc failed (and the event
+    /// its arc began after), if it was one.
+    fn eval_arcs(&mut self, e: usize) -> Result<(), ArcFailure> {
         let ev = &self.g.events[e];
-        let before = self.station_at(ev.station, ev.prev_at_station, ev.time_s)?;
+        let before = self
+            .station_at(ev.station, ev.prev_at_station, ev.time_s)
+            .map_err(|err| (err, Some((ev.station, ev.prev_at_station))))?;
+        let ev = &self.g.events[e];
         let m_p = self.scn.payloads[ev.payload].mass_kg;
         match ev.kind {
             EventKind::Ejection => {
-                let target = self.target_position(e)?;
+                let arrival = self.g.events[ev.partner].prev_at_station;
+                let target = self
+                    .target_position(e)
+                    .map_err(|err| (err, Some((ev.other, arrival))))?;
                 let problem =
                     throw_problem(self.scn, (ev.payload, ev.op), &before, target, ev.tof_s);
                 // Under J2 the shot is closed well inside the coupling tolerance, so the
                 // coupling residual measures the coupling alone.
                 let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);
-                let sol = self.payload_gravity(ev.payload).throw(
-                    &problem,
-                    ev.time_s,
-                    0.1 * self.scn.settings.tolerance_km,
-                    warm,
-                )?;
+                let sol = self
+                    .payload_gravity(ev.payload)
+                    .throw(
+                        &problem,
+                        ev.time_s,
+                        0.1 * self.scn.settings.tolerance_km,
+                        warm,
+                    )
+                    .map_err(|err| (err, None))?;
                 let m_s = ev.station_mass_after_kg;
                 let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
                 self.after[e] = Some(State {
@@ -209,11 +272,10 @@ impl<'a> Solver<'a> {
                 self.transfer_angle[e] = sol.transfer_angle_rad;
             }
             EventKind::Attachment => {
-                let arr = self.payload_gravity(ev.payload).propagate(
-                    &self.departure[ev.partner],
-                    ev.time_s - ev.tof_s,
-                    ev.tof_s,
-                )?;
+                let arr = self
+                    .payload_gravity(ev.payload)
+                    .propagate(&self.departure[ev.partner], ev.time_s - ev.tof_s, ev.tof_s)
+                    .map_err(|err| (err, None))?;
                 let m_s = ev.station_mass_before_kg;
                 let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
                 self.after[e] = Some(State {
@@ -240,7 +302,7 @@ impl<'a> Solver<'a> {
             }
             if !comp.cyclic {
                 let e = comp.events[0];
-                self.eval(e).map_err(|err| self.transfer_error(e, err))?;
+                self.eval(e)?;
                 continue;
             }
             cycles.push(comp.events.clone());
@@ -253,7 +315,7 @@ impl<'a> Solver<'a> {
                 }
                 pass += 1;
                 for &e in &comp.events {
-                    self.eval(e).map_err(|err| self.transfer_error(e, err))?;
+                    self.eval(e)?;
                 }
                 residual = 0.0;
                 for &e in &comp.events {

@@ -456,3 +456,94 @@ fn hostile_the_language_server_answers_while_a_saved_file_s_expectations_run() {
         t.elapsed()
     );
 }
+
+#[test]
+fn hostile_a_station_s_partial_dispersion_keeps_the_mission_s_other_field() {
+    // `dispersion: { release: 1 ms }` on S1 leaves the mission's `throw`: the same sigmas
+    // as without it (before, its `throw` was silently zero).
+    let d = scratch("partial_dispersion");
+    write(&d, "a.relay", SHARDED);
+    write(
+        &d,
+        "b.relay",
+        &SHARDED.replace(
+            "mass: 990 kg }",
+            "mass: 990 kg, dispersion: { release: 1 ms } }",
+        ),
+    );
+    let a = json_of(&d, &["run", "a.relay", "--json"]);
+    let b = json_of(&d, &["run", "b.relay", "--json"]);
+    assert_eq!(
+        a["dispersion"]["throws"][0]["miss_sigma_m"],
+        b["dispersion"]["throws"][0]["miss_sigma_m"]
+    );
+}
+
+#[test]
+fn hostile_a_station_that_drag_brings_down_is_named_with_when_it_fell() {
+    let d = scratch("fell");
+    let text = "use std/earth\nset mu mu_wgs84\nset gravity zonal 6\nset drag exponential\n\
+        set epoch 2031-03-20T12:00:00 UTC\n\
+        station L1 { a: earth_radius + 150 km, i: 51.6 deg, mass: 2000 kg, ballistic: 0.05 m^2/kg }\n\
+        station L2 { a: earth_radius + 500 km, i: 51.6 deg, u: -0.37 deg, mass: 2000 kg }\n\
+        payload P1 { mass: 20 kg, at: L2 }\neject P1 to L1 after 400000 s tof 2600 s\nsimulate\n";
+    write(&d, "fall.relay", text);
+    let r = relay_in(&d, &["run", "fall.relay", "--json"], None);
+    assert_eq!(r.code, 1);
+    let j: Value = serde_json::from_str(&r.stdout).unwrap();
+    let diag = &j["diagnostics"][0];
+    let message = diag["message"].as_str().unwrap();
+    assert!(message.contains("station L1 fell"), "{message}");
+    assert!(message.contains("2031-03-20T"), "{message}");
+    assert!(!message.contains("payload P1"), "{message}");
+    assert_eq!(diag["line"], 6, "it points at L1's declaration: {diag}");
+}
+
+#[test]
+fn hostile_oem_and_czml_share_one_sample_step() {
+    // The README's own `--oem DIR --czml PATH --sample-step 30`: exit 2 before.
+    let d = scratch("oem_czml");
+    write(&d, "x.relay", super::BASE);
+    std::fs::create_dir_all(d.join("oem")).unwrap();
+    let r = relay_in(
+        &d,
+        &[
+            "run",
+            "x.relay",
+            "--oem",
+            "oem",
+            "--czml",
+            "x.czml",
+            "--sample-step",
+            "30",
+        ],
+        None,
+    );
+    assert!(r.ok(), "{}", r.stderr);
+    assert!(d.join("oem/S1.oem").is_file() && d.join("x.czml").is_file());
+}
+
+#[test]
+fn hostile_a_finite_restore_of_a_millisecond_burn_flies() {
+    // 5e6 to 1e7 N: restores of a millisecond, whose shooting stepped a full second (and
+    // then failed with "propagation time must be finite"). They fly, with the impulsive
+    // restores' delta-v.
+    let d = scratch("strong_thrust");
+    let text = "use std/earth\nuse std/thesis\nset thruster { isp: 3000 s, thrust: 8e6 N }\n\
+        station S1 { a: dv1, u: u_inner, mass: 1000 kg }\nstation S2 { a: dv2, u: u_inner, mass: 1000 kg }\n\
+        station S3 { a: dv3, u: u_inner, mass: 1000 kg }\nstation S4 { a: dv4, u: u_inner, mass: 1000 kg }\n\
+        station S5 { a: dv5, u: u_outer, mass: 1000 kg }\n\
+        traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, every: 4 day, cycles: 2 }\n\
+        maintain { when: every_cycle, burns: finite }\nsimulate\n";
+    let dv = |text: &str| -> f64 {
+        write(&d, "m.relay", text);
+        let j = json_of(&d, &["run", "m.relay", "--json"]);
+        j["campaign"]["maintenance_dv_km_s"].as_f64().unwrap()
+    };
+    let finite = dv(text);
+    let impulsive = dv(&text.replace(", burns: finite", ""));
+    assert!(
+        (finite - impulsive).abs() < 1e-3 * impulsive,
+        "finite {finite} against impulsive {impulsive} km/s"
+    );
+}

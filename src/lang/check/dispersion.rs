@@ -23,7 +23,9 @@ pub(super) struct PendingDispersion {
     envelope: Option<(Envelope, Origin)>,
     correction: Option<(Correction, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
-    station_errors: Vec<(String, ThrowErrors, Origin)>,
+    /// A station's own errors, with which of its two fields (`throw`, `release`) it
+    /// wrote: the other is the mission's.
+    station_errors: Vec<(String, ThrowErrors, [bool; 2], Origin)>,
     station_envelopes: Vec<(String, Envelope, Origin)>,
 }
 
@@ -103,7 +105,17 @@ impl Checker<'_> {
 
     /// The fields of a throw's errors (`dispersion { ... }` or a station's `dispersion:`).
     fn throw_errors(&mut self, fields: &[Field], at: Span) -> Option<ThrowErrors> {
+        self.throw_errors_written(fields, at).map(|(e, _)| e)
+    }
+
+    /// [`Self::throw_errors`], with whether `throw` and `release` were written.
+    fn throw_errors_written(
+        &mut self,
+        fields: &[Field],
+        at: Span,
+    ) -> Option<(ThrowErrors, [bool; 2])> {
         let map = self.fields("dispersion", fields, &block_fields("dispersion"));
+        let written = [map.contains_key("throw"), map.contains_key("release")];
         if map.is_empty() {
             let p = err(
                 &self.src,
@@ -176,10 +188,13 @@ impl Checker<'_> {
                 }
             }
         };
-        ok.then_some(ThrowErrors {
-            velocity_km_s,
-            release_s,
-        })
+        ok.then_some((
+            ThrowErrors {
+                velocity_km_s,
+                release_s,
+            },
+            written,
+        ))
     }
 
     /// The fields of a catch envelope (`set catch` or a station's `catch:`).
@@ -309,10 +324,12 @@ impl Checker<'_> {
                 "a station's dispersion",
                 "dispersion: { throw: 1 mm/s, release: 1 ms }",
             )
-            && let Some(e) = self.throw_errors(fields, f.value.span())
+            && let Some((e, written)) = self.throw_errors_written(fields, f.value.span())
         {
             let o = self.origin(f.name.span);
-            self.dispersion.station_errors.push((id.name.clone(), e, o));
+            self.dispersion
+                .station_errors
+                .push((id.name.clone(), e, written, o));
         }
     }
 
@@ -339,7 +356,7 @@ impl Checker<'_> {
             for (_, _, o) in &pending.station_envelopes {
                 unused.push((o, "a station's `catch`"));
             }
-            for (_, _, o) in &pending.station_errors {
+            for (_, _, _, o) in &pending.station_errors {
                 unused.push((o, "a station's `dispersion`"));
             }
             for (o, what) in unused {
@@ -370,10 +387,25 @@ impl Checker<'_> {
         }
         let spec = DispersionSpec {
             errors,
+            // A field a station's `dispersion:` leaves out is the mission's.
             station_errors: pending
                 .station_errors
                 .iter()
-                .filter_map(|(n, e, _)| Some((index(n)?, *e)))
+                .filter_map(|(n, e, [throw, release], _)| {
+                    let own = ThrowErrors {
+                        velocity_km_s: if *throw {
+                            e.velocity_km_s
+                        } else {
+                            errors.velocity_km_s
+                        },
+                        release_s: if *release {
+                            e.release_s
+                        } else {
+                            errors.release_s
+                        },
+                    };
+                    Some((index(n)?, own))
+                })
                 .collect(),
             envelope: pending.envelope.map(|(e, _)| e).unwrap_or_default(),
             station_envelopes: pending

@@ -113,6 +113,10 @@ pub struct Program {
     pub golden: Option<Golden>,
     /// Where the `dispersion` and the `limit pickup` were written.
     pub dispersion_origins: (Option<Origin>, Option<Origin>),
+    /// Where each station was declared, in the scenario's order.
+    pub station_origins: Vec<Option<Origin>>,
+    /// Where each payload was declared (a traffic's, where the traffic was written).
+    pub payload_origins: Vec<Option<Origin>>,
     /// `set drift_plan`: the model of the plan `report drift` flies under the mission's.
     pub drift_plan: GravityModel,
 }
@@ -284,6 +288,21 @@ impl<'l> Checker<'l> {
         self.finish_dispersion();
         self.resolve_expectations();
         self.resolve_free();
+        let p = &mut self.program;
+        p.station_origins = p
+            .scenario
+            .stations
+            .iter()
+            .map(|s| self.station_spans.get(&s.name).cloned())
+            .collect();
+        p.payload_origins = (0..p.scenario.payloads.len())
+            .map(|i| {
+                self.payload_spans
+                    .get(&p.scenario.payloads[i].name)
+                    .cloned()
+                    .or_else(|| p.op_origins.get(i)?.first().cloned())
+            })
+            .collect();
         let ops: usize = self
             .program
             .scenario
