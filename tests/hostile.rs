@@ -464,3 +464,7 @@ mod polish;
 /// The force models, the dispersion analyses, merges, mission tests and the front ends.
 #[path = "hostile/models.rs"]
 mod models;
+
+/// Plans at relay's limits: long missions, wide releases, unmeetable pickups, campaigns.
+#[path = "hostile/limits.rs"]
+mod limits;

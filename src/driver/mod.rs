@@ -237,6 +237,7 @@ pub fn run_checked(
         run.monte_carlo = Some(phases::monte_carlo(&run, samples, o.progress)?);
     }
     run.notes.extend(warnings::pickup(&run));
+    run.notes.extend(warnings::release(&run));
     phases::write(&mut run, o)?;
     let failed = expect::failures(&run);
     run.notes.extend(failed);

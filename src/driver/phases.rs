@@ -62,7 +62,15 @@ pub(super) fn optimize(
                 format!("cannot optimize: {e}"),
                 "this optimization",
             )
-            .with_help("widen `margin` or `tof_range`, raise `limit vrel`, or free other payloads"),
+            .with_help(match estimated.dispersion.as_ref().and_then(|d| d.pickup_limit) {
+                // The pickup is a constraint no plan may meet: what raises it is not in
+                // the plan's times.
+                Some(limit) => format!(
+                    "a `limit pickup {} %` no plan meets is most often the cause: add or move corrections (`correct {{ at: [50 %, 90 %] }}`), widen the catch envelope (`set catch`), or lower the limit; otherwise widen `margin` or `tof_range`, raise `limit vrel`, or free other payloads",
+                    100.0 * limit
+                ),
+                None => "widen `margin` or `tof_range`, raise `limit vrel`, or free other payloads".into(),
+            }),
         ])
     })?;
     let scripted: Vec<(f64, f64)> = prog
@@ -109,8 +117,12 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
         let c = crate::engine::campaign::run_campaign(&prog.scenario, &spec).map_err(|e| {
             // A failure of the maintenance points at the `maintain` statement, with the
             // traffic it maintains as a second place.
+            let cause = match &e {
+                EngineError::AfterCycles { source, .. } => source.as_ref(),
+                e => e,
+            };
             let of_maintenance = matches!(
-                &e,
+                cause,
                 EngineError::RunsDry { .. }
                     | EngineError::BurnTooLong { .. }
                     | EngineError::TooManyArcs { .. }
@@ -167,7 +179,11 @@ fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>
             "this campaign",
         ),
     };
-    p.with_help(match e {
+    let cause = match e {
+        EngineError::AfterCycles { source, .. } => source.as_ref(),
+        e => e,
+    };
+    p.with_help(match cause {
         EngineError::CycleOverlap { .. } => {
             "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
         }

@@ -26,6 +26,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         | EngineError::Estimate { index, op, .. }
         | EngineError::AtPassed { index, op, .. }
         | EngineError::VrelUnreachable { index, op, .. }
+        | EngineError::MissionTooLong { index, op, .. }
         | EngineError::Transfer { index, op, .. } => origin(index, *op),
         EngineError::Fell { kind, index, .. } => {
             let declared = if *kind == "station" {
@@ -59,6 +60,9 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         }
         EngineError::VrelUnreachable { .. } => {
             "ask for a v_rel within the range given, or change the wait so the target is elsewhere"
+        }
+        EngineError::MissionTooLong { .. } => {
+            "shorten the waits and times of flight, or split the mission into shorter scripts"
         }
         EngineError::Fell { .. } => {
             "raise its orbit, give it a smaller ballistic coefficient (`ballistic`), or end the mission sooner"
@@ -239,6 +243,47 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
                 .with_help("lengthen `every`, so that the window after each cycle's traffic holds both burns"),
             );
         }
+        // A station that burns most of itself: the cycle in which its spent propellant
+        // passed half its mass.
+        let mut spent_kg = 0.0;
+        let mut passed_half = None;
+        let mut spending: Vec<(usize, f64)> = sol
+            .burns
+            .iter()
+            .filter(|b| b.station == s)
+            .map(|b| (b.cycle, b.propellant_kg))
+            .chain(
+                sol.restore_arcs
+                    .iter()
+                    .filter(|a| a.station == s)
+                    .map(|a| (a.cycle, a.propellant_kg())),
+            )
+            .collect();
+        spending.sort_by_key(|x| x.0);
+        for (cycle, kg) in spending {
+            spent_kg += kg;
+            if passed_half.is_none() && spent_kg > 0.5 * st.mass_kg {
+                passed_half = Some(cycle);
+            }
+        }
+        if let Some(cycle) = passed_half {
+            out.push(
+                Problem::warning(
+                    Code::Maintenance,
+                    &o.src,
+                    o.span,
+                    format!(
+                        "station {} burns {spent_kg:.1} kg of propellant restoring its orbit, {:.0} % of its {} kg (more than half by cycle {}): what is left of it is light, and its later throws and catches move it far more",
+                        st.name,
+                        100.0 * spent_kg / st.mass_kg,
+                        st.mass_kg,
+                        cycle + 1
+                    ),
+                    "station burns down",
+                )
+                .with_help("give it a thruster of higher isp, a `propellant` tank that bounds what it may burn, or restore it less often"),
+            );
+        }
         let burns: Vec<&crate::engine::campaign::Burn> =
             sol.burns.iter().filter(|b| b.station == s).collect();
         let longest = burns.iter().map(|b| b.burn_time_s).fold(0.0, f64::max);
@@ -390,4 +435,56 @@ pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
             .with_help("add or move `correct` burns, tighten the throws' errors, or widen the catch envelope (`set catch`)")]
         }
     }
+}
+
+/// A release sigma not small against a throw's wait or flight (3 sigma over 1 % of either):
+/// the analyses fly a late release as a shift of the throw along its arc, which for such a
+/// sigma reaches back before the payload was caught or far into its flight.
+pub(crate) fn release(run: &super::Run) -> Option<Problem> {
+    let prog = &run.program;
+    let (spec, sol) = (prog.scenario.dispersion.as_ref()?, run.solution.as_ref()?);
+    let at = prog.dispersion_origins.0.as_ref()?;
+    let caught_at = |payload: usize, op: usize| -> f64 {
+        op.checked_sub(1)
+            .and_then(|prev| {
+                sol.events.iter().find(|e| {
+                    e.kind == EventKind::Attachment && e.payload == payload && e.op == prev
+                })
+            })
+            .map_or(0.0, |e| e.time_s)
+    };
+    let worst = sol
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Ejection)
+        .filter_map(|e| {
+            let sigma_s = spec.errors_of(e.station).release_s;
+            let wait_s = e.time_s - caught_at(e.payload, e.op);
+            let tof_s = sol
+                .events
+                .iter()
+                .find(|c| c.kind == EventKind::Attachment && c.payload == e.payload && c.op == e.op)
+                .map(|c| c.time_s - e.time_s)?;
+            let room_s = wait_s.min(tof_s);
+            (sigma_s > 0.0 && 3.0 * sigma_s > 0.01 * room_s).then_some((e, sigma_s, room_s))
+        })
+        .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))?;
+    let (e, sigma_s, room_s) = worst;
+    Some(
+        Problem::warning(
+            Code::Pickup,
+            &at.src,
+            at.span,
+            format!(
+                "a release sigma of {} s is not small against the {} s of wait or flight of {}'s throw {} (3 sigma is {:.0} % of it): the analyses fly a late release as a shift of the throw, which then reaches before its catch or deep into its flight",
+                crate::astro::ms(sigma_s),
+                crate::astro::ms(room_s),
+                prog.scenario.payloads[e.payload].name,
+                e.op + 1,
+                300.0 * sigma_s / room_s
+            ),
+            "release too wide",
+        )
+        .with_help("keep 3 sigma of `release` within 1 % of every wait and flight: a smaller `release`, or longer waits"),
+    )
 }

@@ -113,8 +113,40 @@ pub fn maintenance_totals(sol: &Solution) -> (f64, f64) {
     )
 }
 
-/// Solves `spec` on the network of `base` (whose own payloads are ignored).
+/// Solves `spec` on the network of `base` (whose own payloads are ignored). A cycle that
+/// fails after others were solved is reported with what those did.
 pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, EngineError> {
+    let mut done = Vec::new();
+    let mut spent_kg = vec![0.0_f64; base.stations.len()];
+    run_cycles(base, spec, &mut done, &mut spent_kg).map_err(|source| {
+        let Some(last) = done.last() else {
+            return source;
+        };
+        EngineError::AfterCycles {
+            completed: done.len(),
+            delivered: done.iter().map(|c| c.delivered).sum(),
+            energy_cost_km2_s2: last.energy_cost_km2_s2,
+            restore_dv_km_s: done.iter().map(|c| c.restore_dv_km_s).sum(),
+            burned_down: base
+                .stations
+                .iter()
+                .zip(&spent_kg)
+                .filter(|(st, kg)| **kg > 0.5 * st.mass_kg)
+                .map(|(st, kg)| (st.name.clone(), *kg, st.mass_kg))
+                .collect(),
+            source: Box::new(source),
+        }
+    })
+}
+
+/// The cycles of [`run_campaign`], each summary pushed to `cycles` and each station's
+/// propellant added to `spent_kg` as it is solved.
+fn run_cycles(
+    base: &Scenario,
+    spec: &CampaignSpec,
+    cycles: &mut Vec<CycleSummary>,
+    spent_kg: &mut [f64],
+) -> Result<Campaign, EngineError> {
     if spec.cycles == 0 || !(spec.every_s > 0.0) || !spec.every_s.is_finite() {
         return Err(EngineError::Settings(
             "a campaign needs at least one cycle and a positive period".into(),
@@ -148,9 +180,8 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
     let mut payload_arcs = Vec::new();
     let mut burns = Vec::new();
     let mut restore_arcs: Vec<RestoreArc> = Vec::new();
-    let mut cycles = Vec::with_capacity(spec.cycles);
-    // Propellant each station has burnt so far: its mass goes down by it, cycle by cycle.
-    let mut spent_kg = vec![0.0_f64; n_st];
+    // `spent_kg`: propellant each station has burnt so far: its mass goes down by it,
+    // cycle by cycle.
     let mut conv = Convergence {
         iterations: 1,
         residual_history_km: Vec::new(),
@@ -441,7 +472,7 @@ pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, En
             gravity: grav,
             burns,
             restore_arcs,
-            cycles,
+            cycles: std::mem::take(cycles),
         },
     })
 }

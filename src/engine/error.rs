@@ -22,6 +22,20 @@ pub enum EngineError {
         /// That time as an epoch, when the mission has one.
         epoch: Option<String>,
     },
+    /// A payload's waits and flights that end after relay's limit of a mission's length.
+    #[error(
+        "payload {payload}, operation {op}: its waits and flights so far end at t = {time_s:.6e} s, more than relay's limit of 1e10 s (317 years) after the mission's start"
+    )]
+    MissionTooLong {
+        /// Payload name.
+        payload: String,
+        /// Payload index.
+        index: Option<usize>,
+        /// Operation, from 1.
+        op: usize,
+        /// When its catch would be, s.
+        time_s: f64,
+    },
     /// Solver settings that cannot work.
     #[error("invalid setting: {0}")]
     Settings(String),
@@ -140,6 +154,22 @@ pub enum EngineError {
         residual_km: f64,
         /// The tolerance, km.
         tolerance_km: f64,
+    },
+    /// A campaign cycle failed after earlier ones were solved: what those did, and why.
+    #[error("{source} (cycles 1 to {completed} were solved: {delivered} payloads delivered, {:.1} m/s of restores, an energy cost of {energy_cost_km2_s2:.5e} km^2/s^2 at the end of cycle {completed}){}", restore_dv_km_s * 1e3, burned_text(burned_down))]
+    AfterCycles {
+        /// The cycles solved.
+        completed: usize,
+        /// The payloads they delivered.
+        delivered: usize,
+        /// The energy cost at the end of the last of them, km^2/s^2.
+        energy_cost_km2_s2: f64,
+        /// Their restores' delta-v, km/s.
+        restore_dv_km_s: f64,
+        /// Stations that had burned more than half their mass: name, kg burned, mass kg.
+        burned_down: Vec<(String, f64, f64)>,
+        /// Why the next failed.
+        source: Box<EngineError>,
     },
     /// A cycle of a campaign failed.
     #[error("campaign cycle {cycle} (from t = {} s): {source}", crate::astro::ms(*.start_s))]
@@ -270,4 +300,26 @@ pub enum EngineError {
         /// The tofs searched, s.
         tof_hi_s: f64,
     },
+}
+
+/// `; station S1 had burned ...`: why a campaign's later cycle may fail.
+fn burned_text(burned: &[(String, f64, f64)]) -> String {
+    if burned.is_empty() {
+        return String::new();
+    }
+    let each: Vec<String> = burned
+        .iter()
+        .map(|(name, kg, mass)| format!("{name} {kg:.1} of {mass} kg"))
+        .collect();
+    format!(
+        "; {} had burned more than half {} mass restoring {} orbit ({}): so light a station is thrown about by its own throws and catches, which is likely why this cycle failed",
+        if burned.len() == 1 {
+            "a station"
+        } else {
+            "stations"
+        },
+        if burned.len() == 1 { "its" } else { "their" },
+        if burned.len() == 1 { "its" } else { "their" },
+        each.join(", ")
+    )
 }

@@ -81,6 +81,10 @@ impl EventGraph {
     }
 }
 
+/// The latest a mission's catch may be, s after its start (317 years: the limit of an
+/// `at`, a wait and a tof alone).
+pub const MAX_MISSION_S: f64 = 1e10;
+
 /// Checks a resolved scenario and builds its event graph.
 pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
     let n_st = scn.stations.len();
@@ -180,6 +184,14 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 mass_kg: p.mass_kg,
             });
             t_s += tof_s;
+            if t_s > MAX_MISSION_S {
+                return Err(EngineError::MissionTooLong {
+                    payload: p.name.clone(),
+                    index: Some(pi),
+                    op: k + 1,
+                    time_s: t_s,
+                });
+            }
             raw.push(Raw {
                 time_s: t_s,
                 payload: pi,

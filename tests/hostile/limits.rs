@@ -1,0 +1,134 @@
+//! Hostile plans at relay's limits: a mission summed past its length, release sigmas as
+//! long as the flights, pickups no plan meets, and campaigns that burn their stations
+//! down or fail late. Each gets a diagnostic that says so; none runs silently wrong.
+
+use super::{relay_in, scratch, write};
+
+const CAMPAIGN: &str = "use std/earth
+use std/thesis
+set thruster { isp: 3 s, thrust: 0.5 N }
+station S1 { a: dv1, u: u_inner, mass: 1000 kg }
+station S2 { a: dv2, u: u_inner, mass: 1000 kg }
+station S3 { a: dv3, u: u_inner, mass: 1000 kg }
+station S4 { a: dv4, u: u_inner, mass: 1000 kg }
+station S5 { a: dv5, u: u_outer, mass: 1000 kg }
+traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, every: 4 day, cycles: CYCLES }
+maintain { when: every_cycle }
+simulate
+";
+
+/// Diagnostics flattened to one line of words (miette wraps and frames them).
+fn flat(text: &str) -> String {
+    text.replace(['│', '×', '⚠'], " ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[test]
+fn hostile_a_sum_of_waits_cannot_carry_a_mission_past_its_limit() {
+    // 2000 waits of 1e10 s, each within the limit of a wait, reached the year 635775.
+    let d = scratch("sum_of_waits");
+    let mut s = String::from(
+        "use std/earth\nstation S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }\nstation S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\n",
+    );
+    for k in 0..2000 {
+        let to = if k % 2 == 0 { "S2" } else { "S1" };
+        s.push_str(&format!("eject A to {to} after 4e9 s tof 20000 s\n"));
+    }
+    s.push_str("simulate\n");
+    write(&d, "long.relay", &s);
+    let r = relay_in(&d, &["run", "long.relay", "--json"], None);
+    assert_eq!(r.code, 1);
+    let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let diag = &j["diagnostics"][0];
+    assert!(
+        diag["message"]
+            .as_str()
+            .unwrap()
+            .contains("relay's limit of 1e10 s"),
+        "{diag}"
+    );
+    // The third operation is where the sum passes it.
+    assert_eq!(diag["line"], 7, "{diag}");
+}
+
+#[test]
+fn hostile_a_release_sigma_as_long_as_the_flight_is_warned_of() {
+    let d = scratch("release_sigma");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    write(&d, "ok.relay", &base);
+    let r = relay_in(&d, &["run", "ok.relay"], None);
+    assert!(!r.stderr.contains("release sigma"), "{}", r.stderr);
+    write(
+        &d,
+        "wide.relay",
+        &base.replace("release: 1 ms", "release: 1 h"),
+    );
+    let r = relay_in(&d, &["run", "wide.relay"], None);
+    let text = flat(&r.stderr);
+    assert!(
+        text.contains("a release sigma of 3600 s is not small against"),
+        "{text}"
+    );
+}
+
+#[test]
+fn hostile_a_pickup_no_plan_meets_is_named_in_the_optimizer_s_help() {
+    let d = scratch("pickup_limit");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    let kept: String = base
+        .lines()
+        .filter(|l| {
+            !l.starts_with("expect") && !l.starts_with("correct") && !l.starts_with("limit")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    write(
+        &d,
+        "opt.relay",
+        &format!("{kept}limit pickup 99.9 %\noptimize energy {{ evaluations: 100, seed: 1 }}\n"),
+    );
+    let r = relay_in(&d, &["run", "opt.relay"], None);
+    assert_eq!(r.code, 1);
+    let text = flat(&r.stderr);
+    assert!(
+        text.contains("`limit pickup 99.9 %` no plan meets"),
+        "{text}"
+    );
+    assert!(text.contains("corrections"), "{text}");
+}
+
+#[test]
+fn hostile_a_campaign_that_burns_its_stations_down_says_so() {
+    let d = scratch("burn_down");
+    // Four cycles solve, with a warning for each station that burned most of itself.
+    write(&d, "four.relay", &CAMPAIGN.replace("CYCLES", "4"));
+    let r = relay_in(&d, &["run", "four.relay"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    let text = flat(&r.stderr);
+    assert!(
+        text.contains("station S3 burns 999.9 kg of propellant restoring its orbit"),
+        "{text}"
+    );
+    // Ten do not: the failure of cycle 5 reports the four that worked, and why it failed.
+    write(&d, "ten.relay", &CAMPAIGN.replace("CYCLES", "10"));
+    let r = relay_in(&d, &["run", "ten.relay"], None);
+    assert_eq!(r.code, 1);
+    let text = flat(&r.stderr);
+    assert!(text.contains("campaign cycle 5"), "{text}");
+    assert!(
+        text.contains("cycles 1 to 4 were solved: 8 payloads delivered"),
+        "{text}"
+    );
+    assert!(text.contains("S3 999.9 of 1000 kg"), "{text}");
+    assert!(text.contains("likely why this cycle failed"), "{text}");
+}
