@@ -142,13 +142,18 @@ impl Run {
             .map(|x| {
                 let got = self.measure(x.subject);
                 let (line, _) = crate::lang::diag::line_col(&x.origin.src, x.origin.span.start);
+                // A pickup is written and shown in per cent.
+                let (scale, unit) = match x.subject {
+                    Subject::Pickup { .. } => (100.0, "%"),
+                    s => (1.0, unit_of(s.dim())),
+                };
                 Measured {
                     quantity: x.words.clone(),
                     compare: x.compare.symbol(),
-                    expected: x.value,
-                    within: x.within,
-                    got: got.as_ref().ok().copied(),
-                    unit: unit_of(x.subject.dim()),
+                    expected: x.value * scale,
+                    within: x.within.map(|w| w * scale),
+                    got: got.as_ref().ok().map(|g| g * scale),
+                    unit,
                     passed: got.as_ref().is_ok_and(|g| x.holds(*g)),
                     reason: got.err(),
                     line,

@@ -156,7 +156,7 @@ pub enum EngineError {
         tolerance_km: f64,
     },
     /// A campaign cycle failed after earlier ones were solved: what those did, and why.
-    #[error("{source} (cycles 1 to {completed} were solved: {delivered} payloads delivered, {:.1} m/s of restores, an energy cost of {energy_cost_km2_s2:.5e} km^2/s^2 at the end of cycle {completed}){}", restore_dv_km_s * 1e3, burned_text(burned_down))]
+    #[error("{source} ({} solved: {delivered} payloads delivered, {:.1} m/s of restores, an energy cost of {energy_cost_km2_s2:.5e} km^2/s^2 at the end of cycle {completed}){}", if *.completed == 1 { "cycle 1 was".to_string() } else { format!("cycles 1 to {completed} were") }, restore_dv_km_s * 1e3, burned_text(burned_down))]
     AfterCycles {
         /// The cycles solved.
         completed: usize,

@@ -286,7 +286,7 @@ pub struct ExpectationJson {
     pub within: Option<f64>,
     /// What the run gave, in `unit` (absent when it could not be measured).
     pub got: Option<f64>,
-    /// The unit of the three numbers (km, s, kg, km/s, km^2/s^2, or none).
+    /// The unit of the three numbers (km, s, kg, km/s, km^2/s^2, % for a pickup, or none).
     pub unit: &'static str,
     /// Whether it holds.
     pub passed: bool,

@@ -7,9 +7,34 @@ use crate::engine::dispersion::{DispersionReport, MonteCarlo};
 use std::fmt::Write;
 
 /// A number with at most six decimals, without trailing zeros (0.1, not 0.09999999999999999).
+/// A number to six decimals (trailing zeros dropped), or in exponent form when that would
+/// show it as 0 or with more than six digits before the point.
 fn num(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        return format!("{x:.4e}");
+    }
     let s = format!("{x:.6}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// A duration in ms below a second, in s from a second on.
+fn duration(t_s: f64) -> String {
+    if t_s >= 1.0 {
+        format!("{} s", num(t_s))
+    } else {
+        format!("{} ms", num(t_s * 1e3))
+    }
+}
+
+/// A fraction with its interval, in per cent: `12.50 [11.90, 13.10] %`.
+fn percent_in(p: f64, interval: [f64; 2]) -> String {
+    let shown = percent(p);
+    format!(
+        "{} [{:.2}, {:.2}] %",
+        shown.trim_end_matches(" %"),
+        100.0 * interval[0],
+        100.0 * interval[1]
+    )
 }
 
 fn percent(p: f64) -> String {
@@ -39,9 +64,9 @@ pub fn dispersion(
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "errors (1 sigma): throw {} mm/s (R S W), release {} ms; catch within {} m and {} m/s{}",
+        "errors (1 sigma): throw {} mm/s (R S W), release {}; catch within {} m and {} m/s{}",
         e.velocity_km_s.map(|x| num(x * 1e6)).join(" "),
-        num(e.release_s * 1e3),
+        duration(e.release_s),
         num(d.spec.envelope.radius_km * 1e3),
         num(d.spec.envelope.speed_km_s * 1e3),
         if d.spec.station_errors.is_empty() && d.spec.station_envelopes.is_empty() {
@@ -101,6 +126,7 @@ pub fn dispersion(
                     format!("{:.4}", c.dv_mean_km_s * 1e3),
                     format!("{:.4}", c.dv_p99_km_s * 1e3),
                     rsw_m(&c.miss_sigma_km),
+                    rsw_mm_s(&c.speed_sigma_km_s),
                     percent(c.pickup),
                 ])
             })
@@ -112,6 +138,7 @@ pub fn dispersion(
                 "dv mean [m/s]",
                 "dv p99 [m/s]",
                 "miss 1-sigma R S W [m]",
+                "speed 1-sigma R S W [mm/s]",
                 "pickup",
             ],
             rows,
@@ -159,12 +186,7 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
                 scn.payloads[s.payload].name.clone(),
                 (s.op + 1).to_string(),
                 rsw_m(&s.miss_sigma_km),
-                format!(
-                    "{} [{:.2}, {:.2}]",
-                    percent(s.pickup),
-                    100.0 * s.pickup_interval[0],
-                    100.0 * s.pickup_interval[1]
-                ),
+                percent_in(s.pickup, s.pickup_interval),
                 percent(linear),
             ]
         })
@@ -181,10 +203,8 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
     ));
     let _ = writeln!(
         out,
-        "mission success: {} [{:.2}, {:.2}] %",
-        percent(mc.pickup),
-        100.0 * mc.pickup_interval[0],
-        100.0 * mc.pickup_interval[1]
+        "mission success: {}",
+        percent_in(mc.pickup, mc.pickup_interval)
     );
     if mc.failed > 0 {
         let _ = writeln!(
