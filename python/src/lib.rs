@@ -112,7 +112,9 @@ fn check(
         let (problems, ok) = match driver::check(&src) {
             Ok(c) => (c.notes, true),
             Err(Failure::Problems(p)) => (p, false),
-            Err(Failure::Plain(m)) => return ("[]".into(), format!("error: {m}\n"), false),
+            Err(Failure::Plain(m) | Failure::Usage(m)) => {
+                return ("[]".into(), format!("error: {m}\n"), false);
+            }
         };
         let json = present::diagnostics_json(&problems);
         (json, render(&problems, false, WIDTH), ok)

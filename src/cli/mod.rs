@@ -389,11 +389,28 @@ pub fn main_with(cli: Cli) -> i32 {
                         .map_err(|e| format!("error: {e}\n"))
                 })
                 .collect();
-            let joined = texts.and_then(|t| {
-                let json = files
+            let is_json = |f: &PathBuf| f.extension().is_some_and(|e| e == "json");
+            let (json, csv) = (
+                files.iter().filter(|f| is_json(f)).count(),
+                files.iter().filter(|f| !is_json(f)).count(),
+            );
+            if json > 0 && csv > 0 {
+                // One kind of shard a merge: name the odd one out.
+                let odd = files
                     .iter()
-                    .all(|f| f.extension().is_some_and(|e| e == "json"));
-                if json {
+                    .find(|f| is_json(f) != is_json(&files[0]))
+                    .map_or(String::new(), |f| f.display().to_string());
+                return emit(&Outcome {
+                    stdout: String::new(),
+                    stderr: format!(
+                        "error: `{odd}` is not a shard of the kind of `{}`: merge Monte Carlo shards (`.json`, from `relay run --json --samples N --shard K/N`) or sweep shards (`.csv`, from `relay sweep --csv`), not both at once\n",
+                        files[0].display()
+                    ),
+                    code: 2,
+                });
+            }
+            let joined = texts.and_then(|t| {
+                if json > 0 {
                     driver::merge_monte_carlo(&t).map(|v| {
                         format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default())
                     })

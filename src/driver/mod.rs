@@ -135,6 +135,8 @@ pub enum Failure {
     Problems(Vec<Problem>),
     /// A failure that is not about a place in the script (an output path, a viewer).
     Plain(String),
+    /// Command-line options that cannot work with this script (exit code 2).
+    Usage(String),
 }
 
 impl Failure {
@@ -142,7 +144,7 @@ impl Failure {
     pub fn render(&self, color: bool, width: usize) -> String {
         match self {
             Failure::Problems(p) => render(p, color, width),
-            Failure::Plain(m) => format!("error: {m}\n"),
+            Failure::Plain(m) | Failure::Usage(m) => format!("error: {m}\n"),
         }
     }
 }

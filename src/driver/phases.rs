@@ -332,7 +332,7 @@ pub(super) fn monte_carlo(
     if let Some((k, n)) = samples.shard
         && n > samples.samples
     {
-        return Err(Failure::Plain(format!(
+        return Err(Failure::Usage(format!(
             "--shard {k}/{n} splits {} samples into more shards than samples",
             samples.samples
         )));
@@ -342,6 +342,22 @@ pub(super) fn monte_carlo(
             "the Monte Carlo needs a solved mission".into(),
         ));
     };
+    // Over the sampled catches relay keeps (8 bytes each, for the percentiles): a usage
+    // error, named before any sample is flown.
+    let catches = sol
+        .events
+        .iter()
+        .filter(|e| e.kind == crate::engine::EventKind::Attachment)
+        .count();
+    let flown = samples.indices().len();
+    if flown.saturating_mul(catches) > crate::engine::dispersion::monte_carlo::MAX_CATCH_SAMPLES {
+        return Err(Failure::Usage(format!(
+            "--samples {}: {flown} samples of {catches} catches are {} sampled catches, over relay's limit of {}: fly fewer, or split them with --shard K/N",
+            samples.samples,
+            flown * catches,
+            crate::engine::dispersion::monte_carlo::MAX_CATCH_SAMPLES
+        )));
+    }
     let bar = progress.then(|| {
         let bar = indicatif::ProgressBar::new(samples.indices().len() as u64);
         bar.set_style(

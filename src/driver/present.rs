@@ -119,7 +119,7 @@ pub fn failed(f: &Failure, s: Style) -> Outcome {
     let stdout = match (s.json, f) {
         (false, _) => String::new(),
         (true, Failure::Problems(p)) => bare("error", p, None).text(),
-        (true, Failure::Plain(m)) => RunJson {
+        (true, Failure::Plain(m) | Failure::Usage(m)) => RunJson {
             diagnostics: vec![json::plain_error(Code::Output, m)],
             ..bare("error", &[], None)
         }
@@ -128,7 +128,7 @@ pub fn failed(f: &Failure, s: Style) -> Outcome {
     Outcome {
         stdout,
         stderr: f.render(s.color, s.width),
-        code: 1,
+        code: if matches!(f, Failure::Usage(_)) { 2 } else { 1 },
     }
 }
 

@@ -115,6 +115,10 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
     }
     out.sort();
     out.dedup();
+    // A script reached twice (a folder linked into another, two names of one file) runs
+    // once, under its first name.
+    let mut seen = std::collections::HashSet::new();
+    out.retain(|p| seen.insert(crate::files::identity(p)));
     Ok(out)
 }
 
@@ -122,7 +126,15 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
 pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, String> {
     let mut scripts = discover(paths)?;
     if let Some(f) = &o.filter {
+        let found = scripts.len();
         scripts.retain(|p| p.to_string_lossy().contains(f.as_str()));
+        if scripts.is_empty() && found > 0 {
+            return Err(format!(
+                "no script's path contains `{f}` (--filter): {found} script{} to test {} under the paths given",
+                if found == 1 { "" } else { "s" },
+                if found == 1 { "is" } else { "are" }
+            ));
+        }
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.jobs)
@@ -244,7 +256,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
                     .filter(|p| p.is_error())
                     .map(|p| format!("{}: {}", position(p), p.message))
                     .collect(),
-                Failure::Plain(m) => vec![m.clone()],
+                Failure::Plain(m) | Failure::Usage(m) => vec![m.clone()],
             };
             r.reasons.extend(shown);
             return;

@@ -132,3 +132,193 @@ fn hostile_a_campaign_that_burns_its_stations_down_says_so() {
     assert!(text.contains("S3 999.9 of 1000 kg"), "{text}");
     assert!(text.contains("likely why this cycle failed"), "{text}");
 }
+
+#[test]
+fn hostile_expectations_that_cannot_fail_or_cannot_hold_are_named() {
+    let d = scratch("vacuous");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    write(
+        &d,
+        "v.relay",
+        &format!("{base}expect pickup <= 100 %\nexpect miss >= 0 km\nexpect pickup > -5 %\n"),
+    );
+    let r = relay_in(&d, &["check", "v.relay"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    assert_eq!(
+        flat(&r.stderr).matches("holds for every run").count(),
+        3,
+        "{}",
+        r.stderr
+    );
+    write(&d, "i.relay", &format!("{base}expect pickup > 200 %\n"));
+    let r = relay_in(&d, &["check", "i.relay"], None);
+    assert_eq!(r.code, 1);
+    assert!(
+        flat(&r.stderr).contains("no run can meet this expectation"),
+        "{}",
+        r.stderr
+    );
+    // A failed pickup speaks in per cent.
+    write(&d, "f.relay", &format!("{base}expect pickup > 99.5 %\n"));
+    let r = relay_in(&d, &["test", "f.relay"], None);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.stdout.contains("expect pickup > 99.5 %: got"),
+        "{}",
+        r.stdout
+    );
+}
+
+#[test]
+fn hostile_dispersion_text_shows_what_was_written() {
+    let d = scratch("dispersion_text");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    let kept: String = base
+        .lines()
+        .filter(|l| !l.starts_with("expect") && !l.starts_with("limit"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    write(
+        &d,
+        "t.relay",
+        &kept.replace(
+            "throw: 1 mm/s, release: 1 ms",
+            "throw: 1e-9 mm/s, release: 2 s",
+        ),
+    );
+    let r = relay_in(&d, &["run", "t.relay", "--samples", "20"], None);
+    assert!(r.ok(), "{}", r.stderr);
+    assert!(
+        r.stdout
+            .contains("throw 1.0000e-9 1.0000e-9 1.0000e-9 mm/s"),
+        "{}",
+        r.stdout
+    );
+    assert!(r.stdout.contains("release 2 s;"), "{}", r.stdout);
+    // The corrected table has its speed columns; intervals sit inside their per cent.
+    let corrected = r.stdout.split("corrections at").nth(1).unwrap();
+    assert!(
+        corrected.contains("speed 1-sigma R S W [mm/s]"),
+        "{}",
+        r.stdout
+    );
+    let success = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("mission success"))
+        .unwrap();
+    assert!(success.ends_with("] %"), "{success}");
+    assert_eq!(success.matches('%').count(), 1, "{success}");
+}
+
+#[test]
+fn hostile_a_catch_radius_below_the_tolerance_is_warned_of() {
+    let d = scratch("radius_tolerance");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    write(
+        &d,
+        "r.relay",
+        &base.replace("radius: 10 m", "radius: 0.5 mm"),
+    );
+    let r = relay_in(&d, &["check", "r.relay"], None);
+    assert!(
+        flat(&r.stderr).contains("below the coupling tolerance of 0.001 m"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn hostile_command_lines_that_cannot_work_are_usage_errors() {
+    let d = scratch("usage");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    write(&d, "b.relay", &base);
+    let r = relay_in(
+        &d,
+        &["run", "b.relay", "--samples", "2", "--shard", "3/3"],
+        None,
+    );
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    // Over the sampled catches kept: named, exit 2, before a sample is flown.
+    let mut many = base.replace("simulate", "");
+    many = many.replace(
+        "traffic staggered { raise: 1, descend: 1,",
+        "traffic staggered { raise: 8, descend: 8,",
+    );
+    write(&d, "many.relay", &format!("{many}simulate\n"));
+    let r = relay_in(&d, &["run", "many.relay", "--samples", "1000000"], None);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("over relay's limit of 50000000"),
+        "{}",
+        r.stderr
+    );
+    // A merge of a Monte Carlo shard with a sweep's.
+    let r = relay_in(
+        &d,
+        &[
+            "run",
+            "b.relay",
+            "--json",
+            "--samples",
+            "4",
+            "--shard",
+            "1/2",
+        ],
+        None,
+    );
+    write(&d, "m.json", &r.stdout);
+    relay_in(
+        &d,
+        &[
+            "sweep", "b.relay", "--op", "U1", "--vary", "tof", "--step", "0.5", "--csv", "s.csv",
+        ],
+        None,
+    );
+    let r = relay_in(&d, &["merge", "m.json", "s.csv"], None);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("`s.csv` is not a shard of the kind of `m.json`"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn hostile_relay_test_runs_a_script_once_and_names_an_empty_filter() {
+    let d = scratch("test_paths");
+    std::fs::create_dir_all(d.join("sub")).unwrap();
+    let coupled = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled.relay"),
+    )
+    .unwrap();
+    write(&d.join("sub"), "c.relay", &coupled);
+    std::os::unix::fs::symlink("sub", d.join("link")).unwrap();
+    let r = relay_in(&d, &["test", "sub", "link", "sub/c.relay"], None);
+    assert!(r.ok(), "{}", r.stdout);
+    assert!(r.stdout.contains("1 passed, 0 failed"), "{}", r.stdout);
+    let r = relay_in(&d, &["test", "sub", "--filter", "zzz"], None);
+    assert_eq!(r.code, 1);
+    assert!(
+        r.stderr.contains("no script's path contains `zzz`"),
+        "{}",
+        r.stderr
+    );
+}

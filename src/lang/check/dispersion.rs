@@ -385,6 +385,31 @@ impl Checker<'_> {
             self.problems.push(p);
             return;
         }
+        // A grapple smaller than the coupling tolerance: the plan itself may miss by more.
+        let tol_km = self.program.scenario.settings.tolerance_km;
+        let envelopes = pending
+            .envelope
+            .iter()
+            .map(|(e, o)| (e, o))
+            .chain(pending.station_envelopes.iter().map(|(_, e, o)| (e, o)));
+        for (e, o) in envelopes {
+            if e.radius_km < tol_km {
+                self.problems.push(
+                    Problem::warning(
+                        Code::Range,
+                        &o.src,
+                        o.span,
+                        format!(
+                            "a catch radius of {} m is below the coupling tolerance of {} m: the plan itself may miss a catch by more than the grapple reaches",
+                            e.radius_km * 1e3,
+                            tol_km * 1e3
+                        ),
+                        "below the tolerance",
+                    )
+                    .with_help("tighten `set tolerance` below the catch radius, or widen the radius"),
+                );
+            }
+        }
         let spec = DispersionSpec {
             errors,
             // A field a station's `dispersion:` leaves out is the mission's.

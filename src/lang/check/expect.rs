@@ -213,6 +213,9 @@ impl Checker<'_> {
                 self.subject(&p.ast, &mut { stations }, &mut { payloads })
             };
             if let Some(subject) = self.push(resolved) {
+                if !self.in_range(subject, &p) {
+                    continue;
+                }
                 let words: Vec<&str> = p.ast.subject.iter().map(|w| w.name.as_str()).collect();
                 self.program.expectations.push(Expectation {
                     subject,
@@ -224,6 +227,66 @@ impl Checker<'_> {
                 });
             }
         }
+    }
+
+    /// Whether an expectation can tell anything: one no run can meet (a pickup over
+    /// 100 %) is an error, one every run meets (`pickup <= 100 %`, `miss >= 0 km`) a
+    /// warning.
+    fn in_range(&mut self, subject: Subject, p: &PendingExpect) -> bool {
+        let (lo, hi) = match subject {
+            Subject::Pickup { .. } => (0.0, 1.0),
+            Subject::Cost(_)
+            | Subject::Miss
+            | Subject::Vrel
+            | Subject::MissionTime
+            | Subject::Delivered
+            | Subject::Propellant
+            | Subject::Drift => (0.0, f64::INFINITY),
+            _ => return true,
+        };
+        let v = p.value;
+        let (never, always) = match p.ast.compare.0 {
+            Compare::Less => (v <= lo, v > hi),
+            Compare::AtMost => (v < lo, v >= hi),
+            Compare::Greater => (v >= hi, v < lo),
+            Compare::AtLeast => (v > hi, v <= lo),
+            Compare::Equal => {
+                let w = p.within.unwrap_or(0.0);
+                (v + w < lo || v - w > hi, v - w <= lo && v + w >= hi)
+            }
+        };
+        let range = if hi.is_finite() {
+            "between 0 and 100 %"
+        } else {
+            "zero or more"
+        };
+        let at = p.ast.value.span();
+        if never {
+            self.problems.push(
+                err(
+                    &p.origin.src,
+                    Code::Range,
+                    at,
+                    format!("no run can meet this expectation: the quantity is {range}"),
+                    "out of range",
+                )
+                .with_help(format!("compare with a value {range}")),
+            );
+            return false;
+        }
+        if always {
+            self.problems.push(
+                Problem::warning(
+                    Code::Range,
+                    &p.origin.src,
+                    at,
+                    format!("this expectation holds for every run: the quantity is always {range}"),
+                    "always holds",
+                )
+                .with_help("compare with a value that a wrong run would break"),
+            );
+        }
+        true
     }
 
     /// The subject the words name, with stations and payloads looked up by the two

@@ -322,10 +322,12 @@ impl Checker<'_> {
                 ),
                 Some(e) => {
                     let tt = crate::engine::epoch::tt_seconds_after_j2000(e);
-                    if !(SPAN_TT_S.0..=SPAN_TT_S.1 - 5.0 * 365.25 * 86_400.0).contains(&tt) {
+                    // The epoch within the series' years; an arc that runs past 2100 is
+                    // an error of that arc.
+                    if !(SPAN_TT_S.0..=SPAN_TT_S.1).contains(&tt) {
                         self.problems.push(
-                            err(&o.src, Code::Range, o.span, "the Moon's and Sun's series cover 1900 to 2100: this epoch is outside", "epoch outside 1900-2095")
-                                .with_help("set an epoch between 1900 and 2095"),
+                            err(&o.src, Code::Range, o.span, "the Moon's and Sun's series cover 1900 to 2100: this epoch is outside", "epoch outside 1900-2100")
+                                .with_help("set an epoch between 1900 and 2100 (the mission must end by 2100 too)"),
                         );
                     }
                 }
