@@ -45,8 +45,17 @@ fn cut(line: &str) -> Line {
             *blank = false;
         }
     };
+    // An `expect`'s comparison is a piece of its own, spaced (`pickup>=40%` is
+    // `pickup >= 40%`).
+    let expect_line = line.trim_start().starts_with("expect");
+    let is_comparison = |run: &str| matches!(run, "<" | ">" | "<=" | ">=");
     for lx in scan(line) {
         let gap = lx.start > prev_end;
+        let joins_comparison = lx.kind == Kind::Mark('=') && !gap;
+        if expect_line && is_comparison(&run) && !joins_comparison {
+            flush(&mut run, &mut pieces, &mut blank_before);
+            blank_before = true;
+        }
         if gap {
             flush(&mut run, &mut pieces, &mut blank_before);
             blank_before = true;
@@ -65,6 +74,11 @@ fn cut(line: &str) -> Line {
                 if in_clock(&run) && line[lx.end..].starts_with(|d: char| d.is_ascii_digit()) =>
             {
                 run.push(':')
+            }
+            Kind::Mark(c @ ('<' | '>')) if expect_line => {
+                flush(&mut run, &mut pieces, &mut blank_before);
+                blank_before = true;
+                run.push(c);
             }
             // `<=` and `>=` of an `expect` are one comparison, not a run and an `=`.
             Kind::Mark('=') if !gap && (run.ends_with('<') || run.ends_with('>')) => run.push('='),

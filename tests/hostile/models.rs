@@ -341,7 +341,8 @@ fn hostile_ctrl_c_abandons_a_solve_and_keeps_the_session() {
     p.exp_string(prompt).unwrap();
     p.send_line("1 km + 2 km").unwrap();
     p.exp_string("3 km").unwrap();
-    p.send_control('d').unwrap();
+    p.exp_string(prompt).unwrap();
+    p.send_line(":quit").unwrap();
     p.exp_eof().unwrap();
 }
 
