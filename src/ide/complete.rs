@@ -145,6 +145,22 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             Some(Setting::ThirdBody) => keywords::<ThirdBodyWord>(v),
             _ => vec![],
         },
+        // `set gravity zonal N`: the degrees relay has.
+        Statement::Set
+            if n == 3
+                && matches!(place.before.get(1), Some(Token::Word("gravity" | "drift_plan")))
+                && last == Some("zonal") =>
+        {
+            (2..=crate::astro::force::zonal::MAX_DEGREE)
+                .map(|d| {
+                    item(
+                        &d.to_string(),
+                        v,
+                        Some(format!("the zonal harmonics J2 to J{d}")),
+                    )
+                })
+                .collect()
+        }
         Statement::Set
             if after_comma && matches!(place.before.get(1), Some(Token::Word("third_body"))) =>
         {
@@ -202,8 +218,41 @@ fn expect(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
         (3, Some(Measure::Station)) => keywords::<OrbitValue>(v),
         (2, Some(Measure::Event)) => names(c, Names::Payloads),
         (4, Some(Measure::Event)) => keywords::<EventValue>(v),
+        // After a quantity, how it compares (and a pickup's `open_loop`).
+        (2, Some(Measure::Pickup)) => {
+            let mut out = vec![item("open_loop", v, Some("without the corrections".into()))];
+            out.extend(comparisons());
+            out
+        }
+        (3, Some(Measure::Pickup)) if place.last_word() == Some("open_loop") => comparisons(),
+        (
+            2,
+            Some(
+                Measure::Miss
+                | Measure::Vrel
+                | Measure::MissionTime
+                | Measure::Delivered
+                | Measure::Propellant
+                | Measure::Drift,
+            ),
+        ) => comparisons(),
+        (3, Some(Measure::Cost)) => comparisons(),
         _ => vec![],
     }
+}
+
+/// The comparisons of an `expect`.
+fn comparisons() -> Vec<Completion> {
+    [
+        ("<", "less than"),
+        ("<=", "at most"),
+        (">", "more than"),
+        (">=", "at least"),
+        ("=", "equal, `within` a tolerance"),
+    ]
+    .iter()
+    .map(|(w, d)| item(w, CompletionKind::Value, Some((*d).into())))
+    .collect()
 }
 
 /// What fits in an `eject`, by the word before the place.
@@ -361,6 +410,12 @@ mod tests {
         assert_eq!(labels(&format!("{NET}expect station S1 "))[0], "a");
         assert_eq!(labels(&format!("{NET}expect event "))[0], "A");
         assert_eq!(labels(&format!("{NET}expect event A 2 "))[0], "time");
+        assert_eq!(
+            labels("expect pickup "),
+            ["open_loop", "<", "<=", ">", ">=", "="]
+        );
+        assert_eq!(labels("expect pickup open_loop ")[0], "<");
+        assert_eq!(labels("expect miss ").len(), 5);
         // Anywhere else: the block's fields first, then every word.
         let other = labels("station S1 { a: 8946.5 km, mass: 990 kg }\n");
         assert!(other.len() > 50, "{other:?}");
@@ -370,6 +425,13 @@ mod tests {
     #[test]
     fn the_force_models_words_are_offered() {
         assert_eq!(labels("set gravity "), ["two_body", "j2", "zonal"]);
+        let degrees = labels("set gravity zonal ");
+        assert_eq!(
+            degrees.first().map(String::as_str),
+            Some("2"),
+            "{degrees:?}"
+        );
+        assert_eq!(degrees.len(), crate::astro::force::zonal::MAX_DEGREE - 1);
         assert_eq!(labels("set drag "), ["none", "exponential"]);
         assert_eq!(labels("set third_body "), ["moon", "sun", "none"]);
         assert_eq!(labels("set third_body moon, "), ["moon", "sun", "none"]);
