@@ -399,7 +399,32 @@ pub(super) fn solved_script(run: &Run) -> String {
         }
         None => script.push_str(&crate::lang::write::to_relay(&prog.scenario)),
     }
-    script.push_str("\nsimulate\nreport costs, stations\n");
+    // What the script held it to, as written.
+    if let Some(g) = &prog.golden {
+        script.push_str(&format!(
+            "set golden {{ rtol: {:e}, atol: {:e} }}\n",
+            g.rtol, g.atol
+        ));
+    }
+    for x in &prog.expectations {
+        let text = x
+            .origin
+            .src
+            .inner()
+            .get(x.origin.span.start..x.origin.span.end);
+        if let Some(t) = text {
+            script.push_str(t.trim_end());
+            script.push('\n');
+        }
+    }
+    use crate::lang::keyword::Keyword;
+    let mut reports = vec!["costs", "stations"];
+    for r in &prog.reports {
+        if !reports.contains(&r.word()) {
+            reports.push(r.word());
+        }
+    }
+    script.push_str(&format!("\nsimulate\nreport {}\n", reports.join(", ")));
     script
 }
 

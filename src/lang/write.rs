@@ -173,10 +173,54 @@ fn network(scn: &Scenario) -> String {
         if let Some(b) = x.ballistic_m2_kg {
             let _ = write!(s, ", ballistic: {b} m^2/kg");
         }
+        if let (Some(d), Some(k)) = (&scn.dispersion, scn.station_index(&x.name)) {
+            if let Some((_, e)) = d.station_envelopes.iter().find(|(i, _)| *i == k) {
+                let _ = write!(s, ", catch: {}", envelope(e));
+            }
+            if let Some((_, e)) = d.station_errors.iter().find(|(i, _)| *i == k) {
+                let _ = write!(s, ", dispersion: {}", errors(e));
+            }
+        }
         s.push_str(" }\n");
     }
     s.push('\n');
+    if let Some(d) = &scn.dispersion {
+        let _ = writeln!(s, "dispersion {}", errors(&d.errors));
+        let _ = writeln!(s, "set catch {}", envelope(&d.envelope));
+        if let Some(c) = &d.correction {
+            let at: Vec<String> = c.at.iter().map(|f| format!("{} %", f * 100.0)).collect();
+            let _ = writeln!(
+                s,
+                "correct {{ at: [{}], error: {:e} km/s }}",
+                at.join(", "),
+                c.error_km_s
+            );
+        }
+        if let Some(p) = d.pickup_limit {
+            let _ = writeln!(s, "limit pickup {} %", p * 100.0);
+        }
+        s.push('\n');
+    }
     s
+}
+
+/// A throw's errors as a block: `{ throw: [..], release: .. }`.
+fn errors(e: &crate::engine::dispersion::ThrowErrors) -> String {
+    // In relay's own units, so that the numbers read back are the ones written.
+    let v = e.velocity_km_s.map(|x| format!("{x:e} km/s"));
+    format!(
+        "{{ throw: [{}], release: {:e} s }}",
+        v.join(", "),
+        e.release_s
+    )
+}
+
+/// A catch envelope as a block.
+fn envelope(e: &crate::engine::dispersion::Envelope) -> String {
+    format!(
+        "{{ radius: {:e} km, speed: {:e} km/s }}",
+        e.radius_km, e.speed_km_s
+    )
 }
 
 /// Payloads and their ejections.

@@ -322,3 +322,57 @@ fn hostile_relay_test_runs_a_script_once_and_names_an_empty_filter() {
         r.stderr
     );
 }
+
+#[test]
+fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
+    // `relay run --out` wrote the plan without its dispersion, grapples, corrections,
+    // limit, expectations, golden tolerances and reports: its run analysed nothing.
+    let d = scratch("out_dispersion");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/base_case_dispersion.relay"),
+    )
+    .unwrap();
+    let text = base.replace(
+        "station S1 { a: dv1, u: u_inner, mass: 990 kg }",
+        "station S1 { a: dv1, u: u_inner, mass: 990 kg, catch: { radius: 5 m, speed: 0.2 m/s }, dispersion: { release: 2 ms } }",
+    ) + "set golden { rtol: 1e-6, atol: 1e-9 }\n";
+    assert!(text.contains("catch: { radius: 5 m"), "the example changed");
+    write(&d, "a.relay", &text);
+    let r = relay_in(&d, &["run", "a.relay", "--out", "b.relay", "--json"], None);
+    let a: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let written = std::fs::read_to_string(d.join("b.relay")).unwrap();
+    for kept in [
+        "dispersion {",
+        "set catch {",
+        "correct {",
+        "limit pickup 40 %",
+        "catch: {",
+        "dispersion: {",
+        "expect pickup > 40 %",
+        "set golden",
+        "report costs, stations, dispersion",
+    ] {
+        assert!(written.contains(kept), "{kept}: {written}");
+    }
+    let r = relay_in(&d, &["run", "b.relay", "--json"], None);
+    let b: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(a["dispersion"], b["dispersion"]);
+    // The same expectations, measuring the same (at other lines of the new file).
+    let measured = |j: &serde_json::Value| -> Vec<(String, f64, bool)> {
+        j["expectations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| {
+                (
+                    e["quantity"].as_str().unwrap().to_string(),
+                    e["got"].as_f64().unwrap(),
+                    e["passed"].as_bool().unwrap(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(measured(&a).len(), 3);
+    assert_eq!(measured(&a), measured(&b));
+}
