@@ -463,7 +463,7 @@ mod polish;
 
 /// The force models, the dispersion analyses, merges, mission tests and the front ends.
 #[path = "hostile/models.rs"]
-mod models;
+pub(crate) mod models;
 
 /// Plans at relay's limits: long missions, wide releases, unmeetable pickups, campaigns.
 #[path = "hostile/limits.rs"]

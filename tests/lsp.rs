@@ -595,3 +595,6 @@ eject A to S2 after 100 s tof 2 h vrel_tof longest\nreport drift\n";
 }
 #[path = "lsp/saved.rs"]
 mod saved;
+
+#[path = "lsp/slow.rs"]
+mod slow;

@@ -17,6 +17,23 @@ maintain { when: every_cycle }
 simulate
 ";
 
+/// The text of `examples/NAME.relay`.
+fn example(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(format!("{name}.relay"));
+    std::fs::read_to_string(path).unwrap()
+}
+
+/// The example's script without its expectations and pickup limit (for variations that
+/// would break them).
+fn without_expectations(text: &str) -> String {
+    text.lines()
+        .filter(|l| !l.starts_with("expect") && !l.starts_with("limit"))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
 /// Diagnostics flattened to one line of words (miette wraps and frames them).
 fn flat(text: &str) -> String {
     text.replace(['│', '×', '⚠'], " ")
@@ -56,11 +73,7 @@ fn hostile_a_sum_of_waits_cannot_carry_a_mission_past_its_limit() {
 #[test]
 fn hostile_a_release_sigma_as_long_as_the_flight_is_warned_of() {
     let d = scratch("release_sigma");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     write(&d, "ok.relay", &base);
     let r = relay_in(&d, &["run", "ok.relay"], None);
     assert!(!r.stderr.contains("release sigma"), "{}", r.stderr);
@@ -80,11 +93,7 @@ fn hostile_a_release_sigma_as_long_as_the_flight_is_warned_of() {
 #[test]
 fn hostile_a_pickup_no_plan_meets_is_named_in_the_optimizer_s_help() {
     let d = scratch("pickup_limit");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     let kept: String = base
         .lines()
         .filter(|l| {
@@ -136,11 +145,7 @@ fn hostile_a_campaign_that_burns_its_stations_down_says_so() {
 #[test]
 fn hostile_expectations_that_cannot_fail_or_cannot_hold_are_named() {
     let d = scratch("vacuous");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     write(
         &d,
         "v.relay",
@@ -176,16 +181,8 @@ fn hostile_expectations_that_cannot_fail_or_cannot_hold_are_named() {
 #[test]
 fn hostile_dispersion_text_shows_what_was_written() {
     let d = scratch("dispersion_text");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
-    let kept: String = base
-        .lines()
-        .filter(|l| !l.starts_with("expect") && !l.starts_with("limit"))
-        .map(|l| format!("{l}\n"))
-        .collect();
+    let base = example("base_case_dispersion");
+    let kept = without_expectations(&base);
     write(
         &d,
         "t.relay",
@@ -222,11 +219,7 @@ fn hostile_dispersion_text_shows_what_was_written() {
 #[test]
 fn hostile_a_catch_radius_below_the_tolerance_is_warned_of() {
     let d = scratch("radius_tolerance");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     write(
         &d,
         "r.relay",
@@ -243,11 +236,7 @@ fn hostile_a_catch_radius_below_the_tolerance_is_warned_of() {
 #[test]
 fn hostile_command_lines_that_cannot_work_are_usage_errors() {
     let d = scratch("usage");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     write(&d, "b.relay", &base);
     let r = relay_in(
         &d,
@@ -305,10 +294,7 @@ fn hostile_command_lines_that_cannot_work_are_usage_errors() {
 fn hostile_relay_test_runs_a_script_once_and_names_an_empty_filter() {
     let d = scratch("test_paths");
     std::fs::create_dir_all(d.join("sub")).unwrap();
-    let coupled = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled.relay"),
-    )
-    .unwrap();
+    let coupled = example("coupled");
     write(&d.join("sub"), "c.relay", &coupled);
     std::os::unix::fs::symlink("sub", d.join("link")).unwrap();
     let r = relay_in(&d, &["test", "sub", "link", "sub/c.relay"], None);
@@ -328,11 +314,7 @@ fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
     // `relay run --out` wrote the plan without its dispersion, grapples, corrections,
     // limit, expectations, golden tolerances and reports: its run analysed nothing.
     let d = scratch("out_dispersion");
-    let base = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/base_case_dispersion.relay"),
-    )
-    .unwrap();
+    let base = example("base_case_dispersion");
     let text = base.replace(
         "station S1 { a: dv1, u: u_inner, mass: 990 kg }",
         "station S1 { a: dv1, u: u_inner, mass: 990 kg, catch: { radius: 5 m, speed: 0.2 m/s }, dispersion: { release: 2 ms } }",

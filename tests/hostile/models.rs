@@ -272,19 +272,28 @@ fn hostile_relay_test_never_writes_over_an_input_of_its_run() {
     }
 }
 
+/// Two cycles of the base case's traffic with finite restores at a thrust of THRUST.
+const FINITE: &str = "use std/earth
+use std/thesis
+set thruster { isp: 3000 s, thrust: THRUST }
+station S1 { a: dv1, u: u_inner, mass: 1000 kg }
+station S2 { a: dv2, u: u_inner, mass: 1000 kg }
+station S3 { a: dv3, u: u_inner, mass: 1000 kg }
+station S4 { a: dv4, u: u_inner, mass: 1000 kg }
+station S5 { a: dv5, u: u_outer, mass: 1000 kg }
+traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, every: 4 day, cycles: 2 }
+maintain { when: every_cycle, burns: finite }
+simulate
+";
+
 #[test]
 fn hostile_a_finite_restore_of_a_weak_thruster_is_refused_at_once() {
     // 1 uN is within the thruster's documented range; a restore at that thrust needs
     // millions of passages. It is refused within seconds, naming the limit, instead of
     // shooting for minutes at hundreds of megabytes.
     let d = scratch("weak_thrust");
-    let text = "use std/earth\nuse std/thesis\nset thruster { isp: 3000 s, thrust: 1 uN }\n\
-        station S1 { a: dv1, u: u_inner, mass: 1000 kg }\nstation S2 { a: dv2, u: u_inner, mass: 1000 kg }\n\
-        station S3 { a: dv3, u: u_inner, mass: 1000 kg }\nstation S4 { a: dv4, u: u_inner, mass: 1000 kg }\n\
-        station S5 { a: dv5, u: u_outer, mass: 1000 kg }\n\
-        traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, every: 4 day, cycles: 2 }\n\
-        maintain { when: every_cycle, burns: finite }\nsimulate\n";
-    write(&d, "weak.relay", text);
+    let text = FINITE.replace("THRUST", "1 uN");
+    write(&d, "weak.relay", &text);
     let t = Instant::now();
     let r = relay_in(&d, &["run", "weak.relay"], None);
     assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
@@ -295,9 +304,9 @@ fn hostile_a_finite_restore_of_a_weak_thruster_is_refused_at_once() {
     assert!(flat.contains("stronger thruster"), "{flat}");
 }
 
-/// A solve of many seconds: one J2 throw of 1600 revolutions, shot with the variational
+/// A solve of many seconds (also the language server's): one J2 throw of 1600 revolutions, shot with the variational
 /// equations over 231 days at every Newton step.
-const SLOW: &str = "use std/earth
+pub(crate) const SLOW: &str = "use std/earth
 set gravity j2
 station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }
 station S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }
@@ -344,118 +353,6 @@ fn hostile_ctrl_c_abandons_a_solve_and_keeps_the_session() {
     p.exp_string(prompt).unwrap();
     p.send_line(":quit").unwrap();
     p.exp_eof().unwrap();
-}
-
-#[test]
-fn hostile_the_language_server_answers_while_a_saved_file_s_expectations_run() {
-    use std::io::{BufRead, BufReader, Read, Write};
-    let d = scratch("lsp_slow");
-    let path = d.join("slow.relay");
-    write(&d, "slow.relay", SLOW);
-    let uri = format!("file://{}", path.display());
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_relay"))
-        .arg("lsp")
-        .env("XDG_CACHE_HOME", &d)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut stdin = child.stdin.take().unwrap();
-    let mut out = BufReader::new(child.stdout.take().unwrap());
-    let (tx, rx) = std::sync::mpsc::channel::<Value>();
-    std::thread::spawn(move || {
-        loop {
-            let mut len = 0usize;
-            loop {
-                let mut line = String::new();
-                if out.read_line(&mut line).unwrap_or(0) == 0 {
-                    return;
-                }
-                let line = line.trim_end();
-                if line.is_empty() {
-                    break;
-                }
-                if let Some(v) = line.strip_prefix("Content-Length: ") {
-                    len = v.parse().unwrap();
-                }
-            }
-            let mut body = vec![0; len];
-            if out.read_exact(&mut body).is_err()
-                || tx.send(serde_json::from_slice(&body).unwrap()).is_err()
-            {
-                return;
-            }
-        }
-    });
-    let mut send = |v: Value| {
-        let body = v.to_string();
-        write!(stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
-        stdin.flush().unwrap();
-    };
-    let answer = |id: i64| -> (Value, Duration) {
-        let t = Instant::now();
-        loop {
-            let m = rx.recv_timeout(Duration::from_secs(10)).expect("an answer");
-            if m["id"] == serde_json::json!(id) {
-                return (m, t.elapsed());
-            }
-        }
-    };
-    send(
-        serde_json::json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}),
-    );
-    answer(1);
-    send(serde_json::json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
-    send(
-        serde_json::json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "relay", "version": 1, "text": SLOW}}}),
-    );
-    send(
-        serde_json::json!({"jsonrpc": "2.0", "method": "textDocument/didSave", "params": {"textDocument": {"uri": uri}}}),
-    );
-    std::thread::sleep(Duration::from_millis(300));
-    // While the expectations solve (11 s), every request is answered at once.
-    let mut id = 10;
-    for (method, params) in [
-        (
-            "textDocument/hover",
-            serde_json::json!({"textDocument": {"uri": uri}, "position": {"line": 2, "character": 9}}),
-        ),
-        (
-            "textDocument/completion",
-            serde_json::json!({"textDocument": {"uri": uri}, "position": {"line": 5, "character": 0}}),
-        ),
-        (
-            "textDocument/documentSymbol",
-            serde_json::json!({"textDocument": {"uri": uri}}),
-        ),
-    ] {
-        id += 1;
-        send(serde_json::json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
-        let (m, took) = answer(id);
-        assert!(m.get("result").is_some(), "{method}: {m}");
-        assert!(took < Duration::from_millis(100), "{method} took {took:?}");
-    }
-    // An edit stops them; a second save starts them again; shutdown and exit end it now.
-    send(
-        serde_json::json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": SLOW}]}}),
-    );
-    send(
-        serde_json::json!({"jsonrpc": "2.0", "method": "textDocument/didSave", "params": {"textDocument": {"uri": uri}}}),
-    );
-    send(serde_json::json!({"jsonrpc": "2.0", "id": 99, "method": "shutdown", "params": null}));
-    let (m, took) = answer(99);
-    assert!(m["error"].is_null(), "{m}");
-    assert!(took < Duration::from_millis(100), "shutdown took {took:?}");
-    let t = Instant::now();
-    send(serde_json::json!({"jsonrpc": "2.0", "method": "exit", "params": null}));
-    let status = child.wait().unwrap();
-    assert!(status.success(), "{status:?}");
-    assert!(
-        t.elapsed() < Duration::from_secs(2),
-        "exit took {:?}",
-        t.elapsed()
-    );
 }
 
 #[test]
@@ -530,12 +427,7 @@ fn hostile_a_finite_restore_of_a_millisecond_burn_flies() {
     // then failed with "propagation time must be finite"). They fly, with the impulsive
     // restores' delta-v.
     let d = scratch("strong_thrust");
-    let text = "use std/earth\nuse std/thesis\nset thruster { isp: 3000 s, thrust: 8e6 N }\n\
-        station S1 { a: dv1, u: u_inner, mass: 1000 kg }\nstation S2 { a: dv2, u: u_inner, mass: 1000 kg }\n\
-        station S3 { a: dv3, u: u_inner, mass: 1000 kg }\nstation S4 { a: dv4, u: u_inner, mass: 1000 kg }\n\
-        station S5 { a: dv5, u: u_outer, mass: 1000 kg }\n\
-        traffic staggered { raise: 1, descend: 1, mass: 10 kg, from: S1, to: S5, every: 4 day, cycles: 2 }\n\
-        maintain { when: every_cycle, burns: finite }\nsimulate\n";
+    let text = &FINITE.replace("THRUST", "8e6 N");
     let dv = |text: &str| -> f64 {
         write(&d, "m.relay", text);
         let j = json_of(&d, &["run", "m.relay", "--json"]);
