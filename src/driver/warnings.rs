@@ -444,14 +444,17 @@ pub(crate) fn release(run: &super::Run) -> Option<Problem> {
     let prog = &run.program;
     let (spec, sol) = (prog.scenario.dispersion.as_ref()?, run.solution.as_ref()?);
     let at = prog.dispersion_origins.0.as_ref()?;
+    // Each catch's time by its (payload, op), for the waits and flights around a throw.
+    let catches: std::collections::HashMap<(usize, usize), f64> = sol
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::Attachment)
+        .map(|e| ((e.payload, e.op), e.time_s))
+        .collect();
     let caught_at = |payload: usize, op: usize| -> f64 {
         op.checked_sub(1)
-            .and_then(|prev| {
-                sol.events.iter().find(|e| {
-                    e.kind == EventKind::Attachment && e.payload == payload && e.op == prev
-                })
-            })
-            .map_or(0.0, |e| e.time_s)
+            .and_then(|prev| catches.get(&(payload, prev)).copied())
+            .unwrap_or(0.0)
     };
     let worst = sol
         .events
@@ -460,11 +463,7 @@ pub(crate) fn release(run: &super::Run) -> Option<Problem> {
         .filter_map(|e| {
             let sigma_s = spec.errors_of(e.station).release_s;
             let wait_s = e.time_s - caught_at(e.payload, e.op);
-            let tof_s = sol
-                .events
-                .iter()
-                .find(|c| c.kind == EventKind::Attachment && c.payload == e.payload && c.op == e.op)
-                .map(|c| c.time_s - e.time_s)?;
+            let tof_s = catches.get(&(e.payload, e.op))? - e.time_s;
             let room_s = wait_s.min(tof_s);
             (sigma_s > 0.0 && 3.0 * sigma_s > 0.01 * room_s).then_some((e, sigma_s, room_s))
         })
