@@ -291,8 +291,18 @@ fn tail_bound(sd_max: f64, radius: f64) -> f64 {
 pub fn pickup_probability(mean: &Vector6<f64>, cov: &Matrix6<f64>, radius: f64, speed: f64) -> f64 {
     let crr = cov.fixed_view::<3, 3>(0, 0).into_owned();
     let cvv = cov.fixed_view::<3, 3>(3, 3).into_owned();
-    let m_r: Vector3<f64> = mean.fixed_rows::<3>(0).into_owned();
-    let m_v: Vector3<f64> = mean.fixed_rows::<3>(3).into_owned();
+    // A mean far inside the spread (the sub-millimetre miss of a converged plan) moves
+    // the probability by (m / sd)^2: below 1e-10, the centred quadrature (half the work,
+    // by symmetry) is the answer.
+    let negligible = |m: Vector3<f64>, c: &Matrix3<f64>| {
+        if m.norm_squared() <= 1e-10 * c.trace().max(0.0) {
+            Vector3::zeros()
+        } else {
+            m
+        }
+    };
+    let m_r = negligible(mean.fixed_rows::<3>(0).into_owned(), &crr);
+    let m_v = negligible(mean.fixed_rows::<3>(3).into_owned(), &cvv);
     let pa = ball_probability(&m_r, &crr, radius);
     let pb = ball_probability(&m_v, &cvv, speed);
     // Frechet's bounds on P(A and B).

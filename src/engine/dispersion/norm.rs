@@ -81,10 +81,12 @@ pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
 /// the quantile by bisection to 1e-8 relative.
 pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
     let m = mean.norm();
-    if m == 0.0 {
+    let sd = cov.trace().max(0.0).sqrt();
+    // A mean far inside the spread moves the length's statistics by (m / sd)^2: below
+    // 1e-10 of them, the zero-mean averages are the answer.
+    if m * m <= 1e-10 * sd * sd {
         return norm_stats(cov, p);
     }
-    let sd = cov.trace().max(0.0).sqrt();
     if sd <= 1e-12 * m {
         return (m, m);
     }
@@ -101,7 +103,7 @@ pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64
         }
     }
     let (mut a, mut b) = (lo, hi);
-    for _ in 0..200 {
+    for _ in 0..80 {
         let mid = 0.5 * (a + b);
         if cdf(mid) < p {
             a = mid;
