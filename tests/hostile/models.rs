@@ -440,3 +440,35 @@ fn hostile_a_finite_restore_of_a_millisecond_burn_flies() {
         "finite {finite} against impulsive {impulsive} km/s"
     );
 }
+
+#[test]
+fn hostile_the_moon_and_sun_serve_to_the_end_of_2099() {
+    // The README's 1900 to 2100: an epoch in 2096 was refused (from 2095 on), and a
+    // mission in the last days of 2099 failed with "state not finite" (the Sun's window
+    // asked its series past 2100). Now 2096 flies, the end of 2099 flies, and an arc that
+    // runs into 2100 is the span's own error.
+    let d = scratch("ephemeris_end");
+    let golden = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/catch_miss.relay"),
+    )
+    .unwrap();
+    for (epoch, flies) in [
+        ("2096-03-20T12", true),
+        ("2099-12-25T12", true),
+        ("2099-12-30T12", false),
+    ] {
+        write(&d, "e.relay", &golden.replace("2031-03-20T12", epoch));
+        let r = relay_in(&d, &["run", "e.relay"], None);
+        assert!(!r.stderr.contains("not finite"), "{epoch}: {}", r.stderr);
+        if flies {
+            assert!(r.ok(), "{epoch}: {}", r.stderr);
+        } else {
+            assert_eq!(r.code, 1, "{epoch}");
+            assert!(
+                r.stderr.contains("cover 1900 to 2100"),
+                "{epoch}: {}",
+                r.stderr
+            );
+        }
+    }
+}

@@ -49,8 +49,9 @@ impl Body {
     }
 }
 
-/// The span the series are used over: 1900-2100 (epv00's own), TT seconds after J2000.
-pub const SPAN_TT_S: (f64, f64) = (-36_524.5 * DAY_S, 36_525.5 * DAY_S);
+/// The span the series are used over: 1900-2100 (epv00's own: at most 100 Julian years
+/// from J2000, so a window fitted up to its end never asks past it), TT seconds after J2000.
+pub const SPAN_TT_S: (f64, f64) = (-36_524.5 * DAY_S, 36_525.0 * DAY_S);
 
 /// The body's geocentric position from its series at `tt_s` (TT seconds after J2000), km;
 /// None outside [`SPAN_TT_S`].
