@@ -157,7 +157,8 @@ pub fn integrate<const N: usize, S: System<N>>(
     let mut last_rejected = false;
     let mut ynew = [0.0; N];
     loop {
-        if crate::astro::interrupt::requested() {
+        // A stop is looked for every 16 steps (its flag is a thread-local read).
+        if (out.steps + out.rejected).is_multiple_of(16) && crate::astro::interrupt::requested() {
             return Err(IntegrationError::Interrupted);
         }
         if out.steps + out.rejected >= MAX_STEPS {

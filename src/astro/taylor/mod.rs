@@ -505,7 +505,8 @@ fn run<const L: usize>(
     let dir = duration_s.signum();
     let mut t = 0.0;
     while (duration_s - t) * dir > 0.0 {
-        if crate::astro::interrupt::requested() {
+        // A stop is looked for every 16 steps (its flag is a thread-local read).
+        if out.steps.is_multiple_of(16) && crate::astro::interrupt::requested() {
             return Err(IntegrationError::Interrupted);
         }
         if out.steps >= MAX_STEPS {
