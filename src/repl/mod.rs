@@ -175,6 +175,20 @@ impl Session {
         if syntax_errors.is_empty() && !runs.is_empty() && runs.len() == stmts.len() {
             return self.run(&runs);
         }
+        // The session solves its plan as written: an `optimize` it kept would be ignored
+        // by `simulate`, `report` and `:json`, so it is refused and named for `relay run`.
+        if let Some(opt) = stmts.iter().find(|s| matches!(s.stmt, Stmt::Optimize(..))) {
+            let src = source_file("<repl>", input);
+            let p = Problem::error(
+                Code::Optimize,
+                &src,
+                opt.span,
+                "the REPL solves the plan as written and does not optimize",
+                "not run here",
+            )
+            .with_help("save the session with `:save FILE`, add the `optimize` there and run it with `relay run FILE` (its `--out OPT.relay` writes the optimized plan, which `:load` brings back)");
+            return Reply::err(self.render(&[p]));
+        }
         self.add(input.to_string(), None, "<repl>")
     }
 
