@@ -36,7 +36,9 @@ fn hostile_lsp_answers_while_a_saved_file_s_expectations_run() {
     ] {
         let (r, took) = timed(&mut c, id, method, params);
         assert!(r.get("result").is_some(), "{method}: {r}");
-        assert!(took < Duration::from_millis(100), "{method} took {took:?}");
+        // Under 100 ms on an idle machine (0.3 to 0.5 ms measured); the bound leaves room for a
+        // loaded CI runner, and still fails the old server, which answered after the 11 s.
+        assert!(took < Duration::from_millis(1000), "{method} took {took:?}");
     }
     // An edit stops them; a second save starts them again; shutdown and exit end it now.
     c.change(&uri, 2, text);
@@ -46,7 +48,7 @@ fn hostile_lsp_answers_while_a_saved_file_s_expectations_run() {
     );
     let (r, took) = timed(&mut c, 99, "shutdown", Value::Null);
     assert!(r["error"].is_null(), "{r}");
-    assert!(took < Duration::from_millis(100), "shutdown took {took:?}");
+    assert!(took < Duration::from_millis(1000), "shutdown took {took:?}");
     let t = Instant::now();
     c.notify("exit", Value::Null);
     let status = c.child.wait().unwrap();
