@@ -329,8 +329,8 @@ fn hostile_a_long_j2_solve_shows_that_it_is_working() {
     p.exp_eof().unwrap();
 }
 
-#[test]
-fn regress_repl_test_checks_the_sessions_expectations() {
+/// A session of two stations and one Hohmann throw.
+fn one_throw_session() -> relay::repl::Session {
     let mut s = relay::repl::Session::new(false, 100);
     for line in [
         "use std/earth",
@@ -341,6 +341,24 @@ fn regress_repl_test_checks_the_sessions_expectations() {
     ] {
         assert!(!s.handle(line).failed, "{line}");
     }
+    s
+}
+
+#[test]
+fn hostile_the_repl_refuses_an_optimize_it_would_ignore() {
+    // It was accepted, and `simulate`, `report` and `:json` then solved the plan as
+    // written without a word.
+    let mut s = one_throw_session();
+    let r = s.handle("optimize energy { evaluations: 100 }");
+    assert!(r.failed);
+    assert!(r.err.contains("relay run"), "{}", r.err);
+    assert!(!s.program_text().contains("optimize"));
+    assert!(!s.handle("simulate").failed);
+}
+
+#[test]
+fn regress_repl_test_checks_the_sessions_expectations() {
+    let mut s = one_throw_session();
     let none = s.handle(":test");
     assert!(none.failed && none.err.contains("no `expect`"), "{none:?}");
     assert!(!s.handle("expect vrel <= 0.7 km/s").failed);

@@ -117,12 +117,8 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
         let c = crate::engine::campaign::run_campaign(&prog.scenario, &spec).map_err(|e| {
             // A failure of the maintenance points at the `maintain` statement, with the
             // traffic it maintains as a second place.
-            let cause = match &e {
-                EngineError::AfterCycles { source, .. } => source.as_ref(),
-                e => e,
-            };
             let of_maintenance = matches!(
-                cause,
+                e.cause(),
                 EngineError::RunsDry { .. }
                     | EngineError::BurnTooLong { .. }
                     | EngineError::TooManyArcs { .. }
@@ -179,11 +175,7 @@ fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>
             "this campaign",
         ),
     };
-    let cause = match e {
-        EngineError::AfterCycles { source, .. } => source.as_ref(),
-        e => e,
-    };
-    p.with_help(match cause {
+    p.with_help(match e.cause() {
         EngineError::CycleOverlap { .. } => {
             "make `every` longer than one cycle's traffic, or send fewer payloads per cycle"
         }

@@ -50,8 +50,8 @@ pub struct ScriptResult {
     pub expectations: Vec<Measured>,
     /// With `bless`: `new` or `changed` when its snapshot was written.
     pub blessed: Option<&'static str>,
-    /// What the run read: the script and every file it `use`s, and its snapshot. No
-    /// output of the test run (a blessed snapshot, the JUnit file) may be one of them.
+    /// What the run read: the script and every file it `use`s. No output of the test run
+    /// (a blessed snapshot, the JUnit file) may be one of them, nor a snapshot of the run.
     #[serde(skip)]
     pub inputs: Vec<PathBuf>,
     /// The snapshot to write with `bless` (its path and text), written once every script
@@ -143,45 +143,22 @@ pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, Str
     use rayon::prelude::*;
     let mut results: Vec<ScriptResult> =
         pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect());
-    // Snapshots are written last, each checked against every input of every script
-    // (a symlinked snapshot may point at another script, or at a file another uses).
-    let scripts: Vec<PathBuf> = results.iter().map(|r| r.path.clone()).collect();
-    let used: Vec<PathBuf> = results
-        .iter()
-        .flat_map(|r| r.inputs.iter().cloned())
-        .collect();
-    let mut written: Vec<PathBuf> = Vec::new();
+    // Snapshots are written last, each checked against every input of every script and
+    // every other script's snapshot (a symlinked snapshot may point at another script, a
+    // file another uses, or another's snapshot: identities are compared).
+    let inputs = all_inputs(&results);
     for r in &mut results {
         let Some((snap, text, how)) = r.pending.take() else {
             continue;
         };
-        // Every script and used file, and every other script's snapshot.
-        let mut inputs = used.clone();
-        inputs.extend(
-            scripts
-                .iter()
-                .filter(|s| **s != r.path)
-                .map(|s| snapshot_path(s)),
-        );
-        let id = crate::files::identity(&snap);
-        let checked = crate::files::check_output(&snap, &inputs).and_then(|()| {
-            if written.contains(&id) {
-                Err(format!(
-                    "refusing to write `{}`: another script's snapshot was just written there",
-                    snap.display()
-                ))
-            } else {
-                Ok(())
-            }
-        });
-        match checked.and_then(|()| {
+        let own = snapshot_path(&r.path);
+        let others: Vec<PathBuf> = inputs.iter().filter(|p| **p != own).cloned().collect();
+        let written = crate::files::check_output(&snap, &others).and_then(|()| {
             crate::files::write_whole(&snap, &text)
                 .map_err(|e| format!("cannot write `{}`: {e}", snap.display()))
-        }) {
-            Ok(()) => {
-                r.blessed = Some(how);
-                written.push(id);
-            }
+        });
+        match written {
+            Ok(()) => r.blessed = Some(how),
             Err(e) => {
                 r.reasons.push(e);
                 r.verdict = Verdict::Failed;

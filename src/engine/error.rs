@@ -323,3 +323,13 @@ fn burned_text(burned: &[(String, f64, f64)]) -> String {
         each.join(", ")
     )
 }
+
+impl EngineError {
+    /// What failed, past the report of a campaign's cycles solved before it.
+    pub fn cause(&self) -> &EngineError {
+        match self {
+            EngineError::AfterCycles { source, .. } => source,
+            e => e,
+        }
+    }
+}

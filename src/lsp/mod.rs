@@ -192,7 +192,7 @@ impl Server {
             let first = if self.job.is_some() {
                 match self.conn.receiver.recv_timeout(JOB_POLL) {
                     Ok(m) => m,
-                    Err(crossbeam_timeout) if crossbeam_timeout.is_timeout() => {
+                    Err(e) if e.is_timeout() => {
                         self.collect_job();
                         self.publish_pending();
                         continue;

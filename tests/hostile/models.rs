@@ -472,24 +472,3 @@ fn hostile_the_moon_and_sun_serve_to_the_end_of_2099() {
         }
     }
 }
-
-#[test]
-fn hostile_the_repl_refuses_an_optimize_it_would_ignore() {
-    // It was accepted, and `simulate`, `report` and `:json` then solved the plan as
-    // written without a word.
-    let mut s = relay::repl::Session::new(false, 100);
-    for line in [
-        "use std/earth",
-        "station S1 { a: 8946.5 km, u: 45 deg, mass: 990 kg }",
-        "station S2 { a: 12239 km, u: 45 deg, mass: 1000 kg }",
-        "payload A { mass: 10 kg, at: S1 }",
-        "eject A to S2 hohmann",
-    ] {
-        assert!(!s.handle(line).failed, "{line}");
-    }
-    let r = s.handle("optimize energy { evaluations: 100 }");
-    assert!(r.failed);
-    assert!(r.err.contains("relay run"), "{}", r.err);
-    assert!(!s.program_text().contains("optimize"));
-    assert!(!s.handle("simulate").failed);
-}
