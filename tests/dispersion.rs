@@ -38,12 +38,16 @@ fn first_throw(sol: &Solution) -> (&relay::engine::EventRecord, &relay::engine::
     let t = sol
         .events
         .iter()
-        .find(|e| e.kind == EventKind::Ejection)
+        .find(|e| e.event.kind == EventKind::Ejection)
         .unwrap();
     let c = sol
         .events
         .iter()
-        .find(|e| e.kind == EventKind::Attachment && e.payload == t.payload && e.op == t.op)
+        .find(|e| {
+            e.event.kind == EventKind::Attachment
+                && e.event.payload == t.event.payload
+                && e.event.op == t.event.op
+        })
         .unwrap();
     (t, c)
 }
@@ -85,7 +89,7 @@ fn val_linear_miss_matches_exact_propagation_of_sampled_throws() {
                     r_km: station.r_km,
                     v_km_s: station.v_km_s + rel + err,
                 };
-                let end = propagate(&start, c.time_s - t.time_s - dt, mu).unwrap();
+                let end = propagate(&start, c.event.time_s - t.event.time_s - dt, mu).unwrap();
                 rot_c * (end.r_km - c.station_before.r_km)
             })
             .collect();
@@ -123,7 +127,7 @@ fn val_correction_matches_exact_lambert_re_solves() {
     let report = analyse(&scn, &sol, &spec(1.0, 0.0, Some(correction))).unwrap();
     let (t, c) = first_throw(&sol);
     let burn = &report.throws[0].correction.as_ref().unwrap().burns[0];
-    let half = 0.5 * (c.time_s - t.time_s);
+    let half = 0.5 * (c.event.time_s - t.event.time_s);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut dv: Vec<f64> = (0..20_000)
         .map(|_| {
@@ -168,13 +172,13 @@ fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
     let sol = simulate(&scn).unwrap();
     let (t, c) = first_throw(&sol);
     let grav = sol.gravity;
-    let tof = c.time_s - t.time_s;
+    let tof = c.event.time_s - t.event.time_s;
     let start = State {
         r_km: t.station_before.r_km + Vector3::new(0.02, -0.01, 0.005),
         v_km_s: t.payload_v_after_km_s + Vector3::new(1e-5, 2e-5, -1e-5),
     };
     let v = grav
-        .reaim(&start, t.time_s, &c.station_before.r_km, tof)
+        .reaim(&start, t.event.time_s, &c.station_before.r_km, tof)
         .unwrap();
     let l = solve_lambert(&LambertProblem {
         r1_km: start.r_km,
@@ -198,7 +202,7 @@ fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
     }
     .dynamics();
     let v = j2
-        .reaim(&start, t.time_s, &c.station_before.r_km, tof)
+        .reaim(&start, t.event.time_s, &c.station_before.r_km, tof)
         .unwrap();
     let end = j2
         .propagate(
@@ -206,7 +210,7 @@ fn val_a_reaim_is_the_lambert_solution_from_the_perturbed_state() {
                 r_km: start.r_km,
                 v_km_s: v,
             },
-            t.time_s,
+            t.event.time_s,
             tof,
         )
         .unwrap();
@@ -242,8 +246,8 @@ fn val_the_monte_carlo_of_a_whole_mission_agrees_with_its_linear_analysis() {
         assert!(
             (s.pickup - p).abs() <= 4.5 * noise + 2e-3,
             "{} {}: sampled {} vs linear {p}",
-            s.payload,
-            s.op,
+            s.throw.payload,
+            s.throw.op,
             s.pickup
         );
         for k in 0..3 {

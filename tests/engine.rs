@@ -55,7 +55,12 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
     assert_eq!(sol.events.len(), 10);
     let ev1 = &sol.events[0];
     assert_eq!(
-        (ev1.kind, ev1.payload, ev1.station, ev1.time_s),
+        (
+            ev1.event.kind,
+            ev1.event.payload,
+            ev1.event.station,
+            ev1.event.time_s
+        ),
         (EventKind::Ejection, 1, 1, 1800.0)
     );
     let (a2, u2) = (17913.0_f64, 45f64.to_radians());
@@ -66,7 +71,12 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
     within(ev1.after.e, 0.003174, 3e-4, "e after event 1");
     let ev4 = &sol.events[3];
     assert_eq!(
-        (ev4.kind, ev4.payload, ev4.station, ev4.time_s),
+        (
+            ev4.event.kind,
+            ev4.event.payload,
+            ev4.event.station,
+            ev4.event.time_s
+        ),
         (EventKind::Attachment, 1, 2, 23800.0)
     );
     within(ev4.after.a_km, 26807.73, 0.3, "a after event 4");
@@ -82,9 +92,9 @@ fn val_section_5_3_mission_converges_with_short_arcs() {
         let ev = sol
             .events
             .iter()
-            .find(|e| e.time_s == t && e.kind == EventKind::Attachment)
+            .find(|e| e.event.time_s == t && e.event.kind == EventKind::Attachment)
             .unwrap();
-        assert_eq!(ev.station, s);
+        assert_eq!(ev.event.station, s);
         let d = ((ev.station_before.r_km.x - r[0]).powi(2)
             + (ev.station_before.r_km.y - r[1]).powi(2))
         .sqrt();
@@ -274,34 +284,44 @@ fn val_cyclic_mission_converges_and_meets_its_stations() {
     // Independent check of each arrival: propagate the payload's departure state with the
     // Kepler propagator and compare with where the station is.
     let mut checked = 0;
-    for ev in sol.events.iter().filter(|e| e.kind == EventKind::Ejection) {
+    for ev in sol
+        .events
+        .iter()
+        .filter(|e| e.event.kind == EventKind::Ejection)
+    {
         let arr = sol
             .events
             .iter()
-            .find(|a| a.kind == EventKind::Attachment && a.payload == ev.payload && a.op == ev.op)
+            .find(|a| {
+                a.event.kind == EventKind::Attachment
+                    && a.event.payload == ev.event.payload
+                    && a.event.op == ev.event.op
+            })
             .unwrap();
         let dep = relay::astro::State {
             r_km: ev.station_before.r_km,
             v_km_s: ev.payload_v_after_km_s,
         };
-        let end = astro::propagate(&dep, arr.time_s - ev.time_s, MU).unwrap();
+        let end = astro::propagate(&dep, arr.event.time_s - ev.event.time_s, MU).unwrap();
         let miss = (end.r_km - arr.station_before.r_km).norm();
         assert!(
             miss < 1e-6,
             "payload {} misses its station by {miss} km",
-            ev.payload
+            ev.event.payload
         );
         checked += 1;
     }
     assert_eq!(checked, 3);
     // The trajectory record agrees with every event's state.
     for ev in &sol.events {
-        let st = sol.station_state_at(ev.station, ev.time_s - 1.0).unwrap();
+        let st = sol
+            .station_state_at(ev.event.station, ev.event.time_s - 1.0)
+            .unwrap();
         let st = astro::propagate(&st, 1.0, MU).unwrap();
         assert!(
             (st.r_km - ev.station_before.r_km).norm() < 1e-8,
             "t={}",
-            ev.time_s
+            ev.event.time_s
         );
     }
     // The residuals fall pass after pass.
@@ -336,16 +356,16 @@ fn val_linear_momentum_conserved_through_every_event() {
         let sol = solve(&scn).unwrap();
         for ev in &sol.events {
             let mp = ev.payload_mass_kg;
-            let (before, after) = match ev.kind {
+            let (before, after) = match ev.event.kind {
                 EventKind::Ejection => (
-                    ev.station_before.v_km_s * ev.station_mass_before_kg,
-                    ev.station_after.v_km_s * ev.station_mass_after_kg
+                    ev.station_before.v_km_s * ev.event.station_mass_before_kg,
+                    ev.station_after.v_km_s * ev.event.station_mass_after_kg
                         + ev.payload_v_after_km_s * mp,
                 ),
                 EventKind::Attachment => (
-                    ev.station_before.v_km_s * ev.station_mass_before_kg
+                    ev.station_before.v_km_s * ev.event.station_mass_before_kg
                         + ev.payload_v_before_km_s * mp,
-                    ev.station_after.v_km_s * ev.station_mass_after_kg,
+                    ev.station_after.v_km_s * ev.event.station_mass_after_kg,
                 ),
             };
             assert!(
@@ -354,14 +374,14 @@ fn val_linear_momentum_conserved_through_every_event() {
                 (after - before).norm() / before.norm()
             );
             // Mass is conserved too.
-            let m_in = ev.station_mass_before_kg
-                + if ev.kind == EventKind::Attachment {
+            let m_in = ev.event.station_mass_before_kg
+                + if ev.event.kind == EventKind::Attachment {
                     mp
                 } else {
                     0.0
                 };
-            let m_out = ev.station_mass_after_kg
-                + if ev.kind == EventKind::Ejection {
+            let m_out = ev.event.station_mass_after_kg
+                + if ev.event.kind == EventKind::Ejection {
                     mp
                 } else {
                     0.0
@@ -376,7 +396,7 @@ fn val_stations_keep_energy_and_angular_momentum_between_events() {
     for scn in all_scenarios() {
         let sol = solve(&scn).unwrap();
         for s in 0..scn.stations.len() {
-            let evs: Vec<_> = sol.events.iter().filter(|e| e.station == s).collect();
+            let evs: Vec<_> = sol.events.iter().filter(|e| e.event.station == s).collect();
             for w in evs.windows(2) {
                 let (a, b) = (&w[0].station_after, &w[1].station_before);
                 let ea = astro::kepler::specific_energy_km2_s2(a, MU);

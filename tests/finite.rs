@@ -308,9 +308,9 @@ fn val_a_restore_that_outlasts_its_window_pauses_and_is_planned_again() {
         let cy = &sol.cycles[a.cycle];
         assert!(a.start_s >= cy.start_s && a.end_s <= cy.start_s + 4.0 * DAY_S + 1e-6);
         assert!(
-            !sol.events
-                .iter()
-                .any(|e| e.station == a.station && e.time_s > a.start_s && e.time_s < a.end_s),
+            !sol.events.iter().any(|e| e.event.station == a.station
+                && e.event.time_s > a.start_s
+                && e.event.time_s < a.end_s),
             "an event during a thrust arc"
         );
     }

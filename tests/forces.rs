@@ -204,11 +204,11 @@ fn val_a_station_flies_with_its_own_and_its_payloads_drag_over_their_mass() {
     let throw = &sol.events[0];
     let with = g
         .with_ballistic(carried)
-        .propagate(&s1[0].start, 0.0, throw.time_s)
+        .propagate(&s1[0].start, 0.0, throw.event.time_s)
         .unwrap();
     let alone = g
         .with_ballistic(0.01)
-        .propagate(&s1[0].start, 0.0, throw.time_s)
+        .propagate(&s1[0].start, 0.0, throw.event.time_s)
         .unwrap();
     assert!((with.r_km - throw.station_before.r_km).norm() < 1e-9);
     assert!((alone.r_km - throw.station_before.r_km).norm() > 1e-4);
@@ -234,11 +234,11 @@ fn val_the_leo_example_catches_within_the_tolerance_under_the_full_model() {
     // Each catch: the payload flown from its throw under the full model with its own drag
     // meets the catcher there.
     for ev in sol.events.iter().filter(|e| e.miss_km.is_some()) {
-        let arc = sol.payload_arcs[ev.payload]
+        let arc = sol.payload_arcs[ev.event.payload]
             .iter()
-            .find(|a| (a.t1_s - ev.time_s).abs() < 1e-9)
+            .find(|a| (a.t1_s - ev.event.time_s).abs() < 1e-9)
             .unwrap();
-        let at = arc.state_at(&g, ev.time_s).unwrap();
+        let at = arc.state_at(&g, ev.event.time_s).unwrap();
         assert!((at.r_km - ev.station_before.r_km).norm() < 1e-6);
     }
 }

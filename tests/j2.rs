@@ -336,7 +336,10 @@ fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
         let b = two_body
             .events
             .iter()
-            .find(|b| (b.payload, b.op, b.kind) == (a.payload, a.op, a.kind))
+            .find(|b| {
+                (b.event.payload, b.event.op, b.event.kind)
+                    == (a.event.payload, a.event.op, a.event.kind)
+            })
             .unwrap();
         let rel = (a.v_rel_km_s / b.v_rel_km_s - 1.0).abs();
         assert!(rel < 0.02, "v_rel {} vs {}", a.v_rel_km_s, b.v_rel_km_s);
@@ -366,10 +369,11 @@ fn val_j2_base_case_keeps_vrel_and_meets_every_station() {
             .events
             .iter()
             .find(|e| {
-                e.kind == relay::engine::EventKind::Attachment && (e.time_s - arc.t1_s).abs() < 1e-9
+                e.event.kind == relay::engine::EventKind::Attachment
+                    && (e.event.time_s - arc.t1_s).abs() < 1e-9
             })
             .unwrap();
-        let seg = j2.station_segments[catch.station]
+        let seg = j2.station_segments[catch.event.station]
             .iter()
             .rfind(|g| g.t0_s < arc.t1_s)
             .unwrap();
@@ -401,19 +405,20 @@ fn val_drift_vanishes_without_j2_and_matches_a_direct_propagation() {
     let ev = sol
         .events
         .iter()
-        .find(|e| e.time_s == first.time_s)
+        .find(|e| e.event.time_s == first.throw.time_s)
         .unwrap();
     let p = rk4(
         &State {
             r_km: ev.station_before.r_km,
             v_km_s: ev.payload_v_after_km_s,
         },
-        first.tof_s,
+        first.throw.tof_s,
         0.5,
     );
     let s = rk4(
-        &sol.station_state_at(first.to, first.time_s).unwrap(),
-        first.tof_s,
+        &sol.station_state_at(first.throw.to, first.throw.time_s)
+            .unwrap(),
+        first.throw.tof_s,
         0.5,
     );
     let direct = (p.r_km - s.r_km).norm();

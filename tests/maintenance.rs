@@ -120,8 +120,8 @@ fn val_ledger_sums_each_payloads_velocity_changes_from_the_recorded_velocities()
         let dv: f64 = sol
             .events
             .iter()
-            .filter(|e| e.payload == p)
-            .map(|e| match e.kind {
+            .filter(|e| e.event.payload == p)
+            .map(|e| match e.event.kind {
                 EventKind::Ejection => (e.payload_v_after_km_s - e.station_before.v_km_s).norm(),
                 EventKind::Attachment => (e.station_after.v_km_s - e.payload_v_before_km_s).norm(),
             })
@@ -147,10 +147,13 @@ fn val_cycle_by_cycle_agrees_with_one_solve_of_the_same_plan() {
     let whole = solve(&c.scenario).unwrap();
     assert_eq!(whole.events.len(), c.solution.events.len());
     for (a, b) in whole.events.iter().zip(&c.solution.events) {
-        assert_eq!((a.payload, a.op, a.kind), (b.payload, b.op, b.kind));
-        assert!((a.time_s - b.time_s).abs() < 1e-6);
+        assert_eq!(
+            (a.event.payload, a.event.op, a.event.kind),
+            (b.event.payload, b.event.op, b.event.kind)
+        );
+        assert!((a.event.time_s - b.event.time_s).abs() < 1e-6);
         let dv = (a.station_after.v_km_s - b.station_after.v_km_s).norm();
-        assert!(dv < 1e-9, "{dv} km/s at t = {}", a.time_s);
+        assert!(dv < 1e-9, "{dv} km/s at t = {}", a.event.time_s);
     }
     let end = c.solution.mission_time_s;
     for s in 0..base.stations.len() {

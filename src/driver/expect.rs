@@ -95,9 +95,9 @@ impl Run {
             .filter(|(k, p)| {
                 !p.ops.is_empty()
                     && sol.events.iter().any(|e| {
-                        e.kind == EventKind::Attachment
-                            && e.payload == *k
-                            && e.op + 1 == p.ops.len()
+                        e.event.kind == EventKind::Attachment
+                            && e.event.payload == *k
+                            && e.event.op + 1 == p.ops.len()
                     })
             })
             .count()
@@ -110,7 +110,7 @@ impl Run {
         let of = |kind: EventKind| {
             sol.events
                 .iter()
-                .find(|e| e.payload == payload && e.op + 1 == n && e.kind == kind)
+                .find(|e| e.event.payload == payload && e.event.op + 1 == n && e.event.kind == kind)
                 .ok_or_else(|| {
                     if n > pl.ops.len() {
                         let ops =
@@ -124,11 +124,11 @@ impl Run {
         let throw = of(EventKind::Ejection)?;
         let catch = || of(EventKind::Attachment);
         Ok(match value {
-            EventValue::Time => throw.time_s,
+            EventValue::Time => throw.event.time_s,
             EventValue::Vrel => throw.v_rel_km_s,
             EventValue::A => throw.after.a_km,
-            EventValue::Tof => catch()?.time_s - throw.time_s,
-            EventValue::Arrival => catch()?.time_s,
+            EventValue::Tof => catch()?.event.time_s - throw.event.time_s,
+            EventValue::Arrival => catch()?.event.time_s,
             EventValue::CatchVrel => catch()?.v_rel_km_s,
             EventValue::CatchA => catch()?.after.a_km,
         })

@@ -339,7 +339,7 @@ pub(super) fn monte_carlo(
     let catches = sol
         .events
         .iter()
-        .filter(|e| e.kind == crate::engine::EventKind::Attachment)
+        .filter(|e| e.event.kind == crate::engine::EventKind::Attachment)
         .count();
     let flown = samples.indices().len();
     if flown.saturating_mul(catches) > crate::engine::dispersion::monte_carlo::MAX_CATCH_SAMPLES {

@@ -94,38 +94,42 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut escape_warned = vec![false; scn.stations.len()];
     let mut below_warned = vec![false; scn.stations.len()];
     for ev in &sol.events {
-        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+        let Some(o) = prog
+            .op_origins
+            .get(ev.event.payload)
+            .and_then(|v| v.get(ev.event.op))
+        else {
             continue;
         };
-        let (st, after) = (&scn.stations[ev.station].name, &ev.after);
-        let what = if ev.kind == EventKind::Ejection {
+        let (st, after) = (&scn.stations[ev.event.station].name, &ev.after);
+        let what = if ev.event.kind == EventKind::Ejection {
             "throw"
         } else {
             "catch"
         };
-        if !(after.e < 1.0) && !escape_warned[ev.station] {
-            escape_warned[ev.station] = true;
+        if !(after.e < 1.0) && !escape_warned[ev.event.station] {
+            escape_warned[ev.event.station] = true;
             out.push(Problem::warning(
                 Code::StationEscape,
                 &o.src,
                 o.span,
                 format!(
                     "the {what} of {} drives station {st} onto an escape orbit (e = {:.4}): it leaves the Earth, so its ra is infinite",
-                    scn.payloads[ev.payload].name, after.e
+                    scn.payloads[ev.event.payload].name, after.e
                 ),
                 "station escapes",
             )
             .with_help("the payload is too heavy or too fast for this station: lower its mass or bring the transfer closer to Hohmann"));
         }
-        if after.rp_km < EARTH_RADIUS_KM && !below_warned[ev.station] {
-            below_warned[ev.station] = true;
+        if after.rp_km < EARTH_RADIUS_KM && !below_warned[ev.event.station] {
+            below_warned[ev.event.station] = true;
             out.push(Problem::warning(
                 Code::StationBelowSurface,
                 &o.src,
                 o.span,
                 format!(
                     "after the {what} of {}, station {st}'s orbit dips to rp = {:.1} km, below the Earth's surface",
-                    scn.payloads[ev.payload].name, after.rp_km
+                    scn.payloads[ev.event.payload].name, after.rp_km
                 ),
                 "station through the Earth",
             )
@@ -133,31 +137,35 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         }
     }
     for ev in &sol.events {
-        let Some(o) = prog.op_origins.get(ev.payload).and_then(|v| v.get(ev.op)) else {
+        let Some(o) = prog
+            .op_origins
+            .get(ev.event.payload)
+            .and_then(|v| v.get(ev.event.op))
+        else {
             continue;
         };
-        let name = &scn.payloads[ev.payload].name;
-        let transfer = if ev.kind == EventKind::Ejection {
+        let name = &scn.payloads[ev.event.payload].name;
+        let transfer = if ev.event.kind == EventKind::Ejection {
             format!(
                 "{} -> {}",
-                scn.stations[ev.station].name, scn.stations[ev.other].name
+                scn.stations[ev.event.station].name, scn.stations[ev.event.other].name
             )
         } else {
             format!(
                 "{} -> {}",
-                scn.stations[ev.other].name, scn.stations[ev.station].name
+                scn.stations[ev.event.other].name, scn.stations[ev.event.station].name
             )
         };
         if let Some(limit) = scn.settings.vrel_limit_km_s
             && ev.v_rel_km_s > limit
         {
-            let what = if ev.kind == EventKind::Ejection {
+            let what = if ev.event.kind == EventKind::Ejection {
                 "throw"
             } else {
                 "catch"
             };
             out.push(
-                Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.station].name, ev.v_rel_km_s), "too fast")
+                Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.event.station].name, ev.v_rel_km_s), "too fast")
                     .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit")
                     .with_topic(transfer.clone()),
             );
@@ -172,7 +180,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                     o.span,
                     format!(
                         "the catch of {name} at {} misses by {}, over the tolerance of {}",
-                        scn.stations[ev.station].name,
+                        scn.stations[ev.event.station].name,
                         length(miss),
                         length(scn.settings.tolerance_km)
                     ),
@@ -420,8 +428,8 @@ pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
             let detail = worst.map_or(String::new(), |(t, q)| {
                 format!(
                     "; the least likely catch is {} at {} ({:.2} %)",
-                    prog.scenario.payloads[t.payload].name,
-                    prog.scenario.stations[t.to].name,
+                    prog.scenario.payloads[t.throw.payload].name,
+                    prog.scenario.stations[t.throw.to].name,
                     100.0 * q
                 )
             });
@@ -448,8 +456,8 @@ pub(crate) fn release(run: &super::Run) -> Option<Problem> {
     let catches: std::collections::HashMap<(usize, usize), f64> = sol
         .events
         .iter()
-        .filter(|e| e.kind == EventKind::Attachment)
-        .map(|e| ((e.payload, e.op), e.time_s))
+        .filter(|e| e.event.kind == EventKind::Attachment)
+        .map(|e| ((e.event.payload, e.event.op), e.event.time_s))
         .collect();
     let caught_at = |payload: usize, op: usize| -> f64 {
         op.checked_sub(1)
@@ -459,11 +467,11 @@ pub(crate) fn release(run: &super::Run) -> Option<Problem> {
     let worst = sol
         .events
         .iter()
-        .filter(|e| e.kind == EventKind::Ejection)
+        .filter(|e| e.event.kind == EventKind::Ejection)
         .filter_map(|e| {
-            let sigma_s = spec.errors_of(e.station).release_s;
-            let wait_s = e.time_s - caught_at(e.payload, e.op);
-            let tof_s = catches.get(&(e.payload, e.op))? - e.time_s;
+            let sigma_s = spec.errors_of(e.event.station).release_s;
+            let wait_s = e.event.time_s - caught_at(e.event.payload, e.event.op);
+            let tof_s = catches.get(&(e.event.payload, e.event.op))? - e.event.time_s;
             let room_s = wait_s.min(tof_s);
             (sigma_s > 0.0 && 3.0 * sigma_s > 0.01 * room_s).then_some((e, sigma_s, room_s))
         })
@@ -478,8 +486,8 @@ pub(crate) fn release(run: &super::Run) -> Option<Problem> {
                 "a release sigma of {} s is not small against the {} s of wait or flight of {}'s throw {} (3 sigma is {:.0} % of it): the analyses fly a late release as a shift of the throw, which then reaches before its catch or deep into its flight",
                 crate::astro::ms(sigma_s),
                 crate::astro::ms(room_s),
-                prog.scenario.payloads[e.payload].name,
-                e.op + 1,
+                prog.scenario.payloads[e.event.payload].name,
+                e.event.op + 1,
                 300.0 * sigma_s / room_s
             ),
             "release too wide",

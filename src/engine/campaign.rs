@@ -13,7 +13,8 @@ use super::maintain::{check_supply, check_tank, deviation_in_phase, maintain};
 use super::scenario::Scenario;
 pub use super::solution::{Burn, CycleSummary};
 use super::solution::{Convergence, OrbitSummary, RestoreArc, Segment, SegmentThrust, Solution};
-use super::solve::{costs_of, solve, station_report};
+use super::solve::solve;
+use super::summary::{costs_of, station_report};
 use super::traffic::{TrafficSpec, generate_traffic};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
 use serde::{Deserialize, Serialize};
@@ -236,8 +237,7 @@ fn run_cycles(
             whole.payloads.push(p);
         }
         for mut e in sol.events.iter().cloned() {
-            e.time_s += t0;
-            e.payload += offset;
+            e.event = e.event.shifted(t0, offset, first_event);
             events.push(e);
         }
         for arcs in &sol.payload_arcs {

@@ -12,7 +12,7 @@
 use super::error::EngineError;
 use super::plan::EventKind;
 use super::scenario::{GravityModel, Scenario};
-use super::solution::Solution;
+use super::solution::{Solution, ThrowId};
 use super::solve::solve;
 use crate::astro::gravity::Gravity;
 use crate::astro::j2::{DEFAULT_RTOL, J2Field};
@@ -22,18 +22,9 @@ use serde::{Deserialize, Serialize};
 /// The drift of one throw.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DriftRow {
-    /// Payload index.
-    pub payload: usize,
-    /// Operation index (from 0).
-    pub op: usize,
-    /// Station thrown from.
-    pub from: usize,
-    /// Station aimed at.
-    pub to: usize,
-    /// Departure time, s.
-    pub time_s: f64,
-    /// Time of flight, s.
-    pub tof_s: f64,
+    /// Which throw: payload, operation, stations, time and time of flight.
+    #[serde(flatten)]
+    pub throw: ThrowId,
     /// Distance between payload and station at the planned arrival, km.
     pub drift_km: f64,
 }
@@ -76,9 +67,13 @@ pub fn drift_of(
     flown: &Gravity,
 ) -> Result<Vec<DriftRow>, AstroError> {
     let mut rows = Vec::new();
-    for ev in sol.events.iter().filter(|e| e.kind == EventKind::Ejection) {
-        let t0 = ev.time_s;
-        let tof = scn.payloads[ev.payload].ops[ev.op]
+    for ev in sol
+        .events
+        .iter()
+        .filter(|e| e.event.kind == EventKind::Ejection)
+    {
+        let t0 = ev.event.time_s;
+        let tof = scn.payloads[ev.event.payload].ops[ev.event.op]
             .tof
             .seconds()
             .unwrap_or(0.0);
@@ -88,34 +83,34 @@ pub fn drift_of(
             v_km_s: ev.payload_v_after_km_s,
         };
         let arrived = flown
-            .with_ballistic(scn.payload_ballistic_m2_kg(ev.payload))
+            .with_ballistic(scn.payload_ballistic_m2_kg(ev.event.payload))
             .propagate(&payload, t0, tof)?;
         // The target station, with the plan's kicks during the flight.
-        let segs = &sol.station_segments[ev.other];
+        let segs = &sol.station_segments[ev.event.other];
         let seg = segs.iter().rev().find(|g| g.t0_s <= t0).unwrap_or(&segs[0]);
-        let mut station = sol.station_state_at(ev.other, t0)?;
+        let mut station = sol.station_state_at(ev.event.other, t0)?;
         let mut b = seg.ballistic_m2_kg;
         let mut t = t0;
-        for k in sol
-            .events
-            .iter()
-            .filter(|k| k.station == ev.other && k.time_s > t0 && k.time_s < t1)
-        {
+        for k in sol.events.iter().filter(|k| {
+            k.event.station == ev.event.other && k.event.time_s > t0 && k.event.time_s < t1
+        }) {
             station = flown
                 .with_ballistic(b)
-                .propagate(&station, t, k.time_s - t)?;
+                .propagate(&station, t, k.event.time_s - t)?;
             station.v_km_s += k.station_after.v_km_s - k.station_before.v_km_s;
-            b = k.station_ballistic_after_m2_kg;
-            t = k.time_s;
+            b = k.event.station_ballistic_after_m2_kg;
+            t = k.event.time_s;
         }
         station = flown.with_ballistic(b).propagate(&station, t, t1 - t)?;
         rows.push(DriftRow {
-            payload: ev.payload,
-            op: ev.op,
-            from: ev.station,
-            to: ev.other,
-            time_s: t0,
-            tof_s: tof,
+            throw: ThrowId {
+                payload: ev.event.payload,
+                op: ev.event.op,
+                from: ev.event.station,
+                to: ev.event.other,
+                time_s: t0,
+                tof_s: tof,
+            },
             drift_km: (arrived.r_km - station.r_km).norm(),
         });
     }

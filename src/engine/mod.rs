@@ -7,6 +7,7 @@ pub mod drift;
 pub mod epoch;
 pub mod error;
 pub mod estimate;
+pub mod exchange;
 mod finite;
 pub mod maintain;
 pub mod plan;
@@ -14,14 +15,18 @@ pub mod restore;
 pub mod scenario;
 pub mod solution;
 pub mod solve;
+pub mod summary;
 pub mod traffic;
 pub mod uncertainty;
 pub mod vrel;
+pub mod walk;
 
 pub use error::EngineError;
 pub use estimate::estimate;
 pub use plan::{Event, EventGraph, EventKind, build_graph};
 pub use scenario::{ArcRule, Operation, PayloadSpec, Scenario, Settings, StationSpec, Timing};
-pub use solution::{Convergence, Costs, EventRecord, OrbitSummary, Solution, StationReport};
+pub use solution::{
+    Convergence, Costs, EventRecord, OrbitSummary, Solution, StationReport, ThrowId,
+};
 pub use solve::{simulate, solve};
 pub use traffic::{TrafficMode, TrafficSpec, generate_traffic};

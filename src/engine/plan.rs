@@ -46,6 +46,21 @@ pub struct Event {
     pub station_ballistic_after_m2_kg: f64,
 }
 
+impl Event {
+    /// The event of one cycle placed in a campaign: `t0_s` later, its payload after
+    /// `payloads` earlier ones and its partner and previous event after `events` earlier
+    /// ones.
+    pub fn shifted(mut self, t0_s: f64, payloads: usize, events: usize) -> Self {
+        self.time_s += t0_s;
+        self.payload += payloads;
+        if self.partner != usize::MAX {
+            self.partner += events;
+        }
+        self.prev_at_station = self.prev_at_station.map(|e| e + events);
+        self
+    }
+}
+
 /// A strongly connected component of the event graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Component {

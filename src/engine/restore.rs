@@ -85,8 +85,8 @@ pub fn burn_cost(thruster: &Thruster, mass_kg: f64, dv_km_s: f64) -> (f64, f64) 
 
 /// The mass of station `s` at the end of a solved mission, kg.
 pub fn final_mass_kg(scn: &Scenario, sol: &Solution, s: usize) -> f64 {
-    match sol.events.iter().rev().find(|e| e.station == s) {
-        Some(e) => e.station_mass_after_kg,
+    match sol.events.iter().rev().find(|e| e.event.station == s) {
+        Some(e) => e.event.station_mass_after_kg,
         None => {
             scn.stations[s].mass_kg
                 + scn
@@ -310,7 +310,7 @@ pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64,
     let mut dv = vec![0.0; scn.payloads.len()];
     for e in &sol.events {
         // Ejection: |v1 - v_station|; catch: |v_station - v_arrival|. Both are v_rel.
-        dv[e.payload] += e.v_rel_km_s;
+        dv[e.event.payload] += e.v_rel_km_s;
     }
     let payloads: Vec<LedgerRow> = scn
         .payloads
@@ -360,7 +360,7 @@ pub fn add_corrections(
     d: &crate::engine::dispersion::DispersionReport,
 ) {
     for t in &d.throws {
-        if let (Some(c), Some(row)) = (&t.correction, l.payloads.get_mut(t.payload)) {
+        if let (Some(c), Some(row)) = (&t.correction, l.payloads.get_mut(t.throw.payload)) {
             row.correction_dv_km_s += c.dv_mean_km_s;
         }
     }

@@ -1,7 +1,7 @@
 //! What a solved mission holds: every event, every station's start and end, the costs
 //! of thesis 6.4 and the convergence record.
 
-use super::plan::EventKind;
+use super::plan::Event;
 use crate::astro::gravity::Gravity;
 use crate::astro::manoeuvre::Apse;
 use crate::astro::thrust::{ThrustLaw, fly};
@@ -39,18 +39,9 @@ impl OrbitSummary {
 /// One solved event.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EventRecord {
-    /// Ejection or attachment.
-    pub kind: EventKind,
-    /// Time, s.
-    pub time_s: f64,
-    /// Payload index.
-    pub payload: usize,
-    /// Operation index within the payload, from 0.
-    pub op: usize,
-    /// Station where it happens.
-    pub station: usize,
-    /// Target of an ejection, origin of an attachment.
-    pub other: usize,
+    /// The event as planned: kind, time, payload, operation, stations, masses.
+    #[serde(flatten)]
+    pub event: Event,
     /// Station state just before.
     pub station_before: State,
     /// Station state just after.
@@ -59,13 +50,6 @@ pub struct EventRecord {
     pub payload_v_before_km_s: Vec3,
     /// Payload velocity just after, km/s.
     pub payload_v_after_km_s: Vec3,
-    /// Station mass (with attached payloads) before, kg.
-    pub station_mass_before_kg: f64,
-    /// Station mass after, kg.
-    pub station_mass_after_kg: f64,
-    /// The station's ballistic coefficient after, with what it carries, m^2/kg.
-    #[serde(default)]
-    pub station_ballistic_after_m2_kg: f64,
     /// Payload mass, kg.
     pub payload_mass_kg: f64,
     /// Station osculating elements before.
@@ -82,6 +66,38 @@ pub struct EventRecord {
     pub arc_min_radius_km: Option<f64>,
     /// Transfer angle of the arc that starts here (ejections), rad.
     pub transfer_angle_rad: Option<f64>,
+}
+
+/// What names one throw and its catch: the rows of the analyses that report per throw
+/// (drift, dispersion, Monte Carlo) share it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ThrowId {
+    /// Payload index.
+    pub payload: usize,
+    /// Operation index, from 0.
+    pub op: usize,
+    /// The throwing station.
+    pub from: usize,
+    /// The catching station.
+    pub to: usize,
+    /// Throw time, s.
+    pub time_s: f64,
+    /// Time of flight, s.
+    pub tof_s: f64,
+}
+
+impl ThrowId {
+    /// The throw of the ejection `throw` caught at `catch`.
+    pub fn of(throw: &EventRecord, catch: &EventRecord) -> Self {
+        Self {
+            payload: throw.event.payload,
+            op: throw.event.op,
+            from: throw.event.station,
+            to: catch.event.station,
+            time_s: throw.event.time_s,
+            tof_s: catch.event.time_s - throw.event.time_s,
+        }
+    }
 }
 
 /// A station's start and end.

@@ -3,11 +3,12 @@
 
 use super::error::EngineError;
 use super::estimate::estimate;
+use super::exchange::Exchange;
 use super::plan::{EventGraph, EventKind, build_graph};
 use super::scenario::{ArcRule, Scenario};
-use super::solution::{
-    Convergence, Costs, EventRecord, OrbitSummary, Segment, Solution, StationReport,
-};
+use super::solution::{Convergence, EventRecord, OrbitSummary, Segment, Solution, StationReport};
+use super::summary::{costs_of, station_report};
+use super::walk::{Step, Walk, transfer_error, walk};
 use crate::astro::gravity::Gravity;
 use crate::astro::{
     ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state, state_to_elements,
@@ -87,9 +88,18 @@ struct Solver<'a> {
     transfer_angle: Vec<f64>,
 }
 
-/// Why an event could not be solved, with the station whose own arc failed and the event
-/// that arc began after (None: the payload's arc, or no arc).
-type ArcFailure = (AstroError, Option<(usize, Option<usize>)>);
+/// Why an event could not be solved: the error, and whose arc it was.
+type ArcFailure = (AstroError, Arc);
+
+/// The arc an event's solution flew.
+enum Arc {
+    /// A station's own, to the event, begun after its event `prev` (None: from the start).
+    Station { station: usize, prev: Option<usize> },
+    /// The payload's flight to a catch, begun at `t0_s`.
+    Flight { t0_s: f64 },
+    /// The throw's aim (Lambert and the shooting).
+    Aim,
+}
 
 impl<'a> Solver<'a> {
     fn new(scn: &'a Scenario, g: &'a EventGraph) -> Result<Self, EngineError> {
@@ -149,14 +159,7 @@ impl<'a> Solver<'a> {
     }
 
     fn transfer_error(&self, e: usize, source: AstroError) -> EngineError {
-        let ev = &self.g.events[e];
-        EngineError::Transfer {
-            payload: self.scn.payloads[ev.payload].name.clone(),
-            index: Some(ev.payload),
-            op: ev.op + 1,
-            time_s: ev.time_s,
-            source,
-        }
+        transfer_error(self.scn, &self.g.events[e], source)
     }
 
     /// State of `station` at `t_s` given that `prev` is its last event before then. If
@@ -211,82 +214,95 @@ impl<'a> Solver<'a> {
         0.0
     }
 
-    /// [`Self::eval_arcs`], with a body that drag brought down named as itself.
-    fn eval(&mut self, e: usize) -> Result<(), EngineError> {
-        match self.eval_arcs(e) {
+    /// Solves event `e` by `exchange` (a throw or a catch) from the station's state just
+    /// before, with a body that drag brought down named as itself.
+    fn eval(
+        &mut self,
+        e: usize,
+        exchange: fn(&mut Self, usize, &State) -> Result<(), ArcFailure>,
+    ) -> Result<(), EngineError> {
+        let ev = &self.g.events[e];
+        let solved = self
+            .station_at(ev.station, ev.prev_at_station, ev.time_s)
+            .map_err(|err| {
+                let (station, prev) = (ev.station, ev.prev_at_station);
+                (err, Arc::Station { station, prev })
+            })
+            .and_then(|before| {
+                exchange(self, e, &before)?;
+                self.before[e] = before;
+                Ok(())
+            });
+        match solved {
             Ok(()) => Ok(()),
-            Err((AstroError::Fell { t_s }, Some((station, prev)))) => {
+            Err((AstroError::Fell { t_s }, Arc::Station { station, prev })) => {
                 let t0 = self.arc_start_s(prev);
                 Err(self.fell(Some(station), e, t0, t_s))
             }
-            Err((AstroError::Fell { t_s }, None))
-                if self.g.events[e].kind == EventKind::Attachment =>
-            {
-                let ev = &self.g.events[e];
-                Err(self.fell(None, e, ev.time_s - ev.tof_s, t_s))
+            Err((AstroError::Fell { t_s }, Arc::Flight { t0_s })) => {
+                Err(self.fell(None, e, t0_s, t_s))
             }
             Err((err, _)) => Err(self.transfer_error(e, err)),
         }
     }
 
-    /// Solves event `e`; an error with the station whose own arc failed (and the event
-    /// its arc began after), if it was one.
-    fn eval_arcs(&mut self, e: usize) -> Result<(), ArcFailure> {
+    /// Throw `e` from the station at `before`: the payload aimed at its catch, the
+    /// station's recoil.
+    fn eject(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
         let ev = &self.g.events[e];
-        let before = self
-            .station_at(ev.station, ev.prev_at_station, ev.time_s)
-            .map_err(|err| (err, Some((ev.station, ev.prev_at_station))))?;
-        let ev = &self.g.events[e];
-        let m_p = self.scn.payloads[ev.payload].mass_kg;
-        match ev.kind {
-            EventKind::Ejection => {
-                let arrival = self.g.events[ev.partner].prev_at_station;
-                let target = self
-                    .target_position(e)
-                    .map_err(|err| (err, Some((ev.other, arrival))))?;
-                let problem =
-                    throw_problem(self.scn, (ev.payload, ev.op), &before, target, ev.tof_s);
-                // Under J2 the shot is closed well inside the coupling tolerance, so the
-                // coupling residual measures the coupling alone.
-                let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);
-                let sol = self
-                    .payload_gravity(ev.payload)
-                    .throw(
-                        &problem,
-                        ev.time_s,
-                        0.1 * self.scn.settings.tolerance_km,
-                        warm,
-                    )
-                    .map_err(|err| (err, None))?;
-                let m_s = ev.station_mass_after_kg;
-                let v_s = (before.v_km_s * (m_s + m_p) - sol.v1_km_s * m_p) / m_s;
-                self.after[e] = Some(State {
-                    r_km: before.r_km,
-                    v_km_s: v_s,
-                });
-                self.departure[e] = State {
-                    r_km: before.r_km,
-                    v_km_s: sol.v1_km_s,
-                };
-                self.aimed[e] = target;
-                self.transfer_angle[e] = sol.transfer_angle_rad;
-            }
-            EventKind::Attachment => {
-                let arr = self
-                    .payload_gravity(ev.payload)
-                    .propagate(&self.departure[ev.partner], ev.time_s - ev.tof_s, ev.tof_s)
-                    .map_err(|err| (err, None))?;
-                let m_s = ev.station_mass_before_kg;
-                let v = (before.v_km_s * m_s + arr.v_km_s * m_p) / (m_s + m_p);
-                self.after[e] = Some(State {
-                    r_km: before.r_km,
-                    v_km_s: v,
-                });
-                self.arrival[e] = arr;
-            }
-        }
-        self.before[e] = before;
+        let arrival = self.g.events[ev.partner].prev_at_station;
+        let target = self.target_position(e).map_err(|err| {
+            let (station, prev) = (ev.other, arrival);
+            (err, Arc::Station { station, prev })
+        })?;
+        let problem = throw_problem(self.scn, (ev.payload, ev.op), before, target, ev.tof_s);
+        // Under J2 the shot is closed well inside the coupling tolerance, so the coupling
+        // residual measures the coupling alone.
+        let warm = self.after[e].is_some().then_some(self.departure[e].v_km_s);
+        let sol = self
+            .payload_gravity(ev.payload)
+            .throw(
+                &problem,
+                ev.time_s,
+                0.1 * self.scn.settings.tolerance_km,
+                warm,
+            )
+            .map_err(|err| (err, Arc::Aim))?;
+        let exchange = Exchange::of(ev, self.scn.payloads[ev.payload].mass_kg);
+        self.after[e] = Some(State {
+            r_km: before.r_km,
+            v_km_s: exchange.recoil(before.v_km_s, sol.v1_km_s),
+        });
+        self.departure[e] = State {
+            r_km: before.r_km,
+            v_km_s: sol.v1_km_s,
+        };
+        self.aimed[e] = target;
+        self.transfer_angle[e] = sol.transfer_angle_rad;
         Ok(())
+    }
+
+    /// Catch `e` at the station at `before`: the payload's flight, the merge.
+    fn attach(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
+        let ev = &self.g.events[e];
+        let t0_s = ev.time_s - ev.tof_s;
+        let arr = self
+            .payload_gravity(ev.payload)
+            .propagate(&self.departure[ev.partner], t0_s, ev.tof_s)
+            .map_err(|err| (err, Arc::Flight { t0_s }))?;
+        let exchange = Exchange::of(ev, self.scn.payloads[ev.payload].mass_kg);
+        self.after[e] = Some(State {
+            r_km: before.r_km,
+            v_km_s: exchange.merge(before.v_km_s, arr.v_km_s),
+        });
+        self.arrival[e] = arr;
+        Ok(())
+    }
+
+    /// One pass over `events` (a component's, in time order).
+    fn pass(&mut self, events: &[usize]) -> Result<(), EngineError> {
+        let g = self.g;
+        walk(self, events.iter().map(|&e| Step::event(e, &g.events[e])))
     }
 
     fn run(mut self) -> Result<Solution, EngineError> {
@@ -301,8 +317,7 @@ impl<'a> Solver<'a> {
                 return Err(EngineError::Interrupted);
             }
             if !comp.cyclic {
-                let e = comp.events[0];
-                self.eval(e)?;
+                self.pass(&comp.events[..1])?;
                 continue;
             }
             cycles.push(comp.events.clone());
@@ -314,9 +329,7 @@ impl<'a> Solver<'a> {
                     return Err(EngineError::Interrupted);
                 }
                 pass += 1;
-                for &e in &comp.events {
-                    self.eval(e)?;
-                }
+                self.pass(&comp.events)?;
                 residual = 0.0;
                 for &e in &comp.events {
                     if self.g.events[e].kind == EventKind::Ejection {
@@ -373,30 +386,22 @@ impl<'a> Solver<'a> {
         }
     }
 
-    fn finish(
-        self,
-        iterations: u32,
-        residual_history_km: Vec<f64>,
-        max_residual_km: f64,
-        cycles: Vec<Vec<usize>>,
-    ) -> Result<Solution, EngineError> {
+    /// The records of every event, the largest miss of a catch and every payload's arcs.
+    #[allow(clippy::type_complexity)]
+    fn records(&self) -> Result<(Vec<EventRecord>, f64, Vec<Vec<Segment>>), EngineError> {
         let mu = self.mu;
-        let g = self.g;
         let grav = self.grav;
         // Osculating elements; the energy is the model's conserved one.
-        let osculating = |s: &State| -> Result<OrbitSummary, AstroError> {
-            let el = state_to_elements(s, mu)?;
+        let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
+            let el = state_to_elements(s, mu).map_err(|err| self.transfer_error(e, err))?;
             let mut o = OrbitSummary::of(&el, mu);
             o.xi_km2_s2 = grav.energy_km2_s2(s);
             Ok(o)
         };
-        let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
-            osculating(s).map_err(|err| self.transfer_error(e, err))
-        };
-        let mut events = Vec::with_capacity(g.events.len());
+        let mut events = Vec::with_capacity(self.g.events.len());
         let mut max_miss: f64 = 0.0;
         let mut payload_arcs = vec![Vec::new(); self.scn.payloads.len()];
-        for (e, ev) in g.events.iter().enumerate() {
+        for (e, ev) in self.g.events.iter().enumerate() {
             let before = self.before[e];
             let after = self.after[e].expect("every event is solved");
             let (pv_before, pv_after, v_rel, delta_v, miss, min_r, angle) = match ev.kind {
@@ -414,24 +419,18 @@ impl<'a> Solver<'a> {
                         ballistic_m2_kg: self.scn.payload_ballistic_m2_kg(ev.payload),
                         thrust: None,
                     });
-                    (
-                        before.v_km_s,
-                        v1,
-                        dv,
-                        Some(dv),
-                        None,
-                        Some(min_r),
-                        Some(self.transfer_angle[e]),
-                    )
+                    let angle = Some(self.transfer_angle[e]);
+                    (before.v_km_s, v1, dv, Some(dv), None, Some(min_r), angle)
                 }
                 EventKind::Attachment => {
                     let arr = self.arrival[e];
                     let miss = (arr.r_km - before.r_km).norm();
                     max_miss = max_miss.max(miss);
+                    let v_rel = (after.v_km_s - arr.v_km_s).norm();
                     (
                         arr.v_km_s,
                         after.v_km_s,
-                        (after.v_km_s - arr.v_km_s).norm(),
+                        v_rel,
                         None,
                         Some(miss),
                         None,
@@ -440,19 +439,11 @@ impl<'a> Solver<'a> {
                 }
             };
             events.push(EventRecord {
-                kind: ev.kind,
-                time_s: ev.time_s,
-                payload: ev.payload,
-                op: ev.op,
-                station: ev.station,
-                other: ev.other,
+                event: ev.clone(),
                 station_before: before,
                 station_after: after,
                 payload_v_before_km_s: pv_before,
                 payload_v_after_km_s: pv_after,
-                station_mass_before_kg: ev.station_mass_before_kg,
-                station_mass_after_kg: ev.station_mass_after_kg,
-                station_ballistic_after_m2_kg: ev.station_ballistic_after_m2_kg,
                 payload_mass_kg: self.scn.payloads[ev.payload].mass_kg,
                 before: summary(&before, e)?,
                 after: summary(&after, e)?,
@@ -463,7 +454,17 @@ impl<'a> Solver<'a> {
                 transfer_angle_rad: angle,
             });
         }
-        let mission_time_s = g.events.last().map_or(0.0, |e| e.time_s);
+        Ok((events, max_miss, payload_arcs))
+    }
+
+    /// Each station's segments (one per event-free stretch) and its report at the
+    /// mission time.
+    fn stations(
+        &self,
+        events: &[EventRecord],
+        mission_time_s: f64,
+    ) -> Result<(Vec<StationReport>, Vec<Vec<Segment>>), EngineError> {
+        let g = self.g;
         let mut stations = Vec::with_capacity(self.scn.stations.len());
         let mut station_segments = vec![Vec::new(); self.scn.stations.len()];
         for (s, spec) in self.scn.stations.iter().enumerate() {
@@ -492,7 +493,7 @@ impl<'a> Solver<'a> {
             }
             let last_after = g.last_at_station[s].map(|e| events[e].after);
             stations.push(station_report(
-                &grav,
+                &self.grav,
                 spec,
                 (&self.initial[s], g.initial_ballistic_m2_kg[s]),
                 segs.last().expect("starts non-empty"),
@@ -500,6 +501,19 @@ impl<'a> Solver<'a> {
                 last_after,
             )?);
         }
+        Ok((stations, station_segments))
+    }
+
+    fn finish(
+        self,
+        iterations: u32,
+        residual_history_km: Vec<f64>,
+        max_residual_km: f64,
+        cycles: Vec<Vec<usize>>,
+    ) -> Result<Solution, EngineError> {
+        let (events, max_miss_km, payload_arcs) = self.records()?;
+        let mission_time_s = self.g.events.last().map_or(0.0, |e| e.time_s);
+        let (stations, station_segments) = self.stations(&events, mission_time_s)?;
         let costs = costs_of(&stations);
         Ok(Solution {
             events,
@@ -510,14 +524,14 @@ impl<'a> Solver<'a> {
                 iterations,
                 residual_history_km,
                 max_residual_km,
-                max_miss_km: max_miss,
+                max_miss_km,
                 cyclic_components: cycles.len(),
                 cycles,
             },
             station_segments,
             payload_arcs,
-            mu_km3_s2: mu,
-            gravity: grav,
+            mu_km3_s2: self.mu,
+            gravity: self.grav,
             burns: Vec::new(),
             restore_arcs: Vec::new(),
             cycles: Vec::new(),
@@ -525,70 +539,18 @@ impl<'a> Solver<'a> {
     }
 }
 
-/// The report of a station that started at `initial` (its design orbit `spec`, with its
-/// ballistic coefficient then) and whose last segment is `last`, at `mission_time_s`.
-/// `last_after` is the summary just after its last event, if it had one (two-body: its
-/// final elements).
-pub(crate) fn station_report(
-    grav: &Gravity,
-    spec: &super::scenario::StationSpec,
-    (initial, initial_ballistic_m2_kg): (&State, f64),
-    last: &Segment,
-    mission_time_s: f64,
-    last_after: Option<OrbitSummary>,
-) -> Result<StationReport, EngineError> {
-    let mu = grav.mu_km3_s2();
-    let station_error = |source| EngineError::Station {
-        station: spec.name.clone(),
-        source,
-    };
-    let osculating = |s: &State| -> Result<OrbitSummary, EngineError> {
-        let el = state_to_elements(s, mu).map_err(station_error)?;
-        let mut o = OrbitSummary::of(&el, mu);
-        o.xi_km2_s2 = grav.energy_km2_s2(s);
-        Ok(o)
-    };
-    let initial_summary = if grav.is_kepler() {
-        OrbitSummary::of(&spec.elements, mu)
-    } else {
-        osculating(initial)?
-    };
-    let final_state = last.state_at(grav, mission_time_s).map_err(station_error)?;
-    // Two-body: elements are constant between events, and the reference orbit is the
-    // initial one. Otherwise: the final osculating elements at the mission time, against
-    // those of the event-free trajectory under the same model at that time (the
-    // short-period terms cancel, and so do drag's decay and the Moon's and Sun's pull).
-    let (final_, reference) = if grav.is_kepler() {
-        (last_after.unwrap_or(initial_summary), initial_summary)
-    } else {
-        let free = grav
-            .with_ballistic(initial_ballistic_m2_kg)
-            .propagate(initial, 0.0, mission_time_s)
-            .map_err(station_error)?;
-        (osculating(&final_state)?, osculating(&free)?)
-    };
-    let conserved = grav.conserves_energy();
-    Ok(StationReport {
-        conserved,
-        initial: initial_summary,
-        final_,
-        final_state,
-        reference,
-    })
-}
-
-/// The three costs of thesis 6.4 over the stations' reports.
-pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
-    let mut sq = [0.0f64; 3];
-    for r in stations {
-        let [drp, dra] = r.apsis_changes_km();
-        sq[0] += r.energy_change_km2_s2().powi(2);
-        sq[1] += r.eccentricity_change().powi(2);
-        sq[2] += drp.powi(2) + dra.powi(2);
+impl Walk for Solver<'_> {
+    fn throw(&mut self, e: usize) -> Result<(), EngineError> {
+        self.eval(e, Self::eject)
     }
-    Costs {
-        energy_km2_s2: sq[0].sqrt(),
-        eccentricity: sq[1].sqrt(),
-        apsis_km: sq[2].sqrt(),
+
+    fn catch(&mut self, e: usize) -> Result<(), EngineError> {
+        self.eval(e, Self::attach)
+    }
+
+    /// A plan's graph has no maintenance burns: a campaign adds them after its cycles'
+    /// solves.
+    fn burn(&mut self, _k: usize) -> Result<(), EngineError> {
+        Ok(())
     }
 }

@@ -103,13 +103,13 @@ fn solve_tof(
     let Some(ev) = sol
         .events
         .iter()
-        .find(|e| e.payload == p && e.op == j && e.kind == EventKind::Ejection)
+        .find(|e| e.event.payload == p && e.event.op == j && e.event.kind == EventKind::Ejection)
     else {
         return Err(EngineError::Settings(
             "a prescribed-v_rel throw has no ejection".into(),
         ));
     };
-    let (te, before) = (ev.time_s, ev.station_before);
+    let (te, before) = (ev.event.time_s, ev.station_before);
     let mu = scn.settings.mu_km3_s2;
     let target = op.target;
     // The target as the solver sees it at arrival: from its last event before then, this
@@ -117,8 +117,14 @@ fn solve_tof(
     let target_events: Vec<(f64, State, f64)> = sol
         .events
         .iter()
-        .filter(|e| e.station == target && !(e.payload == p && e.op == j))
-        .map(|e| (e.time_s, e.station_after, e.station_ballistic_after_m2_kg))
+        .filter(|e| e.event.station == target && !(e.event.payload == p && e.event.op == j))
+        .map(|e| {
+            (
+                e.event.time_s,
+                e.station_after,
+                e.event.station_ballistic_after_m2_kg,
+            )
+        })
         .collect();
     let target_b0 = sol.station_segments[target][0].ballistic_m2_kg;
     let start = elements_to_state(&scn.stations[target].elements, mu).map_err(|e| err(e, te))?;

@@ -143,13 +143,13 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
     for (n, ev) in sol.events.iter().enumerate() {
         let r = ev.station_before.r_km;
         let (payload, at) = (
-            &scn.payloads[ev.payload].name,
-            &scn.stations[ev.station].name,
+            &scn.payloads[ev.event.payload].name,
+            &scn.stations[ev.event.station].name,
         );
-        let text = match ev.kind {
+        let text = match ev.event.kind {
             EventKind::Ejection => format!(
                 "{payload} thrown {at} -> {} ({:.3} km/s)",
-                scn.stations[ev.other].name, ev.v_rel_km_s
+                scn.stations[ev.event.other].name, ev.v_rel_km_s
             ),
             EventKind::Attachment => {
                 format!("{payload} caught by {at} ({:.3} km/s)", ev.v_rel_km_s)
@@ -158,15 +158,15 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
         packets.push(json!({
             "id": format!("event/{}", n + 1),
             "name": text,
-            "description": format!("{text} at t = {:.3} s ({})", ev.time_s, utc(e0, ev.time_s)),
-            "availability": format!("{}/{}", utc(e0, ev.time_s), utc(e0, ev.time_s + shown_s)),
+            "description": format!("{text} at t = {:.3} s ({})", ev.event.time_s, utc(e0, ev.event.time_s)),
+            "availability": format!("{}/{}", utc(e0, ev.event.time_s), utc(e0, ev.event.time_s + shown_s)),
             "position": {
                 "referenceFrame": "INERTIAL",
                 "cartesian": [r.x * 1e3, r.y * 1e3, r.z * 1e3],
             },
             "point": {
                 "pixelSize": 5,
-                "color": { "rgba": if ev.kind == EventKind::Ejection { [255, 255, 255, 255] } else { [120, 255, 120, 255] } },
+                "color": { "rgba": if ev.event.kind == EventKind::Ejection { [255, 255, 255, 255] } else { [120, 255, 120, 255] } },
             },
             "label": {
                 "text": text,

@@ -195,9 +195,9 @@ pub fn flight_covariances(
     d.throws
         .iter()
         .map(|t| FlightCovariance {
-            payload: scn.payloads[t.payload].name.clone(),
-            t0_s: t.time_s,
-            t1_s: t.time_s + t.tof_s,
+            payload: scn.payloads[t.throw.payload].name.clone(),
+            t0_s: t.throw.time_s,
+            t1_s: t.throw.time_s + t.throw.tof_s,
             start: t.start_covariance,
             end: t.arrival_covariance,
         })

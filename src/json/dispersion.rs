@@ -150,18 +150,18 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
             .throws
             .iter()
             .map(|t| ThrowJson {
-                payload: scn.payloads[t.payload].name.clone(),
-                op: t.op + 1,
-                from: name(t.from),
-                to: name(t.to),
-                time_s: t.time_s,
-                tof_s: t.tof_s,
+                payload: scn.payloads[t.throw.payload].name.clone(),
+                op: t.throw.op + 1,
+                from: name(t.throw.from),
+                to: name(t.throw.to),
+                time_s: t.throw.time_s,
+                tof_s: t.throw.tof_s,
                 miss_mean_m: m(t.miss_mean_km),
                 miss_sigma_m: m(t.miss_sigma_km),
                 speed_sigma_m_s: m(t.speed_sigma_km_s),
                 pickup: t.pickup,
                 correction: t.correction.as_ref().map(|c| CorrectionJson {
-                    time_s: c.burns.first().map_or(t.time_s, |b| b.time_s),
+                    time_s: c.burns.first().map_or(t.throw.time_s, |b| b.time_s),
                     times_s: c.burns.iter().map(|b| b.time_s).collect(),
                     dv_mean_m_s: c.dv_mean_km_s * 1e3,
                     dv_p99_m_s: c.dv_p99_km_s * 1e3,
@@ -185,8 +185,8 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                 .throws
                 .iter()
                 .map(|s| SampledThrowJson {
-                    payload: scn.payloads[s.payload].name.clone(),
-                    op: s.op + 1,
+                    payload: scn.payloads[s.throw.payload].name.clone(),
+                    op: s.throw.op + 1,
                     miss_sigma_m: m(s.miss_sigma_km),
                     miss_mean_m: m(s.miss_mean_km),
                     speed_sigma_m_s: m(s.speed_sigma_km_s),

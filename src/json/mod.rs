@@ -346,18 +346,18 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
         .iter()
         .map(|e| EventJson {
             index: 0,
-            kind: match e.kind {
+            kind: match e.event.kind {
                 EventKind::Ejection => "ejection",
                 EventKind::Attachment => "attachment",
             },
-            time_s: e.time_s,
+            time_s: e.event.time_s,
             epoch: None,
-            payload: Some(scn.payloads[e.payload].name.clone()),
-            station: scn.stations[e.station].name.clone(),
-            target: scn.stations[if e.kind == EventKind::Ejection {
-                e.other
+            payload: Some(scn.payloads[e.event.payload].name.clone()),
+            station: scn.stations[e.event.station].name.clone(),
+            target: scn.stations[if e.event.kind == EventKind::Ejection {
+                e.event.other
             } else {
-                e.station
+                e.event.station
             }]
             .name
             .clone(),
@@ -427,13 +427,13 @@ pub fn solution(scn: &Scenario, sol: &Solution) -> SolutionJson {
 pub fn drift(scn: &Scenario, rows: &[DriftRow]) -> Vec<DriftJson> {
     rows.iter()
         .map(|r| DriftJson {
-            payload: scn.payloads[r.payload].name.clone(),
-            op: r.op + 1,
-            from: scn.stations[r.from].name.clone(),
-            to: scn.stations[r.to].name.clone(),
-            time_s: r.time_s,
-            epoch: crate::engine::epoch::label(scn.settings.epoch, r.time_s, 9),
-            tof_s: r.tof_s,
+            payload: scn.payloads[r.throw.payload].name.clone(),
+            op: r.throw.op + 1,
+            from: scn.stations[r.throw.from].name.clone(),
+            to: scn.stations[r.throw.to].name.clone(),
+            time_s: r.throw.time_s,
+            epoch: crate::engine::epoch::label(scn.settings.epoch, r.throw.time_s, 9),
+            tof_s: r.throw.tof_s,
             drift_km: r.drift_km,
         })
         .collect()

@@ -296,11 +296,11 @@ fn row(
             for e in sol
                 .events
                 .iter()
-                .filter(|e| e.payload == payload && e.op == op)
+                .filter(|e| e.event.payload == payload && e.event.op == op)
             {
                 let da = e.after.a_km - e.before.a_km;
                 let de = e.after.e - e.before.e;
-                match e.kind {
+                match e.event.kind {
                     EventKind::Ejection => {
                         (r.origin_da_km, r.origin_da_rel, r.origin_de) =
                             (da, da / e.before.a_km, de);

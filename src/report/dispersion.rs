@@ -81,11 +81,11 @@ pub fn dispersion(
         .iter()
         .map(|t| {
             vec![
-                scn.payloads[t.payload].name.clone(),
-                (t.op + 1).to_string(),
-                format!("{} -> {}", name(t.from), name(t.to)),
-                format!("{:.1}", t.time_s),
-                format!("{:.1}", t.tof_s),
+                scn.payloads[t.throw.payload].name.clone(),
+                (t.throw.op + 1).to_string(),
+                format!("{} -> {}", name(t.throw.from), name(t.throw.to)),
+                format!("{:.1}", t.throw.time_s),
+                format!("{:.1}", t.throw.tof_s),
                 rsw_m(&t.miss_sigma_km),
                 rsw_mm_s(&t.speed_sigma_km_s),
                 percent(t.pickup),
@@ -121,8 +121,8 @@ pub fn dispersion(
             .filter_map(|t| {
                 let c = t.correction.as_ref()?;
                 Some(vec![
-                    scn.payloads[t.payload].name.clone(),
-                    (t.op + 1).to_string(),
+                    scn.payloads[t.throw.payload].name.clone(),
+                    (t.throw.op + 1).to_string(),
                     format!("{:.4}", c.dv_mean_km_s * 1e3),
                     format!("{:.4}", c.dv_p99_km_s * 1e3),
                     rsw_m(&c.miss_sigma_km),
@@ -183,8 +183,8 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
         .map(|(s, lin)| {
             let linear = lin.correction.as_ref().map_or(lin.pickup, |c| c.pickup);
             vec![
-                scn.payloads[s.payload].name.clone(),
-                (s.op + 1).to_string(),
+                scn.payloads[s.throw.payload].name.clone(),
+                (s.throw.op + 1).to_string(),
                 rsw_m(&s.miss_sigma_km),
                 percent_in(s.pickup, s.pickup_interval),
                 percent(linear),

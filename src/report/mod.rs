@@ -100,10 +100,10 @@ pub fn impact(scn: &Scenario, sol: &Solution, full: bool) -> String {
         .map(|(k, e)| {
             vec![
                 (k + 1).to_string(),
-                format!("{:.2}", e.time_s),
-                kind(e.kind).into(),
-                scn.payloads[e.payload].name.clone(),
-                scn.stations[e.station].name.clone(),
+                format!("{:.2}", e.event.time_s),
+                kind(e.event.kind).into(),
+                scn.payloads[e.event.payload].name.clone(),
+                scn.stations[e.event.station].name.clone(),
                 v3(&e.station_before.r_km, 2),
                 v3(&e.station_before.v_km_s, 4),
                 v3(&e.station_after.v_km_s, 4),
@@ -214,15 +214,15 @@ pub fn convergence(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let rows: Vec<Vec<String>> = sol
         .events
         .iter()
-        .filter(|e| e.kind == EventKind::Attachment)
+        .filter(|e| e.event.kind == EventKind::Attachment)
         .map(|e| {
             vec![
-                scn.payloads[e.payload].name.clone(),
+                scn.payloads[e.event.payload].name.clone(),
                 format!(
                     "{} -> {}",
-                    scn.stations[e.other].name, scn.stations[e.station].name
+                    scn.stations[e.event.other].name, scn.stations[e.event.station].name
                 ),
-                format!("{:.2}", e.time_s),
+                format!("{:.2}", e.event.time_s),
                 format!("{:.3e}", e.miss_km.unwrap_or(0.0)),
             ]
         })
@@ -243,24 +243,24 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
         for ev in sol
             .events
             .iter()
-            .filter(|e| e.payload == p && e.kind == EventKind::Ejection)
+            .filter(|e| e.event.payload == p && e.event.kind == EventKind::Ejection)
         {
-            let arr = ev.time_s + spec.ops[ev.op].tof.seconds().unwrap_or(0.0);
+            let arr = ev.event.time_s + spec.ops[ev.event.op].tof.seconds().unwrap_or(0.0);
             let mut row = vec![
                 spec.name.clone(),
                 format!(
                     "{} -> {}",
-                    scn.stations[ev.station].name, scn.stations[ev.other].name
+                    scn.stations[ev.event.station].name, scn.stations[ev.event.other].name
                 ),
                 format!("{:.2}", t),
-                format!("{:.2}", ev.time_s),
+                format!("{:.2}", ev.event.time_s),
                 format!("{:.2}", arr),
-                format!("{:.2}", ev.time_s - t),
-                format!("{:.2}", arr - ev.time_s),
+                format!("{:.2}", ev.event.time_s - t),
+                format!("{:.2}", arr - ev.event.time_s),
                 format!("{:.2}", ev.transfer_angle_rad.unwrap_or(0.0).to_degrees()),
             ];
             if let Some(e0) = scn.settings.epoch {
-                for at_s in [ev.time_s, arr] {
+                for at_s in [ev.event.time_s, arr] {
                     let e = crate::engine::epoch::epoch_at(e0, at_s);
                     row.push(crate::engine::epoch::iso(e, e0.scale, 3));
                 }
@@ -315,14 +315,14 @@ pub fn drift(
         .iter()
         .map(|r| {
             vec![
-                scn.payloads[r.payload].name.clone(),
-                format!("{}", r.op + 1),
+                scn.payloads[r.throw.payload].name.clone(),
+                format!("{}", r.throw.op + 1),
                 format!(
                     "{} -> {}",
-                    scn.stations[r.from].name, scn.stations[r.to].name
+                    scn.stations[r.throw.from].name, scn.stations[r.throw.to].name
                 ),
-                format!("{:.2}", r.time_s),
-                format!("{:.2}", r.tof_s),
+                format!("{:.2}", r.throw.time_s),
+                format!("{:.2}", r.throw.tof_s),
                 format!("{:.3}", r.drift_km),
             ]
         })

@@ -59,7 +59,7 @@ pub fn ellipses_svg(scn: &Scenario, d: &DispersionReport) -> Result<String, Stri
             )
             .map_err(|e| err(&e))?;
         for (area, t) in root.split_evenly((rows, cols)).iter().zip(shown) {
-            let radius_m = d.spec.envelope_of(t.to).radius_km * 1e3;
+            let radius_m = d.spec.envelope_of(t.throw.to).radius_km * 1e3;
             let open = ellipse_m(&t.covariance_rsw);
             let fixed = t.correction.as_ref().map(|c| ellipse_m(&c.covariance_rsw));
             let extent = open
@@ -71,10 +71,10 @@ pub fn ellipses_svg(scn: &Scenario, d: &DispersionReport) -> Result<String, Stri
                 .caption(
                     format!(
                         "{} {}: {} -> {}",
-                        scn.payloads[t.payload].name,
-                        t.op + 1,
-                        scn.stations[t.from].name,
-                        scn.stations[t.to].name
+                        scn.payloads[t.throw.payload].name,
+                        t.throw.op + 1,
+                        scn.stations[t.throw.from].name,
+                        scn.stations[t.throw.to].name
                     ),
                     ("sans-serif", 15),
                 )
@@ -139,7 +139,7 @@ pub fn histograms_svg(
             .zip(shown)
             .enumerate()
         {
-            let to = d.throws.get(k).map_or(0, |t| t.to);
+            let to = d.throws.get(k).map_or(0, |t| t.throw.to);
             let radius_m = d.spec.envelope_of(to).radius_km * 1e3;
             let misses: Vec<f64> = s.misses_km.iter().map(|&m| f64::from(m) * 1e3).collect();
             let top = misses.iter().copied().fold(radius_m, f64::max) * 1.05;
@@ -154,8 +154,8 @@ pub fn histograms_svg(
                 .caption(
                     format!(
                         "{} {}: {:.2} % caught",
-                        scn.payloads[s.payload].name,
-                        s.op + 1,
+                        scn.payloads[s.throw.payload].name,
+                        s.throw.op + 1,
                         100.0 * s.pickup
                     ),
                     ("sans-serif", 15),

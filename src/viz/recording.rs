@@ -230,7 +230,7 @@ pub fn log_cloud(
     for legs in &mc.legs {
         let mut k = 0;
         for &(t0, t1, start) in legs {
-            let payload = d.throws.get(k).map_or(0, |t| t.payload);
+            let payload = d.throws.get(k).map_or(0, |t| t.throw.payload);
             let span = t1 - t0;
             let times: Vec<f64> = (0..=24).map(|i| span * i as f64 / 24.0).collect();
             let b = scn.payload_ballistic_m2_kg(payload);
@@ -246,7 +246,7 @@ pub fn log_cloud(
             let ends_flight = d
                 .throws
                 .get(k)
-                .is_some_and(|t| (t.time_s + t.tof_s - t1).abs() < 1e-6);
+                .is_some_and(|t| (t.throw.time_s + t.throw.tof_s - t1).abs() < 1e-6);
             if ends_flight {
                 k += 1;
             }
@@ -265,7 +265,11 @@ pub fn log_cloud(
         .map_err(e)?;
     }
     for (k, (s, t)) in mc.throws.iter().zip(&d.throws).enumerate() {
-        let base = format!("dispersion/{}_{}", scn.payloads[s.payload].name, s.op + 1);
+        let base = format!(
+            "dispersion/{}_{}",
+            scn.payloads[s.throw.payload].name,
+            s.throw.op + 1
+        );
         let pts: Vec<[f32; 3]> = s.cloud_km.iter().map(|p| p.map(|x| x * 1e3)).collect();
         rec.log_static(
             format!("{base}/misses"),
@@ -274,7 +278,7 @@ pub fn log_cloud(
                 .with_radii([rerun::Radius::new_ui_points(1.5)]),
         )
         .map_err(e)?;
-        let radius_m = d.spec.envelope_of(t.to).radius_km * 1e3;
+        let radius_m = d.spec.envelope_of(t.throw.to).radius_km * 1e3;
         rec.log_static(
             format!("{base}/envelope"),
             &rerun::Ellipsoids3D::from_radii([radius_m as f32])

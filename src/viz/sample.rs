@@ -205,7 +205,7 @@ pub fn orbit_changes(sol: &Solution) -> Vec<(f64, usize, &OrbitSummary)> {
     let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
         .events
         .iter()
-        .map(|e| (e.time_s, e.station, &e.after))
+        .map(|e| (e.event.time_s, e.event.station, &e.after))
         .chain(
             sol.burns
                 .iter()

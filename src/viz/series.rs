@@ -150,7 +150,7 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
 /// (a red line over the whole mission) when the script sets one.
 pub fn vrel(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     style(rec, "series/vrel", "v_rel", [40, 110, 200], true)?;
-    let times: Vec<f64> = sol.events.iter().map(|e| e.time_s).collect();
+    let times: Vec<f64> = sol.events.iter().map(|e| e.event.time_s).collect();
     let values: Vec<f64> = sol.events.iter().map(|e| e.v_rel_km_s).collect();
     scalars(rec, "series/vrel", &times, &values)?;
     if let Some(l) = scn.settings.vrel_limit_km_s {
@@ -230,8 +230,8 @@ pub fn masses(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
         let mut pts: Vec<(f64, f64)> = sol
             .events
             .iter()
-            .filter(|e| e.station == s)
-            .map(|e| (e.time_s, e.station_mass_after_kg))
+            .filter(|e| e.event.station == s)
+            .map(|e| (e.event.time_s, e.event.station_mass_after_kg))
             .collect();
         for a in sol.restore_arcs.iter().filter(|a| a.station == s) {
             pts.push((a.start_s, a.mass_before_kg));
@@ -261,14 +261,14 @@ fn color_of(k: usize) -> [u8; 3] {
 pub fn events(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     let mut rows: Vec<(f64, [f32; 3], String, [u8; 3])> = Vec::new();
     for ev in &sol.events {
-        let st = &scn.stations[ev.station];
-        let (label, c) = match ev.kind {
+        let st = &scn.stations[ev.event.station];
+        let (label, c) = match ev.event.kind {
             EventKind::Ejection => (
                 format!(
                     "ejection: {} {} -> {}, v_rel {:.4} km/s",
-                    scn.payloads[ev.payload].name,
+                    scn.payloads[ev.event.payload].name,
                     st.name,
-                    scn.stations[ev.other].name,
+                    scn.stations[ev.event.other].name,
                     ev.v_rel_km_s
                 ),
                 [230u8, 120, 20],
@@ -276,15 +276,15 @@ pub fn events(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             EventKind::Attachment => (
                 format!(
                     "attachment: {} {} -> {}, v_rel {:.4} km/s",
-                    scn.payloads[ev.payload].name,
-                    scn.stations[ev.other].name,
+                    scn.payloads[ev.event.payload].name,
+                    scn.stations[ev.event.other].name,
                     st.name,
                     ev.v_rel_km_s
                 ),
                 [40, 170, 60],
             ),
         };
-        rows.push((ev.time_s, f32s(&ev.station_before.r_km), label, c));
+        rows.push((ev.event.time_s, f32s(&ev.station_before.r_km), label, c));
     }
     for b in &sol.burns {
         rows.push((
@@ -365,7 +365,7 @@ pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     let mut grid: Vec<f64> = (0..=FRAMES)
         .map(|k| end * k as f64 / FRAMES as f64)
         .collect();
-    grid.extend(sol.events.iter().map(|e| e.time_s));
+    grid.extend(sol.events.iter().map(|e| e.event.time_s));
     grid.sort_by(f64::total_cmp);
     grid.dedup();
     for (s, st) in scn.stations.iter().enumerate() {

@@ -21,19 +21,24 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
     use std::collections::HashMap;
     let mu = sol.mu_km3_s2;
     let mut events: Vec<&relay::engine::EventRecord> = sol.events.iter().collect();
-    events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    events.sort_by(|a, b| a.event.time_s.total_cmp(&b.event.time_s));
     let throws: Vec<(usize, usize)> = events
         .iter()
-        .filter(|e| e.kind == EventKind::Ejection)
-        .map(|e| (e.payload, e.op))
+        .filter(|e| e.event.kind == EventKind::Ejection)
+        .map(|e| (e.event.payload, e.event.op))
         .collect();
     let index = |e: &relay::engine::EventRecord| {
-        throws.iter().position(|&k| k == (e.payload, e.op)).unwrap()
+        throws
+            .iter()
+            .position(|&k| k == (e.event.payload, e.event.op))
+            .unwrap()
     };
     let catch_of = |j: usize| {
         *events
             .iter()
-            .find(|e| e.kind == EventKind::Attachment && (e.payload, e.op) == throws[j])
+            .find(|e| {
+                e.event.kind == EventKind::Attachment && (e.event.payload, e.event.op) == throws[j]
+            })
             .unwrap()
     };
     let mut stations: Vec<(f64, State)> = sol
@@ -44,18 +49,18 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
     let mut flights: HashMap<usize, (f64, State)> = HashMap::new();
     let mut out = vec![(Vector3::zeros(), Vector3::zeros()); throws.len()];
     for ev in events.iter().copied() {
-        let (t0, st) = stations[ev.station];
-        let before = propagate(&st, ev.time_s - t0, mu).unwrap();
+        let (t0, st) = stations[ev.event.station];
+        let before = propagate(&st, ev.event.time_s - t0, mu).unwrap();
         let j = index(ev);
         let (mb, ma, m) = (
-            ev.station_mass_before_kg,
-            ev.station_mass_after_kg,
+            ev.event.station_mass_before_kg,
+            ev.event.station_mass_after_kg,
             ev.payload_mass_kg,
         );
-        match ev.kind {
+        match ev.event.kind {
             EventKind::Ejection => {
                 let catch = catch_of(j);
-                let tof = catch.time_s - ev.time_s;
+                let tof = catch.event.time_s - ev.event.time_s;
                 let planned = ev.payload_v_after_km_s - ev.station_before.v_km_s + before.v_km_s;
                 // The Lambert arc nearest the planned velocity: the same transfer.
                 let aimed = [
@@ -82,8 +87,8 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
                     + (aimed - before.v_km_s)
                     + rsw_rotation(&released).transpose() * Vector3::new(er, es, ew);
                 let v_s = (released.v_km_s * mb - v_p * m) / ma;
-                stations[ev.station] = (
-                    ev.time_s + delay_s,
+                stations[ev.event.station] = (
+                    ev.event.time_s + delay_s,
                     State {
                         r_km: released.r_km,
                         v_km_s: v_s,
@@ -92,7 +97,7 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
                 flights.insert(
                     j,
                     (
-                        ev.time_s + delay_s,
+                        ev.event.time_s + delay_s,
                         State {
                             r_km: released.r_km,
                             v_km_s: v_p,
@@ -102,7 +107,7 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
             }
             EventKind::Attachment => {
                 let (tf, f) = flights.remove(&j).unwrap();
-                let p = propagate(&f, ev.time_s - tf, mu).unwrap();
+                let p = propagate(&f, ev.event.time_s - tf, mu).unwrap();
                 let rot = rsw_rotation(&before);
                 let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;
                 out[j] = (
@@ -110,8 +115,8 @@ fn fly_with_errors(sol: &Solution, errors: &[[f64; 4]]) -> Vec<(Vector3<f64>, Ve
                     rot * ((p.v_km_s - before.v_km_s) - planned_rel),
                 );
                 let v_s = (before.v_km_s * mb + p.v_km_s * m) / ma;
-                stations[ev.station] = (
-                    ev.time_s,
+                stations[ev.event.station] = (
+                    ev.event.time_s,
                     State {
                         r_km: before.r_km,
                         v_km_s: v_s,

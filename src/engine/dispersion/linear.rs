@@ -3,7 +3,6 @@
 //! correction burns.
 
 use super::DispersionSpec;
-use super::events::{throws, timeline, transfer_error};
 use super::gauss::pickup_probability;
 use super::norm::norm_stats_about;
 use crate::astro::gravity::Gravity;
@@ -11,9 +10,10 @@ use crate::astro::gravity::reaim_inverse;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
-use crate::engine::plan::EventKind;
+use crate::engine::exchange::Exchange;
 use crate::engine::scenario::Scenario;
-use crate::engine::solution::{EventRecord, Solution};
+use crate::engine::solution::{EventRecord, Solution, ThrowId};
+use crate::engine::walk::{Throws, Walk, burn_error, timeline, transfer_error, walk};
 use nalgebra::{Matrix3, Matrix6, Matrix6xX, Vector6};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -55,18 +55,9 @@ pub struct CorrectionResult {
 /// One throw and its catch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ThrowDispersion {
-    /// Payload index.
-    pub payload: usize,
-    /// Operation index, from 0.
-    pub op: usize,
-    /// The throwing station.
-    pub from: usize,
-    /// The catching station.
-    pub to: usize,
-    /// Throw time, s.
-    pub time_s: f64,
-    /// Time of flight, s.
-    pub tof_s: f64,
+    /// Which throw: payload, operation, stations, time and time of flight.
+    #[serde(flatten)]
+    pub throw: ThrowId,
     /// The mean miss at the catch, along the catcher's R, S, W, km: what the throw's
     /// re-aim leaves of the plan's own miss (a plan that misses its catch is flown missing
     /// it).
@@ -141,10 +132,43 @@ impl Tangent {
     }
 }
 
-/// The columns of a deviation: the mean (column 0, not a source), then the error
-/// sources: four per throw (three velocity axes, the release), then three per correction
-/// burn.
-struct Sources {
+/// The error sources of a mission, in the order of a deviation's columns (after the
+/// mean): each one line, with its unit Gaussians.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Source {
+    /// A throw's velocity error along the thrower's R, S, W axes (per throw).
+    ThrowVelocity,
+    /// A throw's release-time error (per throw).
+    Release,
+    /// A correction burn's execution error along x, y, z (per burn of a throw).
+    Correction,
+}
+
+impl Source {
+    /// The sources of each throw, in column order.
+    const PER_THROW: &[Source] = &[Source::ThrowVelocity, Source::Release];
+    /// The sources of each correction burn, in column order.
+    const PER_BURN: &[Source] = &[Source::Correction];
+
+    /// Its unit Gaussians.
+    fn width(self) -> usize {
+        match self {
+            Source::ThrowVelocity | Source::Correction => 3,
+            Source::Release => 1,
+        }
+    }
+
+    /// Its first column within `block`, and the block's width.
+    fn offset_in(self, block: &[Source]) -> (usize, usize) {
+        let at = block.iter().position(|&s| s == self).unwrap_or(block.len());
+        let width = |b: &[Source]| b.iter().map(|s| s.width()).sum::<usize>();
+        (width(&block[..at]), width(block))
+    }
+}
+
+/// The columns of a deviation: the mean (column 0, not a source), then each throw's
+/// sources, then each correction burn's.
+struct Columns {
     throws: usize,
     burns_per_throw: usize,
 }
@@ -152,15 +176,22 @@ struct Sources {
 /// The column of the deterministic mean.
 const MEAN: usize = 0;
 
-impl Sources {
+impl Columns {
     fn total(&self) -> usize {
-        1 + 4 * self.throws + 3 * self.throws * self.burns_per_throw
+        let (_, per_throw) = Source::Release.offset_in(Source::PER_THROW);
+        let (_, per_burn) = Source::Correction.offset_in(Source::PER_BURN);
+        1 + per_throw * self.throws + per_burn * self.throws * self.burns_per_throw
     }
-    fn throw(&self, j: usize) -> usize {
-        1 + 4 * j
+    /// The first column of throw `j`'s source.
+    fn throw(&self, j: usize, source: Source) -> usize {
+        let (at, per_throw) = source.offset_in(Source::PER_THROW);
+        1 + per_throw * j + at
     }
-    fn burn(&self, j: usize, b: usize) -> usize {
-        1 + 4 * self.throws + 3 * (j * self.burns_per_throw + b)
+    /// The first column of burn `b` of throw `j`'s source.
+    fn burn(&self, j: usize, b: usize, source: Source) -> usize {
+        let (_, per_throw) = Source::Release.offset_in(Source::PER_THROW);
+        let (at, per_burn) = source.offset_in(Source::PER_BURN);
+        1 + per_throw * self.throws + per_burn * (j * self.burns_per_throw + b) + at
     }
 }
 
@@ -199,241 +230,37 @@ fn analyse_with(
     burn_stats: bool,
 ) -> Result<DispersionReport, EngineError> {
     let grav = sol.gravity;
-    let pairs = throws(sol);
-    let index: HashMap<(usize, usize), usize> = pairs
-        .iter()
-        .enumerate()
-        .map(|(j, (t, _))| ((t.payload, t.op), j))
-        .collect();
+    let throws = Throws::of(sol);
     let at = spec.correction.as_ref().map_or(&[][..], |c| &c.at[..]);
-    let src = Sources {
-        throws: pairs.len(),
+    let columns = Columns {
+        throws: throws.len(),
         burns_per_throw: at.len(),
     };
-    let k = src.total();
-    let fail = |ev: &EventRecord, source: AstroError| transfer_error(scn, ev, source);
-    let mut stations: Vec<Tangent> = sol
-        .station_segments
-        .iter()
-        .map(|s| Tangent {
-            t_s: s[0].t0_s,
-            state: s[0].start,
-            d: Matrix6xX::zeros(k),
-            grav: grav.with_ballistic(s[0].ballistic_m2_kg),
-        })
-        .collect();
-    // Payloads in flight: as flown (with corrections) and open loop.
-    let mut flights: HashMap<usize, (Tangent, Matrix6<f64>, Vec3)> = HashMap::new();
-    let mut rows: Vec<Option<ThrowDispersion>> = vec![None; pairs.len()];
-    let mut starts: HashMap<usize, Matrix6<f64>> = HashMap::new();
-    for item in timeline(sol) {
-        let ev = match item {
-            Ok(ev) => ev,
-            Err(k) => {
-                // A campaign's maintenance burn: a planned impulse, which moves the plan
-                // and leaves the deviations as they are.
-                let b = &sol.burns[k];
-                let st = &mut stations[b.station];
-                st.advance(b.time_s).map_err(|e| {
-                    EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
-                })?;
-                st.state.v_km_s += b.after.v_km_s - b.before.v_km_s;
-                continue;
-            }
-        };
-        let Some(&j) = index.get(&(ev.payload, ev.op)) else {
-            continue;
-        };
-        let st = &mut stations[ev.station];
-        st.advance(ev.time_s).map_err(|e| fail(ev, e))?;
-        let payload_grav = grav.with_ballistic(scn.payload_ballistic_m2_kg(ev.payload));
-        match ev.kind {
-            EventKind::Ejection => {
-                let catch = pairs[j].1;
-                let tof_s = catch.time_s - ev.time_s;
-                let start = State {
-                    r_km: ev.station_before.r_km,
-                    v_km_s: ev.payload_v_after_km_s,
-                };
-                // The re-aim from the station's state: dv = G dr + (I - P) dv, P the
-                // pseudo-inverse's projector.
-                let (end, phi) = payload_grav
-                    .propagate_with_stm(&start, ev.time_s, tof_s)
-                    .map_err(|e| fail(ev, e))?;
-                let (g, keep, pinv) = reaim_maps(&phi);
-                // The plan's own miss of this catch, which every re-aim sees.
-                let plan_miss_km = end.r_km - catch.station_before.r_km;
-                let mut d = Matrix6xX::zeros(k);
-                let (dr, dv) = (
-                    st.d.fixed_rows::<3>(0).into_owned(),
-                    st.d.fixed_rows::<3>(3).into_owned(),
-                );
-                d.fixed_rows_mut::<3>(0).copy_from(&dr);
-                d.fixed_rows_mut::<3>(3).copy_from(&(g * &dr + keep * &dv));
-                // The re-aim from the plan's state takes out what it can of the plan's miss.
-                let aim = -pinv * plan_miss_km;
-                for i in 0..3 {
-                    d[(3 + i, MEAN)] += aim[i];
-                }
-                let errors = spec.errors_of(ev.station);
-                let rot_t = rsw_rotation(&ev.station_before).transpose();
-                let c = src.throw(j);
-                for axis in 0..3 {
-                    let col = rot_t.column(axis) * errors.velocity_km_s[axis];
-                    for i in 0..3 {
-                        d[(3 + i, c + axis)] += col[i];
-                    }
-                }
-                let v_before = ev.station_before.v_km_s;
-                let v_after = ev.station_after.v_km_s;
-                let payload_shift = -(start.v_km_s - v_before) * errors.release_s;
-                let station_shift = (v_before - v_after) * errors.release_s;
-                // The station's recoil: (M_before v - m v_payload) / M_after.
-                let (mb, ma, m) = (
-                    ev.station_mass_before_kg,
-                    ev.station_mass_after_kg,
-                    ev.payload_mass_kg,
-                );
-                let recoil = (st.d.fixed_rows::<3>(3) * mb - d.fixed_rows::<3>(3) * m) / ma;
-                st.d.fixed_rows_mut::<3>(3).copy_from(&recoil);
-                for i in 0..3 {
-                    d[(i, c + 3)] += payload_shift[i];
-                    st.d[(i, c + 3)] += station_shift[i];
-                }
-                st.state = ev.station_after;
-                st.grav = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
-                starts.insert(j, gram(&d));
-                let flight = Tangent {
-                    t_s: ev.time_s,
-                    state: start,
-                    d,
-                    grav: payload_grav,
-                };
-                flights.insert(j, (flight, phi, plan_miss_km));
-            }
-            EventKind::Attachment => {
-                let Some((mut flown, phi_flight, plan_miss_km)) = flights.remove(&j) else {
-                    continue;
-                };
-                let throw = pairs[j].0;
-                let open_start = flown.d.clone();
-                let mut burns = Vec::new();
-                for (b, f) in at.iter().enumerate() {
-                    let tk = throw.time_s + f * (ev.time_s - throw.time_s);
-                    flown.advance(tk).map_err(|e| fail(ev, e))?;
-                    let (_, phi) = payload_grav
-                        .propagate_with_stm(&flown.state, tk, ev.time_s - tk)
-                        .map_err(|e| fail(ev, e))?;
-                    let (g, keep, pinv) = reaim_maps(&phi);
-                    let dr = flown.d.fixed_rows::<3>(0).into_owned();
-                    let dv = flown.d.fixed_rows::<3>(3).into_owned();
-                    let error_km_s = spec.correction.as_ref().map_or(0.0, |c| c.error_km_s);
-                    let mut burn = g * &dr + (keep - Matrix3::identity()) * &dv;
-                    // The nominal flight still arrives at the plan's miss: the correction
-                    // aims that away too.
-                    let aim = -pinv * plan_miss_km;
-                    let c = src.burn(j, b);
-                    for axis in 0..3 {
-                        burn[(axis, c + axis)] += error_km_s;
-                        burn[(axis, MEAN)] += aim[axis];
-                    }
-                    let (dv_mean_km_s, dv_p99_km_s) = if burn_stats {
-                        let mean = burn.column(MEAN).into_owned();
-                        let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
-                        let cov = sources * sources.transpose();
-                        norm_stats_about(&mean, &cov, 0.99)
-                    } else {
-                        (f64::NAN, f64::NAN)
-                    };
-                    burns.push(CorrectionBurn {
-                        time_s: tk,
-                        dv_mean_km_s,
-                        dv_p99_km_s,
-                    });
-                    flown.d.fixed_rows_mut::<3>(3).copy_from(&(dv + burn));
-                }
-                // Open loop: the whole flight's transition matrix, from the throw.
-                let open = Tangent {
-                    t_s: ev.time_s,
-                    state: State {
-                        r_km: ev.station_before.r_km,
-                        v_km_s: ev.payload_v_before_km_s,
-                    },
-                    d: {
-                        let mut d = open_start;
-                        map_columns(&mut d, &phi_flight);
-                        d
-                    },
-                    grav: payload_grav,
-                };
-                if at.is_empty() {
-                    flown = open.clone();
-                } else {
-                    flown.advance(ev.time_s).map_err(|e| fail(ev, e))?;
-                }
-                let st = &mut stations[ev.station];
-                let catcher = ev.station_before;
-                let envelope = spec.envelope_of(ev.station);
-                // The miss's mean (the plan's own, and what the events made of it) and
-                // covariance, on the catcher's axes.
-                let rot = rsw_rotation(&catcher);
-                let miss = |p: &Tangent| -> (Vector6<f64>, Matrix6<f64>) {
-                    let rel = &p.d - &st.d;
-                    let m = rel.column(MEAN);
-                    let r = rot * (plan_miss_km + m.fixed_rows::<3>(0));
-                    let v = rot * m.fixed_rows::<3>(3);
-                    let mean = Vector6::new(r[0], r[1], r[2], v[0], v[1], v[2]);
-                    (mean, to_rsw(&gram(&rel), &catcher))
-                };
-                let (mf, pf) = miss(&open);
-                let correction = (!at.is_empty()).then(|| {
-                    let (mc, pc) = miss(&flown);
-                    CorrectionResult {
-                        dv_mean_km_s: burns.iter().map(|b| b.dv_mean_km_s).sum(),
-                        dv_p99_km_s: burns.iter().map(|b| b.dv_p99_km_s).sum(),
-                        burns,
-                        miss_mean_km: [mc[0], mc[1], mc[2]],
-                        miss_sigma_km: sigmas(&pc, 0),
-                        speed_sigma_km_s: sigmas(&pc, 3),
-                        pickup: pickup_probability(
-                            &mc,
-                            &pc,
-                            envelope.radius_km,
-                            envelope.speed_km_s,
-                        ),
-                        covariance_rsw: pc,
-                    }
-                });
-                // The catch takes the momentum the payload brings (as flown).
-                let (mb, ma, m) = (
-                    ev.station_mass_before_kg,
-                    ev.station_mass_after_kg,
-                    ev.payload_mass_kg,
-                );
-                let v = (st.d.fixed_rows::<3>(3) * mb + flown.d.fixed_rows::<3>(3) * m) / ma;
-                st.d.fixed_rows_mut::<3>(3).copy_from(&v);
-                st.state = ev.station_after;
-                st.grav = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
-                rows[j] = Some(ThrowDispersion {
-                    payload: throw.payload,
-                    op: throw.op,
-                    from: throw.station,
-                    to: ev.station,
-                    time_s: throw.time_s,
-                    tof_s: ev.time_s - throw.time_s,
-                    miss_mean_km: [mf[0], mf[1], mf[2]],
-                    miss_sigma_km: sigmas(&pf, 0),
-                    speed_sigma_km_s: sigmas(&pf, 3),
-                    pickup: pickup_probability(&mf, &pf, envelope.radius_km, envelope.speed_km_s),
-                    covariance_rsw: pf,
-                    correction,
-                    start_covariance: starts.remove(&j).unwrap_or_else(Matrix6::zeros),
-                    arrival_covariance: gram(&flown.d),
-                });
-            }
-        }
-    }
-    let throws: Vec<ThrowDispersion> = rows.into_iter().flatten().collect();
+    let k = columns.total();
+    let mut linear = Linear {
+        scn,
+        sol,
+        spec,
+        burn_stats,
+        at,
+        stations: sol
+            .station_segments
+            .iter()
+            .map(|s| Tangent {
+                t_s: s[0].t0_s,
+                state: s[0].start,
+                d: Matrix6xX::zeros(k),
+                grav: grav.with_ballistic(s[0].ballistic_m2_kg),
+            })
+            .collect(),
+        flights: HashMap::new(),
+        rows: vec![None; throws.len()],
+        starts: HashMap::new(),
+        columns,
+        throws,
+    };
+    walk(&mut linear, timeline(sol))?;
+    let throws: Vec<ThrowDispersion> = linear.rows.into_iter().flatten().collect();
     let pickup = throws.iter().map(|r| r.pickup).product();
     let pickup_corrected = spec.correction.as_ref().map(|_| {
         throws
@@ -447,6 +274,284 @@ fn analyse_with(
         pickup_corrected,
         spec: spec.clone(),
     })
+}
+
+/// A payload in flight: its deviation as flown (with the corrections), the whole flight's
+/// transition matrix (for the open loop) and the plan's own miss of its catch.
+struct InFlight {
+    flown: Tangent,
+    phi: Matrix6<f64>,
+    plan_miss_km: Vec3,
+}
+
+/// The linear analysis as it walks the mission: every station's tangent, the payloads in
+/// flight, the rows so far.
+struct Linear<'a> {
+    scn: &'a Scenario,
+    sol: &'a Solution,
+    spec: &'a DispersionSpec,
+    /// Whether the correction burns' delta-v statistics are wanted.
+    burn_stats: bool,
+    /// When the corrections burn, as fractions of the flight.
+    at: &'a [f64],
+    throws: Throws<'a>,
+    columns: Columns,
+    stations: Vec<Tangent>,
+    flights: HashMap<usize, InFlight>,
+    rows: Vec<Option<ThrowDispersion>>,
+    /// Each payload's own covariance just after its throw.
+    starts: HashMap<usize, Matrix6<f64>>,
+}
+
+impl Linear<'_> {
+    fn fail(&self, ev: &EventRecord, source: AstroError) -> EngineError {
+        transfer_error(self.scn, &ev.event, source)
+    }
+
+    fn payload_grav(&self, ev: &EventRecord) -> Gravity {
+        let b = self.scn.payload_ballistic_m2_kg(ev.event.payload);
+        self.sol.gravity.with_ballistic(b)
+    }
+
+    /// Throw `j`'s corrections, from its deviation `flown` on: each burn's delta-v
+    /// statistics; `flown` is left just after the last burn.
+    fn correct(
+        &self,
+        j: usize,
+        ev: &EventRecord,
+        flown: &mut Tangent,
+        plan_miss_km: Vec3,
+    ) -> Result<Vec<CorrectionBurn>, EngineError> {
+        let throw = self.throws.pairs[j].0;
+        let (throw_s, time_s) = (throw.event.time_s, ev.event.time_s);
+        let payload_grav = flown.grav;
+        let error_km_s = self.spec.correction.as_ref().map_or(0.0, |c| c.error_km_s);
+        let mut burns = Vec::new();
+        for (b, f) in self.at.iter().enumerate() {
+            let tk = throw_s + f * (time_s - throw_s);
+            flown.advance(tk).map_err(|e| self.fail(ev, e))?;
+            let (_, phi) = payload_grav
+                .propagate_with_stm(&flown.state, tk, time_s - tk)
+                .map_err(|e| self.fail(ev, e))?;
+            let (g, keep, pinv) = reaim_maps(&phi);
+            let dr = flown.d.fixed_rows::<3>(0).into_owned();
+            let dv = flown.d.fixed_rows::<3>(3).into_owned();
+            let mut burn = g * &dr + (keep - Matrix3::identity()) * &dv;
+            // The nominal flight still arrives at the plan's miss: the correction aims
+            // that away too.
+            let aim = -pinv * plan_miss_km;
+            let c = self.columns.burn(j, b, Source::Correction);
+            for axis in 0..3 {
+                burn[(axis, c + axis)] += error_km_s;
+                burn[(axis, MEAN)] += aim[axis];
+            }
+            let (dv_mean_km_s, dv_p99_km_s) = if self.burn_stats {
+                let mean = burn.column(MEAN).into_owned();
+                let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
+                let cov = sources * sources.transpose();
+                norm_stats_about(&mean, &cov, 0.99)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            burns.push(CorrectionBurn {
+                time_s: tk,
+                dv_mean_km_s,
+                dv_p99_km_s,
+            });
+            flown.d.fixed_rows_mut::<3>(3).copy_from(&(dv + burn));
+        }
+        Ok(burns)
+    }
+}
+
+impl Walk for Linear<'_> {
+    /// A campaign's maintenance burn: a planned impulse, which moves the plan and leaves
+    /// the deviations as they are.
+    fn burn(&mut self, k: usize) -> Result<(), EngineError> {
+        let b = &self.sol.burns[k];
+        let st = &mut self.stations[b.station];
+        st.advance(b.time_s).map_err(burn_error)?;
+        st.state.v_km_s += b.after.v_km_s - b.before.v_km_s;
+        Ok(())
+    }
+
+    fn throw(&mut self, e: usize) -> Result<(), EngineError> {
+        let ev = &self.sol.events[e];
+        let Some(j) = self.throws.index(e) else {
+            return Ok(());
+        };
+        let station = ev.event.station;
+        let time_s = ev.event.time_s;
+        let fail = |err| transfer_error(self.scn, &ev.event, err);
+        self.stations[station].advance(time_s).map_err(fail)?;
+        let payload_grav = self.payload_grav(ev);
+        let catch = self.throws.pairs[j].1;
+        let tof_s = catch.event.time_s - time_s;
+        let start = State {
+            r_km: ev.station_before.r_km,
+            v_km_s: ev.payload_v_after_km_s,
+        };
+        // The re-aim from the station's state: dv = G dr + (I - P) dv, P the
+        // pseudo-inverse's projector.
+        let (end, phi) = payload_grav
+            .propagate_with_stm(&start, time_s, tof_s)
+            .map_err(fail)?;
+        let (g, keep, pinv) = reaim_maps(&phi);
+        // The plan's own miss of this catch, which every re-aim sees.
+        let plan_miss_km = end.r_km - catch.station_before.r_km;
+        let st = &mut self.stations[station];
+        let mut d = Matrix6xX::zeros(self.columns.total());
+        let (dr, dv) = (
+            st.d.fixed_rows::<3>(0).into_owned(),
+            st.d.fixed_rows::<3>(3).into_owned(),
+        );
+        d.fixed_rows_mut::<3>(0).copy_from(&dr);
+        d.fixed_rows_mut::<3>(3).copy_from(&(g * &dr + keep * &dv));
+        // The re-aim from the plan's state takes out what it can of the plan's miss.
+        let aim = -pinv * plan_miss_km;
+        for i in 0..3 {
+            d[(3 + i, MEAN)] += aim[i];
+        }
+        let errors = self.spec.errors_of(station);
+        let rot_t = rsw_rotation(&ev.station_before).transpose();
+        let c = self.columns.throw(j, Source::ThrowVelocity);
+        for axis in 0..3 {
+            let col = rot_t.column(axis) * errors.velocity_km_s[axis];
+            for i in 0..3 {
+                d[(3 + i, c + axis)] += col[i];
+            }
+        }
+        let v_before = ev.station_before.v_km_s;
+        let v_after = ev.station_after.v_km_s;
+        let payload_shift = -(start.v_km_s - v_before) * errors.release_s;
+        let station_shift = (v_before - v_after) * errors.release_s;
+        // The station's recoil, the state's map carrying the deviations.
+        let recoil = Exchange::of(&ev.event, ev.payload_mass_kg).recoil(
+            st.d.fixed_rows::<3>(3).into_owned(),
+            d.fixed_rows::<3>(3).into_owned(),
+        );
+        st.d.fixed_rows_mut::<3>(3).copy_from(&recoil);
+        let c = self.columns.throw(j, Source::Release);
+        for i in 0..3 {
+            d[(i, c)] += payload_shift[i];
+            st.d[(i, c)] += station_shift[i];
+        }
+        st.state = ev.station_after;
+        st.grav = self
+            .sol
+            .gravity
+            .with_ballistic(ev.event.station_ballistic_after_m2_kg);
+        self.starts.insert(j, gram(&d));
+        let flown = Tangent {
+            t_s: time_s,
+            state: start,
+            d,
+            grav: payload_grav,
+        };
+        self.flights.insert(
+            j,
+            InFlight {
+                flown,
+                phi,
+                plan_miss_km,
+            },
+        );
+        Ok(())
+    }
+
+    fn catch(&mut self, e: usize) -> Result<(), EngineError> {
+        let ev = &self.sol.events[e];
+        let Some(j) = self.throws.index(e) else {
+            return Ok(());
+        };
+        let station = ev.event.station;
+        self.stations[station]
+            .advance(ev.event.time_s)
+            .map_err(|err| self.fail(ev, err))?;
+        let Some(InFlight {
+            mut flown,
+            phi,
+            plan_miss_km,
+        }) = self.flights.remove(&j)
+        else {
+            return Ok(());
+        };
+        let throw = self.throws.pairs[j].0;
+        let open_start = flown.d.clone();
+        let burns = self.correct(j, ev, &mut flown, plan_miss_km)?;
+        // Open loop: the whole flight's transition matrix, from the throw.
+        let open = Tangent {
+            t_s: ev.event.time_s,
+            state: State {
+                r_km: ev.station_before.r_km,
+                v_km_s: ev.payload_v_before_km_s,
+            },
+            d: {
+                let mut d = open_start;
+                map_columns(&mut d, &phi);
+                d
+            },
+            grav: flown.grav,
+        };
+        if self.at.is_empty() {
+            flown = open.clone();
+        } else {
+            flown
+                .advance(ev.event.time_s)
+                .map_err(|err| self.fail(ev, err))?;
+        }
+        let st = &mut self.stations[station];
+        let catcher = ev.station_before;
+        let envelope = self.spec.envelope_of(station);
+        // The miss's mean (the plan's own, and what the events made of it) and
+        // covariance, on the catcher's axes.
+        let rot = rsw_rotation(&catcher);
+        let miss = |p: &Tangent| -> (Vector6<f64>, Matrix6<f64>) {
+            let rel = &p.d - &st.d;
+            let m = rel.column(MEAN);
+            let r = rot * (plan_miss_km + m.fixed_rows::<3>(0));
+            let v = rot * m.fixed_rows::<3>(3);
+            let mean = Vector6::new(r[0], r[1], r[2], v[0], v[1], v[2]);
+            (mean, to_rsw(&gram(&rel), &catcher))
+        };
+        let (mf, pf) = miss(&open);
+        let correction = (!self.at.is_empty()).then(|| {
+            let (mc, pc) = miss(&flown);
+            CorrectionResult {
+                dv_mean_km_s: burns.iter().map(|b| b.dv_mean_km_s).sum(),
+                dv_p99_km_s: burns.iter().map(|b| b.dv_p99_km_s).sum(),
+                burns,
+                miss_mean_km: [mc[0], mc[1], mc[2]],
+                miss_sigma_km: sigmas(&pc, 0),
+                speed_sigma_km_s: sigmas(&pc, 3),
+                pickup: pickup_probability(&mc, &pc, envelope.radius_km, envelope.speed_km_s),
+                covariance_rsw: pc,
+            }
+        });
+        // The catch takes the momentum the payload brings (as flown).
+        let v = Exchange::of(&ev.event, ev.payload_mass_kg).merge(
+            st.d.fixed_rows::<3>(3).into_owned(),
+            flown.d.fixed_rows::<3>(3).into_owned(),
+        );
+        st.d.fixed_rows_mut::<3>(3).copy_from(&v);
+        st.state = ev.station_after;
+        st.grav = self
+            .sol
+            .gravity
+            .with_ballistic(ev.event.station_ballistic_after_m2_kg);
+        self.rows[j] = Some(ThrowDispersion {
+            throw: ThrowId::of(throw, ev),
+            miss_mean_km: [mf[0], mf[1], mf[2]],
+            miss_sigma_km: sigmas(&pf, 0),
+            speed_sigma_km_s: sigmas(&pf, 3),
+            pickup: pickup_probability(&mf, &pf, envelope.radius_km, envelope.speed_km_s),
+            covariance_rsw: pf,
+            correction,
+            start_covariance: self.starts.remove(&j).unwrap_or_else(Matrix6::zeros),
+            arrival_covariance: gram(&flown.d),
+        });
+        Ok(())
+    }
 }
 
 /// Each column of `d` (a deviation per error source) mapped by the 6 x 6 matrix `m`, in

@@ -2,7 +2,6 @@
 //! the linear analysis that carries every error of the mission to every catch, and the
 //! Monte Carlo that flies the whole mission with sampled errors.
 
-pub mod events;
 pub mod gauss;
 pub mod linear;
 pub mod monte_carlo;

@@ -6,7 +6,7 @@ use super::sampling::{Plan, Sample, fly};
 use crate::astro::{State, Vec3};
 use crate::engine::error::EngineError;
 use crate::engine::scenario::Scenario;
-use crate::engine::solution::Solution;
+use crate::engine::solution::{Solution, ThrowId};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -49,10 +49,9 @@ impl SampleOptions {
 /// One catch over the samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CatchStats {
-    /// Payload index.
-    pub payload: usize,
-    /// Operation index, from 0.
-    pub op: usize,
+    /// Which throw: payload, operation, stations, time and time of flight.
+    #[serde(flatten)]
+    pub throw: ThrowId,
     /// Sample standard deviation of the miss along the catcher's R, S, W, km (as flown,
     /// with the corrections if any).
     pub miss_sigma_km: [f64; 3],
@@ -200,7 +199,7 @@ pub fn plan_digest(scn: &Scenario, sol: &Solution, spec: &DispersionSpec) -> Str
         let _ = writeln!(
             text,
             "{:?} {} {} {} {:.6}",
-            e.kind, e.payload, e.op, e.station, e.time_s
+            e.event.kind, e.event.payload, e.event.op, e.event.station, e.event.time_s
         );
     }
     let _ = write!(text, "{}", serde_json::to_string(spec).unwrap_or_default());
@@ -338,16 +337,15 @@ impl Accumulator {
         let throws = self
             .catches
             .into_iter()
-            .zip(&plan.throws)
-            .map(|(mut a, (t, _))| {
+            .zip(&plan.throws.pairs)
+            .map(|(mut a, (t, c))| {
                 let correction_dv_km_s = corrected.then(|| {
                     a.dv_km_s.sort_by(f32::total_cmp);
                     let p99 = percentile_f32(&a.dv_km_s, 0.99);
                     [a.dv_sum / n.max(1) as f64, p99]
                 });
                 CatchStats {
-                    payload: t.payload,
-                    op: t.op,
+                    throw: ThrowId::of(t, c),
                     miss_sigma_km: a.miss.sigma(),
                     miss_mean_km: a.miss.mean().into(),
                     speed_sigma_km_s: a.speed.sigma(),

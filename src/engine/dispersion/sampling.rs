@@ -2,14 +2,14 @@
 //! throw re-aimed from the states the sample reached.
 
 use super::DispersionSpec;
-use super::events::{throws, timeline, transfer_error};
 use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
-use crate::engine::plan::EventKind;
+use crate::engine::exchange::Exchange;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution};
+use crate::engine::walk::{Step, Throws, Walk, burn_error, timeline, transfer_error, walk};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -21,27 +21,18 @@ pub(super) struct Plan<'a> {
     pub scn: &'a Scenario,
     pub sol: &'a Solution,
     pub spec: &'a DispersionSpec,
-    /// The plan's throws, (ejection, catch), in order: a sample's catches follow it.
-    pub throws: Vec<(&'a EventRecord, &'a EventRecord)>,
-    catch_index: HashMap<(usize, usize), usize>,
-    /// Events (`Ok`) and maintenance burns (`Err`, the burn's index) in time order.
-    timeline: Vec<Result<&'a EventRecord, usize>>,
+    /// The plan's throws with their catches, in order: a sample's catches follow them.
+    pub throws: Throws<'a>,
+    timeline: Vec<Step>,
 }
 
 impl<'a> Plan<'a> {
     pub fn new(scn: &'a Scenario, sol: &'a Solution, spec: &'a DispersionSpec) -> Self {
-        let throws = throws(sol);
-        let catch_index = throws
-            .iter()
-            .enumerate()
-            .map(|(k, (t, _))| ((t.payload, t.op), k))
-            .collect();
         Self {
             scn,
             sol,
             spec,
-            throws,
-            catch_index,
+            throws: Throws::of(sol),
             timeline: timeline(sol),
         }
     }
@@ -96,207 +87,260 @@ pub(super) fn fly(
     index: usize,
     keep_legs: bool,
 ) -> Result<Sample, EngineError> {
-    let (scn, sol, spec) = (plan.scn, plan.sol, plan.spec);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(index as u64);
+    let sol = plan.sol;
     let grav = sol.gravity;
-    let mut stations: Vec<(f64, State)> = sol
-        .station_segments
-        .iter()
-        .map(|s| (s[0].t0_s, s[0].start))
-        .collect();
-    // Each station's dynamics (its drag, with what it carries).
-    let mut st_grav: Vec<Gravity> = sol
-        .station_segments
-        .iter()
-        .map(|s| grav.with_ballistic(s[0].ballistic_m2_kg))
-        .collect();
-    let mut flights: HashMap<usize, Flight> = HashMap::new();
-    let mut catches: Vec<Option<CatchSample>> = (0..plan.throws.len()).map(|_| None).collect();
-    let mut legs = Vec::new();
-    let fail = |ev: &EventRecord, source: AstroError| transfer_error(scn, ev, source);
-    for item in &plan.timeline {
-        let ev = match item {
-            Ok(ev) => *ev,
-            Err(k) => {
-                // A maintenance burn of a campaign: its planned velocity change.
-                let b = &sol.burns[*k];
-                let (t, st) = stations[b.station];
-                let now = st_grav[b.station]
-                    .propagate(&st, t, b.time_s - t)
-                    .map_err(|e| {
-                        EngineError::Settings(format!("a restore burn cannot be flown: {e}"))
-                    })?;
-                let burned = State {
-                    r_km: now.r_km,
-                    v_km_s: now.v_km_s + (b.after.v_km_s - b.before.v_km_s),
-                };
-                stations[b.station] = (b.time_s, burned);
-                continue;
-            }
-        };
-        let (t_st, st) = stations[ev.station];
-        let station_grav = st_grav[ev.station];
+    let mut sample = Flown {
+        plan,
+        rng,
+        keep_legs,
+        stations: sol
+            .station_segments
+            .iter()
+            .map(|s| (s[0].t0_s, s[0].start))
+            .collect(),
+        st_grav: sol
+            .station_segments
+            .iter()
+            .map(|s| grav.with_ballistic(s[0].ballistic_m2_kg))
+            .collect(),
+        flights: HashMap::new(),
+        catches: (0..plan.throws.len()).map(|_| None).collect(),
+        legs: Vec::new(),
+    };
+    walk(&mut sample, plan.timeline.iter().copied())?;
+    let energy_km2_s2 = sample.energy_km2_s2()?;
+    Ok(Sample {
+        catches: sample.catches,
+        energy_km2_s2,
+        legs: sample.legs,
+    })
+}
+
+/// One sample as it is flown: every station's state since its last step, the payloads in
+/// flight, the catches so far.
+struct Flown<'p, 'a> {
+    plan: &'p Plan<'a>,
+    rng: ChaCha8Rng,
+    keep_legs: bool,
+    /// Each station's (time, state) after its last step.
+    stations: Vec<(f64, State)>,
+    /// Each station's dynamics (its drag, with what it carries).
+    st_grav: Vec<Gravity>,
+    /// The payloads in flight, by throw.
+    flights: HashMap<usize, Flight>,
+    catches: Vec<Option<CatchSample>>,
+    legs: Vec<(f64, f64, State)>,
+}
+
+impl Flown<'_, '_> {
+    fn fail(&self, ev: &EventRecord, source: AstroError) -> EngineError {
+        transfer_error(self.plan.scn, &ev.event, source)
+    }
+
+    /// Station of event `ev` flown to it, and the dynamics it flew with; from then on
+    /// they take what it carries after.
+    fn arrive(&mut self, ev: &EventRecord) -> Result<(State, Gravity), EngineError> {
+        let s = ev.event.station;
+        let (t_st, st) = self.stations[s];
+        let station_grav = self.st_grav[s];
         let before = station_grav
-            .propagate(&st, t_st, ev.time_s - t_st)
-            .map_err(|e| fail(ev, e))?;
-        st_grav[ev.station] = grav.with_ballistic(ev.station_ballistic_after_m2_kg);
-        let payload_grav = grav.with_ballistic(scn.payload_ballistic_m2_kg(ev.payload));
-        let Some(&j) = plan.catch_index.get(&(ev.payload, ev.op)) else {
-            stations[ev.station] = (ev.time_s, before);
-            continue;
+            .propagate(&st, t_st, ev.event.time_s - t_st)
+            .map_err(|e| self.fail(ev, e))?;
+        self.st_grav[s] = self
+            .plan
+            .sol
+            .gravity
+            .with_ballistic(ev.event.station_ballistic_after_m2_kg);
+        Ok((before, station_grav))
+    }
+
+    fn payload_grav(&self, ev: &EventRecord) -> Gravity {
+        let b = self.plan.scn.payload_ballistic_m2_kg(ev.event.payload);
+        self.plan.sol.gravity.with_ballistic(b)
+    }
+
+    /// The energy the solution's costs use. Conserved along every arc (two-body, J2,
+    /// zonal N), any epoch after the last event gives it; under drag or the Moon and Sun
+    /// it is taken at the mission time, against the event-free reference at that time, as
+    /// the plan's cost is.
+    fn energy_km2_s2(&self) -> Result<f64, EngineError> {
+        let sol = self.plan.sol;
+        let mut energy_sq = 0.0;
+        for (i, ((t_s, s), rep)) in self.stations.iter().zip(&sol.stations).enumerate() {
+            let (now, base) = if rep.conserved {
+                (*s, &rep.initial)
+            } else {
+                let now = self.st_grav[i]
+                    .propagate(s, *t_s, sol.mission_time_s - t_s)
+                    .map_err(|source| EngineError::Station {
+                        station: self.plan.scn.stations[i].name.clone(),
+                        source,
+                    })?;
+                (now, &rep.reference)
+            };
+            energy_sq += (sol.gravity.energy_km2_s2(&now) - base.xi_km2_s2).powi(2);
+        }
+        Ok(energy_sq.sqrt())
+    }
+}
+
+impl Walk for Flown<'_, '_> {
+    /// A maintenance burn of a campaign: its planned velocity change.
+    fn burn(&mut self, k: usize) -> Result<(), EngineError> {
+        let b = &self.plan.sol.burns[k];
+        let (t, st) = self.stations[b.station];
+        let now = self.st_grav[b.station]
+            .propagate(&st, t, b.time_s - t)
+            .map_err(burn_error)?;
+        let burned = State {
+            r_km: now.r_km,
+            v_km_s: now.v_km_s + (b.after.v_km_s - b.before.v_km_s),
         };
-        match ev.kind {
-            EventKind::Ejection => {
-                let catch = plan.throws[j].1;
-                let tof_s = catch.time_s - ev.time_s;
-                // The operator aims from the station's state: the plan's velocity relative
-                // to the station, re-aimed at the planned catch point.
-                let planned_rel = ev.payload_v_after_km_s - ev.station_before.v_km_s;
-                let guess = State {
-                    r_km: before.r_km,
-                    v_km_s: before.v_km_s + planned_rel,
-                };
-                let aimed = payload_grav
-                    .reaim(&guess, ev.time_s, &catch.station_before.r_km, tof_s)
-                    .map_err(|e| fail(ev, e))?;
-                let errors = spec.errors_of(ev.station);
-                let delay_s = errors.release_s * rng.sample::<f64, _>(StandardNormal);
-                let z = normal3(&mut rng);
-                let released = if delay_s != 0.0 {
-                    station_grav
-                        .propagate(&before, ev.time_s, delay_s)
-                        .map_err(|e| fail(ev, e))?
-                } else {
-                    before
-                };
-                let err_rsw = Vec3::new(
-                    errors.velocity_km_s[0] * z[0],
-                    errors.velocity_km_s[1] * z[1],
-                    errors.velocity_km_s[2] * z[2],
-                );
-                let v_p = released.v_km_s
-                    + (aimed - before.v_km_s)
-                    + rsw_rotation(&released).transpose() * err_rsw;
-                // The station recoils from the velocity the payload actually has.
-                let v_s = (released.v_km_s * ev.station_mass_before_kg - v_p * ev.payload_mass_kg)
-                    / ev.station_mass_after_kg;
-                let t_s = ev.time_s + delay_s;
-                stations[ev.station] = (
-                    t_s,
-                    State {
-                        r_km: released.r_km,
-                        v_km_s: v_s,
-                    },
-                );
-                let state = State {
-                    r_km: released.r_km,
-                    v_km_s: v_p,
-                };
-                flights.insert(
-                    j,
-                    Flight {
-                        throw_time_s: ev.time_s,
-                        t_s,
-                        state,
-                    },
-                );
-            }
-            EventKind::Attachment => {
-                let Some(f) = flights.remove(&j) else {
-                    stations[ev.station] = (ev.time_s, before);
-                    continue;
-                };
-                let open = payload_grav
-                    .propagate(&f.state, f.t_s, ev.time_s - f.t_s)
-                    .map_err(|e| fail(ev, e))?;
-                let mut state = f.state;
-                let mut t = f.t_s;
-                let mut dv_total = 0.0;
-                if let Some(c) = &spec.correction {
-                    for &frac in &c.at {
-                        let tk = f.throw_time_s + frac * (ev.time_s - f.throw_time_s);
-                        let now = payload_grav
-                            .propagate(&state, t, tk - t)
-                            .map_err(|e| fail(ev, e))?;
-                        let v_new = payload_grav
-                            .reaim(&now, tk, &ev.station_before.r_km, ev.time_s - tk)
-                            .map_err(|e| fail(ev, e))?;
-                        let burn = v_new - now.v_km_s + normal3(&mut rng) * c.error_km_s;
-                        dv_total += burn.norm();
-                        if keep_legs {
-                            legs.push((t, tk, state));
-                        }
-                        state = State {
-                            r_km: now.r_km,
-                            v_km_s: now.v_km_s + burn,
-                        };
-                        t = tk;
-                    }
+        self.stations[b.station] = (b.time_s, burned);
+        Ok(())
+    }
+
+    fn throw(&mut self, e: usize) -> Result<(), EngineError> {
+        let plan = self.plan;
+        let ev = &plan.sol.events[e];
+        let (before, station_grav) = self.arrive(ev)?;
+        let (station, time_s) = (ev.event.station, ev.event.time_s);
+        let Some(j) = plan.throws.index(e) else {
+            self.stations[station] = (time_s, before);
+            return Ok(());
+        };
+        let catch = plan.throws.pairs[j].1;
+        let tof_s = catch.event.time_s - time_s;
+        // The operator aims from the station's state: the plan's velocity relative to the
+        // station, re-aimed at the planned catch point.
+        let planned_rel = ev.payload_v_after_km_s - ev.station_before.v_km_s;
+        let guess = State {
+            r_km: before.r_km,
+            v_km_s: before.v_km_s + planned_rel,
+        };
+        let aimed = self
+            .payload_grav(ev)
+            .reaim(&guess, time_s, &catch.station_before.r_km, tof_s)
+            .map_err(|err| self.fail(ev, err))?;
+        let errors = plan.spec.errors_of(station);
+        let delay_s = errors.release_s * self.rng.sample::<f64, _>(StandardNormal);
+        let z = normal3(&mut self.rng);
+        let released = if delay_s != 0.0 {
+            station_grav
+                .propagate(&before, time_s, delay_s)
+                .map_err(|err| self.fail(ev, err))?
+        } else {
+            before
+        };
+        let err_rsw = Vec3::new(
+            errors.velocity_km_s[0] * z[0],
+            errors.velocity_km_s[1] * z[1],
+            errors.velocity_km_s[2] * z[2],
+        );
+        let v_p = released.v_km_s
+            + (aimed - before.v_km_s)
+            + rsw_rotation(&released).transpose() * err_rsw;
+        // The station recoils from the velocity the payload actually has.
+        let v_s = Exchange::of(&ev.event, ev.payload_mass_kg).recoil(released.v_km_s, v_p);
+        let t_s = time_s + delay_s;
+        self.stations[station] = (
+            t_s,
+            State {
+                r_km: released.r_km,
+                v_km_s: v_s,
+            },
+        );
+        let state = State {
+            r_km: released.r_km,
+            v_km_s: v_p,
+        };
+        self.flights.insert(
+            j,
+            Flight {
+                throw_time_s: time_s,
+                t_s,
+                state,
+            },
+        );
+        Ok(())
+    }
+
+    fn catch(&mut self, e: usize) -> Result<(), EngineError> {
+        let plan = self.plan;
+        let ev = &plan.sol.events[e];
+        let (before, _) = self.arrive(ev)?;
+        let (station, time_s) = (ev.event.station, ev.event.time_s);
+        let flight = plan
+            .throws
+            .index(e)
+            .and_then(|j| Some((j, self.flights.remove(&j)?)));
+        let Some((j, f)) = flight else {
+            self.stations[station] = (time_s, before);
+            return Ok(());
+        };
+        let payload_grav = self.payload_grav(ev);
+        let open = payload_grav
+            .propagate(&f.state, f.t_s, time_s - f.t_s)
+            .map_err(|err| self.fail(ev, err))?;
+        let (mut state, mut t) = (f.state, f.t_s);
+        let mut dv_total = 0.0;
+        if let Some(c) = &plan.spec.correction {
+            for &frac in &c.at {
+                let tk = f.throw_time_s + frac * (time_s - f.throw_time_s);
+                let now = payload_grav
+                    .propagate(&state, t, tk - t)
+                    .map_err(|err| self.fail(ev, err))?;
+                let v_new = payload_grav
+                    .reaim(&now, tk, &ev.station_before.r_km, time_s - tk)
+                    .map_err(|err| self.fail(ev, err))?;
+                let burn = v_new - now.v_km_s + normal3(&mut self.rng) * c.error_km_s;
+                dv_total += burn.norm();
+                if self.keep_legs {
+                    self.legs.push((t, tk, state));
                 }
-                if keep_legs {
-                    legs.push((t, ev.time_s, state));
-                }
-                let arrived = payload_grav
-                    .propagate(&state, t, ev.time_s - t)
-                    .map_err(|e| fail(ev, e))?;
-                let rot = rsw_rotation(&before);
-                let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;
-                let envelope = spec.envelope_of(ev.station);
-                let judge = |p: &State| -> (Vec3, Vec3, bool) {
-                    let miss = rot * (p.r_km - before.r_km);
-                    let speed = rot * ((p.v_km_s - before.v_km_s) - planned_rel);
-                    let ok =
-                        miss.norm() <= envelope.radius_km && speed.norm() <= envelope.speed_km_s;
-                    (miss, speed, ok)
+                state = State {
+                    r_km: now.r_km,
+                    v_km_s: now.v_km_s + burn,
                 };
-                let (miss_km, speed_km_s, caught) = judge(&arrived);
-                let (open_miss_km, _, open_caught) = judge(&open);
-                catches[j] = Some(CatchSample {
-                    miss_km,
-                    speed_km_s,
-                    caught,
-                    open_miss_km,
-                    open_caught,
-                    correction_dv_km_s: dv_total,
-                });
-                // The catch takes the momentum the payload brings.
-                let v_s = (before.v_km_s * ev.station_mass_before_kg
-                    + arrived.v_km_s * ev.payload_mass_kg)
-                    / ev.station_mass_after_kg;
-                stations[ev.station] = (
-                    ev.time_s,
-                    State {
-                        r_km: before.r_km,
-                        v_km_s: v_s,
-                    },
-                );
+                t = tk;
             }
         }
-    }
-    // The energy the solution's costs use. Conserved along every arc (two-body, J2, zonal
-    // N), any epoch after the last event gives it; under drag or the Moon and Sun it is
-    // taken at the mission time, against the event-free reference at that time, as the
-    // plan's cost is.
-    let mut energy_sq = 0.0;
-    for (i, ((t_s, s), rep)) in stations.iter().zip(&sol.stations).enumerate() {
-        let (now, base) = if rep.conserved {
-            (*s, &rep.initial)
-        } else {
-            let now = st_grav[i]
-                .propagate(s, *t_s, sol.mission_time_s - t_s)
-                .map_err(|source| EngineError::Station {
-                    station: scn.stations[i].name.clone(),
-                    source,
-                })?;
-            (now, &rep.reference)
+        if self.keep_legs {
+            self.legs.push((t, time_s, state));
+        }
+        let arrived = payload_grav
+            .propagate(&state, t, time_s - t)
+            .map_err(|err| self.fail(ev, err))?;
+        let rot = rsw_rotation(&before);
+        let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;
+        let envelope = plan.spec.envelope_of(station);
+        let judge = |p: &State| -> (Vec3, Vec3, bool) {
+            let miss = rot * (p.r_km - before.r_km);
+            let speed = rot * ((p.v_km_s - before.v_km_s) - planned_rel);
+            let ok = miss.norm() <= envelope.radius_km && speed.norm() <= envelope.speed_km_s;
+            (miss, speed, ok)
         };
-        energy_sq += (grav.energy_km2_s2(&now) - base.xi_km2_s2).powi(2);
+        let (miss_km, speed_km_s, caught) = judge(&arrived);
+        let (open_miss_km, _, open_caught) = judge(&open);
+        self.catches[j] = Some(CatchSample {
+            miss_km,
+            speed_km_s,
+            caught,
+            open_miss_km,
+            open_caught,
+            correction_dv_km_s: dv_total,
+        });
+        // The catch takes the momentum the payload brings.
+        let v_s = Exchange::of(&ev.event, ev.payload_mass_kg).merge(before.v_km_s, arrived.v_km_s);
+        self.stations[station] = (
+            time_s,
+            State {
+                r_km: before.r_km,
+                v_km_s: v_s,
+            },
+        );
+        Ok(())
     }
-    let energy_km2_s2 = energy_sq.sqrt();
-    Ok(Sample {
-        catches,
-        energy_km2_s2,
-        legs,
-    })
 }

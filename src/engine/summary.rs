@@ -1,0 +1,76 @@
+//! A solved mission's summaries: each station's report at the mission time and the
+//! costs of thesis 6.4 over them.
+
+use super::error::EngineError;
+use super::scenario::StationSpec;
+use super::solution::{Costs, OrbitSummary, Segment, StationReport};
+use crate::astro::gravity::Gravity;
+use crate::astro::{State, state_to_elements};
+
+/// The report of a station that started at `initial` (its design orbit `spec`, with its
+/// ballistic coefficient then) and whose last segment is `last`, at `mission_time_s`.
+/// `last_after` is the summary just after its last event, if it had one (two-body: its
+/// final elements).
+pub(crate) fn station_report(
+    grav: &Gravity,
+    spec: &StationSpec,
+    (initial, initial_ballistic_m2_kg): (&State, f64),
+    last: &Segment,
+    mission_time_s: f64,
+    last_after: Option<OrbitSummary>,
+) -> Result<StationReport, EngineError> {
+    let mu = grav.mu_km3_s2();
+    let station_error = |source| EngineError::Station {
+        station: spec.name.clone(),
+        source,
+    };
+    let osculating = |s: &State| -> Result<OrbitSummary, EngineError> {
+        let el = state_to_elements(s, mu).map_err(station_error)?;
+        let mut o = OrbitSummary::of(&el, mu);
+        o.xi_km2_s2 = grav.energy_km2_s2(s);
+        Ok(o)
+    };
+    let initial_summary = if grav.is_kepler() {
+        OrbitSummary::of(&spec.elements, mu)
+    } else {
+        osculating(initial)?
+    };
+    let final_state = last.state_at(grav, mission_time_s).map_err(station_error)?;
+    // Two-body: elements are constant between events, and the reference orbit is the
+    // initial one. Otherwise: the final osculating elements at the mission time, against
+    // those of the event-free trajectory under the same model at that time (the
+    // short-period terms cancel, and so do drag's decay and the Moon's and Sun's pull).
+    let (final_, reference) = if grav.is_kepler() {
+        (last_after.unwrap_or(initial_summary), initial_summary)
+    } else {
+        let free = grav
+            .with_ballistic(initial_ballistic_m2_kg)
+            .propagate(initial, 0.0, mission_time_s)
+            .map_err(station_error)?;
+        (osculating(&final_state)?, osculating(&free)?)
+    };
+    let conserved = grav.conserves_energy();
+    Ok(StationReport {
+        conserved,
+        initial: initial_summary,
+        final_,
+        final_state,
+        reference,
+    })
+}
+
+/// The three costs of thesis 6.4 over the stations' reports.
+pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
+    let mut sq = [0.0f64; 3];
+    for r in stations {
+        let [drp, dra] = r.apsis_changes_km();
+        sq[0] += r.energy_change_km2_s2().powi(2);
+        sq[1] += r.eccentricity_change().powi(2);
+        sq[2] += drp.powi(2) + dra.powi(2);
+    }
+    Costs {
+        energy_km2_s2: sq[0].sqrt(),
+        eccentricity: sq[1].sqrt(),
+        apsis_km: sq[2].sqrt(),
+    }
+}

@@ -1,0 +1,139 @@
+//! The one walk over a mission's timeline: throws, catches and maintenance burns as
+//! steps, which the solver, the linear analysis and the Monte Carlo each drive with their
+//! own state (a solution, tangents, a sample).
+
+use super::error::EngineError;
+use super::plan::{Event, EventKind};
+use super::scenario::Scenario;
+use super::solution::{EventRecord, Solution};
+use crate::astro::AstroError;
+
+/// One step of a mission: an event (by its index) or a campaign's maintenance burn (by
+/// the burn's index).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// A payload leaves a station.
+    Throw(usize),
+    /// A payload is caught by a station.
+    Catch(usize),
+    /// A maintenance burn.
+    Burn(usize),
+}
+
+impl Step {
+    /// The step of event `e`.
+    pub fn event(e: usize, ev: &Event) -> Self {
+        match ev.kind {
+            EventKind::Ejection => Step::Throw(e),
+            EventKind::Attachment => Step::Catch(e),
+        }
+    }
+}
+
+/// What a walk does at each step, with its own state.
+pub trait Walk {
+    /// Event `e`, a throw.
+    fn throw(&mut self, e: usize) -> Result<(), EngineError>;
+    /// Event `e`, a catch.
+    fn catch(&mut self, e: usize) -> Result<(), EngineError>;
+    /// Maintenance burn `k`.
+    fn burn(&mut self, k: usize) -> Result<(), EngineError>;
+}
+
+/// Drives `w` through `steps`, in their order; the first error ends the walk.
+pub fn walk<W: Walk + ?Sized>(
+    w: &mut W,
+    steps: impl IntoIterator<Item = Step>,
+) -> Result<(), EngineError> {
+    for step in steps {
+        match step {
+            Step::Throw(e) => w.throw(e)?,
+            Step::Catch(e) => w.catch(e)?,
+            Step::Burn(k) => w.burn(k)?,
+        }
+    }
+    Ok(())
+}
+
+/// A solution's events and maintenance burns in time order; an event and a burn at the
+/// same time keep the event first.
+pub fn timeline(sol: &Solution) -> Vec<Step> {
+    let mut steps: Vec<(f64, Step)> = sol
+        .events
+        .iter()
+        .enumerate()
+        .map(|(e, r)| (r.event.time_s, Step::event(e, &r.event)))
+        .collect();
+    steps.extend(
+        sol.burns
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (b.time_s, Step::Burn(k))),
+    );
+    steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    steps.into_iter().map(|(_, s)| s).collect()
+}
+
+/// The throws of a solution that have their catch, in time order of the throws, and the
+/// throw each event belongs to: the one index of (payload, operation) to throw.
+pub struct Throws<'a> {
+    /// (ejection, catch) of each throw.
+    pub pairs: Vec<(&'a EventRecord, &'a EventRecord)>,
+    of_event: Vec<Option<usize>>,
+}
+
+impl<'a> Throws<'a> {
+    /// The throws of `sol`.
+    pub fn of(sol: &'a Solution) -> Self {
+        let mut catches = std::collections::HashMap::new();
+        for (e, r) in sol.events.iter().enumerate() {
+            if r.event.kind == EventKind::Attachment {
+                catches.insert((r.event.payload, r.event.op), e);
+            }
+        }
+        let mut pairs = Vec::new();
+        let mut of_event = vec![None; sol.events.len()];
+        for (e, r) in sol.events.iter().enumerate() {
+            if r.event.kind != EventKind::Ejection {
+                continue;
+            }
+            if let Some(&c) = catches.get(&(r.event.payload, r.event.op)) {
+                of_event[e] = Some(pairs.len());
+                of_event[c] = Some(pairs.len());
+                pairs.push((r, &sol.events[c]));
+            }
+        }
+        Self { pairs, of_event }
+    }
+
+    /// The throw event `e` (its ejection or its catch) belongs to, if it has its catch.
+    pub fn index(&self, e: usize) -> Option<usize> {
+        self.of_event.get(e).copied().flatten()
+    }
+
+    /// How many there are.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+}
+
+/// The error of a throw (or its catch) that cannot be flown, at its operation.
+pub fn transfer_error(scn: &Scenario, ev: &Event, source: AstroError) -> EngineError {
+    EngineError::Transfer {
+        payload: scn.payloads[ev.payload].name.clone(),
+        index: Some(ev.payload),
+        op: ev.op + 1,
+        time_s: ev.time_s,
+        source,
+    }
+}
+
+/// The error of a maintenance burn that cannot be flown.
+pub fn burn_error(source: AstroError) -> EngineError {
+    EngineError::Settings(format!("a restore burn cannot be flown: {source}"))
+}
