@@ -3,7 +3,8 @@
 //! 2048-payload staggered mission on the delta-v network (estimate and solve).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use relay::engine::campaign::{CampaignSpec, MaintainSpec, Trigger, run_campaign};
+use relay::engine::maintenance::campaign::{CampaignSpec, MaintainSpec, Trigger};
+use relay::engine::maintenance::cycles::run_campaign;
 use relay::engine::scenario::GravityModel;
 use relay::engine::{estimate, solve};
 use std::hint::black_box;
@@ -19,7 +20,7 @@ fn bench_campaign(c: &mut Criterion) {
         maintain: Some(MaintainSpec {
             stations: None,
             trigger: Trigger::Deviation { threshold_km: 5.0 },
-            burns: relay::engine::campaign::BurnModel::Impulsive,
+            burns: relay::engine::maintenance::campaign::BurnModel::Impulsive,
             threshold_km: None,
         }),
     };
@@ -46,7 +47,7 @@ fn bench_finite(c: &mut Criterion) {
         maintain: Some(MaintainSpec {
             stations: None,
             trigger: Trigger::Deviation { threshold_km: 5.0 },
-            burns: relay::engine::campaign::BurnModel::Finite,
+            burns: relay::engine::maintenance::campaign::BurnModel::Finite,
             threshold_km: None,
         }),
     };

@@ -10,9 +10,10 @@ use relay::astro::j2::J2Field;
 use relay::astro::manoeuvre::G0_M_S2;
 use relay::astro::thrust::{Direction, ThrustLaw, fly};
 use relay::astro::{MU_EARTH_THESIS_KM3_S2 as MU, State, Vec3, state_to_elements};
-use relay::engine::campaign::{
-    BurnModel, Campaign, CampaignSpec, MaintainSpec, Trigger, run_campaign,
+use relay::engine::maintenance::campaign::{
+    BurnModel, Campaign, CampaignSpec, MaintainSpec, Trigger,
 };
+use relay::engine::maintenance::cycles::run_campaign;
 use relay::engine::scenario::{GravityModel, Thruster};
 
 const DAY_S: f64 = 86400.0;
@@ -205,7 +206,8 @@ fn val_finite_restores_end_within_their_aim_under_two_body_and_j2() {
             spec.maintain.as_mut().unwrap().burns = BurnModel::Impulsive;
             run_campaign(&base, &spec).unwrap()
         };
-        let dv = |c: &Campaign| relay::engine::campaign::maintenance_totals(&c.solution).0;
+        let dv =
+            |c: &Campaign| relay::engine::maintenance::campaign::maintenance_totals(&c.solution).0;
         let ratio = dv(&c) / dv(&impulsive);
         assert!((1.0..1.3).contains(&ratio), "{gravity:?}: {ratio}");
     }
@@ -243,7 +245,10 @@ fn val_a_tether_burns_no_propellant_and_thrusts_for_m_dv_over_f() {
         (1.0..1.3).contains(&(thrust_s / impulsive_s)),
         "{thrust_s} vs {impulsive_s}"
     );
-    assert_eq!(relay::engine::campaign::maintenance_totals(sol).1, 0.0);
+    assert_eq!(
+        relay::engine::maintenance::campaign::maintenance_totals(sol).1,
+        0.0
+    );
 }
 
 #[test]

@@ -6,8 +6,9 @@ use super::common;
 
 use relay::astro::manoeuvre::G0_M_S2;
 use relay::astro::{EARTH_RADIUS_KM, MU_EARTH_THESIS_KM3_S2 as MU, state_to_elements};
-use relay::engine::campaign::{CampaignSpec, MaintainSpec, Trigger, run_campaign};
-use relay::engine::restore::{ledger, restore};
+use relay::engine::maintenance::campaign::{CampaignSpec, MaintainSpec, Trigger};
+use relay::engine::maintenance::cycles::run_campaign;
+use relay::engine::maintenance::restore::{ledger, restore};
 use relay::engine::scenario::GravityModel;
 use relay::engine::*;
 
@@ -21,7 +22,7 @@ fn campaign(cycles: usize, trigger: Option<Trigger>) -> CampaignSpec {
         maintain: trigger.map(|trigger| MaintainSpec {
             stations: None,
             trigger,
-            burns: relay::engine::campaign::BurnModel::Impulsive,
+            burns: relay::engine::maintenance::campaign::BurnModel::Impulsive,
             threshold_km: None,
         }),
     }

@@ -4,7 +4,7 @@
 use super::Run;
 use crate::engine::dispersion::{DispersionReport, analyse};
 use crate::engine::drift::{DriftRow, drift};
-use crate::engine::restore::{Ledger, Restore, ledger, restore};
+use crate::engine::maintenance::restore::{Ledger, Restore, ledger, restore};
 use std::sync::OnceLock;
 
 /// The analyses of a run's solution, computed at most once each.
@@ -57,10 +57,14 @@ impl Run {
         let rest = self.restore()?;
         Some(self.analyses.ledger.get_or_init(|| {
             rest.as_ref().map_err(Clone::clone).map(|r| {
-                let maintenance = crate::engine::campaign::maintenance_totals(sol);
+                let maintenance = crate::engine::maintenance::campaign::maintenance_totals(sol);
                 let mut l = ledger(&self.program.scenario, sol, r, maintenance);
                 if let Some(Ok(d)) = self.dispersion() {
-                    crate::engine::restore::add_corrections(&mut l, &self.program.scenario, d);
+                    crate::engine::maintenance::restore::add_corrections(
+                        &mut l,
+                        &self.program.scenario,
+                        d,
+                    );
                 }
                 l
             })

@@ -199,7 +199,8 @@ pub(super) fn figures(
     dispersion: DispersionOf,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
-    use crate::engine::campaign::{CampaignSpec, Trigger, run_campaign};
+    use crate::engine::maintenance::campaign::{CampaignSpec, Trigger};
+    use crate::engine::maintenance::cycles::run_campaign;
     let unmaintained = match &prog.campaign {
         Some((spec, _))
             if spec

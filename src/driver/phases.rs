@@ -114,22 +114,24 @@ pub(super) fn solve(
 /// returns the solution with its warnings, or the failure as a diagnostic.
 pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Problem> {
     if let Some((spec, origin)) = prog.campaign.clone() {
-        let c = crate::engine::campaign::run_campaign(&prog.scenario, &spec).map_err(|e| {
-            // A failure of the maintenance points at the `maintain` statement, with the
-            // traffic it maintains as a second place.
-            let of_maintenance = matches!(
-                e.cause(),
-                EngineError::RunsDry { .. }
-                    | EngineError::BurnTooLong { .. }
-                    | EngineError::TooManyArcs { .. }
-                    | EngineError::RestoreMissed { .. }
-            );
-            let at = prog
-                .maintain_origin
-                .clone()
-                .filter(|m| of_maintenance && m.src.name() == origin.src.name());
-            campaign_problem(&e, &origin, at.as_ref())
-        })?;
+        let c = crate::engine::maintenance::cycles::run_campaign(&prog.scenario, &spec).map_err(
+            |e| {
+                // A failure of the maintenance points at the `maintain` statement, with the
+                // traffic it maintains as a second place.
+                let of_maintenance = matches!(
+                    e.cause(),
+                    EngineError::RunsDry { .. }
+                        | EngineError::BurnTooLong { .. }
+                        | EngineError::TooManyArcs { .. }
+                        | EngineError::RestoreMissed { .. }
+                );
+                let at = prog
+                    .maintain_origin
+                    .clone()
+                    .filter(|m| of_maintenance && m.src.name() == origin.src.name());
+                campaign_problem(&e, &origin, at.as_ref())
+            },
+        )?;
         prog.scenario = c.scenario;
         prog.op_origins = prog
             .scenario

@@ -2,7 +2,7 @@
 //! warnings of a solved mission (v_rel, arcs and stations through the Earth, campaigns).
 
 use crate::astro::EARTH_RADIUS_KM;
-use crate::engine::{EngineError, EventKind, Solution};
+use crate::engine::{EngineError, EventKind, Solution, StationSpec};
 use crate::lang::check::{Origin, Program};
 use crate::lang::code::Code;
 use crate::lang::diag::{Problem, source_file};
@@ -87,6 +87,24 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
 /// driven into the Earth or onto an escape orbit (each station once of each, at the first
 /// event that did it).
 pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
+    let mut out = station_warnings(prog, sol);
+    out.extend(transfer_warnings(prog, sol));
+    if let Some((_, o)) = &prog.campaign {
+        out.extend(campaign_warnings(&prog.scenario, sol, o));
+    }
+    out
+}
+
+/// "throw" or "catch".
+fn exchange_word(kind: EventKind) -> &'static str {
+    match kind {
+        EventKind::Ejection => "throw",
+        EventKind::Attachment => "catch",
+    }
+}
+
+/// Stations driven onto an escape orbit or through the Earth, each once of each.
+fn station_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut out = Vec::new();
     let scn = &prog.scenario;
     // Each station is warned once of each: an escape, and an orbit through the Earth (a
@@ -102,11 +120,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             continue;
         };
         let (st, after) = (&scn.stations[ev.event.station].name, &ev.after);
-        let what = if ev.event.kind == EventKind::Ejection {
-            "throw"
-        } else {
-            "catch"
-        };
+        let what = exchange_word(ev.event.kind);
         if !(after.e < 1.0) && !escape_warned[ev.event.station] {
             escape_warned[ev.event.station] = true;
             out.push(Problem::warning(
@@ -136,6 +150,13 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             .with_help("lighten the payload, raise the station, or change this transfer"));
         }
     }
+    out
+}
+
+/// Throws and catches over the v_rel limit, catches that miss, arcs through the Earth.
+fn transfer_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let scn = &prog.scenario;
     for ev in &sol.events {
         let Some(o) = prog
             .op_origins
@@ -159,11 +180,7 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
         if let Some(limit) = scn.settings.vrel_limit_km_s
             && ev.v_rel_km_s > limit
         {
-            let what = if ev.event.kind == EventKind::Ejection {
-                "throw"
-            } else {
-                "catch"
-            };
+            let what = exchange_word(ev.event.kind);
             out.push(
                 Problem::warning(Code::VrelLimit, &o.src, o.span, format!("the {what} of {name} at {} needs v_rel = {:.4} km/s, over the limit of {limit} km/s", scn.stations[ev.event.station].name, ev.v_rel_km_s), "too fast")
                     .with_help("bring the transfer closer to Hohmann (wait and tof `hohmann`) or raise the limit")
@@ -206,9 +223,6 @@ pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
             );
         }
     }
-    if let Some((_, o)) = &prog.campaign {
-        out.extend(campaign_warnings(scn, sol, o));
-    }
     out
 }
 
@@ -221,6 +235,83 @@ fn length(km: f64) -> String {
     } else {
         format!("{:.3} mm", km * 1e6)
     }
+}
+
+/// A station that burns most of itself: the cycle in which its spent propellant passed
+/// half its mass.
+fn burn_down(st: &StationSpec, s: usize, sol: &Solution, o: &Origin) -> Option<Problem> {
+    let mut spent_kg = 0.0;
+    let mut passed_half = None;
+    let mut spending: Vec<(usize, f64)> = sol
+        .burns
+        .iter()
+        .filter(|b| b.station == s)
+        .map(|b| (b.cycle, b.propellant_kg))
+        .chain(
+            sol.restore_arcs
+                .iter()
+                .filter(|a| a.station == s)
+                .map(|a| (a.cycle, a.propellant_kg())),
+        )
+        .collect();
+    spending.sort_by_key(|x| x.0);
+    for (cycle, kg) in spending {
+        spent_kg += kg;
+        if passed_half.is_none() && spent_kg > 0.5 * st.mass_kg {
+            passed_half = Some(cycle);
+        }
+    }
+    if let Some(cycle) = passed_half {
+        return Some(
+            Problem::warning(
+                Code::Maintenance,
+                &o.src,
+                o.span,
+                format!(
+                    "station {} burns {spent_kg:.1} kg of propellant restoring its orbit, {:.0} % of its {} kg (more than half by cycle {}): what is left of it is light, and its later throws and catches move it far more",
+                    st.name,
+                    100.0 * spent_kg / st.mass_kg,
+                    st.mass_kg,
+                    cycle + 1
+                ),
+                "station burns down",
+            )
+            .with_help("give it a thruster of higher isp, a `propellant` tank that bounds what it may burn, or restore it less often"),
+        );
+    }
+    None
+}
+
+/// Restores that ended farther from the reference than the threshold, over the cycles.
+fn off_threshold(st: &StationSpec, s: usize, sol: &Solution, o: &Origin) -> Option<Problem> {
+    let off: Vec<(usize, f64)> = sol
+        .cycles
+        .iter()
+        .filter_map(|c| {
+            c.off_threshold
+                .iter()
+                .find(|x| x.0 == s)
+                .map(|x| (c.cycle + 1, x.1))
+        })
+        .collect();
+    if let Some(worst) = off.iter().map(|x| x.1).reduce(f64::max) {
+        let cycles: Vec<usize> = off.iter().map(|x| x.0).collect();
+        return Some(
+            Problem::warning(
+                Code::Maintenance,
+                &o.src,
+                o.span,
+                format!(
+                    "station {}'s restores end farther from its reference orbit than the threshold in {} (at worst {worst:.3} km): under J2 two apse burns, aimed and corrected on the orbit's osculating apses, could not bring both back",
+                    st.name,
+                    in_cycles(&cycles)
+                ),
+                "restore off its threshold",
+            )
+            .with_help("raise the maintenance `threshold` above the deviation given, or restore `every_cycle`"),
+        );
+    }
+    None
 }
 
 /// Warnings of a campaign's maintenance: restores deferred, burns far from impulsive, and
@@ -251,48 +342,8 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
                 .with_help("lengthen `every`, so that the window after each cycle's traffic holds both burns"),
             );
         }
-        // A station that burns most of itself: the cycle in which its spent propellant
-        // passed half its mass.
-        let mut spent_kg = 0.0;
-        let mut passed_half = None;
-        let mut spending: Vec<(usize, f64)> = sol
-            .burns
-            .iter()
-            .filter(|b| b.station == s)
-            .map(|b| (b.cycle, b.propellant_kg))
-            .chain(
-                sol.restore_arcs
-                    .iter()
-                    .filter(|a| a.station == s)
-                    .map(|a| (a.cycle, a.propellant_kg())),
-            )
-            .collect();
-        spending.sort_by_key(|x| x.0);
-        for (cycle, kg) in spending {
-            spent_kg += kg;
-            if passed_half.is_none() && spent_kg > 0.5 * st.mass_kg {
-                passed_half = Some(cycle);
-            }
-        }
-        if let Some(cycle) = passed_half {
-            out.push(
-                Problem::warning(
-                    Code::Maintenance,
-                    &o.src,
-                    o.span,
-                    format!(
-                        "station {} burns {spent_kg:.1} kg of propellant restoring its orbit, {:.0} % of its {} kg (more than half by cycle {}): what is left of it is light, and its later throws and catches move it far more",
-                        st.name,
-                        100.0 * spent_kg / st.mass_kg,
-                        st.mass_kg,
-                        cycle + 1
-                    ),
-                    "station burns down",
-                )
-                .with_help("give it a thruster of higher isp, a `propellant` tank that bounds what it may burn, or restore it less often"),
-            );
-        }
-        let burns: Vec<&crate::engine::campaign::Burn> =
+        out.extend(burn_down(st, s, sol, o));
+        let burns: Vec<&crate::engine::maintenance::campaign::Burn> =
             sol.burns.iter().filter(|b| b.station == s).collect();
         let longest = burns.iter().map(|b| b.burn_time_s).fold(0.0, f64::max);
         let coast = burns
@@ -303,33 +354,7 @@ fn campaign_warnings(scn: &crate::engine::Scenario, sol: &Solution, o: &Origin) 
         if longest > 0.5 * coast {
             long.push((st.name.as_str(), longest, coast));
         }
-        let off: Vec<(usize, f64)> = sol
-            .cycles
-            .iter()
-            .filter_map(|c| {
-                c.off_threshold
-                    .iter()
-                    .find(|x| x.0 == s)
-                    .map(|x| (c.cycle + 1, x.1))
-            })
-            .collect();
-        if let Some(worst) = off.iter().map(|x| x.1).reduce(f64::max) {
-            let cycles: Vec<usize> = off.iter().map(|x| x.0).collect();
-            out.push(
-                Problem::warning(
-                    Code::Maintenance,
-                    &o.src,
-                    o.span,
-                    format!(
-                        "station {}'s restores end farther from its reference orbit than the threshold in {} (at worst {worst:.3} km): under J2 two apse burns, aimed and corrected on the orbit's osculating apses, could not bring both back",
-                        st.name,
-                        in_cycles(&cycles)
-                    ),
-                    "restore off its threshold",
-                )
-                .with_help("raise the maintenance `threshold` above the deviation given, or restore `every_cycle`"),
-            );
-        }
+        out.extend(off_threshold(st, s, sol, o));
         if let Some(b) = burns.iter().find(|b| b.orbit_after.rp_km < EARTH_RADIUS_KM) {
             out.push(
                 Problem::warning(

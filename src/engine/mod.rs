@@ -1,17 +1,14 @@
 //! The coupled-mission engine: scenario, estimator and traffic generators, the event
 //! graph, and the solver that turns a plan into a [`Solution`].
 
-pub mod campaign;
 pub mod dispersion;
 pub mod drift;
 pub mod epoch;
 pub mod error;
 pub mod estimate;
 pub mod exchange;
-mod finite;
-pub mod maintain;
+pub mod maintenance;
 pub mod plan;
-pub mod restore;
 pub mod scenario;
 pub mod solution;
 pub mod solve;

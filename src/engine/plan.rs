@@ -100,22 +100,48 @@ impl EventGraph {
 /// `at`, a wait and a tof alone).
 pub const MAX_MISSION_S: f64 = 1e10;
 
+/// An event before the masses and links: (time, payload, sequence) orders them.
+struct Raw {
+    time_s: f64,
+    payload: usize,
+    seq: usize,
+    kind: EventKind,
+    op: usize,
+    station: usize,
+    other: usize,
+    tof_s: f64,
+    mass_kg: f64,
+}
+
 /// Checks a resolved scenario and builds its event graph.
 pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
-    let n_st = scn.stations.len();
-    let st_name = |s: usize| scn.stations[s].name.clone();
-    // (time, payload, sequence) for each raw event, plus its fields.
-    struct Raw {
-        time_s: f64,
-        payload: usize,
-        seq: usize,
-        kind: EventKind,
-        op: usize,
-        station: usize,
-        other: usize,
-        tof_s: f64,
-        mass_kg: f64,
+    let raw = raw_events(scn)?;
+    let mut loads = Loads::of(scn, &raw)?;
+    let initial_ballistic_m2_kg: Vec<f64> = (0..scn.stations.len())
+        .map(|s| loads.cda_m2[s] / loads.mass_kg[s])
+        .collect();
+    let (events, last_at_station) = linked_events(scn, &raw, &mut loads);
+    for (s, m) in loads.mass_kg.iter().enumerate() {
+        if !(scn.stations[s].mass_kg > 0.0) || !m.is_finite() {
+            return Err(EngineError::BadReference(format!(
+                "station {} must have a positive mass",
+                scn.stations[s].name
+            )));
+        }
     }
+    let components = components(&events);
+    Ok(EventGraph {
+        events,
+        components,
+        last_at_station,
+        initial_ballistic_m2_kg,
+    })
+}
+
+/// Every payload's throws and catches, checked, in time order (then payload, then its
+/// own order).
+fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
+    let n_st = scn.stations.len();
     let mut raw = Vec::new();
     for (pi, p) in scn.payloads.iter().enumerate() {
         if p.at >= n_st {
@@ -133,59 +159,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
         let mut at = p.at;
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter().enumerate() {
-            if op.target >= n_st {
-                return Err(EngineError::BadReference(format!(
-                    "payload {} operation {} targets a station that does not exist",
-                    p.name,
-                    k + 1
-                )));
-            }
-            if let Some(from) = op.from
-                && from != at
-            {
-                return Err(EngineError::NotOnStation {
-                    payload: p.name.clone(),
-                    index: Some(pi),
-                    op: k + 1,
-                    stated: if from < n_st {
-                        st_name(from)
-                    } else {
-                        format!("#{from}")
-                    },
-                    actual: st_name(at),
-                });
-            }
-            if op.target == at {
-                return Err(EngineError::TargetIsOrigin {
-                    payload: p.name.clone(),
-                    index: Some(pi),
-                    op: k + 1,
-                    station: st_name(at),
-                });
-            }
-            let (Timing::Seconds(wait_s), Timing::Seconds(tof_s)) = (op.wait, op.tof) else {
-                return Err(EngineError::BadReference(format!(
-                    "payload {} operation {} still has an estimated time: run the estimator first",
-                    p.name,
-                    k + 1
-                )));
-            };
-            if !(wait_s >= 0.0) || !wait_s.is_finite() {
-                return Err(EngineError::NegativeWait {
-                    payload: p.name.clone(),
-                    index: Some(pi),
-                    op: k + 1,
-                    wait_s,
-                });
-            }
-            if !(tof_s > 0.0) || !tof_s.is_finite() {
-                return Err(EngineError::NonPositiveTof {
-                    payload: p.name.clone(),
-                    index: Some(pi),
-                    op: k + 1,
-                    tof_s,
-                });
-            }
+            let (wait_s, tof_s) = check_op(scn, pi, k, at)?;
             t_s += wait_s;
             raw.push(Raw {
                 time_s: t_s,
@@ -227,50 +201,147 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             .then(a.payload.cmp(&b.payload))
             .then(a.seq.cmp(&b.seq))
     });
+    Ok(raw)
+}
 
-    // Station masses: own mass plus the payloads that start on it, updated event by event
-    // and by payloads that board or leave later (at the station's velocity).
-    let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
-    // Cd A (m^2) likewise: B m of the station and of each payload it carries.
-    let mut cda_m2: Vec<f64> = (0..n_st)
-        .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].mass_kg)
-        .collect();
-    let mut changes: Vec<(f64, usize, f64, f64)> = Vec::new();
-    // Each payload's first event and last one (the raw events are in time order).
-    let mut first_s = vec![f64::INFINITY; scn.payloads.len()];
-    let mut last: Vec<Option<(usize, f64)>> = vec![None; scn.payloads.len()];
-    for r in &raw {
-        first_s[r.payload] = first_s[r.payload].min(r.time_s);
-        last[r.payload] = Some((r.station, r.time_s));
+/// Operation `k` of payload `pi`, thrown from station `at`: its wait and tof, s, once
+/// they and its stations are checked.
+fn check_op(scn: &Scenario, pi: usize, k: usize, at: usize) -> Result<(f64, f64), EngineError> {
+    let n_st = scn.stations.len();
+    let st_name = |s: usize| scn.stations[s].name.clone();
+    let p = &scn.payloads[pi];
+    let op = &p.ops[k];
+    if op.target >= n_st {
+        return Err(EngineError::BadReference(format!(
+            "payload {} operation {} targets a station that does not exist",
+            p.name,
+            k + 1
+        )));
     }
-    for (pi, p) in scn.payloads.iter().enumerate() {
-        let first = first_s[pi];
-        let (last_at, last) = last[pi].unwrap_or((p.at, p.board_s));
-        if !(p.board_s >= 0.0) || !p.board_s.is_finite() || p.board_s > first {
-            return Err(EngineError::BadReference(format!(
-                "payload {} must board before its first throw",
-                p.name
-            )));
+    if let Some(from) = op.from
+        && from != at
+    {
+        return Err(EngineError::NotOnStation {
+            payload: p.name.clone(),
+            index: Some(pi),
+            op: k + 1,
+            stated: if from < n_st {
+                st_name(from)
+            } else {
+                format!("#{from}")
+            },
+            actual: st_name(at),
+        });
+    }
+    if op.target == at {
+        return Err(EngineError::TargetIsOrigin {
+            payload: p.name.clone(),
+            index: Some(pi),
+            op: k + 1,
+            station: st_name(at),
+        });
+    }
+    let (Timing::Seconds(wait_s), Timing::Seconds(tof_s)) = (op.wait, op.tof) else {
+        return Err(EngineError::BadReference(format!(
+            "payload {} operation {} still has an estimated time: run the estimator first",
+            p.name,
+            k + 1
+        )));
+    };
+    if !(wait_s >= 0.0) || !wait_s.is_finite() {
+        return Err(EngineError::NegativeWait {
+            payload: p.name.clone(),
+            index: Some(pi),
+            op: k + 1,
+            wait_s,
+        });
+    }
+    if !(tof_s > 0.0) || !tof_s.is_finite() {
+        return Err(EngineError::NonPositiveTof {
+            payload: p.name.clone(),
+            index: Some(pi),
+            op: k + 1,
+            tof_s,
+        });
+    }
+    Ok((wait_s, tof_s))
+}
+
+/// What each station carries: its mass and Cd A now, and the payloads that board or leave
+/// later (at the station's velocity), in time order.
+struct Loads {
+    mass_kg: Vec<f64>,
+    cda_m2: Vec<f64>,
+    /// (time, station, mass, Cd A) added.
+    changes: Vec<(f64, usize, f64, f64)>,
+}
+
+impl Loads {
+    /// The stations' loads at t = 0: own mass plus the payloads that start on them.
+    fn of(scn: &Scenario, raw: &[Raw]) -> Result<Self, EngineError> {
+        let n_st = scn.stations.len();
+        let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
+        // Cd A (m^2) likewise: B m of the station and of each payload it carries.
+        let mut cda_m2: Vec<f64> = (0..n_st)
+            .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].mass_kg)
+            .collect();
+        let mut changes: Vec<(f64, usize, f64, f64)> = Vec::new();
+        // Each payload's first event and last one (the raw events are in time order).
+        let mut first_s = vec![f64::INFINITY; scn.payloads.len()];
+        let mut last: Vec<Option<(usize, f64)>> = vec![None; scn.payloads.len()];
+        for r in raw {
+            first_s[r.payload] = first_s[r.payload].min(r.time_s);
+            last[r.payload] = Some((r.station, r.time_s));
         }
-        let cda = scn.payload_ballistic_m2_kg(pi) * p.mass_kg;
-        if p.board_s > 0.0 {
-            changes.push((p.board_s, p.at, p.mass_kg, cda));
-        } else {
-            mass_kg[p.at] += p.mass_kg;
-            cda_m2[p.at] += cda;
-        }
-        if let Some(t) = p.leave_s {
-            if !(t >= last) || !t.is_finite() {
+        for (pi, p) in scn.payloads.iter().enumerate() {
+            let first = first_s[pi];
+            let (last_at, last) = last[pi].unwrap_or((p.at, p.board_s));
+            if !(p.board_s >= 0.0) || !p.board_s.is_finite() || p.board_s > first {
                 return Err(EngineError::BadReference(format!(
-                    "payload {} must leave after its last arrival",
+                    "payload {} must board before its first throw",
                     p.name
                 )));
             }
-            changes.push((t, last_at, -p.mass_kg, -cda));
+            let cda = scn.payload_ballistic_m2_kg(pi) * p.mass_kg;
+            if p.board_s > 0.0 {
+                changes.push((p.board_s, p.at, p.mass_kg, cda));
+            } else {
+                mass_kg[p.at] += p.mass_kg;
+                cda_m2[p.at] += cda;
+            }
+            if let Some(t) = p.leave_s {
+                if !(t >= last) || !t.is_finite() {
+                    return Err(EngineError::BadReference(format!(
+                        "payload {} must leave after its last arrival",
+                        p.name
+                    )));
+                }
+                changes.push((t, last_at, -p.mass_kg, -cda));
+            }
         }
+        changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Self {
+            mass_kg,
+            cda_m2,
+            changes,
+        })
     }
-    changes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let initial_ballistic_m2_kg: Vec<f64> = (0..n_st).map(|s| cda_m2[s] / mass_kg[s]).collect();
+}
+
+/// The events with their stations' masses and ballistic coefficients, each linked to its
+/// partner and its station's previous event; and each station's last event.
+#[allow(clippy::type_complexity)]
+fn linked_events(
+    scn: &Scenario,
+    raw: &[Raw],
+    loads: &mut Loads,
+) -> (Vec<Event>, Vec<Option<usize>>) {
+    let n_st = scn.stations.len();
+    let Loads {
+        mass_kg,
+        cda_m2,
+        changes,
+    } = loads;
     let mut next_change = 0;
     let mut last_at_station: Vec<Option<usize>> = vec![None; n_st];
     let mut events = Vec::with_capacity(raw.len());
@@ -321,15 +392,11 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
         }
         last_at_station[r.station] = Some(idx);
     }
-    for (s, m) in mass_kg.iter().enumerate() {
-        if !(scn.stations[s].mass_kg > 0.0) || !m.is_finite() {
-            return Err(EngineError::BadReference(format!(
-                "station {} must have a positive mass",
-                st_name(s)
-            )));
-        }
-    }
+    (events, last_at_station)
+}
 
+/// The strongly connected components of the events' dependencies, in topological order.
+fn components(events: &[Event]) -> Vec<Component> {
     // Dependencies: u -> v when v needs u.
     let mut g = DiGraph::<(), ()>::with_capacity(events.len(), 3 * events.len());
     let nodes: Vec<_> = (0..events.len()).map(|_| g.add_node(())).collect();
@@ -352,8 +419,7 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
     // overflows the stack on missions of 10^5 events).
     let mut sccs = petgraph::algo::kosaraju_scc(&g);
     sccs.reverse(); // kosaraju_scc yields reverse topological order
-    let components = sccs
-        .into_iter()
+    sccs.into_iter()
         .map(|scc| {
             let mut ev: Vec<usize> = scc.into_iter().map(|n| n.index()).collect();
             ev.sort_unstable();
@@ -362,11 +428,5 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
                 events: ev,
             }
         })
-        .collect();
-    Ok(EventGraph {
-        events,
-        components,
-        last_at_station,
-        initial_ballistic_m2_kg,
-    })
+        .collect()
 }

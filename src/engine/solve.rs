@@ -46,7 +46,7 @@ pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
 /// The Lambert problem of operation `op` = (payload, index) thrown from a station in
 /// state `before` at the point `target`, `tof_s` later: the operation's arc rule (or the
 /// mission's), revolutions and branch.
-fn throw_problem(
+pub(crate) fn throw_problem(
     scn: &Scenario,
     (payload, op): (usize, usize),
     before: &State,

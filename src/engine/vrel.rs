@@ -5,12 +5,11 @@
 
 use super::error::EngineError;
 use super::plan::EventKind;
-use super::scenario::{ArcRule, Scenario, Timing};
+use super::scenario::{Scenario, Timing};
 use super::solution::Solution;
-use super::solve::solve;
+use super::solve::{solve, throw_problem};
 use crate::astro::{
-    ArcDirection, AstroError, LambertProblem, State, elements_to_state, hohmann_tof_s,
-    solve_lambert,
+    AstroError, LambertProblem, State, elements_to_state, hohmann_tof_s, solve_lambert,
 };
 
 /// Passes over the whole mission before the tofs must have settled.
@@ -84,6 +83,57 @@ fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
     Ok(())
 }
 
+/// The target station of a throw as the solver sees it at arrival: from its last event
+/// before then, the throw's own catch aside.
+struct Target<'a> {
+    sol: &'a Solution,
+    /// (time, state after, ballistic coefficient after) of its other events.
+    events: Vec<(f64, State, f64)>,
+    ballistic0_m2_kg: f64,
+    start: State,
+}
+
+impl<'a> Target<'a> {
+    /// The target of operation `j` of payload `p` in `sol`.
+    fn of(scn: &Scenario, sol: &'a Solution, (p, j): (usize, usize)) -> Result<Self, AstroError> {
+        let target = scn.payloads[p].ops[j].target;
+        let events = sol
+            .events
+            .iter()
+            .filter(|e| e.event.station == target && !(e.event.payload == p && e.event.op == j))
+            .map(|e| {
+                (
+                    e.event.time_s,
+                    e.station_after,
+                    e.event.station_ballistic_after_m2_kg,
+                )
+            })
+            .collect();
+        let mu = scn.settings.mu_km3_s2;
+        Ok(Self {
+            sol,
+            events,
+            ballistic0_m2_kg: sol.station_segments[target][0].ballistic_m2_kg,
+            start: elements_to_state(&scn.stations[target].elements, mu)?,
+        })
+    }
+
+    /// Its state at `t_s`.
+    fn at(&self, t_s: f64) -> Result<State, AstroError> {
+        let k = self.events.partition_point(|(ts, _, _)| *ts < t_s);
+        let grav = self.sol.gravity;
+        match k.checked_sub(1) {
+            Some(i) => {
+                let (ts, st, b) = self.events[i];
+                grav.with_ballistic(b).propagate(&st, ts, t_s - ts)
+            }
+            None => grav
+                .with_ballistic(self.ballistic0_m2_kg)
+                .propagate(&self.start, 0.0, t_s),
+        }
+    }
+}
+
 /// The tof of operation `j` of payload `p` that gives `vrel` at ejection, against `sol`.
 fn solve_tof(
     scn: &Scenario,
@@ -111,58 +161,17 @@ fn solve_tof(
     };
     let (te, before) = (ev.event.time_s, ev.station_before);
     let mu = scn.settings.mu_km3_s2;
-    let target = op.target;
-    // The target as the solver sees it at arrival: from its last event before then, this
-    // payload's own catch aside.
-    let target_events: Vec<(f64, State, f64)> = sol
-        .events
-        .iter()
-        .filter(|e| e.event.station == target && !(e.event.payload == p && e.event.op == j))
-        .map(|e| {
-            (
-                e.event.time_s,
-                e.station_after,
-                e.event.station_ballistic_after_m2_kg,
-            )
-        })
-        .collect();
-    let target_b0 = sol.station_segments[target][0].ballistic_m2_kg;
-    let start = elements_to_state(&scn.stations[target].elements, mu).map_err(|e| err(e, te))?;
-    let target_at = |t: f64| -> Result<State, AstroError> {
-        let k = target_events.partition_point(|(ts, _, _)| *ts < t);
-        match k.checked_sub(1) {
-            Some(i) => {
-                let (ts, st, b) = target_events[i];
-                sol.gravity.with_ballistic(b).propagate(&st, ts, t - ts)
-            }
-            None => sol
-                .gravity
-                .with_ballistic(target_b0)
-                .propagate(&start, 0.0, t),
-        }
-    };
-    let h = before.r_km.cross(&before.v_km_s);
-    let direction = match op.arc.unwrap_or(scn.settings.arc) {
-        ArcRule::Prograde => ArcDirection::Prograde(h),
-        ArcRule::Short => ArcDirection::Short { plane: Some(h) },
-    };
+    let target = Target::of(scn, sol, (p, j)).map_err(|e| err(e, te))?;
     let problem = |tof: f64| -> Result<LambertProblem, AstroError> {
-        Ok(LambertProblem {
-            r1_km: before.r_km,
-            r2_km: target_at(te + tof)?.r_km,
-            tof_s: tof,
-            mu_km3_s2: mu,
-            direction,
-            revs: op.revs,
-            branch: op.branch,
-        })
+        let r2_km = target.at(te + tof)?.r_km;
+        Ok(throw_problem(scn, (p, j), &before, r2_km, tof))
     };
     // Two-body v_rel, for bracketing.
     let two_body = |tof: f64| -> Option<f64> {
         let s = solve_lambert(&problem(tof).ok()?).ok()?;
         Some((s.v1_km_s - before.v_km_s).norm())
     };
-    let a_target = scn.stations[target].elements.a_km;
+    let a_target = scn.stations[op.target].elements.a_km;
     let t_h = hohmann_tof_s(before.r_km.norm(), a_target, mu);
     let (lo, hi) = (0.05 * t_h, 3.0 * t_h * (1 + op.revs) as f64);
     let grid: Vec<f64> = (0..=SAMPLES)

@@ -3,7 +3,7 @@
 
 use crate::engine::Scenario;
 use crate::engine::dispersion::{DispersionReport, MonteCarlo};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A correction of one throw.
 #[derive(Debug, Clone, Serialize)]
@@ -56,7 +56,7 @@ pub struct ThrowJson {
 }
 
 /// One catch in the Monte Carlo.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SampledThrowJson {
     /// Payload name.
     pub payload: String,
@@ -81,7 +81,7 @@ pub struct SampledThrowJson {
 }
 
 /// The energy cost over the samples, km^2/s^2.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EnergyJson {
     /// The plan's.
     pub nominal: f64,
@@ -94,7 +94,7 @@ pub struct EnergyJson {
 }
 
 /// The Monte Carlo.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MonteCarloJson {
     /// Samples flown.
     pub samples: usize,
@@ -114,12 +114,14 @@ pub struct MonteCarloJson {
     /// The energy cost, km^2/s^2.
     pub energy_cost_km2_s2: EnergyJson,
     /// Samples that could not be flown to the end (their catches count as missed).
+    #[serde(default)]
     pub failed_samples: usize,
     /// Why the first of them failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_failure: Option<String>,
     /// A digest of the plan and the dispersion settings (SHA-256): `relay merge` joins
     /// only shards of one.
+    #[serde(default)]
     pub plan_digest: String,
 }
 

@@ -1,8 +1,8 @@
 //! The JSON of maintenance: restore costs, the ledger, campaign cycles and restore burns.
 
 use super::{EventJson, arr};
-use crate::engine::campaign::Burn;
-use crate::engine::restore::{Ledger, Restore};
+use crate::engine::maintenance::campaign::Burn;
+use crate::engine::maintenance::restore::{Ledger, Restore};
 use crate::engine::{Scenario, Solution};
 use serde::Serialize;
 
@@ -374,7 +374,7 @@ pub fn campaign(scn: &Scenario, sol: &Solution) -> Option<CampaignJson> {
     if sol.cycles.is_empty() {
         return None;
     }
-    let (dv, prop) = crate::engine::campaign::maintenance_totals(sol);
+    let (dv, prop) = crate::engine::maintenance::campaign::maintenance_totals(sol);
     Some(CampaignJson {
         cycles: sol
             .cycles
@@ -407,14 +407,17 @@ pub fn campaign(scn: &Scenario, sol: &Solution) -> Option<CampaignJson> {
         maintenance_dv_km_s: dv,
         maintenance_propellant_kg: prop,
         restore_arcs: (!sol.restore_arcs.is_empty()).then_some(sol.restore_arcs.len()),
-        stations: crate::engine::restore::upkeep(sol)
+        stations: crate::engine::maintenance::restore::upkeep(sol)
             .iter()
             .map(|u| upkeep_json(scn, u))
             .collect(),
     })
 }
 
-fn upkeep_json(scn: &Scenario, u: &crate::engine::restore::StationUpkeep) -> UpkeepJson {
+fn upkeep_json(
+    scn: &Scenario,
+    u: &crate::engine::maintenance::restore::StationUpkeep,
+) -> UpkeepJson {
     UpkeepJson {
         station: scn.stations[u.station].name.clone(),
         thrust_s: u.thrust_s,

@@ -33,8 +33,11 @@ pub fn to_relay(scn: &Scenario) -> String {
 
 /// The statements of a campaign on the network of `scn`: its settings, stations, the
 /// repeated traffic and `maintain`.
-pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSpec) -> String {
-    use crate::engine::campaign::Trigger;
+pub fn campaign_to_relay(
+    scn: &Scenario,
+    c: &crate::engine::maintenance::campaign::CampaignSpec,
+) -> String {
+    use crate::engine::maintenance::campaign::Trigger;
     use crate::lang::keyword::Keyword;
     let mut s = network(scn);
     let t = &c.traffic;
@@ -72,7 +75,7 @@ pub fn campaign_to_relay(scn: &Scenario, c: &crate::engine::campaign::CampaignSp
             let v: Vec<&str> = st.iter().map(|&k| name(k)).collect();
             let _ = write!(s, ", stations: [{}]", v.join(", "));
         }
-        if m.burns == crate::engine::campaign::BurnModel::Finite {
+        if m.burns == crate::engine::maintenance::campaign::BurnModel::Finite {
             s.push_str(", burns: finite");
             if let Some(t) = m.threshold_km {
                 let _ = write!(s, ", threshold: {t} km");

@@ -46,9 +46,8 @@ impl Objective {
             Objective::Energy => sol.costs.energy_km2_s2,
             Objective::Eccentricity => sol.costs.eccentricity,
             Objective::Apsis => sol.costs.apsis_km,
-            Objective::Propellant => {
-                crate::engine::restore::restore(scn, sol).map_or(f64::INFINITY, |r| r.propellant_kg)
-            }
+            Objective::Propellant => crate::engine::maintenance::restore::restore(scn, sol)
+                .map_or(f64::INFINITY, |r| r.propellant_kg),
         }
     }
 

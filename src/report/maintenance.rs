@@ -2,7 +2,7 @@
 //! maintenance burns.
 
 use super::{clipped, table};
-use crate::engine::restore::{Ledger, Restore};
+use crate::engine::maintenance::restore::{Ledger, Restore};
 use crate::engine::{Scenario, Solution};
 use std::fmt::Write;
 
@@ -211,9 +211,9 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
         &["deferred"][..]
     });
     let mut out = clipped(&head, rows, full);
-    let (dv, prop) = crate::engine::campaign::maintenance_totals(sol);
+    let (dv, prop) = crate::engine::maintenance::campaign::maintenance_totals(sol);
     if finite {
-        let up = crate::engine::restore::upkeep(sol);
+        let up = crate::engine::maintenance::restore::upkeep(sol);
         let thrust_h: f64 = up.iter().map(|u| u.thrust_s).sum::<f64>() / 3600.0;
         let kwh: f64 = up.iter().map(|u| u.energy_kwh).sum();
         let paused: usize = up.iter().map(|u| u.paused).sum();
@@ -290,7 +290,10 @@ pub fn burns(scn: &Scenario, sol: &Solution, full: bool) -> String {
 }
 
 /// Each station's maintenance over a campaign.
-fn upkeep_table(scn: &Scenario, up: &[crate::engine::restore::StationUpkeep]) -> String {
+fn upkeep_table(
+    scn: &Scenario,
+    up: &[crate::engine::maintenance::restore::StationUpkeep],
+) -> String {
     let rows: Vec<Vec<String>> = up
         .iter()
         .map(|u| {

@@ -7,6 +7,7 @@ pub mod linear;
 pub mod monte_carlo;
 pub mod norm;
 mod sampling;
+pub mod stats;
 
 pub use linear::{CorrectionBurn, CorrectionResult, DispersionReport, ThrowDispersion, analyse};
 pub use monte_carlo::{CatchStats, EnergyStats, MonteCarlo, SampleOptions, monte_carlo};

@@ -3,7 +3,8 @@
 
 use super::DispersionSpec;
 use super::sampling::{Plan, Sample, fly};
-use crate::astro::{State, Vec3};
+use super::stats::{Moments, percentile, wilson_interval};
+use crate::astro::State;
 use crate::engine::error::EngineError;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{Solution, ThrowId};
@@ -211,45 +212,6 @@ pub fn plan_digest(scn: &Scenario, sol: &Solution, spec: &DispersionSpec) -> Str
         })
 }
 
-/// Wilson's 95 % interval of a binomial fraction.
-pub fn wilson_interval(k: usize, n: usize) -> [f64; 2] {
-    if n == 0 {
-        return [0.0, 1.0];
-    }
-    let (nf, p, z) = (n as f64, k as f64 / n as f64, 1.959_963_984_540_054);
-    let z2 = z * z;
-    let centre = (p + z2 / (2.0 * nf)) / (1.0 + z2 / nf);
-    let half = z * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / (1.0 + z2 / nf);
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
-}
-
-/// Sums of a vector quantity, for its mean and standard deviation.
-#[derive(Default, Clone)]
-struct Moments {
-    n: usize,
-    sum: Vec3,
-    sum_sq: Vec3,
-}
-
-impl Moments {
-    fn add(&mut self, x: &Vec3) {
-        self.n += 1;
-        self.sum += x;
-        self.sum_sq += x.component_mul(x);
-    }
-
-    fn mean(&self) -> Vec3 {
-        self.sum / self.n.max(1) as f64
-    }
-
-    fn sigma(&self) -> [f64; 3] {
-        let n = self.n as f64;
-        let m = self.mean();
-        let var = (self.sum_sq - m.component_mul(&m) * n) / (n - 1.0).max(1.0);
-        var.map(|v| v.max(0.0).sqrt()).into()
-    }
-}
-
 #[derive(Default, Clone)]
 struct CatchAcc {
     miss: Moments,
@@ -341,7 +303,7 @@ impl Accumulator {
             .map(|(mut a, (t, c))| {
                 let correction_dv_km_s = corrected.then(|| {
                     a.dv_km_s.sort_by(f32::total_cmp);
-                    let p99 = percentile_f32(&a.dv_km_s, 0.99);
+                    let p99 = percentile(&a.dv_km_s, 0.99);
                     [a.dv_sum / n.max(1) as f64, p99]
                 });
                 CatchStats {
@@ -368,12 +330,7 @@ impl Accumulator {
             / (flown as f64 - 1.0).max(1.0))
         .sqrt();
         energy.sort_by(f64::total_cmp);
-        let pct = |p: f64| {
-            energy
-                .get(((energy.len().max(1) - 1) as f64 * p).round() as usize)
-                .copied()
-                .unwrap_or(f64::NAN)
-        };
+        let pct = |p: f64| percentile(&energy, p);
         MonteCarlo {
             samples: n,
             samples_total: opts.samples,
@@ -394,12 +351,4 @@ impl Accumulator {
             legs: self.legs,
         }
     }
-}
-
-fn percentile_f32(sorted: &[f32], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((sorted.len() - 1) as f64 * p).round() as usize;
-    f64::from(sorted[k.min(sorted.len() - 1)])
 }

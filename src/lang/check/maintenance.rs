@@ -2,7 +2,7 @@
 //! campaigns (`every`, `cycles` in a traffic) and `maintain`.
 
 use super::*;
-use crate::engine::campaign::{BurnModel, CampaignSpec, MaintainSpec, Trigger};
+use crate::engine::maintenance::campaign::{BurnModel, CampaignSpec, MaintainSpec, Trigger};
 use crate::engine::scenario::Thruster;
 use crate::lang::keyword::{BurnsWord, MaintainWhen, ThrusterKind};
 

@@ -100,7 +100,7 @@ pub struct Program {
     /// Every file on disk the program was read from (`use`d files and stdlib overrides).
     pub inputs: Vec<PathBuf>,
     /// A repeated traffic (with its maintenance), and where it was written.
-    pub campaign: Option<(crate::engine::campaign::CampaignSpec, Origin)>,
+    pub campaign: Option<(crate::engine::maintenance::campaign::CampaignSpec, Origin)>,
     /// Where the campaign's `maintain` was written, if it has one.
     pub maintain_origin: Option<Origin>,
     /// After an `optimize OBJECTIVE, time`: the front found, by mission time.
@@ -168,7 +168,7 @@ pub struct Checker<'l> {
     /// The `expect`s, resolved once every payload exists.
     expects: Vec<expect::PendingExpect>,
     /// The `maintain` statement, until `finish`.
-    maintain: Option<(crate::engine::campaign::MaintainSpec, Origin)>,
+    maintain: Option<(crate::engine::maintenance::campaign::MaintainSpec, Origin)>,
     /// Whether a traffic was given `every` or `cycles` (even if it was refused).
     campaign_written: bool,
     /// Ejections `at` an epoch, resolved once the mission epoch is known.

@@ -2,13 +2,13 @@
 //! quiet window, aimed by two-body geometry and, under J2, corrected on its deviation from
 //! the reference trajectory (compared where the reference is at the station's place).
 
-use super::error::EngineError;
 use super::restore::{Deviation, burn_cost, deviation_of, thruster_of};
-use super::scenario::Scenario;
-use super::solution::Burn;
-use super::solution::OrbitSummary;
 use crate::astro::manoeuvre::{Apse, apse_transfers};
 use crate::astro::{AstroError, State, elements_to_state, state_to_elements};
+use crate::engine::error::EngineError;
+use crate::engine::scenario::Scenario;
+use crate::engine::solution::Burn;
+use crate::engine::solution::OrbitSummary;
 
 /// A burn of less than this does nothing worth recording, km/s.
 const NEGLIGIBLE_DV_KM_S: f64 = 1e-12;

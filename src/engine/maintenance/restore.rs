@@ -2,14 +2,14 @@
 //! final orbit to its design orbit, its propellant and thrusting time; and the ledger of
 //! that propellant against what the payloads would have burnt with their own engines.
 
-use super::error::EngineError;
-use super::scenario::{Scenario, Thruster};
-use super::solution::{Burn, RestoreArc, Solution};
 use crate::astro::manoeuvre::{
     ApseTransfer, G0_M_S2, cheapest_apse_transfer, plane_angle_rad, propellant_carried_kg,
     propellant_spent_kg,
 };
 use crate::astro::{State, elements_to_state};
+use crate::engine::error::EngineError;
+use crate::engine::scenario::{Scenario, Thruster};
+use crate::engine::solution::{Burn, RestoreArc, Solution};
 use serde::{Deserialize, Serialize};
 
 /// How far a station's orbit is from where it should be, km: the differences of a, rp and
