@@ -37,7 +37,7 @@ fn tether(power_w: f64) -> Thruster {
         isp_s: 0.0,
         thrust_n: 33.5e-6 * power_w,
         propellant_kg: None,
-        tether_power_w: Some(power_w),
+        electrodynamic_power_w: Some(power_w),
         duty: None,
     }
 }

@@ -86,7 +86,7 @@ fn val_propellant_and_thrusting_time_follow_the_rocket_equation() {
         isp_s: 1600.0,
         thrust_n: 0.08,
         propellant_kg: None,
-        tether_power_w: None,
+        electrodynamic_power_w: None,
         duty: None,
     });
     let sol = solve(&scn).unwrap();

@@ -153,7 +153,7 @@ fn regress_bless_then_pass_then_a_changed_mission_names_the_quantity() {
         .current_dir(&d)
         .args(&["test", "--bless", "m.relay"])
         .code(0)
-        .stdout("ok      m.relay\nblessed m.golden.json (new)\n\n1 passed, 0 failed\n")
+        .stdout("ok      m.relay\nblessed m.snapshot.json (new)\n\n1 passed, 0 failed\n")
         .run();
     // Found in the folder now that it has a snapshot, and it passes; blessing again
     // changes nothing.
@@ -193,7 +193,7 @@ fn regress_bless_then_pass_then_a_changed_mission_names_the_quantity() {
         &d,
         "m.relay",
         &format!(
-            "set golden {{ rtol: 0.5, atol: 1e-9 }}\n{}",
+            "set snapshot {{ rtol: 0.5, atol: 1e-9 }}\n{}",
             hop("").replace("mass: 10 kg", "mass: 11 kg")
         ),
     );
@@ -206,7 +206,7 @@ fn regress_bless_then_pass_then_a_changed_mission_names_the_quantity() {
         .args(&["test", "--bless"])
         .code(0)
         .run();
-    let snap = d.join("m.golden.json");
+    let snap = d.join("m.snapshot.json");
     let mut j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&snap).unwrap()).unwrap();
     j["mission_time_s"] = (j["mission_time_s"].as_f64().unwrap() * (1.0 + 1e-6)).into();
@@ -233,24 +233,24 @@ fn regress_bless_then_pass_then_a_changed_mission_names_the_quantity() {
 fn regress_a_corrupt_or_missing_snapshot_is_a_failure_with_its_cause() {
     let d = scratch("mt_corrupt");
     write(&d, "m.relay", &hop("expect miss < 1 mm\n"));
-    write(&d, "m.golden.json", "{ \"status\": ");
+    write(&d, "m.snapshot.json", "{ \"status\": ");
     Relay::new()
         .current_dir(&d)
         .args(&["test"])
         .code(1)
-        .stdout_has("the snapshot m.golden.json is not JSON")
+        .stdout_has("the snapshot m.snapshot.json is not JSON")
         .run();
     // Blessing mends it.
     Relay::new()
         .current_dir(&d)
         .args(&["test", "--bless"])
         .code(0)
-        .stdout_has("blessed m.golden.json (changed)")
+        .stdout_has("blessed m.snapshot.json (changed)")
         .run();
     // A snapshot that is a FIFO is refused, never waited on.
-    std::fs::remove_file(d.join("m.golden.json")).unwrap();
+    std::fs::remove_file(d.join("m.snapshot.json")).unwrap();
     let made = std::process::Command::new("mkfifo")
-        .arg(d.join("m.golden.json"))
+        .arg(d.join("m.snapshot.json"))
         .status()
         .unwrap();
     assert!(made.success());
@@ -261,8 +261,8 @@ fn regress_a_corrupt_or_missing_snapshot_is_a_failure_with_its_cause() {
         .stdout_has("the snapshot cannot be read")
         .run();
     // A snapshot that is a folder cannot be read or written over.
-    std::fs::remove_file(d.join("m.golden.json")).unwrap();
-    std::fs::create_dir(d.join("m.golden.json")).unwrap();
+    std::fs::remove_file(d.join("m.snapshot.json")).unwrap();
+    std::fs::create_dir(d.join("m.snapshot.json")).unwrap();
     let r = Relay::new()
         .current_dir(&d)
         .args(&["test", "--bless"])
@@ -326,5 +326,59 @@ fn val_every_example_meets_the_thesis_and_the_readme() {
         r.stdout.contains(&format!("{examples} passed, 0 failed")),
         "every example carries expectations: {}",
         r.stdout
+    );
+}
+
+#[test]
+fn regress_old_spellings_are_read_and_named() {
+    let d = scratch("mt_renamed");
+    // A snapshot of an older relay, `NAME.golden.json`, is read and blessed where it is.
+    write(&d, "m.relay", &hop("set golden { rtol: 1e-6 }\n"));
+    Relay::new()
+        .current_dir(&d)
+        .args(&["test", "--bless", "m.relay"])
+        .code(0)
+        .run();
+    let new = d.join("m.snapshot.json");
+    let old = d.join("m.golden.json");
+    std::fs::rename(&new, &old).unwrap();
+    Relay::new()
+        .current_dir(&d)
+        .args(&["test", "m.relay"])
+        .code(0)
+        .stdout_has("1 passed, 0 failed")
+        .run();
+    assert!(
+        !new.exists(),
+        "the old snapshot serves: nothing new is written"
+    );
+    // `set golden` and `kind: tether` still read, each with the warning that names the
+    // new word.
+    let r = Relay::new()
+        .current_dir(&d)
+        .args(&["check", "m.relay"])
+        .code(0)
+        .run();
+    assert!(
+        r.stderr.contains("`golden` is now written `snapshot`"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("relay::renamed"), "{}", r.stderr);
+    write(
+        &d,
+        "t.relay",
+        &hop("set thruster { kind: tether, power: 10 kW, efficiency: 33.5 uN/W }\n"),
+    );
+    let r = Relay::new()
+        .current_dir(&d)
+        .args(&["check", "t.relay"])
+        .code(0)
+        .run();
+    assert!(
+        r.stderr
+            .contains("`tether` is now written `electrodynamic`"),
+        "{}",
+        r.stderr
     );
 }

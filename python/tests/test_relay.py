@@ -308,7 +308,7 @@ def test_mission_tests_as_data_and_junit_read_by_an_xml_parser(tmp_path):
     assert "line 12" in failed["reasons"][0]
     # Blessing writes a snapshot, which then holds.
     [blessed] = relay.test(tmp_path / "pass.relay", bless=True)
-    assert blessed["blessed"] == "new" and (tmp_path / "pass.golden.json").exists()
+    assert blessed["blessed"] == "new" and (tmp_path / "pass.snapshot.json").exists()
     assert relay.test(tmp_path / "pass.relay")[0]["verdict"] == "passed"
     with pytest.raises(ValueError):
         relay.test(tmp_path, rtol=-1.0)

@@ -2,7 +2,7 @@
 //! propagation by Taylor series (`taylor`), dense sampling and the state transition matrix
 //! by DOP853 (`dop853`); the shooting that meets a target is `Gravity::shoot`.
 
-use super::dop853::{self, DenseStep, IntegrationError, System, Tolerance};
+use super::dop853::{self, DenseStep, IntegrationError, StepTolerance, System};
 use super::taylor;
 use super::{AstroError, State, Vec3};
 use nalgebra::{Matrix3, Matrix6};
@@ -88,8 +88,8 @@ impl J2Field {
                 / (2.0 * r * r * r)
     }
 
-    fn tolerance(&self) -> Tolerance {
-        Tolerance {
+    fn tolerance(&self) -> StepTolerance {
+        StepTolerance {
             rtol: self.rtol,
             atol: self.rtol,
         }
@@ -100,7 +100,7 @@ impl J2Field {
     /// By the Taylor series (`taylor`): where no dense output or transition matrix is
     /// wanted, it takes a few steps per orbit where DOP853 takes fifty.
     pub fn propagate(&self, s: &State, dt_s: f64) -> Result<State, AstroError> {
-        let field = taylor::Field {
+        let field = taylor::J2Coefficients {
             mu_km3_s2: self.mu_km3_s2,
             k_km5_s2: self.k(),
         };

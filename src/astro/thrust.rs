@@ -1,7 +1,7 @@
 //! Thrust arcs: a body under its gravity model with a constant thrust along or against its
 //! velocity and the mass flow that feeds it, integrated by DOP853 (state, mass and time).
 
-use super::dop853::{self, DenseStep, System, Tolerance};
+use super::dop853::{self, DenseStep, StepTolerance, System};
 use super::gravity::Gravity;
 use super::j2::{integration, pack};
 use super::{AstroError, State, Vec3};
@@ -40,7 +40,7 @@ impl Direction {
 pub struct ThrustLaw {
     /// Thrust, N.
     pub thrust_n: f64,
-    /// Mass flow, kg/s (F / (g0 Isp); zero for a tether).
+    /// Mass flow, kg/s (F / (g0 Isp); zero for an electrodynamic tether).
     pub mdot_kg_s: f64,
     /// Along or against the velocity.
     pub direction: Direction,
@@ -61,7 +61,7 @@ const RTOL: f64 = 1e-12;
 /// The thrust arc's right-hand side: position, velocity, mass, mission time.
 struct Thrusting<'a> {
     grav: &'a Gravity,
-    field: Option<super::force::Field<'a>>,
+    field: Option<super::force::ForceField<'a>>,
     law: ThrustLaw,
 }
 
@@ -165,7 +165,7 @@ fn run(
         field: grav.model().map(|m| m.field()),
         law: *law,
     };
-    let tol = Tolerance {
+    let tol = StepTolerance {
         rtol: RTOL,
         atol: RTOL,
     };

@@ -1,7 +1,7 @@
 //! What `relay run`, `plot`, `check`, `sweep`, `test` and `fmt` do with their arguments:
-//! each a call into the driver (or the formatter), turned into an `Outcome`.
+//! each a call into the driver (or the formatter), turned into an `Printout`.
 
-use crate::driver::present::{self, Outcome, Style};
+use crate::driver::present::{self, Printout, Style};
 use crate::driver::{self, Source, SweepSpec};
 use crate::optimize::sweep::{self, Vary};
 use crate::report;
@@ -20,11 +20,11 @@ pub(super) enum Action<'a> {
 
 /// Reads the script `file` and hands it to `then` as a driver `Source`; a file that cannot
 /// be read is the outcome.
-fn with_script(file: &Path, then: impl FnOnce(&Source<'_>) -> Outcome) -> Outcome {
+fn with_script(file: &Path, then: impl FnOnce(&Source<'_>) -> Printout) -> Printout {
     let text = match read(file) {
         Ok(text) => text,
         Err(e) => {
-            return Outcome {
+            return Printout {
                 stdout: String::new(),
                 stderr: e,
                 code: 1,
@@ -38,7 +38,7 @@ fn with_script(file: &Path, then: impl FnOnce(&Source<'_>) -> Outcome) -> Outcom
     })
 }
 
-pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome {
+pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Printout {
     with_script(file, |src| match action {
         Action::Check => present::checked(&driver::check(src), style),
         Action::Run(o) => present::outcome(&driver::run(src, o), style),
@@ -46,7 +46,7 @@ pub(super) fn run_file(file: &Path, action: Action<'_>, style: Style) -> Outcome
 }
 
 /// A failure that is not about a place in a script, as its outcome.
-fn plain_error(message: String) -> Outcome {
+fn plain_error(message: String) -> Printout {
     present::failed(&driver::Failure::Plain(message), Style::default())
 }
 
@@ -69,7 +69,7 @@ pub(super) fn run_sweep(
     a: &SweepArgs<'_>,
     stdout: &mut dyn std::io::Write,
     style: Style,
-) -> Outcome {
+) -> Printout {
     with_script(a.file, |src| stream_sweep(a, src, stdout, style))
 }
 
@@ -79,7 +79,7 @@ fn stream_sweep(
     src: &Source<'_>,
     stdout: &mut dyn std::io::Write,
     style: Style,
-) -> Outcome {
+) -> Printout {
     let err = plain_error;
     let sw = match driver::sweep(src, &a.spec) {
         Ok(s) => s,
@@ -161,7 +161,7 @@ fn stream_sweep(
             return err(format!("cannot write `{}`: {e}", path.display()));
         }
         if rows_done > kept.len() {
-            return Outcome {
+            return Printout {
                 stdout: String::new(),
                 stderr: format!(
                     "note: the plot shows the first {} of {rows_done} rows\n",
@@ -171,7 +171,7 @@ fn stream_sweep(
             };
         }
     }
-    Outcome::default()
+    Printout::default()
 }
 
 /// `relay test`: the report on stdout, JUnit XML on request; exit 1 if any script failed
@@ -180,7 +180,7 @@ pub(super) fn run_tests(
     paths: &[PathBuf],
     o: &driver::TestOptions,
     junit: Option<&Path>,
-) -> Outcome {
+) -> Printout {
     let err = plain_error;
     let paths = if paths.is_empty() {
         vec![PathBuf::from(".")]
@@ -200,9 +200,9 @@ pub(super) fn run_tests(
     }
     if let Some(path) = junit {
         // Never over a script, a file one `use`s, or a snapshot of the run.
-        let inputs = driver::test::all_inputs(&results);
+        let inputs = driver::testing::all_inputs(&results);
         let written = crate::files::check_output(path, &inputs).and_then(|()| {
-            crate::files::write_whole(path, &driver::test_report::junit(&results))
+            crate::files::write_whole(path, &driver::testing::report::junit(&results))
                 .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
         });
         if let Err(e) = written {
@@ -210,15 +210,15 @@ pub(super) fn run_tests(
         }
     }
     let failed = results.iter().any(|r| r.verdict == driver::Verdict::Failed);
-    Outcome {
-        stdout: driver::test_report::text(&results),
+    Printout {
+        stdout: driver::testing::report::text(&results),
         stderr: String::new(),
         code: i32::from(failed),
     }
 }
 
 /// `relay fmt`: formats each file (in place, whole), or checks that it is formatted.
-pub(super) fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
+pub(super) fn run_fmt(files: &[PathBuf], check: bool) -> Printout {
     let mut stdout = String::new();
     let mut stderr = String::new();
     let mut code = 0;
@@ -255,7 +255,7 @@ pub(super) fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
             code = code.max(1);
         }
     }
-    Outcome {
+    Printout {
         stdout,
         stderr,
         code,
@@ -263,15 +263,15 @@ pub(super) fn run_fmt(files: &[PathBuf], check: bool) -> Outcome {
 }
 
 /// A write to stdout that failed: a closed pipe ends quietly, anything else is an error.
-fn closed_or(e: std::io::Error) -> Outcome {
+fn closed_or(e: std::io::Error) -> Printout {
     if e.kind() == std::io::ErrorKind::BrokenPipe {
-        Outcome {
+        Printout {
             stdout: String::new(),
             stderr: String::new(),
             code: 0,
         }
     } else {
-        Outcome {
+        Printout {
             stdout: String::new(),
             stderr: format!("error: cannot write to standard output: {e}\n"),
             code: 1,

@@ -2,7 +2,7 @@
 //! sweep), and the commands of their own (merge, fmt, import, lsp, repl); prints through
 //! `emit`, where a closed pipe is a quiet end.
 
-use crate::driver::present::{self, Outcome, Style};
+use crate::driver::present::{self, Printout, Style};
 use crate::driver::{self, RerunSink, RunOptions, SampleOptions, SweepSpec};
 use crate::lang::keyword::Keyword;
 use crate::optimize::sweep::{self, Vary};
@@ -119,7 +119,7 @@ enum Command {
         svg: Option<PathBuf>,
     },
     /// Run the mission tests under the paths: every `expect`, and each script's result
-    /// against its snapshot (NAME.golden.json beside it).
+    /// against its snapshot (NAME.snapshot.json beside it).
     Test {
         /// Files or folders (default: the current folder).
         paths: Vec<PathBuf>,
@@ -127,7 +127,7 @@ enum Command {
         #[arg(long)]
         bless: bool,
         /// Relative tolerance of the snapshots' numbers (default 1e-9; a script's own
-        /// `set golden` wins).
+        /// `set snapshot` wins).
         #[arg(long, value_parser = tolerance)]
         rtol: Option<f64>,
         /// Absolute tolerance, in each quantity's own units (default 0).
@@ -229,7 +229,7 @@ fn stderr_style() -> (bool, usize) {
 }
 
 /// Prints an outcome; a closed stdout or stderr is a quiet end, never a panic.
-pub fn emit(o: &Outcome) -> i32 {
+pub fn emit(o: &Printout) -> i32 {
     use std::io::Write;
     let out = std::io::stdout().lock().write_all(o.stdout.as_bytes());
     let out = out.and_then(|()| std::io::stdout().lock().flush());
@@ -375,7 +375,7 @@ pub fn main_with(cli: Cli) -> i32 {
             if let Some(o) = &out
                 && let Err(e) = crate::files::check_output(o, &files)
             {
-                return emit(&Outcome {
+                return emit(&Printout {
                     stdout: String::new(),
                     stderr: format!("error: {e}\n"),
                     code: 1,
@@ -400,7 +400,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     .iter()
                     .find(|f| is_json(f) != is_json(&files[0]))
                     .map_or(String::new(), |f| f.display().to_string());
-                return emit(&Outcome {
+                return emit(&Printout {
                     stdout: String::new(),
                     stderr: format!(
                         "error: `{odd}` is not a shard of the kind of `{}`: merge Monte Carlo shards (`.json`, from `relay run --json --samples N --shard K/N`) or sweep shards (`.csv`, from `relay sweep --csv`), not both at once\n",
@@ -422,24 +422,24 @@ pub fn main_with(cli: Cli) -> i32 {
             match joined {
                 Ok(csv) => match out {
                     Some(o) => match crate::files::write_whole(&o, &csv) {
-                        Ok(()) => Outcome {
+                        Ok(()) => Printout {
                             stdout: String::new(),
                             stderr: String::new(),
                             code: 0,
                         },
-                        Err(e) => Outcome {
+                        Err(e) => Printout {
                             stdout: String::new(),
                             stderr: format!("error: cannot write `{}`: {e}\n", o.display()),
                             code: 1,
                         },
                     },
-                    None => Outcome {
+                    None => Printout {
                         stdout: csv,
                         stderr: String::new(),
                         code: 0,
                     },
                 },
-                Err(e) => Outcome {
+                Err(e) => Printout {
                     stdout: String::new(),
                     stderr: e,
                     code: 1,
@@ -458,19 +458,19 @@ pub fn main_with(cli: Cli) -> i32 {
                 (Ok(st), Ok(mi)) => {
                     let mission_file = mn.as_deref().zip(mi.as_deref());
                     match crate::legacy::import((&sn, &st), mission_file) {
-                        Ok(script) => Outcome {
+                        Ok(script) => Printout {
                             stdout: script,
                             stderr: String::new(),
                             code: 0,
                         },
-                        Err(problems) => Outcome {
+                        Err(problems) => Printout {
                             stdout: String::new(),
                             stderr: problems.iter().map(|p| format!("error: {p}\n")).collect(),
                             code: 1,
                         },
                     }
                 }
-                (Err(e), _) | (_, Err(e)) => Outcome {
+                (Err(e), _) | (_, Err(e)) => Printout {
                     stdout: String::new(),
                     stderr: e,
                     code: 1,

@@ -31,10 +31,8 @@ pub mod mission;
 mod outputs;
 mod phases;
 pub mod present;
-pub mod snapshot;
 pub mod sweep;
-pub mod test;
-pub mod test_report;
+pub mod testing;
 mod warnings;
 
 /// Stopping long work (Ctrl-C in the REPL, an edit in the language server).
@@ -47,9 +45,9 @@ pub use merge::merge_monte_carlo;
 pub use mission::Mission;
 pub use outputs::record;
 pub use phases::{Optimization, solve_program};
-pub use present::{Outcome, render_report};
+pub use present::{Printout, render_report};
 pub use sweep::{Sweep, SweepSpec, sweep};
-pub use test::{ScriptResult, TestOptions, Verdict, test};
+pub use testing::{Blessed, Reason, ScriptResult, TestOptions, Verdict, test};
 pub(crate) use warnings::{engine_problem, warnings};
 
 /// A script to check or run: its name in diagnostics, its text, the file it came from

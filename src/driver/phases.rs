@@ -12,7 +12,7 @@ use std::time::Instant;
 /// What an optimization did, for the reports and the JSON.
 pub struct Optimization {
     /// The search's result.
-    pub outcome: crate::optimize::Outcome,
+    pub outcome: crate::optimize::Search,
     /// What it minimized.
     pub objective: crate::optimize::Objective,
     /// Wall time of the search, s.

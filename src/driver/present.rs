@@ -1,5 +1,5 @@
 //! How a run is shown: its text reports, its JSON, the `ok:` line of a check, the script
-//! of a solved plan, and the `Outcome` (stdout, stderr, exit code) a front end prints.
+//! of a solved plan, and the `Printout` (stdout, stderr, exit code) a front end prints.
 
 use super::{Checked, Failure, Optimization, Run};
 use crate::engine::Scenario;
@@ -11,7 +11,7 @@ use crate::report;
 
 /// What a run printed and how it ended.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Outcome {
+pub struct Printout {
     /// Text for stdout.
     pub stdout: String,
     /// Text for stderr.
@@ -34,9 +34,9 @@ pub struct Style {
 }
 
 /// The outcome of a check: `ok: 2 stations, 1 payload, 1 operation` and the warnings.
-pub fn checked(result: &Result<Checked, Failure>, s: Style) -> Outcome {
+pub fn checked(result: &Result<Checked, Failure>, s: Style) -> Printout {
     match result {
-        Ok(c) => Outcome {
+        Ok(c) => Printout {
             stdout: format!("ok: {}\n", summary(&c.program)),
             stderr: render(&c.notes, s.color, s.width),
             code: 0,
@@ -78,7 +78,7 @@ fn summary(prog: &Program) -> String {
 
 /// The outcome of a run: its reports (or JSON) on stdout, its notes and what it wrote on
 /// stderr.
-pub fn outcome(result: &Result<Run, Failure>, s: Style) -> Outcome {
+pub fn outcome(result: &Result<Run, Failure>, s: Style) -> Printout {
     let run = match result {
         Ok(run) => run,
         Err(f) => return failed(f, s),
@@ -106,7 +106,7 @@ pub fn outcome(result: &Result<Run, Failure>, s: Style) -> Outcome {
     };
     // A run is a failure when an expectation does not hold (its error is among the notes).
     let code = i32::from(run.notes.iter().any(Problem::is_error));
-    Outcome {
+    Printout {
         stdout,
         stderr,
         code,
@@ -115,7 +115,7 @@ pub fn outcome(result: &Result<Run, Failure>, s: Style) -> Outcome {
 
 /// The outcome of a failure: diagnostics (or a plain error) on stderr, and with JSON an
 /// `error` object on stdout.
-pub fn failed(f: &Failure, s: Style) -> Outcome {
+pub fn failed(f: &Failure, s: Style) -> Printout {
     let stdout = match (s.json, f) {
         (false, _) => String::new(),
         (true, Failure::Problems(p)) => bare("error", p, None).text(),
@@ -125,7 +125,7 @@ pub fn failed(f: &Failure, s: Style) -> Outcome {
         }
         .text(),
     };
-    Outcome {
+    Printout {
         stdout,
         stderr: f.render(s.color, s.width),
         code: if matches!(f, Failure::Usage(_)) { 2 } else { 1 },
@@ -400,9 +400,9 @@ pub(super) fn solved_script(run: &Run) -> String {
         None => script.push_str(&crate::lang::write::to_relay(&prog.scenario)),
     }
     // What the script held it to, as written.
-    if let Some(g) = &prog.golden {
+    if let Some(g) = &prog.snapshot {
         script.push_str(&format!(
-            "set golden {{ rtol: {:e}, atol: {:e} }}\n",
+            "set snapshot {{ rtol: {:e}, atol: {:e} }}\n",
             g.rtol, g.atol
         ));
     }

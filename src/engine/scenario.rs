@@ -125,21 +125,21 @@ pub struct Thruster {
     /// An electrodynamic tether: the electric power it draws, W (its thrust is its
     /// efficiency times this, with no propellant; `isp_s` is then unused).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tether_power_w: Option<f64>,
+    pub electrodynamic_power_w: Option<f64>,
     /// The share of each orbit it may thrust, centred on the apse (None: a third).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duty: Option<f64>,
 }
 
 impl Thruster {
-    /// Whether this is a tether (no propellant).
-    pub fn is_tether(&self) -> bool {
-        self.tether_power_w.is_some()
+    /// Whether this is an electrodynamic tether (no propellant).
+    pub fn is_electrodynamic(&self) -> bool {
+        self.electrodynamic_power_w.is_some()
     }
 
-    /// The mass flow at full thrust, kg/s: F / (g0 Isp), none for a tether.
+    /// The mass flow at full thrust, kg/s: F / (g0 Isp), none for an electrodynamic tether.
     pub fn mdot_kg_s(&self) -> f64 {
-        if self.is_tether() {
+        if self.is_electrodynamic() {
             0.0
         } else {
             self.thrust_n / (crate::astro::manoeuvre::G0_M_S2 * self.isp_s)
@@ -159,7 +159,7 @@ impl Default for Thruster {
             isp_s: 3000.0,
             thrust_n: 0.5,
             propellant_kg: None,
-            tether_power_w: None,
+            electrodynamic_power_w: None,
             duty: None,
         }
     }

@@ -366,7 +366,7 @@ pub struct RestoreArc {
     pub mass_after_kg: f64,
     /// The velocity change the thrust gives, the integral of F / m, km/s.
     pub dv_km_s: f64,
-    /// The electric energy a tether draws, kWh (zero for a propellant thruster).
+    /// The electric energy an electrodynamic tether draws, kWh (zero for a propellant thruster).
     pub energy_kwh: f64,
     /// Whether it was cut where the next cycle's traffic began (the thrust pauses).
     pub paused: bool,

@@ -399,7 +399,10 @@ mod tests {
             ["S1", "S2"]
         );
         assert_eq!(labels("set thruster { ")[..2], ["kind", "isp"]);
-        assert_eq!(labels("set thruster { kind: "), ["electric", "tether"]);
+        assert_eq!(
+            labels("set thruster { kind: "),
+            ["electric", "electrodynamic"]
+        );
         assert_eq!(
             labels("maintain { when: deviation, burns: "),
             ["impulsive", "finite"]

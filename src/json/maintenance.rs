@@ -97,7 +97,7 @@ pub struct ArcJson {
     pub dv_km_s: f64,
     /// Propellant, kg.
     pub propellant_kg: f64,
-    /// A tether's electric energy, kWh.
+    /// An electrodynamic tether's electric energy, kWh.
     pub energy_kwh: f64,
     /// Whether the next cycle's start cut it (the thrust pauses for the traffic).
     pub paused: bool,
@@ -169,10 +169,10 @@ pub struct RestoreStationJson {
     pub dv2_km_s: f64,
     /// Both, km/s.
     pub dv_km_s: f64,
-    /// The thruster's specific impulse, s (not for a tether).
+    /// The thruster's specific impulse, s (not for an electrodynamic tether).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub isp_s: Option<f64>,
-    /// A tether's electric power, W.
+    /// An electrodynamic tether's electric power, W.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub power_w: Option<f64>,
     /// The thruster's thrust, N.
@@ -216,8 +216,8 @@ pub fn restore(scn: &Scenario, r: &Restore) -> RestoreJson {
                 dv1_km_s: x.transfer.dv1_km_s,
                 dv2_km_s: x.transfer.dv2_km_s,
                 dv_km_s: x.transfer.dv_km_s(),
-                isp_s: (!x.thruster.is_tether()).then_some(x.thruster.isp_s),
-                power_w: x.thruster.tether_power_w,
+                isp_s: (!x.thruster.is_electrodynamic()).then_some(x.thruster.isp_s),
+                power_w: x.thruster.electrodynamic_power_w,
                 thrust_n: x.thruster.thrust_n,
                 propellant_kg: x.propellant_kg,
                 burn_time_s: x.burn_time_s,
@@ -267,7 +267,7 @@ pub struct LedgerJson {
     pub ratio: Option<f64>,
     /// Per payload.
     pub payloads: Vec<LedgerPayloadJson>,
-    /// Per station, over a campaign: thrust time, propellant, a tether's energy.
+    /// Per station, over a campaign: thrust time, propellant, an electrodynamic tether's energy.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub stations: Vec<UpkeepJson>,
 }
@@ -359,7 +359,7 @@ pub struct UpkeepJson {
     pub thrust_s: f64,
     /// Propellant, kg.
     pub propellant_kg: f64,
-    /// A tether's electric energy, kWh.
+    /// An electrodynamic tether's electric energy, kWh.
     pub energy_kwh: f64,
     /// Restores started.
     pub restores: usize,

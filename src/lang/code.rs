@@ -63,6 +63,8 @@ pub enum Code {
     Pickup,
     /// A catch the throw could not bring within the tolerance (warning).
     CatchMiss,
+    /// An old spelling, still read (warning).
+    Renamed,
 }
 
 impl Code {
@@ -97,6 +99,7 @@ impl Code {
         Code::Expect,
         Code::Pickup,
         Code::CatchMiss,
+        Code::Renamed,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -131,6 +134,7 @@ impl Code {
             Code::Expect => "relay::expect",
             Code::Pickup => "relay::pickup",
             Code::CatchMiss => "relay::catch_miss",
+            Code::Renamed => "relay::renamed",
         }
     }
 
@@ -169,6 +173,9 @@ impl Code {
             Code::Ignored => "a setting or field that has no effect in this run (warning)",
             Code::Expect => "an `expect` the solved mission does not meet, with the value it got",
             Code::Pickup => "a mission less likely to be caught than its `limit pickup` (warning)",
+            Code::Renamed => {
+                "an old spelling of a word, still read: the warning names the new one (warning)"
+            }
             Code::CatchMiss => {
                 "a catch further from its station than the tolerance: a near half-revolution arc to a station out of its plane (warning)"
             }

@@ -17,9 +17,22 @@ pub trait Keyword: Copy + PartialEq + 'static {
     /// What the value means.
     fn help(self) -> &'static str;
 
-    /// The value spelled `w`.
+    /// Old spellings still read, each with the value it now is (a script that writes
+    /// one is warned of the new word).
+    const RENAMED: &'static [(&'static str, Self)] = &[];
+
+    /// The value spelled `w` (an old spelling too).
     fn parse(w: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|k| k.word() == w)
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|k| k.word() == w)
+            .or_else(|| Self::renamed(w))
+    }
+
+    /// The value an old spelling `w` now is.
+    fn renamed(w: &str) -> Option<Self> {
+        Self::RENAMED.iter().find(|(old, _)| *old == w).map(|r| r.1)
     }
 
     /// Every word, in order.
@@ -42,10 +55,17 @@ pub fn did_you_mean<'a>(
 }
 
 macro_rules! keyword {
+    ($ty:ty, $what:literal, renamed [$($old:literal => $new:expr),*], $($v:expr => $w:literal, $h:literal;)*) => {
+        $crate::lang::keyword::keyword!(@impl $ty, $what, [$(($old, $new)),*], $($v => $w, $h;)*);
+    };
     ($ty:ty, $what:literal, $($v:expr => $w:literal, $h:literal;)*) => {
+        $crate::lang::keyword::keyword!(@impl $ty, $what, [], $($v => $w, $h;)*);
+    };
+    (@impl $ty:ty, $what:literal, [$($r:expr),*], $($v:expr => $w:literal, $h:literal;)*) => {
         impl Keyword for $ty {
             const WHAT: &'static str = $what;
             const ALL: &'static [Self] = &[$($v),*];
+            const RENAMED: &'static [(&'static str, Self)] = &[$($r),*];
             fn word(self) -> &'static str {
                 $(if self == $v { return $w; })*
                 unreachable!("every value is listed")
@@ -99,7 +119,7 @@ pub enum Statement {
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | zonal | body_radius | drag | ballistic | third_body | drift_plan | thruster | payload_isp | epoch | golden | catch VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | zonal | body_radius | drag | ballistic | third_body | drift_plan | thruster | payload_isp | epoch | snapshot | catch VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
@@ -180,12 +200,12 @@ pub enum ThrusterKind {
     /// Electric propulsion: thrust and specific impulse.
     Electric,
     /// An electrodynamic tether: power and efficiency, no propellant.
-    Tether,
+    Electrodynamic,
 }
 
-keyword!(ThrusterKind, "thruster kind",
+keyword!(ThrusterKind, "thruster kind", renamed ["tether" => ThrusterKind::Electrodynamic],
     ThrusterKind::Electric => "electric", "an electric thruster { isp, thrust }: propellant at F / (g0 isp)";
-    ThrusterKind::Tether => "tether", "an electrodynamic tether { power, efficiency }: thrust = efficiency x power, no propellant";
+    ThrusterKind::Electrodynamic => "electrodynamic", "an electrodynamic tether { power, efficiency }: thrust = efficiency x power, no propellant";
 );
 
 /// The words of `set gravity` (and `set drift_plan`).
@@ -329,8 +349,8 @@ pub enum Setting {
     PayloadIsp,
     /// `set epoch`
     Epoch,
-    /// `set golden`
-    Golden,
+    /// `set snapshot`
+    Snapshot,
     /// `set catch`
     Catch,
     /// `set zonal`
@@ -345,7 +365,7 @@ pub enum Setting {
     DriftPlan,
 }
 
-keyword!(Setting, "setting",
+keyword!(Setting, "setting", renamed ["golden" => Setting::Snapshot],
     Setting::Arc => "arc", "set arc prograde | short: the arc rule of every transfer (default prograde)";
     Setting::Tolerance => "tolerance", "set tolerance LENGTH: how close the event graph's positions must agree (default 1 mm)";
     Setting::Mu => "mu", "set mu 3.986e5 km^3/s^2: the central body's gravitational parameter";
@@ -353,10 +373,10 @@ keyword!(Setting, "setting",
     Setting::Gravity => "gravity", "set gravity two_body | j2 | zonal N: the Earth's gravity (zonal N: J2 to J_N, N <= 8)";
     Setting::J2 => "j2", "set j2 1.08263e-3: the J2 coefficient, with `set gravity j2`";
     Setting::BodyRadius => "body_radius", "set body_radius 6378.137 km: the reference radius of J2";
-    Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg } or { kind: tether, power: 10 kW, efficiency: 33.5 uN/W }: the stations' restore thruster";
+    Setting::Thruster => "thruster", "set thruster { isp: 3000 s, thrust: 0.5 N, propellant: 200 kg } or { kind: electrodynamic, power: 10 kW, efficiency: 33.5 uN/W }: the stations' restore thruster";
     Setting::PayloadIsp => "payload_isp", "set payload_isp 300 s: what a payload's own engine would need, for the ledger";
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
-    Setting::Golden => "golden", "set golden { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
+    Setting::Snapshot => "snapshot", "set snapshot { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
     Setting::Catch => "catch", "set catch { radius: 10 m, speed: 0.5 m/s }: the stations' catch envelope, for `dispersion`";
     Setting::Zonal => "zonal", "set zonal { j3: -2.532e-6, j4: ... }: J3 to J8 in place of EGM2008's (std/earth names them j3_earth .. j8_earth)";
     Setting::Drag => "drag", "set drag none | exponential | exponential { rho0, h0, scale }: the atmosphere's drag on bodies with a `ballistic` coefficient";

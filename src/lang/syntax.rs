@@ -303,7 +303,7 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                         let mut it = q.into_inner();
                         let name = ident(it.next().expect("option name"), off);
                         let v = value(it.next().expect("option value"), off);
-                        options.push(Field { name, value: v });
+                        options.push(BlockField { name, value: v });
                     }
                     _ => {}
                 }
@@ -375,12 +375,12 @@ fn timing(p: Pair<'_, Rule>, off: usize) -> TimingAst {
     }
 }
 
-fn block(p: Pair<'_, Rule>, off: usize) -> Vec<Field> {
+fn block(p: Pair<'_, Rule>, off: usize) -> Vec<BlockField> {
     p.into_inner()
         .map(|f| {
             let mut it = inner(f);
             let name = ident(it.next().expect("field name"), off);
-            Field {
+            BlockField {
                 name,
                 value: value(it.next().expect("field value"), off),
             }

@@ -86,7 +86,7 @@ impl Dim {
         m: 1,
         a: 0,
     };
-    /// Thrust per power (uN/W): a tether's efficiency.
+    /// Thrust per power (uN/W): an electrodynamic tether's efficiency.
     pub const THRUST_PER_POWER: Dim = Dim {
         l: -1,
         t: 1,
@@ -262,7 +262,10 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "uN" => ("micronewton", "a force, 1e-6 N"),
         "W" => ("watt", "a power, 1 kg m^2/s^3"),
         "kW" => ("kilowatt", "a power, 1000 W"),
-        "uN/W" => ("micronewton per watt", "a tether's thrust per power"),
+        "uN/W" => (
+            "micronewton per watt",
+            "an electrodynamic tether's thrust per power",
+        ),
         "mm/s" => ("millimetre per second", "a speed, 1e-3 m/s"),
         "m/s" => ("metre per second", "a speed"),
         "km/s" => ("kilometre per second", "a speed, 1000 m/s"),

@@ -143,9 +143,9 @@ fn network(scn: &Scenario) -> String {
         let _ = writeln!(s, "limit vrel {v} km/s");
     }
     let thruster = |t: &crate::engine::scenario::Thruster| {
-        let mut out = match (t.tether_power_w, t.propellant_kg) {
+        let mut out = match (t.electrodynamic_power_w, t.propellant_kg) {
             (Some(w), _) => format!(
-                "{{ kind: tether, power: {w} W, efficiency: {} uN/W",
+                "{{ kind: electrodynamic, power: {w} W, efficiency: {} uN/W",
                 t.thrust_n / w * 1e6
             ),
             (None, Some(kg)) => format!(

@@ -108,7 +108,7 @@ fn word_at(text: &str, at: usize) -> Option<String> {
 /// The document's `expect`s, solved and measured: a hint where one holds, an error where
 /// it does not (with the value got); nothing when it has none or does not check.
 pub(super) fn expect_hints(uri: &str, text: &str) -> Vec<Diagnostic> {
-    if !crate::driver::test::states_expect(text) {
+    if !crate::driver::testing::states_expect(text) {
         return Vec::new();
     }
     let name = from_proto::display_name(uri);

@@ -262,7 +262,7 @@ pub trait Landscape: Sync {
 
 /// The result of a search.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Outcome {
+pub struct Search {
     /// Method used.
     pub method: Method,
     /// Seed used.
@@ -288,7 +288,7 @@ pub struct Outcome {
     pub front: Vec<nsga2::FrontPoint>,
 }
 
-impl Outcome {
+impl Search {
     /// The name of the method that ran: `nsga2` for a front, else the spec's method.
     pub fn method_name(&self) -> &'static str {
         if self.front.is_empty() {
@@ -402,7 +402,7 @@ pub fn run_method(
     spec: &OptimizeSpec,
     start: &[f64],
     progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
-) -> Outcome {
+) -> Search {
     let e0 = landscape.evaluate(start);
     let budget = spec.evaluations.unwrap_or(match spec.method {
         Method::Ga => 25 * 25,
@@ -442,7 +442,7 @@ pub fn run_method(
         refine_evaluations = refine::run(landscape, spec.seed, &mut tracker);
         refinement = Some(refine::name(landscape));
     }
-    Outcome {
+    Search {
         front,
         refine_evaluations,
         refinement,
@@ -463,7 +463,7 @@ pub fn optimize(
     estimated: &Scenario,
     spec: &OptimizeSpec,
     progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
-) -> Result<(Outcome, Scenario), EngineError> {
+) -> Result<(Search, Scenario), EngineError> {
     let problem = Problem::new(estimated, spec)?;
     let start = problem.estimate_point();
     let outcome = run_method(&problem, spec, &start, progress);

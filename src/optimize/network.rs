@@ -2,7 +2,7 @@
 //! searched for the least cost of a given traffic, each candidate network with its
 //! traffic generated and every hop re-estimated for it.
 
-use super::{Evaluation, Landscape, OptimizeSpec, Outcome, run_method};
+use super::{Evaluation, Landscape, OptimizeSpec, Search, run_method};
 use crate::engine::{EngineError, Scenario, TrafficSpec, estimate, generate_traffic, solve};
 use std::ops::Range;
 
@@ -118,7 +118,7 @@ pub fn design(
     traffic: &[(TrafficSpec, Range<usize>)],
     net: &NetworkSpec,
     spec: &OptimizeSpec,
-) -> Result<(Outcome, Scenario), EngineError> {
+) -> Result<(Search, Scenario), EngineError> {
     if (net.vary.is_empty() && net.masses.is_empty())
         || !(net.range > 0.0 && net.range < 1.0)
         || !(net.mass_range > 0.0 && net.mass_range < 1.0)

@@ -27,8 +27,8 @@ pub fn restore(scn: &Scenario, r: &Restore) -> String {
                 format!("{:.3}", t.dv1_km_s * 1e3),
                 format!("{:.3}", t.dv2_km_s * 1e3),
                 format!("{:.3}", t.dv_km_s() * 1e3),
-                if x.thruster.is_tether() {
-                    "tether".to_string()
+                if x.thruster.is_electrodynamic() {
+                    "electrodynamic".to_string()
                 } else {
                     format!("{:.0}", x.thruster.isp_s)
                 },

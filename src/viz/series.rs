@@ -20,7 +20,7 @@ const ARC_FRAMES: usize = 32;
 type Res = Result<(), String>;
 
 /// An element of an orbit summary, by name.
-type Field = (&'static str, fn(&OrbitSummary) -> f64);
+type Column = (&'static str, fn(&OrbitSummary) -> f64);
 
 fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
@@ -97,7 +97,7 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     for (s, history) in orbit_history(scn, sol).iter().enumerate() {
         let name = &scn.stations[s].name;
         let a0 = history[0].1.a_km;
-        let fields: [Field; 5] = [
+        let fields: [Column; 5] = [
             ("a", |o| o.a_km),
             ("e", |o| o.e),
             ("xi", |o| o.xi_km2_s2),

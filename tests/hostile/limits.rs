@@ -318,7 +318,7 @@ fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
     let text = base.replace(
         "station S1 { a: dv1, u: u_inner, mass: 990 kg }",
         "station S1 { a: dv1, u: u_inner, mass: 990 kg, catch: { radius: 5 m, speed: 0.2 m/s }, dispersion: { release: 2 ms } }",
-    ) + "set golden { rtol: 1e-6, atol: 1e-9 }\n";
+    ) + "set snapshot { rtol: 1e-6, atol: 1e-9 }\n";
     assert!(text.contains("catch: { radius: 5 m"), "the example changed");
     write(&d, "a.relay", &text);
     let r = relay_in(&d, &["run", "a.relay", "--out", "b.relay", "--json"], None);
@@ -332,7 +332,7 @@ fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
         "catch: {",
         "dispersion: {",
         "expect pickup > 40 %",
-        "set golden",
+        "set snapshot",
         "report costs, stations, dispersion",
     ] {
         assert!(written.contains(kept), "{kept}: {written}");

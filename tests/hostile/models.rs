@@ -238,9 +238,9 @@ fn hostile_relay_test_never_writes_over_an_input_of_its_run() {
     write(&d, "b.relay", &script.replace("12239 km", "12300 km"));
     let r = relay_in(&d, &["test", "--bless", "a.relay"], None);
     assert!(r.ok(), "{}", r.stdout);
-    let snapshot = std::fs::read_to_string(d.join("a.golden.json")).unwrap();
+    let snapshot = std::fs::read_to_string(d.join("a.snapshot.json")).unwrap();
     // --junit onto a used file, a script, or a snapshot just compared: refused, untouched.
-    for target in ["net.relay", "a.relay", "a.golden.json"] {
+    for target in ["net.relay", "a.relay", "a.snapshot.json"] {
         let before = std::fs::read_to_string(d.join(target)).unwrap();
         let r = relay_in(&d, &["test", "a.relay", "--junit", target], None);
         assert_eq!(r.code, 1, "{target}");
@@ -252,14 +252,14 @@ fn hostile_relay_test_never_writes_over_an_input_of_its_run() {
         assert_eq!(std::fs::read_to_string(d.join(target)).unwrap(), before);
     }
     assert_eq!(
-        std::fs::read_to_string(d.join("a.golden.json")).unwrap(),
+        std::fs::read_to_string(d.join("a.snapshot.json")).unwrap(),
         snapshot
     );
     // --bless through a snapshot that is a symlink onto another script of the run, or
     // onto a file a script uses: refused, the script kept.
     for target in ["a.relay", "net.relay"] {
-        let _ = std::fs::remove_file(d.join("b.golden.json"));
-        std::os::unix::fs::symlink(target, d.join("b.golden.json")).unwrap();
+        let _ = std::fs::remove_file(d.join("b.snapshot.json"));
+        std::os::unix::fs::symlink(target, d.join("b.snapshot.json")).unwrap();
         let before = std::fs::read_to_string(d.join(target)).unwrap();
         let r = relay_in(&d, &["test", "--bless", "a.relay", "b.relay"], None);
         assert_eq!(r.code, 1, "{target}: {}", r.stdout);

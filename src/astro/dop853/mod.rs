@@ -16,7 +16,7 @@ use coefficients::{A, B, BHH, D4, D5, D6, D7, ER};
 
 /// Relative and absolute tolerances of the local error, per component.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerance {
+pub struct StepTolerance {
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance (in the units of each component).
@@ -107,7 +107,7 @@ impl<const N: usize> DenseStep<N> {
 
 /// What an integration did.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome<const N: usize> {
+pub struct Integration<const N: usize> {
     /// The state at the end.
     pub y: [f64; N],
     /// Accepted steps.
@@ -132,11 +132,11 @@ pub fn integrate<const N: usize, S: System<N>>(
     sys: &S,
     y0: &[f64; N],
     duration_s: f64,
-    tol: Tolerance,
+    tol: StepTolerance,
     mut dense: Option<&mut Vec<DenseStep<N>>>,
-) -> Result<Outcome<N>, IntegrationError> {
+) -> Result<Integration<N>, IntegrationError> {
     let mut y = *y0;
-    let mut out = Outcome {
+    let mut out = Integration {
         y,
         steps: 0,
         rejected: 0,
@@ -246,7 +246,7 @@ fn stages<const N: usize, S: System<N>>(
     h: f64,
     k: &mut [[f64; N]; 16],
     ynew: &mut [f64; N],
-    tol: Tolerance,
+    tol: StepTolerance,
 ) -> f64 {
     for s in 1..12 {
         stage(sys, y, h, k, s);
@@ -319,7 +319,7 @@ fn initial_step<const N: usize, S: System<N>>(
     y: &[f64; N],
     f0: &[f64; N],
     duration_s: f64,
-    tol: Tolerance,
+    tol: StepTolerance,
     evaluations: &mut usize,
 ) -> f64 {
     let dir = duration_s.signum();
@@ -397,7 +397,7 @@ mod tests {
         let err = |n: usize| {
             let h = 1.0 / n as f64;
             let mut y = [1.0, 0.0];
-            let tol = Tolerance {
+            let tol = StepTolerance {
                 rtol: 1e3,
                 atol: 1e3,
             };
@@ -420,7 +420,7 @@ mod tests {
         let exact = |t: f64| [t.cos(), -t.sin()];
         for tol in [1e-6, 1e-10, 1e-13] {
             let mut dense = Vec::new();
-            let tolerance = Tolerance {
+            let tolerance = StepTolerance {
                 rtol: tol,
                 atol: tol,
             };
@@ -439,7 +439,7 @@ mod tests {
             assert_eq!(dense.len(), out.steps);
         }
         // Backwards in time too.
-        let tol = Tolerance {
+        let tol = StepTolerance {
             rtol: 1e-12,
             atol: 1e-12,
         };

@@ -18,7 +18,7 @@ pub mod ephemeris;
 mod series;
 pub mod zonal;
 
-use super::dop853::{self, System, Tolerance};
+use super::dop853::{self, StepTolerance, System};
 use super::j2::{integration, pack, unpack};
 use super::{AstroError, State, taylor};
 use atmosphere::Atmosphere;
@@ -128,8 +128,8 @@ impl ForceModel {
             + zonal::potential_km2_s2(self.mu_km3_s2, self.radius_km, &self.zonal, self.degree, &r)
     }
 
-    fn tolerance(&self) -> Tolerance {
-        Tolerance {
+    fn tolerance(&self) -> StepTolerance {
+        StepTolerance {
             rtol: self.rtol,
             atol: self.rtol,
         }
@@ -229,16 +229,16 @@ impl ForceModel {
 
 /// The model's acceleration with its coefficients scaled and its ephemeris readers open,
 /// for integrations that add a force of their own (thrust arcs).
-pub struct Field<'a>(Motion<'a>);
+pub struct ForceField<'a>(Motion<'a>);
 
 impl ForceModel {
     /// The model as an acceleration field.
-    pub fn field(&self) -> Field<'_> {
-        Field(Motion::new(self))
+    pub fn field(&self) -> ForceField<'_> {
+        ForceField(Motion::new(self))
     }
 }
 
-impl Field<'_> {
+impl ForceField<'_> {
     /// The acceleration at `r` (km), `v` (km/s) and mission time `t_s`, km/s^2.
     pub fn acceleration_km_s2(&self, r: &[f64; 3], v: &[f64; 3], t_s: f64) -> [f64; 3] {
         self.0.model.acceleration(&self.0.c, r, v, t_s, &self.0.eph)

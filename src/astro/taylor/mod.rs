@@ -48,7 +48,7 @@ pub fn order_for(tol: f64) -> usize {
 
 /// The coefficients of the field: mu (km^3/s^2) and k = 1.5 J2 mu R^2 (km^5/s^2).
 #[derive(Debug, Clone, Copy)]
-pub struct Field {
+pub struct J2Coefficients {
     /// Gravitational parameter, km^3/s^2.
     pub mu_km3_s2: f64,
     /// 1.5 J2 mu R^2, km^5/s^2.
@@ -213,13 +213,13 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
 /// The J2 series' work space and field, and the AVX lanes where the processor has them.
 struct J2Maker<'a, const L: usize, const Z: usize> {
     work: Box<Work<L, Z>>,
-    field: &'a Field,
+    field: &'a J2Coefficients,
     #[cfg(target_arch = "x86_64")]
     avx: Option<Avx>,
 }
 
 impl<'a, const L: usize, const Z: usize> J2Maker<'a, L, Z> {
-    fn new(field: &'a Field) -> Self {
+    fn new(field: &'a J2Coefficients) -> Self {
         J2Maker {
             work: Work::new(),
             field,
@@ -249,7 +249,7 @@ impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
 fn series_avx<const L: usize, const Z: usize>(
     work: &mut Work<L, Z>,
     lanes: Avx,
-    f: &Field,
+    f: &J2Coefficients,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
@@ -261,7 +261,7 @@ fn series_avx<const L: usize, const Z: usize>(
 fn series<const L: usize, const Z: usize, I: Lanes>(
     work: &mut Work<L, Z>,
     lanes: I,
-    f: &Field,
+    f: &J2Coefficients,
     y0: &[f64; 6],
     order: usize,
 ) -> Series<L> {
@@ -370,7 +370,7 @@ fn step_size<const L: usize>(sr: &Series<L>, tol: f64) -> f64 {
 
 /// What an integration did.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome {
+pub struct TaylorRun {
     /// The state at the end.
     pub y: [f64; 6],
     /// Steps taken.
@@ -383,11 +383,11 @@ pub const MAX_STEPS: usize = 2_000_000;
 /// Integrates the motion from `y0` (km, km/s) over `duration_s` (either sign), each step's
 /// truncation held below `tol` relative to the size of position and velocity.
 pub fn integrate(
-    f: &Field,
+    f: &J2Coefficients,
     y0: &[f64; 6],
     duration_s: f64,
     tol: f64,
-) -> Result<Outcome, IntegrationError> {
+) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     let order = order_for(tol);
     match order {
@@ -431,7 +431,7 @@ pub(crate) fn integrate_zonal_with<E: Extra<LX, ZX>>(
     y0: &[f64; 6],
     duration_s: f64,
     tol: f64,
-) -> Result<Outcome, IntegrationError> {
+) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     run(
         &mut zonal::Work::<LX, ZX, E>::with_extra(f, extra, tol),
@@ -449,7 +449,7 @@ pub fn integrate_zonal(
     y0: &[f64; 6],
     duration_s: f64,
     tol: f64,
-) -> Result<Outcome, IntegrationError> {
+) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     let order = order_for(tol);
     match order {
@@ -496,8 +496,8 @@ fn run<const L: usize>(
     duration_s: f64,
     tol: f64,
     order: usize,
-) -> Result<Outcome, IntegrationError> {
-    let mut out = Outcome { y: *y0, steps: 0 };
+) -> Result<TaylorRun, IntegrationError> {
+    let mut out = TaylorRun { y: *y0, steps: 0 };
     let mut sr = Series {
         c: [[0.0; L]; 6],
         order,

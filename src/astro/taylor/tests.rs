@@ -3,8 +3,8 @@
 
 use super::*;
 
-fn kepler() -> Field {
-    Field {
+fn kepler() -> J2Coefficients {
+    J2Coefficients {
         mu_km3_s2: 398600.4418,
         k_km5_s2: 0.0,
     }
@@ -26,7 +26,7 @@ fn a_circular_orbit_closes_after_one_period() {
 
 #[test]
 fn forward_then_back_returns_to_the_start() {
-    let f = Field {
+    let f = J2Coefficients {
         mu_km3_s2: 398600.4418,
         k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
     };
@@ -85,7 +85,7 @@ fn the_series_starts_with_the_j2_acceleration_and_its_rate() {
     // at t = 0 (dual numbers), so that the velocity's series is v + a t + (G v) t^2 / 2.
     use num_dual::{Dual64, DualNum};
     let (mu, j2, radius): (f64, f64, f64) = (398600.4418, 1.08262668e-3, 6378.137);
-    let f = Field {
+    let f = J2Coefficients {
         mu_km3_s2: mu,
         k_km5_s2: 1.5 * j2 * mu * radius.powi(2),
     };
@@ -151,7 +151,7 @@ mod cost {
     #[test]
     #[ignore]
     fn propagations() {
-        let f = Field {
+        let f = J2Coefficients {
             mu_km3_s2: 398600.4418,
             k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
         };
@@ -172,7 +172,7 @@ mod cost {
 fn the_avx_lanes_give_the_portable_lanes_bits() {
     // The same sums in the same order, wider: J2 and zonal 8, forwards and back, bit for
     // bit (on a processor without AVX both runs take the portable lanes).
-    let j2 = Field {
+    let j2 = J2Coefficients {
         mu_km3_s2: 398600.4418,
         k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
     };

@@ -437,7 +437,7 @@ fn core_mids<I: Lanes, const L: usize, const Z: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Field, integrate, integrate_zonal};
+    use super::super::{J2Coefficients, integrate, integrate_zonal};
     use super::*;
 
     const MU: f64 = 398600.4418;
@@ -468,7 +468,7 @@ mod tests {
 
     #[test]
     fn degree_two_is_the_j2_integration() {
-        let j2 = Field {
+        let j2 = J2Coefficients {
             mu_km3_s2: MU,
             k_km5_s2: 1.5 * J[2] * MU * R * R,
         };

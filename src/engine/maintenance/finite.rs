@@ -309,7 +309,9 @@ fn flown(
             mass_before_kg: p.mass_kg,
             mass_after_kg: out.mass_kg,
             dv_km_s,
-            energy_kwh: thruster.tether_power_w.map_or(0.0, |w| w * dt / 3.6e6),
+            energy_kwh: thruster
+                .electrodynamic_power_w
+                .map_or(0.0, |w| w * dt / 3.6e6),
             paused: cut,
         });
         if cut {

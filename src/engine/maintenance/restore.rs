@@ -74,7 +74,7 @@ pub fn thruster_of(scn: &Scenario, s: usize) -> Thruster {
 
 /// Propellant for `dv_km_s` at `mass_kg` on `thruster`, kg, and its thrusting time, s.
 pub fn burn_cost(thruster: &Thruster, mass_kg: f64, dv_km_s: f64) -> (f64, f64) {
-    if thruster.is_tether() {
+    if thruster.is_electrodynamic() {
         // No propellant: the mass stays, the time is m dv / F.
         return (0.0, mass_kg * dv_km_s * 1e3 / thruster.thrust_n);
     }
@@ -201,7 +201,7 @@ pub struct StationUpkeep {
     pub thrust_s: f64,
     /// Propellant, kg.
     pub propellant_kg: f64,
-    /// The electric energy of a tether, kWh.
+    /// The electric energy of an electrodynamic tether, kWh.
     pub energy_kwh: f64,
     /// Restores it started (cycles with thrust or burns).
     pub restores: usize,

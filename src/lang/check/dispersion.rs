@@ -85,7 +85,12 @@ impl Checker<'_> {
     }
 
     /// A block value, or a diagnostic naming what it should look like.
-    fn block_of<'a>(&mut self, v: &'a Value, what: &str, example: &str) -> Option<&'a [Field]> {
+    fn block_of<'a>(
+        &mut self,
+        v: &'a Value,
+        what: &str,
+        example: &str,
+    ) -> Option<&'a [BlockField]> {
         match v {
             Value::Block(fields, _) => Some(fields),
             _ => {
@@ -104,14 +109,14 @@ impl Checker<'_> {
     }
 
     /// The fields of a throw's errors (`dispersion { ... }` or a station's `dispersion:`).
-    fn throw_errors(&mut self, fields: &[Field], at: Span) -> Option<ThrowErrors> {
+    fn throw_errors(&mut self, fields: &[BlockField], at: Span) -> Option<ThrowErrors> {
         self.throw_errors_written(fields, at).map(|(e, _)| e)
     }
 
     /// [`Self::throw_errors`], with whether `throw` and `release` were written.
     fn throw_errors_written(
         &mut self,
-        fields: &[Field],
+        fields: &[BlockField],
         at: Span,
     ) -> Option<(ThrowErrors, [bool; 2])> {
         let map = self.fields("dispersion", fields, &block_fields("dispersion"));
@@ -223,7 +228,7 @@ impl Checker<'_> {
         })
     }
 
-    pub(super) fn dispersion_stmt(&mut self, fields: &[Field], span: Span) {
+    pub(super) fn dispersion_stmt(&mut self, fields: &[BlockField], span: Span) {
         let errors = self.throw_errors(fields, span);
         if let Some(first) = &self.dispersion.written {
             let p = err(&self.src, Code::Duplicate, span, "a second `dispersion`", "written again")
@@ -243,7 +248,7 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn correct_stmt(&mut self, fields: &[Field], span: Span) {
+    pub(super) fn correct_stmt(&mut self, fields: &[BlockField], span: Span) {
         let map = self.fields("correct", fields, &block_fields("correct"));
         let at: Option<Vec<f64>> = self.required(&map, "at", "a correction", span, "50 %").and_then(|f| {
             let items: Vec<&Expr> = match &f.value {
@@ -309,7 +314,7 @@ impl Checker<'_> {
     }
 
     /// A station's own `catch:` and `dispersion:`.
-    pub(super) fn station_dispersion(&mut self, id: &Ident, map: &HashMap<&str, &Field>) {
+    pub(super) fn station_dispersion(&mut self, id: &Ident, map: &HashMap<&str, &BlockField>) {
         if let Some(f) = map.get("catch")
             && let Some(e) = self.envelope(&f.value, "catch: { radius: 10 m, speed: 0.5 m/s }")
         {

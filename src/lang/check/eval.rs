@@ -290,6 +290,11 @@ impl Checker<'_> {
     pub(super) fn keyword<K: Keyword>(&self, v: &Value) -> Result<K, Problem> {
         let src = &self.src.clone();
         let words = K::words();
+        if let Value::Expr(Expr::Name(id)) = v
+            && let Some(k) = K::renamed(&id.name)
+        {
+            return Ok(k);
+        }
         let w = self.word(v, K::WHAT, &words)?;
         K::parse(w).ok_or_else(|| {
             err(
@@ -301,6 +306,33 @@ impl Checker<'_> {
             )
             .with_help(format!("choose one of: {}", words.join(", ")))
         })
+    }
+
+    /// A warning when `id` is an old spelling of a `K`: the new word, in the checker's
+    /// problems.
+    pub(super) fn warn_renamed<K: Keyword>(&mut self, id: &Ident) {
+        let Some(now) = K::ALL
+            .iter()
+            .all(|k| k.word() != id.name)
+            .then(|| K::renamed(&id.name))
+            .flatten()
+        else {
+            return;
+        };
+        let src = self.src.clone();
+        self.problems.push(
+            Problem::warning(
+                Code::Renamed,
+                &src,
+                id.span,
+                format!("`{}` is now written `{}`", id.name, now.word()),
+                "old spelling",
+            )
+            .with_help(format!(
+                "write `{}`; the old spelling is still read as it",
+                now.word()
+            )),
+        );
     }
 
     /// A keyword written as a name (`optimize energy`, `traffic staggered`).
@@ -390,7 +422,7 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn angle(&mut self, map: &HashMap<&str, &Field>, name: &str) -> Option<f64> {
+    pub(super) fn angle(&mut self, map: &HashMap<&str, &BlockField>, name: &str) -> Option<f64> {
         let f = map.get(name)?;
         let r = self
             .expr_of(&f.value)

@@ -1,5 +1,5 @@
 //! `expect`: what a solved mission must show, each quantity named by its words, its value
-//! in the quantity's dimension; and `set golden`, the tolerances of `relay test`'s
+//! in the quantity's dimension; and `set snapshot`, the tolerances of `relay test`'s
 //! snapshot. Names are resolved once the whole script is read (traffic makes payloads).
 
 use super::*;
@@ -112,7 +112,7 @@ pub const DEFAULT_RTOL: f64 = 1e-9;
 
 /// The tolerances `relay test` compares a script's snapshot with.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Golden {
+pub struct SnapshotTolerance {
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance, in the quantity's own units.
@@ -408,8 +408,8 @@ impl Checker<'_> {
         Ok(subject)
     }
 
-    /// `set golden { rtol: 1e-6, atol: 1e-12 }`.
-    pub(super) fn set_golden(&mut self, v: &Value) {
+    /// `set snapshot { rtol: 1e-6, atol: 1e-12 }`.
+    pub(super) fn set_snapshot(&mut self, v: &Value) {
         let src = &self.src.clone();
         let Value::Block(fields, _) = v else {
             self.problems.push(
@@ -417,17 +417,17 @@ impl Checker<'_> {
                     src,
                     Code::Value,
                     v.span(),
-                    "the golden tolerances are a block",
+                    "the snapshot tolerances are a block",
                     "expected `{ ... }`",
                 )
                 .with_help(
-                    "write `set golden { rtol: 1e-6 }` (and `atol:`, in the quantities' own units)",
+                    "write `set snapshot { rtol: 1e-6 }` (and `atol:`, in the quantities' own units)",
                 ),
             );
             return;
         };
-        let map = self.fields("golden", fields, &block_fields("golden"));
-        let mut g = Golden {
+        let map = self.fields("snapshot", fields, &block_fields("snapshot"));
+        let mut g = SnapshotTolerance {
             rtol: DEFAULT_RTOL,
             atol: 0.0,
         };
@@ -452,6 +452,6 @@ impl Checker<'_> {
                 }
             }
         }
-        self.program.golden = Some(g);
+        self.program.snapshot = Some(g);
     }
 }

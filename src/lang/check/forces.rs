@@ -162,7 +162,7 @@ impl Checker<'_> {
     }
 
     /// One exponential layer.
-    fn layer(&mut self, fields: &[Field], span: Span) -> Option<Atmosphere> {
+    fn layer(&mut self, fields: &[BlockField], span: Span) -> Option<Atmosphere> {
         let map = self.fields("drag", fields, &block_fields("drag"));
         let example = "exponential { rho0: 3.725e-12 kg/m^3, h0: 400 km, scale: 58.515 km }";
         let rho = self.required(&map, "rho0", "a layer", span, "3.725e-12 kg/m^3");
@@ -203,7 +203,7 @@ impl Checker<'_> {
     /// finite.
     fn positive_field(
         &mut self,
-        f: &Field,
+        f: &BlockField,
         (dim, per_unit, unit): (Dim, f64, &str),
         what: &str,
         example: &str,
@@ -247,7 +247,7 @@ impl Checker<'_> {
     }
 
     /// The `ballistic:` field of a station or payload block, if written.
-    pub(super) fn ballistic_field(&mut self, map: &HashMap<&str, &Field>) -> Option<f64> {
+    pub(super) fn ballistic_field(&mut self, map: &HashMap<&str, &BlockField>) -> Option<f64> {
         let f = map.get("ballistic")?;
         self.note_ballistic(f.value.span());
         self.ballistic_value(&f.value)
@@ -256,7 +256,7 @@ impl Checker<'_> {
     /// The `ballistic:` of a network: one value or one per station.
     pub(super) fn network_ballistic(
         &mut self,
-        map: &HashMap<&str, &Field>,
+        map: &HashMap<&str, &BlockField>,
         count: usize,
     ) -> Option<Vec<Option<f64>>> {
         let Some(f) = map.get("ballistic") else {

@@ -6,11 +6,11 @@ use crate::engine::maintenance::campaign::{BurnModel, CampaignSpec, MaintainSpec
 use crate::engine::scenario::Thruster;
 use crate::lang::keyword::{BurnsWord, MaintainWhen, ThrusterKind};
 
-/// `an electric` or `a tether`.
+/// `an electric` or `an electrodynamic`.
 fn kind_article(k: ThrusterKind) -> &'static str {
     match k {
         ThrusterKind::Electric => "an electric",
-        ThrusterKind::Tether => "a tether",
+        ThrusterKind::Electrodynamic => "an electrodynamic",
     }
 }
 
@@ -23,13 +23,13 @@ pub const MAX_ISP_S: f64 = 1e5;
 pub const MAX_THRUST_N: f64 = 1e7;
 /// The smallest thrust, N (1 uN, a cold-gas micro-thruster).
 pub const MIN_THRUST_N: f64 = 1e-6;
-/// The smallest and largest power of a tether, W.
+/// The smallest and largest power of an electrodynamic tether, W.
 pub const MIN_POWER_W: f64 = 1.0;
-/// The largest power of a tether, W (a gigawatt).
+/// The largest power of an electrodynamic tether, W (a gigawatt).
 pub const MAX_POWER_W: f64 = 1e9;
-/// The smallest efficiency of a tether, uN/W.
+/// The smallest efficiency of an electrodynamic tether, uN/W.
 pub const MIN_EFFICIENCY_UN_W: f64 = 0.1;
-/// The largest efficiency of a tether, uN/W.
+/// The largest efficiency of an electrodynamic tether, uN/W.
 pub const MAX_EFFICIENCY_UN_W: f64 = 1000.0;
 /// The smallest duty: one percent of an orbit.
 pub const MIN_DUTY: f64 = 0.01;
@@ -53,7 +53,7 @@ pub(super) struct PendingCampaign {
 
 impl Checker<'_> {
     /// A thruster block: `{ isp: .., thrust: .. }` (electric, the default kind) or
-    /// `{ kind: tether, power: .., efficiency: .. }`, with an optional `duty`.
+    /// `{ kind: electrodynamic, power: .., efficiency: .. }`, with an optional `duty`.
     pub(super) fn thruster(&mut self, v: &Value) -> Option<Thruster> {
         let src = &self.src.clone();
         let Value::Block(fields, span) = v else {
@@ -72,16 +72,21 @@ impl Checker<'_> {
         let map = self.fields("thruster", fields, &block_fields("thruster"));
         let kind = match map.get("kind") {
             None => ThrusterKind::Electric,
-            Some(f) => self.push(self.keyword::<ThrusterKind>(&f.value))?,
+            Some(f) => {
+                if let Value::Expr(Expr::Name(id)) = &f.value {
+                    self.warn_renamed::<ThrusterKind>(id);
+                }
+                self.push(self.keyword::<ThrusterKind>(&f.value))?
+            }
         };
         let (foreign, help): (&[&str], &str) = match kind {
             ThrusterKind::Electric => (
                 &["power", "efficiency"],
-                "an electric thruster has `isp` and `thrust`; for a tether write `kind: tether`",
+                "an electric thruster has `isp` and `thrust`; for an electrodynamic tether write `kind: electrodynamic`",
             ),
-            ThrusterKind::Tether => (
+            ThrusterKind::Electrodynamic => (
                 &["isp", "thrust", "propellant"],
-                "a tether has `power` and `efficiency` and burns no propellant",
+                "an electrodynamic tether has `power` and `efficiency` and burns no propellant",
             ),
         };
         let mut ok = true;
@@ -106,13 +111,13 @@ impl Checker<'_> {
         };
         let thruster = match kind {
             ThrusterKind::Electric => self.electric(&map, *span),
-            ThrusterKind::Tether => self.tether(&map, *span),
+            ThrusterKind::Electrodynamic => self.electrodynamic(&map, *span),
         }?;
         ok.then_some(Thruster { duty, ..thruster })
     }
 
     /// The `isp`, `thrust` and `propellant` of an electric thruster.
-    fn electric(&mut self, map: &HashMap<&str, &Field>, span: Span) -> Option<Thruster> {
+    fn electric(&mut self, map: &HashMap<&str, &BlockField>, span: Span) -> Option<Thruster> {
         let src = &self.src.clone();
         let isp = self.required_positive(map, "isp", "a thruster", span, "3000 s", Dim::TIME);
         let thrust = self.required_positive(map, "thrust", "a thruster", span, "0.5 N", Dim::FORCE);
@@ -165,19 +170,26 @@ impl Checker<'_> {
             isp_s,
             thrust_n,
             propellant_kg,
-            tether_power_w: None,
+            electrodynamic_power_w: None,
             duty: None,
         })
     }
 
-    /// The `power` and `efficiency` of a tether: its thrust is their product.
-    fn tether(&mut self, map: &HashMap<&str, &Field>, span: Span) -> Option<Thruster> {
+    /// The `power` and `efficiency` of an electrodynamic tether: its thrust is their product.
+    fn electrodynamic(&mut self, map: &HashMap<&str, &BlockField>, span: Span) -> Option<Thruster> {
         let src = &self.src.clone();
-        let power = self.required_positive(map, "power", "a tether", span, "10 kW", Dim::POWER);
+        let power = self.required_positive(
+            map,
+            "power",
+            "an electrodynamic tether",
+            span,
+            "10 kW",
+            Dim::POWER,
+        );
         let eff = self.required_positive(
             map,
             "efficiency",
-            "a tether",
+            "an electrodynamic tether",
             span,
             "33.5 uN/W",
             Dim::THRUST_PER_POWER,
@@ -215,7 +227,7 @@ impl Checker<'_> {
                     src,
                     Code::Range,
                     span,
-                    format!("the tether's thrust, efficiency x power = {thrust_n:e} N, is outside relay's range of {MIN_THRUST_N:e} to {MAX_THRUST_N:e} N"),
+                    format!("the electrodynamic tether's thrust, efficiency x power = {thrust_n:e} N, is outside relay's range of {MIN_THRUST_N:e} to {MAX_THRUST_N:e} N"),
                     "out of range",
                 )
                 .with_help("give a power and an efficiency whose product is a thrust of micro- to kilonewtons"),
@@ -226,13 +238,13 @@ impl Checker<'_> {
             isp_s: 0.0,
             thrust_n,
             propellant_kg: None,
-            tether_power_w: Some(power_w),
+            electrodynamic_power_w: Some(power_w),
             duty: None,
         })
     }
 
     /// A thruster's `duty`: a share of the orbit above 0 and at most 100 %.
-    fn duty(&mut self, f: &Field) -> Option<f64> {
+    fn duty(&mut self, f: &BlockField) -> Option<f64> {
         let r = self
             .expr_of(&f.value)
             .and_then(|e| self.quantity(e, Dim::NONE, "duty"));
@@ -269,7 +281,7 @@ impl Checker<'_> {
     /// The `every` and `cycles` fields of a traffic: a campaign, or None for one traffic.
     pub(super) fn campaign_fields(
         &mut self,
-        map: &HashMap<&str, &Field>,
+        map: &HashMap<&str, &BlockField>,
         span: Span,
     ) -> Option<Option<(f64, usize)>> {
         let src = &self.src.clone();
@@ -340,7 +352,7 @@ impl Checker<'_> {
     }
 
     /// `maintain { when: ..., threshold: ..., stations: [...] }`.
-    pub(super) fn maintain_stmt(&mut self, fields: &[Field], span: Span) {
+    pub(super) fn maintain_stmt(&mut self, fields: &[BlockField], span: Span) {
         let src = &self.src.clone();
         let map = self.fields("maintain", fields, &block_fields("maintain"));
         let Some(when) = self

@@ -3,7 +3,9 @@
 
 use super::diag::{Problem, SourceFile, line_col, source_file};
 use super::keyword::did_you_mean;
-use super::syntax::{self, BinOp, Expr, Field, Ident, Span, Stmt, TimingAst, UseTarget, Value};
+use super::syntax::{
+    self, BinOp, BlockField, Expr, Ident, Span, Stmt, TimingAst, UseTarget, Value,
+};
 use super::units::{Dim, parse_unit, unit_names};
 use crate::astro::{self, Branch, EARTH_RADIUS_KM, Elements, SpacingStrategy};
 use crate::engine::scenario::GravityModel;
@@ -46,7 +48,7 @@ pub struct Quantity {
 }
 
 pub use crate::lang::keyword::ReportKind;
-pub use expect::{DEFAULT_RTOL, Expectation, Golden, Subject};
+pub use expect::{DEFAULT_RTOL, Expectation, SnapshotTolerance, Subject};
 
 pub use crate::lang::keyword::{BLOCKS, block_fields};
 
@@ -109,8 +111,8 @@ pub struct Program {
     pub traffic: Vec<(TrafficSpec, std::ops::Range<usize>)>,
     /// What the solved mission must show.
     pub expectations: Vec<Expectation>,
-    /// `set golden`: the tolerances of `relay test`'s snapshot.
-    pub golden: Option<Golden>,
+    /// `set snapshot`: the tolerances of `relay test`'s snapshot.
+    pub snapshot: Option<SnapshotTolerance>,
     /// Where the `dispersion` and the `limit pickup` were written.
     pub dispersion_origins: (Option<Origin>, Option<Origin>),
     /// Where each station was declared, in the scenario's order.

@@ -72,9 +72,9 @@ impl Checker<'_> {
     pub(super) fn fields<'a>(
         &mut self,
         kind: &str,
-        fields: &'a [Field],
+        fields: &'a [BlockField],
         accepted: &[&str],
-    ) -> HashMap<&'a str, &'a Field> {
+    ) -> HashMap<&'a str, &'a BlockField> {
         let src = &self.src.clone();
         let mut map = HashMap::new();
         for f in fields {
@@ -114,12 +114,12 @@ impl Checker<'_> {
 
     pub(super) fn required<'a>(
         &mut self,
-        map: &HashMap<&str, &'a Field>,
+        map: &HashMap<&str, &'a BlockField>,
         name: &str,
         kind: &str,
         at: Span,
         example: &str,
-    ) -> Option<&'a Field> {
+    ) -> Option<&'a BlockField> {
         let src = &self.src.clone();
         let f = map.get(name).copied();
         if f.is_none() {
@@ -140,7 +140,7 @@ impl Checker<'_> {
     /// A required field holding a positive quantity of dimension `dim`.
     pub(super) fn required_positive(
         &mut self,
-        map: &HashMap<&str, &Field>,
+        map: &HashMap<&str, &BlockField>,
         name: &str,
         kind: &str,
         at: Span,

@@ -3,7 +3,7 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn station_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
+    pub(super) fn station_stmt(&mut self, id: &Ident, fields: &[BlockField], span: Span) {
         let src = &self.src.clone();
         let map = self.fields("station", fields, &block_fields("station"));
         let a = self
@@ -164,7 +164,12 @@ impl Checker<'_> {
     }
 
     /// A per-station field of `network`: one value for all, or a list of `count`.
-    pub(super) fn per_station(&mut self, f: &Field, count: usize, dim: Dim) -> Option<Vec<f64>> {
+    pub(super) fn per_station(
+        &mut self,
+        f: &BlockField,
+        count: usize,
+        dim: Dim,
+    ) -> Option<Vec<f64>> {
         let src = &self.src.clone();
         match &f.value {
             Value::Expr(e) => self
@@ -197,7 +202,7 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn network_stmt(&mut self, id: &Ident, fields: &[Field], span: Span) {
+    pub(super) fn network_stmt(&mut self, id: &Ident, fields: &[BlockField], span: Span) {
         let src = &self.src.clone();
         let map = self.fields("network", fields, &block_fields("network"));
         let Some(sf) = self.required(&map, "spacing", "a network", id.span, "dv") else {

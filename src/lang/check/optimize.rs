@@ -3,7 +3,12 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn optimize_stmt(&mut self, objectives: &[Ident], fields: &[Field], span: Span) {
+    pub(super) fn optimize_stmt(
+        &mut self,
+        objectives: &[Ident],
+        fields: &[BlockField],
+        span: Span,
+    ) {
         let src = &self.src.clone();
         let objective = &objectives[0];
         // A second objective may only be the mission time.
@@ -251,7 +256,7 @@ impl Checker<'_> {
     /// `optimize network`.
     fn network_fields(
         &mut self,
-        map: &HashMap<&str, &Field>,
+        map: &HashMap<&str, &BlockField>,
         at: Span,
     ) -> Option<crate::optimize::network::NetworkSpec> {
         let src = &self.src.clone();

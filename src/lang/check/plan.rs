@@ -4,7 +4,7 @@ use super::*;
 use crate::lang::keyword::{EJECT_OPTIONS, Keyword, VrelTof};
 
 impl Checker<'_> {
-    pub(super) fn payload_stmt(&mut self, id: &Ident, fields: &[Field], _span: Span) {
+    pub(super) fn payload_stmt(&mut self, id: &Ident, fields: &[BlockField], _span: Span) {
         let src = &self.src.clone();
         let map = self.fields("payload", fields, &block_fields("payload"));
         let mass = self.required_positive(&map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
@@ -116,7 +116,7 @@ impl Checker<'_> {
         from: Option<&Ident>,
         to: &Ident,
         (after, tof): (Option<&TimingAst>, Option<&TimingAst>),
-        options: &[Field],
+        options: &[BlockField],
     ) {
         let src = &self.src.clone();
         let p = self.push(self.payload_id(payload));

@@ -87,7 +87,10 @@ impl Checker<'_> {
             }
             Some(Setting::PayloadIsp) => self.payload_isp(v),
             Some(Setting::Epoch) => self.set_epoch(v),
-            Some(Setting::Golden) => self.set_golden(v),
+            Some(Setting::Snapshot) => {
+                self.warn_renamed::<Setting>(id);
+                self.set_snapshot(v);
+            }
             Some(Setting::Catch) => self.set_catch(v),
             Some(Setting::Gravity) => {
                 if let Some(g) = self.gravity_model(v, tail) {

@@ -6,7 +6,7 @@ use super::*;
 pub const MAX_TRAFFIC_VREL_KM_S: f64 = 30.0;
 
 impl Checker<'_> {
-    pub(super) fn traffic_stmt(&mut self, mode: &Ident, fields: &[Field], span: Span) {
+    pub(super) fn traffic_stmt(&mut self, mode: &Ident, fields: &[BlockField], span: Span) {
         let src = &self.src.clone();
         let mode_v = self.push(self.keyword_name::<TrafficMode>(mode));
         let map = self.fields("traffic", fields, &block_fields("traffic"));

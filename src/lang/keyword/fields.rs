@@ -179,7 +179,7 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     (
         "thruster",
         "kind",
-        "electric (isp, thrust) | tether (power, efficiency)",
+        "electric (isp, thrust) | electrodynamic (power, efficiency)",
     ),
     ("thruster", "isp", "specific impulse (a time)"),
     ("thruster", "thrust", "thrust (a force: N or mN)"),
@@ -188,11 +188,15 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "propellant",
         "the tank: restores past it are refused",
     ),
-    ("thruster", "power", "a tether's electric power (W or kW)"),
+    (
+        "thruster",
+        "power",
+        "an electrodynamic tether's electric power (W or kW)",
+    ),
     (
         "thruster",
         "efficiency",
-        "a tether's thrust per power (uN/W; 33.5 uN/W is typical)",
+        "an electrodynamic tether's thrust per power (uN/W; 33.5 uN/W is typical)",
     ),
     (
         "thruster",
@@ -200,12 +204,12 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "the share of each orbit it thrusts, centred on the apse (default 33 %, at most 50 %)",
     ),
     (
-        "golden",
+        "snapshot",
         "rtol",
         "the relative tolerance of the snapshot's numbers (default 1e-9)",
     ),
     (
-        "golden",
+        "snapshot",
         "atol",
         "the absolute tolerance, in each quantity's own units (default 0)",
     ),
@@ -263,7 +267,7 @@ pub const BLOCKS: &[&str] = &[
     "optimize",
     "maintain",
     "thruster",
-    "golden",
+    "snapshot",
     "dispersion",
     "catch",
     "correct",

@@ -96,7 +96,7 @@ pub enum Value {
     /// `[a, b, c]`.
     List(Vec<Expr>, Span),
     /// `{ name: value, ... }`.
-    Block(Vec<Field>, Span),
+    Block(Vec<BlockField>, Span),
     /// An epoch, `2031-03-20T12:00:00 UTC`.
     Epoch(Box<EpochAst>),
 }
@@ -128,8 +128,8 @@ impl Value {
 
 /// `name: value` in a block.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Field {
-    /// Field name.
+pub struct BlockField {
+    /// BlockField name.
     pub name: Ident,
     /// Its value.
     pub value: Value,
@@ -165,11 +165,11 @@ pub enum Stmt {
     /// `set NAME VALUE`
     Set(Ident, Value, Vec<Value>),
     /// `station NAME { ... }`
-    Station(Ident, Vec<Field>),
+    Station(Ident, Vec<BlockField>),
     /// `network PREFIX { ... }`
-    Network(Ident, Vec<Field>),
+    Network(Ident, Vec<BlockField>),
     /// `payload NAME { ... }`
-    Payload(Ident, Vec<Field>),
+    Payload(Ident, Vec<BlockField>),
     /// `eject ...`
     Eject {
         /// The payload.
@@ -183,16 +183,16 @@ pub enum Stmt {
         /// The time of flight (None: not written).
         tof: Option<TimingAst>,
         /// `revs`, `branch`, `arc` options.
-        options: Vec<Field>,
+        options: Vec<BlockField>,
     },
     /// `traffic MODE { ... }`
-    Traffic(Ident, Vec<Field>),
+    Traffic(Ident, Vec<BlockField>),
     /// `maintain { ... }`
-    Maintain(Vec<Field>, Span),
+    Maintain(Vec<BlockField>, Span),
     /// `dispersion { ... }`
-    Dispersion(Vec<Field>, Span),
+    Dispersion(Vec<BlockField>, Span),
     /// `correct { ... }`
-    Correct(Vec<Field>, Span),
+    Correct(Vec<BlockField>, Span),
     /// `limit WHAT EXPR`
     Limit(Ident, Expr),
     /// `expect WORDS OP VALUE [within TOLERANCE]`.
@@ -202,7 +202,7 @@ pub enum Stmt {
     /// `report A, B`
     Report(Vec<Ident>),
     /// `optimize OBJECTIVE[, time] { ... }`: the objectives and the fields.
-    Optimize(Vec<Ident>, Vec<Field>),
+    Optimize(Vec<Ident>, Vec<BlockField>),
 }
 
 /// A statement and where it was written.

@@ -2,7 +2,7 @@
 //! lines at most, with a count of the rest), then `N passed, M failed`; and the same
 //! results as JUnit XML for CI.
 
-use super::test::{ScriptResult, Verdict};
+use super::{ScriptResult, Verdict};
 
 /// The most lines of detail shown for one failed script.
 pub const MAX_DETAIL_LINES: usize = 6;
@@ -20,7 +20,7 @@ pub fn text(results: &[ScriptResult]) -> String {
         if let Some(b) = r.blessed {
             out.push_str(&format!(
                 "blessed {} ({b})\n",
-                super::test::snapshot_path(&r.path).display()
+                super::snapshot_path(&r.path).display()
             ));
         }
     }
@@ -64,8 +64,8 @@ pub fn summary(results: &[ScriptResult]) -> String {
     s
 }
 
-fn first(r: &ScriptResult) -> &str {
-    r.reasons.first().map_or("", String::as_str)
+fn first(r: &ScriptResult) -> String {
+    r.reasons.first().map_or(String::new(), ToString::to_string)
 }
 
 /// The results as JUnit XML: one test suite, one test case per script.
@@ -90,12 +90,18 @@ pub fn junit(results: &[ScriptResult]) -> String {
             Verdict::Passed => x.push_str("/>\n"),
             Verdict::Skipped => x.push_str(&format!(
                 ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
-                escape(first(r))
+                escape(&first(r))
             )),
             Verdict::Failed => x.push_str(&format!(
                 ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>\n",
-                escape(first(r)),
-                escape(&r.reasons.join("\n"))
+                escape(&first(r)),
+                escape(
+                    &r.reasons
+                        .iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                )
             )),
         }
     }

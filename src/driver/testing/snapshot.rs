@@ -5,13 +5,7 @@
 use serde_json::Value;
 
 /// How closely numbers must agree: |got - expected| <= atol + rtol |expected|.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerance {
-    /// Relative.
-    pub rtol: f64,
-    /// Absolute.
-    pub atol: f64,
-}
+use crate::lang::check::SnapshotTolerance;
 
 /// One difference between a snapshot and a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,7 +53,7 @@ fn strip_volatile(v: &mut Value) {
 }
 
 /// Every difference of `got` from `expected`, keys in sorted order.
-pub fn compare(expected: &Value, got: &Value, tol: Tolerance) -> Vec<Difference> {
+pub fn compare(expected: &Value, got: &Value, tol: SnapshotTolerance) -> Vec<Difference> {
     let mut out = Vec::new();
     walk(expected, got, tol, &mut String::new(), &mut out);
     out
@@ -105,7 +99,13 @@ fn item_key(item: &Value, k: usize, field: Option<&str>) -> String {
     }
 }
 
-fn walk(e: &Value, g: &Value, tol: Tolerance, path: &mut String, out: &mut Vec<Difference>) {
+fn walk(
+    e: &Value,
+    g: &Value,
+    tol: SnapshotTolerance,
+    path: &mut String,
+    out: &mut Vec<Difference>,
+) {
     let here = |path: &str| {
         if path.is_empty() {
             "(the whole result)".to_string()
@@ -163,7 +163,7 @@ fn walk(e: &Value, g: &Value, tol: Tolerance, path: &mut String, out: &mut Vec<D
 fn walk_object(
     a: &serde_json::Map<String, Value>,
     b: &serde_json::Map<String, Value>,
-    tol: Tolerance,
+    tol: SnapshotTolerance,
     path: &mut String,
     out: &mut Vec<Difference>,
 ) {
@@ -198,7 +198,7 @@ mod tests {
     use super::*;
     use serde_json::json;
 
-    const TOL: Tolerance = Tolerance {
+    const TOL: SnapshotTolerance = SnapshotTolerance {
         rtol: 1e-9,
         atol: 0.0,
     };

@@ -1,13 +1,17 @@
 //! `relay test`: every script under the paths that states an `expect` or has a snapshot
-//! (`NAME.golden.json` beside it) is run, in parallel and each on its own; its
+//! (`NAME.snapshot.json` beside it; an older `NAME.golden.json` is still read) is run, in parallel and each on its own; its
 //! expectations are checked and its result compared with the snapshot, quantity by
 //! quantity; `bless` writes the snapshots. The results are data: the command line, the
 //! REPL and Python each show them their way.
 
-use super::snapshot::{self, Difference, Tolerance};
-use super::{Failure, Measured, RunOptions, Source};
-use crate::lang::check::DEFAULT_RTOL;
+pub mod report;
+mod run;
+pub mod snapshot;
+
+use super::Measured;
 use serde::Serialize;
+use snapshot::Difference;
+use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// How a test run runs.
@@ -37,6 +41,105 @@ pub enum Verdict {
     Skipped,
 }
 
+/// How a snapshot was blessed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Blessed {
+    /// The script had none.
+    New,
+    /// Its numbers moved.
+    Changed,
+}
+
+impl fmt::Display for Blessed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Blessed::New => "new",
+            Blessed::Changed => "changed",
+        })
+    }
+}
+
+/// Why a script failed or was skipped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reason {
+    /// The script cannot be read.
+    Unreadable(String),
+    /// It states no `expect` and has no snapshot.
+    NothingToTest,
+    /// An error of its check or its solve, at `file:line:column`.
+    Problem {
+        /// Where.
+        at: String,
+        /// What.
+        message: String,
+    },
+    /// A run that failed without a place in the script.
+    Failure(String),
+    /// An `expect` that does not hold.
+    Expectation {
+        /// Its line.
+        line: usize,
+        /// What it says and what it got.
+        text: String,
+    },
+    /// The snapshot is not JSON.
+    SnapshotNotJson {
+        /// Its path.
+        path: PathBuf,
+        /// The parser's word.
+        error: String,
+    },
+    /// The snapshot cannot be read.
+    SnapshotUnreadable(String),
+    /// Quantities of the snapshot differ: how many, and its file name.
+    Differs {
+        /// How many.
+        count: usize,
+        /// The snapshot's file name.
+        file: String,
+    },
+    /// One quantity that differs.
+    Difference(Difference),
+    /// A snapshot that could not be written.
+    Unwritten(String),
+    /// relay stopped on the script.
+    Crashed,
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Reason::Unreadable(e) | Reason::Failure(e) | Reason::Unwritten(e) => f.write_str(e),
+            Reason::NothingToTest => f.write_str("nothing to test: no `expect` and no snapshot"),
+            Reason::Problem { at, message } => write!(f, "{at}: {message}"),
+            Reason::Expectation { line, text } => write!(f, "line {line}: {text}"),
+            Reason::SnapshotNotJson { path, error } => write!(
+                f,
+                "the snapshot {} is not JSON ({error}): bless it again with `relay test --bless`",
+                path.display()
+            ),
+            Reason::SnapshotUnreadable(e) => write!(f, "the snapshot cannot be read: {e}"),
+            Reason::Differs { count, file } => write!(
+                f,
+                "{} of the snapshot {file} differ{}",
+                super::present::counted_as(*count, "quantity", "quantities"),
+                if *count == 1 { "s" } else { "" }
+            ),
+            Reason::Difference(d) => d.fmt(f),
+            Reason::Crashed => {
+                f.write_str("relay stopped on this script (a defect: please report it)")
+            }
+        }
+    }
+}
+
+impl Serialize for Reason {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// One script's result.
 #[derive(Debug, Clone, Serialize)]
 pub struct ScriptResult {
@@ -45,11 +148,11 @@ pub struct ScriptResult {
     /// How it did.
     pub verdict: Verdict,
     /// Why it failed (or was skipped), first reason first.
-    pub reasons: Vec<String>,
+    pub reasons: Vec<Reason>,
     /// Its expectations, measured.
     pub expectations: Vec<Measured>,
-    /// With `bless`: `new` or `changed` when its snapshot was written.
-    pub blessed: Option<&'static str>,
+    /// With `bless`: whether its snapshot was written new or changed.
+    pub blessed: Option<Blessed>,
     /// What the run read: the script and every file it `use`s. No output of the test run
     /// (a blessed snapshot, the JUnit file) may be one of them, nor a snapshot of the run.
     #[serde(skip)]
@@ -57,15 +160,22 @@ pub struct ScriptResult {
     /// The snapshot to write with `bless` (its path and text), written once every script
     /// has run and its path is checked against every input of the run.
     #[serde(skip)]
-    pending: Option<(PathBuf, String, &'static str)>,
+    pending: Option<(PathBuf, String, Blessed)>,
 }
 
 /// The largest snapshot read: 256 MiB (a year-long campaign's is a few MB).
 pub const MAX_SNAPSHOT_BYTES: u64 = 256 * 1024 * 1024;
 
-/// The snapshot beside a script: `NAME.golden.json`.
+/// The snapshot beside a script: `NAME.snapshot.json`, or the `NAME.golden.json` of an
+/// older relay when only that exists (read, and blessed, where it is).
 pub fn snapshot_path(script: &Path) -> PathBuf {
-    script.with_extension("golden.json")
+    let now = script.with_extension("snapshot.json");
+    let old = script.with_extension("golden.json");
+    if std::fs::symlink_metadata(&now).is_err() && std::fs::symlink_metadata(&old).is_ok() {
+        old
+    } else {
+        now
+    }
 }
 
 /// Whether a script states an `expect` (by its syntax, without checking it).
@@ -142,7 +252,7 @@ pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, Str
         .map_err(|e| format!("cannot start {} workers: {e}", o.jobs))?;
     use rayon::prelude::*;
     let mut results: Vec<ScriptResult> =
-        pool.install(|| scripts.par_iter().map(|s| test_one(s, o)).collect());
+        pool.install(|| scripts.par_iter().map(|s| run::test_one(s, o)).collect());
     // Snapshots are written last, each checked against every input of every script and
     // every other script's snapshot (a symlinked snapshot may point at another script, a
     // file another uses, or another's snapshot: identities are compared).
@@ -160,7 +270,7 @@ pub fn test(paths: &[PathBuf], o: &TestOptions) -> Result<Vec<ScriptResult>, Str
         match written {
             Ok(()) => r.blessed = Some(how),
             Err(e) => {
-                r.reasons.push(e);
+                r.reasons.push(Reason::Unwritten(e));
                 r.verdict = Verdict::Failed;
             }
         }
@@ -176,137 +286,4 @@ pub fn all_inputs(results: &[ScriptResult]) -> Vec<PathBuf> {
         .collect();
     inputs.extend(results.iter().map(|r| snapshot_path(&r.path)));
     inputs
-}
-
-/// A script's result, never a crash of the runner: a panic in a run is a failure too.
-fn test_one(path: &Path, o: &TestOptions) -> ScriptResult {
-    let mut r = ScriptResult {
-        path: path.to_path_buf(),
-        verdict: Verdict::Failed,
-        reasons: Vec::new(),
-        expectations: Vec::new(),
-        blessed: None,
-        inputs: vec![path.to_path_buf()],
-        pending: None,
-    };
-    let caught =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(path, o, &mut r)));
-    if caught.is_err() {
-        r.verdict = Verdict::Failed;
-        r.reasons.insert(
-            0,
-            "relay stopped on this script (a defect: please report it)".into(),
-        );
-    }
-    r
-}
-
-fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
-    let text = match crate::files::read_source(path) {
-        Ok(t) => t,
-        Err(e) => return r.reasons.push(e.to_string()),
-    };
-    let snap = snapshot_path(path);
-    if !states_expect(&text) && !snap.exists() && !o.bless {
-        r.verdict = Verdict::Skipped;
-        r.reasons
-            .push("nothing to test: no `expect` and no snapshot".into());
-        return;
-    }
-    let name = path.display().to_string();
-    let src = Source {
-        path: Some(path),
-        ..Source::text(&name, &text)
-    };
-    // A script under test is solved whether or not it says `simulate`.
-    let run = super::check(&src).and_then(|c| {
-        let mut program = c.program;
-        program.simulate = true;
-        super::run_checked(program, c.notes, Some(path), &RunOptions::default())
-    });
-    let run = match run {
-        Ok(run) => run,
-        Err(f) => {
-            let shown = match &f {
-                Failure::Problems(p) => p
-                    .iter()
-                    .filter(|p| p.is_error())
-                    .map(|p| format!("{}: {}", position(p), p.message))
-                    .collect(),
-                Failure::Plain(m) | Failure::Usage(m) => vec![m.clone()],
-            };
-            r.reasons.extend(shown);
-            return;
-        }
-    };
-    r.inputs.extend(run.program.inputs.iter().cloned());
-    r.expectations = run.expectations();
-    for m in r.expectations.iter().filter(|m| !m.passed) {
-        r.reasons.push(expectation_reason(m));
-    }
-    let golden = run.program.golden;
-    let tol = Tolerance {
-        rtol: golden.map_or(o.rtol.unwrap_or(DEFAULT_RTOL), |g| g.rtol),
-        atol: golden.map_or(o.atol.unwrap_or(0.0), |g| g.atol),
-    };
-    let got = snapshot::of(serde_json::to_value(super::present::json(&run)).unwrap_or_default());
-    let existed = std::fs::symlink_metadata(&snap).is_ok();
-    // Read with the bounds of every input: a FIFO or a device is refused, not waited on.
-    let read = existed.then(|| crate::files::read_text(&snap, MAX_SNAPSHOT_BYTES));
-    let expected = match read.unwrap_or_else(|| Err(String::new())) {
-        Ok(t) => match serde_json::from_str::<serde_json::Value>(&t) {
-            Ok(v) => Some(v),
-            Err(_) if o.bless => None,
-            Err(e) => {
-                r.reasons.push(format!(
-                    "the snapshot {} is not JSON ({e}): bless it again with `relay test --bless`",
-                    snap.display()
-                ));
-                None
-            }
-        },
-        Err(e) if existed && !o.bless => {
-            r.reasons.push(format!("the snapshot cannot be read: {e}"));
-            None
-        }
-        Err(_) => None,
-    };
-    if o.bless {
-        if expected.as_ref() != Some(&got) {
-            match serde_json::to_string_pretty(&got) {
-                Ok(mut text) => {
-                    text.push('\n');
-                    let how = if existed { "changed" } else { "new" };
-                    r.pending = Some((snap.clone(), text, how));
-                }
-                Err(e) => r.reasons.push(e.to_string()),
-            }
-        }
-    } else if let Some(e) = &expected {
-        let d = snapshot::compare(e, &got, tol);
-        if !d.is_empty() {
-            r.reasons.push(format!(
-                "{} of the snapshot {} differ{}",
-                super::present::counted_as(d.len(), "quantity", "quantities"),
-                snap.file_name()
-                    .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
-                if d.len() == 1 { "s" } else { "" }
-            ));
-            r.reasons.extend(d.iter().map(Difference::to_string));
-        }
-    }
-    if r.reasons.is_empty() {
-        r.verdict = Verdict::Passed;
-    }
-}
-
-/// `line 9: expect station S1 a = 8946.37 km within 0.01 km: got 8932.99 km`.
-fn expectation_reason(m: &Measured) -> String {
-    format!("line {}: {}", m.line, m.line())
-}
-
-/// `file:line:column` of a problem.
-fn position(p: &crate::lang::diag::Problem) -> String {
-    let (line, col) = crate::lang::diag::line_col(&p.src, p.span.start);
-    format!("{}:{line}:{col}", p.src.name())
 }
