@@ -249,3 +249,125 @@ fn regress_architecture_names_files_that_exist() {
         "ARCHITECTURE.md names missing files: {missing:?}"
     );
 }
+
+/// The functions of a rustfmt-formatted `text` with a body: name, first line (from 1) and
+/// length in lines (a body closes on the first line that is its opening's indentation
+/// and `}`).
+fn functions(text: &str) -> Vec<(String, usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let trimmed = line.trim_start();
+        let indent = &line[..line.len() - trimmed.len()];
+        let after_vis = ["pub(crate) ", "pub(super) ", "pub "]
+            .iter()
+            .find_map(|v| trimmed.strip_prefix(v))
+            .unwrap_or(trimmed);
+        let after_kw = ["const ", "unsafe "]
+            .iter()
+            .find_map(|v| after_vis.strip_prefix(v))
+            .unwrap_or(after_vis);
+        let Some(rest) = after_kw.strip_prefix("fn ") else {
+            continue;
+        };
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        // The signature ends at the line that opens the body (or ends a declaration).
+        let Some(open) = (i..lines.len()).find(|&k| {
+            let l = lines[k].trim_end();
+            l.ends_with('{') || l.ends_with(';') || l.ends_with('}')
+        }) else {
+            continue;
+        };
+        if !lines[open].trim_end().ends_with('{') {
+            continue;
+        }
+        let close = format!("{indent}}}");
+        if let Some(end) = (open + 1..lines.len()).find(|&k| lines[k] == close) {
+            out.push((name, i + 1, end - i + 1));
+        }
+    }
+    out
+}
+
+#[test]
+fn regress_functions_measure_as_written() {
+    let text = "fn a() {\n    let x = 1;\n}\n\nimpl X {\n    pub(crate) fn b(\n        y: u8,\n    ) -> u8 {\n        y\n    }\n}\n";
+    assert_eq!(
+        functions(text),
+        [("a".to_string(), 1, 3), ("b".to_string(), 6, 5)]
+    );
+}
+
+#[test]
+fn regress_no_engine_or_driver_function_is_over_120_lines() {
+    let mut long = Vec::new();
+    for dir in ["src/engine", "src/driver"] {
+        for f in rust_files(&root().join(dir)) {
+            let text = std::fs::read_to_string(&f).unwrap();
+            for (name, line, n) in functions(&text) {
+                if n > 120 {
+                    long.push(format!("{}:{line} {name} ({n} lines)", f.display()));
+                }
+            }
+        }
+    }
+    assert!(long.is_empty(), "split these functions: {long:#?}");
+}
+
+#[test]
+fn regress_event_kinds_are_matched_only_where_they_must_be() {
+    // The engine's walks (the solver, the linear analysis, the Monte Carlo) go through
+    // `walk::Step`: an event's kind is matched where the graph is built, where a step is
+    // made of an event, and where a solved event's record or a report reads it.
+    let allowed = ["plan.rs", "walk.rs", "solve.rs", "drift.rs", "vrel.rs"];
+    let mut found = Vec::new();
+    for f in rust_files(&root().join("src/engine")) {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let rel = f.strip_prefix(root().join("src/engine")).unwrap();
+        let name = rel.to_string_lossy().into_owned();
+        if (text.contains("EventKind::Ejection") || text.contains("EventKind::Attachment"))
+            && !allowed.contains(&name.as_str())
+        {
+            found.push(name.clone());
+        }
+        // The momentum of a throw or a catch is exchanged in one place.
+        if name != "exchange.rs"
+            && text.lines().any(|l| {
+                let l = l.trim_start();
+                !l.starts_with("//") && l.contains("mass_after_kg") && l.contains('/')
+            })
+        {
+            found.push(format!("{name} (divides by a station's mass after)"));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "match kinds through walk::Step, exchange through exchange::Exchange: {found:#?}"
+    );
+}
+
+#[test]
+fn regress_every_public_module_says_what_it_is() {
+    let mut bare = Vec::new();
+    for f in rust_files(&root().join("src")) {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, l) in lines.iter().enumerate() {
+            let public = l.starts_with("pub mod ") || l.starts_with("pub(crate) mod ");
+            // Its doc line, above any attributes.
+            let above = lines[..i]
+                .iter()
+                .rev()
+                .find(|p| !p.starts_with("#["))
+                .copied()
+                .unwrap_or("");
+            if public && l.ends_with(';') && !above.starts_with("///") {
+                bare.push(format!("{}: {l}", f.display()));
+            }
+        }
+    }
+    assert!(bare.is_empty(), "give these a `///` line: {bare:#?}");
+}

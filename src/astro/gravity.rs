@@ -2,12 +2,37 @@
 //! beyond J2, each able to propagate a state from a given time, target a point (Lambert,
 //! then shooting), give the energy, and sample an arc.
 
+use super::dense::DenseArc;
 use super::force::ForceModel;
-use super::j2::{DenseArc, J2Field, MAX_SHOOTING_ITERATIONS, Shot};
+use super::j2::J2Field;
 use super::kepler::{min_radius_on_arc_km, propagate};
 use super::stm::kepler_stm;
 use super::{AstroError, LambertProblem, State, Vec3, solve_lambert};
+use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
+
+/// The most Newton iterations a shot may take.
+pub const MAX_SHOOTING_ITERATIONS: usize = 30;
+
+/// Newton's step J^-1 m; near a singular J (a 180 deg transfer, whose plane the two
+/// end points do not fix) the least-squares step of the pseudo-inverse.
+pub(super) fn solve_step(j: &Matrix3<f64>, miss: &Vec3) -> Option<Vec3> {
+    let svd = j.svd(true, true);
+    let s_max = svd.singular_values.max();
+    let step = svd.solve(miss, s_max * 1e-12).ok()?;
+    step.iter().all(|x| x.is_finite()).then_some(step)
+}
+
+/// A departure velocity found by shooting.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shot {
+    /// The velocity, km/s.
+    pub v1_km_s: Vec3,
+    /// The distance from the target at arrival, km.
+    pub miss_km: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+}
 
 /// The dynamics a mission is solved with.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -405,7 +430,7 @@ impl Gravity {
                     iterations: it,
                 });
             }
-            let step = super::j2::solve_step(&j, &miss).ok_or_else(|| failed(&miss, it))?;
+            let step = solve_step(&j, &miss).ok_or_else(|| failed(&miss, it))?;
             // Backtrack if a full step does not reduce the miss (far from the answer).
             let mut lambda = 1.0;
             let (trial, m) = loop {

@@ -1,8 +1,10 @@
 //! Motion under a point mass plus the J2 zonal term (the body's spin axis is z):
 //! propagation by Taylor series (`taylor`), dense sampling and the state transition matrix
-//! by DOP853 (`dop853`); the shooting that meets a target is `Gravity::shoot`.
+//! by DOP853 (`dop853`, through `dense`); the shooting that meets a target is
+//! `Gravity::shoot`.
 
-use super::dop853::{self, DenseStep, IntegrationError, StepTolerance, System};
+use super::dense::{DenseArc, integration, pack, unpack};
+use super::dop853::{self, StepTolerance, System};
 use super::taylor;
 use super::{AstroError, State, Vec3};
 use nalgebra::{Matrix3, Matrix6};
@@ -138,100 +140,6 @@ impl J2Field {
             .map_err(integration)?;
         let phi = Matrix6::from_row_slice(&out.y[6..]);
         Ok((unpack(out.y[..6].try_into().expect("six")), phi))
-    }
-}
-
-/// The most Newton iterations a shot may take.
-pub const MAX_SHOOTING_ITERATIONS: usize = 30;
-
-/// Newton's step J^-1 m; near a singular J (a 180 deg transfer, whose plane the two
-/// end points do not fix) the least-squares step of the pseudo-inverse.
-pub(super) fn solve_step(j: &Matrix3<f64>, miss: &Vec3) -> Option<Vec3> {
-    let svd = j.svd(true, true);
-    let s_max = svd.singular_values.max();
-    let step = svd.solve(miss, s_max * 1e-12).ok()?;
-    step.iter().all(|x| x.is_finite()).then_some(step)
-}
-
-/// A departure velocity found by shooting.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shot {
-    /// The velocity, km/s.
-    pub v1_km_s: Vec3,
-    /// The distance from the target at arrival, km.
-    pub miss_km: f64,
-    /// Newton iterations taken.
-    pub iterations: usize,
-}
-
-/// An integrated arc with its dense output: the state's six components first (`N` = 7
-/// where the force model carries time after them).
-#[derive(Debug, Clone, PartialEq)]
-pub struct DenseArc<const N: usize = 6> {
-    start: State,
-    steps: Vec<DenseStep<N>>,
-}
-
-impl<const N: usize> DenseArc<N> {
-    /// The arc from `start` with the integrator's `steps`.
-    pub(super) fn new(start: State, steps: Vec<DenseStep<N>>) -> Self {
-        DenseArc { start, steps }
-    }
-
-    fn state(y: &[f64; N]) -> State {
-        State {
-            r_km: Vec3::new(y[0], y[1], y[2]),
-            v_km_s: Vec3::new(y[3], y[4], y[5]),
-        }
-    }
-
-    /// The state `t_s` after the arc's start (clamped to the arc).
-    pub fn at(&self, t_s: f64) -> State {
-        if self.steps.is_empty() {
-            return self.start;
-        }
-        let forward = self.steps[0].h_s > 0.0;
-        let k = self.steps.partition_point(|s| {
-            if forward {
-                s.t1_s() < t_s
-            } else {
-                s.t1_s() > t_s
-            }
-        });
-        let step = &self.steps[k.min(self.steps.len() - 1)];
-        Self::state(&step.eval(t_s))
-    }
-
-    /// The smallest radius at the steps' ends and midpoints, km.
-    pub fn min_radius_km(&self) -> f64 {
-        let mut r = self.start.r_km.norm();
-        for s in &self.steps {
-            for th in [0.25, 0.5, 0.75, 1.0] {
-                r = r.min(Self::state(&s.eval(s.t0_s + th * s.h_s)).r_km.norm());
-            }
-        }
-        r
-    }
-}
-
-pub(super) fn integration(e: IntegrationError) -> AstroError {
-    match e {
-        IntegrationError::Interrupted => AstroError::Interrupted,
-        IntegrationError::Fell { t_s } => AstroError::Fell { t_s },
-        e => AstroError::Integration(e.to_string()),
-    }
-}
-
-pub(super) fn pack(s: &State) -> [f64; 6] {
-    [
-        s.r_km.x, s.r_km.y, s.r_km.z, s.v_km_s.x, s.v_km_s.y, s.v_km_s.z,
-    ]
-}
-
-pub(super) fn unpack(y: &[f64; 6]) -> State {
-    State {
-        r_km: Vec3::new(y[0], y[1], y[2]),
-        v_km_s: Vec3::new(y[3], y[4], y[5]),
     }
 }
 

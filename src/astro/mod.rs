@@ -1,20 +1,38 @@
 //! The physics, knowing nothing of the language: elements, exact two-body (Kepler)
-//! propagation, Lambert's problem, the design tools and manoeuvres; and the J2 model
-//! (`j2`), integrated by Taylor series (`taylor`) or DOP853 (`dop853`), behind the one
-//! `Gravity` interface.
+//! propagation, Lambert's problem, the design tools and manoeuvres; the J2 model (`j2`)
+//! and the force models beyond it (`force/`: zonal terms to J8, drag, the Moon and Sun),
+//! integrated by Taylor series (`taylor/`) or DOP853 (`dop853/`, read anywhere through
+//! `dense`), behind the one `Gravity` interface (`gravity`); thrust arcs (`thrust`), the
+//! Kepler transition matrix and the RSW frame (`stm`), and the request to stop long work
+//! (`interrupt`).
 
+/// An integrated arc with its dense output; the integrators' states and errors.
+pub mod dense;
+/// Orbit design: Hohmann transfers, phasing, synodic periods, station spacing.
 pub mod design;
+/// The Dormand-Prince 8(5,3) integrator with dense output.
 pub mod dop853;
+/// Classical elements and Cartesian states, each from the other.
 pub mod elements;
+/// The force models beyond J2: zonal terms, drag, the Moon and Sun.
 pub mod force;
+/// The one interface over every dynamics: propagate, throw, shoot, re-aim, sample.
 pub mod gravity;
+/// The request to stop long work (SIGINT, a language server's cancel).
 pub mod interrupt;
+/// Motion under a point mass plus J2.
 pub mod j2;
+/// Exact two-body propagation by universal variables.
 pub mod kepler;
+/// Lambert's problem, every revolution and branch.
 pub mod lambert;
+/// Apse-to-apse transfers and the rocket equation.
 pub mod manoeuvre;
+/// The Kepler state transition matrix in closed form; the RSW frame.
 pub mod stm;
+/// Taylor-series integration under J2 and the zonal field, with added forces.
 pub mod taylor;
+/// Thrust arcs along or against the velocity, with their mass flow.
 pub mod thrust;
 
 pub use design::{

@@ -1,9 +1,9 @@
 //! Thrust arcs: a body under its gravity model with a constant thrust along or against its
 //! velocity and the mass flow that feeds it, integrated by DOP853 (state, mass and time).
 
+use super::dense::{integration, pack};
 use super::dop853::{self, DenseStep, StepTolerance, System};
 use super::gravity::Gravity;
-use super::j2::{integration, pack};
 use super::{AstroError, State, Vec3};
 use serde::{Deserialize, Serialize};
 

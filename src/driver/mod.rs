@@ -27,11 +27,17 @@ use std::path::{Path, PathBuf};
 mod analyses;
 mod expect;
 mod merge;
+/// A solved mission kept for later questions (the Python package's `Mission`): its bodies,
+/// their states at any time of the mission, its script, and its exports.
 pub mod mission;
 mod outputs;
 mod phases;
+/// How a run is shown: its text reports, its JSON, the `ok:` line of a check, the script of a
+/// solved plan, and the `Printout` (stdout, stderr, exit code) a front end prints.
 pub mod present;
+/// A sensitivity sweep of one operation, prepared once for every front end.
 pub mod sweep;
+/// `relay test`.
 pub mod testing;
 mod warnings;
 

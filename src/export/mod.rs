@@ -4,7 +4,11 @@
 use crate::astro::State;
 use crate::engine::{Scenario, Solution};
 
+/// CZML for CesiumJS: stations and payloads as entities with sampled positions and trails, the
+/// events as labelled points, and a clock spanning the mission.
 pub mod czml;
+/// CCSDS Orbit Ephemeris Messages (OEM 2.0, CCSDS 502.0-B-3), in the KVN text form: one file
+/// per station and per payload, one segment per piece between events.
 pub mod oem;
 
 /// The sample step of the OEM and CZML when none is asked for, s.

@@ -7,7 +7,10 @@ use crate::engine::{EventKind, OrbitSummary, Scenario, Solution};
 use crate::lang::diag::Problem;
 use serde::Serialize;
 
+/// The `dispersion` object of `relay run --json`: each throw's miss, pickup probability and
+/// correction, the mission's, and the Monte Carlo's, in metres and metres per second.
 pub mod dispersion;
+/// The JSON of maintenance: restore costs, the ledger, campaign cycles and restore burns.
 pub mod maintenance;
 
 /// One event.

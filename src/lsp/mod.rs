@@ -30,6 +30,8 @@ mod from_proto;
 mod handlers;
 mod lines;
 mod to_proto;
+/// The language server's framing on stdio: `Content-Length` frames read with a bound, so that
+/// no byte stream can end or stall the server.
 pub mod transport;
 
 use from_proto::Failure;

@@ -2,14 +2,24 @@
 //! of the unit cube, decoded so that every point respects the bounds and constraints of
 //! thesis 6.3, and the three methods that search it.
 
+/// CMA-ES (Hansen's covariance matrix adaptation) in the unit cube, with restarts of doubling
+/// population (IPOP) from the best point until the budget is spent.
 pub mod cmaes;
+/// Differential evolution, current-to-pbest/1/bin with adaptive F and CR (JADE, Zhang and
+/// Sanderson 2009), in the unit cube.
 pub mod de;
+/// The genetic algorithm of thesis 6.1-6.4, as MATLAB's `ga` ran it.
 pub mod ga;
 mod hopping;
+/// Network design.
 pub mod network;
+/// NSGA-II (Deb, Pratap, Agarwal and Meyarivan 2002) for two objectives, the cost and the
+/// mission time, in the unit cube.
 pub mod nsga2;
 mod problem;
+/// Local refinement after a global search.
 pub mod refine;
+/// Sensitivity sweeps of thesis 4.1.5 on one operation.
 pub mod sweep;
 
 pub use problem::Problem;

@@ -2,6 +2,8 @@
 //! terminal front end (`line`) is separate so the session can be tested without one.
 
 mod commands;
+/// The terminal front end of the REPL: rustyline with history, completion, hints and multi-line
+/// input; plain line reading when stdin is not a terminal.
 pub mod line;
 
 pub use commands::{Command, HelpTopic, Helper};

@@ -3,8 +3,13 @@
 use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;
 
+/// `report dispersion`: each catch's 1-sigma miss, pickup probability and correction, and what
+/// the Monte Carlo saw.
 pub mod dispersion;
+/// Reports of maintenance: restore costs, the propellant ledger, campaign cycles and
+/// maintenance burns.
 pub mod maintenance;
+/// The Pareto front of an optimization against mission time, as a table.
 pub mod pareto;
 
 /// The rows a table shows unless the full table is asked for: the first ones and the last

@@ -2,15 +2,24 @@
 //! gravity), SVG plots of the thesis's figures, and (with the `rerun` feature) Rerun
 //! recordings; one palette for all of them.
 
+/// The viewer layout sent with every recording.
 #[cfg(feature = "rerun")]
 pub mod blueprint;
+/// The campaign figure.
 pub mod campaign_plot;
+/// The dispersion figures as SVG.
 pub mod dispersion_plot;
+/// The Pareto front of cost against mission time, as SVG.
 pub mod pareto_plot;
+/// The thesis's figures as SVG (plotters).
 pub mod plot;
+/// Rerun recordings of a solved mission, on the timeline `mission_time` (seconds).
 #[cfg(feature = "rerun")]
 pub mod recording;
+/// Trajectories sampled finely along every segment, by the solution's gravity (no visible
+/// corners).
 pub mod sample;
+/// The time-indexed parts of a recording, sent a column at a time.
 #[cfg(feature = "rerun")]
 pub mod series;
 

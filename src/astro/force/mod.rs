@@ -12,14 +12,18 @@
 //! The acceleration is written once, generic over dual numbers (`num_dual`), so the
 //! variational equations take its Jacobian in position and velocity exactly.
 
+/// The atmosphere's density for drag.
 pub mod atmosphere;
 mod bracket;
+/// Where the Moon and the Sun are, in the mission frame (mean equator and equinox of J2000,
+/// EME2000), from analytic series, interpolated for the integrator.
 pub mod ephemeris;
 mod series;
+/// The zonal harmonics J2 to J8.
 pub mod zonal;
 
+use super::dense::{integration, pack, unpack};
 use super::dop853::{self, StepTolerance, System};
-use super::j2::{integration, pack, unpack};
 use super::{AstroError, State, taylor};
 use atmosphere::Atmosphere;
 use ephemeris::Body;
@@ -247,7 +251,7 @@ impl ForceField<'_> {
 
 /// An integrated arc of the force model with its dense output (time its seventh
 /// component).
-pub type ModelArc = super::j2::DenseArc<7>;
+pub type ModelArc = super::dense::DenseArc<7>;
 
 /// The motion, with time as the seventh component.
 struct Motion<'a> {

@@ -19,6 +19,7 @@ use super::bracket::{estrin, illinois};
 use super::ephemeris::{self, Body};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::mid::{self, Mid};
+use crate::astro::taylor::recurrence;
 use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX, madd3, sums};
 
 type C = Mid<LX, ZX>;
@@ -159,7 +160,8 @@ impl Third {
             w0 = self.w.fwd[0];
             // n D w_n = sum_{j=1..=n} (-j/2 - n) D_j w_{n-j}, its j = n term added here.
             let nf = n as f64;
-            wn = (-0.5 * old[1] - nf * old[2] - 1.5 * nf * d2 * w0) * (INV[n] * self.inv_d2_0);
+            let newest = -(1.5 * nf * d2 * w0);
+            wn = recurrence::power(-0.5, nf, old[1], old[2], newest, INV[n] * self.inv_d2_0);
         }
         self.w.set(n, wn);
         let mu = self.mu_km3_s2;
@@ -303,13 +305,13 @@ impl Drag {
             self.inv_scale = 1.0 / scale;
         } else {
             // Square roots: 2 s_0 s_n = u_n - sum_{j=1..n-1} s_j s_{n-j}.
-            sn = (r2n - old[0]) * self.half_inv_s0;
+            sn = recurrence::sqrt(r2n, old[0], self.half_inv_s0);
             let v2 = old[2] + 2.0 * (vr0[0] * vr[0] + vr0[1] * vr[1] + vr0[2] * vr[2]);
-            vn = (v2 - old[1]) * self.half_inv_v0;
+            vn = recurrence::sqrt(v2, old[1], self.half_inv_v0);
             // n E_n = sum_{j=1..=n} j q_j E_{n-j}, q_n = -s_n / H: its j = n term here.
             let jq = -(n as f64) * sn * self.inv_scale;
             self.jq[n] = jq;
-            en = (old[3] + jq * self.e.fwd[0]) * INV[n];
+            en = recurrence::exp(old[3], jq * self.e.fwd[0], INV[n]);
         }
         self.s.set(n, sn);
         self.e.set(n, en);

@@ -9,20 +9,23 @@
 //! DOP853 needs some fifty steps of twelve evaluations per orbit; that is what makes one J2
 //! propagation cost about what a Kepler solve does.
 //!
-//! The series of the acceleration -x g, -y g, -z g_z is built from r2 = x^2 + y^2 + z^2 and
-//! its powers r^-3, r^-5, r^-7: g = mu r^-3 + k (r^-5 - 5 z^2 r^-7) and g_z = g + 2 k r^-5,
-//! with k = 1.5 J2 mu R^2.
-//!
-//! Each order waits on the one before (its newest coefficients feed the next order's
-//! products), so the cost is the length of that chain more than the count of
-//! multiplications: every product sums its older terms first and adds the term with the
-//! newest coefficient last, which took a 20,000 s propagation from 16 to 12 us.
+//! The rooms: `j2.rs` the J2 field's series; `zonal.rs` J2 to J8's, with what an `Extra`
+//! adds; `recurrence.rs` one step of each recurrence (a power, a square root, an
+//! exponential); `lanes.rs` the dot products every Cauchy product comes down to, on SSE2
+//! or AVX; `mid.rs` the zonal products' middle terms.
 
 use super::dop853::IntegrationError;
 
+mod j2;
 mod lanes;
+/// Series whose products are summed over their middle terms, for the zonal series and the
+/// forces added to it.
 pub(crate) mod mid;
+/// One step of each recurrence the Taylor series are built from.
+pub(crate) mod recurrence;
 mod zonal;
+pub use j2::J2Coefficients;
+use j2::J2Maker;
 #[cfg(target_arch = "x86_64")]
 pub(crate) use lanes::Avx;
 #[cfg(test)]
@@ -31,6 +34,31 @@ pub(crate) use lanes::{Lanes, Portable, dot, dot2, madd3, sums};
 pub(crate) use mid::Mid;
 pub(crate) use zonal::Cut;
 pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
+
+/// Evaluates `body` with the coefficient slots `L` (a multiple of four above `order`) and
+/// the reversed buffers' length `Z` = 2 L that order `order` needs: the one place the
+/// orders meet the buffer sizes.
+macro_rules! with_slots {
+    ($order:expr, $l:ident, $z:ident => $body:expr) => {
+        match $order {
+            0..=15 => {
+                const $l: usize = 16;
+                const $z: usize = 32;
+                $body
+            }
+            16..=19 => {
+                const $l: usize = 20;
+                const $z: usize = 40;
+                $body
+            }
+            _ => {
+                const $l: usize = 24;
+                const $z: usize = 48;
+                $body
+            }
+        }
+    };
+}
 
 /// The highest order used (at tolerances down to about 1e-16).
 pub const MAX_ORDER: usize = 23;
@@ -44,15 +72,6 @@ pub const MAX_ORDER: usize = 23;
 pub fn order_for(tol: f64) -> usize {
     let p = (-tol.ln() / 2.0).ceil() as isize + 5;
     p.clamp(8, MAX_ORDER as isize) as usize
-}
-
-/// The coefficients of the field: mu (km^3/s^2) and k = 1.5 J2 mu R^2 (km^5/s^2).
-#[derive(Debug, Clone, Copy)]
-pub struct J2Coefficients {
-    /// Gravitational parameter, km^3/s^2.
-    pub mu_km3_s2: f64,
-    /// 1.5 J2 mu R^2, km^5/s^2.
-    pub k_km5_s2: f64,
 }
 
 /// The Taylor series of the state over one step: `c[i][n]` is the n-th coefficient of
@@ -181,175 +200,6 @@ impl<const L: usize, const Z: usize> Coefs<L, Z> {
     }
 }
 
-/// The series of every intermediate, reused from step to step.
-struct Work<const L: usize, const Z: usize> {
-    x: [Coefs<L, Z>; 6],
-    /// r2 = x^2 + y^2 + z^2 without its constant term, j r2_j (for the power
-    /// recurrences), and z^2.
-    r2_tail: [f64; L],
-    jr2: [f64; L],
-    z2: [f64; L],
-    /// r^-3, r^-5 and r^-7: the first as a power of r2, the others by division by r2.
-    w: [Coefs<L, Z>; 3],
-    g: Coefs<L, Z>,
-    gz: Coefs<L, Z>,
-}
-
-impl<const L: usize, const Z: usize> Work<L, Z> {
-    fn new() -> Box<Self> {
-        const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
-        Box::new(Work {
-            x: [Coefs::ZERO; 6],
-            r2_tail: [0.0; L],
-            jr2: [0.0; L],
-            z2: [0.0; L],
-            w: [Coefs::ZERO; 3],
-            g: Coefs::ZERO,
-            gz: Coefs::ZERO,
-        })
-    }
-}
-
-/// The J2 series' work space and field, and the AVX lanes where the processor has them.
-struct J2Maker<'a, const L: usize, const Z: usize> {
-    work: Box<Work<L, Z>>,
-    field: &'a J2Coefficients,
-    #[cfg(target_arch = "x86_64")]
-    avx: Option<Avx>,
-}
-
-impl<'a, const L: usize, const Z: usize> J2Maker<'a, L, Z> {
-    fn new(field: &'a J2Coefficients) -> Self {
-        J2Maker {
-            work: Work::new(),
-            field,
-            #[cfg(target_arch = "x86_64")]
-            avx: Avx::detect(),
-        }
-    }
-}
-
-impl<const L: usize, const Z: usize> Maker<L> for J2Maker<'_, L, Z> {
-    #[inline(always)]
-    fn series(&mut self, y0: &[f64; 6], _t_s: f64, order: usize, out: &mut Series<L>) {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(avx) = self.avx {
-            // SAFETY: `avx` proves that the processor has AVX.
-            *out = unsafe { series_avx(&mut self.work, avx, self.field, y0, order) };
-            return;
-        }
-        *out = series(&mut self.work, Portable, self.field, y0, order);
-    }
-}
-
-/// [`series`] on AVX lanes, compiled with AVX.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-#[inline(never)]
-fn series_avx<const L: usize, const Z: usize>(
-    work: &mut Work<L, Z>,
-    lanes: Avx,
-    f: &J2Coefficients,
-    y0: &[f64; 6],
-    order: usize,
-) -> Series<L> {
-    series(work, lanes, f, y0, order)
-}
-
-/// The series of order `order` (< L) of the motion from `y0`, on the vector `lanes`.
-#[inline(always)]
-fn series<const L: usize, const Z: usize, I: Lanes>(
-    work: &mut Work<L, Z>,
-    lanes: I,
-    f: &J2Coefficients,
-    y0: &[f64; 6],
-    order: usize,
-) -> Series<L> {
-    let Work {
-        x,
-        r2_tail,
-        jr2,
-        z2,
-        w,
-        g,
-        gz,
-    } = work;
-    for (i, xi) in x.iter_mut().enumerate() {
-        xi.set(0, y0[i]);
-    }
-    let (mut r2_0, mut inv_r2_0) = (0.0, 0.0);
-    for n in 0..order {
-        // Terms j > n are zero on one side or the other: sum the groups of four up to n.
-        let m = n / 4 + 1;
-        // Each product whose newest factor is made in this order is summed first over the
-        // older terms, with the new coefficient's slot zeroed, and the newest term added
-        // last: the long sums then wait on nothing made in this order.
-        g.set(n, 0.0);
-        gz.set(n, 0.0);
-        w[1].set(n, 0.0);
-        w[2].set(n, 0.0);
-        let (ax_old, ay_old) = dot2(lanes, &x[0].fwd, &x[1].fwd, g.window(n), m);
-        let az_old = dot(lanes, &x[2].fwd, gz.window(n), m);
-        // (No closure here: one would be compiled apart, without the lanes' AVX.)
-        let (xx, yy, zz) = (
-            dot(lanes, &x[0].fwd, x[0].window(n), m),
-            dot(lanes, &x[1].fwd, x[1].window(n), m),
-            dot(lanes, &x[2].fwd, x[2].window(n), m),
-        );
-        let r2n = xx + yy + zz;
-        z2[n] = zz;
-        // z^2 r^-7 over its older terms.
-        let sz_old;
-        if n == 0 {
-            r2_0 = r2n;
-            inv_r2_0 = 1.0 / r2n;
-            let w3 = inv_r2_0 * inv_r2_0.sqrt();
-            w[0].set(0, w3);
-            w[1].set(0, w3 * inv_r2_0);
-            w[2].set(0, w3 * inv_r2_0 * inv_r2_0);
-            sz_old = 0.0;
-        } else {
-            r2_tail[n] = r2n;
-            jr2[n] = n as f64 * r2n;
-            // r^-3 by the power rule, n r2_0 w_n = sum_{j=1..=n} (-j/2 - n) r2_j w_{n-j};
-            // then r^-5 and r^-7 by division, r2 w_{k+1} = w_k, one sum each:
-            // w_{k+1,n} = (w_{k,n} - sum_{j=1..=n} r2_j w_{k+1,n-j}) / r2_0.
-            let nf = n as f64;
-            let (sj, s0) = dot2(lanes, jr2, r2_tail, w[0].window(n), m);
-            let s5 = dot(lanes, r2_tail, w[1].window(n), m);
-            let s7;
-            (s7, sz_old) = dot2(lanes, r2_tail, z2, w[2].window(n), m);
-            let w3 = (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0));
-            w[0].set(n, w3);
-            let w5 = (w3 - s5) * inv_r2_0;
-            w[1].set(n, w5);
-            w[2].set(n, (w5 - s7) * inv_r2_0);
-        }
-        // g = mu r^-3 + k (r^-5 - 5 z^2 r^-7), g_z = g + 2 k r^-5.
-        let s = sz_old + z2[0] * w[2].fwd[n];
-        let w5 = w[1].fwd[n];
-        let gn = f.mu_km3_s2 * w[0].fwd[n] + f.k_km5_s2 * (w5 - 5.0 * s);
-        let gzn = gn + 2.0 * f.k_km5_s2 * w5;
-        g.set(n, gn);
-        gz.set(n, gzn);
-        let a = [
-            ax_old + x[0].fwd[0] * gn,
-            ay_old + x[1].fwd[0] * gn,
-            az_old + x[2].fwd[0] * gzn,
-        ];
-        let inv = 1.0 / (n + 1) as f64;
-        for i in 0..3 {
-            let v = x[i + 3].fwd[n] * inv;
-            x[i].set(n + 1, v);
-            x[i + 3].set(n + 1, -a[i] * inv);
-        }
-    }
-    Series {
-        c: std::array::from_fn(|i| x[i].fwd),
-        order,
-    }
-}
-
 /// The largest step for which the last two terms of the series stay below the tolerance
 /// (Jorba and Zou's first step control), relative to the size of position and velocity.
 fn step_size<const L: usize>(sr: &Series<L>, tol: f64) -> f64 {
@@ -390,32 +240,7 @@ pub fn integrate(
 ) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     let order = order_for(tol);
-    match order {
-        0..=15 => run(
-            &mut J2Maker::<16, 32>::new(f),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-        16..=19 => run(
-            &mut J2Maker::<20, 40>::new(f),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-        _ => run(
-            &mut J2Maker::<24, 48>::new(f),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-    }
+    with_slots!(order, L, Z => run(&mut J2Maker::<L, Z>::new(f), 0.0, y0, duration_s, tol, order))
 }
 
 /// Coefficient slots of the integrations with added forces (every order to [`MAX_ORDER`]).
@@ -452,32 +277,7 @@ pub fn integrate_zonal(
 ) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     let order = order_for(tol);
-    match order {
-        0..=15 => run(
-            &mut zonal::Work::<16, 32>::new(f, tol),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-        16..=19 => run(
-            &mut zonal::Work::<20, 40>::new(f, tol),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-        _ => run(
-            &mut zonal::Work::<24, 48>::new(f, tol),
-            0.0,
-            y0,
-            duration_s,
-            tol,
-            order,
-        ),
-    }
+    with_slots!(order, L, Z => run(&mut zonal::Work::<L, Z>::new(f, tol), 0.0, y0, duration_s, tol, order))
 }
 
 fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {

@@ -1,6 +1,7 @@
 //! Tests of the Taylor integrator: circular orbits against their cosine series, J2's
 //! acceleration and rate against closed forms, and round trips.
 
+use super::j2::{Work, series};
 use super::*;
 
 fn kepler() -> J2Coefficients {

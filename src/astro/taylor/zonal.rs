@@ -12,6 +12,7 @@
 //! 8946.5 km, the last eight of nineteen.
 
 use super::mid::{self, Mid};
+use super::recurrence;
 use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, madd3, sums};
 
 /// The highest degree of the zonal series.
@@ -276,7 +277,11 @@ fn series<const L: usize, const Z: usize, E: Extra<L, Z>, I: Lanes>(
             let w10 = w[1].fwd[0];
             let (sj, s0) = (sj + nf * r2n * w10, s0 + r2n * w10);
             old[1] = (s0, zw1 + zn * w10);
-            w[1].set(n, (-0.5 * sj - nf * s0) * (1.0 / (nf * r2_0)));
+            // (-0.0: the sums hold every term, and x + -0.0 is x.)
+            w[1].set(
+                n,
+                recurrence::power(-0.5, nf, sj, s0, -0.0, 1.0 / (nf * r2_0)),
+            );
         }
         for (xi, c) in x.iter_mut().zip(next) {
             xi.fwd[n] = c;

@@ -4,8 +4,10 @@
 //! quantity; `bless` writes the snapshots. The results are data: the command line, the
 //! REPL and Python each show them their way.
 
+/// What `relay test` prints.
 pub mod report;
 mod run;
+/// Snapshots of runs.
 pub mod snapshot;
 
 use super::Measured;

@@ -27,7 +27,7 @@ pub(super) fn shoot(
     let free: Vec<usize> = (0..4)
         .filter(|&k| n[k % 2] > 0 && (k < 2 || pair.circular))
         .collect();
-    let shot = Shot {
+    let shot = Shooting {
         st,
         pair,
         n,
@@ -93,7 +93,7 @@ fn broyden(
 }
 
 /// What one shooting flies: the pair over its passages, judged by `miss`.
-struct Shot<'a, 'b> {
+struct Shooting<'a, 'b> {
     st: &'a Start<'b>,
     pair: &'a Pair,
     n: [usize; 2],
@@ -108,7 +108,7 @@ struct Shot<'a, 'b> {
 /// A flight of the shooting with its residuals and deviation.
 type Shoot = (Params, Flight, [f64; 3], Deviation);
 
-impl Shot<'_, '_> {
+impl Shooting<'_, '_> {
     fn eval(&self, x: Params) -> Result<(Flight, [f64; 3], Deviation), EngineError> {
         let f = fly_pair(self.st, self.pair, x, self.n, self.err)?;
         let (r, dev) = (self.miss)(&f)?;
