@@ -3,7 +3,7 @@
 //! matrix and samples arcs.
 //!
 //! A propagation runs through the Taylor integrator: the zonal field's recurrences
-//! (`taylor::integrate_zonal`), with drag's and the third bodies' series added order by
+//! (`zonal_series::integrate_zonal`), with drag's and the third bodies' series added order by
 //! order (`series`), each step cut at the atmosphere's band joins and the ephemeris
 //! windows' ends. The transition matrix, dense arcs and thrust arcs run through DOP853,
 //! with time as a seventh state component (its derivative is 1, which every stage
@@ -21,10 +21,12 @@ pub mod ephemeris;
 mod series;
 /// The zonal harmonics J2 to J8.
 pub mod zonal;
+/// The Taylor series of motion under the zonal harmonics J2 to J8, and its integration.
+pub(crate) mod zonal_series;
 
 use super::dense::{integration, pack, unpack};
 use super::dop853::{self, StepTolerance, System};
-use super::{AstroError, State, taylor};
+use super::{AstroError, State};
 use atmosphere::Atmosphere;
 use ephemeris::Body;
 use nalgebra::Matrix6;
@@ -159,17 +161,17 @@ impl ForceModel {
 
     /// The state at `t0_s + dt_s` of a body in state `s` at `t0_s` (mission time, s).
     pub fn propagate(&self, s: &State, t0_s: f64, dt_s: f64) -> Result<State, AstroError> {
-        let field = taylor::ZonalField {
+        let field = zonal::ZonalField {
             mu_km3_s2: self.mu_km3_s2,
             c: zonal::scaled(self.mu_km3_s2, self.radius_km, &self.zonal),
             degree: self.degree,
         };
         let out = if self.conservative() {
-            taylor::integrate_zonal(&field, &pack(s), dt_s, self.rtol)
+            zonal_series::integrate_zonal(&field, &pack(s), dt_s, self.rtol)
         } else {
             self.check_span(t0_s, dt_s)?;
             let extra = series::Perturbations::new(self, dt_s.signum());
-            taylor::integrate_zonal_with(&field, extra, t0_s, &pack(s), dt_s, self.rtol)
+            zonal_series::integrate_zonal_with(&field, extra, t0_s, &pack(s), dt_s, self.rtol)
         };
         Ok(unpack(&out.map_err(integration)?.y))
     }

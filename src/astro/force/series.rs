@@ -1,5 +1,5 @@
 //! The Taylor series of drag and of the Moon's and Sun's pull, added order by order to the
-//! zonal field's (`taylor::integrate_zonal_with`).
+//! zonal field's (`zonal_series::integrate_zonal_with`).
 //!
 //! A third body at b pulls with mu_b (d |d|^-3 - b |b|^-3), d = b - r. The series of b and
 //! of b |b|^-3 are the ephemeris window's polynomials shifted to the step's start; those
@@ -17,10 +17,11 @@
 use super::atmosphere::Atmosphere;
 use super::bracket::{estrin, illinois};
 use super::ephemeris::{self, Body};
+use super::zonal_series::{Cut, LX, ZX};
 use super::{EARTH_ROTATION_RAD_S, ForceModel, MU_MOON_KM3_S2, MU_SUN_KM3_S2};
 use crate::astro::taylor::mid::{self, Mid};
 use crate::astro::taylor::recurrence;
-use crate::astro::taylor::{Cut, Extra, LX, Lanes, Series, ZX, madd3, sums};
+use crate::astro::taylor::{Extra, Lanes, Series, madd3, sums};
 
 type C = Mid<LX, ZX>;
 

@@ -1,11 +1,34 @@
 //! The zonal harmonics J2 to J8: EGM2008's coefficients and the field's acceleration and
 //! potential, by the recurrence of the Legendre polynomials' derivatives.
 
-use super::super::taylor::RECURRENCE;
 use num_dual::DualNum;
 
 /// The highest degree relay models.
-pub use super::super::taylor::MAX_DEGREE;
+pub const MAX_DEGREE: usize = 8;
+
+/// A zonal field: mu, and mu J_n R^n for n = 2 ..= degree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZonalField {
+    /// Gravitational parameter, km^3/s^2.
+    pub mu_km3_s2: f64,
+    /// mu J_n R^n (km^(n+3)/s^2) at index n; 0 and 1 unused.
+    pub c: [f64; MAX_DEGREE + 1],
+    /// The highest degree present (2 ..= 8).
+    pub degree: usize,
+}
+
+/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused): the constant
+/// factors of the Legendre derivatives' recurrence, here and in the zonal series.
+pub const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
+    let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
+    let mut m = 2;
+    while m < MAX_DEGREE + 2 {
+        let mf = m as f64;
+        t[m] = ((2.0 * mf - 1.0) / (mf - 1.0), mf / (mf - 1.0));
+        m += 1;
+    }
+    t
+};
 
 /// The Earth's unnormalised zonal coefficients J_n at index n (n = 2 ..= 8): J2 is relay's
 /// (EGM-96/WGS-84, as under `set gravity j2`), J3 to J8 EGM2008's.

@@ -1,7 +1,7 @@
-//! Taylor-series integration of the J2 equations of motion (and, in `zonal.rs`, of J2 to
-//! J8 with whatever forces an `Extra` adds: drag and the Moon and Sun): the series by
-//! automatic differentiation (recurrences on the series of each intermediate), Jorba and
-//! Zou's step.
+//! The Taylor-series integrator: Jorba and Zou's step over series made by automatic
+//! differentiation (recurrences on the series of each intermediate), for the J2 field
+//! here and for J2 to J8 with whatever forces an `Extra` adds (drag, the Moon and Sun) in
+//! `force/zonal_series.rs`.
 //!
 //! Written here because no Rust crate offers a Taylor integrator (heyoka, the reference
 //! implementation, is C++ with an LLVM JIT). For the smooth, nearly circular orbits of a
@@ -9,10 +9,10 @@
 //! DOP853 needs some fifty steps of twelve evaluations per orbit; that is what makes one J2
 //! propagation cost about what a Kepler solve does.
 //!
-//! The rooms: `j2.rs` the J2 field's series; `zonal.rs` J2 to J8's, with what an `Extra`
-//! adds; `recurrence.rs` one step of each recurrence (a power, a square root, an
-//! exponential); `lanes.rs` the dot products every Cauchy product comes down to, on SSE2
-//! or AVX; `mid.rs` the zonal products' middle terms.
+//! The rooms: `j2.rs` the J2 field's series; `recurrence.rs` one step of each recurrence
+//! (a power, a square root, an exponential); `lanes.rs` the dot products every Cauchy
+//! product comes down to, on SSE2 or AVX; `mid.rs` products summed over their middle
+//! terms, for the zonal series and the forces added to it.
 
 use super::dop853::IntegrationError;
 
@@ -23,7 +23,6 @@ mod lanes;
 pub(crate) mod mid;
 /// One step of each recurrence the Taylor series are built from.
 pub(crate) mod recurrence;
-mod zonal;
 pub use j2::J2Coefficients;
 use j2::J2Maker;
 #[cfg(target_arch = "x86_64")]
@@ -32,8 +31,6 @@ pub(crate) use lanes::Avx;
 pub(crate) use lanes::portable;
 pub(crate) use lanes::{Lanes, Portable, dot, dot2, madd3, sums};
 pub(crate) use mid::Mid;
-pub(crate) use zonal::Cut;
-pub use zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
 
 /// Evaluates `body` with the coefficient slots `L` (a multiple of four above `order`) and
 /// the reversed buffers' length `Z` = 2 L that order `order` needs: the one place the
@@ -59,6 +56,7 @@ macro_rules! with_slots {
         }
     };
 }
+pub(crate) use with_slots;
 
 /// The highest order used (at tolerances down to about 1e-16).
 pub const MAX_ORDER: usize = 23;
@@ -77,12 +75,12 @@ pub fn order_for(tol: f64) -> usize {
 /// The Taylor series of the state over one step: `c[i][n]` is the n-th coefficient of
 /// component i (x, y, z, vx, vy, vz) in powers of the time since the step's start.
 pub(crate) struct Series<const L: usize> {
-    c: [[f64; L]; 6],
-    order: usize,
+    pub(crate) c: [[f64; L]; 6],
+    pub(crate) order: usize,
 }
 
 /// What makes the series of a step: the J2 field's recurrences or the zonal ones.
-trait Maker<const L: usize> {
+pub(crate) trait Maker<const L: usize> {
     /// The series of order `order` (< L) of the motion from `y0` at mission time `t_s`,
     /// written to `out` (whose order it sets).
     fn series(&mut self, y0: &[f64; 6], t_s: f64, order: usize, out: &mut Series<L>);
@@ -243,44 +241,7 @@ pub fn integrate(
     with_slots!(order, L, Z => run(&mut J2Maker::<L, Z>::new(f), 0.0, y0, duration_s, tol, order))
 }
 
-/// Coefficient slots of the integrations with added forces (every order to [`MAX_ORDER`]).
-pub(crate) const LX: usize = 24;
-/// Their reversed buffers' length.
-pub(crate) const ZX: usize = 2 * LX;
-
-/// [`integrate_zonal`] with the forces `extra` adds, from mission time `t0_s`.
-pub(crate) fn integrate_zonal_with<E: Extra<LX, ZX>>(
-    f: &ZonalField,
-    extra: E,
-    t0_s: f64,
-    y0: &[f64; 6],
-    duration_s: f64,
-    tol: f64,
-) -> Result<TaylorRun, IntegrationError> {
-    check_start(y0, duration_s)?;
-    run(
-        &mut zonal::Work::<LX, ZX, E>::with_extra(f, extra, tol),
-        t0_s,
-        y0,
-        duration_s,
-        tol,
-        order_for(tol),
-    )
-}
-
-/// [`integrate`] under the zonal field of degree 3 to 8.
-pub fn integrate_zonal(
-    f: &ZonalField,
-    y0: &[f64; 6],
-    duration_s: f64,
-    tol: f64,
-) -> Result<TaylorRun, IntegrationError> {
-    check_start(y0, duration_s)?;
-    let order = order_for(tol);
-    with_slots!(order, L, Z => run(&mut zonal::Work::<L, Z>::new(f, tol), 0.0, y0, duration_s, tol, order))
-}
-
-fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {
+pub(crate) fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {
     if !duration_s.is_finite() || y0.iter().any(|v| !v.is_finite()) {
         return Err(IntegrationError::NotFinite { t_s: 0.0 });
     }
@@ -289,7 +250,7 @@ fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {
 
 /// Integrates with the series of `maker`, at most `L` coefficients each, from mission
 /// time `t0_s`.
-fn run<const L: usize>(
+pub(crate) fn run<const L: usize>(
     maker: &mut impl Maker<L>,
     t0_s: f64,
     y0: &[f64; 6],

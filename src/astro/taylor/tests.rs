@@ -171,45 +171,22 @@ mod cost {
 
 #[test]
 fn the_avx_lanes_give_the_portable_lanes_bits() {
-    // The same sums in the same order, wider: J2 and zonal 8, forwards and back, bit for
-    // bit (on a processor without AVX both runs take the portable lanes).
+    // The same sums in the same order, wider: J2, forwards and back, bit for bit (on a
+    // processor without AVX both runs take the portable lanes; the zonal series' own test
+    // is beside it, in `force/zonal_series.rs`).
     let j2 = J2Coefficients {
         mu_km3_s2: 398600.4418,
         k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
     };
-    let mut c = [0.0; MAX_DEGREE + 1];
-    for (n, j) in [
-        1.08262668e-3,
-        -2.53e-6,
-        -1.62e-6,
-        -2.28e-7,
-        5.41e-7,
-        -3.52e-7,
-        -2.05e-7,
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        c[n + 2] = 398600.4418 * j * 6378.137_f64.powi(n as i32 + 2);
-    }
-    let zonal = ZonalField {
-        mu_km3_s2: 398600.4418,
-        c,
-        degree: 8,
-    };
     let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
     for (dt, tol) in [(30000.0, 1e-13), (-20000.0, 1e-10), (50000.0, 1e-15)] {
-        let run = || {
-            (
-                integrate(&j2, &y0, dt, tol).unwrap(),
-                integrate_zonal(&zonal, &y0, dt, tol).unwrap(),
-            )
-        };
-        let wide = run();
-        let narrow = portable(run);
-        for (a, b) in [(wide.0, narrow.0), (wide.1, narrow.1)] {
-            assert_eq!(a.steps, b.steps);
-            assert_eq!(a.y.map(f64::to_bits), b.y.map(f64::to_bits), "{dt} {tol}");
-        }
+        let run = || integrate(&j2, &y0, dt, tol).unwrap();
+        let (wide, narrow) = (run(), portable(run));
+        assert_eq!(wide.steps, narrow.steps);
+        assert_eq!(
+            wide.y.map(f64::to_bits),
+            narrow.y.map(f64::to_bits),
+            "{dt} {tol}"
+        );
     }
 }

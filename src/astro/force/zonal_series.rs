@@ -1,4 +1,5 @@
-//! The Taylor series of motion under the zonal harmonics J2 to J8, by the recurrence of the
+//! The Taylor series of motion under the zonal harmonics J2 to J8, and its integration
+//! (with whatever forces an `Extra` adds), by the recurrence of the
 //! derivatives of the Legendre polynomials.
 //!
 //! With u = z / r and W_m = P'_m(u) / r^(m+2), the field's acceleration is
@@ -11,39 +12,54 @@
 //! out of a step's last orders once they stop mattering there (`Cut`): on the equator at
 //! 8946.5 km, the last eight of nineteen.
 
-use super::mid::{self, Mid};
-use super::recurrence;
-use super::{Extra, Lanes, Maker, NoExtra, Portable, Series, dot, dot2, madd3, sums};
-
-/// The highest degree of the zonal series.
-pub const MAX_DEGREE: usize = 8;
-
-/// A zonal field: mu, and mu J_n R^n for n = 2 ..= degree.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ZonalField {
-    /// Gravitational parameter, km^3/s^2.
-    pub mu_km3_s2: f64,
-    /// mu J_n R^n (km^(n+3)/s^2) at index n; 0 and 1 unused.
-    pub c: [f64; MAX_DEGREE + 1],
-    /// The highest degree present (2 ..= 8).
-    pub degree: usize,
-}
-
-/// (2m - 1)/(m - 1) and m/(m - 1) for m = 2 ..= 9 (indices 0 and 1 unused): the constant
-/// factors of the Legendre derivatives' recurrence, here and in `force::zonal`.
-pub const RECURRENCE: [(f64, f64); MAX_DEGREE + 2] = {
-    let mut t = [(0.0, 0.0); MAX_DEGREE + 2];
-    let mut m = 2;
-    while m < MAX_DEGREE + 2 {
-        let mf = m as f64;
-        t[m] = ((2.0 * mf - 1.0) / (mf - 1.0), mf / (mf - 1.0));
-        m += 1;
-    }
-    t
+use super::zonal::{MAX_DEGREE, RECURRENCE, ZonalField};
+use crate::astro::dop853::IntegrationError;
+use crate::astro::taylor::mid::{self, Mid};
+use crate::astro::taylor::recurrence;
+use crate::astro::taylor::{
+    Extra, Lanes, Maker, NoExtra, Portable, Series, TaylorRun, check_start, dot, dot2, madd3,
+    order_for, run, sums, with_slots,
 };
 
+/// Coefficient slots of the integrations with added forces (every order to [`MAX_ORDER`]).
+pub(crate) const LX: usize = 24;
+/// Their reversed buffers' length.
+pub(crate) const ZX: usize = 2 * LX;
+
+/// [`integrate_zonal`] with the forces `extra` adds, from mission time `t0_s`.
+pub(crate) fn integrate_zonal_with<E: Extra<LX, ZX>>(
+    f: &ZonalField,
+    extra: E,
+    t0_s: f64,
+    y0: &[f64; 6],
+    duration_s: f64,
+    tol: f64,
+) -> Result<TaylorRun, IntegrationError> {
+    check_start(y0, duration_s)?;
+    run(
+        &mut Work::<LX, ZX, E>::with_extra(f, extra, tol),
+        t0_s,
+        y0,
+        duration_s,
+        tol,
+        order_for(tol),
+    )
+}
+
+/// [`integrate`] under the zonal field of degree 3 to 8.
+pub fn integrate_zonal(
+    f: &ZonalField,
+    y0: &[f64; 6],
+    duration_s: f64,
+    tol: f64,
+) -> Result<TaylorRun, IntegrationError> {
+    check_start(y0, duration_s)?;
+    let order = order_for(tol);
+    with_slots!(order, L, Z => run(&mut Work::<L, Z>::new(f, tol), 0.0, y0, duration_s, tol, order))
+}
+
 /// The series of every intermediate, reused from step to step, with the forces `E` adds.
-pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
+pub(crate) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     f: ZonalField,
     pub(super) extra: E,
     /// The integration's relative tolerance, and the last step's length (0 before the
@@ -52,7 +68,7 @@ pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
     last_h_s: f64,
     /// The AVX lanes, where the processor has them.
     #[cfg(target_arch = "x86_64")]
-    avx: Option<super::Avx>,
+    avx: Option<crate::astro::taylor::Avx>,
     x: [Mid<L, Z>; 6],
     /// r^2 without its constant term, and j r2_j (for the power recurrence), `Z` slots
     /// (read as a forward side from the first on).
@@ -64,13 +80,13 @@ pub(super) struct Work<const L: usize, const Z: usize, E = NoExtra> {
 }
 
 impl<const L: usize, const Z: usize> Work<L, Z> {
-    pub(super) fn new(f: &ZonalField, tol: f64) -> Box<Self> {
+    pub(crate) fn new(f: &ZonalField, tol: f64) -> Box<Self> {
         Work::with_extra(f, NoExtra, tol)
     }
 }
 
 impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
-    pub(super) fn with_extra(f: &ZonalField, extra: E, tol: f64) -> Box<Self> {
+    pub(crate) fn with_extra(f: &ZonalField, extra: E, tol: f64) -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
             f: *f,
@@ -78,7 +94,7 @@ impl<const L: usize, const Z: usize, E> Work<L, Z, E> {
             tol,
             last_h_s: 0.0,
             #[cfg(target_arch = "x86_64")]
-            avx: super::Avx::detect(),
+            avx: crate::astro::taylor::Avx::detect(),
             x: [Mid::ZERO; 6],
             r2_tail: [0.0; Z],
             jr2: [0.0; Z],
@@ -183,7 +199,7 @@ fn series_portable<const L: usize, const Z: usize, E: Extra<L, Z>>(
 #[inline(never)]
 fn series_avx<const L: usize, const Z: usize, E: Extra<L, Z>>(
     work: &mut Work<L, Z, E>,
-    lanes: super::Avx,
+    lanes: crate::astro::taylor::Avx,
     y0: &[f64; 6],
     t_s: f64,
     order: usize,
@@ -442,8 +458,8 @@ fn core_mids<I: Lanes, const L: usize, const Z: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::{J2Coefficients, integrate, integrate_zonal};
     use super::*;
+    use crate::astro::taylor::{J2Coefficients, integrate};
 
     const MU: f64 = 398600.4418;
     const R: f64 = 6378.137;
@@ -468,6 +484,24 @@ mod tests {
             mu_km3_s2: MU,
             c,
             degree,
+        }
+    }
+
+    #[test]
+    fn the_avx_lanes_give_the_portable_lanes_bits() {
+        // The same sums in the same order, wider: zonal 8, forwards and back, bit for bit
+        // (on a processor without AVX both runs take the portable lanes).
+        let zonal = field(8);
+        let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
+        for (dt, tol) in [(30000.0, 1e-13), (-20000.0, 1e-10), (50000.0, 1e-15)] {
+            let run = || integrate_zonal(&zonal, &y0, dt, tol).unwrap();
+            let (wide, narrow) = (run(), crate::astro::taylor::portable(run));
+            assert_eq!(wide.steps, narrow.steps);
+            assert_eq!(
+                wide.y.map(f64::to_bits),
+                narrow.y.map(f64::to_bits),
+                "{dt} {tol}"
+            );
         }
     }
 
