@@ -48,6 +48,8 @@ mod optimize;
 mod readme;
 #[path = "repl.rs"]
 mod repl;
+#[path = "sizing.rs"]
+mod sizing;
 #[path = "sweep.rs"]
 mod sweep;
 #[path = "viz.rs"]

@@ -32,6 +32,8 @@ pub mod manoeuvre;
 pub mod stm;
 /// Taylor-series integration under J2 and the zonal field, with added forces.
 pub mod taylor;
+/// A rotating tether as a rigid arm: its tip, catches and tosses, loads and sizing.
+pub mod tether;
 /// Thrust arcs along or against the velocity, with their mass flow.
 pub mod thrust;
 

@@ -163,6 +163,7 @@ fn bare(status: &'static str, notes: &[Problem], message: Option<String>) -> Run
         pareto: None,
         expectations: None,
         dispersion: None,
+        sizing: None,
     }
 }
 
@@ -208,6 +209,10 @@ pub fn json(run: &Run) -> RunJson {
             .dispersion()
             .and_then(|d| d.as_ref().ok())
             .map(|d| json::dispersion::dispersion(scn, d, run.monte_carlo.as_ref())),
+        sizing: prog
+            .reports
+            .contains(&ReportKind::Sizing)
+            .then(|| json::sizing(scn, &crate::engine::sizing::sizing(scn, sol))),
     }
 }
 
@@ -285,6 +290,7 @@ pub fn render_report(kind: ReportKind, run: &Run, full: bool) -> String {
             Some(Ok(d)) => report::dispersion::dispersion(scn, d, run.monte_carlo.as_ref(), full),
             Some(Err(e)) => failed("dispersion", e),
         },
+        ReportKind::Sizing => report::sizing::sizing(scn, &crate::engine::sizing::sizing(scn, sol)),
         ReportKind::Pareto => report::pareto::pareto(
             &prog.front,
             prog.optimize

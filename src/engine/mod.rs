@@ -23,6 +23,8 @@ pub mod maintenance;
 pub mod plan;
 /// The plain-data description of a mission: network, payloads, operations, settings.
 pub mod scenario;
+/// What machine each station's throws and catches would need.
+pub mod sizing;
 /// What a solved mission holds: every event, every station's start and end, the costs of thesis
 /// 6.4 and the convergence record.
 pub mod solution;

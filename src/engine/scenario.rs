@@ -105,6 +105,9 @@ pub struct Settings {
     /// The Moon and Sun.
     #[serde(default)]
     pub third_body: ThirdBodies,
+    /// A tether's material, for `report sizing` (None: no tether mass or section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<crate::astro::tether::Material>,
 }
 
 fn default_zonals() -> [f64; MAX_DEGREE + 1] {
@@ -248,6 +251,7 @@ impl Settings {
             gravity,
             drag: None,
             third_body: ThirdBodies::default(),
+            material: None,
             ..self.clone()
         }
     }
@@ -271,6 +275,7 @@ impl Default for Settings {
             drag: None,
             ballistic_m2_kg: 0.0,
             third_body: ThirdBodies::default(),
+            material: None,
         }
     }
 }

@@ -385,7 +385,7 @@ mod tests {
             ["shortest", "longest"]
         );
         assert_eq!(labels("report ")[0], "impact");
-        assert_eq!(labels("report impact, ").len(), 11);
+        assert_eq!(labels("report impact, ").len(), 12);
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("limit "), ["vrel", "pickup"]);
         assert_eq!(labels("dispersion { "), ["throw", "release"]);

@@ -274,6 +274,46 @@ pub struct RunJson {
     /// The throws' dispersion, with `dispersion`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<dispersion::DispersionJson>,
+    /// With `report sizing`: what machine each station's exchanges need.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sizing: Option<Vec<SizingJson>>,
+}
+
+/// One station's sizing.
+#[derive(Debug, Clone, Serialize)]
+pub struct SizingJson {
+    /// The station.
+    pub station: String,
+    /// Its fastest throw or catch relative to it, m/s.
+    pub vrel_m_s: f64,
+    /// The heaviest payload it throws or catches, kg.
+    pub payload_kg: f64,
+    /// The rotation radius at 4 g, m.
+    pub radius_4g_m: f64,
+    /// The rotation radius at 5 g, m.
+    pub radius_5g_m: f64,
+    /// With `set material`: a tapered tether's least mass, kg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub least_tether_kg: Option<f64>,
+    /// With `set material`: the cross-section at the tip at 4 g, mm^2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_section_mm2: Option<f64>,
+}
+
+/// The `sizing` rows of a run.
+pub fn sizing(scn: &Scenario, rows: &[crate::engine::sizing::StationSizing]) -> Vec<SizingJson> {
+    rows.iter()
+        .map(|r| SizingJson {
+            station: scn.stations[r.station].name.clone(),
+            vrel_m_s: r.vrel_km_s * 1e3,
+            payload_kg: r.payload_kg,
+            radius_4g_m: r.radius_km[0] * 1e3,
+            radius_5g_m: r.radius_km[1] * 1e3,
+            // JSON has no infinity: a mass past f64 is left out.
+            least_tether_kg: r.least_tether_kg.filter(|m| m.is_finite()),
+            cross_section_mm2: r.cross_section_m2.map(|s| s * 1e6),
+        })
+        .collect()
 }
 
 /// One expectation and what the run showed.

@@ -119,7 +119,7 @@ pub enum Statement {
 keyword!(Statement, "statement",
     Statement::Use => "use", "use std/NAME or use \"file.relay\": import a module";
     Statement::Let => "let", "let NAME = VALUE: a named quantity";
-    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | zonal | body_radius | drag | ballistic | third_body | drift_plan | thruster | payload_isp | epoch | snapshot | catch VALUE";
+    Statement::Set => "set", "set arc | tolerance | mu | max_iterations | gravity | j2 | zonal | body_radius | drag | ballistic | third_body | drift_plan | thruster | payload_isp | epoch | snapshot | catch | material VALUE";
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
@@ -353,6 +353,8 @@ pub enum Setting {
     Snapshot,
     /// `set catch`
     Catch,
+    /// `set material`
+    Material,
     /// `set zonal`
     Zonal,
     /// `set drag`
@@ -378,6 +380,7 @@ keyword!(Setting, "setting", renamed ["golden" => Setting::Snapshot],
     Setting::Epoch => "epoch", "set epoch 2031-03-20T12:00:00 UTC: the calendar time of t = 0";
     Setting::Snapshot => "snapshot", "set snapshot { rtol: 1e-9, atol: 0 }: how closely `relay test` compares this script's numbers with its snapshot";
     Setting::Catch => "catch", "set catch { radius: 10 m, speed: 0.5 m/s }: the stations' catch envelope, for `dispersion`";
+    Setting::Material => "material", "set material { strength: 3.0 GPa, density: 970 kg/m^3, safety: 2 }: a tether's material, for `report sizing`";
     Setting::Zonal => "zonal", "set zonal { j3: -2.532e-6, j4: ... }: J3 to J8 in place of EGM2008's (std/earth names them j3_earth .. j8_earth)";
     Setting::Drag => "drag", "set drag none | exponential | exponential { rho0, h0, scale }: the atmosphere's drag on bodies with a `ballistic` coefficient";
     Setting::Ballistic => "ballistic", "set ballistic 0.01 m^2/kg: Cd A / m of every station and payload that gives none (default 0: no drag)";
@@ -410,6 +413,8 @@ pub enum ReportKind {
     Pareto,
     /// Each throw's miss, pickup probability and correction.
     Dispersion,
+    /// The rotation radius each station's fastest exchange needs.
+    Sizing,
 }
 
 keyword!(ReportKind, "report",
@@ -424,6 +429,7 @@ keyword!(ReportKind, "report",
     ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
     ReportKind::Pareto => "pareto", "the Pareto front of an `optimize OBJECTIVE, time`";
     ReportKind::Dispersion => "dispersion", "each catch's 1-sigma miss, pickup probability and correction cost (with `dispersion`)";
+    ReportKind::Sizing => "sizing", "per station its fastest throw or catch, the rotation radius it needs at 4 g and 5 g (thesis eq. 10), and with `set material` the least tether mass and cross-section";
 );
 
 /// What an `expect` measures: its first word.

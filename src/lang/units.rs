@@ -93,6 +93,13 @@ impl Dim {
         m: 0,
         a: 0,
     };
+    /// Pressure or strength (Pa): force per area.
+    pub const PRESSURE: Dim = Dim {
+        l: -1,
+        t: -2,
+        m: 1,
+        a: 0,
+    };
     /// Ballistic coefficient, area per mass (m^2/kg).
     pub const BALLISTIC: Dim = Dim {
         l: 2,
@@ -143,6 +150,7 @@ impl Dim {
             Dim::FORCE => ("a force", "N or mN"),
             Dim::DENSITY => ("a density", "kg/m^3"),
             Dim::BALLISTIC => ("a ballistic coefficient", "m^2/kg"),
+            Dim::PRESSURE => ("a strength", "MPa or GPa"),
             Dim::POWER => ("a power", "W or kW"),
             Dim::THRUST_PER_POWER => ("a thrust per power", "uN/W"),
             _ => ("a quantity", "km, s, kg, deg"),
@@ -209,6 +217,11 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     // 1 W = 1 kg m^2/s^3 = 1e-6 kg km^2/s^3.
     ("W", 1e-6, Dim::POWER),
     ("kW", 1e-3, Dim::POWER),
+    // 1 Pa = 1 kg/(m s^2) = 1e3 kg/(km s^2).
+    ("Pa", 1e3, Dim::PRESSURE),
+    ("kPa", 1e6, Dim::PRESSURE),
+    ("MPa", 1e9, Dim::PRESSURE),
+    ("GPa", 1e12, Dim::PRESSURE),
 ];
 
 fn atom(text: &str) -> Result<(f64, Dim), String> {
@@ -262,6 +275,10 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "uN" => ("micronewton", "a force, 1e-6 N"),
         "W" => ("watt", "a power, 1 kg m^2/s^3"),
         "kW" => ("kilowatt", "a power, 1000 W"),
+        "Pa" => ("pascal", "a strength, 1 N/m^2"),
+        "kPa" => ("kilopascal", "a strength, 1000 Pa"),
+        "MPa" => ("megapascal", "a strength, 1e6 Pa"),
+        "GPa" => ("gigapascal", "a strength, 1e9 Pa"),
         "uN/W" => (
             "micronewton per watt",
             "an electrodynamic tether's thrust per power",

@@ -162,6 +162,13 @@ fn network(scn: &Scenario) -> String {
     };
     let _ = writeln!(s, "set thruster {}", thruster(&st.thruster));
     let _ = writeln!(s, "set payload_isp {} s", st.payload_isp_s);
+    if let Some(m) = &st.material {
+        let _ = writeln!(
+            s,
+            "set material {{ strength: {} Pa, density: {} kg/m^3, safety: {} }}",
+            m.strength_pa, m.density_kg_m3, m.safety
+        );
+    }
     s.push('\n');
     for x in &scn.stations {
         let e = &x.elements;

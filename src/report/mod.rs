@@ -11,6 +11,8 @@ pub mod dispersion;
 pub mod maintenance;
 /// The Pareto front of an optimization against mission time, as a table.
 pub mod pareto;
+/// `report sizing`: what machine each station's fastest throw or catch would need.
+pub mod sizing;
 
 /// The rows a table shows unless the full table is asked for: the first ones and the last
 /// few, with a note of what was left out.

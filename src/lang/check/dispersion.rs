@@ -60,7 +60,7 @@ impl Checker<'_> {
     }
 
     /// A positive quantity of `dim` at most `max`, or a diagnostic.
-    fn bounded_positive(
+    pub(super) fn bounded_positive(
         &mut self,
         e: &Expr,
         dim: Dim,
@@ -85,7 +85,7 @@ impl Checker<'_> {
     }
 
     /// A block value, or a diagnostic naming what it should look like.
-    fn block_of<'a>(
+    pub(super) fn block_of<'a>(
         &mut self,
         v: &'a Value,
         what: &str,

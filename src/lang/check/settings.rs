@@ -92,6 +92,7 @@ impl Checker<'_> {
                 self.set_snapshot(v);
             }
             Some(Setting::Catch) => self.set_catch(v),
+            Some(Setting::Material) => self.set_material(v),
             Some(Setting::Gravity) => {
                 if let Some(g) = self.gravity_model(v, tail) {
                     self.program.scenario.settings.gravity = g;
@@ -222,5 +223,66 @@ impl Checker<'_> {
         let p = err(&self.src, Code::Range, v.span(), message(x), "out of range").with_help(help);
         self.problems.push(p);
         None
+    }
+
+    /// `set material { strength: 3.0 GPa, density: 970 kg/m^3, safety: 2 }`.
+    fn set_material(&mut self, v: &Value) {
+        let example = "set material { strength: 3.0 GPa, density: 970 kg/m^3, safety: 2 }";
+        let Some(fields) = self.block_of(v, "a material", example) else {
+            return;
+        };
+        let map = self.fields("material", fields, &block_fields("material"));
+        let mut bounded = |name: &str, dim: Dim, max: (f64, &str), example: &str, help: &str| {
+            let f = self.required(&map, name, "a material", v.span(), example)?;
+            let e = self.push(self.expr_of(&f.value))?;
+            self.bounded_positive(e, dim, name, max, help)
+        };
+        // Up to 1,000 GPa (a carbon nanotube's is some 100) and 100,000 kg/m^3.
+        let strength = bounded(
+            "strength",
+            Dim::PRESSURE,
+            (1e15, "1000 GPa"),
+            "3.0 GPa",
+            "a fibre's ultimate tensile strength, such as `strength: 3.0 GPa`",
+        );
+        let density = bounded(
+            "density",
+            Dim::DENSITY,
+            (1e14, "100000 kg/m^3"),
+            "970 kg/m^3",
+            "the fibre's density, such as `density: 970 kg/m^3`",
+        );
+        let safety = match map.get("safety") {
+            None => Some(2.0),
+            Some(f) => {
+                let e = self.push(self.expr_of(&f.value));
+                match e.and_then(|e| self.push(self.quantity(e, Dim::NONE, "safety"))) {
+                    Some(x) if (1.0..=100.0).contains(&x) => Some(x),
+                    Some(x) => {
+                        let p = err(
+                            &self.src,
+                            Code::Range,
+                            f.value.span(),
+                            format!("a safety factor is from 1 to 100, not {x}"),
+                            "out of range",
+                        )
+                        .with_help("the strength is divided by it: write e.g. `safety: 2`");
+                        self.problems.push(p);
+                        None
+                    }
+                    None => None,
+                }
+            }
+        };
+        if let (Some(s), Some(d), Some(f)) = (strength, density, safety) {
+            // Pa and kg/m^3 from relay's units, by the factors their words were read with
+            // (so that the script `--out` writes reads back to the same numbers).
+            let factor = |unit: &str| crate::lang::units::parse_unit(unit).map_or(1.0, |u| u.0);
+            self.program.scenario.settings.material = Some(crate::astro::tether::Material {
+                strength_pa: s / factor("Pa"),
+                density_kg_m3: d / factor("kg/m^3"),
+                safety: f,
+            });
+        }
     }
 }

@@ -256,6 +256,17 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "scale",
         "the scale height H: rho0 exp(-(h - h0) / H)",
     ),
+    (
+        "material",
+        "strength",
+        "the tether material's ultimate tensile strength (MPa or GPa)",
+    ),
+    ("material", "density", "its density (kg/m^3)"),
+    (
+        "material",
+        "safety",
+        "the safety factor on its strength (at least 1; default 2)",
+    ),
 ];
 
 /// The blocks with fields, in order.
@@ -273,6 +284,7 @@ pub const BLOCKS: &[&str] = &[
     "correct",
     "zonal",
     "drag",
+    "material",
 ];
 
 /// The fields of block `block`, in order.
