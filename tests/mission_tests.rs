@@ -382,3 +382,51 @@ fn regress_old_spellings_are_read_and_named() {
         r.stderr
     );
 }
+
+#[test]
+fn regress_junit_tells_errors_from_failures_with_times_and_files() {
+    let d = scratch("mt_junit");
+    write(&d, "pass.relay", &hop("expect vrel < 1 km/s\n"));
+    write(&d, "fail.relay", &hop("expect vrel < 1 m/s\n"));
+    // A script that no longer checks: an error of the run, not a failed expectation.
+    write(
+        &d,
+        "broken.relay",
+        &hop("expect vrel < 1 m/s\nstation S1 { a: 1 km }\n"),
+    );
+    Relay::new()
+        .current_dir(&d)
+        .args(&[
+            "test",
+            "--junit",
+            "out.xml",
+            "pass.relay",
+            "fail.relay",
+            "broken.relay",
+        ])
+        .code(1)
+        .run();
+    let xml = std::fs::read_to_string(d.join("out.xml")).unwrap();
+    assert!(
+        xml.contains("tests=\"3\" failures=\"1\" errors=\"1\" skipped=\"0\""),
+        "{xml}"
+    );
+    assert_eq!(
+        xml.matches("<error message=\"broken.relay: ").count(),
+        1,
+        "{xml}"
+    );
+    assert_eq!(
+        xml.matches("<failure message=\"fail.relay: ").count(),
+        1,
+        "{xml}"
+    );
+    assert_eq!(
+        xml.matches(" time=\"").count(),
+        5,
+        "every case and both suites: {xml}"
+    );
+    assert!(xml.contains("file=\"pass.relay\""), "{xml}");
+    // Each text starts with its file.
+    assert!(xml.contains("\">fail.relay\nline "), "{xml}");
+}

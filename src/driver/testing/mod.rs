@@ -136,6 +136,24 @@ impl fmt::Display for Reason {
     }
 }
 
+impl Reason {
+    /// Whether it stopped the script from being tested at all (it no longer reads,
+    /// checks or solves, or its snapshot cannot be read), rather than a result that
+    /// differs from what it should be.
+    pub fn is_error(&self) -> bool {
+        matches!(
+            self,
+            Reason::Unreadable(_)
+                | Reason::Problem { .. }
+                | Reason::Failure(_)
+                | Reason::SnapshotNotJson { .. }
+                | Reason::SnapshotUnreadable(_)
+                | Reason::Unwritten(_)
+                | Reason::Crashed
+        )
+    }
+}
+
 impl Serialize for Reason {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
@@ -155,6 +173,8 @@ pub struct ScriptResult {
     pub expectations: Vec<Measured>,
     /// With `bless`: whether its snapshot was written new or changed.
     pub blessed: Option<Blessed>,
+    /// How long it took, s (wall clock; in the JUnit file, not the text report).
+    pub time_s: f64,
     /// What the run read: the script and every file it `use`s. No output of the test run
     /// (a blessed snapshot, the JUnit file) may be one of them, nor a snapshot of the run.
     #[serde(skip)]

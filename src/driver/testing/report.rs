@@ -68,23 +68,33 @@ fn first(r: &ScriptResult) -> String {
     r.reasons.first().map_or(String::new(), ToString::to_string)
 }
 
-/// The results as JUnit XML: one test suite, one test case per script.
+/// The results as JUnit XML: one test suite, one test case per script, each with its
+/// time; a script that no longer reads, checks or solves is an `<error>`, one whose
+/// results differ a `<failure>`; either's text starts with the script's path.
 pub fn junit(results: &[ScriptResult]) -> String {
     let n = |v: Verdict| results.iter().filter(|r| r.verdict == v).count();
+    let errored = |r: &ScriptResult| r.reasons.iter().any(|x| x.is_error());
+    let errors = results
+        .iter()
+        .filter(|r| r.verdict == Verdict::Failed && errored(r))
+        .count();
+    let failures = n(Verdict::Failed) - errors;
+    let time: f64 = results.iter().map(|r| r.time_s).sum();
+    let counts = format!(
+        "tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"{}\" time=\"{time:.3}\"",
+        results.len(),
+        n(Verdict::Skipped)
+    );
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x.push_str(&format!(
-        "<testsuites tests=\"{}\" failures=\"{}\" skipped=\"{}\">\n  <testsuite name=\"relay test\" tests=\"{}\" failures=\"{}\" skipped=\"{}\">\n",
-        results.len(),
-        n(Verdict::Failed),
-        n(Verdict::Skipped),
-        results.len(),
-        n(Verdict::Failed),
-        n(Verdict::Skipped)
+        "<testsuites {counts}>\n  <testsuite name=\"relay test\" {counts}>\n"
     ));
     for r in results {
-        let name = escape(&r.path.display().to_string());
+        let path = r.path.display().to_string();
+        let name = escape(&path);
         x.push_str(&format!(
-            "    <testcase classname=\"relay\" name=\"{name}\""
+            "    <testcase classname=\"relay\" name=\"{name}\" file=\"{name}\" time=\"{:.3}\"",
+            r.time_s
         ));
         match r.verdict {
             Verdict::Passed => x.push_str("/>\n"),
@@ -92,17 +102,17 @@ pub fn junit(results: &[ScriptResult]) -> String {
                 ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
                 escape(&first(r))
             )),
-            Verdict::Failed => x.push_str(&format!(
-                ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>\n",
-                escape(&first(r)),
-                escape(
-                    &r.reasons
-                        .iter()
-                        .map(ToString::to_string)
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                )
-            )),
+            Verdict::Failed => {
+                let tag = if errored(r) { "error" } else { "failure" };
+                let text: Vec<String> = std::iter::once(path.clone())
+                    .chain(r.reasons.iter().map(ToString::to_string))
+                    .collect();
+                x.push_str(&format!(
+                    ">\n      <{tag} message=\"{}\">{}</{tag}>\n    </testcase>\n",
+                    escape(&format!("{path}: {}", first(r))),
+                    escape(&text.join("\n"))
+                ));
+            }
         }
     }
     x.push_str("  </testsuite>\n</testsuites>\n");

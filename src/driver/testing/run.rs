@@ -17,15 +17,18 @@ pub(super) fn test_one(path: &Path, o: &TestOptions) -> ScriptResult {
         reasons: Vec::new(),
         expectations: Vec::new(),
         blessed: None,
+        time_s: 0.0,
         inputs: vec![path.to_path_buf()],
         pending: None,
     };
+    let started = std::time::Instant::now();
     let caught =
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(path, o, &mut r)));
     if caught.is_err() {
         r.verdict = Verdict::Failed;
         r.reasons.insert(0, Reason::Crashed);
     }
+    r.time_s = started.elapsed().as_secs_f64();
     r
 }
 
