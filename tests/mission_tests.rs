@@ -75,7 +75,7 @@ fn regress_a_failed_expectation_fails_the_run_with_the_value_got() {
         .current_dir(&r.dir)
         .args(&["run", "mission.relay"])
         .code(1)
-        .stderr_has("expectation failed: vrel is 0.")
+        .stderr_has("m/s, not < 1 m/s")
         .run();
     assert!(text.stderr.contains("mission.relay:6:1"), "{}", text.stderr);
 }
@@ -109,7 +109,7 @@ fn regress_relay_test_reports_each_script_and_the_totals() {
         r.stdout
     );
     assert!(
-        lines[1].starts_with("FAILED  fail.relay: line 6: expect vrel < 0.001 km/s: got 0."),
+        lines[1].starts_with("FAILED  fail.relay: line 6: expect vrel < 1 m/s: got 204."),
         "{}",
         r.stdout
     );
@@ -301,7 +301,7 @@ fn regress_parallel_runs_print_what_one_worker_prints_and_junit_lists_every_scri
     let xml = std::fs::read_to_string(d.join("out.xml")).unwrap();
     assert_eq!(xml.matches("<testcase ").count(), 8);
     assert_eq!(xml.matches("<failure ").count(), 3);
-    assert!(xml.contains("&lt; 0.001 km/s"), "escaped: {xml}");
+    assert!(xml.contains("&lt; 1 m/s"), "escaped: {xml}");
     // The JUnit file is an output: it may not be one of the scripts.
     Relay::new()
         .current_dir(&d)
@@ -429,4 +429,36 @@ fn regress_junit_tells_errors_from_failures_with_times_and_files() {
     assert!(xml.contains("file=\"pass.relay\""), "{xml}");
     // Each text starts with its file.
     assert!(xml.contains("\">fail.relay\nline "), "{xml}");
+}
+
+#[test]
+fn regress_expectations_speak_in_the_units_they_were_written_in() {
+    let d = scratch("mt_units");
+    write(
+        &d,
+        "m.relay",
+        &hop("expect miss = 18 m within 2 m\nexpect station S1 e > 50 %\n"),
+    );
+    let r = Relay::new()
+        .current_dir(&d)
+        .args(&["run", "m.relay"])
+        .code(1)
+        .run();
+    assert!(
+        r.stderr.contains("m, not = 18 m within 2 m"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("%, not > 50 %"), "{}", r.stderr);
+    assert!(!r.stderr.contains("0.018000000000000002"), "{}", r.stderr);
+    let t = Relay::new()
+        .current_dir(&d)
+        .args(&["test", "m.relay"])
+        .code(1)
+        .run();
+    assert!(
+        t.stdout.contains("expect miss = 18 m within 2 m: got "),
+        "{}",
+        t.stdout
+    );
 }

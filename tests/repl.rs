@@ -373,7 +373,7 @@ fn regress_repl_test_checks_the_sessions_expectations() {
     );
     assert!(
         r.out
-            .contains("FAILED  expect mission_time < 3600 s: got 25693.3"),
+            .contains("FAILED  expect mission_time < 1 h: got 7.137"),
         "{}",
         r.out
     );

@@ -157,6 +157,11 @@ impl Run {
                     passed: got.as_ref().is_ok_and(|g| x.holds(*g)),
                     reason: got.err(),
                     line,
+                    // A pickup is shown in per cent already.
+                    written_unit: match x.subject {
+                        Subject::Pickup { .. } => None,
+                        _ => x.written_unit.clone(),
+                    },
                 }
             })
             .collect()
@@ -213,6 +218,12 @@ fn shown_to(v: f64, unit: &str, within: Option<f64>) -> String {
     }
 }
 
+/// A number the script wrote, read back through a unit's factor: rounded to 12
+/// significant digits.
+fn as_written(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
+}
+
 /// A number as the script can write it: its shortest exact form.
 fn shown(v: f64, unit: &str) -> String {
     let n = if v == 0.0 || (1e-4..1e12).contains(&v.abs()) {
@@ -228,42 +239,58 @@ fn shown(v: f64, unit: &str) -> String {
 }
 
 impl Measured {
+    /// Its numbers as messages show them: in the unit the script wrote the value in (`18 m`,
+    /// `0.1 %`), else in relay's: (expected, within, got, unit).
+    fn in_written_unit(&self) -> (f64, Option<f64>, Option<f64>, &str) {
+        match &self.written_unit {
+            // What the script wrote comes back through its unit's factor within a rounding:
+            // twelve digits give its own number again (`18 m`, not 18.000000000000004 m).
+            Some((u, f)) if *f > 0.0 => (
+                as_written(self.expected / f),
+                self.within.map(|w| as_written(w / f)),
+                self.got.map(|g| g / f),
+                u.as_str(),
+            ),
+            _ => (self.expected, self.within, self.got, self.unit),
+        }
+    }
+
     /// `expect station S1 a = 8946.37 km within 0.01 km: got 8932.988 km`.
     pub fn line(&self) -> String {
-        let within = self.within.map_or(String::new(), |w| {
-            format!(" within {}", shown(w, self.unit))
-        });
-        let got = match (self.got, &self.reason) {
-            (Some(g), _) => format!("got {}", shown_to(g, self.unit, self.within)),
+        let (expected, within, got, unit) = self.in_written_unit();
+        let within_text = within.map_or(String::new(), |w| format!(" within {}", shown(w, unit)));
+        let got = match (got, &self.reason) {
+            (Some(g), _) => format!("got {}", shown_to(g, unit, within)),
             (None, r) => r.clone().unwrap_or_else(|| "no value".into()),
         };
         format!(
-            "expect {} {} {}{within}: {got}",
+            "expect {} {} {}{within_text}: {got}",
             self.quantity,
             self.compare,
-            shown(self.expected, self.unit)
+            shown(expected, unit)
         )
     }
 }
 
 fn failure(x: &Expectation, m: &Measured) -> Problem {
-    let wanted = match m.within {
+    let (expected, within, got, unit) = m.in_written_unit();
+    let wanted = match within {
         Some(w) => format!(
             "{} {} within {}",
             m.compare,
-            shown(m.expected, m.unit),
-            shown(w, m.unit)
+            shown(expected, unit),
+            shown(w, unit)
         ),
-        None => format!("{} {}", m.compare, shown(m.expected, m.unit)),
+        None => format!("{} {}", m.compare, shown(expected, unit)),
     };
-    let (message, label) = match (&m.got, &m.reason) {
+    let (message, label) = match (&got, &m.reason) {
         (Some(g), _) => (
             format!(
                 "expectation failed: {} is {}, not {wanted}",
                 m.quantity,
-                shown_to(*g, m.unit, m.within)
+                shown_to(*g, unit, within)
             ),
-            format!("got {}", shown_to(*g, m.unit, m.within)),
+            format!("got {}", shown_to(*g, unit, within)),
         ),
         (None, r) => (
             format!(
@@ -274,10 +301,10 @@ fn failure(x: &Expectation, m: &Measured) -> Problem {
             "not measured".to_string(),
         ),
     };
-    let help = match m.got {
+    let help = match got {
         Some(g) if m.compare == "=" => format!(
             "it is off by {}; if the new value is right, write it here (or widen `within`)",
-            shown_to((g - m.expected).abs(), m.unit, m.within)
+            shown_to((g - expected).abs(), unit, within)
         ),
         Some(_) => "if the mission changed on purpose, change the expectation; otherwise find what changed the result".to_string(),
         None => format!("`expect {}` needs a mission that has it", m.quantity),

@@ -338,6 +338,10 @@ pub struct ExpectationJson {
     pub reason: Option<String>,
     /// The line it was written on (1-based).
     pub line: usize,
+    /// The unit the script wrote the value in and its factor to `unit` (messages show the
+    /// numbers in it; the JSON keeps `unit`).
+    #[serde(skip)]
+    pub written_unit: Option<(String, f64)>,
 }
 
 /// One plan of a Pareto front.

@@ -89,6 +89,9 @@ pub struct Expectation {
     pub value: f64,
     /// The tolerance of `=`, in the same units.
     pub within: Option<f64>,
+    /// The unit its value was written in and that unit's factor to relay's (`m`, 1e-3),
+    /// when it was written as a number with a unit: messages show numbers in it.
+    pub written_unit: Option<(String, f64)>,
     /// Where it was written.
     pub origin: Origin,
 }
@@ -117,6 +120,18 @@ pub struct SnapshotTolerance {
     pub rtol: f64,
     /// Absolute tolerance, in the quantity's own units.
     pub atol: f64,
+}
+
+/// The unit a value was written in, with its factor, when it is one number with a unit.
+fn written_unit(e: &Expr) -> Option<(String, f64)> {
+    match e {
+        Expr::Quantity {
+            unit: Some((u, _)), ..
+        } => crate::lang::units::parse_unit(u)
+            .ok()
+            .map(|(factor, _)| (u.clone(), factor)),
+        _ => None,
+    }
 }
 
 /// An `expect` waiting for the whole script (its names may be made by a traffic).
@@ -223,6 +238,7 @@ impl Checker<'_> {
                     compare: p.ast.compare.0,
                     value: p.value,
                     within: p.within,
+                    written_unit: written_unit(&p.ast.value),
                     origin: p.origin,
                 });
             }
