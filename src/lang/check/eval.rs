@@ -183,7 +183,11 @@ impl Checker<'_> {
         candidates: impl IntoIterator<Item = &'a str>,
     ) -> Problem {
         let src = &self.src.clone();
-        if self.refused.contains(&id.name) {
+        let of_refused_network = || {
+            let stem = id.name.trim_end_matches(|c: char| c.is_ascii_digit());
+            stem.len() < id.name.len() && self.refused_networks.contains(stem)
+        };
+        if self.refused.contains(&id.name) || of_refused_network() {
             return err(
                 src,
                 Code::UnknownName,

@@ -182,6 +182,8 @@ pub struct Checker<'l> {
     /// Stations, payloads and `let`s whose declaration had an error: a reference to one is
     /// not a second diagnostic.
     refused: std::collections::HashSet<String>,
+    /// Networks declared with an error: their stations' names (`S` gives S1, S2, ...).
+    refused_networks: std::collections::HashSet<String>,
     /// `set j2` and `set body_radius` in this file, warned about if gravity is not J2.
     j2_only: Vec<(SourceFile, Span, &'static str)>,
     /// Where `set drag`, `set third_body` and the first ballistic coefficient were written.
@@ -236,6 +238,7 @@ impl<'l> Checker<'l> {
             third_body_origin: None,
             ballistic_origin: None,
             refused: std::collections::HashSet::new(),
+            refused_networks: std::collections::HashSet::new(),
             overrides: Vec::new(),
             dispersion: Default::default(),
         }
@@ -346,10 +349,18 @@ impl<'l> Checker<'l> {
             Stmt::Let(id, _) => Some((id, self.program.lets.contains_key(&id.name))),
             _ => None,
         };
+        let failed = self.problems[before..].iter().any(Problem::is_error);
         if let Some((id, false)) = declared
-            && self.problems[before..].iter().any(Problem::is_error)
+            && failed
         {
             self.refused.insert(id.name.clone());
+        }
+        // A network refused for an error names its stations NAME1, NAME2, ... all the same.
+        if let Stmt::Network(id, _) = stmt
+            && failed
+            && !self.station_ids.contains_key(&format!("{}1", id.name))
+        {
+            self.refused_networks.insert(id.name.clone());
         }
     }
 
