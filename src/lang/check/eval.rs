@@ -227,10 +227,16 @@ impl Checker<'_> {
         let q = self.eval(src, e).map_err(|p| unit_help_for(p, dim, what))?;
         if q.dim != dim {
             let (name, example) = dim.describe();
-            let found = if q.dim == Dim::NONE {
-                "a number without a unit".to_string()
-            } else {
-                q.dim.to_string()
+            let found = match e {
+                _ if q.dim == Dim::NONE => "a number without a unit".to_string(),
+                // One number with its unit: the unit as written, and what it is.
+                Expr::Quantity {
+                    unit: Some((u, _)), ..
+                } => match q.dim.describe() {
+                    ("a quantity", _) => format!("`{u}`"),
+                    (kind, _) => format!("{kind} (`{u}`)"),
+                },
+                _ => q.dim.to_string(),
             };
             return Err(err(
                 src,
