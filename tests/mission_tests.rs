@@ -462,3 +462,31 @@ fn regress_expectations_speak_in_the_units_they_were_written_in() {
         t.stdout
     );
 }
+
+#[test]
+fn regress_relay_test_checks_the_expectations_of_a_used_file() {
+    let d = scratch("mt_used");
+    // The network and its expectation in one file, a script that only uses it.
+    write(&d, "net.relay", &hop("expect vrel < 1 m/s\n"));
+    write(&d, "m.relay", "use \"net.relay\"\n");
+    let r = Relay::new()
+        .current_dir(&d)
+        .args(&["test", "m.relay"])
+        .code(1)
+        .run();
+    assert!(
+        r.stdout
+            .contains("FAILED  m.relay: line 6: expect vrel < 1 m/s"),
+        "{}",
+        r.stdout
+    );
+    // The folder: both are tests now, as `relay run` would check both.
+    let r = Relay::new().current_dir(&d).args(&["test"]).code(1).run();
+    assert!(r.stdout.ends_with("0 passed, 2 failed\n"), "{}", r.stdout);
+    let run = Relay::new()
+        .current_dir(&d)
+        .args(&["run", "m.relay"])
+        .code(1)
+        .run();
+    assert!(run.stderr.contains("expectation failed"), "{}", run.stderr);
+}

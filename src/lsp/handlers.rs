@@ -108,7 +108,8 @@ fn word_at(text: &str, at: usize) -> Option<String> {
 /// The document's `expect`s, solved and measured: a hint where one holds, an error where
 /// it does not (with the value got); nothing when it has none or does not check.
 pub(super) fn expect_hints(uri: &str, text: &str) -> Vec<Diagnostic> {
-    if !crate::driver::testing::states_expect(text) {
+    // Its own: a used file's expectations are hints of that file, not of lines here.
+    if !crate::driver::testing::states_own_expect(text) {
         return Vec::new();
     }
     let name = from_proto::display_name(uri);
@@ -120,9 +121,12 @@ pub(super) fn expect_hints(uri: &str, text: &str) -> Vec<Diagnostic> {
     let Ok(run) = crate::driver::run(&src, &crate::driver::RunOptions::default()) else {
         return Vec::new();
     };
-    run.expectations()
-        .into_iter()
-        .map(|m| {
+    run.program
+        .expectations
+        .iter()
+        .zip(run.expectations())
+        .filter(|(x, _)| x.origin.src.name() == name)
+        .map(|(_, m)| {
             let line = m.line.saturating_sub(1) as u32;
             let end = text
                 .lines()

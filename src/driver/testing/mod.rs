@@ -200,12 +200,32 @@ pub fn snapshot_path(script: &Path) -> PathBuf {
     }
 }
 
-/// Whether a script states an `expect` (by its syntax, without checking it).
-pub fn states_expect(text: &str) -> bool {
+/// Whether a script's own text states an `expect` (by its syntax, without checking it).
+pub fn states_own_expect(text: &str) -> bool {
     let (stmts, _) = crate::lang::syntax::parse(text);
     stmts
         .iter()
         .any(|s| matches!(s.stmt, crate::lang::syntax::Stmt::Expect(_)))
+}
+
+/// Whether a script states an `expect`, itself or in a file it `use`s (the rule of
+/// `relay run`, `:test` and the language server too). By its syntax alone when it has one
+/// or uses nothing; else checked (not solved), its files read from beside `path`.
+pub fn states_expect(path: Option<&Path>, text: &str) -> bool {
+    use crate::lang::syntax::Stmt;
+    if states_own_expect(text) {
+        return true;
+    }
+    let (stmts, _) = crate::lang::syntax::parse(text);
+    if !stmts.iter().any(|s| matches!(s.stmt, Stmt::Use(_))) {
+        return false;
+    }
+    let name = path.map_or("<script>".to_string(), |p| p.display().to_string());
+    let src = super::Source {
+        path,
+        ..super::Source::text(&name, text)
+    };
+    super::check(&src).is_ok_and(|c| !c.program.expectations.is_empty())
 }
 
 /// The scripts under `paths`, sorted: a file named is taken as it is; a folder gives every
@@ -234,7 +254,8 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
                     }
                 } else if name.ends_with(".relay")
                     && (snapshot_path(&path).exists()
-                        || crate::files::read_source(&path).is_ok_and(|t| states_expect(&t)))
+                        || crate::files::read_source(&path)
+                            .is_ok_and(|t| states_expect(Some(&path), &t)))
                 {
                     // `./a.relay` is shown as `a.relay`.
                     out.push(

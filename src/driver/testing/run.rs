@@ -38,7 +38,7 @@ fn run_one(path: &Path, o: &TestOptions, r: &mut ScriptResult) {
         Err(e) => return r.reasons.push(Reason::Unreadable(e.to_string())),
     };
     let snap = snapshot_path(path);
-    if !states_expect(&text) && !snap.exists() && !o.bless {
+    if !states_expect(Some(path), &text) && !snap.exists() && !o.bless {
         r.verdict = Verdict::Skipped;
         r.reasons.push(Reason::NothingToTest);
         return;
