@@ -3,6 +3,7 @@
 //! known optima found by every method.
 
 use super::common;
+use crate::builder::Relay;
 use common::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -511,3 +512,52 @@ fn val_four_payload_missions_beat_the_thesis_table_18() {
 /// The Pareto front of cost and mission time, and the mission-time bound.
 #[path = "optimize/pareto.rs"]
 mod pareto;
+
+#[test]
+fn regress_expectations_written_before_optimize_describe_the_plan_as_written() {
+    // An example's expectations, written for its plan, with an `optimize` appended: the
+    // optimized run does not fail for them, and says so at the `optimize`.
+    let base = std::fs::read_to_string("examples/base_case.relay").unwrap();
+    let text = base + "optimize energy { method: de, seed: 1, evaluations: 200 }\n";
+    let r = Relay::new()
+        .script(&text)
+        .args(&["run", "mission.relay", "--json"])
+        .code(0)
+        .run();
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(v["status"], "ok", "{}", r.stdout);
+    let all = v["expectations"].as_array().unwrap();
+    assert!(!all.is_empty());
+    for e in all {
+        assert_eq!(e["passed"], true);
+        assert!(
+            e["reason"].as_str().unwrap().starts_with("not checked"),
+            "{e}"
+        );
+    }
+    assert!(
+        v["diagnostics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|d| d["code"] == "relay::ignored"
+                && d["message"]
+                    .as_str()
+                    .unwrap()
+                    .contains("written before this `optimize`")),
+        "{}",
+        r.stdout
+    );
+    // Written after it, they are the optimized plan's, and checked.
+    let r = Relay::new()
+        .args(&["run", "examples/optimize_base_case.relay", "--json"])
+        .run();
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert!(
+        v["expectations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|e| e["got"].is_number())
+    );
+}

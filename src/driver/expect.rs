@@ -23,6 +23,9 @@ fn unit_of(dim: Dim) -> &'static str {
     }
 }
 
+/// Why an expectation written for the plan before an optimization is not measured.
+const NOT_CHECKED: &str = "not checked: written before `optimize`, it describes the plan as written (write it after `optimize` to check the optimized plan)";
+
 impl Run {
     /// The value of a subject in this run, or why there is none.
     pub fn measure(&self, s: Subject) -> Result<f64, String> {
@@ -134,13 +137,31 @@ impl Run {
         })
     }
 
-    /// Every expectation of the program, measured.
+    /// Whether expectation `x` was written for the plan before this run's optimization:
+    /// every one but those written after the `optimize` statement, in its file. Those
+    /// describe the script as written and are not checked against the optimized plan.
+    pub fn written_before_optimizing(&self, x: &Expectation) -> bool {
+        match (&self.optimization, &self.program.optimize) {
+            (Some(_), Some((_, o))) => {
+                !(x.origin.src.name() == o.src.name() && x.origin.span.start > o.span.start)
+            }
+            _ => false,
+        }
+    }
+
+    /// Every expectation of the program, measured (those written for the plan before an
+    /// optimization are reported as not checked, and hold).
     pub fn expectations(&self) -> Vec<Measured> {
         self.program
             .expectations
             .iter()
             .map(|x| {
-                let got = self.measure(x.subject);
+                let got = if self.written_before_optimizing(x) {
+                    Err(NOT_CHECKED.to_string())
+                } else {
+                    self.measure(x.subject)
+                };
+                let skipped = got.as_ref().is_err_and(|e| e == NOT_CHECKED);
                 let (line, _) = crate::lang::diag::line_col(&x.origin.src, x.origin.span.start);
                 // A pickup is written and shown in per cent.
                 let (scale, unit) = match x.subject {
@@ -154,7 +175,7 @@ impl Run {
                     within: x.within.map(|w| w * scale),
                     got: got.as_ref().ok().map(|g| g * scale),
                     unit,
-                    passed: got.as_ref().is_ok_and(|g| x.holds(*g)),
+                    passed: skipped || got.as_ref().is_ok_and(|g| x.holds(*g)),
                     reason: got.err(),
                     line,
                     // A pickup is shown in per cent already.
@@ -166,6 +187,33 @@ impl Run {
             })
             .collect()
     }
+}
+
+/// A warning at the `optimize` when the expectations written before it are left
+/// unchecked.
+pub(super) fn unchecked(run: &Run) -> Option<Problem> {
+    let (_, o) = run.program.optimize.as_ref()?;
+    let n = run
+        .program
+        .expectations
+        .iter()
+        .filter(|x| run.written_before_optimizing(x))
+        .count();
+    (n > 0).then(|| {
+        Problem::warning(
+            Code::Ignored,
+            &o.src,
+            o.span,
+            format!(
+                "{} written before this `optimize` {} not checked: {} the plan as written, not the optimized one",
+                crate::driver::present::counted_as(n, "expectation", "expectations"),
+                if n == 1 { "is" } else { "are" },
+                if n == 1 { "it describes" } else { "they describe" }
+            ),
+            "optimized",
+        )
+        .with_help("write an `expect` after `optimize` to check the optimized plan")
+    })
 }
 
 /// The errors of the expectations that do not hold, at their lines.

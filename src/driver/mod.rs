@@ -247,5 +247,6 @@ pub fn run_checked(
     phases::write(&mut run, o)?;
     let failed = expect::failures(&run);
     run.notes.extend(failed);
+    run.notes.extend(expect::unchecked(&run));
     Ok(run)
 }
