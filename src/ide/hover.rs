@@ -16,9 +16,23 @@ use crate::optimize::{Method, Objective};
 /// word's span.
 pub fn hover(text: &str, at: usize, name: &str, c: &Checker<'static>) -> Option<(String, Span)> {
     let span = word_span(text, at)?;
+    if in_comment(text, span.start) {
+        return None;
+    }
     let word = &text[span.start..span.end];
     let place = Place::at(text, span.start);
     let rest = text[span.end..].trim_start_matches([' ', '\t']);
+    if matches!(place.last(), Some(Token::Number)) && !is_clause(word) {
+        // A unit, the whole of a compound one (`mm/s`, `km^3/s^2`).
+        let unit = unit_span(text, span);
+        let written = &text[unit.start..unit.end];
+        if let Some(h) = crate::lang::units::unit_help(written) {
+            return Some((format!("{h}\n"), unit));
+        }
+    }
+    if let Some(h) = plain_word(&place, word) {
+        return Some((h, span));
+    }
     let shown = if word == "hohmann" {
         hohmann_estimate(name, c.clone(), at).or_else(|| help_of::<Clause>(word))
     } else if rest.starts_with(':') {
@@ -55,6 +69,68 @@ pub fn word_span(text: &str, at: usize) -> Option<Span> {
         .map_or(text.len(), |(i, _)| at + i);
     let w = &text[start..end];
     (!w.is_empty() && !w.starts_with(|c: char| c.is_ascii_digit())).then_some(Span { start, end })
+}
+
+/// Whether byte `at` is within a comment: after a `#` on its line that no string holds.
+fn in_comment(text: &str, at: usize) -> bool {
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let mut in_string = false;
+    for c in text[line_start..at].chars() {
+        match c {
+            '"' => in_string = !in_string,
+            '#' if !in_string => return true,
+            _ => {}
+        }
+    }
+    false
+}
+
+/// The whole unit that starts with the word `word` just after a number: its `/` and
+/// `^n` parts too (`mm/s`, `km^3/s^2`).
+fn unit_span(text: &str, word: Span) -> Span {
+    let end = text[word.end..]
+        .char_indices()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || matches!(c, '/' | '^')))
+        .map_or(text.len(), |(i, _)| word.end + i);
+    Span {
+        start: word.start,
+        end,
+    }
+}
+
+/// Words that are no keyword set's: `within`, `open_loop`, a time scale, a standard
+/// library module.
+fn plain_word(place: &Place<'_>, word: &str) -> Option<String> {
+    if let Some((scale, _)) = crate::engine::epoch::SCALES
+        .iter()
+        .find(|(n, _)| *n == word)
+    {
+        let what = match *scale {
+            "UTC" => {
+                "Coordinated Universal Time, with its leap seconds (an epoch written in UTC is shown in UTC)"
+            }
+            "TAI" => "International Atomic Time, relay's own scale",
+            "TT" => "Terrestrial Time, TAI + 32.184 s",
+            "TDB" | "ET" => "Barycentric Dynamical Time (ET: the same)",
+            "GPST" | "GPS" => "GPS time, TAI - 19 s",
+            _ => "a time scale of hifitime's",
+        };
+        return Some(format!("{word} (time scale): {what}\n"));
+    }
+    match (place.statement(), word) {
+        (Some(Statement::Expect), "within") => {
+            Some("within: the tolerance of `=`: it holds when |got - value| <= within\n".into())
+        }
+        (Some(Statement::Expect), "open_loop") => {
+            Some("open_loop: the pickup without the corrections (each catch open loop)\n".into())
+        }
+        (Some(Statement::Use), w) if crate::lang::check::std_names().contains(&w) => {
+            let text = crate::lang::check::std_text(w)?;
+            let first = text.lines().next()?.trim_start_matches('#').trim();
+            Some(format!("{first}\n"))
+        }
+        _ => None,
+    }
 }
 
 fn is_clause(word: &str) -> bool {
@@ -186,6 +262,37 @@ optimize energy { method: de }\nmaintain { when: deviation }\nlimit vrel 0.7 km/
         let mut c = Checker::new(&FsLoader);
         c.check_file("t.relay", TEXT, None);
         hover(TEXT, at, "t.relay", &c).map_or(String::new(), |h| h.0)
+    }
+
+    #[test]
+    fn plain_words_units_and_comments() {
+        let text = "use std/earth\nset epoch 2031-03-20T12:00:00 UTC\nstation S1 { a: 8000 km, mass: 1 kg }  # a station S1 mass\ndispersion { throw: 1 mm/s }\nexpect miss = 1 m within 1 mm\nexpect pickup open_loop > 50 %\n";
+        let mut c = Checker::new(&FsLoader);
+        c.check_file("t.relay", text, None);
+        let at = |w: &str, nth: usize| {
+            let i = text.match_indices(w).nth(nth).expect(w).0;
+            hover(text, i, "t.relay", &c)
+        };
+        let shown = |w: &str, nth: usize| at(w, nth).map_or(String::new(), |h| h.0);
+        assert!(
+            shown("earth", 0).starts_with("std/earth: the Earth"),
+            "{}",
+            shown("earth", 0)
+        );
+        assert!(
+            shown("UTC", 0).contains("time scale"),
+            "{}",
+            shown("UTC", 0)
+        );
+        assert!(shown("within", 0).starts_with("within: the tolerance"));
+        assert!(shown("open_loop", 0).starts_with("open_loop:"));
+        // A compound unit is one: its whole span and its own help.
+        let (h, span) = at("mm/s", 0).unwrap();
+        assert!(h.starts_with("mm/s: millimetre per second"), "{h}");
+        assert_eq!(&text[span.start..span.end], "mm/s");
+        // In a comment a word is only a word.
+        assert_eq!(at("mass", 1), None);
+        assert!(at("mass", 0).is_some());
     }
 
     #[test]

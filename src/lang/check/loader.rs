@@ -23,6 +23,11 @@ const STDLIB: &[(&str, &str)] = &[
     ("thesis", include_str!("../../../stdlib/thesis.relay")),
 ];
 
+/// The text of standard library module `name` as shipped in the binary.
+pub fn std_text(name: &str) -> Option<&'static str> {
+    STDLIB.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
 /// Names of the standard library modules.
 pub fn std_names() -> Vec<&'static str> {
     STDLIB.iter().map(|(n, _)| *n).collect()

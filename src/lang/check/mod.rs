@@ -36,7 +36,7 @@ mod plan;
 mod settings;
 mod traffic;
 
-pub use loader::{FsLoader, Loader, StdModule, std_names};
+pub use loader::{FsLoader, Loader, StdModule, std_names, std_text};
 
 /// A value with its dimension, in km, s, kg, rad.
 #[derive(Debug, Clone, Copy, PartialEq)]
