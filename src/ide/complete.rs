@@ -48,7 +48,14 @@ pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
     let specific = !fitting.is_empty();
     out.extend(fitting);
     if !specific {
-        // Nothing in particular fits: the block's fields, then every word.
+        // Nothing in particular fits. A field's value with no words of its own: a
+        // quantity, so the script's names (its `let`s) and the units.
+        if place.field().is_some() {
+            out.extend(names(c, Names::All));
+            out.extend(units());
+            return ranked(out, &place);
+        }
+        // Else the block's fields, then every word.
         if let Some((block, false)) = place.block()
             && let fields = block_fields(block)
             && !fields.is_empty()
@@ -61,7 +68,9 @@ pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
                 )
             }));
         } else if place.before.is_empty() {
+            // A statement starts with its word: nothing else fits there.
             out.extend(keywords::<Statement>(CompletionKind::Keyword));
+            return ranked(out, &place);
         }
         out.extend(
             keyword::completion_words()
@@ -72,6 +81,11 @@ pub fn complete(text: &str, at: usize, c: &Checker<'_>) -> Vec<Completion> {
         out.extend(names(c, Names::All));
         out.extend(units());
     }
+    ranked(out, &place)
+}
+
+/// The completions without repeats, what starts with the word being typed first.
+fn ranked(mut out: Vec<Completion>, place: &Place<'_>) -> Vec<Completion> {
     let mut seen = std::collections::HashSet::new();
     out.retain(|x| seen.insert(x.label.clone()));
     // What starts with the word being typed goes first (editors filter on it too).
@@ -385,6 +399,14 @@ mod tests {
             ["shortest", "longest"]
         );
         assert_eq!(labels("report ")[0], "impact");
+        // At a statement's start only statements; in a quantity field's value the names
+        // and units, not every word relay knows.
+        let start = labels("");
+        assert_eq!(start.len(), Statement::ALL.len(), "{start:?}");
+        assert_eq!(labels("sta")[0], "station");
+        let value = labels(&format!("{NET}station S3 {{ a: 8000 km, ballistic: "));
+        assert!(value.contains(&"m^2/kg".to_string()) && value.contains(&"S1".to_string()));
+        assert!(!value.contains(&"simultaneous".to_string()), "{value:?}");
         assert_eq!(labels("report impact, ").len(), 12);
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("limit "), ["vrel", "pickup"]);
