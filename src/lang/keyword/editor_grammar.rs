@@ -65,6 +65,13 @@ fn regress_the_editor_grammar_knows_every_word() {
     for w in values {
         assert!(whole(&word, w), "word `{w}`");
     }
+    // An epoch is one token, its time scale named.
+    let epoch = pattern("epoch");
+    for (scale, _) in crate::engine::epoch::SCALES {
+        let text = format!("2031-03-20T12:00:00.5 {scale}");
+        assert!(whole(&epoch, &text), "epoch `{text}`");
+    }
+    assert!(whole(&epoch, "2031-03-20T12:00"));
     let quantity = pattern("quantity");
     for u in crate::lang::units::unit_names() {
         let text = format!("12.5 {u}");
