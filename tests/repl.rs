@@ -382,3 +382,30 @@ fn regress_repl_test_checks_the_sessions_expectations() {
     assert!(s.handle("expect vrel <= 0.7 km").failed);
     assert!(s.handle(":test").out.contains("1 held, 1 failed"));
 }
+
+#[test]
+fn regress_save_after_use_does_not_run_the_used_files_reports_twice() {
+    let dir = crate::builder::scratch("repl_save_use");
+    std::fs::write(
+        dir.join("net.relay"),
+        "use std/earth\nstation S1 { a: 8946.5 km, mass: 990 kg }\nstation S2 { a: 17913 km, u: 180 deg, mass: 990 kg }\npayload A { mass: 10 kg, at: S1 }\neject A to S2 hohmann\nsimulate\nreport costs\n",
+    )
+    .unwrap();
+    let mut s = session();
+    let used = format!("use \"{}\"", dir.join("net.relay").display());
+    assert!(!s.handle(&used).failed);
+    assert!(s.handle("report costs").out.starts_with("== costs"));
+    assert!(s.handle("report stations").out.contains("== stations"));
+    let file = dir.join("saved.relay");
+    assert!(!s.handle(&format!(":save {}", file.display())).failed);
+    let saved = std::fs::read_to_string(&file).unwrap();
+    // The used file simulates and reports its costs: only the new report is written.
+    assert_eq!(saved, format!("{used}\n\nreport stations\n"));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args(["run", &file.display().to_string()])
+        .output()
+        .unwrap();
+    let shown = String::from_utf8_lossy(&run.stdout);
+    assert_eq!(shown.matches("== costs").count(), 1, "{shown}");
+    assert_eq!(shown.matches("== stations").count(), 1, "{shown}");
+}

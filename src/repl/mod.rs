@@ -97,9 +97,12 @@ impl Session {
         let Some(reports) = &self.ran else {
             return s;
         };
+        // What the program runs already, with the files it `use`s: their `simulate` and
+        // reports are not written again.
         let (stmts, _) = syntax::parse(&s);
-        let mut simulated = false;
-        let mut reported: Vec<&str> = Vec::new();
+        let program = &self.checker.program;
+        let mut simulated = program.simulate;
+        let mut reported: Vec<&str> = program.reports.iter().map(|r| r.word()).collect();
         for st in &stmts {
             match &st.stmt {
                 Stmt::Simulate => simulated = true,
