@@ -330,7 +330,6 @@ impl Loads {
 
 /// The events with their stations' masses and ballistic coefficients, each linked to its
 /// partner and its station's previous event; and each station's last event.
-#[allow(clippy::type_complexity)]
 fn linked_events(
     scn: &Scenario,
     raw: &[Raw],

@@ -42,10 +42,14 @@ pub fn hover(text: &str, at: usize, name: &str, c: &Checker<'static>) -> Option<
             .and_then(|(block, _)| keyword::field_help(block, word))
             .map(|h| format!("{word}: {h}\n"))
     } else if matches!(place.last(), Some(Token::Number)) && !is_clause(word) {
-        crate::lang::units::unit_help(word).map(|h| format!("{h}\n"))
+        // A unit, or the time scale after an epoch.
+        crate::lang::units::unit_help(word)
+            .map(|h| format!("{h}\n"))
+            .or_else(|| time_scale(word))
     } else {
         in_context(&place, word)
             .or_else(|| super::describe(&c.program, word))
+            .or_else(|| time_scale(word))
             .or_else(|| anywhere(word))
     }?;
     Some((shown, span))
@@ -98,25 +102,26 @@ fn unit_span(text: &str, word: Span) -> Span {
     }
 }
 
-/// Words that are no keyword set's: `within`, `open_loop`, a time scale, a standard
-/// library module.
-fn plain_word(place: &Place<'_>, word: &str) -> Option<String> {
-    if let Some((scale, _)) = crate::engine::epoch::SCALES
+/// A time scale's meaning (after the script's own names: a station may be called `TT`).
+fn time_scale(word: &str) -> Option<String> {
+    let (scale, _) = crate::engine::epoch::SCALES
         .iter()
-        .find(|(n, _)| *n == word)
-    {
-        let what = match *scale {
-            "UTC" => {
-                "Coordinated Universal Time, with its leap seconds (an epoch written in UTC is shown in UTC)"
-            }
-            "TAI" => "International Atomic Time, relay's own scale",
-            "TT" => "Terrestrial Time, TAI + 32.184 s",
-            "TDB" | "ET" => "Barycentric Dynamical Time (ET: the same)",
-            "GPST" | "GPS" => "GPS time, TAI - 19 s",
-            _ => "a time scale of hifitime's",
-        };
-        return Some(format!("{word} (time scale): {what}\n"));
-    }
+        .find(|(n, _)| *n == word)?;
+    let what = match *scale {
+        "UTC" => {
+            "Coordinated Universal Time, with its leap seconds (an epoch written in UTC is shown in UTC)"
+        }
+        "TAI" => "International Atomic Time, relay's own scale",
+        "TT" => "Terrestrial Time, TAI + 32.184 s",
+        "TDB" | "ET" => "Barycentric Dynamical Time (ET: the same)",
+        "GPST" | "GPS" => "GPS time, TAI - 19 s",
+        _ => "a time scale of hifitime's",
+    };
+    Some(format!("{word} (time scale): {what}\n"))
+}
+
+/// Words that are no keyword set's: `within`, `open_loop`, a standard library module.
+fn plain_word(place: &Place<'_>, word: &str) -> Option<String> {
     match (place.statement(), word) {
         (Some(Statement::Expect), "within") => {
             Some("within: the tolerance of `=`: it holds when |got - value| <= within\n".into())
@@ -290,6 +295,13 @@ optimize energy { method: de }\nmaintain { when: deviation }\nlimit vrel 0.7 km/
         let (h, span) = at("mm/s", 0).unwrap();
         assert!(h.starts_with("mm/s: millimetre per second"), "{h}");
         assert_eq!(&text[span.start..span.end], "mm/s");
+        // A station named like a time scale is the station.
+        let named = "station TT { a: 8000 km, mass: 1 kg }\npayload A { mass: 1 kg, at: TT }\n";
+        let mut c2 = Checker::new(&FsLoader);
+        c2.check_file("t.relay", named, None);
+        let i = named.rfind("TT").unwrap();
+        let h = hover(named, i, "t.relay", &c2).map_or(String::new(), |h| h.0);
+        assert!(!h.is_empty() && !h.contains("time scale"), "{h}");
         // In a comment a word is only a word.
         assert_eq!(at("mass", 1), None);
         assert!(at("mass", 0).is_some());

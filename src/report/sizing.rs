@@ -70,3 +70,14 @@ fn short(x: f64) -> String {
     let t = t.trim_end_matches('0').trim_end_matches('.');
     t.to_string()
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn masses_past_any_machine_stay_readable() {
+        assert_eq!(super::mass(6964.2697), "6964.270");
+        assert_eq!(super::mass(6.4808e29), "6.481e29");
+        // exp(VR^2) overflows for a throw some 50 times V_c.
+        assert_eq!(super::mass(f64::INFINITY), "unbounded");
+    }
+}
