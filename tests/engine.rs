@@ -259,6 +259,7 @@ fn crossing() -> Scenario {
             board_s: 0.0,
             leave_s: None,
             ballistic_m2_kg: None,
+            orbit: None,
         },
         PayloadSpec {
             name: "B".into(),
@@ -268,6 +269,7 @@ fn crossing() -> Scenario {
             board_s: 0.0,
             leave_s: None,
             ballistic_m2_kg: None,
+            orbit: None,
         },
     ];
     scn

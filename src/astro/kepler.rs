@@ -252,6 +252,19 @@ pub fn angular_momentum_km2_s(state: &State) -> Vec3 {
     state.r_km.cross(&state.v_km_s)
 }
 
+/// The mean anomaly of a closed orbit's elements, in [0, 2 pi), rad.
+pub fn mean_anomaly_rad(el: &super::elements::Elements) -> f64 {
+    let (s, c) = el.nu_rad.sin_cos();
+    let ecc_anom = ((1.0 - el.e * el.e).sqrt() * s).atan2(el.e + c);
+    (ecc_anom - el.e * ecc_anom.sin()).rem_euclid(TAU)
+}
+
+/// The time from a closed orbit's elements to its next periapsis passage, in [0, P), s.
+pub fn time_to_periapsis_s(el: &super::elements::Elements, mu_km3_s2: f64) -> f64 {
+    let n = (mu_km3_s2 / el.a_km.powi(3)).sqrt();
+    ((TAU - mean_anomaly_rad(el)) % TAU) / n
+}
+
 /// The smallest distance from the centre reached on the arc that starts at `state` and
 /// lasts `tof_s` seconds (the periapsis if the arc passes it), km.
 pub fn min_radius_on_arc_km(state: &State, tof_s: f64, mu_km3_s2: f64) -> Result<f64, AstroError> {
@@ -259,10 +272,7 @@ pub fn min_radius_on_arc_km(state: &State, tof_s: f64, mu_km3_s2: f64) -> Result
     let ends = state.r_km.norm().min(end.r_km.norm());
     let el = super::elements::state_to_elements(state, mu_km3_s2)?;
     let passes_periapsis = if el.e < 1.0 {
-        let (s, c) = el.nu_rad.sin_cos();
-        let ecc_anom = ((1.0 - el.e * el.e).sqrt() * s).atan2(el.e + c);
-        let m0 = (ecc_anom - el.e * ecc_anom.sin()).rem_euclid(TAU);
-        m0 + tof_s * (mu_km3_s2 / el.a_km.powi(3)).sqrt() >= TAU
+        mean_anomaly_rad(&el) + tof_s * (mu_km3_s2 / el.a_km.powi(3)).sqrt() >= TAU
     } else {
         // Before periapsis the radial velocity is negative; the arc passes it if the
         // radial velocity at the end is positive.

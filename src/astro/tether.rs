@@ -10,7 +10,7 @@ use super::{State, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// What a tether is made of, fixed for the mission.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TetherMake {
     /// Root to tip, km.
     pub length_km: f64,

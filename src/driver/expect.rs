@@ -69,6 +69,29 @@ impl Run {
                 }
             }
             Subject::Event { payload, n, value } => self.event_value(payload, n, value)?,
+            Subject::Payload { payload, value } => {
+                let (_, o) =
+                    crate::engine::summary::payload_final(&self.program.scenario, sol, payload)
+                        .map_err(|e| format!("cannot fly the payload to the mission's end: {e}"))?;
+                match value {
+                    OrbitValue::A => o.a_km,
+                    OrbitValue::E => o.e,
+                    OrbitValue::Rp => o.rp_km,
+                    OrbitValue::Ra => o.ra_km,
+                    OrbitValue::Xi => o.xi_km2_s2,
+                }
+            }
+            Subject::Restore { station } => {
+                let r = self.restore().ok_or("the mission was not solved")?;
+                let r = r
+                    .as_ref()
+                    .map_err(|e| format!("cannot compute the restore: {e}"))?;
+                r.rows
+                    .iter()
+                    .find(|row| row.station == station)
+                    .map(|row| row.transfer.dv_km_s())
+                    .ok_or("that station has no restore")?
+            }
             Subject::Pickup { open_loop } => {
                 let d = self
                     .dispersion()
@@ -124,9 +147,46 @@ impl Run {
                     }
                 })
         };
+        // A catch or toss at a tip is one event: the operation's own.
+        let tip = sol
+            .events
+            .iter()
+            .find(|e| e.event.payload == payload && e.event.op + 1 == n && e.event.tip.is_some());
+        if let Some(r) = tip {
+            let t = r.tether.as_ref().ok_or("the event has no tether record")?;
+            let g = crate::astro::tether::gravities_km_s2(1.0);
+            return Ok(match value {
+                EventValue::Time | EventValue::Arrival => r.event.time_s,
+                EventValue::Vrel | EventValue::CatchVrel => r.v_rel_km_s,
+                EventValue::A | EventValue::CatchA => r.after.a_km,
+                EventValue::Tof => r.event.tof_s,
+                EventValue::Arm => t.arm_minus_km,
+                EventValue::ArmAfter => t.arm_plus_km,
+                EventValue::TipSpeed => t.tip_speed_minus_km_s,
+                EventValue::TipSpeedAfter => t.tip_speed_plus_km_s,
+                EventValue::Accel => t.accel_minus_g * g,
+                EventValue::AccelAfter => t.accel_plus_g * g,
+                EventValue::Rp => r.after.rp_km,
+                EventValue::Ra => r.after.ra_km,
+            });
+        }
         let throw = of(EventKind::Ejection)?;
         let catch = || of(EventKind::Attachment);
+        let tip_only = || {
+            format!(
+                "operation {n} of payload {} is not at a tether's tip",
+                pl.name
+            )
+        };
         Ok(match value {
+            EventValue::Arm
+            | EventValue::ArmAfter
+            | EventValue::TipSpeed
+            | EventValue::TipSpeedAfter
+            | EventValue::Accel
+            | EventValue::AccelAfter => return Err(tip_only()),
+            EventValue::Rp => throw.after.rp_km,
+            EventValue::Ra => throw.after.ra_km,
             EventValue::Time => throw.event.time_s,
             EventValue::Vrel => throw.v_rel_km_s,
             EventValue::A => throw.after.a_km,

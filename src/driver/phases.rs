@@ -144,9 +144,10 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
     }
     let solved = estimate(&prog.scenario)
         .and_then(|estimated| crate::engine::vrel::resolve_vrel(&estimated))
-        .and_then(|resolved| {
+        .and_then(|resolved| crate::engine::solve::solve_tips(&resolved))
+        .map(|(resolved, sol)| {
             prog.scenario = resolved;
-            crate::engine::solve(&prog.scenario)
+            sol
         });
     match solved {
         Ok(sol) => {

@@ -291,6 +291,7 @@ pub fn render_report(kind: ReportKind, run: &Run, full: bool) -> String {
             Some(Err(e)) => failed("dispersion", e),
         },
         ReportKind::Sizing => report::sizing::sizing(scn, &crate::engine::sizing::sizing(scn, sol)),
+        ReportKind::Tether => report::tether::tether(scn, sol),
         ReportKind::Pareto => report::pareto::pareto(
             &prog.front,
             prog.optimize

@@ -27,6 +27,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         | EngineError::AtPassed { index, op, .. }
         | EngineError::VrelUnreachable { index, op, .. }
         | EngineError::MissionTooLong { index, op, .. }
+        | EngineError::Tip { index, op, .. }
         | EngineError::Transfer { index, op, .. } => origin(index, *op),
         EngineError::Fell { kind, index, .. } => {
             let declared = if *kind == "station" {
@@ -43,6 +44,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
         None => (source_file("mission", ""), Span::default()),
     };
     let help = match e {
+        EngineError::Tip { help, .. } => help.as_str(),
         EngineError::NoConvergence { .. } => {
             "raise `set max_iterations`, loosen `set tolerance`, or move the crossing transfers apart in time"
         }
@@ -71,6 +73,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
     };
     let label = match e {
         EngineError::Fell { .. } => "declared here",
+        EngineError::Tip { .. } => "this event at the tip",
         _ => "this transfer",
     };
     Problem::error(
@@ -187,8 +190,10 @@ fn transfer_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                     .with_topic(transfer.clone()),
             );
         }
+        // A catch at a tip is held to its grapple's envelope (`tip::check_limits`).
         if let Some(miss) = ev.miss_km
             && miss > scn.settings.tolerance_km
+            && ev.event.tip.is_none()
         {
             out.push(
                 Problem::warning(

@@ -140,6 +140,22 @@ pub enum EngineError {
         /// Why.
         source: AstroError,
     },
+    /// A catch or toss at a tether's tip that its tether cannot make.
+    #[error("payload {payload}, operation {op} at t = {} s: {message}", crate::astro::ms(*.time_s))]
+    Tip {
+        /// Payload name.
+        payload: String,
+        /// Payload index in the scenario.
+        index: Option<usize>,
+        /// Operation number, from 1.
+        op: usize,
+        /// Time of the event, s.
+        time_s: f64,
+        /// What is wrong, with the numbers.
+        message: String,
+        /// What to change.
+        help: String,
+    },
     /// A cyclic component did not converge within the iteration limit.
     #[error(
         "coupled events did not converge in {iterations} iterations (residual {residual_km:.3e} km > tolerance {tolerance_km:.3e} km): {}",

@@ -164,6 +164,10 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
     check_refs(scn)?;
     let mut out = scn.clone();
     for (pi, p) in out.payloads.iter_mut().enumerate() {
+        // Catches and tosses at tips are timed by their tethers' passages (`tip`).
+        if p.at_tips() {
+            continue;
+        }
         let mut at = p.at;
         let mut t_s = 0.0;
         // After a prescribed-v_rel throw the arrival is only a first guess: an absolute time

@@ -1,7 +1,10 @@
 //! The one home of an exchange between a station and a payload: the station's recoil
-//! from a throw and its merge with a catch, by conservation of linear momentum.
+//! from a throw and its merge with a catch, by conservation of linear momentum, at an
+//! ideal station's centre or at a tether's tip.
 
 use super::plan::Event;
+use crate::astro::State;
+use crate::astro::tether::{Arm, Catch, Pointing, Toss};
 use std::ops::{Add, Div, Mul, Sub};
 
 /// The masses of one exchange, kg.
@@ -44,6 +47,22 @@ impl Exchange {
         T: Mul<f64, Output = T> + Add<Output = T> + Div<f64, Output = T>,
     {
         (station * self.station_before_kg + payload * self.payload_kg) / self.station_after_kg
+    }
+
+    /// A toss from the tip of `arm` (its centre of mass at `centre`, pointing `p`): the
+    /// payload leaves with the tip's state, the rest's centre of mass recoils in place and
+    /// in velocity, the spin is unchanged. None when the tip does not hold the payload.
+    pub fn toss_at_tip(&self, arm: &Arm, centre: &State, p: &Pointing) -> Option<Toss> {
+        debug_assert!((arm.mass_kg() - self.station_before_kg).abs() <= 1e-9 * arm.mass_kg());
+        arm.toss(centre, p, self.payload_kg)
+    }
+
+    /// A catch at the tip of `arm` of the payload arriving in state `payload`: the centre
+    /// of mass merges with the tip's point in place and with the payload in velocity, and
+    /// the angular momentum about the new centre gives the new spin.
+    pub fn catch_at_tip(&self, arm: &Arm, centre: &State, p: &Pointing, payload: &State) -> Catch {
+        debug_assert!((arm.mass_kg() - self.station_before_kg).abs() <= 1e-9 * arm.mass_kg());
+        arm.catch(centre, p, payload, self.payload_kg)
     }
 }
 

@@ -34,6 +34,9 @@ pub mod solve;
 /// A solved mission's summaries: each station's report at the mission time and the costs of
 /// thesis 6.4 over them.
 pub mod summary;
+/// Tether stations in a mission: the tether in the scenario, catches and tosses at its tip,
+/// and the perigee passages their times are found at.
+pub mod tip;
 /// The traffic generators of thesis chapter 6: a two-way traffic of payloads through a chain of
 /// stations, every hop estimated (Hohmann, or thrown at a prescribed v_rel).
 pub mod traffic;

@@ -44,6 +44,12 @@ pub struct Event {
     /// The ballistic coefficient of the station with what it carries just after the
     /// event, m^2/kg: its own Cd A and each carried payload's, over their total mass.
     pub station_ballistic_after_m2_kg: f64,
+    /// At a tether's tip, the arm's phase (None: at the centre of an ideal station). A
+    /// tip's ejection is a toss with no target (its `partner` the payload's next catch at
+    /// a tip, if any); a tip's attachment catches a free payload (its `partner` the toss
+    /// it flew from, if any, and its `tof_s` the time since, or since the start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<super::tip::Phase>,
 }
 
 impl Event {
@@ -111,6 +117,7 @@ struct Raw {
     other: usize,
     tof_s: f64,
     mass_kg: f64,
+    tip: Option<super::tip::Phase>,
 }
 
 /// Checks a resolved scenario and builds its event graph.
@@ -156,6 +163,10 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
                 p.name
             )));
         }
+        if p.at_tips() {
+            tip_events(scn, pi, &mut raw)?;
+            continue;
+        }
         let mut at = p.at;
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter().enumerate() {
@@ -171,6 +182,7 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
                 other: op.target,
                 tof_s,
                 mass_kg: p.mass_kg,
+                tip: None,
             });
             t_s += tof_s;
             if t_s > MAX_MISSION_S {
@@ -191,6 +203,7 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
                 other: at,
                 tof_s,
                 mass_kg: p.mass_kg,
+                tip: None,
             });
             at = op.target;
         }
@@ -202,6 +215,96 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
             .then(a.seq.cmp(&b.seq))
     });
     Ok(raw)
+}
+
+/// The catches and tosses of payload `pi`, whose operations are all at tethers' tips, at
+/// their solved times.
+fn tip_events(scn: &Scenario, pi: usize, raw: &mut Vec<Raw>) -> Result<(), EngineError> {
+    use super::tip::TipKind;
+    let p = &scn.payloads[pi];
+    let tip_error = |k: usize, time_s: f64, message: String, help: &str| EngineError::Tip {
+        payload: p.name.clone(),
+        index: Some(pi),
+        op: k + 1,
+        time_s,
+        message,
+        help: help.into(),
+    };
+    let mut on = p.orbit.is_none().then_some(p.at);
+    let mut t_prev = 0.0;
+    for (k, op) in p.ops.iter().enumerate() {
+        let station = scn.stations.get(op.target).ok_or_else(|| {
+            EngineError::BadReference(format!(
+                "payload {} operation {} names a station that does not exist",
+                p.name,
+                k + 1
+            ))
+        })?;
+        let (Some(tip), true) = (op.tip, station.tether.is_some()) else {
+            return Err(tip_error(
+                k,
+                t_prev,
+                format!(
+                    "{} has no tether, and a payload that starts free or is caught at a tip is only caught and tossed at tethers' tips",
+                    station.name
+                ),
+                "give the station a `tether: { ... }`, or start the payload on a station (`at:`)",
+            ));
+        };
+        let Some(t) = tip.time_s.filter(|t| t.is_finite()) else {
+            return Err(EngineError::BadReference(format!(
+                "payload {} operation {} has no time yet: find the tips' passages first",
+                p.name,
+                k + 1
+            )));
+        };
+        if !(t >= t_prev) || t > MAX_MISSION_S {
+            return Err(tip_error(
+                k,
+                t,
+                format!(
+                    "this is before the payload's previous event (t = {} s)",
+                    crate::astro::ms(t_prev)
+                ),
+                "give each catch and toss a later time than the one before",
+            ));
+        }
+        let (kind, tof_s) = match (tip.kind, on) {
+            (TipKind::Catch, None) => (EventKind::Attachment, t - t_prev),
+            (TipKind::Toss, Some(s)) if s == op.target => (EventKind::Ejection, 0.0),
+            (TipKind::Catch, Some(s)) => {
+                return Err(tip_error(
+                    k,
+                    t,
+                    format!("it is on {}, not free", scn.stations[s].name),
+                    "a tether catches a free payload: toss it first (`eject P from T at ...`)",
+                ));
+            }
+            (TipKind::Toss, _) => {
+                return Err(tip_error(
+                    k,
+                    t,
+                    format!("it is not on {}'s tip", station.name),
+                    "a tether tosses only what its tip holds: catch it first",
+                ));
+            }
+        };
+        raw.push(Raw {
+            time_s: t,
+            payload: pi,
+            seq: k,
+            kind,
+            op: k,
+            station: op.target,
+            other: op.target,
+            tof_s,
+            mass_kg: p.mass_kg,
+            tip: Some(tip.phase),
+        });
+        on = (kind == EventKind::Attachment).then_some(op.target);
+        t_prev = t;
+    }
+    Ok(())
 }
 
 /// Operation `k` of payload `pi`, thrown from station `at`: its wait and tof, s, once
@@ -231,6 +334,22 @@ fn check_op(scn: &Scenario, pi: usize, k: usize, at: usize) -> Result<(f64, f64)
                 format!("#{from}")
             },
             actual: st_name(at),
+        });
+    }
+    if let Some(s) = [at, op.target]
+        .into_iter()
+        .find(|&s| scn.stations[s].tether.is_some())
+    {
+        return Err(EngineError::Tip {
+            payload: p.name.clone(),
+            index: Some(pi),
+            op: k + 1,
+            time_s: 0.0,
+            message: format!(
+                "{} is a tether: a throw aimed from or to its tip is not planned yet",
+                st_name(s)
+            ),
+            help: "toss from a tether (`eject P from T at perigee`) and catch free payloads (`catch P with T at perigee`); tip-to-tip throws come with tether networks".into(),
         });
     }
     if op.target == at {
@@ -280,10 +399,11 @@ impl Loads {
     /// The stations' loads at t = 0: own mass plus the payloads that start on them.
     fn of(scn: &Scenario, raw: &[Raw]) -> Result<Self, EngineError> {
         let n_st = scn.stations.len();
-        let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.mass_kg).collect();
-        // Cd A (m^2) likewise: B m of the station and of each payload it carries.
+        let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.total_mass_kg()).collect();
+        // Cd A (m^2) likewise: B m of the station (with its tether) and of each payload it
+        // carries.
         let mut cda_m2: Vec<f64> = (0..n_st)
-            .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].mass_kg)
+            .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].total_mass_kg())
             .collect();
         let mut changes: Vec<(f64, usize, f64, f64)> = Vec::new();
         // Each payload's first event and last one (the raw events are in time order).
@@ -294,6 +414,10 @@ impl Loads {
             last[r.payload] = Some((r.station, r.time_s));
         }
         for (pi, p) in scn.payloads.iter().enumerate() {
+            if p.orbit.is_some() {
+                // Free at the start: no station carries it.
+                continue;
+            }
             let first = first_s[pi];
             let (last_at, last) = last[pi].unwrap_or((p.at, p.board_s));
             if !(p.board_s >= 0.0) || !p.board_s.is_finite() || p.board_s > first {
@@ -368,6 +492,10 @@ fn linked_events(
                 open_ejection[r.payload] = Some(idx);
                 usize::MAX
             }
+            // A free payload's first catch has no toss before it.
+            EventKind::Attachment if r.tip.is_some() => {
+                open_ejection[r.payload].take().unwrap_or(usize::MAX)
+            }
             EventKind::Attachment => open_ejection[r.payload]
                 .take()
                 .expect("attachment follows its ejection"),
@@ -385,9 +513,11 @@ fn linked_events(
             station_mass_before_kg: before,
             station_mass_after_kg: after,
             station_ballistic_after_m2_kg: (cda_m2[r.station] / after).max(0.0),
+            tip: r.tip,
         });
-        if r.kind == EventKind::Attachment {
+        if r.kind == EventKind::Attachment && partner != usize::MAX {
             events[partner].partner = idx;
+            events[partner].tof_s = r.tof_s;
         }
         last_at_station[r.station] = Some(idx);
     }
@@ -403,15 +533,17 @@ fn components(events: &[Event]) -> Vec<Component> {
         if let Some(u) = ev.prev_at_station {
             g.add_edge(nodes[u], nodes[v], ());
         }
+        // A toss aims at nothing; a free payload's first catch follows no throw.
         match ev.kind {
-            EventKind::Attachment => {
+            EventKind::Attachment if ev.partner != usize::MAX => {
                 g.add_edge(nodes[ev.partner], nodes[v], ());
             }
-            EventKind::Ejection => {
+            EventKind::Ejection if ev.tip.is_none() => {
                 if let Some(u) = events[ev.partner].prev_at_station {
                     g.add_edge(nodes[u], nodes[v], ());
                 }
             }
+            _ => {}
         }
     }
     // Kosaraju's algorithm is iterative (petgraph's Tarjan recurses once per event, which

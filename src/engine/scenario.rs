@@ -295,6 +295,22 @@ pub struct StationSpec {
     /// Its ballistic coefficient Cd A / m, m^2/kg (None: `Settings::ballistic_m2_kg`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ballistic_m2_kg: Option<f64>,
+    /// Its rotating tether (None: the thesis's ideal station, which throws and catches at
+    /// its centre with any velocity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tether: Option<super::tip::TetherSpec>,
+}
+
+impl StationSpec {
+    /// The whole mass before any payload, kg: the station's own and, with a tether, the
+    /// tether's and its grapple's.
+    pub fn total_mass_kg(&self) -> f64 {
+        self.mass_kg
+            + self
+                .tether
+                .as_ref()
+                .map_or(0.0, |t| t.make.tether_kg + t.make.grapple_kg)
+    }
 }
 
 /// A wait or a time of flight: given, or left to the Hohmann estimator.
@@ -347,6 +363,10 @@ pub struct Operation {
     /// epoch; kept by the estimator, so that tofs solved later before it do not move it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub at_s: Option<f64>,
+    /// A catch or toss at a tether's tip (None: a throw aimed at `target`). `target` is
+    /// then the tether station.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<super::tip::TipOp>,
 }
 
 impl Operation {
@@ -363,6 +383,15 @@ impl Operation {
             vrel_km_s: None,
             vrel_longest: false,
             at_s: None,
+            tip: None,
+        }
+    }
+
+    /// A catch or toss at tether station `station`'s tip.
+    pub fn at_tip(station: usize, tip: super::tip::TipOp) -> Self {
+        Self {
+            tip: Some(tip),
+            ..Self::new(station, Timing::Seconds(0.0), Timing::Seconds(0.0))
         }
     }
 }
@@ -388,6 +417,17 @@ pub struct PayloadSpec {
     /// Its ballistic coefficient Cd A / m, m^2/kg (None: `Settings::ballistic_m2_kg`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ballistic_m2_kg: Option<f64>,
+    /// Its own orbit at t = 0 when it starts free (`at` is then the station of its first
+    /// catch, and it is not on any station until then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Elements>,
+}
+
+impl PayloadSpec {
+    /// Whether its operations are catches and tosses at tethers' tips.
+    pub fn at_tips(&self) -> bool {
+        self.orbit.is_some() || self.ops.iter().any(|o| o.tip.is_some())
+    }
 }
 
 /// A whole mission.

@@ -66,6 +66,66 @@ pub struct EventRecord {
     pub arc_min_radius_km: Option<f64>,
     /// Transfer angle of the arc that starts here (ejections), rad.
     pub transfer_angle_rad: Option<f64>,
+    /// At a tether's tip: the arm, its loads and the payload at the tip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tether: Option<TipRecord>,
+}
+
+/// A catch or toss at a tether's tip: the arm just before (`minus`) and after (`plus`),
+/// its loads, and the payload's state at the tip (just after a toss, just before a catch).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TipRecord {
+    /// Centre of mass to tip before, km.
+    pub arm_minus_km: f64,
+    /// Centre of mass to tip after, km.
+    pub arm_plus_km: f64,
+    /// The tip's speed about the centre of mass before, km/s.
+    pub tip_speed_minus_km_s: f64,
+    /// The tip's speed after, km/s.
+    pub tip_speed_plus_km_s: f64,
+    /// The tip's acceleration before, g.
+    pub accel_minus_g: f64,
+    /// The tip's acceleration after, g.
+    pub accel_plus_g: f64,
+    /// The spin before, rad/s.
+    pub spin_minus_rad_s: f64,
+    /// The spin after, rad/s.
+    pub spin_rad_s: f64,
+    /// The arm's phase from the local vertical, in the spin's sense, deg (0: the top).
+    pub phase_deg: f64,
+    /// The tension at the grapple, N: a catch's doubled (m_g + m) a_n, or the steady pull
+    /// on what it holds before a toss.
+    pub tension_n: f64,
+    /// The payload's position at the tip, km.
+    pub payload_r_km: Vec3,
+    /// The payload's velocity at the tip, km/s.
+    pub payload_v_km_s: Vec3,
+    /// A catch's miss: the payload's distance from the tip, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub miss_m: Option<f64>,
+    /// A catch's closing speed: the payload's speed relative to the tip, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closing_speed_m_s: Option<f64>,
+    /// A catch's window: the half-width about the ideal instant in which the grapple's
+    /// reach (the envelope's radius) holds the payload, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window_s: Option<f64>,
+    /// The closing speed at the window's edges, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window_speed_m_s: Option<f64>,
+    /// The phase change this event needs against the free spin since the tether's
+    /// previous event, deg in (-180, 180] (None: its first event).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rephase_deg: Option<f64>,
+    /// The rate change that would make that phase change over the interval, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rephase_rate_rad_s: Option<f64>,
+    /// The arm's unit direction from the centre of mass to the tip at the event.
+    pub arm_unit: Vec3,
+    /// The unit spin axis.
+    pub axis_unit: Vec3,
+    /// The mass the tip holds after, kg.
+    pub held_plus_kg: f64,
 }
 
 /// What names one throw and its catch: the rows of the analyses that report per throw

@@ -74,3 +74,36 @@ pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
         apsis_km: sq[2].sqrt(),
     }
 }
+
+/// Where payload `p` is at the mission time: its state and osculating orbit (the model's
+/// energy). Free after a toss, or on its own orbit before any catch, it is flown there;
+/// on a station, it is at the station's centre of mass.
+pub fn payload_final(
+    scn: &super::Scenario,
+    sol: &super::Solution,
+    p: usize,
+) -> Result<(State, OrbitSummary), crate::astro::AstroError> {
+    use super::EventKind;
+    let last = sol.events.iter().rev().find(|r| r.event.payload == p);
+    let t = sol.mission_time_s;
+    let state = match last {
+        Some(r) if r.event.kind == EventKind::Ejection && r.event.partner == usize::MAX => sol
+            .payload_arcs[p]
+            .last()
+            .map_or(Ok(r.station_after), |seg| seg.state_at(&sol.gravity, t))?,
+        Some(r) => sol.stations[r.event.station].final_state,
+        None => match scn.payloads[p].orbit {
+            Some(el) => {
+                let s0 = crate::astro::elements_to_state(&el, sol.mu_km3_s2)?;
+                sol.gravity
+                    .with_ballistic(scn.payload_ballistic_m2_kg(p))
+                    .propagate(&s0, 0.0, t)?
+            }
+            None => sol.stations[scn.payloads[p].at].final_state,
+        },
+    };
+    let el = state_to_elements(&state, sol.mu_km3_s2)?;
+    let mut orbit = OrbitSummary::of(&el, sol.mu_km3_s2);
+    orbit.xi_km2_s2 = sol.gravity.energy_km2_s2(&state);
+    Ok((state, orbit))
+}

@@ -205,6 +205,7 @@ pub fn generate_traffic_in(
                 board_s: 0.0,
                 leave_s: None,
                 ballistic_m2_kg: None,
+                orbit: None,
             });
         }
     }

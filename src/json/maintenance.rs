@@ -65,6 +65,7 @@ pub(super) fn burn_event(scn: &Scenario, b: &Burn) -> EventJson {
         arc: None,
         delta_v_km_s: None,
         miss_km: None,
+        tether: None,
     }
 }
 
@@ -143,6 +144,7 @@ pub(super) fn arc_event(scn: &Scenario, a: &crate::engine::solution::RestoreArc)
         }),
         delta_v_km_s: None,
         miss_km: None,
+        tether: None,
     }
 }
 

@@ -6,6 +6,11 @@ use crate::astro::Branch;
 use crate::engine::{ArcRule, TrafficMode};
 use crate::optimize::{Method, Objective};
 
+mod expect;
+mod tether;
+pub use expect::{CostKind, EventValue, Measure, OrbitValue};
+pub use tether::{Sense, SwingPhase};
+
 /// A set of words a script chooses one of.
 pub trait Keyword: Copy + PartialEq + 'static {
     /// What the words are, for messages (`arc rule`).
@@ -96,6 +101,8 @@ pub enum Statement {
     Payload,
     /// `eject`
     Eject,
+    /// `catch`
+    Catch,
     /// `traffic`
     Traffic,
     /// `maintain`
@@ -123,7 +130,8 @@ keyword!(Statement, "statement",
     Statement::Station => "station", "station NAME { a: 8946.5 km, u: 45 deg, mass: 990 kg }: a relay station";
     Statement::Network => "network", "network NAME { spacing: dv | energy | radius, ... }: declares NAME1 .. NAMEn";
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
-    Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof";
+    Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof; eject P from T at perigee [N] | at TIME [top | bottom | phase ANGLE] tosses it from tether T's tip";
+    Statement::Catch => "catch", "catch P with T at perigee [N] | at TIME [top | bottom | phase ANGLE]: a free payload caught at tether T's tip (at the bottom of its swing by default)";
     Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, vrel: 0.6 km/s] [, every: 4 day, cycles: 50] }";
     Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2], burns: impulsive | finite }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s | limit pickup 99 %: warn about faster throws and catches, or a mission less likely to be caught";
@@ -287,13 +295,19 @@ pub enum Clause {
     Vrel,
     /// `vrel_tof shortest|longest`
     VrelTof,
+    /// `with TETHER` (of a catch at a tip)
+    With,
+    /// `at perigee [N]` (of a catch or toss at a tip)
+    Perigee,
+    /// `phase ANGLE` (of a catch or toss at a tip)
+    Phase,
 }
 
 keyword!(Clause, "eject clause",
     Clause::From => "from", "from STATION: the station the payload leaves (by default, the one it is on)";
     Clause::To => "to", "to STATION: the station that catches the payload";
     Clause::After => "after", "after WAIT: the wait from the payload's attachment (or `hohmann`: the phasing wait)";
-    Clause::At => "at", "at EPOCH: an absolute departure time, with `set epoch`";
+    Clause::At => "at", "at EPOCH: an absolute departure time, with `set epoch`; of a catch or toss at a tip, at perigee [N], a time or an epoch";
     Clause::Tof => "tof", "tof TOF: the time of flight (or `hohmann`: the half ellipse)";
     Clause::Hohmann => "hohmann", "the Hohmann estimator: tof of the half ellipse, wait for the phase that meets the target";
     Clause::Revs => "revs", "revs N: whole revolutions of a multi-revolution transfer";
@@ -301,6 +315,9 @@ keyword!(Clause, "eject clause",
     Clause::Arc => "arc", "arc prograde | short: the transfer's sense of motion, for this ejection";
     Clause::Vrel => "vrel", "vrel SPEED: solve the tof for this throw speed relative to the station";
     Clause::VrelTof => "vrel_tof", "vrel_tof shortest | longest: which tof hits the `vrel` (default shortest)";
+    Clause::With => "with", "catch P with T: the tether station whose tip catches the payload";
+    Clause::Perigee => "perigee", "at perigee [N]: the tether's N-th osculating perigee passage (the first when not written) after the payload's previous event";
+    Clause::Phase => "phase", "phase ANGLE: where on its swing the tip is, from the top in the spin's sense (`top` is 0 deg, `bottom` 180 deg)";
 );
 
 /// The options an `eject` takes after its timing: each `NAME VALUE`.
@@ -415,6 +432,8 @@ pub enum ReportKind {
     Dispersion,
     /// The rotation radius each station's fastest exchange needs.
     Sizing,
+    /// Each tether station's catches and tosses: its arm, tip, loads and phasing.
+    Tether,
 }
 
 keyword!(ReportKind, "report",
@@ -429,114 +448,8 @@ keyword!(ReportKind, "report",
     ReportKind::Campaign => "campaign", "a campaign, cycle by cycle: deviations, restores, propellant";
     ReportKind::Pareto => "pareto", "the Pareto front of an `optimize OBJECTIVE, time`";
     ReportKind::Dispersion => "dispersion", "each catch's 1-sigma miss, pickup probability and correction cost (with `dispersion`)";
+    ReportKind::Tether => "tether", "per tether station and event: the arm before and after, the tip's speed and g, the grapple's tension, the phase and its rephasing, the catch window, and the spin over time";
     ReportKind::Sizing => "sizing", "per station its fastest throw or catch, the rotation radius it needs at 4 g and 5 g (thesis eq. 10), and with `set material` the least tether mass and cross-section";
-);
-
-/// What an `expect` measures: its first word.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Measure {
-    /// `cost energy | eccentricity | apsis`
-    Cost,
-    /// `miss`
-    Miss,
-    /// `vrel`
-    Vrel,
-    /// `mission_time`
-    MissionTime,
-    /// `delivered`
-    Delivered,
-    /// `propellant`
-    Propellant,
-    /// `drift`
-    Drift,
-    /// `station NAME ELEMENT`
-    Station,
-    /// `event PAYLOAD N WHAT`
-    Event,
-    /// `pickup [open_loop]`
-    Pickup,
-}
-
-keyword!(Measure, "quantity",
-    Measure::Cost => "cost", "cost energy | eccentricity | apsis: a cost of the mission (thesis 6.4)";
-    Measure::Miss => "miss", "the largest distance between a payload and its catcher at arrival (a length)";
-    Measure::Vrel => "vrel", "the fastest throw or catch relative to its station (a speed)";
-    Measure::MissionTime => "mission_time", "the time of the mission's last event (a time)";
-    Measure::Delivered => "delivered", "the payloads that reached their last station (a count)";
-    Measure::Propellant => "propellant", "the network's propellant: maintenance burns and the final restore (a mass)";
-    Measure::Drift => "drift", "the largest miss of the two-body plan (or `set drift_plan`'s) flown under the mission's model, or under J2 for a two-body one (a length)";
-    Measure::Station => "station", "station NAME a | e | rp | ra | xi [initial]: a station's element after the mission (or at t = 0)";
-    Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a | arrival | catch_vrel | catch_a: the payload's N-th operation (its N-th `eject`, from 1)";
-    Measure::Pickup => "pickup", "pickup [open_loop]: the mission's probability of every catch, with its corrections (a share, with `dispersion`)";
-);
-
-/// A cost an `expect` can name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CostKind {
-    /// The energy cost, km^2/s^2.
-    Energy,
-    /// The eccentricity cost.
-    Eccentricity,
-    /// The apsis cost, km.
-    Apsis,
-}
-
-keyword!(CostKind, "cost",
-    CostKind::Energy => "energy", "sqrt(sum dxi^2), the network's energy change (km^2/s^2)";
-    CostKind::Eccentricity => "eccentricity", "sqrt(sum de^2) (a plain number)";
-    CostKind::Apsis => "apsis", "sqrt(sum drp^2 + dra^2) (a length)";
-);
-
-/// An element of a station's orbit an `expect` can name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OrbitValue {
-    /// Semi-major axis.
-    A,
-    /// Eccentricity.
-    E,
-    /// Periapsis radius.
-    Rp,
-    /// Apoapsis radius.
-    Ra,
-    /// Specific energy.
-    Xi,
-}
-
-keyword!(OrbitValue, "orbit element",
-    OrbitValue::A => "a", "the semi-major axis (a length)";
-    OrbitValue::E => "e", "the eccentricity (a plain number)";
-    OrbitValue::Rp => "rp", "the periapsis radius (a length)";
-    OrbitValue::Ra => "ra", "the apoapsis radius (a length)";
-    OrbitValue::Xi => "xi", "the specific energy -mu / (2 a) (km^2/s^2)";
-);
-
-/// What of an operation (a throw and its catch) an `expect` can name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EventValue {
-    /// When it is thrown.
-    Time,
-    /// The throw's v_rel.
-    Vrel,
-    /// Its time of flight.
-    Tof,
-    /// The throwing station's semi-major axis after the throw.
-    A,
-    /// When it is caught.
-    Arrival,
-    /// The catch's v_rel.
-    CatchVrel,
-    /// The catching station's semi-major axis after the catch.
-    CatchA,
-}
-
-keyword!(EventValue, "event value",
-    EventValue::Time => "time", "when the payload is thrown (a time)";
-    EventValue::Vrel => "vrel", "the throw's speed relative to the throwing station (a speed)";
-    EventValue::Tof => "tof", "the time of flight from the throw to the catch (a time)";
-    EventValue::A => "a", "the throwing station's semi-major axis after the throw (a length)";
-    EventValue::Arrival => "arrival", "when the payload is caught (a time)";
-    EventValue::CatchVrel => "catch_vrel", "the catch's speed relative to the catching station (a speed)";
-    EventValue::CatchA => "catch_a", "the catching station's semi-major axis after the catch (a length)";
 );
 
 /// The words of a statement after its keyword that are not values: eject clauses,
@@ -569,6 +482,8 @@ pub fn completion_words() -> Vec<&'static str> {
     w.extend(BurnsWord::words());
     w.extend(ThrusterKind::words());
     w.extend(Spacing::words());
+    w.extend(Sense::words());
+    w.extend(SwingPhase::words());
     w.sort_unstable();
     w.dedup();
     w

@@ -204,6 +204,10 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_network
             | Rule::kw_payload
             | Rule::kw_eject
+            | Rule::kw_catch
+            | Rule::kw_with
+            | Rule::kw_perigee
+            | Rule::kw_phase
             | Rule::kw_from
             | Rule::kw_to
             | Rule::kw_after
@@ -276,12 +280,24 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                 _ => Stmt::Traffic(name, fields),
             }
         }
+        Rule::catch_stmt => {
+            let payload = ident(inner.next().expect("payload"), off);
+            let station = ident(inner.next().expect("station"), off);
+            let when = tip_when(inner.next().expect("when"), off);
+            Stmt::Catch {
+                payload,
+                station,
+                when,
+            }
+        }
         Rule::eject_stmt => {
             let payload = ident(inner.next().expect("payload"), off);
             let (mut from, mut to, mut after, mut tof, mut options) =
                 (None, None, None, None, Vec::new());
+            let mut when = None;
             for q in inner {
                 match q.as_rule() {
+                    Rule::tip_when => when = Some(tip_when(q, off)),
                     Rule::from_clause => {
                         from = Some(ident(self::inner(q).next().expect("station"), off))
                     }
@@ -307,6 +323,16 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
                     }
                     _ => {}
                 }
+            }
+            if let Some(when) = when {
+                return Statement {
+                    stmt: Stmt::Toss {
+                        payload,
+                        from,
+                        when,
+                    },
+                    span,
+                };
             }
             Stmt::Eject {
                 payload,
@@ -365,6 +391,33 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         other => unreachable!("not a statement rule: {other:?}"),
     };
     Statement { stmt, span }
+}
+
+fn tip_when(p: Pair<'_, Rule>, off: usize) -> TipWhenAst {
+    let span = Span::of(&p, off);
+    let mut it = inner(p);
+    let t = it.next().expect("tip time");
+    let time = match t.as_rule() {
+        Rule::perigee_at => {
+            let s = Span::of(&t, off);
+            let n = inner(t).next().map(|q| Expr::Quantity {
+                value: q.as_str().parse().unwrap_or(f64::NAN),
+                unit: None,
+                span: Span::of(&q, off),
+            });
+            TipTimeAst::Perigee(n, s)
+        }
+        Rule::epoch => TipTimeAst::At(Box::new(epoch(t, off))),
+        _ => TipTimeAst::Expr(expr(t, off)),
+    };
+    let phase = it.next().map(|ph| {
+        let q = inner(ph).next().expect("phase");
+        match q.as_rule() {
+            Rule::phase_word => PhaseAst::Word(ident(q, off)),
+            _ => PhaseAst::Angle(expr(q, off)),
+        }
+    });
+    TipWhenAst { time, phase, span }
 }
 
 fn timing(p: Pair<'_, Rule>, off: usize) -> TimingAst {

@@ -100,6 +100,13 @@ impl Dim {
         m: 1,
         a: 0,
     };
+    /// Acceleration (km/s^2; `g`, the standard gravity).
+    pub const ACCEL: Dim = Dim {
+        l: 1,
+        t: -2,
+        m: 0,
+        a: 0,
+    };
     /// Ballistic coefficient, area per mass (m^2/kg).
     pub const BALLISTIC: Dim = Dim {
         l: 2,
@@ -222,6 +229,8 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     ("kPa", 1e6, Dim::PRESSURE),
     ("MPa", 1e9, Dim::PRESSURE),
     ("GPa", 1e12, Dim::PRESSURE),
+    // The standard gravity, 9.80665 m/s^2 (a tether tip's acceleration).
+    ("g", 9.80665e-3, Dim::ACCEL),
 ];
 
 fn atom(text: &str) -> Result<(f64, Dim), String> {
@@ -279,6 +288,9 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "kPa" => ("kilopascal", "a strength, 1000 Pa"),
         "MPa" => ("megapascal", "a strength, 1e6 Pa"),
         "GPa" => ("gigapascal", "a strength, 1e9 Pa"),
+        "g" => ("standard gravity", "an acceleration, 9.80665 m/s^2"),
+        "m/s^2" => ("metre per second squared", "an acceleration"),
+        "rad/s" => ("radian per second", "a spin rate"),
         "uN/W" => (
             "micronewton per watt",
             "an electrodynamic tether's thrust per power",

@@ -13,6 +13,8 @@ pub mod maintenance;
 pub mod pareto;
 /// `report sizing`: what machine each station's fastest throw or catch would need.
 pub mod sizing;
+/// `report tether`: each tether station's catches and tosses, its loads and phasing.
+pub mod tether;
 
 /// The rows a table shows unless the full table is asked for: the first ones and the last
 /// few, with a note of what was left out.
@@ -246,6 +248,10 @@ pub fn convergence(scn: &Scenario, sol: &Solution, full: bool) -> String {
 pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
     let mut rows = Vec::new();
     for (p, spec) in scn.payloads.iter().enumerate() {
+        if spec.at_tips() {
+            rows.extend(tip_rows(scn, sol, p, scn.settings.epoch.is_some()));
+            continue;
+        }
         let mut t = spec.board_s;
         for ev in sol
             .events
@@ -308,6 +314,48 @@ pub fn events(scn: &Scenario, sol: &Solution, full: bool) -> String {
         out.push_str(&maintenance::arcs(scn, sol, full));
     }
     out
+}
+
+/// The timeline's rows of payload `p`, caught and tossed at tethers' tips: a catch ends a
+/// free flight (`free -> T`), a toss begins one (`T -> free`).
+fn tip_rows(scn: &Scenario, sol: &Solution, p: usize, epochs: bool) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    let mut caught_s = None;
+    let dash = || "-".to_string();
+    for r in sol.events.iter().filter(|r| r.event.payload == p) {
+        let ev = &r.event;
+        let st = &scn.stations[ev.station].name;
+        let mut row = match ev.kind {
+            EventKind::Attachment => {
+                caught_s = Some(ev.time_s);
+                vec![
+                    scn.payloads[p].name.clone(),
+                    format!("free -> {st} tip"),
+                    dash(),
+                    format!("{:.2}", ev.time_s - ev.tof_s),
+                    format!("{:.2}", ev.time_s),
+                    dash(),
+                    format!("{:.2}", ev.tof_s),
+                    dash(),
+                ]
+            }
+            EventKind::Ejection => vec![
+                scn.payloads[p].name.clone(),
+                format!("{st} tip -> free"),
+                caught_s.map_or_else(dash, |t| format!("{t:.2}")),
+                format!("{:.2}", ev.time_s),
+                dash(),
+                caught_s.map_or_else(dash, |t| format!("{:.2}", ev.time_s - t)),
+                dash(),
+                dash(),
+            ],
+        };
+        if epochs {
+            row.extend([dash(), dash()]);
+        }
+        rows.push(row);
+    }
+    rows
 }
 
 /// The drift of every throw of the plan made under `plan`, flown under the mission's model

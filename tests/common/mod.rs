@@ -14,6 +14,7 @@ pub fn network(radii_km: &[f64], u_deg: &[f64], masses_kg: &[f64]) -> Vec<Statio
             elements: Elements::circular(a, u_deg[k].to_radians(), 0.0, 0.0),
             thruster: None,
             ballistic_m2_kg: None,
+            tether: None,
         })
         .collect()
 }
@@ -60,6 +61,7 @@ pub fn appendix() -> Scenario {
             board_s: 0.0,
             leave_s: None,
             ballistic_m2_kg: None,
+            orbit: None,
         }],
         dispersion: None,
     }
@@ -86,6 +88,7 @@ pub fn section_5_3() -> Scenario {
                 board_s: 0.0,
                 leave_s: None,
                 ballistic_m2_kg: None,
+                orbit: None,
             },
             PayloadSpec {
                 name: "B".into(),
@@ -99,6 +102,7 @@ pub fn section_5_3() -> Scenario {
                 board_s: 0.0,
                 leave_s: None,
                 ballistic_m2_kg: None,
+                orbit: None,
             },
         ],
         dispersion: None,

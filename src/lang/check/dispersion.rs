@@ -20,7 +20,7 @@ const MAX_CATCH_SPEED_KM_S: f64 = 10.0;
 pub(super) struct PendingDispersion {
     errors: Option<(ThrowErrors, Origin)>,
     written: Option<Origin>,
-    envelope: Option<(Envelope, Origin)>,
+    pub(super) envelope: Option<(Envelope, Origin)>,
     correction: Option<(Correction, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
     /// A station's own errors, with which of its two fields (`throw`, `release`) it
@@ -203,7 +203,7 @@ impl Checker<'_> {
     }
 
     /// The fields of a catch envelope (`set catch` or a station's `catch:`).
-    fn envelope(&mut self, v: &Value, example: &str) -> Option<Envelope> {
+    pub(super) fn envelope(&mut self, v: &Value, example: &str) -> Option<Envelope> {
         let fields = self.block_of(v, "a catch envelope", example)?;
         let map = self.fields("catch", fields, &block_fields("catch"));
         let radius = self

@@ -199,8 +199,19 @@ impl Checker<'_> {
                     "relay's missions span at most about 300 years".to_string(),
                 ))
             } else {
-                self.program.scenario.payloads[p.payload].ops[p.op].wait = Timing::At(at_s);
-                self.arrival_check(epoch0, &p, at_s)
+                let op = &mut self.program.scenario.payloads[p.payload].ops[p.op];
+                match &mut op.tip {
+                    // A catch or toss at a tip: its time is checked against the events
+                    // before it when they are solved.
+                    Some(tip) => {
+                        tip.when = crate::engine::tip::TipTime::At(at_s);
+                        None
+                    }
+                    None => {
+                        op.wait = Timing::At(at_s);
+                        self.arrival_check(epoch0, &p, at_s)
+                    }
+                }
             };
             if let Some((code, msg, label, help)) = problem {
                 let e = err(&p.origin.src, code, p.origin.span, msg, label).with_help(help);

@@ -41,6 +41,18 @@ pub enum Subject {
         /// Which value.
         value: EventValue,
     },
+    /// An element of a payload's orbit at the mission's end.
+    Payload {
+        /// Its index.
+        payload: usize,
+        /// Which element.
+        value: OrbitValue,
+    },
+    /// The delta-v that restores a station's design orbit.
+    Restore {
+        /// Its index.
+        station: usize,
+    },
     /// The mission's pickup probability (with `dispersion`): with its corrections, or
     /// open loop.
     Pickup {
@@ -69,9 +81,24 @@ impl Subject {
             },
             Subject::Event { value, .. } => match value {
                 EventValue::Time | EventValue::Tof | EventValue::Arrival => Dim::TIME,
-                EventValue::Vrel | EventValue::CatchVrel => Dim::SPEED,
-                EventValue::A | EventValue::CatchA => Dim::LENGTH,
+                EventValue::Vrel
+                | EventValue::CatchVrel
+                | EventValue::TipSpeed
+                | EventValue::TipSpeedAfter => Dim::SPEED,
+                EventValue::A
+                | EventValue::CatchA
+                | EventValue::Arm
+                | EventValue::ArmAfter
+                | EventValue::Rp
+                | EventValue::Ra => Dim::LENGTH,
+                EventValue::Accel | EventValue::AccelAfter => Dim::ACCEL,
             },
+            Subject::Payload { value, .. } => match value {
+                OrbitValue::A | OrbitValue::Rp | OrbitValue::Ra => Dim::LENGTH,
+                OrbitValue::E => Dim::NONE,
+                OrbitValue::Xi => energy,
+            },
+            Subject::Restore { .. } => Dim::SPEED,
         }
     }
 }
@@ -378,6 +405,22 @@ impl Checker<'_> {
                     },
                     if initial || fin { 4 } else { 3 },
                 )
+            }
+            Measure::Payload => {
+                let example = "payload P ra = 42164 km within 1 km";
+                let p = payload(need(1, "a payload", example)?)?;
+                let v = word::<OrbitValue>(self, need(2, "an element", example)?)?;
+                (
+                    Subject::Payload {
+                        payload: p,
+                        value: v,
+                    },
+                    3,
+                )
+            }
+            Measure::Restore => {
+                let s = station(need(1, "a station", "restore T = 240 m/s within 1 m/s")?)?;
+                (Subject::Restore { station: s }, 2)
             }
             Measure::Event => {
                 let example = "event P 2 time = 5000 s within 1 s";

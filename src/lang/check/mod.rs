@@ -34,6 +34,7 @@ mod optimize;
 mod overrides;
 mod plan;
 mod settings;
+pub(super) mod tether;
 mod traffic;
 
 pub use loader::{FsLoader, Loader, StdModule, std_names, std_text};
@@ -194,6 +195,8 @@ pub struct Checker<'l> {
     overrides: Vec<overrides::Override>,
     /// The dispersion statements, until `finish`.
     dispersion: dispersion::PendingDispersion,
+    /// Tether stations without a `catch:` of their own, given `set catch`'s in `finish`.
+    tether_default_catch: Vec<usize>,
 }
 
 fn err(
@@ -241,6 +244,7 @@ impl<'l> Checker<'l> {
             refused_networks: std::collections::HashSet::new(),
             overrides: Vec::new(),
             dispersion: Default::default(),
+            tether_default_catch: Vec::new(),
         }
     }
 
@@ -290,6 +294,7 @@ impl<'l> Checker<'l> {
         self.check_force_settings();
         self.generate_traffic();
         self.finish_campaign();
+        self.finish_tethers();
         self.finish_dispersion();
         self.resolve_expectations();
         self.resolve_free();
@@ -404,6 +409,16 @@ impl<'l> Checker<'l> {
                 (after.as_ref(), tof.as_ref()),
                 options,
             ),
+            Stmt::Toss {
+                payload,
+                from,
+                when,
+            } => self.toss_stmt(span, payload, from.as_ref(), when),
+            Stmt::Catch {
+                payload,
+                station,
+                when,
+            } => self.catch_stmt(span, payload, station, when),
             Stmt::Traffic(mode, fields) => self.traffic_stmt(mode, fields, span),
             Stmt::Maintain(fields, at) => self.maintain_stmt(fields, *at),
             Stmt::Dispersion(fields, at) => self.dispersion_stmt(fields, *at),

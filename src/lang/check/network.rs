@@ -4,17 +4,58 @@ use super::*;
 
 impl Checker<'_> {
     pub(super) fn station_stmt(&mut self, id: &Ident, fields: &[BlockField], span: Span) {
-        let src = &self.src.clone();
         let map = self.fields("station", fields, &block_fields("station"));
+        let mass = self.required_positive(&map, "mass", "a station", id.span, "1000 kg", Dim::MASS);
+        let Some(elements) = self.elements_of(&map, id.span, span, "a station") else {
+            return;
+        };
+        let Some(mass) = mass else {
+            return;
+        };
+        let thruster = match map.get("thruster") {
+            Some(f) => match self.thruster(&f.value) {
+                Some(t) => Some(t),
+                None => return,
+            },
+            None => None,
+        };
+        let tether = match map.get("tether") {
+            Some(f) => match self.tether_block(&f.value, map.get("catch").copied()) {
+                Some(t) => Some(t),
+                None => return,
+            },
+            None => None,
+        };
+        self.station_dispersion(id, &map);
+        let ballistic = self.ballistic_field(&map);
+        if map.contains_key("ballistic") && ballistic.is_none() {
+            return;
+        }
+        let n = self.program.scenario.stations.len();
+        self.add_station(id, mass, elements, thruster, ballistic);
+        if let (Some(t), Some(s)) = (tether, self.program.scenario.stations.get_mut(n)) {
+            s.tether = Some(t);
+        }
+    }
+
+    /// The orbit a station's (or a free payload's) block gives: `a`, `e`, `i`, `raan`,
+    /// `argp` and `nu`, or `u` for a circular orbit; checked above the Earth.
+    pub(super) fn elements_of(
+        &mut self,
+        map: &HashMap<&str, &BlockField>,
+        name_span: Span,
+        span: Span,
+        what: &str,
+    ) -> Option<Elements> {
+        let src = &self.src.clone();
         let a = self
-            .required(&map, "a", "a station", id.span, "8946.5 km")
+            .required(map, "a", what, name_span, "8946.5 km")
             .and_then(|f| {
                 let r = self
                     .expr_of(&f.value)
                     .and_then(|e| self.quantity(e, Dim::LENGTH, "a"));
                 self.push(r).map(|v| (v, f.value.span()))
             });
-        let mass = self.required_positive(&map, "mass", "a station", id.span, "1000 kg", Dim::MASS);
         let e = match map.get("e") {
             Some(f) => {
                 let r = self
@@ -28,10 +69,12 @@ impl Checker<'_> {
                                 src,
                                 Code::Range,
                                 f.value.span(),
-                                "a station's eccentricity must be in [0, 1)",
+                                format!("{what}'s eccentricity must be in [0, 1)"),
                                 "not a closed orbit",
                             )
-                            .with_help("stations are on elliptic or circular orbits: 0 <= e < 1"),
+                            .with_help(
+                                "relay's orbits at t = 0 are elliptic or circular: 0 <= e < 1",
+                            ),
                         );
                         None
                     }
@@ -40,11 +83,11 @@ impl Checker<'_> {
             }
             None => Some(0.0),
         };
-        let i = self.angle(&map, "i").unwrap_or(0.0);
-        let raan = self.angle(&map, "raan").unwrap_or(0.0);
-        let argp = self.angle(&map, "argp");
-        let nu = self.angle(&map, "nu");
-        let u = self.angle(&map, "u");
+        let i = self.angle(map, "i").unwrap_or(0.0);
+        let raan = self.angle(map, "raan").unwrap_or(0.0);
+        let argp = self.angle(map, "argp");
+        let nu = self.angle(map, "nu");
+        let u = self.angle(map, "u");
         if let (Some(uf), Some(e)) = (map.get("u"), e)
             && e > 0.0
         {
@@ -71,7 +114,7 @@ impl Checker<'_> {
                 .with_help("u = argp + nu: keep one form"),
             );
         }
-        let Some((a, a_span)) = a else { return };
+        let (a, a_span) = a?;
         if a < EARTH_RADIUS_KM {
             self.problems.push(
                 err(
@@ -81,13 +124,11 @@ impl Checker<'_> {
                     format!("a = {a} km is below the Earth's radius ({EARTH_RADIUS_KM} km)"),
                     "inside the Earth",
                 )
-                .with_help("a station orbits above 6378.137 km"),
+                .with_help("an orbit is above 6378.137 km"),
             );
-            return;
+            return None;
         }
-        let (Some(mass), Some(e)) = (mass, e) else {
-            return;
-        };
+        let e = e?;
         if e > 0.0 && a * (1.0 - e) < EARTH_RADIUS_KM {
             self.problems.push(
                 err(
@@ -99,29 +140,16 @@ impl Checker<'_> {
                 )
                 .with_help("raise a or lower e so that a (1 - e) > 6378.137 km"),
             );
-            return;
+            return None;
         }
-        let elements = Elements {
+        Some(Elements {
             a_km: a,
             e,
             i_rad: i,
             raan_rad: raan,
             argp_rad: argp.unwrap_or(0.0),
             nu_rad: u.or(nu).unwrap_or(0.0),
-        };
-        let thruster = match map.get("thruster") {
-            Some(f) => match self.thruster(&f.value) {
-                Some(t) => Some(t),
-                None => return,
-            },
-            None => None,
-        };
-        self.station_dispersion(id, &map);
-        let ballistic = self.ballistic_field(&map);
-        if map.contains_key("ballistic") && ballistic.is_none() {
-            return;
-        }
-        self.add_station(id, mass, elements, thruster, ballistic);
+        })
     }
 
     pub(super) fn add_station(
@@ -160,6 +188,7 @@ impl Checker<'_> {
             elements,
             thruster,
             ballistic_m2_kg,
+            tether: None,
         });
     }
 

@@ -8,6 +8,10 @@ impl Checker<'_> {
         let src = &self.src.clone();
         let map = self.fields("payload", fields, &block_fields("payload"));
         let mass = self.required_positive(&map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
+        if let Some(f) = map.get("orbit") {
+            self.free_payload(id, &map, f, mass);
+            return;
+        }
         let at = self
             .required(&map, "at", "a payload", id.span, "S1")
             .and_then(|f| self.push(self.station_ref(&f.value)));
@@ -49,9 +53,57 @@ impl Checker<'_> {
             board_s: 0.0,
             leave_s: None,
             ballistic_m2_kg,
+            orbit: None,
         });
         self.program.op_origins.push(vec![]);
         self.payload_at.push(at);
+    }
+
+    /// A payload declared on its own orbit (`orbit: { ... }`), free until a tether
+    /// catches it.
+    fn free_payload(
+        &mut self,
+        id: &Ident,
+        map: &HashMap<&str, &BlockField>,
+        orbit: &BlockField,
+        mass: Option<f64>,
+    ) {
+        if let Some(at) = map.get("at") {
+            let p = err(
+                &self.src,
+                Code::Field,
+                at.name.span,
+                "give a payload either `at` (the station it starts on) or `orbit` (its own orbit), not both",
+                "at and orbit",
+            )
+            .with_help("a payload on its own orbit is on no station until a tether catches it");
+            self.problems.push(p);
+        }
+        let elements = self.payload_orbit(orbit);
+        let ballistic_m2_kg = self.ballistic_field(map);
+        if map.contains_key("ballistic") && ballistic_m2_kg.is_none() || map.contains_key("at") {
+            return;
+        }
+        let (Some(mass_kg), Some(elements)) = (mass, elements) else {
+            return;
+        };
+        if !self.register_name(id, false) {
+            return;
+        }
+        self.payload_ids
+            .insert(id.name.clone(), self.program.scenario.payloads.len());
+        self.program.scenario.payloads.push(PayloadSpec {
+            name: id.name.clone(),
+            mass_kg,
+            at: 0,
+            ops: vec![],
+            board_s: 0.0,
+            leave_s: None,
+            ballistic_m2_kg,
+            orbit: Some(elements),
+        });
+        self.program.op_origins.push(vec![]);
+        self.payload_at.push(tether::FREE);
     }
 
     pub(super) fn timing(
@@ -201,6 +253,21 @@ impl Checker<'_> {
             return;
         };
         let at = self.payload_at[p];
+        if at == tether::FREE {
+            let e = err(
+                src,
+                Code::Plan,
+                payload.span,
+                format!("{} is on its own orbit here, on no station", payload.name),
+                "free",
+            )
+            .with_help("a tether catches it first: `catch P with T at perigee`");
+            self.problems.push(e);
+            return;
+        }
+        if self.refuse_tip_throw(payload, at, (target, to)) {
+            return;
+        }
         let st = |s: usize| self.program.scenario.stations[s].name.clone();
         if let Some((f, fid)) = from_id
             && f != at
@@ -245,6 +312,7 @@ impl Checker<'_> {
             vrel_km_s,
             vrel_longest,
             at_s: None,
+            tip: None,
         });
         self.program.op_origins[p].push(Origin {
             src: src.clone(),

@@ -228,9 +228,18 @@ impl Checker<'_> {
     /// `set material { strength: 3.0 GPa, density: 970 kg/m^3, safety: 2 }`.
     fn set_material(&mut self, v: &Value) {
         let example = "set material { strength: 3.0 GPa, density: 970 kg/m^3, safety: 2 }";
-        let Some(fields) = self.block_of(v, "a material", example) else {
-            return;
-        };
+        if let Some(m) = self.material_of(v, example) {
+            self.program.scenario.settings.material = Some(m);
+        }
+    }
+
+    /// A material block `{ strength, density, safety }`, each checked.
+    pub(super) fn material_of(
+        &mut self,
+        v: &Value,
+        example: &str,
+    ) -> Option<crate::astro::tether::Material> {
+        let fields = self.block_of(v, "a material", example)?;
         let map = self.fields("material", fields, &block_fields("material"));
         let mut bounded = |name: &str, dim: Dim, max: (f64, &str), example: &str, help: &str| {
             let f = self.required(&map, name, "a material", v.span(), example)?;
@@ -274,15 +283,14 @@ impl Checker<'_> {
                 }
             }
         };
-        if let (Some(s), Some(d), Some(f)) = (strength, density, safety) {
-            // Pa and kg/m^3 from relay's units, by the factors their words were read with
-            // (so that the script `--out` writes reads back to the same numbers).
-            let factor = |unit: &str| crate::lang::units::parse_unit(unit).map_or(1.0, |u| u.0);
-            self.program.scenario.settings.material = Some(crate::astro::tether::Material {
-                strength_pa: s / factor("Pa"),
-                density_kg_m3: d / factor("kg/m^3"),
-                safety: f,
-            });
-        }
+        let (s, d, f) = (strength?, density?, safety?);
+        // Pa and kg/m^3 from relay's units, by the factors their words were read with (so
+        // that the script `--out` writes reads back to the same numbers).
+        let factor = |unit: &str| crate::lang::units::parse_unit(unit).map_or(1.0, |u| u.0);
+        Some(crate::astro::tether::Material {
+            strength_pa: s / factor("Pa"),
+            density_kg_m3: d / factor("kg/m^3"),
+            safety: f,
+        })
     }
 }

@@ -52,6 +52,53 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "Cd A / m of the station alone, for drag (m^2/kg)",
     ),
     (
+        "station",
+        "tether",
+        "a rotating tether that catches and tosses at its tip { length, mass, centroid, grapple, spin | tip_speed, sense, g_limit, material, catch }",
+    ),
+    (
+        "tether",
+        "length",
+        "root to tip (a length, below 10,000 km)",
+    ),
+    ("tether", "mass", "the tether's own mass"),
+    (
+        "tether",
+        "centroid",
+        "its mass's centroid from the root (a length within the length; L/2 if uniform)",
+    ),
+    ("tether", "grapple", "the grapple's mass at the tip"),
+    (
+        "tether",
+        "spin",
+        "the spin rate before any event (rad/s or deg/s)",
+    ),
+    (
+        "tether",
+        "tip_speed",
+        "the tip's speed about the centre of mass before any event, for `spin` (a speed)",
+    ),
+    (
+        "tether",
+        "sense",
+        "prograde (with the orbit, the default) | retrograde",
+    ),
+    (
+        "tether",
+        "g_limit",
+        "the largest tip acceleration allowed (in g)",
+    ),
+    (
+        "tether",
+        "material",
+        "what it is made of { strength, density, safety }: its least mass",
+    ),
+    (
+        "tether",
+        "catch",
+        "the grapple's catch envelope { radius, speed } (default `set catch`'s, or 10 m and 0.5 m/s)",
+    ),
+    (
         "network",
         "spacing",
         "how the stations are spaced: radius | energy | dv",
@@ -92,6 +139,26 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     ("payload", "mass", "the payload's mass"),
     ("payload", "at", "the station the payload is on at t = 0"),
+    (
+        "payload",
+        "orbit",
+        "its own orbit at t = 0, free until a tether catches it { a, e, i, raan, argp, nu }",
+    ),
+    ("orbit", "a", "semi-major axis (a length)"),
+    ("orbit", "e", "eccentricity (default 0)"),
+    ("orbit", "i", "inclination (an angle, default 0)"),
+    (
+        "orbit",
+        "raan",
+        "right ascension of the ascending node (an angle)",
+    ),
+    ("orbit", "argp", "argument of periapsis (an angle)"),
+    ("orbit", "nu", "true anomaly at t = 0 (an angle)"),
+    (
+        "orbit",
+        "u",
+        "argument of latitude at t = 0 (an angle): argp + nu",
+    ),
     (
         "payload",
         "ballistic",
@@ -285,6 +352,8 @@ pub const BLOCKS: &[&str] = &[
     "zonal",
     "drag",
     "material",
+    "tether",
+    "orbit",
 ];
 
 /// The fields of block `block`, in order.

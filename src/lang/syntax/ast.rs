@@ -146,6 +146,37 @@ pub enum TimingAst {
     At(Box<EpochAst>),
 }
 
+/// When a catch or toss at a tether's tip happens.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TipTimeAst {
+    /// `perigee [N]`: the N-th passage (1 when not written), and its span.
+    Perigee(Option<Expr>, Span),
+    /// A time after the mission's start.
+    Expr(Expr),
+    /// An epoch.
+    At(Box<EpochAst>),
+}
+
+/// Where on the swing: `top`, `bottom`, or `phase ANGLE`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PhaseAst {
+    /// `top` or `bottom` (the word, with its span).
+    Word(Ident),
+    /// An angle.
+    Angle(Expr),
+}
+
+/// `at WHEN [PHASE]` of a catch or toss at a tip.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TipWhenAst {
+    /// When.
+    pub time: TipTimeAst,
+    /// Where on the swing, if written.
+    pub phase: Option<PhaseAst>,
+    /// The whole clause.
+    pub span: Span,
+}
+
 /// What a `use` names.
 #[derive(Debug, Clone, PartialEq)]
 pub enum UseTarget {
@@ -184,6 +215,24 @@ pub enum Stmt {
         tof: Option<TimingAst>,
         /// `revs`, `branch`, `arc` options.
         options: Vec<BlockField>,
+    },
+    /// `eject P [from T] at ...`: a toss from a tether's tip.
+    Toss {
+        /// The payload.
+        payload: Ident,
+        /// `from STATION`, if written.
+        from: Option<Ident>,
+        /// When and at which phase.
+        when: TipWhenAst,
+    },
+    /// `catch P with T at ...`: a free payload caught at a tether's tip.
+    Catch {
+        /// The payload.
+        payload: Ident,
+        /// The tether station.
+        station: Ident,
+        /// When and at which phase.
+        when: TipWhenAst,
     },
     /// `traffic MODE { ... }`
     Traffic(Ident, Vec<BlockField>),

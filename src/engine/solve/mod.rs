@@ -14,9 +14,26 @@ use crate::astro::{
     ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state, state_to_elements,
 };
 
-/// Estimates whatever the scenario leaves to the estimator, then solves it.
+mod records;
+mod tip;
+
+/// Estimates whatever the scenario leaves to the estimator, then solves it (its tip
+/// events at their tethers' passages, each held to its tether's limits).
 pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
-    solve(&estimate(scn)?)
+    Ok(solve_tips(&estimate(scn)?)?.1)
+}
+
+/// Solves a scenario whose throws' waits and tofs are all given, finding its tip events'
+/// times first (`tip::resolve_tips`) and holding each to its tether's limits: the
+/// scenario with those times, and its solution.
+pub fn solve_tips(scn: &Scenario) -> Result<(Scenario, Solution), EngineError> {
+    let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
+    let sol = match sol {
+        Some(sol) => sol,
+        None => solve(&resolved)?,
+    };
+    super::tip::check_limits(&resolved, &sol)?;
+    Ok((resolved, sol))
 }
 
 /// Solves a scenario whose waits and tofs are all given.
@@ -86,6 +103,8 @@ struct Solver<'a> {
     /// Target position an ejection aimed at (indexed by the ejection).
     aimed: Vec<Vec3>,
     transfer_angle: Vec<f64>,
+    /// The tether stations' spins and the tip events' records.
+    tethers: tip::Tethers,
 }
 
 /// Why an event could not be solved: the error, and whose arc it was.
@@ -131,6 +150,7 @@ impl<'a> Solver<'a> {
             arrival: vec![zero; n],
             aimed: vec![Vec3::zeros(); n],
             transfer_angle: vec![0.0; n],
+            tethers: tip::Tethers::new(scn, g)?,
         })
     }
 
@@ -250,6 +270,9 @@ impl<'a> Solver<'a> {
     /// station's recoil.
     fn eject(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
         let ev = &self.g.events[e];
+        if ev.tip.is_some() {
+            return self.toss(e, before);
+        }
         let arrival = self.g.events[ev.partner].prev_at_station;
         let target = self.target_position(e).map_err(|err| {
             let (station, prev) = (ev.other, arrival);
@@ -285,6 +308,9 @@ impl<'a> Solver<'a> {
     /// Catch `e` at the station at `before`: the payload's flight, the merge.
     fn attach(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
         let ev = &self.g.events[e];
+        if ev.tip.is_some() {
+            return self.tip_catch(e, before);
+        }
         let t0_s = ev.time_s - ev.tof_s;
         let arr = self
             .payload_gravity(ev.payload)
@@ -332,7 +358,9 @@ impl<'a> Solver<'a> {
                 self.pass(&comp.events)?;
                 residual = 0.0;
                 for &e in &comp.events {
-                    if self.g.events[e].kind == EventKind::Ejection {
+                    if self.g.events[e].kind == EventKind::Ejection
+                        && self.g.events[e].tip.is_none()
+                    {
                         let now = self
                             .target_position(e)
                             .map_err(|err| self.transfer_error(e, err))?;
@@ -384,158 +412,6 @@ impl<'a> Solver<'a> {
                 )
             }
         }
-    }
-
-    /// The records of every event, the largest miss of a catch and every payload's arcs.
-    #[allow(clippy::type_complexity)]
-    fn records(&self) -> Result<(Vec<EventRecord>, f64, Vec<Vec<Segment>>), EngineError> {
-        let mu = self.mu;
-        let grav = self.grav;
-        // Osculating elements; the energy is the model's conserved one.
-        let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
-            let el = state_to_elements(s, mu).map_err(|err| self.transfer_error(e, err))?;
-            let mut o = OrbitSummary::of(&el, mu);
-            o.xi_km2_s2 = grav.energy_km2_s2(s);
-            Ok(o)
-        };
-        let mut events = Vec::with_capacity(self.g.events.len());
-        let mut max_miss: f64 = 0.0;
-        let mut payload_arcs = vec![Vec::new(); self.scn.payloads.len()];
-        for (e, ev) in self.g.events.iter().enumerate() {
-            let before = self.before[e];
-            let after = self.after[e].expect("every event is solved");
-            let (pv_before, pv_after, v_rel, delta_v, miss, min_r, angle) = match ev.kind {
-                EventKind::Ejection => {
-                    let v1 = self.departure[e].v_km_s;
-                    let dv = (v1 - before.v_km_s).norm();
-                    let min_r = self
-                        .payload_gravity(ev.payload)
-                        .min_radius_km(&self.departure[e], ev.time_s, ev.tof_s)
-                        .map_err(|err| self.transfer_error(e, err))?;
-                    payload_arcs[ev.payload].push(Segment {
-                        t0_s: ev.time_s,
-                        t1_s: ev.time_s + ev.tof_s,
-                        start: self.departure[e],
-                        ballistic_m2_kg: self.scn.payload_ballistic_m2_kg(ev.payload),
-                        thrust: None,
-                    });
-                    let angle = Some(self.transfer_angle[e]);
-                    (before.v_km_s, v1, dv, Some(dv), None, Some(min_r), angle)
-                }
-                EventKind::Attachment => {
-                    let arr = self.arrival[e];
-                    let miss = (arr.r_km - before.r_km).norm();
-                    max_miss = max_miss.max(miss);
-                    let v_rel = (after.v_km_s - arr.v_km_s).norm();
-                    (
-                        arr.v_km_s,
-                        after.v_km_s,
-                        v_rel,
-                        None,
-                        Some(miss),
-                        None,
-                        None,
-                    )
-                }
-            };
-            events.push(EventRecord {
-                event: ev.clone(),
-                station_before: before,
-                station_after: after,
-                payload_v_before_km_s: pv_before,
-                payload_v_after_km_s: pv_after,
-                payload_mass_kg: self.scn.payloads[ev.payload].mass_kg,
-                before: summary(&before, e)?,
-                after: summary(&after, e)?,
-                v_rel_km_s: v_rel,
-                delta_v_km_s: delta_v,
-                miss_km: miss,
-                arc_min_radius_km: min_r,
-                transfer_angle_rad: angle,
-            });
-        }
-        Ok((events, max_miss, payload_arcs))
-    }
-
-    /// Each station's segments (one per event-free stretch) and its report at the
-    /// mission time.
-    fn stations(
-        &self,
-        events: &[EventRecord],
-        mission_time_s: f64,
-    ) -> Result<(Vec<StationReport>, Vec<Vec<Segment>>), EngineError> {
-        let g = self.g;
-        let mut stations = Vec::with_capacity(self.scn.stations.len());
-        let mut station_segments = vec![Vec::new(); self.scn.stations.len()];
-        for (s, spec) in self.scn.stations.iter().enumerate() {
-            let segs = &mut station_segments[s];
-            segs.push(Segment {
-                t0_s: 0.0,
-                t1_s: mission_time_s,
-                start: self.initial[s],
-                ballistic_m2_kg: g.initial_ballistic_m2_kg[s],
-                thrust: None,
-            });
-            for (e, ev) in g
-                .events
-                .iter()
-                .enumerate()
-                .filter(|(_, ev)| ev.station == s)
-            {
-                segs.last_mut().expect("starts non-empty").t1_s = ev.time_s;
-                segs.push(Segment {
-                    t0_s: ev.time_s,
-                    t1_s: mission_time_s,
-                    start: events[e].station_after,
-                    ballistic_m2_kg: ev.station_ballistic_after_m2_kg,
-                    thrust: None,
-                });
-            }
-            let last_after = g.last_at_station[s].map(|e| events[e].after);
-            stations.push(station_report(
-                &self.grav,
-                spec,
-                (&self.initial[s], g.initial_ballistic_m2_kg[s]),
-                segs.last().expect("starts non-empty"),
-                mission_time_s,
-                last_after,
-            )?);
-        }
-        Ok((stations, station_segments))
-    }
-
-    fn finish(
-        self,
-        iterations: u32,
-        residual_history_km: Vec<f64>,
-        max_residual_km: f64,
-        cycles: Vec<Vec<usize>>,
-    ) -> Result<Solution, EngineError> {
-        let (events, max_miss_km, payload_arcs) = self.records()?;
-        let mission_time_s = self.g.events.last().map_or(0.0, |e| e.time_s);
-        let (stations, station_segments) = self.stations(&events, mission_time_s)?;
-        let costs = costs_of(&stations);
-        Ok(Solution {
-            events,
-            stations,
-            costs,
-            mission_time_s,
-            convergence: Convergence {
-                iterations,
-                residual_history_km,
-                max_residual_km,
-                max_miss_km,
-                cyclic_components: cycles.len(),
-                cycles,
-            },
-            station_segments,
-            payload_arcs,
-            mu_km3_s2: self.mu,
-            gravity: self.grav,
-            burns: Vec::new(),
-            restore_arcs: Vec::new(),
-            cycles: Vec::new(),
-        })
     }
 }
 

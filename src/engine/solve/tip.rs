@@ -1,0 +1,222 @@
+//! The solver at a tether's tip: a toss and a free payload's catch, the spin each leaves,
+//! and the record of the arm and its loads.
+
+use super::*;
+use crate::astro::tether::{Arm, Pointing};
+use crate::engine::solution::TipRecord;
+use crate::engine::tip::{arm_of, initial_spin_rad_s, pointing};
+
+/// The solver's record of tether stations: each station's spin at the start, each event's
+/// spin after, arm pointing and record.
+pub(super) struct Tethers {
+    /// Per station: its spin before its first event (NaN without a tether).
+    initial_spin: Vec<f64>,
+    /// Per payload: its state at t = 0 when it starts free.
+    free_start: Vec<Option<State>>,
+    /// Per event: the spin after it.
+    spin_after: Vec<f64>,
+    /// Per event: where the arm pointed.
+    pointing: Vec<Option<Pointing>>,
+    /// Per event at a tip: its record.
+    pub(super) records: Vec<Option<TipRecord>>,
+}
+
+impl Tethers {
+    /// The tethers of `scn`, whose graph has `g`'s events.
+    pub(super) fn new(scn: &Scenario, g: &EventGraph) -> Result<Self, EngineError> {
+        let mu = scn.settings.mu_km3_s2;
+        let mut initial_held = vec![0.0; scn.stations.len()];
+        for p in scn.payloads.iter().filter(|p| p.orbit.is_none()) {
+            initial_held[p.at] += if p.board_s > 0.0 { 0.0 } else { p.mass_kg };
+        }
+        let initial_spin = scn
+            .stations
+            .iter()
+            .zip(&initial_held)
+            .map(|(s, held)| initial_spin_rad_s(s, s.total_mass_kg() + held).unwrap_or(f64::NAN))
+            .collect();
+        let free_start = scn
+            .payloads
+            .iter()
+            .map(|p| {
+                p.orbit
+                    .map(|el| {
+                        elements_to_state(&el, mu).map_err(|source| EngineError::Station {
+                            station: format!("{}'s orbit (payload)", p.name),
+                            source,
+                        })
+                    })
+                    .transpose()
+            })
+            .collect::<Result<_, _>>()?;
+        let n = g.events.len();
+        Ok(Self {
+            initial_spin,
+            free_start,
+            spin_after: vec![f64::NAN; n],
+            pointing: vec![None; n],
+            records: vec![None; n],
+        })
+    }
+}
+
+/// Degrees in (-180, 180] of an angle in radians.
+fn wrapped_deg(rad: f64) -> f64 {
+    let d = rad.to_degrees().rem_euclid(360.0);
+    if d > 180.0 { d - 360.0 } else { d }
+}
+
+impl Solver<'_> {
+    /// The spin of event `e`'s station just before it, and the arm's pointing and time
+    /// after its previous solved event there (None: its first).
+    fn spin_before(&self, e: usize) -> (f64, Option<(Pointing, f64)>) {
+        let mut prev = self.g.events[e].prev_at_station;
+        while let Some(p) = prev {
+            if let (Some(_), Some(pt)) = (&self.after[p], self.tethers.pointing[p]) {
+                return (
+                    self.tethers.spin_after[p],
+                    Some((pt, self.g.events[p].time_s)),
+                );
+            }
+            prev = self.g.events[p].prev_at_station;
+        }
+        (self.tethers.initial_spin[self.g.events[e].station], None)
+    }
+
+    /// The arm of event `e` just before it, with the station's centre of mass at `before`,
+    /// and where it points.
+    fn arm_before(&self, e: usize, before: &State) -> (Arm, Pointing, Option<(Pointing, f64)>) {
+        let ev = &self.g.events[e];
+        let spec = &self.scn.stations[ev.station];
+        let (spin, last) = self.spin_before(e);
+        let arm = arm_of(spec, ev.station_mass_before_kg, spin)
+            .expect("a tip event's station has a tether");
+        let phase = ev.tip.expect("a tip event has a phase");
+        (arm, pointing(spec, before, phase), last)
+    }
+
+    /// The record of tip event `e`: the arm before and after, the payload at the tip.
+    fn tip_record(
+        &self,
+        e: usize,
+        (minus, plus): (&Arm, &Arm),
+        (p, last): (&Pointing, Option<(Pointing, f64)>),
+        (before, payload): (&State, &State),
+        tension_n: f64,
+    ) -> TipRecord {
+        let ev = &self.g.events[e];
+        let rephase = last.map(|(pt, t_s)| {
+            let dt_s = ev.time_s - t_s;
+            let free = pt.turned(minus.spin_rad_s, dt_s);
+            let angle = free
+                .arm
+                .cross(&p.arm)
+                .dot(&p.axis)
+                .atan2(free.arm.dot(&p.arm));
+            (
+                wrapped_deg(angle),
+                if dt_s > 0.0 { angle / dt_s } else { 0.0 },
+            )
+        });
+        TipRecord {
+            arm_minus_km: minus.tip_radius_km(),
+            arm_plus_km: plus.tip_radius_km(),
+            tip_speed_minus_km_s: minus.tip_speed_km_s(),
+            tip_speed_plus_km_s: plus.tip_speed_km_s(),
+            accel_minus_g: minus.tip_accel_g(),
+            accel_plus_g: plus.tip_accel_g(),
+            spin_minus_rad_s: minus.spin_rad_s,
+            spin_rad_s: plus.spin_rad_s,
+            phase_deg: p.phase_rad(before).to_degrees(),
+            tension_n,
+            payload_r_km: payload.r_km,
+            payload_v_km_s: payload.v_km_s,
+            miss_m: None,
+            closing_speed_m_s: None,
+            window_s: None,
+            window_speed_m_s: None,
+            rephase_deg: rephase.map(|r| r.0),
+            rephase_rate_rad_s: rephase.map(|r| r.1),
+            arm_unit: p.arm,
+            axis_unit: p.axis,
+            held_plus_kg: plus.held_kg,
+        }
+    }
+
+    /// Toss `e` from the tip, the station's centre of mass at `before`.
+    pub(super) fn toss(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
+        let ev = &self.g.events[e];
+        let m = self.scn.payloads[ev.payload].mass_kg;
+        let (arm, p, last) = self.arm_before(e, before);
+        let toss = Exchange::of(ev, m).toss_at_tip(&arm, before, &p).ok_or((
+            AstroError::InvalidInput("the tip does not hold the payload"),
+            Arc::Aim,
+        ))?;
+        // The steady pull on the grapple and what it holds, just before the release.
+        let tension_n = (arm.make.grapple_kg + arm.held_kg) * arm.tip_accel_km_s2() * 1e3;
+        let record = self.tip_record(
+            e,
+            (&arm, &toss.arm),
+            (&p, last),
+            (before, &toss.payload),
+            tension_n,
+        );
+        self.after[e] = Some(toss.centre);
+        self.departure[e] = toss.payload;
+        self.aimed[e] = toss.payload.r_km;
+        self.tethers.spin_after[e] = toss.arm.spin_rad_s;
+        self.tethers.pointing[e] = Some(p);
+        self.tethers.records[e] = Some(record);
+        Ok(())
+    }
+
+    /// The free payload of catch `e`: where its flight began (its toss, or its orbit at
+    /// the start) and its state then.
+    pub(super) fn free_flight_start(&self, e: usize) -> (State, f64) {
+        let ev = &self.g.events[e];
+        match ev.partner {
+            usize::MAX => (
+                self.tethers.free_start[ev.payload]
+                    .expect("a payload caught first at a tip starts free"),
+                0.0,
+            ),
+            toss => (self.departure[toss], self.g.events[toss].time_s),
+        }
+    }
+
+    /// Catch `e` of a free payload at the tip, the station's centre of mass at `before`.
+    pub(super) fn tip_catch(&mut self, e: usize, before: &State) -> Result<(), ArcFailure> {
+        let ev = &self.g.events[e];
+        let m = self.scn.payloads[ev.payload].mass_kg;
+        let (start, t0_s) = self.free_flight_start(e);
+        let arr = self
+            .payload_gravity(ev.payload)
+            .propagate(&start, t0_s, ev.time_s - t0_s)
+            .map_err(|err| (err, Arc::Flight { t0_s }))?;
+        let (arm, p, last) = self.arm_before(e, before);
+        let caught = Exchange::of(ev, m).catch_at_tip(&arm, before, &p, &arr);
+        let tension_n = arm.catch_tension_n(m);
+        let mut record = self.tip_record(
+            e,
+            (&arm, &caught.arm),
+            (&p, last),
+            (before, &arr),
+            tension_n,
+        );
+        let reach_km = self.scn.stations[ev.station]
+            .tether
+            .as_ref()
+            .map_or(0.0, |t| t.catch.radius_km);
+        let (half_s, edge_km_s) = arm.catch_window(reach_km);
+        record.miss_m = Some(caught.miss_km.norm() * 1e3);
+        record.closing_speed_m_s = Some(caught.closing_km_s.norm() * 1e3);
+        record.window_s = Some(half_s);
+        record.window_speed_m_s = Some(edge_km_s * 1e3);
+        self.after[e] = Some(caught.centre);
+        self.arrival[e] = arr;
+        self.tethers.spin_after[e] = caught.arm.spin_rad_s;
+        self.tethers.pointing[e] = Some(p);
+        self.tethers.records[e] = Some(record);
+        Ok(())
+    }
+}
