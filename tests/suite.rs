@@ -52,6 +52,9 @@ mod repl;
 mod sizing;
 #[path = "sweep.rs"]
 mod sweep;
+/// The Tether Boost Facility against sums written in the test.
+#[path = "tether.rs"]
+mod tether;
 #[path = "viz.rs"]
 mod viz;
 #[path = "vrel.rs"]

@@ -51,6 +51,7 @@ pub fn flown_model(scn: &Scenario) -> Gravity {
 /// Solves the scenario under `plan` (gravity alone: no drag, Moon or Sun) and measures
 /// every throw's drift under the mission's model.
 pub fn drift(scn: &Scenario, plan: GravityModel) -> Result<Vec<DriftRow>, EngineError> {
+    super::tip::refuse_tips(scn, "the drift")?;
     let mut planned = scn.clone();
     planned.settings = scn.settings.with_only_gravity(plan);
     let sol = solve(&planned)?;

@@ -297,7 +297,7 @@ fn refine(
 
 /// The `n`-th osculating periapsis passage after `t_ref_s` (n from 1) of the body in state
 /// `start` at `t0_s` (t0_s <= t_ref_s), under `grav`: the time, s. Counted from the later
-/// of the two; each passage is first estimated from the osculating orbit and then found
+/// of the two, passages within a hundredth of a revolution of it not counted; each passage is first estimated from the osculating orbit and then found
 /// where the osculating mean anomaly is zero.
 pub fn passage_after(
     grav: &crate::astro::gravity::Gravity,
@@ -320,8 +320,10 @@ pub fn passage_after(
         let period = el.period_s(mu_km3_s2);
         let dt = crate::astro::kepler::time_to_periapsis_s(&el, mu_km3_s2);
         let mut found = refine(grav, mu_km3_s2, (start, t0_s), t + dt)?;
-        // A passage at the instant counted from (an event at perigee) is not the next.
-        if found <= t + 1e-6 * period {
+        // A passage at (or, for an osculating perigee under a force model, within a
+        // hundredth of a revolution of) the instant counted from, an event at perigee, is
+        // that event's, not the next.
+        if found <= t + 0.01 * period {
             found = refine(grav, mu_km3_s2, (start, t0_s), found + period)?;
         }
         t = found;
@@ -386,5 +388,17 @@ fn sig(x: f64) -> String {
         format!("{x:.3e}")
     } else {
         format!("{x:.3}")
+    }
+}
+
+/// An analysis that does not yet follow tips refuses a mission with catches or tosses at
+/// them, naming itself, rather than treating the tip as an ideal station.
+pub fn refuse_tips(scn: &Scenario, what: &str) -> Result<(), EngineError> {
+    match scn.payloads.iter().find(|p| p.at_tips()) {
+        None => Ok(()),
+        Some(p) => Err(EngineError::Settings(format!(
+            "{what} does not follow catches and tosses at tethers' tips yet, and payload {} is caught or tossed at one",
+            p.name
+        ))),
     }
 }

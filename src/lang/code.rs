@@ -65,6 +65,9 @@ pub enum Code {
     CatchMiss,
     /// An old spelling, still read (warning).
     Renamed,
+    /// A tether whose events need a spin change over 1 %, or that is lighter than its
+    /// material allows (warning).
+    Tether,
 }
 
 impl Code {
@@ -100,6 +103,7 @@ impl Code {
         Code::Pickup,
         Code::CatchMiss,
         Code::Renamed,
+        Code::Tether,
     ];
 
     /// The code as shown: `relay::NAME`.
@@ -134,6 +138,7 @@ impl Code {
             Code::Expect => "relay::expect",
             Code::Pickup => "relay::pickup",
             Code::CatchMiss => "relay::catch_miss",
+            Code::Tether => "relay::tether",
             Code::Renamed => "relay::renamed",
         }
     }
@@ -175,6 +180,9 @@ impl Code {
             Code::Pickup => "a mission less likely to be caught than its `limit pickup` (warning)",
             Code::Renamed => {
                 "an old spelling of a word, still read: the warning names the new one (warning)"
+            }
+            Code::Tether => {
+                "a tether whose phasing between events needs a spin change over 1 %, or lighter than its material's least mass: it breaks (warning)"
             }
             Code::CatchMiss => {
                 "a catch further from its station than the tolerance: a near half-revolution arc to a station out of its plane (warning)"

@@ -160,6 +160,8 @@ impl Dim {
             Dim::PRESSURE => ("a strength", "MPa or GPa"),
             Dim::POWER => ("a power", "W or kW"),
             Dim::THRUST_PER_POWER => ("a thrust per power", "uN/W"),
+            Dim::ACCEL => ("an acceleration", "g or m/s^2"),
+            _ if self == Dim::ANGLE.per(Dim::TIME) => ("a spin rate", "rad/s or deg/s"),
             _ => ("a quantity", "km, s, kg, deg"),
         }
     }

@@ -183,6 +183,9 @@ fn network(scn: &Scenario) -> String {
         if let Some(b) = x.ballistic_m2_kg {
             let _ = write!(s, ", ballistic: {b} m^2/kg");
         }
+        if let Some(t) = &x.tether {
+            let _ = write!(s, ", tether: {}", tether(t));
+        }
         if let (Some(d), Some(k)) = (&scn.dispersion, scn.station_index(&x.name)) {
             if let Some((_, e)) = d.station_envelopes.iter().find(|(i, _)| *i == k) {
                 let _ = write!(s, ", catch: {}", envelope(e));
@@ -225,6 +228,61 @@ fn errors(e: &crate::engine::dispersion::ThrowErrors) -> String {
     )
 }
 
+/// A tether as a block, in relay's own units.
+fn tether(t: &crate::engine::tip::TetherSpec) -> String {
+    use crate::engine::tip::Spin;
+    let m = &t.make;
+    let spin = match t.spin {
+        Spin::RateRadS(w) => format!("spin: {w} rad/s"),
+        Spin::TipSpeedKmS(v) => format!("tip_speed: {v} km/s"),
+    };
+    let mut out = format!(
+        "{{ length: {} km, mass: {} kg, centroid: {} km, grapple: {} kg, {spin}, sense: {}",
+        m.length_km,
+        m.tether_kg,
+        m.centroid_km,
+        m.grapple_kg,
+        if t.prograde { "prograde" } else { "retrograde" }
+    );
+    if let Some(g) = t.g_limit_g {
+        let _ = write!(out, ", g_limit: {g} g");
+    }
+    if let Some(mat) = &t.material {
+        let _ = write!(
+            out,
+            ", material: {{ strength: {} Pa, density: {} kg/m^3, safety: {} }}",
+            mat.strength_pa, mat.density_kg_m3, mat.safety
+        );
+    }
+    let _ = write!(out, ", catch: {} }}", envelope(&t.catch));
+    out
+}
+
+/// A catch or toss at a tip: `catch P with T at perigee 2 phase 3.14 rad`.
+fn tip_line(
+    scn: &Scenario,
+    p: &crate::engine::PayloadSpec,
+    op: &crate::engine::Operation,
+    tip: &crate::engine::tip::TipOp,
+) -> String {
+    use crate::engine::tip::{Phase, TipKind, TipTime};
+    let st = &scn.stations[op.target].name;
+    let head = match tip.kind {
+        TipKind::Catch => format!("catch {} with {st}", p.name),
+        TipKind::Toss => format!("eject {} from {st}", p.name),
+    };
+    let when = match tip.when {
+        TipTime::Perigee(n) => format!("perigee {n}"),
+        TipTime::At(t) => format!("{t} s"),
+    };
+    let phase = match tip.phase {
+        Phase::Top => "top".to_string(),
+        Phase::Bottom => "bottom".to_string(),
+        Phase::AngleRad(a) => format!("phase {a} rad"),
+    };
+    format!("{head} at {when} {phase}\n")
+}
+
 /// A catch envelope as a block.
 fn envelope(e: &crate::engine::dispersion::Envelope) -> String {
     format!(
@@ -239,14 +297,29 @@ fn payloads(scn: &Scenario, s: &mut String) {
         let ballistic = p
             .ballistic_m2_kg
             .map_or(String::new(), |b| format!(", ballistic: {b} m^2/kg"));
-        let _ = writeln!(
-            s,
-            "payload {} {{ mass: {} kg, at: {}{ballistic} }}",
-            p.name, p.mass_kg, scn.stations[p.at].name
-        );
+        match &p.orbit {
+            Some(e) => {
+                let _ = writeln!(
+                    s,
+                    "payload {} {{ mass: {} kg, orbit: {{ a: {} km, e: {}, i: {} rad, raan: {} rad, argp: {} rad, nu: {} rad }}{ballistic} }}",
+                    p.name, p.mass_kg, e.a_km, e.e, e.i_rad, e.raan_rad, e.argp_rad, e.nu_rad
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    s,
+                    "payload {} {{ mass: {} kg, at: {}{ballistic} }}",
+                    p.name, p.mass_kg, scn.stations[p.at].name
+                );
+            }
+        }
     }
     for p in &scn.payloads {
         for op in &p.ops {
+            if let Some(tip) = &op.tip {
+                s.push_str(&tip_line(scn, p, op, tip));
+                continue;
+            }
             let _ = write!(s, "eject {} to {} ", p.name, scn.stations[op.target].name);
             match (op.wait, op.tof) {
                 (Timing::Hohmann, Timing::Hohmann) => s.push_str("hohmann"),

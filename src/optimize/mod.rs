@@ -474,6 +474,7 @@ pub fn optimize(
     spec: &OptimizeSpec,
     progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
 ) -> Result<(Search, Scenario), EngineError> {
+    crate::engine::tip::refuse_tips(estimated, "the optimizer")?;
     let problem = Problem::new(estimated, spec)?;
     let start = problem.estimate_point();
     let outcome = run_method(&problem, spec, &start, progress);

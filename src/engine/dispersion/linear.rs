@@ -229,6 +229,7 @@ fn analyse_with(
     spec: &DispersionSpec,
     burn_stats: bool,
 ) -> Result<DispersionReport, EngineError> {
+    crate::engine::tip::refuse_tips(scn, "the dispersion")?;
     let grav = sol.gravity;
     let throws = Throws::of(sol);
     let at = spec.correction.as_ref().map_or(&[][..], |c| &c.at[..]);

@@ -144,6 +144,7 @@ pub fn monte_carlo(
     opts: &SampleOptions,
     tick: &(dyn Fn() + Sync),
 ) -> Result<MonteCarlo, EngineError> {
+    crate::engine::tip::refuse_tips(scn, "the Monte Carlo")?;
     let plan = Plan::new(scn, sol, spec);
     let indices = opts.indices();
     if opts.samples > MAX_SAMPLES

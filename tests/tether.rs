@@ -1,0 +1,217 @@
+//! The Tether Boost Facility against sums written here: the rigid arm's centre of mass and
+//! tip from the masses, the catch and the toss by momentum, the free payload flown by an
+//! exact Kepler step of this file's own (not the engine's); linear momentum through every
+//! tip event to 1e-12, angular momentum (orbit and spin) through a catch with a residual
+//! closing speed, the spin unchanged by a toss.
+
+use crate::builder::Relay;
+
+const MU: f64 = 398600.4418;
+
+type V3 = [f64; 3];
+
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn scale(a: V3, k: f64) -> V3 {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+fn sub(a: V3, b: V3) -> V3 {
+    add(a, scale(b, -1.0))
+}
+fn norm(a: V3) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn v3(v: &serde_json::Value) -> V3 {
+    let a = v.as_array().unwrap();
+    [
+        a[0].as_f64().unwrap(),
+        a[1].as_f64().unwrap(),
+        a[2].as_f64().unwrap(),
+    ]
+}
+
+/// Periapsis and apoapsis radii of a state, km.
+fn apsides(r: V3, v: V3) -> (f64, f64) {
+    let a = 1.0 / (2.0 / norm(r) - norm(v).powi(2) / MU);
+    let h = norm(cross(r, v));
+    let e = (1.0 - h * h / (MU * a)).max(0.0).sqrt();
+    (a * (1.0 - e), a * (1.0 + e))
+}
+
+fn run_example() -> serde_json::Value {
+    let r = Relay::new()
+        .args(&["run", "examples/tether_boost_facility.relay", "--json"])
+        .run();
+    serde_json::from_str(&r.stdout).unwrap()
+}
+
+#[test]
+fn val_tether_boost_facility_from_the_sums() {
+    let v = run_example();
+    // The rigid arm: station 15,004 kg at the root, 8,274 kg at 45.23 km, the grapple's
+    // 650 kg (and the payload's 2,500 kg) at 100 km.
+    let (root, tether, c, grapple, pay, l) = (15004.0, 8274.0, 45.23, 650.0, 2500.0, 100.0);
+    let m0 = root + tether + grapple;
+    let r0 = l - (tether * c + grapple * l) / m0;
+    let m1 = m0 + pay;
+    let r1 = l - (tether * c + (grapple + pay) * l) / m1;
+    let w = 0.015514;
+    let ev = v["events"].as_array().unwrap();
+    let (catch, toss) = (&ev[0]["tether"], &ev[1]["tether"]);
+    assert!((catch["arm_minus_km"].as_f64().unwrap() - r0).abs() < 1e-9);
+    assert!((catch["arm_plus_km"].as_f64().unwrap() - r1).abs() < 1e-9);
+    assert!((catch["tip_speed_minus_km_s"].as_f64().unwrap() - w * r0).abs() < 1e-12);
+    let g = w * w * r0 * 1e3 / 9.80665;
+    assert!((catch["accel_minus_g"].as_f64().unwrap() - g).abs() < 1e-9);
+    // The reference table within its rounding.
+    assert_eq!((r0 * 1e3).round(), 81644.0);
+    assert_eq!((r1 * 1e3).round(), 73920.0);
+    assert_eq!((w * r0 * 1e3).round(), 1267.0);
+    assert_eq!((w * r1 * 1e3).round(), 1147.0);
+    // The catch by momentum: the joined centre from the facility's centre and the payload.
+    let before = (v3(&ev[0]["r_km"]), v3(&ev[0]["v_minus_km_s"]));
+    let pv = v3(&catch["payload_v_km_s"]);
+    let tip_r = add(before.0, scale([-1.0, 0.0, 0.0], r0));
+    let joined_v = scale(add(scale(before.1, m0), scale(pv, pay)), 1.0 / m1);
+    let joined_r = scale(add(scale(before.0, m0), scale(tip_r, pay)), 1.0 / m1);
+    assert!(norm(sub(joined_v, v3(&ev[0]["v_plus_km_s"]))) < 1e-12);
+    let (rp, ra) = apsides(joined_r, joined_v);
+    assert_eq!((rp - 6378.137).round(), 399.0, "joined perigee {rp}");
+    assert!(((ra - 6378.137) - 7199.0).abs() < 1.0, "joined apogee {ra}");
+    // Momentum through the catch and the toss, 1e-12 relative.
+    let p_before = add(scale(before.1, m0), scale(pv, pay));
+    let p_after = scale(v3(&ev[0]["v_plus_km_s"]), m1);
+    assert!(norm(sub(p_before, p_after)) <= 1e-12 * norm(p_before));
+    let (tr, tv) = (v3(&toss["payload_r_km"]), v3(&toss["payload_v_km_s"]));
+    let p_toss = scale(v3(&ev[1]["v_minus_km_s"]), m1);
+    let p_split = add(scale(v3(&ev[1]["v_plus_km_s"]), m0), scale(tv, pay));
+    assert!(norm(sub(p_toss, p_split)) <= 1e-12 * norm(p_toss));
+    // The payload leaves on GTO and the facility drops; the momentum the payload took away
+    // is the table's 240 m/s.
+    let (prp, pra) = apsides(tr, tv);
+    assert_eq!((prp - 6378.137).round(), 473.0);
+    assert!(
+        ((pra - 6378.137) - 35786.0).abs() < 2.0,
+        "payload apogee {pra}"
+    );
+    let debt = pay * (norm(tv) - norm(pv)) / m0;
+    assert_eq!((debt * 1e3).round(), 240.0, "momentum debt {debt}");
+    let f = &v["stations"][0]["final"];
+    // The table truncates here (391.5 km).
+    assert!((f["rp_km"].as_f64().unwrap() - 6378.137 - 391.0).abs() < 1.0);
+    assert_eq!((f["ra_km"].as_f64().unwrap() - 6378.137).round(), 6105.0);
+    // A toss leaves the spin as it was.
+    assert_eq!(toss["spin_rad_s"], catch["spin_rad_s"]);
+}
+
+/// An exact Kepler step by the universal variable, written here.
+fn kepler(r0: V3, v0: V3, dt: f64) -> (V3, V3) {
+    let (rn, vn) = (norm(r0), norm(v0));
+    let alpha = 2.0 / rn - vn * vn / MU;
+    let sigma = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / MU.sqrt();
+    let mut x = MU.sqrt() * alpha.abs() * dt;
+    let stumpff = |z: f64| -> (f64, f64) {
+        if z > 1e-8 {
+            (
+                (1.0 - z.sqrt().cos()) / z,
+                (z.sqrt() - z.sqrt().sin()) / z.powf(1.5),
+            )
+        } else {
+            (0.5 - z / 24.0, 1.0 / 6.0 - z / 120.0)
+        }
+    };
+    for _ in 0..60 {
+        let z = alpha * x * x;
+        let (c2, c3) = stumpff(z);
+        let r = x * x * c2 + sigma * x * (1.0 - z * c3) + rn * (1.0 - z * c2);
+        let t = (x * x * x * c3 + sigma * x * x * c2 + rn * x * (1.0 - z * c3)) / MU.sqrt();
+        let step = (t - dt) * MU.sqrt() / r;
+        x -= step;
+        if step.abs() < 1e-13 * x.abs().max(1.0) {
+            break;
+        }
+    }
+    let z = alpha * x * x;
+    let (c2, c3) = stumpff(z);
+    let f = 1.0 - x * x * c2 / rn;
+    let g = dt - x * x * x * c3 / MU.sqrt();
+    let r = add(scale(r0, f), scale(v0, g));
+    let rr = norm(r);
+    let fd = MU.sqrt() / (rr * rn) * x * (z * c3 - 1.0);
+    let gd = 1.0 - x * x * c2 / rr;
+    (r, add(scale(r0, fd), scale(v0, gd)))
+}
+
+#[test]
+fn val_a_free_payload_is_caught_where_kepler_puts_it() {
+    let v = run_example();
+    // The payload's orbit: circular at 6703.4625 km, u = -36.3617 deg at t = 0.
+    let (a, u) = (6703.4625_f64, (-36.3617_f64).to_radians());
+    let speed = (MU / a).sqrt();
+    let r0 = [a * u.cos(), a * u.sin(), 0.0];
+    let v0 = [-speed * u.sin(), speed * u.cos(), 0.0];
+    let ev = &v["events"][0];
+    let t = ev["time_s"].as_f64().unwrap();
+    let (r, vv) = kepler(r0, v0, t);
+    let tip = &ev["tether"];
+    assert!(norm(sub(r, v3(&tip["payload_r_km"]))) < 1e-6, "{r:?}");
+    assert!(norm(sub(vv, v3(&tip["payload_v_km_s"]))) < 1e-9);
+    // The catch at T's first perigee: T's radius there is its perigee radius.
+    let rp = 10804.137 * (1.0 - 0.37199);
+    assert!((norm(v3(&ev["r_km"])) - rp).abs() < 1e-6);
+    // The tossed payload flown by the same step: its state at the mission end.
+    let toss = &v["events"][1]["tether"];
+    let p = &v["payloads"][0]["final_state"];
+    let (pr, pv) = kepler(v3(&toss["payload_r_km"]), v3(&toss["payload_v_km_s"]), 0.0);
+    assert!(norm(sub(pr, v3(&p["r_km"]))) < 1e-9 && norm(sub(pv, v3(&p["v_km_s"]))) < 1e-12);
+}
+
+#[test]
+fn val_a_residual_closing_speed_turns_into_spin_conserving_angular_momentum() {
+    // The example's catch closes at 5 cm/s: its angular momentum about the joined centre,
+    // orbit and spin, is the same before and after.
+    let v = run_example();
+    let ev = &v["events"][0];
+    let t = &ev["tether"];
+    let (root, tether, c, grapple, pay, l) = (15004.0, 8274.0, 45.23, 650.0, 2500.0, 100.0);
+    let m0 = root + tether + grapple;
+    let m1 = m0 + pay;
+    let inertia = |held: f64, m: f64| {
+        let x = (tether * c + (grapple + held) * l) / m;
+        root * x * x + tether * (c - x).powi(2) + (grapple + held) * (l - x).powi(2)
+    };
+    let (rc, vc) = (v3(&ev["r_km"]), v3(&ev["v_minus_km_s"]));
+    // The grapple takes the payload at the tip (the bottom of the swing, at perigee on
+    // +x), within its envelope of where the payload is.
+    let r0 = l - (tether * c + grapple * l) / m0;
+    let pr = add(rc, [-r0, 0.0, 0.0]);
+    assert!(norm(sub(pr, v3(&t["payload_r_km"]))) < 1e-2);
+    let pv = v3(&t["payload_v_km_s"]);
+    let axis = [0.0, 0.0, 1.0];
+    let w0 = 0.015514;
+    // About the origin: each body's r x m v, and each rigid body's own spin I w.
+    let h_before = add(
+        add(scale(cross(rc, vc), m0), scale(cross(pr, pv), pay)),
+        scale(axis, inertia(0.0, m0) * w0),
+    );
+    let rc1 = scale(add(scale(rc, m0), scale(pr, pay)), 1.0 / m1);
+    let vc1 = v3(&ev["v_plus_km_s"]);
+    let w1 = t["spin_rad_s"].as_f64().unwrap();
+    let h_after = add(
+        scale(cross(rc1, vc1), m1),
+        scale(axis, inertia(pay, m1) * w1),
+    );
+    assert!(
+        norm(sub(h_before, h_after)) <= 1e-9 * norm(h_before),
+        "{h_before:?} {h_after:?}"
+    );
+    assert!(w1 != w0, "the residual changed the spin");
+}
