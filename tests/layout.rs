@@ -322,7 +322,14 @@ fn regress_event_kinds_are_matched_only_where_they_must_be() {
     // The engine's walks (the solver, the linear analysis, the Monte Carlo) go through
     // `walk::Step`: an event's kind is matched where the graph is built, where a step is
     // made of an event, and where a solved event's record or a report reads it.
-    let allowed = ["plan.rs", "walk.rs", "solve.rs", "drift.rs", "vrel.rs"];
+    let allowed = [
+        "plan.rs",
+        "walk.rs",
+        "solve/mod.rs",
+        "solve/records.rs",
+        "drift.rs",
+        "vrel.rs",
+    ];
     let mut found = Vec::new();
     for f in rust_files(&root().join("src/engine")) {
         let text = std::fs::read_to_string(&f).unwrap();

@@ -34,8 +34,11 @@ pub mod solve;
 /// A solved mission's summaries: each station's report at the mission time and the costs of
 /// thesis 6.4 over them.
 pub mod summary;
-/// Tether stations in a mission: the tether in the scenario, catches and tosses at its tip,
-/// and the perigee passages their times are found at.
+/// What a tether is in a scenario: its make, spin and limits, and a catch or toss at its
+/// tip.
+pub mod tether;
+/// Catches and tosses at tethers' tips in a mission: the perigee passages their times are
+/// found at, the limits each is held to, and the analyses that refuse them.
 pub mod tip;
 /// The traffic generators of thesis chapter 6: a two-way traffic of payloads through a chain of
 /// stations, every hop estimated (Hohmann, or thrown at a prescribed v_rel).

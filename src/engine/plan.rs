@@ -49,7 +49,7 @@ pub struct Event {
     /// a tip, if any); a tip's attachment catches a free payload (its `partner` the toss
     /// it flew from, if any, and its `tof_s` the time since, or since the start).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tip: Option<super::tip::Phase>,
+    pub tip: Option<super::tether::Phase>,
 }
 
 impl Event {
@@ -117,7 +117,7 @@ struct Raw {
     other: usize,
     tof_s: f64,
     mass_kg: f64,
-    tip: Option<super::tip::Phase>,
+    tip: Option<super::tether::Phase>,
 }
 
 /// Checks a resolved scenario and builds its event graph.
@@ -220,7 +220,7 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
 /// The catches and tosses of payload `pi`, whose operations are all at tethers' tips, at
 /// their solved times.
 fn tip_events(scn: &Scenario, pi: usize, raw: &mut Vec<Raw>) -> Result<(), EngineError> {
-    use super::tip::TipKind;
+    use super::tether::TipKind;
     let p = &scn.payloads[pi];
     let tip_error = |k: usize, time_s: f64, message: String, help: &str| EngineError::Tip {
         payload: p.name.clone(),

@@ -298,7 +298,7 @@ pub struct StationSpec {
     /// Its rotating tether (None: the thesis's ideal station, which throws and catches at
     /// its centre with any velocity).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tether: Option<super::tip::TetherSpec>,
+    pub tether: Option<super::tether::TetherSpec>,
 }
 
 impl StationSpec {
@@ -366,7 +366,7 @@ pub struct Operation {
     /// A catch or toss at a tether's tip (None: a throw aimed at `target`). `target` is
     /// then the tether station.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tip: Option<super::tip::TipOp>,
+    pub tip: Option<super::tether::TipOp>,
 }
 
 impl Operation {
@@ -388,7 +388,7 @@ impl Operation {
     }
 
     /// A catch or toss at tether station `station`'s tip.
-    pub fn at_tip(station: usize, tip: super::tip::TipOp) -> Self {
+    pub fn at_tip(station: usize, tip: super::tether::TipOp) -> Self {
         Self {
             tip: Some(tip),
             ..Self::new(station, Timing::Seconds(0.0), Timing::Seconds(0.0))

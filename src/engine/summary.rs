@@ -83,15 +83,19 @@ pub fn payload_final(
     sol: &super::Solution,
     p: usize,
 ) -> Result<(State, OrbitSummary), crate::astro::AstroError> {
-    use super::EventKind;
-    let last = sol.events.iter().rev().find(|r| r.event.payload == p);
+    use super::walk::Step;
+    let last = sol
+        .events
+        .iter()
+        .enumerate()
+        .rev()
+        .find(|(_, r)| r.event.payload == p);
     let t = sol.mission_time_s;
-    let state = match last {
-        Some(r) if r.event.kind == EventKind::Ejection && r.event.partner == usize::MAX => sol
-            .payload_arcs[p]
+    let state = match last.map(|(e, r)| (Step::event(e, &r.event), r)) {
+        Some((Step::Throw(_), r)) if r.event.partner == usize::MAX => sol.payload_arcs[p]
             .last()
             .map_or(Ok(r.station_after), |seg| seg.state_at(&sol.gravity, t))?,
-        Some(r) => sol.stations[r.event.station].final_state,
+        Some((_, r)) => sol.stations[r.event.station].final_state,
         None => match scn.payloads[p].orbit {
             Some(el) => {
                 let s0 = crate::astro::elements_to_state(&el, sol.mu_km3_s2)?;

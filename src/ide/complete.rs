@@ -407,7 +407,7 @@ mod tests {
         let value = labels(&format!("{NET}station S3 {{ a: 8000 km, ballistic: "));
         assert!(value.contains(&"m^2/kg".to_string()) && value.contains(&"S1".to_string()));
         assert!(!value.contains(&"simultaneous".to_string()), "{value:?}");
-        assert_eq!(labels("report impact, ").len(), 12);
+        assert_eq!(labels("report impact, ").len(), ReportKind::ALL.len());
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("limit "), ["vrel", "pickup"]);
         assert_eq!(labels("dispersion { "), ["throw", "release"]);

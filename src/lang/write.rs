@@ -229,8 +229,8 @@ fn errors(e: &crate::engine::dispersion::ThrowErrors) -> String {
 }
 
 /// A tether as a block, in relay's own units.
-fn tether(t: &crate::engine::tip::TetherSpec) -> String {
-    use crate::engine::tip::Spin;
+fn tether(t: &crate::engine::tether::TetherSpec) -> String {
+    use crate::engine::tether::Spin;
     let m = &t.make;
     let spin = match t.spin {
         Spin::RateRadS(w) => format!("spin: {w} rad/s"),
@@ -263,9 +263,9 @@ fn tip_line(
     scn: &Scenario,
     p: &crate::engine::PayloadSpec,
     op: &crate::engine::Operation,
-    tip: &crate::engine::tip::TipOp,
+    tip: &crate::engine::tether::TipOp,
 ) -> String {
-    use crate::engine::tip::{Phase, TipKind, TipTime};
+    use crate::engine::tether::{Phase, TipKind, TipTime};
     let st = &scn.stations[op.target].name;
     let head = match tip.kind {
         TipKind::Catch => format!("catch {} with {st}", p.name),

@@ -3,8 +3,9 @@
 
 use super::*;
 use crate::astro::tether::{Arm, Pointing};
+use crate::engine::scenario::StationSpec;
 use crate::engine::solution::TipRecord;
-use crate::engine::tip::{arm_of, initial_spin_rad_s, pointing};
+use crate::engine::tether::{Phase, Spin};
 
 /// The solver's record of tether stations: each station's spin at the start, each event's
 /// spin after, arm pointing and record.
@@ -58,6 +59,35 @@ impl Tethers {
             records: vec![None; n],
         })
     }
+}
+
+/// The arm of tether station `spec` when the station, with its tether and what its tip
+/// holds, weighs `mass_kg`, spinning at `spin_rad_s`.
+fn arm_of(spec: &StationSpec, mass_kg: f64, spin_rad_s: f64) -> Option<Arm> {
+    let t = spec.tether.as_ref()?;
+    Some(Arm {
+        make: t.make,
+        root_kg: spec.mass_kg,
+        held_kg: (mass_kg - spec.total_mass_kg()).max(0.0),
+        spin_rad_s,
+    })
+}
+
+/// The spin of tether station `spec` before its first event, holding what weighs it to
+/// `mass_kg`.
+fn initial_spin_rad_s(spec: &StationSpec, mass_kg: f64) -> Option<f64> {
+    let t = spec.tether.as_ref()?;
+    let arm = arm_of(spec, mass_kg, 0.0)?;
+    Some(match t.spin {
+        Spin::RateRadS(w) => w,
+        Spin::TipSpeedKmS(v) => arm.spin_for_tip_speed(v),
+    })
+}
+
+/// Where the arm of `spec` points at phase `phase` with its centre of mass at `centre`.
+fn pointing(spec: &StationSpec, centre: &State, phase: Phase) -> Pointing {
+    let prograde = spec.tether.as_ref().is_none_or(|t| t.prograde);
+    Pointing::at_phase(centre, phase.angle_rad(), prograde)
 }
 
 /// Degrees in (-180, 180] of an angle in radians.

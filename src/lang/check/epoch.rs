@@ -204,7 +204,7 @@ impl Checker<'_> {
                     // A catch or toss at a tip: its time is checked against the events
                     // before it when they are solved.
                     Some(tip) => {
-                        tip.when = crate::engine::tip::TipTime::At(at_s);
+                        tip.when = crate::engine::tether::TipTime::At(at_s);
                         None
                     }
                     None => {

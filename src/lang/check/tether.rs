@@ -2,7 +2,7 @@
 //! catches (`catch P with T at ...`) and tosses (`eject P from T at ...`) at a tip.
 
 use super::*;
-use crate::engine::tip::{Phase, Spin, TetherSpec, TipKind, TipOp, TipTime};
+use crate::engine::tether::{Phase, Spin, TetherSpec, TipKind, TipOp, TipTime};
 use crate::lang::keyword::{Sense, SwingPhase};
 use crate::lang::syntax::{PhaseAst, TipTimeAst, TipWhenAst};
 

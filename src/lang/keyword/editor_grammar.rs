@@ -41,6 +41,8 @@ fn regress_the_editor_grammar_knows_every_word() {
     values.extend(BurnsWord::words());
     values.extend(ThrusterKind::words());
     values.extend(Spacing::words());
+    values.extend(Sense::words());
+    values.extend(SwingPhase::words());
     values.extend(ReportKind::words());
     values.extend(
         Setting::words()

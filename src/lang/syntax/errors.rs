@@ -42,6 +42,12 @@ fn friendly(rule: &Rule) -> String {
         Rule::compare => "a comparison `<`, `<=`, `>`, `>=` or `=`".into(),
         Rule::subject_word => "the quantity's words".into(),
         Rule::kw_within => "`within`".into(),
+        Rule::kw_with => "`with`".into(),
+        Rule::tip_when => "`at perigee`, `at TIME` or `at EPOCH`".into(),
+        Rule::perigee_at | Rule::kw_perigee => "`perigee`".into(),
+        Rule::tip_phase | Rule::kw_phase | Rule::phase_word => {
+            "a phase: `top`, `bottom` or `phase ANGLE`".into()
+        }
         Rule::use_stmt
         | Rule::let_stmt
         | Rule::set_stmt
@@ -49,6 +55,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::network_stmt
         | Rule::payload_stmt
         | Rule::eject_stmt
+        | Rule::catch_stmt
         | Rule::traffic_stmt
         | Rule::maintain_stmt
         | Rule::limit_stmt
@@ -65,6 +72,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::kw_network
         | Rule::kw_payload
         | Rule::kw_eject
+        | Rule::kw_catch
         | Rule::kw_traffic
         | Rule::kw_maintain
         | Rule::kw_limit
