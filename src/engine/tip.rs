@@ -145,12 +145,14 @@ fn from_solution(scn: &mut Scenario, sol: &Solution) -> Result<f64, EngineError>
 }
 
 fn passage_error(scn: &Scenario, p: usize, k: usize, t_s: f64, source: AstroError) -> EngineError {
-    EngineError::Transfer {
+    let station = &scn.stations[scn.payloads[p].ops[k].target].name;
+    EngineError::Tip {
         payload: scn.payloads[p].name.clone(),
         index: Some(p),
         op: k + 1,
         time_s: t_s,
-        source,
+        message: format!("{station}'s perigee passage cannot be found: {source}"),
+        help: "give the event a time instead (`at 5000 s`)".into(),
     }
 }
 
@@ -196,6 +198,11 @@ pub fn passage_after(
         if !(el.e < 1.0) {
             return Err(AstroError::InvalidInput(
                 "an orbit that is not closed has no next perigee passage",
+            ));
+        }
+        if el.e < 1e-6 {
+            return Err(AstroError::InvalidInput(
+                "its orbit is circular (e below 1e-6), so its perigee is nowhere in particular",
             ));
         }
         let period = el.period_s(mu_km3_s2);
