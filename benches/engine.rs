@@ -105,5 +105,52 @@ fn bench_solve(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_lambert, bench_kepler, bench_solve);
+/// The base case with the Tether Boost Facility beside it, catching and tossing a free
+/// payload at given times (no passages to find): what a tip's catch and toss add to a
+/// solve; and the facility's own mission, its passages found, from its script.
+fn bench_tether(c: &mut Criterion) {
+    let base = estimate(&common::base_case()).unwrap();
+    let tbf = std::fs::read_to_string("examples/tether_boost_facility.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("t.relay", &tbf, None).unwrap();
+    // The base case with the facility beside it, its catch and toss at the times its
+    // passages are found at.
+    let (resolved, _) = relay::engine::solve::solve_tips(prog.scenario.clone()).unwrap();
+    let mut tipped = base.clone();
+    let mut t = resolved.stations[0].clone();
+    t.name = "T".into();
+    tipped.stations.push(t);
+    let mut q = resolved.payloads[0].clone();
+    q.name = "Q".into();
+    for op in &mut q.ops {
+        op.target = tipped.stations.len() - 1;
+        if let Some(tip) = &mut op.tip {
+            tip.when = relay::engine::tether::TipTime::At(tip.time_s.unwrap());
+        }
+        assert!(op.tip.is_some_and(|t| t.time_s.is_some()));
+    }
+    q.at = tipped.stations.len() - 1;
+    tipped.payloads.push(q);
+    c.bench_function("solve_base_case_6_4_again", |b| {
+        b.iter(|| solve(black_box(&base)).unwrap())
+    });
+    // The catch and toss at times as they stand: the solve and the limits, as a run's.
+    c.bench_function("solve_base_case_6_4_with_tether_catch_and_toss", |b| {
+        b.iter(|| {
+            let sol = solve(black_box(&tipped)).unwrap();
+            relay::engine::tip::check_limits(&tipped, &sol).unwrap();
+            sol
+        })
+    });
+    c.bench_function("tether_boost_facility_passages_and_solve", |b| {
+        b.iter(|| relay::engine::solve::solve_tips(black_box(prog.scenario.clone())).unwrap())
+    });
+}
+
+criterion_group!(
+    benches,
+    bench_lambert,
+    bench_kepler,
+    bench_solve,
+    bench_tether
+);
 criterion_main!(benches);

@@ -144,7 +144,7 @@ pub fn solve_program(prog: &mut Program) -> Result<(Solution, Vec<Problem>), Pro
     }
     let solved = estimate(&prog.scenario)
         .and_then(|estimated| crate::engine::vrel::resolve_vrel(&estimated))
-        .and_then(|resolved| crate::engine::solve::solve_tips(&resolved))
+        .and_then(crate::engine::solve::solve_tips)
         .map(|(resolved, sol)| {
             prog.scenario = resolved;
             sol

@@ -26,10 +26,9 @@ const SETTLED_S: f64 = 1e-6;
 /// first from the tether's orbit at t = 0, then from the solved mission until none moves.
 /// Returns the scenario and its solution (None when it has no tip event).
 pub fn resolve_tips(
-    scn: &Scenario,
+    mut cur: Scenario,
     solve: impl Fn(&Scenario) -> Result<Solution, EngineError>,
 ) -> Result<(Scenario, Option<Solution>), EngineError> {
-    let mut cur = scn.clone();
     let any_tip = cur.payloads.iter().any(|p| p.at_tips());
     if !any_tip {
         return Ok((cur, None));

@@ -93,6 +93,14 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
         })
         .collect();
     for (p, spec) in scn.payloads.iter().enumerate() {
+        if spec.at_tips() {
+            out.push(Track {
+                name: spec.name.clone(),
+                kind: BodyKind::Payload,
+                pieces: tip_pieces(scn, sol, p),
+            });
+            continue;
+        }
         let mut pieces = Vec::new();
         let (mut t_s, mut on) = (spec.board_s, spec.at);
         for (arc, op) in sol.payload_arcs[p].iter().zip(&spec.ops) {
@@ -128,6 +136,64 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
         });
     }
     out
+}
+
+/// The pieces of payload `p`, caught and tossed at tethers' tips: free on its own orbit
+/// (or after a toss, for a revolution), then held at a tether's tip (where its centre of
+/// mass is, to the export's resolution of a station).
+fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
+    let end_s = sol.mission_time_s;
+    let mut pieces = Vec::new();
+    let mut held: Option<(usize, f64)> = scn.payloads[p]
+        .orbit
+        .is_none()
+        .then_some((scn.payloads[p].at, 0.0));
+    let mut arcs = sol.payload_arcs[p].iter();
+    for r in sol.events.iter().filter(|r| r.event.payload == p) {
+        let st = r.event.station;
+        let name = &scn.stations[st].name;
+        match held.take() {
+            // A toss: held until now, then free.
+            Some((s, t0)) => {
+                let on = format!("on {}'s tip", scn.stations[s].name);
+                pieces.extend(station_pieces(sol, s, t0, r.event.time_s, &on));
+                if let Some(a) = arcs.next() {
+                    pieces.push(Piece {
+                        t0_s: a.t0_s,
+                        t1_s: a.t1_s,
+                        arc_t0_s: a.t0_s,
+                        arc_start: a.start,
+                        ballistic_m2_kg: a.ballistic_m2_kg,
+                        thrust: None,
+                        what: format!("free flight, tossed from {name}"),
+                    });
+                }
+            }
+            // A catch: the free flight before it is its toss's arc, or its own orbit's.
+            None => {
+                if r.event.partner == usize::MAX
+                    && let Some(a) = arcs.next()
+                    && a.t1_s > a.t0_s
+                {
+                    pieces.push(Piece {
+                        t0_s: a.t0_s,
+                        t1_s: a.t1_s,
+                        arc_t0_s: a.t0_s,
+                        arc_start: a.start,
+                        ballistic_m2_kg: a.ballistic_m2_kg,
+                        thrust: None,
+                        what: format!("free flight on its own orbit, caught by {name}"),
+                    });
+                }
+                held = Some((st, r.event.time_s));
+            }
+        }
+    }
+    if let Some((s, t0)) = held {
+        let on = format!("on {}'s tip", scn.stations[s].name);
+        pieces.extend(station_pieces(sol, s, t0, end_s, &on));
+    }
+    pieces
 }
 
 /// The sample times of a piece: its start, every `step_s` after, and its end.

@@ -22,6 +22,9 @@ pub mod sample;
 /// The time-indexed parts of a recording, sent a column at a time.
 #[cfg(feature = "rerun")]
 pub mod series;
+/// Each tether drawn over time: its arm from the centre of mass to the tip, and the tip's
+/// track.
+pub mod tether;
 
 use plotters::style::RGBColor;
 

@@ -18,6 +18,9 @@
 //!   labelled points of `events`, and the elements series include them
 //! - finite restores: `stations/NAME/thrust_arcs`, each thrust arc along the orbit
 //!   (prograde orange, retrograde blue; static), and `series/NAME/mass` (kg)
+//! - tethers: `stations/NAME/tether`, the arm from the centre of mass to the tip over time
+//!   (at most 2000 instants, 16 a turn), `stations/NAME/tip` the tip over time and
+//!   `stations/NAME/tip_track` its path (static)
 //! - `convergence`: the convergence log as text
 
 use super::blueprint::ViewSpec;
@@ -209,6 +212,7 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
     super::series::masses(rec, scn, sol)?;
     super::series::events(rec, scn, sol)?;
     super::series::bodies(rec, scn, sol)?;
+    super::tether::log(rec, scn, sol)?;
     rec.flush_blocking().map_err(|e| e.to_string())?;
     Ok(())
 }

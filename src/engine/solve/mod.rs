@@ -20,13 +20,13 @@ mod tip;
 /// Estimates whatever the scenario leaves to the estimator, then solves it (its tip
 /// events at their tethers' passages, each held to its tether's limits).
 pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
-    Ok(solve_tips(&estimate(scn)?)?.1)
+    Ok(solve_tips(estimate(scn)?)?.1)
 }
 
 /// Solves a scenario whose throws' waits and tofs are all given, finding its tip events'
 /// times first (`tip::resolve_tips`) and holding each to its tether's limits: the
 /// scenario with those times, and its solution.
-pub fn solve_tips(scn: &Scenario) -> Result<(Scenario, Solution), EngineError> {
+pub fn solve_tips(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
     let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
     let sol = match sol {
         Some(sol) => sol,

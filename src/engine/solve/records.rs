@@ -43,7 +43,7 @@ impl Solver<'_> {
                 }
                 EventKind::Attachment => {
                     let arr = self.arrival[e];
-                    let miss = match &self.tethers.records[e] {
+                    let miss = match &self.tethers.record(e) {
                         // Measured from the tip, and held to the grapple's envelope.
                         Some(tip) => tip.miss_m.unwrap_or(0.0) * 1e-3,
                         None => {
@@ -88,7 +88,7 @@ impl Solver<'_> {
                 miss_km: miss,
                 arc_min_radius_km: min_r,
                 transfer_angle_rad: angle,
-                tether: self.tethers.records[e],
+                tether: self.tethers.record(e),
             });
         }
         Ok((events, max_miss, payload_arcs))

@@ -8,7 +8,8 @@ use crate::engine::solution::TipRecord;
 use crate::engine::tether::{Phase, Spin};
 
 /// The solver's record of tether stations: each station's spin at the start, each event's
-/// spin after, arm pointing and record.
+/// spin after, arm pointing and record (all empty for a mission without a tether).
+#[derive(Default)]
 pub(super) struct Tethers {
     /// Per station: its spin before its first event (NaN without a tether).
     initial_spin: Vec<f64>,
@@ -23,8 +24,16 @@ pub(super) struct Tethers {
 }
 
 impl Tethers {
+    /// The record of event `e`, if it is at a tip.
+    pub(super) fn record(&self, e: usize) -> Option<TipRecord> {
+        self.records.get(e).copied().flatten()
+    }
+
     /// The tethers of `scn`, whose graph has `g`'s events.
     pub(super) fn new(scn: &Scenario, g: &EventGraph) -> Result<Self, EngineError> {
+        if scn.stations.iter().all(|s| s.tether.is_none()) {
+            return Ok(Self::default());
+        }
         let mu = scn.settings.mu_km3_s2;
         let mut initial_held = vec![0.0; scn.stations.len()];
         for p in scn.payloads.iter().filter(|p| p.orbit.is_none()) {
