@@ -350,3 +350,61 @@ fn regress_a_year_long_campaign_exports_within_viewer_budgets() {
         serde_json::from_str(&std::fs::read_to_string(&czml).unwrap()).unwrap();
     assert!(doc.as_array().unwrap().len() > 182);
 }
+
+#[test]
+fn regress_tethers_are_drawn_spinning_and_plotted() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("tether.rrd");
+    let dir = tmp("tether_plots");
+    relay(&[
+        "run",
+        "examples/tether_boost_facility.relay",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let entities: Vec<String> = rec
+        .all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    for e in [
+        "/stations/T/tether",
+        "/stations/T/tip",
+        "/stations/T/tip_track",
+        "/payloads/P/arcs",
+    ] {
+        assert!(entities.contains(&e.to_string()), "{e}: {entities:?}");
+    }
+    relay(&[
+        "plot",
+        "examples/tether_boost_facility.relay",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let svg = std::fs::read_to_string(dir.join("tether.svg")).unwrap();
+    for caption in [
+        "Tip speed about the centre of mass",
+        "Tip acceleration",
+        "Tension at the grapple at each event",
+    ] {
+        assert!(has(&svg, caption), "{caption}");
+    }
+    // A mission without a tether has no tether figure.
+    let plain = tmp("plain_plots");
+    relay(&[
+        "plot",
+        "examples/appendix.relay",
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    assert!(!plain.join("tether.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&plain);
+    let _ = std::fs::remove_file(&path);
+}

@@ -103,7 +103,7 @@ pub(super) fn check_outputs(
     if let Some(dir) = &o.plot_dir {
         crate::files::check_output_dir(
             dir,
-            &["trajectory.svg", "vrel.svg", "campaign.svg"],
+            &["trajectory.svg", "vrel.svg", "campaign.svg", "tether.svg"],
             inputs,
         )?;
         for i in inputs {

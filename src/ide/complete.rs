@@ -212,6 +212,7 @@ fn fitting(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
             .map(|m| item(&format!("std/{m}"), v, None))
             .collect(),
         Statement::Eject => eject(place, c),
+        Statement::Catch => catch(place, c),
         Statement::Expect => expect(place, c),
         _ => vec![],
     }
@@ -269,10 +270,49 @@ fn comparisons() -> Vec<Completion> {
     .collect()
 }
 
+/// What follows `at` of a catch or toss at a tip, or the time after it: `perigee`, then
+/// the phases.
+fn tip_when(place: &Place<'_>) -> Option<Vec<Completion>> {
+    let clause = |k: Clause| item(k.word(), CompletionKind::Keyword, Some(k.help().into()));
+    let words: Vec<&str> = place
+        .before
+        .iter()
+        .filter_map(|t| match t {
+            Token::Word(w) => Some(*w),
+            _ => None,
+        })
+        .collect();
+    let at = words.iter().rposition(|w| *w == "at")?;
+    if words.contains(&"to") {
+        return None;
+    }
+    if at + 1 == words.len() && matches!(place.last(), Some(Token::Word(_))) {
+        return Some(vec![clause(Clause::Perigee)]);
+    }
+    let mut out = keywords::<crate::lang::keyword::SwingPhase>(CompletionKind::Value);
+    out.push(clause(Clause::Phase));
+    Some(out)
+}
+
+/// What fits in a `catch P with T at ...`.
+fn catch(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
+    let clause = |k: Clause| item(k.word(), CompletionKind::Keyword, Some(k.help().into()));
+    match place.before.len() {
+        1 => names(c, Names::Payloads),
+        2 => vec![clause(Clause::With)],
+        3 => names(c, Names::Stations),
+        4 => vec![clause(Clause::At)],
+        _ => tip_when(place).unwrap_or_default(),
+    }
+}
+
 /// What fits in an `eject`, by the word before the place.
 fn eject(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
     let v = CompletionKind::Value;
     let n = place.before.len();
+    if let Some(tip) = tip_when(place) {
+        return tip;
+    }
     match place.last_word().and_then(Clause::parse) {
         _ if n == 1 => names(c, Names::Payloads),
         Some(Clause::To | Clause::From) if matches!(place.last(), Some(Token::Word(_))) => {
@@ -305,6 +345,8 @@ fn eject(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
                     next.push(Clause::From);
                 }
                 next.push(Clause::To);
+                // A toss from a tether's tip: `eject P from T at perigee`.
+                next.push(Clause::At);
             } else {
                 for c in [Clause::After, Clause::At, Clause::Tof, Clause::Hohmann] {
                     if !has(c) {
@@ -384,6 +426,27 @@ mod tests {
     }
 
     const NET: &str = "station S1 { a: 8946.5 km, mass: 990 kg }\nstation S2 { a: 17913 km, mass: 990 kg }\npayload A { mass: 10 kg, at: S1 }\n";
+
+    #[test]
+    fn completions_at_a_tip() {
+        assert_eq!(labels(&format!("{NET}catch ")), ["A"]);
+        assert_eq!(labels(&format!("{NET}catch A ")), ["with"]);
+        assert_eq!(labels(&format!("{NET}catch A with "))[..2], ["S1", "S2"]);
+        assert_eq!(labels(&format!("{NET}catch A with S2 ")), ["at"]);
+        assert_eq!(labels(&format!("{NET}catch A with S2 at ")), ["perigee"]);
+        assert_eq!(
+            labels(&format!("{NET}catch A with S2 at perigee ")),
+            ["top", "bottom", "phase"]
+        );
+        assert_eq!(labels(&format!("{NET}eject A from S1 at ")), ["perigee"]);
+        assert!(labels(&format!("{NET}eject A from S1 ")).contains(&"at".to_string()));
+        assert_eq!(
+            labels(&format!(
+                "{NET}station T {{ a: 9000 km, mass: 1 t, tether: {{ "
+            ))[..3],
+            ["length", "mass", "centroid"]
+        );
+    }
 
     #[test]
     fn completions_fit_the_place() {

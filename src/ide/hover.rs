@@ -138,8 +138,10 @@ fn plain_word(place: &Place<'_>, word: &str) -> Option<String> {
     }
 }
 
+/// Whether the word continues a statement after a number (a clause, or a tip's phase),
+/// rather than being its unit.
 fn is_clause(word: &str) -> bool {
-    Clause::parse(word).is_some()
+    Clause::parse(word).is_some() || crate::lang::keyword::SwingPhase::parse(word).is_some()
 }
 
 fn help_of<K: Keyword>(word: &str) -> Option<String> {
@@ -160,6 +162,7 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
             "burns" => help_of::<BurnsWord>(word),
             "kind" => help_of::<ThrusterKind>(word),
             "spacing" => help_of::<Spacing>(word),
+            "sense" => help_of::<crate::lang::keyword::Sense>(word),
             "objective" => help_of::<Objective>(word),
             _ => None,
         };
@@ -181,8 +184,11 @@ fn in_context(place: &Place<'_>, word: &str) -> Option<String> {
             Some(Clause::Branch) => help_of::<Branch>(word),
             Some(Clause::Arc) => help_of::<ArcRule>(word),
             Some(Clause::VrelTof) => help_of::<VrelTof>(word),
-            _ => help_of::<Clause>(word),
+            _ => help_of::<Clause>(word)
+                .or_else(|| help_of::<crate::lang::keyword::SwingPhase>(word)),
         },
+        Statement::Catch => help_of::<Clause>(word)
+            .or_else(|| help_of::<crate::lang::keyword::SwingPhase>(word)),
         Statement::Expect => {
             use crate::lang::keyword::{CostKind, EventValue, Measure, OrbitValue};
             match n {
@@ -224,6 +230,8 @@ fn anywhere(word: &str) -> Option<String> {
         help_of::<BurnsWord>(word),
         help_of::<ThrusterKind>(word),
         help_of::<Spacing>(word),
+        help_of::<crate::lang::keyword::Sense>(word),
+        help_of::<crate::lang::keyword::SwingPhase>(word),
     ];
     let found: String = all.into_iter().flatten().collect();
     (!found.is_empty()).then_some(found)
@@ -290,6 +298,35 @@ optimize energy { method: de }\nmaintain { when: deviation }\nlimit vrel 0.7 km/
             shown("UTC", 0)
         );
         assert!(shown("within", 0).starts_with("within: the tolerance"));
+        let tip = "station T { a: 9000 km, e: 0.1, mass: 1 t, tether: { length: 10 km, mass: 1 t, centroid: 5 km, grapple: 1 kg, spin: 0.01 rad/s, sense: retrograde, g_limit: 2 g } }\npayload P { mass: 1 kg, orbit: { a: 8990 km } }\ncatch P with T at perigee 2 bottom\n";
+        let mut t = Checker::new(&FsLoader);
+        t.check_file("t.relay", tip, None);
+        let on = |w: &str| {
+            let i = tip.find(w).expect(w);
+            hover(tip, i, "t.relay", &t).map_or(String::new(), |h| h.0)
+        };
+        assert!(on("tether").contains("rotating tether"), "{}", on("tether"));
+        assert!(on("centroid").contains("centroid"), "{}", on("centroid"));
+        assert!(
+            on("retrograde").contains("against the orbit"),
+            "{}",
+            on("retrograde")
+        );
+        assert!(
+            on("catch P").starts_with("catch P with T"),
+            "{}",
+            on("catch P")
+        );
+        assert!(on("with T").starts_with("with"), "{}", on("with T"));
+        assert!(
+            on("perigee 2").starts_with("perigee"),
+            "{}",
+            on("perigee 2")
+        );
+        assert!(on("bottom").starts_with("bottom"), "{}", on("bottom"));
+        let g = tip.find("2 g").unwrap() + 2;
+        let unit = hover(tip, g, "t.relay", &t).map_or(String::new(), |h| h.0);
+        assert!(unit.contains("standard gravity"), "{unit}");
         assert!(shown("open_loop", 0).starts_with("open_loop:"));
         // A compound unit is one: its whole span and its own help.
         let (h, span) = at("mm/s", 0).unwrap();

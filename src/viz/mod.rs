@@ -25,6 +25,8 @@ pub mod series;
 /// Each tether drawn over time: its arm from the centre of mass to the tip, and the tip's
 /// track.
 pub mod tether;
+/// The tethers' figure: tip speed, tip acceleration and tension against time.
+pub mod tether_plot;
 
 use plotters::style::RGBColor;
 

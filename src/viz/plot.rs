@@ -421,7 +421,7 @@ pub fn sweep_svg(rows: &[crate::optimize::sweep::SweepRow], title: &str) -> Plot
 pub const MAX_STATION_FIGURES: usize = 64;
 
 /// Writes every figure of a solved mission into `dir`; returns the files written. A
-/// campaign adds `campaign.svg`, with `unmaintained` (the same campaign without
+/// mission with tethers adds `tether.svg`; a campaign adds `campaign.svg`, with `unmaintained` (the same campaign without
 /// maintenance) beside it when given.
 pub fn write_all(
     scn: &Scenario,
@@ -439,6 +439,9 @@ pub fn write_all(
             "campaign.svg".to_string(),
             super::campaign_plot::campaign_svg(sol, unmaintained)?,
         ));
+    }
+    if let Some(svg) = super::tether_plot::tether_svg(scn, sol)? {
+        files.push(("tether.svg".to_string(), svg));
     }
     for s in 0..scn.stations.len().min(MAX_STATION_FIGURES) {
         files.push((
