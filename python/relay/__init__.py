@@ -148,6 +148,20 @@ class Result:
         return rows
 
     @property
+    def payloads(self) -> List[Dict[str, Any]]:
+        """Every payload's orbit and state at the mission's end, flattened (``final_a_km``,
+        ...): free after a toss from a tether's tip, or its station's."""
+        rows = []
+        for p in self._data.get("payloads", []):
+            row = {"name": p["name"]}
+            for k, v in p.get("final", {}).items():
+                row[f"final_{k}"] = v
+            for k, v in p.get("final_state", {}).items():
+                row[f"final_{k}"] = v
+            rows.append(row)
+        return rows
+
+    @property
     def costs(self) -> List[Dict[str, Any]]:
         """The network's costs, one row."""
         c = self._data.get("costs")
@@ -214,12 +228,12 @@ class Result:
 
     def to_pandas(self, table: Optional[str] = None):
         """The tables as pandas DataFrames: one table by name (``events``, ``stations``,
-        ``costs``, ``convergence``, ``drift``), or a dict of them all."""
+        ``payloads``, ``costs``, ``convergence``, ``drift``), or a dict of them all."""
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("to_pandas needs pandas: pip install pandas") from e
-        names = ["events", "stations", "costs", "convergence", "drift"]
+        names = ["events", "stations", "payloads", "costs", "convergence", "drift"]
         if table is not None and table not in names:
             raise ValueError(f"no table {table!r}; the tables are {', '.join(names)}")
         frames = {n: pd.DataFrame(getattr(self, n) or []) for n in names}

@@ -41,7 +41,24 @@ def test_every_example_runs_and_returns_python_data():
         r = relay.run(path)
         assert r.events and isinstance(r.events[0], dict), path
         assert r.costs[0]["energy_km2_s2"] >= 0.0, path
-        assert len(r.stations) >= 2, path
+        assert len(r.stations) >= 1, path
+        assert len(r.payloads) >= 1, path
+
+
+def test_a_tether_catches_and_tosses_and_the_payload_is_flown():
+    r = relay.run(ROOT / "examples" / "tether_boost_facility.relay")
+    catch, toss = r.events
+    assert catch["tether"]["arm_minus_km"] * 1e3 == pytest.approx(81643.55, abs=0.01)
+    assert toss["tether"]["phase_deg"] == pytest.approx(0.0, abs=1e-9)
+    (p,) = r.payloads
+    assert p["final_ra_km"] - 6378.137 == pytest.approx(35786, abs=2)
+    # The payload sampled on its own orbit, just before the catch, and after the toss:
+    # just before the catch it is at the tip.
+    states = r.sample("P", [0.0, catch["time_s"] - 1e-6, toss["time_s"] + 100.0])
+    assert len(states) == 3
+    at_catch = states[1]
+    tip = catch["tether"]["payload_r_km"]
+    assert sum((a - b) ** 2 for a, b in zip(at_catch[:3], tip)) ** 0.5 < 1e-3
 
 
 def test_run_matches_the_command_line_json():
@@ -114,7 +131,8 @@ def test_sample_refuses_unknown_bodies_and_times_outside_the_mission():
 def test_to_pandas_gives_every_table():
     pd = pytest.importorskip("pandas")
     frames = relay.run(TWO).to_pandas()
-    assert set(frames) == {"events", "stations", "costs", "convergence", "drift"}
+    assert set(frames) == {"events", "stations", "payloads", "costs", "convergence", "drift"}
+    assert "final_ra_km" in frames["payloads"].columns
     assert isinstance(frames["events"], pd.DataFrame) and len(frames["events"]) == 4
     assert "initial_a_km" in frames["stations"].columns
 

@@ -85,6 +85,11 @@ pub fn sweep(src: &Source, spec: &SweepSpec) -> Result<Sweep, Failure> {
             if count == 1 { "" } else { "s" }
         )));
     }
+    if scn.payloads[payload].ops[n - 1].tip.is_some() {
+        return Err(plain(format!(
+            "--op {op}: operation {n} of payload {name} is a catch or toss at a tether's tip, which a sweep does not vary (its time is a perigee passage or a given time)"
+        )));
+    }
     let range = value_range(spec.from, spec.to, spec.step, spec.shard).map_err(plain)?;
     let plan = crate::engine::estimate(scn)
         .and_then(|e| crate::engine::vrel::resolve_vrel(&e))

@@ -206,15 +206,17 @@ pub fn passage_after(
         }
         let period = el.period_s(mu_km3_s2);
         let dt = crate::astro::kepler::time_to_periapsis_s(&el, mu_km3_s2);
-        let mut found = refine(grav, mu_km3_s2, (start, t0_s), t + dt)?;
+        // Each passage is flown to from the one before (not from the arc's start), so the
+        // N-th costs N revolutions, not N^2.
+        let mut found = refine(grav, mu_km3_s2, (&state, t), t + dt)?;
         // A passage at (or, for an osculating perigee under a force model, within a
         // hundredth of a revolution of) the instant counted from, an event at perigee, is
         // that event's, not the next.
         if found <= t + 0.01 * period {
-            found = refine(grav, mu_km3_s2, (start, t0_s), found + period)?;
+            found = refine(grav, mu_km3_s2, (&state, t), found + period)?;
         }
+        state = grav.propagate(&state, t, found - t)?;
         t = found;
-        state = grav.propagate(start, t0_s, t - t0_s)?;
     }
     Ok(t)
 }

@@ -153,13 +153,25 @@ impl Checker<'_> {
             }
             (Some(f), None) => {
                 let e = self.push(self.expr_of(&f.value))?;
-                self.positive(e, Dim::ANGLE.per(Dim::TIME), "spin")
-                    .map(Spin::RateRadS)
+                self.bounded_positive(
+                    e,
+                    Dim::ANGLE.per(Dim::TIME),
+                    "a tether's spin",
+                    (10.0, "10 rad/s"),
+                    "a rate such as `spin: 0.015514 rad/s`",
+                )
+                .map(Spin::RateRadS)
             }
             (None, Some(f)) => {
                 let e = self.push(self.expr_of(&f.value))?;
-                self.positive(e, Dim::SPEED, "tip_speed")
-                    .map(Spin::TipSpeedKmS)
+                self.bounded_positive(
+                    e,
+                    Dim::SPEED,
+                    "a tether's tip speed",
+                    (20.0, "20 km/s"),
+                    "a speed about the centre of mass such as `tip_speed: 1267 m/s`",
+                )
+                .map(Spin::TipSpeedKmS)
             }
             (None, None) => {
                 let p = err(
