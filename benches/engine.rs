@@ -129,9 +129,14 @@ fn bench_tether(c: &mut Criterion) {
         assert!(op.tip.is_some_and(|t| t.time_s.is_some()));
     }
     q.at = tipped.stations.len() - 1;
+    let idle = tipped.clone();
     tipped.payloads.push(q);
     c.bench_function("solve_base_case_6_4_again", |b| {
         b.iter(|| solve(black_box(&base)).unwrap())
+    });
+    // The facility beside the base case with nothing to catch: what the station costs.
+    c.bench_function("solve_base_case_6_4_with_idle_tether", |b| {
+        b.iter(|| solve(black_box(&idle)).unwrap())
     });
     // The catch and toss at times as they stand: the solve and the limits, as a run's.
     c.bench_function("solve_base_case_6_4_with_tether_catch_and_toss", |b| {
