@@ -215,3 +215,30 @@ fn val_a_residual_closing_speed_turns_into_spin_conserving_angular_momentum() {
     );
     assert!(w1 != w0, "the residual changed the spin");
 }
+
+#[test]
+fn regress_a_payload_never_caught_is_exported_on_its_own_orbit() {
+    // A free payload no tether catches is still a body of the mission: its OEM is its own
+    // orbit over the mission, and its end is where Kepler puts it.
+    let r = Relay::new()
+        .script(
+            "use std/earth\nstation S1 { a: 8000 km, mass: 1000 kg }\nstation S2 { a: 9000 km, u: 90 deg, mass: 1000 kg }\npayload A { mass: 10 kg, at: S1 }\npayload F { mass: 5 kg, orbit: { a: 7000 km, e: 0.01, nu: 10 deg } }\neject A to S2 hohmann\nsimulate\n",
+        )
+        .args(&["run", "mission.relay", "--oem", "oem", "--json"])
+        .code(0)
+        .run();
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let f = v["payloads"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "F")
+        .unwrap();
+    assert!((f["final"]["a_km"].as_f64().unwrap() - 7000.0).abs() < 1e-6);
+    let oem = std::fs::read_to_string(r.dir.join("oem").join("F.oem")).unwrap();
+    assert!(
+        oem.contains("COMMENT free flight on its own orbit"),
+        "{oem}"
+    );
+    assert!(oem.contains("META_START"));
+}

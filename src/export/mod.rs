@@ -193,6 +193,21 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
         let on = format!("on {}'s tip", scn.stations[s].name);
         pieces.extend(station_pieces(sol, s, t0, end_s, &on));
     }
+    // Never caught: its own orbit over the mission.
+    if let (true, Some(el)) = (pieces.is_empty(), scn.payloads[p].orbit)
+        && end_s > 0.0
+        && let Ok(start) = crate::astro::elements_to_state(&el, sol.mu_km3_s2)
+    {
+        pieces.push(Piece {
+            t0_s: 0.0,
+            t1_s: end_s,
+            arc_t0_s: 0.0,
+            arc_start: start,
+            ballistic_m2_kg: scn.payload_ballistic_m2_kg(p),
+            thrust: None,
+            what: "free flight on its own orbit".into(),
+        });
+    }
     pieces
 }
 
