@@ -40,6 +40,18 @@ impl Checker<'_> {
             self.problems.push(p);
             return;
         }
+        self.add_payload(id, (mass_kg, ballistic_m2_kg), at, None);
+    }
+
+    /// Registers payload `id` of `(mass, ballistic coefficient)`, on station `at` or free
+    /// on `orbit` (then `at` is set by its first catch).
+    fn add_payload(
+        &mut self,
+        id: &Ident,
+        (mass_kg, ballistic_m2_kg): (f64, Option<f64>),
+        at: usize,
+        orbit: Option<Elements>,
+    ) {
         if !self.register_name(id, false) {
             return;
         }
@@ -48,15 +60,16 @@ impl Checker<'_> {
         self.program.scenario.payloads.push(PayloadSpec {
             name: id.name.clone(),
             mass_kg,
-            at,
+            at: if orbit.is_some() { 0 } else { at },
             ops: vec![],
             board_s: 0.0,
             leave_s: None,
             ballistic_m2_kg,
-            orbit: None,
+            orbit,
         });
         self.program.op_origins.push(vec![]);
-        self.payload_at.push(at);
+        self.payload_at
+            .push(if orbit.is_some() { tether::FREE } else { at });
     }
 
     /// A payload declared on its own orbit (`orbit: { ... }`), free until a tether
@@ -87,23 +100,7 @@ impl Checker<'_> {
         let (Some(mass_kg), Some(elements)) = (mass, elements) else {
             return;
         };
-        if !self.register_name(id, false) {
-            return;
-        }
-        self.payload_ids
-            .insert(id.name.clone(), self.program.scenario.payloads.len());
-        self.program.scenario.payloads.push(PayloadSpec {
-            name: id.name.clone(),
-            mass_kg,
-            at: 0,
-            ops: vec![],
-            board_s: 0.0,
-            leave_s: None,
-            ballistic_m2_kg,
-            orbit: Some(elements),
-        });
-        self.program.op_origins.push(vec![]);
-        self.payload_at.push(tether::FREE);
+        self.add_payload(id, (mass_kg, ballistic_m2_kg), 0, Some(elements));
     }
 
     pub(super) fn timing(

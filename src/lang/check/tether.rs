@@ -306,10 +306,7 @@ impl Checker<'_> {
         } else {
             None
         };
-        if let Some((at, msg, label, help)) = refusal {
-            self.at_epoch = None;
-            let e = err(&self.src, Code::Plan, at, msg, label).with_help(help);
-            self.problems.push(e);
+        if self.refused(refusal) {
             return;
         }
         if self.program.scenario.payloads[p].ops.is_empty() {
@@ -379,10 +376,7 @@ impl Checker<'_> {
         } else {
             None
         };
-        if let Some((at, msg, label, help)) = refusal {
-            self.at_epoch = None;
-            let e = err(&self.src, Code::Plan, at, msg, label).with_help(help);
-            self.problems.push(e);
+        if self.refused(refusal) {
             return;
         }
         self.push_tip(
@@ -398,6 +392,18 @@ impl Checker<'_> {
             epoch.then_some(w.span),
         );
         self.payload_at[p] = FREE;
+    }
+
+    /// Reports a catch's or toss's refusal, (where, message, label, help), if there is
+    /// one; whether there was.
+    fn refused(&mut self, refusal: Option<(Span, String, &str, String)>) -> bool {
+        let Some((at, msg, label, help)) = refusal else {
+            return false;
+        };
+        self.at_epoch = None;
+        let e = err(&self.src, Code::Plan, at, msg, label).with_help(help);
+        self.problems.push(e);
+        true
     }
 
     /// Adds the tip operation of payload `p` at station `s`, with its origin and, for an
