@@ -108,6 +108,10 @@ fn val_tether_boost_facility_from_the_sums() {
     // The table truncates here (391.5 km).
     assert!((f["rp_km"].as_f64().unwrap() - 6378.137 - 391.0).abs() < 1.0);
     assert_eq!((f["ra_km"].as_f64().unwrap() - 6378.137).round(), 6105.0);
+    // The catch window of the 10 m grapple: +-sqrt(2 d / a_n), sqrt(2 a_n d) at its edges.
+    let an = w * w * r0 * 1e3;
+    assert!((catch["window_s"].as_f64().unwrap() - (2.0 * 10.0 / an).sqrt()).abs() < 1e-9);
+    assert!((catch["window_speed_m_s"].as_f64().unwrap() - (2.0 * an * 10.0).sqrt()).abs() < 1e-9);
     // A toss leaves the spin as it was.
     assert_eq!(toss["spin_rad_s"], catch["spin_rad_s"]);
 }

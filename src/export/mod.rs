@@ -113,15 +113,8 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
                 &format!("on {name}"),
             ));
             if arc.t1_s > arc.t0_s {
-                pieces.push(Piece {
-                    t0_s: arc.t0_s,
-                    t1_s: arc.t1_s,
-                    arc_t0_s: arc.t0_s,
-                    arc_start: arc.start,
-                    ballistic_m2_kg: arc.ballistic_m2_kg,
-                    thrust: None,
-                    what: format!("free flight {name} -> {}", scn.stations[op.target].name),
-                });
+                let to = &scn.stations[op.target].name;
+                pieces.push(free_piece(arc, format!("free flight {name} -> {to}")));
             }
             t_s = arc.t1_s;
             on = op.target;
@@ -157,16 +150,8 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
             Some((s, t0)) => {
                 let on = format!("on {}'s tip", scn.stations[s].name);
                 pieces.extend(station_pieces(sol, s, t0, r.event.time_s, &on));
-                if let Some(a) = arcs.next() {
-                    pieces.push(Piece {
-                        t0_s: a.t0_s,
-                        t1_s: a.t1_s,
-                        arc_t0_s: a.t0_s,
-                        arc_start: a.start,
-                        ballistic_m2_kg: a.ballistic_m2_kg,
-                        thrust: None,
-                        what: format!("free flight, tossed from {name}"),
-                    });
+                if let Some(a) = arcs.next().filter(|a| a.t1_s > a.t0_s) {
+                    pieces.push(free_piece(a, format!("free flight, tossed from {name}")));
                 }
             }
             // A catch: the free flight before it is its toss's arc, or its own orbit's.
@@ -175,15 +160,8 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
                     && let Some(a) = arcs.next()
                     && a.t1_s > a.t0_s
                 {
-                    pieces.push(Piece {
-                        t0_s: a.t0_s,
-                        t1_s: a.t1_s,
-                        arc_t0_s: a.t0_s,
-                        arc_start: a.start,
-                        ballistic_m2_kg: a.ballistic_m2_kg,
-                        thrust: None,
-                        what: format!("free flight on its own orbit, caught by {name}"),
-                    });
+                    let what = format!("free flight on its own orbit, caught by {name}");
+                    pieces.push(free_piece(a, what));
                 }
                 held = Some((st, r.event.time_s));
             }
@@ -198,17 +176,29 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
         && end_s > 0.0
         && let Ok(start) = crate::astro::elements_to_state(&el, sol.mu_km3_s2)
     {
-        pieces.push(Piece {
+        let own = crate::engine::solution::Segment {
             t0_s: 0.0,
             t1_s: end_s,
-            arc_t0_s: 0.0,
-            arc_start: start,
+            start,
             ballistic_m2_kg: scn.payload_ballistic_m2_kg(p),
             thrust: None,
-            what: "free flight on its own orbit".into(),
-        });
+        };
+        pieces.push(free_piece(&own, "free flight on its own orbit".into()));
     }
     pieces
+}
+
+/// The piece of a payload's free flight along arc `a`.
+fn free_piece(a: &crate::engine::solution::Segment, what: String) -> Piece {
+    Piece {
+        t0_s: a.t0_s,
+        t1_s: a.t1_s,
+        arc_t0_s: a.t0_s,
+        arc_start: a.start,
+        ballistic_m2_kg: a.ballistic_m2_kg,
+        thrust: None,
+        what,
+    }
 }
 
 /// The sample times of a piece: its start, every `step_s` after, and its end.

@@ -37,6 +37,9 @@ pub struct TipJson {
     /// A catch's window: its half-width, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub window_s: Option<f64>,
+    /// The closing speed at the window's edges, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window_speed_m_s: Option<f64>,
     /// The phase change against the free spin since the tether's previous event, deg.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rephase_deg: Option<f64>,
@@ -59,6 +62,7 @@ impl From<&crate::engine::solution::TipRecord> for TipJson {
             miss_m: t.miss_m,
             closing_speed_m_s: t.closing_speed_m_s,
             window_s: t.window_s,
+            window_speed_m_s: t.window_speed_m_s,
             rephase_deg: t.rephase_deg,
         }
     }
