@@ -207,5 +207,7 @@ pub fn estimate(scn: &Scenario) -> Result<Scenario, EngineError> {
             at = op.target;
         }
     }
+    super::hop::mark_hops(scn, &mut out);
+    super::hop::auto_spins(&mut out)?;
     Ok(out)
 }

@@ -3,6 +3,7 @@
 
 use super::error::EngineError;
 use super::scenario::{Scenario, Timing};
+use super::tether::Phase;
 use petgraph::graph::DiGraph;
 use serde::{Deserialize, Serialize};
 
@@ -182,7 +183,7 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
                 other: op.target,
                 tof_s,
                 mass_kg: p.mass_kg,
-                tip: None,
+                tip: op.hop.and_then(|h| h.release_rad).map(Phase::AngleRad),
             });
             t_s += tof_s;
             if t_s > MAX_MISSION_S {
@@ -203,7 +204,7 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
                 other: at,
                 tof_s,
                 mass_kg: p.mass_kg,
-                tip: None,
+                tip: op.hop.and_then(|h| h.catch_rad).map(Phase::AngleRad),
             });
             at = op.target;
         }
@@ -336,21 +337,17 @@ fn check_op(scn: &Scenario, pi: usize, k: usize, at: usize) -> Result<(f64, f64)
             actual: st_name(at),
         });
     }
-    if let Some(s) = [at, op.target]
-        .into_iter()
-        .find(|&s| scn.stations[s].tether.is_some())
+    let tethered = |s: usize| scn.stations[s].tether.is_some();
+    let phases = op
+        .hop
+        .map(|h| (h.release_rad.is_some(), h.catch_rad.is_some()));
+    if (tethered(at) || tethered(op.target)) && phases != Some((tethered(at), tethered(op.target)))
     {
-        return Err(EngineError::Tip {
-            payload: p.name.clone(),
-            index: Some(pi),
-            op: k + 1,
-            time_s: 0.0,
-            message: format!(
-                "{} is a tether: a throw aimed from or to its tip is not planned yet",
-                st_name(s)
-            ),
-            help: "toss from a tether (`eject P from T at perigee`) and catch free payloads (`catch P with T at perigee`); tip-to-tip throws come with tether networks".into(),
-        });
+        return Err(EngineError::BadReference(format!(
+            "payload {} operation {} is thrown at a tether's tip without its phases: run the estimator first",
+            p.name,
+            k + 1
+        )));
     }
     if op.target == at {
         return Err(EngineError::TargetIsOrigin {

@@ -367,6 +367,10 @@ pub struct Operation {
     /// then the tether station.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<super::tether::TipOp>,
+    /// A throw from or to a tether's tip: its phases and free times (set by the
+    /// estimator, solved by `hop::resolve_hops`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hop: Option<super::tether::Hop>,
 }
 
 impl Operation {
@@ -384,6 +388,7 @@ impl Operation {
             vrel_longest: false,
             at_s: None,
             tip: None,
+            hop: None,
         }
     }
 

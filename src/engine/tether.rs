@@ -13,6 +13,12 @@ pub enum Spin {
     RateRadS(f64),
     /// The rate that gives the tip this speed about the centre of mass, km/s.
     TipSpeedKmS(f64),
+    /// `spin: auto`: the rate relay solves with the tether's hops, so that every throw
+    /// and catch aimed at its tip closes (first guessed by `hop::auto_spins`: the tip
+    /// speed of the Hohmann v_rel of its first hop, at the tip's radius).
+    Auto,
+    /// `spin: auto` as guessed or solved: this rate, rad/s.
+    AutoRadS(f64),
 }
 
 /// A station's rotating tether: its make, spin and limits.
@@ -67,6 +73,13 @@ pub enum Phase {
     AngleRad(f64),
 }
 
+impl Spin {
+    /// Whether relay chooses the rate (`spin: auto`).
+    pub fn is_auto(self) -> bool {
+        matches!(self, Spin::Auto | Spin::AutoRadS(_))
+    }
+}
+
 impl Phase {
     /// The angle from the top in the spin's sense, rad.
     pub fn angle_rad(self) -> f64 {
@@ -90,4 +103,19 @@ pub struct TipOp {
     /// The time it is solved at, s (None until the passages are found).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_s: Option<f64>,
+}
+
+/// A throw aimed from or to a tether's tip (`eject P to T2 ...` with a tether at either
+/// end): the arm's phases at its ends, as solved, and which of its times relay solves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Hop {
+    /// The thrower's arm at the release, from the top in its spin's sense, rad (None: an
+    /// ideal station throws, at any v_rel).
+    pub release_rad: Option<f64>,
+    /// The catcher's arm at the catch, rad (None: an ideal station catches).
+    pub catch_rad: Option<f64>,
+    /// Whether relay solves the wait (none was written, or `hohmann`).
+    pub free_wait: bool,
+    /// Whether relay solves the time of flight.
+    pub free_tof: bool,
 }

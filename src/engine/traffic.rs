@@ -186,6 +186,8 @@ pub fn generate_traffic_in(
                     Timing::Seconds(tof_s),
                 );
                 op.vrel_km_s = spec.vrel_km_s;
+                // Estimated, so free to close at tethers' tips.
+                op.hop = super::hop::new_hop(scn, (pair[0], pair[1]), (true, true));
                 ops.push(op);
                 t_s += wait_s + tof_s;
                 since_attach_s = 0.0;

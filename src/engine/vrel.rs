@@ -61,7 +61,7 @@ pub fn resolve_vrel(scn: &Scenario) -> Result<Scenario, EngineError> {
 /// Gives every operation planned at an absolute time (`at EPOCH`) the wait that ends
 /// then, after the tofs before it changed; one that now falls before the payload's
 /// arrival is an error, as it is when planned.
-fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
+pub(crate) fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
     for (pi, p) in scn.payloads.iter_mut().enumerate() {
         let mut t_s = 0.0;
         for (k, op) in p.ops.iter_mut().enumerate() {

@@ -235,6 +235,7 @@ fn tether(t: &crate::engine::tether::TetherSpec) -> String {
     let spin = match t.spin {
         Spin::RateRadS(w) => format!("spin: {w} rad/s"),
         Spin::TipSpeedKmS(v) => format!("tip_speed: {v} km/s"),
+        Spin::Auto | Spin::AutoRadS(_) => "spin: auto".into(),
     };
     let mut out = format!(
         "{{ length: {} km, mass: {} kg, centroid: {} km, grapple: {} kg, {spin}, sense: {}",

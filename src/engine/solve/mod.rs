@@ -27,11 +27,14 @@ pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
 /// times first (`tip::resolve_tips`) and holding each to its tether's limits: the
 /// scenario with those times, and its solution.
 pub fn solve_tips(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
-    let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
-    let sol = match sol {
-        Some(sol) => sol,
-        None => solve(&resolved)?,
-    };
+    let (resolved, sol) = super::hop::resolve_hops(scn, |scn| {
+        let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
+        let sol = match sol {
+            Some(sol) => sol,
+            None => solve(&resolved)?,
+        };
+        Ok((resolved, sol))
+    })?;
     super::tip::check_limits(&resolved, &sol)?;
     Ok((resolved, sol))
 }
@@ -214,12 +217,15 @@ impl<'a> Solver<'a> {
         }
     }
 
+    /// Where throw `e` aims: its catcher's centre at the catch, or its tip there.
     fn target_position(&self, e: usize) -> Result<Vec3, AstroError> {
         let ev = &self.g.events[e];
         let arrival = &self.g.events[ev.partner];
-        Ok(self
-            .station_at(ev.other, arrival.prev_at_station, arrival.time_s)?
-            .r_km)
+        let centre = self.station_at(ev.other, arrival.prev_at_station, arrival.time_s)?;
+        Ok(match arrival.tip {
+            None => centre.r_km,
+            Some(_) => self.tip_state(ev.partner, &centre).r_km,
+        })
     }
 
     /// The time the arc `station_at` flies to reach `t_s` begins: its last solved event

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::astro::tether::{Arm, Pointing};
+use crate::engine::hop::arm_of;
 use crate::engine::scenario::StationSpec;
 use crate::engine::solution::TipRecord;
 use crate::engine::tether::{Phase, Spin};
@@ -70,26 +71,16 @@ impl Tethers {
     }
 }
 
-/// The arm of tether station `spec` when the station, with its tether and what its tip
-/// holds, weighs `mass_kg`, spinning at `spin_rad_s`.
-fn arm_of(spec: &StationSpec, mass_kg: f64, spin_rad_s: f64) -> Option<Arm> {
-    let t = spec.tether.as_ref()?;
-    Some(Arm {
-        make: t.make,
-        root_kg: spec.mass_kg,
-        held_kg: (mass_kg - spec.total_mass_kg()).max(0.0),
-        spin_rad_s,
-    })
-}
-
 /// The spin of tether station `spec` before its first event, holding what weighs it to
 /// `mass_kg`.
 fn initial_spin_rad_s(spec: &StationSpec, mass_kg: f64) -> Option<f64> {
     let t = spec.tether.as_ref()?;
     let arm = arm_of(spec, mass_kg, 0.0)?;
     Some(match t.spin {
-        Spin::RateRadS(w) => w,
+        Spin::RateRadS(w) | Spin::AutoRadS(w) => w,
         Spin::TipSpeedKmS(v) => arm.spin_for_tip_speed(v),
+        // The estimator gives an automatic spin its first hop's rate.
+        Spin::Auto => return None,
     })
 }
 
@@ -132,6 +123,12 @@ impl Solver<'_> {
             .expect("a tip event's station has a tether");
         let phase = ev.tip.expect("a tip event has a phase");
         (arm, pointing(spec, before, phase), last)
+    }
+
+    /// The tip's state at tip event `e`, the centre of mass at `centre`, just before it.
+    pub(super) fn tip_state(&self, e: usize, centre: &State) -> State {
+        let (arm, p, _) = self.arm_before(e, centre);
+        arm.tip(centre, &p)
     }
 
     /// The record of tip event `e`: the arm before and after, the payload at the tip.

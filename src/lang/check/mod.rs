@@ -197,6 +197,11 @@ pub struct Checker<'l> {
     dispersion: dispersion::PendingDispersion,
     /// Tether stations without a `catch:` of their own, given `set catch`'s in `finish`.
     tether_default_catch: Vec<usize>,
+    /// Tether stations with `spin: auto`, and where it was written, held in `finish` to
+    /// a throw aimed at their tips.
+    tether_auto: Vec<(usize, Span, SourceFile)>,
+    /// Stations an `eject` names, as thrower or target (even one refused).
+    ejects_at: std::collections::HashSet<usize>,
 }
 
 fn err(
@@ -245,6 +250,8 @@ impl<'l> Checker<'l> {
             overrides: Vec::new(),
             dispersion: Default::default(),
             tether_default_catch: Vec::new(),
+            tether_auto: Vec::new(),
+            ejects_at: std::collections::HashSet::new(),
         }
     }
 

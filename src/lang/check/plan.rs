@@ -171,6 +171,14 @@ impl Checker<'_> {
         let p = self.push(self.payload_id(payload));
         let target = self.push(self.station_id(to));
         let from_id = from.and_then(|f| self.push(self.station_id(f)).map(|s| (s, f)));
+        self.ejects_at.extend(target);
+        self.ejects_at.extend(p.map(|p| self.payload_at[p]));
+        // A bare `eject P to S` is estimated, as `hohmann` is.
+        let hohmann = TimingAst::Hohmann(span);
+        let (after, tof) = match (after, tof) {
+            (None, None) => (Some(&hohmann), Some(&hohmann)),
+            other => other,
+        };
         let wait = match after {
             Some(t) => self.timing(t, "wait", false),
             None => {
@@ -262,7 +270,7 @@ impl Checker<'_> {
             self.problems.push(e);
             return;
         }
-        if self.refuse_tip_throw(payload, at, (target, to)) {
+        if self.refuse_tip_throw((p, payload), at, (target, to), vrel_f.map(|f| &f.name)) {
             return;
         }
         let st = |s: usize| self.program.scenario.stations[s].name.clone();
@@ -310,6 +318,7 @@ impl Checker<'_> {
             vrel_longest,
             at_s: None,
             tip: None,
+            hop: None,
         });
         self.program.op_origins[p].push(Origin {
             src: src.clone(),

@@ -151,6 +151,12 @@ impl Checker<'_> {
                 self.problems.push(p);
                 None
             }
+            (Some(f), None) if matches!(&f.value, Value::Expr(Expr::Name(id)) if id.name == "auto") =>
+            {
+                let s = self.program.scenario.stations.len();
+                self.tether_auto.push((s, f.value.span(), self.src.clone()));
+                Some(Spin::Auto)
+            }
             (Some(f), None) => {
                 let e = self.push(self.expr_of(&f.value))?;
                 self.bounded_positive(
@@ -190,6 +196,34 @@ impl Checker<'_> {
 
     /// Every tether without its own `catch:` takes `set catch`'s envelope, if any.
     pub(super) fn finish_tethers(&mut self) {
+        // Stations thrown from or to, by an `eject` or by traffic.
+        let mut hopped = self.ejects_at.clone();
+        for p in self
+            .program
+            .scenario
+            .payloads
+            .iter()
+            .filter(|p| !p.at_tips())
+        {
+            hopped.insert(p.at);
+            hopped.extend(p.ops.iter().map(|o| o.target));
+        }
+        for (s, span, src) in std::mem::take(&mut self.tether_auto) {
+            if !hopped.contains(&s) {
+                let name = self.program.scenario.stations[s].name.clone();
+                let p = err(
+                    &src,
+                    Code::Tether,
+                    span,
+                    format!("{name}'s spin is `auto`, and no throw is aimed from or to its tip"),
+                    "nothing to take the spin from",
+                )
+                .with_help(format!(
+                    "`spin: auto` is solved with the throws aimed tip to tip (`eject P to {name}`); give it a rate (`spin: 0.015514 rad/s`) or a `tip_speed`"
+                ));
+                self.problems.push(p);
+            }
+        }
         let envelope = self.dispersion.envelope.as_ref().map(|(e, _)| *e);
         for s in std::mem::take(&mut self.tether_default_catch) {
             if let (Some(e), Some(t)) = (
@@ -433,31 +467,57 @@ impl Checker<'_> {
         self.elements_of(&map, f.name.span, f.value.span(), "a payload's orbit")
     }
 
-    /// An `eject P to S` that a tether's tip would have to make: refused until tip-to-tip
-    /// throws are planned.
+    /// A throw aimed from or to a tether's tip is solved tip to tip; refused (true) for a
+    /// payload that is also caught or tossed at a tip, and with a prescribed `vrel` (the
+    /// tip's spin gives the speed).
     pub(super) fn refuse_tip_throw(
         &mut self,
-        payload: &Ident,
+        payload: (usize, &Ident),
         at: usize,
         target: (usize, &Ident),
+        vrel: Option<&Ident>,
     ) -> bool {
         let stations = &self.program.scenario.stations;
-        let (name, span) = if at != FREE && stations[at].tether.is_some() {
-            (stations[at].name.clone(), payload.span)
-        } else if stations[target.0].tether.is_some() {
-            (stations[target.0].name.clone(), target.1.span)
-        } else {
+        let tether = [at, target.0]
+            .into_iter()
+            .find(|&s| s != FREE && stations[s].tether.is_some());
+        let Some(t) = tether else {
             return false;
         };
-        let e = err(
-            &self.src,
-            Code::Plan,
-            span,
-            format!("{name} is a tether: a throw aimed from or to its tip is not planned yet"),
-            "a targeted throw at a tip",
-        )
-        .with_help(format!("toss from it (`eject {} from {name} at perigee`) and catch a free payload (`catch P with {name} at perigee`); tip-to-tip throws come with tether networks", payload.name));
-        self.problems.push(e);
-        true
+        let name = stations[t].name.clone();
+        let (p, id) = payload;
+        if self.program.scenario.payloads[p].at_tips() {
+            let e = err(
+                &self.src,
+                Code::Plan,
+                id.span,
+                format!(
+                    "{} is caught or tossed at a tip, and is not also thrown tip to tip",
+                    id.name
+                ),
+                "a targeted throw at a tip",
+            )
+            .with_help(format!(
+                "plan its tether hops as tosses and catches (`eject {} from {name} at perigee`, `catch {} with T at perigee`), or start it on a station and throw it with `eject {} to {name}`",
+                id.name, id.name, id.name
+            ));
+            self.problems.push(e);
+            return true;
+        }
+        if let Some(v) = vrel {
+            let e = err(
+                &self.src,
+                Code::Plan,
+                v.span,
+                format!("{name} is a tether: its tip's spin gives the throw's speed"),
+                "a prescribed v_rel at a tip",
+            )
+            .with_help(format!(
+                "drop `vrel`; relay solves the wait, tof and phases that meet the tips (give {name} the speed with `tip_speed:` or `spin: auto`)"
+            ));
+            self.problems.push(e);
+            return true;
+        }
+        false
     }
 }
