@@ -15,9 +15,7 @@ pub mod estimate;
 /// The one home of an exchange between a station and a payload: the station's recoil from a
 /// throw and its merge with a catch, by conservation of linear momentum.
 pub mod exchange;
-/// Catches and tosses at tethers' tips in a mission: the perigee passages their times are
-/// found at, the limits each is held to, and the analyses that refuse them.
-/// Throws aimed tip to tip: their waits, tofs and phases closed over whole solves.
+/// Throws aimed tip to tip: which they are, their first phases and `spin: auto`'s guess.
 pub mod hop;
 /// Keeping a network on its design orbits: campaigns of cycles, the maintenance burns in their
 /// quiet windows, what restoring a station costs, and finite restores by thrust.
@@ -41,6 +39,8 @@ pub mod summary;
 /// What a tether is in a scenario: its make, spin and limits, and a catch or toss at its
 /// tip.
 pub mod tether;
+/// Catches and tosses at tethers' tips in a mission: the perigee passages their times are
+/// found at, the limits each is held to, and the analyses that refuse them.
 pub mod tip;
 /// The traffic generators of thesis chapter 6: a two-way traffic of payloads through a chain of
 /// stations, every hop estimated (Hohmann, or thrown at a prescribed v_rel).

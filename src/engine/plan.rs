@@ -558,3 +558,28 @@ fn components(events: &[Event]) -> Vec<Component> {
         })
         .collect()
 }
+
+/// Gives every operation planned at an absolute time (`at EPOCH`) the wait that ends
+/// then, after the tofs before it changed; one that now falls before the payload's
+/// arrival is an error, as it is when planned.
+pub fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
+    for (pi, p) in scn.payloads.iter_mut().enumerate() {
+        let mut t_s = 0.0;
+        for (k, op) in p.ops.iter_mut().enumerate() {
+            if let Some(at_s) = op.at_s {
+                if at_s < t_s {
+                    return Err(EngineError::AtPassed {
+                        payload: p.name.clone(),
+                        index: Some(pi),
+                        op: k + 1,
+                        at_s,
+                        arrival_s: t_s,
+                    });
+                }
+                op.wait = Timing::Seconds(at_s - t_s);
+            }
+            t_s += op.wait.seconds().unwrap_or(0.0) + op.tof.seconds().unwrap_or(0.0);
+        }
+    }
+    Ok(())
+}

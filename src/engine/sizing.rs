@@ -28,6 +28,24 @@ pub struct StationSizing {
     /// With a material: the cross-section at the tip at 4 g, the catch's tension wave
     /// doubling the load (thesis eq. 11 with the safety factor), m^2.
     pub cross_section_m2: Option<f64>,
+    /// A tether station with a `g_limit`: the tether its fastest exchange needs there.
+    pub tether: Option<TetherSizing>,
+}
+
+/// The tether a tether station's fastest exchange needs at its own `g_limit` and
+/// material (the tether's, else `set material`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TetherSizing {
+    /// Its g_limit, standard gravities.
+    pub g_limit_g: f64,
+    /// The rotation radius the fastest v_rel needs at the g_limit, km.
+    pub radius_km: f64,
+    /// Its own arm at that exchange, km.
+    pub arm_km: f64,
+    /// With a material: the least tether mass for the heaviest payload at that v_rel, kg.
+    pub least_tether_kg: Option<f64>,
+    /// Its own tether's mass, kg.
+    pub tether_kg: f64,
 }
 
 /// Every station's sizing, in the scenario's order.
@@ -59,7 +77,29 @@ pub fn sizing(scn: &Scenario, sol: &Solution) -> Vec<StationSizing> {
                 radius_km,
                 least_tether_kg: material.map(|m| m.least_tether_kg(payload_kg, vrel_km_s)),
                 cross_section_m2: material.map(|m| m.cross_section_m2(tension_n)),
+                tether: tether_sizing(scn, s, fastest.map(|f| f.1), payload_kg),
             }
         })
         .collect()
+}
+
+/// Tether station `s`'s tether at its `g_limit`, for its fastest exchange `fastest`.
+fn tether_sizing(
+    scn: &Scenario,
+    s: usize,
+    fastest: Option<&crate::engine::EventRecord>,
+    payload_kg: f64,
+) -> Option<TetherSizing> {
+    let t = scn.stations[s].tether.as_ref()?;
+    let g_limit_g = t.g_limit_g?;
+    let r = fastest?;
+    let vrel_km_s = r.v_rel_km_s;
+    let material = t.material.or(scn.settings.material);
+    Some(TetherSizing {
+        g_limit_g,
+        radius_km: radius_for_km(vrel_km_s, gravities_km_s2(g_limit_g)),
+        arm_km: r.tether.map_or(0.0, |tip| tip.arm_minus_km),
+        least_tether_kg: material.map(|m| m.least_tether_kg(payload_kg, vrel_km_s)),
+        tether_kg: t.make.tether_kg,
+    })
 }

@@ -48,7 +48,7 @@ pub fn resolve_vrel(scn: &Scenario) -> Result<Scenario, EngineError> {
             moved = moved.max((tof - old).abs());
             cur.payloads[p].ops[j].tof = Timing::Seconds(tof);
         }
-        pin_absolute(&mut cur)?;
+        super::plan::pin_absolute(&mut cur)?;
         if moved <= SETTLED_S {
             return Ok(cur);
         }
@@ -56,31 +56,6 @@ pub fn resolve_vrel(scn: &Scenario) -> Result<Scenario, EngineError> {
     Err(EngineError::Settings(format!(
         "the tofs of the prescribed-v_rel throws did not settle in {MAX_PASSES} passes over the mission"
     )))
-}
-
-/// Gives every operation planned at an absolute time (`at EPOCH`) the wait that ends
-/// then, after the tofs before it changed; one that now falls before the payload's
-/// arrival is an error, as it is when planned.
-pub(crate) fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
-    for (pi, p) in scn.payloads.iter_mut().enumerate() {
-        let mut t_s = 0.0;
-        for (k, op) in p.ops.iter_mut().enumerate() {
-            if let Some(at_s) = op.at_s {
-                if at_s < t_s {
-                    return Err(EngineError::AtPassed {
-                        payload: p.name.clone(),
-                        index: Some(pi),
-                        op: k + 1,
-                        at_s,
-                        arrival_s: t_s,
-                    });
-                }
-                op.wait = Timing::Seconds(at_s - t_s);
-            }
-            t_s += op.wait.seconds().unwrap_or(0.0) + op.tof.seconds().unwrap_or(0.0);
-        }
-    }
-    Ok(())
 }
 
 /// The target station of a throw as the solver sees it at arrival: from its last event

@@ -306,6 +306,15 @@ pub struct SizingJson {
     /// With `set material`: the cross-section at the tip at 4 g, mm^2.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_section_mm2: Option<f64>,
+    /// A tether station with a `g_limit`: the radius that limit needs, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius_at_g_limit_m: Option<f64>,
+    /// Its own arm at the fastest exchange, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_m: Option<f64>,
+    /// With its material: the least tether mass at the fastest exchange, kg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub least_own_tether_kg: Option<f64>,
 }
 
 /// The `sizing` rows of a run.
@@ -320,6 +329,12 @@ pub fn sizing(scn: &Scenario, rows: &[crate::engine::sizing::StationSizing]) -> 
             // JSON has no infinity: a mass past f64 is left out.
             least_tether_kg: r.least_tether_kg.filter(|m| m.is_finite()),
             cross_section_mm2: r.cross_section_m2.map(|s| s * 1e6),
+            radius_at_g_limit_m: r.tether.map(|t| t.radius_km * 1e3),
+            arm_m: r.tether.map(|t| t.arm_km * 1e3),
+            least_own_tether_kg: r
+                .tether
+                .and_then(|t| t.least_tether_kg)
+                .filter(|m| m.is_finite()),
         })
         .collect()
 }

@@ -39,6 +39,30 @@ pub fn sizing(scn: &Scenario, rows: &[StationSizing]) -> String {
         }
         out.push('\n');
     }
+    let tethers: Vec<_> = rows.iter().filter_map(|r| Some((r, r.tether?))).collect();
+    if !tethers.is_empty() {
+        out.push_str(&format!(
+            "Tethers: the arm each fastest exchange needs at the tether's g_limit\n{:<10} {:>9} {:>14} {:>14} {:>15} {:>17} {:>12}\n",
+            "station", "g_limit", "R needed (m)", "its arm (m)", "its tip (g)", "least tether (kg)", "tether (kg)"
+        ));
+        for (r, t) in tethers {
+            let tip_g = if t.arm_km > 0.0 {
+                r.vrel_km_s * r.vrel_km_s / t.arm_km / crate::astro::tether::gravities_km_s2(1.0)
+            } else {
+                0.0
+            };
+            out.push_str(&format!(
+                "{:<10} {:>9} {:>14.3} {:>14.3} {:>15.3} {:>17} {:>12.3}\n",
+                scn.stations[r.station].name,
+                format!("{} g", short(t.g_limit_g)),
+                t.radius_km * 1e3,
+                t.arm_km * 1e3,
+                tip_g,
+                t.least_tether_kg.map_or("-".into(), mass),
+                t.tether_kg
+            ));
+        }
+    }
     if let Some(m) = &scn.settings.material {
         out.push_str(&format!(
             "material: {} GPa, {} kg/m^3, safety {}; V_c = {:.1} m/s (a tether's least mass grows as exp((v_rel / V_c)^2))\n",

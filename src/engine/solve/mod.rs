@@ -14,6 +14,7 @@ use crate::astro::{
     ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state, state_to_elements,
 };
 
+mod hops;
 mod records;
 mod tip;
 
@@ -27,7 +28,7 @@ pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
 /// times first (`tip::resolve_tips`) and holding each to its tether's limits: the
 /// scenario with those times, and its solution.
 pub fn solve_tips(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
-    let (resolved, sol) = super::hop::resolve_hops(scn, |scn| {
+    let (resolved, sol) = hops::resolve_hops(scn, |scn| {
         let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
         let sol = match sol {
             Some(sol) => sol,

@@ -46,12 +46,9 @@ impl Solver<'_> {
                     let miss = match &self.tethers.record(e) {
                         // Measured from the tip, and held to the grapple's envelope.
                         Some(tip) => tip.miss_m.unwrap_or(0.0) * 1e-3,
-                        None => {
-                            let miss = (arr.r_km - before.r_km).norm();
-                            max_miss = max_miss.max(miss);
-                            miss
-                        }
+                        None => (arr.r_km - before.r_km).norm(),
                     };
+                    max_miss = max_miss.max(miss);
                     if ev.tip.is_some() && ev.partner == usize::MAX {
                         let (start, t0_s) = self.free_flight_start(e);
                         payload_arcs[ev.payload].push(Segment {

@@ -13,6 +13,8 @@ pub enum Subject {
     Cost(CostKind),
     /// The largest miss at arrival, km.
     Miss,
+    /// The largest closing speed at a tether's tip, km/s.
+    Closing,
     /// The fastest throw or catch, km/s.
     Vrel,
     /// The time of the last event, s.
@@ -71,7 +73,7 @@ impl Subject {
                 Dim::NONE
             }
             Subject::Cost(CostKind::Apsis) | Subject::Miss | Subject::Drift => Dim::LENGTH,
-            Subject::Vrel => Dim::SPEED,
+            Subject::Vrel | Subject::Closing => Dim::SPEED,
             Subject::MissionTime => Dim::TIME,
             Subject::Propellant => Dim::MASS,
             Subject::Station { value, .. } => match value {
@@ -280,6 +282,7 @@ impl Checker<'_> {
             Subject::Pickup { .. } => (0.0, 1.0),
             Subject::Cost(_)
             | Subject::Miss
+            | Subject::Closing
             | Subject::Vrel
             | Subject::MissionTime
             | Subject::Delivered
@@ -376,6 +379,7 @@ impl Checker<'_> {
                 (Subject::Cost(k), 2)
             }
             Measure::Miss => (Subject::Miss, 1),
+            Measure::Closing => (Subject::Closing, 1),
             Measure::Vrel => (Subject::Vrel, 1),
             Measure::MissionTime => (Subject::MissionTime, 1),
             Measure::Delivered => (Subject::Delivered, 1),

@@ -10,6 +10,8 @@ pub enum Measure {
     Cost,
     /// `miss`
     Miss,
+    /// `closing`
+    Closing,
     /// `vrel`
     Vrel,
     /// `mission_time`
@@ -35,6 +37,7 @@ pub enum Measure {
 keyword!(Measure, "quantity",
     Measure::Cost => "cost", "cost energy | eccentricity | apsis: a cost of the mission (thesis 6.4)";
     Measure::Miss => "miss", "the largest distance between a payload and its catcher at arrival (a length)";
+    Measure::Closing => "closing", "the largest closing speed of a catch at a tether's tip, between the payload and the tip (a speed)";
     Measure::Vrel => "vrel", "the fastest throw or catch relative to its station (a speed)";
     Measure::MissionTime => "mission_time", "the time of the mission's last event (a time)";
     Measure::Delivered => "delivered", "the payloads that reached their last station (a count)";
