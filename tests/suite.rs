@@ -55,6 +55,8 @@ mod sweep;
 /// The Tether Boost Facility against sums written in the test.
 #[path = "tether.rs"]
 mod tether;
+#[path = "tether_network.rs"]
+mod tether_network;
 #[path = "viz.rs"]
 mod viz;
 #[path = "vrel.rs"]

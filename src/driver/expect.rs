@@ -35,12 +35,13 @@ impl Run {
             Subject::Cost(CostKind::Eccentricity) => sol.costs.eccentricity,
             Subject::Cost(CostKind::Apsis) => sol.costs.apsis_km,
             Subject::Miss => sol.convergence.max_miss_km,
-            Subject::Closing => sol
-                .events
-                .iter()
-                .filter_map(|r| r.tether?.closing_speed_m_s)
-                .fold(0.0, f64::max)
-                * 1e-3,
+            Subject::Closing => {
+                sol.events
+                    .iter()
+                    .filter_map(|r| r.tether?.closing_speed_m_s)
+                    .fold(0.0, f64::max)
+                    * 1e-3
+            }
             Subject::Vrel => sol.max_v_rel_km_s(),
             Subject::MissionTime => sol.mission_time_s,
             Subject::Delivered => self.delivered() as f64,

@@ -54,7 +54,7 @@ pub fn resolve_hops(
         if r0.amax() <= tol_km {
             return Ok((cur, sol));
         }
-        let (z, r) = net.close(z0)?;
+        let (z, r) = net.close(z0.clone())?;
         if r.amax() > tol_km {
             return Err(net.mismatch(&z, &r));
         }

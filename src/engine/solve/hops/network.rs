@@ -198,7 +198,12 @@ impl<'a> Network<'a> {
             for (c, n) in norms.iter().enumerate() {
                 jac.column_mut(c).scale_mut(1.0 / n);
             }
-            let Ok(dy) = jac.svd(true, true).solve(&(-&r), 1e-12) else {
+            // Singular values below a millionth of the largest are the directions the
+            // hops leave free (and the differences' noise): no step along them, so that a
+            // closed hop stays where it is while the others close.
+            let svd = jac.svd(true, true);
+            let cut = 1e-6 * svd.singular_values.max();
+            let Ok(dy) = svd.solve(&(-&r), cut) else {
                 break;
             };
             let dz = DVector::from_iterator(z.len(), dy.iter().zip(&norms).map(|(d, n)| d / n));
@@ -264,10 +269,12 @@ impl<'a> Network<'a> {
         )];
         let name = |e: &End| h.scn.stations[e.station].name.clone();
         let normal = |e: &End| e.before.r_km.cross(&e.before.v_km_s).normalize();
+        let mut apart = false;
         if h.from.arm.is_some() && h.to.arm.is_some() {
             let (n1, n2) = (normal(&h.from), normal(&h.to));
             let apart_deg = n1.cross(&n2).norm().min(1.0).asin().to_degrees();
             if apart_deg > 1e-3 {
+                apart = true;
                 parts.push(format!(
                     "{} and {} orbit in planes {apart_deg:.4} deg apart, and each spins in its own: the payload leaves {}'s tip in that plane and meets {}'s in the other, so {}'s spin would need {}'s orbital plane (normal [{:.5}, {:.5}, {:.5}])",
                     name(&h.from), name(&h.to), name(&h.from), name(&h.to), name(&h.from), name(&h.to), n2.x, n2.y, n2.z
@@ -277,7 +284,8 @@ impl<'a> Network<'a> {
         let x = self.own(k, z);
         let (t1, tof, rel, cat) = h.times(x, self.shift_s(k, z));
         let ends = (h.from.point(t1, rel, 0.0), h.to.point(t1 + tof, cat, 0.0));
-        if let (Ok(a), Ok(b)) = ends {
+        // Between planes apart, the two-body arc's speeds say nothing of the spins.
+        if let (false, Ok(a), Ok(b)) = (apart, ends.0, ends.1) {
             let problem = throw_problem(h.scn, (h.payload, h.op), &a, b.r_km, tof);
             if let Ok(l) = crate::astro::solve_lambert(&problem) {
                 let sides = [(&h.from, l.v1_km_s, t1), (&h.to, l.v2_km_s, t1 + tof)];

@@ -1,0 +1,260 @@
+//! The section 6.4 base case flown by tethers (`examples/base_case_tethers.relay`) against
+//! sums written here: each tip's state from its centre of mass, phase and arm; every hop
+//! flown from the thrower's tip by this file's own Kepler step to the catcher's tip, met
+//! within 1 mm and 1 mm/s; linear momentum through every event and angular momentum
+//! (orbit and spin) through every catch.
+
+use crate::builder::Relay;
+
+/// The thesis's mu, which `std/earth` sets.
+const MU: f64 = 3.986e5;
+
+type V3 = [f64; 3];
+
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn scale(a: V3, k: f64) -> V3 {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+fn sub(a: V3, b: V3) -> V3 {
+    add(a, scale(b, -1.0))
+}
+fn norm(a: V3) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+fn unit(a: V3) -> V3 {
+    scale(a, 1.0 / norm(a))
+}
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn v3(v: &serde_json::Value) -> V3 {
+    let a = v.as_array().unwrap();
+    [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+}
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+/// The example's tethers: (root kg, length km); each 100 kg with its centroid at mid
+/// length and a 10 kg grapple.
+const MAKES: [(f64, f64); 5] = [
+    (880.0, 10.602),
+    (890.0, 11.263),
+    (890.0, 11.172),
+    (890.0, 9.693),
+    (880.0, 7.134),
+];
+const TETHER_KG: f64 = 100.0;
+const GRAPPLE_KG: f64 = 10.0;
+const PAYLOAD_KG: f64 = 10.0;
+
+/// Centre of mass to tip, km, and the moment of inertia about the centre, kg km^2, of
+/// station `s`'s arm holding `held` kg at its tip.
+fn arm(s: usize, held: f64) -> (f64, f64) {
+    let (root, l) = MAKES[s];
+    let c = l / 2.0;
+    let m = root + TETHER_KG + GRAPPLE_KG + held;
+    let x = (TETHER_KG * c + (GRAPPLE_KG + held) * l) / m;
+    let inertia =
+        root * x * x + TETHER_KG * (c - x).powi(2) + (GRAPPLE_KG + held) * (l - x).powi(2);
+    (l - x, inertia)
+}
+
+/// The tip's state: the centre of mass `r`, `v`, the arm `phase_deg` from the local
+/// vertical turned with the orbit (a prograde spin), `radius` long, its tip moving at
+/// `speed` about the centre.
+fn tip(r: V3, v: V3, phase_deg: f64, radius: f64, speed: f64) -> (V3, V3, V3) {
+    let up = unit(r);
+    let axis = unit(cross(r, v));
+    let ahead = cross(axis, up);
+    let (s, c) = phase_deg.to_radians().sin_cos();
+    let dir = add(scale(up, c), scale(ahead, s));
+    (
+        add(r, scale(dir, radius)),
+        add(v, scale(cross(axis, dir), speed)),
+        axis,
+    )
+}
+
+/// An exact Kepler step by the universal variable, written here.
+fn kepler(r0: V3, v0: V3, dt: f64) -> (V3, V3) {
+    let (rn, vn) = (norm(r0), norm(v0));
+    let alpha = 2.0 / rn - vn * vn / MU;
+    let sigma = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / MU.sqrt();
+    let mut x = MU.sqrt() * alpha.abs() * dt;
+    let stumpff = |z: f64| -> (f64, f64) {
+        if z > 1e-8 {
+            (
+                (1.0 - z.sqrt().cos()) / z,
+                (z.sqrt() - z.sqrt().sin()) / z.powf(1.5),
+            )
+        } else {
+            (0.5 - z / 24.0, 1.0 / 6.0 - z / 120.0)
+        }
+    };
+    for _ in 0..80 {
+        let z = alpha * x * x;
+        let (c2, c3) = stumpff(z);
+        let r = x * x * c2 + sigma * x * (1.0 - z * c3) + rn * (1.0 - z * c2);
+        let t = (x * x * x * c3 + sigma * x * x * c2 + rn * x * (1.0 - z * c3)) / MU.sqrt();
+        let step = (t - dt) * MU.sqrt() / r;
+        x -= step;
+        if step.abs() < 1e-14 * x.abs().max(1.0) {
+            break;
+        }
+    }
+    let z = alpha * x * x;
+    let (c2, c3) = stumpff(z);
+    let fl = 1.0 - x * x * c2 / rn;
+    let g = dt - x * x * x * c3 / MU.sqrt();
+    let r = add(scale(r0, fl), scale(v0, g));
+    let rr = norm(r);
+    let fd = MU.sqrt() / (rr * rn) * x * (z * c3 - 1.0);
+    let gd = 1.0 - x * x * c2 / rr;
+    (r, add(scale(r0, fd), scale(v0, gd)))
+}
+
+fn run_example() -> serde_json::Value {
+    let r = Relay::new()
+        .args(&["run", "examples/base_case_tethers.relay", "--json"])
+        .run();
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    serde_json::from_str(&r.stdout).unwrap()
+}
+
+fn station(ev: &serde_json::Value) -> usize {
+    let s = ev["station"].as_str().unwrap();
+    s[1..].parse::<usize>().unwrap() - 1
+}
+
+#[test]
+fn val_base_case_tethers_every_hop_meets_the_next_tip_by_kepler() {
+    let v = run_example();
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.len(), 16);
+    // What each station's tip holds as the events go: U1 starts on S1, D1 on S5.
+    let mut held = [PAYLOAD_KG, 0.0, 0.0, 0.0, PAYLOAD_KG];
+    let mut checked = 0;
+    for (k, ev) in events.iter().enumerate() {
+        let s = station(ev);
+        let t = &ev["tether"];
+        // The arm from the masses, and the tip from the centre, phase and tip speed.
+        let (radius, _) = arm(s, held[s]);
+        assert!((f(&t["arm_minus_km"]) - radius).abs() < 1e-12, "event {k}");
+        let (r, vv) = (v3(&ev["r_km"]), v3(&ev["v_minus_km_s"]));
+        let (tr, tv, _) = tip(
+            r,
+            vv,
+            f(&t["phase_deg"]),
+            radius,
+            f(&t["tip_speed_minus_km_s"]),
+        );
+        // A toss releases at the tip; a catch takes the payload within 1 mm of it.
+        let within = if ev["kind"] == "ejection" { 1e-9 } else { 1e-6 };
+        assert!(norm(sub(tr, v3(&t["payload_r_km"]))) < within, "event {k}");
+        if ev["kind"] == "ejection" {
+            // A toss leaves at the tip's velocity; flown to its catch, it meets that tip.
+            assert!(norm(sub(tv, v3(&t["payload_v_km_s"]))) < 1e-12, "event {k}");
+            let catch = events[k + 1..]
+                .iter()
+                .find(|e| e["payload"] == ev["payload"])
+                .unwrap();
+            let dt = f(&catch["time_s"]) - f(&ev["time_s"]);
+            let (pr, pv) = kepler(tr, tv, dt);
+            let c = station(catch);
+            let ct = &catch["tether"];
+            let (cr, cv, _) = tip(
+                v3(&catch["r_km"]),
+                v3(&catch["v_minus_km_s"]),
+                f(&ct["phase_deg"]),
+                arm(c, held[c]).0,
+                f(&ct["tip_speed_minus_km_s"]),
+            );
+            assert!(
+                norm(sub(pr, cr)) < 1e-6,
+                "hop from event {k}: {} km",
+                norm(sub(pr, cr))
+            );
+            assert!(
+                norm(sub(pv, cv)) < 1e-6,
+                "hop from event {k}: {} km/s",
+                norm(sub(pv, cv))
+            );
+            checked += 1;
+            held[s] -= PAYLOAD_KG;
+        } else {
+            held[s] += PAYLOAD_KG;
+        }
+    }
+    assert_eq!(checked, 8);
+}
+
+#[test]
+fn val_base_case_tethers_conserves_momentum_and_angular_momentum() {
+    let v = run_example();
+    let events = v["events"].as_array().unwrap();
+    let mut held = [PAYLOAD_KG, 0.0, 0.0, 0.0, PAYLOAD_KG];
+    for (k, ev) in events.iter().enumerate() {
+        let s = station(ev);
+        let t = &ev["tether"];
+        let m0 = MAKES[s].0 + TETHER_KG + GRAPPLE_KG + held[s];
+        let (r, v0, v1) = (
+            v3(&ev["r_km"]),
+            v3(&ev["v_minus_km_s"]),
+            v3(&ev["v_plus_km_s"]),
+        );
+        let (pr, pv) = (v3(&t["payload_r_km"]), v3(&t["payload_v_km_s"]));
+        let (radius0, inertia0) = arm(s, held[s]);
+        let w0 = f(&t["tip_speed_minus_km_s"]) / radius0;
+        let w1 = f(&t["spin_rad_s"]);
+        let axis = unit(cross(r, v0));
+        let toss = ev["kind"] == "ejection";
+        let (m1, held1) = if toss {
+            (m0 - PAYLOAD_KG, held[s] - PAYLOAD_KG)
+        } else {
+            (m0 + PAYLOAD_KG, held[s] + PAYLOAD_KG)
+        };
+        let (_, inertia1) = arm(s, held1);
+        // Linear momentum: the station and the payload before and after.
+        let (p_before, p_after) = if toss {
+            (scale(v0, m0), add(scale(v1, m1), scale(pv, PAYLOAD_KG)))
+        } else {
+            (add(scale(v0, m0), scale(pv, PAYLOAD_KG)), scale(v1, m1))
+        };
+        assert!(
+            norm(sub(p_before, p_after)) <= 1e-12 * norm(p_before),
+            "event {k}"
+        );
+        // Angular momentum about the Earth's centre: each body's r x m v and the arm's
+        // I w, the centre of mass moving to the joined (or remaining) body's.
+        let (r1, h_before, h_after);
+        if toss {
+            r1 = scale(sub(scale(r, m0), scale(pr, PAYLOAD_KG)), 1.0 / m1);
+            h_before = add(scale(cross(r, v0), m0), scale(axis, inertia0 * w0));
+            h_after = add(
+                add(scale(cross(r1, v1), m1), scale(cross(pr, pv), PAYLOAD_KG)),
+                scale(axis, inertia1 * w1),
+            );
+        } else {
+            r1 = scale(add(scale(r, m0), scale(pr, PAYLOAD_KG)), 1.0 / m1);
+            h_before = add(
+                add(scale(cross(r, v0), m0), scale(cross(pr, pv), PAYLOAD_KG)),
+                scale(axis, inertia0 * w0),
+            );
+            h_after = add(scale(cross(r1, v1), m1), scale(axis, inertia1 * w1));
+        }
+        assert!(
+            norm(sub(h_before, h_after)) <= 1e-10 * norm(h_before),
+            "event {k}: {h_before:?} {h_after:?}"
+        );
+        // Caught at the tip's own velocity, the spin is the one it had.
+        assert!((w1 - w0).abs() <= 1e-9 * w0, "event {k}: {w0} -> {w1}");
+        held[s] = held1;
+    }
+}
