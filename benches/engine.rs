@@ -151,11 +151,33 @@ fn bench_tether(c: &mut Criterion) {
     });
 }
 
+/// The section 6.4 base case flown by tethers (`examples/base_case_tethers.relay`: every
+/// hop's wait, tof and phases and every spin solved) against the ideal base case, both
+/// estimated and solved as a run does, two-body and under J2.
+fn bench_tether_network(c: &mut Criterion) {
+    use relay::engine::scenario::GravityModel;
+    let text = std::fs::read_to_string("examples/base_case_tethers.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("t.relay", &text, None).unwrap();
+    let ideal = common::base_case();
+    for (label, model) in [("two_body", GravityModel::TwoBody), ("j2", GravityModel::J2)] {
+        let (mut tethered, mut base) = (prog.scenario.clone(), ideal.clone());
+        tethered.settings.gravity = model;
+        base.settings.gravity = model;
+        c.bench_function(&format!("base_case_6_4_ideal_{label}"), |b| {
+            b.iter(|| relay::engine::simulate(black_box(&base)).unwrap())
+        });
+        c.bench_function(&format!("base_case_6_4_tethers_{label}"), |b| {
+            b.iter(|| relay::engine::simulate(black_box(&tethered)).unwrap())
+        });
+    }
+}
+
 criterion_group!(
     benches,
     bench_lambert,
     bench_kepler,
     bench_solve,
-    bench_tether
+    bench_tether,
+    bench_tether_network
 );
 criterion_main!(benches);
