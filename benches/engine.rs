@@ -159,7 +159,10 @@ fn bench_tether_network(c: &mut Criterion) {
     let text = std::fs::read_to_string("examples/base_case_tethers.relay").unwrap();
     let (prog, _) = relay::lang::check::check_text("t.relay", &text, None).unwrap();
     let ideal = common::base_case();
-    for (label, model) in [("two_body", GravityModel::TwoBody), ("j2", GravityModel::J2)] {
+    for (label, model) in [
+        ("two_body", GravityModel::TwoBody),
+        ("j2", GravityModel::J2),
+    ] {
         let (mut tethered, mut base) = (prog.scenario.clone(), ideal.clone());
         tethered.settings.gravity = model;
         base.settings.gravity = model;

@@ -91,7 +91,8 @@ pub fn sweep(src: &Source, spec: &SweepSpec) -> Result<Sweep, Failure> {
         )));
     }
     let range = value_range(spec.from, spec.to, spec.step, spec.shard).map_err(plain)?;
-    let plan = crate::engine::estimate(scn)
+    let plan = crate::engine::tip::refuse_tips(scn, "a sweep")
+        .and_then(|_| crate::engine::estimate(scn))
         .and_then(|e| crate::engine::vrel::resolve_vrel(&e))
         .map_err(|e| plain(e.to_string()))?;
     // The operation must be one a sweep can vary.

@@ -281,13 +281,27 @@ fn sig(x: f64) -> String {
 }
 
 /// An analysis that does not yet follow tips refuses a mission with catches or tosses at
-/// them, naming itself, rather than treating the tip as an ideal station.
+/// them, or throws aimed from or to a tether's tip, naming itself, rather than treating
+/// the tip as an ideal station.
 pub fn refuse_tips(scn: &Scenario, what: &str) -> Result<(), EngineError> {
-    match scn.payloads.iter().find(|p| p.at_tips()) {
-        None => Ok(()),
-        Some(p) => Err(EngineError::Settings(format!(
-            "{what} does not follow catches and tosses at tethers' tips yet, and payload {} is caught or tossed at one",
-            p.name
-        ))),
+    let tethered = |s: usize| scn.stations.get(s).is_some_and(|st| st.tether.is_some());
+    for p in &scn.payloads {
+        if p.at_tips() {
+            return Err(EngineError::Settings(format!(
+                "{what} does not follow catches and tosses at tethers' tips yet, and payload {} is caught or tossed at one",
+                p.name
+            )));
+        }
+        let mut at = p.at;
+        for op in &p.ops {
+            if tethered(at) || tethered(op.target) {
+                return Err(EngineError::Settings(format!(
+                    "{what} does not follow throws aimed at tethers' tips yet, and payload {} is thrown tip to tip",
+                    p.name
+                )));
+            }
+            at = op.target;
+        }
     }
+    Ok(())
 }

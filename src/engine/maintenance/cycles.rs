@@ -22,6 +22,7 @@ use crate::engine::traffic::generate_traffic;
 /// Solves `spec` on the network of `base` (whose own payloads are ignored). A cycle that
 /// fails after others were solved is reported with what those did.
 pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, EngineError> {
+    crate::engine::tip::refuse_tips(base, "a campaign")?;
     let mut done = Vec::new();
     let mut spent_kg = vec![0.0_f64; base.stations.len()];
     run_cycles(base, spec, &mut done, &mut spent_kg).map_err(|source| {
