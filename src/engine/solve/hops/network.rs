@@ -267,6 +267,19 @@ impl<'a> Network<'a> {
         let mut parts = vec![format!(
             "the closest the wait, tof and phases come is a miss of {miss_m:.3} m closing at {closing_m_s:.4} m/s"
         )];
+        // In the plane: where the payload meets the tip (2) and, at a tether catcher, at
+        // what velocity (2); an ideal thrower's aim meets the point by itself.
+        let conditions = match (h.from.arm.is_some(), h.to.arm.is_some()) {
+            (true, true) => 4,
+            _ => 2,
+        };
+        if h.len() < conditions {
+            parts.push(format!(
+                "the hop leaves relay {} unknown{} for {conditions} conditions (where the payload meets the tip and, at a tether, at what velocity): a written `after` or `tof` fixes one",
+                h.len(),
+                if h.len() == 1 { "" } else { "s" }
+            ));
+        }
         let name = |e: &End| h.scn.stations[e.station].name.clone();
         let normal = |e: &End| e.before.r_km.cross(&e.before.v_km_s).normalize();
         let mut apart = false;
