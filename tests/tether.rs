@@ -246,3 +246,38 @@ fn regress_a_payload_never_caught_is_exported_on_its_own_orbit() {
     );
     assert!(oem.contains("META_START"));
 }
+
+#[test]
+fn val_the_spin_upkeep_is_the_arm_s_rotational_energy() {
+    // The facility's motor (20 kW): the energy to put the spin back to its design 0.015514
+    // rad/s after the catch's residual turned it, and to rephase the arm by the 97.14 deg
+    // the toss needs against the free spin, each from the arm's own inertia written here.
+    let v = run_example();
+    let (root, tether, c, grapple, pay, l) = (15004.0, 8274.0, 45.23, 650.0, 2500.0, 100.0);
+    let inertia = |held: f64| {
+        let m = root + tether + grapple + held;
+        let x = (tether * c + (grapple + held) * l) / m;
+        (root * x * x + tether * (c - x).powi(2) + (grapple + held) * (l - x).powi(2)) * 1e6
+    };
+    let ev = v["events"].as_array().unwrap();
+    let (w0, w1) = (0.015514, ev[0]["tether"]["spin_rad_s"].as_f64().unwrap());
+    let spins = &v["ledger"]["spins"][0];
+    let restore = 0.5 * inertia(0.0) * (w0 * w0 - w1 * w1).abs();
+    let got = spins["restore_energy_j"].as_f64().unwrap();
+    assert!((got - restore).abs() <= 1e-9 * restore, "{got} {restore}");
+    // The rephasing: the rate that turns the arm by the needed angle over the interval,
+    // made at the catch (the tip holding the payload) and undone at the toss.
+    let dt = ev[1]["time_s"].as_f64().unwrap() - ev[0]["time_s"].as_f64().unwrap();
+    let dw = ev[1]["tether"]["rephase_deg"]
+        .as_f64()
+        .unwrap()
+        .to_radians()
+        / dt;
+    let rephase = inertia(pay) * ((w1 + dw).powi(2) - w1 * w1).abs();
+    let got = spins["rephase_energy_j"].as_f64().unwrap();
+    assert!((got - rephase).abs() <= 1e-9 * rephase, "{got} {rephase}");
+    // At 20 kW it fits its interval.
+    let t = spins["rephase_time_s"].as_f64().unwrap();
+    assert!((t - rephase / 20e3).abs() <= 1e-9 * t && t < dt);
+    assert!(spins.get("too_slow_events").is_none());
+}

@@ -39,6 +39,7 @@ pub mod present;
 pub mod sweep;
 /// `relay test`.
 pub mod testing;
+mod tether_warnings;
 mod warnings;
 
 /// Stopping long work (Ctrl-C in the REPL, an edit in the language server).

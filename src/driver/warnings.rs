@@ -92,7 +92,7 @@ pub(crate) fn engine_problem(prog: &Program, e: &EngineError) -> Problem {
 pub(crate) fn warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut out = station_warnings(prog, sol);
     out.extend(transfer_warnings(prog, sol));
-    out.extend(tether_warnings(prog, sol));
+    out.extend(super::tether_warnings::tether_warnings(prog, sol));
     if let Some((_, o)) = &prog.campaign {
         out.extend(campaign_warnings(&prog.scenario, sol, o));
     }
@@ -105,75 +105,6 @@ fn exchange_word(kind: EventKind) -> &'static str {
         EventKind::Ejection => "throw",
         EventKind::Attachment => "catch",
     }
-}
-
-/// Tether events whose phasing needs a spin change over 1 % of the spin, and tethers
-/// lighter than their material's least mass for the loads they carry.
-fn tether_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
-    let mut out = Vec::new();
-    let scn = &prog.scenario;
-    let mut light_warned = vec![false; scn.stations.len()];
-    for r in &sol.events {
-        let (Some(tip), Some(o)) = (
-            &r.tether,
-            prog.op_origins
-                .get(r.event.payload)
-                .and_then(|v| v.get(r.event.op)),
-        ) else {
-            continue;
-        };
-        let st = &scn.stations[r.event.station];
-        let Some(t) = st.tether.as_ref() else {
-            continue;
-        };
-        if let Some(dw) = tip.rephase_rate_rad_s
-            && dw.abs() > 0.01 * tip.spin_minus_rad_s
-        {
-            out.push(Problem::warning(
-                Code::Tether,
-                &o.src,
-                o.span,
-                format!(
-                    "{}'s arm must turn {:.2} deg against its free spin before this event: {:.3e} rad/s over the {:.1} s since its last, {:.2} % of its spin",
-                    st.name,
-                    tip.rephase_deg.unwrap_or(0.0),
-                    dw,
-                    tip.rephase_deg.unwrap_or(0.0).to_radians() / dw,
-                    100.0 * dw.abs() / tip.spin_minus_rad_s
-                ),
-                "rephasing",
-            )
-            .with_help("time the event a spin period earlier or later, or choose its phase to suit the free spin"));
-        }
-        let material = t.material.or(scn.settings.material);
-        if let Some(m) = material
-            && !light_warned[r.event.station]
-        {
-            // The heaviest tip load at the fastest tip speed of this event.
-            let held_kg = match r.event.kind {
-                EventKind::Ejection => tip.held_plus_kg + r.payload_mass_kg,
-                EventKind::Attachment => tip.held_plus_kg,
-            };
-            let tip_kg = t.make.grapple_kg + held_kg;
-            let speed = tip.tip_speed_minus_km_s.max(tip.tip_speed_plus_km_s);
-            let least = m.least_tether_kg(tip_kg, speed);
-            if t.make.tether_kg < least {
-                light_warned[r.event.station] = true;
-                out.push(Problem::warning(
-                    Code::Tether,
-                    &o.src,
-                    o.span,
-                    format!(
-                        "{}'s tether ({} kg) is lighter than the least its material allows here ({least:.0} kg for {tip_kg} kg at the tip moving {:.1} m/s): it breaks",
-                        st.name, t.make.tether_kg, speed * 1e3
-                    ),
-                    "too light",
-                )
-                .with_help("make the tether heavier, spin it slower, or use a stronger material"));
-            }
-        }
-    }
-    out
 }
 
 /// Stations driven onto an escape orbit or through the Earth, each once of each.

@@ -38,6 +38,9 @@ pub struct TetherSpec {
     pub material: Option<Material>,
     /// The grapple's catch envelope: the miss and closing speed it captures within.
     pub catch: Envelope,
+    /// The power of the motor that restores its spin and rephases it, W (None: not given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_power_w: Option<f64>,
 }
 
 /// A catch or a toss.

@@ -272,6 +272,38 @@ pub struct LedgerJson {
     /// Per station, over a campaign: thrust time, propellant, an electrodynamic tether's energy.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub stations: Vec<UpkeepJson>,
+    /// Per tether station: its spin's restore and rephasings.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub spins: Vec<SpinUpkeepJson>,
+}
+
+/// One tether station's spin upkeep.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpinUpkeepJson {
+    /// The station.
+    pub station: String,
+    /// Its spin before its first event, rad/s.
+    pub design_spin_rad_s: f64,
+    /// Its spin after its last, rad/s.
+    pub final_spin_rad_s: f64,
+    /// The energy to put the spin back, J.
+    pub restore_energy_j: f64,
+    /// The events rephased against the free spin.
+    pub rephasings: usize,
+    /// Their energy, J (each spin change made and undone, neither given back).
+    pub rephase_energy_j: f64,
+    /// The motor's power, W (`spin_power`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub power_w: Option<f64>,
+    /// The restore's time at that power, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restore_time_s: Option<f64>,
+    /// The rephasings' time at that power, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rephase_time_s: Option<f64>,
+    /// The events (from 1) whose rephasing the motor cannot make within its interval.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub too_slow_events: Vec<usize>,
 }
 
 /// The ledger part.
@@ -285,6 +317,22 @@ pub fn ledger(scn: &Scenario, l: &Ledger) -> LedgerJson {
         maintenance_propellant_kg: l.maintenance_propellant_kg,
         ratio: l.ratio.is_finite().then_some(l.ratio),
         stations: l.stations.iter().map(|u| upkeep_json(scn, u)).collect(),
+        spins: l
+            .spins
+            .iter()
+            .map(|u| SpinUpkeepJson {
+                station: scn.stations[u.station].name.clone(),
+                design_spin_rad_s: u.design_spin_rad_s,
+                final_spin_rad_s: u.final_spin_rad_s,
+                restore_energy_j: u.restore_energy_j,
+                rephasings: u.rephasings,
+                rephase_energy_j: u.rephase_energy_j,
+                power_w: u.power_w,
+                restore_time_s: u.restore_time_s,
+                rephase_time_s: u.rephase_time_s,
+                too_slow_events: u.too_slow.iter().map(|e| e + 1).collect(),
+            })
+            .collect(),
         payloads: l
             .payloads
             .iter()

@@ -248,6 +248,9 @@ fn tether(t: &crate::engine::tether::TetherSpec) -> String {
     if let Some(g) = t.g_limit_g {
         let _ = write!(out, ", g_limit: {g} g");
     }
+    if let Some(w) = t.spin_power_w {
+        let _ = write!(out, ", spin_power: {w} W");
+    }
     if let Some(mat) = &t.material {
         let _ = write!(
             out,

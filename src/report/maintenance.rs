@@ -152,6 +152,58 @@ pub fn ledger(scn: &Scenario, l: &Ledger, full: bool) -> String {
         out.push_str("the network's side, station by station:\n");
         out.push_str(&upkeep_table(scn, &l.stations));
     }
+    if !l.spins.is_empty() {
+        out.push_str(&spin_table(scn, &l.spins));
+    }
+    out
+}
+
+/// Each tether's spin upkeep: the restore to its design spin and the rephasings, their
+/// energy and, with `spin_power`, their time.
+fn spin_table(scn: &Scenario, spins: &[crate::engine::maintenance::spin::SpinUpkeep]) -> String {
+    let time = |t: Option<f64>| t.map_or("-".into(), |t| format!("{t:.1}"));
+    let rows: Vec<Vec<String>> = spins
+        .iter()
+        .map(|u| {
+            vec![
+                scn.stations[u.station].name.clone(),
+                format!("{:.7}", u.design_spin_rad_s),
+                format!("{:.7}", u.final_spin_rad_s),
+                format!("{:.4e}", u.restore_energy_j),
+                u.rephasings.to_string(),
+                format!("{:.4e}", u.rephase_energy_j),
+                u.power_w.map_or("-".into(), |p| format!("{p}")),
+                time(u.restore_time_s),
+                time(u.rephase_time_s),
+            ]
+        })
+        .collect();
+    let mut out = String::from("the tethers' spins (a motor's energy, none given back):\n");
+    out.push_str(&table(
+        &[
+            "station",
+            "spin0 [rad/s]",
+            "spin [rad/s]",
+            "restore [J]",
+            "rephasings",
+            "rephase [J]",
+            "power [W]",
+            "restore [s]",
+            "rephase [s]",
+        ],
+        &rows,
+    ));
+    for u in spins {
+        for e in &u.too_slow {
+            let _ = writeln!(
+                out,
+                "{}: the rephasing before event {} takes longer than its interval at {} W",
+                scn.stations[u.station].name,
+                e + 1,
+                u.power_w.unwrap_or(0.0)
+            );
+        }
+    }
     out
 }
 

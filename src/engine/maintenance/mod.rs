@@ -12,3 +12,5 @@ pub mod maintain;
 /// What it costs to put the network back.
 pub mod restore;
 mod shooting;
+/// A tether's spin kept: its restore after the mission and its rephasings.
+pub mod spin;

@@ -301,6 +301,9 @@ pub struct Ledger {
     /// Each station's maintenance over a campaign (empty for one mission).
     #[serde(default)]
     pub stations: Vec<StationUpkeep>,
+    /// Each tether station's spin upkeep (empty without tethers).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spins: Vec<super::spin::SpinUpkeep>,
 }
 
 /// The ledger of `sol`, with the final restore `rest` and `maintenance` burns already
@@ -343,6 +346,7 @@ pub fn ledger(scn: &Scenario, sol: &Solution, rest: &Restore, maintenance: (f64,
         } else {
             upkeep(sol)
         },
+        spins: super::spin::spin_upkeep(scn, sol),
         ratio: if network_propellant_kg > 0.0 {
             payload_propellant_kg / network_propellant_kg
         } else {

@@ -70,6 +70,14 @@ impl Checker<'_> {
                 .and_then(|e| self.positive(e, Dim::ACCEL, "g_limit"))
                 .map(|a| Some(a / crate::astro::tether::gravities_km_s2(1.0))),
         };
+        let spin_power = match map.get("spin_power") {
+            None => Some(None),
+            Some(f) => self
+                .push(self.expr_of(&f.value))
+                .and_then(|e| self.positive(e, Dim::POWER, "spin_power"))
+                // Base units are kg km^2/s^3, a millionth of a watt.
+                .map(|p| Some(p * 1e6)),
+        };
         let material = match map.get("material") {
             None => Some(None),
             Some(f) => self
@@ -101,6 +109,7 @@ impl Checker<'_> {
             spin: spin?,
             prograde: prograde?,
             g_limit_g: g_limit_g?,
+            spin_power_w: spin_power?,
             material: material?,
             catch: catch.unwrap_or_default(),
         };

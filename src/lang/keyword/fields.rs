@@ -90,6 +90,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     (
         "tether",
+        "spin_power",
+        "the power of the motor that restores its spin and rephases it between events (W or kW)",
+    ),
+    (
+        "tether",
         "material",
         "what it is made of { strength, density, safety }: its least mass",
     ),
