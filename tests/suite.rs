@@ -7,6 +7,8 @@
 mod builder;
 #[path = "common/mod.rs"]
 mod common;
+#[path = "common/kepler.rs"]
+mod kepler;
 
 #[path = "astro.rs"]
 mod astro;

@@ -1,42 +1,13 @@
 //! The Tether Boost Facility against sums written here: the rigid arm's centre of mass and
 //! tip from the masses, the catch and the toss by momentum, the free payload flown by an
-//! exact Kepler step of this file's own (not the engine's); linear momentum through every
+//! exact Kepler step of the tests' own (`common/kepler.rs`, not the engine's); linear momentum through every
 //! tip event to 1e-12, angular momentum (orbit and spin) through a catch with a residual
 //! closing speed, the spin unchanged by a toss.
 
 use crate::builder::Relay;
+use crate::kepler::{V3, add, cross, norm, scale, sub, v3};
 
 const MU: f64 = 398600.4418;
-
-type V3 = [f64; 3];
-
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V3, k: f64) -> V3 {
-    [a[0] * k, a[1] * k, a[2] * k]
-}
-fn sub(a: V3, b: V3) -> V3 {
-    add(a, scale(b, -1.0))
-}
-fn norm(a: V3) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn v3(v: &serde_json::Value) -> V3 {
-    let a = v.as_array().unwrap();
-    [
-        a[0].as_f64().unwrap(),
-        a[1].as_f64().unwrap(),
-        a[2].as_f64().unwrap(),
-    ]
-}
 
 /// Periapsis and apoapsis radii of a state, km.
 fn apsides(r: V3, v: V3) -> (f64, f64) {
@@ -116,42 +87,8 @@ fn val_tether_boost_facility_from_the_sums() {
     assert_eq!(toss["spin_rad_s"], catch["spin_rad_s"]);
 }
 
-/// An exact Kepler step by the universal variable, written here.
 fn kepler(r0: V3, v0: V3, dt: f64) -> (V3, V3) {
-    let (rn, vn) = (norm(r0), norm(v0));
-    let alpha = 2.0 / rn - vn * vn / MU;
-    let sigma = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / MU.sqrt();
-    let mut x = MU.sqrt() * alpha.abs() * dt;
-    let stumpff = |z: f64| -> (f64, f64) {
-        if z > 1e-8 {
-            (
-                (1.0 - z.sqrt().cos()) / z,
-                (z.sqrt() - z.sqrt().sin()) / z.powf(1.5),
-            )
-        } else {
-            (0.5 - z / 24.0, 1.0 / 6.0 - z / 120.0)
-        }
-    };
-    for _ in 0..60 {
-        let z = alpha * x * x;
-        let (c2, c3) = stumpff(z);
-        let r = x * x * c2 + sigma * x * (1.0 - z * c3) + rn * (1.0 - z * c2);
-        let t = (x * x * x * c3 + sigma * x * x * c2 + rn * x * (1.0 - z * c3)) / MU.sqrt();
-        let step = (t - dt) * MU.sqrt() / r;
-        x -= step;
-        if step.abs() < 1e-13 * x.abs().max(1.0) {
-            break;
-        }
-    }
-    let z = alpha * x * x;
-    let (c2, c3) = stumpff(z);
-    let f = 1.0 - x * x * c2 / rn;
-    let g = dt - x * x * x * c3 / MU.sqrt();
-    let r = add(scale(r0, f), scale(v0, g));
-    let rr = norm(r);
-    let fd = MU.sqrt() / (rr * rn) * x * (z * c3 - 1.0);
-    let gd = 1.0 - x * x * c2 / rr;
-    (r, add(scale(r0, fd), scale(v0, gd)))
+    crate::kepler::kepler(r0, v0, dt, MU)
 }
 
 #[test]

@@ -1,41 +1,17 @@
 //! The section 6.4 base case flown by tethers (`examples/base_case_tethers.relay`) against
 //! sums written here: each tip's state from its centre of mass, phase and arm; every hop
-//! flown from the thrower's tip by this file's own Kepler step to the catcher's tip, met
+//! flown from the thrower's tip by the tests' own Kepler step to the catcher's tip, met
 //! within 1 mm and 1 mm/s; linear momentum through every event and angular momentum
 //! (orbit and spin) through every catch.
 
 use crate::builder::Relay;
+use crate::kepler::{V3, add, cross, norm, scale, sub, v3};
 
 /// The thesis's mu, which `std/earth` sets.
 const MU: f64 = 3.986e5;
 
-type V3 = [f64; 3];
-
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V3, k: f64) -> V3 {
-    [a[0] * k, a[1] * k, a[2] * k]
-}
-fn sub(a: V3, b: V3) -> V3 {
-    add(a, scale(b, -1.0))
-}
-fn norm(a: V3) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
 fn unit(a: V3) -> V3 {
     scale(a, 1.0 / norm(a))
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn v3(v: &serde_json::Value) -> V3 {
-    let a = v.as_array().unwrap();
-    [0, 1, 2].map(|i| a[i].as_f64().unwrap())
 }
 fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap()
@@ -82,42 +58,8 @@ fn tip(r: V3, v: V3, phase_deg: f64, radius: f64, speed: f64) -> (V3, V3, V3) {
     )
 }
 
-/// An exact Kepler step by the universal variable, written here.
 fn kepler(r0: V3, v0: V3, dt: f64) -> (V3, V3) {
-    let (rn, vn) = (norm(r0), norm(v0));
-    let alpha = 2.0 / rn - vn * vn / MU;
-    let sigma = (r0[0] * v0[0] + r0[1] * v0[1] + r0[2] * v0[2]) / MU.sqrt();
-    let mut x = MU.sqrt() * alpha.abs() * dt;
-    let stumpff = |z: f64| -> (f64, f64) {
-        if z > 1e-8 {
-            (
-                (1.0 - z.sqrt().cos()) / z,
-                (z.sqrt() - z.sqrt().sin()) / z.powf(1.5),
-            )
-        } else {
-            (0.5 - z / 24.0, 1.0 / 6.0 - z / 120.0)
-        }
-    };
-    for _ in 0..80 {
-        let z = alpha * x * x;
-        let (c2, c3) = stumpff(z);
-        let r = x * x * c2 + sigma * x * (1.0 - z * c3) + rn * (1.0 - z * c2);
-        let t = (x * x * x * c3 + sigma * x * x * c2 + rn * x * (1.0 - z * c3)) / MU.sqrt();
-        let step = (t - dt) * MU.sqrt() / r;
-        x -= step;
-        if step.abs() < 1e-14 * x.abs().max(1.0) {
-            break;
-        }
-    }
-    let z = alpha * x * x;
-    let (c2, c3) = stumpff(z);
-    let fl = 1.0 - x * x * c2 / rn;
-    let g = dt - x * x * x * c3 / MU.sqrt();
-    let r = add(scale(r0, fl), scale(v0, g));
-    let rr = norm(r);
-    let fd = MU.sqrt() / (rr * rn) * x * (z * c3 - 1.0);
-    let gd = 1.0 - x * x * c2 / rr;
-    (r, add(scale(r0, fd), scale(v0, gd)))
+    crate::kepler::kepler(r0, v0, dt, MU)
 }
 
 fn run_example() -> serde_json::Value {
