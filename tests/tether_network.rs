@@ -200,3 +200,17 @@ fn val_base_case_tethers_conserves_momentum_and_angular_momentum() {
         held[s] = held1;
     }
 }
+
+#[test]
+fn regress_an_unresolved_auto_spin_is_an_error_not_a_nan() {
+    // A scenario built by hand with `spin: auto` and no hop to solve it: the solver says
+    // so rather than flying a tether with no spin.
+    let text = std::fs::read_to_string("examples/tether_boost_facility.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("t.relay", &text, None).unwrap();
+    let mut scn = prog.scenario;
+    scn.stations[0].tether.as_mut().unwrap().spin = relay::engine::tether::Spin::Auto;
+    let err = relay::engine::solve::solve_tips(scn)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("`spin: auto` has no rate yet"), "{err}");
+}

@@ -13,12 +13,7 @@ pub(super) fn tether_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let scn = &prog.scenario;
     let mut light_warned = vec![false; scn.stations.len()];
     for r in &sol.events {
-        let (Some(tip), Some(o)) = (
-            &r.tether,
-            prog.op_origins
-                .get(r.event.payload)
-                .and_then(|v| v.get(r.event.op)),
-        ) else {
+        let (Some(tip), Some(o)) = (&r.tether, prog.op_origin(r.event.payload, r.event.op)) else {
             continue;
         };
         let st = &scn.stations[r.event.station];
@@ -83,11 +78,7 @@ fn slow_rephasings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     for u in crate::engine::maintenance::spin::spin_upkeep(scn, sol) {
         for &e in &u.too_slow {
             let r = &sol.events[e];
-            let Some(o) = prog
-                .op_origins
-                .get(r.event.payload)
-                .and_then(|v| v.get(r.event.op))
-            else {
+            let Some(o) = prog.op_origin(r.event.payload, r.event.op) else {
                 continue;
             };
             let name = &scn.stations[u.station].name;

@@ -116,11 +116,7 @@ fn station_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut escape_warned = vec![false; scn.stations.len()];
     let mut below_warned = vec![false; scn.stations.len()];
     for ev in &sol.events {
-        let Some(o) = prog
-            .op_origins
-            .get(ev.event.payload)
-            .and_then(|v| v.get(ev.event.op))
-        else {
+        let Some(o) = prog.op_origin(ev.event.payload, ev.event.op) else {
             continue;
         };
         let (st, after) = (&scn.stations[ev.event.station].name, &ev.after);
@@ -162,11 +158,7 @@ fn transfer_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
     let mut out = Vec::new();
     let scn = &prog.scenario;
     for ev in &sol.events {
-        let Some(o) = prog
-            .op_origins
-            .get(ev.event.payload)
-            .and_then(|v| v.get(ev.event.op))
-        else {
+        let Some(o) = prog.op_origin(ev.event.payload, ev.event.op) else {
             continue;
         };
         let name = &scn.payloads[ev.event.payload].name;

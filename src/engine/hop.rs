@@ -8,8 +8,8 @@ use super::tether::{Hop, Spin};
 use crate::astro::tether::Arm;
 use std::f64::consts::PI;
 
-/// Marks every operation of `out` thrown from or to a tether's tip (`estimated` is the
-/// same scenario before its waits and tofs were estimated, to tell which were written):
+/// Marks every operation of `out` thrown from or to a tether's tip (`written` is the same
+/// scenario before its waits and tofs were estimated, to tell which were written):
 /// its phases start at the swing that throws along the motion (the top of a prograde
 /// spin, when raising) and catches against it.
 pub fn mark_hops(written: &Scenario, out: &mut Scenario) {
@@ -71,7 +71,6 @@ pub fn arm_of(spec: &StationSpec, mass_kg: f64, spin_rad_s: f64) -> Option<Arm> 
 /// Hohmann transfer's v_rel between the ends' tip radii, at this tether's tip. A tether
 /// with `spin: auto` and no hop is an error.
 pub fn auto_spins(scn: &mut Scenario) -> Result<(), EngineError> {
-    let mu = scn.settings.mu_km3_s2;
     for s in 0..scn.stations.len() {
         let spec = &scn.stations[s];
         if !spec.tether.as_ref().is_some_and(|t| t.spin == Spin::Auto) {
@@ -109,33 +108,7 @@ pub fn auto_spins(scn: &mut Scenario) -> Result<(), EngineError> {
                 spec.name
             )));
         };
-        let radius = |st: usize| -> f64 {
-            let sp = &scn.stations[st];
-            let held: f64 = scn
-                .payloads
-                .iter()
-                .filter(|p| p.orbit.is_none() && p.at == st && p.board_s <= 0.0)
-                .map(|p| p.mass_kg)
-                .sum();
-            arm_of(sp, sp.total_mass_kg() + held, 0.0).map_or(0.0, |a| a.tip_radius_km())
-        };
-        let (a_here, a_there) = (spec.elements.a_km, scn.stations[other].elements.a_km);
-        let up = (a_there >= a_here) == throws;
-        // The tip radii: the lower end's tip above its centre, the upper's below.
-        let (lo, hi) = if throws { (s, other) } else { (other, s) };
-        let (lo, hi) = if up { (lo, hi) } else { (hi, lo) };
-        let r_lo = scn.stations[lo].elements.a_km + radius(lo);
-        let r_hi = scn.stations[hi].elements.a_km - radius(hi);
-        let here_lo = s == lo;
-        let (r, a) = if here_lo {
-            (r_lo, a_here)
-        } else {
-            (r_hi, a_here)
-        };
-        let r_other = if here_lo { r_hi } else { r_lo };
-        // The transfer's speed at this end, and the centre of mass's circular speed.
-        let v_transfer = (2.0 * mu * r_other / (r * (r + r_other))).sqrt();
-        let v_tip_km_s = (v_transfer - (mu / a).sqrt()).abs();
+        let v_tip_km_s = hohmann_tip_speed_km_s(scn, s, other, throws);
         let spin_rad_s = arm_of(&scn.stations[s], scn.stations[s].total_mass_kg(), 0.0)
             .map_or(0.0, |a| a.spin_for_tip_speed(v_tip_km_s));
         if let Some(t) = scn.stations[s].tether.as_mut() {
@@ -143,4 +116,35 @@ pub fn auto_spins(scn: &mut Scenario) -> Result<(), EngineError> {
         }
     }
     Ok(())
+}
+
+/// The Hohmann transfer's v_rel at tether station `s`'s tip for a hop to or from
+/// `other` (`throws`: from `s`), between the ends' tip radii (an ideal end's at its
+/// centre), km/s.
+fn hohmann_tip_speed_km_s(scn: &Scenario, s: usize, other: usize, throws: bool) -> f64 {
+    let mu = scn.settings.mu_km3_s2;
+    let radius = |st: usize| -> f64 {
+        let sp = &scn.stations[st];
+        let held: f64 = scn
+            .payloads
+            .iter()
+            .filter(|p| p.orbit.is_none() && p.at == st && p.board_s <= 0.0)
+            .map(|p| p.mass_kg)
+            .sum();
+        arm_of(sp, sp.total_mass_kg() + held, 0.0).map_or(0.0, |a| a.tip_radius_km())
+    };
+    let (a_here, a_there) = (
+        scn.stations[s].elements.a_km,
+        scn.stations[other].elements.a_km,
+    );
+    let up = (a_there >= a_here) == throws;
+    // The tip radii: the lower end's tip above its centre, the upper's below.
+    let (lo, hi) = if throws { (s, other) } else { (other, s) };
+    let (lo, hi) = if up { (lo, hi) } else { (hi, lo) };
+    let r_lo = scn.stations[lo].elements.a_km + radius(lo);
+    let r_hi = scn.stations[hi].elements.a_km - radius(hi);
+    let (r, r_other) = if s == lo { (r_lo, r_hi) } else { (r_hi, r_lo) };
+    // The transfer's speed at this end, against the centre of mass's circular speed.
+    let v_transfer = (2.0 * mu * r_other / (r * (r + r_other))).sqrt();
+    (v_transfer - (mu / a_here).sqrt()).abs()
 }

@@ -40,6 +40,18 @@ impl Tethers {
         for p in scn.payloads.iter().filter(|p| p.orbit.is_none()) {
             initial_held[p.at] += if p.board_s > 0.0 { 0.0 } else { p.mass_kg };
         }
+        // `spin: auto` is given its rate by the estimator; one that reaches the solver
+        // unresolved has no spin to fly.
+        if let Some(st) = scn
+            .stations
+            .iter()
+            .find(|st| st.tether.as_ref().is_some_and(|t| t.spin == Spin::Auto))
+        {
+            return Err(EngineError::Settings(format!(
+                "{}'s `spin: auto` has no rate yet: estimate the mission first",
+                st.name
+            )));
+        }
         let initial_spin = scn
             .stations
             .iter()

@@ -124,6 +124,13 @@ pub struct Program {
     pub drift_plan: GravityModel,
 }
 
+impl Program {
+    /// Where operation `op` (from 0) of payload `payload` was written.
+    pub fn op_origin(&self, payload: usize, op: usize) -> Option<&Origin> {
+        self.op_origins.get(payload)?.get(op)
+    }
+}
+
 /// Where a name was defined, and through which top-level `use` it came in.
 #[derive(Debug, Clone)]
 struct DefSite {

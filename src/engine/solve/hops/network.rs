@@ -161,7 +161,7 @@ impl<'a> Network<'a> {
 
     /// The largest fraction of `dz` a step may take: times by 5 % of the hop's tof (at
     /// least a minute), phases by 0.3 rad, spins by 5 %.
-    fn step_limit(&self, z: &DVector<f64>, dz: &DVector<f64>) -> f64 {
+    fn step_limit(&self, dz: &DVector<f64>) -> f64 {
         let mut worst: f64 = 1.0;
         for (k, h) in self.hops.iter().enumerate() {
             let limit_s = (0.05 * h.tof0_s).max(60.0);
@@ -174,7 +174,6 @@ impl<'a> Network<'a> {
         for (a, (_, w)) in self.autos.iter().enumerate() {
             worst = worst.max(dz[self.spins_at + a].abs() / (0.05 * w));
         }
-        let _ = z;
         1.0 / worst
     }
 
@@ -207,7 +206,7 @@ impl<'a> Network<'a> {
                 break;
             };
             let dz = DVector::from_iterator(z.len(), dy.iter().zip(&norms).map(|(d, n)| d / n));
-            let mut lambda = self.step_limit(&z, &dz);
+            let mut lambda = self.step_limit(&dz);
             let mut improved = false;
             for _ in 0..16 {
                 let zt = &z + &dz * lambda;
