@@ -24,11 +24,9 @@ fn spec(correction: bool) -> DispersionSpec {
         station_errors: vec![],
         envelope: Envelope::default(),
         station_envelopes: vec![],
-        correction: correction.then(|| Correction {
-            at: vec![0.5],
-            error_km_s: 1e-7,
-        }),
+        correction: correction.then(|| Correction::at(vec![0.5], 1e-7)),
         pickup_limit: None,
+        ..Default::default()
     }
 }
 

@@ -26,6 +26,7 @@ fn spec(throw_mm_s: f64, release_ms: f64, correction: Option<Correction>) -> Dis
         station_envelopes: vec![],
         correction,
         pickup_limit: None,
+        ..Default::default()
     }
 }
 
@@ -120,10 +121,7 @@ fn val_correction_matches_exact_lambert_re_solves() {
     let scn = appendix();
     let sol = simulate(&scn).unwrap();
     let mu = sol.mu_km3_s2;
-    let correction = Correction {
-        at: vec![0.5],
-        error_km_s: 0.0,
-    };
+    let correction = Correction::at(vec![0.5], 0.0);
     let report = analyse(&scn, &sol, &spec(1.0, 0.0, Some(correction))).unwrap();
     let (t, c) = first_throw(&sol);
     let burn = &report.throws[0].correction.as_ref().unwrap().burns[0];
@@ -225,10 +223,7 @@ fn val_the_monte_carlo_of_a_whole_mission_agrees_with_its_linear_analysis() {
     // analysis of the same mission.
     let scn = base_network(1, TrafficMode::Staggered, 10.0);
     let sol = simulate(&scn).unwrap();
-    let correction = Correction {
-        at: vec![0.5],
-        error_km_s: 0.1e-6,
-    };
+    let correction = Correction::at(vec![0.5], 0.1e-6);
     let d = spec(1.0, 1.0, Some(correction));
     let lin = analyse(&scn, &sol, &d).unwrap();
     let n = 20_000;

@@ -181,7 +181,7 @@ fn regress_lsp_session_as_an_editor_drives_it() {
         .iter()
         .map(|i| i["label"].as_str().unwrap())
         .collect();
-    let fields = "a argp e i raan nu u mass thruster catch dispersion ballistic tether";
+    let fields = "a argp e i raan nu u mass thruster catch dispersion navigation ballistic tether";
     assert_eq!(labels, fields.split(' ').collect::<Vec<_>>());
     // Go to definition of S1 from its use in the payload line.
     let r = c.request(4, "textDocument/definition", at(2, 29, URI));

@@ -245,6 +245,7 @@ pub fn run_checked(
     }
     run.notes.extend(warnings::pickup(&run));
     run.notes.extend(warnings::release(&run));
+    run.notes.extend(warnings::linear_disagrees(&run));
     phases::write(&mut run, o)?;
     let failed = expect::failures(&run);
     run.notes.extend(failed);

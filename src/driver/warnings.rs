@@ -468,6 +468,47 @@ pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
     }
 }
 
+/// The catches where the Monte Carlo shows the linear analysis does not hold (its miss
+/// sigmas more than 20 % off, or its pickup outside the sampled interval): one warning
+/// naming them, at the `dispersion`.
+pub(crate) fn linear_disagrees(run: &super::Run) -> Option<Problem> {
+    let prog = &run.program;
+    let (Some(Ok(d)), Some(mc)) = (run.dispersion(), run.monte_carlo.as_ref()) else {
+        return None;
+    };
+    let at = prog.dispersion_origins.0.as_ref()?;
+    let parted: Vec<String> = mc
+        .throws
+        .iter()
+        .zip(&d.throws)
+        .filter_map(|(s, lin)| {
+            let g = crate::engine::dispersion::agreement::compare(lin, s, mc.samples)?;
+            Some(format!(
+                "{} op {} ({})",
+                prog.scenario.payloads[s.throw.payload].name,
+                s.throw.op + 1,
+                g.describe()
+            ))
+        })
+        .collect();
+    let first = parted.first()?;
+    Some(
+        Problem::warning(
+            Code::Pickup,
+            &at.src,
+            at.span,
+            format!(
+                "the linear analysis does not hold at {} catch{}: {first}{}",
+                parted.len(),
+                if parted.len() == 1 { "" } else { "es" },
+                if parted.len() > 1 { "; ..." } else { "" }
+            ),
+            "linear model off",
+        )
+        .with_help("trust the Monte Carlo there (long flights or large errors make the misses nonlinear); `report dispersion` lists every such catch"),
+    )
+}
+
 /// A release sigma not small against a throw's wait or flight (3 sigma over 1 % of either):
 /// the analyses fly a late release as a shift of the throw along its arc, which for such a
 /// sigma reaches back before the payload was caught or far into its flight.

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The 1-sigma errors of a throw (independent and Gaussian).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ThrowErrors {
     /// The payload's velocity error just after the throw, per axis of the throwing
     /// station's R, S, W frame, km/s.
@@ -34,18 +34,128 @@ impl Default for Envelope {
     }
 }
 
-/// Correction burns: at each fraction of every flight the payload re-aims at its planned
-/// catch point (a Lambert arc, or a shot under J2, from the state it has then).
+/// Where a correction burn aims.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aim {
+    /// At the planned catch point, at the planned time.
+    #[default]
+    Plan,
+    /// At where the tracked catcher will be at the planned catch time: its estimated state
+    /// then, flown through the velocity changes planned at it before the catch.
+    Station,
+}
+
+/// Correction burns: at each fraction of every flight (and each time before its catch)
+/// the payload re-aims from the state it estimates it has then (a Lambert arc, or a shot
+/// under the force models).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Correction {
     /// Fractions of the flight, in (0, 1), ascending.
     pub at: Vec<f64>,
-    /// The 1-sigma execution error of each burn, per axis, km/s.
+    /// Burns this long before the catch, s, descending (the earliest first).
+    #[serde(default)]
+    pub before_s: Vec<f64>,
+    /// Where the burns aim.
+    #[serde(default)]
+    pub aim: Aim,
+    /// The fixed 1-sigma execution error of each burn, per axis, km/s.
     pub error_km_s: f64,
+    /// The 1-sigma magnitude error, a ratio of the burn's size (along the burn).
+    #[serde(default)]
+    pub magnitude: f64,
+    /// The 1-sigma pointing error, rad (across the burn, in both directions).
+    #[serde(default)]
+    pub pointing_rad: f64,
+}
+
+impl Correction {
+    /// Burns at the fractions `at` of each flight, aimed at the plan, with a fixed error
+    /// of `error_km_s` per axis.
+    pub fn at(at: Vec<f64>, error_km_s: f64) -> Self {
+        Self {
+            at,
+            before_s: Vec::new(),
+            aim: Aim::Plan,
+            error_km_s,
+            magnitude: 0.0,
+            pointing_rad: 0.0,
+        }
+    }
+
+    /// How many burns each flight makes.
+    pub fn burns(&self) -> usize {
+        self.at.len() + self.before_s.len()
+    }
+
+    /// The burns' times of a flight from `throw_s` to `catch_s`, in order; an error names
+    /// a burn placed outside the flight.
+    pub fn times(&self, throw_s: f64, catch_s: f64) -> Result<Vec<f64>, String> {
+        let tof_s = catch_s - throw_s;
+        let mut times: Vec<f64> = self.at.iter().map(|f| throw_s + f * tof_s).collect();
+        for &b in &self.before_s {
+            if !(b < tof_s) {
+                return Err(format!(
+                    "a correction {b} s before the catch is before the throw: this flight lasts {tof_s:.1} s"
+                ));
+            }
+            times.push(catch_s - b);
+        }
+        times.sort_by(f64::total_cmp);
+        Ok(times)
+    }
+
+    /// The covariance of a burn's execution error, given the second moment `c` (E[dv
+    /// dv^T], km^2/s^2) of the burn it executes: the fixed error per axis, the magnitude
+    /// error along the burn and the pointing error across it (Gates's model), each
+    /// independent of the burn's direction given its size.
+    pub fn error_covariance(&self, c: &nalgebra::Matrix3<f64>) -> nalgebra::Matrix3<f64> {
+        let eye = nalgebra::Matrix3::identity();
+        eye * self.error_km_s.powi(2)
+            + c * self.magnitude.powi(2)
+            + (eye * c.trace() - c) * self.pointing_rad.powi(2)
+    }
+
+    /// One burn's execution error, for the burn `dv` (km/s) and three unit Gaussians for
+    /// the fixed error, one along the burn and two across it.
+    pub fn execution_error(&self, dv: &crate::astro::Vec3, fixed: [f64; 3], own: [f64; 3]) -> crate::astro::Vec3 {
+        let mut e = crate::astro::Vec3::from(fixed) * self.error_km_s;
+        let size = dv.norm();
+        if size > 0.0 {
+            let u = dv / size;
+            let helper = if u.x.abs() < 0.9 {
+                crate::astro::Vec3::x()
+            } else {
+                crate::astro::Vec3::y()
+            };
+            let p1 = u.cross(&helper).normalize();
+            let p2 = u.cross(&p1);
+            e += u * (self.magnitude * size * own[0])
+                + (p1 * own[1] + p2 * own[2]) * (self.pointing_rad * size);
+        }
+        e
+    }
+}
+
+/// What a body knows of its own state: the true state plus an error, 1-sigma per axis of
+/// its own R, S, W frame, drawn afresh at each correction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Navigation {
+    /// Position knowledge, km.
+    pub position_km: f64,
+    /// Velocity knowledge, km/s.
+    pub velocity_km_s: f64,
+}
+
+impl Navigation {
+    /// Whether it knows its state exactly.
+    pub fn is_exact(&self) -> bool {
+        self.position_km == 0.0 && self.velocity_km_s == 0.0
+    }
 }
 
 /// What a mission's `dispersion` asks for.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct DispersionSpec {
     /// The errors of every throw.
     pub errors: ThrowErrors,
@@ -63,6 +173,15 @@ pub struct DispersionSpec {
     /// `limit pickup`: the smallest acceptable pickup probability of the mission.
     #[serde(default)]
     pub pickup_limit: Option<f64>,
+    /// What every body knows of its state (None: exactly).
+    #[serde(default)]
+    pub navigation: Option<Navigation>,
+    /// Stations with navigation of their own (station index, knowledge).
+    #[serde(default)]
+    pub station_navigation: Vec<(usize, Navigation)>,
+    /// Payloads with navigation of their own (payload index, knowledge).
+    #[serde(default)]
+    pub payload_navigation: Vec<(usize, Navigation)>,
 }
 
 impl DispersionSpec {
@@ -74,6 +193,21 @@ impl DispersionSpec {
             .map_or(self.errors, |(_, e)| *e)
     }
 
+    /// What `station` knows of its state.
+    pub fn navigation_of_station(&self, station: usize) -> Navigation {
+        own_or(&self.station_navigation, station, self.navigation)
+    }
+
+    /// What `payload` knows of its state.
+    pub fn navigation_of_payload(&self, payload: usize) -> Navigation {
+        own_or(&self.payload_navigation, payload, self.navigation)
+    }
+
+    /// Whether any body's knowledge has errors.
+    pub fn has_navigation(&self) -> bool {
+        self.navigation.iter().chain(self.station_navigation.iter().map(|(_, n)| n)).chain(self.payload_navigation.iter().map(|(_, n)| n)).any(|n| !n.is_exact())
+    }
+
     /// The catch envelope of `station`.
     pub fn envelope_of(&self, station: usize) -> Envelope {
         self.station_envelopes
@@ -81,4 +215,16 @@ impl DispersionSpec {
             .find(|(s, _)| *s == station)
             .map_or(self.envelope, |(_, e)| *e)
     }
+}
+
+/// A body's own navigation, or the mission's (exact without one).
+fn own_or(own: &[(usize, Navigation)], index: usize, all: Option<Navigation>) -> Navigation {
+    own.iter()
+        .find(|(i, _)| *i == index)
+        .map(|(_, n)| *n)
+        .or(all)
+        .unwrap_or(Navigation {
+            position_km: 0.0,
+            velocity_km_s: 0.0,
+        })
 }

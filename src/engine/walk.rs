@@ -18,6 +18,13 @@ pub enum Step {
     Catch(usize),
     /// A maintenance burn.
     Burn(usize),
+    /// A payload's correction burn: the throw's index (in [`Throws`]) and the burn's.
+    Correct {
+        /// The throw.
+        throw: usize,
+        /// Its burn, in time order.
+        burn: usize,
+    },
 }
 
 impl Step {
@@ -38,6 +45,10 @@ pub trait Walk {
     fn catch(&mut self, e: usize) -> Result<(), EngineError>;
     /// Maintenance burn `k`.
     fn burn(&mut self, k: usize) -> Result<(), EngineError>;
+    /// Correction burn `burn` of throw `throw` (only the dispersion's walks have them).
+    fn correct(&mut self, _throw: usize, _burn: usize) -> Result<(), EngineError> {
+        Ok(())
+    }
 }
 
 /// Drives `w` through `steps`, in their order; the first error ends the walk.
@@ -50,6 +61,7 @@ pub fn walk<W: Walk + ?Sized>(
             Step::Throw(e) => w.throw(e)?,
             Step::Catch(e) => w.catch(e)?,
             Step::Burn(k) => w.burn(k)?,
+            Step::Correct { throw, burn } => w.correct(throw, burn)?,
         }
     }
     Ok(())
@@ -58,6 +70,12 @@ pub fn walk<W: Walk + ?Sized>(
 /// A solution's events and maintenance burns in time order; an event and a burn at the
 /// same time keep the event first.
 pub fn timeline(sol: &Solution) -> Vec<Step> {
+    timeline_with(sol, [])
+}
+
+/// [`timeline`] with more steps at their times (correction burns); a step at the time of
+/// an event comes after it.
+pub fn timeline_with(sol: &Solution, more: impl IntoIterator<Item = (f64, Step)>) -> Vec<Step> {
     let mut steps: Vec<(f64, Step)> = sol
         .events
         .iter()
@@ -70,6 +88,7 @@ pub fn timeline(sol: &Solution) -> Vec<Step> {
             .enumerate()
             .map(|(k, b)| (b.time_s, Step::Burn(k))),
     );
+    steps.extend(more);
     steps.sort_by(|a, b| a.0.total_cmp(&b.0));
     steps.into_iter().map(|(_, s)| s).collect()
 }

@@ -474,7 +474,11 @@ mod tests {
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("limit "), ["vrel", "pickup"]);
         assert_eq!(labels("dispersion { "), ["throw", "release"]);
-        assert_eq!(labels("correct { at: 50 %, "), ["at", "error"]);
+        assert_eq!(
+            labels("correct { at: 50 %, "),
+            ["at", "before", "aim", "error"]
+        );
+        assert_eq!(labels("navigation { "), ["position", "velocity"]);
         assert_eq!(labels("set catch { "), ["radius", "speed"]);
         assert_eq!(labels("set arc "), ["prograde", "short"]);
         assert_eq!(labels("station S1 { a: 8946.5 ")[0], "mm");

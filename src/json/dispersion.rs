@@ -14,6 +14,8 @@ pub struct CorrectionJson {
     pub times_s: Vec<f64>,
     /// Mean delta-v of the burns together, m/s.
     pub dv_mean_m_s: f64,
+    /// Each burn's mean delta-v, m/s.
+    pub burns_dv_mean_m_s: Vec<f64>,
     /// The sum of the burns' 99th percentiles, m/s.
     pub dv_p99_m_s: f64,
     /// The mean miss after them along the catcher's R, S, W, m.
@@ -78,6 +80,10 @@ pub struct SampledThrowJson {
     /// Mean and 99th percentile of the corrections' delta-v, m/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub correction_dv_m_s: Option<[f64; 2]>,
+    /// Where the linear analysis does not hold at this catch (its miss sigmas more than
+    /// 20 % from the sampled ones, or its pickup outside the sampled 99.9 % interval).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_disagrees: Option<String>,
 }
 
 /// The energy cost over the samples, km^2/s^2.
@@ -125,9 +131,44 @@ pub struct MonteCarloJson {
     pub plan_digest: String,
 }
 
+/// What the corrections were asked.
+#[derive(Debug, Clone, Serialize)]
+pub struct CorrectSpecJson {
+    /// Shares of each flight.
+    pub at: Vec<f64>,
+    /// Lead times before each catch, s.
+    pub before_s: Vec<f64>,
+    /// `plan` or `station`.
+    pub aim: crate::engine::uncertainty::Aim,
+    /// Fixed execution error per axis, m/s.
+    pub error_m_s: f64,
+    /// Magnitude error, a ratio of the burn.
+    pub magnitude: f64,
+    /// Pointing error, rad.
+    pub pointing_rad: f64,
+}
+
+/// A body's navigation.
+#[derive(Debug, Clone, Serialize)]
+pub struct NavigationJson {
+    /// 1-sigma position knowledge per R, S, W axis, m.
+    pub position_m: f64,
+    /// 1-sigma velocity knowledge per axis, m/s.
+    pub velocity_m_s: f64,
+}
+
 /// The whole `dispersion` object.
 #[derive(Debug, Clone, Serialize)]
 pub struct DispersionJson {
+    /// The corrections asked, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correct: Option<CorrectSpecJson>,
+    /// The mission's navigation, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navigation: Option<NavigationJson>,
+    /// Stations and payloads with navigation of their own, by name.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub own_navigation: std::collections::BTreeMap<String, NavigationJson>,
     /// Every throw, in plan order.
     pub throws: Vec<ThrowJson>,
     /// The mission's pickup probability (the product over its catches), open loop.
@@ -147,7 +188,31 @@ fn m(v: [f64; 3]) -> [f64; 3] {
 /// The `dispersion` object of a run.
 pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>) -> DispersionJson {
     let name = |s: usize| scn.stations[s].name.clone();
+    let nav = |n: &crate::engine::uncertainty::Navigation| NavigationJson {
+        position_m: n.position_km * 1e3,
+        velocity_m_s: n.velocity_km_s * 1e3,
+    };
+    let spec = &d.spec;
     DispersionJson {
+        correct: spec.correction.as_ref().map(|c| CorrectSpecJson {
+            at: c.at.clone(),
+            before_s: c.before_s.clone(),
+            aim: c.aim,
+            error_m_s: c.error_km_s * 1e3,
+            magnitude: c.magnitude,
+            pointing_rad: c.pointing_rad,
+        }),
+        navigation: spec.navigation.as_ref().map(nav),
+        own_navigation: spec
+            .station_navigation
+            .iter()
+            .map(|(i, n)| (name(*i), nav(n)))
+            .chain(
+                spec.payload_navigation
+                    .iter()
+                    .map(|(i, n)| (scn.payloads[*i].name.clone(), nav(n))),
+            )
+            .collect(),
         throws: d
             .throws
             .iter()
@@ -166,6 +231,7 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                     time_s: c.burns.first().map_or(t.throw.time_s, |b| b.time_s),
                     times_s: c.burns.iter().map(|b| b.time_s).collect(),
                     dv_mean_m_s: c.dv_mean_km_s * 1e3,
+                    burns_dv_mean_m_s: c.burns.iter().map(|b| b.dv_mean_km_s * 1e3).collect(),
                     dv_p99_m_s: c.dv_p99_km_s * 1e3,
                     miss_mean_m: m(c.miss_mean_km),
                     miss_sigma_m: m(c.miss_sigma_km),
@@ -186,7 +252,8 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
             throws: mc
                 .throws
                 .iter()
-                .map(|s| SampledThrowJson {
+                .zip(&d.throws)
+                .map(|(s, lin)| SampledThrowJson {
                     payload: scn.payloads[s.throw.payload].name.clone(),
                     op: s.throw.op + 1,
                     miss_sigma_m: m(s.miss_sigma_km),
@@ -196,6 +263,10 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                     pickup_interval: s.pickup_interval,
                     open_loop_pickup: s.open_loop.as_ref().map(|o| o.pickup),
                     correction_dv_m_s: s.correction_dv_km_s.map(|v| v.map(|x| x * 1e3)),
+                    linear_disagrees: crate::engine::dispersion::agreement::compare(
+                        lin, s, mc.samples,
+                    )
+                    .map(|g| g.describe()),
                 })
                 .collect(),
             energy_cost_km2_s2: EnergyJson {

@@ -6,6 +6,7 @@ use crate::astro::Branch;
 use crate::engine::{ArcRule, TrafficMode};
 use crate::optimize::{Method, Objective};
 
+mod dispersion;
 mod expect;
 mod tether;
 pub use expect::{CostKind, EventValue, Measure, OrbitValue};
@@ -121,6 +122,8 @@ pub enum Statement {
     Dispersion,
     /// `correct`
     Correct,
+    /// `navigation`
+    Navigation,
 }
 
 keyword!(Statement, "statement",
@@ -140,7 +143,8 @@ keyword!(Statement, "statement",
     Statement::Optimize => "optimize", "optimize energy | eccentricity | apsis | propellant [, time] { method: de | ga | cmaes, max_time: 80 h, ... }; optimize network { vary: [S2, S3], masses: [S2], ... } designs the stations";
     Statement::Expect => "expect", "expect cost energy < 1e-3 km^2/s^2 | expect station S1 a = 8946.37 km within 0.01 km | expect vrel <= 0.7 km/s | expect event P 2 time = 5000 s within 1 s: what the solved mission must show (`relay test`)";
     Statement::Dispersion => "dispersion", "dispersion { throw: 1 mm/s, release: 1 ms }: the 1-sigma errors of every throw; each catch's miss and pickup probability (`report dispersion`)";
-    Statement::Correct => "correct", "correct { at: 50 %, error: 0.1 mm/s }: a correction burn by each payload at that share of each flight, re-aimed at its catch";
+    Statement::Correct => "correct", "correct { at: [50 %, 95 %], before: 300 s, aim: plan | station, error: 0.1 mm/s | { magnitude, fixed, pointing } }: correction burns by each payload in each flight, re-aimed from its estimated state at its catch (the planned point, or the tracked catcher)";
+    Statement::Navigation => "navigation", "navigation { position: 0.5 m, velocity: 0.5 mm/s }: what every body knows of its state (1-sigma per R, S, W axis), drawn afresh at each correction";
 );
 
 keyword!(ArcRule, "arc rule",

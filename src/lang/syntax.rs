@@ -217,6 +217,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_maintain
             | Rule::kw_dispersion
             | Rule::kw_correct
+            | Rule::kw_navigation
             | Rule::kw_limit
             | Rule::kw_simulate
             | Rule::kw_report
@@ -346,6 +347,9 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         Rule::maintain_stmt => Stmt::Maintain(block(inner.next().expect("block"), off), span),
         Rule::dispersion_stmt => Stmt::Dispersion(block(inner.next().expect("block"), off), span),
         Rule::correct_stmt => Stmt::Correct(block(inner.next().expect("block"), off), span),
+        Rule::navigation_stmt => {
+            Stmt::Navigation(block(inner.next().expect("block"), off), span)
+        }
         Rule::limit_stmt => {
             let name = ident(inner.next().expect("name"), off);
             Stmt::Limit(name, expr(inner.next().expect("expr"), off))

@@ -217,6 +217,8 @@ pub const UNITS: &[(&str, f64, Dim)] = &[
     ("day", 86400.0, Dim::TIME),
     ("deg", std::f64::consts::PI / 180.0, Dim::ANGLE),
     ("rad", 1.0, Dim::ANGLE),
+    ("mrad", 1e-3, Dim::ANGLE),
+    ("urad", 1e-6, Dim::ANGLE),
     ("kg", 1.0, Dim::MASS),
     ("t", 1000.0, Dim::MASS),
     // 1 N = 1 kg m/s^2 = 1e-3 kg km/s^2.
@@ -279,6 +281,8 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "day" => ("day", "a time, 86400 s"),
         "deg" => ("degree", "an angle, pi/180 rad"),
         "rad" => ("radian", "an angle"),
+        "mrad" => ("milliradian", "an angle, 1e-3 rad (a burn's pointing error)"),
+        "urad" => ("microradian", "an angle, 1e-6 rad"),
         "kg" => ("kilogram", "a mass"),
         "t" => ("tonne", "a mass, 1000 kg"),
         "N" => ("newton", "a force, 1 kg m/s^2"),

@@ -3,6 +3,7 @@
 
 use super::{clipped, table};
 use crate::engine::Scenario;
+use crate::engine::dispersion::agreement::compare;
 use crate::engine::dispersion::{DispersionReport, MonteCarlo};
 use std::fmt::Write;
 
@@ -51,6 +52,48 @@ fn rsw_m(v: &[f64; 3]) -> String {
 
 fn rsw_mm_s(v: &[f64; 3]) -> String {
     format!("{:.3} {:.3} {:.3}", v[0] * 1e6, v[1] * 1e6, v[2] * 1e6)
+}
+
+/// What the corrections are: when, where they aim, how they err, what the bodies know.
+fn corrections_line(d: &DispersionReport) -> String {
+    let Some(c) = &d.spec.correction else {
+        return String::new();
+    };
+    let mut when = Vec::new();
+    if !c.at.is_empty() {
+        let at: Vec<String> = c.at.iter().map(|f| format!("{} %", num(f * 100.0))).collect();
+        when.push(format!("at {} of each flight", at.join(", ")));
+    }
+    if !c.before_s.is_empty() {
+        let b: Vec<String> = c.before_s.iter().map(|&t| duration(t)).collect();
+        when.push(format!("{} before each catch", b.join(", ")));
+    }
+    let aim = match c.aim {
+        crate::engine::uncertainty::Aim::Plan => "aimed at the planned catch point",
+        crate::engine::uncertainty::Aim::Station => "aimed at the tracked catcher",
+    };
+    let mut error = format!("execution error {} mm/s per axis", num(c.error_km_s * 1e6));
+    if c.magnitude > 0.0 {
+        let _ = write!(error, ", {} % of the burn along it", num(c.magnitude * 100.0));
+    }
+    if c.pointing_rad > 0.0 {
+        let _ = write!(error, ", pointing {} mrad", num(c.pointing_rad * 1e3));
+    }
+    let knowledge = match &d.spec.navigation {
+        Some(n) => format!(
+            "; navigation {} m and {} mm/s per axis{}",
+            num(n.position_km * 1e3),
+            num(n.velocity_km_s * 1e6),
+            if d.spec.station_navigation.is_empty() && d.spec.payload_navigation.is_empty() {
+                ""
+            } else {
+                " (some bodies have their own)"
+            }
+        ),
+        None if d.spec.has_navigation() => "; some bodies' navigation has errors".into(),
+        None => "; every state known exactly".into(),
+    };
+    format!("corrections {}, {aim}, {error}{knowledge}", when.join(" and "))
 }
 
 /// The text of `report dispersion`.
@@ -107,14 +150,8 @@ pub fn dispersion(
         full,
     ));
     let _ = writeln!(out, "mission pickup (open loop): {}", percent(d.pickup));
-    if let Some(c) = &d.spec.correction {
-        let at: Vec<String> = c.at.iter().map(|f| format!("{:.0} %", f * 100.0)).collect();
-        let _ = writeln!(
-            out,
-            "\ncorrections at {} of each flight, execution error {} mm/s per axis:",
-            at.join(", "),
-            num(c.error_km_s * 1e6)
-        );
+    if d.spec.correction.is_some() {
+        let _ = writeln!(out, "\n{}:", corrections_line(d));
         let rows: Vec<Vec<String>> = d
             .throws
             .iter()
@@ -182,12 +219,14 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
         .zip(&d.throws)
         .map(|(s, lin)| {
             let linear = lin.correction.as_ref().map_or(lin.pickup, |c| c.pickup);
+            let holds = compare(lin, s, mc.samples).is_none();
             vec![
                 scn.payloads[s.throw.payload].name.clone(),
                 (s.throw.op + 1).to_string(),
                 rsw_m(&s.miss_sigma_km),
                 percent_in(s.pickup, s.pickup_interval),
                 percent(linear),
+                if holds { "yes" } else { "NO" }.to_string(),
             ]
         })
         .collect();
@@ -198,9 +237,21 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
             "miss 1-sigma R S W [m]",
             "pickup [95 % interval]",
             "linear",
+            "linear holds",
         ],
         &rows,
     ));
+    for (s, lin) in mc.throws.iter().zip(&d.throws) {
+        if let Some(g) = compare(lin, s, mc.samples) {
+            let _ = writeln!(
+                out,
+                "{} op {}: the linear model does not hold: {} (trust the samples)",
+                scn.payloads[s.throw.payload].name,
+                s.throw.op + 1,
+                g.describe()
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "mission success: {}",

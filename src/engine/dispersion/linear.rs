@@ -3,20 +3,22 @@
 //! correction burns.
 
 use super::DispersionSpec;
+use super::columns::{Columns, MEAN, Source, Tangent, gram, map_columns, reaim_maps};
 use super::gauss::pickup_probability;
-use super::norm::norm_stats_about;
+use super::schedule::Schedule;
 use crate::astro::gravity::Gravity;
-use crate::astro::gravity::reaim_inverse;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
 use crate::engine::exchange::Exchange;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution, ThrowId};
-use crate::engine::walk::{Throws, Walk, burn_error, timeline, transfer_error, walk};
-use nalgebra::{Matrix3, Matrix6, Matrix6xX, Vector6};
+use crate::engine::walk::{Throws, Walk, burn_error, transfer_error, walk};
+use nalgebra::{Matrix6, Matrix6xX, Vector6};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+
+mod correct;
 
 /// One correction burn of a throw, as the linear analysis sees it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -105,96 +107,6 @@ fn sigmas(p: &Matrix6<f64>, first: usize) -> [f64; 3] {
     std::array::from_fn(|k| p[(first + k, first + k)].max(0.0).sqrt())
 }
 
-/// The deviation of a body from the plan as a linear function of every error source
-/// (one column each: unit Gaussians; column 0 the deterministic mean the plan's own
-/// misses give), at the epoch of its nominal `state`.
-#[derive(Clone)]
-struct Tangent {
-    t_s: f64,
-    state: State,
-    d: Matrix6xX<f64>,
-    /// The body's dynamics (its drag).
-    grav: Gravity,
-}
-
-impl Tangent {
-    /// Carries the body to `t_s` along its nominal arc.
-    fn advance(&mut self, t_s: f64) -> Result<(), AstroError> {
-        if t_s != self.t_s {
-            let (state, phi) =
-                self.grav
-                    .propagate_with_stm(&self.state, self.t_s, t_s - self.t_s)?;
-            map_columns(&mut self.d, &phi);
-            self.state = state;
-            self.t_s = t_s;
-        }
-        Ok(())
-    }
-}
-
-/// The error sources of a mission, in the order of a deviation's columns (after the
-/// mean): each one line, with its unit Gaussians.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Source {
-    /// A throw's velocity error along the thrower's R, S, W axes (per throw).
-    ThrowVelocity,
-    /// A throw's release-time error (per throw).
-    Release,
-    /// A correction burn's execution error along x, y, z (per burn of a throw).
-    Correction,
-}
-
-impl Source {
-    /// The sources of each throw, in column order.
-    const PER_THROW: &[Source] = &[Source::ThrowVelocity, Source::Release];
-    /// The sources of each correction burn, in column order.
-    const PER_BURN: &[Source] = &[Source::Correction];
-
-    /// Its unit Gaussians.
-    fn width(self) -> usize {
-        match self {
-            Source::ThrowVelocity | Source::Correction => 3,
-            Source::Release => 1,
-        }
-    }
-
-    /// Its first column within `block`, and the block's width.
-    fn offset_in(self, block: &[Source]) -> (usize, usize) {
-        let at = block.iter().position(|&s| s == self).unwrap_or(block.len());
-        let width = |b: &[Source]| b.iter().map(|s| s.width()).sum::<usize>();
-        (width(&block[..at]), width(block))
-    }
-}
-
-/// The columns of a deviation: the mean (column 0, not a source), then each throw's
-/// sources, then each correction burn's.
-struct Columns {
-    throws: usize,
-    burns_per_throw: usize,
-}
-
-/// The column of the deterministic mean.
-const MEAN: usize = 0;
-
-impl Columns {
-    fn total(&self) -> usize {
-        let (_, per_throw) = Source::Release.offset_in(Source::PER_THROW);
-        let (_, per_burn) = Source::Correction.offset_in(Source::PER_BURN);
-        1 + per_throw * self.throws + per_burn * self.throws * self.burns_per_throw
-    }
-    /// The first column of throw `j`'s source.
-    fn throw(&self, j: usize, source: Source) -> usize {
-        let (at, per_throw) = source.offset_in(Source::PER_THROW);
-        1 + per_throw * j + at
-    }
-    /// The first column of burn `b` of throw `j`'s source.
-    fn burn(&self, j: usize, b: usize, source: Source) -> usize {
-        let (_, per_throw) = Source::Release.offset_in(Source::PER_THROW);
-        let (at, per_burn) = source.offset_in(Source::PER_BURN);
-        1 + per_throw * self.throws + per_burn * (j * self.burns_per_throw + b) + at
-    }
-}
-
 /// The linear analysis of every throw of `sol` under the errors of `spec`.
 ///
 /// It is the Monte Carlo linearised: every body's deviation from the plan is carried as a
@@ -232,18 +144,23 @@ fn analyse_with(
     crate::engine::tip::refuse_tips(scn, "the dispersion")?;
     let grav = sol.gravity;
     let throws = Throws::of(sol);
-    let at = spec.correction.as_ref().map_or(&[][..], |c| &c.at[..]);
-    let columns = Columns {
-        throws: throws.len(),
-        burns_per_throw: at.len(),
-    };
+    let schedule = Schedule::of(scn, sol, &throws, spec)?;
+    let burns = spec.correction.as_ref().map_or(0, |c| c.burns());
+    let station_aim = spec
+        .correction
+        .as_ref()
+        .is_some_and(|c| c.aim == crate::engine::uncertainty::Aim::Station);
+    let navigation = spec.has_navigation();
+    let columns = Columns::new(throws.len(), burns, navigation, navigation && station_aim);
     let k = columns.total();
+    let steps = schedule.steps.clone();
     let mut linear = Linear {
         scn,
         sol,
         spec,
         burn_stats,
-        at,
+        station_aim,
+        schedule,
         stations: sol
             .station_segments
             .iter()
@@ -260,7 +177,7 @@ fn analyse_with(
         columns,
         throws,
     };
-    walk(&mut linear, timeline(sol))?;
+    walk(&mut linear, steps)?;
     let throws: Vec<ThrowDispersion> = linear.rows.into_iter().flatten().collect();
     let pickup = throws.iter().map(|r| r.pickup).product();
     let pickup_corrected = spec.correction.as_ref().map(|_| {
@@ -277,12 +194,15 @@ fn analyse_with(
     })
 }
 
-/// A payload in flight: its deviation as flown (with the corrections), the whole flight's
-/// transition matrix (for the open loop) and the plan's own miss of its catch.
+/// A payload in flight: its deviation as flown (with the corrections so far), its
+/// deviation just after the throw and the whole flight's transition matrix (for the open
+/// loop), the plan's own miss of its catch and its burns so far.
 struct InFlight {
     flown: Tangent,
+    open_start: Matrix6xX<f64>,
     phi: Matrix6<f64>,
     plan_miss_km: Vec3,
+    burns: Vec<CorrectionBurn>,
 }
 
 /// The linear analysis as it walks the mission: every station's tangent, the payloads in
@@ -293,8 +213,10 @@ struct Linear<'a> {
     spec: &'a DispersionSpec,
     /// Whether the correction burns' delta-v statistics are wanted.
     burn_stats: bool,
-    /// When the corrections burn, as fractions of the flight.
-    at: &'a [f64],
+    /// Whether the corrections aim at the tracked catcher.
+    station_aim: bool,
+    /// When the corrections burn.
+    schedule: Schedule,
     throws: Throws<'a>,
     columns: Columns,
     stations: Vec<Tangent>,
@@ -313,56 +235,6 @@ impl Linear<'_> {
         let b = self.scn.payload_ballistic_m2_kg(ev.event.payload);
         self.sol.gravity.with_ballistic(b)
     }
-
-    /// Throw `j`'s corrections, from its deviation `flown` on: each burn's delta-v
-    /// statistics; `flown` is left just after the last burn.
-    fn correct(
-        &self,
-        j: usize,
-        ev: &EventRecord,
-        flown: &mut Tangent,
-        plan_miss_km: Vec3,
-    ) -> Result<Vec<CorrectionBurn>, EngineError> {
-        let throw = self.throws.pairs[j].0;
-        let (throw_s, time_s) = (throw.event.time_s, ev.event.time_s);
-        let payload_grav = flown.grav;
-        let error_km_s = self.spec.correction.as_ref().map_or(0.0, |c| c.error_km_s);
-        let mut burns = Vec::new();
-        for (b, f) in self.at.iter().enumerate() {
-            let tk = throw_s + f * (time_s - throw_s);
-            flown.advance(tk).map_err(|e| self.fail(ev, e))?;
-            let (_, phi) = payload_grav
-                .propagate_with_stm(&flown.state, tk, time_s - tk)
-                .map_err(|e| self.fail(ev, e))?;
-            let (g, keep, pinv) = reaim_maps(&phi);
-            let dr = flown.d.fixed_rows::<3>(0).into_owned();
-            let dv = flown.d.fixed_rows::<3>(3).into_owned();
-            let mut burn = g * &dr + (keep - Matrix3::identity()) * &dv;
-            // The nominal flight still arrives at the plan's miss: the correction aims
-            // that away too.
-            let aim = -pinv * plan_miss_km;
-            let c = self.columns.burn(j, b, Source::Correction);
-            for axis in 0..3 {
-                burn[(axis, c + axis)] += error_km_s;
-                burn[(axis, MEAN)] += aim[axis];
-            }
-            let (dv_mean_km_s, dv_p99_km_s) = if self.burn_stats {
-                let mean = burn.column(MEAN).into_owned();
-                let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
-                let cov = sources * sources.transpose();
-                norm_stats_about(&mean, &cov, 0.99)
-            } else {
-                (f64::NAN, f64::NAN)
-            };
-            burns.push(CorrectionBurn {
-                time_s: tk,
-                dv_mean_km_s,
-                dv_p99_km_s,
-            });
-            flown.d.fixed_rows_mut::<3>(3).copy_from(&(dv + burn));
-        }
-        Ok(burns)
-    }
 }
 
 impl Walk for Linear<'_> {
@@ -374,6 +246,10 @@ impl Walk for Linear<'_> {
         st.advance(b.time_s).map_err(burn_error)?;
         st.state.v_km_s += b.after.v_km_s - b.before.v_km_s;
         Ok(())
+    }
+
+    fn correct(&mut self, j: usize, b: usize) -> Result<(), EngineError> {
+        self.correction(j, b)
     }
 
     fn throw(&mut self, e: usize) -> Result<(), EngineError> {
@@ -452,9 +328,11 @@ impl Walk for Linear<'_> {
         self.flights.insert(
             j,
             InFlight {
+                open_start: flown.d.clone(),
                 flown,
                 phi,
                 plan_miss_km,
+                burns: Vec::new(),
             },
         );
         Ok(())
@@ -471,15 +349,16 @@ impl Walk for Linear<'_> {
             .map_err(|err| self.fail(ev, err))?;
         let Some(InFlight {
             mut flown,
+            open_start,
             phi,
             plan_miss_km,
+            burns,
         }) = self.flights.remove(&j)
         else {
             return Ok(());
         };
         let throw = self.throws.pairs[j].0;
-        let open_start = flown.d.clone();
-        let burns = self.correct(j, ev, &mut flown, plan_miss_km)?;
+        let corrected = self.spec.correction.is_some();
         // Open loop: the whole flight's transition matrix, from the throw.
         let open = Tangent {
             t_s: ev.event.time_s,
@@ -494,7 +373,7 @@ impl Walk for Linear<'_> {
             },
             grav: flown.grav,
         };
-        if self.at.is_empty() {
+        if !corrected {
             flown = open.clone();
         } else {
             flown
@@ -516,7 +395,7 @@ impl Walk for Linear<'_> {
             (mean, to_rsw(&gram(&rel), &catcher))
         };
         let (mf, pf) = miss(&open);
-        let correction = (!self.at.is_empty()).then(|| {
+        let correction = corrected.then(|| {
             let (mc, pc) = miss(&flown);
             CorrectionResult {
                 dv_mean_km_s: burns.iter().map(|b| b.dv_mean_km_s).sum(),
@@ -555,33 +434,3 @@ impl Walk for Linear<'_> {
     }
 }
 
-/// Each column of `d` (a deviation per error source) mapped by the 6 x 6 matrix `m`, in
-/// place: a small product that a general matrix multiply would pack and allocate for.
-fn map_columns(d: &mut Matrix6xX<f64>, m: &Matrix6<f64>) {
-    for mut col in d.column_iter_mut() {
-        let v: nalgebra::Vector6<f64> = m * col.fixed_rows::<6>(0);
-        col.copy_from(&v);
-    }
-}
-
-/// The covariance sum over sources of d d^T of a deviation matrix (the mean's column left
-/// out).
-fn gram(d: &Matrix6xX<f64>) -> Matrix6<f64> {
-    let mut p = Matrix6::zeros();
-    for col in d.column_iter().skip(MEAN + 1) {
-        let v = col.fixed_rows::<6>(0);
-        p += v * v.transpose();
-    }
-    p
-}
-
-/// The linear re-aim of a flight with transition matrix `phi` to its end: the gain G on
-/// the position deviation and the projector kept of the velocity deviation (the directions
-/// the pseudo-inverse cuts off), dv' = G dr + keep dv, and the pseudo-inverse itself (a
-/// miss m at the end is aimed away by -pinv m).
-fn reaim_maps(phi: &Matrix6<f64>) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-    let pinv = reaim_inverse(phi);
-    let rr = phi.fixed_view::<3, 3>(0, 0).into_owned();
-    let rv = phi.fixed_view::<3, 3>(0, 3).into_owned();
-    (-pinv * rr, Matrix3::identity() - pinv * rv, pinv)
-}

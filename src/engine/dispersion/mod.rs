@@ -12,6 +12,10 @@ pub mod monte_carlo;
 /// The length of a Gaussian 3-vector (a correction burn's delta-v).
 pub mod norm;
 mod sampling;
+mod schedule;
+mod columns;
+/// Where the linear analysis and the Monte Carlo part.
+pub mod agreement;
 /// The samples' statistics that shards can join: sums for a mean and standard deviation,
 /// percentiles of sorted samples, and Wilson's interval of a fraction.
 pub mod stats;

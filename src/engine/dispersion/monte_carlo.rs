@@ -145,7 +145,7 @@ pub fn monte_carlo(
     tick: &(dyn Fn() + Sync),
 ) -> Result<MonteCarlo, EngineError> {
     crate::engine::tip::refuse_tips(scn, "the Monte Carlo")?;
-    let plan = Plan::new(scn, sol, spec);
+    let plan = Plan::new(scn, sol, spec)?;
     let indices = opts.indices();
     if opts.samples > MAX_SAMPLES
         || indices.len().saturating_mul(plan.throws.len()) > MAX_CATCH_SAMPLES

@@ -2,6 +2,7 @@
 //! throw re-aimed from the states the sample reached.
 
 use super::DispersionSpec;
+use super::schedule::{Schedule, planned_changes, predict};
 use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
@@ -9,7 +10,8 @@ use crate::engine::error::EngineError;
 use crate::engine::exchange::Exchange;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution};
-use crate::engine::walk::{Step, Throws, Walk, burn_error, timeline, transfer_error, walk};
+use crate::engine::uncertainty::{Aim, Navigation};
+use crate::engine::walk::{Throws, Walk, burn_error, transfer_error, walk};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -23,18 +25,25 @@ pub(super) struct Plan<'a> {
     pub spec: &'a DispersionSpec,
     /// The plan's throws with their catches, in order: a sample's catches follow them.
     pub throws: Throws<'a>,
-    timeline: Vec<Step>,
+    /// The steps with the corrections, and each flight's correction times.
+    schedule: Schedule,
 }
 
 impl<'a> Plan<'a> {
-    pub fn new(scn: &'a Scenario, sol: &'a Solution, spec: &'a DispersionSpec) -> Self {
-        Self {
+    pub fn new(
+        scn: &'a Scenario,
+        sol: &'a Solution,
+        spec: &'a DispersionSpec,
+    ) -> Result<Self, EngineError> {
+        let throws = Throws::of(sol);
+        let schedule = Schedule::of(scn, sol, &throws, spec)?;
+        Ok(Self {
             scn,
             sol,
             spec,
-            throws: Throws::of(sol),
-            timeline: timeline(sol),
-        }
+            throws,
+            schedule,
+        })
     }
 }
 
@@ -64,10 +73,14 @@ pub(super) struct Sample {
     pub legs: Vec<(f64, f64, State)>,
 }
 
+/// A payload in flight: where it was released (for the open loop) and its state since
+/// its last burn, with the corrections' delta-v so far.
 struct Flight {
-    throw_time_s: f64,
+    released_s: f64,
+    released: State,
     t_s: f64,
     state: State,
+    dv_km_s: f64,
 }
 
 fn normal3(rng: &mut ChaCha8Rng) -> Vec3 {
@@ -109,7 +122,7 @@ pub(super) fn fly(
         catches: (0..plan.throws.len()).map(|_| None).collect(),
         legs: Vec::new(),
     };
-    walk(&mut sample, plan.timeline.iter().copied())?;
+    walk(&mut sample, plan.schedule.steps.iter().copied())?;
     let energy_km2_s2 = sample.energy_km2_s2()?;
     Ok(Sample {
         catches: sample.catches,
@@ -202,6 +215,59 @@ impl Walk for Flown<'_, '_> {
         Ok(())
     }
 
+    fn correct(&mut self, j: usize, b: usize) -> Result<(), EngineError> {
+        let plan = self.plan;
+        let Some(c) = &plan.spec.correction else {
+            return Ok(());
+        };
+        let (throw, catch) = plan.throws.pairs[j];
+        let (tk, time_s) = (plan.schedule.times[j][b], catch.event.time_s);
+        let fail = |err| transfer_error(plan.scn, &catch.event, err);
+        let target = match c.aim {
+            Aim::Plan => catch.station_before.r_km,
+            Aim::Station => {
+                // The catcher's estimated state now, flown through the changes planned
+                // at it before the catch.
+                let cat = catch.event.station;
+                let (t_st, st) = self.stations[cat];
+                let now = self.st_grav[cat].propagate(&st, t_st, tk - t_st).map_err(fail)?;
+                let nav = plan.spec.navigation_of_station(cat);
+                let known = estimate(&now, &nav, &mut self.rng);
+                let changes = planned_changes(plan.sol, cat, tk, time_s);
+                predict(plan.sol, self.st_grav[cat], &known, tk, time_s, &changes)
+                    .map_err(fail)?
+                    .r_km
+            }
+        };
+        let payload_grav = self.payload_grav(throw);
+        let nav = plan.spec.navigation_of_payload(throw.event.payload);
+        let Some(f) = self.flights.get(&j) else {
+            return Ok(());
+        };
+        let (t0, state0) = (f.t_s, f.state);
+        let now = payload_grav.propagate(&state0, t0, tk - t0).map_err(fail)?;
+        let known = estimate(&now, &nav, &mut self.rng);
+        let v_new = payload_grav
+            .reaim(&known, tk, &target, time_s - tk)
+            .map_err(fail)?;
+        let planned = v_new - known.v_km_s;
+        let fixed = normal3(&mut self.rng);
+        let own = normal3(&mut self.rng);
+        let burn = planned + c.execution_error(&planned, fixed.into(), own.into());
+        if self.keep_legs {
+            self.legs.push((t0, tk, state0));
+        }
+        if let Some(f) = self.flights.get_mut(&j) {
+            f.dv_km_s += burn.norm();
+            f.t_s = tk;
+            f.state = State {
+                r_km: now.r_km,
+                v_km_s: now.v_km_s + burn,
+            };
+        }
+        Ok(())
+    }
+
     fn throw(&mut self, e: usize) -> Result<(), EngineError> {
         let plan = self.plan;
         let ev = &plan.sol.events[e];
@@ -259,9 +325,11 @@ impl Walk for Flown<'_, '_> {
         self.flights.insert(
             j,
             Flight {
-                throw_time_s: time_s,
+                released_s: t_s,
+                released: state,
                 t_s,
                 state,
+                dv_km_s: 0.0,
             },
         );
         Ok(())
@@ -282,36 +350,13 @@ impl Walk for Flown<'_, '_> {
         };
         let payload_grav = self.payload_grav(ev);
         let open = payload_grav
-            .propagate(&f.state, f.t_s, time_s - f.t_s)
+            .propagate(&f.released, f.released_s, time_s - f.released_s)
             .map_err(|err| self.fail(ev, err))?;
-        let (mut state, mut t) = (f.state, f.t_s);
-        let mut dv_total = 0.0;
-        if let Some(c) = &plan.spec.correction {
-            for &frac in &c.at {
-                let tk = f.throw_time_s + frac * (time_s - f.throw_time_s);
-                let now = payload_grav
-                    .propagate(&state, t, tk - t)
-                    .map_err(|err| self.fail(ev, err))?;
-                let v_new = payload_grav
-                    .reaim(&now, tk, &ev.station_before.r_km, time_s - tk)
-                    .map_err(|err| self.fail(ev, err))?;
-                let burn = v_new - now.v_km_s + normal3(&mut self.rng) * c.error_km_s;
-                dv_total += burn.norm();
-                if self.keep_legs {
-                    self.legs.push((t, tk, state));
-                }
-                state = State {
-                    r_km: now.r_km,
-                    v_km_s: now.v_km_s + burn,
-                };
-                t = tk;
-            }
-        }
         if self.keep_legs {
-            self.legs.push((t, time_s, state));
+            self.legs.push((f.t_s, time_s, f.state));
         }
         let arrived = payload_grav
-            .propagate(&state, t, time_s - t)
+            .propagate(&f.state, f.t_s, time_s - f.t_s)
             .map_err(|err| self.fail(ev, err))?;
         let rot = rsw_rotation(&before);
         let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;
@@ -330,7 +375,7 @@ impl Walk for Flown<'_, '_> {
             caught,
             open_miss_km,
             open_caught,
-            correction_dv_km_s: dv_total,
+            correction_dv_km_s: f.dv_km_s,
         });
         // The catch takes the momentum the payload brings.
         let v_s = Exchange::of(&ev.event, ev.payload_mass_kg).merge(before.v_km_s, arrived.v_km_s);
@@ -342,5 +387,19 @@ impl Walk for Flown<'_, '_> {
             },
         );
         Ok(())
+    }
+}
+
+/// What a body at `state` believes its state is: the truth plus a fresh navigation error
+/// on its own R, S, W axes.
+fn estimate(state: &State, nav: &Navigation, rng: &mut ChaCha8Rng) -> State {
+    if nav.is_exact() {
+        return *state;
+    }
+    let rot_t = rsw_rotation(state).transpose();
+    let (zr, zv) = (normal3(rng), normal3(rng));
+    State {
+        r_km: state.r_km + rot_t * zr * nav.position_km,
+        v_km_s: state.v_km_s + rot_t * zv * nav.velocity_km_s,
     }
 }

@@ -5,10 +5,16 @@ use crate::astro::Vec3;
 
 /// Wilson's 95 % interval of a binomial fraction.
 pub fn wilson_interval(k: usize, n: usize) -> [f64; 2] {
+    wilson_interval_z(k, n, 1.959_963_984_540_054)
+}
+
+/// Wilson's interval of `k` successes in `n` trials at `z` standard normal deviations
+/// (3.29 for 99.9 %).
+pub fn wilson_interval_z(k: usize, n: usize, z: f64) -> [f64; 2] {
     if n == 0 {
         return [0.0, 1.0];
     }
-    let (nf, p, z) = (n as f64, k as f64 / n as f64, 1.959_963_984_540_054);
+    let (nf, p) = (n as f64, k as f64 / n as f64);
     let z2 = z * z;
     let centre = (p + z2 / (2.0 * nf)) / (1.0 + z2 / nf);
     let half = z * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / (1.0 + z2 / nf);

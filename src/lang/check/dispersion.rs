@@ -3,11 +3,10 @@
 
 use super::*;
 use crate::engine::dispersion::{Correction, DispersionSpec, Envelope, ThrowErrors};
+use crate::engine::uncertainty::Navigation;
 
-/// The most correction burns one flight may have.
-pub const MAX_CORRECTIONS: usize = 10;
 /// The largest 1-sigma velocity error of a throw or a burn, km/s (100 m/s).
-const MAX_SPEED_SIGMA_KM_S: f64 = 0.1;
+pub(super) const MAX_SPEED_SIGMA_KM_S: f64 = 0.1;
 /// The largest 1-sigma release error, s.
 const MAX_RELEASE_S: f64 = 3600.0;
 /// The largest catch radius, km.
@@ -21,7 +20,10 @@ pub(super) struct PendingDispersion {
     errors: Option<(ThrowErrors, Origin)>,
     written: Option<Origin>,
     pub(super) envelope: Option<(Envelope, Origin)>,
-    correction: Option<(Correction, Origin)>,
+    pub(super) correction: Option<(Correction, Origin)>,
+    pub(super) navigation: Option<(Navigation, Origin)>,
+    pub(super) station_navigation: Vec<(String, Navigation, Origin)>,
+    pub(super) payload_navigation: Vec<(String, Navigation, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
     /// A station's own errors, with which of its two fields (`throw`, `release`) it
     /// wrote: the other is the mission's.
@@ -38,7 +40,7 @@ impl Checker<'_> {
     }
 
     /// A non-negative quantity of `dim` at most `max` (in base units), or a diagnostic.
-    fn sigma(&mut self, e: &Expr, dim: Dim, what: &str, max: (f64, &str)) -> Option<f64> {
+    pub(super) fn sigma(&mut self, e: &Expr, dim: Dim, what: &str, max: (f64, &str)) -> Option<f64> {
         let x = self.push(self.quantity(e, dim, what))?;
         if !(0.0..=max.0).contains(&x) {
             let p = err(
@@ -248,52 +250,6 @@ impl Checker<'_> {
         }
     }
 
-    pub(super) fn correct_stmt(&mut self, fields: &[BlockField], span: Span) {
-        let map = self.fields("correct", fields, &block_fields("correct"));
-        let at: Option<Vec<f64>> = self.required(&map, "at", "a correction", span, "50 %").and_then(|f| {
-            let items: Vec<&Expr> = match &f.value {
-                Value::List(items, _) => items.iter().collect(),
-                v => vec![self.push(self.expr_of(v))?],
-            };
-            if items.is_empty() || items.len() > MAX_CORRECTIONS {
-                let p = err(&self.src, Code::Range, f.value.span(), format!("a flight has 1 to {MAX_CORRECTIONS} corrections, not {}", items.len()), "out of range")
-                    .with_help("write `at: 50 %` or `at: [30 %, 80 %]`");
-                self.problems.push(p);
-                return None;
-            }
-            let mut out = Vec::new();
-            for e in items {
-                let x = self.push(self.quantity(e, Dim::NONE, "at"))?;
-                if !(x > 0.0 && x < 1.0) {
-                    let p = err(&self.src, Code::Range, e.span(), format!("a correction is made during the flight: {} % is not", x * 100.0), "not within the flight")
-                        .with_help("a share of the flight strictly between 0 % and 100 %, such as `at: 50 %`");
-                    self.problems.push(p);
-                    return None;
-                }
-                if out.last().is_some_and(|&prev| x <= prev) {
-                    let p = err(&self.src, Code::Range, e.span(), "the corrections must be in order, each later than the one before", "not after the previous")
-                        .with_help("list the shares in increasing order: `at: [30 %, 80 %]`");
-                    self.problems.push(p);
-                    return None;
-                }
-                out.push(x);
-            }
-            Some(out)
-        });
-        let error = match map.get("error") {
-            None => Some(0.0),
-            Some(f) => {
-                let r = self.expr_of(&f.value);
-                self.push(r).and_then(|e| {
-                    self.sigma(e, Dim::SPEED, "error", (MAX_SPEED_SIGMA_KM_S, "100 m/s"))
-                })
-            }
-        };
-        if let (Some(at), Some(error_km_s)) = (at, error) {
-            self.dispersion.correction = Some((Correction { at, error_km_s }, self.origin(span)));
-        }
-    }
-
     pub(super) fn limit_pickup(&mut self, e: &Expr) {
         let Some(x) = self.push(self.quantity(e, Dim::NONE, "limit pickup")) else {
             return;
@@ -363,6 +319,15 @@ impl Checker<'_> {
             }
             for (_, _, _, o) in &pending.station_errors {
                 unused.push((o, "a station's `dispersion`"));
+            }
+            if let Some((_, o)) = &pending.navigation {
+                unused.push((o, "`navigation`"));
+            }
+            for (_, _, o) in &pending.station_navigation {
+                unused.push((o, "a station's `navigation`"));
+            }
+            for (_, _, o) in &pending.payload_navigation {
+                unused.push((o, "a payload's `navigation`"));
             }
             for (o, what) in unused {
                 self.problems.push(
@@ -445,6 +410,17 @@ impl Checker<'_> {
                 .collect(),
             correction: pending.correction.map(|(c, _)| c),
             pickup_limit: pending.pickup_limit.as_ref().map(|(x, _)| *x),
+            navigation: pending.navigation.map(|(n, _)| n),
+            station_navigation: pending
+                .station_navigation
+                .iter()
+                .filter_map(|(n, nav, _)| Some((index(n)?, *nav)))
+                .collect(),
+            payload_navigation: pending
+                .payload_navigation
+                .iter()
+                .filter_map(|(n, nav, _)| Some((*self.payload_ids.get(n)?, *nav)))
+                .collect(),
         };
         self.program.scenario.dispersion = Some(spec);
         self.program.dispersion_origins = (Some(at), pending.pickup_limit.map(|(_, o)| o));

@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 
 use super::keyword::{Keyword, Spacing};
 
+mod correct;
 mod dispersion;
 mod epoch;
 mod eval;
@@ -437,6 +438,7 @@ impl<'l> Checker<'l> {
             Stmt::Maintain(fields, at) => self.maintain_stmt(fields, *at),
             Stmt::Dispersion(fields, at) => self.dispersion_stmt(fields, *at),
             Stmt::Correct(fields, at) => self.correct_stmt(fields, *at),
+            Stmt::Navigation(fields, at) => self.navigation_stmt(fields, *at),
             Stmt::Limit(id, e) if id.name == "pickup" => self.limit_pickup(e),
             Stmt::Limit(id, e) => {
                 if id.name != "vrel" {

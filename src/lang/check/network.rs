@@ -27,6 +27,7 @@ impl Checker<'_> {
             None => None,
         };
         self.station_dispersion(id, &map);
+        self.own_navigation(id, &map, false);
         let ballistic = self.ballistic_field(&map);
         if map.contains_key("ballistic") && ballistic.is_none() {
             return;

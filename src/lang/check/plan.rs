@@ -8,6 +8,7 @@ impl Checker<'_> {
         let src = &self.src.clone();
         let map = self.fields("payload", fields, &block_fields("payload"));
         let mass = self.required_positive(&map, "mass", "a payload", id.span, "10 kg", Dim::MASS);
+        self.own_navigation(id, &map, true);
         if let Some(f) = map.get("orbit") {
             self.free_payload(id, &map, f, mass);
             return;

@@ -43,6 +43,7 @@ fn regress_the_editor_grammar_knows_every_word() {
     values.extend(Spacing::words());
     values.extend(Sense::words());
     values.extend(SwingPhase::words());
+    values.extend(crate::engine::uncertainty::Aim::words());
     values.extend(ReportKind::words());
     values.extend(
         Setting::words()

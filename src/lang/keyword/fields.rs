@@ -48,6 +48,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     (
         "station",
+        "navigation",
+        "what this station knows of its state { position, velocity }",
+    ),
+    (
+        "station",
         "ballistic",
         "Cd A / m of the station alone, for drag (m^2/kg)",
     ),
@@ -144,6 +149,11 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     ("payload", "mass", "the payload's mass"),
     ("payload", "at", "the station the payload is on at t = 0"),
+    (
+        "payload",
+        "navigation",
+        "what this payload knows of its state { position, velocity }",
+    ),
     (
         "payload",
         "orbit",
@@ -312,8 +322,43 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
     ),
     (
         "correct",
+        "before",
+        "burns this long before each catch (a time, or a list)",
+    ),
+    (
+        "correct",
+        "aim",
+        "where the burns aim: plan (the planned catch point) or station (the tracked catcher)",
+    ),
+    (
+        "correct",
         "error",
-        "1-sigma execution error of each burn per axis (a speed)",
+        "1-sigma execution error of each burn: a speed per axis, or { magnitude, fixed, pointing }",
+    ),
+    (
+        "error",
+        "magnitude",
+        "1-sigma error of a burn's size, a share of it (0.1 %)",
+    ),
+    (
+        "error",
+        "fixed",
+        "1-sigma error per axis whatever the burn (a speed)",
+    ),
+    (
+        "error",
+        "pointing",
+        "1-sigma error of a burn's direction, both ways across it (an angle: 1 mrad)",
+    ),
+    (
+        "navigation",
+        "position",
+        "1-sigma knowledge of a body's position per R, S, W axis (a length)",
+    ),
+    (
+        "navigation",
+        "velocity",
+        "1-sigma knowledge of its velocity per R, S, W axis (a speed)",
     ),
     ("zonal", "j3", "J3 (EGM2008: -2.53241051856772e-6)"),
     ("zonal", "j4", "J4 (EGM2008: -1.61989759991697e-6)"),
@@ -354,6 +399,8 @@ pub const BLOCKS: &[&str] = &[
     "dispersion",
     "catch",
     "correct",
+    "error",
+    "navigation",
     "zonal",
     "drag",
     "material",

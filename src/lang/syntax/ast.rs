@@ -242,6 +242,8 @@ pub enum Stmt {
     Dispersion(Vec<BlockField>, Span),
     /// `correct { ... }`
     Correct(Vec<BlockField>, Span),
+    /// `navigation { position: 0.5 m, velocity: 0.5 mm/s }`
+    Navigation(Vec<BlockField>, Span),
     /// `limit WHAT EXPR`
     Limit(Ident, Expr),
     /// `expect WORDS OP VALUE [within TOLERANCE]`.

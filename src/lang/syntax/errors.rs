@@ -65,6 +65,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::expect_stmt
         | Rule::dispersion_stmt
         | Rule::correct_stmt
+        | Rule::navigation_stmt
         | Rule::kw_use
         | Rule::kw_let
         | Rule::kw_set
@@ -82,6 +83,7 @@ fn friendly(rule: &Rule) -> String {
         | Rule::kw_expect
         | Rule::kw_dispersion
         | Rule::kw_correct
+        | Rule::kw_navigation
         | Rule::program
         | Rule::statement => "a new statement".into(),
         other => format!("{other:?}"),

@@ -1,0 +1,135 @@
+//! When each flight's corrections burn, and what an operator predicts of a catcher from
+//! its estimated state: the velocity changes planned at it before the catch.
+
+use super::DispersionSpec;
+use crate::astro::gravity::Gravity;
+use crate::astro::stm::rsw_rotation;
+use crate::astro::{AstroError, State, Vec3};
+use crate::engine::error::EngineError;
+use crate::engine::scenario::Scenario;
+use crate::engine::solution::Solution;
+use crate::engine::walk::{Step, Throws, timeline_with};
+use crate::engine::uncertainty::Navigation;
+use nalgebra::{Matrix3, Matrix6};
+
+/// Each throw's correction times, and the mission's timeline with the corrections in it.
+pub(super) struct Schedule {
+    /// Throw j's burns' times, s, in order.
+    pub times: Vec<Vec<f64>>,
+    /// The mission's steps with the corrections at their times.
+    pub steps: Vec<Step>,
+}
+
+impl Schedule {
+    /// The corrections of `spec` in every flight of `throws`; a burn placed outside its
+    /// flight is an error naming the throw.
+    pub fn of(
+        scn: &Scenario,
+        sol: &Solution,
+        throws: &Throws,
+        spec: &DispersionSpec,
+    ) -> Result<Self, EngineError> {
+        let mut times = Vec::with_capacity(throws.len());
+        let mut more = Vec::new();
+        for (j, (throw, catch)) in throws.pairs.iter().enumerate() {
+            let t = match &spec.correction {
+                None => Vec::new(),
+                Some(c) => c
+                    .times(throw.event.time_s, catch.event.time_s)
+                    .map_err(|why| {
+                        EngineError::Settings(format!(
+                            "payload {} operation {}: {why}",
+                            scn.payloads[throw.event.payload].name,
+                            throw.event.op + 1
+                        ))
+                    })?,
+            };
+            more.extend(
+                t.iter()
+                    .enumerate()
+                    .map(|(burn, &tk)| (tk, Step::Correct { throw: j, burn })),
+            );
+            times.push(t);
+        }
+        Ok(Self {
+            times,
+            steps: timeline_with(sol, more),
+        })
+    }
+}
+
+/// The velocity changes planned at `station` strictly between `from_s` and `to_s`: each
+/// event's time, its change of the station's velocity and the station's ballistic
+/// coefficient after it.
+pub(super) fn planned_changes(
+    sol: &Solution,
+    station: usize,
+    from_s: f64,
+    to_s: f64,
+) -> Vec<(f64, Vec3, f64)> {
+    let mut out: Vec<(f64, Vec3, f64)> = sol
+        .events
+        .iter()
+        .filter(|r| r.event.station == station && r.event.time_s > from_s && r.event.time_s < to_s)
+        .map(|r| {
+            (
+                r.event.time_s,
+                r.station_after.v_km_s - r.station_before.v_km_s,
+                r.event.station_ballistic_after_m2_kg,
+            )
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// A catcher's state at `to_s` predicted from `state` at `from_s`: flown with `grav`, each
+/// planned change added at its time (and the dynamics then its own after it).
+pub(super) fn predict(
+    sol: &Solution,
+    grav: Gravity,
+    state: &State,
+    from_s: f64,
+    to_s: f64,
+    changes: &[(f64, Vec3, f64)],
+) -> Result<State, AstroError> {
+    let (mut s, mut t, mut g) = (*state, from_s, grav);
+    for &(te, dv, ballistic) in changes {
+        s = g.propagate(&s, t, te - t)?;
+        s.v_km_s += dv;
+        t = te;
+        g = sol.gravity.with_ballistic(ballistic);
+    }
+    g.propagate(&s, t, to_s - t)
+}
+
+/// [`predict`]'s transition matrix: a deviation at `from_s` carried to `to_s` along the
+/// prediction (a planned change moves the plan, not the deviation).
+pub(super) fn predict_stm(
+    sol: &Solution,
+    grav: Gravity,
+    state: &State,
+    from_s: f64,
+    to_s: f64,
+    changes: &[(f64, Vec3, f64)],
+) -> Result<Matrix6<f64>, AstroError> {
+    let (mut s, mut t, mut g) = (*state, from_s, grav);
+    let mut psi = Matrix6::identity();
+    for &(te, dv, ballistic) in changes {
+        let (next, phi) = g.propagate_with_stm(&s, t, te - t)?;
+        psi = phi * psi;
+        s = next;
+        s.v_km_s += dv;
+        t = te;
+        g = sol.gravity.with_ballistic(ballistic);
+    }
+    let (_, phi) = g.propagate_with_stm(&s, t, to_s - t)?;
+    Ok(phi * psi)
+}
+
+/// A navigation error's map from its six unit Gaussians (position R, S, W, then velocity)
+/// to the inertial position and velocity of a body at `state`.
+pub(super) fn navigation_map(nav: &Navigation, state: &State) -> (Matrix3<f64>, Matrix3<f64>) {
+    let rot_t = rsw_rotation(state).transpose();
+    (rot_t * nav.position_km, rot_t * nav.velocity_km_s)
+}
