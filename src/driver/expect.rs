@@ -99,17 +99,40 @@ impl Run {
                     .map(|row| row.transfer.dv_km_s())
                     .ok_or("that station has no restore")?
             }
-            Subject::Pickup { open_loop } => {
+            Subject::Pickup { open_loop, worst } => {
                 let d = self
                     .dispersion()
                     .ok_or("the pickup probability needs a `dispersion` in the script")?;
                 let d = d
                     .as_ref()
                     .map_err(|e| format!("cannot compute the dispersion: {e}"))?;
-                match d.pickup_corrected {
-                    Some(p) if !open_loop => p,
-                    _ => d.pickup,
+                if worst {
+                    d.throws
+                        .iter()
+                        .map(|t| match &t.correction {
+                            Some(c) => c.pickup,
+                            None => t.pickup,
+                        })
+                        .fold(1.0, f64::min)
+                } else {
+                    match d.pickup_corrected {
+                        Some(p) if !open_loop => p,
+                        _ => d.pickup,
+                    }
                 }
+            }
+            Subject::Correction => {
+                let d = self
+                    .dispersion()
+                    .ok_or("a correction's delta-v needs a `dispersion` in the script")?;
+                let d = d
+                    .as_ref()
+                    .map_err(|e| format!("cannot compute the dispersion: {e}"))?;
+                d.throws
+                    .iter()
+                    .map(|t| t.correction.as_ref().map(|c| c.dv_mean_km_s))
+                    .try_fold(0.0f64, |m, dv| dv.map(|dv| m.max(dv)))
+                    .ok_or("the mission has no `correct`")?
             }
         })
     }

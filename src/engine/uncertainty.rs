@@ -118,7 +118,12 @@ impl Correction {
 
     /// One burn's execution error, for the burn `dv` (km/s) and three unit Gaussians for
     /// the fixed error, one along the burn and two across it.
-    pub fn execution_error(&self, dv: &crate::astro::Vec3, fixed: [f64; 3], own: [f64; 3]) -> crate::astro::Vec3 {
+    pub fn execution_error(
+        &self,
+        dv: &crate::astro::Vec3,
+        fixed: [f64; 3],
+        own: [f64; 3],
+    ) -> crate::astro::Vec3 {
         let mut e = crate::astro::Vec3::from(fixed) * self.error_km_s;
         let size = dv.norm();
         if size > 0.0 {
@@ -205,7 +210,11 @@ impl DispersionSpec {
 
     /// Whether any body's knowledge has errors.
     pub fn has_navigation(&self) -> bool {
-        self.navigation.iter().chain(self.station_navigation.iter().map(|(_, n)| n)).chain(self.payload_navigation.iter().map(|(_, n)| n)).any(|n| !n.is_exact())
+        self.navigation
+            .iter()
+            .chain(self.station_navigation.iter().map(|(_, n)| n))
+            .chain(self.payload_navigation.iter().map(|(_, n)| n))
+            .any(|n| !n.is_exact())
     }
 
     /// The catch envelope of `station`.
@@ -227,4 +236,44 @@ fn own_or(own: &[(usize, Navigation)], index: usize, all: Option<Navigation>) ->
             position_km: 0.0,
             velocity_km_s: 0.0,
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::astro::Vec3;
+    use nalgebra::Matrix3;
+    use rand::{RngExt, SeedableRng};
+    use rand_distr::StandardNormal;
+
+    #[test]
+    fn an_execution_error_s_covariance_is_its_sampled_one() {
+        // Burns drawn from a Gaussian of mean m and covariance C, each executed with
+        // Gates's errors: the errors' sampled covariance against the closed form from the
+        // burns' second moment m m^T + C.
+        let c = Correction {
+            magnitude: 0.05,
+            pointing_rad: 0.02,
+            error_km_s: 1e-7,
+            ..Correction::at(vec![0.5], 0.0)
+        };
+        let mean = Vec3::new(2e-6, -1e-6, 0.5e-6);
+        let l = Matrix3::new(3e-6, 0.0, 0.0, 1e-6, 2e-6, 0.0, -0.5e-6, 0.3e-6, 1e-6);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut z = || -> [f64; 3] { std::array::from_fn(|_| rng.sample(StandardNormal)) };
+        let n = 400_000;
+        let mut sampled = Matrix3::zeros();
+        for _ in 0..n {
+            let burn = mean + l * Vec3::from(z());
+            let e = c.execution_error(&burn, z(), z());
+            sampled += e * e.transpose();
+        }
+        sampled /= n as f64;
+        let expected = c.error_covariance(&(mean * mean.transpose() + l * l.transpose()));
+        let scale = expected.trace();
+        assert!(
+            (sampled - expected).abs().max() <= 0.01 * scale,
+            "sampled {sampled} vs closed form {expected}"
+        );
+    }
 }

@@ -235,11 +235,16 @@ fn expect(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
         (4, Some(Measure::Event)) => keywords::<EventValue>(v),
         // After a quantity, how it compares (and a pickup's `open_loop`).
         (2, Some(Measure::Pickup)) => {
-            let mut out = vec![item("open_loop", v, Some("without the corrections".into()))];
+            let mut out = vec![
+                item("open_loop", v, Some("without the corrections".into())),
+                item("worst", v, Some("the least likely catch's".into())),
+            ];
             out.extend(comparisons());
             out
         }
-        (3, Some(Measure::Pickup)) if place.last_word() == Some("open_loop") => comparisons(),
+        (3, Some(Measure::Pickup)) if matches!(place.last_word(), Some("open_loop" | "worst")) => {
+            comparisons()
+        }
         (
             2,
             Some(
@@ -248,7 +253,8 @@ fn expect(place: &Place<'_>, c: &Checker<'_>) -> Vec<Completion> {
                 | Measure::MissionTime
                 | Measure::Delivered
                 | Measure::Propellant
-                | Measure::Drift,
+                | Measure::Drift
+                | Measure::Correction,
             ),
         ) => comparisons(),
         (3, Some(Measure::Cost)) => comparisons(),
@@ -504,7 +510,7 @@ mod tests {
         assert_eq!(labels(&format!("{NET}expect event A 2 "))[0], "time");
         assert_eq!(
             labels("expect pickup "),
-            ["open_loop", "<", "<=", ">", ">=", "="]
+            ["open_loop", "worst", "<", "<=", ">", ">=", "="]
         );
         assert_eq!(labels("expect pickup open_loop ")[0], "<");
         assert_eq!(labels("expect miss ").len(), 5);

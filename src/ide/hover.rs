@@ -129,6 +129,9 @@ fn plain_word(place: &Place<'_>, word: &str) -> Option<String> {
         (Some(Statement::Expect), "open_loop") => {
             Some("open_loop: the pickup without the corrections (each catch open loop)\n".into())
         }
+        (Some(Statement::Expect), "worst") => {
+            Some("worst: the least likely catch's pickup, not the mission's\n".into())
+        }
         (Some(Statement::Use), w) if crate::lang::check::std_names().contains(&w) => {
             let text = crate::lang::check::std_text(w)?;
             let first = text.lines().next()?.trim_start_matches('#').trim();

@@ -347,9 +347,7 @@ fn statement(p: Pair<'_, Rule>, off: usize) -> Statement {
         Rule::maintain_stmt => Stmt::Maintain(block(inner.next().expect("block"), off), span),
         Rule::dispersion_stmt => Stmt::Dispersion(block(inner.next().expect("block"), off), span),
         Rule::correct_stmt => Stmt::Correct(block(inner.next().expect("block"), off), span),
-        Rule::navigation_stmt => {
-            Stmt::Navigation(block(inner.next().expect("block"), off), span)
-        }
+        Rule::navigation_stmt => Stmt::Navigation(block(inner.next().expect("block"), off), span),
         Rule::limit_stmt => {
             let name = ident(inner.next().expect("name"), off);
             Stmt::Limit(name, expr(inner.next().expect("expr"), off))

@@ -281,7 +281,10 @@ pub fn unit_help(unit: &str) -> Option<String> {
         "day" => ("day", "a time, 86400 s"),
         "deg" => ("degree", "an angle, pi/180 rad"),
         "rad" => ("radian", "an angle"),
-        "mrad" => ("milliradian", "an angle, 1e-3 rad (a burn's pointing error)"),
+        "mrad" => (
+            "milliradian",
+            "an angle, 1e-3 rad (a burn's pointing error)",
+        ),
         "urad" => ("microradian", "an angle, 1e-6 rad"),
         "kg" => ("kilogram", "a mass"),
         "t" => ("tonne", "a mass, 1000 kg"),

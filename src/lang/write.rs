@@ -193,6 +193,9 @@ fn network(scn: &Scenario) -> String {
             if let Some((_, e)) = d.station_errors.iter().find(|(i, _)| *i == k) {
                 let _ = write!(s, ", dispersion: {}", errors(e));
             }
+            if let Some((_, n)) = d.station_navigation.iter().find(|(i, _)| *i == k) {
+                let _ = write!(s, ", navigation: {}", navigation(n));
+            }
         }
         s.push_str(" }\n");
     }
@@ -200,14 +203,11 @@ fn network(scn: &Scenario) -> String {
     if let Some(d) = &scn.dispersion {
         let _ = writeln!(s, "dispersion {}", errors(&d.errors));
         let _ = writeln!(s, "set catch {}", envelope(&d.envelope));
+        if let Some(n) = &d.navigation {
+            let _ = writeln!(s, "navigation {}", navigation(n));
+        }
         if let Some(c) = &d.correction {
-            let at: Vec<String> = c.at.iter().map(|f| format!("{} %", f * 100.0)).collect();
-            let _ = writeln!(
-                s,
-                "correct {{ at: [{}], error: {:e} km/s }}",
-                at.join(", "),
-                c.error_km_s
-            );
+            let _ = writeln!(s, "correct {}", correction(c));
         }
         if let Some(p) = d.pickup_limit {
             let _ = writeln!(s, "limit pickup {} %", p * 100.0);
@@ -215,6 +215,40 @@ fn network(scn: &Scenario) -> String {
         s.push('\n');
     }
     s
+}
+
+/// A body's navigation as a block, in relay's own units.
+fn navigation(n: &crate::engine::uncertainty::Navigation) -> String {
+    format!(
+        "{{ position: {:e} km, velocity: {:e} km/s }}",
+        n.position_km, n.velocity_km_s
+    )
+}
+
+/// The corrections as a block: when, where they aim, how they err.
+fn correction(c: &crate::engine::dispersion::Correction) -> String {
+    use crate::lang::keyword::Keyword;
+    let mut fields = Vec::new();
+    if !c.at.is_empty() {
+        let at: Vec<String> = c.at.iter().map(|f| format!("{} %", f * 100.0)).collect();
+        fields.push(format!("at: [{}]", at.join(", ")));
+    }
+    if !c.before_s.is_empty() {
+        let b: Vec<String> = c.before_s.iter().map(|t| format!("{t:e} s")).collect();
+        fields.push(format!("before: [{}]", b.join(", ")));
+    }
+    fields.push(format!("aim: {}", c.aim.word()));
+    if c.magnitude == 0.0 && c.pointing_rad == 0.0 {
+        fields.push(format!("error: {:e} km/s", c.error_km_s));
+    } else {
+        fields.push(format!(
+            "error: {{ magnitude: {} %, fixed: {:e} km/s, pointing: {:e} rad }}",
+            c.magnitude * 100.0,
+            c.error_km_s,
+            c.pointing_rad
+        ));
+    }
+    format!("{{ {} }}", fields.join(", "))
 }
 
 /// A throw's errors as a block: `{ throw: [..], release: .. }`.
@@ -297,10 +331,15 @@ fn envelope(e: &crate::engine::dispersion::Envelope) -> String {
 
 /// Payloads and their ejections.
 fn payloads(scn: &Scenario, s: &mut String) {
-    for p in &scn.payloads {
-        let ballistic = p
+    for (k, p) in scn.payloads.iter().enumerate() {
+        let mut ballistic = p
             .ballistic_m2_kg
             .map_or(String::new(), |b| format!(", ballistic: {b} m^2/kg"));
+        if let Some(d) = &scn.dispersion
+            && let Some((_, n)) = d.payload_navigation.iter().find(|(i, _)| *i == k)
+        {
+            let _ = write!(ballistic, ", navigation: {}", navigation(n));
+        }
         match &p.orbit {
             Some(e) => {
                 let _ = writeln!(

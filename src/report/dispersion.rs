@@ -61,7 +61,10 @@ fn corrections_line(d: &DispersionReport) -> String {
     };
     let mut when = Vec::new();
     if !c.at.is_empty() {
-        let at: Vec<String> = c.at.iter().map(|f| format!("{} %", num(f * 100.0))).collect();
+        let at: Vec<String> =
+            c.at.iter()
+                .map(|f| format!("{} %", num(f * 100.0)))
+                .collect();
         when.push(format!("at {} of each flight", at.join(", ")));
     }
     if !c.before_s.is_empty() {
@@ -74,7 +77,11 @@ fn corrections_line(d: &DispersionReport) -> String {
     };
     let mut error = format!("execution error {} mm/s per axis", num(c.error_km_s * 1e6));
     if c.magnitude > 0.0 {
-        let _ = write!(error, ", {} % of the burn along it", num(c.magnitude * 100.0));
+        let _ = write!(
+            error,
+            ", {} % of the burn along it",
+            num(c.magnitude * 100.0)
+        );
     }
     if c.pointing_rad > 0.0 {
         let _ = write!(error, ", pointing {} mrad", num(c.pointing_rad * 1e3));
@@ -93,7 +100,10 @@ fn corrections_line(d: &DispersionReport) -> String {
         None if d.spec.has_navigation() => "; some bodies' navigation has errors".into(),
         None => "; every state known exactly".into(),
     };
-    format!("corrections {}, {aim}, {error}{knowledge}", when.join(" and "))
+    format!(
+        "corrections {}, {aim}, {error}{knowledge}",
+        when.join(" and ")
+    )
 }
 
 /// The text of `report dispersion`.

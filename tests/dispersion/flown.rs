@@ -39,7 +39,13 @@ impl Errors {
 
 /// The Lambert arc from `r1` to `r2` in `tof` nearest the velocity `near`: the same
 /// transfer (the `lambert_izzo` crate, both ways).
-fn lambert_near(r1: Vector3<f64>, r2: Vector3<f64>, tof: f64, mu: f64, near: Vector3<f64>) -> Vector3<f64> {
+fn lambert_near(
+    r1: Vector3<f64>,
+    r2: Vector3<f64>,
+    tof: f64,
+    mu: f64,
+    near: Vector3<f64>,
+) -> Vector3<f64> {
     [
         lambert_izzo::TransferWay::Short,
         lambert_izzo::TransferWay::Long,
@@ -106,7 +112,9 @@ fn fly(
     let throw_of = |j: usize| {
         *events
             .iter()
-            .find(|e| e.event.kind == EventKind::Ejection && (e.event.payload, e.event.op) == throws[j])
+            .find(|e| {
+                e.event.kind == EventKind::Ejection && (e.event.payload, e.event.op) == throws[j]
+            })
             .unwrap()
     };
     let catch_of = |j: usize| {
@@ -258,10 +266,10 @@ fn val_every_catch_s_sigmas_are_the_finite_differences_of_the_flown_mission() {
     ];
     let mut var = vec![(Vector3::<f64>::zeros(), Vector3::<f64>::zeros()); n];
     for j in 0..n {
-        for k in 0..4 {
+        for (k, &s) in sigma.iter().enumerate() {
             let (mut plus, mut minus) = (Errors::zero(n, 0), Errors::zero(n, 0));
-            plus.throws[j][k] = sigma[k];
-            minus.throws[j][k] = -sigma[k];
+            plus.throws[j][k] = s;
+            minus.throws[j][k] = -s;
             let (a, b) = (fly(&sol, &plus, None), fly(&sol, &minus, None));
             for c in 0..n {
                 let dr = (a[c].0 - b[c].0) / 2.0;
@@ -403,7 +411,9 @@ fn val_the_monte_carlo_with_navigation_is_the_sampled_flight() {
     };
     let throws = mc.throws.len();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
-    let mut z = |s: f64| -> f64 { s * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut rng) };
+    let mut z = |s: f64| -> f64 {
+        s * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut rng)
+    };
     let mut misses = vec![Vec::with_capacity(n); throws];
     for _ in 0..n {
         let mut e = Errors::zero(throws, at.len());
@@ -425,10 +435,9 @@ fn val_the_monte_carlo_with_navigation_is_the_sampled_flight() {
     }
     for (c, s) in mc.throws.iter().enumerate() {
         let mean = misses[c].iter().sum::<Vector3<f64>>() / n as f64;
-        let var = misses[c]
-            .iter()
-            .fold(Vector3::zeros(), |a, m| a + (m - mean).component_mul(&(m - mean)))
-            / (n as f64 - 1.0);
+        let var = misses[c].iter().fold(Vector3::zeros(), |a, m| {
+            a + (m - mean).component_mul(&(m - mean))
+        }) / (n as f64 - 1.0);
         for k in 0..3 {
             let (ours, theirs) = (var[k].sqrt(), s.miss_sigma_km[k]);
             assert!(

@@ -145,7 +145,7 @@ fn hostile_a_campaign_that_burns_its_stations_down_says_so() {
 #[test]
 fn hostile_expectations_that_cannot_fail_or_cannot_hold_are_named() {
     let d = scratch("vacuous");
-    let base = example("base_case_dispersion");
+    let base = example("base_case_dispersion_plan");
     write(
         &d,
         "v.relay",
@@ -328,10 +328,14 @@ fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
         "dispersion {",
         "set catch {",
         "correct {",
-        "limit pickup 40 %",
+        "limit pickup 99 %",
+        "navigation {",
+        "aim: station",
         "catch: {",
         "dispersion: {",
-        "expect pickup > 40 %",
+        "expect pickup >= 99 %",
+        "expect pickup worst >= 99 %",
+        "expect correction < 25 mm/s",
         "set snapshot",
         "report costs, stations, dispersion",
     ] {
@@ -355,6 +359,6 @@ fn hostile_the_solved_script_keeps_the_dispersion_and_the_expectations() {
             })
             .collect()
     };
-    assert_eq!(measured(&a).len(), 3);
+    assert_eq!(measured(&a).len(), 5);
     assert_eq!(measured(&a), measured(&b));
 }

@@ -11,7 +11,7 @@ pub const SIGMA_TOLERANCE: f64 = 0.2;
 /// mission of many catches that agree is rarely flagged by chance.
 const PICKUP_Z: f64 = 3.290_526_731_491_926;
 /// An axis whose sigmas are both below this share of the catch's largest is noise.
-const AXIS_FLOOR: f64 = 1e-3;
+const AXIS_FLOOR: f64 = 1e-2;
 
 /// Why the linear model does not hold at a catch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,12 +65,14 @@ pub fn compare(lin: &ThrowDispersion, mc: &CatchStats, samples: usize) -> Option
         .filter_map(|k| {
             let (l, m) = (sigma[k], mc.miss_sigma_km[k]);
             let big = l.max(m);
-            (big > AXIS_FLOOR * largest && (l - m).abs() > SIGMA_TOLERANCE * big).then_some((k, l, m))
+            (big > AXIS_FLOOR * largest && (l - m).abs() > SIGMA_TOLERANCE * big)
+                .then_some((k, l, m))
         })
         .collect();
     let hits = (mc.pickup * samples as f64).round() as usize;
     let interval = wilson_interval_z(hits, samples, PICKUP_Z);
-    let outside = samples > 0 && !(interval[0]..=interval[1]).contains(&pickup);
+    // Rounding may leave an interval's end a hair inside 0 or 1.
+    let outside = samples > 0 && (pickup < interval[0] - 1e-9 || pickup > interval[1] + 1e-9);
     (!sigmas.is_empty() || outside).then(|| Disagreement {
         sigmas,
         pickup: outside.then_some((pickup, interval)),

@@ -433,4 +433,3 @@ impl Walk for Linear<'_> {
         Ok(())
     }
 }
-

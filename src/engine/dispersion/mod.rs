@@ -2,6 +2,9 @@
 //! the linear analysis that carries every error of the mission to every catch, and the
 //! Monte Carlo that flies the whole mission with sampled errors.
 
+/// Where the linear analysis and the Monte Carlo part.
+pub mod agreement;
+mod columns;
 /// Probabilities of Gaussian vectors, computed by quadrature (never by sampling).
 pub mod gauss;
 /// The linear analysis.
@@ -13,9 +16,6 @@ pub mod monte_carlo;
 pub mod norm;
 mod sampling;
 mod schedule;
-mod columns;
-/// Where the linear analysis and the Monte Carlo part.
-pub mod agreement;
 /// The samples' statistics that shards can join: sums for a mean and standard deviation,
 /// percentiles of sorted samples, and Wilson's interval of a fraction.
 pub mod stats;

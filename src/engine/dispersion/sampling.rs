@@ -230,7 +230,9 @@ impl Walk for Flown<'_, '_> {
                 // at it before the catch.
                 let cat = catch.event.station;
                 let (t_st, st) = self.stations[cat];
-                let now = self.st_grav[cat].propagate(&st, t_st, tk - t_st).map_err(fail)?;
+                let now = self.st_grav[cat]
+                    .propagate(&st, t_st, tk - t_st)
+                    .map_err(fail)?;
                 let nav = plan.spec.navigation_of_station(cat);
                 let known = estimate(&now, &nav, &mut self.rng);
                 let changes = planned_changes(plan.sol, cat, tk, time_s);

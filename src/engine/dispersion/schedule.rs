@@ -8,8 +8,8 @@ use crate::astro::{AstroError, State, Vec3};
 use crate::engine::error::EngineError;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::Solution;
-use crate::engine::walk::{Step, Throws, timeline_with};
 use crate::engine::uncertainty::Navigation;
+use crate::engine::walk::{Step, Throws, timeline_with};
 use nalgebra::{Matrix3, Matrix6};
 
 /// Each throw's correction times, and the mission's timeline with the corrections in it.

@@ -35,8 +35,17 @@ impl Checker<'_> {
         if let (Some(a), Some(b)) = (&at, &before)
             && a.len() + b.len() > MAX_CORRECTIONS
         {
-            let p = err(&self.src, Code::Range, span, format!("a flight has at most {MAX_CORRECTIONS} corrections, not {}", a.len() + b.len()), "too many burns")
-                .with_help("keep the burns that matter: one mid-flight, one just before the catch");
+            let p = err(
+                &self.src,
+                Code::Range,
+                span,
+                format!(
+                    "a flight has at most {MAX_CORRECTIONS} corrections, not {}",
+                    a.len() + b.len()
+                ),
+                "too many burns",
+            )
+            .with_help("keep the burns that matter: one mid-flight, one just before the catch");
             self.problems.push(p);
             return;
         }
@@ -70,14 +79,31 @@ impl Checker<'_> {
         for e in items {
             let x = self.push(self.quantity(e, Dim::NONE, "at"))?;
             if !(x > 0.0 && x < 1.0) {
-                let p = err(&self.src, Code::Range, e.span(), format!("a correction is made during the flight: {} % is not", x * 100.0), "not within the flight")
-                    .with_help("a share of the flight strictly between 0 % and 100 %, such as `at: 50 %`");
+                let p = err(
+                    &self.src,
+                    Code::Range,
+                    e.span(),
+                    format!(
+                        "a correction is made during the flight: {} % is not",
+                        x * 100.0
+                    ),
+                    "not within the flight",
+                )
+                .with_help(
+                    "a share of the flight strictly between 0 % and 100 %, such as `at: 50 %`",
+                );
                 self.problems.push(p);
                 return None;
             }
             if out.last().is_some_and(|&prev| x <= prev) {
-                let p = err(&self.src, Code::Range, e.span(), "the corrections must be in order, each later than the one before", "not after the previous")
-                    .with_help("list the shares in increasing order: `at: [30 %, 80 %]`");
+                let p = err(
+                    &self.src,
+                    Code::Range,
+                    e.span(),
+                    "the corrections must be in order, each later than the one before",
+                    "not after the previous",
+                )
+                .with_help("list the shares in increasing order: `at: [30 %, 80 %]`");
                 self.problems.push(p);
                 return None;
             }
@@ -91,10 +117,22 @@ impl Checker<'_> {
         let items = self.one_or_list(f, "write `before: 300 s` or `before: [1 h, 300 s]`")?;
         let mut out: Vec<f64> = Vec::new();
         for e in items {
-            let x = self.bounded_positive(e, Dim::TIME, "a correction's lead time", (1e9, "1e9 s"), "how long before the catch the burn is made: write e.g. `before: 300 s`")?;
+            let x = self.bounded_positive(
+                e,
+                Dim::TIME,
+                "a correction's lead time",
+                (1e9, "1e9 s"),
+                "how long before the catch the burn is made: write e.g. `before: 300 s`",
+            )?;
             if out.last().is_some_and(|&prev| x >= prev) {
-                let p = err(&self.src, Code::Range, e.span(), "the lead times must be in order, the earliest burn first", "not shorter than the previous")
-                    .with_help("list the longest lead first: `before: [1 h, 300 s]`");
+                let p = err(
+                    &self.src,
+                    Code::Range,
+                    e.span(),
+                    "the lead times must be in order, the earliest burn first",
+                    "not shorter than the previous",
+                )
+                .with_help("list the longest lead first: `before: [1 h, 300 s]`");
                 self.problems.push(p);
                 return None;
             }
@@ -110,8 +148,17 @@ impl Checker<'_> {
             v => vec![self.push(self.expr_of(v))?],
         };
         if items.is_empty() || items.len() > MAX_CORRECTIONS {
-            let p = err(&self.src, Code::Range, f.value.span(), format!("a flight has 1 to {MAX_CORRECTIONS} corrections, not {}", items.len()), "out of range")
-                .with_help(help.to_string());
+            let p = err(
+                &self.src,
+                Code::Range,
+                f.value.span(),
+                format!(
+                    "a flight has 1 to {MAX_CORRECTIONS} corrections, not {}",
+                    items.len()
+                ),
+                "out of range",
+            )
+            .with_help(help.to_string());
             self.problems.push(p);
             return None;
         }
@@ -128,8 +175,14 @@ impl Checker<'_> {
         };
         let map = self.fields("error", fields, &block_fields("error"));
         if map.is_empty() {
-            let p = err(&self.src, Code::Missing, *span, "an execution error needs `magnitude`, `fixed` or `pointing`", "no errors given")
-                .with_help("write `error: { magnitude: 0.1 %, fixed: 0.05 mm/s, pointing: 1 mrad }`");
+            let p = err(
+                &self.src,
+                Code::Missing,
+                *span,
+                "an execution error needs `magnitude`, `fixed` or `pointing`",
+                "no errors given",
+            )
+            .with_help("write `error: { magnitude: 0.1 %, fixed: 0.05 mm/s, pointing: 1 mrad }`");
             self.problems.push(p);
             return None;
         }
@@ -153,8 +206,14 @@ impl Checker<'_> {
     fn navigation_fields(&mut self, fields: &[BlockField], at: Span) -> Option<Navigation> {
         let map = self.fields("navigation", fields, &block_fields("navigation"));
         if map.is_empty() {
-            let p = err(&self.src, Code::Missing, at, "a navigation needs `position` or `velocity`", "no errors given")
-                .with_help("write `navigation { position: 0.5 m, velocity: 0.5 mm/s }` (GPS in LEO)");
+            let p = err(
+                &self.src,
+                Code::Missing,
+                at,
+                "a navigation needs `position` or `velocity`",
+                "no errors given",
+            )
+            .with_help("write `navigation { position: 0.5 m, velocity: 0.5 mm/s }` (GPS in LEO)");
             self.problems.push(p);
             return None;
         }

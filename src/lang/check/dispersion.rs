@@ -40,7 +40,13 @@ impl Checker<'_> {
     }
 
     /// A non-negative quantity of `dim` at most `max` (in base units), or a diagnostic.
-    pub(super) fn sigma(&mut self, e: &Expr, dim: Dim, what: &str, max: (f64, &str)) -> Option<f64> {
+    pub(super) fn sigma(
+        &mut self,
+        e: &Expr,
+        dim: Dim,
+        what: &str,
+        max: (f64, &str),
+    ) -> Option<f64> {
         let x = self.push(self.quantity(e, dim, what))?;
         if !(0.0..=max.0).contains(&x) {
             let p = err(

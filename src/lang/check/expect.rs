@@ -60,7 +60,11 @@ pub enum Subject {
     Pickup {
         /// Without the corrections.
         open_loop: bool,
+        /// The least likely catch's, not the mission's.
+        worst: bool,
     },
+    /// The largest mean correction delta-v of a flight (with `correct`).
+    Correction,
 }
 
 impl Subject {
@@ -73,7 +77,7 @@ impl Subject {
                 Dim::NONE
             }
             Subject::Cost(CostKind::Apsis) | Subject::Miss | Subject::Drift => Dim::LENGTH,
-            Subject::Vrel | Subject::Closing => Dim::SPEED,
+            Subject::Vrel | Subject::Closing | Subject::Correction => Dim::SPEED,
             Subject::MissionTime => Dim::TIME,
             Subject::Propellant => Dim::MASS,
             Subject::Station { value, .. } => match value {
@@ -283,6 +287,7 @@ impl Checker<'_> {
             Subject::Cost(_)
             | Subject::Miss
             | Subject::Closing
+            | Subject::Correction
             | Subject::Vrel
             | Subject::MissionTime
             | Subject::Delivered
@@ -387,8 +392,11 @@ impl Checker<'_> {
             Measure::Drift => (Subject::Drift, 1),
             Measure::Pickup => {
                 let open_loop = words.get(1).is_some_and(|w| w.name == "open_loop");
-                (Subject::Pickup { open_loop }, 1 + usize::from(open_loop))
+                let worst = words.get(1).is_some_and(|w| w.name == "worst");
+                let used = 1 + usize::from(open_loop || worst);
+                (Subject::Pickup { open_loop, worst }, used)
             }
+            Measure::Correction => (Subject::Correction, 1),
             Measure::Station => {
                 let s = station(need(
                     1,

@@ -64,7 +64,7 @@ fn regress_the_editor_grammar_knows_every_word() {
             .into_iter()
             .filter(|w| Clause::parse(w).is_none()),
     );
-    values.extend(["initial", "final"]);
+    values.extend(["initial", "final", "worst"]);
     for w in values {
         assert!(whole(&word, w), "word `{w}`");
     }

@@ -26,8 +26,10 @@ pub enum Measure {
     Station,
     /// `event PAYLOAD N WHAT`
     Event,
-    /// `pickup [open_loop]`
+    /// `pickup [open_loop | worst]`
     Pickup,
+    /// `correction`
+    Correction,
     /// `payload NAME ELEMENT`
     Payload,
     /// `restore NAME`
@@ -47,7 +49,8 @@ keyword!(Measure, "quantity",
     Measure::Event => "event", "event PAYLOAD N time | vrel | tof | a | arrival | catch_vrel | catch_a: the payload's N-th operation (its N-th `eject`, from 1)";
     Measure::Payload => "payload", "payload NAME a | e | rp | ra | xi: a payload's osculating element at the mission's end (free after a toss, or its station's)";
     Measure::Restore => "restore", "restore NAME: the delta-v that returns station NAME to its design orbit (a speed)";
-    Measure::Pickup => "pickup", "pickup [open_loop]: the mission's probability of every catch, with its corrections (a share, with `dispersion`)";
+    Measure::Pickup => "pickup", "pickup [open_loop | worst]: the mission's probability of every catch, with its corrections (a share, with `dispersion`); `worst`: the least likely catch's";
+    Measure::Correction => "correction", "the largest mean correction delta-v of a flight, its burns together (a speed, with `correct`)";
 );
 
 /// A cost an `expect` can name.

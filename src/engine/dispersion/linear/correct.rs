@@ -27,8 +27,8 @@ impl Linear<'_> {
             let st = &mut self.stations[cat];
             st.advance(tk).map_err(fail)?;
             let changes = planned_changes(self.sol, cat, tk, time_s);
-            let psi = predict_stm(self.sol, st.grav, &st.state, tk, time_s, &changes)
-                .map_err(fail)?;
+            let psi =
+                predict_stm(self.sol, st.grav, &st.state, tk, time_s, &changes).map_err(fail)?;
             let mut known = st.d.clone();
             if let Some(col) = self.columns.burn(j, b, Source::CatcherNavigation) {
                 let nav = self.spec.navigation_of_station(cat);
@@ -54,8 +54,8 @@ impl Linear<'_> {
             let nav = self.spec.navigation_of_payload(throw.event.payload);
             add_navigation(&mut known, col, navigation_map(&nav, &flown.state));
         }
-        let mut burn: Matrix3xX<f64> = g * known.fixed_rows::<3>(0)
-            + (keep - Matrix3::identity()) * known.fixed_rows::<3>(3);
+        let mut burn: Matrix3xX<f64> =
+            g * known.fixed_rows::<3>(0) + (keep - Matrix3::identity()) * known.fixed_rows::<3>(3);
         if let Some(t) = target {
             burn += pinv * t;
         }
