@@ -413,3 +413,46 @@ def test_oem_covariance_blocks_read_back_by_an_independent_parser(tmp_path):
     # 1 mm/s on each axis of the thrower's frame: 1e-12 km^2/s^2 on each inertial axis.
     assert np.allclose(np.diag(first.matrix)[3:], 1e-12, rtol=1e-7)
     assert np.allclose(first.matrix, first.matrix.T)
+
+
+@pytest.mark.parametrize("suffix", [".parquet", ".csv"])
+def test_the_samples_table_is_read_by_pandas_and_polars_and_its_shards_concatenate(tmp_path, suffix):
+    pd = pytest.importorskip("pandas")
+    pl = pytest.importorskip("polars")
+    exe = str(ROOT / "target" / "release" / "relay")
+
+    def run(out, *extra):
+        done = subprocess.run(
+            [exe, "run", str(DISPERSION), "--json", "--samples", "600", "--seed", "7",
+             "--samples-out", str(out), *extra],
+            capture_output=True, text=True, check=True)
+        return json.loads(done.stdout)["dispersion"]["monte_carlo"]
+
+    whole = tmp_path / f"whole{suffix}"
+    mc = run(whole)
+    read_pd = pd.read_parquet if suffix == ".parquet" else pd.read_csv
+    read_pl = pl.read_parquet if suffix == ".parquet" else pl.read_csv
+    table, other = read_pd(whole), read_pl(whole)
+    columns = ["sample", "seed", "payload", "op", "station", "miss_r_m", "miss_s_m",
+               "miss_w_m", "speed_m_s", "caught", "correction_dv_m_s", "status"]
+    assert list(table.columns) == columns and other.columns == columns
+    assert len(table) == 600 * len(mc["throws"]) == other.height
+    assert (table["seed"] == 7).all() and (table["status"] == "flown").all()
+    # The caught fraction of every catch is the JSON's pickup; its misses' spread the
+    # JSON's sigma.
+    for t in mc["throws"]:
+        rows = table[(table["payload"] == t["payload"]) & (table["op"] == t["op"])]
+        assert len(rows) == 600
+        assert rows["caught"].mean() == pytest.approx(t["pickup"], abs=1e-12)
+        for k, axis in enumerate(["miss_r_m", "miss_s_m", "miss_w_m"]):
+            assert rows[axis].std() == pytest.approx(t["miss_sigma_m"][k], rel=1e-9)
+    assert other.filter(pl.col("caught")).height == int(table["caught"].sum())
+    # Three shards' tables together are the whole run's rows.
+    parts = []
+    for k in (1, 2, 3):
+        out = tmp_path / f"part{k}{suffix}"
+        run(out, "--shard", f"{k}/3")
+        parts.append(read_pd(out))
+    joined = pd.concat(parts).sort_values(["sample", "payload", "op"]).reset_index(drop=True)
+    ordered = table.sort_values(["sample", "payload", "op"]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(joined, ordered)

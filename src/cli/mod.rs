@@ -68,6 +68,9 @@ enum Command {
         /// Fly only samples K, K+N, K+2N, ... of the Monte Carlo (K from 1).
         #[arg(long, value_name = "K/N", value_parser = parse_shard, requires = "samples")]
         shard: Option<(usize, usize)>,
+        /// Write every sample's every catch as one row of a table (.parquet or .csv).
+        #[arg(long, value_name = "FILE", requires = "samples")]
+        samples_out: Option<PathBuf>,
     },
     /// Solve a script and write its figures as SVG: trajectories, per-station stairs, v_rel.
     Plot {
@@ -267,6 +270,7 @@ pub fn main_with(cli: Cli) -> i32 {
             samples,
             seed,
             shard,
+            samples_out,
         } => {
             let progress = std::io::stderr().is_terminal();
             let mut rerun: Vec<RerunSink> = rrd.into_iter().map(RerunSink::File).collect();
@@ -287,6 +291,7 @@ pub fn main_with(cli: Cli) -> i32 {
                     seed,
                     shard,
                 }),
+                samples_out,
             };
             run_file(
                 &file,

@@ -109,6 +109,8 @@ pub struct RunOptions {
     pub sample_step_s: f64,
     /// Fly a Monte Carlo of the script's `dispersion` with these samples.
     pub samples: Option<SampleOptions>,
+    /// Write every sample's every catch here (Parquet or CSV).
+    pub samples_out: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -241,7 +243,8 @@ pub fn run_checked(
     run.notes = notes;
     run.solution = Some(solution);
     if let Some(samples) = &o.samples {
-        run.monte_carlo = Some(phases::monte_carlo(&run, samples, o.progress)?);
+        let out = o.samples_out.as_deref();
+        run.monte_carlo = Some(phases::monte_carlo(&run, samples, out, o.progress)?);
     }
     run.notes.extend(warnings::pickup(&run));
     run.notes.extend(warnings::release(&run));

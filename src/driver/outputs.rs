@@ -95,6 +95,10 @@ pub(super) fn check_outputs(
     if let Some(p) = &o.czml {
         crate::files::check_output(p, inputs)?;
     }
+    if let Some(p) = &o.samples_out {
+        crate::export::samples::check_format(p)?;
+        crate::files::check_output(p, inputs)?;
+    }
     for sink in &o.rerun {
         if let RerunSink::File(p) = sink {
             crate::files::check_output(p, inputs)?;

@@ -316,6 +316,7 @@ fn export(
 pub(super) fn monte_carlo(
     run: &Run,
     samples: &crate::engine::dispersion::SampleOptions,
+    samples_out: Option<&std::path::Path>,
     progress: bool,
 ) -> Result<crate::engine::dispersion::MonteCarlo, Failure> {
     let prog = &run.program;
@@ -366,10 +367,53 @@ pub(super) fn monte_carlo(
             b.inc(1);
         }
     };
-    let mc = crate::engine::dispersion::monte_carlo(&prog.scenario, sol, spec, samples, &tick)
-        .map_err(|e| Failure::Problems(vec![super::engine_problem(prog, &e)]));
+    let mut table = match samples_out {
+        Some(path) => Some(
+            crate::export::samples::SamplesTable::create(path, samples.seed, catch_names(run))
+                .map_err(Failure::Plain)?,
+        ),
+        None => None,
+    };
+    let mut sink =
+        |i: usize, c: Result<&[Option<crate::engine::dispersion::CatchSample>], &str>| {
+            table.as_mut().map_or(Ok(()), |t| t.add(i, c))
+        };
+    let mc = crate::engine::dispersion::monte_carlo_with(
+        &prog.scenario,
+        sol,
+        spec,
+        samples,
+        &tick,
+        &mut sink,
+    )
+    .map_err(|e| Failure::Problems(vec![super::engine_problem(prog, &e)]));
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    mc
+    let mc = mc?;
+    if let (Some(t), Some(path)) = (table, samples_out) {
+        t.finish()
+            .map_err(|e| Failure::Plain(format!("cannot write {}: {e}", path.display())))?;
+    }
+    Ok(mc)
+}
+
+/// Each catch of the plan's throws, in their order: payload, operation (from 1) and the
+/// catching station, for the samples' table.
+fn catch_names(run: &Run) -> crate::export::samples::CatchNames {
+    let scn = &run.program.scenario;
+    let Some(sol) = &run.solution else {
+        return Vec::new();
+    };
+    crate::engine::walk::Throws::of(sol)
+        .pairs
+        .iter()
+        .map(|(t, c)| {
+            (
+                scn.payloads[t.event.payload].name.clone(),
+                t.event.op as u32 + 1,
+                scn.stations[c.event.station].name.clone(),
+            )
+        })
+        .collect()
 }

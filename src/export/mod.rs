@@ -10,6 +10,8 @@ pub mod czml;
 /// CCSDS Orbit Ephemeris Messages (OEM 2.0, CCSDS 502.0-B-3), in the KVN text form: one file
 /// per station and per payload, one segment per piece between events.
 pub mod oem;
+/// `--samples-out`: the Monte Carlo's samples as a Parquet or CSV table.
+pub mod samples;
 
 /// The sample step of the OEM and CZML when none is asked for, s.
 pub const DEFAULT_STEP_S: f64 = 60.0;

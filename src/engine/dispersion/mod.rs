@@ -21,6 +21,9 @@ mod schedule;
 pub mod stats;
 
 pub use linear::{CorrectionBurn, CorrectionResult, DispersionReport, ThrowDispersion, analyse};
-pub use monte_carlo::{CatchStats, EnergyStats, MonteCarlo, SampleOptions, monte_carlo};
+pub use monte_carlo::{
+    CatchStats, EnergyStats, MonteCarlo, SampleOptions, SampleSink, monte_carlo, monte_carlo_with,
+};
+pub use sampling::CatchSample;
 
 pub use crate::engine::uncertainty::{Correction, DispersionSpec, Envelope, ThrowErrors};

@@ -2,7 +2,7 @@
 //! flies the whole mission, re-aiming each later throw from the states it reached.
 
 use super::DispersionSpec;
-use super::sampling::{Plan, Sample, fly};
+use super::sampling::{CatchSample, Plan, Sample, fly};
 use super::stats::{Moments, percentile, wilson_interval};
 use crate::astro::State;
 use crate::engine::error::EngineError;
@@ -135,6 +135,12 @@ pub struct MonteCarlo {
 /// How many samples keep their flights for the cloud of trajectories.
 const CLOUD_SAMPLES: usize = 64;
 
+/// What sees every sample as it is flown, in index order: its index and its catches (in
+/// the order of the plan's throws), or why it could not be flown. An error it returns ends
+/// the Monte Carlo with that error.
+pub type SampleSink<'s> =
+    dyn FnMut(usize, Result<&[Option<CatchSample>], &str>) -> Result<(), String> + 's;
+
 /// Flies the samples of `opts` of the mission `sol` under the errors of `spec`.
 /// `tick` is called once per sample flown (for a progress bar).
 pub fn monte_carlo(
@@ -143,6 +149,19 @@ pub fn monte_carlo(
     spec: &DispersionSpec,
     opts: &SampleOptions,
     tick: &(dyn Fn() + Sync),
+) -> Result<MonteCarlo, EngineError> {
+    monte_carlo_with(scn, sol, spec, opts, tick, &mut |_, _| Ok(()))
+}
+
+/// [`monte_carlo`], each sample also shown to `sink` as it is flown (for a table of the
+/// samples written as they come, whatever their number).
+pub fn monte_carlo_with(
+    scn: &Scenario,
+    sol: &Solution,
+    spec: &DispersionSpec,
+    opts: &SampleOptions,
+    tick: &(dyn Fn() + Sync),
+    sink: &mut SampleSink,
 ) -> Result<MonteCarlo, EngineError> {
     crate::engine::tip::refuse_tips(scn, "the Monte Carlo")?;
     let plan = Plan::new(scn, sol, spec)?;
@@ -175,10 +194,20 @@ pub fn monte_carlo(
             return Err(EngineError::Interrupted);
         }
         for (&i, s) in chunk.iter().zip(samples) {
-            match s {
-                Ok(s) => acc.add(s),
-                Err(e) => acc.add_failed(i, e.to_string()),
-            }
+            let shown = match s {
+                Ok(s) => {
+                    let shown = sink(i, Ok(&s.catches));
+                    acc.add(s);
+                    shown
+                }
+                Err(e) => {
+                    let why = e.to_string();
+                    let shown = sink(i, Err(&why));
+                    acc.add_failed(i, why);
+                    shown
+                }
+            };
+            shown.map_err(EngineError::Settings)?;
         }
     }
     Ok(acc.finish(&plan, sol, opts, plan_digest(scn, sol, spec)))

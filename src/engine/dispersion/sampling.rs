@@ -48,7 +48,8 @@ impl<'a> Plan<'a> {
 }
 
 /// One catch of one sample.
-pub(super) struct CatchSample {
+#[derive(Debug, Clone)]
+pub struct CatchSample {
     /// The miss as flown, on the catcher's R, S, W axes, km.
     pub miss_km: Vec3,
     /// The relative-velocity error as flown, km/s.

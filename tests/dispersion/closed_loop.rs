@@ -1,0 +1,145 @@
+//! The closed loop from a user's side: the 99 % example against its Monte Carlo, a catch
+//! the linear model does not reproduce flagged, and the samples' table refused where it
+//! would overwrite an input.
+
+use crate::builder::Relay;
+
+#[test]
+fn val_the_closed_loop_example_is_caught_99_percent_and_its_linear_analysis_holds() {
+    // Navigation errors, two corrections aimed at the tracked catcher: every catch and
+    // the mission at least 99 %, linear and sampled; the sampled delta-v of each flight's
+    // corrections that of the linear analysis; no catch flagged.
+    let out = Relay::new()
+        .args(&[
+            "run",
+            "examples/base_case_dispersion.relay",
+            "--json",
+            "--samples",
+            "4000",
+            "--seed",
+            "3",
+        ])
+        .run();
+    let j: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let d = &j["dispersion"];
+    assert_eq!(d["correct"]["aim"], "station");
+    assert_eq!(d["navigation"]["position_m"], 0.5);
+    assert!(d["pickup_corrected"].as_f64().unwrap() >= 0.99);
+    let mc = &d["monte_carlo"];
+    assert!(mc["pickup"].as_f64().unwrap() >= 0.99, "{mc}");
+    for (lin, s) in d["throws"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(mc["throws"].as_array().unwrap())
+    {
+        let c = &lin["correction"];
+        assert!(c["pickup"].as_f64().unwrap() >= 0.99, "{lin}");
+        assert!(s["pickup"].as_f64().unwrap() >= 0.99, "{s}");
+        assert!(s.get("linear_disagrees").is_none(), "{s}");
+        let (lin_dv, mc_dv) = (
+            c["dv_mean_m_s"].as_f64().unwrap(),
+            s["correction_dv_m_s"][0].as_f64().unwrap(),
+        );
+        assert!(
+            (lin_dv - mc_dv).abs() <= 0.03 * lin_dv,
+            "{lin_dv} vs {mc_dv}"
+        );
+        assert_eq!(c["burns_dv_mean_m_s"].as_array().unwrap().len(), 2);
+    }
+}
+
+#[test]
+fn val_a_catch_the_linear_model_does_not_reproduce_is_flagged() {
+    // Throws 50 m/s off, open loop, over flights of up to ten hours: the misses are
+    // hundreds of kilometres and no longer linear in the errors.
+    let base = std::fs::read_to_string("examples/base_case_dispersion_plan.relay").unwrap();
+    let script: String = base
+        .replace("throw: 1 mm/s", "throw: 50 m/s")
+        .replace(
+            "radius: 10 m, speed: 0.5 m/s",
+            "radius: 500 km, speed: 5 km/s",
+        )
+        .lines()
+        .filter(|l| {
+            !l.starts_with("correct") && !l.starts_with("expect") && !l.starts_with("limit")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let out = Relay::new()
+        .script(&script)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--json",
+            "--samples",
+            "2000",
+            "--seed",
+            "1",
+        ])
+        .stderr_has("the linear analysis does not hold at")
+        .run();
+    let j: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let flagged: Vec<&str> = j["dispersion"]["monte_carlo"]["throws"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|s| s["linear_disagrees"].as_str())
+        .collect();
+    assert!(flagged.len() >= 3, "{flagged:?}");
+    assert!(flagged.iter().all(|f| f.contains("sampled")), "{flagged:?}");
+    // The same mission at 1 mm/s is linear: nothing flagged.
+    let small = script.replace("throw: 50 m/s", "throw: 1 mm/s");
+    let out = Relay::new()
+        .script(&small)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--json",
+            "--samples",
+            "2000",
+            "--seed",
+            "1",
+        ])
+        .run();
+    assert!(!out.stderr.contains("does not hold"), "{}", out.stderr);
+}
+
+#[test]
+fn hostile_a_samples_table_is_never_written_over_an_input_nor_in_an_unknown_format() {
+    let script = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    Relay::new()
+        .script(&script)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--samples",
+            "10",
+            "--samples-out",
+            "mission.relay",
+        ])
+        .code(1)
+        .stderr_has("mission.relay")
+        .run();
+    let kept = Relay::new()
+        .script(&script)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--samples",
+            "10",
+            "--samples-out",
+            "s.txt",
+        ])
+        .code(1)
+        .stderr_has("a .parquet or a .csv file")
+        .run();
+    // Refused before the mission is flown: no report, and the script is untouched.
+    assert!(!kept.stdout.contains("== dispersion"), "{}", kept.stdout);
+    Relay::new()
+        .script(&script)
+        .args(&["run", "mission.relay", "--samples-out", "s.csv"])
+        .code(2)
+        .stderr_has("--samples")
+        .run();
+}
