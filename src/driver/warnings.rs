@@ -423,7 +423,7 @@ pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
                     format!("the dispersion analysis failed: {e}"),
                     "not analysed",
                 )
-                .with_help("change the corrections' `at`, or the plan's transfers")
+                .with_help("change the corrections' `at` or `before`, or the plan's transfers")
             })
             .collect(),
         Ok(d) => {

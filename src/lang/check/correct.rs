@@ -26,12 +26,6 @@ impl Checker<'_> {
             Some(f) => self.correction_lead_times(f),
             None => Some(Vec::new()),
         };
-        if !map.contains_key("at") && !map.contains_key("before") {
-            let p = err(&self.src, Code::Missing, span, "a correction needs `at` or `before`", "no burns")
-                .with_help("write `at: 50 %` (a share of each flight), `before: 300 s` (that long before each catch), or both");
-            self.problems.push(p);
-            return;
-        }
         if let (Some(a), Some(b)) = (&at, &before)
             && a.len() + b.len() > MAX_CORRECTIONS
         {
@@ -57,6 +51,13 @@ impl Checker<'_> {
             None => Some((0.0, 0.0, 0.0)),
             Some(f) => self.execution_error(&f.value),
         };
+        if !map.contains_key("at") && !map.contains_key("before") {
+            let p = err(&self.src, Code::Missing, span, "a correction needs `at` or `before`", "no burns")
+                .with_help("write `at: 50 %` (a share of each flight), `before: 300 s` (that long before each catch), or both");
+            self.problems.push(p);
+            return;
+        }
+
         if let (Some(at), Some(before_s), Some(aim), Some((error_km_s, magnitude, pointing_rad))) =
             (at, before, aim, error)
         {
@@ -236,12 +237,13 @@ impl Checker<'_> {
 
     pub(super) fn navigation_stmt(&mut self, fields: &[BlockField], span: Span) {
         let nav = self.navigation_fields(fields, span);
-        if let Some((_, first)) = &self.dispersion.navigation {
+        if let Some(first) = &self.dispersion.navigation_written {
             let p = err(&self.src, Code::Duplicate, span, "a second `navigation`", "written again")
                 .with_help(format!("a mission has one `navigation` (the first is in {}); give a station or payload its own with `navigation: {{ ... }}` in its block", first.src.name()));
             self.problems.push(p);
             return;
         }
+        self.dispersion.navigation_written = Some(self.origin(span));
         if let Some(n) = nav {
             self.dispersion.navigation = Some((n, self.origin(span)));
         }

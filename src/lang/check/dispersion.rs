@@ -22,6 +22,8 @@ pub(super) struct PendingDispersion {
     pub(super) envelope: Option<(Envelope, Origin)>,
     pub(super) correction: Option<(Correction, Origin)>,
     pub(super) navigation: Option<(Navigation, Origin)>,
+    /// Where the first `navigation` was written (also one refused).
+    pub(super) navigation_written: Option<Origin>,
     pub(super) station_navigation: Vec<(String, Navigation, Origin)>,
     pub(super) payload_navigation: Vec<(String, Navigation, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
