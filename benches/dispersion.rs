@@ -1,5 +1,7 @@
 //! Benchmarks of the dispersion analysis: the linear analysis of the base case against its
-//! plain solve, and 10,000 Monte Carlo samples under two-body gravity and J2.
+//! plain solve, and 10,000 Monte Carlo samples under two-body gravity and J2; the closed
+//! loop (navigation, two corrections aimed at the tracked catcher) of the base case and of
+//! the LEO network under the full force model.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use relay::engine::dispersion::linear::mission_pickup;
@@ -7,6 +9,7 @@ use relay::engine::dispersion::{
     Correction, DispersionSpec, Envelope, SampleOptions, ThrowErrors, analyse, monte_carlo,
 };
 use relay::engine::scenario::GravityModel;
+use relay::engine::uncertainty::{Aim, Navigation};
 use relay::engine::{Scenario, TrafficMode, estimate, solve};
 use std::hint::black_box;
 use std::time::Duration;
@@ -36,6 +39,28 @@ fn base_case(gravity: GravityModel) -> Scenario {
     estimate(&scn).unwrap()
 }
 
+/// The closed loop of the 99 % example: 0.5 m and 0.5 mm/s of navigation, corrections at
+/// 50 % and 95 % aimed at the tracked catcher.
+fn closed_loop() -> DispersionSpec {
+    let mut correction = Correction::at(vec![0.5, 0.95], 1e-7);
+    correction.aim = Aim::Station;
+    DispersionSpec {
+        correction: Some(correction),
+        navigation: Some(Navigation {
+            position_km: 0.5e-3,
+            velocity_km_s: 0.5e-6,
+        }),
+        ..spec(false)
+    }
+}
+
+/// The LEO example (zonal 6, drag, the Moon and Sun) with the closed loop.
+fn leo() -> Scenario {
+    let text = std::fs::read_to_string("examples/leo_drag.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("leo_drag.relay", &text, None).unwrap();
+    prog.scenario
+}
+
 fn bench_linear(c: &mut Criterion) {
     let scn = base_case(GravityModel::TwoBody);
     let sol = solve(&scn).unwrap();
@@ -49,6 +74,10 @@ fn bench_linear(c: &mut Criterion) {
             b.iter(|| analyse(black_box(&scn), black_box(&sol), &d).unwrap())
         });
     }
+    let d = closed_loop();
+    g.bench_function("linear_closed_loop", |b| {
+        b.iter(|| analyse(black_box(&scn), black_box(&sol), &d).unwrap())
+    });
     // What `limit pickup` in an optimization computes per candidate.
     let d = spec(true);
     g.bench_function("pickup_corrected", |b| {
@@ -78,7 +107,23 @@ fn bench_monte_carlo(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
         });
+        let d = closed_loop();
+        g.bench_function(format!("closed_loop_{name}"), |b| {
+            b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
+        });
     }
+    let scn = leo();
+    let sol = solve(&scn).unwrap();
+    let d = closed_loop();
+    let opts = SampleOptions {
+        samples: 10_000,
+        seed: 1,
+        shard: None,
+    };
+    g.sample_size(10).measurement_time(Duration::from_secs(120));
+    g.bench_function("closed_loop_leo_full_force", |b| {
+        b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
+    });
     g.finish();
 }
 
