@@ -187,6 +187,8 @@ pub struct Run {
     pub figures: Option<(Vec<PathBuf>, Option<String>)>,
     /// The Monte Carlo of the `dispersion`, when `RunOptions::samples` asked for one.
     pub monte_carlo: Option<MonteCarlo>,
+    /// What `optimize corrections` chose (its schedule is the dispersion's from then on).
+    pub correction_search: Option<crate::engine::dispersion::search::SearchResult>,
 }
 
 /// Checks a script.
@@ -225,6 +227,7 @@ pub fn run_checked(
         wrote: Vec::new(),
         figures: None,
         monte_carlo: None,
+        correction_search: None,
     };
     let p = &run.program;
     if !p.simulate && !o.writes() && p.reports.is_empty() && p.optimize.is_none() {
@@ -242,6 +245,7 @@ pub fn run_checked(
     notes.extend(found);
     run.notes = notes;
     run.solution = Some(solution);
+    phases::search_corrections(&mut run)?;
     if let Some(samples) = &o.samples {
         let out = o.samples_out.as_deref();
         run.monte_carlo = Some(phases::monte_carlo(&run, samples, out, o.progress)?);

@@ -230,7 +230,21 @@ pub(super) fn figures(
         files.push(write_figure(dir, "pareto.svg", &svg)?);
     }
     if let Some((d, mc)) = dispersion {
-        let svg = crate::viz::dispersion_plot::ellipses_svg(&prog.scenario, d)?;
+        // With navigation errors, the corrected ellipses as they would be with every state
+        // known exactly, beside them.
+        let known = match &prog.scenario.dispersion {
+            Some(spec) if spec.has_navigation() && spec.correction.is_some() => {
+                let exact = crate::engine::dispersion::DispersionSpec {
+                    navigation: None,
+                    station_navigation: Vec::new(),
+                    payload_navigation: Vec::new(),
+                    ..spec.clone()
+                };
+                crate::engine::dispersion::analyse(&prog.scenario, sol, &exact).ok()
+            }
+            _ => None,
+        };
+        let svg = crate::viz::dispersion_plot::ellipses_svg(&prog.scenario, d, known.as_ref())?;
         files.push(write_figure(dir, "dispersion.svg", &svg)?);
         if let Some(mc) = mc {
             let svg = crate::viz::dispersion_plot::histograms_svg(&prog.scenario, d, mc)?;

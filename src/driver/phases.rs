@@ -417,3 +417,30 @@ fn catch_names(run: &Run) -> crate::export::samples::CatchNames {
         })
         .collect()
 }
+
+/// `optimize corrections`: chooses every flight's correction times by the linear
+/// analysis, and makes them the dispersion's (so the analysis, the Monte Carlo and the
+/// outputs fly them).
+pub(super) fn search_corrections(run: &mut Run) -> Result<(), Failure> {
+    let prog = &run.program;
+    let (Some((goal, _)), Some(spec), Some(sol)) = (
+        &prog.correction_search,
+        &prog.scenario.dispersion,
+        &run.solution,
+    ) else {
+        return Ok(());
+    };
+    let found = crate::engine::dispersion::search::search(&prog.scenario, sol, spec, goal)
+        .map_err(|e| Failure::Problems(vec![super::engine_problem(prog, &e)]))?;
+    if let Some(c) = run
+        .program
+        .scenario
+        .dispersion
+        .as_mut()
+        .and_then(|d| d.correction.as_mut())
+    {
+        c.per_throw = Some(found.flights.iter().map(|f| f.at.clone()).collect());
+    }
+    run.correction_search = Some(found);
+    Ok(())
+}

@@ -205,10 +205,11 @@ pub fn json(run: &Run) -> RunJson {
         campaign: json::maintenance::campaign(scn, sol),
         pareto: json::pareto(&prog.front),
         expectations: (!expectations.is_empty()).then_some(expectations),
-        dispersion: run
-            .dispersion()
-            .and_then(|d| d.as_ref().ok())
-            .map(|d| json::dispersion::dispersion(scn, d, run.monte_carlo.as_ref())),
+        dispersion: run.dispersion().and_then(|d| d.as_ref().ok()).map(|d| {
+            let mut j = json::dispersion::dispersion(scn, d, run.monte_carlo.as_ref());
+            j.correction_search = run.correction_search.clone();
+            j
+        }),
         sizing: prog
             .reports
             .contains(&ReportKind::Sizing)
@@ -287,7 +288,14 @@ pub fn render_report(kind: ReportKind, run: &Run, full: bool) -> String {
                 "no `dispersion` in the script: add `dispersion { throw: 1 mm/s, release: 1 ms }`\n"
                     .into()
             }
-            Some(Ok(d)) => report::dispersion::dispersion(scn, d, run.monte_carlo.as_ref(), full),
+            Some(Ok(d)) => {
+                let mut text =
+                    report::dispersion::dispersion(scn, d, run.monte_carlo.as_ref(), full);
+                if let Some(s) = &run.correction_search {
+                    text.push_str(&report::dispersion::search(scn, s));
+                }
+                text
+            }
             Some(Err(e)) => failed("dispersion", e),
         },
         ReportKind::Sizing => report::sizing::sizing(scn, &crate::engine::sizing::sizing(scn, sol)),

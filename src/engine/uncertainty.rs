@@ -67,6 +67,10 @@ pub struct Correction {
     /// The 1-sigma pointing error, rad (across the burn, in both directions).
     #[serde(default)]
     pub pointing_rad: f64,
+    /// Each flight's own shares, by throw in time order (what `optimize corrections`
+    /// chose): in place of `at` and `before` where given.
+    #[serde(default)]
+    pub per_throw: Option<Vec<Vec<f64>>>,
 }
 
 impl Correction {
@@ -80,12 +84,28 @@ impl Correction {
             error_km_s,
             magnitude: 0.0,
             pointing_rad: 0.0,
+            per_throw: None,
         }
     }
 
-    /// How many burns each flight makes.
+    /// The most burns a flight makes.
     pub fn burns(&self) -> usize {
-        self.at.len() + self.before_s.len()
+        match &self.per_throw {
+            Some(p) => p.iter().map(Vec::len).max().unwrap_or(0),
+            None => self.at.len() + self.before_s.len(),
+        }
+    }
+
+    /// The burns' times of throw `j`'s flight from `throw_s` to `catch_s`, in order (its
+    /// own shares if it has them); an error names a burn placed outside the flight.
+    pub fn times_of(&self, j: usize, throw_s: f64, catch_s: f64) -> Result<Vec<f64>, String> {
+        match self.per_throw.as_ref().and_then(|p| p.get(j)) {
+            Some(at) => Ok(at
+                .iter()
+                .map(|f| throw_s + f * (catch_s - throw_s))
+                .collect()),
+            None => self.times(throw_s, catch_s),
+        }
     }
 
     /// The burns' times of a flight from `throw_s` to `catch_s`, in order; an error names

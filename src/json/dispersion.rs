@@ -179,6 +179,9 @@ pub struct DispersionJson {
     /// The Monte Carlo, with `--samples`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monte_carlo: Option<MonteCarloJson>,
+    /// What `optimize corrections` chose (delta-v in km/s, shares of each flight).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correction_search: Option<crate::engine::dispersion::search::SearchResult>,
 }
 
 fn m(v: [f64; 3]) -> [f64; 3] {
@@ -282,5 +285,6 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                 .map(|(i, why)| format!("sample {i}: {why}")),
             plan_digest: mc.plan_digest.clone(),
         }),
+        correction_search: None,
     }
 }

@@ -60,14 +60,16 @@ fn corrections_line(d: &DispersionReport) -> String {
         return String::new();
     };
     let mut when = Vec::new();
-    if !c.at.is_empty() {
+    if c.per_throw.is_some() {
+        when.push("at each flight's own times (chosen by `optimize corrections`, below)".into());
+    } else if !c.at.is_empty() {
         let at: Vec<String> =
             c.at.iter()
                 .map(|f| format!("{} %", num(f * 100.0)))
                 .collect();
         when.push(format!("at {} of each flight", at.join(", ")));
     }
-    if !c.before_s.is_empty() {
+    if !c.before_s.is_empty() && c.per_throw.is_none() {
         let b: Vec<String> = c.before_s.iter().map(|&t| duration(t)).collect();
         when.push(format!("{} before each catch", b.join(", ")));
     }
@@ -285,6 +287,55 @@ fn monte_carlo(scn: &Scenario, d: &DispersionReport, mc: &MonteCarlo) -> String 
         out,
         "energy cost: plan {:.5e}, samples mean {:.5e} +- {:.2e}, 5/50/95 % {:.5e} {:.5e} {:.5e} km^2/s^2",
         e.nominal, e.mean, e.std, e.percentiles[0], e.percentiles[1], e.percentiles[2]
+    );
+    out
+}
+
+/// What `optimize corrections` chose: each flight's burns and their cost, against where
+/// the search began.
+pub fn search(scn: &Scenario, s: &crate::engine::dispersion::search::SearchResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\noptimize corrections: pickup goal {}, at most {} burn{} a flight; {} ({} linear analyses)",
+        percent(s.spec.pickup),
+        s.spec.max_burns,
+        if s.spec.max_burns == 1 { "" } else { "s" },
+        if s.met {
+            "met"
+        } else {
+            "NOT met: the best found is below the goal"
+        },
+        s.evaluations
+    );
+    let rows: Vec<Vec<String>> = s
+        .flights
+        .iter()
+        .map(|f| {
+            let at: Vec<String> =
+                f.at.iter()
+                    .map(|x| format!("{} %", num(x * 100.0)))
+                    .collect();
+            vec![
+                scn.payloads[f.throw.payload].name.clone(),
+                (f.throw.op + 1).to_string(),
+                at.join(", "),
+                format!("{:.4}", f.dv_mean_km_s * 1e3),
+                percent(f.pickup),
+            ]
+        })
+        .collect();
+    out.push_str(&table(
+        &["payload", "op", "burns at", "dv mean [m/s]", "pickup"],
+        &rows,
+    ));
+    let _ = writeln!(
+        out,
+        "mission pickup {} for {:.4} m/s of corrections in all (the written schedule: {} for {:.4} m/s)",
+        percent(s.pickup),
+        s.dv_mean_km_s * 1e3,
+        percent(s.start.0),
+        s.start.1 * 1e3
     );
     out
 }

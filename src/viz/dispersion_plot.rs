@@ -40,9 +40,14 @@ fn circle_m(radius_m: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Each catch's 3-sigma ellipses (open loop, and corrected when there are corrections)
+/// Each catch's 3-sigma ellipses (open loop, and corrected when there are corrections,
+/// also as `known`, the same analysis with every state known exactly, would have them)
 /// against its envelope: one panel per catch.
-pub fn ellipses_svg(scn: &Scenario, d: &DispersionReport) -> Result<String, String> {
+pub fn ellipses_svg(
+    scn: &Scenario,
+    d: &DispersionReport,
+    known: Option<&DispersionReport>,
+) -> Result<String, String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let shown = &d.throws[..d.throws.len().min(MAX_CATCHES)];
     let cols = shown.len().clamp(1, 4);
@@ -54,17 +59,31 @@ pub fn ellipses_svg(scn: &Scenario, d: &DispersionReport) -> Result<String, Stri
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled(
-                "3-sigma miss in the catcher's S-R plane [m]: open loop (red), corrected (blue), envelope (black)",
+                if known.is_some() {
+                    "3-sigma miss in the catcher's S-R plane [m]: open loop (red), corrected (blue), corrected knowing every state (green), envelope (black)"
+                } else {
+                    "3-sigma miss in the catcher's S-R plane [m]: open loop (red), corrected (blue), envelope (black)"
+                },
                 ("sans-serif", 18),
             )
             .map_err(|e| err(&e))?;
-        for (area, t) in root.split_evenly((rows, cols)).iter().zip(shown) {
+        for (k, (area, t)) in root
+            .split_evenly((rows, cols))
+            .iter()
+            .zip(shown)
+            .enumerate()
+        {
             let radius_m = d.spec.envelope_of(t.throw.to).radius_km * 1e3;
             let open = ellipse_m(&t.covariance_rsw);
             let fixed = t.correction.as_ref().map(|c| ellipse_m(&c.covariance_rsw));
+            let exact = known
+                .and_then(|k2| k2.throws.get(k))
+                .and_then(|t2| t2.correction.as_ref())
+                .map(|c| ellipse_m(&c.covariance_rsw));
             let extent = open
                 .iter()
                 .chain(fixed.iter().flatten())
+                .chain(exact.iter().flatten())
                 .fold(radius_m, |m, p| m.max(p.0.abs()).max(p.1.abs()))
                 * 1.1;
             let mut chart = ChartBuilder::on(area)
@@ -99,6 +118,11 @@ pub fn ellipses_svg(scn: &Scenario, d: &DispersionReport) -> Result<String, Stri
             if let Some(f) = fixed {
                 chart
                     .draw_series(LineSeries::new(f, BLUE.stroke_width(2)))
+                    .map_err(|e| err(&e))?;
+            }
+            if let Some(f) = exact {
+                chart
+                    .draw_series(LineSeries::new(f, GREEN.stroke_width(1)))
                     .map_err(|e| err(&e))?;
             }
         }

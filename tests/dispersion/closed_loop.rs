@@ -143,3 +143,68 @@ fn hostile_a_samples_table_is_never_written_over_an_input_nor_in_an_unknown_form
         .stderr_has("--samples")
         .run();
 }
+
+#[test]
+fn val_optimize_corrections_meets_the_goal_for_less_than_the_written_schedule() {
+    // The 99 % example with `optimize corrections`: each flight's times chosen on the
+    // grid, the goal still met, for less delta-v than the written 50 % and 95 %; and the
+    // Monte Carlo of the chosen schedule catches it as often.
+    let base = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    let script = base.replace(
+        "limit pickup 99 %",
+        "limit pickup 99 %\noptimize corrections { pickup: 99 %, burns: 3 }",
+    );
+    let out = Relay::new()
+        .script(&script)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--json",
+            "--samples",
+            "4000",
+            "--seed",
+            "2",
+        ])
+        .run();
+    let j: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let d = &j["dispersion"];
+    let s = &d["correction_search"];
+    assert_eq!(s["met"], true, "{s}");
+    let (found, written) = (
+        s["dv_mean_km_s"].as_f64().unwrap(),
+        s["start"][1].as_f64().unwrap(),
+    );
+    assert!(found < 0.95 * written, "{found} vs {written}");
+    assert!(s["pickup"].as_f64().unwrap() >= 0.99);
+    // The dispersion is the chosen schedule's: its burns where the search put them.
+    for (f, t) in s["flights"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(d["throws"].as_array().unwrap())
+    {
+        let at = f["at"].as_array().unwrap();
+        assert!((1..=3).contains(&at.len()), "{f}");
+        assert_eq!(
+            t["correction"]["times_s"].as_array().unwrap().len(),
+            at.len()
+        );
+        let (t0, tof) = (t["time_s"].as_f64().unwrap(), t["tof_s"].as_f64().unwrap());
+        for (share, time) in at
+            .iter()
+            .zip(t["correction"]["times_s"].as_array().unwrap())
+        {
+            let want = t0 + share.as_f64().unwrap() * tof;
+            assert!((time.as_f64().unwrap() - want).abs() < 1e-6, "{f} {t}");
+        }
+    }
+    let mc = &d["monte_carlo"];
+    assert!(mc["pickup"].as_f64().unwrap() >= 0.99, "{mc}");
+    let text = Relay::new()
+        .script(&script)
+        .args(&["run", "mission.relay"])
+        .stdout_has("optimize corrections: pickup goal 99.00 %")
+        .stdout_has("each flight's own times")
+        .run();
+    assert!(text.stdout.contains("met"), "{}", text.stdout);
+}

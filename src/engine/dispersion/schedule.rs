@@ -35,7 +35,7 @@ impl Schedule {
             let t = match &spec.correction {
                 None => Vec::new(),
                 Some(c) => c
-                    .times(throw.event.time_s, catch.event.time_s)
+                    .times_of(j, throw.event.time_s, catch.event.time_s)
                     .map_err(|why| {
                         EngineError::Settings(format!(
                             "payload {} operation {}: {why}",

@@ -68,6 +68,7 @@ impl Checker<'_> {
                 error_km_s,
                 magnitude,
                 pointing_rad,
+                per_throw: None,
             };
             self.dispersion.correction = Some((c, self.origin(span)));
         }
@@ -164,6 +165,70 @@ impl Checker<'_> {
             return None;
         }
         Some(items)
+    }
+
+    /// `optimize corrections { pickup: 99 %, burns: 2 }`.
+    pub(super) fn optimize_corrections(&mut self, fields: &[BlockField], span: Span) {
+        if let Some((_, first)) = &self.program.correction_search {
+            let p = err(
+                &self.src,
+                Code::Duplicate,
+                span,
+                "a second `optimize corrections`",
+                "written again",
+            )
+            .with_help(format!("keep one (the first is in {})", first.src.name()));
+            self.problems.push(p);
+            return;
+        }
+        let map = self.fields("corrections", fields, &block_fields("corrections"));
+        let pickup = self
+            .required(&map, "pickup", "`optimize corrections`", span, "99 %")
+            .and_then(|f| {
+                let e = self.push(self.expr_of(&f.value))?;
+                let x = self.push(self.quantity(e, Dim::NONE, "pickup"))?;
+                if !(x > 0.0 && x < 1.0) {
+                    let p = err(
+                        &self.src,
+                        Code::Range,
+                        f.value.span(),
+                        "a pickup goal is a share strictly between 0 % and 100 %",
+                        "out of range",
+                    )
+                    .with_help("write e.g. `pickup: 99 %`");
+                    self.problems.push(p);
+                    return None;
+                }
+                Some(x)
+            });
+        let max = crate::engine::dispersion::search::MAX_BURNS;
+        let burns = match map.get("burns") {
+            None => Some(2),
+            Some(f) => {
+                let r = self
+                    .expr_of(&f.value)
+                    .and_then(|e| self.count_up_to(e, "burns", max as u64));
+                match self.push(r) {
+                    Some(0) => {
+                        let p = err(
+                            &self.src,
+                            Code::Range,
+                            f.value.span(),
+                            "a flight needs at least one burn",
+                            "none",
+                        )
+                        .with_help(format!("write `burns: 1` to `burns: {max}`"));
+                        self.problems.push(p);
+                        None
+                    }
+                    n => n,
+                }
+            }
+        };
+        if let (Some(pickup), Some(max_burns)) = (pickup, burns) {
+            let s = crate::engine::dispersion::search::SearchSpec { pickup, max_burns };
+            self.program.correction_search = Some((s, self.origin(span)));
+        }
     }
 
     /// A burn's execution error: a speed per axis, or `{ magnitude, fixed, pointing }`

@@ -312,6 +312,11 @@ impl Checker<'_> {
                 // A `dispersion` was written but refused: its error is the diagnostic.
                 return;
             }
+            let search = self
+                .program
+                .correction_search
+                .as_ref()
+                .map(|(_, o)| o.clone());
             let mut unused: Vec<(&Origin, &str)> = Vec::new();
             if let Some((_, o)) = &pending.envelope {
                 unused.push((o, "`set catch`"));
@@ -321,6 +326,9 @@ impl Checker<'_> {
             }
             if let Some((_, o)) = &pending.pickup_limit {
                 unused.push((o, "`limit pickup`"));
+            }
+            if let Some(o) = &search {
+                unused.push((o, "`optimize corrections`"));
             }
             for (_, _, o) in &pending.station_envelopes {
                 unused.push((o, "a station's `catch`"));
@@ -387,6 +395,13 @@ impl Checker<'_> {
                     .with_help("tighten `set tolerance` below the catch radius, or widen the radius"),
                 );
             }
+        }
+        if let Some((_, o)) = &self.program.correction_search
+            && pending.correction.is_none()
+        {
+            let p = err(&o.src, Code::Missing, o.span, "`optimize corrections` places the burns of a `correct`, and there is none", "nothing to place")
+                .with_help("add `correct { at: [50 %, 95 %], aim: station, error: 0.1 mm/s }`: its aim and errors are kept, its times chosen");
+            self.problems.push(p);
         }
         let spec = DispersionSpec {
             errors,

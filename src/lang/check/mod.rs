@@ -123,6 +123,9 @@ pub struct Program {
     pub payload_origins: Vec<Option<Origin>>,
     /// `set drift_plan`: the model of the plan `report drift` flies under the mission's.
     pub drift_plan: GravityModel,
+    /// `optimize corrections { pickup: 99 % }`: each flight's correction times to choose,
+    /// and where it was written.
+    pub correction_search: Option<(crate::engine::dispersion::search::SearchSpec, Origin)>,
 }
 
 impl Program {

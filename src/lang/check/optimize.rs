@@ -11,6 +11,10 @@ impl Checker<'_> {
     ) {
         let src = &self.src.clone();
         let objective = &objectives[0];
+        if objective.name == "corrections" && objectives.len() == 1 {
+            self.optimize_corrections(fields, span);
+            return;
+        }
         // A second objective may only be the mission time.
         let mut pareto_time = false;
         for extra in &objectives[1..] {

@@ -351,6 +351,16 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "1-sigma error of a burn's direction, both ways across it (an angle: 1 mrad)",
     ),
     (
+        "corrections",
+        "pickup",
+        "the mission's pickup to reach with the corrections (a share: 99 %)",
+    ),
+    (
+        "corrections",
+        "burns",
+        "the most burns a flight may have (1 to 4, default 2)",
+    ),
+    (
         "navigation",
         "position",
         "1-sigma knowledge of a body's position per R, S, W axis (a length)",
@@ -401,6 +411,7 @@ pub const BLOCKS: &[&str] = &[
     "correct",
     "error",
     "navigation",
+    "corrections",
     "zonal",
     "drag",
     "material",
