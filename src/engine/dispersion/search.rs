@@ -165,7 +165,7 @@ pub fn search(
         .iter()
         .zip(&plan)
         .map(|(t, at)| FlightSchedule {
-            throw: t.throw.clone(),
+            throw: t.throw,
             at: at.clone(),
             dv_mean_km_s: t.correction.as_ref().map_or(0.0, |c| c.dv_mean_km_s),
             pickup: t.correction.as_ref().map_or(t.pickup, |c| c.pickup),
