@@ -252,19 +252,28 @@ impl Checker<'_> {
             self.problems.push(p);
             return None;
         }
-        let mut one = |name: &str, dim: Dim, max: (f64, &str)| -> Option<f64> {
-            match map.get(name) {
-                None => Some(0.0),
-                Some(f) => {
-                    let e = self.push(self.expr_of(&f.value))?;
-                    self.sigma(e, dim, name, max)
-                }
-            }
-        };
-        let fixed = one("fixed", Dim::SPEED, max_speed);
-        let magnitude = one("magnitude", Dim::NONE, (MAX_MAGNITUDE, "50 %"));
-        let pointing = one("pointing", Dim::ANGLE, (MAX_POINTING_RAD, "0.5 rad"));
+        let fixed = self.optional_sigma(&map, "fixed", Dim::SPEED, max_speed);
+        let magnitude = self.optional_sigma(&map, "magnitude", Dim::NONE, (MAX_MAGNITUDE, "50 %"));
+        let pointing =
+            self.optional_sigma(&map, "pointing", Dim::ANGLE, (MAX_POINTING_RAD, "0.5 rad"));
         Some((fixed?, magnitude?, pointing?))
+    }
+
+    /// Field `name` of `map`, a 1-sigma error of `dim` at most `max`: 0 when not written.
+    fn optional_sigma(
+        &mut self,
+        map: &HashMap<&str, &BlockField>,
+        name: &str,
+        dim: Dim,
+        max: (f64, &str),
+    ) -> Option<f64> {
+        match map.get(name) {
+            None => Some(0.0),
+            Some(f) => {
+                let e = self.push(self.expr_of(&f.value))?;
+                self.sigma(e, dim, name, max)
+            }
+        }
     }
 
     /// The fields of a body's knowledge (`navigation { ... }` or a station's or payload's
@@ -283,17 +292,18 @@ impl Checker<'_> {
             self.problems.push(p);
             return None;
         }
-        let mut one = |name: &str, dim: Dim, max: (f64, &str)| -> Option<f64> {
-            match map.get(name) {
-                None => Some(0.0),
-                Some(f) => {
-                    let e = self.push(self.expr_of(&f.value))?;
-                    self.sigma(e, dim, name, max)
-                }
-            }
-        };
-        let position = one("position", Dim::LENGTH, (MAX_POSITION_SIGMA_KM, "100 km"));
-        let velocity = one("velocity", Dim::SPEED, (MAX_SPEED_SIGMA_KM_S, "100 m/s"));
+        let position = self.optional_sigma(
+            &map,
+            "position",
+            Dim::LENGTH,
+            (MAX_POSITION_SIGMA_KM, "100 km"),
+        );
+        let velocity = self.optional_sigma(
+            &map,
+            "velocity",
+            Dim::SPEED,
+            (MAX_SPEED_SIGMA_KM_S, "100 m/s"),
+        );
         Some(Navigation {
             position_km: position?,
             velocity_km_s: velocity?,
