@@ -208,3 +208,67 @@ fn val_optimize_corrections_meets_the_goal_for_less_than_the_written_schedule() 
         .run();
     assert!(text.stdout.contains("met"), "{}", text.stdout);
 }
+
+#[test]
+fn val_gates_execution_errors_sampled_are_the_linear_analysis_s() {
+    // The closed loop with Gates's execution errors large enough to matter (5 % of each
+    // burn along it, 50 mrad across it): the Monte Carlo draws them burn by burn from the
+    // burn it computed, the linear analysis carries their covariance from the burns'
+    // second moments; every catch's sigmas agree within the sampling noise, and are wider
+    // than without them.
+    let base = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    let gates = base.replace(
+        "error: 0.1 mm/s }",
+        "error: { magnitude: 5 %, fixed: 0.05 mm/s, pointing: 50 mrad } }",
+    );
+    assert_ne!(gates, base, "the example changed");
+    let run = |script: &str| -> serde_json::Value {
+        let out = Relay::new()
+            .script(script)
+            .args(&[
+                "run",
+                "mission.relay",
+                "--json",
+                "--samples",
+                "10000",
+                "--seed",
+                "8",
+            ])
+            .run();
+        serde_json::from_str(&out.stdout).unwrap()
+    };
+    let (j, plain) = (run(&gates), run(&base));
+    let d = &j["dispersion"];
+    assert_eq!(d["correct"]["magnitude"], 0.05);
+    let mut wider = 0;
+    for ((lin, s), p) in d["throws"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(d["monte_carlo"]["throws"].as_array().unwrap())
+        .zip(plain["dispersion"]["throws"].as_array().unwrap())
+    {
+        for k in 0..3 {
+            let (a, b) = (
+                lin["correction"]["speed_sigma_m_s"][k].as_f64().unwrap(),
+                s["speed_sigma_m_s"][k].as_f64().unwrap(),
+            );
+            assert!(
+                (a - b).abs() <= 0.04 * a,
+                "{}: speed axis {k}: {a} vs {b}",
+                lin["payload"]
+            );
+            let (a, b) = (
+                lin["correction"]["miss_sigma_m"][k].as_f64().unwrap(),
+                s["miss_sigma_m"][k].as_f64().unwrap(),
+            );
+            assert!(
+                (a - b).abs() <= 0.04 * a,
+                "{}: miss axis {k}: {a} vs {b}",
+                lin["payload"]
+            );
+            wider += usize::from(a > 1.02 * p["correction"]["miss_sigma_m"][k].as_f64().unwrap());
+        }
+    }
+    assert!(wider >= 12, "{wider} of 24 axes wider with Gates's errors");
+}

@@ -288,7 +288,11 @@ impl Checker<'_> {
                 src,
                 Code::Limit,
                 e.span(),
-                format!("{what} is {v:e}, over relay's limit of {max}"),
+                if v < 1e15 {
+                    format!("{what} is {v}, over relay's limit of {max}")
+                } else {
+                    format!("{what} is {v:e}, over relay's limit of {max}")
+                },
                 "too large",
             )
             .with_help(format!("write a whole number up to {max}")));
