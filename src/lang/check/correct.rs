@@ -169,7 +169,7 @@ impl Checker<'_> {
 
     /// `optimize corrections { pickup: 99 %, burns: 2 }`.
     pub(super) fn optimize_corrections(&mut self, fields: &[BlockField], span: Span) {
-        if let Some((_, first)) = &self.program.correction_search {
+        if let Some(first) = &self.program.correction_search_written {
             let p = err(
                 &self.src,
                 Code::Duplicate,
@@ -181,6 +181,7 @@ impl Checker<'_> {
             self.problems.push(p);
             return;
         }
+        self.program.correction_search_written = Some(self.origin(span));
         let map = self.fields("corrections", fields, &block_fields("corrections"));
         let pickup = self
             .required(&map, "pickup", "`optimize corrections`", span, "99 %")

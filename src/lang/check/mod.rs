@@ -126,6 +126,8 @@ pub struct Program {
     /// `optimize corrections { pickup: 99 % }`: each flight's correction times to choose,
     /// and where it was written.
     pub correction_search: Option<(crate::engine::dispersion::search::SearchSpec, Origin)>,
+    /// Where the first `optimize corrections` was written (also one refused).
+    pub correction_search_written: Option<Origin>,
 }
 
 impl Program {
