@@ -466,6 +466,13 @@ fn val_outputs_of_a_dispersion_carry_its_numbers() {
         .run();
     let ellipses = std::fs::read_to_string(dir.join("plots/dispersion.svg")).unwrap();
     assert_eq!(ellipses.matches("-&gt;").count(), 8);
+    // With navigation errors each panel also has the corrected ellipse knowing every
+    // state (green), beside the open loop (red) and the corrected one (blue).
+    assert!(ellipses.contains("corrected knowing every state"));
+    for colour in ["#FF0000", "#0000FF", "#00FF00"] {
+        let stroke = format!("stroke=\"{colour}\"");
+        assert_eq!(ellipses.matches(&stroke).count(), 8, "{colour}");
+    }
     let hist = std::fs::read_to_string(dir.join("plots/dispersion_samples.svg")).unwrap();
     assert_eq!(hist.matches("caught").count(), 8);
 }

@@ -4,6 +4,70 @@
 
 use crate::builder::Relay;
 
+/// `relay run mission.relay --json` on `script` with `extra` arguments, its JSON.
+fn json_of(script: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["run", "mission.relay", "--json"];
+    args.extend_from_slice(extra);
+    let out = Relay::new().script(script).args(&args).run();
+    serde_json::from_str(&out.stdout).unwrap()
+}
+
+#[test]
+fn val_lead_times_and_a_body_s_own_navigation_are_flown() {
+    // `before: 300 s` burns 300 s before each catch, beside the shares of `at`; a catcher
+    // that knows its state exactly (its own `navigation`) leaves its catches' misses to
+    // the payloads' knowledge alone.
+    let base = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    let lead = base.replace("at: [50 %, 95 %]", "at: 50 %, before: 300 s");
+    let j = json_of(&lead, &[]);
+    assert_eq!(j["dispersion"]["correct"]["before_s"][0], 300.0);
+    for t in j["dispersion"]["throws"].as_array().unwrap() {
+        let times = t["correction"]["times_s"].as_array().unwrap();
+        let (t0, tof) = (t["time_s"].as_f64().unwrap(), t["tof_s"].as_f64().unwrap());
+        assert!(
+            (times[0].as_f64().unwrap() - (t0 + 0.5 * tof)).abs() < 1e-6,
+            "{t}"
+        );
+        assert!(
+            (times[1].as_f64().unwrap() - (t0 + tof - 300.0)).abs() < 1e-6,
+            "{t}"
+        );
+    }
+    // A payload's own block is echoed by name (one with no flight of its own).
+    let payload = base.replace(
+        "traffic staggered {",
+        "payload X { mass: 1 kg, at: S3, navigation: { position: 2 m } }\ntraffic staggered {",
+    );
+    let x = json_of(&payload, &[]);
+    assert_eq!(x["dispersion"]["own_navigation"]["X"]["position_m"], 2.0);
+    assert_eq!(x["dispersion"]["own_navigation"]["X"]["velocity_m_s"], 0.0);
+    let all = json_of(&base, &[]);
+    let lin = |j: &serde_json::Value, k: usize| -> f64 {
+        j["dispersion"]["throws"][k]["correction"]["miss_sigma_m"][2]
+            .as_f64()
+            .unwrap()
+    };
+    // S2 knowing its state exactly shrinks what its catch of U1 1 is missed by across
+    // the plane, from both bodies' 0.5 m to the payload's alone.
+    let s2 = base.replace(
+        "station S2 { a: dv2, u: u_inner, mass: 1000 kg }",
+        "station S2 { a: dv2, u: u_inner, mass: 1000 kg, navigation: { position: 0 m, velocity: 0 mm/s } }",
+    );
+    let s2 = json_of(&s2, &[]);
+    assert!(s2["dispersion"]["own_navigation"]["S2"]["position_m"] == 0.0);
+    let (before, after) = (lin(&all, 0), lin(&s2, 0));
+    assert!(
+        after < 0.8 * before,
+        "U1 1 W sigma: {before} m, S2 exact: {after} m"
+    );
+    // A catch at another station barely moves.
+    let (before, after) = (lin(&all, 2), lin(&s2, 2));
+    assert!(
+        (after - before).abs() < 0.05 * before,
+        "U1 3: {before} vs {after}"
+    );
+}
+
 #[test]
 fn val_the_closed_loop_example_is_caught_99_percent_and_its_linear_analysis_holds() {
     // Navigation errors, two corrections aimed at the tracked catcher: every catch and
@@ -98,6 +162,22 @@ fn val_a_catch_the_linear_model_does_not_reproduce_is_flagged() {
             "--json",
             "--samples",
             "2000",
+            "--seed",
+            "1",
+        ])
+        .run();
+    assert!(!out.stderr.contains("does not hold"), "{}", out.stderr);
+    // Nor is a linear mission flagged for a few samples' noise (ten samples' sigmas are
+    // some 20 % off by chance).
+    let closed = std::fs::read_to_string("examples/base_case_dispersion.relay").unwrap();
+    let out = Relay::new()
+        .script(&closed)
+        .args(&[
+            "run",
+            "mission.relay",
+            "--json",
+            "--samples",
+            "10",
             "--seed",
             "1",
         ])

@@ -12,6 +12,9 @@ pub const SIGMA_TOLERANCE: f64 = 0.2;
 const PICKUP_Z: f64 = 3.290_526_731_491_926;
 /// An axis whose sigmas are both below this share of the catch's largest is noise.
 const AXIS_FLOOR: f64 = 1e-2;
+/// How many standard errors of a sampled sigma (sigma / sqrt(2 (n - 1)) for n Gaussian
+/// samples) a difference must also exceed: a few samples' sigmas are that noisy.
+const SIGMA_NOISE: f64 = 4.0;
 
 /// Why the linear model does not hold at a catch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,11 +64,13 @@ pub fn compare(lin: &ThrowDispersion, mc: &CatchStats, samples: usize) -> Option
         .iter()
         .chain(&mc.miss_sigma_km)
         .fold(0.0f64, |a, &b| a.max(b));
+    let noise = SIGMA_NOISE / (2.0 * (samples.max(2) - 1) as f64).sqrt();
     let sigmas: Vec<(usize, f64, f64)> = (0..3)
         .filter_map(|k| {
             let (l, m) = (sigma[k], mc.miss_sigma_km[k]);
             let big = l.max(m);
-            (big > AXIS_FLOOR * largest && (l - m).abs() > SIGMA_TOLERANCE * big)
+            let off = (l - m).abs();
+            (big > AXIS_FLOOR * largest && off > SIGMA_TOLERANCE * big && off > noise * l)
                 .then_some((k, l, m))
         })
         .collect();

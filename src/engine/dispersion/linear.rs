@@ -153,7 +153,6 @@ fn analyse_with(
     let navigation = spec.has_navigation();
     let columns = Columns::new(throws.len(), burns, navigation, navigation && station_aim);
     let k = columns.total();
-    let steps = schedule.steps.clone();
     let mut linear = Linear {
         scn,
         sol,
@@ -177,6 +176,7 @@ fn analyse_with(
         columns,
         throws,
     };
+    let steps = std::mem::take(&mut linear.schedule.steps);
     walk(&mut linear, steps)?;
     let throws: Vec<ThrowDispersion> = linear.rows.into_iter().flatten().collect();
     let pickup = throws.iter().map(|r| r.pickup).product();

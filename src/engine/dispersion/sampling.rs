@@ -2,7 +2,7 @@
 //! throw re-aimed from the states the sample reached.
 
 use super::DispersionSpec;
-use super::schedule::{Schedule, planned_changes, predict};
+use super::schedule::{Schedule, predict};
 use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
@@ -236,8 +236,8 @@ impl Walk for Flown<'_, '_> {
                     .map_err(fail)?;
                 let nav = plan.spec.navigation_of_station(cat);
                 let known = estimate(&now, &nav, &mut self.rng);
-                let changes = planned_changes(plan.sol, cat, tk, time_s);
-                predict(plan.sol, self.st_grav[cat], &known, tk, time_s, &changes)
+                let changes = &plan.schedule.changes[j][b];
+                predict(plan.sol, self.st_grav[cat], &known, (tk, time_s), changes)
                     .map_err(fail)?
                     .r_km
             }

@@ -18,7 +18,14 @@ pub(super) struct Schedule {
     pub times: Vec<Vec<f64>>,
     /// The mission's steps with the corrections at their times.
     pub steps: Vec<Step>,
+    /// Throw j's burn b's planned velocity changes at the catcher between the burn and the
+    /// catch (what a prediction of the catcher flies through), once for every sample.
+    pub changes: Vec<Vec<Vec<Change>>>,
 }
+
+/// A velocity change planned at a station: its time, s, the change, km/s, and the
+/// station's ballistic coefficient after it, m^2/kg.
+pub(super) type Change = (f64, Vec3, f64);
 
 impl Schedule {
     /// The corrections of `spec` in every flight of `throws`; a burn placed outside its
@@ -30,6 +37,7 @@ impl Schedule {
         spec: &DispersionSpec,
     ) -> Result<Self, EngineError> {
         let mut times = Vec::with_capacity(throws.len());
+        let mut changes = Vec::with_capacity(throws.len());
         let mut more = Vec::new();
         for (j, (throw, catch)) in throws.pairs.iter().enumerate() {
             let t = match &spec.correction {
@@ -49,25 +57,26 @@ impl Schedule {
                     .enumerate()
                     .map(|(burn, &tk)| (tk, Step::Correct { throw: j, burn })),
             );
+            let (cat, tc) = (catch.event.station, catch.event.time_s);
+            changes.push(
+                t.iter()
+                    .map(|&tk| planned_changes(sol, cat, tk, tc))
+                    .collect(),
+            );
             times.push(t);
         }
         Ok(Self {
             times,
             steps: timeline_with(sol, more),
+            changes,
         })
     }
 }
 
-/// The velocity changes planned at `station` strictly between `from_s` and `to_s`: each
-/// event's time, its change of the station's velocity and the station's ballistic
-/// coefficient after it.
-pub(super) fn planned_changes(
-    sol: &Solution,
-    station: usize,
-    from_s: f64,
-    to_s: f64,
-) -> Vec<(f64, Vec3, f64)> {
-    let mut out: Vec<(f64, Vec3, f64)> = sol
+/// The velocity changes planned at `station` strictly between `from_s` and `to_s`, in
+/// time order.
+fn planned_changes(sol: &Solution, station: usize, from_s: f64, to_s: f64) -> Vec<Change> {
+    let mut out: Vec<Change> = sol
         .events
         .iter()
         .filter(|r| r.event.station == station && r.event.time_s > from_s && r.event.time_s < to_s)
@@ -83,48 +92,57 @@ pub(super) fn planned_changes(
     out
 }
 
-/// A catcher's state at `to_s` predicted from `state` at `from_s`: flown with `grav`, each
-/// planned change added at its time (and the dynamics then its own after it).
-pub(super) fn predict(
+/// A catcher flown from `state` at `from_s` to `to_s` with `grav`, each planned change
+/// added at its time (and the dynamics then its own after it): `leg` flies each arc
+/// (dynamics, state, start, duration).
+fn through_changes(
     sol: &Solution,
     grav: Gravity,
     state: &State,
-    from_s: f64,
-    to_s: f64,
-    changes: &[(f64, Vec3, f64)],
+    (from_s, to_s): (f64, f64),
+    changes: &[Change],
+    mut leg: impl FnMut(&Gravity, &State, f64, f64) -> Result<State, AstroError>,
 ) -> Result<State, AstroError> {
     let (mut s, mut t, mut g) = (*state, from_s, grav);
     for &(te, dv, ballistic) in changes {
-        s = g.propagate(&s, t, te - t)?;
+        s = leg(&g, &s, t, te - t)?;
         s.v_km_s += dv;
         t = te;
         g = sol.gravity.with_ballistic(ballistic);
     }
-    g.propagate(&s, t, to_s - t)
+    leg(&g, &s, t, to_s - t)
 }
 
-/// [`predict`]'s transition matrix: a deviation at `from_s` carried to `to_s` along the
+/// A catcher's state at `to_s` predicted from `state` at `from_s` through its planned
+/// changes.
+pub(super) fn predict(
+    sol: &Solution,
+    grav: Gravity,
+    state: &State,
+    span_s: (f64, f64),
+    changes: &[Change],
+) -> Result<State, AstroError> {
+    through_changes(sol, grav, state, span_s, changes, |g, s, t, dt| {
+        g.propagate(s, t, dt)
+    })
+}
+
+/// [`predict`]'s transition matrix: a deviation at the start carried to the end along the
 /// prediction (a planned change moves the plan, not the deviation).
 pub(super) fn predict_stm(
     sol: &Solution,
     grav: Gravity,
     state: &State,
-    from_s: f64,
-    to_s: f64,
-    changes: &[(f64, Vec3, f64)],
+    span_s: (f64, f64),
+    changes: &[Change],
 ) -> Result<Matrix6<f64>, AstroError> {
-    let (mut s, mut t, mut g) = (*state, from_s, grav);
     let mut psi = Matrix6::identity();
-    for &(te, dv, ballistic) in changes {
-        let (next, phi) = g.propagate_with_stm(&s, t, te - t)?;
+    through_changes(sol, grav, state, span_s, changes, |g, s, t, dt| {
+        let (next, phi) = g.propagate_with_stm(s, t, dt)?;
         psi = phi * psi;
-        s = next;
-        s.v_km_s += dv;
-        t = te;
-        g = sol.gravity.with_ballistic(ballistic);
-    }
-    let (_, phi) = g.propagate_with_stm(&s, t, to_s - t)?;
-    Ok(phi * psi)
+        Ok(next)
+    })?;
+    Ok(psi)
 }
 
 /// A navigation error's map from its six unit Gaussians (position R, S, W, then velocity)

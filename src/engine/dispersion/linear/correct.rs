@@ -4,7 +4,7 @@
 
 use super::super::columns::{MEAN, Source, reaim_maps};
 use super::super::norm::norm_stats_about;
-use super::super::schedule::{navigation_map, planned_changes, predict_stm};
+use super::super::schedule::{navigation_map, predict_stm};
 use super::{CorrectionBurn, Linear};
 use crate::engine::error::EngineError;
 use crate::engine::walk::transfer_error;
@@ -26,9 +26,9 @@ impl Linear<'_> {
             let cat = catch.event.station;
             let st = &mut self.stations[cat];
             st.advance(tk).map_err(fail)?;
-            let changes = planned_changes(self.sol, cat, tk, time_s);
+            let changes = &self.schedule.changes[j][b];
             let psi =
-                predict_stm(self.sol, st.grav, &st.state, tk, time_s, &changes).map_err(fail)?;
+                predict_stm(self.sol, st.grav, &st.state, (tk, time_s), changes).map_err(fail)?;
             let mut known = st.d.clone();
             if let Some(col) = self.columns.burn(j, b, Source::CatcherNavigation) {
                 let nav = self.spec.navigation_of_station(cat);
