@@ -188,23 +188,28 @@ fn czml_has_a_clock_entities_and_events_at_the_right_places() {
             "document", "S1", "S2", "A", "event/1", "event/2", "event/3", "event/4"
         ]
     );
-    // S1's first interval is its circular orbit before the first throw at 3600 s, in metres.
+    // S1's first interval is its circular orbit before the first throw at 3600 s, in metres
+    // and metres per second, for Cesium's Hermite interpolation through the velocities.
     let first = &packets[1]["position"][0];
     assert_eq!(first["referenceFrame"], "INERTIAL");
-    let c: Vec<f64> = first["cartesian"]
+    assert_eq!(first["interpolationAlgorithm"], "HERMITE");
+    let c: Vec<f64> = first["cartesianVelocity"]
         .as_array()
         .unwrap()
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect();
     let n = (MU / 8000.0_f64.powi(3)).sqrt();
-    for k in c.chunks(4) {
-        let (t, x, y) = (k[0], k[1], k[2]);
+    let v = 8.0e6 * n;
+    assert_eq!(c.len(), 7 * 61, "every 60 s from 0 to 3600 s");
+    for k in c.chunks(7) {
+        let (t, x, y, vx, vy) = (k[0], k[1], k[2], k[4], k[5]);
         assert!(
             (x - 8.0e6 * (n * t).cos()).abs() < 1e-3 && (y - 8.0e6 * (n * t).sin()).abs() < 1e-3
         );
+        assert!((vx + v * (n * t).sin()).abs() < 1e-5 && (vy - v * (n * t).cos()).abs() < 1e-5);
     }
-    assert_eq!(*c.last().map(|_| &c[c.len() - 4]).unwrap(), 3600.0);
+    assert_eq!(c[c.len() - 7], 3600.0);
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -250,6 +250,60 @@ fn regress_campaign_rrd_holds_restores_and_network_series() {
     assert_eq!(rows("/events"), 3 * 16 + 3 * 5 * 2);
 }
 
+/// The stations' elements are true stairs in the recording: every row at its own time,
+/// and every change of value made within a millisecond (the old value held until just
+/// before the event), so the viewer cannot join two rows of one time into a ramp.
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_element_series_are_stairs_not_ramps() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("stairs.rrd");
+    relay(&[
+        "run",
+        "tests/campaigns/campaign_short.relay",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let timeline = rerun::TimelineName::from("mission_time");
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    for entity in ["/series/S5/da", "/series/S1/a", "/series/S3/e"] {
+        let mut rows: Vec<(i64, f64)> = Vec::new();
+        for c in rec
+            .iter_physical_chunks()
+            .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
+        {
+            let times = c.timelines()[&timeline].times_raw().to_vec();
+            let values: Vec<f64> = c
+                .iter_slices::<f64>(scalars)
+                .map(|v| v.first().copied().unwrap_or(f64::NAN))
+                .collect();
+            rows.extend(times.into_iter().zip(values));
+        }
+        rows.sort_by_key(|r| r.0);
+        assert!(rows.len() > 10, "{entity}: {} rows", rows.len());
+        let mut jumps = 0;
+        for w in rows.windows(2) {
+            let ((t0, v0), (t1, v1)) = (w[0], w[1]);
+            assert!(t1 > t0, "{entity}: two rows at {t0} ns");
+            if v1 != v0 {
+                jumps += 1;
+                assert!(
+                    t1 - t0 <= 1_000_000,
+                    "{entity}: a ramp from {v0} to {v1} over {} s",
+                    (t1 - t0) as f64 * 1e-9
+                );
+            }
+        }
+        assert!(jumps > 5, "{entity}: {jumps} jumps");
+    }
+}
+
 /// Finite restores in the pictures: each station's thrust arcs and mass in the recording,
 /// a panel of thrust arcs in the campaign figure.
 #[cfg(feature = "rerun")]

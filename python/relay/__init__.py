@@ -222,9 +222,10 @@ class Result:
         """Writes CCSDS OEM files (one per station and payload) into ``folder``."""
         return self._mission.write_oem(os.fspath(folder), float(step_s))
 
-    def write_czml(self, path: Union[str, "os.PathLike[str]"], step_s: float = 60.0) -> None:
-        """Writes a CZML document for CesiumJS."""
-        self._mission.write_czml(os.fspath(path), float(step_s))
+    def write_czml(self, path: Union[str, "os.PathLike[str]"], step_s: Optional[float] = None) -> None:
+        """Writes a CZML document for CesiumJS: sampled by each body's own orbit within the
+        document's size budget, or every ``step_s`` seconds (or a little closer)."""
+        self._mission.write_czml(os.fspath(path), None if step_s is None else float(step_s))
 
     def to_pandas(self, table: Optional[str] = None):
         """The tables as pandas DataFrames: one table by name (``events``, ``stations``,

@@ -74,9 +74,10 @@ impl Mission {
             .map_err(PyOSError::new_err)
     }
 
-    /// Writes a CZML document to `path`.
-    fn write_czml(&self, py: Python<'_>, path: String, step_s: f64) -> PyResult<()> {
-        check_step(step_s)?;
+    /// Writes a CZML document to `path`; a `step_s` of None is the default sampling (by
+    /// each body's own orbit).
+    #[pyo3(signature = (path, step_s=None))]
+    fn write_czml(&self, py: Python<'_>, path: String, step_s: Option<f64>) -> PyResult<()> {
         py.detach(|| self.0.write_czml(Path::new(&path), step_s))
             .map_err(PyOSError::new_err)
     }

@@ -291,7 +291,7 @@ def test_cesiumjs_loads_the_czml_and_plays_relay_positions(tmp_path):
     r = relay.run(EPOCH)
     path = tmp_path / "m.czml"
     r.write_czml(path, step_s=60.0)
-    # On samples (exact) and between them (Cesium's Lagrange interpolation).
+    # On samples and between them (Cesium's Hermite interpolation): within 1 cm.
     offsets = [0.0, 600.0, 1234.5, 3599.0, 5000.0, 9000.0, 12000.25]
     ran = subprocess.run(
         ["node", str(CESIUM / "check.mjs"), str(path), json.dumps({"S1": offsets, "A": offsets})],
@@ -306,8 +306,43 @@ def test_cesiumjs_loads_the_czml_and_plays_relay_positions(tmp_path):
     for body in ("S1", "A"):
         want = r.sample(body, offsets)[:, :3] * 1e3
         for t, g, w in zip(offsets, got["positions"][body], want):
-            tol = 1e-3 if t % 60.0 == 0.0 else 1.0  # 1 mm on samples, 1 m between
-            assert np.linalg.norm(np.array(g) - w) < tol, (body, t, g, w)
+            assert np.linalg.norm(np.array(g) - w) < 1e-2, (body, t, g, w)
+
+
+def test_cesium_interpolates_a_year_long_campaign_within_a_kilometre(tmp_path):
+    """Between samples, as CesiumJS interpolates them (its own loader, Hermite through the
+    samples' velocities), every body of the year-long campaign is within a kilometre of
+    relay's trajectory, at the default sampling and its size budget."""
+    import shutil
+
+    if not (CESIUM / "node_modules").exists() or shutil.which("node") is None:
+        if os.environ.get("RELAY_REQUIRE_CESIUM"):
+            pytest.fail("CesiumJS is not installed: npm ci --prefix python/tests/cesium")
+        pytest.skip("CesiumJS is not installed (npm ci --prefix python/tests/cesium)")
+    r = relay.run(ROOT / "examples" / "campaign.relay")
+    path = tmp_path / "campaign.czml"
+    r.write_czml(path)
+    assert path.stat().st_size < 16_000_000
+    end = r.mission_time_s
+    rng = np.random.default_rng(7)
+    # Every station over the year, and a few payloads over their own days.
+    asked = {s: sorted(rng.uniform(0.0, end, 2000).tolist()) for s in ("S1", "S2", "S3", "S4", "S5")}
+    for name in ("U1_c1", "D1_c45", "U1_c91"):
+        times = [e["time_s"] for e in r.events if e.get("payload") == name]
+        t0, t1 = min(times), max(times)
+        asked[name] = sorted(rng.uniform(t0, t1, 300).tolist())
+    offsets = tmp_path / "offsets.json"
+    offsets.write_text(json.dumps(asked))
+    ran = subprocess.run(
+        ["node", str(CESIUM / "check.mjs"), str(path), "@" + str(offsets)],
+        capture_output=True, text=True, timeout=300, cwd=CESIUM,
+    )
+    assert ran.returncode == 0, ran.stderr
+    got = json.loads(ran.stdout)["positions"]
+    for body, times in asked.items():
+        want = r.sample(body, times)[:, :3] * 1e3
+        miss = np.linalg.norm(np.array(got[body], dtype=float) - want, axis=1)
+        assert miss.max() < 1000.0, (body, times[int(miss.argmax())], miss.max())
 
 
 def test_mission_tests_as_data_and_junit_read_by_an_xml_parser(tmp_path):

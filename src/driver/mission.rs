@@ -68,9 +68,13 @@ impl Mission {
         crate::export::oem::write_oem(&self.scenario, &self.solution, dir, step_s, &[])
     }
 
-    /// Writes a CZML document to `path`, sampled every `step_s`.
-    pub fn write_czml(&self, path: &Path, step_s: f64) -> Result<(), String> {
-        check_step(step_s)?;
+    /// Writes a CZML document to `path`, sampled every `step_s` (None: by each body's own
+    /// orbit, within the document's size budget).
+    pub fn write_czml(&self, path: &Path, step_s: Option<f64>) -> Result<(), String> {
+        if let Some(step_s) = step_s {
+            check_step(step_s)?;
+        }
+        let step_s = step_s.unwrap_or(0.0);
         crate::export::czml::write_czml(&self.scenario, &self.solution, path, step_s)
     }
 }

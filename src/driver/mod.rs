@@ -104,8 +104,8 @@ pub struct RunOptions {
     pub oem_dir: Option<PathBuf>,
     /// Write a CZML document here.
     pub czml: Option<PathBuf>,
-    /// The sample step of the OEM and CZML, s (0: the default: 60 s, and for the CZML
-    /// longer when the mission is long, see `export::czml::CZML_SAMPLES`).
+    /// The sample step of the OEM and CZML, s (0: the default: 60 s for the OEM; for the
+    /// CZML a spacing by each body's own orbit, see `export::czml::CZML_SAMPLES`).
     pub sample_step_s: f64,
     /// Fly a Monte Carlo of the script's `dispersion` with these samples.
     pub samples: Option<SampleOptions>,

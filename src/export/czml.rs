@@ -5,9 +5,15 @@
 //! `czml` crates on crates.io cover too little of it (no interval lists of properties).
 //! Positions are in the INERTIAL frame (CesiumJS's ICRF, which relay's frame is taken as,
 //! see the OEM notes), in metres, one interval per piece between events so that no
-//! interpolation runs across a velocity jump.
+//! interpolation runs across a velocity jump. Each sample carries its velocity, and
+//! CesiumJS interpolates by Hermite polynomials through four samples and their
+//! velocities; the default samples are spaced by each piece's own orbit (a fixed angle
+//! of travel at its fastest), so a year-long campaign stays under a kilometre between
+//! samples within its size budget.
 
-use super::{BodyKind, DEFAULT_STEP_S, Track, count_samples, sample_piece, sample_times, tracks};
+use super::{
+    BodyKind, DEFAULT_STEP_S, MIN_STEP_S, Piece, Track, count_samples, sample_piece, tracks,
+};
 use crate::engine::epoch::MissionEpoch;
 use crate::engine::epoch::{default_epoch, epoch_at, iso};
 use crate::engine::{EventKind, Scenario, Solution};
@@ -30,34 +36,92 @@ fn rgba(kind: BodyKind, k: usize) -> [u8; 4] {
     }
 }
 
-/// The packet of one body: its positions by piece, a point, a label and a trail.
+/// The sample step of a piece: the written step, or the time its body takes at its
+/// fastest on the piece (closest to the centre, on the two-body arc from its start) to
+/// travel `spacing_rad`, or a circular orbit there to.
+fn piece_step_s(piece: &Piece, mu_km3_s2: f64, sampling: Sampling) -> f64 {
+    match sampling {
+        Sampling::Step(step_s) => step_s,
+        Sampling::Angle(spacing_rad) => {
+            let h = crate::astro::kepler::angular_momentum_km2_s(&piece.arc_start).norm();
+            let reach_s = piece.t1_s - piece.arc_t0_s;
+            let r_km =
+                crate::astro::kepler::min_radius_on_arc_km(&piece.arc_start, reach_s, mu_km3_s2)
+                    .unwrap_or(piece.arc_start.r_km.norm());
+            // A state with no rate (not a finite orbit): the default time step.
+            // The faster of the angular rate and the free-fall rate there (a nearly
+            // radial arc turns slowly but bends in time as fast as an orbit there).
+            let rate_rad_s = (h / (r_km * r_km)).max((mu_km3_s2 / r_km.powi(3)).sqrt());
+            let step_s = spacing_rad / rate_rad_s;
+            let step_s = if step_s.is_finite() && step_s > 0.0 {
+                step_s
+            } else {
+                DEFAULT_STEP_S
+            };
+            // At least the four samples Cesium's Hermite interpolation spans.
+            step_s
+                .min((piece.t1_s - piece.t0_s) / (HERMITE_POINTS - 1) as f64)
+                .max(MIN_STEP_S)
+        }
+    }
+}
+
+/// The sample times of a piece: its start, its end, and evenly between them at most
+/// `step_s` apart. (Two samples far closer together than the rest would make the
+/// Hermite interpolation through them amplify their rounding.)
+fn even_times(piece: &Piece, step_s: f64) -> Vec<f64> {
+    let span_s = piece.t1_s - piece.t0_s;
+    let n = (span_s / step_s).ceil().max(1.0) as usize;
+    let mut times: Vec<f64> = (0..n)
+        .map(|k| piece.t0_s + span_s * k as f64 / n as f64)
+        .collect();
+    times.push(piece.t1_s);
+    times
+}
+
+/// How the pieces are sampled: a written step, or an angle of travel at periapsis.
+#[derive(Debug, Clone, Copy)]
+enum Sampling {
+    Step(f64),
+    Angle(f64),
+}
+
+/// A number as CZML writes it, rounded to `unit` (the digits below carry nothing).
+fn rounded(x: f64, unit: f64) -> f64 {
+    (x / unit).round() * unit
+}
+
+/// The packet of one body: its positions and velocities by piece, a point, a label and
+/// a trail.
 fn body_packet(
     sol: &Solution,
     track: &Track,
     k: usize,
     e0: MissionEpoch,
-    step_s: f64,
+    sampling: Sampling,
 ) -> Result<Value, String> {
     let mut intervals = Vec::new();
+    let mut finest_s = f64::INFINITY;
     for piece in &track.pieces {
-        let times = sample_times(piece, step_s);
+        let step_s = piece_step_s(piece, sol.mu_km3_s2, sampling);
+        finest_s = finest_s.min(step_s);
+        let times = even_times(piece, step_s);
         let states = sample_piece(sol, piece, &times)?;
-        let mut cartesian = Vec::with_capacity(4 * times.len());
+        let mut cartesian = Vec::with_capacity(7 * times.len());
         for (t, s) in times.iter().zip(&states) {
-            cartesian.extend([
-                t - piece.t0_s,
-                s.r_km.x * 1e3,
-                s.r_km.y * 1e3,
-                s.r_km.z * 1e3,
-            ]);
+            // Positions to 0.1 mm, velocities to 1 um/s, times to 1 us.
+            let (r, v) = (s.r_km * 1e3, s.v_km_s * 1e3);
+            cartesian.push(rounded(t - piece.t0_s, 1e-6));
+            cartesian.extend(r.iter().map(|x| rounded(*x, 1e-4)));
+            cartesian.extend(v.iter().map(|x| rounded(*x, 1e-6)));
         }
         intervals.push(json!({
             "interval": format!("{}/{}", utc(e0, piece.t0_s), utc(e0, piece.t1_s)),
             "epoch": utc(e0, piece.t0_s),
             "referenceFrame": "INERTIAL",
-            "interpolationAlgorithm": "LAGRANGE",
-            "interpolationDegree": 5.min(times.len().saturating_sub(1)).max(1),
-            "cartesian": cartesian,
+            "interpolationAlgorithm": "HERMITE",
+            "interpolationDegree": HERMITE_DEGREE.min(2 * times.len() - 1),
+            "cartesianVelocity": cartesian,
         }));
     }
     let (Some(first), Some(last)) = (track.pieces.first(), track.pieces.last()) else {
@@ -97,7 +161,8 @@ fn body_packet(
             "leadTime": 0,
             "trailTime": trail_s,
             "width": if track.kind == BodyKind::Station { 2.0 } else { 1.5 },
-            "resolution": step_s.max(1.0),
+            // Cesium draws the trail through interpolated points this far apart.
+            "resolution": (finest_s / 4.0).clamp(1.0, 600.0),
             "material": { "solidColor": { "color": { "rgba": [color[0], color[1], color[2], 160] } } },
         },
     }))
@@ -106,12 +171,12 @@ fn body_packet(
 /// The CZML document of a solved mission, sampled every `step_s` (0: the default step).
 pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String> {
     let tracks = tracks(scn, sol);
-    let step_s = if step_s > 0.0 {
-        step_s
+    let sampling = if step_s > 0.0 {
+        count_samples(&tracks, step_s)?;
+        Sampling::Step(step_s)
     } else {
-        budget_step_s(&tracks)
+        Sampling::Angle(budget_spacing_rad(&tracks, sol.mu_km3_s2))
     };
-    count_samples(&tracks, step_s)?;
     let e0 = scn.settings.epoch.unwrap_or_else(default_epoch);
     let end_s = sol.mission_time_s.max(1.0);
     let mut packets = vec![json!({
@@ -132,7 +197,7 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
             BodyKind::Station => &mut ks,
             BodyKind::Payload => &mut kp,
         };
-        let p = body_packet(sol, t, *k, e0, step_s)?;
+        let p = body_packet(sol, t, *k, e0, sampling)?;
         *k += 1;
         if !p.is_null() {
             packets.push(p);
@@ -179,26 +244,36 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
     Ok(Value::Array(packets))
 }
 
-/// Writes the CZML document of a solved mission to `path`.
-/// The most samples a CZML of the default step holds, over all bodies: about 16 MB of
-/// JSON, which CesiumJS loads in seconds (a year-long campaign at one minute would be
+/// The most samples a CZML of the default sampling holds, over all bodies: about 16 MB
+/// of JSON, which CesiumJS loads in seconds (a year-long campaign at one minute would be
 /// ten times that, and take a minute and a gigabyte to load).
-pub const CZML_SAMPLES: usize = 200_000;
+pub const CZML_SAMPLES: usize = 150_000;
 
-/// The default sample step: [`DEFAULT_STEP_S`], or longer so that the whole document
-/// stays within [`CZML_SAMPLES`]. Cesium interpolates between samples (Lagrange, degree
-/// 5), so a step of a few degrees of orbit still draws it smoothly.
-fn budget_step_s(tracks: &[Track]) -> f64 {
+/// The Hermite degree Cesium interpolates with: through four samples and their
+/// velocities, an error of (angle between samples)^8 / 40320 of the radius, about 1 m at
+/// 35 deg in LEO.
+const HERMITE_DEGREE: usize = 7;
+
+/// The samples a Hermite interpolation of [`HERMITE_DEGREE`] with velocities spans.
+const HERMITE_POINTS: usize = HERMITE_DEGREE.div_ceil(2);
+
+/// The default angle of travel between samples at a piece's periapsis, rad (10 deg).
+const SPACING_RAD: f64 = std::f64::consts::PI / 18.0;
+
+/// The default sample spacing: [`SPACING_RAD`] of travel at each piece's periapsis, or
+/// wider so that the whole document stays within [`CZML_SAMPLES`].
+fn budget_spacing_rad(tracks: &[Track], mu_km3_s2: f64) -> f64 {
     let pieces = tracks.iter().map(|t| t.pieces.len()).sum::<usize>();
-    let span_s: f64 = tracks
-        .iter()
-        .flat_map(|t| &t.pieces)
-        .map(|p| p.t1_s - p.t0_s)
-        .sum();
     let room = CZML_SAMPLES
         .saturating_sub(2 * pieces)
         .max(CZML_SAMPLES / 4) as f64;
-    (span_s / room).max(DEFAULT_STEP_S)
+    // Samples at the default spacing, of which the room keeps a share.
+    let at_default: f64 = tracks
+        .iter()
+        .flat_map(|t| &t.pieces)
+        .map(|p| (p.t1_s - p.t0_s) / piece_step_s(p, mu_km3_s2, Sampling::Angle(SPACING_RAD)))
+        .sum();
+    SPACING_RAD * (at_default / room).max(1.0)
 }
 
 /// Writes the CZML document of a solved mission; a `step_s` of 0 is the default step

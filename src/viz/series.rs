@@ -89,8 +89,45 @@ fn orbit_history<'a>(scn: &Scenario, sol: &'a Solution) -> Vec<Vec<(f64, &'a Orb
     out
 }
 
-/// The stations' elements as steps: each value holds until the event that changes it,
-/// where the series jumps (two samples at the event's time), and on to the mission's end.
+/// How long before an event a step's old value is last shown, s: the viewer joins rows
+/// in time order, so two rows at one time could be drawn as a ramp.
+const STEP_S: f64 = 1e-3;
+
+/// The rows of `history` (time, values) as true stairs: each value held until just before
+/// the next change (at most [`STEP_S`] before it), then the new value, on to `end_s`.
+/// Changes at one time keep the last.
+fn stairs(history: &[(f64, Vec<f64>)], end_s: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut times: Vec<f64> = Vec::with_capacity(2 * history.len() + 1);
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(times.capacity());
+    for (t, here) in history {
+        match times.last().copied() {
+            Some(prev) if *t <= prev => {
+                if let Some(last) = rows.last_mut() {
+                    last.clone_from(here);
+                }
+                continue;
+            }
+            Some(prev) => {
+                let before = rows.last().cloned().unwrap_or_default();
+                times.push(t - STEP_S.min(0.5 * (t - prev)));
+                rows.push(before);
+            }
+            None => {}
+        }
+        times.push(*t);
+        rows.push(here.clone());
+    }
+    if let (Some(&last), Some(row)) = (times.last(), rows.last().cloned())
+        && last < end_s
+    {
+        times.push(end_s);
+        rows.push(row);
+    }
+    (times, rows)
+}
+
+/// The stations' elements as steps: each value holds until just before the event that
+/// changes it, where the series jumps, and on to the mission's end.
 /// `series/NAME/da` is the deviation from the design semi-major axis, km.
 pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     let end_s = sol.mission_time_s;
@@ -104,36 +141,17 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             ("rp", |o| o.rp_km),
             ("ra", |o| o.ra_km),
         ];
-        let mut times = Vec::with_capacity(2 * history.len() + 1);
-        let mut values: Vec<Vec<f64>> = (0..6)
-            .map(|_| Vec::with_capacity(times.capacity()))
+        let rows: Vec<(f64, Vec<f64>)> = history
+            .iter()
+            .map(|(t, o)| {
+                let here = fields.iter().map(|(_, f)| f(o)).chain([o.a_km - a0]);
+                (*t, here.collect())
+            })
             .collect();
-        for (k, (t, o)) in history.iter().enumerate() {
-            let here: Vec<f64> = fields
-                .iter()
-                .map(|(_, f)| f(o))
-                .chain([o.a_km - a0])
-                .collect();
-            if k > 0 {
-                // The value before the event, at the event's time: a vertical step.
-                times.push(*t);
-                for v in values.iter_mut() {
-                    let last = *v.last().unwrap_or(&0.0);
-                    v.push(last);
-                }
-            }
-            times.push(*t);
-            for (v, x) in values.iter_mut().zip(&here) {
-                v.push(*x);
-            }
-        }
-        if times.last().is_some_and(|&t| t < end_s) {
-            times.push(end_s);
-            for v in values.iter_mut() {
-                let last = *v.last().unwrap_or(&0.0);
-                v.push(last);
-            }
-        }
+        let (times, rows) = stairs(&rows, end_s);
+        let values: Vec<Vec<f64>> = (0..=fields.len())
+            .map(|k| rows.iter().map(|r| r[k]).collect())
+            .collect();
         for ((field, _), v) in fields.iter().zip(&values) {
             let path = format!("series/{name}/{field}");
             style(rec, &path, name, rgb(s + 2), false)?;

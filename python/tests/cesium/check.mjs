@@ -15,7 +15,10 @@ const out = {
   stop: JulianDate.toIso8601(ds.clock.stopTime, 6),
   positions: {},
 };
-for (const [id, offsets] of Object.entries(JSON.parse(process.argv[3] ?? "{}"))) {
+// The offsets to sample, s from the clock's start by entity id: JSON, or `@FILE` of JSON.
+const asked = process.argv[3] ?? "{}";
+const offsetsById = JSON.parse(asked.startsWith("@") ? readFileSync(asked.slice(1), "utf8") : asked);
+for (const [id, offsets] of Object.entries(offsetsById)) {
   const e = ds.entities.getById(id);
   out.positions[id] = offsets.map((dt) => {
     const t = JulianDate.addSeconds(ds.clock.startTime, dt, new JulianDate());
