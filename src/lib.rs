@@ -44,7 +44,7 @@ pub mod optimize;
 /// The REPL's session: statements accumulate into a program, each checked at once; the terminal
 /// front end (`line`) is separate so the session can be tested without one.
 pub mod repl;
-/// Reports of a solved mission: aligned text tables and the JSON object (README, "JSON").
+/// Reports of a solved mission: aligned text tables and the JSON object (the book, "JSON").
 pub(crate) mod report;
 /// Results to look at.
 pub(crate) mod viz;

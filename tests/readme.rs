@@ -1,6 +1,8 @@
-//! The README is true: its language tour runs, its REPL transcript prints what it shows,
-//! and every command it shows runs as it says (a viewer-less machine gives the documented
-//! clear error for the two commands that need a Rerun viewer).
+//! The README and the book say what relay does: the language tour runs, the REPL
+//! transcript prints what it shows, the commands run as they say (a viewer-less machine
+//! gives the documented clear error for the two commands that need a Rerun viewer), and
+//! the tables and numbers quoted are what relay prints. (`book.rs` runs every script
+//! and command of the book; these are the claims beyond running.)
 
 use crate::builder::Relay;
 use std::path::{Path, PathBuf};
@@ -9,21 +11,62 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The README and every page of the book, one after the other.
 fn readme() -> String {
-    std::fs::read_to_string(root().join("README.md")).unwrap()
+    let mut text = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let mut stack = vec![root().join("docs/src")];
+    let mut pages = Vec::new();
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                pages.push(p);
+            }
+        }
+    }
+    pages.sort();
+    for p in pages {
+        text.push('\n');
+        text.push_str(&std::fs::read_to_string(p).unwrap());
+    }
+    text
 }
 
-/// The indented block that starts with the line `first` (without its indent).
+/// The block that starts with the line `first`: an indented block of the README (without
+/// its indent), or the rest of a fenced block of the book (a console line without its
+/// `$ `).
 fn block(text: &str, first: &str) -> Vec<String> {
     let lines: Vec<&str> = text.lines().collect();
     let start = lines
         .iter()
-        .position(|l| l.strip_prefix("    ") == Some(first))
-        .unwrap_or_else(|| panic!("README has no block starting `{first}`"));
+        .position(|l| {
+            l.strip_prefix("    ") == Some(first)
+                || l.strip_prefix("$ ") == Some(first)
+                || *l == first
+        })
+        .unwrap_or_else(|| {
+            panic!("neither the README nor the book has a block starting `{first}`")
+        });
+    let indented = lines[start].starts_with("    ");
     lines[start..]
         .iter()
-        .take_while(|l| l.starts_with("    ") || l.is_empty())
-        .map(|l| l.strip_prefix("    ").unwrap_or("").to_string())
+        .take_while(|l| {
+            if indented {
+                l.starts_with("    ") || l.is_empty()
+            } else {
+                !l.starts_with("```")
+            }
+        })
+        .map(|l| {
+            let l = if indented {
+                l.strip_prefix("    ").unwrap_or("")
+            } else {
+                l
+            };
+            l.strip_prefix("$ ").unwrap_or(l).to_string()
+        })
         .collect()
 }
 
@@ -134,7 +177,7 @@ fn regress_readme_commands_run_as_documented() {
         out
     };
     assert!(ok(&["run", "examples/coupled.relay"]).contains("== convergence"));
-    assert!(text.contains("    relay plot examples/base_case.relay --out plots\n"));
+    assert!(text.contains("$ relay plot examples/base_case.relay --out plots\n"));
     assert!(ok(&["plot", "examples/base_case.relay", "--out", "plots"]).contains("trajectory.svg"));
     for f in ["trajectory.svg", "vrel.svg", "station_S1.svg"] {
         assert!(d.join("plots").join(f).exists(), "{f}");
@@ -202,7 +245,7 @@ fn regress_readme_commands_run_as_documented() {
     // The synopsis, one instance of each line.
     let synopsis = block(
         &text,
-        "relay [repl]                     the interactive session (below)",
+        "relay [repl]                     the interactive session",
     );
     assert!(
         synopsis

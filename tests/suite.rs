@@ -12,6 +12,8 @@ mod kepler;
 
 #[path = "astro.rs"]
 mod astro;
+#[path = "book.rs"]
+mod book;
 #[path = "build.rs"]
 mod build;
 #[path = "dispersion.rs"]

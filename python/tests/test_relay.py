@@ -491,3 +491,35 @@ def test_the_samples_table_is_read_by_pandas_and_polars_and_its_shards_concatena
     joined = pd.concat(parts).sort_values(["sample", "payload", "op"]).reset_index(drop=True)
     ordered = table.sort_values(["sample", "payload", "op"]).reset_index(drop=True)
     pd.testing.assert_frame_equal(joined, ordered)
+
+
+def _book_python_blocks():
+    """Every ```python block of the user's book, with the page and line it starts on."""
+    out = []
+    for page in sorted((ROOT / "docs" / "src").rglob("*.md")):
+        lines = page.read_text().splitlines()
+        k = 0
+        while k < len(lines):
+            if lines[k].strip() == "```python":
+                start = k + 1
+                k += 1
+                while not lines[k].startswith("```"):
+                    k += 1
+                out.append((f"{page.relative_to(ROOT)}:{start}", "\n".join(lines[start:k])))
+            k += 1
+    return out
+
+
+@pytest.mark.parametrize("where,code", _book_python_blocks(), ids=lambda v: str(v).split("\n")[0])
+def test_every_python_block_of_the_book_runs(where, code, tmp_path, monkeypatch):
+    """The book's Python runs as written, in a folder with the examples (as from the
+    repository's root)."""
+    import shutil
+
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, where, "exec"), {"__name__": "__book__"})
+
+
+def test_the_book_has_python_blocks():
+    assert len(_book_python_blocks()) >= 1

@@ -209,11 +209,11 @@ mod tests {
             assert!(c.as_str().starts_with("relay::"));
             assert!(!c.meaning().is_empty());
         }
-        let readme = include_str!("../../README.md");
+        let page = include_str!("../../docs/src/reference/diagnostics.md");
         for c in Code::ALL {
             assert!(
-                readme.contains(&format!("`{}`", c.as_str())),
-                "the README does not list {}",
+                page.contains(&format!("`{}`", c.as_str())),
+                "the book's diagnostic codes do not list {}",
                 c.as_str()
             );
         }

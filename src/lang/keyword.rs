@@ -8,6 +8,8 @@ use crate::optimize::{Method, Objective};
 
 mod dispersion;
 mod expect;
+/// The language reference of the user's book, written from these sets.
+pub mod reference;
 mod tether;
 pub use expect::{CostKind, EventValue, Measure, OrbitValue};
 pub use tether::{Sense, SwingPhase};

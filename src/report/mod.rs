@@ -1,4 +1,4 @@
-//! Reports of a solved mission: aligned text tables and the JSON object (README, "JSON").
+//! Reports of a solved mission: aligned text tables and the JSON object (the book, "JSON").
 
 use crate::engine::{EventKind, Scenario, Solution};
 use std::fmt::Write;

@@ -1,6 +1,6 @@
 //! Rerun recordings of a solved mission, on the timeline `mission_time` (seconds).
 //!
-//! Entity paths (stable; documented in the README):
+//! Entity paths (stable; documented in the book, "Pictures"):
 //! - `earth`: the Earth, an ellipsoid of its radius at the origin (static)
 //! - `stations/NAME/initial_orbit`: the initial orbit, dashed-grey in spirit (static)
 //! - `stations/NAME/trajectory`: the orbit flown, one strip per segment between events;
@@ -115,7 +115,10 @@ pub fn open(
     let r = match sink {
         Sink::File(p) => b.save(p),
         Sink::Spawn => b.spawn(),
-        Sink::Connect(url) => b.connect_grpc_opts(url.clone()),
+        Sink::Connect(url) => {
+            listening(url)?;
+            b.connect_grpc_opts(url.clone())
+        }
     };
     let rec = r.map_err(|e| e.to_string())?;
     // Only mission time: a wall-clock timeline would make every recording different.
@@ -213,8 +216,46 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
     super::series::events(rec, scn, sol)?;
     super::series::bodies(rec, scn, sol)?;
     super::tether::log(rec, scn, sol)?;
-    rec.flush_blocking().map_err(|e| e.to_string())?;
-    Ok(())
+    flush(rec)
+}
+
+/// Whether a viewer listens at `url` (`rerun+http://HOST:PORT/proxy`): the gRPC sink
+/// would otherwise wait for one for ever once its buffer is full.
+fn listening(url: &str) -> Result<(), String> {
+    use std::net::ToSocketAddrs;
+    let hostport = url
+        .split_once("://")
+        .map_or(url, |(_, rest)| rest)
+        .split('/')
+        .next()
+        .unwrap_or_default();
+    let none = || {
+        format!(
+            "no Rerun viewer is listening at {url}: start one with `rerun` (or use --spawn, or write a file with --rrd)"
+        )
+    };
+    let addrs: Vec<_> = hostport.to_socket_addrs().map_err(|_| none())?.collect();
+    let timeout = std::time::Duration::from_secs(3);
+    addrs
+        .iter()
+        .find_map(|a| std::net::TcpStream::connect_timeout(a, timeout).ok())
+        .map(|_| ())
+        .ok_or_else(none)
+}
+
+/// How long a recording may take to reach its sink (a file, or a viewer) at the end.
+const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// Waits until everything logged reached the sink; a viewer that does not take it in
+/// [`FLUSH_TIMEOUT`] (none listening at `--connect`'s address) is an error, not a wait.
+pub fn flush(rec: &RecordingStream) -> Result<(), String> {
+    rec.flush_with_timeout(FLUSH_TIMEOUT).map_err(|e| match e {
+        rerun::sink::SinkFlushError::Timeout => format!(
+            "the recording did not reach its sink within {} s: is a Rerun viewer listening there? (start one with `rerun`, or write a file with --rrd)",
+            FLUSH_TIMEOUT.as_secs()
+        ),
+        e => e.to_string(),
+    })
 }
 
 /// Logs a Monte Carlo: the sampled payload flights as a cloud of thin lines around each
