@@ -238,7 +238,8 @@ fn regress_architecture_names_files_that_exist() {
         let looks_like_file = (quoted.starts_with("src/")
             || quoted.starts_with("tests/")
             || quoted.starts_with("grammar/")
-            || quoted.starts_with("python/"))
+            || quoted.starts_with("python/")
+            || quoted.starts_with("docs/"))
             && !quoted.contains(' ');
         if looks_like_file && !root().join(quoted.trim_end_matches('/')).exists() {
             missing.push(quoted.to_string());

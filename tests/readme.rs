@@ -354,3 +354,27 @@ fn regress_readme_campaign_numbers_are_what_relay_prints() {
     assert!(!full.contains("rows left out"));
     assert!(full.contains("D1_c50"));
 }
+
+/// The README's first mission runs and prints the tables it shows.
+#[test]
+fn regress_readme_first_mission_prints_what_it_shows() {
+    let text = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let script = block(&text, "use std/earth");
+    assert!(
+        script.iter().any(|l| l.starts_with("eject P to S2")),
+        "{script:?}"
+    );
+    let shown = block(&text, "== events");
+    let d = workdir("first");
+    std::fs::write(d.join("first.relay"), script.join("\n")).unwrap();
+    let (out, err, code) = relay(&d, &["run", "first.relay"], None);
+    assert_eq!(code, 0, "{err}");
+    let printed: Vec<&str> = out.lines().collect();
+    for s in shown.iter().filter(|s| !s.is_empty()) {
+        assert!(
+            printed.contains(&s.as_str()),
+            "the README shows `{s}`:\n{out}"
+        );
+    }
+    assert!(shown.len() > 10);
+}

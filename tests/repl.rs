@@ -409,3 +409,30 @@ fn regress_save_after_use_does_not_run_the_used_files_reports_twice() {
     assert_eq!(shown.matches("== costs").count(), 1, "{shown}");
     assert_eq!(shown.matches("== stations").count(), 1, "{shown}");
 }
+
+/// A station a `use`d file declares cannot be declared again in the session; the help
+/// gives the way that works (`:undo` the `use`, edit the file, `use` it again), and it
+/// does: the file is read again.
+#[test]
+fn regress_a_used_station_is_changed_the_way_the_help_says() {
+    let dir = std::env::temp_dir().join(format!("relay_repl_use_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("net.relay");
+    std::fs::write(&file, NET.join("\n")).unwrap();
+    let mut s = session();
+    let use_it = format!("use \"{}\"", file.display());
+    feed(&mut s, &[&use_it]);
+    let r = s.handle("station S2 { a: 20000 km, mass: 990 kg }");
+    assert!(r.failed, "{}", r.out);
+    assert!(
+        r.err.contains("which a `use` brings in") && r.err.contains(":undo"),
+        "{}",
+        r.err
+    );
+    feed(&mut s, &[":undo"]);
+    std::fs::write(&file, NET.join("\n").replace("a: 17913 km", "a: 20000 km")).unwrap();
+    feed(&mut s, &[&use_it]);
+    let r = s.handle(":show S2");
+    assert!(r.out.contains("a = 20000 km"), "{}", r.out);
+    let _ = std::fs::remove_dir_all(&dir);
+}

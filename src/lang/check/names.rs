@@ -266,6 +266,10 @@ impl Checker<'_> {
             (Some(f), _) if f.at.src.name() == src.name() => p
                 .with_label(f.at.span, "first defined here")
                 .with_help(help),
+            (Some(f), Some(w)) => p.with_help(format!(
+                "the first definition is at {w}, which a `use` brings in; {help}: give this one another name, or change it in {} (in the REPL: `:undo` the `use`, edit the file, then `use` it again)",
+                f.at.src.name()
+            )),
             (_, Some(w)) => p.with_help(format!("the first definition is at {w}; {help}")),
             _ => p.with_help(help),
         }
