@@ -462,3 +462,59 @@ fn regress_tethers_are_drawn_spinning_and_plotted() {
     let _ = std::fs::remove_dir_all(&plain);
     let _ = std::fs::remove_file(&path);
 }
+
+/// Tick labels say distinct numbers in as few digits as their spacing needs: a LEO
+/// network's trajectory in 10^4 km is not labelled "1, 0, 0, -0", nor a dispersion's axes
+/// "-25.0"; the ellipses' title is on a line of its own, above their legend.
+#[test]
+fn regress_tick_labels_are_distinct_and_plain() {
+    let dir = tmp("ticks");
+    relay(&[
+        "plot",
+        "examples/leo_drag.relay",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let numbers = |svg: &str| -> Vec<String> {
+        texts(svg)
+            .into_iter()
+            .filter(|t| t.parse::<f64>().is_ok())
+            .collect()
+    };
+    let traj = numbers(&std::fs::read_to_string(dir.join("trajectory.svg")).unwrap());
+    // Two axes with the same ticks: each label twice, never more.
+    for t in &traj {
+        assert_eq!(
+            traj.iter().filter(|u| *u == t).count(),
+            2,
+            "{t} in {traj:?}"
+        );
+    }
+    assert!(traj.len() >= 8, "{traj:?}");
+    for svg in [
+        "trajectory.svg",
+        "dispersion.svg",
+        "station_L1.svg",
+        "vrel.svg",
+    ] {
+        for t in numbers(&std::fs::read_to_string(dir.join(svg)).unwrap()) {
+            assert!(t != "-0" && !t.ends_with(".0"), "{svg}: {t}");
+        }
+    }
+    let dir = tmp("ticks_mc");
+    relay(&[
+        "plot",
+        "examples/base_case_dispersion.relay",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let ellipses = std::fs::read_to_string(dir.join("dispersion.svg")).unwrap();
+    assert!(
+        has(
+            &ellipses,
+            "3-sigma miss in the catcher&apos;s S-R plane [m]"
+        ),
+        "{:?}",
+        texts(&ellipses)
+    );
+}

@@ -54,17 +54,23 @@ pub fn ellipses_svg(
     let rows = shown.len().div_ceil(cols).max(1);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (320 * cols as u32, 300 * rows as u32 + 40))
-            .into_drawing_area();
+        let width = (320 * cols as u32).max(720);
+        let root =
+            SVGBackend::with_string(&mut svg, (width, 300 * rows as u32 + 60)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled(
-                if known.is_some() {
-                    "3-sigma miss in the catcher's S-R plane [m]: open loop (red), corrected (blue), corrected knowing every state (green), envelope (black)"
-                } else {
-                    "3-sigma miss in the catcher's S-R plane [m]: open loop (red), corrected (blue), envelope (black)"
-                },
+                "3-sigma miss in the catcher's S-R plane [m]",
                 ("sans-serif", 18),
+            )
+            .map_err(|e| err(&e))?
+            .titled(
+                if known.is_some() {
+                    "open loop (red), corrected (blue), corrected knowing every state (green), envelope (black)"
+                } else {
+                    "open loop (red), corrected (blue), envelope (black)"
+                },
+                ("sans-serif", 13),
             )
             .map_err(|e| err(&e))?;
         for (k, (area, t)) in root
@@ -106,11 +112,12 @@ pub fn ellipses_svg(
                 .configure_mesh()
                 .x_desc("S [m]")
                 .y_desc("R [m]")
+                .x_labels(5)
+                .y_labels(5)
+                .x_label_formatter(&|x| super::tick(*x, 2.0 * extent))
+                .y_label_formatter(&|y| super::tick(*y, 2.0 * extent))
                 .label_style(("sans-serif", 11))
                 .draw()
-                .map_err(|e| err(&e))?;
-            chart
-                .draw_series(LineSeries::new(circle_m(radius_m), BLACK.stroke_width(2)))
                 .map_err(|e| err(&e))?;
             chart
                 .draw_series(LineSeries::new(open, RED.stroke_width(2)))
@@ -125,6 +132,10 @@ pub fn ellipses_svg(
                     .draw_series(LineSeries::new(f, GREEN.stroke_width(1)))
                     .map_err(|e| err(&e))?;
             }
+            // The envelope last, over the ellipses, so a wide one cannot hide it.
+            chart
+                .draw_series(LineSeries::new(circle_m(radius_m), BLACK.stroke_width(2)))
+                .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
     }
@@ -193,6 +204,8 @@ pub fn histograms_svg(
                 .configure_mesh()
                 .x_desc("miss [m]")
                 .y_desc("samples")
+                .x_labels(5)
+                .x_label_formatter(&|x| super::tick(*x, top))
                 .label_style(("sans-serif", 11))
                 .draw()
                 .map_err(|e| err(&e))?;
@@ -210,6 +223,14 @@ pub fn histograms_svg(
                     vec![(radius_m, 0), (radius_m, peak)],
                     BLACK.stroke_width(2),
                 ))
+                .map_err(|e| err(&e))?;
+            // The line's label: what the black line is.
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!(" grapple {} m", super::tick(radius_m, top)),
+                    (radius_m, peak),
+                    ("sans-serif", 11).into_font(),
+                )))
                 .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
