@@ -199,35 +199,43 @@ fn thin(points: impl Iterator<Item = (f64, f64)>, tol: f64) -> Vec<(f64, f64)> {
     out
 }
 
-/// The stair plot of one station: (a - a0) / a0 and e after each event (event 0: start).
+/// The stair plot of one station: (a - a0) / a0 and e after each event (event 0: start),
+/// each line from one event's value to the next event's value just before it (a drift
+/// under drag or thrust shows as a slope), then a step.
 pub fn station_stairs_svg(scn: &Scenario, sol: &Solution, s: usize) -> PlotResult<String> {
     let a0 = sol.stations[s].initial.a_km;
     let e0 = sol.stations[s].initial.e;
-    let (mut rel_a, mut ecc) = (vec![0.0], vec![e0]);
+    // (before, after) of each change, event 0 the start.
+    let (mut rel_a, mut ecc) = (vec![(0.0, 0.0)], vec![(e0, e0)]);
     // Payload events and maintenance burns, in time order.
-    let timeline = sample::orbit_changes(sol);
-    for (_, station, after) in &timeline {
-        let (a, e) = if *station == s {
-            ((after.a_km - a0) / a0, after.e)
+    let timeline = sample::orbit_changes_from(sol);
+    for (_, station, before, after) in &timeline {
+        let last = (
+            rel_a.last().map_or(0.0, |v| v.1),
+            ecc.last().map_or(e0, |v| v.1),
+        );
+        if *station == s {
+            let (ba, be) = before.map_or(last, |b| ((b.a_km - a0) / a0, b.e));
+            rel_a.push((ba, (after.a_km - a0) / a0));
+            ecc.push((be, after.e));
         } else {
-            (*rel_a.last().unwrap_or(&0.0), *ecc.last().unwrap_or(&e0))
-        };
-        rel_a.push(a);
-        ecc.push(e);
+            rel_a.push((last.0, last.0));
+            ecc.push((last.1, last.1));
+        }
     }
     let n = timeline.len() as f64;
     let lim = rel_a
         .iter()
         .chain(&ecc)
-        .fold(1e-6f64, |m, v| m.max(v.abs()))
+        .fold(1e-6f64, |m, v| m.max(v.0.abs()).max(v.1.abs()))
         * 1.15;
-    let steps = |v: &[f64]| {
-        let mut pts = vec![(0.0, v[0])];
-        for k in 1..v.len() {
-            pts.push((k as f64, v[k - 1]));
-            pts.push((k as f64, v[k]));
+    let steps = |v: &[(f64, f64)]| {
+        let mut pts = vec![(0.0, v[0].1)];
+        for (k, (before, after)) in v.iter().enumerate().skip(1) {
+            pts.push((k as f64, *before));
+            pts.push((k as f64, *after));
         }
-        pts.push((n + 0.5, *v.last().unwrap_or(&0.0)));
+        pts.push((n + 0.5, v.last().map_or(0.0, |x| x.1)));
         pts
     };
     let mut svg = String::new();

@@ -202,19 +202,30 @@ pub fn payload_state_at(scn: &Scenario, sol: &Solution, p: usize, t_s: f64) -> O
 /// events in their order, and with maintenance burns or restore thrust arcs (at their
 /// ends), everything in time order.
 pub fn orbit_changes(sol: &Solution) -> Vec<(f64, usize, &OrbitSummary)> {
-    let mut changes: Vec<(f64, usize, &OrbitSummary)> = sol
+    orbit_changes_from(sol)
+        .into_iter()
+        .map(|(t, s, _, after)| (t, s, after))
+        .collect()
+}
+
+/// As [`orbit_changes`], with the orbit just before each event and impulsive burn (a
+/// thrust arc's change has none: it spans its arc).
+pub fn orbit_changes_from(
+    sol: &Solution,
+) -> Vec<(f64, usize, Option<&OrbitSummary>, &OrbitSummary)> {
+    let mut changes: Vec<(f64, usize, Option<&OrbitSummary>, &OrbitSummary)> = sol
         .events
         .iter()
-        .map(|e| (e.event.time_s, e.event.station, &e.after))
+        .map(|e| (e.event.time_s, e.event.station, Some(&e.before), &e.after))
         .chain(
             sol.burns
                 .iter()
-                .map(|b| (b.time_s, b.station, &b.orbit_after)),
+                .map(|b| (b.time_s, b.station, Some(&b.orbit_before), &b.orbit_after)),
         )
         .chain(
             sol.restore_arcs
                 .iter()
-                .map(|a| (a.end_s, a.station, &a.orbit_after)),
+                .map(|a| (a.end_s, a.station, None, &a.orbit_after)),
         )
         .collect();
     if !sol.burns.is_empty() || !sol.restore_arcs.is_empty() {
