@@ -46,6 +46,7 @@ fn cycle_length(sol: &Solution) -> f64 {
 pub fn campaign_svg(
     maintained: &Solution,
     unmaintained: Option<&Solution>,
+    station_names: &[String],
 ) -> Result<String, String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let mut runs = vec![("with maintenance", maintained, color(0))];
@@ -81,7 +82,7 @@ pub fn campaign_svg(
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let panels = root.split_evenly((if finite { 3 } else { 2 }, 1));
         if finite {
-            thrust_panel(&panels[2], maintained, days).map_err(|e| err(&e))?;
+            thrust_panel(&panels[2], maintained, days, station_names).map_err(|e| err(&e))?;
         }
         for (k, panel) in panels.iter().take(2).enumerate() {
             let (caption, ylabel, lo, hi) = if k == 0 {
@@ -109,6 +110,7 @@ pub fn campaign_svg(
             chart
                 .configure_mesh()
                 .x_desc("mission time [day]")
+                .x_label_formatter(&|x| super::tick(*x, days))
                 .y_desc(ylabel)
                 // Only the decades are labelled: plotters ticks 2..9 of each decade too,
                 // and their labels (9e2, 8e2, ...) print over one another.
@@ -155,12 +157,14 @@ pub fn campaign_svg(
     Ok(svg)
 }
 
-/// Each station's thrust arcs as bars along mission time, one row a station (prograde
-/// orange, retrograde blue; a restore paused for the next cycle drawn in red).
+/// Each station's thrust arcs as bars along mission time, one row a station named at its
+/// middle (prograde orange, retrograde blue; a restore paused for the next cycle drawn in
+/// red; a legend says which).
 fn thrust_panel<DB: DrawingBackend>(
     panel: &DrawingArea<DB, plotters::coord::Shift>,
     sol: &Solution,
     days: f64,
+    names: &[String],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let n = sol.stations.len().max(1);
     let mut chart = ChartBuilder::on(panel)
@@ -175,20 +179,45 @@ fn thrust_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("mission time [day]")
-        .y_desc("station (from the first, at the bottom)")
-        .y_labels(n + 1)
+        .x_label_formatter(&|x| super::tick(*x, days))
+        .y_desc("station")
+        .y_labels(2 * n + 1)
+        .y_label_formatter(&|y| {
+            // A row's name at its middle, nothing at its edges.
+            let k = (y - 0.5).round();
+            if (y - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
+                names.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
         .disable_y_mesh()
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()?;
     let day = 86400.0;
+    let (prograde, retrograde, paused) = (
+        RGBColor(240, 130, 30),
+        RGBColor(40, 140, 240),
+        RGBColor(210, 30, 30),
+    );
+    for (label, c) in [
+        ("prograde", prograde),
+        ("retrograde", retrograde),
+        ("paused for the next cycle", paused),
+    ] {
+        chart
+            .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], c.filled()));
+    }
     chart.draw_series(sol.restore_arcs.iter().map(|a| {
         let c = if a.paused {
-            RGBColor(210, 30, 30)
+            paused
         } else {
             match a.law.direction {
-                crate::astro::thrust::Direction::Prograde => RGBColor(240, 130, 30),
-                crate::astro::thrust::Direction::Retrograde => RGBColor(40, 140, 240),
+                crate::astro::thrust::Direction::Prograde => prograde,
+                crate::astro::thrust::Direction::Retrograde => retrograde,
             }
         };
         let y = a.station as f64;
@@ -197,6 +226,13 @@ fn thrust_panel<DB: DrawingBackend>(
             c.filled(),
         )
     }))?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
     Ok(())
 }
 

@@ -46,6 +46,7 @@ pub fn pareto_svg(front: &[FrontPoint], what: &str) -> Result<String, String> {
         chart
             .configure_mesh()
             .x_desc("mission time [h]")
+            .x_label_formatter(&|x| super::tick(*x, t1 - t0))
             .y_desc(format!("{what} cost"))
             .y_label_formatter(&|y| format!("{y:.3e}"))
             .label_style(("sans-serif", 15))

@@ -403,6 +403,7 @@ pub fn sweep_svg(rows: &[crate::optimize::sweep::SweepRow], title: &str) -> Plot
             chart
                 .configure_mesh()
                 .x_desc("fraction of the planned value")
+                .x_label_formatter(&|x| super::tick(*x, x1 - x0))
                 .y_desc(ylabel)
                 .label_style(("sans-serif", 14))
                 .axis_desc_style(("sans-serif", 16))
@@ -445,9 +446,10 @@ pub fn write_all(
         ("vrel.svg".to_string(), vrel_svg(scn, sol)?),
     ];
     if !sol.cycles.is_empty() {
+        let names: Vec<String> = scn.stations.iter().map(|s| s.name.clone()).collect();
         files.push((
             "campaign.svg".to_string(),
-            super::campaign_plot::campaign_svg(sol, unmaintained)?,
+            super::campaign_plot::campaign_svg(sol, unmaintained, &names)?,
         ));
     }
     if let Some(svg) = super::tether_plot::tether_svg(scn, sol)? {

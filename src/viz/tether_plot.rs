@@ -85,6 +85,8 @@ pub fn tether_svg(scn: &Scenario, sol: &Solution) -> Result<Option<String>, Stri
             chart
                 .configure_mesh()
                 .x_desc("mission time [h]")
+                .x_label_formatter(&|x| super::tick(*x, end_h))
+                .y_label_formatter(&|y| super::tick(*y, tops[k]))
                 .y_desc(titles[k].1)
                 .label_style(("sans-serif", 13))
                 .draw()
