@@ -235,6 +235,26 @@ fn regress_campaign_rrd_holds_restores_and_network_series() {
         views, 6,
         "the campaign adds three time series views: energy cost, deviation, restore dv"
     );
+    // Six views would be six rows of ~75 px: the stations' and the network's views are
+    // tabs of two rows, and the deviation's and restore dv's y axes start at 0.
+    let bp_entities: Vec<String> = bp
+        .all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    let containers = bp_entities
+        .iter()
+        .filter(|e| e.starts_with("/container/") && e.matches('/').count() == 2)
+        .count();
+    assert_eq!(
+        containers, 4,
+        "root, right column, two tab rows: {bp_entities:?}"
+    );
+    let axes = bp_entities
+        .iter()
+        .filter(|e| e.ends_with("/ScalarAxis"))
+        .count();
+    assert_eq!(axes, 2, "{bp_entities:?}");
     let rows = |entity: &str| -> usize {
         rec.iter_physical_chunks()
             .filter(|c| c.entity_path().to_string() == entity && !c.is_static())
@@ -517,4 +537,54 @@ fn regress_tick_labels_are_distinct_and_plain() {
         "{:?}",
         texts(&ellipses)
     );
+}
+
+/// A Monte Carlo's recording: the sampled flights around each arc, and each catch's
+/// sampled misses beside the others (its own place on the view's x axis), with its
+/// envelope labelled and its R, S, W axes.
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_a_monte_carlo_recording_draws_each_catch_apart_with_axes() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("mc.rrd");
+    relay(&[
+        "run",
+        "examples/base_case_dispersion.relay",
+        "--samples",
+        "50",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let entities: Vec<String> = rec
+        .all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    for e in [
+        "/payloads/U1/samples",
+        "/dispersion/U1_1",
+        "/dispersion/U1_1/misses",
+        "/dispersion/U1_1/envelope",
+        "/dispersion/U1_1/axes",
+        "/dispersion/D1_4/axes",
+    ] {
+        assert!(entities.contains(&e.to_string()), "{e}: {entities:?}");
+    }
+    // Each catch's own place: a transform on its entity.
+    let placed = rec
+        .iter_physical_chunks()
+        .filter(|c| {
+            c.entity_path().to_string().starts_with("/dispersion/")
+                && c.entity_path().to_string().matches('/').count() == 2
+                && c.component_descriptors()
+                    .any(|d| d.component.as_str().contains("translation"))
+        })
+        .count();
+    assert_eq!(placed, 8, "a translation for each of the 8 catches");
 }

@@ -13,8 +13,8 @@ use rerun::blueprint::components::{
 };
 use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, PlotLegend, TimeAxis, ViewBlueprint, ViewContents, ViewportBlueprint,
-    VisibleTimeRanges,
+    ContainerBlueprint, PlotLegend, ScalarAxis, TimeAxis, ViewBlueprint, ViewContents,
+    ViewportBlueprint, VisibleTimeRanges,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
@@ -31,6 +31,11 @@ pub struct ViewSpec {
     pub origin: String,
     /// What it shows (query expressions).
     pub contents: Vec<String>,
+    /// Views of one `tab` name share a row of the right column as tabs (each shown at
+    /// the row's full height), at the place of the first.
+    pub tab: Option<&'static str>,
+    /// A time series view's y axis, when it must show this range (from 0).
+    pub y_range: Option<[f64; 2]>,
 }
 
 /// An id from a name: FNV-1a of the name in both halves, formatted as a UUID.
@@ -125,13 +130,42 @@ pub fn send(
                     .with_visible(v.contents.len() <= MAX_LEGEND),
             )
             .map_err(e)?;
+            if let Some([lo, hi]) = v.y_range {
+                bp.log(
+                    format!("{path}/ScalarAxis"),
+                    &ScalarAxis::new().with_range(rerun::datatypes::Range1D([lo, hi])),
+                )
+                .map_err(e)?;
+            }
         }
         Ok(path)
     };
     let left = log_view(&spatial)?;
-    let mut stacked = Vec::new();
+    // The right column's rows: a view, or the views of one tab name as tabs.
+    let mut rows: Vec<(Option<&str>, Vec<String>, f32)> = Vec::new();
     for v in &right {
-        stacked.push(log_view(v)?);
+        let path = log_view(v)?;
+        let share = if v.class == "TextDocument" { 0.5 } else { 1.0 };
+        match rows.iter_mut().find(|r| r.0.is_some() && r.0 == v.tab) {
+            Some(row) => row.1.push(path),
+            None => rows.push((v.tab, vec![path], share)),
+        }
+    }
+    let mut stacked = Vec::new();
+    for (tab, paths, _) in &rows {
+        if paths.len() == 1 {
+            stacked.push(paths[0].clone());
+            continue;
+        }
+        let (_, tabs) = id("container", tab.unwrap_or_default());
+        let tabs = format!("container/{tabs}");
+        bp.log(
+            tabs.clone(),
+            &ContainerBlueprint::new(ContainerKind::Tabs)
+                .with_contents(paths.iter().map(|p| IncludedContent(p.clone().into()))),
+        )
+        .map_err(e)?;
+        stacked.push(tabs);
     }
     let (_, column) = id("container", "right");
     let column = format!("container/{column}");
@@ -139,7 +173,7 @@ pub fn send(
         column.clone(),
         &ContainerBlueprint::new(ContainerKind::Vertical)
             .with_contents(stacked.iter().map(|p| IncludedContent(p.clone().into())))
-            .with_row_shares(right.iter().map(|_| RowShare(1.0.into()))),
+            .with_row_shares(rows.iter().map(|r| RowShare(r.2.into()))),
     )
     .map_err(e)?;
     let (root_bytes, root) = id("container", "root");

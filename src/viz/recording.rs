@@ -51,6 +51,17 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
         class: "TimeSeries",
         origin: "/series".into(),
         contents,
+        tab: None,
+        y_range: None,
+    };
+    // A campaign's many views share rows as tabs: the stations' elements, the network's.
+    let tab = |mut v: ViewSpec, tab: &'static str| {
+        v.tab = Some(tab);
+        v
+    };
+    let from_zero = |mut v: ViewSpec, top: f64| {
+        v.y_range = (top > 0.0 && top.is_finite()).then_some([0.0, 1.1 * top]);
+        v
     };
     let per_station = |suffix: &str| {
         scn.stations
@@ -58,36 +69,70 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
             .map(|s| format!("/series/{}/{suffix}", s.name))
             .collect::<Vec<_>>()
     };
+    let campaign = !sol.cycles.is_empty();
+    let stations_tab = |v: ViewSpec| if campaign { tab(v, "stations") } else { v };
     let mut right = vec![
-        series("Deviation from design a [km]", per_station("da")),
-        series("Eccentricity", per_station("e")),
+        stations_tab(series("Deviation from design a [km]", per_station("da"))),
+        stations_tab(series("Eccentricity", per_station("e"))),
         series(
             "v_rel [km/s]",
             vec!["/series/vrel".into(), "/series/vrel_limit".into()],
         ),
     ];
     if !sol.cycles.is_empty() {
-        right.push(series(
-            "Network energy cost, log10 [km2/s2]",
-            vec!["/series/network/energy_cost_log10".into()],
+        let deviation = sol
+            .cycles
+            .iter()
+            .map(|c| c.max_deviation_km)
+            .fold(0.0, f64::max);
+        let dv_m_s = sol
+            .burns
+            .iter()
+            .map(|b| b.dv_km_s)
+            .chain(sol.restore_arcs.iter().map(|a| a.dv_km_s))
+            .fold(0.0, f64::max)
+            * 1e3;
+        right.push(tab(
+            series(
+                "Network energy cost, log10 [km2/s2]",
+                vec!["/series/network/energy_cost_log10".into()],
+            ),
+            "network",
         ));
-        right.push(series(
-            "Largest deviation [km]",
-            vec!["/series/network/max_deviation".into()],
+        right.push(tab(
+            from_zero(
+                series(
+                    "Largest deviation [km]",
+                    vec!["/series/network/max_deviation".into()],
+                ),
+                deviation,
+            ),
+            "network",
         ));
-        right.push(series(
-            "Restore delta-v [m/s]",
-            vec!["/series/network/restore_dv".into()],
+        right.push(tab(
+            from_zero(
+                series(
+                    "Restore delta-v [m/s]",
+                    vec!["/series/network/restore_dv".into()],
+                ),
+                dv_m_s,
+            ),
+            "network",
         ));
     }
     if !sol.restore_arcs.is_empty() {
-        right.push(series("Station mass [kg]", per_station("mass")));
+        right.push(stations_tab(series(
+            "Station mass [kg]",
+            per_station("mass"),
+        )));
     }
     right.push(ViewSpec {
         name: "Convergence".into(),
         class: "TextDocument",
         origin: "/convergence".into(),
         contents: vec!["$origin/**".into()],
+        tab: None,
+        y_range: None,
     });
     let orbits = ViewSpec {
         name: "Orbits".into(),
@@ -99,6 +144,8 @@ fn views(scn: &Scenario, sol: &Solution) -> (ViewSpec, Vec<ViewSpec>) {
             "/payloads/**".into(),
             "/events".into(),
         ],
+        tab: None,
+        y_range: None,
     };
     (orbits, right)
 }
@@ -132,6 +179,8 @@ pub fn open(
                 class: "3D",
                 origin: "/dispersion".into(),
                 contents: vec!["$origin/**".into()],
+                tab: None,
+                y_range: None,
             },
         );
     }
@@ -304,17 +353,37 @@ pub fn log_cloud(
         rec.log_static(
             format!("payloads/{}/samples", scn.payloads[p].name),
             &rerun::LineStrips3D::new(lines)
-                .with_colors([[170u8, 170, 170]])
-                .with_radii([rerun::Radius::new_ui_points(0.3)]),
+                .with_colors([[110u8, 110, 110, 140]])
+                .with_radii([rerun::Radius::new_ui_points(0.8)]),
         )
         .map_err(e)?;
     }
+    // Each catch beside the last along the view's x axis, far enough apart that the
+    // clouds do not overlap, each with its R, S, W axes and a label.
+    let reach_m = mc
+        .throws
+        .iter()
+        .zip(&d.throws)
+        .map(|(s, t)| {
+            let radius_m = d.spec.envelope_of(t.throw.to).radius_km * 1e3;
+            s.cloud_km
+                .iter()
+                .map(|p| (p[0].powi(2) + p[1].powi(2) + p[2].powi(2)).sqrt() as f64 * 1e3)
+                .fold(radius_m, f64::max)
+        })
+        .fold(1.0, f64::max);
     for (k, (s, t)) in mc.throws.iter().zip(&d.throws).enumerate() {
+        let name = format!("{} {}", scn.payloads[s.throw.payload].name, s.throw.op + 1);
         let base = format!(
             "dispersion/{}_{}",
             scn.payloads[s.throw.payload].name,
             s.throw.op + 1
         );
+        rec.log_static(
+            base.clone(),
+            &rerun::Transform3D::from_translation([(2.5 * reach_m * k as f64) as f32, 0.0, 0.0]),
+        )
+        .map_err(e)?;
         let pts: Vec<[f32; 3]> = s.cloud_km.iter().map(|p| p.map(|x| x * 1e3)).collect();
         rec.log_static(
             format!("{base}/misses"),
@@ -328,7 +397,21 @@ pub fn log_cloud(
             format!("{base}/envelope"),
             &rerun::Ellipsoids3D::from_radii([radius_m as f32])
                 .with_colors([[0u8, 0, 0]])
-                .with_fill_mode(rerun::FillMode::MajorWireframe),
+                .with_fill_mode(rerun::FillMode::MajorWireframe)
+                .with_labels([format!(
+                    "{name}: {} m grapple",
+                    super::tick(radius_m, radius_m)
+                )])
+                .with_show_labels(true),
+        )
+        .map_err(e)?;
+        let axis = (1.2 * reach_m) as f32;
+        rec.log_static(
+            format!("{base}/axes"),
+            &rerun::Arrows3D::from_vectors([[axis, 0.0, 0.0], [0.0, axis, 0.0], [0.0, 0.0, axis]])
+                .with_labels(["R [m]", "S [m]", "W [m]"])
+                .with_colors([[200u8, 60, 60], [60, 160, 60], [60, 90, 200]])
+                .with_show_labels(true),
         )
         .map_err(e)?;
     }
