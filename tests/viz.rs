@@ -588,3 +588,45 @@ fn regress_a_monte_carlo_recording_draws_each_catch_apart_with_axes() {
         .count();
     assert_eq!(placed, 8, "a translation for each of the 8 catches");
 }
+
+/// With an epoch, every temporal chunk is also on the calendar timeline `mission_epoch`,
+/// t = 0 at the epoch (UTC, nanoseconds since the Unix epoch).
+#[cfg(feature = "rerun")]
+#[test]
+fn regress_a_mission_with_an_epoch_is_recorded_on_the_calendar_too() {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp("epoch.rrd");
+    relay(&[
+        "run",
+        "examples/leo_drag.relay",
+        "--rrd",
+        path.to_str().unwrap(),
+    ]);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    let rec = stores
+        .values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap();
+    let (time, epoch) = (
+        rerun::TimelineName::from("mission_time"),
+        rerun::TimelineName::from("mission_epoch"),
+    );
+    let mut chunks = 0;
+    for c in rec.iter_physical_chunks().filter(|c| !c.is_static()) {
+        let (t, e) = (&c.timelines()[&time], c.timelines().get(&epoch));
+        let e = e.unwrap_or_else(|| panic!("{} has no calendar time", c.entity_path()));
+        for (t_ns, e_ns) in t.times_raw().iter().zip(e.times_raw()) {
+            // 2031-03-20T12:00:00 UTC (the example's epoch) is 1,931,774,400 s after
+            // 1970-01-01T00:00:00 UTC (no leap second falls between them and 2031 yet).
+            assert_eq!(
+                e_ns - t_ns,
+                1_931_774_400_000_000_000,
+                "{}",
+                c.entity_path()
+            );
+        }
+        chunks += 1;
+    }
+    assert!(chunks > 10, "{chunks}");
+}

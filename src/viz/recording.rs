@@ -260,7 +260,7 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution, log: &str) -> 
         .map_err(e)?;
     super::series::elements(rec, scn, sol)?;
     super::series::vrel(rec, scn, sol)?;
-    super::series::campaign(rec, sol)?;
+    super::series::campaign(rec, scn, sol)?;
     super::series::masses(rec, scn, sol)?;
     super::series::events(rec, scn, sol)?;
     super::series::bodies(rec, scn, sol)?;

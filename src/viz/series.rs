@@ -11,6 +11,55 @@ use rerun::{RecordingStream, TimeColumn};
 /// The timeline every logged value is on.
 pub const TIMELINE: &str = "mission_time";
 
+/// The calendar timeline beside it, when the mission has an epoch (`set epoch`).
+pub const EPOCH_TIMELINE: &str = "mission_epoch";
+
+/// The recording's clocks: mission time, and the calendar when the mission has an epoch.
+#[derive(Debug, Clone, Copy)]
+pub struct Clock {
+    /// t = 0 as nanoseconds since the Unix epoch (UTC), with `set epoch`.
+    unix0_ns: Option<i64>,
+}
+
+impl Clock {
+    /// The clocks of `scn`'s mission.
+    pub fn of(scn: &Scenario) -> Self {
+        let unix0_ns = scn
+            .settings
+            .epoch
+            .and_then(|e| i64::try_from(e.tai.to_unix_duration().total_nanoseconds()).ok());
+        Self { unix0_ns }
+    }
+
+    /// The time columns of `times_s` (mission time, s).
+    fn columns(&self, times_s: &[f64]) -> Vec<TimeColumn> {
+        let mut out = vec![TimeColumn::new_duration_secs(
+            TIMELINE,
+            times_s.iter().copied(),
+        )];
+        if let Some(ns) = self.unix0_ns {
+            out.push(TimeColumn::new_timestamp_nanos_since_epoch(
+                EPOCH_TIMELINE,
+                times_s
+                    .iter()
+                    .map(|t| ns.saturating_add((t * 1e9).round() as i64)),
+            ));
+        }
+        out
+    }
+
+    /// Sets the stream's time to `t_s` on every clock.
+    pub fn set(&self, rec: &RecordingStream, t_s: f64) {
+        rec.set_duration_secs(TIMELINE, t_s);
+        if let Some(ns) = self.unix0_ns {
+            rec.set_timestamp_nanos_since_epoch(
+                EPOCH_TIMELINE,
+                ns.saturating_add((t_s * 1e9).round() as i64),
+            );
+        }
+    }
+}
+
 /// Frames of station positions logged over the mission (plus every event time).
 const FRAMES: usize = 600;
 
@@ -32,16 +81,19 @@ fn rgb(k: usize) -> [u8; 3] {
 }
 
 /// `values` at `times_s`, as one column of `path`.
-fn scalars(rec: &RecordingStream, path: &str, times_s: &[f64], values: &[f64]) -> Res {
+fn scalars(
+    rec: &RecordingStream,
+    clock: &Clock,
+    path: &str,
+    times_s: &[f64],
+    values: &[f64],
+) -> Res {
     if times_s.is_empty() {
         return Ok(());
     }
     rec.send_columns(
         path,
-        [TimeColumn::new_duration_secs(
-            TIMELINE,
-            times_s.iter().copied(),
-        )],
+        clock.columns(times_s),
         rerun::Scalars::update_fields()
             .with_scalars(values.iter().copied())
             .columns_of_unit_batches()
@@ -130,6 +182,7 @@ fn stairs(history: &[(f64, Vec<f64>)], end_s: f64) -> (Vec<f64>, Vec<Vec<f64>>) 
 /// changes it, where the series jumps, and on to the mission's end.
 /// `series/NAME/da` is the deviation from the design semi-major axis, km.
 pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     let end_s = sol.mission_time_s;
     for (s, history) in orbit_history(scn, sol).iter().enumerate() {
         let name = &scn.stations[s].name;
@@ -155,11 +208,11 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
         for ((field, _), v) in fields.iter().zip(&values) {
             let path = format!("series/{name}/{field}");
             style(rec, &path, name, rgb(s + 2), false)?;
-            scalars(rec, &path, &times, v)?;
+            scalars(rec, &clock, &path, &times, v)?;
         }
         let path = format!("series/{name}/da");
         style(rec, &path, name, rgb(s + 2), false)?;
-        scalars(rec, &path, &times, &values[5])?;
+        scalars(rec, &clock, &path, &times, &values[5])?;
     }
     Ok(())
 }
@@ -167,14 +220,16 @@ pub fn elements(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
 /// v_rel of every event (points: the events are not a continuous quantity) and the limit
 /// (a red line over the whole mission) when the script sets one.
 pub fn vrel(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     style(rec, "series/vrel", "v_rel", [40, 110, 200], true)?;
     let times: Vec<f64> = sol.events.iter().map(|e| e.event.time_s).collect();
     let values: Vec<f64> = sol.events.iter().map(|e| e.v_rel_km_s).collect();
-    scalars(rec, "series/vrel", &times, &values)?;
+    scalars(rec, &clock, "series/vrel", &times, &values)?;
     if let Some(l) = scn.settings.vrel_limit_km_s {
         style(rec, "series/vrel_limit", "limit", [220, 40, 40], false)?;
         scalars(
             rec,
+            &clock,
             "series/vrel_limit",
             &[0.0, sol.mission_time_s],
             &[l, l],
@@ -186,7 +241,8 @@ pub fn vrel(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
 /// A campaign's network series, from t = 0: the energy cost at each cycle's end (also as
 /// log10, for its view: it spans decades; 0 at t = 0 has no logarithm), the largest
 /// deviation at each cycle's last arrival, and each restore burn's delta-v, m/s.
-pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
+pub fn campaign(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     if sol.cycles.is_empty() {
         return Ok(());
     }
@@ -203,6 +259,7 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
     style(rec, cost_path, "energy cost", [120, 60, 180], false)?;
     scalars(
         rec,
+        &clock,
         cost_path,
         &with_start(ends.clone()),
         &with_start(cost.clone()),
@@ -215,11 +272,12 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
         .unzip();
     let log_path = "series/network/energy_cost_log10";
     style(rec, log_path, "log10 energy cost", [120, 60, 180], false)?;
-    scalars(rec, log_path, &log_t, &log_v)?;
+    scalars(rec, &clock, log_path, &log_t, &log_v)?;
     let dev_path = "series/network/max_deviation";
     style(rec, dev_path, "largest deviation", [200, 90, 30], false)?;
     scalars(
         rec,
+        &clock,
         dev_path,
         &with_start(sol.cycles.iter().map(|c| c.traffic_end_s).collect()),
         &with_start(sol.cycles.iter().map(|c| c.max_deviation_km).collect()),
@@ -235,12 +293,13 @@ pub fn campaign(rec: &RecordingStream, sol: &Solution) -> Res {
         .collect();
     dv.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (t, v): (Vec<f64>, Vec<f64>) = dv.into_iter().unzip();
-    scalars(rec, dv_path, &t, &v)
+    scalars(rec, &clock, dv_path, &t, &v)
 }
 
 /// Each station's mass (`series/NAME/mass`, kg) at each of its events and at the start
 /// and end of each thrust arc of its finite restores.
 pub fn masses(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     if sol.restore_arcs.is_empty() {
         return Ok(());
     }
@@ -265,7 +324,7 @@ pub fn masses(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             false,
         )?;
         let (t, v): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
-        scalars(rec, &path, &t, &v)?;
+        scalars(rec, &clock, &path, &t, &v)?;
     }
     Ok(())
 }
@@ -277,6 +336,7 @@ fn color_of(k: usize) -> [u8; 3] {
 
 /// Every event and restore burn as a labelled point at its time, in one column.
 pub fn events(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     let mut rows: Vec<(f64, [f32; 3], String, [u8; 3])> = Vec::new();
     for ev in &sol.events {
         let st = &scn.stations[ev.event.station];
@@ -330,10 +390,7 @@ pub fn events(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
     .map_err(err)?;
     rec.send_columns(
         "events",
-        [TimeColumn::new_duration_secs(
-            TIMELINE,
-            rows.iter().map(|r| r.0),
-        )],
+        clock.columns(&rows.iter().map(|r| r.0).collect::<Vec<_>>()),
         rerun::Points3D::update_fields()
             .with_positions(rows.iter().map(|r| r.1))
             .with_labels(rows.iter().map(|r| r.2.clone()))
@@ -351,6 +408,7 @@ fn f32s(r: &nalgebra::Vector3<f64>) -> [f32; 3] {
 /// One body's positions at `times_s`, as one column, drawn as `style`.
 fn positions(
     rec: &RecordingStream,
+    clock: &Clock,
     path: &str,
     times_s: &[f64],
     points: &[[f32; 3]],
@@ -362,10 +420,7 @@ fn positions(
     rec.log_static(path, style).map_err(err)?;
     rec.send_columns(
         path,
-        [TimeColumn::new_duration_secs(
-            TIMELINE,
-            times_s.iter().copied(),
-        )],
+        clock.columns(times_s),
         rerun::Points3D::update_fields()
             .with_positions(points.iter().copied())
             .columns_of_unit_batches()
@@ -379,6 +434,7 @@ fn positions(
 /// last catch (then it is cleared: it rides its station), along each free flight at
 /// [`ARC_FRAMES`] times and between them at the stations' frames.
 pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
+    let clock = Clock::of(scn);
     let end = sol.mission_time_s.max(1.0);
     let mut grid: Vec<f64> = (0..=FRAMES)
         .map(|k| end * k as f64 / FRAMES as f64)
@@ -397,6 +453,7 @@ pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
             .with_radii([rerun::Radius::new_ui_points(5.0)]);
         positions(
             rec,
+            &clock,
             &format!("stations/{}/position", st.name),
             &times,
             &points,
@@ -429,9 +486,9 @@ pub fn bodies(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Res {
         let look = rerun::Points3D::update_fields()
             .with_colors([rgb(p)])
             .with_radii([rerun::Radius::new_ui_points(3.0)]);
-        positions(rec, &path, &times, &points, &look)?;
+        positions(rec, &clock, &path, &times, &points, &look)?;
         if t1 < sol.mission_time_s {
-            rec.set_duration_secs(TIMELINE, t1 + 1e-3);
+            clock.set(rec, t1 + 1e-3);
             rec.log(path, &rerun::Clear::flat()).map_err(err)?;
         }
     }

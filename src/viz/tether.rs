@@ -79,6 +79,7 @@ fn arm_at(tips: &[(f64, &TipRecord)], t_s: f64) -> Vec3 {
 /// (static).
 pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Result<(), String> {
     let err = |e: rerun::RecordingStreamError| e.to_string();
+    let clock = super::series::Clock::of(scn);
     let f32s = |v: &Vec3| [v.x as f32, v.y as f32, v.z as f32];
     for (s, st) in scn.stations.iter().enumerate() {
         if st.tether.is_none() {
@@ -90,7 +91,7 @@ pub fn log(rec: &RecordingStream, scn: &Scenario, sol: &Solution) -> Result<(), 
         }
         let base = format!("stations/{}", st.name);
         for (t, centre, tip) in &frames {
-            rec.set_duration_secs(super::series::TIMELINE, *t);
+            clock.set(rec, *t);
             rec.log(
                 format!("{base}/tether"),
                 &rerun::LineStrips3D::new([[f32s(centre), f32s(tip)]])
