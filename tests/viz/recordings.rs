@@ -2,26 +2,30 @@
 //! catches apart with their axes, and the calendar timeline of a mission with an epoch.
 
 use super::{relay, tmp};
+use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+
+/// The recording `relay run SCRIPT EXTRA... --rrd` writes, as Rerun's own reader reads it.
+fn recorded(name: &str, script: &str, extra: &[&str]) -> ChunkStore {
+    let path = tmp(name);
+    let path_arg = path.to_str().unwrap();
+    let mut args = vec!["run", script];
+    args.extend(extra);
+    args.extend(["--rrd", path_arg]);
+    relay(&args);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    stores
+        .into_values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap()
+}
 
 /// The stations' elements are true stairs in the recording: every row at its own time,
 /// and every change of value made within a millisecond (the old value held until just
 /// before the event), so the viewer cannot join two rows of one time into a ramp.
 #[test]
 fn regress_element_series_are_stairs_not_ramps() {
-    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
-    let path = tmp("stairs.rrd");
-    relay(&[
-        "run",
-        "tests/campaigns/campaign_short.relay",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    let mut file = std::fs::File::open(&path).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let rec = stores
-        .values()
-        .find(|s| s.id().kind() == StoreKind::Recording)
-        .unwrap();
+    let rec = recorded("stairs.rrd", "tests/campaigns/campaign_short.relay", &[]);
     let timeline = rerun::TimelineName::from("mission_time");
     let scalars = rerun::Scalars::descriptor_scalars().component;
     for entity in ["/series/S5/da", "/series/S1/a", "/series/S3/e"] {
@@ -61,22 +65,11 @@ fn regress_element_series_are_stairs_not_ramps() {
 /// envelope labelled and its R, S, W axes.
 #[test]
 fn regress_a_monte_carlo_recording_draws_each_catch_apart_with_axes() {
-    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
-    let path = tmp("mc.rrd");
-    relay(&[
-        "run",
+    let rec = recorded(
+        "mc.rrd",
         "examples/base_case_dispersion.relay",
-        "--samples",
-        "50",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    let mut file = std::fs::File::open(&path).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let rec = stores
-        .values()
-        .find(|s| s.id().kind() == StoreKind::Recording)
-        .unwrap();
+        &["--samples", "50"],
+    );
     let entities: Vec<String> = rec
         .all_entities_sorted()
         .iter()
@@ -109,20 +102,7 @@ fn regress_a_monte_carlo_recording_draws_each_catch_apart_with_axes() {
 /// t = 0 at the epoch (UTC, nanoseconds since the Unix epoch).
 #[test]
 fn regress_a_mission_with_an_epoch_is_recorded_on_the_calendar_too() {
-    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
-    let path = tmp("epoch.rrd");
-    relay(&[
-        "run",
-        "examples/leo_drag.relay",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    let mut file = std::fs::File::open(&path).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let rec = stores
-        .values()
-        .find(|s| s.id().kind() == StoreKind::Recording)
-        .unwrap();
+    let rec = recorded("epoch.rrd", "examples/leo_drag.relay", &[]);
     let (time, epoch) = (
         rerun::TimelineName::from("mission_time"),
         rerun::TimelineName::from("mission_epoch"),
