@@ -371,28 +371,12 @@ fn regress_a_year_long_campaign_exports_within_viewer_budgets() {
     assert!(doc.as_array().unwrap().len() > 182);
 }
 
+#[cfg(feature = "rerun")]
 #[test]
 fn regress_tethers_are_drawn_spinning_and_plotted() {
-    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
-    let path = tmp("tether.rrd");
     let dir = tmp("tether_plots");
-    relay(&[
-        "run",
-        "examples/tether_boost_facility.relay",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    let mut file = std::fs::File::open(&path).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let rec = stores
-        .values()
-        .find(|s| s.id().kind() == StoreKind::Recording)
-        .unwrap();
-    let entities: Vec<String> = rec
-        .all_entities_sorted()
-        .iter()
-        .map(|e| e.to_string())
-        .collect();
+    let rec = recorded("tether.rrd", "examples/tether_boost_facility.relay", &[]);
+    let entities = entity_names(&rec);
     for e in [
         "/stations/T/tether",
         "/stations/T/tip",
@@ -426,7 +410,7 @@ fn regress_tethers_are_drawn_spinning_and_plotted() {
     assert!(!plain.join("tether.svg").exists());
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&plain);
-    let _ = std::fs::remove_file(&path);
+    let _ = std::fs::remove_file(tmp("tether.rrd"));
 }
 
 /// Tick labels say distinct numbers in as few digits as their spacing needs: a LEO
@@ -483,6 +467,33 @@ fn regress_tick_labels_are_distinct_and_plain() {
         "{:?}",
         texts(&ellipses)
     );
+}
+
+/// The recording `relay run SCRIPT EXTRA... --rrd` writes, as Rerun's own reader reads it.
+#[cfg(feature = "rerun")]
+fn recorded(name: &str, script: &str, extra: &[&str]) -> rerun::ChunkStore {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let path = tmp(name);
+    let path_arg = path.to_str().unwrap();
+    let mut args = vec!["run", script];
+    args.extend(extra);
+    args.extend(["--rrd", path_arg]);
+    relay(&args);
+    let mut file = std::fs::File::open(&path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
+    stores
+        .into_values()
+        .find(|s| s.id().kind() == StoreKind::Recording)
+        .unwrap()
+}
+
+/// The entity paths of a recording, sorted.
+#[cfg(feature = "rerun")]
+fn entity_names(rec: &rerun::ChunkStore) -> Vec<String> {
+    rec.all_entities_sorted()
+        .iter()
+        .map(|e| e.to_string())
+        .collect()
 }
 
 /// The recordings' rows: stairs, a Monte Carlo's catches, the calendar timeline.

@@ -12,7 +12,8 @@
 //! samples within its size budget.
 
 use super::{
-    BodyKind, DEFAULT_STEP_S, MIN_STEP_S, Piece, Track, count_samples, sample_piece, tracks,
+    BodyKind, DEFAULT_STEP_S, MIN_STEP_S, Piece, Track, count_samples, count_samples_by,
+    sample_piece, tracks,
 };
 use crate::engine::epoch::MissionEpoch;
 use crate::engine::epoch::{default_epoch, epoch_at, iso};
@@ -175,7 +176,15 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
         count_samples(&tracks, step_s)?;
         Sampling::Step(step_s)
     } else {
-        Sampling::Angle(budget_spacing_rad(&tracks, sol.mu_km3_s2))
+        let sampling = Sampling::Angle(budget_spacing_rad(&tracks, sol.mu_km3_s2));
+        // Four samples a piece at least: a mission of very many pieces can still be over.
+        count_samples_by(
+            &tracks,
+            |p| piece_step_s(p, sol.mu_km3_s2, sampling),
+            "sampling each piece by its orbit",
+            "the mission has too many events for one CZML",
+        )?;
+        sampling
     };
     let e0 = scn.settings.epoch.unwrap_or_else(default_epoch);
     let end_s = sol.mission_time_s.max(1.0);

@@ -216,6 +216,23 @@ pub fn sample_times(piece: &Piece, step_s: f64) -> Vec<f64> {
 
 /// How many states sampling every track at `step_s` gives; refused over [`MAX_SAMPLES`].
 pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
+    count_samples_by(
+        tracks,
+        |_| step_s,
+        &format!("sampling every {step_s} s"),
+        "choose a longer step",
+    )
+}
+
+/// How many states sampling each piece at its own `step_s(piece)` gives (its start, its
+/// end, and at most a step apart between); refused over [`MAX_SAMPLES`], the error
+/// saying `how` it sampled and the `remedy`, and refused for a mission with no events.
+pub fn count_samples_by(
+    tracks: &[Track],
+    step_s: impl Fn(&Piece) -> f64,
+    how: &str,
+    remedy: &str,
+) -> Result<usize, String> {
     if tracks.iter().all(|t| t.pieces.is_empty()) {
         return Err(
             "the mission has no events, so it spans no time to write: add a throw (`eject ...`) or a traffic".into(),
@@ -223,11 +240,11 @@ pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
     }
     let mut n = 0.0;
     for p in tracks.iter().flat_map(|t| &t.pieces) {
-        n += ((p.t1_s - p.t0_s) / step_s).ceil().max(1.0) + 1.0;
+        n += ((p.t1_s - p.t0_s) / step_s(p)).ceil().max(1.0) + 1.0;
     }
     if n > MAX_SAMPLES as f64 {
         return Err(format!(
-            "sampling every {step_s} s gives {n:.0} states, over relay's limit of {MAX_SAMPLES}: choose a longer step"
+            "{how} gives {n:.0} states, over relay's limit of {MAX_SAMPLES}: {remedy}"
         ));
     }
     Ok(n as usize)

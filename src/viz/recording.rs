@@ -283,7 +283,16 @@ fn listening(url: &str) -> Result<(), String> {
             "no Rerun viewer is listening at {url}: start one with `rerun` (or use --spawn, or write a file with --rrd)"
         )
     };
-    let addrs: Vec<_> = hostport.to_socket_addrs().map_err(|_| none())?.collect();
+    // Without a port, Rerun's own default, 9876.
+    let with_port = if hostport
+        .rsplit_once(':')
+        .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
+    {
+        hostport.to_string()
+    } else {
+        format!("{hostport}:9876")
+    };
+    let addrs: Vec<_> = with_port.to_socket_addrs().map_err(|_| none())?.collect();
     let timeout = std::time::Duration::from_secs(3);
     addrs
         .iter()

@@ -389,6 +389,15 @@ fn hostile_a_mission_without_events_writes_no_empty_ephemeris() {
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("no events"), "{}", r.stderr);
     assert!(!d.join("oem").exists());
+    // The CZML too, at its default sampling by each body's orbit as at a written step.
+    for extra in [&[][..], &["--sample-step", "60"][..]] {
+        let mut args = vec!["run", "n.relay", "--czml", "n.czml"];
+        args.extend(extra);
+        let r = relay_in(&d, &args, None);
+        assert_eq!(r.code, 1, "{args:?}");
+        assert!(r.stderr.contains("no events"), "{}", r.stderr);
+        assert!(!d.join("n.czml").exists(), "{args:?}");
+    }
 }
 
 #[test]

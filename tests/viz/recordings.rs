@@ -1,24 +1,7 @@
 //! What the recordings hold row by row: the elements as true stairs, a Monte Carlo's
 //! catches apart with their axes, and the calendar timeline of a mission with an epoch.
 
-use super::{relay, tmp};
-use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
-
-/// The recording `relay run SCRIPT EXTRA... --rrd` writes, as Rerun's own reader reads it.
-fn recorded(name: &str, script: &str, extra: &[&str]) -> ChunkStore {
-    let path = tmp(name);
-    let path_arg = path.to_str().unwrap();
-    let mut args = vec!["run", script];
-    args.extend(extra);
-    args.extend(["--rrd", path_arg]);
-    relay(&args);
-    let mut file = std::fs::File::open(&path).unwrap();
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    stores
-        .into_values()
-        .find(|s| s.id().kind() == StoreKind::Recording)
-        .unwrap()
-}
+use super::{entity_names, recorded};
 
 /// The stations' elements are true stairs in the recording: every row at its own time,
 /// and every change of value made within a millisecond (the old value held until just
@@ -70,11 +53,7 @@ fn regress_a_monte_carlo_recording_draws_each_catch_apart_with_axes() {
         "examples/base_case_dispersion.relay",
         &["--samples", "50"],
     );
-    let entities: Vec<String> = rec
-        .all_entities_sorted()
-        .iter()
-        .map(|e| e.to_string())
-        .collect();
+    let entities = entity_names(&rec);
     for e in [
         "/payloads/U1/samples",
         "/dispersion/U1_1",
