@@ -20,6 +20,7 @@ fn spec(throw_mm_s: f64, release_ms: f64, correction: Option<Correction>) -> Dis
         errors: ThrowErrors {
             velocity_km_s: [throw_mm_s * 1e-6; 3],
             release_s: release_ms * 1e-3,
+            ..Default::default()
         },
         station_errors: vec![],
         envelope: Envelope::default(),

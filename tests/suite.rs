@@ -59,6 +59,8 @@ mod sweep;
 /// The Tether Boost Facility against sums written in the test.
 #[path = "tether.rs"]
 mod tether;
+#[path = "tether_dispersion.rs"]
+mod tether_dispersion;
 #[path = "tether_network.rs"]
 mod tether_network;
 #[path = "viz.rs"]

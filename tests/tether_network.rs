@@ -8,9 +8,9 @@ use crate::builder::Relay;
 use crate::kepler::{V3, add, cross, norm, scale, sub, v3};
 
 /// The thesis's mu, which `std/earth` sets.
-const MU: f64 = 3.986e5;
+pub(crate) const MU: f64 = 3.986e5;
 
-fn unit(a: V3) -> V3 {
+pub(crate) fn unit(a: V3) -> V3 {
     scale(a, 1.0 / norm(a))
 }
 fn f(v: &serde_json::Value) -> f64 {
@@ -19,20 +19,20 @@ fn f(v: &serde_json::Value) -> f64 {
 
 /// The example's tethers: (root kg, length km); each 100 kg with its centroid at mid
 /// length and a 10 kg grapple.
-const MAKES: [(f64, f64); 5] = [
+pub(crate) const MAKES: [(f64, f64); 5] = [
     (880.0, 10.602),
     (890.0, 11.263),
     (890.0, 11.172),
     (890.0, 9.693),
     (880.0, 7.134),
 ];
-const TETHER_KG: f64 = 100.0;
-const GRAPPLE_KG: f64 = 10.0;
-const PAYLOAD_KG: f64 = 10.0;
+pub(crate) const TETHER_KG: f64 = 100.0;
+pub(crate) const GRAPPLE_KG: f64 = 10.0;
+pub(crate) const PAYLOAD_KG: f64 = 10.0;
 
 /// Centre of mass to tip, km, and the moment of inertia about the centre, kg km^2, of
 /// station `s`'s arm holding `held` kg at its tip.
-fn arm(s: usize, held: f64) -> (f64, f64) {
+pub(crate) fn arm(s: usize, held: f64) -> (f64, f64) {
     let (root, l) = MAKES[s];
     let c = l / 2.0;
     let m = root + TETHER_KG + GRAPPLE_KG + held;
@@ -70,7 +70,7 @@ fn run_example() -> serde_json::Value {
     serde_json::from_str(&r.stdout).unwrap()
 }
 
-fn station(ev: &serde_json::Value) -> usize {
+pub(crate) fn station(ev: &serde_json::Value) -> usize {
     let s = ev["station"].as_str().unwrap();
     s[1..].parse::<usize>().unwrap() - 1
 }

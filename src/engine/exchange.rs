@@ -49,6 +49,16 @@ impl Exchange {
         (station * self.station_before_kg + payload * self.payload_kg) / self.station_after_kg
     }
 
+    /// The rest of a tether after it releases, from its centre of mass at `centre`, a
+    /// payload in state `payload`: the centre moves back in place and in velocity,
+    /// (M_before x_centre - m x_payload) / M_after. Linear, as [`Self::recoil`].
+    pub fn rest_after_toss(&self, centre: &State, payload: &State) -> State {
+        State {
+            r_km: self.recoil(centre.r_km, payload.r_km),
+            v_km_s: self.recoil(centre.v_km_s, payload.v_km_s),
+        }
+    }
+
     /// A toss from the tip of `arm` (its centre of mass at `centre`, pointing `p`): the
     /// payload leaves with the tip's state, the rest's centre of mass recoils in place and
     /// in velocity, the spin is unchanged. None when the tip does not hold the payload.

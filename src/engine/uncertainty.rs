@@ -12,6 +12,34 @@ pub struct ThrowErrors {
     /// The release-timing error, s: the throw happens that much later, from the station's
     /// state then, with the planned velocity relative to the station.
     pub release_s: f64,
+    /// At a tether's tip, the spin's error: a ratio of the spin (`spin: 1e-5`) or, when
+    /// `spin_rad_s` is given, that absolute error instead.
+    #[serde(default)]
+    pub spin_ratio: f64,
+    /// The spin's absolute error, rad/s (`spin: 2e-7 rad/s`), in place of the ratio.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_rad_s: Option<f64>,
+    /// At a tether's tip, the arm's phase error at release, rad.
+    #[serde(default)]
+    pub phase_rad: f64,
+    /// At a tether's tip, the arm's length error, km.
+    #[serde(default)]
+    pub arm_km: f64,
+}
+
+impl ThrowErrors {
+    /// The spin's 1-sigma error at a tip spinning at `spin_rad_s`, rad/s.
+    pub fn spin_sigma_rad_s(&self, spin_rad_s: f64) -> f64 {
+        self.spin_rad_s.unwrap_or(self.spin_ratio * spin_rad_s)
+    }
+
+    /// Whether any spin-state error (spin, phase, arm) is given.
+    pub fn has_spin_state(&self) -> bool {
+        self.spin_ratio != 0.0
+            || self.spin_rad_s.is_some_and(|s| s != 0.0)
+            || self.phase_rad != 0.0
+            || self.arm_km != 0.0
+    }
 }
 
 /// A catch mechanism's envelope: a catch succeeds when the payload is within `radius_km`

@@ -94,35 +94,50 @@ pub fn timeline_with(sol: &Solution, more: impl IntoIterator<Item = (f64, Step)>
 }
 
 /// The throws of a solution that have their catch, in time order of the throws, and the
-/// throw each event belongs to: the one index of (payload, operation) to throw.
+/// throw each event belongs to: the one index of (payload, operation) to throw. A toss
+/// from a tether's tip that no catch ends comes after them, as a throw with no catch: its
+/// errors still move the tether that tossed it.
 pub struct Throws<'a> {
     /// (ejection, catch) of each throw.
     pub pairs: Vec<(&'a EventRecord, &'a EventRecord)>,
+    /// The tosses from a tip that no catch ends, in time order.
+    pub tosses: Vec<&'a EventRecord>,
     of_event: Vec<Option<usize>>,
+    toss_of_event: Vec<Option<usize>>,
 }
 
 impl<'a> Throws<'a> {
-    /// The throws of `sol`.
+    /// The throws of `sol`: each ejection with the catch that ends it (its partner).
     pub fn of(sol: &'a Solution) -> Self {
-        let mut catches = std::collections::HashMap::new();
-        for (e, r) in sol.events.iter().enumerate() {
-            if r.event.kind == EventKind::Attachment {
-                catches.insert((r.event.payload, r.event.op), e);
-            }
-        }
+        let n = sol.events.len();
         let mut pairs = Vec::new();
-        let mut of_event = vec![None; sol.events.len()];
+        let mut tosses = Vec::new();
+        let mut of_event = vec![None; n];
+        let mut toss_of_event = vec![None; n];
         for (e, r) in sol.events.iter().enumerate() {
             if r.event.kind != EventKind::Ejection {
                 continue;
             }
-            if let Some(&c) = catches.get(&(r.event.payload, r.event.op)) {
-                of_event[e] = Some(pairs.len());
-                of_event[c] = Some(pairs.len());
-                pairs.push((r, &sol.events[c]));
+            let c = r.event.partner;
+            match sol.events.get(c) {
+                Some(catch) if catch.event.kind == EventKind::Attachment => {
+                    of_event[e] = Some(pairs.len());
+                    of_event[c] = Some(pairs.len());
+                    pairs.push((r, catch));
+                }
+                _ if r.event.tip.is_some() => {
+                    toss_of_event[e] = Some(tosses.len());
+                    tosses.push(r);
+                }
+                _ => {}
             }
         }
-        Self { pairs, of_event }
+        Self {
+            pairs,
+            tosses,
+            of_event,
+            toss_of_event,
+        }
     }
 
     /// The throw event `e` (its ejection or its catch) belongs to, if it has its catch.
@@ -130,14 +145,28 @@ impl<'a> Throws<'a> {
         self.of_event.get(e).copied().flatten()
     }
 
-    /// How many there are.
+    /// The errors' index of ejection `e`: its throw's, or after every throw with a catch,
+    /// its place among the tosses no catch ends.
+    pub fn errors_index(&self, e: usize) -> Option<usize> {
+        self.index(e).or_else(|| {
+            let k = self.toss_of_event.get(e).copied().flatten()?;
+            Some(self.pairs.len() + k)
+        })
+    }
+
+    /// How many throws have their catch.
     pub fn len(&self) -> usize {
         self.pairs.len()
     }
 
-    /// Whether there are none.
+    /// Whether none has.
     pub fn is_empty(&self) -> bool {
         self.pairs.is_empty()
+    }
+
+    /// How many throws have errors of their own: those with a catch and the tosses.
+    pub fn with_errors(&self) -> usize {
+        self.pairs.len() + self.tosses.len()
     }
 }
 

@@ -255,11 +255,19 @@ fn correction(c: &crate::engine::dispersion::Correction) -> String {
 fn errors(e: &crate::engine::dispersion::ThrowErrors) -> String {
     // In relay's own units, so that the numbers read back are the ones written.
     let v = e.velocity_km_s.map(|x| format!("{x:e} km/s"));
-    format!(
-        "{{ throw: [{}], release: {:e} s }}",
-        v.join(", "),
-        e.release_s
-    )
+    let mut out = format!("{{ throw: [{}], release: {:e} s", v.join(", "), e.release_s);
+    match e.spin_rad_s {
+        Some(w) => out.push_str(&format!(", spin: {w:e} rad/s")),
+        None if e.spin_ratio != 0.0 => out.push_str(&format!(", spin: {:e}", e.spin_ratio)),
+        None => {}
+    }
+    if e.phase_rad != 0.0 {
+        out.push_str(&format!(", phase: {:e} rad", e.phase_rad));
+    }
+    if e.arm_km != 0.0 {
+        out.push_str(&format!(", arm: {:e} km", e.arm_km));
+    }
+    out + " }"
 }
 
 /// A tether as a block, in relay's own units.

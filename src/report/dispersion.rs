@@ -119,11 +119,17 @@ pub fn dispersion(
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "errors (1 sigma): throw {} mm/s (R S W), release {}; catch within {} m and {} m/s{}",
+        "errors (1 sigma): throw {} mm/s (R S W), release {}{}; catch within {} m and {} m/s{}{}",
         e.velocity_km_s.map(|x| num(x * 1e6)).join(" "),
         duration(e.release_s),
+        spin_state(e),
         num(d.spec.envelope.radius_km * 1e3),
         num(d.spec.envelope.speed_km_s * 1e3),
+        if scn.stations.iter().any(|s| s.tether.is_some()) {
+            " (a tether within its grapple's)"
+        } else {
+            ""
+        },
         if d.spec.station_errors.is_empty() && d.spec.station_envelopes.is_empty() {
             ""
         } else {
@@ -338,4 +344,20 @@ pub fn search(scn: &Scenario, s: &crate::engine::dispersion::search::SearchResul
         s.start.1 * 1e3
     );
     out
+}
+
+/// A toss's spin-state errors at a tether's tip, for the errors' line ("" without).
+fn spin_state(e: &crate::engine::dispersion::ThrowErrors) -> String {
+    if !e.has_spin_state() {
+        return String::new();
+    }
+    let spin = match e.spin_rad_s {
+        Some(w) => format!("{w:.3e} rad/s"),
+        None => format!("{} of the spin", num(e.spin_ratio)),
+    };
+    format!(
+        "; at a tip spin {spin}, phase {} mrad, arm {} m",
+        num(e.phase_rad * 1e3),
+        num(e.arm_km * 1e3)
+    )
 }

@@ -40,6 +40,12 @@ pub(super) enum Source {
     ThrowVelocity,
     /// A throw's release-time error (per throw).
     Release,
+    /// The spin's error at a toss from a tether's tip (per throw).
+    TipSpin,
+    /// The arm's phase error at a toss (per throw).
+    TipPhase,
+    /// The arm's length error at a toss (per throw).
+    TipArm,
     /// A correction burn's execution error, three independent directions (per burn of a
     /// throw).
     Correction,
@@ -53,12 +59,20 @@ pub(super) enum Source {
 impl Source {
     /// The sources of each throw, in column order.
     const PER_THROW: &[Source] = &[Source::ThrowVelocity, Source::Release];
+    /// The same where tosses from tips have spin-state errors.
+    const PER_THROW_TIPS: &[Source] = &[
+        Source::ThrowVelocity,
+        Source::Release,
+        Source::TipSpin,
+        Source::TipPhase,
+        Source::TipArm,
+    ];
 
     /// Its unit Gaussians.
     fn width(self) -> usize {
         match self {
             Source::ThrowVelocity | Source::Correction => 3,
-            Source::Release => 1,
+            Source::Release | Source::TipSpin | Source::TipPhase | Source::TipArm => 1,
             Source::PayloadNavigation | Source::CatcherNavigation => 6,
         }
     }
@@ -72,10 +86,16 @@ impl Source {
 }
 
 /// The columns of a deviation: the mean (column 0, not a source), then each throw's
-/// sources, then each correction burn's.
+/// sources (the throws with a catch, then the tosses no catch ends), then each correction
+/// burn's (of the throws with a catch).
 pub(super) struct Columns {
+    /// Throws with errors of their own.
     pub throws: usize,
+    /// Of them, those with a catch (and so with corrections).
+    pub paired: usize,
     pub burns_per_throw: usize,
+    /// The sources of each throw, in column order.
+    per_throw: &'static [Source],
     /// The sources of each burn, in column order.
     per_burn: &'static [Source],
 }
@@ -84,10 +104,16 @@ pub(super) struct Columns {
 pub(super) const MEAN: usize = 0;
 
 impl Columns {
-    /// The columns of `throws` throws with `burns_per_throw` corrections each; with
-    /// `navigation` a burn has the payload's knowledge error, and with `catcher` also the
-    /// catcher's.
-    pub fn new(throws: usize, burns_per_throw: usize, navigation: bool, catcher: bool) -> Self {
+    /// The columns of `throws` throws (`paired` of them with a catch) with
+    /// `burns_per_throw` corrections each; with `navigation` a burn has the payload's
+    /// knowledge error, and with `catcher` also the catcher's; with `tips` a throw has
+    /// spin-state errors.
+    pub fn new(
+        (throws, paired): (usize, usize),
+        burns_per_throw: usize,
+        (navigation, catcher): (bool, bool),
+        tips: bool,
+    ) -> Self {
         let per_burn: &'static [Source] = match (navigation, catcher) {
             (false, _) => &[Source::Correction],
             (true, false) => &[Source::Correction, Source::PayloadNavigation],
@@ -99,25 +125,34 @@ impl Columns {
         };
         Self {
             throws,
+            paired,
             burns_per_throw,
+            per_throw: if tips {
+                Source::PER_THROW_TIPS
+            } else {
+                Source::PER_THROW
+            },
             per_burn,
         }
     }
 
-    fn per_throw() -> usize {
-        Source::Release.offset_in(Source::PER_THROW).1
+    fn per_throw(&self) -> usize {
+        Source::Release.offset_in(self.per_throw).1
     }
 
     /// Every column.
     pub fn total(&self) -> usize {
         let (_, per_burn) = Source::Correction.offset_in(self.per_burn);
-        1 + Self::per_throw() * self.throws + per_burn * self.throws * self.burns_per_throw
+        1 + self.per_throw() * self.throws + per_burn * self.paired * self.burns_per_throw
     }
 
-    /// The first column of throw `j`'s source.
-    pub fn throw(&self, j: usize, source: Source) -> usize {
-        let (at, per_throw) = source.offset_in(Source::PER_THROW);
-        1 + per_throw * j + at
+    /// The first column of throw `j`'s source (None: the throws have no such source).
+    pub fn throw(&self, j: usize, source: Source) -> Option<usize> {
+        if !self.per_throw.contains(&source) {
+            return None;
+        }
+        let (at, per_throw) = source.offset_in(self.per_throw);
+        Some(1 + per_throw * j + at)
     }
 
     /// The first column of burn `b` of throw `j`'s source, if a burn has it.
@@ -126,7 +161,7 @@ impl Columns {
             return None;
         }
         let (at, per_burn) = source.offset_in(self.per_burn);
-        Some(1 + Self::per_throw() * self.throws + per_burn * (j * self.burns_per_throw + b) + at)
+        Some(1 + self.per_throw() * self.throws + per_burn * (j * self.burns_per_throw + b) + at)
     }
 }
 

@@ -6,6 +6,7 @@ use super::DispersionSpec;
 use super::columns::{Columns, MEAN, Source, Tangent, gram, map_columns, reaim_maps};
 use super::gauss::pickup_probability;
 use super::schedule::Schedule;
+use super::tip::{Tip, catch_point_km, envelope_at};
 use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
@@ -14,11 +15,12 @@ use crate::engine::exchange::Exchange;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::{EventRecord, Solution, ThrowId};
 use crate::engine::walk::{Throws, Walk, burn_error, transfer_error, walk};
-use nalgebra::{Matrix6, Matrix6xX, Vector6};
+use nalgebra::{Matrix3xX, Matrix6, Matrix6xX, RowDVector, Vector6};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
 mod correct;
+mod tips;
 
 /// One correction burn of a throw, as the linear analysis sees it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -141,7 +143,6 @@ fn analyse_with(
     spec: &DispersionSpec,
     burn_stats: bool,
 ) -> Result<DispersionReport, EngineError> {
-    crate::engine::tip::refuse_tips(scn, "the dispersion")?;
     let grav = sol.gravity;
     let throws = Throws::of(sol);
     let schedule = Schedule::of(scn, sol, &throws, spec)?;
@@ -151,7 +152,12 @@ fn analyse_with(
         .as_ref()
         .is_some_and(|c| c.aim == crate::engine::uncertainty::Aim::Station);
     let navigation = spec.has_navigation();
-    let columns = Columns::new(throws.len(), burns, navigation, navigation && station_aim);
+    let columns = Columns::new(
+        (throws.with_errors(), throws.len()),
+        burns,
+        (navigation, navigation && station_aim),
+        tips::spin_state_errors(sol, spec),
+    );
     let k = columns.total();
     let mut linear = Linear {
         scn,
@@ -170,6 +176,7 @@ fn analyse_with(
                 grav: grav.with_ballistic(s[0].ballistic_m2_kg),
             })
             .collect(),
+        spins: vec![RowDVector::zeros(k); sol.station_segments.len()],
         flights: HashMap::new(),
         rows: vec![None; throws.len()],
         starts: HashMap::new(),
@@ -220,6 +227,8 @@ struct Linear<'a> {
     throws: Throws<'a>,
     columns: Columns,
     stations: Vec<Tangent>,
+    /// Each station's spin deviation (rad/s per column): what catches at its tip left.
+    spins: Vec<RowDVector<f64>>,
     flights: HashMap<usize, InFlight>,
     rows: Vec<Option<ThrowDispersion>>,
     /// Each payload's own covariance just after its throw.
@@ -254,13 +263,16 @@ impl Walk for Linear<'_> {
 
     fn throw(&mut self, e: usize) -> Result<(), EngineError> {
         let ev = &self.sol.events[e];
-        let Some(j) = self.throws.index(e) else {
+        let Some(j) = self.throws.errors_index(e) else {
             return Ok(());
         };
         let station = ev.event.station;
         let time_s = ev.event.time_s;
         let fail = |err| transfer_error(self.scn, &ev.event, err);
         self.stations[station].advance(time_s).map_err(fail)?;
+        if let Some(tip) = Tip::of(self.scn, ev) {
+            return self.toss(e, j, &tip);
+        }
         let payload_grav = self.payload_grav(ev);
         let catch = self.throws.pairs[j].1;
         let tof_s = catch.event.time_s - time_s;
@@ -275,7 +287,7 @@ impl Walk for Linear<'_> {
             .map_err(fail)?;
         let (g, keep, pinv) = reaim_maps(&phi);
         // The plan's own miss of this catch, which every re-aim sees.
-        let plan_miss_km = end.r_km - catch.station_before.r_km;
+        let plan_miss_km = end.r_km - catch_point_km(self.scn, catch);
         let st = &mut self.stations[station];
         let mut d = Matrix6xX::zeros(self.columns.total());
         let (dr, dv) = (
@@ -291,13 +303,7 @@ impl Walk for Linear<'_> {
         }
         let errors = self.spec.errors_of(station);
         let rot_t = rsw_rotation(&ev.station_before).transpose();
-        let c = self.columns.throw(j, Source::ThrowVelocity);
-        for axis in 0..3 {
-            let col = rot_t.column(axis) * errors.velocity_km_s[axis];
-            for i in 0..3 {
-                d[(3 + i, c + axis)] += col[i];
-            }
-        }
+        tips::add_velocity_errors(&self.columns, &mut d, j, &rot_t, &errors.velocity_km_s);
         let v_before = ev.station_before.v_km_s;
         let v_after = ev.station_after.v_km_s;
         let payload_shift = -(start.v_km_s - v_before) * errors.release_s;
@@ -308,10 +314,11 @@ impl Walk for Linear<'_> {
             d.fixed_rows::<3>(3).into_owned(),
         );
         st.d.fixed_rows_mut::<3>(3).copy_from(&recoil);
-        let c = self.columns.throw(j, Source::Release);
-        for i in 0..3 {
-            d[(i, c)] += payload_shift[i];
-            st.d[(i, c)] += station_shift[i];
+        if let Some(c) = self.columns.throw(j, Source::Release) {
+            for i in 0..3 {
+                d[(i, c)] += payload_shift[i];
+                st.d[(i, c)] += station_shift[i];
+            }
         }
         st.state = ev.station_after;
         st.grav = self
@@ -340,32 +347,73 @@ impl Walk for Linear<'_> {
 
     fn catch(&mut self, e: usize) -> Result<(), EngineError> {
         let ev = &self.sol.events[e];
-        let Some(j) = self.throws.index(e) else {
-            return Ok(());
-        };
         let station = ev.event.station;
         self.stations[station]
             .advance(ev.event.time_s)
             .map_err(|err| self.fail(ev, err))?;
-        let Some(InFlight {
+        let tip = Tip::of(self.scn, ev);
+        let flight = self
+            .throws
+            .index(e)
+            .and_then(|j| Some((j, self.flights.remove(&j)?)));
+        // A free payload caught at a tip arrives as planned.
+        let payload_dv = match flight {
+            Some((j, f)) => self.measure(e, j, f, tip.as_ref())?,
+            None if tip.is_some() => Matrix3xX::zeros(self.columns.total()),
+            None => return Ok(()),
+        };
+        let st = &mut self.stations[station];
+        let x = Exchange::of(&ev.event, ev.payload_mass_kg);
+        if let Some(tip) = &tip {
+            // The rigid body's spin takes the angular momentum of the payload's velocity
+            // relative to the centre, along the tip's motion.
+            let (carry, gain) = tip.catch_spin_maps(ev.payload_mass_kg);
+            let rel = &payload_dv - st.d.fixed_rows::<3>(3);
+            let along = tip.t().transpose() * rel;
+            self.spins[station] = &self.spins[station] * carry + along * gain;
+        }
+        // The catch takes the momentum the payload brings (as flown); at a tip the centre
+        // of mass moves to the tip's point, which moves with it.
+        let v = x.merge(st.d.fixed_rows::<3>(3).into_owned(), payload_dv);
+        st.d.fixed_rows_mut::<3>(3).copy_from(&v);
+        st.state = ev.station_after;
+        st.grav = self
+            .sol
+            .gravity
+            .with_ballistic(ev.event.station_ballistic_after_m2_kg);
+        Ok(())
+    }
+}
+
+impl Linear<'_> {
+    /// Throw `j`'s catch at event `e`: its row (the miss from the station's centre, or
+    /// from a tether's tip), and the payload's velocity deviation as it arrives.
+    fn measure(
+        &mut self,
+        e: usize,
+        j: usize,
+        f: InFlight,
+        tip: Option<&Tip>,
+    ) -> Result<Matrix3xX<f64>, EngineError> {
+        let ev = &self.sol.events[e];
+        let station = ev.event.station;
+        let InFlight {
             mut flown,
             open_start,
             phi,
             plan_miss_km,
             burns,
-        }) = self.flights.remove(&j)
-        else {
-            return Ok(());
-        };
+        } = f;
         let throw = self.throws.pairs[j].0;
         let corrected = self.spec.correction.is_some();
+        let arrival = State {
+            r_km: ev.tether.map_or(ev.station_before.r_km, |t| t.payload_r_km),
+            v_km_s: ev.payload_v_before_km_s,
+        };
         // Open loop: the whole flight's transition matrix, from the throw.
         let open = Tangent {
             t_s: ev.event.time_s,
-            state: State {
-                r_km: ev.station_before.r_km,
-                v_km_s: ev.payload_v_before_km_s,
-            },
+            state: arrival,
             d: {
                 let mut d = open_start;
                 map_columns(&mut d, &phi);
@@ -380,17 +428,29 @@ impl Walk for Linear<'_> {
                 .advance(ev.event.time_s)
                 .map_err(|err| self.fail(ev, err))?;
         }
-        let st = &mut self.stations[station];
+        // The point caught at: the station's centre, or its tip, which the spin's
+        // deviation moves along its motion; at a tip the plan's own closing velocity is
+        // part of the mean.
+        let mut point = self.stations[station].d.clone();
+        let mut closing_km_s = Vec3::zeros();
+        if let Some(tip) = tip {
+            let along = tip.t() * tip.arm_km();
+            for i in 0..3 {
+                let mut row = point.row_mut(3 + i);
+                row += &self.spins[station] * along[i];
+            }
+            closing_km_s = ev.payload_v_before_km_s - tip.tip_at(&ev.station_before).v_km_s;
+        }
         let catcher = ev.station_before;
-        let envelope = self.spec.envelope_of(station);
+        let envelope = envelope_at(self.scn, self.spec, station);
         // The miss's mean (the plan's own, and what the events made of it) and
         // covariance, on the catcher's axes.
         let rot = rsw_rotation(&catcher);
         let miss = |p: &Tangent| -> (Vector6<f64>, Matrix6<f64>) {
-            let rel = &p.d - &st.d;
+            let rel = &p.d - &point;
             let m = rel.column(MEAN);
             let r = rot * (plan_miss_km + m.fixed_rows::<3>(0));
-            let v = rot * m.fixed_rows::<3>(3);
+            let v = rot * (closing_km_s + m.fixed_rows::<3>(3));
             let mean = Vector6::new(r[0], r[1], r[2], v[0], v[1], v[2]);
             (mean, to_rsw(&gram(&rel), &catcher))
         };
@@ -408,17 +468,6 @@ impl Walk for Linear<'_> {
                 covariance_rsw: pc,
             }
         });
-        // The catch takes the momentum the payload brings (as flown).
-        let v = Exchange::of(&ev.event, ev.payload_mass_kg).merge(
-            st.d.fixed_rows::<3>(3).into_owned(),
-            flown.d.fixed_rows::<3>(3).into_owned(),
-        );
-        st.d.fixed_rows_mut::<3>(3).copy_from(&v);
-        st.state = ev.station_after;
-        st.grav = self
-            .sol
-            .gravity
-            .with_ballistic(ev.event.station_ballistic_after_m2_kg);
         self.rows[j] = Some(ThrowDispersion {
             throw: ThrowId::of(throw, ev),
             miss_mean_km: [mf[0], mf[1], mf[2]],
@@ -430,6 +479,6 @@ impl Walk for Linear<'_> {
             start_covariance: self.starts.remove(&j).unwrap_or_else(Matrix6::zeros),
             arrival_covariance: gram(&flown.d),
         });
-        Ok(())
+        Ok(flown.d.fixed_rows::<3>(3).into_owned())
     }
 }

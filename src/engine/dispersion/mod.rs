@@ -16,6 +16,7 @@ pub mod monte_carlo;
 pub mod norm;
 mod sampling;
 mod schedule;
+mod tip;
 /// `optimize corrections`: each flight's correction times chosen for a pickup goal.
 pub mod search;
 /// The samples' statistics that shards can join: sums for a mean and standard deviation,

@@ -163,7 +163,6 @@ pub fn monte_carlo_with(
     tick: &(dyn Fn() + Sync),
     sink: &mut SampleSink,
 ) -> Result<MonteCarlo, EngineError> {
-    crate::engine::tip::refuse_tips(scn, "the Monte Carlo")?;
     let plan = Plan::new(scn, sol, spec)?;
     let indices = opts.indices();
     if opts.samples > MAX_SAMPLES

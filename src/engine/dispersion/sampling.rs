@@ -3,6 +3,7 @@
 
 use super::DispersionSpec;
 use super::schedule::{Schedule, predict};
+use super::tip::{Tip, catch_point_km, envelope_at};
 use crate::astro::gravity::Gravity;
 use crate::astro::stm::rsw_rotation;
 use crate::astro::{AstroError, State, Vec3};
@@ -16,6 +17,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::collections::HashMap;
+
+mod tips;
 
 /// What the samples share: the plan's events and maintenance burns in time order, and
 /// which catch ends which throw.
@@ -119,6 +122,7 @@ pub(super) fn fly(
             .iter()
             .map(|s| grav.with_ballistic(s[0].ballistic_m2_kg))
             .collect(),
+        spins: vec![0.0; sol.station_segments.len()],
         flights: HashMap::new(),
         catches: (0..plan.throws.len()).map(|_| None).collect(),
         legs: Vec::new(),
@@ -142,6 +146,8 @@ struct Flown<'p, 'a> {
     stations: Vec<(f64, State)>,
     /// Each station's dynamics (its drag, with what it carries).
     st_grav: Vec<Gravity>,
+    /// Each tether's spin less the plan's, rad/s: what the sample's catches left.
+    spins: Vec<f64>,
     /// The payloads in flight, by throw.
     flights: HashMap<usize, Flight>,
     catches: Vec<Option<CatchSample>>,
@@ -225,7 +231,7 @@ impl Walk for Flown<'_, '_> {
         let (tk, time_s) = (plan.schedule.times[j][b], catch.event.time_s);
         let fail = |err| transfer_error(plan.scn, &catch.event, err);
         let target = match c.aim {
-            Aim::Plan => catch.station_before.r_km,
+            Aim::Plan => catch_point_km(plan.scn, catch),
             Aim::Station => {
                 // The catcher's estimated state now, flown through the changes planned
                 // at it before the catch.
@@ -237,9 +243,11 @@ impl Walk for Flown<'_, '_> {
                 let nav = plan.spec.navigation_of_station(cat);
                 let known = estimate(&now, &nav, &mut self.rng);
                 let changes = &plan.schedule.changes[j][b];
-                predict(plan.sol, self.st_grav[cat], &known, (tk, time_s), changes)
+                let centre = predict(plan.sol, self.st_grav[cat], &known, (tk, time_s), changes)
                     .map_err(fail)?
-                    .r_km
+                    .r_km;
+                // A tether's tip sits where the plan points its arm.
+                centre + (catch_point_km(plan.scn, catch) - catch.station_before.r_km)
             }
         };
         let payload_grav = self.payload_grav(throw);
@@ -276,6 +284,9 @@ impl Walk for Flown<'_, '_> {
         let ev = &plan.sol.events[e];
         let (before, station_grav) = self.arrive(ev)?;
         let (station, time_s) = (ev.event.station, ev.event.time_s);
+        if let Some(tip) = Tip::of(plan.scn, ev) {
+            return self.toss(e, &tip, &before, station_grav);
+        }
         let Some(j) = plan.throws.index(e) else {
             self.stations[station] = (time_s, before);
             return Ok(());
@@ -291,7 +302,7 @@ impl Walk for Flown<'_, '_> {
         };
         let aimed = self
             .payload_grav(ev)
-            .reaim(&guess, time_s, &catch.station_before.r_km, tof_s)
+            .reaim(&guess, time_s, &catch_point_km(plan.scn, catch), tof_s)
             .map_err(|err| self.fail(ev, err))?;
         let errors = plan.spec.errors_of(station);
         let delay_s = errors.release_s * self.rng.sample::<f64, _>(StandardNormal);
@@ -343,14 +354,51 @@ impl Walk for Flown<'_, '_> {
         let ev = &plan.sol.events[e];
         let (before, _) = self.arrive(ev)?;
         let (station, time_s) = (ev.event.station, ev.event.time_s);
+        let tip = Tip::of(plan.scn, ev);
         let flight = plan
             .throws
             .index(e)
             .and_then(|j| Some((j, self.flights.remove(&j)?)));
-        let Some((j, f)) = flight else {
+        let arrived = match flight {
+            Some((j, f)) => Some(self.judge(e, j, f, &before, tip.as_ref())?),
+            None => None,
+        };
+        if let Some(tip) = tip {
+            return self.tip_catch(e, &tip, &before, arrived);
+        }
+        let Some(arrived) = arrived else {
             self.stations[station] = (time_s, before);
             return Ok(());
         };
+        // The catch takes the momentum the payload brings.
+        let v_s = Exchange::of(&ev.event, ev.payload_mass_kg).merge(before.v_km_s, arrived.v_km_s);
+        self.stations[station] = (
+            time_s,
+            State {
+                r_km: before.r_km,
+                v_km_s: v_s,
+            },
+        );
+        Ok(())
+    }
+}
+
+impl Flown<'_, '_> {
+    /// Throw `j`'s flight `f` ends at catch `e`, the catcher at `before`: its miss and
+    /// relative-velocity error from the point caught at (the station's centre, or a
+    /// tether's tip spinning as the sample left it), judged against the envelope, with
+    /// and without the corrections; the payload's state as it arrives.
+    fn judge(
+        &mut self,
+        e: usize,
+        j: usize,
+        f: Flight,
+        before: &State,
+        tip: Option<&Tip>,
+    ) -> Result<State, EngineError> {
+        let plan = self.plan;
+        let ev = &plan.sol.events[e];
+        let (station, time_s) = (ev.event.station, ev.event.time_s);
         let payload_grav = self.payload_grav(ev);
         let open = payload_grav
             .propagate(&f.released, f.released_s, time_s - f.released_s)
@@ -361,12 +409,19 @@ impl Walk for Flown<'_, '_> {
         let arrived = payload_grav
             .propagate(&f.state, f.t_s, time_s - f.t_s)
             .map_err(|err| self.fail(ev, err))?;
-        let rot = rsw_rotation(&before);
-        let planned_rel = ev.payload_v_before_km_s - ev.station_before.v_km_s;
-        let envelope = plan.spec.envelope_of(station);
+        let rot = rsw_rotation(before);
+        // The point caught at, and the relative velocity the catcher expects there.
+        let (point, expected) = match tip {
+            Some(tip) => (
+                tip.spun(self.spins[station]).tip(before, &tip.pointing),
+                Vec3::zeros(),
+            ),
+            None => (*before, ev.payload_v_before_km_s - ev.station_before.v_km_s),
+        };
+        let envelope = envelope_at(plan.scn, plan.spec, station);
         let judge = |p: &State| -> (Vec3, Vec3, bool) {
-            let miss = rot * (p.r_km - before.r_km);
-            let speed = rot * ((p.v_km_s - before.v_km_s) - planned_rel);
+            let miss = rot * (p.r_km - point.r_km);
+            let speed = rot * ((p.v_km_s - point.v_km_s) - expected);
             let ok = miss.norm() <= envelope.radius_km && speed.norm() <= envelope.speed_km_s;
             (miss, speed, ok)
         };
@@ -380,16 +435,7 @@ impl Walk for Flown<'_, '_> {
             open_caught,
             correction_dv_km_s: f.dv_km_s,
         });
-        // The catch takes the momentum the payload brings.
-        let v_s = Exchange::of(&ev.event, ev.payload_mass_kg).merge(before.v_km_s, arrived.v_km_s);
-        self.stations[station] = (
-            time_s,
-            State {
-                r_km: before.r_km,
-                v_km_s: v_s,
-            },
-        );
-        Ok(())
+        Ok(arrived)
     }
 }
 

@@ -23,9 +23,10 @@ pub(super) struct Schedule {
     pub changes: Vec<Vec<Vec<Change>>>,
 }
 
-/// A velocity change planned at a station: its time, s, the change, km/s, and the
-/// station's ballistic coefficient after it, m^2/kg.
-pub(super) type Change = (f64, Vec3, f64);
+/// A change planned at a station: its time, s, the jump of its position, km (a tether's
+/// centre of mass moves at a catch or toss at its tip), the change of its velocity, km/s,
+/// and the station's ballistic coefficient after it, m^2/kg.
+pub(super) type Change = (f64, Vec3, Vec3, f64);
 
 impl Schedule {
     /// The corrections of `spec` in every flight of `throws`; a burn placed outside its
@@ -73,8 +74,7 @@ impl Schedule {
     }
 }
 
-/// The velocity changes planned at `station` strictly between `from_s` and `to_s`, in
-/// time order.
+/// The changes planned at `station` strictly between `from_s` and `to_s`, in time order.
 fn planned_changes(sol: &Solution, station: usize, from_s: f64, to_s: f64) -> Vec<Change> {
     let mut out: Vec<Change> = sol
         .events
@@ -83,6 +83,7 @@ fn planned_changes(sol: &Solution, station: usize, from_s: f64, to_s: f64) -> Ve
         .map(|r| {
             (
                 r.event.time_s,
+                r.station_after.r_km - r.station_before.r_km,
                 r.station_after.v_km_s - r.station_before.v_km_s,
                 r.event.station_ballistic_after_m2_kg,
             )
@@ -104,8 +105,9 @@ fn through_changes(
     mut leg: impl FnMut(&Gravity, &State, f64, f64) -> Result<State, AstroError>,
 ) -> Result<State, AstroError> {
     let (mut s, mut t, mut g) = (*state, from_s, grav);
-    for &(te, dv, ballistic) in changes {
+    for &(te, dr, dv, ballistic) in changes {
         s = leg(&g, &s, t, te - t)?;
+        s.r_km += dr;
         s.v_km_s += dv;
         t = te;
         g = sol.gravity.with_ballistic(ballistic);

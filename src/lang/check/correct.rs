@@ -261,7 +261,7 @@ impl Checker<'_> {
     }
 
     /// Field `name` of `map`, a 1-sigma error of `dim` at most `max`: 0 when not written.
-    fn optional_sigma(
+    pub(super) fn optional_sigma(
         &mut self,
         map: &HashMap<&str, &BlockField>,
         name: &str,

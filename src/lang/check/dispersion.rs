@@ -9,6 +9,16 @@ use crate::engine::uncertainty::Navigation;
 pub(super) const MAX_SPEED_SIGMA_KM_S: f64 = 0.1;
 /// The largest 1-sigma release error, s.
 const MAX_RELEASE_S: f64 = 3600.0;
+/// The largest relative spin error of a tether at a toss.
+const MAX_SPIN_RATIO: f64 = 0.1;
+/// The largest absolute spin error, rad/s.
+const MAX_SPIN_RAD_S: f64 = 0.1;
+/// The largest phase error of a tether's arm, rad.
+const MAX_PHASE_RAD: f64 = 0.5;
+/// The largest arm-length error, km.
+const MAX_ARM_KM: f64 = 10.0;
+/// The fields of a throw's errors, in the order of `written`.
+const ERROR_FIELDS: [&str; 5] = ["throw", "release", "spin", "phase", "arm"];
 /// The largest catch radius, km.
 const MAX_RADIUS_KM: f64 = 1000.0;
 /// The largest catch speed, km/s.
@@ -27,9 +37,9 @@ pub(super) struct PendingDispersion {
     pub(super) station_navigation: Vec<(String, Navigation, Origin)>,
     pub(super) payload_navigation: Vec<(String, Navigation, Origin)>,
     pickup_limit: Option<(f64, Origin)>,
-    /// A station's own errors, with which of its two fields (`throw`, `release`) it
-    /// wrote: the other is the mission's.
-    station_errors: Vec<(String, ThrowErrors, [bool; 2], Origin)>,
+    /// A station's own errors, with which of its fields (`ERROR_FIELDS`) it wrote: the
+    /// others are the mission's.
+    station_errors: Vec<(String, ThrowErrors, [bool; 5], Origin)>,
     station_envelopes: Vec<(String, Envelope, Origin)>,
 }
 
@@ -123,20 +133,20 @@ impl Checker<'_> {
         self.throw_errors_written(fields, at).map(|(e, _)| e)
     }
 
-    /// [`Self::throw_errors`], with whether `throw` and `release` were written.
+    /// [`Self::throw_errors`], with which of `ERROR_FIELDS` were written.
     fn throw_errors_written(
         &mut self,
         fields: &[BlockField],
         at: Span,
-    ) -> Option<(ThrowErrors, [bool; 2])> {
+    ) -> Option<(ThrowErrors, [bool; 5])> {
         let map = self.fields("dispersion", fields, &block_fields("dispersion"));
-        let written = [map.contains_key("throw"), map.contains_key("release")];
+        let written = ERROR_FIELDS.map(|f| map.contains_key(f));
         if map.is_empty() {
             let p = err(
                 &self.src,
                 Code::Missing,
                 at,
-                "a dispersion needs `throw` or `release`",
+                "a dispersion needs `throw`, `release` or a tether's `spin`, `phase` or `arm`",
                 "no errors given",
             )
             .with_help("write `dispersion { throw: 1 mm/s, release: 1 ms }`");
@@ -203,13 +213,61 @@ impl Checker<'_> {
                 }
             }
         };
-        ok.then_some((
+        let (spin_ratio, spin_rad_s) = match map.get("spin") {
+            None => (Some(0.0), None),
+            Some(f) => match self.spin_error(&f.value) {
+                Some(Ok(r)) => (Some(r), None),
+                Some(Err(w)) => (Some(0.0), Some(w)),
+                None => (None, None),
+            },
+        };
+        let phase_rad =
+            self.optional_sigma(&map, "phase", Dim::ANGLE, (MAX_PHASE_RAD, "0.5 rad"));
+        let arm_km = self.optional_sigma(&map, "arm", Dim::LENGTH, (MAX_ARM_KM, "10 km"));
+        let (Some(spin_ratio), Some(phase_rad), Some(arm_km), true) =
+            (spin_ratio, phase_rad, arm_km, ok)
+        else {
+            return None;
+        };
+        Some((
             ThrowErrors {
                 velocity_km_s,
                 release_s,
+                spin_ratio,
+                spin_rad_s,
+                phase_rad,
+                arm_km,
             },
             written,
         ))
+    }
+
+    /// A tether's spin error: a bare number is a ratio of the spin (Ok), a rate an
+    /// absolute error (Err), rad/s.
+    fn spin_error(&mut self, v: &Value) -> Option<Result<f64, f64>> {
+        let e = self.push(self.expr_of(v))?;
+        let src = self.src.clone();
+        let q = self.push(self.eval(&src, e))?;
+        if q.dim == Dim::NONE {
+            self.sigma(e, Dim::NONE, "spin", (MAX_SPIN_RATIO, "10 %"))
+                .map(Ok)
+        } else {
+            let rate = Dim::ANGLE.per(Dim::TIME);
+            if q.dim != rate {
+                let p = err(
+                    &self.src,
+                    Code::Dimension,
+                    e.span(),
+                    format!("a spin error is a ratio of the spin or a rate, found {}", q.dim),
+                    "not a ratio or a rate",
+                )
+                .with_help("write `spin: 1e-5` (of the spin) or `spin: 2e-7 rad/s`");
+                self.problems.push(p);
+                return None;
+            }
+            self.sigma(e, rate, "spin", (MAX_SPIN_RAD_S, "0.1 rad/s"))
+                .map(Err)
+        }
     }
 
     /// The fields of a catch envelope (`set catch` or a station's `catch:`).
@@ -409,18 +467,15 @@ impl Checker<'_> {
             station_errors: pending
                 .station_errors
                 .iter()
-                .filter_map(|(n, e, [throw, release], _)| {
+                .filter_map(|(n, e, [throw, release, spin, phase, arm], _)| {
+                    let pick = |own: bool| if own { e } else { &errors };
                     let own = ThrowErrors {
-                        velocity_km_s: if *throw {
-                            e.velocity_km_s
-                        } else {
-                            errors.velocity_km_s
-                        },
-                        release_s: if *release {
-                            e.release_s
-                        } else {
-                            errors.release_s
-                        },
+                        velocity_km_s: pick(*throw).velocity_km_s,
+                        release_s: pick(*release).release_s,
+                        spin_ratio: pick(*spin).spin_ratio,
+                        spin_rad_s: pick(*spin).spin_rad_s,
+                        phase_rad: pick(*phase).phase_rad,
+                        arm_km: pick(*arm).arm_km,
                     };
                     Some((index(n)?, own))
                 })

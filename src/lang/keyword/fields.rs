@@ -306,6 +306,21 @@ pub const FIELD_HELP: &[(&str, &str, &str)] = &[
         "1-sigma release-timing error of a throw (a time)",
     ),
     (
+        "dispersion",
+        "spin",
+        "1-sigma spin error of a tether at a toss: a ratio of the spin (`1e-5`, `0.001 %`) or a rate (`2e-7 rad/s`)",
+    ),
+    (
+        "dispersion",
+        "phase",
+        "1-sigma error of a tether arm's phase at a toss (an angle)",
+    ),
+    (
+        "dispersion",
+        "arm",
+        "1-sigma error of a tether arm's length at a toss (a length)",
+    ),
+    (
         "catch",
         "radius",
         "how far from the station a payload may be caught (a length)",
