@@ -205,9 +205,9 @@ fn val_tether_network_dispersion_matches_the_differenced_flight() {
         let scale_m = want[..3].iter().cloned().fold(0.0, f64::max);
         let scale_v = want[3..].iter().cloned().fold(0.0, f64::max);
         for a in 0..6 {
-            let floor = 1e-4 * if a < 3 { scale_m } else { scale_v };
+            let floor = 1e-7 * if a < 3 { scale_m } else { scale_v };
             assert!(
-                (got[a] - want[a]).abs() <= 1e-3 * want[a] + floor,
+                (got[a] - want[a]).abs() <= 1e-6 * want[a] + floor,
                 "catch {k} axis {a}: relay {} against the flight's {}",
                 got[a],
                 want[a]
