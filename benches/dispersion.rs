@@ -23,6 +23,7 @@ fn spec(correction: bool) -> DispersionSpec {
         errors: ThrowErrors {
             velocity_km_s: [1e-6; 3],
             release_s: 1e-3,
+            ..Default::default()
         },
         station_errors: vec![],
         envelope: Envelope::default(),
@@ -124,6 +125,27 @@ fn bench_monte_carlo(c: &mut Criterion) {
     g.bench_function("closed_loop_leo_full_force", |b| {
         b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
     });
+    // The base case flown by tethers, every toss with its spin-state errors, open loop
+    // and with the example's navigation and two station-aimed corrections.
+    let text = std::fs::read_to_string("examples/base_case_tethers_dispersion.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("t.relay", &text, None).unwrap();
+    let scn = prog.scenario;
+    let sol = relay::engine::simulate(&scn).unwrap();
+    let closed = scn.dispersion.clone().unwrap();
+    let open = DispersionSpec {
+        correction: None,
+        navigation: None,
+        ..closed.clone()
+    };
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for (name, d) in [
+        ("tethers_two_body", open),
+        ("closed_loop_tethers_two_body", closed),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| monte_carlo(&scn, &sol, &d, &opts, &|| {}).unwrap())
+        });
+    }
     g.finish();
 }
 

@@ -120,8 +120,14 @@ fn fly(events: &[Value], errors: &[[f64; 7]]) -> Vec<(V3, V3)> {
                 pv = add(pv, scale(axes[k], e[k]));
             }
             let m_after = m_before - PAYLOAD_KG;
-            let rest_r = scale(sub(scale(rc, m_before), scale(tip_r, PAYLOAD_KG)), 1.0 / m_after);
-            let rest_v = scale(sub(scale(vc, m_before), scale(pv, PAYLOAD_KG)), 1.0 / m_after);
+            let rest_r = scale(
+                sub(scale(rc, m_before), scale(tip_r, PAYLOAD_KG)),
+                1.0 / m_after,
+            );
+            let rest_v = scale(
+                sub(scale(vc, m_before), scale(pv, PAYLOAD_KG)),
+                1.0 / m_after,
+            );
             stations[s] = Some((t + e[3], rest_r, rest_v, w));
             flights.insert(ev["payload"].to_string(), (tosses, t + e[3], tip_r, pv));
             held[s] -= PAYLOAD_KG;
@@ -135,8 +141,14 @@ fn fly(events: &[Value], errors: &[[f64; 7]]) -> Vec<(V3, V3)> {
             out[j] = (on(&axes, sub(pr, tip_r)), on(&axes, sub(pv, tip_v)));
             // The merge: momentum, the masses' centre, and the angular momentum about it.
             let m_after = m_before + PAYLOAD_KG;
-            let rn = scale(add(scale(r, m_before), scale(tip_r, PAYLOAD_KG)), 1.0 / m_after);
-            let vn = scale(add(scale(v, m_before), scale(pv, PAYLOAD_KG)), 1.0 / m_after);
+            let rn = scale(
+                add(scale(r, m_before), scale(tip_r, PAYLOAD_KG)),
+                1.0 / m_after,
+            );
+            let vn = scale(
+                add(scale(v, m_before), scale(pv, PAYLOAD_KG)),
+                1.0 / m_after,
+            );
             let h = add(
                 add(
                     scale(axis, inertia * w),

@@ -479,7 +479,10 @@ mod tests {
         assert_eq!(labels("report impact, ").len(), ReportKind::ALL.len());
         assert_eq!(labels("set ")[0], "arc");
         assert_eq!(labels("limit "), ["vrel", "pickup"]);
-        assert_eq!(labels("dispersion { "), ["throw", "release"]);
+        assert_eq!(
+            labels("dispersion { "),
+            ["throw", "release", "spin", "phase", "arm"]
+        );
         assert_eq!(
             labels("correct { at: 50 %, "),
             ["at", "before", "aim", "error"]

@@ -353,7 +353,7 @@ fn spin_state(e: &crate::engine::dispersion::ThrowErrors) -> String {
     }
     let spin = match e.spin_rad_s {
         Some(w) => format!("{w:.3e} rad/s"),
-        None => format!("{} of the spin", num(e.spin_ratio)),
+        None => format!("{:e} of its rate", e.spin_ratio),
     };
     format!(
         "; at a tip spin {spin}, phase {} mrad, arm {} m",

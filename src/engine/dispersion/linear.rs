@@ -370,7 +370,11 @@ impl Walk for Linear<'_> {
             let (carry, gain) = tip.catch_spin_maps(ev.payload_mass_kg);
             let rel = &payload_dv - st.d.fixed_rows::<3>(3);
             let along = tip.t().transpose() * rel;
-            self.spins[station] = &self.spins[station] * carry + along * gain;
+            self.spins[station] = if tip.restored {
+                RowDVector::zeros(along.ncols())
+            } else {
+                &self.spins[station] * carry + along * gain
+            };
         }
         // The catch takes the momentum the payload brings (as flown); at a tip the centre
         // of mass moves to the tip's point, which moves with it.

@@ -16,12 +16,12 @@ pub mod monte_carlo;
 pub mod norm;
 mod sampling;
 mod schedule;
-mod tip;
 /// `optimize corrections`: each flight's correction times chosen for a pickup goal.
 pub mod search;
 /// The samples' statistics that shards can join: sums for a mean and standard deviation,
 /// percentiles of sorted samples, and Wilson's interval of a fraction.
 pub mod stats;
+mod tip;
 
 pub use linear::{CorrectionBurn, CorrectionResult, DispersionReport, ThrowDispersion, analyse};
 pub use monte_carlo::{

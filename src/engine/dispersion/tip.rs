@@ -5,7 +5,8 @@
 //! The arm keeps the plan's direction at every tip event (the operator's rephasing holds
 //! it there) and its rate is the plan's plus what the sample's catches changed: a catch's
 //! residual closing velocity turns the rigid body (angular momentum about the new centre
-//! of mass), and that spin carries into the tether's later tosses and catches.
+//! of mass), and that spin carries into the tether's later tosses and catches, unless the
+//! tether has a motor (`spin_power`), which restores the plan's spin after each event.
 
 use super::DispersionSpec;
 use crate::astro::tether::{Arm, Pointing};
@@ -24,6 +25,9 @@ pub(super) struct Tip {
     pub before: Arm,
     /// The arm just after, as planned.
     pub after: Arm,
+    /// Whether a motor (`spin_power`) restores the plan's spin after the event, so that
+    /// what the event changed of it does not carry into the tether's later ones.
+    pub restored: bool,
 }
 
 impl Tip {
@@ -38,6 +42,10 @@ impl Tip {
             },
             before: arm_of(spec, rec.event.station_mass_before_kg, tr.spin_minus_rad_s)?,
             after: arm_of(spec, rec.event.station_mass_after_kg, tr.spin_rad_s)?,
+            restored: spec
+                .tether
+                .as_ref()
+                .is_some_and(|t| t.spin_power_w.is_some()),
         })
     }
 

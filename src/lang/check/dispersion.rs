@@ -221,8 +221,7 @@ impl Checker<'_> {
                 None => (None, None),
             },
         };
-        let phase_rad =
-            self.optional_sigma(&map, "phase", Dim::ANGLE, (MAX_PHASE_RAD, "0.5 rad"));
+        let phase_rad = self.optional_sigma(&map, "phase", Dim::ANGLE, (MAX_PHASE_RAD, "0.5 rad"));
         let arm_km = self.optional_sigma(&map, "arm", Dim::LENGTH, (MAX_ARM_KM, "10 km"));
         let (Some(spin_ratio), Some(phase_rad), Some(arm_km), true) =
             (spin_ratio, phase_rad, arm_km, ok)
@@ -258,7 +257,10 @@ impl Checker<'_> {
                     &self.src,
                     Code::Dimension,
                     e.span(),
-                    format!("a spin error is a ratio of the spin or a rate, found {}", q.dim),
+                    format!(
+                        "a spin error is a ratio of the spin or a rate, found {}",
+                        q.dim
+                    ),
                     "not a ratio or a rate",
                 )
                 .with_help("write `spin: 1e-5` (of the spin) or `spin: 2e-7 rad/s`");
@@ -360,6 +362,44 @@ impl Checker<'_> {
         }
     }
 
+    /// Spin-state errors where no tether tosses: the mission's with no tether at all, a
+    /// station's own on a station without one (warnings: they have no effect).
+    fn spin_errors_without_tethers(
+        &self,
+        errors: &ThrowErrors,
+        at: &Origin,
+        own: &[(String, ThrowErrors, [bool; 5], Origin)],
+    ) -> Vec<Problem> {
+        let stations = &self.program.scenario.stations;
+        let tethered = |name: &str| {
+            stations
+                .iter()
+                .any(|s| s.name == name && s.tether.is_some())
+        };
+        let mut ignored: Vec<(Origin, String)> = Vec::new();
+        if errors.has_spin_state() && !stations.iter().any(|s| s.tether.is_some()) {
+            ignored.push((at.clone(), "the mission has no tether".into()));
+        }
+        for (name, _, written, o) in own {
+            if written[2..].iter().any(|w| *w) && !tethered(name) {
+                ignored.push((o.clone(), format!("{name} has no tether")));
+            }
+        }
+        ignored
+            .into_iter()
+            .map(|(o, why)| {
+                Problem::warning(
+                    Code::Ignored,
+                    &o.src,
+                    o.span,
+                    format!("spin, phase and arm errors are a tether's, and {why}: they have no effect"),
+                    "no tether",
+                )
+                .with_help("keep `throw` and `release` for an ideal station; give `spin`, `phase` and `arm` to a station with a `tether: { ... }`")
+            })
+            .collect()
+    }
+
     /// Puts the dispersion together, or warns about the pieces that have no effect
     /// without a `dispersion`.
     pub(super) fn finish_dispersion(&mut self) {
@@ -429,6 +469,8 @@ impl Checker<'_> {
             self.problems.push(p);
             return;
         }
+        let ignored = self.spin_errors_without_tethers(&errors, &at, &pending.station_errors);
+        self.problems.extend(ignored);
         // A grapple smaller than the coupling tolerance: the plan itself may miss by more.
         let tol_km = self.program.scenario.settings.tolerance_km;
         let envelopes = pending

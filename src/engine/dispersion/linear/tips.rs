@@ -15,14 +15,12 @@ use crate::engine::solution::Solution;
 use crate::engine::walk::transfer_error;
 use nalgebra::{Matrix3, Matrix6xX};
 
-/// Whether the mission tosses from a tip with spin-state errors (their columns are then
+/// Whether the mission has events at tips with spin-state errors (their columns are then
 /// part of every throw's).
 pub(in super::super) fn spin_state_errors(sol: &Solution, spec: &DispersionSpec) -> bool {
-    sol.events.iter().any(|r| {
-        r.tether.is_some()
-            && r.event.kind == crate::engine::plan::EventKind::Ejection
-            && spec.errors_of(r.event.station).has_spin_state()
-    })
+    sol.events
+        .iter()
+        .any(|r| r.tether.is_some() && spec.errors_of(r.event.station).has_spin_state())
 }
 
 /// A throw's velocity errors, `sigma_km_s` per axis of the thrower's R, S, W frame

@@ -97,7 +97,11 @@ impl Flown<'_, '_> {
             &tip.pointing,
             &payload,
         );
-        self.spins[station] = caught.arm.spin_rad_s - tip.after.spin_rad_s;
+        self.spins[station] = if tip.restored {
+            0.0
+        } else {
+            caught.arm.spin_rad_s - tip.after.spin_rad_s
+        };
         self.stations[station] = (ev.event.time_s, caught.centre);
         Ok(())
     }
