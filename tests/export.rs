@@ -283,3 +283,60 @@ fn json_gives_every_event_and_drift_row_its_epoch() {
     assert!(j.get("epoch").is_none() && j["events"][0].get("epoch").is_none());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn val_a_tethers_tip_is_an_object_of_its_own_the_arm_from_its_centre_of_mass() {
+    // The Tether Boost Facility: `T.tip.oem` beside `T.oem`. Its tip, checked against the
+    // centre of mass flown here by Kepler from T's own segment: as far from it as the arm
+    // the masses give (81.644 km before the catch, 73.920 km holding the payload), turning
+    // at least at its spin (its rephasing adds to it), perpendicular to the arm; the
+    // payload held at the tip is the tip, and its free flight ends there.
+    let dir = tmp("tip");
+    let text = std::fs::read_to_string("examples/tether_boost_facility.relay")
+        .unwrap()
+        .replace(
+            "set mu mu_wgs84",
+            "set mu mu_wgs84\nset epoch 2031-03-20T12:00:00 UTC",
+        );
+    std::fs::write(dir.join("t.relay"), text).unwrap();
+    let (_, err, code) = relay(&dir, &["run", "t.relay", "--oem", "oem"]);
+    assert_eq!(code, 0, "{err}");
+    let read = |n: &str| segments(&std::fs::read_to_string(dir.join("oem").join(n)).unwrap());
+    let (cm, tip, payload) = (read("T.oem"), read("T.tip.oem"), read("P.oem"));
+    let mass = |held: f64| 15004.0 + 8274.0 + 650.0 + held;
+    let arm = |held: f64| 100.0 - (8274.0 * 45.23 + (650.0 + held) * 100.0) / mass(held);
+    let v3 = |s: &[f64; 6], k: usize| [s[k], s[k + 1], s[k + 2]];
+    let mut checked = 0;
+    for (k, (_, samples)) in tip.iter().enumerate() {
+        let (t0, s0) = cm[k].1[0];
+        let held = if k == 0 { 0.0 } else { 2500.0 };
+        for (t, s) in samples {
+            let (r, v) = crate::kepler::kepler(v3(&s0, 0), v3(&s0, 3), t - t0, MU);
+            let rel = crate::kepler::sub(v3(s, 0), r);
+            let rel_v = crate::kepler::sub(v3(s, 3), v);
+            let d = crate::kepler::norm(rel);
+            assert!((d - arm(held)).abs() < 1e-5, "piece {k} at {t}: {d} km");
+            let along = rel.iter().zip(&rel_v).map(|(a, b)| a * b).sum::<f64>();
+            let cos = along / (d * crate::kepler::norm(rel_v));
+            assert!(cos.abs() < 1e-6, "piece {k} at {t}: {cos}");
+            assert!(crate::kepler::norm(rel_v) >= 0.015514 * d * (1.0 - 1e-9));
+            checked += 1;
+        }
+    }
+    assert!(checked > 900, "{checked}");
+    // The payload: its own orbit, the tip, then tossed.
+    assert_eq!(payload.len(), 3);
+    let (t_catch, held) = payload[1].1[0];
+    let (_, flown) = *payload[0].1.last().unwrap();
+    let miss = crate::kepler::norm(crate::kepler::sub(v3(&flown, 0), v3(&held, 0)));
+    assert!(miss < 1e-3, "the free flight ends {miss} km from the tip");
+    for (t, s) in &payload[1].1 {
+        let at = tip
+            .iter()
+            .flat_map(|(_, x)| x)
+            .find(|(u, _)| u == t)
+            .unwrap();
+        assert!(crate::kepler::norm(crate::kepler::sub(v3(s, 0), v3(&at.1, 0))) < 1e-9);
+    }
+    assert!(t_catch > 0.0);
+}

@@ -1,6 +1,8 @@
 //! The coupled-mission engine: scenario, estimator and traffic generators, the event
 //! graph, and the solver that turns a plan into a [`Solution`].
 
+/// A tether's arm over the solved mission: centre of mass to tip at any time.
+pub mod arm;
 /// Throw dispersion.
 pub mod dispersion;
 /// Drift: what each throw of a lower-fidelity plan would miss in orbit, where the model set

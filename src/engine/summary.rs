@@ -77,7 +77,7 @@ pub(crate) fn costs_of(stations: &[StationReport]) -> Costs {
 
 /// Where payload `p` is at the mission time: its state and osculating orbit (the model's
 /// energy). Free after a toss, or on its own orbit before any catch, it is flown there;
-/// on a station, it is at the station's centre of mass.
+/// on a station, it is at the station's centre of mass, or at a tether's tip.
 pub fn payload_final(
     scn: &super::Scenario,
     sol: &super::Solution,
@@ -95,7 +95,7 @@ pub fn payload_final(
         Some((Step::Throw(_), r)) if r.event.partner == usize::MAX => sol.payload_arcs[p]
             .last()
             .map_or(Ok(r.station_after), |seg| seg.state_at(&sol.gravity, t))?,
-        Some((_, r)) => sol.stations[r.event.station].final_state,
+        Some((_, r)) => held(sol, r.event.station, t),
         None => match scn.payloads[p].orbit {
             Some(el) => {
                 let s0 = crate::astro::elements_to_state(&el, sol.mu_km3_s2)?;
@@ -103,11 +103,28 @@ pub fn payload_final(
                     .with_ballistic(scn.payload_ballistic_m2_kg(p))
                     .propagate(&s0, 0.0, t)?
             }
-            None => sol.stations[scn.payloads[p].at].final_state,
+            None => held(sol, scn.payloads[p].at, t),
         },
     };
     let el = state_to_elements(&state, sol.mu_km3_s2)?;
     let mut orbit = OrbitSummary::of(&el, sol.mu_km3_s2);
     orbit.xi_km2_s2 = sol.gravity.energy_km2_s2(&state);
     Ok((state, orbit))
+}
+
+/// A payload held at station `s` at the mission's end `t_s`: at its centre, or at a
+/// tether's tip, where the arm points then.
+fn held(sol: &super::Solution, s: usize, t_s: f64) -> State {
+    let centre = sol.stations[s].final_state;
+    let spans = super::arm::arm_spans(sol, s);
+    match super::arm::span_at(&spans, t_s) {
+        Some(arm) => {
+            let off = arm.offset_at(t_s);
+            State {
+                r_km: centre.r_km + off.r_km,
+                v_km_s: centre.v_km_s + off.v_km_s,
+            }
+        }
+        None => centre,
+    }
 }

@@ -34,6 +34,7 @@ fn rgba(kind: BodyKind, k: usize) -> [u8; 4] {
         (BodyKind::Station, false) => [60, 120, 220, 255],
         (BodyKind::Payload, true) => [255, 170, 40, 255],
         (BodyKind::Payload, false) => [240, 90, 60, 255],
+        (BodyKind::Tip, _) => [230, 200, 60, 255],
     }
 }
 
@@ -42,7 +43,7 @@ fn rgba(kind: BodyKind, k: usize) -> [u8; 4] {
 /// travel `spacing_rad`, or a circular orbit there to.
 fn piece_step_s(piece: &Piece, mu_km3_s2: f64, sampling: Sampling) -> f64 {
     match sampling {
-        Sampling::Step(step_s) => step_s,
+        Sampling::Step(step_s) => super::piece_step_s(piece, step_s),
         Sampling::Angle(spacing_rad) => {
             let h = crate::astro::kepler::angular_momentum_km2_s(&piece.arc_start).norm();
             let reach_s = piece.t1_s - piece.arc_t0_s;
@@ -53,6 +54,10 @@ fn piece_step_s(piece: &Piece, mu_km3_s2: f64, sampling: Sampling) -> f64 {
             // The faster of the angular rate and the free-fall rate there (a nearly
             // radial arc turns slowly but bends in time as fast as an orbit there).
             let rate_rad_s = (h / (r_km * r_km)).max((mu_km3_s2 / r_km.powi(3)).sqrt());
+            // At a tether's tip, the arm's turning too.
+            let rate_rad_s = piece
+                .arm
+                .map_or(rate_rad_s, |a| rate_rad_s.max(a.rate_rad_s.abs()));
             let step_s = spacing_rad / rate_rad_s;
             let step_s = if step_s.is_finite() && step_s > 0.0 {
                 step_s
@@ -138,6 +143,14 @@ fn body_packet(
     let what = match track.kind {
         BodyKind::Station => "relay station",
         BodyKind::Payload => "payload",
+        BodyKind::Tip => "the tip of tether",
+    };
+    // A tip's trail: one turn of its arm.
+    let trail_s = match first.arm {
+        Some(arm) if track.kind == BodyKind::Tip && arm.rate_rad_s > 0.0 => {
+            std::f64::consts::TAU / arm.rate_rad_s
+        }
+        _ => trail_s,
     };
     Ok(json!({
         "id": track.name,
@@ -146,7 +159,7 @@ fn body_packet(
         "availability": format!("{}/{}", utc(e0, first.t0_s), utc(e0, last.t1_s)),
         "position": intervals,
         "point": {
-            "pixelSize": if track.kind == BodyKind::Station { 9 } else { 6 },
+            "pixelSize": match track.kind { BodyKind::Station => 9, BodyKind::Payload => 6, BodyKind::Tip => 4 },
             "color": { "rgba": color },
             "outlineColor": { "rgba": [0, 0, 0, 255] },
             "outlineWidth": 1,
@@ -161,7 +174,7 @@ fn body_packet(
         "path": {
             "leadTime": 0,
             "trailTime": trail_s,
-            "width": if track.kind == BodyKind::Station { 2.0 } else { 1.5 },
+            "width": match track.kind { BodyKind::Station => 2.0, BodyKind::Payload => 1.5, BodyKind::Tip => 1.0 },
             // Cesium draws the trail through interpolated points this far apart.
             "resolution": (finest_s / 4.0).clamp(1.0, 600.0),
             "material": { "solidColor": { "color": { "rgba": [color[0], color[1], color[2], 160] } } },
@@ -200,11 +213,12 @@ pub fn czml(scn: &Scenario, sol: &Solution, step_s: f64) -> Result<Value, String
             "step": "SYSTEM_CLOCK_MULTIPLIER",
         },
     })];
-    let (mut ks, mut kp) = (0, 0);
+    let (mut ks, mut kp, mut kt) = (0, 0, 0);
     for t in &tracks {
         let k = match t.kind {
             BodyKind::Station => &mut ks,
             BodyKind::Payload => &mut kp,
+            BodyKind::Tip => &mut kt,
         };
         let p = body_packet(sol, t, *k, e0, sampling)?;
         *k += 1;

@@ -1,7 +1,9 @@
 //! Exchange formats for other tools: the solved trajectories cut into pieces at every
-//! event (velocities jump there), sampled on a fixed step, as CCSDS OEM and CZML.
+//! event (velocities jump there), sampled on a fixed step, as CCSDS OEM and CZML; a
+//! tether's tip (and what it holds) as its centre of mass plus the turning arm.
 
 use crate::astro::State;
+use crate::engine::arm::{ArmMotion, ArmSpan, arm_spans};
 use crate::engine::{Scenario, Solution};
 
 /// CZML for CesiumJS: stations and payloads as entities with sampled positions and trails, the
@@ -30,6 +32,8 @@ pub enum BodyKind {
     Station,
     /// A payload.
     Payload,
+    /// A tether's tip (its track is named `STATION.tip`).
+    Tip,
 }
 
 /// One piece of a trajectory between two events, on one smooth arc.
@@ -47,6 +51,8 @@ pub struct Piece {
     pub ballistic_m2_kg: f64,
     /// The arc's thrust, if it is a restore's thrust arc.
     pub thrust: Option<crate::engine::solution::SegmentThrust>,
+    /// At a tether's tip, the arm from the arc's body (the centre of mass) to it.
+    pub arm: Option<ArmMotion>,
     /// What the piece is: `free flight S1 -> S2`, `on S2`.
     pub what: String,
 }
@@ -75,10 +81,37 @@ fn station_pieces(sol: &Solution, s: usize, t0_s: f64, t1_s: f64, what: &str) ->
                 arc_start: g.start,
                 ballistic_m2_kg: g.ballistic_m2_kg,
                 thrust: g.thrust,
+                arm: None,
                 what: what.to_string(),
             })
         })
         .collect()
+}
+
+/// [`station_pieces`] at tether station `s`'s tip: cut again where the arm's motion
+/// changes, each with its arm.
+fn tip_station_pieces(
+    sol: &Solution,
+    s: usize,
+    (t0_s, t1_s): (f64, f64),
+    spans: &[ArmSpan],
+    what: &str,
+) -> Vec<Piece> {
+    let mut out = Vec::new();
+    for p in station_pieces(sol, s, t0_s, t1_s, what) {
+        for &(a, b, motion) in spans {
+            let (t0, t1) = (a.max(p.t0_s), b.min(p.t1_s));
+            if t1 > t0 {
+                out.push(Piece {
+                    t0_s: t0,
+                    t1_s: t1,
+                    arm: Some(motion),
+                    ..p.clone()
+                });
+            }
+        }
+    }
+    out
 }
 
 /// Every station's and payload's trajectory, stations first.
@@ -94,6 +127,16 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
             pieces: station_pieces(sol, s, 0.0, end_s, "station orbit"),
         })
         .collect();
+    for (s, st) in scn.stations.iter().enumerate() {
+        let spans = arm_spans(sol, s);
+        if !spans.is_empty() {
+            out.push(Track {
+                name: format!("{}.tip", st.name),
+                kind: BodyKind::Tip,
+                pieces: tip_station_pieces(sol, s, (0.0, end_s), &spans, "tether's tip"),
+            });
+        }
+    }
     for (p, spec) in scn.payloads.iter().enumerate() {
         if spec.at_tips() {
             out.push(Track {
@@ -134,10 +177,12 @@ pub fn tracks(scn: &Scenario, sol: &Solution) -> Vec<Track> {
 }
 
 /// The pieces of payload `p`, caught and tossed at tethers' tips: free on its own orbit
-/// (or after a toss, for a revolution), then held at a tether's tip (where its centre of
-/// mass is, to the export's resolution of a station).
+/// (or after a toss, for a revolution), then held at a tether's tip.
 fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
     let end_s = sol.mission_time_s;
+    let held_at = |s: usize, t0: f64, t1: f64, on: &str| {
+        tip_station_pieces(sol, s, (t0, t1), &arm_spans(sol, s), on)
+    };
     let mut pieces = Vec::new();
     let mut held: Option<(usize, f64)> = scn.payloads[p]
         .orbit
@@ -151,7 +196,7 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
             // A toss: held until now, then free.
             Some((s, t0)) => {
                 let on = format!("on {}'s tip", scn.stations[s].name);
-                pieces.extend(station_pieces(sol, s, t0, r.event.time_s, &on));
+                pieces.extend(held_at(s, t0, r.event.time_s, &on));
                 if let Some(a) = arcs.next().filter(|a| a.t1_s > a.t0_s) {
                     pieces.push(free_piece(a, format!("free flight, tossed from {name}")));
                 }
@@ -171,7 +216,7 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
     }
     if let Some((s, t0)) = held {
         let on = format!("on {}'s tip", scn.stations[s].name);
-        pieces.extend(station_pieces(sol, s, t0, end_s, &on));
+        pieces.extend(held_at(s, t0, end_s, &on));
     }
     // Never caught: its own orbit over the mission.
     if let (true, Some(el)) = (pieces.is_empty(), scn.payloads[p].orbit)
@@ -199,6 +244,7 @@ fn free_piece(a: &crate::engine::solution::Segment, what: String) -> Piece {
         arc_start: a.start,
         ballistic_m2_kg: a.ballistic_m2_kg,
         thrust: None,
+        arm: None,
         what,
     }
 }
@@ -214,11 +260,27 @@ pub fn sample_times(piece: &Piece, step_s: f64) -> Vec<f64> {
     ts
 }
 
-/// How many states sampling every track at `step_s` gives; refused over [`MAX_SAMPLES`].
+/// The widest turn of a tether's arm between two samples of its tip, rad (10 deg): what
+/// an OEM reader's interpolation follows to well under a metre on a 100 km arm.
+pub const ARM_SPACING_RAD: f64 = std::f64::consts::PI / 18.0;
+
+/// The step a piece is sampled at for a written `step_s`: that, or at a tether's tip at
+/// most [`ARM_SPACING_RAD`] of its arm's turn.
+pub fn piece_step_s(piece: &Piece, step_s: f64) -> f64 {
+    match &piece.arm {
+        Some(arm) if arm.rate_rad_s != 0.0 => {
+            step_s.min((ARM_SPACING_RAD / arm.rate_rad_s.abs()).max(MIN_STEP_S))
+        }
+        _ => step_s,
+    }
+}
+
+/// How many states sampling every track at `step_s` gives (a tip's pieces finer, by
+/// [`piece_step_s`]); refused over [`MAX_SAMPLES`].
 pub fn count_samples(tracks: &[Track], step_s: f64) -> Result<usize, String> {
     count_samples_by(
         tracks,
-        |_| step_s,
+        |p| piece_step_s(p, step_s),
         &format!("sampling every {step_s} s"),
         "choose a longer step",
     )
@@ -254,13 +316,28 @@ pub fn count_samples_by(
 /// gravity (under J2 one integration of the arc, sampled by its dense output).
 pub fn sample_piece(sol: &Solution, piece: &Piece, times_s: &[f64]) -> Result<Vec<State>, String> {
     let rel: Vec<f64> = times_s.iter().map(|t| t - piece.arc_t0_s).collect();
-    piece
+    let mut states = piece
         .arc(piece.t1_s)
         .sample(&sol.gravity, &rel)
-        .map_err(|e| format!("cannot sample the trajectory: {e}"))
+        .map_err(|e| format!("cannot sample the trajectory: {e}"))?;
+    if let Some(arm) = &piece.arm {
+        for (s, &t) in states.iter_mut().zip(times_s) {
+            *s = piece.at_tip(arm, s, t);
+        }
+    }
+    Ok(states)
 }
 
 impl Piece {
+    /// The tip's state at `t_s`, its centre of mass at `centre`.
+    fn at_tip(&self, arm: &ArmMotion, centre: &State, t_s: f64) -> State {
+        let off = arm.offset_at(t_s);
+        State {
+            r_km: centre.r_km + off.r_km,
+            v_km_s: centre.v_km_s + off.v_km_s,
+        }
+    }
+
     /// The arc it lies on, up to `t1_s`.
     fn arc(&self, t1_s: f64) -> crate::engine::solution::Segment {
         crate::engine::solution::Segment {
@@ -282,5 +359,9 @@ pub fn state_at(sol: &Solution, track: &Track, t_s: f64) -> Option<State> {
         .iter()
         .find(|p| p.t0_s <= t_s && t_s < p.t1_s)
         .or((t_s == last.t1_s).then_some(last))?;
-    piece.arc(piece.t1_s).state_at(&sol.gravity, t_s).ok()
+    let s = piece.arc(piece.t1_s).state_at(&sol.gravity, t_s).ok()?;
+    Some(match &piece.arm {
+        Some(arm) => piece.at_tip(arm, &s, t_s),
+        None => s,
+    })
 }

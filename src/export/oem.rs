@@ -79,7 +79,7 @@ fn piece_samples(
     step_s: f64,
 ) -> Result<Vec<(String, crate::astro::State)>, String> {
     let mut grid: Vec<(f64, String)> = Vec::new();
-    for t in sample_times(piece, step_s) {
+    for t in sample_times(piece, super::piece_step_s(piece, step_s)) {
         let (t_r, text) = grid_time(e0, ts, t);
         if grid.last().is_none_or(|(_, last)| *last < text) {
             grid.push((t_r, text));
@@ -107,6 +107,7 @@ pub fn oem_text(
         match track.kind {
             BodyKind::Station => "Relay station",
             BodyKind::Payload => "Payload",
+            BodyKind::Tip => "Tether tip",
         },
         track.name,
         track.pieces.len()
@@ -163,10 +164,16 @@ pub fn oem_text(
 
 /// The file name of each body's OEM in the output folder.
 pub fn file_names(scn: &Scenario) -> Vec<String> {
+    let tips = scn
+        .stations
+        .iter()
+        .filter(|s| s.tether.is_some())
+        .map(|s| format!("{}.tip", s.name));
     scn.stations
         .iter()
-        .map(|s| s.name.as_str())
-        .chain(scn.payloads.iter().map(|p| p.name.as_str()))
+        .map(|s| s.name.clone())
+        .chain(tips)
+        .chain(scn.payloads.iter().map(|p| p.name.clone()))
         .map(|n| format!("{n}.oem"))
         .collect()
 }
