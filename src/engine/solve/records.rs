@@ -26,11 +26,15 @@ impl Solver<'_> {
                 EventKind::Ejection => {
                     let v1 = self.departure[e].v_km_s;
                     let dv = (v1 - before.v_km_s).norm();
-                    let flight_s = self.flight_s(e)?;
-                    let min_r = self
-                        .payload_gravity(ev.payload)
-                        .min_radius_km(&self.departure[e], ev.time_s, flight_s)
-                        .map_err(|err| self.transfer_error(e, err))?;
+                    let (flight_s, periapsis_km) = self.flight_s(e)?;
+                    let min_r = match periapsis_km {
+                        // A whole two-body revolution passes its periapsis.
+                        Some(rp_km) if self.grav.is_kepler() => rp_km,
+                        _ => self
+                            .payload_gravity(ev.payload)
+                            .min_radius_km(&self.departure[e], ev.time_s, flight_s)
+                            .map_err(|err| self.transfer_error(e, err))?,
+                    };
                     payload_arcs[ev.payload].push(Segment {
                         t0_s: ev.time_s,
                         t1_s: ev.time_s + flight_s,
@@ -93,18 +97,18 @@ impl Solver<'_> {
 
     /// How long the payload thrown at `e` flies: to its catch, or, after a toss that no
     /// tip catches, one revolution of the orbit it is tossed onto (or nothing if that
-    /// orbit is open), s.
-    fn flight_s(&self, e: usize) -> Result<f64, EngineError> {
+    /// orbit is open), s; with the revolution, its osculating periapsis radius, km.
+    fn flight_s(&self, e: usize) -> Result<(f64, Option<f64>), EngineError> {
         let ev = &self.g.events[e];
         if ev.tip.is_none() || ev.partner != usize::MAX {
-            return Ok(ev.tof_s);
+            return Ok((ev.tof_s, None));
         }
         let el = state_to_elements(&self.departure[e], self.mu)
             .map_err(|err| self.transfer_error(e, err))?;
         Ok(if el.e < 1.0 {
-            el.period_s(self.mu)
+            (el.period_s(self.mu), Some(el.rp_km()))
         } else {
-            0.0
+            (0.0, None)
         })
     }
 
