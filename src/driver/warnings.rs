@@ -404,8 +404,8 @@ fn in_cycles(cycles: &[usize]) -> String {
     )
 }
 
-/// The warnings of the dispersion analysis: a mission less likely to be caught than its
-/// `limit pickup`, or an analysis that could not be made.
+/// The dispersion analysis's notes: a warning for a mission less likely to be caught
+/// than its `limit pickup`, an error for an analysis that could not be made.
 pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
     let prog = &run.program;
     let Some(d) = run.dispersion() else {
@@ -413,10 +413,12 @@ pub(crate) fn pickup(run: &super::Run) -> Vec<Problem> {
     };
     let (at, limit_at) = &prog.dispersion_origins;
     match d {
+        // An analysis asked for and not made (a correction placed before its throw, a
+        // flight that cannot be re-aimed) is an error: the run says nothing of its catches.
         Err(e) => at
             .iter()
             .map(|o| {
-                Problem::warning(
+                Problem::error(
                     Code::Pickup,
                     &o.src,
                     o.span,
