@@ -49,6 +49,8 @@ struct Merged {
     pickup: f64,
     pickup_interval: [f64; 2],
     throws: Vec<MergedThrow>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    cycles: Vec<crate::engine::dispersion::monte_carlo::SampledCycle>,
     energy_cost_km2_s2: MergedEnergy,
     failed_samples: usize,
     plan_digest: String,
@@ -113,6 +115,7 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
         pickup: caught / (n_all as f64).max(1.0),
         pickup_interval: wilson_interval(caught.round() as usize, n_all),
         throws,
+        cycles: merged_cycles(&parts, n_all),
         energy_cost_km2_s2: MergedEnergy {
             nominal: first.energy_cost_km2_s2.nominal,
             mean: energy.mean()[0],
@@ -122,6 +125,32 @@ pub fn merge_monte_carlo(shards: &[(String, String)]) -> Result<Value, String> {
         plan_digest: first.plan_digest.clone(),
     };
     serde_json::to_value(merged).map_err(|e| e.to_string())
+}
+
+/// A campaign's cycles over every shard: each one's samples that caught all of it.
+fn merged_cycles(
+    parts: &[(&str, MonteCarloJson)],
+    n_all: usize,
+) -> Vec<crate::engine::dispersion::monte_carlo::SampledCycle> {
+    let Some((_, first)) = parts.first() else {
+        return Vec::new();
+    };
+    first
+        .cycles
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let caught: f64 = parts
+                .iter()
+                .filter_map(|(_, p)| Some(p.samples as f64 * p.cycles.get(k)?.pickup))
+                .sum();
+            crate::engine::dispersion::monte_carlo::SampledCycle {
+                cycle: c.cycle,
+                pickup: caught / (n_all as f64).max(1.0),
+                pickup_interval: wilson_interval(caught.round() as usize, n_all),
+            }
+        })
+        .collect()
 }
 
 /// How many shards the first one says its split has.

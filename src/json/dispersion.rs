@@ -117,6 +117,9 @@ pub struct MonteCarloJson {
     pub pickup_interval: [f64; 2],
     /// Every catch, in plan order.
     pub throws: Vec<SampledThrowJson>,
+    /// A campaign's cycles: the fraction of samples that caught every catch of each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cycles: Vec<crate::engine::dispersion::monte_carlo::SampledCycle>,
     /// The energy cost, km^2/s^2.
     pub energy_cost_km2_s2: EnergyJson,
     /// Samples that could not be flown to the end (their catches count as missed).
@@ -176,12 +179,36 @@ pub struct DispersionJson {
     /// The same with the corrections.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pickup_corrected: Option<f64>,
+    /// A campaign's pickups cycle by cycle (cycles from 0), the restores flown as planned.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cycles: Vec<crate::engine::dispersion::linear::CyclePickup>,
+    /// The throws' errors, 1 sigma: velocity per axis (m/s), release (s) and, at tethers'
+    /// tips, spin (a ratio, or `spin_rad_s`), phase (rad) and arm (m).
+    pub errors: ErrorsJson,
     /// The Monte Carlo, with `--samples`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monte_carlo: Option<MonteCarloJson>,
     /// What `optimize corrections` chose (delta-v in km/s, shares of each flight).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub correction_search: Option<crate::engine::dispersion::search::SearchResult>,
+}
+
+/// A throw's errors, in the JSON's units.
+#[derive(Debug, Clone, Serialize)]
+pub struct ErrorsJson {
+    /// Velocity per R, S, W axis, m/s.
+    pub throw_m_s: [f64; 3],
+    /// Release timing, s.
+    pub release_s: f64,
+    /// A tether's spin, a ratio of it.
+    pub spin: f64,
+    /// Or an absolute spin error, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_rad_s: Option<f64>,
+    /// A tether arm's phase, rad.
+    pub phase_rad: f64,
+    /// A tether arm's length, m.
+    pub arm_m: f64,
 }
 
 fn m(v: [f64; 3]) -> [f64; 3] {
@@ -245,6 +272,15 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
             .collect(),
         pickup: d.pickup,
         pickup_corrected: d.pickup_corrected,
+        cycles: d.cycles.clone(),
+        errors: ErrorsJson {
+            throw_m_s: m(spec.errors.velocity_km_s),
+            release_s: spec.errors.release_s,
+            spin: spec.errors.spin_ratio,
+            spin_rad_s: spec.errors.spin_rad_s,
+            phase_rad: spec.errors.phase_rad,
+            arm_m: spec.errors.arm_km * 1e3,
+        },
         monte_carlo: mc.map(|mc| MonteCarloJson {
             samples: mc.samples,
             samples_total: mc.samples_total,
@@ -272,6 +308,7 @@ pub fn dispersion(scn: &Scenario, d: &DispersionReport, mc: Option<&MonteCarlo>)
                     .map(|g| g.describe()),
                 })
                 .collect(),
+            cycles: mc.cycles.clone(),
             energy_cost_km2_s2: EnergyJson {
                 nominal: mc.energy.nominal,
                 mean: mc.energy.mean,

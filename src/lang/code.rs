@@ -177,7 +177,9 @@ impl Code {
             Code::Output => "an output that cannot be written",
             Code::Ignored => "a setting or field that has no effect in this run (warning)",
             Code::Expect => "an `expect` the solved mission does not meet, with the value it got",
-            Code::Pickup => "a mission less likely to be caught than its `limit pickup` (warning), or a dispersion analysis that could not be made (error)",
+            Code::Pickup => {
+                "a mission less likely to be caught than its `limit pickup` (warning), or a dispersion analysis that could not be made (error)"
+            }
             Code::Renamed => {
                 "an old spelling of a word, still read: the warning names the new one (warning)"
             }

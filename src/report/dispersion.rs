@@ -212,8 +212,62 @@ pub fn dispersion(
             total * 1e3
         );
     }
+    out.push_str(&cycles(d, mc, full));
     if let Some(mc) = mc {
         out.push_str(&monte_carlo(scn, d, mc));
+    }
+    out
+}
+
+/// A campaign's pickups cycle by cycle, linear and sampled ("" for a single mission).
+fn cycles(d: &DispersionReport, mc: Option<&MonteCarlo>, full: bool) -> String {
+    if d.cycles.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\na campaign: every cycle's throws dispersed, the stations' drift carried into the next cycle, the restores flown as planned (not planned again from each sample's orbits)\n",
+    );
+    let sampled = |cycle: usize| {
+        mc.and_then(|m| m.cycles.iter().find(|c| c.cycle == cycle))
+            .map_or("-".to_string(), |c| percent_in(c.pickup, c.pickup_interval))
+    };
+    let rows: Vec<Vec<String>> = d
+        .cycles
+        .iter()
+        .map(|c| {
+            vec![
+                (c.cycle + 1).to_string(),
+                c.throws.to_string(),
+                percent(c.pickup),
+                c.pickup_corrected.map_or("-".into(), percent),
+                sampled(c.cycle),
+            ]
+        })
+        .collect();
+    out.push_str(&clipped(
+        &[
+            "cycle",
+            "throws",
+            "pickup (open loop)",
+            "pickup (corrected)",
+            "Monte Carlo [95 % interval]",
+        ],
+        rows,
+        full,
+    ));
+    let worst = d
+        .cycles
+        .iter()
+        .map(|c| (c.pickup_corrected.unwrap_or(c.pickup), c.cycle))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((p, cycle)) = worst {
+        let _ = writeln!(
+            out,
+            "worst cycle: {} ({}); over the campaign: {}",
+            cycle + 1,
+            percent(p),
+            percent(d.pickup_corrected.unwrap_or(d.pickup))
+        );
     }
     out
 }

@@ -352,3 +352,55 @@ fn val_gates_execution_errors_sampled_are_the_linear_analysis_s() {
     }
     assert!(wider >= 12, "{wider} of 24 axes wider with Gates's errors");
 }
+
+#[test]
+fn val_a_campaign_s_cycles_are_dispersed_and_sampled_alike() {
+    // Three cycles of the base case, open loop: a later cycle's catches carry what the
+    // earlier catches did to the stations, and the samples see the same; each cycle's
+    // pickup is the product of its catches', and the samples count it alike.
+    let text = std::fs::read_to_string("tests/missions/dispersion_campaign.relay").unwrap();
+    let open = text
+        .replace("navigation { position: 0.5 m, velocity: 0.5 mm/s }\n", "")
+        .replace(
+            "correct { at: [50 %, 95 %], aim: station, error: 0.1 mm/s }\n",
+            "",
+        );
+    let n = 3000;
+    let j = json_of(&open, &["--samples", &n.to_string(), "--seed", "5"]);
+    let d = &j["dispersion"];
+    let linear = d["throws"].as_array().unwrap();
+    let sampled = d["monte_carlo"]["throws"].as_array().unwrap();
+    assert_eq!(linear.len(), 24);
+    let within = 4.5 / (2.0 * (n as f64 - 1.0)).sqrt();
+    for (k, (l, s)) in linear.iter().zip(sampled).enumerate() {
+        for a in 0..2 {
+            let (lm, sm) = (
+                l["miss_sigma_m"][a].as_f64().unwrap(),
+                s["miss_sigma_m"][a].as_f64().unwrap(),
+            );
+            assert!(
+                (sm - lm).abs() <= within * lm,
+                "catch {k} axis {a}: sampled {sm} against linear {lm}"
+            );
+        }
+    }
+    // The third cycle's catches missed by more than the first's: the drift carried.
+    let s_sigma = |k: usize| linear[k]["miss_sigma_m"][1].as_f64().unwrap();
+    assert!(
+        s_sigma(16) > 1.5 * s_sigma(0),
+        "{} {}",
+        s_sigma(16),
+        s_sigma(0)
+    );
+    let cycles = d["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 3);
+    for c in cycles {
+        let k = c["cycle"].as_u64().unwrap() as usize;
+        let product: f64 = linear[8 * k..8 * k + 8]
+            .iter()
+            .map(|t| t["pickup"].as_f64().unwrap())
+            .product();
+        assert!((c["pickup"].as_f64().unwrap() - product).abs() <= 1e-12 * product.max(1e-300));
+    }
+    assert_eq!(d["monte_carlo"]["cycles"].as_array().unwrap().len(), 3);
+}

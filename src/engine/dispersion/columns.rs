@@ -91,6 +91,11 @@ impl Source {
 pub(super) struct Columns {
     /// Throws with errors of their own.
     pub throws: usize,
+    /// The first throw whose sources still have columns of their own: those of the
+    /// throws before it (all caught) are folded into `folded` columns after the mean.
+    pub first_live: usize,
+    /// Columns that carry, together, what the earlier throws' sources left.
+    pub folded: usize,
     /// Of them, those with a catch (and so with corrections).
     pub paired: usize,
     pub burns_per_throw: usize,
@@ -125,6 +130,8 @@ impl Columns {
         };
         Self {
             throws,
+            first_live: 0,
+            folded: 0,
             paired,
             burns_per_throw,
             per_throw: if tips {
@@ -143,25 +150,39 @@ impl Columns {
     /// Every column.
     pub fn total(&self) -> usize {
         let (_, per_burn) = Source::Correction.offset_in(self.per_burn);
-        1 + self.per_throw() * self.throws + per_burn * self.paired * self.burns_per_throw
+        let paired = self.paired.saturating_sub(self.first_live);
+        self.live_start()
+            + self.per_throw() * (self.throws - self.first_live)
+            + per_burn * paired * self.burns_per_throw
+    }
+
+    /// Where the live throws' columns begin: after the mean and the folded ones.
+    fn live_start(&self) -> usize {
+        1 + self.folded
     }
 
     /// The first column of throw `j`'s source (None: the throws have no such source).
     pub fn throw(&self, j: usize, source: Source) -> Option<usize> {
-        if !self.per_throw.contains(&source) {
+        if !self.per_throw.contains(&source) || j < self.first_live {
             return None;
         }
         let (at, per_throw) = source.offset_in(self.per_throw);
-        Some(1 + per_throw * j + at)
+        Some(self.live_start() + per_throw * (j - self.first_live) + at)
     }
 
     /// The first column of burn `b` of throw `j`'s source, if a burn has it.
     pub fn burn(&self, j: usize, b: usize, source: Source) -> Option<usize> {
-        if !self.per_burn.contains(&source) {
+        if !self.per_burn.contains(&source) || j < self.first_live {
             return None;
         }
         let (at, per_burn) = source.offset_in(self.per_burn);
-        Some(1 + self.per_throw() * self.throws + per_burn * (j * self.burns_per_throw + b) + at)
+        let live = j - self.first_live;
+        Some(
+            self.live_start()
+                + self.per_throw() * (self.throws - self.first_live)
+                + per_burn * (live * self.burns_per_throw + b)
+                + at,
+        )
     }
 }
 

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
 mod correct;
+mod fold;
 mod tips;
 
 /// One correction burn of a throw, as the linear analysis sees it.
@@ -94,6 +95,31 @@ pub struct DispersionReport {
     pub pickup_corrected: Option<f64>,
     /// What was assumed.
     pub spec: DispersionSpec,
+    /// A campaign's pickups cycle by cycle (empty for a single mission): its throws
+    /// dispersed, the stations' drift carried into the next cycle, the restores flown as
+    /// planned.
+    #[serde(default)]
+    pub cycles: Vec<CyclePickup>,
+}
+
+/// One cycle of a campaign: its catches' pickup together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CyclePickup {
+    /// The cycle, from 0.
+    pub cycle: usize,
+    /// Its throws with a catch.
+    pub throws: usize,
+    /// Its pickup, open loop: the product over its catches.
+    pub pickup: f64,
+    /// The same with the corrections.
+    pub pickup_corrected: Option<f64>,
+}
+
+/// The campaign cycle of `sol` that a throw at `time_s` belongs to (None: not a
+/// campaign).
+pub fn cycle_of(sol: &Solution, time_s: f64) -> Option<usize> {
+    let k = sol.cycles.iter().rposition(|c| c.start_s <= time_s)?;
+    Some(sol.cycles[k].cycle)
 }
 
 /// The covariance `p` (inertial) in the RSW frame of `station`.
@@ -122,7 +148,7 @@ pub fn analyse(
     sol: &Solution,
     spec: &DispersionSpec,
 ) -> Result<DispersionReport, EngineError> {
-    analyse_with(scn, sol, spec, true)
+    analyse_with(scn, sol, spec, true, true)
 }
 
 /// The mission's pickup probability with its corrections (open loop without them), as
@@ -133,7 +159,7 @@ pub fn mission_pickup(
     sol: &Solution,
     spec: &DispersionSpec,
 ) -> Result<f64, EngineError> {
-    let d = analyse_with(scn, sol, spec, false)?;
+    let d = analyse_with(scn, sol, spec, false, true)?;
     Ok(d.pickup_corrected.unwrap_or(d.pickup))
 }
 
@@ -142,6 +168,7 @@ fn analyse_with(
     sol: &Solution,
     spec: &DispersionSpec,
     burn_stats: bool,
+    fold: bool,
 ) -> Result<DispersionReport, EngineError> {
     let grav = sol.gravity;
     let throws = Throws::of(sol);
@@ -164,6 +191,7 @@ fn analyse_with(
         sol,
         spec,
         burn_stats,
+        fold,
         station_aim,
         schedule,
         stations: sol
@@ -193,11 +221,37 @@ fn analyse_with(
             .filter_map(|r| r.correction.as_ref().map(|c| c.pickup))
             .product()
     });
+    let mut cycles: Vec<CyclePickup> = Vec::new();
+    for t in &throws {
+        let Some(cycle) = cycle_of(sol, t.throw.time_s) else {
+            continue;
+        };
+        let k = match cycles.iter().position(|c| c.cycle == cycle) {
+            Some(k) => k,
+            None => {
+                cycles.push(CyclePickup {
+                    cycle,
+                    throws: 0,
+                    pickup: 1.0,
+                    pickup_corrected: spec.correction.as_ref().map(|_| 1.0),
+                });
+                cycles.len() - 1
+            }
+        };
+        let c = &mut cycles[k];
+        c.throws += 1;
+        c.pickup *= t.pickup;
+        if let (Some(p), Some(r)) = (c.pickup_corrected.as_mut(), &t.correction) {
+            *p *= r.pickup;
+        }
+    }
+    cycles.sort_by_key(|c| c.cycle);
     Ok(DispersionReport {
         throws,
         pickup,
         pickup_corrected,
         spec: spec.clone(),
+        cycles,
     })
 }
 
@@ -220,6 +274,8 @@ struct Linear<'a> {
     spec: &'a DispersionSpec,
     /// Whether the correction burns' delta-v statistics are wanted.
     burn_stats: bool,
+    /// Whether a campaign's columns are folded at each new cycle.
+    fold: bool,
     /// Whether the corrections aim at the tracked catcher.
     station_aim: bool,
     /// When the corrections burn.
@@ -262,10 +318,11 @@ impl Walk for Linear<'_> {
     }
 
     fn throw(&mut self, e: usize) -> Result<(), EngineError> {
-        let ev = &self.sol.events[e];
         let Some(j) = self.throws.errors_index(e) else {
             return Ok(());
         };
+        self.fold_before(j);
+        let ev = &self.sol.events[e];
         let station = ev.event.station;
         let time_s = ev.event.time_s;
         let fail = |err| transfer_error(self.scn, &ev.event, err);

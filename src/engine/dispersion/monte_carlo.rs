@@ -116,6 +116,10 @@ pub struct MonteCarlo {
     pub pickup: f64,
     /// Its binomial 95 % interval.
     pub pickup_interval: [f64; 2],
+    /// A campaign's cycles: the fraction of samples in which every catch of the cycle
+    /// succeeded (empty for a single mission).
+    #[serde(default)]
+    pub cycles: Vec<SampledCycle>,
     /// The energy cost (over the samples that were flown to the end).
     pub energy: EnergyStats,
     /// Samples that could not be flown to the end (their catches after the failure count
@@ -130,6 +134,17 @@ pub struct MonteCarlo {
     /// the cloud of trajectories around the plan; not written out.
     #[serde(skip)]
     pub legs: Vec<Vec<(f64, f64, State)>>,
+}
+
+/// One cycle of a campaign in the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampledCycle {
+    /// The cycle, from 0.
+    pub cycle: usize,
+    /// The fraction of samples that caught every catch of the cycle.
+    pub pickup: f64,
+    /// Its binomial 95 % interval.
+    pub pickup_interval: [f64; 2],
 }
 
 /// How many samples keep their flights for the cloud of trajectories.
@@ -174,7 +189,7 @@ pub fn monte_carlo_with(
             plan.throws.len()
         )));
     }
-    let mut acc = Accumulator::new(plan.throws.len(), indices.len());
+    let mut acc = Accumulator::new(&plan, indices.len());
     for chunk in indices.chunks(CHUNK) {
         if crate::astro::interrupt::requested() {
             return Err(EngineError::Interrupted);
@@ -261,20 +276,43 @@ struct Accumulator {
     first_failure: Option<(usize, String)>,
     catches: Vec<CatchAcc>,
     all_caught: usize,
+    /// Each catch's cycle (an index into `cycles`), and each cycle's (cycle, samples
+    /// that caught all of it).
+    cycle_of: Vec<Option<usize>>,
+    cycles: Vec<(usize, usize)>,
     energy: Vec<f64>,
     legs: Vec<Vec<(f64, f64, State)>>,
 }
 
 impl Accumulator {
-    fn new(catches: usize, samples: usize) -> Self {
+    fn new(plan: &Plan, samples: usize) -> Self {
+        let catches = plan.throws.len();
         let mut c = CatchAcc::default();
         c.misses_km.reserve(samples);
+        let mut cycles: Vec<(usize, usize)> = Vec::new();
+        let cycle_of = plan
+            .throws
+            .pairs
+            .iter()
+            .map(|(t, _)| {
+                let c = super::linear::cycle_of(plan.sol, t.event.time_s)?;
+                Some(match cycles.iter().position(|(k, _)| *k == c) {
+                    Some(i) => i,
+                    None => {
+                        cycles.push((c, 0));
+                        cycles.len() - 1
+                    }
+                })
+            })
+            .collect();
         Self {
             n: 0,
             failed: 0,
             first_failure: None,
             catches: vec![c; catches],
             all_caught: 0,
+            cycle_of,
+            cycles,
             energy: Vec::with_capacity(samples),
             legs: Vec::new(),
         }
@@ -290,7 +328,12 @@ impl Accumulator {
     fn add(&mut self, s: Sample) {
         self.n += 1;
         let mut all = true;
-        for (acc, c) in self.catches.iter_mut().zip(&s.catches) {
+        let mut cycle_all = vec![true; self.cycles.len()];
+        for (k, (acc, c)) in self.catches.iter_mut().zip(&s.catches).enumerate() {
+            let caught = c.as_ref().is_some_and(|c| c.caught);
+            if let Some(i) = self.cycle_of.get(k).copied().flatten() {
+                cycle_all[i] &= caught;
+            }
             let Some(c) = c else {
                 all = false;
                 continue;
@@ -310,6 +353,9 @@ impl Accumulator {
             }
         }
         self.all_caught += usize::from(all);
+        for (c, all) in self.cycles.iter_mut().zip(cycle_all) {
+            c.1 += usize::from(all);
+        }
         self.energy.push(s.energy_km2_s2);
         if !s.legs.is_empty() {
             self.legs.push(s.legs);
@@ -368,6 +414,19 @@ impl Accumulator {
             throws,
             pickup: self.all_caught as f64 / n.max(1) as f64,
             pickup_interval: wilson_interval(self.all_caught, n),
+            cycles: {
+                let mut cycles: Vec<SampledCycle> = self
+                    .cycles
+                    .iter()
+                    .map(|&(cycle, hits)| SampledCycle {
+                        cycle,
+                        pickup: hits as f64 / n.max(1) as f64,
+                        pickup_interval: wilson_interval(hits, n),
+                    })
+                    .collect();
+                cycles.sort_by_key(|c| c.cycle);
+                cycles
+            },
             energy: EnergyStats {
                 nominal: sol.costs.energy_km2_s2,
                 mean,

@@ -451,19 +451,23 @@ impl Checker<'_> {
             }
             return;
         };
-        if let Some((_, campaign)) = &self.program.campaign {
-            // A campaign's restores are planned from the plan's orbits; flown with errors
-            // they would have to be planned again from every sample's, which this analysis
-            // does not do, so the deviations of a year would grow without bound.
+        if let Some((spec, campaign)) = &self.program.campaign
+            && spec
+                .maintain
+                .as_ref()
+                .is_some_and(|m| m.burns == crate::engine::maintenance::campaign::BurnModel::Finite)
+        {
+            // A campaign's impulsive restores are flown as planned in every sample; a
+            // finite restore's thrust arcs are not followed by the analysis's walks.
             let p = err(
                 &at.src,
                 Code::Field,
                 at.span,
-                "a dispersion analyses a single mission, not a campaign",
-                "with a campaign",
+                "a dispersion flies a campaign's restores as planned impulses, and this campaign's are thrust arcs (`burns: finite`)",
+                "with finite restores",
             )
             .with_help(format!(
-                "analyse one cycle: remove `every` and `cycles` from the traffic (in {})",
+                "analyse the campaign with `burns: impulsive`, or one cycle: remove `every` and `cycles` from the traffic (in {})",
                 campaign.src.name()
             ));
             self.problems.push(p);
