@@ -292,6 +292,22 @@ struct Linear<'a> {
 }
 
 impl Linear<'_> {
+    /// Throw `j`'s payload leaves on `flown` (its deviation just after the throw), the
+    /// whole flight's transition matrix `phi` and the plan's own miss of its catch.
+    fn depart(&mut self, j: usize, flown: Tangent, phi: Matrix6<f64>, plan_miss_km: Vec3) {
+        self.starts.insert(j, gram(&flown.d));
+        self.flights.insert(
+            j,
+            InFlight {
+                open_start: flown.d.clone(),
+                flown,
+                phi,
+                plan_miss_km,
+                burns: Vec::new(),
+            },
+        );
+    }
+
     fn fail(&self, ev: &EventRecord, source: AstroError) -> EngineError {
         transfer_error(self.scn, &ev.event, source)
     }
@@ -382,23 +398,13 @@ impl Walk for Linear<'_> {
             .sol
             .gravity
             .with_ballistic(ev.event.station_ballistic_after_m2_kg);
-        self.starts.insert(j, gram(&d));
         let flown = Tangent {
             t_s: time_s,
             state: start,
             d,
             grav: payload_grav,
         };
-        self.flights.insert(
-            j,
-            InFlight {
-                open_start: flown.d.clone(),
-                flown,
-                phi,
-                plan_miss_km,
-                burns: Vec::new(),
-            },
-        );
+        self.depart(j, flown, phi, plan_miss_km);
         Ok(())
     }
 

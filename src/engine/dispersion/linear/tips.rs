@@ -4,9 +4,9 @@
 //! velocity.
 
 use super::super::DispersionSpec;
-use super::super::columns::{Columns, Source, Tangent, gram};
+use super::super::columns::{Columns, Source, Tangent};
 use super::super::tip::{Tip, catch_point_km, toss_error_columns};
-use super::{InFlight, Linear};
+use super::Linear;
 use crate::astro::State;
 use crate::astro::stm::rsw_rotation;
 use crate::engine::error::EngineError;
@@ -105,23 +105,13 @@ impl Linear<'_> {
             .propagate_with_stm(&start, time_s, catch.event.time_s - time_s)
             .map_err(|err| transfer_error(self.scn, &ev.event, err))?;
         let plan_miss_km = end.r_km - catch_point_km(self.scn, catch);
-        self.starts.insert(j, gram(&d));
         let flown = Tangent {
             t_s: time_s,
             state: start,
             d,
             grav: payload_grav,
         };
-        self.flights.insert(
-            j,
-            InFlight {
-                open_start: flown.d.clone(),
-                flown,
-                phi,
-                plan_miss_km,
-                burns: Vec::new(),
-            },
-        );
+        self.depart(j, flown, phi, plan_miss_km);
         Ok(())
     }
 }
