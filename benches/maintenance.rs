@@ -14,7 +14,7 @@ mod common;
 
 fn bench_campaign(c: &mut Criterion) {
     let spec = CampaignSpec {
-        traffic: common::staggered(1),
+        traffic: relay::engine::maintenance::campaign::CycleTraffic::Chain(common::staggered(1)),
         every_s: 4.0 * 86400.0,
         cycles: 50,
         maintain: Some(MaintainSpec {
@@ -41,7 +41,7 @@ fn bench_campaign(c: &mut Criterion) {
 fn bench_finite(c: &mut Criterion) {
     // examples/campaign.relay with its restores flown as thrust arcs.
     let spec = CampaignSpec {
-        traffic: common::staggered(1),
+        traffic: relay::engine::maintenance::campaign::CycleTraffic::Chain(common::staggered(1)),
         every_s: 4.0 * 86400.0,
         cycles: 91,
         maintain: Some(MaintainSpec {

@@ -500,3 +500,40 @@ mod flown;
 /// the samples' table.
 #[path = "dispersion/closed_loop.rs"]
 mod closed_loop;
+
+#[test]
+fn regress_a_flight_with_its_own_correction_times_burns_at_them() {
+    // `tests/missions/correct_at.relay`: A at 20 % and 95 % of its flight, B at the
+    // block's 50 %; and the plan `--out` writes burns at the same instants.
+    let dir = std::env::temp_dir().join(format!("relay_correct_at_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("plan.relay");
+    let run = |args: &[&str]| {
+        let r = Relay::new().args(args).run();
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        serde_json::from_str::<serde_json::Value>(&r.stdout).unwrap()
+    };
+    let path = "tests/missions/correct_at.relay";
+    let v = run(&["run", path, "--json", "--out", out.to_str().unwrap()]);
+    let throws = v["dispersion"]["throws"].as_array().unwrap();
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    for (t, shares) in throws.iter().zip([&[0.2, 0.95][..], &[0.5][..]]) {
+        let (t0, tof) = (f(&t["time_s"]), f(&t["tof_s"]));
+        let times: Vec<f64> = t["correction"]["times_s"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(f)
+            .collect();
+        assert_eq!(times.len(), shares.len());
+        for (got, share) in times.iter().zip(shares) {
+            assert!(
+                (got - (t0 + share * tof)).abs() < 1e-6,
+                "{got} against {share}"
+            );
+        }
+    }
+    let again = run(&["run", out.to_str().unwrap(), "--json"]);
+    assert_eq!(again["dispersion"]["throws"], v["dispersion"]["throws"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,7 +20,7 @@ const DAY_S: f64 = 86400.0;
 
 fn campaign(cycles: usize, trigger: Trigger, threshold_km: Option<f64>) -> CampaignSpec {
     CampaignSpec {
-        traffic: common::staggered(1),
+        traffic: relay::engine::maintenance::campaign::CycleTraffic::Chain(common::staggered(1)),
         every_s: 4.0 * DAY_S,
         cycles,
         maintain: Some(MaintainSpec {

@@ -16,7 +16,7 @@ const DAY_S: f64 = 86400.0;
 
 fn campaign(cycles: usize, trigger: Option<Trigger>) -> CampaignSpec {
     CampaignSpec {
-        traffic: common::staggered(1),
+        traffic: relay::engine::maintenance::campaign::CycleTraffic::Chain(common::staggered(1)),
         every_s: 4.0 * DAY_S,
         cycles,
         maintain: trigger.map(|trigger| MaintainSpec {
@@ -293,5 +293,5 @@ fn hostile_campaign_masses_follow_the_propellant_and_a_tank_runs_dry() {
     let mut weak = base.clone();
     weak.settings.thruster.thrust_n = 1e-6;
     let e = run_campaign(&weak, &spec).unwrap_err().to_string();
-    assert!(e.contains("longer than the whole cycle"), "{e}");
+    assert!(e.contains("longer than its quiet window"), "{e}");
 }

@@ -218,3 +218,105 @@ fn val_the_spin_upkeep_is_the_arm_s_rotational_energy() {
     assert!((t - rephase / 20e3).abs() <= 1e-9 * t && t < dt);
     assert!(spins.get("too_slow_events").is_none());
 }
+
+#[test]
+fn val_a_year_of_the_facility_from_the_sums() {
+    // `examples/tether_campaign.relay`: 11 cycles, each a catch from 325 km, a toss to GTO
+    // and two restore burns by the 66 kW electrodynamic tether.
+    let r = Relay::new()
+        .args(&["run", "examples/tether_campaign.relay", "--json"])
+        .run();
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let ev = v["events"].as_array().unwrap();
+    let kind = |e: &serde_json::Value| e["kind"].as_str().unwrap().to_string();
+    let catches: Vec<_> = ev.iter().filter(|e| kind(e) == "attachment").collect();
+    let tosses: Vec<_> = ev.iter().filter(|e| kind(e) == "ejection").collect();
+    let burns: Vec<_> = ev.iter().filter(|e| kind(e) == "restore").collect();
+    assert_eq!((catches.len(), tosses.len(), burns.len()), (11, 11, 22));
+    let (m0, pay) = (15004.0 + 8274.0 + 650.0, 2500.0);
+    let (rp_d, ra_d) = (10804.137 * (1.0 - 0.37199), 10804.137 * (1.0 + 0.37199));
+    let (r0, r1) = (
+        catches[0]["tether"]["arm_minus_km"].as_f64().unwrap(),
+        catches[0]["tether"]["arm_plus_km"].as_f64().unwrap(),
+    );
+    let local = |e: &serde_json::Value| {
+        // The payload less the tip, radial and along-track, the tip at the bottom.
+        let (r, v) = (v3(&e["r_km"]), v3(&e["v_minus_km_s"]));
+        let up = scale(r, 1.0 / norm(r));
+        let w = cross(r, v);
+        let along = cross(scale(w, 1.0 / norm(w)), up);
+        let tip = add(r, scale(up, -r0));
+        let d = sub(v3(&e["tether"]["payload_r_km"]), tip);
+        (
+            d[0] * up[0] + d[1] * up[1],
+            d[0] * along[0] + d[1] * along[1],
+        )
+    };
+    let first = local(catches[0]);
+    for (k, c) in catches.iter().enumerate() {
+        // The facility back on its design orbit when each cycle's catch comes.
+        let (rp, ra) = apsides(v3(&c["r_km"]), v3(&c["v_minus_km_s"]));
+        assert!(
+            (rp - rp_d).abs() < 1e-3 && (ra - ra_d).abs() < 1e-3,
+            "cycle {k}: {rp} x {ra}"
+        );
+        // Each payload comes from the plan's 325 km circular orbit and meets the tip as
+        // the plan's does, to a micrometre.
+        let pr = v3(&c["tether"]["payload_r_km"]);
+        let pv = v3(&c["tether"]["payload_v_km_s"]);
+        // (Its radius and semi-major axis: an eccentricity of 1e-8 is below what the
+        // apsides resolve.)
+        let a = 1.0 / (2.0 / norm(pr) - norm(pv).powi(2) / MU);
+        assert!((a - 6703.4625).abs() < 1e-6 && (norm(pr) - 6703.4625).abs() < 1e-6);
+        let radial = pr[0] * pv[0] + pr[1] * pv[1] + pr[2] * pv[2];
+        assert!(radial.abs() < 1e-9 * norm(pr) * norm(pv));
+        let d = local(c);
+        assert!(
+            (d.0 - first.0).abs() < 1e-9 && (d.1 - first.1).abs() < 1e-9,
+            "cycle {k}: {d:?} against {first:?}"
+        );
+        // Momentum through the catch and the toss.
+        let p_before = add(scale(v3(&c["v_minus_km_s"]), m0), scale(pv, pay));
+        let p_after = scale(v3(&c["v_plus_km_s"]), m0 + pay);
+        assert!(norm(sub(p_before, p_after)) <= 1e-12 * norm(p_before));
+        let t = tosses[k];
+        let tv = v3(&t["tether"]["payload_v_km_s"]);
+        let p_toss = scale(v3(&t["v_minus_km_s"]), m0 + pay);
+        let p_split = add(scale(v3(&t["v_plus_km_s"]), m0), scale(tv, pay));
+        assert!(norm(sub(p_toss, p_split)) <= 1e-12 * norm(p_toss));
+        assert!((t["tether"]["arm_minus_km"].as_f64().unwrap() - r1).abs() < 1e-9);
+        // The restore by vis-viva: at the perigee it was tossed at, up to the design
+        // apogee; there, up to the design perigee.
+        // (The rest's centre of mass recoils in place too: from the joined centre and
+        // the tip the payload leaves.)
+        let rest_r = scale(
+            sub(
+                scale(v3(&t["r_km"]), m0 + pay),
+                scale(v3(&t["tether"]["payload_r_km"]), pay),
+            ),
+            1.0 / m0,
+        );
+        let (rp1, ra1) = apsides(rest_r, v3(&t["v_plus_km_s"]));
+        let vis = |r: f64, a: f64| (MU * (2.0 / r - 1.0 / a)).sqrt();
+        let dv1 = vis(rp1, (rp1 + ra_d) / 2.0) - vis(rp1, (rp1 + ra1) / 2.0);
+        let dv2 = vis(ra_d, (rp_d + ra_d) / 2.0) - vis(ra_d, (rp1 + ra_d) / 2.0);
+        let (b1, b2) = (burns[2 * k], burns[2 * k + 1]);
+        let got = b1["dv_km_s"].as_f64().unwrap() + b2["dv_km_s"].as_f64().unwrap();
+        assert!(
+            (got - (dv1 + dv2)).abs() < 1e-9,
+            "cycle {k}: {got} against {}",
+            dv1 + dv2
+        );
+        // Its thrust: m dv / F at 66 kW and 33.5 uN/W, no propellant.
+        let f_n = 66e3 * 33.5e-6;
+        for b in [b1, b2] {
+            let want = m0 * b["dv_km_s"].as_f64().unwrap() * 1e3 / f_n;
+            assert!((b["burn_time_s"].as_f64().unwrap() - want).abs() < 1e-6 * want);
+            assert_eq!(b["propellant_kg"].as_f64().unwrap(), 0.0);
+        }
+    }
+    let st = &v["campaign"]["stations"][0];
+    let hours = st["thrust_s"].as_f64().unwrap() / 3600.0;
+    assert!((st["energy_kwh"].as_f64().unwrap() - 66.0 * hours).abs() < 1e-6 * 66.0 * hours);
+    assert_eq!(v["campaign"]["delivered"], 11);
+}

@@ -214,3 +214,53 @@ fn regress_an_unresolved_auto_spin_is_an_error_not_a_nan() {
         .to_string();
     assert!(err.contains("`spin: auto` has no rate yet"), "{err}");
 }
+
+#[test]
+fn regress_the_plan_written_by_out_flies_the_solved_network() {
+    // `--out` writes each solved `spin: auto` rate and each hop's solved phases: the plan
+    // it writes flies the same mission, every tip event at the same time, spin and phase.
+    let dir = std::env::temp_dir().join(format!("relay_tether_out_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("solved.relay");
+    let r = Relay::new()
+        .args(&[
+            "run",
+            "examples/base_case_tethers.relay",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .run();
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        !text.contains("spin: auto") && text.contains("release_phase"),
+        "{text}"
+    );
+    let again = Relay::new()
+        .args(&["run", out.to_str().unwrap(), "--json"])
+        .run();
+    assert_eq!(again.code, 0, "{}", again.stderr);
+    let b: serde_json::Value = serde_json::from_str(&again.stdout).unwrap();
+    let a = run_example();
+    let cost = |v: &serde_json::Value| f(&v["costs"]["energy_km2_s2"]);
+    assert!(
+        (cost(&a) / cost(&b) - 1.0).abs() < 1e-12,
+        "{} vs {}",
+        cost(&a),
+        cost(&b)
+    );
+    let (ea, eb) = (
+        a["events"].as_array().unwrap(),
+        b["events"].as_array().unwrap(),
+    );
+    assert_eq!(ea.len(), eb.len());
+    for (x, y) in ea.iter().zip(eb) {
+        assert!((f(&x["time_s"]) - f(&y["time_s"])).abs() < 1e-6);
+        let (tx, ty) = (&x["tether"], &y["tether"]);
+        if tx.is_object() {
+            assert!((f(&tx["spin_rad_s"]) - f(&ty["spin_rad_s"])).abs() < 1e-12);
+            assert!((f(&tx["phase_deg"]) - f(&ty["phase_deg"])).abs() < 1e-7);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -441,6 +441,19 @@ pub(super) fn search_corrections(run: &mut Run) -> Result<(), Failure> {
     {
         c.per_throw = Some(found.flights.iter().map(|f| f.at.clone()).collect());
     }
+    // Each flight's schedule on its own operation too, so that `--out` writes it.
+    for f in &found.flights {
+        let (p, k) = (f.throw.payload, f.throw.op);
+        if let Some(op) = run
+            .program
+            .scenario
+            .payloads
+            .get_mut(p)
+            .and_then(|p| p.ops.get_mut(k))
+        {
+            op.correct_at = Some(f.at.clone());
+        }
+    }
     run.correction_search = Some(found);
     Ok(())
 }

@@ -51,18 +51,24 @@ fn summary(prog: &Program) -> String {
     let stations = counted(scn.stations.len(), "station");
     match &prog.campaign {
         Some((c, _)) => {
-            let hops = match &c.traffic.via {
-                Some(v) => v.len() + 1,
-                None => crate::engine::traffic::chain(scn, c.traffic.from, c.traffic.to)
-                    .len()
-                    .saturating_sub(1),
+            use crate::engine::maintenance::campaign::CycleTraffic;
+            let (per_cycle, ops) = match &c.traffic {
+                CycleTraffic::Chain(t) => {
+                    let hops = match &t.via {
+                        Some(v) => v.len() + 1,
+                        None => crate::engine::traffic::chain(scn, t.from, t.to)
+                            .len()
+                            .saturating_sub(1),
+                    };
+                    (t.raise + t.descend, (t.raise + t.descend) * hops)
+                }
+                CycleTraffic::Repeat(ps) => (ps.len(), ps.iter().map(|p| p.ops.len()).sum()),
             };
-            let per_cycle = c.traffic.raise + c.traffic.descend;
             format!(
                 "{stations}, a campaign of {} of {} ({})",
                 counted(c.cycles, "cycle"),
                 counted(per_cycle, "payload"),
-                counted(c.cycles * per_cycle * hops, "operation")
+                counted(c.cycles * ops, "operation")
             )
         }
         None => {

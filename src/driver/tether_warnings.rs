@@ -37,7 +37,8 @@ pub(super) fn tether_warnings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                 ),
                 "rephasing",
             )
-            .with_help("time the event a spin period earlier or later, or choose its phase to suit the free spin"));
+            .with_help("time the event a spin period earlier or later, or choose its phase to suit the free spin")
+            .with_topic(st.name.clone()));
         }
         let material = t.material.or(scn.settings.material);
         if let Some(m) = material
@@ -93,7 +94,8 @@ fn slow_rephasings(prog: &Program, sol: &Solution) -> Vec<Problem> {
                     ),
                     "rephasing too slow",
                 )
-                .with_help(format!("raise {name}'s `spin_power`, or time the event to suit the free spin (`report ledger` gives the energy)")),
+                .with_help(format!("raise {name}'s `spin_power`, or time the event to suit the free spin (`report ledger` gives the energy)"))
+                .with_topic(name.clone()),
             );
         }
     }

@@ -227,20 +227,20 @@ pub enum EngineError {
         /// The aim, km.
         aim_km: f64,
     },
-    /// A restore burn that takes longer to thrust than the cycle lasts.
+    /// A restore whose burns take longer to thrust than its quiet window lasts.
     #[error(
-        "campaign cycle {cycle}: a restore burn of station {station} needs {} s of thrusting, longer than the whole cycle of {} s: its thruster cannot make it",
-        crate::astro::ms(*.burn_s), crate::astro::ms(*.every_s)
+        "campaign cycle {cycle}: a restore of station {station} needs {} s of thrusting, longer than its quiet window of {} s (the cycle after its last event): its thruster cannot make it",
+        crate::astro::ms(*.burn_s), crate::astro::ms(*.window_s)
     )]
     BurnTooLong {
         /// The cycle, from 1.
         cycle: usize,
         /// Station name.
         station: String,
-        /// Thrusting time, s.
+        /// Thrusting time of the restore's burns, s.
         burn_s: f64,
-        /// The period of the cycles, s.
-        every_s: f64,
+        /// The quiet window they must fit in, s.
+        window_s: f64,
     },
     /// A finite restore burn that would be split over more passages than a restore may fly.
     #[error(

@@ -371,6 +371,10 @@ pub struct Operation {
     /// estimator, solved by `hop::resolve_hops`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hop: Option<super::tether::Hop>,
+    /// This flight's own correction burns, as shares of it (`correct_at`), in place of the
+    /// `correct` block's `at` and `before` (None: the block's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub correct_at: Option<Vec<f64>>,
 }
 
 impl Operation {
@@ -389,6 +393,7 @@ impl Operation {
             at_s: None,
             tip: None,
             hop: None,
+            correct_at: None,
         }
     }
 
@@ -422,8 +427,9 @@ pub struct PayloadSpec {
     /// Its ballistic coefficient Cd A / m, m^2/kg (None: `Settings::ballistic_m2_kg`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ballistic_m2_kg: Option<f64>,
-    /// Its own orbit at t = 0 when it starts free (`at` is then the station of its first
-    /// catch, and it is not on any station until then).
+    /// Its own orbit at `board_s` (t = 0 but in a campaign's later cycles) when it starts
+    /// free (`at` is then the station of its first catch, and it is not on any station
+    /// until then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orbit: Option<Elements>,
 }

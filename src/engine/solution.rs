@@ -393,6 +393,10 @@ pub struct Burn {
     pub propellant_kg: f64,
     /// Thrusting time, s.
     pub burn_time_s: f64,
+    /// The electric energy an electrodynamic tether draws for it, kWh (zero for a
+    /// propellant thruster).
+    #[serde(default)]
+    pub energy_kwh: f64,
 }
 
 /// One thrust arc of a finite-burn restore.

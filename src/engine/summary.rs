@@ -101,7 +101,7 @@ pub fn payload_final(
                 let s0 = crate::astro::elements_to_state(&el, sol.mu_km3_s2)?;
                 sol.gravity
                     .with_ballistic(scn.payload_ballistic_m2_kg(p))
-                    .propagate(&s0, 0.0, t)?
+                    .propagate(&s0, scn.payloads[p].board_s, t - scn.payloads[p].board_s)?
             }
             None => held(sol, scn.payloads[p].at, t),
         },

@@ -58,6 +58,9 @@ pub enum TrafficMode {
     Staggered,
     /// The next payload leaves once the previous one reached the second station.
     Simultaneous,
+    /// No chain: a campaign's cycles fly the mission's own payloads
+    /// (`maintenance::campaign::CycleTraffic::Repeat`).
+    Repeat,
 }
 
 /// A two-way traffic of payloads through the chain of stations between two ends.
@@ -119,6 +122,11 @@ pub fn generate_traffic_in(
     spec: &TrafficSpec,
 ) -> Result<Vec<PayloadSpec>, EngineError> {
     let n = scn.stations.len();
+    if spec.mode == TrafficMode::Repeat {
+        return Err(EngineError::BadReference(
+            "a repeat traffic flies the mission's own payloads: it generates none".into(),
+        ));
+    }
     if spec.from >= n || spec.to >= n {
         return Err(EngineError::BadReference(
             "traffic end station does not exist".into(),
@@ -197,7 +205,7 @@ pub fn generate_traffic_in(
             }
             release_s = match spec.mode {
                 TrafficMode::Staggered => t_s,
-                TrafficMode::Simultaneous => second_arrival_s,
+                TrafficMode::Simultaneous | TrafficMode::Repeat => second_arrival_s,
             };
             out.push(PayloadSpec {
                 name,

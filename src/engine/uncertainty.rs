@@ -116,18 +116,18 @@ impl Correction {
         }
     }
 
-    /// The most burns a flight makes.
-    pub fn burns(&self) -> usize {
-        match &self.per_throw {
-            Some(p) => p.iter().map(Vec::len).max().unwrap_or(0),
-            None => self.at.len() + self.before_s.len(),
-        }
-    }
-
-    /// The burns' times of throw `j`'s flight from `throw_s` to `catch_s`, in order (its
-    /// own shares if it has them); an error names a burn placed outside the flight.
-    pub fn times_of(&self, j: usize, throw_s: f64, catch_s: f64) -> Result<Vec<f64>, String> {
-        match self.per_throw.as_ref().and_then(|p| p.get(j)) {
+    /// The burns' times of throw `j`'s flight from `throw_s` to `catch_s`, in order: the
+    /// shares a search chose for it, else its operation's own (`own`), else the block's;
+    /// an error names a burn placed outside the flight.
+    pub fn times_of(
+        &self,
+        j: usize,
+        own: Option<&[f64]>,
+        throw_s: f64,
+        catch_s: f64,
+    ) -> Result<Vec<f64>, String> {
+        let chosen = self.per_throw.as_ref().and_then(|p| p.get(j));
+        match chosen.map(Vec::as_slice).or(own) {
             Some(at) => Ok(at
                 .iter()
                 .map(|f| throw_s + f * (catch_s - throw_s))

@@ -224,7 +224,7 @@ fn tip_pieces(scn: &Scenario, sol: &Solution, p: usize) -> Vec<Piece> {
         && let Ok(start) = crate::astro::elements_to_state(&el, sol.mu_km3_s2)
     {
         let own = crate::engine::solution::Segment {
-            t0_s: 0.0,
+            t0_s: scn.payloads[p].board_s,
             t1_s: end_s,
             start,
             ballistic_m2_kg: scn.payload_ballistic_m2_kg(p),

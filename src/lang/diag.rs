@@ -431,12 +431,18 @@ pub fn grouped(problems: &[Problem]) -> Vec<Problem> {
             String::new()
         };
         let first = left[0];
+        // A topic is a transfer (`S4 -> S5`) or a station.
+        let by = if counts.iter().all(|(t, _)| t.contains("->")) {
+            "transfer"
+        } else {
+            "station"
+        };
         let mut p = Problem::warning(
             first.code,
             &first.src,
             first.span,
             format!(
-                "{} more warnings like the ones above, by transfer: {}{more}",
+                "{} more warnings like the ones above, by {by}: {}{more}",
                 left.len(),
                 shown.join(", ")
             ),

@@ -137,7 +137,7 @@ keyword!(Statement, "statement",
     Statement::Payload => "payload", "payload NAME { mass: 10 kg, at: S1 }: a payload, on a station at t = 0";
     Statement::Eject => "eject", "eject P to S2 after WAIT | at EPOCH tof TOF [revs N] [branch left|right] [arc prograde|short]; `hohmann` estimates wait and tof; eject P from T at perigee [N] | at TIME [top | bottom | phase ANGLE] tosses it from tether T's tip";
     Statement::Catch => "catch", "catch P with T at perigee [N] | at TIME [top | bottom | phase ANGLE]: a free payload caught at tether T's tip (at the bottom of its swing by default)";
-    Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, vrel: 0.6 km/s] [, every: 4 day, cycles: 50] }";
+    Statement::Traffic => "traffic", "traffic staggered | simultaneous { raise: N, descend: N, mass: M, from: S1, to: S5 [, vrel: 0.6 km/s] [, every: 4 day, cycles: 50] }; traffic repeat { every: 30 day, cycles: 12 } flies the mission's own payloads every cycle";
     Statement::Maintain => "maintain", "maintain { when: never | every_cycle | deviation, threshold: 5 km, stations: [S1, S2], burns: impulsive | finite }: restore a campaign's stations";
     Statement::Limit => "limit", "limit vrel 0.7 km/s | limit pickup 99 %: warn about faster throws and catches, or a mission less likely to be caught";
     Statement::Simulate => "simulate", "solve the mission";
@@ -175,6 +175,7 @@ keyword!(Objective, "objective",
 keyword!(TrafficMode, "traffic mode",
     TrafficMode::Staggered => "staggered", "the next payload leaves once the previous one reached the far end";
     TrafficMode::Simultaneous => "simultaneous", "the next payload leaves once the previous one reached the second station";
+    TrafficMode::Repeat => "repeat", "the mission's own payloads and plan, flown again every cycle (`every`, `cycles`)";
 );
 
 /// When `maintain` restores a station.
@@ -307,6 +308,12 @@ pub enum Clause {
     Perigee,
     /// `phase ANGLE` (of a catch or toss at a tip)
     Phase,
+    /// `release_phase ANGLE` (of a throw from a tether's tip)
+    ReleasePhase,
+    /// `catch_phase ANGLE` (of a throw to a tether's tip)
+    CatchPhase,
+    /// `correct_at [SHARES]` (this flight's own correction burns)
+    CorrectAt,
 }
 
 keyword!(Clause, "eject clause",
@@ -324,6 +331,9 @@ keyword!(Clause, "eject clause",
     Clause::With => "with", "catch P with T: the tether station whose tip catches the payload";
     Clause::Perigee => "perigee", "at perigee [N]: the tether's N-th osculating perigee passage (the first when not written) after the payload's previous event";
     Clause::Phase => "phase", "phase ANGLE: where on its swing the tip is, from the top in the spin's sense (`top` is 0 deg, `bottom` 180 deg)";
+    Clause::ReleasePhase => "release_phase", "release_phase ANGLE: of a throw from a tether's tip, the thrower's arm at the release (from the top in its spin's sense), where relay's solve of the hop starts (`--out` writes the solved one)";
+    Clause::CatchPhase => "catch_phase", "catch_phase ANGLE: of a throw to a tether's tip, the catcher's arm at the catch, where the solve starts";
+    Clause::CorrectAt => "correct_at", "correct_at [35 %, 95 %]: this flight's own correction burns, as shares of it, in place of the `correct` block's `at` and `before` (`--out` writes what `optimize corrections` chose)";
 );
 
 /// The options an `eject` takes after its timing: each `NAME VALUE`.
@@ -333,6 +343,9 @@ pub const EJECT_OPTIONS: &[Clause] = &[
     Clause::Arc,
     Clause::Vrel,
     Clause::VrelTof,
+    Clause::ReleasePhase,
+    Clause::CatchPhase,
+    Clause::CorrectAt,
 ];
 
 /// Which tof hits a prescribed v_rel when two do.

@@ -37,31 +37,21 @@ pub fn campaign_to_relay(
     scn: &Scenario,
     c: &crate::engine::maintenance::campaign::CampaignSpec,
 ) -> String {
-    use crate::engine::maintenance::campaign::Trigger;
-    use crate::lang::keyword::Keyword;
+    use crate::engine::maintenance::campaign::{CycleTraffic, Trigger};
     let mut s = network(scn);
-    let t = &c.traffic;
     let name = |k: usize| scn.stations[k].name.as_str();
-    let _ = write!(
-        s,
-        "traffic {} {{ raise: {}, descend: {}, mass: {} kg, from: {}, to: {}, up: \"{}\", down: \"{}\"",
-        t.mode.word(),
-        t.raise,
-        t.descend,
-        t.mass_kg,
-        name(t.from),
-        name(t.to),
-        t.raise_prefix,
-        t.descend_prefix
-    );
-    if let Some(v) = t.vrel_km_s {
-        let _ = write!(s, ", vrel: {v} km/s");
+    match &c.traffic {
+        CycleTraffic::Chain(t) => chain_traffic(scn, t, &mut s),
+        CycleTraffic::Repeat(template) => {
+            let one = Scenario {
+                payloads: template.clone(),
+                ..scn.clone()
+            };
+            payloads(&one, &mut s);
+            s.push_str("traffic repeat {");
+        }
     }
-    if let Some(via) = &t.via {
-        let v: Vec<&str> = via.iter().map(|&k| name(k)).collect();
-        let _ = write!(s, ", via: [{}]", v.join(", "));
-    }
-    let _ = writeln!(s, ", every: {} s, cycles: {} }}", c.every_s, c.cycles);
+    let _ = writeln!(s, " every: {} s, cycles: {} }}", c.every_s, c.cycles);
     if let Some(m) = &c.maintain {
         let when = match m.trigger {
             Trigger::Never => "never".to_string(),
@@ -84,6 +74,32 @@ pub fn campaign_to_relay(
         s.push_str(" }\n");
     }
     s
+}
+
+/// A chain traffic's statement, up to its period.
+fn chain_traffic(scn: &Scenario, t: &crate::engine::TrafficSpec, s: &mut String) {
+    use crate::lang::keyword::Keyword;
+    let name = |k: usize| scn.stations[k].name.as_str();
+    let _ = write!(
+        s,
+        "traffic {} {{ raise: {}, descend: {}, mass: {} kg, from: {}, to: {}, up: \"{}\", down: \"{}\"",
+        t.mode.word(),
+        t.raise,
+        t.descend,
+        t.mass_kg,
+        name(t.from),
+        name(t.to),
+        t.raise_prefix,
+        t.descend_prefix
+    );
+    if let Some(v) = t.vrel_km_s {
+        let _ = write!(s, ", vrel: {v} km/s");
+    }
+    if let Some(via) = &t.via {
+        let v: Vec<&str> = via.iter().map(|&k| name(k)).collect();
+        let _ = write!(s, ", via: [{}]", v.join(", "));
+    }
+    s.push(',');
 }
 
 /// Settings and stations.
@@ -277,7 +293,9 @@ fn tether(t: &crate::engine::tether::TetherSpec) -> String {
     let spin = match t.spin {
         Spin::RateRadS(w) => format!("spin: {w} rad/s"),
         Spin::TipSpeedKmS(v) => format!("tip_speed: {v} km/s"),
-        Spin::Auto | Spin::AutoRadS(_) => "spin: auto".into(),
+        Spin::Auto => "spin: auto".into(),
+        // A solved `spin: auto`: the rate as solved, so the plan flies without solving it.
+        Spin::AutoRadS(w) => format!("spin: {w} rad/s"),
     };
     let mut out = format!(
         "{{ length: {} km, mass: {} kg, centroid: {} km, grapple: {} kg, {spin}, sense: {}",
@@ -394,6 +412,19 @@ fn payloads(scn: &Scenario, s: &mut String) {
             }
             if let Some(a) = op.arc {
                 let _ = write!(s, " arc {}", arc(a));
+            }
+            if let Some(at) = &op.correct_at {
+                // Plain shares, so that the numbers read back are the ones written.
+                let at: Vec<String> = at.iter().map(|f| format!("{f}")).collect();
+                let _ = write!(s, " correct_at [{}]", at.join(", "));
+            }
+            if let Some(h) = &op.hop {
+                if let Some(r) = h.release_rad {
+                    let _ = write!(s, " release_phase {r} rad");
+                }
+                if let Some(r) = h.catch_rad {
+                    let _ = write!(s, " catch_phase {r} rad");
+                }
             }
             s.push('\n');
         }

@@ -55,7 +55,7 @@ fn rsw_mm_s(v: &[f64; 3]) -> String {
 }
 
 /// What the corrections are: when, where they aim, how they err, what the bodies know.
-fn corrections_line(d: &DispersionReport) -> String {
+fn corrections_line(scn: &Scenario, d: &DispersionReport) -> String {
     let Some(c) = &d.spec.correction else {
         return String::new();
     };
@@ -73,6 +73,23 @@ fn corrections_line(d: &DispersionReport) -> String {
         let b: Vec<String> = c.before_s.iter().map(|&t| duration(t)).collect();
         when.push(format!("{} before each catch", b.join(", ")));
     }
+    // Flights with their own times (`correct_at`).
+    let own: Vec<String> = scn
+        .payloads
+        .iter()
+        .flat_map(|p| {
+            p.ops.iter().enumerate().filter_map(move |(k, op)| {
+                let at = op.correct_at.as_ref()?;
+                let at: Vec<String> = at.iter().map(|f| format!("{} %", num(f * 100.0))).collect();
+                Some(format!("{} {} at {}", p.name, k + 1, at.join(", ")))
+            })
+        })
+        .collect();
+    let own = if c.per_throw.is_none() && !own.is_empty() {
+        format!(" (flights with their own: {})", own.join("; "))
+    } else {
+        String::new()
+    };
     let aim = match c.aim {
         crate::engine::uncertainty::Aim::Plan => "aimed at the planned catch point",
         crate::engine::uncertainty::Aim::Station => "aimed at the tracked catcher",
@@ -103,7 +120,7 @@ fn corrections_line(d: &DispersionReport) -> String {
         None => "; every state known exactly".into(),
     };
     format!(
-        "corrections {}, {aim}, {error}{knowledge}",
+        "corrections {}{own}, {aim}, {error}{knowledge}",
         when.join(" and ")
     )
 }
@@ -169,7 +186,7 @@ pub fn dispersion(
     ));
     let _ = writeln!(out, "mission pickup (open loop): {}", percent(d.pickup));
     if d.spec.correction.is_some() {
-        let _ = writeln!(out, "\n{}:", corrections_line(d));
+        let _ = writeln!(out, "\n{}:", corrections_line(scn, d));
         let rows: Vec<Vec<String>> = d
             .throws
             .iter()

@@ -221,6 +221,9 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
             .collect::<Vec<_>>()
             .join(" ")
     };
+    // Tethers: each cycle's thrusting time and the spin motors' energy.
+    let spins = crate::engine::maintenance::spin::spin_upkeep(scn, sol);
+    let tethered = !spins.is_empty();
     let rows: Vec<Vec<String>> = sol
         .cycles
         .iter()
@@ -237,12 +240,17 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
                 format!("{:.3}", c.restore_dv_km_s * 1e3),
                 format!("{:.4}", c.propellant_kg),
             ];
-            if finite {
+            if finite || tethered {
                 row.push(format!("{:.2}", c.thrust_s / 3600.0));
-                row.push(names(&c.paused));
-            } else {
-                row.push(names(&c.deferred));
             }
+            if tethered {
+                let j: f64 = spins
+                    .iter()
+                    .filter_map(|u| u.cycle_energy_j.get(c.cycle))
+                    .sum();
+                row.push(format!("{:.1}", j / 1e3));
+            }
+            row.push(names(if finite { &c.paused } else { &c.deferred }));
             row
         })
         .collect();
@@ -257,11 +265,13 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
         "restore dv [m/s]",
         "propellant [kg]",
     ];
-    head.extend(if finite {
-        &["thrust [h]", "paused"][..]
-    } else {
-        &["deferred"][..]
-    });
+    if finite || tethered {
+        head.push("thrust [h]");
+    }
+    if tethered {
+        head.push("spin [kJ]");
+    }
+    head.push(if finite { "paused" } else { "deferred" });
     let mut out = clipped(&head, rows, full);
     let (dv, prop) = crate::engine::maintenance::campaign::maintenance_totals(sol);
     if finite {
@@ -288,16 +298,27 @@ pub fn campaign(scn: &Scenario, sol: &Solution, full: bool) -> String {
         );
         out.push_str(&upkeep_table(scn, &up));
     } else {
+        let up = crate::engine::maintenance::restore::upkeep(sol);
+        let thrust_h: f64 = up.iter().map(|u| u.thrust_s).sum::<f64>() / 3600.0;
+        let kwh: f64 = up.iter().map(|u| u.energy_kwh).sum();
         let _ = writeln!(
             out,
-            "{} cycles, {delivered} payloads delivered, {} maintenance burns: {:.3} m/s, {:.4} kg of propellant",
+            "{} cycles, {delivered} payloads delivered, {} maintenance burns: {:.3} m/s, {:.4} kg of propellant{}",
             sol.cycles.len(),
             sol.burns.len(),
             dv * 1e3,
-            prop
+            prop,
+            if kwh > 0.0 {
+                format!(", {thrust_h:.2} h of thrust, {kwh:.1} kWh")
+            } else {
+                String::new()
+            }
         );
     }
     out.push_str("max dev: the largest deviation of a, rp or ra before maintenance; end dev: at the cycle's end\n");
+    if tethered {
+        out.push_str("spin: the tethers' motors, putting each cycle's spin back and rephasing the arms within it (none given back)\n");
+    }
     out
 }
 

@@ -173,7 +173,7 @@ fn analyse_with(
     let grav = sol.gravity;
     let throws = Throws::of(sol);
     let schedule = Schedule::of(scn, sol, &throws, spec)?;
-    let burns = spec.correction.as_ref().map_or(0, |c| c.burns());
+    let burns = schedule.times.iter().map(Vec::len).max().unwrap_or(0);
     let station_aim = spec
         .correction
         .as_ref()

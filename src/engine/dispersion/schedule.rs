@@ -41,10 +41,13 @@ impl Schedule {
         let mut changes = Vec::with_capacity(throws.len());
         let mut more = Vec::new();
         for (j, (throw, catch)) in throws.pairs.iter().enumerate() {
+            let own = scn.payloads[throw.event.payload].ops[throw.event.op]
+                .correct_at
+                .as_deref();
             let t = match &spec.correction {
                 None => Vec::new(),
                 Some(c) => c
-                    .times_of(j, throw.event.time_s, catch.event.time_s)
+                    .times_of(j, own, throw.event.time_s, catch.event.time_s)
                     .map_err(|why| {
                         EngineError::Settings(format!(
                             "payload {} operation {}: {why}",

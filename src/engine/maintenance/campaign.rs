@@ -7,7 +7,7 @@
 //! momentum except through the stations' orbits. Cycles must not overlap: a cycle's
 //! traffic ends before the next begins, which is what makes the quiet windows exist.
 
-use crate::engine::scenario::Scenario;
+use crate::engine::scenario::{PayloadSpec, Scenario};
 pub use crate::engine::solution::{Burn, CycleSummary};
 use crate::engine::solution::{RestoreArc, Solution};
 use crate::engine::traffic::TrafficSpec;
@@ -68,11 +68,26 @@ impl MaintainSpec {
     }
 }
 
+/// What one cycle of a campaign flies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CycleTraffic {
+    /// A two-way traffic through a chain of stations, generated from the network as it is
+    /// when the cycle starts.
+    Chain(TrafficSpec),
+    /// The mission's own payloads and their plan, flown again every cycle (times counted
+    /// from its start). A payload that starts free on its own orbit is launched each cycle
+    /// to arrive at its first catch as it does in the plan: the same offset from the tip
+    /// and the same closing velocity in the catcher's orbital frame, its orbit at the
+    /// cycle's start flown back from there.
+    Repeat(Vec<PayloadSpec>),
+}
+
 /// A repeated traffic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignSpec {
     /// The traffic of one cycle.
-    pub traffic: TrafficSpec,
+    pub traffic: CycleTraffic,
     /// The period of the cycles, s.
     pub every_s: f64,
     /// How many cycles.

@@ -2,7 +2,7 @@
 //! states at its start, merged into the whole, and each station's quiet window with its
 //! restore (impulsive or finite).
 
-use super::campaign::{BurnModel, Campaign, CampaignSpec, Trigger};
+use super::campaign::{BurnModel, Campaign, CampaignSpec, CycleTraffic, Trigger};
 use super::finite::finite_restore;
 use super::flight::Start;
 use super::maintain::{check_supply, check_tank, deviation_in_phase, maintain};
@@ -15,14 +15,12 @@ use crate::engine::solution::{
     Burn, Convergence, CycleSummary, EventRecord, OrbitSummary, RestoreArc, Segment, SegmentThrust,
     Solution,
 };
-use crate::engine::solve::solve;
 use crate::engine::summary::{costs_of, station_report};
 use crate::engine::traffic::generate_traffic;
 
 /// Solves `spec` on the network of `base` (whose own payloads are ignored). A cycle that
 /// fails after others were solved is reported with what those did.
 pub fn run_campaign(base: &Scenario, spec: &CampaignSpec) -> Result<Campaign, EngineError> {
-    crate::engine::tip::refuse_tips(base, "a campaign")?;
     let mut done = Vec::new();
     let mut spent_kg = vec![0.0_f64; base.stations.len()];
     run_cycles(base, spec, &mut done, &mut spent_kg).map_err(|source| {
@@ -81,6 +79,7 @@ fn run_cycles(
         payload_arcs: Vec::new(),
         burns: Vec::new(),
         restore_arcs: Vec::new(),
+        arrivals: Vec::new(),
         conv: Convergence {
             iterations: 1,
             residual_history_km: Vec::new(),
@@ -93,6 +92,9 @@ fn run_cycles(
     };
     for k in 0..spec.cycles {
         let (sub, sol) = run.cycle_scenario(k)?;
+        if k == 0 {
+            run.arrivals = super::repeat::arrivals(&sub, &sol);
+        }
         run.merge(k, &sub, &sol);
         let mut summary = CycleSummary {
             cycle: k,
@@ -153,6 +155,9 @@ struct Cycles<'a> {
     payload_arcs: Vec<Vec<Segment>>,
     burns: Vec<Burn>,
     restore_arcs: Vec<RestoreArc>,
+    /// A repeated mission's free payloads, as they arrive at their first catches in the
+    /// first cycle (the plan's).
+    arrivals: Vec<super::repeat::Arrival>,
     conv: Convergence,
     /// Propellant each station has burnt so far: its mass goes down by it, cycle by cycle.
     spent_kg: &'a mut [f64],
@@ -205,20 +210,30 @@ impl Cycles<'_> {
                 state_to_elements(&self.states[s], self.mu).map_err(station_err(base, s))?;
             st.mass_kg = base.stations[s].mass_kg - self.spent_kg[s];
         }
-        sub.payloads = generate_traffic(&sub, &self.spec.traffic)?;
+        sub.payloads = match &self.spec.traffic {
+            CycleTraffic::Chain(t) => generate_traffic(&sub, t)?,
+            CycleTraffic::Repeat(payloads) => payloads.clone(),
+        };
         for p in &mut sub.payloads {
             p.name = format!("{}_c{}", p.name, k + 1);
         }
-        // A traffic at a prescribed v_rel has its tofs solved cycle by cycle.
         let cycle_err = |e| EngineError::Cycle {
             cycle: k + 1,
             start_s: t0,
             source: Box::new(e),
         };
-        if self.spec.traffic.vrel_km_s.is_some() {
-            sub = crate::engine::vrel::resolve_vrel(&sub).map_err(cycle_err)?;
-        }
-        let sol = solve(&sub).map_err(cycle_err)?;
+        let (sub, sol) = match &self.spec.traffic {
+            // A traffic at a prescribed v_rel has its tofs solved cycle by cycle.
+            CycleTraffic::Chain(t) => {
+                if t.vrel_km_s.is_some() {
+                    sub = crate::engine::vrel::resolve_vrel(&sub).map_err(cycle_err)?;
+                }
+                crate::engine::solve::solve_tips(sub).map_err(cycle_err)?
+            }
+            CycleTraffic::Repeat(_) => {
+                super::repeat::solve_cycle(sub, &self.arrivals).map_err(cycle_err)?
+            }
+        };
         if sol.mission_time_s > self.spec.every_s {
             return Err(EngineError::CycleOverlap {
                 cycle: k + 1,
@@ -241,6 +256,13 @@ impl Cycles<'_> {
             {
                 op.wait = crate::engine::scenario::Timing::Seconds(w + t0);
             }
+            for tip in p.ops.iter_mut().filter_map(|o| o.tip.as_mut()) {
+                tip.time_s = tip.time_s.map(|t| t + t0);
+                if let crate::engine::tether::TipTime::At(t) = &mut tip.when {
+                    *t += t0;
+                }
+            }
+            // A free payload's orbit is its state at the cycle's start.
             p.board_s = t0;
             p.leave_s = Some(t1);
             self.whole.payloads.push(p);
@@ -449,7 +471,8 @@ impl Cycles<'_> {
             summary.deferred.push(s);
             return Ok(());
         };
-        let needed_kg = check_supply(base, s, k, self.spent_kg[s], &pair, self.spec.every_s)?;
+        let window_s = w.t1_s - w.at_s;
+        let needed_kg = check_supply(base, s, k, self.spent_kg[s], &pair, window_s)?;
         self.spent_kg[s] += needed_kg;
         for mut b in pair {
             b.cycle = k;
@@ -462,6 +485,7 @@ impl Cycles<'_> {
             });
             summary.restore_dv_km_s += b.dv_km_s;
             summary.propellant_kg += b.propellant_kg;
+            summary.thrust_s += b.burn_time_s;
             w.at_s = b.time_s;
             w.state = b.after;
             self.burns.push(b);

@@ -113,6 +113,9 @@ pub(super) fn maintain(
                 mass_kg,
                 propellant_kg,
                 burn_time_s,
+                energy_kwh: thruster
+                    .electrodynamic_power_w
+                    .map_or(0.0, |w| w * burn_time_s / 3.6e6),
             });
             mass_kg -= propellant_kg;
             now = after;
@@ -129,25 +132,27 @@ pub(super) fn maintain(
 }
 
 /// The propellant the restore `pair` of station `s` needs in cycle `cycle` (from 0), after
-/// `spent_kg` burnt before: an error if its tank cannot give it, or if a burn would thrust
-/// for longer than a whole cycle of `every_s`.
+/// `spent_kg` burnt before: an error if its tank cannot give it, or if its burns would
+/// thrust for longer than its quiet window of `window_s`.
 pub(super) fn check_supply(
     scn: &Scenario,
     s: usize,
     cycle: usize,
     spent_kg: f64,
     pair: &[Burn],
-    every_s: f64,
+    window_s: f64,
 ) -> Result<f64, EngineError> {
     let needed_kg: f64 = pair.iter().map(|b| b.propellant_kg).sum();
     check_tank(scn, s, cycle, spent_kg, needed_kg)?;
-    let station = scn.stations[s].name.clone();
-    if let Some(b) = pair.iter().find(|b| b.burn_time_s > every_s) {
+    // The burns are impulses at their apses, but their thruster must still deliver them
+    // within the window.
+    let burn_s: f64 = pair.iter().map(|b| b.burn_time_s).sum();
+    if burn_s > window_s {
         return Err(EngineError::BurnTooLong {
             cycle: cycle + 1,
-            station,
-            burn_s: b.burn_time_s,
-            every_s,
+            station: scn.stations[s].name.clone(),
+            burn_s,
+            window_s,
         });
     }
     Ok(needed_kg)

@@ -9,6 +9,7 @@ mod finite;
 mod flight;
 /// Maintenance burns of a campaign.
 pub mod maintain;
+mod repeat;
 /// What it costs to put the network back.
 pub mod restore;
 mod shooting;

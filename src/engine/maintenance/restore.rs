@@ -251,7 +251,8 @@ pub fn upkeep(sol: &Solution) -> Vec<StationUpkeep> {
                     + total(&mut burns.iter().map(|b| b.burn_time_s)),
                 propellant_kg: total(&mut arcs.iter().map(|a| a.propellant_kg()))
                     + total(&mut burns.iter().map(|b| b.propellant_kg)),
-                energy_kwh: total(&mut arcs.iter().map(|a| a.energy_kwh)),
+                energy_kwh: total(&mut arcs.iter().map(|a| a.energy_kwh))
+                    + total(&mut burns.iter().map(|b| b.energy_kwh)),
                 restores: cycles.len(),
                 paused: sol.cycles.iter().filter(|c| c.paused.contains(&s)).count(),
                 longest_s,

@@ -16,7 +16,7 @@ pub struct SpinUpkeep {
     /// Its spin after its last, rad/s.
     pub final_spin_rad_s: f64,
     /// The rotational energy between the two at the final arm, J: what the motor gives
-    /// (or takes) to put the spin back.
+    /// (or takes) to put the spin back (in a campaign, summed over the cycles' ends).
     pub restore_energy_j: f64,
     /// The events that needed rephasing against the free spin.
     pub rephasings: usize,
@@ -35,6 +35,9 @@ pub struct SpinUpkeep {
     /// The events whose rephasing the motor cannot make within its interval (indices).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub too_slow: Vec<usize>,
+    /// In a campaign, each cycle's spin energy (its restore and rephasings), J.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cycle_energy_j: Vec<f64>,
 }
 
 /// Joules in relay's base unit of energy, kg km^2/s^2.
@@ -64,8 +67,23 @@ pub fn spin_upkeep(scn: &Scenario, sol: &Solution) -> Vec<SpinUpkeep> {
             arm_of(spec, spec.total_mass_kg() + tip(r).held_plus_kg, w)
                 .map_or(0.0, |a| a.inertia_kg_km2())
         };
-        let restore_energy_j =
-            0.5 * inertia(last.1, fin) * (design * design - fin * fin).abs() * J_PER_BASE;
+        // A campaign's cycles each start at the design spin: the motor puts it back at
+        // each cycle's end.
+        let cycle = |r: &crate::engine::EventRecord| {
+            crate::engine::dispersion::linear::cycle_of(sol, r.event.time_s).unwrap_or(0)
+        };
+        let n_cycles = sol.cycles.len().max(1);
+        let mut cycle_energy_j = vec![0.0; n_cycles];
+        let mut restore_energy_j = 0.0;
+        for (k, energy) in cycle_energy_j.iter_mut().enumerate() {
+            let Some(end) = events.iter().rev().find(|(_, r)| cycle(r) == k) else {
+                continue;
+            };
+            let w = tip(end.1).spin_rad_s;
+            let j = 0.5 * inertia(end.1, w) * (design * design - w * w).abs() * J_PER_BASE;
+            restore_energy_j += j;
+            *energy += j;
+        }
         let (mut rephasings, mut rephase_energy_j, mut too_slow) = (0, 0.0, Vec::new());
         for pair in events.windows(2) {
             let (prev, (e, r)) = (pair[0].1, pair[1]);
@@ -77,6 +95,9 @@ pub fn spin_upkeep(scn: &Scenario, sol: &Solution) -> Vec<SpinUpkeep> {
             let energy_j = inertia(prev, w) * ((w + dw).powi(2) - w * w).abs() * J_PER_BASE;
             rephasings += 1;
             rephase_energy_j += energy_j;
+            if let Some(c) = cycle_energy_j.get_mut(cycle(r)) {
+                *c += energy_j;
+            }
             let interval_s = r.event.time_s - prev.event.time_s;
             if t.spin_power_w.is_some_and(|p| energy_j / p > interval_s) {
                 too_slow.push(e);
@@ -93,6 +114,11 @@ pub fn spin_upkeep(scn: &Scenario, sol: &Solution) -> Vec<SpinUpkeep> {
             restore_time_s: t.spin_power_w.map(|p| restore_energy_j / p),
             rephase_time_s: t.spin_power_w.map(|p| rephase_energy_j / p),
             too_slow,
+            cycle_energy_j: if sol.cycles.is_empty() {
+                Vec::new()
+            } else {
+                cycle_energy_j
+            },
         });
     }
     out

@@ -28,16 +28,22 @@ pub fn simulate(scn: &Scenario) -> Result<Solution, EngineError> {
 /// times first (`tip::resolve_tips`) and holding each to its tether's limits: the
 /// scenario with those times, and its solution.
 pub fn solve_tips(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
-    let (resolved, sol) = hops::resolve_hops(scn, |scn| {
+    let (resolved, sol) = solve_tips_unchecked(scn)?;
+    super::tip::check_limits(&resolved, &sol)?;
+    Ok((resolved, sol))
+}
+
+/// [`solve_tips`] without holding the catches to their tethers' limits: where the tips
+/// are, whatever the payloads do.
+pub fn solve_tips_unchecked(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
+    hops::resolve_hops(scn, |scn| {
         let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
         let sol = match sol {
             Some(sol) => sol,
             None => solve(&resolved)?,
         };
         Ok((resolved, sol))
-    })?;
-    super::tip::check_limits(&resolved, &sol)?;
-    Ok((resolved, sol))
+    })
 }
 
 /// Solves a scenario whose waits and tofs are all given.

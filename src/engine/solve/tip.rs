@@ -219,14 +219,14 @@ impl Solver<'_> {
     }
 
     /// The free payload of catch `e`: where its flight began (its toss, or its orbit at
-    /// the start) and its state then.
+    /// its `board_s`, the start but in a campaign's later cycles) and its state then.
     pub(super) fn free_flight_start(&self, e: usize) -> (State, f64) {
         let ev = &self.g.events[e];
         match ev.partner {
             usize::MAX => (
                 self.tethers.free_start[ev.payload]
                     .expect("a payload caught first at a tip starts free"),
-                0.0,
+                self.scn.payloads[ev.payload].board_s,
             ),
             toss => (self.departure[toss], self.g.events[toss].time_s),
         }

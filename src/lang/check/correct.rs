@@ -75,7 +75,7 @@ impl Checker<'_> {
     }
 
     /// `at`: the shares of each flight, strictly inside it and in order.
-    fn correction_shares(&mut self, f: &BlockField) -> Option<Vec<f64>> {
+    pub(super) fn correction_shares(&mut self, f: &BlockField) -> Option<Vec<f64>> {
         let items = self.one_or_list(f, "write `at: 50 %` or `at: [50 %, 95 %]`")?;
         let mut out = Vec::new();
         for e in items {

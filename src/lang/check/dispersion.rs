@@ -428,6 +428,10 @@ impl Checker<'_> {
             if let Some(o) = &search {
                 unused.push((o, "`optimize corrections`"));
             }
+            let correct_at = self.correct_at.clone();
+            if let Some(o) = &correct_at {
+                unused.push((o, "`correct_at`"));
+            }
             for (_, _, o) in &pending.station_envelopes {
                 unused.push((o, "a station's `catch`"));
             }
@@ -505,6 +509,13 @@ impl Checker<'_> {
         {
             let p = err(&o.src, Code::Missing, o.span, "`optimize corrections` places the burns of a `correct`, and there is none", "nothing to place")
                 .with_help("add `correct { at: [50 %, 95 %], aim: station, error: 0.1 mm/s }`: its aim and errors are kept, its times chosen");
+            self.problems.push(p);
+        }
+        if let Some(o) = &self.correct_at
+            && pending.correction.is_none()
+        {
+            let p = err(&o.src, Code::Missing, o.span, "`correct_at` times a flight's correction burns, and there is no `correct` to give their aim and errors", "no `correct`")
+                .with_help("add `correct { at: [50 %, 95 %], aim: station, error: 0.1 mm/s }`: a flight with its own `correct_at` keeps its aim and errors");
             self.problems.push(p);
         }
         let spec = DispersionSpec {

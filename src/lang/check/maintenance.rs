@@ -45,7 +45,7 @@ pub const MAX_CYCLES: u64 = 100_000;
 /// A campaign as written, until `finish` pairs it with `maintain`.
 #[derive(Debug, Clone)]
 pub(super) struct PendingCampaign {
-    pub(super) traffic: TrafficSpec,
+    pub(super) traffic: crate::engine::maintenance::campaign::CycleTraffic,
     pub(super) every_s: f64,
     pub(super) cycles: usize,
     pub(super) origin: Origin,
@@ -510,7 +510,18 @@ impl Checker<'_> {
             return;
         };
         let o = &c.origin;
-        if !self.program.scenario.payloads.is_empty() {
+        let repeat = matches!(
+            c.traffic,
+            crate::engine::maintenance::campaign::CycleTraffic::Repeat(_)
+        );
+        if repeat && self.program.scenario.payloads.is_empty() {
+            self.problems.push(
+                err(&o.src, Code::Plan, o.span, "`traffic repeat` repeats the mission's payloads, and it has none", "nothing to repeat")
+                    .with_help("declare the payloads of one cycle and their plan (`payload`, `catch`, `eject`), then repeat them"),
+            );
+            return;
+        }
+        if !repeat && !self.program.scenario.payloads.is_empty() {
             self.problems.push(
                 err(&o.src, Code::Plan, o.span, "a repeated traffic is the whole mission: it cannot be mixed with other payloads", "campaign")
                     .with_help("remove the other `payload`s and `traffic`s, or drop `every` and `cycles`"),

@@ -187,6 +187,8 @@ pub struct Checker<'l> {
     maintain: Option<(crate::engine::maintenance::campaign::MaintainSpec, Origin)>,
     /// Whether a traffic was given `every` or `cycles` (even if it was refused).
     campaign_written: bool,
+    /// Where the first `correct_at` of an ejection was written (it needs a `correct`).
+    correct_at: Option<Origin>,
     /// Ejections `at` an epoch, resolved once the mission epoch is known.
     pending_at: Vec<epoch::PendingAt>,
     /// The epoch of the `at` being checked, between `timing` and `eject_stmt`.
@@ -251,6 +253,7 @@ impl<'l> Checker<'l> {
             expects: Vec::new(),
             maintain: None,
             campaign_written: false,
+            correct_at: None,
             pending_at: Vec::new(),
             at_epoch: None,
             epoch_written: false,
@@ -352,6 +355,12 @@ impl<'l> Checker<'l> {
             )
             .with_help("split the plan into several missions");
             self.problems.push(p);
+        }
+        // A repeated mission's payloads are its cycles' plan: the campaign flies them.
+        if let Some((c, _)) = self.program.campaign.as_mut()
+            && let crate::engine::maintenance::campaign::CycleTraffic::Repeat(t) = &mut c.traffic
+        {
+            *t = std::mem::take(&mut self.program.scenario.payloads);
         }
         let failed = self.problems.iter().any(Problem::is_error);
         self.problems.retain(|p| !p.quiet);

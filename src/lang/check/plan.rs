@@ -306,6 +306,22 @@ impl Checker<'_> {
         let (Some(wait), Some(tof)) = (wait, tof_t) else {
             return;
         };
+        let Some(hop) = self.written_phases(&map, (at, target), (wait, tof)) else {
+            return;
+        };
+        let correct_at = match map.get("correct_at") {
+            Some(f) => {
+                let Some(shares) = self.correction_shares(f) else {
+                    return;
+                };
+                self.correct_at.get_or_insert(Origin {
+                    src: src.clone(),
+                    span: f.name.span,
+                });
+                Some(shares)
+            }
+            None => None,
+        };
         let (revs, branch, arc) = op_fields;
         self.program.scenario.payloads[p].ops.push(Operation {
             from: from_id.map(|(f, _)| f),
@@ -319,7 +335,8 @@ impl Checker<'_> {
             vrel_longest,
             at_s: None,
             tip: None,
-            hop: None,
+            hop,
+            correct_at,
         });
         self.program.op_origins[p].push(Origin {
             src: src.clone(),
@@ -330,5 +347,64 @@ impl Checker<'_> {
             self.defer_at(p, op, epoch, e.span);
         }
         self.payload_at[p] = target;
+    }
+}
+
+impl Checker<'_> {
+    /// A throw's written `release_phase` and `catch_phase`, each at a tether's end, as
+    /// the hop the solver starts from (None: an error; `Some(None)`: none written).
+    fn written_phases(
+        &mut self,
+        map: &HashMap<&str, &BlockField>,
+        (from, to): (usize, usize),
+        (wait, tof): (Timing, Timing),
+    ) -> Option<Option<crate::engine::tether::Hop>> {
+        let src = &self.src.clone();
+        let phase = |this: &mut Self, name: &str, station: usize| -> Option<Option<f64>> {
+            let Some(f) = map.get(name) else {
+                return Some(None);
+            };
+            let st = &this.program.scenario.stations[station];
+            if st.tether.is_none() {
+                let end = if name == "release_phase" {
+                    "thrower"
+                } else {
+                    "catcher"
+                };
+                this.problems.push(
+                    err(
+                        src,
+                        Code::Plan,
+                        f.name.span,
+                        format!("`{name}` is the arm's phase at a tether's tip, and the {end}, {}, has no tether", st.name),
+                        "no tether",
+                    )
+                    .with_help(format!("drop `{name}`: an ideal station throws and catches at its centre")),
+                );
+                return None;
+            }
+            let e = this.push(this.expr_of(&f.value))?;
+            let rad = this.push(this.quantity(e, Dim::ANGLE, name))?;
+            if !(rad.abs() <= std::f64::consts::TAU) {
+                this.problems.push(
+                    err(src, Code::Range, f.value.span(), format!("`{name}` must be within one turn, got {} deg", rad.to_degrees()), "out of range")
+                        .with_help("write an angle from the top of the swing, such as `180 deg` for the bottom"),
+                );
+                return None;
+            }
+            Some(Some(rad.rem_euclid(std::f64::consts::TAU)))
+        };
+        let release = phase(self, "release_phase", from);
+        let catch = phase(self, "catch_phase", to);
+        let (release, catch) = (release?, catch?);
+        if release.is_none() && catch.is_none() {
+            return Some(None);
+        }
+        let scn = &self.program.scenario;
+        let free = (wait == Timing::Hohmann, tof == Timing::Hohmann);
+        let mut hop = crate::engine::hop::new_hop(scn, (from, to), free)?;
+        hop.release_rad = release.or(hop.release_rad);
+        hop.catch_rad = catch.or(hop.catch_rad);
+        Some(Some(hop))
     }
 }

@@ -1,6 +1,7 @@
 //! `traffic`: two-way traffic between the ends of a route.
 
 use super::*;
+use crate::engine::maintenance::campaign::CycleTraffic;
 
 /// The fastest throw a traffic may prescribe, km/s (faster than any orbital speed).
 pub const MAX_TRAFFIC_VREL_KM_S: f64 = 30.0;
@@ -10,6 +11,10 @@ impl Checker<'_> {
         let src = &self.src.clone();
         let mode_v = self.push(self.keyword_name::<TrafficMode>(mode));
         let map = self.fields("traffic", fields, &block_fields("traffic"));
+        if mode_v == Some(TrafficMode::Repeat) {
+            self.repeat_traffic(&map, span);
+            return;
+        }
         let count = |this: &mut Self, name: &str| {
             this.required(&map, name, "traffic", mode.span, "1")
                 .and_then(|f| {
@@ -235,7 +240,7 @@ impl Checker<'_> {
         };
         if let Some((every_s, cycles)) = campaign {
             self.campaign = Some(super::maintenance::PendingCampaign {
-                traffic: spec,
+                traffic: CycleTraffic::Chain(spec),
                 every_s,
                 cycles,
                 origin,
@@ -252,6 +257,58 @@ impl Checker<'_> {
             index: self.program.scenario.payloads.len(),
             spec,
             origin,
+        });
+    }
+
+    /// `traffic repeat { every, cycles }`: the mission's own payloads flown every cycle.
+    fn repeat_traffic(&mut self, map: &HashMap<&str, &BlockField>, span: Span) {
+        let src = &self.src.clone();
+        let mut others: Vec<(&&str, &&BlockField)> = map
+            .iter()
+            .filter(|(name, _)| !matches!(**name, "every" | "cycles"))
+            .collect();
+        others.sort_by_key(|(_, f)| f.name.span.start);
+        for (name, f) in others {
+            {
+                self.problems.push(
+                    err(
+                        src,
+                        Code::Field,
+                        f.name.span,
+                        format!("`traffic repeat` flies the mission's own payloads and takes no `{name}`"),
+                        "not a field of a repeat",
+                    )
+                    .with_help("give only `every` and `cycles`; the payloads and their plan are the script's own `payload`, `catch` and `eject` statements"),
+                );
+            }
+        }
+        let written = self.campaign_written;
+        let campaign = self.campaign_fields(map, span);
+        let Some(campaign) = campaign else { return };
+        let Some((every_s, cycles)) = campaign else {
+            if !written {
+                self.campaign_written = true;
+            }
+            self.problems.push(
+                err(
+                    src,
+                    Code::Field,
+                    span,
+                    "`traffic repeat` needs `every` and `cycles`",
+                    "no period",
+                )
+                .with_help("write e.g. `traffic repeat { every: 30 day, cycles: 12 }`"),
+            );
+            return;
+        };
+        self.campaign = Some(super::maintenance::PendingCampaign {
+            traffic: CycleTraffic::Repeat(Vec::new()),
+            every_s,
+            cycles,
+            origin: Origin {
+                src: src.clone(),
+                span,
+            },
         });
     }
 
