@@ -11,6 +11,7 @@ use crate::engine::solution::{EventRecord, Solution};
 use crate::engine::solve::throw_problem;
 use crate::engine::tether::Hop;
 use nalgebra::DVector;
+use std::cell::Cell;
 
 /// A closing speed counts as much as the miss it makes in this time, s.
 pub(super) const SPEED_SCALE_S: f64 = 1000.0;
@@ -48,6 +49,9 @@ pub(super) struct End {
     pub(super) grav: Gravity,
     pub(super) arm: Option<(Arm, bool)>,
     pub(super) auto: Option<usize>,
+    /// The last centre flown, by its time: a Jacobian's phase and spin columns, and the
+    /// line search's, ask it again at the same time.
+    last: Cell<Option<(f64, State)>>,
 }
 
 impl End {
@@ -70,13 +74,22 @@ impl End {
             grav: sol.gravity.with_ballistic(ballistic),
             arm,
             auto: autos.iter().position(|&a| a == s),
+            last: Cell::new(None),
         }
     }
 
     /// The centre of mass at `t_s`.
     pub(super) fn centre(&self, t_s: f64) -> Result<State, AstroError> {
-        self.grav
-            .propagate(&self.before, self.t0_s, t_s - self.t0_s)
+        if let Some((t, c)) = self.last.get()
+            && t.to_bits() == t_s.to_bits()
+        {
+            return Ok(c);
+        }
+        let c = self
+            .grav
+            .propagate(&self.before, self.t0_s, t_s - self.t0_s)?;
+        self.last.set(Some((t_s, c)));
+        Ok(c)
     }
 
     /// The point the payload leaves or meets at `t_s`, the arm at `phase_rad` and its

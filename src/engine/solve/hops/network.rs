@@ -180,7 +180,9 @@ impl<'a> Network<'a> {
     /// Gauss-Newton from `z`: each step the least-squares solution of the linearised
     /// residual (the least-norm one, where the hops leave more unknowns than
     /// conditions), its columns scaled to unit norm, limited, and halved until it lowers
-    /// the residual.
+    /// the residual. The Jacobian is differenced afresh at every step: the steps'
+    /// least-norm path is what picks the solution where the hops leave it free (`spin:
+    /// auto`), and a quasi-Newton update would move it.
     pub(super) fn close(
         &self,
         mut z: DVector<f64>,
@@ -190,41 +192,40 @@ impl<'a> Network<'a> {
             if r.amax() <= self.tol_km {
                 break;
             }
-            let mut jac = self.jacobian(&z, &r)?;
-            let norms: Vec<f64> = (0..z.len())
-                .map(|c| jac.column(c).norm().max(1e-300))
-                .collect();
-            for (c, n) in norms.iter().enumerate() {
-                jac.column_mut(c).scale_mut(1.0 / n);
-            }
-            // Singular values below a millionth of the largest are the directions the
-            // hops leave free (and the differences' noise): no step along them, so that a
-            // closed hop stays where it is while the others close.
-            let svd = jac.svd(true, true);
-            let cut = 1e-6 * svd.singular_values.max();
-            let Ok(dy) = svd.solve(&(-&r), cut) else {
+            let jac = self.jacobian(&z, &r)?;
+            let taken = match step(&jac, &r) {
+                Some(dz) => self.line_search(&z, &r, &dz)?,
+                None => None,
+            };
+            let Some((zt, rt)) = taken else {
                 break;
             };
-            let dz = DVector::from_iterator(z.len(), dy.iter().zip(&norms).map(|(d, n)| d / n));
-            let mut lambda = self.step_limit(&dz);
-            let mut improved = false;
-            for _ in 0..16 {
-                let zt = &z + &dz * lambda;
-                if let Ok(rt) = self.residual(&zt)
-                    && rt.norm() < r.norm()
-                {
-                    z = zt;
-                    r = rt;
-                    improved = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !improved {
-                break;
-            }
+            z = zt;
+            r = rt;
         }
         Ok((z, r))
+    }
+
+    /// The step `dz` from `z` (residual `r`) limited, then halved until it lowers the
+    /// residual: the point and its residual (None: no halving helps).
+    #[allow(clippy::type_complexity)]
+    fn line_search(
+        &self,
+        z: &DVector<f64>,
+        r: &DVector<f64>,
+        dz: &DVector<f64>,
+    ) -> Result<Option<(DVector<f64>, DVector<f64>)>, EngineError> {
+        let mut lambda = self.step_limit(dz);
+        for _ in 0..16 {
+            let zt = z + dz * lambda;
+            if let Ok(rt) = self.residual(&zt)
+                && rt.norm() < r.norm()
+            {
+                return Ok(Some((zt, rt)));
+            }
+            lambda *= 0.5;
+        }
+        Ok(None)
     }
 
     pub(super) fn updates(&self, z: &DVector<f64>) -> Vec<Update> {
@@ -323,4 +324,42 @@ impl<'a> Network<'a> {
             help: "give the tethers the speeds the hop needs (`spin: auto` solves them with the hops), or free another time (`tof hohmann`, no `after`)".into(),
         }
     }
+}
+
+/// The Gauss-Newton step of `jac` at residual `r`, its columns scaled to unit norm.
+/// Singular values below a millionth of the largest are the directions the hops leave
+/// free (and the differences' noise): no step along them, so that a closed hop stays
+/// where it is while the others close.
+fn step(jac: &DMatrix<f64>, r: &DVector<f64>) -> Option<DVector<f64>> {
+    let norms: Vec<f64> = (0..jac.ncols())
+        .map(|c| jac.column(c).norm().max(1e-300))
+        .collect();
+    let mut scaled = jac.clone();
+    for (c, n) in norms.iter().enumerate() {
+        scaled.column_mut(c).scale_mut(1.0 / n);
+    }
+    let dy = least_norm(&scaled, &(-r))?;
+    Some(DVector::from_iterator(
+        jac.ncols(),
+        dy.iter().zip(&norms).map(|(d, n)| d / n),
+    ))
+}
+
+/// The least-squares solution of `jac dy = rhs` of least norm, the directions whose
+/// singular values are below about a millionth of the largest left out: Tikhonov's
+/// (J^T J + mu I) dy = J^T rhs with mu a 1e-12 of the largest squared singular value
+/// (bounded by the trace), whose Cholesky factor is many times cheaper than the SVD of
+/// J. A direction above the cut takes its full step, one below it none; the hops' free
+/// directions are left alone as the truncated SVD leaves them.
+fn least_norm(jac: &DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<f64>> {
+    let mut gram = jac.transpose() * jac;
+    let mu = 1e-12 * gram.trace();
+    if !(mu > 0.0) || !mu.is_finite() {
+        return None;
+    }
+    for k in 0..gram.nrows() {
+        gram[(k, k)] += mu;
+    }
+    let chol = nalgebra::Cholesky::new(gram)?;
+    Some(chol.solve(&(jac.transpose() * rhs)))
 }
