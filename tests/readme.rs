@@ -390,7 +390,10 @@ fn regress_readme_tether_network_holds_and_prints_what_it_says() {
     std::fs::write(d.join("tethers.relay"), script.join("\n")).unwrap();
     let (out, err, code) = relay(&d, &["test", "tethers.relay"], None);
     assert_eq!(code, 0, "{out}{err}");
-    assert!(text.contains("S1's arm\ntossing P at 493 m/s"), "the README's claim moved");
+    assert!(
+        text.contains("S1's arm\ntossing P at 493 m/s"),
+        "the README's claim moved"
+    );
     let (out, err, code) = relay(&d, &["run", "tethers.relay"], None);
     assert_eq!(code, 0, "{err}");
     let row = |what: &str| {
@@ -402,8 +405,17 @@ fn regress_readme_tether_network_holds_and_prints_what_it_says() {
     let toss = row("toss P");
     assert!(toss.contains("493.0 ->"), "{toss}");
     // Near the top of S1's swing, the catch near the bottom of S2's, both under 3 g.
-    let phase = |r: &str| r.split_whitespace().nth(14).unwrap().parse::<f64>().unwrap();
+    let phase = |r: &str| {
+        r.split_whitespace()
+            .nth(14)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+    };
     let catch = row("catch P");
-    assert!((phase(&toss) - 360.0).abs() < 1.0 || phase(&toss) < 1.0, "{toss}");
+    assert!(
+        (phase(&toss) - 360.0).abs() < 1.0 || phase(&toss) < 1.0,
+        "{toss}"
+    );
     assert!((phase(&catch) - 180.0).abs() < 2.0, "{catch}");
 }

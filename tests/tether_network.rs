@@ -63,9 +63,11 @@ fn kepler(r0: V3, v0: V3, dt: f64) -> (V3, V3) {
 }
 
 fn run_example() -> serde_json::Value {
-    let r = Relay::new()
-        .args(&["run", "examples/base_case_tethers.relay", "--json"])
-        .run();
+    run("examples/base_case_tethers.relay")
+}
+
+fn run(path: &str) -> serde_json::Value {
+    let r = Relay::new().args(&["run", path, "--json"]).run();
     assert_eq!(r.code, 0, "{}", r.stderr);
     serde_json::from_str(&r.stdout).unwrap()
 }
@@ -77,7 +79,24 @@ pub(crate) fn station(ev: &serde_json::Value) -> usize {
 
 #[test]
 fn val_base_case_tethers_every_hop_meets_the_next_tip_by_kepler() {
-    let v = run_example();
+    every_hop_meets_the_next_tip_by_kepler(&run_example());
+}
+
+#[test]
+fn val_the_optimized_tether_network_still_meets_every_tip_by_kepler() {
+    // The optimizer's plan (`optimize_base_case_tethers.relay`) is a closed network too,
+    // cheaper than the plan it started from, and every tip within its 3 g.
+    let v = run("examples/optimize_base_case_tethers.relay");
+    every_hop_meets_the_next_tip_by_kepler(&v);
+    let energy = |v: &serde_json::Value| f(&v["costs"]["energy_km2_s2"]);
+    assert!(energy(&v) < 0.99 * energy(&run_example()), "{}", energy(&v));
+    for ev in v["events"].as_array().unwrap() {
+        let t = &ev["tether"];
+        assert!(f(&t["accel_minus_g"]).max(f(&t["accel_plus_g"])) <= 3.0 + 1e-12);
+    }
+}
+
+fn every_hop_meets_the_next_tip_by_kepler(v: &serde_json::Value) {
     let events = v["events"].as_array().unwrap();
     assert_eq!(events.len(), 16);
     // What each station's tip holds as the events go: U1 starts on S1, D1 on S5.

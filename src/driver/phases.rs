@@ -63,6 +63,9 @@ pub(super) fn optimize(
                 "this optimization",
             )
             .with_help(match estimated.dispersion.as_ref().and_then(|d| d.pickup_limit) {
+                _ if estimated.payloads.iter().any(|p| p.at_tips()) => {
+                    "time the catches and tosses yourself (`at perigee N`, `at TIME`, `phase ANGLE`): the optimizer varies throws' waits and tofs, tip to tip too".into()
+                }
                 // The pickup is a constraint no plan may meet: what raises it is not in
                 // the plan's times.
                 Some(limit) => format!(

@@ -474,7 +474,14 @@ pub fn optimize(
     spec: &OptimizeSpec,
     progress: Option<Box<dyn FnMut(usize, f64) + Send>>,
 ) -> Result<(Search, Scenario), EngineError> {
-    crate::engine::tip::refuse_tips(estimated, "the optimizer")?;
+    // A free payload's catches and tosses have no wait or tof to vary; throws aimed tip to
+    // tip are varied as any throw is, each closed from the point's times.
+    if let Some(p) = estimated.payloads.iter().find(|p| p.at_tips()) {
+        return Err(EngineError::Settings(format!(
+            "the optimizer does not vary catches and tosses at tethers' tips yet, and payload {} is caught or tossed at one",
+            p.name
+        )));
+    }
     let problem = Problem::new(estimated, spec)?;
     let start = problem.estimate_point();
     let outcome = run_method(&problem, spec, &start, progress);

@@ -171,9 +171,10 @@ impl Problem {
         }
     }
 
-    /// The plan of point `u`, ready to solve (prescribed-v_rel tofs solved).
+    /// The plan of point `u`, ready to solve (prescribed-v_rel tofs solved, throws aimed
+    /// tip to tip closed from the point's times).
     pub fn plan(&self, u: &[f64]) -> Result<Scenario, EngineError> {
-        self.resolve(self.decode(u).0)
+        Ok(solved(self.resolve(self.decode(u).0)?)?.0)
     }
 
     /// The point that decodes to the estimated plan.
@@ -231,8 +232,8 @@ impl Problem {
         };
         // Points outside the cube cost their distance to it, so searches stay inside.
         let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
-        match solve(&scn) {
-            Ok(sol) => {
+        match solved(scn) {
+            Ok((scn, sol)) => {
                 let v = sol.max_v_rel_km_s();
                 // v_rel over its limit (km/s) and pickup under its limit (a share) make a
                 // plan infeasible by their excess.
@@ -269,6 +270,27 @@ impl Problem {
             }
             Err(_) => failed,
         }
+    }
+}
+
+/// `scn` solved: a network of tethers with its throws aimed tip to tip closed first,
+/// each hop's wait and tof free and starting from the plan's (the point's times are where
+/// the closing starts, and the plan it reaches is the one costed), and every tip held to
+/// its tether's limits (a `g_limit` broken makes the point infeasible).
+fn solved(mut scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
+    let mut hops = false;
+    for op in scn.payloads.iter_mut().flat_map(|p| p.ops.iter_mut()) {
+        if let Some(h) = op.hop.as_mut() {
+            h.free_wait = true;
+            h.free_tof = true;
+            hops = true;
+        }
+    }
+    if hops {
+        crate::engine::solve::solve_tips(scn)
+    } else {
+        let sol = solve(&scn)?;
+        Ok((scn, sol))
     }
 }
 
