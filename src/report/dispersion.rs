@@ -184,6 +184,13 @@ pub fn dispersion(
         rows,
         full,
     ));
+    if d.throws.is_empty() {
+        // Nothing dispersed ends in a catch: say so rather than let 100 % stand alone.
+        let _ = writeln!(
+            out,
+            "no throw ends in a catch: a free payload's own orbit is taken as known exactly, and a toss no catch ends disperses only its tether"
+        );
+    }
     let _ = writeln!(out, "mission pickup (open loop): {}", percent(d.pickup));
     if d.spec.correction.is_some() {
         let _ = writeln!(out, "\n{}:", corrections_line(scn, d));
