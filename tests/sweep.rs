@@ -149,3 +149,36 @@ fn regress_shards_merge_into_the_whole_sweep() {
         );
     }
 }
+
+#[test]
+fn val_a_tip_to_tip_hop_swept_by_its_tof_throws_slowest_at_hohmann() {
+    // The README's two tethers, one payload thrown tip to tip: each swept tof flown with
+    // its wait, phases and both spins solved around it. The Hohmann tof is the cheapest
+    // transfer between the two circular orbits, so it needs the slowest tips.
+    let text = "use std/earth\n\
+        station S1 { a: 8946.5 km, u: 45 deg, mass: 880 kg, tether: { length: 10.602 km, mass: 100 kg, centroid: 5.301 km, grapple: 10 kg, spin: auto, g_limit: 3 g } }\n\
+        station S2 { a: 12239 km, u: 45 deg, mass: 890 kg, tether: { length: 11.263 km, mass: 100 kg, centroid: 5.6315 km, grapple: 10 kg, spin: auto, g_limit: 3 g } }\n\
+        payload P { mass: 10 kg, at: S1 }\n\
+        eject P to S2\n";
+    let (prog, _) = relay::lang::check::check_text("t.relay", text, None).unwrap();
+    let plan = estimate(&prog.scenario).unwrap();
+    let values: Vec<(usize, f64)> = [0.9, 0.95, 1.0, 1.05, 1.1]
+        .into_iter()
+        .enumerate()
+        .collect();
+    let rows = sweep::sweep(&plan, 0, 0, Vary::Tof, &values).unwrap();
+    for r in &rows {
+        assert_eq!(r.status, "ok", "{r:?}");
+    }
+    // Hohmann's tof: half the transfer ellipse's period.
+    let a: f64 = 0.5 * (8946.5 + 12239.0);
+    let hohmann_s = std::f64::consts::PI * (a * a * a / 398600.4418).sqrt();
+    assert!((rows[2].tof_s - hohmann_s).abs() < 1.0, "{}", rows[2].tof_s);
+    let slowest = rows
+        .iter()
+        .min_by(|x, y| x.ejection_dv_km_s.total_cmp(&y.ejection_dv_km_s))
+        .unwrap();
+    assert_eq!(slowest.value, 1.0, "{rows:?}");
+    // A hop's arc is its phases' to solve: refused.
+    assert!(sweep::sweep(&plan, 0, 0, Vary::Arc, &values).is_err());
+}

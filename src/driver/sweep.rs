@@ -91,8 +91,13 @@ pub fn sweep(src: &Source, spec: &SweepSpec) -> Result<Sweep, Failure> {
         )));
     }
     let range = value_range(spec.from, spec.to, spec.step, spec.shard).map_err(plain)?;
-    let plan = crate::engine::tip::refuse_tips(scn, "a sweep")
-        .and_then(|_| crate::engine::estimate(scn))
+    if let Some(p) = scn.payloads.iter().find(|p| p.at_tips()) {
+        return Err(plain(format!(
+            "a sweep does not vary catches and tosses at tethers' tips yet, and payload {} is caught or tossed at one",
+            p.name
+        )));
+    }
+    let plan = crate::engine::estimate(scn)
         .and_then(|e| crate::engine::vrel::resolve_vrel(&e))
         .map_err(|e| plain(e.to_string()))?;
     // The operation must be one a sweep can vary.

@@ -185,6 +185,13 @@ impl<'a> Sweeper<'a> {
                 "sweep needs an estimated plan".into(),
             ));
         };
+        if o.hop.is_some() && vary != Vary::Tof {
+            return Err(EngineError::BadReference(format!(
+                "operation {} of payload {} is thrown tip to tip, whose wait and phases relay solves: sweep its tof (`--vary tof`)",
+                op + 1,
+                pl.name
+            )));
+        }
         // Where the payload is and when it was attached there.
         let mut at = pl.at;
         let mut t_attach = 0.0;
@@ -248,8 +255,15 @@ impl<'a> Sweeper<'a> {
                     Vary::Both => (self.wait_for(f * PI, f * tof0)?, f * tof0),
                 };
                 let mut s = self.scn.clone();
-                s.payloads[self.payload].ops[self.op].wait = Timing::Seconds(wait);
-                s.payloads[self.payload].ops[self.op].tof = Timing::Seconds(tof);
+                let o = &mut s.payloads[self.payload].ops[self.op];
+                o.wait = Timing::Seconds(wait);
+                o.tof = Timing::Seconds(tof);
+                // A throw aimed tip to tip flies the swept tof; its wait and phases (and
+                // the spins) are solved around it.
+                if let Some(h) = o.hop.as_mut() {
+                    h.free_tof = false;
+                    h.free_wait = true;
+                }
                 Ok(row(&s, self.payload, self.op, index, f, (wait, tof)))
             })
             .collect()
@@ -291,7 +305,23 @@ fn row(
         attachment_v_rel_km_s: f64::NAN,
         status: "ok".into(),
     };
-    match solve(s) {
+    let solved = if s
+        .payloads
+        .iter()
+        .any(|p| p.ops.iter().any(|o| o.hop.is_some()))
+    {
+        crate::engine::solve::solve_tips(s.clone()).map(|(resolved, sol)| {
+            // The wait as the hop solved it.
+            r.wait_s = resolved.payloads[payload].ops[op]
+                .wait
+                .seconds()
+                .unwrap_or(wait_s);
+            sol
+        })
+    } else {
+        solve(s)
+    };
+    match solved {
         Ok(sol) => {
             for e in sol
                 .events
