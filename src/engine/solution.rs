@@ -347,6 +347,12 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// The campaign cycle an event at `time_s` belongs to (None: not a campaign).
+    pub fn cycle_of(&self, time_s: f64) -> Option<usize> {
+        let k = self.cycles.iter().rposition(|c| c.start_s <= time_s)?;
+        Some(self.cycles[k].cycle)
+    }
+
     /// Largest relative speed over all events, km/s.
     pub fn max_v_rel_km_s(&self) -> f64 {
         self.events.iter().map(|e| e.v_rel_km_s).fold(0.0, f64::max)

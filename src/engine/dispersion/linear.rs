@@ -115,13 +115,6 @@ pub struct CyclePickup {
     pub pickup_corrected: Option<f64>,
 }
 
-/// The campaign cycle of `sol` that a throw at `time_s` belongs to (None: not a
-/// campaign).
-pub fn cycle_of(sol: &Solution, time_s: f64) -> Option<usize> {
-    let k = sol.cycles.iter().rposition(|c| c.start_s <= time_s)?;
-    Some(sol.cycles[k].cycle)
-}
-
 /// The covariance `p` (inertial) in the RSW frame of `station`.
 pub fn to_rsw(p: &Matrix6<f64>, station: &State) -> Matrix6<f64> {
     let rot = rsw_rotation(station);
@@ -223,7 +216,7 @@ fn analyse_with(
     });
     let mut cycles: Vec<CyclePickup> = Vec::new();
     for t in &throws {
-        let Some(cycle) = cycle_of(sol, t.throw.time_s) else {
+        let Some(cycle) = sol.cycle_of(t.throw.time_s) else {
             continue;
         };
         let k = match cycles.iter().position(|c| c.cycle == cycle) {

@@ -295,7 +295,7 @@ impl Accumulator {
             .pairs
             .iter()
             .map(|(t, _)| {
-                let c = super::linear::cycle_of(plan.sol, t.event.time_s)?;
+                let c = plan.sol.cycle_of(t.event.time_s)?;
                 Some(match cycles.iter().position(|(k, _)| *k == c) {
                     Some(i) => i,
                     None => {

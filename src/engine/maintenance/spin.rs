@@ -69,9 +69,7 @@ pub fn spin_upkeep(scn: &Scenario, sol: &Solution) -> Vec<SpinUpkeep> {
         };
         // A campaign's cycles each start at the design spin: the motor puts it back at
         // each cycle's end.
-        let cycle = |r: &crate::engine::EventRecord| {
-            crate::engine::dispersion::linear::cycle_of(sol, r.event.time_s).unwrap_or(0)
-        };
+        let cycle = |r: &crate::engine::EventRecord| sol.cycle_of(r.event.time_s).unwrap_or(0);
         let n_cycles = sol.cycles.len().max(1);
         let mut cycle_energy_j = vec![0.0; n_cycles];
         let mut restore_energy_j = 0.0;

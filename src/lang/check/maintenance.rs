@@ -278,6 +278,33 @@ impl Checker<'_> {
         }
     }
 
+    /// Whether a campaign of `cycles` cycles of `per_cycle` operations and restore burns
+    /// each is over relay's limit (an error at `span` if so).
+    pub(super) fn over_campaign_limit(
+        &mut self,
+        span: Span,
+        per_cycle: usize,
+        cycles: usize,
+    ) -> bool {
+        let total = per_cycle.saturating_mul(cycles);
+        if total <= MAX_OPERATIONS {
+            return false;
+        }
+        self.problems.push(
+            err(
+                &self.src,
+                Code::Limit,
+                span,
+                format!(
+                    "this campaign makes up to {total} operations and restore burns ({per_cycle} per cycle, {cycles} cycles), over relay's limit of {MAX_OPERATIONS} per mission"
+                ),
+                "too much traffic",
+            )
+            .with_help("run fewer cycles, or split the campaign into several missions that each start where the last one ended"),
+        );
+        true
+    }
+
     /// The `every` and `cycles` fields of a traffic: a campaign, or None for one traffic.
     pub(super) fn campaign_fields(
         &mut self,
@@ -520,6 +547,23 @@ impl Checker<'_> {
                     .with_help("declare the payloads of one cycle and their plan (`payload`, `catch`, `eject`), then repeat them"),
             );
             return;
+        }
+        if repeat {
+            // Each cycle flies every operation again, and up to two restore burns a station.
+            let ops: usize = self
+                .program
+                .scenario
+                .payloads
+                .iter()
+                .map(|p| p.ops.len())
+                .sum();
+            let per_cycle = ops.saturating_add(2 * self.program.scenario.stations.len());
+            let outer = std::mem::replace(&mut self.src, o.src.clone());
+            let over = self.over_campaign_limit(o.span, per_cycle, c.cycles);
+            self.src = outer;
+            if over {
+                return;
+            }
         }
         if !repeat && !self.program.scenario.payloads.is_empty() {
             self.problems.push(

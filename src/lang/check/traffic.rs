@@ -120,23 +120,11 @@ impl Checker<'_> {
         // A campaign's cycles each add their throws and up to two restore burns a station.
         let per_cycle = ops.saturating_add(2 * stations.len());
         if let Some((_, cycles)) = campaign
-            && per_cycle.saturating_mul(cycles) > MAX_OPERATIONS
+            && self.over_campaign_limit(span, per_cycle, cycles)
         {
-            self.problems.push(
-                err(
-                    src,
-                    Code::Limit,
-                    span,
-                    format!(
-                        "this campaign makes up to {} operations and restore burns ({per_cycle} per cycle, {cycles} cycles), over relay's limit of {MAX_OPERATIONS} per mission",
-                        per_cycle.saturating_mul(cycles)
-                    ),
-                    "too much traffic",
-                )
-                .with_help("run fewer cycles, or split the campaign into several missions that each start where the last one ended"),
-            );
             return;
         }
+        let stations = &self.program.scenario.stations;
         let route: Vec<usize> = std::iter::once(from)
             .chain(via.iter().flatten().copied())
             .chain(std::iter::once(to))

@@ -6,7 +6,6 @@
 
 use super::super::columns::MEAN;
 use super::Linear;
-use super::cycle_of;
 use nalgebra::{DMatrix, Matrix6xX, RowDVector};
 
 impl Linear<'_> {
@@ -17,7 +16,7 @@ impl Linear<'_> {
         if !self.fold || !self.flights.is_empty() || j <= c.first_live || j >= self.throws.len() {
             return;
         }
-        let cycle = |k: usize| cycle_of(self.sol, self.throws.pairs[k].0.event.time_s);
+        let cycle = |k: usize| self.sol.cycle_of(self.throws.pairs[k].0.event.time_s);
         match (cycle(j - 1), cycle(j)) {
             (Some(a), Some(b)) if a != b => {}
             _ => return,

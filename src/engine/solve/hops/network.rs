@@ -349,8 +349,9 @@ fn step(jac: &DMatrix<f64>, r: &DVector<f64>) -> Option<DVector<f64>> {
 /// singular values are below about a millionth of the largest left out: Tikhonov's
 /// (J^T J + mu I) dy = J^T rhs with mu a 1e-12 of the largest squared singular value
 /// (bounded by the trace), whose Cholesky factor is many times cheaper than the SVD of
-/// J. A direction above the cut takes its full step, one below it none; the hops' free
-/// directions are left alone as the truncated SVD leaves them.
+/// J. A direction well above the cut takes nearly its full step, one well below it
+/// nearly none, so the hops' free directions are left alone much as the truncated SVD
+/// leaves them.
 fn least_norm(jac: &DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<f64>> {
     let mut gram = jac.transpose() * jac;
     let mu = 1e-12 * gram.trace();
