@@ -146,8 +146,54 @@ fn bench_tether(c: &mut Criterion) {
             sol
         })
     });
+    // The catch and toss's own cost: the tipped solve less the idle one, the two timed in
+    // turn so that the machine's drift falls on both alike.
+    c.bench_function("tether_catch_and_toss_added", |b| {
+        b.iter_custom(|iters| {
+            let (mut with, mut without) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
+            for _ in 0..iters {
+                let t0 = std::time::Instant::now();
+                black_box(solve(black_box(&idle)).unwrap());
+                let t1 = std::time::Instant::now();
+                let sol = solve(black_box(&tipped)).unwrap();
+                relay::engine::tip::check_limits(&tipped, &sol).unwrap();
+                black_box(sol);
+                let t2 = std::time::Instant::now();
+                without += t1 - t0;
+                with += t2 - t1;
+            }
+            with.saturating_sub(without)
+        })
+    });
     c.bench_function("tether_boost_facility_passages_and_solve", |b| {
         b.iter(|| relay::engine::solve::solve_tips(black_box(prog.scenario.clone())).unwrap())
+    });
+}
+
+/// The section 6.4 base case flown by tethers, its plan solved (every hop's wait, tof,
+/// phases and spin), against the same plan flown by ideal stations: the same events, each
+/// exchange at a tip against each at a centre of mass. A toss needs no Lambert solve; a
+/// tip's catch is measured against the arm.
+fn bench_tip_exchanges(c: &mut Criterion) {
+    let text = std::fs::read_to_string("examples/base_case_tethers.relay").unwrap();
+    let (prog, _) = relay::lang::check::check_text("t.relay", &text, None).unwrap();
+    let (tips, _) = relay::engine::solve::solve_tips(estimate(&prog.scenario).unwrap()).unwrap();
+    let mut ideal = tips.clone();
+    for st in &mut ideal.stations {
+        st.tether = None;
+    }
+    for op in ideal.payloads.iter_mut().flat_map(|p| &mut p.ops) {
+        op.hop = None;
+    }
+    c.bench_function("solve_base_case_6_4_tether_plan_at_ideal_stations", |b| {
+        b.iter(|| solve(black_box(&ideal)).unwrap())
+    });
+    c.bench_function("solve_base_case_6_4_tether_plan_at_tips", |b| {
+        b.iter(|| {
+            let sol = solve(black_box(&tips)).unwrap();
+            relay::engine::tip::check_limits(&tips, &sol).unwrap();
+            sol
+        })
     });
 }
 
@@ -181,6 +227,7 @@ criterion_group!(
     bench_kepler,
     bench_solve,
     bench_tether,
+    bench_tip_exchanges,
     bench_tether_network
 );
 criterion_main!(benches);

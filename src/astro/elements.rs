@@ -166,9 +166,17 @@ fn angle_about(from: &Vec3, to: &Vec3, axis: &Vec3) -> f64 {
     wrap_tau(from.cross(to).dot(axis).atan2(from.dot(to)))
 }
 
-/// Classical elements from position and velocity, with the singular cases resolved
-/// as [`OrbitShape`] documents.
-pub fn state_to_elements(state: &State, mu_km3_s2: f64) -> Result<Elements, AstroError> {
+/// The in-plane shape of the orbit through `state`: what [`state_to_elements`] and
+/// [`state_to_shape`] share.
+struct Shape {
+    a_km: f64,
+    e: f64,
+    e_vec: Vec3,
+    h: Vec3,
+    h_norm: f64,
+}
+
+fn shape(state: &State, mu_km3_s2: f64) -> Result<Shape, AstroError> {
     let r = &state.r_km;
     let v = &state.v_km_s;
     let r_km = r.norm();
@@ -179,11 +187,37 @@ pub fn state_to_elements(state: &State, mu_km3_s2: f64) -> Result<Elements, Astr
             "state with zero radius or rectilinear motion",
         ));
     }
-    let h_hat = h / h_norm;
     let energy = 0.5 * v.norm_squared() - mu_km3_s2 / r_km;
     let e_vec = (r * (v.norm_squared() - mu_km3_s2 / r_km) - v * r.dot(v)) / mu_km3_s2;
-    let e = e_vec.norm();
-    let a_km = -mu_km3_s2 / (2.0 * energy);
+    Ok(Shape {
+        a_km: -mu_km3_s2 / (2.0 * energy),
+        e: e_vec.norm(),
+        e_vec,
+        h,
+        h_norm,
+    })
+}
+
+/// The semi-major axis (km) and eccentricity of the orbit through `state`, bit for bit
+/// those of [`state_to_elements`], without its angles (no trigonometry): what a summary
+/// of an orbit's size and shape needs.
+pub fn state_to_shape(state: &State, mu_km3_s2: f64) -> Result<(f64, f64), AstroError> {
+    let s = shape(state, mu_km3_s2)?;
+    Ok((s.a_km, s.e))
+}
+
+/// Classical elements from position and velocity, with the singular cases resolved
+/// as [`OrbitShape`] documents.
+pub fn state_to_elements(state: &State, mu_km3_s2: f64) -> Result<Elements, AstroError> {
+    let Shape {
+        a_km,
+        e,
+        e_vec,
+        h,
+        h_norm,
+    } = shape(state, mu_km3_s2)?;
+    let r = &state.r_km;
+    let h_hat = h / h_norm;
     let i_rad = (h_hat.z.clamp(-1.0, 1.0)).acos();
     let node = Vec3::new(-h.y, h.x, 0.0);
     let equatorial = node.norm() < EQUATORIAL_I_RAD * h_norm;

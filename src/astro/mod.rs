@@ -42,7 +42,9 @@ pub use design::{
     mean_motion_rad_s, phasing_wait_for_angle_s, phasing_wait_s, space_stations, synodic_period_s,
     tangential_tof_for_angle_s, tangential_transfer,
 };
-pub use elements::{Elements, OrbitShape, State, elements_to_state, state_to_elements};
+pub use elements::{
+    Elements, OrbitShape, State, elements_to_state, state_to_elements, state_to_shape,
+};
 pub use kepler::propagate;
 pub use lambert::{ArcDirection, Branch, LambertProblem, LambertSolution, solve_lambert};
 

@@ -5,7 +5,7 @@ use super::plan::Event;
 use crate::astro::gravity::Gravity;
 use crate::astro::manoeuvre::Apse;
 use crate::astro::thrust::{ThrustLaw, fly};
-use crate::astro::{Elements, State, Vec3};
+use crate::astro::{AstroError, Elements, State, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// Shape and energy of an orbit, as the station reports list them.
@@ -33,6 +33,29 @@ impl OrbitSummary {
             rp_km: el.rp_km(),
             ra_km: el.ra_km(),
         }
+    }
+
+    /// The summary of the osculating orbit through `state` (two-body energy; the
+    /// elements' own numbers, without their angles).
+    pub fn of_state(state: &State, mu_km3_s2: f64) -> Result<Self, AstroError> {
+        let (a_km, e) = crate::astro::state_to_shape(state, mu_km3_s2)?;
+        let el = Elements {
+            a_km,
+            e,
+            i_rad: 0.0,
+            raan_rad: 0.0,
+            argp_rad: 0.0,
+            nu_rad: 0.0,
+        };
+        Ok(Self::of(&el, mu_km3_s2))
+    }
+
+    /// The osculating summary of `state` with `grav`'s conserved energy (its two-body
+    /// one, or the model's with its potential's terms).
+    pub fn osculating(state: &State, grav: &Gravity) -> Result<Self, AstroError> {
+        let mut o = Self::of_state(state, grav.mu_km3_s2())?;
+        o.xi_km2_s2 = grav.energy_km2_s2(state);
+        Ok(o)
     }
 }
 

@@ -4,8 +4,8 @@
 use super::error::EngineError;
 use super::scenario::StationSpec;
 use super::solution::{Costs, OrbitSummary, Segment, StationReport};
+use crate::astro::State;
 use crate::astro::gravity::Gravity;
-use crate::astro::{State, state_to_elements};
 
 /// The report of a station that started at `initial` (its design orbit `spec`, with its
 /// ballistic coefficient then) and whose last segment is `last`, at `mission_time_s`.
@@ -25,10 +25,7 @@ pub(crate) fn station_report(
         source,
     };
     let osculating = |s: &State| -> Result<OrbitSummary, EngineError> {
-        let el = state_to_elements(s, mu).map_err(station_error)?;
-        let mut o = OrbitSummary::of(&el, mu);
-        o.xi_km2_s2 = grav.energy_km2_s2(s);
-        Ok(o)
+        OrbitSummary::osculating(s, grav).map_err(station_error)
     };
     let initial_summary = if grav.is_kepler() {
         OrbitSummary::of(&spec.elements, mu)
@@ -106,9 +103,7 @@ pub fn payload_final(
             None => held(sol, scn.payloads[p].at, t),
         },
     };
-    let el = state_to_elements(&state, sol.mu_km3_s2)?;
-    let mut orbit = OrbitSummary::of(&el, sol.mu_km3_s2);
-    orbit.xi_km2_s2 = sol.gravity.energy_km2_s2(&state);
+    let orbit = OrbitSummary::osculating(&state, &sol.gravity)?;
     Ok((state, orbit))
 }
 

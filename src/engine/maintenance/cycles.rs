@@ -545,9 +545,7 @@ impl Cycles<'_> {
         let mut stations = Vec::with_capacity(base.stations.len());
         for s in 0..base.stations.len() {
             let last = *self.segments[s].last().expect("every cycle adds a segment");
-            let last_after = state_to_elements(&last.start, mu)
-                .ok()
-                .map(|el| OrbitSummary::of(&el, mu));
+            let last_after = OrbitSummary::of_state(&last.start, mu).ok();
             stations.push(station_report(
                 &self.grav,
                 &base.stations[s],

@@ -260,12 +260,8 @@ fn flown(
     flight: Flight,
     err: &dyn Fn(AstroError) -> EngineError,
 ) -> Result<FiniteRestore, EngineError> {
-    let mu = scn.settings.mu_km3_s2;
     let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
-        let el = state_to_elements(x, mu).map_err(err)?;
-        let mut o = OrbitSummary::of(&el, mu);
-        o.xi_km2_s2 = st.grav.energy_km2_s2(x);
-        Ok(o)
+        OrbitSummary::osculating(x, &st.grav).map_err(err)
     };
     let thruster = thruster_of(scn, st.station);
     let mut arcs = Vec::with_capacity(flight.pieces.len());

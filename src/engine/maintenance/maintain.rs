@@ -94,10 +94,7 @@ pub(super) fn maintain(
             let dv = (after.v_km_s - before.v_km_s).norm();
             let (propellant_kg, burn_time_s) = burn_cost(&thruster, mass_kg, dv);
             let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
-                let el = state_to_elements(x, mu).map_err(err)?;
-                let mut o = OrbitSummary::of(&el, mu);
-                o.xi_km2_s2 = grav.energy_km2_s2(x);
-                Ok(o)
+                OrbitSummary::osculating(x, grav).map_err(err)
             };
             burns.push(Burn {
                 time_s: t,

@@ -7,14 +7,9 @@ impl Solver<'_> {
     /// The records of every event, the largest miss of a catch and every payload's arcs.
     #[allow(clippy::type_complexity)]
     fn records(&self) -> Result<(Vec<EventRecord>, f64, Vec<Vec<Segment>>), EngineError> {
-        let mu = self.mu;
-        let grav = self.grav;
         // Osculating elements; the energy is the model's conserved one.
         let summary = |s: &State, e: usize| -> Result<OrbitSummary, EngineError> {
-            let el = state_to_elements(s, mu).map_err(|err| self.transfer_error(e, err))?;
-            let mut o = OrbitSummary::of(&el, mu);
-            o.xi_km2_s2 = grav.energy_km2_s2(s);
-            Ok(o)
+            OrbitSummary::osculating(s, &self.grav).map_err(|err| self.transfer_error(e, err))
         };
         let mut events = Vec::with_capacity(self.g.events.len());
         let mut max_miss: f64 = 0.0;
