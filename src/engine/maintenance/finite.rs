@@ -261,7 +261,7 @@ fn flown(
     err: &dyn Fn(AstroError) -> EngineError,
 ) -> Result<FiniteRestore, EngineError> {
     let summary = |x: &State| -> Result<OrbitSummary, EngineError> {
-        OrbitSummary::osculating(x, &st.grav).map_err(err)
+        OrbitSummary::osculating(x, st.grav).map_err(err)
     };
     let thruster = thruster_of(scn, st.station);
     let mut arcs = Vec::with_capacity(flight.pieces.len());
