@@ -46,14 +46,12 @@ pub(super) enum Source {
     TipPhase,
     /// The arm's length error at a toss (per throw).
     TipArm,
-    /// A correction burn's execution error, three independent directions (per burn of a
-    /// throw).
+    /// A correction burn's fresh errors, three columns (per burn of a throw): its
+    /// execution error and the navigation errors it was computed from (the payload's
+    /// and, aimed at the tracked catcher, the catcher's). Fresh at the burn and reaching
+    /// the payload only through the burn's three axes, they are carried together by a
+    /// square root of their covariance there.
     Correction,
-    /// The payload's navigation error when it corrects: position then velocity, on its
-    /// R, S, W axes (per burn).
-    PayloadNavigation,
-    /// The catcher's navigation error when the payload aims at it (per burn).
-    CatcherNavigation,
 }
 
 impl Source {
@@ -73,7 +71,6 @@ impl Source {
         match self {
             Source::ThrowVelocity | Source::Correction => 3,
             Source::Release | Source::TipSpin | Source::TipPhase | Source::TipArm => 1,
-            Source::PayloadNavigation | Source::CatcherNavigation => 6,
         }
     }
 
@@ -110,24 +107,8 @@ pub(super) const MEAN: usize = 0;
 
 impl Columns {
     /// The columns of `throws` throws (`paired` of them with a catch) with
-    /// `burns_per_throw` corrections each; with `navigation` a burn has the payload's
-    /// knowledge error, and with `catcher` also the catcher's; with `tips` a throw has
-    /// spin-state errors.
-    pub fn new(
-        (throws, paired): (usize, usize),
-        burns_per_throw: usize,
-        (navigation, catcher): (bool, bool),
-        tips: bool,
-    ) -> Self {
-        let per_burn: &'static [Source] = match (navigation, catcher) {
-            (false, _) => &[Source::Correction],
-            (true, false) => &[Source::Correction, Source::PayloadNavigation],
-            (true, true) => &[
-                Source::Correction,
-                Source::PayloadNavigation,
-                Source::CatcherNavigation,
-            ],
-        };
+    /// `burns_per_throw` corrections each; with `tips` a throw has spin-state errors.
+    pub fn new((throws, paired): (usize, usize), burns_per_throw: usize, tips: bool) -> Self {
         Self {
             throws,
             first_live: 0,
@@ -139,7 +120,7 @@ impl Columns {
             } else {
                 Source::PER_THROW
             },
-            per_burn,
+            per_burn: &[Source::Correction],
         }
     }
 

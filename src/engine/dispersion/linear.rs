@@ -171,11 +171,9 @@ fn analyse_with(
         .correction
         .as_ref()
         .is_some_and(|c| c.aim == crate::engine::uncertainty::Aim::Station);
-    let navigation = spec.has_navigation();
     let columns = Columns::new(
         (throws.with_errors(), throws.len()),
         burns,
-        (navigation, navigation && station_aim),
         tips::spin_state_errors(sol, spec),
     );
     let k = columns.total();

@@ -5,48 +5,84 @@
 use super::gauss::{NODES, axes, ball_probability, legendre};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
+use std::sync::OnceLock;
 
 /// The directions of the unit sphere as one octant's quadrature (in angles from the
 /// narrowest axis, where sqrt(u' C u) is smooth even for a degenerate C): for each node
 /// the width sqrt(u' C u) and the weight (the weights sum to 1).
-struct Directions(Vec<(f64, f64)>);
+struct Directions {
+    nodes: [(f64, f64); NODES * NODES],
+    /// The covariance's eigenvalues, smallest first.
+    variances: [f64; 3],
+}
+
+/// The octant's nodes, tabulated once: for each, what sqrt(u' C u)^2 takes of each
+/// eigenvalue (smallest first) and its weight. One panel of 8 x 8 nodes: the widths are
+/// smooth over the octant, and the mean and quantiles come out within 1e-4 (tested
+/// against sampling).
+fn octant() -> &'static [([f64; 3], f64); NODES * NODES] {
+    static TABLE: OnceLock<[([f64; 3], f64); NODES * NODES]> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let half = 0.5 * FRAC_PI_2;
+        let mut table = [([0.0; 3], 0.0); NODES * NODES];
+        for (i, &(xt, wt)) in legendre().iter().enumerate() {
+            let (st, ct) = (half * (1.0 + xt)).sin_cos();
+            for (k, &(xp, wp)) in legendre().iter().enumerate() {
+                let (sp, cp) = (half * (1.0 + xp)).sin_cos();
+                table[i * NODES + k] = (
+                    [ct * ct, cp * cp * st * st, sp * sp * st * st],
+                    st * wt * wp * half * half / FRAC_PI_2,
+                );
+            }
+        }
+        table
+    })
+}
 
 impl Directions {
     fn of(cov: &Matrix3<f64>) -> Self {
         let ax = axes(cov);
-        let [l0, l1, l2] = ax.sd.map(|s| s * s);
-        let mut nodes = Vec::with_capacity(NODES * NODES);
-        // One panel of 8 x 8 nodes: the widths are smooth over the octant, and the mean
-        // and quantiles come out within 1e-4 (tested against sampling).
-        let panels = 1;
-        let width = FRAC_PI_2 / panels as f64;
-        for pt in 0..panels {
-            for &(xt, wt) in legendre() {
-                let theta = width * (pt as f64 + 0.5 + 0.5 * xt);
-                let (st, ct) = theta.sin_cos();
-                for pp in 0..panels {
-                    for &(xp, wp) in legendre() {
-                        let phi = width * (pp as f64 + 0.5 + 0.5 * xp);
-                        let (sp, cp) = phi.sin_cos();
-                        let w2 = l0 * ct * ct + (l1 * cp * cp + l2 * sp * sp) * st * st;
-                        let weight = st * wt * wp * (0.5 * width).powi(2) / FRAC_PI_2;
-                        nodes.push((w2.max(0.0).sqrt(), weight));
-                    }
-                }
-            }
+        let l = ax.sd.map(|s| s * s);
+        let nodes = octant().map(|(f, weight)| {
+            let w2 = l[0] * f[0] + l[1] * f[1] + l[2] * f[2];
+            (w2.max(0.0).sqrt(), weight)
+        });
+        Self {
+            nodes,
+            variances: l,
         }
-        Self(nodes)
     }
 
     /// The average of f(width).
     fn average(&self, f: impl Fn(f64) -> f64) -> f64 {
-        self.0.iter().map(|&(w, q)| q * f(w)).sum()
+        self.nodes.iter().map(|&(w, q)| q * f(w)).sum()
+    }
+
+    /// P(|x| > d) and the density of |x| at d: the chi_3 tail's average, taken as its
+    /// own complement so that a far quantile keeps its digits.
+    fn survival_pdf(&self, d: f64) -> (f64, f64) {
+        let c = (2.0 / PI).sqrt();
+        self.nodes.iter().fold((0.0, 0.0), |(s, dp), &(w, q)| {
+            if w <= 0.0 {
+                return (s, dp);
+            }
+            let t = d / w;
+            if t > 7.0 {
+                return (s, dp);
+            }
+            let e = (-0.5 * t * t).exp();
+            (
+                s + q * (libm::erfc(t / SQRT_2) + c * t * e),
+                dp + q * c * t * t * e / w,
+            )
+        })
     }
 
     /// P(|x| <= d) and its derivative in d.
+    #[cfg(test)]
     fn cdf_pdf(&self, d: f64) -> (f64, f64) {
         let c = (2.0 / PI).sqrt();
-        self.0.iter().fold((0.0, 0.0), |(p, dp), &(w, q)| {
+        self.nodes.iter().fold((0.0, 0.0), |(p, dp), &(w, q)| {
             if w <= 0.0 {
                 return (p + q, dp);
             }
@@ -117,23 +153,32 @@ pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64
     (lo + tail, 0.5 * (a + b))
 }
 
+/// The `p` quantile of |x| on `dirs`: Newton's method on the logarithm of the tail
+/// P(|x| > d), which is close to a parabola in d (so the steps stay good far from the
+/// answer), from the Wilson-Hilferty quantile of the chi-square distribution with the
+/// length's first two moments; kept inside a bracket that bisection shrinks when a step
+/// leaves it, to 1e-8 relative.
 fn quantile_on(dirs: &Directions, p: f64) -> f64 {
-    let w_max = dirs.0.iter().map(|n| n.0).fold(0.0, f64::max);
+    let w_max = dirs.nodes.iter().map(|n| n.0).fold(0.0, f64::max);
     if w_max <= 0.0 {
         return 0.0;
     }
     // |x| <= w_max |z|: the chi_3 quantile bounds it above (|z| < 12 but for 1e-30).
     let (mut lo, mut hi) = (0.0, 12.0 * w_max);
-    let mut d = 2.0 * dirs.average(|w| w);
+    let target = (-p).ln_1p();
+    let mut d = moment_guess(&dirs.variances, p)
+        .filter(|d| *d > lo && *d < hi)
+        .unwrap_or_else(|| 2.0 * dirs.average(|w| w));
     for _ in 0..100 {
-        let (f, df) = dirs.cdf_pdf(d);
-        if f < p {
+        let (tail, density) = dirs.survival_pdf(d);
+        if tail > 1.0 - p {
             lo = d;
         } else {
             hi = d;
         }
-        let newton = d - (f - p) / df;
-        let next = if df > 0.0 && newton > lo && newton < hi {
+        // d ln(tail) / dd = -density / tail.
+        let newton = d + (tail.ln() - target) * tail / density;
+        let next = if tail > 0.0 && density > 0.0 && newton > lo && newton < hi {
             newton
         } else {
             0.5 * (lo + hi)
@@ -144,6 +189,33 @@ fn quantile_on(dirs: &Directions, p: f64) -> f64 {
         d = next;
     }
     d
+}
+
+/// A first guess of the `p` quantile of |x|, |x|^2 = sum of l_k z_k^2: the scaled
+/// chi-square with the same mean and variance (Welch and Satterthwaite), its quantile by
+/// Wilson and Hilferty's cube root (None for a zero covariance).
+fn moment_guess(variances: &[f64; 3], p: f64) -> Option<f64> {
+    let l = variances.map(|v| v.max(0.0));
+    let (s1, s2) = (l.iter().sum::<f64>(), l.iter().map(|v| v * v).sum::<f64>());
+    if !(s1 > 0.0) || !(s2 > 0.0) {
+        return None;
+    }
+    let (scale, dof) = (s2 / s1, s1 * s1 / s2);
+    let k = 2.0 / (9.0 * dof);
+    let cube = 1.0 - k + normal_quantile_guess(p) * k.sqrt();
+    let chi2 = dof * cube.max(0.0).powi(3);
+    (chi2 > 0.0).then(|| (scale * chi2).sqrt())
+}
+
+/// The standard normal quantile to about 4.5e-4 (Abramowitz and Stegun 26.2.23): a
+/// starting point, never an answer.
+fn normal_quantile_guess(p: f64) -> f64 {
+    let q = if p > 0.5 { 1.0 - p } else { p };
+    let t = (-2.0 * q.max(1e-300).ln()).sqrt();
+    let z = t
+        - (2.515517 + 0.802853 * t + 0.010328 * t * t)
+            / (1.0 + 1.432788 * t + 0.189269 * t * t + 0.001308 * t * t * t);
+    if p > 0.5 { z } else { -z }
 }
 
 #[cfg(test)]
@@ -188,6 +260,33 @@ mod tests {
         let iso = Matrix3::identity() * 0.25;
         assert!((norm_stats(&iso, 0.5).0 - 0.5 * 2.0 * (2.0 / PI).sqrt()).abs() < 1e-9);
         assert!((Directions::of(&iso).cdf_pdf(1.0).0 - chi3_cdf(2.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_quantile_solves_the_cdf_from_its_moment_guess() {
+        // Isotropic, flat, rank one and rank two, tilted: the quantile is where the CDF
+        // (the directions' own, computed the other way, as 1 - tail) is p, to 1e-9, for
+        // a tail of 1e-2 and of 1e-6.
+        let tilt = Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0);
+        for diag in [
+            [1.0, 1.0, 1.0],
+            [1e-4, 1e-2, 1.0],
+            [0.0, 0.0, 4.0],
+            [0.0, 2.0, 3.0],
+        ] {
+            let cov = tilt * Matrix3::from_diagonal(&Vector3::from(diag)) * tilt.transpose();
+            let dirs = Directions::of(&cov);
+            for p in [0.99, 1.0 - 1e-6] {
+                let q = quantile_on(&dirs, p);
+                let (f, _) = dirs.cdf_pdf(q);
+                assert!((f - p).abs() < 1e-9, "{diag:?} {p}: F({q}) = {f}");
+                let guess = moment_guess(&dirs.variances, p).unwrap();
+                assert!((guess - q).abs() < 0.1 * q, "{diag:?} {p}: {guess} vs {q}");
+            }
+        }
+        assert_eq!(quantile_on(&Directions::of(&Matrix3::zeros()), 0.99), 0.0);
+        assert!((normal_quantile_guess(0.99) - 2.326_347_874).abs() < 5e-4);
+        assert!((normal_quantile_guess(0.01) + 2.326_347_874).abs() < 5e-4);
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::super::schedule::{navigation_map, predict_stm};
 use super::{CorrectionBurn, Linear};
 use crate::engine::error::EngineError;
 use crate::engine::walk::transfer_error;
-use nalgebra::{Matrix3, Matrix3xX, Matrix6xX, SymmetricEigen};
+use nalgebra::{Matrix3, Matrix3xX, SymmetricEigen};
 
 impl Linear<'_> {
     /// Burn `b` of throw `j`, at its time: the payload's deviation just after it.
@@ -21,7 +21,8 @@ impl Linear<'_> {
         let scn = self.scn;
         let fail = |err| transfer_error(scn, &catch.event, err);
         // Where the burn aims, as a deviation from the planned catch point: the catcher's
-        // estimated deviation now, carried through its planned events to the catch.
+        // estimated deviation now, carried through its planned events to the catch. The
+        // catcher's navigation error (fresh at this burn) is kept apart, as its map.
         let target = if self.station_aim {
             let cat = catch.event.station;
             let st = &mut self.stations[cat];
@@ -29,12 +30,14 @@ impl Linear<'_> {
             let changes = &self.schedule.changes[j][b];
             let psi =
                 predict_stm(self.sol, st.grav, &st.state, (tk, time_s), changes).map_err(fail)?;
-            let mut known = st.d.clone();
-            if let Some(col) = self.columns.burn(j, b, Source::CatcherNavigation) {
-                let nav = self.spec.navigation_of_station(cat);
-                add_navigation(&mut known, col, navigation_map(&nav, &st.state));
-            }
-            Some(psi.fixed_rows::<3>(0) * known)
+            let psi_r = psi.fixed_rows::<3>(0);
+            let nav = (self.spec.has_navigation()).then(|| {
+                navigation_part(
+                    &psi_r.into_owned(),
+                    &navigation_map(&self.spec.navigation_of_station(cat), &st.state),
+                )
+            });
+            Some((psi_r * &st.d, nav))
         } else {
             None
         };
@@ -48,16 +51,32 @@ impl Linear<'_> {
             .propagate_with_stm(&flown.state, tk, time_s - tk)
             .map_err(fail)?;
         let (g, keep, pinv) = reaim_maps(&phi);
-        // What the payload believes its deviation is.
-        let mut known = flown.d.clone();
-        if let Some(col) = self.columns.burn(j, b, Source::PayloadNavigation) {
-            let nav = self.spec.navigation_of_payload(throw.event.payload);
-            add_navigation(&mut known, col, navigation_map(&nav, &flown.state));
+        // The burn from what the payload believes its deviation is: its deviation, and
+        // apart, the map of its own navigation error.
+        let from_state = |rr: Matrix3<f64>, vv: Matrix3<f64>| {
+            let mut m = nalgebra::Matrix3x6::zeros();
+            m.fixed_columns_mut::<3>(0).copy_from(&rr);
+            m.fixed_columns_mut::<3>(3).copy_from(&vv);
+            m
+        };
+        let reaim = from_state(g, keep - Matrix3::identity());
+        let mut burn: Matrix3xX<f64> = reaim * &flown.d;
+        // Each fresh error of this burn enters the payload only through its 3 axes: its
+        // maps, stacked.
+        let mut fresh: Vec<Matrix3<f64>> = Vec::with_capacity(5);
+        if self.spec.has_navigation() {
+            let nav = navigation_map(
+                &self.spec.navigation_of_payload(throw.event.payload),
+                &flown.state,
+            );
+            let part = navigation_part(&reaim, &nav);
+            fresh.extend([part.0, part.1]);
         }
-        let mut burn: Matrix3xX<f64> =
-            g * known.fixed_rows::<3>(0) + (keep - Matrix3::identity()) * known.fixed_rows::<3>(3);
-        if let Some(t) = target {
+        if let Some((t, nav)) = target {
             burn += pinv * t;
+            if let Some((pos, vel)) = nav {
+                fresh.extend([pinv * pos, pinv * vel]);
+            }
         }
         // The nominal flight still arrives at the plan's miss: the correction aims that
         // away too.
@@ -68,10 +87,23 @@ impl Linear<'_> {
         // The execution error: its covariance from the burn's second moment.
         let mean = burn.column(MEAN).into_owned();
         let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
-        let second = mean * mean.transpose() + sources * sources.transpose();
-        let root = square_root(&c.error_covariance(&second));
+        let known = sources * sources.transpose()
+            + fresh
+                .iter()
+                .map(|f| f * f.transpose())
+                .sum::<Matrix3<f64>>();
+        let root = square_root(&c.error_covariance(&(mean * mean.transpose() + known)));
+        let fresh_cov = fresh
+            .iter()
+            .map(|f| f * f.transpose())
+            .sum::<Matrix3<f64>>()
+            + root * root.transpose();
+        // The burn's fresh errors (its execution and the navigation it burned on) are
+        // independent of every other source and reach nothing but this burn: their three
+        // columns carry their covariance exactly.
         if let Some(col) = self.columns.burn(j, b, Source::Correction) {
-            burn.fixed_columns_mut::<3>(col).copy_from(&root);
+            burn.fixed_columns_mut::<3>(col)
+                .copy_from(&square_root(&fresh_cov));
         }
         let (dv_mean_km_s, dv_p99_km_s) = if self.burn_stats {
             let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
@@ -91,11 +123,13 @@ impl Linear<'_> {
     }
 }
 
-/// A navigation error's six columns (from `col`) added to a deviation: what a body
-/// believes is its deviation plus that error.
-fn add_navigation(d: &mut Matrix6xX<f64>, col: usize, (pos, vel): (Matrix3<f64>, Matrix3<f64>)) {
-    d.view_mut((0, col), (3, 3)).copy_from(&pos);
-    d.view_mut((3, col + 3), (3, 3)).copy_from(&vel);
+/// What a navigation error (its position and velocity maps, per unit Gaussian) makes of
+/// `m` (3 x 6, acting on a state's deviation): its position and velocity parts.
+fn navigation_part(
+    m: &nalgebra::Matrix3x6<f64>,
+    (pos, vel): &(Matrix3<f64>, Matrix3<f64>),
+) -> (Matrix3<f64>, Matrix3<f64>) {
+    (m.fixed_columns::<3>(0) * pos, m.fixed_columns::<3>(3) * vel)
 }
 
 /// A square root L (L L^T = m) of a symmetric positive semi-definite 3 x 3 matrix.
