@@ -10,9 +10,7 @@ use super::solution::{Convergence, EventRecord, OrbitSummary, Segment, Solution,
 use super::summary::{costs_of, station_report};
 use super::walk::{Step, Walk, transfer_error, walk};
 use crate::astro::gravity::Gravity;
-use crate::astro::{
-    ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state, state_to_elements,
-};
+use crate::astro::{ArcDirection, AstroError, LambertProblem, State, Vec3, elements_to_state};
 
 mod hops;
 mod records;

@@ -51,11 +51,15 @@ pub fn resolve_hops(
         let net = Network::of(&cur, &sol, &list)?;
         let z0 = net.z0();
         let r0 = net.residual(&z0)?;
-        if r0.amax() <= tol_km {
+        let miss_km = r0.amax();
+        if miss_km <= tol_km {
             return Ok((cur, sol));
         }
-        let (z, r) = net.close(z0.clone())?;
-        if r.amax() > tol_km {
+        // Closed a thousand times better than the mission now misses: the next solve
+        // moves the ends by more than that.
+        let enough_km = 1e-3 * miss_km;
+        let (z, r) = net.close(z0.clone(), enough_km)?;
+        if r.amax() > tol_km.max(enough_km) {
             return Err(net.mismatch(&z, &r));
         }
         let updates = net.updates(&z);

@@ -186,10 +186,12 @@ impl<'a> Network<'a> {
     pub(super) fn close(
         &self,
         mut z: DVector<f64>,
+        enough_km: f64,
     ) -> Result<(DVector<f64>, DVector<f64>), EngineError> {
         let mut r = self.residual(&z)?;
+        let tol_km = self.tol_km.max(enough_km);
         for _ in 0..MAX_STEPS {
-            if r.amax() <= self.tol_km {
+            if r.amax() <= tol_km {
                 break;
             }
             let jac = self.jacobian(&z, &r)?;
