@@ -105,6 +105,13 @@ fn bench_solve(c: &mut Criterion) {
     });
 }
 
+/// A solve with its tips held to their tethers' limits, as a run's.
+fn solve_held(scn: &relay::engine::Scenario) -> relay::engine::Solution {
+    let sol = solve(scn).unwrap();
+    relay::engine::tip::check_limits(scn, &sol).unwrap();
+    sol
+}
+
 /// The base case with the Tether Boost Facility beside it, catching and tossing a free
 /// payload at given times (no passages to find): what a tip's catch and toss add to a
 /// solve; and the facility's own mission, its passages found, from its script.
@@ -140,11 +147,7 @@ fn bench_tether(c: &mut Criterion) {
     });
     // The catch and toss at times as they stand: the solve and the limits, as a run's.
     c.bench_function("solve_base_case_6_4_with_tether_catch_and_toss", |b| {
-        b.iter(|| {
-            let sol = solve(black_box(&tipped)).unwrap();
-            relay::engine::tip::check_limits(&tipped, &sol).unwrap();
-            sol
-        })
+        b.iter(|| solve_held(black_box(&tipped)))
     });
     // The catch and toss's own cost: the tipped solve less the idle one, the two timed in
     // turn so that the machine's drift falls on both alike.
@@ -155,9 +158,7 @@ fn bench_tether(c: &mut Criterion) {
                 let t0 = std::time::Instant::now();
                 black_box(solve(black_box(&idle)).unwrap());
                 let t1 = std::time::Instant::now();
-                let sol = solve(black_box(&tipped)).unwrap();
-                relay::engine::tip::check_limits(&tipped, &sol).unwrap();
-                black_box(sol);
+                black_box(solve_held(black_box(&tipped)));
                 let t2 = std::time::Instant::now();
                 without += t1 - t0;
                 with += t2 - t1;
@@ -189,11 +190,7 @@ fn bench_tip_exchanges(c: &mut Criterion) {
         b.iter(|| solve(black_box(&ideal)).unwrap())
     });
     c.bench_function("solve_base_case_6_4_tether_plan_at_tips", |b| {
-        b.iter(|| {
-            let sol = solve(black_box(&tips)).unwrap();
-            relay::engine::tip::check_limits(&tips, &sol).unwrap();
-            sol
-        })
+        b.iter(|| solve_held(black_box(&tips)))
     });
 }
 

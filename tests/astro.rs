@@ -533,3 +533,39 @@ fn val_min_radius_on_arc() {
     let end = propagate(&s0, 0.25 * period, MU).unwrap().r_km.norm();
     assert!(rel(part, end) < 1e-12 && part > rp);
 }
+
+#[test]
+fn val_an_orbit_s_shape_from_its_state_is_its_written_size_and_shape() {
+    // Written elements (elliptic, circular, equatorial, and one hyperbola) flown to a
+    // state: the shape read back is the written a and e, the very numbers the full
+    // elements give, with no angles; a state on a line through the centre has none.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut written: Vec<Elements> = (0..50).map(|_| random_elliptic(&mut rng)).collect();
+    written[1].e = 0.0;
+    written[2].i_rad = 0.0;
+    written.push(Elements {
+        a_km: -20000.0,
+        e: 1.4,
+        i_rad: 0.3,
+        raan_rad: 1.0,
+        argp_rad: 2.0,
+        nu_rad: 0.4,
+    });
+    for el in written {
+        let s = elements_to_state(&el, MU).unwrap();
+        let shape = state_to_shape(&s, MU).unwrap();
+        let full = state_to_elements(&s, MU).unwrap();
+        assert!(rel(shape.a_km, el.a_km) < 1e-11, "{el:?} -> {shape:?}");
+        assert!((shape.e - el.e).abs() < 1e-11, "{el:?} -> {shape:?}");
+        assert_eq!((shape.a_km, shape.e), (full.a_km, full.e));
+        assert_eq!(
+            [shape.i_rad, shape.raan_rad, shape.argp_rad, shape.nu_rad],
+            [0.0; 4]
+        );
+    }
+    let line = State {
+        r_km: Vec3::new(7000.0, 0.0, 0.0),
+        v_km_s: Vec3::new(3.0, 0.0, 0.0),
+    };
+    assert!(state_to_shape(&line, MU).is_err());
+}

@@ -198,12 +198,19 @@ fn shape(state: &State, mu_km3_s2: f64) -> Result<Shape, AstroError> {
     })
 }
 
-/// The semi-major axis (km) and eccentricity of the orbit through `state`, bit for bit
-/// those of [`state_to_elements`], without its angles (no trigonometry): what a summary
-/// of an orbit's size and shape needs.
-pub fn state_to_shape(state: &State, mu_km3_s2: f64) -> Result<(f64, f64), AstroError> {
+/// The size and shape of the orbit through `state` (its `a_km` and `e` bit for bit those
+/// of [`state_to_elements`]) as elements whose angles are zero, computed without
+/// trigonometry: for what reads only the size and shape (energy, apsides, period).
+pub fn state_to_shape(state: &State, mu_km3_s2: f64) -> Result<Elements, AstroError> {
     let s = shape(state, mu_km3_s2)?;
-    Ok((s.a_km, s.e))
+    Ok(Elements {
+        a_km: s.a_km,
+        e: s.e,
+        i_rad: 0.0,
+        raan_rad: 0.0,
+        argp_rad: 0.0,
+        nu_rad: 0.0,
+    })
 }
 
 /// Classical elements from position and velocity, with the singular cases resolved

@@ -204,7 +204,7 @@ fn campaign_problem(e: &EngineError, traffic: &Origin, maintain: Option<&Origin>
 /// A spinner on stderr while a mission is solved under J2 (long arcs of many revolutions
 /// are integrated for minutes), with the time it has taken.
 fn solving_spinner(prog: &Program) -> indicatif::ProgressBar {
-    let ops: usize = prog.scenario.payloads.iter().map(|p| p.ops.len()).sum();
+    let ops = prog.scenario.operations();
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_style(
         indicatif::ProgressStyle::with_template("{spinner} solving {msg} under J2 ({elapsed})")

@@ -72,7 +72,7 @@ fn summary(prog: &Program) -> String {
             )
         }
         None => {
-            let ops: usize = scn.payloads.iter().map(|p| p.ops.len()).sum();
+            let ops = scn.operations();
             format!(
                 "{stations}, {}, {}",
                 counted(scn.payloads.len(), "payload"),

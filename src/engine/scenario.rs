@@ -456,6 +456,11 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// How many operations its payloads have together.
+    pub fn operations(&self) -> usize {
+        self.payloads.iter().map(|p| p.ops.len()).sum()
+    }
+
     /// The ballistic coefficient of station `s` alone (without payloads), m^2/kg.
     pub fn station_ballistic_m2_kg(&self, s: usize) -> f64 {
         self.stations[s]

@@ -5,7 +5,7 @@ use super::plan::Event;
 use crate::astro::gravity::Gravity;
 use crate::astro::manoeuvre::Apse;
 use crate::astro::thrust::{ThrustLaw, fly};
-use crate::astro::{AstroError, Elements, State, Vec3};
+use crate::astro::{AstroError, Elements, State, Vec3, state_to_shape};
 use serde::{Deserialize, Serialize};
 
 /// Shape and energy of an orbit, as the station reports list them.
@@ -38,16 +38,7 @@ impl OrbitSummary {
     /// The summary of the osculating orbit through `state` (two-body energy; the
     /// elements' own numbers, without their angles).
     pub fn of_state(state: &State, mu_km3_s2: f64) -> Result<Self, AstroError> {
-        let (a_km, e) = crate::astro::state_to_shape(state, mu_km3_s2)?;
-        let el = Elements {
-            a_km,
-            e,
-            i_rad: 0.0,
-            raan_rad: 0.0,
-            argp_rad: 0.0,
-            nu_rad: 0.0,
-        };
-        Ok(Self::of(&el, mu_km3_s2))
+        Ok(Self::of(&state_to_shape(state, mu_km3_s2)?, mu_km3_s2))
     }
 
     /// The osculating summary of `state` with `grav`'s conserved energy (its two-body

@@ -98,11 +98,10 @@ impl Solver<'_> {
         if ev.tip.is_none() || ev.partner != usize::MAX {
             return Ok((ev.tof_s, None));
         }
-        let (a_km, ecc) = crate::astro::state_to_shape(&self.departure[e], self.mu)
+        let el = crate::astro::state_to_shape(&self.departure[e], self.mu)
             .map_err(|err| self.transfer_error(e, err))?;
-        Ok(if ecc < 1.0 {
-            let period_s = std::f64::consts::TAU * (a_km.powi(3) / self.mu).sqrt();
-            (period_s, Some(a_km * (1.0 - ecc)))
+        Ok(if el.e < 1.0 {
+            (el.period_s(self.mu), Some(el.rp_km()))
         } else {
             (0.0, None)
         })

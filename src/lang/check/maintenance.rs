@@ -550,13 +550,7 @@ impl Checker<'_> {
         }
         if repeat {
             // Each cycle flies every operation again, and up to two restore burns a station.
-            let ops: usize = self
-                .program
-                .scenario
-                .payloads
-                .iter()
-                .map(|p| p.ops.len())
-                .sum();
+            let ops = self.program.scenario.operations();
             let per_cycle = ops.saturating_add(2 * self.program.scenario.stations.len());
             let outer = std::mem::replace(&mut self.src, o.src.clone());
             let over = self.over_campaign_limit(o.span, per_cycle, c.cycles);

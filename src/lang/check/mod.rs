@@ -336,13 +336,7 @@ impl<'l> Checker<'l> {
                     .or_else(|| p.op_origins.get(i)?.first().cloned())
             })
             .collect();
-        let ops: usize = self
-            .program
-            .scenario
-            .payloads
-            .iter()
-            .map(|p| p.ops.len())
-            .sum();
+        let ops = self.program.scenario.operations();
         if ops > MAX_OPERATIONS
             && let Some(o) = self.program.op_origins.iter().flatten().nth(MAX_OPERATIONS)
         {

@@ -30,14 +30,9 @@ impl Linear<'_> {
             let changes = &self.schedule.changes[j][b];
             let psi =
                 predict_stm(self.sol, st.grav, &st.state, (tk, time_s), changes).map_err(fail)?;
-            let psi_r = psi.fixed_rows::<3>(0);
-            let nav = (self.spec.has_navigation()).then(|| {
-                navigation_part(
-                    &psi_r.into_owned(),
-                    &navigation_map(&self.spec.navigation_of_station(cat), &st.state),
-                )
-            });
-            Some((psi_r * &st.d, nav))
+            let psi_r = psi.fixed_rows::<3>(0).into_owned();
+            let nav = navigation_map(&self.spec.navigation_of_station(cat), &st.state);
+            Some((psi_r * &st.d, navigation_covariance(&psi_r, &nav)))
         } else {
             None
         };
@@ -52,31 +47,22 @@ impl Linear<'_> {
             .map_err(fail)?;
         let (g, keep, pinv) = reaim_maps(&phi);
         // The burn from what the payload believes its deviation is: its deviation, and
-        // apart, the map of its own navigation error.
-        let from_state = |rr: Matrix3<f64>, vv: Matrix3<f64>| {
-            let mut m = nalgebra::Matrix3x6::zeros();
-            m.fixed_columns_mut::<3>(0).copy_from(&rr);
-            m.fixed_columns_mut::<3>(3).copy_from(&vv);
-            m
-        };
-        let reaim = from_state(g, keep - Matrix3::identity());
+        // apart, the covariance its own navigation error gives the burn (and the
+        // catcher's, through the aim), each fresh at this burn.
+        let mut reaim = nalgebra::Matrix3x6::zeros();
+        reaim.fixed_columns_mut::<3>(0).copy_from(&g);
+        reaim
+            .fixed_columns_mut::<3>(3)
+            .copy_from(&(keep - Matrix3::identity()));
         let mut burn: Matrix3xX<f64> = reaim * &flown.d;
-        // Each fresh error of this burn enters the payload only through its 3 axes: its
-        // maps, stacked.
-        let mut fresh: Vec<Matrix3<f64>> = Vec::with_capacity(5);
-        if self.spec.has_navigation() {
-            let nav = navigation_map(
-                &self.spec.navigation_of_payload(throw.event.payload),
-                &flown.state,
-            );
-            let part = navigation_part(&reaim, &nav);
-            fresh.extend([part.0, part.1]);
-        }
-        if let Some((t, nav)) = target {
+        let nav = navigation_map(
+            &self.spec.navigation_of_payload(throw.event.payload),
+            &flown.state,
+        );
+        let mut navigation = navigation_covariance(&reaim, &nav);
+        if let Some((t, catcher)) = target {
             burn += pinv * t;
-            if let Some((pos, vel)) = nav {
-                fresh.extend([pinv * pos, pinv * vel]);
-            }
+            navigation += pinv * catcher * pinv.transpose();
         }
         // The nominal flight still arrives at the plan's miss: the correction aims that
         // away too.
@@ -87,17 +73,9 @@ impl Linear<'_> {
         // The execution error: its covariance from the burn's second moment.
         let mean = burn.column(MEAN).into_owned();
         let sources = burn.columns(MEAN + 1, burn.ncols() - MEAN - 1);
-        let known = sources * sources.transpose()
-            + fresh
-                .iter()
-                .map(|f| f * f.transpose())
-                .sum::<Matrix3<f64>>();
+        let known = sources * sources.transpose() + navigation;
         let root = square_root(&c.error_covariance(&(mean * mean.transpose() + known)));
-        let fresh_cov = fresh
-            .iter()
-            .map(|f| f * f.transpose())
-            .sum::<Matrix3<f64>>()
-            + root * root.transpose();
+        let fresh_cov = navigation + root * root.transpose();
         // The burn's fresh errors (its execution and the navigation it burned on) are
         // independent of every other source and reach nothing but this burn: their three
         // columns carry their covariance exactly.
@@ -123,13 +101,14 @@ impl Linear<'_> {
     }
 }
 
-/// What a navigation error (its position and velocity maps, per unit Gaussian) makes of
-/// `m` (3 x 6, acting on a state's deviation): its position and velocity parts.
-fn navigation_part(
+/// The covariance a navigation error (its position and velocity maps, per unit
+/// Gaussian) gives `m` (3 x 6, acting on a state's deviation); zero for exact knowledge.
+fn navigation_covariance(
     m: &nalgebra::Matrix3x6<f64>,
     (pos, vel): &(Matrix3<f64>, Matrix3<f64>),
-) -> (Matrix3<f64>, Matrix3<f64>) {
-    (m.fixed_columns::<3>(0) * pos, m.fixed_columns::<3>(3) * vel)
+) -> Matrix3<f64> {
+    let (p, v) = (m.fixed_columns::<3>(0) * pos, m.fixed_columns::<3>(3) * vel);
+    p * p.transpose() + v * v.transpose()
 }
 
 /// A square root L (L L^T = m) of a symmetric positive semi-definite 3 x 3 matrix.
