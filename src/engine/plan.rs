@@ -4,8 +4,9 @@
 use super::error::EngineError;
 use super::scenario::{Scenario, Timing};
 use super::tether::Phase;
-use petgraph::graph::DiGraph;
 use serde::{Deserialize, Serialize};
+
+mod scc;
 
 /// Ejection or attachment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -150,7 +151,8 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
 /// own order).
 fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
     let n_st = scn.stations.len();
-    let mut raw = Vec::new();
+    // At most two events an operation.
+    let mut raw = Vec::with_capacity(scn.payloads.iter().map(|p| 2 * p.ops.len()).sum());
     for (pi, p) in scn.payloads.iter().enumerate() {
         if p.at >= n_st {
             return Err(EngineError::BadReference(format!(
@@ -523,38 +525,21 @@ fn linked_events(
 
 /// The strongly connected components of the events' dependencies, in topological order.
 fn components(events: &[Event]) -> Vec<Component> {
-    // Dependencies: u -> v when v needs u.
-    let mut g = DiGraph::<(), ()>::with_capacity(events.len(), 3 * events.len());
-    let nodes: Vec<_> = (0..events.len()).map(|_| g.add_node(())).collect();
-    for (v, ev) in events.iter().enumerate() {
-        if let Some(u) = ev.prev_at_station {
-            g.add_edge(nodes[u], nodes[v], ());
-        }
+    let deps = |v: usize| {
+        let ev = &events[v];
         // A toss aims at nothing; a free payload's first catch follows no throw.
-        match ev.kind {
-            EventKind::Attachment if ev.partner != usize::MAX => {
-                g.add_edge(nodes[ev.partner], nodes[v], ());
-            }
-            EventKind::Ejection if ev.tip.is_none() => {
-                if let Some(u) = events[ev.partner].prev_at_station {
-                    g.add_edge(nodes[u], nodes[v], ());
-                }
-            }
-            _ => {}
-        }
-    }
-    // Kosaraju's algorithm is iterative (petgraph's Tarjan recurses once per event, which
-    // overflows the stack on missions of 10^5 events).
-    let mut sccs = petgraph::algo::kosaraju_scc(&g);
-    sccs.reverse(); // kosaraju_scc yields reverse topological order
-    sccs.into_iter()
-        .map(|scc| {
-            let mut ev: Vec<usize> = scc.into_iter().map(|n| n.index()).collect();
-            ev.sort_unstable();
-            Component {
-                cyclic: ev.len() > 1,
-                events: ev,
-            }
+        let other = match ev.kind {
+            EventKind::Attachment if ev.partner != usize::MAX => Some(ev.partner),
+            EventKind::Ejection if ev.tip.is_none() => events[ev.partner].prev_at_station,
+            _ => None,
+        };
+        [ev.prev_at_station, other]
+    };
+    scc::components(events.len(), deps)
+        .into_iter()
+        .map(|events| Component {
+            cyclic: events.len() > 1,
+            events,
         })
         .collect()
 }
