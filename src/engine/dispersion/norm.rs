@@ -58,24 +58,27 @@ impl Directions {
         self.nodes.iter().map(|&(w, q)| q * f(w)).sum()
     }
 
-    /// P(|x| > d) and the density of |x| at d: the chi_3 tail's average, taken as its
-    /// own complement so that a far quantile keeps its digits.
-    fn survival_pdf(&self, d: f64) -> (f64, f64) {
+    /// P(|x| > d), the density of |x| at d and the density's derivative in d: the chi_3
+    /// tail's average, taken as its own complement so that a far quantile keeps its digits.
+    fn survival_pdf(&self, d: f64) -> (f64, f64, f64) {
         let c = (2.0 / PI).sqrt();
-        self.nodes.iter().fold((0.0, 0.0), |(s, dp), &(w, q)| {
-            if w <= 0.0 {
-                return (s, dp);
-            }
-            let t = d / w;
-            if t > 7.0 {
-                return (s, dp);
-            }
-            let e = (-0.5 * t * t).exp();
-            (
-                s + q * (libm::erfc(t / SQRT_2) + c * t * e),
-                dp + q * c * t * t * e / w,
-            )
-        })
+        self.nodes
+            .iter()
+            .fold((0.0, 0.0, 0.0), |(s, f, df), &(w, q)| {
+                if w <= 0.0 {
+                    return (s, f, df);
+                }
+                let t = d / w;
+                if t > 7.0 {
+                    return (s, f, df);
+                }
+                let e = (-0.5 * t * t).exp();
+                (
+                    s + q * (libm::erfc(t / SQRT_2) + c * t * e),
+                    f + q * c * t * t * e / w,
+                    df + q * c * t * (2.0 - t * t) * e / (w * w),
+                )
+            })
     }
 
     /// P(|x| <= d) and its derivative in d.
@@ -103,8 +106,8 @@ impl Directions {
 /// The mean and the `p` quantile (0 < p < 1) of |x| for x ~ N(0, cov), on one set of
 /// directions. The mean is E[chi_3] times the average over directions u of sqrt(u' C u),
 /// since x = |z| C^(1/2) u with |z| and u independent; the quantile solves the CDF, the
-/// average of the chi_3 CDF at d / sqrt(u' C u), by Newton's method kept inside a bracket
-/// that bisection shrinks when a step leaves it, to 1e-8 relative.
+/// average of the chi_3 CDF at d / sqrt(u' C u), by Halley's method kept inside a bracket
+/// that bisection shrinks when a step leaves it, to about 1e-9 relative.
 pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
     let dirs = Directions::of(cov);
     let mean = 2.0 * (2.0 / PI).sqrt() * dirs.average(|w| w);
@@ -153,11 +156,12 @@ pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64
     (lo + tail, 0.5 * (a + b))
 }
 
-/// The `p` quantile of |x| on `dirs`: Newton's method on the logarithm of the tail
+/// The `p` quantile of |x| on `dirs`: Halley's method on the logarithm of the tail
 /// P(|x| > d), which is close to a parabola in d (so the steps stay good far from the
 /// answer), from the Wilson-Hilferty quantile of the chi-square distribution with the
 /// length's first two moments; kept inside a bracket that bisection shrinks when a step
-/// leaves it, to 1e-8 relative.
+/// leaves it. Halley's steps shrink as their cubes: a step below 1e-3 of d leaves an
+/// error of about 1e-9 of d, so the guess (within a few per cent) takes two evaluations.
 fn quantile_on(dirs: &Directions, p: f64) -> f64 {
     let w_max = dirs.nodes.iter().map(|n| n.0).fold(0.0, f64::max);
     if w_max <= 0.0 {
@@ -170,20 +174,23 @@ fn quantile_on(dirs: &Directions, p: f64) -> f64 {
         .filter(|d| *d > lo && *d < hi)
         .unwrap_or_else(|| 2.0 * dirs.average(|w| w));
     for _ in 0..100 {
-        let (tail, density) = dirs.survival_pdf(d);
+        let (tail, density, slope) = dirs.survival_pdf(d);
         if tail > 1.0 - p {
             lo = d;
         } else {
             hi = d;
         }
-        // d ln(tail) / dd = -density / tail.
-        let newton = d + (tail.ln() - target) * tail / density;
-        let next = if tail > 0.0 && density > 0.0 && newton > lo && newton < hi {
-            newton
+        // g = ln(tail) - target, g' = -density / tail, g'' = -slope / tail - g'^2.
+        let g = tail.ln() - target;
+        let g1 = -density / tail;
+        let g2 = -slope / tail - g1 * g1;
+        let halley = d - 2.0 * g * g1 / (2.0 * g1 * g1 - g * g2);
+        let next = if tail > 0.0 && density > 0.0 && halley > lo && halley < hi {
+            halley
         } else {
             0.5 * (lo + hi)
         };
-        if (next - d).abs() <= 1e-8 * d || hi - lo <= 1e-12 * hi {
+        if (next - d).abs() <= 1e-3 * d || hi - lo <= 1e-12 * hi {
             return next;
         }
         d = next;
@@ -265,8 +272,8 @@ mod tests {
     #[test]
     fn the_quantile_solves_the_cdf_from_its_moment_guess() {
         // Isotropic, flat, rank one and rank two, tilted: the quantile is where the CDF
-        // (the directions' own, computed the other way, as 1 - tail) is p, to 1e-9, for
-        // a tail of 1e-2 and of 1e-6.
+        // (the directions' own, computed the other way, as 1 - tail) is p, to a millionth
+        // of the tail, for a tail of 1e-2 and of 1e-6.
         let tilt = Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0);
         for diag in [
             [1.0, 1.0, 1.0],
@@ -279,7 +286,10 @@ mod tests {
             for p in [0.99, 1.0 - 1e-6] {
                 let q = quantile_on(&dirs, p);
                 let (f, _) = dirs.cdf_pdf(q);
-                assert!((f - p).abs() < 1e-9, "{diag:?} {p}: F({q}) = {f}");
+                assert!(
+                    (f - p).abs() < 1e-6 * (1.0 - p),
+                    "{diag:?} {p}: F({q}) = {f}"
+                );
                 let guess = moment_guess(&dirs.variances, p).unwrap();
                 assert!((guess - q).abs() < 0.1 * q, "{diag:?} {p}: {guess} vs {q}");
             }
