@@ -39,7 +39,7 @@ fn val_sizing_follows_the_events_and_the_material() {
             continue;
         }
         // Moravec, with erf from its Maclaurin series below 3 and from erfc's asymptotic
-        // series above (the engine's comes from libm).
+        // series above (the engine's comes from the C library).
         let vr = fastest / vc;
         let erf = if vr < 3.0 {
             let (mut term, mut sum, mut k) = (vr, vr, 0.0);

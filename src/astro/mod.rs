@@ -14,6 +14,8 @@ pub mod design;
 pub mod dop853;
 /// Classical elements and Cartesian states, each from the other.
 pub mod elements;
+/// The error function and its complement.
+pub mod erf;
 /// The force models beyond J2: zonal terms, drag, the Moon and Sun.
 pub mod force;
 /// The one interface over every dynamics: propagate, throw, shoot, re-aim, sample.

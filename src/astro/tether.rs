@@ -50,7 +50,7 @@ impl Material {
     /// `tip_speed_km_s` (Moravec): m_tip sqrt(pi) VR exp(VR^2) erf(VR), VR = v_tip / V_c.
     pub fn least_tether_kg(&self, tip_kg: f64, tip_speed_km_s: f64) -> f64 {
         let vr = tip_speed_km_s / self.characteristic_velocity_km_s();
-        tip_kg * std::f64::consts::PI.sqrt() * vr * (vr * vr).exp() * libm::erf(vr)
+        tip_kg * std::f64::consts::PI.sqrt() * vr * (vr * vr).exp() * crate::astro::erf::erf(vr)
     }
 }
 

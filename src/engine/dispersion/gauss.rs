@@ -30,7 +30,7 @@ const CERTAIN: f64 = 1e-12;
 
 /// The standard normal CDF.
 pub fn normal_cdf(x: f64) -> f64 {
-    0.5 * libm::erfc(-x / SQRT_2)
+    0.5 * crate::astro::erf::erfc(-x / SQRT_2)
 }
 
 /// The CDF of the chi distribution with 3 degrees of freedom (the length of a standard
@@ -39,7 +39,7 @@ pub fn chi3_cdf(t: f64) -> f64 {
     if t <= 0.0 {
         return 0.0;
     }
-    libm::erf(t / SQRT_2) - (2.0 / PI).sqrt() * t * (-0.5 * t * t).exp()
+    crate::astro::erf::erf(t / SQRT_2) - (2.0 / PI).sqrt() * t * (-0.5 * t * t).exp()
 }
 
 /// The Gauss-Legendre nodes and weights on [-1, 1], computed once by Newton's method on
@@ -263,7 +263,7 @@ pub fn ball_probability(mean: &Vector3<f64>, cov: &Matrix3<f64>, radius: f64) ->
             if sd3 <= 1e-300 {
                 f64::from(m[2].abs() <= rho2)
             } else if m[2] == 0.0 {
-                libm::erf(rho2 / (sd3 * SQRT_2))
+                crate::astro::erf::erf(rho2 / (sd3 * SQRT_2))
             } else {
                 normal_cdf((rho2 - m[2]) / sd3) - normal_cdf((-rho2 - m[2]) / sd3)
             }

@@ -74,7 +74,7 @@ impl Directions {
                 }
                 let e = (-0.5 * t * t).exp();
                 (
-                    s + q * (libm::erfc(t / SQRT_2) + c * t * e),
+                    s + q * (crate::astro::erf::erfc(t / SQRT_2) + c * t * e),
                     f + q * c * t * t * e / w,
                     df + q * c * t * (2.0 - t * t) * e / (w * w),
                 )
@@ -96,7 +96,7 @@ impl Directions {
             }
             let e = (-0.5 * t * t).exp();
             (
-                p + q * (libm::erf(t / SQRT_2) - c * t * e),
+                p + q * (crate::astro::erf::erf(t / SQRT_2) - c * t * e),
                 dp + q * c * t * t * e / w,
             )
         })
