@@ -52,6 +52,9 @@ pub(super) struct End {
     /// The last centre flown, by its time: a Jacobian's phase and spin columns, and the
     /// line search's, ask it again at the same time.
     last: Cell<Option<(f64, State)>>,
+    /// The last point, by its time, phase and spin change: the columns of the other end's
+    /// unknowns ask it again unchanged.
+    last_point: Cell<Option<([u64; 3], State)>>,
 }
 
 impl End {
@@ -75,6 +78,7 @@ impl End {
             arm,
             auto: autos.iter().position(|&a| a == s),
             last: Cell::new(None),
+            last_point: Cell::new(None),
         }
     }
 
@@ -101,14 +105,26 @@ impl End {
         phase_rad: Option<f64>,
         dspin_rad_s: f64,
     ) -> Result<State, AstroError> {
+        let key = [
+            t_s.to_bits(),
+            phase_rad.unwrap_or(f64::NAN).to_bits(),
+            dspin_rad_s.to_bits(),
+        ];
+        if let Some((k, p)) = self.last_point.get()
+            && k == key
+        {
+            return Ok(p);
+        }
         let c = self.centre(t_s)?;
-        Ok(match (self.arm, phase_rad) {
+        let p = match (self.arm, phase_rad) {
             (Some((mut arm, prograde)), Some(ph)) => {
                 arm.spin_rad_s += dspin_rad_s;
                 arm.tip(&c, &Pointing::at_phase(&c, ph, prograde))
             }
             _ => c,
-        })
+        };
+        self.last_point.set(Some((key, p)));
+        Ok(p)
     }
 
     /// Its spin's change in `z` (zero unless it is solved).
@@ -273,7 +289,8 @@ impl<'a> HopModel<'a> {
     ) -> Result<Vec<f64>, AstroError> {
         let (arr, meet) = self.flight(x, dspin, shift_s)?;
         let miss = arr.r_km - meet.r_km;
-        let mut r = vec![miss.x, miss.y, miss.z];
+        let mut r = Vec::with_capacity(self.rows());
+        r.extend([miss.x, miss.y, miss.z]);
         if self.hop.catch_rad.is_some() {
             let c = (arr.v_km_s - meet.v_km_s) * SPEED_SCALE_S;
             r.extend([c.x, c.y, c.z]);

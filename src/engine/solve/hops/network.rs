@@ -122,7 +122,7 @@ impl<'a> Network<'a> {
     }
 
     pub(super) fn residual(&self, z: &DVector<f64>) -> Result<DVector<f64>, EngineError> {
-        let mut r = Vec::new();
+        let mut r = Vec::with_capacity(self.hops.iter().map(HopModel::rows).sum());
         for k in 0..self.hops.len() {
             r.extend(self.hop_residual(k, z)?);
         }
