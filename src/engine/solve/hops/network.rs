@@ -146,8 +146,9 @@ impl<'a> Network<'a> {
             .map(|kind| if kind == 0 { 1e-3 } else { 1e-7 })
             .collect();
         steps.extend(self.autos.iter().map(|(_, w)| 1e-6 * w.max(1e-6)));
+        // One perturbed copy, each unknown moved and put back in turn.
+        let mut zp = z.clone();
         for (c, step) in steps.into_iter().enumerate() {
-            let mut zp = z.clone();
             zp[c] += step;
             for k in self.touched(c) {
                 let rp = self.hop_residual(k, &zp)?;
@@ -155,6 +156,7 @@ impl<'a> Network<'a> {
                     jac[(rows[k] + i, c)] = (v - r[rows[k] + i]) / step;
                 }
             }
+            zp[c] = z[c];
         }
         Ok(jac)
     }
