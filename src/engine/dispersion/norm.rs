@@ -185,12 +185,12 @@ fn quantile_on(dirs: &Directions, p: f64) -> f64 {
         let g1 = -density / tail;
         let g2 = -slope / tail - g1 * g1;
         let halley = d - 2.0 * g * g1 / (2.0 * g1 * g1 - g * g2);
-        let next = if tail > 0.0 && density > 0.0 && halley > lo && halley < hi {
-            halley
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - d).abs() <= 1e-3 * d || hi - lo <= 1e-12 * hi {
+        let stepped = tail > 0.0 && density > 0.0 && halley > lo && halley < hi;
+        let next = if stepped { halley } else { 0.5 * (lo + hi) };
+        // Only Halley's step leaves the cube of itself; a bisection's leaves half the
+        // bracket, so it ends only when the bracket is tight.
+        let done = if stepped { 1e-3 * d } else { 1e-9 * d };
+        if (next - d).abs() <= done || hi - lo <= 1e-12 * hi {
             return next;
         }
         d = next;

@@ -8,7 +8,7 @@
 /// Written here rather than taken from petgraph: its Tarjan recurses once per node (a
 /// mission of 10^5 events overflows the stack), and its Kosaraju needs the graph built
 /// and both directions walked; the solver finds these components on every solve, where
-/// that was a fifth of a small mission's time. Tarjan's own order is the one needed: a
+/// building the graph was a fifth of a small mission's instructions. Tarjan's own order is the one needed: a
 /// component is complete only after every component it reaches, its dependencies.
 pub(super) fn components<const K: usize>(
     n: usize,
