@@ -112,8 +112,9 @@ impl Pointing {
         let normal = centre.r_km.cross(&centre.v_km_s).normalize();
         let axis = if prograde { normal } else { -normal };
         let ahead = axis.cross(&up);
+        let (sin, cos) = phase_rad.sin_cos();
         Self {
-            arm: up * phase_rad.cos() + ahead * phase_rad.sin(),
+            arm: up * cos + ahead * sin,
             axis,
         }
     }

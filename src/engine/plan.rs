@@ -6,7 +6,10 @@ use super::scenario::{Scenario, Timing};
 use super::tether::Phase;
 use serde::{Deserialize, Serialize};
 
+mod loads;
 mod scc;
+
+use loads::Loads;
 
 /// Ejection or attachment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -69,11 +72,12 @@ impl Event {
     }
 }
 
-/// A strongly connected component of the event graph.
+/// A strongly connected component of the event graph: its events are
+/// [`EventGraph::members`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Component {
-    /// Event indices, in time order.
-    pub events: Vec<usize>,
+    /// Where its events are in the graph's `order`.
+    pub range: std::ops::Range<usize>,
     /// Whether the events depend on each other in a cycle.
     pub cyclic: bool,
 }
@@ -85,6 +89,8 @@ pub struct EventGraph {
     pub events: Vec<Event>,
     /// Components in topological order.
     pub components: Vec<Component>,
+    /// The events of every component, component after component (each's in time order).
+    pub order: Vec<usize>,
     /// For each station, its last event (None if it has none).
     pub last_at_station: Vec<Option<usize>>,
     /// For each station, its ballistic coefficient with what it carries at t = 0, m^2/kg.
@@ -96,6 +102,11 @@ impl EventGraph {
     /// the target station before the arrival.
     pub fn target_dependency(&self, e: usize) -> Option<usize> {
         self.events[self.events[e].partner].prev_at_station
+    }
+
+    /// The events of component `c`, in time order.
+    pub fn members(&self, c: &Component) -> &[usize] {
+        &self.order[c.range.clone()]
     }
 
     /// Number of components that needed iteration.
@@ -124,12 +135,12 @@ struct Raw {
 
 /// Checks a resolved scenario and builds its event graph.
 pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
-    let raw = raw_events(scn)?;
+    let (raw, order) = raw_events(scn)?;
     let mut loads = Loads::of(scn, &raw)?;
     let initial_ballistic_m2_kg: Vec<f64> = (0..scn.stations.len())
         .map(|s| loads.cda_m2[s] / loads.mass_kg[s])
         .collect();
-    let (events, last_at_station) = linked_events(scn, &raw, &mut loads);
+    let (events, last_at_station) = linked_events(scn, order.iter().map(|&i| &raw[i]), &mut loads);
     for (s, m) in loads.mass_kg.iter().enumerate() {
         if !(scn.stations[s].mass_kg > 0.0) || !m.is_finite() {
             return Err(EngineError::BadReference(format!(
@@ -138,18 +149,20 @@ pub fn build_graph(scn: &Scenario) -> Result<EventGraph, EngineError> {
             )));
         }
     }
-    let components = components(&events);
+    let (components, order) = components(&events);
     Ok(EventGraph {
         events,
         components,
+        order,
         last_at_station,
         initial_ballistic_m2_kg,
     })
 }
 
-/// Every payload's throws and catches, checked, in time order (then payload, then its
-/// own order).
-fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
+/// Every payload's throws and catches, checked, payload by payload (each payload's in its
+/// own order, which is its time order), and the order of their indices in time (then
+/// payload, then its own order).
+fn raw_events(scn: &Scenario) -> Result<(Vec<Raw>, Vec<usize>), EngineError> {
     let n_st = scn.stations.len();
     // At most two events an operation.
     let mut raw = Vec::with_capacity(scn.payloads.iter().map(|p| 2 * p.ops.len()).sum());
@@ -211,13 +224,25 @@ fn raw_events(scn: &Scenario) -> Result<Vec<Raw>, EngineError> {
             at = op.target;
         }
     }
-    raw.sort_by(|a, b| {
-        a.time_s
-            .total_cmp(&b.time_s)
-            .then(a.payload.cmp(&b.payload))
-            .then(a.seq.cmp(&b.seq))
-    });
-    Ok(raw)
+    // The keys sorted, not the events: a key is a third of an event's size, and its
+    // comparison three integer ones. Each (time, payload, seq) is an event's own.
+    let mut keys: Vec<(u64, usize, usize, usize)> = raw
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (total_order_key(r.time_s), r.payload, r.seq, i))
+        .collect();
+    keys.sort_unstable();
+    Ok((raw, keys.iter().map(|k| k.3).collect()))
+}
+
+/// An integer that orders as `f64::total_cmp` orders `x`.
+fn total_order_key(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
 }
 
 /// The catches and tosses of payload `pi`, whose operations are all at tethers' tips, at
@@ -385,77 +410,11 @@ fn check_op(scn: &Scenario, pi: usize, k: usize, at: usize) -> Result<(f64, f64)
     Ok((wait_s, tof_s))
 }
 
-/// What each station carries: its mass and Cd A now, and the payloads that board or leave
-/// later (at the station's velocity), in time order.
-struct Loads {
-    mass_kg: Vec<f64>,
-    cda_m2: Vec<f64>,
-    /// (time, station, mass, Cd A) added.
-    changes: Vec<(f64, usize, f64, f64)>,
-}
-
-impl Loads {
-    /// The stations' loads at t = 0: own mass plus the payloads that start on them.
-    fn of(scn: &Scenario, raw: &[Raw]) -> Result<Self, EngineError> {
-        let n_st = scn.stations.len();
-        let mut mass_kg: Vec<f64> = scn.stations.iter().map(|s| s.total_mass_kg()).collect();
-        // Cd A (m^2) likewise: B m of the station (with its tether) and of each payload it
-        // carries.
-        let mut cda_m2: Vec<f64> = (0..n_st)
-            .map(|s| scn.station_ballistic_m2_kg(s) * scn.stations[s].total_mass_kg())
-            .collect();
-        let mut changes: Vec<(f64, usize, f64, f64)> = Vec::new();
-        // Each payload's first event and last one (the raw events are in time order).
-        let mut first_s = vec![f64::INFINITY; scn.payloads.len()];
-        let mut last: Vec<Option<(usize, f64)>> = vec![None; scn.payloads.len()];
-        for r in raw {
-            first_s[r.payload] = first_s[r.payload].min(r.time_s);
-            last[r.payload] = Some((r.station, r.time_s));
-        }
-        for (pi, p) in scn.payloads.iter().enumerate() {
-            if p.orbit.is_some() {
-                // Free at the start: no station carries it.
-                continue;
-            }
-            let first = first_s[pi];
-            let (last_at, last) = last[pi].unwrap_or((p.at, p.board_s));
-            if !(p.board_s >= 0.0) || !p.board_s.is_finite() || p.board_s > first {
-                return Err(EngineError::BadReference(format!(
-                    "payload {} must board before its first throw",
-                    p.name
-                )));
-            }
-            let cda = scn.payload_ballistic_m2_kg(pi) * p.mass_kg;
-            if p.board_s > 0.0 {
-                changes.push((p.board_s, p.at, p.mass_kg, cda));
-            } else {
-                mass_kg[p.at] += p.mass_kg;
-                cda_m2[p.at] += cda;
-            }
-            if let Some(t) = p.leave_s {
-                if !(t >= last) || !t.is_finite() {
-                    return Err(EngineError::BadReference(format!(
-                        "payload {} must leave after its last arrival",
-                        p.name
-                    )));
-                }
-                changes.push((t, last_at, -p.mass_kg, -cda));
-            }
-        }
-        changes.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Ok(Self {
-            mass_kg,
-            cda_m2,
-            changes,
-        })
-    }
-}
-
 /// The events with their stations' masses and ballistic coefficients, each linked to its
 /// partner and its station's previous event; and each station's last event.
-fn linked_events(
+fn linked_events<'r>(
     scn: &Scenario,
-    raw: &[Raw],
+    raw: impl ExactSizeIterator<Item = &'r Raw>,
     loads: &mut Loads,
 ) -> (Vec<Event>, Vec<Option<usize>>) {
     let n_st = scn.stations.len();
@@ -468,7 +427,7 @@ fn linked_events(
     let mut last_at_station: Vec<Option<usize>> = vec![None; n_st];
     let mut events = Vec::with_capacity(raw.len());
     let mut open_ejection: Vec<Option<usize>> = vec![None; scn.payloads.len()];
-    for (idx, r) in raw.iter().enumerate() {
+    for (idx, r) in raw.enumerate() {
         while next_change < changes.len() && changes[next_change].0 <= r.time_s {
             let (_, s, dm, dcda) = changes[next_change];
             mass_kg[s] += dm;
@@ -523,8 +482,9 @@ fn linked_events(
     (events, last_at_station)
 }
 
-/// The strongly connected components of the events' dependencies, in topological order.
-fn components(events: &[Event]) -> Vec<Component> {
+/// The strongly connected components of the events' dependencies, in topological order,
+/// and their events, component after component.
+fn components(events: &[Event]) -> (Vec<Component>, Vec<usize>) {
     let deps = |v: usize| {
         let ev = &events[v];
         // A toss aims at nothing; a free payload's first catch follows no throw.
@@ -535,13 +495,15 @@ fn components(events: &[Event]) -> Vec<Component> {
         };
         [ev.prev_at_station, other]
     };
-    scc::components(events.len(), deps)
-        .into_iter()
-        .map(|events| Component {
-            cyclic: events.len() > 1,
-            events,
+    let c = scc::components(events.len(), deps);
+    let components = c
+        .ranges()
+        .map(|range| Component {
+            cyclic: range.len() > 1,
+            range,
         })
-        .collect()
+        .collect();
+    (components, c.order)
 }
 
 /// Gives every operation planned at an absolute time (`at EPOCH`) the wait that ends
@@ -567,4 +529,38 @@ pub fn pin_absolute(scn: &mut Scenario) -> Result<(), EngineError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::total_order_key;
+
+    /// The integer keys order as `f64::total_cmp` does: negatives below -0 below +0, the
+    /// infinities at the ends, NaN beyond them.
+    #[test]
+    fn keys_order_as_total_cmp() {
+        let xs = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -2.5,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            5e-324,
+            1.0,
+            1.0 + f64::EPSILON,
+            3.6e9,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for a in xs {
+            for b in xs {
+                assert_eq!(
+                    total_order_key(a).cmp(&total_order_key(b)),
+                    a.total_cmp(&b),
+                    "{a} against {b}"
+                );
+            }
+        }
+    }
 }

@@ -92,7 +92,7 @@ pub fn event_graph(scenario: &Scenario) -> Result<String, String> {
         ));
     }
     for c in g.components.iter().filter(|c| c.cyclic) {
-        let ids: Vec<String> = c.events.iter().map(|e| (e + 1).to_string()).collect();
+        let ids: Vec<String> = g.members(c).iter().map(|e| (e + 1).to_string()).collect();
         out.push_str(&format!(
             "  cycle: events {} (iterated to the tolerance)\n",
             ids.join(", ")

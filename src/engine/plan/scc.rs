@@ -13,18 +13,19 @@
 pub(super) fn components<const K: usize>(
     n: usize,
     deps: impl Fn(usize) -> [Option<usize>; K],
-) -> Vec<Vec<usize>> {
+) -> Components {
     let mut t = Tarjan {
-        index: vec![UNSEEN; n],
-        low: vec![0; n],
-        on_stack: vec![false; n],
+        visit: vec![(UNSEEN, 0); n],
         stack: Vec::with_capacity(n),
         walk: Vec::with_capacity(n),
         next_index: 0,
+        out: Components {
+            order: Vec::with_capacity(n),
+            ends: Vec::with_capacity(n),
+        },
     };
-    let mut out = Vec::with_capacity(n);
     for root in 0..n {
-        if t.index[root] != UNSEEN {
+        if t.visit[root].0 != UNSEEN {
             continue;
         }
         t.enter(root);
@@ -32,68 +33,102 @@ pub(super) fn components<const K: usize>(
             let (v, slot) = *top;
             if slot < K {
                 top.1 += 1;
-                match deps(v)[slot] {
-                    Some(w) if t.index[w] == UNSEEN => t.enter(w),
-                    Some(w) if t.on_stack[w] => t.low[v] = t.low[v].min(t.index[w]),
-                    _ => {}
+                if let Some(w) = deps(v)[slot] {
+                    match t.visit[w] {
+                        (UNSEEN, _) => t.enter(w),
+                        // Visited and in no component yet: on the stack.
+                        (index_w, low_w) if low_w != CLOSED => {
+                            t.visit[v].1 = t.visit[v].1.min(index_w)
+                        }
+                        _ => {}
+                    }
                 }
                 continue;
             }
             t.walk.pop();
+            let (index_v, low_v) = t.visit[v];
             if let Some(&(parent, _)) = t.walk.last() {
-                t.low[parent] = t.low[parent].min(t.low[v]);
+                t.visit[parent].1 = t.visit[parent].1.min(low_v);
             }
-            if t.low[v] == t.index[v] {
-                out.push(t.close(v));
+            if low_v == index_v {
+                t.close(v);
             }
         }
     }
-    out
+    t.out
+}
+
+/// Strongly connected components, all in one vector: component k is
+/// `order[ends[k - 1]..ends[k]]` (from 0 for the first), its nodes ascending.
+#[derive(Debug, Default)]
+pub(super) struct Components {
+    /// Every node, component after component.
+    pub order: Vec<usize>,
+    /// Where each component ends in `order`.
+    pub ends: Vec<usize>,
+}
+
+impl Components {
+    /// The components' ranges in `order`, in order.
+    pub fn ranges(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let starts = std::iter::once(0).chain(self.ends.iter().copied());
+        starts.zip(self.ends.iter().copied()).map(|(a, b)| a..b)
+    }
 }
 
 const UNSEEN: usize = usize::MAX;
+/// The lowest index of a node already in a component (it is no longer on the stack and
+/// lowers no other's).
+const CLOSED: usize = usize::MAX;
 
 /// Tarjan's state: each node's visit index and lowest index reached, the stack of nodes
-/// not yet in a component, and the depth-first walk (each node on it with the next of
-/// its dependencies to visit).
+/// not yet in a component, the depth-first walk (each node on it with the next of its
+/// dependencies to visit), and the components found.
 struct Tarjan {
-    index: Vec<usize>,
-    low: Vec<usize>,
-    on_stack: Vec<bool>,
+    visit: Vec<(usize, usize)>,
     stack: Vec<usize>,
     walk: Vec<(usize, usize)>,
     next_index: usize,
+    out: Components,
 }
 
 impl Tarjan {
     fn enter(&mut self, v: usize) {
-        self.index[v] = self.next_index;
-        self.low[v] = self.next_index;
+        self.visit[v] = (self.next_index, self.next_index);
         self.next_index += 1;
         self.stack.push(v);
-        self.on_stack[v] = true;
         self.walk.push((v, 0));
     }
 
-    /// The component whose root is `v`: the stack down to it, ascending.
-    fn close(&mut self, v: usize) -> Vec<usize> {
+    /// Closes the component whose root is `v`: the stack down to it, ascending.
+    fn close(&mut self, v: usize) {
         let start = self
             .stack
             .iter()
             .rposition(|&u| u == v)
             .expect("a root is on the stack");
-        let mut members = self.stack.split_off(start);
-        for &u in &members {
-            self.on_stack[u] = false;
+        let from = self.out.order.len();
+        for u in self.stack.drain(start..) {
+            self.visit[u].1 = CLOSED;
+            self.out.order.push(u);
         }
-        members.sort_unstable();
-        members
+        self.out.order[from..].sort_unstable();
+        self.out.ends.push(self.out.order.len());
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::components;
+
+    /// The components as one vector each.
+    fn sets<const K: usize>(
+        n: usize,
+        deps: impl Fn(usize) -> [Option<usize>; K],
+    ) -> Vec<Vec<usize>> {
+        let c = components(n, deps);
+        c.ranges().map(|r| c.order[r].to_vec()).collect()
+    }
 
     /// Every edge goes from a component to itself or to one earlier, and the components
     /// are the sets of nodes that reach each other, on graphs whose components are known.
@@ -111,7 +146,7 @@ mod tests {
                 _ => [None, None],
             }
         };
-        let c = components(7, deps);
+        let c = sets(7, deps);
         let at = |v: usize| c.iter().position(|m| m.contains(&v)).unwrap();
         assert_eq!(c.len(), 4);
         assert_eq!(c[at(0)], vec![0, 1, 2]);
@@ -129,11 +164,11 @@ mod tests {
     #[test]
     fn a_long_chain_does_not_recurse() {
         let n = 1_000_000;
-        let c = components(n, |v| [v.checked_sub(1)]);
+        let c = sets(n, |v| [v.checked_sub(1)]);
         assert_eq!(c.len(), n);
         assert!(c.iter().enumerate().all(|(k, m)| m == &vec![k]));
         // And one cycle through all of them.
-        let c = components(n, |v| [Some((v + n - 1) % n)]);
+        let c = sets(n, |v| [Some((v + n - 1) % n)]);
         assert_eq!(c.len(), 1);
         assert_eq!(c[0].len(), n);
     }

@@ -353,11 +353,12 @@ impl<'a> Solver<'a> {
             if crate::astro::interrupt::requested() {
                 return Err(EngineError::Interrupted);
             }
+            let members = self.g.members(comp);
             if !comp.cyclic {
-                self.pass(&comp.events[..1])?;
+                self.pass(members)?;
                 continue;
             }
-            cycles.push(comp.events.clone());
+            cycles.push(members.to_vec());
             let mut converged = false;
             let mut residual = f64::INFINITY;
             let mut pass = 0u32;
@@ -366,9 +367,9 @@ impl<'a> Solver<'a> {
                     return Err(EngineError::Interrupted);
                 }
                 pass += 1;
-                self.pass(&comp.events)?;
+                self.pass(members)?;
                 residual = 0.0;
-                for &e in &comp.events {
+                for &e in members {
                     if self.g.events[e].kind == EventKind::Ejection
                         && self.g.events[e].tip.is_none()
                     {
@@ -391,7 +392,7 @@ impl<'a> Solver<'a> {
             }
             if !converged {
                 return Err(EngineError::NoConvergence {
-                    events: comp.events.iter().map(|&e| self.describe(e)).collect(),
+                    events: members.iter().map(|&e| self.describe(e)).collect(),
                     iterations: pass,
                     residual_km: residual,
                     tolerance_km: tol,

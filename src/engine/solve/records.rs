@@ -17,6 +17,7 @@ impl Solver<'_> {
         for (e, ev) in self.g.events.iter().enumerate() {
             let before = self.before[e];
             let after = self.after[e].expect("every event is solved");
+            let tether = self.tethers.record(e);
             let (pv_before, pv_after, v_rel, delta_v, miss, min_r, angle) = match ev.kind {
                 EventKind::Ejection => {
                     let v1 = self.departure[e].v_km_s;
@@ -42,7 +43,7 @@ impl Solver<'_> {
                 }
                 EventKind::Attachment => {
                     let arr = self.arrival[e];
-                    let miss = match &self.tethers.record(e) {
+                    let miss = match &tether {
                         // Measured from the tip, and held to the grapple's envelope.
                         Some(tip) => tip.miss_m.unwrap_or(0.0) * 1e-3,
                         None => (arr.r_km - before.r_km).norm(),
@@ -84,7 +85,7 @@ impl Solver<'_> {
                 miss_km: miss,
                 arc_min_radius_km: min_r,
                 transfer_angle_rad: angle,
-                tether: self.tethers.record(e),
+                tether,
             });
         }
         Ok((events, max_miss, payload_arcs))

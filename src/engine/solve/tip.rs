@@ -7,27 +7,59 @@ use crate::engine::hop::arm_of;
 use crate::engine::scenario::StationSpec;
 use crate::engine::solution::TipRecord;
 use crate::engine::tether::{Phase, Spin};
+use std::f64::consts::TAU;
 
-/// The solver's record of tether stations: each station's spin at the start, each event's
-/// spin after, arm pointing and record (all empty for a mission without a tether).
+/// The solver's record of tether stations: each station's spin at the start and, for
+/// each event at a tip, the spin it leaves, the arm's pointing and its record (all empty
+/// for a mission without a tether).
 #[derive(Default)]
 pub(super) struct Tethers {
     /// Per station: its spin before its first event (NaN without a tether).
     initial_spin: Vec<f64>,
     /// Per payload: its state at t = 0 when it starts free.
     free_start: Vec<Option<State>>,
-    /// Per event: the spin after it.
-    spin_after: Vec<f64>,
-    /// Per event: where the arm pointed.
-    pointing: Vec<Option<Pointing>>,
-    /// Per event at a tip: its record.
-    pub(super) records: Vec<Option<TipRecord>>,
+    /// Per event: where in `solved` its tip's solution is (`NONE`: not at a tip, or not
+    /// solved yet). Only tip events take a slot, so a plan of many ideal events and a
+    /// few at tips keeps a few.
+    slot: Vec<u32>,
+    /// The solved tip events, in the order first solved.
+    solved: Vec<TipSolved>,
 }
+
+/// A tip event as solved: the spin after it, where the arm pointed, and its record.
+#[derive(Clone, Copy)]
+struct TipSolved {
+    spin_after_rad_s: f64,
+    pointing: Pointing,
+    record: TipRecord,
+}
+
+const NONE: u32 = u32::MAX;
 
 impl Tethers {
     /// The record of event `e`, if it is at a tip.
     pub(super) fn record(&self, e: usize) -> Option<TipRecord> {
-        self.records.get(e).copied().flatten()
+        self.solved_at(e).map(|t| t.record)
+    }
+
+    /// Event `e` as solved at its tip, if it is one.
+    fn solved_at(&self, e: usize) -> Option<&TipSolved> {
+        match self.slot.get(e) {
+            Some(&k) if k != NONE => Some(&self.solved[k as usize]),
+            _ => None,
+        }
+    }
+
+    /// Keeps tip event `e` as solved (again, in a cycle's later passes).
+    fn keep(&mut self, e: usize, t: TipSolved) {
+        match self.slot[e] {
+            NONE => {
+                self.slot[e] =
+                    u32::try_from(self.solved.len()).expect("fewer tip events than 2^32");
+                self.solved.push(t);
+            }
+            k => self.solved[k as usize] = t,
+        }
     }
 
     /// The tethers of `scn`, whose graph has `g`'s events.
@@ -72,13 +104,11 @@ impl Tethers {
                     .transpose()
             })
             .collect::<Result<_, _>>()?;
-        let n = g.events.len();
         Ok(Self {
             initial_spin,
             free_start,
-            spin_after: vec![f64::NAN; n],
-            pointing: vec![None; n],
-            records: vec![None; n],
+            slot: vec![NONE; g.events.len()],
+            solved: Vec::new(),
         })
     }
 }
@@ -104,7 +134,13 @@ fn pointing(spec: &StationSpec, centre: &State, phase: Phase) -> Pointing {
 
 /// Degrees in (-180, 180] of an angle in radians.
 fn wrapped_deg(rad: f64) -> f64 {
-    let d = rad.to_degrees().rem_euclid(360.0);
+    let d = rad.to_degrees();
+    // Within a turn the remainder is the angle itself, exactly (no `fmod` to call).
+    let d = if d.abs() < 360.0 {
+        if d < 0.0 { d + 360.0 } else { d }
+    } else {
+        d.rem_euclid(360.0)
+    };
     if d > 180.0 { d - 360.0 } else { d }
 }
 
@@ -114,10 +150,10 @@ impl Solver<'_> {
     fn spin_before(&self, e: usize) -> (f64, Option<(Pointing, f64)>) {
         let mut prev = self.g.events[e].prev_at_station;
         while let Some(p) = prev {
-            if let (Some(_), Some(pt)) = (&self.after[p], self.tethers.pointing[p]) {
+            if let (Some(_), Some(t)) = (&self.after[p], self.tethers.solved_at(p)) {
                 return (
-                    self.tethers.spin_after[p],
-                    Some((pt, self.g.events[p].time_s)),
+                    t.spin_after_rad_s,
+                    Some((t.pointing, self.g.events[p].time_s)),
                 );
             }
             prev = self.g.events[p].prev_at_station;
@@ -149,10 +185,17 @@ impl Solver<'_> {
         e: usize,
         (minus, plus): (&Arm, &Arm),
         (p, last): (&Pointing, Option<(Pointing, f64)>),
-        (before, payload): (&State, &State),
+        payload: &State,
         tension_n: f64,
     ) -> TipRecord {
         let ev = &self.g.events[e];
+        // The arm points at the event's own phase (no need to measure it back).
+        let phase_rad = ev.tip.expect("a tip event has a phase").angle_rad();
+        let phase_rad = if (0.0..TAU).contains(&phase_rad) {
+            phase_rad
+        } else {
+            crate::astro::elements::wrap_tau(phase_rad)
+        };
         let rephase = last.map(|(pt, t_s)| {
             let dt_s = ev.time_s - t_s;
             let free = pt.turned(minus.spin_rad_s, dt_s);
@@ -175,7 +218,7 @@ impl Solver<'_> {
             accel_plus_g: plus.tip_accel_g(),
             spin_minus_rad_s: minus.spin_rad_s,
             spin_rad_s: plus.spin_rad_s,
-            phase_deg: p.phase_rad(before).to_degrees(),
+            phase_deg: phase_rad.to_degrees(),
             tension_n,
             payload_r_km: payload.r_km,
             payload_v_km_s: payload.v_km_s,
@@ -202,19 +245,18 @@ impl Solver<'_> {
         ))?;
         // The steady pull on the grapple and what it holds, just before the release.
         let tension_n = (arm.make.grapple_kg + arm.held_kg) * arm.tip_accel_km_s2() * 1e3;
-        let record = self.tip_record(
-            e,
-            (&arm, &toss.arm),
-            (&p, last),
-            (before, &toss.payload),
-            tension_n,
-        );
+        let record = self.tip_record(e, (&arm, &toss.arm), (&p, last), &toss.payload, tension_n);
         self.after[e] = Some(toss.centre);
         self.departure[e] = toss.payload;
         self.aimed[e] = toss.payload.r_km;
-        self.tethers.spin_after[e] = toss.arm.spin_rad_s;
-        self.tethers.pointing[e] = Some(p);
-        self.tethers.records[e] = Some(record);
+        self.tethers.keep(
+            e,
+            TipSolved {
+                spin_after_rad_s: toss.arm.spin_rad_s,
+                pointing: p,
+                record,
+            },
+        );
         Ok(())
     }
 
@@ -244,13 +286,7 @@ impl Solver<'_> {
         let (arm, p, last) = self.arm_before(e, before);
         let caught = Exchange::of(ev, m).catch_at_tip(&arm, before, &p, &arr);
         let tension_n = arm.catch_tension_n(m);
-        let mut record = self.tip_record(
-            e,
-            (&arm, &caught.arm),
-            (&p, last),
-            (before, &arr),
-            tension_n,
-        );
+        let mut record = self.tip_record(e, (&arm, &caught.arm), (&p, last), &arr, tension_n);
         let reach_km = self.scn.stations[ev.station]
             .tether
             .as_ref()
@@ -262,9 +298,14 @@ impl Solver<'_> {
         record.window_speed_m_s = Some(edge_km_s * 1e3);
         self.after[e] = Some(caught.centre);
         self.arrival[e] = arr;
-        self.tethers.spin_after[e] = caught.arm.spin_rad_s;
-        self.tethers.pointing[e] = Some(p);
-        self.tethers.records[e] = Some(record);
+        self.tethers.keep(
+            e,
+            TipSolved {
+                spin_after_rad_s: caught.arm.spin_rad_s,
+                pointing: p,
+                record,
+            },
+        );
         Ok(())
     }
 }
