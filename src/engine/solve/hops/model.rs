@@ -144,7 +144,15 @@ pub(super) struct HopModel<'a> {
     pub(super) from: End,
     pub(super) to: End,
     pub(super) payload_grav: Gravity,
+    /// The flights last flown, by their start, release time and tof: the one at the
+    /// point the Gauss-Newton stands on, and the last other one. A Jacobian's columns
+    /// that move only the catcher's point (its phase, its spin) fly the first again.
+    flights: Cell<[Option<FlightKey>; 2]>,
 }
+
+/// A flight flown: its start's six numbers, its release time and tof (their bits), and
+/// where it arrived.
+type FlightKey = ([u64; 8], State);
 
 impl<'a> HopModel<'a> {
     pub(super) fn of(
@@ -172,6 +180,7 @@ impl<'a> HopModel<'a> {
             from: End::of(scn, sol, ej, autos),
             to: End::of(scn, sol, at, autos),
             payload_grav: sol.gravity.with_ballistic(scn.payload_ballistic_m2_kg(p)),
+            flights: Cell::new([None, None]),
         })
     }
 
@@ -249,12 +258,14 @@ impl<'a> HopModel<'a> {
     }
 
     /// The payload's flight at `x` with the ends' spins changed by `dspin`: its state at
-    /// the catch, and the point it must meet there.
+    /// the catch, and the point it must meet there. `base`: `x` is the point the
+    /// Gauss-Newton stands on (or tries), whose flight is kept apart from the columns'.
     pub(super) fn flight(
         &self,
         x: &[f64],
         dspin: (f64, f64),
         shift_s: f64,
+        base: bool,
     ) -> Result<(State, State), AstroError> {
         let (t1, tof, rel, cat) = self.times(x, shift_s);
         if !(tof > 0.0) {
@@ -276,7 +287,22 @@ impl<'a> HopModel<'a> {
                 v_km_s: v1,
             }
         };
-        Ok((self.payload_grav.propagate(&start, t1, tof)?, meet))
+        Ok((self.fly(&start, t1, tof, base)?, meet))
+    }
+
+    /// The payload flown from `start` at `t1_s` for `tof_s`, or the same flight's arrival
+    /// again.
+    fn fly(&self, start: &State, t1_s: f64, tof_s: f64, base: bool) -> Result<State, AstroError> {
+        let (r, v) = (&start.r_km, &start.v_km_s);
+        let key = [r.x, r.y, r.z, v.x, v.y, v.z, t1_s, tof_s].map(f64::to_bits);
+        let mut kept = self.flights.get();
+        if let Some((_, arr)) = kept.iter().flatten().find(|(k, _)| *k == key) {
+            return Ok(*arr);
+        }
+        let arr = self.payload_grav.propagate(start, t1_s, tof_s)?;
+        kept[usize::from(!base)] = Some((key, arr));
+        self.flights.set(kept);
+        Ok(arr)
     }
 
     /// Its rows of the residual: the miss (km) and, at a tether's tip, the closing
@@ -286,8 +312,9 @@ impl<'a> HopModel<'a> {
         x: &[f64],
         dspin: (f64, f64),
         shift_s: f64,
+        base: bool,
     ) -> Result<Vec<f64>, AstroError> {
-        let (arr, meet) = self.flight(x, dspin, shift_s)?;
+        let (arr, meet) = self.flight(x, dspin, shift_s, base)?;
         let miss = arr.r_km - meet.r_km;
         let mut r = Vec::with_capacity(self.rows());
         r.extend([miss.x, miss.y, miss.z]);

@@ -95,10 +95,17 @@ impl<'a> Network<'a> {
         shift
     }
 
-    fn hop_residual(&self, k: usize, z: &DVector<f64>) -> Result<Vec<f64>, EngineError> {
+    /// Hop `k`'s rows at `z` (`base`: the point the Gauss-Newton stands on or tries, not
+    /// a Jacobian's column).
+    fn hop_residual(
+        &self,
+        k: usize,
+        z: &DVector<f64>,
+        base: bool,
+    ) -> Result<Vec<f64>, EngineError> {
         let h = &self.hops[k];
         let dspin = (h.from.dspin(z, self.spins_at), h.to.dspin(z, self.spins_at));
-        h.residual(self.own(k, z), dspin, self.shift_s(k, z))
+        h.residual(self.own(k, z), dspin, self.shift_s(k, z), base)
             .map_err(|e| h.error(e))
     }
 
@@ -124,7 +131,7 @@ impl<'a> Network<'a> {
     pub(super) fn residual(&self, z: &DVector<f64>) -> Result<DVector<f64>, EngineError> {
         let mut r = Vec::with_capacity(self.hops.iter().map(HopModel::rows).sum());
         for k in 0..self.hops.len() {
-            r.extend(self.hop_residual(k, z)?);
+            r.extend(self.hop_residual(k, z, true)?);
         }
         Ok(DVector::from_vec(r))
     }
@@ -151,7 +158,7 @@ impl<'a> Network<'a> {
         for (c, step) in steps.into_iter().enumerate() {
             zp[c] += step;
             for k in self.touched(c) {
-                let rp = self.hop_residual(k, &zp)?;
+                let rp = self.hop_residual(k, &zp, false)?;
                 for (i, v) in rp.iter().enumerate() {
                     jac[(rows[k] + i, c)] = (v - r[rows[k] + i]) / step;
                 }
