@@ -34,18 +34,34 @@ pub fn solve_tips(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
 /// [`solve_tips`] without holding the catches to their tethers' limits: where the tips
 /// are, whatever the payloads do.
 pub fn solve_tips_unchecked(scn: Scenario) -> Result<(Scenario, Solution), EngineError> {
-    hops::resolve_hops(scn, |scn| {
-        let (resolved, sol) = super::tip::resolve_tips(scn, solve)?;
-        let sol = match sol {
-            Some(sol) => sol,
-            None => solve(&resolved)?,
-        };
-        Ok((resolved, sol))
-    })
+    hops::resolve_hops(
+        scn,
+        |scn, lean| {
+            let plan = if lean { solve_lean } else { solve };
+            let (resolved, sol) = super::tip::resolve_tips(scn, plan)?;
+            let sol = match sol {
+                Some(sol) => sol,
+                None => plan(&resolved)?,
+            };
+            Ok((resolved, sol))
+        },
+        solve,
+    )
 }
 
 /// Solves a scenario whose waits and tofs are all given.
 pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
+    solve_as(scn, false)
+}
+
+/// [`solve`] for a fixed point over solves, which reads the events and the stations'
+/// segments alone: without the stations' reports at the mission time (and so the costs)
+/// or the least radius of each flight. The same events to the bit.
+fn solve_lean(scn: &Scenario) -> Result<Solution, EngineError> {
+    solve_as(scn, true)
+}
+
+fn solve_as(scn: &Scenario, lean: bool) -> Result<Solution, EngineError> {
     let s = &scn.settings;
     if !(s.mu_km3_s2 > 0.0) || !s.mu_km3_s2.is_finite() {
         return Err(EngineError::Settings(format!(
@@ -65,7 +81,9 @@ pub fn solve(scn: &Scenario) -> Result<Solution, EngineError> {
         ));
     }
     let graph = build_graph(scn)?;
-    Solver::new(scn, &graph)?.run()
+    let mut solver = Solver::new(scn, &graph)?;
+    solver.lean = lean;
+    solver.run()
 }
 
 /// The Lambert problem of operation `op` = (payload, index) thrown from a station in
@@ -113,6 +131,9 @@ struct Solver<'a> {
     transfer_angle: Vec<f64>,
     /// The tether stations' spins and the tip events' records.
     tethers: tip::Tethers,
+    /// Whether the solution leaves out the stations' reports and the flights' least
+    /// radii (see [`solve_lean`]).
+    lean: bool,
 }
 
 /// Why an event could not be solved: the error, and whose arc it was.
@@ -159,6 +180,7 @@ impl<'a> Solver<'a> {
             aimed: vec![Vec3::zeros(); n],
             transfer_angle: vec![0.0; n],
             tethers: tip::Tethers::new(scn, g)?,
+            lean: false,
         })
     }
 
@@ -440,5 +462,38 @@ impl Walk for Solver<'_> {
     /// solves.
     fn burn(&mut self, _k: usize) -> Result<(), EngineError> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::scenario::GravityModel;
+
+    /// A lean solve flies the same events as a full one, bit for bit, under two-body and
+    /// J2, and leaves out exactly the stations' reports and the flights' least radii.
+    #[test]
+    fn a_lean_solve_has_the_full_solves_events() {
+        let text = std::fs::read_to_string("examples/base_case_tethers.relay").unwrap();
+        let (prog, _) = crate::lang::check::check_text("t.relay", &text, None).unwrap();
+        for model in [GravityModel::TwoBody, GravityModel::J2] {
+            let mut scn = prog.scenario.clone();
+            scn.settings.gravity = model;
+            let (resolved, full) = solve_tips(estimate(&scn).unwrap()).unwrap();
+            let lean = solve_lean(&resolved).unwrap();
+            assert_eq!(full.events.len(), lean.events.len());
+            for (f, l) in full.events.iter().zip(&lean.events) {
+                let mut f = f.clone();
+                if f.event.kind == EventKind::Ejection {
+                    assert!(f.arc_min_radius_km.is_some() && l.arc_min_radius_km.is_none());
+                }
+                f.arc_min_radius_km = None;
+                assert_eq!(&f, l);
+            }
+            assert_eq!(full.station_segments, lean.station_segments);
+            assert_eq!(full.payload_arcs, lean.payload_arcs);
+            assert_eq!(full.stations.len(), resolved.stations.len());
+            assert!(lean.stations.is_empty());
+        }
     }
 }

@@ -24,12 +24,14 @@ impl Solver<'_> {
                     let dv = (v1 - before.v_km_s).norm();
                     let (flight_s, periapsis_km) = self.flight_s(e)?;
                     let min_r = match periapsis_km {
+                        _ if self.lean => None,
                         // A whole two-body revolution passes its periapsis.
-                        Some(rp_km) if self.grav.is_kepler() => rp_km,
-                        _ => self
-                            .payload_gravity(ev.payload)
-                            .min_radius_km(&self.departure[e], ev.time_s, flight_s)
-                            .map_err(|err| self.transfer_error(e, err))?,
+                        Some(rp_km) if self.grav.is_kepler() => Some(rp_km),
+                        _ => Some(
+                            self.payload_gravity(ev.payload)
+                                .min_radius_km(&self.departure[e], ev.time_s, flight_s)
+                                .map_err(|err| self.transfer_error(e, err))?,
+                        ),
                     };
                     payload_arcs[ev.payload].push(Segment {
                         t0_s: ev.time_s,
@@ -39,7 +41,7 @@ impl Solver<'_> {
                         thrust: None,
                     });
                     let angle = ev.tip.is_none().then_some(self.transfer_angle[e]);
-                    (before.v_km_s, v1, dv, Some(dv), None, Some(min_r), angle)
+                    (before.v_km_s, v1, dv, Some(dv), None, min_r, angle)
                 }
                 EventKind::Attachment => {
                     let arr = self.arrival[e];
@@ -141,6 +143,9 @@ impl Solver<'_> {
                     ballistic_m2_kg: ev.station_ballistic_after_m2_kg,
                     thrust: None,
                 });
+            }
+            if self.lean {
+                continue;
             }
             let last_after = g.last_at_station[s].map(|e| events[e].after);
             stations.push(station_report(

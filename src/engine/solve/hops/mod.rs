@@ -33,26 +33,31 @@ fn hops(scn: &Scenario) -> Vec<(usize, usize)> {
         .collect()
 }
 
-/// Solves `scn` by `solve` with every hop's free times and phases, and every `spin: auto`,
-/// closed: the scenario with them and its solution. Without hops, one solve.
+/// Solves `scn` by `pass` with every hop's free times and phases, and every `spin: auto`,
+/// closed: the scenario with them and its solution by `full`. Without hops, one pass, in
+/// full. With them, the passes are lean (`pass(scn, true)`: the events and segments
+/// alone), and the scenario they close is solved by `full` once.
 pub fn resolve_hops(
     scn: Scenario,
-    solve: impl Fn(Scenario) -> Result<(Scenario, Solution), EngineError>,
+    pass: impl Fn(Scenario, bool) -> Result<(Scenario, Solution), EngineError>,
+    full: impl Fn(&Scenario) -> Result<Solution, EngineError>,
 ) -> Result<(Scenario, Solution), EngineError> {
     let list = hops(&scn);
     if list.is_empty() {
-        return solve(scn);
+        return pass(scn, false);
     }
     let tol_km = 0.1 * scn.settings.tolerance_km;
     let mut cur = scn;
     for _ in 0..MAX_PASSES {
-        let (solved, sol) = solve(cur)?;
+        let (solved, sol) = pass(cur, true)?;
         cur = solved;
         let net = Network::of(&cur, &sol, &list)?;
         let z0 = net.z0();
         let r0 = net.residual(&z0)?;
         let miss_km = r0.amax();
         if miss_km <= tol_km {
+            // The same events, with the reports the passes left out.
+            let sol = full(&cur)?;
             return Ok((cur, sol));
         }
         // Closed a thousand times better than the mission now misses: the next solve
