@@ -10,6 +10,8 @@
 #[cfg(target_arch = "x86_64")]
 use super::Avx;
 use super::{Coefs, Lanes, Maker, Portable, Series, dot, dot2, recurrence};
+use std::any::Any;
+use std::cell::RefCell;
 
 /// The coefficients of the field: mu (km^3/s^2) and k = 1.5 J2 mu R^2 (km^5/s^2).
 #[derive(Debug, Clone, Copy)]
@@ -34,7 +36,32 @@ pub(super) struct Work<const L: usize, const Z: usize> {
     gz: Coefs<L, Z>,
 }
 
+thread_local! {
+    /// The work spaces of finished integrations on this thread, for the next ones: a
+    /// fresh one is some 7 kB to allocate and clear, about what a short flight costs.
+    static SPARE: RefCell<Vec<Box<dyn Any>>> = const { RefCell::new(Vec::new()) };
+}
+
 impl<const L: usize, const Z: usize> Work<L, Z> {
+    /// A work space: one that a finished integration on this thread gave back, or a new
+    /// one. Reuse is sound for the reason a step's reuse is (see [`super::Coefs`]): the
+    /// reversed padding is never written, so every stale entry meets a zero; and only
+    /// an integration that finished gives its space back, so every entry is finite.
+    fn take() -> Box<Self> {
+        SPARE
+            .with(|spare| {
+                let mut spare = spare.borrow_mut();
+                let k = spare.iter().position(|w| w.as_ref().is::<Self>())?;
+                spare.swap_remove(k).downcast().ok()
+            })
+            .unwrap_or_else(Self::new)
+    }
+
+    /// Gives the space of an integration that finished back for the next.
+    pub(super) fn give_back(self: Box<Self>) {
+        SPARE.with(|spare| spare.borrow_mut().push(self));
+    }
+
     pub(super) fn new() -> Box<Self> {
         const { assert!(L.is_multiple_of(4) && Z >= 2 * L) };
         Box::new(Work {
@@ -51,7 +78,7 @@ impl<const L: usize, const Z: usize> Work<L, Z> {
 
 /// The J2 series' work space and field, and the AVX lanes where the processor has them.
 pub(super) struct J2Maker<'a, const L: usize, const Z: usize> {
-    work: Box<Work<L, Z>>,
+    pub(super) work: Box<Work<L, Z>>,
     field: &'a J2Coefficients,
     #[cfg(target_arch = "x86_64")]
     avx: Option<Avx>,
@@ -60,7 +87,7 @@ pub(super) struct J2Maker<'a, const L: usize, const Z: usize> {
 impl<'a, const L: usize, const Z: usize> J2Maker<'a, L, Z> {
     pub(super) fn new(field: &'a J2Coefficients) -> Self {
         J2Maker {
-            work: Work::new(),
+            work: Work::take(),
             field,
             #[cfg(target_arch = "x86_64")]
             avx: Avx::detect(),

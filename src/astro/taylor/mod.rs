@@ -238,7 +238,14 @@ pub fn integrate(
 ) -> Result<TaylorRun, IntegrationError> {
     check_start(y0, duration_s)?;
     let order = order_for(tol);
-    with_slots!(order, L, Z => run(&mut J2Maker::<L, Z>::new(f), 0.0, y0, duration_s, tol, order))
+    with_slots!(order, L, Z => {
+        let mut maker = J2Maker::<L, Z>::new(f);
+        let done = run(&mut maker, 0.0, y0, duration_s, tol, order);
+        if done.is_ok() {
+            maker.work.give_back();
+        }
+        done
+    })
 }
 
 pub(crate) fn check_start(y0: &[f64; 6], duration_s: f64) -> Result<(), IntegrationError> {

@@ -190,3 +190,30 @@ fn the_avx_lanes_give_the_portable_lanes_bits() {
         );
     }
 }
+
+/// A work space reused after an integration of a higher order (more coefficients written)
+/// and after one that failed gives the same flight, bit for bit, as a fresh one.
+#[test]
+fn a_reused_work_space_flies_as_a_fresh_one() {
+    let f = J2Coefficients {
+        mu_km3_s2: 398600.4418,
+        k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
+    };
+    let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
+    // Orders 20 and 23 share their slots' size.
+    assert_eq!(order_for(1e-13), 20);
+    assert_eq!(order_for(1e-16), 23);
+    let fresh = std::thread::spawn(move || integrate(&f, &y0, 30000.0, 1e-13).unwrap())
+        .join()
+        .unwrap();
+    let reused = std::thread::spawn(move || {
+        integrate(&f, &[7100.0, -50.0, 900.0, 1.0, 7.0, -2.0], 20000.0, 1e-16).unwrap();
+        // Straight down into the Earth: it falls, and its space is not kept.
+        assert!(integrate(&f, &[6500.0, 0.0, 0.0, -9.0, 0.1, 0.0], 3000.0, 1e-16).is_err());
+        integrate(&f, &y0, 30000.0, 1e-13).unwrap()
+    })
+    .join()
+    .unwrap();
+    assert_eq!(fresh.steps, reused.steps);
+    assert_eq!(fresh.y.map(f64::to_bits), reused.y.map(f64::to_bits));
+}
