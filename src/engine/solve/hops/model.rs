@@ -150,6 +150,21 @@ pub(super) struct HopModel<'a> {
     flights: Cell<[Option<FlightKey>; 2]>,
 }
 
+/// A hop's rows of the residual: the first `len` of the miss's three and the closing
+/// velocity's three.
+#[derive(Clone, Copy)]
+pub(super) struct Rows {
+    v: [f64; 6],
+    len: usize,
+}
+
+impl std::ops::Deref for Rows {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.v[..self.len]
+    }
+}
+
 /// A flight flown: its start's six numbers, its release time and tof (their bits), and
 /// where it arrived.
 type FlightKey = ([u64; 8], State);
@@ -313,16 +328,14 @@ impl<'a> HopModel<'a> {
         dspin: (f64, f64),
         shift_s: f64,
         base: bool,
-    ) -> Result<Vec<f64>, AstroError> {
+    ) -> Result<Rows, AstroError> {
         let (arr, meet) = self.flight(x, dspin, shift_s, base)?;
         let miss = arr.r_km - meet.r_km;
-        let mut r = Vec::with_capacity(self.rows());
-        r.extend([miss.x, miss.y, miss.z]);
-        if self.hop.catch_rad.is_some() {
-            let c = (arr.v_km_s - meet.v_km_s) * SPEED_SCALE_S;
-            r.extend([c.x, c.y, c.z]);
-        }
-        Ok(r)
+        let c = (arr.v_km_s - meet.v_km_s) * SPEED_SCALE_S;
+        Ok(Rows {
+            v: [miss.x, miss.y, miss.z, c.x, c.y, c.z],
+            len: self.rows(),
+        })
     }
 
     pub(super) fn rows(&self) -> usize {

@@ -1,7 +1,7 @@
 //! Every hop of a mission against one solve, and the `spin: auto` tethers they share:
 //! one vector of unknowns, one residual, and the Gauss-Newton that closes them.
 
-use super::model::{End, HopModel, SPEED_SCALE_S, Update};
+use super::model::{End, HopModel, Rows, SPEED_SCALE_S, Update};
 use crate::engine::error::EngineError;
 use crate::engine::scenario::Scenario;
 use crate::engine::solution::Solution;
@@ -24,6 +24,10 @@ pub(super) struct Network<'a> {
     /// Per hop: whether it is its payload's next throw after the hop before it (so that
     /// it leaves when that one arrives, plus its wait).
     chained: Vec<bool>,
+    /// Each unknown's kind (0 a time, 1 a phase, 2 a spin) and the hops whose rows it
+    /// moves.
+    kinds: Vec<u8>,
+    touched: Vec<Vec<usize>>,
     tol_km: f64,
 }
 
@@ -61,14 +65,20 @@ impl<'a> Network<'a> {
                     && scn.payloads[p].ops[j].at_s.is_none()
             })
             .collect();
-        Ok(Self {
+        let mut kinds: Vec<u8> = hops.iter().flat_map(|h| h.kinds()).collect();
+        kinds.extend(autos.iter().map(|_| 2));
+        let mut net = Self {
             hops,
             autos,
             offsets,
             spins_at: n,
             chained,
+            kinds,
+            touched: Vec::new(),
             tol_km: 1e-3 * scn.settings.tolerance_km,
-        })
+        };
+        net.touched = (0..net.kinds.len()).map(|c| net.touched_by(c)).collect();
+        Ok(net)
     }
 
     pub(super) fn z0(&self) -> DVector<f64> {
@@ -97,12 +107,7 @@ impl<'a> Network<'a> {
 
     /// Hop `k`'s rows at `z` (`base`: the point the Gauss-Newton stands on or tries, not
     /// a Jacobian's column).
-    fn hop_residual(
-        &self,
-        k: usize,
-        z: &DVector<f64>,
-        base: bool,
-    ) -> Result<Vec<f64>, EngineError> {
+    fn hop_residual(&self, k: usize, z: &DVector<f64>, base: bool) -> Result<Rows, EngineError> {
         let h = &self.hops[k];
         let dspin = (h.from.dspin(z, self.spins_at), h.to.dspin(z, self.spins_at));
         h.residual(self.own(k, z), dspin, self.shift_s(k, z), base)
@@ -111,7 +116,7 @@ impl<'a> Network<'a> {
 
     /// The hops whose rows unknown `c` moves: its own hop and those chained after it, or,
     /// for a spin, the hops at that tether.
-    fn touched(&self, c: usize) -> Vec<usize> {
+    fn touched_by(&self, c: usize) -> Vec<usize> {
         if c >= self.spins_at {
             let a = c - self.spins_at;
             return (0..self.hops.len())
@@ -131,7 +136,7 @@ impl<'a> Network<'a> {
     pub(super) fn residual(&self, z: &DVector<f64>) -> Result<DVector<f64>, EngineError> {
         let mut r = Vec::with_capacity(self.hops.iter().map(HopModel::rows).sum());
         for k in 0..self.hops.len() {
-            r.extend(self.hop_residual(k, z, true)?);
+            r.extend_from_slice(&self.hop_residual(k, z, true)?);
         }
         Ok(DVector::from_vec(r))
     }
@@ -146,18 +151,17 @@ impl<'a> Network<'a> {
             rows.push(row);
             row += h.rows();
         }
-        let mut steps: Vec<f64> = self
-            .hops
-            .iter()
-            .flat_map(|h| h.kinds())
-            .map(|kind| if kind == 0 { 1e-3 } else { 1e-7 })
-            .collect();
-        steps.extend(self.autos.iter().map(|(_, w)| 1e-6 * w.max(1e-6)));
+        let step_of = |c: usize| match self.kinds[c] {
+            0 => 1e-3,
+            1 => 1e-7,
+            _ => 1e-6 * self.autos[c - self.spins_at].1.max(1e-6),
+        };
         // One perturbed copy, each unknown moved and put back in turn.
         let mut zp = z.clone();
-        for (c, step) in steps.into_iter().enumerate() {
+        for (c, touched) in self.touched.iter().enumerate() {
+            let step = step_of(c);
             zp[c] += step;
-            for k in self.touched(c) {
+            for &k in touched {
                 let rp = self.hop_residual(k, &zp, false)?;
                 for (i, v) in rp.iter().enumerate() {
                     jac[(rows[k] + i, c)] = (v - r[rows[k] + i]) / step;
@@ -174,9 +178,9 @@ impl<'a> Network<'a> {
         let mut worst: f64 = 1.0;
         for (k, h) in self.hops.iter().enumerate() {
             let limit_s = (0.05 * h.tof0_s).max(60.0);
-            for (i, kind) in h.kinds().iter().enumerate() {
-                let d = dz[self.offsets[k] + i].abs();
-                let lim = if *kind == 0 { limit_s } else { 0.3 };
+            for c in self.offsets[k]..self.offsets[k] + h.len() {
+                let d = dz[c].abs();
+                let lim = if self.kinds[c] == 0 { limit_s } else { 0.3 };
                 worst = worst.max(d / lim);
             }
         }
