@@ -4,6 +4,14 @@
 use super::j2::{Work, series};
 use super::*;
 
+/// The Earth's field: mu and 1.5 J2 mu R^2 of WGS-84's J2 and radius.
+fn earth_j2() -> J2Coefficients {
+    J2Coefficients {
+        mu_km3_s2: 398600.4418,
+        k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
+    }
+}
+
 fn kepler() -> J2Coefficients {
     J2Coefficients {
         mu_km3_s2: 398600.4418,
@@ -27,10 +35,7 @@ fn a_circular_orbit_closes_after_one_period() {
 
 #[test]
 fn forward_then_back_returns_to_the_start() {
-    let f = J2Coefficients {
-        mu_km3_s2: 398600.4418,
-        k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-    };
+    let f = earth_j2();
     let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
     let there = integrate(&f, &y0, 30000.0, 1e-13).unwrap();
     let back = integrate(&f, &there.y, -30000.0, 1e-13).unwrap();
@@ -146,16 +151,14 @@ fn bad_starts_are_errors_not_nan() {
 #[cfg(test)]
 mod cost {
     use super::super::*;
+    use super::earth_j2;
 
     /// The benchmark's propagation, for instruction counts under callgrind:
     /// `valgrind --tool=callgrind <lib test binary> --ignored --exact astro::taylor::tests::cost::propagations`.
     #[test]
     #[ignore]
     fn propagations() {
-        let f = J2Coefficients {
-            mu_km3_s2: 398600.4418,
-            k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-        };
+        let f = earth_j2();
         let a: f64 = 8946.5;
         let y0 = [a, 0.0, 0.0, 0.0, (f.mu_km3_s2 / a).sqrt(), 0.0];
         let mut steps = 0;
@@ -174,10 +177,7 @@ fn the_avx_lanes_give_the_portable_lanes_bits() {
     // The same sums in the same order, wider: J2, forwards and back, bit for bit (on a
     // processor without AVX both runs take the portable lanes; the zonal series' own test
     // is beside it, in `force/zonal_series.rs`).
-    let j2 = J2Coefficients {
-        mu_km3_s2: 398600.4418,
-        k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-    };
+    let j2 = earth_j2();
     let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
     for (dt, tol) in [(30000.0, 1e-13), (-20000.0, 1e-10), (50000.0, 1e-15)] {
         let run = || integrate(&j2, &y0, dt, tol).unwrap();
@@ -195,10 +195,7 @@ fn the_avx_lanes_give_the_portable_lanes_bits() {
 /// and after one that failed gives the same flight, bit for bit, as a fresh one.
 #[test]
 fn a_reused_work_space_flies_as_a_fresh_one() {
-    let f = J2Coefficients {
-        mu_km3_s2: 398600.4418,
-        k_km5_s2: 1.5 * 1.08262668e-3 * 398600.4418 * 6378.137_f64.powi(2),
-    };
+    let f = earth_j2();
     let y0 = [7000.0, 100.0, 2000.0, -0.5, 6.0, 3.5];
     // Orders 20 and 23 share their slots' size.
     assert_eq!(order_for(1e-13), 20);

@@ -119,7 +119,7 @@ pub fn norm_stats(cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
 /// probability, on the window where it moves ([`moving_window`]): the mean as d_lo plus
 /// the integral of 1 - F by Gauss-Legendre over the window, the quantile by the Illinois
 /// method to 1e-10 relative. Each F is a two-dimensional quadrature, so the count of them
-/// is the cost: some 80 where a fixed window of the trace's deviation took 300.
+/// is the cost: some 160 where a fixed window of the trace's deviation took 300 to 540.
 pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64, f64) {
     let m = mean.norm();
     let sd = cov.trace().max(0.0).sqrt();
@@ -167,20 +167,18 @@ pub fn norm_stats_about(mean: &Vector3<f64>, cov: &Matrix3<f64>, p: f64) -> (f64
 /// The lower edge of a length's distribution: the d, within a millionth of `[lo, hi]`
 /// above `lo` (where F is within 1e-13 of 0), below which F stays within 1e-13 of 0;
 /// with F there. By bisection.
-fn lower_edge(cdf: &impl Fn(f64) -> f64, (mut lo, mut f_lo): (f64, f64), hi: f64) -> (f64, f64) {
-    let (mut a, mut b) = (lo, hi);
+fn lower_edge(cdf: &impl Fn(f64) -> f64, (lo, f_lo): (f64, f64), hi: f64) -> (f64, f64) {
+    let (mut a, mut f_a, mut b) = (lo, f_lo, hi);
     while b - a > 1e-6 * (hi - lo) {
         let mid = 0.5 * (a + b);
         let f = cdf(mid);
         if f <= 1e-13 {
-            a = mid;
-            f_lo = f;
+            (a, f_a) = (mid, f);
         } else {
             b = mid;
         }
     }
-    lo = a;
-    (lo, f_lo)
+    (a, f_a)
 }
 
 /// The window's panels span this many of the length's estimated deviations, where 8
@@ -251,7 +249,7 @@ fn illinois(
             0.5 * (a + b)
         };
         let gx = cdf(x) - p;
-        if gx == 0.0 || b - a <= 1e-10 * b {
+        if gx == 0.0 {
             return x;
         }
         if gx < 0.0 {
